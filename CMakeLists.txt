@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.25)
+project(roughscan VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the core has per-frame latency budgets (DESIGN.md §8).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ROUGHSCAN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ROUGHSCAN_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(ROUGHSCAN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ROUGHSCAN_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# Parts can be left out, e.g. to build only the core for a robot's computer.
+option(ROUGHSCAN_WITH_SIM "Build the simulator (sim/, needs Embree)" ON)
+option(ROUGHSCAN_WITH_HW "Build the hardware backend (hw/)" ON)
+option(ROUGHSCAN_WITH_APP "Build the roughscan command line (needs sim and hw)" ON)
+if(ROUGHSCAN_WITH_APP AND NOT (ROUGHSCAN_WITH_SIM AND ROUGHSCAN_WITH_HW))
+  message(FATAL_ERROR "ROUGHSCAN_WITH_APP needs ROUGHSCAN_WITH_SIM and ROUGHSCAN_WITH_HW")
+endif()
+
+include(GNUInstallDirs)
+
+# Warnings for every target of this project (not for imported ones).
+add_library(roughscan_warnings INTERFACE)
+target_compile_options(roughscan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-enum-enum-conversion)
+install(TARGETS roughscan_warnings EXPORT roughscanTargets)
+
+if(ROUGHSCAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+
+# The dependency direction is sim -> core <- hw; app wires them (DESIGN.md §2).
+include(cmake/CheckLayering.cmake)
+roughscan_check_layering()
+
+add_subdirectory(core)
+if(ROUGHSCAN_WITH_SIM)
+  add_subdirectory(sim)
+endif()
+if(ROUGHSCAN_WITH_HW)
+  add_subdirectory(hw)
+endif()
+if(ROUGHSCAN_WITH_APP)
+  add_subdirectory(app)
+endif()
+
+if(ROUGHSCAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(ROUGHSCAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  if(NOT ROUGHSCAN_BUILD_TESTS)
+    enable_testing()
+  endif()
+  add_subdirectory(bench)
+endif()
+
+# Installed CMake package: find_package(roughscan) gives roughscan::core, ::sim, ::hw.
+include(CMakePackageConfigHelpers)
+install(EXPORT roughscanTargets NAMESPACE roughscan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roughscan)
+configure_package_config_file(cmake/roughscanConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/roughscanConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roughscan)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/roughscanConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/roughscanConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/roughscanConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roughscan)
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/assets)

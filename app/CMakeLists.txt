@@ -1,0 +1,16 @@
+# The `roughscan` command line: parses, wires a backend to the core, writes reports.
+# roughscan_app holds everything but main() so tests can call the verbs in-process.
+add_library(roughscan_app STATIC
+  verbs.cpp
+)
+target_include_directories(roughscan_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_app
+  PUBLIC roughscan_core roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
+  PRIVATE roughscan_warnings)
+target_compile_definitions(roughscan_app PUBLIC
+  ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ROUGHSCAN_VERSION="${PROJECT_VERSION}")
+
+add_executable(roughscan main.cpp)
+target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)
+install(TARGETS roughscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,3 @@
+#include "app/verbs.hpp"
+
+int main(int argc, char** argv) { return roughscan::app::Main(argc, argv); }

@@ -1,0 +1,13 @@
+# Google Benchmark binaries (DESIGN.md §8 budgets). Each also runs under ctest with
+# --benchmark_dry_run (one short iteration of every case) so it cannot rot.
+add_library(roughscan_bench_main STATIC bench_main.cpp)
+target_link_libraries(roughscan_bench_main PUBLIC benchmark::benchmark)
+
+function(roughscan_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} roughscan_bench_main roughscan_warnings)
+  add_test(NAME ${name}_dry_run COMMAND ${name} --benchmark_dry_run
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name}_dry_run PROPERTIES TIMEOUT 300 LABELS bench)
+endfunction()

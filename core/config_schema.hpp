@@ -1,0 +1,64 @@
+// Scenario schema by visitation: every config struct lists its keys once, with unit,
+// range and documentation, in a `VisitFields(V& v)` template. The same listing drives the
+// YAML loader and `--set` (app/), the generated schema in docs/scenarios.md, and defaults.
+//
+//   struct LaserConfig {
+//     double power_mw{1.0};  // @pre > 0
+//     template <class V> void VisitFields(V& v) {
+//       v.Field("power_mw", power_mw, {.doc = "optical power", .unit = "mW", .min = 0,
+//                                      .min_exclusive = true, .max = 10000});
+//     }
+//   };
+//
+// A visitor V provides:
+//   v.Field(key, T& value, const FieldSpec&)   T: double, int, std::int64_t, std::uint64_t,
+//                                               bool, std::string, std::vector<double>,
+//                                               std::vector<std::string>, std::array<double, N>
+//   v.Section(key, S& sub, doc)                S has VisitFields
+//   v.List(key, std::vector<S>& items, doc)    S has VisitFields (a YAML sequence of maps)
+// Cross-field rules that a range cannot say go in the struct's Validate(), which throws
+// ConfigError naming the dotted key.
+#pragma once
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace roughscan::core {
+
+// The documented contract of one key. Ranges apply to numbers (and to each element of a
+// numeric list); `choices` is a '|'-separated list of allowed strings (empty: any string).
+struct FieldSpec {
+  std::string_view doc;
+  std::string_view unit = "";
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_exclusive = false;
+  bool max_exclusive = false;
+  std::string_view choices = "";
+  // For lists: allowed number of elements.
+  std::size_t min_items = 0;
+  std::size_t max_items = std::numeric_limits<std::size_t>::max();
+};
+
+// A bad value in a configuration: `key` is the dotted path ("sensor.laser.power_mw").
+// The loader adds file, line and column when it knows them.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string key, const std::string& message)
+      : std::runtime_error("key '" + key + "' " + message), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+// Checks a number against a spec; returns an empty string when it is allowed, otherwise
+// the reason ("must be > 0, got -1").
+std::string CheckRange(double value, const FieldSpec& spec);
+
+// Checks a string against spec.choices; empty string when allowed.
+std::string CheckChoice(std::string_view value, const FieldSpec& spec);
+
+}  // namespace roughscan::core

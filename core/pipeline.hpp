@@ -1,0 +1,55 @@
+// The measuring core stepped frame by frame (DESIGN.md §3): motion estimate (SAD patch)
+// -> red-channel frame difference -> stripe per row -> triangulation -> multiscale
+// detrended variance -> running average. Any backend feeds it core::Frame; it allocates
+// nothing per frame after the first two frames (warm-up).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/calibration.hpp"
+#include "core/frame.hpp"
+#include "core/processing_config.hpp"
+
+namespace roughscan::core {
+
+// One stripe's profile in the robot frame (x forward, y left, z up) at the measuring pose.
+struct Profile {
+  std::vector<int> row;            // image row of each sample
+  std::vector<double> col_px;      // stripe column (sub-pixel), NaN when none
+  std::vector<float> confidence;   // 0..1 per row
+  std::vector<double> lateral_m;   // robot y of the lit point, NaN when none
+  std::vector<double> height_m;    // robot z of the lit point, NaN when none
+};
+
+enum class Stage : int { kMotion = 0, kDifference, kExtraction, kTriangulation, kMultiscale, kAverage, kCount };
+
+struct FrameResult {
+  std::int64_t frame_index = 0;
+  bool has_measurement = false;  // false on the first frame, or with no usable stripe
+  double motion_px = 0.0;        // measured surface shift since the previous frame (columns)
+  std::vector<Profile> profiles;  // one per laser stripe
+  std::vector<double> instant_variance_m2;   // per scale, this frame (NaN if none)
+  std::vector<double> average_variance_m2;   // per scale, running average over K frames
+  std::array<double, static_cast<int>(Stage::kCount)> stage_ms{};  // per-stage wall time
+};
+
+class RoughnessPipeline {
+ public:
+  RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config);
+  ~RoughnessPipeline();
+  RoughnessPipeline(const RoughnessPipeline&) = delete;
+  RoughnessPipeline& operator=(const RoughnessPipeline&) = delete;
+
+  // Processes one frame; the reference stays valid until the next Step.
+  const FrameResult& Step(const Frame& frame);
+  void Reset();  // forget the previous frame and the running average
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace roughscan::core

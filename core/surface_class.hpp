@@ -1,0 +1,34 @@
+// The surface classes of the paper's Fig. 3 (DESIGN.md §7 `terrain.base.type`).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace roughscan::core {
+
+enum class SurfaceClass : std::uint8_t {
+  kUnknown = 0,
+  kSmooth,
+  kDirt,
+  kGrass,
+  kMulch,
+  kGravel,
+  kCoarseGravel,
+  kRoughPaper,
+};
+
+inline constexpr int kSurfaceClassCount = 8;  // including kUnknown
+
+// Scenario / report spelling: "smooth", "dirt", ..., "unknown".
+std::string_view SurfaceClassName(SurfaceClass c);
+std::optional<SurfaceClass> ParseSurfaceClass(std::string_view name);
+
+// The seven measurable classes in the paper's order.
+inline constexpr std::array<SurfaceClass, 7> kMeasurableClasses = {
+    SurfaceClass::kSmooth, SurfaceClass::kDirt,         SurfaceClass::kGrass,
+    SurfaceClass::kMulch,  SurfaceClass::kGravel,       SurfaceClass::kCoarseGravel,
+    SurfaceClass::kRoughPaper};
+
+}  // namespace roughscan::core

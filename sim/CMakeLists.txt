@@ -1,0 +1,18 @@
+# roughscan_sim: terrain synthesis, Embree ray tracing, sensor + platform models, ground
+# truth. Embree is PRIVATE: no Embree type leaks through a public header.
+add_library(roughscan_sim
+  world.cpp
+  simulator.cpp
+)
+add_library(roughscan::sim ALIAS roughscan_sim)
+set_target_properties(roughscan_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME roughscan_sim)
+target_include_directories(roughscan_sim PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
+target_link_libraries(roughscan_sim
+  PUBLIC roughscan_core
+  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO roughscan_warnings)
+install(TARGETS roughscan_sim EXPORT roughscanTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/sim
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "detail" EXCLUDE)

@@ -1,0 +1,1 @@
+# GoogleTest suites for core/ (one file per concept, suite named after it).

@@ -1,0 +1,1 @@
+# GoogleTest suites for sim/ (one file per concept, suite named after it).
