@@ -40,6 +40,9 @@ struct FieldSpec {
   // For lists: allowed number of elements.
   std::size_t min_items = 0;
   std::size_t max_items = std::numeric_limits<std::size_t>::max();
+  // A file path: the scenario loader resolves a relative one against the scenario file's
+  // folder and requires the file to exist when the value is not empty.
+  bool is_path = false;
 };
 
 // A bad value in a configuration: `key` is the dotted path ("sensor.laser.power_mw").

@@ -60,7 +60,9 @@ struct TerrainBaseConfig {
             {.doc = "fbm: RMS height of the field", .unit = "m", .min = 0, .max = 1});
     v.Field("hurst", hurst,
             {.doc = "fbm: Hurst exponent", .min = 0, .min_exclusive = true, .max = 1});
-    v.Field("file", file, {.doc = "heightmap: single-channel image (EXR, TIFF, PFM, 16-bit PNG)"});
+    v.Field("file", file,
+            {.doc = "heightmap: single-channel image (EXR, TIFF, PFM, 16-bit PNG)",
+             .is_path = true});
     v.Field("cell_m", cell_m,
             {.doc = "heightmap: ground size of one pixel", .unit = "m", .min = 0, .min_exclusive = true, .max = 10});
     v.Field("height_scale", height_scale,
@@ -127,7 +129,8 @@ struct SensorConfig {
     v.Section("camera", camera, "the colour camera");
     v.Section("laser", laser, "the laser stripe generator");
     v.Field("calibration", calibration,
-            {.doc = "calibration YAML (path relative to the scenario file); empty: the default head"});
+            {.doc = "calibration YAML (path relative to the scenario file); empty: the default head",
+             .is_path = true});
   }
 };
 
