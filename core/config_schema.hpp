@@ -32,9 +32,11 @@ namespace roughscan::core {
 struct FieldSpec {
   std::string_view doc;
   std::string_view unit = "";
+  // Declared in the order the designated initializers use them: .min, .min_exclusive,
+  // .max, .max_exclusive.
   double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
   bool min_exclusive = false;
+  double max = std::numeric_limits<double>::infinity();
   bool max_exclusive = false;
   std::string_view choices = "";
   // For lists: allowed number of elements.
