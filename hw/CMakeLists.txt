@@ -1,7 +1,10 @@
 # roughscan_hw: real camera (V4L2 via OpenCV), pan/tilt (serial), laser switch,
-# record/replay. Implements the core's SensorHead; core never sees these types.
+# record/replay, calibration. Implements the core's SensorHead; core never sees these types.
 add_library(roughscan_hw
-  replay.cpp
+  laser_switch.cpp
+  pan_tilt_unit.cpp
+  ptu_protocol.cpp
+  serial_port.cpp
 )
 add_library(roughscan::hw ALIAS roughscan_hw)
 set_target_properties(roughscan_hw PROPERTIES EXPORT_NAME hw OUTPUT_NAME roughscan_hw)
@@ -10,8 +13,8 @@ target_include_directories(roughscan_hw PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
 target_link_libraries(roughscan_hw
   PUBLIC roughscan_core
-  PRIVATE opencv_videoio opencv_imgcodecs OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
-          Threads::Threads roughscan_warnings)
+  PRIVATE opencv_videoio opencv_imgcodecs opencv_calib3d OpenImageIO::OpenImageIO
+          nlohmann_json::nlohmann_json Threads::Threads roughscan_warnings)
 install(TARGETS roughscan_hw EXPORT roughscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/hw
