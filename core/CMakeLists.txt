@@ -4,6 +4,8 @@ add_library(roughscan_core
   config_schema.cpp
   processing_config.cpp
   surface_class.cpp
+  snn_filter.cpp
+  csc_segmenter.cpp
 )
 add_library(roughscan::core ALIAS roughscan_core)
 set_target_properties(roughscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME roughscan_core)
