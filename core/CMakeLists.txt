@@ -2,6 +2,8 @@
 add_library(roughscan_core
   calibration.cpp
   config_schema.cpp
+  line_fit.cpp
+  multiscale_variance.cpp
   processing_config.cpp
   surface_class.cpp
   snn_filter.cpp

@@ -6,32 +6,38 @@
 // Least squares runs in O(N) per scale with centred running sums.
 #pragma once
 
+#include <memory>
 #include <span>
-#include <string_view>
 #include <vector>
+
+#include "core/line_fit.hpp"
 
 namespace roughscan::core {
 
-enum class Detrend { kLeastSquares, kHuber, kTukey, kTheilSen };
-
-// "ls" | "huber" | "tukey" | "theil-sen"; throws std::invalid_argument otherwise.
-Detrend ParseDetrend(std::string_view name);
+struct LsScratch;
 
 struct MultiscaleResult {
   std::vector<double> scales_m;
   std::vector<double> variance_m2;  // NaN for a scale with no kept window
   std::vector<int> windows;         // windows kept per scale
   std::vector<int> samples;         // n per scale (0 when the scale does not fit)
+  double dx_m = 0.0;                // median sample spacing used (NaN when undefined)
 };
 
 class MultiscaleVariance {
  public:
   MultiscaleVariance(std::vector<double> scales_m, Detrend detrend);
+  ~MultiscaleVariance();
+  MultiscaleVariance(MultiscaleVariance&&) noexcept;
+  MultiscaleVariance& operator=(MultiscaleVariance&&) noexcept;
 
-  // `x_m` ascending (the lateral positions), `z_m` heights, same length; NaN in z marks a
-  // missing sample. dx is the median spacing of consecutive x. Reuses `out`'s storage.
-  void Compute(std::span<const double> x_m, std::span<const double> z_m,
-               MultiscaleResult& out);
+  // `x_m` the lateral positions in profile order (ascending or descending; they need not be
+  // strictly monotone, e.g. triangulated rows), `z_m` heights, same length; NaN in x or z
+  // marks a missing sample. dx is the median |spacing| of consecutive finite x; a scale
+  // whose n = round(w / dx) is below 3 or above the profile length gets samples = 0,
+  // windows = 0 and NaN variance. Reuses `out`'s storage (no allocation once warmed up).
+  // Throws std::invalid_argument when the lengths differ.
+  void Compute(std::span<const double> x_m, std::span<const double> z_m, MultiscaleResult& out);
 
   const std::vector<double>& scales_m() const { return scales_m_; }
 
@@ -39,6 +45,9 @@ class MultiscaleVariance {
   std::vector<double> scales_m_;
   Detrend detrend_;
   std::vector<double> scratch_;  // robust detrenders' working storage
+  std::vector<double> spacing_;  // |dx| of consecutive samples, for the median
+  std::vector<double> window_x_, window_z_;
+  std::unique_ptr<LsScratch> ls_;  // least-squares kernel's working arrays
 };
 
 // The O(N·n) definition, window by window: the reference the fast kernel is checked and
