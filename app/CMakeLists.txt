@@ -1,4 +1,16 @@
 # The `roughscan` command line: parses, wires a backend to the core, writes reports.
+# roughscan_sweep: sweep files, run lists, the process runner and sweep directories
+# (app/sweep*.hpp); no simulator dependency, so its tests build fast.
+add_library(roughscan_sweep STATIC
+  sweep.cpp
+  sweep_runner.cpp
+  sweep_store.cpp
+)
+target_include_directories(roughscan_sweep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_sweep
+  PUBLIC yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE roughscan_warnings)
+
 # roughscan_app holds everything but main() so tests can call the verbs in-process.
 add_library(roughscan_app STATIC
   verbs.cpp

@@ -1,0 +1,344 @@
+#include "app/sweep_runner.hpp"
+
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <system_error>
+#include <thread>
+
+#include "app/verbs.hpp"
+
+namespace roughscan::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Seconds(const timeval& tv) {
+  return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
+}
+
+// The last non-empty line of a run's log (its error message, for exit code 2).
+std::string LastLogLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  std::string last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+// A run in flight.
+struct Child {
+  const SweepRun* run = nullptr;
+  fs::path tmp_dir;
+  Clock::time_point start;
+};
+
+// Starts one run: fork, then in the child: die with the parent, stdin from /dev/null,
+// stdout and stderr to tmp_dir/run.log, exec the command.
+pid_t Spawn(const std::vector<std::string>& argv_text, const fs::path& log) {
+  std::vector<char*> argv;
+  for (const auto& a : argv_text) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid > 0) return pid;
+  // Child: only async-signal-safe calls until exec.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(127);
+  const int in = ::open("/dev/null", O_RDONLY);
+  const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (in < 0 || out < 0) ::_exit(127);
+  ::dup2(in, 0);
+  ::dup2(out, 1);
+  ::dup2(out, 2);
+  ::execv(argv[0], argv.data());
+  const char msg[] = "sweep: exec failed\n";
+  [[maybe_unused]] const ssize_t n = ::write(2, msg, sizeof(msg) - 1);
+  ::_exit(127);
+}
+
+// Progress on a terminal (one redrawn bar) or as plain lines.
+class Progress {
+ public:
+  Progress(const RunnerOptions& options, std::size_t todo)
+      : stream_(options.progress_stream), todo_(todo), start_(Clock::now()) {
+    mode_ = options.progress;
+    if (mode_ == RunnerOptions::Progress::kAuto) {
+      mode_ = stream_ && ::isatty(::fileno(stream_)) ? RunnerOptions::Progress::kBar
+                                                     : RunnerOptions::Progress::kLines;
+    }
+    if (!stream_) mode_ = RunnerOptions::Progress::kNone;
+  }
+
+  // Remaining time from the mean rate so far: elapsed * (todo - done) / done.
+  std::string Eta() const {
+    if (done_ == 0) return "?";
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    return FormatDuration(elapsed * static_cast<double>(todo_ - done_) /
+                          static_cast<double>(done_));
+  }
+
+  void RunEnded(const SweepRun& run, bool ok, double wall_s, std::size_t running) {
+    ++done_;
+    failed_ += ok ? 0 : 1;
+    if (mode_ == RunnerOptions::Progress::kLines) {
+      std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s), ETA %s\n", done_, todo_,
+                   ok ? "done" : "FAILED", run.key.c_str(), wall_s, Eta().c_str());
+      std::fflush(stream_);
+    } else if (mode_ == RunnerOptions::Progress::kBar) {
+      Draw(running);
+    }
+  }
+
+  void Tick(std::size_t running) {
+    if (mode_ != RunnerOptions::Progress::kBar) return;
+    const auto now = Clock::now();
+    if (now - last_draw_ < std::chrono::milliseconds(250)) return;
+    Draw(running);
+  }
+
+  void Finish() {
+    if (mode_ == RunnerOptions::Progress::kBar && todo_ > 0) {
+      Draw(0);
+      std::fputc('\n', stream_);
+      std::fflush(stream_);
+    }
+  }
+
+ private:
+  void Draw(std::size_t running) {
+    last_draw_ = Clock::now();
+    constexpr int kWidth = 30;
+    const int filled = todo_ ? static_cast<int>(kWidth * done_ / todo_) : kWidth;
+    std::string bar(filled, '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stream_, "\r[%s] %zu/%zu %3d%%  %zu running  %zu failed  ETA %-8s", bar.c_str(),
+                 done_, todo_, todo_ ? static_cast<int>(100 * done_ / todo_) : 100, running,
+                 failed_, Eta().c_str());
+    std::fflush(stream_);
+  }
+
+  std::FILE* stream_;
+  RunnerOptions::Progress mode_;
+  std::size_t todo_;
+  std::size_t done_ = 0;
+  std::size_t failed_ = 0;
+  Clock::time_point start_;
+  Clock::time_point last_draw_{};
+};
+
+// Moves a failed attempt to DIR/failed/<key>, replacing an older one.
+void KeepFailed(const fs::path& dir, const SweepRun& run, const fs::path& tmp_dir) {
+  const fs::path failed = dir / "failed" / run.key;
+  std::error_code ec;
+  fs::create_directories(dir / "failed", ec);
+  fs::remove_all(failed, ec);
+  if (::rename(tmp_dir.c_str(), failed.c_str()) != 0) fs::remove_all(tmp_dir, ec);
+}
+
+// A finished run is valid when it wrote a report.json holding a JSON object.
+bool HasValidReport(const fs::path& run_dir) {
+  std::ifstream in(run_dir / "report.json", std::ios::binary);
+  if (!in) return false;
+  try {
+    return json::parse(in).is_object();
+  } catch (const json::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+int AvailableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+std::string FormatDuration(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buf, sizeof(buf), "%ldm%02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%lds", s);
+  }
+  return buf;
+}
+
+SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
+                     const std::vector<SweepRun>& mine, const fs::path& dir,
+                     const RunnerOptions& options) {
+  const auto t0 = Clock::now();
+  SweepTotals totals;
+  totals.runs = mine.size();
+
+  // The directory: same sweep or new; finished runs only with --resume.
+  fs::create_directories(RunsDir(dir));
+  if (fs::exists(dir / "sweep.json")) {
+    const SweepManifest existing = ReadManifest(dir);
+    if (existing.fingerprint != manifest.fingerprint) {
+      throw InputError(dir.string() + ": holds another sweep ('" + existing.name +
+                       "', fingerprint " + existing.fingerprint + "); choose another --out");
+    }
+  }
+  std::deque<const SweepRun*> pending;
+  for (const SweepRun& run : mine) {
+    if (IsFinished(dir, run.key)) {
+      ++totals.skipped;
+    } else {
+      pending.push_back(&run);
+    }
+  }
+  if (totals.skipped > 0 && !options.resume) {
+    throw InputError(dir.string() + ": already holds " + std::to_string(totals.skipped) +
+                     " finished run(s) of this sweep; pass --resume to keep them, or choose "
+                     "another --out");
+  }
+  WriteManifest(dir, manifest);
+
+  // Stale .tmp directories of this process's runs (a killed sweep's leftovers).
+  std::set<std::string> my_keys;
+  for (const SweepRun& run : mine) my_keys.insert(run.key);
+  for (const auto& entry : fs::directory_iterator(RunsDir(dir))) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t tmp = name.rfind(".tmp-");
+    if (tmp != std::string::npos && my_keys.count(name.substr(0, tmp))) {
+      fs::remove_all(entry.path());
+    }
+  }
+
+  const int jobs = options.jobs > 0 ? options.jobs : AvailableCores();
+  Progress progress(options, pending.size());
+  std::map<pid_t, Child> running;
+  const std::string pid_text = std::to_string(::getpid());
+
+  // Launches runs until `jobs` are in flight, reaps finished children, repeats.
+  while (!pending.empty() || !running.empty()) {
+    while (!pending.empty() && static_cast<int>(running.size()) < jobs && !totals.bad_input) {
+      const SweepRun* run = pending.front();
+      pending.pop_front();
+      Child child;
+      child.run = run;
+      child.tmp_dir = RunsDir(dir) / (run->key + ".tmp-" + pid_text);
+      fs::remove_all(child.tmp_dir);
+      fs::create_directories(child.tmp_dir);
+      std::vector<std::string> argv = options.command;
+      argv.push_back(base.string());
+      for (const auto& [k, v] : manifest.fixed) {
+        argv.push_back("--set");
+        argv.push_back(k + "=" + v);
+      }
+      for (const auto& [k, v] : run->params) {
+        argv.push_back("--set");
+        argv.push_back(k + "=" + v);
+      }
+      argv.push_back("--seed");
+      argv.push_back(std::to_string(run->seed));
+      argv.push_back("--out");
+      argv.push_back(child.tmp_dir.string());
+      child.start = Clock::now();
+      const pid_t pid = Spawn(argv, child.tmp_dir / "run.log");
+      running.emplace(pid, std::move(child));
+    }
+    if (totals.bad_input) pending.clear();
+    if (running.empty()) break;
+
+    int status = 0;
+    rusage usage{};
+    const pid_t pid = ::wait4(-1, &status, WNOHANG, &usage);
+    if (pid == 0) {
+      progress.Tick(running.size());
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("wait4 failed: ") + std::strerror(errno));
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    Child child = std::move(it->second);
+    running.erase(it);
+    const double wall_s = std::chrono::duration<double>(Clock::now() - child.start).count();
+    const double cpu_s = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
+    totals.cpu_s += cpu_s;
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    bool ok = code == 0 && HasValidReport(child.tmp_dir);
+
+    if (ok) {
+      // Record parameters and timings, sync, then publish by renaming the directory.
+      json meta;
+      meta["key"] = child.run->key;
+      meta["index"] = child.run->index;
+      meta["seed"] = child.run->seed;
+      meta["params"] = json::array();
+      for (const auto& [k, v] : child.run->params) meta["params"].push_back({k, v});
+      meta["exit_code"] = code;
+      meta["timing"] = {{"wall_s", wall_s},
+                        {"cpu_s", cpu_s},
+                        {"cpu_user_s", Seconds(usage.ru_utime)},
+                        {"cpu_sys_s", Seconds(usage.ru_stime)}};
+      WriteFileAtomic(child.tmp_dir / "sweep_run.json", meta.dump(1) + "\n");
+      for (const auto& entry : fs::directory_iterator(child.tmp_dir)) {
+        const int fd = ::open(entry.path().c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd >= 0) {
+          ::fsync(fd);
+          ::close(fd);
+        }
+      }
+      const fs::path final_dir = FinishedRunDir(dir, child.run->key);
+      if (::rename(child.tmp_dir.c_str(), final_dir.c_str()) != 0) {
+        // Another process finished the same run first: keep its result.
+        fs::remove_all(child.tmp_dir);
+      }
+      ++totals.finished;
+    } else {
+      ++totals.failed;
+      const std::string line = LastLogLine(child.tmp_dir / "run.log");
+      if (totals.first_error.empty()) {
+        totals.first_error =
+            child.run->key + ": exit " + std::to_string(code) + (line.empty() ? "" : ": " + line);
+      }
+      if (code == 2) totals.bad_input = true;
+      KeepFailed(dir, *child.run, child.tmp_dir);
+    }
+    progress.RunEnded(*child.run, ok, wall_s, running.size());
+  }
+  progress.Finish();
+  const int dir_fd = ::open(RunsDir(dir).c_str(), O_RDONLY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
+  }
+
+  WriteSweepCsv(dir, manifest);
+  totals.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return totals;
+}
+
+}  // namespace roughscan::app

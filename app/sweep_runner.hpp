@@ -1,0 +1,54 @@
+// Runs the runs of a sweep as child processes, several at a time, each into its own
+// directory that is renamed into place when the run has finished (app/sweep_store.hpp).
+//
+// A run is `COMMAND... BASE [--set K=V]... --seed S --out DIR/runs/<key>.tmp-<pid>` with
+// COMMAND = {"/proc/self/exe", "run"} for real sweeps (tests pass a small shell script).
+// Children get PR_SET_PDEATHSIG(SIGKILL), so killing the sweep also ends its runs; their
+// .tmp directories are removed by the next `--resume`.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/sweep.hpp"
+#include "app/sweep_store.hpp"
+
+namespace roughscan::app {
+
+struct RunnerOptions {
+  std::vector<std::string> command{"/proc/self/exe", "run"};
+  int jobs = 0;         // concurrent runs; 0: every core this process may use
+  bool resume = false;  // skip finished runs instead of refusing a directory that has some
+  enum class Progress { kAuto, kBar, kLines, kNone };
+  Progress progress = Progress::kAuto;  // kAuto: a bar on a terminal, else plain lines
+  std::FILE* progress_stream = stderr;
+};
+
+struct SweepTotals {
+  std::size_t runs = 0;      // runs given to this process (its shard)
+  std::size_t skipped = 0;   // already finished (--resume)
+  std::size_t finished = 0;  // finished by this process
+  std::size_t failed = 0;    // exited non-zero or wrote no valid report.json
+  bool bad_input = false;    // a run exited 2 (bad input): the sweep stopped early
+  std::string first_error;   // the last line of the first failed run's log
+  double wall_s = 0;         // wall time of this call
+  double cpu_s = 0;          // user + system CPU time of the runs, summed
+};
+
+// The number of CPUs this process may run on (sched_getaffinity), at least 1.
+int AvailableCores();
+
+// Runs `mine` (a subset of manifest.runs) into `dir`. Writes the manifest first (refusing,
+// with InputError, a directory that holds another sweep, or finished runs without
+// `resume`), removes stale .tmp directories of its own runs, runs the rest with
+// `options.jobs` at a time, then writes DIR/sweep.csv.
+SweepTotals RunSweep(const SweepManifest& manifest, const std::filesystem::path& base,
+                     const std::vector<SweepRun>& mine, const std::filesystem::path& dir,
+                     const RunnerOptions& options);
+
+// "1m05s", "42s", "2h03m" for progress lines.
+std::string FormatDuration(double seconds);
+
+}  // namespace roughscan::app
