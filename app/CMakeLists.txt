@@ -11,13 +11,23 @@ target_link_libraries(roughscan_sweep
   PUBLIC yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 
+# roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a
+# user's own profile or image; core only (no simulator), so their tests build fast.
+add_library(roughscan_measure_verbs STATIC
+  verb_analyze.cpp
+)
+target_include_directories(roughscan_measure_verbs PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_measure_verbs
+  PUBLIC roughscan_core nlohmann_json::nlohmann_json CLI11::CLI11
+  PRIVATE opencv_imgcodecs roughscan_warnings)
+
 # roughscan_app holds everything but main() so tests can call the verbs in-process.
 add_library(roughscan_app STATIC
   verbs.cpp
 )
 target_include_directories(roughscan_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_app
-  PUBLIC roughscan_core roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
 target_compile_definitions(roughscan_app PUBLIC
   ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,183 @@
+// `roughscan analyze`: the JSON agrees with the O(N·n) definition on the profile as read,
+// and every kind of bad CSV is one line naming file:line and the fault.
+#include "app/verb_analyze.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/verbs.hpp"
+#include "core/multiscale_variance.hpp"
+
+namespace roughscan::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+class AnalyzeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("roughscan_analyze_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  // Runs the verb through CLI11 as main() would; returns the exit code, fills out/err.
+  int Run(std::vector<std::string> args, std::string& out, std::string& err) {
+    CLI::App root;
+    VerbAction action;
+    AddAnalyzeVerb(root, action);
+    std::vector<const char*> argv{"roughscan", "analyze"};
+    for (const auto& a : args) argv.push_back(a.c_str());
+    try {
+      root.parse(static_cast<int>(argv.size()), argv.data());
+    } catch (const CLI::ParseError& e) {
+      err = e.what();
+      return 2;
+    }
+    std::ostringstream captured;
+    auto* old = std::cout.rdbuf(captured.rdbuf());
+    int code = 1;
+    try {
+      code = action();
+    } catch (const InputError& e) {
+      err = e.what();
+      code = 2;
+    }
+    std::cout.rdbuf(old);
+    out = captured.str();
+    return code;
+  }
+  std::string ErrorOf(const std::string& csv_text, const std::string& name = "p.csv") {
+    const std::string path = Write(name, csv_text);
+    try {
+      ReadProfileCsv(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  fs::path dir_;
+};
+
+TEST_F(AnalyzeTest, JsonAgreesWithDefinitionOnProfileWithGaps) {
+  std::mt19937_64 rng(123);
+  std::normal_distribution<double> g(0.0, 0.0004);
+  std::ostringstream csv;
+  csv << "x_m,z_m\n";
+  std::vector<double> x, z;
+  double walk = 0;
+  char buf[64];
+  for (int i = 0; i < 600; ++i) {
+    const double xi = 0.00085 * i;
+    walk += g(rng);
+    std::snprintf(buf, sizeof buf, "%.17g", xi);
+    csv << buf << ",";
+    x.push_back(xi);
+    if (i % 37 == 5) {
+      csv << "\n";  // empty field: missing
+      z.push_back(std::nan(""));
+    } else if (i % 53 == 7) {
+      csv << "NaN\n";
+      z.push_back(std::nan(""));
+    } else {
+      std::snprintf(buf, sizeof buf, "%.17g", walk);
+      csv << buf << "\n";
+      z.push_back(walk);
+    }
+  }
+  const std::string path = Write("walk.csv", csv.str());
+  std::string out, err;
+  ASSERT_EQ(Run({path, "--scales-m", "0.01,0.05,0.2"}, out, err), 0) << err;
+  const auto doc = nlohmann::json::parse(out);
+  const std::vector<double> scales{0.01, 0.05, 0.2};
+  core::MultiscaleResult ref;
+  core::MultiscaleVarianceReference(x, z, scales, core::Detrend::kLeastSquares, ref);
+  ASSERT_EQ(doc["scales_m"].size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_DOUBLE_EQ(doc["scales_m"][k].get<double>(), scales[k]);
+    const double v = doc["variance_m2"][k].get<double>();
+    EXPECT_NEAR(v, ref.variance_m2[k], 1e-9 * ref.variance_m2[k]);
+    EXPECT_NEAR(doc["std_m"][k].get<double>(), std::sqrt(ref.variance_m2[k]),
+                1e-9 * std::sqrt(ref.variance_m2[k]));
+    EXPECT_EQ(doc["windows"][k].get<int>(), ref.windows[k]);
+  }
+  EXPECT_EQ(doc["samples"].get<int>(), 600);
+  EXPECT_EQ(doc["detrend"].get<std::string>(), "ls");
+}
+
+TEST_F(AnalyzeTest, StraightLineWithOtherColumnsAndRobustDetrend) {
+  std::ostringstream csv;
+  csv << "row,z_m,x_m\r\n";  // any column order, CRLF line ends
+  for (int i = 0; i < 300; ++i)
+    csv << i << "," << 0.01 + 0.002 * i * 0.001 << "," << 0.001 * i << "\r\n";
+  const std::string path = Write("line.csv", csv.str());
+  for (const char* d : {"ls", "huber", "tukey", "theil-sen"}) {
+    std::string out, err;
+    ASSERT_EQ(Run({path, "--detrend", d}, out, err), 0) << err;
+    const auto doc = nlohmann::json::parse(out);
+    EXPECT_EQ(doc["detrend"].get<std::string>(), d);
+    EXPECT_EQ(doc["scales_m"].size(), 8u);  // the processing default
+    for (const auto& s : doc["std_m"]) EXPECT_LT(s.get<double>(), 1e-9) << d;
+  }
+}
+
+TEST_F(AnalyzeTest, ScalesThatDoNotFitAreNull) {
+  const std::string path = Write("short.csv", "x_m,z_m\n0,0\n0.001,0.001\n0.002,-0.001\n0.003,0\n");
+  std::string out, err;
+  ASSERT_EQ(Run({path, "--scales-m", "0.003,1"}, out, err), 0) << err;
+  const auto doc = nlohmann::json::parse(out);
+  EXPECT_TRUE(doc["std_m"][0].is_number());
+  EXPECT_TRUE(doc["std_m"][1].is_null());
+  EXPECT_EQ(doc["windows"][1].get<int>(), 0);
+}
+
+TEST_F(AnalyzeTest, BadCsvIsOneLineNamingFileAndLine) {
+  const std::string missing = (dir_ / "nope.csv").string();
+  std::string out, err;
+  EXPECT_EQ(Run({missing}, out, err), 2);
+  EXPECT_EQ(err, missing + ": cannot open profile file");
+
+  const std::string p = (dir_ / "p.csv").string();
+  EXPECT_EQ(ErrorOf(""), p + ": empty file, expected a header line 'x_m,z_m'");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n"),
+            p + ": 0 samples after the header, need at least 3 rows of x_m,z_m");
+  EXPECT_EQ(ErrorOf("0.1,0.2\n0.2,0.3\n"),
+            p + ":1: expected a header naming columns x_m,z_m, got '0.1,0.2'");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.001,abc\n0.002,0\n"), p + ":3: z_m is not a number: 'abc'");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.001,0\n\n0.002e,0\n"),
+            p + ":5: x_m is not a number: '0.002e'");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.001\n"), p + ":3: expected 2 fields like the header, got 1");
+  for (const std::string& e : {ErrorOf(""), ErrorOf("x_m,z_m\n0,1e999\n")})
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,1e999\n"), p + ":2: z_m is not a number: '1e999'");
+}
+
+TEST_F(AnalyzeTest, BadOptionsExitTwo) {
+  const std::string path = Write("ok.csv", "x_m,z_m\n0,0\n0.001,0.001\n0.002,0\n0.003,0.002\n");
+  std::string out, err;
+  EXPECT_EQ(Run({path, "--scales-m", "0.01,-2"}, out, err), 2);
+  EXPECT_EQ(err, "--scales-m: each scale must be a number > 0 (metres), got '-2'");
+  EXPECT_EQ(Run({path, "--scales-m", "0.02,0.01"}, out, err), 2);
+  EXPECT_EQ(err, "--scales-m: scales must be strictly increasing, got '0.02,0.01'");
+  EXPECT_EQ(Run({path, "--detrend", "median"}, out, err), 2);
+  EXPECT_NE(err.find("median"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace roughscan::app
