@@ -1,9 +1,14 @@
 # roughscan_hw: real camera (V4L2 via OpenCV), pan/tilt (serial), laser switch,
 # record/replay, calibration. Implements the core's SensorHead; core never sees these types.
 add_library(roughscan_hw
+  auto_exposure.cpp
+  camera.cpp
+  image_io.cpp
   laser_switch.cpp
   pan_tilt_unit.cpp
   ptu_protocol.cpp
+  recording.cpp
+  replay.cpp
   serial_port.cpp
 )
 add_library(roughscan::hw ALIAS roughscan_hw)

@@ -1,0 +1,193 @@
+#include "hw/recording.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "hw/image_io.hpp"
+#include "hw/replay.hpp"
+
+namespace roughscan::hw {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("roughscan_rec_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+core::Frame RandomFrame(std::int64_t index, std::uint64_t seed) {
+  core::Frame f;
+  f.bgr = cv::Mat(48, 64, CV_8UC3);
+  std::mt19937_64 rng(seed + static_cast<std::uint64_t>(index));
+  for (auto it = f.bgr.begin<cv::Vec3b>(); it != f.bgr.end<cv::Vec3b>(); ++it)
+    *it = cv::Vec3b(rng() & 255, rng() & 255, rng() & 255);
+  f.index = index;
+  f.time_s = 0.1 * static_cast<double>(index);
+  f.pan_rad = 0.01 * static_cast<double>(index);
+  f.tilt_rad = -0.25;
+  f.exposure_s = 0.004;
+  f.gain = 1.5;
+  f.laser_on = index % 2 == 0;
+  return f;
+}
+
+TEST(RecordingTest, RecordLineRoundTripAndRejections) {
+  FrameRecord r;
+  r.frame = 3;
+  r.file = "frame_000003.png";
+  r.time_s = 0.3;
+  r.pan_rad = -0.5;
+  r.laser_on = false;
+  std::string error;
+  const auto back = ParseFrameRecord(FormatFrameRecord(r), &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->frame, 3);
+  EXPECT_EQ(back->pan_rad, -0.5);
+  EXPECT_FALSE(back->laser_on);
+  EXPECT_FALSE(ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0.1)", &error));
+  EXPECT_EQ(error, "not a JSON object");
+  EXPECT_FALSE(ParseFrameRecord(R"({"frame":1,"file":"a.png"})", &error));
+  EXPECT_EQ(error, "missing key 'time_s'");
+  EXPECT_FALSE(ParseFrameRecord(R"({"frame":1,"file":"../x.png","time_s":0})", &error));
+  EXPECT_EQ(error, "key 'file' must not leave the recording, got '../x.png'");
+  EXPECT_FALSE(ParseFrameRecord(R"({"frame":-1,"file":"a.png","time_s":0})", &error));
+  EXPECT_FALSE(ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0,"laser_on":1})", &error));
+  EXPECT_EQ(error, "key 'laser_on' must be true or false");
+}
+
+void ExpectRoundTrip(const std::string& format) {
+  const fs::path dir = FreshDir(format);
+  core::Calibration calib = core::DefaultCalibration(64, 48, 100.0);
+  {
+    RecordingWriter w(dir.string(), calib, format);
+    for (int i = 0; i < 4; ++i) w.Write(RandomFrame(i, 11));
+  }
+  Replay replay(dir.string());
+  EXPECT_EQ(replay.calibration().camera.fx_px, 100.0);
+  core::Frame f;
+  int n = 0;
+  while (replay.Capture(f)) {
+    const core::Frame want = RandomFrame(n, 11);
+    EXPECT_EQ(cv::norm(f.bgr, want.bgr, cv::NORM_INF), 0.0) << format << " frame " << n;
+    EXPECT_EQ(f.index, want.index);
+    EXPECT_EQ(f.time_s, want.time_s);
+    EXPECT_EQ(f.pan_rad, want.pan_rad);
+    EXPECT_EQ(f.tilt_rad, want.tilt_rad);
+    EXPECT_EQ(f.exposure_s, want.exposure_s);
+    EXPECT_EQ(f.gain, want.gain);
+    EXPECT_EQ(f.laser_on, want.laser_on);
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, PngRoundTripIsExact) { ExpectRoundTrip("png"); }
+TEST(RecordingTest, ExrRoundTripKeepsEvery8BitLevel) { ExpectRoundTrip("exr"); }
+
+TEST(RecordingTest, TruncatedLastLineIsSkippedButBadMiddleLineIsAnError) {
+  const fs::path dir = FreshDir("trunc");
+  {
+    RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48));
+    for (int i = 0; i < 3; ++i) w.Write(RandomFrame(i, 5));
+  }
+  const fs::path index = dir / "frames.jsonl";
+  {
+    std::ofstream out(index, std::ios::app);
+    out << R"({"frame":3,"file":"frame_00)";  // the writer died mid-line
+  }
+  Recording rec = ReadRecording(dir.string());
+  EXPECT_EQ(rec.frames.size(), 3u);
+  ASSERT_EQ(rec.warnings.size(), 1u);
+  EXPECT_NE(rec.warnings[0].find("frames.jsonl:4: skipped truncated last line"), std::string::npos)
+      << rec.warnings[0];
+  // The same cut line in the middle is corruption, reported with file and line.
+  {
+    std::ofstream out(index, std::ios::app);
+    out << "\n" << FormatFrameRecord({3, "frame_000002.png", 0.3}) << "\n";
+  }
+  try {
+    ReadRecording(dir.string());
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("frames.jsonl:4: not a JSON object"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, KilledRecorderLeavesEveryListedFrameReadable) {
+  const fs::path dir = FreshDir("kill");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The recorder: writes frames until killed.
+    RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48));
+    for (std::int64_t i = 0;; ++i) w.Write(RandomFrame(i, 99));
+  }
+  // Kill it mid-stream, once at least 20 lines are there.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::ifstream in(dir / "frames.jsonl");
+    std::string line;
+    int lines = 0;
+    while (std::getline(in, line)) ++lines;
+    if (lines >= 20) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  Replay replay(dir.string());
+  ASSERT_GE(replay.recording().frames.size(), 20u);
+  core::Frame f;
+  std::int64_t n = 0;
+  while (replay.Capture(f)) {
+    EXPECT_EQ(cv::norm(f.bgr, RandomFrame(n, 99).bgr, cv::NORM_INF), 0.0) << "frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(static_cast<std::size_t>(n), replay.recording().frames.size());
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, ReplayRefusesToRewriteHistory) {
+  const fs::path dir = FreshDir("cmd");
+  {
+    RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48));
+    w.Write(RandomFrame(0, 1));  // laser on, pan 0, tilt -0.25
+    w.Write(RandomFrame(1, 1));  // laser off
+  }
+  Replay replay(dir.string());
+  EXPECT_TRUE(replay.SetLaser(true).ok);
+  EXPECT_TRUE(replay.SetPanTilt(0.0, -0.25).ok);
+  const core::Status s = replay.SetPanTilt(0.5, 0.0);
+  EXPECT_EQ(s.message, "replay: the recording was taken at other pan/tilt angles at frame 0");
+  core::Frame f;
+  ASSERT_TRUE(replay.Capture(f));
+  EXPECT_EQ(replay.SetLaser(true).message, "replay: the recording has the laser off at frame 1");
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, WriterRefusesAnExistingRecordingAndBadFormat) {
+  const fs::path dir = FreshDir("twice");
+  { RecordingWriter w(dir.string(), core::DefaultCalibration()); }
+  EXPECT_THROW(RecordingWriter(dir.string(), core::DefaultCalibration()), std::runtime_error);
+  EXPECT_THROW(RecordingWriter((dir / "x").string(), core::DefaultCalibration(), "jpg"),
+               std::runtime_error);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace roughscan::hw
