@@ -20,6 +20,9 @@ constexpr int kDr[6] = {0, 1, 1, 0, -1, -1};
 // The 12 adjacencies inside an island: centre (0) to ring (1..6), ring k to ring k+1.
 constexpr int kEdgeA[12] = {0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6};
 constexpr int kEdgeB[12] = {1, 2, 3, 4, 5, 6, 2, 3, 4, 5, 6, 1};
+// Direction from sub-island kEdgeA to kEdgeB: centre to ring k is D[k]; ring k to ring
+// k + 1 is D[k + 1] - D[k] = D[k + 2].
+constexpr int kEdgeDir[12] = {0, 1, 2, 3, 4, 5, 2, 3, 4, 5, 0, 1};
 
 // Parent slot of an element at island position p (0 centre, 1..6 ring): an element in the
 // ring of island X at direction k is at direction k + 3 in the neighbour island X + D[k],
@@ -28,13 +31,6 @@ constexpr int SlotOfPosition(int p) { return p == 0 ? 0 : ((p - 1) < 3 ? 0 : 1);
 
 int FloorDiv2(int a) { return a >> 1; }       // floor(a / 2), C++20 arithmetic shift
 int CeilDiv2(int a) { return -((-a) >> 1); }  // ceil(a / 2)
-
-// Direction index k with (dq, dr) == D[k]; -1 when not a unit neighbour step.
-int DirectionOf(int dq, int dr) {
-  for (int k = 0; k < 6; ++k)
-    if (kDq[k] == dq && kDr[k] == dr) return k;
-  return -1;
-}
 
 // Small union-find over local indices.
 struct UnionFind {
@@ -81,9 +77,33 @@ struct Level {
   }
 };
 
+// Single-precision BgrToHsvFull for the per-element means (the hot path).
+cv::Vec3b BgrToHsvFullF(float b, float g, float r) {
+  const float mx = std::max(b, std::max(g, r));
+  const float mn = std::min(b, std::min(g, r));
+  const float delta = mx - mn;
+  float h = 0.0f;
+  if (delta > 1e-6f) {
+    const float k = 60.0f / delta;
+    if (mx == r) {
+      h = (g - b) * k;
+    } else if (mx == g) {
+      h = 120.0f + (b - r) * k;
+    } else {
+      h = 240.0f + (r - g) * k;
+    }
+    if (h < 0) h += 360.0f;
+  }
+  const float s = mx > 1e-6f ? 255.0f * delta / mx : 0.0f;
+  const int hi = static_cast<int>(h * (256.0f / 360.0f) + 0.5f) & 255;
+  return cv::Vec3b(static_cast<std::uint8_t>(hi),
+                   static_cast<std::uint8_t>(std::min(255.0f, s + 0.5f)),
+                   static_cast<std::uint8_t>(std::min(255.0f, mx + 0.5f)));
+}
+
 void FinishMean(CodeElement& ce) {
   const float inv = 1.0f / ce.weight;
-  const cv::Vec3b hsv = BgrToHsvFull(ce.sum_b * inv, ce.sum_g * inv, ce.sum_r * inv);
+  const cv::Vec3b hsv = BgrToHsvFullF(ce.sum_b * inv, ce.sum_g * inv, ce.sum_r * inv);
   ce.h = hsv[0];
   ce.s = hsv[1];
   ce.v = hsv[2];
@@ -214,27 +234,69 @@ void CscSegmenter::Impl::BuildLevel0(const cv::Mat& bgr) {
   L.first.assign(static_cast<std::size_t>(L.ni) * L.nj, 0);
   L.count.assign(static_cast<std::size_t>(L.ni) * L.nj, 0);
   L.ces.clear();
+  L.ces.reserve(static_cast<std::size_t>(rows) * cols / 3);
   pixel_ce.assign(static_cast<std::size_t>(rows) * cols * 2, -1);
 
   const std::uint8_t* hsv_data = hsv.ptr<std::uint8_t>(0);
   const std::uint8_t* bgr_data = bgr.ptr<std::uint8_t>(0);
+  // Island centres 2X lie on even rows (row0 is even), where the ring D[k] is at these
+  // pixel-index offsets: (1,0) +1, (0,1) +W, (-1,1) +W-1, (-1,0) -1, (0,-1) -W-1, (1,-1) -W.
+  const int ring_offset[6] = {1, cols, cols - 1, -1, -cols - 1, -cols};
   int px[7];
   int parent[7];
   int ce_of_root[7];
   for (int j = L.j0; j < L.j0 + L.nj; ++j) {
-    for (int i = L.i0; i < L.i0 + L.ni; ++i) {
+    const int centre_row = 2 * j + row0;
+    if (centre_row < -1 || centre_row > rows) continue;
+    // Centre column 2i + j + col0 must be within one pixel of the image.
+    const int i_lo = std::max(L.i0, CeilDiv2(-1 - j - col0));
+    const int i_hi = std::min(L.i0 + L.ni - 1, FloorDiv2(cols - j - col0));
+    const bool rows_inside = centre_row >= 1 && centre_row + 1 < rows;
+    for (int i = i_lo; i <= i_hi; ++i) {
+      const int centre_col = 2 * i + j + col0;
+      const bool inside = rows_inside && centre_col >= 1 && centre_col + 1 < cols;
       // The island's 7 pixels: centre 2X, ring 2X + D[k].
-      const int cq = 2 * i, cr = 2 * j;
-      int valid = 0;
-      px[0] = PixelAt(cq, cr);
-      valid += px[0] >= 0;
-      for (int k = 0; k < 6; ++k) {
-        px[k + 1] = PixelAt(cq + kDq[k], cr + kDr[k]);
-        valid += px[k + 1] >= 0;
+      int valid = 7;
+      if (inside) {
+        px[0] = centre_row * cols + centre_col;
+        for (int k = 0; k < 6; ++k) px[k + 1] = px[0] + ring_offset[k];
+      } else {
+        valid = 0;
+        px[0] = PixelAt(2 * i, 2 * j);
+        valid += px[0] >= 0;
+        for (int k = 0; k < 6; ++k) {
+          px[k + 1] = PixelAt(2 * i + kDq[k], 2 * j + kDr[k]);
+          valid += px[k + 1] >= 0;
+        }
       }
       const int island = L.Index(i, j);
       L.first[island] = static_cast<std::int32_t>(L.ces.size());
       if (valid == 0) continue;
+      // Fast path: an interior island whose centre is similar to its whole ring is one
+      // code element (every pixel is connected through the centre).
+      if (inside) {
+        const std::uint8_t* hc = hsv_data + 3 * px[0];
+        bool uniform = true;
+        for (int k = 1; k < 7 && uniform; ++k) {
+          const std::uint8_t* hk = hsv_data + 3 * px[k];
+          uniform = pixel_similar.Similar(hc[0], hc[1], hc[2], hk[0], hk[1], hk[2]);
+        }
+        if (uniform) {
+          CodeElement ce{0, 0, 0, 7.0f, 0, 0, 0, {-1, -1}, -1};
+          const int id = static_cast<int>(L.ces.size());
+          for (int p = 0; p < 7; ++p) {
+            const std::uint8_t* c = bgr_data + 3 * px[p];
+            ce.sum_b += c[0];
+            ce.sum_g += c[1];
+            ce.sum_r += c[2];
+            pixel_ce[2 * static_cast<std::size_t>(px[p]) + SlotOfPosition(p)] = id;
+          }
+          FinishMean(ce);
+          L.ces.push_back(ce);
+          L.count[island] = 1;
+          continue;
+        }
+      }
       // Connected sets of similar pixels over the 12 hexagonal adjacencies.
       for (int p = 0; p < 7; ++p) parent[p] = p;
       for (int e = 0; e < 12; ++e) {
@@ -327,7 +389,7 @@ void CscSegmenter::Impl::BuildNextLevel(int n) {
       for (int e = 0; e < 12; ++e) {
         const int a = kEdgeA[e], b = kEdgeB[e];
         if (sub_index[a] < 0 || sub_index[b] < 0) continue;
-        const int k = DirectionOf(sub_i[b] - sub_i[a], sub_j[b] - sub_j[a]);
+        const int k = kEdgeDir[e];
         const int first_a = L.first[sub_index[a]], first_b = L.first[sub_index[b]];
         ForEachOverlap(n, sub_i[a], sub_j[a], k, [&](int pa, int pb) {
           const int la = base[a] + (pa - first_a), lb = base[b] + (pb - first_b);

@@ -47,51 +47,57 @@ std::vector<Group> MakeGroups(int r, SnnVariant variant) {
   return groups;
 }
 
-// One pass over a padded image with `channels` interleaved 8-bit channels.
-template <int kChannels>
-void FilterPass(const cv::Mat& padded, int r, const std::vector<Group>& groups, bool include_centre,
-                cv::Mat& out) {
-  const int rows = out.rows;
-  const int cols = out.cols;
+// One pass over padded channel planes (each CV_8UC1 with r pixels of border), for C
+// channels and groups of G members. One fused loop per row and group that the compiler
+// vectorises: the L1 distance of every member to the centre picks the member whose
+// channels are added to the running sums (ties keep the earlier member).
+template <int C, int G>
+void FilterPass(const std::vector<cv::Mat>& planes, int r, const std::vector<Group>& groups,
+                bool include_centre, std::vector<cv::Mat>& out_planes) {
+  const int rows = out_planes[0].rows;
+  const int cols = out_planes[0].cols;
   const int count = static_cast<int>(groups.size()) + (include_centre ? 1 : 0);
-  const float inv_count = 1.0f / static_cast<float>(count);
-  // Byte offsets of every group member relative to the centre in the padded image.
-  std::vector<std::array<std::ptrdiff_t, 4>> member_offset(groups.size());
-  const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(padded.step[0]);
-  for (std::size_t k = 0; k < groups.size(); ++k) {
-    for (int m = 0; m < groups[k].size; ++m) {
-      member_offset[k][m] = groups[k].offset[m].y * step + groups[k].offset[m].x * kChannels;
-    }
-  }
-  const int group_size = groups.empty() ? 0 : groups[0].size;
+  std::vector<std::uint16_t> sum_storage(static_cast<std::size_t>(C) * cols);
+  std::uint16_t* sum[C];
+  for (int ch = 0; ch < C; ++ch) sum[ch] = sum_storage.data() + static_cast<std::size_t>(ch) * cols;
   for (int y = 0; y < rows; ++y) {
-    const std::uint8_t* centre_row = padded.ptr<std::uint8_t>(y + r) + r * kChannels;
-    std::uint8_t* out_row = out.ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
-      const std::uint8_t* c = centre_row + x * kChannels;
-      std::array<int, kChannels> sum{};
-      if (include_centre) {
-        for (int ch = 0; ch < kChannels; ++ch) sum[ch] = c[ch];
-      }
-      // In every group keep the member nearest to the centre in L1 colour distance.
-      for (std::size_t k = 0; k < member_offset.size(); ++k) {
-        const std::uint8_t* best = nullptr;
-        int best_d = 1 << 30;
-        for (int m = 0; m < group_size; ++m) {
-          const std::uint8_t* p = c + member_offset[k][m];
-          int d = 0;
-          for (int ch = 0; ch < kChannels; ++ch) d += std::abs(int(p[ch]) - int(c[ch]));
-          if (d < best_d) {
-            best_d = d;
-            best = p;
-          }
+    const std::uint8_t* centre[C];
+    for (int ch = 0; ch < C; ++ch) centre[ch] = planes[ch].ptr<std::uint8_t>(y + r) + r;
+    for (int ch = 0; ch < C; ++ch)
+      for (int x = 0; x < cols; ++x) sum[ch][x] = include_centre ? centre[ch][x] : 0;
+    for (const Group& g : groups) {
+      const std::uint8_t* member[G][C];
+      for (int m = 0; m < G; ++m)
+        for (int ch = 0; ch < C; ++ch)
+          member[m][ch] = planes[ch].ptr<std::uint8_t>(y + r + g.offset[m].y) + r + g.offset[m].x;
+      for (int x = 0; x < cols; ++x) {
+        int best_d = 0;
+        int best[C];
+        for (int ch = 0; ch < C; ++ch) {
+          const int diff = int(member[0][ch][x]) - int(centre[ch][x]);
+          best_d += diff < 0 ? -diff : diff;
+          best[ch] = member[0][ch][x];
         }
-        for (int ch = 0; ch < kChannels; ++ch) sum[ch] += best[ch];
+        for (int m = 1; m < G; ++m) {
+          int d = 0;
+          for (int ch = 0; ch < C; ++ch) {
+            const int diff = int(member[m][ch][x]) - int(centre[ch][x]);
+            d += diff < 0 ? -diff : diff;
+          }
+          const bool take = d < best_d;
+          best_d = take ? d : best_d;
+          for (int ch = 0; ch < C; ++ch) best[ch] = take ? int(member[m][ch][x]) : best[ch];
+        }
+        for (int ch = 0; ch < C; ++ch)
+          sum[ch][x] = static_cast<std::uint16_t>(sum[ch][x] + best[ch]);
       }
-      for (int ch = 0; ch < kChannels; ++ch) {
-        out_row[x * kChannels + ch] =
-            static_cast<std::uint8_t>(static_cast<float>(sum[ch]) * inv_count + 0.5f);
-      }
+    }
+    // Mean of the kept members, rounded.
+    const float inv_count = 1.0f / static_cast<float>(count);
+    for (int ch = 0; ch < C; ++ch) {
+      std::uint8_t* o = out_planes[ch].ptr<std::uint8_t>(y);
+      for (int x = 0; x < cols; ++x)
+        o[x] = static_cast<std::uint8_t>(static_cast<float>(sum[ch][x]) * inv_count + 0.5f);
     }
   }
 }
@@ -113,18 +119,23 @@ void SnnFilter(const cv::Mat& in, cv::Mat& out, const SnnOptions& options) {
 
   const int r = options.radius_px;
   const std::vector<Group> groups = MakeGroups(r, options.variant);
-  cv::Mat source = in;
-  cv::Mat padded;
+  std::vector<cv::Mat> planes, padded(in.channels()), out_planes(in.channels());
+  cv::split(in, planes);
+  for (auto& p : out_planes) p.create(in.size(), CV_8UC1);
   for (int it = 0; it < options.iterations; ++it) {
-    cv::copyMakeBorder(source, padded, r, r, r, r, cv::BORDER_REPLICATE);
-    out.create(in.size(), in.type());
+    for (int ch = 0; ch < in.channels(); ++ch)
+      cv::copyMakeBorder(it == 0 ? planes[ch] : out_planes[ch], padded[ch], r, r, r, r,
+                         cv::BORDER_REPLICATE);
+    const bool pairs = options.variant == SnnVariant::kPairwise;
     if (in.channels() == 3) {
-      FilterPass<3>(padded, r, groups, options.include_centre, out);
+      (pairs ? FilterPass<3, 2> : FilterPass<3, 4>)(padded, r, groups, options.include_centre,
+                                                    out_planes);
     } else {
-      FilterPass<1>(padded, r, groups, options.include_centre, out);
+      (pairs ? FilterPass<1, 2> : FilterPass<1, 4>)(padded, r, groups, options.include_centre,
+                                                    out_planes);
     }
-    if (it + 1 < options.iterations) source = out.clone();
   }
+  cv::merge(out_planes, out);
 }
 
 }  // namespace roughscan::core
