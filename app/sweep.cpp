@@ -83,7 +83,8 @@ std::string ValueText(const std::filesystem::path& file, const YAML::Node& node,
     for (std::size_t i = 0; i < node.size(); ++i) {
       if (!node[i].IsScalar())
         Fail(file, node[i], key, "list values must be flat lists of scalars");
-      out += (i ? ", " : "") + node[i].Scalar();
+      if (i) out += ", ";
+      out += node[i].Scalar();
     }
     return out + "]";
   }
@@ -371,10 +372,12 @@ std::string RunKey(const std::vector<SetOverride>& params, std::uint64_t seed) {
         c = '_';
       }
     }
-    slug += (slug.empty() ? "" : "__") + part;
+    if (!slug.empty()) slug += "__";
+    slug += part;
   }
   canonical += "seed=" + std::to_string(seed) + "\n";
-  slug += (slug.empty() ? "" : "__") + std::string("seed-") + std::to_string(seed);
+  if (!slug.empty()) slug += "__";
+  slug += "seed-" + std::to_string(seed);
   if (slug.size() > 80) slug.resize(80);
   return slug + "-" + Hex16(Fnv1a64(canonical));
 }

@@ -260,7 +260,10 @@ SweepTable BuildTable(const fs::path& dir, const SweepManifest& manifest) {
 std::string ToCsv(const SweepTable& table) {
   std::string out;
   auto line = [&out](const std::vector<std::string>& cells) {
-    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + CsvCell(cells[i]);
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (i) out += ',';
+      out += CsvCell(cells[i]);
+    }
     out += "\n";
   };
   line(table.columns);
