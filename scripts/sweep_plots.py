@@ -16,6 +16,11 @@ Derived metrics (computed from the report's columns when present):
   roughness.rel_error.<S>mm  = estimated_std / true_std - 1 at scale S
   roughness.abs_rel_error.<S>mm = |estimated_std / true_std - 1|
 Writes PREFIX_<metric>.png (default PREFIX: DIR/figures/sweep) and prints each path.
+
+`--threshold LEVEL` also prints, for the first metric, the smallest x-axis value whose
+seed-mean reaches LEVEL, for every combination of the other axes: the smallest grid value,
+and the crossing interpolated linearly between the last grid value below and the first at
+or above the level (in log x when the axis is drawn on a log scale).
 """
 
 import argparse
@@ -194,6 +199,44 @@ def plot_metric(manifest, rows, metric, x_axis, y_axis, out_path, contour, title
     return out_path
 
 
+def thresholds(manifest, rows, metric, x_axis, level):
+    """Lines 'other axes: smallest x with metric >= level' (see --threshold)."""
+    varying = [a for a in manifest["axes"] if len(axis_values(rows, a)) > 1]
+    x_axis = x_axis or varying[0]
+    others = [a for a in varying if a != x_axis]
+    xs = sort_values(axis_values(rows, x_axis))
+    log_x = is_log(xs)
+    stats = aggregate(rows, [x_axis] + others, metric)
+    combos = [()]
+    for a in others:
+        combos = [c + (v,) for c in combos for v in sort_values(axis_values(rows, a))]
+    lines = []
+    for combo in combos:
+        pts = [(number(x), stats[(x,) + combo][0]) for x in xs if (x,) + combo in stats]
+        label = ", ".join(f"{short(a)}={v}" for a, v in zip(others, combo)) or "all"
+        first = next((i for i, (_, m) in enumerate(pts) if m >= level), None)
+        if first is None:
+            xb, mb = max(pts, key=lambda p: p[1])
+            lines.append(f"{label}: {metric} never reaches {level:g} "
+                         f"(max {mb:.3f} at {short(x_axis)}={xb:g})")
+            continue
+        x1, m1 = pts[first]
+        if first == 0:
+            lines.append(f"{label}: {short(x_axis)} <= {x1:g} ({metric} {m1:.3f} at the "
+                         f"smallest value)")
+            continue
+        x0, m0 = pts[first - 1]
+        t = (level - m0) / (m1 - m0)
+        if log_x:
+            xc = math.exp(math.log(x0) + t * (math.log(x1) - math.log(x0)))
+        else:
+            xc = x0 + t * (x1 - x0)
+        lines.append(f"{label}: smallest {short(x_axis)} with {metric} >= {level:g}: "
+                     f"{xc:.3g} interpolated (grid: {x0:g} gives {m0:.3f}, {x1:g} gives "
+                     f"{m1:.3f})")
+    return lines
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("dir")
@@ -203,11 +246,17 @@ def main():
     p.add_argument("--out", help="output prefix (default: DIR/figures/sweep)")
     p.add_argument("--contour", type=float, help="iso-line level on heatmaps")
     p.add_argument("--title")
+    p.add_argument("--threshold", type=float,
+                   help="print the smallest x reaching this level of the first metric")
+    p.add_argument("--no-plots", action="store_true", help="only print (with --threshold)")
     args = p.parse_args()
     manifest, rows = load(args.dir)
     metrics = args.metric or [m for m in DEFAULT_METRICS if m in rows[0]]
     prefix = args.out or os.path.join(args.dir, "figures", "sweep")
-    for metric in metrics:
+    if args.threshold is not None:
+        for line in thresholds(manifest, rows, metrics[0], args.x, args.threshold):
+            print(line)
+    for metric in [] if args.no_plots else metrics:
         if metric not in rows[0]:
             sys.exit(f"sweep_plots: no column '{metric}' in {args.dir}/sweep.csv")
         safe = metric.replace(".", "_")
