@@ -21,18 +21,42 @@ target_link_libraries(roughscan_measure_verbs
   PUBLIC roughscan_core nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE opencv_imgcodecs roughscan_warnings)
 
+# roughscan_scenario: scenarios (YAML loader, --set, schema), scoring and reports. Uses
+# the sim/ config headers but not the simulator library, so its tests build fast.
+add_library(roughscan_scenario STATIC
+  scenario.cpp
+  scenario_loader.cpp
+  schema.cpp
+  scoring.cpp
+  report.cpp
+  progress.cpp
+)
+target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_scenario
+  PUBLIC roughscan_core roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE roughscan_warnings)
+target_compile_definitions(roughscan_scenario PUBLIC ROUGHSCAN_VERSION="${PROJECT_VERSION}")
+
 # roughscan_app holds everything but main() so tests can call the verbs in-process.
 add_library(roughscan_app STATIC
   verbs.cpp
+  backend.cpp
+  runner.cpp
+  verb_run.cpp
+  verb_schema.cpp
 )
 target_include_directories(roughscan_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_app
-  PUBLIC roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC roughscan_scenario roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
-target_compile_definitions(roughscan_app PUBLIC
-  ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ROUGHSCAN_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The sweep verb (app/verb_sweep.cpp) on roughscan_sweep.
+target_sources(roughscan_app PRIVATE verb_sweep.cpp)
+target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
 add_executable(roughscan main.cpp)
 target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)
 install(TARGETS roughscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/figures.py
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/scripts)

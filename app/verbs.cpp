@@ -18,6 +18,8 @@ int Main(int argc, char** argv) {
   // One line per verb; each verb file adds its own sub-command.
   AddRunVerb(root, action);
   AddAnalyzeVerb(root, action);
+  AddSweepVerb(root, action);
+  AddSchemaVerb(root, action);
 
   try {
     root.parse(argc, argv);

@@ -27,6 +27,8 @@ using VerbAction = std::function<int()>;
 // Each registers a sub-command on `root` whose callback stores its action in `action`.
 void AddRunVerb(CLI::App& root, VerbAction& action);
 void AddAnalyzeVerb(CLI::App& root, VerbAction& action);
+void AddSweepVerb(CLI::App& root, VerbAction& action);
+void AddSchemaVerb(CLI::App& root, VerbAction& action);
 
 // Parses argv and runs the chosen verb; returns the process exit code.
 int Main(int argc, char** argv);

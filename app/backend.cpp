@@ -1,0 +1,55 @@
+#include "app/backend.hpp"
+
+#include <exception>
+
+#include "app/verbs.hpp"
+
+namespace roughscan::app {
+
+core::Calibration CalibrationFor(const Scenario& scenario) {
+  const auto& camera = scenario.sensor.camera;
+  if (scenario.sensor.calibration.empty())
+    return core::DefaultCalibration(camera.width_px, camera.height_px, camera.focal_px,
+                                    scenario.sensor.laser.stripes);
+  // A calibration file: its camera must be the scenario's camera.
+  core::Calibration calibration;
+  try {
+    calibration = core::LoadCalibration(scenario.sensor.calibration);
+    calibration.Validate();
+  } catch (const std::exception& e) {
+    throw InputError(scenario.source.Where("sensor.calibration") +
+                     ": key 'sensor.calibration' cannot be used: " + e.what());
+  }
+  if (calibration.camera.width_px != camera.width_px ||
+      calibration.camera.height_px != camera.height_px)
+    throw InputError(
+        scenario.source.Where("sensor.calibration") + ": key 'sensor.calibration' describes a " +
+        std::to_string(calibration.camera.width_px) + "x" +
+        std::to_string(calibration.camera.height_px) + " px camera but sensor.camera is " +
+        std::to_string(camera.width_px) + "x" + std::to_string(camera.height_px) + " px");
+  if (static_cast<int>(calibration.lasers.size()) != scenario.sensor.laser.stripes)
+    throw InputError(scenario.source.Where("sensor.calibration") +
+                     ": key 'sensor.calibration' has " + std::to_string(calibration.lasers.size()) +
+                     " laser planes but sensor.laser.stripes is " +
+                     std::to_string(scenario.sensor.laser.stripes));
+  return calibration;
+}
+
+Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration) {
+  Backend backend;
+  backend.name = scenario.backend;
+  // The simulator: an immutable world from the terrain, and one run's simulator on it.
+  if (scenario.backend == "sim") {
+    backend.world = sim::World::Build(scenario.terrain, scenario.seed);
+    auto simulator = std::make_shared<sim::Simulator>(backend.world, scenario.ToSimConfig(),
+                                                      calibration, scenario.seed);
+    backend.simulator = simulator.get();
+    backend.platform = simulator.get();
+    backend.head = std::move(simulator);
+    return backend;
+  }
+  throw InputError(scenario.source.Where("backend") + ": key 'backend' value '" + scenario.backend +
+                   "' is not available in this build (available: sim)");
+}
+
+}  // namespace roughscan::app

@@ -1,0 +1,34 @@
+// The one place where a backend is chosen (DESIGN.md §2): the scenario's `backend` key (or
+// --backend) picks what produces frames. The core only sees core::SensorHead and
+// core::Platform; the run loop also gets the simulator when there is one, for the ground
+// truth only a simulator can know.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "app/scenario.hpp"
+#include "core/calibration.hpp"
+#include "core/sensor_head.hpp"
+#include "sim/simulator.hpp"
+
+namespace roughscan::app {
+
+struct Backend {
+  std::string name;                         // "sim", "hw", "replay:DIR"
+  std::shared_ptr<core::SensorHead> head;   // frames, laser, pan/tilt
+  core::Platform* platform = nullptr;       // motion; null when the backend cannot move
+  sim::Simulator* simulator = nullptr;      // ground truth; null for hardware and replays
+  std::shared_ptr<const sim::World> world;  // the simulated world (sim only)
+};
+
+// The head's geometry: the calibration file when `sensor.calibration` is set, otherwise
+// the default head (core::DefaultCalibration) for the scenario's camera and stripes.
+// Throws InputError naming the scenario key when the file cannot be used.
+core::Calibration CalibrationFor(const Scenario& scenario);
+
+// Builds the backend the scenario names. Throws InputError for a backend this build does
+// not provide or bad input files, std::runtime_error when building it fails.
+Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration);
+
+}  // namespace roughscan::app

@@ -1,0 +1,40 @@
+// Progress of a long loop on stderr. On a terminal: one bar redrawn in place with rate and
+// ETA (at most 10 redraws a second); otherwise (logs, pipes, CI) a plain line every 10 %.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+namespace roughscan::app {
+
+class Progress {
+ public:
+  // `total` steps of `unit` ("frames"); `enabled` false prints nothing.
+  Progress(std::string label, std::int64_t total, std::string unit, bool enabled = true,
+           std::FILE* out = stderr);
+  // Reports that `done` steps are complete.
+  void Update(std::int64_t done);
+  // Ends the display (final line on a terminal).
+  void Finish();
+
+  // The text of one display for `done` of `total` after `elapsed_s` (for tests).
+  static std::string Line(const std::string& label, std::int64_t done, std::int64_t total,
+                          const std::string& unit, double elapsed_s, bool bar);
+
+ private:
+  std::string label_;
+  std::int64_t total_;
+  std::string unit_;
+  bool enabled_;
+  std::FILE* out_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_;
+  int last_decile_ = -1;
+  bool finished_ = false;
+  std::int64_t done_ = 0;
+};
+
+}  // namespace roughscan::app

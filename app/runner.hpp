@@ -1,0 +1,40 @@
+// One run of a scenario end to end (DESIGN.md §3): backend -> core::RoughnessPipeline per
+// frame -> ground truth (sim::Simulator::TrueProfile at the estimated lateral positions,
+// through the same core::MultiscaleVariance) -> scoring -> report.json, series.csv and
+// figures in the output folder. `roughscan run` is a thin shell around RunScenario.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+
+#include "app/report.hpp"
+#include "app/scenario.hpp"
+#include "app/scoring.hpp"
+
+namespace roughscan::app {
+
+struct RunOptions {
+  std::filesystem::path out_dir;  // where report.json, series.csv, figures/ go
+  bool figures = true;            // run scripts/figures.py when matplotlib is available
+  bool progress = true;           // progress display on stderr
+  std::FILE* summary = stdout;    // short summary (null: none)
+};
+
+struct RunOutcome {
+  Json report;
+  RunScores scores;
+  std::filesystem::path report_path;
+  std::string figures_note;  // what happened to the figures ("written to ...", "skipped: ...")
+};
+
+// Runs `scenario`; throws InputError for bad input, std::runtime_error on failure.
+RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options);
+
+// The figure script: next to an installed binary (share/roughscan/scripts/figures.py) or
+// in the source tree; empty when neither exists.
+std::filesystem::path FigureScript();
+
+// Makes OUT/figures/*.png with /usr/bin/python3 + matplotlib; returns a one-line note.
+std::string MakeFigures(const std::filesystem::path& out_dir);
+
+}  // namespace roughscan::app

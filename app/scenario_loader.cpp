@@ -1,0 +1,529 @@
+#include "app/scenario_loader.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+#include "app/verbs.hpp"
+
+namespace roughscan::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+template <class T>
+struct IsStdArray : std::false_type {};
+template <std::size_t N>
+struct IsStdArray<std::array<double, N>> : std::true_type {};
+
+// Edit distance between two keys, for "did you mean" on a misspelled key.
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string Join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+// A short rendering of a YAML node for messages: the scalar, or its kind.
+std::string Describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    default:
+      return "nothing";
+  }
+}
+
+// State shared by all readers of one load: overrides (for locations and path bases) and
+// the source map being filled.
+struct LoadContext {
+  ScenarioSource* source = nullptr;
+  std::string file_label;                          // file name used in messages
+  std::vector<const ScenarioOverride*> overrides;  // applied to the document
+
+  // The override that wrote `key` (the key itself or an enclosing one), if any.
+  const ScenarioOverride* OverrideOf(const std::string& key) const {
+    const ScenarioOverride* found = nullptr;
+    for (const auto* o : overrides)
+      if (key == o->key || key.rfind(o->key + ".", 0) == 0) found = o;
+    return found;
+  }
+
+  void Record(const std::string& key, const YAML::Mark& mark) {
+    ScenarioSource::Location loc;
+    if (const auto* o = OverrideOf(key)) {
+      loc.origin = o->origin;
+    } else {
+      loc.origin = file_label;
+      if (mark.line >= 0) {
+        loc.line = mark.line + 1;
+        loc.column = mark.column + 1;
+      }
+    }
+    source->locations[key] = loc;
+  }
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& reason) const {
+    throw InputError(source->Where(key) + ": key '" + key + "' " + reason);
+  }
+};
+
+// Reads one map of the document into a struct through its VisitFields; collects the keys
+// the struct allows so that anything else in the map is reported as unknown.
+class Reader {
+ public:
+  Reader(LoadContext& ctx, YAML::Node node, std::string prefix)
+      : ctx_(ctx), node_(std::move(node)), prefix_(std::move(prefix)) {}
+
+  template <class T>
+  void Field(std::string_view key, T& value, const core::FieldSpec& spec) {
+    allowed_.emplace_back(key);
+    const YAML::Node child = Child(key);
+    if (!child) return;
+    const std::string dotted = Dotted(key);
+    ctx_.Record(dotted, child.Mark());
+    Read(dotted, child, value, spec);
+  }
+
+  template <class S>
+  void Section(std::string_view key, S& sub, std::string_view /*doc*/) {
+    allowed_.emplace_back(key);
+    const std::string dotted = Dotted(key);
+    YAML::Node child = Child(key);
+    if (child) {
+      ctx_.Record(dotted, KeyMark(key));
+      if (!child.IsMap() && !child.IsNull()) {
+        ctx_.Record(dotted, child.Mark());
+        ctx_.Fail(dotted, "must be a map of keys, got " + Describe(child));
+      }
+    }
+    ReadStruct(dotted, child && child.IsMap() ? child : YAML::Node(), sub);
+  }
+
+  template <class S>
+  void List(std::string_view key, std::vector<S>& items, std::string_view /*doc*/) {
+    allowed_.emplace_back(key);
+    const YAML::Node child = Child(key);
+    if (!child) return;
+    const std::string dotted = Dotted(key);
+    ctx_.Record(dotted, KeyMark(key));
+    if (child.IsNull()) {
+      items.clear();
+      return;
+    }
+    if (!child.IsSequence()) ctx_.Fail(dotted, "must be a list of maps, got " + Describe(child));
+    items.clear();
+    for (std::size_t i = 0; i < child.size(); ++i) {
+      const YAML::Node element = child[i];
+      const std::string item_key = dotted + "." + std::to_string(i);
+      ctx_.Record(item_key, element.Mark());
+      if (!element.IsMap()) ctx_.Fail(item_key, "must be a map of keys, got " + Describe(element));
+      S item{};
+      ReadStruct(item_key, element, item);
+      items.push_back(std::move(item));
+    }
+  }
+
+  // Reads `node` (a map, or undefined for "all defaults") into `s`, rejects unknown and
+  // duplicate keys, then runs s.Validate() if the struct has one.
+  template <class S>
+  void ReadStruct(const std::string& dotted, const YAML::Node& node, S& s) {
+    Reader sub(ctx_, node, dotted);
+    s.VisitFields(sub);
+    sub.CheckKeys();
+    if constexpr (requires { s.Validate(); }) {
+      try {
+        s.Validate();
+      } catch (const core::ConfigError& e) {
+        // Validate names the full dotted key, or one relative to this struct.
+        std::string key = e.key();
+        if (!dotted.empty() && key != dotted && key.rfind(dotted + ".", 0) != 0)
+          key = dotted + "." + key;
+        std::string message = e.what();
+        const std::string prefix = "key '" + e.key() + "' ";
+        if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+        ctx_.Fail(key, message);
+      }
+    }
+  }
+
+  // Every key in the map must be one the struct visited, and appear once.
+  void CheckKeys() const {
+    if (!node_ || !node_.IsMap()) return;
+    std::set<std::string> seen;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const YAML::Node& key_node = it->first;
+      const std::string key = key_node.IsScalar() ? key_node.Scalar() : std::string("?");
+      const std::string dotted = Dotted(key);
+      if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
+        ctx_.Record(dotted, key_node.Mark());
+        std::string message =
+            "unknown key '" + dotted + "' (allowed here: " + Join(allowed_, ", ") + ")";
+        // Suggest the closest allowed key: a few edits away, or one starting with it.
+        std::string best;
+        std::size_t best_distance = std::max<std::size_t>(2, key.size() / 3) + 1;
+        for (const auto& a : allowed_) {
+          std::size_t d = EditDistance(key, a);
+          if (key.size() >= 3 && a.rfind(key, 0) == 0) d = std::min(d, best_distance - 1);
+          if (d < best_distance) {
+            best_distance = d;
+            best = a;
+          }
+        }
+        if (!best.empty()) message += "; did you mean '" + best + "'?";
+        throw InputError(ctx_.source->Where(dotted) + ": " + message);
+      }
+      if (!seen.insert(key).second) {
+        ctx_.Record(dotted, key_node.Mark());
+        ctx_.Fail(dotted, "appears twice in the same map");
+      }
+    }
+  }
+
+ private:
+  std::string Dotted(std::string_view key) const {
+    return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
+  }
+
+  // Where `key` itself is written in the map (sections are named by their key).
+  YAML::Mark KeyMark(std::string_view key) const {
+    for (auto it = node_.begin(); it != node_.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->first.Mark();
+    return YAML::Mark::null_mark();
+  }
+
+  YAML::Node Child(std::string_view key) const {
+    if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    for (auto it = node_.begin(); it != node_.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->second;
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+
+  // A plain (unquoted) scalar, the only kind that may stand for a number or a boolean.
+  static bool IsPlainScalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "!"; }
+
+  double ReadNumber(const std::string& dotted, const YAML::Node& node,
+                    const std::string& what) const {
+    if (!IsPlainScalar(node)) ctx_.Fail(dotted, "must be " + what + ", got " + Describe(node));
+    const std::string& s = node.Scalar();
+    if (s == ".inf" || s == "+.inf" || s == ".Inf") return HUGE_VAL;
+    if (s == "-.inf" || s == "-.Inf") return -HUGE_VAL;
+    if (s == ".nan" || s == ".NaN" || s == "nan" || s == "NaN") return std::nan("");
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+      ctx_.Fail(dotted, "must be " + what + ", got '" + s + "'");
+    return v;
+  }
+
+  void CheckNumber(const std::string& dotted, double v, const core::FieldSpec& spec,
+                   const std::string& item = "") const {
+    const std::string reason = core::CheckRange(v, spec);
+    if (!reason.empty()) ctx_.Fail(dotted, item + reason);
+  }
+
+  void CheckItems(const std::string& dotted, std::size_t n, const core::FieldSpec& spec) const {
+    if (n < spec.min_items || n > spec.max_items) {
+      std::string range = std::to_string(spec.min_items);
+      if (spec.max_items != std::numeric_limits<std::size_t>::max())
+        range += " to " + std::to_string(spec.max_items);
+      else
+        range = "at least " + range;
+      ctx_.Fail(dotted, "must have " + range + " items, got " + std::to_string(n));
+    }
+  }
+
+  // Makes a relative path absolute against the file's folder (or the working directory
+  // for an override) and requires the file to exist.
+  void ResolvePath(const std::string& dotted, std::string& value) const {
+    if (value.empty()) return;
+    fs::path p(value);
+    if (p.is_relative()) {
+      const bool from_override = ctx_.OverrideOf(dotted) != nullptr;
+      const fs::path base = from_override || ctx_.source->directory.empty()
+                                ? fs::current_path()
+                                : ctx_.source->directory;
+      p = base / p;
+    }
+    p = p.lexically_normal();
+    std::error_code ec;
+    if (!fs::exists(p, ec)) ctx_.Fail(dotted, "names a file that does not exist: " + p.string());
+    if (fs::is_directory(p, ec)) ctx_.Fail(dotted, "names a folder, not a file: " + p.string());
+    value = p.string();
+  }
+
+  template <class T>
+  void Read(const std::string& dotted, const YAML::Node& node, T& value,
+            const core::FieldSpec& spec) const {
+    if constexpr (std::is_same_v<T, bool>) {
+      const std::string s = IsPlainScalar(node) ? node.Scalar() : std::string();
+      if (s == "true" || s == "True" || s == "TRUE")
+        value = true;
+      else if (s == "false" || s == "False" || s == "FALSE")
+        value = false;
+      else
+        ctx_.Fail(dotted, "must be true or false, got " + Describe(node));
+    } else if constexpr (std::is_same_v<T, double>) {
+      const double v = ReadNumber(dotted, node, "a number");
+      CheckNumber(dotted, v, spec);
+      value = v;
+    } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+      const std::string s = IsPlainScalar(node) ? node.Scalar() : std::string();
+      errno = 0;
+      char* end = nullptr;
+      const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+      if (s.empty() || s[0] == '-' || s[0] == '+' || end != s.c_str() + s.size() || errno == ERANGE)
+        ctx_.Fail(dotted, "must be a non-negative integer below 2^64, got " + Describe(node));
+      CheckNumber(dotted, static_cast<double>(v), spec);
+      value = static_cast<std::uint64_t>(v);
+    } else if constexpr (std::is_integral_v<T>) {
+      const std::string s = IsPlainScalar(node) ? node.Scalar() : std::string();
+      errno = 0;
+      char* end = nullptr;
+      const long long v = std::strtoll(s.c_str(), &end, 10);
+      if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE ||
+          v < static_cast<long long>(std::numeric_limits<T>::min()) ||
+          v > static_cast<long long>(std::numeric_limits<T>::max()))
+        ctx_.Fail(dotted, "must be an integer, got " + Describe(node));
+      CheckNumber(dotted, static_cast<double>(v), spec);
+      value = static_cast<T>(v);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      std::string s;
+      if (node.IsScalar())
+        s = node.Scalar();
+      else if (!node.IsNull())
+        ctx_.Fail(dotted, "must be a string, got " + Describe(node));
+      const std::string reason = core::CheckChoice(s, spec);
+      if (!reason.empty()) ctx_.Fail(dotted, reason);
+      if (spec.is_path) ResolvePath(dotted, s);
+      value = std::move(s);
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      if (!node.IsSequence()) ctx_.Fail(dotted, "must be a list of numbers, got " + Describe(node));
+      CheckItems(dotted, node.size(), spec);
+      std::vector<double> v;
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        const std::string item = "item " + std::to_string(i) + " ";
+        const double x =
+            ReadNumber(dotted, node[i], "a list of numbers (item " + std::to_string(i) + ")");
+        CheckNumber(dotted, x, spec, item);
+        v.push_back(x);
+      }
+      value = std::move(v);
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      if (!node.IsSequence()) ctx_.Fail(dotted, "must be a list of strings, got " + Describe(node));
+      CheckItems(dotted, node.size(), spec);
+      std::vector<std::string> v;
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        if (!node[i].IsScalar())
+          ctx_.Fail(dotted,
+                    "item " + std::to_string(i) + " must be a string, got " + Describe(node[i]));
+        const std::string reason = core::CheckChoice(node[i].Scalar(), spec);
+        if (!reason.empty()) ctx_.Fail(dotted, "item " + std::to_string(i) + " " + reason);
+        v.push_back(node[i].Scalar());
+      }
+      value = std::move(v);
+    } else if constexpr (IsStdArray<T>::value) {
+      constexpr std::size_t n = std::tuple_size_v<T>;
+      if (!node.IsSequence() || node.size() != n)
+        ctx_.Fail(dotted, "must be a list of " + std::to_string(n) + " numbers, got " +
+                              (node.IsSequence() ? std::to_string(node.size()) + " items"
+                                                 : Describe(node)));
+      for (std::size_t i = 0; i < n; ++i) {
+        const double x =
+            ReadNumber(dotted, node[i], "a list of numbers (item " + std::to_string(i) + ")");
+        CheckNumber(dotted, x, spec, "item " + std::to_string(i) + " ");
+        value[i] = x;
+      }
+    } else {
+      static_assert(sizeof(T) == 0, "unsupported scenario field type");
+    }
+  }
+
+  LoadContext& ctx_;
+  YAML::Node node_;
+  std::string prefix_;
+  std::vector<std::string> allowed_;
+};
+
+std::vector<std::string> SplitDotted(const std::string& key) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(key);
+  while (std::getline(in, part, '.')) parts.push_back(part);
+  if (!key.empty() && key.back() == '.') parts.emplace_back();
+  return parts;
+}
+
+// Writes one override into the document tree: walks (and creates) maps along the dotted
+// path, indexes lists by number, and replaces the value at the end.
+void ApplyOverride(YAML::Node& root, const ScenarioOverride& o) {
+  const auto fail = [&](const std::string& reason) -> void {
+    throw InputError(o.origin + ": " + reason);
+  };
+  const std::vector<std::string> parts = SplitDotted(o.key);
+  if (parts.empty() ||
+      std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
+    fail("key '" + o.key + "' is not a dotted path like 'sensor.laser.power_mw'");
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    fail("key '" + o.key + "' has a malformed value '" + o.value + "': " + e.msg);
+  }
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node cur = root;
+  std::string walked;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    const bool last = i + 1 == parts.size();
+    if (cur.IsSequence()) {
+      char* end = nullptr;
+      const long index = std::strtol(part.c_str(), &end, 10);
+      if (end != part.c_str() + part.size() || index < 0 ||
+          static_cast<std::size_t>(index) >= cur.size())
+        fail("key '" + o.key + "': '" + walked + "' is a list of " + std::to_string(cur.size()) +
+             " items; '" + part + "' is not an index into it");
+      if (last) {
+        cur[static_cast<std::size_t>(index)] = value;
+        return;
+      }
+      YAML::Node next = cur[static_cast<std::size_t>(index)];
+      cur.reset(next);
+    } else {
+      if (!cur.IsMap() && !cur.IsNull())
+        fail("key '" + o.key + "': '" + walked + "' holds a value, not a section");
+      if (last) {
+        cur[part] = value;
+        return;
+      }
+      YAML::Node next = cur[part];
+      if (!next.IsDefined() || next.IsNull()) {
+        // A missing list is a list of no items; a missing section is created.
+        const std::string& following = parts[i + 1];
+        const bool index_next = std::all_of(following.begin(), following.end(),
+                                            [](char c) { return c >= '0' && c <= '9'; });
+        if (index_next)
+          fail("key '" + o.key + "': '" + walked + (walked.empty() ? "" : ".") + part +
+               "' is a list of 0 items; '" + following + "' is not an index into it");
+        cur[part] = YAML::Node(YAML::NodeType::Map);
+        next = cur[part];
+      }
+      cur.reset(next);
+    }
+    walked += (walked.empty() ? "" : ".") + part;
+  }
+}
+
+Scenario Load(const std::string& text, const fs::path& file,
+              const std::vector<ScenarioOverride>& overrides) {
+  Scenario scenario;
+  scenario.source.file = file;
+  if (!file.empty()) {
+    std::error_code ec;
+    scenario.source.directory = fs::absolute(file, ec).parent_path().lexically_normal();
+  }
+  LoadContext ctx;
+  ctx.source = &scenario.source;
+  ctx.file_label = file.empty() ? std::string("scenario") : file.string();
+
+  // Parse; a syntax error names the file, line and column of the fault.
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(ctx.file_label + ":" + std::to_string(e.mark.line + 1) + ":" +
+                     std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(ctx.file_label + ": malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap() && !(root.IsNull() && !overrides.empty()))
+    throw InputError(ctx.file_label + ":1:1: a scenario must be a map of keys, got " +
+                     Describe(root));
+
+  // Overrides edit the document, then everything is read and checked in one pass.
+  for (const auto& o : overrides) {
+    ApplyOverride(root, o);
+    ctx.overrides.push_back(&o);
+  }
+  Reader reader(ctx, YAML::Node(), "");
+  reader.ReadStruct("", root, scenario);
+
+  // replay:DIR is relative to the scenario file (or the working directory when given on
+  // the command line).
+  if (scenario.backend.rfind("replay:", 0) == 0) {
+    fs::path dir(scenario.backend.substr(7));
+    if (dir.is_relative()) {
+      const fs::path base = ctx.OverrideOf("backend") || scenario.source.directory.empty()
+                                ? fs::current_path()
+                                : scenario.source.directory;
+      dir = (base / dir).lexically_normal();
+    }
+    scenario.backend = "replay:" + dir.string();
+  }
+  return scenario;
+}
+
+}  // namespace
+
+ScenarioOverride ParseSetArgument(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + text + ": expected KEY=VALUE with a dotted key, e.g. " +
+                     "lighting.sun.irradiance_w_m2=800");
+  return {text.substr(0, eq), text.substr(eq + 1), "--set " + text};
+}
+
+Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot open the scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return Load(text.str(), file, overrides);
+}
+
+Scenario LoadScenarioFromText(const std::string& text, const fs::path& file,
+                              const std::vector<ScenarioOverride>& overrides) {
+  return Load(text, file, overrides);
+}
+
+void CheckOverride(const ScenarioOverride& override_value) {
+  Load("{}", fs::path(), {override_value});
+}
+
+}  // namespace roughscan::app

@@ -1,0 +1,166 @@
+#include "app/scoring.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace roughscan::app {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth) {
+  RowScore score;
+  const std::size_t rows = truth.visible.size();
+  for (std::size_t i = 0; i < estimate.row.size(); ++i) {
+    const int row = estimate.row[i];
+    if (row < 0 || static_cast<std::size_t>(row) >= rows || !truth.visible[row]) continue;
+    ++score.visible;
+    // Detected: the stripe column is where the truth puts it.
+    const double col = i < estimate.col_px.size() ? estimate.col_px[i] : kNaN;
+    const double true_col =
+        static_cast<std::size_t>(row) < truth.col_px.size() ? truth.col_px[row] : kNaN;
+    if (std::isfinite(col) && std::isfinite(true_col) &&
+        std::abs(col - true_col) <= kDetectionTolerancePx)
+      ++score.detected;
+    // Height error of every visible row that has an estimate, right or wrong.
+    const double h = i < estimate.height_m.size() ? estimate.height_m[i] : kNaN;
+    const double true_h =
+        static_cast<std::size_t>(row) < truth.height_m.size() ? truth.height_m[row] : kNaN;
+    if (std::isfinite(h) && std::isfinite(true_h)) {
+      ++score.compared;
+      score.sum_sq_height_error_m2 += (h - true_h) * (h - true_h);
+    }
+  }
+  return score;
+}
+
+RunningMean::RunningMean(std::size_t scales, int window)
+    : window_(std::max(1, window)), mean_(scales, kNaN) {}
+
+void RunningMean::Push(std::span<const double> values) {
+  history_.emplace_back(values.begin(), values.end());
+  history_.back().resize(mean_.size(), kNaN);
+  if (static_cast<int>(history_.size()) > window_) history_.pop_front();
+  // Mean of the finite values of the window, scale by scale.
+  for (std::size_t s = 0; s < mean_.size(); ++s) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& h : history_)
+      if (std::isfinite(h[s])) {
+        sum += h[s];
+        ++n;
+      }
+    mean_[s] = n > 0 ? sum / n : kNaN;
+  }
+}
+
+double Median(std::vector<double> values) {
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+      values.end());
+  if (values.empty()) return kNaN;
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  double m = values[mid];
+  if (values.size() % 2 == 0) {
+    const double below = *std::max_element(values.begin(), values.begin() + mid);
+    m = 0.5 * (m + below);
+  }
+  return m;
+}
+
+Scorer::Scorer(std::vector<double> scales_m, int running_average_frames)
+    : scales_m_(std::move(scales_m)), true_average_(scales_m_.size(), running_average_frames) {}
+
+const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t frame, double time_s,
+                              double distance_m, std::span<const double> truth_variance_m2,
+                              const RowScore& rows, bool has_truth, double true_shift_px,
+                              std::string true_class, double core_ms, double render_ms) {
+  const std::size_t n = scales_m_.size();
+  FrameScore f;
+  f.frame = frame;
+  f.time_s = time_s;
+  f.distance_m = distance_m;
+  f.true_class = std::move(true_class);
+  f.has_measurement = result.has_measurement;
+  f.est_variance_m2.assign(n, kNaN);
+  f.avg_variance_m2.assign(n, kNaN);
+  f.true_variance_m2.assign(n, kNaN);
+  for (std::size_t s = 0; s < n; ++s) {
+    if (result.has_measurement && s < result.instant_variance_m2.size())
+      f.est_variance_m2[s] = result.instant_variance_m2[s];
+    if (s < result.average_variance_m2.size()) f.avg_variance_m2[s] = result.average_variance_m2[s];
+    if (result.has_measurement && s < truth_variance_m2.size())
+      f.true_variance_m2[s] = truth_variance_m2[s];
+  }
+  // The true running average follows the pipeline's: one push per frame it averaged.
+  if (has_truth) {
+    has_truth_ = true;
+    if (result.has_measurement) true_average_.Push(f.true_variance_m2);
+    f.true_avg_variance_m2 = true_average_.mean();
+  } else {
+    f.true_avg_variance_m2.assign(n, kNaN);
+  }
+  f.rows = rows;
+  f.motion_px = result.motion_px;
+  f.true_shift_px = has_truth ? true_shift_px : kNaN;
+  core_ms_.push_back(core_ms);
+  render_ms_.push_back(render_ms);
+  frames_.push_back(std::move(f));
+  return frames_.back();
+}
+
+RunScores Scorer::Finish() const {
+  const std::size_t n = scales_m_.size();
+  RunScores r;
+  r.scales_m = scales_m_;
+  r.has_truth = has_truth_;
+  r.estimated_std_m.assign(n, kNaN);
+  r.true_std_m.assign(n, kNaN);
+  r.relative_error.assign(n, kNaN);
+  r.paired_frames.assign(n, 0);
+  r.frames = static_cast<std::int64_t>(frames_.size());
+  // Run averages per scale: paired frames with truth, all measured frames without.
+  for (std::size_t s = 0; s < n; ++s) {
+    double est = 0.0, tru = 0.0;
+    int count = 0;
+    for (const auto& f : frames_) {
+      const double e = f.est_variance_m2[s];
+      const double t = f.true_variance_m2[s];
+      if (!std::isfinite(e) || (has_truth_ && !std::isfinite(t))) continue;
+      est += e;
+      tru += t;
+      ++count;
+    }
+    r.paired_frames[s] = count;
+    if (count == 0) continue;
+    r.estimated_std_m[s] = std::sqrt(est / count);
+    if (has_truth_) {
+      r.true_std_m[s] = std::sqrt(tru / count);
+      if (r.true_std_m[s] > 0) r.relative_error[s] = r.estimated_std_m[s] / r.true_std_m[s] - 1;
+    }
+  }
+  // Rows and frames.
+  double sum_sq = 0.0;
+  std::int64_t compared = 0;
+  for (const auto& f : frames_) {
+    if (f.has_measurement)
+      ++r.measured_frames;
+    else
+      ++r.no_measurement_frames;
+    r.visible_rows += f.rows.visible;
+    r.detected_rows += f.rows.detected;
+    compared += f.rows.compared;
+    sum_sq += f.rows.sum_sq_height_error_m2;
+  }
+  r.height_rmse_m = compared > 0 ? std::sqrt(sum_sq / compared) : kNaN;
+  r.detected_fraction =
+      r.visible_rows > 0 ? static_cast<double>(r.detected_rows) / r.visible_rows : kNaN;
+  r.core_ms_median = Median(core_ms_);
+  r.render_ms_median = Median(render_ms_);
+  return r;
+}
+
+}  // namespace roughscan::app

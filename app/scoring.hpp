@@ -1,0 +1,118 @@
+// Scores a run against the simulator's ground truth (DESIGN.md §3, §7).
+//
+// Per frame the run loop hands over the pipeline's result and, when the backend knows it,
+// the truth: the true multiscale variance (the true profile under the laser at the
+// estimated lateral positions, through the same MultiscaleVariance) and the true stripe
+// per image row. The Scorer keeps what the report and series.csv need:
+//   - roughness per scale, run-averaged: est = sqrt(mean_f v_est(f)),
+//     true = sqrt(mean_f v_true(f)), both over the frames f where both are finite at that
+//     scale (paired, so they describe the same ground); without truth, est over all
+//     measured frames;
+//   - the true running average over the same K frames as the pipeline's;
+//   - profile rows: a row is visible when the truth says the camera sees the lit point;
+//     it is detected when the estimated stripe column lies within kDetectionTolerancePx of
+//     the true one; the height RMSE is over visible rows with an estimated height;
+//   - timings: per-frame core and render wall times (medians).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/pipeline.hpp"
+#include "sim/simulator.hpp"
+
+namespace roughscan::app {
+
+// A row counts as detected when |estimated - true stripe column| <= this.
+inline constexpr double kDetectionTolerancePx = 2.0;
+
+// Row statistics of one stripe in one frame.
+struct RowScore {
+  int visible = 0;   // rows where the camera sees the lit point
+  int detected = 0;  // of those, rows with the stripe found within tolerance
+  int compared = 0;  // visible rows with an estimated height
+  double sum_sq_height_error_m2 = 0.0;
+};
+
+// Compares the estimated profile with the truth row by row (Profile::row indexes the
+// truth's per-row vectors).
+RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth);
+
+// Mean of the finite values of the last K pushes (NaN when none), per scale.
+class RunningMean {
+ public:
+  RunningMean(std::size_t scales, int window);
+  void Push(std::span<const double> values);
+  const std::vector<double>& mean() const { return mean_; }
+
+ private:
+  int window_;
+  std::deque<std::vector<double>> history_;
+  std::vector<double> mean_;
+};
+
+// What series.csv holds for one frame; variances per scale (NaN: none).
+struct FrameScore {
+  std::int64_t frame = 0;
+  double time_s = 0.0;
+  double distance_m = 0.0;  // NaN when the backend does not know it
+  std::string true_class = "unknown";
+  std::string est_class = "unknown";
+  bool has_measurement = false;
+  std::vector<double> est_variance_m2;
+  std::vector<double> avg_variance_m2;
+  std::vector<double> true_variance_m2;
+  std::vector<double> true_avg_variance_m2;
+  RowScore rows;
+  double motion_px = 0.0;
+  double true_shift_px = 0.0;  // NaN without truth
+};
+
+struct RunScores {
+  std::vector<double> scales_m;
+  std::vector<double> estimated_std_m;  // NaN where no frame measured it
+  std::vector<double> true_std_m;       // NaN without truth
+  std::vector<double> relative_error;   // est / true - 1 (NaN when either is missing)
+  std::vector<int> paired_frames;       // frames averaged per scale
+  double height_rmse_m = 0.0;           // NaN when no row was compared
+  double detected_fraction = 0.0;       // NaN when no row was visible
+  std::int64_t frames = 0;              // frames processed
+  std::int64_t measured_frames = 0;     // with a measurement
+  std::int64_t no_measurement_frames = 0;
+  bool has_truth = false;
+  std::int64_t visible_rows = 0;
+  std::int64_t detected_rows = 0;
+  double core_ms_median = 0.0;    // NaN when no frame
+  double render_ms_median = 0.0;  // NaN when no frame
+};
+
+class Scorer {
+ public:
+  Scorer(std::vector<double> scales_m, int running_average_frames);
+
+  // Adds one frame. `truth_variance_m2` is empty without truth; `rows` is the sum over
+  // stripes. Returns the frame's record (also kept for series.csv).
+  const FrameScore& Add(const core::FrameResult& result, std::int64_t frame, double time_s,
+                        double distance_m, std::span<const double> truth_variance_m2,
+                        const RowScore& rows, bool has_truth, double true_shift_px,
+                        std::string true_class, double core_ms, double render_ms);
+
+  RunScores Finish() const;
+  const std::vector<FrameScore>& frames() const { return frames_; }
+  const std::vector<double>& scales_m() const { return scales_m_; }
+
+ private:
+  std::vector<double> scales_m_;
+  RunningMean true_average_;
+  std::vector<FrameScore> frames_;
+  std::vector<double> core_ms_, render_ms_;
+  bool has_truth_ = false;
+};
+
+// Median of the values (NaN for none); `values` is reordered.
+double Median(std::vector<double> values);
+
+}  // namespace roughscan::app

@@ -1,0 +1,64 @@
+// `roughscan run SCENARIO.yaml [--out DIR] [--seed N] [--set KEY=VALUE]... [--frames N]
+//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet]` (DESIGN.md §7).
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/runner.hpp"
+#include "app/scenario_loader.hpp"
+#include "app/verbs.hpp"
+
+namespace roughscan::app {
+
+namespace {
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  std::string seed, frames, backend;
+  std::vector<std::string> sets;
+  bool no_figures = false;
+  bool quiet = false;
+};
+}  // namespace
+
+void AddRunVerb(CLI::App& root, VerbAction& action) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* run = root.add_subcommand(
+      "run", "Run a scenario and score it: writes report.json, series.csv and figures/");
+  run->add_option("scenario", args->scenario, "scenario file (YAML)")->required();
+  run->add_option("--out", args->out, "output folder (default: out/<scenario name>)");
+  run->add_option("--seed", args->seed, "seed of every random stream (overrides `seed`)");
+  run->add_option("--set", args->sets, "KEY=VALUE: set a scenario key by its dotted path")
+      ->expected(1)
+      ->take_all();
+  run->add_option("--frames", args->frames, "frames to run (overrides `frames`)");
+  run->add_option("--backend", args->backend, "sim | hw | replay:DIR (overrides `backend`)");
+  run->add_flag("--no-figures", args->no_figures, "do not make the figures");
+  run->add_flag("--quiet", args->quiet, "no progress display and no summary");
+  run->callback([args, &action] {
+    action = [args] {
+      // Overrides: --set in order, then the dedicated flags.
+      std::vector<ScenarioOverride> overrides;
+      for (const auto& s : args->sets) overrides.push_back(ParseSetArgument(s));
+      if (!args->seed.empty()) overrides.push_back({"seed", args->seed, "--seed " + args->seed});
+      if (!args->frames.empty())
+        overrides.push_back({"frames", args->frames, "--frames " + args->frames});
+      if (!args->backend.empty())
+        overrides.push_back({"backend", args->backend, "--backend " + args->backend});
+      const Scenario scenario = LoadScenario(args->scenario, overrides);
+
+      RunOptions options;
+      options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name
+                                          : std::filesystem::path(args->out);
+      options.figures = !args->no_figures;
+      options.progress = !args->quiet;
+      options.summary = args->quiet ? nullptr : stdout;
+      RunScenario(scenario, options);
+      return 0;
+    };
+  });
+}
+
+}  // namespace roughscan::app

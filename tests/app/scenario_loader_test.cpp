@@ -1,0 +1,269 @@
+// The scenario loader: every bad input is refused with one line naming file:line:column
+// and the dotted key; overrides pass the same checks; paths resolve against the file.
+#include "app/scenario_loader.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "app/verbs.hpp"
+
+namespace roughscan::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder per test, removed at the end.
+class ScenarioLoaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("roughscan_loader_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path Write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  // The message of the InputError that loading `text` (as t.yaml) throws; "" if none.
+  std::string ErrorOf(const std::string& text,
+                      const std::vector<ScenarioOverride>& overrides = {}) const {
+    try {
+      LoadScenarioFromText(text, "t.yaml", overrides);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ScenarioLoaderTest, ReadsValuesAndKeepsDefaultsElsewhere) {
+  const Scenario s = LoadScenarioFromText(
+      "name: demo\nseed: 42\nframes: 7\n"
+      "sensor:\n  camera:\n    focal_px: 500\n  laser:\n    power_mw: 2.5\n"
+      "processing:\n  scales_m: [0.02, 0.05]\n  detrend: huber\n"
+      "terrain:\n  size_m: [1.5, 0.5]\n  regions:\n    - {type: strip, surface: grass}\n",
+      "t.yaml");
+  EXPECT_EQ(s.name, "demo");
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.frames, 7);
+  EXPECT_DOUBLE_EQ(s.sensor.camera.focal_px, 500.0);
+  EXPECT_EQ(s.sensor.camera.width_px, 320);  // default kept
+  EXPECT_DOUBLE_EQ(s.sensor.laser.power_mw, 2.5);
+  EXPECT_EQ(s.processing.scales_m, (std::vector<double>{0.02, 0.05}));
+  EXPECT_EQ(s.processing.detrend, "huber");
+  EXPECT_DOUBLE_EQ(s.terrain.size_m[0], 1.5);
+  ASSERT_EQ(s.terrain.regions.size(), 1u);
+  EXPECT_EQ(s.terrain.regions[0].surface, "grass");
+  EXPECT_EQ(s.source.Where("sensor.camera.focal_px"), "t.yaml:6:15");
+  EXPECT_EQ(s.source.Where("sensor.camera.fps"), "t.yaml:5:3");  // nearest written key
+}
+
+TEST_F(ScenarioLoaderTest, UnknownKeyListsAllowedKeysAndSuggests) {
+  // The allowed list grows as sections gain keys: check its start and the suggestion.
+  const std::string e = ErrorOf("sensor:\n  camera:\n    focal: 450\n");
+  EXPECT_EQ(e.rfind("t.yaml:3:5: unknown key 'sensor.camera.focal' (allowed here: width_px, "
+                    "height_px, focal_px, fps",
+                    0),
+            0u)
+      << e;
+  EXPECT_TRUE(e.ends_with("); did you mean 'focal_px'?")) << e;
+  // Nothing close: no suggestion.
+  const std::string far = ErrorOf("lighting:\n  moon: 1\n");
+  EXPECT_EQ(far.rfind("t.yaml:2:3: unknown key 'lighting.moon' (allowed here: sun", 0), 0u) << far;
+  EXPECT_EQ(far.find("did you mean"), std::string::npos) << far;
+}
+
+TEST_F(ScenarioLoaderTest, MisspelledTopLevelKey) {
+  const std::string e = ErrorOf("name: x\nframs: 10\n");
+  EXPECT_EQ(e.rfind("t.yaml:2:1: unknown key 'frams' (allowed here: name, seed, frames, ", 0), 0u)
+      << e;
+  EXPECT_NE(e.find("did you mean 'frames'?"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioLoaderTest, WrongTypes) {
+  EXPECT_EQ(ErrorOf("frames: many\n"), "t.yaml:1:9: key 'frames' must be an integer, got 'many'");
+  EXPECT_EQ(ErrorOf("frames: 2.5\n"), "t.yaml:1:9: key 'frames' must be an integer, got '2.5'");
+  EXPECT_EQ(ErrorOf("sensor: 5\n"), "t.yaml:1:9: key 'sensor' must be a map of keys, got '5'");
+  EXPECT_EQ(ErrorOf("sensor:\n  laser:\n    power_mw: \"3\"\n"),
+            "t.yaml:3:15: key 'sensor.laser.power_mw' must be a number, got '3'");
+  EXPECT_EQ(ErrorOf("processing:\n  scales_m: 0.1\n"),
+            "t.yaml:2:13: key 'processing.scales_m' must be a list of numbers, got '0.1'");
+  EXPECT_EQ(ErrorOf("processing:\n  reject_weak_rows: maybe\n"),
+            "t.yaml:2:21: key 'processing.reject_weak_rows' must be true or false, got 'maybe'");
+  EXPECT_EQ(ErrorOf("terrain:\n  size_m: [1, 2, 3]\n"),
+            "t.yaml:2:11: key 'terrain.size_m' must be a list of 2 numbers, got 3 items");
+  EXPECT_EQ(ErrorOf("seed: -3\n"),
+            "t.yaml:1:7: key 'seed' must be a non-negative integer below 2^64, got '-3'");
+}
+
+TEST_F(ScenarioLoaderTest, OutOfRangeValues) {
+  EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    focal_px: -450\n"),
+            "t.yaml:3:15: key 'sensor.camera.focal_px' must be > 0 and <= 100000, got -450");
+  EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    focal_px: .nan\n"),
+            "t.yaml:3:15: key 'sensor.camera.focal_px' must be a finite number, got nan");
+  EXPECT_EQ(ErrorOf("processing:\n  scales_m: [0.02, -0.05]\n"),
+            "t.yaml:2:13: key 'processing.scales_m' item 1 must be > 0 and <= 10, got -0.05");
+  EXPECT_EQ(ErrorOf("processing:\n  detrend: median\n"),
+            "t.yaml:2:12: key 'processing.detrend' must be one of {ls,huber,tukey,theil-sen}, "
+            "got 'median'");
+  EXPECT_EQ(ErrorOf("backend: cloud\n"),
+            "t.yaml:1:10: key 'backend' must be one of {sim,hw,replay:*}, got 'cloud'");
+}
+
+TEST_F(ScenarioLoaderTest, CrossFieldRulesNameTheKey) {
+  // ProcessingConfig::Validate.
+  EXPECT_EQ(ErrorOf("processing:\n  scales_m: [0.05, 0.02]\n"),
+            "t.yaml:2:13: key 'processing.scales_m' must be strictly increasing");
+  // Scenario::Validate, key absent from the file: the nearest enclosing key is named.
+  EXPECT_EQ(ErrorOf("terrain:\n  base:\n    type: heightmap\n"),
+            "t.yaml:2:3: key 'terrain.base.file' must name an image when terrain.base.type is "
+            "'heightmap'");
+  EXPECT_EQ(ErrorOf("terrain:\n  regions:\n    - {x_from_m: 0.8, x_to_m: 0.5}\n"),
+            "t.yaml:3:31: key 'terrain.regions.0.x_to_m' must be greater than x_from_m "
+            "(0.800000), got 0.500000");
+}
+
+TEST_F(ScenarioLoaderTest, UnknownKeyInsideAListItem) {
+  EXPECT_EQ(ErrorOf("terrain:\n  regions:\n    - type: strip\n      colour: red\n"),
+            "t.yaml:4:7: unknown key 'terrain.regions.0.colour' (allowed here: type, surface, "
+            "x_from_m, x_to_m, width_m, amplitude_m, wavelength_m, center_m, radius_m)");
+}
+
+TEST_F(ScenarioLoaderTest, DuplicateKey) {
+  EXPECT_EQ(ErrorOf("frames: 3\nframes: 4\n"),
+            "t.yaml:2:1: key 'frames' appears twice in the same map");
+}
+
+TEST_F(ScenarioLoaderTest, MalformedYaml) {
+  const std::string e = ErrorOf("name: x\nsensor: [1, 2\n");
+  EXPECT_EQ(e.rfind("t.yaml:3:1: malformed YAML: ", 0), 0u) << e;
+  EXPECT_EQ(ErrorOf("- 1\n- 2\n"), "t.yaml:1:1: a scenario must be a map of keys, got a list");
+  EXPECT_EQ(ErrorOf(""), "t.yaml:1:1: a scenario must be a map of keys, got nothing (null)");
+}
+
+TEST_F(ScenarioLoaderTest, MissingCalibrationAndHeightmapFiles) {
+  const fs::path file = Write("s.yaml", "sensor:\n  calibration: nothere.yaml\n");
+  try {
+    LoadScenario(file);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              file.string() + ":2:16: key 'sensor.calibration' names a file that does not exist: " +
+                  (dir_ / "nothere.yaml").string());
+  }
+  const fs::path map = Write("m.yaml", "terrain:\n  base: {type: heightmap, file: h.exr}\n");
+  try {
+    LoadScenario(map);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              map.string() + ":2:33: key 'terrain.base.file' names a file that does not exist: " +
+                  (dir_ / "h.exr").string());
+  }
+  const fs::path missing = dir_ / "absent.yaml";
+  try {
+    LoadScenario(missing);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), missing.string() + ": cannot open the scenario file");
+  }
+}
+
+TEST_F(ScenarioLoaderTest, RelativePathsResolveAgainstTheScenarioFolder) {
+  fs::create_directories(dir_ / "cal");
+  Write("cal/head.yaml", "%YAML:1.0\n");
+  fs::create_directories(dir_ / "sub");
+  const fs::path file =
+      Write("sub/s.yaml", "sensor:\n  calibration: ../cal/head.yaml\nbackend: replay:rec\n");
+  const Scenario s = LoadScenario(file);
+  EXPECT_EQ(s.sensor.calibration, (dir_ / "cal" / "head.yaml").string());
+  EXPECT_EQ(s.backend, "replay:" + (dir_ / "sub" / "rec").string());
+  EXPECT_EQ(s.source.directory, dir_ / "sub");
+}
+
+TEST_F(ScenarioLoaderTest, SetOverridesWithTheSameChecks) {
+  const Scenario s = LoadScenarioFromText(
+      "name: x\nterrain:\n  regions:\n    - {surface: grass}\n", "t.yaml",
+      {ParseSetArgument("lighting.sun.irradiance_w_m2=800"),
+       ParseSetArgument("processing.scales_m=[0.02, 0.1]"),
+       ParseSetArgument("terrain.regions.0.surface=gravel"), ParseSetArgument("name=other")});
+  EXPECT_DOUBLE_EQ(s.lighting.sun.irradiance_w_m2, 800.0);
+  EXPECT_EQ(s.processing.scales_m, (std::vector<double>{0.02, 0.1}));
+  EXPECT_EQ(s.terrain.regions[0].surface, "gravel");
+  EXPECT_EQ(s.name, "other");
+  EXPECT_EQ(s.source.Where("lighting.sun.irradiance_w_m2"),
+            "--set lighting.sun.irradiance_w_m2=800");
+
+  const std::string unknown = ErrorOf("name: x\n", {ParseSetArgument("sensor.camera.focal=3")});
+  EXPECT_EQ(unknown.rfind("--set sensor.camera.focal=3: unknown key 'sensor.camera.focal' "
+                          "(allowed here: width_px, height_px, focal_px, fps",
+                          0),
+            0u)
+      << unknown;
+  EXPECT_TRUE(unknown.ends_with("); did you mean 'focal_px'?")) << unknown;
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("sensor.laser.power_mw=-1")}),
+            "--set sensor.laser.power_mw=-1: key 'sensor.laser.power_mw' must be > 0 and <= "
+            "10000, got -1");
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("frames=abc")}),
+            "--set frames=abc: key 'frames' must be an integer, got 'abc'");
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("name.first=a")}),
+            "--set name.first=a: key 'name.first': 'name' holds a value, not a section");
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("terrain.regions.3.surface=dirt")}),
+            "--set terrain.regions.3.surface=dirt: key 'terrain.regions.3.surface': "
+            "'terrain.regions' is a list of 0 items; '3' is not an index into it");
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("sensor..fps=3")}),
+            "--set sensor..fps=3: key 'sensor..fps' is not a dotted path like "
+            "'sensor.laser.power_mw'");
+  const std::string bad_value = ErrorOf("name: x\n", {ParseSetArgument("processing.scales_m=[1,")});
+  EXPECT_EQ(bad_value.rfind("--set processing.scales_m=[1,: key 'processing.scales_m' has a "
+                            "malformed value '[1,': ",
+                            0),
+            0u)
+      << bad_value;
+  try {
+    ParseSetArgument("frames");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--set frames: expected KEY=VALUE with a dotted key, e.g. "
+              "lighting.sun.irradiance_w_m2=800");
+  }
+}
+
+TEST_F(ScenarioLoaderTest, SeedOverrideAndCheckOverride) {
+  const Scenario s = LoadScenarioFromText("seed: 3\n", "t.yaml", {{"seed", "99", "--seed 99"}});
+  EXPECT_EQ(s.seed, 99u);
+  EXPECT_EQ(ErrorOf("seed: 3\n", {{"seed", "x", "--seed x"}}),
+            "--seed x: key 'seed' must be a non-negative integer below 2^64, got 'x'");
+  EXPECT_NO_THROW(CheckOverride({"platform.speed_m_s", "0.2", "axis"}));
+  try {
+    CheckOverride({"platform.speed_m_s", "-1", "axis platform.speed_m_s"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "axis platform.speed_m_s: key 'platform.speed_m_s' must be >= 0 and <= 10, got -1");
+  }
+}
+
+TEST_F(ScenarioLoaderTest, ShippedScenariosLoad) {
+  for (const auto& entry : fs::directory_iterator(fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(LoadScenario(entry.path()));
+  }
+}
+
+}  // namespace
+}  // namespace roughscan::app

@@ -1,0 +1,106 @@
+// Scoring against ground truth: row detection and height error, the true running
+// average, paired run averages, medians — each against values worked out by hand.
+#include "app/scoring.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace roughscan::app {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TEST(ScoringTest, RowsVisibleDetectedAndHeightError) {
+  // Five image rows; row 3 is occluded, row 4 has no estimate.
+  sim::StripeTruth truth;
+  truth.visible = {1, 1, 1, 0, 1};
+  truth.col_px = {100, 101, 102, kNaN, 104};
+  truth.height_m = {0.001, 0.002, 0.003, kNaN, 0.005};
+  core::Profile estimate;
+  estimate.row = {0, 1, 2, 3, 4};
+  estimate.col_px = {100.5, 104.0, 102.0, 50.0, kNaN};  // row 1 is 3 px off: not detected
+  estimate.height_m = {0.0012, 0.0050, 0.0030, 0.02, kNaN};
+  const RowScore s = ScoreRows(estimate, truth);
+  EXPECT_EQ(s.visible, 4);
+  EXPECT_EQ(s.detected, 2);
+  EXPECT_EQ(s.compared, 3);
+  EXPECT_NEAR(s.sum_sq_height_error_m2, 0.0002 * 0.0002 + 0.003 * 0.003, 1e-15);
+}
+
+TEST(ScoringTest, RunningMeanSkipsNaNAndForgetsOldFrames) {
+  RunningMean mean(2, 3);
+  const double a[] = {1.0, kNaN}, b[] = {2.0, 4.0}, c[] = {3.0, kNaN}, d[] = {6.0, kNaN};
+  mean.Push(a);
+  EXPECT_DOUBLE_EQ(mean.mean()[0], 1.0);
+  EXPECT_TRUE(std::isnan(mean.mean()[1]));
+  mean.Push(b);
+  mean.Push(c);
+  EXPECT_DOUBLE_EQ(mean.mean()[0], 2.0);
+  EXPECT_DOUBLE_EQ(mean.mean()[1], 4.0);
+  mean.Push(d);  // `a` leaves the window
+  EXPECT_DOUBLE_EQ(mean.mean()[0], (2.0 + 3.0 + 6.0) / 3);
+  EXPECT_DOUBLE_EQ(mean.mean()[1], 4.0);
+}
+
+TEST(ScoringTest, RunAveragesArePairedAndCountNoMeasurementFrames) {
+  Scorer scorer({0.02, 0.1}, 2);
+  core::FrameResult none;  // the first frame: no measurement
+  none.has_measurement = false;
+  scorer.Add(none, 0, 0.0, 0.0, {}, {}, true, 0.0, "dirt", 0.2, 5.0);
+  core::FrameResult m;
+  m.has_measurement = true;
+  m.instant_variance_m2 = {4e-6, 9e-6};
+  m.average_variance_m2 = {4e-6, 9e-6};
+  const double t1[] = {1e-6, 4e-6};
+  RowScore rows{10, 9, 10, 10 * 1e-8};
+  scorer.Add(m, 1, 0.1, 0.01, t1, rows, true, 1.5, "dirt", 0.4, 7.0);
+  m.instant_variance_m2 = {16e-6, 1e-6};
+  const double t2[] = {9e-6, kNaN};  // truth missing at 100 mm: this frame is not paired there
+  scorer.Add(m, 2, 0.2, 0.02, t2, rows, true, 1.5, "dirt", 0.3, 6.0);
+  const RunScores r = scorer.Finish();
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.measured_frames, 2);
+  EXPECT_EQ(r.no_measurement_frames, 1);
+  EXPECT_EQ(r.paired_frames, (std::vector<int>{2, 1}));
+  EXPECT_NEAR(r.estimated_std_m[0], std::sqrt(10e-6), 1e-15);
+  EXPECT_NEAR(r.true_std_m[0], std::sqrt(5e-6), 1e-15);
+  EXPECT_NEAR(r.relative_error[0], std::sqrt(2.0) - 1, 1e-12);
+  EXPECT_NEAR(r.estimated_std_m[1], 3e-3, 1e-15);
+  EXPECT_NEAR(r.true_std_m[1], 2e-3, 1e-15);
+  EXPECT_NEAR(r.height_rmse_m, 1e-4, 1e-15);
+  EXPECT_NEAR(r.detected_fraction, 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(r.core_ms_median, 0.3);
+  EXPECT_DOUBLE_EQ(r.render_ms_median, 6.0);
+  // The true running average over K = 2 measured frames.
+  const auto& last = scorer.frames().back();
+  EXPECT_NEAR(last.true_avg_variance_m2[0], 5e-6, 1e-18);
+  EXPECT_NEAR(last.true_avg_variance_m2[1], 4e-6, 1e-18);
+  EXPECT_TRUE(std::isnan(scorer.frames().front().est_variance_m2[0]));
+}
+
+TEST(ScoringTest, WithoutTruthOnlyTheEstimate) {
+  Scorer scorer({0.05}, 20);
+  core::FrameResult m;
+  m.has_measurement = true;
+  m.instant_variance_m2 = {4e-6};
+  scorer.Add(m, 0, 0.0, kNaN, {}, {}, false, kNaN, "unknown", 0.1, 1.0);
+  const RunScores r = scorer.Finish();
+  EXPECT_FALSE(r.has_truth);
+  EXPECT_NEAR(r.estimated_std_m[0], 2e-3, 1e-15);
+  EXPECT_TRUE(std::isnan(r.true_std_m[0]));
+  EXPECT_TRUE(std::isnan(r.relative_error[0]));
+  EXPECT_TRUE(std::isnan(r.height_rmse_m));
+  EXPECT_TRUE(std::isnan(r.detected_fraction));
+}
+
+TEST(ScoringTest, MedianOfFiniteValues) {
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);
+  EXPECT_DOUBLE_EQ(Median({kNaN, 5}), 5.0);
+  EXPECT_TRUE(std::isnan(Median({})));
+}
+
+}  // namespace
+}  // namespace roughscan::app
