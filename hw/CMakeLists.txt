@@ -3,7 +3,9 @@
 add_library(roughscan_hw
   auto_exposure.cpp
   camera.cpp
+  camera_calibration.cpp
   image_io.cpp
+  laser_calibration.cpp
   laser_switch.cpp
   pan_tilt_unit.cpp
   ptu_protocol.cpp

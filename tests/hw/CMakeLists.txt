@@ -9,3 +9,10 @@ roughscan_add_test(pan_tilt_unit_test SOURCES pan_tilt_unit_test.cpp LIBS roughs
 roughscan_add_test(laser_switch_test SOURCES laser_switch_test.cpp LIBS roughscan_hw util)
 roughscan_add_test(auto_exposure_test SOURCES auto_exposure_test.cpp LIBS roughscan_hw)
 roughscan_add_test(recording_test SOURCES recording_test.cpp LIBS roughscan_hw opencv_core)
+# Calibration truth tests render their images with sim/calibration_target (analytic, no
+# Embree), compiled in directly so they run even in a build without the simulator.
+roughscan_add_test(camera_calibration_test
+  SOURCES camera_calibration_test.cpp ${PROJECT_SOURCE_DIR}/sim/calibration_target.cpp LIBS roughscan_hw opencv_core)
+roughscan_add_test(laser_calibration_test
+  SOURCES laser_calibration_test.cpp ${PROJECT_SOURCE_DIR}/sim/calibration_target.cpp LIBS roughscan_hw opencv_core)
+roughscan_add_test(calibration_file_test SOURCES calibration_file_test.cpp LIBS roughscan_core yaml-cpp opencv_core)
