@@ -4,6 +4,7 @@ add_library(roughscan_hw
   auto_exposure.cpp
   camera.cpp
   camera_calibration.cpp
+  config.cpp
   image_io.cpp
   laser_calibration.cpp
   laser_switch.cpp
@@ -11,6 +12,7 @@ add_library(roughscan_hw
   ptu_protocol.cpp
   recording.cpp
   replay.cpp
+  sensor_head.cpp
   serial_port.cpp
 )
 add_library(roughscan::hw ALIAS roughscan_hw)

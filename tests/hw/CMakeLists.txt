@@ -16,3 +16,4 @@ roughscan_add_test(camera_calibration_test
 roughscan_add_test(laser_calibration_test
   SOURCES laser_calibration_test.cpp ${PROJECT_SOURCE_DIR}/sim/calibration_target.cpp LIBS roughscan_hw opencv_core)
 roughscan_add_test(calibration_file_test SOURCES calibration_file_test.cpp LIBS roughscan_core yaml-cpp opencv_core)
+roughscan_add_test(camera_test SOURCES camera_test.cpp LIBS roughscan_hw opencv_videoio opencv_core)
