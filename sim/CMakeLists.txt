@@ -1,8 +1,12 @@
 # roughscan_sim: terrain synthesis, Embree ray tracing, sensor + platform models, ground
 # truth. Embree is PRIVATE: no Embree type leaks through a public header.
 add_library(roughscan_sim
-  world.cpp
+  camera_model.cpp
+  fbm.cpp
   simulator.cpp
+  surface_models.cpp
+  terrain.cpp
+  world.cpp
 )
 add_library(roughscan::sim ALIAS roughscan_sim)
 set_target_properties(roughscan_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME roughscan_sim)

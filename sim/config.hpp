@@ -14,8 +14,8 @@ namespace roughscan::sim {
 
 // A region laid over the base surface, with its own class (ground-truth class map).
 struct RegionConfig {
-  std::string type{"strip"};      // strip | path | patch
-  std::string surface{"dirt"};    // a surface class name
+  std::string type{"strip"};    // strip | path | patch
+  std::string surface{"dirt"};  // a surface class name
   // strip: a band perpendicular to x from x_from_m to x_to_m (the robot drives along +x).
   double x_from_m{0.5};
   double x_to_m{0.8};
@@ -33,23 +33,38 @@ struct RegionConfig {
     v.Field("surface", surface,
             {.doc = "surface class inside the region",
              .choices = "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm"});
-    v.Field("x_from_m", x_from_m, {.doc = "strip: start along x", .unit = "m", .min = -1e4, .max = 1e4});
+    v.Field("x_from_m", x_from_m,
+            {.doc = "strip: start along x", .unit = "m", .min = -1e4, .max = 1e4});
     v.Field("x_to_m", x_to_m, {.doc = "strip: end along x", .unit = "m", .min = -1e4, .max = 1e4});
-    v.Field("width_m", width_m, {.doc = "path: width", .unit = "m", .min = 0, .min_exclusive = true, .max = 100});
-    v.Field("amplitude_m", amplitude_m, {.doc = "path: lateral amplitude of the winding", .unit = "m", .min = 0, .max = 100});
-    v.Field("wavelength_m", wavelength_m, {.doc = "path: wavelength of the winding", .unit = "m", .min = 0, .min_exclusive = true, .max = 1e4});
-    v.Field("center_m", center_m, {.doc = "patch: centre [x, y]", .unit = "m", .min = -1e4, .max = 1e4});
-    v.Field("radius_m", radius_m, {.doc = "patch: radius", .unit = "m", .min = 0, .min_exclusive = true, .max = 1e3});
+    v.Field("width_m", width_m,
+            {.doc = "path: width", .unit = "m", .min = 0, .min_exclusive = true, .max = 100});
+    v.Field("amplitude_m", amplitude_m,
+            {.doc = "path: lateral amplitude of the winding", .unit = "m", .min = 0, .max = 100});
+    v.Field("wavelength_m", wavelength_m,
+            {.doc = "path: wavelength of the winding",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1e4});
+    v.Field("center_m", center_m,
+            {.doc = "patch: centre [x, y]", .unit = "m", .min = -1e4, .max = 1e4});
+    v.Field("radius_m", radius_m,
+            {.doc = "patch: radius", .unit = "m", .min = 0, .min_exclusive = true, .max = 1e3});
   }
 };
 
 struct TerrainBaseConfig {
-  std::string type{"fbm"};  // smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm|heightmap
+  std::string type{
+      "fbm"};  // smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm|heightmap
   double rms_height_m{0.005};  // fbm: RMS height of the fractal field
   double hurst{0.7};           // fbm: Hurst exponent H (PSD ~ f^-(2H+2))
   std::string file;            // heightmap: single-channel image
   double cell_m{0.001};        // heightmap: ground size of one pixel
   double height_scale{1.0};    // heightmap: metres per pixel value unit
+  // fbm: correlation length xi of the spectrum C (1 + (f xi)^2)^-(H+1): self-affine
+  // (PSD ~ f^-(2H+2)) at scales below xi, flat above it, so the RMS height is that of an
+  // unbounded field and does not grow with the terrain size.
+  double correlation_length_m{1.0};
 
   template <class V>
   void VisitFields(V& v) {
@@ -60,13 +75,26 @@ struct TerrainBaseConfig {
             {.doc = "fbm: RMS height of the field", .unit = "m", .min = 0, .max = 1});
     v.Field("hurst", hurst,
             {.doc = "fbm: Hurst exponent", .min = 0, .min_exclusive = true, .max = 1});
-    v.Field("file", file,
-            {.doc = "heightmap: single-channel image (EXR, TIFF, PFM, 16-bit PNG)",
-             .is_path = true});
+    v.Field(
+        "file", file,
+        {.doc = "heightmap: single-channel image (EXR, TIFF, PFM, 16-bit PNG)", .is_path = true});
     v.Field("cell_m", cell_m,
-            {.doc = "heightmap: ground size of one pixel", .unit = "m", .min = 0, .min_exclusive = true, .max = 10});
+            {.doc = "heightmap: ground size of one pixel",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 10});
     v.Field("height_scale", height_scale,
-            {.doc = "heightmap: metres per stored unit", .unit = "m", .min = 0, .min_exclusive = true, .max = 1e4});
+            {.doc = "heightmap: metres per stored unit",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1e4});
+    v.Field("correlation_length_m", correlation_length_m,
+            {.doc = "fbm: correlation length (self-affine below it, flat spectrum above)",
+             .unit = "m",
+             .min = 0.001,
+             .max = 1e4});
   }
 };
 
@@ -75,15 +103,23 @@ struct TerrainConfig {
   std::array<double, 2> size_m{2.0, 1.0};  // [x (travel), y (lateral)]
   double resolution_m{0.001};
   std::vector<RegionConfig> regions;
+  // Terrains whose estimated memory exceeds this are refused before anything is allocated.
+  double max_memory_gb{8.0};
 
   template <class V>
   void VisitFields(V& v) {
     v.Section("base", base, "the surface everywhere outside the regions");
-    v.Field("size_m", size_m,
-            {.doc = "terrain extent [x (travel), y (lateral)]", .unit = "m", .min = 0.05, .max = 1000});
+    v.Field(
+        "size_m", size_m,
+        {.doc = "terrain extent [x (travel), y (lateral)]", .unit = "m", .min = 0.05, .max = 1000});
     v.Field("resolution_m", resolution_m,
             {.doc = "heightfield cell size", .unit = "m", .min = 0.0001, .max = 0.1});
     v.List("regions", regions, "regions with another surface class laid over the base");
+    v.Field("max_memory_gb", max_memory_gb,
+            {.doc = "refuse terrains whose estimated memory exceeds this",
+             .unit = "GB",
+             .min = 0.01,
+             .max = 4096});
   }
 };
 
@@ -92,15 +128,85 @@ struct CameraConfig {
   int height_px{240};
   double focal_px{450.0};
   double fps{10.0};
+  // Exposure: fixed exposure_s / gain, or the automatic controller (the paper's computer
+  // adjusted shutter and gain): it meters the mean of the last frame and drives it to
+  // ae_target (fraction of full scale), exposure first, then gain.
+  bool auto_exposure{true};
+  double exposure_s{0.005};    // fixed exposure, or the controller's start value
+  double gain{1.0};            // analogue gain; at gain 1 the full well maps to 255
+  double ae_target{0.45};      // controller set point, fraction of 255
+  double max_exposure_s{0.0};  // controller limit; 0: one frame period
+  double max_gain{16.0};
+  // Optics and sensor (EMVA 1288 model).
+  double f_number{2.0};
+  double pixel_pitch_m{5.6e-6};
+  double full_well_e{10000.0};
+  double read_noise_e{12.0};
+  double dark_current_e_s{50.0};
+  double ir_cut_nm{660.0};     // 50 % point of the IR-cut filter edge
+  double bandpass_nm{0.0};     // FWHM of a narrow band-pass filter at the laser; 0: none
+  bool white_balance{true};    // daylight white balance for the scene's sun and sky
+  bool bayer{false};           // RGGB mosaic + OpenCV demosaicing instead of 3 values/pixel
+  int motion_blur_samples{1};  // time samples inside the exposure
 
   template <class V>
   void VisitFields(V& v) {
     v.Field("width_px", width_px, {.doc = "image width", .unit = "px", .min = 16, .max = 8192});
     v.Field("height_px", height_px, {.doc = "image height", .unit = "px", .min = 16, .max = 8192});
     v.Field("focal_px", focal_px,
-            {.doc = "focal length (used when no calibration file is given)", .unit = "px",
-             .min = 0, .min_exclusive = true, .max = 1e5});
-    v.Field("fps", fps, {.doc = "frame rate", .unit = "1/s", .min = 0, .min_exclusive = true, .max = 1000});
+            {.doc = "focal length (used when no calibration file is given)",
+             .unit = "px",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1e5});
+    v.Field("fps", fps,
+            {.doc = "frame rate", .unit = "1/s", .min = 0, .min_exclusive = true, .max = 1000});
+    v.Field("auto_exposure", auto_exposure, {.doc = "automatic exposure and gain control"});
+    v.Field("exposure_s", exposure_s,
+            {.doc = "exposure time (fixed, or the controller's start)",
+             .unit = "s",
+             .min = 1e-6,
+             .max = 10});
+    v.Field("gain", gain,
+            {.doc = "analogue gain (fixed, or the controller's start)", .min = 1, .max = 64});
+    v.Field(
+        "ae_target", ae_target,
+        {.doc = "controller set point: mean level as a fraction of 255", .min = 0.01, .max = 0.99});
+    v.Field("max_exposure_s", max_exposure_s,
+            {.doc = "controller exposure limit; 0: one frame period",
+             .unit = "s",
+             .min = 0,
+             .max = 10});
+    v.Field("max_gain", max_gain, {.doc = "controller gain limit", .min = 1, .max = 64});
+    v.Field("f_number", f_number, {.doc = "lens f-number", .min = 0.5, .max = 64});
+    v.Field("pixel_pitch_m", pixel_pitch_m,
+            {.doc = "pixel pitch", .unit = "m", .min = 1e-7, .max = 1e-4});
+    v.Field("full_well_e", full_well_e,
+            {.doc = "full-well capacity", .unit = "e-", .min = 100, .max = 1e7});
+    v.Field("read_noise_e", read_noise_e,
+            {.doc = "read noise (std)", .unit = "e-", .min = 0, .max = 1000});
+    v.Field("dark_current_e_s", dark_current_e_s,
+            {.doc = "dark current", .unit = "e-/s", .min = 0, .max = 1e6});
+    v.Field("ir_cut_nm", ir_cut_nm,
+            {.doc = "IR-cut filter edge (50 %)", .unit = "nm", .min = 550, .max = 1100});
+    v.Field("bandpass_nm", bandpass_nm,
+            {.doc = "FWHM of a band-pass filter centred on the laser; 0: no filter",
+             .unit = "nm",
+             .min = 0,
+             .max = 400});
+    v.Field("white_balance", white_balance,
+            {.doc = "white balance for the scenario's sun and sky"});
+    v.Field("bayer", bayer, {.doc = "RGGB Bayer mosaic with OpenCV demosaicing"});
+    v.Field("motion_blur_samples", motion_blur_samples,
+            {.doc = "time samples inside the exposure (motion blur)", .min = 1, .max = 64});
+  }
+
+  // Cross-field rules; throws core::ConfigError naming the key.
+  void Validate() const {
+    if (!auto_exposure && exposure_s > 1.0 / fps)
+      throw core::ConfigError("sensor.camera.exposure_s",
+                              "must not exceed one frame period (" + std::to_string(1.0 / fps) +
+                                  " s), got " + std::to_string(exposure_s));
   }
 };
 
@@ -108,14 +214,30 @@ struct LaserConfig {
   double power_mw{1.0};
   double wavelength_nm{650.0};
   int stripes{1};
+  double fan_deg{60.0};           // full fan angle of the cylindrical lens
+  double thickness_m{0.001};      // FWHM of the Gaussian line profile
+  double stripe_spacing_m{0.03};  // default head: spacing of parallel planes along travel
 
   template <class V>
   void VisitFields(V& v) {
     v.Field("power_mw", power_mw,
-            {.doc = "optical power of each stripe", .unit = "mW", .min = 0, .min_exclusive = true, .max = 10000});
+            {.doc = "optical power of each stripe",
+             .unit = "mW",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 10000});
     v.Field("wavelength_nm", wavelength_nm,
             {.doc = "laser wavelength", .unit = "nm", .min = 380, .max = 1100});
     v.Field("stripes", stripes, {.doc = "parallel stripes", .min = 1, .max = 8});
+    v.Field("fan_deg", fan_deg,
+            {.doc = "full fan angle of the stripe", .unit = "deg", .min = 1, .max = 170});
+    v.Field("thickness_m", thickness_m,
+            {.doc = "FWHM of the Gaussian line profile", .unit = "m", .min = 1e-5, .max = 0.05});
+    v.Field("stripe_spacing_m", stripe_spacing_m,
+            {.doc = "default head: spacing of parallel stripes along travel",
+             .unit = "m",
+             .min = 0.001,
+             .max = 1});
   }
 };
 
@@ -128,9 +250,10 @@ struct SensorConfig {
   void VisitFields(V& v) {
     v.Section("camera", camera, "the colour camera");
     v.Section("laser", laser, "the laser stripe generator");
-    v.Field("calibration", calibration,
-            {.doc = "calibration YAML (path relative to the scenario file); empty: the default head",
-             .is_path = true});
+    v.Field(
+        "calibration", calibration,
+        {.doc = "calibration YAML (path relative to the scenario file); empty: the default head",
+         .is_path = true});
   }
 };
 
@@ -142,37 +265,116 @@ struct SunConfig {
   template <class V>
   void VisitFields(V& v) {
     v.Field("irradiance_w_m2", irradiance_w_m2,
-            {.doc = "direct solar irradiance on a surface facing the sun (broadband)", .unit = "W/m^2", .min = 0, .max = 1500});
-    v.Field("elevation_deg", elevation_deg, {.doc = "sun elevation above the horizon", .unit = "deg", .min = 0, .max = 90});
-    v.Field("azimuth_deg", azimuth_deg, {.doc = "sun azimuth from the world +x axis, counter-clockwise", .unit = "deg", .min = -360, .max = 360});
+            {.doc = "direct solar irradiance on a surface facing the sun (broadband)",
+             .unit = "W/m^2",
+             .min = 0,
+             .max = 1500});
+    v.Field("elevation_deg", elevation_deg,
+            {.doc = "sun elevation above the horizon", .unit = "deg", .min = 0, .max = 90});
+    v.Field("azimuth_deg", azimuth_deg,
+            {.doc = "sun azimuth from the world +x axis, counter-clockwise",
+             .unit = "deg",
+             .min = -360,
+             .max = 360});
+  }
+};
+
+struct SkyConfig {
+  double irradiance_w_m2{20.0};
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("irradiance_w_m2", irradiance_w_m2,
+            {.doc = "diffuse sky irradiance on a horizontal surface (broadband); 20: deep shade",
+             .unit = "W/m^2",
+             .min = 0,
+             .max = 1000});
   }
 };
 
 struct LightingConfig {
   SunConfig sun;
+  SkyConfig sky;
   template <class V>
   void VisitFields(V& v) {
     v.Section("sun", sun, "direct sunlight");
+    v.Section("sky", sky, "diffuse skylight (ambient)");
   }
 };
 
 struct JitterConfig {
   double vertical_std_m{0.0};
   double roll_std_deg{0.0};
+  double pitch_std_deg{0.0};
   template <class V>
   void VisitFields(V& v) {
-    v.Field("vertical_std_m", vertical_std_m, {.doc = "vertical bounce of the head (std)", .unit = "m", .min = 0, .max = 0.2});
-    v.Field("roll_std_deg", roll_std_deg, {.doc = "roll of the head (std)", .unit = "deg", .min = 0, .max = 30});
+    v.Field("vertical_std_m", vertical_std_m,
+            {.doc = "vertical bounce of the head (std)", .unit = "m", .min = 0, .max = 0.2});
+    v.Field("roll_std_deg", roll_std_deg,
+            {.doc = "roll of the head (std)", .unit = "deg", .min = 0, .max = 30});
+    v.Field("pitch_std_deg", pitch_std_deg,
+            {.doc = "pitch of the head (std)", .unit = "deg", .min = 0, .max = 30});
+  }
+};
+
+// Sinusoidal vibration of the head (motor, chassis): z += a sin(2 pi f t + phi), roll too.
+struct VibrationConfig {
+  double amplitude_m{0.0};
+  double roll_amplitude_deg{0.0};
+  double frequency_hz{15.0};
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("amplitude_m", amplitude_m,
+            {.doc = "vertical vibration amplitude", .unit = "m", .min = 0, .max = 0.1});
+    v.Field("roll_amplitude_deg", roll_amplitude_deg,
+            {.doc = "roll vibration amplitude", .unit = "deg", .min = 0, .max = 30});
+    v.Field("frequency_hz", frequency_hz,
+            {.doc = "vibration frequency", .unit = "Hz", .min = 0, .max = 1000});
   }
 };
 
 struct PlatformConfig {
   double speed_m_s{0.1};
+  // Start pose in the world (terrain x from 0 to size_x, y from -size_y/2 to size_y/2).
+  double start_x_m{0.2};
+  double start_y_m{0.0};
+  double start_heading_deg{0.0};
+  // Wheels: rigid chassis on four wheels; bounce, roll and pitch follow the terrain under
+  // them. Axles at x = front_axle_x_m and front_axle_x_m - wheelbase_m (robot frame).
+  bool follow_terrain{true};
+  double wheelbase_m{0.3};
+  double track_m{0.3};
+  double front_axle_x_m{0.0};
+  double wheel_radius_m{0.05};
   JitterConfig jitter;
+  VibrationConfig vibration;
   template <class V>
   void VisitFields(V& v) {
     v.Field("speed_m_s", speed_m_s, {.doc = "forward speed", .unit = "m/s", .min = 0, .max = 10});
+    v.Field("start_x_m", start_x_m,
+            {.doc = "start position along the terrain", .unit = "m", .min = -1e4, .max = 1e4});
+    v.Field(
+        "start_y_m", start_y_m,
+        {.doc = "start lateral position (0: centre line)", .unit = "m", .min = -1e4, .max = 1e4});
+    v.Field("start_heading_deg", start_heading_deg,
+            {.doc = "start heading from +x, counter-clockwise",
+             .unit = "deg",
+             .min = -360,
+             .max = 360});
+    v.Field("follow_terrain", follow_terrain,
+            {.doc = "bounce, roll and pitch from the wheels on the terrain"});
+    v.Field("wheelbase_m", wheelbase_m,
+            {.doc = "distance between the axles", .unit = "m", .min = 0.01, .max = 10});
+    v.Field("track_m", track_m,
+            {.doc = "distance between left and right wheels", .unit = "m", .min = 0.01, .max = 10});
+    v.Field("front_axle_x_m", front_axle_x_m,
+            {.doc = "front axle position in the robot frame", .unit = "m", .min = -10, .max = 10});
+    v.Field("wheel_radius_m", wheel_radius_m,
+            {.doc = "wheel radius (smooths the terrain under it)",
+             .unit = "m",
+             .min = 0.005,
+             .max = 2});
     v.Section("jitter", jitter, "mechanical jitter of the sensor head");
+    v.Section("vibration", vibration, "periodic vibration of the sensor head");
   }
 };
 

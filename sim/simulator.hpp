@@ -8,10 +8,14 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
 #include "core/calibration.hpp"
 #include "core/sensor_head.hpp"
 #include "core/surface_class.hpp"
 #include "sim/config.hpp"
+#include "sim/terrain.hpp"
 
 namespace roughscan::sim {
 
@@ -23,19 +27,29 @@ struct SimConfig {
   PlatformConfig platform;
 };
 
+// The default head for a sensor section: core::DefaultCalibration with the camera's size
+// and focal length and the laser's stripe count and spacing.
+core::Calibration DefaultCalibrationFor(const SensorConfig& sensor);
+
 // Terrain geometry, materials and class map, plus the ray-tracing scene. Immutable after
-// Build, so parallel runs may share one World.
+// Build, so parallel runs may share one World. World frame: x along the terrain from 0
+// to size_x (the robot drives +x), y across it from -size_y/2 to size_y/2, z up.
 class World {
  public:
   // Throws std::runtime_error (bad file, terrain too large: the message has the estimate).
   static std::shared_ptr<const World> Build(const TerrainConfig& config, std::uint64_t seed);
   ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
 
-  double HeightAt(double x_m, double y_m) const;            // heightfield surface (m)
+  const TerrainConfig& config() const;
+  const Terrain& terrain() const;
+  double HeightAt(double x_m, double y_m) const;             // heightfield surface (m)
   core::SurfaceClass ClassAt(double x_m, double y_m) const;  // ground-truth class map
-  // First hit of a world-frame ray; false when it misses. `t_max` bounds the search.
-  bool Intersect(const double origin[3], const double direction[3], double t_max,
-                 double* t_hit, double normal[3], core::SurfaceClass* surface) const;
+  // First hit of a world-frame ray; false when it misses. `t_max` bounds the search (in
+  // units of |direction|); `normal` (unit, facing the ray origin) and `surface` may be null.
+  bool Intersect(const double origin[3], const double direction[3], double t_max, double* t_hit,
+                 double normal[3], core::SurfaceClass* surface) const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }
@@ -47,19 +61,31 @@ class World {
 
 // Ground truth for the last rendered frame, per laser stripe and image row.
 struct StripeTruth {
-  std::vector<double> lateral_m;    // robot-frame y of the lit point on each row (NaN: none)
-  std::vector<double> height_m;     // robot-frame z of the lit point on each row (NaN: none)
+  std::vector<double> lateral_m;      // robot-frame y of the lit point on each row (NaN: none)
+  std::vector<double> height_m;       // robot-frame z of the lit point on each row (NaN: none)
   std::vector<std::uint8_t> lit;      // the camera ray of the stripe point is lit by the laser
   std::vector<std::uint8_t> visible;  // and the camera sees it (not occluded)
-  std::vector<double> col_px;       // true stripe column on each row (NaN when not visible)
+  std::vector<double> col_px;         // true stripe column on each row (NaN when not visible)
 };
 
 struct GroundTruth {
   std::vector<StripeTruth> stripes;
-  core::Pose2 pose;                  // true planar pose of the robot
-  double true_shift_px = 0.0;        // true image shift of the ground since the last frame
+  // Per pixel, at mid-exposure: depth along the optical axis (m, +inf where the ray
+  // misses the terrain) and the surface class (core::SurfaceClass as uint8).
+  cv::Mat depth_m;  // CV_32F
+  cv::Mat labels;   // CV_8U
+  // Poses at mid-exposure, with bounce, roll, pitch, jitter and vibration.
+  Eigen::Isometry3d world_from_robot = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  double time_s = 0.0;
+  double exposure_s = 0.0;
+  double gain = 1.0;
+  core::Pose2 pose;  // true planar pose of the robot
+  // True image shift (columns, current minus previous) of the ground point seen at the
+  // image centre in the previous frame; 0 on the first frame.
+  double true_shift_px = 0.0;
   core::SurfaceClass class_under_stripe = core::SurfaceClass::kUnknown;
-  double distance_m = 0.0;           // distance travelled since the start
+  double distance_m = 0.0;  // distance travelled since the start
 };
 
 class Simulator : public core::SensorHead, public core::Platform {
@@ -75,11 +101,16 @@ class Simulator : public core::SensorHead, public core::Platform {
   core::Status SetVelocity(double forward_m_s, double turn_rad_s) override;
   std::optional<core::Pose2> Odometry() const override;
 
+  // Moves the robot (planar pose; height and attitude follow the terrain).
+  void SetPose(const core::Pose2& pose);
+
   // Truth for the frame the last Capture returned.
   const GroundTruth& truth() const;
   // The true surface height under laser plane `stripe` at the given robot-frame lateral
-  // positions for the last frame's pose (NaN where the plane misses the terrain): the
-  // profile DESIGN.md §5 puts through the multiscale computation as ground truth.
+  // positions for the last frame's pose: the robot-frame z of the first surface a laser
+  // ray meets at that lateral position (NaN where no laser ray reaches it, e.g. in a
+  // laser shadow, or the plane misses the terrain): the profile DESIGN.md §5 puts
+  // through the multiscale computation as ground truth.
   void TrueProfile(int stripe, const std::vector<double>& lateral_m,
                    std::vector<double>& height_m) const;
 

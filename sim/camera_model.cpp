@@ -1,0 +1,197 @@
+#include "sim/camera_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/imgproc.hpp>
+
+#include "sim/random_streams.hpp"
+
+namespace roughscan::sim {
+
+namespace {
+
+// ASTM G173 direct + circumsolar, 10 nm steps from 380 nm (W/m^2/nm), read off the
+// standard's table and rounded; integrates to about 127 W/m^2 over 580-680 nm.
+constexpr double kSunFirstNm = 380.0, kSunStepNm = 10.0;
+constexpr std::array<double, 41> kSun = {
+    0.55, 0.58, 0.80, 0.93, 0.95, 0.88, 1.09, 1.22, 1.26, 1.26, 1.31, 1.27, 1.30, 1.31,
+    1.25, 1.32, 1.30, 1.32, 1.30, 1.31, 1.31, 1.24, 1.30, 1.30, 1.29, 1.24, 1.25, 1.23,
+    1.25, 1.24, 1.21, 1.02, 1.12, 1.10, 0.90, 0.98, 1.03, 1.01, 0.45, 0.97, 0.95};
+constexpr double kSunBroadbandWm2 = 900.1;  // the table's broadband total (280-4000 nm)
+// Skylight: sun spectrum x (550/l)^4 (Rayleigh), with this fraction of the broadband
+// diffuse irradiance in 380-780 nm.
+constexpr double kSkyVisibleFraction = 0.6;
+constexpr double kLensTransmission = 0.9;
+constexpr double kPlanckTimesC = 6.62607015e-34 * 2.99792458e8;  // h c (J m)
+constexpr int kNormalTableSize = 1 << 14;
+
+// Reflectance basis: hat functions at 650 (R), 550 (G), 450 nm (B), flat outside.
+double Basis(int k, double nm) {
+  const double centre = 650.0 - 100.0 * k;
+  if (k == 0 && nm >= 650.0) return 1.0;
+  if (k == 2 && nm <= 450.0) return 1.0;
+  return std::max(0.0, 1.0 - std::abs(nm - centre) / 100.0);
+}
+
+// Inverse standard normal CDF by bisection on erfc (construction time only).
+double InverseNormalCdf(double p) {
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+double SunSpectralIrradiance(double nm) {
+  const double u = (nm - kSunFirstNm) / kSunStepNm;
+  if (u < 0 || u > kSun.size() - 1) return 0.0;
+  const std::size_t i = std::min(static_cast<std::size_t>(u), kSun.size() - 2);
+  const double f = u - i;
+  return (1 - f) * kSun[i] + f * kSun[i + 1];
+}
+
+double QuantumEfficiency(int channel, double nm, double ir_cut_nm) {
+  // Peak QE, centre and width of the colour filter bands of a cheap CMOS sensor.
+  static constexpr double kPeak[3] = {0.50, 0.55, 0.45};
+  static constexpr double kCentre[3] = {615.0, 540.0, 460.0};
+  static constexpr double kSigma[3] = {40.0, 38.0, 30.0};
+  const double band =
+      kPeak[channel] * std::exp(-0.5 * std::pow((nm - kCentre[channel]) / kSigma[channel], 2));
+  const double ir_cut = 1.0 / (1.0 + std::exp((nm - ir_cut_nm) / 6.0));
+  return band * ir_cut;
+}
+
+CameraModel::CameraModel(const CameraConfig& config, double laser_wavelength_nm)
+    : config_(config), laser_nm_(laser_wavelength_nm) {
+  // Optics: a Lambertian radiance rho E / pi becomes rho E T / (4 N^2) on the sensor.
+  const double optics = kLensTransmission / (4.0 * config.f_number * config.f_number) *
+                        config.pixel_pitch_m * config.pixel_pitch_m;
+  const auto bandpass = [&](double nm) {
+    if (config.bandpass_nm <= 0) return 1.0;
+    const double x = (nm - laser_nm_) / config.bandpass_nm;
+    return 0.9 * std::exp(-4.0 * std::numbers::ln2 * x * x);
+  };
+  // Sky normalisation: the reddened spectrum's 380-780 nm integral is the visible fraction.
+  double sky_integral = 0.0;
+  for (double nm = 380.0; nm <= 780.0; nm += 1.0)
+    sky_integral += SunSpectralIrradiance(nm) * std::pow(550.0 / nm, 4);
+  const double sky_scale = kSkyVisibleFraction / sky_integral;
+  // Electron rates: integrate the spectra against QE x basis at 1 nm.
+  for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < 3; ++k) {
+      double sun = 0.0, sky = 0.0;
+      for (double nm = 380.0; nm <= 780.0; nm += 1.0) {
+        const double photons_per_joule = nm * 1e-9 / kPlanckTimesC;
+        const double w = QuantumEfficiency(c, nm, config.ir_cut_nm) * bandpass(nm) * Basis(k, nm) *
+                         photons_per_joule * optics;
+        sun += SunSpectralIrradiance(nm) / kSunBroadbandWm2 * w;
+        sky += SunSpectralIrradiance(nm) * std::pow(550.0 / nm, 4) * sky_scale * w;
+      }
+      rates_.sun[c][k] = sun;
+      rates_.sky[c][k] = sky;
+    }
+    rates_.laser[c] = QuantumEfficiency(c, laser_nm_, config.ir_cut_nm) * bandpass(laser_nm_) *
+                      laser_nm_ * 1e-9 / kPlanckTimesC * optics;
+  }
+  for (int k = 0; k < 3; ++k) rates_.laser_basis[k] = Basis(k, laser_nm_);
+
+  // Standard normal deviates by table lookup, rescaled to unit variance.
+  normal_table_.resize(kNormalTableSize);
+  double var = 0.0;
+  for (int i = 0; i < kNormalTableSize; ++i) {
+    normal_table_[i] = static_cast<float>(InverseNormalCdf((i + 0.5) / kNormalTableSize));
+    var += double(normal_table_[i]) * normal_table_[i];
+  }
+  const float scale = static_cast<float>(1.0 / std::sqrt(var / kNormalTableSize));
+  for (float& v : normal_table_) v *= scale;
+}
+
+void CameraModel::SetWhiteBalance(double sun_w_m2, double sky_w_m2) {
+  white_balance_ = {1.0, 1.0, 1.0};
+  if (!config_.white_balance) return;
+  std::array<double, 3> grey{};
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 3; ++k)
+      grey[c] += sun_w_m2 * rates_.sun[c][k] + sky_w_m2 * rates_.sky[c][k];
+  if (grey[0] <= 0 || grey[1] <= 0 || grey[2] <= 0) return;
+  for (int c = 0; c < 3; ++c) white_balance_[c] = grey[1] / grey[c];
+}
+
+void CameraModel::Expose(const std::vector<float>& rate, int width, int height, double exposure_s,
+                         double gain, std::uint64_t noise_key, cv::Mat& bgr) const {
+  const double k_dn = DnPerElectron(gain);
+  const double full_well = config_.full_well_e;
+  const double dark = config_.dark_current_e_s * exposure_s;
+  const double read = config_.read_noise_e;
+  const float* table = normal_table_.data();
+  // One electron count -> DN with noise; two table deviates from one 64-bit hash.
+  const auto sample = [&](double rate_e_s, std::uint64_t counter, int channel) {
+    const double mu = rate_e_s * exposure_s + dark;
+    const std::uint64_t bits = Mix64(noise_key ^ Mix64(counter));
+    const float n1 = table[bits & (kNormalTableSize - 1)];
+    const float n2 = table[(bits >> 20) & (kNormalTableSize - 1)];
+    double e = mu + std::sqrt(mu) * n1 + read * n2;
+    e = std::clamp(e, 0.0, full_well);
+    return static_cast<std::uint8_t>(
+        std::min(255.0, std::floor(e * k_dn * white_balance_[channel] + 0.5)));
+  };
+  if (!config_.bayer) {
+    bgr.create(height, width, CV_8UC3);
+    cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+      for (int v = rows.start; v < rows.end; ++v) {
+        auto* out = bgr.ptr<std::uint8_t>(v);
+        for (int u = 0; u < width; ++u) {
+          const std::size_t p = static_cast<std::size_t>(v) * width + u;
+          for (int c = 0; c < 3; ++c) out[3 * u + 2 - c] = sample(rate[3 * p + c], 3 * p + c, c);
+        }
+      }
+    });
+    return;
+  }
+  // RGGB mosaic: R at (even row, even column), B at (odd, odd), G elsewhere.
+  cv::Mat raw(height, width, CV_8UC1);
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      auto* out = raw.ptr<std::uint8_t>(v);
+      for (int u = 0; u < width; ++u) {
+        const int c = (v % 2 == 0) ? (u % 2 == 0 ? 0 : 1) : (u % 2 == 0 ? 1 : 2);
+        const std::size_t p = static_cast<std::size_t>(v) * width + u;
+        out[u] = sample(rate[3 * p + c], 3 * p + c, c);
+      }
+    }
+  });
+  // OpenCV names Bayer patterns by the second row: RGGB is COLOR_BayerBG2BGR.
+  cv::demosaicing(raw, bgr, cv::COLOR_BayerBG2BGR);
+}
+
+double CameraModel::PredictedMeanDn(const std::vector<float>& rate, double exposure_s,
+                                    double gain) const {
+  const double k_dn = DnPerElectron(gain);
+  const double dark = config_.dark_current_e_s * exposure_s;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < rate.size(); ++i)
+    sum += std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) * k_dn *
+                               white_balance_[i % 3]);
+  return rate.empty() ? 0.0 : sum / static_cast<double>(rate.size());
+}
+
+void CameraModel::UpdateExposure(double metered, double fps, double& exposure_s,
+                                 double& gain) const {
+  // Multiplicative step toward the set point, damped (power 0.8) and bounded (x8 per
+  // frame) so a saturated or black frame still converges.
+  const double target = config_.ae_target * 255.0;
+  const double ratio = std::clamp(target / std::max(metered, 0.5), 0.125, 8.0);
+  const double product = exposure_s * gain * std::pow(ratio, 0.8);
+  const double max_exposure =
+      config_.max_exposure_s > 0 ? std::min(config_.max_exposure_s, 1.0 / fps) : 1.0 / fps;
+  constexpr double kMinExposure = 1e-6;
+  exposure_s = std::clamp(product, kMinExposure, max_exposure);
+  gain = std::clamp(product / exposure_s, 1.0, config_.max_gain);
+}
+
+}  // namespace roughscan::sim

@@ -1,0 +1,76 @@
+// The camera as a radiometric instrument (EMVA 1288 linear model):
+//   scene  -> electrons:  mu_e = A t T_lens/(4 N^2) * integral rho(l) E(l) eta_c(l) l/(h c) dl
+//   noise:               e = mu_e + mu_d + sqrt(mu_e + mu_d) n1 + sigma_read n2,  mu_d = I_d t
+//   saturation:          e <= full well;    DN = round(K e) <= 255,  K = gain * 255 / full_well
+// with red/green/blue quantum efficiencies eta_c (Gaussian bands cut by an IR-cut edge near
+// the laser line), an optional band-pass filter centred on the laser, and spectra for
+// direct sun (ASTM G173 direct + circumsolar shape), skylight (Rayleigh-reddened sun) and
+// the monochromatic laser. Digital white-balance gains multiply the DN of each channel. Reflectance
+// spectra are the piecewise-linear curve through the surface's (B 450 nm, G 550 nm, R 650 nm)
+// albedo. Also the automatic exposure/gain controller the paper's computer ran.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sim/config.hpp"
+
+namespace roughscan::sim {
+
+// ASTM G173-like direct + circumsolar spectral irradiance (W/m^2/nm) for 900 W/m^2
+// broadband; 1.23 W/m^2/nm at 650 nm. Zero outside 380-780 nm (the camera sees nothing there).
+double SunSpectralIrradiance(double wavelength_nm);
+// Quantum efficiency of channel c (0 R, 1 G, 2 B) at a wavelength, IR cut included.
+double QuantumEfficiency(int channel, double wavelength_nm, double ir_cut_nm);
+
+// Electron rates per pixel per unit light: rgb rows are camera channels R, G, B; columns
+// the reflectance basis (R 650, G 550, B 450 nm values of the albedo).
+struct ChannelRates {
+  std::array<std::array<double, 3>, 3> sun{};  // per W/m^2 broadband direct sun on the surface
+  std::array<std::array<double, 3>, 3> sky{};  // per W/m^2 broadband sky on a horizontal plane
+  std::array<double, 3> laser{};               // per W/m^2 laser irradiance, reflectance 1
+  std::array<double, 3> laser_basis{};         // reflectance at the laser = basis . albedo
+};
+
+class CameraModel {
+ public:
+  CameraModel(const CameraConfig& config, double laser_wavelength_nm);
+
+  const ChannelRates& rates() const { return rates_; }
+  const CameraConfig& config() const { return config_; }
+  // DN per electron at a gain.
+  double DnPerElectron(double gain) const { return gain * 255.0 / config_.full_well_e; }
+
+  // Turns electron rates (3 floats per pixel, R G B, e-/s) into an 8-bit BGR image for an
+  // exposure and gain: shot, dark and read noise, full well, quantisation, optional Bayer
+  // mosaic and OpenCV demosaicing. `noise_key` selects the noise realisation (a pure
+  // function of it: same key, same image).
+  void Expose(const std::vector<float>& rate_rgb, int width, int height, double exposure_s,
+              double gain, std::uint64_t noise_key, cv::Mat& bgr) const;
+
+  // Digital white balance (the camera's processor): per-channel gains applied to DN,
+  // green = 1, chosen so a grey surface under `sun_w_m2` (on the surface) and `sky_w_m2`
+  // looks grey. Off: all 1.
+  void SetWhiteBalance(double sun_w_m2, double sky_w_m2);
+  const std::array<double, 3>& white_balance() const { return white_balance_; }
+
+  // Mean level (DN, average of the three channels) the noiseless image would have.
+  double PredictedMeanDn(const std::vector<float>& rate_rgb, double exposure_s, double gain) const;
+
+  // One step of the automatic exposure/gain controller: from the metered mean level (DN)
+  // of a frame taken at (exposure, gain), the next frame's (exposure, gain). Exposure is
+  // changed first (up to the limit), gain only when exposure is at its limit.
+  void UpdateExposure(double metered_mean_dn, double fps, double& exposure_s, double& gain) const;
+
+ private:
+  CameraConfig config_;
+  double laser_nm_;
+  ChannelRates rates_;
+  std::array<double, 3> white_balance_{1.0, 1.0, 1.0};  // R, G, B
+  std::vector<float> normal_table_;                     // inverse normal CDF at (k + 0.5) / size
+};
+
+}  // namespace roughscan::sim

@@ -1,0 +1,415 @@
+#include "sim/surface_models.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "sim/fbm.hpp"
+#include "sim/random_streams.hpp"
+
+namespace roughscan::sim {
+
+namespace {
+
+using core::SurfaceClass;
+constexpr double kPi = std::numbers::pi;
+
+// Bytes per grass blade / chip in the estimate: vertices, indices, colour, BVH nodes.
+constexpr double kBytesPerBlade = 9 * 12 + 7 * 16 + 7 * 64;
+constexpr double kBytesPerChip = 8 * 12 + 12 * 16 + 12 * 64;
+
+// Blade and chip geometry (docs/terrain.md).
+struct GrassParams {
+  double density_per_m2 = 12000;  // mown lawn: about 1.2 blades per cm^2
+  double height_min_m = 0.025, height_max_m = 0.065;
+  double width_min_m = 0.002, width_max_m = 0.004;
+  double max_lean_rad = 50.0 * kPi / 180.0;  // pliable: bent by their weight and wind
+  double dry_fraction = 0.15;
+};
+struct MulchParams {
+  double layers = 2.5;  // chips cover the ground this many times over
+  double length_min_m = 0.02, length_max_m = 0.05;
+  double width_min_m = 0.006, width_max_m = 0.018;
+  double thickness_min_m = 0.002, thickness_max_m = 0.005;
+  double max_tilt_rad = 25.0 * kPi / 180.0;
+};
+struct RockParams {
+  double diameter_min_m, diameter_max_m;
+  double flatness_min, flatness_max;  // vertical semi-axis / horizontal
+  double spacing_factor;              // jittered grid spacing / mean diameter
+};
+constexpr RockParams kGravel{0.006, 0.020, 0.35, 0.7, 0.6};
+constexpr RockParams kCoarseGravel{0.025, 0.060, 0.35, 0.6, 0.65};
+struct PaperParams {
+  double rms_m = 0.0012;         // relief of a crumpled, flattened sheet
+  double creases_per_m2 = 2500;  // one crease per 4 cm^2
+  double length_min_m = 0.01, length_max_m = 0.06;
+  double width_min_m = 0.002, width_max_m = 0.012;
+};
+const GrassParams kGrass;
+const MulchParams kMulch;
+const PaperParams kPaper;
+
+SurfaceModel MakeModel(SurfaceClass c) {
+  SurfaceModel m;
+  switch (c) {
+    case SurfaceClass::kSmooth:  // painted plywood board
+      m.ground_rms_m = 0.0002, m.ground_hurst = 0.8, m.ground_correlation_m = 0.2;
+      m.albedo_rgb = {0.55, 0.45, 0.32}, m.texture_contrast = 0.05, m.speckle = 0.01;
+      break;
+    case SurfaceClass::kDirt:  // compacted dirt path
+      m.ground_rms_m = 0.003, m.ground_hurst = 0.75, m.ground_correlation_m = 0.3;
+      m.albedo_rgb = {0.32, 0.24, 0.17}, m.texture_contrast = 0.2, m.speckle = 0.12;
+      break;
+    case SurfaceClass::kGrass:  // soil under a lawn; blades carry the colour
+      m.ground_rms_m = 0.004, m.ground_hurst = 0.7, m.ground_correlation_m = 0.3;
+      m.albedo_rgb = {0.20, 0.16, 0.11}, m.texture_contrast = 0.15, m.speckle = 0.1;
+      m.elements_per_m2 = kGrass.density_per_m2, m.bytes_per_element = kBytesPerBlade;
+      break;
+    case SurfaceClass::kMulch:
+      m.ground_rms_m = 0.003, m.ground_hurst = 0.7, m.ground_correlation_m = 0.3;
+      m.albedo_rgb = {0.16, 0.12, 0.08}, m.texture_contrast = 0.1, m.speckle = 0.1;
+      m.elements_per_m2 = kMulch.layers / (0.035 * 0.012), m.bytes_per_element = kBytesPerChip;
+      break;
+    case SurfaceClass::kGravel:
+      m.ground_rms_m = 0.0, m.albedo_rgb = {0.45, 0.43, 0.40};
+      m.texture_contrast = 0.05, m.speckle = 0.04;
+      break;
+    case SurfaceClass::kCoarseGravel:
+      m.ground_rms_m = 0.0, m.albedo_rgb = {0.48, 0.46, 0.43};
+      m.texture_contrast = 0.05, m.speckle = 0.03;
+      break;
+    case SurfaceClass::kRoughPaper:  // white printer paper
+      m.ground_rms_m = 0.0001, m.ground_hurst = 0.8, m.ground_correlation_m = 0.05;
+      m.albedo_rgb = {0.80, 0.80, 0.77}, m.texture_contrast = 0.02, m.speckle = 0.01;
+      break;
+    case SurfaceClass::kUnknown:  // fbm / heightmap: neutral soil colour
+      m.albedo_rgb = {0.30, 0.26, 0.21}, m.texture_contrast = 0.15, m.speckle = 0.06;
+      break;
+  }
+  return m;
+}
+
+std::uint8_t ToByte(double reflectance) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(reflectance * 255.0), 0L, 255L));
+}
+
+Stream StreamOf(SurfaceClass c) {
+  switch (c) {
+    case SurfaceClass::kSmooth:
+      return Stream::kTerrainSmooth;
+    case SurfaceClass::kDirt:
+      return Stream::kTerrainDirt;
+    case SurfaceClass::kGrass:
+      return Stream::kTerrainGrass;
+    case SurfaceClass::kMulch:
+      return Stream::kTerrainMulch;
+    case SurfaceClass::kGravel:
+      return Stream::kTerrainGravel;
+    case SurfaceClass::kCoarseGravel:
+      return Stream::kTerrainCoarseGravel;
+    case SurfaceClass::kRoughPaper:
+      return Stream::kTerrainRoughPaper;
+    case SurfaceClass::kUnknown:
+      break;
+  }
+  return Stream::kTerrainFbm;
+}
+
+// Ground fBm of the class, written into the masked cells; colour from texture + speckle.
+void WriteGround(SurfaceClass c, const SurfaceModel& m, const SurfaceContext& ctx,
+                 const std::vector<std::uint8_t>& mask, Terrain& t) {
+  Heightfield& h = t.height;
+  std::vector<float> ground;
+  FbmSpec spec{h.nx, h.ny, h.cell_m, m.ground_hurst, m.ground_rms_m, m.ground_correlation_m};
+  if (c == SurfaceClass::kUnknown) {
+    if (ctx.base->type == "heightmap")
+      spec.rms_m = 0.0;  // the file's relief only
+    else
+      spec.rms_m = ctx.base->rms_height_m;
+    spec.hurst = ctx.base->hurst;
+    spec.correlation_length_m = ctx.base->correlation_length_m;
+  }
+  if (spec.rms_m > 0) ground = SynthesizeFbm(spec, StreamSeed(ctx.seed, StreamOf(c), 1));
+  std::mt19937_64 rng = MakeStream(ctx.seed, StreamOf(c), 2);
+  std::normal_distribution<double> speckle(0.0, m.speckle);
+  const std::vector<float>& tex = *ctx.texture;
+  for (std::size_t k = 0; k < mask.size(); ++k) {
+    if (!mask[k]) continue;
+    if (!ground.empty()) h.z[k] += ground[k];
+    const double f = std::max(0.05, 1.0 + m.texture_contrast * tex[k] + speckle(rng));
+    for (int ch = 0; ch < 3; ++ch) t.albedo[3 * k + ch] = ToByte(m.albedo_rgb[ch] * f);
+    t.surface[k] = c;
+  }
+}
+
+// Packed rocks: centres on a jittered grid, each an ellipsoid (random size, flatness and
+// yaw) sunk into the ground; the surface is the upper envelope, so every rock face is
+// smooth and the relief is set by the rock size. Each rock has its own grey.
+void WriteRocks(const RockParams& p, const SurfaceModel& m, const SurfaceContext& ctx,
+                SurfaceClass c, const std::vector<std::uint8_t>& mask, Terrain& t) {
+  Heightfield& h = t.height;
+  std::mt19937_64 rng = MakeStream(ctx.seed, StreamOf(c), 3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double mean_d = 0.5 * (p.diameter_min_m + p.diameter_max_m);
+  const double spacing = p.spacing_factor * mean_d;
+  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_max = h.y_m(h.ny - 1);
+  // Lowest level: gaps between rocks are dark shadowed soil at -0.4 mean diameter.
+  std::vector<float> top(mask.size(), -static_cast<float>(0.3 * mean_d));
+  std::vector<std::uint8_t> grey(mask.size(), 0);
+  for (std::size_t k = 0; k < mask.size(); ++k)
+    if (mask[k]) grey[k] = ToByte(0.12);
+  for (double gy = y_min - spacing; gy < y_max + spacing; gy += spacing) {
+    for (double gx = -spacing; gx < x_max + spacing; gx += spacing) {
+      const double cx = gx + spacing * u01(rng), cy = gy + spacing * u01(rng);
+      const double d = p.diameter_min_m + (p.diameter_max_m - p.diameter_min_m) * u01(rng);
+      const double a = 0.5 * d, b = a * (0.6 + 0.4 * u01(rng));
+      const double cz = a * (p.flatness_min + (p.flatness_max - p.flatness_min) * u01(rng));
+      const double z0 = -cz * (0.2 + 0.4 * u01(rng));
+      const double yaw = kPi * u01(rng);
+      const double shade = std::clamp(1.0 + 0.25 * (u01(rng) - 0.5) * 2.0, 0.5, 1.5);
+      const std::uint8_t g = ToByte(m.albedo_rgb[0] * shade);
+      const double cs = std::cos(yaw), sn = std::sin(yaw);
+      const int i0 = std::max(0, static_cast<int>((cx - a) / h.cell_m));
+      const int i1 = std::min(h.nx - 1, static_cast<int>((cx + a) / h.cell_m) + 1);
+      const int j0 = std::max(0, static_cast<int>((cy - a - h.y0_m) / h.cell_m));
+      const int j1 = std::min(h.ny - 1, static_cast<int>((cy + a - h.y0_m) / h.cell_m) + 1);
+      for (int j = j0; j <= j1; ++j) {
+        for (int i = i0; i <= i1; ++i) {
+          const std::size_t k = h.Index(i, j);
+          if (!mask[k]) continue;
+          const double dx = h.x_m(i) - cx, dy = h.y_m(j) - cy;
+          const double u = (cs * dx + sn * dy) / a, v = (-sn * dx + cs * dy) / b;
+          const double r2 = u * u + v * v;
+          if (r2 >= 1.0) continue;
+          const float z = static_cast<float>(z0 + cz * std::sqrt(1.0 - r2));
+          if (z > top[k]) top[k] = z, grey[k] = g;
+        }
+      }
+    }
+  }
+  std::normal_distribution<double> speckle(0.0, m.speckle);
+  for (std::size_t k = 0; k < mask.size(); ++k) {
+    if (!mask[k]) continue;
+    h.z[k] += top[k];
+    const double f = 1.0 + m.texture_contrast * (*ctx.texture)[k] + speckle(rng);
+    const double tint[3] = {1.0, m.albedo_rgb[1] / m.albedo_rgb[0],
+                            m.albedo_rgb[2] / m.albedo_rgb[0]};
+    for (int ch = 0; ch < 3; ++ch) t.albedo[3 * k + ch] = ToByte(grey[k] / 255.0 * f * tint[ch]);
+    t.surface[k] = c;
+  }
+}
+
+// Crumpled paper: finite creases, each a tent fold of random sign, width and length
+// (tapered at its ends), summed and scaled to the sheet's RMS relief.
+void WritePaper(const SurfaceModel& m, const SurfaceContext& ctx,
+                const std::vector<std::uint8_t>& mask, Terrain& t) {
+  Heightfield& h = t.height;
+  WriteGround(SurfaceClass::kRoughPaper, m, ctx, mask, t);
+  std::mt19937_64 rng = MakeStream(ctx.seed, Stream::kTerrainRoughPaper, 3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double area = h.x_m(h.nx - 1) * (h.y_m(h.ny - 1) - h.y_m(0));
+  const auto creases = static_cast<std::size_t>(kPaper.creases_per_m2 * area);
+  std::vector<float> relief(mask.size(), 0.0f);
+  for (std::size_t n = 0; n < creases; ++n) {
+    const double cx = h.x_m(h.nx - 1) * u01(rng),
+                 cy = h.y_m(0) + (h.y_m(h.ny - 1) - h.y_m(0)) * u01(rng);
+    const double len = kPaper.length_min_m + (kPaper.length_max_m - kPaper.length_min_m) * u01(rng);
+    const double w = kPaper.width_min_m + (kPaper.width_max_m - kPaper.width_min_m) * u01(rng);
+    const double amp = (u01(rng) < 0.5 ? -1.0 : 1.0) * w * (0.1 + 0.2 * u01(rng));
+    const double ang = kPi * u01(rng), cs = std::cos(ang), sn = std::sin(ang);
+    const double reach = 0.5 * len + w;
+    const int i0 = std::max(0, static_cast<int>((cx - reach) / h.cell_m));
+    const int i1 = std::min(h.nx - 1, static_cast<int>((cx + reach) / h.cell_m) + 1);
+    const int j0 = std::max(0, static_cast<int>((cy - reach - h.y0_m) / h.cell_m));
+    const int j1 = std::min(h.ny - 1, static_cast<int>((cy + reach - h.y0_m) / h.cell_m) + 1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = h.x_m(i) - cx, dy = h.y_m(j) - cy;
+        const double along = cs * dx + sn * dy, across = -sn * dx + cs * dy;
+        const double ends = 1.0 - std::abs(along) / (0.5 * len);
+        if (ends <= 0 || std::abs(across) >= w) continue;
+        relief[h.Index(i, j)] +=
+            static_cast<float>(amp * std::min(1.0, 3.0 * ends) * (1.0 - std::abs(across) / w));
+      }
+  }
+  // Scale the creases to the documented RMS over the masked cells.
+  double sum = 0, sum2 = 0, n = 0;
+  for (std::size_t k = 0; k < mask.size(); ++k)
+    if (mask[k]) sum += relief[k], sum2 += double(relief[k]) * relief[k], n += 1;
+  if (n < 2) return;
+  const double mean = sum / n, rms = std::sqrt(std::max(1e-30, sum2 / n - mean * mean));
+  for (std::size_t k = 0; k < mask.size(); ++k)
+    if (mask[k]) h.z[k] += static_cast<float>((relief[k] - mean) * kPaper.rms_m / rms);
+}
+
+std::size_t AddVertex(ElementMesh& e, double x, double y, double z) {
+  e.vertices.push_back(static_cast<float>(x));
+  e.vertices.push_back(static_cast<float>(y));
+  e.vertices.push_back(static_cast<float>(z));
+  return e.vertices.size() / 3 - 1;
+}
+
+void AddTriangle(ElementMesh& e, std::size_t a, std::size_t b, std::size_t c,
+                 const std::array<std::uint8_t, 3>& rgb, SurfaceClass s) {
+  e.indices.push_back(static_cast<std::uint32_t>(a));
+  e.indices.push_back(static_cast<std::uint32_t>(b));
+  e.indices.push_back(static_cast<std::uint32_t>(c));
+  e.albedo.insert(e.albedo.end(), rgb.begin(), rgb.end());
+  e.surface.push_back(s);
+}
+
+// Grass blades: a tapered strip rooted 5 mm below the soil, bent in an arc (lean grows
+// along the blade, as a pliable blade under its weight), 4 segments, pointed tip.
+void WriteBlades(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask, Terrain& t) {
+  const Heightfield& h = t.height;
+  std::mt19937_64 rng = MakeStream(ctx.seed, Stream::kTerrainGrass, 3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_span = h.y_m(h.ny - 1) - y_min;
+  const auto blades = static_cast<std::size_t>(kGrass.density_per_m2 * x_max * y_span);
+  ElementMesh& e = t.elements;
+  constexpr int kSegments = 4;
+  for (std::size_t n = 0; n < blades; ++n) {
+    const double x = x_max * u01(rng), y = y_min + y_span * u01(rng);
+    const double height =
+        kGrass.height_min_m + (kGrass.height_max_m - kGrass.height_min_m) * u01(rng);
+    const double width = kGrass.width_min_m + (kGrass.width_max_m - kGrass.width_min_m) * u01(rng);
+    const double lean = kGrass.max_lean_rad * std::sqrt(u01(rng));
+    const double heading = 2 * kPi * u01(rng);
+    const bool dry = u01(rng) < kGrass.dry_fraction;
+    const double shade = 0.75 + 0.5 * u01(rng);
+    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
+    if (!mask[h.Index(i, j)]) continue;
+    const std::array<std::uint8_t, 3> rgb =
+        dry ? std::array<std::uint8_t, 3>{ToByte(0.30 * shade), ToByte(0.27 * shade),
+                                          ToByte(0.12 * shade)}
+            : std::array<std::uint8_t, 3>{ToByte(0.06 * shade), ToByte(0.20 * shade),
+                                          ToByte(0.045 * shade)};
+    // Lean direction (horizontal) and the blade's flat side, perpendicular to it.
+    const double lx = std::cos(heading), ly = std::sin(heading);
+    const double sx = -ly, sy = lx;
+    double px = x, py = y, pz = h.Sample(x, y) - 0.005;
+    const double seg = (height + 0.005) / kSegments;
+    std::size_t prev_l = AddVertex(e, px - 0.5 * width * sx, py - 0.5 * width * sy, pz);
+    std::size_t prev_r = AddVertex(e, px + 0.5 * width * sx, py + 0.5 * width * sy, pz);
+    for (int s = 1; s <= kSegments; ++s) {
+      const double ang = lean * (s - 0.5) / kSegments;
+      px += seg * std::sin(ang) * lx, py += seg * std::sin(ang) * ly, pz += seg * std::cos(ang);
+      if (s == kSegments) {
+        const std::size_t tip = AddVertex(e, px, py, pz);
+        AddTriangle(e, prev_l, prev_r, tip, rgb, SurfaceClass::kGrass);
+      } else {
+        const double half = 0.5 * width * (1.0 - 0.6 * s / kSegments);
+        const std::size_t l = AddVertex(e, px - half * sx, py - half * sy, pz);
+        const std::size_t r = AddVertex(e, px + half * sx, py + half * sy, pz);
+        AddTriangle(e, prev_l, prev_r, r, rgb, SurfaceClass::kGrass);
+        AddTriangle(e, prev_l, r, l, rgb, SurfaceClass::kGrass);
+        prev_l = l, prev_r = r;
+      }
+    }
+  }
+}
+
+// Mulch: wood chips as thin boxes (random length, width, thickness, yaw and tilt) dropped
+// at random heights within the mulch layer, overlapping each other.
+void WriteChips(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask, Terrain& t) {
+  const Heightfield& h = t.height;
+  std::mt19937_64 rng = MakeStream(ctx.seed, Stream::kTerrainMulch, 3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_span = h.y_m(h.ny - 1) - y_min;
+  const double mean_area = 0.25 * (kMulch.length_min_m + kMulch.length_max_m) *
+                           (kMulch.width_min_m + kMulch.width_max_m);
+  const auto chips = static_cast<std::size_t>(kMulch.layers * x_max * y_span / mean_area);
+  ElementMesh& e = t.elements;
+  for (std::size_t n = 0; n < chips; ++n) {
+    const double x = x_max * u01(rng), y = y_min + y_span * u01(rng);
+    const double len = kMulch.length_min_m + (kMulch.length_max_m - kMulch.length_min_m) * u01(rng);
+    const double wid = kMulch.width_min_m + (kMulch.width_max_m - kMulch.width_min_m) * u01(rng);
+    const double thk =
+        kMulch.thickness_min_m + (kMulch.thickness_max_m - kMulch.thickness_min_m) * u01(rng);
+    const double yaw = 2 * kPi * u01(rng), tilt = kMulch.max_tilt_rad * u01(rng),
+                 tilt_dir = 2 * kPi * u01(rng);
+    const double lift =
+        kMulch.layers * 0.5 * (kMulch.thickness_min_m + kMulch.thickness_max_m) * u01(rng);
+    const double shade = 0.65 + 0.7 * u01(rng);
+    const bool weathered = u01(rng) < 0.3;
+    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
+    if (!mask[h.Index(i, j)]) continue;
+    const std::array<std::uint8_t, 3> rgb =
+        weathered ? std::array<std::uint8_t, 3>{ToByte(0.20 * shade), ToByte(0.16 * shade),
+                                                ToByte(0.12 * shade)}
+                  : std::array<std::uint8_t, 3>{ToByte(0.42 * shade), ToByte(0.27 * shade),
+                                                ToByte(0.14 * shade)};
+    // Box axes: up tilted by `tilt` toward tilt_dir; along = yaw direction made
+    // perpendicular to up; across = up x along.
+    const double up[3] = {std::sin(tilt) * std::cos(tilt_dir), std::sin(tilt) * std::sin(tilt_dir),
+                          std::cos(tilt)};
+    double a[3] = {std::cos(yaw), std::sin(yaw), 0.0};
+    const double d = a[0] * up[0] + a[1] * up[1];
+    for (int q = 0; q < 3; ++q) a[q] -= d * up[q];
+    const double na = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& q : a) q /= na;
+    const double b[3] = {up[1] * a[2] - up[2] * a[1], up[2] * a[0] - up[0] * a[2],
+                         up[0] * a[1] - up[1] * a[0]};
+    const double cz = h.Sample(x, y) + lift + 0.5 * thk - 0.001;
+    std::size_t v[8];
+    for (int q = 0; q < 8; ++q) {
+      const double sa_ = (q & 1 ? 0.5 : -0.5) * len, sb = (q & 2 ? 0.5 : -0.5) * wid,
+                   sc = (q & 4 ? 0.5 : -0.5) * thk;
+      v[q] = AddVertex(e, x + sa_ * a[0] + sb * b[0] + sc * up[0],
+                       y + sa_ * a[1] + sb * b[1] + sc * up[1],
+                       cz + sa_ * a[2] + sb * b[2] + sc * up[2]);
+    }
+    // Six faces, two triangles each (outward winding does not matter: shading is two-sided).
+    const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                             {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+    for (const auto& f : faces) {
+      AddTriangle(e, v[f[0]], v[f[1]], v[f[2]], rgb, SurfaceClass::kMulch);
+      AddTriangle(e, v[f[0]], v[f[2]], v[f[3]], rgb, SurfaceClass::kMulch);
+    }
+  }
+}
+
+}  // namespace
+
+const SurfaceModel& ModelOf(SurfaceClass surface) {
+  static const std::array<SurfaceModel, core::kSurfaceClassCount> kModels = [] {
+    std::array<SurfaceModel, core::kSurfaceClassCount> m;
+    for (int c = 0; c < core::kSurfaceClassCount; ++c)
+      m[c] = MakeModel(static_cast<SurfaceClass>(c));
+    return m;
+  }();
+  return kModels[static_cast<int>(surface)];
+}
+
+void GenerateSurface(SurfaceClass surface, const SurfaceContext& context,
+                     const std::vector<std::uint8_t>& mask, Terrain& terrain) {
+  const SurfaceModel& m = ModelOf(surface);
+  switch (surface) {
+    case SurfaceClass::kGravel:
+      WriteRocks(kGravel, m, context, surface, mask, terrain);
+      break;
+    case SurfaceClass::kCoarseGravel:
+      WriteRocks(kCoarseGravel, m, context, surface, mask, terrain);
+      break;
+    case SurfaceClass::kRoughPaper:
+      WritePaper(m, context, mask, terrain);
+      break;
+    case SurfaceClass::kGrass:
+      WriteGround(surface, m, context, mask, terrain);
+      WriteBlades(context, mask, terrain);
+      break;
+    case SurfaceClass::kMulch:
+      WriteGround(surface, m, context, mask, terrain);
+      WriteChips(context, mask, terrain);
+      break;
+    default:
+      WriteGround(surface, m, context, mask, terrain);
+      break;
+  }
+}
+
+}  // namespace roughscan::sim

@@ -1,0 +1,194 @@
+#include "sim/terrain.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <set>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+
+#include "sim/fbm.hpp"
+#include "sim/random_streams.hpp"
+#include "sim/surface_models.hpp"
+
+namespace roughscan::sim {
+
+namespace {
+
+using core::SurfaceClass;
+
+// Persistent bytes per heightfield cell: height 4, class 1, albedo 3, Embree grid vertex
+// 12, grid BVH about 8. Transient at generation: DFT buffers (real 4 + complex 8) plus one
+// class field and the texture field (4 + 4).
+constexpr double kBytesPerCell = 28.0;
+constexpr double kTransientBytesPerCell = 20.0;
+
+std::string Gigabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
+  return buf;
+}
+
+int CellsAlong(double size_m, double resolution_m) {
+  return static_cast<int>(std::floor(size_m / resolution_m + 1e-9)) + 1;
+}
+
+bool InRegion(const RegionConfig& r, double x, double y) {
+  if (r.type == "strip") return x >= r.x_from_m && x < r.x_to_m;
+  if (r.type == "path") {
+    const double centre = r.amplitude_m * std::sin(2 * std::numbers::pi * x / r.wavelength_m);
+    return std::abs(y - centre) < 0.5 * r.width_m;
+  }
+  if (r.type == "patch") {
+    const double dx = x - r.center_m[0], dy = y - r.center_m[1];
+    return dx * dx + dy * dy < r.radius_m * r.radius_m;
+  }
+  throw std::invalid_argument("terrain region type must be strip|path|patch, got '" + r.type + "'");
+}
+
+// Single-channel heightmap through OpenImageIO, in stored units (integers as stored,
+// floats as they are), sampled bilinearly onto the terrain grid, times height_scale.
+void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
+  const std::string& file = config.base.file;
+  auto in = OIIO::ImageInput::open(file);
+  if (!in) throw std::runtime_error(file + ": cannot read heightmap (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec spec = in->spec();
+  if (spec.width < 2 || spec.height < 2)
+    throw std::runtime_error(file + ": heightmap must be at least 2 x 2 pixels");
+  std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height);
+  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()))
+    throw std::runtime_error(file + ": cannot read heightmap pixels (" + in->geterror() + ")");
+  in->close();
+  // OpenImageIO maps integer formats to [0, 1]; undo that so height_scale is per stored unit.
+  double unit = 1.0;
+  if (spec.format == OIIO::TypeDesc::UINT8) unit = 255.0;
+  if (spec.format == OIIO::TypeDesc::UINT16) unit = 65535.0;
+  if (spec.format == OIIO::TypeDesc::UINT32) unit = 4294967295.0;
+  Heightfield& h = t.height;
+  double mean = 0.0;
+  for (int j = 0; j < h.ny; ++j) {
+    const double v = std::clamp((h.y_m(j) - h.y0_m) / config.base.cell_m, 0.0, spec.height - 1.0);
+    const int v0 = std::min(static_cast<int>(v), spec.height - 2);
+    const double fv = v - v0;
+    for (int i = 0; i < h.nx; ++i) {
+      const double u = std::clamp(h.x_m(i) / config.base.cell_m, 0.0, spec.width - 1.0);
+      const int u0 = std::min(static_cast<int>(u), spec.width - 2);
+      const double fu = u - u0;
+      const auto at = [&](int uu, int vv) {
+        return px[static_cast<std::size_t>(vv) * spec.width + uu];
+      };
+      const double z = (1 - fv) * ((1 - fu) * at(u0, v0) + fu * at(u0 + 1, v0)) +
+                       fv * ((1 - fu) * at(u0, v0 + 1) + fu * at(u0 + 1, v0 + 1));
+      if (!std::isfinite(z))
+        throw std::runtime_error(file + ": heightmap has a non-finite value near pixel (" +
+                                 std::to_string(u0) + ", " + std::to_string(v0) + ")");
+      h.z[h.Index(i, j)] = static_cast<float>(z * unit * config.base.height_scale);
+      mean += h.z[h.Index(i, j)];
+    }
+  }
+  mean /= static_cast<double>(h.z.size());
+  for (float& z : h.z) z = static_cast<float>(z - mean);
+}
+
+}  // namespace
+
+double Heightfield::Sample(double x, double y) const {
+  const double u = std::clamp(x / cell_m, 0.0, nx - 1.0);
+  const double v = std::clamp((y - y0_m) / cell_m, 0.0, ny - 1.0);
+  const int i = std::min(static_cast<int>(u), nx - 2), j = std::min(static_cast<int>(v), ny - 2);
+  const double fu = u - i, fv = v - j;
+  return (1 - fv) * ((1 - fu) * z[Index(i, j)] + fu * z[Index(i + 1, j)]) +
+         fv * ((1 - fu) * z[Index(i, j + 1)] + fu * z[Index(i + 1, j + 1)]);
+}
+
+SurfaceClass SurfaceOfType(const std::string& type) {
+  if (type == "fbm" || type == "heightmap") return SurfaceClass::kUnknown;
+  const auto c = core::ParseSurfaceClass(type);
+  if (!c) throw std::invalid_argument("unknown surface type '" + type + "'");
+  return *c;
+}
+
+SurfaceClass LayoutClassAt(const TerrainConfig& config, double x, double y) {
+  SurfaceClass c = SurfaceOfType(config.base.type);
+  for (const RegionConfig& r : config.regions)
+    if (InRegion(r, x, y)) c = SurfaceOfType(r.surface);
+  return c;
+}
+
+std::size_t EstimateTerrainBytes(const TerrainConfig& config) {
+  const double nx = CellsAlong(config.size_m[0], config.resolution_m);
+  const double ny = CellsAlong(config.size_m[1], config.resolution_m);
+  const double cells = nx * ny;
+  // Element classes count as if they covered the whole terrain (an upper bound).
+  std::set<SurfaceClass> classes{SurfaceOfType(config.base.type)};
+  for (const RegionConfig& r : config.regions) classes.insert(SurfaceOfType(r.surface));
+  double element_bytes = 0.0;
+  const double area = config.size_m[0] * config.size_m[1];
+  for (SurfaceClass c : classes) {
+    const SurfaceModel& m = ModelOf(c);
+    element_bytes += m.elements_per_m2 * m.bytes_per_element * area;
+  }
+  return static_cast<std::size_t>(cells * (kBytesPerCell + kTransientBytesPerCell) + element_bytes);
+}
+
+Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
+  // Refuse up front what cannot fit, before allocating anything.
+  const double need = static_cast<double>(EstimateTerrainBytes(config));
+  const double limit = config.max_memory_gb * 1e9;
+  const double physical = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGE_SIZE);
+  char what[160];
+  std::snprintf(what, sizeof what, "terrain %.3g m x %.3g m at %.3g mm", config.size_m[0],
+                config.size_m[1], config.resolution_m * 1e3);
+  if (need > limit)
+    throw std::runtime_error(std::string(what) + " needs about " + Gigabytes(need) +
+                             ", more than terrain.max_memory_gb = " + Gigabytes(limit) +
+                             "; use a coarser terrain.resolution_m or a smaller terrain.size_m");
+  if (physical > 0 && need > 0.8 * physical)
+    throw std::runtime_error(std::string(what) + " needs about " + Gigabytes(need) +
+                             ", more than 80 % of this machine's " + Gigabytes(physical) +
+                             " of memory; use a coarser terrain.resolution_m");
+
+  Terrain t;
+  Heightfield& h = t.height;
+  h.cell_m = config.resolution_m;
+  h.nx = CellsAlong(config.size_m[0], config.resolution_m);
+  h.ny = CellsAlong(config.size_m[1], config.resolution_m);
+  h.y0_m = -0.5 * (h.ny - 1) * h.cell_m;
+  const std::size_t cells = static_cast<std::size_t>(h.nx) * h.ny;
+  h.z.assign(cells, 0.0f);
+  t.surface.assign(cells, SurfaceClass::kUnknown);
+  t.albedo.assign(3 * cells, 0);
+
+  // Class map from the layout, then one generator per class present, on its cells.
+  std::vector<std::uint8_t> class_index(cells);
+  for (int j = 0; j < h.ny; ++j)
+    for (int i = 0; i < h.nx; ++i)
+      class_index[h.Index(i, j)] =
+          static_cast<std::uint8_t>(LayoutClassAt(config, h.x_m(i), h.y_m(j)));
+
+  // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation.
+  const FbmSpec texture_spec{h.nx, h.ny, h.cell_m, 0.4, 1.0, 0.05};
+  std::vector<float> texture =
+      SynthesizeFbm(texture_spec, StreamSeed(seed, Stream::kTerrainTexture));
+  const float texture_rms =
+      static_cast<float>(std::sqrt(std::max(1e-12, ExpectedFbmVariance(texture_spec))));
+  for (float& v : texture) v /= texture_rms;
+
+  // A heightmap gives the base heights; every class adds its own relief on top.
+  if (config.base.type == "heightmap") LoadHeightmap(config, t);
+  const SurfaceContext context{&config.base, seed, &texture};
+  std::vector<std::uint8_t> mask(cells);
+  for (int c = 0; c < core::kSurfaceClassCount; ++c) {
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < cells; ++k) count += (mask[k] = class_index[k] == c);
+    if (count == 0) continue;
+    GenerateSurface(static_cast<SurfaceClass>(c), context, mask, t);
+  }
+  return t;
+}
+
+}  // namespace roughscan::sim

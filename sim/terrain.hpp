@@ -1,0 +1,66 @@
+// The terrain as plain data, before any ray-tracing structure exists: a heightfield with a
+// ground-truth class map and an albedo per cell, plus the elements a heightfield cannot
+// hold (grass blades, mulch chips) as a triangle mesh with a colour and class per
+// triangle. World (sim/simulator.hpp) builds the Embree scene from it.
+//
+// World frame: x along the terrain (the robot drives +x) from 0 to size_x, y across it
+// from -size_y/2 to +size_y/2, z up; heights are zero-mean over each class.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/surface_class.hpp"
+#include "sim/config.hpp"
+
+namespace roughscan::sim {
+
+struct Heightfield {
+  int nx = 0;  // vertices along x
+  int ny = 0;  // vertices along y
+  double cell_m = 0.001;
+  double y0_m = 0.0;     // y of vertex row 0 (x of column 0 is 0)
+  std::vector<float> z;  // heights, index j * nx + i
+
+  double x_m(int i) const { return i * cell_m; }
+  double y_m(int j) const { return y0_m + j * cell_m; }
+  std::size_t Index(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
+  // Bilinear height, clamped to the border outside the grid.
+  double Sample(double x_m, double y_m) const;
+};
+
+// Triangles with a linear albedo (R, G, B reflectance x 255) and class per triangle.
+struct ElementMesh {
+  std::vector<float> vertices;              // x, y, z per vertex
+  std::vector<std::uint32_t> indices;       // 3 per triangle
+  std::vector<std::uint8_t> albedo;         // 3 per triangle: R, G, B reflectance x 255
+  std::vector<core::SurfaceClass> surface;  // per triangle
+  std::size_t triangle_count() const { return indices.size() / 3; }
+};
+
+struct Terrain {
+  Heightfield height;
+  std::vector<core::SurfaceClass> surface;  // class per vertex cell (same index as z)
+  std::vector<std::uint8_t> albedo;         // 3 per cell: R, G, B reflectance x 255
+  ElementMesh elements;
+};
+
+// Class named in a scenario (`fbm` and `heightmap` have no class: kUnknown).
+core::SurfaceClass SurfaceOfType(const std::string& type);
+
+// Bytes the terrain and its ray-tracing structures will need at peak, estimated from the
+// configuration alone (cells, element densities of the classes in use).
+std::size_t EstimateTerrainBytes(const TerrainConfig& config);
+
+// Synthesizes the terrain. Throws std::runtime_error when the estimate exceeds
+// config.max_memory_gb or the machine's memory (the message names the estimate), or when a
+// heightmap file cannot be read (naming the file).
+Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed);
+
+// The region layout alone: class at a world position (base type outside all regions).
+core::SurfaceClass LayoutClassAt(const TerrainConfig& config, double x_m, double y_m);
+
+}  // namespace roughscan::sim
