@@ -8,6 +8,11 @@ add_library(roughscan_core
   surface_class.cpp
   snn_filter.cpp
   csc_segmenter.cpp
+  mosaic.cpp
+  survey.cpp
+  region_labeller.cpp
+  traversability_map.cpp
+  navigator.cpp
 )
 add_library(roughscan::core ALIAS roughscan_core)
 set_target_properties(roughscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME roughscan_core)
