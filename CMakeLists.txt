@@ -31,9 +31,19 @@ add_library(roughscan_warnings INTERFACE)
 target_compile_options(roughscan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-enum-enum-conversion)
 install(TARGETS roughscan_warnings EXPORT roughscanTargets)
 
-if(ROUGHSCAN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+# Sanitizers (the `sanitize` preset): every target of the project, libraries and tests.
+# UBSan findings abort (no recovery) so a test fails instead of printing and passing.
+if(ROUGHSCAN_SANITIZE OR ROUGHSCAN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer (the `fuzz` preset, clang only): coverage instrumentation of every library the
+# fuzz targets link; the targets themselves link the fuzzer's main (fuzz/CMakeLists.txt).
+if(ROUGHSCAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ROUGHSCAN_FUZZ needs clang (cmake --preset fuzz), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -59,6 +69,10 @@ if(ROUGHSCAN_WITH_HW)
 endif()
 if(ROUGHSCAN_WITH_APP)
   add_subdirectory(app)
+endif()
+if(ROUGHSCAN_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 if(ROUGHSCAN_BUILD_TESTS)
