@@ -26,3 +26,11 @@ install(TARGETS roughscan_core EXPORT roughscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/core
   FILES_MATCHING PATTERN "*.hpp")
+
+# Surface classification and experiment analysis (templates, colour cue, change points).
+target_sources(roughscan_core PRIVATE
+  change_point.cpp
+  colour_cue.cpp
+  surface_classifier.cpp
+  template_database.cpp
+)
