@@ -5,6 +5,8 @@
 #include <numbers>
 #include <random>
 
+#include <opencv2/imgproc.hpp>
+
 #include "sim/fbm.hpp"
 #include "sim/random_streams.hpp"
 
@@ -38,9 +40,12 @@ struct RockParams {
   double diameter_min_m, diameter_max_m;
   double flatness_min, flatness_max;  // vertical semi-axis / horizontal
   double spacing_factor;              // jittered grid spacing / mean diameter
+  double fillet_factor;               // crease fillet width / rock semi-axis
+  double fill_factor;                 // depth of the bed of fines / mean diameter
+  double edge_radius_m;               // rounding of rock edges (water/transport wear)
 };
-constexpr RockParams kGravel{0.006, 0.020, 0.35, 0.7, 0.6};
-constexpr RockParams kCoarseGravel{0.025, 0.060, 0.35, 0.6, 0.65};
+constexpr RockParams kGravel{0.006, 0.020, 0.35, 0.7, 0.6, 0.15, 0.2, 0.001};
+constexpr RockParams kCoarseGravel{0.025, 0.060, 0.3, 0.5, 0.5, 0.3, 0.08, 0.003};
 struct PaperParams {
   double rms_m = 0.0012;         // relief of a crumpled, flattened sheet
   double creases_per_m2 = 2500;  // one crease per 4 cm^2
@@ -155,8 +160,9 @@ void WriteRocks(const RockParams& p, const SurfaceModel& m, const SurfaceContext
   const double mean_d = 0.5 * (p.diameter_min_m + p.diameter_max_m);
   const double spacing = p.spacing_factor * mean_d;
   const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_max = h.y_m(h.ny - 1);
-  // Lowest level: gaps between rocks are dark shadowed soil at -0.4 mean diameter.
-  std::vector<float> top(mask.size(), -static_cast<float>(0.3 * mean_d));
+  // Between the rocks: a bed of dark fines (sand, grit) at fill_factor mean diameters
+  // below the nominal surface.
+  std::vector<float> top(mask.size(), -static_cast<float>(p.fill_factor * mean_d));
   std::vector<std::uint8_t> grey(mask.size(), 0);
   for (std::size_t k = 0; k < mask.size(); ++k)
     if (mask[k]) grey[k] = ToByte(0.12);
@@ -183,11 +189,22 @@ void WriteRocks(const RockParams& p, const SurfaceModel& m, const SurfaceContext
           const double u = (cs * dx + sn * dy) / a, v = (-sn * dx + cs * dy) / b;
           const double r2 = u * u + v * v;
           if (r2 >= 1.0) continue;
-          const float z = static_cast<float>(z0 + cz * std::sqrt(1.0 - r2));
-          if (z > top[k]) top[k] = z, grey[k] = g;
+          const double z = z0 + cz * std::sqrt(1.0 - r2);
+          // Smooth maximum: fines settle in the crease where two rocks meet, a fillet
+          // of width k instead of a sharp V (smax = max + max(k - |a - b|, 0)^2 / 4k).
+          const double fillet = p.fillet_factor * a;
+          const double gap = std::max(0.0, fillet - std::abs(z - top[k]));
+          if (z > top[k]) grey[k] = g;
+          top[k] = static_cast<float>(std::max<double>(z, top[k]) + gap * gap / (4 * fillet));
         }
       }
     }
+  }
+  // Rounded edges: the envelope smoothed with a Gaussian of the edge radius.
+  const double sigma_cells = p.edge_radius_m / h.cell_m;
+  if (sigma_cells > 0.3) {
+    cv::Mat field(h.ny, h.nx, CV_32F, top.data());
+    cv::GaussianBlur(field, field, cv::Size(0, 0), sigma_cells, sigma_cells, cv::BORDER_REFLECT);
   }
   std::normal_distribution<double> speckle(0.0, m.speckle);
   for (std::size_t k = 0; k < mask.size(); ++k) {

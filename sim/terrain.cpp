@@ -52,16 +52,29 @@ bool InRegion(const RegionConfig& r, double x, double y) {
 
 // Single-channel heightmap through OpenImageIO, in stored units (integers as stored,
 // floats as they are), sampled bilinearly onto the terrain grid, times height_scale.
+// Heights are kept as given (pixel (0, 0) at world x = 0, y = -size_y/2).
 void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   const std::string& file = config.base.file;
   auto in = OIIO::ImageInput::open(file);
-  if (!in) throw std::runtime_error(file + ": cannot read heightmap (" + OIIO::geterror() + ")");
+  // Bad files are bad input (core::ConfigError naming the key: exit 2, not a crash).
+  if (!in)
+    throw core::ConfigError("terrain.base.file",
+                            file + ": cannot read heightmap (" + OIIO::geterror() + ")");
   const OIIO::ImageSpec spec = in->spec();
   if (spec.width < 2 || spec.height < 2)
-    throw std::runtime_error(file + ": heightmap must be at least 2 x 2 pixels");
+    throw core::ConfigError("terrain.base.file",
+                            file + ": heightmap must be at least 2 x 2 pixels");
+  // A corrupt header may claim any size: refuse before allocating the pixels.
+  const double pixel_bytes = 4.0 * spec.width * spec.height;
+  if (pixel_bytes > config.max_memory_gb * 1e9)
+    throw core::ConfigError("terrain.base.file",
+                            file + ": heightmap of " + std::to_string(spec.width) + " x " +
+                                std::to_string(spec.height) + " px needs more than " +
+                                "terrain.max_memory_gb");
   std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height);
   if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()))
-    throw std::runtime_error(file + ": cannot read heightmap pixels (" + in->geterror() + ")");
+    throw core::ConfigError("terrain.base.file",
+                            file + ": cannot read heightmap pixels (" + in->geterror() + ")");
   in->close();
   // OpenImageIO maps integer formats to [0, 1]; undo that so height_scale is per stored unit.
   double unit = 1.0;
@@ -69,7 +82,6 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   if (spec.format == OIIO::TypeDesc::UINT16) unit = 65535.0;
   if (spec.format == OIIO::TypeDesc::UINT32) unit = 4294967295.0;
   Heightfield& h = t.height;
-  double mean = 0.0;
   for (int j = 0; j < h.ny; ++j) {
     const double v = std::clamp((h.y_m(j) - h.y0_m) / config.base.cell_m, 0.0, spec.height - 1.0);
     const int v0 = std::min(static_cast<int>(v), spec.height - 2);
@@ -84,14 +96,12 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
       const double z = (1 - fv) * ((1 - fu) * at(u0, v0) + fu * at(u0 + 1, v0)) +
                        fv * ((1 - fu) * at(u0, v0 + 1) + fu * at(u0 + 1, v0 + 1));
       if (!std::isfinite(z))
-        throw std::runtime_error(file + ": heightmap has a non-finite value near pixel (" +
-                                 std::to_string(u0) + ", " + std::to_string(v0) + ")");
+        throw core::ConfigError("terrain.base.file",
+                                file + ": heightmap has a non-finite value near pixel (" +
+                                    std::to_string(u0) + ", " + std::to_string(v0) + ")");
       h.z[h.Index(i, j)] = static_cast<float>(z * unit * config.base.height_scale);
-      mean += h.z[h.Index(i, j)];
     }
   }
-  mean /= static_cast<double>(h.z.size());
-  for (float& z : h.z) z = static_cast<float>(z - mean);
 }
 
 }  // namespace
@@ -143,14 +153,17 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
   char what[160];
   std::snprintf(what, sizeof what, "terrain %.3g m x %.3g m at %.3g mm", config.size_m[0],
                 config.size_m[1], config.resolution_m * 1e3);
+  // Too large is bad input (core::ConfigError: exit 2, one line with the estimate).
   if (need > limit)
-    throw std::runtime_error(std::string(what) + " needs about " + Gigabytes(need) +
-                             ", more than terrain.max_memory_gb = " + Gigabytes(limit) +
-                             "; use a coarser terrain.resolution_m or a smaller terrain.size_m");
+    throw core::ConfigError("terrain.resolution_m",
+                            std::string(what) + " needs about " + Gigabytes(need) +
+                                ", more than terrain.max_memory_gb = " + Gigabytes(limit) +
+                                "; use a coarser terrain.resolution_m or a smaller terrain.size_m");
   if (physical > 0 && need > 0.8 * physical)
-    throw std::runtime_error(std::string(what) + " needs about " + Gigabytes(need) +
-                             ", more than 80 % of this machine's " + Gigabytes(physical) +
-                             " of memory; use a coarser terrain.resolution_m");
+    throw core::ConfigError("terrain.resolution_m",
+                            std::string(what) + " needs about " + Gigabytes(need) +
+                                ", more than 80 % of this machine's " + Gigabytes(physical) +
+                                " of memory; use a coarser terrain.resolution_m");
 
   Terrain t;
   Heightfield& h = t.height;

@@ -1,0 +1,127 @@
+// The camera against the EMVA 1288 linear model it claims: photon transfer (variance vs
+// mean slope = K), saturation at 255, the sun/laser ratio of DESIGN.md §6, Bayer colours.
+#include "sim/camera_model.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace roughscan::sim {
+namespace {
+
+constexpr int kW = 200, kH = 150;
+
+// Mean and variance of one channel (0 R, 1 G, 2 B) of an 8-bit BGR image.
+void Stats(const cv::Mat& bgr, int channel, double* mean, double* var) {
+  double s = 0, s2 = 0;
+  for (int v = 0; v < bgr.rows; ++v)
+    for (int u = 0; u < bgr.cols; ++u) {
+      const double x = bgr.at<cv::Vec3b>(v, u)[2 - channel];
+      s += x, s2 += x * x;
+    }
+  const double n = static_cast<double>(bgr.total());
+  *mean = s / n;
+  *var = s2 / n - *mean * *mean;
+}
+
+TEST(CameraModelTest, NoiseVarianceGrowsWithSignalAsEmvaSays) {
+  CameraConfig cc;
+  cc.white_balance = false;
+  cc.read_noise_e = 10.0;
+  cc.dark_current_e_s = 0.0;
+  const CameraModel camera(cc, 650.0);
+  const double gain = 2.0;
+  const double k = camera.DnPerElectron(gain);         // DN per electron
+  const std::vector<float> rate(3 * kW * kH, 1.0e6f);  // e-/s in every channel
+  // Photon transfer: var_DN = K^2 sigma_read^2 + K mu_DN + 1/12 (quantisation).
+  for (double exposure : {0.2e-3, 0.8e-3, 1.6e-3}) {
+    cv::Mat img;
+    camera.Expose(rate, kW, kH, exposure, gain, 42, img);
+    double mean, var;
+    Stats(img, 1, &mean, &var);
+    const double mu_e = 1.0e6 * exposure;
+    EXPECT_NEAR(mean, k * mu_e, 0.5) << exposure;
+    const double expected = k * k * cc.read_noise_e * cc.read_noise_e + k * mean + 1.0 / 12.0;
+    EXPECT_NEAR(var / expected, 1.0, 0.06) << "exposure " << exposure << " mean " << mean;
+  }
+}
+
+TEST(CameraModelTest, SaturationClipsAt255) {
+  CameraConfig cc;
+  const CameraModel camera(cc, 650.0);
+  const std::vector<float> rate(3 * kW * kH, 1.0e9f);
+  cv::Mat img;
+  camera.Expose(rate, kW, kH, 0.01, 1.0, 1, img);
+  double lo, hi;
+  cv::minMaxLoc(img.reshape(1), &lo, &hi);
+  EXPECT_EQ(lo, 255.0);
+  EXPECT_EQ(hi, 255.0);
+  // Half the full well at gain 1 is about 127 DN: not clipped.
+  const std::vector<float> half(3 * kW * kH, static_cast<float>(0.5 * cc.full_well_e / 0.01));
+  CameraConfig flat = cc;
+  flat.white_balance = false;
+  CameraModel(flat, 650.0).Expose(half, kW, kH, 0.01, 1.0, 1, img);
+  double mean, var;
+  Stats(img, 0, &mean, &var);
+  EXPECT_NEAR(mean, 127.5, 1.0);
+}
+
+TEST(CameraModelTest, OneMilliwattStripeIsAboutOnePercentOfFullSunInRed) {
+  // DESIGN.md §6: 1.23 W/m^2/nm of direct sun near 650 nm against about 1.7 W/m^2 of a
+  // 1 mW, 60 degree fan at 0.5 m: in the red channel the stripe adds about 1-2 %.
+  CameraConfig cc;
+  const CameraModel camera(cc, 650.0);
+  const auto& r = camera.rates();
+  const double grey = 0.3;
+  const double sun = 1000.0 * (r.sun[0][0] + r.sun[0][1] + r.sun[0][2]) * grey;
+  const double laser = 1.7 * r.laser[0] * grey;
+  EXPECT_GT(laser / sun, 0.005);
+  EXPECT_LT(laser / sun, 0.03);
+  // A 10 nm band-pass at the laser keeps the laser and rejects most of the sun.
+  cc.bandpass_nm = 10.0;
+  const CameraModel filtered(cc, 650.0);
+  const auto& f = filtered.rates();
+  const double sun_f = 1000.0 * (f.sun[0][0] + f.sun[0][1] + f.sun[0][2]) * grey;
+  EXPECT_GT((1.7 * f.laser[0] * grey) / sun_f, 5 * laser / sun);
+}
+
+TEST(CameraModelTest, BayerMosaicKeepsColours) {
+  CameraConfig cc;
+  cc.bayer = true;
+  cc.white_balance = false;
+  cc.read_noise_e = 0;
+  const CameraModel camera(cc, 650.0);
+  // Pure red scene: only the R channel receives electrons.
+  std::vector<float> rate(3 * kW * kH, 0.0f);
+  for (int p = 0; p < kW * kH; ++p) rate[3 * p] = 4.0e6f;
+  cv::Mat img;
+  camera.Expose(rate, kW, kH, 1e-3, 1.0, 3, img);
+  double r, g, b, var;
+  Stats(img, 0, &r, &var);
+  Stats(img, 1, &g, &var);
+  Stats(img, 2, &b, &var);
+  EXPECT_GT(r, 80.0);
+  EXPECT_LT(g, 5.0);
+  EXPECT_LT(b, 5.0);
+}
+
+TEST(CameraModelTest, AutoExposureConvergesToTheSetPoint) {
+  CameraConfig cc;
+  const CameraModel camera(cc, 650.0);
+  const std::vector<float> rate(3 * kW * kH, 2.0e5f);
+  double exposure = 1e-5, gain = 1.0;
+  for (int i = 0; i < 40; ++i)
+    camera.UpdateExposure(camera.PredictedMeanDn(rate, exposure, gain), 10.0, exposure, gain);
+  EXPECT_NEAR(camera.PredictedMeanDn(rate, exposure, gain), cc.ae_target * 255.0, 2.0);
+  EXPECT_EQ(gain, 1.0);  // exposure alone suffices here
+  // Too dark for one frame period: exposure at its limit, then gain.
+  const std::vector<float> dim(3 * kW * kH, 100.0f);
+  exposure = 1e-3, gain = 1.0;
+  for (int i = 0; i < 40; ++i)
+    camera.UpdateExposure(camera.PredictedMeanDn(dim, exposure, gain), 10.0, exposure, gain);
+  EXPECT_DOUBLE_EQ(exposure, 0.1);
+  EXPECT_GT(gain, 1.0);
+}
+
+}  // namespace
+}  // namespace roughscan::sim

@@ -1,0 +1,241 @@
+// The simulator against physics and geometry it must reproduce (issue 3, "What must
+// hold"): stripe column on a flat plane from the calibration alone, occlusion ordering of
+// the surface classes, stripe contrast falling with sunlight, bit-identical frames for a
+// seed, the true profile on a known plane, a horizontal survey view.
+#include "sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+namespace roughscan::sim {
+namespace {
+
+SimConfig SmallScene(const std::string& type) {
+  SimConfig c;
+  c.terrain.base.type = type;
+  c.terrain.size_m = {0.9, 0.5};
+  c.terrain.resolution_m = 0.001;
+  c.platform.speed_m_s = 0.0;
+  return c;
+}
+
+// A constant heightmap (32-bit float EXR) at `height_m`: a flat plane at a known height.
+std::string FlatHeightmap(double height_m) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "roughscan_flat_test.exr").string();
+  std::vector<float> px(64 * 64, static_cast<float>(height_m));
+  auto out = OIIO::ImageOutput::create(path);
+  EXPECT_TRUE(out);
+  OIIO::ImageSpec spec(64, 64, 1, OIIO::TypeDesc::FLOAT);
+  EXPECT_TRUE(out->open(path, spec));
+  EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  out->close();
+  return path;
+}
+
+// Stripe column on each row from a laser-on minus laser-off pair (red channel): the
+// centroid of the positive difference within 2 px of the row's maximum.
+std::vector<double> MeasuredColumns(const cv::Mat& on, const cv::Mat& off) {
+  std::vector<double> cols(on.rows, std::nan(""));
+  for (int v = 0; v < on.rows; ++v) {
+    int best = -1;
+    double best_d = 0;
+    for (int u = 0; u < on.cols; ++u) {
+      const double d = double(on.at<cv::Vec3b>(v, u)[2]) - off.at<cv::Vec3b>(v, u)[2];
+      if (d > best_d) best_d = d, best = u;
+    }
+    if (best < 0) continue;
+    double s = 0, sw = 0;
+    for (int u = std::max(0, best - 2); u <= std::min(on.cols - 1, best + 2); ++u) {
+      const double d =
+          std::max(0.0, double(on.at<cv::Vec3b>(v, u)[2]) - off.at<cv::Vec3b>(v, u)[2]);
+      s += d * u, sw += d;
+    }
+    cols[v] = s / sw;
+  }
+  return cols;
+}
+
+// Column where row v sees the laser plane meet the robot-frame plane z = h, from the
+// calibration alone: X_c = s (a + u b) on both planes gives u in closed form.
+double PredictedColumn(const core::Calibration& cal, int v, double h) {
+  const core::CameraIntrinsics& k = cal.camera;
+  const Eigen::Vector3d a(-k.cx_px / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0), b(1.0 / k.fx_px, 0, 0);
+  const Eigen::Vector3d r3 = cal.robot_from_camera.linear().row(2).transpose();
+  const double tz = cal.robot_from_camera.translation().z();
+  const Eigen::Vector3d& n = cal.lasers[0].normal_camera;
+  const double off = cal.lasers[0].offset_m;
+  return ((h - tz) * n.dot(a) - off * r3.dot(a)) / (off * r3.dot(b) - (h - tz) * n.dot(b));
+}
+
+TEST(SimulatorTest, FlatPlaneStripeAtThePredictedColumn) {
+  for (double h : {0.0, 0.012}) {
+    SimConfig c = SmallScene("heightmap");
+    c.terrain.base.file = FlatHeightmap(h);
+    c.terrain.base.cell_m = 0.02;
+    c.platform.follow_terrain = false;  // robot frame on z = 0: the plane is at z = h
+    c.sensor.laser.power_mw = 2.0;
+    auto world = World::Build(c.terrain, 5);
+    const core::Calibration cal = DefaultCalibrationFor(c.sensor);
+    Simulator sim(world, c, cal, 5);
+    core::Frame on, off;
+    sim.Capture(on);
+    sim.SetLaser(false);
+    sim.Capture(off);
+    const std::vector<double> cols = MeasuredColumns(on.bgr, off.bgr);
+    std::vector<double> residual;
+    for (int v = 0; v < on.bgr.rows; ++v) {
+      ASSERT_FALSE(std::isnan(cols[v])) << v;
+      residual.push_back(cols[v] - PredictedColumn(cal, v, h));
+    }
+    double mean = 0;
+    for (double r : residual) mean += r / residual.size();
+    std::vector<double> abs_res;
+    for (double r : residual) abs_res.push_back(std::abs(r));
+    std::nth_element(abs_res.begin(), abs_res.begin() + abs_res.size() / 2, abs_res.end());
+    EXPECT_LT(std::abs(mean), 0.05) << "h = " << h;
+    EXPECT_LT(abs_res[abs_res.size() / 2], 0.1) << "h = " << h;
+    // The simulator's own truth agrees with the geometry too.
+    const StripeTruth& truth = sim.truth().stripes[0];
+    EXPECT_NEAR(truth.height_m[120], h, 1e-5);
+    // 1.2 mm per pixel (paper §3.1): 12 mm of height moves the stripe about 10 px.
+    if (h > 0)
+      EXPECT_NEAR(PredictedColumn(cal, 120, h) - PredictedColumn(cal, 120, 0.0), 12.0 / 1.2, 1.5);
+  }
+}
+
+TEST(SimulatorTest, TrueProfileOnAKnownPlane) {
+  SimConfig c = SmallScene("heightmap");
+  c.terrain.base.file = FlatHeightmap(0.007);
+  c.terrain.base.cell_m = 0.02;
+  c.platform.follow_terrain = false;
+  auto world = World::Build(c.terrain, 2);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 2);
+  core::Frame f;
+  sim.Capture(f);
+  std::vector<double> lateral, height;
+  for (int i = -50; i <= 50; ++i) lateral.push_back(i * 0.001);
+  sim.TrueProfile(0, lateral, height);
+  for (std::size_t i = 0; i < lateral.size(); ++i)
+    EXPECT_NEAR(height[i], 0.007, 1e-5) << lateral[i];
+}
+
+// Fraction of stripe rows whose lit point the camera cannot see, over a few frames.
+double OccludedFraction(const std::string& type) {
+  SimConfig c = SmallScene(type);
+  c.platform.speed_m_s = 0.1;
+  auto world = World::Build(c.terrain, 11);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 11);
+  core::Frame f;
+  double occluded = 0, rows = 0;
+  for (int i = 0; i < 4; ++i) {
+    sim.Capture(f);
+    const StripeTruth& t = sim.truth().stripes[0];
+    for (std::size_t v = 0; v < t.visible.size(); ++v) {
+      if (std::isnan(t.height_m[v])) continue;
+      rows += 1;
+      occluded += (t.visible[v] && t.lit[v]) ? 0 : 1;
+    }
+  }
+  return occluded / rows;
+}
+
+TEST(SimulatorTest, OcclusionIsLargerOnGrassThanGravelThanDirt) {
+  const double grass = OccludedFraction("grass");
+  const double gravel = OccludedFraction("gravel");
+  const double dirt = OccludedFraction("dirt");
+  EXPECT_GT(grass, gravel);
+  EXPECT_GT(gravel, dirt);
+  EXPECT_GT(grass, 0.2);  // blades hide much of the stripe, as the paper found
+}
+
+// Mean over rows of (laser on - laser off) / off in red at the true stripe column.
+double StripeContrast(double sun_w_m2) {
+  SimConfig c = SmallScene("smooth");
+  c.lighting.sun.irradiance_w_m2 = sun_w_m2;
+  c.lighting.sun.elevation_deg = 50;
+  auto world = World::Build(c.terrain, 4);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 4);
+  core::Frame on, off;
+  sim.Capture(on);
+  const StripeTruth t = sim.truth().stripes[0];
+  sim.SetLaser(false);
+  sim.Capture(off);
+  double sum = 0, n = 0;
+  for (int v = 0; v < on.bgr.rows; ++v) {
+    if (std::isnan(t.col_px[v])) continue;
+    const int u = static_cast<int>(std::lround(t.col_px[v]));
+    const double a = on.bgr.at<cv::Vec3b>(v, u)[2], b = off.bgr.at<cv::Vec3b>(v, u)[2];
+    sum += (a - b) / std::max(b, 1.0), n += 1;
+  }
+  return sum / n;
+}
+
+TEST(SimulatorTest, StripeContrastFallsAsTheSunRises) {
+  double last = 1e9;
+  for (double sun : {0.0, 100.0, 300.0, 1000.0}) {
+    const double contrast = StripeContrast(sun);
+    EXPECT_LT(contrast, last) << "sun " << sun;
+    last = contrast;
+    if (sun == 0.0) EXPECT_GT(contrast, 0.1);      // clearly visible in shade
+    if (sun == 1000.0) EXPECT_LT(contrast, 0.03);  // about lost in full sun (paper §5)
+  }
+}
+
+std::size_t HashFrames(std::uint64_t seed) {
+  SimConfig c = SmallScene("gravel");
+  c.lighting.sun.irradiance_w_m2 = 600;
+  c.platform.speed_m_s = 0.1;
+  c.platform.jitter.vertical_std_m = 0.001;
+  c.platform.vibration.amplitude_m = 0.0005;
+  c.sensor.camera.motion_blur_samples = 2;
+  auto world = World::Build(c.terrain, seed);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), seed);
+  std::size_t h = 0;
+  core::Frame f;
+  for (int i = 0; i < 3; ++i) {
+    sim.Capture(f);
+    const std::string bytes(reinterpret_cast<const char*>(f.bgr.data),
+                            f.bgr.total() * f.bgr.elemSize());
+    h = h * 1000003u ^ std::hash<std::string>{}(bytes);
+  }
+  return h;
+}
+
+TEST(SimulatorTest, SameSeedGivesIdenticalImages) {
+  EXPECT_EQ(HashFrames(21), HashFrames(21));
+  EXPECT_NE(HashFrames(21), HashFrames(22));
+}
+
+TEST(SimulatorTest, HorizontalSurveyViewSeesTerrainFarAhead) {
+  SimConfig c;
+  c.terrain.base.type = "dirt";
+  c.terrain.size_m = {10.0, 6.0};
+  c.terrain.resolution_m = 0.01;
+  auto world = World::Build(c.terrain, 3);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 3);
+  sim.SetLaser(false);
+  sim.SetPanTilt(0.0, 45.0 * 3.14159265358979 / 180.0);  // optical axis horizontal
+  core::Frame f;
+  sim.Capture(f);
+  const cv::Mat& depth = sim.truth().depth_m;
+  int far = 0, sky = 0;
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const float d = depth.at<float>(v, u);
+      far += std::isfinite(d) && d > 2.0f;
+      sky += std::isinf(d);
+    }
+  EXPECT_GT(far, depth.total() / 10);
+  EXPECT_GT(sky, depth.total() / 10);
+  EXPECT_FALSE(f.laser_on);
+}
+
+}  // namespace
+}  // namespace roughscan::sim

@@ -1,0 +1,146 @@
+// Terrain synthesis: refusal with the estimate, the class map of regions, heightmaps
+// through OpenImageIO in stored units, the classes' relief (coarse gravel smooth at small
+// scales), grass blades as real geometry.
+#include "sim/terrain.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include "sim/simulator.hpp"
+
+namespace roughscan::sim {
+namespace {
+
+using core::SurfaceClass;
+
+TEST(TerrainTest, RefusesTooLargeTerrainWithTheEstimate) {
+  TerrainConfig c;
+  c.size_m = {100.0, 100.0};
+  c.resolution_m = 0.001;
+  try {
+    GenerateTerrain(c, 1);
+    FAIL() << "expected a refusal";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("needs about"), std::string::npos) << what;
+    EXPECT_NE(what.find("GB"), std::string::npos) << what;
+  }
+}
+
+TEST(TerrainTest, RegionsMakeTheClassMap) {
+  TerrainConfig c;
+  c.base.type = "grass";
+  c.size_m = {1.2, 0.6};
+  c.resolution_m = 0.004;
+  RegionConfig strip;
+  strip.type = "strip", strip.surface = "dirt", strip.x_from_m = 0.5, strip.x_to_m = 0.8;
+  RegionConfig patch;
+  patch.type = "patch", patch.surface = "gravel", patch.center_m = {1.0, 0.1},
+  patch.radius_m = 0.08;
+  c.regions = {strip, patch};
+  auto world = World::Build(c, 3);
+  EXPECT_EQ(world->ClassAt(0.2, 0.0), SurfaceClass::kGrass);
+  EXPECT_EQ(world->ClassAt(0.6, 0.2), SurfaceClass::kDirt);
+  EXPECT_EQ(world->ClassAt(1.0, 0.1), SurfaceClass::kGravel);
+  EXPECT_EQ(world->ClassAt(1.0, -0.2), SurfaceClass::kGrass);
+  // No blades on the dirt strip, many on the lawn.
+  const ElementMesh& e = world->terrain().elements;
+  int on_strip = 0, on_lawn = 0;
+  for (std::size_t k = 0; k < e.vertices.size() / 3; ++k) {
+    const double x = e.vertices[3 * k];
+    (x > 0.52 && x < 0.78 ? on_strip : on_lawn) += 1;
+  }
+  EXPECT_EQ(on_strip, 0);
+  EXPECT_GT(on_lawn, 10000);
+}
+
+TEST(TerrainTest, HeightmapIn16BitPngKeepsStoredUnits) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "roughscan_ramp_test.png").string();
+  const int w = 50, h = 20;
+  std::vector<std::uint16_t> px(w * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) px[j * w + i] = static_cast<std::uint16_t>(1000 + 100 * i);
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path, OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::UINT16)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT16, px.data()));
+  out->close();
+  TerrainConfig c;
+  c.base.type = "heightmap";
+  c.base.file = path;
+  c.base.cell_m = 0.01;        // 50 px = 0.49 m
+  c.base.height_scale = 1e-5;  // 10 um per stored unit
+  c.size_m = {0.4, 0.15};
+  c.resolution_m = 0.002;
+  const Terrain t = GenerateTerrain(c, 1);
+  // x = 0.25 m is pixel 25: 1000 + 2500 units = 35 mm.
+  EXPECT_NEAR(t.height.Sample(0.25, 0.0), 0.035, 1e-6);
+  EXPECT_NEAR(t.height.Sample(0.101, 0.0) - t.height.Sample(0.1, 0.0), 0.001 * 0.1, 1e-7);
+  c.base.file = "/nonexistent/dem.tif";
+  try {
+    GenerateTerrain(c, 1);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dem.tif"), std::string::npos) << e.what();
+  }
+}
+
+// RMS of heights after removing the best line, over windows of n cells along x.
+double DetrendedStd(const Heightfield& h, int n) {
+  double sum = 0, count = 0;
+  for (int j = 0; j < h.ny; j += 7)
+    for (int i0 = 0; i0 + n <= h.nx; i0 += n) {
+      double sx = 0, sz = 0, sxx = 0, sxz = 0;
+      for (int i = 0; i < n; ++i) {
+        const double z = h.z[h.Index(i0 + i, j)];
+        sx += i, sz += z, sxx += double(i) * i, sxz += i * z;
+      }
+      const double b = (n * sxz - sx * sz) / (n * sxx - sx * sx), a = (sz - b * sx) / n;
+      double r2 = 0;
+      for (int i = 0; i < n; ++i) {
+        const double r = h.z[h.Index(i0 + i, j)] - a - b * i;
+        r2 += r * r;
+      }
+      sum += r2 / n, count += 1;
+    }
+  return std::sqrt(sum / count);
+}
+
+TEST(TerrainTest, CoarseGravelRoughnessFallsFastAtSmallScales) {
+  // Smooth rock faces: from 100 mm down to 5 mm windows coarse gravel loses far more of
+  // its roughness than the self-affine dirt (paper, Fig. 3 remark).
+  TerrainConfig c;
+  c.size_m = {0.8, 0.4};
+  c.resolution_m = 0.001;
+  c.base.type = "coarse_gravel";
+  const Terrain gravel = GenerateTerrain(c, 8);
+  c.base.type = "dirt";
+  const Terrain dirt = GenerateTerrain(c, 8);
+  const double g_ratio = DetrendedStd(gravel.height, 5) / DetrendedStd(gravel.height, 100);
+  const double d_ratio = DetrendedStd(dirt.height, 5) / DetrendedStd(dirt.height, 100);
+  EXPECT_LT(g_ratio, 0.5 * d_ratio) << g_ratio << " vs " << d_ratio;
+}
+
+TEST(TerrainTest, EveryClassBuildsWithItsClassAndColour) {
+  for (const char* type :
+       {"smooth", "dirt", "grass", "mulch", "gravel", "coarse_gravel", "rough_paper"}) {
+    TerrainConfig c;
+    c.base.type = type;
+    c.size_m = {0.3, 0.2};
+    c.resolution_m = 0.001;
+    const Terrain t = GenerateTerrain(c, 2);
+    EXPECT_EQ(t.surface[t.height.Index(100, 100)], SurfaceOfType(type)) << type;
+    double rms = 0;
+    for (float z : t.height.z) rms += double(z) * z;
+    rms = std::sqrt(rms / t.height.z.size());
+    EXPECT_GT(rms, 5e-5) << type;
+    EXPECT_LT(rms, 0.03) << type;
+  }
+}
+
+}  // namespace
+}  // namespace roughscan::sim
