@@ -2,8 +2,17 @@
 add_library(roughscan_core
   calibration.cpp
   config_schema.cpp
+  frame_difference.cpp
+  ground_motion.cpp
+  ground_rectifier.cpp
   line_fit.cpp
+  motion_estimator.cpp
   multiscale_variance.cpp
+  pipeline.cpp
+  running_average.cpp
+  stripe_extractor.cpp
+  stripe_window.cpp
+  triangulation.cpp
   processing_config.cpp
   surface_class.cpp
   snn_filter.cpp

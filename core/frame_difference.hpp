@@ -1,0 +1,26 @@
+// Two-frame differencing of the red channel inside the stripe window (the paper, §3.1):
+// the previous frame, moved by the measured surface motion, is subtracted from the
+// current one and the positive part kept,
+//   D(u, v) = max(0, R_cur(u, v) - R_prev(H (u, v))),
+// so the stationary laser stripe survives and the moving surface texture cancels.
+// H maps a current pixel to where the same ground point was in the previous frame (a
+// ground-plane homography, core/ground_motion.hpp; the identity for a fixed background
+// image); R_prev is sampled bilinearly, and pixels whose source lies off the image are 0.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+namespace roughscan::core {
+
+// `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them;
+// `diff` receives CV_32FC1 of window size (reallocated only when the size changes).
+void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                   const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
+
+// Copies channel `channel` (0 blue, 1 green, 2 red) of a BGR image inside `rect` into
+// `plane` at the same position (`plane`: CV_8UC1 of the image size; pixels outside `rect`
+// are left as they are).
+void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane);
+
+}  // namespace roughscan::core

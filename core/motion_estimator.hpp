@@ -1,0 +1,47 @@
+// Surface motion between two frames by sum-of-absolute-differences matching of a texture
+// patch (the paper, §3.1), coarse to fine: an exhaustive search over the whole range on a
+// box-filtered pyramid level, ±1 px refinement on each finer level, and a sub-pixel
+// equiangular (V) fit of the SAD minimum along each axis at full resolution:
+//   d = (S(-1) - S(+1)) / (2 (max(S(-1), S(+1)) - S(0)))
+// which is exact for SAD of a locally linear intensity profile.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace roughscan::core {
+
+struct MotionEstimate {
+  double du_px = 0.0;  // the patch seen at (u, v) now was at (u + du, v + dv) before
+  double dv_px = 0.0;
+  double sad_per_px = 0.0;  // mean absolute difference at the best match (grey levels)
+  bool ok = false;          // false when the search could not run (patch off the image)
+};
+
+class MotionEstimator {
+ public:
+  // `patch`: the texture patch in the current frame (image coordinates); `range_u_px`,
+  // `range_v_px`: largest |du|, |dv| searched. Candidates whose patch would leave the
+  // image are not considered.
+  MotionEstimator(cv::Size image_size, cv::Rect patch, int range_u_px, int range_v_px);
+
+  // `previous`, `current`: single-channel 8-bit images of `image_size`. No allocation
+  // after the first call.
+  MotionEstimate Estimate(const cv::Mat& previous, const cv::Mat& current);
+
+  const cv::Rect& patch() const { return patch_; }
+  int levels() const { return levels_; }
+
+ private:
+  cv::Size size_;
+  cv::Rect patch_;
+  int range_u_, range_v_;
+  int levels_;  // pyramid levels above full resolution
+  // Per level: current patch and previous search region, box-downsampled.
+  std::vector<cv::Mat> cur_, prev_;
+  std::vector<cv::Point> prev_origin_;  // search region's top-left at each level
+};
+
+}  // namespace roughscan::core

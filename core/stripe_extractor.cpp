@@ -1,0 +1,94 @@
+#include "core/stripe_extractor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace roughscan::core {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double ParabolaOffset(double m, double c, double p) {
+  const double denom = m - 2 * c + p;
+  if (!(denom < 0)) return 0.0;  // not a strict maximum (flat top): stay on the pixel
+  return std::clamp(0.5 * (m - p) / denom, -0.5, 0.5);
+}
+
+double GaussianOffset(double m, double c, double p) {
+  if (!(m > 0 && p > 0 && c > 0)) return ParabolaOffset(m, c, p);
+  return ParabolaOffset(std::log(m), std::log(c), std::log(p));
+}
+
+double CentroidOffset(const float* row, int n, int peak) {
+  const float half = 0.5f * row[peak];
+  int a = peak, b = peak;
+  while (a > 0 && row[a - 1] >= half) --a;
+  while (b + 1 < n && row[b + 1] >= half) ++b;
+  double s = 0, sw = 0;
+  for (int i = a; i <= b; ++i) {
+    s += static_cast<double>(row[i]) * (i - peak);
+    sw += row[i];
+  }
+  return sw > 0 ? s / sw : 0.0;
+}
+
+}  // namespace
+
+Extraction ParseExtraction(std::string_view name) {
+  if (name == "max") return Extraction::kMax;
+  if (name == "parabola") return Extraction::kParabola;
+  if (name == "gaussian") return Extraction::kGaussian;
+  if (name == "centroid") return Extraction::kCentroid;
+  throw std::invalid_argument("extraction must be max, parabola, gaussian or centroid, got '" +
+                              std::string(name) + "'");
+}
+
+void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& o,
+                   std::span<double> col_px, std::span<float> confidence) {
+  const int n = diff.cols;
+  for (int r = 0; r < diff.rows; ++r) {
+    const float* row = diff.ptr<float>(r);
+    // The maximum (first one on ties).
+    int peak = 0;
+    float best = row[0];
+    for (int c = 1; c < n; ++c)
+      if (row[c] > best) {
+        best = row[c];
+        peak = c;
+      }
+    if (!(best > 0)) {
+      col_px[r] = kNaN;
+      confidence[r] = 0.0f;
+      continue;
+    }
+    // Confidence: the strongest competitor outside the guard band.
+    float rival = 0.0f;
+    for (int c = 0; c < std::max(0, peak - o.guard_px); ++c) rival = std::max(rival, row[c]);
+    for (int c = std::min(n, peak + o.guard_px + 1); c < n; ++c) rival = std::max(rival, row[c]);
+    const float conf = std::clamp(1.0f - rival / best, 0.0f, 1.0f);
+    double offset = 0.0;
+    const bool inner = peak > 0 && peak + 1 < n;
+    switch (o.extraction) {
+      case Extraction::kMax:
+        break;
+      case Extraction::kParabola:
+        if (inner) offset = ParabolaOffset(row[peak - 1], row[peak], row[peak + 1]);
+        break;
+      case Extraction::kGaussian:
+        if (inner) offset = GaussianOffset(row[peak - 1], row[peak], row[peak + 1]);
+        break;
+      case Extraction::kCentroid:
+        offset = CentroidOffset(row, n, peak);
+        break;
+    }
+    confidence[r] = conf;
+    col_px[r] =
+        (o.reject_weak_rows && conf < o.weak_row_confidence) ? kNaN : col_offset + peak + offset;
+  }
+}
+
+}  // namespace roughscan::core
