@@ -23,11 +23,20 @@ double GaussianOffset(double m, double c, double p) {
   return ParabolaOffset(std::log(m), std::log(c), std::log(p));
 }
 
-double CentroidOffset(const float* row, int n, int peak) {
-  const float half = 0.5f * row[peak];
-  int a = peak, b = peak;
-  while (a > 0 && row[a - 1] >= half) --a;
-  while (b + 1 < n && row[b + 1] >= half) ++b;
+// Contiguous run of pixels >= fraction * peak around the peak: [a, b].
+void PeakRun(const float* row, int n, int peak, float fraction, int& a, int& b) {
+  const float level = fraction * row[peak];
+  a = peak;
+  b = peak;
+  while (a > 0 && row[a - 1] >= level) --a;
+  while (b + 1 < n && row[b + 1] >= level) ++b;
+}
+
+// Centre of gravity over a window symmetric about the peak, +-1.5 half-maximum run
+// widths (about 3.5 sigma for a Gaussian, so the cut tails are negligible).
+double CentroidOffset(const float* row, int n, int peak, int half_max_width) {
+  const int k = std::max(2, (3 * half_max_width + 1) / 2);
+  const int a = std::max(0, peak - k), b = std::min(n - 1, peak + k);
   double s = 0, sw = 0;
   for (int i = a; i <= b; ++i) {
     s += static_cast<double>(row[i]) * (i - peak);
@@ -65,10 +74,14 @@ void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOpt
       confidence[r] = 0.0f;
       continue;
     }
-    // Confidence: the strongest competitor outside the guard band.
+    // Confidence: the strongest competitor outside the guard band, which is at least
+    // guard_px and at least twice the peak's half-maximum width (wide stripes).
+    int ha = 0, hb = 0;
+    PeakRun(row, n, peak, 0.5f, ha, hb);
+    const int guard = std::max(o.guard_px, 2 * (hb - ha + 1));
     float rival = 0.0f;
-    for (int c = 0; c < std::max(0, peak - o.guard_px); ++c) rival = std::max(rival, row[c]);
-    for (int c = std::min(n, peak + o.guard_px + 1); c < n; ++c) rival = std::max(rival, row[c]);
+    for (int c = 0; c < std::max(0, peak - guard); ++c) rival = std::max(rival, row[c]);
+    for (int c = std::min(n, peak + guard + 1); c < n; ++c) rival = std::max(rival, row[c]);
     const float conf = std::clamp(1.0f - rival / best, 0.0f, 1.0f);
     double offset = 0.0;
     const bool inner = peak > 0 && peak + 1 < n;
@@ -82,7 +95,7 @@ void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOpt
         if (inner) offset = GaussianOffset(row[peak - 1], row[peak], row[peak + 1]);
         break;
       case Extraction::kCentroid:
-        offset = CentroidOffset(row, n, peak);
+        offset = CentroidOffset(row, n, peak, hb - ha + 1);
         break;
     }
     confidence[r] = conf;

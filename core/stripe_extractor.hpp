@@ -4,11 +4,11 @@
 // neighbours I-, I+:
 //   parabola   d = (I- - I+) / (2 (I- - 2 I0 + I+))
 //   gaussian   the same on ln I (exact for a Gaussian profile)
-//   centroid   centre of gravity of the contiguous run of pixels >= I0 / 2 around the max
+//   centroid   centre of gravity over ±1.5 half-maximum widths around the max
 // Each row also gets a confidence in [0, 1]: 1 - (largest value outside ±guard px of the
-// peak) / I0 — 1 for a lone stripe, near 0 when another peak competes (occlusion, texture).
-// A row that is all zero has no stripe (NaN, confidence 0). Weak-row rejection, when
-// enabled, turns rows below a confidence into NaN.
+// peak, guard >= twice the half-maximum width) / I0 — 1 for a lone stripe, near 0 when another peak
+// competes (occlusion, texture). A row that is all zero has no stripe (NaN, confidence 0). Weak-row
+// rejection, when enabled, turns rows below a confidence into NaN.
 #pragma once
 
 #include <span>

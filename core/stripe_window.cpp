@@ -47,8 +47,8 @@ std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_
     const int a = order[i], b = order[i + 1];
     if (hi[a] + kMarginPx >= lo[b] - kMarginPx) {
       const double mid = 0.5 * (ground[a] + ground[b]);
-      hi[a] = std::min(hi[a], mid - kMarginPx - 0.5);
-      lo[b] = std::max(lo[b], mid + kMarginPx + 0.5);
+      hi[a] = std::min(hi[a], mid - kMarginPx - 1.0);
+      lo[b] = std::max(lo[b], mid + kMarginPx + 1.0);
     }
   }
   std::vector<cv::Rect> windows(planes);
