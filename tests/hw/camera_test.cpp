@@ -9,6 +9,7 @@
 
 #include <opencv2/videoio.hpp>
 
+#include "core/pipeline.hpp"
 #include "hw/image_io.hpp"
 
 namespace roughscan::hw {
@@ -100,6 +101,67 @@ TEST(CameraTest, LosslessVideoAndImageSequencesGiveTheSameFrames) {
     EXPECT_EQ(cv::norm(from_pattern[i], frames[i], cv::NORM_INF), 0.0) << "pattern frame " << i;
     EXPECT_EQ(cv::norm(from_directory[i], frames[i], cv::NORM_INF), 0.0) << "dir frame " << i;
   }
+  fs::remove_all(dir);
+}
+
+// Roughness of every frame of `source` through the core pipeline (the default head).
+struct PipelineRun {
+  std::vector<std::vector<double>> instant_variance_m2;
+  std::vector<std::vector<double>> col_px;
+  int measured = 0;
+};
+
+PipelineRun RunPipeline(const std::string& source) {
+  Camera camera;
+  CameraOptions o;
+  o.source = source;
+  camera.Open(o);
+  core::RoughnessPipeline pipeline(core::DefaultCalibration(), core::ProcessingConfig{});
+  PipelineRun run;
+  core::Frame f;
+  while (camera.Read(f)) {
+    const core::FrameResult& r = pipeline.Step(f);
+    run.instant_variance_m2.push_back(r.instant_variance_m2);
+    run.col_px.push_back(r.profiles.empty() ? std::vector<double>{} : r.profiles[0].col_px);
+    run.measured += r.has_measurement ? 1 : 0;
+  }
+  return run;
+}
+
+// Equal element by element, NaN equal to NaN.
+void ExpectSame(const std::vector<std::vector<double>>& a,
+                const std::vector<std::vector<double>>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].size(), b[i].size()) << what << " frame " << i;
+    for (std::size_t k = 0; k < a[i].size(); ++k) {
+      if (std::isnan(a[i][k]) && std::isnan(b[i][k])) continue;
+      EXPECT_EQ(a[i][k], b[i][k]) << what << " frame " << i << " element " << k;
+    }
+  }
+}
+
+TEST(CameraTest, PipelineGivesTheSameRoughnessFromVideoAndImageSequence) {
+  const fs::path dir = FreshDir("pipeline");
+  const std::vector<cv::Mat> frames = MakeFrames(10, 8);
+  const std::string video = (dir / "run.mkv").string();
+  {
+    cv::VideoWriter writer(video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 10.0,
+                           frames[0].size());
+    ASSERT_TRUE(writer.isOpened());
+    for (const auto& f : frames) writer.write(f);
+  }
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06zu.png", i);
+    WriteFrameImage((dir / name).string(), frames[i]);
+  }
+  const PipelineRun from_video = RunPipeline(video);
+  const PipelineRun from_images = RunPipeline(dir.string());
+  EXPECT_GT(from_video.measured, 5);  // the stripe is found: the comparison means something
+  EXPECT_EQ(from_video.measured, from_images.measured);
+  ExpectSame(from_video.instant_variance_m2, from_images.instant_variance_m2, "variance");
+  ExpectSame(from_video.col_px, from_images.col_px, "stripe column");
   fs::remove_all(dir);
 }
 
