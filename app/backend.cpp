@@ -8,9 +8,7 @@ namespace roughscan::app {
 
 core::Calibration CalibrationFor(const Scenario& scenario) {
   const auto& camera = scenario.sensor.camera;
-  if (scenario.sensor.calibration.empty())
-    return core::DefaultCalibration(camera.width_px, camera.height_px, camera.focal_px,
-                                    scenario.sensor.laser.stripes);
+  if (scenario.sensor.calibration.empty()) return sim::DefaultCalibrationFor(scenario.sensor);
   // A calibration file: its camera must be the scenario's camera.
   core::Calibration calibration;
   try {
