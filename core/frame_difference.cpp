@@ -8,7 +8,29 @@
 namespace roughscan::core {
 
 namespace {
+
 constexpr int kSegment = 8;  // pixels between exact homography evaluations
+
+// Positive part of cur - bilinear(prev at 16.16 fixed point (fx, fy)), scaled by 256.
+// Weights are 8-bit: w = (f >> 8) & 255; the bilinear value is in units of 1/65536 grey.
+inline std::uint16_t DiffAt(const std::uint8_t* prev, std::size_t step, std::uint8_t cur,
+                            std::int32_t fx, std::int32_t fy) {
+  const std::uint8_t* a = prev + static_cast<std::size_t>(fy >> 16) * step + (fx >> 16);
+  const std::uint8_t* b = a + step;
+  const std::int32_t wx = (fx >> 8) & 255, wy = (fy >> 8) & 255;
+  const std::int32_t top = (a[0] << 8) + (a[1] - a[0]) * wx;  // grey * 256
+  const std::int32_t bot = (b[0] << 8) + (b[1] - b[0]) * wx;
+  const std::int32_t value = (top << 8) + (bot - top) * wy;  // grey * 65536
+  const std::int32_t d = (static_cast<std::int32_t>(cur) << 16) - value;
+  return static_cast<std::uint16_t>(d > 0 ? (d + 128) >> 8 : 0);
+}
+
+// 16.16 fixed point, rounded (no libm call: std::lround is not inlined on baseline x86-64).
+inline std::int32_t ToFixed(double v) {
+  const double s = v * 65536.0;
+  return static_cast<std::int32_t>(s >= 0 ? s + 0.5 : s - 0.5);
+}
+
 }  // namespace
 
 void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane) {
@@ -23,82 +45,44 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
                    const Eigen::Matrix3d& h, cv::Mat& diff) {
   if (current.type() != CV_8UC1 || previous.type() != CV_8UC1 || current.size() != previous.size())
     throw std::invalid_argument("red difference: expected two 8-bit planes of one size");
-  diff.create(window.height, window.width, CV_32FC1);
+  diff.create(window.height, window.width, CV_16UC1);
   const int w = previous.cols, hgt = previous.rows;
-  const bool pure_shift = h(2, 0) == 0 && h(2, 1) == 0 && h(0, 1) == 0 && h(1, 0) == 0 &&
-                          h(0, 0) == h(2, 2) && h(1, 1) == h(2, 2);
+  const std::uint8_t* prev = previous.data;
+  const std::size_t step = previous.step[0];
+  // Source positions must stay where both bilinear neighbours exist.
+  const auto inside = [&](double sx, double sy) {
+    return sx >= 0 && sy >= 0 && sx < w - 1 && sy < hgt - 1;
+  };
   for (int r = 0; r < window.height; ++r) {
     const int v = window.y + r;
     const std::uint8_t* cur = current.ptr<std::uint8_t>(v) + window.x;
-    float* out = diff.ptr<float>(r);
-    // Homogeneous source of pixel (u, v) is linear in u along the row: p = p0 + u * du.
+    std::uint16_t* out = diff.ptr<std::uint16_t>(r);
+    // The homogeneous source of pixel (u, v) is linear in u along the row. Exact source
+    // positions every kSegment pixels, linear in between (the homography's curvature over
+    // 8 px is far below 0.01 px for ground motion between frames), in 16.16 fixed point;
+    // a segment whose ends both lie inside the image needs no per-pixel checks (the
+    // source image is convex).
     const double u0 = window.x;
     double px = h(0, 0) * u0 + h(0, 1) * v + h(0, 2);
     double py = h(1, 0) * u0 + h(1, 1) * v + h(1, 2);
     double pw = h(2, 0) * u0 + h(2, 1) * v + h(2, 2);
     const double dx = h(0, 0), dy = h(1, 0), dw = h(2, 0);
-    if (pure_shift) {
-      // A constant shift: one bilinear weight pair for the whole row.
-      const double sx = px / pw - u0, sy = py / pw;
-      const double fy = std::floor(sy), fx = std::floor(sx);
-      const int y0 = static_cast<int>(fy), ix = static_cast<int>(fx);
-      const float ay = static_cast<float>(sy - fy), ax = static_cast<float>(sx - fx);
-      const bool rows_ok = y0 >= 0 && y0 + 1 < hgt;
-      const std::uint8_t* a = rows_ok ? previous.ptr<std::uint8_t>(y0) : nullptr;
-      const std::uint8_t* b = rows_ok ? previous.ptr<std::uint8_t>(y0 + 1) : nullptr;
-      for (int c = 0; c < window.width; ++c) {
-        const int x0 = window.x + c + ix;
-        float value = 0.0f;
-        if (rows_ok && x0 >= 0 && x0 + 1 < w) {
-          const float top = a[x0] + ax * (a[x0 + 1] - a[x0]);
-          const float bot = b[x0] + ax * (b[x0 + 1] - b[x0]);
-          value = std::max(0.0f, cur[c] - (top + ay * (bot - top)));
-        }
-        out[c] = value;
-      }
-      continue;
-    }
-    // General homography: exact source positions every kSegment pixels, linear in
-    // between (the homography's curvature over 8 px is far below 0.01 px here), in 16.16
-    // fixed point; segments whose ends both lie inside the image need no per-pixel checks.
     double sx0 = px / pw, sy0 = py / pw;
     for (int c0 = 0; c0 < window.width; c0 += kSegment) {
       const int len = std::min(kSegment, window.width - c0);
       const double ex = px + dx * len, ey = py + dy * len, ew = pw + dw * len;
       const double sx1 = ex / ew, sy1 = ey / ew;
-      const bool inside = sx0 >= 0 && sy0 >= 0 && sx1 >= 0 && sy1 >= 0 && sx0 < w - 1 &&
-                          sx1 < w - 1 && sy0 < hgt - 1 && sy1 < hgt - 1;
-      if (inside) {
-        std::int32_t fx = static_cast<std::int32_t>(sx0 * 65536.0);
-        std::int32_t fy = static_cast<std::int32_t>(sy0 * 65536.0);
-        const std::int32_t dfx = static_cast<std::int32_t>((sx1 - sx0) * 65536.0 / len);
-        const std::int32_t dfy = static_cast<std::int32_t>((sy1 - sy0) * 65536.0 / len);
-        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy) {
-          const int x0 = std::min(fx >> 16, w - 2), y0 = std::min(fy >> 16, hgt - 2);
-          const float ax = static_cast<float>(fx & 0xffff) * (1.0f / 65536.0f);
-          const float ay = static_cast<float>(fy & 0xffff) * (1.0f / 65536.0f);
-          const std::uint8_t* a = previous.ptr<std::uint8_t>(y0) + x0;
-          const std::uint8_t* b = a + previous.step[0];
-          const float top = a[0] + ax * (a[1] - a[0]);
-          const float bot = b[0] + ax * (b[1] - b[0]);
-          out[c0 + k] = std::max(0.0f, cur[c0 + k] - (top + ay * (bot - top)));
-        }
+      std::int32_t fx = ToFixed(sx0), fy = ToFixed(sy0);
+      const std::int32_t dfx = ToFixed((sx1 - sx0) / len), dfy = ToFixed((sy1 - sy0) / len);
+      const double lx = sx0 + (sx1 - sx0) * (len - 1) / len,
+                   ly = sy0 + (sy1 - sy0) * (len - 1) / len;
+      if (inside(sx0, sy0) && inside(lx, ly)) {
+        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
+          out[c0 + k] = DiffAt(prev, step, cur[c0 + k], fx, fy);
       } else {
-        for (int k = 0; k < len; ++k) {
-          const double t = static_cast<double>(k) / len;
-          const double sx = sx0 + t * (sx1 - sx0), sy = sy0 + t * (sy1 - sy0);
-          float value = 0.0f;
-          if (sx >= 0 && sy >= 0 && sx < w - 1 && sy < hgt - 1) {
-            const int x0 = static_cast<int>(sx), y0 = static_cast<int>(sy);
-            const float ax = static_cast<float>(sx - x0), ay = static_cast<float>(sy - y0);
-            const std::uint8_t* a = previous.ptr<std::uint8_t>(y0) + x0;
-            const std::uint8_t* b = a + previous.step[0];
-            const float top = a[0] + ax * (a[1] - a[0]);
-            const float bot = b[0] + ax * (b[1] - b[0]);
-            value = std::max(0.0f, cur[c0 + k] - (top + ay * (bot - top)));
-          }
-          out[c0 + k] = value;
-        }
+        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
+          out[c0 + k] = inside(fx / 65536.0, fy / 65536.0) ? DiffAt(prev, step, cur[c0 + k], fx, fy)
+                                                           : std::uint16_t{0};
       }
       px = ex;
       py = ey;

@@ -14,7 +14,9 @@
 namespace roughscan::core {
 
 // `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them;
-// `diff` receives CV_32FC1 of window size (reallocated only when the size changes).
+// `diff` receives CV_16UC1 of window size holding 256 D (8.8 fixed point, so sub-pixel
+// peak fits keep 1/256 grey level), reallocated only when the size changes. Bilinear
+// weights are 8-bit (1/256 px).
 void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
                    const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
 

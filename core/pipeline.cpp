@@ -206,7 +206,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
     m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
   }
   m.diff.resize(planes);
-  for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_32FC1);
+  for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
   // Result storage, sized once.
   const std::size_t scales = config.scales_m.size();
   m.result.profiles.resize(planes);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -24,8 +25,9 @@ double GaussianOffset(double m, double c, double p) {
 }
 
 // Contiguous run of pixels >= fraction * peak around the peak: [a, b].
-void PeakRun(const float* row, int n, int peak, float fraction, int& a, int& b) {
-  const float level = fraction * row[peak];
+template <class T>
+void PeakRun(const T* row, int n, int peak, float fraction, int& a, int& b) {
+  const float level = fraction * static_cast<float>(row[peak]);
   a = peak;
   b = peak;
   while (a > 0 && row[a - 1] >= level) --a;
@@ -34,7 +36,8 @@ void PeakRun(const float* row, int n, int peak, float fraction, int& a, int& b) 
 
 // Centre of gravity over a window symmetric about the peak, +-1.5 half-maximum run
 // widths (about 3.5 sigma for a Gaussian, so the cut tails are negligible).
-double CentroidOffset(const float* row, int n, int peak, int half_max_width) {
+template <class T>
+double CentroidOffset(const T* row, int n, int peak, int half_max_width) {
   const int k = std::max(2, (3 * half_max_width + 1) / 2);
   const int a = std::max(0, peak - k), b = std::min(n - 1, peak + k);
   double s = 0, sw = 0;
@@ -56,14 +59,18 @@ Extraction ParseExtraction(std::string_view name) {
                               std::string(name) + "'");
 }
 
-void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& o,
-                   std::span<double> col_px, std::span<float> confidence) {
+namespace {
+
+// The rows of one difference image of element type T (16-bit fixed point or float).
+template <class T>
+void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& o,
+                 std::span<double> col_px, std::span<float> confidence) {
   const int n = diff.cols;
   for (int r = 0; r < diff.rows; ++r) {
-    const float* row = diff.ptr<float>(r);
+    const T* row = diff.ptr<T>(r);
     // The maximum (first one on ties).
     int peak = 0;
-    float best = row[0];
+    T best = row[0];
     for (int c = 1; c < n; ++c)
       if (row[c] > best) {
         best = row[c];
@@ -79,10 +86,11 @@ void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOpt
     int ha = 0, hb = 0;
     PeakRun(row, n, peak, 0.5f, ha, hb);
     const int guard = std::max(o.guard_px, 2 * (hb - ha + 1));
-    float rival = 0.0f;
-    for (int c = 0; c < std::max(0, peak - guard); ++c) rival = std::max(rival, row[c]);
-    for (int c = std::min(n, peak + guard + 1); c < n; ++c) rival = std::max(rival, row[c]);
-    const float conf = std::clamp(1.0f - rival / best, 0.0f, 1.0f);
+    T rival = 0;
+    for (int c = 0; c < std::max(0, peak - guard); ++c) rival = std::max<T>(rival, row[c]);
+    for (int c = std::min(n, peak + guard + 1); c < n; ++c) rival = std::max<T>(rival, row[c]);
+    const float conf =
+        std::clamp(1.0f - static_cast<float>(rival) / static_cast<float>(best), 0.0f, 1.0f);
     double offset = 0.0;
     const bool inner = peak > 0 && peak + 1 < n;
     switch (o.extraction) {
@@ -101,6 +109,19 @@ void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOpt
     confidence[r] = conf;
     col_px[r] =
         (o.reject_weak_rows && conf < o.weak_row_confidence) ? kNaN : col_offset + peak + offset;
+  }
+}
+
+}  // namespace
+
+void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& options,
+                   std::span<double> col_px, std::span<float> confidence) {
+  if (diff.type() == CV_16UC1) {
+    ExtractRows<std::uint16_t>(diff, col_offset, options, col_px, confidence);
+  } else if (diff.type() == CV_32FC1) {
+    ExtractRows<float>(diff, col_offset, options, col_px, confidence);
+  } else {
+    throw std::invalid_argument("stripe extractor: difference image must be CV_16UC1 or CV_32FC1");
   }
 }
 

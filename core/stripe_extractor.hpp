@@ -30,9 +30,9 @@ struct StripeExtractorOptions {
   double weak_row_confidence = 0.2;
 };
 
-// `diff`: CV_32FC1, one row per image row `first_row + r`; columns are image columns
-// `col_offset + c`. Writes one column (image coordinates, sub-pixel) and confidence per
-// row of `diff`; no allocation.
+// `diff`: CV_16UC1 (core/frame_difference.hpp's 8.8 fixed point) or CV_32FC1, one row per image row
+// `first_row + r`; columns are image columns `col_offset + c`. Writes one column (image
+// coordinates, sub-pixel) and confidence per row of `diff`; no allocation.
 void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& options,
                    std::span<double> col_px, std::span<float> confidence);
 

@@ -34,20 +34,19 @@ TEST(FrameDifferenceTest, ShiftedPreviousCancelsTextureAndKeepsTheStripe) {
   RedDifference(current, previous, window, h, diff);
   ASSERT_EQ(diff.size(), window.size());
   for (int r = 0; r < diff.rows; ++r) {
-    const float* d = diff.ptr<float>(r);
+    const std::uint16_t* d = diff.ptr<std::uint16_t>(r);
     int peak = 0;
     for (int c = 0; c < diff.cols; ++c)
       if (d[c] > d[peak]) peak = c;
     EXPECT_EQ(window.x + peak, 40);
-    EXPECT_GT(d[peak], 100.0f);
+    EXPECT_GT(d[peak], 100 * 256);
     // Away from the stripe (and from where the shifted previous stripe falls, 33.5) only
     // rounding and interpolation residue remains.
     for (int c = 0; c < diff.cols; ++c) {
       const int col = window.x + c;
       if (std::abs(col - 40) > 3 && std::abs(col - 33.5) > 3) {
-        EXPECT_LT(d[c], 3.0f) << col;
+        EXPECT_LT(d[c], 3 * 256) << col;
       }
-      EXPECT_GE(d[c], 0.0f);
     }
   }
   // The general (perspective) path gives the same for a pure shift written projectively.
@@ -55,7 +54,7 @@ TEST(FrameDifferenceTest, ShiftedPreviousCancelsTextureAndKeepsTheStripe) {
   Eigen::Matrix3d hp = 2.0 * h;
   hp(2, 0) = 1e-12;  // forces the per-pixel path
   RedDifference(current, previous, window, hp, diff2);
-  EXPECT_LT(cv::norm(diff, diff2, cv::NORM_INF), 0.05);
+  EXPECT_LE(cv::norm(diff, diff2, cv::NORM_INF), 0.1 * 256);
 }
 
 TEST(FrameDifferenceTest, UnmovedDifferenceIsZeroAndOffImageIsZero) {
