@@ -212,9 +212,11 @@ SweepTable BuildTable(const fs::path& dir, const SweepManifest& manifest) {
         }
       }
       Flatten(report, "", scales_m, cells);
-      // The seed has its own column; the scales are in the column names.
+      // The seed has its own column, the scales are in the column names, and the
+      // scenario echo (`config`) holds inputs, not scores.
       std::erase_if(cells, [](const auto& c) {
-        return c.first == "seed" || c.first.rfind("scales_m.", 0) == 0;
+        return c.first == "seed" || c.first.rfind("scales_m.", 0) == 0 ||
+               c.first.rfind("config.", 0) == 0;
       });
       const json meta = json::parse(ReadText(run_dir / "sweep_run.json"));
       cells.emplace_back("timing.run_wall_s",

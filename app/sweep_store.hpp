@@ -57,7 +57,8 @@ struct SweepTable {
 // One row per finished run of the manifest, in canonical (manifest) order. Columns: one per
 // axis (its key), `seed`, `run` (the key), then every scalar score of report.json as a
 // dotted path (lists over `scales_m` become one column per scale, "NAME.100mm"; other
-// numeric lists "NAME.0", "NAME.1", ...; booleans 0/1; strings are left out), in order of
+// numeric lists "NAME.0", "NAME.1", ...; booleans 0/1; strings and the scenario echo under
+// `config` are left out), in order of
 // first appearance; then the timing columns: the report's `timing.*`, and the sweep's
 // `timing.run_wall_s`, `timing.run_cpu_s` (wall and CPU time of the run's process). A
 // score a run lacks is an empty cell.

@@ -84,7 +84,8 @@ TEST_F(SweepStoreTest, TableFlattensReportScalarsPerScaleAndKeepsCanonicalOrder)
                "roughness": {"estimated_std_m": [0.001, 0.25], "true_std_m": [0.002, null]},
                "profile": {"detected_fraction": 0.5, "ok": true},
                "boundary": {"edge_error_m": [0.1, 0.2, 0.3]},
-               "timing": {"core_ms_per_frame_median": 0.2}})");
+               "timing": {"core_ms_per_frame_median": 0.2},
+               "config": {"frames": 10, "sensor": {"laser": {"power_mw": 1.0}}}})");
   WriteRun(out, runs_[0], R"({"seed": 1, "scales_m": [0.01, 0.1], "frames": 10,
                "profile": {"detected_fraction": 1}})");
   const SweepTable t = BuildTable(out, manifest_);
