@@ -15,6 +15,7 @@ target_link_libraries(roughscan_sweep
 # user's own profile or image; core only (no simulator), so their tests build fast.
 add_library(roughscan_measure_verbs STATIC
   verb_analyze.cpp
+  verb_stripe.cpp
 )
 target_include_directories(roughscan_measure_verbs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_measure_verbs

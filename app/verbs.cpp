@@ -18,6 +18,7 @@ int Main(int argc, char** argv) {
   // One line per verb; each verb file adds its own sub-command.
   AddRunVerb(root, action);
   AddAnalyzeVerb(root, action);
+  AddStripeVerb(root, action);
   AddSweepVerb(root, action);
   AddSchemaVerb(root, action);
 

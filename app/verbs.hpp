@@ -27,6 +27,7 @@ using VerbAction = std::function<int()>;
 // Each registers a sub-command on `root` whose callback stores its action in `action`.
 void AddRunVerb(CLI::App& root, VerbAction& action);
 void AddAnalyzeVerb(CLI::App& root, VerbAction& action);
+void AddStripeVerb(CLI::App& root, VerbAction& action);
 void AddSweepVerb(CLI::App& root, VerbAction& action);
 void AddSchemaVerb(CLI::App& root, VerbAction& action);
 

@@ -25,6 +25,22 @@ inline std::uint16_t DiffAt(const std::uint8_t* prev, std::size_t step, std::uin
   return static_cast<std::uint16_t>(d > 0 ? (d + 128) >> 8 : 0);
 }
 
+// DiffAt for a source that may sit exactly on the last row or column (x <= w - 1,
+// y <= h - 1): the bilinear cell is clamped inside and its weight may reach 256.
+inline std::uint16_t DiffAtEdge(const std::uint8_t* prev, std::size_t step, int w, int h,
+                                std::uint8_t cur, std::int32_t fx, std::int32_t fy) {
+  const std::int32_t x0 = std::min(fx >> 16, w - 2), y0 = std::min(fy >> 16, h - 2);
+  const std::int32_t wx = std::min<std::int32_t>(256, (fx - (x0 << 16)) >> 8);
+  const std::int32_t wy = std::min<std::int32_t>(256, (fy - (y0 << 16)) >> 8);
+  const std::uint8_t* a = prev + static_cast<std::size_t>(y0) * step + x0;
+  const std::uint8_t* b = a + step;
+  const std::int32_t top = (a[0] << 8) + (a[1] - a[0]) * wx;
+  const std::int32_t bot = (b[0] << 8) + (b[1] - b[0]) * wx;
+  const std::int32_t value = (top << 8) + (bot - top) * wy;
+  const std::int32_t d = (static_cast<std::int32_t>(cur) << 16) - value;
+  return static_cast<std::uint16_t>(d > 0 ? (d + 128) >> 8 : 0);
+}
+
 // 16.16 fixed point, rounded (no libm call: std::lround is not inlined on baseline x86-64).
 inline std::int32_t ToFixed(double v) {
   const double s = v * 65536.0;
@@ -49,9 +65,11 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
   const int w = previous.cols, hgt = previous.rows;
   const std::uint8_t* prev = previous.data;
   const std::size_t step = previous.step[0];
-  // Source positions must stay where both bilinear neighbours exist.
+  // Fast-path sources must stay where both bilinear neighbours exist, with a margin for
+  // the fixed-point stepping's rounding (a few 1/65536 px over a segment).
+  constexpr double kMargin = 1e-3;
   const auto inside = [&](double sx, double sy) {
-    return sx >= 0 && sy >= 0 && sx < w - 1 && sy < hgt - 1;
+    return sx >= kMargin && sy >= kMargin && sx < w - 1 - kMargin && sy < hgt - 1 - kMargin;
   };
   for (int r = 0; r < window.height; ++r) {
     const int v = window.y + r;
@@ -80,9 +98,12 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
         for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
           out[c0 + k] = DiffAt(prev, step, cur[c0 + k], fx, fy);
       } else {
-        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
-          out[c0 + k] = inside(fx / 65536.0, fy / 65536.0) ? DiffAt(prev, step, cur[c0 + k], fx, fy)
-                                                           : std::uint16_t{0};
+        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy) {
+          const double x = fx / 65536.0, y = fy / 65536.0;
+          out[c0 + k] = x >= 0 && y >= 0 && x <= w - 1 && y <= hgt - 1
+                            ? DiffAtEdge(prev, step, w, hgt, cur[c0 + k], fx, fy)
+                            : std::uint16_t{0};
+        }
       }
       px = ex;
       py = ey;

@@ -16,3 +16,6 @@ roughscan_add_test(scoring_test SOURCES scoring_test.cpp LIBS roughscan_scenario
 roughscan_add_test(report_test SOURCES report_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(progress_test SOURCES progress_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
+
+# stripe verb: images on disk, sub-pixel columns, background subtraction, error lines.
+roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_measure_verbs opencv_imgcodecs)
