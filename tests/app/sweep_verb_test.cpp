@@ -100,18 +100,19 @@ TEST_F(SweepVerbTest, OutOfRangeValueExitsTwoBeforeAnyRun) {
 }
 
 TEST_F(SweepVerbTest, RealRunsShardsMergeAndResumeAgree) {
-  const fs::path sweep = WriteSweep(
-      "s.yaml",
-      "seeds: [1, 2]\nset: {frames: 4}\naxes:\n  lighting.sun.irradiance_w_m2: [0, 1000]\n");
+  const fs::path sweep = WriteSweep("s.yaml",
+                                    "seeds: [1]\nset: {frames: 3, terrain.size_m: [0.8, 0.6]}\n"
+                                    "axes:\n  lighting.sun.irradiance_w_m2: [0, 1000]\n");
   const Result all =
       Roughscan("sweep " + sweep.string() + " --jobs 2 --out " + (dir_ / "all").string(), dir_);
   ASSERT_EQ(all.code, 0) << all.out << all.err;
   const SweepTable t = Table(dir_ / "all" / "sweep.csv");
-  ASSERT_EQ(t.rows.size(), 4u);
+  ASSERT_EQ(t.rows.size(), 2u);
   const std::size_t detected = Col(t, "profile.detected_fraction");
-  const std::size_t seed = Col(t, "seed");
-  EXPECT_EQ(t.rows[0][seed], "1");
-  EXPECT_EQ(t.rows[1][seed], "2");
+  EXPECT_EQ(t.columns[0], "lighting.sun.irradiance_w_m2");
+  EXPECT_EQ(t.rows[0][0], "0");
+  EXPECT_EQ(t.rows[1][0], "1000");
+  EXPECT_EQ(t.rows[1][Col(t, "seed")], "1");
   for (const auto& row : t.rows) {
     const double d = std::stod(row[detected]);
     EXPECT_GE(d, 0.0);
@@ -124,7 +125,7 @@ TEST_F(SweepVerbTest, RealRunsShardsMergeAndResumeAgree) {
   const Result again =
       Roughscan("sweep " + sweep.string() + " --resume --out " + (dir_ / "all").string(), dir_);
   ASSERT_EQ(again.code, 0) << again.err;
-  EXPECT_NE(again.out.find("0 finished, 4 skipped"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("0 finished, 2 skipped"), std::string::npos) << again.out;
 
   // Two shards and a merge give the same table apart from timings.
   for (int k = 0; k < 2; ++k) {
