@@ -23,6 +23,7 @@ struct SweepArgs {
   std::string shard = "0/1";
   bool resume = false;
   bool figures = false;
+  bool list = false;
   std::vector<std::string> merge_inputs;
   std::string merge_out;
 };
@@ -40,13 +41,23 @@ void CheckAgainstScenario(const std::filesystem::path& base,
 
 int RunSweepVerb(const SweepArgs& args) {
   if (args.sweep_file.empty()) throw InputError("sweep: missing SWEEP.yaml (or use: sweep merge)");
-  if (args.out.empty()) throw InputError("sweep: --out DIR is required");
+  if (args.out.empty() && !args.list) throw InputError("sweep: --out DIR is required");
   if (args.jobs < 0)
     throw InputError("sweep: --jobs must be >= 0, got " + std::to_string(args.jobs));
   const SweepSpec spec = LoadSweep(args.sweep_file, CheckAgainstScenario);
   const std::vector<SweepRun> runs = ExpandRuns(spec);
   const Shard shard = ParseShard(args.shard);
   const std::vector<SweepRun> mine = SelectShard(runs, shard);
+
+  if (args.list) {
+    // The run list of this shard, one line per run: index, key, overrides, seed.
+    for (const SweepRun& run : mine) {
+      std::printf("%zu %s", run.index, run.key.c_str());
+      for (const auto& [k, v] : run.params) std::printf(" %s=%s", k.c_str(), v.c_str());
+      std::printf(" seed=%llu\n", static_cast<unsigned long long>(run.seed));
+    }
+    return 0;
+  }
 
   RunnerOptions options;
   options.jobs = args.jobs;
@@ -100,6 +111,7 @@ void AddSweepVerb(CLI::App& root, VerbAction& action) {
                     "run only part K of N (0 <= K < N, e.g. $SLURM_ARRAY_TASK_ID/3)");
   sweep->add_flag("--resume", args->resume, "skip runs that already finished in --out");
   sweep->add_flag("--figures", args->figures, "also make each run's figures (slower)");
+  sweep->add_flag("--list", args->list, "print the runs (of the shard) and exit");
   sweep->require_subcommand(0, 1);
 
   CLI::App* merge = sweep->add_subcommand("merge", "join the runs of shard directories");
