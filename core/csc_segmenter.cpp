@@ -111,6 +111,11 @@ void FinishMean(CodeElement& ce) {
   ce.label = -1;
 }
 
+// Key of an ordered pair of region labels.
+std::int64_t Pair(int a, int b) {
+  return (static_cast<std::int64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+}
+
 double Dist2(const cv::Vec3f& a, const cv::Vec3f& b) {
   const cv::Vec3f d = a - b;
   return double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
@@ -384,6 +389,39 @@ void CscSegmenter::Impl::BuildNextLevel(int n) {
         if (sub_index[p] >= 0) total += L.count[s];
       }
       if (total == 0) continue;
+      // Fast path: every sub-island is one code element and the centre one links to each
+      // ring one through their overlap: the island is one code element.
+      if (total == 7 && sub_index[0] >= 0) {
+        bool all_linked = true;
+        const CodeElement& centre = L.ces[L.first[sub_index[0]]];
+        for (int p = 1; p < 7 && all_linked; ++p) {
+          if (sub_index[p] < 0) {
+            all_linked = false;
+            break;
+          }
+          bool overlaps = false;
+          ForEachOverlap(n, sub_i[0], sub_j[0], p - 1, [&](int, int) { overlaps = true; });
+          const CodeElement& ring = L.ces[L.first[sub_index[p]]];
+          all_linked = overlaps &&
+                       link_similar.Similar(centre.h, centre.s, centre.v, ring.h, ring.s, ring.v);
+        }
+        if (all_linked) {
+          const int id = static_cast<int>(U.ces.size());
+          CodeElement ce{0, 0, 0, 0, 0, 0, 0, {-1, -1}, -1};
+          for (int p = 0; p < 7; ++p) {
+            CodeElement& child = L.ces[L.first[sub_index[p]]];
+            ce.sum_b += child.sum_b;
+            ce.sum_g += child.sum_g;
+            ce.sum_r += child.sum_r;
+            ce.weight += child.weight;
+            child.parent[SlotOfPosition(p)] = id;
+          }
+          FinishMean(ce);
+          U.ces.push_back(ce);
+          U.count[island] = 1;
+          continue;
+        }
+      }
       uf.Reset(total);
       // Link overlapping, similar code elements across each of the 12 adjacencies.
       for (int e = 0; e < 12; ++e) {
@@ -496,7 +534,8 @@ void CscSegmenter::Impl::LinkTopAndSplit(const cv::Mat& bgr, Segmentation& out) 
       const int ca = pixel_ce[2 * p], cb = pixel_ce[2 * p + 1];
       const int la = ca >= 0 ? L0.ces[ca].label : -1;
       const int lb = cb >= 0 ? L0.ces[cb].label : -1;
-      int label = choose(la, lb, cv::Vec3f(src[x][0], src[x][1], src[x][2]));
+      const int label =
+          (lb < 0 || la == lb) ? la : choose(la, lb, cv::Vec3f(src[x][0], src[x][1], src[x][2]));
       if (remap[label] < 0) remap[label] = next++;
       dst[x] = remap[label];
     }
@@ -532,13 +571,17 @@ void CscSegmenter::Impl::MergeSmallRegions(const cv::Mat& bgr, Segmentation& out
   for (int y = 0; y < rows; ++y) {
     const std::int32_t* lab = out.labels.ptr<std::int32_t>(y);
     const std::int32_t* below = y + 1 < rows ? out.labels.ptr<std::int32_t>(y + 1) : nullptr;
+    // Consecutive repeats of the same contact are skipped (runs along a boundary).
+    std::int64_t last_h = -1, last_v = -1;
     for (int x = 0; x < cols; ++x) {
       const int a = lab[x];
-      if (x + 1 < cols && lab[x + 1] != a) {
+      if (x + 1 < cols && lab[x + 1] != a && Pair(a, lab[x + 1]) != last_h) {
+        last_h = Pair(a, lab[x + 1]);
         neighbours[a].push_back(lab[x + 1]);
         neighbours[lab[x + 1]].push_back(a);
       }
-      if (below && below[x] != a) {
+      if (below && below[x] != a && Pair(a, below[x]) != last_v) {
+        last_v = Pair(a, below[x]);
         neighbours[a].push_back(below[x]);
         neighbours[below[x]].push_back(a);
       }
