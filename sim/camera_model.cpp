@@ -132,7 +132,7 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
   // One electron count -> DN with noise; two table deviates from one 64-bit hash.
   const auto sample = [&](double rate_e_s, std::uint64_t counter, int channel) {
     const double mu = rate_e_s * exposure_s + dark;
-    const std::uint64_t bits = Mix64(noise_key ^ Mix64(counter));
+    const std::uint64_t bits = Mix64(noise_key + counter * 0xD1B54A32D192ED03ULL);
     const float n1 = table[bits & (kNormalTableSize - 1)];
     const float n2 = table[(bits >> 20) & (kNormalTableSize - 1)];
     double e = mu + std::sqrt(mu) * n1 + read * n2;

@@ -105,6 +105,9 @@ struct TerrainConfig {
   std::vector<RegionConfig> regions;
   // Terrains whose estimated memory exceeds this are refused before anything is allocated.
   double max_memory_gb{8.0};
+  // Above this area, grass blades and mulch chips are tiled (instances of a few element
+  // tiles) instead of generated one by one; see docs/terrain.md.
+  double tile_elements_above_m2{20.0};
 
   template <class V>
   void VisitFields(V& v) {
@@ -115,6 +118,11 @@ struct TerrainConfig {
     v.Field("resolution_m", resolution_m,
             {.doc = "heightfield cell size", .unit = "m", .min = 0.0001, .max = 0.1});
     v.List("regions", regions, "regions with another surface class laid over the base");
+    v.Field("tile_elements_above_m2", tile_elements_above_m2,
+            {.doc = "terrains larger than this tile their grass blades and mulch chips",
+             .unit = "m^2",
+             .min = 0,
+             .max = 1e7});
     v.Field("max_memory_gb", max_memory_gb,
             {.doc = "refuse terrains whose estimated memory exceeds this",
              .unit = "GB",

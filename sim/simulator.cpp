@@ -1,6 +1,7 @@
 #include "sim/simulator.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -106,7 +107,9 @@ struct Simulator::Impl {
   GroundTruth truth;
   bool have_previous_centre = false;
   Vector3d previous_centre{0, 0, 0};
-  std::vector<float> rate, sample_rate;
+  // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.
+  std::unique_ptr<std::atomic<std::uint8_t>[]> sun_cache;
+  std::vector<float> rate;  // electron rate per pixel and channel (R, G, B)
 
   Impl(std::shared_ptr<const World> w, const SimConfig& c, const core::Calibration& cal,
        std::uint64_t s)
@@ -118,6 +121,9 @@ struct Simulator::Impl {
         camera(c.sensor.camera, c.sensor.laser.wavelength_nm),
         jitter_rng(MakeStream(s, Stream::kPlatformJitter)) {
     calibration.Validate();
+    const std::size_t cells = world.terrain.height.z.size();
+    sun_cache.reset(new std::atomic<std::uint8_t>[cells]);
+    for (std::size_t k = 0; k < cells; ++k) sun_cache[k].store(0, std::memory_order_relaxed);
     pose.x_m = c.platform.start_x_m;
     pose.y_m = c.platform.start_y_m;
     pose.heading_rad = c.platform.start_heading_deg * kDeg;
@@ -313,6 +319,8 @@ struct Simulator::Impl {
           float rgb[16][3];
           float albedo[16][3];
           float cos_sun[16];
+          long sun_cell[16];
+          bool sun_lit[16];
           for (int lane = 0; lane < 16; ++lane) {
             shadow_valid[lane] = 0;
             if (!valid[lane]) continue;
@@ -334,12 +342,14 @@ struct Simulator::Impl {
             const float t = rh.ray.tfar[lane];
             const Eigen::Vector3f dir(rh.ray.dir_x[lane], rh.ray.dir_y[lane], rh.ray.dir_z[lane]);
             const Eigen::Vector3f p = ps.centre + t * dir;
-            Eigen::Vector3f n(rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane]);
+            float ng[3] = {rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane]};
+            world.NormalToWorld(rh.hit.instID[0][lane], ng);
+            Eigen::Vector3f n(ng[0], ng[1], ng[2]);
             n.normalize();
             if (n.dot(dir) > 0) n = -n;  // two-sided: face the camera
             core::SurfaceClass surface;
-            world.Material(rh.hit.geomID[lane], rh.hit.primID[lane], p.x(), p.y(), &surface,
-                           albedo[lane]);
+            world.Material(rh.hit.geomID[lane], rh.hit.primID[lane], rh.hit.instID[0][lane], p.x(),
+                           p.y(), &surface, albedo[lane]);
             if (maps) {
               truth.depth_m.at<float>(v, u) = t;
               truth.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(surface);
@@ -369,9 +379,25 @@ struct Simulator::Impl {
             }
             // Sun: a shadow ray toward it when the surface faces it.
             cos_sun[lane] = ps.sun ? n.dot(ps.sun_dir) : 0.0f;
+            sun_cell[lane] = -1;
+            sun_lit[lane] = 0;
             if (cos_sun[lane] > 0) {
+              // Ground hits use the cell's cached sun visibility (a ray from the cell's
+              // vertex, cast once per run: the world and the sun do not move).
+              Eigen::Vector3f o = p + n * kRayEpsilon;
+              if (rh.hit.geomID[lane] == world.grid_geometry &&
+                  rh.hit.instID[0][lane] == RTC_INVALID_GEOMETRY_ID) {
+                const std::size_t cell = world.CellIndex(p.x(), p.y());
+                const std::uint8_t state = sun_cache[cell].load(std::memory_order_relaxed);
+                if (state != 0) {
+                  sun_lit[lane] = state == 1;
+                  continue;
+                }
+                sun_cell[lane] = static_cast<long>(cell);
+                const float* vtx = &world.grid_vertices[3 * cell];
+                o = Eigen::Vector3f(vtx[0], vtx[1], vtx[2] + 1e-4f);
+              }
               shadow_valid[lane] = -1;
-              const Eigen::Vector3f o = p + n * kRayEpsilon;
               shadow.org_x[lane] = o.x(), shadow.org_y[lane] = o.y(), shadow.org_z[lane] = o.z();
               shadow.dir_x[lane] = ps.sun_dir.x(), shadow.dir_y[lane] = ps.sun_dir.y(),
               shadow.dir_z[lane] = ps.sun_dir.z();
@@ -385,7 +411,12 @@ struct Simulator::Impl {
           if (any_sun) rtcOccluded16(shadow_valid, world.scene, &incoherent, &shadow);
           for (int lane = 0; lane < 16; ++lane) {
             if (!valid[lane]) continue;
-            if (shadow_valid[lane] && shadow.tfar[lane] >= 0) {
+            if (shadow_valid[lane]) {
+              sun_lit[lane] = shadow.tfar[lane] >= 0;
+              if (sun_cell[lane] >= 0)
+                sun_cache[sun_cell[lane]].store(sun_lit[lane] ? 1 : 2, std::memory_order_relaxed);
+            }
+            if (sun_lit[lane]) {
               const float e = ps.sun_w_m2 * cos_sun[lane];
               for (int c = 0; c < 3; ++c)
                 rgb[lane][c] += e * static_cast<float>(cr.sun[c][0] * albedo[lane][0] +
@@ -514,14 +545,10 @@ struct Simulator::Impl {
       for (int i = 0; i < n; ++i) {
         const double dt = ((i + 0.5) / n - 0.5) * exposure_s;
         const Isometry3d wr = WorldFromRobot(Advance(pose, dt), t + dt, jitter);
-        RenderPass(wr * robot_from_camera, 1.0f / n, rate, n % 2 == 1 && i == n / 2);
+        RenderPass(wr * robot_from_camera, 1.0f / n, rate, i == n / 2);
       }
       truth.world_from_robot = WorldFromRobot(pose, t, jitter);
       truth.world_from_camera = truth.world_from_robot * robot_from_camera;
-      if (n % 2 == 0) {  // maps at mid-exposure need their own pass
-        sample_rate.assign(rate.size(), 0.0f);
-        RenderPass(truth.world_from_camera, 0.0f, sample_rate, true);
-      }
     };
     render();
     // Before the first frame the controller has had time to settle (the camera runs
@@ -580,6 +607,8 @@ struct Simulator::Impl {
     for (std::size_t i = 0; i < lateral.size(); ++i) {
       // Aim a laser ray at the plane's ground point at lateral y, then correct the aim by
       // the lateral miss of the hit until it lands at y.
+      // Rows without an estimate (NaN) have no position to sample the truth at.
+      if (!std::isfinite(lateral[i])) continue;
       double aim_y = lateral[i];
       for (int it = 0; it < 8; ++it) {
         const Vector3d aim_r((c_r - n_r.y() * aim_y) / n_r.x(), aim_y, 0.0);

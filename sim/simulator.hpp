@@ -70,8 +70,10 @@ struct StripeTruth {
 
 struct GroundTruth {
   std::vector<StripeTruth> stripes;
-  // Per pixel, at mid-exposure: depth along the optical axis (m, +inf where the ray
-  // misses the terrain) and the surface class (core::SurfaceClass as uint8).
+  // Per pixel, from the time sample nearest mid-exposure (exactly mid for an odd number
+  // of motion-blur samples, exposure / 2N after it for an even number): depth along the
+  // optical axis (m, +inf where the ray misses the terrain) and the surface class
+  // (core::SurfaceClass as uint8).
   cv::Mat depth_m;  // CV_32F
   cv::Mat labels;   // CV_8U
   // Poses at mid-exposure, with bounce, roll, pitch, jitter and vibration.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <random>
 
@@ -23,10 +24,10 @@ constexpr double kBytesPerChip = 8 * 12 + 12 * 16 + 12 * 64;
 
 // Blade and chip geometry (docs/terrain.md).
 struct GrassParams {
-  double density_per_m2 = 12000;  // mown lawn: about 1.2 blades per cm^2
+  double density_per_m2 = 30000;  // lawn: about 3 blades per cm^2
   double height_min_m = 0.025, height_max_m = 0.065;
   double width_min_m = 0.002, width_max_m = 0.004;
-  double max_lean_rad = 50.0 * kPi / 180.0;  // pliable: bent by their weight and wind
+  double max_lean_rad = 35.0 * kPi / 180.0;  // pliable: bent by their weight and wind
   double dry_fraction = 0.15;
 };
 struct MulchParams {
@@ -277,18 +278,25 @@ void AddTriangle(ElementMesh& e, std::size_t a, std::size_t b, std::size_t c,
   e.surface.push_back(s);
 }
 
+// Where elements go: a rectangle, which points of it belong to the class, the ground
+// height there, and the mesh to add to.
+struct ElementArea {
+  double x0, x1, y0, y1;
+  std::function<bool(double, double)> inside;
+  std::function<double(double, double)> ground;
+  ElementMesh* out;
+};
+
 // Grass blades: a tapered strip rooted 5 mm below the soil, bent in an arc (lean grows
 // along the blade, as a pliable blade under its weight), 4 segments, pointed tip.
-void WriteBlades(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask, Terrain& t) {
-  const Heightfield& h = t.height;
-  std::mt19937_64 rng = MakeStream(ctx.seed, Stream::kTerrainGrass, 3);
+void WriteBlades(std::mt19937_64& rng, const ElementArea& area) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_span = h.y_m(h.ny - 1) - y_min;
-  const auto blades = static_cast<std::size_t>(kGrass.density_per_m2 * x_max * y_span);
-  ElementMesh& e = t.elements;
+  const double x_span = area.x1 - area.x0, y_span = area.y1 - area.y0;
+  const auto blades = static_cast<std::size_t>(kGrass.density_per_m2 * x_span * y_span);
+  ElementMesh& e = *area.out;
   constexpr int kSegments = 4;
   for (std::size_t n = 0; n < blades; ++n) {
-    const double x = x_max * u01(rng), y = y_min + y_span * u01(rng);
+    const double x = area.x0 + x_span * u01(rng), y = area.y0 + y_span * u01(rng);
     const double height =
         kGrass.height_min_m + (kGrass.height_max_m - kGrass.height_min_m) * u01(rng);
     const double width = kGrass.width_min_m + (kGrass.width_max_m - kGrass.width_min_m) * u01(rng);
@@ -296,9 +304,7 @@ void WriteBlades(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mas
     const double heading = 2 * kPi * u01(rng);
     const bool dry = u01(rng) < kGrass.dry_fraction;
     const double shade = 0.75 + 0.5 * u01(rng);
-    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
-    if (!mask[h.Index(i, j)]) continue;
+    if (!area.inside(x, y)) continue;
     const std::array<std::uint8_t, 3> rgb =
         dry ? std::array<std::uint8_t, 3>{ToByte(0.30 * shade), ToByte(0.27 * shade),
                                           ToByte(0.12 * shade)}
@@ -307,7 +313,7 @@ void WriteBlades(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mas
     // Lean direction (horizontal) and the blade's flat side, perpendicular to it.
     const double lx = std::cos(heading), ly = std::sin(heading);
     const double sx = -ly, sy = lx;
-    double px = x, py = y, pz = h.Sample(x, y) - 0.005;
+    double px = x, py = y, pz = area.ground(x, y) - 0.005;
     const double seg = (height + 0.005) / kSegments;
     std::size_t prev_l = AddVertex(e, px - 0.5 * width * sx, py - 0.5 * width * sy, pz);
     std::size_t prev_r = AddVertex(e, px + 0.5 * width * sx, py + 0.5 * width * sy, pz);
@@ -331,17 +337,15 @@ void WriteBlades(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mas
 
 // Mulch: wood chips as thin boxes (random length, width, thickness, yaw and tilt) dropped
 // at random heights within the mulch layer, overlapping each other.
-void WriteChips(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask, Terrain& t) {
-  const Heightfield& h = t.height;
-  std::mt19937_64 rng = MakeStream(ctx.seed, Stream::kTerrainMulch, 3);
+void WriteChips(std::mt19937_64& rng, const ElementArea& area) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_span = h.y_m(h.ny - 1) - y_min;
+  const double x_span = area.x1 - area.x0, y_span = area.y1 - area.y0;
   const double mean_area = 0.25 * (kMulch.length_min_m + kMulch.length_max_m) *
                            (kMulch.width_min_m + kMulch.width_max_m);
-  const auto chips = static_cast<std::size_t>(kMulch.layers * x_max * y_span / mean_area);
-  ElementMesh& e = t.elements;
+  const auto chips = static_cast<std::size_t>(kMulch.layers * x_span * y_span / mean_area);
+  ElementMesh& e = *area.out;
   for (std::size_t n = 0; n < chips; ++n) {
-    const double x = x_max * u01(rng), y = y_min + y_span * u01(rng);
+    const double x = area.x0 + x_span * u01(rng), y = area.y0 + y_span * u01(rng);
     const double len = kMulch.length_min_m + (kMulch.length_max_m - kMulch.length_min_m) * u01(rng);
     const double wid = kMulch.width_min_m + (kMulch.width_max_m - kMulch.width_min_m) * u01(rng);
     const double thk =
@@ -352,14 +356,12 @@ void WriteChips(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask
         kMulch.layers * 0.5 * (kMulch.thickness_min_m + kMulch.thickness_max_m) * u01(rng);
     const double shade = 0.65 + 0.7 * u01(rng);
     const bool weathered = u01(rng) < 0.3;
-    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
-    if (!mask[h.Index(i, j)]) continue;
+    if (!area.inside(x, y)) continue;
     const std::array<std::uint8_t, 3> rgb =
         weathered ? std::array<std::uint8_t, 3>{ToByte(0.20 * shade), ToByte(0.16 * shade),
                                                 ToByte(0.12 * shade)}
-                  : std::array<std::uint8_t, 3>{ToByte(0.42 * shade), ToByte(0.27 * shade),
-                                                ToByte(0.14 * shade)};
+                  : std::array<std::uint8_t, 3>{ToByte(0.30 * shade), ToByte(0.19 * shade),
+                                                ToByte(0.10 * shade)};
     // Box axes: up tilted by `tilt` toward tilt_dir; along = yaw direction made
     // perpendicular to up; across = up x along.
     const double up[3] = {std::sin(tilt) * std::cos(tilt_dir), std::sin(tilt) * std::sin(tilt_dir),
@@ -371,7 +373,7 @@ void WriteChips(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask
     for (double& q : a) q /= na;
     const double b[3] = {up[1] * a[2] - up[2] * a[1], up[2] * a[0] - up[0] * a[2],
                          up[0] * a[1] - up[1] * a[0]};
-    const double cz = h.Sample(x, y) + lift + 0.5 * thk - 0.001;
+    const double cz = area.ground(x, y) + lift + 0.5 * thk - 0.001;
     std::size_t v[8];
     for (int q = 0; q < 8; ++q) {
       const double sa_ = (q & 1 ? 0.5 : -0.5) * len, sb = (q & 2 ? 0.5 : -0.5) * wid,
@@ -386,6 +388,71 @@ void WriteChips(const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask
     for (const auto& f : faces) {
       AddTriangle(e, v[f[0]], v[f[1]], v[f[2]], rgb, SurfaceClass::kMulch);
       AddTriangle(e, v[f[0]], v[f[2]], v[f[3]], rgb, SurfaceClass::kMulch);
+    }
+  }
+}
+
+// Elements of one class over its cells. Small terrains get every element explicitly;
+// above the tiling area, cells are grouped in square tiles: a tile wholly of this class
+// becomes an instance of one of a few pre-built element tiles (random variant and
+// quarter turn, at the tile's mean ground height), a tile partly of it gets explicit
+// elements on its class cells only.
+void WriteElements(SurfaceClass c, const SurfaceContext& ctx, const std::vector<std::uint8_t>& mask,
+                   Terrain& t) {
+  const Heightfield& h = t.height;
+  const Stream stream = StreamOf(c);
+  std::mt19937_64 rng = MakeStream(ctx.seed, stream, 3);
+  const auto write = [&](const ElementArea& a) {
+    if (c == SurfaceClass::kGrass)
+      WriteBlades(rng, a);
+    else
+      WriteChips(rng, a);
+  };
+  const auto cell_of = [&](double x, double y) {
+    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
+    return h.Index(i, j);
+  };
+  const auto in_mask = [&](double x, double y) { return mask[cell_of(x, y)] != 0; };
+  const auto ground = [&](double x, double y) { return h.Sample(x, y); };
+  const double x_max = h.x_m(h.nx - 1), y_min = h.y_m(0), y_max = h.y_m(h.ny - 1);
+  if (x_max * (y_max - y_min) <= ctx.tile_elements_above_m2) {
+    write({0.0, x_max, y_min, y_max, in_mask, ground, &t.elements});
+    return;
+  }
+  // Tile variants of this class, on flat ground z = 0.
+  const double size = t.tile_size_m;
+  const auto first_tile = static_cast<std::uint32_t>(t.tiles.size());
+  constexpr int kVariants = 4;
+  for (int v = 0; v < kVariants; ++v) {
+    t.tiles.emplace_back();
+    write({0.0, size, 0.0, size, [](double, double) { return true; },
+           [](double, double) { return 0.0; }, &t.tiles.back()});
+  }
+  std::mt19937_64 placement = MakeStream(ctx.seed, stream, 4);
+  const int cells = std::max(1, static_cast<int>(std::lround(size / h.cell_m)));
+  for (int j0 = 0; j0 + 1 < h.ny; j0 += cells) {
+    for (int i0 = 0; i0 + 1 < h.nx; i0 += cells) {
+      const int i1 = std::min(h.nx - 1, i0 + cells), j1 = std::min(h.ny - 1, j0 + cells);
+      std::size_t in = 0, all = 0;
+      double z_sum = 0.0;
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const std::size_t k = h.Index(i, j);
+          in += mask[k] != 0, all += 1, z_sum += h.z[k];
+        }
+      const std::uint64_t draw = placement();
+      if (in == 0) continue;
+      const bool whole = in == all && i1 - i0 == cells && j1 - j0 == cells;
+      if (whole) {
+        // Roots sink 5 mm more than on the explicit path so dips in the soil stay covered.
+        t.instances.push_back({first_tile + static_cast<std::uint32_t>(draw % kVariants),
+                               static_cast<float>(h.x_m(i0)), static_cast<float>(h.y_m(j0)),
+                               static_cast<float>(z_sum / all - 0.005),
+                               static_cast<std::uint8_t>((draw >> 8) % 4)});
+      } else {
+        write({h.x_m(i0), h.x_m(i1), h.y_m(j0), h.y_m(j1), in_mask, ground, &t.elements});
+      }
     }
   }
 }
@@ -417,11 +484,11 @@ void GenerateSurface(SurfaceClass surface, const SurfaceContext& context,
       break;
     case SurfaceClass::kGrass:
       WriteGround(surface, m, context, mask, terrain);
-      WriteBlades(context, mask, terrain);
+      WriteElements(surface, context, mask, terrain);
       break;
     case SurfaceClass::kMulch:
       WriteGround(surface, m, context, mask, terrain);
-      WriteChips(context, mask, terrain);
+      WriteElements(surface, context, mask, terrain);
       break;
     default:
       WriteGround(surface, m, context, mask, terrain);

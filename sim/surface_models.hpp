@@ -43,6 +43,7 @@ struct SurfaceContext {
   const TerrainBaseConfig* base = nullptr;  // for `fbm`
   std::uint64_t seed = 0;
   const std::vector<float>* texture = nullptr;  // unit-RMS colour texture field
+  double tile_elements_above_m2 = 20.0;         // TerrainConfig::tile_elements_above_m2
 };
 
 // Writes class `surface` into the cells where mask != 0: heights (terrain.height.z),

@@ -22,10 +22,11 @@ namespace {
 using core::SurfaceClass;
 
 // Persistent bytes per heightfield cell: height 4, class 1, albedo 3, Embree grid vertex
-// 12, grid BVH about 8. Transient at generation: DFT buffers (real 4 + complex 8) plus one
-// class field and the texture field (4 + 4).
+// 12, grid BVH about 8. Transient at generation: DFT buffers (real 4 + complex 8), class
+// index and mask (1 + 1), texture and one class field with its cropped copy (4 + 4 + 4),
+// rounded up to 30 from measured peaks.
 constexpr double kBytesPerCell = 28.0;
-constexpr double kTransientBytesPerCell = 20.0;
+constexpr double kTransientBytesPerCell = 30.0;
 
 std::string Gigabytes(double bytes) {
   char buf[32];
@@ -136,11 +137,15 @@ std::size_t EstimateTerrainBytes(const TerrainConfig& config) {
   // Element classes count as if they covered the whole terrain (an upper bound).
   std::set<SurfaceClass> classes{SurfaceOfType(config.base.type)};
   for (const RegionConfig& r : config.regions) classes.insert(SurfaceOfType(r.surface));
-  double element_bytes = 0.0;
+  // Tiled terrains hold a few element tiles plus explicit elements on the tiles that
+  // straddle a region boundary (taken as a tenth of the area).
   const double area = config.size_m[0] * config.size_m[1];
+  const bool tiled = area > config.tile_elements_above_m2;
+  const double explicit_area = tiled ? 0.1 * area + 4 * 0.25 * 0.25 : area;
+  double element_bytes = 0.0;
   for (SurfaceClass c : classes) {
     const SurfaceModel& m = ModelOf(c);
-    element_bytes += m.elements_per_m2 * m.bytes_per_element * area;
+    element_bytes += m.elements_per_m2 * m.bytes_per_element * explicit_area;
   }
   return static_cast<std::size_t>(cells * (kBytesPerCell + kTransientBytesPerCell) + element_bytes);
 }
@@ -178,10 +183,16 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
 
   // Class map from the layout, then one generator per class present, on its cells.
   std::vector<std::uint8_t> class_index(cells);
+  const SurfaceClass base_class = SurfaceOfType(config.base.type);
+  std::vector<SurfaceClass> region_class;
+  for (const RegionConfig& r : config.regions) region_class.push_back(SurfaceOfType(r.surface));
   for (int j = 0; j < h.ny; ++j)
-    for (int i = 0; i < h.nx; ++i)
-      class_index[h.Index(i, j)] =
-          static_cast<std::uint8_t>(LayoutClassAt(config, h.x_m(i), h.y_m(j)));
+    for (int i = 0; i < h.nx; ++i) {
+      SurfaceClass c = base_class;
+      for (std::size_t r = 0; r < config.regions.size(); ++r)
+        if (InRegion(config.regions[r], h.x_m(i), h.y_m(j))) c = region_class[r];
+      class_index[h.Index(i, j)] = static_cast<std::uint8_t>(c);
+    }
 
   // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation.
   const FbmSpec texture_spec{h.nx, h.ny, h.cell_m, 0.4, 1.0, 0.05};
@@ -193,7 +204,7 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
 
   // A heightmap gives the base heights; every class adds its own relief on top.
   if (config.base.type == "heightmap") LoadHeightmap(config, t);
-  const SurfaceContext context{&config.base, seed, &texture};
+  const SurfaceContext context{&config.base, seed, &texture, config.tile_elements_above_m2};
   std::vector<std::uint8_t> mask(cells);
   for (int c = 0; c < core::kSurfaceClassCount; ++c) {
     std::size_t count = 0;

@@ -41,11 +41,24 @@ struct ElementMesh {
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
 
+// A placed copy of an element tile: tile corner at (x_m, y_m), ground level z_m, turned
+// by quarter_turns * 90 degrees about the tile's centre.
+struct TileInstance {
+  std::uint32_t tile = 0;
+  float x_m = 0, y_m = 0, z_m = 0;
+  std::uint8_t quarter_turns = 0;
+};
+
 struct Terrain {
   Heightfield height;
   std::vector<core::SurfaceClass> surface;  // class per vertex cell (same index as z)
   std::vector<std::uint8_t> albedo;         // 3 per cell: R, G, B reflectance x 255
-  ElementMesh elements;
+  ElementMesh elements;                     // explicit elements, world coordinates
+  // Large terrains: element tiles (tile frame: corner at the origin, ground z = 0, side
+  // tile_size_m) placed by instances.
+  double tile_size_m = 0.25;
+  std::vector<ElementMesh> tiles;
+  std::vector<TileInstance> instances;
 };
 
 // Class named in a scenario (`fbm` and `heightmap` have no class: kUnknown).

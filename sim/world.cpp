@@ -95,6 +95,46 @@ std::shared_ptr<const World> World::Build(const TerrainConfig& config, std::uint
     w.element_geometry = rtcAttachGeometry(w.scene, mesh);
     rtcReleaseGeometry(mesh);
   }
+  // Element tiles: a scene per tile, placed by instances (translation + quarter turn).
+  for (const ElementMesh& tile : w.terrain.tiles) {
+    RTCScene ts = rtcNewScene(w.device.get());
+    rtcSetSceneFlags(ts, RTC_SCENE_FLAG_ROBUST);
+    w.tile_vertices.emplace_back(tile.vertices.begin(), tile.vertices.end());
+    w.tile_vertices.back().resize(tile.vertices.size() + 4, 0.0f);
+    RTCGeometry mesh = rtcNewGeometry(w.device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               w.tile_vertices.back().data(), 0, 3 * sizeof(float),
+                               tile.vertices.size() / 3);
+    rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               tile.indices.data(), 0, 3 * sizeof(std::uint32_t),
+                               tile.triangle_count());
+    rtcCommitGeometry(mesh);
+    rtcAttachGeometry(ts, mesh);
+    rtcReleaseGeometry(mesh);
+    rtcCommitScene(ts);
+    w.tile_scenes.push_back(ts);
+  }
+  const double half = 0.5 * w.terrain.tile_size_m;
+  for (std::size_t k = 0; k < w.terrain.instances.size(); ++k) {
+    const TileInstance& in = w.terrain.instances[k];
+    RTCGeometry inst = rtcNewGeometry(w.device.get(), RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(inst, w.tile_scenes[in.tile]);
+    // world = T(corner + half) * Rz(q * 90 deg) * T(-half): column-major 3x4.
+    float c = 1, s = 0;
+    for (int q = 0; q < in.quarter_turns; ++q) {
+      const float c2 = -s, s2 = c;
+      c = c2, s = s2;
+    }
+    const float h = static_cast<float>(half);
+    const float xfm[12] = {
+        c,     s, 0, -s, c, 0, 0, 0, 1, in.x_m + h - (c * h - s * h), in.y_m + h - (s * h + c * h),
+        in.z_m};
+    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+    rtcCommitGeometry(inst);
+    const unsigned id = rtcAttachGeometry(w.scene, inst);
+    if (k == 0) w.first_instance_geometry = id;
+    rtcReleaseGeometry(inst);
+  }
   rtcCommitScene(w.scene);
   const RTCError err = rtcGetDeviceError(w.device.get());
   if (err != RTC_ERROR_NONE)
@@ -136,7 +176,9 @@ bool World::Intersect(const double origin[3], const double direction[3], double 
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   if (t_hit) *t_hit = rh.ray.tfar;
   if (normal) {
-    const double n[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    float ng[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    impl_->NormalToWorld(rh.hit.instID[0], ng);
+    const double n[3] = {ng[0], ng[1], ng[2]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     const double d = n[0] * direction[0] + n[1] * direction[1] + n[2] * direction[2];
     const double s = (d > 0 ? -1.0 : 1.0) / std::max(len, 1e-30);  // face the ray's origin
@@ -146,7 +188,7 @@ bool World::Intersect(const double origin[3], const double direction[3], double 
     float albedo[3];
     const float x = rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x;
     const float y = rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y;
-    impl_->Material(rh.hit.geomID, rh.hit.primID, x, y, surface, albedo);
+    impl_->Material(rh.hit.geomID, rh.hit.primID, rh.hit.instID[0], x, y, surface, albedo);
   }
   return true;
 }

@@ -38,24 +38,49 @@ struct World::Impl {
   std::vector<float> grid_vertices;  // x, y, z per heightfield vertex (+ padding)
   std::vector<RTCGrid> grids;
   std::vector<float> element_vertices;  // padded copy of terrain.elements.vertices
+  // Element tiles: one scene each, instanced; instance k has geometry id
+  // first_instance_geometry + k in `scene`.
+  std::vector<RTCScene> tile_scenes;
+  std::vector<std::vector<float>> tile_vertices;
+  unsigned first_instance_geometry = RTC_INVALID_GEOMETRY_ID;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
+    for (RTCScene s : tile_scenes) rtcReleaseScene(s);
+  }
+
+  // Instance index of a hit's instance id, or -1 for a hit on the top-level scene.
+  long InstanceOf(unsigned inst_id) const {
+    if (inst_id == RTC_INVALID_GEOMETRY_ID) return -1;
+    return static_cast<long>(inst_id) - static_cast<long>(first_instance_geometry);
+  }
+
+  // Turns an instance hit's object-space normal into the world (quarter turns about z).
+  void NormalToWorld(unsigned inst_id, float n[3]) const {
+    const long k = InstanceOf(inst_id);
+    if (k < 0) return;
+    for (int q = 0; q < terrain.instances[k].quarter_turns; ++q) {
+      const float x = n[0];
+      n[0] = -n[1], n[1] = x;
+    }
   }
 
   // Class and linear albedo (R, G, B in [0, 1]) of a hit.
-  void Material(unsigned geom_id, unsigned prim_id, float x, float y, core::SurfaceClass* surface,
-                float albedo[3]) const {
-    if (geom_id == element_geometry) {
-      const std::uint8_t* a = &terrain.elements.albedo[3 * static_cast<std::size_t>(prim_id)];
+  void Material(unsigned geom_id, unsigned prim_id, unsigned inst_id, float x, float y,
+                core::SurfaceClass* surface, float albedo[3]) const {
+    const long k = InstanceOf(inst_id);
+    if (k >= 0 || geom_id == element_geometry) {
+      const ElementMesh& mesh =
+          k >= 0 ? terrain.tiles[terrain.instances[k].tile] : terrain.elements;
+      const std::uint8_t* a = &mesh.albedo[3 * static_cast<std::size_t>(prim_id)];
       for (int c = 0; c < 3; ++c) albedo[c] = a[c] * (1.0f / 255.0f);
-      *surface = terrain.elements.surface[prim_id];
+      *surface = mesh.surface[prim_id];
       return;
     }
-    const std::size_t k = CellIndex(x, y);
-    const std::uint8_t* a = &terrain.albedo[3 * k];
+    const std::size_t cell = CellIndex(x, y);
+    const std::uint8_t* a = &terrain.albedo[3 * cell];
     for (int c = 0; c < 3; ++c) albedo[c] = a[c] * (1.0f / 255.0f);
-    *surface = terrain.surface[k];
+    *surface = terrain.surface[cell];
   }
 
   std::size_t CellIndex(double x, double y) const {

@@ -1,0 +1,42 @@
+// Renderer budget (DESIGN.md §8): a 320 x 240 frame with the laser, sun and sun shadows
+// on this 2-core machine >= 100 frames/s; with 4 motion-blur samples >= 25 frames/s.
+// Reported per wall-clock second (UseRealTime), plus the process CPU time per frame
+// (all threads), which tells a loaded machine from a slow renderer.
+#include <ctime>
+
+#include <benchmark/benchmark.h>
+
+#include "sim/simulator.hpp"
+
+namespace roughscan::sim {
+namespace {
+
+void BM_RenderFrame(benchmark::State& state) {
+  SimConfig c;
+  c.terrain.base.type = "dirt";
+  c.terrain.size_m = {3.0, 1.0};
+  c.terrain.resolution_m = 0.001;
+  c.lighting.sun.irradiance_w_m2 = 800.0;
+  c.lighting.sun.elevation_deg = 40.0;
+  c.lighting.sun.azimuth_deg = 60.0;
+  c.sensor.laser.power_mw = 1.0;
+  c.sensor.camera.motion_blur_samples = static_cast<int>(state.range(0));
+  auto world = World::Build(c.terrain, 1);
+  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 1);
+  core::Frame frame;
+  sim.Capture(frame);  // warm-up (settles the exposure controller)
+  const std::clock_t cpu0 = std::clock();
+  for (auto _ : state) {
+    sim.Capture(frame);
+    benchmark::DoNotOptimize(frame.bgr.data);
+  }
+  const double cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cpu_ms_per_frame"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RenderFrame)->Arg(1)->Iterations(300)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)->Arg(4)->Iterations(100)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace roughscan::sim
