@@ -56,6 +56,11 @@ target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_
 target_sources(roughscan_app PRIVATE verb_sweep.cpp)
 target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
+# The navigation loop (app/navigation_run.cpp, issue 6); the graph-segmentation baseline
+# (OpenCV contrib ximgproc) stays out of roughscan_core.
+target_sources(roughscan_app PRIVATE navigation_run.cpp)
+target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
+
 add_executable(roughscan main.cpp)
 target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)
 install(TARGETS roughscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/config_schema.hpp"
+#include "core/navigation_config.hpp"
 #include "core/processing_config.hpp"
 #include "sim/config.hpp"
 #include "sim/simulator.hpp"
@@ -48,6 +49,7 @@ struct Scenario {
   sim::LightingConfig lighting;
   sim::PlatformConfig platform;
   core::ProcessingConfig processing;
+  core::NavigationConfig navigation;  // paper §4 loop (issue 6)
 
   // Not a key: filled by the loader.
   ScenarioSource source;
@@ -71,6 +73,7 @@ struct Scenario {
     v.Section("lighting", lighting, "sun and sky (sim backend)");
     v.Section("platform", platform, "the robot's motion (sim backend)");
     v.Section("processing", processing, "how the measuring core turns frames into roughness");
+    v.Section("navigation", navigation, "survey, segmentation, traversability map and navigator (paper §4)");
   }
 
   // Rules across sections that no single range can state; throws core::ConfigError.

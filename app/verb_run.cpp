@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/navigation_run.hpp"
 #include "app/runner.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
@@ -55,6 +56,11 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       options.figures = !args->no_figures;
       options.progress = !args->quiet;
       options.summary = args->quiet ? nullptr : stdout;
+      // The navigation loop (issue 6) when the scenario enables it, else the plain run.
+      if (scenario.navigation.enabled) {
+        RunNavigation(scenario, options);
+        return 0;
+      }
       RunScenario(scenario, options);
       return 0;
     };
