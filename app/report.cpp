@@ -136,7 +136,7 @@ std::string SeriesCsv(const std::vector<double>& scales_m, const std::vector<Fra
     const std::string l = ScaleLabel(s);
     out += ",est_std_" + l + ",avg_std_" + l + ",true_std_" + l + ",true_avg_std_" + l;
   }
-  out += ",measured,detected_fraction,motion_px,true_shift_px\n";
+  out += ",measured,detected_fraction,motion_px,true_shift_px,class_confidence\n";
   for (const auto& f : frames) {
     out += std::to_string(f.frame) + "," + CsvNumber(f.time_s) + "," + CsvNumber(f.distance_m) +
            "," + f.true_class + "," + f.est_class;
@@ -150,7 +150,8 @@ std::string SeriesCsv(const std::vector<double>& scales_m, const std::vector<Fra
     const double detected =
         f.rows.visible > 0 ? static_cast<double>(f.rows.detected) / f.rows.visible : std::nan("");
     out += std::string(",") + (f.has_measurement ? "1" : "0") + "," + CsvNumber(detected) + "," +
-           CsvNumber(f.motion_px) + "," + CsvNumber(f.true_shift_px) + "\n";
+           CsvNumber(f.motion_px) + "," + CsvNumber(f.true_shift_px) + "," +
+           CsvNumber(f.class_confidence) + "\n";
   }
   return out;
 }

@@ -15,7 +15,8 @@
 // series.csv columns: frame,time_s,distance_m,true_class,est_class, then per scale S (in
 // millimetres, e.g. 100mm) est_std_Smm (this frame), avg_std_Smm (the pipeline's running
 // average), true_std_Smm (this frame's truth), true_avg_std_Smm (truth, same running
-// average), then measured,detected_fraction,motion_px,true_shift_px. Empty cell: no value.
+// average), then measured,detected_fraction,motion_px,true_shift_px, and class_confidence
+// (posterior of est_class, app/experiments.hpp). Empty cell: no value.
 #pragma once
 
 #include <filesystem>

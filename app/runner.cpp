@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/backend.hpp"
+#include "app/experiments.hpp"
 #include "app/progress.hpp"
 #include "core/multiscale_variance.hpp"
 #include "core/pipeline.hpp"
@@ -131,6 +132,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
 
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
+  // Issue 5: classification, survey, edges, stages (app/experiments.hpp).
+  ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows());
   core::MultiscaleVariance truth_variance(scenario.processing.scales_m,
                                           core::ParseDetrend(scenario.processing.detrend));
   core::MultiscaleResult truth_result;
@@ -150,6 +153,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
     const auto core_start = std::chrono::steady_clock::now();
     const core::FrameResult& result = pipeline.Step(frame);
     const double core_ms = MsSince(core_start);
+    experiments.OnFrame(frame, result, backend.simulator);
 
     // Ground truth: the true profile at the estimated lateral positions, through the same
     // multiscale computation, per stripe; stripes are averaged like the estimate.
@@ -192,7 +196,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   RunOutcome outcome;
   outcome.scores = scorer.Finish();
   outcome.report = BuildReport(scenario, outcome.scores);
-  WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scales_m(), scorer.frames()));
+  std::vector<FrameScore> frames = scorer.frames();
+  experiments.Annotate(frames);
+  experiments.AddToReport(frames, options.out_dir, outcome.report);
+  WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
   if (options.summary)

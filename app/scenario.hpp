@@ -15,6 +15,8 @@
 #include <map>
 #include <string>
 
+#include "app/experiment_config.hpp"
+#include "core/classification_config.hpp"
 #include "core/config_schema.hpp"
 #include "core/navigation_config.hpp"
 #include "core/processing_config.hpp"
@@ -49,6 +51,8 @@ struct Scenario {
   sim::LightingConfig lighting;
   sim::PlatformConfig platform;
   core::ProcessingConfig processing;
+  core::ClassificationConfig classification;  // surface classes (issue 5)
+  ExperimentConfig experiment;                // the paper's figures (issue 5)
   core::NavigationConfig navigation;  // paper §4 loop (issue 6)
 
   // Not a key: filled by the loader.
@@ -73,6 +77,8 @@ struct Scenario {
     v.Section("lighting", lighting, "sun and sky (sim backend)");
     v.Section("platform", platform, "the robot's motion (sim backend)");
     v.Section("processing", processing, "how the measuring core turns frames into roughness");
+    v.Section("classification", classification, "surface classes from template signatures");
+    v.Section("experiment", experiment, "the paper's experiments: survey, edges, stages");
     v.Section("navigation", navigation, "survey, segmentation, traversability map and navigator (paper §4)");
   }
 

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -61,6 +62,7 @@ struct FrameScore {
   double distance_m = 0.0;  // NaN when the backend does not know it
   std::string true_class = "unknown";
   std::string est_class = "unknown";
+  double class_confidence = std::numeric_limits<double>::quiet_NaN();  // of est_class
   bool has_measurement = false;
   std::vector<double> est_variance_m2;
   std::vector<double> avg_variance_m2;

@@ -21,6 +21,7 @@ int Main(int argc, char** argv) {
   AddStripeVerb(root, action);
   AddSweepVerb(root, action);
   AddSchemaVerb(root, action);
+  AddTemplatesVerb(root, action);
 
   try {
     root.parse(argc, argv);

@@ -100,6 +100,11 @@ def main(argv):
     os.makedirs(fig_dir, exist_ok=True)
     multiscale_figure(report, os.path.join(fig_dir, "multiscale_std.png"))
     distance_figure(report, rows, os.path.join(fig_dir, "std_100mm_vs_distance.png"))
+    # The paper's experiments (survey, edges, stages, classification) and report.html.
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import experiment_figures  # noqa: E402
+
+    experiment_figures.make(out)
     return 0
 
 

@@ -19,3 +19,6 @@ roughscan_add_test(layering_test SOURCES layering_test.cpp)
 
 # stripe verb: images on disk, sub-pixel columns, background subtraction, error lines.
 roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_measure_verbs opencv_imgcodecs)
+
+# The paper's experiments inside a run: classification scoring, survey, edges (issue 5).
+roughscan_add_test(experiments_test SOURCES experiments_test.cpp LIBS roughscan_app)

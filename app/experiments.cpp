@@ -1,0 +1,523 @@
+#include "app/experiments.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/verbs.hpp"
+#include "core/change_point.hpp"
+#include "core/frame_difference.hpp"
+#include "core/ground_motion.hpp"
+#include "core/surface_class.hpp"
+
+namespace roughscan::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Index of `scale_m` in `scales_m` (relative tolerance 1e-9), or -1.
+int ScaleIndex(const std::vector<double>& scales_m, double scale_m) {
+  for (std::size_t k = 0; k < scales_m.size(); ++k)
+    if (std::abs(scales_m[k] - scale_m) <= 1e-9 * std::max(1.0, scale_m))
+      return static_cast<int>(k);
+  return -1;
+}
+
+std::string Numbers(const std::vector<double>& v) {
+  std::string out = "[";
+  char buf[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%g", i ? ", " : "", v[i]);
+    out += buf;
+  }
+  return out + "]";
+}
+
+// Index of a class among the seven measurable ones, or -1.
+int MeasurableIndex(core::SurfaceClass c) {
+  for (std::size_t i = 0; i < core::kMeasurableClasses.size(); ++i)
+    if (core::kMeasurableClasses[i] == c) return static_cast<int>(i);
+  return -1;
+}
+
+int MeasurableIndex(const std::string& name) {
+  const auto c = core::ParseSurfaceClass(name);
+  return c ? MeasurableIndex(*c) : -1;
+}
+
+double At(const std::vector<double>& v, std::size_t k) { return k < v.size() ? v[k] : kNaN; }
+
+// Least-squares line z = a + b x through the finite pairs; residuals (NaN elsewhere).
+std::vector<double> Detrend(const std::vector<double>& x, const std::vector<double>& z) {
+  double n = 0, sx = 0, sz = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(z[i])) {
+      n += 1;
+      sx += x[i];
+      sz += z[i];
+    }
+  std::vector<double> out(x.size(), kNaN);
+  if (n < 2) return out;
+  const double mx = sx / n, mz = sz / n;
+  double sxx = 0, sxz = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(z[i])) {
+      sxx += (x[i] - mx) * (x[i] - mx);
+      sxz += (x[i] - mx) * (z[i] - mz);
+    }
+  const double b = sxx > 0 ? sxz / sxx : 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(z[i])) out[i] = z[i] - (mz + b * (x[i] - mx));
+  return out;
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image))
+    throw std::runtime_error(path.string() + ": cannot write the image");
+}
+
+std::string CsvCell(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+}  // namespace
+
+bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_windows,
+                        core::ColourFeatures& out) {
+  int begin = 0, end = 0;
+  for (std::size_t i = 0; i < stripe_windows.size(); ++i) {
+    const cv::Rect& w = stripe_windows[i];
+    begin = i == 0 ? w.x : std::min(begin, w.x);
+    end = i == 0 ? w.x + w.width : std::max(end, w.x + w.width);
+  }
+  return core::MeasureColourCue(bgr, begin, end, out);
+}
+
+void ColourAverage::Add(const core::ColourFeatures& features) {
+  if (!std::isfinite(features[0])) return;
+  history_.push_back(features);
+  while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
+}
+
+bool ColourAverage::Mean(core::ColourFeatures& out) const {
+  out.fill(kNaN);
+  if (history_.empty()) return false;
+  out.fill(0.0);
+  for (const auto& f : history_)
+    for (std::size_t j = 0; j < out.size(); ++j) out[j] += f[j];
+  for (double& v : out) v /= static_cast<double>(history_.size());
+  return true;
+}
+
+ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
+                                       const core::Calibration& calibration,
+                                       std::vector<cv::Rect> stripe_windows)
+    : scenario_(scenario),
+      calibration_(calibration),
+      windows_(std::move(stripe_windows)),
+      colour_average_(scenario.processing.running_average_frames) {
+  const auto& exp = scenario_.experiment;
+  if (exp.edges > 0 && ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m) < 0)
+    throw InputError(scenario_.source.Where("experiment.edge_scale_m") +
+                     ": key 'experiment.edge_scale_m' must be one of processing.scales_m " +
+                     Numbers(scenario_.processing.scales_m) + ", got " +
+                     Numbers({exp.edge_scale_m}));
+
+  const auto& cls = scenario_.classification;
+  if (!cls.enabled) return;
+  templates_path_ = cls.templates;
+  core::TemplateDatabase db;
+  try {
+    db = core::LoadTemplateDatabase(templates_path_);
+  } catch (const core::TemplateDatabaseError& e) {
+    throw InputError(scenario_.source.Where("classification.templates") + ": " + e.what());
+  }
+  // The templates must describe the same measurement: the same scales.
+  const auto& scales = scenario_.processing.scales_m;
+  bool same = db.scales_m.size() == scales.size();
+  for (std::size_t k = 0; same && k < scales.size(); ++k)
+    same = ScaleIndex(db.scales_m, scales[k]) == static_cast<int>(k);
+  if (!same)
+    throw InputError(scenario_.source.Where("processing.scales_m") + ": templates " +
+                     templates_path_.string() + " were built for scales_m " + Numbers(db.scales_m) +
+                     " but processing.scales_m is " + Numbers(scales) +
+                     "; rebuild them with `roughscan templates build`");
+  // Evaluation on a template seed would score the templates against themselves.
+  if (std::find(db.seeds.begin(), db.seeds.end(), scenario_.seed) != db.seeds.end())
+    throw InputError(scenario_.source.Where("seed") + ": seed " + std::to_string(scenario_.seed) +
+                     " was used to build the templates " + templates_path_.string() +
+                     "; evaluate on a seed they were not built from");
+  const core::ClassifierOptions options = core::ClassifierOptions::FromConfig(cls);
+  try {
+    classifier_ = std::make_unique<core::SurfaceClassifier>(db, options);
+    if (db.has_colour()) {
+      core::ClassifierOptions other = options;
+      other.use_colour = !options.use_colour;
+      alternative_ = std::make_unique<core::SurfaceClassifier>(db, other);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw InputError(scenario_.source.Where("classification.colour") + ": " + e.what() + " (" +
+                     templates_path_.string() + ")");
+  }
+}
+
+ExperimentRecorder::~ExperimentRecorder() = default;
+
+void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResult& result,
+                                 const sim::Simulator* simulator) {
+  const std::int64_t call = static_cast<std::int64_t>(classes_.size());
+  FrameClass fc;
+  if (classifier_) {
+    // The colour cue, averaged over the same measured frames as the roughness.
+    core::ColourFeatures colour;
+    if (result.has_measurement && MeasureFrameColour(frame.bgr, windows_, colour))
+      colour_average_.Add(colour);
+    core::ColourFeatures mean;
+    const bool has_colour = colour_average_.Mean(mean);
+    const std::span<const double> colour_span =
+        has_colour ? std::span<const double>(mean.data(), mean.size()) : std::span<const double>();
+    const core::Classification c = classifier_->Classify(result.average_variance_m2, colour_span);
+    fc.primary = c.surface;
+    fc.confidence = c.confidence;
+    fc.classified = c.surface != core::SurfaceClass::kUnknown;
+    if (alternative_)
+      fc.alternative = alternative_->Classify(result.average_variance_m2, colour_span).surface;
+  }
+  classes_.push_back(fc);
+
+  // Fig. 2: the stages of the chosen frame (or the first measured one after it). The
+  // difference is recomputed with the core's own functions and the pipeline's measured
+  // ground motion, so it is the image the extractor saw.
+  const std::int64_t want = scenario_.experiment.stages_frame;
+  if (want < 0 || stages_.captured) return;
+  if (call >= want && result.has_measurement && !previous_bgr_.empty() &&
+      !result.profiles.empty() && !windows_.empty() && std::isfinite(result.motion_px)) {
+    Stages& s = stages_;
+    s.frame = call;
+    s.window = windows_[0];
+    previous_bgr_.copyTo(s.previous_bgr);
+    frame.bgr.copyTo(s.current_bgr);
+    const core::GroundMotion ground(calibration_, frame.pan_rad, frame.tilt_rad);
+    const Eigen::Matrix3d prev_from_cur = ground.PrevFromCur(
+        Eigen::Vector3d(result.ground_motion_m[0], result.ground_motion_m[1], 0.0));
+    cv::Mat cur_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
+    cv::Mat prev_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
+    const cv::Rect all({0, 0}, frame.bgr.size());
+    core::ExtractChannel(frame.bgr, 2, all, cur_red);
+    core::ExtractChannel(previous_bgr_, 2, all, prev_red);
+    core::RedDifference(cur_red, prev_red, s.window, prev_from_cur, s.difference);
+    s.profile = result.profiles[0];
+    s.motion_px = result.motion_px;
+    s.true_height_m.assign(s.profile.lateral_m.size(), kNaN);
+    if (simulator) simulator->TrueProfile(0, s.profile.lateral_m, s.true_height_m);
+    s.captured = true;
+    return;
+  }
+  frame.bgr.copyTo(previous_bgr_);
+}
+
+void ExperimentRecorder::Annotate(std::vector<FrameScore>& frames) const {
+  if (!classifier_) return;
+  for (std::size_t i = 0; i < frames.size() && i < classes_.size(); ++i) {
+    frames[i].est_class = std::string(core::SurfaceClassName(classes_[i].primary));
+    frames[i].class_confidence = classes_[i].classified ? classes_[i].confidence : kNaN;
+  }
+}
+
+void ExperimentRecorder::AddToReport(const std::vector<FrameScore>& frames, const fs::path& out_dir,
+                                     Json& report) const {
+  if (classifier_) report["classification"] = ClassificationSection(frames);
+  if (scenario_.experiment.survey) report["survey"] = SurveySection(frames);
+  if (scenario_.experiment.edges > 0) report["boundary"] = BoundarySection(frames);
+  if (scenario_.experiment.stages_frame >= 0) report["stages"] = StagesSection(out_dir);
+}
+
+Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& frames) const {
+  constexpr int kClasses = static_cast<int>(core::kMeasurableClasses.size());
+  const int k = scenario_.processing.running_average_frames;
+  // confusion[true][est], est column kClasses = unknown.
+  std::vector<std::vector<std::int64_t>> confusion(kClasses,
+                                                   std::vector<std::int64_t>(kClasses + 1));
+  std::vector<std::int64_t> alt_right(kClasses), alt_total(kClasses);
+  std::int64_t settled = 0, right = 0, all = 0, all_right = 0, alt_all_right = 0;
+  double conf_right = 0, conf_wrong = 0;
+  std::int64_t n_conf_right = 0, n_conf_wrong = 0;
+  std::deque<int> window;  // true classes of the last K measured frames
+  for (std::size_t i = 0; i < frames.size() && i < classes_.size(); ++i) {
+    const int t = MeasurableIndex(frames[i].true_class);
+    if (frames[i].has_measurement) {
+      window.push_back(t);
+      if (static_cast<int>(window.size()) > k) window.pop_front();
+    }
+    if (t < 0 || !classes_[i].classified) {
+      if (t >= 0) ++all;
+      continue;
+    }
+    const int e = MeasurableIndex(classes_[i].primary);
+    ++all;
+    all_right += e == t;
+    alt_all_right += MeasurableIndex(classes_[i].alternative) == t;
+    const bool is_settled =
+        static_cast<int>(window.size()) == k &&
+        std::all_of(window.begin(), window.end(), [t](int c) { return c == t; });
+    if (!is_settled) continue;
+    ++settled;
+    ++confusion[t][e < 0 ? kClasses : e];
+    right += e == t;
+    ++alt_total[t];
+    alt_right[t] += MeasurableIndex(classes_[i].alternative) == t;
+    if (e == t) {
+      conf_right += classes_[i].confidence;
+      ++n_conf_right;
+    } else {
+      conf_wrong += classes_[i].confidence;
+      ++n_conf_wrong;
+    }
+  }
+  const auto ratio = [](double a, double b) { return b > 0 ? JsonNumber(a / b) : Json(nullptr); };
+  Json classes = Json::array(), columns = Json::array(), matrix = Json::array();
+  Json recall = Json::object(), alt_recall = Json::object();
+  std::int64_t alt_settled_right = 0;
+  for (int c = 0; c < kClasses; ++c) {
+    const std::string name(core::SurfaceClassName(core::kMeasurableClasses[c]));
+    classes.push_back(name);
+    columns.push_back(name);
+    matrix.push_back(confusion[c]);
+    std::int64_t row = 0;
+    for (auto v : confusion[c]) row += v;
+    recall[name] = ratio(static_cast<double>(confusion[c][c]), static_cast<double>(row));
+    alt_recall[name] = ratio(static_cast<double>(alt_right[c]), static_cast<double>(alt_total[c]));
+    alt_settled_right += alt_right[c];
+  }
+  columns.push_back("unknown");
+  const auto& opts = classifier_->options();
+  Json section = {
+      {"templates", templates_path_.string()},
+      {"distance", std::string(core::SignatureDistanceName(opts.distance))},
+      {"colour", opts.use_colour},
+      {"running_average_frames", k},
+      {"scoring", "frames whose running average holds K measured frames, all of the true class"},
+      {"accuracy", ratio(static_cast<double>(right), static_cast<double>(settled))},
+      {"frames_scored", settled},
+      {"accuracy_all_frames", ratio(static_cast<double>(all_right), static_cast<double>(all))},
+      {"frames_with_class", all},
+      {"classes", classes},
+      {"confusion_columns", columns},
+      {"confusion", matrix},
+      {"recall", recall},
+      {"mean_confidence_correct", ratio(conf_right, static_cast<double>(n_conf_right))},
+      {"mean_confidence_wrong", ratio(conf_wrong, static_cast<double>(n_conf_wrong))},
+  };
+  if (alternative_)
+    section["alternative"] = {
+        {"colour", !opts.use_colour},
+        {"accuracy", ratio(static_cast<double>(alt_settled_right), static_cast<double>(settled))},
+        {"accuracy_all_frames",
+         ratio(static_cast<double>(alt_all_right), static_cast<double>(all))},
+        {"recall", alt_recall},
+    };
+  return section;
+}
+
+Json ExperimentRecorder::SurveySection(const std::vector<FrameScore>& frames) const {
+  const auto& scales = scenario_.processing.scales_m;
+  const std::size_t n = scales.size();
+  struct Sums {
+    std::vector<double> est, tru;
+    std::vector<std::int64_t> n_est, n_pair;
+    std::vector<double> est_paired;
+    std::int64_t frames = 0;
+  };
+  std::map<int, Sums> sums;
+  for (const auto& f : frames) {
+    const int c = MeasurableIndex(f.true_class);
+    if (c < 0 || !f.has_measurement) continue;
+    auto [it, inserted] = sums.try_emplace(c);
+    Sums& s = it->second;
+    if (inserted) {
+      s.est.assign(n, 0.0);
+      s.tru.assign(n, 0.0);
+      s.est_paired.assign(n, 0.0);
+      s.n_est.assign(n, 0);
+      s.n_pair.assign(n, 0);
+    }
+    ++s.frames;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double e = At(f.est_variance_m2, k), t = At(f.true_variance_m2, k);
+      if (std::isfinite(e)) {
+        s.est[k] += e;
+        ++s.n_est[k];
+      }
+      if (std::isfinite(e) && std::isfinite(t)) {
+        s.est_paired[k] += e;
+        s.tru[k] += t;
+        ++s.n_pair[k];
+      }
+    }
+  }
+  // Per class: sqrt(mean variance); with truth both over the paired frames.
+  Json classes = Json::array(), counts = Json::array(), est = Json::array(), tru = Json::array(),
+       slope = Json::array();
+  std::vector<std::vector<double>> est_std;
+  std::vector<std::string> names;
+  for (auto& [c, s] : sums) {
+    std::vector<double> e(n, kNaN), t(n, kNaN);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (s.n_pair[k] > 0) {
+        e[k] = std::sqrt(s.est_paired[k] / s.n_pair[k]);
+        t[k] = std::sqrt(s.tru[k] / s.n_pair[k]);
+      } else if (s.n_est[k] > 0) {
+        e[k] = std::sqrt(s.est[k] / s.n_est[k]);
+      }
+    }
+    // Log-log slope of the measured std over the three smallest scales (least squares):
+    // steep for coarse gravel, whose rocks are smooth at small scales.
+    double sl = kNaN;
+    {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+      for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k)
+        if (std::isfinite(e[k]) && e[k] > 0) {
+          const double x = std::log(scales[k]), y = std::log(e[k]);
+          sx += x;
+          sy += y;
+          sxx += x * x;
+          sxy += x * y;
+          m += 1;
+        }
+      if (m >= 2) sl = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    }
+    names.emplace_back(core::SurfaceClassName(core::kMeasurableClasses[c]));
+    classes.push_back(names.back());
+    counts.push_back(s.frames);
+    est.push_back(JsonNumbers(e));
+    tru.push_back(JsonNumbers(t));
+    slope.push_back(JsonNumber(sl));
+    est_std.push_back(e);
+  }
+  // Separation: for each pair of classes the largest |ln(std_a / std_b)| over the scales;
+  // the least separated pair is reported.
+  double min_sep = kNaN;
+  std::string pair;
+  for (std::size_t a = 0; a < est_std.size(); ++a)
+    for (std::size_t b = a + 1; b < est_std.size(); ++b) {
+      double sep = 0;
+      for (std::size_t k = 0; k < n; ++k)
+        if (est_std[a][k] > 0 && est_std[b][k] > 0)
+          sep = std::max(sep, std::abs(std::log(est_std[a][k] / est_std[b][k])));
+      if (!(sep >= min_sep)) {
+        min_sep = sep;
+        pair = names[a] + "/" + names[b];
+      }
+    }
+  return {{"classes", classes},
+          {"frames", counts},
+          {"scales_m", JsonNumbers(scales)},
+          {"estimated_std_m", est},
+          {"true_std_m", tru},
+          {"small_scale_log_slope", slope},
+          {"least_separated_pair", pair},
+          {"least_separated_max_log_ratio", JsonNumber(min_sep)}};
+}
+
+Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) const {
+  const auto& exp = scenario_.experiment;
+  const std::size_t k =
+      static_cast<std::size_t>(ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m));
+  const int window = scenario_.processing.running_average_frames;
+  std::vector<double> d, inst, avg, tru;
+  std::vector<int> label;
+  for (const auto& f : frames) {
+    d.push_back(f.distance_m);
+    inst.push_back(f.has_measurement ? At(f.est_variance_m2, k) : kNaN);
+    avg.push_back(At(f.avg_variance_m2, k));
+    tru.push_back(At(f.true_variance_m2, k));
+    const auto c = core::ParseSurfaceClass(f.true_class);
+    label.push_back(c && *c != core::SurfaceClass::kUnknown ? static_cast<int>(*c) : -1);
+  }
+  const std::vector<double> true_edges = core::LabelEdges(d, label);
+  // The rule: a log step fit of the per-frame variances the running average is made of.
+  const core::ChangePointResult est =
+      core::LocateChangePoints(d, inst, {.edges = exp.edges, .log_values = true});
+  // Beside it: the averaged model fitted to the K-frame curve itself, and the rule on the
+  // true per-frame variance.
+  const core::ChangePointResult on_curve =
+      core::LocateChangePoints(d, avg, {.edges = exp.edges, .running_average_frames = window});
+  const core::ChangePointResult on_truth =
+      core::LocateChangePoints(d, tru, {.edges = exp.edges, .log_values = true});
+
+  const auto errors = [&](const core::ChangePointResult& r) {
+    Json e = Json::array();
+    for (std::size_t i = 0; i < true_edges.size(); ++i)
+      e.push_back(r.found && i < r.edge_m.size() ? JsonNumber(r.edge_m[i] - true_edges[i])
+                                                 : Json(nullptr));
+    return e;
+  };
+  double max_abs = 0;
+  bool all_found = est.found && !true_edges.empty() && est.edge_m.size() == true_edges.size();
+  for (std::size_t i = 0; all_found && i < true_edges.size(); ++i)
+    max_abs = std::max(max_abs, std::abs(est.edge_m[i] - true_edges[i]));
+  Json levels = Json::array();
+  for (double l : est.level) levels.push_back(JsonNumber(std::exp(0.5 * l)));
+  return {{"scale_m", exp.edge_scale_m},
+          {"rule",
+           "least-squares step fit (E edges) of ln per-frame variance at scale_m, "
+           "core/change_point.hpp"},
+          {"true_edges_m", JsonNumbers(true_edges)},
+          {"estimated_edges_m", JsonNumbers(est.edge_m)},
+          {"edge_error_m", errors(est)},
+          {"max_abs_edge_error_m", all_found ? JsonNumber(max_abs) : Json(nullptr)},
+          {"tolerance_m", exp.edge_tolerance_m},
+          {"within_tolerance", all_found && max_abs <= exp.edge_tolerance_m},
+          {"segment_std_m", levels},
+          {"averaged_curve",
+           {{"edges_m", JsonNumbers(on_curve.edge_m)}, {"edge_error_m", errors(on_curve)}}},
+          {"true_curve",
+           {{"edges_m", JsonNumbers(on_truth.edge_m)}, {"edge_error_m", errors(on_truth)}}}};
+}
+
+Json ExperimentRecorder::StagesSection(const fs::path& out_dir) const {
+  if (!stages_.captured)
+    return {{"frame", nullptr}, {"note", "no measured frame at or after stages_frame"}};
+  const Stages& s = stages_;
+  const fs::path dir = out_dir / "stages";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
+  WriteImage(dir / "original.png", s.current_bgr);
+  WriteImage(dir / "previous.png", s.previous_bgr);
+  // The difference is 0..255 grey levels by construction (positive part of 8-bit
+  // differences); the core stores it as 8.8 fixed point (CV_16U, 256 D) or as float.
+  cv::Mat diff8;
+  s.difference.convertTo(diff8, CV_8U, s.difference.depth() == CV_16U ? 1.0 / 256.0 : 1.0);
+  WriteImage(dir / "difference_red.png", diff8);
+  // The profile, and its residual from the least-squares line over the whole width (the
+  // paper's Fig. 2(d): the trend removed at the largest scale).
+  const std::vector<double> detrended = Detrend(s.profile.lateral_m, s.profile.height_m);
+  const std::vector<double> true_detrended = Detrend(s.profile.lateral_m, s.true_height_m);
+  std::ofstream csv(dir / "profile.csv");
+  csv << "row,col_px,confidence,lateral_m,height_m,detrended_m,true_height_m,true_detrended_m\n";
+  for (std::size_t i = 0; i < s.profile.row.size(); ++i)
+    csv << s.profile.row[i] << "," << CsvCell(s.profile.col_px[i]) << ","
+        << CsvCell(s.profile.confidence[i]) << "," << CsvCell(s.profile.lateral_m[i]) << ","
+        << CsvCell(s.profile.height_m[i]) << "," << CsvCell(detrended[i]) << ","
+        << CsvCell(At(s.true_height_m, i)) << "," << CsvCell(At(true_detrended, i)) << "\n";
+  if (!csv) throw std::runtime_error((dir / "profile.csv").string() + ": cannot write");
+  return {{"frame", s.frame},
+          {"window_px", {s.window.x, s.window.y, s.window.width, s.window.height}},
+          {"motion_px", JsonNumber(s.motion_px)},
+          {"files",
+           {"stages/original.png", "stages/previous.png", "stages/difference_red.png",
+            "stages/profile.csv"}}};
+}
+
+}  // namespace roughscan::app

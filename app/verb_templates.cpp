@@ -1,0 +1,218 @@
+// `roughscan templates build BASE.yaml --out FILE [--seeds A-B|A,B,...] [--frames N]
+//  [--classes a,b,...] [--set KEY=VALUE]... [--quiet]`
+//
+// Builds the surface template database (core/template_database.hpp, docs/templates.md):
+// for every class and every seed, the base scenario is run on a terrain of that class
+// alone (terrain.base.type = class, no regions, seed = the template seed); every frame
+// whose running average holds K measured frames gives one signature (the averaged
+// multiscale variance and the averaged colour cue). Per class the file keeps the mean and
+// spread of ln variance per scale and of the colour features.
+//
+// Seeds: template seeds are 900001 and up (the default is 900001-900004); every shipped
+// evaluation scenario uses seeds below 900000, and `roughscan run` refuses to classify on
+// a seed the database lists.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/backend.hpp"
+#include "app/experiments.hpp"
+#include "app/progress.hpp"
+#include "app/scenario_loader.hpp"
+#include "app/verbs.hpp"
+#include "core/colour_cue.hpp"
+#include "core/pipeline.hpp"
+#include "core/template_database.hpp"
+
+namespace roughscan::app {
+
+namespace {
+
+struct TemplatesArgs {
+  std::string base;
+  std::string out;
+  std::string seeds = "900001-900004";
+  std::string frames;
+  std::string classes;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  std::vector<std::string> argv;  // the command line, for the file's provenance
+};
+
+// "A-B" (inclusive range) or "A,B,C".
+std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  const auto bad = [&] {
+    return InputError("--seeds " + text + ": must be 'A-B' or 'A,B,...' with decimal seeds");
+  };
+  try {
+    const auto dash = text.find('-');
+    if (dash != std::string::npos) {
+      std::size_t u1 = 0, u2 = 0;
+      const std::string a = text.substr(0, dash), b = text.substr(dash + 1);
+      const std::uint64_t lo = std::stoull(a, &u1), hi = std::stoull(b, &u2);
+      if (u1 != a.size() || u2 != b.size() || hi < lo || hi - lo > 10000) throw bad();
+      for (std::uint64_t s = lo; s <= hi; ++s) seeds.push_back(s);
+      return seeds;
+    }
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      std::size_t used = 0;
+      seeds.push_back(std::stoull(item, &used));
+      if (used != item.size()) throw bad();
+    }
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (seeds.empty()) throw bad();
+  return seeds;
+}
+
+std::vector<core::SurfaceClass> ParseClasses(const std::string& text) {
+  if (text.empty()) return {core::kMeasurableClasses.begin(), core::kMeasurableClasses.end()};
+  std::vector<core::SurfaceClass> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto c = core::ParseSurfaceClass(item);
+    if (!c || *c == core::SurfaceClass::kUnknown)
+      throw InputError("--classes " + text + ": '" + item +
+                       "' is not a surface class (smooth, dirt, grass, mulch, gravel, "
+                       "coarse_gravel, rough_paper)");
+    out.push_back(*c);
+  }
+  return out;
+}
+
+// One template run: `scenario` on a terrain of `surface` alone; adds its signatures.
+std::int64_t RunTemplate(const Scenario& scenario, core::SurfaceClass surface,
+                         core::TemplateAccumulator& accumulator, Progress& progress,
+                         std::int64_t& done) {
+  const core::Calibration calibration = CalibrationFor(scenario);
+  Backend backend = MakeBackend(scenario, calibration);
+  if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
+  core::RoughnessPipeline pipeline(calibration, scenario.processing);
+  const int k = scenario.processing.running_average_frames;
+  ColourAverage colour_average(k);
+  core::Frame frame;
+  std::int64_t measured = 0, added = 0;
+  std::vector<double> colour(core::kColourFeatureCount);
+  for (std::int64_t f = 0; f < scenario.frames; ++f) {
+    if (!backend.head->Capture(frame)) break;
+    const core::FrameResult& result = pipeline.Step(frame);
+    progress.Update(++done);
+    if (!result.has_measurement) continue;
+    core::ColourFeatures cue;
+    if (MeasureFrameColour(frame.bgr, pipeline.stripe_windows(), cue)) colour_average.Add(cue);
+    // A signature once the running average holds K measured frames of this surface.
+    if (++measured < k) continue;
+    if (backend.simulator && backend.simulator->truth().class_under_stripe != surface) continue;
+    core::ColourFeatures mean;
+    colour_average.Mean(mean);
+    colour.assign(mean.begin(), mean.end());
+    accumulator.Add(surface, result.average_variance_m2, colour);
+    ++added;
+  }
+  accumulator.CountRun(surface);
+  return added;
+}
+
+int BuildTemplates(const TemplatesArgs& args) {
+  const std::vector<std::uint64_t> seeds = ParseSeeds(args.seeds);
+  const std::vector<core::SurfaceClass> classes = ParseClasses(args.classes);
+  std::vector<ScenarioOverride> overrides;
+  for (const auto& s : args.sets) overrides.push_back(ParseSetArgument(s));
+  if (!args.frames.empty()) overrides.push_back({"frames", args.frames, "--frames " + args.frames});
+  const Scenario base = LoadScenario(args.base, overrides);
+  if (base.backend != "sim")
+    throw InputError(base.source.Where("backend") +
+                     ": templates are built on the simulator (backend: sim), got '" + base.backend +
+                     "'");
+
+  core::TemplateAccumulator accumulator(base.processing.scales_m, core::kColourFeatureCount);
+  Progress progress("templates",
+                    base.frames * static_cast<std::int64_t>(seeds.size() * classes.size()),
+                    "frames", !args.quiet);
+  std::int64_t done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (core::SurfaceClass surface : classes)
+    for (std::uint64_t seed : seeds) {
+      Scenario s = base;
+      s.seed = seed;
+      s.terrain.base.type = std::string(core::SurfaceClassName(surface));
+      s.terrain.regions.clear();
+      s.classification.enabled = false;
+      RunTemplate(s, surface, accumulator, progress, done);
+    }
+  progress.Finish();
+
+  core::TemplateDatabase db;
+  db.scales_m = base.processing.scales_m;
+  db.running_average_frames = base.processing.running_average_frames;
+  db.detrend = base.processing.detrend;
+  db.extraction = base.processing.extraction;
+  for (auto name : core::kColourFeatureNames) db.colour_features.emplace_back(name);
+  for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
+  db.seeds = seeds;
+  db.templates = accumulator.Finish();
+  if (db.templates.empty())
+    throw std::runtime_error("no template run produced a signature (frames " +
+                             std::to_string(base.frames) + " <= running_average_frames " +
+                             std::to_string(db.running_average_frames) + "?)");
+  core::SaveTemplateDatabase(db, args.out);
+
+  if (!args.quiet) {
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("roughscan templates build: %zu classes x %zu seeds in %.1f s -> %s\n",
+                classes.size(), seeds.size(), s, args.out.c_str());
+    std::printf("  %-14s %10s   std per scale (mm)\n", "class", "signatures");
+    for (const auto& t : db.templates) {
+      std::printf("  %-14s %10lld  ", std::string(core::SurfaceClassName(t.surface)).c_str(),
+                  static_cast<long long>(t.signatures));
+      for (double m : t.ln_variance_mean) std::printf(" %7.3f", std::exp(0.5 * m) * 1e3);
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
+  auto args = std::make_shared<TemplatesArgs>();
+  CLI::App* templates =
+      root.add_subcommand("templates", "Surface template database for classification");
+  templates->require_subcommand(1);
+  CLI::App* build = templates->add_subcommand(
+      "build", "Run simulator scenarios per surface class on template seeds; write the database");
+  build->add_option("base", args->base, "base scenario (YAML); its terrain is replaced per class")
+      ->required();
+  build->add_option("--out", args->out, "database file to write (YAML)")->required();
+  build->add_option("--seeds", args->seeds,
+                    "template seeds: 'A-B' or 'A,B,...' (default 900001-900004; keep them apart "
+                    "from every evaluation seed)");
+  build->add_option("--frames", args->frames, "frames per template run (overrides `frames`)");
+  build->add_option("--classes", args->classes, "classes to build (default: all seven)");
+  build->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")
+      ->expected(1)
+      ->take_all();
+  build->add_flag("--quiet", args->quiet, "no progress display and no summary");
+  build->callback([args, &action] {
+    args->argv = {"roughscan", "templates", "build",   args->base,
+                  "--out",     args->out,   "--seeds", args->seeds};
+    if (!args->frames.empty()) args->argv.insert(args->argv.end(), {"--frames", args->frames});
+    if (!args->classes.empty()) args->argv.insert(args->argv.end(), {"--classes", args->classes});
+    for (const auto& s : args->sets) args->argv.insert(args->argv.end(), {"--set", s});
+    action = [args] { return BuildTemplates(*args); };
+  });
+}
+
+}  // namespace roughscan::app

@@ -1,0 +1,52 @@
+# The paper's Fig. 4: the robot crosses a dirt path in a lawn; the path lies under the
+# stripe from 0.5 m to 0.8 m of travel (the laser plane is 0.27 m ahead of the robot
+# origin, start_x_m 0.2: the strip spans x 0.97 .. 1.27 m). Plotted: std at the 100 mm
+# scale, 20-frame running average, against distance, measured and true, with the true
+# path edges (figures/edge_crossing.png). Scored: the two edges located by the
+# change-point rule of core/change_point.hpp against the class map's edges
+# (boundary.edge_error_m; they must lie within +-5 cm).
+#
+#   roughscan run scenarios/dirt_path_crossing.yaml
+name: dirt_path_crossing
+seed: 1
+frames: 130
+backend: sim
+
+terrain:
+  base:
+    type: grass
+  size_m: [2.4, 0.6]
+  resolution_m: 0.001
+  regions:
+    - {type: strip, surface: dirt, x_from_m: 0.97, x_to_m: 1.27}
+
+sensor:
+  camera: {width_px: 320, height_px: 240, focal_px: 450, fps: 10}
+  laser: {power_mw: 1.0, wavelength_nm: 650, stripes: 1}
+
+lighting:
+  sun: {irradiance_w_m2: 0}
+
+platform:
+  speed_m_s: 0.1
+  start_x_m: 0.2
+  # The head rides level: with follow_terrain true this build's simulator aborts on dirt
+  # and grass (Embree: invalid ray from the wheel model), see docs/experiments.md.
+  follow_terrain: false
+
+processing:
+  scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
+  detrend: ls
+  extraction: max
+  running_average_frames: 20
+
+classification:
+  enabled: true
+  templates: ../assets/templates/surfaces.yaml
+  distance: gaussian
+  colour: false
+
+experiment:
+  edges: 2
+  edge_scale_m: 0.100
+  edge_tolerance_m: 0.05

@@ -1,0 +1,56 @@
+# The paper's Fig. 3: multiscale std of seven surfaces, each averaged over 240 frames,
+# measured and true on one log-log plot (figures/surface_survey.png), plus surface
+# classification of every frame's 20-frame running average against the template database
+# (assets/templates/surfaces.yaml, built on seeds 900001-900004; this run is seed 1).
+#
+# One run drives over seven strips, 2.4 m each (240 frames at 0.1 m/s and 10 fps): the
+# laser plane sits 0.27 m ahead of the robot origin, so with start_x_m 0.2 strip i covers
+# the stripe's positions of frames 240 i .. 240 (i + 1). The base (smooth) is the first.
+#
+#   roughscan run scenarios/surface_survey.yaml
+name: surface_survey
+seed: 1
+frames: 1680
+backend: sim
+
+terrain:
+  base:
+    type: smooth
+  size_m: [18.0, 0.6]
+  resolution_m: 0.001
+  regions:
+    - {type: strip, surface: dirt,          x_from_m: 2.87,  x_to_m: 5.27}
+    - {type: strip, surface: grass,         x_from_m: 5.27,  x_to_m: 7.67}
+    - {type: strip, surface: mulch,         x_from_m: 7.67,  x_to_m: 10.07}
+    - {type: strip, surface: gravel,        x_from_m: 10.07, x_to_m: 12.47}
+    - {type: strip, surface: coarse_gravel, x_from_m: 12.47, x_to_m: 14.87}
+    - {type: strip, surface: rough_paper,   x_from_m: 14.87, x_to_m: 18.0}
+
+sensor:
+  camera: {width_px: 320, height_px: 240, focal_px: 450, fps: 10}
+  laser: {power_mw: 1.0, wavelength_nm: 650, stripes: 1}
+
+lighting:
+  sun: {irradiance_w_m2: 0}
+
+platform:
+  speed_m_s: 0.1
+  start_x_m: 0.2
+  # The head rides level: with follow_terrain true this build's simulator aborts on dirt
+  # and grass (Embree: invalid ray from the wheel model), see docs/experiments.md.
+  follow_terrain: false
+
+processing:
+  scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
+  detrend: ls
+  extraction: max
+  running_average_frames: 20
+
+classification:
+  enabled: true
+  templates: ../assets/templates/surfaces.yaml
+  distance: gaussian
+  colour: false
+
+experiment:
+  survey: true

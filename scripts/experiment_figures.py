@@ -1,0 +1,312 @@
+#!/usr/bin/python3
+"""Figures of the paper's experiments and the run's report.html (issue 5).
+
+Usage: /usr/bin/python3 scripts/experiment_figures.py OUT_DIR
+(also called by scripts/figures.py, so `roughscan run` makes them itself)
+
+Reads OUT_DIR/report.json, series.csv and stages/; writes, when the report has the
+section that feeds it:
+  figures/surface_survey.png      Fig. 3: multiscale std per surface class, measured
+                                  (solid) and true (dashed), log-log        [survey]
+  figures/edge_crossing.png       Fig. 4: std at the edge scale, K-frame running average,
+                                  against distance; measured and true; true edges (grey
+                                  bands) and located edges (dashed)          [boundary]
+  figures/stripe_stages.png       Fig. 2: original frame with the stripe window,
+                                  differenced red channel, extracted profile, profile with
+                                  the trend removed                          [stages]
+  figures/confusion.png           confusion matrix of the settled frames     [classification]
+and always OUT_DIR/report.html: the scores and every figure in figures/.
+Runs with Debian's matplotlib (python3-matplotlib); no other modules needed.
+"""
+
+import csv
+import html
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+# One colour per class, the same in every figure.
+CLASS_COLOURS = {
+    "smooth": "tab:gray",
+    "dirt": "tab:brown",
+    "grass": "tab:green",
+    "mulch": "tab:orange",
+    "gravel": "tab:blue",
+    "coarse_gravel": "tab:purple",
+    "rough_paper": "tab:pink",
+}
+
+
+def to_float(text):
+    if text is None or text == "":
+        return math.nan
+    return float(text)
+
+
+def scale_label(scale_m):
+    return "%.6gmm" % (scale_m * 1000.0)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def survey_figure(report, out_path):
+    s = report["survey"]
+    scales_mm = [v * 1e3 for v in s["scales_m"]]
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    for i, name in enumerate(s["classes"]):
+        colour = CLASS_COLOURS.get(name, None)
+        est = [to_float(v) * 1e3 for v in s["estimated_std_m"][i]]
+        true = [to_float(v) * 1e3 for v in s["true_std_m"][i]]
+        ax.loglog(scales_mm, est, "o-", color=colour, label="%s (%d frames)" % (name, s["frames"][i]))
+        if any(math.isfinite(v) for v in true):
+            ax.loglog(scales_mm, true, "s--", color=colour, mfc="none", alpha=0.8)
+    ax.plot([], [], "k-o", label="measured")
+    ax.plot([], [], "k--s", mfc="none", label="true (simulator)")
+    ax.set_xlabel("scale (window width) [mm]")
+    ax.set_ylabel("detrended std of height [mm]")
+    ax.set_title("%s: multiscale roughness per surface" % report["scenario"])
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+
+
+def edge_figure(report, rows, out_path):
+    b = report["boundary"]
+    label = scale_label(b["scale_m"])
+    k = report["roughness"]["running_average_frames"]
+    x = [to_float(r["distance_m"]) for r in rows]
+    avg = [to_float(r.get("avg_std_" + label)) * 1e3 for r in rows]
+    true = [to_float(r.get("true_avg_std_" + label)) * 1e3 for r in rows]
+    inst = [to_float(r.get("est_std_" + label)) * 1e3 for r in rows]
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    ax.plot(x, inst, ".", color="tab:red", alpha=0.25, ms=3, label="measured, per frame")
+    ax.plot(x, avg, "-", color="tab:red", lw=2, label="measured, %d-frame average" % k)
+    if any(math.isfinite(v) for v in true):
+        ax.plot(x, true, "--", color="black", label="true, %d-frame average" % k)
+    true_edges = [to_float(v) for v in b["true_edges_m"]]
+    if len(true_edges) >= 2:
+        ax.axvspan(true_edges[0], true_edges[1], color="0.85", zorder=0, label="true path")
+    for e in true_edges:
+        ax.axvline(e, color="0.4", lw=1)
+    for i, e in enumerate(b["estimated_edges_m"]):
+        ax.axvline(to_float(e), color="tab:blue", ls="--", lw=1.2,
+                   label="located edges" if i == 0 else None)
+    errors = ", ".join("%+.1f cm" % (to_float(e) * 100) for e in b["edge_error_m"] if e is not None)
+    ax.set_xlabel("distance travelled [m]")
+    ax.set_ylabel("std at %s [mm]" % label.replace("mm", " mm"))
+    ax.set_title("%s: edge errors %s" % (report["scenario"], errors or "-"), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+
+
+def stages_figure(out, report, out_path):
+    st = report["stages"]
+    d = os.path.join(out, "stages")
+    original = mpimg.imread(os.path.join(d, "original.png"))
+    diff = mpimg.imread(os.path.join(d, "difference_red.png"))
+    rows = read_csv(os.path.join(d, "profile.csv"))
+    x, y, w, h = st["window_px"]
+    fig, axes = plt.subplots(2, 2, figsize=(9.0, 7.0))
+    ax = axes[0][0]
+    ax.imshow(original)
+    ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), w, h, fill=False, ec="yellow", lw=1.2))
+    ax.set_title("(a) frame %d with the stripe window" % st["frame"], fontsize=9)
+    ax.set_xlabel("column [px]")
+    ax.set_ylabel("row [px]")
+    ax = axes[0][1]
+    ax.imshow(diff, cmap="gray", extent=(x - 0.5, x + w - 0.5, y + h - 0.5, y - 0.5))
+    cols = [to_float(r["col_px"]) for r in rows]
+    rr = [int(r["row"]) for r in rows]
+    ax.plot(cols, rr, ".", color="tab:red", ms=1.5, label="maximum per row")
+    ax.set_title("(b) red channel after frame differencing", fontsize=9)
+    ax.set_xlabel("column [px]")
+    ax.set_ylabel("row [px]")
+    ax.legend(fontsize=7, loc="lower right")
+    lat = [to_float(r["lateral_m"]) * 1e3 for r in rows]
+    ax = axes[1][0]
+    ax.plot(lat, [to_float(r["height_m"]) * 1e3 for r in rows], "-", color="tab:red", lw=1,
+            label="extracted")
+    ax.plot(lat, [to_float(r["true_height_m"]) * 1e3 for r in rows], "--", color="black", lw=0.8,
+            label="true")
+    ax.set_title("(c) extracted elevation profile", fontsize=9)
+    ax.set_xlabel("lateral position [mm]")
+    ax.set_ylabel("height [mm]")
+    ax.legend(fontsize=7)
+    ax = axes[1][1]
+    ax.plot(lat, [to_float(r["detrended_m"]) * 1e3 for r in rows], "-", color="tab:red", lw=1,
+            label="extracted")
+    ax.plot(lat, [to_float(r["true_detrended_m"]) * 1e3 for r in rows], "--", color="black",
+            lw=0.8, label="true")
+    ax.set_title("(d) profile with the trend removed (whole width)", fontsize=9)
+    ax.set_xlabel("lateral position [mm]")
+    ax.set_ylabel("height [mm]")
+    ax.legend(fontsize=7)
+    for a in axes[1]:
+        a.grid(True, alpha=0.3)
+    fig.suptitle("%s: stages of stripe extraction" % report["scenario"], fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+
+
+def confusion_figure(report, out_path):
+    c = report["classification"]
+    m = c["confusion"]
+    rows = c["classes"]
+    cols = c["confusion_columns"]
+    fig, ax = plt.subplots(figsize=(6.5, 5.2))
+    totals = [max(1, sum(r)) for r in m]
+    norm = [[v / t for v in r] for r, t in zip(m, totals)]
+    ax.imshow(norm, cmap="Blues", vmin=0, vmax=1)
+    for i, r in enumerate(m):
+        for j, v in enumerate(r):
+            if v:
+                ax.text(j, i, str(v), ha="center", va="center", fontsize=7,
+                        color="white" if norm[i][j] > 0.6 else "black")
+    ax.set_xticks(range(len(cols)))
+    ax.set_xticklabels(cols, rotation=45, ha="right", fontsize=8)
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels(rows, fontsize=8)
+    ax.set_xlabel("estimated class")
+    ax.set_ylabel("true class")
+    acc = c["accuracy"]
+    ax.set_title("accuracy %s over %d settled frames (%s%s)" % (
+        "%.1f %%" % (100 * acc) if acc is not None else "-", c["frames_scored"], c["distance"],
+        ", colour" if c["colour"] else ""), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+
+
+def fmt(v, scale=1.0, unit="", digits=3):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, float)):
+        return ("%." + str(digits) + "g%s") % (v * scale, unit)
+    return html.escape(str(v))
+
+
+def report_html(out, report):
+    """report.html: the scores as tables, then every figure."""
+    e = html.escape
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>%s</title>" % e(report["scenario"]),
+             "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}"
+             "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
+             "padding:2px 8px;text-align:right}th{background:#eee}img{max-width:100%}</style>"
+             "</head><body>"]
+    parts.append("<h1>%s</h1><p>seed %s, %s frames, backend %s, roughscan %s</p>" % (
+        e(report["scenario"]), report["seed"], report["frames"], e(report["backend"]),
+        e(str(report.get("roughscan_version", "")))))
+    r = report["roughness"]
+    parts.append("<h2>Roughness (run averages)</h2><table><tr><th>scale</th><th>estimated std</th>"
+                 "<th>true std</th><th>error</th></tr>")
+    for s, est, tru, err in zip(report["scales_m"], r["estimated_std_m"], r["true_std_m"],
+                                r["relative_error"]):
+        parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
+            fmt(s, 1e3, " mm"), fmt(est, 1e3, " mm"), fmt(tru, 1e3, " mm"), fmt(err, 100, " %", 2)))
+    parts.append("</table>")
+    p = report.get("profile", {})
+    t = report.get("timing", {})
+    parts.append("<p>height RMSE %s, stripe found on %s of visible rows; core %s, render %s per frame (median)</p>" % (
+        fmt(p.get("height_rmse_m"), 1e3, " mm"), fmt(p.get("detected_fraction"), 100, " %"),
+        fmt(t.get("core_ms_per_frame_median"), 1, " ms"), fmt(t.get("render_ms_per_frame_median"), 1, " ms")))
+    if "classification" in report:
+        c = report["classification"]
+        parts.append("<h2>Surface classification</h2><p>accuracy <b>%s</b> over %s settled frames "
+                     "(all frames with a class: %s of %s); distance %s, colour %s; templates %s</p>" % (
+                         fmt(c["accuracy"], 100, " %"), c["frames_scored"],
+                         fmt(c["accuracy_all_frames"], 100, " %"), c["frames_with_class"],
+                         e(c["distance"]), fmt(c["colour"]), e(c["templates"])))
+        if "alternative" in c:
+            a = c["alternative"]
+            parts.append("<p>same frames %s colour: accuracy %s</p>" % (
+                "with" if a["colour"] else "without", fmt(a["accuracy"], 100, " %")))
+        parts.append("<table><tr><th>true \\ est</th>%s</tr>" % "".join(
+            "<th>%s</th>" % e(n) for n in c["confusion_columns"]))
+        for name, row in zip(c["classes"], c["confusion"]):
+            parts.append("<tr><th>%s</th>%s</tr>" % (e(name), "".join("<td>%d</td>" % v for v in row)))
+        parts.append("</table>")
+    if "boundary" in report:
+        b = report["boundary"]
+        parts.append("<h2>Edges at %s</h2><table><tr><th>true edge</th><th>located</th><th>error</th>"
+                     "<th>on the %d-frame curve</th></tr>" % (
+                         fmt(b["scale_m"], 1e3, " mm"), report["roughness"]["running_average_frames"]))
+        for i, te in enumerate(b["true_edges_m"]):
+            le = b["estimated_edges_m"][i] if i < len(b["estimated_edges_m"]) else None
+            parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
+                fmt(te, 1, " m"), fmt(le, 1, " m"), fmt(b["edge_error_m"][i], 100, " cm", 2),
+                fmt(b["averaged_curve"]["edge_error_m"][i], 100, " cm", 2)))
+        parts.append("</table><p>within ±%s: <b>%s</b>; rule: %s</p>" % (
+            fmt(b["tolerance_m"], 100, " cm"), fmt(b["within_tolerance"]), e(b["rule"])))
+    if "survey" in report:
+        s = report["survey"]
+        parts.append("<h2>Surface survey</h2><table><tr><th>class</th><th>frames</th>%s"
+                     "<th>small-scale log slope</th></tr>" % "".join(
+                         "<th>%s</th>" % fmt(v, 1e3, " mm") for v in s["scales_m"]))
+        for i, name in enumerate(s["classes"]):
+            parts.append("<tr><th>%s</th><td>%d</td>%s<td>%s</td></tr>" % (
+                e(name), s["frames"][i], "".join(
+                    "<td>%s / %s</td>" % (fmt(a, 1e3, "", 3), fmt(b, 1e3, "", 3))
+                    for a, b in zip(s["estimated_std_m"][i], s["true_std_m"][i])),
+                fmt(s["small_scale_log_slope"][i], 1, "", 3)))
+        parts.append("</table><p>cells: measured / true std in mm. Least separated pair: %s "
+                     "(largest |ln ratio| over the scales %s)</p>" % (
+                         e(s["least_separated_pair"]), fmt(s["least_separated_max_log_ratio"])))
+    fig_dir = os.path.join(out, "figures")
+    if os.path.isdir(fig_dir):
+        parts.append("<h2>Figures</h2>")
+        for name in sorted(os.listdir(fig_dir)):
+            if name.endswith(".png"):
+                parts.append("<figure><img src='figures/%s'><figcaption>%s</figcaption></figure>" % (
+                    e(name), e(name)))
+    parts.append("</body></html>\n")
+    tmp = os.path.join(out, "report.html.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(parts))
+    os.replace(tmp, os.path.join(out, "report.html"))
+
+
+def make(out):
+    with open(os.path.join(out, "report.json")) as f:
+        report = json.load(f)
+    fig_dir = os.path.join(out, "figures")
+    os.makedirs(fig_dir, exist_ok=True)
+    if "survey" in report:
+        survey_figure(report, os.path.join(fig_dir, "surface_survey.png"))
+    if "boundary" in report:
+        edge_figure(report, read_csv(os.path.join(out, "series.csv")),
+                    os.path.join(fig_dir, "edge_crossing.png"))
+    if report.get("stages", {}).get("frame") is not None:
+        stages_figure(out, report, os.path.join(fig_dir, "stripe_stages.png"))
+    if "classification" in report:
+        confusion_figure(report, os.path.join(fig_dir, "confusion.png"))
+    report_html(out, report)
+
+
+def main(argv):
+    if len(argv) != 2:
+        sys.stderr.write("usage: experiment_figures.py OUT_DIR\n")
+        return 2
+    make(argv[1])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
