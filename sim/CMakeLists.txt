@@ -1,6 +1,7 @@
 # roughscan_sim: terrain synthesis, Embree ray tracing, sensor + platform models, ground
 # truth. Embree is PRIVATE: no Embree type leaks through a public header.
 add_library(roughscan_sim
+  calibration_target.cpp
   camera_model.cpp
   fbm.cpp
   simulator.cpp
