@@ -57,6 +57,17 @@ void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::M
   }
 }
 
+void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane) {
+  for (int r = rect.y; r < rect.y + rect.height; ++r) {
+    const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
+    std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
+    for (int c = 0; c < rect.width; ++c) {
+      const int d = src[3 * c + 2] - src[3 * c + 1];
+      dst[c] = static_cast<std::uint8_t>(d > 0 ? d : 0);
+    }
+  }
+}
+
 void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
                    const Eigen::Matrix3d& h, cv::Mat& diff) {
   if (current.type() != CV_8UC1 || previous.type() != CV_8UC1 || current.size() != previous.size())

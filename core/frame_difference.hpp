@@ -25,4 +25,7 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
 // are left as they are).
 void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane);
 
+// The chroma plane max(0, R - G) of a BGR image inside `rect`, written like ExtractChannel.
+void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane);
+
 }  // namespace roughscan::core

@@ -122,7 +122,8 @@ struct RoughnessPipeline::Impl {
   GroundRectifier rectifier;
   MotionEstimator motion;
   cv::Rect red_region;
-  cv::Mat red[2], grid[2];  // [current, previous]: red planes (region only), ground grids
+  bool red_minus_green = false;  // processing.stripe_signal
+  cv::Mat red[2], grid[2];       // [current, previous]: red planes (region only), ground grids
   int cur = 0;
   bool have_previous = false;
   std::vector<cv::Mat> diff;
@@ -190,6 +191,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   impl_ = std::make_unique<Impl>(calibration, config, windows, plan);
   Impl& m = *impl_;
   m.extractor.extraction = ParseExtraction(config.extraction);
+  m.red_minus_green = config.stripe_signal == "red-green";
   m.extractor.reject_weak_rows = config.reject_weak_rows;
   m.extractor.weak_row_confidence = config.weak_row_confidence;
   const TriangulationMode mode = ParseTriangulationMode(config.triangulation);
@@ -268,7 +270,10 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   }
   const auto t0 = Clock::now();
   const int cur = m.cur, prev = 1 - m.cur;
-  ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur]);
+  if (m.red_minus_green)
+    ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur]);
+  else
+    ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur]);
   m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);  // green: the laser barely shows in it
   if (!m.have_previous) {
     m.have_previous = true;

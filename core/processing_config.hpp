@@ -12,23 +12,32 @@ struct ProcessingConfig {
   // Window widths of the multiscale variance (DESIGN.md §5). Default: 8 scales from
   // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (docs/geometry.md).
   std::vector<double> scales_m{0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180};
-  std::string detrend{"ls"};       // ls | huber | tukey | theil-sen
-  std::string extraction{"max"};   // max | parabola | gaussian | centroid
-  int running_average_frames{20};  // K of the running average (Fig. 4)
+  std::string detrend{"ls"};           // ls | huber | tukey | theil-sen
+  std::string extraction{"max"};       // max | parabola | gaussian | centroid
+  int running_average_frames{20};      // K of the running average (Fig. 4)
   std::string triangulation{"exact"};  // exact | linear (the paper's small-angle mode)
   // Stripe search window: "auto" derives it from the calibration and the height range;
   // otherwise x,y,w,h in pixels.
   std::string stripe_window{"auto"};
-  double max_height_m{0.06};   // height range above/below the ground the window must cover
-  double max_speed_m_s{0.5};   // sets the motion search range
+  double max_height_m{0.06};  // height range above/below the ground the window must cover
+  double max_speed_m_s{0.5};  // sets the motion search range
+  // What is differenced: the red channel (the paper) or red minus green, R - G clamped at
+  // 0 (the laser at 650 nm barely reaches the green pixels while grey texture does, so most
+  // texture cancels before the frame difference; docs/roughness.md).
+  std::string stripe_signal{"red"};
   bool reject_weak_rows{false};
   double weak_row_confidence{0.2};  // rows below this confidence are dropped when rejecting
 
   template <class V>
   void VisitFields(V& v) {
     v.Field("scales_m", scales_m,
-            {.doc = "window widths of the multiscale variance", .unit = "m", .min = 0,
-             .min_exclusive = true, .max = 10, .min_items = 1, .max_items = 64});
+            {.doc = "window widths of the multiscale variance",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 10,
+             .min_items = 1,
+             .max_items = 64});
     v.Field("detrend", detrend,
             {.doc = "trend removed in each window before the variance",
              .choices = "ls|huber|tukey|theil-sen"});
@@ -36,24 +45,35 @@ struct ProcessingConfig {
             {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre",
              .choices = "max|parabola|gaussian|centroid"});
     v.Field("running_average_frames", running_average_frames,
-            {.doc = "frames in the running average of the roughness", .unit = "frames",
-             .min = 1, .max = 100000});
+            {.doc = "frames in the running average of the roughness",
+             .unit = "frames",
+             .min = 1,
+             .max = 100000});
     v.Field("triangulation", triangulation,
             {.doc = "exact ray/plane intersection or the paper's small-angle linear model",
              .choices = "exact|linear"});
     v.Field("stripe_window", stripe_window,
             {.doc = "stripe search rectangle: 'auto' or 'x,y,w,h' in pixels"});
     v.Field("max_height_m", max_height_m,
-            {.doc = "height excursion the auto stripe window covers", .unit = "m", .min = 0,
-             .min_exclusive = true, .max = 1});
+            {.doc = "height excursion the auto stripe window covers",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1});
     v.Field("max_speed_m_s", max_speed_m_s,
-            {.doc = "fastest ground speed the motion search must follow", .unit = "m/s",
-             .min = 0, .min_exclusive = true, .max = 10});
+            {.doc = "fastest ground speed the motion search must follow",
+             .unit = "m/s",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 10});
+    v.Field(
+        "stripe_signal", stripe_signal,
+        {.doc = "image plane differenced to find the stripe: the red channel, or red minus green",
+         .choices = "red|red-green"});
     v.Field("reject_weak_rows", reject_weak_rows,
             {.doc = "drop rows whose stripe confidence is below weak_row_confidence"});
     v.Field("weak_row_confidence", weak_row_confidence,
-            {.doc = "confidence threshold used when reject_weak_rows is true", .min = 0,
-             .max = 1});
+            {.doc = "confidence threshold used when reject_weak_rows is true", .min = 0, .max = 1});
   }
   void Validate() const;  // throws ConfigError
 };

@@ -82,6 +82,19 @@ TEST(RoughnessPipelineTest, MeasuresMotionHeightsAndRoughnessOnAnalyticFrames) {
   }
 }
 
+TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
+  ProcessingConfig pc;
+  pc.extraction = "gaussian";
+  pc.stripe_signal = "red-green";
+  const SequenceStats run = RunSequence(pc, 4, 0.02);
+  for (std::size_t i = 0; i < run.height_rmse_m.size(); ++i) {
+    EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99);
+  }
+  pc.stripe_signal = "blue";
+  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
+}
+
 TEST(RoughnessPipelineTest, PaperMaximumIsWithinAPixelOfHeight) {
   ProcessingConfig pc;  // extraction "max": whole pixels, ~1.2 mm per pixel
   const SequenceStats run = RunSequence(pc, 3, 0.02);
