@@ -137,20 +137,27 @@ def draw_line(ax, rows, x_axis, metric):
     ax.grid(True, alpha=0.3)
 
 
-def draw_heatmap(ax, fig, rows, x_axis, y_axis, metric, contour):
+def tick(v):
+    """A tick label: numbers with 4 significant digits, other values as written."""
+    n = number(v)
+    return f"{n:.4g}" if n is not None else v
+
+
+def draw_heatmap(ax, fig, rows, x_axis, y_axis, metric, contour, limits):
     xs = sort_values(axis_values(rows, x_axis))
     ys = sort_values(axis_values(rows, y_axis))
     stats = aggregate(rows, [x_axis, y_axis], metric)
     grid = [[stats.get((x, y), (math.nan, 0))[0] for x in xs] for y in ys]
-    im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+    im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=limits[0],
+                   vmax=limits[1])
     ax.set_xticks(range(len(xs)))
-    ax.set_xticklabels(xs, rotation=45, ha="right")
+    ax.set_xticklabels([tick(x) for x in xs], rotation=45, ha="right")
     ax.set_yticks(range(len(ys)))
-    ax.set_yticklabels(ys)
+    ax.set_yticklabels([tick(y) for y in ys])
     ax.set_xlabel(x_axis)
     ax.set_ylabel(y_axis)
     finite = [v for r in grid for v in r if not math.isnan(v)]
-    mid = (min(finite) + max(finite)) / 2 if finite else 0
+    mid = (limits[0] + limits[1]) / 2
     for j, r in enumerate(grid):
         for i, v in enumerate(r):
             if not math.isnan(v):
@@ -175,6 +182,9 @@ def plot_metric(manifest, rows, metric, x_axis, y_axis, out_path, contour, title
     facets = [()]
     for a in facet_axes:
         facets = [f + (v,) for f in facets for v in sort_values(axis_values(rows, a))]
+    # One colour scale for every facet, so panels compare by colour.
+    means = [m for m, _ in aggregate(rows, list(manifest["axes"]), metric).values()]
+    limits = (min(means), max(means)) if means else (0.0, 1.0)
     n = len(facets)
     cols = min(n, 3)
     nrows = (n + cols - 1) // cols
@@ -183,7 +193,7 @@ def plot_metric(manifest, rows, metric, x_axis, y_axis, out_path, contour, title
         ax = axes[idx // cols][idx % cols]
         sub = [r for r in rows if tuple(r[a] for a in facet_axes) == facet]
         if y_axis:
-            draw_heatmap(ax, fig, sub, x_axis, y_axis, metric, contour)
+            draw_heatmap(ax, fig, sub, x_axis, y_axis, metric, contour, limits)
         else:
             draw_line(ax, sub, x_axis, metric)
         if facet:
