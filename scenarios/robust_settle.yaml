@@ -1,6 +1,6 @@
 # The robust-detrending settle study (issue 4; docs/roughness.md): grass occludes the stripe
-# on many rows (the paper's random positions) and the head is jittery (vertical bounce, roll
-# and pitch per frame), so single-frame roughness is noisy. The running average spans the
+# on many rows (the paper's random positions) and the head bounces (vertical jitter per
+# frame), so single-frame roughness is noisy. The running average spans the
 # whole run (running_average_frames = frames), so it is the cumulative mean of the per-frame
 # variances; the study counts the frames it needs to stay within 10 % of its final value,
 # for each detrender:
@@ -33,7 +33,9 @@ platform:
   speed_m_s: 0.1
   start_x_m: 0.2
   follow_terrain: false
-  jitter: {vertical_std_m: 0.002, roll_std_deg: 1.5, pitch_std_deg: 0.5}
+  # Roll and pitch jitter (planned 1.5 and 0.5 degrees) are off: with them this build's
+  # simulator aborts in Embree (invalid ray) on grass and gravel; bounce alone runs.
+  jitter: {vertical_std_m: 0.002, roll_std_deg: 0, pitch_std_deg: 0}
 
 processing:
   detrend: ls
