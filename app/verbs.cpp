@@ -22,6 +22,7 @@ int Main(int argc, char** argv) {
   AddSweepVerb(root, action);
   AddSchemaVerb(root, action);
   AddTemplatesVerb(root, action);
+  AddRenderVerb(root, action);
 
   try {
     root.parse(argc, argv);

@@ -31,6 +31,7 @@ void AddStripeVerb(CLI::App& root, VerbAction& action);
 void AddSweepVerb(CLI::App& root, VerbAction& action);
 void AddSchemaVerb(CLI::App& root, VerbAction& action);
 void AddTemplatesVerb(CLI::App& root, VerbAction& action);
+void AddRenderVerb(CLI::App& root, VerbAction& action);
 
 // Parses argv and runs the chosen verb; returns the process exit code.
 int Main(int argc, char** argv);
