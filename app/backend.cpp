@@ -38,7 +38,13 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
   backend.name = scenario.backend;
   // The simulator: an immutable world from the terrain, and one run's simulator on it.
   if (scenario.backend == "sim") {
-    backend.world = sim::World::Build(scenario.terrain, scenario.seed);
+    // A terrain the scenario describes but that cannot be built (too large for memory,
+    // a corrupt heightmap) is bad input: the key's file:line:column and the reason.
+    try {
+      backend.world = sim::World::Build(scenario.terrain, scenario.seed);
+    } catch (const core::ConfigError& e) {
+      throw InputError(scenario.source.Where(e.key()) + ": " + e.what());
+    }
     auto simulator = std::make_shared<sim::Simulator>(backend.world, scenario.ToSimConfig(),
                                                       calibration, scenario.seed);
     backend.simulator = simulator.get();

@@ -510,6 +510,9 @@ ScenarioOverride ParseSetArgument(const std::string& text) {
 }
 
 Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>& overrides) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw InputError(file.string() + ": is a folder, not a scenario file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot open the scenario file");
   std::ostringstream text;

@@ -2,6 +2,8 @@
 //  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet]` (DESIGN.md §7).
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +16,21 @@
 namespace roughscan::app {
 
 namespace {
+// Refuses an output folder that cannot be created or written before the run starts (bad
+// input, exit 2), instead of failing after the last frame: creates it and a probe file.
+void CheckOutputFolder(const std::filesystem::path& dir, const std::string& what) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw InputError(what + " " + dir.string() + ": cannot create the output folder (" +
+                     ec.message() + ")");
+  const std::filesystem::path probe = dir / ".roughscan_write_probe";
+  std::FILE* f = std::fopen(probe.c_str(), "w");
+  if (!f || std::fclose(f) != 0)
+    throw InputError(what + " " + dir.string() + ": cannot write into the output folder");
+  std::filesystem::remove(probe, ec);
+}
+
 struct RunArgs {
   std::string scenario;
   std::string out;
@@ -53,6 +70,7 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       RunOptions options;
       options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name
                                           : std::filesystem::path(args->out);
+      CheckOutputFolder(options.out_dir, args->out.empty() ? "output folder" : "--out");
       options.figures = !args->no_figures;
       options.progress = !args->quiet;
       options.summary = args->quiet ? nullptr : stdout;

@@ -24,3 +24,7 @@ endif()
 if(ROUGHSCAN_WITH_APP)
   add_subdirectory(app)
 endif()
+# Reliability (fuzz replays, bad-input catalogue, determinism, numerical guards).
+if(ROUGHSCAN_WITH_APP)
+  add_subdirectory(reliability)
+endif()

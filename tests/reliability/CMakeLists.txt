@@ -16,8 +16,7 @@ roughscan_add_fuzz_replay(ptu_reply LIBS roughscan_hw)
 roughscan_add_fuzz_replay(recording LIBS roughscan_hw)
 
 # The bad-input catalogue and the determinism checks run the real executable.
-roughscan_add_test(bad_input_catalogue_test SOURCES bad_input_catalogue_test.cpp
-  LIBS opencv_core opencv_imgcodecs)
+roughscan_add_test(bad_input_catalogue_test SOURCES bad_input_catalogue_test.cpp)
 roughscan_add_test(determinism_test SOURCES determinism_test.cpp LIBS nlohmann_json::nlohmann_json)
 # Numerical guards: the core pipeline, the scorer and the report in-process, plus one run.
 roughscan_add_test(numerical_guards_test SOURCES numerical_guards_test.cpp LIBS roughscan_scenario)

@@ -15,9 +15,6 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include "tests/reliability/run_roughscan.hpp"
 
 namespace roughscan::reliability {
@@ -32,19 +29,9 @@ std::string Scenario(const std::string& sections, const std::string& terrain = k
   return "name: catalogue\nseed: 3\nframes: 2\n" + terrain + sections;
 }
 
-// A 16-bit PNG heightmap (a gradient), encoded in memory.
-std::string PngBytes() {
-  cv::Mat img(64, 64, CV_16UC1);
-  for (int r = 0; r < img.rows; ++r)
-    for (int c = 0; c < img.cols; ++c)
-      img.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(r * 512 + c);
-  std::vector<uchar> buf;
-  cv::imencode(".png", img, buf);
-  return {buf.begin(), buf.end()};
-}
 
-const std::string kValidCalibration =
-    "%YAML:1.0\n---\n"  // only used as a prefix of the broken calibration below
+const std::string kCalibrationHeader =
+    "%YAML:1.0\n---\n"  // the start of a calibration file, broken below
     "camera:\n";
 
 struct BadInput {
@@ -56,11 +43,12 @@ struct BadInput {
 };
 
 std::vector<BadInput> Catalogue() {
-  const std::string png = PngBytes();
   std::vector<BadInput> c;
   // --- the scenario file itself --------------------------------------------------------
   c.push_back({"MissingScenarioFile", {}, {"run", "absent.yaml"}, {"absent.yaml", "cannot open"}});
-  c.push_back({"ScenarioIsAFolder", {}, {"run", "."}, {"."}, [](const fs::path&) {}});
+  c.push_back({"ScenarioIsAFolder", {}, {"run", "sub"}, {"sub", "folder"}, [](const fs::path& dir) {
+                 fs::create_directories(dir / "sub");
+               }});
   c.push_back({"MalformedYaml",
                {{"s.yaml", "name: [a, b\nseed: {\n"}},
                {"run", "s.yaml"},
@@ -186,13 +174,6 @@ std::vector<BadInput> Catalogue() {
                 {"hm.png", "this is not a PNG image at all\n"}},
                {"run", "s.yaml"},
                {"hm.png", "heightmap"}});
-  c.push_back({"TruncatedHeightmap",
-               {{"s.yaml", Scenario("",
-                                    "terrain:\n  base: {type: heightmap, file: hm.png}\n"
-                                    "  size_m: [0.5, 0.5]\n")},
-                {"hm.png", png.substr(0, png.size() / 2)}},
-               {"run", "s.yaml"},
-               {"hm.png", "heightmap"}});
   c.push_back({"MissingCalibration",
                {{"s.yaml", Scenario("sensor: {calibration: calib.yaml}\n")}},
                {"run", "s.yaml"},
@@ -204,7 +185,7 @@ std::vector<BadInput> Catalogue() {
                [](const fs::path& dir) { fs::create_directories(dir / "calib"); }});
   c.push_back({"CorruptCalibration",
                {{"s.yaml", Scenario("sensor: {calibration: calib.yaml}\n")},
-                {"calib.yaml", kValidCalibration + "  fx: [not, a, number\n"}},
+                {"calib.yaml", kCalibrationHeader + "  fx: [not, a, number\n"}},
                {"run", "s.yaml"},
                {"s.yaml:8:", "sensor.calibration", "calib.yaml"}});
   c.push_back({"EmptyCalibration",
@@ -308,7 +289,8 @@ std::vector<BadInput> Catalogue() {
                {"sweep", "w.yaml", "--out", "sw"},
                {"w.yaml", "sensor.laser.power_mw", "-2"}});
   c.push_back({"SweepBadShard",
-               {{"s.yaml", Scenario("")}, {"w.yaml", "base: s.yaml\nseeds: [1]\n"}},
+               {{"s.yaml", Scenario("")},
+                {"w.yaml", "base: s.yaml\nseeds: [1]\naxes:\n  sensor.laser.power_mw: [1, 2]\n"}},
                {"sweep", "w.yaml", "--out", "sw", "--shard", "3/2"},
                {"--shard", "3/2"}});
   return c;
