@@ -36,26 +36,6 @@ RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth)
   return score;
 }
 
-RunningMean::RunningMean(std::size_t scales, int window)
-    : window_(std::max(1, window)), mean_(scales, kNaN) {}
-
-void RunningMean::Push(std::span<const double> values) {
-  history_.emplace_back(values.begin(), values.end());
-  history_.back().resize(mean_.size(), kNaN);
-  if (static_cast<int>(history_.size()) > window_) history_.pop_front();
-  // Mean of the finite values of the window, scale by scale.
-  for (std::size_t s = 0; s < mean_.size(); ++s) {
-    double sum = 0.0;
-    int n = 0;
-    for (const auto& h : history_)
-      if (std::isfinite(h[s])) {
-        sum += h[s];
-        ++n;
-      }
-    mean_[s] = n > 0 ? sum / n : kNaN;
-  }
-}
-
 double Median(std::vector<double> values) {
   values.erase(
       std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
@@ -72,7 +52,8 @@ double Median(std::vector<double> values) {
 }
 
 Scorer::Scorer(std::vector<double> scales_m, int running_average_frames)
-    : scales_m_(std::move(scales_m)), true_average_(scales_m_.size(), running_average_frames) {}
+    : scales_m_(std::move(scales_m)),
+      true_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())) {}
 
 const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t frame, double time_s,
                               double distance_m, std::span<const double> truth_variance_m2,
@@ -98,8 +79,9 @@ const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t fram
   // The true running average follows the pipeline's: one push per frame it averaged.
   if (has_truth) {
     has_truth_ = true;
-    if (result.has_measurement) true_average_.Push(f.true_variance_m2);
-    f.true_avg_variance_m2 = true_average_.mean();
+    if (result.has_measurement) true_average_.Add(f.true_variance_m2);
+    f.true_avg_variance_m2.assign(n, kNaN);
+    true_average_.Mean(f.true_avg_variance_m2);
   } else {
     f.true_avg_variance_m2.assign(n, kNaN);
   }

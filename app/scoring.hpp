@@ -8,7 +8,7 @@
 //     true = sqrt(mean_f v_true(f)), both over the frames f where both are finite at that
 //     scale (paired, so they describe the same ground); without truth, est over all
 //     measured frames;
-//   - the true running average over the same K frames as the pipeline's;
+//   - the true running average: core::RunningAverage over the same K measured frames;
 //   - profile rows: a row is visible when the truth says the camera sees the lit point;
 //     it is detected when the estimated stripe column lies within kDetectionTolerancePx of
 //     the true one; the height RMSE is over visible rows with an estimated height;
@@ -16,13 +16,13 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/pipeline.hpp"
+#include "core/running_average.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {
@@ -41,19 +41,6 @@ struct RowScore {
 // Compares the estimated profile with the truth row by row (Profile::row indexes the
 // truth's per-row vectors).
 RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth);
-
-// Mean of the finite values of the last K pushes (NaN when none), per scale.
-class RunningMean {
- public:
-  RunningMean(std::size_t scales, int window);
-  void Push(std::span<const double> values);
-  const std::vector<double>& mean() const { return mean_; }
-
- private:
-  int window_;
-  std::deque<std::vector<double>> history_;
-  std::vector<double> mean_;
-};
 
 // What series.csv holds for one frame; variances per scale (NaN: none).
 struct FrameScore {
@@ -108,7 +95,7 @@ class Scorer {
 
  private:
   std::vector<double> scales_m_;
-  RunningMean true_average_;
+  core::RunningAverage true_average_;  // the core's running average, applied to the truth
   std::vector<FrameScore> frames_;
   std::vector<double> core_ms_, render_ms_;
   bool has_truth_ = false;

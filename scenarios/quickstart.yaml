@@ -11,8 +11,8 @@ backend: sim
 terrain:
   base:
     type: fbm
-    rms_height_m: 0.01   # RMS height of the fractal field
-    hurst: 0.5           # Brownian ground: roughness grows as sqrt(scale)
+    rms_height_m: 0.005  # RMS height of the fractal field
+    hurst: 0.7           # roughness grows as scale^0.7 (PSD ~ f^-3.4)
   size_m: [2.0, 1.0]
   resolution_m: 0.001
 

@@ -16,6 +16,18 @@ roughscan_add_test(scoring_test SOURCES scoring_test.cpp LIBS roughscan_scenario
 roughscan_add_test(report_test SOURCES report_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(progress_test SOURCES progress_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
+# `roughscan run` through the executable: exit codes and error lines, report keys,
+# determinism, --set/--seed, figures.
+roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(run_verb_test roughscan)
+
+# The install tree: `cmake --install` to a temporary prefix, then an outside project
+# (tests/consumer) finds the package, links roughscan::core, ::sim and ::hw, and runs.
+add_test(NAME InstallTest.ConsumerFindsAndLinksThePackage
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(InstallTest.ConsumerFindsAndLinksThePackage PROPERTIES TIMEOUT 600)
 
 # stripe verb: images on disk, sub-pixel columns, background subtraction, error lines.
 roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_measure_verbs opencv_imgcodecs)

@@ -29,21 +29,6 @@ TEST(ScoringTest, RowsVisibleDetectedAndHeightError) {
   EXPECT_NEAR(s.sum_sq_height_error_m2, 0.0002 * 0.0002 + 0.003 * 0.003, 1e-15);
 }
 
-TEST(ScoringTest, RunningMeanSkipsNaNAndForgetsOldFrames) {
-  RunningMean mean(2, 3);
-  const double a[] = {1.0, kNaN}, b[] = {2.0, 4.0}, c[] = {3.0, kNaN}, d[] = {6.0, kNaN};
-  mean.Push(a);
-  EXPECT_DOUBLE_EQ(mean.mean()[0], 1.0);
-  EXPECT_TRUE(std::isnan(mean.mean()[1]));
-  mean.Push(b);
-  mean.Push(c);
-  EXPECT_DOUBLE_EQ(mean.mean()[0], 2.0);
-  EXPECT_DOUBLE_EQ(mean.mean()[1], 4.0);
-  mean.Push(d);  // `a` leaves the window
-  EXPECT_DOUBLE_EQ(mean.mean()[0], (2.0 + 3.0 + 6.0) / 3);
-  EXPECT_DOUBLE_EQ(mean.mean()[1], 4.0);
-}
-
 TEST(ScoringTest, RunAveragesArePairedAndCountNoMeasurementFrames) {
   Scorer scorer({0.02, 0.1}, 2);
   core::FrameResult none;  // the first frame: no measurement

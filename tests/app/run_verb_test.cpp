@@ -1,0 +1,203 @@
+// `roughscan run` end to end through the real executable: bad input exits 2 with one line
+// naming file:line:column and key; a tiny run writes report.json with every fixed key and
+// series.csv with one row per frame; the same scenario and seed give a byte-identical
+// report apart from timings; --seed and --set change what they should.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+class RunVerbTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("roughscan_run_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs the roughscan executable with `args` (shell-quoted by the caller where needed).
+  Result Run(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("'") + ROUGHSCAN_EXE + "' " + args + " > '" + out.string() +
+                            "' 2> '" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadAll(out);
+    r.err = ReadAll(err);
+    return r;
+  }
+
+  fs::path Write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+
+  // A run small enough for a unit test: the quickstart head on a small terrain.
+  std::string Tiny(const std::string& out, const std::string& extra = "",
+                   const std::string& flags = "--no-figures --quiet") const {
+    return "run '" + (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string() +
+           "' --out '" + (dir_ / out).string() + "' --frames 6 " + flags +
+           " --set 'terrain.size_m=[1.0, 0.6]' " + extra;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(RunVerbTest, BadInputExitsTwoWithOneLineNamingFileLineAndKey) {
+  struct Case {
+    std::string yaml;
+    std::string args;      // after the scenario path
+    std::string expected;  // the stderr line after "roughscan: error: "; FILE = the path
+  };
+  const std::vector<Case> cases = {
+      {"sensor:\n  camera:\n    focal_len: 450\n", "",
+       "FILE:3:5: unknown key 'sensor.camera.focal_len' (allowed here: width_px, "},
+      {"frames: ten\n", "", "FILE:1:9: key 'frames' must be an integer, got 'ten'"},
+      {"sensor:\n  camera:\n    focal_px: -450\n", "",
+       "FILE:3:15: key 'sensor.camera.focal_px' must be > 0 and <= 100000, got -450"},
+      {"sensor:\n  calibration: missing.yaml\n", "",
+       "FILE:2:16: key 'sensor.calibration' names a file that does not exist: "},
+      {"terrain:\n  base: {type: heightmap, file: gone.exr}\n", "",
+       "FILE:2:41: key 'terrain.base.file' names a file that does not exist: "},
+      {"name: x\nsensor: [1, 2\n", "", "FILE:3:1: malformed YAML: "},
+      {"name: x\n", "--set sensor.laser.powr_mw=2",
+       "--set sensor.laser.powr_mw=2: unknown key 'sensor.laser.powr_mw' (allowed here: "},
+      {"name: x\n", "--set sensor.laser.power_mw=-2",
+       "--set sensor.laser.power_mw=-2: key 'sensor.laser.power_mw' must be > 0"},
+      {"name: x\n", "--seed minus1",
+       "--seed minus1: key 'seed' must be a non-negative integer below 2^64, got 'minus1'"},
+      {"name: x\n", "--frames 0", "--frames 0: key 'frames' must be >= 1"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const fs::path file = Write("bad" + std::to_string(i) + ".yaml", c.yaml);
+    SCOPED_TRACE(c.yaml + " " + c.args);
+    const Result r =
+        Run("run '" + file.string() + "' --out '" + (dir_ / "out").string() + "' " + c.args);
+    EXPECT_EQ(r.code, 2);
+    // Exactly one line on stderr, nothing on stdout.
+    EXPECT_EQ(r.out, "");
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    std::string expected = c.expected;
+    if (expected.rfind("FILE", 0) == 0) expected = file.string() + expected.substr(4);
+    EXPECT_EQ(r.err.rfind("roughscan: error: " + expected, 0), 0u) << r.err;
+  }
+  // A scenario file that does not exist.
+  const Result missing = Run("run '" + (dir_ / "nope.yaml").string() + "'");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err, "roughscan: error: " + (dir_ / "nope.yaml").string() +
+                             ": cannot open the scenario file\n");
+}
+
+TEST_F(RunVerbTest, WritesReportWithFixedKeysAndSeries) {
+  const Result r = Run(Tiny("a"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "a" / "report.json"));
+  for (const char* pointer :
+       {"/scenario", "/seed", "/frames", "/scales_m", "/roughness/estimated_std_m",
+        "/roughness/true_std_m", "/profile/height_rmse_m", "/profile/detected_fraction",
+        "/timing/core_ms_per_frame_median", "/timing/render_ms_per_frame_median"})
+    EXPECT_TRUE(report.contains(nlohmann::json::json_pointer(pointer))) << pointer;
+  EXPECT_EQ(report["scenario"], "quickstart");
+  EXPECT_EQ(report["frames"], 6);
+  EXPECT_EQ(report["roughness"]["estimated_std_m"].size(), report["scales_m"].size());
+  EXPECT_EQ(report["roughness"]["true_std_m"].size(), report["scales_m"].size());
+  // Frame 0 has no previous frame to difference with.
+  EXPECT_GE(report["measurement"]["no_measurement_frames"].get<int>(), 1);
+  EXPECT_GT(report["profile"]["detected_fraction"].get<double>(), 0.5);
+  // series.csv: the fixed columns and one row per frame.
+  const std::string csv = ReadAll(dir_ / "a" / "series.csv");
+  EXPECT_EQ(csv.rfind("frame,time_s,distance_m,true_class,est_class,est_std_10mm,avg_std_10mm,"
+                      "true_std_10mm,",
+                      0),
+            0u)
+      << csv.substr(0, 200);
+  EXPECT_NE(csv.find(",est_std_100mm,avg_std_100mm,true_std_100mm,"), std::string::npos);
+  int lines = 0;
+  for (char ch : csv) lines += ch == '\n';
+  EXPECT_EQ(lines, 1 + 6);
+  EXPECT_NE(csv.find("\n5,0.5,"), std::string::npos);
+}
+
+TEST_F(RunVerbTest, SameSeedGivesTheSameReportApartFromTimings) {
+  ASSERT_EQ(Run(Tiny("a")).code, 0);
+  ASSERT_EQ(Run(Tiny("b")).code, 0);
+  ASSERT_EQ(Run(Tiny("c", "--seed 2")).code, 0);
+  const auto strip = [](const fs::path& p) {
+    auto j = nlohmann::ordered_json::parse(ReadAll(p));
+    EXPECT_TRUE(j.contains("timing"));
+    j.erase("timing");
+    return j.dump(2);
+  };
+  const std::string a = strip(dir_ / "a" / "report.json");
+  EXPECT_EQ(a, strip(dir_ / "b" / "report.json"));
+  EXPECT_EQ(ReadAll(dir_ / "a" / "series.csv"), ReadAll(dir_ / "b" / "series.csv"));
+  // Byte-identical outside the timing section too: the files differ only inside it.
+  const std::string raw_a = ReadAll(dir_ / "a" / "report.json");
+  const std::string raw_b = ReadAll(dir_ / "b" / "report.json");
+  EXPECT_EQ(raw_a.substr(0, raw_a.find("\"timing\"")), raw_b.substr(0, raw_b.find("\"timing\"")));
+  // Another seed is another terrain.
+  const auto c = nlohmann::json::parse(ReadAll(dir_ / "c" / "report.json"));
+  EXPECT_EQ(c["seed"], 2u);
+  EXPECT_NE(a, strip(dir_ / "c" / "report.json"));
+}
+
+TEST_F(RunVerbTest, SetChangesTheScenarioAsRun) {
+  const Result r = Run(Tiny("s", "--set processing.scales_m=[0.02,0.05] --set name=tiny"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "s" / "report.json"));
+  EXPECT_EQ(report["scenario"], "tiny");
+  EXPECT_EQ(report["scales_m"], nlohmann::json::parse("[0.02, 0.05]"));
+  EXPECT_EQ(report["config"]["processing"]["scales_m"], nlohmann::json::parse("[0.02, 0.05]"));
+  EXPECT_EQ(report["config"]["terrain"]["size_m"], nlohmann::json::parse("[1.0, 0.6]"));
+}
+
+TEST_F(RunVerbTest, FiguresWhenMatplotlibIsThere) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "python3-matplotlib is not installed";
+  const Result r = Run(Tiny("f", "", "--quiet"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "figures" / "multiscale_std.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "figures" / "std_100mm_vs_distance.png"));
+}
+
+TEST_F(RunVerbTest, SummaryNamesTheReport) {
+  const Result r = Run(Tiny("q", "", "--no-figures"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("roughscan run: quickstart, seed 1, backend sim: 6 frames"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("report: " + (dir_ / "q" / "report.json").string()), std::string::npos)
+      << r.out;
+}
+
+}  // namespace
