@@ -1,8 +1,19 @@
 # The default scenario (`make run`): the robot drives 1 m over fractal ground in the shade
 # (no sun, no jitter), measuring with the paper's head (320 x 240, f = 450 px, 1 mW
-# 650 nm stripe, 10 fps) and the paper's processing (difference of frames, maximum per
-# row, least-squares detrending, 20-frame running average). The report scores the
-# measured multiscale roughness against the simulator's ground truth.
+# 650 nm stripe, 10 fps) and the paper's processing chain (motion-compensated difference
+# of frames, stripe per row, least-squares detrending, 20-frame running average). The
+# report scores the measured multiscale roughness against the simulator's ground truth.
+#
+# Two steps go beyond the paper here, because with the paper's own choices the textured
+# ground swamps the 1 mW stripe: the difference is taken on the red-minus-green plane
+# instead of the red channel, and the stripe centre is a Gaussian sub-pixel fit with rows
+# of confidence < 0.5 dropped instead of the no-threshold maximum. Measured on this file
+# (60 frames): red-green + gaussian + rejection is within 6.3 % of the true std at 20 mm
+# and within 3.1 % at every scale >= 30 mm; the paper's red-channel maximum overestimates
+# it about 20-fold (the missed rows become random heights). docs/roughness.md has both.
+# Try the paper's settings with:
+#   roughscan run scenarios/quickstart.yaml --set processing.stripe_signal=red \
+#     --set processing.extraction=max --set processing.reject_weak_rows=false
 name: quickstart
 seed: 1
 frames: 100
@@ -30,5 +41,8 @@ platform:
 processing:
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
-  extraction: max
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: true
+  weak_row_confidence: 0.5
   running_average_frames: 20
