@@ -10,7 +10,7 @@
 # of confidence < 0.5 dropped instead of the no-threshold maximum. Measured on this file
 # (60 frames): red-green + gaussian + rejection is within 6.3 % of the true std at 20 mm
 # and within 3.1 % at every scale >= 30 mm; the paper's red-channel maximum overestimates
-# it about 20-fold (the missed rows become random heights). docs/roughness.md has both.
+# it 10- to 60-fold (the missed rows become random heights). docs/roughness.md has both.
 # Try the paper's settings with:
 #   roughscan run scenarios/quickstart.yaml --set processing.stripe_signal=red \
 #     --set processing.extraction=max --set processing.reject_weak_rows=false
