@@ -36,6 +36,8 @@ target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
   PUBLIC roughscan_core roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
+# The `hardware:` section (hw/config.hpp) validates through roughscan_hw.
+target_link_libraries(roughscan_scenario PUBLIC roughscan_hw)
 target_compile_definitions(roughscan_scenario PUBLIC ROUGHSCAN_VERSION="${PROJECT_VERSION}")
 
 # roughscan_app holds everything but main() so tests can call the verbs in-process.
@@ -51,6 +53,10 @@ target_link_libraries(roughscan_app
   PUBLIC roughscan_scenario roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
 target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The hardware verbs: hw, record, calibrate (app/verb_hw.cpp, verb_record.cpp, verb_calibrate.cpp).
+target_sources(roughscan_app PRIVATE verb_hw.cpp verb_record.cpp verb_calibrate.cpp)
+target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
 
 # The sweep verb (app/verb_sweep.cpp) on roughscan_sweep.
 target_sources(roughscan_app PRIVATE verb_sweep.cpp)

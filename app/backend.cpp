@@ -3,6 +3,8 @@
 #include <exception>
 
 #include "app/verbs.hpp"
+#include "hw/replay.hpp"
+#include "hw/sensor_head.hpp"
 
 namespace roughscan::app {
 
@@ -52,8 +54,40 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
     backend.head = std::move(simulator);
     return backend;
   }
+  // The real head: camera, pan/tilt, laser switch of the `hardware:` section. A device
+  // that is absent or busy is bad input (exit 2), named in one line.
+  if (scenario.backend == "hw") {
+    try {
+      // Zero size/rate in `hardware.camera` mean the scenario's camera.
+      hw::HardwareConfig config = scenario.hardware;
+      if (config.camera.fps <= 0) config.camera.fps = scenario.sensor.camera.fps;
+      backend.head = std::make_shared<hw::HardwareSensorHead>(config, calibration);
+    } catch (const hw::DeviceUnavailable& e) {
+      throw InputError(std::string("backend 'hw': ") + e.what());
+    }
+    return backend;
+  }
+  // A recording: its frames, with the recorded pan/tilt, exposure and laser state.
+  if (scenario.backend.rfind("replay:", 0) == 0) {
+    std::shared_ptr<hw::Replay> replay;
+    try {
+      replay = std::make_shared<hw::Replay>(scenario.backend.substr(7));
+    } catch (const std::runtime_error& e) {
+      throw InputError(scenario.source.Where("backend") + ": " + e.what());
+    }
+    const core::CameraIntrinsics& recorded = replay->calibration().camera;
+    if (recorded.width_px != calibration.camera.width_px ||
+        recorded.height_px != calibration.camera.height_px)
+      throw InputError(scenario.source.Where("backend") + ": recording " +
+                       scenario.backend.substr(7) + " is " + std::to_string(recorded.width_px) +
+                       "x" + std::to_string(recorded.height_px) + " px but sensor.camera is " +
+                       std::to_string(calibration.camera.width_px) + "x" +
+                       std::to_string(calibration.camera.height_px) + " px");
+    backend.head = std::move(replay);
+    return backend;
+  }
   throw InputError(scenario.source.Where("backend") + ": key 'backend' value '" + scenario.backend +
-                   "' is not available in this build (available: sim)");
+                   "' is not available in this build (available: sim, hw, replay:DIR)");
 }
 
 }  // namespace roughscan::app

@@ -20,6 +20,7 @@
 #include "core/config_schema.hpp"
 #include "core/navigation_config.hpp"
 #include "core/processing_config.hpp"
+#include "hw/config.hpp"
 #include "sim/config.hpp"
 #include "sim/simulator.hpp"
 
@@ -54,6 +55,7 @@ struct Scenario {
   core::ClassificationConfig classification;  // surface classes (issue 5)
   ExperimentConfig experiment;                // the paper's figures (issue 5)
   core::NavigationConfig navigation;  // paper §4 loop (issue 6)
+  hw::HardwareConfig hardware;  // the real head (backend: hw)
 
   // Not a key: filled by the loader.
   ScenarioSource source;
@@ -80,6 +82,7 @@ struct Scenario {
     v.Section("classification", classification, "surface classes from template signatures");
     v.Section("experiment", experiment, "the paper's experiments: survey, edges, stages");
     v.Section("navigation", navigation, "survey, segmentation, traversability map and navigator (paper §4)");
+    v.Section("hardware", hardware, "camera, pan/tilt unit and laser switch of the real head (hw backend)");
   }
 
   // Rules across sections that no single range can state; throws core::ConfigError.

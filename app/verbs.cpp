@@ -38,6 +38,9 @@ int Main(int argc, char** argv) {
   AddStripeVerb(root, action);
   AddSweepVerb(root, action);
   AddSchemaVerb(root, action);
+  AddHwVerb(root, action);
+  AddRecordVerb(root, action);
+  AddCalibrateVerb(root, action);
   AddTemplatesVerb(root, action);
   AddRenderVerb(root, action);
 

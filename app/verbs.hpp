@@ -30,6 +30,9 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action);
 void AddStripeVerb(CLI::App& root, VerbAction& action);
 void AddSweepVerb(CLI::App& root, VerbAction& action);
 void AddSchemaVerb(CLI::App& root, VerbAction& action);
+void AddHwVerb(CLI::App& root, VerbAction& action);
+void AddRecordVerb(CLI::App& root, VerbAction& action);
+void AddCalibrateVerb(CLI::App& root, VerbAction& action);
 void AddTemplatesVerb(CLI::App& root, VerbAction& action);
 void AddRenderVerb(CLI::App& root, VerbAction& action);
 

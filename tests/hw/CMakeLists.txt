@@ -17,3 +17,11 @@ roughscan_add_test(laser_calibration_test
   SOURCES laser_calibration_test.cpp ${PROJECT_SOURCE_DIR}/sim/calibration_target.cpp LIBS roughscan_hw opencv_core)
 roughscan_add_test(calibration_file_test SOURCES calibration_file_test.cpp LIBS roughscan_core yaml-cpp opencv_core)
 roughscan_add_test(camera_test SOURCES camera_test.cpp LIBS roughscan_hw opencv_videoio opencv_core)
+# Replay against the live simulator, and the hardware verbs' exit codes (need the app).
+if(TARGET roughscan_app)
+  roughscan_add_test(replay_test SOURCES replay_test.cpp LIBS roughscan_app)
+  roughscan_add_test(hw_verbs_test
+    SOURCES hw_verbs_test.cpp ${PROJECT_SOURCE_DIR}/sim/calibration_target.cpp
+    LIBS roughscan_hw roughscan_ptu_emulator opencv_videoio)
+  add_dependencies(hw_verbs_test roughscan)
+endif()

@@ -1,0 +1,84 @@
+#include "app/verb_record.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "app/backend.hpp"
+#include "app/progress.hpp"
+#include "app/scenario_loader.hpp"
+#include "app/verbs.hpp"
+#include "hw/recording.hpp"
+
+namespace roughscan::app {
+
+std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
+                            const std::string& format) {
+  if (scenario.backend.rfind("replay:", 0) == 0)
+    throw InputError("record: --backend must be sim or hw (a recording is already recorded)");
+  const core::Calibration calibration = CalibrationFor(scenario);
+  Backend backend = MakeBackend(scenario, calibration);
+  if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
+  hw::RecordingWriter writer(out_dir.string(), backend.head->calibration(), format);
+  core::Frame frame;
+  std::int64_t n = 0;
+  for (; n < scenario.frames; ++n) {
+    if (!backend.head->Capture(frame)) break;
+    writer.Write(frame);
+  }
+  return n;
+}
+
+namespace {
+struct RecordArgs {
+  std::string scenario;
+  std::string backend;
+  std::string out;
+  std::string frames, seed;
+  std::vector<std::string> sets;
+  std::string format = "png";
+};
+}  // namespace
+
+void AddRecordVerb(CLI::App& root, VerbAction& action) {
+  auto args = std::make_shared<RecordArgs>();
+  CLI::App* rec = root.add_subcommand(
+      "record",
+      "Record frames from the simulator or the real head (replay with --backend replay:DIR)");
+  rec->add_option("scenario", args->scenario,
+                  "scenario file (YAML); default: the built-in defaults");
+  rec->add_option("--backend", args->backend, "sim | hw")
+      ->required()
+      ->check(CLI::IsMember({"sim", "hw"}));
+  rec->add_option("--out", args->out, "recording folder (created; must not hold a recording)")
+      ->required();
+  rec->add_option("--frames", args->frames, "frames to record (overrides `frames`)");
+  rec->add_option("--seed", args->seed, "seed (overrides `seed`)");
+  rec->add_option("--set", args->sets, "KEY=VALUE: set a scenario key by its dotted path")
+      ->expected(1)
+      ->take_all();
+  rec->add_option("--format", args->format, "png | exr (linear)")
+      ->check(CLI::IsMember({"png", "exr"}));
+  rec->callback([args, &action] {
+    action = [args] {
+      std::vector<ScenarioOverride> overrides;
+      for (const auto& s : args->sets) overrides.push_back(ParseSetArgument(s));
+      if (!args->seed.empty()) overrides.push_back({"seed", args->seed, "--seed " + args->seed});
+      if (!args->frames.empty())
+        overrides.push_back({"frames", args->frames, "--frames " + args->frames});
+      overrides.push_back({"backend", args->backend, "--backend " + args->backend});
+      const Scenario scenario =
+          args->scenario.empty()
+              ? LoadScenarioFromText("name: record\n", "(built-in defaults)", overrides)
+              : LoadScenario(args->scenario, overrides);
+      const std::int64_t n = RecordScenario(scenario, args->out, args->format);
+      std::printf("recorded %lld frames (%s backend) to %s\n", static_cast<long long>(n),
+                  scenario.backend.c_str(), args->out.c_str());
+      return 0;
+    };
+  });
+}
+
+}  // namespace roughscan::app

@@ -1,0 +1,88 @@
+// Replaying a simulator recording through the same pipeline gives the same roughness as
+// the live simulator run: the recording (PNG frames + JSONL) must lose nothing the core
+// uses. Runs in-process through app::RunScenario and app::RecordScenario.
+#include "hw/replay.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/runner.hpp"
+#include "app/scenario_loader.hpp"
+#include "app/verb_record.hpp"
+#include "app/verbs.hpp"
+
+namespace roughscan::hw {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Six frames on a small terrain: enough for a running average with finite values, and
+// short enough to keep the test to seconds (the live run at HEAD d4a53f9 also aborts in
+// Embree beyond about 7 frames of quickstart; reported to the lead).
+std::vector<app::ScenarioOverride> Small(const std::string& backend) {
+  std::vector<app::ScenarioOverride> o = {{"frames", "6", "test"},
+                                          {"terrain.size_m", "[1.0, 0.6]", "test"}};
+  if (!backend.empty()) o.push_back({"backend", backend, "test"});
+  return o;
+}
+
+app::RunOutcome RunQuiet(const app::Scenario& s, const fs::path& out) {
+  app::RunOptions o;
+  o.out_dir = out;
+  o.figures = false;
+  o.progress = false;
+  o.summary = nullptr;
+  return app::RunScenario(s, o);
+}
+
+TEST(ReplayTest, ReplayOfASimulatorRecordingGivesTheLiveRoughness) {
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  const app::Scenario live_scenario = app::LoadScenario(scenario, Small(""));
+  const app::RunOutcome live = RunQuiet(live_scenario, tmp / "live");
+  ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 6);
+  const app::Scenario replay_scenario =
+      app::LoadScenario(scenario, Small("replay:" + (tmp / "rec").string()));
+  const app::RunOutcome replay = RunQuiet(replay_scenario, tmp / "replay");
+
+  const auto& est_live = live.report["roughness"]["estimated_std_m"];
+  const auto& est_replay = replay.report["roughness"]["estimated_std_m"];
+  ASSERT_EQ(est_live.size(), live_scenario.processing.scales_m.size());
+  ASSERT_EQ(est_replay.size(), est_live.size());
+  int finite = 0;
+  for (std::size_t k = 0; k < est_live.size(); ++k) {
+    ASSERT_EQ(est_live[k].is_number(), est_replay[k].is_number()) << "scale " << k;
+    if (!est_live[k].is_number()) continue;
+    // Bit-identical frames and metadata: the same numbers, not merely close ones.
+    EXPECT_EQ(est_live[k].get<double>(), est_replay[k].get<double>()) << "scale " << k;
+    ++finite;
+  }
+  EXPECT_GT(finite, 0);
+  std::printf("replay vs live: %d scales compared; 100 mm scale: live %.9g m, replay %.9g m\n",
+              finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
+              est_replay[5].is_number() ? est_replay[5].get<double>() : NAN);
+  EXPECT_EQ(replay.report["frames"], live.report["frames"]);
+  fs::remove_all(tmp);
+}
+
+TEST(ReplayTest, MissingRecordingIsBadInput) {
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const app::Scenario s = app::LoadScenario(scenario, Small("replay:/nonexistent/rec"));
+  try {
+    RunQuiet(s, fs::temp_directory_path() / "roughscan_replay_missing");
+    FAIL();
+  } catch (const app::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/rec: no such recording directory"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace roughscan::hw
