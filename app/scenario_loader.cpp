@@ -187,7 +187,7 @@ class Reader {
     if (!node_ || !node_.IsMap()) return;
     std::set<std::string> seen;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const YAML::Node& key_node = it->first;
+      const YAML::Node key_node = it->first;  // a copy: it->first lives in a temporary
       const std::string key = key_node.IsScalar() ? key_node.Scalar() : std::string("?");
       const std::string dotted = Dotted(key);
       if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
