@@ -21,8 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Six frames on a small terrain: enough for a running average with finite values, and
-// short enough to keep the test to seconds (the live run at HEAD d4a53f9 also aborts in
-// Embree beyond about 7 frames of quickstart; reported to the lead).
+// short enough to keep the test to seconds.
 std::vector<app::ScenarioOverride> Small(const std::string& backend) {
   std::vector<app::ScenarioOverride> o = {{"frames", "6", "test"},
                                           {"terrain.size_m", "[1.0, 0.6]", "test"}};
