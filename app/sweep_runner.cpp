@@ -81,8 +81,8 @@ pid_t Spawn(const std::vector<std::string>& argv_text, const fs::path& log) {
 // Progress on a terminal (one redrawn bar) or as plain lines.
 class Progress {
  public:
-  Progress(const RunnerOptions& options, std::size_t todo)
-      : stream_(options.progress_stream), todo_(todo), start_(Clock::now()) {
+  Progress(const RunnerOptions& options, std::size_t total)
+      : stream_(options.progress_stream), total_(total), start_(Clock::now()) {
     mode_ = options.progress;
     if (mode_ == RunnerOptions::Progress::kAuto) {
       mode_ = stream_ && ::isatty(::fileno(stream_)) ? RunnerOptions::Progress::kBar
@@ -91,11 +91,11 @@ class Progress {
     if (!stream_) mode_ = RunnerOptions::Progress::kNone;
   }
 
-  // Remaining time from the mean rate so far: elapsed * (todo - done) / done.
+  // Remaining time from the mean rate so far: elapsed * (total - done) / done.
   std::string Eta() const {
     if (done_ == 0) return "?";
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    return FormatDuration(elapsed * static_cast<double>(todo_ - done_) /
+    return FormatDuration(elapsed * static_cast<double>(total_ - done_) /
                           static_cast<double>(done_));
   }
 
@@ -103,7 +103,7 @@ class Progress {
     ++done_;
     failed_ += ok ? 0 : 1;
     if (mode_ == RunnerOptions::Progress::kLines) {
-      std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s), ETA %s\n", done_, todo_,
+      std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s), ETA %s\n", done_, total_,
                    ok ? "done" : "FAILED", run.key.c_str(), wall_s, Eta().c_str());
       std::fflush(stream_);
     } else if (mode_ == RunnerOptions::Progress::kBar) {
@@ -119,7 +119,7 @@ class Progress {
   }
 
   void Finish() {
-    if (mode_ == RunnerOptions::Progress::kBar && todo_ > 0) {
+    if (mode_ == RunnerOptions::Progress::kBar && total_ > 0) {
       Draw(0);
       std::fputc('\n', stream_);
       std::fflush(stream_);
@@ -130,18 +130,18 @@ class Progress {
   void Draw(std::size_t running) {
     last_draw_ = Clock::now();
     constexpr int kWidth = 30;
-    const int filled = todo_ ? static_cast<int>(kWidth * done_ / todo_) : kWidth;
+    const int filled = total_ ? static_cast<int>(kWidth * done_ / total_) : kWidth;
     std::string bar(filled, '#');
     bar.resize(kWidth, '.');
     std::fprintf(stream_, "\r[%s] %zu/%zu %3d%%  %zu running  %zu failed  ETA %-8s", bar.c_str(),
-                 done_, todo_, todo_ ? static_cast<int>(100 * done_ / todo_) : 100, running,
+                 done_, total_, total_ ? static_cast<int>(100 * done_ / total_) : 100, running,
                  failed_, Eta().c_str());
     std::fflush(stream_);
   }
 
   std::FILE* stream_;
   RunnerOptions::Progress mode_;
-  std::size_t todo_;
+  std::size_t total_;
   std::size_t done_ = 0;
   std::size_t failed_ = 0;
   Clock::time_point start_;
