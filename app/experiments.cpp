@@ -178,12 +178,16 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
   const std::int64_t call = static_cast<std::int64_t>(classes_.size());
   FrameClass fc;
   if (classifier_) {
-    // The colour cue, averaged over the same measured frames as the roughness.
+    // The colour cue, averaged over the same measured frames as the roughness; only
+    // offered to the classifier when the database has colour statistics to compare it
+    // with (a shape-only database classifies on the roughness alone).
+    const bool database_colour = classifier_->database().has_colour();
     core::ColourFeatures colour;
-    if (result.has_measurement && MeasureFrameColour(frame.bgr, windows_, colour))
+    if (database_colour && result.has_measurement &&
+        MeasureFrameColour(frame.bgr, windows_, colour))
       colour_average_.Add(colour);
     core::ColourFeatures mean;
-    const bool has_colour = colour_average_.Mean(mean);
+    const bool has_colour = database_colour && colour_average_.Mean(mean);
     const std::span<const double> colour_span =
         has_colour ? std::span<const double>(mean.data(), mean.size()) : std::span<const double>();
     const core::Classification c = classifier_->Classify(result.average_variance_m2, colour_span);
