@@ -259,7 +259,7 @@ SweepSpec ParseSweep(const std::string& text, const std::filesystem::path& file,
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(Where(file, e.mark) + ": " + e.msg);
+    throw InputError(Where(file, e.mark) + ": malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) {
     throw InputError(file.string() + ": a sweep file is a map with keys " + kTopKeys);

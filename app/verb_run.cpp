@@ -18,8 +18,17 @@ namespace roughscan::app {
 namespace {
 // Refuses an output folder that cannot be created or written before the run starts (bad
 // input, exit 2), instead of failing after the last frame: creates it and a probe file.
-void CheckOutputFolder(const std::filesystem::path& dir, const std::string& what) {
+// Returns the outermost folder it created (empty when the folder existed already), so that
+// a run refused later, before writing anything, can take the empty folders back.
+std::filesystem::path CheckOutputFolder(const std::filesystem::path& dir,
+                                        const std::string& what) {
   std::error_code ec;
+  std::filesystem::path created;
+  for (std::filesystem::path p = dir; !p.empty(); p = p.parent_path()) {
+    if (std::filesystem::exists(p, ec)) break;
+    created = p;
+    if (p == p.parent_path()) break;
+  }
   std::filesystem::create_directories(dir, ec);
   if (ec)
     throw InputError(what + " " + dir.string() + ": cannot create the output folder (" +
@@ -29,6 +38,19 @@ void CheckOutputFolder(const std::filesystem::path& dir, const std::string& what
   if (!f || std::fclose(f) != 0)
     throw InputError(what + " " + dir.string() + ": cannot write into the output folder");
   std::filesystem::remove(probe, ec);
+  return created;
+}
+
+// Removes the empty folders CheckOutputFolder created, innermost first, up to `created`;
+// a folder that holds anything (a result) stays.
+void RemoveEmptyCreatedFolders(const std::filesystem::path& dir,
+                               const std::filesystem::path& created) {
+  if (created.empty()) return;
+  std::error_code ec;
+  for (std::filesystem::path p = dir;; p = p.parent_path()) {
+    if (!std::filesystem::is_empty(p, ec) || ec || !std::filesystem::remove(p, ec)) return;
+    if (p == created || p == p.parent_path()) return;
+  }
 }
 
 struct RunArgs {
@@ -70,16 +92,23 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       RunOptions options;
       options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name
                                           : std::filesystem::path(args->out);
-      CheckOutputFolder(options.out_dir, args->out.empty() ? "output folder" : "--out");
+      const std::filesystem::path created =
+          CheckOutputFolder(options.out_dir, args->out.empty() ? "output folder" : "--out");
       options.figures = !args->no_figures;
       options.progress = !args->quiet;
       options.summary = args->quiet ? nullptr : stdout;
       // The navigation loop (issue 6) when the scenario enables it, else the plain run.
-      if (scenario.navigation.enabled) {
-        RunNavigation(scenario, options);
-        return 0;
+      // Input refused (or any failure) once the run is set up (a corrupt heightmap or calibration, a
+      // terrain too large, a missing recording) leaves no empty output folder behind.
+      try {
+        if (scenario.navigation.enabled)
+          RunNavigation(scenario, options);
+        else
+          RunScenario(scenario, options);
+      } catch (...) {
+        RemoveEmptyCreatedFolders(options.out_dir, created);
+        throw;
       }
-      RunScenario(scenario, options);
       return 0;
     };
   });

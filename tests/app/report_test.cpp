@@ -87,9 +87,15 @@ TEST(ReportTest, SeriesColumns) {
             "frame,time_s,distance_m,true_class,est_class,"
             "est_std_12.5mm,avg_std_12.5mm,true_std_12.5mm,true_avg_std_12.5mm,"
             "est_std_100mm,avg_std_100mm,true_std_100mm,true_avg_std_100mm,"
-            "measured,detected_fraction,motion_px,true_shift_px");
+            "measured,detected_fraction,motion_px,true_shift_px,class_confidence");
+  // An unclassified frame leaves the confidence empty, not NaN.
   EXPECT_EQ(csv.substr(csv.find('\n') + 1),
-            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0\n");
+            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,\n");
+  f.est_class = "gravel";
+  f.class_confidence = 0.75;
+  const std::string classified = SeriesCsv({0.0125, 0.1}, {f});
+  EXPECT_EQ(classified.substr(classified.find('\n') + 1),
+            "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75\n");
 }
 
 TEST(ReportTest, FilesAreReplacedAtomically) {

@@ -86,7 +86,7 @@ TEST_F(RunVerbTest, BadInputExitsTwoWithOneLineNamingFileLineAndKey) {
       {"sensor:\n  calibration: missing.yaml\n", "",
        "FILE:2:16: key 'sensor.calibration' names a file that does not exist: "},
       {"terrain:\n  base: {type: heightmap, file: gone.exr}\n", "",
-       "FILE:2:41: key 'terrain.base.file' names a file that does not exist: "},
+       "FILE:2:33: key 'terrain.base.file' names a file that does not exist: "},
       {"name: x\nsensor: [1, 2\n", "", "FILE:3:1: malformed YAML: "},
       {"name: x\n", "--set sensor.laser.powr_mw=2",
        "--set sensor.laser.powr_mw=2: unknown key 'sensor.laser.powr_mw' (allowed here: "},

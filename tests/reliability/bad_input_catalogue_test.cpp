@@ -162,7 +162,7 @@ std::vector<BadInput> Catalogue() {
   c.push_back({"MissingHeightmap",
                {{"s.yaml", Scenario("", "terrain:\n  base: {type: heightmap, file: hm.png}\n")}},
                {"run", "s.yaml"},
-               {"s.yaml:6:", "terrain.base.file", "does not exist", "hm.png"}});
+               {"s.yaml:5:", "terrain.base.file", "does not exist", "hm.png"}});
   c.push_back({"HeightmapWithoutFile",
                {{"s.yaml", Scenario("", "terrain:\n  base: {type: heightmap}\n")}},
                {"run", "s.yaml"},
@@ -338,8 +338,8 @@ TEST(BadInputCatalogueSizeTest, HoldsAtLeastTwentyFiveDistinctInputs) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, BadInputCatalogueTest, ::testing::ValuesIn(Catalogue()),
-                         [](const ::testing::TestParamInfo<BadInput>& info) {
-                           return info.param.name;
+                         [](const ::testing::TestParamInfo<BadInput>& param_info) {
+                           return param_info.param.name;
                          });
 
 }  // namespace
