@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,6 +100,52 @@ struct PixelScore {
   std::int64_t pixels = 0;
   std::int64_t correct = 0;
 };
+
+// One row of navigation.csv: what a survey saw and what the navigator decided.
+struct SurveyLogRow {
+  int survey = 0;
+  std::int64_t frame = 0;
+  core::Pose2 pose;
+  std::string true_class;
+  double measured_std_m = kNaN;
+  double bottom_traversability = kNaN;
+  int regions = 0;
+  int memory_entries = 0;
+  double best_score = kNaN;
+  int qualifying = 0;
+  bool drive = false;
+  double heading_change_rad = 0.0;
+  double patch_score = kNaN;
+  double pixel_accuracy = kNaN;
+};
+
+std::string SurveyLogCsv(const std::vector<SurveyLogRow>& rows) {
+  std::ostringstream os;
+  os << "survey,frame,x_m,y_m,heading_deg,true_class,measured_std_m,bottom_traversability,"
+        "regions,memory_entries,best_patch_score,qualifying_headings,decision,"
+        "heading_change_deg,patch_score,traversable_pixel_accuracy\n";
+  const auto num = [&](double v) {
+    if (std::isfinite(v)) os << v;
+    os << ',';
+  };
+  for (const SurveyLogRow& r : rows) {
+    os << r.survey << ',' << r.frame << ',';
+    num(r.pose.x_m);
+    num(r.pose.y_m);
+    num(r.pose.heading_rad / kDeg);
+    os << r.true_class << ',';
+    num(r.measured_std_m);
+    num(r.bottom_traversability);
+    os << r.regions << ',' << r.memory_entries << ',';
+    num(r.best_score);
+    os << r.qualifying << ',' << (r.drive ? "drive" : "rotate") << ',';
+    num(r.heading_change_rad / kDeg);
+    num(r.patch_score);
+    if (std::isfinite(r.pixel_accuracy)) os << r.pixel_accuracy;
+    os << '\n';
+  }
+  return os.str();
+}
 
 // Traversable-label accuracy over mosaic pixels (every second row and column) whose
 // flat-earth ground point lies ahead within `range_m`: predicted belief > 0.5 against the
@@ -317,6 +365,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   cv::Mat smooth, graph_labels;
   core::Segmentation seg, graph_seg;
   std::vector<double> true_height, truth_span(scales.size());
+  std::vector<SurveyLogRow> survey_log;
+  double previous_rotation = 0.0;  // heading change of the last decision when a rotation
 
   const auto pose_now = [&] { return platform.Odometry().value_or(core::Pose2{}); };
   const auto capture = [&]() {
@@ -471,9 +521,30 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     const core::Segmentation& drive_seg = use_graph ? graph_seg : seg;
     const std::vector<core::RegionBelief>& drive_beliefs = use_graph ? graph_beliefs : beliefs;
     map.IntegrateSurvey(mosaic, drive_seg, drive_beliefs, pose);
-    const core::NavigationDecision decision = navigator.Decide(map, pose);
+    const core::NavigationDecision decision = navigator.Decide(map, pose, previous_rotation);
     step_ms.push_back(MsSince(step_start) - (use_graph ? 0.0 : graph_step_ms));
     csc_regions.push_back(static_cast<double>(seg.regions.size()));
+    SurveyLogRow log;
+    log.survey = surveys;
+    log.frame = frames;
+    log.pose = pose;
+    log.true_class =
+        world ? std::string(core::SurfaceClassName(world->ClassAt(pose.x_m, pose.y_m))) : "";
+    log.measured_std_m = measured_std;
+    if (const int r = core::RegionLabeller::RegionInRect(drive_seg, bottom); r >= 0)
+      log.bottom_traversability = drive_beliefs[r].traversability;
+    log.regions = static_cast<int>(drive_seg.regions.size());
+    log.memory_entries =
+        static_cast<int>((use_graph ? baseline_labeller : labeller).memory().size());
+    for (const core::PatchScore& p : navigator.ScoreHeadings(map, pose)) {
+      if (p.known_fraction >= navigator.options().min_known_fraction &&
+          (std::isnan(log.best_score) || p.score > log.best_score))
+        log.best_score = p.score;
+      log.qualifying += p.qualifies;
+    }
+    log.drive = decision.kind == core::NavigationDecision::Kind::kDrive;
+    log.heading_change_rad = decision.heading_change_rad;
+    if (log.drive) log.patch_score = decision.patch_score;
 
     // Score the labels of this survey against the true classes.
     if (world) {
@@ -482,6 +553,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
                                                     *world, traversable);
         csc_pixels.pixels += s.pixels;
         csc_pixels.correct += s.correct;
+        if (s.pixels) log.pixel_accuracy = static_cast<double>(s.correct) / s.pixels;
       }
       if (graph) {
         const PixelScore s = ScoreTraversablePixels(mosaic, graph_seg, graph_beliefs, pose,
@@ -490,6 +562,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
         graph_pixels.correct += s.correct;
       }
     }
+    survey_log.push_back(log);
     if (!figure.taken) {
       figure.taken = true;
       figure.mosaic = mosaic;
@@ -511,6 +584,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
 
     // Act: turn toward the patch and drive, or rotate toward the promising side.
     turn(decision.heading_change_rad);
+    previous_rotation =
+        decision.kind == core::NavigationDecision::Kind::kRotate ? decision.heading_change_rad : 0;
     if (decision.kind == core::NavigationDecision::Kind::kDrive) {
       ++drives;
       measured_std = drive(decision.distance_m);
@@ -566,6 +641,12 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scales_m(), scorer.frames()));
   outcome.report_path = options.out_dir / "report.json";
   map.SaveRosMap((options.out_dir / "map").string());
+  {
+    const fs::path log_path = options.out_dir / "navigation.csv";
+    std::ofstream os(log_path);
+    os << SurveyLogCsv(survey_log);
+    if (!os) throw std::runtime_error(log_path.string() + ": write failed");
+  }
   if (options.figures) {
     WriteFigures(options.out_dir / "figures", figure, trajectory, map, world, traversable);
     outcome.figures_note = "written to " + (options.out_dir / "figures").string();

@@ -1,5 +1,6 @@
 #include "core/navigator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -81,7 +82,29 @@ std::vector<PatchScore> Navigator::ScoreHeadings(const TraversabilityMap& map,
   return scores;
 }
 
-NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& pose) const {
+std::pair<double, double> Navigator::SidePromise(const TraversabilityMap& map,
+                                                 const Pose2& pose) const {
+  // Half ring 0.5 .. 1.5 lookahead, bearings 2 .. 90 degrees either side; a cell adds
+  // max(0, 2 t - 1).
+  double left = 0.0, right = 0.0;
+  const double step = map.resolution_m();
+  for (double r = 0.5 * options_.lookahead_m; r <= 1.5 * options_.lookahead_m; r += step) {
+    for (double b = 2.0 * kDegToRad; b <= 90.0 * kDegToRad; b += step / r) {
+      for (int side = -1; side <= 1; side += 2) {
+        const double heading = pose.heading_rad + side * b;
+        const double t =
+            map.TraversabilityAt(Eigen::Vector2d(pose.x_m, pose.y_m) +
+                                 r * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+        if (std::isnan(t)) continue;
+        (side > 0 ? left : right) += std::max(0.0, 2.0 * t - 1.0);
+      }
+    }
+  }
+  return {left, right};
+}
+
+NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& pose,
+                                     double previous_rotation_rad) const {
   const std::vector<PatchScore> scores = ScoreHeadings(map, pose);
   // Best qualifying heading (ties: the smaller turn), then the middle of its run.
   int best = -1;
@@ -108,24 +131,17 @@ NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& 
         options_.lookahead_m * Eigen::Vector2d(std::cos(heading), std::sin(heading));
     return d;
   }
-  // No patch: compare seen traversable ground left and right in a half ring around the
-  // robot (0.5 .. 1.5 lookahead, bearings up to 90 degrees either side).
-  double left = 0.0, right = 0.0;
-  const double step = map.resolution_m();
-  for (double r = 0.5 * options_.lookahead_m; r <= 1.5 * options_.lookahead_m; r += step) {
-    for (double b = 2.0 * kDegToRad; b <= 90.0 * kDegToRad; b += step / r) {
-      for (int side = -1; side <= 1; side += 2) {
-        const double heading = pose.heading_rad + side * b;
-        const double t =
-            map.TraversabilityAt(Eigen::Vector2d(pose.x_m, pose.y_m) +
-                                 r * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
-        if (std::isnan(t)) continue;
-        (side > 0 ? left : right) += t;
-      }
-    }
+  // No patch: rotate toward the side with more seen traversable ground; a search in
+  // progress keeps its direction unless only the other side has traversable ground.
+  const auto [left, right] = SidePromise(map, pose);
+  double sign = right > left ? -1.0 : 1.0;
+  if (previous_rotation_rad != 0.0) {
+    const double previous = previous_rotation_rad > 0 ? 1.0 : -1.0;
+    const double ahead = previous > 0 ? left : right, behind = previous > 0 ? right : left;
+    sign = (ahead <= 0.0 && behind > 0.0) ? -previous : previous;
   }
   d.kind = NavigationDecision::Kind::kRotate;
-  d.heading_change_rad = (right > left ? -1.0 : 1.0) * options_.rotate_step_rad;
+  d.heading_change_rad = sign * options_.rotate_step_rad;
   return d;
 }
 

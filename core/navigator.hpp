@@ -10,9 +10,15 @@
 // min_patch_score. Of the qualifying headings the navigator takes the middle of the
 // contiguous run that holds the best score, which centres the robot on a path rather than
 // grazing its edge. The most promising side is the one with more seen traversable ground
-// in a half ring 0.5 .. 1.5 lookahead around the robot.
+// in a half ring 0.5 .. 1.5 lookahead around the robot: each seen cell adds
+// max(0, 2 t - 1), so ground believed untraversable or unknown (t <= 0.5) adds nothing
+// however much of it there is. A search keeps its direction: when the previous decision
+// was a rotation, the next rotation goes the same way (two rotations never undo each
+// other, which would leave the robot swinging between two views); only a side with no
+// traversable ground at all and the other with some reverses it.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "core/navigation_config.hpp"
@@ -60,7 +66,12 @@ class Navigator {
   PatchScore ScorePatch(const TraversabilityMap& map, const Pose2& pose, double h_rad) const;
   // All candidate headings, ascending.
   std::vector<PatchScore> ScoreHeadings(const TraversabilityMap& map, const Pose2& pose) const;
-  NavigationDecision Decide(const TraversabilityMap& map, const Pose2& pose) const;
+  // `previous_rotation_rad`: the heading change of the previous decision when it was a
+  // rotation (no patch found), else 0.
+  NavigationDecision Decide(const TraversabilityMap& map, const Pose2& pose,
+                            double previous_rotation_rad = 0.0) const;
+  // Seen traversable ground left and right of the robot (the half-ring sums above).
+  std::pair<double, double> SidePromise(const TraversabilityMap& map, const Pose2& pose) const;
   // Robot-frame corners of the patch at heading change h (for figures).
   std::vector<Eigen::Vector2d> PatchCorners(double h_rad) const;
   const NavigatorOptions& options() const { return options_; }

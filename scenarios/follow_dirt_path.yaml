@@ -37,6 +37,13 @@ platform:
   jitter: {vertical_std_m: 0, roll_std_deg: 0}
 
 processing:
+  # The measuring settings of quickstart.yaml (red-minus-green difference, Gaussian stripe
+  # centres, rows of confidence < 0.5 dropped): with the paper's red-channel maximum the
+  # missed rows become random heights and the dirt path measures as rough.
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: true
+  weak_row_confidence: 0.5
   running_average_frames: 20
 
 navigation:

@@ -74,6 +74,43 @@ TEST(NavigatorTest, RotatesTowardTheMorePromisingSide) {
   EXPECT_NEAR(Navigator({}).Decide(mirrored, Pose2{0, 0, 0}).heading_change_rad / kDeg, 30.0, 1e-9);
 }
 
+TEST(NavigatorTest, UntraversableGroundIsNoPromiseHoweverMuchIsSeen) {
+  // Left: a wide field of ground believed untraversable or unknown (0.3); right: a narrow
+  // band of traversable ground. Nothing qualifies ahead; the robot must turn right.
+  const TraversabilityMap map = Paint([](double x, double y) {
+    if (x <= 0) return std::nan("");
+    const double bearing = std::atan2(y, x);
+    if (bearing > 10 * kDeg) return 0.3;
+    return std::abs(bearing + 50 * kDeg) < 5 * kDeg ? 1.0 : std::nan("");
+  });
+  const NavigationDecision d = Navigator({}).Decide(map, Pose2{0, 0, 0});
+  ASSERT_EQ(d.kind, NavigationDecision::Kind::kRotate);
+  EXPECT_NEAR(d.heading_change_rad / kDeg, -30.0, 1e-9);
+  const auto [left, right] = Navigator({}).SidePromise(map, Pose2{0, 0, 0});
+  EXPECT_EQ(left, 0.0);
+  EXPECT_GT(right, 0.0);
+}
+
+TEST(NavigatorTest, ASearchKeepsItsDirection) {
+  // Traversable ground on both sides, more of it on the right: a fresh decision turns
+  // right, but a search that has just turned left goes on turning left.
+  const TraversabilityMap map = Paint([](double x, double y) {
+    const double bearing = std::atan2(y, x);
+    if (std::abs(bearing - 60 * kDeg) < 5 * kDeg) return 1.0;
+    if (std::abs(bearing + 60 * kDeg) < 20 * kDeg) return 1.0;
+    return 0.0;
+  });
+  Navigator nav({});
+  EXPECT_NEAR(nav.Decide(map, Pose2{0, 0, 0}).heading_change_rad / kDeg, -30.0, 1e-9);
+  EXPECT_NEAR(nav.Decide(map, Pose2{0, 0, 0}, 30 * kDeg).heading_change_rad / kDeg, 30.0, 1e-9);
+  // With nothing traversable left of it, the search reverses.
+  const TraversabilityMap right_only = Paint([](double x, double y) {
+    return std::abs(std::atan2(y, x) + 60 * kDeg) < 20 * kDeg ? 1.0 : 0.0;
+  });
+  EXPECT_NEAR(nav.Decide(right_only, Pose2{0, 0, 0}, 30 * kDeg).heading_change_rad / kDeg, -30.0,
+              1e-9);
+}
+
 TEST(NavigatorTest, UnseenGroundDoesNotQualify) {
   const TraversabilityMap map = Paint([](double, double) { return std::nan(""); });
   const PatchScore s = Navigator({}).ScorePatch(map, Pose2{0, 0, 0}, 0.0);
