@@ -1,7 +1,10 @@
 // One full measuring-core frame (DESIGN.md §8): motion + difference + extraction +
 // triangulation + 8 scales + running average, single thread, on synthetic frames made
 // here (textured ground moving 10 mm per frame under a bumpy stripe profile).
-// Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960.
+// Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960, on one core: compare the
+// CPU column (the thread's own time; the wall time counts the waits of a loaded machine).
+// Baselines in the same run: BM_FrameCopy (one BGR frame copied) and BM_RedDifference with
+// the scalar code that the vector kernel reproduces bit for bit.
 //   bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <array>
 #include <cmath>
@@ -10,7 +13,10 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "core/frame_difference.hpp"
+#include "core/ground_motion.hpp"
 #include "core/pipeline.hpp"
+#include "core/stripe_window.hpp"
 #include "tests/core/synthetic_frames.hpp"
 
 namespace roughscan::core {
@@ -59,6 +65,52 @@ void BM_PipelineFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_PipelineFrame)
     ->ArgNames({"width", "subpixel"})
+    ->Args({320, 0})
+    ->Args({320, 1})
+    ->Args({1280, 0})
+    ->Args({1280, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// Baseline measured in the same run: copying one BGR frame (what any per-frame consumer
+// pays at least once), at the same sizes.
+void BM_FrameCopy(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const cv::Mat src(width * 3 / 4, width, CV_8UC3, cv::Scalar(40, 90, 160));
+  cv::Mat dst(src.size(), CV_8UC3);
+  for (auto _ : state) {
+    src.copyTo(dst);
+    benchmark::DoNotOptimize(dst.data);
+  }
+}
+BENCHMARK(BM_FrameCopy)->ArgName("width")->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond);
+
+// The red difference alone over the auto stripe window, with the vector kernel (1) or the
+// scalar per-pixel code it reproduces bit for bit (0): the ground moved 10 mm.
+void BM_RedDifference(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const int height = width * 3 / 4;
+  const Calibration cal = DefaultCalibration(width, height, 450.0 * width / 320.0);
+  const cv::Rect window = AutoStripeWindows(cal, 0.06).front();
+  testing::StripeSpec stripe;
+  cv::Mat bgr[2], red[2];
+  for (int f = 0; f < 2; ++f) {
+    testing::RenderFrame(cal, 0.01 * f, stripe, bgr[f]);
+    red[f] = cv::Mat::zeros(height, width, CV_8UC1);
+    ExtractChannel(bgr[f], 2, cv::Rect(0, 0, width, height), red[f]);
+  }
+  const Eigen::Matrix3d h = GroundMotion(cal).PrevFromCur(Eigen::Vector3d(-0.01, 0, 0));
+  cv::Mat diff(window.size(), CV_16UC1);
+  for (auto _ : state) {
+    if (state.range(1))
+      RedDifference(red[1], red[0], window, h, diff);
+    else
+      RedDifferenceScalar(red[1], red[0], window, h, diff);
+    benchmark::DoNotOptimize(diff.data);
+  }
+  state.counters["px"] = window.area();
+}
+BENCHMARK(BM_RedDifference)
+    ->ArgNames({"width", "vector"})
     ->Args({320, 0})
     ->Args({320, 1})
     ->Args({1280, 0})

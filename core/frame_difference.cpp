@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include <opencv2/core/hal/intrin.hpp>
+
 namespace roughscan::core {
 
 namespace {
@@ -51,9 +53,18 @@ inline std::int32_t ToFixed(double v) {
 
 void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane) {
   for (int r = rect.y; r < rect.y + rect.height; ++r) {
-    const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x + channel;
+    const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
-    for (int c = 0; c < rect.width; ++c) dst[c] = src[3 * c];
+    int c = 0;
+#if CV_SIMD128
+    // Sixteen pixels at a time: split the interleaved B, G, R bytes.
+    for (; c + 16 <= rect.width; c += 16) {
+      cv::v_uint8x16 b, g, red;
+      cv::v_load_deinterleave(src + 3 * c, b, g, red);
+      cv::v_store(dst + c, channel == 0 ? b : channel == 1 ? g : red);
+    }
+#endif
+    for (; c < rect.width; ++c) dst[c] = src[3 * c + channel];
   }
 }
 
@@ -61,21 +72,143 @@ void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& pla
   for (int r = rect.y; r < rect.y + rect.height; ++r) {
     const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
-    for (int c = 0; c < rect.width; ++c) {
+    int c = 0;
+#if CV_SIMD128
+    // Sixteen pixels at a time; unsigned 8-bit subtraction saturates at 0.
+    for (; c + 16 <= rect.width; c += 16) {
+      cv::v_uint8x16 b, g, red;
+      cv::v_load_deinterleave(src + 3 * c, b, g, red);
+      cv::v_store(dst + c, red - g);
+    }
+#endif
+    for (; c < rect.width; ++c) {
       const int d = src[3 * c + 2] - src[3 * c + 1];
       dst[c] = static_cast<std::uint8_t>(d > 0 ? d : 0);
     }
   }
 }
 
-void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                   const Eigen::Matrix3d& h, cv::Mat& diff) {
+namespace {
+
+#if CV_SIMD128
+using cv::v_add_wrap, cv::v_int16x8, cv::v_int32x4, cv::v_load_expand, cv::v_mul_hi, cv::v_mul_wrap,
+    cv::v_pack, cv::v_reinterpret_as_s16, cv::v_reinterpret_as_u16, cv::v_select, cv::v_setall_s16,
+    cv::v_setall_s32, cv::v_setall_u16, cv::v_setzero_s16, cv::v_shl, cv::v_shr, cv::v_store,
+    cv::v_sub_wrap, cv::v_uint16x8;
+
+// Eight pixels of one segment at once (OpenCV universal intrinsics: SSE2 on x86-64, NEON on
+// ARM), bit-identical to DiffAt, in 16-bit lanes only. Lane k samples at (fx + k dfx,
+// fy + k dfy); its integer source column is xb + k + ox_k and row yb + oy_k with ox_k,
+// oy_k in {0, 1} (the homography moves the source by about one pixel per pixel along a
+// row, so over eight pixels the offsets change by at most one), so the neighbours come
+// from contiguous loads at most one pixel apart, picked per lane. With wrap-around
+// arithmetic
+//   top = 256 a0 + (a1 - a0) wx,  bot likewise   (true values in [0, 65280]: exact mod 2^16)
+// and DiffAt's value = 256 top + D wy, D = bot - top, its output
+//   max(0, floor((65536 cur - value + 128) / 256)) = max(0, 256 cur - C),
+//   C = floor((value + 127) / 256) = top + floor((D+ wy + 127) / 256) - floor((D- wy + 128) / 256)
+// with D+ = max(D, 0), D- = max(-D, 0) (one of them is 0); each floor((P + r) / 256) of
+// P = D wy < 2^24 is mulhi(D, 256 wy) + [(P mod 256) + r >= 256]. Returns false, writing
+// nothing, when the segment does not have that form or touches the image border (the
+// caller then takes the scalar path).
+bool DiffSegment(const std::uint8_t* prev, std::size_t step, int w, int h, const std::uint8_t* cur,
+                 std::uint16_t* out, std::int32_t fx, std::int32_t fy, std::int32_t dfx,
+                 std::int32_t dfy) {
+  constexpr int kLast = kSegment - 1;
+  const std::int32_t fx_last = fx + kLast * dfx, fy_last = fy + kLast * dfy;
+  // floor(fx_k) - k and floor(fy_k) are monotonic in k, so the end lanes bound them; every
+  // lane's cell must lie inside (unsigned compares also reject negative positions).
+  const int ix0 = fx >> 16, ix1 = fx_last >> 16, iy0 = fy >> 16, iy1 = fy_last >> 16;
+  const unsigned last_x = static_cast<unsigned>(w - 2), last_y = static_cast<unsigned>(h - 2);
+  if ((static_cast<unsigned>(ix0) > last_x) | (static_cast<unsigned>(ix1) > last_x) |
+      (static_cast<unsigned>(iy0) > last_y) | (static_cast<unsigned>(iy1) > last_y))
+    return false;
+  // Column offsets: floor(fx_last) - kLast - floor(fx_0) in {-1, 0, 1}; rows likewise.
+  const int step_x = ix1 - kLast - ix0, step_y = iy1 - iy0;
+  if ((static_cast<unsigned>(step_x + 1) > 2u) | (static_cast<unsigned>(step_y + 1) > 2u))
+    return false;
+  const int xb = ix0 + std::min(step_x, 0), yb = iy0 + std::min(step_y, 0);
+  const bool x_span = step_x != 0, y_span = step_y != 0;
+  if (x_span && xb + kSegment + 1 > w - 1) return false;
+  const std::uint8_t* r0 = prev + static_cast<std::size_t>(yb) * step;
+  const v_uint16x8 lane(0, 1, 2, 3, 4, 5, 6, 7);
+  // Eight lanes at a time; lane k of the half starting at pixel `first`.
+  for (int first = 0; first < kSegment; first += 8) {
+    const std::int32_t gx = fx + first * dfx, gy = fy + first * dfy;
+    const int base = xb + first;
+    // Weights: bits 8..15 of each lane's position, from the low 16 bits (mod 2^16 stepping).
+    const auto weights = [&](std::int32_t f, std::int32_t df) {
+      const v_uint16x8 low =
+          v_add_wrap(v_setall_u16(static_cast<std::uint16_t>(f)),
+                     v_mul_wrap(lane, v_setall_u16(static_cast<std::uint16_t>(df))));
+      return v_shr<8>(low);
+    };
+    const v_uint16x8 wx = weights(gx, dfx), wy = weights(gy, dfy);
+    // Per-lane offset masks (lanes whose integer position is one above the base).
+    const auto offsets = [&](std::int32_t f, std::int32_t df, int origin, bool along) {
+      const v_int32x4 k0(0, 1, 2, 3), k1(4, 5, 6, 7), d = v_setall_s32(df);
+      const v_int32x4 p0 = v_setall_s32(f) + v_int32x4(0, df, 2 * df, 3 * df);
+      const v_int32x4 p1 = p0 + d + d + d + d, o = v_setall_s32(origin);
+      const v_int32x4 o0 = v_shr<16>(p0) - (along ? o + k0 : o);
+      const v_int32x4 o1 = v_shr<16>(p1) - (along ? o + k1 : o);
+      return v_reinterpret_as_u16(v_pack(o0, o1) != v_setzero_s16());
+    };
+    // The two horizontal neighbours on source row `row` for every lane.
+    v_uint16x8 mx;
+    if (x_span) mx = offsets(gx, dfx, base, true);
+    const auto pair = [&](const std::uint8_t* row, v_uint16x8& left, v_uint16x8& right) {
+      left = v_load_expand(row + base);
+      right = v_load_expand(row + base + 1);
+      if (x_span) {
+        const v_uint16x8 far = v_load_expand(row + base + 2);
+        left = v_select(mx, right, left);
+        right = v_select(mx, far, right);
+      }
+    };
+    v_uint16x8 a0, a1, b0, b1;
+    pair(r0, a0, a1);
+    pair(r0 + step, b0, b1);
+    if (y_span) {
+      const v_uint16x8 my = offsets(gy, dfy, yb, false);
+      v_uint16x8 c0, c1;
+      pair(r0 + 2 * step, c0, c1);
+      a0 = v_select(my, b0, a0);
+      a1 = v_select(my, b1, a1);
+      b0 = v_select(my, c0, b0);
+      b1 = v_select(my, c1, b1);
+    }
+    // Bilinear rows, then C and the saturated difference.
+    const v_uint16x8 top = v_add_wrap(v_shl<8>(a0), v_mul_wrap(v_sub_wrap(a1, a0), wx));
+    const v_uint16x8 bot = v_add_wrap(v_shl<8>(b0), v_mul_wrap(v_sub_wrap(b1, b0), wx));
+    const v_uint16x8 wy256 = v_shl<8>(wy), low_byte = v_setall_u16(255);
+    // floor((D wy + r) / 256) for D >= 0, with the carry test (P mod 256) > 255 - r.
+    const auto scaled = [&](const v_uint16x8& d, std::int16_t threshold) {
+      const v_int16x8 rest = v_reinterpret_as_s16(v_mul_wrap(d, wy) & low_byte);
+      const v_uint16x8 carry = v_reinterpret_as_u16(rest > v_setall_s16(threshold));
+      return v_sub_wrap(v_mul_hi(d, wy256), carry);  // the mask is all ones: minus -1 adds 1
+    };
+    const v_uint16x8 d_plus = bot - top, d_minus = top - bot;  // saturating: max(0, .)
+    const v_uint16x8 c = v_sub_wrap(v_add_wrap(top, scaled(d_plus, 128)), scaled(d_minus, 127));
+    v_store(out + first, v_shl<8>(v_load_expand(cur + first)) - c);  // saturating: max(0, .)
+  }
+  return true;
+}
+#endif
+
+// RedDifference with or without the vector kernel (identical results).
+void Difference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                const Eigen::Matrix3d& h, cv::Mat& diff, bool vector_kernel) {
   if (current.type() != CV_8UC1 || previous.type() != CV_8UC1 || current.size() != previous.size())
     throw std::invalid_argument("red difference: expected two 8-bit planes of one size");
+  if ((window & cv::Rect({0, 0}, current.size())) != window)
+    throw std::invalid_argument("red difference: window must lie inside the planes");
   diff.create(window.height, window.width, CV_16UC1);
   const int w = previous.cols, hgt = previous.rows;
   const std::uint8_t* prev = previous.data;
   const std::size_t step = previous.step[0];
+#if !CV_SIMD128
+  vector_kernel = false;
+#endif
   // Fast-path sources must stay where both bilinear neighbours exist, with a margin for
   // the fixed-point stepping's rounding (a few 1/65536 px over a segment).
   constexpr double kMargin = 1e-3;
@@ -97,15 +230,34 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
     double pw = h(2, 0) * u0 + h(2, 1) * v + h(2, 2);
     const double dx = h(0, 0), dy = h(1, 0), dw = h(2, 0);
     double sx0 = px / pw, sy0 = py / pw;
+    std::int32_t next_fx = ToFixed(sx0), next_fy = ToFixed(sy0);
     for (int c0 = 0; c0 < window.width; c0 += kSegment) {
       const int len = std::min(kSegment, window.width - c0);
       const double ex = px + dx * len, ey = py + dy * len, ew = pw + dw * len;
       const double sx1 = ex / ew, sy1 = ey / ew;
-      std::int32_t fx = ToFixed(sx0), fy = ToFixed(sy0);
-      const std::int32_t dfx = ToFixed((sx1 - sx0) / len), dfy = ToFixed((sy1 - sy0) / len);
-      const double lx = sx0 + (sx1 - sx0) * (len - 1) / len,
-                   ly = sy0 + (sy1 - sy0) * (len - 1) / len;
-      if (inside(sx0, sy0) && inside(lx, ly)) {
+      std::int32_t fx = next_fx, fy = next_fy;
+      next_fx = ToFixed(sx1);
+      next_fy = ToFixed(sy1);
+      // Per-pixel steps (x / 8 and x * 0.125 are the same double: no division on full
+      // segments).
+      const auto per_pixel = [&](double d) {
+        return len == kSegment ? d * (1.0 / kSegment) : d / len;
+      };
+      const std::int32_t dfx = ToFixed(per_pixel(sx1 - sx0)), dfy = ToFixed(per_pixel(sy1 - sy0));
+      px = ex;
+      py = ey;
+      pw = ew;
+      const double sx = sx0, sy = sy0;
+      sx0 = sx1;
+      sy0 = sy1;
+#if CV_SIMD128
+      if (vector_kernel && len == kSegment &&
+          DiffSegment(prev, step, w, hgt, cur + c0, out + c0, fx, fy, dfx, dfy))
+        continue;
+#endif
+      const double lx = sx + (sx1 - sx) * (len - 1) / len, ly = sy + (sy1 - sy) * (len - 1) / len;
+      const bool interior = inside(sx, sy) && inside(lx, ly);
+      if (interior) {
         for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
           out[c0 + k] = DiffAt(prev, step, cur[c0 + k], fx, fy);
       } else {
@@ -116,13 +268,20 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
                             : std::uint16_t{0};
         }
       }
-      px = ex;
-      py = ey;
-      pw = ew;
-      sx0 = sx1;
-      sy0 = sy1;
     }
   }
+}
+
+}  // namespace
+
+void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                   const Eigen::Matrix3d& h, cv::Mat& diff) {
+  Difference(current, previous, window, h, diff, true);
+}
+
+void RedDifferenceScalar(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                         const Eigen::Matrix3d& h, cv::Mat& diff) {
+  Difference(current, previous, window, h, diff, false);
 }
 
 }  // namespace roughscan::core

@@ -13,12 +13,19 @@
 
 namespace roughscan::core {
 
-// `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them;
+// `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them
+// (std::invalid_argument otherwise);
 // `diff` receives CV_16UC1 of window size holding 256 D (8.8 fixed point, so sub-pixel
 // peak fits keep 1/256 grey level), reallocated only when the size changes. Bilinear
 // weights are 8-bit (1/256 px).
 void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
                    const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
+
+// RedDifference computed pixel by pixel in scalar code, without the eight-pixel vector
+// kernel; the results are bit-identical (a test checks it). The baseline of
+// bench/pipeline_benchmark.cpp's difference benchmark.
+void RedDifferenceScalar(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                         const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
 
 // Copies channel `channel` (0 blue, 1 green, 2 red) of a BGR image inside `rect` into
 // `plane` at the same position (`plane`: CV_8UC1 of the image size; pixels outside `rect`

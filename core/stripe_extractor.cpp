@@ -1,11 +1,14 @@
 #include "core/stripe_extractor.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <opencv2/core/hal/intrin.hpp>
 
 namespace roughscan::core {
 
@@ -61,6 +64,57 @@ Extraction ParseExtraction(std::string_view name) {
 
 namespace {
 
+// Largest value in row[a, b) (0 when empty).
+template <class T>
+T RangeMax(const T* row, int a, int b) {
+  T m = 0;
+  for (int c = a; c < b; ++c) m = std::max(m, row[c]);
+  return m;
+}
+
+// Column of the first maximum of row[0, n), n >= 1.
+template <class T>
+int ArgMax(const T* row, int n) {
+  int peak = 0;
+  T best = row[0];
+  for (int c = 1; c < n; ++c)
+    if (row[c] > best) {
+      best = row[c];
+      peak = c;
+    }
+  return peak;
+}
+
+#if CV_SIMD128
+// The 16-bit forms eight columns at a time (the frame difference's output type).
+template <>
+std::uint16_t RangeMax(const std::uint16_t* row, int a, int b) {
+  std::uint16_t m = 0;
+  int c = a;
+  if (b - a >= 8) {
+    cv::v_uint16x8 v = cv::v_load(row + c);
+    for (c += 8; c + 8 <= b; c += 8) v = cv::v_max(v, cv::v_load(row + c));
+    m = cv::v_reduce_max(v);
+  }
+  for (; c < b; ++c) m = std::max(m, row[c]);
+  return m;
+}
+
+template <>
+int ArgMax(const std::uint16_t* row, int n) {
+  // The maximum, then the first column holding it.
+  const std::uint16_t best = RangeMax(row, 0, n);
+  int c = 0;
+  const cv::v_uint16x8 target = cv::v_setall_u16(best);
+  for (; c + 8 <= n; c += 8) {
+    const int mask = cv::v_signmask(cv::v_load(row + c) == target);
+    if (mask) return c + std::countr_zero(static_cast<unsigned>(mask));
+  }
+  while (row[c] != best) ++c;
+  return c;
+}
+#endif
+
 // The rows of one difference image of element type T (16-bit fixed point or float).
 template <class T>
 void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& o,
@@ -69,13 +123,8 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
   for (int r = 0; r < diff.rows; ++r) {
     const T* row = diff.ptr<T>(r);
     // The maximum (first one on ties).
-    int peak = 0;
-    T best = row[0];
-    for (int c = 1; c < n; ++c)
-      if (row[c] > best) {
-        best = row[c];
-        peak = c;
-      }
+    const int peak = ArgMax(row, n);
+    const T best = row[peak];
     if (!(best > 0)) {
       col_px[r] = kNaN;
       confidence[r] = 0.0f;
@@ -86,9 +135,8 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
     int ha = 0, hb = 0;
     PeakRun(row, n, peak, 0.5f, ha, hb);
     const int guard = std::max(o.guard_px, 2 * (hb - ha + 1));
-    T rival = 0;
-    for (int c = 0; c < std::max(0, peak - guard); ++c) rival = std::max<T>(rival, row[c]);
-    for (int c = std::min(n, peak + guard + 1); c < n; ++c) rival = std::max<T>(rival, row[c]);
+    const T rival = std::max(RangeMax(row, 0, std::max(0, peak - guard)),
+                             RangeMax(row, std::min(n, peak + guard + 1), n));
     const float conf =
         std::clamp(1.0f - static_cast<float>(rival) / static_cast<float>(best), 0.0f, 1.0f);
     double offset = 0.0;

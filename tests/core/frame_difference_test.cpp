@@ -3,9 +3,13 @@
 #include "core/frame_difference.hpp"
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/calibration.hpp"
+#include "core/ground_motion.hpp"
 #include "tests/core/synthetic_frames.hpp"
 
 namespace roughscan::core {
@@ -69,6 +73,91 @@ TEST(FrameDifferenceTest, UnmovedDifferenceIsZeroAndOffImageIsZero) {
   EXPECT_EQ(cv::countNonZero(diff), 0);
 }
 
+// Random 8-bit planes (seeded), the worst case for interpolation: every neighbour differs.
+cv::Mat RandomPlane(int rows, int cols, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> grey(0, 255);
+  cv::Mat m(rows, cols, CV_8UC1);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(grey(rng));
+  return m;
+}
+
+// Homographies the vector kernel must handle like the scalar code: fractional shifts, the
+// default head's ground motion (perspective), a zoom (source columns drifting by one pixel
+// within eight), a small rotation (source rows crossing within a segment), and shifts that
+// put part or all of the source off the image.
+std::vector<Eigen::Matrix3d> TestHomographies(int width, int height) {
+  std::vector<Eigen::Matrix3d> hs;
+  for (const auto& [sx, sy] : {std::pair{3.37, 0.0}, {-0.61, 0.42}, {-7.9, -1.3}, {40.5, 2.25}}) {
+    Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
+    h(0, 2) = sx;
+    h(1, 2) = sy;
+    hs.push_back(h);
+  }
+  const GroundMotion ground(DefaultCalibration(width, height, 450.0 * width / 320.0));
+  for (const auto& t : {Eigen::Vector3d(-0.004, 0.0, 0), Eigen::Vector3d(-0.013, 0.002, 0),
+                        Eigen::Vector3d(0.021, -0.006, 0)})
+    hs.push_back(ground.PrevFromCur(t));
+  Eigen::Matrix3d zoom = Eigen::Matrix3d::Identity();
+  zoom(0, 0) = zoom(1, 1) = 1.07;
+  zoom(0, 2) = -2.3;
+  hs.push_back(zoom);
+  const double a = 0.02;  // rad
+  Eigen::Matrix3d rot;
+  rot << std::cos(a), -std::sin(a), 1.7, std::sin(a), std::cos(a), -0.8, 0, 0, 1;
+  hs.push_back(rot);
+  return hs;
+}
+
+TEST(FrameDifferenceTest, VectorKernelEqualsScalarCodeBitForBit) {
+  const int width = 123, height = 91;  // odd sizes: segments end off the vector grid
+  const cv::Mat previous = RandomPlane(height, width, 11), current = RandomPlane(height, width, 12);
+  for (const cv::Rect& window :
+       {cv::Rect(0, 0, width, height), cv::Rect(17, 5, 61, 70), cv::Rect(100, 80, 23, 11)}) {
+    int case_index = 0;
+    for (const Eigen::Matrix3d& h : TestHomographies(width, height)) {
+      cv::Mat fast, scalar;
+      RedDifference(current, previous, window, h, fast);
+      RedDifferenceScalar(current, previous, window, h, scalar);
+      EXPECT_EQ(cv::norm(fast, scalar, cv::NORM_INF), 0.0)
+          << "homography " << case_index << " window " << window;
+      ++case_index;
+    }
+  }
+}
+
+TEST(FrameDifferenceTest, MatchesTheDefinitionInDoublePrecision) {
+  // D(u, v) = 256 max(0, R_cur(u, v) - bilinear R_prev(H (u, v))), 0 off the image. The
+  // kernel's 8-bit weights (1/256 px) and its positions linear over eight pixels cost at
+  // most about one grey level next to a full-range step; random planes are that worst case.
+  const int width = 150, height = 64;
+  const cv::Mat previous = RandomPlane(height, width, 21), current = RandomPlane(height, width, 22);
+  const cv::Rect window(0, 0, width, height);
+  for (const Eigen::Matrix3d& h : TestHomographies(width, height)) {
+    cv::Mat diff;
+    RedDifference(current, previous, window, h, diff);
+    double worst = 0;
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u) {
+        const Eigen::Vector3d s = h * Eigen::Vector3d(u, v, 1);
+        const double x = s.x() / s.z(), y = s.y() / s.z();
+        double truth = 0;
+        if (x >= 0 && y >= 0 && x <= width - 1 && y <= height - 1) {
+          const int x0 = std::min(static_cast<int>(x), width - 2);
+          const int y0 = std::min(static_cast<int>(y), height - 2);
+          const double ax = x - x0, ay = y - y0;
+          const auto p = [&](int r, int c) { return previous.at<std::uint8_t>(r, c) * 1.0; };
+          const double b = (1 - ay) * ((1 - ax) * p(y0, x0) + ax * p(y0, x0 + 1)) +
+                           ay * ((1 - ax) * p(y0 + 1, x0) + ax * p(y0 + 1, x0 + 1));
+          truth = 256.0 * std::max(0.0, current.at<std::uint8_t>(v, u) - b);
+        }
+        worst = std::max(worst, std::abs(diff.at<std::uint16_t>(v, u) - truth));
+      }
+    EXPECT_LE(worst, 2.0 * 256);
+  }
+}
+
 TEST(FrameDifferenceTest, ExtractsOneChannelInsideARectangle) {
   cv::Mat bgr(4, 5, CV_8UC3, cv::Scalar(1, 2, 3));
   cv::Mat red = cv::Mat::zeros(4, 5, CV_8UC1);
@@ -76,6 +165,26 @@ TEST(FrameDifferenceTest, ExtractsOneChannelInsideARectangle) {
   EXPECT_EQ(cv::countNonZero(red), 6);
   EXPECT_EQ(red.at<std::uint8_t>(1, 1), 3);
   EXPECT_EQ(red.at<std::uint8_t>(0, 0), 0);
+}
+
+TEST(FrameDifferenceTest, ChannelAndChromaPlanesMatchOpenCv) {
+  // Random BGR, a rectangle whose width is not a multiple of the 16-pixel vector step;
+  // truth from cv::split and cv::subtract (saturating at 0).
+  cv::Mat bgr(37, 71, CV_8UC3);
+  cv::randu(bgr, cv::Scalar::all(0), cv::Scalar::all(256));
+  const cv::Rect rect(3, 2, 61, 30);
+  cv::Mat split[3];
+  cv::split(bgr, split);
+  for (int channel = 0; channel < 3; ++channel) {
+    cv::Mat plane = cv::Mat::zeros(bgr.size(), CV_8UC1);
+    ExtractChannel(bgr, channel, rect, plane);
+    EXPECT_EQ(cv::norm(plane(rect), split[channel](rect), cv::NORM_INF), 0.0) << channel;
+    EXPECT_EQ(cv::countNonZero(plane) - cv::countNonZero(plane(rect)), 0);
+  }
+  cv::Mat chroma = cv::Mat::zeros(bgr.size(), CV_8UC1), truth;
+  ExtractRedMinusGreen(bgr, rect, chroma);
+  cv::subtract(split[2], split[1], truth);
+  EXPECT_EQ(cv::norm(chroma(rect), truth(rect), cv::NORM_INF), 0.0);
 }
 
 }  // namespace

@@ -88,6 +88,44 @@ TEST(StripeExtractorTest, ConfidenceAndWeakRowRejection) {
   EXPECT_TRUE(std::isnan(col[1]));
 }
 
+TEST(StripeExtractorTest, SixteenBitRowsGiveTheFirstMaximumAndMatchFloatRows) {
+  // Random rows with many ties, widths around the 8-column vector step: the 16-bit path
+  // must report the first maximum (found here by a plain scan) and the same columns and
+  // confidences as the same values given as float.
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> level(0, 12);
+  for (int width : {3, 7, 8, 9, 16, 23, 61}) {
+    cv::Mat fixed(40, width, CV_16UC1);
+    for (int r = 0; r < fixed.rows; ++r)
+      for (int c = 0; c < width; ++c) fixed.at<std::uint16_t>(r, c) = level(rng) * 256;
+    cv::Mat real;
+    fixed.convertTo(real, CV_32FC1);
+    for (Extraction kind : {Extraction::kMax, Extraction::kParabola, Extraction::kCentroid}) {
+      StripeExtractorOptions o;
+      o.extraction = kind;
+      std::vector<double> col16(fixed.rows), col32(fixed.rows);
+      std::vector<float> conf16(fixed.rows), conf32(fixed.rows);
+      ExtractStripe(fixed, 100, o, col16, conf16);
+      ExtractStripe(real, 100, o, col32, conf32);
+      for (int r = 0; r < fixed.rows; ++r) {
+        const std::uint16_t* row = fixed.ptr<std::uint16_t>(r);
+        int first = 0;
+        for (int c = 1; c < width; ++c)
+          if (row[c] > row[first]) first = c;
+        if (row[first] == 0) {
+          EXPECT_TRUE(std::isnan(col16[r]));
+          continue;
+        }
+        if (kind == Extraction::kMax) {
+          EXPECT_EQ(col16[r], 100 + first) << "width " << width << " row " << r;
+        }
+        EXPECT_EQ(col16[r], col32[r]);
+        EXPECT_EQ(conf16[r], conf32[r]);
+      }
+    }
+  }
+}
+
 TEST(StripeExtractorTest, ParsesKinds) {
   EXPECT_EQ(ParseExtraction("max"), Extraction::kMax);
   EXPECT_EQ(ParseExtraction("parabola"), Extraction::kParabola);
