@@ -78,6 +78,25 @@ std::vector<double> Detrend(const std::vector<double>& x, const std::vector<doub
   return out;
 }
 
+// Trailing mean over the last K finite values (NaN entries are skipped, as unmeasured frames
+// are by the pipeline's running average, and stay NaN).
+std::vector<double> RunningMean(const std::vector<double>& v, int k) {
+  std::vector<double> out(v.size(), kNaN);
+  std::deque<double> window;
+  double sum = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) continue;
+    window.push_back(v[i]);
+    sum += v[i];
+    if (static_cast<int>(window.size()) > k) {
+      sum -= window.front();
+      window.pop_front();
+    }
+    out[i] = sum / static_cast<double>(window.size());
+  }
+  return out;
+}
+
 void WriteImage(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image))
     throw std::runtime_error(path.string() + ": cannot write the image");
@@ -152,6 +171,25 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
                      templates_path_.string() + " were built for scales_m " + Numbers(db.scales_m) +
                      " but processing.scales_m is " + Numbers(scales) +
                      "; rebuild them with `roughscan templates build`");
+  // ... and the same stripe processing: a signature measured with another stripe signal,
+  // extraction, detrender or row rejection has another measurement floor (docs/templates.md).
+  const auto& proc = scenario_.processing;
+  const auto differs = [&](const std::string& key, const std::string& built,
+                           const std::string& run) {
+    if (built == run) return;
+    throw InputError(scenario_.source.Where("processing." + key) + ": templates " +
+                     templates_path_.string() + " were built with processing." + key + " '" +
+                     built + "' but this run has '" + run +
+                     "'; use a database built with the run's processing (docs/templates.md)");
+  };
+  const auto yes_no = [](bool b) { return std::string(b ? "true" : "false"); };
+  differs("stripe_signal", db.stripe_signal, proc.stripe_signal);
+  differs("extraction", db.extraction, proc.extraction);
+  differs("detrend", db.detrend, proc.detrend);
+  differs("reject_weak_rows", yes_no(db.reject_weak_rows), yes_no(proc.reject_weak_rows));
+  if (proc.reject_weak_rows)
+    differs("weak_row_confidence", Numbers({db.weak_row_confidence}),
+            Numbers({proc.weak_row_confidence}));
   // Evaluation on a template seed would score the templates against themselves.
   if (std::find(db.seeds.begin(), db.seeds.end(), scenario_.seed) != db.seeds.end())
     throw InputError(scenario_.source.Where("seed") + ": seed " + std::to_string(scenario_.seed) +
@@ -217,8 +255,14 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     cv::Mat cur_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
     cv::Mat prev_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
     const cv::Rect all({0, 0}, frame.bgr.size());
-    core::ExtractChannel(frame.bgr, 2, all, cur_red);
-    core::ExtractChannel(previous_bgr_, 2, all, prev_red);
+    // The plane the pipeline differenced: the red channel or the R - G chroma plane.
+    if (scenario_.processing.stripe_signal == "red-green") {
+      core::ExtractRedMinusGreen(frame.bgr, all, cur_red);
+      core::ExtractRedMinusGreen(previous_bgr_, all, prev_red);
+    } else {
+      core::ExtractChannel(frame.bgr, 2, all, cur_red);
+      core::ExtractChannel(previous_bgr_, 2, all, prev_red);
+    }
     core::RedDifference(cur_red, prev_red, s.window, prev_from_cur, s.difference);
     s.profile = result.profiles[0];
     s.motion_px = result.motion_px;
@@ -449,15 +493,19 @@ Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) 
     label.push_back(c && *c != core::SurfaceClass::kUnknown ? static_cast<int>(*c) : -1);
   }
   const std::vector<double> true_edges = core::LabelEdges(d, label);
-  // The rule: a log step fit of the per-frame variances the running average is made of.
+  // The rule: a step of E edges seen through the K-frame running average, fitted by least
+  // squares to the measured running-averaged variance (the curve of Fig. 4 itself).
   const core::ChangePointResult est =
-      core::LocateChangePoints(d, inst, {.edges = exp.edges, .log_values = true});
-  // Beside it: the averaged model fitted to the K-frame curve itself, and the rule on the
-  // true per-frame variance.
-  const core::ChangePointResult on_curve =
       core::LocateChangePoints(d, avg, {.edges = exp.edges, .running_average_frames = window});
-  const core::ChangePointResult on_truth =
-      core::LocateChangePoints(d, tru, {.edges = exp.edges, .log_values = true});
+  // Beside it: a step fit to ln of the per-frame variances (session 1's rule), and the
+  // averaged model on the true variance's running average over the same measured frames.
+  const core::ChangePointResult per_frame =
+      core::LocateChangePoints(d, inst, {.edges = exp.edges, .log_values = true});
+  std::vector<double> tru_measured(tru.size(), kNaN);
+  for (std::size_t i = 0; i < tru.size(); ++i)
+    if (std::isfinite(inst[i])) tru_measured[i] = tru[i];
+  const core::ChangePointResult on_truth = core::LocateChangePoints(
+      d, RunningMean(tru_measured, window), {.edges = exp.edges, .running_average_frames = window});
 
   const auto errors = [&](const core::ChangePointResult& r) {
     Json e = Json::array();
@@ -471,11 +519,11 @@ Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) 
   for (std::size_t i = 0; all_found && i < true_edges.size(); ++i)
     max_abs = std::max(max_abs, std::abs(est.edge_m[i] - true_edges[i]));
   Json levels = Json::array();
-  for (double l : est.level) levels.push_back(JsonNumber(std::exp(0.5 * l)));
+  for (double l : est.level) levels.push_back(JsonNumber(l > 0 ? std::sqrt(l) : kNaN));
   return {{"scale_m", exp.edge_scale_m},
           {"rule",
-           "least-squares step fit (E edges) of ln per-frame variance at scale_m, "
-           "core/change_point.hpp"},
+           "least-squares fit of an E-edge step seen through the K-frame running average to "
+           "the running-averaged variance at scale_m, core/change_point.hpp"},
           {"true_edges_m", JsonNumbers(true_edges)},
           {"estimated_edges_m", JsonNumbers(est.edge_m)},
           {"edge_error_m", errors(est)},
@@ -483,8 +531,8 @@ Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) 
           {"tolerance_m", exp.edge_tolerance_m},
           {"within_tolerance", all_found && max_abs <= exp.edge_tolerance_m},
           {"segment_std_m", levels},
-          {"averaged_curve",
-           {{"edges_m", JsonNumbers(on_curve.edge_m)}, {"edge_error_m", errors(on_curve)}}},
+          {"per_frame_log_fit",
+           {{"edges_m", JsonNumbers(per_frame.edge_m)}, {"edge_error_m", errors(per_frame)}}},
           {"true_curve",
            {{"edges_m", JsonNumbers(on_truth.edge_m)}, {"edge_error_m", errors(on_truth)}}}};
 }
@@ -503,7 +551,7 @@ Json ExperimentRecorder::StagesSection(const fs::path& out_dir) const {
   // differences); the core stores it as 8.8 fixed point (CV_16U, 256 D) or as float.
   cv::Mat diff8;
   s.difference.convertTo(diff8, CV_8U, s.difference.depth() == CV_16U ? 1.0 / 256.0 : 1.0);
-  WriteImage(dir / "difference_red.png", diff8);
+  WriteImage(dir / "difference.png", diff8);
   // The profile, and its residual from the least-squares line over the whole width (the
   // paper's Fig. 2(d): the trend removed at the largest scale).
   const std::vector<double> detrended = Detrend(s.profile.lateral_m, s.profile.height_m);
@@ -517,10 +565,12 @@ Json ExperimentRecorder::StagesSection(const fs::path& out_dir) const {
         << CsvCell(At(s.true_height_m, i)) << "," << CsvCell(At(true_detrended, i)) << "\n";
   if (!csv) throw std::runtime_error((dir / "profile.csv").string() + ": cannot write");
   return {{"frame", s.frame},
+          {"signal", scenario_.processing.stripe_signal},
+          {"extraction", scenario_.processing.extraction},
           {"window_px", {s.window.x, s.window.y, s.window.width, s.window.height}},
           {"motion_px", JsonNumber(s.motion_px)},
           {"files",
-           {"stages/original.png", "stages/previous.png", "stages/difference_red.png",
+           {"stages/original.png", "stages/previous.png", "stages/difference.png",
             "stages/profile.csv"}}};
 }
 

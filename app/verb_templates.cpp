@@ -158,6 +158,9 @@ int BuildTemplates(const TemplatesArgs& args) {
   db.running_average_frames = base.processing.running_average_frames;
   db.detrend = base.processing.detrend;
   db.extraction = base.processing.extraction;
+  db.stripe_signal = base.processing.stripe_signal;
+  db.reject_weak_rows = base.processing.reject_weak_rows;
+  db.weak_row_confidence = base.processing.weak_row_confidence;
   for (auto name : core::kColourFeatureNames) db.colour_features.emplace_back(name);
   for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
   db.seeds = seeds;

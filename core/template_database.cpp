@@ -121,6 +121,12 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
   db.running_average_frames = static_cast<int>(Require(root, "running_average_frames", origin));
   db.detrend = static_cast<std::string>(Require(root, "detrend", origin));
   db.extraction = static_cast<std::string>(Require(root, "extraction", origin));
+  if (!root["stripe_signal"].empty())
+    db.stripe_signal = static_cast<std::string>(root["stripe_signal"]);
+  if (!root["reject_weak_rows"].empty())
+    db.reject_weak_rows = static_cast<int>(root["reject_weak_rows"]) != 0;
+  if (!root["weak_row_confidence"].empty())
+    db.weak_row_confidence = static_cast<double>(root["weak_row_confidence"]);
   for (const auto& n : root["colour_features"])
     db.colour_features.push_back(static_cast<std::string>(n));
   db.built_with = static_cast<std::string>(root["built_with"]);
@@ -176,6 +182,9 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
     fs << "running_average_frames" << db.running_average_frames;
     fs << "detrend" << db.detrend;
     fs << "extraction" << db.extraction;
+    fs << "stripe_signal" << db.stripe_signal;
+    fs << "reject_weak_rows" << static_cast<int>(db.reject_weak_rows);
+    fs << "weak_row_confidence" << db.weak_row_confidence;
     fs << "colour_features"
        << "[";
     for (const auto& f : db.colour_features) fs << f;

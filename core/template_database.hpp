@@ -13,6 +13,9 @@
 //   running_average_frames: 20        # K of the running average behind each signature
 //   detrend: "ls"                     # processing.detrend used
 //   extraction: "max"                 # processing.extraction used
+//   stripe_signal: "red"              # processing.stripe_signal used (absent: "red")
+//   reject_weak_rows: 0               # processing.reject_weak_rows used (absent: 0)
+//   weak_row_confidence: 0.2          # processing.weak_row_confidence used
 //   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
 //   built_with: "roughscan templates build ..."  # provenance
 //   seeds: [900001, ...]              # every seed used; evaluation must avoid them
@@ -64,6 +67,11 @@ struct TemplateDatabase {
   int running_average_frames = 20;
   std::string detrend = "ls";
   std::string extraction = "max";
+  // Files written before these were recorded were all built with the red channel and
+  // without weak-row rejection, so those are the defaults when a file lacks the keys.
+  std::string stripe_signal = "red";
+  bool reject_weak_rows = false;
+  double weak_row_confidence = 0.2;
   std::vector<std::string> colour_features;
   std::string built_with;
   std::vector<std::uint64_t> seeds;

@@ -12,7 +12,7 @@ section that feeds it:
                                   against distance; measured and true; true edges (grey
                                   bands) and located edges (dashed)          [boundary]
   figures/stripe_stages.png       Fig. 2: original frame with the stripe window,
-                                  differenced red channel, extracted profile, profile with
+                                  differenced red (or R - G) plane, extracted profile, profile with
                                   the trend removed                          [stages]
   figures/confusion.png           confusion matrix of the settled frames     [classification]
 and always OUT_DIR/report.html: the scores and every figure in figures/.
@@ -118,7 +118,9 @@ def stages_figure(out, report, out_path):
     st = report["stages"]
     d = os.path.join(out, "stages")
     original = mpimg.imread(os.path.join(d, "original.png"))
-    diff = mpimg.imread(os.path.join(d, "difference_red.png"))
+    diff = mpimg.imread(os.path.join(d, "difference.png"))
+    signal = "red channel" if st.get("signal", "red") == "red" else "R - G plane"
+    extraction = st.get("extraction", "max")
     rows = read_csv(os.path.join(d, "profile.csv"))
     x, y, w, h = st["window_px"]
     fig, axes = plt.subplots(2, 2, figsize=(9.0, 7.0))
@@ -132,8 +134,8 @@ def stages_figure(out, report, out_path):
     ax.imshow(diff, cmap="gray", extent=(x - 0.5, x + w - 0.5, y + h - 0.5, y - 0.5))
     cols = [to_float(r["col_px"]) for r in rows]
     rr = [int(r["row"]) for r in rows]
-    ax.plot(cols, rr, ".", color="tab:red", ms=1.5, label="maximum per row")
-    ax.set_title("(b) red channel after frame differencing", fontsize=9)
+    ax.plot(cols, rr, ".", color="tab:red", ms=1.5, label="stripe per row (%s)" % extraction)
+    ax.set_title("(b) %s after frame differencing" % signal, fontsize=9)
     ax.set_xlabel("column [px]")
     ax.set_ylabel("row [px]")
     ax.legend(fontsize=7, loc="lower right")
@@ -246,13 +248,13 @@ def report_html(out, report):
     if "boundary" in report:
         b = report["boundary"]
         parts.append("<h2>Edges at %s</h2><table><tr><th>true edge</th><th>located</th><th>error</th>"
-                     "<th>on the %d-frame curve</th></tr>" % (
-                         fmt(b["scale_m"], 1e3, " mm"), report["roughness"]["running_average_frames"]))
+                     "<th>per-frame ln fit</th></tr>" % (
+                         fmt(b["scale_m"], 1e3, " mm")))
         for i, te in enumerate(b["true_edges_m"]):
             le = b["estimated_edges_m"][i] if i < len(b["estimated_edges_m"]) else None
             parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
                 fmt(te, 1, " m"), fmt(le, 1, " m"), fmt(b["edge_error_m"][i], 100, " cm", 2),
-                fmt(b["averaged_curve"]["edge_error_m"][i], 100, " cm", 2)))
+                fmt(b["per_frame_log_fit"]["edge_error_m"][i], 100, " cm", 2)))
         parts.append("</table><p>within ±%s: <b>%s</b>; rule: %s</p>" % (
             fmt(b["tolerance_m"], 100, " cm"), fmt(b["within_tolerance"]), e(b["rule"])))
     if "survey" in report:

@@ -156,14 +156,23 @@ TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
   s.experiment.edges = 2;
   s.experiment.edge_scale_m = 0.1;
   ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  // A path on frames 40..69, seen through the K = 4 running average the pipeline reports.
   std::vector<FrameScore> frames;
+  std::vector<double> window;
   for (int i = 0; i < 100; ++i) {
     const bool path = i >= 40 && i < 70;
-    frames.push_back(Score(i, path ? "dirt" : "grass", path ? 1e-6 : 1e-5, kNaN));
+    const double v = path ? 1e-6 : 1e-5;
+    window.push_back(v);
+    if (window.size() > 4) window.erase(window.begin());
+    double avg = 0;
+    for (double w : window) avg += w / window.size();
+    frames.push_back(Score(i, path ? "dirt" : "grass", v, avg));
   }
   Json report = Json::object();
   rec.AddToReport(frames, TempDir(), report);
   const Json& b = report["boundary"];
+  // The averaged curve lags by (K - 1) / 2 frames; the rule models the average, so the
+  // edges come out where the class map has them, as does the per-frame log fit.
   ASSERT_EQ(b["true_edges_m"].size(), 2u);
   EXPECT_NEAR(b["true_edges_m"][0].get<double>(), 0.395, 1e-12);
   EXPECT_NEAR(b["true_edges_m"][1].get<double>(), 0.695, 1e-12);
@@ -171,6 +180,8 @@ TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
   EXPECT_NEAR(b["edge_error_m"][1].get<double>(), 0.0, 1e-12);
   EXPECT_TRUE(b["within_tolerance"].get<bool>());
   EXPECT_NEAR(b["segment_std_m"][1].get<double>(), 1e-3, 1e-12);
+  EXPECT_NEAR(b["per_frame_log_fit"]["edge_error_m"][1].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(b["true_curve"]["edge_error_m"][0].get<double>(), 0.0, 1e-12);
 }
 
 std::string RecorderError(const Scenario& s) {
@@ -191,6 +202,15 @@ TEST(ExperimentsTest, RefusesTemplateSeedsOtherScalesAndAnEdgeScaleNotMeasured) 
   s.processing.scales_m = {0.05, 0.2};
   EXPECT_NE(RecorderError(s).find("were built for scales_m [0.05, 0.1] but processing.scales_m is "
                                   "[0.05, 0.2]"),
+            std::string::npos);
+  s = MakeScenario();
+  s.processing.stripe_signal = "red-green";
+  EXPECT_NE(RecorderError(s).find("were built with processing.stripe_signal 'red' but this run has "
+                                  "'red-green'"),
+            std::string::npos);
+  s = MakeScenario();
+  s.processing.reject_weak_rows = true;
+  EXPECT_NE(RecorderError(s).find("processing.reject_weak_rows 'false' but this run has 'true'"),
             std::string::npos);
   s = MakeScenario();
   s.classification.colour = true;

@@ -30,6 +30,9 @@ TemplateDatabase Example() {
   db.running_average_frames = 20;
   db.detrend = "huber";
   db.extraction = "parabola";
+  db.stripe_signal = "red-green";
+  db.reject_weak_rows = true;
+  db.weak_row_confidence = 0.35;
   db.colour_features = {"chroma_r", "chroma_g"};
   db.built_with = "roughscan templates build --seeds 900001-900002";
   db.seeds = {900001, 900002, 18446744073709551615ull};
@@ -71,6 +74,9 @@ TEST(TemplateDatabaseTest, RoundTripsEveryField) {
   EXPECT_EQ(b.running_average_frames, 20);
   EXPECT_EQ(b.detrend, "huber");
   EXPECT_EQ(b.extraction, "parabola");
+  EXPECT_EQ(b.stripe_signal, "red-green");
+  EXPECT_TRUE(b.reject_weak_rows);
+  EXPECT_DOUBLE_EQ(b.weak_row_confidence, 0.35);
   EXPECT_EQ(b.colour_features, a.colour_features);
   EXPECT_EQ(b.built_with, a.built_with);
   EXPECT_EQ(b.seeds, a.seeds);  // 64-bit seeds survive
@@ -143,6 +149,21 @@ TEST(TemplateDatabaseTest, NamesTheFileAndKeyAtFault) {
 
   Write(p, head + "seeds: [\"12x\"]\ntemplates: []\n");
   EXPECT_NE(LoadError(p).find("'seeds' must hold decimal seeds, got '12x'"), std::string::npos);
+}
+
+TEST(TemplateDatabaseTest, FileWithoutStripeSettingsReadsAsThePapersRedChannel) {
+  // Databases written before stripe_signal and weak-row rejection existed were built with
+  // the red channel and no rejection; reading one must say so.
+  const fs::path p = TempDir() / "v1.yaml";
+  Write(p,
+        "%YAML:1.0\n---\nformat: \"roughscan-surface-templates\"\nversion: 1\n"
+        "scales_m: [0.01, 0.1]\nrunning_average_frames: 20\ndetrend: ls\nextraction: max\n"
+        "templates:\n  - { class: dirt, signatures: 3, ln_variance_mean: [1, 2], "
+        "ln_variance_std: [1, 1] }\n");
+  const TemplateDatabase db = LoadTemplateDatabase(p);
+  EXPECT_EQ(db.stripe_signal, "red");
+  EXPECT_FALSE(db.reject_weak_rows);
+  EXPECT_EQ(db.extraction, "max");
 }
 
 TEST(TemplateDatabaseTest, AccumulatorGivesMeanAndSampleSpreadOfLogVariance) {
