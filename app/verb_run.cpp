@@ -20,8 +20,7 @@ namespace {
 // input, exit 2), instead of failing after the last frame: creates it and a probe file.
 // Returns the outermost folder it created (empty when the folder existed already), so that
 // a run refused later, before writing anything, can take the empty folders back.
-std::filesystem::path CheckOutputFolder(const std::filesystem::path& dir,
-                                        const std::string& what) {
+std::filesystem::path CheckOutputFolder(const std::filesystem::path& dir, const std::string& what) {
   std::error_code ec;
   std::filesystem::path created;
   for (std::filesystem::path p = dir; !p.empty(); p = p.parent_path()) {
@@ -98,8 +97,8 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       options.progress = !args->quiet;
       options.summary = args->quiet ? nullptr : stdout;
       // The navigation loop (issue 6) when the scenario enables it, else the plain run.
-      // Input refused (or any failure) once the run is set up (a corrupt heightmap or calibration, a
-      // terrain too large, a missing recording) leaves no empty output folder behind.
+      // Input refused (or any failure) once the run is set up (a corrupt heightmap or calibration,
+      // a terrain too large, a missing recording) leaves no empty output folder behind.
       try {
         if (scenario.navigation.enabled)
           RunNavigation(scenario, options);

@@ -168,8 +168,13 @@ MotionEstimate MotionEstimator::Estimate(const cv::Mat& previous, const cv::Mat&
   const double s0 = sad_at(best_du, best_dv);
   const double su_m = sad_at(best_du - 1, best_dv), su_p = sad_at(best_du + 1, best_dv);
   const double sv_m = sad_at(best_du, best_dv - 1), sv_p = sad_at(best_du, best_dv + 1);
-  est.du_px = best_du + (std::isfinite(su_m) && std::isfinite(su_p) ? VFit(su_m, s0, su_p) : 0.0);
-  est.dv_px = best_dv + (std::isfinite(sv_m) && std::isfinite(sv_p) ? VFit(sv_m, s0, sv_p) : 0.0);
+  // A zero SAD is an exact integer match (identical texture): no sub-pixel offset, which
+  // the V fit would otherwise read from the texture's asymmetry.
+  const bool exact = s0 == 0.0;
+  est.du_px =
+      best_du + (!exact && std::isfinite(su_m) && std::isfinite(su_p) ? VFit(su_m, s0, su_p) : 0.0);
+  est.dv_px =
+      best_dv + (!exact && std::isfinite(sv_m) && std::isfinite(sv_p) ? VFit(sv_m, s0, sv_p) : 0.0);
   est.sad_per_px = s0 / static_cast<double>(patch_.area());
   est.ok = true;
   return est;

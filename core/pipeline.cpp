@@ -27,6 +27,28 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kMinFps = 10.0;
 constexpr int kSearchMarginPx = 2;  // extra search for jitter and rounding
 constexpr int kMinPatchCells = 12;  // smallest texture patch side
+// Exposure guard: a frame whose red channel stays below kDarkRedDn everywhere in the
+// stripe region (lens cap, night, exposure far too short), or is saturated on more than
+// kSaturatedFraction of that region (exposure far too long, sun glare), carries no stripe
+// that differencing could find; it is no measurement and does not serve as the previous
+// frame of the next difference.
+constexpr int kDarkRedDn = 8;
+constexpr double kSaturatedFraction = 0.5;
+
+bool ExposureUsable(const cv::Mat& bgr, const cv::Rect& region) {
+  int max_red = 0;
+  std::size_t saturated = 0;
+  for (int r = region.y; r < region.y + region.height; ++r) {
+    const std::uint8_t* px = bgr.ptr<std::uint8_t>(r) + 3 * region.x;
+    for (int c = 0; c < region.width; ++c) {
+      const int red = px[3 * c + 2];
+      max_red = std::max(max_red, red);
+      saturated += red == 255;
+    }
+  }
+  return max_red >= kDarkRedDn &&
+         static_cast<double>(saturated) <= kSaturatedFraction * region.area();
+}
 
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) {
@@ -269,6 +291,11 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     return res;
   }
   const auto t0 = Clock::now();
+  if (!ExposureUsable(frame.bgr, m.red_region)) {
+    m.have_previous = false;
+    m.average.Mean(res.average_variance_m2);
+    return res;
+  }
   const int cur = m.cur, prev = 1 - m.cur;
   if (m.red_minus_green)
     ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur]);

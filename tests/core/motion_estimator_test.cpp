@@ -35,6 +35,22 @@ TEST(MotionEstimatorTest, RecoversIntegerAndSubPixelShifts) {
   EXPECT_GE(est.levels(), 1);
 }
 
+TEST(MotionEstimatorTest, ExactIntegerMatchHasNoSubPixelOffset) {
+  // A texture shifted by whole pixels matches with SAD 0; the offset must then be exactly
+  // the integer shift (the V fit would read a spurious fraction from the texture's
+  // asymmetry, and still ground would look like motion).
+  const cv::Size size(120, 80);
+  const cv::Mat current = Texture(size, 0, 0);
+  MotionEstimator est(size, cv::Rect(40, 24, 32, 32), 30, 8);
+  for (auto [du, dv] : {std::pair{0, 0}, {4, -1}, {-9, 2}}) {
+    const MotionEstimate e = est.Estimate(Texture(size, du, dv), current);
+    ASSERT_TRUE(e.ok);
+    EXPECT_EQ(e.du_px, du);
+    EXPECT_EQ(e.dv_px, dv);
+    EXPECT_EQ(e.sad_per_px, 0.0);
+  }
+}
+
 TEST(MotionEstimatorTest, RejectsBadGeometryAndImages) {
   EXPECT_THROW(MotionEstimator(cv::Size(50, 50), cv::Rect(40, 40, 20, 20), 5, 5),
                std::invalid_argument);
