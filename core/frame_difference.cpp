@@ -1,6 +1,7 @@
 #include "core/frame_difference.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -51,41 +52,66 @@ inline std::int32_t ToFixed(double v) {
 
 }  // namespace
 
-void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane) {
+namespace {
+
+// One plane of a BGR rectangle: `value(b, g, r)` per pixel, on vectors of sixteen and on
+// scalars alike, with the red channel's exposure when asked.
+template <class VectorOp, class ScalarOp>
+void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedExposure* exposure,
+                  VectorOp vector_op, ScalarOp scalar_op) {
+  int max_red = 0;
+  long long saturated = 0;
   for (int r = rect.y; r < rect.y + rect.height; ++r) {
     const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
     int c = 0;
 #if CV_SIMD128
     // Sixteen pixels at a time: split the interleaved B, G, R bytes.
+    cv::v_uint8x16 red_max = cv::v_setzero_u8();
+    const cv::v_uint8x16 full = cv::v_setall_u8(255);
     for (; c + 16 <= rect.width; c += 16) {
       cv::v_uint8x16 b, g, red;
       cv::v_load_deinterleave(src + 3 * c, b, g, red);
-      cv::v_store(dst + c, channel == 0 ? b : channel == 1 ? g : red);
+      cv::v_store(dst + c, vector_op(b, g, red));
+      if (exposure) {
+        red_max = cv::v_max(red_max, red);
+        saturated += std::popcount(static_cast<unsigned>(cv::v_signmask(red == full)));
+      }
     }
-#endif
-    for (; c < rect.width; ++c) dst[c] = src[3 * c + channel];
-  }
-}
-
-void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane) {
-  for (int r = rect.y; r < rect.y + rect.height; ++r) {
-    const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
-    std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
-    int c = 0;
-#if CV_SIMD128
-    // Sixteen pixels at a time; unsigned 8-bit subtraction saturates at 0.
-    for (; c + 16 <= rect.width; c += 16) {
-      cv::v_uint8x16 b, g, red;
-      cv::v_load_deinterleave(src + 3 * c, b, g, red);
-      cv::v_store(dst + c, red - g);
-    }
+    if (exposure) max_red = std::max(max_red, static_cast<int>(cv::v_reduce_max(red_max)));
 #endif
     for (; c < rect.width; ++c) {
-      const int d = src[3 * c + 2] - src[3 * c + 1];
-      dst[c] = static_cast<std::uint8_t>(d > 0 ? d : 0);
+      const std::uint8_t* p = src + 3 * c;
+      dst[c] = scalar_op(p[0], p[1], p[2]);
+      max_red = std::max(max_red, static_cast<int>(p[2]));
+      saturated += p[2] == 255;
     }
   }
+  if (exposure) *exposure = RedExposure{max_red, saturated};
+}
+
+}  // namespace
+
+void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane,
+                    RedExposure* exposure) {
+  ExtractPlane(
+      bgr, rect, plane, exposure,
+      [channel](const auto& b, const auto& g, const auto& r) {
+        return channel == 0 ? b : channel == 1 ? g : r;
+      },
+      [channel](std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+        return channel == 0 ? b : channel == 1 ? g : r;
+      });
+}
+
+void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane,
+                          RedExposure* exposure) {
+  // Unsigned 8-bit vector subtraction saturates at 0.
+  ExtractPlane(
+      bgr, rect, plane, exposure, [](const auto&, const auto& g, const auto& r) { return r - g; },
+      [](std::uint8_t, std::uint8_t g, std::uint8_t r) {
+        return static_cast<std::uint8_t>(r > g ? r - g : 0);
+      });
 }
 
 namespace {

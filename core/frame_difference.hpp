@@ -27,12 +27,21 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
 void RedDifferenceScalar(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
                          const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
 
+// The red channel's exposure over a rectangle, gathered while a plane is extracted: its
+// brightest red value and how many red values are saturated (255).
+struct RedExposure {
+  int max_red = 0;
+  long long saturated = 0;
+};
+
 // Copies channel `channel` (0 blue, 1 green, 2 red) of a BGR image inside `rect` into
 // `plane` at the same position (`plane`: CV_8UC1 of the image size; pixels outside `rect`
-// are left as they are).
-void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane);
+// are left as they are). With `exposure`, also measures the red channel inside `rect`.
+void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane,
+                    RedExposure* exposure = nullptr);
 
 // The chroma plane max(0, R - G) of a BGR image inside `rect`, written like ExtractChannel.
-void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane);
+void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane,
+                          RedExposure* exposure = nullptr);
 
 }  // namespace roughscan::core

@@ -35,19 +35,9 @@ constexpr int kMinPatchCells = 12;  // smallest texture patch side
 constexpr int kDarkRedDn = 8;
 constexpr double kSaturatedFraction = 0.5;
 
-bool ExposureUsable(const cv::Mat& bgr, const cv::Rect& region) {
-  int max_red = 0;
-  std::size_t saturated = 0;
-  for (int r = region.y; r < region.y + region.height; ++r) {
-    const std::uint8_t* px = bgr.ptr<std::uint8_t>(r) + 3 * region.x;
-    for (int c = 0; c < region.width; ++c) {
-      const int red = px[3 * c + 2];
-      max_red = std::max(max_red, red);
-      saturated += red == 255;
-    }
-  }
-  return max_red >= kDarkRedDn &&
-         static_cast<double>(saturated) <= kSaturatedFraction * region.area();
+bool ExposureUsable(const RedExposure& exposure, const cv::Rect& region) {
+  return exposure.max_red >= kDarkRedDn &&
+         static_cast<double>(exposure.saturated) <= kSaturatedFraction * region.area();
 }
 
 using Clock = std::chrono::steady_clock;
@@ -291,16 +281,19 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     return res;
   }
   const auto t0 = Clock::now();
-  if (!ExposureUsable(frame.bgr, m.red_region)) {
+  // The plane to difference, with the red exposure of the region measured on the way
+  // (the slot is overwritten by the next frame when this one is unusable).
+  const int cur = m.cur, prev = 1 - m.cur;
+  RedExposure exposure;
+  if (m.red_minus_green)
+    ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur], &exposure);
+  else
+    ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur], &exposure);
+  if (!ExposureUsable(exposure, m.red_region)) {
     m.have_previous = false;
     m.average.Mean(res.average_variance_m2);
     return res;
   }
-  const int cur = m.cur, prev = 1 - m.cur;
-  if (m.red_minus_green)
-    ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur]);
-  else
-    ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur]);
   m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);  // green: the laser barely shows in it
   if (!m.have_previous) {
     m.have_previous = true;

@@ -175,16 +175,37 @@ TEST(FrameDifferenceTest, ChannelAndChromaPlanesMatchOpenCv) {
   const cv::Rect rect(3, 2, 61, 30);
   cv::Mat split[3];
   cv::split(bgr, split);
+  // The red exposure: brightest red and saturated count inside the rectangle, with a
+  // saturated block planted inside and one outside it.
+  bgr(cv::Rect(10, 10, 20, 3)).setTo(cv::Scalar(0, 0, 255));
+  bgr(cv::Rect(65, 33, 5, 3)).setTo(cv::Scalar(0, 0, 255));
+  cv::split(bgr, split);
+  double max_red = 0;
+  cv::minMaxLoc(split[2](rect), nullptr, &max_red);
+  const cv::Mat saturated = split[2](rect) == 255;
   for (int channel = 0; channel < 3; ++channel) {
     cv::Mat plane = cv::Mat::zeros(bgr.size(), CV_8UC1);
-    ExtractChannel(bgr, channel, rect, plane);
+    RedExposure exposure;
+    ExtractChannel(bgr, channel, rect, plane, &exposure);
     EXPECT_EQ(cv::norm(plane(rect), split[channel](rect), cv::NORM_INF), 0.0) << channel;
     EXPECT_EQ(cv::countNonZero(plane) - cv::countNonZero(plane(rect)), 0);
+    EXPECT_EQ(exposure.max_red, static_cast<int>(max_red));
+    EXPECT_EQ(exposure.saturated, cv::countNonZero(saturated));
   }
   cv::Mat chroma = cv::Mat::zeros(bgr.size(), CV_8UC1), truth;
-  ExtractRedMinusGreen(bgr, rect, chroma);
+  RedExposure exposure;
+  ExtractRedMinusGreen(bgr, rect, chroma, &exposure);
   cv::subtract(split[2], split[1], truth);
   EXPECT_EQ(cv::norm(chroma(rect), truth(rect), cv::NORM_INF), 0.0);
+  EXPECT_EQ(exposure.saturated, cv::countNonZero(saturated));
+  EXPECT_GE(exposure.saturated, 60);
+  // A dark frame: nothing saturated, the brightest red is the one bright pixel.
+  cv::Mat dark(16, 40, CV_8UC3, cv::Scalar(3, 3, 3));
+  dark.at<cv::Vec3b>(7, 33) = cv::Vec3b(0, 0, 6);
+  cv::Mat plane = cv::Mat::zeros(dark.size(), CV_8UC1);
+  ExtractChannel(dark, 2, cv::Rect(0, 0, 40, 16), plane, &exposure);
+  EXPECT_EQ(exposure.max_red, 6);
+  EXPECT_EQ(exposure.saturated, 0);
 }
 
 }  // namespace
