@@ -90,4 +90,10 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
                    "' is not available in this build (available: sim, hw, replay:DIR)");
 }
 
+core::Calibration PipelineCalibration(const Scenario& scenario, const Backend& backend,
+                                      const core::Calibration& scenario_calibration) {
+  if (!scenario.sensor.calibration.empty() || !backend.head) return scenario_calibration;
+  return backend.head->calibration();
+}
+
 }  // namespace roughscan::app

@@ -31,4 +31,12 @@ core::Calibration CalibrationFor(const Scenario& scenario);
 // not provide or bad input files, std::runtime_error when building it fails.
 Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration);
 
+// The geometry the pipeline triangulates with once the backend exists: the scenario's
+// `sensor.calibration` file when it names one (re-processing a recording with a newer
+// calibration), otherwise the head's own (a replay's recorded calibration, the hardware
+// head's, the simulator's), so that a recording made with another head is measured with
+// that head's geometry and not with the scenario's default one.
+core::Calibration PipelineCalibration(const Scenario& scenario, const Backend& backend,
+                                      const core::Calibration& scenario_calibration);
+
 }  // namespace roughscan::app

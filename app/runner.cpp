@@ -127,8 +127,9 @@ std::string MakeFigures(const fs::path& out_dir) {
 }
 
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
-  const core::Calibration calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, calibration);
+  Backend backend = MakeBackend(scenario, CalibrationFor(scenario));
+  const core::Calibration calibration =
+      PipelineCalibration(scenario, backend, CalibrationFor(scenario));
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
 
   core::RoughnessPipeline pipeline(calibration, scenario.processing);

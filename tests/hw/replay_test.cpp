@@ -70,6 +70,37 @@ TEST(ReplayTest, ReplayOfASimulatorRecordingGivesTheLiveRoughness) {
   fs::remove_all(tmp);
 }
 
+TEST(ReplayTest, ReplayTriangulatesWithTheRecordedHeadNotTheScenarioDefault) {
+  // Recorded with a 420 px lens; replayed by a scenario that leaves the focal length at its
+  // default (450 px). The recording's own calibration must set the geometry, so the replay
+  // still equals the live run; with the scenario's default head it would not.
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_head_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::vector<app::ScenarioOverride> live_set = Small("");
+  live_set.push_back({"sensor.camera.focal_px", "420", "test"});
+  const app::Scenario live_scenario = app::LoadScenario(scenario, live_set);
+  const app::RunOutcome live = RunQuiet(live_scenario, tmp / "live");
+  ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 6);
+  const app::Scenario replay_scenario =
+      app::LoadScenario(scenario, Small("replay:" + (tmp / "rec").string()));
+  ASSERT_EQ(replay_scenario.sensor.camera.focal_px, 450.0);
+  const app::RunOutcome replay = RunQuiet(replay_scenario, tmp / "replay");
+  const auto& est_live = live.report["roughness"]["estimated_std_m"];
+  const auto& est_replay = replay.report["roughness"]["estimated_std_m"];
+  ASSERT_EQ(est_replay.size(), est_live.size());
+  int finite = 0;
+  for (std::size_t k = 0; k < est_live.size(); ++k) {
+    ASSERT_EQ(est_live[k].is_number(), est_replay[k].is_number()) << "scale " << k;
+    if (!est_live[k].is_number()) continue;
+    EXPECT_EQ(est_live[k].get<double>(), est_replay[k].get<double>()) << "scale " << k;
+    ++finite;
+  }
+  EXPECT_GT(finite, 0);
+  fs::remove_all(tmp);
+}
+
 TEST(ReplayTest, MissingRecordingIsBadInput) {
   const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
   const app::Scenario s = app::LoadScenario(scenario, Small("replay:/nonexistent/rec"));
