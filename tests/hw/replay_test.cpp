@@ -38,12 +38,18 @@ app::RunOutcome RunQuiet(const app::Scenario& s, const fs::path& out) {
   return app::RunScenario(s, o);
 }
 
-TEST(ReplayTest, ReplayOfASimulatorRecordingGivesTheLiveRoughness) {
+// Runs the live scenario (quickstart with `live_extra` on top), records it, replays the
+// recording with the plain quickstart scenario, and expects the same roughness at every
+// scale: bit-identical frames and metadata give the same numbers, not merely close ones.
+void ExpectReplayEqualsLive(const std::string& tag,
+                            const std::vector<app::ScenarioOverride>& live_extra) {
   const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
   const fs::path tmp =
-      fs::temp_directory_path() / ("roughscan_replay_" + std::to_string(::getpid()));
+      fs::temp_directory_path() / ("roughscan_replay_" + tag + std::to_string(::getpid()));
   fs::remove_all(tmp);
-  const app::Scenario live_scenario = app::LoadScenario(scenario, Small(""));
+  std::vector<app::ScenarioOverride> live_set = Small("");
+  live_set.insert(live_set.end(), live_extra.begin(), live_extra.end());
+  const app::Scenario live_scenario = app::LoadScenario(scenario, live_set);
   const app::RunOutcome live = RunQuiet(live_scenario, tmp / "live");
   ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 6);
   const app::Scenario replay_scenario =
@@ -58,47 +64,26 @@ TEST(ReplayTest, ReplayOfASimulatorRecordingGivesTheLiveRoughness) {
   for (std::size_t k = 0; k < est_live.size(); ++k) {
     ASSERT_EQ(est_live[k].is_number(), est_replay[k].is_number()) << "scale " << k;
     if (!est_live[k].is_number()) continue;
-    // Bit-identical frames and metadata: the same numbers, not merely close ones.
     EXPECT_EQ(est_live[k].get<double>(), est_replay[k].get<double>()) << "scale " << k;
     ++finite;
   }
   EXPECT_GT(finite, 0);
-  std::printf("replay vs live: %d scales compared; 100 mm scale: live %.9g m, replay %.9g m\n",
-              finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
+  std::printf("replay vs live (%s): %d scales compared; 100 mm scale: live %.9g m, replay %.9g m\n",
+              tag.c_str(), finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
               est_replay[5].is_number() ? est_replay[5].get<double>() : NAN);
   EXPECT_EQ(replay.report["frames"], live.report["frames"]);
   fs::remove_all(tmp);
+}
+
+TEST(ReplayTest, ReplayOfASimulatorRecordingGivesTheLiveRoughness) {
+  ExpectReplayEqualsLive("same_", {});
 }
 
 TEST(ReplayTest, ReplayTriangulatesWithTheRecordedHeadNotTheScenarioDefault) {
   // Recorded with a 420 px lens; replayed by a scenario that leaves the focal length at its
   // default (450 px). The recording's own calibration must set the geometry, so the replay
   // still equals the live run; with the scenario's default head it would not.
-  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
-  const fs::path tmp =
-      fs::temp_directory_path() / ("roughscan_replay_head_" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  std::vector<app::ScenarioOverride> live_set = Small("");
-  live_set.push_back({"sensor.camera.focal_px", "420", "test"});
-  const app::Scenario live_scenario = app::LoadScenario(scenario, live_set);
-  const app::RunOutcome live = RunQuiet(live_scenario, tmp / "live");
-  ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 6);
-  const app::Scenario replay_scenario =
-      app::LoadScenario(scenario, Small("replay:" + (tmp / "rec").string()));
-  ASSERT_EQ(replay_scenario.sensor.camera.focal_px, 450.0);
-  const app::RunOutcome replay = RunQuiet(replay_scenario, tmp / "replay");
-  const auto& est_live = live.report["roughness"]["estimated_std_m"];
-  const auto& est_replay = replay.report["roughness"]["estimated_std_m"];
-  ASSERT_EQ(est_replay.size(), est_live.size());
-  int finite = 0;
-  for (std::size_t k = 0; k < est_live.size(); ++k) {
-    ASSERT_EQ(est_live[k].is_number(), est_replay[k].is_number()) << "scale " << k;
-    if (!est_live[k].is_number()) continue;
-    EXPECT_EQ(est_live[k].get<double>(), est_replay[k].get<double>()) << "scale " << k;
-    ++finite;
-  }
-  EXPECT_GT(finite, 0);
-  fs::remove_all(tmp);
+  ExpectReplayEqualsLive("head_", {{"sensor.camera.focal_px", "420", "test"}});
 }
 
 TEST(ReplayTest, MissingRecordingIsBadInput) {
