@@ -37,14 +37,20 @@ platform:
 processing:
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
-  extraction: max
+  # Beyond the paper (docs/experiments.md, "Measurement settings"): the frame difference
+  # on the red-minus-green plane and a Gaussian sub-pixel stripe centre; rows are kept
+  # (rejecting weak rows leaves grass without a measurement). The paper's red channel and
+  # maximum: --set processing.stripe_signal=red --set processing.extraction=max
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: false
   running_average_frames: 20
 
 classification:
   enabled: true
   templates: ../assets/templates/surfaces.yaml
   distance: gaussian
-  colour: false
+  colour: true           # roughness + colour (the report gives roughness alone beside it)
 
 experiment:
   edges: 2

@@ -1,9 +1,10 @@
 # The paper's Fig. 2: the stages of elevation-profile extraction on one frame
 # (figures/stripe_stages.png): (a) the captured frame with the stripe search window,
-# (b) the red channel after two-frame differencing (previous frame moved by the measured
-# ground motion), (c) the extracted elevation profile, (d) the profile with the
-# least-squares trend over the whole width removed; (c) and (d) beside the simulator's
-# true profile. A short run on gravel, frame 10 kept.
+# (b) the differenced plane (red minus green here; the paper's red channel with the --set
+# line below), the previous frame moved by the measured ground motion, (c) the extracted
+# elevation profile, (d) the profile with the least-squares trend over the whole width
+# removed; (c) and (d) beside the simulator's true profile. A short run on gravel, frame
+# 10 kept.
 #
 #   roughscan run scenarios/stripe_stages.yaml
 name: stripe_stages
@@ -32,6 +33,12 @@ platform:
   follow_terrain: false
 
 processing:
+  # Beyond the paper, as in the other experiments (docs/experiments.md, "Measurement
+  # settings"): difference of the red-minus-green plane, Gaussian stripe centre. The
+  # paper's stages: --set processing.stripe_signal=red --set processing.extraction=max
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: false
   running_average_frames: 20
 
 experiment:

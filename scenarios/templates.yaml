@@ -2,9 +2,15 @@
 # class and template seed, on a terrain of that class alone (the build replaces
 # terrain.base.type, clears terrain.regions and sets the seed). Everything else is what
 # the evaluation scenarios use (surface_survey.yaml, dirt_path_crossing.yaml): the paper's
-# head, shade, 0.1 m/s, 8 scales, least squares, maximum per row, 20-frame average.
+# head, shade, 0.1 m/s, 8 scales, least squares, 20-frame average, and the experiments'
+# stripe processing (red-minus-green difference, Gaussian centre, all rows kept).
 #
 #   roughscan templates build scenarios/templates.yaml --out assets/templates/surfaces.yaml
+#
+# The database for the paper's processing (red channel, maximum per row):
+#   roughscan templates build scenarios/templates.yaml \
+#     --out assets/templates/surfaces_paper.yaml \
+#     --set processing.stripe_signal=red --set processing.extraction=max
 #
 # Template seeds: 900001-900004 (the default of --seeds). Evaluation seeds are below
 # 900000; `roughscan run` refuses to classify on a seed the database lists.
@@ -36,5 +42,11 @@ platform:
 processing:
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
-  extraction: max
+  # Beyond the paper (docs/experiments.md, "Measurement settings"): the frame difference
+  # on the red-minus-green plane and a Gaussian sub-pixel stripe centre; rows are kept
+  # (rejecting weak rows leaves grass without a measurement). The paper's red channel and
+  # maximum: --set processing.stripe_signal=red --set processing.extraction=max
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: false
   running_average_frames: 20
