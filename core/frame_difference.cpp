@@ -1,7 +1,6 @@
 #include "core/frame_difference.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -67,18 +66,34 @@ void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedE
     int c = 0;
 #if CV_SIMD128
     // Sixteen pixels at a time: split the interleaved B, G, R bytes.
-    cv::v_uint8x16 red_max = cv::v_setzero_u8();
+    // Saturated lanes are counted per lane (the all-ones mask is -1) and flushed before a
+    // lane count can wrap.
+    cv::v_uint8x16 red_max = cv::v_setzero_u8(), lane_count = cv::v_setzero_u8();
     const cv::v_uint8x16 full = cv::v_setall_u8(255);
+    const auto flush = [&] {
+      cv::v_uint16x8 lo, hi;
+      cv::v_expand(lane_count, lo, hi);
+      saturated += cv::v_reduce_sum(lo + hi);
+      lane_count = cv::v_setzero_u8();
+    };
+    int blocks = 0;
     for (; c + 16 <= rect.width; c += 16) {
       cv::v_uint8x16 b, g, red;
       cv::v_load_deinterleave(src + 3 * c, b, g, red);
       cv::v_store(dst + c, vector_op(b, g, red));
       if (exposure) {
         red_max = cv::v_max(red_max, red);
-        saturated += std::popcount(static_cast<unsigned>(cv::v_signmask(red == full)));
+        lane_count = cv::v_sub_wrap(lane_count, red == full);
+        if (++blocks == 255) {
+          flush();
+          blocks = 0;
+        }
       }
     }
-    if (exposure) max_red = std::max(max_red, static_cast<int>(cv::v_reduce_max(red_max)));
+    if (exposure) {
+      flush();
+      max_red = std::max(max_red, static_cast<int>(cv::v_reduce_max(red_max)));
+    }
 #endif
     for (; c < rect.width; ++c) {
       const std::uint8_t* p = src + 3 * c;

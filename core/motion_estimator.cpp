@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/core/hal/intrin.hpp>
+
 namespace roughscan::core {
 
 namespace {
@@ -16,14 +18,20 @@ constexpr int kMinCoarsePatch = 12;  // smallest patch side on the coarsest leve
 constexpr int kCoarseRange = 10;     // search half-range the coarsest level should need
 constexpr int kCandidates = 3;       // coarse minima refined to full resolution
 
-// Sum of absolute differences of `a` (patch) against `b` at offset (ox, oy).
+// Sum of absolute differences of `a` (patch) against `b` at offset (ox, oy); sixteen
+// pixels at a time where the row allows (psadbw on x86, its NEON counterpart on ARM).
 std::uint32_t Sad(const cv::Mat& a, const cv::Mat& b, int ox, int oy) {
   std::uint32_t s = 0;
   for (int r = 0; r < a.rows; ++r) {
     const std::uint8_t* pa = a.ptr<std::uint8_t>(r);
     const std::uint8_t* pb = b.ptr<std::uint8_t>(r + oy) + ox;
     std::uint32_t row = 0;
-    for (int c = 0; c < a.cols; ++c) row += static_cast<std::uint32_t>(std::abs(pa[c] - pb[c]));
+    int c = 0;
+#if CV_SIMD128
+    for (; c + 16 <= a.cols; c += 16)
+      row += cv::v_reduce_sad(cv::v_load(pa + c), cv::v_load(pb + c));
+#endif
+    for (; c < a.cols; ++c) row += static_cast<std::uint32_t>(std::abs(pa[c] - pb[c]));
     s += row;
   }
   return s;
