@@ -3,8 +3,10 @@
 # origin, start_x_m 0.2: the strip spans x 0.97 .. 1.27 m). Plotted: std at the 100 mm
 # scale, 20-frame running average, against distance, measured and true, with the true
 # path edges (figures/edge_crossing.png). Scored: the two edges located by the
-# change-point rule of core/change_point.hpp against the class map's edges
-# (boundary.edge_error_m; they must lie within +-5 cm).
+# change-point rule (a two-edge step seen through the 20-frame running average, fitted by
+# least squares to the measured 20-frame curve at 100 mm; core/change_point.hpp,
+# docs/experiments.md) against the class map's edges (boundary.edge_error_m; they must
+# lie within +-5 cm).
 #
 #   roughscan run scenarios/dirt_path_crossing.yaml
 name: dirt_path_crossing
@@ -40,7 +42,10 @@ processing:
   # Beyond the paper (docs/experiments.md, "Measurement settings"): the frame difference
   # on the red-minus-green plane and a Gaussian sub-pixel stripe centre; rows are kept
   # (rejecting weak rows leaves grass without a measurement). The paper's red channel and
-  # maximum: --set processing.stripe_signal=red --set processing.extraction=max
+  # maximum, with the templates built for them (paths in --set are relative to the
+  # working directory; run from the repository root):
+  #   --set processing.stripe_signal=red --set processing.extraction=max
+  #   --set classification.templates=assets/templates/surfaces_paper.yaml
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false

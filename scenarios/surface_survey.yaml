@@ -1,7 +1,9 @@
 # The paper's Fig. 3: multiscale std of seven surfaces, each averaged over 240 frames,
 # measured and true on one log-log plot (figures/surface_survey.png), plus surface
 # classification of every frame's 20-frame running average against the template database
-# (assets/templates/surfaces.yaml, built on seeds 900001-900004; this run is seed 1).
+# (assets/templates/surfaces.yaml, built on seeds 900001-900004; this run is seed 1) on
+# roughness + colour; the report gives the roughness-alone accuracy beside it
+# (classification.alternative).
 #
 # One run drives over seven strips, 2.4 m each (240 frames at 0.1 m/s and 10 fps): the
 # laser plane sits 0.27 m ahead of the robot origin, so with start_x_m 0.2 strip i covers
@@ -46,7 +48,10 @@ processing:
   # Beyond the paper (docs/experiments.md, "Measurement settings"): the frame difference
   # on the red-minus-green plane and a Gaussian sub-pixel stripe centre; rows are kept
   # (rejecting weak rows leaves grass without a measurement). The paper's red channel and
-  # maximum: --set processing.stripe_signal=red --set processing.extraction=max
+  # maximum, with the templates built for them (paths in --set are relative to the
+  # working directory; run from the repository root):
+  #   --set processing.stripe_signal=red --set processing.extraction=max
+  #   --set classification.templates=assets/templates/surfaces_paper.yaml
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false
