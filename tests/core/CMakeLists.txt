@@ -20,3 +20,7 @@ roughscan_add_test(ground_motion_test SOURCES ground_motion_test.cpp LIBS roughs
 roughscan_add_test(frame_difference_test SOURCES frame_difference_test.cpp LIBS roughscan_core)
 roughscan_add_test(running_average_test SOURCES running_average_test.cpp LIBS roughscan_core)
 roughscan_add_test(pipeline_alloc_test SOURCES pipeline_alloc_test.cpp LIBS roughscan_core)
+# The core against the simulator's truth (run-averaged roughness on dirt, gravel, rough paper).
+if(ROUGHSCAN_WITH_SIM)
+  roughscan_add_test(pipeline_sim_test SOURCES pipeline_sim_test.cpp LIBS roughscan_core roughscan_sim)
+endif()
