@@ -16,5 +16,5 @@ roughscan_add_benchmark(csc_benchmark SOURCES csc_benchmark.cpp LIBS roughscan_c
 roughscan_add_benchmark(survey_benchmark SOURCES survey_benchmark.cpp
   LIBS roughscan_core roughscan_sim opencv_ximgproc)
 roughscan_add_benchmark(pipeline_benchmark SOURCES pipeline_benchmark.cpp LIBS roughscan_core)
-roughscan_add_benchmark(render_benchmark SOURCES render_benchmark.cpp LIBS roughscan_sim)
+roughscan_add_benchmark(render_benchmark SOURCES render_benchmark.cpp LIBS roughscan_sim TBB::tbb)
 roughscan_add_benchmark(terrain_benchmark SOURCES terrain_benchmark.cpp LIBS roughscan_sim)

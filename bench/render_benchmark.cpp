@@ -1,10 +1,13 @@
 // Renderer budget (DESIGN.md §8): a 320 x 240 frame with the laser, sun and sun shadows
 // on this 2-core machine >= 100 frames/s; with 4 motion-blur samples >= 25 frames/s.
-// Reported per wall-clock second (UseRealTime), plus the process CPU time per frame
-// (all threads), which tells a loaded machine from a slow renderer.
+// Arguments: motion-blur samples, render threads (tbb::global_control; the image does
+// not depend on it). Reported per wall-clock second (UseRealTime), plus the process CPU
+// time per frame (all threads), which tells a loaded machine from a slow renderer: with
+// one thread it is what the frame costs on an idle core.
 #include <ctime>
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include "sim/simulator.hpp"
 
@@ -12,6 +15,8 @@ namespace roughscan::sim {
 namespace {
 
 void BM_RenderFrame(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(1));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   SimConfig c;
   c.terrain.base.type = "dirt";
   c.terrain.size_m = {3.0, 1.0};
@@ -34,9 +39,22 @@ void BM_RenderFrame(benchmark::State& state) {
   state.counters["fps"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["cpu_ms_per_frame"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+  state.counters["threads"] = threads;
 }
-BENCHMARK(BM_RenderFrame)->Arg(1)->Iterations(300)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderFrame)->Arg(4)->Iterations(100)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)
+    ->ArgNames({"blur", "threads"})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Iterations(300)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)
+    ->ArgNames({"blur", "threads"})
+    ->Args({4, 1})
+    ->Args({4, 2})
+    ->Iterations(100)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace roughscan::sim

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <opencv2/imgproc.hpp>
 
 #include "sim/random_streams.hpp"
@@ -113,13 +115,32 @@ CameraModel::CameraModel(const CameraConfig& config, double laser_wavelength_nm)
 
 void CameraModel::SetWhiteBalance(double sun_w_m2, double sky_w_m2) {
   white_balance_ = {1.0, 1.0, 1.0};
-  if (!config_.white_balance) return;
+  metered_ = {true, true, true};
+  // Electron rate of each channel for a white (albedo 1) surface under this light.
   std::array<double, 3> grey{};
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 3; ++k)
       grey[c] += sun_w_m2 * rates_.sun[c][k] + sky_w_m2 * rates_.sky[c][k];
-  if (grey[0] <= 0 || grey[1] <= 0 || grey[2] <= 0) return;
-  for (int c = 0; c < 3; ++c) white_balance_[c] = grey[1] / grey[c];
+  const double strongest = std::max({grey[0], grey[1], grey[2]});
+  if (strongest <= 0) return;  // no light: nothing to balance or to leave out
+  for (int c = 0; c < 3; ++c) metered_[c] = grey[c] >= kDarkChannelFraction * strongest;
+  if (!config_.white_balance) return;
+  // Reference: green when it carries an image, else the strongest channel.
+  const int ref =
+      metered_[1] ? 1 : static_cast<int>(std::max_element(grey.begin(), grey.end()) - grey.begin());
+  for (int c = 0; c < 3; ++c)
+    if (metered_[c])
+      white_balance_[c] =
+          std::clamp(grey[ref] / grey[c], 1.0 / kMaxWhiteBalanceGain, kMaxWhiteBalanceGain);
+}
+
+double CameraModel::MeteredMeanDn(const cv::Mat& bgr) const {
+  const cv::Scalar mean = cv::mean(bgr);  // B, G, R
+  double sum = 0.0;
+  int n = 0;
+  for (int c = 0; c < 3; ++c)
+    if (metered_[c]) sum += mean[2 - c], ++n;
+  return n > 0 ? sum / n : 0.0;
 }
 
 void CameraModel::Expose(const std::vector<float>& rate, int width, int height, double exposure_s,
@@ -142,8 +163,8 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
   };
   if (!config_.bayer) {
     bgr.create(height, width, CV_8UC3);
-    cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-      for (int v = rows.start; v < rows.end; ++v) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
+      for (int v = rows.begin(); v < rows.end(); ++v) {
         auto* out = bgr.ptr<std::uint8_t>(v);
         for (int u = 0; u < width; ++u) {
           const std::size_t p = static_cast<std::size_t>(v) * width + u;
@@ -155,8 +176,8 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
   }
   // RGGB mosaic: R at (even row, even column), B at (odd, odd), G elsewhere.
   cv::Mat raw(height, width, CV_8UC1);
-  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v) {
       auto* out = raw.ptr<std::uint8_t>(v);
       for (int u = 0; u < width; ++u) {
         const int c = (v % 2 == 0) ? (u % 2 == 0 ? 0 : 1) : (u % 2 == 0 ? 1 : 2);
@@ -174,10 +195,14 @@ double CameraModel::PredictedMeanDn(const std::vector<float>& rate, double expos
   const double k_dn = DnPerElectron(gain);
   const double dark = config_.dark_current_e_s * exposure_s;
   double sum = 0.0;
-  for (std::size_t i = 0; i < rate.size(); ++i)
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < rate.size(); ++i) {
+    if (!metered_[i % 3]) continue;
     sum += std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) * k_dn *
                                white_balance_[i % 3]);
-  return rate.empty() ? 0.0 : sum / static_cast<double>(rate.size());
+    ++n;
+  }
+  return n == 0 ? 0.0 : sum / static_cast<double>(n);
 }
 
 void CameraModel::UpdateExposure(double metered, double fps, double& exposure_s,

@@ -5,7 +5,10 @@
 // with red/green/blue quantum efficiencies eta_c (Gaussian bands cut by an IR-cut edge near
 // the laser line), an optional band-pass filter centred on the laser, and spectra for
 // direct sun (ASTM G173 direct + circumsolar shape), skylight (Rayleigh-reddened sun) and
-// the monochromatic laser. Digital white-balance gains multiply the DN of each channel. Reflectance
+// the monochromatic laser. Digital white-balance gains multiply the DN of each channel; a
+// channel that the optics leave nearly dark (under a narrow band-pass filter: green and
+// blue) is neither balanced nor metered, so the camera reads out as a red-only sensor.
+// Reflectance
 // spectra are the piecewise-linear curve through the surface's (B 450 nm, G 550 nm, R 650 nm)
 // albedo. Also the automatic exposure/gain controller the paper's computer ran.
 #pragma once
@@ -51,13 +54,28 @@ class CameraModel {
   void Expose(const std::vector<float>& rate_rgb, int width, int height, double exposure_s,
               double gain, std::uint64_t noise_key, cv::Mat& bgr) const;
 
-  // Digital white balance (the camera's processor): per-channel gains applied to DN,
-  // green = 1, chosen so a grey surface under `sun_w_m2` (on the surface) and `sky_w_m2`
-  // looks grey. Off: all 1.
+  // A channel whose grey-world signal is below this fraction of the strongest channel's
+  // carries no usable image (e.g. green and blue behind a 10 nm filter at 650 nm: about
+  // 1 % and 0 % of red): it keeps gain 1 and the exposure controller ignores it.
+  static constexpr double kDarkChannelFraction = 0.1;
+  // Range of the processor's digital white-balance gains.
+  static constexpr double kMaxWhiteBalanceGain = 4.0;
+
+  // Digital white balance (the camera's processor) for a grey surface under `sun_w_m2`
+  // (on the surface) and `sky_w_m2`, seen through the camera's optics (IR cut, band-pass
+  // filter): per-channel gains applied to DN that make that surface grey, relative to
+  // green (or, when green is dark, to the strongest channel), within
+  // [1 / kMaxWhiteBalanceGain, kMaxWhiteBalanceGain]. Dark channels (see
+  // kDarkChannelFraction) keep gain 1 and are left out of the exposure metering. With
+  // white balance off all gains are 1 (the metering still leaves dark channels out).
   void SetWhiteBalance(double sun_w_m2, double sky_w_m2);
   const std::array<double, 3>& white_balance() const { return white_balance_; }
+  // Channels (R, G, B) the exposure controller meters: all three without a filter.
+  const std::array<bool, 3>& metered_channels() const { return metered_; }
 
-  // Mean level (DN, average of the three channels) the noiseless image would have.
+  // Metered level (DN) of an 8-bit BGR frame: the mean over the metered channels.
+  double MeteredMeanDn(const cv::Mat& bgr) const;
+  // Metered level (DN) the noiseless image would have.
   double PredictedMeanDn(const std::vector<float>& rate_rgb, double exposure_s, double gain) const;
 
   // One step of the automatic exposure/gain controller: from the metered mean level (DN)
@@ -70,6 +88,7 @@ class CameraModel {
   double laser_nm_;
   ChannelRates rates_;
   std::array<double, 3> white_balance_{1.0, 1.0, 1.0};  // R, G, B
+  std::array<bool, 3> metered_{true, true, true};       // R, G, B
   std::vector<float> normal_table_;                     // inverse normal CDF at (k + 0.5) / size
 };
 

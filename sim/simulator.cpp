@@ -28,11 +28,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Ray offsets against self-intersection (m) and the tolerance for "the same point".
 constexpr float kRayEpsilon = 2e-5f;
 constexpr double kSamePointM = 5e-4;
+// Largest pixel footprint across a laser plane the line profile is filtered over (m):
+// grazing views are clamped to it.
+constexpr double kMaxFootprintM = 0.02;
 
 // A laser plane in the world: n . X = c, its source, central ray and in-plane fan axis.
 struct LaserWorld {
   Vector3d n, source, central, across;
   double c = 0.0;
+  Eigen::Vector3f n_f;  // n and c in float, for the per-pixel "near the plane?" test
+  float c_f = 0.0f;
 };
 
 // Everything a render pass needs, in float for the inner loop.
@@ -45,6 +50,10 @@ struct PassSetup {
   Eigen::Vector3f sun_dir;  // toward the sun
   float sun_w_m2 = 0, sky_w_m2 = 0;
   std::vector<LaserWorld> lasers;
+  // Farthest distance from a laser plane at which a point can be lit (the Gaussian's
+  // 4 sigma plus the largest pixel footprint LaserIrradiance allows), plus a margin for
+  // the float test.
+  float laser_reach_m = 0.0f;
 };
 
 double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
@@ -56,6 +65,8 @@ LaserWorld ToWorld(const core::LaserPlane& l, const Isometry3d& world_from_camer
   w.c = w.n.dot(w.source) + (l.offset_m - l.normal_camera.dot(l.source_camera));
   w.central = (world_from_camera.linear() * l.central_ray_camera).normalized();
   w.across = w.n.cross(w.central).normalized();
+  w.n_f = w.n.cast<float>();
+  w.c_f = static_cast<float>(w.c);
   return w;
 }
 
@@ -218,7 +229,13 @@ struct Simulator::Impl {
     if (laser_on)
       for (const core::LaserPlane& l : calibration.lasers)
         ps.lasers.push_back(ToWorld(l, world_from_camera));
+    ps.laser_reach_m = static_cast<float>(kMaxFootprintM + 4 * LaserSigma() + 1e-4);
     return ps;
+  }
+
+  // Standard deviation of the Gaussian line profile: FWHM / (2 sqrt(2 ln 2)).
+  double LaserSigma() const {
+    return config.sensor.laser.thickness_m / (2.0 * std::sqrt(2.0 * std::numbers::ln2));
   }
 
   // Laser irradiance (W/m^2) at a surface point P (normal ns, pixel footprint rays) or 0.
@@ -226,17 +243,16 @@ struct Simulator::Impl {
                          const Vector3d& centre, const Vector3d& dir_u, const Vector3d& dir_v,
                          const Vector3d& dir) const {
     const double d = l.n.dot(p) - l.c;
-    const double sigma =
-        config.sensor.laser.thickness_m / (2.0 * std::sqrt(2.0 * std::numbers::ln2));
-    if (std::abs(d) > 0.02 + 4 * sigma) return 0.0;
+    const double sigma = LaserSigma();
+    if (std::abs(d) > kMaxFootprintM + 4 * sigma) return 0.0;
     // Pixel footprint across the plane: where the next column's / row's ray meets the
     // tangent plane at P, and how far that is across the laser plane.
     const double num = ns.dot(p - centre);
     const auto across = [&](const Vector3d& step) {
       const double den = ns.dot(dir + step);
-      if (std::abs(den) < 1e-9) return 0.02;
+      if (std::abs(den) < 1e-9) return kMaxFootprintM;
       const Vector3d q = centre + (num / den) * (dir + step);
-      return std::min(0.02, std::abs(l.n.dot(q - p)));
+      return std::min(kMaxFootprintM, std::abs(l.n.dot(q - p)));
     };
     const double wu = across(dir_u), wv = across(dir_v);
     // Gaussian line profile box-filtered over the footprint (erf along the wider
@@ -360,8 +376,12 @@ struct Simulator::Impl {
               rgb[lane][c] = sky * static_cast<float>(cr.sky[c][0] * albedo[lane][0] +
                                                       cr.sky[c][1] * albedo[lane][1] +
                                                       cr.sky[c][2] * albedo[lane][2]);
-            // Laser stripes.
-            if (!ps.lasers.empty()) {
+            // Laser stripes: the exact irradiance only for points that can be lit (a float
+            // test of the distance to each plane skips the rest of the image cheaply).
+            bool near_laser = false;
+            for (const LaserWorld& l : ps.lasers)
+              near_laser |= std::abs(l.n_f.dot(p) - l.c_f) <= ps.laser_reach_m;
+            if (near_laser) {
               const Vector3d pd = p.cast<double>(), nd = n.cast<double>(),
                              cd = ps.centre.cast<double>();
               const Vector3d dd = dir.cast<double>(), dud = du.cast<double>(),
@@ -466,7 +486,10 @@ struct Simulator::Impl {
       const int h = k.height_px;
       st.lateral_m.assign(h, kNaN), st.height_m.assign(h, kNaN), st.col_px.assign(h, kNaN);
       st.lit.assign(h, 0), st.visible.assign(h, 0);
-      for (int v = 0; v < h; ++v) {
+      // Rows are independent (a few rays each): in parallel, each writing only its own row.
+      std::vector<core::SurfaceClass> row_class(h, core::SurfaceClass::kUnknown);
+      std::vector<std::uint8_t> row_hit(h, 0);
+      tbb::parallel_for(0, h, [&](int v) {
         // The row's plane through the camera centre, cut with the laser plane: a line
         // that descends from the source height; its first surface point is the row's
         // stripe point.
@@ -477,15 +500,15 @@ struct Simulator::Impl {
         const Vector3d n1 = d0.cross(d1).normalized();
         const double h1 = n1.dot(centre);
         Vector3d line = n1.cross(l.n);
-        if (line.norm() < 1e-9) continue;
+        if (line.norm() < 1e-9) return;
         line.normalize();
         if (line.z() > 0) line = -line;
-        if (line.z() > -1e-6) continue;
+        if (line.z() > -1e-6) return;
         const double n12 = n1.dot(l.n);
         const Vector3d x0 = ((h1 - l.c * n12) * n1 + (l.c - h1 * n12) * l.n) / (1.0 - n12 * n12);
         const Vector3d start = x0 + ((l.source.z() - x0.z()) / line.z()) * line;
         Vector3d q;
-        if (!Cast(start, line, 10.0, &q)) continue;
+        if (!Cast(start, line, 10.0, &q)) return;
         const Vector3d qr = robot_from_world * q;
         st.lateral_m[v] = qr.y(), st.height_m[v] = qr.z();
         const Vector3d to_q = q - l.source;
@@ -498,8 +521,11 @@ struct Simulator::Impl {
         const double col = k.fx_px * qc.x() / qc.z() + k.cx_px;
         if (st.lit[v] && st.visible[v] && qc.z() > 0 && col >= -0.5 && col <= k.width_px - 0.5)
           st.col_px[v] = col;
-        ++votes[world_ptr->ClassAt(q.x(), q.y())];
-      }
+        row_class[v] = world_ptr->ClassAt(q.x(), q.y());
+        row_hit[v] = 1;
+      });
+      for (int v = 0; v < h; ++v)
+        if (row_hit[v]) ++votes[row_class[v]];
     }
     truth.class_under_stripe = core::SurfaceClass::kUnknown;
     int best = 0;
@@ -562,7 +588,7 @@ struct Simulator::Impl {
     }
     camera.Expose(rate, width(), height(), exposure_s, gain,
                   StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
-    metered_mean_dn = cv::mean(frame.bgr).dot(cv::Scalar(1, 1, 1, 0)) / 3.0;
+    metered_mean_dn = camera.MeteredMeanDn(frame.bgr);
 
     truth.pose = pose;
     truth.time_s = t;
