@@ -96,9 +96,33 @@ cv::Mat PaintRegions(const core::Segmentation& seg) {
   return img;
 }
 
+// Ground beyond the terrain's edge has no true class (the sim renders no ground there).
+bool InsideWorld(const sim::World& world, const Eigen::Vector2d& w) {
+  const auto& size = world.config().size_m;
+  return w.x() >= 0 && w.x() <= size[0] && std::abs(w.y()) <= 0.5 * size[1];
+}
+
 struct PixelScore {
   std::int64_t pixels = 0;
   std::int64_t correct = 0;
+  std::int64_t truly_traversable = 0;    // of `pixels`
+  std::int64_t traversable_found = 0;    // of those, predicted traversable
+  std::int64_t untraversable_found = 0;  // truly untraversable, predicted so
+  void Add(const PixelScore& o) {
+    pixels += o.pixels;
+    correct += o.correct;
+    truly_traversable += o.truly_traversable;
+    traversable_found += o.traversable_found;
+    untraversable_found += o.untraversable_found;
+  }
+  double Accuracy() const { return pixels ? double(correct) / pixels : kNaN; }
+  double TraversableRecall() const {
+    return truly_traversable ? double(traversable_found) / truly_traversable : kNaN;
+  }
+  double UntraversableRecall() const {
+    const std::int64_t n = pixels - truly_traversable;
+    return n ? double(untraversable_found) / n : kNaN;
+  }
 };
 
 // One row of navigation.csv: what a survey saw and what the navigator decided.
@@ -161,12 +185,37 @@ PixelScore ScoreTraversablePixels(const core::Mosaic& mosaic, const core::Segmen
       Eigen::Vector3d p;
       if (!mosaic.GroundPoint(u, v, p) || p.x() <= 0 || p.head<2>().norm() > range_m) continue;
       const Eigen::Vector2d w = core::WorldFromRobot(pose, p.head<2>());
+      if (!InsideWorld(world, w)) continue;
       const bool truth = traversable.count(world.ClassAt(w.x(), w.y())) > 0;
       const bool predicted = beliefs[seg.labels.at<std::int32_t>(v, u)].traversability > 0.5;
       ++s.pixels;
       s.correct += truth == predicted;
+      s.truly_traversable += truth;
+      s.traversable_found += truth && predicted;
+      s.untraversable_found += !truth && !predicted;
     }
   return s;
+}
+
+// Per region of one survey: pixels on the ground ahead within range and how many of them
+// are truly traversable (the same sampling as ScoreTraversablePixels).
+void RegionTruth(const core::Mosaic& mosaic, const core::Segmentation& seg, const core::Pose2& pose,
+                 double range_m, const sim::World& world,
+                 const std::set<core::SurfaceClass>& traversable, std::vector<int>& ground,
+                 std::vector<int>& truly_traversable) {
+  ground.assign(seg.regions.size(), 0);
+  truly_traversable.assign(seg.regions.size(), 0);
+  for (int v = 0; v < mosaic.bgr.rows; v += 2)
+    for (int u = 0; u < mosaic.bgr.cols; u += 2) {
+      if (!mosaic.valid.at<std::uint8_t>(v, u)) continue;
+      Eigen::Vector3d p;
+      if (!mosaic.GroundPoint(u, v, p) || p.x() <= 0 || p.head<2>().norm() > range_m) continue;
+      const Eigen::Vector2d w = core::WorldFromRobot(pose, p.head<2>());
+      if (!InsideWorld(world, w)) continue;
+      const int r = seg.labels.at<std::int32_t>(v, u);
+      ++ground[r];
+      truly_traversable[r] += traversable.count(world.ClassAt(w.x(), w.y())) > 0;
+    }
 }
 
 // Signed offset of (x, y) from the centre of the traversable band at this x (scanning the
@@ -207,9 +256,12 @@ cv::Vec3b ClassColour(core::SurfaceClass c) {
   }
 }
 
-// Everything the figures need from the first survey.
+// Everything the figures need from the first survey that led to a drive (or the first
+// survey when none did).
 struct FigureSurvey {
   bool taken = false;
+  bool drove = false;
+  std::size_t trajectory_from = 0;  // first trajectory point after the survey
   core::Mosaic mosaic;
   core::Segmentation csc, graph;
   cv::Rect bottom_rect;
@@ -226,8 +278,8 @@ void WriteFigures(const fs::path& dir, const FigureSurvey& fig,
     // (a) Mosaic with the trajectory that followed, projected from the survey pose.
     cv::Mat mosaic = fig.mosaic.bgr.clone();
     std::vector<cv::Point> line;
-    for (const Eigen::Vector2d& w : trajectory) {
-      const Eigen::Vector2d r = core::RobotFromWorld(fig.pose, w);
+    for (std::size_t i = fig.trajectory_from; i < trajectory.size(); ++i) {
+      const Eigen::Vector2d r = core::RobotFromWorld(fig.pose, trajectory[i]);
       cv::Point2d px;
       if (r.x() <= 0.05 || !fig.mosaic.PixelOf({r.x(), r.y(), 0}, px)) continue;
       if (px.x < -1000 || px.y < -1000 || px.x > 5000 || px.y > 5000) continue;
@@ -351,7 +403,12 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   // Run state and scores.
   std::int64_t frames = 0;
   double followed_m = 0.0, driven_m = 0.0, off_path_run_m = 0.0;
-  bool left_path = false, reached_end = false, stop = false;
+  bool left_path = false, reached_end = false, turned_back = false, stop = false;
+  // The path runs along +x to the far edge of the world. Its end for the score: the patch
+  // searched 1.5 m ahead would lie beyond the world's edge (where the survey sees no
+  // ground), i.e. within lookahead + half a patch depth of it.
+  const double end_x = size_x - nav.lookahead_m - 0.5 * nav.patch_depth_m;
+  double max_x = -std::numeric_limits<double>::infinity();
   std::int64_t drive_frames = 0, on_path_frames = 0;
   std::vector<double> cross_track;
   std::vector<Eigen::Vector2d> trajectory;
@@ -366,6 +423,9 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   core::Segmentation seg, graph_seg;
   std::vector<double> true_height, truth_span(scales.size());
   std::vector<SurveyLogRow> survey_log;
+  std::string region_log =
+      "survey,region,pixels,ground_samples,traversable_fraction,mean_b,mean_g,mean_r,"
+      "similarity,traversability,memory_index,measured\n";
   double previous_rotation = 0.0;  // heading change of the last decision when a rotation
 
   const auto pose_now = [&] { return platform.Odometry().value_or(core::Pose2{}); };
@@ -453,7 +513,9 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
         ++drive_frames;
         on_path_frames += on;
         if (!on) left_path = true;
-        if (!left_path) followed_m += step;
+        // Turned back: 0.5 m behind the farthest x reached (the path never turns back).
+        if (truth_pose.x_m < max_x - 0.5) turned_back = true;
+        if (!left_path && !turned_back) followed_m += step;
         off_path_run_m = on ? 0.0 : off_path_run_m + step;
         if (world)
           cross_track.push_back(
@@ -462,8 +524,9 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
       previous = truth_pose;
       have_previous = true;
       trajectory.emplace_back(truth_pose.x_m, truth_pose.y_m);
-      if (truth_pose.x_m > size_x - 1.0) reached_end = true;
-      if (reached_end || off_path_run_m > 1.5 || driven_m >= nav.max_distance_m ||
+      max_x = std::max(max_x, truth_pose.x_m);
+      if (truth_pose.x_m > end_x && !left_path) reached_end = true;
+      if (reached_end || turned_back || off_path_run_m > 1.5 || driven_m >= nav.max_distance_m ||
           std::abs(truth_pose.y_m) > 0.5 * size_y - 0.5 || truth_pose.x_m < 0.3)
         stop = true;
       if (nav.stop_after_rough_frames > 0 && rough_run >= nav.stop_after_rough_frames) break;
@@ -551,20 +614,52 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
       if (!use_graph) {
         const PixelScore s = ScoreTraversablePixels(mosaic, seg, beliefs, pose, nav.map_range_m,
                                                     *world, traversable);
-        csc_pixels.pixels += s.pixels;
-        csc_pixels.correct += s.correct;
+        csc_pixels.Add(s);
         if (s.pixels) log.pixel_accuracy = static_cast<double>(s.correct) / s.pixels;
       }
       if (graph) {
         const PixelScore s = ScoreTraversablePixels(mosaic, graph_seg, graph_beliefs, pose,
                                                     nav.map_range_m, *world, traversable);
-        graph_pixels.pixels += s.pixels;
-        graph_pixels.correct += s.correct;
+        graph_pixels.Add(s);
       }
     }
     survey_log.push_back(log);
-    if (!figure.taken) {
+    if (nav.survey_details && world) {
+      // One row per region with ground pixels: what the labeller believed, against truth.
+      std::vector<int> ground, truly;
+      RegionTruth(mosaic, seg, pose, nav.map_range_m, *world, traversable, ground, truly);
+      for (std::size_t r = 0; r < seg.regions.size() && !beliefs.empty(); ++r) {
+        if (ground[r] == 0) continue;
+        const cv::Vec3d c = seg.regions[r].mean_bgr;
+        char line[256];
+        std::snprintf(line, sizeof line, "%d,%zu,%d,%d,%.4f,%.1f,%.1f,%.1f,%.4f,%.4f,%d,%d\n",
+                      surveys, r, seg.regions[r].pixels, ground[r],
+                      static_cast<double>(truly[r]) / ground[r], c[0], c[1], c[2],
+                      beliefs[r].similarity, beliefs[r].traversability, beliefs[r].memory_index,
+                      beliefs[r].measured ? 1 : 0);
+        region_log += line;
+      }
+    }
+    if (nav.survey_details && options.figures) {
+      // Mosaic | CSC regions | baseline regions, the measured rectangle in yellow.
+      cv::Mat csc_img = PaintRegions(seg);
+      cv::Mat graph_img = graph_seg.labels.empty()
+                              ? cv::Mat(csc_img.size(), CV_8UC3, cv::Scalar::all(0))
+                              : PaintRegions(graph_seg);
+      cv::Mat row;
+      cv::hconcat(std::vector<cv::Mat>{mosaic.bgr, csc_img, graph_img}, row);
+      cv::rectangle(row, bottom, cv::Scalar(0, 255, 255), 2);
+      char name[32];
+      std::snprintf(name, sizeof name, "survey_%03d.png", surveys);
+      fs::create_directories(options.out_dir / "figures");
+      cv::imwrite((options.out_dir / "figures" / name).string(), row);
+    }
+    const bool drives_now = decision.kind == core::NavigationDecision::Kind::kDrive;
+    if (!figure.taken || (!figure.drove && drives_now)) {
       figure.taken = true;
+      figure.drove = drives_now;
+      figure.trajectory_from = trajectory.size();
+      figure.patch_polygon.clear();
       figure.mosaic = mosaic;
       figure.mosaic.bgr = mosaic.bgr.clone();
       figure.csc = seg;
@@ -615,6 +710,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   n["cross_track_error_max_m"] = JsonNumber(ct_n ? ct_max : kNaN);
   n["reached_path_end"] = reached_end && !left_path;
   n["left_path"] = left_path;
+  n["turned_back"] = turned_back;
+  n["path_end_x_m"] = JsonNumber(end_x);
   n["driven_m"] = JsonNumber(driven_m);
   n["surveys"] = surveys;
   n["drives"] = drives;
@@ -623,10 +720,20 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   n["survey_step_ms_median"] = JsonNumber(MedianOf(step_ms));
   n["segmenter"] = nav.segmentation.segmenter;
   n["colour_memory_entries"] = labeller.memory().size();
+  Json memory = Json::array();
+  for (const core::ColourMemoryEntry& e : labeller.memory())
+    memory.push_back({{"mean_bgr", {e.mean_bgr[0], e.mean_bgr[1], e.mean_bgr[2]}},
+                      {"roughness_m", JsonNumber(e.roughness_m)},
+                      {"observations", e.observations}});
+  n["colour_memory"] = memory;
   Json& sv = outcome.report["survey"];
   sv["traversable_pixel_accuracy"] = JsonNumber(
       csc_pixels.pixels ? static_cast<double>(csc_pixels.correct) / csc_pixels.pixels : kNaN);
   sv["pixels_scored"] = csc_pixels.pixels;
+  sv["traversable_recall"] = JsonNumber(csc_pixels.TraversableRecall());
+  sv["untraversable_recall"] = JsonNumber(csc_pixels.UntraversableRecall());
+  sv["traversable_pixel_share"] = JsonNumber(
+      csc_pixels.pixels ? double(csc_pixels.truly_traversable) / csc_pixels.pixels : kNaN);
   sv["csc_ms_median"] = JsonNumber(MedianOf(csc_ms));
   sv["csc_regions_median"] = JsonNumber(MedianOf(csc_regions));
   sv["mosaic_size_px"] = {mosaic.bgr.cols, mosaic.bgr.rows};
@@ -635,6 +742,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     sv["baseline_traversable_pixel_accuracy"] = JsonNumber(
         graph_pixels.pixels ? static_cast<double>(graph_pixels.correct) / graph_pixels.pixels
                             : kNaN);
+    sv["baseline_traversable_recall"] = JsonNumber(graph_pixels.TraversableRecall());
+    sv["baseline_untraversable_recall"] = JsonNumber(graph_pixels.UntraversableRecall());
     sv["baseline_ms_median"] = JsonNumber(MedianOf(graph_ms));
     sv["baseline_regions_median"] = JsonNumber(MedianOf(graph_regions));
   }
@@ -647,6 +756,12 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     os << SurveyLogCsv(survey_log);
     if (!os) throw std::runtime_error(log_path.string() + ": write failed");
   }
+  if (nav.survey_details) {
+    const fs::path path = options.out_dir / "regions.csv";
+    std::ofstream os(path);
+    os << region_log;
+    if (!os) throw std::runtime_error(path.string() + ": write failed");
+  }
   if (options.figures) {
     WriteFigures(options.out_dir / "figures", figure, trajectory, map, world, traversable);
     outcome.figures_note = "written to " + (options.out_dir / "figures").string();
@@ -657,16 +772,17 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     std::fprintf(options.summary,
                  "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
                  "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
-                 "  traversable pixel accuracy: CSC %.3f, graph baseline %.3f\n"
+                 "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
+                 "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
                  "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
                  "  report: %s\n",
                  scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed), followed_m,
                  driven_m, 100.0 * (drive_frames ? double(on_path_frames) / drive_frames : 0.0),
-                 ct_n ? ct_sum / ct_n : kNaN, surveys,
-                 csc_pixels.pixels ? double(csc_pixels.correct) / csc_pixels.pixels : kNaN,
-                 graph_pixels.pixels ? double(graph_pixels.correct) / graph_pixels.pixels : kNaN,
-                 MedianOf(step_ms), MedianOf(csc_ms), MedianOf(graph_ms),
-                 outcome.report_path.string().c_str());
+                 ct_n ? ct_sum / ct_n : kNaN, surveys, csc_pixels.Accuracy(),
+                 csc_pixels.TraversableRecall(), csc_pixels.UntraversableRecall(),
+                 graph_pixels.Accuracy(), graph_pixels.TraversableRecall(),
+                 graph_pixels.UntraversableRecall(), MedianOf(step_ms), MedianOf(csc_ms),
+                 MedianOf(graph_ms), outcome.report_path.string().c_str());
   }
   return outcome;
 }

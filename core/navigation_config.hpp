@@ -128,6 +128,7 @@ struct NavigationConfig {
   int max_surveys{40};
   double max_distance_m{30.0};
   bool run_baseline{true};
+  bool survey_details{false};
   NavigationSurveyConfig survey;
   NavigationSegmentationConfig segmentation;
 
@@ -214,6 +215,10 @@ struct NavigationConfig {
             {.doc = "distance driven before the run stops", .unit = "m", .min = 0.1, .max = 10000});
     v.Field("run_baseline", run_baseline,
             {.doc = "also segment every mosaic with the OpenCV graph baseline and score it"});
+    v.Field("survey_details", survey_details,
+            {.doc = "also write every survey's mosaic and segmentations "
+                    "(figures/survey_NNN.png) and its regions scored against the true classes "
+                    "(regions.csv)"});
     v.Section("survey", survey, "pan/tilt survey and mosaic");
     v.Section("segmentation", segmentation, "SNN smoothing and segmentation");
   }
