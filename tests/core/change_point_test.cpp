@@ -2,6 +2,7 @@
 // known edges, averaged over K frames exactly as the pipeline does, with and without noise.
 #include "core/change_point.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -87,6 +88,42 @@ TEST(ChangePointTest, LogFitOfPerFrameValuesLocatesNoisyEdgesWithinTwoFrames) {
   }
   EXPECT_GE(within, 38) << within << " of " << trials;
   EXPECT_LT(error_per_frame, error_averaged);
+}
+
+TEST(ChangePointTest, AveragedFitOfAnOccludedEntryStaysNearThePathEdge) {
+  // Entering a path from a lawn, the blades between camera and stripe keep hiding part of
+  // the path for a while. The shape measured on the simulated crossing (seed 1,
+  // docs/experiments.md): at the true edge (frame 50, 0.495 m) the per-frame std drops at
+  // once from lawn level (33 mm) to about 22 mm, then ramps down to path level (3 mm)
+  // over the next 11 frames; leaving the path (frame 80, 0.795 m) it steps back up at
+  // once. 20 % log-normal scatter. The averaged model on the 20-frame variance curve keeps
+  // both edges within the +-5 cm of the experiment (the first frames of the ramp carry
+  // most of the drop in variance); the log fit of the per-frame values puts the first
+  // edge late by more than that on average (on the log scale the ramp's middle weighs as
+  // much as its start).
+  int averaged_within = 0;
+  double per_frame_error = 0.0;
+  const int trials = 30;
+  for (int t = 0; t < trials; ++t) {
+    std::mt19937_64 rng(500 + t);
+    std::normal_distribution<double> g(0.0, 0.2);
+    std::vector<double> d, v;
+    for (int i = 0; i < 130; ++i) {
+      double std_m = 0.033;
+      if (i >= 50 && i < 80) std_m = i >= 61 ? 0.003 : 0.022 - 0.0013 * (i - 50);
+      d.push_back(0.01 * i);
+      v.push_back(std_m * std_m * std::exp(g(rng)));
+    }
+    const ChangePointResult a =
+        LocateChangePoints(d, TrailingMean(v, 20), {.edges = 2, .running_average_frames = 20});
+    const ChangePointResult p = LocateChangePoints(d, v, {.edges = 2, .log_values = true});
+    ASSERT_TRUE(a.found && p.found);
+    averaged_within += std::abs(a.edge_m[0] - 0.495) <= 0.05 + 1e-9 &&
+                       std::abs(a.edge_m[1] - 0.795) <= 0.05 + 1e-9;
+    per_frame_error += p.edge_m[0] - 0.495;
+  }
+  EXPECT_GE(averaged_within, 29) << averaged_within << " of " << trials;
+  EXPECT_GT(per_frame_error / trials, 0.05);  // a late first edge on average
 }
 
 TEST(ChangePointTest, SkipsUnmeasuredFramesLikeTheRunningAverage) {
