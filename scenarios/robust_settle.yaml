@@ -33,9 +33,9 @@ platform:
   speed_m_s: 0.1
   start_x_m: 0.2
   follow_terrain: false
-  # Roll and pitch jitter (planned 1.5 and 0.5 degrees) are off: with them this build's
-  # simulator aborts in Embree (invalid ray) on grass and gravel; bounce alone runs.
-  jitter: {vertical_std_m: 0.002, roll_std_deg: 0, pitch_std_deg: 0}
+  # Bounce plus the roll and pitch jitter planned before the first run (session 1 had
+  # them off while the simulator aborted in Embree with them on grass and gravel).
+  jitter: {vertical_std_m: 0.002, roll_std_deg: 1.5, pitch_std_deg: 0.5}
 
 processing:
   detrend: ls
