@@ -85,6 +85,52 @@ TEST(CameraModelTest, OneMilliwattStripeIsAboutOnePercentOfFullSunInRed) {
   EXPECT_GT((1.7 * f.laser[0] * grey) / sun_f, 5 * laser / sun);
 }
 
+// White balance makes a grey surface grey: gain x grey-world electron rate is the same in
+// every channel (rates integrated independently here from the model's spectra). Behind a
+// 10 nm band-pass at 650 nm green and blue get about 1 % and 0 % of red's light: they keep
+// gain 1 (not x100 of noise) and the exposure controller meters red alone.
+TEST(CameraModelTest, WhiteBalanceBalancesGreyAndLeavesFilteredChannelsDark) {
+  const double sun = 1000.0 * std::sin(50.0 * 3.14159265358979 / 180.0), sky = 20.0;
+  CameraConfig cc;
+  CameraModel open(cc, 650.0);
+  open.SetWhiteBalance(sun, sky);
+  const auto grey = [&](const CameraModel& m, int c) {
+    double g = 0.0;
+    for (int k = 0; k < 3; ++k) g += sun * m.rates().sun[c][k] + sky * m.rates().sky[c][k];
+    return g;
+  };
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_TRUE(open.metered_channels()[c]);
+    EXPECT_NEAR(open.white_balance()[c] * grey(open, c) / grey(open, 1), 1.0, 1e-9) << c;
+  }
+  cc.bandpass_nm = 10.0;
+  CameraModel filtered(cc, 650.0);
+  filtered.SetWhiteBalance(sun, sky);
+  EXPECT_LT(grey(filtered, 1), 0.05 * grey(filtered, 0));
+  EXPECT_LT(grey(filtered, 2), 0.05 * grey(filtered, 0));
+  EXPECT_TRUE(filtered.metered_channels()[0]);
+  EXPECT_FALSE(filtered.metered_channels()[1]);
+  EXPECT_FALSE(filtered.metered_channels()[2]);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(filtered.white_balance()[c], 1.0) << c;
+  // Exposed to the set point, a grey scene is red at the target and nearly black in blue
+  // (dark current and read noise only: a few DN, not blown up).
+  std::vector<float> rate(3 * kW * kH);
+  for (int p = 0; p < kW * kH; ++p)
+    for (int c = 0; c < 3; ++c) rate[3 * p + c] = static_cast<float>(0.3 * grey(filtered, c));
+  double exposure = 1e-4, gain = 1.0;
+  for (int i = 0; i < 40; ++i)
+    filtered.UpdateExposure(filtered.PredictedMeanDn(rate, exposure, gain), 10.0, exposure, gain);
+  cv::Mat img;
+  filtered.Expose(rate, kW, kH, exposure, gain, 5, img);
+  double r, b, var_r, var_b;
+  Stats(img, 0, &r, &var_r);
+  Stats(img, 2, &b, &var_b);
+  EXPECT_NEAR(filtered.MeteredMeanDn(img), r, 1e-9);
+  EXPECT_NEAR(r, cc.ae_target * 255.0, 3.0);
+  EXPECT_LT(b, 5.0);
+  EXPECT_LT(var_b, 4.0);
+}
+
 TEST(CameraModelTest, BayerMosaicKeepsColours) {
   CameraConfig cc;
   cc.bayer = true;

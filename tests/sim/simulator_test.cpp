@@ -1,7 +1,8 @@
 // The simulator against physics and geometry it must reproduce (issue 3, "What must
 // hold"): stripe column on a flat plane from the calibration alone, occlusion ordering of
 // the surface classes, stripe contrast falling with sunlight, bit-identical frames for a
-// seed, the true profile on a known plane, a horizontal survey view.
+// seed and for any thread count, the true profile on a known plane, a horizontal survey
+// view, a band-pass filter that makes the stripe stand out in full sun.
 #include "sim/simulator.hpp"
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 namespace roughscan::sim {
 namespace {
@@ -155,11 +157,15 @@ TEST(SimulatorTest, OcclusionIsLargerOnGrassThanGravelThanDirt) {
   EXPECT_GT(grass, 0.2);  // blades hide much of the stripe, as the paper found
 }
 
-// Mean over rows of (laser on - laser off) / off in red at the true stripe column.
-double StripeContrast(double sun_w_m2) {
+// Mean over rows of (laser on - laser off) / off in red at the true stripe column; the
+// laser-off frame's mean levels (R, G, B) in `off_mean` when given.
+double StripeContrast(double sun_w_m2, double bandpass_nm = 0.0, double power_mw = 1.0,
+                      cv::Scalar* off_mean = nullptr) {
   SimConfig c = SmallScene("smooth");
   c.lighting.sun.irradiance_w_m2 = sun_w_m2;
   c.lighting.sun.elevation_deg = 50;
+  c.sensor.camera.bandpass_nm = bandpass_nm;
+  c.sensor.laser.power_mw = power_mw;
   auto world = World::Build(c.terrain, 4);
   Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 4);
   core::Frame on, off;
@@ -174,6 +180,10 @@ double StripeContrast(double sun_w_m2) {
     const double a = on.bgr.at<cv::Vec3b>(v, u)[2], b = off.bgr.at<cv::Vec3b>(v, u)[2];
     sum += (a - b) / std::max(b, 1.0), n += 1;
   }
+  if (off_mean) {
+    const cv::Scalar m = cv::mean(off.bgr);
+    *off_mean = cv::Scalar(m[2], m[1], m[0]);
+  }
   return sum / n;
 }
 
@@ -185,6 +195,27 @@ TEST(SimulatorTest, StripeContrastFallsAsTheSunRises) {
     last = contrast;
     if (sun == 0.0) EXPECT_GT(contrast, 0.1);      // clearly visible in shade
     if (sun == 1000.0) EXPECT_LT(contrast, 0.03);  // about lost in full sun (paper §5)
+  }
+}
+
+// A 10 nm band-pass filter at the laser line passes about 10 % of the red channel's
+// sunlight and 90 % of the laser (CameraModelTest checks the rates), so at the same laser
+// power the stripe stands out several times more in full sun. The camera then reads out
+// red only: red is exposed to the controller's set point, while green and blue, which the
+// filter leaves nearly dark, stay dark instead of being amplified by white balance.
+TEST(SimulatorTest, BandPassFilterRaisesStripeContrastInFullSun) {
+  for (double power_mw : {1.0, 5.0}) {
+    cv::Scalar open_mean, filtered_mean;
+    const double open = StripeContrast(1000.0, 0.0, power_mw, &open_mean);
+    const double filtered = StripeContrast(1000.0, 10.0, power_mw, &filtered_mean);
+    EXPECT_GT(filtered, 3.0 * open) << power_mw << " mW";
+    EXPECT_GT(filtered, 0.05) << power_mw << " mW";
+    // Red at the set point (0.45 x 255), not saturated; green and blue nearly black.
+    EXPECT_NEAR(filtered_mean[0], 0.45 * 255, 15.0);
+    EXPECT_LT(filtered_mean[1], 15.0);
+    EXPECT_LT(filtered_mean[2], 15.0);
+    // Without the filter the colour image is balanced and exposed as before.
+    EXPECT_NEAR((open_mean[0] + open_mean[1] + open_mean[2]) / 3, 0.45 * 255, 15.0);
   }
 }
 
@@ -211,6 +242,21 @@ std::size_t HashFrames(std::uint64_t seed) {
 TEST(SimulatorTest, SameSeedGivesIdenticalImages) {
   EXPECT_EQ(HashFrames(21), HashFrames(21));
   EXPECT_NE(HashFrames(21), HashFrames(22));
+}
+
+// The renderer splits the image over threads; the noise is a pure function of the pixel,
+// so one thread and two give the same bytes.
+TEST(SimulatorTest, ImagesDoNotDependOnTheThreadCount) {
+  std::size_t one = 0, two = 0;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = HashFrames(21);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = HashFrames(21);
+  }
+  EXPECT_EQ(one, two);
 }
 
 TEST(SimulatorTest, HorizontalSurveyViewSeesTerrainFarAhead) {
