@@ -4,7 +4,7 @@
 // Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960, on one core: compare the
 // CPU column (the thread's own time; the wall time counts the waits of a loaded machine).
 // Baselines in the same run: BM_FrameCopy (one BGR frame copied) and BM_RedDifference with
-// the scalar code that the vector kernel reproduces bit for bit.
+// the scalar code that the vector kernels reproduce bit for bit.
 //   bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <array>
 #include <cmath>
@@ -84,8 +84,9 @@ void BM_FrameCopy(benchmark::State& state) {
 }
 BENCHMARK(BM_FrameCopy)->ArgName("width")->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond);
 
-// The red difference alone over the auto stripe window, with the vector kernel (1) or the
-// scalar per-pixel code it reproduces bit for bit (0): the ground moved 10 mm.
+// The red difference alone over the auto stripe window, by each kernel (all give the same
+// bits): 0 the scalar per-pixel code, 1 eight-lane vectors, 2 the best the processor runs
+// (sixteen lanes with AVX2). The ground moved 10 mm.
 void BM_RedDifference(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
   const int height = width * 3 / 4;
@@ -99,22 +100,24 @@ void BM_RedDifference(benchmark::State& state) {
     ExtractChannel(bgr[f], 2, cv::Rect(0, 0, width, height), red[f]);
   }
   const Eigen::Matrix3d h = GroundMotion(cal).PrevFromCur(Eigen::Vector3d(-0.01, 0, 0));
+  const DifferenceKernel kernels[] = {DifferenceKernel::kScalar, DifferenceKernel::kVector128,
+                                      DifferenceKernel::kBest};
+  const DifferenceKernel kernel = kernels[state.range(1)];
   cv::Mat diff(window.size(), CV_16UC1);
   for (auto _ : state) {
-    if (state.range(1))
-      RedDifference(red[1], red[0], window, h, diff);
-    else
-      RedDifferenceScalar(red[1], red[0], window, h, diff);
+    RedDifference(red[1], red[0], window, h, diff, kernel);
     benchmark::DoNotOptimize(diff.data);
   }
   state.counters["px"] = window.area();
 }
 BENCHMARK(BM_RedDifference)
-    ->ArgNames({"width", "vector"})
+    ->ArgNames({"width", "kernel"})
     ->Args({320, 0})
     ->Args({320, 1})
+    ->Args({320, 2})
     ->Args({1280, 0})
     ->Args({1280, 1})
+    ->Args({1280, 2})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

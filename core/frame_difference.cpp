@@ -7,6 +7,13 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define ROUGHSCAN_DIFFERENCE_AVX2 1
+#else
+#define ROUGHSCAN_DIFFERENCE_AVX2 0
+#endif
+
 namespace roughscan::core {
 
 namespace {
@@ -236,9 +243,112 @@ bool DiffSegment(const std::uint8_t* prev, std::size_t step, int w, int h, const
 }
 #endif
 
-// RedDifference with or without the vector kernel (identical results).
-void Difference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                const Eigen::Matrix3d& h, cv::Mat& diff, bool vector_kernel) {
+#if ROUGHSCAN_DIFFERENCE_AVX2
+// Two consecutive segments (sixteen lanes) in one 256-bit pass, on x86-64 processors with
+// AVX2 (checked at run time; the binary itself stays baseline x86-64). The same arithmetic
+// as DiffSegment, lane for lane, so the same bits: lanes 0-7 step from segment A's start
+// (fa, dfa), lanes 8-15 from segment B's (fb, dfb). B's integer column offset relative to
+// lane k is tested over all sixteen lanes at once: each half is monotonic, so the four end
+// lanes bound them.
+__attribute__((target("avx2"))) bool DiffTwoSegments(
+    const std::uint8_t* prev, std::size_t step, int w, int h, const std::uint8_t* cur,
+    std::uint16_t* out, std::int32_t fxa, std::int32_t fya, std::int32_t dfxa, std::int32_t dfya,
+    std::int32_t fxb, std::int32_t fyb, std::int32_t dfxb, std::int32_t dfyb) {
+  const std::int32_t xa7 = fxa + 7 * dfxa, ya7 = fya + 7 * dfya;
+  const std::int32_t xb7 = fxb + 7 * dfxb, yb7 = fyb + 7 * dfyb;
+  const int ix[4] = {fxa >> 16, xa7 >> 16, fxb >> 16, xb7 >> 16};
+  const int iy[4] = {fya >> 16, ya7 >> 16, fyb >> 16, yb7 >> 16};
+  const unsigned last_x = static_cast<unsigned>(w - 2), last_y = static_cast<unsigned>(h - 2);
+  bool outside = false;
+  for (int i = 0; i < 4; ++i)
+    outside |= (static_cast<unsigned>(ix[i]) > last_x) | (static_cast<unsigned>(iy[i]) > last_y);
+  if (outside) return false;
+  // floor(x_k) - k at the end lanes 0, 7, 8, 15, and the rows.
+  const int e[4] = {ix[0], ix[1] - 7, ix[2] - 8, ix[3] - 15};
+  const int xb = std::min(std::min(e[0], e[1]), std::min(e[2], e[3]));
+  const int x_span = std::max(std::max(e[0], e[1]), std::max(e[2], e[3])) - xb;
+  const int yb = std::min(std::min(iy[0], iy[1]), std::min(iy[2], iy[3]));
+  const int y_span = std::max(std::max(iy[0], iy[1]), std::max(iy[2], iy[3])) - yb;
+  if (x_span > 1 || y_span > 1 || (x_span && xb + 17 > w - 1)) return false;
+  // Lane k of each half; the halves' starts and steps.
+  const __m256i k8 = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+  const auto halves16 = [](std::int32_t a, std::int32_t b) __attribute__((target("avx2"))) {
+    return _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(b)),
+                            _mm_set1_epi16(static_cast<short>(a)));
+  };
+  // Weights: bits 8..15 of each lane's position (mod 2^16 stepping).
+  const __m256i wx = _mm256_srli_epi16(
+      _mm256_add_epi16(halves16(fxa, fxb), _mm256_mullo_epi16(k8, halves16(dfxa, dfxb))), 8);
+  const __m256i wy = _mm256_srli_epi16(
+      _mm256_add_epi16(halves16(fya, fyb), _mm256_mullo_epi16(k8, halves16(dfya, dfyb))), 8);
+  // Offset masks: full positions in 32-bit lanes, minus the base (and k along a row).
+  const auto mask = [&](std::int32_t fa, std::int32_t da, std::int32_t fb, std::int32_t db,
+                        int base, bool along) __attribute__((target("avx2"))) {
+    const __m256i k = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i pa =
+        _mm256_add_epi32(_mm256_set1_epi32(fa), _mm256_mullo_epi32(k, _mm256_set1_epi32(da)));
+    const __m256i pb =
+        _mm256_add_epi32(_mm256_set1_epi32(fb), _mm256_mullo_epi32(k, _mm256_set1_epi32(db)));
+    __m256i oa = _mm256_sub_epi32(_mm256_srai_epi32(pa, 16), _mm256_set1_epi32(base));
+    __m256i ob = _mm256_sub_epi32(_mm256_srai_epi32(pb, 16), _mm256_set1_epi32(base));
+    if (along) {
+      oa = _mm256_sub_epi32(oa, k);
+      ob = _mm256_sub_epi32(ob, _mm256_add_epi32(k, _mm256_set1_epi32(8)));
+    }
+    // packs works per 128-bit lane: [a0-3 b0-3 a4-7 b4-7] -> reorder to [a0-7 b0-7].
+    const __m256i o = _mm256_permute4x64_epi64(_mm256_packs_epi32(oa, ob), 0xD8);
+    return _mm256_cmpgt_epi16(o, _mm256_setzero_si256());
+  };
+  const auto load = [](const std::uint8_t* p) __attribute__((target("avx2"))) {
+    return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+  };
+  __m256i mx = _mm256_setzero_si256();
+  if (x_span) mx = mask(fxa, dfxa, fxb, dfxb, xb, true);
+  const auto pair = [&](const std::uint8_t* row, __m256i& left, __m256i& right) __attribute__((target("avx2"))) {
+    left = load(row + xb);
+    right = load(row + xb + 1);
+    if (x_span) {
+      const __m256i far = load(row + xb + 2);
+      left = _mm256_blendv_epi8(left, right, mx);
+      right = _mm256_blendv_epi8(right, far, mx);
+    }
+  };
+  const std::uint8_t* r0 = prev + static_cast<std::size_t>(yb) * step;
+  __m256i a0, a1, b0, b1;
+  pair(r0, a0, a1);
+  pair(r0 + step, b0, b1);
+  if (y_span) {
+    const __m256i my = mask(fya, dfya, fyb, dfyb, yb, false);
+    __m256i c0, c1;
+    pair(r0 + 2 * step, c0, c1);
+    a0 = _mm256_blendv_epi8(a0, b0, my);
+    a1 = _mm256_blendv_epi8(a1, b1, my);
+    b0 = _mm256_blendv_epi8(b0, c0, my);
+    b1 = _mm256_blendv_epi8(b1, c1, my);
+  }
+  const __m256i top =
+      _mm256_add_epi16(_mm256_slli_epi16(a0, 8), _mm256_mullo_epi16(_mm256_sub_epi16(a1, a0), wx));
+  const __m256i bot =
+      _mm256_add_epi16(_mm256_slli_epi16(b0, 8), _mm256_mullo_epi16(_mm256_sub_epi16(b1, b0), wx));
+  const __m256i wy256 = _mm256_slli_epi16(wy, 8), low_byte = _mm256_set1_epi16(255);
+  const auto scaled = [&](__m256i d, short threshold) __attribute__((target("avx2"))) {
+    const __m256i rest = _mm256_and_si256(_mm256_mullo_epi16(d, wy), low_byte);
+    const __m256i carry = _mm256_cmpgt_epi16(rest, _mm256_set1_epi16(threshold));
+    return _mm256_sub_epi16(_mm256_mulhi_epu16(d, wy256), carry);
+  };
+  const __m256i c =
+      _mm256_sub_epi16(_mm256_add_epi16(top, scaled(_mm256_subs_epu16(bot, top), 128)),
+                       scaled(_mm256_subs_epu16(top, bot), 127));
+  const __m256i now = _mm256_slli_epi16(load(cur), 8);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm256_subs_epu16(now, c));
+  return true;
+}
+#endif
+
+}  // namespace
+
+void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                   const Eigen::Matrix3d& h, cv::Mat& diff, DifferenceKernel kernel) {
   if (current.type() != CV_8UC1 || previous.type() != CV_8UC1 || current.size() != previous.size())
     throw std::invalid_argument("red difference: expected two 8-bit planes of one size");
   if ((window & cv::Rect({0, 0}, current.size())) != window)
@@ -247,8 +357,9 @@ void Difference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect&
   const int w = previous.cols, hgt = previous.rows;
   const std::uint8_t* prev = previous.data;
   const std::size_t step = previous.step[0];
-#if !CV_SIMD128
-  vector_kernel = false;
+  // The widest kernel asked for that the processor runs.
+#if ROUGHSCAN_DIFFERENCE_AVX2
+  const bool wide = kernel == DifferenceKernel::kBest && __builtin_cpu_supports("avx2");
 #endif
   // Fast-path sources must stay where both bilinear neighbours exist, with a margin for
   // the fixed-point stepping's rounding (a few 1/65536 px over a segment).
@@ -272,57 +383,80 @@ void Difference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect&
     const double dx = h(0, 0), dy = h(1, 0), dw = h(2, 0);
     double sx0 = px / pw, sy0 = py / pw;
     std::int32_t next_fx = ToFixed(sx0), next_fy = ToFixed(sy0);
-    for (int c0 = 0; c0 < window.width; c0 += kSegment) {
-      const int len = std::min(kSegment, window.width - c0);
-      const double ex = px + dx * len, ey = py + dy * len, ew = pw + dw * len;
-      const double sx1 = ex / ew, sy1 = ey / ew;
-      std::int32_t fx = next_fx, fy = next_fy;
-      next_fx = ToFixed(sx1);
-      next_fy = ToFixed(sy1);
+    // One segment's start, steps and end positions; advances along the row.
+    struct Segment {
+      int c0, len;
+      std::int32_t fx, fy, dfx, dfy;
+      double sx, sy, sx1, sy1;
+    };
+    int c_next = 0;
+    const auto next_segment = [&]() {
+      Segment g;
+      g.c0 = c_next;
+      g.len = std::min(kSegment, window.width - c_next);
+      c_next += g.len;
+      const double ex = px + dx * g.len, ey = py + dy * g.len, ew = pw + dw * g.len;
+      g.sx = sx0;
+      g.sy = sy0;
+      g.sx1 = ex / ew;
+      g.sy1 = ey / ew;
+      g.fx = next_fx;
+      g.fy = next_fy;
+      next_fx = ToFixed(g.sx1);
+      next_fy = ToFixed(g.sy1);
       // Per-pixel steps (x / 8 and x * 0.125 are the same double: no division on full
       // segments).
       const auto per_pixel = [&](double d) {
-        return len == kSegment ? d * (1.0 / kSegment) : d / len;
+        return g.len == kSegment ? d * (1.0 / kSegment) : d / g.len;
       };
-      const std::int32_t dfx = ToFixed(per_pixel(sx1 - sx0)), dfy = ToFixed(per_pixel(sy1 - sy0));
+      g.dfx = ToFixed(per_pixel(g.sx1 - g.sx));
+      g.dfy = ToFixed(per_pixel(g.sy1 - g.sy));
       px = ex;
       py = ey;
       pw = ew;
-      const double sx = sx0, sy = sy0;
-      sx0 = sx1;
-      sy0 = sy1;
+      sx0 = g.sx1;
+      sy0 = g.sy1;
+      return g;
+    };
+    // One segment by the eight-lane kernel or, failing that, the scalar code.
+    const auto one_segment = [&](const Segment& g) {
 #if CV_SIMD128
-      if (vector_kernel && len == kSegment &&
-          DiffSegment(prev, step, w, hgt, cur + c0, out + c0, fx, fy, dfx, dfy))
-        continue;
+      if (kernel != DifferenceKernel::kScalar && g.len == kSegment &&
+          DiffSegment(prev, step, w, hgt, cur + g.c0, out + g.c0, g.fx, g.fy, g.dfx, g.dfy))
+        return;
 #endif
-      const double lx = sx + (sx1 - sx) * (len - 1) / len, ly = sy + (sy1 - sy) * (len - 1) / len;
-      const bool interior = inside(sx, sy) && inside(lx, ly);
-      if (interior) {
-        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy)
+      std::int32_t fx = g.fx, fy = g.fy;
+      const int c0 = g.c0, len = g.len;
+      const double lx = g.sx + (g.sx1 - g.sx) * (len - 1) / len;
+      const double ly = g.sy + (g.sy1 - g.sy) * (len - 1) / len;
+      if (inside(g.sx, g.sy) && inside(lx, ly)) {
+        for (int k = 0; k < len; ++k, fx += g.dfx, fy += g.dfy)
           out[c0 + k] = DiffAt(prev, step, cur[c0 + k], fx, fy);
       } else {
-        for (int k = 0; k < len; ++k, fx += dfx, fy += dfy) {
+        for (int k = 0; k < len; ++k, fx += g.dfx, fy += g.dfy) {
           const double x = fx / 65536.0, y = fy / 65536.0;
           out[c0 + k] = x >= 0 && y >= 0 && x <= w - 1 && y <= hgt - 1
                             ? DiffAtEdge(prev, step, w, hgt, cur[c0 + k], fx, fy)
                             : std::uint16_t{0};
         }
       }
+    };
+    while (c_next < window.width) {
+#if ROUGHSCAN_DIFFERENCE_AVX2
+      // Two full segments at once where the processor has AVX2.
+      if (wide && window.width - c_next >= 2 * kSegment) {
+        const Segment a = next_segment(), b = next_segment();
+        if (!DiffTwoSegments(prev, step, w, hgt, cur + a.c0, out + a.c0, a.fx, a.fy, a.dfx, a.dfy,
+                             b.fx, b.fy, b.dfx, b.dfy)) {
+          one_segment(a);
+          one_segment(b);
+        }
+        continue;
+      }
+#endif
+      one_segment(next_segment());
     }
   }
-}
-
-}  // namespace
-
-void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                   const Eigen::Matrix3d& h, cv::Mat& diff) {
-  Difference(current, previous, window, h, diff, true);
-}
-
-void RedDifferenceScalar(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                         const Eigen::Matrix3d& h, cv::Mat& diff) {
-  Difference(current, previous, window, h, diff, false);
 }
 
 }  // namespace roughscan::core

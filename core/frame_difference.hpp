@@ -13,19 +13,20 @@
 
 namespace roughscan::core {
 
-// `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them
-// (std::invalid_argument otherwise);
-// `diff` receives CV_16UC1 of window size holding 256 D (8.8 fixed point, so sub-pixel
-// peak fits keep 1/256 grey level), reallocated only when the size changes. Bilinear
-// weights are 8-bit (1/256 px).
-void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                   const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
+// Which code computes RedDifference; all give the same bits (a test checks it). kBest takes
+// the widest the processor runs: sixteen pixels per step with AVX2 (x86-64, checked at run
+// time), eight with the 128-bit vectors of OpenCV's universal intrinsics (SSE2, NEON),
+// scalar code at image borders. kVector128 leaves out AVX2; kScalar is the per-pixel
+// reference (bench/pipeline_benchmark.cpp's baseline).
+enum class DifferenceKernel { kBest, kVector128, kScalar };
 
-// RedDifference computed pixel by pixel in scalar code, without the eight-pixel vector
-// kernel; the results are bit-identical (a test checks it). The baseline of
-// bench/pipeline_benchmark.cpp's difference benchmark.
-void RedDifferenceScalar(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
-                         const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff);
+// `current`, `previous`: CV_8UC1 red planes of the same size; `window` inside them
+// (std::invalid_argument otherwise); `diff` receives CV_16UC1 of window size holding 256 D
+// (8.8 fixed point, so sub-pixel peak fits keep 1/256 grey level), reallocated only when
+// the size changes. Bilinear weights are 8-bit (1/256 px).
+void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
+                   const Eigen::Matrix3d& prev_from_cur, cv::Mat& diff,
+                   DifferenceKernel kernel = DifferenceKernel::kBest);
 
 // The red channel's exposure over a rectangle, gathered while a plane is extracted: its
 // brightest red value and how many red values are saturated (255).

@@ -110,17 +110,20 @@ std::vector<Eigen::Matrix3d> TestHomographies(int width, int height) {
   return hs;
 }
 
-TEST(FrameDifferenceTest, VectorKernelEqualsScalarCodeBitForBit) {
+TEST(FrameDifferenceTest, VectorKernelsEqualScalarCodeBitForBit) {
   const int width = 123, height = 91;  // odd sizes: segments end off the vector grid
   const cv::Mat previous = RandomPlane(height, width, 11), current = RandomPlane(height, width, 12);
   for (const cv::Rect& window :
        {cv::Rect(0, 0, width, height), cv::Rect(17, 5, 61, 70), cv::Rect(100, 80, 23, 11)}) {
     int case_index = 0;
     for (const Eigen::Matrix3d& h : TestHomographies(width, height)) {
-      cv::Mat fast, scalar;
-      RedDifference(current, previous, window, h, fast);
-      RedDifferenceScalar(current, previous, window, h, scalar);
-      EXPECT_EQ(cv::norm(fast, scalar, cv::NORM_INF), 0.0)
+      cv::Mat best, vector128, scalar;
+      RedDifference(current, previous, window, h, best, DifferenceKernel::kBest);
+      RedDifference(current, previous, window, h, vector128, DifferenceKernel::kVector128);
+      RedDifference(current, previous, window, h, scalar, DifferenceKernel::kScalar);
+      EXPECT_EQ(cv::norm(best, scalar, cv::NORM_INF), 0.0)
+          << "homography " << case_index << " window " << window;
+      EXPECT_EQ(cv::norm(vector128, scalar, cv::NORM_INF), 0.0)
           << "homography " << case_index << " window " << window;
       ++case_index;
     }
