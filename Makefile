@@ -5,7 +5,7 @@ JOBS ?= 2
 OUT ?= out/quickstart
 CMAKE_FLAGS ?=
 
-.PHONY: run test build bootstrap configure bench sanitize clean
+.PHONY: run test test-release test-sanitize test-fuzz sanitize-configure build bootstrap configure bench clean
 
 bootstrap:
 	@scripts/bootstrap
@@ -20,13 +20,43 @@ build: configure
 run: build
 	@$(BUILD)/app/roughscan run scenarios/quickstart.yaml --out $(OUT)
 
-# Build and pass the tests. tests/known_failing.txt lists tests left out until fixed.
+# `make test` is what CI runs (.ci/run): three stages, one after the other, each printing
+# the wall time of its build and of its tests. tests/known_failing.txt lists tests left out
+# until fixed.
+#   test-release   the Release build and every test (ctest)
+#   test-sanitize  the clang ASan + UBSan build (build-sanitize/) of the `sanitize` build
+#                  preset in CMakePresets.json, and those tests
+#   test-fuzz      the four libFuzzer targets (same build): a short run of each (FUZZ_SECONDS)
+#                  and their regression inputs, then each fuzzer's executions
 KNOWN_FAILING := $(shell grep -v '^\#' tests/known_failing.txt | grep . | paste -sd'|')
-test: build
-	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 600 $(if $(KNOWN_FAILING),-E '$(KNOWN_FAILING)')
+SAN_BUILD := build-sanitize
+FUZZ_SECONDS ?= 20
+# $(call timed,WHAT,COMMANDS): runs COMMANDS, then prints "make WHAT: N s".
+timed = @t0=$$(date +%s); $(2) && echo "make $(1): $$(( $$(date +%s) - t0 )) s"
+
+# The stages run in this order even under `make -j` (their builds use JOBS cores each).
+.NOTPARALLEL:
+test: test-release test-sanitize test-fuzz
+
+test-release: configure
+	$(call timed,test-release build,cmake --build $(BUILD) -j$(JOBS))
+	$(call timed,test-release ctest,cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 600 $(if $(KNOWN_FAILING),-E '$(KNOWN_FAILING)'))
+
+sanitize-configure: bootstrap
+	@cmake --preset sanitize -DROUGHSCAN_FUZZ_SECONDS=$(FUZZ_SECONDS) > $(SAN_BUILD).configure.log 2>&1 || (cat $(SAN_BUILD).configure.log; exit 1)
+
+# -E on the command line replaces the preset's exclusions, so they are repeated here.
+test-sanitize: sanitize-configure
+	$(call timed,test-sanitize build,cmake --build --preset sanitize -j$(JOBS))
+	$(call timed,test-sanitize ctest,ctest --preset sanitize -E '_NOT_BUILT$$|^InstallTest|^FuzzTest\.$(if $(KNOWN_FAILING),|$(KNOWN_FAILING))')
+
+test-fuzz: sanitize-configure
+	$(call timed,test-fuzz build,cmake --build --preset fuzz -j$(JOBS))
+	$(call timed,test-fuzz ctest,ctest --preset fuzz)
+	@fuzz/summary $(SAN_BUILD)/Testing/Temporary/LastTest.log
 
 bench: build
 	@for b in $(BUILD)/bench/*_benchmark; do $$b; done
 
 clean:
-	@rm -rf $(BUILD) $(BUILD).configure.log
+	@rm -rf $(BUILD) $(BUILD).configure.log $(SAN_BUILD) $(SAN_BUILD).configure.log
