@@ -304,7 +304,8 @@ __attribute__((target("avx2"))) bool DiffTwoSegments(
   };
   __m256i mx = _mm256_setzero_si256();
   if (x_span) mx = mask(fxa, dfxa, fxb, dfxb, xb, true);
-  const auto pair = [&](const std::uint8_t* row, __m256i& left, __m256i& right) __attribute__((target("avx2"))) {
+  const auto pair = [&](const std::uint8_t* row, __m256i& left, __m256i& right)
+      __attribute__((target("avx2"))) {
     left = load(row + xb);
     right = load(row + xb + 1);
     if (x_span) {
