@@ -116,7 +116,7 @@ struct NavigationConfig {
   std::vector<std::string> traversable_classes{"smooth", "dirt"};
   int stop_after_rough_frames{8};
   // Colour memory across surveys.
-  double colour_sigma{0.06};
+  double colour_sigma{0.025};
   double min_belief_similarity{0.35};
   double unknown_traversability{0.3};
   // Map.

@@ -8,8 +8,11 @@
 //   chromaticity c = (R, G) / (R + G + B),  brightness l = log(1 + (R + G + B) / 3)
 //   d^2 = |c1 - c2|^2 / colour_sigma^2 + (l1 - l2)^2 / kLogBrightnessSigma^2
 //   similarity = exp(-d^2 / 2)
-// Chromaticity is kept tight and brightness loose because shadows and sun scale brightness
-// far more than they change chromaticity outdoors.
+// Chromaticity is kept tight and brightness loose because shadows, sun and the camera's
+// automatic exposure scale brightness far more than they change chromaticity. The default
+// colour_sigma (0.025) comes from the follow_dirt_path survey regions (docs/navigation.md):
+// regions of one surface lie within 0.004 of its remembered chromaticity (99 %), grass and
+// gravel regions 0.06 or more (95 %) from the dirt's.
 // Traversability of a roughness r with threshold t: 1 / (1 + exp((r - t) / (0.15 t))).
 #pragma once
 
@@ -25,7 +28,7 @@ namespace roughscan::core {
 
 struct RegionLabellerOptions {
   double roughness_threshold_m = 0.004;  // @pre > 0
-  double colour_sigma = 0.06;            // chromaticity scale, @pre > 0
+  double colour_sigma = 0.025;           // chromaticity scale, @pre > 0
   double min_belief_similarity = 0.35;   // below: unknown
   double unknown_traversability = 0.3;   // for ground of unknown roughness
   double merge_similarity = 0.6;         // memory entries this similar are one surface

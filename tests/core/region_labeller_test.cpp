@@ -55,6 +55,21 @@ TEST(RegionLabellerTest, MemoryPersistsAndLearnsFromDriving) {
   EXPECT_NEAR(labeller.memory()[lawn].roughness_m, 0.003, 1e-9);
 }
 
+TEST(RegionLabellerTest, OliveLawnIsNotBelievedToBeDirt) {
+  // Mean colours of the simulator's dirt path and lawn at the same brightness (from the
+  // follow_dirt_path survey regions): chromaticity (R, G) / sum is (0.405, 0.332) for the
+  // dirt and (0.379, 0.408) for the lawn, 0.08 apart. Only the dirt was measured.
+  RegionLabeller labeller({});
+  labeller.Remember({90, 114, 139}, 0.0011, SurfaceClass::kUnknown);
+  const RegionBelief lawn = labeller.Believe({73, 140, 130});
+  EXPECT_EQ(lawn.memory_index, -1);
+  EXPECT_LT(lawn.traversability, 0.5);
+  // The same dirt under a 1.4x brighter exposure is still the dirt.
+  const RegionBelief bright = labeller.Believe({126, 160, 195});
+  EXPECT_EQ(bright.memory_index, 0);
+  EXPECT_GT(bright.traversability, 0.5);
+}
+
 TEST(RegionLabellerTest, TraversabilityFallsThroughTheThreshold) {
   RegionLabeller labeller({.roughness_threshold_m = 0.004});
   EXPECT_NEAR(labeller.TraversabilityOf(0.004), 0.5, 1e-12);
