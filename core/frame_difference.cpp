@@ -244,6 +244,11 @@ bool DiffSegment(const std::uint8_t* prev, std::size_t step, int w, int h, const
 #endif
 
 #if ROUGHSCAN_DIFFERENCE_AVX2
+// The helper lambdas below return 256-bit vectors; they are only called inside the AVX2
+// function (and inlined there), never across the baseline ABI, so GCC's note that such a
+// return "changes the ABI" does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
 // Two consecutive segments (sixteen lanes) in one 256-bit pass, on x86-64 processors with
 // AVX2 (checked at run time; the binary itself stays baseline x86-64). The same arithmetic
 // as DiffSegment, lane for lane, so the same bits: lanes 0-7 step from segment A's start
@@ -272,15 +277,18 @@ __attribute__((target("avx2"))) bool DiffTwoSegments(
   if (x_span > 1 || y_span > 1 || (x_span && xb + 17 > w - 1)) return false;
   // Lane k of each half; the halves' starts and steps.
   const __m256i k8 = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
-  const auto halves16 = [](std::int32_t a, std::int32_t b) __attribute__((target("avx2"))) {
-    return _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(b)),
-                            _mm_set1_epi16(static_cast<short>(a)));
-  };
+  // Per-half starts and steps (low 16 bits; lanes 0-7 from A, 8-15 from B).
+  const __m256i f16x = _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(fxb)),
+                                        _mm_set1_epi16(static_cast<short>(fxa)));
+  const __m256i f16y = _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(fyb)),
+                                        _mm_set1_epi16(static_cast<short>(fya)));
+  const __m256i d16x = _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(dfxb)),
+                                        _mm_set1_epi16(static_cast<short>(dfxa)));
+  const __m256i d16y = _mm256_set_m128i(_mm_set1_epi16(static_cast<short>(dfyb)),
+                                        _mm_set1_epi16(static_cast<short>(dfya)));
   // Weights: bits 8..15 of each lane's position (mod 2^16 stepping).
-  const __m256i wx = _mm256_srli_epi16(
-      _mm256_add_epi16(halves16(fxa, fxb), _mm256_mullo_epi16(k8, halves16(dfxa, dfxb))), 8);
-  const __m256i wy = _mm256_srli_epi16(
-      _mm256_add_epi16(halves16(fya, fyb), _mm256_mullo_epi16(k8, halves16(dfya, dfyb))), 8);
+  const __m256i wx = _mm256_srli_epi16(_mm256_add_epi16(f16x, _mm256_mullo_epi16(k8, d16x)), 8);
+  const __m256i wy = _mm256_srli_epi16(_mm256_add_epi16(f16y, _mm256_mullo_epi16(k8, d16y)), 8);
   // Offset masks: full positions in 32-bit lanes, minus the base (and k along a row).
   const auto mask = [&](std::int32_t fa, std::int32_t da, std::int32_t fb, std::int32_t db,
                         int base, bool along) __attribute__((target("avx2"))) {
@@ -344,6 +352,7 @@ __attribute__((target("avx2"))) bool DiffTwoSegments(
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm256_subs_epu16(now, c));
   return true;
 }
+#pragma GCC diagnostic pop
 #endif
 
 }  // namespace
