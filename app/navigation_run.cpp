@@ -426,6 +426,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   std::string region_log =
       "survey,region,pixels,ground_samples,traversable_fraction,mean_b,mean_g,mean_r,"
       "similarity,traversability,memory_index,measured\n";
+  double travel_heading = core::Navigator::kNoTravelHeading;  // of the last drive
   double previous_rotation = 0.0;  // heading change of the last decision when a rotation
 
   const auto pose_now = [&] { return platform.Odometry().value_or(core::Pose2{}); };
@@ -547,6 +548,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
 
   // The robot measures the ground in front first, then the loop: survey, decide, act.
   double measured_std = drive(nav.drive_distance_m * 0.5);
+  travel_heading = pose_now().heading_rad;
   while (!stop && surveys < nav.max_surveys) {
     platform.SetVelocity(0.0, 0.0);
     if (core::Status s = survey.Run(views); !s.ok) throw std::runtime_error("survey: " + s.message);
@@ -584,7 +586,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     const core::Segmentation& drive_seg = use_graph ? graph_seg : seg;
     const std::vector<core::RegionBelief>& drive_beliefs = use_graph ? graph_beliefs : beliefs;
     map.IntegrateSurvey(mosaic, drive_seg, drive_beliefs, pose);
-    const core::NavigationDecision decision = navigator.Decide(map, pose, previous_rotation);
+    const core::NavigationDecision decision =
+        navigator.Decide(map, pose, previous_rotation, travel_heading);
     step_ms.push_back(MsSince(step_start) - (use_graph ? 0.0 : graph_step_ms));
     csc_regions.push_back(static_cast<double>(seg.regions.size()));
     SurveyLogRow log;
@@ -682,6 +685,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     previous_rotation =
         decision.kind == core::NavigationDecision::Kind::kRotate ? decision.heading_change_rad : 0;
     if (decision.kind == core::NavigationDecision::Kind::kDrive) {
+      travel_heading = pose.heading_rad + decision.heading_change_rad;
       ++drives;
       measured_std = drive(decision.distance_m);
     } else {

@@ -103,9 +103,22 @@ std::pair<double, double> Navigator::SidePromise(const TraversabilityMap& map,
   return {left, right};
 }
 
+namespace {
+// Angle wrapped to (-pi, pi].
+double Wrap(double a) { return std::remainder(a, 2.0 * 3.14159265358979323846); }
+}  // namespace
+
 NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& pose,
-                                     double previous_rotation_rad) const {
-  const std::vector<PatchScore> scores = ScoreHeadings(map, pose);
+                                     double previous_rotation_rad,
+                                     double travel_heading_rad) const {
+  std::vector<PatchScore> scores = ScoreHeadings(map, pose);
+  // No going back: patches more than 90 degrees from the travel direction do not qualify.
+  const bool travelling = std::isfinite(travel_heading_rad);
+  const double kQuarter = 90.0 * kDegToRad + 1e-9;
+  if (travelling)
+    for (PatchScore& p : scores)
+      if (std::abs(Wrap(pose.heading_rad + p.heading_change_rad - travel_heading_rad)) > kQuarter)
+        p.qualifies = false;
   // Best qualifying heading (ties: the smaller turn), then the middle of its run.
   int best = -1;
   for (int i = 0; i < static_cast<int>(scores.size()); ++i) {
@@ -142,6 +155,12 @@ NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& 
   }
   d.kind = NavigationDecision::Kind::kRotate;
   d.heading_change_rad = sign * options_.rotate_step_rad;
+  // A search that would turn past 90 degrees from the travel direction jumps to the
+  // other side's first heading.
+  if (travelling &&
+      std::abs(Wrap(pose.heading_rad + d.heading_change_rad - travel_heading_rad)) > kQuarter)
+    d.heading_change_rad =
+        Wrap(travel_heading_rad - sign * options_.rotate_step_rad - pose.heading_rad);
   return d;
 }
 

@@ -16,8 +16,13 @@
 // was a rotation, the next rotation goes the same way (two rotations never undo each
 // other, which would leave the robot swinging between two views); only a side with no
 // traversable ground at all and the other with some reverses it.
+// A path follower does not go back: given the heading of the last drive (the travel
+// direction), no patch more than 90 degrees from it qualifies, and a search that would
+// turn past 90 degrees from it jumps to the first unexplored heading on the other side
+// (travel heading -/+ one rotation step) instead.
 #pragma once
 
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -67,9 +72,12 @@ class Navigator {
   // All candidate headings, ascending.
   std::vector<PatchScore> ScoreHeadings(const TraversabilityMap& map, const Pose2& pose) const;
   // `previous_rotation_rad`: the heading change of the previous decision when it was a
-  // rotation (no patch found), else 0.
+  // rotation (no patch found), else 0. `travel_heading_rad`: the heading of the last drive
+  // (NaN before the first).
   NavigationDecision Decide(const TraversabilityMap& map, const Pose2& pose,
-                            double previous_rotation_rad = 0.0) const;
+                            double previous_rotation_rad = 0.0,
+                            double travel_heading_rad = kNoTravelHeading) const;
+  static constexpr double kNoTravelHeading = std::numeric_limits<double>::quiet_NaN();
   // Seen traversable ground left and right of the robot (the half-ring sums above).
   std::pair<double, double> SidePromise(const TraversabilityMap& map, const Pose2& pose) const;
   // Robot-frame corners of the patch at heading change h (for figures).

@@ -111,6 +111,24 @@ TEST(NavigatorTest, ASearchKeepsItsDirection) {
               1e-9);
 }
 
+TEST(NavigatorTest, APathFollowerDoesNotGoBack) {
+  // The robot drove along +x (travel heading 0) and has searched left up to heading 80
+  // degrees. The only traversable ground is the band it came along, behind it.
+  const TraversabilityMap behind =
+      Paint([](double x, double y) { return (x < 1.8 && std::abs(y) < 0.5) ? 1.0 : 0.0; });
+  Navigator nav({});
+  const Pose2 pose{2, 0, 80 * kDeg};
+  // Turned to 140 degrees, the band behind qualifies at +40 (heading 180) unless the
+  // travel direction rules it out.
+  const Pose2 turned{2, 0, 140 * kDeg};
+  EXPECT_EQ(nav.Decide(behind, turned).kind, NavigationDecision::Kind::kDrive);
+  EXPECT_EQ(nav.Decide(behind, turned, 30 * kDeg, 0.0).kind, NavigationDecision::Kind::kRotate);
+  // Going on left would pass 90 degrees from the travel direction: jump to heading -30.
+  const NavigationDecision d = nav.Decide(behind, pose, 30 * kDeg, 0.0);
+  ASSERT_EQ(d.kind, NavigationDecision::Kind::kRotate);
+  EXPECT_NEAR(d.heading_change_rad / kDeg, -110.0, 1e-9);
+}
+
 TEST(NavigatorTest, UnseenGroundDoesNotQualify) {
   const TraversabilityMap map = Paint([](double, double) { return std::nan(""); });
   const PatchScore s = Navigator({}).ScorePatch(map, Pose2{0, 0, 0}, 0.0);
