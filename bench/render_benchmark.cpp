@@ -5,6 +5,7 @@
 // time per frame (all threads), which tells a loaded machine from a slow renderer: with
 // one thread it is what the frame costs on an idle core.
 #include <ctime>
+#include <memory>
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -14,20 +15,31 @@
 namespace roughscan::sim {
 namespace {
 
-void BM_RenderFrame(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(1));
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+// A 3 m x 1 m dirt terrain at 1 mm, built once and shared by the cases (a World is
+// immutable; each case has its own Simulator).
+SimConfig Scene() {
   SimConfig c;
   c.terrain.base.type = "dirt";
   c.terrain.size_m = {3.0, 1.0};
   c.terrain.resolution_m = 0.001;
+  return c;
+}
+
+std::shared_ptr<const World> SharedWorld() {
+  static const std::shared_ptr<const World> world = World::Build(Scene().terrain, 1);
+  return world;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(1));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  SimConfig c = Scene();
   c.lighting.sun.irradiance_w_m2 = 800.0;
   c.lighting.sun.elevation_deg = 40.0;
   c.lighting.sun.azimuth_deg = 60.0;
   c.sensor.laser.power_mw = 1.0;
   c.sensor.camera.motion_blur_samples = static_cast<int>(state.range(0));
-  auto world = World::Build(c.terrain, 1);
-  Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 1);
+  Simulator sim(SharedWorld(), c, DefaultCalibrationFor(c.sensor), 1);
   core::Frame frame;
   sim.Capture(frame);  // warm-up (settles the exposure controller)
   const std::clock_t cpu0 = std::clock();

@@ -83,11 +83,13 @@ struct World::Impl {
     *surface = terrain.surface[cell];
   }
 
+  // Nearest cell (vertex) of a point, clamped to the terrain. Rounds half up after the
+  // clamp (the same cells as std::lround there), inline: it runs twice per pixel.
   std::size_t CellIndex(double x, double y) const {
     const Heightfield& h = terrain.height;
-    const int i = std::clamp(static_cast<int>(std::lround(x / h.cell_m)), 0, h.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((y - h.y0_m) / h.cell_m)), 0, h.ny - 1);
-    return h.Index(i, j);
+    const double u = std::clamp(x / h.cell_m, 0.0, h.nx - 1.0);
+    const double v = std::clamp((y - h.y0_m) / h.cell_m, 0.0, h.ny - 1.0);
+    return h.Index(static_cast<int>(u + 0.5), static_cast<int>(v + 0.5));
   }
 };
 
