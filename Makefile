@@ -5,6 +5,9 @@ JOBS ?= 2
 OUT ?= out/quickstart
 CMAKE_FLAGS ?=
 
+# cmake --build runs make below this one: keep its log free of Entering/Leaving lines.
+MAKEFLAGS += --no-print-directory
+
 .PHONY: run test test-release test-sanitize test-fuzz sanitize-configure build bootstrap configure bench clean
 
 bootstrap:
