@@ -107,8 +107,9 @@ TEST(SimulatorTest, FlatPlaneStripeAtThePredictedColumn) {
     const StripeTruth& truth = sim.truth().stripes[0];
     EXPECT_NEAR(truth.height_m[120], h, 1e-5);
     // 1.2 mm per pixel (paper §3.1): 12 mm of height moves the stripe about 10 px.
-    if (h > 0)
+    if (h > 0) {
       EXPECT_NEAR(PredictedColumn(cal, 120, h) - PredictedColumn(cal, 120, 0.0), 12.0 / 1.2, 1.5);
+    }
   }
 }
 
@@ -193,8 +194,12 @@ TEST(SimulatorTest, StripeContrastFallsAsTheSunRises) {
     const double contrast = StripeContrast(sun);
     EXPECT_LT(contrast, last) << "sun " << sun;
     last = contrast;
-    if (sun == 0.0) EXPECT_GT(contrast, 0.1);      // clearly visible in shade
-    if (sun == 1000.0) EXPECT_LT(contrast, 0.03);  // about lost in full sun (paper §5)
+    if (sun == 0.0) {
+      EXPECT_GT(contrast, 0.1);  // clearly visible in shade
+    }
+    if (sun == 1000.0) {
+      EXPECT_LT(contrast, 0.03);  // about lost in full sun (paper §5)
+    }
   }
 }
 
