@@ -171,7 +171,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
       std::vector<std::vector<double>> stripe_variance(scales);
       for (std::size_t s = 0; s < result.profiles.size(); ++s) {
         const core::Profile& profile = result.profiles[s];
-        if (s < truth.stripes.size()) {
+        // A frame that opened a differencing chain had no stripe to find: not a miss.
+        if (s < truth.stripes.size() && !result.first_of_chain) {
           const RowScore r = ScoreRows(profile, truth.stripes[s]);
           rows.visible += r.visible;
           rows.detected += r.detected;

@@ -59,7 +59,7 @@ struct Calibration {
 // vertical laser plane 0.27 m ahead of it. `stripes` parallel planes are spaced
 // `stripe_spacing_m` apart along the travel direction.
 Calibration DefaultCalibration(int width_px = 320, int height_px = 240, double focal_px = 450.0,
-                               int stripes = 1, double stripe_spacing_m = 0.03);
+                               int stripes = 1, double stripe_spacing_m = 0.08);
 
 // Reads/writes a calibration YAML (OpenCV FileStorage; see docs/calibration.md). Load
 // throws std::runtime_error naming the file and the missing or bad field.

@@ -259,6 +259,7 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   FrameResult& res = m.result;
   res.frame_index = frame.index;
   res.has_measurement = false;
+  res.first_of_chain = false;
   res.motion_px = kNaN;
   res.motion_rows_px = kNaN;
   res.ground_motion_m = {kNaN, kNaN};
@@ -296,6 +297,7 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   }
   m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);  // green: the laser barely shows in it
   if (!m.have_previous) {
+    res.first_of_chain = true;
     m.have_previous = true;
     m.cur = prev;
     m.average.Mean(res.average_variance_m2);

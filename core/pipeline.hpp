@@ -37,6 +37,10 @@ enum class Stage : int {
 struct FrameResult {
   std::int64_t frame_index = 0;
   bool has_measurement = false;  // false on the first frame, or with no usable stripe
+  // True when the frame was usable but opened a differencing chain (the first laser-on
+  // frame, or the first after a laser-off or refused frame): no stripe could be sought in
+  // it, so a scorer must not count its rows as missed.
+  bool first_of_chain = false;
   // Measured image shift of the ground since the previous frame at the principal point
   // (current minus previous pixel, like sim::GroundTruth::true_shift_px): columns, rows.
   // NaN when there was no previous frame or the search failed.

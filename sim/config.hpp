@@ -224,7 +224,11 @@ struct LaserConfig {
   int stripes{1};
   double fan_deg{60.0};           // full fan angle of the cylindrical lens
   double thickness_m{0.001};      // FWHM of the Gaussian line profile
-  double stripe_spacing_m{0.03};  // default head: spacing of parallel planes along travel
+  // Default head: spacing of parallel planes along travel. 80 mm leaves each of three
+  // planes' stripe windows (cut at the midpoint to the neighbour) at least +-20 mm of height
+  // on every row, more than the relief of the shipped surfaces; 30 mm left less than
+  // +-15 mm and lost the stripe to its neighbour's window (docs/geometry.md).
+  double stripe_spacing_m{0.08};
 
   template <class V>
   void VisitFields(V& v) {

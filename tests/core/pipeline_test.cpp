@@ -148,6 +148,30 @@ TEST(RoughnessPipelineTest, LaserOffFramesAreNotMeasured) {
   EXPECT_FALSE(pipeline.Step(frame).has_measurement);  // chain restarted
 }
 
+TEST(RoughnessPipelineTest, FirstFrameOfEachChainIsMarked) {
+  // Frames that open a differencing chain (first laser-on frame, first after a laser-off
+  // or an unusable frame) are marked, so a scorer does not count their rows as missed.
+  const Calibration cal = DefaultCalibration();
+  RoughnessPipeline pipeline(cal, ProcessingConfig{});
+  std::vector<cv::Mat> images(3);
+  for (int i = 0; i < 3; ++i) RenderFrame(cal, 0.004 * i, StripeSpec{}, images[i]);
+  Frame frame;
+  const auto step = [&](const cv::Mat& bgr, bool laser_on) {
+    frame.bgr = bgr;
+    frame.laser_on = laser_on;
+    const FrameResult& r = pipeline.Step(frame);
+    return std::pair{r.first_of_chain, r.has_measurement};
+  };
+  EXPECT_EQ(step(images[0], true), std::pair(true, false));
+  EXPECT_EQ(step(images[1], true), std::pair(false, true));
+  EXPECT_EQ(step(images[1], false), std::pair(false, false));  // laser off: no chain
+  EXPECT_EQ(step(images[2], true), std::pair(true, false));
+  const cv::Mat dark(images[0].size(), CV_8UC3, cv::Scalar::all(0));
+  EXPECT_EQ(step(dark, true), std::pair(false, false));  // refused: a miss, not a start
+  EXPECT_EQ(step(images[0], true), std::pair(true, false));
+  EXPECT_EQ(step(images[1], true), std::pair(false, true));
+}
+
 TEST(RoughnessPipelineTest, WindowAndPatchAreDisjointAndRejectBadInput) {
   const Calibration cal = DefaultCalibration();
   RoughnessPipeline pipeline(cal, ProcessingConfig{});

@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
 #include "core/triangulation.hpp"
 
 namespace roughscan::core {
@@ -41,6 +45,37 @@ TEST(StripeWindowTest, SeveralPlanesGetDisjointWindows) {
     EXPECT_GT(u0, windows[p].x);
     EXPECT_LT(u0, windows[p].x + windows[p].width);
   }
+}
+
+// The height band a plane's window holds on `row`: the heights whose stripe column lies
+// inside the window, searched in 0.5 mm steps outward from the ground.
+std::pair<double, double> HeightBand(const Calibration& c, int plane, const cv::Rect& w, int row) {
+  const Triangulator tri(c, plane, TriangulationMode::kExact);
+  const auto inside = [&](double h) {
+    const double u = tri.ColumnForHeight(row, h);
+    return std::isfinite(u) && u >= w.x && u <= w.x + w.width - 1;
+  };
+  double lo = 0.0, hi = 0.0;
+  while (lo > -0.2 && inside(lo - 0.0005)) lo -= 0.0005;
+  while (hi < 0.2 && inside(hi + 0.0005)) hi += 0.0005;
+  return {lo, hi};
+}
+
+TEST(StripeWindowTest, DefaultSpacingLeavesEachOfThreePlanesAUsefulHeightBand) {
+  // 30 mm spacing leaves each plane about +-7..12 mm, less than the relief of the shipped
+  // surfaces; the default 80 mm spacing leaves at least +-20 mm on every row.
+  const Calibration tight = DefaultCalibration(320, 240, 450, 3, 0.03);
+  const Calibration def = DefaultCalibration(320, 240, 450, 3);
+  const auto tight_w = AutoStripeWindows(tight, 0.06);
+  const auto def_w = AutoStripeWindows(def, 0.06);
+  for (int p = 0; p < 3; ++p)
+    for (int row : {0, 120, 239}) {
+      const auto [lo, hi] = HeightBand(def, p, def_w[p], row);
+      EXPECT_LE(lo, -0.020) << "plane " << p << " row " << row;
+      EXPECT_GE(hi, 0.020) << "plane " << p << " row " << row;
+      const auto [tlo, thi] = HeightBand(tight, p, tight_w[p], row);
+      EXPECT_LT(std::min(-tlo, thi), 0.015) << "plane " << p << " row " << row;
+    }
 }
 
 TEST(StripeWindowTest, ParsesAndClipsExplicitWindows) {
