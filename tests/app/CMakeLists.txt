@@ -34,3 +34,9 @@ roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_
 
 # The paper's experiments inside a run: classification scoring, survey, edges (issue 5).
 roughscan_add_test(experiments_test SOURCES experiments_test.cpp LIBS roughscan_app)
+
+# `roughscan render` through the executable: frames, depth and labels against the head's
+# geometry and the terrain, stripe truth, poses, determinism, bad input.
+roughscan_add_test(render_verb_test SOURCES render_verb_test.cpp
+  LIBS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+add_dependencies(render_verb_test roughscan)
