@@ -73,7 +73,9 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
                                 std::to_string(spec.height) + " px needs more than " +
                                 "terrain.max_memory_gb");
   std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height);
-  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()))
+  // A truncated file may read "successfully" with the missing part left blank while the
+  // reader records an error: both are refused.
+  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()) || in->has_error())
     throw core::ConfigError("terrain.base.file",
                             file + ": cannot read heightmap pixels (" + in->geterror() + ")");
   in->close();

@@ -89,6 +89,40 @@ TEST(TerrainTest, HeightmapIn16BitPngKeepsStoredUnits) {
   }
 }
 
+TEST(TerrainTest, TruncatedTiffHeightmapIsRefused) {
+  // A TIFF cut short reads "successfully" with the missing strips blank unless the reader's
+  // recorded error is checked: it must be refused, naming the file.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::string full = (dir / "roughscan_dem_full.tif").string();
+  const std::string cut = (dir / "roughscan_dem_cut.tif").string();
+  const int w = 64, h = 64;
+  std::vector<std::uint16_t> px(w * h);
+  for (int k = 0; k < w * h; ++k) px[k] = static_cast<std::uint16_t>(37 * k);
+  auto out = OIIO::ImageOutput::create(full);
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(full, OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::UINT16)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT16, px.data()));
+  out->close();
+  std::filesystem::copy_file(full, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(full) / 3);
+  TerrainConfig c;
+  c.base.type = "heightmap";
+  c.base.cell_m = 0.01;
+  c.size_m = {0.5, 0.5};
+  c.resolution_m = 0.005;
+  c.base.file = full;
+  EXPECT_NO_THROW(GenerateTerrain(c, 1));
+  c.base.file = cut;
+  try {
+    GenerateTerrain(c, 1);
+    FAIL() << "a truncated TIFF was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(cut), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(full);
+  std::filesystem::remove(cut);
+}
+
 // RMS of heights after removing the best line, over windows of n cells along x.
 double DetrendedStd(const Heightfield& h, int n) {
   double sum = 0, count = 0;
