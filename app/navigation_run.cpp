@@ -337,8 +337,9 @@ void WriteFigures(const fs::path& dir, const FigureSurvey& fig,
 
 RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   const core::NavigationConfig& nav = scenario.navigation;
-  const core::Calibration calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, calibration);
+  Backend backend = MakeBackend(scenario, CalibrationFor(scenario));
+  const core::Calibration calibration =
+      PipelineCalibration(scenario, backend, CalibrationFor(scenario));
   if (!backend.platform) throw std::runtime_error("navigation needs a backend that can drive");
   core::SensorHead& head = *backend.head;
   core::Platform& platform = *backend.platform;
