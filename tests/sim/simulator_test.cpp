@@ -5,7 +5,9 @@
 // view, a band-pass filter that makes the stripe stand out in full sun.
 #include "sim/simulator.hpp"
 
+#include <unistd.h>
 #include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -28,9 +30,14 @@ SimConfig SmallScene(const std::string& type) {
 }
 
 // A constant heightmap (32-bit float EXR) at `height_m`: a flat plane at a known height.
+// The file is named by process and height: ctest runs the tests of this binary as
+// parallel processes, and a shared name let one test read another's plane.
 std::string FlatHeightmap(double height_m) {
   const std::string path =
-      (std::filesystem::temp_directory_path() / "roughscan_flat_test.exr").string();
+      (std::filesystem::temp_directory_path() /
+       ("roughscan_flat_test_" + std::to_string(::getpid()) + "_" +
+        std::to_string(static_cast<long>(std::lround(height_m * 1e6))) + "um.exr"))
+          .string();
   std::vector<float> px(64 * 64, static_cast<float>(height_m));
   auto out = OIIO::ImageOutput::create(path);
   EXPECT_TRUE(out);
