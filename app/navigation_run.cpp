@@ -337,9 +337,10 @@ void WriteFigures(const fs::path& dir, const FigureSurvey& fig,
 
 RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   const core::NavigationConfig& nav = scenario.navigation;
-  Backend backend = MakeBackend(scenario, CalibrationFor(scenario));
+  const core::Calibration scenario_calibration = CalibrationFor(scenario);
+  Backend backend = MakeBackend(scenario, scenario_calibration);
   const core::Calibration calibration =
-      PipelineCalibration(scenario, backend, CalibrationFor(scenario));
+      PipelineCalibration(scenario, backend, scenario_calibration);
   if (!backend.platform) throw std::runtime_error("navigation needs a backend that can drive");
   core::SensorHead& head = *backend.head;
   core::Platform& platform = *backend.platform;

@@ -127,9 +127,10 @@ std::string MakeFigures(const fs::path& out_dir) {
 }
 
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
-  Backend backend = MakeBackend(scenario, CalibrationFor(scenario));
+  const core::Calibration scenario_calibration = CalibrationFor(scenario);
+  Backend backend = MakeBackend(scenario, scenario_calibration);
   const core::Calibration calibration =
-      PipelineCalibration(scenario, backend, CalibrationFor(scenario));
+      PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
 
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
