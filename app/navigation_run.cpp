@@ -174,11 +174,12 @@ std::string SurveyLogCsv(const std::vector<SurveyLogRow>& rows) {
 // Traversable-label accuracy over mosaic pixels (every second row and column) whose
 // flat-earth ground point lies ahead within `range_m`: predicted belief > 0.5 against the
 // world's true class at that point.
-PixelScore ScoreTraversablePixels(const core::Mosaic& mosaic, const core::Segmentation& seg,
-                                  const std::vector<core::RegionBelief>& beliefs,
-                                  const core::Pose2& pose, double range_m, const sim::World& world,
-                                  const std::set<core::SurfaceClass>& traversable) {
-  PixelScore s;
+// Visits every second mosaic pixel whose flat-earth ground point lies ahead within
+// `range_m` and inside the world, with its segment label and true traversability.
+template <class Visit>
+void ForEachScoredGroundPixel(const core::Mosaic& mosaic, const core::Segmentation& seg,
+                              const core::Pose2& pose, double range_m, const sim::World& world,
+                              const std::set<core::SurfaceClass>& traversable, Visit&& visit) {
   for (int v = 0; v < mosaic.bgr.rows; v += 2)
     for (int u = 0; u < mosaic.bgr.cols; u += 2) {
       if (!mosaic.valid.at<std::uint8_t>(v, u)) continue;
@@ -186,14 +187,24 @@ PixelScore ScoreTraversablePixels(const core::Mosaic& mosaic, const core::Segmen
       if (!mosaic.GroundPoint(u, v, p) || p.x() <= 0 || p.head<2>().norm() > range_m) continue;
       const Eigen::Vector2d w = core::WorldFromRobot(pose, p.head<2>());
       if (!InsideWorld(world, w)) continue;
-      const bool truth = traversable.count(world.ClassAt(w.x(), w.y())) > 0;
-      const bool predicted = beliefs[seg.labels.at<std::int32_t>(v, u)].traversability > 0.5;
-      ++s.pixels;
-      s.correct += truth == predicted;
-      s.truly_traversable += truth;
-      s.traversable_found += truth && predicted;
-      s.untraversable_found += !truth && !predicted;
+      visit(seg.labels.at<std::int32_t>(v, u), traversable.count(world.ClassAt(w.x(), w.y())) > 0);
     }
+}
+
+PixelScore ScoreTraversablePixels(const core::Mosaic& mosaic, const core::Segmentation& seg,
+                                  const std::vector<core::RegionBelief>& beliefs,
+                                  const core::Pose2& pose, double range_m, const sim::World& world,
+                                  const std::set<core::SurfaceClass>& traversable) {
+  PixelScore s;
+  ForEachScoredGroundPixel(mosaic, seg, pose, range_m, world, traversable,
+                           [&](int label, bool truth) {
+                             const bool predicted = beliefs[label].traversability > 0.5;
+                             ++s.pixels;
+                             s.correct += truth == predicted;
+                             s.truly_traversable += truth;
+                             s.traversable_found += truth && predicted;
+                             s.untraversable_found += !truth && !predicted;
+                           });
   return s;
 }
 
@@ -205,17 +216,11 @@ void RegionTruth(const core::Mosaic& mosaic, const core::Segmentation& seg, cons
                  std::vector<int>& truly_traversable) {
   ground.assign(seg.regions.size(), 0);
   truly_traversable.assign(seg.regions.size(), 0);
-  for (int v = 0; v < mosaic.bgr.rows; v += 2)
-    for (int u = 0; u < mosaic.bgr.cols; u += 2) {
-      if (!mosaic.valid.at<std::uint8_t>(v, u)) continue;
-      Eigen::Vector3d p;
-      if (!mosaic.GroundPoint(u, v, p) || p.x() <= 0 || p.head<2>().norm() > range_m) continue;
-      const Eigen::Vector2d w = core::WorldFromRobot(pose, p.head<2>());
-      if (!InsideWorld(world, w)) continue;
-      const int r = seg.labels.at<std::int32_t>(v, u);
-      ++ground[r];
-      truly_traversable[r] += traversable.count(world.ClassAt(w.x(), w.y())) > 0;
-    }
+  ForEachScoredGroundPixel(mosaic, seg, pose, range_m, world, traversable,
+                           [&](int label, bool truth) {
+                             ++ground[label];
+                             truly_traversable[label] += truth;
+                           });
 }
 
 // Signed offset of (x, y) from the centre of the traversable band at this x (scanning the
