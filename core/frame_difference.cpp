@@ -1,6 +1,7 @@
 #include "core/frame_difference.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -60,17 +61,117 @@ inline std::int32_t ToFixed(double v) {
 
 namespace {
 
+// What ExtractPlane writes per pixel.
+enum class PlaneOp { kBlue, kGreen, kRed, kRedMinusGreen };
+
+#if ROUGHSCAN_DIFFERENCE_AVX2
+// Byte-shuffle masks that pick channel ch of sixteen BGR pixels out of their three 16-byte
+// loads: byte j of load k's mask is 3 j + ch - 16 k where that lies in [0, 16), else 0x80
+// (the shuffle writes zero), so the OR of the three shuffles holds the sixteen values.
+using PickMask = std::array<std::array<std::int8_t, 16>, 3>;
+constexpr PickMask MakePickMask(int ch) {
+  PickMask m{};
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 16; ++j) {
+      const int at = 3 * j + ch - 16 * k;
+      m[k][j] = static_cast<std::int8_t>(at >= 0 && at < 16 ? at : -128);
+    }
+  return m;
+}
+alignas(16) constexpr std::array<PickMask, 3> kPickMasks = {MakePickMask(0), MakePickMask(1),
+                                                            MakePickMask(2)};
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+// Thirty-two pixels at a time with AVX2 (checked at run time): each 128-bit lane takes
+// sixteen pixels (48 bytes in three loads) and picks the wanted bytes with one byte shuffle
+// per load — pixel j's channel ch is byte 3 j + ch, found in load floor((3 j + ch) / 16) —
+// so the same bytes as the scalar code. Red's brightest value and saturated count are
+// gathered on the way (saturated lanes counted per byte lane, summed with psadbw every 255
+// blocks and at the row's end). Returns the first column not done.
+__attribute__((target("avx2"))) int ExtractRowAvx2(const std::uint8_t* src, std::uint8_t* dst,
+                                                   int width, PlaneOp op, bool exposure,
+                                                   int& max_red, long long& saturated) {
+  const auto masks = [](int ch, __m256i m[3]) __attribute__((target("avx2"))) {
+    for (int k = 0; k < 3; ++k)
+      m[k] = _mm256_broadcastsi128_si256(
+          _mm_load_si128(reinterpret_cast<const __m128i*>(kPickMasks[ch][k].data())));
+  };
+  __m256i red_mask[3], other_mask[3];
+  masks(2, red_mask);
+  masks(op == PlaneOp::kBlue ? 0 : 1, other_mask);
+  const auto pick = [](const __m256i in[3], const __m256i m[3]) __attribute__((target("avx2"))) {
+    return _mm256_or_si256(
+        _mm256_or_si256(_mm256_shuffle_epi8(in[0], m[0]), _mm256_shuffle_epi8(in[1], m[1])),
+        _mm256_shuffle_epi8(in[2], m[2]));
+  };
+  const __m256i full = _mm256_set1_epi8(-1), zero = _mm256_setzero_si256();
+  __m256i red_max = zero, lane_count = zero;
+  long long count = 0;
+  const auto flush = [&]() __attribute__((target("avx2"))) {
+    const __m256i sums = _mm256_sad_epu8(lane_count, zero);
+    count += _mm256_extract_epi64(sums, 0) + _mm256_extract_epi64(sums, 1) +
+             _mm256_extract_epi64(sums, 2) + _mm256_extract_epi64(sums, 3);
+    lane_count = zero;
+  };
+  int c = 0, blocks = 0;
+  for (; c + 32 <= width; c += 32) {
+    // Lane 0: pixels c .. c+15 (bytes 0..47), lane 1: pixels c+16 .. c+31 (bytes 48..95).
+    const std::uint8_t* p = src + 3 * c;
+    __m256i in[3];
+    for (int k = 0; k < 3; ++k)
+      in[k] = _mm256_loadu2_m128i(reinterpret_cast<const __m128i*>(p + 48 + 16 * k),
+                                  reinterpret_cast<const __m128i*>(p + 16 * k));
+    const __m256i red = pick(in, red_mask);
+    __m256i out = red;
+    if (op == PlaneOp::kRedMinusGreen)
+      out = _mm256_subs_epu8(red, pick(in, other_mask));
+    else if (op != PlaneOp::kRed)
+      out = pick(in, other_mask);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + c), out);
+    if (exposure) {
+      red_max = _mm256_max_epu8(red_max, red);
+      lane_count = _mm256_sub_epi8(lane_count, _mm256_cmpeq_epi8(red, full));
+      if (++blocks == 255) {
+        flush();
+        blocks = 0;
+      }
+    }
+  }
+  if (exposure) {
+    flush();
+    // Brightest red: fold the 32 lanes.
+    __m128i m = _mm_max_epu8(_mm256_castsi256_si128(red_max), _mm256_extracti128_si256(red_max, 1));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
+    m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
+    max_red = std::max(max_red, _mm_cvtsi128_si32(m) & 255);
+    saturated += count;
+  }
+  return c;
+}
+#pragma GCC diagnostic pop
+#endif
+
 // One plane of a BGR rectangle: `value(b, g, r)` per pixel, on vectors of sixteen and on
-// scalars alike, with the red channel's exposure when asked.
+// scalars alike (thirty-two at a time first where the processor has AVX2), with the red
+// channel's exposure when asked.
 template <class VectorOp, class ScalarOp>
 void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedExposure* exposure,
-                  VectorOp vector_op, ScalarOp scalar_op) {
+                  PlaneOp op, VectorOp vector_op, ScalarOp scalar_op) {
   int max_red = 0;
   long long saturated = 0;
+#if ROUGHSCAN_DIFFERENCE_AVX2
+  const bool wide = __builtin_cpu_supports("avx2");
+#endif
   for (int r = rect.y; r < rect.y + rect.height; ++r) {
     const std::uint8_t* src = bgr.ptr<std::uint8_t>(r) + 3 * rect.x;
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
     int c = 0;
+#if ROUGHSCAN_DIFFERENCE_AVX2
+    if (wide) c = ExtractRowAvx2(src, dst, rect.width, op, exposure != nullptr, max_red, saturated);
+#endif
 #if CV_SIMD128
     // Sixteen pixels at a time: split the interleaved B, G, R bytes.
     // Saturated lanes are counted per lane (the all-ones mask is -1) and flushed before a
@@ -116,8 +217,9 @@ void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedE
 
 void ExtractChannel(const cv::Mat& bgr, int channel, const cv::Rect& rect, cv::Mat& plane,
                     RedExposure* exposure) {
+  const PlaneOp op = channel == 0 ? PlaneOp::kBlue : channel == 1 ? PlaneOp::kGreen : PlaneOp::kRed;
   ExtractPlane(
-      bgr, rect, plane, exposure,
+      bgr, rect, plane, exposure, op,
       [channel](const auto& b, const auto& g, const auto& r) {
         return channel == 0 ? b : channel == 1 ? g : r;
       },
@@ -130,7 +232,8 @@ void ExtractRedMinusGreen(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& pla
                           RedExposure* exposure) {
   // Unsigned 8-bit vector subtraction saturates at 0.
   ExtractPlane(
-      bgr, rect, plane, exposure, [](const auto&, const auto& g, const auto& r) { return r - g; },
+      bgr, rect, plane, exposure, PlaneOp::kRedMinusGreen,
+      [](const auto&, const auto& g, const auto& r) { return r - g; },
       [](std::uint8_t, std::uint8_t g, std::uint8_t r) {
         return static_cast<std::uint8_t>(r > g ? r - g : 0);
       });

@@ -17,6 +17,7 @@ roughscan_add_test(stripe_extractor_test SOURCES stripe_extractor_test.cpp LIBS 
 roughscan_add_test(triangulation_test SOURCES triangulation_test.cpp LIBS roughscan_core)
 roughscan_add_test(stripe_window_test SOURCES stripe_window_test.cpp LIBS roughscan_core)
 roughscan_add_test(ground_motion_test SOURCES ground_motion_test.cpp LIBS roughscan_core)
+roughscan_add_test(ground_rectifier_test SOURCES ground_rectifier_test.cpp LIBS roughscan_core)
 roughscan_add_test(frame_difference_test SOURCES frame_difference_test.cpp LIBS roughscan_core)
 roughscan_add_test(running_average_test SOURCES running_average_test.cpp LIBS roughscan_core)
 roughscan_add_test(pipeline_alloc_test SOURCES pipeline_alloc_test.cpp LIBS roughscan_core)

@@ -202,8 +202,9 @@ TEST(FrameDifferenceTest, ChannelAndChromaPlanesMatchOpenCv) {
   EXPECT_EQ(cv::norm(chroma(rect), truth(rect), cv::NORM_INF), 0.0);
   EXPECT_EQ(exposure.saturated, cv::countNonZero(saturated));
   EXPECT_GE(exposure.saturated, 60);
-  // A row of 300 sixteen-pixel blocks, all saturated: more than a lane counter holds.
-  cv::Mat glare(2, 16 * 300 + 5, CV_8UC3, cv::Scalar(255, 255, 255));
+  // A row of 300 thirty-two-pixel blocks, all saturated: more than a lane counter holds
+  // (sixteen- and thirty-two-pixel kernels alike).
+  cv::Mat glare(2, 32 * 300 + 5, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat glare_plane = cv::Mat::zeros(glare.size(), CV_8UC1);
   ExtractChannel(glare, 2, cv::Rect(0, 0, glare.cols, 2), glare_plane, &exposure);
   EXPECT_EQ(exposure.saturated, 2LL * glare.cols);
