@@ -12,6 +12,7 @@
 #include "core/ground_rectifier.hpp"
 #include "core/motion_estimator.hpp"
 #include "core/multiscale_variance.hpp"
+#include "core/profile_despiker.hpp"
 #include "core/running_average.hpp"
 #include "core/stripe_extractor.hpp"
 #include "core/stripe_window.hpp"
@@ -27,6 +28,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kMinFps = 10.0;
 constexpr int kSearchMarginPx = 2;  // extra search for jitter and rounding
 constexpr int kMinPatchCells = 12;  // smallest texture patch side
+// processing.motion_channel "auto": green carries the texture unless its standard
+// deviation on the motion grid is below this fraction of red's. Measured on the patch
+// region of our renders: 0.8-0.9 without a filter (board, dirt, fBm, full sun), 0.03 behind
+// the 10 nm band-pass at 650 nm, where green is ~3 DN of read noise and quantisation.
+constexpr double kMinGreenTextureRatio = 0.25;
 // Exposure guard: a frame whose red channel stays below kDarkRedDn everywhere in the
 // stripe region (lens cap, night, exposure far too short), or is saturated on more than
 // kSaturatedFraction of that region (exposure far too long, sun glare), carries no stripe
@@ -136,6 +142,8 @@ struct RoughnessPipeline::Impl {
   cv::Rect red_region;
   bool red_minus_green = false;  // processing.stripe_signal
   cv::Mat red[2], grid[2];       // [current, previous]: red planes (region only), ground grids
+  cv::Mat probe;                 // red ground grid, for the "auto" motion channel choice
+  int motion_channel = 1;        // BGR index the grids hold in the current chain
   int cur = 0;
   bool have_previous = false;
   std::vector<cv::Mat> diff;
@@ -144,6 +152,9 @@ struct RoughnessPipeline::Impl {
   RunningAverage average;
   std::vector<double> stripe_sum;
   std::vector<int> stripe_count;
+  bool despike = false;  // processing.despike == "hampel"
+  DespikeOptions despike_options;
+  std::vector<double> despike_scratch;
   FrameResult result;
 
   Impl(const Calibration& c, const ProcessingConfig& p, std::vector<cv::Rect> w,
@@ -206,6 +217,10 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   m.red_minus_green = config.stripe_signal == "red-green";
   m.extractor.reject_weak_rows = config.reject_weak_rows;
   m.extractor.weak_row_confidence = config.weak_row_confidence;
+  m.despike = config.despike == "hampel";
+  m.despike_options = {.half_width_rows = config.despike_half_width_rows,
+                       .threshold = config.despike_threshold,
+                       .floor_m = config.despike_floor_m};
   const TriangulationMode mode = ParseTriangulationMode(config.triangulation);
   for (int p = 0; p < planes; ++p) m.triangulators.emplace_back(calibration, p, mode);
   // The red region the warp may read.
@@ -219,6 +234,8 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
     m.red[i] = cv::Mat::zeros(size, CV_8UC1);
     m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
   }
+  m.probe = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
+  m.motion_channel = config.motion_channel == "red" ? 2 : 1;
   m.diff.resize(planes);
   for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
   // Result storage, sized once.
@@ -242,6 +259,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   std::vector<double> x(size.height), z(size.height, 0.0);
   for (int i = 0; i < size.height; ++i) x[i] = 0.001 * i;
   m.multiscale.Compute(x, z, m.ms_result);
+  if (m.despike) DespikeProfile(z, m.despike_options, m.despike_scratch);
 }
 
 RoughnessPipeline::~RoughnessPipeline() = default;
@@ -295,7 +313,18 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     m.average.Mean(res.average_variance_m2);
     return res;
   }
-  m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);  // green: the laser barely shows in it
+  if (!m.have_previous && m.config.motion_channel == "auto") {
+    // A chain opens: green (the laser barely shows in it) unless it is nearly flat.
+    m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);
+    m.rectifier.Rectify(frame.bgr, 2, m.probe);
+    cv::Scalar mean, green_std, red_std;
+    cv::meanStdDev(m.grid[cur], mean, green_std);
+    cv::meanStdDev(m.probe, mean, red_std);
+    m.motion_channel = green_std[0] < kMinGreenTextureRatio * red_std[0] ? 2 : 1;
+    if (m.motion_channel == 2) m.probe.copyTo(m.grid[cur]);
+  } else {
+    m.rectifier.Rectify(frame.bgr, m.motion_channel, m.grid[cur]);
+  }
   if (!m.have_previous) {
     res.first_of_chain = true;
     m.have_previous = true;
@@ -343,6 +372,11 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   }
   const auto t4 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kTriangulation)] = Ms(t3, t4);
+
+  // Isolated spikes (a row whose centre landed off the stripe) replaced by the median of
+  // their neighbours (processing.despike, core/profile_despiker.hpp).
+  if (m.despike)
+    for (auto& pr : res.profiles) DespikeProfile(pr.height_m, m.despike_options, m.despike_scratch);
 
   // Multiscale variance per stripe, averaged over the stripes.
   std::fill(m.stripe_sum.begin(), m.stripe_sum.end(), 0.0);

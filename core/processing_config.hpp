@@ -25,8 +25,21 @@ struct ProcessingConfig {
   // 0 (the laser at 650 nm barely reaches the green pixels while grey texture does, so most
   // texture cancels before the frame difference; docs/roughness.md).
   std::string stripe_signal{"red"};
+  // Channel the motion patch is matched in. "auto": green (the laser barely shows in it)
+  // unless green is nearly flat on the patch (std below kMinMotionTextureDn, e.g. behind a
+  // band-pass filter at the laser line, where only red carries the scene), then red; the
+  // choice is made when a differencing chain opens and kept for the whole chain.
+  std::string motion_channel{"auto"};
   bool reject_weak_rows{false};
   double weak_row_confidence{0.2};  // rows below this confidence are dropped when rejecting
+  // Isolated-spike rejection on each stripe profile before the variance
+  // (core/profile_despiker.hpp): "none" (the paper) or "hampel" (a height further than
+  // despike_threshold robust sigmas, at least despike_floor_m, from the median of its
+  // despike_half_width_rows neighbours on each side is replaced by that median).
+  std::string despike{"none"};
+  int despike_half_width_rows{3};
+  double despike_threshold{3.0};
+  double despike_floor_m{0.0012};
 
   template <class V>
   void VisitFields(V& v) {
@@ -70,10 +83,33 @@ struct ProcessingConfig {
         "stripe_signal", stripe_signal,
         {.doc = "image plane differenced to find the stripe: the red channel, or red minus green",
          .choices = "red|red-green"});
+    v.Field("motion_channel", motion_channel,
+            {.doc = "channel the motion patch is matched in: green, red, or auto (green unless "
+                    "it is nearly flat on the patch, then red)",
+             .choices = "auto|green|red"});
     v.Field("reject_weak_rows", reject_weak_rows,
             {.doc = "drop rows whose stripe confidence is below weak_row_confidence"});
     v.Field("weak_row_confidence", weak_row_confidence,
             {.doc = "confidence threshold used when reject_weak_rows is true", .min = 0, .max = 1});
+    v.Field("despike", despike,
+            {.doc = "isolated-spike rejection on each profile before the variance: none or "
+                    "hampel (core/profile_despiker.hpp)",
+             .choices = "none|hampel"});
+    v.Field("despike_half_width_rows", despike_half_width_rows,
+            {.doc = "rows on each side of a sample that form its neighbourhood (hampel)",
+             .unit = "rows",
+             .min = 1,
+             .max = 100});
+    v.Field("despike_threshold", despike_threshold,
+            {.doc = "a spike lies more than this many robust sigmas from the neighbourhood median",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 100});
+    v.Field("despike_floor_m", despike_floor_m,
+            {.doc = "smallest robust sigma used by the spike test (one stripe pixel by default)",
+             .unit = "m",
+             .min = 0,
+             .max = 1});
   }
   void Validate() const;  // throws ConfigError
 };

@@ -25,7 +25,10 @@ struct SequenceStats {
   std::vector<double> instant, truth;  // variance at the 50 mm scale
 };
 
-SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m) {
+// `flat_green`: green replaced by a constant 3 DN, as behind a 10 nm band-pass filter at the
+// laser line (only red then carries the ground's texture).
+SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
+                          bool flat_green = false) {
   const Calibration cal = DefaultCalibration();
   RoughnessPipeline pipeline(cal, pc);
   StripeSpec stripe;
@@ -39,6 +42,12 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m)
   for (int f = 0; f < frames; ++f) {
     Frame frame;
     RenderFrame(cal, f * step_m, stripe, bgr);
+    if (flat_green) {
+      cv::Mat planes[3];
+      cv::split(bgr, planes);
+      planes[1].setTo(3);
+      cv::merge(planes, 3, bgr);
+    }
     frame.bgr = bgr;
     frame.index = f;
     frame.time_s = 0.1 * f;
@@ -92,6 +101,33 @@ TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
     EXPECT_GT(run.detected[i], 0.99);
   }
   pc.stripe_signal = "blue";
+  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
+}
+
+TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
+  ProcessingConfig pc;
+  pc.extraction = "gaussian";
+  // Ordinary colour frames: "auto" matches in green, exactly as "green" does.
+  const SequenceStats automatic = RunSequence(pc, 3, 0.01);
+  pc.motion_channel = "green";
+  const SequenceStats green = RunSequence(pc, 3, 0.01);
+  ASSERT_EQ(automatic.motion_px.size(), green.motion_px.size());
+  for (std::size_t i = 0; i < green.motion_px.size(); ++i)
+    EXPECT_EQ(automatic.motion_px[i], green.motion_px[i]);
+  // Green flat (band-pass filter): matching in green finds no motion at all, "auto" and
+  // "red" follow the true shift.
+  const SequenceStats blind = RunSequence(pc, 3, 0.01, true);
+  for (std::size_t i = 0; i < blind.motion_px.size(); ++i)
+    EXPECT_GT(std::abs(blind.motion_px[i] - blind.true_shift_px[i]), 2.0) << "frame " << i + 1;
+  for (const char* channel : {"auto", "red"}) {
+    pc.motion_channel = channel;
+    const SequenceStats run = RunSequence(pc, 3, 0.01, true);
+    for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << channel << " frame " << i + 1;
+      EXPECT_LT(run.height_rmse_m[i], 0.0003) << channel << " frame " << i + 1;
+    }
+  }
+  pc.motion_channel = "blue";
   EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
 }
 
