@@ -458,6 +458,104 @@ __attribute__((target("avx2"))) bool DiffTwoSegments(
 #pragma GCC diagnostic pop
 #endif
 
+// A row's warp state at the next segment's start: the homogeneous source (px, py, pw) of
+// the pixel, its image position (sx, sy) = (px, py) / pw, and that position in 16.16 fixed
+// point (fx, fy).
+struct RowState {
+  double px, py, pw, sx, sy;
+  std::int32_t fx, fy;
+};
+
+// One segment of a row: first column, length, fixed-point start and per-pixel steps, and
+// the exact source positions of its start and of its end (the next segment's start).
+struct Segment {
+  int c0, len;
+  std::int32_t fx, fy, dfx, dfy;
+  double sx, sy, sx1, sy1;
+};
+
+#if ROUGHSCAN_DIFFERENCE_AVX2
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+constexpr int kChunkPairs = 16;  // segment pairs planned per call (stack arrays)
+
+// ToFixed on four doubles: the same rounding (s +- 0.5 by the sign of s = 65536 v, then
+// truncation; cvttpd2dq and the scalar cvttsd2si give the same value, also out of range).
+__attribute__((target("avx2"))) inline __m128i ToFixed4(__m256d v) {
+  const __m256d s = _mm256_mul_pd(v, _mm256_set1_pd(65536.0)), half = _mm256_set1_pd(0.5);
+  const __m256d non_negative = _mm256_cmp_pd(s, _mm256_setzero_pd(), _CMP_GE_OQ);
+  return _mm256_cvttpd_epi32(
+      _mm256_blendv_pd(_mm256_sub_pd(s, half), _mm256_add_pd(s, half), non_negative));
+}
+
+// `pairs` (<= kChunkPairs) consecutive pairs of full segments of one row from column c0,
+// by DiffTwoSegments, with the segments' set-up done four at a time: the homogeneous
+// ends are the scalar code's running sums (p += 8 dp, added in the same order, so the same
+// doubles), then the divisions, the fixed-point conversions and the per-pixel steps
+// ((s1 - s0) / 8) run on four segments per instruction. Same bits as the segment-by-segment
+// code. A pair the kernel refuses is written to `segs` (two entries) with `refused` set,
+// for the caller's per-segment code. Advances `st` past the pairs.
+__attribute__((target("avx2"))) void DiffPairsAvx2(RowState& st, double dx, double dy, double dw,
+                                                   int c0, int pairs, const std::uint8_t* prev,
+                                                   std::size_t step, int w, int h,
+                                                   const std::uint8_t* cur, std::uint16_t* out,
+                                                   Segment* segs, bool* refused) {
+  constexpr int kMax = 2 * kChunkPairs + 4;  // boundaries 0..n, padded to whole vectors
+  alignas(32) double bx[kMax], by[kMax], bw[kMax], sx[kMax], sy[kMax];
+  alignas(32) std::int32_t fx[kMax], fy[kMax], dfx[kMax], dfy[kMax];
+  const int n = 2 * pairs;
+  // Boundary b = 0 is the state; b = 1..n the segments' ends, summed as the scalar code does.
+  const double dx8 = dx * kSegment, dy8 = dy * kSegment, dw8 = dw * kSegment;
+  double x = st.px, y = st.py, z = st.pw;
+  for (int b = 1; b <= n; ++b) {
+    x += dx8;
+    y += dy8;
+    z += dw8;
+    bx[b] = x;
+    by[b] = y;
+    bw[b] = z;
+  }
+  const int padded = 1 + (n + 3) / 4 * 4;  // boundaries 1 .. padded - 1 in whole vectors
+  for (int b = n + 1; b < padded; ++b) {
+    bx[b] = by[b] = 0.0;
+    bw[b] = 1.0;
+  }
+  sx[0] = st.sx;
+  sy[0] = st.sy;
+  fx[0] = st.fx;
+  fy[0] = st.fy;
+  for (int b = 1; b < padded; b += 4) {
+    const __m256d q = _mm256_loadu_pd(bw + b);
+    const __m256d vx = _mm256_div_pd(_mm256_loadu_pd(bx + b), q);
+    const __m256d vy = _mm256_div_pd(_mm256_loadu_pd(by + b), q);
+    _mm256_storeu_pd(sx + b, vx);
+    _mm256_storeu_pd(sy + b, vy);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(fx + b), ToFixed4(vx));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(fy + b), ToFixed4(vy));
+  }
+  // Per-pixel steps of segments 0 .. n-1: ToFixed((s[b + 1] - s[b]) / 8).
+  const __m256d eighth = _mm256_set1_pd(1.0 / kSegment);
+  for (int b = 0; b < n; b += 4) {
+    const __m256d ex = _mm256_sub_pd(_mm256_loadu_pd(sx + b + 1), _mm256_loadu_pd(sx + b));
+    const __m256d ey = _mm256_sub_pd(_mm256_loadu_pd(sy + b + 1), _mm256_loadu_pd(sy + b));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dfx + b), ToFixed4(_mm256_mul_pd(ex, eighth)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dfy + b), ToFixed4(_mm256_mul_pd(ey, eighth)));
+  }
+  // The kernel, two segments at a time.
+  for (int i = 0; i < pairs; ++i) {
+    const int a = 2 * i, c = c0 + 2 * kSegment * i;
+    refused[i] = !DiffTwoSegments(prev, step, w, h, cur + c, out + c, fx[a], fy[a], dfx[a], dfy[a],
+                                  fx[a + 1], fy[a + 1], dfx[a + 1], dfy[a + 1]);
+    if (refused[i])
+      for (int k = 0; k < 2; ++k)
+        segs[a + k] = Segment{c + k * kSegment, kSegment,  fx[a + k], fy[a + k],     dfx[a + k],
+                              dfy[a + k],       sx[a + k], sy[a + k], sx[a + k + 1], sy[a + k + 1]};
+  }
+  st = RowState{x, y, z, sx[n], sy[n], fx[n], fy[n]};
+}
+#pragma GCC diagnostic pop
+#endif
+
 }  // namespace
 
 void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Rect& window,
@@ -490,33 +588,29 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
     // a segment whose ends both lie inside the image needs no per-pixel checks (the
     // source image is convex).
     const double u0 = window.x;
-    double px = h(0, 0) * u0 + h(0, 1) * v + h(0, 2);
-    double py = h(1, 0) * u0 + h(1, 1) * v + h(1, 2);
-    double pw = h(2, 0) * u0 + h(2, 1) * v + h(2, 2);
+    RowState st;
+    st.px = h(0, 0) * u0 + h(0, 1) * v + h(0, 2);
+    st.py = h(1, 0) * u0 + h(1, 1) * v + h(1, 2);
+    st.pw = h(2, 0) * u0 + h(2, 1) * v + h(2, 2);
     const double dx = h(0, 0), dy = h(1, 0), dw = h(2, 0);
-    double sx0 = px / pw, sy0 = py / pw;
-    std::int32_t next_fx = ToFixed(sx0), next_fy = ToFixed(sy0);
+    st.sx = st.px / st.pw;
+    st.sy = st.py / st.pw;
+    st.fx = ToFixed(st.sx);
+    st.fy = ToFixed(st.sy);
     // One segment's start, steps and end positions; advances along the row.
-    struct Segment {
-      int c0, len;
-      std::int32_t fx, fy, dfx, dfy;
-      double sx, sy, sx1, sy1;
-    };
     int c_next = 0;
     const auto next_segment = [&]() {
       Segment g;
       g.c0 = c_next;
       g.len = std::min(kSegment, window.width - c_next);
       c_next += g.len;
-      const double ex = px + dx * g.len, ey = py + dy * g.len, ew = pw + dw * g.len;
-      g.sx = sx0;
-      g.sy = sy0;
+      const double ex = st.px + dx * g.len, ey = st.py + dy * g.len, ew = st.pw + dw * g.len;
+      g.sx = st.sx;
+      g.sy = st.sy;
       g.sx1 = ex / ew;
       g.sy1 = ey / ew;
-      g.fx = next_fx;
-      g.fy = next_fy;
-      next_fx = ToFixed(g.sx1);
-      next_fy = ToFixed(g.sy1);
+      g.fx = st.fx;
+      g.fy = st.fy;
       // Per-pixel steps (x / 8 and x * 0.125 are the same double: no division on full
       // segments).
       const auto per_pixel = [&](double d) {
@@ -524,11 +618,7 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
       };
       g.dfx = ToFixed(per_pixel(g.sx1 - g.sx));
       g.dfy = ToFixed(per_pixel(g.sy1 - g.sy));
-      px = ex;
-      py = ey;
-      pw = ew;
-      sx0 = g.sx1;
-      sy0 = g.sy1;
+      st = RowState{ex, ey, ew, g.sx1, g.sy1, ToFixed(g.sx1), ToFixed(g.sy1)};
       return g;
     };
     // One segment by the eight-lane kernel or, failing that, the scalar code.
@@ -556,14 +646,18 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
     };
     while (c_next < window.width) {
 #if ROUGHSCAN_DIFFERENCE_AVX2
-      // Two full segments at once where the processor has AVX2.
+      // Pairs of full segments, sixteen pixels per step, where the processor has AVX2.
       if (wide && window.width - c_next >= 2 * kSegment) {
-        const Segment a = next_segment(), b = next_segment();
-        if (!DiffTwoSegments(prev, step, w, hgt, cur + a.c0, out + a.c0, a.fx, a.fy, a.dfx, a.dfy,
-                             b.fx, b.fy, b.dfx, b.dfy)) {
-          one_segment(a);
-          one_segment(b);
-        }
+        const int pairs = std::min(kChunkPairs, (window.width - c_next) / (2 * kSegment));
+        Segment segs[2 * kChunkPairs];
+        bool refused[kChunkPairs];
+        DiffPairsAvx2(st, dx, dy, dw, c_next, pairs, prev, step, w, hgt, cur, out, segs, refused);
+        for (int i = 0; i < pairs; ++i)
+          if (refused[i]) {
+            one_segment(segs[2 * i]);
+            one_segment(segs[2 * i + 1]);
+          }
+        c_next += 2 * kSegment * pairs;
         continue;
       }
 #endif

@@ -111,21 +111,26 @@ std::vector<Eigen::Matrix3d> TestHomographies(int width, int height) {
 }
 
 TEST(FrameDifferenceTest, VectorKernelsEqualScalarCodeBitForBit) {
-  const int width = 123, height = 91;  // odd sizes: segments end off the vector grid
-  const cv::Mat previous = RandomPlane(height, width, 11), current = RandomPlane(height, width, 12);
-  for (const cv::Rect& window :
-       {cv::Rect(0, 0, width, height), cv::Rect(17, 5, 61, 70), cv::Rect(100, 80, 23, 11)}) {
-    int case_index = 0;
-    for (const Eigen::Matrix3d& h : TestHomographies(width, height)) {
-      cv::Mat best, vector128, scalar;
-      RedDifference(current, previous, window, h, best, DifferenceKernel::kBest);
-      RedDifference(current, previous, window, h, vector128, DifferenceKernel::kVector128);
-      RedDifference(current, previous, window, h, scalar, DifferenceKernel::kScalar);
-      EXPECT_EQ(cv::norm(best, scalar, cv::NORM_INF), 0.0)
-          << "homography " << case_index << " window " << window;
-      EXPECT_EQ(cv::norm(vector128, scalar, cv::NORM_INF), 0.0)
-          << "homography " << case_index << " window " << window;
-      ++case_index;
+  // Odd sizes: segments end off the vector grid; the wide plane's rows hold more than one
+  // block of segment pairs that the AVX2 code sets up together (16 pairs, 256 px).
+  for (const auto& [width, height] : {std::pair{123, 91}, std::pair{613, 23}}) {
+    const cv::Mat previous = RandomPlane(height, width, 11),
+                  current = RandomPlane(height, width, 12);
+    for (const cv::Rect& window :
+         {cv::Rect(0, 0, width, height), cv::Rect(17, 5, 61, 17), cv::Rect(width - 23, 12, 23, 11),
+          cv::Rect(3, 0, width - 5, height)}) {
+      int case_index = 0;
+      for (const Eigen::Matrix3d& h : TestHomographies(width, height)) {
+        cv::Mat best, vector128, scalar;
+        RedDifference(current, previous, window, h, best, DifferenceKernel::kBest);
+        RedDifference(current, previous, window, h, vector128, DifferenceKernel::kVector128);
+        RedDifference(current, previous, window, h, scalar, DifferenceKernel::kScalar);
+        EXPECT_EQ(cv::norm(best, scalar, cv::NORM_INF), 0.0)
+            << "homography " << case_index << " window " << window;
+        EXPECT_EQ(cv::norm(vector128, scalar, cv::NORM_INF), 0.0)
+            << "homography " << case_index << " window " << window;
+        ++case_index;
+      }
     }
   }
 }
