@@ -165,11 +165,26 @@ void LeastSquaresScale(const LsScratch& in, int n, LsScratch& work, double& mean
   mean_v = kept > 0 ? total / kept : kNaN;
 }
 
+// Median of v (reordered), the mean of the two middle values for an even count.
+double Median(std::vector<double>& v) {
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + h, v.end());
+  double med = v[h];
+  if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + h));
+  return med;
+}
+
+// 1 / Phi^-1(3/4): the MAD of a normal distribution times this is its standard deviation.
+constexpr double kMadToSigma = 1.482602218505602;
+
 // One window by the definition: fit with the chosen detrender over the valid samples,
-// v = mean squared residual over them. `wx`, `wz` receive the window's valid samples.
-double WindowVariance(std::span<const double> x, std::span<const double> z, int start, int n,
-                      Detrend detrend, std::vector<double>& wx, std::vector<double>& wz,
-                      std::vector<double>& scratch) {
+// v = mean squared residual over them (or the squared MAD scale of the residuals, with
+// WindowVariance::kMad). `wx`, `wz` receive the window's valid samples, `residual` its
+// residuals (kMad only).
+double OneWindowVariance(std::span<const double> x, std::span<const double> z, int start, int n,
+                         Detrend detrend, WindowVariance kind, std::vector<double>& wx,
+                         std::vector<double>& wz, std::vector<double>& scratch,
+                         std::vector<double>& residual) {
   wx.clear();
   wz.clear();
   for (int i = start; i < start + n; ++i) {
@@ -203,6 +218,15 @@ double WindowVariance(std::span<const double> x, std::span<const double> z, int 
     a = fit.a;
     b = fit.b;
   }
+  if (kind == WindowVariance::kMad) {
+    // (1.4826 median |r - median r|)^2.
+    residual.clear();
+    for (int i = 0; i < m; ++i) residual.push_back(wz[i] - a - b * wx[i]);
+    const double centre = Median(residual);
+    for (double& r : residual) r = std::abs(r - centre);
+    const double sigma = kMadToSigma * Median(residual);
+    return sigma * sigma;
+  }
   double rss = 0;
   for (int i = 0; i < m; ++i) {
     const double r = wz[i] - a - b * wx[i];
@@ -213,13 +237,14 @@ double WindowVariance(std::span<const double> x, std::span<const double> z, int 
 
 // Every window start of one scale by the definition (O(N·n)).
 void DirectScale(std::span<const double> x, std::span<const double> z, int n, Detrend detrend,
-                 std::vector<double>& wx, std::vector<double>& wz, std::vector<double>& scratch,
-                 double& mean_v, int& kept) {
+                 WindowVariance kind, std::vector<double>& wx, std::vector<double>& wz,
+                 std::vector<double>& scratch, std::vector<double>& residual, double& mean_v,
+                 int& kept) {
   double total = 0;
   kept = 0;
   const int size = static_cast<int>(x.size());
   for (int start = 0; start + n <= size; ++start) {
-    const double v = WindowVariance(x, z, start, n, detrend, wx, wz, scratch);
+    const double v = OneWindowVariance(x, z, start, n, detrend, kind, wx, wz, scratch, residual);
     if (!std::isfinite(v)) continue;
     total += v;
     ++kept;
@@ -235,12 +260,23 @@ void CheckLengths(std::span<const double> x_m, std::span<const double> z_m) {
 
 }  // namespace
 
+WindowVariance ParseWindowVariance(std::string_view name) {
+  if (name == "mean-square") return WindowVariance::kMeanSquare;
+  if (name == "mad") return WindowVariance::kMad;
+  throw std::invalid_argument("window variance must be mean-square or mad, got '" +
+                              std::string(name) + "'");
+}
+
 MultiscaleVariance::~MultiscaleVariance() = default;
 MultiscaleVariance::MultiscaleVariance(MultiscaleVariance&&) noexcept = default;
 MultiscaleVariance& MultiscaleVariance::operator=(MultiscaleVariance&&) noexcept = default;
 
-MultiscaleVariance::MultiscaleVariance(std::vector<double> scales_m, Detrend detrend)
-    : scales_m_(std::move(scales_m)), detrend_(detrend), ls_(std::make_unique<LsScratch>()) {
+MultiscaleVariance::MultiscaleVariance(std::vector<double> scales_m, Detrend detrend,
+                                       WindowVariance window_variance)
+    : scales_m_(std::move(scales_m)),
+      detrend_(detrend),
+      window_variance_(window_variance),
+      ls_(std::make_unique<LsScratch>()) {
   for (double w : scales_m_)
     if (!(w > 0) || !std::isfinite(w))
       throw std::invalid_argument("multiscale variance: scale must be > 0 m, got " +
@@ -252,7 +288,10 @@ void MultiscaleVariance::Compute(std::span<const double> x_m, std::span<const do
   CheckLengths(x_m, z_m);
   PrepareOut(scales_m_, out);
   out.dx_m = MedianSpacing(x_m, spacing_);
-  if (detrend_ == Detrend::kLeastSquares) {
+  // The running-sum kernel: least squares lines and mean-square variances only.
+  const bool running_sums =
+      detrend_ == Detrend::kLeastSquares && window_variance_ == WindowVariance::kMeanSquare;
+  if (running_sums) {
     // Missing samples become weight 0 at (0, 0).
     LsScratch& ls = *ls_;
     const std::size_t size = x_m.size();
@@ -270,7 +309,7 @@ void MultiscaleVariance::Compute(std::span<const double> x_m, std::span<const do
     const int n = WindowSamples(scales_m_[k], out.dx_m, x_m.size());
     if (n == 0) continue;
     out.samples[k] = n;
-    if (detrend_ == Detrend::kLeastSquares) {
+    if (running_sums) {
       LsScratch& ls = *ls_;
       for (auto* v :
            {&ls.bw, &ls.bx, &ls.bz, &ls.bxx, &ls.bxz, &ls.bzz, &ls.wk, &ls.wc, &ls.wxz, &ls.wzz})
@@ -279,29 +318,31 @@ void MultiscaleVariance::Compute(std::span<const double> x_m, std::span<const do
         ls.inv_m.push_back(m > 0 ? 1.0 / m : 0.0);
       LeastSquaresScale(ls, n, ls, out.variance_m2[k], out.windows[k]);
     } else {
-      // Robust fits have no running-sum form: each window is fitted on its own.
+      // Robust fits and robust variances have no running-sum form: each window on its own.
       if (window_x_.capacity() < static_cast<std::size_t>(n)) {
         window_x_.reserve(n);
         window_z_.reserve(n);
+        residual_.reserve(n);
       }
-      DirectScale(x_m, z_m, n, detrend_, window_x_, window_z_, scratch_, out.variance_m2[k],
-                  out.windows[k]);
+      DirectScale(x_m, z_m, n, detrend_, window_variance_, window_x_, window_z_, scratch_,
+                  residual_, out.variance_m2[k], out.windows[k]);
     }
   }
 }
 
 void MultiscaleVarianceReference(std::span<const double> x_m, std::span<const double> z_m,
                                  std::span<const double> scales_m, Detrend detrend,
-                                 MultiscaleResult& out) {
+                                 MultiscaleResult& out, WindowVariance window_variance) {
   CheckLengths(x_m, z_m);
   PrepareOut(scales_m, out);
-  std::vector<double> spacing, wx, wz, scratch;
+  std::vector<double> spacing, wx, wz, scratch, residual;
   out.dx_m = MedianSpacing(x_m, spacing);
   for (std::size_t k = 0; k < scales_m.size(); ++k) {
     const int n = WindowSamples(scales_m[k], out.dx_m, x_m.size());
     if (n == 0) continue;
     out.samples[k] = n;
-    DirectScale(x_m, z_m, n, detrend, wx, wz, scratch, out.variance_m2[k], out.windows[k]);
+    DirectScale(x_m, z_m, n, detrend, window_variance, wx, wz, scratch, residual,
+                out.variance_m2[k], out.windows[k]);
   }
 }
 

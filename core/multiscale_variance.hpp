@@ -4,10 +4,18 @@
 // v_i = (1/m) sum (z - a - b x)^2 over its m valid samples; windows with fewer than 80 %
 // valid samples are skipped; the scale's variance is the mean of the kept v_i.
 // Least squares runs in O(N) per scale with centred running sums.
+//
+// Beyond DESIGN.md §5 (an option, off by default): the window's v_i may instead be a
+// robust variance of its residuals r_j (after the chosen detrender),
+//   v_i = (1.4826 MAD)^2,  MAD = median_j |r_j - median_k r_k|,
+// which equals the residual variance for Gaussian residuals (1.4826 = 1 / Phi^-1(3/4)) and
+// which a minority of gross outliers (rows whose stripe was hidden) barely moves; it costs
+// O(n) per window (O(N n) per scale).
 #pragma once
 
 #include <memory>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "core/line_fit.hpp"
@@ -15,6 +23,13 @@
 namespace roughscan::core {
 
 struct LsScratch;
+
+// How a window's residuals become its variance: the mean square (DESIGN.md §5) or the
+// squared MAD scale above.
+enum class WindowVariance { kMeanSquare, kMad };
+
+// "mean-square" | "mad"; throws std::invalid_argument naming the value.
+WindowVariance ParseWindowVariance(std::string_view name);
 
 struct MultiscaleResult {
   std::vector<double> scales_m;
@@ -26,7 +41,8 @@ struct MultiscaleResult {
 
 class MultiscaleVariance {
  public:
-  MultiscaleVariance(std::vector<double> scales_m, Detrend detrend);
+  MultiscaleVariance(std::vector<double> scales_m, Detrend detrend,
+                     WindowVariance window_variance = WindowVariance::kMeanSquare);
   ~MultiscaleVariance();
   MultiscaleVariance(MultiscaleVariance&&) noexcept;
   MultiscaleVariance& operator=(MultiscaleVariance&&) noexcept;
@@ -44,9 +60,10 @@ class MultiscaleVariance {
  private:
   std::vector<double> scales_m_;
   Detrend detrend_;
+  WindowVariance window_variance_;
   std::vector<double> scratch_;  // robust detrenders' working storage
   std::vector<double> spacing_;  // |dx| of consecutive samples, for the median
-  std::vector<double> window_x_, window_z_;
+  std::vector<double> window_x_, window_z_, residual_;
   std::unique_ptr<LsScratch> ls_;  // least-squares kernel's working arrays
 };
 
@@ -54,6 +71,7 @@ class MultiscaleVariance {
 // benchmarked against.
 void MultiscaleVarianceReference(std::span<const double> x_m, std::span<const double> z_m,
                                  std::span<const double> scales_m, Detrend detrend,
-                                 MultiscaleResult& out);
+                                 MultiscaleResult& out,
+                                 WindowVariance window_variance = WindowVariance::kMeanSquare);
 
 }  // namespace roughscan::core

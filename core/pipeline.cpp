@@ -169,7 +169,7 @@ struct RoughnessPipeline::Impl {
         motion(cv::Size(mp.cols(), mp.rows()),
                cv::Rect(mp.range_x, mp.range_y, mp.patch_cells, mp.patch_cells), mp.range_x,
                mp.range_y),
-        multiscale(p.scales_m, ParseDetrend(p.detrend)),
+        multiscale(p.scales_m, ParseDetrend(p.detrend), ParseWindowVariance(p.window_variance)),
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
 };
 

@@ -26,6 +26,9 @@ void ProcessingConfig::Validate() const {
           "processing.stripe_window",
           "must be 'auto' or 'x,y,w,h' with x,y >= 0, w >= 3, h >= 1, got '" + stripe_window + "'");
   }
+  if (window_variance != "mean-square" && window_variance != "mad")
+    throw ConfigError("processing.window_variance",
+                      "must be mean-square or mad, got '" + window_variance + "'");
 }
 
 }  // namespace roughscan::core

@@ -13,6 +13,10 @@ struct ProcessingConfig {
   // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (docs/geometry.md).
   std::vector<double> scales_m{0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180};
   std::string detrend{"ls"};           // ls | huber | tukey | theil-sen
+  // Each window's variance from its residuals: "mean-square" (DESIGN.md §5) or "mad",
+  // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows
+  // (core/multiscale_variance.hpp, docs/roughness.md).
+  std::string window_variance{"mean-square"};
   std::string extraction{"max"};       // max | parabola | gaussian | centroid
   int running_average_frames{20};      // K of the running average (Fig. 4)
   std::string triangulation{"exact"};  // exact | linear (the paper's small-angle mode)
@@ -54,6 +58,11 @@ struct ProcessingConfig {
     v.Field("detrend", detrend,
             {.doc = "trend removed in each window before the variance",
              .choices = "ls|huber|tukey|theil-sen"});
+    v.Field("window_variance", window_variance,
+            {.doc = "each window's variance from its residuals: the mean square (DESIGN.md "
+                    "section 5) or, beyond it, the squared MAD scale (1.4826 MAD)^2, robust "
+                    "to outlier rows",
+             .choices = "mean-square|mad"});
     v.Field("extraction", extraction,
             {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre",
              .choices = "max|parabola|gaussian|centroid"});

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -311,6 +313,79 @@ TEST(MultiscaleVarianceTest, RobustDetrendersMatchDefinitionAndLeastSquaresOnCle
       EXPECT_GE(a.variance_m2[k], ls.variance_m2[k] * (1 - 1e-12));
       EXPECT_LT(a.variance_m2[k], 1.15 * ls.variance_m2[k]) << DetrendName(d);
     }
+  }
+}
+
+}  // namespace
+}  // namespace roughscan::core
+
+namespace roughscan::core {
+namespace {
+
+// Phi^-1(p) by bisection on the normal CDF 0.5 erfc(-x / sqrt 2) (test truth, no library
+// quantile).
+double NormalQuantile(double p) {
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The robust window variance (beyond DESIGN.md §5): white Gaussian noise of variance s^2,
+// with and without 5 % of the samples replaced by gross outliers (+-30 s, random sign).
+// Clean: the residuals of a fitted line have variance s^2 (n - 2) / n (DESIGN.md §5), which
+// (1.4826 MAD)^2 estimates. With the outliers (and a robust line, so they do not tilt it),
+// the MAD becomes the q-quantile of |r| over the inliers with q = 0.5 / (1 - 0.05), so the
+// expected estimate is s^2 (n - 2) / n (Phi^-1((1 + q) / 2) / Phi^-1(3/4))^2, 1.13 times
+// the clean one, while the mean square grows by about 0.05 * 900 = 45 s^2.
+TEST(MultiscaleVarianceTest, MadWindowVarianceIgnoresAMinorityOfOutliers) {
+  std::mt19937_64 rng(41);
+  const double s = 0.002;
+  std::normal_distribution<double> g(0.0, s);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int size = 4000;
+  std::vector<double> x(size), clean(size), dirty(size);
+  for (int i = 0; i < size; ++i) {
+    x[i] = 0.001 * i;
+    clean[i] = 0.01 + 0.2 * x[i] + g(rng);  // a tilted line plus noise
+    dirty[i] = u(rng) < 0.05 ? clean[i] + (u(rng) < 0.5 ? -30 : 30) * s : clean[i];
+  }
+  const std::vector<double> scales{0.040, 0.100};  // n = 40, 100
+  const double q = 0.5 / 0.95;
+  const double inflation = std::pow(NormalQuantile(0.5 * (1 + q)) / NormalQuantile(0.75), 2);
+  ASSERT_NEAR(inflation, 1.13, 0.01);
+  MultiscaleResult r;
+  MultiscaleVariance mad_ls(scales, Detrend::kLeastSquares, WindowVariance::kMad);
+  mad_ls.Compute(x, clean, r);
+  const auto residual_variance = [&](int n) { return s * s * (n - 2.0) / n; };
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    const double expected = residual_variance(r.samples[k]);
+    EXPECT_NEAR(r.variance_m2[k], expected, 0.06 * expected) << "clean, scale " << k;
+  }
+  MultiscaleVariance mad_huber(scales, Detrend::kHuber, WindowVariance::kMad);
+  mad_huber.Compute(x, dirty, r);
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    const double expected = inflation * residual_variance(r.samples[k]);
+    EXPECT_NEAR(r.variance_m2[k], expected, 0.06 * expected) << "outliers, scale " << k;
+  }
+  MultiscaleVariance mean_square(scales, Detrend::kHuber);
+  mean_square.Compute(x, dirty, r);
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    EXPECT_GT(r.variance_m2[k], 20 * s * s) << "mean square, scale " << k;
+  // The fast kernel and the reference agree on the robust variance too (both per window).
+  MultiscaleResult ref;
+  MultiscaleVarianceReference(x, dirty, scales, Detrend::kHuber, ref, WindowVariance::kMad);
+  mad_huber.Compute(x, dirty, r);
+  ExpectAgree(r, ref);
+  EXPECT_EQ(ParseWindowVariance("mad"), WindowVariance::kMad);
+  EXPECT_EQ(ParseWindowVariance("mean-square"), WindowVariance::kMeanSquare);
+  try {
+    ParseWindowVariance("trimmed");
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'trimmed'"), std::string::npos) << e.what();
   }
 }
 
