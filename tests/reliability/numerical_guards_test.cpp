@@ -56,7 +56,9 @@ cv::Mat MakeImage(const core::Calibration& cal, Kind kind, double travel_m) {
 // Every number in a JSON document is finite (nlohmann writes NaN as null, but a report
 // must not rely on that by accident: the parse of the dump rejects NaN/Infinity tokens).
 void ExpectAllFinite(const nlohmann::json& j, const std::string& where = "") {
-  if (j.is_number_float()) EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  if (j.is_number_float()) {
+    EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  }
   if (j.is_array() || j.is_object())
     for (auto it = j.begin(); it != j.end(); ++it)
       ExpectAllFinite(*it, where + "/" + (j.is_object() ? it.key() : std::string("[]")));
@@ -81,8 +83,9 @@ Sequence RunKinds(const std::vector<Kind>& kinds, const core::ProcessingConfig& 
     const core::FrameResult& r = pipeline.Step(frame);
     seq.measured.push_back(r.has_measurement);
     // The defined no-measurement state: NaN instant variances, no stripe rows.
-    if (!r.has_measurement)
+    if (!r.has_measurement) {
       for (double v : r.instant_variance_m2) EXPECT_TRUE(std::isnan(v)) << "frame " << f;
+    }
     // The running average holds only finite values or NaN, never inf.
     for (double v : r.average_variance_m2) EXPECT_FALSE(std::isinf(v)) << "frame " << f;
     seq.scorer.Add(r, frame.index, frame.time_s, std::nan(""), {}, app::RowScore{}, false,
