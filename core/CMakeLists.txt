@@ -9,6 +9,7 @@ add_library(roughscan_core
   motion_estimator.cpp
   multiscale_variance.cpp
   pipeline.cpp
+  profile_despiker.cpp
   running_average.cpp
   stripe_extractor.cpp
   stripe_window.cpp

@@ -8,6 +8,7 @@ roughscan_add_test(template_database_test SOURCES template_database_test.cpp LIB
 roughscan_add_test(colour_cue_test SOURCES colour_cue_test.cpp LIBS roughscan_core)
 roughscan_add_test(change_point_test SOURCES change_point_test.cpp LIBS roughscan_core)
 roughscan_add_test(pipeline_test SOURCES pipeline_test.cpp LIBS roughscan_core)
+roughscan_add_test(profile_despiker_test SOURCES profile_despiker_test.cpp LIBS roughscan_core)
 roughscan_add_test(mosaic_test SOURCES mosaic_test.cpp LIBS roughscan_core)
 roughscan_add_test(navigator_test SOURCES navigator_test.cpp LIBS roughscan_core)
 roughscan_add_test(traversability_map_test SOURCES traversability_map_test.cpp LIBS roughscan_core opencv_imgcodecs)
