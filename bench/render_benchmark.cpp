@@ -16,7 +16,9 @@ namespace roughscan::sim {
 namespace {
 
 // A 3 m x 1 m dirt terrain at 1 mm, built once and shared by the cases (a World is
-// immutable; each case has its own Simulator).
+// immutable; each case has its own Simulator). The robot starts at x = 0.2 m and drives
+// 10 mm per frame (0.1 m/s, 10 frames/s); the camera sees 0.13-0.57 m ahead, so the
+// iteration counts keep every frame on the terrain (200 frames: 2.0 m).
 SimConfig Scene() {
   SimConfig c;
   c.terrain.base.type = "dirt";
@@ -57,7 +59,7 @@ BENCHMARK(BM_RenderFrame)
     ->ArgNames({"blur", "threads"})
     ->Args({1, 1})
     ->Args({1, 2})
-    ->Iterations(300)
+    ->Iterations(200)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderFrame)

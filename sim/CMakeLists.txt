@@ -4,6 +4,7 @@ add_library(roughscan_sim
   calibration_target.cpp
   camera_model.cpp
   fbm.cpp
+  heightfield_caster.cpp
   simulator.cpp
   surface_models.cpp
   terrain.cpp

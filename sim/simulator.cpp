@@ -24,6 +24,7 @@ using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr double kInfD = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Ray offsets against self-intersection (m) and the tolerance for "the same point".
 constexpr float kRayEpsilon = 2e-5f;
@@ -68,25 +69,6 @@ LaserWorld ToWorld(const core::LaserPlane& l, const Isometry3d& world_from_camer
   w.n_f = w.n.cast<float>();
   w.c_f = static_cast<float>(w.c);
   return w;
-}
-
-RTCRayHit MakeRay(const Vector3d& o, const Vector3d& d, double t_max) {
-  RTCRayHit rh;
-  rh.ray.org_x = static_cast<float>(o.x());
-  rh.ray.org_y = static_cast<float>(o.y());
-  rh.ray.org_z = static_cast<float>(o.z());
-  rh.ray.dir_x = static_cast<float>(d.x());
-  rh.ray.dir_y = static_cast<float>(d.y());
-  rh.ray.dir_z = static_cast<float>(d.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = static_cast<float>(t_max);
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.time = 0.0f;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  return rh;
 }
 
 }  // namespace
@@ -276,13 +258,10 @@ struct Simulator::Impl {
     const Vector3d omega = v / r;
     const double cos_in = std::abs(ns.dot(omega));
     // Laser shadow: a ray from the point back to the source.
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
     const Vector3d o = p + ns * kRayEpsilon;
-    RTCRayHit rh = MakeRay(o, -omega, (l.source - o).norm() - kRayEpsilon);
-    rh.ray.tnear = kRayEpsilon;
-    rtcOccluded1(world.scene, &ctx, &rh.ray);
-    if (rh.ray.tfar < 0) return 0.0;
+    const Vector3d back = -omega;
+    if (world.Occluded(o.data(), back.data(), kRayEpsilon, (l.source - o).norm() - kRayEpsilon))
+      return 0.0;
     // Flux density P / (fan angle * r) * profile through the plane, onto the surface.
     const double fan = config.sensor.laser.fan_deg * kDeg;
     return config.sensor.laser.power_mw * 1e-3 / (fan * r) * profile * cos_in;
@@ -301,6 +280,14 @@ struct Simulator::Impl {
     const int bands = (ps.height + 3) / 4;
     const Eigen::Vector3f du = ps.r * Eigen::Vector3f(1.0f / ps.fx, 0, 0);
     const Eigen::Vector3f dv = ps.r * Eigen::Vector3f(0, 1.0f / ps.fy, 0);
+    const HeightfieldCaster& ground = *world.ground;
+    const Heightfield& hf = world.terrain.height;
+    const Vector3d centre_d = world_from_camera.translation();
+    const Eigen::Matrix3d r_d = world_from_camera.linear();
+    const core::CameraIntrinsics& intrinsics = calibration.camera;
+    const double cal_fx = intrinsics.fx_px, cal_fy = intrinsics.fy_px;
+    const double cal_cx = intrinsics.cx_px, cal_cy = intrinsics.cy_px;
+    const Vector3d sun_d = ps.sun_dir.cast<double>();
     tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
       RTCIntersectContext coherent;
       rtcInitIntersectContext(&coherent);
@@ -311,38 +298,80 @@ struct Simulator::Impl {
       alignas(64) RTCRay16 shadow;
       alignas(64) int valid[16];
       alignas(64) int shadow_valid[16];
+      // The band's ground hits, row by row: each image row is a fan of rays in one plane
+      // through the camera centre (HeightfieldCaster::IntersectFan).
+      std::vector<double> row_dirs(3 * static_cast<std::size_t>(ps.width));
+      std::vector<HeightfieldCaster::Hit> band_hits(4 * static_cast<std::size_t>(ps.width));
+      std::vector<std::uint8_t> band_found(4 * static_cast<std::size_t>(ps.width));
       for (int band = range.begin(); band < range.end(); ++band) {
         const int v0 = 4 * band;
+        for (int row = 0; row < 4 && v0 + row < ps.height; ++row) {
+          const double y = (v0 + row - cal_cy) / cal_fy;
+          for (int u = 0; u < ps.width; ++u) {
+            const Vector3d d = r_d * Vector3d((u - cal_cx) / cal_fx, y, 1.0);
+            for (int c = 0; c < 3; ++c) row_dirs[3 * u + c] = d[c];
+          }
+          ground.IntersectFan(centre_d.data(), row_dirs.data(), ps.width, kInfD,
+                              &band_hits[static_cast<std::size_t>(row) * ps.width],
+                              &band_found[static_cast<std::size_t>(row) * ps.width]);
+        }
         for (int u0 = 0; u0 < ps.width; u0 += 4) {
-          // Primary rays of a 4 x 4 block (direction z_c = 1, so t is the depth).
+          // Primary rays of a 4 x 4 block (direction z_c = 1, so t is the depth): the ground
+          // by the caster (above), then the thin geometry by Embree up to the ground hit
+          // (whatever Embree finds is nearer).
+          Eigen::Vector3f dir[16];
+          float t_hit[16];
+          float normal[16][3];
+          bool on_ground[16], on_element[16];
           for (int lane = 0; lane < 16; ++lane) {
             const int u = u0 + (lane & 3), v = v0 + (lane >> 2);
             valid[lane] = (u < ps.width && v < ps.height) ? -1 : 0;
-            const Eigen::Vector3f d =
-                ps.r * Eigen::Vector3f((u - ps.cx) / ps.fx, (v - ps.cy) / ps.fy, 1.0f);
-            rh.ray.org_x[lane] = ps.centre.x(), rh.ray.org_y[lane] = ps.centre.y(),
-            rh.ray.org_z[lane] = ps.centre.z();
-            rh.ray.dir_x[lane] = d.x(), rh.ray.dir_y[lane] = d.y(), rh.ray.dir_z[lane] = d.z();
-            rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = kInf;
-            rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.time[lane] = 0.0f, rh.ray.flags[lane] = 0,
-            rh.ray.id[lane] = lane;
-            rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID,
-            rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+            dir[lane] = ps.r * Eigen::Vector3f((u - ps.cx) / ps.fx, (v - ps.cy) / ps.fy, 1.0f);
+            const std::size_t k = static_cast<std::size_t>(lane >> 2) * ps.width + u;
+            on_ground[lane] = valid[lane] && band_found[k];
+            on_element[lane] = false;
+            t_hit[lane] = on_ground[lane] ? static_cast<float>(band_hits[k].t) : kInf;
+            if (on_ground[lane])
+              for (int c = 0; c < 3; ++c)
+                normal[lane][c] = static_cast<float>(band_hits[k].normal[c]);
           }
-          rtcIntersect16(valid, world.scene, &coherent, &rh);
+          if (world.has_elements) {
+            for (int lane = 0; lane < 16; ++lane) {
+              rh.ray.org_x[lane] = ps.centre.x(), rh.ray.org_y[lane] = ps.centre.y(),
+              rh.ray.org_z[lane] = ps.centre.z();
+              rh.ray.dir_x[lane] = dir[lane].x(), rh.ray.dir_y[lane] = dir[lane].y(),
+              rh.ray.dir_z[lane] = dir[lane].z();
+              rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = t_hit[lane];
+              rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.time[lane] = 0.0f, rh.ray.flags[lane] = 0,
+              rh.ray.id[lane] = lane;
+              rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID,
+              rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, world.scene, &coherent, &rh);
+            for (int lane = 0; lane < 16; ++lane) {
+              if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+              on_element[lane] = true, on_ground[lane] = false;
+              t_hit[lane] = rh.ray.tfar[lane];
+              normal[lane][0] = rh.hit.Ng_x[lane], normal[lane][1] = rh.hit.Ng_y[lane],
+              normal[lane][2] = rh.hit.Ng_z[lane];
+              world.NormalToWorld(rh.hit.instID[0][lane], normal[lane]);
+            }
+          }
 
-          // Shade: sky, sun (shadow rays as a packet), laser (per point near a plane).
+          // Shade: sky, sun (shadow rays: the ground's by the caster, the elements' as a
+          // packet), laser (per point near a plane).
           float rgb[16][3];
           float albedo[16][3];
           float cos_sun[16];
           long sun_cell[16];
           bool sun_lit[16];
+          bool any_shadow_packet = false;
           for (int lane = 0; lane < 16; ++lane) {
             shadow_valid[lane] = 0;
             if (!valid[lane]) continue;
             const int u = u0 + (lane & 3), v = v0 + (lane >> 2);
             const std::size_t px = static_cast<std::size_t>(v) * ps.width + u;
-            if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
+            if (!on_ground[lane] && !on_element[lane]) {
               // Sky: uniform radiance E_sky / pi, as a white surface under the sky.
               for (int c = 0; c < 3; ++c)
                 rgb[lane][c] =
@@ -355,17 +384,19 @@ struct Simulator::Impl {
               valid[lane] = 0;
               continue;
             }
-            const float t = rh.ray.tfar[lane];
-            const Eigen::Vector3f dir(rh.ray.dir_x[lane], rh.ray.dir_y[lane], rh.ray.dir_z[lane]);
-            const Eigen::Vector3f p = ps.centre + t * dir;
-            float ng[3] = {rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane]};
-            world.NormalToWorld(rh.hit.instID[0][lane], ng);
-            Eigen::Vector3f n(ng[0], ng[1], ng[2]);
+            const float t = t_hit[lane];
+            const Eigen::Vector3f& d = dir[lane];
+            const Eigen::Vector3f p = ps.centre + t * d;
+            Eigen::Vector3f n(normal[lane][0], normal[lane][1], normal[lane][2]);
             n.normalize();
-            if (n.dot(dir) > 0) n = -n;  // two-sided: face the camera
+            if (n.dot(d) > 0) n = -n;  // two-sided: face the camera
             core::SurfaceClass surface;
-            world.Material(rh.hit.geomID[lane], rh.hit.primID[lane], rh.hit.instID[0][lane], p.x(),
-                           p.y(), &surface, albedo[lane]);
+            const std::size_t cell = on_ground[lane] ? world.CellIndex(p.x(), p.y()) : 0;
+            if (on_ground[lane])
+              world.GroundMaterialOfCell(cell, &surface, albedo[lane]);
+            else
+              world.ElementMaterial(rh.hit.primID[lane], rh.hit.instID[0][lane], &surface,
+                                    albedo[lane]);
             if (maps) {
               truth.depth_m.at<float>(v, u) = t;
               truth.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(surface);
@@ -384,7 +415,7 @@ struct Simulator::Impl {
             if (near_laser) {
               const Vector3d pd = p.cast<double>(), nd = n.cast<double>(),
                              cd = ps.centre.cast<double>();
-              const Vector3d dd = dir.cast<double>(), dud = du.cast<double>(),
+              const Vector3d dd = d.cast<double>(), dud = du.cast<double>(),
                              dvd = dv.cast<double>();
               double e_laser = 0.0;
               for (const LaserWorld& l : ps.lasers)
@@ -400,35 +431,44 @@ struct Simulator::Impl {
             // Sun: a shadow ray toward it when the surface faces it.
             cos_sun[lane] = ps.sun ? n.dot(ps.sun_dir) : 0.0f;
             sun_cell[lane] = -1;
-            sun_lit[lane] = 0;
+            sun_lit[lane] = false;
             if (cos_sun[lane] > 0) {
-              // Ground hits use the cell's cached sun visibility (a ray from the cell's
-              // vertex, cast once per run: the world and the sun do not move).
-              Eigen::Vector3f o = p + n * kRayEpsilon;
-              if (rh.hit.geomID[lane] == world.grid_geometry &&
-                  rh.hit.instID[0][lane] == RTC_INVALID_GEOMETRY_ID) {
-                const std::size_t cell = world.CellIndex(p.x(), p.y());
+              // Ground hits over the grid use the cell's cached sun visibility (a ray from
+              // the cell's vertex, cast once per run: the world and the sun do not move).
+              Vector3d o = (p + n * kRayEpsilon).cast<double>();
+              if (on_ground[lane] && world.OverGrid(p.x(), p.y())) {
                 const std::uint8_t state = sun_cache[cell].load(std::memory_order_relaxed);
                 if (state != 0) {
                   sun_lit[lane] = state == 1;
                   continue;
                 }
                 sun_cell[lane] = static_cast<long>(cell);
-                const float* vtx = &world.grid_vertices[3 * cell];
-                o = Eigen::Vector3f(vtx[0], vtx[1], vtx[2] + 1e-4f);
+                const int i = static_cast<int>(cell % hf.nx), j = static_cast<int>(cell / hf.nx);
+                o = Vector3d(static_cast<float>(hf.x_m(i)), static_cast<float>(hf.y_m(j)),
+                             hf.z[cell] + 1e-4f);
               }
-              shadow_valid[lane] = -1;
-              shadow.org_x[lane] = o.x(), shadow.org_y[lane] = o.y(), shadow.org_z[lane] = o.z();
-              shadow.dir_x[lane] = ps.sun_dir.x(), shadow.dir_y[lane] = ps.sun_dir.y(),
-              shadow.dir_z[lane] = ps.sun_dir.z();
-              shadow.tnear[lane] = kRayEpsilon, shadow.tfar[lane] = kInf;
-              shadow.mask[lane] = 0xFFFFFFFFu, shadow.time[lane] = 0.0f, shadow.flags[lane] = 0,
-              shadow.id[lane] = lane;
+              // The ground by the caster; what it leaves lit, the elements by Embree.
+              if (ground.Intersect(o.data(), sun_d.data(), kRayEpsilon, kInfD, nullptr)) {
+                sun_lit[lane] = false;
+              } else if (world.has_elements) {
+                shadow_valid[lane] = -1;
+                any_shadow_packet = true;
+                shadow.org_x[lane] = static_cast<float>(o.x()),
+                shadow.org_y[lane] = static_cast<float>(o.y()),
+                shadow.org_z[lane] = static_cast<float>(o.z());
+                shadow.dir_x[lane] = ps.sun_dir.x(), shadow.dir_y[lane] = ps.sun_dir.y(),
+                shadow.dir_z[lane] = ps.sun_dir.z();
+                shadow.tnear[lane] = kRayEpsilon, shadow.tfar[lane] = kInf;
+                shadow.mask[lane] = 0xFFFFFFFFu, shadow.time[lane] = 0.0f, shadow.flags[lane] = 0,
+                shadow.id[lane] = lane;
+              } else {
+                sun_lit[lane] = true;
+              }
+              if (!shadow_valid[lane] && sun_cell[lane] >= 0)
+                sun_cache[sun_cell[lane]].store(sun_lit[lane] ? 1 : 2, std::memory_order_relaxed);
             }
           }
-          bool any_sun = false;
-          for (int lane = 0; lane < 16; ++lane) any_sun |= shadow_valid[lane] != 0;
-          if (any_sun) rtcOccluded16(shadow_valid, world.scene, &incoherent, &shadow);
+          if (any_shadow_packet) rtcOccluded16(shadow_valid, world.scene, &incoherent, &shadow);
           for (int lane = 0; lane < 16; ++lane) {
             if (!valid[lane]) continue;
             if (shadow_valid[lane]) {
@@ -454,12 +494,9 @@ struct Simulator::Impl {
 
   // First hit from o along unit d within t_max.
   bool Cast(const Vector3d& o, const Vector3d& d, double t_max, Vector3d* hit) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = MakeRay(o, d, t_max);
-    rtcIntersect1(world.scene, &ctx, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    *hit = o + static_cast<double>(rh.ray.tfar) * d;
+    World::Impl::SurfaceHit h;
+    if (!world.FirstHit(o.data(), d.data(), 0.0, t_max, &h)) return false;
+    *hit = o + h.t * d;
     return true;
   }
 

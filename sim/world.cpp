@@ -18,10 +18,6 @@ void EmbreeError(void*, RTCError code, const char* message) {
                message ? message : "");
 }
 
-// Heightfield tiles of this many cells per side, one RTCGrid each (Embree splits them
-// further into its own small patches).
-constexpr int kGridTileCells = 256;
-
 }  // namespace
 
 EmbreeDevice::EmbreeDevice() {
@@ -42,46 +38,19 @@ std::shared_ptr<const World> World::Build(const TerrainConfig& config, std::uint
   Impl& w = *world->impl_;
   w.config = config;
   w.terrain = GenerateTerrain(config, seed);
-  const Heightfield& h = w.terrain.height;
+  w.inv_cell_m = 1.0 / w.terrain.height.cell_m;
+  w.ground = std::make_unique<HeightfieldCaster>(w.terrain.height);
 
+  // Thin geometry only. Robust (watertight) traversal: truth rays run exactly along
+  // grid lines and must not slip between a blade's triangles either.
   w.scene = rtcNewScene(w.device.get());
-  // Robust (watertight) traversal: truth rays run exactly along grid lines (a laser
-  // plane at a whole number of cells) and must not slip between cells.
   rtcSetSceneFlags(w.scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(w.scene, RTC_BUILD_QUALITY_MEDIUM);
-
-  // Heightfield as Embree grids over one shared vertex buffer (16 bytes of padding for
-  // Embree's vector loads of the last vertex).
-  const std::size_t vertices = static_cast<std::size_t>(h.nx) * h.ny;
-  w.grid_vertices.resize(3 * vertices + 4);
-  for (int j = 0; j < h.ny; ++j)
-    for (int i = 0; i < h.nx; ++i) {
-      const std::size_t k = h.Index(i, j);
-      w.grid_vertices[3 * k + 0] = static_cast<float>(h.x_m(i));
-      w.grid_vertices[3 * k + 1] = static_cast<float>(h.y_m(j));
-      w.grid_vertices[3 * k + 2] = h.z[k];
-    }
-  for (int j0 = 0; j0 < h.ny - 1; j0 += kGridTileCells)
-    for (int i0 = 0; i0 < h.nx - 1; i0 += kGridTileCells) {
-      RTCGrid g;
-      g.startVertexID = static_cast<unsigned>(h.Index(i0, j0));
-      g.stride = static_cast<unsigned>(h.nx);
-      g.width = static_cast<unsigned short>(std::min(kGridTileCells, h.nx - 1 - i0) + 1);
-      g.height = static_cast<unsigned short>(std::min(kGridTileCells, h.ny - 1 - j0) + 1);
-      w.grids.push_back(g);
-    }
-  RTCGeometry grid = rtcNewGeometry(w.device.get(), RTC_GEOMETRY_TYPE_GRID);
-  rtcSetSharedGeometryBuffer(grid, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                             w.grid_vertices.data(), 0, 3 * sizeof(float), vertices);
-  rtcSetSharedGeometryBuffer(grid, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, w.grids.data(), 0,
-                             sizeof(RTCGrid), w.grids.size());
-  rtcCommitGeometry(grid);
-  w.grid_geometry = rtcAttachGeometry(w.scene, grid);
-  rtcReleaseGeometry(grid);
 
   // Elements (blades, chips) as one triangle mesh.
   const ElementMesh& e = w.terrain.elements;
   if (e.triangle_count() > 0) {
+    w.has_elements = true;
     RTCGeometry mesh = rtcNewGeometry(w.device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
     // A padded copy of the vertices (Embree's vector loads read past the last one).
     w.element_vertices.assign(e.vertices.begin(), e.vertices.end());
@@ -96,6 +65,7 @@ std::shared_ptr<const World> World::Build(const TerrainConfig& config, std::uint
     rtcReleaseGeometry(mesh);
   }
   // Element tiles: a scene per tile, placed by instances (translation + quarter turn).
+  w.has_elements |= !w.terrain.instances.empty();
   for (const ElementMesh& tile : w.terrain.tiles) {
     RTCScene ts = rtcNewScene(w.device.get());
     rtcSetSceneFlags(ts, RTC_SCENE_FLAG_ROBUST);
@@ -154,31 +124,83 @@ core::SurfaceClass World::ClassAt(double x_m, double y_m) const {
 const TerrainConfig& World::config() const { return impl_->config; }
 const Terrain& World::terrain() const { return impl_->terrain; }
 
-bool World::Intersect(const double origin[3], const double direction[3], double t_max,
-                      double* t_hit, double normal[3], core::SurfaceClass* surface) const {
+bool World::Impl::FirstHit(const double o[3], const double d[3], double t_near, double t_far,
+                           SurfaceHit* hit) const {
+  HeightfieldCaster::Hit g;
+  const bool on_ground = ground->Intersect(o, d, t_near, t_far, &g);
+  if (on_ground) t_far = g.t;
+  if (has_elements) {
+    // Elements up to the ground hit: anything Embree finds is nearer.
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = static_cast<float>(o[0]);
+    rh.ray.org_y = static_cast<float>(o[1]);
+    rh.ray.org_z = static_cast<float>(o[2]);
+    rh.ray.dir_x = static_cast<float>(d[0]);
+    rh.ray.dir_y = static_cast<float>(d[1]);
+    rh.ray.dir_z = static_cast<float>(d[2]);
+    rh.ray.tnear = static_cast<float>(t_near);
+    rh.ray.tfar = static_cast<float>(t_far);
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.time = 0.0f;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &context, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+      if (hit) {
+        hit->t = rh.ray.tfar;
+        hit->ground = false;
+        hit->normal[0] = rh.hit.Ng_x, hit->normal[1] = rh.hit.Ng_y, hit->normal[2] = rh.hit.Ng_z;
+        NormalToWorld(rh.hit.instID[0], hit->normal);
+        hit->geom_id = rh.hit.geomID, hit->prim_id = rh.hit.primID;
+        hit->inst_id = rh.hit.instID[0];
+      }
+      return true;
+    }
+  }
+  if (!on_ground) return false;
+  if (hit) {
+    hit->t = g.t;
+    hit->ground = true;
+    for (int c = 0; c < 3; ++c) hit->normal[c] = static_cast<float>(g.normal[c]);
+    hit->geom_id = RTC_INVALID_GEOMETRY_ID, hit->inst_id = RTC_INVALID_GEOMETRY_ID;
+  }
+  return true;
+}
+
+bool World::Impl::Occluded(const double o[3], const double d[3], double t_near,
+                           double t_far) const {
+  if (ground->Intersect(o, d, t_near, t_far, nullptr)) return true;
+  if (!has_elements) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  rh.ray.org_x = static_cast<float>(origin[0]);
-  rh.ray.org_y = static_cast<float>(origin[1]);
-  rh.ray.org_z = static_cast<float>(origin[2]);
-  rh.ray.dir_x = static_cast<float>(direction[0]);
-  rh.ray.dir_y = static_cast<float>(direction[1]);
-  rh.ray.dir_z = static_cast<float>(direction[2]);
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = static_cast<float>(t_max);
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.time = 0.0f;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  if (t_hit) *t_hit = rh.ray.tfar;
+  RTCRay ray;
+  ray.org_x = static_cast<float>(o[0]);
+  ray.org_y = static_cast<float>(o[1]);
+  ray.org_z = static_cast<float>(o[2]);
+  ray.dir_x = static_cast<float>(d[0]);
+  ray.dir_y = static_cast<float>(d[1]);
+  ray.dir_z = static_cast<float>(d[2]);
+  ray.tnear = static_cast<float>(t_near);
+  ray.tfar = static_cast<float>(t_far);
+  ray.mask = 0xFFFFFFFFu;
+  ray.time = 0.0f;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene, &context, &ray);
+  return ray.tfar < 0;
+}
+
+bool World::Intersect(const double origin[3], const double direction[3], double t_max,
+                      double* t_hit, double normal[3], core::SurfaceClass* surface) const {
+  Impl::SurfaceHit hit;
+  if (!impl_->FirstHit(origin, direction, 0.0, t_max, &hit)) return false;
+  if (t_hit) *t_hit = hit.t;
   if (normal) {
-    float ng[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-    impl_->NormalToWorld(rh.hit.instID[0], ng);
-    const double n[3] = {ng[0], ng[1], ng[2]};
+    const double n[3] = {hit.normal[0], hit.normal[1], hit.normal[2]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     const double d = n[0] * direction[0] + n[1] * direction[1] + n[2] * direction[2];
     const double s = (d > 0 ? -1.0 : 1.0) / std::max(len, 1e-30);  // face the ray's origin
@@ -186,9 +208,11 @@ bool World::Intersect(const double origin[3], const double direction[3], double 
   }
   if (surface) {
     float albedo[3];
-    const float x = rh.ray.org_x + rh.ray.tfar * rh.ray.dir_x;
-    const float y = rh.ray.org_y + rh.ray.tfar * rh.ray.dir_y;
-    impl_->Material(rh.hit.geomID, rh.hit.primID, rh.hit.instID[0], x, y, surface, albedo);
+    if (hit.ground)
+      impl_->GroundMaterial(origin[0] + hit.t * direction[0], origin[1] + hit.t * direction[1],
+                            surface, albedo);
+    else
+      impl_->ElementMaterial(hit.prim_id, hit.inst_id, surface, albedo);
   }
   return true;
 }

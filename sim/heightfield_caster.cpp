@@ -1,0 +1,414 @@
+#include "sim/heightfield_caster.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace roughscan::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Cells per block side grows by this factor per level; kTopLevel levels of blocks.
+constexpr int kBranch = 8;
+constexpr int kTopLevel = 4;
+// Margin (m) around a block's height bounds when clipping the ray to them: far above the
+// rounding of f (1e-12 m) and far below any relief.
+constexpr double kSlabMarginM = 1e-6;
+
+// Clips [ta, tb] to where the ray's height oz + t dz lies within [lo, hi] (inv_dz = 1 / dz,
+// infinite for 0); false when empty.
+inline bool ClipToSlab(double oz, double dz, double inv_dz, double lo, double hi, double& ta,
+                       double& tb) {
+  if (dz != 0.0) {
+    double a = (lo - oz) * inv_dz, b = (hi - oz) * inv_dz;
+    if (a > b) std::swap(a, b);
+    ta = std::max(ta, a);
+    tb = std::min(tb, b);
+  } else if (oz < lo || oz > hi) {
+    return false;
+  }
+  return ta <= tb;
+}
+
+// floor(x) as an int for |x| < 2^31, without a libm call (the baseline x86-64 target has
+// no rounding instruction).
+inline int FloorToInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
+
+// Clips [ta, tb] to o + t d in [lo, hi] along one axis (inv_d = 1 / d, infinite for 0).
+inline bool ClipToRange(double o, double d, double inv_d, double lo, double hi, double& ta,
+                        double& tb) {
+  if (d != 0.0) {
+    double a = (lo - o) * inv_d, b = (hi - o) * inv_d;
+    if (a > b) std::swap(a, b);
+    ta = std::max(ta, a);
+    tb = std::min(tb, b);
+  } else if (o < lo || o > hi) {
+    return false;
+  }
+  return ta <= tb;
+}
+
+}  // namespace
+
+// The ray in grid units: u = x / cell, v = (y - y0) / cell (cell corners at integers),
+// z in metres, t unchanged. s is the side of the surface the ray starts on (+1 above).
+struct HeightfieldCaster::GridRay {
+  double ou, ov, oz, du, dv, dz;
+  double inv_du, inv_dv, inv_dz;  // infinite where the component is 0 (never used then)
+  double gs, inv_gs;              // du + dv: rate of the diagonal function along the ray
+  double s;
+};
+
+HeightfieldCaster::HeightfieldCaster(const Heightfield& height, double beyond_m)
+    : h_(height), beyond_cells_(beyond_m / height.cell_m) {
+  if (h_.nx < 2 || h_.ny < 2 || h_.z.size() != static_cast<std::size_t>(h_.nx) * h_.ny)
+    throw std::invalid_argument("HeightfieldCaster: heightfield of " + std::to_string(h_.nx) +
+                                " x " + std::to_string(h_.ny) + " vertices with " +
+                                std::to_string(h_.z.size()) + " heights");
+  if (!(beyond_m >= 0.0))
+    throw std::invalid_argument("HeightfieldCaster: beyond_m must be >= 0, got " +
+                                std::to_string(beyond_m));
+  const int cells_x = h_.nx - 1, cells_y = h_.ny - 1;
+  // Level 1 from the vertices: block (I, J) covers cells [8I, 8I + 8) and their corner
+  // vertices [8I, 8I + 8] (shared with the neighbour block).
+  int side = kBranch;
+  Level first;
+  first.side_cells = side;
+  first.nx = (cells_x + side - 1) / side, first.ny = (cells_y + side - 1) / side;
+  first.min_z.assign(static_cast<std::size_t>(first.nx) * first.ny, 0.0f);
+  first.max_z.assign(first.min_z.size(), 0.0f);
+  for (int bj = 0; bj < first.ny; ++bj)
+    for (int bi = 0; bi < first.nx; ++bi) {
+      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+      for (int j = bj * side; j <= std::min((bj + 1) * side, cells_y); ++j)
+        for (int i = bi * side; i <= std::min((bi + 1) * side, cells_x); ++i) {
+          const float z = h_.z[h_.Index(i, j)];
+          lo = std::min(lo, z), hi = std::max(hi, z);
+        }
+      first.min_z[static_cast<std::size_t>(bj) * first.nx + bi] = lo;
+      first.max_z[static_cast<std::size_t>(bj) * first.nx + bi] = hi;
+    }
+  levels_.push_back(std::move(first));
+  // Coarser levels from the finer one (8 x 8 children each), then the whole grid.
+  for (int k = 1; k <= kTopLevel; ++k) {
+    const Level& fine = levels_.back();
+    Level coarse;
+    const bool whole = k == kTopLevel;
+    coarse.side_cells = whole ? std::max(cells_x, cells_y) : fine.side_cells * kBranch;
+    const int branch_x = whole ? fine.nx : kBranch, branch_y = whole ? fine.ny : kBranch;
+    coarse.nx = whole ? 1 : (fine.nx + kBranch - 1) / kBranch;
+    coarse.ny = whole ? 1 : (fine.ny + kBranch - 1) / kBranch;
+    coarse.min_z.assign(static_cast<std::size_t>(coarse.nx) * coarse.ny, 0.0f);
+    coarse.max_z.assign(coarse.min_z.size(), 0.0f);
+    for (int bj = 0; bj < coarse.ny; ++bj)
+      for (int bi = 0; bi < coarse.nx; ++bi) {
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (int j = bj * branch_y; j < std::min((bj + 1) * branch_y, fine.ny); ++j)
+          for (int i = bi * branch_x; i < std::min((bi + 1) * branch_x, fine.nx); ++i) {
+            const std::size_t c = static_cast<std::size_t>(j) * fine.nx + i;
+            lo = std::min(lo, fine.min_z[c]), hi = std::max(hi, fine.max_z[c]);
+          }
+        coarse.min_z[static_cast<std::size_t>(bj) * coarse.nx + bi] = lo;
+        coarse.max_z[static_cast<std::size_t>(bj) * coarse.nx + bi] = hi;
+      }
+    levels_.push_back(std::move(coarse));
+  }
+  // Steepest triangle: |grad z| = |(sx, sy)| / cell over both triangles of every cell.
+  for (int j = 0; j < cells_y; ++j)
+    for (int i = 0; i < cells_x; ++i) {
+      const double z00 = Z(i, j), z10 = Z(i + 1, j), z01 = Z(i, j + 1), z11 = Z(i + 1, j + 1);
+      max_slope_ = std::max(
+          {max_slope_, std::hypot(z10 - z00, z01 - z00), std::hypot(z11 - z01, z11 - z10)});
+    }
+  max_slope_ /= h_.cell_m;
+}
+
+inline float HeightfieldCaster::Z(int i, int j) const {
+  i = std::clamp(i, 0, h_.nx - 1);
+  j = std::clamp(j, 0, h_.ny - 1);
+  return h_.z[h_.Index(i, j)];
+}
+
+// One cell over [ta, tb]: the ray crosses the diagonal (u - i) + (v - j) = 1 at most once,
+// so [ta, tb] is one or two pieces, each over one triangle's plane, on which
+// f(t) = alpha + beta t exactly. The first piece whose end has f on the other side of the
+// surface (or exactly on it) holds the hit, at the root -alpha / beta.
+bool HeightfieldCaster::Cell(const GridRay& r, int i, int j, double ta, double tb, Hit* hit) const {
+  double z00, z10, z01, z11;
+  if (i >= 0 && j >= 0 && i < h_.nx - 1 && j < h_.ny - 1) {
+    const float* z = &h_.z[h_.Index(i, j)];
+    z00 = z[0], z10 = z[1], z01 = z[h_.nx], z11 = z[h_.nx + 1];
+  } else {
+    z00 = Z(i, j), z10 = Z(i + 1, j), z01 = Z(i, j + 1), z11 = Z(i + 1, j + 1);
+  }
+  // The ray above (below) all four corners at both ends: no crossing in this cell.
+  {
+    const double za = r.oz + ta * r.dz, zb = r.oz + tb * r.dz;
+    if (r.s > 0 ? std::min(za, zb) > std::max(std::max(z00, z10), std::max(z01, z11))
+                : std::max(za, zb) < std::min(std::min(z00, z10), std::min(z01, z11)))
+      return false;
+  }
+  const double ru = r.ou - i, rv = r.ov - j;  // origin relative to the cell's corner
+  const double g0 = ru + rv - 1.0;            // diagonal function at t = 0
+  // Triangle A (v00 v10 v01, g <= 0): z = z00 + ax (u - i) + ay (v - j).
+  // Triangle B (v11 v01 v10, g >= 0): z = z11 + bx (u - i - 1) + by (v - j - 1).
+  const auto piece = [&](bool tri_a, double t0, double t1) {
+    double sx, sy, alpha;
+    if (tri_a) {
+      sx = z10 - z00, sy = z01 - z00;
+      alpha = r.oz - z00 - sx * ru - sy * rv;
+    } else {
+      sx = z11 - z01, sy = z11 - z10;
+      alpha = r.oz - z11 - sx * (ru - 1.0) - sy * (rv - 1.0);
+    }
+    const double beta = r.dz - sx * r.du - sy * r.dv;
+    const double f0 = alpha + beta * t0, f1 = alpha + beta * t1;
+    double t;
+    if (r.s * f0 <= 0.0) {
+      t = t0;
+    } else if (r.s * f1 <= 0.0) {
+      t = std::clamp(-alpha / beta, t0, t1);
+    } else {
+      return false;
+    }
+    if (hit) {
+      hit->t = t;
+      hit->normal[0] = -sx / h_.cell_m;
+      hit->normal[1] = -sy / h_.cell_m;
+      hit->normal[2] = 1.0;
+    }
+    return true;
+  };
+  // Each piece takes the triangle its midpoint lies in (a ray along a cell edge touches
+  // the diagonal at a corner: both pieces may then lie in one triangle).
+  const auto in_a = [&](double t0, double t1) { return g0 + 0.5 * (t0 + t1) * r.gs <= 0.0; };
+  const double td = r.gs != 0.0 ? -g0 * r.inv_gs : kInf;
+  if (td > ta && td < tb) return piece(in_a(ta, td), ta, td) || piece(in_a(td, tb), td, tb);
+  return piece(in_a(ta, tb), ta, tb);
+}
+
+// Front-to-back DDA over the blocks of one level (kLevel 0: cells) that the ray crosses
+// within [ta, tb], restricted to block indices [i0, i1] x [j0, j1] (the parent block).
+// A block is entered only over the part of its interval where the ray's height lies
+// within the block's bounds; elsewhere f keeps its sign.
+template <int kLevel>
+bool HeightfieldCaster::Walk(const GridRay& r, double ta, double tb, int i0, int i1, int j0, int j1,
+                             Hit* hit) const {
+  constexpr int kSide = 1 << (3 * kLevel);  // cells per block side (kBranch^kLevel)
+  const double u = r.ou + ta * r.du, v = r.ov + ta * r.dv;
+  int bi = std::clamp(FloorToInt(u * (1.0 / kSide)), i0, i1);
+  int bj = std::clamp(FloorToInt(v * (1.0 / kSide)), j0, j1);
+  const int step_i = r.du > 0 ? 1 : -1, step_j = r.dv > 0 ? 1 : -1;
+  // Ray parameter at the block's exit line along u (v): the same formula for a line at
+  // every level, so nested walks agree on where a line is crossed.
+  const auto exit_u = [&](int b) {
+    return r.du == 0.0 ? kInf : (static_cast<double>(b + (r.du > 0)) * kSide - r.ou) * r.inv_du;
+  };
+  const auto exit_v = [&](int b) {
+    return r.dv == 0.0 ? kInf : (static_cast<double>(b + (r.dv > 0)) * kSide - r.ov) * r.inv_dv;
+  };
+  double tu = exit_u(bi), tv = exit_v(bj);
+  double t0 = ta;
+  for (;;) {
+    const double t1 = std::max(t0, std::min({tu, tv, tb}));
+    if constexpr (kLevel == 0) {
+      if (Cell(r, bi, bj, t0, t1, hit)) return true;
+    } else {
+      // Blocks outside the grid take the bounds of the nearest border block: clamped
+      // vertices repeat the border there, which that block's bounds contain.
+      const Level& level = levels_[kLevel - 1];
+      const std::size_t b = static_cast<std::size_t>(std::clamp(bj, 0, level.ny - 1)) * level.nx +
+                            std::clamp(bi, 0, level.nx - 1);
+      double a = t0, e = t1;
+      if (ClipToSlab(r.oz, r.dz, r.inv_dz, level.min_z[b] - kSlabMarginM,
+                     level.max_z[b] + kSlabMarginM, a, e) &&
+          Walk<kLevel - 1>(r, a, e, bi * kBranch, bi * kBranch + kBranch - 1, bj * kBranch,
+                           bj * kBranch + kBranch - 1, hit))
+        return true;
+    }
+    if (t1 >= tb) return false;
+    if (tu <= tv) {
+      bi += step_i;
+      if (bi < i0 || bi > i1) return false;
+      tu = exit_u(bi);
+    } else {
+      bj += step_j;
+      if (bj < j0 || bj > j1) return false;
+      tv = exit_v(bj);
+    }
+    t0 = t1;
+  }
+}
+
+bool HeightfieldCaster::Prepare(const double origin[3], const double direction[3], double t_min,
+                                double t_max, GridRay& r, double& ta, double& tb) const {
+  const double inv_cell = 1.0 / h_.cell_m;
+  r.ou = origin[0] * inv_cell, r.ov = (origin[1] - h_.y0_m) * inv_cell, r.oz = origin[2];
+  r.du = direction[0] * inv_cell, r.dv = direction[1] * inv_cell, r.dz = direction[2];
+  r.inv_du = 1.0 / r.du, r.inv_dv = 1.0 / r.dv, r.inv_dz = 1.0 / r.dz;
+  r.gs = r.du + r.dv;
+  r.inv_gs = 1.0 / r.gs;
+  r.s = 1.0;
+  // The ray's interval over the ground's extent and height range (NaN input: none).
+  ta = t_min, tb = t_max;
+  const double cells_x = h_.nx - 1, cells_y = h_.ny - 1;
+  return ta <= tb &&
+         ClipToRange(r.ou, r.du, r.inv_du, -beyond_cells_, cells_x + beyond_cells_, ta, tb) &&
+         ClipToRange(r.ov, r.dv, r.inv_dv, -beyond_cells_, cells_y + beyond_cells_, ta, tb) &&
+         ClipToSlab(r.oz, r.dz, r.inv_dz, min_z() - kSlabMarginM, max_z() + kSlabMarginM, ta, tb);
+}
+
+double HeightfieldCaster::SurfaceZ(double u, double v) const {
+  const int i = FloorToInt(u), j = FloorToInt(v);
+  const double fu = u - i, fv = v - j;
+  if (fu + fv <= 1.0) return Z(i, j) + (Z(i + 1, j) - Z(i, j)) * fu + (Z(i, j + 1) - Z(i, j)) * fv;
+  return Z(i + 1, j + 1) + (Z(i + 1, j + 1) - Z(i, j + 1)) * (fu - 1.0) +
+         (Z(i + 1, j + 1) - Z(i + 1, j)) * (fv - 1.0);
+}
+
+bool HeightfieldCaster::WalkFrom(const GridRay& r, double ta, double tb, Hit* hit) const {
+  // Start at the finest level whose blocks are no shorter than the interval's ground
+  // extent (camera rays cross the height bounds within a few blocks), over the blocks
+  // its two ends lie in.
+  const double ua = r.ou + ta * r.du, ub = r.ou + tb * r.du;
+  const double va = r.ov + ta * r.dv, vb = r.ov + tb * r.dv;
+  const double extent = std::max(std::abs(ub - ua), std::abs(vb - va));
+  const auto walk = [&](auto level) {
+    constexpr int kLevel = decltype(level)::value;
+    constexpr double kInvSide = 1.0 / (1 << (3 * kLevel));
+    return Walk<kLevel>(
+        r, ta, tb, FloorToInt(std::min(ua, ub) * kInvSide), FloorToInt(std::max(ua, ub) * kInvSide),
+        FloorToInt(std::min(va, vb) * kInvSide), FloorToInt(std::max(va, vb) * kInvSide), hit);
+  };
+  if (extent < 8.0) return walk(std::integral_constant<int, 1>());
+  if (extent < 64.0) return walk(std::integral_constant<int, 2>());
+  if (extent < 512.0) return walk(std::integral_constant<int, 3>());
+  return walk(std::integral_constant<int, kTopLevel>());
+}
+
+bool HeightfieldCaster::Intersect(const double origin[3], const double direction[3], double t_min,
+                                  double t_max, Hit* hit) const {
+  GridRay r;
+  double ta, tb;
+  if (!Prepare(origin, direction, t_min, t_max, r, ta, tb)) return false;
+  // Side of the surface at the interval's start: above when the start is above every
+  // vertex (the usual case: the interval starts on the bounds' top), else f there.
+  const double z_start = r.oz + ta * r.dz;
+  if (z_start < max_z())
+    r.s = z_start - SurfaceZ(r.ou + ta * r.du, r.ov + ta * r.dv) >= 0.0 ? 1.0 : -1.0;
+  return WalkFrom(r, ta, tb, hit);
+}
+
+bool HeightfieldCaster::IntersectAbove(const double origin[3], const double direction[3],
+                                       double t_min, double t_max, Hit* hit) const {
+  GridRay r;
+  double ta, tb;
+  if (!Prepare(origin, direction, t_min, t_max, r, ta, tb)) return false;
+  // A few cells from the start by the plain DDA (the hit is usually there), then the
+  // hierarchy from where that stopped.
+  constexpr int kNearCells = 12;
+  int i = FloorToInt(r.ou + ta * r.du), j = FloorToInt(r.ov + ta * r.dv);
+  const int step_i = r.du > 0 ? 1 : -1, step_j = r.dv > 0 ? 1 : -1;
+  double tu = r.du == 0.0 ? kInf : (static_cast<double>(i + (r.du > 0)) - r.ou) * r.inv_du;
+  double tv = r.dv == 0.0 ? kInf : (static_cast<double>(j + (r.dv > 0)) - r.ov) * r.inv_dv;
+  double t0 = ta;
+  for (int n = 0; n < kNearCells; ++n) {
+    const double t1 = std::max(t0, std::min({tu, tv, tb}));
+    if (Cell(r, i, j, t0, t1, hit)) return true;
+    if (t1 >= tb) return false;
+    if (tu <= tv) {
+      i += step_i;
+      tu = (static_cast<double>(i + (r.du > 0)) - r.ou) * r.inv_du;
+    } else {
+      j += step_j;
+      tv = (static_cast<double>(j + (r.dv > 0)) - r.ov) * r.inv_dv;
+    }
+    t0 = t1;
+  }
+  return WalkFrom(r, t0, tb, hit);
+}
+
+void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
+                                     double t_max, Hit* hits, std::uint8_t* found) const {
+  const auto each = [&]() {
+    for (int k = 0; k < count; ++k)
+      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max, hits + k);
+  };
+  if (count < 3) return each();
+  // The fan's plane P (normal n) and, in P, the horizontal axis h and the up axis w.
+  using V = std::array<double, 3>;
+  const auto cross = [](const V& a, const V& b) {
+    return V{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  const auto dot = [](const V& a, const double* b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const auto unit = [](V a) {
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& c : a) c /= len;
+    return a;
+  };
+  const double* d_first = directions;
+  const double* d_last = directions + 3 * (count - 1);
+  const V n0 = cross(V{d_first[0], d_first[1], d_first[2]}, V{d_last[0], d_last[1], d_last[2]});
+  const double n_len = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+  if (!(n_len > 1e-9)) return each();
+  const V n = unit(n0);
+  const double h_len = std::hypot(n[0], n[1]);  // |n x z|
+  if (h_len < 1e-6) return each();              // a horizontal plane
+  V h = unit(cross(n, V{0.0, 0.0, 1.0}));
+  V w = cross(n, h);
+  if (w[2] < 0) w = V{-w[0], -w[1], -w[2]};
+  // The cut of P with the ground is a graph over h when the ground's steepest slope along
+  // w's horizontal part stays below w's climb: dF/db = w_z - grad(z) . w_xy > 0.
+  if (!(w[2] > 1.01 * max_slope_ * std::hypot(w[0], w[1]))) return each();
+  // All rays forward along h (flip h if they all point back); the origin above the ground.
+  int forward = 0;
+  for (int k = 0; k < count; ++k) forward += dot(h, directions + 3 * k) > 0.0;
+  if (forward == 0)
+    h = V{-h[0], -h[1], -h[2]};
+  else if (forward != count)
+    return each();
+  const double inv_cell = 1.0 / h_.cell_m;
+  if (!(origin[2] > SurfaceZ(origin[0] * inv_cell, (origin[1] - h_.y0_m) * inv_cell)))
+    return each();
+  // Sweep from the steepest ray (smallest tan phi = climb / along, (d . w) / (d . h)) to the
+  // shallowest. A shallower ray lies above a steeper one at every a = (X - origin) . h > 0,
+  // and that one lies above the ground before its hit, so the shallower has no hit at a
+  // smaller a than the steeper's hit. A ray out of the plane or out of order (not what
+  // the caller promised) is cast alone and restarts the chain.
+  const bool reverse = dot(w, d_first) * dot(h, d_last) > dot(w, d_last) * dot(h, d_first);
+  // The chain's last ray: climb and along (along = 0: no chain yet).
+  double a_lower = 0.0, chain_climb = 0.0, chain_along = 0.0;
+  for (int m = 0; m < count; ++m) {
+    const int k = reverse ? count - 1 - m : m;
+    const double* d = directions + 3 * k;
+    const double along = dot(h, d), climb = dot(w, d);
+    const double off = dot(n, d), norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (!(off * off <= 1e-18 * norm2)) {
+      found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+      a_lower = 0.0, chain_along = 0.0;
+      continue;
+    }
+    // Out of order (steeper than the chain's last ray): climb / along < chain's.
+    if (climb * chain_along < chain_climb * along) a_lower = 0.0;
+    if (a_lower > 0.0) {
+      // Back off by a micrometre (rounding of the previous hit and of the directions).
+      const double t_start = std::max(0.0, (a_lower - 1e-6) / along);
+      found[k] = IntersectAbove(origin, d, t_start, t_max, hits + k);
+    } else {
+      found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    }
+    chain_climb = climb, chain_along = along;
+    if (found[k]) a_lower = std::max(a_lower, hits[k].t * along);
+  }
+}
+
+}  // namespace roughscan::sim
