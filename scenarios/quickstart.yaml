@@ -7,10 +7,13 @@
 # Two steps go beyond the paper here, because with the paper's own choices the textured
 # ground swamps the 1 mW stripe: the difference is taken on the red-minus-green plane
 # instead of the red channel, and the stripe centre is a Gaussian sub-pixel fit with rows
-# of confidence < 0.5 dropped instead of the no-threshold maximum. Measured on this file
-# (60 frames): red-green + gaussian + rejection is within 6.3 % of the true std at 20 mm
-# and within 3.1 % at every scale >= 30 mm; the paper's red-channel maximum overestimates
-# it 10- to 60-fold (the missed rows become random heights). docs/roughness.md has both.
+# of confidence < 0.6 dropped instead of the no-threshold maximum. Measured on this file
+# (100 frames, seed 1): within 6.3 % of the true std at 20 mm and within 3.3 % at every
+# scale >= 30 mm; the paper's red-channel maximum overestimates it 10- to 60-fold (the
+# missed rows become random heights). The threshold is 0.6, not 0.5, because at 0.5 a few
+# occluded rows per run on gravel win with confidence 0.51-0.54, 30-58 mm off, and lift the
+# run average 12-20 % over the truth; at 0.6 dirt, gravel and rough paper all pass the 10 %
+# check (docs/roughness.md, "the 10 % check", has the per-surface --set lines and figures).
 # Try the paper's settings with:
 #   roughscan run scenarios/quickstart.yaml --set processing.stripe_signal=red \
 #     --set processing.extraction=max --set processing.reject_weak_rows=false
@@ -44,5 +47,5 @@ processing:
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: true
-  weak_row_confidence: 0.5
+  weak_row_confidence: 0.6
   running_average_frames: 20

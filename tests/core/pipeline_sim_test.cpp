@@ -1,6 +1,6 @@
 // The measuring core against the simulator's ground truth (issue 4, "What must hold"): the
 // default head, no sun, 0.1 m/s, the quickstart processing (red-green signal, Gaussian
-// centres, weak rows dropped) but with rows of confidence < 0.6 dropped instead of 0.5: at
+// centres, rows of confidence < 0.6 dropped, as scenarios/quickstart.yaml ships it): at
 // 0.5 a few false rows per run on gravel (occluded rows whose brightest residual wins with
 // confidence 0.51-0.54, 30-58 mm off) push the run average 12-20 % over the truth on two
 // of three seeds (docs/roughness.md). On dirt, gravel and rough paper the
