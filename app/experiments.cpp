@@ -187,6 +187,24 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
   differs("extraction", db.extraction, proc.extraction);
   differs("detrend", db.detrend, proc.detrend);
   differs("reject_weak_rows", yes_no(db.reject_weak_rows), yes_no(proc.reject_weak_rows));
+  differs("despike", db.despike, proc.despike);
+  if (proc.despike != "none") {
+    differs("despike_half_width_rows", std::to_string(db.despike_half_width_rows),
+            std::to_string(proc.despike_half_width_rows));
+    differs("despike_threshold", Numbers({db.despike_threshold}),
+            Numbers({proc.despike_threshold}));
+    differs("despike_floor_m", Numbers({db.despike_floor_m}), Numbers({proc.despike_floor_m}));
+  }
+  // ... and signatures averaged over as many frames: a K-frame average's spread shrinks
+  // with K, so templates of another K misjudge every distance.
+  if (db.running_average_frames != proc.running_average_frames)
+    throw InputError(scenario_.source.Where("processing.running_average_frames") + ": templates " +
+                     templates_path_.string() + " were built with running_average_frames " +
+                     std::to_string(db.running_average_frames) +
+                     " but processing.running_average_frames is " +
+                     std::to_string(proc.running_average_frames) + "; set it to " +
+                     std::to_string(db.running_average_frames) +
+                     " or rebuild the templates with `roughscan templates build`");
   if (proc.reject_weak_rows)
     differs("weak_row_confidence", Numbers({db.weak_row_confidence}),
             Numbers({proc.weak_row_confidence}));
@@ -363,6 +381,10 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& fr
       {"confusion_columns", columns},
       {"confusion", matrix},
       {"recall", recall},
+      {"confidence_temperature", JsonNumber(classifier_->temperature())},
+      {"confidence_calibrated", classifier_->calibrated()},
+      {"mean_confidence",
+       ratio(conf_right + conf_wrong, static_cast<double>(n_conf_right + n_conf_wrong))},
       {"mean_confidence_correct", ratio(conf_right, static_cast<double>(n_conf_right))},
       {"mean_confidence_wrong", ratio(conf_wrong, static_cast<double>(n_conf_wrong))},
   };
@@ -380,101 +402,129 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& fr
 Json ExperimentRecorder::SurveySection(const std::vector<FrameScore>& frames) const {
   const auto& scales = scenario_.processing.scales_m;
   const std::size_t n = scales.size();
-  struct Sums {
-    std::vector<double> est, tru;
-    std::vector<std::int64_t> n_est, n_pair;
-    std::vector<double> est_paired;
+  // Per class met and scale, the paired per-frame variances (measured, true); measured
+  // alone where the truth has none.
+  struct Values {
+    std::vector<std::vector<double>> est, tru, est_only;
     std::int64_t frames = 0;
   };
-  std::map<int, Sums> sums;
+  std::map<int, Values> values;
   for (const auto& f : frames) {
     const int c = MeasurableIndex(f.true_class);
     if (c < 0 || !f.has_measurement) continue;
-    auto [it, inserted] = sums.try_emplace(c);
-    Sums& s = it->second;
-    if (inserted) {
-      s.est.assign(n, 0.0);
-      s.tru.assign(n, 0.0);
-      s.est_paired.assign(n, 0.0);
-      s.n_est.assign(n, 0);
-      s.n_pair.assign(n, 0);
-    }
-    ++s.frames;
+    auto [it, inserted] = values.try_emplace(c);
+    Values& v = it->second;
+    if (inserted) v.est.resize(n), v.tru.resize(n), v.est_only.resize(n);
+    ++v.frames;
     for (std::size_t k = 0; k < n; ++k) {
       const double e = At(f.est_variance_m2, k), t = At(f.true_variance_m2, k);
-      if (std::isfinite(e)) {
-        s.est[k] += e;
-        ++s.n_est[k];
-      }
-      if (std::isfinite(e) && std::isfinite(t)) {
-        s.est_paired[k] += e;
-        s.tru[k] += t;
-        ++s.n_pair[k];
+      if (!std::isfinite(e)) continue;
+      v.est_only[k].push_back(e);
+      if (std::isfinite(t)) {
+        v.est[k].push_back(e);
+        v.tru[k].push_back(t);
       }
     }
   }
-  // Per class: sqrt(mean variance); with truth both over the paired frames.
-  Json classes = Json::array(), counts = Json::array(), est = Json::array(), tru = Json::array(),
-       slope = Json::array();
-  std::vector<std::vector<double>> est_std;
-  std::vector<std::string> names;
-  for (auto& [c, s] : sums) {
-    std::vector<double> e(n, kNaN), t(n, kNaN);
-    for (std::size_t k = 0; k < n; ++k) {
-      if (s.n_pair[k] > 0) {
-        e[k] = std::sqrt(s.est_paired[k] / s.n_pair[k]);
-        t[k] = std::sqrt(s.tru[k] / s.n_pair[k]);
-      } else if (s.n_est[k] > 0) {
-        e[k] = std::sqrt(s.est[k] / s.n_est[k]);
+  // Two frame statistics per scale, each the std (sqrt of a variance):
+  //   mean    the paper's 240-frame average, sqrt(mean of the per-frame variances)
+  //   median  sqrt(median of the per-frame variances): the typical frame, robust to the
+  //           few frames whose stripe is hidden over a run of rows (docs/experiments.md)
+  // With truth both are taken over the paired frames, measured and true alike.
+  const auto mean_of = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? kNaN : sum / static_cast<double>(v.size());
+  };
+  const auto median_of = [](std::vector<double> v) {
+    if (v.empty()) return kNaN;
+    const std::size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + mid, v.end());
+    const double upper = v[mid];
+    if (v.size() % 2 == 1) return upper;
+    return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + mid));
+  };
+  // Log-log slope over the three smallest scales (least squares): steep for coarse
+  // gravel, whose rocks are smooth at small scales.
+  const auto small_scale_slope = [&](const std::vector<double>& std_m) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+    for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k)
+      if (std::isfinite(std_m[k]) && std_m[k] > 0) {
+        const double x = std::log(scales[k]), y = std::log(std_m[k]);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+        m += 1;
       }
-    }
-    // Log-log slope of the measured std over the three smallest scales (least squares):
-    // steep for coarse gravel, whose rocks are smooth at small scales.
-    double sl = kNaN;
-    {
-      double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
-      for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k)
-        if (std::isfinite(e[k]) && e[k] > 0) {
-          const double x = std::log(scales[k]), y = std::log(e[k]);
-          sx += x;
-          sy += y;
-          sxx += x * x;
-          sxy += x * y;
-          m += 1;
-        }
-      if (m >= 2) sl = (m * sxy - sx * sy) / (m * sxx - sx * sx);
-    }
-    names.emplace_back(core::SurfaceClassName(core::kMeasurableClasses[c]));
-    classes.push_back(names.back());
-    counts.push_back(s.frames);
-    est.push_back(JsonNumbers(e));
-    tru.push_back(JsonNumbers(t));
-    slope.push_back(JsonNumber(sl));
-    est_std.push_back(e);
-  }
+    return m >= 2 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : kNaN;
+  };
   // Separation: for each pair of classes the largest |ln(std_a / std_b)| over the scales;
   // the least separated pair is reported.
-  double min_sep = kNaN;
-  std::string pair;
-  for (std::size_t a = 0; a < est_std.size(); ++a)
-    for (std::size_t b = a + 1; b < est_std.size(); ++b) {
-      double sep = 0;
-      for (std::size_t k = 0; k < n; ++k)
-        if (est_std[a][k] > 0 && est_std[b][k] > 0)
-          sep = std::max(sep, std::abs(std::log(est_std[a][k] / est_std[b][k])));
-      if (!(sep >= min_sep)) {
-        min_sep = sep;
-        pair = names[a] + "/" + names[b];
+  const auto least_separated = [&](const std::vector<std::vector<double>>& est_std,
+                                   const std::vector<std::string>& names, std::string& pair) {
+    double min_sep = kNaN;
+    for (std::size_t a = 0; a < est_std.size(); ++a)
+      for (std::size_t b = a + 1; b < est_std.size(); ++b) {
+        double sep = 0;
+        for (std::size_t k = 0; k < n; ++k)
+          if (est_std[a][k] > 0 && est_std[b][k] > 0)
+            sep = std::max(sep, std::abs(std::log(est_std[a][k] / est_std[b][k])));
+        if (!(sep >= min_sep)) {
+          min_sep = sep;
+          pair = names[a] + "/" + names[b];
+        }
       }
+    return min_sep;
+  };
+
+  Json classes = Json::array(), counts = Json::array();
+  struct Statistic {
+    Json est = Json::array(), tru = Json::array(), slope = Json::array(),
+         true_slope = Json::array();
+    std::vector<std::vector<double>> est_std;
+  } mean_stat, median_stat;
+  std::vector<std::string> names;
+  for (auto& [c, v] : values) {
+    names.emplace_back(core::SurfaceClassName(core::kMeasurableClasses[c]));
+    classes.push_back(names.back());
+    counts.push_back(v.frames);
+    for (Statistic* st : {&mean_stat, &median_stat}) {
+      const bool mean = st == &mean_stat;
+      std::vector<double> e(n, kNaN), t(n, kNaN);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::vector<double>& est = v.est[k].empty() ? v.est_only[k] : v.est[k];
+        e[k] = std::sqrt(mean ? mean_of(est) : median_of(est));
+        if (!v.tru[k].empty()) t[k] = std::sqrt(mean ? mean_of(v.tru[k]) : median_of(v.tru[k]));
+      }
+      st->est.push_back(JsonNumbers(e));
+      st->tru.push_back(JsonNumbers(t));
+      st->slope.push_back(JsonNumber(small_scale_slope(e)));
+      st->true_slope.push_back(JsonNumber(small_scale_slope(t)));
+      st->est_std.push_back(e);
     }
+  }
+  std::string pair, median_pair;
+  const double min_sep = least_separated(mean_stat.est_std, names, pair);
+  const double median_sep = least_separated(median_stat.est_std, names, median_pair);
   return {{"classes", classes},
           {"frames", counts},
           {"scales_m", JsonNumbers(scales)},
-          {"estimated_std_m", est},
-          {"true_std_m", tru},
-          {"small_scale_log_slope", slope},
+          {"statistic", "sqrt of the mean of the per-frame variances (the paper's frame average)"},
+          {"estimated_std_m", mean_stat.est},
+          {"true_std_m", mean_stat.tru},
+          {"small_scale_log_slope", mean_stat.slope},
+          {"true_small_scale_log_slope", mean_stat.true_slope},
           {"least_separated_pair", pair},
-          {"least_separated_max_log_ratio", JsonNumber(min_sep)}};
+          {"least_separated_max_log_ratio", JsonNumber(min_sep)},
+          {"median_frame",
+           {{"statistic", "sqrt of the median of the per-frame variances (the typical frame)"},
+            {"estimated_std_m", median_stat.est},
+            {"true_std_m", median_stat.tru},
+            {"small_scale_log_slope", median_stat.slope},
+            {"true_small_scale_log_slope", median_stat.true_slope},
+            {"least_separated_pair", median_pair},
+            {"least_separated_max_log_ratio", JsonNumber(median_sep)}}}};
 }
 
 Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) const {

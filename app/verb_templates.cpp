@@ -13,10 +13,12 @@
 // a seed the database lists.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +30,7 @@
 #include "app/verbs.hpp"
 #include "core/colour_cue.hpp"
 #include "core/pipeline.hpp"
+#include "core/surface_classifier.hpp"
 #include "core/template_database.hpp"
 
 namespace roughscan::app {
@@ -91,10 +94,18 @@ std::vector<core::SurfaceClass> ParseClasses(const std::string& text) {
   return out;
 }
 
-// One template run: `scenario` on a terrain of `surface` alone; adds its signatures.
+// One signature of a template run, kept for the confidence temperature's fit.
+struct Signature {
+  core::SurfaceClass surface;
+  std::size_t seed_index;
+  std::vector<double> variance_m2, colour;
+};
+
+// One template run: `scenario` on a terrain of `surface` alone; adds its signatures to
+// the accumulator and to `kept` (tagged with `seed_index`).
 std::int64_t RunTemplate(const Scenario& scenario, core::SurfaceClass surface,
-                         core::TemplateAccumulator& accumulator, Progress& progress,
-                         std::int64_t& done) {
+                         std::size_t seed_index, core::TemplateAccumulator& accumulator,
+                         std::vector<Signature>& kept, Progress& progress, std::int64_t& done) {
   const core::Calibration calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
@@ -118,10 +129,73 @@ std::int64_t RunTemplate(const Scenario& scenario, core::SurfaceClass surface,
     colour_average.Mean(mean);
     colour.assign(mean.begin(), mean.end());
     accumulator.Add(surface, result.average_variance_m2, colour);
+    kept.push_back({surface, seed_index, result.average_variance_m2, colour});
     ++added;
   }
   accumulator.CountRun(surface);
   return added;
+}
+
+// Confidence temperatures, leave one seed out: for every held-out seed the templates of
+// the other seeds classify its signatures; per classifier setting (each distance, with
+// and without colour; the scenario's colour_weight and min_log_spread) the temperature
+// is fitted on all held-out distances together (core::FitConfidenceTemperature).
+std::vector<core::ConfidenceTemperature> FitTemperatures(const core::TemplateDatabase& db,
+                                                         const std::vector<Signature>& kept,
+                                                         std::size_t seeds,
+                                                         const core::ClassificationConfig& cls) {
+  std::vector<core::ConfidenceTemperature> out;
+  if (seeds < 2) return out;  // nothing is held out with one seed
+  for (const auto distance : {core::SignatureDistance::kGaussian, core::SignatureDistance::kZScored,
+                              core::SignatureDistance::kEuclidean})
+    for (const bool colour : {false, true}) {
+      if (colour && !db.has_colour()) continue;
+      core::ClassifierOptions options;
+      options.distance = distance;
+      options.use_colour = colour;
+      options.colour_weight = cls.colour_weight;
+      options.min_log_spread = cls.min_log_spread;
+      std::vector<std::vector<double>> distances;
+      std::vector<int> truth;
+      for (std::size_t held = 0; held < seeds; ++held) {
+        core::TemplateAccumulator fold(db.scales_m, db.colour_features.size());
+        for (const Signature& sig : kept)
+          if (sig.seed_index != held) fold.Add(sig.surface, sig.variance_m2, sig.colour);
+        core::TemplateDatabase fold_db = db;
+        fold_db.confidence_temperatures.clear();
+        fold_db.templates = fold.Finish();
+        if (fold_db.templates.empty()) continue;
+        core::SurfaceClassifier classifier(fold_db, options);
+        for (const Signature& sig : kept) {
+          if (sig.seed_index != held) continue;
+          int t = -1;
+          for (std::size_t c = 0; c < fold_db.templates.size(); ++c)
+            if (fold_db.templates[c].surface == sig.surface) t = static_cast<int>(c);
+          if (t < 0) continue;
+          classifier.Classify(sig.variance_m2, colour ? std::span<const double>(sig.colour)
+                                                      : std::span<const double>());
+          const auto d = classifier.distances();
+          distances.emplace_back(d.begin(), d.end());
+          truth.push_back(t);
+        }
+      }
+      if (distances.empty()) continue;
+      core::ConfidenceTemperature t;
+      t.distance = std::string(core::SignatureDistanceName(distance));
+      t.colour = colour;
+      t.colour_weight = options.colour_weight;
+      t.min_log_spread = options.min_log_spread;
+      t.temperature = core::FitConfidenceTemperature(distances, truth);
+      t.signatures = static_cast<std::int64_t>(distances.size());
+      double right = 0;
+      for (std::size_t i = 0; i < distances.size(); ++i) {
+        const auto& d = distances[i];
+        right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
+      }
+      t.held_out_accuracy = right / static_cast<double>(distances.size());
+      out.push_back(t);
+    }
+  return out;
 }
 
 int BuildTemplates(const TemplatesArgs& args) {
@@ -141,15 +215,16 @@ int BuildTemplates(const TemplatesArgs& args) {
                     base.frames * static_cast<std::int64_t>(seeds.size() * classes.size()),
                     "frames", !args.quiet);
   std::int64_t done = 0;
+  std::vector<Signature> kept;
   const auto start = std::chrono::steady_clock::now();
   for (core::SurfaceClass surface : classes)
-    for (std::uint64_t seed : seeds) {
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
       Scenario s = base;
-      s.seed = seed;
+      s.seed = seeds[i];
       s.terrain.base.type = std::string(core::SurfaceClassName(surface));
       s.terrain.regions.clear();
       s.classification.enabled = false;
-      RunTemplate(s, surface, accumulator, progress, done);
+      RunTemplate(s, surface, i, accumulator, kept, progress, done);
     }
   progress.Finish();
 
@@ -161,6 +236,10 @@ int BuildTemplates(const TemplatesArgs& args) {
   db.stripe_signal = base.processing.stripe_signal;
   db.reject_weak_rows = base.processing.reject_weak_rows;
   db.weak_row_confidence = base.processing.weak_row_confidence;
+  db.despike = base.processing.despike;
+  db.despike_half_width_rows = base.processing.despike_half_width_rows;
+  db.despike_threshold = base.processing.despike_threshold;
+  db.despike_floor_m = base.processing.despike_floor_m;
   for (auto name : core::kColourFeatureNames) db.colour_features.emplace_back(name);
   for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
   db.seeds = seeds;
@@ -169,6 +248,7 @@ int BuildTemplates(const TemplatesArgs& args) {
     throw std::runtime_error("no template run produced a signature (frames " +
                              std::to_string(base.frames) + " <= running_average_frames " +
                              std::to_string(db.running_average_frames) + "?)");
+  db.confidence_temperatures = FitTemperatures(db, kept, seeds.size(), base.classification);
   core::SaveTemplateDatabase(db, args.out);
 
   if (!args.quiet) {
@@ -183,6 +263,10 @@ int BuildTemplates(const TemplatesArgs& args) {
       for (double m : t.ln_variance_mean) std::printf(" %7.3f", std::exp(0.5 * m) * 1e3);
       std::printf("\n");
     }
+    for (const auto& t : db.confidence_temperatures)
+      std::printf("  confidence temperature %-9s %-9s T = %.4g (held-out accuracy %.4f, %lld)\n",
+                  t.distance.c_str(), t.colour ? "+ colour" : "", t.temperature,
+                  t.held_out_accuracy, static_cast<long long>(t.signatures));
   }
   return 0;
 }

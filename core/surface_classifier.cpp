@@ -1,5 +1,6 @@
 #include "core/surface_classifier.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -79,6 +80,60 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
   }
   features_.assign(n, kNaN);
   distances_.assign(database_.templates.size(), kNaN);
+  // The confidence temperature fitted for exactly this setting, if the database has one.
+  for (const ConfidenceTemperature& t : database_.confidence_temperatures)
+    if (t.distance == SignatureDistanceName(options_.distance) && t.colour == options_.use_colour &&
+        std::abs(t.colour_weight - options_.colour_weight) <= 1e-12 &&
+        std::abs(t.min_log_spread - options_.min_log_spread) <= 1e-12) {
+      temperature_ = t.temperature;
+      calibrated_ = true;
+    }
+}
+
+double ConfidenceAt(std::span<const double> distances, double temperature) {
+  double best = std::numeric_limits<double>::infinity();
+  for (double d : distances)
+    if (std::isfinite(d)) best = std::min(best, d);
+  if (!std::isfinite(best)) return kNaN;
+  double sum = 0.0;
+  for (double d : distances)
+    if (std::isfinite(d)) sum += std::exp(-0.5 * (d - best) / temperature);
+  return 1.0 / sum;
+}
+
+double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
+                                const std::vector<int>& truth) {
+  if (distances.empty() || distances.size() != truth.size())
+    throw std::invalid_argument("FitConfidenceTemperature: " + std::to_string(distances.size()) +
+                                " signatures and " + std::to_string(truth.size()) + " labels");
+  // Accuracy of the nearest template, smoothed.
+  double right = 0;
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    const auto& d = distances[i];
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < d.size(); ++c)
+      if (d[c] < d[best]) best = c;
+    right += static_cast<int>(best) == truth[i];
+  }
+  const double n = static_cast<double>(distances.size());
+  const double target = (right + 1.0) / (n + 2.0);
+  const auto mean_confidence = [&](double t) {
+    double sum = 0;
+    for (const auto& d : distances) sum += ConfidenceAt(d, t);
+    return sum / n;
+  };
+  // Bisection on ln T: mean_confidence decreases with T.
+  double lo = std::log(1e-3), hi = std::log(1e6);
+  if (mean_confidence(std::exp(lo)) <= target) return std::exp(lo);
+  if (mean_confidence(std::exp(hi)) >= target) return std::exp(hi);
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (mean_confidence(std::exp(mid)) > target)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
 }
 
 Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
@@ -131,7 +186,7 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
     return out;
   }
 
-  // The nearest template, the runner-up, and the posterior exp(-D/2) / sum exp(-D/2),
+  // The nearest template, the runner-up, and the posterior exp(-D/2T) / sum exp(-D/2T),
   // evaluated relative to the best so it cannot underflow.
   std::size_t best = 0;
   for (std::size_t c = 1; c < distances_.size(); ++c)
@@ -139,7 +194,7 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   double second = std::numeric_limits<double>::infinity();
   double sum = 0.0;
   for (std::size_t c = 0; c < distances_.size(); ++c) {
-    sum += std::exp(-0.5 * (distances_[c] - distances_[best]));
+    sum += std::exp(-0.5 * (distances_[c] - distances_[best]) / temperature_);
     if (c != best && distances_[c] < second) second = distances_[c];
   }
   out.surface = database_.templates[best].surface;

@@ -21,11 +21,15 @@
 // log-likelihood of a diagonal Gaussian (up to a constant), so a class whose signatures
 // spread widely (grass) does not win every ambiguous frame merely by being wide.
 //
-// Confidence: the posterior of the chosen class with equal priors,
-// p_c = exp(-D_c/2) / sum_j exp(-D_j/2) (for `gaussian` a likelihood ratio; for the
-// others the same softmax on their distance). Scales are not independent (nested windows
-// over one profile), so this is over-confident as a probability; the report gives the
-// mean confidence of right and wrong frames so a reader can judge it.
+// Confidence: the posterior of the chosen class with equal priors and a temperature T,
+// p_c = exp(-D_c / 2T) / sum_j exp(-D_j / 2T). With T = 1 and `gaussian` this is the
+// likelihood ratio of independent features; but the scales are not independent (nested
+// windows over one profile, one running average) and the colour cue of a class can be
+// nearly constant, so T = 1 is over-confident (0.9999997 on wrong frames). The database
+// therefore carries a T per classifier setting, fitted by `roughscan templates build` on
+// the template seeds leave one seed out (FitConfidenceTemperature): on signatures of a
+// seed the templates did not see, the mean confidence equals the smoothed accuracy. A
+// database without a T for the run's setting gives T = 1 (calibrated() is false).
 // A feature takes part only when the signature has it and every template has a mean for
 // it, so all classes are compared on the same terms.
 #pragma once
@@ -77,6 +81,9 @@ class SurfaceClassifier {
 
   // Distances of the last Classify, one per template (NaN before the first).
   std::span<const double> distances() const { return distances_; }
+  // The confidence temperature in use, and whether the database supplied it.
+  double temperature() const { return temperature_; }
+  bool calibrated() const { return calibrated_; }
   const TemplateDatabase& database() const { return database_; }
   const ClassifierOptions& options() const { return options_; }
 
@@ -88,6 +95,22 @@ class SurfaceClassifier {
   std::vector<bool> feature_known_;  // every template has a mean for the feature
   std::vector<double> features_;     // the signature's features
   std::vector<double> distances_;
+  double temperature_ = 1.0;
+  bool calibrated_ = false;
 };
+
+// Posterior of the nearest template at temperature T from one signature's distances
+// (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).
+double ConfidenceAt(std::span<const double> distances, double temperature);
+
+// The temperature at which the mean confidence of the given signatures (their distances
+// to every template, as Classify computes them) equals their Laplace-smoothed accuracy
+// (right + 1) / (n + 2), right counting the signatures whose nearest template is
+// `truth[i]` (an index into the templates). The mean confidence falls monotonically from
+// 1 (T -> 0) to 1 / templates (T -> infinity), so the root is unique; it is found by
+// bisection on ln T in [1e-3, 1e6] and clamped there. Smoothing keeps T finite when every
+// held-out signature is right. Throws std::invalid_argument on empty or mismatched input.
+double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
+                                const std::vector<int>& truth);
 
 }  // namespace roughscan::core

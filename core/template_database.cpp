@@ -127,6 +127,29 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     db.reject_weak_rows = static_cast<int>(root["reject_weak_rows"]) != 0;
   if (!root["weak_row_confidence"].empty())
     db.weak_row_confidence = static_cast<double>(root["weak_row_confidence"]);
+  if (!root["despike"].empty()) db.despike = static_cast<std::string>(root["despike"]);
+  if (db.despike != "none") {
+    db.despike_half_width_rows = static_cast<int>(Require(root, "despike_half_width_rows", origin));
+    db.despike_threshold = static_cast<double>(Require(root, "despike_threshold", origin));
+    db.despike_floor_m = static_cast<double>(Require(root, "despike_floor_m", origin));
+  }
+  int t_index = 0;
+  for (const auto& n : root["confidence_temperatures"]) {
+    const std::string where =
+        origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
+    ConfidenceTemperature t;
+    t.distance = static_cast<std::string>(Require(n, "distance", where));
+    t.colour = static_cast<int>(Require(n, "colour", where)) != 0;
+    t.colour_weight = static_cast<double>(Require(n, "colour_weight", where));
+    t.min_log_spread = static_cast<double>(Require(n, "min_log_spread", where));
+    t.temperature = static_cast<double>(Require(n, "temperature", where));
+    t.signatures = static_cast<int>(n["signatures"]);
+    t.held_out_accuracy = static_cast<double>(n["held_out_accuracy"]);
+    if (!(t.temperature > 0) || !std::isfinite(t.temperature))
+      throw TemplateDatabaseError(where + ": 'temperature' must be > 0, got " +
+                                  std::to_string(t.temperature));
+    db.confidence_temperatures.push_back(t);
+  }
   for (const auto& n : root["colour_features"])
     db.colour_features.push_back(static_cast<std::string>(n));
   db.built_with = static_cast<std::string>(root["built_with"]);
@@ -185,6 +208,28 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
     fs << "stripe_signal" << db.stripe_signal;
     fs << "reject_weak_rows" << static_cast<int>(db.reject_weak_rows);
     fs << "weak_row_confidence" << db.weak_row_confidence;
+    fs << "despike" << db.despike;
+    if (db.despike != "none") {
+      fs << "despike_half_width_rows" << db.despike_half_width_rows;
+      fs << "despike_threshold" << db.despike_threshold;
+      fs << "despike_floor_m" << db.despike_floor_m;
+    }
+    if (!db.confidence_temperatures.empty()) {
+      fs << "confidence_temperatures"
+         << "[";
+      for (const auto& t : db.confidence_temperatures) {
+        fs << "{";
+        fs << "distance" << t.distance;
+        fs << "colour" << static_cast<int>(t.colour);
+        fs << "colour_weight" << t.colour_weight;
+        fs << "min_log_spread" << t.min_log_spread;
+        fs << "temperature" << t.temperature;
+        fs << "signatures" << static_cast<int>(t.signatures);
+        fs << "held_out_accuracy" << t.held_out_accuracy;
+        fs << "}";
+      }
+      fs << "]";
+    }
     fs << "colour_features"
        << "[";
     for (const auto& f : db.colour_features) fs << f;

@@ -16,6 +16,13 @@
 //   stripe_signal: "red"              # processing.stripe_signal used (absent: "red")
 //   reject_weak_rows: 0               # processing.reject_weak_rows used (absent: 0)
 //   weak_row_confidence: 0.2          # processing.weak_row_confidence used
+//   despike: "hampel"                 # processing.despike used (absent: "none"), with
+//   despike_half_width_rows: 3        #   its parameters (written only when not "none")
+//   despike_threshold: 3.
+//   despike_floor_m: 1.2e-3
+//   confidence_temperatures:          # fitted by the build (absent: none, T = 1)
+//     - {distance: "gaussian", colour: 1, colour_weight: 1., min_log_spread: 0.05,
+//        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997}
 //   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
 //   built_with: "roughscan templates build ..."  # provenance
 //   seeds: [900001, ...]              # every seed used; evaluation must avoid them
@@ -61,6 +68,19 @@ struct SurfaceTemplate {
   std::vector<double> colour_std;
 };
 
+// The temperature T of the classifier's confidence p_c = exp(-D_c / 2T) / sum_j exp(-D_j / 2T)
+// for one classifier setting, fitted by `roughscan templates build` on the template seeds
+// themselves, leave one seed out (core/surface_classifier.hpp, FitConfidenceTemperature).
+struct ConfidenceTemperature {
+  std::string distance = "gaussian";  // SignatureDistanceName
+  bool colour = false;
+  double colour_weight = 1.0;
+  double min_log_spread = 0.05;
+  double temperature = 1.0;
+  std::int64_t signatures = 0;     // held-out signatures it was fitted on
+  double held_out_accuracy = 0.0;  // their accuracy (templates of the other seeds)
+};
+
 struct TemplateDatabase {
   int version = 1;
   std::vector<double> scales_m;
@@ -72,6 +92,11 @@ struct TemplateDatabase {
   std::string stripe_signal = "red";
   bool reject_weak_rows = false;
   double weak_row_confidence = 0.2;
+  std::string despike = "none";
+  int despike_half_width_rows = 3;
+  double despike_threshold = 3.0;
+  double despike_floor_m = 0.0012;
+  std::vector<ConfidenceTemperature> confidence_temperatures;
   std::vector<std::string> colour_features;
   std::string built_with;
   std::vector<std::uint64_t> seeds;

@@ -45,10 +45,14 @@ processing:
   # maximum, with the templates built for them (paths in --set are relative to the
   # working directory; run from the repository root):
   #   --set processing.stripe_signal=red --set processing.extraction=max
-  #   --set classification.templates=assets/templates/surfaces_paper.yaml
+  #   --set processing.despike=none --set classification.templates=assets/templates/surfaces_paper.yaml
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false
+  # Isolated spikes (a row whose centre landed off the stripe, tens of mm away) are
+  # replaced by the median of their 3 + 3 neighbour rows (Hampel, 3 robust sigmas, at
+  # least 3.6 mm; core/profile_despiker.hpp, docs/experiments.md). Occlusion runs stay.
+  despike: hampel
   running_average_frames: 20
 
 classification:

@@ -35,10 +35,14 @@ platform:
 processing:
   # Beyond the paper, as in the other experiments (docs/experiments.md, "Measurement
   # settings"): difference of the red-minus-green plane, Gaussian stripe centre. The
-  # paper's stages: --set processing.stripe_signal=red --set processing.extraction=max
+  # paper's stages: --set processing.stripe_signal=red --set processing.extraction=max --set processing.despike=none
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false
+  # Isolated spikes (a row whose centre landed off the stripe, tens of mm away) are
+  # replaced by the median of their 3 + 3 neighbour rows (Hampel, 3 robust sigmas, at
+  # least 3.6 mm; core/profile_despiker.hpp, docs/experiments.md). Occlusion runs stay.
+  despike: hampel
   running_average_frames: 20
 
 experiment:

@@ -18,7 +18,9 @@ backend: sim
 terrain:
   base:
     type: smooth
-  size_m: [18.0, 0.6]
+  # 0.4 m across: the image sees +-0.16 m of ground across travel at its far edge
+  # (docs/experiments.md, Timing); 0.6 m cost a third more terrain build for nothing.
+  size_m: [18.0, 0.4]
   resolution_m: 0.001
   regions:
     - {type: strip, surface: dirt,          x_from_m: 2.87,  x_to_m: 5.27}
@@ -51,10 +53,14 @@ processing:
   # maximum, with the templates built for them (paths in --set are relative to the
   # working directory; run from the repository root):
   #   --set processing.stripe_signal=red --set processing.extraction=max
-  #   --set classification.templates=assets/templates/surfaces_paper.yaml
+  #   --set processing.despike=none --set classification.templates=assets/templates/surfaces_paper.yaml
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false
+  # Isolated spikes (a row whose centre landed off the stripe, tens of mm away) are
+  # replaced by the median of their 3 + 3 neighbour rows (Hampel, 3 robust sigmas, at
+  # least 3.6 mm; core/profile_despiker.hpp, docs/experiments.md). Occlusion runs stay.
+  despike: hampel
   running_average_frames: 20
 
 classification:

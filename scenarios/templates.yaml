@@ -10,7 +10,7 @@
 # The database for the paper's processing (red channel, maximum per row):
 #   roughscan templates build scenarios/templates.yaml \
 #     --out assets/templates/surfaces_paper.yaml \
-#     --set processing.stripe_signal=red --set processing.extraction=max
+#     --set processing.stripe_signal=red --set processing.extraction=max --set processing.despike=none
 #
 # Template seeds: 900001-900004 (the default of --seeds). Evaluation seeds are below
 # 900000; `roughscan run` refuses to classify on a seed the database lists.
@@ -45,8 +45,12 @@ processing:
   # Beyond the paper (docs/experiments.md, "Measurement settings"): the frame difference
   # on the red-minus-green plane and a Gaussian sub-pixel stripe centre; rows are kept
   # (rejecting weak rows leaves grass without a measurement). The paper's red channel and
-  # maximum: --set processing.stripe_signal=red --set processing.extraction=max
+  # maximum: --set processing.stripe_signal=red --set processing.extraction=max --set processing.despike=none
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: false
+  # Isolated spikes (a row whose centre landed off the stripe, tens of mm away) are
+  # replaced by the median of their 3 + 3 neighbour rows (Hampel, 3 robust sigmas, at
+  # least 3.6 mm; core/profile_despiker.hpp, docs/experiments.md). Occlusion runs stay.
+  despike: hampel
   running_average_frames: 20

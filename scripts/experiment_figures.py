@@ -7,7 +7,8 @@ Usage: /usr/bin/python3 scripts/experiment_figures.py OUT_DIR
 Reads OUT_DIR/report.json, series.csv and stages/; writes, when the report has the
 section that feeds it:
   figures/surface_survey.png      Fig. 3: multiscale std per surface class, measured
-                                  (solid) and true (dashed), log-log        [survey]
+                                  (solid) and true (dashed), log-log; the paper's frame
+                                  average and the typical (median) frame    [survey]
   figures/edge_crossing.png       Fig. 4: std at the edge scale, K-frame running average,
                                   against distance; measured and true; true edges (grey
                                   bands) and located edges (dashed)          [boundary]
@@ -62,21 +63,30 @@ def read_csv(path):
 def survey_figure(report, out_path):
     s = report["survey"]
     scales_mm = [v * 1e3 for v in s["scales_m"]]
-    fig, ax = plt.subplots(figsize=(6.5, 4.8))
-    for i, name in enumerate(s["classes"]):
-        colour = CLASS_COLOURS.get(name, None)
-        est = [to_float(v) * 1e3 for v in s["estimated_std_m"][i]]
-        true = [to_float(v) * 1e3 for v in s["true_std_m"][i]]
-        ax.loglog(scales_mm, est, "o-", color=colour, label="%s (%d frames)" % (name, s["frames"][i]))
-        if any(math.isfinite(v) for v in true):
-            ax.loglog(scales_mm, true, "s--", color=colour, mfc="none", alpha=0.8)
-    ax.plot([], [], "k-o", label="measured")
-    ax.plot([], [], "k--s", mfc="none", label="true (simulator)")
-    ax.set_xlabel("scale (window width) [mm]")
-    ax.set_ylabel("detrended std of height [mm]")
-    ax.set_title("%s: multiscale roughness per surface" % report["scenario"])
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    # Left: the paper's 240-frame average (sqrt of the mean per-frame variance); right,
+    # when the report has it: the typical frame (sqrt of the median per-frame variance).
+    panels = [("frame average (the paper's)", s)]
+    if "median_frame" in s:
+        panels.append(("typical frame (median over frames)", s["median_frame"]))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 4.8), sharey=True,
+                             squeeze=False)
+    for ax, (title, stat) in zip(axes[0], panels):
+        for i, name in enumerate(s["classes"]):
+            colour = CLASS_COLOURS.get(name, None)
+            est = [to_float(v) * 1e3 for v in stat["estimated_std_m"][i]]
+            true = [to_float(v) * 1e3 for v in stat["true_std_m"][i]]
+            ax.loglog(scales_mm, est, "o-", color=colour,
+                      label="%s (%d frames)" % (name, s["frames"][i]))
+            if any(math.isfinite(v) for v in true):
+                ax.loglog(scales_mm, true, "s--", color=colour, mfc="none", alpha=0.8)
+        ax.plot([], [], "k-o", label="measured")
+        ax.plot([], [], "k--s", mfc="none", label="true (simulator)")
+        ax.set_xlabel("scale (window width) [mm]")
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel("detrended std of height [mm]")
+    axes[0][-1].legend(fontsize=7, ncol=2)
+    fig.suptitle("%s: multiscale roughness per surface" % report["scenario"])
     fig.tight_layout()
     fig.savefig(out_path, dpi=120)
     plt.close(fig)
@@ -268,9 +278,23 @@ def report_html(out, report):
                     "<td>%s / %s</td>" % (fmt(a, 1e3, "", 3), fmt(b, 1e3, "", 3))
                     for a, b in zip(s["estimated_std_m"][i], s["true_std_m"][i])),
                 fmt(s["small_scale_log_slope"][i], 1, "", 3)))
-        parts.append("</table><p>cells: measured / true std in mm. Least separated pair: %s "
-                     "(largest |ln ratio| over the scales %s)</p>" % (
+        parts.append("</table><p>cells: measured / true std in mm (the paper's frame average). "
+                     "Least separated pair: %s (largest |ln ratio| over the scales %s)</p>" % (
                          e(s["least_separated_pair"]), fmt(s["least_separated_max_log_ratio"])))
+        if "median_frame" in s:
+            m = s["median_frame"]
+            parts.append("<h3>Typical frame (median over frames)</h3><table><tr><th>class</th>%s"
+                         "<th>small-scale log slope, measured / true</th></tr>" % "".join(
+                             "<th>%s</th>" % fmt(v, 1e3, " mm") for v in s["scales_m"]))
+            for i, name in enumerate(s["classes"]):
+                parts.append("<tr><th>%s</th>%s<td>%s / %s</td></tr>" % (
+                    e(name), "".join(
+                        "<td>%s / %s</td>" % (fmt(a, 1e3, "", 3), fmt(b, 1e3, "", 3))
+                        for a, b in zip(m["estimated_std_m"][i], m["true_std_m"][i])),
+                    fmt(m["small_scale_log_slope"][i], 1, "", 3),
+                    fmt(m["true_small_scale_log_slope"][i], 1, "", 3)))
+            parts.append("</table><p>Least separated pair: %s (%s)</p>" % (
+                e(m["least_separated_pair"]), fmt(m["least_separated_max_log_ratio"])))
     fig_dir = os.path.join(out, "figures")
     if os.path.isdir(fig_dir):
         parts.append("<h2>Figures</h2>")

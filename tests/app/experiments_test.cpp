@@ -150,6 +150,27 @@ TEST(ExperimentsTest, SurveyIsTheRootOfTheMeanVariancePerClass) {
   EXPECT_NEAR(sv["least_separated_max_log_ratio"].get<double>(), 0.5 * std::log(2.0), 1e-12);
 }
 
+TEST(ExperimentsTest, SurveyMedianFrameIsTheRootOfTheMedianVariance) {
+  // Three gravel frames at 1, 3 and 20 (x 1e-6 m^2): the paper's mean is 8e-6, the
+  // typical frame 3e-6; the truth (equal here) gets the same two statistics. Equal
+  // variance at both scales: slope 0.
+  Scenario s = MakeScenario();
+  s.classification.enabled = false;
+  s.experiment.survey = true;
+  ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  std::vector<FrameScore> frames = {Score(0, "gravel", 1e-6, kNaN), Score(1, "gravel", 3e-6, kNaN),
+                                    Score(2, "gravel", 20e-6, kNaN)};
+  Json report = Json::object();
+  rec.AddToReport(frames, TempDir(), report);
+  const Json& sv = report["survey"];
+  EXPECT_NEAR(sv["estimated_std_m"][0][0].get<double>(), std::sqrt(8e-6), 1e-15);
+  const Json& med = sv["median_frame"];
+  EXPECT_NEAR(med["estimated_std_m"][0][1].get<double>(), std::sqrt(3e-6), 1e-15);
+  EXPECT_NEAR(med["true_std_m"][0][0].get<double>(), std::sqrt(3e-6), 1e-15);
+  EXPECT_NEAR(med["small_scale_log_slope"][0].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(sv["true_small_scale_log_slope"][0].get<double>(), 0.0, 1e-12);
+}
+
 TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
   Scenario s = MakeScenario();
   s.classification.enabled = false;
@@ -211,6 +232,15 @@ TEST(ExperimentsTest, RefusesTemplateSeedsOtherScalesAndAnEdgeScaleNotMeasured) 
   s = MakeScenario();
   s.processing.reject_weak_rows = true;
   EXPECT_NE(RecorderError(s).find("processing.reject_weak_rows 'false' but this run has 'true'"),
+            std::string::npos);
+  s = MakeScenario();
+  s.processing.running_average_frames = 5;  // the database's signatures average 4 frames
+  EXPECT_NE(RecorderError(s).find("were built with running_average_frames 4 but "
+                                  "processing.running_average_frames is 5; set it to 4"),
+            std::string::npos);
+  s = MakeScenario();
+  s.processing.despike = "hampel";
+  EXPECT_NE(RecorderError(s).find("processing.despike 'none' but this run has 'hampel'"),
             std::string::npos);
   s = MakeScenario();
   s.classification.colour = true;

@@ -123,6 +123,52 @@ TEST(SurfaceClassifierTest, ConfidenceIsTheTwoClassPosterior) {
   EXPECT_NEAR(q.margin, delta, 1e-12);
 }
 
+TEST(SurfaceClassifierTest, TemperatureFromTheDatabaseSoftensTheTwoClassPosterior) {
+  // The quarter-way signature of the test above, with T = 4 for this setting in the
+  // database: p_A = 1 / (1 + exp(-(D_B - D_A) / 2T)); a setting without a T keeps T = 1.
+  TemplateDatabase db;
+  db.scales_m = {0.05};
+  db.templates = {{SurfaceClass::kSmooth, 1, 5, {-16.0}, {0.5}, {}, {}},
+                  {SurfaceClass::kDirt, 1, 5, {-15.0}, {0.5}, {}, {}}};
+  db.confidence_temperatures = {{"gaussian", false, 1.0, 0.0, 4.0, 10, 0.9}};
+  ClassifierOptions o;
+  o.min_log_spread = 0.0;
+  SurfaceClassifier classifier(db, o);
+  EXPECT_TRUE(classifier.calibrated());
+  EXPECT_DOUBLE_EQ(classifier.temperature(), 4.0);
+  const std::vector<double> quarter{std::exp(-15.75)};
+  const double delta = (0.75 * 0.75 - 0.25 * 0.25) / 0.25;
+  EXPECT_NEAR(classifier.Classify(quarter, {}).confidence,
+              1.0 / (1.0 + std::exp(-0.5 * delta / 4.0)), 1e-12);
+  o.distance = SignatureDistance::kZScored;
+  SurfaceClassifier other(db, o);
+  EXPECT_FALSE(other.calibrated());
+  EXPECT_DOUBLE_EQ(other.temperature(), 1.0);
+}
+
+TEST(SurfaceClassifierTest, FittedTemperatureMakesMeanConfidenceTheSmoothedAccuracy) {
+  // Two classes, distances D = (0, g) or (g, 0) for signatures of class 0: with gap g the
+  // confidence of the nearest is 1 / (1 + exp(-g / 2T)). 8 of 10 signatures right with
+  // gap 4 and 2 wrong with gap 4: every confidence is the same, so the fit must give
+  // 1 / (1 + exp(-2 / T)) = (8 + 1) / (10 + 2) = 0.75, i.e. T = 2 / ln 3.
+  std::vector<std::vector<double>> d;
+  std::vector<int> truth;
+  for (int i = 0; i < 10; ++i) {
+    d.push_back(i < 8 ? std::vector<double>{0.0, 4.0} : std::vector<double>{4.0, 0.0});
+    truth.push_back(0);
+  }
+  const double t = FitConfidenceTemperature(d, truth);
+  EXPECT_NEAR(t, 2.0 / std::log(3.0), 1e-9);
+  double mean = 0;
+  for (const auto& x : d) mean += ConfidenceAt(x, t) / 10.0;
+  EXPECT_NEAR(mean, 0.75, 1e-9);
+  // All right: the smoothed accuracy (n + 1) / (n + 2) keeps T finite.
+  for (auto& x : d) x = {0.0, 4.0};
+  const double t_all = FitConfidenceTemperature(d, truth);
+  EXPECT_NEAR(1.0 / (1.0 + std::exp(-2.0 / t_all)), 11.0 / 12.0, 1e-9);
+  EXPECT_THROW(FitConfidenceTemperature({}, {}), std::invalid_argument);
+}
+
 TEST(SurfaceClassifierTest, SeparatesSevenPowerLawClassesOnUnseenDraws) {
   // Templates from one seed, evaluation on another: the classes of SevenClasses() are
   // several spreads apart at most scales, so (almost) every draw is classified right.

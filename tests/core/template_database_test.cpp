@@ -104,6 +104,39 @@ TEST(TemplateDatabaseTest, RoundTripsEveryField) {
   EXPECT_FALSE(fs::exists(file.string() + ".tmp.yaml"));
 }
 
+TEST(TemplateDatabaseTest, RoundTripsDespikeSettingsAndConfidenceTemperatures) {
+  const fs::path file = TempDir() / "db_despike.yaml";
+  TemplateDatabase a = Example();
+  a.despike = "hampel";
+  a.despike_half_width_rows = 4;
+  a.despike_threshold = 2.5;
+  a.despike_floor_m = 0.002;
+  a.confidence_temperatures = {{"gaussian", true, 1.0, 0.05, 37.5, 2800, 0.996},
+                               {"z", false, 2.0, 0.1, 3.25, 1400, 0.8}};
+  SaveTemplateDatabase(a, file);
+  const TemplateDatabase b = LoadTemplateDatabase(file);
+  EXPECT_EQ(b.despike, "hampel");
+  EXPECT_EQ(b.despike_half_width_rows, 4);
+  EXPECT_DOUBLE_EQ(b.despike_threshold, 2.5);
+  EXPECT_DOUBLE_EQ(b.despike_floor_m, 0.002);
+  ASSERT_EQ(b.confidence_temperatures.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& x = a.confidence_temperatures[i];
+    const auto& y = b.confidence_temperatures[i];
+    EXPECT_EQ(y.distance, x.distance);
+    EXPECT_EQ(y.colour, x.colour);
+    EXPECT_DOUBLE_EQ(y.colour_weight, x.colour_weight);
+    EXPECT_DOUBLE_EQ(y.min_log_spread, x.min_log_spread);
+    EXPECT_DOUBLE_EQ(y.temperature, x.temperature);
+    EXPECT_EQ(y.signatures, x.signatures);
+    EXPECT_DOUBLE_EQ(y.held_out_accuracy, x.held_out_accuracy);
+  }
+  // A database without the keys (every file before them) reads as no despiking, T = 1.
+  const TemplateDatabase c = LoadTemplateDatabase(file.parent_path() / "db.yaml");
+  EXPECT_EQ(c.despike, "none");
+  EXPECT_TRUE(c.confidence_temperatures.empty());
+}
+
 TEST(TemplateDatabaseTest, NamesTheFileAndKeyAtFault) {
   const fs::path dir = TempDir();
   EXPECT_NE(LoadError(dir / "absent.yaml").find("absent.yaml: template database not found"),
