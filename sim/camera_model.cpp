@@ -158,8 +158,9 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
     const float n2 = table[(bits >> 20) & (kNormalTableSize - 1)];
     double e = mu + std::sqrt(mu) * n1 + read * n2;
     e = std::clamp(e, 0.0, full_well);
+    // Round half up: the argument is >= 0.5, so truncation is floor (and no libm call).
     return static_cast<std::uint8_t>(
-        std::min(255.0, std::floor(e * k_dn * white_balance_[channel] + 0.5)));
+        static_cast<int>(std::min(255.0, e * k_dn * white_balance_[channel] + 0.5)));
   };
   if (!config_.bayer) {
     bgr.create(height, width, CV_8UC3);

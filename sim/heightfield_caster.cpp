@@ -121,13 +121,17 @@ HeightfieldCaster::HeightfieldCaster(const Heightfield& height, double beyond_m)
     levels_.push_back(std::move(coarse));
   }
   // Steepest triangle: |grad z| = |(sx, sy)| / cell over both triangles of every cell.
-  for (int j = 0; j < cells_y; ++j)
+  double max2 = 0.0;
+  for (int j = 0; j < cells_y; ++j) {
+    const float* z0 = &h_.z[h_.Index(0, j)];
+    const float* z1 = z0 + h_.nx;
     for (int i = 0; i < cells_x; ++i) {
-      const double z00 = Z(i, j), z10 = Z(i + 1, j), z01 = Z(i, j + 1), z11 = Z(i + 1, j + 1);
-      max_slope_ = std::max(
-          {max_slope_, std::hypot(z10 - z00, z01 - z00), std::hypot(z11 - z01, z11 - z10)});
+      const double ax = z0[i + 1] - z0[i], ay = z1[i] - z0[i];
+      const double bx = z1[i + 1] - z1[i], by = z1[i + 1] - z0[i + 1];
+      max2 = std::max({max2, ax * ax + ay * ay, bx * bx + by * by});
     }
-  max_slope_ /= h_.cell_m;
+  }
+  max_slope_ = std::sqrt(max2) / h_.cell_m;
 }
 
 inline float HeightfieldCaster::Z(int i, int j) const {
@@ -136,65 +140,109 @@ inline float HeightfieldCaster::Z(int i, int j) const {
   return h_.z[h_.Index(i, j)];
 }
 
-// One cell over [ta, tb]: the ray crosses the diagonal (u - i) + (v - j) = 1 at most once,
-// so [ta, tb] is one or two pieces, each over one triangle's plane, on which
-// f(t) = alpha + beta t exactly. The first piece whose end has f on the other side of the
-// surface (or exactly on it) holds the hit, at the root -alpha / beta.
-bool HeightfieldCaster::Cell(const GridRay& r, int i, int j, double ta, double tb, Hit* hit) const {
-  double z00, z10, z01, z11;
+// Vertex heights of cell (i, j): z00, z10, z01, z11 (indices clamped beyond the grid).
+inline void HeightfieldCaster::Corners(int i, int j, double z[4]) const {
   if (i >= 0 && j >= 0 && i < h_.nx - 1 && j < h_.ny - 1) {
-    const float* z = &h_.z[h_.Index(i, j)];
-    z00 = z[0], z10 = z[1], z01 = z[h_.nx], z11 = z[h_.nx + 1];
+    const float* p = &h_.z[h_.Index(i, j)];
+    z[0] = p[0], z[1] = p[1], z[2] = p[h_.nx], z[3] = p[h_.nx + 1];
   } else {
-    z00 = Z(i, j), z10 = Z(i + 1, j), z01 = Z(i, j + 1), z11 = Z(i + 1, j + 1);
+    z[0] = Z(i, j), z[1] = Z(i + 1, j), z[2] = Z(i, j + 1), z[3] = Z(i + 1, j + 1);
   }
-  // The ray above (below) all four corners at both ends: no crossing in this cell.
-  {
-    const double za = r.oz + ta * r.dz, zb = r.oz + tb * r.dz;
-    if (r.s > 0 ? std::min(za, zb) > std::max(std::max(z00, z10), std::max(z01, z11))
-                : std::max(za, zb) < std::min(std::min(z00, z10), std::min(z01, z11)))
-      return false;
-  }
-  const double ru = r.ou - i, rv = r.ov - j;  // origin relative to the cell's corner
-  const double g0 = ru + rv - 1.0;            // diagonal function at t = 0
-  // Triangle A (v00 v10 v01, g <= 0): z = z00 + ax (u - i) + ay (v - j).
-  // Triangle B (v11 v01 v10, g >= 0): z = z11 + bx (u - i - 1) + by (v - j - 1).
-  const auto piece = [&](bool tri_a, double t0, double t1) {
-    double sx, sy, alpha;
-    if (tri_a) {
-      sx = z10 - z00, sy = z01 - z00;
-      alpha = r.oz - z00 - sx * ru - sy * rv;
-    } else {
-      sx = z11 - z01, sy = z11 - z10;
-      alpha = r.oz - z11 - sx * (ru - 1.0) - sy * (rv - 1.0);
-    }
-    const double beta = r.dz - sx * r.du - sy * r.dv;
-    const double f0 = alpha + beta * t0, f1 = alpha + beta * t1;
-    double t;
-    if (r.s * f0 <= 0.0) {
-      t = t0;
-    } else if (r.s * f1 <= 0.0) {
-      t = std::clamp(-alpha / beta, t0, t1);
-    } else {
-      return false;
-    }
-    if (hit) {
-      hit->t = t;
-      hit->normal[0] = -sx / h_.cell_m;
-      hit->normal[1] = -sy / h_.cell_m;
-      hit->normal[2] = 1.0;
-    }
-    return true;
-  };
-  // Each piece takes the triangle its midpoint lies in (a ray along a cell edge touches
-  // the diagonal at a corner: both pieces may then lie in one triangle).
-  const auto in_a = [&](double t0, double t1) { return g0 + 0.5 * (t0 + t1) * r.gs <= 0.0; };
-  const double td = r.gs != 0.0 ? -g0 * r.inv_gs : kInf;
-  if (td > ta && td < tb) return piece(in_a(ta, td), ta, td) || piece(in_a(td, tb), td, tb);
-  return piece(in_a(ta, tb), ta, tb);
 }
 
-// Front-to-back DDA over the blocks of one level (kLevel 0: cells) that the ray crosses
+// The hit between two breakpoints of cell (i, j) where f goes from f0 > 0 to f1 <= 0 (or
+// f0 <= 0: the hit is t0): f is linear between them, so the root interpolates exactly.
+// The normal is that of the triangle holding the piece (its midpoint's side of the
+// diagonal; either is right for a piece on the diagonal or a cell edge).
+bool HeightfieldCaster::Root(const GridRay& r, int i, int j, double t0, double f0, double t1,
+                             double f1, Hit* hit) const {
+  if (!hit) return true;
+  hit->t = f0 <= 0.0 ? t0 : t0 + (t1 - t0) * (f0 / (f0 - f1));
+  double z[4];
+  Corners(i, j, z);
+  const double tm = 0.5 * (t0 + t1);
+  const bool tri_a = (r.ou + tm * r.du - i) + (r.ov + tm * r.dv - j) <= 1.0;
+  // Triangle A (v00 v10 v01): slopes (z10 - z00, z01 - z00) per cell; B (v11 v01 v10):
+  // (z11 - z01, z11 - z10).
+  const double sx = tri_a ? z[1] - z[0] : z[3] - z[2];
+  const double sy = tri_a ? z[2] - z[0] : z[3] - z[1];
+  hit->normal[0] = -sx / h_.cell_m;
+  hit->normal[1] = -sy / h_.cell_m;
+  hit->normal[2] = 1.0;
+  return true;
+}
+
+// Surface height at grid point (u, v) on cell (i, j)'s triangles (u, v within the cell
+// up to rounding).
+inline double HeightfieldCaster::CellZ(int i, int j, double u, double v) const {
+  double z[4];
+  Corners(i, j, z);
+  const double fu = u - i, fv = v - j;
+  if (fu + fv <= 1.0) return z[0] + (z[1] - z[0]) * fu + (z[2] - z[0]) * fv;
+  return z[3] + (z[3] - z[2]) * (fu - 1.0) + (z[3] - z[1]) * (fv - 1.0);
+}
+
+// Cells along the ray from ta (in cell (i, j), with f_a = s f(ta) > 0) to tb, at most
+// max_cells of them (then *t_stop = where it stopped, f > 0 there). Along the ray the
+// height above the surface f(t) = z_ray(t) - z_surface is linear between breakpoints: the
+// crossings of grid lines (u or v integer, where the surface is the linear interpolation
+// of the edge's two vertices) and of cell diagonals (u + v integer: the surface between
+// vertices (i + 1, j) and (i, j + 1)). f is evaluated at each breakpoint in order; the
+// first with s f <= 0 brackets the root with the one before. Each boundary's value is
+// computed once and carried into the next cell, so no ray slips between cells.
+bool HeightfieldCaster::CellRun(const GridRay& r, int i, int j, double ta, double tb, double fa,
+                                int max_cells, double* t_stop, Hit* hit) const {
+  const int step_i = r.du > 0 ? 1 : -1, step_j = r.dv > 0 ? 1 : -1;
+  const int edge_i = r.du > 0 ? 1 : 0, edge_j = r.dv > 0 ? 1 : 0;
+  double tu = r.du == 0.0 ? kInf : (static_cast<double>(i + edge_i) - r.ou) * r.inv_du;
+  double tv = r.dv == 0.0 ? kInf : (static_cast<double>(j + edge_j) - r.ov) * r.inv_dv;
+  const double diag0 = -(r.ou + r.ov);  // u + v - (i + j + 1) = 0 at t = (i + j + 1 + diag0) / gs
+  double t0 = ta, f0 = fa;
+  for (int n = 0; n < max_cells; ++n) {
+    const bool along_u = tu <= tv;
+    const double te = along_u ? tu : tv;
+    const bool last = te >= tb;
+    const double t1 = std::max(t0, last ? tb : te);
+    // The diagonal, if crossed inside this cell's piece (NaN for a ray parallel to it).
+    const double td = (static_cast<double>(i + j + 1) + diag0) * r.inv_gs;
+    if (td > t0 && td < t1) {
+      double z[4];
+      Corners(i, j, z);
+      const double fv = r.ov + td * r.dv - j;
+      const double fd = r.s * (r.oz + td * r.dz - (z[1] + (z[2] - z[1]) * fv));
+      if (fd <= 0.0) return Root(r, i, j, t0, f0, td, fd, hit);
+      t0 = td, f0 = fd;
+    }
+    // The exit: on the u-line (the edge along v), the v-line, or inside at tb.
+    double z_exit;
+    if (last) {
+      z_exit = CellZ(i, j, r.ou + t1 * r.du, r.ov + t1 * r.dv);
+    } else if (along_u) {
+      const double fv = r.ov + t1 * r.dv - j;
+      const double za = Z(i + edge_i, j), zb = Z(i + edge_i, j + 1);
+      z_exit = za + (zb - za) * fv;
+    } else {
+      const double fu = r.ou + t1 * r.du - i;
+      const double za = Z(i, j + edge_j), zb = Z(i + 1, j + edge_j);
+      z_exit = za + (zb - za) * fu;
+    }
+    const double f1 = r.s * (r.oz + t1 * r.dz - z_exit);
+    if (f1 <= 0.0) return Root(r, i, j, t0, f0, t1, f1, hit);
+    if (last) return false;
+    t0 = t1, f0 = f1;
+    if (along_u) {
+      i += step_i;
+      tu = (static_cast<double>(i + edge_i) - r.ou) * r.inv_du;
+    } else {
+      j += step_j;
+      tv = (static_cast<double>(j + edge_j) - r.ov) * r.inv_dv;
+    }
+  }
+  *t_stop = t0;
+  return false;
+}
+
+// Front-to-back DDA over the blocks of one level (kLevel >= 1) that the ray crosses
 // within [ta, tb], restricted to block indices [i0, i1] x [j0, j1] (the parent block).
 // A block is entered only over the part of its interval where the ray's height lies
 // within the block's bounds; elsewhere f keeps its sign.
@@ -218,9 +266,7 @@ bool HeightfieldCaster::Walk(const GridRay& r, double ta, double tb, int i0, int
   double t0 = ta;
   for (;;) {
     const double t1 = std::max(t0, std::min({tu, tv, tb}));
-    if constexpr (kLevel == 0) {
-      if (Cell(r, bi, bj, t0, t1, hit)) return true;
-    } else {
+    {
       // Blocks outside the grid take the bounds of the nearest border block: clamped
       // vertices repeat the border there, which that block's bounds contain.
       const Level& level = levels_[kLevel - 1];
@@ -228,10 +274,22 @@ bool HeightfieldCaster::Walk(const GridRay& r, double ta, double tb, int i0, int
                             std::clamp(bi, 0, level.nx - 1);
       double a = t0, e = t1;
       if (ClipToSlab(r.oz, r.dz, r.inv_dz, level.min_z[b] - kSlabMarginM,
-                     level.max_z[b] + kSlabMarginM, a, e) &&
-          Walk<kLevel - 1>(r, a, e, bi * kBranch, bi * kBranch + kBranch - 1, bj * kBranch,
-                           bj * kBranch + kBranch - 1, hit))
-        return true;
+                     level.max_z[b] + kSlabMarginM, a, e)) {
+        if constexpr (kLevel == 1) {
+          // The block's cells over [a, e], from the cell holding the ray at a (clamped to
+          // the block) and f evaluated there.
+          const double ua = r.ou + a * r.du, va = r.ov + a * r.dv;
+          const int ci = std::clamp(FloorToInt(ua), bi * kBranch, bi * kBranch + kBranch - 1);
+          const int cj = std::clamp(FloorToInt(va), bj * kBranch, bj * kBranch + kBranch - 1);
+          const double fa = r.s * (r.oz + a * r.dz - CellZ(ci, cj, ua, va));
+          double t_stop;
+          if (fa <= 0.0) return Root(r, ci, cj, a, fa, a, fa, hit);
+          if (CellRun(r, ci, cj, a, e, fa, 4 * kBranch, &t_stop, hit)) return true;
+        } else if (Walk<kLevel - 1>(r, a, e, bi * kBranch, bi * kBranch + kBranch - 1, bj * kBranch,
+                                    bj * kBranch + kBranch - 1, hit)) {
+          return true;
+        }
+      }
     }
     if (t1 >= tb) return false;
     if (tu <= tv) {
@@ -311,37 +369,31 @@ bool HeightfieldCaster::IntersectAbove(const double origin[3], const double dire
   GridRay r;
   double ta, tb;
   if (!Prepare(origin, direction, t_min, t_max, r, ta, tb)) return false;
-  // A few cells from the start by the plain DDA (the hit is usually there), then the
-  // hierarchy from where that stopped.
+  // A few cells from the start (the hit is usually there), then the hierarchy from where
+  // that stopped.
   constexpr int kNearCells = 12;
-  int i = FloorToInt(r.ou + ta * r.du), j = FloorToInt(r.ov + ta * r.dv);
-  const int step_i = r.du > 0 ? 1 : -1, step_j = r.dv > 0 ? 1 : -1;
-  double tu = r.du == 0.0 ? kInf : (static_cast<double>(i + (r.du > 0)) - r.ou) * r.inv_du;
-  double tv = r.dv == 0.0 ? kInf : (static_cast<double>(j + (r.dv > 0)) - r.ov) * r.inv_dv;
-  double t0 = ta;
-  for (int n = 0; n < kNearCells; ++n) {
-    const double t1 = std::max(t0, std::min({tu, tv, tb}));
-    if (Cell(r, i, j, t0, t1, hit)) return true;
-    if (t1 >= tb) return false;
-    if (tu <= tv) {
-      i += step_i;
-      tu = (static_cast<double>(i + (r.du > 0)) - r.ou) * r.inv_du;
-    } else {
-      j += step_j;
-      tv = (static_cast<double>(j + (r.dv > 0)) - r.ov) * r.inv_dv;
-    }
-    t0 = t1;
-  }
-  return WalkFrom(r, t0, tb, hit);
+  const double u = r.ou + ta * r.du, v = r.ov + ta * r.dv;
+  const int i = FloorToInt(u), j = FloorToInt(v);
+  const double fa = r.oz + ta * r.dz - CellZ(i, j, u, v);
+  if (fa <= 0.0) return Root(r, i, j, ta, fa, ta, fa, hit);
+  double t_stop;
+  if (CellRun(r, i, j, ta, tb, fa, kNearCells, &t_stop, hit)) return true;
+  if (t_stop >= tb) return false;
+  return WalkFrom(r, t_stop, tb, hit);
 }
 
-void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
-                                     double t_max, Hit* hits, std::uint8_t* found) const {
-  const auto each = [&]() {
-    for (int k = 0; k < count; ++k)
-      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max, hits + k);
-  };
-  if (count < 3) return each();
+// One fan's sweep state (see IntersectFan).
+struct HeightfieldCaster::Fan {
+  std::array<double, 3> n, h, w;  // plane normal; in the plane, the horizontal and up axes
+  bool reverse = false;           // sweep from the last ray to the first
+  // The chain's last ray: climb and along (along = 0: no chain yet), and the lower bound
+  // on a = (X - origin) . h it leaves for shallower rays.
+  double a_lower = 0.0, chain_climb = 0.0, chain_along = 0.0;
+};
+
+bool HeightfieldCaster::StartFan(const double origin[3], const double* directions, int count,
+                                 Fan& fan) const {
+  if (count < 3) return false;
   // The fan's plane P (normal n) and, in P, the horizontal axis h and the up axis w.
   using V = std::array<double, 3>;
   const auto cross = [](const V& a, const V& b) {
@@ -359,56 +411,73 @@ void HeightfieldCaster::IntersectFan(const double origin[3], const double* direc
   const double* d_last = directions + 3 * (count - 1);
   const V n0 = cross(V{d_first[0], d_first[1], d_first[2]}, V{d_last[0], d_last[1], d_last[2]});
   const double n_len = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
-  if (!(n_len > 1e-9)) return each();
-  const V n = unit(n0);
-  const double h_len = std::hypot(n[0], n[1]);  // |n x z|
-  if (h_len < 1e-6) return each();              // a horizontal plane
+  if (!(n_len > 1e-9)) return false;
+  fan.n = unit(n0);
+  const V& n = fan.n;
+  if (std::hypot(n[0], n[1]) < 1e-6) return false;  // a horizontal plane
   V h = unit(cross(n, V{0.0, 0.0, 1.0}));
   V w = cross(n, h);
   if (w[2] < 0) w = V{-w[0], -w[1], -w[2]};
   // The cut of P with the ground is a graph over h when the ground's steepest slope along
   // w's horizontal part stays below w's climb: dF/db = w_z - grad(z) . w_xy > 0.
-  if (!(w[2] > 1.01 * max_slope_ * std::hypot(w[0], w[1]))) return each();
+  if (!(w[2] > 1.01 * max_slope_ * std::hypot(w[0], w[1]))) return false;
   // All rays forward along h (flip h if they all point back); the origin above the ground.
   int forward = 0;
   for (int k = 0; k < count; ++k) forward += dot(h, directions + 3 * k) > 0.0;
   if (forward == 0)
     h = V{-h[0], -h[1], -h[2]};
   else if (forward != count)
-    return each();
+    return false;
   const double inv_cell = 1.0 / h_.cell_m;
-  if (!(origin[2] > SurfaceZ(origin[0] * inv_cell, (origin[1] - h_.y0_m) * inv_cell)))
-    return each();
-  // Sweep from the steepest ray (smallest tan phi = climb / along, (d . w) / (d . h)) to the
-  // shallowest. A shallower ray lies above a steeper one at every a = (X - origin) . h > 0,
-  // and that one lies above the ground before its hit, so the shallower has no hit at a
-  // smaller a than the steeper's hit. A ray out of the plane or out of order (not what
-  // the caller promised) is cast alone and restarts the chain.
-  const bool reverse = dot(w, d_first) * dot(h, d_last) > dot(w, d_last) * dot(h, d_first);
-  // The chain's last ray: climb and along (along = 0: no chain yet).
-  double a_lower = 0.0, chain_climb = 0.0, chain_along = 0.0;
-  for (int m = 0; m < count; ++m) {
-    const int k = reverse ? count - 1 - m : m;
-    const double* d = directions + 3 * k;
-    const double along = dot(h, d), climb = dot(w, d);
-    const double off = dot(n, d), norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    if (!(off * off <= 1e-18 * norm2)) {
-      found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
-      a_lower = 0.0, chain_along = 0.0;
-      continue;
-    }
-    // Out of order (steeper than the chain's last ray): climb / along < chain's.
-    if (climb * chain_along < chain_climb * along) a_lower = 0.0;
-    if (a_lower > 0.0) {
-      // Back off by a micrometre (rounding of the previous hit and of the directions).
-      const double t_start = std::max(0.0, (a_lower - 1e-6) / along);
-      found[k] = IntersectAbove(origin, d, t_start, t_max, hits + k);
-    } else {
-      found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
-    }
-    chain_climb = climb, chain_along = along;
-    if (found[k]) a_lower = std::max(a_lower, hits[k].t * along);
+  if (!(origin[2] > SurfaceZ(origin[0] * inv_cell, (origin[1] - h_.y0_m) * inv_cell))) return false;
+  fan.h = h, fan.w = w;
+  fan.reverse = dot(w, d_first) * dot(h, d_last) > dot(w, d_last) * dot(h, d_first);
+  fan.a_lower = fan.chain_climb = fan.chain_along = 0.0;
+  return true;
+}
+
+// Ray m of the sweep (from the steepest ray, smallest tan phi = climb / along with
+// climb = d . w, along = d . h, to the shallowest). A shallower ray lies above a steeper
+// one at every a = (X - origin) . h > 0, and that one lies above the ground before its
+// hit, so the shallower has no hit at a smaller a than the steeper's hit. A ray out of
+// the plane or out of order (not what the caller promised) is cast alone and restarts
+// the chain.
+inline void HeightfieldCaster::FanStep(const double origin[3], const double* directions, int count,
+                                       double t_max, int m, Fan& fan, Hit* hits,
+                                       std::uint8_t* found) const {
+  const int k = fan.reverse ? count - 1 - m : m;
+  const double* d = directions + 3 * k;
+  const auto dot = [d](const std::array<double, 3>& a) {
+    return a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+  };
+  const double along = dot(fan.h), climb = dot(fan.w), off = dot(fan.n);
+  const double norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  if (!(off * off <= 1e-18 * norm2)) {
+    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    fan.a_lower = 0.0, fan.chain_along = 0.0;
+    return;
   }
+  if (climb * fan.chain_along < fan.chain_climb * along) fan.a_lower = 0.0;  // out of order
+  if (fan.a_lower > 0.0) {
+    // Back off by a micrometre (rounding of the previous hit and of the directions).
+    const double t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
+    found[k] = IntersectAbove(origin, d, t_start, t_max, hits + k);
+  } else {
+    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+  }
+  fan.chain_climb = climb, fan.chain_along = along;
+  if (found[k]) fan.a_lower = std::max(fan.a_lower, hits[k].t * along);
+}
+
+void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
+                                     double t_max, Hit* hits, std::uint8_t* found) const {
+  Fan fan;
+  if (!StartFan(origin, directions, count, fan)) {
+    for (int k = 0; k < count; ++k)
+      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max, hits + k);
+    return;
+  }
+  for (int m = 0; m < count; ++m) FanStep(origin, directions, count, t_max, m, fan, hits, found);
 }
 
 }  // namespace roughscan::sim

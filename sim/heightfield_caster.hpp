@@ -78,11 +78,20 @@ class HeightfieldCaster {
  private:
   template <int kLevel>
   bool Walk(const GridRay& r, double ta, double tb, int i0, int i1, int j0, int j1, Hit* hit) const;
-  bool Cell(const GridRay& r, int i, int j, double ta, double tb, Hit* hit) const;
+  bool CellRun(const GridRay& r, int i, int j, double ta, double tb, double fa, int max_cells,
+               double* t_stop, Hit* hit) const;
+  bool Root(const GridRay& r, int i, int j, double t0, double f0, double t1, double f1,
+            Hit* hit) const;
+  void Corners(int i, int j, double z[4]) const;
+  double CellZ(int i, int j, double u, double v) const;
   // The ray in grid units, clipped to the ground's extent and bounds: [ta, tb].
   bool Prepare(const double origin[3], const double direction[3], double t_min, double t_max,
                GridRay& r, double& ta, double& tb) const;
   bool WalkFrom(const GridRay& r, double ta, double tb, Hit* hit) const;
+  struct Fan;
+  bool StartFan(const double origin[3], const double* directions, int count, Fan& fan) const;
+  void FanStep(const double origin[3], const double* directions, int count, double t_max, int m,
+               Fan& fan, Hit* hits, std::uint8_t* found) const;
   // Intersect for a ray known to start above the ground near its hit: a few cells by the
   // plain DDA before the hierarchy.
   bool IntersectAbove(const double origin[3], const double direction[3], double t_min, double t_max,

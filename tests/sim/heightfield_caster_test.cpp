@@ -231,6 +231,69 @@ TEST(HeightfieldCasterTest, AgreesWithEmbreeOnGeneratedDirt) {
   EXPECT_GT(s.hits, 1000);
 }
 
+// Rows of pinhole cameras (320 x 240, f = 450 px) at random poses as fans: every ray
+// agrees with its own Intersect and with Embree — rows that the sweep takes and rows it
+// must refuse (looking straight down through the nadir, a shuffled row, a row bent out
+// of its plane).
+TEST(HeightfieldCasterTest, FanAgreesWithSingleRaysAndEmbree) {
+  const Heightfield h = RoughField(801, 601, 0.001, 0.0005, 9);  // 0.8 m x 0.6 m at 1 mm
+  const HeightfieldCaster caster(h, 0.0);
+  const EmbreeGrid embree(h);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  constexpr int kWidth = 320, kHeight = 240;
+  int rays = 0, hits = 0, disagree = 0;
+  double worst_single = 0.0, worst_embree = 0.0;
+  for (int camera = 0; camera < 12; ++camera) {
+    // Pitch down 20-70 degrees (the last camera straight down), any yaw and roll.
+    const double pitch = camera == 11 ? kPi / 2 : (20 + 50 * uni(rng)) * kPi / 180;
+    const double yaw = 2 * kPi * uni(rng), roll = (uni(rng) - 0.5) * kPi / 3;
+    const double o[3] = {0.2 + 0.4 * uni(rng), -0.1 + 0.2 * uni(rng), 0.2 + 0.1 * uni(rng)};
+    // Camera axes: forward f, right r, down b (image v); rolled about f.
+    const double f[3] = {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                         -std::sin(pitch)};
+    double r0[3] = {std::sin(yaw), -std::cos(yaw), 0.0};
+    double b0[3] = {f[1] * r0[2] - f[2] * r0[1], f[2] * r0[0] - f[0] * r0[2],
+                    f[0] * r0[1] - f[1] * r0[0]};
+    double r[3], b[3];
+    for (int c = 0; c < 3; ++c) {
+      r[c] = std::cos(roll) * r0[c] + std::sin(roll) * b0[c];
+      b[c] = -std::sin(roll) * r0[c] + std::cos(roll) * b0[c];
+    }
+    for (int v = 0; v < kHeight; v += 7) {
+      std::vector<double> dirs(3 * kWidth);
+      for (int u = 0; u < kWidth; ++u)
+        for (int c = 0; c < 3; ++c)
+          dirs[3 * u + c] = f[c] + (u - 159.5) / 450.0 * r[c] + (v - 119.5) / 450.0 * b[c];
+      if (camera == 9 && v == 119) std::shuffle(dirs.begin(), dirs.end(), rng);  // not a fan
+      if (camera == 10) dirs[3 * 100 + 2] += 0.01;  // one ray out of the plane
+      std::vector<HeightfieldCaster::Hit> fan(kWidth);
+      std::vector<std::uint8_t> found(kWidth);
+      caster.IntersectFan(o, dirs.data(), kWidth, 10.0, fan.data(), found.data());
+      for (int u = 0; u < kWidth; ++u) {
+        const double* d = &dirs[3 * u];
+        HeightfieldCaster::Hit single;
+        const bool one = caster.Intersect(o, d, 0.0, 10.0, &single);
+        double n[3];
+        const double t = embree.Hit(o, d, 10.0, n);
+        ++rays;
+        if (one != static_cast<bool>(found[u]) || one != (t >= 0)) {
+          ++disagree;
+          continue;
+        }
+        if (!one) continue;
+        ++hits;
+        worst_single = std::max(worst_single, std::abs(fan[u].t - single.t));
+        worst_embree = std::max(worst_embree, std::abs(fan[u].t - t));
+      }
+    }
+  }
+  EXPECT_EQ(disagree, 0);
+  EXPECT_LT(worst_single, 1e-9);
+  EXPECT_LT(worst_embree, 1e-4);
+  EXPECT_GT(hits, rays / 2);
+}
+
 TEST(HeightfieldCasterTest, GroundContinuesBeyondTheEdgeAsTheBorderExtruded) {
   // A tilted plane z = 0.01 x + 0.02 y on [0, 0.2] x [-0.1, 0.1]: beyond x = 0.2 the
   // ground is z = 0.002 + 0.02 y (flat across the edge, the border's slope along it).
