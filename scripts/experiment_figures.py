@@ -85,9 +85,11 @@ def survey_figure(report, out_path):
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("detrended std of height [mm]")
-    axes[0][-1].legend(fontsize=7, ncol=2)
+    # One legend below the panels, clear of the curves.
+    handles, labels = axes[0][0].get_legend_handles_labels()
     fig.suptitle("%s: multiscale roughness per surface" % report["scenario"])
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=7)
     fig.savefig(out_path, dpi=120)
     plt.close(fig)
 
