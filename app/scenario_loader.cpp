@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "app/verbs.hpp"
@@ -507,6 +508,20 @@ ScenarioOverride ParseSetArgument(const std::string& text) {
     throw InputError("--set " + text + ": expected KEY=VALUE with a dotted key, e.g. " +
                      "lighting.sun.irradiance_w_m2=800");
   return {text.substr(0, eq), text.substr(eq + 1), "--set " + text};
+}
+
+std::vector<ScenarioOverride> CommandLineOverrides(const std::vector<std::string>& sets,
+                                                   const std::string& seed,
+                                                   const std::string& frames,
+                                                   const std::string& backend) {
+  std::vector<ScenarioOverride> overrides;
+  for (const auto& s : sets) overrides.push_back(ParseSetArgument(s));
+  // The dedicated flags after every --set, so `--seed 5` wins over `--set seed=4`.
+  const std::pair<const char*, const std::string*> flags[] = {
+      {"seed", &seed}, {"frames", &frames}, {"backend", &backend}};
+  for (const auto& [key, value] : flags)
+    if (!value->empty()) overrides.push_back({key, *value, "--" + std::string(key) + " " + *value});
+  return overrides;
 }
 
 Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>& overrides) {

@@ -29,6 +29,15 @@ struct ScenarioOverride {
 // Parses the text of `--set KEY=VALUE`; throws InputError when there is no '=' or no key.
 ScenarioOverride ParseSetArgument(const std::string& text);
 
+// The overrides a scenario verb (run, render, record) takes from its command line, in the
+// order they apply: each `--set KEY=VALUE` as given, then `--seed N`, `--frames N` and
+// `--backend B` (an empty one is not given). Each names its flag in messages
+// ("--seed x: key 'seed' must be ..."); throws InputError for a --set without '='.
+std::vector<ScenarioOverride> CommandLineOverrides(const std::vector<std::string>& sets,
+                                                   const std::string& seed,
+                                                   const std::string& frames,
+                                                   const std::string& backend = {});
+
 // Reads `file`, applies `overrides` in order, validates; throws InputError.
 Scenario LoadScenario(const std::filesystem::path& file,
                       const std::vector<ScenarioOverride>& overrides = {});

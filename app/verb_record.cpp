@@ -63,12 +63,8 @@ void AddRecordVerb(CLI::App& root, VerbAction& action) {
       ->check(CLI::IsMember({"png", "exr"}));
   rec->callback([args, &action] {
     action = [args] {
-      std::vector<ScenarioOverride> overrides;
-      for (const auto& s : args->sets) overrides.push_back(ParseSetArgument(s));
-      if (!args->seed.empty()) overrides.push_back({"seed", args->seed, "--seed " + args->seed});
-      if (!args->frames.empty())
-        overrides.push_back({"frames", args->frames, "--frames " + args->frames});
-      overrides.push_back({"backend", args->backend, "--backend " + args->backend});
+      const std::vector<ScenarioOverride> overrides =
+          CommandLineOverrides(args->sets, args->seed, args->frames, args->backend);
       const Scenario scenario =
           args->scenario.empty()
               ? LoadScenarioFromText("name: record\n", "(built-in defaults)", overrides)

@@ -65,11 +65,8 @@ nlohmann::json Matrix(const Eigen::Isometry3d& x) {
 nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 int RunRender(const RenderArgs& args) {
-  std::vector<ScenarioOverride> overrides;
-  for (const auto& s : args.sets) overrides.push_back(ParseSetArgument(s));
-  if (!args.seed.empty()) overrides.push_back({"seed", args.seed, "--seed " + args.seed});
-  if (!args.frames.empty()) overrides.push_back({"frames", args.frames, "--frames " + args.frames});
-  const Scenario scenario = LoadScenario(args.scenario, overrides);
+  const Scenario scenario =
+      LoadScenario(args.scenario, CommandLineOverrides(args.sets, args.seed, args.frames));
 
   const std::filesystem::path out_dir(args.out);
   std::error_code ec;

@@ -79,14 +79,9 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
   run->callback([args, &action] {
     action = [args] {
       // Overrides: --set in order, then the dedicated flags.
-      std::vector<ScenarioOverride> overrides;
-      for (const auto& s : args->sets) overrides.push_back(ParseSetArgument(s));
-      if (!args->seed.empty()) overrides.push_back({"seed", args->seed, "--seed " + args->seed});
-      if (!args->frames.empty())
-        overrides.push_back({"frames", args->frames, "--frames " + args->frames});
-      if (!args->backend.empty())
-        overrides.push_back({"backend", args->backend, "--backend " + args->backend});
-      const Scenario scenario = LoadScenario(args->scenario, overrides);
+      const Scenario scenario =
+          LoadScenario(args->scenario,
+                       CommandLineOverrides(args->sets, args->seed, args->frames, args->backend));
 
       RunOptions options;
       options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name

@@ -257,6 +257,28 @@ TEST_F(ScenarioLoaderTest, SeedOverrideAndCheckOverride) {
   }
 }
 
+TEST_F(ScenarioLoaderTest, CommandLineOverridesApplyTheSetsThenTheFlags) {
+  // Every --set in order, then --seed, --frames, --backend; empty flags are left out.
+  const std::vector<ScenarioOverride> o =
+      CommandLineOverrides({"frames=4", "seed=7"}, "11", "", "replay:rec");
+  ASSERT_EQ(o.size(), 4u);
+  EXPECT_EQ(o[0].key + "=" + o[0].value + " / " + o[0].origin, "frames=4 / --set frames=4");
+  EXPECT_EQ(o[1].key + "=" + o[1].value + " / " + o[1].origin, "seed=7 / --set seed=7");
+  EXPECT_EQ(o[2].key + "=" + o[2].value + " / " + o[2].origin, "seed=11 / --seed 11");
+  EXPECT_EQ(o[3].key + "=" + o[3].value + " / " + o[3].origin,
+            "backend=replay:rec / --backend replay:rec");
+  EXPECT_TRUE(CommandLineOverrides({}, "", "").empty());
+  // The dedicated flag wins over a --set of the same key, and its errors name the flag.
+  const Scenario s = LoadScenarioFromText("seed: 3\nframes: 9\n", "t.yaml",
+                                          CommandLineOverrides({"seed=4", "frames=5"}, "6", "2"));
+  EXPECT_EQ(s.seed, 6u);
+  EXPECT_EQ(s.frames, 2);
+  EXPECT_EQ(ErrorOf("name: x\n", CommandLineOverrides({}, "", "0"))
+                .rfind("--frames 0: key 'frames' must be >= 1", 0),
+            0u);
+  EXPECT_THROW(CommandLineOverrides({"frames"}, "", ""), InputError);
+}
+
 TEST_F(ScenarioLoaderTest, ShippedScenariosLoad) {
   for (const auto& entry : fs::directory_iterator(fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
