@@ -248,6 +248,13 @@ def report_html(out, report):
                          fmt(c["accuracy"], 100, " %"), c["frames_scored"],
                          fmt(c["accuracy_all_frames"], 100, " %"), c["frames_with_class"],
                          e(c["distance"]), fmt(c["colour"]), e(c["templates"])))
+        if "mean_confidence" in c:
+            parts.append("<p>mean confidence %s (right frames %s, wrong %s) at temperature %s "
+                         "(%s)</p>" % (
+                             fmt(c["mean_confidence"]), fmt(c["mean_confidence_correct"]),
+                             fmt(c["mean_confidence_wrong"]), fmt(c["confidence_temperature"]),
+                             "fitted on the template seeds" if c["confidence_calibrated"]
+                             else "not calibrated: the database has no temperature for this setting"))
         if "alternative" in c:
             a = c["alternative"]
             parts.append("<p>same frames %s colour: accuracy %s</p>" % (
