@@ -21,10 +21,12 @@ namespace {
 
 using core::SurfaceClass;
 
-// Persistent bytes per heightfield cell: height 4, class 1, albedo 3, Embree grid vertex
-// 12, grid BVH about 8. Transient at generation: DFT buffers (real 4 + complex 8), class
-// index and mask (1 + 1), texture and one class field with its cropped copy (4 + 4 + 4),
-// rounded up to 30 from measured peaks.
+// Persistent bytes per heightfield cell: height 4, class 1, albedo 3, the ray caster's
+// block bounds (under 0.1), one simulator's sun-visibility cache 1. Transient at
+// generation: DFT buffers (real 4 + complex 8), class index and mask (1 + 1), texture and
+// one class field with its cropped copy (4 + 4 + 4). The sum is kept at 28 + 30 (it was
+// sized for an Embree grid of the ground): the measured peak of the 2 m x 4 m grass
+// terrain, 0.44 GB, lies between 40 and 58 bytes per cell.
 constexpr double kBytesPerCell = 28.0;
 constexpr double kTransientBytesPerCell = 30.0;
 
