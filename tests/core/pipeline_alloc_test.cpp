@@ -62,6 +62,14 @@ TEST(PipelineAllocTest, StepAllocatesNothingAfterWarmUp) {
   EXPECT_EQ(CountStepAllocations(robust, cal, 5), 0);
   ProcessingConfig three;
   EXPECT_EQ(CountStepAllocations(three, DefaultCalibration(320, 240, 450, 3, 0.03), 5), 0);
+  // The beyond-paper profile cleaning and window statistic (the experiment scenarios' setting).
+  ProcessingConfig cleaned;
+  cleaned.extraction = "gaussian";
+  cleaned.stripe_signal = "red-green";
+  cleaned.despike = "hampel";
+  cleaned.window_variance = "mad";
+  cleaned.motion_channel = "red";
+  EXPECT_EQ(CountStepAllocations(cleaned, cal, 5), 0);
 }
 
 // The counter itself works (so the zero above means something).
