@@ -13,8 +13,11 @@ function(roughscan_add_benchmark name)
 endfunction()
 roughscan_add_benchmark(multiscale_benchmark SOURCES multiscale_benchmark.cpp LIBS roughscan_core)
 roughscan_add_benchmark(csc_benchmark SOURCES csc_benchmark.cpp LIBS roughscan_core opencv_ximgproc)
-roughscan_add_benchmark(survey_benchmark SOURCES survey_benchmark.cpp
-  LIBS roughscan_core roughscan_sim opencv_ximgproc)
 roughscan_add_benchmark(pipeline_benchmark SOURCES pipeline_benchmark.cpp LIBS roughscan_core)
-roughscan_add_benchmark(render_benchmark SOURCES render_benchmark.cpp LIBS roughscan_sim TBB::tbb)
-roughscan_add_benchmark(terrain_benchmark SOURCES terrain_benchmark.cpp LIBS roughscan_sim)
+# The simulator's benchmarks (and the survey's, which renders) only exist with the simulator.
+if(ROUGHSCAN_WITH_SIM)
+  roughscan_add_benchmark(survey_benchmark SOURCES survey_benchmark.cpp
+    LIBS roughscan_core roughscan_sim opencv_ximgproc)
+  roughscan_add_benchmark(render_benchmark SOURCES render_benchmark.cpp LIBS roughscan_sim TBB::tbb)
+  roughscan_add_benchmark(terrain_benchmark SOURCES terrain_benchmark.cpp LIBS roughscan_sim)
+endif()
