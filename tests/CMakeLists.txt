@@ -1,11 +1,28 @@
 include(GoogleTest)
 
+# The test binaries share one precompiled header (cmake/Precompile.cmake): GoogleTest, OpenCV
+# core, Eigen and the standard headers, built once by roughscan_test_pch (a tiny executable,
+# so -fPIE like the tests, with their warning flags: -Wpedantic changes a predefined macro
+# that GCC checks) and reused by each. The tests' own definitions (ROUGHSCAN_*) stay out.
+if(ROUGHSCAN_PCH)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "int main() { return 0; }\n")
+  add_executable(roughscan_test_pch ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+  target_link_libraries(roughscan_test_pch PRIVATE GTest::gtest Eigen3::Eigen opencv_core roughscan_warnings)
+  target_precompile_headers(roughscan_test_pch PRIVATE ${ROUGHSCAN_PCH_STANDARD}
+    <gtest/gtest.h> <opencv2/core.hpp> <Eigen/Core> <Eigen/Geometry> <random>)
+endif()
+
 # roughscan_add_test(NAME SOURCES ... LIBS ...): one GoogleTest binary, tests discovered
 # at test time so a broken binary shows as a failing test, not a build break.
 function(roughscan_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock roughscan_warnings)
+  # Test helpers are included as "tests/<folder>/<helper>.hpp" from the repository root.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  if(ROUGHSCAN_PCH)
+    target_precompile_headers(${name} REUSE_FROM roughscan_test_pch)
+  endif()
   target_compile_definitions(${name} PRIVATE
     ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROUGHSCAN_BINARY_DIR="${PROJECT_BINARY_DIR}"

@@ -4,11 +4,8 @@
 // whose times and distances follow the frame rate and speed; the same seed gives the same
 // bytes; bad input exits 2 with one line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -18,16 +15,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "tests/app/verb_process.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using roughscan::app::test::ReadAll;
+using Result = roughscan::app::test::VerbResult;
 
 // An image's pixels as float (OpenImageIO converts; 8-bit values are scaled to [0, 1]).
 struct Image {
@@ -52,20 +46,12 @@ Image ReadImage(const fs::path& path) {
   return img;
 }
 
-struct Result {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-class RenderVerbTest : public ::testing::Test {
+class RenderVerbTest : public roughscan::app::test::VerbTest {
  protected:
+  RenderVerbTest() : VerbTest("roughscan_render_") {}
+
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("roughscan_render_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    VerbTest::SetUp();
     // Flat-ish dirt (3 mm RMS) in the shade, the default head, 0.1 m/s at 10 fps.
     scenario_ = dir_ / "render.yaml";
     std::ofstream(scenario_) << "name: render_test\n"
@@ -78,26 +64,12 @@ class RenderVerbTest : public ::testing::Test {
                                 "platform:\n"
                                 "  speed_m_s: 0.1\n";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs the roughscan executable with `args` (shell-quoted by the caller where needed).
-  Result Run(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("'") + ROUGHSCAN_EXE + "' " + args + " > '" + out.string() +
-                            "' 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(out);
-    r.err = ReadAll(err);
-    return r;
-  }
 
   std::string Render(const std::string& out, const std::string& extra = "") const {
     return "render '" + scenario_.string() + "' --out '" + (dir_ / out).string() + "' " + extra;
   }
 
-  fs::path dir_, scenario_;
+  fs::path scenario_;
 };
 
 TEST_F(RenderVerbTest, WritesFramesDepthLabelsStripesAndPoses) {

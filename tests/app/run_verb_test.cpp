@@ -3,8 +3,6 @@
 // series.csv with one row per frame; the same scenario and seed give a byte-identical
 // report apart from timings; --seed and --set change what they should.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -14,51 +12,17 @@
 #include <string>
 #include <vector>
 
+#include "tests/app/verb_process.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using roughscan::app::test::ReadAll;
+using Result = roughscan::app::test::VerbResult;
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Result {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-class RunVerbTest : public ::testing::Test {
+class RunVerbTest : public roughscan::app::test::VerbTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("roughscan_run_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs the roughscan executable with `args` (shell-quoted by the caller where needed).
-  Result Run(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("'") + ROUGHSCAN_EXE + "' " + args + " > '" + out.string() +
-                            "' 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(out);
-    r.err = ReadAll(err);
-    return r;
-  }
-
-  fs::path Write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name) << text;
-    return dir_ / name;
-  }
+  RunVerbTest() : VerbTest("roughscan_run_") {}
 
   // A run small enough for a unit test: the quickstart head on a small terrain.
   std::string Tiny(const std::string& out, const std::string& extra = "",
@@ -67,8 +31,6 @@ class RunVerbTest : public ::testing::Test {
            "' --out '" + (dir_ / out).string() + "' --frames 6 " + flags +
            " --set 'terrain.size_m=[1.0, 0.6]' " + extra;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(RunVerbTest, BadInputExitsTwoWithOneLineNamingFileLineAndKey) {

@@ -1,8 +1,6 @@
 // End to end: the `roughscan sweep` verb running real `roughscan run` children on a small
 // quickstart sweep, and its exit codes and messages for bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -10,47 +8,21 @@
 #include <sstream>
 
 #include "app/sweep_store.hpp"
+#include "tests/app/verb_process.hpp"
 
 namespace roughscan::app {
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using Result = test::VerbResult;
 
-// Runs the roughscan binary with `args` (shell words), capturing stdout and stderr.
-Result Roughscan(const std::string& args, const fs::path& scratch) {
-  const fs::path out = scratch / "stdout.txt";
-  const fs::path err = scratch / "stderr.txt";
-  const std::string cmd = std::string(ROUGHSCAN_EXE) + " " + args + " >" + out.string() + " 2>" +
-                          err.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream o(out), e(err);
-  std::ostringstream os, es;
-  os << o.rdbuf();
-  es << e.rdbuf();
-  r.out = os.str();
-  r.err = es.str();
-  return r;
-}
-
-class SweepVerbTest : public ::testing::Test {
+class SweepVerbTest : public test::VerbTest {
  protected:
+  SweepVerbTest() : VerbTest("sweep_verb_test_") {}
+
   void SetUp() override {
     if (std::string(ROUGHSCAN_EXE).empty()) GTEST_SKIP() << "no roughscan binary in this build";
-    dir_ = fs::temp_directory_path() /
-           ("sweep_verb_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
+    VerbTest::SetUp();
   }
 
   // A sweep file next to nothing: its base is the shipped quickstart scenario.
@@ -75,14 +47,12 @@ class SweepVerbTest : public ::testing::Test {
     ADD_FAILURE() << "no column " << name;
     return 0;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(SweepVerbTest, UnknownAxisKeyExitsTwoWithOneLineNamingFileLineAndKey) {
   const fs::path sweep =
       WriteSweep("bad.yaml", "seeds: [1]\naxes:\n  sensor.laser.powr_mw: [1, 2]\n");
-  const Result r = Roughscan("sweep " + sweep.string() + " --out " + (dir_ / "o").string(), dir_);
+  const Result r = Run("sweep " + sweep.string() + " --out " + (dir_ / "o").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find(sweep.string() + ":4:"), std::string::npos) << r.err;
@@ -93,7 +63,7 @@ TEST_F(SweepVerbTest, UnknownAxisKeyExitsTwoWithOneLineNamingFileLineAndKey) {
 TEST_F(SweepVerbTest, OutOfRangeValueExitsTwoBeforeAnyRun) {
   const fs::path sweep =
       WriteSweep("bad.yaml", "seeds: [1]\naxes:\n  sensor.laser.power_mw: [1, -2]\n");
-  const Result r = Roughscan("sweep " + sweep.string() + " --out " + (dir_ / "o").string(), dir_);
+  const Result r = Run("sweep " + sweep.string() + " --out " + (dir_ / "o").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find(sweep.string() + ":4:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("value '-2'"), std::string::npos) << r.err;
@@ -103,8 +73,7 @@ TEST_F(SweepVerbTest, RealRunsShardsMergeAndResumeAgree) {
   const fs::path sweep = WriteSweep("s.yaml",
                                     "seeds: [1]\nset: {frames: 3, terrain.size_m: [0.8, 0.6]}\n"
                                     "axes:\n  lighting.sun.irradiance_w_m2: [0, 1000]\n");
-  const Result all =
-      Roughscan("sweep " + sweep.string() + " --jobs 2 --out " + (dir_ / "all").string(), dir_);
+  const Result all = Run("sweep " + sweep.string() + " --jobs 2 --out " + (dir_ / "all").string());
   ASSERT_EQ(all.code, 0) << all.out << all.err;
   const SweepTable t = Table(dir_ / "all" / "sweep.csv");
   ASSERT_EQ(t.rows.size(), 2u);
@@ -123,21 +92,18 @@ TEST_F(SweepVerbTest, RealRunsShardsMergeAndResumeAgree) {
 
   // Resume of a complete sweep runs nothing.
   const Result again =
-      Roughscan("sweep " + sweep.string() + " --resume --out " + (dir_ / "all").string(), dir_);
+      Run("sweep " + sweep.string() + " --resume --out " + (dir_ / "all").string());
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.out.find("0 finished, 2 skipped"), std::string::npos) << again.out;
 
   // Two shards and a merge give the same table apart from timings.
   for (int k = 0; k < 2; ++k) {
-    const Result s =
-        Roughscan("sweep " + sweep.string() + " --jobs 1 --shard " + std::to_string(k) +
-                      "/2 --out " + (dir_ / ("s" + std::to_string(k))).string(),
-                  dir_);
+    const Result s = Run("sweep " + sweep.string() + " --jobs 1 --shard " + std::to_string(k) +
+                         "/2 --out " + (dir_ / ("s" + std::to_string(k))).string());
     ASSERT_EQ(s.code, 0) << s.err;
   }
-  const Result m = Roughscan("sweep merge " + (dir_ / "s0").string() + " " +
-                                 (dir_ / "s1").string() + " --out " + (dir_ / "m").string(),
-                             dir_);
+  const Result m = Run("sweep merge " + (dir_ / "s0").string() + " " + (dir_ / "s1").string() +
+                       " --out " + (dir_ / "m").string());
   ASSERT_EQ(m.code, 0) << m.err;
   const SweepTable merged = Table(dir_ / "m" / "sweep.csv");
   ASSERT_EQ(merged.columns, t.columns);
