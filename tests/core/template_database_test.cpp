@@ -131,8 +131,11 @@ TEST(TemplateDatabaseTest, RoundTripsDespikeSettingsAndConfidenceTemperatures) {
     EXPECT_EQ(y.signatures, x.signatures);
     EXPECT_DOUBLE_EQ(y.held_out_accuracy, x.held_out_accuracy);
   }
-  // A database without the keys (every file before them) reads as no despiking, T = 1.
-  const TemplateDatabase c = LoadTemplateDatabase(file.parent_path() / "db.yaml");
+  // A database without the keys (every file before them, e.g. the shipped database for the
+  // paper's processing, built in session 2) reads as no despiking, T = 1. Each test runs in
+  // its own process under ctest, so no other test's file can stand in for it.
+  const TemplateDatabase c = LoadTemplateDatabase(fs::path(ROUGHSCAN_SOURCE_DIR) / "assets" /
+                                                  "templates" / "surfaces_paper.yaml");
   EXPECT_EQ(c.despike, "none");
   EXPECT_TRUE(c.confidence_temperatures.empty());
 }
