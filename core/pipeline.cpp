@@ -140,10 +140,11 @@ struct RoughnessPipeline::Impl {
   GroundRectifier rectifier;
   MotionEstimator motion;
   cv::Rect red_region;
-  bool red_minus_green = false;  // processing.stripe_signal
-  cv::Mat red[2], grid[2];       // [current, previous]: red planes (region only), ground grids
-  cv::Mat probe;                 // red ground grid, for the "auto" motion channel choice
-  int motion_channel = 1;        // BGR index the grids hold in the current chain
+  bool red_minus_green = false;      // processing.stripe_signal
+  cv::Mat red[2], grid[2];           // [current, previous]: red planes (region only), ground grids
+  cv::Mat probe;                     // red ground grid, for the "auto" motion channel choice
+  int motion_channel = 1;            // BGR index the grids hold in the current chain
+  bool auto_motion_channel = false;  // processing.motion_channel == "auto"
   int cur = 0;
   bool have_previous = false;
   std::vector<cv::Mat> diff;
@@ -236,6 +237,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   }
   m.probe = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
   m.motion_channel = config.motion_channel == "red" ? 2 : 1;
+  m.auto_motion_channel = config.motion_channel == "auto";
   m.diff.resize(planes);
   for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
   // Result storage, sized once.
@@ -313,7 +315,7 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     m.average.Mean(res.average_variance_m2);
     return res;
   }
-  if (!m.have_previous && m.config.motion_channel == "auto") {
+  if (!m.have_previous && m.auto_motion_channel) {
     // A chain opens: green (the laser barely shows in it) unless it is nearly flat.
     m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);
     m.rectifier.Rectify(frame.bgr, 2, m.probe);
@@ -321,7 +323,7 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     cv::meanStdDev(m.grid[cur], mean, green_std);
     cv::meanStdDev(m.probe, mean, red_std);
     m.motion_channel = green_std[0] < kMinGreenTextureRatio * red_std[0] ? 2 : 1;
-    if (m.motion_channel == 2) m.probe.copyTo(m.grid[cur]);
+    if (m.motion_channel == 2) cv::swap(m.probe, m.grid[cur]);
   } else {
     m.rectifier.Rectify(frame.bgr, m.motion_channel, m.grid[cur]);
   }
