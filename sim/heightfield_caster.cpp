@@ -19,21 +19,6 @@ constexpr int kTopLevel = 4;
 // rounding of f (1e-12 m) and far below any relief.
 constexpr double kSlabMarginM = 1e-6;
 
-// Clips [ta, tb] to where the ray's height oz + t dz lies within [lo, hi] (inv_dz = 1 / dz,
-// infinite for 0); false when empty.
-inline bool ClipToSlab(double oz, double dz, double inv_dz, double lo, double hi, double& ta,
-                       double& tb) {
-  if (dz != 0.0) {
-    double a = (lo - oz) * inv_dz, b = (hi - oz) * inv_dz;
-    if (a > b) std::swap(a, b);
-    ta = std::max(ta, a);
-    tb = std::min(tb, b);
-  } else if (oz < lo || oz > hi) {
-    return false;
-  }
-  return ta <= tb;
-}
-
 // floor(x) as an int for |x| < 2^31, without a libm call (the baseline x86-64 target has
 // no rounding instruction).
 inline int FloorToInt(double x) {
@@ -41,7 +26,8 @@ inline int FloorToInt(double x) {
   return i - (x < i);
 }
 
-// Clips [ta, tb] to o + t d in [lo, hi] along one axis (inv_d = 1 / d, infinite for 0).
+// Clips [ta, tb] to o + t d in [lo, hi] along one axis, the height slab included (inv_d =
+// 1 / d, infinite for 0); false when empty.
 inline bool ClipToRange(double o, double d, double inv_d, double lo, double hi, double& ta,
                         double& tb) {
   if (d != 0.0) {
@@ -273,8 +259,8 @@ bool HeightfieldCaster::Walk(const GridRay& r, double ta, double tb, int i0, int
       const std::size_t b = static_cast<std::size_t>(std::clamp(bj, 0, level.ny - 1)) * level.nx +
                             std::clamp(bi, 0, level.nx - 1);
       double a = t0, e = t1;
-      if (ClipToSlab(r.oz, r.dz, r.inv_dz, level.min_z[b] - kSlabMarginM,
-                     level.max_z[b] + kSlabMarginM, a, e)) {
+      if (ClipToRange(r.oz, r.dz, r.inv_dz, level.min_z[b] - kSlabMarginM,
+                      level.max_z[b] + kSlabMarginM, a, e)) {
         if constexpr (kLevel == 1) {
           // The block's cells over [a, e], from the cell holding the ray at a (clamped to
           // the block) and f evaluated there.
@@ -320,7 +306,7 @@ bool HeightfieldCaster::Prepare(const double origin[3], const double direction[3
   return ta <= tb &&
          ClipToRange(r.ou, r.du, r.inv_du, -beyond_cells_, cells_x + beyond_cells_, ta, tb) &&
          ClipToRange(r.ov, r.dv, r.inv_dv, -beyond_cells_, cells_y + beyond_cells_, ta, tb) &&
-         ClipToSlab(r.oz, r.dz, r.inv_dz, min_z() - kSlabMarginM, max_z() + kSlabMarginM, ta, tb);
+         ClipToRange(r.oz, r.dz, r.inv_dz, min_z() - kSlabMarginM, max_z() + kSlabMarginM, ta, tb);
 }
 
 double HeightfieldCaster::SurfaceZ(double u, double v) const {
