@@ -13,6 +13,7 @@
 #include "core/change_point.hpp"
 #include "core/frame_difference.hpp"
 #include "core/ground_motion.hpp"
+#include "core/median.hpp"
 #include "core/surface_class.hpp"
 
 namespace roughscan::app {
@@ -437,12 +438,7 @@ Json ExperimentRecorder::SurveySection(const std::vector<FrameScore>& frames) co
     return v.empty() ? kNaN : sum / static_cast<double>(v.size());
   };
   const auto median_of = [](std::vector<double> v) {
-    if (v.empty()) return kNaN;
-    const std::size_t mid = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + mid, v.end());
-    const double upper = v[mid];
-    if (v.size() % 2 == 1) return upper;
-    return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + mid));
+    return v.empty() ? kNaN : core::MedianInPlace(v.data(), v.size());
   };
   // Log-log slope over the three smallest scales (least squares): steep for coarse
   // gravel, whose rocks are smooth at small scales.

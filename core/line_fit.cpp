@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/median.hpp"
+
 namespace roughscan::core {
 
 namespace {
@@ -13,15 +15,6 @@ constexpr double kHuberK = 1.345;
 constexpr double kTukeyC = 4.685;
 constexpr double kMadToSigma = 0.6744897501960817;  // Phi^-1(3/4)
 constexpr int kMaxIterations = 50;
-
-// Median of v[0..n) by partial sorting (reorders v).
-double MedianInPlace(double* v, std::size_t n) {
-  const std::size_t h = n / 2;
-  std::nth_element(v, v + h, v + n);
-  const double upper = v[h];
-  if (n % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v, v + h));
-}
 
 // Weighted least squares on centred samples: minimise sum w (z - a - b x)^2.
 bool WeightedLine(const double* x, const double* z, const double* w, std::size_t m, double& a,

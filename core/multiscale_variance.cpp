@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/median.hpp"
+
 namespace roughscan::core {
 
 // Working arrays of the least-squares kernel (owned by MultiscaleVariance, reused).
@@ -37,12 +39,7 @@ double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
     if (std::isfinite(x[i]) && std::isfinite(x[i - 1]))
       spacing.push_back(std::abs(x[i] - x[i - 1]));
   if (spacing.empty()) return kNaN;
-  const std::size_t h = spacing.size() / 2;
-  std::nth_element(spacing.begin(), spacing.begin() + h, spacing.end());
-  double med = spacing[h];
-  if (spacing.size() % 2 == 0)
-    med = 0.5 * (med + *std::max_element(spacing.begin(), spacing.begin() + h));
-  return med;
+  return MedianInPlace(spacing.data(), spacing.size());
 }
 
 // Window length in samples for a scale, 0 when it does not fit the profile.
@@ -165,15 +162,6 @@ void LeastSquaresScale(const LsScratch& in, int n, LsScratch& work, double& mean
   mean_v = kept > 0 ? total / kept : kNaN;
 }
 
-// Median of v (reordered), the mean of the two middle values for an even count.
-double Median(std::vector<double>& v) {
-  const std::size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + h, v.end());
-  double med = v[h];
-  if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + h));
-  return med;
-}
-
 // 1 / Phi^-1(3/4): the MAD of a normal distribution times this is its standard deviation.
 constexpr double kMadToSigma = 1.482602218505602;
 
@@ -222,9 +210,9 @@ double OneWindowVariance(std::span<const double> x, std::span<const double> z, i
     // (1.4826 median |r - median r|)^2.
     residual.clear();
     for (int i = 0; i < m; ++i) residual.push_back(wz[i] - a - b * wx[i]);
-    const double centre = Median(residual);
+    const double centre = MedianInPlace(residual.data(), residual.size());
     for (double& r : residual) r = std::abs(r - centre);
-    const double sigma = kMadToSigma * Median(residual);
+    const double sigma = kMadToSigma * MedianInPlace(residual.data(), residual.size());
     return sigma * sigma;
   }
   double rss = 0;

@@ -5,20 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/median.hpp"
+
 namespace roughscan::core {
-
-namespace {
-
-// Median of v[0 .. n) (reorders v); n >= 1.
-double MedianOf(double* v, int n) {
-  const int mid = n / 2;
-  std::nth_element(v, v + mid, v + n);
-  const double upper = v[mid];
-  if (n % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v, v + mid));
-}
-
-}  // namespace
 
 int DespikeProfile(std::span<double> height_m, const DespikeOptions& options,
                    std::vector<double>& scratch) {
@@ -49,9 +38,9 @@ int DespikeProfile(std::span<double> height_m, const DespikeOptions& options,
       if (j != i && std::isfinite(original[j])) neighbours[m++] = original[j];
     if (m < k) continue;
     // Median and MAD of the neighbourhood.
-    const double median = MedianOf(neighbours, m);
+    const double median = MedianInPlace(neighbours, static_cast<std::size_t>(m));
     for (int j = 0; j < m; ++j) deviations[j] = std::abs(neighbours[j] - median);
-    const double sigma = 1.4826 * MedianOf(deviations, m);
+    const double sigma = 1.4826 * MedianInPlace(deviations, static_cast<std::size_t>(m));
     if (std::abs(original[i] - median) > options.threshold * std::max(sigma, options.floor_m)) {
       height_m[i] = median;
       ++replaced;
