@@ -76,7 +76,6 @@ if(ROUGHSCAN_FUZZ)
   add_subdirectory(fuzz)
 endif()
 # Each library's precompiled headers (cmake/Precompile.cmake): what most of its sources include.
-roughscan_precompile(roughscan_core <opencv2/core.hpp> <Eigen/Core> <Eigen/Geometry>)
 if(ROUGHSCAN_WITH_SIM)
   roughscan_precompile(roughscan_sim <opencv2/core.hpp> <Eigen/Geometry> <random>)
 endif()

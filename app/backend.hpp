@@ -8,8 +8,8 @@
 #include <string>
 
 #include "app/scenario.hpp"
-#include "core/calibration.hpp"
-#include "core/sensor_head.hpp"
+#include "core/base/calibration.hpp"
+#include "core/base/sensor_head.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {

@@ -11,7 +11,7 @@
 
 #include <cstdint>
 
-#include "core/config_schema.hpp"
+#include "core/base/config_schema.hpp"
 
 namespace roughscan::app {
 

@@ -10,11 +10,11 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
-#include "core/change_point.hpp"
-#include "core/frame_difference.hpp"
-#include "core/ground_motion.hpp"
-#include "core/median.hpp"
-#include "core/surface_class.hpp"
+#include "core/classify/change_point.hpp"
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/ground_motion.hpp"
+#include "core/base/median.hpp"
+#include "core/base/surface_class.hpp"
 
 namespace roughscan::app {
 

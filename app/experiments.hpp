@@ -31,10 +31,10 @@
 #include "app/report.hpp"
 #include "app/scenario.hpp"
 #include "app/scoring.hpp"
-#include "core/calibration.hpp"
-#include "core/colour_cue.hpp"
-#include "core/pipeline.hpp"
-#include "core/surface_classifier.hpp"
+#include "core/base/calibration.hpp"
+#include "core/classify/colour_cue.hpp"
+#include "core/measure/pipeline.hpp"
+#include "core/classify/surface_classifier.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {

@@ -15,9 +15,9 @@
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
 #include "app/progress.hpp"
-#include "core/multiscale_variance.hpp"
-#include "core/pipeline.hpp"
-#include "core/surface_class.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/pipeline.hpp"
+#include "core/base/surface_class.hpp"
 
 extern char** environ;
 

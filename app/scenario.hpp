@@ -16,10 +16,10 @@
 #include <string>
 
 #include "app/experiment_config.hpp"
-#include "core/classification_config.hpp"
-#include "core/config_schema.hpp"
-#include "core/navigation_config.hpp"
-#include "core/processing_config.hpp"
+#include "core/classify/classification_config.hpp"
+#include "core/base/config_schema.hpp"
+#include "core/navigation/navigation_config.hpp"
+#include "core/measure/processing_config.hpp"
 #include "hw/config.hpp"
 #include "sim/config.hpp"
 #include "sim/simulator.hpp"

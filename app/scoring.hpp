@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "core/pipeline.hpp"
-#include "core/running_average.hpp"
+#include "core/measure/pipeline.hpp"
+#include "core/measure/running_average.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {

@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/verbs.hpp"
-#include "core/multiscale_variance.hpp"
-#include "core/processing_config.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "app/verbs.hpp"
-#include "core/calibration.hpp"
+#include "core/base/calibration.hpp"
 #include "hw/camera_calibration.hpp"
 #include "hw/image_io.hpp"
 #include "hw/laser_calibration.hpp"

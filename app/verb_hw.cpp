@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "app/verbs.hpp"
-#include "core/calibration.hpp"
+#include "core/base/calibration.hpp"
 #include "hw/camera.hpp"
 #include "hw/pan_tilt_unit.hpp"
 #include "hw/recording.hpp"

@@ -22,7 +22,7 @@
 #include "app/backend.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
-#include "core/surface_class.hpp"
+#include "core/base/surface_class.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {

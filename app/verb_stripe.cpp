@@ -12,9 +12,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
-#include "core/frame_difference.hpp"
-#include "core/stripe_extractor.hpp"
-#include "core/stripe_window.hpp"
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/stripe_extractor.hpp"
+#include "core/measure/stripe_window.hpp"
 
 namespace roughscan::app {
 

@@ -28,10 +28,10 @@
 #include "app/progress.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
-#include "core/colour_cue.hpp"
-#include "core/pipeline.hpp"
-#include "core/surface_classifier.hpp"
-#include "core/template_database.hpp"
+#include "core/classify/colour_cue.hpp"
+#include "core/measure/pipeline.hpp"
+#include "core/classify/surface_classifier.hpp"
+#include "core/classify/template_database.hpp"
 
 namespace roughscan::app {
 

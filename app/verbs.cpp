@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/config_schema.hpp"
+#include "core/base/config_schema.hpp"
 
 namespace roughscan::app {
 

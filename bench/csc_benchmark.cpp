@@ -9,13 +9,13 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
-#include "core/csc_segmenter.hpp"
-#include "core/mosaic.hpp"
-#include "core/navigator.hpp"
-#include "core/region_labeller.hpp"
-#include "core/snn_filter.hpp"
-#include "core/survey.hpp"
-#include "core/traversability_map.hpp"
+#include "core/survey/csc_segmenter.hpp"
+#include "core/survey/mosaic.hpp"
+#include "core/navigation/navigator.hpp"
+#include "core/navigation/region_labeller.hpp"
+#include "core/survey/snn_filter.hpp"
+#include "core/survey/survey.hpp"
+#include "core/navigation/traversability_map.hpp"
 
 namespace roughscan {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "core/multiscale_variance.hpp"
+#include "core/measure/multiscale_variance.hpp"
 
 namespace roughscan::core {
 namespace {

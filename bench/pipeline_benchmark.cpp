@@ -13,11 +13,11 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "core/frame_difference.hpp"
-#include "core/ground_motion.hpp"
-#include "core/pipeline.hpp"
-#include "core/stripe_window.hpp"
-#include "tests/core/synthetic_frames.hpp"
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/ground_motion.hpp"
+#include "core/measure/pipeline.hpp"
+#include "core/measure/stripe_window.hpp"
+#include "tests/core/measure/synthetic_frames.hpp"
 
 namespace roughscan::core {
 namespace {

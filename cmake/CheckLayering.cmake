@@ -1,13 +1,44 @@
-# Fails the configure step when the dependency direction of DESIGN.md §2 is broken:
-# core/ may not include sim/, hw/, app/, Embree or camera I/O, and no public sim/
-# header may include Embree. tests/app/layering_test also checks this at test time.
+# Fails the configure step when the dependency direction of docs/design.md §2 is broken:
+# core/ may not include sim/, hw/, app/, eval/, Embree or camera I/O; each core/ sub-library
+# includes only the sub-libraries it may depend on (the arrows in core/CMakeLists.txt);
+# no public sim/ header includes Embree. tests/app/layering_test also checks this at test
+# time, from the same table (ROUGHSCAN_CORE_ALLOWED below, passed to the test).
+set(ROUGHSCAN_CORE_ALLOWED
+  "base:base"
+  "measure:base,measure"
+  "classify:base,classify"
+  "survey:base,survey"
+  "navigation:base,measure,survey,navigation"
+  CACHE INTERNAL "core/ sub-library -> the core/ sub-libraries it may include")
+
 function(roughscan_check_layering)
   file(GLOB_RECURSE core_files ${PROJECT_SOURCE_DIR}/core/*.hpp ${PROJECT_SOURCE_DIR}/core/*.cpp)
   foreach(f IN LISTS core_files)
-    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](sim|hw|app)/|^[ \t]*#[ \t]*include[ \t]*[<\"](embree|opencv2/videoio)")
+    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](sim|hw|app|eval)/|^[ \t]*#[ \t]*include[ \t]*[<\"](embree|opencv2/videoio)")
     if(bad)
       message(FATAL_ERROR "layering: ${f} includes ${bad}; core/ depends on Eigen and OpenCV only")
     endif()
+    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/core ${f})
+    if(NOT rel MATCHES "/")
+      message(FATAL_ERROR "layering: ${f} sits directly in core/; put it in one of its sub-libraries")
+    endif()
+    string(REGEX REPLACE "/.*" "" group "${rel}")
+    set(allowed "")
+    foreach(entry IN LISTS ROUGHSCAN_CORE_ALLOWED)
+      if(entry MATCHES "^${group}:(.*)$")
+        string(REPLACE "," ";" allowed "${CMAKE_MATCH_1}")
+      endif()
+    endforeach()
+    if(NOT allowed)
+      message(FATAL_ERROR "layering: core/${group}/ is not a known sub-library (cmake/CheckLayering.cmake)")
+    endif()
+    file(STRINGS ${f} includes REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]core/")
+    foreach(line IN LISTS includes)
+      string(REGEX MATCH "core/([a-z_]+)/" _ "${line}")
+      if(NOT CMAKE_MATCH_1 OR NOT CMAKE_MATCH_1 IN_LIST allowed)
+        message(FATAL_ERROR "layering: ${f} includes '${line}'; core/${group}/ may include only core/{${allowed}}/")
+      endif()
+    endforeach()
   endforeach()
   file(GLOB sim_headers ${PROJECT_SOURCE_DIR}/sim/*.hpp)
   foreach(f IN LISTS sim_headers)

@@ -1,46 +1,87 @@
-# roughscan_core: the measuring method and navigation. Eigen + OpenCV only (DESIGN.md §2).
-add_library(roughscan_core
-  calibration.cpp
-  config_schema.cpp
-  frame_difference.cpp
-  ground_motion.cpp
-  ground_rectifier.cpp
-  line_fit.cpp
-  motion_estimator.cpp
-  multiscale_variance.cpp
-  pipeline.cpp
-  profile_despiker.cpp
-  running_average.cpp
-  stripe_extractor.cpp
-  stripe_window.cpp
-  triangulation.cpp
-  processing_config.cpp
-  surface_class.cpp
-  snn_filter.cpp
-  csc_segmenter.cpp
-  mosaic.cpp
-  survey.cpp
-  region_labeller.cpp
-  traversability_map.cpp
-  navigator.cpp
-)
-add_library(roughscan::core ALIAS roughscan_core)
-set_target_properties(roughscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME roughscan_core)
-target_include_directories(roughscan_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
-target_link_libraries(roughscan_core
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE roughscan_warnings)
-install(TARGETS roughscan_core EXPORT roughscanTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/core
-  FILES_MATCHING PATTERN "*.hpp")
+# roughscan_core: the measuring method and navigation, Eigen + OpenCV only
+# (docs/design.md §2). Five sub-libraries by concern, one folder each; the only allowed
+# dependencies between them are the arrows below, checked at configure time
+# (cmake/CheckLayering.cmake) and at test time (tests/app/layering_test.cpp):
+#
+#   base <- measure <- navigation
+#   base <- classify
+#   base <- survey  <- navigation
+#
+# roughscan_core (roughscan::core) is the umbrella target that links all five.
 
-# Surface classification and experiment analysis (templates, colour cue, change points).
-target_sources(roughscan_core PRIVATE
-  change_point.cpp
-  colour_cue.cpp
-  surface_classifier.cpp
-  template_database.cpp
+# roughscan_core_add(NAME SOURCES... DEPS ...): one sub-library of core/.
+function(roughscan_core_add name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target roughscan_core_${name})
+  add_library(${target} ${ARG_SOURCES})
+  add_library(roughscan::core_${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME core_${name} OUTPUT_NAME ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
+  target_link_libraries(${target}
+    PUBLIC ${ARG_DEPS} Eigen3::Eigen opencv_core opencv_imgproc
+    PRIVATE roughscan_warnings)
+  install(TARGETS ${target} EXPORT roughscanTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/core/${name}
+    FILES_MATCHING PATTERN "*.hpp")
+  roughscan_precompile(${target} <opencv2/core.hpp> <Eigen/Core> <Eigen/Geometry>)
+endfunction()
+
+# Base types: frames, calibration, the sensor-head and platform interfaces, config schema,
+# surface classes, shared numerics.
+roughscan_core_add(base SOURCES
+  base/calibration.cpp
+  base/config_schema.cpp
+  base/surface_class.cpp
 )
+
+# The measuring pipeline: motion, difference, stripe, triangulation, multiscale variance,
+# running average.
+roughscan_core_add(measure DEPS roughscan_core_base SOURCES
+  measure/frame_difference.cpp
+  measure/ground_motion.cpp
+  measure/ground_rectifier.cpp
+  measure/line_fit.cpp
+  measure/motion_estimator.cpp
+  measure/multiscale_variance.cpp
+  measure/pipeline.cpp
+  measure/processing_config.cpp
+  measure/profile_despiker.cpp
+  measure/running_average.cpp
+  measure/stripe_extractor.cpp
+  measure/stripe_window.cpp
+  measure/triangulation.cpp
+)
+
+# Surface classification: templates, colour cue, change points.
+roughscan_core_add(classify DEPS roughscan_core_base SOURCES
+  classify/change_point.cpp
+  classify/colour_cue.cpp
+  classify/surface_classifier.cpp
+  classify/template_database.cpp
+)
+
+# Survey and segmentation: pan/tilt survey, mosaic, SNN filter, CSC segmentation.
+roughscan_core_add(survey DEPS roughscan_core_base SOURCES
+  survey/csc_segmenter.cpp
+  survey/mosaic.cpp
+  survey/snn_filter.cpp
+  survey/survey.cpp
+)
+
+# Traversability and navigation: region labels, the map, the navigator.
+roughscan_core_add(navigation DEPS roughscan_core_base roughscan_core_measure roughscan_core_survey SOURCES
+  navigation/navigator.cpp
+  navigation/region_labeller.cpp
+  navigation/traversability_map.cpp
+)
+
+# The umbrella: everything of core/.
+add_library(roughscan_core INTERFACE)
+add_library(roughscan::core ALIAS roughscan_core)
+set_target_properties(roughscan_core PROPERTIES EXPORT_NAME core)
+target_link_libraries(roughscan_core INTERFACE roughscan_core_base roughscan_core_measure
+  roughscan_core_classify roughscan_core_survey roughscan_core_navigation)
+install(TARGETS roughscan_core EXPORT roughscanTargets)

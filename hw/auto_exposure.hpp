@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/config_schema.hpp"
+#include "core/base/config_schema.hpp"
 
 namespace roughscan::hw {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/frame.hpp"
+#include "core/base/frame.hpp"
 #include "hw/auto_exposure.hpp"
 
 namespace roughscan::hw {

@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/calibration.hpp"
+#include "core/base/calibration.hpp"
 
 namespace roughscan::hw {
 

@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "core/config_schema.hpp"
+#include "core/base/config_schema.hpp"
 #include "hw/auto_exposure.hpp"
 
 namespace roughscan::hw {

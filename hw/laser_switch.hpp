@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "core/sensor_head.hpp"
+#include "core/base/sensor_head.hpp"
 #include "hw/serial_port.hpp"
 
 namespace roughscan::hw {

@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/sensor_head.hpp"
+#include "core/base/sensor_head.hpp"
 #include "hw/ptu_protocol.hpp"
 #include "hw/serial_port.hpp"
 

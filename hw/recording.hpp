@@ -15,8 +15,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/calibration.hpp"
-#include "core/frame.hpp"
+#include "core/base/calibration.hpp"
+#include "core/base/frame.hpp"
 
 namespace roughscan::hw {
 

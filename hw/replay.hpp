@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "core/sensor_head.hpp"
+#include "core/base/sensor_head.hpp"
 #include "hw/recording.hpp"
 
 namespace roughscan::hw {

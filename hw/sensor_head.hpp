@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/sensor_head.hpp"
+#include "core/base/sensor_head.hpp"
 #include "hw/camera.hpp"
 #include "hw/config.hpp"
 #include "hw/laser_switch.hpp"

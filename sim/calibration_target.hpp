@@ -14,7 +14,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "core/calibration.hpp"
+#include "core/base/calibration.hpp"
 
 namespace roughscan::sim {
 

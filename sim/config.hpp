@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/config_schema.hpp"
+#include "core/base/config_schema.hpp"
 
 namespace roughscan::sim {
 

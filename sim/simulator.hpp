@@ -11,9 +11,9 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "core/calibration.hpp"
-#include "core/sensor_head.hpp"
-#include "core/surface_class.hpp"
+#include "core/base/calibration.hpp"
+#include "core/base/sensor_head.hpp"
+#include "core/base/surface_class.hpp"
 #include "sim/config.hpp"
 #include "sim/terrain.hpp"
 

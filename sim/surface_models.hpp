@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/surface_class.hpp"
+#include "core/base/surface_class.hpp"
 #include "sim/config.hpp"
 #include "sim/terrain.hpp"
 

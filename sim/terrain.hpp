@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "core/surface_class.hpp"
+#include "core/base/surface_class.hpp"
 #include "sim/config.hpp"
 
 namespace roughscan::sim {

@@ -16,6 +16,9 @@ roughscan_add_test(scoring_test SOURCES scoring_test.cpp LIBS roughscan_scenario
 roughscan_add_test(report_test SOURCES report_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(progress_test SOURCES progress_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
+# The allowed core/ sub-library dependencies, from the table the configure check uses.
+string(REPLACE ";" " " roughscan_core_allowed "${ROUGHSCAN_CORE_ALLOWED}")
+target_compile_definitions(layering_test PRIVATE ROUGHSCAN_CORE_ALLOWED="${roughscan_core_allowed}")
 # `roughscan run` through the executable: exit codes and error lines, report keys,
 # determinism, --set/--seed, figures.
 roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::nlohmann_json)

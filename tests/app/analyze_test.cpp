@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/verbs.hpp"
-#include "core/multiscale_variance.hpp"
+#include "core/measure/multiscale_variance.hpp"
 
 namespace roughscan::app {
 namespace {

@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "app/verbs.hpp"
-#include "core/calibration.hpp"
-#include "core/template_database.hpp"
+#include "core/base/calibration.hpp"
+#include "core/classify/template_database.hpp"
 
 namespace roughscan::app {
 namespace {

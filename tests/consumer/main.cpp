@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "core/calibration.hpp"
-#include "core/multiscale_variance.hpp"
+#include "core/base/calibration.hpp"
+#include "core/measure/multiscale_variance.hpp"
 
 int main() {
   using namespace roughscan::core;

@@ -9,7 +9,7 @@
 
 #include <opencv2/videoio.hpp>
 
-#include "core/pipeline.hpp"
+#include "core/measure/pipeline.hpp"
 #include "hw/image_io.hpp"
 
 namespace roughscan::hw {

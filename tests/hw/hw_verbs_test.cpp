@@ -12,7 +12,7 @@
 
 #include <opencv2/videoio.hpp>
 
-#include "core/calibration.hpp"
+#include "core/base/calibration.hpp"
 #include "hw/image_io.hpp"
 #include "hw/recording.hpp"
 #include "hw/serial_port.hpp"

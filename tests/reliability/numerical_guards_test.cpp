@@ -2,7 +2,7 @@
 // saturated, the ground without the laser line — give the pipeline's defined "no
 // measurement" state (has_measurement false, NaN variances that never enter the running
 // average), are counted in the report, and no NaN or inf reaches report.json or
-// series.csv. The frames are analytic (tests/core/synthetic_frames.hpp), so a measured
+// series.csv. The frames are analytic (tests/core/measure/synthetic_frames.hpp), so a measured
 // frame can be told from a no-measurement one without a simulator; the last test runs the
 // real executable with the stripe drowned by direct sun.
 #include <gtest/gtest.h>
@@ -18,8 +18,8 @@
 #include "app/report.hpp"
 #include "app/scenario.hpp"
 #include "app/scoring.hpp"
-#include "core/pipeline.hpp"
-#include "tests/core/synthetic_frames.hpp"
+#include "core/measure/pipeline.hpp"
+#include "tests/core/measure/synthetic_frames.hpp"
 #include "tests/reliability/run_roughscan.hpp"
 
 namespace roughscan::reliability {

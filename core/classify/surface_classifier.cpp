@@ -1,0 +1,207 @@
+#include "core/classify/surface_classifier.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace roughscan::core {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+std::optional<SignatureDistance> ParseSignatureDistance(std::string_view name) {
+  if (name == "gaussian") return SignatureDistance::kGaussian;
+  if (name == "z") return SignatureDistance::kZScored;
+  if (name == "euclidean") return SignatureDistance::kEuclidean;
+  return std::nullopt;
+}
+
+std::string_view SignatureDistanceName(SignatureDistance distance) {
+  switch (distance) {
+    case SignatureDistance::kGaussian:
+      return "gaussian";
+    case SignatureDistance::kZScored:
+      return "z";
+    case SignatureDistance::kEuclidean:
+      return "euclidean";
+  }
+  return "gaussian";
+}
+
+ClassifierOptions ClassifierOptions::FromConfig(const ClassificationConfig& config) {
+  ClassifierOptions o;
+  const auto d = ParseSignatureDistance(config.distance);
+  if (!d)
+    throw ConfigError("classification.distance",
+                      "must be one of {gaussian,z,euclidean}, got '" + config.distance + "'");
+  o.distance = *d;
+  o.use_colour = config.colour;
+  o.colour_weight = config.colour_weight;
+  o.min_log_spread = config.min_log_spread;
+  return o;
+}
+
+SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const ClassifierOptions& options)
+    : database_(std::move(database)), options_(options) {
+  database_.Validate("template database");
+  if (options_.use_colour && !database_.has_colour())
+    throw std::invalid_argument(
+        "colour classification requested but the template database has no colour statistics "
+        "(rebuild it with `roughscan templates build`)");
+  const std::size_t scales = database_.scales_m.size();
+  const std::size_t colours = options_.use_colour ? database_.colour_features.size() : 0;
+  const std::size_t n = scales + colours;
+  const double floor2 = options_.min_log_spread * options_.min_log_spread;
+
+  // Precompute each template's per-feature mean, inverse variance and log variance.
+  feature_known_.assign(n, true);
+  for (const SurfaceTemplate& t : database_.templates) {
+    std::vector<double> mean(n), inv(n), logv(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool shape = k < scales;
+      const double mu = shape ? t.ln_variance_mean[k] : t.colour_mean[k - scales];
+      double sd = shape ? t.ln_variance_std[k] : t.colour_std[k - scales];
+      if (!std::isfinite(sd)) sd = 0.0;
+      const double var = sd * sd + floor2;
+      mean[k] = mu;
+      if (!std::isfinite(mu)) feature_known_[k] = false;
+      // A zero floor and a zero spread: the feature cannot be weighed; leave it out.
+      if (!(var > 0) && options_.distance != SignatureDistance::kEuclidean)
+        feature_known_[k] = false;
+      inv[k] = var > 0 ? 1.0 / var : 0.0;
+      logv[k] = var > 0 ? std::log(var) : 0.0;
+    }
+    mean_.push_back(std::move(mean));
+    inv_var_.push_back(std::move(inv));
+    log_var_.push_back(std::move(logv));
+  }
+  features_.assign(n, kNaN);
+  distances_.assign(database_.templates.size(), kNaN);
+  // The confidence temperature fitted for exactly this setting, if the database has one.
+  for (const ConfidenceTemperature& t : database_.confidence_temperatures)
+    if (t.distance == SignatureDistanceName(options_.distance) && t.colour == options_.use_colour &&
+        std::abs(t.colour_weight - options_.colour_weight) <= 1e-12 &&
+        std::abs(t.min_log_spread - options_.min_log_spread) <= 1e-12) {
+      temperature_ = t.temperature;
+      calibrated_ = true;
+    }
+}
+
+double ConfidenceAt(std::span<const double> distances, double temperature) {
+  double best = std::numeric_limits<double>::infinity();
+  for (double d : distances)
+    if (std::isfinite(d)) best = std::min(best, d);
+  if (!std::isfinite(best)) return kNaN;
+  double sum = 0.0;
+  for (double d : distances)
+    if (std::isfinite(d)) sum += std::exp(-0.5 * (d - best) / temperature);
+  return 1.0 / sum;
+}
+
+double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
+                                const std::vector<int>& truth) {
+  if (distances.empty() || distances.size() != truth.size())
+    throw std::invalid_argument("FitConfidenceTemperature: " + std::to_string(distances.size()) +
+                                " signatures and " + std::to_string(truth.size()) + " labels");
+  // Accuracy of the nearest template, smoothed.
+  double right = 0;
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    const auto& d = distances[i];
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < d.size(); ++c)
+      if (d[c] < d[best]) best = c;
+    right += static_cast<int>(best) == truth[i];
+  }
+  const double n = static_cast<double>(distances.size());
+  const double target = (right + 1.0) / (n + 2.0);
+  const auto mean_confidence = [&](double t) {
+    double sum = 0;
+    for (const auto& d : distances) sum += ConfidenceAt(d, t);
+    return sum / n;
+  };
+  // Bisection on ln T: mean_confidence decreases with T.
+  double lo = std::log(1e-3), hi = std::log(1e6);
+  if (mean_confidence(std::exp(lo)) <= target) return std::exp(lo);
+  if (mean_confidence(std::exp(hi)) >= target) return std::exp(hi);
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (mean_confidence(std::exp(mid)) > target)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
+Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
+                                           std::span<const double> colour) {
+  const std::size_t scales = database_.scales_m.size();
+  if (variance_m2.size() != scales)
+    throw std::invalid_argument(
+        "SurfaceClassifier::Classify: " + std::to_string(variance_m2.size()) + " variances for " +
+        std::to_string(scales) + " template scales");
+  const std::size_t colours = features_.size() - scales;
+  if (!colour.empty() && colour.size() != database_.colour_features.size())
+    throw std::invalid_argument("SurfaceClassifier::Classify: " + std::to_string(colour.size()) +
+                                " colour features, the database has " +
+                                std::to_string(database_.colour_features.size()));
+
+  // The signature's features: ln variance per scale, then the colour cue.
+  for (std::size_t k = 0; k < scales; ++k) features_[k] = LogVariance(variance_m2[k]);
+  for (std::size_t j = 0; j < colours; ++j)
+    features_[scales + j] = colour.empty() ? kNaN : colour[j];
+
+  // D_c over the features every template and the signature have.
+  Classification out;
+  int used = 0;
+  for (std::size_t c = 0; c < distances_.size(); ++c) {
+    double d = 0.0;
+    used = 0;
+    for (std::size_t k = 0; k < features_.size(); ++k) {
+      if (!feature_known_[k] || !std::isfinite(features_[k])) continue;
+      const double w = k < scales ? 1.0 : options_.colour_weight;
+      const double e = features_[k] - mean_[c][k];
+      switch (options_.distance) {
+        case SignatureDistance::kGaussian:
+          d += w * (e * e * inv_var_[c][k] + log_var_[c][k]);
+          break;
+        case SignatureDistance::kZScored:
+          d += w * e * e * inv_var_[c][k];
+          break;
+        case SignatureDistance::kEuclidean:
+          d += w * e * e;
+          break;
+      }
+      ++used;
+    }
+    distances_[c] = d;
+  }
+  out.features = used;
+  if (used == 0 || distances_.empty()) {
+    out.distance = kNaN;
+    out.margin = kNaN;
+    return out;
+  }
+
+  // The nearest template, the runner-up, and the posterior exp(-D/2T) / sum exp(-D/2T),
+  // evaluated relative to the best so it cannot underflow.
+  std::size_t best = 0;
+  for (std::size_t c = 1; c < distances_.size(); ++c)
+    if (distances_[c] < distances_[best]) best = c;
+  double second = std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (std::size_t c = 0; c < distances_.size(); ++c) {
+    sum += std::exp(-0.5 * (distances_[c] - distances_[best]) / temperature_);
+    if (c != best && distances_[c] < second) second = distances_[c];
+  }
+  out.surface = database_.templates[best].surface;
+  out.distance = distances_[best];
+  out.margin = std::isfinite(second) ? second - distances_[best] : kNaN;
+  out.confidence = 1.0 / sum;
+  return out;
+}
+
+}  // namespace roughscan::core

@@ -1,0 +1,116 @@
+// Nearest-template surface classification of a running-averaged multiscale signature.
+//
+// Features: y_k = ln(variance_k / 1 m^2) per scale k, and optionally the colour cue
+// (core/colour_cue.hpp) c_j. Against the template of class c (mean mu, spread s from the
+// template runs, s'^2 = s^2 + s_min^2) the distance is
+//   gaussian   D_c = sum_k [ (y_k - mu_ck)^2 / s'_ck^2 + ln s'_ck^2 ]
+//                  + w sum_j [ (c_j - m_cj)^2 / t'_cj^2 + ln t'_cj^2 ]
+//   z          the same without the ln s'^2 terms (z-scored Euclidean)
+//   euclidean  sum_k (y_k - mu_ck)^2 + w sum_j (c_j - m_cj)^2
+// and the class is the one with the smallest D.
+//
+// Why the logarithm: the classes' variances span four orders of magnitude (a board at
+// ~0.1 mm, coarse gravel at ~10 mm), a K-frame average of per-frame variances has a
+// spread roughly proportional to its value (each frame's variance is a sum of squares), and
+// occlusion and jitter inflate variance by factors; on ln variance all three become
+// additive offsets of comparable size at every scale, and a fractal surface is a straight
+// line in log-log, so the template is the curve of Fig. 3 itself. Why the spread: scales
+// differ in how reliably they separate surfaces (the smallest ones sit near the 1.2 mm/px
+// quantisation floor for every smooth class), so each is weighted by its measured
+// reliability. Why ln s'^2 (the default): with it, D_c is twice the negative
+// log-likelihood of a diagonal Gaussian (up to a constant), so a class whose signatures
+// spread widely (grass) does not win every ambiguous frame merely by being wide.
+//
+// Confidence: the posterior of the chosen class with equal priors and a temperature T,
+// p_c = exp(-D_c / 2T) / sum_j exp(-D_j / 2T). With T = 1 and `gaussian` this is the
+// likelihood ratio of independent features; but the scales are not independent (nested
+// windows over one profile, one running average) and the colour cue of a class can be
+// nearly constant, so T = 1 is over-confident (0.9999997 on wrong frames). The database
+// therefore carries a T per classifier setting, fitted by `roughscan templates build` on
+// the template seeds leave one seed out (FitConfidenceTemperature): on signatures of a
+// seed the templates did not see, the mean confidence equals the smoothed accuracy. A
+// database without a T for the run's setting gives T = 1 (calibrated() is false).
+// A feature takes part only when the signature has it and every template has a mean for
+// it, so all classes are compared on the same terms.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "core/classify/classification_config.hpp"
+#include "core/base/surface_class.hpp"
+#include "core/classify/template_database.hpp"
+
+namespace roughscan::core {
+
+enum class SignatureDistance { kGaussian, kZScored, kEuclidean };
+
+// "gaussian" | "z" | "euclidean".
+std::optional<SignatureDistance> ParseSignatureDistance(std::string_view name);
+std::string_view SignatureDistanceName(SignatureDistance distance);
+
+struct ClassifierOptions {
+  SignatureDistance distance = SignatureDistance::kGaussian;
+  bool use_colour = false;
+  double colour_weight = 1.0;
+  double min_log_spread = 0.05;
+
+  // From the scenario section; throws ConfigError on an unknown distance name.
+  static ClassifierOptions FromConfig(const ClassificationConfig& config);
+};
+
+struct Classification {
+  SurfaceClass surface = SurfaceClass::kUnknown;  // kUnknown when no feature was usable
+  double confidence = 0.0;                        // posterior of `surface`, 0..1
+  double distance = 0.0;                          // D of the chosen class (NaN when unknown)
+  double margin = 0.0;  // D of the runner-up minus D of the chosen class (NaN: one class)
+  int features = 0;     // terms that entered the distance
+};
+
+class SurfaceClassifier {
+ public:
+  // Throws std::invalid_argument when colour is requested but the database has none.
+  SurfaceClassifier(TemplateDatabase database, const ClassifierOptions& options);
+
+  // `variance_m2` per scale of the database (NaN: missing), `colour` per colour feature
+  // of the database (empty: shape only for this signature). Allocates nothing.
+  // Throws std::invalid_argument on a size mismatch.
+  Classification Classify(std::span<const double> variance_m2, std::span<const double> colour);
+
+  // Distances of the last Classify, one per template (NaN before the first).
+  std::span<const double> distances() const { return distances_; }
+  // The confidence temperature in use, and whether the database supplied it.
+  double temperature() const { return temperature_; }
+  bool calibrated() const { return calibrated_; }
+  const TemplateDatabase& database() const { return database_; }
+  const ClassifierOptions& options() const { return options_; }
+
+ private:
+  TemplateDatabase database_;
+  ClassifierOptions options_;
+  // Per template, per feature (scales first, then colour): mean, 1/s'^2 and ln s'^2.
+  std::vector<std::vector<double>> mean_, inv_var_, log_var_;
+  std::vector<bool> feature_known_;  // every template has a mean for the feature
+  std::vector<double> features_;     // the signature's features
+  std::vector<double> distances_;
+  double temperature_ = 1.0;
+  bool calibrated_ = false;
+};
+
+// Posterior of the nearest template at temperature T from one signature's distances
+// (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).
+double ConfidenceAt(std::span<const double> distances, double temperature);
+
+// The temperature at which the mean confidence of the given signatures (their distances
+// to every template, as Classify computes them) equals their Laplace-smoothed accuracy
+// (right + 1) / (n + 2), right counting the signatures whose nearest template is
+// `truth[i]` (an index into the templates). The mean confidence falls monotonically from
+// 1 (T -> 0) to 1 / templates (T -> infinity), so the root is unique; it is found by
+// bisection on ln T in [1e-3, 1e6] and clamped there. Smoothing keeps T finite when every
+// held-out signature is right. Throws std::invalid_argument on empty or mismatched input.
+double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
+                                const std::vector<int>& truth);
+
+}  // namespace roughscan::core

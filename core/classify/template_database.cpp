@@ -1,0 +1,338 @@
+#include "core/classify/template_database.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <opencv2/core.hpp>
+
+namespace roughscan::core {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr const char* kFormat = "roughscan-surface-templates";
+constexpr int kVersion = 1;
+
+std::string Join(const std::vector<double>& v) {
+  std::ostringstream os;
+  os.precision(6);
+  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
+  return os.str();
+}
+
+// Reads a required key; throws naming the file and key.
+cv::FileNode Require(const cv::FileNode& parent, const std::string& key, const std::string& where) {
+  cv::FileNode n = parent[key];
+  if (n.empty()) throw TemplateDatabaseError(where + ": missing key '" + key + "'");
+  return n;
+}
+
+std::vector<double> ReadNumbers(const cv::FileNode& parent, const std::string& key,
+                                const std::string& where) {
+  cv::FileNode n = parent[key];
+  std::vector<double> out;
+  if (n.empty()) return out;
+  if (!n.isSeq()) throw TemplateDatabaseError(where + ": key '" + key + "' must be a list");
+  for (const auto& item : n) {
+    if (!item.isReal() && !item.isInt())
+      throw TemplateDatabaseError(where + ": key '" + key + "' must hold numbers");
+    out.push_back(static_cast<double>(item));
+  }
+  return out;
+}
+
+}  // namespace
+
+double LogVariance(double variance_m2) {
+  if (std::isnan(variance_m2)) return kNaN;
+  return std::log(std::max(variance_m2, kSignatureVarianceFloor_m2));
+}
+
+const SurfaceTemplate* TemplateDatabase::Find(SurfaceClass surface) const {
+  for (const auto& t : templates)
+    if (t.surface == surface) return &t;
+  return nullptr;
+}
+
+void TemplateDatabase::Validate(const std::string& origin) const {
+  if (scales_m.empty()) throw TemplateDatabaseError(origin + ": 'scales_m' is empty");
+  for (std::size_t i = 0; i < scales_m.size(); ++i)
+    if (!(scales_m[i] > 0) || (i > 0 && !(scales_m[i] > scales_m[i - 1])))
+      throw TemplateDatabaseError(origin + ": 'scales_m' must be positive and increasing, got [" +
+                                  Join(scales_m) + "]");
+  if (running_average_frames < 1)
+    throw TemplateDatabaseError(origin + ": 'running_average_frames' must be >= 1, got " +
+                                std::to_string(running_average_frames));
+  if (templates.empty()) throw TemplateDatabaseError(origin + ": 'templates' is empty");
+  std::set<SurfaceClass> seen;
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    const SurfaceTemplate& t = templates[i];
+    const std::string where = origin + ": templates[" + std::to_string(i) + "] (" +
+                              std::string(SurfaceClassName(t.surface)) + ")";
+    if (t.surface == SurfaceClass::kUnknown) throw TemplateDatabaseError(where + ": unknown class");
+    if (!seen.insert(t.surface).second) throw TemplateDatabaseError(where + ": class listed twice");
+    if (t.ln_variance_mean.size() != scales_m.size() || t.ln_variance_std.size() != scales_m.size())
+      throw TemplateDatabaseError(where + ": ln_variance_mean/std must have " +
+                                  std::to_string(scales_m.size()) + " values (one per scale)");
+    if (t.colour_mean.size() != colour_features.size() ||
+        t.colour_std.size() != colour_features.size())
+      throw TemplateDatabaseError(where + ": colour_mean/std must have " +
+                                  std::to_string(colour_features.size()) +
+                                  " values (one per colour feature)");
+    for (double s : t.ln_variance_std)
+      if (s < 0) throw TemplateDatabaseError(where + ": ln_variance_std must be >= 0");
+    for (double s : t.colour_std)
+      if (s < 0) throw TemplateDatabaseError(where + ": colour_std must be >= 0");
+    bool any = false;
+    for (double m : t.ln_variance_mean) any = any || std::isfinite(m);
+    if (!any) throw TemplateDatabaseError(where + ": no scale has a mean");
+  }
+}
+
+TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
+  const std::string origin = file.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw TemplateDatabaseError(origin + ": template database not found");
+  cv::FileStorage fs;
+  try {
+    fs.open(origin, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw TemplateDatabaseError(origin + ": not a readable YAML template database (" + e.msg + ")");
+  }
+  if (!fs.isOpened()) throw TemplateDatabaseError(origin + ": cannot open");
+  const cv::FileNode root = fs.root();
+
+  TemplateDatabase db;
+  const std::string format = static_cast<std::string>(Require(root, "format", origin));
+  if (format != kFormat)
+    throw TemplateDatabaseError(origin + ": 'format' must be '" + kFormat + "', got '" + format +
+                                "'");
+  db.version = static_cast<int>(Require(root, "version", origin));
+  if (db.version != kVersion)
+    throw TemplateDatabaseError(origin + ": version " + std::to_string(db.version) +
+                                " is not supported (this build reads version " +
+                                std::to_string(kVersion) + ")");
+  db.scales_m = ReadNumbers(root, "scales_m", origin);
+  db.running_average_frames = static_cast<int>(Require(root, "running_average_frames", origin));
+  db.detrend = static_cast<std::string>(Require(root, "detrend", origin));
+  db.extraction = static_cast<std::string>(Require(root, "extraction", origin));
+  if (!root["stripe_signal"].empty())
+    db.stripe_signal = static_cast<std::string>(root["stripe_signal"]);
+  if (!root["reject_weak_rows"].empty())
+    db.reject_weak_rows = static_cast<int>(root["reject_weak_rows"]) != 0;
+  if (!root["weak_row_confidence"].empty())
+    db.weak_row_confidence = static_cast<double>(root["weak_row_confidence"]);
+  if (!root["despike"].empty()) db.despike = static_cast<std::string>(root["despike"]);
+  if (db.despike != "none") {
+    db.despike_half_width_rows = static_cast<int>(Require(root, "despike_half_width_rows", origin));
+    db.despike_threshold = static_cast<double>(Require(root, "despike_threshold", origin));
+    db.despike_floor_m = static_cast<double>(Require(root, "despike_floor_m", origin));
+  }
+  int t_index = 0;
+  for (const auto& n : root["confidence_temperatures"]) {
+    const std::string where =
+        origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
+    ConfidenceTemperature t;
+    t.distance = static_cast<std::string>(Require(n, "distance", where));
+    t.colour = static_cast<int>(Require(n, "colour", where)) != 0;
+    t.colour_weight = static_cast<double>(Require(n, "colour_weight", where));
+    t.min_log_spread = static_cast<double>(Require(n, "min_log_spread", where));
+    t.temperature = static_cast<double>(Require(n, "temperature", where));
+    t.signatures = static_cast<int>(n["signatures"]);
+    t.held_out_accuracy = static_cast<double>(n["held_out_accuracy"]);
+    if (!(t.temperature > 0) || !std::isfinite(t.temperature))
+      throw TemplateDatabaseError(where + ": 'temperature' must be > 0, got " +
+                                  std::to_string(t.temperature));
+    db.confidence_temperatures.push_back(t);
+  }
+  for (const auto& n : root["colour_features"])
+    db.colour_features.push_back(static_cast<std::string>(n));
+  db.built_with = static_cast<std::string>(root["built_with"]);
+  for (const auto& n : root["seeds"]) {
+    // Seeds are written as strings: FileStorage integers are 32-bit.
+    const std::string text = static_cast<std::string>(n);
+    try {
+      std::size_t used = 0;
+      db.seeds.push_back(std::stoull(text, &used));
+      if (used != text.size()) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw TemplateDatabaseError(origin + ": 'seeds' must hold decimal seeds, got '" + text + "'");
+    }
+  }
+  const cv::FileNode list = Require(root, "templates", origin);
+  if (!list.isSeq()) throw TemplateDatabaseError(origin + ": 'templates' must be a list");
+  int index = 0;
+  for (const auto& node : list) {
+    const std::string where = origin + ": templates[" + std::to_string(index++) + "]";
+    SurfaceTemplate t;
+    const std::string name = static_cast<std::string>(Require(node, "class", where));
+    const auto parsed = ParseSurfaceClass(name);
+    if (!parsed || *parsed == SurfaceClass::kUnknown)
+      throw TemplateDatabaseError(where + ": 'class' names no surface class: '" + name + "'");
+    t.surface = *parsed;
+    t.runs = static_cast<int>(node["runs"]);
+    t.signatures = static_cast<int>(Require(node, "signatures", where));
+    t.ln_variance_mean = ReadNumbers(node, "ln_variance_mean", where);
+    t.ln_variance_std = ReadNumbers(node, "ln_variance_std", where);
+    t.colour_mean = ReadNumbers(node, "colour_mean", where);
+    t.colour_std = ReadNumbers(node, "colour_std", where);
+    db.templates.push_back(std::move(t));
+  }
+  db.Validate(origin);
+  return db;
+}
+
+void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::path& file) {
+  db.Validate(file.string());
+  std::error_code ec;
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+  // The extension tells FileStorage the format, so the temporary keeps ".yaml".
+  const std::filesystem::path tmp = file.string() + ".tmp.yaml";
+  {
+    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) throw TemplateDatabaseError(file.string() + ": cannot write");
+    fs.writeComment(
+        "roughscan surface templates: per class, mean and spread of ln(variance / 1 m^2) of "
+        "the running-averaged multiscale signature (docs/templates.md)");
+    fs << "format" << kFormat;
+    fs << "version" << db.version;
+    fs << "scales_m" << db.scales_m;
+    fs << "running_average_frames" << db.running_average_frames;
+    fs << "detrend" << db.detrend;
+    fs << "extraction" << db.extraction;
+    fs << "stripe_signal" << db.stripe_signal;
+    fs << "reject_weak_rows" << static_cast<int>(db.reject_weak_rows);
+    fs << "weak_row_confidence" << db.weak_row_confidence;
+    fs << "despike" << db.despike;
+    if (db.despike != "none") {
+      fs << "despike_half_width_rows" << db.despike_half_width_rows;
+      fs << "despike_threshold" << db.despike_threshold;
+      fs << "despike_floor_m" << db.despike_floor_m;
+    }
+    if (!db.confidence_temperatures.empty()) {
+      fs << "confidence_temperatures"
+         << "[";
+      for (const auto& t : db.confidence_temperatures) {
+        fs << "{";
+        fs << "distance" << t.distance;
+        fs << "colour" << static_cast<int>(t.colour);
+        fs << "colour_weight" << t.colour_weight;
+        fs << "min_log_spread" << t.min_log_spread;
+        fs << "temperature" << t.temperature;
+        fs << "signatures" << static_cast<int>(t.signatures);
+        fs << "held_out_accuracy" << t.held_out_accuracy;
+        fs << "}";
+      }
+      fs << "]";
+    }
+    fs << "colour_features"
+       << "[";
+    for (const auto& f : db.colour_features) fs << f;
+    fs << "]";
+    fs << "built_with" << db.built_with;
+    fs << "seeds"
+       << "[";
+    for (auto s : db.seeds) fs << std::to_string(s);
+    fs << "]";
+    fs << "templates"
+       << "[";
+    for (const auto& t : db.templates) {
+      std::vector<double> std_mm;
+      for (double m : t.ln_variance_mean) std_mm.push_back(std::exp(0.5 * m) * 1e3);
+      fs.writeComment(std::string(SurfaceClassName(t.surface)) + ": std (mm) per scale " +
+                      Join(std_mm));
+      fs << "{";
+      fs << "class" << std::string(SurfaceClassName(t.surface));
+      fs << "runs" << static_cast<int>(t.runs);
+      fs << "signatures" << static_cast<int>(t.signatures);
+      fs << "ln_variance_mean" << t.ln_variance_mean;
+      fs << "ln_variance_std" << t.ln_variance_std;
+      fs << "colour_mean" << t.colour_mean;
+      fs << "colour_std" << t.colour_std;
+      fs << "}";
+    }
+    fs << "]";
+    fs.release();
+  }
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw TemplateDatabaseError(file.string() + ": cannot replace: " + ec.message());
+}
+
+TemplateAccumulator::TemplateAccumulator(std::vector<double> scales_m, std::size_t colour_features)
+    : scales_m_(std::move(scales_m)), colour_features_(colour_features) {}
+
+TemplateAccumulator::ClassData& TemplateAccumulator::Data(SurfaceClass surface) {
+  auto [it, inserted] = data_.try_emplace(surface);
+  if (inserted) {
+    const auto init = [](Moments& m, std::size_t n) {
+      m.sum.assign(n, 0.0);
+      m.sum_sq.assign(n, 0.0);
+      m.count.assign(n, 0);
+    };
+    init(it->second.shape, scales_m_.size());
+    init(it->second.colour, colour_features_);
+  }
+  return it->second;
+}
+
+void TemplateAccumulator::Add(SurfaceClass surface, std::span<const double> variance_m2,
+                              std::span<const double> colour) {
+  if (variance_m2.size() != scales_m_.size())
+    throw std::invalid_argument("TemplateAccumulator::Add: " + std::to_string(variance_m2.size()) +
+                                " variances for " + std::to_string(scales_m_.size()) + " scales");
+  if (colour.size() != colour_features_)
+    throw std::invalid_argument("TemplateAccumulator::Add: " + std::to_string(colour.size()) +
+                                " colour features, expected " + std::to_string(colour_features_));
+  ClassData& d = Data(surface);
+  const auto add = [](Moments& m, std::size_t k, double y) {
+    if (!std::isfinite(y)) return;
+    m.sum[k] += y;
+    m.sum_sq[k] += y * y;
+    ++m.count[k];
+  };
+  for (std::size_t k = 0; k < scales_m_.size(); ++k) add(d.shape, k, LogVariance(variance_m2[k]));
+  for (std::size_t k = 0; k < colour_features_; ++k) add(d.colour, k, colour[k]);
+  ++d.signatures;
+}
+
+void TemplateAccumulator::CountRun(SurfaceClass surface) { ++Data(surface).runs; }
+
+std::int64_t TemplateAccumulator::signatures(SurfaceClass surface) const {
+  const auto it = data_.find(surface);
+  return it == data_.end() ? 0 : it->second.signatures;
+}
+
+std::vector<SurfaceTemplate> TemplateAccumulator::Finish() const {
+  // Mean and sample standard deviation from the sums: sd^2 = (S2 - S1^2/n) / (n - 1).
+  const auto finish = [](const Moments& m, std::vector<double>& mean, std::vector<double>& sd) {
+    mean.assign(m.sum.size(), kNaN);
+    sd.assign(m.sum.size(), kNaN);
+    for (std::size_t k = 0; k < m.sum.size(); ++k) {
+      const double n = static_cast<double>(m.count[k]);
+      if (n < 1) continue;
+      mean[k] = m.sum[k] / n;
+      sd[k] =
+          n < 2 ? 0.0 : std::sqrt(std::max(0.0, (m.sum_sq[k] - m.sum[k] * m.sum[k] / n) / (n - 1)));
+    }
+  };
+  std::vector<SurfaceTemplate> out;
+  for (SurfaceClass c : kMeasurableClasses) {
+    const auto it = data_.find(c);
+    if (it == data_.end() || it->second.signatures == 0) continue;
+    SurfaceTemplate t;
+    t.surface = c;
+    t.runs = it->second.runs;
+    t.signatures = it->second.signatures;
+    finish(it->second.shape, t.ln_variance_mean, t.ln_variance_std);
+    finish(it->second.colour, t.colour_mean, t.colour_std);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+}  // namespace roughscan::core

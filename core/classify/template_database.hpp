@@ -1,0 +1,155 @@
+// A template database of multiscale surface signatures (the paper's §5 future work):
+// per surface class, the mean and spread of y_k = ln(variance_k / 1 m^2) of the
+// running-averaged multiscale variance at each scale k, and optionally of the colour cue
+// (core/colour_cue.hpp), gathered from simulator runs whose seeds are disjoint from every
+// evaluation seed (`roughscan templates build`, docs/templates.md).
+//
+// File format (OpenCV FileStorage YAML, so core reads it without new dependencies):
+//   %YAML:1.0
+//   ---
+//   format: "roughscan-surface-templates"
+//   version: 1
+//   scales_m: [0.01, ...]             # window widths the signatures were measured at
+//   running_average_frames: 20        # K of the running average behind each signature
+//   detrend: "ls"                     # processing.detrend used
+//   extraction: "max"                 # processing.extraction used
+//   stripe_signal: "red"              # processing.stripe_signal used (absent: "red")
+//   reject_weak_rows: 0               # processing.reject_weak_rows used (absent: 0)
+//   weak_row_confidence: 0.2          # processing.weak_row_confidence used
+//   despike: "hampel"                 # processing.despike used (absent: "none"), with
+//   despike_half_width_rows: 3        #   its parameters (written only when not "none")
+//   despike_threshold: 3.
+//   despike_floor_m: 1.2e-3
+//   confidence_temperatures:          # fitted by the build (absent: none, T = 1)
+//     - {distance: "gaussian", colour: 1, colour_weight: 1., min_log_spread: 0.05,
+//        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997}
+//   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
+//   built_with: "roughscan templates build ..."  # provenance
+//   seeds: [900001, ...]              # every seed used; evaluation must avoid them
+//   templates:
+//     - class: "smooth"               # core::SurfaceClassName
+//       runs: 4                       # template runs (one per seed)
+//       signatures: 880               # settled running-averaged signatures averaged
+//       ln_variance_mean: [...]       # per scale, mean of y_k
+//       ln_variance_std: [...]        # per scale, standard deviation of y_k
+//       colour_mean: [...]            # per colour feature (may be empty)
+//       colour_std: [...]
+// A value no signature measured is written as .Nan. Unknown classes, a wrong format or
+// version, or lists whose lengths disagree with scales_m / colour_features are errors.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/base/surface_class.hpp"
+
+namespace roughscan::core {
+
+// Variances below this are clamped before the logarithm (a 1 um standard deviation: far
+// below the 1.2 mm/px stripe resolution, so only exact zeros meet it).
+inline constexpr double kSignatureVarianceFloor_m2 = 1e-12;
+
+// y = ln(max(variance, floor) / 1 m^2); NaN stays NaN.
+double LogVariance(double variance_m2);
+
+struct SurfaceTemplate {
+  SurfaceClass surface = SurfaceClass::kUnknown;
+  std::int64_t runs = 0;
+  std::int64_t signatures = 0;
+  std::vector<double> ln_variance_mean;  // per scale (NaN: no signature measured it)
+  std::vector<double> ln_variance_std;   // per scale
+  std::vector<double> colour_mean;       // per colour feature
+  std::vector<double> colour_std;
+};
+
+// The temperature T of the classifier's confidence p_c = exp(-D_c / 2T) / sum_j exp(-D_j / 2T)
+// for one classifier setting, fitted by `roughscan templates build` on the template seeds
+// themselves, leave one seed out (core/surface_classifier.hpp, FitConfidenceTemperature).
+struct ConfidenceTemperature {
+  std::string distance = "gaussian";  // SignatureDistanceName
+  bool colour = false;
+  double colour_weight = 1.0;
+  double min_log_spread = 0.05;
+  double temperature = 1.0;
+  std::int64_t signatures = 0;     // held-out signatures it was fitted on
+  double held_out_accuracy = 0.0;  // their accuracy (templates of the other seeds)
+};
+
+struct TemplateDatabase {
+  int version = 1;
+  std::vector<double> scales_m;
+  int running_average_frames = 20;
+  std::string detrend = "ls";
+  std::string extraction = "max";
+  // Files written before these were recorded were all built with the red channel and
+  // without weak-row rejection, so those are the defaults when a file lacks the keys.
+  std::string stripe_signal = "red";
+  bool reject_weak_rows = false;
+  double weak_row_confidence = 0.2;
+  std::string despike = "none";
+  int despike_half_width_rows = 3;
+  double despike_threshold = 3.0;
+  double despike_floor_m = 0.0012;
+  std::vector<ConfidenceTemperature> confidence_temperatures;
+  std::vector<std::string> colour_features;
+  std::string built_with;
+  std::vector<std::uint64_t> seeds;
+  std::vector<SurfaceTemplate> templates;
+
+  // The template of `surface`, or null.
+  const SurfaceTemplate* Find(SurfaceClass surface) const;
+  bool has_colour() const { return !colour_features.empty(); }
+  // Structural checks (sizes agree, classes known and unique, spreads >= 0); throws
+  // TemplateDatabaseError naming `origin` and the template at fault.
+  void Validate(const std::string& origin) const;
+};
+
+// A malformed or inconsistent template file: the message names the file and the key.
+class TemplateDatabaseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file);
+// Writes atomically enough for a data file: to `file`.tmp, then renamed over `file`.
+void SaveTemplateDatabase(const TemplateDatabase& database, const std::filesystem::path& file);
+
+// Gathers signatures per class and turns them into templates: mean and (sample) standard
+// deviation of each feature over the signatures where it is finite.
+class TemplateAccumulator {
+ public:
+  TemplateAccumulator(std::vector<double> scales_m, std::size_t colour_features);
+
+  // `variance_m2` per scale (NaN: missing), `colour` per colour feature (empty when the
+  // accumulator has no colour features). Throws std::invalid_argument on a size mismatch.
+  void Add(SurfaceClass surface, std::span<const double> variance_m2,
+           std::span<const double> colour);
+  // Counts one template run for `surface` (the file records runs per class).
+  void CountRun(SurfaceClass surface);
+
+  std::int64_t signatures(SurfaceClass surface) const;
+  // Templates in the order of kMeasurableClasses (classes without signatures left out).
+  std::vector<SurfaceTemplate> Finish() const;
+
+ private:
+  struct Moments {
+    std::vector<double> sum, sum_sq;
+    std::vector<std::int64_t> count;
+  };
+  struct ClassData {
+    Moments shape, colour;
+    std::int64_t runs = 0, signatures = 0;
+  };
+  ClassData& Data(SurfaceClass surface);
+  std::vector<double> scales_m_;
+  std::size_t colour_features_;
+  std::map<SurfaceClass, ClassData> data_;
+};
+
+}  // namespace roughscan::core

@@ -1,0 +1,77 @@
+// Multiscale detrended variance, exactly as DESIGN.md §5: for each scale w the window
+// holds n = round(w / dx) samples (n >= 3); every window start i = 0 .. N-n (stride one)
+// fits z = a + b x over its valid samples (least squares, or a robust detrender) and takes
+// v_i = (1/m) sum (z - a - b x)^2 over its m valid samples; windows with fewer than 80 %
+// valid samples are skipped; the scale's variance is the mean of the kept v_i.
+// Least squares runs in O(N) per scale with centred running sums.
+//
+// Beyond DESIGN.md §5 (an option, off by default): the window's v_i may instead be a
+// robust variance of its residuals r_j (after the chosen detrender),
+//   v_i = (1.4826 MAD)^2,  MAD = median_j |r_j - median_k r_k|,
+// which equals the residual variance for Gaussian residuals (1.4826 = 1 / Phi^-1(3/4)) and
+// which a minority of gross outliers (rows whose stripe was hidden) barely moves; it costs
+// O(n) per window (O(N n) per scale).
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "core/measure/line_fit.hpp"
+
+namespace roughscan::core {
+
+struct LsScratch;
+
+// How a window's residuals become its variance: the mean square (DESIGN.md §5) or the
+// squared MAD scale above.
+enum class WindowVariance { kMeanSquare, kMad };
+
+// "mean-square" | "mad"; throws std::invalid_argument naming the value.
+WindowVariance ParseWindowVariance(std::string_view name);
+
+struct MultiscaleResult {
+  std::vector<double> scales_m;
+  std::vector<double> variance_m2;  // NaN for a scale with no kept window
+  std::vector<int> windows;         // windows kept per scale
+  std::vector<int> samples;         // n per scale (0 when the scale does not fit)
+  double dx_m = 0.0;                // median sample spacing used (NaN when undefined)
+};
+
+class MultiscaleVariance {
+ public:
+  MultiscaleVariance(std::vector<double> scales_m, Detrend detrend,
+                     WindowVariance window_variance = WindowVariance::kMeanSquare);
+  ~MultiscaleVariance();
+  MultiscaleVariance(MultiscaleVariance&&) noexcept;
+  MultiscaleVariance& operator=(MultiscaleVariance&&) noexcept;
+
+  // `x_m` the lateral positions in profile order (ascending or descending; they need not be
+  // strictly monotone, e.g. triangulated rows), `z_m` heights, same length; NaN in x or z
+  // marks a missing sample. dx is the median |spacing| of consecutive finite x; a scale
+  // whose n = round(w / dx) is below 3 or above the profile length gets samples = 0,
+  // windows = 0 and NaN variance. Reuses `out`'s storage (no allocation once warmed up).
+  // Throws std::invalid_argument when the lengths differ.
+  void Compute(std::span<const double> x_m, std::span<const double> z_m, MultiscaleResult& out);
+
+  const std::vector<double>& scales_m() const { return scales_m_; }
+
+ private:
+  std::vector<double> scales_m_;
+  Detrend detrend_;
+  WindowVariance window_variance_;
+  std::vector<double> scratch_;  // robust detrenders' working storage
+  std::vector<double> spacing_;  // |dx| of consecutive samples, for the median
+  std::vector<double> window_x_, window_z_, residual_;
+  std::unique_ptr<LsScratch> ls_;  // least-squares kernel's working arrays
+};
+
+// The O(N·n) definition, window by window: the reference the fast kernel is checked and
+// benchmarked against.
+void MultiscaleVarianceReference(std::span<const double> x_m, std::span<const double> z_m,
+                                 std::span<const double> scales_m, Detrend detrend,
+                                 MultiscaleResult& out,
+                                 WindowVariance window_variance = WindowVariance::kMeanSquare);
+
+}  // namespace roughscan::core

@@ -1,0 +1,412 @@
+#include "core/measure/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/ground_motion.hpp"
+#include "core/measure/ground_rectifier.hpp"
+#include "core/measure/motion_estimator.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/profile_despiker.hpp"
+#include "core/measure/running_average.hpp"
+#include "core/measure/stripe_extractor.hpp"
+#include "core/measure/stripe_window.hpp"
+#include "core/measure/triangulation.hpp"
+
+namespace roughscan::core {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Slowest frame rate the motion search is sized for (the paper's camera, §2.2): the
+// search must cover max_speed / kMinFps of ground travel between frames.
+constexpr double kMinFps = 10.0;
+constexpr int kSearchMarginPx = 2;  // extra search for jitter and rounding
+constexpr int kMinPatchCells = 12;  // smallest texture patch side
+// processing.motion_channel "auto": green carries the texture unless its standard
+// deviation on the motion grid is below this fraction of red's. Measured on the patch
+// region of our renders: 0.8-0.9 without a filter (board, dirt, fBm, full sun), 0.03 behind
+// the 10 nm band-pass at 650 nm, where green is ~3 DN of read noise and quantisation.
+constexpr double kMinGreenTextureRatio = 0.25;
+// Exposure guard: a frame whose red channel stays below kDarkRedDn everywhere in the
+// stripe region (lens cap, night, exposure far too short), or is saturated on more than
+// kSaturatedFraction of that region (exposure far too long, sun glare), carries no stripe
+// that differencing could find; it is no measurement and does not serve as the previous
+// frame of the next difference.
+constexpr int kDarkRedDn = 8;
+constexpr double kSaturatedFraction = 0.5;
+
+bool ExposureUsable(const RedExposure& exposure, const cv::Rect& region) {
+  return exposure.max_red >= kDarkRedDn &&
+         static_cast<double>(exposure.saturated) <= kSaturatedFraction * region.area();
+}
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Where and how the motion is measured: a bird's-eye grid (core/ground_rectifier.hpp) in
+// the column band outside the stripe windows that covers the most ground along the travel
+// direction, one cell per pixel at the band centre, holding the texture patch plus the
+// search range (max travel between frames in cells, and a quarter of it sideways).
+struct MotionPlan {
+  Eigen::Vector2d centre_m;
+  double cell_m = 0.0;
+  int patch_cells = 0, range_x = 0, range_y = 0;
+  int cols() const { return patch_cells + 2 * range_x; }
+  int rows() const { return patch_cells + 2 * range_y; }
+};
+
+MotionPlan PlanMotion(const Calibration& c, const std::vector<cv::Rect>& windows, double travel_m) {
+  const cv::Size size(c.camera.width_px, c.camera.height_px);
+  const GroundMotion ground(c);
+  int left = size.width, right = 0;
+  for (const auto& w : windows) {
+    left = std::min(left, w.x);
+    right = std::max(right, w.x + w.width);
+  }
+  // Candidate bands [lo, hi) in columns; the ground span of each along the middle row.
+  struct Band {
+    int lo, hi;
+    double span_m = 0, x_mid_m = 0, y_mid_m = 0;
+  };
+  std::vector<Band> bands;
+  const double mid_v = 0.5 * (size.height - 1);
+  for (Band band : {Band{0, left - 1}, Band{right + 1, size.width}}) {
+    if (band.hi - band.lo < 16) continue;
+    Eigen::Vector3d g0, g1;
+    if (!ground.BackProject(band.lo + 2, mid_v, g0) || !ground.BackProject(band.hi - 3, mid_v, g1))
+      continue;
+    band.span_m = std::abs(g1.x() - g0.x()) + std::abs(g1.y() - g0.y());
+    band.x_mid_m = 0.5 * (g0.x() + g1.x());
+    band.y_mid_m = 0.5 * (g0.y() + g1.y());
+    bands.push_back(band);
+  }
+  if (bands.empty())
+    throw std::invalid_argument(
+        "pipeline: no room outside the stripe windows for the motion patch");
+  const Band band = *std::max_element(
+      bands.begin(), bands.end(), [](const Band& a, const Band& b) { return a.span_m < b.span_m; });
+  Eigen::Vector2d centre_px;
+  ground.Project(Eigen::Vector3d(band.x_mid_m, band.y_mid_m, 0), centre_px);
+  MotionPlan plan;
+  plan.centre_m = Eigen::Vector2d(band.x_mid_m, band.y_mid_m);
+  plan.cell_m = 1.0 / ground.PixelsPerMetreForward(centre_px).norm();
+  // The grid's corners must project inside the band (a homography maps the rectangle to a
+  // convex quadrilateral, so the corners bound it).
+  const auto fits = [&](const MotionPlan& p) {
+    for (double sx : {-0.5, 0.5})
+      for (double sy : {-0.5, 0.5}) {
+        const Eigen::Vector2d g =
+            p.centre_m + p.cell_m * Eigen::Vector2d(sx * (p.cols() + 1), sy * (p.rows() + 1));
+        Eigen::Vector2d px;
+        if (!ground.Project(Eigen::Vector3d(g.x(), g.y(), 0), px)) return false;
+        if (!(px.x() >= band.lo && px.x() < band.hi - 2 && px.y() >= 0 && px.y() < size.height - 2))
+          return false;
+      }
+    return true;
+  };
+  plan.range_x = static_cast<int>(std::ceil(travel_m / plan.cell_m)) + kSearchMarginPx;
+  plan.range_y = std::max(kSearchMarginPx, (plan.range_x + 3) / 4);
+  plan.patch_cells = std::max(kMinPatchCells, size.height / 8);
+  // Shrink the patch, then the range, until the grid fits (faster travel is then not covered).
+  while (!fits(plan) && plan.patch_cells > kMinPatchCells) --plan.patch_cells;
+  while (!fits(plan) && plan.range_x > 3) {
+    --plan.range_x;
+    plan.range_y = std::max(kSearchMarginPx, (plan.range_x + 3) / 4);
+  }
+  if (!fits(plan))
+    throw std::invalid_argument("pipeline: the motion patch does not fit beside the stripe window");
+  return plan;
+}
+
+}  // namespace
+
+struct RoughnessPipeline::Impl {
+  Calibration calibration;
+  ProcessingConfig config;
+  cv::Size size;
+  std::vector<cv::Rect> windows;
+  StripeExtractorOptions extractor;
+  GroundMotion ground;
+  std::vector<Triangulator> triangulators;
+  MotionPlan plan;
+  GroundRectifier rectifier;
+  MotionEstimator motion;
+  cv::Rect red_region;
+  bool red_minus_green = false;      // processing.stripe_signal
+  cv::Mat red[2], grid[2];           // [current, previous]: red planes (region only), ground grids
+  cv::Mat probe;                     // red ground grid, for the "auto" motion channel choice
+  int motion_channel = 1;            // BGR index the grids hold in the current chain
+  bool auto_motion_channel = false;  // processing.motion_channel == "auto"
+  int cur = 0;
+  bool have_previous = false;
+  std::vector<cv::Mat> diff;
+  MultiscaleVariance multiscale;
+  MultiscaleResult ms_result;
+  RunningAverage average;
+  std::vector<double> stripe_sum;
+  std::vector<int> stripe_count;
+  bool despike = false;  // processing.despike == "hampel"
+  DespikeOptions despike_options;
+  std::vector<double> despike_scratch;
+  FrameResult result;
+
+  Impl(const Calibration& c, const ProcessingConfig& p, std::vector<cv::Rect> w,
+       const MotionPlan& mp)
+      : calibration(c),
+        config(p),
+        size(c.camera.width_px, c.camera.height_px),
+        windows(std::move(w)),
+        ground(c),
+        plan(mp),
+        rectifier(c, mp.centre_m, mp.cell_m, mp.cols(), mp.rows()),
+        motion(cv::Size(mp.cols(), mp.rows()),
+               cv::Rect(mp.range_x, mp.range_y, mp.patch_cells, mp.patch_cells), mp.range_x,
+               mp.range_y),
+        multiscale(p.scales_m, ParseDetrend(p.detrend), ParseWindowVariance(p.window_variance)),
+        average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
+};
+
+RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
+                                     const ProcessingConfig& config) {
+  calibration.Validate();
+  config.Validate();
+  const cv::Size size(calibration.camera.width_px, calibration.camera.height_px);
+  const int planes = static_cast<int>(calibration.lasers.size());
+  // Stripe windows.
+  std::vector<cv::Rect> windows;
+  if (config.stripe_window == "auto") {
+    windows = AutoStripeWindows(calibration, config.max_height_m);
+  } else {
+    if (planes != 1)
+      throw ConfigError("processing.stripe_window", "is one rectangle but the calibration has " +
+                                                        std::to_string(planes) +
+                                                        " laser planes; use 'auto'");
+    try {
+      windows.push_back(ParseStripeWindow(config.stripe_window, size));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError("processing.stripe_window", e.what());
+    }
+  }
+  // Motion: the bird's-eye grid beside the windows, searched over max_speed / kMinFps.
+  const double travel_m = config.max_speed_m_s / kMinFps;
+  const MotionPlan plan = PlanMotion(calibration, windows, travel_m);
+  // The warp reads the previous red plane up to the largest image shift at the windows.
+  const GroundMotion ground(calibration);
+  double ru = 0, rv = 0;
+  for (const auto& w : windows)
+    for (double fu : {0.0, 1.0})
+      for (double fv : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector2d px = ground.PixelsPerMetreForward(
+            Eigen::Vector2d(w.x + fu * (w.width - 1), w.y + fv * (w.height - 1)));
+        if (!px.allFinite()) continue;
+        ru = std::max(ru, std::abs(px.x()) * travel_m);
+        rv = std::max(rv, std::abs(px.y()) * travel_m);
+      }
+  const int range_u = static_cast<int>(std::ceil(1.1 * ru)) + kSearchMarginPx;
+  const int range_v = static_cast<int>(std::ceil(1.1 * rv)) + kSearchMarginPx;
+  impl_ = std::make_unique<Impl>(calibration, config, windows, plan);
+  Impl& m = *impl_;
+  m.extractor.extraction = ParseExtraction(config.extraction);
+  m.red_minus_green = config.stripe_signal == "red-green";
+  m.extractor.reject_weak_rows = config.reject_weak_rows;
+  m.extractor.weak_row_confidence = config.weak_row_confidence;
+  m.despike = config.despike == "hampel";
+  m.despike_options = {.half_width_rows = config.despike_half_width_rows,
+                       .threshold = config.despike_threshold,
+                       .floor_m = config.despike_floor_m};
+  const TriangulationMode mode = ParseTriangulationMode(config.triangulation);
+  for (int p = 0; p < planes; ++p) m.triangulators.emplace_back(calibration, p, mode);
+  // The red region the warp may read.
+  const cv::Rect image({0, 0}, size);
+  cv::Rect bound = windows[0];
+  for (const auto& w : windows) bound |= w;
+  m.red_region = cv::Rect(bound.x - range_u - 2, bound.y - range_v - 2,
+                          bound.width + 2 * range_u + 4, bound.height + 2 * range_v + 4) &
+                 image;
+  for (int i = 0; i < 2; ++i) {
+    m.red[i] = cv::Mat::zeros(size, CV_8UC1);
+    m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
+  }
+  m.probe = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
+  m.motion_channel = config.motion_channel == "red" ? 2 : 1;
+  m.auto_motion_channel = config.motion_channel == "auto";
+  m.diff.resize(planes);
+  for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
+  // Result storage, sized once.
+  const std::size_t scales = config.scales_m.size();
+  m.result.profiles.resize(planes);
+  for (int p = 0; p < planes; ++p) {
+    Profile& pr = m.result.profiles[p];
+    const int rows = windows[p].height;
+    pr.row.resize(rows);
+    for (int r = 0; r < rows; ++r) pr.row[r] = windows[p].y + r;
+    pr.col_px.assign(rows, kNaN);
+    pr.confidence.assign(rows, 0.0f);
+    pr.lateral_m.assign(rows, kNaN);
+    pr.height_m.assign(rows, kNaN);
+  }
+  m.result.instant_variance_m2.assign(scales, kNaN);
+  m.result.average_variance_m2.assign(scales, kNaN);
+  m.stripe_sum.assign(scales, 0.0);
+  m.stripe_count.assign(scales, 0);
+  // Warm the multiscale kernel's storage on a profile of the largest size.
+  std::vector<double> x(size.height), z(size.height, 0.0);
+  for (int i = 0; i < size.height; ++i) x[i] = 0.001 * i;
+  m.multiscale.Compute(x, z, m.ms_result);
+  if (m.despike) DespikeProfile(z, m.despike_options, m.despike_scratch);
+}
+
+RoughnessPipeline::~RoughnessPipeline() = default;
+
+void RoughnessPipeline::Reset() {
+  impl_->have_previous = false;
+  impl_->average.Reset();
+}
+
+const std::vector<cv::Rect>& RoughnessPipeline::stripe_windows() const { return impl_->windows; }
+cv::Rect RoughnessPipeline::motion_patch() const { return impl_->rectifier.image_footprint(); }
+
+const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
+  Impl& m = *impl_;
+  FrameResult& res = m.result;
+  res.frame_index = frame.index;
+  res.has_measurement = false;
+  res.first_of_chain = false;
+  res.motion_px = kNaN;
+  res.motion_rows_px = kNaN;
+  res.ground_motion_m = {kNaN, kNaN};
+  res.stage_ms.fill(0.0);
+  std::fill(res.instant_variance_m2.begin(), res.instant_variance_m2.end(), kNaN);
+  for (auto& pr : res.profiles) {
+    std::fill(pr.col_px.begin(), pr.col_px.end(), kNaN);
+    std::fill(pr.confidence.begin(), pr.confidence.end(), 0.0f);
+    std::fill(pr.lateral_m.begin(), pr.lateral_m.end(), kNaN);
+    std::fill(pr.height_m.begin(), pr.height_m.end(), kNaN);
+  }
+  if (frame.bgr.type() != CV_8UC3 || frame.bgr.size() != m.size)
+    throw std::invalid_argument("pipeline: frame " + std::to_string(frame.index) +
+                                " must be 8-bit BGR " + std::to_string(m.size.width) + "x" +
+                                std::to_string(m.size.height));
+  // Frames without the laser (survey) break the differencing chain.
+  if (!frame.laser_on) {
+    m.have_previous = false;
+    m.average.Mean(res.average_variance_m2);
+    return res;
+  }
+  const auto t0 = Clock::now();
+  // The plane to difference, with the red exposure of the region measured on the way
+  // (the slot is overwritten by the next frame when this one is unusable).
+  const int cur = m.cur, prev = 1 - m.cur;
+  RedExposure exposure;
+  if (m.red_minus_green)
+    ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur], &exposure);
+  else
+    ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur], &exposure);
+  if (!ExposureUsable(exposure, m.red_region)) {
+    m.have_previous = false;
+    m.average.Mean(res.average_variance_m2);
+    return res;
+  }
+  if (!m.have_previous && m.auto_motion_channel) {
+    // A chain opens: green (the laser barely shows in it) unless it is nearly flat.
+    m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);
+    m.rectifier.Rectify(frame.bgr, 2, m.probe);
+    cv::Scalar mean, green_std, red_std;
+    cv::meanStdDev(m.grid[cur], mean, green_std);
+    cv::meanStdDev(m.probe, mean, red_std);
+    m.motion_channel = green_std[0] < kMinGreenTextureRatio * red_std[0] ? 2 : 1;
+    if (m.motion_channel == 2) cv::swap(m.probe, m.grid[cur]);
+  } else {
+    m.rectifier.Rectify(frame.bgr, m.motion_channel, m.grid[cur]);
+  }
+  if (!m.have_previous) {
+    res.first_of_chain = true;
+    m.have_previous = true;
+    m.cur = prev;
+    m.average.Mean(res.average_variance_m2);
+    res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, Clock::now());
+    return res;
+  }
+
+  // Motion: the grid shift (cells) is the ground translation; it gives the homography of
+  // the warp and the image shift at the principal point.
+  const MotionEstimate est = m.motion.Estimate(m.grid[prev], m.grid[cur]);
+  Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
+  if (est.ok) {
+    // The texture now at cell c was at c + d before: the ground moved by -d cells.
+    const Eigen::Vector3d t(-est.du_px * m.plan.cell_m, -est.dv_px * m.plan.cell_m, 0.0);
+    h = m.ground.PrevFromCur(t);
+    const Eigen::Vector2d centre(m.calibration.camera.cx_px, m.calibration.camera.cy_px);
+    const Eigen::Vector2d shift = m.ground.ImageShift(centre, t);
+    res.motion_px = shift.x();
+    res.motion_rows_px = shift.y();
+    res.ground_motion_m = {t.x(), t.y()};
+  }
+  const auto t1 = Clock::now();
+  res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, t1);
+
+  // Difference inside each stripe window.
+  for (std::size_t p = 0; p < m.windows.size(); ++p)
+    RedDifference(m.red[cur], m.red[prev], m.windows[p], h, m.diff[p]);
+  const auto t2 = Clock::now();
+  res.stage_ms[static_cast<int>(Stage::kDifference)] = Ms(t1, t2);
+
+  // Stripe per row.
+  for (std::size_t p = 0; p < m.windows.size(); ++p)
+    ExtractStripe(m.diff[p], m.windows[p].x, m.extractor, res.profiles[p].col_px,
+                  res.profiles[p].confidence);
+  const auto t3 = Clock::now();
+  res.stage_ms[static_cast<int>(Stage::kExtraction)] = Ms(t2, t3);
+
+  // Triangulation.
+  for (std::size_t p = 0; p < m.windows.size(); ++p) {
+    Profile& pr = res.profiles[p];
+    for (std::size_t i = 0; i < pr.row.size(); ++i)
+      m.triangulators[p].ToRobot(pr.row[i], pr.col_px[i], pr.lateral_m[i], pr.height_m[i]);
+  }
+  const auto t4 = Clock::now();
+  res.stage_ms[static_cast<int>(Stage::kTriangulation)] = Ms(t3, t4);
+
+  // Isolated spikes (a row whose centre landed off the stripe) replaced by the median of
+  // their neighbours (processing.despike, core/profile_despiker.hpp).
+  if (m.despike)
+    for (auto& pr : res.profiles) DespikeProfile(pr.height_m, m.despike_options, m.despike_scratch);
+
+  // Multiscale variance per stripe, averaged over the stripes.
+  std::fill(m.stripe_sum.begin(), m.stripe_sum.end(), 0.0);
+  std::fill(m.stripe_count.begin(), m.stripe_count.end(), 0);
+  for (auto& pr : res.profiles) {
+    m.multiscale.Compute(pr.lateral_m, pr.height_m, m.ms_result);
+    for (std::size_t k = 0; k < m.stripe_sum.size(); ++k)
+      if (std::isfinite(m.ms_result.variance_m2[k])) {
+        m.stripe_sum[k] += m.ms_result.variance_m2[k];
+        ++m.stripe_count[k];
+      }
+  }
+  bool any = false;
+  for (std::size_t k = 0; k < m.stripe_sum.size(); ++k)
+    if (m.stripe_count[k] > 0) {
+      res.instant_variance_m2[k] = m.stripe_sum[k] / m.stripe_count[k];
+      any = true;
+    }
+  const auto t5 = Clock::now();
+  res.stage_ms[static_cast<int>(Stage::kMultiscale)] = Ms(t4, t5);
+
+  // Running average.
+  if (any) m.average.Add(res.instant_variance_m2);
+  m.average.Mean(res.average_variance_m2);
+  res.has_measurement = any;
+  res.stage_ms[static_cast<int>(Stage::kAverage)] = Ms(t5, Clock::now());
+  m.cur = prev;
+  return res;
+}
+
+}  // namespace roughscan::core

@@ -1,0 +1,79 @@
+// The measuring core stepped frame by frame (DESIGN.md §3): motion estimate (SAD patch)
+// -> red-channel frame difference -> stripe per row -> triangulation -> multiscale
+// detrended variance -> running average. Any backend feeds it core::Frame; it allocates
+// nothing per frame after the first two frames (warm-up).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/base/calibration.hpp"
+#include "core/base/frame.hpp"
+#include "core/measure/processing_config.hpp"
+
+namespace roughscan::core {
+
+// One stripe's profile in the robot frame (x forward, y left, z up) at the measuring pose.
+struct Profile {
+  std::vector<int> row;           // image row of each sample
+  std::vector<double> col_px;     // stripe column (sub-pixel), NaN when none
+  std::vector<float> confidence;  // 0..1 per row
+  std::vector<double> lateral_m;  // robot y of the lit point, NaN when none
+  std::vector<double> height_m;   // robot z of the lit point, NaN when none
+};
+
+enum class Stage : int {
+  kMotion = 0,
+  kDifference,
+  kExtraction,
+  kTriangulation,
+  kMultiscale,
+  kAverage,
+  kCount
+};
+
+struct FrameResult {
+  std::int64_t frame_index = 0;
+  bool has_measurement = false;  // false on the first frame, or with no usable stripe
+  // True when the frame was usable but opened a differencing chain (the first laser-on
+  // frame, or the first after a laser-off or refused frame): no stripe could be sought in
+  // it, so a scorer must not count its rows as missed.
+  bool first_of_chain = false;
+  // Measured image shift of the ground since the previous frame at the principal point
+  // (current minus previous pixel, like sim::GroundTruth::true_shift_px): columns, rows.
+  // NaN when there was no previous frame or the search failed.
+  double motion_px = 0.0;
+  double motion_rows_px = 0.0;
+  // The measured ground translation in the robot frame (x, y), metres per frame: how the
+  // ground moved relative to the robot (forward travel gives negative x).
+  std::array<double, 2> ground_motion_m{};
+  std::vector<Profile> profiles;            // one per laser stripe
+  std::vector<double> instant_variance_m2;  // per scale, this frame (NaN if none)
+  std::vector<double> average_variance_m2;  // per scale, running average over K frames
+  std::array<double, static_cast<int>(Stage::kCount)> stage_ms{};  // per-stage wall time
+};
+
+class RoughnessPipeline {
+ public:
+  RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config);
+  ~RoughnessPipeline();
+  RoughnessPipeline(const RoughnessPipeline&) = delete;
+  RoughnessPipeline& operator=(const RoughnessPipeline&) = delete;
+
+  // Processes one frame; the reference stays valid until the next Step.
+  const FrameResult& Step(const Frame& frame);
+  void Reset();  // forget the previous frame and the running average
+
+  // The stripe search window of each laser plane, and the image footprint of the motion
+  // search's ground grid (texture patch plus search range), as configured.
+  const std::vector<cv::Rect>& stripe_windows() const;
+  cv::Rect motion_patch() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace roughscan::core

@@ -1,0 +1,76 @@
+#include "core/measure/stripe_window.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "core/measure/triangulation.hpp"
+
+namespace roughscan::core {
+
+namespace {
+constexpr int kMarginPx = 3;  // room for the sub-pixel neighbourhood at the window edges
+}  // namespace
+
+std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_m, double pan_rad,
+                                        double tilt_rad) {
+  const int width = c.camera.width_px, height = c.camera.height_px;
+  const int planes = static_cast<int>(c.lasers.size());
+  std::vector<double> lo(planes, 1e300), hi(planes, -1e300), ground(planes, 0.0);
+  for (int p = 0; p < planes; ++p) {
+    const Triangulator tri(c, p, TriangulationMode::kExact, pan_rad, tilt_rad);
+    int ground_rows = 0;
+    for (int r = 0; r < height; ++r) {
+      for (double h : {-max_height_m, 0.0, max_height_m}) {
+        const double u = tri.ColumnForHeight(r, h);
+        if (!std::isfinite(u)) continue;
+        lo[p] = std::min(lo[p], u);
+        hi[p] = std::max(hi[p], u);
+      }
+      const double u0 = tri.GroundColumn(r);
+      if (std::isfinite(u0)) {
+        ground[p] += u0;
+        ++ground_rows;
+      }
+    }
+    if (ground_rows == 0 || !(hi[p] >= lo[p]))
+      throw std::invalid_argument("stripe window: laser plane " + std::to_string(p) +
+                                  " does not meet the ground inside the image");
+    ground[p] /= ground_rows;
+  }
+  // Cut overlapping neighbours at the midpoint of their mean ground columns.
+  std::vector<int> order(planes);
+  for (int p = 0; p < planes; ++p) order[p] = p;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return ground[a] < ground[b]; });
+  for (int i = 0; i + 1 < planes; ++i) {
+    const int a = order[i], b = order[i + 1];
+    if (hi[a] + kMarginPx >= lo[b] - kMarginPx) {
+      const double mid = 0.5 * (ground[a] + ground[b]);
+      hi[a] = std::min(hi[a], mid - kMarginPx - 1.0);
+      lo[b] = std::max(lo[b], mid + kMarginPx + 1.0);
+    }
+  }
+  std::vector<cv::Rect> windows(planes);
+  for (int p = 0; p < planes; ++p) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(lo[p])) - kMarginPx, 0, width - 1);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(hi[p])) + kMarginPx, 0, width - 1);
+    windows[p] = cv::Rect(x0, 0, std::max(3, x1 - x0 + 1), height) & cv::Rect(0, 0, width, height);
+  }
+  return windows;
+}
+
+cv::Rect ParseStripeWindow(const std::string& text, cv::Size size) {
+  int x = 0, y = 0, w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &x, &y, &w, &h, &tail) != 4 || w <= 0 || h <= 0)
+    throw std::invalid_argument("stripe window must be x,y,w,h in pixels, got '" + text + "'");
+  const cv::Rect r = cv::Rect(x, y, w, h) & cv::Rect({0, 0}, size);
+  if (r.width < 3 || r.height < 1)
+    throw std::invalid_argument(
+        "stripe window '" + text + "' leaves less than 3x1 pixels inside the " +
+        std::to_string(size.width) + "x" + std::to_string(size.height) + " image");
+  return r;
+}
+
+}  // namespace roughscan::core

@@ -1,0 +1,238 @@
+// The `navigation:` section of a scenario (paper §4): survey, smoothing, segmentation,
+// labelling, the traversability map and the navigator. Defaults follow the paper where it
+// gives a number (15-degree tilt steps, a patch about 1.5 m ahead, drive about 1.5 m);
+// the rest is documented in docs/navigation.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/base/config_schema.hpp"
+
+namespace roughscan::core {
+
+struct NavigationSurveyConfig {
+  double tilt_step_deg{15.0};
+  std::vector<double> pans_deg{0.0};
+  int settle_frames{1};
+  double mosaic_focal_px{0.0};  // 0: the camera's focal length
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("tilt_step_deg", tilt_step_deg,
+            {.doc = "tilt step from the measuring pose up to horizontal",
+             .unit = "deg",
+             .min = 1,
+             .max = 90});
+    v.Field("pans_deg", pans_deg,
+            {.doc = "pan angles at which every tilt is taken (the paper: [0])",
+             .unit = "deg",
+             .min = -170,
+             .max = 170,
+             .min_items = 1,
+             .max_items = 9});
+    v.Field("settle_frames", settle_frames,
+            {.doc = "frames discarded after each pan/tilt move",
+             .unit = "frames",
+             .min = 0,
+             .max = 30});
+    v.Field("mosaic_focal_px", mosaic_focal_px,
+            {.doc = "focal length of the mosaic's virtual camera; 0: the camera's",
+             .unit = "px",
+             .min = 0,
+             .max = 1e5});
+  }
+};
+
+struct NavigationSegmentationConfig {
+  std::string segmenter{"csc"};  // csc | graph (OpenCV ximgproc baseline, app only)
+  int snn_radius_px{1};
+  std::string snn_variant{"pairwise"};
+  int snn_iterations{1};
+  double value_rel_tol{0.30};
+  double hue_tol{12.0};
+  double saturation_tol{36.0};
+  int min_region_px{60};
+  // Baseline graph segmentation (Felzenszwalb-Huttenlocher via cv::ximgproc).
+  double graph_sigma{0.5};
+  double graph_k{400.0};
+  int graph_min_size{60};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("segmenter", segmenter,
+            {.doc = "segmenter that drives the robot: the Colour Structure Code or the graph "
+                    "baseline",
+             .choices = "csc|graph"});
+    v.Field("snn_radius_px", snn_radius_px,
+            {.doc = "half size of the SNN window", .unit = "px", .min = 1, .max = 7});
+    v.Field("snn_variant", snn_variant,
+            {.doc = "SNN groups: centrally symmetric pairs or four quarter-turn points",
+             .choices = "pairwise|four-point"});
+    v.Field("snn_iterations", snn_iterations, {.doc = "SNN passes", .min = 1, .max = 10});
+    v.Field("value_rel_tol", value_rel_tol,
+            {.doc = "CSC: brightness tolerance relative to brightness", .min = 0, .max = 1});
+    v.Field("hue_tol", hue_tol,
+            {.doc = "CSC: hue tolerance at full chroma (256 = full circle)", .min = 0, .max = 128});
+    v.Field("saturation_tol", saturation_tol,
+            {.doc = "CSC: saturation tolerance (0..255)", .min = 0, .max = 255});
+    v.Field("min_region_px", min_region_px,
+            {.doc = "regions smaller than this join their most similar neighbour",
+             .unit = "px",
+             .min = 0,
+             .max = 1000000});
+    v.Field(
+        "graph_sigma", graph_sigma,
+        {.doc = "baseline: Gaussian smoothing before the graph segmentation", .min = 0, .max = 10});
+    v.Field("graph_k", graph_k,
+            {.doc = "baseline: Felzenszwalb-Huttenlocher scale k",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1e6});
+    v.Field("graph_min_size", graph_min_size,
+            {.doc = "baseline: minimum component size", .unit = "px", .min = 1, .max = 1000000});
+  }
+};
+
+struct NavigationConfig {
+  bool enabled{false};
+  // Robot and motion.
+  double robot_width_m{0.40};
+  double margin_m{0.10};
+  double forward_speed_m_s{0.20};
+  double turn_rate_deg_s{30.0};
+  // Patch search (§4.2).
+  double lookahead_m{1.5};
+  double patch_depth_m{0.30};
+  double drive_distance_m{1.5};
+  double max_heading_change_deg{40.0};
+  double heading_step_deg{2.0};
+  double rotate_step_deg{30.0};
+  double min_patch_score{0.85};
+  double min_known_fraction{0.5};
+  // Roughness -> traversable: std at the headline scale below the threshold is smooth.
+  double headline_scale_m{0.10};
+  double roughness_threshold_m{0.004};
+  std::vector<std::string> traversable_classes{"smooth", "dirt"};
+  int stop_after_rough_frames{8};
+  // Colour memory across surveys.
+  double colour_sigma{0.025};
+  double min_belief_similarity{0.35};
+  double unknown_traversability{0.3};
+  // Map.
+  double map_resolution_m{0.05};
+  double map_range_m{3.0};
+  double free_threshold{0.196};
+  double occupied_threshold{0.65};
+  // Run limits.
+  int max_surveys{40};
+  double max_distance_m{30.0};
+  bool run_baseline{true};
+  bool survey_details{false};
+  NavigationSurveyConfig survey;
+  NavigationSegmentationConfig segmentation;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("enabled", enabled, {.doc = "run the survey/segment/navigate loop (paper §4)"});
+    v.Field("robot_width_m", robot_width_m,
+            {.doc = "robot width", .unit = "m", .min = 0.05, .max = 5});
+    v.Field("margin_m", margin_m,
+            {.doc = "clearance each side of the robot the patch must add",
+             .unit = "m",
+             .min = 0,
+             .max = 2});
+    v.Field("forward_speed_m_s", forward_speed_m_s,
+            {.doc = "speed while driving to the patch", .unit = "m/s", .min = 0.01, .max = 5});
+    v.Field("turn_rate_deg_s", turn_rate_deg_s,
+            {.doc = "turn rate in place", .unit = "deg/s", .min = 1, .max = 360});
+    v.Field("lookahead_m", lookahead_m,
+            {.doc = "distance of the patch searched for", .unit = "m", .min = 0.3, .max = 10});
+    v.Field("patch_depth_m", patch_depth_m,
+            {.doc = "extent of the patch along the heading", .unit = "m", .min = 0.05, .max = 3});
+    v.Field("drive_distance_m", drive_distance_m,
+            {.doc = "distance driven toward a patch before the next survey",
+             .unit = "m",
+             .min = 0.1,
+             .max = 10});
+    v.Field("max_heading_change_deg", max_heading_change_deg,
+            {.doc = "largest heading change searched", .unit = "deg", .min = 0, .max = 90});
+    v.Field("heading_step_deg", heading_step_deg,
+            {.doc = "step of the heading search", .unit = "deg", .min = 0.1, .max = 30});
+    v.Field("rotate_step_deg", rotate_step_deg,
+            {.doc = "rotation toward the most promising side when no patch is found",
+             .unit = "deg",
+             .min = 1,
+             .max = 180});
+    v.Field("min_patch_score", min_patch_score,
+            {.doc = "mean traversability a patch needs", .min = 0, .max = 1});
+    v.Field("min_known_fraction", min_known_fraction,
+            {.doc = "fraction of a patch's cells that must have been seen", .min = 0, .max = 1});
+    v.Field("headline_scale_m", headline_scale_m,
+            {.doc = "scale whose roughness decides traversability",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 10});
+    v.Field("roughness_threshold_m", roughness_threshold_m,
+            {.doc = "roughness std at the headline scale below which ground is traversable",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1});
+    v.Field("traversable_classes", traversable_classes,
+            {.doc = "ground-truth classes scored as traversable",
+             .choices = "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper",
+             .min_items = 1});
+    v.Field("stop_after_rough_frames", stop_after_rough_frames,
+            {.doc = "consecutive rough measurements that stop a drive early (0: never)",
+             .unit = "frames",
+             .min = 0,
+             .max = 1000});
+    v.Field("colour_sigma", colour_sigma,
+            {.doc = "colour distance scale of the region memory (chromaticity + log brightness)",
+             .min = 0.001,
+             .max = 10});
+    v.Field("min_belief_similarity", min_belief_similarity,
+            {.doc = "similarity below which a region stays unknown", .min = 0, .max = 1});
+    v.Field("unknown_traversability", unknown_traversability,
+            {.doc = "traversability given to ground of unknown roughness", .min = 0, .max = 1});
+    v.Field("map_resolution_m", map_resolution_m,
+            {.doc = "traversability grid cell", .unit = "m", .min = 0.005, .max = 1});
+    v.Field("map_range_m", map_range_m,
+            {.doc = "farthest ground (from the robot) a survey writes into the map",
+             .unit = "m",
+             .min = 0.5,
+             .max = 50});
+    v.Field("free_threshold", free_threshold,
+            {.doc = "map_server free_thresh (occupancy below is free)", .min = 0, .max = 1});
+    v.Field(
+        "occupied_threshold", occupied_threshold,
+        {.doc = "map_server occupied_thresh (occupancy above is occupied)", .min = 0, .max = 1});
+    v.Field("max_surveys", max_surveys,
+            {.doc = "surveys before the run stops", .min = 1, .max = 10000});
+    v.Field("max_distance_m", max_distance_m,
+            {.doc = "distance driven before the run stops", .unit = "m", .min = 0.1, .max = 10000});
+    v.Field("run_baseline", run_baseline,
+            {.doc = "also segment every mosaic with the OpenCV graph baseline and score it"});
+    v.Field("survey_details", survey_details,
+            {.doc = "also write every survey's mosaic and segmentations "
+                    "(figures/survey_NNN.png) and its regions scored against the true classes "
+                    "(regions.csv)"});
+    v.Section("survey", survey, "pan/tilt survey and mosaic");
+    v.Section("segmentation", segmentation, "SNN smoothing and segmentation");
+  }
+
+  // Cross-field rules; throws ConfigError naming the key.
+  void Validate() const {
+    if (free_threshold >= occupied_threshold)
+      throw ConfigError("navigation.free_threshold",
+                        "must be below occupied_threshold (" + std::to_string(occupied_threshold) +
+                            "), got " + std::to_string(free_threshold));
+    if (patch_depth_m >= lookahead_m)
+      throw ConfigError("navigation.patch_depth_m",
+                        "must be below lookahead_m, got " + std::to_string(patch_depth_m));
+  }
+};
+
+}  // namespace roughscan::core

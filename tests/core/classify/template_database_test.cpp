@@ -1,0 +1,240 @@
+// Template database: file round trip, error messages, and the accumulator's statistics
+// against values computed by hand.
+#include "core/classify/template_database.hpp"
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace roughscan::core {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+fs::path TempDir() {
+  const fs::path dir =
+      fs::temp_directory_path() / ("template_database_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+TemplateDatabase Example() {
+  TemplateDatabase db;
+  db.scales_m = {0.01, 0.05, 0.1};
+  db.running_average_frames = 20;
+  db.detrend = "huber";
+  db.extraction = "parabola";
+  db.stripe_signal = "red-green";
+  db.reject_weak_rows = true;
+  db.weak_row_confidence = 0.35;
+  db.colour_features = {"chroma_r", "chroma_g"};
+  db.built_with = "roughscan templates build --seeds 900001-900002";
+  db.seeds = {900001, 900002, 18446744073709551615ull};
+  db.templates = {{SurfaceClass::kGrass,
+                   2,
+                   400,
+                   {-12.5, -10.25, kNaN},
+                   {0.5, 0.25, kNaN},
+                   {0.3, 0.45},
+                   {0.01, 0.02}},
+                  {SurfaceClass::kCoarseGravel,
+                   2,
+                   380,
+                   {-14.0, -9.5, -8.75},
+                   {0.3, 0.2, 0.1},
+                   {0.36, 0.33},
+                   {0.005, 0.004}}};
+  return db;
+}
+
+void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string LoadError(const fs::path& p) {
+  try {
+    LoadTemplateDatabase(p);
+  } catch (const TemplateDatabaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TemplateDatabaseTest, RoundTripsEveryField) {
+  const fs::path file = TempDir() / "db.yaml";
+  const TemplateDatabase a = Example();
+  SaveTemplateDatabase(a, file);
+  const TemplateDatabase b = LoadTemplateDatabase(file);
+  EXPECT_EQ(b.version, 1);
+  EXPECT_EQ(b.scales_m, a.scales_m);
+  EXPECT_EQ(b.running_average_frames, 20);
+  EXPECT_EQ(b.detrend, "huber");
+  EXPECT_EQ(b.extraction, "parabola");
+  EXPECT_EQ(b.stripe_signal, "red-green");
+  EXPECT_TRUE(b.reject_weak_rows);
+  EXPECT_DOUBLE_EQ(b.weak_row_confidence, 0.35);
+  EXPECT_EQ(b.colour_features, a.colour_features);
+  EXPECT_EQ(b.built_with, a.built_with);
+  EXPECT_EQ(b.seeds, a.seeds);  // 64-bit seeds survive
+  ASSERT_EQ(b.templates.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& x = a.templates[i];
+    const auto& y = b.templates[i];
+    EXPECT_EQ(y.surface, x.surface);
+    EXPECT_EQ(y.runs, x.runs);
+    EXPECT_EQ(y.signatures, x.signatures);
+    for (std::size_t k = 0; k < x.ln_variance_mean.size(); ++k) {
+      if (std::isnan(x.ln_variance_mean[k])) {
+        EXPECT_TRUE(std::isnan(y.ln_variance_mean[k]));
+        EXPECT_TRUE(std::isnan(y.ln_variance_std[k]));
+      } else {
+        EXPECT_DOUBLE_EQ(y.ln_variance_mean[k], x.ln_variance_mean[k]);
+        EXPECT_DOUBLE_EQ(y.ln_variance_std[k], x.ln_variance_std[k]);
+      }
+    }
+    EXPECT_EQ(y.colour_mean, x.colour_mean);
+    EXPECT_EQ(y.colour_std, x.colour_std);
+  }
+  EXPECT_NE(b.Find(SurfaceClass::kGrass), nullptr);
+  EXPECT_EQ(b.Find(SurfaceClass::kDirt), nullptr);
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp.yaml"));
+}
+
+TEST(TemplateDatabaseTest, RoundTripsDespikeSettingsAndConfidenceTemperatures) {
+  const fs::path file = TempDir() / "db_despike.yaml";
+  TemplateDatabase a = Example();
+  a.despike = "hampel";
+  a.despike_half_width_rows = 4;
+  a.despike_threshold = 2.5;
+  a.despike_floor_m = 0.002;
+  a.confidence_temperatures = {{"gaussian", true, 1.0, 0.05, 37.5, 2800, 0.996},
+                               {"z", false, 2.0, 0.1, 3.25, 1400, 0.8}};
+  SaveTemplateDatabase(a, file);
+  const TemplateDatabase b = LoadTemplateDatabase(file);
+  EXPECT_EQ(b.despike, "hampel");
+  EXPECT_EQ(b.despike_half_width_rows, 4);
+  EXPECT_DOUBLE_EQ(b.despike_threshold, 2.5);
+  EXPECT_DOUBLE_EQ(b.despike_floor_m, 0.002);
+  ASSERT_EQ(b.confidence_temperatures.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& x = a.confidence_temperatures[i];
+    const auto& y = b.confidence_temperatures[i];
+    EXPECT_EQ(y.distance, x.distance);
+    EXPECT_EQ(y.colour, x.colour);
+    EXPECT_DOUBLE_EQ(y.colour_weight, x.colour_weight);
+    EXPECT_DOUBLE_EQ(y.min_log_spread, x.min_log_spread);
+    EXPECT_DOUBLE_EQ(y.temperature, x.temperature);
+    EXPECT_EQ(y.signatures, x.signatures);
+    EXPECT_DOUBLE_EQ(y.held_out_accuracy, x.held_out_accuracy);
+  }
+  // A database without the keys (every file before them, e.g. the shipped database for the
+  // paper's processing, built in session 2) reads as no despiking, T = 1. Each test runs in
+  // its own process under ctest, so no other test's file can stand in for it.
+  const TemplateDatabase c = LoadTemplateDatabase(fs::path(ROUGHSCAN_SOURCE_DIR) / "assets" /
+                                                  "templates" / "surfaces_paper.yaml");
+  EXPECT_EQ(c.despike, "none");
+  EXPECT_TRUE(c.confidence_temperatures.empty());
+}
+
+TEST(TemplateDatabaseTest, NamesTheFileAndKeyAtFault) {
+  const fs::path dir = TempDir();
+  EXPECT_NE(LoadError(dir / "absent.yaml").find("absent.yaml: template database not found"),
+            std::string::npos);
+
+  const fs::path p = dir / "bad.yaml";
+  Write(p, "%YAML:1.0\n---\nformat: \"something-else\"\nversion: 1\n");
+  EXPECT_NE(
+      LoadError(p).find("'format' must be 'roughscan-surface-templates', got 'something-else'"),
+      std::string::npos);
+
+  Write(p, "%YAML:1.0\n---\nformat: \"roughscan-surface-templates\"\nversion: 7\n");
+  EXPECT_NE(LoadError(p).find("version 7 is not supported"), std::string::npos);
+
+  const std::string head =
+      "%YAML:1.0\n---\nformat: \"roughscan-surface-templates\"\nversion: 1\n"
+      "scales_m: [0.01, 0.1]\nrunning_average_frames: 20\ndetrend: ls\nextraction: max\n";
+  Write(p, head);
+  EXPECT_NE(LoadError(p).find("bad.yaml: missing key 'templates'"), std::string::npos);
+
+  Write(p, head +
+               "templates:\n  - { class: tarmac, signatures: 3, ln_variance_mean: [1, 2], "
+               "ln_variance_std: [1, 1] }\n");
+  EXPECT_NE(LoadError(p).find("templates[0]: 'class' names no surface class: 'tarmac'"),
+            std::string::npos);
+
+  Write(p, head +
+               "templates:\n  - { class: dirt, signatures: 3, ln_variance_mean: [1, 2, 3], "
+               "ln_variance_std: [1, 1, 1] }\n");
+  EXPECT_NE(LoadError(p).find("templates[0] (dirt): ln_variance_mean/std must have 2 values"),
+            std::string::npos);
+
+  Write(p, head +
+               "templates:\n  - { class: dirt, signatures: 3, ln_variance_mean: [1, 2], "
+               "ln_variance_std: [1, -1] }\n");
+  EXPECT_NE(LoadError(p).find("ln_variance_std must be >= 0"), std::string::npos);
+
+  Write(p, head +
+               "templates:\n  - { class: dirt, signatures: 3, ln_variance_mean: [1, 2], "
+               "ln_variance_std: [1, 1] }\n  - { class: dirt, signatures: 3, "
+               "ln_variance_mean: [1, 2], ln_variance_std: [1, 1] }\n");
+  EXPECT_NE(LoadError(p).find("templates[1] (dirt): class listed twice"), std::string::npos);
+
+  Write(p, head + "seeds: [\"12x\"]\ntemplates: []\n");
+  EXPECT_NE(LoadError(p).find("'seeds' must hold decimal seeds, got '12x'"), std::string::npos);
+}
+
+TEST(TemplateDatabaseTest, FileWithoutStripeSettingsReadsAsThePapersRedChannel) {
+  // Databases written before stripe_signal and weak-row rejection existed were built with
+  // the red channel and no rejection; reading one must say so.
+  const fs::path p = TempDir() / "v1.yaml";
+  Write(p,
+        "%YAML:1.0\n---\nformat: \"roughscan-surface-templates\"\nversion: 1\n"
+        "scales_m: [0.01, 0.1]\nrunning_average_frames: 20\ndetrend: ls\nextraction: max\n"
+        "templates:\n  - { class: dirt, signatures: 3, ln_variance_mean: [1, 2], "
+        "ln_variance_std: [1, 1] }\n");
+  const TemplateDatabase db = LoadTemplateDatabase(p);
+  EXPECT_EQ(db.stripe_signal, "red");
+  EXPECT_FALSE(db.reject_weak_rows);
+  EXPECT_EQ(db.extraction, "max");
+}
+
+TEST(TemplateDatabaseTest, AccumulatorGivesMeanAndSampleSpreadOfLogVariance) {
+  // ln variances 1, 2, 3 at scale 0 -> mean 2, sample sd 1; scale 1 sees one NaN and
+  // values 4, 6 -> mean 5, sd sqrt(2). Colour 0.2, 0.4, 0.6 -> mean 0.4, sd 0.2.
+  TemplateAccumulator acc({0.02, 0.1}, 1);
+  acc.Add(SurfaceClass::kMulch, std::vector<double>{std::exp(1.0), std::exp(4.0)},
+          std::vector<double>{0.2});
+  acc.Add(SurfaceClass::kMulch, std::vector<double>{std::exp(2.0), kNaN}, std::vector<double>{0.4});
+  acc.Add(SurfaceClass::kMulch, std::vector<double>{std::exp(3.0), std::exp(6.0)},
+          std::vector<double>{0.6});
+  acc.Add(SurfaceClass::kSmooth, std::vector<double>{0.0, 1e-8}, std::vector<double>{0.5});
+  acc.CountRun(SurfaceClass::kMulch);
+  acc.CountRun(SurfaceClass::kMulch);
+  EXPECT_EQ(acc.signatures(SurfaceClass::kMulch), 3);
+  EXPECT_EQ(acc.signatures(SurfaceClass::kDirt), 0);
+  const auto t = acc.Finish();
+  ASSERT_EQ(t.size(), 2u);  // paper order: smooth first
+  EXPECT_EQ(t[0].surface, SurfaceClass::kSmooth);
+  // A zero variance is floored, one signature has zero spread.
+  EXPECT_DOUBLE_EQ(t[0].ln_variance_mean[0], std::log(kSignatureVarianceFloor_m2));
+  EXPECT_DOUBLE_EQ(t[0].ln_variance_std[1], 0.0);
+  const SurfaceTemplate& m = t[1];
+  EXPECT_EQ(m.surface, SurfaceClass::kMulch);
+  EXPECT_EQ(m.runs, 2);
+  EXPECT_EQ(m.signatures, 3);
+  EXPECT_NEAR(m.ln_variance_mean[0], 2.0, 1e-12);
+  EXPECT_NEAR(m.ln_variance_std[0], 1.0, 1e-12);
+  EXPECT_NEAR(m.ln_variance_mean[1], 5.0, 1e-12);
+  EXPECT_NEAR(m.ln_variance_std[1], std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(m.colour_mean[0], 0.4, 1e-12);
+  EXPECT_NEAR(m.colour_std[0], 0.2, 1e-12);
+  EXPECT_THROW(acc.Add(SurfaceClass::kMulch, std::vector<double>{1.0}, std::vector<double>{0.1}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace roughscan::core

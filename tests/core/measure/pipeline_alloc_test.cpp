@@ -1,0 +1,84 @@
+// No heap allocation per frame after warm-up: this binary replaces the global operator new
+// to count allocations while RoughnessPipeline::Step runs.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "core/measure/pipeline.hpp"
+#include "tests/core/measure/synthetic_frames.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace roughscan::core {
+namespace {
+
+long CountStepAllocations(const ProcessingConfig& pc, const Calibration& cal, int frames) {
+  RoughnessPipeline pipeline(cal, pc);
+  testing::StripeSpec stripe;
+  stripe.height_of_lateral = [](double y) { return 0.003 * std::sin(y / 0.013); };
+  // Frames rendered beforehand, so only Step is counted.
+  std::vector<cv::Mat> images(frames);
+  for (int f = 0; f < frames; ++f) testing::RenderFrame(cal, 0.011 * f, stripe, images[f]);
+  long after_warmup = 0;
+  for (int f = 0; f < frames; ++f) {
+    Frame frame;
+    frame.bgr = images[f];
+    frame.index = f;
+    const long before = g_allocations.load();
+    const FrameResult& r = pipeline.Step(frame);
+    if (f >= 2) {
+      after_warmup += g_allocations.load() - before;
+      EXPECT_TRUE(r.has_measurement);
+    }
+  }
+  return after_warmup;
+}
+
+TEST(PipelineAllocTest, StepAllocatesNothingAfterWarmUp) {
+  const Calibration cal = DefaultCalibration();
+  for (const char* extraction : {"max", "gaussian"}) {
+    ProcessingConfig pc;
+    pc.extraction = extraction;
+    EXPECT_EQ(CountStepAllocations(pc, cal, 8), 0) << extraction;
+  }
+  ProcessingConfig robust;
+  robust.detrend = "huber";
+  robust.triangulation = "linear";
+  EXPECT_EQ(CountStepAllocations(robust, cal, 5), 0);
+  ProcessingConfig three;
+  EXPECT_EQ(CountStepAllocations(three, DefaultCalibration(320, 240, 450, 3, 0.03), 5), 0);
+  // The beyond-paper profile cleaning and window statistic (the experiment scenarios' setting).
+  ProcessingConfig cleaned;
+  cleaned.extraction = "gaussian";
+  cleaned.stripe_signal = "red-green";
+  cleaned.despike = "hampel";
+  cleaned.window_variance = "mad";
+  cleaned.motion_channel = "red";
+  EXPECT_EQ(CountStepAllocations(cleaned, cal, 5), 0);
+}
+
+// The counter itself works (so the zero above means something).
+TEST(PipelineAllocTest, CounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(100);
+  EXPECT_GE(g_allocations.load() - before, 2);
+  delete v;
+}
+
+}  // namespace
+}  // namespace roughscan::core

@@ -1,0 +1,231 @@
+// RoughnessPipeline end to end on analytic frames: known travel per frame, a known height
+// profile under the laser; the measured motion, stripe heights and roughness against truth.
+#include "core/measure/pipeline.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/measure/ground_motion.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "tests/core/measure/synthetic_frames.hpp"
+
+namespace roughscan::core {
+namespace {
+
+using testing::RenderFrame;
+using testing::StripeSpec;
+
+// A bumpy profile: 4 mm and 1.5 mm sinusoids across the stripe.
+double Bumps(double y) { return 0.004 * std::sin(y / 0.021) + 0.0015 * std::cos(y / 0.0047 + 0.3); }
+
+struct SequenceStats {
+  std::vector<double> motion_px, true_shift_px, height_rmse_m, detected;
+  std::vector<double> instant, truth;  // variance at the 50 mm scale
+};
+
+// `flat_green`: green replaced by a constant 3 DN, as behind a 10 nm band-pass filter at the
+// laser line (only red then carries the ground's texture).
+SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
+                          bool flat_green = false) {
+  const Calibration cal = DefaultCalibration();
+  RoughnessPipeline pipeline(cal, pc);
+  StripeSpec stripe;
+  stripe.height_of_lateral = Bumps;
+  const GroundMotion ground(cal);
+  const Eigen::Vector2d centre(cal.camera.cx_px, cal.camera.cy_px);
+  MultiscaleVariance truth_kernel(pc.scales_m, Detrend::kLeastSquares);
+  MultiscaleResult truth_result;
+  SequenceStats run;
+  cv::Mat bgr;
+  for (int f = 0; f < frames; ++f) {
+    Frame frame;
+    RenderFrame(cal, f * step_m, stripe, bgr);
+    if (flat_green) {
+      cv::Mat planes[3];
+      cv::split(bgr, planes);
+      planes[1].setTo(3);
+      cv::merge(planes, 3, bgr);
+    }
+    frame.bgr = bgr;
+    frame.index = f;
+    frame.time_s = 0.1 * f;
+    const FrameResult& r = pipeline.Step(frame);
+    if (f == 0) {
+      EXPECT_FALSE(r.has_measurement);
+      continue;
+    }
+    EXPECT_TRUE(r.has_measurement);
+    run.motion_px.push_back(r.motion_px);
+    run.true_shift_px.push_back(ground.ImageShift(centre, Eigen::Vector3d(-step_m, 0, 0)).x());
+    const Profile& p = r.profiles[0];
+    double se = 0;
+    int n = 0, found = 0;
+    std::vector<double> true_z(p.lateral_m.size());
+    for (std::size_t i = 0; i < p.row.size(); ++i) {
+      true_z[i] = std::isfinite(p.lateral_m[i]) ? Bumps(p.lateral_m[i]) : std::nan("");
+      if (!std::isfinite(p.height_m[i])) continue;
+      ++found;
+      se += (p.height_m[i] - true_z[i]) * (p.height_m[i] - true_z[i]);
+      ++n;
+    }
+    run.height_rmse_m.push_back(std::sqrt(se / n));
+    run.detected.push_back(static_cast<double>(found) / p.row.size());
+    truth_kernel.Compute(p.lateral_m, true_z, truth_result);
+    run.instant.push_back(r.instant_variance_m2[3]);
+    run.truth.push_back(truth_result.variance_m2[3]);
+  }
+  return run;
+}
+
+TEST(RoughnessPipelineTest, MeasuresMotionHeightsAndRoughnessOnAnalyticFrames) {
+  ProcessingConfig pc;
+  pc.extraction = "gaussian";
+  const SequenceStats run = RunSequence(pc, 6, 0.01);  // 0.1 m/s at 10 fps
+  for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+    EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << "frame " << i + 1;
+    EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99);
+    EXPECT_NEAR(std::sqrt(run.instant[i]), std::sqrt(run.truth[i]), 0.05 * std::sqrt(run.truth[i]));
+  }
+}
+
+TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
+  ProcessingConfig pc;
+  pc.extraction = "gaussian";
+  pc.stripe_signal = "red-green";
+  const SequenceStats run = RunSequence(pc, 4, 0.02);
+  for (std::size_t i = 0; i < run.height_rmse_m.size(); ++i) {
+    EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99);
+  }
+  pc.stripe_signal = "blue";
+  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
+}
+
+TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
+  ProcessingConfig pc;
+  pc.extraction = "gaussian";
+  // Ordinary colour frames: "auto" matches in green, exactly as "green" does.
+  const SequenceStats automatic = RunSequence(pc, 3, 0.01);
+  pc.motion_channel = "green";
+  const SequenceStats green = RunSequence(pc, 3, 0.01);
+  ASSERT_EQ(automatic.motion_px.size(), green.motion_px.size());
+  for (std::size_t i = 0; i < green.motion_px.size(); ++i)
+    EXPECT_EQ(automatic.motion_px[i], green.motion_px[i]);
+  // Green flat (band-pass filter): matching in green finds no motion at all, "auto" and
+  // "red" follow the true shift.
+  const SequenceStats blind = RunSequence(pc, 3, 0.01, true);
+  for (std::size_t i = 0; i < blind.motion_px.size(); ++i)
+    EXPECT_GT(std::abs(blind.motion_px[i] - blind.true_shift_px[i]), 2.0) << "frame " << i + 1;
+  for (const char* channel : {"auto", "red"}) {
+    pc.motion_channel = channel;
+    const SequenceStats run = RunSequence(pc, 3, 0.01, true);
+    for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << channel << " frame " << i + 1;
+      EXPECT_LT(run.height_rmse_m[i], 0.0003) << channel << " frame " << i + 1;
+    }
+  }
+  pc.motion_channel = "blue";
+  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
+}
+
+TEST(RoughnessPipelineTest, PaperMaximumIsWithinAPixelOfHeight) {
+  ProcessingConfig pc;  // extraction "max": whole pixels, ~1.2 mm per pixel
+  const SequenceStats run = RunSequence(pc, 3, 0.02);
+  for (double e : run.height_rmse_m) {
+    EXPECT_LT(e, 0.0012 / std::sqrt(12.0) * 1.5);  // uniform rounding error of one pixel
+    EXPECT_GT(e, 0.0001);
+  }
+}
+
+TEST(RoughnessPipelineTest, RunningAverageAndStageTimes) {
+  const Calibration cal = DefaultCalibration();
+  ProcessingConfig pc;
+  pc.running_average_frames = 3;
+  RoughnessPipeline pipeline(cal, pc);
+  StripeSpec stripe;
+  stripe.height_of_lateral = Bumps;
+  cv::Mat bgr;
+  std::vector<std::vector<double>> inst;
+  for (int f = 0; f < 6; ++f) {
+    Frame frame;
+    RenderFrame(cal, 0.013 * f, stripe, bgr);
+    frame.bgr = bgr;
+    frame.index = f;
+    const FrameResult& r = pipeline.Step(frame);
+    if (!r.has_measurement) continue;
+    inst.push_back(r.instant_variance_m2);
+    // The average is the mean of the last (up to) 3 instantaneous variances.
+    const std::size_t k0 = inst.size() > 3 ? inst.size() - 3 : 0;
+    for (std::size_t k = 0; k < pc.scales_m.size(); ++k) {
+      double s = 0;
+      for (std::size_t j = k0; j < inst.size(); ++j) s += inst[j][k];
+      EXPECT_NEAR(r.average_variance_m2[k], s / (inst.size() - k0), 1e-15);
+    }
+    for (double ms : r.stage_ms) EXPECT_GE(ms, 0.0);
+    EXPECT_GT(r.stage_ms[static_cast<int>(Stage::kDifference)], 0.0);
+  }
+  EXPECT_EQ(inst.size(), 5u);
+}
+
+TEST(RoughnessPipelineTest, LaserOffFramesAreNotMeasured) {
+  const Calibration cal = DefaultCalibration();
+  RoughnessPipeline pipeline(cal, ProcessingConfig{});
+  cv::Mat bgr;
+  RenderFrame(cal, 0.0, StripeSpec{}, bgr);
+  Frame frame;
+  frame.bgr = bgr;
+  EXPECT_FALSE(pipeline.Step(frame).has_measurement);
+  frame.laser_on = false;
+  EXPECT_FALSE(pipeline.Step(frame).has_measurement);
+  frame.laser_on = true;
+  EXPECT_FALSE(pipeline.Step(frame).has_measurement);  // chain restarted
+}
+
+TEST(RoughnessPipelineTest, FirstFrameOfEachChainIsMarked) {
+  // Frames that open a differencing chain (first laser-on frame, first after a laser-off
+  // or an unusable frame) are marked, so a scorer does not count their rows as missed.
+  const Calibration cal = DefaultCalibration();
+  RoughnessPipeline pipeline(cal, ProcessingConfig{});
+  std::vector<cv::Mat> images(3);
+  for (int i = 0; i < 3; ++i) RenderFrame(cal, 0.004 * i, StripeSpec{}, images[i]);
+  Frame frame;
+  const auto step = [&](const cv::Mat& bgr, bool laser_on) {
+    frame.bgr = bgr;
+    frame.laser_on = laser_on;
+    const FrameResult& r = pipeline.Step(frame);
+    return std::pair{r.first_of_chain, r.has_measurement};
+  };
+  EXPECT_EQ(step(images[0], true), std::pair(true, false));
+  EXPECT_EQ(step(images[1], true), std::pair(false, true));
+  EXPECT_EQ(step(images[1], false), std::pair(false, false));  // laser off: no chain
+  EXPECT_EQ(step(images[2], true), std::pair(true, false));
+  const cv::Mat dark(images[0].size(), CV_8UC3, cv::Scalar::all(0));
+  EXPECT_EQ(step(dark, true), std::pair(false, false));  // refused: a miss, not a start
+  EXPECT_EQ(step(images[0], true), std::pair(true, false));
+  EXPECT_EQ(step(images[1], true), std::pair(false, true));
+}
+
+TEST(RoughnessPipelineTest, WindowAndPatchAreDisjointAndRejectBadInput) {
+  const Calibration cal = DefaultCalibration();
+  RoughnessPipeline pipeline(cal, ProcessingConfig{});
+  ASSERT_EQ(pipeline.stripe_windows().size(), 1u);
+  EXPECT_TRUE((pipeline.stripe_windows()[0] & pipeline.motion_patch()).empty());
+  Frame frame;
+  frame.bgr = cv::Mat::zeros(100, 100, CV_8UC3);
+  frame.index = 7;
+  try {
+    pipeline.Step(frame);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "pipeline: frame 7 must be 8-bit BGR 320x240");
+  }
+  ProcessingConfig two;
+  two.stripe_window = "10,0,50,240";
+  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(320, 240, 450, 2), two), ConfigError);
+}
+
+}  // namespace
+}  // namespace roughscan::core

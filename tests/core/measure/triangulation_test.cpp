@@ -1,0 +1,108 @@
+// Triangulation against planes at known heights, the paper's 1.2 mm per pixel, the linear
+// small-angle mode, and distortion.
+#include "core/measure/triangulation.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/measure/ground_motion.hpp"
+
+namespace roughscan::core {
+namespace {
+
+// Pixel of the robot-frame point (x, y, z) in the default head (no distortion).
+Eigen::Vector2d PixelOf(const Calibration& c, const Eigen::Vector3d& p) {
+  Eigen::Vector2d px;
+  EXPECT_TRUE(GroundMotion(c).Project(p, px));
+  return px;
+}
+
+TEST(TriangulationTest, ExactModeRecoversPointsOnTheLaserPlane) {
+  const Calibration c = DefaultCalibration();
+  const Triangulator tri(c, 0, TriangulationMode::kExact);
+  for (double y : {-0.08, 0.0, 0.05})
+    for (double z : {-0.04, 0.0, 0.012, 0.05}) {
+      // Points on the plane x = 0.27 m; the row of the projection is not an integer, so
+      // use the exact model with the fractional row directly.
+      const Eigen::Vector2d px = PixelOf(c, Eigen::Vector3d(0.27, y, z));
+      Eigen::Vector3d back;
+      ASSERT_TRUE(tri.ExactPoint(px.y(), px.x(), back));
+      EXPECT_NEAR(back.x(), 0.27, 1e-9);
+      EXPECT_NEAR(back.y(), y, 1e-9);
+      EXPECT_NEAR(back.z(), z, 1e-9);
+    }
+}
+
+TEST(TriangulationTest, DefaultHeadResolvesAbout1Point2MmPerPixel) {
+  const Calibration c = DefaultCalibration();
+  const Triangulator tri(c, 0, TriangulationMode::kExact);
+  const int mid = c.camera.height_px / 2;
+  EXPECT_NEAR(tri.HeightPerPixel(mid), 0.0012, 0.00005);
+  EXPECT_NEAR(tri.GroundColumn(mid), c.camera.cx_px, 0.01);  // flat ground at the centre
+  // One pixel of displacement in the exact model at height 0.
+  double y0, z0, y1, z1;
+  ASSERT_TRUE(tri.ToRobot(mid, tri.GroundColumn(mid), y0, z0));
+  ASSERT_TRUE(tri.ToRobot(mid, tri.GroundColumn(mid) + 1, y1, z1));
+  EXPECT_NEAR(z0, 0.0, 1e-12);
+  EXPECT_NEAR(z1 - z0, 0.0012, 0.00005);
+}
+
+TEST(TriangulationTest, LinearModeIsTheSmallAngleApproximation) {
+  const Calibration c = DefaultCalibration();
+  const Triangulator exact(c, 0, TriangulationMode::kExact);
+  const Triangulator linear(c, 0, TriangulationMode::kLinear);
+  for (int row : {0, 60, 120, 239}) {
+    const double u0 = exact.GroundColumn(row);
+    double ye, ze, yl, zl;
+    // At the ground both agree.
+    ASSERT_TRUE(linear.ToRobot(row, u0, yl, zl));
+    ASSERT_TRUE(exact.ToRobot(row, u0, ye, ze));
+    EXPECT_NEAR(zl, 0.0, 1e-12);
+    EXPECT_NEAR(yl, ye, 1e-9);
+    // 10 px away (about 12 mm) the linear model is off by the curvature only: < 3 %.
+    ASSERT_TRUE(linear.ToRobot(row, u0 + 10, yl, zl));
+    ASSERT_TRUE(exact.ToRobot(row, u0 + 10, ye, ze));
+    EXPECT_NEAR(zl, ze, 0.03 * std::abs(ze));
+    EXPECT_GT(std::abs(zl - ze), 1e-6);  // but it is an approximation
+  }
+}
+
+TEST(TriangulationTest, ColumnForHeightInvertsTheModel) {
+  const Calibration c = DefaultCalibration();
+  const Triangulator tri(c, 0, TriangulationMode::kExact);
+  for (double h : {-0.05, 0.0, 0.03}) {
+    const double u = tri.ColumnForHeight(100, h);
+    double y, z;
+    ASSERT_TRUE(tri.ToRobot(100, u, y, z));
+    EXPECT_NEAR(z, h, 1e-9);
+  }
+}
+
+TEST(TriangulationTest, UndistortsBeforeIntersecting) {
+  Calibration c = DefaultCalibration();
+  c.camera.distortion = {-0.2, 0.05, 0.001, -0.0005, 0.0};
+  const Triangulator tri(c, 0, TriangulationMode::kExact);
+  // Distort a known point with the OpenCV model, then triangulate it back.
+  const Eigen::Vector3d p(0.27, 0.06, 0.02);
+  const Eigen::Vector3d pc = c.robot_from_camera.inverse() * p;
+  const double x = pc.x() / pc.z(), y = pc.y() / pc.z(), r2 = x * x + y * y;
+  const auto& d = c.camera.distortion;
+  const double radial = 1 + d[0] * r2 + d[1] * r2 * r2;
+  const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+  const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+  Eigen::Vector3d back;
+  ASSERT_TRUE(tri.ExactPoint(c.camera.fy_px * yd + c.camera.cy_px,
+                             c.camera.fx_px * xd + c.camera.cx_px, back));
+  EXPECT_NEAR((back - p).norm(), 0.0, 1e-8);
+}
+
+TEST(TriangulationTest, RejectsUnknownStripeAndMode) {
+  EXPECT_THROW(Triangulator(DefaultCalibration(), 1, TriangulationMode::kExact),
+               std::invalid_argument);
+  EXPECT_THROW(ParseTriangulationMode("cubic"), std::invalid_argument);
+  EXPECT_EQ(ParseTriangulationMode("linear"), TriangulationMode::kLinear);
+}
+
+}  // namespace
+}  // namespace roughscan::core
