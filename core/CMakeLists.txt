@@ -41,6 +41,7 @@ roughscan_core_add(base SOURCES
 # running average.
 roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/frame_difference.cpp
+  measure/frame_loop.cpp
   measure/ground_motion.cpp
   measure/ground_rectifier.cpp
   measure/line_fit.cpp
