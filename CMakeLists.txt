@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(roughscan VERSION 0.1.0 LANGUAGES CXX)
 
-# Release by default: the core has per-frame latency budgets (DESIGN.md §8).
+# Release by default: the core has per-frame latency budgets (docs/design.md §8).
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -56,7 +56,7 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
 
-# The dependency direction is sim -> core <- hw; app wires them (DESIGN.md §2).
+# The dependency direction is sim -> core <- hw; app wires them (docs/design.md §2).
 include(cmake/CheckLayering.cmake)
 roughscan_check_layering()
 include(cmake/Precompile.cmake)

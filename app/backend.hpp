@@ -1,4 +1,4 @@
-// The one place where a backend is chosen (DESIGN.md §2): the scenario's `backend` key (or
+// The one place where a backend is chosen (docs/design.md §2): the scenario's `backend` key (or
 // --backend) picks what produces frames. The core only sees core::SensorHead and
 // core::Platform; the run loop also gets the simulator when there is one, for the ground
 // truth only a simulator can know.

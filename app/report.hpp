@@ -1,4 +1,4 @@
-// The run's outputs (DESIGN.md §7): report.json with the fixed keys and series.csv with one
+// The run's outputs (docs/design.md §7): report.json with the fixed keys and series.csv with one
 // row per frame, both written atomically (temporary file in the same folder + rename), so
 // a reader never sees half a file. JSON numbers are never NaN or inf: a missing value is
 // null, and frames without a measurement are counted.

@@ -1,4 +1,4 @@
-// One run of a scenario end to end (DESIGN.md §3): backend -> core::RoughnessPipeline per
+// One run of a scenario end to end (docs/design.md §3): backend -> core::RoughnessPipeline per
 // frame -> ground truth (sim::Simulator::TrueProfile at the estimated lateral positions,
 // through the same core::MultiscaleVariance) -> scoring -> report.json, series.csv and
 // figures in the output folder. `roughscan run` is a thin shell around RunScenario.

@@ -1,4 +1,4 @@
-// A scenario: everything one run needs, as validated value structs (DESIGN.md §3, §7).
+// A scenario: everything one run needs, as validated value structs (docs/design.md §3, §7).
 // The keys are listed once, in VisitFields; the YAML loader, `--set`, the generated schema
 // (docs/scenarios.md, `roughscan schema`) and the report's config dump all walk that list.
 //

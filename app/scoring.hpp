@@ -1,4 +1,4 @@
-// Scores a run against the simulator's ground truth (DESIGN.md §3, §7).
+// Scores a run against the simulator's ground truth (docs/design.md §3, §7).
 //
 // Per frame the run loop hands over the pipeline's result and, when the backend knows it,
 // the truth: the true multiscale variance (the true profile under the laser at the

@@ -1,4 +1,4 @@
-// A parameter sweep (DESIGN.md §7): a base scenario, axes over `--set` paths and a list of
+// A parameter sweep (docs/design.md §7): a base scenario, axes over `--set` paths and a list of
 // seeds, expanded into a canonical, deterministic list of runs.
 //
 //   base: ../quickstart.yaml          # scenario path, relative to this file

@@ -1,5 +1,5 @@
 // `roughscan analyze PROFILE.csv [--scales-m A,B,...] [--detrend ls|huber|tukey|theil-sen]`
-// (DESIGN.md §7): the multiscale roughness of a user's own profile, as JSON on stdout.
+// (docs/design.md §7): the multiscale roughness of a user's own profile, as JSON on stdout.
 // The CSV has a header naming the columns `x_m` and `z_m` (any order, other columns
 // ignored); an empty field or `nan` is a missing sample.
 #pragma once

@@ -1,5 +1,5 @@
 // `roughscan render SCENARIO.yaml --out DIR [--frames N] [--seed N] [--set KEY=VALUE]...`
-// (DESIGN.md §7): runs the simulator alone and writes, per frame, the 8-bit image
+// (docs/design.md §7): runs the simulator alone and writes, per frame, the 8-bit image
 // (frame_NNNNNN.png), the depth along the optical axis in metres (depth_NNNNNN.exr,
 // +inf where the ray misses the terrain), the surface class per pixel (labels_NNNNNN.png,
 // core::SurfaceClass values) and the stripe truth per row (stripe_NNNNNN.csv), plus

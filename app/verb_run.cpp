@@ -1,5 +1,5 @@
 // `roughscan run SCENARIO.yaml [--out DIR] [--seed N] [--set KEY=VALUE]... [--frames N]
-//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet]` (DESIGN.md §7).
+//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet]` (docs/design.md §7).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

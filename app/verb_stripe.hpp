@@ -1,5 +1,5 @@
 // `roughscan stripe IMAGE [--background IMAGE] [--window X,Y,W,H] [--extraction KIND]`
-// (DESIGN.md §7): the laser stripe's column on every row of one photograph (any size, any
+// (docs/design.md §7): the laser stripe's column on every row of one photograph (any size, any
 // format OpenCV reads), or of its red-channel difference with a laser-off image, as CSV
 // `row,col_px,confidence` on stdout; a row without a stripe has an empty col_px. The stripe
 // is expected to cross the rows (as in the paper's head); the window defaults to the whole

@@ -1,5 +1,5 @@
 // `roughscan sweep SWEEP.yaml --out DIR [--jobs N] [--shard K/N] [--resume]` and
-// `roughscan sweep merge DIR... --out DIR` (DESIGN.md §7; docs/cluster.md).
+// `roughscan sweep merge DIR... --out DIR` (docs/design.md §7; docs/cluster.md).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

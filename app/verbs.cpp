@@ -11,7 +11,7 @@
 namespace roughscan::app {
 
 namespace {
-// The message on one line (DESIGN.md §7): line breaks in a quoted value become \n, \r.
+// The message on one line (docs/design.md §7): line breaks in a quoted value become \n, \r.
 std::string OneLine(const char* message) {
   std::string out;
   for (const char* c = message; *c; ++c) {

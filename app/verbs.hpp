@@ -1,6 +1,6 @@
 // The `roughscan` verbs. Each verb lives in its own app/verb_*.cpp and registers itself
 // through one Add*Verb function listed in verbs.cpp. A verb's action returns the exit code
-// (DESIGN.md §7): 0 success, 2 bad usage or bad input, 1 runtime failure. Bad input is
+// (docs/design.md §7): 0 success, 2 bad usage or bad input, 1 runtime failure. Bad input is
 // thrown as InputError with one line naming what and where; main() prints it and exits 2.
 #pragma once
 

@@ -1,4 +1,4 @@
-# Google Benchmark binaries (DESIGN.md §8 budgets). Each also runs under ctest with
+# Google Benchmark binaries (docs/design.md §8 budgets). Each also runs under ctest with
 # --benchmark_dry_run (one short iteration of every case) so it cannot rot.
 add_library(roughscan_bench_main STATIC bench_main.cpp)
 target_link_libraries(roughscan_bench_main PUBLIC benchmark::benchmark)

@@ -1,4 +1,4 @@
-// Multiscale kernel (DESIGN.md §8): N = 4096 samples, 16 scales, the O(N) running-sum
+// Multiscale kernel (docs/design.md §8): N = 4096 samples, 16 scales, the O(N) running-sum
 // kernel against the O(N·n) definition in the same binary, so the ratio of the two medians
 // is the speedup (budget: >= 50x).
 //   bench/multiscale_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,4 +1,4 @@
-// One full measuring-core frame (DESIGN.md §8): motion + difference + extraction +
+// One full measuring-core frame (docs/design.md §8): motion + difference + extraction +
 // triangulation + 8 scales + running average, single thread, on synthetic frames made
 // here (textured ground moving 10 mm per frame under a bumpy stripe profile).
 // Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960, on one core: compare the

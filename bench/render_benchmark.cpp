@@ -1,4 +1,4 @@
-// Renderer budget (DESIGN.md §8): a 320 x 240 frame with the laser, sun and sun shadows
+// Renderer budget (docs/design.md §8): a 320 x 240 frame with the laser, sun and sun shadows
 // on this 2-core machine >= 100 frames/s; with 4 motion-blur samples >= 25 frames/s.
 // Arguments: motion-blur samples, render threads (tbb::global_control; the image does
 // not depend on it). Reported per wall-clock second (UseRealTime), plus the process CPU

@@ -1,4 +1,4 @@
-// Terrain build budgets (DESIGN.md §8): a 2 m x 4 m grass terrain at 1 mm in < 10 s and
+// Terrain build budgets (docs/design.md §8): a 2 m x 4 m grass terrain at 1 mm in < 10 s and
 // < 4 GB; a 10 m x 20 m navigation terrain (lawn with a winding dirt path) in < 30 s and
 // < 8 GB. Each build runs in a child process so its peak memory (ru_maxrss) is its own;
 // the child reports wall time, CPU time and peak memory through a pipe.

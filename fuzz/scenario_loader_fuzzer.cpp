@@ -94,7 +94,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FiniteChecker checker("");
     scenario.VisitFields(checker);
   } catch (const InputError& e) {
-    // One line: a message with a newline would break the CLI contract (DESIGN.md §7).
+    // One line: a message with a newline would break the CLI contract (docs/design.md §7).
     const std::string_view what = e.what();
     if (what.empty()) roughscan::fuzz::Fail("InputError with an empty message");
   }

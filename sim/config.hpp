@@ -1,5 +1,5 @@
 // Scenario sections the simulator reads: terrain, sensor, lighting, platform. Keys, units
-// and ranges are listed once in VisitFields (see core/config_schema.hpp); DESIGN.md §7
+// and ranges are listed once in VisitFields (see core/config_schema.hpp); docs/design.md §7
 // fixes the contract keys, the rest are ours (docs/scenarios.md is generated from this).
 #pragma once
 

@@ -12,7 +12,7 @@
 // Beyond the grid the ground continues: vertex indices are clamped, which extrudes the
 // border outward (flat across the edge, linear along it; corners flat), the surface
 // Heightfield::Sample describes there, for `beyond_m` past every edge. So a camera near
-// the edge sees ground, not sky (DESIGN.md §6 terrain; docs/simulator.md).
+// the edge sees ground, not sky (docs/design.md §6 terrain; docs/simulator.md).
 //
 // Exactness: along the ray the height above the surface f(t) = z_ray(t) - z_surface is
 // piecewise linear with breaks where the ray crosses a grid line or a cell diagonal; the

@@ -111,7 +111,7 @@ class Simulator : public core::SensorHead, public core::Platform {
   // The true surface height under laser plane `stripe` at the given robot-frame lateral
   // positions for the last frame's pose: the robot-frame z of the first surface a laser
   // ray meets at that lateral position (NaN where no laser ray reaches it, e.g. in a
-  // laser shadow, or the plane misses the terrain): the profile DESIGN.md §5 puts
+  // laser shadow, or the plane misses the terrain): the profile docs/design.md §5 puts
   // through the multiscale computation as ground truth.
   void TrueProfile(int stripe, const std::vector<double>& lateral_m,
                    std::vector<double>& height_m) const;

@@ -3,7 +3,7 @@
 // with the shipped file is perfectly calibrated; a user swaps in `roughscan calibrate`
 // output for a real head.
 //
-// Frames (DESIGN.md naming: a_from_b maps coordinates in b to coordinates in a):
+// Frames (docs/design.md naming: a_from_b maps coordinates in b to coordinates in a):
 //   camera: OpenCV convention, x right (image columns), y down (image rows), z optical axis.
 //   robot:  x forward, y left, z up; origin on the nominal ground plane below the camera.
 //   docs/geometry.md derives the default numbers.
@@ -61,7 +61,7 @@ struct Calibration {
 Calibration DefaultCalibration(int width_px = 320, int height_px = 240, double focal_px = 450.0,
                                int stripes = 1, double stripe_spacing_m = 0.08);
 
-// Reads/writes a calibration YAML (OpenCV FileStorage; see docs/calibration.md). Load
+// Reads/writes a calibration YAML (OpenCV FileStorage; see docs/hardware.md, "Calibration"). Load
 // throws std::runtime_error naming the file and the missing or bad field.
 Calibration LoadCalibration(const std::string& path);
 void SaveCalibration(const std::string& path, const Calibration& calibration);

@@ -1,4 +1,4 @@
-// The surface classes of the paper's Fig. 3 (DESIGN.md §7 `terrain.base.type`).
+// The surface classes of the paper's Fig. 3 (docs/design.md §7 `terrain.base.type`).
 #pragma once
 
 #include <array>

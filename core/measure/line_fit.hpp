@@ -1,5 +1,5 @@
 // Straight-line fits z = a + b x used to detrend each window of the multiscale variance
-// (DESIGN.md §5): least squares (the paper, §3.2) and the robust fits the paper names as
+// (docs/design.md §5): least squares (the paper, §3.2) and the robust fits the paper names as
 // future work (§5): Huber and Tukey-bisquare IRLS with a MAD scale, and Theil–Sen.
 //
 //   least squares  minimise sum r_i^2,              r_i = z_i - a - b x_i

@@ -1,11 +1,11 @@
-// Multiscale detrended variance, exactly as DESIGN.md §5: for each scale w the window
+// Multiscale detrended variance, exactly as docs/design.md §5: for each scale w the window
 // holds n = round(w / dx) samples (n >= 3); every window start i = 0 .. N-n (stride one)
 // fits z = a + b x over its valid samples (least squares, or a robust detrender) and takes
 // v_i = (1/m) sum (z - a - b x)^2 over its m valid samples; windows with fewer than 80 %
 // valid samples are skipped; the scale's variance is the mean of the kept v_i.
 // Least squares runs in O(N) per scale with centred running sums.
 //
-// Beyond DESIGN.md §5 (an option, off by default): the window's v_i may instead be a
+// Beyond docs/design.md §5 (an option, off by default): the window's v_i may instead be a
 // robust variance of its residuals r_j (after the chosen detrender),
 //   v_i = (1.4826 MAD)^2,  MAD = median_j |r_j - median_k r_k|,
 // which equals the residual variance for Gaussian residuals (1.4826 = 1 / Phi^-1(3/4)) and
@@ -24,7 +24,7 @@ namespace roughscan::core {
 
 struct LsScratch;
 
-// How a window's residuals become its variance: the mean square (DESIGN.md §5) or the
+// How a window's residuals become its variance: the mean square (docs/design.md §5) or the
 // squared MAD scale above.
 enum class WindowVariance { kMeanSquare, kMad };
 

@@ -1,4 +1,4 @@
-// The measuring core stepped frame by frame (DESIGN.md §3): motion estimate (SAD patch)
+// The measuring core stepped frame by frame (docs/design.md §3): motion estimate (SAD patch)
 // -> red-channel frame difference -> stripe per row -> triangulation -> multiscale
 // detrended variance -> running average. Any backend feeds it core::Frame; it allocates
 // nothing per frame after the first two frames (warm-up).

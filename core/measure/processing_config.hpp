@@ -9,11 +9,11 @@
 namespace roughscan::core {
 
 struct ProcessingConfig {
-  // Window widths of the multiscale variance (DESIGN.md §5). Default: 8 scales from
+  // Window widths of the multiscale variance (docs/design.md §5). Default: 8 scales from
   // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (docs/geometry.md).
   std::vector<double> scales_m{0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180};
   std::string detrend{"ls"};           // ls | huber | tukey | theil-sen
-  // Each window's variance from its residuals: "mean-square" (DESIGN.md §5) or "mad",
+  // Each window's variance from its residuals: "mean-square" (docs/design.md §5) or "mad",
   // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows
   // (core/multiscale_variance.hpp, docs/roughness.md).
   std::string window_variance{"mean-square"};
@@ -59,7 +59,7 @@ struct ProcessingConfig {
             {.doc = "trend removed in each window before the variance",
              .choices = "ls|huber|tukey|theil-sen"});
     v.Field("window_variance", window_variance,
-            {.doc = "each window's variance from its residuals: the mean square (DESIGN.md "
+            {.doc = "each window's variance from its residuals: the mean square (docs/design.md "
                     "section 5) or, beyond it, the squared MAD scale (1.4826 MAD)^2, robust "
                     "to outlier rows",
              .choices = "mean-square|mad"});

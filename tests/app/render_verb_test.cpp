@@ -1,4 +1,4 @@
-// `roughscan render` end to end through the real executable (DESIGN.md §7, issue 3): per
+// `roughscan render` end to end through the real executable (docs/design.md §7, issue 3): per
 // frame a 320 x 240 RGB PNG, an EXR depth map that agrees with the default head's
 // geometry, a label map that names the terrain's class, a stripe-truth CSV, and poses.json
 // whose times and distances follow the frame rate and speed; the same seed gives the same

@@ -1,4 +1,4 @@
-// report.json carries every key DESIGN.md §7 fixes (null, never NaN), series.csv its fixed
+// report.json carries every key docs/design.md §7 fixes (null, never NaN), series.csv its fixed
 // columns, and both are replaced atomically.
 #include "app/report.hpp"
 

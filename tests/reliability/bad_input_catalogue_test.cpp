@@ -1,5 +1,5 @@
 // The bad-input catalogue (issue 9): every entry is a distinct bad input given to the real
-// `roughscan` executable, which must exit with 2 (DESIGN.md §7) and print exactly one line
+// `roughscan` executable, which must exit with 2 (docs/design.md §7) and print exactly one line
 // on stderr that names what is wrong and where (file and line, key, flag or value). Each
 // entry lists the pieces that line must contain. Entries run in their own folder, which
 // holds the files the entry writes; the command runs there, so relative paths are local.

@@ -1,4 +1,4 @@
-// Determinism (DESIGN.md §6, issue 9): the same scenario and seed give the same outputs
+// Determinism (docs/design.md §6, issue 9): the same scenario and seed give the same outputs
 // byte for byte, timings aside; a sweep gives the same runs with --jobs 1 and --jobs 2.
 // Runs the real `roughscan` on the shipped quickstart scenario with few frames. The
 // comparisons are meaningful only if the outputs depend on the seed and hold measured

@@ -1,5 +1,5 @@
 // The camera against the EMVA 1288 linear model it claims: photon transfer (variance vs
-// mean slope = K), saturation at 255, the sun/laser ratio of DESIGN.md §6, Bayer colours.
+// mean slope = K), saturation at 255, the sun/laser ratio of docs/design.md §6, Bayer colours.
 #include "sim/camera_model.hpp"
 
 #include <cmath>
@@ -67,7 +67,7 @@ TEST(CameraModelTest, SaturationClipsAt255) {
 }
 
 TEST(CameraModelTest, OneMilliwattStripeIsAboutOnePercentOfFullSunInRed) {
-  // DESIGN.md §6: 1.23 W/m^2/nm of direct sun near 650 nm against about 1.7 W/m^2 of a
+  // docs/design.md §6: 1.23 W/m^2/nm of direct sun near 650 nm against about 1.7 W/m^2 of a
   // 1 mW, 60 degree fan at 0.5 m: in the red channel the stripe adds about 1-2 %.
   CameraConfig cc;
   const CameraModel camera(cc, 650.0);

@@ -1,5 +1,5 @@
 // SurfaceClassifier on synthetic signatures whose generating class is known: power-law
-// multiscale variances (the fBm law sigma^2(w) = A w^(2H), DESIGN.md §5) with log-normal
+// multiscale variances (the fBm law sigma^2(w) = A w^(2H), docs/design.md §5) with log-normal
 // frame-to-frame scatter of known size.
 #include "core/classify/surface_classifier.hpp"
 

@@ -1,4 +1,4 @@
-// MultiscaleVariance against the O(N·n) definition and the analytic checks of DESIGN.md §5.
+// MultiscaleVariance against the O(N·n) definition and the analytic checks of docs/design.md §5.
 #include "core/measure/multiscale_variance.hpp"
 
 #include <cmath>
@@ -333,9 +333,9 @@ double NormalQuantile(double p) {
   return 0.5 * (lo + hi);
 }
 
-// The robust window variance (beyond DESIGN.md §5): white Gaussian noise of variance s^2,
+// The robust window variance (beyond docs/design.md §5): white Gaussian noise of variance s^2,
 // with and without 5 % of the samples replaced by gross outliers (+-30 s, random sign).
-// Clean: the residuals of a fitted line have variance s^2 (n - 2) / n (DESIGN.md §5), which
+// Clean: the residuals of a fitted line have variance s^2 (n - 2) / n (docs/design.md §5), which
 // (1.4826 MAD)^2 estimates. With the outliers (and a robust line, so they do not tilt it),
 // the MAD becomes the q-quantile of |r| over the inliers with q = 0.5 / (1 - 0.05), so the
 // expected estimate is s^2 (n - 2) / n (Phi^-1((1 + q) / 2) / Phi^-1(3/4))^2, 1.13 times
