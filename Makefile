@@ -19,8 +19,10 @@ configure: bootstrap
 build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
 
-# Build and run the default scenario with scoring and figures.
-run: build
+# Build only the executable (and the libraries it links), then run the default scenario
+# with scoring and figures; the tests and benchmarks are built by `make test`.
+run: configure
+	@cmake --build $(BUILD) -j$(JOBS) --target roughscan
 	@$(BUILD)/app/roughscan run scenarios/quickstart.yaml --out $(OUT)
 
 # `make test` is what CI runs (.ci/run): three stages, one after the other, each printing

@@ -144,8 +144,13 @@ std::string SeriesCsv(const std::vector<double>& scales_m, const std::vector<Fra
       const auto at = [s](const std::vector<double>& v) {
         return s < v.size() ? v[s] : std::nan("");
       };
-      out += "," + CsvStd(at(f.est_variance_m2)) + "," + CsvStd(at(f.avg_variance_m2)) + "," +
-             CsvStd(at(f.true_variance_m2)) + "," + CsvStd(at(f.true_avg_variance_m2));
+      // One append per cell: GCC 12 warns (-Wrestrict, a known false positive of
+      // `"," + std::string&&` inlined at -O3) on the chained form.
+      for (const std::vector<double>* v :
+           {&f.est_variance_m2, &f.avg_variance_m2, &f.true_variance_m2, &f.true_avg_variance_m2}) {
+        out += ',';
+        out += CsvStd(at(*v));
+      }
     }
     const double detected =
         f.rows.visible > 0 ? static_cast<double>(f.rows.detected) / f.rows.visible : std::nan("");

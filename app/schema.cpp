@@ -38,7 +38,16 @@ std::string Cell(std::string_view text) {
   return out;
 }
 
-std::string Code(std::string_view text) { return "`" + std::string(text) + "`"; }
+// Appended piece by piece: GCC 12 warns (-Wrestrict, a known false positive of
+// `"literal" + std::string&&` inlined at -O3) on the one-expression form.
+std::string Code(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '`';
+  out += text;
+  out += '`';
+  return out;
+}
 
 // The type, default and allowed values of one field, as table cells.
 template <class T>
