@@ -1,11 +1,13 @@
-// `roughscan analyze PROFILE.csv [--scales-m A,B,...] [--detrend ls|huber|tukey|theil-sen]`
-// (docs/design.md §7): the multiscale roughness of a user's own profile, as JSON on stdout.
-// The CSV has a header naming the columns `x_m` and `z_m` (any order, other columns
-// ignored); an empty field or `nan` is a missing sample.
+// `roughscan analyze PROFILE.csv... [--scales-m A,B,...] [--detrend ls|huber|tukey|theil-sen]
+// [--format json|csv]` (docs/design.md §7): the multiscale roughness of a user's own
+// profiles, as JSON (or CSV) on stdout. Each CSV has a header naming the columns `x_m` and
+// `z_m` (any order, other columns ignored); an empty field or `nan` is a missing sample;
+// `-` reads standard input. The file is read in one block and parsed with std::from_chars.
 #pragma once
 
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace roughscan::app {
@@ -15,17 +17,26 @@ struct ProfileCsv {
   std::vector<double> z_m;
 };
 
-// Reads a profile CSV. Throws InputError with one line naming `path`, the line and the
-// fault: missing file, empty file, missing header, no samples, bad number, wrong field count.
+// Reads a profile CSV ("-": standard input). Throws InputError with one line naming
+// `path`, the line and the fault: missing file, empty file, missing header, no samples,
+// bad number, wrong field count, x not strictly monotonic (duplicated or out of order),
+// no finite height.
 ProfileCsv ReadProfileCsv(const std::string& path);
+// The same on text already in memory; `name` is used in the error lines.
+ProfileCsv ParseProfileCsv(std::string_view text, const std::string& name);
+
+enum class AnalyzeFormat { kJson, kCsv };
 
 struct AnalyzeOptions {
-  std::string profile_path;
-  std::vector<double> scales_m;  // empty: the processing default (docs/roughness.md)
+  std::vector<std::string> profile_paths;  // one or more; "-" is standard input
+  std::vector<double> scales_m;            // empty: the processing default (docs/roughness.md)
   std::string detrend = "ls";
+  AnalyzeFormat format = AnalyzeFormat::kJson;
 };
 
-// Runs the verb: writes the JSON document to `out`; returns the exit code.
+// Runs the verb: writes the JSON document (one profile: an object; several: an array of
+// them, in argument order) or the CSV table to `out`; returns the exit code. Throws
+// InputError for bad input, before anything is written.
 int RunAnalyze(const AnalyzeOptions& options, std::ostream& out);
 
 // Parses "A,B,..." (metres, each > 0, strictly increasing); throws InputError.

@@ -21,3 +21,12 @@ if(ROUGHSCAN_WITH_SIM)
   roughscan_add_benchmark(render_benchmark SOURCES render_benchmark.cpp LIBS roughscan_sim TBB::tbb)
   roughscan_add_benchmark(terrain_benchmark SOURCES terrain_benchmark.cpp LIBS roughscan_sim)
 endif()
+# `roughscan analyze` against the same computation in numpy (bench/analyze_vs_numpy.py):
+# under ctest only a small profile, which checks that the two agree and keeps it alive.
+if(ROUGHSCAN_WITH_APP)
+  add_test(NAME analyze_vs_numpy_dry_run
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/analyze_vs_numpy.py
+      --exe $<TARGET_FILE:roughscan> --samples 20000 --repeats 1
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(analyze_vs_numpy_dry_run PROPERTIES TIMEOUT 120 LABELS bench)
+endif()

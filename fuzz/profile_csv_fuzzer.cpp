@@ -31,13 +31,14 @@ void CheckFinite(const nlohmann::json& j, const std::string& where) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const roughscan::fuzz::ScratchDir dir;
   roughscan::app::AnalyzeOptions options;
-  options.profile_path = dir.Write("profile.csv", roughscan::fuzz::AsText(data, size)).string();
+  const std::string path = dir.Write("profile.csv", roughscan::fuzz::AsText(data, size)).string();
+  options.profile_paths = {path};
   std::ostringstream out;
   try {
     const int code = roughscan::app::RunAnalyze(options, out);
     if (code != 0) Fail("RunAnalyze returned " + std::to_string(code) + " without throwing");
   } catch (const roughscan::app::InputError& e) {
-    if (std::string(e.what()).find(options.profile_path) == std::string::npos)
+    if (std::string(e.what()).find(path) == std::string::npos)
       Fail(std::string("error does not name the file: ") + e.what());
     return 0;
   }

@@ -4,11 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <random>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <CLI/CLI.hpp>
@@ -177,6 +180,93 @@ TEST_F(AnalyzeTest, BadOptionsExitTwo) {
   EXPECT_EQ(err, "--scales-m: scales must be strictly increasing, got '0.02,0.01'");
   EXPECT_EQ(Run({path, "--detrend", "median"}, out, err), 2);
   EXPECT_NE(err.find("median"), std::string::npos);
+}
+
+TEST_F(AnalyzeTest, BadProfilesNameTheFileAndLine) {
+  const std::string p = (dir_ / "p.csv").string();
+  // x duplicated, or out of order, is refused with the line that breaks the order.
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.001,0\n0.001,1\n0.002,0\n"),
+            p + ":4: x_m 0.001 repeats line 3; x must be strictly monotonic");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.002,0\n0.001,1\n0.003,0\n"),
+            p + ":4: x_m 0.001 decreases after 0.002 (line 3); x must be strictly monotonic");
+  // Missing x (empty) is a missing sample, not a break in the order; decreasing x is fine.
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0.003,0\n,1\n0.002,0\n0.001,0\n"), "no error");
+  EXPECT_EQ(ErrorOf("x_m,z_m\n0,nan\n0.001,\n0.002,NaN\n"),
+            p + ": no finite z_m among 3 samples (all empty or nan)");
+  // A leading '+' and blanks around numbers are accepted as before.
+  EXPECT_EQ(ErrorOf("x_m , z_m\n +0 , 1 \n0.001,+2\n0.002,-1e-3\r\n"), "no error");
+}
+
+TEST_F(AnalyzeTest, ScalesThatCannotBeComputedExitTwo) {
+  const std::string path =
+      Write("coarse.csv", "x_m,z_m\n0,0\n0.005,1\n0.010,0\n0.015,1\n0.020,0\n");
+  std::string out, err;
+  // 10 mm at 5 mm spacing is 2 samples: no detrended variance (docs/design.md §5).
+  EXPECT_EQ(Run({path, "--scales-m", "0.01,0.02"}, out, err), 2);
+  EXPECT_EQ(err, path +
+                     ": scale 0.01 m is 2 sample(s) at the profile's spacing 0.005 m; each "
+                     "scale needs >= 3 samples (--scales-m)");
+  EXPECT_EQ(out, "");
+  // The smallest window longer than the profile.
+  EXPECT_EQ(Run({path, "--scales-m", "0.05,0.1"}, out, err), 2);
+  EXPECT_EQ(err, path +
+                     ": 5 samples are fewer than the smallest window (0.05 m at spacing "
+                     "0.005 m)");
+}
+
+TEST_F(AnalyzeTest, SeveralProfilesAsJsonArrayAndCsv) {
+  // A straight line (variance 0) and a zig-zag: in a several-file call each profile's
+  // result is exactly what a call with that file alone gives.
+  const std::string a = Write("a.csv", "x_m,z_m\n0,0\n0.001,0.002\n0.002,0.004\n0.003,0.006\n");
+  const std::string b =
+      Write("b.csv", "x_m,z_m\n0,0.001\n0.001,-0.001\n0.002,0.001\n0.003,-0.001\n0.004,0.001\n");
+  std::string out, err, single;
+  ASSERT_EQ(Run({b, "--scales-m", "0.003"}, single, err), 0) << err;
+  ASSERT_EQ(Run({a, b, "--scales-m", "0.003"}, out, err), 0) << err;
+  const auto docs = nlohmann::json::parse(out);
+  ASSERT_TRUE(docs.is_array());
+  ASSERT_EQ(docs.size(), 2u);
+  EXPECT_EQ(docs[0]["profile"].get<std::string>(), a);
+  EXPECT_LT(docs[0]["std_m"][0].get<double>(), 1e-12);
+  EXPECT_EQ(docs[1], nlohmann::json::parse(single));
+
+  ASSERT_EQ(Run({a, b, "--scales-m", "0.003", "--format", "csv"}, out, err), 0) << err;
+  std::istringstream lines(out);
+  std::string header, row_a, row_b, extra;
+  std::getline(lines, header);
+  std::getline(lines, row_a);
+  std::getline(lines, row_b);
+  EXPECT_FALSE(std::getline(lines, extra));
+  EXPECT_EQ(header, "profile,detrend,scale_m,variance_m2,std_m,windows,window_samples");
+  const double var_b = docs[1]["variance_m2"][0].get<double>();
+  char expected[256];
+  std::snprintf(expected, sizeof expected, "%s,ls,0.003,", b.c_str());
+  EXPECT_EQ(row_b.rfind(expected, 0), 0u) << row_b;
+  // The CSV's variance is the JSON's to the last bit (shortest round-trip text).
+  const std::string after = row_b.substr(std::strlen(expected));
+  EXPECT_EQ(std::stod(after.substr(0, after.find(','))), var_b);
+  // 4 samples, windows of 3: 2 window starts of 3 samples each.
+  EXPECT_EQ(row_a.substr(row_a.size() - 4), ",2,3") << row_a;
+}
+
+TEST_F(AnalyzeTest, DashReadsStandardInput) {
+  const std::string path = Write("in.csv", "x_m,z_m\n0,0\n0.001,0.001\n0.002,-0.001\n0.003,0\n");
+  std::string from_file, err;
+  ASSERT_EQ(Run({path, "--scales-m", "0.003"}, from_file, err), 0) << err;
+  // Standard input redirected to the same file.
+  const int saved = dup(fileno(stdin));
+  ASSERT_NE(std::freopen(path.c_str(), "r", stdin), nullptr);
+  std::string from_stdin;
+  const int code = Run({"-", "--scales-m", "0.003"}, from_stdin, err);
+  dup2(saved, fileno(stdin));
+  close(saved);
+  clearerr(stdin);
+  ASSERT_EQ(code, 0) << err;
+  auto a = nlohmann::json::parse(from_file), b = nlohmann::json::parse(from_stdin);
+  EXPECT_EQ(b["profile"].get<std::string>(), "-");
+  a.erase("profile");
+  b.erase("profile");
+  EXPECT_EQ(a, b);
 }
 
 }  // namespace

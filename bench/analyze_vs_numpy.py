@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""`roughscan analyze` against the same computation in numpy, in one run.
+
+Generates a seeded random-walk profile (uniform spacing, no missing samples) of each size,
+writes it as the verb's CSV, then times, as medians of --repeats runs:
+  - roughscan: `roughscan analyze PROFILE.csv --scales-m ...` as a process (read + compute
+    + JSON), wall time;
+  - numpy: np.loadtxt of the same file and the least-squares detrended variance of
+    docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
+    scale), in this interpreter; its compute part alone is timed as well.
+It checks that both give the same std per scale (relative difference printed) and prints
+the ratio numpy / roughscan. Usage (Debian's interpreter has numpy):
+  /usr/bin/python3 bench/analyze_vs_numpy.py [--exe build/app/roughscan] [--samples 1e6,1e7]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+SCALES_M = [0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.14, 0.18]  # the processing default
+
+
+def write_profile(path, n, dx_m, seed):
+    """A random walk (Brownian profile, 0.1 mm steps) as CSV x_m,z_m, written in blocks."""
+    rng = np.random.default_rng(seed)
+    z = np.cumsum(rng.normal(0.0, 1e-4, n))
+    x = np.arange(n) * dx_m
+    with open(path, "w") as f:
+        f.write("x_m,z_m\n")
+        block = 1_000_000
+        for s in range(0, n, block):
+            e = min(n, s + block)
+            f.write("\n".join(f"{a:.6f},{b:.9e}" for a, b in zip(x[s:e], z[s:e])))
+            f.write("\n")
+
+
+def numpy_variance(x, z, scales_m, chunk=1 << 16):
+    """docs/design.md §5 with least squares, for a profile with no missing samples and
+    uniform spacing: per window start i over n samples, with local abscissa j = 0..n-1,
+    v_i = (Szz - Sz^2/n - (Sjz - Sj Sz/n)^2 / (Sjj - Sj^2/n)) / n; the scale's variance is
+    the mean of v_i. Window sums come from cumulative sums of z, z^2 and k z, taken per
+    block of `chunk` window starts with k and z re-centred on the block (global sums over
+    1e7 samples would lose the small differences to rounding)."""
+    dx = float(np.median(np.abs(np.diff(x))))
+    out = []
+    for w in scales_m:
+        n = int(round(w / dx))
+        if n < 3 or n > len(z):
+            out.append(float("nan"))
+            continue
+        starts = len(z) - n + 1
+        sj = n * (n - 1) / 2.0
+        sjj = (n - 1) * n * (2 * n - 1) / 6.0
+        total = 0.0
+        for s in range(0, starts, chunk):
+            m = min(chunk, starts - s)
+            seg = z[s:s + m + n - 1]
+            seg = seg - seg.mean()
+            k = np.arange(len(seg), dtype=np.float64)
+            c_z = np.concatenate(([0.0], np.cumsum(seg)))
+            c_zz = np.concatenate(([0.0], np.cumsum(seg * seg)))
+            c_kz = np.concatenate(([0.0], np.cumsum(k * seg)))
+            i = np.arange(m)
+            sz = c_z[i + n] - c_z[i]
+            szz = c_zz[i + n] - c_zz[i]
+            sjz = (c_kz[i + n] - c_kz[i]) - i * sz  # sum over the window of (k - i) z_k
+            v = (szz - sz * sz / n - (sjz - sj * sz / n) ** 2 / (sjj - sj * sj / n)) / n
+            total += float(np.sum(v))
+        out.append(total / starts)
+    return out
+
+
+def median_time(fn, repeats):
+    times, result = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), result
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--exe", default="build/app/roughscan")
+    ap.add_argument("--samples", default="1e6,1e7", help="profile sizes, comma separated")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--dx-m", type=float, default=0.001)
+    args = ap.parse_args()
+    if not os.access(args.exe, os.X_OK):
+        sys.exit(f"analyze_vs_numpy: {args.exe}: not an executable (build the roughscan target)")
+    scales = ",".join(str(s) for s in SCALES_M)
+    print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeats} runs")
+    print(f"{'samples':>10} {'roughscan s':>12} {'numpy s':>9} {'numpy compute s':>16} "
+          f"{'ratio':>7} {'max rel diff':>13}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in (int(float(s)) for s in args.samples.split(",")):
+            path = os.path.join(tmp, f"profile_{n}.csv")
+            write_profile(path, n, args.dx_m, seed=20261217)
+
+            def run_roughscan():
+                out = subprocess.run([args.exe, "analyze", path, "--scales-m", scales],
+                                     check=True, capture_output=True, text=True).stdout
+                return json.loads(out)
+
+            def run_numpy():
+                data = np.loadtxt(path, delimiter=",", skiprows=1)
+                return numpy_variance(data[:, 0], data[:, 1], SCALES_M)
+
+            t_rs, doc = median_time(run_roughscan, args.repeats)
+            t_np, var_np = median_time(run_numpy, args.repeats)
+            data = np.loadtxt(path, delimiter=",", skiprows=1)
+            t_np_compute, _ = median_time(
+                lambda: numpy_variance(data[:, 0], data[:, 1], SCALES_M), args.repeats)
+            var_rs = [v if v is not None else float("nan") for v in doc["variance_m2"]]
+            rel = max(abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0)
+            print(f"{n:>10} {t_rs:>12.3f} {t_np:>9.3f} {t_np_compute:>16.3f} "
+                  f"{t_np / t_rs:>6.1f}x {rel:>13.2e}")
+            if not rel < 1e-6:
+                sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
+                         f"at {n} samples")
+
+
+if __name__ == "__main__":
+    main()
