@@ -74,9 +74,10 @@ target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/experiment_figures.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/scripts)
 
-# The render verb (app/verb_render.cpp): frames and ground-truth maps through OpenImageIO.
+# The render verb (app/verb_render.cpp): frames and ground-truth maps (written by
+# hw/image_io through OpenImageIO).
 target_sources(roughscan_app PRIVATE verb_render.cpp)
-target_link_libraries(roughscan_app PRIVATE OpenImageIO::OpenImageIO opencv_imgproc)
+target_link_libraries(roughscan_app PRIVATE opencv_imgproc)
 
 add_executable(roughscan main.cpp)
 target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)

@@ -15,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -23,6 +22,7 @@
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
 #include "core/base/surface_class.hpp"
+#include "hw/image_io.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {
@@ -33,17 +33,6 @@ struct RenderArgs {
   std::string scenario, out, frames, seed;
   std::vector<std::string> sets;
 };
-
-// Writes one image through OpenImageIO (format from the file name); throws on failure.
-void WriteImage(const std::filesystem::path& path, int width, int height, int channels,
-                OIIO::TypeDesc type, const void* data) {
-  auto out = OIIO::ImageOutput::create(path.string());
-  if (!out)
-    throw std::runtime_error(path.string() + ": no image writer (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec spec(width, height, channels, type);
-  if (!out->open(path.string(), spec) || !out->write_image(type, data) || !out->close())
-    throw std::runtime_error(path.string() + ": cannot write image (" + out->geterror() + ")");
-}
 
 std::string Numbered(const char* stem, std::int64_t index, const char* ext) {
   char name[64];
@@ -94,12 +83,9 @@ int RunRender(const RenderArgs& args) {
     if (!simulator.Capture(frame)) break;
     const sim::GroundTruth& truth = simulator.truth();
     cv::cvtColor(frame.bgr, rgb, cv::COLOR_BGR2RGB);
-    WriteImage(out_dir / Numbered("frame", frame.index, "png"), rgb.cols, rgb.rows, 3,
-               OIIO::TypeDesc::UINT8, rgb.data);
-    WriteImage(out_dir / Numbered("depth", frame.index, "exr"), truth.depth_m.cols,
-               truth.depth_m.rows, 1, OIIO::TypeDesc::FLOAT, truth.depth_m.data);
-    WriteImage(out_dir / Numbered("labels", frame.index, "png"), truth.labels.cols,
-               truth.labels.rows, 1, OIIO::TypeDesc::UINT8, truth.labels.data);
+    hw::WriteImage((out_dir / Numbered("frame", frame.index, "png")).string(), rgb);
+    hw::WriteImage((out_dir / Numbered("depth", frame.index, "exr")).string(), truth.depth_m);
+    hw::WriteImage((out_dir / Numbered("labels", frame.index, "png")).string(), truth.labels);
     // Stripe truth per row, one file per frame.
     {
       std::ofstream csv(out_dir / Numbered("stripe", frame.index, "csv"));

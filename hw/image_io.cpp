@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -19,21 +22,65 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return tail == suffix;
 }
 
-}  // namespace
-
-void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
-  if (bgr.empty() || bgr.type() != CV_8UC3)
-    throw std::runtime_error(path + ": frame to write must be a non-empty 8-bit BGR image");
+// Opens `path` for writing with `spec` plus the reproducible date; throws naming the file.
+std::unique_ptr<OIIO::ImageOutput> OpenOutput(const std::string& path, OIIO::ImageSpec spec) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out)
     throw std::runtime_error(path + ": no image writer for this file name (" + OIIO::geterror() +
                              ")");
+  spec.attribute("DateTime", ReproducibleDateTime());
+  if (!out->open(path, spec))
+    throw std::runtime_error(path + ": cannot write image (" + out->geterror() + ")");
+  return out;
+}
+
+}  // namespace
+
+std::string ReproducibleDateTime() {
+  std::time_t t = 0;
+  if (const char* env = std::getenv("SOURCE_DATE_EPOCH")) {
+    char* end = nullptr;
+    const long long v = std::strtoll(env, &end, 10);
+    if (end != env && *end == '\0' && v >= 0) t = static_cast<std::time_t>(v);
+  }
+  std::tm utc{};
+  gmtime_r(&t, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &utc);
+  return text;
+}
+
+void WriteImage(const std::string& path, const cv::Mat& pixels) {
+  OIIO::TypeDesc type;
+  switch (pixels.depth()) {
+    case CV_8U:
+      type = OIIO::TypeDesc::UINT8;
+      break;
+    case CV_16U:
+      type = OIIO::TypeDesc::UINT16;
+      break;
+    case CV_32F:
+      type = OIIO::TypeDesc::FLOAT;
+      break;
+    default:
+      throw std::runtime_error(path + ": image to write must be 8-bit, 16-bit or float");
+  }
+  if (pixels.empty() || pixels.channels() > 4)
+    throw std::runtime_error(path + ": image to write must be non-empty with 1-4 channels");
+  const cv::Mat packed = pixels.isContinuous() ? pixels : pixels.clone();
+  auto out = OpenOutput(path, OIIO::ImageSpec(packed.cols, packed.rows, packed.channels(), type));
+  if (!out->write_image(type, packed.data) || !out->close())
+    throw std::runtime_error(path + ": writing image failed (" + out->geterror() + ")");
+}
+
+void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw std::runtime_error(path + ": frame to write must be a non-empty 8-bit BGR image");
   const bool linear = EndsWith(path, ".exr");
   OIIO::ImageSpec spec(bgr.cols, bgr.rows, 3,
                        linear ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
   spec.channelnames = {"R", "G", "B"};
-  if (!out->open(path, spec))
-    throw std::runtime_error(path + ": cannot write image (" + out->geterror() + ")");
+  auto out = OpenOutput(path, spec);
   // BGR -> RGB (and to value / 255 for linear files).
   bool ok;
   if (linear) {

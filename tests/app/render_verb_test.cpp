@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -154,16 +155,36 @@ TEST_F(RenderVerbTest, SameSeedGivesTheSameBytes) {
   ASSERT_EQ(Run(Render("a", "--frames 1")).code, 0);
   ASSERT_EQ(Run(Render("b", "--frames 1")).code, 0);
   ASSERT_EQ(Run(Render("c", "--frames 1 --seed 4")).code, 0);
-  // PNG bytes are the pixels (no time stamp); the EXR header carries its write time, so
-  // depth is compared pixel by pixel.
+  // Every file of the folder is byte-identical between two runs with the same seed: the
+  // EXR header's DateTime is the epoch (SOURCE_DATE_EPOCH unset), not the wall clock.
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "a")) {
+    const std::string name = e.path().filename().string();
+    const std::string bytes = ReadAll(e.path());
+    ASSERT_FALSE(bytes.empty()) << name;
+    EXPECT_TRUE(bytes == ReadAll(dir_ / "b" / name)) << name << " differs between two runs";
+    ++files;
+  }
+  EXPECT_EQ(files, 5u);  // frame, depth, labels, stripe, poses.json
   const std::string a = ReadAll(dir_ / "a" / "frame_000000.png");
-  ASSERT_FALSE(a.empty());
-  EXPECT_TRUE(a == ReadAll(dir_ / "b" / "frame_000000.png"));
   EXPECT_TRUE(a != ReadAll(dir_ / "c" / "frame_000000.png"));
   const Image depth_a = ReadImage(dir_ / "a" / "depth_000000.exr");
   ASSERT_EQ(depth_a.px.size(), 320u * 240u);
   EXPECT_TRUE(depth_a.px == ReadImage(dir_ / "b" / "depth_000000.exr").px);
   EXPECT_FALSE(fs::exists(dir_ / "a" / "frame_000001.png"));  // --frames 1
+}
+
+TEST_F(RenderVerbTest, ExrDateIsSourceDateEpoch) {
+  // 1765929600 s after the epoch is 2025-12-17 00:00:00 UTC.
+  ::setenv("SOURCE_DATE_EPOCH", "1765929600", 1);
+  const int code = Run(Render("d", "--frames 1")).code;
+  ::unsetenv("SOURCE_DATE_EPOCH");
+  ASSERT_EQ(code, 0);
+  const std::string bytes = ReadAll(dir_ / "d" / "depth_000000.exr");
+  EXPECT_NE(bytes.find("2025:12:17 00:00:00"), std::string::npos);
+  ASSERT_EQ(Run(Render("e", "--frames 1")).code, 0);
+  EXPECT_NE(ReadAll(dir_ / "e" / "depth_000000.exr").find("1970:01:01 00:00:00"),
+            std::string::npos);
 }
 
 TEST_F(RenderVerbTest, BadInputExitsTwoWithOneLine) {
