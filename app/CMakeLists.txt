@@ -27,6 +27,7 @@ target_link_libraries(roughscan_measure_verbs
 add_library(roughscan_scenario STATIC
   scenario.cpp
   scenario_loader.cpp
+  did_you_mean.cpp
   schema.cpp
   scoring.cpp
   report.cpp

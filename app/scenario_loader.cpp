@@ -507,7 +507,17 @@ ScenarioOverride ParseSetArgument(const std::string& text) {
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + text + ": expected KEY=VALUE with a dotted key, e.g. " +
                      "lighting.sun.irradiance_w_m2=800");
-  return {text.substr(0, eq), text.substr(eq + 1), "--set " + text};
+  // Blanks around the key and the value are not part of them ("focal_px = 400").
+  const auto trim = [](std::string t) {
+    const auto b = t.find_first_not_of(" \t");
+    if (b == std::string::npos) return std::string();
+    return t.substr(b, t.find_last_not_of(" \t") - b + 1);
+  };
+  const std::string key = trim(text.substr(0, eq));
+  if (key.empty())
+    throw InputError("--set " + text + ": expected KEY=VALUE with a dotted key, e.g. " +
+                     "lighting.sun.irradiance_w_m2=800");
+  return {key, trim(text.substr(eq + 1)), "--set " + text};
 }
 
 std::vector<ScenarioOverride> CommandLineOverrides(const std::vector<std::string>& sets,

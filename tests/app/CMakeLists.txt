@@ -22,6 +22,9 @@ target_compile_definitions(layering_test PRIVATE ROUGHSCAN_CORE_ALLOWED="${rough
 # `roughscan run` through the executable: exit codes and error lines, report keys,
 # determinism, --set/--seed, figures.
 roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::nlohmann_json)
+# Command-line errors: did-you-mean for verbs and options (app/verbs.cpp, app/did_you_mean.hpp).
+roughscan_add_test(cli_test SOURCES cli_test.cpp LIBS roughscan_scenario)
+add_dependencies(cli_test roughscan)
 add_dependencies(run_verb_test roughscan)
 
 # The install tree: `cmake --install` to a temporary prefix, then an outside project

@@ -193,6 +193,22 @@ TEST_F(ScenarioLoaderTest, RelativePathsResolveAgainstTheScenarioFolder) {
   EXPECT_EQ(s.source.directory, dir_ / "sub");
 }
 
+TEST_F(ScenarioLoaderTest, SetArgumentIgnoresBlanksAroundKeyAndValue) {
+  const ScenarioOverride o = ParseSetArgument(" sensor.camera.focal_px = 400 ");
+  EXPECT_EQ(o.key, "sensor.camera.focal_px");
+  EXPECT_EQ(o.value, "400");
+  const Scenario s = LoadScenarioFromText("name: x\n", "t.yaml", {o});
+  EXPECT_DOUBLE_EQ(s.sensor.camera.focal_px, 400.0);
+  try {
+    ParseSetArgument("  =3");
+    ADD_FAILURE() << "a blank key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--set   =3: expected KEY=VALUE with a dotted key, e.g. "
+              "lighting.sun.irradiance_w_m2=800");
+  }
+}
+
 TEST_F(ScenarioLoaderTest, SetOverridesWithTheSameChecks) {
   const Scenario s = LoadScenarioFromText(
       "name: x\nterrain:\n  regions:\n    - {surface: grass}\n", "t.yaml",
