@@ -184,12 +184,13 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
                      "'; use a database built with the run's processing (docs/templates.md)");
   };
   const auto yes_no = [](bool b) { return std::string(b ? "true" : "false"); };
-  differs("stripe_signal", db.stripe_signal, proc.stripe_signal);
-  differs("extraction", db.extraction, proc.extraction);
-  differs("detrend", db.detrend, proc.detrend);
+  const auto name = [](auto choice) { return std::string(core::ChoiceName(choice)); };
+  differs("stripe_signal", db.stripe_signal, name(proc.stripe_signal));
+  differs("extraction", db.extraction, name(proc.extraction));
+  differs("detrend", db.detrend, name(proc.detrend));
   differs("reject_weak_rows", yes_no(db.reject_weak_rows), yes_no(proc.reject_weak_rows));
-  differs("despike", db.despike, proc.despike);
-  if (proc.despike != "none") {
+  differs("despike", db.despike, name(proc.despike));
+  if (proc.despike != core::Despike::kNone) {
     differs("despike_half_width_rows", std::to_string(db.despike_half_width_rows),
             std::to_string(proc.despike_half_width_rows));
     differs("despike_threshold", Numbers({db.despike_threshold}),
@@ -275,7 +276,7 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     cv::Mat prev_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
     const cv::Rect all({0, 0}, frame.bgr.size());
     // The plane the pipeline differenced: the red channel or the R - G chroma plane.
-    if (scenario_.processing.stripe_signal == "red-green") {
+    if (scenario_.processing.stripe_signal == core::StripeSignal::kRedGreen) {
       core::ExtractRedMinusGreen(frame.bgr, all, cur_red);
       core::ExtractRedMinusGreen(previous_bgr_, all, prev_red);
     } else {
@@ -370,7 +371,7 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& fr
   const auto& opts = classifier_->options();
   Json section = {
       {"templates", templates_path_.string()},
-      {"distance", std::string(core::SignatureDistanceName(opts.distance))},
+      {"distance", std::string(core::ChoiceName(opts.distance))},
       {"colour", opts.use_colour},
       {"running_average_frames", k},
       {"scoring", "frames whose running average holds K measured frames, all of the true class"},
@@ -611,8 +612,8 @@ Json ExperimentRecorder::StagesSection(const fs::path& out_dir) const {
         << CsvCell(At(s.true_height_m, i)) << "," << CsvCell(At(true_detrended, i)) << "\n";
   if (!csv) throw std::runtime_error((dir / "profile.csv").string() + ": cannot write");
   return {{"frame", s.frame},
-          {"signal", scenario_.processing.stripe_signal},
-          {"extraction", scenario_.processing.extraction},
+          {"signal", std::string(core::ChoiceName(scenario_.processing.stripe_signal))},
+          {"extraction", std::string(core::ChoiceName(scenario_.processing.extraction))},
           {"window_px", {s.window.x, s.window.y, s.window.width, s.window.height}},
           {"motion_px", JsonNumber(s.motion_px)},
           {"files",

@@ -359,7 +359,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   // The measuring core and its scoring, as in a plain run.
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
   core::MultiscaleVariance truth_variance(scenario.processing.scales_m,
-                                          core::ParseDetrend(scenario.processing.detrend));
+                                          scenario.processing.detrend);
   core::MultiscaleResult truth_result;
   Scorer scorer(scenario.processing.scales_m, scenario.processing.running_average_frames);
   const auto& scales = scenario.processing.scales_m;

@@ -137,7 +137,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   // Issue 5: classification, survey, edges, stages (app/experiments.hpp).
   ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows());
   core::MultiscaleVariance truth_variance(scenario.processing.scales_m,
-                                          core::ParseDetrend(scenario.processing.detrend));
+                                          scenario.processing.detrend);
   core::MultiscaleResult truth_result;
   Scorer scorer(scenario.processing.scales_m, scenario.processing.running_average_frames);
   const std::size_t scales = scenario.processing.scales_m.size();

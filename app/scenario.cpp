@@ -24,13 +24,13 @@ void Scenario::Validate() const {
   if (backend.rfind("replay:", 0) == 0 && backend.size() == 7)
     throw core::ConfigError("backend", "must name the recording folder: 'replay:DIR'");
   // A heightmap terrain needs its image.
-  if (terrain.base.type == "heightmap" && terrain.base.file.empty())
+  if (terrain.base.type == sim::TerrainSurface::kHeightmap && terrain.base.file.empty())
     throw core::ConfigError("terrain.base.file",
                             "must name an image when terrain.base.type is 'heightmap'");
   // Regions must have a positive extent along travel.
   for (std::size_t i = 0; i < terrain.regions.size(); ++i) {
     const auto& r = terrain.regions[i];
-    if (r.type == "strip" && !(r.x_to_m > r.x_from_m))
+    if (r.type == sim::RegionShape::kStrip && !(r.x_to_m > r.x_from_m))
       throw core::ConfigError("terrain.regions." + std::to_string(i) + ".x_to_m",
                               "must be greater than x_from_m (" + std::to_string(r.x_from_m) +
                                   "), got " + std::to_string(r.x_to_m));

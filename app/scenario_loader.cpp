@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "app/verbs.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::app {
 
@@ -43,6 +45,24 @@ std::size_t EditDistance(std::string_view a, std::string_view b) {
     }
   }
   return row[b.size()];
+}
+
+// The closest of `names` (lower case, as keys and choices are) to a misspelled `name`: a
+// few edits away ignoring case, or one starting with it; empty when none is close.
+std::string ClosestName(std::string_view written, const std::vector<std::string>& names) {
+  std::string name(written);
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, name.size() / 3) + 1;
+  for (const auto& a : names) {
+    std::size_t d = EditDistance(name, a);
+    if (name.size() >= 3 && a.rfind(name, 0) == 0) d = std::min(d, best_distance - 1);
+    if (d < best_distance) {
+      best_distance = d;
+      best = a;
+    }
+  }
+  return best;
 }
 
 std::string Join(const std::vector<std::string>& items, std::string_view sep) {
@@ -195,17 +215,7 @@ class Reader {
         ctx_.Record(dotted, key_node.Mark());
         std::string message =
             "unknown key '" + dotted + "' (allowed here: " + Join(allowed_, ", ") + ")";
-        // Suggest the closest allowed key: a few edits away, or one starting with it.
-        std::string best;
-        std::size_t best_distance = std::max<std::size_t>(2, key.size() / 3) + 1;
-        for (const auto& a : allowed_) {
-          std::size_t d = EditDistance(key, a);
-          if (key.size() >= 3 && a.rfind(key, 0) == 0) d = std::min(d, best_distance - 1);
-          if (d < best_distance) {
-            best_distance = d;
-            best = a;
-          }
-        }
+        const std::string best = ClosestName(key, allowed_);
         if (!best.empty()) message += "; did you mean '" + best + "'?";
         throw InputError(ctx_.source->Where(dotted) + ": " + message);
       }
@@ -334,6 +344,18 @@ class Reader {
       if (!reason.empty()) ctx_.Fail(dotted, reason);
       if (spec.is_path) ResolvePath(dotted, s);
       value = std::move(s);
+    } else if constexpr (core::Choice<T>) {
+      // A choice: parsed through its name table; a near miss gets a suggestion.
+      if (!node.IsScalar()) ctx_.Fail(dotted, "must be a string, got " + Describe(node));
+      const std::string& s = node.Scalar();
+      const auto parsed = core::ParseChoice<T>(s);
+      if (!parsed) {
+        std::string message = core::ChoiceError<T>(s);
+        const std::string best = ClosestName(s, core::ChoiceSpellings<T>());
+        if (!best.empty()) message += "; did you mean '" + best + "'?";
+        ctx_.Fail(dotted, message);
+      }
+      value = *parsed;
     } else if constexpr (std::is_same_v<T, std::vector<double>>) {
       if (!node.IsSequence()) ctx_.Fail(dotted, "must be a list of numbers, got " + Describe(node));
       CheckItems(dotted, node.size(), spec);

@@ -12,9 +12,16 @@
 #include <sstream>
 
 #include "app/verbs.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::app {
 namespace {
+
+// axes.KEY.scale of a range: evenly spaced or geometric values.
+enum class AxisScale { kLinear, kLog };
+constexpr core::ChoiceTable<AxisScale, 2> kAxisScaleNames{
+    {{AxisScale::kLinear, "linear"}, {AxisScale::kLog, "log"}}};
+constexpr const auto& ChoiceNames(AxisScale) { return kAxisScaleNames; }
 
 constexpr const char* kTopKeys = "base, name, seeds, set, random_seed, axes";
 
@@ -169,10 +176,9 @@ SweepAxis ParseAxis(const std::filesystem::path& file, const YAML::Node& key_nod
     bool log_scale = false;
     if (node["scale"]) {
       const std::string scale = node["scale"].Scalar();
-      if (scale != "linear" && scale != "log") {
-        Fail(file, node["scale"], where + ".scale", "must be linear or log, got '" + scale + "'");
-      }
-      log_scale = scale == "log";
+      const auto parsed = core::ParseChoice<AxisScale>(scale);
+      if (!parsed) Fail(file, node["scale"], where + ".scale", core::ChoiceError<AxisScale>(scale));
+      log_scale = *parsed == AxisScale::kLog;
       if (log_scale && (from <= 0 || to <= 0)) {
         Fail(file, node, where, "with scale: log needs from > 0 and to > 0");
       }

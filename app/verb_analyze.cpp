@@ -129,12 +129,7 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
   const ProfileCsv profile = ReadProfileCsv(options.profile_path);
   const std::vector<double> scales =
       options.scales_m.empty() ? core::ProcessingConfig{}.scales_m : options.scales_m;
-  core::Detrend detrend;
-  try {
-    detrend = core::ParseDetrend(options.detrend);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("--detrend: ") + e.what());
-  }
+  const core::Detrend detrend = options.detrend;
   core::MultiscaleVariance kernel(scales, detrend);
   core::MultiscaleResult result;
   kernel.Compute(profile.x_m, profile.z_m, result);
@@ -144,7 +139,7 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
     valid += std::isfinite(profile.x_m[i]) && std::isfinite(profile.z_m[i]);
   nlohmann::json doc;
   doc["profile"] = options.profile_path;
-  doc["detrend"] = std::string(core::DetrendName(detrend));
+  doc["detrend"] = std::string(core::ChoiceName(detrend));
   doc["samples"] = profile.x_m.size();
   doc["valid_samples"] = valid;
   doc["dx_m"] = NumberOrNull(result.dx_m);
@@ -170,11 +165,17 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action) {
       ->required();
   verb->add_option("--scales-m", *scales_text,
                    "window widths in metres, comma separated (default 0.01,...,0.18)");
-  verb->add_option("--detrend", options->detrend, "trend removed in each window")
-      ->check(CLI::IsMember({"ls", "huber", "tukey", "theil-sen"}));
-  verb->callback([options, scales_text, &action] {
-    action = [options, scales_text] {
+  auto detrend_text = std::make_shared<std::string>(core::ChoiceName(options->detrend));
+  verb->add_option("--detrend", *detrend_text, "trend removed in each window")
+      ->check(CLI::IsMember(core::ChoiceSpellings<core::Detrend>()));
+  verb->callback([options, scales_text, detrend_text, &action] {
+    action = [options, scales_text, detrend_text] {
       if (!scales_text->empty()) options->scales_m = ParseScalesList(*scales_text);
+      try {
+        options->detrend = core::ParseChoiceOrThrow<core::Detrend>(*detrend_text, "detrend");
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--detrend: ") + e.what());
+      }
       return RunAnalyze(*options, std::cout);
     };
   });

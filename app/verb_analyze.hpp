@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/measure/processing_config.hpp"
+
 namespace roughscan::app {
 
 struct ProfileCsv {
@@ -22,7 +24,7 @@ ProfileCsv ReadProfileCsv(const std::string& path);
 struct AnalyzeOptions {
   std::string profile_path;
   std::vector<double> scales_m;  // empty: the processing default (docs/roughness.md)
-  std::string detrend = "ls";
+  core::Detrend detrend = core::ProcessingConfig{}.detrend;
 };
 
 // Runs the verb: writes the JSON document to `out`; returns the exit code.

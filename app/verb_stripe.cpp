@@ -39,11 +39,7 @@ cv::Mat ReadRed(const std::string& path) {
 
 int RunStripe(const StripeOptions& o, std::ostream& out) {
   core::StripeExtractorOptions extractor;
-  try {
-    extractor.extraction = core::ParseExtraction(o.extraction);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("--extraction: ") + e.what());
-  }
+  extractor.extraction = o.extraction;
   const cv::Mat red = ReadRed(o.image_path);
   cv::Rect window({0, 0}, red.size());
   if (!o.window.empty()) {
@@ -102,10 +98,20 @@ void AddStripeVerb(CLI::App& root, VerbAction& action) {
   verb->add_option("--background", options->background_path,
                    "the same view with the laser off; its red channel is subtracted");
   verb->add_option("--window", options->window, "search rectangle x,y,w,h in pixels");
-  verb->add_option("--extraction", options->extraction, "stripe position per row")
-      ->check(CLI::IsMember({"max", "parabola", "gaussian", "centroid"}));
-  verb->callback(
-      [options, &action] { action = [options] { return RunStripe(*options, std::cout); }; });
+  auto extraction_text = std::make_shared<std::string>(core::ChoiceName(options->extraction));
+  verb->add_option("--extraction", *extraction_text, "stripe position per row")
+      ->check(CLI::IsMember(core::ChoiceSpellings<core::Extraction>()));
+  verb->callback([options, extraction_text, &action] {
+    action = [options, extraction_text] {
+      try {
+        options->extraction =
+            core::ParseChoiceOrThrow<core::Extraction>(*extraction_text, "extraction");
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--extraction: ") + e.what());
+      }
+      return RunStripe(*options, std::cout);
+    };
+  });
 }
 
 }  // namespace roughscan::app

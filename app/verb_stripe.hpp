@@ -9,13 +9,15 @@
 #include <iosfwd>
 #include <string>
 
+#include "core/measure/stripe_extractor.hpp"
+
 namespace roughscan::app {
 
 struct StripeOptions {
   std::string image_path;
   std::string background_path;  // empty: no differencing
   std::string window;           // empty: the whole image; else "x,y,w,h"
-  std::string extraction = "max";
+  core::Extraction extraction = core::StripeExtractorOptions{}.extraction;
 };
 
 // Runs the verb, writing the CSV to `out`; throws InputError (one line naming the file or

@@ -181,7 +181,7 @@ std::vector<core::ConfidenceTemperature> FitTemperatures(const core::TemplateDat
       }
       if (distances.empty()) continue;
       core::ConfidenceTemperature t;
-      t.distance = std::string(core::SignatureDistanceName(distance));
+      t.distance = distance;
       t.colour = colour;
       t.colour_weight = options.colour_weight;
       t.min_log_spread = options.min_log_spread;
@@ -221,7 +221,7 @@ int BuildTemplates(const TemplatesArgs& args) {
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       Scenario s = base;
       s.seed = seeds[i];
-      s.terrain.base.type = std::string(core::SurfaceClassName(surface));
+      s.terrain.base.type = sim::TerrainSurfaceOf(surface);
       s.terrain.regions.clear();
       s.classification.enabled = false;
       RunTemplate(s, surface, i, accumulator, kept, progress, done);
@@ -231,12 +231,12 @@ int BuildTemplates(const TemplatesArgs& args) {
   core::TemplateDatabase db;
   db.scales_m = base.processing.scales_m;
   db.running_average_frames = base.processing.running_average_frames;
-  db.detrend = base.processing.detrend;
-  db.extraction = base.processing.extraction;
-  db.stripe_signal = base.processing.stripe_signal;
+  db.detrend = std::string(core::ChoiceName(base.processing.detrend));
+  db.extraction = std::string(core::ChoiceName(base.processing.extraction));
+  db.stripe_signal = std::string(core::ChoiceName(base.processing.stripe_signal));
   db.reject_weak_rows = base.processing.reject_weak_rows;
   db.weak_row_confidence = base.processing.weak_row_confidence;
-  db.despike = base.processing.despike;
+  db.despike = std::string(core::ChoiceName(base.processing.despike));
   db.despike_half_width_rows = base.processing.despike_half_width_rows;
   db.despike_threshold = base.processing.despike_threshold;
   db.despike_floor_m = base.processing.despike_floor_m;
@@ -265,7 +265,7 @@ int BuildTemplates(const TemplatesArgs& args) {
     }
     for (const auto& t : db.confidence_temperatures)
       std::printf("  confidence temperature %-9s %-9s T = %.4g (held-out accuracy %.4f, %lld)\n",
-                  t.distance.c_str(), t.colour ? "+ colour" : "", t.temperature,
+                  std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "", t.temperature,
                   t.held_out_accuracy, static_cast<long long>(t.signatures));
   }
   return 0;

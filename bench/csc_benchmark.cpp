@@ -67,8 +67,7 @@ cv::Mat MosaicImage() {
 
 void BM_Csc320x1200(benchmark::State& state) {
   const cv::Mat image = MosaicImage();
-  core::CscOptions options;
-  options.min_region_px = 60;
+  core::CscOptions options;  // min_region_px 60, as the navigation runs it
   core::CscSegmenter csc(options);
   core::Segmentation seg;
   for (auto _ : state) {
@@ -112,8 +111,7 @@ void BM_SurveyStep(benchmark::State& state) {
   core::MosaicBuilder builder(c);
   core::Mosaic mosaic;
   cv::Mat smooth;
-  core::CscOptions csc_options;
-  csc_options.min_region_px = 60;
+  core::CscOptions csc_options;  // min_region_px 60, as the navigation runs it
   core::CscSegmenter csc(csc_options);
   core::Segmentation seg;
   core::RegionLabeller labeller({});

@@ -31,7 +31,7 @@ void BM_PipelineFrame(benchmark::State& state) {
   const double focal = 450.0 * width / 320.0;  // the paper's field of view at any size
   const Calibration cal = DefaultCalibration(width, height, focal);
   ProcessingConfig pc;
-  pc.extraction = state.range(1) ? "gaussian" : "max";
+  pc.extraction = state.range(1) ? Extraction::kGaussian : Extraction::kMax;
   RoughnessPipeline pipeline(cal, pc);
   testing::StripeSpec stripe;
   stripe.sigma_px = 1.2 * width / 320.0;

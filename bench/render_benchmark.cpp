@@ -21,7 +21,7 @@ namespace {
 // iteration counts keep every frame on the terrain (200 frames: 2.0 m).
 SimConfig Scene() {
   SimConfig c;
-  c.terrain.base.type = "dirt";
+  c.terrain.base.type = TerrainSurface::kDirt;
   c.terrain.size_m = {3.0, 1.0};
   c.terrain.resolution_m = 0.001;
   return c;

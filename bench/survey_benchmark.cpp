@@ -47,18 +47,18 @@ const SurveyFixture& Fixture() {
   static const std::unique_ptr<SurveyFixture> fixture = [] {
     auto f = std::make_unique<SurveyFixture>();
     sim::SimConfig c;
-    c.terrain.base.type = "grass";
+    c.terrain.base.type = sim::TerrainSurface::kGrass;
     c.terrain.size_m = {8.0, 6.0};
     c.terrain.resolution_m = 0.004;
     sim::RegionConfig path;
-    path.type = "path";
-    path.surface = "dirt";
+    path.type = sim::RegionShape::kPath;
+    path.surface = sim::RegionSurface::kDirt;
     path.width_m = 1.0;
     path.amplitude_m = 1.0;
     path.wavelength_m = 10.0;
     sim::RegionConfig gravel;
-    gravel.type = "patch";
-    gravel.surface = "gravel";
+    gravel.type = sim::RegionShape::kPatch;
+    gravel.surface = sim::RegionSurface::kGravel;
     gravel.center_m = {5.0, -1.25};
     gravel.radius_m = 0.5;
     c.terrain.regions = {path, gravel};

@@ -67,7 +67,7 @@ void Report(benchmark::State& state, const TerrainConfig& c) {
 
 void BM_BuildGrass2x4At1mm(benchmark::State& state) {
   TerrainConfig c;
-  c.base.type = "grass";
+  c.base.type = TerrainSurface::kGrass;
   c.size_m = {2.0, 4.0};
   c.resolution_m = 0.001;
   Report(state, c);
@@ -76,11 +76,11 @@ BENCHMARK(BM_BuildGrass2x4At1mm)->Iterations(1)->UseManualTime()->Unit(benchmark
 
 void BM_BuildNavigation10x20At5mm(benchmark::State& state) {
   TerrainConfig c;
-  c.base.type = "grass";
+  c.base.type = TerrainSurface::kGrass;
   c.size_m = {10.0, 20.0};
   c.resolution_m = 0.005;
   RegionConfig path;
-  path.type = "path", path.surface = "dirt", path.width_m = 0.4, path.amplitude_m = 1.5,
+  path.type = RegionShape::kPath, path.surface = RegionSurface::kDirt, path.width_m = 0.4, path.amplitude_m = 1.5,
   path.wavelength_m = 8.0;
   c.regions = {path};
   Report(state, c);

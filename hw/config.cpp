@@ -26,10 +26,11 @@ void HardwareConfig::Validate() const {
                                 "must be a standard baud rate, got " + std::to_string(baud));
     }
   }
-  if (laser.mode != "none" && laser.port.empty())
-    throw core::ConfigError("hardware.laser.port",
-                            "must name a serial port when mode is '" + laser.mode + "'");
-  if (laser.mode != "none" && laser.port == ptu.port)
+  if (laser.mode != LaserSwitchMode::kNone && laser.port.empty())
+    throw core::ConfigError(
+        "hardware.laser.port",
+        "must name a serial port when mode is '" + std::string(core::ChoiceName(laser.mode)) + "'");
+  if (laser.mode != LaserSwitchMode::kNone && laser.port == ptu.port)
     throw core::ConfigError("hardware.laser.port",
                             "must differ from hardware.ptu.port ('" + ptu.port +
                                 "'): the PTU driver owns its port exclusively");

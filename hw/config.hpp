@@ -11,6 +11,7 @@
 
 #include "core/base/config_schema.hpp"
 #include "hw/auto_exposure.hpp"
+#include "hw/laser_switch.hpp"
 
 namespace roughscan::hw {
 
@@ -83,7 +84,7 @@ struct HardwarePtuConfig {
 };
 
 struct HardwareLaserConfig {
-  std::string mode{"none"};  // none | rts | dtr | command
+  LaserSwitchMode mode{LaserSwitchMode::kNone};
   std::string port;
   int baud{9600};
   bool active_high{true};
@@ -95,8 +96,7 @@ struct HardwareLaserConfig {
   void VisitFields(V& v) {
     v.Field("mode", mode,
             {.doc = "how the laser is switched: not at all, a serial port's RTS or DTR line, or "
-                    "a command string",
-             .choices = "none|rts|dtr|command"});
+                    "a command string"});
     v.Field("port", port, {.doc = "serial port of the switch (rts, dtr, command)"});
     v.Field("baud", baud,
             {.doc = "baud rate (command mode)", .unit = "1/s", .min = 1200, .max = 230400});

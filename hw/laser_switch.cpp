@@ -8,10 +8,7 @@ namespace roughscan::hw {
 LaserSwitch::LaserSwitch(LaserSwitchOptions options) : options_(std::move(options)) {}
 
 core::Status LaserSwitch::Open() {
-  if (options_.mode == "none") return core::Status::Ok();
-  if (options_.mode != "rts" && options_.mode != "dtr" && options_.mode != "command")
-    return core::Status::Error("laser switch mode must be one of {none,rts,dtr,command}, got '" +
-                               options_.mode + "'");
+  if (options_.mode == LaserSwitchMode::kNone) return core::Status::Ok();
   try {
     port_.Open(options_.port, options_.baud);
     return core::Status::Ok();
@@ -22,10 +19,11 @@ core::Status LaserSwitch::Open() {
 
 core::Status LaserSwitch::SetOnce(bool on) {
   if (!port_.is_open()) port_.Open(options_.port, options_.baud);
-  if (options_.mode == "rts" || options_.mode == "dtr") {
+  if (options_.mode == LaserSwitchMode::kRts || options_.mode == LaserSwitchMode::kDtr) {
     // The line level that means "on" depends on the driver transistor (active_high).
     const bool level = options_.active_high ? on : !on;
-    port_.SetModemLine(options_.mode == "rts" ? ModemLine::kRts : ModemLine::kDtr, level);
+    port_.SetModemLine(options_.mode == LaserSwitchMode::kRts ? ModemLine::kRts : ModemLine::kDtr,
+                       level);
     return core::Status::Ok();
   }
   // Command mode: send the string, then wait for the acknowledgement if one is set.
@@ -44,7 +42,7 @@ core::Status LaserSwitch::SetOnce(bool on) {
 }
 
 core::Status LaserSwitch::Set(bool on) {
-  if (options_.mode == "none") {
+  if (options_.mode == LaserSwitchMode::kNone) {
     if (on) return core::Status::Ok();
     return core::Status::Error("laser switch mode is 'none': the laser cannot be switched off");
   }

@@ -8,14 +8,24 @@
 #include <memory>
 #include <string>
 
+#include "core/base/choice.hpp"
 #include "core/base/sensor_head.hpp"
 #include "hw/serial_port.hpp"
 
 namespace roughscan::hw {
 
+// hardware.laser.mode: how the laser is switched.
+enum class LaserSwitchMode { kNone, kRts, kDtr, kCommand };
+inline constexpr core::ChoiceTable<LaserSwitchMode, 4> kLaserSwitchModeNames{
+    {{LaserSwitchMode::kNone, "none"},
+     {LaserSwitchMode::kRts, "rts"},
+     {LaserSwitchMode::kDtr, "dtr"},
+     {LaserSwitchMode::kCommand, "command"}}};
+constexpr const auto& ChoiceNames(LaserSwitchMode) { return kLaserSwitchModeNames; }
+
 struct LaserSwitchOptions {
-  std::string mode = "none";  // none | rts | dtr | command
-  std::string port;           // serial port of the switch (may be the PTU's own port: no)
+  LaserSwitchMode mode = LaserSwitchMode::kNone;
+  std::string port;  // serial port of the switch (may be the PTU's own port: no)
   int baud = 9600;
   bool active_high = true;           // rts/dtr: line raised = laser on
   std::string on_command = "L1\n";   // command mode: bytes sent to switch on

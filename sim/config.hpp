@@ -5,17 +5,84 @@
 
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/base/surface_class.hpp"
 
 namespace roughscan::sim {
 
+// terrain.regions.N.type: the shape of a region.
+enum class RegionShape { kStrip, kPath, kPatch };
+inline constexpr core::ChoiceTable<RegionShape, 3> kRegionShapeNames{
+    {{RegionShape::kStrip, "strip"}, {RegionShape::kPath, "path"}, {RegionShape::kPatch, "patch"}}};
+constexpr const auto& ChoiceNames(RegionShape) { return kRegionShapeNames; }
+
+// terrain.base.type: one of the paper's surface classes (core::kMeasurableClasses, in that
+// order and spelling), the fractal field (fbm), or a heightmap file.
+enum class TerrainSurface {
+  kSmooth,
+  kDirt,
+  kGrass,
+  kMulch,
+  kGravel,
+  kCoarseGravel,
+  kRoughPaper,
+  kFbm,
+  kHeightmap
+};
+// terrain.regions.N.surface: the same, without the heightmap (a file gives the base only);
+// the values are those of TerrainSurface (ToTerrainSurface).
+enum class RegionSurface {
+  kSmooth,
+  kDirt,
+  kGrass,
+  kMulch,
+  kGravel,
+  kCoarseGravel,
+  kRoughPaper,
+  kFbm
+};
+
+namespace detail {
+// The first N entries of the terrain surface table: the classes under their core names,
+// then "fbm" and "heightmap".
+template <class E, std::size_t N>
+constexpr core::ChoiceTable<E, N> SurfaceNames() {
+  core::ChoiceTable<E, N> table{};
+  constexpr std::size_t kClasses = core::kMeasurableClasses.size();
+  for (std::size_t i = 0; i < N; ++i) {
+    table[i].value = static_cast<E>(i);
+    table[i].name = i < kClasses ? core::ChoiceName(core::kMeasurableClasses[i])
+                                 : (i == kClasses ? "fbm" : "heightmap");
+  }
+  return table;
+}
+}  // namespace detail
+
+inline constexpr auto kTerrainSurfaceNames = detail::SurfaceNames<TerrainSurface, 9>();
+inline constexpr auto kRegionSurfaceNames = detail::SurfaceNames<RegionSurface, 8>();
+constexpr const auto& ChoiceNames(TerrainSurface) { return kTerrainSurfaceNames; }
+constexpr const auto& ChoiceNames(RegionSurface) { return kRegionSurfaceNames; }
+
+constexpr TerrainSurface ToTerrainSurface(RegionSurface s) {
+  return static_cast<TerrainSurface>(s);
+}
+
+// The base type that lays the measurable class `c` everywhere; throws for kUnknown.
+constexpr TerrainSurface TerrainSurfaceOf(core::SurfaceClass c) {
+  for (std::size_t i = 0; i < core::kMeasurableClasses.size(); ++i)
+    if (core::kMeasurableClasses[i] == c) return static_cast<TerrainSurface>(i);
+  throw std::invalid_argument("surface class 'unknown' has no terrain");
+}
+
 // A region laid over the base surface, with its own class (ground-truth class map).
 struct RegionConfig {
-  std::string type{"strip"};    // strip | path | patch
-  std::string surface{"dirt"};  // a surface class name
+  RegionShape type{RegionShape::kStrip};
+  RegionSurface surface{RegionSurface::kDirt};
   // strip: a band perpendicular to x from x_from_m to x_to_m (the robot drives along +x).
   double x_from_m{0.5};
   double x_to_m{0.8};
@@ -29,10 +96,8 @@ struct RegionConfig {
 
   template <class V>
   void VisitFields(V& v) {
-    v.Field("type", type, {.doc = "region shape", .choices = "strip|path|patch"});
-    v.Field("surface", surface,
-            {.doc = "surface class inside the region",
-             .choices = "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm"});
+    v.Field("type", type, {.doc = "region shape"});
+    v.Field("surface", surface, {.doc = "surface class inside the region"});
     v.Field("x_from_m", x_from_m,
             {.doc = "strip: start along x", .unit = "m", .min = -1e4, .max = 1e4});
     v.Field("x_to_m", x_to_m, {.doc = "strip: end along x", .unit = "m", .min = -1e4, .max = 1e4});
@@ -54,8 +119,7 @@ struct RegionConfig {
 };
 
 struct TerrainBaseConfig {
-  std::string type{
-      "fbm"};  // smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm|heightmap
+  TerrainSurface type{TerrainSurface::kFbm};
   double rms_height_m{0.005};  // fbm: RMS height of the fractal field
   double hurst{0.7};           // fbm: Hurst exponent H (PSD ~ f^-(2H+2))
   std::string file;            // heightmap: single-channel image
@@ -68,9 +132,7 @@ struct TerrainBaseConfig {
 
   template <class V>
   void VisitFields(V& v) {
-    v.Field("type", type,
-            {.doc = "base surface",
-             .choices = "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm|heightmap"});
+    v.Field("type", type, {.doc = "base surface"});
     v.Field("rms_height_m", rms_height_m,
             {.doc = "fbm: RMS height of the field", .unit = "m", .min = 0, .max = 1});
     v.Field("hurst", hurst,
@@ -222,8 +284,8 @@ struct LaserConfig {
   double power_mw{1.0};
   double wavelength_nm{650.0};
   int stripes{1};
-  double fan_deg{60.0};           // full fan angle of the cylindrical lens
-  double thickness_m{0.001};      // FWHM of the Gaussian line profile
+  double fan_deg{60.0};       // full fan angle of the cylindrical lens
+  double thickness_m{0.001};  // FWHM of the Gaussian line profile
   // Default head: spacing of parallel planes along travel. 80 mm leaves each of three
   // planes' stripe windows (cut at the midpoint to the neighbour) at least +-20 mm of height
   // on every row, more than the relief of the shipped surfaces; 30 mm left less than

@@ -130,7 +130,7 @@ void WriteGround(SurfaceClass c, const SurfaceModel& m, const SurfaceContext& ct
   std::vector<float> ground;
   FbmSpec spec{h.nx, h.ny, h.cell_m, m.ground_hurst, m.ground_rms_m, m.ground_correlation_m};
   if (c == SurfaceClass::kUnknown) {
-    if (ctx.base->type == "heightmap")
+    if (ctx.base->type == TerrainSurface::kHeightmap)
       spec.rms_m = 0.0;  // the file's relief only
     else
       spec.rms_m = ctx.base->rms_height_m;

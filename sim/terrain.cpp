@@ -41,16 +41,19 @@ int CellsAlong(double size_m, double resolution_m) {
 }
 
 bool InRegion(const RegionConfig& r, double x, double y) {
-  if (r.type == "strip") return x >= r.x_from_m && x < r.x_to_m;
-  if (r.type == "path") {
-    const double centre = r.amplitude_m * std::sin(2 * std::numbers::pi * x / r.wavelength_m);
-    return std::abs(y - centre) < 0.5 * r.width_m;
+  switch (r.type) {
+    case RegionShape::kStrip:
+      return x >= r.x_from_m && x < r.x_to_m;
+    case RegionShape::kPath: {
+      const double centre = r.amplitude_m * std::sin(2 * std::numbers::pi * x / r.wavelength_m);
+      return std::abs(y - centre) < 0.5 * r.width_m;
+    }
+    case RegionShape::kPatch: {
+      const double dx = x - r.center_m[0], dy = y - r.center_m[1];
+      return dx * dx + dy * dy < r.radius_m * r.radius_m;
+    }
   }
-  if (r.type == "patch") {
-    const double dx = x - r.center_m[0], dy = y - r.center_m[1];
-    return dx * dx + dy * dy < r.radius_m * r.radius_m;
-  }
-  throw std::invalid_argument("terrain region type must be strip|path|patch, got '" + r.type + "'");
+  throw std::invalid_argument("terrain region type outside its table");
 }
 
 // Single-channel heightmap through OpenImageIO, in stored units (integers as stored,
@@ -120,11 +123,10 @@ double Heightfield::Sample(double x, double y) const {
          fv * ((1 - fu) * z[Index(i, j + 1)] + fu * z[Index(i + 1, j + 1)]);
 }
 
-SurfaceClass SurfaceOfType(const std::string& type) {
-  if (type == "fbm" || type == "heightmap") return SurfaceClass::kUnknown;
-  const auto c = core::ParseSurfaceClass(type);
-  if (!c) throw std::invalid_argument("unknown surface type '" + type + "'");
-  return *c;
+SurfaceClass SurfaceOfType(TerrainSurface type) {
+  // The class entries come first, in core::kMeasurableClasses order (sim/config.hpp).
+  const auto i = static_cast<std::size_t>(type);
+  return i < core::kMeasurableClasses.size() ? core::kMeasurableClasses[i] : SurfaceClass::kUnknown;
 }
 
 SurfaceClass LayoutClassAt(const TerrainConfig& config, double x, double y) {
@@ -207,7 +209,7 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
   for (float& v : texture) v /= texture_rms;
 
   // A heightmap gives the base heights; every class adds its own relief on top.
-  if (config.base.type == "heightmap") LoadHeightmap(config, t);
+  if (config.base.type == TerrainSurface::kHeightmap) LoadHeightmap(config, t);
   const SurfaceContext context{&config.base, seed, &texture, config.tile_elements_above_m2};
   std::vector<std::uint8_t> mask(cells);
   for (int c = 0; c < core::kSurfaceClassCount; ++c) {

@@ -61,8 +61,11 @@ struct Terrain {
   std::vector<TileInstance> instances;
 };
 
-// Class named in a scenario (`fbm` and `heightmap` have no class: kUnknown).
-core::SurfaceClass SurfaceOfType(const std::string& type);
+// Class of a scenario's surface type (`fbm` and `heightmap` have no class: kUnknown).
+core::SurfaceClass SurfaceOfType(TerrainSurface type);
+inline core::SurfaceClass SurfaceOfType(RegionSurface type) {
+  return SurfaceOfType(ToTerrainSurface(type));
+}
 
 // Bytes the terrain and its ray-tracing structures will need at peak, estimated from the
 // configuration alone (cells, element densities of the classes in use).

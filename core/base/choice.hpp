@@ -16,10 +16,12 @@
 #include <array>
 #include <cstddef>
 #include <optional>
-#include <type_traits>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace roughscan::core {
 
@@ -34,7 +36,9 @@ using ChoiceTable = std::array<ChoiceEntry<E>, N>;
 
 // An enum with a name table: `ChoiceNames(E{})` is found by argument-dependent lookup.
 template <class E>
-concept Choice = std::is_enum_v<E> && requires(E e) { ChoiceNames(e); };
+concept Choice = std::is_enum_v<E> && requires(E e) {
+  ChoiceNames(e);
+};
 
 // The value spelled `name`, or nothing when no entry has that spelling.
 template <Choice E>
@@ -61,6 +65,32 @@ std::string ChoiceList() {
     out += entry.name;
   }
   return out;
+}
+
+// Every spelling, in table order (CLI validators, did-you-mean suggestions).
+template <Choice E>
+std::vector<std::string> ChoiceSpellings() {
+  std::vector<std::string> names;
+  for (const auto& entry : ChoiceNames(E{})) names.emplace_back(entry.name);
+  return names;
+}
+
+// The reason a spelling is refused, in the scenario loader's words:
+// "must be one of {ls,huber,tukey,theil-sen}, got 'median'".
+template <Choice E>
+std::string ChoiceError(std::string_view name) {
+  std::string allowed = ChoiceList<E>();
+  for (auto& c : allowed)
+    if (c == '|') c = ',';
+  return "must be one of {" + allowed + "}, got '" + std::string(name) + "'";
+}
+
+// The value spelled `name`, for callers outside the scenario loader (CLI flags, files):
+// throws std::invalid_argument "<what> must be one of {...}, got '<name>'".
+template <Choice E>
+E ParseChoiceOrThrow(std::string_view name, std::string_view what) {
+  if (const auto value = ParseChoice<E>(name)) return *value;
+  throw std::invalid_argument(std::string(what) + " " + ChoiceError<E>(name));
 }
 
 }  // namespace roughscan::core

@@ -13,7 +13,9 @@
 // A visitor V provides:
 //   v.Field(key, T& value, const FieldSpec&)   T: double, int, std::int64_t, std::uint64_t,
 //                                               bool, std::string, std::vector<double>,
-//                                               std::vector<std::string>, std::array<double, N>
+//                                               std::vector<std::string>, std::array<double, N>,
+//                                               or any core::Choice enum (core/base/choice.hpp:
+//                                               parsed, printed and listed through its table)
 //   v.Section(key, S& sub, doc)                S has VisitFields
 //   v.List(key, std::vector<S>& items, doc)    S has VisitFields (a YAML sequence of maps)
 // Cross-field rules that a range cannot say go in the struct's Validate(), which throws
@@ -28,7 +30,9 @@
 namespace roughscan::core {
 
 // The documented contract of one key. Ranges apply to numbers (and to each element of a
-// numeric list); `choices` is a '|'-separated list of allowed strings (empty: any string).
+// numeric list); `choices` is a '|'-separated list of allowed strings (empty: any string),
+// for a string field that is not a closed set (`backend`: sim|hw|replay:*); a closed set is a
+// choice enum, whose allowed values come from its name table instead.
 struct FieldSpec {
   std::string_view doc;
   std::string_view unit = "";

@@ -5,9 +5,18 @@
 
 #include <string>
 
+#include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
 
 namespace roughscan::core {
+
+// classification.distance: the signature-to-template distance (core/surface_classifier.hpp).
+enum class SignatureDistance { kGaussian, kZScored, kEuclidean };
+inline constexpr ChoiceTable<SignatureDistance, 3> kSignatureDistanceNames{
+    {{SignatureDistance::kGaussian, "gaussian"},
+     {SignatureDistance::kZScored, "z"},
+     {SignatureDistance::kEuclidean, "euclidean"}}};
+constexpr const auto& ChoiceNames(SignatureDistance) { return kSignatureDistanceNames; }
 
 struct ClassificationConfig {
   // Classify every frame; needs `templates`.
@@ -20,7 +29,7 @@ struct ClassificationConfig {
   //              keeps a class with a wide spread from capturing every ambiguous frame)
   //   z          sum_k z_k^2 (z-scored Euclidean, per-class spread)
   //   euclidean  sum_k (y_k - mu_k)^2 (plain distance on log variance)
-  std::string distance{"gaussian"};
+  SignatureDistance distance{SignatureDistance::kGaussian};
   // Add the colour cue (chromaticity and texture of the patch outside the stripe) to the
   // shape features; the database must hold colour statistics.
   bool colour{false};
@@ -36,9 +45,7 @@ struct ClassificationConfig {
     v.Field(
         "templates", templates,
         {.doc = "template database built by `roughscan templates build` (YAML)", .is_path = true});
-    v.Field("distance", distance,
-            {.doc = "signature-to-template distance on log variance",
-             .choices = "gaussian|z|euclidean"});
+    v.Field("distance", distance, {.doc = "signature-to-template distance on log variance"});
     v.Field("colour", colour,
             {.doc = "add the colour cue of the surface patch outside the stripe window"});
     v.Field("colour_weight", colour_weight,

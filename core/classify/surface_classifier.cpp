@@ -12,32 +12,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
-std::optional<SignatureDistance> ParseSignatureDistance(std::string_view name) {
-  if (name == "gaussian") return SignatureDistance::kGaussian;
-  if (name == "z") return SignatureDistance::kZScored;
-  if (name == "euclidean") return SignatureDistance::kEuclidean;
-  return std::nullopt;
-}
-
-std::string_view SignatureDistanceName(SignatureDistance distance) {
-  switch (distance) {
-    case SignatureDistance::kGaussian:
-      return "gaussian";
-    case SignatureDistance::kZScored:
-      return "z";
-    case SignatureDistance::kEuclidean:
-      return "euclidean";
-  }
-  return "gaussian";
-}
-
 ClassifierOptions ClassifierOptions::FromConfig(const ClassificationConfig& config) {
   ClassifierOptions o;
-  const auto d = ParseSignatureDistance(config.distance);
-  if (!d)
-    throw ConfigError("classification.distance",
-                      "must be one of {gaussian,z,euclidean}, got '" + config.distance + "'");
-  o.distance = *d;
+  o.distance = config.distance;
   o.use_colour = config.colour;
   o.colour_weight = config.colour_weight;
   o.min_log_spread = config.min_log_spread;
@@ -82,7 +59,7 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
   distances_.assign(database_.templates.size(), kNaN);
   // The confidence temperature fitted for exactly this setting, if the database has one.
   for (const ConfidenceTemperature& t : database_.confidence_temperatures)
-    if (t.distance == SignatureDistanceName(options_.distance) && t.colour == options_.use_colour &&
+    if (t.distance == options_.distance && t.colour == options_.use_colour &&
         std::abs(t.colour_weight - options_.colour_weight) <= 1e-12 &&
         std::abs(t.min_log_spread - options_.min_log_spread) <= 1e-12) {
       temperature_ = t.temperature;

@@ -39,17 +39,11 @@
 #include <string_view>
 #include <vector>
 
-#include "core/classify/classification_config.hpp"
 #include "core/base/surface_class.hpp"
+#include "core/classify/classification_config.hpp"
 #include "core/classify/template_database.hpp"
 
 namespace roughscan::core {
-
-enum class SignatureDistance { kGaussian, kZScored, kEuclidean };
-
-// "gaussian" | "z" | "euclidean".
-std::optional<SignatureDistance> ParseSignatureDistance(std::string_view name);
-std::string_view SignatureDistanceName(SignatureDistance distance);
 
 struct ClassifierOptions {
   SignatureDistance distance = SignatureDistance::kGaussian;

@@ -138,7 +138,12 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     const std::string where =
         origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
     ConfidenceTemperature t;
-    t.distance = static_cast<std::string>(Require(n, "distance", where));
+    const std::string distance = static_cast<std::string>(Require(n, "distance", where));
+    const auto parsed_distance = ParseChoice<SignatureDistance>(distance);
+    if (!parsed_distance)
+      throw TemplateDatabaseError(where + ": 'distance' " +
+                                  ChoiceError<SignatureDistance>(distance));
+    t.distance = *parsed_distance;
     t.colour = static_cast<int>(Require(n, "colour", where)) != 0;
     t.colour_weight = static_cast<double>(Require(n, "colour_weight", where));
     t.min_log_spread = static_cast<double>(Require(n, "min_log_spread", where));
@@ -219,7 +224,7 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
          << "[";
       for (const auto& t : db.confidence_temperatures) {
         fs << "{";
-        fs << "distance" << t.distance;
+        fs << "distance" << std::string(ChoiceName(t.distance));
         fs << "colour" << static_cast<int>(t.colour);
         fs << "colour_weight" << t.colour_weight;
         fs << "min_log_spread" << t.min_log_spread;

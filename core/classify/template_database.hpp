@@ -48,6 +48,7 @@
 #include <vector>
 
 #include "core/base/surface_class.hpp"
+#include "core/classify/classification_config.hpp"
 
 namespace roughscan::core {
 
@@ -72,7 +73,7 @@ struct SurfaceTemplate {
 // for one classifier setting, fitted by `roughscan templates build` on the template seeds
 // themselves, leave one seed out (core/surface_classifier.hpp, FitConfidenceTemperature).
 struct ConfidenceTemperature {
-  std::string distance = "gaussian";  // SignatureDistanceName
+  SignatureDistance distance = SignatureDistance::kGaussian;
   bool colour = false;
   double colour_weight = 1.0;
   double min_log_spread = 0.05;

@@ -74,29 +74,6 @@ void Irls(Detrend kind, const double* x, const double* z, std::size_t m, double 
 
 }  // namespace
 
-Detrend ParseDetrend(std::string_view name) {
-  if (name == "ls") return Detrend::kLeastSquares;
-  if (name == "huber") return Detrend::kHuber;
-  if (name == "tukey") return Detrend::kTukey;
-  if (name == "theil-sen") return Detrend::kTheilSen;
-  throw std::invalid_argument("detrend must be ls, huber, tukey or theil-sen, got '" +
-                              std::string(name) + "'");
-}
-
-std::string_view DetrendName(Detrend d) {
-  switch (d) {
-    case Detrend::kLeastSquares:
-      return "ls";
-    case Detrend::kHuber:
-      return "huber";
-    case Detrend::kTukey:
-      return "tukey";
-    case Detrend::kTheilSen:
-      return "theil-sen";
-  }
-  return "ls";
-}
-
 LineFit FitLine(std::span<const double> x, std::span<const double> z, Detrend detrend,
                 std::vector<double>& scratch) {
   const std::size_t n = std::min(x.size(), z.size());

@@ -17,13 +17,17 @@
 #include <string_view>
 #include <vector>
 
+#include "core/base/choice.hpp"
+
 namespace roughscan::core {
 
+// processing.detrend: the trend removed in each window.
 enum class Detrend { kLeastSquares, kHuber, kTukey, kTheilSen };
-
-// "ls" | "huber" | "tukey" | "theil-sen"; throws std::invalid_argument naming the value.
-Detrend ParseDetrend(std::string_view name);
-std::string_view DetrendName(Detrend d);
+inline constexpr ChoiceTable<Detrend, 4> kDetrendNames{{{Detrend::kLeastSquares, "ls"},
+                                                        {Detrend::kHuber, "huber"},
+                                                        {Detrend::kTukey, "tukey"},
+                                                        {Detrend::kTheilSen, "theil-sen"}}};
+constexpr const auto& ChoiceNames(Detrend) { return kDetrendNames; }
 
 struct LineFit {
   double a = 0.0;   // intercept at x = 0

@@ -248,13 +248,6 @@ void CheckLengths(std::span<const double> x_m, std::span<const double> z_m) {
 
 }  // namespace
 
-WindowVariance ParseWindowVariance(std::string_view name) {
-  if (name == "mean-square") return WindowVariance::kMeanSquare;
-  if (name == "mad") return WindowVariance::kMad;
-  throw std::invalid_argument("window variance must be mean-square or mad, got '" +
-                              std::string(name) + "'");
-}
-
 MultiscaleVariance::~MultiscaleVariance() = default;
 MultiscaleVariance::MultiscaleVariance(MultiscaleVariance&&) noexcept = default;
 MultiscaleVariance& MultiscaleVariance::operator=(MultiscaleVariance&&) noexcept = default;

@@ -27,9 +27,9 @@ struct LsScratch;
 // How a window's residuals become its variance: the mean square (docs/design.md §5) or the
 // squared MAD scale above.
 enum class WindowVariance { kMeanSquare, kMad };
-
-// "mean-square" | "mad"; throws std::invalid_argument naming the value.
-WindowVariance ParseWindowVariance(std::string_view name);
+inline constexpr ChoiceTable<WindowVariance, 2> kWindowVarianceNames{
+    {{WindowVariance::kMeanSquare, "mean-square"}, {WindowVariance::kMad, "mad"}}};
+constexpr const auto& ChoiceNames(WindowVariance) { return kWindowVarianceNames; }
 
 struct MultiscaleResult {
   std::vector<double> scales_m;

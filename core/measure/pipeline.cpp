@@ -170,7 +170,7 @@ struct RoughnessPipeline::Impl {
         motion(cv::Size(mp.cols(), mp.rows()),
                cv::Rect(mp.range_x, mp.range_y, mp.patch_cells, mp.patch_cells), mp.range_x,
                mp.range_y),
-        multiscale(p.scales_m, ParseDetrend(p.detrend), ParseWindowVariance(p.window_variance)),
+        multiscale(p.scales_m, p.detrend, p.window_variance),
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
 };
 
@@ -214,15 +214,15 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   const int range_v = static_cast<int>(std::ceil(1.1 * rv)) + kSearchMarginPx;
   impl_ = std::make_unique<Impl>(calibration, config, windows, plan);
   Impl& m = *impl_;
-  m.extractor.extraction = ParseExtraction(config.extraction);
-  m.red_minus_green = config.stripe_signal == "red-green";
+  m.extractor.extraction = config.extraction;
+  m.red_minus_green = config.stripe_signal == StripeSignal::kRedGreen;
   m.extractor.reject_weak_rows = config.reject_weak_rows;
   m.extractor.weak_row_confidence = config.weak_row_confidence;
-  m.despike = config.despike == "hampel";
+  m.despike = config.despike == Despike::kHampel;
   m.despike_options = {.half_width_rows = config.despike_half_width_rows,
                        .threshold = config.despike_threshold,
                        .floor_m = config.despike_floor_m};
-  const TriangulationMode mode = ParseTriangulationMode(config.triangulation);
+  const TriangulationMode mode = config.triangulation;
   for (int p = 0; p < planes; ++p) m.triangulators.emplace_back(calibration, p, mode);
   // The red region the warp may read.
   const cv::Rect image({0, 0}, size);
@@ -236,8 +236,8 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
     m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
   }
   m.probe = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
-  m.motion_channel = config.motion_channel == "red" ? 2 : 1;
-  m.auto_motion_channel = config.motion_channel == "auto";
+  m.motion_channel = config.motion_channel == MotionChannel::kRed ? 2 : 1;
+  m.auto_motion_channel = config.motion_channel == MotionChannel::kAuto;
   m.diff.resize(planes);
   for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
   // Result storage, sized once.

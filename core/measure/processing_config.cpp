@@ -6,14 +6,6 @@
 namespace roughscan::core {
 
 void ProcessingConfig::Validate() const {
-  if (stripe_signal != "red" && stripe_signal != "red-green")
-    throw ConfigError("processing.stripe_signal",
-                      "must be red or red-green, got '" + stripe_signal + "'");
-  if (motion_channel != "auto" && motion_channel != "green" && motion_channel != "red")
-    throw ConfigError("processing.motion_channel",
-                      "must be auto, green or red, got '" + motion_channel + "'");
-  if (despike != "none" && despike != "hampel")
-    throw ConfigError("processing.despike", "must be none or hampel, got '" + despike + "'");
   for (std::size_t i = 1; i < scales_m.size(); ++i)
     if (!(scales_m[i] > scales_m[i - 1]))
       throw ConfigError("processing.scales_m", "must be strictly increasing");
@@ -26,9 +18,6 @@ void ProcessingConfig::Validate() const {
           "processing.stripe_window",
           "must be 'auto' or 'x,y,w,h' with x,y >= 0, w >= 3, h >= 1, got '" + stripe_window + "'");
   }
-  if (window_variance != "mean-square" && window_variance != "mad")
-    throw ConfigError("processing.window_variance",
-                      "must be mean-square or mad, got '" + window_variance + "'");
 }
 
 }  // namespace roughscan::core

@@ -4,22 +4,48 @@
 #include <string>
 #include <vector>
 
+#include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/measure/line_fit.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/stripe_extractor.hpp"
+#include "core/measure/triangulation.hpp"
 
 namespace roughscan::core {
+
+// processing.stripe_signal: the image plane differenced to find the stripe.
+enum class StripeSignal { kRed, kRedGreen };
+inline constexpr ChoiceTable<StripeSignal, 2> kStripeSignalNames{
+    {{StripeSignal::kRed, "red"}, {StripeSignal::kRedGreen, "red-green"}}};
+constexpr const auto& ChoiceNames(StripeSignal) { return kStripeSignalNames; }
+
+// processing.motion_channel: the channel the motion patch is matched in.
+enum class MotionChannel { kAuto, kGreen, kRed };
+inline constexpr ChoiceTable<MotionChannel, 3> kMotionChannelNames{
+    {{MotionChannel::kAuto, "auto"},
+     {MotionChannel::kGreen, "green"},
+     {MotionChannel::kRed, "red"}}};
+constexpr const auto& ChoiceNames(MotionChannel) { return kMotionChannelNames; }
+
+// processing.despike: isolated-spike rejection on each profile.
+enum class Despike { kNone, kHampel };
+inline constexpr ChoiceTable<Despike, 2> kDespikeNames{
+    {{Despike::kNone, "none"}, {Despike::kHampel, "hampel"}}};
+constexpr const auto& ChoiceNames(Despike) { return kDespikeNames; }
 
 struct ProcessingConfig {
   // Window widths of the multiscale variance (docs/design.md §5). Default: 8 scales from
   // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (docs/geometry.md).
   std::vector<double> scales_m{0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180};
-  std::string detrend{"ls"};           // ls | huber | tukey | theil-sen
+  Detrend detrend{Detrend::kLeastSquares};
   // Each window's variance from its residuals: "mean-square" (docs/design.md §5) or "mad",
   // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows
   // (core/multiscale_variance.hpp, docs/roughness.md).
-  std::string window_variance{"mean-square"};
-  std::string extraction{"max"};       // max | parabola | gaussian | centroid
-  int running_average_frames{20};      // K of the running average (Fig. 4)
-  std::string triangulation{"exact"};  // exact | linear (the paper's small-angle mode)
+  WindowVariance window_variance{WindowVariance::kMeanSquare};
+  Extraction extraction{Extraction::kMax};
+  int running_average_frames{20};  // K of the running average (Fig. 4)
+  // Exact ray/plane intersection, or linear: the paper's small-angle mode.
+  TriangulationMode triangulation{TriangulationMode::kExact};
   // Stripe search window: "auto" derives it from the calibration and the height range;
   // otherwise x,y,w,h in pixels.
   std::string stripe_window{"auto"};
@@ -28,19 +54,19 @@ struct ProcessingConfig {
   // What is differenced: the red channel (the paper) or red minus green, R - G clamped at
   // 0 (the laser at 650 nm barely reaches the green pixels while grey texture does, so most
   // texture cancels before the frame difference; docs/roughness.md).
-  std::string stripe_signal{"red"};
+  StripeSignal stripe_signal{StripeSignal::kRed};
   // Channel the motion patch is matched in. "auto": green (the laser barely shows in it)
   // unless green is nearly flat on the patch (std below kMinMotionTextureDn, e.g. behind a
   // band-pass filter at the laser line, where only red carries the scene), then red; the
   // choice is made when a differencing chain opens and kept for the whole chain.
-  std::string motion_channel{"auto"};
+  MotionChannel motion_channel{MotionChannel::kAuto};
   bool reject_weak_rows{false};
   double weak_row_confidence{0.2};  // rows below this confidence are dropped when rejecting
   // Isolated-spike rejection on each stripe profile before the variance
   // (core/profile_despiker.hpp): "none" (the paper) or "hampel" (a height further than
   // despike_threshold robust sigmas, at least despike_floor_m, from the median of its
   // despike_half_width_rows neighbours on each side is replaced by that median).
-  std::string despike{"none"};
+  Despike despike{Despike::kNone};
   int despike_half_width_rows{3};
   double despike_threshold{3.0};
   double despike_floor_m{0.0012};
@@ -55,25 +81,20 @@ struct ProcessingConfig {
              .max = 10,
              .min_items = 1,
              .max_items = 64});
-    v.Field("detrend", detrend,
-            {.doc = "trend removed in each window before the variance",
-             .choices = "ls|huber|tukey|theil-sen"});
+    v.Field("detrend", detrend, {.doc = "trend removed in each window before the variance"});
     v.Field("window_variance", window_variance,
             {.doc = "each window's variance from its residuals: the mean square (docs/design.md "
                     "section 5) or, beyond it, the squared MAD scale (1.4826 MAD)^2, robust "
-                    "to outlier rows",
-             .choices = "mean-square|mad"});
+                    "to outlier rows"});
     v.Field("extraction", extraction,
-            {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre",
-             .choices = "max|parabola|gaussian|centroid"});
+            {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre"});
     v.Field("running_average_frames", running_average_frames,
             {.doc = "frames in the running average of the roughness",
              .unit = "frames",
              .min = 1,
              .max = 100000});
     v.Field("triangulation", triangulation,
-            {.doc = "exact ray/plane intersection or the paper's small-angle linear model",
-             .choices = "exact|linear"});
+            {.doc = "exact ray/plane intersection or the paper's small-angle linear model"});
     v.Field("stripe_window", stripe_window,
             {.doc = "stripe search rectangle: 'auto' or 'x,y,w,h' in pixels"});
     v.Field("max_height_m", max_height_m,
@@ -90,20 +111,17 @@ struct ProcessingConfig {
              .max = 10});
     v.Field(
         "stripe_signal", stripe_signal,
-        {.doc = "image plane differenced to find the stripe: the red channel, or red minus green",
-         .choices = "red|red-green"});
+        {.doc = "image plane differenced to find the stripe: the red channel, or red minus green"});
     v.Field("motion_channel", motion_channel,
             {.doc = "channel the motion patch is matched in: green, red, or auto (green unless "
-                    "it is nearly flat on the patch, then red)",
-             .choices = "auto|green|red"});
+                    "it is nearly flat on the patch, then red)"});
     v.Field("reject_weak_rows", reject_weak_rows,
             {.doc = "drop rows whose stripe confidence is below weak_row_confidence"});
     v.Field("weak_row_confidence", weak_row_confidence,
             {.doc = "confidence threshold used when reject_weak_rows is true", .min = 0, .max = 1});
     v.Field("despike", despike,
             {.doc = "isolated-spike rejection on each profile before the variance: none or "
-                    "hampel (core/profile_despiker.hpp)",
-             .choices = "none|hampel"});
+                    "hampel (core/profile_despiker.hpp)"});
     v.Field("despike_half_width_rows", despike_half_width_rows,
             {.doc = "rows on each side of a sample that form its neighbourhood (hampel)",
              .unit = "rows",

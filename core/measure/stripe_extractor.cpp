@@ -53,15 +53,6 @@ double CentroidOffset(const T* row, int n, int peak, int half_max_width) {
 
 }  // namespace
 
-Extraction ParseExtraction(std::string_view name) {
-  if (name == "max") return Extraction::kMax;
-  if (name == "parabola") return Extraction::kParabola;
-  if (name == "gaussian") return Extraction::kGaussian;
-  if (name == "centroid") return Extraction::kCentroid;
-  throw std::invalid_argument("extraction must be max, parabola, gaussian or centroid, got '" +
-                              std::string(name) + "'");
-}
-
 namespace {
 
 // Largest value in row[a, b) (0 when empty).

@@ -16,12 +16,17 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/choice.hpp"
+
 namespace roughscan::core {
 
+// processing.extraction: the stripe position per row.
 enum class Extraction { kMax, kParabola, kGaussian, kCentroid };
-
-// "max" | "parabola" | "gaussian" | "centroid"; throws std::invalid_argument.
-Extraction ParseExtraction(std::string_view name);
+inline constexpr ChoiceTable<Extraction, 4> kExtractionNames{{{Extraction::kMax, "max"},
+                                                              {Extraction::kParabola, "parabola"},
+                                                              {Extraction::kGaussian, "gaussian"},
+                                                              {Extraction::kCentroid, "centroid"}}};
+constexpr const auto& ChoiceNames(Extraction) { return kExtractionNames; }
 
 struct StripeExtractorOptions {
   Extraction extraction = Extraction::kMax;

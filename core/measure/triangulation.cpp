@@ -11,12 +11,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
-TriangulationMode ParseTriangulationMode(const std::string& name) {
-  if (name == "exact") return TriangulationMode::kExact;
-  if (name == "linear") return TriangulationMode::kLinear;
-  throw std::invalid_argument("triangulation must be exact or linear, got '" + name + "'");
-}
-
 Triangulator::Triangulator(const Calibration& c, int stripe, TriangulationMode mode, double pan_rad,
                            double tilt_rad)
     : camera_(c.camera), mode_(mode) {

@@ -13,13 +13,15 @@
 #include <Eigen/Geometry>
 
 #include "core/base/calibration.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::core {
 
+// processing.triangulation: exact ray/plane intersection or the small-angle linear model.
 enum class TriangulationMode { kExact, kLinear };
-
-// "exact" | "linear"; throws std::invalid_argument naming the value.
-TriangulationMode ParseTriangulationMode(const std::string& name);
+inline constexpr ChoiceTable<TriangulationMode, 2> kTriangulationModeNames{
+    {{TriangulationMode::kExact, "exact"}, {TriangulationMode::kLinear, "linear"}}};
+constexpr const auto& ChoiceNames(TriangulationMode) { return kTriangulationModeNames; }
 
 class Triangulator {
  public:

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/base/config_schema.hpp"
+#include "core/survey/csc_segmenter.hpp"
 
 namespace roughscan::core {
 
@@ -49,10 +50,10 @@ struct NavigationSegmentationConfig {
   int snn_radius_px{1};
   std::string snn_variant{"pairwise"};
   int snn_iterations{1};
-  double value_rel_tol{0.30};
-  double hue_tol{12.0};
-  double saturation_tol{36.0};
-  int min_region_px{60};
+  double value_rel_tol{CscOptions{}.value_rel_tol};
+  double hue_tol{CscOptions{}.hue_tol};
+  double saturation_tol{CscOptions{}.saturation_tol};
+  int min_region_px{CscOptions{}.min_region_px};
   // Baseline graph segmentation (Felzenszwalb-Huttenlocher via cv::ximgproc).
   double graph_sigma{0.5};
   double graph_k{400.0};

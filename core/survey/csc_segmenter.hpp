@@ -60,8 +60,9 @@ struct CscOptions {
   double hue_chroma_scale = 40.0;
   // Looser factor applied to all tolerances when comparing code-element means (levels >= 1).
   double link_tolerance_scale = 1.0;
-  // Regions with fewer pixels are merged into their most similar neighbour (0: off).
-  int min_region_px = 0;
+  // Regions with fewer pixels are merged into their most similar neighbour (0: off). The
+  // one default of navigation.segmentation.min_region_px (navigation_config.hpp).
+  int min_region_px = 60;
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };

@@ -225,7 +225,7 @@ TEST(ExperimentsTest, RefusesTemplateSeedsOtherScalesAndAnEdgeScaleNotMeasured) 
                                   "[0.05, 0.2]"),
             std::string::npos);
   s = MakeScenario();
-  s.processing.stripe_signal = "red-green";
+  s.processing.stripe_signal = core::StripeSignal::kRedGreen;
   EXPECT_NE(RecorderError(s).find("were built with processing.stripe_signal 'red' but this run has "
                                   "'red-green'"),
             std::string::npos);
@@ -239,7 +239,7 @@ TEST(ExperimentsTest, RefusesTemplateSeedsOtherScalesAndAnEdgeScaleNotMeasured) 
                                   "processing.running_average_frames is 5; set it to 4"),
             std::string::npos);
   s = MakeScenario();
-  s.processing.despike = "hampel";
+  s.processing.despike = core::Despike::kHampel;
   EXPECT_NE(RecorderError(s).find("processing.despike 'none' but this run has 'hampel'"),
             std::string::npos);
   s = MakeScenario();

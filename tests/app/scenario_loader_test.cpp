@@ -62,10 +62,11 @@ TEST_F(ScenarioLoaderTest, ReadsValuesAndKeepsDefaultsElsewhere) {
   EXPECT_EQ(s.sensor.camera.width_px, 320);  // default kept
   EXPECT_DOUBLE_EQ(s.sensor.laser.power_mw, 2.5);
   EXPECT_EQ(s.processing.scales_m, (std::vector<double>{0.02, 0.05}));
-  EXPECT_EQ(s.processing.detrend, "huber");
+  EXPECT_EQ(s.processing.detrend, core::Detrend::kHuber);
   EXPECT_DOUBLE_EQ(s.terrain.size_m[0], 1.5);
   ASSERT_EQ(s.terrain.regions.size(), 1u);
-  EXPECT_EQ(s.terrain.regions[0].surface, "grass");
+  EXPECT_EQ(s.terrain.regions[0].type, sim::RegionShape::kStrip);
+  EXPECT_EQ(s.terrain.regions[0].surface, sim::RegionSurface::kGrass);
   EXPECT_EQ(s.source.Where("sensor.camera.focal_px"), "t.yaml:6:15");
   EXPECT_EQ(s.source.Where("sensor.camera.fps"), "t.yaml:5:3");  // nearest written key
 }
@@ -120,6 +121,25 @@ TEST_F(ScenarioLoaderTest, OutOfRangeValues) {
             "got 'median'");
   EXPECT_EQ(ErrorOf("backend: cloud\n"),
             "t.yaml:1:10: key 'backend' must be one of {sim,hw,replay:*}, got 'cloud'");
+}
+
+// A choice is parsed through its enum's name table: a bad value lists the table, with a
+// suggestion when it is a near miss, in files and in --set alike.
+TEST_F(ScenarioLoaderTest, BadChoiceListsTheTableAndSuggests) {
+  EXPECT_EQ(ErrorOf("processing:\n  detrend: hubr\n"),
+            "t.yaml:2:12: key 'processing.detrend' must be one of {ls,huber,tukey,theil-sen}, "
+            "got 'hubr'; did you mean 'huber'?");
+  EXPECT_EQ(ErrorOf("processing:\n  motion_channel: [red]\n"),
+            "t.yaml:2:19: key 'processing.motion_channel' must be a string, got a list");
+  EXPECT_EQ(ErrorOf("terrain:\n  regions:\n    - {type: strip, surface: heightmap}\n"),
+            "t.yaml:3:30: key 'terrain.regions.0.surface' must be one of "
+            "{smooth,dirt,grass,mulch,gravel,coarse_gravel,rough_paper,fbm}, got 'heightmap'");
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("classification.distance=gauss")}),
+            "--set classification.distance=gauss: key 'classification.distance' must be one of "
+            "{gaussian,z,euclidean}, got 'gauss'; did you mean 'gaussian'?");
+  EXPECT_EQ(ErrorOf("hardware:\n  laser:\n    mode: RTS\n"),
+            "t.yaml:3:11: key 'hardware.laser.mode' must be one of {none,rts,dtr,command}, got "
+            "'RTS'; did you mean 'rts'?");
 }
 
 TEST_F(ScenarioLoaderTest, CrossFieldRulesNameTheKey) {
@@ -201,7 +221,7 @@ TEST_F(ScenarioLoaderTest, SetOverridesWithTheSameChecks) {
        ParseSetArgument("terrain.regions.0.surface=gravel"), ParseSetArgument("name=other")});
   EXPECT_DOUBLE_EQ(s.lighting.sun.irradiance_w_m2, 800.0);
   EXPECT_EQ(s.processing.scales_m, (std::vector<double>{0.02, 0.1}));
-  EXPECT_EQ(s.terrain.regions[0].surface, "gravel");
+  EXPECT_EQ(s.terrain.regions[0].surface, sim::RegionSurface::kGravel);
   EXPECT_EQ(s.name, "other");
   EXPECT_EQ(s.source.Where("lighting.sun.irradiance_w_m2"),
             "--set lighting.sun.irradiance_w_m2=800");

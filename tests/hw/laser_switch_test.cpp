@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <thread>
 
+#include "tests/core/base/choice_round_trip.hpp"
+
 namespace roughscan::hw {
 namespace {
 
@@ -46,7 +48,7 @@ struct Pty {
 TEST(LaserSwitchTest, CommandModeSendsTheConfiguredStrings) {
   Pty pty;
   LaserSwitchOptions o;
-  o.mode = "command";
+  o.mode = LaserSwitchMode::kCommand;
   o.port = pty.slave_path;
   o.on_command = UnescapeCommand("LASER ON\\r\\n");
   o.off_command = UnescapeCommand("LASER OFF\\r\\n");
@@ -63,7 +65,7 @@ TEST(LaserSwitchTest, CommandModeSendsTheConfiguredStrings) {
 TEST(LaserSwitchTest, CommandModeWaitsForTheAcknowledgement) {
   Pty pty;
   LaserSwitchOptions o;
-  o.mode = "command";
+  o.mode = LaserSwitchMode::kCommand;
   o.port = pty.slave_path;
   o.ack = "OK";
   o.timeout = std::chrono::milliseconds(150);
@@ -88,7 +90,7 @@ TEST(LaserSwitchTest, ModemLinesOnAPtyAreReportedUnsupported) {
   // Linux pseudo-terminals have no RTS/DTR: the switch must say so, not pretend.
   Pty pty;
   LaserSwitchOptions o;
-  o.mode = "rts";
+  o.mode = LaserSwitchMode::kRts;
   o.port = pty.slave_path;
   LaserSwitch laser(o);
   ASSERT_TRUE(laser.Open().ok);
@@ -101,7 +103,7 @@ TEST(LaserSwitchTest, ModemLinesOnAPtyAreReportedUnsupported) {
 
 TEST(LaserSwitchTest, AbsentPortAndNoneMode) {
   LaserSwitchOptions o;
-  o.mode = "dtr";
+  o.mode = LaserSwitchMode::kDtr;
   o.port = "/dev/roughscan_no_laser";
   LaserSwitch laser(o);
   const core::Status s = laser.Open();
@@ -116,6 +118,11 @@ TEST(LaserSwitchTest, AbsentPortAndNoneMode) {
 TEST(LaserSwitchTest, Unescape) {
   EXPECT_EQ(UnescapeCommand("a\\x41\\n\\\\"), "aA\n\\");
   EXPECT_THROW(UnescapeCommand("\\q"), std::invalid_argument);
+}
+
+TEST(LaserSwitchTest, ModeTableRoundTrips) {
+  testing::ExpectChoiceTableRoundTrips<LaserSwitchMode>();
+  EXPECT_EQ(core::ChoiceList<LaserSwitchMode>(), "none|rts|dtr|command");
 }
 
 }  // namespace

@@ -210,7 +210,7 @@ TEST(HeightfieldCasterTest, AgreesWithEmbreeOnRandomRays) {
 
 TEST(HeightfieldCasterTest, AgreesWithEmbreeOnGeneratedDirt) {
   TerrainConfig c;
-  c.base.type = "dirt";
+  c.base.type = TerrainSurface::kDirt;
   c.size_m = {0.5, 0.3};
   c.resolution_m = 0.001;
   const Terrain t = GenerateTerrain(c, 5);

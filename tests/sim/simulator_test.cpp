@@ -22,7 +22,7 @@ namespace {
 
 SimConfig SmallScene(const std::string& type) {
   SimConfig c;
-  c.terrain.base.type = type;
+  c.terrain.base.type = *core::ParseChoice<TerrainSurface>(type);
   c.terrain.size_m = {0.9, 0.5};
   c.terrain.resolution_m = 0.001;
   c.platform.speed_m_s = 0.0;
@@ -273,7 +273,7 @@ TEST(SimulatorTest, ImagesDoNotDependOnTheThreadCount) {
 
 TEST(SimulatorTest, HorizontalSurveyViewSeesTerrainFarAhead) {
   SimConfig c;
-  c.terrain.base.type = "dirt";
+  c.terrain.base.type = TerrainSurface::kDirt;
   c.terrain.size_m = {10.0, 6.0};
   c.terrain.resolution_m = 0.01;
   auto world = World::Build(c.terrain, 3);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/simulator.hpp"
+#include "tests/core/base/choice_round_trip.hpp"
 
 namespace roughscan::sim {
 namespace {
@@ -32,14 +33,15 @@ TEST(TerrainTest, RefusesTooLargeTerrainWithTheEstimate) {
 
 TEST(TerrainTest, RegionsMakeTheClassMap) {
   TerrainConfig c;
-  c.base.type = "grass";
+  c.base.type = TerrainSurface::kGrass;
   c.size_m = {1.2, 0.6};
   c.resolution_m = 0.004;
   RegionConfig strip;
-  strip.type = "strip", strip.surface = "dirt", strip.x_from_m = 0.5, strip.x_to_m = 0.8;
+  strip.type = RegionShape::kStrip, strip.surface = RegionSurface::kDirt, strip.x_from_m = 0.5,
+  strip.x_to_m = 0.8;
   RegionConfig patch;
-  patch.type = "patch", patch.surface = "gravel", patch.center_m = {1.0, 0.1},
-  patch.radius_m = 0.08;
+  patch.type = RegionShape::kPatch, patch.surface = RegionSurface::kGravel,
+  patch.center_m = {1.0, 0.1}, patch.radius_m = 0.08;
   c.regions = {strip, patch};
   auto world = World::Build(c, 3);
   EXPECT_EQ(world->ClassAt(0.2, 0.0), SurfaceClass::kGrass);
@@ -70,7 +72,7 @@ TEST(TerrainTest, HeightmapIn16BitPngKeepsStoredUnits) {
   ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT16, px.data()));
   out->close();
   TerrainConfig c;
-  c.base.type = "heightmap";
+  c.base.type = TerrainSurface::kHeightmap;
   c.base.file = path;
   c.base.cell_m = 0.01;        // 50 px = 0.49 m
   c.base.height_scale = 1e-5;  // 10 um per stored unit
@@ -106,7 +108,7 @@ TEST(TerrainTest, TruncatedTiffHeightmapIsRefused) {
   std::filesystem::copy_file(full, cut, std::filesystem::copy_options::overwrite_existing);
   std::filesystem::resize_file(cut, std::filesystem::file_size(full) / 3);
   TerrainConfig c;
-  c.base.type = "heightmap";
+  c.base.type = TerrainSurface::kHeightmap;
   c.base.cell_m = 0.01;
   c.size_m = {0.5, 0.5};
   c.resolution_m = 0.005;
@@ -150,9 +152,9 @@ TEST(TerrainTest, CoarseGravelRoughnessFallsFastAtSmallScales) {
   TerrainConfig c;
   c.size_m = {0.8, 0.4};
   c.resolution_m = 0.001;
-  c.base.type = "coarse_gravel";
+  c.base.type = TerrainSurface::kCoarseGravel;
   const Terrain gravel = GenerateTerrain(c, 8);
-  c.base.type = "dirt";
+  c.base.type = TerrainSurface::kDirt;
   const Terrain dirt = GenerateTerrain(c, 8);
   const double g_ratio = DetrendedStd(gravel.height, 5) / DetrendedStd(gravel.height, 100);
   const double d_ratio = DetrendedStd(dirt.height, 5) / DetrendedStd(dirt.height, 100);
@@ -160,20 +162,44 @@ TEST(TerrainTest, CoarseGravelRoughnessFallsFastAtSmallScales) {
 }
 
 TEST(TerrainTest, EveryClassBuildsWithItsClassAndColour) {
-  for (const char* type :
-       {"smooth", "dirt", "grass", "mulch", "gravel", "coarse_gravel", "rough_paper"}) {
+  for (std::size_t i = 0; i < core::kMeasurableClasses.size(); ++i) {
+    const auto type = static_cast<TerrainSurface>(i);
     TerrainConfig c;
     c.base.type = type;
     c.size_m = {0.3, 0.2};
     c.resolution_m = 0.001;
     const Terrain t = GenerateTerrain(c, 2);
-    EXPECT_EQ(t.surface[t.height.Index(100, 100)], SurfaceOfType(type)) << type;
+    EXPECT_EQ(t.surface[t.height.Index(100, 100)], core::kMeasurableClasses[i])
+        << core::ChoiceName(type);
     double rms = 0;
     for (float z : t.height.z) rms += double(z) * z;
     rms = std::sqrt(rms / t.height.z.size());
-    EXPECT_GT(rms, 5e-5) << type;
-    EXPECT_LT(rms, 0.03) << type;
+    EXPECT_GT(rms, 5e-5) << core::ChoiceName(type);
+    EXPECT_LT(rms, 0.03) << core::ChoiceName(type);
   }
+}
+
+// The terrain's choice tables: the surface types spell the core classes as core does, in
+// core::kMeasurableClasses order, then fbm (and heightmap for the base only).
+TEST(TerrainTest, SurfaceAndShapeTablesRoundTripWithTheCoreClassNames) {
+  testing::ExpectChoiceTableRoundTrips<RegionShape>();
+  testing::ExpectChoiceTableRoundTrips<TerrainSurface>();
+  testing::ExpectChoiceTableRoundTrips<RegionSurface>();
+  EXPECT_EQ(core::ChoiceList<RegionShape>(), "strip|path|patch");
+  EXPECT_EQ(core::ChoiceList<TerrainSurface>(),
+            "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm|heightmap");
+  EXPECT_EQ(core::ChoiceList<RegionSurface>(),
+            "smooth|dirt|grass|mulch|gravel|coarse_gravel|rough_paper|fbm");
+  for (const auto& entry : kRegionSurfaceNames)
+    EXPECT_EQ(core::ChoiceName(ToTerrainSurface(entry.value)), entry.name);
+  for (const core::SurfaceClass c : core::kMeasurableClasses) {
+    EXPECT_EQ(core::ChoiceName(TerrainSurfaceOf(c)), core::SurfaceClassName(c));
+    EXPECT_EQ(SurfaceOfType(TerrainSurfaceOf(c)), c);
+  }
+  EXPECT_EQ(SurfaceOfType(TerrainSurface::kFbm), core::SurfaceClass::kUnknown);
+  EXPECT_EQ(SurfaceOfType(TerrainSurface::kHeightmap), core::SurfaceClass::kUnknown);
+  EXPECT_EQ(SurfaceOfType(RegionSurface::kFbm), core::SurfaceClass::kUnknown);
+  EXPECT_THROW(TerrainSurfaceOf(core::SurfaceClass::kUnknown), std::invalid_argument);
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/core/base/choice_round_trip.hpp"
+
 namespace roughscan::core {
 namespace {
 
@@ -61,19 +63,12 @@ TemplateDatabase Build(const std::vector<SyntheticClass>& classes, int per_class
 }
 
 TEST(SurfaceClassifierTest, ParsesDistanceNames) {
-  for (auto d :
-       {SignatureDistance::kGaussian, SignatureDistance::kZScored, SignatureDistance::kEuclidean})
-    EXPECT_EQ(ParseSignatureDistance(SignatureDistanceName(d)), d);
-  EXPECT_FALSE(ParseSignatureDistance("manhattan"));
+  testing::ExpectChoiceTableRoundTrips<SignatureDistance>();
+  EXPECT_EQ(ChoiceList<SignatureDistance>(), "gaussian|z|euclidean");
+  EXPECT_FALSE(ParseChoice<SignatureDistance>("manhattan"));
   ClassificationConfig config;
-  config.distance = "manhattan";
-  try {
-    ClassifierOptions::FromConfig(config);
-    FAIL() << "no throw";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), "classification.distance");
-    EXPECT_NE(std::string(e.what()).find("'manhattan'"), std::string::npos);
-  }
+  config.distance = SignatureDistance::kEuclidean;
+  EXPECT_EQ(ClassifierOptions::FromConfig(config).distance, SignatureDistance::kEuclidean);
 }
 
 TEST(SurfaceClassifierTest, TemplateMeanIsAtDistanceOfItsOwnSpread) {
@@ -130,7 +125,7 @@ TEST(SurfaceClassifierTest, TemperatureFromTheDatabaseSoftensTheTwoClassPosterio
   db.scales_m = {0.05};
   db.templates = {{SurfaceClass::kSmooth, 1, 5, {-16.0}, {0.5}, {}, {}},
                   {SurfaceClass::kDirt, 1, 5, {-15.0}, {0.5}, {}, {}}};
-  db.confidence_temperatures = {{"gaussian", false, 1.0, 0.0, 4.0, 10, 0.9}};
+  db.confidence_temperatures = {{SignatureDistance::kGaussian, false, 1.0, 0.0, 4.0, 10, 0.9}};
   ClassifierOptions o;
   o.min_log_spread = 0.0;
   SurfaceClassifier classifier(db, o);

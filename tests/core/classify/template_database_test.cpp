@@ -111,8 +111,8 @@ TEST(TemplateDatabaseTest, RoundTripsDespikeSettingsAndConfidenceTemperatures) {
   a.despike_half_width_rows = 4;
   a.despike_threshold = 2.5;
   a.despike_floor_m = 0.002;
-  a.confidence_temperatures = {{"gaussian", true, 1.0, 0.05, 37.5, 2800, 0.996},
-                               {"z", false, 2.0, 0.1, 3.25, 1400, 0.8}};
+  a.confidence_temperatures = {{SignatureDistance::kGaussian, true, 1.0, 0.05, 37.5, 2800, 0.996},
+                               {SignatureDistance::kZScored, false, 2.0, 0.1, 3.25, 1400, 0.8}};
   SaveTemplateDatabase(a, file);
   const TemplateDatabase b = LoadTemplateDatabase(file);
   EXPECT_EQ(b.despike, "hampel");

@@ -16,16 +16,16 @@ constexpr Detrend kAll[] = {Detrend::kLeastSquares, Detrend::kHuber, Detrend::kT
 constexpr Detrend kRobust[] = {Detrend::kHuber, Detrend::kTukey, Detrend::kTheilSen};
 
 TEST(LineFitTest, ParsesNamesAndRejectsOthers) {
-  EXPECT_EQ(ParseDetrend("ls"), Detrend::kLeastSquares);
-  EXPECT_EQ(ParseDetrend("huber"), Detrend::kHuber);
-  EXPECT_EQ(ParseDetrend("tukey"), Detrend::kTukey);
-  EXPECT_EQ(ParseDetrend("theil-sen"), Detrend::kTheilSen);
-  for (Detrend d : kAll) EXPECT_EQ(ParseDetrend(DetrendName(d)), d);
+  EXPECT_EQ(ParseChoice<Detrend>("ls"), Detrend::kLeastSquares);
+  EXPECT_EQ(ParseChoice<Detrend>("huber"), Detrend::kHuber);
+  EXPECT_EQ(ParseChoice<Detrend>("tukey"), Detrend::kTukey);
+  EXPECT_EQ(ParseChoice<Detrend>("theil-sen"), Detrend::kTheilSen);
+  for (Detrend d : kAll) EXPECT_EQ(ParseChoice<Detrend>(ChoiceName(d)), d);
   try {
-    ParseDetrend("median");
+    ParseChoiceOrThrow<Detrend>("median", "detrend");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "detrend must be ls, huber, tukey or theil-sen, got 'median'");
+    EXPECT_STREQ(e.what(), "detrend must be one of {ls,huber,tukey,theil-sen}, got 'median'");
   }
 }
 
@@ -38,8 +38,8 @@ TEST(LineFitTest, EveryMethodRecoversACleanLine) {
   for (Detrend d : kAll) {
     const LineFit f = FitLine(x, z, d, scratch);
     ASSERT_TRUE(f.ok);
-    EXPECT_NEAR(f.b, -0.4, 1e-9) << DetrendName(d);
-    EXPECT_NEAR(f.a, 0.02, 1e-9) << DetrendName(d);
+    EXPECT_NEAR(f.b, -0.4, 1e-9) << ChoiceName(d);
+    EXPECT_NEAR(f.a, 0.02, 1e-9) << ChoiceName(d);
   }
 }
 
@@ -68,8 +68,8 @@ TEST(LineFitTest, RobustFitsIgnoreGrossOutliers) {
   for (Detrend d : kRobust) {
     const LineFit f = FitLine(x, z, d, scratch);
     ASSERT_TRUE(f.ok);
-    EXPECT_LT(inlier_rms(f), 1e-7) << DetrendName(d);
-    EXPECT_NEAR(f.b, 0.05, 1e-5) << DetrendName(d);
+    EXPECT_LT(inlier_rms(f), 1e-7) << ChoiceName(d);
+    EXPECT_NEAR(f.b, 0.05, 1e-5) << ChoiceName(d);
   }
 }
 
@@ -89,8 +89,8 @@ TEST(LineFitTest, RobustSlopesUnderNoiseAndOutliers) {
   EXPECT_GT(std::abs(ls.a + 0.002), 0.002);
   for (Detrend d : kRobust) {
     const LineFit f = FitLine(x, z, d, scratch);
-    EXPECT_NEAR(f.b, 0.1, 0.003) << DetrendName(d);
-    EXPECT_NEAR(f.a, -0.002, 0.0005) << DetrendName(d);
+    EXPECT_NEAR(f.b, 0.1, 0.003) << ChoiceName(d);
+    EXPECT_NEAR(f.a, -0.002, 0.0005) << ChoiceName(d);
   }
 }
 
@@ -105,7 +105,7 @@ TEST(LineFitTest, SkipsNanAndReportsDegenerateInput) {
     EXPECT_NEAR(f.a, 1.0, 1e-12);
   }
   std::vector<double> same_x{2.0, 2.0, 2.0}, zz{1.0, 2.0, 3.0};
-  for (Detrend d : kAll) EXPECT_FALSE(FitLine(same_x, zz, d, scratch).ok) << DetrendName(d);
+  for (Detrend d : kAll) EXPECT_FALSE(FitLine(same_x, zz, d, scratch).ok) << ChoiceName(d);
   EXPECT_FALSE(
       FitLine(std::vector<double>{1.0}, std::vector<double>{1.0}, Detrend::kHuber, scratch).ok);
 }

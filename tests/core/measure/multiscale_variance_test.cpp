@@ -311,7 +311,7 @@ TEST(MultiscaleVarianceTest, RobustDetrendersMatchDefinitionAndLeastSquaresOnCle
     for (std::size_t k = 0; k < scales.size(); ++k) {
       // LS minimises the residual sum, so any other line gives at least its variance.
       EXPECT_GE(a.variance_m2[k], ls.variance_m2[k] * (1 - 1e-12));
-      EXPECT_LT(a.variance_m2[k], 1.15 * ls.variance_m2[k]) << DetrendName(d);
+      EXPECT_LT(a.variance_m2[k], 1.15 * ls.variance_m2[k]) << ChoiceName(d);
     }
   }
 }
@@ -379,10 +379,10 @@ TEST(MultiscaleVarianceTest, MadWindowVarianceIgnoresAMinorityOfOutliers) {
   MultiscaleVarianceReference(x, dirty, scales, Detrend::kHuber, ref, WindowVariance::kMad);
   mad_huber.Compute(x, dirty, r);
   ExpectAgree(r, ref);
-  EXPECT_EQ(ParseWindowVariance("mad"), WindowVariance::kMad);
-  EXPECT_EQ(ParseWindowVariance("mean-square"), WindowVariance::kMeanSquare);
+  EXPECT_EQ(ParseChoice<WindowVariance>("mad"), WindowVariance::kMad);
+  EXPECT_EQ(ParseChoice<WindowVariance>("mean-square"), WindowVariance::kMeanSquare);
   try {
-    ParseWindowVariance("trimmed");
+    ParseChoiceOrThrow<WindowVariance>("trimmed", "window_variance");
     ADD_FAILURE() << "no throw";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'trimmed'"), std::string::npos) << e.what();

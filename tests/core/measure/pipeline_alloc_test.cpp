@@ -51,24 +51,24 @@ long CountStepAllocations(const ProcessingConfig& pc, const Calibration& cal, in
 
 TEST(PipelineAllocTest, StepAllocatesNothingAfterWarmUp) {
   const Calibration cal = DefaultCalibration();
-  for (const char* extraction : {"max", "gaussian"}) {
+  for (const Extraction extraction : {Extraction::kMax, Extraction::kGaussian}) {
     ProcessingConfig pc;
     pc.extraction = extraction;
-    EXPECT_EQ(CountStepAllocations(pc, cal, 8), 0) << extraction;
+    EXPECT_EQ(CountStepAllocations(pc, cal, 8), 0) << ChoiceName(extraction);
   }
   ProcessingConfig robust;
-  robust.detrend = "huber";
-  robust.triangulation = "linear";
+  robust.detrend = Detrend::kHuber;
+  robust.triangulation = TriangulationMode::kLinear;
   EXPECT_EQ(CountStepAllocations(robust, cal, 5), 0);
   ProcessingConfig three;
   EXPECT_EQ(CountStepAllocations(three, DefaultCalibration(320, 240, 450, 3, 0.03), 5), 0);
   // The beyond-paper profile cleaning and window statistic (the experiment scenarios' setting).
   ProcessingConfig cleaned;
-  cleaned.extraction = "gaussian";
-  cleaned.stripe_signal = "red-green";
-  cleaned.despike = "hampel";
-  cleaned.window_variance = "mad";
-  cleaned.motion_channel = "red";
+  cleaned.extraction = Extraction::kGaussian;
+  cleaned.stripe_signal = StripeSignal::kRedGreen;
+  cleaned.despike = Despike::kHampel;
+  cleaned.window_variance = WindowVariance::kMad;
+  cleaned.motion_channel = MotionChannel::kRed;
   EXPECT_EQ(CountStepAllocations(cleaned, cal, 5), 0);
 }
 

@@ -32,7 +32,7 @@ struct RunAverage {
 
 RunAverage DriveOver(const std::string& surface, int frames, std::uint64_t seed) {
   sim::SimConfig c;
-  c.terrain.base.type = surface;
+  c.terrain.base.type = *ParseChoice<sim::TerrainSurface>(surface);
   c.terrain.size_m = {1.2, 0.5};
   c.terrain.resolution_m = 0.001;
   c.lighting.sun.irradiance_w_m2 = 0.0;
@@ -42,12 +42,12 @@ RunAverage DriveOver(const std::string& surface, int frames, std::uint64_t seed)
   const Calibration calibration = sim::DefaultCalibrationFor(c.sensor);
   sim::Simulator simulator(world, c, calibration, seed);
   ProcessingConfig pc;
-  pc.stripe_signal = "red-green";
-  pc.extraction = "gaussian";
+  pc.stripe_signal = StripeSignal::kRedGreen;
+  pc.extraction = Extraction::kGaussian;
   pc.reject_weak_rows = true;
   pc.weak_row_confidence = 0.6;
   RoughnessPipeline pipeline(calibration, pc);
-  MultiscaleVariance truth(pc.scales_m, ParseDetrend(pc.detrend));
+  MultiscaleVariance truth(pc.scales_m, pc.detrend);
   MultiscaleResult truth_result;
   const std::size_t scales = pc.scales_m.size();
   std::vector<double> est_sum(scales, 0.0), true_sum(scales, 0.0);

@@ -81,7 +81,7 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
 
 TEST(RoughnessPipelineTest, MeasuresMotionHeightsAndRoughnessOnAnalyticFrames) {
   ProcessingConfig pc;
-  pc.extraction = "gaussian";
+  pc.extraction = Extraction::kGaussian;
   const SequenceStats run = RunSequence(pc, 6, 0.01);  // 0.1 m/s at 10 fps
   for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
     EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << "frame " << i + 1;
@@ -93,23 +93,21 @@ TEST(RoughnessPipelineTest, MeasuresMotionHeightsAndRoughnessOnAnalyticFrames) {
 
 TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
   ProcessingConfig pc;
-  pc.extraction = "gaussian";
-  pc.stripe_signal = "red-green";
+  pc.extraction = Extraction::kGaussian;
+  pc.stripe_signal = StripeSignal::kRedGreen;
   const SequenceStats run = RunSequence(pc, 4, 0.02);
   for (std::size_t i = 0; i < run.height_rmse_m.size(); ++i) {
     EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
     EXPECT_GT(run.detected[i], 0.99);
   }
-  pc.stripe_signal = "blue";
-  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
 }
 
 TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
   ProcessingConfig pc;
-  pc.extraction = "gaussian";
+  pc.extraction = Extraction::kGaussian;
   // Ordinary colour frames: "auto" matches in green, exactly as "green" does.
   const SequenceStats automatic = RunSequence(pc, 3, 0.01);
-  pc.motion_channel = "green";
+  pc.motion_channel = MotionChannel::kGreen;
   const SequenceStats green = RunSequence(pc, 3, 0.01);
   ASSERT_EQ(automatic.motion_px.size(), green.motion_px.size());
   for (std::size_t i = 0; i < green.motion_px.size(); ++i)
@@ -119,16 +117,14 @@ TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
   const SequenceStats blind = RunSequence(pc, 3, 0.01, true);
   for (std::size_t i = 0; i < blind.motion_px.size(); ++i)
     EXPECT_GT(std::abs(blind.motion_px[i] - blind.true_shift_px[i]), 2.0) << "frame " << i + 1;
-  for (const char* channel : {"auto", "red"}) {
+  for (const MotionChannel channel : {MotionChannel::kAuto, MotionChannel::kRed}) {
     pc.motion_channel = channel;
     const SequenceStats run = RunSequence(pc, 3, 0.01, true);
     for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
-      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << channel << " frame " << i + 1;
-      EXPECT_LT(run.height_rmse_m[i], 0.0003) << channel << " frame " << i + 1;
+      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << ChoiceName(channel) << " frame " << i + 1;
+      EXPECT_LT(run.height_rmse_m[i], 0.0003) << ChoiceName(channel) << " frame " << i + 1;
     }
   }
-  pc.motion_channel = "blue";
-  EXPECT_THROW(RoughnessPipeline(DefaultCalibration(), pc), ConfigError);
 }
 
 TEST(RoughnessPipelineTest, PaperMaximumIsWithinAPixelOfHeight) {

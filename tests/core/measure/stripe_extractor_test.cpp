@@ -127,15 +127,16 @@ TEST(StripeExtractorTest, SixteenBitRowsGiveTheFirstMaximumAndMatchFloatRows) {
 }
 
 TEST(StripeExtractorTest, ParsesKinds) {
-  EXPECT_EQ(ParseExtraction("max"), Extraction::kMax);
-  EXPECT_EQ(ParseExtraction("parabola"), Extraction::kParabola);
-  EXPECT_EQ(ParseExtraction("gaussian"), Extraction::kGaussian);
-  EXPECT_EQ(ParseExtraction("centroid"), Extraction::kCentroid);
+  EXPECT_EQ(ParseChoice<Extraction>("max"), Extraction::kMax);
+  EXPECT_EQ(ParseChoice<Extraction>("parabola"), Extraction::kParabola);
+  EXPECT_EQ(ParseChoice<Extraction>("gaussian"), Extraction::kGaussian);
+  EXPECT_EQ(ParseChoice<Extraction>("centroid"), Extraction::kCentroid);
   try {
-    ParseExtraction("peak");
+    ParseChoiceOrThrow<Extraction>("peak", "extraction");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "extraction must be max, parabola, gaussian or centroid, got 'peak'");
+    EXPECT_STREQ(e.what(),
+                 "extraction must be one of {max,parabola,gaussian,centroid}, got 'peak'");
   }
 }
 

@@ -100,8 +100,8 @@ TEST(TriangulationTest, UndistortsBeforeIntersecting) {
 TEST(TriangulationTest, RejectsUnknownStripeAndMode) {
   EXPECT_THROW(Triangulator(DefaultCalibration(), 1, TriangulationMode::kExact),
                std::invalid_argument);
-  EXPECT_THROW(ParseTriangulationMode("cubic"), std::invalid_argument);
-  EXPECT_EQ(ParseTriangulationMode("linear"), TriangulationMode::kLinear);
+  EXPECT_FALSE(ParseChoice<TriangulationMode>("cubic"));
+  EXPECT_EQ(ParseChoice<TriangulationMode>("linear"), TriangulationMode::kLinear);
 }
 
 }  // namespace
