@@ -129,7 +129,7 @@ nlohmann::json ResultJson(const std::string& path, const ProfileCsv& profile, co
     valid += std::isfinite(profile.x_m[i]) && std::isfinite(profile.z_m[i]);
   nlohmann::json doc;
   doc["profile"] = path;
-  doc["detrend"] = std::string(core::DetrendName(detrend));
+  doc["detrend"] = std::string(core::ChoiceName(detrend));
   doc["samples"] = profile.x_m.size();
   doc["valid_samples"] = valid;
   doc["dx_m"] = NumberOrNull(result.dx_m);
@@ -256,12 +256,7 @@ std::vector<double> ParseScalesList(const std::string& text) {
 int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
   const std::vector<double> scales =
       options.scales_m.empty() ? core::ProcessingConfig{}.scales_m : options.scales_m;
-  core::Detrend detrend;
-  try {
-    detrend = core::ParseDetrend(options.detrend);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("--detrend: ") + e.what());
-  }
+  const core::Detrend detrend = options.detrend;
   if (options.profile_paths.empty()) throw InputError("analyze: no profile file given");
   core::MultiscaleVariance kernel(scales, detrend);
 
@@ -323,15 +318,21 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action) {
       ->required();
   verb->add_option("--scales-m", *scales_text,
                    "window widths in metres, comma separated (default 0.01,...,0.18)");
-  verb->add_option("--detrend", options->detrend, "trend removed in each window")
-      ->check(CLI::IsMember({"ls", "huber", "tukey", "theil-sen"}));
+  auto detrend_text = std::make_shared<std::string>(core::ChoiceName(options->detrend));
+  verb->add_option("--detrend", *detrend_text, "trend removed in each window")
+      ->check(CLI::IsMember(core::ChoiceSpellings<core::Detrend>()));
   verb->add_option("--format", *format,
                    "json (one object per profile; an array for several) or csv (one row per "
                    "profile and scale)")
       ->check(CLI::IsMember({"json", "csv"}));
-  verb->callback([options, scales_text, format, &action] {
-    action = [options, scales_text, format] {
+  verb->callback([options, scales_text, detrend_text, format, &action] {
+    action = [options, scales_text, detrend_text, format] {
       if (!scales_text->empty()) options->scales_m = ParseScalesList(*scales_text);
+      try {
+        options->detrend = core::ParseChoiceOrThrow<core::Detrend>(*detrend_text, "detrend");
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--detrend: ") + e.what());
+      }
       options->format = *format == "csv" ? AnalyzeFormat::kCsv : AnalyzeFormat::kJson;
       return RunAnalyze(*options, std::cout);
     };

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/measure/processing_config.hpp"
+
 namespace roughscan::app {
 
 struct ProfileCsv {
@@ -30,7 +32,7 @@ enum class AnalyzeFormat { kJson, kCsv };
 struct AnalyzeOptions {
   std::vector<std::string> profile_paths;  // one or more; "-" is standard input
   std::vector<double> scales_m;            // empty: the processing default (docs/roughness.md)
-  std::string detrend = "ls";
+  core::Detrend detrend = core::ProcessingConfig{}.detrend;
   AnalyzeFormat format = AnalyzeFormat::kJson;
 };
 
