@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "app/sweep_store.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::app {
 
@@ -30,6 +31,8 @@ class JsonWriter {
       Json list = Json::array();
       for (double v : value) list.push_back(JsonNumber(v));
       out_[std::string(key)] = list;
+    } else if constexpr (core::Choice<T>) {
+      out_[std::string(key)] = std::string(core::ChoiceName(value));
     } else {
       out_[std::string(key)] = value;
     }

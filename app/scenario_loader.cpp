@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/verbs.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::app {
 
@@ -43,6 +44,14 @@ std::size_t EditDistance(std::string_view a, std::string_view b) {
     }
   }
   return row[b.size()];
+}
+
+// Every spelling of a choice enum, comma-separated, in table order.
+template <core::Choice E>
+std::string ChoiceListComma() {
+  std::string allowed = core::ChoiceList<E>();
+  std::replace(allowed.begin(), allowed.end(), '|', ',');
+  return allowed;
 }
 
 std::string Join(const std::vector<std::string>& items, std::string_view sep) {
@@ -334,6 +343,14 @@ class Reader {
       if (!reason.empty()) ctx_.Fail(dotted, reason);
       if (spec.is_path) ResolvePath(dotted, s);
       value = std::move(s);
+    } else if constexpr (core::Choice<T>) {
+      // A choice: parsed through its name table.
+      if (!node.IsScalar()) ctx_.Fail(dotted, "must be a string, got " + Describe(node));
+      const auto parsed = core::ParseChoice<T>(node.Scalar());
+      if (!parsed)
+        ctx_.Fail(dotted, "must be one of {" + ChoiceListComma<T>() + "}, got '" +
+                              node.Scalar() + "'");
+      value = *parsed;
     } else if constexpr (std::is_same_v<T, std::vector<double>>) {
       if (!node.IsSequence()) ctx_.Fail(dotted, "must be a list of numbers, got " + Describe(node));
       CheckItems(dotted, node.size(), spec);

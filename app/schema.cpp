@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/scenario.hpp"
+#include "core/base/choice.hpp"
 
 namespace roughscan::app {
 
@@ -90,6 +91,14 @@ void Describe(const T& value, const core::FieldSpec& spec, std::string& type, st
       rules.push_back("one of " + choices);
     }
     if (spec.is_path) rules.push_back("relative to the scenario file; must exist when set");
+  } else if constexpr (core::Choice<T>) {
+    // A choice enum: its spellings come from its name table.
+    type = "string";
+    def = Code(std::string(core::ChoiceName(value)));
+    std::string choices;
+    for (const auto& entry : ChoiceNames(T{}))
+      choices += (choices.empty() ? "" : ", ") + Code(std::string(entry.name));
+    rules.push_back("one of " + choices);
   } else if constexpr (std::is_same_v<T, std::vector<double>> || IsDoubleArray<T>::value) {
     type = IsDoubleArray<T>::value ? "[" + std::to_string(value.size()) + " numbers]"
                                    : std::string("list of numbers");

@@ -6,7 +6,10 @@
 //   BM_SurveyCsc/1        CSC on that mosaic resized to 320 x 1200 (budget <= 20 ms median)
 //   BM_SurveyGraph/0,1    the OpenCV graph-based baseline on the same two images
 //   BM_SurveyStep         one survey step end to end, rendering excluded (budget <= 50 ms):
-//                         mosaic -> SNN -> CSC -> labels -> map -> navigator
+//                         mosaic -> SNN -> CSC -> labels -> map -> navigator, through the
+//                         behaviour's own core::SurveyProcessor
+// Every setting is the navigation's default (core::NavigationConfig{}), turned into the
+// components' options by the same functions the behaviour uses.
 // Each case reports cpu_ms (process CPU per iteration, which tells a loaded machine from a
 // slow kernel) beside the wall time. Run:
 //   build/bench/survey_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only
@@ -18,28 +21,32 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
-#include "core/survey/csc_segmenter.hpp"
-#include "core/survey/mosaic.hpp"
+#include "core/navigation/navigation_behaviour.hpp"
 #include "core/navigation/navigator.hpp"
 #include "core/navigation/region_labeller.hpp"
+#include "core/navigation/traversability_map.hpp"
+#include "core/survey/csc_segmenter.hpp"
+#include "core/survey/mosaic.hpp"
 #include "core/survey/snn_filter.hpp"
 #include "core/survey/survey.hpp"
-#include "core/navigation/traversability_map.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = core::kRadPerDeg;
+// The roughness of the measured patch the step labels with: smooth dirt (1.2 mm at the
+// 100 mm scale, what follow_dirt_path measures on its path).
+constexpr double kMeasuredStdM = 0.0012;
 
 // The survey views, mosaic and settings shared by all cases (built once).
 struct SurveyFixture {
+  core::NavigationConfig config;  // the defaults
   core::Calibration calibration;
   std::vector<core::SurveyView> views;
   core::Mosaic mosaic;
-  cv::Mat smooth;        // SNN of the mosaic
-  cv::Mat smooth_1200;   // the same resized to 320 x 1200
-  core::CscOptions csc;  // as navigation_config.hpp's defaults
+  cv::Mat smooth;       // SNN of the mosaic
+  cv::Mat smooth_1200;  // the same resized to 320 x 1200
   core::Pose2 pose;
 };
 
@@ -70,12 +77,12 @@ const SurveyFixture& Fixture() {
     // On the path past its crest, heading down it toward the gravel patch.
     f->pose = core::Pose2{3.2, 1.0, -30 * kDeg};
     simulator.SetPose(f->pose);
-    core::Survey survey(simulator, {});
+    core::Survey survey(simulator, core::SurveyOptionsFrom(f->config.survey));
     if (!survey.Run(f->views).ok) throw std::runtime_error("survey_benchmark: survey failed");
-    core::MosaicBuilder(f->calibration).Build(f->views, f->mosaic);
-    core::SnnFilter(f->mosaic.bgr, f->smooth, {});
+    core::MosaicBuilder(f->calibration, {.focal_px = f->config.survey.mosaic_focal_px})
+        .Build(f->views, f->mosaic);
+    core::SnnFilter(f->mosaic.bgr, f->smooth, core::SnnOptionsFrom(f->config.segmentation));
     cv::resize(f->smooth, f->smooth_1200, {320, 1200}, 0, 0, cv::INTER_LINEAR);
-    f->csc.min_region_px = 60;
     return f;
   }();
   return *fixture;
@@ -93,7 +100,7 @@ double CpuMsPerIteration(std::clock_t cpu0, const benchmark::State& state) {
 void BM_SurveyCsc(benchmark::State& state) {
   const SurveyFixture& f = Fixture();
   const cv::Mat& image = Image(f, static_cast<int>(state.range(0)));
-  core::CscSegmenter csc(f.csc);
+  core::CscSegmenter csc(core::CscOptionsFrom(f.config.segmentation));
   core::Segmentation seg;
   csc.Segment(image, seg);  // warm-up: buffers sized
   const std::clock_t cpu0 = std::clock();
@@ -111,7 +118,9 @@ BENCHMARK(BM_SurveyCsc)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_SurveyGraph(benchmark::State& state) {
   const SurveyFixture& f = Fixture();
   const cv::Mat& image = Image(f, static_cast<int>(state.range(0)));
-  auto graph = cv::ximgproc::segmentation::createGraphSegmentation(0.5, 400.0, 60);
+  const core::NavigationSegmentationConfig& sc = f.config.segmentation;
+  auto graph = cv::ximgproc::segmentation::createGraphSegmentation(sc.graph_sigma, sc.graph_k,
+                                                                   sc.graph_min_size);
   cv::Mat labels;
   const std::clock_t cpu0 = std::clock();
   for (auto _ : state) {
@@ -127,32 +136,19 @@ BENCHMARK(BM_SurveyGraph)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_SurveyStep(benchmark::State& state) {
   const SurveyFixture& f = Fixture();
-  core::MosaicBuilder builder(f.calibration);
-  core::Mosaic mosaic;
-  cv::Mat smooth;
-  core::CscSegmenter csc(f.csc);
-  core::Segmentation seg;
-  core::RegionLabeller labeller({});
-  core::TraversabilityMap map(0, -3, 8, 3, {});
-  core::Navigator navigator({});
+  core::SurveyProcessor processor(f.config, f.calibration);
+  core::RegionLabeller labeller(core::RegionLabellerOptionsFrom(f.config));
+  core::TraversabilityMap map(0, -3, 8, 3, core::TraversabilityMapOptionsFrom(f.config));
+  core::Navigator navigator(core::NavigatorOptions::FromConfig(f.config));
   const std::clock_t cpu0 = std::clock();
   for (auto _ : state) {
-    builder.Build(f.views, mosaic);
-    core::SnnFilter(mosaic.bgr, smooth, {});
-    csc.Segment(smooth, seg);
-    // The measured patch: ground 0.17 .. 0.32 m ahead, 0.2 m wide (as navigation_run).
-    cv::Point2d a, b;
-    mosaic.PixelOf({0.17, 0.1, 0}, a);
-    mosaic.PixelOf({0.32, -0.1, 0}, b);
-    const std::vector<core::RegionBelief> beliefs = labeller.Label(
-        seg, cv::Rect(cv::Point(a), cv::Point(b)), 0.0012, core::SurfaceClass::kUnknown);
-    map.IntegrateSurvey(mosaic, seg, beliefs, f.pose);
+    processor.Process(f.views, f.pose, kMeasuredStdM, labeller, map);
     const core::NavigationDecision d = navigator.Decide(map, f.pose);
     benchmark::DoNotOptimize(d.heading_change_rad);
   }
   state.counters["cpu_ms"] = CpuMsPerIteration(cpu0, state);
-  state.counters["mosaic_px"] = static_cast<double>(mosaic.bgr.total());
-  state.counters["regions"] = static_cast<double>(seg.regions.size());
+  state.counters["mosaic_px"] = static_cast<double>(processor.mosaic().bgr.total());
+  state.counters["regions"] = static_cast<double>(processor.segmentation().regions.size());
 }
 BENCHMARK(BM_SurveyStep)->Unit(benchmark::kMillisecond);
 

@@ -4,17 +4,34 @@
 // the rest is documented in docs/navigation.md.
 #pragma once
 
+#include <numbers>
 #include <string>
 #include <vector>
 
+#include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/survey/csc_segmenter.hpp"
+#include "core/survey/snn_filter.hpp"
+#include "core/survey/survey.hpp"
 
 namespace roughscan::core {
 
+// Radians per degree: scenario keys are degrees (_deg), code is radians.
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+// The segmenter whose regions drive the robot: the Colour Structure Code (core) or the
+// OpenCV graph-segmentation baseline (app/ only: it needs opencv_ximgproc, a contrib module
+// the core does not link; the app hands it to the behaviour as a SurveySegmenter).
+enum class Segmenter { kCsc, kGraph };
+inline constexpr ChoiceTable<Segmenter, 2> kSegmenterNames{
+    {{Segmenter::kCsc, "csc"}, {Segmenter::kGraph, "graph"}}};
+constexpr const auto& ChoiceNames(Segmenter) { return kSegmenterNames; }
+
+// Defaults: the survey's own (core/survey/survey.hpp), written once there.
 struct NavigationSurveyConfig {
-  double tilt_step_deg{15.0};
+  double tilt_step_deg{kPaperTiltStepDeg};
   std::vector<double> pans_deg{0.0};
-  int settle_frames{1};
+  int settle_frames{SurveyOptions{}.settle_frames};
   double mosaic_focal_px{0.0};  // 0: the camera's focal length
 
   template <class V>
@@ -44,14 +61,16 @@ struct NavigationSurveyConfig {
   }
 };
 
+// Defaults of the SNN and CSC keys: SnnOptions' and CscOptions' (core/survey/), written once
+// there; min_region_px is the navigation's own (CscOptions keeps clean-up off by default).
 struct NavigationSegmentationConfig {
-  std::string segmenter{"csc"};  // csc | graph (OpenCV ximgproc baseline, app only)
-  int snn_radius_px{1};
-  std::string snn_variant{"pairwise"};
-  int snn_iterations{1};
-  double value_rel_tol{0.30};
-  double hue_tol{12.0};
-  double saturation_tol{36.0};
+  Segmenter segmenter{Segmenter::kCsc};
+  int snn_radius_px{SnnOptions{}.radius_px};
+  SnnVariant snn_variant{SnnOptions{}.variant};
+  int snn_iterations{SnnOptions{}.iterations};
+  double value_rel_tol{CscOptions{}.value_rel_tol};
+  double hue_tol{CscOptions{}.hue_tol};
+  double saturation_tol{CscOptions{}.saturation_tol};
   int min_region_px{60};
   // Baseline graph segmentation (Felzenszwalb-Huttenlocher via cv::ximgproc).
   double graph_sigma{0.5};
@@ -62,13 +81,11 @@ struct NavigationSegmentationConfig {
   void VisitFields(V& v) {
     v.Field("segmenter", segmenter,
             {.doc = "segmenter that drives the robot: the Colour Structure Code or the graph "
-                    "baseline",
-             .choices = "csc|graph"});
+                    "baseline"});
     v.Field("snn_radius_px", snn_radius_px,
             {.doc = "half size of the SNN window", .unit = "px", .min = 1, .max = 7});
     v.Field("snn_variant", snn_variant,
-            {.doc = "SNN groups: centrally symmetric pairs or four quarter-turn points",
-             .choices = "pairwise|four-point"});
+            {.doc = "SNN groups: centrally symmetric pairs or four quarter-turn points"});
     v.Field("snn_iterations", snn_iterations, {.doc = "SNN passes", .min = 1, .max = 10});
     v.Field("value_rel_tol", value_rel_tol,
             {.doc = "CSC: brightness tolerance relative to brightness", .min = 0, .max = 1});

@@ -8,7 +8,7 @@
 namespace roughscan::core {
 
 namespace {
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kDegToRad = kRadPerDeg;
 }
 
 NavigatorOptions NavigatorOptions::FromConfig(const NavigationConfig& c) {

@@ -26,23 +26,25 @@
 #include <utility>
 #include <vector>
 
-#include "core/navigation/navigation_config.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/navigation/navigation_config.hpp"
 #include "core/navigation/traversability_map.hpp"
 
 namespace roughscan::core {
 
+// The defaults are NavigationConfig's (navigation_config.hpp), written once there; the
+// conversion is the one FromConfig does.
 struct NavigatorOptions {
-  double robot_width_m = 0.40;
-  double margin_m = 0.10;
-  double lookahead_m = 1.5;
-  double patch_depth_m = 0.30;
-  double drive_distance_m = 1.5;
-  double max_heading_change_rad = 40.0 * 3.14159265358979323846 / 180.0;
-  double heading_step_rad = 2.0 * 3.14159265358979323846 / 180.0;
-  double rotate_step_rad = 30.0 * 3.14159265358979323846 / 180.0;
-  double min_patch_score = 0.85;
-  double min_known_fraction = 0.5;
+  double robot_width_m = NavigationConfig{}.robot_width_m;
+  double margin_m = NavigationConfig{}.margin_m;
+  double lookahead_m = NavigationConfig{}.lookahead_m;
+  double patch_depth_m = NavigationConfig{}.patch_depth_m;
+  double drive_distance_m = NavigationConfig{}.drive_distance_m;
+  double max_heading_change_rad = NavigationConfig{}.max_heading_change_deg * kRadPerDeg;
+  double heading_step_rad = NavigationConfig{}.heading_step_deg * kRadPerDeg;
+  double rotate_step_rad = NavigationConfig{}.rotate_step_deg * kRadPerDeg;
+  double min_patch_score = NavigationConfig{}.min_patch_score;
+  double min_known_fraction = NavigationConfig{}.min_known_fraction;
 
   static NavigatorOptions FromConfig(const NavigationConfig& config);
 };

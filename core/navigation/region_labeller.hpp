@@ -21,16 +21,19 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/navigation/navigation_config.hpp"
 #include "core/survey/csc_segmenter.hpp"
 #include "core/base/surface_class.hpp"
 
 namespace roughscan::core {
 
+// The first four defaults are NavigationConfig's (navigation_config.hpp), written once there.
 struct RegionLabellerOptions {
-  double roughness_threshold_m = 0.004;  // @pre > 0
-  double colour_sigma = 0.025;           // chromaticity scale, @pre > 0
-  double min_belief_similarity = 0.35;   // below: unknown
-  double unknown_traversability = 0.3;   // for ground of unknown roughness
+  double roughness_threshold_m = NavigationConfig{}.roughness_threshold_m;  // @pre > 0
+  double colour_sigma = NavigationConfig{}.colour_sigma;  // chromaticity scale, @pre > 0
+  double min_belief_similarity = NavigationConfig{}.min_belief_similarity;  // below: unknown
+  // For ground of unknown roughness.
+  double unknown_traversability = NavigationConfig{}.unknown_traversability;
   double merge_similarity = 0.6;         // memory entries this similar are one surface
   int max_observations = 50;             // running means adapt after this many
 };

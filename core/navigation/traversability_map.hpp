@@ -18,17 +18,19 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "core/navigation/navigation_config.hpp"
 #include "core/survey/mosaic.hpp"
 #include "core/navigation/region_labeller.hpp"
 #include "core/base/sensor_head.hpp"
 
 namespace roughscan::core {
 
+// Defaults: NavigationConfig's (navigation_config.hpp), written once there.
 struct TraversabilityMapOptions {
-  double resolution_m = 0.05;
-  double range_m = 3.0;  // farthest cell from the robot a survey writes
-  double free_threshold = 0.196;
-  double occupied_threshold = 0.65;
+  double resolution_m = NavigationConfig{}.map_resolution_m;
+  double range_m = NavigationConfig{}.map_range_m;  // farthest cell a survey writes
+  double free_threshold = NavigationConfig{}.free_threshold;
+  double occupied_threshold = NavigationConfig{}.occupied_threshold;
 };
 
 // World point of a robot-frame point for a planar pose.

@@ -15,9 +15,14 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/choice.hpp"
+
 namespace roughscan::core {
 
 enum class SnnVariant { kPairwise, kFourPoint };
+inline constexpr ChoiceTable<SnnVariant, 2> kSnnVariantNames{
+    {{SnnVariant::kPairwise, "pairwise"}, {SnnVariant::kFourPoint, "four-point"}}};
+constexpr const auto& ChoiceNames(SnnVariant) { return kSnnVariantNames; }
 
 struct SnnOptions {
   int radius_px = 1;   // window half size r  (@pre 1 <= r <= 7)

@@ -4,15 +4,20 @@
 // at every pan of the list) to widen the view; the paper used pan 0 only.
 #pragma once
 
+#include <numbers>
 #include <vector>
 
-#include "core/survey/mosaic.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/survey/mosaic.hpp"
 
 namespace roughscan::core {
 
+// The paper's tilt step (§4.1), degrees: the one place it is written (the scenario key
+// navigation.survey.tilt_step_deg defaults to it).
+inline constexpr double kPaperTiltStepDeg = 15.0;
+
 struct SurveyOptions {
-  double tilt_step_rad = 15.0 * 3.14159265358979323846 / 180.0;  // @pre > 0
+  double tilt_step_rad = kPaperTiltStepDeg * std::numbers::pi / 180.0;  // @pre > 0
   std::vector<double> pans_rad{0.0};
   int settle_frames = 1;  // frames discarded after each move (auto exposure, vibration)
   void Validate() const;  // throws std::invalid_argument

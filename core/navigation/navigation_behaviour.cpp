@@ -1,0 +1,368 @@
+#include "core/navigation/navigation_behaviour.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/survey/snn_filter.hpp"
+
+namespace roughscan::core {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Turn step counts are ceil(angle / step); this much below an integer still rounds down
+// (an angle that is a whole number of steps up to rounding takes that many frames).
+constexpr double kStepCountSlack = 1e-9;
+// Below this |n_r.x| the first laser plane is parallel to the robot's centre line.
+constexpr double kMinPlaneAlong = 1e-9;
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+double LaserAheadM(const Calibration& c) {
+  // With the plane n_c . X_c = d in camera coordinates and X_c = R^T (X_r - t):
+  // n_r . X_r = d + n_r . t with n_r = R n_c; on the line y = z = 0, x = (d + n_r . t) / n_r.x.
+  if (c.lasers.empty()) throw std::invalid_argument("navigation: the calibration has no laser");
+  const Eigen::Vector3d n = c.robot_from_camera.linear() * c.lasers[0].normal_camera;
+  const double d = c.lasers[0].offset_m + n.dot(c.robot_from_camera.translation());
+  if (std::abs(n.x()) <= kMinPlaneAlong)
+    throw std::invalid_argument(
+        "navigation: the first laser plane never meets the ground ahead on the robot's centre "
+        "line (plane normal x " +
+        std::to_string(n.x()) + ")");
+  return d / n.x();
+}
+
+cv::Rect MeasuredPatchRect(const Mosaic& mosaic, double laser_ahead_m) {
+  cv::Point2d a, b;
+  mosaic.PixelOf({laser_ahead_m - kMeasuredPatchBehindM, kMeasuredPatchHalfWidthM, 0}, a);
+  mosaic.PixelOf({laser_ahead_m + kMeasuredPatchAheadM, -kMeasuredPatchHalfWidthM, 0}, b);
+  return cv::Rect(cv::Point(cvRound(std::min(a.x, b.x)), cvRound(std::min(a.y, b.y))),
+                  cv::Point(cvRound(std::max(a.x, b.x)), cvRound(std::max(a.y, b.y))));
+}
+
+SurveyOptions SurveyOptionsFrom(const NavigationSurveyConfig& c) {
+  SurveyOptions o;
+  o.tilt_step_rad = c.tilt_step_deg * kRadPerDeg;
+  o.pans_rad.clear();
+  for (double p : c.pans_deg) o.pans_rad.push_back(p * kRadPerDeg);
+  o.settle_frames = c.settle_frames;
+  return o;
+}
+
+SnnOptions SnnOptionsFrom(const NavigationSegmentationConfig& c) {
+  SnnOptions o;
+  o.radius_px = c.snn_radius_px;
+  o.iterations = c.snn_iterations;
+  o.variant = c.snn_variant;
+  return o;
+}
+
+CscOptions CscOptionsFrom(const NavigationSegmentationConfig& c) {
+  CscOptions o;
+  o.value_rel_tol = c.value_rel_tol;
+  o.hue_tol = c.hue_tol;
+  o.saturation_tol = c.saturation_tol;
+  o.min_region_px = c.min_region_px;
+  return o;
+}
+
+RegionLabellerOptions RegionLabellerOptionsFrom(const NavigationConfig& c) {
+  RegionLabellerOptions o;
+  o.roughness_threshold_m = c.roughness_threshold_m;
+  o.colour_sigma = c.colour_sigma;
+  o.min_belief_similarity = c.min_belief_similarity;
+  o.unknown_traversability = c.unknown_traversability;
+  return o;
+}
+
+TraversabilityMapOptions TraversabilityMapOptionsFrom(const NavigationConfig& c) {
+  return {.resolution_m = c.map_resolution_m,
+          .range_m = c.map_range_m,
+          .free_threshold = c.free_threshold,
+          .occupied_threshold = c.occupied_threshold};
+}
+
+// ---------------------------------------------------------------------------------------
+// SurveyProcessor
+
+class SurveyProcessor::CscSurveySegmenter : public SurveySegmenter {
+ public:
+  explicit CscSurveySegmenter(const CscOptions& options) : csc_(options) {}
+  void Segment(const cv::Mat& bgr, Segmentation& out) override { csc_.Segment(bgr, out); }
+
+ private:
+  CscSegmenter csc_;
+};
+
+SurveyProcessor::SurveyProcessor(const NavigationConfig& config, const Calibration& calibration,
+                                 SurveySegmenter* segmenter)
+    : mosaic_builder_(calibration, {.focal_px = config.survey.mosaic_focal_px}),
+      snn_(SnnOptionsFrom(config.segmentation)),
+      segmenter_(segmenter),
+      laser_ahead_m_(LaserAheadM(calibration)) {
+  if (!segmenter_) {
+    own_segmenter_ =
+        std::make_unique<CscSurveySegmenter>(CscOptionsFrom(config.segmentation));
+    segmenter_ = own_segmenter_.get();
+  }
+}
+
+SurveyProcessor::~SurveyProcessor() = default;
+
+void SurveyProcessor::Process(const std::vector<SurveyView>& views, const Pose2& pose,
+                              double measured_std_m, RegionLabeller& labeller,
+                              TraversabilityMap& map) {
+  // Mosaic, smoothing, regions.
+  mosaic_builder_.Build(views, mosaic_);
+  SnnFilter(mosaic_.bgr, smooth_, snn_);
+  const auto segment_start = std::chrono::steady_clock::now();
+  segmenter_->Segment(smooth_, segmentation_);
+  segment_ms_ = MsSince(segment_start);
+  // Labels from the measured patch and the colour memory, then the map.
+  measured_rect_ = MeasuredPatchRect(mosaic_, laser_ahead_m_);
+  beliefs_ = labeller.Label(segmentation_, measured_rect_, measured_std_m, SurfaceClass::kUnknown);
+  map.IntegrateSurvey(mosaic_, segmentation_, beliefs_, pose);
+}
+
+// ---------------------------------------------------------------------------------------
+// NavigationBehaviour
+
+// The survey's head: pan/tilt and laser go to the loop's head, frames through the loop, so
+// that survey frames count against the frame budget and reach the loop's observers.
+class NavigationBehaviour::LoopHead : public SensorHead {
+ public:
+  explicit LoopHead(FrameLoop& loop) : loop_(loop) {}
+  bool Capture(Frame& frame) override {
+    if (!loop_.Capture()) return false;
+    frame = loop_.frame();
+    return true;
+  }
+  Status SetLaser(bool on) override { return loop_.head().SetLaser(on); }
+  Status SetPanTilt(double pan_rad, double tilt_rad) override {
+    return loop_.head().SetPanTilt(pan_rad, tilt_rad);
+  }
+  const Calibration& calibration() const override { return loop_.head().calibration(); }
+
+ private:
+  FrameLoop& loop_;
+};
+
+namespace {
+
+// Index of the scale nearest `scale_m` (the first of equals).
+std::size_t NearestScale(const std::vector<double>& scales_m, double scale_m) {
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < scales_m.size(); ++k)
+    if (std::abs(scales_m[k] - scale_m) < std::abs(scales_m[best] - scale_m)) best = k;
+  return best;
+}
+
+}  // namespace
+
+NavigationBehaviour::NavigationBehaviour(const NavigationConfig& config,
+                                         const ProcessingConfig& processing,
+                                         const Calibration& calibration, double frame_rate_hz,
+                                         const MapArea& area, FrameLoop& loop, Platform& platform,
+                                         SurveySegmenter* segmenter)
+    : config_(config),
+      headline_(NearestScale(processing.scales_m, config.headline_scale_m)),
+      running_average_frames_(processing.running_average_frames),
+      frame_rate_hz_(frame_rate_hz),
+      loop_(loop),
+      platform_(platform),
+      loop_head_(std::make_unique<LoopHead>(loop)),
+      survey_(*loop_head_, SurveyOptionsFrom(config.survey)),
+      processor_(config, calibration, segmenter),
+      labeller_(RegionLabellerOptionsFrom(config)),
+      map_(area.x_min_m, area.y_min_m, area.x_max_m, area.y_max_m,
+           TraversabilityMapOptionsFrom(config)),
+      navigator_(NavigatorOptions::FromConfig(config)) {
+  if (!(frame_rate_hz > 0))
+    throw std::invalid_argument("NavigationBehaviour: frame_rate_hz must be > 0, got " +
+                                std::to_string(frame_rate_hz));
+  if (config.segmentation.segmenter == Segmenter::kGraph && !segmenter)
+    throw std::invalid_argument(
+        "navigation.segmentation.segmenter 'graph' needs the OpenCV baseline, which only the "
+        "roughscan app provides");
+  if (processing.scales_m.empty())
+    throw std::invalid_argument("NavigationBehaviour: processing.scales_m is empty");
+  dead_reckoned_ = platform_.Odometry().value_or(Pose2{});
+}
+
+NavigationBehaviour::~NavigationBehaviour() = default;
+
+void NavigationBehaviour::AddObserver(NavigationObserver& observer) {
+  observers_.push_back(&observer);
+}
+
+Pose2 NavigationBehaviour::Pose() const { return platform_.Odometry().value_or(dead_reckoned_); }
+
+void NavigationBehaviour::Command(double forward_m_s, double turn_rad_s) {
+  if (Status s = platform_.SetVelocity(forward_m_s, turn_rad_s); !s.ok)
+    throw std::runtime_error("navigation: the platform refused a velocity command: " +
+                             s.message);
+  forward_m_s_ = forward_m_s;
+  turn_rad_s_ = turn_rad_s;
+}
+
+void NavigationBehaviour::AdvanceDeadReckoning() {
+  // One frame of the commanded motion: the heading turns at the mid-point (exact for arcs
+  // to first order in the step).
+  const double dt = 1.0 / frame_rate_hz_;
+  const double mid = dead_reckoned_.heading_rad + 0.5 * turn_rad_s_ * dt;
+  dead_reckoned_.x_m += forward_m_s_ * dt * std::cos(mid);
+  dead_reckoned_.y_m += forward_m_s_ * dt * std::sin(mid);
+  dead_reckoned_.heading_rad += turn_rad_s_ * dt;
+}
+
+NavigationStop NavigationBehaviour::LoopStop() const {
+  return loop_.frames() >= loop_.max_frames() ? NavigationStop::kFrameBudget
+                                              : NavigationStop::kStreamEnded;
+}
+
+NavigationStop NavigationBehaviour::Run() {
+  // Measure the ground in front first, then the loop: survey, decide, act.
+  DriveEnd end = DriveEnd::kDistance;
+  double measured_std = Drive(config_.drive_distance_m * kFirstDriveFraction, end);
+  travel_heading_rad_ = Pose().heading_rad;
+  while (tally_.stop == NavigationStop::kRunning) {
+    if (loop_.ended()) {
+      tally_.stop = LoopStop();
+      break;
+    }
+    if (tally_.surveys >= config_.max_surveys) {
+      tally_.stop = NavigationStop::kMaxSurveys;
+      break;
+    }
+    NavigationDecision decision;
+    if (!SurveyAndDecide(measured_std, decision)) continue;  // the loop ended mid-survey
+    const Pose2 pose = Pose();
+    // Act: turn toward the patch and drive, or rotate toward the promising side.
+    Turn(decision.heading_change_rad);
+    const bool drive = decision.kind == NavigationDecision::Kind::kDrive;
+    previous_rotation_rad_ = drive ? 0.0 : decision.heading_change_rad;
+    if (drive) {
+      travel_heading_rad_ = pose.heading_rad + decision.heading_change_rad;
+      ++tally_.drives;
+      measured_std = Drive(decision.distance_m, end);
+    } else {
+      ++tally_.rotations;
+      measured_std = kNaN;  // the ground in front has not been measured
+    }
+  }
+  Command(0.0, 0.0);
+  return tally_.stop;
+}
+
+bool NavigationBehaviour::SurveyAndDecide(double measured_std_m, NavigationDecision& decision) {
+  // The survey (laser off, pan/tilt steps; its frames go through the loop).
+  Command(0.0, 0.0);
+  if (Status s = survey_.Run(views_); !s.ok) {
+    if (loop_.ended()) return false;
+    throw std::runtime_error("survey: " + s.message);
+  }
+  ++tally_.surveys;
+  // Mosaic -> SNN -> segment -> label -> map -> decision.
+  const Pose2 pose = Pose();
+  const auto step_start = std::chrono::steady_clock::now();
+  processor_.Process(views_, pose, measured_std_m, labeller_, map_);
+  decision = navigator_.Decide(map_, pose, previous_rotation_rad_, travel_heading_rad_);
+  const double step_ms = MsSince(step_start);
+  const SurveyRecord record{.survey = tally_.surveys,
+                            .frame = loop_.frames(),
+                            .pose = pose,
+                            .measured_std_m = measured_std_m,
+                            .processed = processor_,
+                            .decision = decision,
+                            .step_ms = step_ms};
+  for (NavigationObserver* o : observers_) o->OnSurvey(record);
+  return true;
+}
+
+void NavigationBehaviour::Turn(double angle_rad) {
+  // In place at turn_rate_deg_s: n whole frames, the rate adjusted so that n frames turn
+  // exactly `angle_rad`.
+  const double step_rad = config_.turn_rate_deg_s * kRadPerDeg / frame_rate_hz_;
+  const int n = static_cast<int>(std::ceil(std::abs(angle_rad) / step_rad - kStepCountSlack));
+  if (n <= 0) return;
+  Command(0.0, angle_rad * frame_rate_hz_ / n);
+  for (int i = 0; i < n; ++i) {
+    if (!loop_.Capture()) break;
+    AdvanceDeadReckoning();
+  }
+  Command(0.0, 0.0);
+}
+
+double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
+  // A new differencing chain at forward_speed_m_s for the frames the distance takes.
+  Command(config_.forward_speed_m_s, 0.0);
+  loop_.ResetChain();
+  const int n = std::max(
+      1, static_cast<int>(std::lround(distance_m / config_.forward_speed_m_s * frame_rate_hz_)));
+  int measured = 0, rough_run = 0;
+  double last_std = kNaN;
+  Pose2 previous = Pose();
+  end = DriveEnd::kDistance;
+  for (int i = 0; i < n; ++i) {
+    const FrameResult* result = loop_.Measure();
+    if (!result) {
+      end = DriveEnd::kStopped;
+      break;
+    }
+    AdvanceDeadReckoning();
+    // Odometry distance.
+    const Pose2 pose = Pose();
+    tally_.odometry_distance_m += std::hypot(pose.x_m - previous.x_m, pose.y_m - previous.y_m);
+    previous = pose;
+    // Closed loop: a full running average labels the ground under the stripe.
+    if (result->has_measurement) ++measured;
+    Learn(*result, measured, rough_run, last_std);
+    // Stop rules: the loop ended (an observer, the budget), the distance limit, rough
+    // ground ahead.
+    if (loop_.ended()) {
+      end = DriveEnd::kStopped;
+      break;
+    }
+    if (tally_.odometry_distance_m >= config_.max_distance_m) {
+      tally_.stop = NavigationStop::kMaxDistance;
+      end = DriveEnd::kStopped;
+      break;
+    }
+    if (config_.stop_after_rough_frames > 0 && rough_run >= config_.stop_after_rough_frames) {
+      end = DriveEnd::kRoughAhead;
+      break;
+    }
+  }
+  Command(0.0, 0.0);
+  return last_std;
+}
+
+void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, int& rough_run,
+                                double& last_std_m) {
+  if (measured_frames < running_average_frames_ ||
+      headline_ >= result.average_variance_m2.size() ||
+      !std::isfinite(result.average_variance_m2[headline_]))
+    return;
+  last_std_m = std::sqrt(result.average_variance_m2[headline_]);
+  // The stripe's ground point takes the measurement (map cell + colour memory).
+  GroundMeasurement m;
+  m.pose = Pose();
+  m.stripe_world = WorldFromRobot(m.pose, {processor_.laser_ahead_m(), 0.0});
+  m.std_m = last_std_m;
+  m.has_colour = map_.ColourAt(m.stripe_world, m.colour_bgr);
+  if (m.has_colour) labeller_.Remember(m.colour_bgr, last_std_m, SurfaceClass::kUnknown);
+  map_.ObserveMeasured(m.stripe_world, m.pose.heading_rad, kMeasuredPatchHalfWidthM,
+                       labeller_.TraversabilityOf(last_std_m));
+  rough_run = last_std_m > config_.roughness_threshold_m ? rough_run + 1 : 0;
+  for (NavigationObserver* o : observers_) o->OnGroundMeasured(m);
+}
+
+}  // namespace roughscan::core

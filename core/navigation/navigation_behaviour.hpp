@@ -1,0 +1,241 @@
+// The navigation behaviour of paper §4 (docs/navigation.md) as one state machine written
+// against core interfaces only: the frames come from a core::FrameLoop (over a
+// core::SensorHead), the motion goes to a core::Platform, and the pose is the platform's
+// odometry (dead reckoning from the commanded velocities when it has none). It uses no
+// ground truth, so the same behaviour runs on the simulator, on the robot and on a
+// recording; scoring against the truth (and the truth-based stop rules: the path's end,
+// turning back, leaving the path or the terrain) are observers of the loop that may call
+// FrameLoop::Stop().
+//
+// Phases, in order (each a member function):
+//   first drive  measure the ground in front over kFirstDriveFraction of a drive
+//   survey       laser off; the pan/tilt survey (its frames go through the loop)
+//   decide       mosaic -> SNN -> segment -> label -> map -> Navigator::Decide
+//   turn         turn in place by the decision's heading change (frames captured, not
+//                measured)
+//   drive        a new differencing chain; drive the decision's distance measuring every
+//                frame; each full running average at the headline scale labels the ground
+//                under the stripe (map cell + colour memory: the closed loop)
+// then survey again. Stop rules of the behaviour itself:
+//   max_surveys        navigation.max_surveys surveys done (the last one's decision acted on)
+//   max_distance       navigation.max_distance_m driven by odometry
+//   frame_budget       the loop's frame budget is spent
+//   stream_ended       the head has no more frames, or an observer stopped the loop
+// and a drive ends early after navigation.stop_after_rough_frames consecutive rough
+// measurements (rough ground ahead: survey again).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/base/choice.hpp"
+#include "core/base/sensor_head.hpp"
+#include "core/measure/frame_loop.hpp"
+#include "core/measure/processing_config.hpp"
+#include "core/navigation/navigation_config.hpp"
+#include "core/navigation/navigator.hpp"
+#include "core/navigation/region_labeller.hpp"
+#include "core/navigation/traversability_map.hpp"
+#include "core/survey/csc_segmenter.hpp"
+#include "core/survey/mosaic.hpp"
+#include "core/survey/survey.hpp"
+
+namespace roughscan::core {
+
+// The robot first measures the ground in front over this fraction of drive_distance_m, so
+// that the first survey's measured patch has a roughness.
+inline constexpr double kFirstDriveFraction = 0.5;
+// The measured patch of a survey (the bottom rectangle of paper §4.1): ground on the
+// robot's centre line from kMeasuredPatchBehindM behind the stripe to kMeasuredPatchAheadM
+// ahead of it, kMeasuredPatchHalfWidthM either side (0.2 m wide, about the stripe's extent).
+inline constexpr double kMeasuredPatchBehindM = 0.10;
+inline constexpr double kMeasuredPatchAheadM = 0.05;
+inline constexpr double kMeasuredPatchHalfWidthM = 0.10;
+
+// Why the behaviour stopped (report key navigation.stop).
+enum class NavigationStop { kRunning, kMaxSurveys, kMaxDistance, kFrameBudget, kStreamEnded };
+inline constexpr ChoiceTable<NavigationStop, 5> kNavigationStopNames{
+    {{NavigationStop::kRunning, "running"},
+     {NavigationStop::kMaxSurveys, "max_surveys"},
+     {NavigationStop::kMaxDistance, "max_distance"},
+     {NavigationStop::kFrameBudget, "frame_budget"},
+     {NavigationStop::kStreamEnded, "stream_ended"}}};
+constexpr const auto& ChoiceNames(NavigationStop) { return kNavigationStopNames; }
+
+// Why a drive ended.
+enum class DriveEnd { kDistance, kRoughAhead, kStopped };
+
+// Segments a smoothed survey mosaic into regions. The core's is the CSC; the app adds the
+// OpenCV graph baseline through this interface (navigation.segmentation.segmenter: graph).
+class SurveySegmenter {
+ public:
+  virtual ~SurveySegmenter() = default;
+  virtual void Segment(const cv::Mat& bgr, Segmentation& out) = 0;
+};
+
+// Robot-frame x where the first laser plane meets the ground on the robot's centre line.
+// Throws std::invalid_argument when the plane never meets it (a plane containing the line).
+double LaserAheadM(const Calibration& calibration);
+
+// The measured patch in mosaic pixels (the box of the projected patch corners).
+cv::Rect MeasuredPatchRect(const Mosaic& mosaic, double laser_ahead_m);
+
+// Config -> component options, in one place (degrees become radians here).
+SurveyOptions SurveyOptionsFrom(const NavigationSurveyConfig& config);
+SnnOptions SnnOptionsFrom(const NavigationSegmentationConfig& config);
+CscOptions CscOptionsFrom(const NavigationSegmentationConfig& config);
+RegionLabellerOptions RegionLabellerOptionsFrom(const NavigationConfig& config);
+TraversabilityMapOptions TraversabilityMapOptionsFrom(const NavigationConfig& config);
+
+// One survey's processing after the views are taken: mosaic -> SNN -> segment -> label
+// -> map. The behaviour runs it after each survey; bench/survey_benchmark times it.
+class SurveyProcessor {
+ public:
+  // `segmenter`: the regions' source (null: the CSC of `config.segmentation`); must
+  // outlive the processor.
+  SurveyProcessor(const NavigationConfig& config, const Calibration& calibration,
+                  SurveySegmenter* segmenter = nullptr);
+  ~SurveyProcessor();
+  SurveyProcessor(const SurveyProcessor&) = delete;
+  SurveyProcessor& operator=(const SurveyProcessor&) = delete;
+
+  // Processes the views taken at `pose`; `measured_std_m` is the roughness of the ground
+  // just measured (NaN: none, e.g. after a rotation). Labels with `labeller` (which learns
+  // the measured colour) and writes the beliefs into `map`.
+  void Process(const std::vector<SurveyView>& views, const Pose2& pose, double measured_std_m,
+               RegionLabeller& labeller, TraversabilityMap& map);
+
+  const Mosaic& mosaic() const { return mosaic_; }
+  const cv::Mat& smooth() const { return smooth_; }  // the SNN-smoothed mosaic
+  const Segmentation& segmentation() const { return segmentation_; }
+  const std::vector<RegionBelief>& beliefs() const { return beliefs_; }
+  const cv::Rect& measured_rect() const { return measured_rect_; }
+  double laser_ahead_m() const { return laser_ahead_m_; }
+  double segment_ms() const { return segment_ms_; }  // wall time of the last Segment
+
+ private:
+  class CscSurveySegmenter;
+  MosaicBuilder mosaic_builder_;
+  SnnOptions snn_;
+  std::unique_ptr<SurveySegmenter> own_segmenter_;
+  SurveySegmenter* segmenter_;
+  double laser_ahead_m_;
+  Mosaic mosaic_;
+  cv::Mat smooth_;
+  Segmentation segmentation_;
+  std::vector<RegionBelief> beliefs_;
+  cv::Rect measured_rect_;
+  double segment_ms_ = 0.0;
+};
+
+// What one survey saw and decided, told to the observers before the robot acts. The
+// references are valid only during the call.
+struct SurveyRecord {
+  int survey = 0;             // 1 for the first
+  std::int64_t frame = 0;     // frames the loop had captured when the survey ended
+  Pose2 pose;                 // odometry at the survey
+  double measured_std_m = 0;  // roughness of the measured patch (NaN: not measured)
+  const SurveyProcessor& processed;
+  const NavigationDecision& decision;
+  double step_ms = 0.0;  // wall time of processing + decision (rendering excluded)
+};
+
+// A full running average measured while driving (closed loop): the ground under the stripe.
+struct GroundMeasurement {
+  Pose2 pose;                     // odometry at the frame
+  Eigen::Vector2d stripe_world;   // the stripe's centre on the ground
+  double std_m = 0.0;             // roughness at the headline scale
+  bool has_colour = false;        // the map knew the colour there (the memory learnt it)
+  cv::Vec3d colour_bgr{0, 0, 0};  // that colour
+};
+
+// Told what the behaviour does beyond frames (those go to the loop's observers).
+class NavigationObserver {
+ public:
+  virtual ~NavigationObserver() = default;
+  virtual void OnSurvey(const SurveyRecord& /*record*/) {}
+  virtual void OnGroundMeasured(const GroundMeasurement& /*measurement*/) {}
+};
+
+// Counts of a run.
+struct NavigationTally {
+  int surveys = 0;
+  int drives = 0;
+  int rotations = 0;
+  double odometry_distance_m = 0.0;  // driven, by odometry
+  NavigationStop stop = NavigationStop::kRunning;
+};
+
+// The area the traversability map covers, world (odometry) frame.
+struct MapArea {
+  double x_min_m = 0.0, y_min_m = 0.0, x_max_m = 0.0, y_max_m = 0.0;
+};
+
+class NavigationBehaviour {
+ public:
+  // `loop` measures with a pipeline built from `processing` (its scales and running
+  // average length pick the headline scale and say when an average is full);
+  // `calibration` is the pipeline's; `frame_rate_hz` the camera's (@pre > 0). `segmenter`
+  // (may be null) is required for navigation.segmentation.segmenter: graph. All must
+  // outlive the behaviour. Throws std::invalid_argument naming a bad argument.
+  NavigationBehaviour(const NavigationConfig& config, const ProcessingConfig& processing,
+                      const Calibration& calibration, double frame_rate_hz, const MapArea& area,
+                      FrameLoop& loop, Platform& platform, SurveySegmenter* segmenter = nullptr);
+  ~NavigationBehaviour();
+  NavigationBehaviour(const NavigationBehaviour&) = delete;
+  NavigationBehaviour& operator=(const NavigationBehaviour&) = delete;
+
+  // Observers are told in the order they were added; they must outlive Run().
+  void AddObserver(NavigationObserver& observer);
+
+  // Runs the phases until a stop rule holds; returns it. The platform is left stopped.
+  NavigationStop Run();
+
+  const NavigationTally& tally() const { return tally_; }
+  const TraversabilityMap& map() const { return map_; }
+  const RegionLabeller& labeller() const { return labeller_; }
+  const Navigator& navigator() const { return navigator_; }
+  const SurveyProcessor& processor() const { return processor_; }
+  // The pose the behaviour steers by: odometry, else dead reckoning.
+  Pose2 Pose() const;
+
+ private:
+  class LoopHead;
+  // Phases.
+  double Drive(double distance_m, DriveEnd& end);
+  void Turn(double angle_rad);
+  bool SurveyAndDecide(double measured_std_m, NavigationDecision& decision);
+  // The closed loop on one measured frame; updates the rough-run count.
+  void Learn(const FrameResult& result, int measured_frames, int& rough_run, double& last_std_m);
+  // Velocity command (remembered for dead reckoning); throws when the platform refuses.
+  void Command(double forward_m_s, double turn_rad_s);
+  void AdvanceDeadReckoning();
+  // The stop rule of an ended loop.
+  NavigationStop LoopStop() const;
+
+  NavigationConfig config_;
+  std::size_t headline_ = 0;
+  int running_average_frames_;
+  double frame_rate_hz_;
+  FrameLoop& loop_;
+  Platform& platform_;
+  std::unique_ptr<LoopHead> loop_head_;
+  Survey survey_;
+  SurveyProcessor processor_;
+  RegionLabeller labeller_;
+  TraversabilityMap map_;
+  Navigator navigator_;
+  std::vector<NavigationObserver*> observers_;
+  std::vector<SurveyView> views_;
+  NavigationTally tally_;
+  double travel_heading_rad_ = Navigator::kNoTravelHeading;  // of the last drive
+  double previous_rotation_rad_ = 0.0;  // the last decision's turn when it was a rotation
+  double forward_m_s_ = 0.0, turn_rad_s_ = 0.0;  // as commanded
+  Pose2 dead_reckoned_;
+};
+
+}  // namespace roughscan::core
