@@ -114,8 +114,8 @@ void AddNavigationReport(const Scenario& scenario, const core::NavigationBehavio
   n["drives"] = tally.drives;
   n["rotations"] = tally.rotations;
   n["frames"] = frames;
-  n["stop"] = path.stop_rule().empty() ? std::string(core::ChoiceName(tally.stop))
-                                       : path.stop_rule();
+  n["stop"] =
+      path.stop_rule().empty() ? std::string(core::ChoiceName(tally.stop)) : path.stop_rule();
   n["survey_step_ms_median"] = JsonNumber(Median(surveys.step_ms()));
   n["segmenter"] = std::string(core::ChoiceName(nav.segmentation.segmenter));
   n["colour_memory_entries"] = behaviour.labeller().memory().size();
@@ -153,9 +153,8 @@ void WriteText(const fs::path& path, const std::string& text) {
 }
 
 void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const PathScorer& path,
-                            const core::NavigationBehaviour& behaviour,
-                            const SurveyScorer& surveys, const GraphBaseline* baseline,
-                            const fs::path& report_path) {
+                            const core::NavigationBehaviour& behaviour, const SurveyScorer& surveys,
+                            const GraphBaseline* baseline, const fs::path& report_path) {
   const PixelScore none;
   const PixelScore& csc = surveys.csc_pixels();
   const PixelScore& graph = baseline ? baseline->pixels() : none;
@@ -172,8 +171,8 @@ void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const Path
                path.cross_track_mean_m(), behaviour.tally().surveys, csc.Accuracy(),
                csc.TraversableRecall(), csc.UntraversableRecall(), graph.Accuracy(),
                graph.TraversableRecall(), graph.UntraversableRecall(), Median(surveys.step_ms()),
-               Median(surveys.csc_ms()),
-               baseline ? Median(baseline->segment_ms()) : kNaN, report_path.string().c_str());
+               Median(surveys.csc_ms()), baseline ? Median(baseline->segment_ms()) : kNaN,
+               report_path.string().c_str());
 }
 
 }  // namespace
@@ -205,8 +204,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   const double size_x = scenario.terrain.size_m[0], size_y = scenario.terrain.size_m[1];
   core::NavigationBehaviour behaviour(
       nav, scenario.processing, calibration, scenario.sensor.camera.fps,
-      {.x_min_m = 0.0, .y_min_m = -0.5 * size_y, .x_max_m = size_x, .y_max_m = 0.5 * size_y},
-      loop, *backend.platform, graph_drives ? baseline.get() : nullptr);
+      {.x_min_m = 0.0, .y_min_m = -0.5 * size_y, .x_max_m = size_x, .y_max_m = 0.5 * size_y}, loop,
+      *backend.platform, graph_drives ? baseline.get() : nullptr);
   SurveyScorer surveys(nav, behaviour, path, baseline.get(), world, options.figures,
                        options.out_dir / "figures");
   if (baseline) behaviour.AddObserver(*baseline);

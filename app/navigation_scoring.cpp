@@ -167,16 +167,15 @@ PixelScore ScoreTraversablePixels(const core::Mosaic& mosaic, const core::Segmen
                                   const core::Pose2& pose, double range_m, const sim::World& world,
                                   const std::set<core::SurfaceClass>& traversable) {
   PixelScore s;
-  ForEachScoredGroundPixel(mosaic, seg, pose, range_m, world, traversable,
-                           [&](int label, bool truth) {
-                             const bool predicted = beliefs[label].traversability >
-                                                    kTraversableBelief;
-                             ++s.pixels;
-                             s.correct += truth == predicted;
-                             s.truly_traversable += truth;
-                             s.traversable_found += truth && predicted;
-                             s.untraversable_found += !truth && !predicted;
-                           });
+  ForEachScoredGroundPixel(
+      mosaic, seg, pose, range_m, world, traversable, [&](int label, bool truth) {
+        const bool predicted = beliefs[label].traversability > kTraversableBelief;
+        ++s.pixels;
+        s.correct += truth == predicted;
+        s.truly_traversable += truth;
+        s.traversable_found += truth && predicted;
+        s.untraversable_found += !truth && !predicted;
+      });
   return s;
 }
 
@@ -222,7 +221,8 @@ void PathScorer::OnFrame(const core::Frame& /*frame*/, const core::FrameResult* 
     if (pose.x_m < max_x_m_ - kTurnBackMarginM) turned_back_ = true;
     if (!left_path_ && !turned_back_) followed_m_ += step;
     off_path_run_m_ = on ? 0.0 : off_path_run_m_ + step;
-    if (world_) cross_track_m_.push_back(CrossTrackError(*world_, pose.x_m, pose.y_m, traversable_));
+    if (world_)
+      cross_track_m_.push_back(CrossTrackError(*world_, pose.x_m, pose.y_m, traversable_));
   }
   previous_ = pose;
   have_previous_ = true;
@@ -293,8 +293,8 @@ void GraphBaseline::OnSurvey(const core::SurveyRecord& record) {
     const auto start = std::chrono::steady_clock::now();
     Segment(p.smooth(), seg_);
     segment_ms_.push_back(MsSince(start));
-    beliefs_ =
-        labeller_.Label(seg_, p.measured_rect(), record.measured_std_m, core::SurfaceClass::kUnknown);
+    beliefs_ = labeller_.Label(seg_, p.measured_rect(), record.measured_std_m,
+                               core::SurfaceClass::kUnknown);
   }
   regions_.push_back(static_cast<double>(last_seg_->regions.size()));
   if (world_)
@@ -304,7 +304,8 @@ void GraphBaseline::OnSurvey(const core::SurveyRecord& record) {
 
 void GraphBaseline::OnGroundMeasured(const core::GroundMeasurement& m) {
   // The behaviour's memory learns when the baseline drives; otherwise feed this one.
-  if (!drives_ && m.has_colour) labeller_.Remember(m.colour_bgr, m.std_m, core::SurfaceClass::kUnknown);
+  if (!drives_ && m.has_colour)
+    labeller_.Remember(m.colour_bgr, m.std_m, core::SurfaceClass::kUnknown);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -336,9 +337,10 @@ void SurveyScorer::OnSurvey(const core::SurveyRecord& record) {
   log.survey = record.survey;
   log.frame = record.frame;
   log.pose = record.pose;
-  log.true_class = world_ ? std::string(core::SurfaceClassName(
-                                world_->ClassAt(record.pose.x_m, record.pose.y_m)))
-                          : "";
+  log.true_class =
+      world_
+          ? std::string(core::SurfaceClassName(world_->ClassAt(record.pose.x_m, record.pose.y_m)))
+          : "";
   log.measured_std_m = record.measured_std_m;
   if (const int r = core::RegionLabeller::RegionInRect(seg, p.measured_rect()); r >= 0)
     log.bottom_traversability = beliefs[r].traversability;

@@ -109,8 +109,7 @@ SurveyProcessor::SurveyProcessor(const NavigationConfig& config, const Calibrati
       segmenter_(segmenter),
       laser_ahead_m_(LaserAheadM(calibration)) {
   if (!segmenter_) {
-    own_segmenter_ =
-        std::make_unique<CscSurveySegmenter>(CscOptionsFrom(config.segmentation));
+    own_segmenter_ = std::make_unique<CscSurveySegmenter>(CscOptionsFrom(config.segmentation));
     segmenter_ = own_segmenter_.get();
   }
 }
@@ -207,8 +206,7 @@ Pose2 NavigationBehaviour::Pose() const { return platform_.Odometry().value_or(d
 
 void NavigationBehaviour::Command(double forward_m_s, double turn_rad_s) {
   if (Status s = platform_.SetVelocity(forward_m_s, turn_rad_s); !s.ok)
-    throw std::runtime_error("navigation: the platform refused a velocity command: " +
-                             s.message);
+    throw std::runtime_error("navigation: the platform refused a velocity command: " + s.message);
   forward_m_s_ = forward_m_s;
   turn_rad_s_ = turn_rad_s;
 }
@@ -347,8 +345,7 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
 
 void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, int& rough_run,
                                 double& last_std_m) {
-  if (measured_frames < running_average_frames_ ||
-      headline_ >= result.average_variance_m2.size() ||
+  if (measured_frames < running_average_frames_ || headline_ >= result.average_variance_m2.size() ||
       !std::isfinite(result.average_variance_m2[headline_]))
     return;
   last_std_m = std::sqrt(result.average_variance_m2[headline_]);

@@ -233,7 +233,7 @@ class NavigationBehaviour {
   std::vector<SurveyView> views_;
   NavigationTally tally_;
   double travel_heading_rad_ = Navigator::kNoTravelHeading;  // of the last drive
-  double previous_rotation_rad_ = 0.0;  // the last decision's turn when it was a rotation
+  double previous_rotation_rad_ = 0.0;           // the last decision's turn when it was a rotation
   double forward_m_s_ = 0.0, turn_rad_s_ = 0.0;  // as commanded
   Pose2 dead_reckoned_;
 };

@@ -21,9 +21,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/surface_class.hpp"
 #include "core/navigation/navigation_config.hpp"
 #include "core/survey/csc_segmenter.hpp"
-#include "core/base/surface_class.hpp"
 
 namespace roughscan::core {
 
@@ -34,8 +34,8 @@ struct RegionLabellerOptions {
   double min_belief_similarity = NavigationConfig{}.min_belief_similarity;  // below: unknown
   // For ground of unknown roughness.
   double unknown_traversability = NavigationConfig{}.unknown_traversability;
-  double merge_similarity = 0.6;         // memory entries this similar are one surface
-  int max_observations = 50;             // running means adapt after this many
+  double merge_similarity = 0.6;  // memory entries this similar are one surface
+  int max_observations = 50;      // running means adapt after this many
 };
 
 struct ColourMemoryEntry {

@@ -18,10 +18,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/navigation/navigation_config.hpp"
-#include "core/survey/mosaic.hpp"
-#include "core/navigation/region_labeller.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/navigation/navigation_config.hpp"
+#include "core/navigation/region_labeller.hpp"
+#include "core/survey/mosaic.hpp"
 
 namespace roughscan::core {
 

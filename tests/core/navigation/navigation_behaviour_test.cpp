@@ -105,7 +105,8 @@ class FakeRobot : public SensorHead, public Platform {
   void RenderSurveyFrame(cv::Mat& bgr) const {
     const CameraIntrinsics& k = calibration_.camera;
     bgr.create(k.height_px, k.width_px, CV_8UC3);
-    const Eigen::Isometry3d robot_from_camera = RobotFromCameraAt(calibration_, pan_rad_, tilt_rad_);
+    const Eigen::Isometry3d robot_from_camera =
+        RobotFromCameraAt(calibration_, pan_rad_, tilt_rad_);
     const Eigen::Vector3d o = robot_from_camera.translation();
     for (int v = 0; v < k.height_px; ++v)
       for (int u = 0; u < k.width_px; ++u) {
@@ -189,7 +190,9 @@ struct Rig {
 };
 
 // Frames of a drive of `distance_m` at the default speed (0.2 m/s) and kFps.
-int DriveFrames(double distance_m) { return static_cast<int>(std::lround(distance_m / 0.2 * kFps)); }
+int DriveFrames(double distance_m) {
+  return static_cast<int>(std::lround(distance_m / 0.2 * kFps));
+}
 
 // A 1 m band along +x that bends 25 degrees left at x = 1 m.
 bool BendingPath(double x, double y) {
@@ -283,8 +286,8 @@ TEST(NavigationBehaviourTest, RotatesTowardTheSideWithTraversableGround) {
   Rig rig(pad_and_strip, config);
   EXPECT_EQ(rig.behaviour.Run(), NavigationStop::kMaxSurveys);
   ASSERT_EQ(rig.recorder.decisions.size(), 1u);
-  const auto [left, right] = rig.behaviour.navigator().SidePromise(rig.behaviour.map(),
-                                                                   rig.recorder.poses[0]);
+  const auto [left, right] =
+      rig.behaviour.navigator().SidePromise(rig.behaviour.map(), rig.recorder.poses[0]);
   EXPECT_GT(right, left);
   EXPECT_EQ(rig.recorder.decisions[0].kind, NavigationDecision::Kind::kRotate);
   EXPECT_NEAR(rig.recorder.decisions[0].heading_change_rad, -30 * kDeg, 1e-12);
