@@ -56,7 +56,8 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
 
-# The dependency direction is sim -> core <- hw; app wires them (docs/design.md §2).
+# The dependency direction is sim -> core <- hw, eval -> core, sim; app wires them
+# (docs/design.md §2).
 include(cmake/CheckLayering.cmake)
 roughscan_check_layering()
 include(cmake/Precompile.cmake)
@@ -67,6 +68,10 @@ if(ROUGHSCAN_WITH_SIM)
 endif()
 if(ROUGHSCAN_WITH_HW)
   add_subdirectory(hw)
+endif()
+# eval/ scores runs against the simulator's truth: it needs sim.
+if(ROUGHSCAN_WITH_SIM)
+  add_subdirectory(eval)
 endif()
 if(ROUGHSCAN_WITH_APP)
   add_subdirectory(app)

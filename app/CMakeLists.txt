@@ -22,19 +22,18 @@ target_link_libraries(roughscan_measure_verbs
   PUBLIC roughscan_core nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE opencv_imgcodecs roughscan_warnings)
 
-# roughscan_scenario: scenarios (YAML loader, --set, schema), scoring and reports. Uses
-# the sim/ config headers but not the simulator library, so its tests build fast.
+# roughscan_scenario: scenarios (YAML loader, --set, schema), reports and progress. The
+# reports hold eval/'s run scores (roughscan_eval).
 add_library(roughscan_scenario STATIC
   scenario.cpp
   scenario_loader.cpp
   schema.cpp
-  scoring.cpp
   report.cpp
   progress.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
-  PUBLIC roughscan_core roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC roughscan_core roughscan_eval roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 # The `hardware:` section (hw/config.hpp) validates through roughscan_hw.
 target_link_libraries(roughscan_scenario PUBLIC roughscan_hw)

@@ -141,9 +141,11 @@ bool ColourAverage::Mean(core::ColourFeatures& out) const {
 
 ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
                                        const core::Calibration& calibration,
-                                       std::vector<cv::Rect> stripe_windows)
+                                       std::vector<cv::Rect> stripe_windows,
+                                       const sim::Simulator* simulator)
     : scenario_(scenario),
       calibration_(calibration),
+      simulator_(simulator),
       windows_(std::move(stripe_windows)),
       colour_average_(scenario.processing.running_average_frames) {
   const auto& exp = scenario_.experiment;
@@ -230,8 +232,10 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
 
 ExperimentRecorder::~ExperimentRecorder() = default;
 
-void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResult& result,
-                                 const sim::Simulator* simulator) {
+void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResult* measured,
+                                 const core::FrameTiming& /*timing*/) {
+  if (!measured) return;
+  const core::FrameResult& result = *measured;
   const std::int64_t call = static_cast<std::int64_t>(classes_.size());
   FrameClass fc;
   if (classifier_) {
@@ -286,14 +290,14 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     s.profile = result.profiles[0];
     s.motion_px = result.motion_px;
     s.true_height_m.assign(s.profile.lateral_m.size(), kNaN);
-    if (simulator) simulator->TrueProfile(0, s.profile.lateral_m, s.true_height_m);
+    if (simulator_) simulator_->TrueProfile(0, s.profile.lateral_m, s.true_height_m);
     s.captured = true;
     return;
   }
   frame.bgr.copyTo(previous_bgr_);
 }
 
-void ExperimentRecorder::Annotate(std::vector<FrameScore>& frames) const {
+void ExperimentRecorder::Annotate(std::vector<eval::FrameScore>& frames) const {
   if (!classifier_) return;
   for (std::size_t i = 0; i < frames.size() && i < classes_.size(); ++i) {
     frames[i].est_class = std::string(core::SurfaceClassName(classes_[i].primary));
@@ -301,7 +305,7 @@ void ExperimentRecorder::Annotate(std::vector<FrameScore>& frames) const {
   }
 }
 
-void ExperimentRecorder::AddToReport(const std::vector<FrameScore>& frames, const fs::path& out_dir,
+void ExperimentRecorder::AddToReport(const std::vector<eval::FrameScore>& frames, const fs::path& out_dir,
                                      Json& report) const {
   if (classifier_) report["classification"] = ClassificationSection(frames);
   if (scenario_.experiment.survey) report["survey"] = SurveySection(frames);
@@ -309,7 +313,7 @@ void ExperimentRecorder::AddToReport(const std::vector<FrameScore>& frames, cons
   if (scenario_.experiment.stages_frame >= 0) report["stages"] = StagesSection(out_dir);
 }
 
-Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& frames) const {
+Json ExperimentRecorder::ClassificationSection(const std::vector<eval::FrameScore>& frames) const {
   constexpr int kClasses = static_cast<int>(core::kMeasurableClasses.size());
   const int k = scenario_.processing.running_average_frames;
   // confusion[true][est], est column kClasses = unknown.
@@ -400,7 +404,7 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<FrameScore>& fr
   return section;
 }
 
-Json ExperimentRecorder::SurveySection(const std::vector<FrameScore>& frames) const {
+Json ExperimentRecorder::SurveySection(const std::vector<eval::FrameScore>& frames) const {
   const auto& scales = scenario_.processing.scales_m;
   const std::size_t n = scales.size();
   // Per class met and scale, the paired per-frame variances (measured, true); measured
@@ -523,7 +527,7 @@ Json ExperimentRecorder::SurveySection(const std::vector<FrameScore>& frames) co
             {"least_separated_max_log_ratio", JsonNumber(median_sep)}}}};
 }
 
-Json ExperimentRecorder::BoundarySection(const std::vector<FrameScore>& frames) const {
+Json ExperimentRecorder::BoundarySection(const std::vector<eval::FrameScore>& frames) const {
   const auto& exp = scenario_.experiment;
   const std::size_t k =
       static_cast<std::size_t>(ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m));

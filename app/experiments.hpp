@@ -2,7 +2,8 @@
 // classification against a template database, the per-class survey (Fig. 3), the located
 // roughness edges (Fig. 4) and the stripe-extraction stages of one frame (Fig. 2).
 //
-// The run loop calls OnFrame after the pipeline's Step for every frame; after the loop,
+// A frame observer of the run's core::FrameLoop (OnFrame after the pipeline's Step for
+// every frame); after the loop,
 // Annotate puts the estimated class and its confidence into the frames of series.csv and
 // AddToReport adds the `classification`, `survey`, `boundary` and `stages` sections that
 // the scenario asks for (and writes the stage images beside report.json).
@@ -30,11 +31,12 @@
 
 #include "app/report.hpp"
 #include "app/scenario.hpp"
-#include "app/scoring.hpp"
 #include "core/base/calibration.hpp"
 #include "core/classify/colour_cue.hpp"
-#include "core/measure/pipeline.hpp"
 #include "core/classify/surface_classifier.hpp"
+#include "core/measure/frame_loop.hpp"
+#include "core/measure/pipeline.hpp"
+#include "eval/scoring.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {
@@ -56,26 +58,28 @@ class ColourAverage {
   std::deque<core::ColourFeatures> history_;
 };
 
-class ExperimentRecorder {
+class ExperimentRecorder : public core::FrameObserver {
  public:
   // Loads the template database when classification is enabled and checks it against
   // the scenario (scales, seed never used for the templates). Throws InputError naming
-  // the scenario key at fault.
+  // the scenario key at fault. `simulator` (null without one) gives the stage figure's
+  // true profile and must outlive the recorder.
   ExperimentRecorder(const Scenario& scenario, const core::Calibration& calibration,
-                     std::vector<cv::Rect> stripe_windows);
-  ~ExperimentRecorder();
+                     std::vector<cv::Rect> stripe_windows,
+                     const sim::Simulator* simulator = nullptr);
+  ~ExperimentRecorder() override;
 
-  // After pipeline.Step on `frame`; `truth` is null without a simulator.
-  void OnFrame(const core::Frame& frame, const core::FrameResult& result,
-               const sim::Simulator* simulator);
+  // After pipeline.Step on `frame`; frames captured without measuring (null) are skipped.
+  void OnFrame(const core::Frame& frame, const core::FrameResult* result,
+               const core::FrameTiming& timing) override;
 
   // Sets est_class and class_confidence of each frame (frames in OnFrame order).
-  void Annotate(std::vector<FrameScore>& frames) const;
+  void Annotate(std::vector<eval::FrameScore>& frames) const;
 
   // Adds the experiment sections to `report` and writes the stage files into
   // out_dir/stages/. `frames` as annotated.
-  void AddToReport(const std::vector<FrameScore>& frames, const std::filesystem::path& out_dir,
-                   Json& report) const;
+  void AddToReport(const std::vector<eval::FrameScore>& frames,
+                   const std::filesystem::path& out_dir, Json& report) const;
 
   bool classifying() const { return static_cast<bool>(classifier_); }
 
@@ -98,13 +102,14 @@ class ExperimentRecorder {
     double motion_px = 0.0;
   };
 
-  Json ClassificationSection(const std::vector<FrameScore>& frames) const;
-  Json SurveySection(const std::vector<FrameScore>& frames) const;
-  Json BoundarySection(const std::vector<FrameScore>& frames) const;
+  Json ClassificationSection(const std::vector<eval::FrameScore>& frames) const;
+  Json SurveySection(const std::vector<eval::FrameScore>& frames) const;
+  Json BoundarySection(const std::vector<eval::FrameScore>& frames) const;
   Json StagesSection(const std::filesystem::path& out_dir) const;
 
   Scenario scenario_;
   core::Calibration calibration_;
+  const sim::Simulator* simulator_;
   std::vector<cv::Rect> windows_;
   std::filesystem::path templates_path_;
   std::unique_ptr<core::SurfaceClassifier> classifier_, alternative_;

@@ -18,7 +18,7 @@
 
 #include "app/backend.hpp"
 #include "app/report.hpp"
-#include "app/scoring.hpp"
+#include "eval/scoring.hpp"
 #include "core/survey/csc_segmenter.hpp"
 #include "core/survey/mosaic.hpp"
 #include "core/measure/multiscale_variance.hpp"
@@ -361,7 +361,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   core::MultiscaleVariance truth_variance(scenario.processing.scales_m,
                                           core::ParseDetrend(scenario.processing.detrend));
   core::MultiscaleResult truth_result;
-  Scorer scorer(scenario.processing.scales_m, scenario.processing.running_average_frames);
+  eval::Scorer scorer(scenario.processing.scales_m, scenario.processing.running_average_frames);
   const auto& scales = scenario.processing.scales_m;
   std::size_t headline = 0;
   for (std::size_t k = 0; k < scales.size(); ++k)
@@ -465,7 +465,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
       const core::FrameResult& result = pipeline.Step(frame);
       const double core_ms = MsSince(core_start);
       // Truth for the standard report (as a plain run scores it).
-      RowScore rows;
+      eval::RowScore rows;
       double distance = kNaN, shift = kNaN;
       std::string true_class = "unknown";
       std::vector<double> span;
@@ -478,7 +478,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
         true_class = std::string(core::SurfaceClassName(truth.class_under_stripe));
         std::fill(truth_span.begin(), truth_span.end(), kNaN);
         for (std::size_t s = 0; s < result.profiles.size() && s < truth.stripes.size(); ++s) {
-          const RowScore r = ScoreRows(result.profiles[s], truth.stripes[s]);
+          const eval::RowScore r = eval::ScoreRows(result.profiles[s], truth.stripes[s]);
           rows.visible += r.visible;
           rows.detected += r.detected;
           rows.compared += r.compared;

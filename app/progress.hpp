@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "core/measure/frame_loop.hpp"
+
 namespace roughscan::app {
 
 class Progress {
@@ -35,6 +37,21 @@ class Progress {
   int last_decile_ = -1;
   bool finished_ = false;
   std::int64_t done_ = 0;
+};
+
+// Frame loops' progress: one step per captured frame, counted on across the loops it
+// observes (a verb that runs several, like `templates build`); the verb calls
+// Progress::Finish when its last loop is done.
+class FrameProgress : public core::FrameObserver {
+ public:
+  explicit FrameProgress(Progress& progress) : progress_(progress) {}
+  void OnFrame(const core::Frame&, const core::FrameResult*, const core::FrameTiming&) override {
+    progress_.Update(++frames_);
+  }
+
+ private:
+  Progress& progress_;
+  std::int64_t frames_ = 0;
 };
 
 }  // namespace roughscan::app

@@ -88,7 +88,7 @@ Json ScenarioToJson(const Scenario& scenario) {
   return out;
 }
 
-Json BuildReport(const Scenario& scenario, const RunScores& scores) {
+Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
   Json r = Json::object();
   r["roughscan_version"] = ROUGHSCAN_VERSION;
   r["scenario"] = scenario.name;
@@ -110,7 +110,7 @@ Json BuildReport(const Scenario& scenario, const RunScores& scores) {
       {"detected_fraction", JsonNumber(scores.detected_fraction)},
       {"visible_rows", scores.visible_rows},
       {"detected_rows", scores.detected_rows},
-      {"detection_tolerance_px", kDetectionTolerancePx},
+      {"detection_tolerance_px", eval::kDetectionTolerancePx},
   };
   r["measurement"] = {
       {"measured_frames", scores.measured_frames},
@@ -130,7 +130,8 @@ std::string ScaleLabel(double scale_m) {
   return buf;
 }
 
-std::string SeriesCsv(const std::vector<double>& scales_m, const std::vector<FrameScore>& frames) {
+std::string SeriesCsv(const std::vector<double>& scales_m,
+                      const std::vector<eval::FrameScore>& frames) {
   std::string out = "frame,time_s,distance_m,true_class,est_class";
   for (double s : scales_m) {
     const std::string l = ScaleLabel(s);

@@ -26,7 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/scenario.hpp"
-#include "app/scoring.hpp"
+#include "eval/scoring.hpp"
 
 namespace roughscan::app {
 
@@ -40,13 +40,14 @@ Json JsonNumbers(const std::vector<double>& values);
 Json ScenarioToJson(const Scenario& scenario);
 
 // The report with the fixed keys.
-Json BuildReport(const Scenario& scenario, const RunScores& scores);
+Json BuildReport(const Scenario& scenario, const eval::RunScores& scores);
 
 // "100mm", "12.5mm": the column suffix of a scale.
 std::string ScaleLabel(double scale_m);
 
 // The text of series.csv.
-std::string SeriesCsv(const std::vector<double>& scales_m, const std::vector<FrameScore>& frames);
+std::string SeriesCsv(const std::vector<double>& scales_m,
+                      const std::vector<eval::FrameScore>& frames);
 
 // Writes report.json and series.csv into `out_dir` (created when missing), each atomically
 // (app/sweep_store.hpp WriteFileAtomic: temporary file in the folder, fsync, rename).

@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -15,9 +14,9 @@
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
 #include "app/progress.hpp"
-#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
-#include "core/base/surface_class.hpp"
+#include "eval/truth_scorer.hpp"
 
 extern char** environ;
 
@@ -26,12 +25,6 @@ namespace roughscan::app {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
 
 // Runs argv[0] with the arguments, stdout/stderr inherited; returns the exit status
 // (-1 when it could not start or died of a signal).
@@ -55,19 +48,7 @@ int RunProgram(const std::vector<std::string>& args, bool quiet) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// Mean of the finite values (NaN when none): the stripes of one frame.
-double MeanFinite(const std::vector<double>& values) {
-  double sum = 0.0;
-  int n = 0;
-  for (double v : values)
-    if (std::isfinite(v)) {
-      sum += v;
-      ++n;
-    }
-  return n > 0 ? sum / n : kNaN;
-}
-
-void PrintSummary(std::FILE* out, const Scenario& scenario, const RunScores& s,
+void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScores& s,
                   const fs::path& report_path, const std::string& figures_note) {
   std::fprintf(out, "roughscan run: %s, seed %llu, backend %s: %lld frames (%lld measured)\n",
                scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
@@ -133,76 +114,29 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
       PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
 
+  // The one frame loop: capture -> pipeline -> observers (truth scoring, the issue 5
+  // experiments of app/experiments.hpp, progress), until the head or the budget ends.
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
-  // Issue 5: classification, survey, edges, stages (app/experiments.hpp).
-  ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows());
-  core::MultiscaleVariance truth_variance(scenario.processing.scales_m,
-                                          core::ParseDetrend(scenario.processing.detrend));
-  core::MultiscaleResult truth_result;
-  Scorer scorer(scenario.processing.scales_m, scenario.processing.running_average_frames);
-  const std::size_t scales = scenario.processing.scales_m.size();
-  std::vector<double> true_height, truth_per_frame(scales), per_stripe;
-
+  eval::TruthScorer scorer(scenario.processing, backend.simulator);
+  ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows(),
+                                 backend.simulator);
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
-  core::Frame frame;
-  for (std::int64_t f = 0; f < scenario.frames; ++f) {
-    // Render (or capture) the next frame.
-    const auto render_start = std::chrono::steady_clock::now();
-    if (!backend.head->Capture(frame)) break;
-    const double render_ms = MsSince(render_start);
-
-    // The measuring core.
-    const auto core_start = std::chrono::steady_clock::now();
-    const core::FrameResult& result = pipeline.Step(frame);
-    const double core_ms = MsSince(core_start);
-    experiments.OnFrame(frame, result, backend.simulator);
-
-    // Ground truth: the true profile at the estimated lateral positions, through the same
-    // multiscale computation, per stripe; stripes are averaged like the estimate.
-    RowScore rows;
-    double distance_m = kNaN, true_shift_px = kNaN;
-    std::string true_class = "unknown";
-    std::vector<double> truth_span;
-    if (backend.simulator) {
-      const sim::GroundTruth& truth = backend.simulator->truth();
-      distance_m = truth.distance_m;
-      true_shift_px = truth.true_shift_px;
-      true_class = std::string(core::SurfaceClassName(truth.class_under_stripe));
-      std::fill(truth_per_frame.begin(), truth_per_frame.end(), kNaN);
-      std::vector<std::vector<double>> stripe_variance(scales);
-      for (std::size_t s = 0; s < result.profiles.size(); ++s) {
-        const core::Profile& profile = result.profiles[s];
-        // A frame that opened a differencing chain had no stripe to find: not a miss.
-        if (s < truth.stripes.size() && !result.first_of_chain) {
-          const RowScore r = ScoreRows(profile, truth.stripes[s]);
-          rows.visible += r.visible;
-          rows.detected += r.detected;
-          rows.compared += r.compared;
-          rows.sum_sq_height_error_m2 += r.sum_sq_height_error_m2;
-        }
-        if (!result.has_measurement) continue;
-        backend.simulator->TrueProfile(static_cast<int>(s), profile.lateral_m, true_height);
-        truth_variance.Compute(profile.lateral_m, true_height, truth_result);
-        for (std::size_t k = 0; k < scales; ++k)
-          stripe_variance[k].push_back(truth_result.variance_m2[k]);
-      }
-      for (std::size_t k = 0; k < scales; ++k) truth_per_frame[k] = MeanFinite(stripe_variance[k]);
-      truth_span = truth_per_frame;
-    }
-    scorer.Add(result, frame.index, frame.time_s, distance_m, truth_span, rows,
-               backend.simulator != nullptr, true_shift_px, true_class, core_ms, render_ms);
-    progress.Update(f + 1);
-  }
+  FrameProgress frame_progress(progress);
+  core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
+  loop.AddObserver(scorer);
+  loop.AddObserver(experiments);
+  loop.AddObserver(frame_progress);
+  loop.Run();
   progress.Finish();
 
   // Scores, report, series, figures.
   RunOutcome outcome;
   outcome.scores = scorer.Finish();
   outcome.report = BuildReport(scenario, outcome.scores);
-  std::vector<FrameScore> frames = scorer.frames();
+  std::vector<eval::FrameScore> frames = scorer.frames();
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
-  WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scales_m(), frames));
+  WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
   if (options.summary)

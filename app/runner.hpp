@@ -1,7 +1,7 @@
-// One run of a scenario end to end (docs/design.md §3): backend -> core::RoughnessPipeline per
-// frame -> ground truth (sim::Simulator::TrueProfile at the estimated lateral positions,
-// through the same core::MultiscaleVariance) -> scoring -> report.json, series.csv and
-// figures in the output folder. `roughscan run` is a thin shell around RunScenario.
+// One run of a scenario end to end (docs/design.md §3): backend -> core::FrameLoop (capture
+// -> core::RoughnessPipeline -> observers: eval::TruthScorer, the experiment recorder,
+// progress) -> report.json, series.csv and figures in the output folder. `roughscan run` is a thin
+// shell around RunScenario.
 #pragma once
 
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include "app/report.hpp"
 #include "app/scenario.hpp"
-#include "app/scoring.hpp"
+#include "eval/scoring.hpp"
 
 namespace roughscan::app {
 
@@ -22,7 +22,7 @@ struct RunOptions {
 
 struct RunOutcome {
   Json report;
-  RunScores scores;
+  eval::RunScores scores;
   std::filesystem::path report_path;
   std::string figures_note;  // what happened to the figures ("written to ...", "skipped: ...")
 };

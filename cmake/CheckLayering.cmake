@@ -1,7 +1,8 @@
 # Fails the configure step when the dependency direction of docs/design.md §2 is broken:
 # core/ may not include sim/, hw/, app/, eval/, Embree or camera I/O; each core/ sub-library
 # includes only the sub-libraries it may depend on (the arrows in core/CMakeLists.txt);
-# no public sim/ header includes Embree. tests/app/layering_test also checks this at test
+# no public sim/ header includes Embree; eval/ includes only core/ and sim/ of the project
+# (not hw/ or app/), and no Embree. tests/app/layering_test also checks this at test
 # time, from the same table (ROUGHSCAN_CORE_ALLOWED below, passed to the test).
 set(ROUGHSCAN_CORE_ALLOWED
   "base:base"
@@ -39,6 +40,13 @@ function(roughscan_check_layering)
         message(FATAL_ERROR "layering: ${f} includes '${line}'; core/${group}/ may include only core/{${allowed}}/")
       endif()
     endforeach()
+  endforeach()
+  file(GLOB_RECURSE eval_files ${PROJECT_SOURCE_DIR}/eval/*.hpp ${PROJECT_SOURCE_DIR}/eval/*.cpp)
+  foreach(f IN LISTS eval_files)
+    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](hw|app)/|^[ \t]*#[ \t]*include[ \t]*[<\"]embree")
+    if(bad)
+      message(FATAL_ERROR "layering: ${f} includes ${bad}; eval/ may depend on core/ and sim/ only")
+    endif()
   endforeach()
   file(GLOB sim_headers ${PROJECT_SOURCE_DIR}/sim/*.hpp)
   foreach(f IN LISTS sim_headers)

@@ -1,6 +1,8 @@
 #include "core/measure/frame_loop.hpp"
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 namespace roughscan::core {
 
@@ -14,7 +16,11 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 FrameLoop::FrameLoop(SensorHead& head, RoughnessPipeline* pipeline, std::int64_t max_frames)
-    : head_(head), pipeline_(pipeline), max_frames_(max_frames < 0 ? 0 : max_frames) {}
+    : head_(head), pipeline_(pipeline), max_frames_(max_frames) {
+  if (max_frames < 0)
+    throw std::invalid_argument("FrameLoop: max_frames must be >= 0, got " +
+                                std::to_string(max_frames));
+}
 
 void FrameLoop::AddObserver(FrameObserver& observer) { observers_.push_back(&observer); }
 

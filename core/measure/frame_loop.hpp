@@ -38,8 +38,12 @@ class FrameObserver {
 class FrameLoop {
  public:
   // `pipeline` may be null (a loop that only captures, e.g. recording raw frames).
-  // `max_frames` is the frame budget (@pre >= 0): captures beyond it end the stream.
+  // `max_frames` is the frame budget: once that many frames were captured, the next
+  // request ends the stream without asking the head. Throws std::invalid_argument when
+  // max_frames < 0.
   FrameLoop(SensorHead& head, RoughnessPipeline* pipeline, std::int64_t max_frames);
+  FrameLoop(const FrameLoop&) = delete;
+  FrameLoop& operator=(const FrameLoop&) = delete;
 
   // Observers are told in the order they were added; they must outlive the loop's use.
   void AddObserver(FrameObserver& observer);
@@ -48,12 +52,15 @@ class FrameLoop {
   // result (valid until the next call), or null when the stream has ended (then OnEnd
   // has been called once). Without a pipeline it behaves like Capture() and returns null.
   const FrameResult* Measure();
-  // Captures the next frame without measuring it and tells the observers; false when the
-  // stream has ended.
+  // Captures the next frame without measuring it and tells the observers (result null);
+  // false when the stream has ended. The pipeline does not see the frame: the next
+  // measured frame is differenced with the last measured one, so call ResetChain() when
+  // the view changed in between (a turn, a survey).
   bool Capture();
   // Measure() until the stream ends.
   void Run();
-  // Resets the pipeline (a new differencing chain, an empty running average).
+  // Resets the pipeline (a new differencing chain, an empty running average) and tells
+  // the observers (OnReset).
   void ResetChain();
   // Ends the stream now (OnEnd is called once, if not already).
   void Stop();

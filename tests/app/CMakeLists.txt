@@ -9,10 +9,9 @@ roughscan_add_test(sweep_verb_test SOURCES sweep_verb_test.cpp LIBS roughscan_sw
 # analyze verb: profile CSV reading, JSON against the definition, error lines.
 roughscan_add_test(analyze_test SOURCES analyze_test.cpp LIBS roughscan_measure_verbs)
 
-# Scenarios, scoring, reports (roughscan_scenario: no simulator library needed).
+# Scenarios, reports (roughscan_scenario: no simulator library needed).
 roughscan_add_test(scenario_loader_test SOURCES scenario_loader_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(schema_test SOURCES schema_test.cpp LIBS roughscan_scenario)
-roughscan_add_test(scoring_test SOURCES scoring_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(report_test SOURCES report_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(progress_test SOURCES progress_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)

@@ -65,8 +65,8 @@ Scenario MakeScenario() {
 
 // A frame on `surface` at distance d whose per-frame variance is `v` at every scale and
 // whose running average is `avg`.
-FrameScore Score(int i, const std::string& surface, double v, double avg) {
-  FrameScore f;
+eval::FrameScore Score(int i, const std::string& surface, double v, double avg) {
+  eval::FrameScore f;
   f.frame = i;
   f.distance_m = 0.01 * i;
   f.true_class = surface;
@@ -93,7 +93,7 @@ TEST(ExperimentsTest, ScoresOnlySettledFramesAndFillsTheConfusionMatrix) {
   const Scenario s = MakeScenario();
   ExperimentRecorder rec(s, core::DefaultCalibration(), {});
   ASSERT_TRUE(rec.classifying());
-  std::vector<FrameScore> frames;
+  std::vector<eval::FrameScore> frames;
   std::vector<double> window;
   core::Frame frame;
   frame.bgr = cv::Mat(40, 40, CV_8UC3, cv::Scalar(30, 60, 90));
@@ -104,7 +104,8 @@ TEST(ExperimentsTest, ScoresOnlySettledFramesAndFillsTheConfusionMatrix) {
     if (window.size() > 4) window.erase(window.begin());
     double avg = 0;
     for (double w : window) avg += w / window.size();
-    rec.OnFrame(frame, Result(avg), nullptr);
+    const core::FrameResult result = Result(avg);
+    rec.OnFrame(frame, &result, {});
     frames.push_back(Score(i, c, v, avg));
   }
   rec.Annotate(frames);
@@ -132,7 +133,7 @@ TEST(ExperimentsTest, SurveyIsTheRootOfTheMeanVariancePerClass) {
   s.classification.enabled = false;
   s.experiment.survey = true;
   ExperimentRecorder rec(s, core::DefaultCalibration(), {});
-  std::vector<FrameScore> frames;
+  std::vector<eval::FrameScore> frames;
   frames.push_back(Score(0, "gravel", 1e-6, kNaN));
   frames.push_back(Score(1, "gravel", 3e-6, kNaN));
   frames.push_back(Score(2, "mulch", 4e-6, kNaN));
@@ -158,8 +159,9 @@ TEST(ExperimentsTest, SurveyMedianFrameIsTheRootOfTheMedianVariance) {
   s.classification.enabled = false;
   s.experiment.survey = true;
   ExperimentRecorder rec(s, core::DefaultCalibration(), {});
-  std::vector<FrameScore> frames = {Score(0, "gravel", 1e-6, kNaN), Score(1, "gravel", 3e-6, kNaN),
-                                    Score(2, "gravel", 20e-6, kNaN)};
+  std::vector<eval::FrameScore> frames = {Score(0, "gravel", 1e-6, kNaN),
+                                          Score(1, "gravel", 3e-6, kNaN),
+                                          Score(2, "gravel", 20e-6, kNaN)};
   Json report = Json::object();
   rec.AddToReport(frames, TempDir(), report);
   const Json& sv = report["survey"];
@@ -178,7 +180,7 @@ TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
   s.experiment.edge_scale_m = 0.1;
   ExperimentRecorder rec(s, core::DefaultCalibration(), {});
   // A path on frames 40..69, seen through the K = 4 running average the pipeline reports.
-  std::vector<FrameScore> frames;
+  std::vector<eval::FrameScore> frames;
   std::vector<double> window;
   for (int i = 0; i < 100; ++i) {
     const bool path = i >= 40 && i < 70;

@@ -1,15 +1,16 @@
 // The dependency direction of docs/design.md §2 at test time (cmake/CheckLayering.cmake
 // checks it at configure time): core/ includes nothing of sim/, hw/, app/, eval/, Embree or
 // camera I/O; each core/ sub-library includes only the sub-libraries the table
-// ROUGHSCAN_CORE_ALLOWED gives it; and no public sim/ header includes Embree.
+// ROUGHSCAN_CORE_ALLOWED gives it; no public sim/ header includes Embree; and eval/
+// includes only core/ and sim/ of the project (not hw/, app/ or Embree).
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
-#include <regex>
 #include <string>
 
 namespace {
@@ -107,6 +108,11 @@ TEST(LayeringTest, TheSubLibraryCheckCatchesAnUpwardInclude) {
 TEST(LayeringTest, PublicSimHeadersHaveNoEmbree) {
   const std::regex bad(R"(^\s*#\s*include\s*[<"]embree)");
   EXPECT_EQ(Offending(kRoot / "sim", {".hpp", ".h"}, bad, false), "");
+}
+
+TEST(LayeringTest, EvalIncludesOnlyCoreAndSim) {
+  const std::regex bad(R"(^\s*#\s*include\s*[<"]((hw|app)/|embree))");
+  EXPECT_EQ(Offending(kRoot / "eval", {".hpp", ".cpp"}, bad, true), "");
 }
 
 TEST(LayeringTest, TheCheckCatchesAnOffendingInclude) {

@@ -26,8 +26,8 @@ std::string ReadAll(const fs::path& p) {
   return s.str();
 }
 
-RunScores SomeScores() {
-  RunScores s;
+eval::RunScores SomeScores() {
+  eval::RunScores s;
   s.scales_m = {0.02, 0.1};
   s.estimated_std_m = {1e-3, kNaN};
   s.true_std_m = {1.1e-3, 2e-3};
@@ -70,7 +70,7 @@ TEST(ReportTest, HasEveryFixedKeyAndNoNaN) {
 }
 
 TEST(ReportTest, SeriesColumns) {
-  FrameScore f;
+  eval::FrameScore f;
   f.frame = 3;
   f.time_s = 0.3;
   f.distance_m = 0.03;

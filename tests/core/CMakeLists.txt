@@ -23,6 +23,7 @@ roughscan_add_test(ground_rectifier_test SOURCES measure/ground_rectifier_test.c
 roughscan_add_test(frame_difference_test SOURCES measure/frame_difference_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(running_average_test SOURCES measure/running_average_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(pipeline_alloc_test SOURCES measure/pipeline_alloc_test.cpp LIBS roughscan_core_measure)
+roughscan_add_test(frame_loop_test SOURCES measure/frame_loop_test.cpp LIBS roughscan_core_measure)
 # The core against the simulator's truth (run-averaged roughness on dirt, gravel, rough paper).
 if(ROUGHSCAN_WITH_SIM)
   roughscan_add_test(pipeline_sim_test SOURCES measure/pipeline_sim_test.cpp LIBS roughscan_core_measure roughscan_sim)

@@ -17,8 +17,8 @@
 
 #include "app/report.hpp"
 #include "app/scenario.hpp"
-#include "app/scoring.hpp"
 #include "core/measure/pipeline.hpp"
+#include "eval/scoring.hpp"
 #include "tests/core/measure/synthetic_frames.hpp"
 #include "tests/reliability/run_roughscan.hpp"
 
@@ -66,7 +66,7 @@ void ExpectAllFinite(const nlohmann::json& j, const std::string& where = "") {
 
 struct Sequence {
   std::vector<bool> measured;
-  app::Scorer scorer;
+  eval::Scorer scorer;
 };
 
 // Runs the pipeline over `kinds` (one frame each, the ground moving 5 mm per frame) and
@@ -74,7 +74,7 @@ struct Sequence {
 Sequence RunKinds(const std::vector<Kind>& kinds, const core::ProcessingConfig& pc = {}) {
   const core::Calibration cal = core::DefaultCalibration();
   core::RoughnessPipeline pipeline(cal, pc);
-  Sequence seq{{}, app::Scorer(pc.scales_m, pc.running_average_frames)};
+  Sequence seq{{}, eval::Scorer(pc.scales_m, pc.running_average_frames)};
   for (std::size_t f = 0; f < kinds.size(); ++f) {
     core::Frame frame;
     frame.bgr = MakeImage(cal, kinds[f], 0.005 * static_cast<double>(f));
@@ -88,7 +88,7 @@ Sequence RunKinds(const std::vector<Kind>& kinds, const core::ProcessingConfig& 
     }
     // The running average holds only finite values or NaN, never inf.
     for (double v : r.average_variance_m2) EXPECT_FALSE(std::isinf(v)) << "frame " << f;
-    seq.scorer.Add(r, frame.index, frame.time_s, std::nan(""), {}, app::RowScore{}, false,
+    seq.scorer.Add(r, frame.index, frame.time_s, std::nan(""), {}, eval::RowScore{}, false,
                    std::nan(""), "unknown", 0.1, 0.0);
   }
   return seq;
@@ -142,7 +142,7 @@ TEST(NumericalGuardsTest, MeasurementResumesAfterBadFramesAndTheReportCountsThem
   int measured = 0;
   for (bool m : s.measured) measured += m;
 
-  const app::RunScores scores = s.scorer.Finish();
+  const eval::RunScores scores = s.scorer.Finish();
   EXPECT_EQ(scores.measured_frames, measured);
   EXPECT_EQ(scores.no_measurement_frames, static_cast<std::int64_t>(kinds.size()) - measured);
   app::Scenario scenario;
@@ -161,7 +161,7 @@ TEST(NumericalGuardsTest, MeasurementResumesAfterBadFramesAndTheReportCountsThem
 
 TEST(NumericalGuardsTest, AllBadRunGivesNullsAndCountsNotNaN) {
   Sequence s = RunKinds({Kind::kDark, Kind::kSaturated, Kind::kDark, Kind::kSaturated});
-  const app::RunScores scores = s.scorer.Finish();
+  const eval::RunScores scores = s.scorer.Finish();
   EXPECT_EQ(scores.measured_frames, 0);
   EXPECT_EQ(scores.no_measurement_frames, 4);
   const nlohmann::json parsed =

@@ -7,7 +7,7 @@
 // run-averaged multiscale std, sqrt(mean over frames of the variance), is within 10 % of
 // the truth at every scale >= 20 mm; the truth is the same computation on the true profile
 // under the laser at the measured lateral positions (docs/design.md §5), paired frame by frame
-// as app/scoring.hpp does. Short runs (a 0.5 m drive) on small terrains keep this to
+// as eval/scoring.hpp does. Short runs (a 0.5 m drive) on small terrains keep this to
 // seconds; docs/roughness.md has the full-length figures through `roughscan run`.
 #include <cmath>
 #include <cstdint>

@@ -1,13 +1,13 @@
 // Scoring against ground truth: row detection and height error, the true running
 // average, paired run averages, medians — each against values worked out by hand.
-#include "app/scoring.hpp"
+#include "eval/scoring.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-namespace roughscan::app {
+namespace roughscan::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -88,4 +88,4 @@ TEST(ScoringTest, MedianOfFiniteValues) {
 }
 
 }  // namespace
-}  // namespace roughscan::app
+}  // namespace roughscan::eval

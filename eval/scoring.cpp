@@ -1,10 +1,12 @@
-#include "app/scoring.hpp"
+#include "eval/scoring.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace roughscan::app {
+#include "core/base/median.hpp"
+
+namespace roughscan::eval {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -41,14 +43,7 @@ double Median(std::vector<double> values) {
       std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
       values.end());
   if (values.empty()) return kNaN;
-  const std::size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + mid, values.end());
-  double m = values[mid];
-  if (values.size() % 2 == 0) {
-    const double below = *std::max_element(values.begin(), values.begin() + mid);
-    m = 0.5 * (m + below);
-  }
-  return m;
+  return core::MedianInPlace(values.data(), values.size());
 }
 
 Scorer::Scorer(std::vector<double> scales_m, int running_average_frames)
@@ -145,4 +140,4 @@ RunScores Scorer::Finish() const {
   return r;
 }
 
-}  // namespace roughscan::app
+}  // namespace roughscan::eval

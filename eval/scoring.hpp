@@ -1,9 +1,9 @@
 // Scores a run against the simulator's ground truth (docs/design.md §3, §7).
 //
-// Per frame the run loop hands over the pipeline's result and, when the backend knows it,
-// the truth: the true multiscale variance (the true profile under the laser at the
-// estimated lateral positions, through the same MultiscaleVariance) and the true stripe
-// per image row. The Scorer keeps what the report and series.csv need:
+// Per frame the TruthScorer (eval/truth_scorer.hpp) hands over the pipeline's result and, when the
+// backend knows it, the truth: the true multiscale variance (the true profile under the laser at
+// the estimated lateral positions, through the same MultiscaleVariance) and the true stripe per
+// image row. The Scorer keeps what the report and series.csv need:
 //   - roughness per scale, run-averaged: est = sqrt(mean_f v_est(f)),
 //     true = sqrt(mean_f v_true(f)), both over the frames f where both are finite at that
 //     scale (paired, so they describe the same ground); without truth, est over all
@@ -25,7 +25,7 @@
 #include "core/measure/running_average.hpp"
 #include "sim/simulator.hpp"
 
-namespace roughscan::app {
+namespace roughscan::eval {
 
 // A row counts as detected when |estimated - true stripe column| <= this.
 inline constexpr double kDetectionTolerancePx = 2.0;
@@ -104,4 +104,4 @@ class Scorer {
 // Median of the values (NaN for none); `values` is reordered.
 double Median(std::vector<double> values);
 
-}  // namespace roughscan::app
+}  // namespace roughscan::eval

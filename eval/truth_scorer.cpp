@@ -1,0 +1,76 @@
+#include "eval/truth_scorer.hpp"
+
+#include <cmath>
+#include <limits>
+#include <span>
+#include <string>
+
+#include "core/base/surface_class.hpp"
+
+namespace roughscan::eval {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Mean of the finite values (NaN when none): the stripes of one frame.
+double MeanFinite(const std::vector<double>& values) {
+  double sum = 0.0;
+  int n = 0;
+  for (double v : values)
+    if (std::isfinite(v)) {
+      sum += v;
+      ++n;
+    }
+  return n > 0 ? sum / n : kNaN;
+}
+
+}  // namespace
+
+TruthScorer::TruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator)
+    : simulator_(simulator),
+      scorer_(processing.scales_m, processing.running_average_frames),
+      truth_variance_(processing.scales_m, core::ParseDetrend(processing.detrend)),
+      stripe_variance_(processing.scales_m.size()),
+      truth_per_frame_m2_(processing.scales_m.size(), kNaN) {}
+
+void TruthScorer::OnFrame(const core::Frame& frame, const core::FrameResult* result,
+                          const core::FrameTiming& timing) {
+  if (!result) return;  // captured without measuring: nothing to score
+  // Without a simulator: the estimate alone.
+  if (!simulator_) {
+    scorer_.Add(*result, frame.index, frame.time_s, kNaN, {}, RowScore{}, false, kNaN, "unknown",
+                timing.core_ms, timing.capture_ms);
+    return;
+  }
+
+  // Per stripe: rows against the true stripe (not on a chain's first frame), and the true
+  // profile at the estimated lateral positions through the same multiscale computation.
+  const sim::GroundTruth& truth = simulator_->truth();
+  const std::size_t scales = truth_per_frame_m2_.size();
+  for (auto& v : stripe_variance_) v.clear();
+  RowScore rows;
+  for (std::size_t s = 0; s < result->profiles.size(); ++s) {
+    const core::Profile& profile = result->profiles[s];
+    if (s < truth.stripes.size() && !result->first_of_chain) {
+      const RowScore r = ScoreRows(profile, truth.stripes[s]);
+      rows.visible += r.visible;
+      rows.detected += r.detected;
+      rows.compared += r.compared;
+      rows.sum_sq_height_error_m2 += r.sum_sq_height_error_m2;
+    }
+    if (!result->has_measurement) continue;
+    simulator_->TrueProfile(static_cast<int>(s), profile.lateral_m, true_height_m_);
+    truth_variance_.Compute(profile.lateral_m, true_height_m_, truth_result_);
+    for (std::size_t k = 0; k < scales; ++k)
+      stripe_variance_[k].push_back(truth_result_.variance_m2[k]);
+  }
+
+  // The stripes averaged like the estimate; the frame added with its truth.
+  for (std::size_t k = 0; k < scales; ++k) truth_per_frame_m2_[k] = MeanFinite(stripe_variance_[k]);
+  scorer_.Add(*result, frame.index, frame.time_s, truth.distance_m, truth_per_frame_m2_, rows, true,
+              truth.true_shift_px, std::string(core::SurfaceClassName(truth.class_under_stripe)),
+              timing.core_ms, timing.capture_ms);
+}
+
+}  // namespace roughscan::eval

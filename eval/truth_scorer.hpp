@@ -1,0 +1,52 @@
+// The run's truth scoring as a frame observer (docs/design.md §3, §7): the one place where
+// a measured frame is compared with what the simulator knows. Every verb that scores a run
+// (run, navigation) adds a TruthScorer to its core::FrameLoop.
+//
+// Per measured frame, stripe by stripe s:
+//   rows     ScoreRows(profile_s, truth.stripes[s]), summed over the stripes, except on a
+//            frame that opened a differencing chain (FrameResult::first_of_chain): no
+//            stripe could be sought in it, so its rows are not counted as missed;
+//   variance v_true,s = MultiscaleVariance(lateral_s, TrueProfile(s, lateral_s)) per
+//            scale, through the same core::MultiscaleVariance (scales, detrend) as the
+//            estimate, only on frames with a measurement;
+//   frame    v_true = mean over the stripes of the finite v_true,s (NaN when none), the
+//            way the pipeline averages its stripes.
+// Without a simulator (hardware, replay) the frame is added without truth. Frames the loop
+// captured without measuring (result null: turning in place) are not scored.
+#pragma once
+
+#include <vector>
+
+#include "core/measure/frame_loop.hpp"
+#include "core/measure/multiscale_variance.hpp"
+#include "core/measure/processing_config.hpp"
+#include "eval/scoring.hpp"
+#include "sim/simulator.hpp"
+
+namespace roughscan::eval {
+
+class TruthScorer : public core::FrameObserver {
+ public:
+  // `simulator` (may be null: no truth) must outlive the scorer; its truth() and
+  // TrueProfile() describe the frame the loop just captured.
+  TruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator);
+
+  void OnFrame(const core::Frame& frame, const core::FrameResult* result,
+               const core::FrameTiming& timing) override;
+
+  // The scores so far (frames in loop order) and the run's summary.
+  const Scorer& scorer() const { return scorer_; }
+  const std::vector<FrameScore>& frames() const { return scorer_.frames(); }
+  RunScores Finish() const { return scorer_.Finish(); }
+
+ private:
+  const sim::Simulator* simulator_;
+  Scorer scorer_;
+  core::MultiscaleVariance truth_variance_;
+  core::MultiscaleResult truth_result_;
+  std::vector<double> true_height_m_;                 // one stripe's true profile
+  std::vector<std::vector<double>> stripe_variance_;  // per scale, per stripe
+  std::vector<double> truth_per_frame_m2_;            // per scale, the stripes' mean
+};
+
+}  // namespace roughscan::eval

@@ -1,0 +1,178 @@
+// TruthScorer as a frame-loop observer: without a simulator it adds the estimate alone;
+// with one it scores every stripe (rows and variance), skips the rows of a frame that
+// opened a differencing chain, averages the stripes' true variances like the estimate and
+// takes its timings from the loop. Truth: the simulator's own per-row truth and its
+// TrueProfile through core::MultiscaleVariance, stripe by stripe.
+#include "eval/truth_scorer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "core/measure/frame_loop.hpp"
+#include "core/measure/pipeline.hpp"
+#include "sim/simulator.hpp"
+
+namespace roughscan::eval {
+namespace {
+
+// The simulator's frames with a two-stripe head on a small gravel patch, 0.1 m/s.
+struct TwoStripeRig {
+  sim::SimConfig config;
+  std::shared_ptr<const sim::World> world;
+  core::Calibration calibration;
+  std::unique_ptr<sim::Simulator> simulator;
+  core::ProcessingConfig processing;
+
+  TwoStripeRig() {
+    config.terrain.base.type = "gravel";
+    config.terrain.size_m = {1.0, 0.5};
+    config.terrain.resolution_m = 0.001;
+    config.lighting.sun.irradiance_w_m2 = 0.0;
+    config.platform.speed_m_s = 0.1;
+    config.platform.follow_terrain = false;
+    config.sensor.laser.stripes = 2;
+    world = sim::World::Build(config.terrain, 7);
+    calibration = sim::DefaultCalibrationFor(config.sensor);
+    simulator = std::make_unique<sim::Simulator>(world, config, calibration, 7);
+    processing.stripe_signal = "red-green";
+    processing.extraction = "gaussian";
+  }
+};
+
+// Records, per frame the loop measured, the truth of both stripes as the simulator knows
+// it during the frame (the observer after the scorer sees the same frame).
+class TruthRecorder : public core::FrameObserver {
+ public:
+  TruthRecorder(const sim::Simulator& simulator, const core::ProcessingConfig& pc)
+      : simulator_(simulator), variance_(pc.scales_m, core::ParseDetrend(pc.detrend)) {}
+  void OnFrame(const core::Frame&, const core::FrameResult* result,
+               const core::FrameTiming&) override {
+    first_of_chain.push_back(result->first_of_chain);
+    int visible = 0;
+    for (const auto& stripe : simulator_.truth().stripes)
+      for (auto v : stripe.visible) visible += v != 0;
+    truth_visible_rows.push_back(visible);
+    std::vector<RowScore> rows;
+    for (std::size_t s = 0; s < result->profiles.size(); ++s)
+      rows.push_back(ScoreRows(result->profiles[s], simulator_.truth().stripes[s]));
+    stripe_rows.push_back(rows);
+    std::vector<std::vector<double>> per_stripe;
+    if (result->has_measurement)
+      for (std::size_t s = 0; s < result->profiles.size(); ++s) {
+        std::vector<double> height;
+        simulator_.TrueProfile(static_cast<int>(s), result->profiles[s].lateral_m, height);
+        core::MultiscaleResult r;
+        variance_.Compute(result->profiles[s].lateral_m, height, r);
+        per_stripe.push_back(r.variance_m2);
+      }
+    stripe_variance_m2.push_back(per_stripe);
+    distance_m.push_back(simulator_.truth().distance_m);
+  }
+  std::vector<bool> first_of_chain;
+  std::vector<int> truth_visible_rows;
+  std::vector<std::vector<RowScore>> stripe_rows;                    // frame, stripe
+  std::vector<std::vector<std::vector<double>>> stripe_variance_m2;  // frame, stripe, scale
+  std::vector<double> distance_m;
+
+ private:
+  const sim::Simulator& simulator_;
+  core::MultiscaleVariance variance_;
+};
+
+TEST(TruthScorerTest, ScoresEveryStripeAndSkipsTheRowsOfAChainsFirstFrame) {
+  TwoStripeRig rig;
+  core::RoughnessPipeline pipeline(rig.calibration, rig.processing);
+  TruthScorer scorer(rig.processing, rig.simulator.get());
+  TruthRecorder truth(*rig.simulator, rig.processing);
+  core::FrameLoop loop(*rig.simulator, &pipeline, 6);
+  loop.AddObserver(scorer);
+  loop.AddObserver(truth);
+  loop.Run();
+
+  const auto& frames = scorer.frames();
+  ASSERT_EQ(frames.size(), 6u);
+  ASSERT_TRUE(truth.first_of_chain[0]);
+  const std::size_t scales = rig.processing.scales_m.size();
+  int measured = 0;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    SCOPED_TRACE(f);
+    EXPECT_DOUBLE_EQ(frames[f].distance_m, truth.distance_m[f]);
+    EXPECT_GT(truth.truth_visible_rows[f], 0);
+    if (truth.first_of_chain[f]) {
+      // The camera saw the lit rows, but no stripe could be sought: not counted as missed.
+      EXPECT_EQ(frames[f].rows.visible, 0);
+      continue;
+    }
+    // Both stripes' rows are scored, summed.
+    const auto& rows = truth.stripe_rows[f];
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_GT(rows[0].visible, 0);
+    EXPECT_GT(rows[1].visible, 0);
+    EXPECT_EQ(frames[f].rows.visible, rows[0].visible + rows[1].visible);
+    EXPECT_EQ(frames[f].rows.detected, rows[0].detected + rows[1].detected);
+    EXPECT_EQ(frames[f].rows.compared, rows[0].compared + rows[1].compared);
+    EXPECT_GT(frames[f].rows.detected, frames[f].rows.visible * 8 / 10);
+    if (!frames[f].has_measurement) continue;
+    ++measured;
+    // The frame's true variance is the mean of the two stripes' (finite) variances.
+    const auto& per_stripe = truth.stripe_variance_m2[f];
+    ASSERT_EQ(per_stripe.size(), 2u);
+    for (std::size_t k = 0; k < scales; ++k) {
+      const double a = per_stripe[0][k], b = per_stripe[1][k];
+      const double want = std::isfinite(a) && std::isfinite(b) ? 0.5 * (a + b)
+                          : std::isfinite(a)                   ? a
+                                                               : b;
+      if (std::isfinite(want))
+        EXPECT_NEAR(frames[f].true_variance_m2[k], want, 1e-12 * std::abs(want)) << k;
+      else
+        EXPECT_TRUE(std::isnan(frames[f].true_variance_m2[k])) << k;
+    }
+    // The stripes lie on different ground: their variances differ, so averaging matters.
+    EXPECT_NE(per_stripe[0][0], per_stripe[1][0]);
+  }
+  EXPECT_GE(measured, 3);
+  const RunScores r = scorer.Finish();
+  EXPECT_TRUE(r.has_truth);
+  EXPECT_EQ(r.frames, 6);
+}
+
+TEST(TruthScorerTest, WithoutASimulatorAddsTheEstimateAloneWithTheLoopsTimings) {
+  core::ProcessingConfig pc;
+  pc.scales_m = {0.02, 0.05};
+  TruthScorer scorer(pc, nullptr);
+  core::Frame frame;
+  frame.index = 4;
+  frame.time_s = 0.4;
+  core::FrameResult result;
+  result.has_measurement = true;
+  result.instant_variance_m2 = {1e-6, 4e-6};
+  result.average_variance_m2 = {1e-6, 4e-6};
+  result.profiles.resize(1);
+  scorer.OnFrame(frame, &result, {.capture_ms = 7.0, .core_ms = 0.5});
+  // A frame captured without measuring (turning in place) is not scored.
+  scorer.OnFrame(frame, nullptr, {.capture_ms = 100.0, .core_ms = 0.0});
+  frame.index = 5;
+  scorer.OnFrame(frame, &result, {.capture_ms = 9.0, .core_ms = 1.5});
+
+  ASSERT_EQ(scorer.frames().size(), 2u);
+  const FrameScore& f = scorer.frames()[0];
+  EXPECT_EQ(f.frame, 4);
+  EXPECT_DOUBLE_EQ(f.time_s, 0.4);
+  EXPECT_TRUE(std::isnan(f.distance_m));
+  EXPECT_TRUE(std::isnan(f.true_shift_px));
+  EXPECT_TRUE(std::isnan(f.true_variance_m2[0]));
+  EXPECT_EQ(f.true_class, "unknown");
+  EXPECT_EQ(f.rows.visible, 0);
+  const RunScores r = scorer.Finish();
+  EXPECT_FALSE(r.has_truth);
+  EXPECT_EQ(r.frames, 2);
+  EXPECT_DOUBLE_EQ(r.estimated_std_m[1], 2e-3);
+  EXPECT_DOUBLE_EQ(r.core_ms_median, 1.0);    // (0.5 + 1.5) / 2
+  EXPECT_DOUBLE_EQ(r.render_ms_median, 8.0);  // (7 + 9) / 2: the capture time
+}
+
+}  // namespace
+}  // namespace roughscan::eval
