@@ -10,9 +10,27 @@
 #include "app/progress.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
+#include "core/measure/frame_loop.hpp"
 #include "hw/recording.hpp"
 
 namespace roughscan::app {
+
+namespace {
+
+// The recording as a frame observer: every captured frame is written, in order.
+class RecordingObserver : public core::FrameObserver {
+ public:
+  explicit RecordingObserver(hw::RecordingWriter& writer) : writer_(writer) {}
+  void OnFrame(const core::Frame& frame, const core::FrameResult*,
+               const core::FrameTiming&) override {
+    writer_.Write(frame);
+  }
+
+ private:
+  hw::RecordingWriter& writer_;
+};
+
+}  // namespace
 
 std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::path& out_dir,
                             const std::string& format) {
@@ -22,13 +40,12 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
   Backend backend = MakeBackend(scenario, calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
   hw::RecordingWriter writer(out_dir.string(), backend.head->calibration(), format);
-  core::Frame frame;
-  std::int64_t n = 0;
-  for (; n < scenario.frames; ++n) {
-    if (!backend.head->Capture(frame)) break;
-    writer.Write(frame);
-  }
-  return n;
+  // The frame loop without a pipeline: capture -> record, up to the frame budget.
+  RecordingObserver recorder(writer);
+  core::FrameLoop loop(*backend.head, nullptr, scenario.frames);
+  loop.AddObserver(recorder);
+  loop.Run();
+  return loop.frames();
 }
 
 namespace {

@@ -29,9 +29,10 @@
 #include "app/scenario_loader.hpp"
 #include "app/verbs.hpp"
 #include "core/classify/colour_cue.hpp"
-#include "core/measure/pipeline.hpp"
 #include "core/classify/surface_classifier.hpp"
 #include "core/classify/template_database.hpp"
+#include "core/measure/frame_loop.hpp"
+#include "core/measure/pipeline.hpp"
 
 namespace roughscan::app {
 
@@ -101,39 +102,72 @@ struct Signature {
   std::vector<double> variance_m2, colour;
 };
 
-// One template run: `scenario` on a terrain of `surface` alone; adds its signatures to
-// the accumulator and to `kept` (tagged with `seed_index`).
-std::int64_t RunTemplate(const Scenario& scenario, core::SurfaceClass surface,
-                         std::size_t seed_index, core::TemplateAccumulator& accumulator,
-                         std::vector<Signature>& kept, Progress& progress, std::int64_t& done) {
-  const core::Calibration calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, calibration);
+// The signatures of one template run, as a frame observer: every measured frame whose
+// running average holds K measured frames of `surface` gives one (the averaged multiscale
+// variance and the averaged colour cue of the same frames).
+class SignatureCollector : public core::FrameObserver {
+ public:
+  SignatureCollector(const Scenario& scenario, const Backend& backend,
+                     const core::RoughnessPipeline& pipeline, core::SurfaceClass surface,
+                     std::size_t seed_index, core::TemplateAccumulator& accumulator,
+                     std::vector<Signature>& kept)
+      : k_(scenario.processing.running_average_frames),
+        simulator_(backend.simulator),
+        pipeline_(pipeline),
+        surface_(surface),
+        seed_index_(seed_index),
+        accumulator_(accumulator),
+        kept_(kept),
+        colour_average_(k_),
+        colour_(core::kColourFeatureCount) {}
+
+  void OnFrame(const core::Frame& frame, const core::FrameResult* result,
+               const core::FrameTiming&) override {
+    if (!result || !result->has_measurement) return;
+    core::ColourFeatures cue;
+    if (MeasureFrameColour(frame.bgr, pipeline_.stripe_windows(), cue)) colour_average_.Add(cue);
+    // A signature once the running average holds K measured frames of this surface.
+    if (++measured_ < k_) return;
+    if (simulator_ && simulator_->truth().class_under_stripe != surface_) return;
+    core::ColourFeatures mean;
+    colour_average_.Mean(mean);
+    colour_.assign(mean.begin(), mean.end());
+    accumulator_.Add(surface_, result->average_variance_m2, colour_);
+    kept_.push_back({surface_, seed_index_, result->average_variance_m2, colour_});
+  }
+
+ private:
+  int k_;
+  const sim::Simulator* simulator_;
+  const core::RoughnessPipeline& pipeline_;
+  core::SurfaceClass surface_;
+  std::size_t seed_index_;
+  core::TemplateAccumulator& accumulator_;
+  std::vector<Signature>& kept_;
+  ColourAverage colour_average_;
+  std::vector<double> colour_;
+  std::int64_t measured_ = 0;
+};
+
+// One template run: `scenario` on a terrain of `surface` alone, through the frame loop,
+// with the pipeline measuring in the head's geometry (PipelineCalibration, as `run`
+// does); adds its signatures to the accumulator and to `kept` (tagged with `seed_index`).
+void RunTemplate(const Scenario& scenario, core::SurfaceClass surface, std::size_t seed_index,
+                 core::TemplateAccumulator& accumulator, std::vector<Signature>& kept,
+                 FrameProgress& progress) {
+  const core::Calibration scenario_calibration = CalibrationFor(scenario);
+  Backend backend = MakeBackend(scenario, scenario_calibration);
+  const core::Calibration calibration =
+      PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
-  const int k = scenario.processing.running_average_frames;
-  ColourAverage colour_average(k);
-  core::Frame frame;
-  std::int64_t measured = 0, added = 0;
-  std::vector<double> colour(core::kColourFeatureCount);
-  for (std::int64_t f = 0; f < scenario.frames; ++f) {
-    if (!backend.head->Capture(frame)) break;
-    const core::FrameResult& result = pipeline.Step(frame);
-    progress.Update(++done);
-    if (!result.has_measurement) continue;
-    core::ColourFeatures cue;
-    if (MeasureFrameColour(frame.bgr, pipeline.stripe_windows(), cue)) colour_average.Add(cue);
-    // A signature once the running average holds K measured frames of this surface.
-    if (++measured < k) continue;
-    if (backend.simulator && backend.simulator->truth().class_under_stripe != surface) continue;
-    core::ColourFeatures mean;
-    colour_average.Mean(mean);
-    colour.assign(mean.begin(), mean.end());
-    accumulator.Add(surface, result.average_variance_m2, colour);
-    kept.push_back({surface, seed_index, result.average_variance_m2, colour});
-    ++added;
-  }
+  SignatureCollector signatures(scenario, backend, pipeline, surface, seed_index, accumulator,
+                                kept);
+  core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
+  loop.AddObserver(signatures);
+  loop.AddObserver(progress);
+  loop.Run();
   accumulator.CountRun(surface);
-  return added;
 }
 
 // Confidence temperatures, leave one seed out: for every held-out seed the templates of
@@ -214,7 +248,7 @@ int BuildTemplates(const TemplatesArgs& args) {
   Progress progress("templates",
                     base.frames * static_cast<std::int64_t>(seeds.size() * classes.size()),
                     "frames", !args.quiet);
-  std::int64_t done = 0;
+  FrameProgress frame_progress(progress);
   std::vector<Signature> kept;
   const auto start = std::chrono::steady_clock::now();
   for (core::SurfaceClass surface : classes)
@@ -224,7 +258,7 @@ int BuildTemplates(const TemplatesArgs& args) {
       s.terrain.base.type = std::string(core::SurfaceClassName(surface));
       s.terrain.regions.clear();
       s.classification.enabled = false;
-      RunTemplate(s, surface, i, accumulator, kept, progress, done);
+      RunTemplate(s, surface, i, accumulator, kept, frame_progress);
     }
   progress.Finish();
 
