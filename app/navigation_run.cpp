@@ -11,12 +11,13 @@
 
 #include "app/backend.hpp"
 #include "app/navigation_scoring.hpp"
+#include "app/progress.hpp"
 #include "app/report.hpp"
-#include "app/scoring.hpp"
 #include "core/measure/frame_loop.hpp"
-#include "core/measure/multiscale_variance.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/navigation/navigation_behaviour.hpp"
+#include "eval/scoring.hpp"
+#include "eval/truth_scorer.hpp"
 
 namespace roughscan::app {
 
@@ -24,75 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The standard per-frame truth scoring of a run, as app/runner.cpp does it: per stripe,
-// rows not counted on a frame that opened a differencing chain (first_of_chain), the true
-// variance the mean of the stripes' finite ones. Frames captured without measuring
-// (turning, surveying) are not scored.
-class FrameTruthScorer : public core::FrameObserver {
- public:
-  FrameTruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator)
-      : simulator_(simulator),
-        scorer_(processing.scales_m, processing.running_average_frames),
-        truth_variance_(processing.scales_m, core::ParseDetrend(processing.detrend)),
-        truth_per_frame_(processing.scales_m.size()) {}
-
-  void OnFrame(const core::Frame& frame, const core::FrameResult* result,
-               const core::FrameTiming& timing) override {
-    if (!result) return;
-    const std::size_t scales = truth_per_frame_.size();
-    RowScore rows;
-    double distance_m = kNaN, true_shift_px = kNaN;
-    std::string true_class = "unknown";
-    std::vector<double> truth_span;
-    if (simulator_) {
-      const sim::GroundTruth& truth = simulator_->truth();
-      distance_m = truth.distance_m;
-      true_shift_px = truth.true_shift_px;
-      true_class = std::string(core::SurfaceClassName(truth.class_under_stripe));
-      std::vector<std::vector<double>> stripe_variance(scales);
-      for (std::size_t s = 0; s < result->profiles.size(); ++s) {
-        const core::Profile& profile = result->profiles[s];
-        // A frame that opened a differencing chain had no stripe to find: not a miss.
-        if (s < truth.stripes.size() && !result->first_of_chain) {
-          const RowScore r = ScoreRows(profile, truth.stripes[s]);
-          rows.visible += r.visible;
-          rows.detected += r.detected;
-          rows.compared += r.compared;
-          rows.sum_sq_height_error_m2 += r.sum_sq_height_error_m2;
-        }
-        if (!result->has_measurement) continue;
-        simulator_->TrueProfile(static_cast<int>(s), profile.lateral_m, true_height_);
-        truth_variance_.Compute(profile.lateral_m, true_height_, truth_result_);
-        for (std::size_t k = 0; k < scales; ++k)
-          stripe_variance[k].push_back(truth_result_.variance_m2[k]);
-      }
-      for (std::size_t k = 0; k < scales; ++k) {
-        double sum = 0.0;
-        int n = 0;
-        for (double v : stripe_variance[k])
-          if (std::isfinite(v)) {
-            sum += v;
-            ++n;
-          }
-        truth_per_frame_[k] = n ? sum / n : kNaN;
-      }
-      truth_span = truth_per_frame_;
-    }
-    scorer_.Add(*result, frame.index, frame.time_s, distance_m, truth_span, rows,
-                simulator_ != nullptr, true_shift_px, true_class, timing.core_ms,
-                timing.capture_ms);
-  }
-
-  const Scorer& scorer() const { return scorer_; }
-
- private:
-  const sim::Simulator* simulator_;
-  Scorer scorer_;
-  core::MultiscaleVariance truth_variance_;
-  core::MultiscaleResult truth_result_;
-  std::vector<double> true_height_, truth_per_frame_;
-};
 
 // The navigation and survey sections of report.json.
 void AddNavigationReport(const Scenario& scenario, const core::NavigationBehaviour& behaviour,
@@ -116,7 +48,7 @@ void AddNavigationReport(const Scenario& scenario, const core::NavigationBehavio
   n["frames"] = frames;
   n["stop"] =
       path.stop_rule().empty() ? std::string(core::ChoiceName(tally.stop)) : path.stop_rule();
-  n["survey_step_ms_median"] = JsonNumber(Median(surveys.step_ms()));
+  n["survey_step_ms_median"] = JsonNumber(eval::Median(surveys.step_ms()));
   n["segmenter"] = std::string(core::ChoiceName(nav.segmentation.segmenter));
   n["colour_memory_entries"] = behaviour.labeller().memory().size();
   Json memory = Json::array();
@@ -132,16 +64,16 @@ void AddNavigationReport(const Scenario& scenario, const core::NavigationBehavio
   sv["traversable_recall"] = JsonNumber(csc.TraversableRecall());
   sv["untraversable_recall"] = JsonNumber(csc.UntraversableRecall());
   sv["traversable_pixel_share"] = JsonNumber(csc.TraversableShare());
-  sv["csc_ms_median"] = JsonNumber(Median(surveys.csc_ms()));
-  sv["csc_regions_median"] = JsonNumber(Median(surveys.csc_regions()));
+  sv["csc_ms_median"] = JsonNumber(eval::Median(surveys.csc_ms()));
+  sv["csc_regions_median"] = JsonNumber(eval::Median(surveys.csc_regions()));
   sv["mosaic_size_px"] = {surveys.mosaic_size().width, surveys.mosaic_size().height};
   if (baseline) {
     sv["baseline"] = "opencv ximgproc graph segmentation";
     sv["baseline_traversable_pixel_accuracy"] = JsonNumber(baseline->pixels().Accuracy());
     sv["baseline_traversable_recall"] = JsonNumber(baseline->pixels().TraversableRecall());
     sv["baseline_untraversable_recall"] = JsonNumber(baseline->pixels().UntraversableRecall());
-    sv["baseline_ms_median"] = JsonNumber(Median(baseline->segment_ms()));
-    sv["baseline_regions_median"] = JsonNumber(Median(baseline->regions()));
+    sv["baseline_ms_median"] = JsonNumber(eval::Median(baseline->segment_ms()));
+    sv["baseline_regions_median"] = JsonNumber(eval::Median(baseline->regions()));
   }
 }
 
@@ -159,20 +91,20 @@ void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const Path
   const PixelScore& csc = surveys.csc_pixels();
   const PixelScore& graph = baseline ? baseline->pixels() : none;
   const double on_path = path.on_path_fraction();
-  std::fprintf(out,
-               "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
-               "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
-               "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
-               "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
-               "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
-               "  report: %s\n",
-               scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
-               path.followed_m(), path.driven_m(), 100.0 * (std::isfinite(on_path) ? on_path : 0),
-               path.cross_track_mean_m(), behaviour.tally().surveys, csc.Accuracy(),
-               csc.TraversableRecall(), csc.UntraversableRecall(), graph.Accuracy(),
-               graph.TraversableRecall(), graph.UntraversableRecall(), Median(surveys.step_ms()),
-               Median(surveys.csc_ms()), baseline ? Median(baseline->segment_ms()) : kNaN,
-               report_path.string().c_str());
+  std::fprintf(
+      out,
+      "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
+      "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
+      "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
+      "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
+      "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
+      "  report: %s\n",
+      scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed), path.followed_m(),
+      path.driven_m(), 100.0 * (std::isfinite(on_path) ? on_path : 0), path.cross_track_mean_m(),
+      behaviour.tally().surveys, csc.Accuracy(), csc.TraversableRecall(), csc.UntraversableRecall(),
+      graph.Accuracy(), graph.TraversableRecall(), graph.UntraversableRecall(),
+      eval::Median(surveys.step_ms()), eval::Median(surveys.csc_ms()),
+      baseline ? eval::Median(baseline->segment_ms()) : kNaN, report_path.string().c_str());
 }
 
 }  // namespace
@@ -189,11 +121,14 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
   core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
 
-  // Evaluation observers of the loop: the standard truth scoring, then the path scores
-  // and the truth-based stop rules (last: they may stop the loop).
-  FrameTruthScorer truth(scenario.processing, backend.simulator);
+  // Observers of the loop: the standard truth scoring (eval/), progress, then the path
+  // scores and the truth-based stop rules (last: they may stop the loop).
+  eval::TruthScorer truth(scenario.processing, backend.simulator);
+  Progress progress("navigation " + scenario.name, scenario.frames, "frames", options.progress);
+  FrameProgress frame_progress(progress);
   PathScorer path(scenario, loop, *backend.platform, backend.simulator, world);
   loop.AddObserver(truth);
+  loop.AddObserver(frame_progress);
   loop.AddObserver(path);
 
   // The behaviour (core), with the OpenCV baseline beside it or driving it.
@@ -211,15 +146,16 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   if (baseline) behaviour.AddObserver(*baseline);
   behaviour.AddObserver(surveys);
   behaviour.Run();
+  progress.Finish();
 
   // Reports: the plain run report plus the navigation and survey sections.
   RunOutcome outcome;
-  outcome.scores = truth.scorer().Finish();
+  outcome.scores = truth.Finish();
   outcome.report = BuildReport(scenario, outcome.scores);
   AddNavigationReport(scenario, behaviour, path, surveys, baseline.get(), loop.frames(),
                       outcome.report);
   WriteRunFiles(options.out_dir, outcome.report,
-                SeriesCsv(truth.scorer().scales_m(), truth.scorer().frames()));
+                SeriesCsv(truth.scorer().scales_m(), truth.frames()));
   outcome.report_path = options.out_dir / "report.json";
   behaviour.map().SaveRosMap((options.out_dir / "map").string());
   WriteText(options.out_dir / "navigation.csv", surveys.NavigationCsv());
