@@ -19,6 +19,13 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+// The mosaic figure draws the trajectory from this far ahead of the survey pose, and only
+// points that project within kFigureClipPx of the image (far off-image points, from ground
+// near the horizon, would wrap the polyline).
+constexpr double kFigureMinAheadM = 0.05;
+constexpr double kFigureClipPx = 1000.0;
+// Top view: image pixels per map cell.
+constexpr int kTopViewScale = 2;
 
 double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -484,8 +491,10 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
     for (std::size_t i = fig.trajectory_from; i < trajectory.size(); ++i) {
       const Eigen::Vector2d r = core::RobotFromWorld(fig.pose, trajectory[i]);
       cv::Point2d px;
-      if (r.x() <= 0.05 || !fig.mosaic.PixelOf({r.x(), r.y(), 0}, px)) continue;
-      if (px.x < -1000 || px.y < -1000 || px.x > 5000 || px.y > 5000) continue;
+      if (r.x() <= kFigureMinAheadM || !fig.mosaic.PixelOf({r.x(), r.y(), 0}, px)) continue;
+      if (px.x < -kFigureClipPx || px.y < -kFigureClipPx ||
+          px.x > fig.mosaic.bgr.cols + kFigureClipPx || px.y > fig.mosaic.bgr.rows + kFigureClipPx)
+        continue;
       line.emplace_back(cvRound(px.x), cvRound(px.y));
     }
     if (line.size() > 1) cv::polylines(mosaic, line, false, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
@@ -508,7 +517,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
   }
   // (c) Top view: true classes (left) and the traversability map (right), with the
   // trajectory; x to the right, y up, 2 cells per map cell.
-  const int scale = 2;
+  const int scale = kTopViewScale;
   const int w = map.width() * scale, h = map.height() * scale;
   cv::Mat truth(h, w, CV_8UC3, cv::Scalar::all(0));
   if (world) {

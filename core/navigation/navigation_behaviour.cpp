@@ -356,7 +356,7 @@ void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, 
   m.std_m = last_std_m;
   m.has_colour = map_.ColourAt(m.stripe_world, m.colour_bgr);
   if (m.has_colour) labeller_.Remember(m.colour_bgr, last_std_m, SurfaceClass::kUnknown);
-  map_.ObserveMeasured(m.stripe_world, m.pose.heading_rad, kMeasuredPatchHalfWidthM,
+  map_.ObserveMeasured(m.stripe_world, m.pose.heading_rad, kMeasuredStripeHalfWidthM,
                        labeller_.TraversabilityOf(last_std_m));
   rough_run = last_std_m > config_.roughness_threshold_m ? rough_run + 1 : 0;
   for (NavigationObserver* o : observers_) o->OnGroundMeasured(m);

@@ -55,6 +55,9 @@ inline constexpr double kFirstDriveFraction = 0.5;
 inline constexpr double kMeasuredPatchBehindM = 0.10;
 inline constexpr double kMeasuredPatchAheadM = 0.05;
 inline constexpr double kMeasuredPatchHalfWidthM = 0.10;
+// A measurement while driving labels the map cells within this of the stripe's centre,
+// along the stripe (about its lateral extent on the ground for the default head).
+inline constexpr double kMeasuredStripeHalfWidthM = 0.10;
 
 // Why the behaviour stopped (report key navigation.stop).
 enum class NavigationStop { kRunning, kMaxSurveys, kMaxDistance, kFrameBudget, kStreamEnded };

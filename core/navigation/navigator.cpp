@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -9,7 +10,17 @@ namespace roughscan::core {
 
 namespace {
 constexpr double kDegToRad = kRadPerDeg;
-}
+// Slack of the sample and step loops: a bound reached up to rounding is included.
+constexpr double kLoopSlack = 1e-9;
+// The side-promise half ring (header comment): radii kRingInner .. kRingOuter times the
+// lookahead, bearings kRingMinBearingDeg .. kRingMaxBearingDeg either side.
+constexpr double kRingInner = 0.5, kRingOuter = 1.5;
+constexpr double kRingMinBearingDeg = 2.0, kRingMaxBearingDeg = 90.0;
+// A path follower does not go back: headings more than this from the travel direction.
+constexpr double kNoGoingBackDeg = 90.0;
+// Patch scores within this are equal (ties go to the smaller turn).
+constexpr double kScoreTie = 1e-9;
+}  // namespace
 
 NavigatorOptions NavigatorOptions::FromConfig(const NavigationConfig& c) {
   NavigatorOptions o;
@@ -52,9 +63,9 @@ PatchScore Navigator::ScorePatch(const TraversabilityMap& map, const Pose2& pose
   const Eigen::Vector2d origin(pose.x_m, pose.y_m);
   int total = 0, seen = 0;
   double sum = 0.0;
-  for (double a = -0.5 * options_.patch_depth_m; a <= 0.5 * options_.patch_depth_m + 1e-9;
+  for (double a = -0.5 * options_.patch_depth_m; a <= 0.5 * options_.patch_depth_m + kLoopSlack;
        a += step) {
-    for (double b = -half_w; b <= half_w + 1e-9; b += step) {
+    for (double b = -half_w; b <= half_w + kLoopSlack; b += step) {
       const Eigen::Vector2d p = origin + (options_.lookahead_m + a) * f + b * l;
       const double t = map.TraversabilityAt(p);
       ++total;
@@ -76,7 +87,7 @@ std::vector<PatchScore> Navigator::ScoreHeadings(const TraversabilityMap& map,
                                                  const Pose2& pose) const {
   std::vector<PatchScore> scores;
   const int n = static_cast<int>(
-      std::floor(options_.max_heading_change_rad / options_.heading_step_rad + 1e-9));
+      std::floor(options_.max_heading_change_rad / options_.heading_step_rad + kLoopSlack));
   for (int k = -n; k <= n; ++k)
     scores.push_back(ScorePatch(map, pose, k * options_.heading_step_rad));
   return scores;
@@ -88,8 +99,10 @@ std::pair<double, double> Navigator::SidePromise(const TraversabilityMap& map,
   // max(0, 2 t - 1).
   double left = 0.0, right = 0.0;
   const double step = map.resolution_m();
-  for (double r = 0.5 * options_.lookahead_m; r <= 1.5 * options_.lookahead_m; r += step) {
-    for (double b = 2.0 * kDegToRad; b <= 90.0 * kDegToRad; b += step / r) {
+  for (double r = kRingInner * options_.lookahead_m; r <= kRingOuter * options_.lookahead_m;
+       r += step) {
+    for (double b = kRingMinBearingDeg * kDegToRad; b <= kRingMaxBearingDeg * kDegToRad;
+         b += step / r) {
       for (int side = -1; side <= 1; side += 2) {
         const double heading = pose.heading_rad + side * b;
         const double t =
@@ -105,7 +118,7 @@ std::pair<double, double> Navigator::SidePromise(const TraversabilityMap& map,
 
 namespace {
 // Angle wrapped to (-pi, pi].
-double Wrap(double a) { return std::remainder(a, 2.0 * 3.14159265358979323846); }
+double Wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 }  // namespace
 
 NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& pose,
@@ -114,7 +127,7 @@ NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& 
   std::vector<PatchScore> scores = ScoreHeadings(map, pose);
   // No going back: patches more than 90 degrees from the travel direction do not qualify.
   const bool travelling = std::isfinite(travel_heading_rad);
-  const double kQuarter = 90.0 * kDegToRad + 1e-9;
+  const double kQuarter = kNoGoingBackDeg * kDegToRad + kLoopSlack;
   if (travelling)
     for (PatchScore& p : scores)
       if (std::abs(Wrap(pose.heading_rad + p.heading_change_rad - travel_heading_rad)) > kQuarter)
@@ -123,8 +136,8 @@ NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& 
   int best = -1;
   for (int i = 0; i < static_cast<int>(scores.size()); ++i) {
     if (!scores[i].qualifies) continue;
-    if (best < 0 || scores[i].score > scores[best].score + 1e-9 ||
-        (std::abs(scores[i].score - scores[best].score) <= 1e-9 &&
+    if (best < 0 || scores[i].score > scores[best].score + kScoreTie ||
+        (std::abs(scores[i].score - scores[best].score) <= kScoreTie &&
          std::abs(scores[i].heading_change_rad) < std::abs(scores[best].heading_change_rad)))
       best = i;
   }
