@@ -162,4 +162,38 @@ TEST_F(RunVerbTest, SummaryNamesTheReport) {
       << r.out;
 }
 
+// The navigation loop (core::NavigationBehaviour wired by app/navigation_run.cpp) on a
+// small follow_dirt_path: 60 frames are half a drive (38), one survey (8) and a turn, so the
+// frame budget ends the run and the report says so; choice keys are parsed and reported
+// through their name tables.
+TEST_F(RunVerbTest, NavigationStopsAtTheFrameBudgetAndSaysSo) {
+  const std::string scenario =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path.yaml").string();
+  const std::string small =
+      " --set 'terrain.size_m=[5.0, 4.0]' --set 'terrain.regions=[{type: path, surface: dirt, "
+      "width_m: 1.0, amplitude_m: 1.0, wavelength_m: 10.0}]'";
+  const Result r = Run("run '" + scenario + "' --out '" + (dir_ / "n").string() +
+                       "' --frames 60 --no-figures --quiet" + small);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "n" / "report.json"));
+  const auto& nav = report["navigation"];
+  EXPECT_EQ(nav["stop"], "frame_budget");
+  EXPECT_EQ(nav["frames"], 60);
+  EXPECT_EQ(nav["surveys"], 1);
+  EXPECT_EQ(report["frames"], 38);                         // the measured (drive) frames only
+  EXPECT_NEAR(nav["driven_m"].get<double>(), 0.74, 1e-9);  // 37 steps of 0.02 m
+  EXPECT_EQ(report["config"]["navigation"]["segmentation"]["segmenter"], "csc");
+  EXPECT_EQ(report["config"]["navigation"]["segmentation"]["snn_variant"], "pairwise");
+  EXPECT_TRUE(fs::exists(dir_ / "n" / "navigation.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "n" / "map.pgm"));
+  // A misspelt choice: exit 2, one line naming the key and the allowed spellings.
+  const Result bad = Run("run '" + scenario + "' --out '" + (dir_ / "m").string() +
+                         "' --frames 1 --quiet --set navigation.segmentation.segmenter=grph");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("key 'navigation.segmentation.segmenter' must be one of {csc,graph}, "
+                         "got 'grph'"),
+            std::string::npos)
+      << bad.err;
+}
+
 }  // namespace
