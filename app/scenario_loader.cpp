@@ -348,8 +348,8 @@ class Reader {
       if (!node.IsScalar()) ctx_.Fail(dotted, "must be a string, got " + Describe(node));
       const auto parsed = core::ParseChoice<T>(node.Scalar());
       if (!parsed)
-        ctx_.Fail(dotted, "must be one of {" + ChoiceListComma<T>() + "}, got '" +
-                              node.Scalar() + "'");
+        ctx_.Fail(dotted,
+                  "must be one of {" + ChoiceListComma<T>() + "}, got '" + node.Scalar() + "'");
       value = *parsed;
     } else if constexpr (std::is_same_v<T, std::vector<double>>) {
       if (!node.IsSequence()) ctx_.Fail(dotted, "must be a list of numbers, got " + Describe(node));
