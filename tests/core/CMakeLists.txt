@@ -15,6 +15,7 @@ roughscan_add_test(profile_despiker_test SOURCES measure/profile_despiker_test.c
 roughscan_add_test(mosaic_test SOURCES survey/mosaic_test.cpp LIBS roughscan_core_survey)
 roughscan_add_test(navigator_test SOURCES navigation/navigator_test.cpp LIBS roughscan_core_navigation)
 roughscan_add_test(traversability_map_test SOURCES navigation/traversability_map_test.cpp LIBS roughscan_core_navigation opencv_imgcodecs)
+roughscan_add_test(navigation_behaviour_test SOURCES navigation/navigation_behaviour_test.cpp LIBS roughscan_core_navigation)
 roughscan_add_test(region_labeller_test SOURCES navigation/region_labeller_test.cpp LIBS roughscan_core_navigation)
 roughscan_add_test(motion_estimator_test SOURCES measure/motion_estimator_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(stripe_extractor_test SOURCES measure/stripe_extractor_test.cpp LIBS roughscan_core_measure)
@@ -25,6 +26,7 @@ roughscan_add_test(ground_rectifier_test SOURCES measure/ground_rectifier_test.c
 roughscan_add_test(frame_difference_test SOURCES measure/frame_difference_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(running_average_test SOURCES measure/running_average_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(pipeline_alloc_test SOURCES measure/pipeline_alloc_test.cpp LIBS roughscan_core_measure)
+roughscan_add_test(frame_loop_test SOURCES measure/frame_loop_test.cpp LIBS roughscan_core_measure)
 # The core against the simulator's truth (run-averaged roughness on dirt, gravel, rough paper).
 if(ROUGHSCAN_WITH_SIM)
   roughscan_add_test(pipeline_sim_test SOURCES measure/pipeline_sim_test.cpp LIBS roughscan_core_measure roughscan_sim)
