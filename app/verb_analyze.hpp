@@ -32,7 +32,7 @@ enum class AnalyzeFormat { kJson, kCsv };
 struct AnalyzeOptions {
   std::vector<std::string> profile_paths;  // one or more; "-" is standard input
   std::vector<double> scales_m;            // empty: the processing default (docs/roughness.md)
-  core::Detrend detrend = core::ProcessingConfig{}.detrend;
+  core::Detrend detrend = core::ProcessingConfig::kDefaultDetrend;
   AnalyzeFormat format = AnalyzeFormat::kJson;
 };
 
