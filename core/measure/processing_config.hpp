@@ -17,7 +17,7 @@ struct ProcessingConfig {
   // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows
   // (core/multiscale_variance.hpp, docs/roughness.md).
   std::string window_variance{"mean-square"};
-  std::string extraction{"max"};       // max | parabola | gaussian | centroid
+  std::string extraction{"max"};       // max | parabola | gaussian | centroid | flanks
   int running_average_frames{20};      // K of the running average (Fig. 4)
   std::string triangulation{"exact"};  // exact | linear (the paper's small-angle mode)
   // Stripe search window: "auto" derives it from the calibration and the height range;
@@ -65,7 +65,7 @@ struct ProcessingConfig {
              .choices = "mean-square|mad"});
     v.Field("extraction", extraction,
             {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre",
-             .choices = "max|parabola|gaussian|centroid"});
+             .choices = "max|parabola|gaussian|centroid|flanks"});
     v.Field("running_average_frames", running_average_frames,
             {.doc = "frames in the running average of the roughness",
              .unit = "frames",

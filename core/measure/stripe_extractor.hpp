@@ -5,10 +5,17 @@
 //   parabola   d = (I- - I+) / (2 (I- - 2 I0 + I+))
 //   gaussian   the same on ln I (exact for a Gaussian profile)
 //   centroid   centre of gravity over ±1.5 half-maximum widths around the max
+//   flanks     for wide real-camera lines (8-20 px, saturated, blooming, speckled, skewed):
+//              the mean midpoint of the line's two flanks, sub-pixel crossings of 25, 35
+//              and 45 % of its own top by the 5-px mean profile around the brightest 5-px
+//              run, so the window follows the line's width (docs/roughness.md)
 // Each row also gets a confidence in [0, 1]: 1 - (largest value outside ±guard px of the
 // peak, guard >= twice the half-maximum width) / I0 — 1 for a lone stripe, near 0 when another peak
-// competes (occlusion, texture). A row that is all zero has no stripe (NaN, confidence 0). Weak-row
-// rejection, when enabled, turns rows below a confidence into NaN.
+// competes (occlusion, texture). For flanks the same ratio is taken at the line's scale: 1 - (the
+// largest mean of another w-wide run, centred more than max(guard, 2 w) away) / (the mean over
+// the line's w-wide core), so speckle and noise do not change its meaning. A row that is all zero
+// has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns rows below a
+// confidence into NaN.
 #pragma once
 
 #include <span>
@@ -18,9 +25,9 @@
 
 namespace roughscan::core {
 
-enum class Extraction { kMax, kParabola, kGaussian, kCentroid };
+enum class Extraction { kMax, kParabola, kGaussian, kCentroid, kFlanks };
 
-// "max" | "parabola" | "gaussian" | "centroid"; throws std::invalid_argument.
+// "max" | "parabola" | "gaussian" | "centroid" | "flanks"; throws std::invalid_argument.
 Extraction ParseExtraction(std::string_view name);
 
 struct StripeExtractorOptions {
@@ -35,5 +42,11 @@ struct StripeExtractorOptions {
 // coordinates, sub-pixel) and confidence per row of `diff`; no allocation.
 void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& options,
                    std::span<double> col_px, std::span<float> confidence);
+
+// The same, also writing the line's full width at half maximum per row (px, along the row;
+// 0 where there is no stripe).
+void ExtractStripe(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& options,
+                   std::span<double> col_px, std::span<float> confidence,
+                   std::span<float> width_px);
 
 }  // namespace roughscan::core

@@ -1,14 +1,22 @@
-// Stripe per row on synthetic Gaussian stripes at known sub-pixel columns.
+// Stripe per row on synthetic Gaussian stripes at known sub-pixel columns, and on synthetic
+// webcam stripes (tests/core/measure/webcam_stripe.hpp) against their exact centre line.
 #include "core/measure/stripe_extractor.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "tests/core/measure/webcam_stripe.hpp"
+
 namespace roughscan::core {
 namespace {
+
+namespace wc = ::roughscan::core::testing;
 
 // One row per centre: a Gaussian stripe of width sigma at that (window) column.
 cv::Mat Stripes(const std::vector<double>& centres, int width, double sigma, double amp = 150) {
@@ -100,7 +108,8 @@ TEST(StripeExtractorTest, SixteenBitRowsGiveTheFirstMaximumAndMatchFloatRows) {
       for (int c = 0; c < width; ++c) fixed.at<std::uint16_t>(r, c) = level(rng) * 256;
     cv::Mat real;
     fixed.convertTo(real, CV_32FC1);
-    for (Extraction kind : {Extraction::kMax, Extraction::kParabola, Extraction::kCentroid}) {
+    for (Extraction kind :
+         {Extraction::kMax, Extraction::kParabola, Extraction::kCentroid, Extraction::kFlanks}) {
       StripeExtractorOptions o;
       o.extraction = kind;
       std::vector<double> col16(fixed.rows), col32(fixed.rows);
@@ -131,12 +140,194 @@ TEST(StripeExtractorTest, ParsesKinds) {
   EXPECT_EQ(ParseExtraction("parabola"), Extraction::kParabola);
   EXPECT_EQ(ParseExtraction("gaussian"), Extraction::kGaussian);
   EXPECT_EQ(ParseExtraction("centroid"), Extraction::kCentroid);
+  EXPECT_EQ(ParseExtraction("flanks"), Extraction::kFlanks);
   try {
     ParseExtraction("peak");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "extraction must be max, parabola, gaussian or centroid, got 'peak'");
+    EXPECT_STREQ(e.what(),
+                 "extraction must be max, parabola, gaussian, centroid or flanks, got 'peak'");
   }
+}
+
+// ---- Webcam stripes (issue 15) --------------------------------------------------------------
+namespace webcam {
+
+// Centres of one synthetic pair by `kind`.
+std::vector<double> Centres(const wc::WebcamStripe& s, Extraction kind) {
+  std::vector<double> col(s.diff.rows);
+  std::vector<float> conf(s.diff.rows);
+  StripeExtractorOptions o;
+  o.extraction = kind;
+  ExtractStripe(s.diff, 0, o, col, conf);
+  return col;
+}
+
+// RMS residual of the finite centres to their least-squares straight line col = p + q r.
+double LineResidual(const std::vector<double>& col) {
+  double n = 0, sr = 0, sc = 0, srr = 0, src = 0;
+  for (std::size_t r = 0; r < col.size(); ++r) {
+    if (!std::isfinite(col[r])) continue;
+    n += 1;
+    sr += r;
+    sc += col[r];
+    srr += double(r) * r;
+    src += r * col[r];
+  }
+  const double q = (n * src - sr * sc) / (n * srr - sr * sr), p = (sc - q * sr) / n;
+  double s = 0;
+  for (std::size_t r = 0; r < col.size(); ++r)
+    if (std::isfinite(col[r])) s += std::pow(col[r] - p - q * r, 2);
+  return std::sqrt(s / n);
+}
+
+// Fraction of rows whose centre is within tol_px of the truth (missing rows count as misses).
+double Agreeing(const std::vector<double>& col, const std::vector<double>& truth, double tol_px) {
+  int ok = 0;
+  for (std::size_t r = 0; r < col.size(); ++r) ok += std::abs(col[r] - truth[r]) <= tol_px;
+  return static_cast<double>(ok) / col.size();
+}
+
+wc::WebcamStripeSpec Spec(wc::WebcamTarget target, wc::WebcamProfile profile, double width_px,
+                          unsigned seed) {
+  wc::WebcamStripeSpec s;
+  s.target = target;
+  s.profile = profile;
+  s.line_width_px = width_px;
+  s.seed = seed;
+  // Saturation, speckle grain and the tail vary with the seed too.
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  s.peak_dn = 180 + 220 * u(rng);
+  s.speckle_contrast = 0.15;
+  s.speckle_grain_px = 1.0 + 1.5 * u(rng);
+  s.tail_fraction = 0.1 * u(rng);
+  return s;
+}
+
+// Development seeds (looked at while the method was chosen) and evaluation seeds (only
+// ever asserted on), as a held-out set of photographs would be.
+constexpr unsigned kDevSeeds[] = {1, 2, 3};
+constexpr unsigned kEvalSeeds[] = {101, 102, 103, 104};
+
+// Pooled over `seeds`, for every extraction (indexed by its enum value): the RMS line
+// residual (flat board) or the fraction of rows within 1.5 px of the truth (curved bust).
+constexpr int kKinds = 5;
+std::array<double, kKinds> Scores(wc::WebcamTarget target, wc::WebcamProfile profile, double w,
+                                  std::span<const unsigned> seeds) {
+  std::array<double, kKinds> sum{};
+  const bool flat = target == wc::WebcamTarget::kFlatBoard;
+  for (unsigned seed : seeds) {
+    const auto s = wc::MakeWebcamStripe(Spec(target, profile, w, seed));
+    for (int k = 0; k < kKinds; ++k) {
+      const auto col = Centres(s, static_cast<Extraction>(k));
+      sum[k] += flat ? std::pow(LineResidual(col), 2) : Agreeing(col, s.centre, 1.5);
+    }
+  }
+  for (double& v : sum) v = flat ? std::sqrt(v / seeds.size()) : v / seeds.size();
+  return sum;
+}
+
+}  // namespace webcam
+
+// The issue's two goals on the evaluation seeds, every profile and width 8-20 px: a flat
+// target's centres within 0.5 px RMS of a straight line, and >= 95 % of a curved object's
+// rows within 1.5 px of the true centre. The old extractors are asserted to fail where
+// they do, which is why flanks exists: the integer maximum and the 3-point fits wander
+// over saturated tops (flat residuals of 2-5 px, a curved object's rows mostly off), the
+// centroid is pulled by the inverted laser-off texture on saturated tops and by the
+// one-sided tails of lines on slopes once lines are 12 px and wider.
+TEST(StripeExtractorTest, WebcamStripesFlanksMeetsTheGoalsWhereOldExtractorsFail) {
+  for (auto profile : {wc::WebcamProfile::kGaussian, wc::WebcamProfile::kTopHat})
+    for (double w : {8.0, 12.0, 16.0, 20.0}) {
+      const auto flat_scores =
+          webcam::Scores(wc::WebcamTarget::kFlatBoard, profile, w, webcam::kEvalSeeds);
+      const auto curved_scores =
+          webcam::Scores(wc::WebcamTarget::kCurvedBust, profile, w, webcam::kEvalSeeds);
+      const auto flat = [&](Extraction k) { return flat_scores[static_cast<int>(k)]; };
+      const auto curved = [&](Extraction k) { return curved_scores[static_cast<int>(k)]; };
+      SCOPED_TRACE(::testing::Message()
+                   << "profile " << static_cast<int>(profile) << " width " << w);
+      EXPECT_LE(flat(Extraction::kFlanks), 0.5);
+      EXPECT_GE(curved(Extraction::kFlanks), 0.95);
+      for (Extraction old : {Extraction::kMax, Extraction::kParabola, Extraction::kGaussian}) {
+        EXPECT_GT(flat(old), 1.0);
+        EXPECT_LT(curved(old), 0.6);
+      }
+      if (w >= 12) EXPECT_GT(flat(Extraction::kCentroid), 0.5);
+      if (w >= 16) EXPECT_LT(curved(Extraction::kCentroid), 0.95);
+    }
+}
+
+// On clean lines flanks is a sub-pixel centre too: exact midpoints of symmetric profiles
+// (narrow simulator-like and wide lines, unclipped and clipped at 40 % of their peak), and
+// the width it reports is the full width at half maximum.
+TEST(StripeExtractorTest, FlanksCentresAndWidthsOfCleanAndClippedLines) {
+  std::vector<double> centres;
+  for (int i = 0; i < 41; ++i) centres.push_back(40.0 + i * 0.475);
+  for (double sigma : {1.2, 2.5, 6.0}) {
+    for (double clip : {1.0, 0.4}) {
+      cv::Mat img = Stripes(centres, 120, sigma);
+      cv::min(img, 150 * clip, img);
+      std::vector<double> col(centres.size());
+      std::vector<float> conf(centres.size()), width(centres.size());
+      StripeExtractorOptions o;
+      o.extraction = Extraction::kFlanks;
+      ExtractStripe(img, 7, o, col, conf, width);
+      double s = 0;
+      for (std::size_t r = 0; r < centres.size(); ++r) {
+        s += std::pow(col[r] - 7 - centres[r], 2);
+        EXPECT_GT(conf[r], 0.99f);
+      }
+      const double rms = std::sqrt(s / centres.size());
+      EXPECT_LT(rms, sigma < 2 ? 0.08 : 0.03) << "sigma " << sigma << " clip " << clip;
+      // The FWHM of the Gaussian seen through the 5-px mean (variance (25 - 1) / 12 added).
+      if (clip == 1.0 && sigma > 2)
+        EXPECT_NEAR(width[0], 2.3548 * std::sqrt(sigma * sigma + 2), 0.25);
+    }
+  }
+}
+
+// The confidence means the same on a narrow clean line and a wide, saturated, speckled one:
+// a rival of the line's own shape at 60 % of it gives 0.4 on both; a lone line gives ~1
+// even where speckle and noise make single pixels compete; a weak row is rejected.
+TEST(StripeExtractorTest, FlanksConfidenceMeansTheSameOnNarrowAndWebcamLines) {
+  StripeExtractorOptions o;
+  o.extraction = Extraction::kFlanks;
+  // Narrow clean line (simulator-like) with and without a 60 % copy 30 px away.
+  cv::Mat narrow = Stripes({20.0, 20.0}, 80, 1.2);
+  for (int c = 0; c + 30 < 80; ++c) narrow.at<float>(1, c + 30) += 0.6f * narrow.at<float>(1, c);
+  std::vector<double> col(2);
+  std::vector<float> conf(2);
+  ExtractStripe(narrow, 0, o, col, conf);
+  EXPECT_GT(conf[0], 0.99f);
+  EXPECT_NEAR(conf[1], 0.4f, 0.02f);
+  // Webcam line (flat board, 14 px) and the same rows with a 60 % copy 100 px away.
+  auto spec = webcam::Spec(wc::WebcamTarget::kFlatBoard, wc::WebcamProfile::kGaussian, 14, 7);
+  spec.width = 400;
+  const auto s = wc::MakeWebcamStripe(spec);
+  cv::Mat rival = s.diff.clone();
+  const int shift = s.centre[0] < 200 ? 100 : -100;
+  for (int r = 0; r < rival.rows; ++r)
+    for (int c = 0; c < rival.cols; ++c)
+      if (c + shift >= 0 && c + shift < rival.cols)
+        rival.at<float>(r, c + shift) += 0.6f * s.diff.at<float>(r, c);
+  std::vector<double> wcol(s.diff.rows);
+  std::vector<float> lone(s.diff.rows), paired(s.diff.rows);
+  ExtractStripe(s.diff, 0, o, wcol, lone);
+  ExtractStripe(rival, 0, o, wcol, paired);
+  std::vector<float> sorted_lone = lone, sorted_paired = paired;
+  std::sort(sorted_lone.begin(), sorted_lone.end());
+  std::sort(sorted_paired.begin(), sorted_paired.end());
+  EXPECT_GT(sorted_lone[sorted_lone.size() / 20], 0.85f);  // 95 % of rows
+  EXPECT_NEAR(sorted_paired[sorted_paired.size() / 2], 0.4f, 0.05f);
+  // Weak-row rejection on the paired rows.
+  o.reject_weak_rows = true;
+  o.weak_row_confidence = 0.5;
+  ExtractStripe(rival, 0, o, wcol, paired);
+  int rejected = 0;
+  for (double c : wcol) rejected += std::isnan(c);
+  EXPECT_GT(rejected, 0.9 * s.diff.rows);
 }
 
 }  // namespace
