@@ -20,7 +20,7 @@ add_library(roughscan_measure_verbs STATIC
 target_include_directories(roughscan_measure_verbs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_measure_verbs
   PUBLIC roughscan_core nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE opencv_imgcodecs roughscan_warnings)
+  PRIVATE opencv_imgcodecs opencv_videoio roughscan_warnings)
 
 # roughscan_scenario: scenarios (YAML loader, --set, schema), scoring and reports. Uses
 # the sim/ config headers but not the simulator library, so its tests build fast.

@@ -4,8 +4,8 @@
 // 320 x 240 (a 3 px line, as the simulator's) and 1280 x 960 (a 12 px line, a webcam's);
 // single thread. Compare the medians of one run (the ratio to `max` is what docs/roughness.md
 // quotes):
-//   bench/stripe_extractor_benchmark --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only=true
+//   bench/stripe_extractor_benchmark --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true   (one command line)
 #include <vector>
 
 #include <benchmark/benchmark.h>

@@ -33,7 +33,7 @@ add_test(NAME InstallTest.ConsumerFindsAndLinksThePackage
 set_tests_properties(InstallTest.ConsumerFindsAndLinksThePackage PROPERTIES TIMEOUT 600)
 
 # stripe verb: images on disk, sub-pixel columns, background subtraction, error lines.
-roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_measure_verbs opencv_imgcodecs)
+roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_measure_verbs opencv_imgcodecs opencv_imgproc opencv_videoio)
 
 # The paper's experiments inside a run: classification scoring, survey, edges (issue 5).
 roughscan_add_test(experiments_test SOURCES experiments_test.cpp LIBS roughscan_app)

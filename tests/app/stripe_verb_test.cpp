@@ -3,14 +3,19 @@
 #include "app/verb_stripe.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "app/verbs.hpp"
 
@@ -102,14 +107,14 @@ class StripeVerbTest : public ::testing::Test {
 
 TEST_F(StripeVerbTest, FindsSubPixelColumnsOnEveryRow) {
   const std::string img = Save("stripe.png", StripeImage(100, 60, Slanted, true, false));
-  for (const char* kind : {"max", "parabola", "gaussian", "centroid"}) {
+  for (const char* kind : {"max", "parabola", "gaussian", "centroid", "flanks"}) {
     std::string out, err;
     ASSERT_EQ(Run({img, "--extraction", kind}, out, err), 0) << err;
     const auto rows = Parse(out);
     ASSERT_EQ(rows.size(), 60u);
     // Whole pixels for max; the parabola's bias on a Gaussian, 8-bit rounding otherwise.
     const std::string k = kind;
-    const double tol = k == "max" ? 0.51 : k == "parabola" ? 0.12 : 0.06;
+    const double tol = k == "max" ? 0.51 : k == "parabola" ? 0.12 : k == "flanks" ? 0.08 : 0.06;
     for (const auto& r : rows) {
       EXPECT_NEAR(r.col, Slanted(r.row), tol) << kind << " row " << r.row;
       EXPECT_GT(r.conf, 0.5);
@@ -161,12 +166,160 @@ TEST_F(StripeVerbTest, BadInputIsOneLineAndExitTwo) {
   EXPECT_EQ(Run({a, "--background", b}, out, err), 2);
   EXPECT_EQ(err, b + ": background is 41x30 but " + a + " is 40x30");
   EXPECT_EQ(Run({a, "--window", "39,0,10,10"}, out, err), 2);
-  EXPECT_EQ(
-      err,
-      "--window: stripe window '39,0,10,10' leaves less than 3x1 pixels inside the 40x30 image");
+  EXPECT_EQ(err, a + ": --window: stripe window '39,0,10,10' leaves less than 3x1 pixels inside "
+                     "the 40x30 image");
   EXPECT_EQ(Run({a, "--window", "1,2"}, out, err), 2);
   EXPECT_EQ(Run({a, "--extraction", "brightest"}, out, err), 2);
   EXPECT_EQ(err.find('\n'), std::string::npos);
+}
+
+TEST_F(StripeVerbTest, MismatchedPairsBayerOnColourAndWideStripesAreOneLineErrors) {
+  std::string out, err;
+  const cv::Mat colour = StripeImage(60, 30, Slanted, true, false);
+  const std::string a = Save("a.png", colour);
+  // A grey background for a colour image, a 16-bit background for an 8-bit image.
+  cv::Mat grey, deep;
+  cv::cvtColor(StripeImage(60, 30, Slanted, false, false), grey, cv::COLOR_BGR2GRAY);
+  const std::string g = Save("grey.png", grey);
+  EXPECT_EQ(Run({a, "--background", g}, out, err), 2);
+  EXPECT_EQ(err, g + ": background has 1 channel(s) but " + a + " has 3");
+  StripeImage(60, 30, Slanted, false, false).convertTo(deep, CV_16UC3, 257.0);
+  const std::string d = Save("deep.png", deep);
+  EXPECT_EQ(Run({a, "--background", d}, out, err), 2);
+  EXPECT_EQ(err, d + ": background is 16-bit but " + a + " is 8-bit");
+  // A Bayer pattern on a colour image.
+  EXPECT_EQ(Run({a, "--bayer", "RGGB"}, out, err), 2);
+  EXPECT_EQ(err, a + ": --bayer RGGB needs a single-channel raw image, got 3 channels");
+  // A stripe wider than the window: a 30 px flat bar seen through a 20 px window.
+  cv::Mat bar(30, 80, CV_8UC3, cv::Scalar(40, 40, 40)), dark = bar.clone();
+  bar(cv::Rect(25, 0, 30, 30)).setTo(cv::Scalar(40, 40, 250));
+  const std::string on = Save("bar.png", bar), off = Save("dark.png", dark);
+  EXPECT_EQ(Run({on, "--background", off, "--window", "30,0,20,30"}, out, err), 2);
+  EXPECT_EQ(err, on + ": the stripe is wider than the 20 px window on 30 of 30 rows (its "
+                      "half-maximum run spans it); give a wider --window");
+  // The same bar in a window that holds it is fine.
+  EXPECT_EQ(Run({on, "--background", off, "--window", "10,0,60,30"}, out, err), 0) << err;
+  for (const auto& r : Parse(out)) EXPECT_NEAR(r.col, 39.5, 0.05);
+  // --frames that match nothing, and IMAGE with --frames.
+  const std::string none = (dir_ / "nothing_*.png").string();
+  EXPECT_EQ(Run({"--frames", none}, out, err), 2);
+  EXPECT_EQ(err, none + ": --frames matches no file");
+  EXPECT_EQ(Run({a, "--frames", none}, out, err), 2);
+  EXPECT_EQ(err, "stripe: give either IMAGE or --frames, not both or neither");
+  const std::string video = (dir_ / "missing.avi").string();
+  EXPECT_EQ(Run({"--frames", video}, out, err), 2);
+  EXPECT_EQ(err, video + ": video file not found");
+}
+
+TEST_F(StripeVerbTest, SixteenBitPngAndTiffGiveTheColumnsOfEightBit) {
+  const cv::Mat img8 = StripeImage(100, 40, Slanted, true, false);
+  cv::Mat img16;
+  img8.convertTo(img16, CV_16UC3, 257.0);
+  std::string out8, out16, err;
+  ASSERT_EQ(Run({Save("s8.png", img8)}, out8, err), 0) << err;
+  for (const char* name : {"s16.png", "s16.tif"}) {
+    ASSERT_EQ(Run({Save(name, img16)}, out16, err), 0) << err;
+    const auto a = Parse(out8), b = Parse(out16);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_NEAR(b[i].col, a[i].col, 1e-3) << name;
+      EXPECT_NEAR(b[i].col, Slanted(b[i].row), 0.08) << name;
+    }
+  }
+}
+
+TEST_F(StripeVerbTest, BayerMosaicsOfEveryLayoutDemosaicToTheStripe) {
+  // A colour image with a red stripe, sampled into a one-channel mosaic of each layout:
+  // the colour of pixel (r, c) is that of the layout's letter at (r % 2, c % 2).
+  const cv::Mat colour = StripeImage(120, 40, Slanted, true, false);
+  for (const std::string layout : {"RGGB", "BGGR", "GRBG", "GBRG"}) {
+    cv::Mat raw(colour.size(), CV_8UC1);
+    for (int r = 0; r < raw.rows; ++r)
+      for (int c = 0; c < raw.cols; ++c) {
+        const char letter = layout[2 * (r % 2) + c % 2];
+        const int channel = letter == 'B' ? 0 : letter == 'G' ? 1 : 2;
+        raw.at<std::uint8_t>(r, c) = colour.at<cv::Vec3b>(r, c)[channel];
+      }
+    std::string out, err;
+    ASSERT_EQ(Run({Save("raw_" + layout + ".png", raw), "--bayer", layout}, out, err), 0) << err;
+    const auto rows = Parse(out);
+    ASSERT_EQ(rows.size(), 40u);
+    // Demosaicing interpolates red from every other pixel: within a quarter pixel, but on
+    // the first and last rows, which OpenCV fills from their neighbours. A wrong layout
+    // reads green or blue (flat 40) and finds no stripe.
+    for (const auto& r : rows)
+      if (r.row > 0 && r.row + 1 < 40) {
+        EXPECT_NEAR(r.col, Slanted(r.row), 0.25) << layout << " " << r.row;
+      }
+  }
+}
+
+TEST_F(StripeVerbTest, FramesGlobPatternVideoAndOutFolder) {
+  // Three images whose stripes are 10 px apart.
+  std::vector<std::string> files;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat img = StripeImage(80, 20, Slanted, false, false);
+    for (int r = 0; r < 20; ++r)
+      for (int c = 0; c < 80; ++c)
+        img.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(
+            40 + 200 * std::exp(-0.5 * std::pow((c - Slanted(r) - 10 * i) / 1.5, 2)));
+    char name[32];
+    std::snprintf(name, sizeof name, "shot_%04d.png", i + 1);
+    files.push_back(Save(name, img));
+  }
+  // A glob and a printf pattern: one CSV with a file column, rows in file order.
+  for (const std::string& pattern :
+       {(dir_ / "shot_*.png").string(), (dir_ / "shot_%04d.png").string()}) {
+    std::string out, err;
+    ASSERT_EQ(Run({"--frames", pattern, "--extraction", "gaussian"}, out, err), 0) << err;
+    std::istringstream in(out);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "file,row,col_px,confidence");
+    int n = 0;
+    while (std::getline(in, line)) {
+      const int i = n / 20, r = n % 20;
+      ++n;
+      ASSERT_EQ(line.substr(0, files[i].size() + 1), files[i] + ",") << pattern;
+      const auto rows = Parse("row,col_px,confidence\n" + line.substr(files[i].size() + 1));
+      EXPECT_EQ(rows[0].row, r);
+      EXPECT_NEAR(rows[0].col, Slanted(r) + 10 * i, 0.08);
+    }
+    EXPECT_EQ(n, 60) << pattern;
+  }
+  // --out: one CSV per image, named after it.
+  const std::string folder = (dir_ / "csv").string();
+  std::string out, err;
+  ASSERT_EQ(Run({"--frames", (dir_ / "shot_*.png").string(), "--out", folder}, out, err), 0) << err;
+  EXPECT_TRUE(out.empty());
+  for (int i = 0; i < 3; ++i) {
+    std::ifstream f(fs::path(folder) / ("shot_000" + std::to_string(i + 1) + ".csv"));
+    const std::string csv((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const auto rows = Parse(csv);
+    ASSERT_EQ(rows.size(), 20u);
+    for (const auto& r : rows) EXPECT_NEAR(r.col, Slanted(r.row) + 10 * i, 0.1);
+  }
+  // A video (OpenCV's own MJPEG in AVI): frames named VIDEO:INDEX.
+  const std::string video = (dir_ / "clip.avi").string();
+  {
+    cv::VideoWriter writer(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, {80, 20});
+    ASSERT_TRUE(writer.isOpened());
+    for (const auto& f : files) writer.write(cv::imread(f));
+  }
+  ASSERT_EQ(Run({"--frames", video}, out, err), 0) << err;
+  std::istringstream in(out);
+  std::string line;
+  std::getline(in, line);
+  int n = 0;
+  while (std::getline(in, line)) {
+    const int i = n / 20, r = n % 20;
+    ++n;
+    const std::string name = video + ":" + std::to_string(i) + ",";
+    ASSERT_EQ(line.substr(0, name.size()), name);
+    const auto rows = Parse("row,col_px,confidence\n" + line.substr(name.size()));
+    EXPECT_NEAR(rows[0].col, Slanted(r) + 10 * i, 0.5);  // JPEG: red at half resolution
+  }
+  EXPECT_EQ(n, 60);
 }
 
 }  // namespace
