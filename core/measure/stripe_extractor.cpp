@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <opencv2/core/hal/intrin.hpp>
 
@@ -121,34 +122,54 @@ int ArgMax(const std::uint16_t* row, int n) {
 // ---- Centre from the flanks (kFlanks) ---------------------------------------------------------
 constexpr int kCoarseBoxPx = 5;  // coarse search and edge smoothing: 5 px (a speckle grain or two)
 
+// Exact running sums: integers for the 16-bit difference (one-cycle adds), double for
+// float rows (exact for the integer-valued rows of tests, so both give the same bits).
+template <class T>
+using SumOf = std::conditional_t<std::is_integral_v<T>, std::int64_t, double>;
+
 // Start of the `box`-wide run of row[0, n) with the largest sum (first on ties), and the sum.
 template <class T>
 int BestBox(const T* row, int n, int box, double& best) {
-  double s = 0;
-  for (int i = 0; i < box; ++i) s += static_cast<double>(row[i]);
-  best = s;
+  SumOf<T> s = 0;
+  for (int i = 0; i < box; ++i) s += row[i];
+  SumOf<T> top = s;
   int start = 0;
   for (int i = box; i < n; ++i) {
-    s += static_cast<double>(row[i]) - static_cast<double>(row[i - box]);
-    if (s > best) {
-      best = s;
+    s += static_cast<SumOf<T>>(row[i]) - static_cast<SumOf<T>>(row[i - box]);
+    if (s > top) {
+      top = s;
       start = i - box + 1;
     }
   }
+  best = static_cast<double>(top);
   return start;
 }
 
-// Largest sum of a `box`-wide run whose centre lies outside [lo, hi] (0 when none).
+// Largest sum of a `box`-wide run whose centre (start + box / 2) lies outside [lo, hi]
+// (0 when none): one running sum, the maximum taken on either side of the band.
 template <class T>
 double RivalBox(const T* row, int n, int box, int lo, int hi) {
-  double s = 0, best = 0;
-  for (int i = 0; i < n; ++i) {
-    s += static_cast<double>(row[i]);
-    if (i >= box) s -= static_cast<double>(row[i - box]);
-    const int centre = i - box / 2;
-    if (i + 1 >= box && (centre < lo || centre > hi)) best = std::max(best, s);
+  SumOf<T> s = 0, best = 0;
+  for (int i = 0; i < box; ++i) s += row[i];
+  // The run [i - box + 1, i] has its centre at i - box + 1 + box / 2.
+  const int shift = box / 2 - box + 1;
+  int i = box - 1;
+  const auto advance = [&] {
+    ++i;
+    s += static_cast<SumOf<T>>(row[i]) - static_cast<SumOf<T>>(row[i - box]);
+  };
+  if (i + shift < lo) best = std::max(best, s);
+  while (i + 1 < n && i + 1 + shift < lo) {
+    advance();
+    best = std::max(best, s);
   }
-  return best;
+  while (i + 1 < n && i + 1 + shift <= hi) advance();
+  if (i + shift > hi) best = std::max(best, s);
+  while (i + 1 < n) {
+    advance();
+    best = std::max(best, s);
+  }
+  return static_cast<double>(best);
 }
 
 // Mean of row[i-2 .. i+2] (clipped to the row): the profile whose edges are located.
@@ -274,6 +295,8 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
         break;
       case Extraction::kCentroid:
         offset = CentroidOffset(row, n, peak, hb - ha + 1);
+        break;
+      case Extraction::kFlanks:  // handled above
         break;
     }
     confidence[r] = conf;
