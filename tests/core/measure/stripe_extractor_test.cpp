@@ -254,8 +254,12 @@ TEST(StripeExtractorTest, WebcamStripesFlanksMeetsTheGoalsWhereOldExtractorsFail
         EXPECT_GT(flat(old), 1.0);
         EXPECT_LT(curved(old), 0.6);
       }
-      if (w >= 12) EXPECT_GT(flat(Extraction::kCentroid), 0.5);
-      if (w >= 16) EXPECT_LT(curved(Extraction::kCentroid), 0.95);
+      if (w >= 12) {
+        EXPECT_GT(flat(Extraction::kCentroid), 0.5);
+      }
+      if (w >= 16) {
+        EXPECT_LT(curved(Extraction::kCentroid), 0.95);
+      }
     }
 }
 
@@ -282,8 +286,9 @@ TEST(StripeExtractorTest, FlanksCentresAndWidthsOfCleanAndClippedLines) {
       const double rms = std::sqrt(s / centres.size());
       EXPECT_LT(rms, sigma < 2 ? 0.08 : 0.03) << "sigma " << sigma << " clip " << clip;
       // The FWHM of the Gaussian seen through the 5-px mean (variance (25 - 1) / 12 added).
-      if (clip == 1.0 && sigma > 2)
+      if (clip == 1.0 && sigma > 2) {
         EXPECT_NEAR(width[0], 2.3548 * std::sqrt(sigma * sigma + 2), 0.25);
+      }
     }
   }
 }
