@@ -1,20 +1,23 @@
 #include "app/experiments.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <span>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
-#include "core/classify/change_point.hpp"
-#include "core/measure/frame_difference.hpp"
-#include "core/measure/ground_motion.hpp"
 #include "core/base/median.hpp"
 #include "core/base/surface_class.hpp"
+#include "core/classify/change_point.hpp"
+#include "core/measure/line_fit.hpp"
+#include "core/measure/running_average.hpp"
 
 namespace roughscan::app {
 
@@ -55,45 +58,26 @@ int MeasurableIndex(const std::string& name) {
 
 double At(const std::vector<double>& v, std::size_t k) { return k < v.size() ? v[k] : kNaN; }
 
-// Least-squares line z = a + b x through the finite pairs; residuals (NaN elsewhere).
+// Residuals from the least-squares line z = a + b x through the finite pairs (core's
+// FitLine); NaN elsewhere, and everywhere when the pairs define no line.
 std::vector<double> Detrend(const std::vector<double>& x, const std::vector<double>& z) {
-  double n = 0, sx = 0, sz = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(z[i])) {
-      n += 1;
-      sx += x[i];
-      sz += z[i];
-    }
-  std::vector<double> out(x.size(), kNaN);
-  if (n < 2) return out;
-  const double mx = sx / n, mz = sz / n;
-  double sxx = 0, sxz = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(z[i])) {
-      sxx += (x[i] - mx) * (x[i] - mx);
-      sxz += (x[i] - mx) * (z[i] - mz);
-    }
-  const double b = sxx > 0 ? sxz / sxx : 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(z[i])) out[i] = z[i] - (mz + b * (x[i] - mx));
+  std::vector<double> out(x.size(), kNaN), scratch;
+  const core::LineFit fit = core::FitLine(x, z, core::Detrend::kLeastSquares, scratch);
+  if (!fit.ok) return out;
+  for (std::size_t i = 0; i < x.size() && i < z.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(z[i])) out[i] = z[i] - (fit.a + fit.b * x[i]);
   return out;
 }
 
-// Trailing mean over the last K finite values (NaN entries are skipped, as unmeasured frames
-// are by the pipeline's running average, and stay NaN).
+// Trailing mean over the last K finite values (core's running average; NaN entries are
+// skipped, as unmeasured frames are by the pipeline's running average, and stay NaN).
 std::vector<double> RunningMean(const std::vector<double>& v, int k) {
   std::vector<double> out(v.size(), kNaN);
-  std::deque<double> window;
-  double sum = 0;
+  core::RunningAverage average(k, 1);
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) continue;
-    window.push_back(v[i]);
-    sum += v[i];
-    if (static_cast<int>(window.size()) > k) {
-      sum -= window.front();
-      window.pop_front();
-    }
-    out[i] = sum / static_cast<double>(window.size());
+    average.Add(std::span<const double>(&v[i], 1));
+    average.Mean(std::span<double>(&out[i], 1));
   }
   return out;
 }
@@ -125,17 +109,13 @@ bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_
 
 void ColourAverage::Add(const core::ColourFeatures& features) {
   if (!std::isfinite(features[0])) return;
-  history_.push_back(features);
-  while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
+  average_.Add(features);
 }
 
 bool ColourAverage::Mean(core::ColourFeatures& out) const {
   out.fill(kNaN);
-  if (history_.empty()) return false;
-  out.fill(0.0);
-  for (const auto& f : history_)
-    for (std::size_t j = 0; j < out.size(); ++j) out[j] += f[j];
-  for (double& v : out) v /= static_cast<double>(history_.size());
+  if (average_.count() == 0) return false;
+  average_.Mean(out);
   return true;
 }
 
@@ -260,33 +240,20 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
   }
   classes_.push_back(fc);
 
-  // Fig. 2: the stages of the chosen frame (or the first measured one after it). The
-  // difference is recomputed with the core's own functions and the pipeline's measured
-  // ground motion, so it is the image the extractor saw.
+  // Fig. 2: the stages of the chosen frame (or the first measured one after it), with the
+  // pipeline's own difference image (its debug view), the image the extractor searched.
   const std::int64_t want = scenario_.experiment.stages_frame;
   if (want < 0 || stages_.captured) return;
   if (call >= want && result.has_measurement && !previous_bgr_.empty() &&
       !result.profiles.empty() && !windows_.empty() && std::isfinite(result.motion_px)) {
+    if (!result.debug || !result.debug->differenced || result.debug->difference.empty())
+      throw std::logic_error("stages_frame needs the pipeline's debug view (PipelineOptions)");
     Stages& s = stages_;
     s.frame = call;
     s.window = windows_[0];
     previous_bgr_.copyTo(s.previous_bgr);
     frame.bgr.copyTo(s.current_bgr);
-    const core::GroundMotion ground(calibration_, frame.pan_rad, frame.tilt_rad);
-    const Eigen::Matrix3d prev_from_cur = ground.PrevFromCur(
-        Eigen::Vector3d(result.ground_motion_m[0], result.ground_motion_m[1], 0.0));
-    cv::Mat cur_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
-    cv::Mat prev_red(frame.bgr.size(), CV_8UC1, cv::Scalar(0));
-    const cv::Rect all({0, 0}, frame.bgr.size());
-    // The plane the pipeline differenced: the red channel or the R - G chroma plane.
-    if (scenario_.processing.stripe_signal == "red-green") {
-      core::ExtractRedMinusGreen(frame.bgr, all, cur_red);
-      core::ExtractRedMinusGreen(previous_bgr_, all, prev_red);
-    } else {
-      core::ExtractChannel(frame.bgr, 2, all, cur_red);
-      core::ExtractChannel(previous_bgr_, 2, all, prev_red);
-    }
-    core::RedDifference(cur_red, prev_red, s.window, prev_from_cur, s.difference);
+    result.debug->difference[0].copyTo(s.difference);
     s.profile = result.profiles[0];
     s.motion_px = result.motion_px;
     s.true_height_m.assign(s.profile.lateral_m.size(), kNaN);
@@ -305,8 +272,8 @@ void ExperimentRecorder::Annotate(std::vector<eval::FrameScore>& frames) const {
   }
 }
 
-void ExperimentRecorder::AddToReport(const std::vector<eval::FrameScore>& frames, const fs::path& out_dir,
-                                     Json& report) const {
+void ExperimentRecorder::AddToReport(const std::vector<eval::FrameScore>& frames,
+                                     const fs::path& out_dir, Json& report) const {
   if (classifier_) report["classification"] = ClassificationSection(frames);
   if (scenario_.experiment.survey) report["survey"] = SurveySection(frames);
   if (scenario_.experiment.edges > 0) report["boundary"] = BoundarySection(frames);
@@ -444,20 +411,18 @@ Json ExperimentRecorder::SurveySection(const std::vector<eval::FrameScore>& fram
   const auto median_of = [](std::vector<double> v) {
     return v.empty() ? kNaN : core::MedianInPlace(v.data(), v.size());
   };
-  // Log-log slope over the three smallest scales (least squares): steep for coarse
-  // gravel, whose rocks are smooth at small scales.
+  // Log-log slope over the three smallest scales (core's least-squares line through
+  // (ln scale, ln std)): steep for coarse gravel, whose rocks are smooth at small scales.
+  std::vector<double> line_scratch;
   const auto small_scale_slope = [&](const std::vector<double>& std_m) {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+    std::array<double, 3> x{kNaN, kNaN, kNaN}, y{kNaN, kNaN, kNaN};
     for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k)
       if (std::isfinite(std_m[k]) && std_m[k] > 0) {
-        const double x = std::log(scales[k]), y = std::log(std_m[k]);
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        sxy += x * y;
-        m += 1;
+        x[k] = std::log(scales[k]);
+        y[k] = std::log(std_m[k]);
       }
-    return m >= 2 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : kNaN;
+    const core::LineFit fit = core::FitLine(x, y, core::Detrend::kLeastSquares, line_scratch);
+    return fit.ok ? fit.b : kNaN;
   };
   // Separation: for each pair of classes the largest |ln(std_a / std_b)| over the scales;
   // the least separated pair is reported.

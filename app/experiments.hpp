@@ -20,7 +20,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -36,6 +35,7 @@
 #include "core/classify/surface_classifier.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
+#include "core/measure/running_average.hpp"
 #include "eval/scoring.hpp"
 #include "sim/simulator.hpp"
 
@@ -45,17 +45,18 @@ namespace roughscan::app {
 bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_windows,
                         core::ColourFeatures& out);
 
-// Mean of the last K colour cues (frames without a cue are skipped).
+// Mean of the last K colour cues (frames without a cue are skipped): core's running
+// average over the cue's features.
 class ColourAverage {
  public:
-  explicit ColourAverage(int frames) : frames_(frames) {}
+  explicit ColourAverage(int frames)
+      : average_(frames, static_cast<int>(core::kColourFeatureCount)) {}
   void Add(const core::ColourFeatures& features);
   // False (and NaN) when no cue is in the window.
   bool Mean(core::ColourFeatures& out) const;
 
  private:
-  int frames_;
-  std::deque<core::ColourFeatures> history_;
+  core::RunningAverage average_;
 };
 
 class ExperimentRecorder : public core::FrameObserver {
@@ -82,6 +83,11 @@ class ExperimentRecorder : public core::FrameObserver {
                    const std::filesystem::path& out_dir, Json& report) const;
 
   bool classifying() const { return static_cast<bool>(classifier_); }
+  // Whether the recorder needs the pipeline's debug view (PipelineOptions::debug_view):
+  // the stages figure takes the pipeline's own difference image.
+  static bool NeedsDebugView(const Scenario& scenario) {
+    return scenario.experiment.stages_frame >= 0;
+  }
 
  private:
   struct FrameClass {
@@ -95,7 +101,7 @@ class ExperimentRecorder : public core::FrameObserver {
   struct Stages {
     bool captured = false;
     std::int64_t frame = -1;
-    cv::Mat previous_bgr, current_bgr, difference;  // difference: the core's, window size
+    cv::Mat previous_bgr, current_bgr, difference;  // difference: the pipeline's, window size
     cv::Rect window;
     core::Profile profile;
     std::vector<double> true_height_m;  // per profile row (NaN: none)

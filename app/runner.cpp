@@ -116,7 +116,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
 
   // The one frame loop: capture -> pipeline -> observers (truth scoring, the issue 5
   // experiments of app/experiments.hpp, progress), until the head or the budget ends.
-  core::RoughnessPipeline pipeline(calibration, scenario.processing);
+  core::RoughnessPipeline pipeline(calibration, scenario.processing,
+                                   {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
   eval::TruthScorer scorer(scenario.processing, backend.simulator);
   ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows(),
                                  backend.simulator);

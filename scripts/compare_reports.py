@@ -2,13 +2,15 @@
 """Diffs two roughscan report.json files, ignoring timing keys.
 
 Usage: compare_reports.py BEFORE.json AFTER.json [--ignore KEY]... [--rel-tol R]
+                          [--replace OLD NEW]...
 
 Prints one line per difference, "path: before -> after", and a last line with the count;
 exits 0 when the reports are identical apart from the ignored keys, 1 when they differ, 2
 for bad input. Ignored by default: any key named `timing`, any key ending in `_ms`,
 `_ms_median`, `_ms_per_frame_median` or `_s_wall`, and `roughscan_version` (the
 build's version string). With --rel-tol, numbers within that relative tolerance are equal
-(default 0: bit-identical, as JSON prints them).
+(default 0: bit-identical, as JSON prints them). --replace OLD NEW rewrites OLD to NEW in
+the strings of BEFORE first (two checkouts: --replace /work/baseline /work/wt/loop).
 """
 import argparse
 import json
@@ -33,6 +35,18 @@ def same_number(a, b, rel_tol):
     if rel_tol == 0:
         return a == b
     return math.isclose(a, b, rel_tol=rel_tol, abs_tol=0.0)
+
+
+def replace_strings(value, replacements):
+    """`value` with every (old, new) of `replacements` applied to each string in it."""
+    if isinstance(value, dict):
+        return {k: replace_strings(v, replacements) for k, v in value.items()}
+    if isinstance(value, list):
+        return [replace_strings(v, replacements) for v in value]
+    if isinstance(value, str):
+        for old, new in replacements:
+            value = value.replace(old, new)
+    return value
 
 
 def diff(a, b, path, extra, rel_tol, out):
@@ -66,6 +80,8 @@ def main():
     parser.add_argument("after")
     parser.add_argument("--ignore", action="append", default=[], help="another key to ignore")
     parser.add_argument("--rel-tol", type=float, default=0.0)
+    parser.add_argument("--replace", nargs=2, action="append", default=[],
+                        metavar=("OLD", "NEW"), help="rewrite OLD to NEW in BEFORE's strings")
     args = parser.parse_args()
     reports = []
     for name in (args.before, args.after):
@@ -75,6 +91,7 @@ def main():
         except (OSError, ValueError) as e:
             print(f"compare_reports: {name}: {e}", file=sys.stderr)
             return 2
+    reports[0] = replace_strings(reports[0], args.replace)
     out = []
     diff(reports[0], reports[1], "", set(args.ignore), args.rel_tol, out)
     for line in out:

@@ -156,6 +156,8 @@ struct RoughnessPipeline::Impl {
   bool despike = false;  // processing.despike == "hampel"
   DespikeOptions despike_options;
   std::vector<double> despike_scratch;
+  bool debug_view = false;  // PipelineOptions::debug_view
+  FrameDebugView debug;
   FrameResult result;
 
   Impl(const Calibration& c, const ProcessingConfig& p, std::vector<cv::Rect> w,
@@ -174,8 +176,8 @@ struct RoughnessPipeline::Impl {
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
 };
 
-RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
-                                     const ProcessingConfig& config) {
+RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config,
+                                     const PipelineOptions& options) {
   calibration.Validate();
   config.Validate();
   const cv::Size size(calibration.camera.width_px, calibration.camera.height_px);
@@ -240,6 +242,9 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration,
   m.auto_motion_channel = config.motion_channel == "auto";
   m.diff.resize(planes);
   for (int p = 0; p < planes; ++p) m.diff[p].create(windows[p].size(), CV_16UC1);
+  // The debug view's headers, sized once (Step only re-points them).
+  m.debug_view = options.debug_view;
+  if (m.debug_view) m.debug.difference = m.diff;
   // Result storage, sized once.
   const std::size_t scales = config.scales_m.size();
   m.result.profiles.resize(planes);
@@ -284,6 +289,11 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   res.motion_rows_px = kNaN;
   res.ground_motion_m = {kNaN, kNaN};
   res.stage_ms.fill(0.0);
+  if (m.debug_view) {
+    m.debug.differenced = false;
+    m.debug.prev_from_cur.setIdentity();
+    res.debug = &m.debug;
+  }
   std::fill(res.instant_variance_m2.begin(), res.instant_variance_m2.end(), kNaN);
   for (auto& pr : res.profiles) {
     std::fill(pr.col_px.begin(), pr.col_px.end(), kNaN);
@@ -356,6 +366,12 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   // Difference inside each stripe window.
   for (std::size_t p = 0; p < m.windows.size(); ++p)
     RedDifference(m.red[cur], m.red[prev], m.windows[p], h, m.diff[p]);
+  if (m.debug_view) {
+    // Header copies of the pipeline's buffers: no allocation.
+    for (std::size_t p = 0; p < m.windows.size(); ++p) m.debug.difference[p] = m.diff[p];
+    m.debug.prev_from_cur = h;
+    m.debug.differenced = true;
+  }
   const auto t2 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kDifference)] = Ms(t1, t2);
 

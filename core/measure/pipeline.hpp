@@ -34,6 +34,22 @@ enum class Stage : int {
   kCount
 };
 
+// What Step computed on the way to the profiles, for figures and debugging (the
+// pipeline's debug view, off by default: PipelineOptions::debug_view). It shares the
+// pipeline's own buffers, so it costs no allocation per frame and is valid until the next
+// Step; copy what must outlive it.
+struct FrameDebugView {
+  bool differenced = false;  // this frame was differenced against the previous one
+  // Per stripe window (RoughnessPipeline::stripe_windows()): the positive part of the
+  // current minus the warped previous stripe plane, which the extractor searched
+  // (CV_16UC1 of window size, 256 D: 8.8 fixed point).
+  std::vector<cv::Mat> difference;
+  // The homography (pixels) that warped the previous plane onto the current one, from the
+  // measured ground motion: previous-image pixel = prev_from_cur * current-image pixel.
+  // Identity when the motion search failed.
+  Eigen::Matrix3d prev_from_cur = Eigen::Matrix3d::Identity();
+};
+
 struct FrameResult {
   std::int64_t frame_index = 0;
   bool has_measurement = false;  // false on the first frame, or with no usable stripe
@@ -53,11 +69,19 @@ struct FrameResult {
   std::vector<double> instant_variance_m2;  // per scale, this frame (NaN if none)
   std::vector<double> average_variance_m2;  // per scale, running average over K frames
   std::array<double, static_cast<int>(Stage::kCount)> stage_ms{};  // per-stage wall time
+  // The debug view of this frame; null unless PipelineOptions::debug_view.
+  const FrameDebugView* debug = nullptr;
+};
+
+// How the pipeline runs (not what it measures: that is ProcessingConfig).
+struct PipelineOptions {
+  bool debug_view = false;  // fill FrameResult::debug (the difference images, homography)
 };
 
 class RoughnessPipeline {
  public:
-  RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config);
+  RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config,
+                    const PipelineOptions& options = {});
   ~RoughnessPipeline();
   RoughnessPipeline(const RoughnessPipeline&) = delete;
   RoughnessPipeline& operator=(const RoughnessPipeline&) = delete;

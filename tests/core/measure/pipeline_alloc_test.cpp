@@ -27,8 +27,9 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace roughscan::core {
 namespace {
 
-long CountStepAllocations(const ProcessingConfig& pc, const Calibration& cal, int frames) {
-  RoughnessPipeline pipeline(cal, pc);
+long CountStepAllocations(const ProcessingConfig& pc, const Calibration& cal, int frames,
+                          const PipelineOptions& options = {}) {
+  RoughnessPipeline pipeline(cal, pc, options);
   testing::StripeSpec stripe;
   stripe.height_of_lateral = [](double y) { return 0.003 * std::sin(y / 0.013); };
   // Frames rendered beforehand, so only Step is counted.
@@ -47,6 +48,11 @@ long CountStepAllocations(const ProcessingConfig& pc, const Calibration& cal, in
     }
   }
   return after_warmup;
+}
+
+TEST(PipelineAllocTest, TheDebugViewAllocatesNothingEither) {
+  EXPECT_EQ(CountStepAllocations(ProcessingConfig{}, DefaultCalibration(), 8, {.debug_view = true}),
+            0);
 }
 
 TEST(PipelineAllocTest, StepAllocatesNothingAfterWarmUp) {

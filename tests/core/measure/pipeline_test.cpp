@@ -208,6 +208,52 @@ TEST(RoughnessPipelineTest, FirstFrameOfEachChainIsMarked) {
   EXPECT_EQ(step(images[1], true), std::pair(false, true));
 }
 
+TEST(RoughnessPipelineTest, TheDebugViewShowsTheDifferenceTheExtractorSearched) {
+  // Off by default. On: the first frame is not differenced; on the next, each row's
+  // brightest difference pixel lies at the true stripe column of the analytic frame, and
+  // the homography maps pixels like the true ground motion (4 mm forward per frame).
+  const Calibration cal = DefaultCalibration();
+  std::vector<cv::Mat> images(2);
+  std::vector<double> true_columns;
+  RenderFrame(cal, 0.0, StripeSpec{}, images[0]);
+  RenderFrame(cal, 0.004, StripeSpec{}, images[1], &true_columns);
+  Frame frame;
+  frame.bgr = images[0];
+  RoughnessPipeline plain(cal, ProcessingConfig{});
+  EXPECT_EQ(plain.Step(frame).debug, nullptr);
+
+  RoughnessPipeline pipeline(cal, ProcessingConfig{}, {.debug_view = true});
+  const FrameResult& first = pipeline.Step(frame);
+  ASSERT_NE(first.debug, nullptr);
+  EXPECT_FALSE(first.debug->differenced);
+  frame.bgr = images[1];
+  frame.index = 1;
+  const FrameResult& r = pipeline.Step(frame);
+  ASSERT_TRUE(r.has_measurement);
+  ASSERT_NE(r.debug, nullptr);
+  ASSERT_TRUE(r.debug->differenced);
+  const cv::Rect window = pipeline.stripe_windows()[0];
+  ASSERT_EQ(r.debug->difference.size(), 1u);
+  const cv::Mat& diff = r.debug->difference[0];
+  ASSERT_EQ(diff.size(), window.size());
+  ASSERT_EQ(diff.type(), CV_16UC1);
+  int checked = 0;
+  for (int row = 0; row < window.height; ++row) {
+    const double truth = true_columns[window.y + row];
+    if (!std::isfinite(truth) || truth < window.x || truth >= window.x + window.width) continue;
+    cv::Point peak;
+    cv::minMaxLoc(diff.row(row), nullptr, nullptr, nullptr, &peak);
+    EXPECT_NEAR(window.x + peak.x, truth, 1.5) << "row " << window.y + row;
+    ++checked;
+  }
+  EXPECT_GT(checked, window.height / 2);
+  const Eigen::Matrix3d true_h = GroundMotion(cal).PrevFromCur(Eigen::Vector3d(-0.004, 0, 0));
+  const Eigen::Vector3d c(window.x + 0.5 * window.width, window.y + 0.5 * window.height, 1.0);
+  const Eigen::Vector3d a = r.debug->prev_from_cur * c, b = true_h * c;
+  EXPECT_LT((a.hnormalized() - b.hnormalized()).norm(), 1.0);
+  EXPECT_GT((a.hnormalized() - c.hnormalized()).norm(), 1.0);  // it is not the identity
+}
+
 TEST(RoughnessPipelineTest, WindowAndPatchAreDisjointAndRejectBadInput) {
   const Calibration cal = DefaultCalibration();
   RoughnessPipeline pipeline(cal, ProcessingConfig{});
