@@ -1,7 +1,6 @@
 #include "app/experiments.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <deque>
 #include <fstream>
@@ -109,13 +108,17 @@ bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_
 
 void ColourAverage::Add(const core::ColourFeatures& features) {
   if (!std::isfinite(features[0])) return;
-  average_.Add(features);
+  history_.push_back(features);
+  while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
 }
 
 bool ColourAverage::Mean(core::ColourFeatures& out) const {
   out.fill(kNaN);
-  if (average_.count() == 0) return false;
-  average_.Mean(out);
+  if (history_.empty()) return false;
+  out.fill(0.0);
+  for (const auto& f : history_)
+    for (std::size_t j = 0; j < out.size(); ++j) out[j] += f[j];
+  for (double& v : out) v /= static_cast<double>(history_.size());
   return true;
 }
 
@@ -411,18 +414,21 @@ Json ExperimentRecorder::SurveySection(const std::vector<eval::FrameScore>& fram
   const auto median_of = [](std::vector<double> v) {
     return v.empty() ? kNaN : core::MedianInPlace(v.data(), v.size());
   };
-  // Log-log slope over the three smallest scales (core's least-squares line through
-  // (ln scale, ln std)): steep for coarse gravel, whose rocks are smooth at small scales.
-  std::vector<double> line_scratch;
+  // Log-log slope over the three smallest scales (least squares): steep for coarse
+  // gravel, whose rocks are smooth at small scales. Raw sums kept (not core::FitLine,
+  // whose centred sums move the reported slopes in the 13th-16th digit).
   const auto small_scale_slope = [&](const std::vector<double>& std_m) {
-    std::array<double, 3> x{kNaN, kNaN, kNaN}, y{kNaN, kNaN, kNaN};
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
     for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k)
       if (std::isfinite(std_m[k]) && std_m[k] > 0) {
-        x[k] = std::log(scales[k]);
-        y[k] = std::log(std_m[k]);
+        const double x = std::log(scales[k]), y = std::log(std_m[k]);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+        m += 1;
       }
-    const core::LineFit fit = core::FitLine(x, y, core::Detrend::kLeastSquares, line_scratch);
-    return fit.ok ? fit.b : kNaN;
+    return m >= 2 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : kNaN;
   };
   // Separation: for each pair of classes the largest |ln(std_a / std_b)| over the scales;
   // the least separated pair is reported.

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -35,7 +36,6 @@
 #include "core/classify/surface_classifier.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
-#include "core/measure/running_average.hpp"
 #include "eval/scoring.hpp"
 #include "sim/simulator.hpp"
 
@@ -45,18 +45,19 @@ namespace roughscan::app {
 bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_windows,
                         core::ColourFeatures& out);
 
-// Mean of the last K colour cues (frames without a cue are skipped): core's running
-// average over the cue's features.
+// Mean of the last K colour cues (frames without a cue are skipped), summed oldest first.
+// Not core::RunningAverage: its ring-order sum would move the classifier's confidences
+// (and the templates' colour statistics) in the 16th digit.
 class ColourAverage {
  public:
-  explicit ColourAverage(int frames)
-      : average_(frames, static_cast<int>(core::kColourFeatureCount)) {}
+  explicit ColourAverage(int frames) : frames_(frames) {}
   void Add(const core::ColourFeatures& features);
   // False (and NaN) when no cue is in the window.
   bool Mean(core::ColourFeatures& out) const;
 
  private:
-  core::RunningAverage average_;
+  int frames_;
+  std::deque<core::ColourFeatures> history_;
 };
 
 class ExperimentRecorder : public core::FrameObserver {

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <span>
 #include <string>
 
 #include "core/base/surface_class.hpp"
