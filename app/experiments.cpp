@@ -123,11 +123,9 @@ bool ColourAverage::Mean(core::ColourFeatures& out) const {
 }
 
 ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
-                                       const core::Calibration& calibration,
                                        std::vector<cv::Rect> stripe_windows,
                                        const sim::Simulator* simulator)
     : scenario_(scenario),
-      calibration_(calibration),
       simulator_(simulator),
       windows_(std::move(stripe_windows)),
       colour_average_(scenario.processing.running_average_frames) {

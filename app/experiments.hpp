@@ -31,7 +31,6 @@
 
 #include "app/report.hpp"
 #include "app/scenario.hpp"
-#include "core/base/calibration.hpp"
 #include "core/classify/colour_cue.hpp"
 #include "core/classify/surface_classifier.hpp"
 #include "core/measure/frame_loop.hpp"
@@ -66,8 +65,7 @@ class ExperimentRecorder : public core::FrameObserver {
   // the scenario (scales, seed never used for the templates). Throws InputError naming
   // the scenario key at fault. `simulator` (null without one) gives the stage figure's
   // true profile and must outlive the recorder.
-  ExperimentRecorder(const Scenario& scenario, const core::Calibration& calibration,
-                     std::vector<cv::Rect> stripe_windows,
+  ExperimentRecorder(const Scenario& scenario, std::vector<cv::Rect> stripe_windows,
                      const sim::Simulator* simulator = nullptr);
   ~ExperimentRecorder() override;
 
@@ -115,7 +113,6 @@ class ExperimentRecorder : public core::FrameObserver {
   Json StagesSection(const std::filesystem::path& out_dir) const;
 
   Scenario scenario_;
-  core::Calibration calibration_;
   const sim::Simulator* simulator_;
   std::vector<cv::Rect> windows_;
   std::filesystem::path templates_path_;

@@ -119,8 +119,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   core::RoughnessPipeline pipeline(calibration, scenario.processing,
                                    {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
   eval::TruthScorer scorer(scenario.processing, backend.simulator);
-  ExperimentRecorder experiments(scenario, calibration, pipeline.stripe_windows(),
-                                 backend.simulator);
+  ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.simulator);
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
   core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);

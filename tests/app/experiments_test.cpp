@@ -91,7 +91,7 @@ TEST(ExperimentsTest, ScoresOnlySettledFramesAndFillsTheConfusionMatrix) {
   // settled. The average is what the classifier sees: it says dirt until the average
   // crosses the geometric midpoint 2e-6 (frame 10: (3 + 4) / 4 = 1.75e-6, still dirt).
   const Scenario s = MakeScenario();
-  ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  ExperimentRecorder rec(s, {});
   ASSERT_TRUE(rec.classifying());
   std::vector<eval::FrameScore> frames;
   std::vector<double> window;
@@ -132,7 +132,7 @@ TEST(ExperimentsTest, SurveyIsTheRootOfTheMeanVariancePerClass) {
   Scenario s = MakeScenario();
   s.classification.enabled = false;
   s.experiment.survey = true;
-  ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  ExperimentRecorder rec(s, {});
   std::vector<eval::FrameScore> frames;
   frames.push_back(Score(0, "gravel", 1e-6, kNaN));
   frames.push_back(Score(1, "gravel", 3e-6, kNaN));
@@ -158,7 +158,7 @@ TEST(ExperimentsTest, SurveyMedianFrameIsTheRootOfTheMedianVariance) {
   Scenario s = MakeScenario();
   s.classification.enabled = false;
   s.experiment.survey = true;
-  ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  ExperimentRecorder rec(s, {});
   std::vector<eval::FrameScore> frames = {Score(0, "gravel", 1e-6, kNaN),
                                           Score(1, "gravel", 3e-6, kNaN),
                                           Score(2, "gravel", 20e-6, kNaN)};
@@ -178,7 +178,7 @@ TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
   s.classification.enabled = false;
   s.experiment.edges = 2;
   s.experiment.edge_scale_m = 0.1;
-  ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+  ExperimentRecorder rec(s, {});
   // A path on frames 40..69, seen through the K = 4 running average the pipeline reports.
   std::vector<eval::FrameScore> frames;
   std::vector<double> window;
@@ -209,7 +209,7 @@ TEST(ExperimentsTest, BoundaryLocatesThePathEdgesOfTheClassMap) {
 
 std::string RecorderError(const Scenario& s) {
   try {
-    ExperimentRecorder rec(s, core::DefaultCalibration(), {});
+    ExperimentRecorder rec(s, {});
   } catch (const InputError& e) {
     return e.what();
   }
