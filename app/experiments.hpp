@@ -31,7 +31,6 @@
 
 #include "app/report.hpp"
 #include "app/scenario.hpp"
-#include "core/base/calibration.hpp"
 #include "core/classify/colour_cue.hpp"
 #include "core/classify/surface_classifier.hpp"
 #include "core/measure/frame_loop.hpp"
@@ -45,7 +44,9 @@ namespace roughscan::app {
 bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_windows,
                         core::ColourFeatures& out);
 
-// Mean of the last K colour cues (frames without a cue are skipped).
+// Mean of the last K colour cues (frames without a cue are skipped), summed oldest first.
+// Not core::RunningAverage: its ring-order sum would move the classifier's confidences
+// (and the templates' colour statistics) in the 16th digit.
 class ColourAverage {
  public:
   explicit ColourAverage(int frames) : frames_(frames) {}
@@ -64,8 +65,7 @@ class ExperimentRecorder : public core::FrameObserver {
   // the scenario (scales, seed never used for the templates). Throws InputError naming
   // the scenario key at fault. `simulator` (null without one) gives the stage figure's
   // true profile and must outlive the recorder.
-  ExperimentRecorder(const Scenario& scenario, const core::Calibration& calibration,
-                     std::vector<cv::Rect> stripe_windows,
+  ExperimentRecorder(const Scenario& scenario, std::vector<cv::Rect> stripe_windows,
                      const sim::Simulator* simulator = nullptr);
   ~ExperimentRecorder() override;
 
@@ -82,6 +82,11 @@ class ExperimentRecorder : public core::FrameObserver {
                    const std::filesystem::path& out_dir, Json& report) const;
 
   bool classifying() const { return static_cast<bool>(classifier_); }
+  // Whether the recorder needs the pipeline's debug view (PipelineOptions::debug_view):
+  // the stages figure takes the pipeline's own difference image.
+  static bool NeedsDebugView(const Scenario& scenario) {
+    return scenario.experiment.stages_frame >= 0;
+  }
 
  private:
   struct FrameClass {
@@ -95,7 +100,7 @@ class ExperimentRecorder : public core::FrameObserver {
   struct Stages {
     bool captured = false;
     std::int64_t frame = -1;
-    cv::Mat previous_bgr, current_bgr, difference;  // difference: the core's, window size
+    cv::Mat previous_bgr, current_bgr, difference;  // difference: the pipeline's, window size
     cv::Rect window;
     core::Profile profile;
     std::vector<double> true_height_m;  // per profile row (NaN: none)
@@ -108,7 +113,6 @@ class ExperimentRecorder : public core::FrameObserver {
   Json StagesSection(const std::filesystem::path& out_dir) const;
 
   Scenario scenario_;
-  core::Calibration calibration_;
   const sim::Simulator* simulator_;
   std::vector<cv::Rect> windows_;
   std::filesystem::path templates_path_;
