@@ -36,8 +36,9 @@ target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
   PUBLIC roughscan_core roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
-# The `hardware:` section (hw/config.hpp) validates through roughscan_hw.
-target_link_libraries(roughscan_scenario PUBLIC roughscan_hw)
+# The `hardware:` section (hw/config.hpp) validates through roughscan_hw_config (the
+# section's checks only, no device code).
+target_link_libraries(roughscan_scenario PUBLIC roughscan_hw_config)
 target_compile_definitions(roughscan_scenario PUBLIC ROUGHSCAN_VERSION="${PROJECT_VERSION}")
 
 # roughscan_app holds everything but main() so tests can call the verbs in-process.

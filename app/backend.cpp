@@ -10,7 +10,8 @@ namespace roughscan::app {
 
 core::Calibration CalibrationFor(const Scenario& scenario) {
   const auto& camera = scenario.sensor.camera;
-  if (scenario.sensor.calibration.empty()) return sim::DefaultCalibrationFor(scenario.sensor);
+  if (scenario.sensor.calibration.empty())
+    return core::DefaultCalibrationFor(scenario.sensor.Description());
   // A calibration file: its camera must be the scenario's camera.
   core::Calibration calibration;
   try {
@@ -58,10 +59,11 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
   // that is absent or busy is bad input (exit 2), named in one line.
   if (scenario.backend == "hw") {
     try {
-      // Zero size/rate in `hardware.camera` mean the scenario's camera.
-      hw::HardwareConfig config = scenario.hardware;
-      if (config.camera.fps <= 0) config.camera.fps = scenario.sensor.camera.fps;
-      backend.head = std::make_shared<hw::HardwareSensorHead>(config, calibration);
+      // The core description of the head and its exposure loop, as the simulator gets
+      // them (zero size/rate in `hardware.camera` mean the scenario's camera).
+      backend.head = std::make_shared<hw::HardwareSensorHead>(
+          scenario.hardware, scenario.sensor.Description(),
+          scenario.sensor.camera.exposure_control, calibration);
     } catch (const hw::DeviceUnavailable& e) {
       throw InputError(std::string("backend 'hw': ") + e.what());
     }

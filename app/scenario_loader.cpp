@@ -70,6 +70,31 @@ std::string Describe(const YAML::Node& node) {
   }
 }
 
+// Keys that have moved: a scenario still using one is refused with a line naming the new
+// key (not "unknown key"), so an old file is fixed in one edit. Issue 14 gave the simulated
+// and the real camera one exposure loop under `sensor.camera.exposure_control`.
+struct MovedKey {
+  std::string_view old_key;
+  std::string_view new_key;
+  std::string_view note;  // what else changed, or empty
+};
+constexpr MovedKey kMovedKeys[] = {
+    {"sensor.camera.auto_exposure", "sensor.camera.exposure_control.enabled", ""},
+    {"sensor.camera.ae_target", "sensor.camera.exposure_control.target", ""},
+    {"sensor.camera.max_exposure_s", "sensor.camera.exposure_control.max_exposure_s", ""},
+    {"sensor.camera.max_gain", "sensor.camera.exposure_control.max_gain", ""},
+    {"hardware.camera.auto_exposure", "sensor.camera.exposure_control",
+     "target_level is now target, and deadband is relative to the target"},
+    {"hardware.camera.exposure_s", "sensor.camera.exposure_s", ""},
+    {"hardware.camera.gain", "sensor.camera.gain", ""},
+};
+
+const MovedKey* FindMovedKey(const std::string& dotted) {
+  for (const MovedKey& m : kMovedKeys)
+    if (m.old_key == dotted) return &m;
+  return nullptr;
+}
+
 // State shared by all readers of one load: overrides (for locations and path bases) and
 // the source map being filled.
 struct LoadContext {
@@ -193,6 +218,9 @@ class Reader {
       const std::string dotted = Dotted(key);
       if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
         ctx_.Record(dotted, key_node.Mark());
+        if (const MovedKey* moved = FindMovedKey(dotted))
+          ctx_.Fail(dotted, "has moved to '" + std::string(moved->new_key) + "'" +
+                                (moved->note.empty() ? "" : " (" + std::string(moved->note) + ")"));
         std::string message =
             "unknown key '" + dotted + "' (allowed here: " + Join(allowed_, ", ") + ")";
         // Suggest the closest allowed key: a few edits away, or one starting with it.

@@ -157,7 +157,7 @@ int RunCamera(const CameraArgs& args) {
   options.fps = args.fps;
   options.exposure_s = args.exposure_s;
   options.gain = args.gain;
-  options.auto_exposure.enabled = !args.no_auto;
+  options.exposure_control.enabled = !args.no_auto;
   hw::Camera camera;
   try {
     camera.Open(options);

@@ -38,8 +38,9 @@ roughscan_core_add(base SOURCES
 )
 
 # The measuring pipeline: motion, difference, stripe, triangulation, multiscale variance,
-# running average.
+# running average, and the exposure controller the backends' cameras run.
 roughscan_core_add(measure DEPS roughscan_core_base SOURCES
+  measure/exposure_control.cpp
   measure/frame_difference.cpp
   measure/frame_loop.cpp
   measure/ground_motion.cpp

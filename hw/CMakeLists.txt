@@ -1,10 +1,20 @@
+# roughscan_hw_config: the `hardware:` scenario section (hw/config.hpp) and its checks,
+# no device code, so the scenario library validates it without linking roughscan_hw.
+add_library(roughscan_hw_config config.cpp)
+add_library(roughscan::hw_config ALIAS roughscan_hw_config)
+set_target_properties(roughscan_hw_config PROPERTIES EXPORT_NAME hw_config OUTPUT_NAME roughscan_hw_config)
+target_include_directories(roughscan_hw_config PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
+target_link_libraries(roughscan_hw_config PUBLIC roughscan_core_base PRIVATE roughscan_warnings)
+install(TARGETS roughscan_hw_config EXPORT roughscanTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 # roughscan_hw: real camera (V4L2 via OpenCV), pan/tilt (serial), laser switch,
 # record/replay, calibration. Implements the core's SensorHead; core never sees these types.
 add_library(roughscan_hw
-  auto_exposure.cpp
   camera.cpp
   camera_calibration.cpp
-  config.cpp
   image_io.cpp
   laser_calibration.cpp
   laser_switch.cpp
@@ -21,7 +31,7 @@ target_include_directories(roughscan_hw PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
 target_link_libraries(roughscan_hw
-  PUBLIC roughscan_core
+  PUBLIC roughscan_core roughscan_hw_config
   PRIVATE opencv_videoio opencv_imgcodecs opencv_calib3d OpenImageIO::OpenImageIO
           nlohmann_json::nlohmann_json Threads::Threads roughscan_warnings)
 install(TARGETS roughscan_hw EXPORT roughscanTargets

@@ -69,7 +69,7 @@ struct Camera::Impl {
   double gain_unity = 1.0;
   bool exposure_settable = false;
   bool gain_settable = false;
-  std::unique_ptr<AutoExposure> auto_exposure;
+  std::unique_ptr<core::ExposureController> exposure_loop;
   std::chrono::steady_clock::time_point start;
   cv::Mat raw;
 
@@ -134,10 +134,11 @@ struct Camera::Impl {
                                Format(options.gain) + "x", 1.0 / gain_unity, "x");
     exposure_s = options.exposure_s;
     gain = options.gain;
-    if (options.auto_exposure.enabled && !exposure_settable && !gain_settable)
-      report.push_back("auto exposure loop: disabled (neither exposure nor gain can be set)");
-    else if (options.auto_exposure.enabled)
-      auto_exposure = std::make_unique<AutoExposure>(options.auto_exposure);
+    if (options.exposure_control.enabled && !exposure_settable && !gain_settable)
+      report.push_back("exposure loop: disabled (neither exposure nor gain can be set)");
+    else if (options.exposure_control.enabled)
+      exposure_loop = std::make_unique<core::ExposureController>(options.exposure_control,
+                                                                 1.0 / fps);
   }
 
   bool ReadDevice(core::Frame& frame) {
@@ -148,13 +149,18 @@ struct Camera::Impl {
     frame.exposure_s = exposure_s;
     frame.gain = gain;
     ToBgr(raw, frame.bgr);
-    // Our exposure loop: meter this frame, command the next one.
-    if (auto_exposure) {
-      double e = exposure_s, g = gain;
-      if (auto_exposure->Update(frame.bgr, e, g)) {
-        if (exposure_settable && capture.set(cv::CAP_PROP_EXPOSURE, e * 1e4)) exposure_s = e;
-        if (gain_settable && capture.set(cv::CAP_PROP_GAIN, g * gain_unity)) gain = g;
-      }
+    // The head's exposure loop: meter this frame (the channels that carry an image),
+    // command the next one; only what changed is sent to the driver.
+    if (exposure_loop) {
+      const core::ExposureMeasurement m =
+          core::MeterFrame(frame.bgr, core::ImageChannels(frame.bgr),
+                           exposure_loop->config().max_saturated);
+      const core::ExposureSetting next = exposure_loop->Update(m, {exposure_s, gain});
+      if (exposure_settable && next.exposure_s != exposure_s &&
+          capture.set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))
+        exposure_s = next.exposure_s;
+      if (gain_settable && next.gain != gain && capture.set(cv::CAP_PROP_GAIN, next.gain * gain_unity))
+        gain = next.gain;
     }
     return true;
   }

@@ -2,8 +2,9 @@
 // "0" or "/dev/video0"), a video file (read through FFmpeg), an image sequence (a printf
 // pattern "dir/frame_%06d.png", or a directory of images in name order). Size, rate,
 // manual exposure and gain are set on devices and each set() is checked: what the driver
-// refuses or changes is reported, not assumed. The automatic exposure/gain loop
-// (hw/auto_exposure.hpp) runs here, on our side of the driver.
+// refuses or changes is reported, not assumed. The head's automatic exposure/gain loop
+// (core/measure/exposure_control.hpp, the same the simulated camera runs) runs here, on
+// our side of the driver.
 #pragma once
 
 #include <memory>
@@ -12,7 +13,7 @@
 #include <vector>
 
 #include "core/base/frame.hpp"
-#include "hw/auto_exposure.hpp"
+#include "core/measure/exposure_control.hpp"
 
 namespace roughscan::hw {
 
@@ -41,12 +42,12 @@ struct CameraOptions {
   int width_px = 320;
   int height_px = 240;
   double fps = 10.0;
-  // Manual start values; with auto_exposure.enabled the loop moves them from here.
+  // Manual start values; with exposure_control.enabled the loop moves them from here.
   double exposure_s = 0.005;
   double gain = 1.0;
   // Device units of gain that mean a factor of 1 (0: the device's value at open, or 1).
   double gain_device_unity = 0.0;
-  AutoExposureConfig auto_exposure;
+  core::ExposureControlConfig exposure_control;
 };
 
 class Camera {

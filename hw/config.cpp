@@ -1,13 +1,11 @@
 #include "hw/config.hpp"
 
+#include <cstdlib>
 #include <stdexcept>
-
-#include "hw/laser_switch.hpp"
 
 namespace roughscan::hw {
 
 void HardwareConfig::Validate() const {
-  camera.auto_exposure.Validate("hardware.camera.auto_exposure.");
   if (camera.device.empty()) throw core::ConfigError("hardware.camera.device", "must not be empty");
   for (int baud : {ptu.baud, laser.baud}) {
     switch (baud) {
@@ -41,6 +39,38 @@ void HardwareConfig::Validate() const {
       throw core::ConfigError(key, e.what());
     }
   }
+}
+
+std::string UnescapeCommand(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '\\' || i + 1 == text.size()) {
+      out += text[i];
+      continue;
+    }
+    const char c = text[++i];
+    if (c == 'n')
+      out += '\n';
+    else if (c == 'r')
+      out += '\r';
+    else if (c == 't')
+      out += '\t';
+    else if (c == '\\')
+      out += '\\';
+    else if (c == 'x' && i + 2 < text.size()) {
+      const std::string hex = text.substr(i + 1, 2);
+      char* end = nullptr;
+      const long v = std::strtol(hex.c_str(), &end, 16);
+      if (end != hex.c_str() + 2)
+        throw std::invalid_argument("bad \\x escape in laser command '" + text + "'");
+      out += static_cast<char>(v);
+      i += 2;
+    } else {
+      throw std::invalid_argument(std::string("unknown escape \\") + c + " in laser command '" +
+                                  text + "'");
+    }
+  }
+  return out;
 }
 
 }  // namespace roughscan::hw

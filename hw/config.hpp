@@ -2,7 +2,11 @@
 // Keys, units and ranges are listed once in VisitFields (core/config_schema.hpp).
 //
 //   hardware:
-//     camera: {device: /dev/video0, exposure_s: 0.005, gain: 1.0, auto_exposure: {enabled: true}}
+//     camera: {device: /dev/video0}
+// The camera's size, rate and start exposure come from `sensor.camera` (core's
+// SensorDescription) and its exposure loop from `sensor.camera.exposure_control`, the same
+// keys the simulator reads. Header and hw/config.cpp only: the scenario library validates
+// this section through roughscan_hw_config without linking any device code.
 //     ptu: {port: /dev/ttyUSB0, baud: 9600}
 //     laser: {mode: rts, port: /dev/ttyUSB1}
 #pragma once
@@ -10,7 +14,6 @@
 #include <string>
 
 #include "core/base/config_schema.hpp"
-#include "hw/auto_exposure.hpp"
 
 namespace roughscan::hw {
 
@@ -19,10 +22,7 @@ struct HardwareCameraConfig {
   int width_px{0};          // 0: sensor.camera.width_px
   int height_px{0};         // 0: sensor.camera.height_px
   double fps{0.0};          // 0: sensor.camera.fps
-  double exposure_s{0.005};
-  double gain{1.0};
   double gain_device_unity{0.0};
-  AutoExposureConfig auto_exposure;
 
   template <class V>
   void VisitFields(V& v) {
@@ -42,22 +42,10 @@ struct HardwareCameraConfig {
     v.Field(
         "fps", fps,
         {.doc = "capture rate; 0 takes sensor.camera.fps", .unit = "1/s", .min = 0, .max = 1000});
-    v.Field("exposure_s", exposure_s,
-            {.doc = "manual shutter time (start value of the auto loop)",
-             .unit = "s",
-             .min = 0,
-             .min_exclusive = true,
-             .max = 1});
-    v.Field("gain", gain,
-            {.doc = "manual gain factor (start value of the auto loop)",
-             .min = 0,
-             .min_exclusive = true,
-             .max = 1000});
     v.Field("gain_device_unity", gain_device_unity,
             {.doc = "V4L2 gain value meaning a factor of 1; 0 takes the device's value at open",
              .min = 0,
              .max = 1e6});
-    v.Section("auto_exposure", auto_exposure, "roughscan's own exposure/gain loop (paper §2.2)");
   }
 };
 
@@ -123,5 +111,9 @@ struct HardwareConfig {
   // Cross-field rules; throws core::ConfigError("hardware.KEY", ...).
   void Validate() const;
 };
+
+// Turns "\n", "\r", "\t", "\\" and "\xHH" escapes of a YAML command string into bytes;
+// throws std::invalid_argument naming a bad escape.
+std::string UnescapeCommand(const std::string& text);
 
 }  // namespace roughscan::hw

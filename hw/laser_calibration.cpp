@@ -1,5 +1,6 @@
 #include "hw/laser_calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -11,40 +12,34 @@
 namespace roughscan::hw {
 
 std::vector<double> FindStripeColumns(const cv::Mat& bgr, const cv::Mat& background,
-                                      double min_peak_levels) {
-  std::vector<double> cols(static_cast<std::size_t>(bgr.rows),
-                           std::numeric_limits<double>::quiet_NaN());
+                                      double min_peak_levels,
+                                      const core::StripeExtractorOptions& options) {
+  const int rows = bgr.rows, cols = bgr.cols;
   const bool diff = !background.empty();
-  std::vector<double> signal(static_cast<std::size_t>(bgr.cols));
-  for (int r = 0; r < bgr.rows; ++r) {
+  // The stripe signal: red minus the laser-off red, or minus the mean of green and blue,
+  // clipped at zero like the measurement's frame difference; and each row's peak.
+  cv::Mat signal(rows, cols, CV_32FC1);
+  std::vector<float> peak(static_cast<std::size_t>(rows), 0.0f);
+  for (int r = 0; r < rows; ++r) {
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
     const cv::Vec3b* bg = diff ? background.ptr<cv::Vec3b>(r) : nullptr;
-    // Redness: red minus the laser-off red, or minus the mean of green and blue.
-    int best = -1;
-    double peak = -1e9;
-    for (int c = 0; c < bgr.cols; ++c) {
-      const double s = diff ? static_cast<double>(row[c][2]) - bg[c][2]
-                            : static_cast<double>(row[c][2]) - 0.5 * (row[c][0] + row[c][1]);
-      signal[static_cast<std::size_t>(c)] = s;
-      if (s > peak) {
-        peak = s;
-        best = c;
-      }
+    float* out = signal.ptr<float>(r);
+    for (int c = 0; c < cols; ++c) {
+      const float s = diff ? static_cast<float>(row[c][2]) - static_cast<float>(bg[c][2])
+                           : static_cast<float>(row[c][2]) - 0.5f * (row[c][0] + row[c][1]);
+      out[c] = std::max(s, 0.0f);
+      peak[static_cast<std::size_t>(r)] = std::max(peak[static_cast<std::size_t>(r)], out[c]);
     }
-    if (best < 0 || peak < min_peak_levels) continue;
-    // Centroid of the connected samples above half the peak.
-    double sw = 0.0, swc = 0.0;
-    for (int c = best; c >= 0 && signal[static_cast<std::size_t>(c)] > 0.5 * peak; --c) {
-      sw += signal[static_cast<std::size_t>(c)];
-      swc += signal[static_cast<std::size_t>(c)] * c;
-    }
-    for (int c = best + 1; c < bgr.cols && signal[static_cast<std::size_t>(c)] > 0.5 * peak; ++c) {
-      sw += signal[static_cast<std::size_t>(c)];
-      swc += signal[static_cast<std::size_t>(c)] * c;
-    }
-    cols[static_cast<std::size_t>(r)] = swc / sw;
   }
-  return cols;
+  // The measurement's extractor on it (core/measure/stripe_extractor.hpp).
+  std::vector<double> col_px(static_cast<std::size_t>(rows));
+  std::vector<float> confidence(static_cast<std::size_t>(rows));
+  core::ExtractStripe(signal, 0, options, col_px, confidence);
+  // Rows whose peak is too weak to be the stripe have none.
+  for (int r = 0; r < rows; ++r)
+    if (peak[static_cast<std::size_t>(r)] < min_peak_levels)
+      col_px[static_cast<std::size_t>(r)] = std::numeric_limits<double>::quiet_NaN();
+  return col_px;
 }
 
 LaserPlaneFit FitLaserPlane(const core::Calibration& head, const std::vector<StripeView>& views) {

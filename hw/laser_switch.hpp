@@ -41,7 +41,4 @@ class LaserSwitch {
   bool on_ = true;
 };
 
-// Turns "\n", "\r", "\t", "\\" and "\xHH" escapes of a YAML command string into bytes.
-std::string UnescapeCommand(const std::string& text);
-
 }  // namespace roughscan::hw

@@ -4,17 +4,17 @@
 
 namespace roughscan::hw {
 
-CameraOptions CameraOptionsFor(const HardwareCameraConfig& c, int default_width_px,
-                               int default_height_px, double default_fps) {
+CameraOptions CameraOptionsFor(const HardwareCameraConfig& c, const core::SensorDescription& sensor,
+                               const core::ExposureControlConfig& exposure_control) {
   CameraOptions o;
   o.source = c.device;
-  o.width_px = c.width_px > 0 ? c.width_px : default_width_px;
-  o.height_px = c.height_px > 0 ? c.height_px : default_height_px;
-  o.fps = c.fps > 0 ? c.fps : default_fps;
-  o.exposure_s = c.exposure_s;
-  o.gain = c.gain;
+  o.width_px = c.width_px > 0 ? c.width_px : sensor.camera.width_px;
+  o.height_px = c.height_px > 0 ? c.height_px : sensor.camera.height_px;
+  o.fps = c.fps > 0 ? c.fps : sensor.camera.fps;
+  o.exposure_s = sensor.camera.exposure_s;
+  o.gain = sensor.camera.gain;
   o.gain_device_unity = c.gain_device_unity;
-  o.auto_exposure = c.auto_exposure;
+  o.exposure_control = exposure_control;
   return o;
 }
 
@@ -40,12 +40,17 @@ LaserSwitchOptions LaserOptionsFor(const HardwareLaserConfig& c) {
 }
 
 HardwareSensorHead::HardwareSensorHead(const HardwareConfig& config,
+                                       const core::SensorDescription& sensor,
+                                       const core::ExposureControlConfig& exposure_control,
                                        const core::Calibration& calibration)
     : calibration_(calibration), laser_(LaserOptionsFor(config.laser)) {
-  // Camera first (the one device every run needs), then the optional ones.
+  // Camera first (the one device every run needs), then the optional ones; the image
+  // size is the geometry's (a calibration file's camera may differ from the description).
+  core::SensorDescription sized = sensor;
+  sized.camera.width_px = calibration.camera.width_px;
+  sized.camera.height_px = calibration.camera.height_px;
   try {
-    camera_.Open(CameraOptionsFor(config.camera, calibration.camera.width_px,
-                                  calibration.camera.height_px, 10.0));
+    camera_.Open(CameraOptionsFor(config.camera, sized, exposure_control));
   } catch (const CameraError& e) {
     throw DeviceUnavailable(e.what());
   }

@@ -8,7 +8,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/sensor_description.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/measure/exposure_control.hpp"
 #include "hw/camera.hpp"
 #include "hw/config.hpp"
 #include "hw/laser_switch.hpp"
@@ -22,16 +24,22 @@ class DeviceUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The camera options a HardwareConfig asks for; zero size/rate take the given defaults.
-CameraOptions CameraOptionsFor(const HardwareCameraConfig& config, int default_width_px,
-                               int default_height_px, double default_fps);
+// The camera options a HardwareConfig asks for: the device and its size/rate (zero takes
+// the sensor description's), the start exposure and the exposure loop.
+CameraOptions CameraOptionsFor(const HardwareCameraConfig& config,
+                               const core::SensorDescription& sensor,
+                               const core::ExposureControlConfig& exposure_control);
 PtuOptions PtuOptionsFor(const HardwarePtuConfig& config);
 LaserSwitchOptions LaserOptionsFor(const HardwareLaserConfig& config);
 
 class HardwareSensorHead : public core::SensorHead {
  public:
-  // Opens every configured device; throws DeviceUnavailable naming the first that fails.
-  HardwareSensorHead(const HardwareConfig& config, const core::Calibration& calibration);
+  // Opens every configured device for the described sensor head (`calibration` is its
+  // geometry, from the description or a calibration file); throws DeviceUnavailable
+  // naming the first that fails.
+  HardwareSensorHead(const HardwareConfig& config, const core::SensorDescription& sensor,
+                     const core::ExposureControlConfig& exposure_control,
+                     const core::Calibration& calibration);
 
   bool Capture(core::Frame& frame) override;
   core::Status SetLaser(bool on) override;

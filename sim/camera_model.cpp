@@ -134,13 +134,8 @@ void CameraModel::SetWhiteBalance(double sun_w_m2, double sky_w_m2) {
           std::clamp(grey[ref] / grey[c], 1.0 / kMaxWhiteBalanceGain, kMaxWhiteBalanceGain);
 }
 
-double CameraModel::MeteredMeanDn(const cv::Mat& bgr) const {
-  const cv::Scalar mean = cv::mean(bgr);  // B, G, R
-  double sum = 0.0;
-  int n = 0;
-  for (int c = 0; c < 3; ++c)
-    if (metered_[c]) sum += mean[2 - c], ++n;
-  return n > 0 ? sum / n : 0.0;
+core::ExposureMeasurement CameraModel::Meter(const cv::Mat& bgr, double highlight_fraction) const {
+  return core::MeterFrame(bgr, metered_, highlight_fraction);
 }
 
 void CameraModel::Expose(const std::vector<float>& rate, int width, int height, double exposure_s,
@@ -191,33 +186,19 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
   cv::demosaicing(raw, bgr, cv::COLOR_BayerBG2BGR);
 }
 
-double CameraModel::PredictedMeanDn(const std::vector<float>& rate, double exposure_s,
-                                    double gain) const {
+core::ExposureMeasurement CameraModel::PredictedMeasurement(const std::vector<float>& rate,
+                                                          double exposure_s, double gain,
+                                                          double highlight_fraction) const {
+  // The noiseless level of every metered sample: electrons (full well), DN (full scale).
   const double k_dn = DnPerElectron(gain);
   const double dark = config_.dark_current_e_s * exposure_s;
-  double sum = 0.0;
-  std::size_t n = 0;
+  core::LevelHistogram histogram;
   for (std::size_t i = 0; i < rate.size(); ++i) {
     if (!metered_[i % 3]) continue;
-    sum += std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) * k_dn *
-                               white_balance_[i % 3]);
-    ++n;
+    histogram.Add(std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) *
+                                      k_dn * white_balance_[i % 3]));
   }
-  return n == 0 ? 0.0 : sum / static_cast<double>(n);
-}
-
-void CameraModel::UpdateExposure(double metered, double fps, double& exposure_s,
-                                 double& gain) const {
-  // Multiplicative step toward the set point, damped (power 0.8) and bounded (x8 per
-  // frame) so a saturated or black frame still converges.
-  const double target = config_.ae_target * 255.0;
-  const double ratio = std::clamp(target / std::max(metered, 0.5), 0.125, 8.0);
-  const double product = exposure_s * gain * std::pow(ratio, 0.8);
-  const double max_exposure =
-      config_.max_exposure_s > 0 ? std::min(config_.max_exposure_s, 1.0 / fps) : 1.0 / fps;
-  constexpr double kMinExposure = 1e-6;
-  exposure_s = std::clamp(product, kMinExposure, max_exposure);
-  gain = std::clamp(product / exposure_s, 1.0, config_.max_gain);
+  return core::MeasureLevels(histogram, highlight_fraction);
 }
 
 }  // namespace roughscan::sim

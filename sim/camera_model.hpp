@@ -10,7 +10,8 @@
 // blue) is neither balanced nor metered, so the camera reads out as a red-only sensor.
 // Reflectance
 // spectra are the piecewise-linear curve through the surface's (B 450 nm, G 550 nm, R 650 nm)
-// albedo. Also the automatic exposure/gain controller the paper's computer ran.
+// albedo. Its exposure and gain come from the head's one exposure loop
+// (core/measure/exposure_control.hpp), which meters what this camera renders.
 #pragma once
 
 #include <array>
@@ -19,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/measure/exposure_control.hpp"
 #include "sim/config.hpp"
 
 namespace roughscan::sim {
@@ -73,15 +75,13 @@ class CameraModel {
   // Channels (R, G, B) the exposure controller meters: all three without a filter.
   const std::array<bool, 3>& metered_channels() const { return metered_; }
 
-  // Metered level (DN) of an 8-bit BGR frame: the mean over the metered channels.
-  double MeteredMeanDn(const cv::Mat& bgr) const;
-  // Metered level (DN) the noiseless image would have.
-  double PredictedMeanDn(const std::vector<float>& rate_rgb, double exposure_s, double gain) const;
-
-  // One step of the automatic exposure/gain controller: from the metered mean level (DN)
-  // of a frame taken at (exposure, gain), the next frame's (exposure, gain). Exposure is
-  // changed first (up to the limit), gain only when exposure is at its limit.
-  void UpdateExposure(double metered_mean_dn, double fps, double& exposure_s, double& gain) const;
+  // The exposure loop's measurement (core/measure/exposure_control.hpp) of an 8-bit BGR
+  // frame over the metered channels; `highlight_fraction` is the loop's max_saturated.
+  core::ExposureMeasurement Meter(const cv::Mat& bgr, double highlight_fraction) const;
+  // The measurement the noiseless image would give (the loop settling before the run).
+  core::ExposureMeasurement PredictedMeasurement(const std::vector<float>& rate_rgb,
+                                                 double exposure_s, double gain,
+                                                 double highlight_fraction) const;
 
  private:
   CameraConfig config_;

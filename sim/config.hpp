@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "core/base/config_schema.hpp"
+#include "core/base/sensor_description.hpp"
+#include "core/measure/exposure_control.hpp"
 
 namespace roughscan::sim {
 
@@ -131,20 +133,11 @@ struct TerrainConfig {
   }
 };
 
-struct CameraConfig {
-  int width_px{320};
-  int height_px{240};
-  double focal_px{450.0};
-  double fps{10.0};
-  // Exposure: fixed exposure_s / gain, or the automatic controller (the paper's computer
-  // adjusted shutter and gain): it meters the mean of the last frame and drives it to
-  // ae_target (fraction of full scale), exposure first, then gain.
-  bool auto_exposure{true};
-  double exposure_s{0.005};    // fixed exposure, or the controller's start value
-  double gain{1.0};            // analogue gain; at gain 1 the full well maps to 255
-  double ae_target{0.45};      // controller set point, fraction of 255
-  double max_exposure_s{0.0};  // controller limit; 0: one frame period
-  double max_gain{16.0};
+// The simulated camera: the core description (size, focal length, rate, start exposure)
+// and the exposure loop every backend runs (core/measure/exposure_control.hpp), plus the
+// simulator's radiometric model (EMVA 1288, sim/camera_model.hpp).
+struct CameraConfig : core::CameraDescription {
+  core::ExposureControlConfig exposure_control;
   // Optics and sensor (EMVA 1288 model).
   double f_number{2.0};
   double pixel_pitch_m{5.6e-6};
@@ -159,33 +152,9 @@ struct CameraConfig {
 
   template <class V>
   void VisitFields(V& v) {
-    v.Field("width_px", width_px, {.doc = "image width", .unit = "px", .min = 16, .max = 8192});
-    v.Field("height_px", height_px, {.doc = "image height", .unit = "px", .min = 16, .max = 8192});
-    v.Field("focal_px", focal_px,
-            {.doc = "focal length (used when no calibration file is given)",
-             .unit = "px",
-             .min = 0,
-             .min_exclusive = true,
-             .max = 1e5});
-    v.Field("fps", fps,
-            {.doc = "frame rate", .unit = "1/s", .min = 0, .min_exclusive = true, .max = 1000});
-    v.Field("auto_exposure", auto_exposure, {.doc = "automatic exposure and gain control"});
-    v.Field("exposure_s", exposure_s,
-            {.doc = "exposure time (fixed, or the controller's start)",
-             .unit = "s",
-             .min = 1e-6,
-             .max = 10});
-    v.Field("gain", gain,
-            {.doc = "analogue gain (fixed, or the controller's start)", .min = 1, .max = 64});
-    v.Field(
-        "ae_target", ae_target,
-        {.doc = "controller set point: mean level as a fraction of 255", .min = 0.01, .max = 0.99});
-    v.Field("max_exposure_s", max_exposure_s,
-            {.doc = "controller exposure limit; 0: one frame period",
-             .unit = "s",
-             .min = 0,
-             .max = 10});
-    v.Field("max_gain", max_gain, {.doc = "controller gain limit", .min = 1, .max = 64});
+    core::CameraDescription::VisitFields(v);
+    v.Section("exposure_control", exposure_control,
+              "the automatic exposure/gain loop (the same in sim and hw)");
     v.Field("f_number", f_number, {.doc = "lens f-number", .min = 0.5, .max = 64});
     v.Field("pixel_pitch_m", pixel_pitch_m,
             {.doc = "pixel pitch", .unit = "m", .min = 1e-7, .max = 1e-4});
@@ -211,24 +180,19 @@ struct CameraConfig {
 
   // Cross-field rules; throws core::ConfigError naming the key.
   void Validate() const {
-    if (!auto_exposure && exposure_s > 1.0 / fps)
+    if (!exposure_control.enabled && exposure_s > 1.0 / fps)
       throw core::ConfigError("sensor.camera.exposure_s",
                               "must not exceed one frame period (" + std::to_string(1.0 / fps) +
                                   " s), got " + std::to_string(exposure_s));
   }
 };
 
-struct LaserConfig {
+// The simulated laser: the core description (wavelength, planes of the default head) and
+// the simulator's model of the light sheet.
+struct LaserConfig : core::LaserDescription {
   double power_mw{1.0};
-  double wavelength_nm{650.0};
-  int stripes{1};
-  double fan_deg{60.0};           // full fan angle of the cylindrical lens
-  double thickness_m{0.001};      // FWHM of the Gaussian line profile
-  // Default head: spacing of parallel planes along travel. 80 mm leaves each of three
-  // planes' stripe windows (cut at the midpoint to the neighbour) at least +-20 mm of height
-  // on every row, more than the relief of the shipped surfaces; 30 mm left less than
-  // +-15 mm and lost the stripe to its neighbour's window (docs/geometry.md).
-  double stripe_spacing_m{0.08};
+  double fan_deg{60.0};       // full fan angle of the cylindrical lens
+  double thickness_m{0.001};  // FWHM of the Gaussian line profile
 
   template <class V>
   void VisitFields(V& v) {
@@ -238,18 +202,11 @@ struct LaserConfig {
              .min = 0,
              .min_exclusive = true,
              .max = 10000});
-    v.Field("wavelength_nm", wavelength_nm,
-            {.doc = "laser wavelength", .unit = "nm", .min = 380, .max = 1100});
-    v.Field("stripes", stripes, {.doc = "parallel stripes", .min = 1, .max = 8});
+    core::LaserDescription::VisitFields(v);
     v.Field("fan_deg", fan_deg,
             {.doc = "full fan angle of the stripe", .unit = "deg", .min = 1, .max = 170});
     v.Field("thickness_m", thickness_m,
             {.doc = "FWHM of the Gaussian line profile", .unit = "m", .min = 1e-5, .max = 0.05});
-    v.Field("stripe_spacing_m", stripe_spacing_m,
-            {.doc = "default head: spacing of parallel stripes along travel",
-             .unit = "m",
-             .min = 0.001,
-             .max = 1});
   }
 };
 
@@ -257,6 +214,9 @@ struct SensorConfig {
   CameraConfig camera;
   LaserConfig laser;
   std::string calibration;  // empty: the default head (core::DefaultCalibration)
+
+  // What the other backends (hardware head, replay) and the core see of it.
+  core::SensorDescription Description() const { return {camera, laser, calibration}; }
 
   template <class V>
   void VisitFields(V& v) {

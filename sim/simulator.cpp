@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include <tbb/blocked_range.h>
@@ -74,9 +75,7 @@ LaserWorld ToWorld(const core::LaserPlane& l, const Isometry3d& world_from_camer
 }  // namespace
 
 core::Calibration DefaultCalibrationFor(const SensorConfig& sensor) {
-  return core::DefaultCalibration(sensor.camera.width_px, sensor.camera.height_px,
-                                  sensor.camera.focal_px, sensor.laser.stripes,
-                                  sensor.laser.stripe_spacing_m);
+  return core::DefaultCalibrationFor(sensor.Description());
 }
 
 struct Simulator::Impl {
@@ -94,7 +93,10 @@ struct Simulator::Impl {
   bool laser_on = true;
   double pan_rad = 0.0, tilt_rad = 0.0;
   double exposure_s = 0.0, gain = 1.0;
-  double metered_mean_dn = -1.0;  // mean level of the last frame (AE input); < 0: none yet
+  // The head's exposure loop (core/measure/exposure_control.hpp) and its input: the
+  // measurement of the last frame (none before the first).
+  core::ExposureController exposure_loop;
+  std::optional<core::ExposureMeasurement> last_metering;
   std::mt19937_64 jitter_rng;
   double vibration_phase = 0.0, vibration_roll_phase = 0.0;
   GroundTruth truth;
@@ -112,6 +114,7 @@ struct Simulator::Impl {
         calibration(cal),
         seed(s),
         camera(c.sensor.camera, c.sensor.laser.wavelength_nm),
+        exposure_loop(c.sensor.camera.exposure_control, 1.0 / c.sensor.camera.fps),
         jitter_rng(MakeStream(s, Stream::kPlatformJitter)) {
     calibration.Validate();
     const std::size_t cells = world.terrain.height.z.size();
@@ -585,6 +588,14 @@ struct Simulator::Impl {
     if (have_previous_centre) previous_centre = hit;
   }
 
+  // Frames the exposure loop runs on the noiseless scene before the first frame.
+  static constexpr int kSettleFrames = 40;
+
+  void SetExposure(const core::ExposureSetting& setting) {
+    exposure_s = setting.exposure_s;
+    gain = setting.gain;
+  }
+
   bool Capture(core::Frame& frame) {
     const CameraConfig& cc = config.sensor.camera;
     const double fps = cc.fps;
@@ -596,9 +607,8 @@ struct Simulator::Impl {
     const Vector3d jitter(jc.vertical_std_m * unit(jitter_rng),
                           jc.roll_std_deg * kDeg * unit(jitter_rng),
                           jc.pitch_std_deg * kDeg * unit(jitter_rng));
-    // Exposure for this frame from the last frame's level (the camera's controller).
-    if (cc.auto_exposure && metered_mean_dn >= 0)
-      camera.UpdateExposure(metered_mean_dn, fps, exposure_s, gain);
+    // Exposure for this frame from the last frame's metering (the head's exposure loop).
+    if (last_metering) SetExposure(exposure_loop.Update(*last_metering, {exposure_s, gain}));
 
     const auto render = [&]() {
       const int n = cc.motion_blur_samples;
@@ -616,16 +626,18 @@ struct Simulator::Impl {
     render();
     // Before the first frame the controller has had time to settle (the camera runs
     // before the robot starts): iterate it on this scene.
-    if (cc.auto_exposure && metered_mean_dn < 0) {
+    const double highlight_fraction = cc.exposure_control.max_saturated;
+    if (cc.exposure_control.enabled && !last_metering) {
       const double e0 = exposure_s;
-      for (int i = 0; i < 40; ++i)
-        camera.UpdateExposure(camera.PredictedMeanDn(rate, exposure_s, gain), fps, exposure_s,
-                              gain);
+      for (int i = 0; i < kSettleFrames; ++i)
+        SetExposure(exposure_loop.Update(
+            camera.PredictedMeasurement(rate, exposure_s, gain, highlight_fraction),
+            {exposure_s, gain}));
       if (cc.motion_blur_samples > 1 && exposure_s != e0) render();
     }
     camera.Expose(rate, width(), height(), exposure_s, gain,
                   StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
-    metered_mean_dn = camera.MeteredMeanDn(frame.bgr);
+    if (cc.exposure_control.enabled) last_metering = camera.Meter(frame.bgr, highlight_fraction);
 
     truth.pose = pose;
     truth.time_s = t;

@@ -27,8 +27,7 @@ struct SimConfig {
   PlatformConfig platform;
 };
 
-// The default head for a sensor section: core::DefaultCalibration with the camera's size
-// and focal length and the laser's stripe count and spacing.
+// The default head for a sensor section: core::DefaultCalibrationFor its description.
 core::Calibration DefaultCalibrationFor(const SensorConfig& sensor);
 
 // Terrain geometry, materials and class map, plus the ray-tracing scene. Immutable after

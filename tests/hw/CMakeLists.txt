@@ -7,7 +7,6 @@ target_link_libraries(roughscan_ptu_emulator PUBLIC Threads::Threads util PRIVAT
 roughscan_add_test(ptu_protocol_test SOURCES ptu_protocol_test.cpp LIBS roughscan_hw)
 roughscan_add_test(pan_tilt_unit_test SOURCES pan_tilt_unit_test.cpp LIBS roughscan_hw roughscan_ptu_emulator)
 roughscan_add_test(laser_switch_test SOURCES laser_switch_test.cpp LIBS roughscan_hw util)
-roughscan_add_test(auto_exposure_test SOURCES auto_exposure_test.cpp LIBS roughscan_hw)
 roughscan_add_test(recording_test SOURCES recording_test.cpp LIBS roughscan_hw opencv_core)
 # Calibration truth tests render their images with sim/calibration_target (analytic, no
 # Embree), compiled in directly so they run even in a build without the simulator.

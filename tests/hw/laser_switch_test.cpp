@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <thread>
 
+#include "hw/config.hpp"  // UnescapeCommand
+
 namespace roughscan::hw {
 namespace {
 

@@ -1,0 +1,174 @@
+// The automatic exposure/gain controller of the head (the paper, §2.2: "camera shutter
+// speed and gain were adjusted automatically by the computer"): ONE control law that the
+// simulated camera (sim/) and the real camera (hw/camera.cpp) both run, on our side of
+// any driver (V4L2 auto modes differ across drivers and would also chase the stripe).
+//
+// Loop: the backend meters the frame it just took (MeterFrame), feeds the measurement and
+// the (exposure, gain) the frame was taken with to ExposureController::Update, and takes
+// the next frame with what it returns.
+//
+// Metering (the simulator's): every pixel of every channel that carries an image (a
+// channel left nearly dark by the optics, e.g. green and blue behind a narrow band-pass
+// filter at a red laser, is left out); the mean level, the fraction of samples at full
+// scale, and the highlight level H: the level that all but the brightest `max_saturated`
+// fraction of the samples stay at or below.
+//
+// Control law, on the total exposure E = exposure_s * gain (a linear sensor's level is
+// proportional to E):
+//   r_mean = clamp(target / mean, 1 / max_step, max_step) ^ damping
+//   r      = min(r_mean, kHighlightCeiling / H)      (never clip more than max_saturated)
+//   r      = min(r, 1 / 2)   while saturated_fraction > max_saturated (H is then unknown)
+//   E'     = E * r;  exposure' = clamp(E' / min_gain, min_exposure, max_exposure),
+//   gain'  = clamp(E' / exposure', min_gain, max_gain)
+// The shutter takes E' first (gain adds noise) up to max_exposure_s (motion blur, and one
+// frame period); gain takes the rest. Hold (no change): while not tracking and the mean is
+// within `deadband` (relative) of the target; once outside, the loop tracks until the mean
+// is within deadband / 4 (hysteresis), or until the step left is that small (the highlight
+// ceiling or a limit holds the level away from the target).
+//
+// Why this law, of the two the project had (sim/camera_model.cpp: x8 per frame, damping
+// 0.8, no deadband, no saturation rule; hw/auto_exposure.cpp: x4, damping 0.6, an absolute
+// deadband, halving while more than 1 % of the pixels clip):
+//  - the measurement differences consecutive frames (core/measure/frame_difference.hpp), so
+//    an exposure that moves each frame with the texture under the camera leaves a
+//    background step in the difference: the deadband (hw's rule) holds it still once
+//    settled; relative (10 % of the target) so that a low target (0.1, the exposure study)
+//    is not held 40 % off it; with hysteresis so that the loop settles at the target and
+//    not at the edge of the band it entered;
+//  - the saturation rule (hw's) keeps glare and a clipped stripe from eating the stripe's
+//    contrast, but hw's halving alone is a limit cycle when the scene at the target clips
+//    (halve, brighten back, clip again); as a ceiling from the highlight level it settles
+//    with the highlights just below full scale instead;
+//  - the step and damping are the simulator's (x8, 0.8): on a linear sensor the log error
+//    shrinks to (1 - damping) of itself per frame (monotone: no overshoot for damping <= 1),
+//    so a factor-2 error is inside the band after 2 frames, and a black or clipped frame
+//    (the mean says little) recovers by x8^0.8 = 5.3 per frame.
+// Issue 24 (exposure that serves the stripe) builds on this class: the measurement grows
+// the stripe's own numbers (peak level, width, background) and the setting a laser power;
+// the loop, its limits and its callers stay.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "core/base/config_schema.hpp"
+
+namespace roughscan::core {
+
+struct ExposureControlConfig {
+  bool enabled{true};
+  double target{0.45};          // wanted metered mean level, fraction of full scale
+  double deadband{0.1};         // hold while |mean / target - 1| < deadband
+  double damping{0.8};          // exponent of the per-frame correction, (0, 1]
+  double max_step{8.0};         // largest factor on the total exposure per frame
+  double max_saturated{0.01};   // fraction of metered samples allowed at full scale
+  double min_exposure_s{1e-6};  // shortest shutter time
+  double max_exposure_s{0.0};   // longest shutter time; 0: one frame period (always capped there)
+  double min_gain{1.0};
+  double max_gain{16.0};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("enabled", enabled,
+            {.doc = "run the automatic exposure/gain loop; false: exposure_s and gain stay"});
+    v.Field("target", target,
+            {.doc = "wanted metered mean level, fraction of full scale", .min = 0.01, .max = 0.99});
+    v.Field("deadband", deadband,
+            {.doc = "relative tolerance around the target before the loop acts",
+             .min = 0,
+             .max = 0.5});
+    v.Field(
+        "damping", damping,
+        {.doc = "exponent of the per-frame correction", .min = 0, .min_exclusive = true, .max = 1});
+    v.Field("max_step", max_step,
+            {.doc = "largest factor on exposure x gain per frame", .min = 1.01, .max = 100});
+    v.Field("max_saturated", max_saturated,
+            {.doc = "fraction of metered samples allowed at full scale (glare, a clipped stripe)",
+             .min = 0,
+             .max = 1});
+    v.Field("min_exposure_s", min_exposure_s,
+            {.doc = "shortest shutter time", .unit = "s", .min = 1e-7, .max = 10});
+    v.Field("max_exposure_s", max_exposure_s,
+            {.doc = "longest shutter time (motion blur); 0: one frame period",
+             .unit = "s",
+             .min = 0,
+             .max = 10});
+    v.Field("min_gain", min_gain, {.doc = "lowest gain factor", .min = 1, .max = 64});
+    v.Field("max_gain", max_gain, {.doc = "highest gain factor", .min = 1, .max = 64});
+  }
+  // Cross-field rules; throws core::ConfigError naming the key (relative to this section).
+  void Validate() const;
+};
+
+// What the controller is fed per frame (levels as fractions of full scale).
+struct ExposureMeasurement {
+  double mean_level = 0.0;          // mean of the metered samples
+  double saturated_fraction = 0.0;  // metered samples at full scale
+  double highlight_level = 0.0;     // all but the brightest max_saturated fraction are <= this
+};
+
+// What the next frame is taken with.
+struct ExposureSetting {
+  double exposure_s = 0.005;
+  double gain = 1.0;
+};
+
+// Counts of the 8-bit levels of the metered samples; MeterFrame fills one from an image,
+// the simulator from its noiseless prediction.
+struct LevelHistogram {
+  std::array<std::uint64_t, 256> count{};
+  std::uint64_t total = 0;
+  double sum = 0.0;  // sum of the levels (DN), for the exact mean
+  // One sample of `level_dn` in [0, 255]; counted in the nearest level, summed exactly.
+  void Add(double level_dn) {
+    ++count[static_cast<std::size_t>(level_dn + 0.5)];
+    ++total;
+    sum += level_dn;
+  }
+};
+
+// The measurement of a histogram; `highlight_fraction` is the controller's max_saturated.
+// A sample is saturated at 255 DN.
+ExposureMeasurement MeasureLevels(const LevelHistogram& histogram, double highlight_fraction);
+
+// Meters an 8-bit BGR frame over the channels flagged in `metered_rgb` (R, G, B).
+ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
+                               double highlight_fraction);
+
+// Channels (R, G, B) that carry an image in `bgr`: a channel whose mean is below
+// `dark_fraction` of the brightest channel's is left out (what the simulator decides from
+// its optics; a real camera decides from the frame).
+std::array<bool, 3> ImageChannels(const cv::Mat& bgr, double dark_fraction = 0.1);
+
+class ExposureController {
+ public:
+  // The highlight ceiling: the loop keeps the highlight level at or below this fraction
+  // of full scale (a margin below clipping for the next frame's change of scene).
+  static constexpr double kHighlightCeiling = 0.95;
+
+  // `frame_period_s` caps the shutter (a frame cannot expose longer than its period).
+  ExposureController(const ExposureControlConfig& config, double frame_period_s);
+
+  // The setting for the next frame, from the measurement of the frame just taken with
+  // `taken_with`. With the loop disabled, returns `taken_with` unchanged.
+  ExposureSetting Update(const ExposureMeasurement& measurement, const ExposureSetting& taken_with);
+
+  // `setting` moved into the limits (the split of its total exposure, shutter first).
+  ExposureSetting Limit(const ExposureSetting& setting) const;
+
+  const ExposureControlConfig& config() const { return config_; }
+  double max_exposure_s() const { return max_exposure_s_; }
+  bool tracking() const { return tracking_; }
+
+ private:
+  ExposureSetting Split(double total) const;
+
+  ExposureControlConfig config_;
+  double max_exposure_s_;
+  bool tracking_ = false;  // outside the deadband: stepping until within deadband / 4
+};
+
+}  // namespace roughscan::core

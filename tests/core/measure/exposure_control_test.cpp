@@ -1,0 +1,235 @@
+#include "core/measure/exposure_control.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace roughscan::core {
+namespace {
+
+// A scripted camera: a linear 8-bit sensor, level = clamp(round(radiance * exposure * gain
+// * 255)), grey (R = G = B), over a textured scene whose mean radiance can step. A fraction
+// of `highlight_fraction` pixels is `highlight_gain` times brighter (glare, a stripe).
+struct ScriptedCamera {
+  std::vector<float> texture;  // per pixel factor, mean 1
+  double radiance = 1000.0;    // 1/s: 1 ms of exposure at gain 1 is full scale
+  int width = 160, height = 120;
+
+  ScriptedCamera(std::uint64_t seed, double highlight_fraction = 0.0,
+                 double highlight_gain = 1.0) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(0.5f, 1.5f);
+    std::uniform_real_distribution<double> pick(0.0, 1.0);
+    texture.resize(static_cast<std::size_t>(width) * height);
+    for (float& t : texture)
+      t = u(rng) * static_cast<float>(pick(rng) < highlight_fraction ? highlight_gain : 1.0);
+  }
+
+  cv::Mat Take(const ExposureSetting& s) const {
+    cv::Mat bgr(height, width, CV_8UC3);
+    for (int r = 0; r < height; ++r)
+      for (int c = 0; c < width; ++c) {
+        const double v = texture[r * width + c] * radiance * s.exposure_s * s.gain * 255.0;
+        const auto u = static_cast<unsigned char>(std::clamp(std::lround(v), 0L, 255L));
+        bgr.at<cv::Vec3b>(r, c) = cv::Vec3b(u, u, u);
+      }
+    return bgr;
+  }
+};
+
+constexpr std::array<bool, 3> kAll{true, true, true};
+
+// The loop closed on the camera: each frame is metered, the next taken with the update.
+struct Loop {
+  Loop(const ExposureController& c, const ExposureSetting& start) : controller(c), setting(start) {}
+  ExposureController controller;
+  ExposureSetting setting;
+  std::vector<ExposureSetting> history;
+  std::vector<ExposureMeasurement> metered;
+
+  void Run(const ScriptedCamera& camera, int frames) {
+    for (int i = 0; i < frames; ++i) {
+      const ExposureMeasurement m =
+          MeterFrame(camera.Take(setting), kAll, controller.config().max_saturated);
+      metered.push_back(m);
+      setting = controller.Update(m, setting);
+      history.push_back(setting);
+    }
+  }
+  double Total(std::size_t i) const { return history[i].exposure_s * history[i].gain; }
+};
+
+// Mean level of a frame taken with `s`.
+double LevelAt(const ScriptedCamera& camera, const ExposureSetting& s) {
+  return MeterFrame(camera.Take(s), kAll, 0.01).mean_level;
+}
+
+TEST(ExposureControlTest, MeterFrameMatchesTheLevelsItCounts) {
+  // Half the pixels at 51 DN, half at 255 DN, in red only; green and blue dark.
+  cv::Mat bgr(10, 10, CV_8UC3, cv::Scalar(0, 0, 51));
+  bgr(cv::Rect(0, 0, 10, 5)).setTo(cv::Scalar(0, 0, 255));
+  const std::array<bool, 3> channels = ImageChannels(bgr);
+  EXPECT_TRUE(channels[0]);
+  EXPECT_FALSE(channels[1]);
+  EXPECT_FALSE(channels[2]);
+  const ExposureMeasurement m = MeterFrame(bgr, channels, 0.01);
+  EXPECT_NEAR(m.mean_level, (51.0 + 255.0) / 2 / 255.0, 1e-12);
+  EXPECT_NEAR(m.saturated_fraction, 0.5, 1e-12);
+  EXPECT_NEAR(m.highlight_level, 1.0, 1e-12);  // half the samples clip: the top is full scale
+  // Metering all three channels counts the dark ones: a third of the samples clip.
+  const ExposureMeasurement all = MeterFrame(bgr, kAll, 0.5);
+  EXPECT_NEAR(all.saturated_fraction, 1.0 / 6.0, 1e-12);
+  EXPECT_NEAR(all.highlight_level, 0.0, 1e-12);  // the brightest half includes 51 DN and up
+}
+
+TEST(ExposureControlTest, HighlightLevelIsTheQuantileOfTheBrightestFraction) {
+  LevelHistogram h;
+  for (int i = 0; i < 990; ++i) h.Add(100.0);
+  for (int i = 0; i < 10; ++i) h.Add(200.0);
+  // 1 % of the samples may lie above H: exactly the 200 DN ones, so H is 100 DN.
+  EXPECT_NEAR(MeasureLevels(h, 0.01).highlight_level, 100.0 / 255.0, 1e-12);
+  EXPECT_NEAR(MeasureLevels(h, 0.02).highlight_level, 100.0 / 255.0, 1e-12);
+  // Less than 1 %: some 200 DN samples stay below H, so H is 200 DN.
+  EXPECT_NEAR(MeasureLevels(h, 0.009).highlight_level, 200.0 / 255.0, 1e-12);
+  EXPECT_NEAR(MeasureLevels(h, 0.01).mean_level, (990 * 100.0 + 10 * 200.0) / 1000 / 255.0,
+              1e-12);
+}
+
+TEST(ExposureControlTest, SettlesOnABrightnessStepWithinFourFramesWithoutOvershoot) {
+  ExposureControlConfig config;  // target 0.45, damping 0.8, deadband 10 %
+  ScriptedCamera camera(1);
+  Loop loop{ExposureController(config, 0.1), {0.2e-3, 1.0}};
+  loop.Run(camera, 20);
+  // Settled: within a quarter of the deadband of the target (hysteresis), gain 1.
+  const double settled = LevelAt(camera, loop.setting);
+  EXPECT_NEAR(settled, config.target, 0.25 * config.deadband * config.target + 0.005);
+  EXPECT_DOUBLE_EQ(loop.setting.gain, 1.0);
+  // The scene darkens by a factor 3 (a cloud): the loop settles again within 4 frames,
+  // approaching from one side (the total exposure only rises), then holds still.
+  camera.radiance /= 3.0;
+  const std::size_t step = loop.history.size();
+  loop.Run(camera, 30);
+  for (std::size_t i = step + 1; i < loop.history.size(); ++i)
+    EXPECT_GE(loop.Total(i), loop.Total(i - 1) * (1 - 1e-12)) << "frame " << i;
+  EXPECT_NEAR(LevelAt(camera, loop.history[step + 3]), config.target,
+              0.25 * config.deadband * config.target + 0.005);
+  for (std::size_t i = step + 4; i < loop.history.size(); ++i)
+    EXPECT_EQ(loop.Total(i), loop.Total(step + 4)) << "frame " << i;
+}
+
+TEST(ExposureControlTest, HoldsInsideTheDeadbandAndTracksOutsideIt) {
+  ExposureControlConfig config;
+  ExposureController controller(config, 0.1);
+  const ExposureSetting s{0.01, 1.0};
+  // 5 % above the target: inside the 10 % band, no change.
+  ExposureMeasurement m{0.45 * 1.05, 0.0, 0.6};
+  ExposureSetting next = controller.Update(m, s);
+  EXPECT_EQ(next.exposure_s, s.exposure_s);
+  EXPECT_FALSE(controller.tracking());
+  // 20 % above: the loop darkens by (1 / 1.2)^0.8 and keeps tracking.
+  m.mean_level = 0.45 * 1.2;
+  next = controller.Update(m, s);
+  EXPECT_NEAR(next.exposure_s, 0.01 * std::pow(1.0 / 1.2, 0.8), 1e-12);
+  EXPECT_TRUE(controller.tracking());
+  // Still tracking at 5 % above (hysteresis): it steps on, down to within 2.5 %.
+  m.mean_level = 0.45 * 1.05;
+  next = controller.Update(m, s);
+  EXPECT_NEAR(next.exposure_s, 0.01 * std::pow(1.0 / 1.05, 0.8), 1e-12);
+  m.mean_level = 0.45 * 1.01;
+  next = controller.Update(m, s);
+  EXPECT_EQ(next.exposure_s, s.exposure_s);
+  EXPECT_FALSE(controller.tracking());
+}
+
+TEST(ExposureControlTest, UsesGainOnlyWhenTheShutterIsAtItsLimit) {
+  ExposureControlConfig config;
+  config.max_exposure_s = 0.02;
+  // Dim: full scale needs 0.2 s; target 0.45 needs 0.09 s = 20 ms shutter x gain 4.5.
+  ScriptedCamera camera(2);
+  camera.radiance = 5.0;
+  Loop loop{ExposureController(config, 0.1), {0.001, 1.0}};
+  loop.Run(camera, 30);
+  EXPECT_DOUBLE_EQ(loop.setting.exposure_s, 0.02);
+  EXPECT_NEAR(loop.setting.gain, 4.5, 0.25 * config.deadband * 4.5 + 0.1);
+  // A frame period shorter than max_exposure_s caps the shutter at the period.
+  EXPECT_DOUBLE_EQ(ExposureController(config, 0.01).max_exposure_s(), 0.01);
+  EXPECT_DOUBLE_EQ(ExposureController(ExposureControlConfig{}, 0.1).max_exposure_s(), 0.1);
+}
+
+TEST(ExposureControlTest, RespectsTheLimitsInTheDarkAndInGlare) {
+  ExposureControlConfig config;
+  config.max_exposure_s = 0.02;
+  config.max_gain = 8.0;
+  config.min_exposure_s = 1e-4;
+  // Far too dark for any setting: shutter and gain at their limits, and held there.
+  ScriptedCamera dark(3);
+  dark.radiance = 0.5;
+  Loop night{ExposureController(config, 0.1), {0.005, 1.0}};
+  night.Run(dark, 20);
+  EXPECT_DOUBLE_EQ(night.setting.exposure_s, 0.02);
+  EXPECT_DOUBLE_EQ(night.setting.gain, 8.0);
+  // Far too bright: the shortest shutter at gain 1.
+  ScriptedCamera glare(4);
+  glare.radiance = 1e6;
+  Loop sun{ExposureController(config, 0.1), {0.005, 4.0}};
+  sun.Run(glare, 20);
+  EXPECT_DOUBLE_EQ(sun.setting.exposure_s, 1e-4);
+  EXPECT_DOUBLE_EQ(sun.setting.gain, 1.0);
+}
+
+// 5 % of the pixels are 4x brighter than the rest: at the target mean they would clip
+// (4 x 1.5 x 0.45 > 1). The saturation rule keeps them at or below the ceiling, and the
+// loop settles there (no halve-and-brighten limit cycle) with the mean below the target.
+TEST(ExposureControlTest, SaturationRuleSettlesWithTheHighlightsBelowFullScale) {
+  ExposureControlConfig config;
+  ScriptedCamera camera(5, 0.05, 4.0);
+  Loop loop{ExposureController(config, 0.1), {2e-3, 1.0}};  // starts with most pixels clipped
+  loop.Run(camera, 60);
+  EXPECT_GT(loop.metered[0].saturated_fraction, 0.5);
+  const ExposureMeasurement last = loop.metered.back();
+  EXPECT_LE(last.saturated_fraction, config.max_saturated);
+  EXPECT_LE(last.highlight_level, ExposureController::kHighlightCeiling + 1.0 / 255);
+  EXPECT_LT(last.mean_level, config.target);
+  // Still after settling: the last 40 frames all use the same setting.
+  for (std::size_t i = 20; i < loop.history.size(); ++i)
+    EXPECT_EQ(loop.Total(i), loop.Total(19)) << "frame " << i;
+  // Without the rule (every sample may clip) the same scene settles at the target.
+  config.max_saturated = 1.0;
+  Loop free{ExposureController(config, 0.1), {2e-3, 1.0}};
+  free.Run(camera, 60);
+  EXPECT_NEAR(free.metered.back().mean_level, config.target, 0.03);
+}
+
+TEST(ExposureControlTest, DisabledLoopNeverChangesAnything) {
+  ExposureControlConfig config;
+  config.enabled = false;
+  ExposureController controller(config, 0.1);
+  const ExposureSetting next = controller.Update(ExposureMeasurement{0.0, 0.0, 0.0}, {0.01, 2.0});
+  EXPECT_EQ(next.exposure_s, 0.01);
+  EXPECT_EQ(next.gain, 2.0);
+}
+
+TEST(ExposureControlTest, ValidateNamesTheKeyAndTheValues) {
+  ExposureControlConfig config;
+  config.min_gain = 4.0;
+  config.max_gain = 2.0;
+  try {
+    config.Validate();
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "min_gain");
+    EXPECT_STREQ(e.what(), "key 'min_gain' must be <= max_gain (2), got 4");
+  }
+  config = {};
+  config.min_exposure_s = 0.05;
+  config.max_exposure_s = 0.01;
+  EXPECT_THROW(config.Validate(), ConfigError);
+  config.max_exposure_s = 0.0;  // one frame period: checked when the period is known
+  EXPECT_NO_THROW(config.Validate());
+}
+
+}  // namespace
+}  // namespace roughscan::core
