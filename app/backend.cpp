@@ -62,8 +62,8 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
       // The core description of the head and its exposure loop, as the simulator gets
       // them (zero size/rate in `hardware.camera` mean the scenario's camera).
       backend.head = std::make_shared<hw::HardwareSensorHead>(
-          scenario.hardware, scenario.sensor.Description(),
-          scenario.sensor.camera.exposure_control, calibration);
+          scenario.hardware, scenario.sensor.Description(), scenario.sensor.camera.exposure_control,
+          calibration);
     } catch (const hw::DeviceUnavailable& e) {
       throw InputError(std::string("backend 'hw': ") + e.what());
     }

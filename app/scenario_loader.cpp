@@ -218,9 +218,13 @@ class Reader {
       const std::string dotted = Dotted(key);
       if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
         ctx_.Record(dotted, key_node.Mark());
-        if (const MovedKey* moved = FindMovedKey(dotted))
-          ctx_.Fail(dotted, "has moved to '" + std::string(moved->new_key) + "'" +
-                                (moved->note.empty() ? "" : " (" + std::string(moved->note) + ")"));
+        if (const MovedKey* moved = FindMovedKey(dotted)) {
+          std::string reason = "has moved to '";
+          reason += moved->new_key;
+          reason += '\'';
+          if (!moved->note.empty()) reason.append(" (").append(moved->note).append(")");
+          ctx_.Fail(dotted, reason);
+        }
         std::string message =
             "unknown key '" + dotted + "' (allowed here: " + Join(allowed_, ", ") + ")";
         // Suggest the closest allowed key: a few edits away, or one starting with it.

@@ -1,7 +1,7 @@
 # Fails the configure step when the dependency direction of docs/design.md §2 is broken:
 # core/ may not include sim/, hw/, app/, eval/, Embree or camera I/O; each core/ sub-library
 # includes only the sub-libraries it may depend on (the arrows in core/CMakeLists.txt);
-# no public sim/ header includes Embree. tests/app/layering_test also checks this at test
+# no public sim/ header includes Embree; hw/ and tests/hw/ include nothing of sim/. tests/app/layering_test also checks this at test
 # time, from the same table (ROUGHSCAN_CORE_ALLOWED below, passed to the test).
 set(ROUGHSCAN_CORE_ALLOWED
   "base:base"
@@ -39,6 +39,15 @@ function(roughscan_check_layering)
         message(FATAL_ERROR "layering: ${f} includes '${line}'; core/${group}/ may include only core/{${allowed}}/")
       endif()
     endforeach()
+  endforeach()
+  # hw/ and its tests depend on no sim/ source (the head is described by core types).
+  file(GLOB_RECURSE hw_files ${PROJECT_SOURCE_DIR}/hw/*.hpp ${PROJECT_SOURCE_DIR}/hw/*.cpp
+       ${PROJECT_SOURCE_DIR}/tests/hw/*.hpp ${PROJECT_SOURCE_DIR}/tests/hw/*.cpp)
+  foreach(f IN LISTS hw_files)
+    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]sim/")
+    if(bad)
+      message(FATAL_ERROR "layering: ${f} includes ${bad}; hw/ and tests/hw/ depend on no sim/ source")
+    endif()
   endforeach()
   file(GLOB sim_headers ${PROJECT_SOURCE_DIR}/sim/*.hpp)
   foreach(f IN LISTS sim_headers)

@@ -137,8 +137,8 @@ struct Camera::Impl {
     if (options.exposure_control.enabled && !exposure_settable && !gain_settable)
       report.push_back("exposure loop: disabled (neither exposure nor gain can be set)");
     else if (options.exposure_control.enabled)
-      exposure_loop = std::make_unique<core::ExposureController>(options.exposure_control,
-                                                                 1.0 / fps);
+      exposure_loop =
+          std::make_unique<core::ExposureController>(options.exposure_control, 1.0 / fps);
   }
 
   bool ReadDevice(core::Frame& frame) {
@@ -152,14 +152,14 @@ struct Camera::Impl {
     // The head's exposure loop: meter this frame (the channels that carry an image),
     // command the next one; only what changed is sent to the driver.
     if (exposure_loop) {
-      const core::ExposureMeasurement m =
-          core::MeterFrame(frame.bgr, core::ImageChannels(frame.bgr),
-                           exposure_loop->config().max_saturated);
+      const core::ExposureMeasurement m = core::MeterFrame(
+          frame.bgr, core::ImageChannels(frame.bgr), exposure_loop->config().max_saturated);
       const core::ExposureSetting next = exposure_loop->Update(m, {exposure_s, gain});
       if (exposure_settable && next.exposure_s != exposure_s &&
           capture.set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))
         exposure_s = next.exposure_s;
-      if (gain_settable && next.gain != gain && capture.set(cv::CAP_PROP_GAIN, next.gain * gain_unity))
+      if (gain_settable && next.gain != gain &&
+          capture.set(cv::CAP_PROP_GAIN, next.gain * gain_unity))
         gain = next.gain;
     }
     return true;

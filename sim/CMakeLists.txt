@@ -1,7 +1,6 @@
 # roughscan_sim: terrain synthesis, Embree ray tracing, sensor + platform models, ground
 # truth. Embree is PRIVATE: no Embree type leaks through a public header.
 add_library(roughscan_sim
-  calibration_target.cpp
   camera_model.cpp
   fbm.cpp
   heightfield_caster.cpp

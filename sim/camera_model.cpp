@@ -187,8 +187,8 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
 }
 
 core::ExposureMeasurement CameraModel::PredictedMeasurement(const std::vector<float>& rate,
-                                                          double exposure_s, double gain,
-                                                          double highlight_fraction) const {
+                                                            double exposure_s, double gain,
+                                                            double highlight_fraction) const {
   // The noiseless level of every metered sample: electrons (full well), DN (full scale).
   const double k_dn = DnPerElectron(gain);
   const double dark = config_.dark_current_e_s * exposure_s;

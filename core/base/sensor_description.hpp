@@ -18,8 +18,8 @@ namespace roughscan::core {
 struct CameraDescription {
   int width_px{320};
   int height_px{240};
-  double focal_px{450.0};   // used when no calibration file is given
-  double fps{10.0};         // @pre > 0
+  double focal_px{450.0};    // used when no calibration file is given
+  double fps{10.0};          // @pre > 0
   double exposure_s{0.005};  // fixed exposure, or the exposure loop's start value
   double gain{1.0};          // analogue gain (1: the full well maps to full scale)
 
@@ -78,9 +78,8 @@ struct SensorDescription {
 // and focal length and the laser's stripe count and spacing (the calibration file, when
 // the description names one, is loaded by the caller: it can fail and needs a location).
 inline Calibration DefaultCalibrationFor(const SensorDescription& sensor) {
-  return DefaultCalibration(sensor.camera.width_px, sensor.camera.height_px,
-                            sensor.camera.focal_px, sensor.laser.stripes,
-                            sensor.laser.stripe_spacing_m);
+  return DefaultCalibration(sensor.camera.width_px, sensor.camera.height_px, sensor.camera.focal_px,
+                            sensor.laser.stripes, sensor.laser.stripe_spacing_m);
 }
 
 }  // namespace roughscan::core

@@ -96,9 +96,8 @@ ExposureSetting ExposureController::Update(const ExposureMeasurement& m,
   if (!config_.enabled) return taken_with;
   // The correction towards the target, damped and bounded.
   const double mean = std::max(m.mean_level, kDarkestMeanDn / 255.0);
-  const double r_mean =
-      std::pow(std::clamp(config_.target / mean, 1.0 / config_.max_step, config_.max_step),
-               config_.damping);
+  const double r_mean = std::pow(
+      std::clamp(config_.target / mean, 1.0 / config_.max_step, config_.max_step), config_.damping);
   // The ceiling: the highlight level must stay at or below kHighlightCeiling; while more
   // samples clip than allowed, darken by a fixed step.
   const bool saturated = m.saturated_fraction > config_.max_saturated;

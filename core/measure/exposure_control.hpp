@@ -76,10 +76,9 @@ struct ExposureControlConfig {
             {.doc = "run the automatic exposure/gain loop; false: exposure_s and gain stay"});
     v.Field("target", target,
             {.doc = "wanted metered mean level, fraction of full scale", .min = 0.01, .max = 0.99});
-    v.Field("deadband", deadband,
-            {.doc = "relative tolerance around the target before the loop acts",
-             .min = 0,
-             .max = 0.5});
+    v.Field(
+        "deadband", deadband,
+        {.doc = "relative tolerance around the target before the loop acts", .min = 0, .max = 0.5});
     v.Field(
         "damping", damping,
         {.doc = "exponent of the per-frame correction", .min = 0, .min_exclusive = true, .max = 1});

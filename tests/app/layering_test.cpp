@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
-#include <regex>
 #include <string>
 
 namespace {
@@ -102,6 +102,15 @@ TEST(LayeringTest, TheSubLibraryCheckCatchesAnUpwardInclude) {
   EXPECT_EQ(found.find("x.hpp:2:"), std::string::npos) << found;
   EXPECT_NE(found.find("loose.hpp: not in a known core/ sub-library"), std::string::npos) << found;
   fs::remove_all(dir);
+}
+
+// The hardware backend and its tests describe the head with core types
+// (core/base/sensor_description.hpp) and render calibration images with a test helper:
+// nothing of the simulator.
+TEST(LayeringTest, HwAndItsTestsIncludeNothingOfSim) {
+  const std::regex bad(R"(^\s*#\s*include\s*[<"]sim/)");
+  EXPECT_EQ(Offending(kRoot / "hw", {".hpp", ".cpp", ".h"}, bad, true), "");
+  EXPECT_EQ(Offending(kRoot / "tests" / "hw", {".hpp", ".cpp", ".h"}, bad, true), "");
 }
 
 TEST(LayeringTest, PublicSimHeadersHaveNoEmbree) {

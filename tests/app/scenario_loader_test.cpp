@@ -85,6 +85,31 @@ TEST_F(ScenarioLoaderTest, UnknownKeyListsAllowedKeysAndSuggests) {
   EXPECT_EQ(far.find("did you mean"), std::string::npos) << far;
 }
 
+// The exposure keys of the simulated and the real camera became one set (issue 14): an old
+// key is refused with one line naming its new home, in a file and in --set.
+TEST_F(ScenarioLoaderTest, MovedExposureKeysNameTheirNewKey) {
+  EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    ae_target: 0.2\n"),
+            "t.yaml:3:5: key 'sensor.camera.ae_target' has moved to "
+            "'sensor.camera.exposure_control.target'");
+  EXPECT_EQ(ErrorOf("hardware:\n  camera:\n    auto_exposure: {enabled: false}\n"),
+            "t.yaml:3:5: key 'hardware.camera.auto_exposure' has moved to "
+            "'sensor.camera.exposure_control' (target_level is now target, and deadband is "
+            "relative to the target)");
+  EXPECT_EQ(ErrorOf("", {ParseSetArgument("sensor.camera.auto_exposure=false")}),
+            "--set sensor.camera.auto_exposure=false: key 'sensor.camera.auto_exposure' has "
+            "moved to 'sensor.camera.exposure_control.enabled'");
+  EXPECT_EQ(ErrorOf("hardware:\n  camera:\n    exposure_s: 0.01\n"),
+            "t.yaml:3:5: key 'hardware.camera.exposure_s' has moved to 'sensor.camera.exposure_s'");
+  // The new keys load into the one controller's config.
+  const Scenario s = LoadScenarioFromText(
+      "sensor:\n  camera:\n    exposure_control: {target: 0.2, max_gain: 4}\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(s.sensor.camera.exposure_control.target, 0.2);
+  EXPECT_DOUBLE_EQ(s.sensor.camera.exposure_control.max_gain, 4.0);
+  EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    exposure_control: {min_gain: 8, max_gain: 4}\n"),
+            "t.yaml:3:34: key 'sensor.camera.exposure_control.min_gain' must be <= max_gain (4), "
+            "got 8");
+}
+
 TEST_F(ScenarioLoaderTest, MisspelledTopLevelKey) {
   const std::string e = ErrorOf("name: x\nframs: 10\n");
   EXPECT_EQ(e.rfind("t.yaml:2:1: unknown key 'frams' (allowed here: name, seed, frames, ", 0), 0u)

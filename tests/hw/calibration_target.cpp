@@ -1,10 +1,10 @@
-#include "sim/calibration_target.hpp"
+#include "tests/hw/calibration_target.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace roughscan::sim {
+namespace roughscan::hw::testing {
 
 namespace {
 
@@ -121,4 +121,4 @@ cv::Mat RenderStripeOnPlane(const core::Calibration& calibration, int laser, dou
   return image;
 }
 
-}  // namespace roughscan::sim
+}  // namespace roughscan::hw::testing

@@ -5,7 +5,8 @@
 //   - the laser stripe on a flat horizontal plane at a known height (for `roughscan
 //     calibrate laser`), with a Gaussian stripe cross-section of known thickness.
 // The tests of hw/camera_calibration and hw/laser_calibration compare the fits with the
-// geometry these were rendered from.
+// geometry these were rendered from. A test helper (core geometry only, no simulator):
+// hw and its tests depend on no sim/ source.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@
 
 #include "core/base/calibration.hpp"
 
-namespace roughscan::sim {
+namespace roughscan::hw::testing {
 
 struct ChessboardTarget {
   int inner_cols = 9;       // inner corners along the board's x
@@ -49,4 +50,4 @@ struct StripeTargetOptions {
 cv::Mat RenderStripeOnPlane(const core::Calibration& calibration, int laser, double height_m,
                             const StripeTargetOptions& options = {});
 
-}  // namespace roughscan::sim
+}  // namespace roughscan::hw::testing

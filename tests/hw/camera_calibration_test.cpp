@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "sim/calibration_target.hpp"
+#include "tests/hw/calibration_target.hpp"
 
 namespace roughscan::hw {
 namespace {
@@ -13,7 +13,8 @@ namespace {
 // Views of the board from a spread of angles (what a careful user takes): board centre
 // 0.30-0.40 m in front of the camera, tilted up to about 30 degrees about x and y.
 std::vector<cv::Mat> RenderViews(const core::CameraIntrinsics& camera,
-                                 const sim::ChessboardTarget& board, int n, std::uint64_t seed) {
+                                 const testing::ChessboardTarget& board, int n,
+                                 std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> tilt(-0.5, 0.5), roll(-0.3, 0.3), dist(0.30, 0.40),
       shift(-0.02, 0.02);
@@ -28,7 +29,7 @@ std::vector<cv::Mat> RenderViews(const core::CameraIntrinsics& camera,
                                      .toRotationMatrix();
     camera_from_board.translation() = Eigen::Vector3d(shift(rng), shift(rng), dist(rng)) -
                                       camera_from_board.linear() * centre_board;
-    images.push_back(sim::RenderChessboard(camera, camera_from_board, board, 4));
+    images.push_back(testing::RenderChessboard(camera, camera_from_board, board, 4));
   }
   return images;
 }
@@ -38,7 +39,7 @@ TEST(CameraCalibrationTest, RecoversThePaperCameraFromRenderedViews) {
   core::CameraIntrinsics truth;
   truth.cx_px = 163.0;
   truth.cy_px = 117.0;
-  const sim::ChessboardTarget board;  // 9x6 inner corners, 15 mm squares
+  const testing::ChessboardTarget board;  // 9x6 inner corners, 15 mm squares
   const std::vector<cv::Mat> views = RenderViews(truth, board, 14, 2026);
   const std::vector<std::string> names(views.size(), "view");
   const CameraCalibrationResult r = CalibrateCameraFromChessboards(

@@ -16,7 +16,7 @@
 #include "hw/image_io.hpp"
 #include "hw/recording.hpp"
 #include "hw/serial_port.hpp"
-#include "sim/calibration_target.hpp"
+#include "tests/hw/calibration_target.hpp"
 #include "tests/hw/ptu_emulator.hpp"
 
 namespace roughscan::hw {
@@ -95,7 +95,7 @@ TEST(HwVerbsTest, CalibrateCameraAndLaserWriteOneLoadableFile) {
   fs::create_directories(dir);
   // Chessboard views of the paper's camera, then stripes of a tilted sheet.
   core::CameraIntrinsics camera;
-  const sim::ChessboardTarget board;
+  const testing::ChessboardTarget board;
   std::string images;
   const Eigen::Vector3d centre((board.inner_cols - 1) * board.square_m / 2,
                                (board.inner_rows - 1) * board.square_m / 2, 0);
@@ -106,7 +106,7 @@ TEST(HwVerbsTest, CalibrateCameraAndLaserWriteOneLoadableFile) {
                         .toRotationMatrix();
     pose.translation() = Eigen::Vector3d(0, 0, 0.33 + 0.01 * i) - pose.linear() * centre;
     const std::string name = (dir / ("board" + std::to_string(i) + ".png")).string();
-    WriteFrameImage(name, sim::RenderChessboard(camera, pose, board));
+    WriteFrameImage(name, testing::RenderChessboard(camera, pose, board));
     images += " " + name;
   }
   const std::string calib = (dir / "head.yaml").string();
@@ -126,7 +126,7 @@ TEST(HwVerbsTest, CalibrateCameraAndLaserWriteOneLoadableFile) {
   std::string stripes;
   for (int i = 0; i < 4; ++i) {
     const std::string name = (dir / ("stripe" + std::to_string(i) + ".png")).string();
-    WriteFrameImage(name, sim::RenderStripeOnPlane(truth, 0, 0.02 * i));
+    WriteFrameImage(name, testing::RenderStripeOnPlane(truth, 0, 0.02 * i));
     stripes += " " + name;
   }
   r = Roughscan("calibrate laser" + stripes + " --heights-m 0,0.02,0.04,0.06 --calibration " +

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "sim/calibration_target.hpp"
+#include "tests/hw/calibration_target.hpp"
 
 namespace roughscan::hw {
 namespace {
@@ -37,7 +37,7 @@ TEST(LaserCalibrationTest, FitsTheSheetFromStripesAtKnownHeights) {
   std::vector<StripeView> views;
   for (double h : {0.0, 0.015, 0.03, 0.045, 0.06}) {
     StripeView v;
-    v.bgr = sim::RenderStripeOnPlane(truth, 0, h);
+    v.bgr = testing::RenderStripeOnPlane(truth, 0, h);
     v.plane_height_m = h;
     v.name = "h=" + std::to_string(h);
     views.push_back(v);
@@ -61,7 +61,7 @@ TEST(LaserCalibrationTest, StripeColumnsMatchTheRenderedSheet) {
   // On the ground plane the true stripe column on each row is where the ray meets both
   // the plane z = 0 and the sheet; compare the peak finder with it.
   const core::Calibration head = core::DefaultCalibration();
-  const cv::Mat image = sim::RenderStripeOnPlane(head, 0, 0.0);
+  const cv::Mat image = testing::RenderStripeOnPlane(head, 0, 0.0);
   const std::vector<double> cols = FindStripeColumns(image, cv::Mat());
   const core::CameraIntrinsics& k = head.camera;
   // The ground line x = 0.27, z = 0 in robot frame: project its points.
@@ -85,7 +85,7 @@ TEST(LaserCalibrationTest, StripeColumnsMatchTheRenderedSheet) {
 
 TEST(LaserCalibrationTest, OneHeightIsNotEnough) {
   const core::Calibration head = core::DefaultCalibration();
-  StripeView v{sim::RenderStripeOnPlane(head, 0, 0.0), cv::Mat(), 0.0, "a.png"};
+  StripeView v{testing::RenderStripeOnPlane(head, 0, 0.0), cv::Mat(), 0.0, "a.png"};
   EXPECT_THROW(FitLaserPlane(head, {v, v}), std::runtime_error);
   StripeView dark{cv::Mat(240, 320, CV_8UC3, cv::Scalar(50, 50, 50)), cv::Mat(), 0.01, "dark.png"};
   try {

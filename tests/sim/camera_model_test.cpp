@@ -24,6 +24,19 @@ void Stats(const cv::Mat& bgr, int channel, double* mean, double* var) {
   *var = s2 / n - *mean * *mean;
 }
 
+// Runs the head's exposure loop on the camera's noiseless prediction of `rate` (10 fps)
+// until it holds, from `start`; returns where it settled.
+core::ExposureSetting Settle(const CameraModel& camera, const std::vector<float>& rate,
+                             core::ExposureSetting start,
+                             const core::ExposureControlConfig& config) {
+  core::ExposureController loop(config, 0.1);
+  for (int i = 0; i < 40; ++i)
+    start = loop.Update(
+        camera.PredictedMeasurement(rate, start.exposure_s, start.gain, config.max_saturated),
+        start);
+  return start;
+}
+
 TEST(CameraModelTest, NoiseVarianceGrowsWithSignalAsEmvaSays) {
   CameraConfig cc;
   cc.white_balance = false;
@@ -117,16 +130,14 @@ TEST(CameraModelTest, WhiteBalanceBalancesGreyAndLeavesFilteredChannelsDark) {
   std::vector<float> rate(3 * kW * kH);
   for (int p = 0; p < kW * kH; ++p)
     for (int c = 0; c < 3; ++c) rate[3 * p + c] = static_cast<float>(0.3 * grey(filtered, c));
-  double exposure = 1e-4, gain = 1.0;
-  for (int i = 0; i < 40; ++i)
-    filtered.UpdateExposure(filtered.PredictedMeanDn(rate, exposure, gain), 10.0, exposure, gain);
+  const core::ExposureSetting s = Settle(filtered, rate, {1e-4, 1.0}, cc.exposure_control);
   cv::Mat img;
-  filtered.Expose(rate, kW, kH, exposure, gain, 5, img);
+  filtered.Expose(rate, kW, kH, s.exposure_s, s.gain, 5, img);
   double r, b, var_r, var_b;
   Stats(img, 0, &r, &var_r);
   Stats(img, 2, &b, &var_b);
-  EXPECT_NEAR(filtered.MeteredMeanDn(img), r, 1e-9);
-  EXPECT_NEAR(r, cc.ae_target * 255.0, 3.0);
+  EXPECT_NEAR(filtered.Meter(img, 0.01).mean_level * 255.0, r, 1e-9);  // red alone is metered
+  EXPECT_NEAR(r, cc.exposure_control.target * 255.0, 0.03 * 255.0 * cc.exposure_control.target);
   EXPECT_LT(b, 5.0);
   EXPECT_LT(var_b, 4.0);
 }
@@ -151,22 +162,22 @@ TEST(CameraModelTest, BayerMosaicKeepsColours) {
   EXPECT_LT(b, 5.0);
 }
 
-TEST(CameraModelTest, AutoExposureConvergesToTheSetPoint) {
+// The head's exposure loop (core/measure/exposure_control.hpp) on this camera's noiseless
+// prediction settles at the set point: exposure first, gain when exposure is at its limit.
+TEST(CameraModelTest, ExposureLoopSettlesAtTheSetPoint) {
   CameraConfig cc;
   const CameraModel camera(cc, 650.0);
+  const double target_dn = cc.exposure_control.target * 255.0;
   const std::vector<float> rate(3 * kW * kH, 2.0e5f);
-  double exposure = 1e-5, gain = 1.0;
-  for (int i = 0; i < 40; ++i)
-    camera.UpdateExposure(camera.PredictedMeanDn(rate, exposure, gain), 10.0, exposure, gain);
-  EXPECT_NEAR(camera.PredictedMeanDn(rate, exposure, gain), cc.ae_target * 255.0, 2.0);
-  EXPECT_EQ(gain, 1.0);  // exposure alone suffices here
+  core::ExposureSetting s = Settle(camera, rate, {1e-5, 1.0}, cc.exposure_control);
+  EXPECT_NEAR(camera.PredictedMeasurement(rate, s.exposure_s, s.gain, 0.01).mean_level * 255.0,
+              target_dn, 0.03 * target_dn);
+  EXPECT_EQ(s.gain, 1.0);  // exposure alone suffices here
   // Too dark for one frame period: exposure at its limit, then gain.
   const std::vector<float> dim(3 * kW * kH, 100.0f);
-  exposure = 1e-3, gain = 1.0;
-  for (int i = 0; i < 40; ++i)
-    camera.UpdateExposure(camera.PredictedMeanDn(dim, exposure, gain), 10.0, exposure, gain);
-  EXPECT_DOUBLE_EQ(exposure, 0.1);
-  EXPECT_GT(gain, 1.0);
+  s = Settle(camera, dim, {1e-3, 1.0}, cc.exposure_control);
+  EXPECT_DOUBLE_EQ(s.exposure_s, 0.1);
+  EXPECT_GT(s.gain, 1.0);
 }
 
 }  // namespace

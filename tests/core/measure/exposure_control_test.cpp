@@ -18,8 +18,7 @@ struct ScriptedCamera {
   double radiance = 1000.0;    // 1/s: 1 ms of exposure at gain 1 is full scale
   int width = 160, height = 120;
 
-  ScriptedCamera(std::uint64_t seed, double highlight_fraction = 0.0,
-                 double highlight_gain = 1.0) {
+  ScriptedCamera(std::uint64_t seed, double highlight_fraction = 0.0, double highlight_gain = 1.0) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<float> u(0.5f, 1.5f);
     std::uniform_real_distribution<double> pick(0.0, 1.0);
@@ -94,8 +93,7 @@ TEST(ExposureControlTest, HighlightLevelIsTheQuantileOfTheBrightestFraction) {
   EXPECT_NEAR(MeasureLevels(h, 0.02).highlight_level, 100.0 / 255.0, 1e-12);
   // Less than 1 %: some 200 DN samples stay below H, so H is 200 DN.
   EXPECT_NEAR(MeasureLevels(h, 0.009).highlight_level, 200.0 / 255.0, 1e-12);
-  EXPECT_NEAR(MeasureLevels(h, 0.01).mean_level, (990 * 100.0 + 10 * 200.0) / 1000 / 255.0,
-              1e-12);
+  EXPECT_NEAR(MeasureLevels(h, 0.01).mean_level, (990 * 100.0 + 10 * 200.0) / 1000 / 255.0, 1e-12);
 }
 
 TEST(ExposureControlTest, SettlesOnABrightnessStepWithinFourFramesWithoutOvershoot) {
