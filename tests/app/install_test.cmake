@@ -20,7 +20,7 @@ set(prefix ${WORK_DIR}/prefix)
 run_step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 
 # The prefix holds the CLI, the package, the public headers, and no Embree header.
-foreach(f bin/roughscan include/roughscan/core/pipeline.hpp include/roughscan/sim/simulator.hpp
+foreach(f bin/roughscan include/roughscan/core/measure/pipeline.hpp include/roughscan/sim/simulator.hpp
           include/roughscan/hw/replay.hpp share/roughscan/scripts/figures.py)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "install_test: ${prefix}/${f} was not installed")
