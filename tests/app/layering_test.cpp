@@ -105,6 +105,15 @@ TEST(LayeringTest, TheSubLibraryCheckCatchesAnUpwardInclude) {
   fs::remove_all(dir);
 }
 
+// The hardware backend and its tests describe the head with core types
+// (core/base/sensor_description.hpp) and render calibration images with a test helper:
+// nothing of the simulator.
+TEST(LayeringTest, HwAndItsTestsIncludeNothingOfSim) {
+  const std::regex bad(R"(^\s*#\s*include\s*[<"]sim/)");
+  EXPECT_EQ(Offending(kRoot / "hw", {".hpp", ".cpp", ".h"}, bad, true), "");
+  EXPECT_EQ(Offending(kRoot / "tests" / "hw", {".hpp", ".cpp", ".h"}, bad, true), "");
+}
+
 TEST(LayeringTest, PublicSimHeadersHaveNoEmbree) {
   const std::regex bad(R"(^\s*#\s*include\s*[<"]embree)");
   EXPECT_EQ(Offending(kRoot / "sim", {".hpp", ".h"}, bad, false), "");

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "tests/core/base/choice_round_trip.hpp"
+#include "hw/config.hpp"  // UnescapeCommand
 
 namespace roughscan::hw {
 namespace {
