@@ -3,8 +3,12 @@
 add_library(roughscan_sim
   calibration_target.cpp
   camera_model.cpp
+  exposure.cpp
   fbm.cpp
+  ground_truth.cpp
   heightfield_caster.cpp
+  platform_kinematics.cpp
+  render_pass.cpp
   simulator.cpp
   surface_models.cpp
   terrain.cpp
