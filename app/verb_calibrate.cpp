@@ -8,12 +8,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include "app/verbs.hpp"
 #include "core/base/calibration.hpp"
+#include "core/base/math.hpp"
 #include "hw/camera_calibration.hpp"
 #include "hw/image_io.hpp"
 #include "hw/laser_calibration.hpp"
@@ -121,7 +121,7 @@ int CalibrateLaser(const CalibrateArgs& args) {
   core::SaveCalibration(args.out, head);
   const double moved_deg =
       std::acos(std::clamp(old.normal_camera.dot(fit.plane.normal_camera), -1.0, 1.0)) * 180.0 /
-      std::numbers::pi;
+      core::kPi;
   std::printf(
       "laser %d: normal (%.5f, %.5f, %.5f), offset %.5f m (camera frame); rms residual %.3f mm "
       "over %d points; moved %.3f deg from the start -> %s\n",

@@ -10,12 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include "app/verbs.hpp"
 #include "core/base/calibration.hpp"
+#include "core/base/math.hpp"
 #include "hw/camera.hpp"
 #include "hw/pan_tilt_unit.hpp"
 #include "hw/recording.hpp"
@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+constexpr double kRadPerDeg = core::kDegToRad;
 
 // Device nodes matching `prefix` in /dev, sorted.
 std::vector<std::string> DeviceNodes(const std::string& prefix) {

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
+#include "core/base/median.hpp"
 #include "core/measure/frame_difference.hpp"
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
@@ -67,8 +68,7 @@ int RunStripe(const StripeOptions& o, std::ostream& out) {
     for (int r = 0; r < window.height; ++r) {
       const std::uint8_t* src = red.ptr<std::uint8_t>(window.y + r) + window.x;
       sorted.assign(src, src + window.width);
-      std::nth_element(sorted.begin(), sorted.begin() + window.width / 2, sorted.end());
-      const int level = sorted[window.width / 2];
+      const int level = core::UpperMedianInPlace(sorted.data(), sorted.size());
       std::uint16_t* dst = diff.ptr<std::uint16_t>(r);
       for (int c = 0; c < window.width; ++c)
         dst[c] = static_cast<std::uint16_t>(std::max(0, src[c] - level) << 8);

@@ -9,18 +9,19 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
-#include "core/survey/csc_segmenter.hpp"
-#include "core/survey/mosaic.hpp"
+#include "core/base/math.hpp"
 #include "core/navigation/navigator.hpp"
 #include "core/navigation/region_labeller.hpp"
+#include "core/navigation/traversability_map.hpp"
+#include "core/survey/csc_segmenter.hpp"
+#include "core/survey/mosaic.hpp"
 #include "core/survey/snn_filter.hpp"
 #include "core/survey/survey.hpp"
-#include "core/navigation/traversability_map.hpp"
 
 namespace roughscan {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = core::kDegToRad;
 
 // Ground colour of an outdoor scene on the plane z = 0: a winding dirt path 1 m wide in a
 // textured lawn with grey gravel patches (seeded per-point hash noise as texture).

@@ -1,7 +1,7 @@
 #include "hw/pan_tilt_unit.hpp"
+#include "core/base/math.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -14,7 +14,7 @@ std::string Degrees(double rad) {
   std::ostringstream os;
   os.setf(std::ios::fixed);
   os.precision(2);
-  os << rad * 180.0 / std::numbers::pi;
+  os << rad * 180.0 / core::kPi;
   return os.str();
 }
 

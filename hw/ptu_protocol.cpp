@@ -1,15 +1,15 @@
 #include "hw/ptu_protocol.hpp"
+#include "core/base/math.hpp"
 
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <numbers>
 
 namespace roughscan::hw {
 
 namespace {
 
-constexpr double kArcsecPerRad = 180.0 * 3600.0 / std::numbers::pi;
+constexpr double kArcsecPerRad = 180.0 * 3600.0 / core::kPi;
 
 bool StartsWith(std::string_view s, std::string_view prefix) {
   if (s.size() < prefix.size()) return false;

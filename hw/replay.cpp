@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/base/math.hpp"
 #include "hw/image_io.hpp"
 
 namespace roughscan::hw {
@@ -35,7 +36,7 @@ core::Status Replay::SetPanTilt(double pan_rad, double tilt_rad) {
   if (next_ >= recording_.frames.size()) return core::Status::Ok();
   const FrameRecord& r = recording_.frames[next_];
   // Within 0.1 degree of the recorded angles counts as the same pose.
-  constexpr double kTolRad = 0.1 * 3.14159265358979 / 180.0;
+  constexpr double kTolRad = 0.1 * core::kDegToRad;
   if (std::abs(r.pan_rad - pan_rad) > kTolRad || std::abs(r.tilt_rad - tilt_rad) > kTolRad)
     return core::Status::Error(
         "replay: the recording was taken at other pan/tilt angles at frame " +

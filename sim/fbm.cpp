@@ -1,7 +1,7 @@
 #include "sim/fbm.hpp"
+#include "core/base/math.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -30,7 +30,7 @@ double BinFrequency(int k, int n, double d) { return (k <= n / 2 ? k : k - n) / 
 // P(f) * df_x * df_y: the variance one DFT bin carries.
 double BinVariance(const FbmSpec& s, int nx, int ny, double fx, double fy) {
   const double xi = s.correlation_length_m;
-  const double c = s.rms_m * s.rms_m * xi * xi * s.hurst / std::numbers::pi;
+  const double c = s.rms_m * s.rms_m * xi * xi * s.hurst / core::kPi;
   const double f2 = fx * fx + fy * fy;
   const double df2 = 1.0 / (nx * s.cell_m) / (ny * s.cell_m);
   return c * std::pow(1.0 + f2 * xi * xi, -(s.hurst + 1.0)) * df2;

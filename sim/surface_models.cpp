@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <numbers>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/math.hpp"
 #include "sim/fbm.hpp"
 #include "sim/random_streams.hpp"
 
@@ -15,8 +15,8 @@ namespace roughscan::sim {
 
 namespace {
 
+using core::kPi;
 using core::SurfaceClass;
-constexpr double kPi = std::numbers::pi;
 
 // Bytes per grass blade / chip in the estimate: vertices, indices, colour, BVH nodes.
 constexpr double kBytesPerBlade = 9 * 12 + 7 * 16 + 7 * 64;

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <set>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
 
+#include "core/base/math.hpp"
 #include "sim/fbm.hpp"
 #include "sim/random_streams.hpp"
 #include "sim/surface_models.hpp"
@@ -45,7 +45,7 @@ bool InRegion(const RegionConfig& r, double x, double y) {
     case RegionShape::kStrip:
       return x >= r.x_from_m && x < r.x_to_m;
     case RegionShape::kPath: {
-      const double centre = r.amplitude_m * std::sin(2 * std::numbers::pi * x / r.wavelength_m);
+      const double centre = r.amplitude_m * std::sin(2 * core::kPi * x / r.wavelength_m);
       return std::abs(y - centre) < 0.5 * r.width_m;
     }
     case RegionShape::kPatch: {

@@ -6,13 +6,14 @@
 
 #include <vector>
 
-#include "core/survey/mosaic.hpp"
+#include "core/base/math.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/survey/mosaic.hpp"
 
 namespace roughscan::core {
 
 struct SurveyOptions {
-  double tilt_step_rad = 15.0 * 3.14159265358979323846 / 180.0;  // @pre > 0
+  double tilt_step_rad = 15.0 * kPi / 180.0;  // @pre > 0
   std::vector<double> pans_rad{0.0};
   int settle_frames = 1;  // frames discarded after each move (auto exposure, vibration)
   void Validate() const;  // throws std::invalid_argument
