@@ -284,8 +284,8 @@ struct LaserConfig {
   double power_mw{1.0};
   double wavelength_nm{650.0};
   int stripes{1};
-  double fan_deg{60.0};       // full fan angle of the cylindrical lens
-  double thickness_m{0.001};  // FWHM of the Gaussian line profile
+  double fan_deg{60.0};           // full fan angle of the cylindrical lens
+  double thickness_m{0.001};      // FWHM of the Gaussian line profile
   // Default head: spacing of parallel planes along travel. 80 mm leaves each of three
   // planes' stripe windows (cut at the midpoint to the neighbour) at least +-20 mm of height
   // on every row, more than the relief of the shipped surfaces; 30 mm left less than
