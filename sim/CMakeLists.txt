@@ -2,8 +2,12 @@
 # truth. Embree is PRIVATE: no Embree type leaks through a public header.
 add_library(roughscan_sim
   camera_model.cpp
+  exposure.cpp
   fbm.cpp
+  ground_truth.cpp
   heightfield_caster.cpp
+  platform_kinematics.cpp
+  render_pass.cpp
   simulator.cpp
   surface_models.cpp
   terrain.cpp

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <vector>
 
+#include "core/base/math.hpp"
 #include "core/base/sensor_head.hpp"
 #include "core/survey/mosaic.hpp"
 
@@ -17,7 +18,7 @@ namespace roughscan::core {
 inline constexpr double kPaperTiltStepDeg = 15.0;
 
 struct SurveyOptions {
-  double tilt_step_rad = kPaperTiltStepDeg * std::numbers::pi / 180.0;  // @pre > 0
+  double tilt_step_rad = kPaperTiltStepDeg * kPi / 180.0;  // @pre > 0
   std::vector<double> pans_rad{0.0};
   int settle_frames = 1;  // frames discarded after each move (auto exposure, vibration)
   void Validate() const;  // throws std::invalid_argument

@@ -1,0 +1,46 @@
+// The simulator's side of the camera's exposure: metering the last frame, settling the
+// controller on the first scene, and exposing the frame's electron rates into DN. The
+// controller itself is core's (core/measure/exposure_control.hpp), the same the real
+// camera runs.
+#include "sim/detail/simulator_impl.hpp"
+#include "sim/random_streams.hpp"
+
+namespace roughscan::sim {
+
+// Exposure for this frame from the last frame's metering (the head's exposure loop).
+void Simulator::Impl::MeterExposure() {
+  if (last_metering) SetExposure(exposure_loop.Update(*last_metering, {exposure_s, gain}));
+}
+
+void Simulator::Impl::SetExposure(const core::ExposureSetting& setting) {
+  exposure_s = setting.exposure_s;
+  gain = setting.gain;
+}
+
+// Before the first frame the controller has had time to settle (the camera runs
+// before the robot starts): iterate it on this scene, and render again at the settled
+// exposure when motion blur depends on it.
+void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
+  const CameraConfig& cc = config.sensor.camera;
+  const double highlight_fraction = cc.exposure_control.max_saturated;
+  if (cc.exposure_control.enabled && !last_metering) {
+    const double e0 = exposure_s;
+    for (int i = 0; i < kSettleFrames; ++i)
+      SetExposure(exposure_loop.Update(
+          camera.PredictedMeasurement(rate, exposure_s, gain, highlight_fraction),
+          {exposure_s, gain}));
+    if (cc.motion_blur_samples > 1 && exposure_s != e0) RenderExposure(t, jitter);
+  }
+}
+
+// The frame's image from the rates at this exposure and gain (with the frame's noise
+// stream), and the measurement the controller meters for the next frame.
+void Simulator::Impl::ExposeFrame(core::Frame& frame) {
+  const CameraConfig& cc = config.sensor.camera;
+  camera.Expose(rate, width(), height(), exposure_s, gain,
+                StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
+  if (cc.exposure_control.enabled)
+    last_metering = camera.Meter(frame.bgr, cc.exposure_control.max_saturated);
+}
+
+}  // namespace roughscan::sim
