@@ -23,7 +23,7 @@ target_link_libraries(roughscan_measure_verbs
   PRIVATE opencv_imgcodecs opencv_videoio roughscan_warnings)
 
 # roughscan_scenario: scenarios (YAML loader, --set, schema), reports and progress. The
-# reports hold eval/'s run scores (roughscan_eval).
+# reports hold eval/'s run scores (roughscan_eval_scores: no simulator library).
 add_library(roughscan_scenario STATIC
   scenario.cpp
   scenario_loader.cpp
@@ -34,7 +34,7 @@ add_library(roughscan_scenario STATIC
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
-  PUBLIC roughscan_core roughscan_eval roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC roughscan_core roughscan_eval_scores roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 # The `hardware:` section (hw/config.hpp) validates through roughscan_hw_config (the
 # section's checks only, no device code).
@@ -51,7 +51,7 @@ add_library(roughscan_app STATIC
 )
 target_include_directories(roughscan_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_app
-  PUBLIC roughscan_scenario roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC roughscan_scenario roughscan_eval roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
 target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

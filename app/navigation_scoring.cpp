@@ -4,12 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
 
 namespace roughscan::app {
@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+constexpr double kDegPerRad = core::kRadToDeg;
 // The mosaic figure draws the trajectory from this far ahead of the survey pose, and only
 // points that project within kFigureClipPx of the image (far off-image points, from ground
 // near the horizon, would wrap the polyline).

@@ -18,6 +18,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "app/verbs.hpp"
+#include "core/base/median.hpp"
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
 
@@ -115,8 +116,7 @@ cv::Mat Difference(const cv::Mat& red, const cv::Mat* background, const cv::Rect
       continue;
     }
     sorted.assign(src, src + window.width);
-    std::nth_element(sorted.begin(), sorted.begin() + window.width / 2, sorted.end());
-    const float level = sorted[window.width / 2];
+    const float level = core::UpperMedianInPlace(sorted.data(), sorted.size());
     for (int c = 0; c < window.width; ++c) dst[c] = std::max(0.0f, src[c] - level);
   }
   return diff;

@@ -34,7 +34,7 @@
 namespace roughscan {
 namespace {
 
-constexpr double kDeg = core::kRadPerDeg;
+constexpr double kDeg = core::kDegToRad;
 // The roughness of the measured patch the step labels with: smooth dirt (1.2 mm at the
 // 100 mm scale, what follow_dirt_path measures on its path).
 constexpr double kMeasuredStdM = 0.0012;

@@ -152,8 +152,9 @@ struct Camera::Impl {
     // The head's exposure loop: meter this frame (the channels that carry an image),
     // command the next one; only what changed is sent to the driver.
     if (exposure_loop) {
-      const core::ExposureMeasurement m = core::MeterFrame(
-          frame.bgr, core::ImageChannels(frame.bgr), exposure_loop->config().max_saturated);
+      core::ExposureMeasurement m = core::MeterFrame(frame.bgr, core::ImageChannels(frame.bgr),
+                                                     exposure_loop->config().max_saturated);
+      m.laser_on = frame.laser_on;  // set by the head before the read (hw/sensor_head.cpp)
       const core::ExposureSetting next = exposure_loop->Update(m, {exposure_s, gain});
       if (exposure_settable && next.exposure_s != exposure_s &&
           capture.set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))

@@ -62,8 +62,9 @@ HardwareSensorHead::HardwareSensorHead(const HardwareConfig& config,
 }
 
 bool HardwareSensorHead::Capture(core::Frame& frame) {
-  if (!camera_.Read(frame)) return false;
+  // The laser state first: the camera's exposure loop meters the frame as it reads it.
   frame.laser_on = laser_.on();
+  if (!camera_.Read(frame)) return false;
   frame.pan_rad = pan_rad_;
   frame.tilt_rad = tilt_rad_;
   return true;

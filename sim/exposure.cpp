@@ -25,10 +25,12 @@ void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
   const double highlight_fraction = cc.exposure_control.max_saturated;
   if (cc.exposure_control.enabled && !last_metering) {
     const double e0 = exposure_s;
-    for (int i = 0; i < kSettleFrames; ++i)
-      SetExposure(exposure_loop.Update(
-          camera.PredictedMeasurement(rate, exposure_s, gain, highlight_fraction),
-          {exposure_s, gain}));
+    for (int i = 0; i < kSettleFrames; ++i) {
+      core::ExposureMeasurement m =
+          camera.PredictedMeasurement(rate, exposure_s, gain, highlight_fraction);
+      m.laser_on = laser_on;
+      SetExposure(exposure_loop.Update(m, {exposure_s, gain}));
+    }
     if (cc.motion_blur_samples > 1 && exposure_s != e0) RenderExposure(t, jitter);
   }
 }
@@ -39,8 +41,10 @@ void Simulator::Impl::ExposeFrame(core::Frame& frame) {
   const CameraConfig& cc = config.sensor.camera;
   camera.Expose(rate, width(), height(), exposure_s, gain,
                 StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
-  if (cc.exposure_control.enabled)
+  if (cc.exposure_control.enabled) {
     last_metering = camera.Meter(frame.bgr, cc.exposure_control.max_saturated);
+    last_metering->laser_on = laser_on;
+  }
 }
 
 }  // namespace roughscan::sim

@@ -100,9 +100,10 @@ ExposureSetting ExposureController::Update(const ExposureMeasurement& m,
       std::clamp(config_.target / mean, 1.0 / config_.max_step, config_.max_step), config_.damping);
   // The ceiling: the highlight level must stay at or below kHighlightCeiling; while more
   // samples clip than allowed, darken by a fixed step.
-  const bool saturated = m.saturated_fraction > config_.max_saturated;
-  const double r_high =
-      m.highlight_level > 0 ? kHighlightCeiling / m.highlight_level : config_.max_step;
+  // Laser-off frames have no stripe whose highlights need protecting (ExposureMeasurement).
+  const bool saturated = m.laser_on && m.saturated_fraction > config_.max_saturated;
+  const double r_high = m.laser_on && m.highlight_level > 0 ? kHighlightCeiling / m.highlight_level
+                                                            : config_.max_step;
   double r = std::min(r_mean, r_high);
   if (saturated) r = std::min(r, kSaturatedStep);
 

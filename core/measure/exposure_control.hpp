@@ -18,6 +18,7 @@
 //   r_mean = clamp(target / mean, 1 / max_step, max_step) ^ damping
 //   r      = min(r_mean, kHighlightCeiling / H)      (never clip more than max_saturated)
 //   r      = min(r, 1 / 2)   while saturated_fraction > max_saturated (H is then unknown)
+//   (both highlight rules only for frames taken with the laser on: ExposureMeasurement)
 //   E'     = E * r;  exposure' = clamp(E' / min_gain, min_exposure, max_exposure),
 //   gain'  = clamp(E' / exposure', min_gain, max_gain)
 // The shutter takes E' first (gain adds noise) up to max_exposure_s (motion blur, and one
@@ -107,6 +108,11 @@ struct ExposureMeasurement {
   double mean_level = 0.0;          // mean of the metered samples
   double saturated_fraction = 0.0;  // metered samples at full scale
   double highlight_level = 0.0;     // all but the brightest max_saturated fraction are <= this
+  // The frame was taken with the laser on: its highlights (the stripe, glare on it) are
+  // protected by the ceiling and the saturation step. A laser-off frame (the survey's
+  // colour views, which look up to the horizon and its bright sky) has no stripe to
+  // protect: the loop then holds the mean target only, so the ground keeps its colour.
+  bool laser_on = true;
 };
 
 // What the next frame is taken with.

@@ -50,9 +50,9 @@ cv::Rect MeasuredPatchRect(const Mosaic& mosaic, double laser_ahead_m) {
 
 SurveyOptions SurveyOptionsFrom(const NavigationSurveyConfig& c) {
   SurveyOptions o;
-  o.tilt_step_rad = c.tilt_step_deg * kRadPerDeg;
+  o.tilt_step_rad = c.tilt_step_deg * kDegToRad;
   o.pans_rad.clear();
-  for (double p : c.pans_deg) o.pans_rad.push_back(p * kRadPerDeg);
+  for (double p : c.pans_deg) o.pans_rad.push_back(p * kDegToRad);
   o.settle_frames = c.settle_frames;
   return o;
 }
@@ -288,7 +288,7 @@ bool NavigationBehaviour::SurveyAndDecide(double measured_std_m, NavigationDecis
 void NavigationBehaviour::Turn(double angle_rad) {
   // In place at turn_rate_deg_s: n whole frames, the rate adjusted so that n frames turn
   // exactly `angle_rad`.
-  const double step_rad = config_.turn_rate_deg_s * kRadPerDeg / frame_rate_hz_;
+  const double step_rad = config_.turn_rate_deg_s * kDegToRad / frame_rate_hz_;
   const int n = static_cast<int>(std::ceil(std::abs(angle_rad) / step_rad - kStepCountSlack));
   if (n <= 0) return;
   Command(0.0, angle_rad * frame_rate_hz_ / n);

@@ -4,20 +4,17 @@
 // the rest is documented in docs/navigation.md.
 #pragma once
 
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/base/math.hpp"
 #include "core/survey/csc_segmenter.hpp"
 #include "core/survey/snn_filter.hpp"
 #include "core/survey/survey.hpp"
 
 namespace roughscan::core {
-
-// Radians per degree: scenario keys are degrees (_deg), code is radians.
-inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 // The segmenter whose regions drive the robot: the Colour Structure Code (core) or the
 // OpenCV graph-segmentation baseline (app/ only: it needs opencv_ximgproc, a contrib module

@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <string>
 
 namespace roughscan::core {
 
 namespace {
-constexpr double kDegToRad = kRadPerDeg;
 // Slack of the sample and step loops: a bound reached up to rounding is included.
 constexpr double kLoopSlack = 1e-9;
 // The side-promise half ring (header comment): radii kRingInner .. kRingOuter times the
@@ -118,7 +116,7 @@ std::pair<double, double> Navigator::SidePromise(const TraversabilityMap& map,
 
 namespace {
 // Angle wrapped to (-pi, pi].
-double Wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+double Wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 }  // namespace
 
 NavigationDecision Navigator::Decide(const TraversabilityMap& map, const Pose2& pose,

@@ -40,9 +40,9 @@ struct NavigatorOptions {
   double lookahead_m = NavigationConfig{}.lookahead_m;
   double patch_depth_m = NavigationConfig{}.patch_depth_m;
   double drive_distance_m = NavigationConfig{}.drive_distance_m;
-  double max_heading_change_rad = NavigationConfig{}.max_heading_change_deg * kRadPerDeg;
-  double heading_step_rad = NavigationConfig{}.heading_step_deg * kRadPerDeg;
-  double rotate_step_rad = NavigationConfig{}.rotate_step_deg * kRadPerDeg;
+  double max_heading_change_rad = NavigationConfig{}.max_heading_change_deg * kDegToRad;
+  double heading_step_rad = NavigationConfig{}.heading_step_deg * kDegToRad;
+  double rotate_step_rad = NavigationConfig{}.rotate_step_deg * kDegToRad;
   double min_patch_score = NavigationConfig{}.min_patch_score;
   double min_known_fraction = NavigationConfig{}.min_known_fraction;
 

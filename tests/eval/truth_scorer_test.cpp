@@ -27,7 +27,7 @@ struct TwoStripeRig {
   core::ProcessingConfig processing;
 
   TwoStripeRig() {
-    config.terrain.base.type = "gravel";
+    config.terrain.base.type = sim::TerrainSurface::kGravel;
     config.terrain.size_m = {1.0, 0.5};
     config.terrain.resolution_m = 0.001;
     config.lighting.sun.irradiance_w_m2 = 0.0;
@@ -37,8 +37,8 @@ struct TwoStripeRig {
     world = sim::World::Build(config.terrain, 7);
     calibration = sim::DefaultCalibrationFor(config.sensor);
     simulator = std::make_unique<sim::Simulator>(world, config, calibration, 7);
-    processing.stripe_signal = "red-green";
-    processing.extraction = "gaussian";
+    processing.stripe_signal = core::StripeSignal::kRedGreen;
+    processing.extraction = core::Extraction::kGaussian;
   }
 };
 
@@ -47,7 +47,7 @@ struct TwoStripeRig {
 class TruthRecorder : public core::FrameObserver {
  public:
   TruthRecorder(const sim::Simulator& simulator, const core::ProcessingConfig& pc)
-      : simulator_(simulator), variance_(pc.scales_m, core::ParseDetrend(pc.detrend)) {}
+      : simulator_(simulator), variance_(pc.scales_m, pc.detrend) {}
   void OnFrame(const core::Frame&, const core::FrameResult* result,
                const core::FrameTiming&) override {
     first_of_chain.push_back(result->first_of_chain);

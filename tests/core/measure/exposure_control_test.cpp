@@ -201,6 +201,24 @@ TEST(ExposureControlTest, SaturationRuleSettlesWithTheHighlightsBelowFullScale) 
   EXPECT_NEAR(free.metered.back().mean_level, config.target, 0.03);
 }
 
+TEST(ExposureControlTest, LaserOffFramesHoldTheMeanTargetDespiteClippedHighlights) {
+  // A survey view: 5 % of the scene (sky) 4x brighter than the ground. With the laser on
+  // the ceiling keeps the sky unclipped and the mean low; laser off, the mean settles at
+  // the target and the sky may clip (no stripe to protect).
+  ExposureControlConfig config;
+  ScriptedCamera camera(5, 0.05, 4.0);
+  Loop loop{ExposureController(config, 0.1), {2e-3, 1.0}};
+  for (int i = 0; i < 60; ++i) {
+    ExposureMeasurement m =
+        MeterFrame(camera.Take(loop.setting), kAll, loop.controller.config().max_saturated);
+    m.laser_on = false;
+    loop.metered.push_back(m);
+    loop.setting = loop.controller.Update(m, loop.setting);
+  }
+  EXPECT_NEAR(loop.metered.back().mean_level, config.target, config.deadband * config.target);
+  EXPECT_GT(loop.metered.back().saturated_fraction, config.max_saturated);
+}
+
 TEST(ExposureControlTest, DisabledLoopNeverChangesAnything) {
   ExposureControlConfig config;
   config.enabled = false;
