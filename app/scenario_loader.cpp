@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/did_you_mean.hpp"
 #include "app/verbs.hpp"
 #include "core/base/choice.hpp"
 
@@ -31,38 +32,12 @@ struct IsStdArray : std::false_type {};
 template <std::size_t N>
 struct IsStdArray<std::array<double, N>> : std::true_type {};
 
-// Edit distance between two keys, for "did you mean" on a misspelled key.
-std::size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-// The closest of `names` (lower case, as keys and choices are) to a misspelled `name`: a
-// few edits away ignoring case, or one starting with it; empty when none is close.
+// The closest of `names` (lower case, as keys and choices are) to a misspelled `name`,
+// ignoring case (app/did_you_mean.hpp); empty when none is close.
 std::string ClosestName(std::string_view written, const std::vector<std::string>& names) {
   std::string name(written);
   for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, name.size() / 3) + 1;
-  for (const auto& a : names) {
-    std::size_t d = EditDistance(name, a);
-    if (name.size() >= 3 && a.rfind(name, 0) == 0) d = std::min(d, best_distance - 1);
-    if (d < best_distance) {
-      best_distance = d;
-      best = a;
-    }
-  }
-  return best;
+  return ClosestMatch(name, names);
 }
 
 std::string Join(const std::vector<std::string>& items, std::string_view sep) {
