@@ -163,7 +163,7 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
     const std::size_t nl = text.find('\n', pos);
     const std::size_t end = nl == std::string_view::npos ? text.size() : nl;
     line = text.substr(pos, end - pos);
-    pos = end + 1;
+    pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++line_no;
     return true;
   };

@@ -160,6 +160,12 @@ TEST_F(AnalyzeTest, BadCsvIsOneLineNamingFileAndLine) {
   EXPECT_EQ(ErrorOf(""), p + ": empty file, expected a header line 'x_m,z_m'");
   EXPECT_EQ(ErrorOf("x_m,z_m\n"),
             p + ": 0 samples after the header, need at least 3 rows of x_m,z_m");
+  // A header that ends the file without a newline (a fuzzer find: the reader stepped past
+  // the end of the text).
+  EXPECT_EQ(ErrorOf("x_m,z_m"),
+            p + ": 0 samples after the header, need at least 3 rows of x_m,z_m");
+  EXPECT_EQ(ErrorOf("x_m,z_m\r0e-300m,z_m"),
+            p + ": 0 samples after the header, need at least 3 rows of x_m,z_m");
   EXPECT_EQ(ErrorOf("0.1,0.2\n0.2,0.3\n"),
             p + ":1: expected a header naming columns x_m,z_m, got '0.1,0.2'");
   EXPECT_EQ(ErrorOf("x_m,z_m\n0,0\n0.001,abc\n0.002,0\n"), p + ":3: z_m is not a number: 'abc'");
