@@ -13,6 +13,17 @@ set(ROUGHSCAN_CORE_ALLOWED
   "navigation:base,measure,survey,navigation"
   CACHE INTERNAL "core/ sub-library -> the core/ sub-libraries it may include")
 
+# Fails the configure step when one of `files` has a line matching `regex`; `why` ends the
+# message.
+function(roughscan_forbid_includes files regex why)
+  foreach(f IN LISTS files)
+    file(STRINGS ${f} bad REGEX "${regex}")
+    if(bad)
+      message(FATAL_ERROR "layering: ${f} includes ${bad}; ${why}")
+    endif()
+  endforeach()
+endfunction()
+
 function(roughscan_check_layering)
   file(GLOB_RECURSE core_files ${PROJECT_SOURCE_DIR}/core/*.hpp ${PROJECT_SOURCE_DIR}/core/*.cpp)
   foreach(f IN LISTS core_files)
@@ -42,27 +53,15 @@ function(roughscan_check_layering)
       endif()
     endforeach()
   endforeach()
+  set(inc "^[ \t]*#[ \t]*include[ \t]*[<\"]")
   file(GLOB_RECURSE eval_files ${PROJECT_SOURCE_DIR}/eval/*.hpp ${PROJECT_SOURCE_DIR}/eval/*.cpp)
-  foreach(f IN LISTS eval_files)
-    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](hw|app)/|^[ \t]*#[ \t]*include[ \t]*[<\"]embree")
-    if(bad)
-      message(FATAL_ERROR "layering: ${f} includes ${bad}; eval/ may depend on core/ and sim/ only")
-    endif()
-  endforeach()
+  roughscan_forbid_includes("${eval_files}" "${inc}(hw|app)/|${inc}embree"
+    "eval/ may depend on core/ and sim/ only")
   # hw/ and its tests depend on no sim/ source (the head is described by core types).
   file(GLOB_RECURSE hw_files ${PROJECT_SOURCE_DIR}/hw/*.hpp ${PROJECT_SOURCE_DIR}/hw/*.cpp
        ${PROJECT_SOURCE_DIR}/tests/hw/*.hpp ${PROJECT_SOURCE_DIR}/tests/hw/*.cpp)
-  foreach(f IN LISTS hw_files)
-    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]sim/")
-    if(bad)
-      message(FATAL_ERROR "layering: ${f} includes ${bad}; hw/ and tests/hw/ depend on no sim/ source")
-    endif()
-  endforeach()
+  roughscan_forbid_includes("${hw_files}" "${inc}sim/" "hw/ and tests/hw/ depend on no sim/ source")
   file(GLOB sim_headers ${PROJECT_SOURCE_DIR}/sim/*.hpp)
-  foreach(f IN LISTS sim_headers)
-    file(STRINGS ${f} bad REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]embree")
-    if(bad)
-      message(FATAL_ERROR "layering: public header ${f} includes Embree; keep it in sim/detail/")
-    endif()
-  endforeach()
+  roughscan_forbid_includes("${sim_headers}" "${inc}embree"
+    "a public sim/ header may not include Embree; keep it in sim/detail/")
 endfunction()
