@@ -20,6 +20,7 @@ option(ROUGHSCAN_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(ROUGHSCAN_WITH_SIM "Build the simulator (sim/, needs Embree)" ON)
 option(ROUGHSCAN_WITH_HW "Build the hardware backend (hw/)" ON)
 option(ROUGHSCAN_WITH_APP "Build the roughscan command line (needs sim and hw)" ON)
+include(cmake/Python.cmake)
 if(ROUGHSCAN_WITH_APP AND NOT (ROUGHSCAN_WITH_SIM AND ROUGHSCAN_WITH_HW))
   message(FATAL_ERROR "ROUGHSCAN_WITH_APP needs ROUGHSCAN_WITH_SIM and ROUGHSCAN_WITH_HW")
 endif()
@@ -104,6 +105,11 @@ if(ROUGHSCAN_BUILD_BENCHMARKS)
     enable_testing()
   endif()
   add_subdirectory(bench)
+endif()
+
+# The Python module (python/, docs/python.md), after the tests so its pytest is registered.
+if(ROUGHSCAN_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Installed CMake package: find_package(roughscan) gives roughscan::core, ::sim, ::hw.

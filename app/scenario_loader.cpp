@@ -568,7 +568,7 @@ Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>&
   if (fs::is_directory(file, ec))
     throw InputError(file.string() + ": is a folder, not a scenario file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open the scenario file");
+  if (!in) throw MissingFileError(file.string() + ": cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
   return Load(text.str(), file, overrides);

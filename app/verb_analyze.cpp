@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <span>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -71,7 +72,7 @@ nlohmann::json NumberOrNull(double v) {
 // The whole file (or standard input for "-") in one block read.
 std::string ReadAll(const std::string& path) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
-  if (!f) throw InputError(path + ": cannot open profile file");
+  if (!f) throw MissingFileError(path + ": cannot open profile file");
   std::string text;
   if (f != stdin && std::fseek(f, 0, SEEK_END) == 0) {
     const long size = std::ftell(f);
@@ -88,49 +89,55 @@ std::string ReadAll(const std::string& path) {
 }
 
 // Throws unless the finite x of the profile are strictly monotonic (one direction) and at
-// least one height is finite; `first_line` is the file line of sample 0, `lines` the file
-// line of every sample.
-void CheckSamples(const ProfileCsv& p, const std::vector<std::size_t>& lines,
-                  const std::string& path) {
+// least one height is finite. Sample i is named `path:lines[i]` (a file) or `path[i]` (arrays
+// in memory: `lines` empty).
+void CheckSamples(std::span<const double> x_m, std::span<const double> z_m,
+                  std::span<const std::size_t> lines, const std::string& path) {
+  const auto where = [&](std::size_t i) {
+    return lines.empty() ? path + "[" + std::to_string(i) + "]" : Where(path, lines[i]);
+  };
+  const auto ref = [&](std::size_t i) {
+    return lines.empty() ? "sample " + std::to_string(i) : "line " + std::to_string(lines[i]);
+  };
   int direction = 0;
   double previous = kNaN;
-  std::size_t previous_line = 0;
+  std::size_t previous_i = 0;
   bool any_height = false;
-  for (std::size_t i = 0; i < p.x_m.size(); ++i) {
-    any_height = any_height || std::isfinite(p.z_m[i]);
-    const double x = p.x_m[i];
+  for (std::size_t i = 0; i < x_m.size(); ++i) {
+    any_height = any_height || std::isfinite(z_m[i]);
+    const double x = x_m[i];
     if (!std::isfinite(x)) continue;
     if (std::isfinite(previous)) {
       if (x == previous)
-        throw InputError(Where(path, lines[i]) + ": x_m " + nlohmann::json(x).dump() +
-                         " repeats line " + std::to_string(previous_line) +
-                         "; x must be strictly monotonic");
+        throw InputError(where(i) + ": x_m " + nlohmann::json(x).dump() + " repeats " +
+                         ref(previous_i) + "; x must be strictly monotonic");
       const int d = x > previous ? 1 : -1;
       if (direction != 0 && d != direction)
-        throw InputError(Where(path, lines[i]) + ": x_m " + nlohmann::json(x).dump() +
+        throw InputError(where(i) + ": x_m " + nlohmann::json(x).dump() +
                          (direction > 0 ? " decreases" : " increases") + " after " +
-                         nlohmann::json(previous).dump() + " (line " +
-                         std::to_string(previous_line) + "); x must be strictly monotonic");
+                         nlohmann::json(previous).dump() + " (" + ref(previous_i) +
+                         "); x must be strictly monotonic");
       direction = d;
     }
     previous = x;
-    previous_line = lines[i];
+    previous_i = i;
   }
   if (!any_height)
-    throw InputError(path + ": no finite z_m among " + std::to_string(p.z_m.size()) +
+    throw InputError(path + ": no finite z_m among " + std::to_string(z_m.size()) +
                      " samples (all empty or nan)");
 }
 
 // One profile's result as the verb's JSON object.
-nlohmann::json ResultJson(const std::string& path, const ProfileCsv& profile, core::Detrend detrend,
+nlohmann::json ResultJson(const std::string& path, std::span<const double> x_m,
+                          std::span<const double> z_m, core::Detrend detrend,
                           const core::MultiscaleResult& result) {
   int valid = 0;
-  for (std::size_t i = 0; i < profile.x_m.size(); ++i)
-    valid += std::isfinite(profile.x_m[i]) && std::isfinite(profile.z_m[i]);
+  for (std::size_t i = 0; i < x_m.size(); ++i)
+    valid += std::isfinite(x_m[i]) && std::isfinite(z_m[i]);
   nlohmann::json doc;
   doc["profile"] = path;
   doc["detrend"] = std::string(core::ChoiceName(detrend));
-  doc["samples"] = profile.x_m.size();
+  doc["samples"] = x_m.size();
   doc["valid_samples"] = valid;
   doc["dx_m"] = NumberOrNull(result.dx_m);
   doc["scales_m"] = result.scales_m;
@@ -228,8 +235,40 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   if (profile.x_m.size() < 3)
     throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
                      " samples after the header, need at least 3 rows of x_m,z_m");
-  CheckSamples(profile, lines, path);
+  CheckSamples(profile.x_m, profile.z_m, lines, path);
   return profile;
+}
+
+void CheckProfileArrays(std::span<const double> x_m, std::span<const double> z_m,
+                        const std::string& name) {
+  if (x_m.size() != z_m.size())
+    throw InputError(name + ": x_m has " + std::to_string(x_m.size()) + " samples but z_m has " +
+                     std::to_string(z_m.size()));
+  if (x_m.size() < 3)
+    throw InputError(name + ": " + std::to_string(x_m.size()) + " samples, need at least 3");
+  CheckSamples(x_m, z_m, {}, name);
+}
+
+nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x_m,
+                              std::span<const double> z_m, core::MultiscaleVariance& kernel,
+                              core::Detrend detrend) {
+  core::MultiscaleResult result;
+  kernel.Compute(x_m, z_m, result);
+  // A scale narrower than 3 samples has no detrended variance (docs/design.md §5); a
+  // profile shorter than the smallest window has none at any scale.
+  for (std::size_t k = 0; k < result.scales_m.size(); ++k) {
+    const double n = std::round(result.scales_m[k] / result.dx_m);
+    if (std::isfinite(n) && n < 3)
+      throw InputError(name + ": scale " + CsvNumber(result.scales_m[k]) + " m is " +
+                       std::to_string(static_cast<long long>(n)) +
+                       " sample(s) at the profile's spacing " + CsvNumber(result.dx_m) +
+                       " m; each scale needs >= 3 samples (--scales-m)");
+  }
+  if (!result.scales_m.empty() && result.samples.front() == 0)
+    throw InputError(
+        name + ": " + std::to_string(x_m.size()) + " samples are fewer than the smallest window (" +
+        CsvNumber(result.scales_m.front()) + " m at spacing " + CsvNumber(result.dx_m) + " m)");
+  return ResultJson(name, x_m, z_m, detrend, result);
 }
 
 ProfileCsv ReadProfileCsv(const std::string& path) {
@@ -262,26 +301,9 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
 
   // Every profile is read and checked before anything is printed.
   std::vector<nlohmann::json> docs;
-  core::MultiscaleResult result;
   for (const std::string& path : options.profile_paths) {
     const ProfileCsv profile = ReadProfileCsv(path);
-    kernel.Compute(profile.x_m, profile.z_m, result);
-    // A scale narrower than 3 samples has no detrended variance (docs/design.md §5); a
-    // profile shorter than the smallest window has none at any scale.
-    for (std::size_t k = 0; k < result.scales_m.size(); ++k) {
-      const double n = std::round(result.scales_m[k] / result.dx_m);
-      if (std::isfinite(n) && n < 3)
-        throw InputError(path + ": scale " + CsvNumber(result.scales_m[k]) + " m is " +
-                         std::to_string(static_cast<long long>(n)) +
-                         " sample(s) at the profile's spacing " + CsvNumber(result.dx_m) +
-                         " m; each scale needs >= 3 samples (--scales-m)");
-    }
-    if (!result.scales_m.empty() && result.samples.front() == 0)
-      throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
-                       " samples are fewer than the smallest window (" +
-                       CsvNumber(result.scales_m.front()) + " m at spacing " +
-                       CsvNumber(result.dx_m) + " m)");
-    docs.push_back(ResultJson(path, profile, detrend, result));
+    docs.push_back(AnalyzeProfile(path, profile.x_m, profile.z_m, kernel, detrend));
   }
 
   if (options.format == AnalyzeFormat::kCsv) {

@@ -6,10 +6,14 @@
 #pragma once
 
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "core/measure/multiscale_variance.hpp"
 #include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
@@ -26,6 +30,19 @@ struct ProfileCsv {
 ProfileCsv ReadProfileCsv(const std::string& path);
 // The same on text already in memory; `name` is used in the error lines.
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& name);
+
+// The checks of a CSV's samples for arrays given in memory (the Python module): same
+// lengths, at least 3 samples, finite x strictly monotonic, a finite height. Sample i is
+// named `name[i]` in the InputError.
+void CheckProfileArrays(std::span<const double> x_m, std::span<const double> z_m,
+                        const std::string& name);
+
+// One profile's multiscale roughness as the verb's JSON object (`profile` is `name`), with
+// the verb's checks of the scales against the profile's spacing (InputError). `kernel`
+// holds the scales and the detrender `detrend`; its storage is reused.
+nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x_m,
+                              std::span<const double> z_m, core::MultiscaleVariance& kernel,
+                              core::Detrend detrend);
 
 enum class AnalyzeFormat { kJson, kCsv };
 

@@ -122,6 +122,38 @@ cv::Mat Difference(const cv::Mat& red, const cv::Mat* background, const cv::Rect
   return diff;
 }
 
+// The stripe on every row of the red plane `red` (named `name`), differenced with
+// `background` (or each row's median); throws InputError naming it for a bad window or a
+// stripe wider than the window (its half-maximum run spans the window on most rows).
+void MeasureRed(const cv::Mat& red, const std::string& name, const cv::Mat* background,
+                const std::string& window_text, const core::StripeExtractorOptions& extractor,
+                std::vector<double>& col, std::vector<float>& confidence, cv::Rect& window) {
+  window = cv::Rect({0, 0}, red.size());
+  if (!window_text.empty()) {
+    try {
+      window = core::ParseStripeWindow(window_text, red.size());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(name + ": --window: " + e.what());
+    }
+  }
+  const cv::Mat diff = Difference(red, background, window);
+  col.assign(window.height, 0.0);
+  confidence.assign(window.height, 0.0f);
+  std::vector<float> width(window.height);
+  core::ExtractStripe(diff, window.x, extractor, col, confidence, width);
+  int found = 0, spanning = 0;
+  for (int r = 0; r < window.height; ++r) {
+    if (!(width[r] > 0)) continue;
+    ++found;
+    spanning += width[r] >= window.width - 2;
+  }
+  if (found > 0 && 2 * spanning > found)
+    throw InputError(name + ": the stripe is wider than the " + std::to_string(window.width) +
+                     " px window on " + std::to_string(spanning) + " of " +
+                     std::to_string(window.height) + " rows (its half-maximum run spans it); " +
+                     "give a wider --window");
+}
+
 // One input image: a name for messages and the CSV, the stem for --out, and the image.
 struct Input {
   std::string name;
@@ -196,41 +228,37 @@ void WriteRows(std::ostream& out, const std::string* file, int first_row,
   }
 }
 
-// The stripe on every row of one input; throws InputError naming it for a bad window or a
-// stripe wider than the window (its half-maximum run spans the window on most rows).
+// The stripe on every row of one input (read from its file unless decoded already).
 void MeasureOne(const StripeOptions& o, const core::StripeExtractorOptions& extractor,
                 const Input& in, const RedImage* background, std::vector<double>& col,
                 std::vector<float>& confidence, cv::Rect& window) {
   const RedImage on =
       in.image.empty() ? ReadRed(in.name, o.bayer) : RedOf(in.image, in.name, o.bayer);
   if (background) CheckBackground(on, in.name, *background, o.background_path);
-  window = cv::Rect({0, 0}, on.red.size());
-  if (!o.window.empty()) {
-    try {
-      window = core::ParseStripeWindow(o.window, on.red.size());
-    } catch (const std::invalid_argument& e) {
-      throw InputError(in.name + ": --window: " + e.what());
-    }
-  }
-  const cv::Mat diff = Difference(on.red, background ? &background->red : nullptr, window);
-  col.assign(window.height, 0.0);
-  confidence.assign(window.height, 0.0f);
-  std::vector<float> width(window.height);
-  core::ExtractStripe(diff, window.x, extractor, col, confidence, width);
-  int found = 0, spanning = 0;
-  for (int r = 0; r < window.height; ++r) {
-    if (!(width[r] > 0)) continue;
-    ++found;
-    spanning += width[r] >= window.width - 2;
-  }
-  if (found > 0 && 2 * spanning > found)
-    throw InputError(in.name + ": the stripe is wider than the " + std::to_string(window.width) +
-                     " px window on " + std::to_string(spanning) + " of " +
-                     std::to_string(window.height) + " rows (its half-maximum run spans it); " +
-                     "give a wider --window");
+  MeasureRed(on.red, in.name, background ? &background->red : nullptr, o.window, extractor, col,
+             confidence, window);
 }
 
 }  // namespace
+
+StripeRows MeasureStripe(const cv::Mat& image, const std::string& name, const cv::Mat* background,
+                         const std::string& background_name, const std::string& window,
+                         core::Extraction extraction) {
+  core::StripeExtractorOptions extractor;
+  extractor.extraction = extraction;
+  const RedImage on = RedOf(image, name, "");
+  std::optional<RedImage> off;
+  if (background) {
+    off = RedOf(*background, background_name, "");
+    CheckBackground(on, name, *off, background_name);
+  }
+  StripeRows rows;
+  cv::Rect rect;
+  MeasureRed(on.red, name, off ? &off->red : nullptr, window, extractor, rows.col_px,
+             rows.confidence, rect);
+  rows.first_row = rect.y;
+  return rows;
+}
 
 int RunStripe(const StripeOptions& o, std::ostream& out) {
   core::StripeExtractorOptions extractor;

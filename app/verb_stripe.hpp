@@ -23,6 +23,7 @@
 
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "core/measure/stripe_extractor.hpp"
 
@@ -37,6 +38,19 @@ struct StripeOptions {
   core::Extraction extraction = core::Extraction::kFlanks;
   std::string out_dir;  // empty: CSV on stdout
 };
+
+// The stripe on every row of the verb's window in an image already decoded (the Python
+// module): `image` 8- or 16-bit, grey or BGR(A) like cv::imread's, `background` null or a
+// laser-off image of the same size, channels and depth; `window` empty or "x,y,w,h". The
+// verb's checks and messages (`name`, `background_name` name the images), InputError.
+struct StripeRows {
+  int first_row = 0;              // image row of col_px[0]
+  std::vector<double> col_px;     // per window row, NaN when none
+  std::vector<float> confidence;  // 0..1 per window row
+};
+StripeRows MeasureStripe(const cv::Mat& image, const std::string& name, const cv::Mat* background,
+                         const std::string& background_name, const std::string& window,
+                         core::Extraction extraction);
 
 // Runs the verb, writing the CSV(s) to `out` (or to out_dir); throws InputError (one line
 // naming the file or option and what is wrong) for a missing, corrupt or mismatched image, a

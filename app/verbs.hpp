@@ -21,6 +21,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Bad input that is a file that cannot be opened (missing, unreadable): the same one line,
+// told apart so that callers can map it (the Python module raises FileNotFoundError).
+class MissingFileError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // Set by a verb's callback; main() runs it after parsing.
 using VerbAction = std::function<int()>;
 
