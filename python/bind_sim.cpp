@@ -100,7 +100,12 @@ void BindSim(py::module_& m) {
            py::arg("laser_on") = true, py::arg("pan_rad") = 0.0, py::arg("tilt_rad") = 0.0,
            "A frame over `image` (H x W x 3 uint8, BGR), which is used in place, not copied.")
       .def_property_readonly(
-          "image", [](const FrameHandle& f) { return MatView(f.frame.bgr); },
+          "image",
+          [](const FrameHandle& f) -> py::object {
+            // A frame made from an array is that array; a captured one a view of its buffer.
+            if (!f.owner.is_none()) return f.owner;
+            return MatView(f.frame.bgr);
+          },
           "The pixels, H x W x 3 uint8 in BGR order (a view, no copy; image[..., ::-1] is RGB).")
       .def_property_readonly("index", [](const FrameHandle& f) { return f.frame.index; })
       .def_property_readonly("time_s", [](const FrameHandle& f) { return f.frame.time_s; })

@@ -34,7 +34,7 @@ def test_validation_errors_are_the_clis(exe, tmp_path):
     with pytest.raises(ValueError) as e:
         roughscan.Scenario.load(bad)
     assert err.strip() == "roughscan: error: " + str(e.value)
-    assert "key 'sensor.camera.focal_px' must be > 0, got -450" in str(e.value)
+    assert "key 'sensor.camera.focal_px' must be > 0 and <= 100000, got -450" in str(e.value)
 
 
 def test_override_errors_name_the_override():

@@ -100,24 +100,45 @@ def test_frames_from_python_arrays_step_like_the_simulators(scenario, frames):
         roughscan.Frame(np.zeros((240, 320), np.uint8))
 
 
-def test_extract_stripe_finds_the_true_columns(frames):
-    f = frames[-1]
-    rows, col, conf = roughscan.extract_stripe(f.image, extraction="gaussian")
-    truth = f.truth["stripes"][0]["col_px"]
+def test_extract_stripe_finds_the_true_columns(scenario):
+    # A laser-on and a laser-off frame at the same pose (the robot stopped): their
+    # difference holds the stripe alone, as the stripe verb's --background expects.
+    sim = roughscan.Simulator(scenario)
+    sim.set_velocity(0.0)
+    on = sim.capture()
+    sim.set_laser(False)
+    off = sim.capture()
+    assert not off.laser_on
+    rows, col, conf = roughscan.extract_stripe(on.image, background=off.image, extraction="gaussian")
+    truth = on.truth["stripes"][0]["col_px"]
     assert list(rows) == list(range(240))
-    ok = np.isfinite(truth) & np.isfinite(col) & (conf > 0.6)
-    assert ok.sum() > 100
-    assert np.median(np.abs(col[ok] - truth[ok])) < 1.0
+    ok = np.isfinite(truth) & np.isfinite(col)
+    assert ok.sum() > 200
+    assert np.median(np.abs(col[ok] - truth[ok])) < 0.5
     # A window restricts the rows and columns searched.
-    rows_w, col_w, _ = roughscan.extract_stripe(f.image, window="0,100,320,40", extraction="gaussian")
+    rows_w, col_w, _ = roughscan.extract_stripe(on.image, background=off.image,
+                                                window="0,100,320,40", extraction="gaussian")
     assert rows_w[0] == 100 and len(rows_w) == 40
-    with pytest.raises(ValueError, match=r"^image: --window: "):
-        roughscan.extract_stripe(f.image, window="0,0,999,10")
+    np.testing.assert_array_equal(col_w, col[100:140])
+    with pytest.raises(ValueError, match=r"^image: --window: stripe window must be x,y,w,h in pixels, got '1,2,3'$"):
+        roughscan.extract_stripe(on.image, window="1,2,3")
     with pytest.raises(ValueError, match=r"^background: background is 10x10 but image is 320x240$"):
-        roughscan.extract_stripe(f.image, background=np.zeros((10, 10, 3), np.uint8))
+        roughscan.extract_stripe(on.image, background=np.zeros((10, 10, 3), np.uint8))
 
 
 def test_same_seed_same_frames(scenario, frames):
     again = roughscan.Simulator(scenario)
     for f in frames[:2]:
         np.testing.assert_array_equal(again.capture().image, f.image)
+
+
+def test_captured_images_are_views_that_keep_their_buffer():
+    sim = roughscan.Simulator(roughscan.Scenario.load(QUICKSTART, {**SMALL, "frames": 2}))
+    f = sim.capture()
+    view = f.image
+    assert not view.flags.owndata  # a view of the frame's own buffer, no copy
+    assert view.__array_interface__["data"][0] == f.image.__array_interface__["data"][0]
+    expected = view.copy()
+    del f
+    sim.capture()  # the next frame renders into a new buffer
+    np.testing.assert_array_equal(view, expected)

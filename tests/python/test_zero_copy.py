@@ -31,13 +31,14 @@ def test_frame_reads_the_callers_array_in_place():
     assert f.image[5, 7, 2] == 200
 
 
-def test_frame_image_is_a_view_that_keeps_the_pixels_alive():
+def test_frame_keeps_the_callers_array_alive():
     image = np.arange(240 * 320 * 3, dtype=np.uint8).reshape(240, 320, 3)
-    f = roughscan.Frame(image.copy())
+    copy = image.copy()
+    f = roughscan.Frame(copy)
+    assert f.image is copy  # the frame's image is the caller's array itself
+    del copy
     view = f.image
-    assert not view.flags.owndata
-    assert data_address(view) == data_address(f.image)  # no copy per access
-    del f  # the view holds the buffer
+    del f
     np.testing.assert_array_equal(view, image)
 
 
