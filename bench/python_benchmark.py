@@ -25,6 +25,7 @@ import pathlib
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -37,12 +38,12 @@ sys.path.insert(0, str(HERE))
 from analyze_vs_numpy import SCALES_M, numpy_variance  # noqa: E402
 
 
-def median_time(fn, repeats):
+def median_time(fn, repeats, clock=time.perf_counter):
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times)
 
 
@@ -58,8 +59,11 @@ def bench_analyze(n, repeats):
         sys.exit(f"python_benchmark: roughscan.analyze and numpy differ by {rel:.2e} at {n} samples")
     t_rs = median_time(lambda: roughscan.analyze(x, z, scales_m=SCALES_M), repeats)
     t_np = median_time(lambda: numpy_variance(x, z, SCALES_M), repeats)
-    print(f"analyze {n} samples: roughscan {t_rs * 1e3:.1f} ms, numpy {t_np * 1e3:.1f} ms, "
-          f"ratio {t_np / t_rs:.1f}x (goal >= 10x), max rel diff {rel:.1e}")
+    c_rs = median_time(lambda: roughscan.analyze(x, z, scales_m=SCALES_M), repeats, time.process_time)
+    c_np = median_time(lambda: numpy_variance(x, z, SCALES_M), repeats, time.process_time)
+    print(f"analyze {n} samples: roughscan {t_rs * 1e3:.1f} ms, numpy {t_np * 1e3:.1f} ms wall, "
+          f"ratio {t_np / t_rs:.1f}x (goal >= 10x); CPU {c_rs * 1e3:.1f} vs {c_np * 1e3:.1f} ms, "
+          f"ratio {c_np / c_rs:.1f}x; max rel diff {rel:.1e}")
 
     # Two threads at once against one.
     def two():
@@ -78,10 +82,13 @@ def bench_analyze(n, repeats):
 
 def cpp_benchmark(path):
     """Per-frame real and CPU time (s) of BM_PipelineFrame/320/0 from bench/pipeline_benchmark."""
-    out = subprocess.run([path, "--benchmark_filter=BM_PipelineFrame/320/0$",
-                          "--benchmark_format=json", "--benchmark_min_time=0.5"],
-                         check=True, capture_output=True, text=True).stdout
-    b = json.loads(out)["benchmarks"][0]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "bench.json")
+        subprocess.run([path, "--benchmark_filter=BM_PipelineFrame/320/0$", "--benchmark_out=" + out,
+                        "--benchmark_out_format=json", "--benchmark_min_time=0.5"],
+                       check=True, capture_output=True, text=True)
+        with open(out) as f:
+            b = json.load(f)["benchmarks"][0]
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3}[b["time_unit"]]
     return b["real_time"] * scale, b["cpu_time"] * scale
 

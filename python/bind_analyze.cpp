@@ -68,12 +68,20 @@ py::object Analyze(const DoubleArray& x, const DoubleArray& z,
   const auto x_m = SpanOf(x, "x_m");
   const auto z_m = SpanOf(z, "z_m");
   const core::Detrend d = core::ParseChoiceOrThrow<core::Detrend>(detrend, "detrend");
-  core::MultiscaleVariance kernel(ScalesOf(scales_m), d);
+  const std::vector<double> scales = ScalesOf(scales_m);
+  // One kernel per thread, kept while the scales and detrender stay the same: its working
+  // arrays (about 14 doubles per sample) are then allocated once, not on every call.
+  thread_local std::optional<core::MultiscaleVariance> kernel;
+  thread_local core::Detrend kernel_detrend = core::Detrend::kLeastSquares;
+  if (!kernel || kernel->scales_m() != scales || kernel_detrend != d) {
+    kernel.emplace(scales, d);
+    kernel_detrend = d;
+  }
   nlohmann::json doc;
   {
     py::gil_scoped_release release;
     app::CheckProfileArrays(x_m, z_m, name);
-    doc = app::AnalyzeProfile(name, x_m, z_m, kernel, d);
+    doc = app::AnalyzeProfile(name, x_m, z_m, *kernel, d);
   }
   return ToPython(doc);
 }

@@ -54,7 +54,9 @@ def main():
             continue
         truth = frame.truth["stripes"][0]
         diff = result.difference[0]
-        columns = {k: roughscan.extract_stripe_rows(diff, x0, extraction=k)[0] for k in BUILT_IN}
+        # Rows below confidence 0.6 dropped, as scenarios/quickstart.yaml does.
+        columns = {k: roughscan.extract_stripe_rows(diff, x0, extraction=k, reject_weak_rows=True,
+                                                    weak_row_confidence=0.6)[0] for k in BUILT_IN}
         columns["mine"] = my_extractor(diff, x0)
         visible = truth["visible"][rows]
         for name, col in columns.items():

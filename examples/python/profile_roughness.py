@@ -28,7 +28,7 @@ def synthetic_profile(n=2000, dx_m=1e-3, hurst=0.7, seed=1):
     amplitude[1:] = f[1:] ** (-(0.5 + hurst))
     z = np.fft.irfft(amplitude * np.exp(2j * np.pi * rng.random(f.size)), n)
     z *= 0.005 / z.std()
-    z[rng.choice(n, 10, replace=False)] += 0.03  # occluded rows, as a stripe would give
+    z[rng.choice(n, 3, replace=False)] += 0.01  # occluded rows, as a stripe would give
     return np.arange(n) * dx_m, z
 
 
