@@ -10,7 +10,7 @@
    would be 2).
 3. Pipeline.step called from Python on 320 x 240 simulator frames (quickstart) against the
    same Steps on the same frames looped in C++ (Pipeline._time_steps), and beside it the
-   C++ benchmark bench/pipeline_benchmark (BM_PipelineFrame/320/0, synthetic frames). Goal:
+   C++ benchmark bench/pipeline_benchmark (BM_PipelineFrame/width:320/subpixel:1, synthetic frames). Goal:
    the Python call costs <= 10 % more than the C++ loop.
 Times are medians of --repeats; the load average is printed (a shared machine is noisy).
 Usage (Debian's interpreter, the module on PYTHONPATH):
@@ -65,26 +65,28 @@ def bench_analyze(n, repeats):
           f"ratio {t_np / t_rs:.1f}x (goal >= 10x); CPU {c_rs * 1e3:.1f} vs {c_np * 1e3:.1f} ms, "
           f"ratio {c_np / c_rs:.1f}x; max rel diff {rel:.1e}")
 
-    # Two threads at once against one.
-    def two():
+    # Two threads at once against one thread, each started afresh (a new thread's first call
+    # also allocates its kernel's working arrays, so both sides pay that once per thread).
+    def threads(count):
         ts = [threading.Thread(target=lambda: roughscan.analyze(x, z, scales_m=SCALES_M))
-              for _ in range(2)]
+              for _ in range(count)]
         for t in ts:
             t.start()
         for t in ts:
             t.join()
 
-    t_two = median_time(two, repeats)
-    print(f"analyze, two threads at once: {t_two * 1e3:.1f} ms vs one call {t_rs * 1e3:.1f} ms "
-          f"(ratio {t_two / t_rs:.2f}; 1 = two cores in parallel, 2 = serialised)")
+    t_one = median_time(lambda: threads(1), repeats)
+    t_two = median_time(lambda: threads(2), repeats)
+    print(f"analyze in new threads: two at once {t_two * 1e3:.1f} ms vs one {t_one * 1e3:.1f} ms "
+          f"(ratio {t_two / t_one:.2f}; 1 = two cores in parallel, 2 = serialised)")
     return t_np / t_rs
 
 
 def cpp_benchmark(path):
-    """Per-frame real and CPU time (s) of BM_PipelineFrame/320/0 from bench/pipeline_benchmark."""
+    """Per-frame real and CPU time (s) of BM_PipelineFrame/width:320/subpixel:1 from bench/pipeline_benchmark."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "bench.json")
-        subprocess.run([path, "--benchmark_filter=BM_PipelineFrame/320/0$", "--benchmark_out=" + out,
+        subprocess.run([path, "--benchmark_filter=BM_PipelineFrame/width:320/subpixel:1$", "--benchmark_out=" + out,
                         "--benchmark_out_format=json", "--benchmark_min_time=0.5"],
                        check=True, capture_output=True, text=True)
         with open(out) as f:
@@ -117,7 +119,7 @@ def bench_step(steps, repeats, pipeline_benchmark):
           f"overhead {100 * (py / cpp - 1):+.1f} % (goal <= 10 %)")
     if pipeline_benchmark:
         real, cpu = cpp_benchmark(pipeline_benchmark)
-        print(f"bench/pipeline_benchmark BM_PipelineFrame/320/0 (synthetic frames): real "
+        print(f"bench/pipeline_benchmark BM_PipelineFrame/width:320/subpixel:1 (synthetic frames): real "
               f"{real * 1e6:.1f} us, CPU {cpu * 1e6:.1f} us per frame; Python step / real "
               f"{py / real:.2f}")
     return py / cpp - 1
