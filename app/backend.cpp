@@ -1,17 +1,45 @@
 #include "app/backend.hpp"
 
 #include <exception>
+#include <stdexcept>
 
 #include "app/verbs.hpp"
+#include "core/measure/stripe_window.hpp"
 #include "hw/replay.hpp"
 #include "hw/sensor_head.hpp"
 
 namespace roughscan::app {
 
+namespace {
+
+// Every laser plane must meet the ground inside the image, and no two may coincide or cross
+// there (core::AutoStripeWindows, core::CheckPlanesApart); the message names the file or,
+// for the default head, the keys that place the planes.
+void CheckLaserPlanesInView(const Scenario& scenario, const core::Calibration& calibration) {
+  try {
+    core::AutoStripeWindows(calibration, scenario.processing.max_height_m);
+  } catch (const std::invalid_argument& e) {
+    if (!scenario.sensor.calibration.empty())
+      throw InputError(scenario.source.Where("sensor.calibration") +
+                       ": key 'sensor.calibration' (" + scenario.sensor.calibration +
+                       ") cannot be used: " + e.what());
+    throw InputError(scenario.source.Where("sensor.laser") +
+                     ": keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' place the "
+                     "default head's planes where they cannot be used: " +
+                     e.what());
+  }
+}
+
+}  // namespace
+
 core::Calibration CalibrationFor(const Scenario& scenario) {
   const auto& camera = scenario.sensor.camera;
-  if (scenario.sensor.calibration.empty())
-    return core::DefaultCalibrationFor(scenario.sensor.Description());
+  if (scenario.sensor.calibration.empty()) {
+    const core::Calibration calibration =
+        core::DefaultCalibrationFor(scenario.sensor.Description());
+    CheckLaserPlanesInView(scenario, calibration);
+    return calibration;
+  }
   // A calibration file: its camera must be the scenario's camera.
   core::Calibration calibration;
   try {
@@ -33,6 +61,7 @@ core::Calibration CalibrationFor(const Scenario& scenario) {
                      ": key 'sensor.calibration' has " + std::to_string(calibration.lasers.size()) +
                      " laser planes but sensor.laser.stripes is " +
                      std::to_string(scenario.sensor.laser.stripes));
+  CheckLaserPlanesInView(scenario, calibration);
   return calibration;
 }
 

@@ -73,6 +73,16 @@ std::string CsvStd(double variance_m2) {
   return std::isfinite(variance_m2) && variance_m2 >= 0 ? CsvNumber(std::sqrt(variance_m2)) : "";
 }
 
+// The ground truth's cells of one series.csv row (per scale: the frame's, the running
+// average's), appended after the frame's other cells.
+void AppendGroundCells(std::string& out, std::size_t scales, const eval::FrameScore& f) {
+  for (std::size_t s = 0; s < scales; ++s)
+    for (const std::vector<double>* v : {&f.ground_variance_m2, &f.ground_avg_variance_m2}) {
+      out += ',';
+      out += CsvStd(s < v->size() ? (*v)[s] : std::nan(""));
+    }
+}
+
 }  // namespace
 
 Json JsonNumber(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
@@ -103,8 +113,11 @@ Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
   r["scales_m"] = JsonNumbers(scores.scales_m);
   r["roughness"] = {
       {"estimated_std_m", JsonNumbers(scores.estimated_std_m)},
+      {"ground_true_std_m", JsonNumbers(scores.ground_true_std_m)},
+      {"paired_true_std_m", JsonNumbers(scores.paired_true_std_m)},
       {"true_std_m", JsonNumbers(scores.true_std_m)},
       {"relative_error", JsonNumbers(scores.relative_error)},
+      {"paired_relative_error", JsonNumbers(scores.paired_relative_error)},
       {"paired_frames", scores.paired_frames},
       {"running_average_frames", scenario.processing.running_average_frames},
   };
@@ -113,6 +126,8 @@ Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
       {"detected_fraction", JsonNumber(scores.detected_fraction)},
       {"visible_rows", scores.visible_rows},
       {"detected_rows", scores.detected_rows},
+      {"ground_rows", scores.ground_rows},
+      {"hidden_fraction", JsonNumber(scores.hidden_fraction)},
       {"detection_tolerance_px", eval::kDetectionTolerancePx},
   };
   r["measurement"] = {
@@ -140,7 +155,12 @@ std::string SeriesCsv(const std::vector<double>& scales_m,
     const std::string l = ScaleLabel(s);
     out += ",est_std_" + l + ",avg_std_" + l + ",true_std_" + l + ",true_avg_std_" + l;
   }
-  out += ",measured,detected_fraction,motion_px,true_shift_px,class_confidence\n";
+  out += ",measured,detected_fraction,motion_px,true_shift_px,class_confidence";
+  for (double s : scales_m) {
+    const std::string l = ScaleLabel(s);
+    out += ",ground_true_std_" + l + ",ground_true_avg_std_" + l;
+  }
+  out += '\n';
   for (const auto& f : frames) {
     out += std::to_string(f.frame) + "," + CsvNumber(f.time_s) + "," + CsvNumber(f.distance_m) +
            "," + f.true_class + "," + f.est_class;
@@ -160,7 +180,9 @@ std::string SeriesCsv(const std::vector<double>& scales_m,
         f.rows.visible > 0 ? static_cast<double>(f.rows.detected) / f.rows.visible : std::nan("");
     out += std::string(",") + (f.has_measurement ? "1" : "0") + "," + CsvNumber(detected) + "," +
            CsvNumber(f.motion_px) + "," + CsvNumber(f.true_shift_px) + "," +
-           CsvNumber(f.class_confidence) + "\n";
+           CsvNumber(f.class_confidence);
+    AppendGroundCells(out, scales_m.size(), f);
+    out += '\n';
   }
   return out;
 }

@@ -5,18 +5,22 @@
 //
 // report.json (keys in this order; sections other issues add come after `timing`):
 //   roughscan_version, scenario, scenario_file, seed, backend, frames, frames_requested,
-//   scales_m, roughness{estimated_std_m, true_std_m, relative_error, paired_frames,
-//   running_average_frames}, profile{height_rmse_m, detected_fraction, visible_rows,
-//   detected_rows, detection_tolerance_px}, measurement{measured_frames,
+//   scales_m, roughness{estimated_std_m, ground_true_std_m, paired_true_std_m, true_std_m
+//   (= paired_true_std_m), relative_error (against the ground truth),
+//   paired_relative_error, paired_frames, running_average_frames}, profile{height_rmse_m,
+//   detected_fraction, visible_rows, detected_rows, ground_rows, hidden_fraction,
+//   detection_tolerance_px}, measurement{measured_frames,
 //   no_measurement_frames}, timing{core_ms_per_frame_median, render_ms_per_frame_median},
 //   config (the scenario as run, every key)
 // Everything but `timing` is a pure function of the scenario and seed.
 //
 // series.csv columns: frame,time_s,distance_m,true_class,est_class, then per scale S (in
 // millimetres, e.g. 100mm) est_std_Smm (this frame), avg_std_Smm (the pipeline's running
-// average), true_std_Smm (this frame's truth), true_avg_std_Smm (truth, same running
-// average), then measured,detected_fraction,motion_px,true_shift_px, and class_confidence
-// (posterior of est_class, app/experiments.hpp). Empty cell: no value.
+// average), true_std_Smm (this frame's paired truth), true_avg_std_Smm (paired truth, same
+// running average), then measured,detected_fraction,motion_px,true_shift_px,
+// class_confidence (posterior of est_class, app/experiments.hpp), then per scale
+// ground_true_std_Smm,ground_true_avg_std_Smm (the ground truth, eval/scoring.hpp).
+// Empty cell: no value.
 #pragma once
 
 #include <filesystem>

@@ -54,7 +54,7 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScore
                scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
                scenario.backend.c_str(), static_cast<long long>(s.frames),
                static_cast<long long>(s.measured_frames));
-  std::fprintf(out, "  scale     est std    true std   error\n");
+  std::fprintf(out, "  scale     est std  ground std  paired std  error (vs ground)\n");
   for (std::size_t i = 0; i < s.scales_m.size(); ++i) {
     const auto mm = [](double v) {
       char buf[32];
@@ -67,12 +67,15 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScore
     char err[32] = "      -";
     if (std::isfinite(s.relative_error[i]))
       std::snprintf(err, sizeof err, "%+6.1f %%", 100.0 * s.relative_error[i]);
-    std::fprintf(out, "  %4.0f mm %s %s %s\n", s.scales_m[i] * 1e3,
-                 mm(s.estimated_std_m[i]).c_str(), mm(s.true_std_m[i]).c_str(), err);
+    std::fprintf(out, "  %4.0f mm %s  %s  %s %s\n", s.scales_m[i] * 1e3,
+                 mm(s.estimated_std_m[i]).c_str(), mm(s.ground_true_std_m[i]).c_str(),
+                 mm(s.paired_true_std_m[i]).c_str(), err);
   }
   if (s.has_truth)
-    std::fprintf(out, "  profile: height RMSE %.3f mm, stripe found on %.1f %% of visible rows\n",
-                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction);
+    std::fprintf(out,
+                 "  profile: height RMSE %.3f mm, stripe found on %.1f %% of visible rows, "
+                 "%.1f %% of the stripe hidden from the camera\n",
+                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction, 100.0 * s.hidden_fraction);
   std::fprintf(out, "  timing (median per frame): core %.3f ms, render %.2f ms\n", s.core_ms_median,
                s.render_ms_median);
   std::fprintf(out, "  report: %s (series.csv beside it)\n", report_path.string().c_str());

@@ -17,7 +17,12 @@ RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth)
   const std::size_t rows = truth.visible.size();
   for (std::size_t i = 0; i < estimate.row.size(); ++i) {
     const int row = estimate.row[i];
-    if (row < 0 || static_cast<std::size_t>(row) >= rows || !truth.visible[row]) continue;
+    if (row < 0 || static_cast<std::size_t>(row) >= rows) continue;
+    // The line of light meets the ground on this row; the camera may not see it.
+    if (static_cast<std::size_t>(row) < truth.lateral_m.size() &&
+        std::isfinite(truth.lateral_m[row]))
+      ++score.ground_rows;
+    if (!truth.visible[row]) continue;
     ++score.visible;
     // Detected: the stripe column is where the truth puts it.
     const double col = i < estimate.col_px.size() ? estimate.col_px[i] : kNaN;
@@ -48,12 +53,14 @@ double Median(std::vector<double> values) {
 
 Scorer::Scorer(std::vector<double> scales_m, int running_average_frames)
     : scales_m_(std::move(scales_m)),
-      true_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())) {}
+      true_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())),
+      ground_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())) {}
 
 const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t frame, double time_s,
                               double distance_m, std::span<const double> truth_variance_m2,
                               const RowScore& rows, bool has_truth, double true_shift_px,
-                              std::string true_class, double core_ms, double render_ms) {
+                              std::string true_class, double core_ms, double render_ms,
+                              std::span<const double> ground_variance_m2) {
   const std::size_t n = scales_m_.size();
   FrameScore f;
   f.frame = frame;
@@ -64,21 +71,30 @@ const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t fram
   f.est_variance_m2.assign(n, kNaN);
   f.avg_variance_m2.assign(n, kNaN);
   f.true_variance_m2.assign(n, kNaN);
+  f.ground_variance_m2.assign(n, kNaN);
   for (std::size_t s = 0; s < n; ++s) {
     if (result.has_measurement && s < result.instant_variance_m2.size())
       f.est_variance_m2[s] = result.instant_variance_m2[s];
     if (s < result.average_variance_m2.size()) f.avg_variance_m2[s] = result.average_variance_m2[s];
     if (result.has_measurement && s < truth_variance_m2.size())
       f.true_variance_m2[s] = truth_variance_m2[s];
+    if (result.has_measurement && s < ground_variance_m2.size())
+      f.ground_variance_m2[s] = ground_variance_m2[s];
   }
   // The true running average follows the pipeline's: one push per frame it averaged.
   if (has_truth) {
     has_truth_ = true;
-    if (result.has_measurement) true_average_.Add(f.true_variance_m2);
+    if (result.has_measurement) {
+      true_average_.Add(f.true_variance_m2);
+      ground_average_.Add(f.ground_variance_m2);
+    }
     f.true_avg_variance_m2.assign(n, kNaN);
     true_average_.Mean(f.true_avg_variance_m2);
+    f.ground_avg_variance_m2.assign(n, kNaN);
+    ground_average_.Mean(f.ground_avg_variance_m2);
   } else {
     f.true_avg_variance_m2.assign(n, kNaN);
+    f.ground_avg_variance_m2.assign(n, kNaN);
   }
   f.rows = rows;
   f.motion_px = result.motion_px;
@@ -95,14 +111,17 @@ RunScores Scorer::Finish() const {
   r.scales_m = scales_m_;
   r.has_truth = has_truth_;
   r.estimated_std_m.assign(n, kNaN);
-  r.true_std_m.assign(n, kNaN);
+  r.ground_true_std_m.assign(n, kNaN);
+  r.paired_true_std_m.assign(n, kNaN);
   r.relative_error.assign(n, kNaN);
+  r.paired_relative_error.assign(n, kNaN);
   r.paired_frames.assign(n, 0);
   r.frames = static_cast<std::int64_t>(frames_.size());
-  // Run averages per scale: paired frames with truth, all measured frames without.
+  // Run averages per scale: paired frames with truth, all measured frames without; the
+  // ground truth over those frames where it is finite.
   for (std::size_t s = 0; s < n; ++s) {
-    double est = 0.0, tru = 0.0;
-    int count = 0;
+    double est = 0.0, tru = 0.0, ground = 0.0;
+    int count = 0, ground_count = 0;
     for (const auto& f : frames_) {
       const double e = f.est_variance_m2[s];
       const double t = f.true_variance_m2[s];
@@ -110,15 +129,21 @@ RunScores Scorer::Finish() const {
       est += e;
       tru += t;
       ++count;
+      const double g = s < f.ground_variance_m2.size() ? f.ground_variance_m2[s] : kNaN;
+      if (std::isfinite(g)) ground += g, ++ground_count;
     }
     r.paired_frames[s] = count;
     if (count == 0) continue;
     r.estimated_std_m[s] = std::sqrt(est / count);
-    if (has_truth_) {
-      r.true_std_m[s] = std::sqrt(tru / count);
-      if (r.true_std_m[s] > 0) r.relative_error[s] = r.estimated_std_m[s] / r.true_std_m[s] - 1;
-    }
+    if (!has_truth_) continue;
+    r.paired_true_std_m[s] = std::sqrt(tru / count);
+    if (r.paired_true_std_m[s] > 0)
+      r.paired_relative_error[s] = r.estimated_std_m[s] / r.paired_true_std_m[s] - 1;
+    if (ground_count > 0) r.ground_true_std_m[s] = std::sqrt(ground / ground_count);
+    if (r.ground_true_std_m[s] > 0)
+      r.relative_error[s] = r.estimated_std_m[s] / r.ground_true_std_m[s] - 1;
   }
+  r.true_std_m = r.paired_true_std_m;
   // Rows and frames.
   double sum_sq = 0.0;
   std::int64_t compared = 0;
@@ -129,12 +154,15 @@ RunScores Scorer::Finish() const {
       ++r.no_measurement_frames;
     r.visible_rows += f.rows.visible;
     r.detected_rows += f.rows.detected;
+    r.ground_rows += f.rows.ground_rows;
     compared += f.rows.compared;
     sum_sq += f.rows.sum_sq_height_error_m2;
   }
   r.height_rmse_m = compared > 0 ? std::sqrt(sum_sq / compared) : kNaN;
   r.detected_fraction =
       r.visible_rows > 0 ? static_cast<double>(r.detected_rows) / r.visible_rows : kNaN;
+  r.hidden_fraction =
+      r.ground_rows > 0 ? 1.0 - static_cast<double>(r.visible_rows) / r.ground_rows : kNaN;
   r.core_ms_median = Median(core_ms_);
   r.render_ms_median = Median(render_ms_);
   return r;

@@ -5,9 +5,14 @@
 // the estimated lateral positions, through the same MultiscaleVariance) and the true stripe per
 // image row. The Scorer keeps what the report and series.csv need:
 //   - roughness per scale, run-averaged: est = sqrt(mean_f v_est(f)),
-//     true = sqrt(mean_f v_true(f)), both over the frames f where both are finite at that
-//     scale (paired, so they describe the same ground); without truth, est over all
+//     paired true = sqrt(mean_f v_true(f)), both over the frames f where both are finite at
+//     that scale (paired, so they describe the same samples); without truth, est over all
 //     measured frames;
+//   - the ground truth per scale: ground = sqrt(mean_f v_ground(f)) over those same frames
+//     where v_ground(f) is finite, v_ground being the true profile on a uniform lateral
+//     grid over the stripe's whole span, whatever was detected (eval/truth_scorer.hpp);
+//     the headline relative error est / ground - 1 is against it, the paired one
+//     est / paired - 1 against the truth at the measured positions;
 //   - the true running average: core::RunningAverage over the same K measured frames;
 //   - profile rows: a row is visible when the truth says the camera sees the lit point;
 //     it is detected when the estimated stripe column lies within kDetectionTolerancePx of
@@ -36,6 +41,7 @@ struct RowScore {
   int detected = 0;  // of those, rows with the stripe found within tolerance
   int compared = 0;  // visible rows with an estimated height
   double sum_sq_height_error_m2 = 0.0;
+  int ground_rows = 0;  // rows whose line of light meets the ground, seen or hidden
 };
 
 // Compares the estimated profile with the truth row by row (Profile::row indexes the
@@ -55,6 +61,8 @@ struct FrameScore {
   std::vector<double> avg_variance_m2;
   std::vector<double> true_variance_m2;
   std::vector<double> true_avg_variance_m2;
+  std::vector<double> ground_variance_m2;      // the ground truth (uniform grid), per scale
+  std::vector<double> ground_avg_variance_m2;  // the same through the running average
   RowScore rows;
   double motion_px = 0.0;
   double true_shift_px = 0.0;  // NaN without truth
@@ -63,17 +71,25 @@ struct FrameScore {
 struct RunScores {
   std::vector<double> scales_m;
   std::vector<double> estimated_std_m;  // NaN where no frame measured it
-  std::vector<double> true_std_m;       // NaN without truth
-  std::vector<double> relative_error;   // est / true - 1 (NaN when either is missing)
-  std::vector<int> paired_frames;       // frames averaged per scale
-  double height_rmse_m = 0.0;           // NaN when no row was compared
-  double detected_fraction = 0.0;       // NaN when no row was visible
-  std::int64_t frames = 0;              // frames processed
-  std::int64_t measured_frames = 0;     // with a measurement
+  // The two truths (NaN without truth): the ground under the whole stripe, and the true
+  // profile at the measured lateral positions. true_std_m is paired_true_std_m (alias
+  // kept for readers of older reports).
+  std::vector<double> ground_true_std_m;
+  std::vector<double> paired_true_std_m;
+  std::vector<double> true_std_m;
+  std::vector<double> relative_error;         // est / ground - 1 (NaN when either is missing)
+  std::vector<double> paired_relative_error;  // est / paired - 1 (NaN when either is missing)
+  std::vector<int> paired_frames;             // frames averaged per scale
+  double height_rmse_m = 0.0;                 // NaN when no row was compared
+  double detected_fraction = 0.0;             // NaN when no row was visible
+  std::int64_t frames = 0;                    // frames processed
+  std::int64_t measured_frames = 0;           // with a measurement
   std::int64_t no_measurement_frames = 0;
   bool has_truth = false;
   std::int64_t visible_rows = 0;
   std::int64_t detected_rows = 0;
+  std::int64_t ground_rows = 0;   // rows whose line of light meets the ground
+  double hidden_fraction = 0.0;   // 1 - visible / ground rows: stripe hidden from the camera
   double core_ms_median = 0.0;    // NaN when no frame
   double render_ms_median = 0.0;  // NaN when no frame
 };
@@ -82,12 +98,14 @@ class Scorer {
  public:
   Scorer(std::vector<double> scales_m, int running_average_frames);
 
-  // Adds one frame. `truth_variance_m2` is empty without truth; `rows` is the sum over
-  // stripes. Returns the frame's record (also kept for series.csv).
+  // Adds one frame. `truth_variance_m2` (paired) and `ground_variance_m2` are empty without
+  // truth; `rows` is the sum over stripes. Returns the frame's record (also kept for
+  // series.csv).
   const FrameScore& Add(const core::FrameResult& result, std::int64_t frame, double time_s,
                         double distance_m, std::span<const double> truth_variance_m2,
                         const RowScore& rows, bool has_truth, double true_shift_px,
-                        std::string true_class, double core_ms, double render_ms);
+                        std::string true_class, double core_ms, double render_ms,
+                        std::span<const double> ground_variance_m2 = {});
 
   RunScores Finish() const;
   const std::vector<FrameScore>& frames() const { return frames_; }
@@ -95,7 +113,8 @@ class Scorer {
 
  private:
   std::vector<double> scales_m_;
-  core::RunningAverage true_average_;  // the core's running average, applied to the truth
+  core::RunningAverage true_average_;    // the core's running average, applied to the truth
+  core::RunningAverage ground_average_;  // and to the ground truth
   std::vector<FrameScore> frames_;
   std::vector<double> core_ms_, render_ms_;
   bool has_truth_ = false;

@@ -230,11 +230,18 @@ def report_html(out, report):
         e(str(report.get("roughscan_version", "")))))
     r = report["roughness"]
     parts.append("<h2>Roughness (run averages)</h2><table><tr><th>scale</th><th>estimated std</th>"
-                 "<th>true std</th><th>error</th></tr>")
-    for s, est, tru, err in zip(report["scales_m"], r["estimated_std_m"], r["true_std_m"],
-                                r["relative_error"]):
-        parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
-            fmt(s, 1e3, " mm"), fmt(est, 1e3, " mm"), fmt(tru, 1e3, " mm"), fmt(err, 100, " %", 2)))
+                 "<th>ground truth std</th><th>paired truth std</th><th>error vs ground</th>"
+                 "<th>error vs paired</th></tr>")
+    n = len(report["scales_m"])
+    # Reports before issue 21 have only true_std_m (the paired truth).
+    ground = r.get("ground_true_std_m", [None] * n)
+    paired = r.get("paired_true_std_m", r["true_std_m"])
+    paired_err = r.get("paired_relative_error", [None] * n)
+    for s, est, gro, tru, err, perr in zip(report["scales_m"], r["estimated_std_m"], ground,
+                                           paired, r["relative_error"], paired_err):
+        parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
+            fmt(s, 1e3, " mm"), fmt(est, 1e3, " mm"), fmt(gro, 1e3, " mm"), fmt(tru, 1e3, " mm"),
+            fmt(err, 100, " %", 2), fmt(perr, 100, " %", 2)))
     parts.append("</table>")
     p = report.get("profile", {})
     t = report.get("timing", {})

@@ -43,11 +43,18 @@ def scale_label(scale_m):
 def multiscale_figure(report, out_path):
     scales_mm = [s * 1e3 for s in report["scales_m"]]
     est = [to_float(v) * 1e3 for v in report["roughness"]["estimated_std_m"]]
-    true = [to_float(v) * 1e3 for v in report["roughness"]["true_std_m"]]
+    r = report["roughness"]
+    # The two truths (reports before issue 21 have only true_std_m, the paired one).
+    ground = [to_float(v) * 1e3 for v in r.get("ground_true_std_m", [])]
+    true = [to_float(v) * 1e3 for v in r.get("paired_true_std_m", r["true_std_m"])]
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     ax.loglog(scales_mm, est, "o-", color="tab:red", label="estimated")
+    if any(math.isfinite(v) for v in ground):
+        ax.loglog(scales_mm, ground, "s-", color="black", mfc="none",
+                  label="ground truth (whole stripe)")
     if any(math.isfinite(v) for v in true):
-        ax.loglog(scales_mm, true, "s--", color="black", mfc="none", label="true (simulator)")
+        ax.loglog(scales_mm, true, "^--", color="tab:grey", mfc="none",
+                  label="paired truth (measured positions)")
     ax.set_xlabel("scale (window width) [mm]")
     ax.set_ylabel("detrended std of height [mm]")
     ax.set_title("%s: multiscale roughness, %d frames" % (report["scenario"], report["frames"]))
@@ -72,11 +79,14 @@ def distance_figure(report, rows, out_path):
         x_name = "frame"
     avg = [to_float(r.get("avg_std_" + label)) * 1e3 for r in rows]
     true = [to_float(r.get("true_avg_std_" + label)) * 1e3 for r in rows]
+    ground = [to_float(r.get("ground_true_avg_std_" + label)) * 1e3 for r in rows]
     k = report["roughness"]["running_average_frames"]
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     ax.plot(x, avg, "-", color="tab:red", label="estimated, %d-frame average" % k)
+    if any(math.isfinite(v) for v in ground):
+        ax.plot(x, ground, "-", color="black", label="ground truth, %d-frame average" % k)
     if any(math.isfinite(v) for v in true):
-        ax.plot(x, true, "--", color="black", label="true, %d-frame average" % k)
+        ax.plot(x, true, "--", color="tab:grey", label="paired truth, %d-frame average" % k)
     ax.set_xlabel(x_name)
     ax.set_ylabel("std at %s [mm]" % label.replace("mm", " mm"))
     ax.set_title("%s: roughness along the run" % report["scenario"])

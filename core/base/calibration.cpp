@@ -13,7 +13,6 @@ namespace roughscan::core {
 namespace {
 
 constexpr double kDefaultCameraHeightM = 0.27;  // docs/geometry.md: 1.2 mm per pixel
-constexpr double kDefaultLaserAheadM = 0.27;    // laser plane ahead of the camera
 constexpr double kDefaultLaserHeightM = 0.50;   // laser source above the ground
 
 void Require(bool ok, const std::string& what) {
@@ -23,8 +22,7 @@ void Require(bool ok, const std::string& what) {
 // Reads a ROS/OpenCV style matrix node {rows, cols, data} into an Eigen matrix.
 Eigen::MatrixXd ReadMatrix(const cv::FileNode& node, const std::string& path,
                            const std::string& key, int rows, int cols) {
-  if (node.empty())
-    throw std::runtime_error(path + ": calibration key '" + key + "' is missing");
+  if (node.empty()) throw std::runtime_error(path + ": calibration key '" + key + "' is missing");
   cv::FileNode data = node.isMap() ? node["data"] : node;
   if (!data.isSeq() || static_cast<int>(data.size()) != rows * cols)
     throw std::runtime_error(path + ": calibration key '" + key + "' must hold " +
@@ -46,8 +44,8 @@ Eigen::Isometry3d ReadPose(const cv::FileNode& node, const std::string& path,
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = m.topLeftCorner<3, 3>();
   pose.translation() = m.topRightCorner<3, 1>();
-  const double ortho = (pose.linear().transpose() * pose.linear() -
-                        Eigen::Matrix3d::Identity()).norm();
+  const double ortho =
+      (pose.linear().transpose() * pose.linear() - Eigen::Matrix3d::Identity()).norm();
   if (ortho > 1e-6)
     throw std::runtime_error(path + ": calibration key '" + key +
                              "' is not a rigid transform (rotation not orthonormal)");
@@ -67,7 +65,8 @@ void WriteMatrix(std::ostream& os, const std::string& key, const Eigen::MatrixXd
 void Calibration::Validate() const {
   Require(camera.width_px > 0 && camera.height_px > 0, "image size must be positive");
   Require(camera.fx_px > 0 && camera.fy_px > 0, "focal length must be > 0");
-  Require(std::isfinite(camera.cx_px) && std::isfinite(camera.cy_px), "principal point must be finite");
+  Require(std::isfinite(camera.cx_px) && std::isfinite(camera.cy_px),
+          "principal point must be finite");
   Require(!lasers.empty(), "at least one laser plane is needed");
   for (const auto& l : lasers) {
     Require(std::abs(l.normal_camera.norm() - 1.0) < 1e-6, "laser plane normal must be unit");
@@ -76,7 +75,7 @@ void Calibration::Validate() const {
 }
 
 Calibration DefaultCalibration(int width_px, int height_px, double focal_px, int stripes,
-                               double stripe_spacing_m) {
+                               double stripe_spacing_m, double laser_ahead_m) {
   Calibration c;
   c.camera.width_px = width_px;
   c.camera.height_px = height_px;
@@ -102,7 +101,7 @@ Calibration DefaultCalibration(int width_px, int height_px, double focal_px, int
   const Eigen::Isometry3d camera_from_robot = c.robot_from_camera.inverse();
   c.lasers.clear();
   for (int k = 0; k < stripes; ++k) {
-    const double x_m = kDefaultLaserAheadM + k * stripe_spacing_m;
+    const double x_m = laser_ahead_m + k * stripe_spacing_m;
     const Eigen::Vector3d n_robot(1, 0, 0);
     LaserPlane plane;
     plane.normal_camera = camera_from_robot.linear() * n_robot;
@@ -193,7 +192,8 @@ void SaveCalibration(const std::string& path, const Calibration& c) {
   WriteMatrix(os, "camera_matrix", k);
   os << "distortion_model: plumb_bob\n";
   Eigen::MatrixXd d(1, static_cast<int>(c.camera.distortion.size()));
-  for (std::size_t i = 0; i < c.camera.distortion.size(); ++i) d(0, static_cast<int>(i)) = c.camera.distortion[i];
+  for (std::size_t i = 0; i < c.camera.distortion.size(); ++i)
+    d(0, static_cast<int>(i)) = c.camera.distortion[i];
   WriteMatrix(os, "distortion_coefficients", d);
   WriteMatrix(os, "rectification_matrix", Eigen::Matrix3d::Identity());
   Eigen::MatrixXd p = Eigen::MatrixXd::Zero(3, 4);
@@ -206,8 +206,8 @@ void SaveCalibration(const std::string& path, const Calibration& c) {
     os << "  - { normal_camera: [" << l.normal_camera.x() << ", " << l.normal_camera.y() << ", "
        << l.normal_camera.z() << "], offset_m: " << l.offset_m << ", source_camera: ["
        << l.source_camera.x() << ", " << l.source_camera.y() << ", " << l.source_camera.z()
-       << "], central_ray_camera: [" << l.central_ray_camera.x() << ", "
-       << l.central_ray_camera.y() << ", " << l.central_ray_camera.z() << "] }\n";
+       << "], central_ray_camera: [" << l.central_ray_camera.x() << ", " << l.central_ray_camera.y()
+       << ", " << l.central_ray_camera.z() << "] }\n";
   }
   const std::string tmp = path + ".tmp";
   {

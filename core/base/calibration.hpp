@@ -57,9 +57,11 @@ struct Calibration {
 // The default head, chosen so that one pixel of stripe displacement is about 1.2 mm of
 // height as in the paper (§3.1): camera 0.27 m above ground looking 45 degrees down at a
 // vertical laser plane 0.27 m ahead of it. `stripes` parallel planes are spaced
-// `stripe_spacing_m` apart along the travel direction.
+// `stripe_spacing_m` apart along the travel direction, the first `laser_ahead_m` ahead of
+// the camera (the camera keeps its pose: only where its view meets the planes changes).
 Calibration DefaultCalibration(int width_px = 320, int height_px = 240, double focal_px = 450.0,
-                               int stripes = 1, double stripe_spacing_m = 0.08);
+                               int stripes = 1, double stripe_spacing_m = 0.08,
+                               double laser_ahead_m = 0.27);
 
 // Reads/writes a calibration YAML (OpenCV FileStorage; see docs/hardware.md, "Calibration"). Load
 // throws std::runtime_error naming the file and the missing or bad field.

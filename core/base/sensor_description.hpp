@@ -54,6 +54,10 @@ struct LaserDescription {
   // every row, more than the relief of the shipped surfaces; 30 mm left less than +-15 mm
   // and lost the stripe to its neighbour's window (docs/geometry.md).
   double stripe_spacing_m{0.08};
+  // Distance of the first plane ahead of the camera along travel (docs/geometry.md): at
+  // 0.27 m the camera's optical axis meets the ground on the stripe, which it views 45
+  // degrees down; a nearer plane is viewed more steeply, so relief hides less of it.
+  double ahead_m{0.27};
 
   template <class V>
   void VisitFields(V& v) {
@@ -65,6 +69,11 @@ struct LaserDescription {
              .unit = "m",
              .min = 0.001,
              .max = 1});
+    v.Field("ahead_m", ahead_m,
+            {.doc = "default head: distance of the first plane ahead of the camera along travel",
+             .unit = "m",
+             .min = 0.05,
+             .max = 2});
   }
 };
 
@@ -79,7 +88,8 @@ struct SensorDescription {
 // the description names one, is loaded by the caller: it can fail and needs a location).
 inline Calibration DefaultCalibrationFor(const SensorDescription& sensor) {
   return DefaultCalibration(sensor.camera.width_px, sensor.camera.height_px, sensor.camera.focal_px,
-                            sensor.laser.stripes, sensor.laser.stripe_spacing_m);
+                            sensor.laser.stripes, sensor.laser.stripe_spacing_m,
+                            sensor.laser.ahead_m);
 }
 
 }  // namespace roughscan::core

@@ -10,8 +10,34 @@
 namespace roughscan::core {
 
 namespace {
-constexpr int kMarginPx = 3;  // room for the sub-pixel neighbourhood at the window edges
+constexpr int kMarginPx = 3;            // room for the sub-pixel neighbourhood at the window edges
+constexpr double kMinPlaneGapPx = 1.0;  // closer ground columns: the stripes coincide
 }  // namespace
+
+void CheckPlanesApart(const Calibration& c, double pan_rad, double tilt_rad) {
+  const int planes = static_cast<int>(c.lasers.size());
+  for (int a = 0; a < planes; ++a) {
+    const Triangulator ta(c, a, TriangulationMode::kExact, pan_rad, tilt_rad);
+    for (int b = a + 1; b < planes; ++b) {
+      const Triangulator tb(c, b, TriangulationMode::kExact, pan_rad, tilt_rad);
+      // d(r) = u_a(r) - u_b(r) on the rows where both meet the ground: it must keep one
+      // sign and stay at least kMinPlaneGapPx from 0 on every row.
+      int sign = 0;
+      for (int r = 0; r < c.camera.height_px; ++r) {
+        const double d = ta.GroundColumn(r) - tb.GroundColumn(r);
+        if (!std::isfinite(d)) continue;
+        const int s = d > 0 ? 1 : -1;
+        if (std::abs(d) < kMinPlaneGapPx || (sign != 0 && s != sign))
+          throw std::invalid_argument(
+              "laser planes " + std::to_string(a) + " and " + std::to_string(b) +
+              (std::abs(d) < kMinPlaneGapPx ? " coincide" : " cross") + " inside the image (row " +
+              std::to_string(r) + ": ground columns " + std::to_string(ta.GroundColumn(r)) +
+              " and " + std::to_string(tb.GroundColumn(r)) + ")");
+        sign = s;
+      }
+    }
+  }
+}
 
 std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_m, double pan_rad,
                                         double tilt_rad) {
@@ -28,8 +54,10 @@ std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_
         lo[p] = std::min(lo[p], u);
         hi[p] = std::max(hi[p], u);
       }
+      // Ground-level columns count only inside the image: a plane whose ground line lies
+      // beyond the image edge is never seen on level ground.
       const double u0 = tri.GroundColumn(r);
-      if (std::isfinite(u0)) {
+      if (std::isfinite(u0) && u0 >= 0.0 && u0 <= width - 1.0) {
         ground[p] += u0;
         ++ground_rows;
       }
@@ -39,6 +67,7 @@ std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_
                                   " does not meet the ground inside the image");
     ground[p] /= ground_rows;
   }
+  CheckPlanesApart(c, pan_rad, tilt_rad);
   // Cut overlapping neighbours at the midpoint of their mean ground columns.
   std::vector<int> order(planes);
   for (int p = 0; p < planes; ++p) order[p] = p;

@@ -15,9 +15,15 @@
 
 namespace roughscan::core {
 
-// One window per laser plane. Throws std::invalid_argument when a plane is never seen.
+// One window per laser plane. Throws std::invalid_argument when a plane is never seen, or
+// when two planes coincide or cross inside the image (CheckPlanesApart).
 std::vector<cv::Rect> AutoStripeWindows(const Calibration& calibration, double max_height_m,
                                         double pan_rad = 0.0, double tilt_rad = 0.0);
+
+// Throws std::invalid_argument naming the two planes and the row when two laser planes'
+// ground-level columns come within 1 px of each other or change order on some image row
+// (the planes coincide or cross in the field of view: their stripes cannot be told apart).
+void CheckPlanesApart(const Calibration& calibration, double pan_rad = 0.0, double tilt_rad = 0.0);
 
 // "x,y,w,h" in pixels, clipped to the image; throws std::invalid_argument naming the text
 // when it does not parse or leaves less than 3 x 1 pixels inside the image.

@@ -33,6 +33,67 @@ class RunVerbTest : public roughscan::app::test::VerbTest {
   }
 };
 
+// Laser planes that cannot be used exit 2 with one line naming the calibration file or
+// the default head's keys: fewer planes in the file than sensor.laser.stripes, two planes
+// that coincide in the image, a plane that never meets the ground in view.
+TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
+  // The default head's camera (docs/geometry.md) and planes x = ahead in the robot frame:
+  // normal_camera = camera_from_robot (1, 0, 0) = (s, 0, s), offset_m = ahead.
+  const auto calibration = [](const std::vector<double>& ahead_m) {
+    std::string y =
+        "%YAML:1.0\n---\nimage_width: 320\nimage_height: 240\n"
+        "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [450, 0, 159.5, 0, 450, 119.5, 0, 0, 1]\n"
+        "robot_from_camera:\n  rows: 4\n  cols: 4\n  data: [0.7071067811865476, 0, "
+        "0.7071067811865476, 0, 0, -1, 0, 0, 0.7071067811865476, 0, -0.7071067811865476, 0.27, 0, "
+        "0, 0, 1]\nlasers:\n";
+    for (double a : ahead_m)
+      y += "  - { normal_camera: [0.7071067811865476, 0, 0.7071067811865476], offset_m: " +
+           std::to_string(a) + " }\n";
+    return y;
+  };
+  struct Case {
+    std::string calibration;  // file contents; empty: the default head
+    std::string set;          // --set overrides
+    std::string expected;     // after "roughscan: error: "; FILE = the scenario's path
+  };
+  const std::vector<Case> cases = {
+      {calibration({0.27}), "--set sensor.laser.stripes=2",
+       "FILE:2:16: key 'sensor.calibration' has 1 laser planes but sensor.laser.stripes is 2"},
+      {calibration({0.27, 0.27}), "--set sensor.laser.stripes=2",
+       "FILE:2:16: key 'sensor.calibration' (CAL) cannot be used: laser planes 0 and 1 coincide "
+       "inside the image (row 0"},
+      {calibration({3.0}), "",
+       "FILE:2:16: key 'sensor.calibration' (CAL) cannot be used: stripe window: laser plane 0 "
+       "does not meet the ground inside the image"},
+      {"", "--set sensor.laser.stripes=8 --set sensor.laser.stripe_spacing_m=0.2",
+       "FILE:1:1: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' place the default "
+       "head's planes where they cannot be used: stripe window: laser plane 2 does not meet the "
+       "ground inside the image"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    std::string yaml = "name: planes\n";
+    fs::path cal;
+    if (!c.calibration.empty()) {
+      cal = Write("cal" + std::to_string(i) + ".yaml", c.calibration);
+      yaml += "sensor:\n  calibration: " + cal.filename().string() + "\n";
+    }
+    const fs::path file = Write("planes" + std::to_string(i) + ".yaml", yaml);
+    SCOPED_TRACE(c.expected);
+    const Result r = Run("run '" + file.string() + "' --out '" + (dir_ / "out").string() +
+                         "' --frames 1 --no-figures --quiet " + c.set);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.out, "");
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    std::string expected = c.expected;
+    expected = file.string() + expected.substr(4);
+    if (const auto at = expected.find("CAL"); at != std::string::npos)
+      expected.replace(at, 3, cal.string());
+    EXPECT_EQ(r.err.rfind("roughscan: error: " + expected, 0), 0u) << r.err;
+  }
+}
+
 TEST_F(RunVerbTest, BadInputExitsTwoWithOneLineNamingFileLineAndKey) {
   struct Case {
     std::string yaml;

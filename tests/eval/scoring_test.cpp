@@ -13,16 +13,19 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TEST(ScoringTest, RowsVisibleDetectedAndHeightError) {
-  // Five image rows; row 3 is occluded, row 4 has no estimate.
+  // Five image rows; row 3 is occluded, row 4 has no estimate; row 5's line of light
+  // misses the ground (no true lateral position).
   sim::StripeTruth truth;
-  truth.visible = {1, 1, 1, 0, 1};
-  truth.col_px = {100, 101, 102, kNaN, 104};
-  truth.height_m = {0.001, 0.002, 0.003, kNaN, 0.005};
+  truth.lateral_m = {0.01, 0.0, -0.01, -0.02, -0.03, kNaN};
+  truth.visible = {1, 1, 1, 0, 1, 0};
+  truth.col_px = {100, 101, 102, kNaN, 104, kNaN};
+  truth.height_m = {0.001, 0.002, 0.003, kNaN, 0.005, kNaN};
   core::Profile estimate;
-  estimate.row = {0, 1, 2, 3, 4};
-  estimate.col_px = {100.5, 104.0, 102.0, 50.0, kNaN};  // row 1 is 3 px off: not detected
-  estimate.height_m = {0.0012, 0.0050, 0.0030, 0.02, kNaN};
+  estimate.row = {0, 1, 2, 3, 4, 5};
+  estimate.col_px = {100.5, 104.0, 102.0, 50.0, kNaN, kNaN};  // row 1 is 3 px off: not detected
+  estimate.height_m = {0.0012, 0.0050, 0.0030, 0.02, kNaN, kNaN};
   const RowScore s = ScoreRows(estimate, truth);
+  EXPECT_EQ(s.ground_rows, 5);  // the hidden row 3 counts, the row off the ground does not
   EXPECT_EQ(s.visible, 4);
   EXPECT_EQ(s.detected, 2);
   EXPECT_EQ(s.compared, 3);
@@ -51,7 +54,8 @@ TEST(ScoringTest, RunAveragesArePairedAndCountNoMeasurementFrames) {
   EXPECT_EQ(r.paired_frames, (std::vector<int>{2, 1}));
   EXPECT_NEAR(r.estimated_std_m[0], std::sqrt(10e-6), 1e-15);
   EXPECT_NEAR(r.true_std_m[0], std::sqrt(5e-6), 1e-15);
-  EXPECT_NEAR(r.relative_error[0], std::sqrt(2.0) - 1, 1e-12);
+  EXPECT_NEAR(r.paired_relative_error[0], std::sqrt(2.0) - 1, 1e-12);
+  EXPECT_TRUE(std::isnan(r.relative_error[0]));  // no ground truth was given
   EXPECT_NEAR(r.estimated_std_m[1], 3e-3, 1e-15);
   EXPECT_NEAR(r.true_std_m[1], 2e-3, 1e-15);
   EXPECT_NEAR(r.height_rmse_m, 1e-4, 1e-15);
@@ -65,6 +69,33 @@ TEST(ScoringTest, RunAveragesArePairedAndCountNoMeasurementFrames) {
   EXPECT_TRUE(std::isnan(scorer.frames().front().est_variance_m2[0]));
 }
 
+TEST(ScoringTest, HeadlineErrorIsAgainstTheGroundTruthAndThePairedOneIsKept) {
+  Scorer scorer({0.02, 0.1}, 2);
+  core::FrameResult m;
+  m.has_measurement = true;
+  m.instant_variance_m2 = {4e-6, 9e-6};
+  m.average_variance_m2 = {4e-6, 9e-6};
+  RowScore rows{8, 8, 8, 0.0, 10};  // 10 rows meet the ground, 8 are seen: 20 % hidden
+  const double paired1[] = {4e-6, 9e-6}, ground1[] = {9e-6, 16e-6};
+  scorer.Add(m, 0, 0.0, 0.0, paired1, rows, true, 0.0, "gravel", 0.1, 1.0, ground1);
+  // The ground truth missing at 100 mm on the second frame: averaged over the first alone.
+  const double paired2[] = {4e-6, 9e-6}, ground2[] = {16e-6, kNaN};
+  scorer.Add(m, 1, 0.1, 0.01, paired2, rows, true, 0.0, "gravel", 0.1, 1.0, ground2);
+  const RunScores r = scorer.Finish();
+  EXPECT_NEAR(r.paired_true_std_m[0], 2e-3, 1e-15);
+  EXPECT_EQ(r.true_std_m, r.paired_true_std_m);  // the documented alias
+  EXPECT_NEAR(r.paired_relative_error[0], 0.0, 1e-12);
+  EXPECT_NEAR(r.ground_true_std_m[0], std::sqrt(12.5e-6), 1e-15);
+  EXPECT_NEAR(r.relative_error[0], 2e-3 / std::sqrt(12.5e-6) - 1, 1e-12);
+  EXPECT_NEAR(r.ground_true_std_m[1], 4e-3, 1e-15);
+  EXPECT_NEAR(r.relative_error[1], -0.25, 1e-12);
+  EXPECT_EQ(r.ground_rows, 20);
+  EXPECT_NEAR(r.hidden_fraction, 0.2, 1e-12);
+  // The ground truth's running average over K = 2 frames.
+  EXPECT_NEAR(scorer.frames().back().ground_avg_variance_m2[0], 12.5e-6, 1e-18);
+  EXPECT_NEAR(scorer.frames().back().ground_avg_variance_m2[1], 16e-6, 1e-18);
+}
+
 TEST(ScoringTest, WithoutTruthOnlyTheEstimate) {
   Scorer scorer({0.05}, 20);
   core::FrameResult m;
@@ -75,7 +106,10 @@ TEST(ScoringTest, WithoutTruthOnlyTheEstimate) {
   EXPECT_FALSE(r.has_truth);
   EXPECT_NEAR(r.estimated_std_m[0], 2e-3, 1e-15);
   EXPECT_TRUE(std::isnan(r.true_std_m[0]));
+  EXPECT_TRUE(std::isnan(r.ground_true_std_m[0]));
   EXPECT_TRUE(std::isnan(r.relative_error[0]));
+  EXPECT_TRUE(std::isnan(r.paired_relative_error[0]));
+  EXPECT_TRUE(std::isnan(r.hidden_fraction));
   EXPECT_TRUE(std::isnan(r.height_rmse_m));
   EXPECT_TRUE(std::isnan(r.detected_fraction));
 }

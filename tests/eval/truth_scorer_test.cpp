@@ -139,6 +139,38 @@ TEST(TruthScorerTest, ScoresEveryStripeAndSkipsTheRowsOfAChainsFirstFrame) {
   EXPECT_EQ(r.frames, 6);
 }
 
+// The ground truth does not depend on what was detected: the same run with weak rows
+// rejected (confidence below 0.7) and with none rejected has the same ground truth on every
+// frame, bit for bit, while the paired truth (at the measured positions) differs.
+TEST(TruthScorerTest, GroundTruthIsIndependentOfWhatWasDetected) {
+  std::vector<std::vector<FrameScore>> runs;
+  for (const double threshold : {0.0, 0.7}) {
+    TwoStripeRig rig;
+    rig.processing.reject_weak_rows = true;
+    rig.processing.weak_row_confidence = threshold;
+    core::RoughnessPipeline pipeline(rig.calibration, rig.processing);
+    TruthScorer scorer(rig.processing, rig.simulator.get());
+    core::FrameLoop loop(*rig.simulator, &pipeline, 4);
+    loop.AddObserver(scorer);
+    loop.Run();
+    runs.push_back(scorer.frames());
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  int compared = 0, paired_differs = 0;
+  for (std::size_t f = 0; f < runs[0].size(); ++f) {
+    const FrameScore &a = runs[0][f], &b = runs[1][f];
+    if (!a.has_measurement || !b.has_measurement) continue;
+    for (std::size_t k = 0; k < a.ground_variance_m2.size(); ++k) {
+      if (!std::isfinite(a.ground_variance_m2[k])) continue;
+      EXPECT_EQ(a.ground_variance_m2[k], b.ground_variance_m2[k]) << f << " " << k;
+      ++compared;
+      paired_differs += a.true_variance_m2[k] != b.true_variance_m2[k];
+    }
+  }
+  EXPECT_GE(compared, 8);
+  EXPECT_GT(paired_differs, 0);
+}
+
 TEST(TruthScorerTest, WithoutASimulatorAddsTheEstimateAloneWithTheLoopsTimings) {
   core::ProcessingConfig pc;
   pc.scales_m = {0.02, 0.05};

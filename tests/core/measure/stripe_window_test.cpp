@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "core/measure/triangulation.hpp"
@@ -90,6 +91,42 @@ TEST(StripeWindowTest, ParsesAndClipsExplicitWindows) {
         "stripe window '319,0,60,10' leaves less than 3x1 pixels inside the 320x240 image");
   }
   EXPECT_THROW(ParseStripeWindow("1,2,3", {320, 240}), std::invalid_argument);
+}
+
+// Two planes whose stripes cannot be told apart are refused with a line naming both planes:
+// the same plane twice (coincide), and a plane turned about the vertical so that its
+// ground line crosses the other's inside the image (cross). Parallel planes 80 mm apart
+// and a plane nearer the camera (laser_ahead_m) pass.
+TEST(StripeWindowTest, PlanesThatCoincideOrCrossInTheImageAreRefused) {
+  Calibration same = DefaultCalibration();
+  same.lasers.push_back(same.lasers[0]);
+  try {
+    AutoStripeWindows(same, 0.06);
+    ADD_FAILURE() << "coinciding planes accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(
+        std::string(e.what()).rfind("laser planes 0 and 1 coincide inside the image (row 0", 0), 0u)
+        << e.what();
+  }
+  // Plane 1: x = 0.27 + 0.1 y in the robot frame (turned 5.7 degrees), which meets plane
+  // 0 (x = 0.27) on y = 0, the middle image row.
+  Calibration crossing = DefaultCalibration();
+  const Eigen::Isometry3d camera_from_robot = crossing.robot_from_camera.inverse();
+  LaserPlane turned = crossing.lasers[0];
+  const Eigen::Vector3d n_robot = Eigen::Vector3d(1, -0.1, 0).normalized();
+  turned.normal_camera = camera_from_robot.linear() * n_robot;
+  turned.offset_m = 0.27 * n_robot.x() - n_robot.dot(crossing.robot_from_camera.translation());
+  crossing.lasers.push_back(turned);
+  try {
+    CheckPlanesApart(crossing);
+    ADD_FAILURE() << "crossing planes accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_TRUE(what.rfind("laser planes 0 and 1 c", 0) == 0) << what;
+    EXPECT_NE(what.find("inside the image (row 1"), std::string::npos) << what;  // rows 1xx
+  }
+  EXPECT_NO_THROW(CheckPlanesApart(DefaultCalibration(320, 240, 450, 2, 0.08)));
+  EXPECT_NO_THROW(AutoStripeWindows(DefaultCalibration(320, 240, 450, 2, 0.08, 0.17), 0.06));
 }
 
 }  // namespace

@@ -1,0 +1,143 @@
+#!/usr/bin/python3
+"""The occlusion-bias table and figure (docs/roughness.md, "Occlusion bias").
+
+    /usr/bin/python3 scripts/occlusion_study.py DIR [DIR...] [--figure PNG] [--scales 20,50,100,180]
+
+Reads DIR/sweep.csv of `roughscan sweep scenarios/sweeps/occlusion_bias.yaml` (or of any
+sweep whose rows have terrain.base.type and sensor.laser.ahead_m, or of several run folders
+holding report.json) and prints, per surface class and laser distance, averaged over the
+seeds (min..max over the seeds in brackets where they differ by more than 1 point):
+  - hidden: profile.hidden_fraction, the share of the stripe's rows whose lit point the
+    camera cannot see;
+  - per scale, the error of the estimate against the ground truth
+    (roughness.relative_error) and against the truth at the measured positions
+    (roughness.paired_relative_error);
+then writes a figure: error against the ground truth at each scale vs the hidden fraction,
+one marker per class, filled by laser distance.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+from collections import OrderedDict
+
+
+def number(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
+
+
+def rows_of(path):
+    """One dict per run: from sweep.csv, or from a run folder's report.json."""
+    csv_path = os.path.join(path, "sweep.csv")
+    if os.path.exists(csv_path):
+        with open(csv_path, newline="") as f:
+            return list(csv.DictReader(f))
+    with open(os.path.join(path, "report.json")) as f:
+        report = json.load(f)
+    row = {"terrain.base.type": report["config"]["terrain"]["base"]["type"],
+           "sensor.laser.ahead_m": str(report["config"]["sensor"]["laser"]["ahead_m"]),
+           "seed": str(report["seed"]),
+           "profile.hidden_fraction": report["profile"]["hidden_fraction"]}
+    for key in ("relative_error", "paired_relative_error"):
+        for s, v in zip(report["scales_m"], report["roughness"][key]):
+            row["roughness.%s.%gmm" % (key, s * 1e3)] = v
+    return [row]
+
+
+def mean(values):
+    values = [v for v in values if math.isfinite(v)]
+    return sum(values) / len(values) if values else math.nan
+
+
+def cell(values, scale=100.0, digits=0):
+    """Seed mean, with the seeds' range when it is wider than one unit of the last digit."""
+    finite = [v * scale for v in values if math.isfinite(v)]
+    if not finite:
+        return "-"
+    m = sum(finite) / len(finite)
+    text = "%+.*f" % (digits, m)
+    if max(finite) - min(finite) > 1.0:
+        text += " (%+.*f..%+.*f)" % (digits, min(finite), digits, max(finite))
+    return text
+
+
+def main(argv):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("dirs", nargs="+")
+    ap.add_argument("--figure", default="")
+    ap.add_argument("--scales", default="20,50,100,180")
+    args = ap.parse_args(argv[1:])
+    scales = [s.strip() for s in args.scales.split(",")]
+    rows = []
+    for d in args.dirs:
+        rows += rows_of(d)
+    groups = OrderedDict()
+    for r in rows:
+        key = (r["terrain.base.type"], "%.2f" % number(r["sensor.laser.ahead_m"]))
+        groups.setdefault(key, []).append(r)
+    head = "| class | laser ahead (m) | seeds | hidden | " + " | ".join(
+        "%s mm vs ground (paired)" % s for s in scales) + " |"
+    print(head)
+    print("|" + " --- |" * (4 + len(scales)))
+    points = []
+    for (cls, ahead), rs in groups.items():
+        hidden = [number(r.get("profile.hidden_fraction")) for r in rs]
+        cells = []
+        for s in scales:
+            g = [number(r.get("roughness.relative_error.%smm" % s)) for r in rs]
+            p = [number(r.get("roughness.paired_relative_error.%smm" % s)) for r in rs]
+            cells.append("%s %% (%s %%)" % (cell(g), cell(p)))
+            points.append((cls, float(ahead), s, mean(hidden), mean(g)))
+        print("| %s | %s | %s | %s %% | %s |" % (
+            cls, ahead, ",".join(r["seed"] for r in rs), cell(hidden, digits=1).lstrip("+"),
+            " | ".join(cells)))
+    if args.figure:
+        figure(points, scales, args.figure)
+    return 0
+
+
+def figure(points, scales, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    classes = list(OrderedDict.fromkeys(p[0] for p in points))
+    aheads = sorted(set(p[1] for p in points))
+    markers = "osD^v<>pPX"
+    colours = plt.cm.viridis([i / max(1, len(aheads) - 1) for i in range(len(aheads))])
+    fig, axes = plt.subplots(1, len(scales), figsize=(3.2 * len(scales), 3.6), sharey=True)
+    if len(scales) == 1:
+        axes = [axes]
+    for ax, s in zip(axes, scales):
+        for ci, cls in enumerate(classes):
+            for ai, a in enumerate(aheads):
+                for p in points:
+                    if p[0] == cls and p[1] == a and p[2] == s and math.isfinite(p[4]):
+                        ax.plot(100 * p[3], 100 * p[4], markers[ci % len(markers)],
+                                color=colours[ai], mec="black", mew=0.5,
+                                label=cls if ai == len(aheads) // 2 else None)
+        ax.axhline(0, color="grey", lw=0.8)
+        ax.axhspan(-10, 10, color="grey", alpha=0.12)
+        ax.set_title("%s mm" % s)
+        ax.set_xlabel("stripe hidden from the camera [%]")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("sigma error vs ground truth [%]")
+    handles, labels = axes[0].get_legend_handles_labels()
+    for ai, a in enumerate(aheads):
+        handles.append(plt.Line2D([], [], marker="o", ls="", color=colours[ai]))
+        labels.append("laser %.2f m ahead" % a)
+    fig.legend(handles, labels, loc="center right", fontsize=8)
+    fig.tight_layout(rect=(0, 0, 0.84, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    print(path)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
