@@ -44,7 +44,8 @@ def rows_of(path):
     row = {"terrain.base.type": report["config"]["terrain"]["base"]["type"],
            "sensor.laser.ahead_m": str(report["config"]["sensor"]["laser"]["ahead_m"]),
            "seed": str(report["seed"]),
-           "profile.hidden_fraction": report["profile"]["hidden_fraction"]}
+           "profile.hidden_fraction": report["profile"]["hidden_fraction"],
+           "profile.missing_fraction": report["profile"].get("missing_fraction")}
     for key in ("relative_error", "paired_relative_error"):
         for s, v in zip(report["scales_m"], report["roughness"][key]):
             row["roughness.%s.%gmm" % (key, s * 1e3)] = v
@@ -56,15 +57,16 @@ def mean(values):
     return sum(values) / len(values) if values else math.nan
 
 
-def cell(values, scale=100.0, digits=0):
+def cell(values, scale=100.0, digits=0, sign="+"):
     """Seed mean, with the seeds' range when it is wider than one unit of the last digit."""
     finite = [v * scale for v in values if math.isfinite(v)]
     if not finite:
         return "-"
     m = sum(finite) / len(finite)
-    text = "%+.*f" % (digits, m)
+    f = "%" + sign + "." + str(digits) + "f"
+    text = f % m
     if max(finite) - min(finite) > 1.0:
-        text += " (%+.*f..%+.*f)" % (digits, min(finite), digits, max(finite))
+        text += " (" + f % min(finite) + ".." + f % max(finite) + ")"
     return text
 
 
@@ -82,8 +84,8 @@ def main(argv):
     for r in rows:
         key = (r["terrain.base.type"], "%.2f" % number(r["sensor.laser.ahead_m"]))
         groups.setdefault(key, []).append(r)
-    head = "| class | laser ahead (m) | seeds | hidden | " + " | ".join(
-        "%s mm vs ground (paired)" % s for s in scales) + " |"
+    head = "| class | laser ahead (m) | seeds | hidden (%) | " + " | ".join(
+        "%s mm: vs ground / vs paired (%%)" % s for s in scales) + " |"
     print(head)
     print("|" + " --- |" * (4 + len(scales)))
     points = []
@@ -93,10 +95,10 @@ def main(argv):
         for s in scales:
             g = [number(r.get("roughness.relative_error.%smm" % s)) for r in rs]
             p = [number(r.get("roughness.paired_relative_error.%smm" % s)) for r in rs]
-            cells.append("%s %% (%s %%)" % (cell(g), cell(p)))
+            cells.append("%s / %s" % (cell(g), cell(p)))
             points.append((cls, float(ahead), s, mean(hidden), mean(g)))
         print("| %s | %s | %s | %s %% | %s |" % (
-            cls, ahead, ",".join(r["seed"] for r in rs), cell(hidden, digits=1).lstrip("+"),
+            cls, ahead, ",".join(r["seed"] for r in rs), cell(hidden, digits=1, sign=""),
             " | ".join(cells)))
     if args.figure:
         figure(points, scales, args.figure)
