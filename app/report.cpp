@@ -128,6 +128,7 @@ Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
       {"detected_rows", scores.detected_rows},
       {"ground_rows", scores.ground_rows},
       {"hidden_fraction", JsonNumber(scores.hidden_fraction)},
+      {"missing_fraction", JsonNumber(scores.missing_fraction)},
       {"detection_tolerance_px", eval::kDetectionTolerancePx},
   };
   r["measurement"] = {

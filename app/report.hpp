@@ -9,6 +9,7 @@
 //   (= paired_true_std_m), relative_error (against the ground truth),
 //   paired_relative_error, paired_frames, running_average_frames}, profile{height_rmse_m,
 //   detected_fraction, visible_rows, detected_rows, ground_rows, hidden_fraction,
+//   missing_fraction,
 //   detection_tolerance_px}, measurement{measured_frames,
 //   no_measurement_frames}, timing{core_ms_per_frame_median, render_ms_per_frame_median},
 //   config (the scenario as run, every key)

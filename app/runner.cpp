@@ -74,8 +74,9 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScore
   if (s.has_truth)
     std::fprintf(out,
                  "  profile: height RMSE %.3f mm, stripe found on %.1f %% of visible rows, "
-                 "%.1f %% of the stripe hidden from the camera\n",
-                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction, 100.0 * s.hidden_fraction);
+                 "%.1f %% of the stripe hidden from the camera, %.1f %% without a height\n",
+                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction, 100.0 * s.hidden_fraction,
+                 100.0 * s.missing_fraction);
   std::fprintf(out, "  timing (median per frame): core %.3f ms, render %.2f ms\n", s.core_ms_median,
                s.render_ms_median);
   std::fprintf(out, "  report: %s (series.csv beside it)\n", report_path.string().c_str());

@@ -20,8 +20,11 @@ RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth)
     if (row < 0 || static_cast<std::size_t>(row) >= rows) continue;
     // The line of light meets the ground on this row; the camera may not see it.
     if (static_cast<std::size_t>(row) < truth.lateral_m.size() &&
-        std::isfinite(truth.lateral_m[row]))
+        std::isfinite(truth.lateral_m[row])) {
       ++score.ground_rows;
+      if (i < estimate.height_m.size() && std::isfinite(estimate.height_m[i]))
+        ++score.ground_rows_measured;
+    }
     if (!truth.visible[row]) continue;
     ++score.visible;
     // Detected: the stripe column is where the truth puts it.
@@ -155,6 +158,7 @@ RunScores Scorer::Finish() const {
     r.visible_rows += f.rows.visible;
     r.detected_rows += f.rows.detected;
     r.ground_rows += f.rows.ground_rows;
+    r.ground_rows_measured += f.rows.ground_rows_measured;
     compared += f.rows.compared;
     sum_sq += f.rows.sum_sq_height_error_m2;
   }
@@ -163,6 +167,8 @@ RunScores Scorer::Finish() const {
       r.visible_rows > 0 ? static_cast<double>(r.detected_rows) / r.visible_rows : kNaN;
   r.hidden_fraction =
       r.ground_rows > 0 ? 1.0 - static_cast<double>(r.visible_rows) / r.ground_rows : kNaN;
+  r.missing_fraction =
+      r.ground_rows > 0 ? 1.0 - static_cast<double>(r.ground_rows_measured) / r.ground_rows : kNaN;
   r.core_ms_median = Median(core_ms_);
   r.render_ms_median = Median(render_ms_);
   return r;

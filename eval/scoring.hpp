@@ -41,7 +41,8 @@ struct RowScore {
   int detected = 0;  // of those, rows with the stripe found within tolerance
   int compared = 0;  // visible rows with an estimated height
   double sum_sq_height_error_m2 = 0.0;
-  int ground_rows = 0;  // rows whose line of light meets the ground, seen or hidden
+  int ground_rows = 0;           // rows whose line of light meets the ground, seen or hidden
+  int ground_rows_measured = 0;  // of those, rows with an estimated height
 };
 
 // Compares the estimated profile with the truth row by row (Profile::row indexes the
@@ -88,8 +89,11 @@ struct RunScores {
   bool has_truth = false;
   std::int64_t visible_rows = 0;
   std::int64_t detected_rows = 0;
-  std::int64_t ground_rows = 0;   // rows whose line of light meets the ground
-  double hidden_fraction = 0.0;   // 1 - visible / ground rows: stripe hidden from the camera
+  std::int64_t ground_rows = 0;  // rows whose line of light meets the ground
+  double hidden_fraction = 0.0;  // 1 - visible / ground rows: stripe hidden from the camera
+  // 1 - measured / ground rows: no height on the row (hidden, unlit, not found or rejected).
+  double missing_fraction = 0.0;
+  std::int64_t ground_rows_measured = 0;
   double core_ms_median = 0.0;    // NaN when no frame
   double render_ms_median = 0.0;  // NaN when no frame
 };

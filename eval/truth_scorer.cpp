@@ -79,6 +79,7 @@ void TruthScorer::OnFrame(const core::Frame& frame, const core::FrameResult* res
       rows.compared += r.compared;
       rows.sum_sq_height_error_m2 += r.sum_sq_height_error_m2;
       rows.ground_rows += r.ground_rows;
+      rows.ground_rows_measured += r.ground_rows_measured;
     }
     if (!result->has_measurement) continue;
     simulator_->TrueProfile(static_cast<int>(s), profile.lateral_m, true_height_m_);

@@ -30,8 +30,14 @@ eval::RunScores SomeScores() {
   eval::RunScores s;
   s.scales_m = {0.02, 0.1};
   s.estimated_std_m = {1e-3, kNaN};
-  s.true_std_m = {1.1e-3, 2e-3};
-  s.relative_error = {-0.0909, kNaN};
+  s.ground_true_std_m = {1.25e-3, kNaN};
+  s.paired_true_std_m = {1.1e-3, 2e-3};
+  s.true_std_m = s.paired_true_std_m;
+  s.relative_error = {-0.2, kNaN};
+  s.paired_relative_error = {-0.0909, kNaN};
+  s.ground_rows = 200;
+  s.hidden_fraction = 0.05;
+  s.missing_fraction = 0.1;
   s.paired_frames = {9, 0};
   s.height_rmse_m = 4e-4;
   s.detected_fraction = kNaN;
@@ -51,12 +57,20 @@ TEST(ReportTest, HasEveryFixedKeyAndNoNaN) {
   EXPECT_EQ(r["frames"], 10);
   EXPECT_EQ(r["scales_m"].size(), 2u);
   for (const char* pointer :
-       {"/roughness/estimated_std_m", "/roughness/true_std_m", "/profile/height_rmse_m",
+       {"/roughness/estimated_std_m", "/roughness/true_std_m", "/roughness/ground_true_std_m",
+        "/roughness/paired_true_std_m", "/roughness/paired_relative_error",
+        "/profile/hidden_fraction", "/profile/missing_fraction", "/profile/height_rmse_m",
         "/profile/detected_fraction", "/timing/core_ms_per_frame_median",
         "/timing/render_ms_per_frame_median", "/measurement/no_measurement_frames",
         "/config/sensor/camera/focal_px", "/config/processing/scales_m"})
     EXPECT_TRUE(r.contains(Json::json_pointer(pointer))) << pointer;
   EXPECT_TRUE(r["roughness"]["estimated_std_m"][1].is_null());
+  // The headline error is against the ground truth; the paired one and the alias are kept.
+  EXPECT_DOUBLE_EQ(r["roughness"]["relative_error"][0].get<double>(), -0.2);
+  EXPECT_DOUBLE_EQ(r["roughness"]["paired_relative_error"][0].get<double>(), -0.0909);
+  EXPECT_EQ(r["roughness"]["true_std_m"], r["roughness"]["paired_true_std_m"]);
+  EXPECT_TRUE(r["roughness"]["ground_true_std_m"][1].is_null());
+  EXPECT_DOUBLE_EQ(r["profile"]["hidden_fraction"].get<double>(), 0.05);
   EXPECT_TRUE(r["profile"]["detected_fraction"].is_null());
   EXPECT_TRUE(r["timing"]["render_ms_per_frame_median"].is_null());
   EXPECT_EQ(r["measurement"]["no_measurement_frames"], 1);
@@ -80,6 +94,8 @@ TEST(ReportTest, SeriesColumns) {
   f.avg_variance_m2 = {1e-6, 1e-6};
   f.true_variance_m2 = {kNaN, 9e-6};
   f.true_avg_variance_m2 = {kNaN, kNaN};
+  f.ground_variance_m2 = {16e-6, kNaN};
+  f.ground_avg_variance_m2 = {25e-6, 36e-6};
   f.rows = {10, 5, 10, 0.0};
   const std::string csv = SeriesCsv({0.0125, 0.1}, {f});
   const std::string header = csv.substr(0, csv.find('\n'));
@@ -87,15 +103,18 @@ TEST(ReportTest, SeriesColumns) {
             "frame,time_s,distance_m,true_class,est_class,"
             "est_std_12.5mm,avg_std_12.5mm,true_std_12.5mm,true_avg_std_12.5mm,"
             "est_std_100mm,avg_std_100mm,true_std_100mm,true_avg_std_100mm,"
-            "measured,detected_fraction,motion_px,true_shift_px,class_confidence");
+            "measured,detected_fraction,motion_px,true_shift_px,class_confidence,"
+            "ground_true_std_12.5mm,ground_true_avg_std_12.5mm,"
+            "ground_true_std_100mm,ground_true_avg_std_100mm");
   // An unclassified frame leaves the confidence empty, not NaN.
   EXPECT_EQ(csv.substr(csv.find('\n') + 1),
-            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,\n");
+            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,,0.004,0.005,,0.006\n");
   f.est_class = "gravel";
   f.class_confidence = 0.75;
   const std::string classified = SeriesCsv({0.0125, 0.1}, {f});
-  EXPECT_EQ(classified.substr(classified.find('\n') + 1),
-            "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75\n");
+  EXPECT_EQ(
+      classified.substr(classified.find('\n') + 1),
+      "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75,0.004,0.005,,0.006\n");
 }
 
 TEST(ReportTest, FilesAreReplacedAtomically) {

@@ -154,6 +154,12 @@ TEST_F(RunVerbTest, WritesReportWithFixedKeysAndSeries) {
   EXPECT_EQ(report["frames"], 6);
   EXPECT_EQ(report["roughness"]["estimated_std_m"].size(), report["scales_m"].size());
   EXPECT_EQ(report["roughness"]["true_std_m"].size(), report["scales_m"].size());
+  // Both truths; on the quickstart fBm nothing is hidden, so they agree within 3 % at 50 mm.
+  EXPECT_EQ(report["roughness"]["true_std_m"], report["roughness"]["paired_true_std_m"]);
+  const double ground = report["roughness"]["ground_true_std_m"][3].get<double>();
+  const double paired = report["roughness"]["paired_true_std_m"][3].get<double>();
+  EXPECT_NEAR(ground / paired, 1.0, 0.03) << ground << " " << paired;
+  EXPECT_LT(report["profile"]["hidden_fraction"].get<double>(), 0.01);
   // Frame 0 has no previous frame to difference with.
   EXPECT_GE(report["measurement"]["no_measurement_frames"].get<int>(), 1);
   EXPECT_GT(report["profile"]["detected_fraction"].get<double>(), 0.5);
@@ -165,6 +171,7 @@ TEST_F(RunVerbTest, WritesReportWithFixedKeysAndSeries) {
             0u)
       << csv.substr(0, 200);
   EXPECT_NE(csv.find(",est_std_100mm,avg_std_100mm,true_std_100mm,"), std::string::npos);
+  EXPECT_NE(csv.find(",ground_true_std_100mm,ground_true_avg_std_100mm"), std::string::npos);
   int lines = 0;
   for (char ch : csv) lines += ch == '\n';
   EXPECT_EQ(lines, 1 + 6);

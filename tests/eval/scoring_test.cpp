@@ -25,7 +25,8 @@ TEST(ScoringTest, RowsVisibleDetectedAndHeightError) {
   estimate.col_px = {100.5, 104.0, 102.0, 50.0, kNaN, kNaN};  // row 1 is 3 px off: not detected
   estimate.height_m = {0.0012, 0.0050, 0.0030, 0.02, kNaN, kNaN};
   const RowScore s = ScoreRows(estimate, truth);
-  EXPECT_EQ(s.ground_rows, 5);  // the hidden row 3 counts, the row off the ground does not
+  EXPECT_EQ(s.ground_rows, 5);           // the hidden row 3 counts, the row off the ground does not
+  EXPECT_EQ(s.ground_rows_measured, 4);  // rows 0-3 have a height (row 3's is wrong)
   EXPECT_EQ(s.visible, 4);
   EXPECT_EQ(s.detected, 2);
   EXPECT_EQ(s.compared, 3);
@@ -75,7 +76,8 @@ TEST(ScoringTest, HeadlineErrorIsAgainstTheGroundTruthAndThePairedOneIsKept) {
   m.has_measurement = true;
   m.instant_variance_m2 = {4e-6, 9e-6};
   m.average_variance_m2 = {4e-6, 9e-6};
-  RowScore rows{8, 8, 8, 0.0, 10};  // 10 rows meet the ground, 8 are seen: 20 % hidden
+  // 10 rows meet the ground, 8 are seen (20 % hidden), 7 have a height (30 % missing).
+  RowScore rows{8, 8, 8, 0.0, 10, 7};
   const double paired1[] = {4e-6, 9e-6}, ground1[] = {9e-6, 16e-6};
   scorer.Add(m, 0, 0.0, 0.0, paired1, rows, true, 0.0, "gravel", 0.1, 1.0, ground1);
   // The ground truth missing at 100 mm on the second frame: averaged over the first alone.
@@ -91,6 +93,7 @@ TEST(ScoringTest, HeadlineErrorIsAgainstTheGroundTruthAndThePairedOneIsKept) {
   EXPECT_NEAR(r.relative_error[1], -0.25, 1e-12);
   EXPECT_EQ(r.ground_rows, 20);
   EXPECT_NEAR(r.hidden_fraction, 0.2, 1e-12);
+  EXPECT_NEAR(r.missing_fraction, 0.3, 1e-12);
   // The ground truth's running average over K = 2 frames.
   EXPECT_NEAR(scorer.frames().back().ground_avg_variance_m2[0], 12.5e-6, 1e-18);
   EXPECT_NEAR(scorer.frames().back().ground_avg_variance_m2[1], 16e-6, 1e-18);
