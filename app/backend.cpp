@@ -24,8 +24,9 @@ void CheckLaserPlanesInView(const Scenario& scenario, const core::Calibration& c
                        ": key 'sensor.calibration' (" + scenario.sensor.calibration +
                        ") cannot be used: " + e.what());
     throw InputError(scenario.source.Where("sensor.laser") +
-                     ": keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' place the "
-                     "default head's planes where they cannot be used: " +
+                     ": keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+                     "'sensor.laser.ahead_m' place the default head's planes where they cannot "
+                     "be used: " +
                      e.what());
   }
 }

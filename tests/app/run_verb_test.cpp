@@ -58,17 +58,17 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
   };
   const std::vector<Case> cases = {
       {calibration({0.27}), "--set sensor.laser.stripes=2",
-       "FILE:2:16: key 'sensor.calibration' has 1 laser planes but sensor.laser.stripes is 2"},
+       "FILE:3:16: key 'sensor.calibration' has 1 laser planes but sensor.laser.stripes is 2"},
       {calibration({0.27, 0.27}), "--set sensor.laser.stripes=2",
-       "FILE:2:16: key 'sensor.calibration' (CAL) cannot be used: laser planes 0 and 1 coincide "
+       "FILE:3:16: key 'sensor.calibration' (CAL) cannot be used: laser planes 0 and 1 coincide "
        "inside the image (row 0"},
       {calibration({3.0}), "",
-       "FILE:2:16: key 'sensor.calibration' (CAL) cannot be used: stripe window: laser plane 0 "
+       "FILE:3:16: key 'sensor.calibration' (CAL) cannot be used: stripe window: laser plane 0 "
        "does not meet the ground inside the image"},
       {"", "--set sensor.laser.stripes=8 --set sensor.laser.stripe_spacing_m=0.2",
-       "FILE:1:1: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' place the default "
-       "head's planes where they cannot be used: stripe window: laser plane 2 does not meet the "
-       "ground inside the image"},
+       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "'sensor.laser.ahead_m' place the default head's planes where they cannot be used: stripe "
+       "window: laser plane 2 does not meet the ground inside the image"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
