@@ -11,15 +11,28 @@ target_link_libraries(roughscan_sweep
   PUBLIC yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 
+# roughscan_analyze_verb: `analyze` alone, on core/measure only (no simulator, no image
+# I/O), so that the lean `roughscan-analyze` below starts without loading OpenCV's
+# codecs, OpenImageIO or Embree (docs/roughness.md, "analyze on long profiles").
+add_library(roughscan_analyze_verb STATIC verb_analyze.cpp)
+target_include_directories(roughscan_analyze_verb PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_analyze_verb
+  PUBLIC roughscan_core_measure nlohmann_json::nlohmann_json CLI11::CLI11
+  PRIVATE roughscan_warnings)
+
+# roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
+add_executable(roughscan-analyze analyze_main.cpp)
+target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_warnings)
+install(TARGETS roughscan-analyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 # roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a
 # user's own profile or image; core only (no simulator), so their tests build fast.
 add_library(roughscan_measure_verbs STATIC
-  verb_analyze.cpp
   verb_stripe.cpp
 )
 target_include_directories(roughscan_measure_verbs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_measure_verbs
-  PUBLIC roughscan_core nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC roughscan_core roughscan_analyze_verb nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE opencv_imgcodecs opencv_videoio roughscan_warnings)
 
 # roughscan_scenario: scenarios (YAML loader, --set, schema), reports and progress. The

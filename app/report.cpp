@@ -73,6 +73,44 @@ std::string CsvStd(double variance_m2) {
   return std::isfinite(variance_m2) && variance_m2 >= 0 ? CsvNumber(std::sqrt(variance_m2)) : "";
 }
 
+// series.csv's noise columns (after the older ones, so their positions do not move): per
+// scale the frame's noise floor, and the running average's corrected std with the 95 %
+// intervals of the corrected and the uncorrected average (core::SummariseRoughness over the
+// same K frames); then the frame's height noise s (mean square and MAD estimates).
+std::string SeriesUncertaintyHeader(const std::vector<double>& scales_m) {
+  std::string out;
+  for (double s : scales_m) {
+    const std::string l = ScaleLabel(s);
+    for (const char* name : {",noise_floor_std_", ",avg_corrected_std_", ",avg_corrected_ci_low_",
+                             ",avg_corrected_ci_high_", ",avg_std_ci_low_", ",avg_std_ci_high_"}) {
+      out += name;
+      out += l;
+    }
+  }
+  return out + ",height_noise_std_m,height_noise_mad_std_m";
+}
+
+std::string SeriesUncertaintyCells(const eval::FrameScore& f, std::size_t scales) {
+  std::string out;
+  for (std::size_t s = 0; s < scales; ++s) {
+    const double floor = s < f.noise_floor_variance_m2.size() ? f.noise_floor_variance_m2[s] : NAN;
+    out += ',';
+    out += CsvStd(floor);
+    const core::ScaleRoughness r =
+        s < f.avg_roughness.size() ? f.avg_roughness[s] : core::ScaleRoughness{};
+    for (double v : {r.corrected_std_m, r.corrected_ci_low_m, r.corrected_ci_high_m, r.std_ci_low_m,
+                     r.std_ci_high_m}) {
+      out += ',';
+      out += CsvNumber(v);
+    }
+  }
+  out += ',';
+  out += CsvStd(f.noise_variance_m2);
+  out += ',';
+  out += CsvStd(f.noise_mad_variance_m2);
+  return out;
+}
+
 }  // namespace
 
 Json JsonNumber(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
@@ -91,6 +129,39 @@ Json ScenarioToJson(const Scenario& scenario) {
   return out;
 }
 
+namespace {
+// The noise floor, corrected sigma and 95 % intervals per scale (core/measure/noise_floor.hpp),
+// added to the report's roughness section.
+void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
+  std::vector<double> uncorrected, corrected, floor;
+  Json ci = Json::array(), ci_uncorrected = Json::array(), ci_corrected = Json::array();
+  Json upper = Json::array(), batches = Json::array();
+  const auto pair = [](double lo, double hi) {
+    return Json::array({JsonNumber(lo), JsonNumber(hi)});
+  };
+  for (const core::ScaleRoughness& r : scores.roughness) {
+    uncorrected.push_back(r.std_m);
+    corrected.push_back(r.corrected_std_m);
+    floor.push_back(r.noise_floor_std_m);
+    ci.push_back(pair(r.CiLow(scores.correction), r.CiHigh(scores.correction)));
+    ci_uncorrected.push_back(pair(r.std_ci_low_m, r.std_ci_high_m));
+    ci_corrected.push_back(pair(r.corrected_ci_low_m, r.corrected_ci_high_m));
+    upper.push_back(r.upper_bound);
+    batches.push_back(r.batches);
+  }
+  roughness["noise_correction"] = std::string(core::ChoiceName(scores.correction));
+  roughness["std_ci95_m"] = ci;  // of estimated_std_m, the headline
+  roughness["uncorrected_std_m"] = JsonNumbers(uncorrected);
+  roughness["uncorrected_std_ci95_m"] = ci_uncorrected;
+  roughness["corrected_std_m"] = JsonNumbers(corrected);
+  roughness["corrected_std_ci95_m"] = ci_corrected;
+  roughness["corrected_upper_bound"] = upper;
+  roughness["noise_floor_std_m"] = JsonNumbers(floor);
+  roughness["height_noise_std_m"] = JsonNumber(scores.noise_std_m);
+  roughness["ci_batches"] = batches;
+}
+}  // namespace
+
 Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
   Json r = Json::object();
   r["roughscan_version"] = ROUGHSCAN_VERSION;
@@ -108,6 +179,7 @@ Json BuildReport(const Scenario& scenario, const eval::RunScores& scores) {
       {"paired_frames", scores.paired_frames},
       {"running_average_frames", scenario.processing.running_average_frames},
   };
+  AddRoughnessUncertainty(scores, r["roughness"]);
   r["profile"] = {
       {"height_rmse_m", JsonNumber(scores.height_rmse_m)},
       {"detected_fraction", JsonNumber(scores.detected_fraction)},
@@ -140,7 +212,8 @@ std::string SeriesCsv(const std::vector<double>& scales_m,
     const std::string l = ScaleLabel(s);
     out += ",est_std_" + l + ",avg_std_" + l + ",true_std_" + l + ",true_avg_std_" + l;
   }
-  out += ",measured,detected_fraction,motion_px,true_shift_px,class_confidence\n";
+  out += ",measured,detected_fraction,motion_px,true_shift_px,class_confidence";
+  out += SeriesUncertaintyHeader(scales_m) + "\n";
   for (const auto& f : frames) {
     out += std::to_string(f.frame) + "," + CsvNumber(f.time_s) + "," + CsvNumber(f.distance_m) +
            "," + f.true_class + "," + f.est_class;
@@ -160,7 +233,8 @@ std::string SeriesCsv(const std::vector<double>& scales_m,
         f.rows.visible > 0 ? static_cast<double>(f.rows.detected) / f.rows.visible : std::nan("");
     out += std::string(",") + (f.has_measurement ? "1" : "0") + "," + CsvNumber(detected) + "," +
            CsvNumber(f.motion_px) + "," + CsvNumber(f.true_shift_px) + "," +
-           CsvNumber(f.class_confidence) + "\n";
+           CsvNumber(f.class_confidence);
+    out += SeriesUncertaintyCells(f, scales_m.size()) + "\n";
   }
   return out;
 }

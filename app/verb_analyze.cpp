@@ -12,6 +12,7 @@
 
 #include "app/verbs.hpp"
 #include "core/measure/multiscale_variance.hpp"
+#include "core/measure/noise_floor.hpp"
 #include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
@@ -123,7 +124,8 @@ void CheckSamples(const ProfileCsv& p, const std::vector<std::size_t>& lines,
 
 // One profile's result as the verb's JSON object.
 nlohmann::json ResultJson(const std::string& path, const ProfileCsv& profile, core::Detrend detrend,
-                          const core::MultiscaleResult& result) {
+                          const core::MultiscaleResult& result, const core::HeightNoise& noise,
+                          const std::vector<core::ScaleRoughness>& roughness) {
   int valid = 0;
   for (std::size_t i = 0; i < profile.x_m.size(); ++i)
     valid += std::isfinite(profile.x_m[i]) && std::isfinite(profile.z_m[i]);
@@ -142,6 +144,21 @@ nlohmann::json ResultJson(const std::string& path, const ProfileCsv& profile, co
   }
   doc["windows"] = result.windows;
   doc["window_samples"] = result.samples;
+  // Noise floor, corrected std and 95 % intervals (core/measure/noise_floor.hpp).
+  doc["height_noise_std_m"] = NumberOrNull(std::sqrt(noise.variance_m2));
+  const auto pair = [](double lo, double hi) {
+    return nlohmann::json::array({NumberOrNull(lo), NumberOrNull(hi)});
+  };
+  for (const char* key : {"noise_floor_std_m", "corrected_std_m", "std_ci95_m",
+                          "corrected_std_ci95_m", "corrected_upper_bound"})
+    doc[key] = nlohmann::json::array();
+  for (const core::ScaleRoughness& r : roughness) {
+    doc["noise_floor_std_m"].push_back(NumberOrNull(r.noise_floor_std_m));
+    doc["corrected_std_m"].push_back(NumberOrNull(r.corrected_std_m));
+    doc["std_ci95_m"].push_back(pair(r.std_ci_low_m, r.std_ci_high_m));
+    doc["corrected_std_ci95_m"].push_back(pair(r.corrected_ci_low_m, r.corrected_ci_high_m));
+    doc["corrected_upper_bound"].push_back(r.upper_bound);
+  }
   return doc;
 }
 
@@ -281,11 +298,16 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
                        " samples are fewer than the smallest window (" +
                        CsvNumber(result.scales_m.front()) + " m at spacing " +
                        CsvNumber(result.dx_m) + " m)");
-    docs.push_back(ResultJson(path, profile, detrend, result));
+    std::vector<double> scratch;
+    const core::HeightNoise noise = core::EstimateHeightNoise(profile.x_m, profile.z_m, scratch);
+    const auto roughness = core::ProfileRoughness(kernel, profile.x_m, profile.z_m, result, noise);
+    docs.push_back(ResultJson(path, profile, detrend, result, noise, roughness));
   }
 
   if (options.format == AnalyzeFormat::kCsv) {
-    out << "profile,detrend,scale_m,variance_m2,std_m,windows,window_samples\n";
+    out << "profile,detrend,scale_m,variance_m2,std_m,windows,window_samples,noise_floor_std_m,"
+           "corrected_std_m,std_ci_low_m,std_ci_high_m,corrected_ci_low_m,corrected_ci_high_m,"
+           "corrected_upper_bound\n";
     for (const auto& doc : docs)
       for (std::size_t k = 0; k < doc["scales_m"].size(); ++k) {
         const auto number = [&](const char* key) {
@@ -295,7 +317,14 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
         out << doc["profile"].get<std::string>() << ',' << doc["detrend"].get<std::string>() << ','
             << number("scales_m") << ',' << number("variance_m2") << ',' << number("std_m") << ','
             << doc["windows"][k].get<long long>() << ','
-            << doc["window_samples"][k].get<long long>() << '\n';
+            << doc["window_samples"][k].get<long long>() << ',' << number("noise_floor_std_m")
+            << ',' << number("corrected_std_m");
+        for (const char* key : {"std_ci95_m", "corrected_std_ci95_m"})
+          for (int end = 0; end < 2; ++end) {
+            const auto& v = doc[key][k][end];
+            out << ',' << (v.is_number() ? CsvNumber(v.get<double>()) : std::string());
+          }
+        out << ',' << (doc["corrected_upper_bound"][k].get<bool>() ? 1 : 0) << '\n';
       }
     return 0;
   }

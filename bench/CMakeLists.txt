@@ -28,7 +28,8 @@ endif()
 if(ROUGHSCAN_WITH_APP)
   add_test(NAME analyze_vs_numpy_dry_run
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/analyze_vs_numpy.py
-      --exe $<TARGET_FILE:roughscan> --samples 20000 --repeats 1
+      --exe $<TARGET_FILE:roughscan> --lean-exe $<TARGET_FILE:roughscan-analyze>
+      --samples 20000 --repeats 1
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(analyze_vs_numpy_dry_run PROPERTIES TIMEOUT 120 LABELS bench)
 endif()

@@ -4,13 +4,16 @@
 Generates a seeded random-walk profile (uniform spacing, no missing samples) of each size,
 writes it as the verb's CSV, then times, as medians of --repeats runs:
   - roughscan: `roughscan analyze PROFILE.csv --scales-m ...` as a process (read + compute
-    + JSON), wall time;
+    + noise floor and intervals + JSON), wall time;
+  - roughscan-analyze: the same verb as the lean executable (links core/measure only, so it
+    does not load the ~270 shared libraries of the main one), when --lean-exe exists;
   - numpy: np.loadtxt of the same file and the least-squares detrended variance of
     docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
     scale), in this interpreter; its compute part alone is timed as well.
 It checks that both give the same std per scale (relative difference printed) and prints
 the ratio numpy / roughscan. Usage (Debian's interpreter has numpy):
-  /usr/bin/python3 bench/analyze_vs_numpy.py [--exe build/app/roughscan] [--samples 1e6,1e7]
+  /usr/bin/python3 bench/analyze_vs_numpy.py [--exe build/app/roughscan]
+      [--lean-exe build/app/roughscan-analyze] [--samples 1e6,1e7]
 """
 import argparse
 import json
@@ -88,6 +91,7 @@ def median_time(fn, repeats):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--exe", default="build/app/roughscan")
+    ap.add_argument("--lean-exe", default="build/app/roughscan-analyze")
     ap.add_argument("--samples", default="1e6,1e7", help="profile sizes, comma separated")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--dx-m", type=float, default=0.001)
@@ -96,15 +100,16 @@ def main():
         sys.exit(f"analyze_vs_numpy: {args.exe}: not an executable (build the roughscan target)")
     scales = ",".join(str(s) for s in SCALES_M)
     print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeats} runs")
-    print(f"{'samples':>10} {'roughscan s':>12} {'numpy s':>9} {'numpy compute s':>16} "
-          f"{'ratio':>7} {'max rel diff':>13}")
+    lean = args.lean_exe if os.access(args.lean_exe, os.X_OK) else None
+    print(f"{'samples':>10} {'roughscan s':>12} {'lean s':>8} {'numpy s':>9} "
+          f"{'numpy compute s':>16} {'ratio':>7} {'lean ratio':>10} {'max rel diff':>13}")
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(float(s)) for s in args.samples.split(",")):
             path = os.path.join(tmp, f"profile_{n}.csv")
             write_profile(path, n, args.dx_m, seed=20261217)
 
-            def run_roughscan():
-                out = subprocess.run([args.exe, "analyze", path, "--scales-m", scales],
+            def run_roughscan(command=(args.exe, "analyze")):
+                out = subprocess.run([*command, path, "--scales-m", scales],
                                      check=True, capture_output=True, text=True).stdout
                 return json.loads(out)
 
@@ -113,14 +118,18 @@ def main():
                 return numpy_variance(data[:, 0], data[:, 1], SCALES_M)
 
             t_rs, doc = median_time(run_roughscan, args.repeats)
+            t_lean, doc_lean = (median_time(lambda: run_roughscan((lean,)), args.repeats)
+                                if lean else (float("nan"), doc))
             t_np, var_np = median_time(run_numpy, args.repeats)
             data = np.loadtxt(path, delimiter=",", skiprows=1)
             t_np_compute, _ = median_time(
                 lambda: numpy_variance(data[:, 0], data[:, 1], SCALES_M), args.repeats)
-            var_rs = [v if v is not None else float("nan") for v in doc["variance_m2"]]
-            rel = max(abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0)
-            print(f"{n:>10} {t_rs:>12.3f} {t_np:>9.3f} {t_np_compute:>16.3f} "
-                  f"{t_np / t_rs:>6.1f}x {rel:>13.2e}")
+            rel = 0.0
+            for d in (doc, doc_lean):
+                var_rs = [v if v is not None else float("nan") for v in d["variance_m2"]]
+                rel = max([rel] + [abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0])
+            print(f"{n:>10} {t_rs:>12.3f} {t_lean:>8.3f} {t_np:>9.3f} {t_np_compute:>16.3f} "
+                  f"{t_np / t_rs:>6.1f}x {t_np / t_lean:>9.1f}x {rel:>13.2e}")
             if not rel < 1e-6:
                 sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
                          f"at {n} samples")

@@ -48,6 +48,7 @@ roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/line_fit.cpp
   measure/motion_estimator.cpp
   measure/multiscale_variance.cpp
+  measure/noise_floor.cpp
   measure/pipeline.cpp
   measure/processing_config.cpp
   measure/profile_despiker.cpp

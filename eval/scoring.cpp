@@ -46,9 +46,30 @@ double Median(std::vector<double> values) {
   return core::MedianInPlace(values.data(), values.size());
 }
 
-Scorer::Scorer(std::vector<double> scales_m, int running_average_frames)
+Scorer::Scorer(std::vector<double> scales_m, int running_average_frames,
+               core::NoiseCorrection correction)
     : scales_m_(std::move(scales_m)),
-      true_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())) {}
+      true_average_(std::max(1, running_average_frames), static_cast<int>(scales_m_.size())),
+      running_average_frames_(std::max(1, running_average_frames)),
+      correction_(correction) {}
+
+namespace {
+// The frames' variances and floors as frames x scales matrices (SummariseRoughness's input);
+// with `paired`, a scale of a frame without truth is left out (NaN), like the run average.
+void FrameMatrices(std::span<const FrameScore* const> frames, std::size_t scales, bool paired,
+                   std::vector<double>& variance, std::vector<double>& floor) {
+  variance.assign(frames.size() * scales, kNaN);
+  floor.assign(frames.size() * scales, kNaN);
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    for (std::size_t s = 0; s < scales; ++s) {
+      const FrameScore& f = *frames[i];
+      if (paired && !std::isfinite(f.true_variance_m2[s])) continue;
+      variance[i * scales + s] = f.est_variance_m2[s];
+      if (s < f.noise_floor_variance_m2.size())
+        floor[i * scales + s] = f.noise_floor_variance_m2[s];
+    }
+}
+}  // namespace
 
 const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t frame, double time_s,
                               double distance_m, std::span<const double> truth_variance_m2,
@@ -80,6 +101,25 @@ const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t fram
   } else {
     f.true_avg_variance_m2.assign(n, kNaN);
   }
+  // Noise and floors; the running average's summary over the last K measured frames
+  // (this one included).
+  f.noise_floor_variance_m2.assign(n, kNaN);
+  if (result.has_measurement) {
+    f.noise_variance_m2 = result.noise_variance_m2;
+    f.noise_mad_variance_m2 = result.noise_mad_variance_m2;
+    for (std::size_t s = 0; s < n && s < result.noise_floor_variance_m2.size(); ++s)
+      f.noise_floor_variance_m2[s] = result.noise_floor_variance_m2[s];
+  }
+  std::vector<const FrameScore*> window;
+  if (f.has_measurement) window.push_back(&f);
+  for (auto it = frames_.rbegin();
+       it != frames_.rend() && static_cast<int>(window.size()) < running_average_frames_; ++it)
+    if (it->has_measurement) window.push_back(&*it);
+  std::reverse(window.begin(), window.end());
+  std::vector<double> variance, floor;
+  FrameMatrices(window, n, false, variance, floor);
+  f.avg_roughness =
+      core::SummariseRoughness(scales_m_, variance, floor, static_cast<int>(window.size()));
   f.rows = rows;
   f.motion_px = result.motion_px;
   f.true_shift_px = has_truth ? true_shift_px : kNaN;
@@ -99,6 +139,7 @@ RunScores Scorer::Finish() const {
   r.relative_error.assign(n, kNaN);
   r.paired_frames.assign(n, 0);
   r.frames = static_cast<std::int64_t>(frames_.size());
+  r.correction = correction_;
   // Run averages per scale: paired frames with truth, all measured frames without.
   for (std::size_t s = 0; s < n; ++s) {
     double est = 0.0, tru = 0.0;
@@ -117,6 +158,33 @@ RunScores Scorer::Finish() const {
     if (has_truth_) {
       r.true_std_m[s] = std::sqrt(tru / count);
       if (r.true_std_m[s] > 0) r.relative_error[s] = r.estimated_std_m[s] / r.true_std_m[s] - 1;
+    }
+  }
+  // Corrected sigma, floor and intervals over the same (paired) frames; the headline.
+  {
+    std::vector<const FrameScore*> all;
+    for (const auto& f : frames_) all.push_back(&f);
+    std::vector<double> variance, floor;
+    FrameMatrices(all, n, has_truth_, variance, floor);
+    r.roughness =
+        core::SummariseRoughness(scales_m_, variance, floor, static_cast<int>(all.size()));
+    for (std::size_t s = 0; s < n; ++s) {
+      r.estimated_std_m[s] = r.roughness[s].Sigma(correction_);
+      r.relative_error[s] = std::isfinite(r.true_std_m[s]) && r.true_std_m[s] > 0
+                                ? r.estimated_std_m[s] / r.true_std_m[s] - 1
+                                : kNaN;
+    }
+    double noise = 0.0, noise_mad = 0.0;
+    int count = 0;
+    for (const auto& f : frames_)
+      if (std::isfinite(f.noise_variance_m2)) {
+        noise += f.noise_variance_m2;
+        noise_mad += f.noise_mad_variance_m2;
+        ++count;
+      }
+    if (count > 0) {
+      r.noise_std_m = std::sqrt(noise / count);
+      r.noise_mad_std_m = std::sqrt(noise_mad / count);
     }
   }
   // Rows and frames.

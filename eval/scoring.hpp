@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/measure/noise_floor.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/measure/running_average.hpp"
 #include "sim/simulator.hpp"
@@ -55,6 +56,13 @@ struct FrameScore {
   std::vector<double> avg_variance_m2;
   std::vector<double> true_variance_m2;
   std::vector<double> true_avg_variance_m2;
+  // The frame's height noise s^2 (core/measure/noise_floor.hpp; NaN: none), its robust
+  // alternative, and the floor per scale; the running average's summary (corrected sigma,
+  // floor, 95 % interval) over the same last K measured frames.
+  double noise_variance_m2 = std::numeric_limits<double>::quiet_NaN();
+  double noise_mad_variance_m2 = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> noise_floor_variance_m2;
+  std::vector<core::ScaleRoughness> avg_roughness;
   RowScore rows;
   double motion_px = 0.0;
   double true_shift_px = 0.0;  // NaN without truth
@@ -62,14 +70,21 @@ struct FrameScore {
 
 struct RunScores {
   std::vector<double> scales_m;
+  // The headline: the noise-corrected or the uncorrected std, as `correction` says.
   std::vector<double> estimated_std_m;  // NaN where no frame measured it
   std::vector<double> true_std_m;       // NaN without truth
   std::vector<double> relative_error;   // est / true - 1 (NaN when either is missing)
-  std::vector<int> paired_frames;       // frames averaged per scale
-  double height_rmse_m = 0.0;           // NaN when no row was compared
-  double detected_fraction = 0.0;       // NaN when no row was visible
-  std::int64_t frames = 0;              // frames processed
-  std::int64_t measured_frames = 0;     // with a measurement
+  // Per scale over the same frames: uncorrected and corrected std, noise floor, 95 %
+  // intervals, upper-bound flags (core::SummariseRoughness).
+  std::vector<core::ScaleRoughness> roughness;
+  core::NoiseCorrection correction = core::NoiseCorrection::kSubtract;
+  double noise_std_m = std::numeric_limits<double>::quiet_NaN();  // sqrt(mean s^2), frames
+  double noise_mad_std_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> paired_frames;    // frames averaged per scale
+  double height_rmse_m = 0.0;        // NaN when no row was compared
+  double detected_fraction = 0.0;    // NaN when no row was visible
+  std::int64_t frames = 0;           // frames processed
+  std::int64_t measured_frames = 0;  // with a measurement
   std::int64_t no_measurement_frames = 0;
   bool has_truth = false;
   std::int64_t visible_rows = 0;
@@ -80,7 +95,9 @@ struct RunScores {
 
 class Scorer {
  public:
-  Scorer(std::vector<double> scales_m, int running_average_frames);
+  // `correction` picks the headline estimated_std_m (both values are always kept).
+  Scorer(std::vector<double> scales_m, int running_average_frames,
+         core::NoiseCorrection correction = core::NoiseCorrection::kSubtract);
 
   // Adds one frame. `truth_variance_m2` is empty without truth; `rows` is the sum over
   // stripes. Returns the frame's record (also kept for series.csv).
@@ -96,6 +113,8 @@ class Scorer {
  private:
   std::vector<double> scales_m_;
   core::RunningAverage true_average_;  // the core's running average, applied to the truth
+  int running_average_frames_;
+  core::NoiseCorrection correction_;
   std::vector<FrameScore> frames_;
   std::vector<double> core_ms_, render_ms_;
   bool has_truth_ = false;

@@ -28,7 +28,7 @@ double MeanFinite(const std::vector<double>& values) {
 
 TruthScorer::TruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator)
     : simulator_(simulator),
-      scorer_(processing.scales_m, processing.running_average_frames),
+      scorer_(processing.scales_m, processing.running_average_frames, processing.noise_correction),
       truth_variance_(processing.scales_m, processing.detrend),
       stripe_variance_(processing.scales_m.size()),
       truth_per_frame_m2_(processing.scales_m.size(), kNaN) {}

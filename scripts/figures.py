@@ -4,9 +4,12 @@
 Usage: /usr/bin/python3 scripts/figures.py OUT_DIR
 
 Writes OUT_DIR/figures/:
-  multiscale_std.png        estimated vs true multiscale std (run averages), log-log
+  multiscale_std.png        estimated vs true multiscale std (run averages), log-log, with
+                            the 95 % interval as error bars, the uncorrected std and the
+                            noise floor (docs/roughness.md, "Noise floor")
   std_100mm_vs_distance.png running-average std at the 100 mm scale (or the nearest scale)
-                            against distance travelled, estimated and true
+                            against distance travelled, estimated (with its 95 % band) and
+                            true
 Runs with Debian's matplotlib (python3-matplotlib); no other modules needed.
 """
 
@@ -42,10 +45,36 @@ def scale_label(scale_m):
 
 def multiscale_figure(report, out_path):
     scales_mm = [s * 1e3 for s in report["scales_m"]]
-    est = [to_float(v) * 1e3 for v in report["roughness"]["estimated_std_m"]]
-    true = [to_float(v) * 1e3 for v in report["roughness"]["true_std_m"]]
+    rough = report["roughness"]
+    est = [to_float(v) * 1e3 for v in rough["estimated_std_m"]]
+    true = [to_float(v) * 1e3 for v in rough["true_std_m"]]
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    ax.loglog(scales_mm, est, "o-", color="tab:red", label="estimated")
+    # The headline with its 95 % interval (reports before the noise floor have none).
+    ci = rough.get("std_ci95_m")
+    if ci:
+        lo = [e - to_float(c[0]) * 1e3 for e, c in zip(est, ci)]
+        hi = [to_float(c[1]) * 1e3 - e for e, c in zip(est, ci)]
+        lo = [max(0.0, v) if math.isfinite(v) else 0.0 for v in lo]
+        hi = [max(0.0, v) if math.isfinite(v) else 0.0 for v in hi]
+        name = "corrected" if rough.get("noise_correction") == "subtract" else "uncorrected"
+        ax.errorbar(scales_mm, est, yerr=[lo, hi], fmt="o-", color="tab:red", capsize=3,
+                    label="estimated (%s), 95 %% interval" % name)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        upper = rough.get("corrected_upper_bound", [])
+        if name == "corrected" and any(upper):
+            ax.plot([s for s, u in zip(scales_mm, upper) if u],
+                    [e for e, u in zip(est, upper) if u], "v", color="tab:red", ms=9,
+                    label="upper bound (below the noise floor)")
+            ax.set_xscale("log")
+        if name == "corrected":
+            unc = [to_float(v) * 1e3 for v in rough["uncorrected_std_m"]]
+            ax.loglog(scales_mm, unc, ".:", color="tab:orange", label="uncorrected (paper)")
+        floor = [to_float(v) * 1e3 for v in rough.get("noise_floor_std_m", [])]
+        if any(math.isfinite(v) and v > 0 for v in floor):
+            ax.loglog(scales_mm, floor, "-", color="tab:gray", lw=1, label="noise floor")
+    else:
+        ax.loglog(scales_mm, est, "o-", color="tab:red", label="estimated")
     if any(math.isfinite(v) for v in true):
         ax.loglog(scales_mm, true, "s--", color="black", mfc="none", label="true (simulator)")
     ax.set_xlabel("scale (window width) [mm]")
@@ -74,7 +103,20 @@ def distance_figure(report, rows, out_path):
     true = [to_float(r.get("true_avg_std_" + label)) * 1e3 for r in rows]
     k = report["roughness"]["running_average_frames"]
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    ax.plot(x, avg, "-", color="tab:red", label="estimated, %d-frame average" % k)
+    # The headline running average with its 95 % band (series before the noise floor: none).
+    corrected = report["roughness"].get("noise_correction") == "subtract"
+    prefix = "avg_corrected_" if corrected else "avg_std_"
+    if rows and ("avg_std_ci_low_" + label) in rows[0]:
+        if corrected:
+            ax.plot(x, avg, ":", color="tab:orange", label="uncorrected, %d-frame average" % k)
+            avg = [to_float(r.get("avg_corrected_std_" + label)) * 1e3 for r in rows]
+        lo = [to_float(r.get(prefix + "ci_low_" + label)) * 1e3 for r in rows]
+        hi = [to_float(r.get(prefix + "ci_high_" + label)) * 1e3 for r in rows]
+        ax.fill_between(x, lo, hi, color="tab:red", alpha=0.2, lw=0, label="95 % interval")
+        floor = [to_float(r.get("noise_floor_std_" + label)) * 1e3 for r in rows]
+        ax.plot(x, floor, "-", color="tab:gray", lw=1, label="noise floor (frame)")
+    ax.plot(x, avg, "-", color="tab:red",
+            label="estimated%s, %d-frame average" % (" (corrected)" if corrected else "", k))
     if any(math.isfinite(v) for v in true):
         ax.plot(x, true, "--", color="black", label="true, %d-frame average" % k)
     ax.set_xlabel(x_name)

@@ -12,6 +12,7 @@
 #include "core/measure/ground_rectifier.hpp"
 #include "core/measure/motion_estimator.hpp"
 #include "core/measure/multiscale_variance.hpp"
+#include "core/measure/noise_floor.hpp"
 #include "core/measure/profile_despiker.hpp"
 #include "core/measure/running_average.hpp"
 #include "core/measure/stripe_extractor.hpp"
@@ -152,6 +153,8 @@ struct RoughnessPipeline::Impl {
   MultiscaleResult ms_result;
   RunningAverage average;
   std::vector<double> stripe_sum;
+  std::vector<double> floor_sum;      // per scale, noise floors summed over the stripes
+  std::vector<double> noise_scratch;  // EstimateHeightNoise's residuals
   std::vector<int> stripe_count;
   bool despike = false;  // processing.despike == "hampel"
   DespikeOptions despike_options;
@@ -262,6 +265,9 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   m.result.average_variance_m2.assign(scales, kNaN);
   m.stripe_sum.assign(scales, 0.0);
   m.stripe_count.assign(scales, 0);
+  m.floor_sum.assign(scales, 0.0);
+  m.result.noise_floor_variance_m2.assign(scales, kNaN);
+  m.noise_scratch.reserve(size.height);
   // Warm the multiscale kernel's storage on a profile of the largest size.
   std::vector<double> x(size.height), z(size.height, 0.0);
   for (int i = 0; i < size.height; ++i) x[i] = 0.001 * i;
@@ -295,6 +301,9 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     res.debug = &m.debug;
   }
   std::fill(res.instant_variance_m2.begin(), res.instant_variance_m2.end(), kNaN);
+  std::fill(res.noise_floor_variance_m2.begin(), res.noise_floor_variance_m2.end(), kNaN);
+  res.noise_variance_m2 = kNaN;
+  res.noise_mad_variance_m2 = kNaN;
   for (auto& pr : res.profiles) {
     std::fill(pr.col_px.begin(), pr.col_px.end(), kNaN);
     std::fill(pr.confidence.begin(), pr.confidence.end(), 0.0f);
@@ -396,23 +405,41 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   if (m.despike)
     for (auto& pr : res.profiles) DespikeProfile(pr.height_m, m.despike_options, m.despike_scratch);
 
-  // Multiscale variance per stripe, averaged over the stripes.
+  // Multiscale variance per stripe, averaged over the stripes; with it each stripe's height
+  // noise s^2 and the floor s^2 (n - 2) / n it puts under each scale.
   std::fill(m.stripe_sum.begin(), m.stripe_sum.end(), 0.0);
   std::fill(m.stripe_count.begin(), m.stripe_count.end(), 0);
+  std::fill(m.floor_sum.begin(), m.floor_sum.end(), 0.0);
+  double noise_sum = 0.0, noise_mad_sum = 0.0;
+  int noise_count = 0;
   for (auto& pr : res.profiles) {
     m.multiscale.Compute(pr.lateral_m, pr.height_m, m.ms_result);
+    const HeightNoise noise = EstimateHeightNoise(pr.lateral_m, pr.height_m, m.noise_scratch);
+    const double s2 = noise.variance_m2;
+    if (std::isfinite(s2)) {
+      noise_sum += s2;
+      noise_mad_sum += noise.mad_variance_m2;
+      ++noise_count;
+    }
     for (std::size_t k = 0; k < m.stripe_sum.size(); ++k)
       if (std::isfinite(m.ms_result.variance_m2[k])) {
         m.stripe_sum[k] += m.ms_result.variance_m2[k];
+        const double fl = NoiseFloorVariance(s2, m.ms_result.samples[k]);
+        m.floor_sum[k] += std::isfinite(fl) ? fl : 0.0;
         ++m.stripe_count[k];
       }
   }
+  res.noise_variance_m2 = noise_count > 0 ? noise_sum / noise_count : kNaN;
+  res.noise_mad_variance_m2 = noise_count > 0 ? noise_mad_sum / noise_count : kNaN;
   bool any = false;
-  for (std::size_t k = 0; k < m.stripe_sum.size(); ++k)
+  for (std::size_t k = 0; k < m.stripe_sum.size(); ++k) {
+    res.noise_floor_variance_m2[k] = kNaN;
     if (m.stripe_count[k] > 0) {
       res.instant_variance_m2[k] = m.stripe_sum[k] / m.stripe_count[k];
+      res.noise_floor_variance_m2[k] = m.floor_sum[k] / m.stripe_count[k];
       any = true;
     }
+  }
   const auto t5 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kMultiscale)] = Ms(t4, t5);
 

@@ -68,6 +68,12 @@ struct FrameResult {
   std::vector<Profile> profiles;            // one per laser stripe
   std::vector<double> instant_variance_m2;  // per scale, this frame (NaN if none)
   std::vector<double> average_variance_m2;  // per scale, running average over K frames
+  // Per-sample height noise s^2 of this frame's profiles (core/measure/noise_floor.hpp,
+  // mean over the stripes; NaN if none) and the noise floor it puts under each scale,
+  // s^2 (n - 2) / n (NaN where the scale has no variance).
+  double noise_variance_m2 = 0.0;
+  double noise_mad_variance_m2 = 0.0;  // the robust alternative (1.4826 MAD)^2, for studies
+  std::vector<double> noise_floor_variance_m2;
   std::array<double, static_cast<int>(Stage::kCount)> stage_ms{};  // per-stage wall time
   // The debug view of this frame; null unless PipelineOptions::debug_view.
   const FrameDebugView* debug = nullptr;

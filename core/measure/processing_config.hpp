@@ -8,6 +8,7 @@
 #include "core/base/config_schema.hpp"
 #include "core/measure/line_fit.hpp"
 #include "core/measure/multiscale_variance.hpp"
+#include "core/measure/noise_floor.hpp"
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/triangulation.hpp"
 
@@ -44,6 +45,10 @@ struct ProcessingConfig {
   // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows
   // (core/multiscale_variance.hpp, docs/roughness.md).
   WindowVariance window_variance{WindowVariance::kMeanSquare};
+  // The headline sigma of reports: noise-corrected ("subtract": the variance minus the
+  // measured noise floor s^2 (n - 2) / n, core/measure/noise_floor.hpp) or the paper's
+  // uncorrected value ("off"). Both are always reported; this only picks the headline.
+  NoiseCorrection noise_correction{NoiseCorrection::kSubtract};
   Extraction extraction{Extraction::kMax};
   int running_average_frames{20};  // K of the running average (Fig. 4)
   // Exact ray/plane intersection, or linear: the paper's small-angle mode.
@@ -88,6 +93,10 @@ struct ProcessingConfig {
             {.doc = "each window's variance from its residuals: the mean square (docs/design.md "
                     "section 5) or, beyond it, the squared MAD scale (1.4826 MAD)^2, robust "
                     "to outlier rows"});
+    v.Field("noise_correction", noise_correction,
+            {.doc = "headline sigma: subtract the measured noise floor s^2 (n-2)/n from each "
+                    "scale's variance, or off (the paper's uncorrected value); both are "
+                    "reported"});
     v.Field("extraction", extraction,
             {.doc = "stripe position per row: the paper's maximum or a sub-pixel centre"});
     v.Field("running_average_frames", running_average_frames,

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Noise floor, corrected sigma and 95 % intervals of runs against their truth
+(docs/roughness.md, "Noise floor, corrected sigma and error bars").
+
+For each run folder (report.json + series.csv) prints, per scale: the true std, the
+uncorrected and corrected relative errors, the noise floor, whether the corrected 95 %
+interval covers the truth and whether the scale is an upper bound; then the height-noise
+estimators against the noise the truth implies, s_implied^2 = (V_uncorrected - V_true) /
+((n - 2) / n), averaged over the scales 20-50 mm, and the height RMSE against the truth.
+Ends with the summary the issue asks for: worst |corrected error| at scales >= 20 mm and
+the coverage over (scale, run) pairs.
+
+    /usr/bin/python3 scripts/noise_study.py out/noise_coarse_s1 out/noise_coarse_s2 ...
+"""
+import json
+import math
+import sys
+from pathlib import Path
+
+
+def num(v):
+    return float("nan") if v is None else float(v)
+
+
+def main(dirs):
+    worst, pairs, covered, covered_unc = 0.0, 0, 0, 0
+    for d in dirs:
+        r = json.loads((Path(d) / "report.json").read_text())
+        rough = r["roughness"]
+        scales = r["scales_m"]
+        print(f"{d}: noise correction {rough.get('noise_correction')}, height noise "
+              f"{num(rough.get('height_noise_std_m')) * 1e3:.4f} mm, height RMSE vs truth "
+              f"{num(r['profile']['height_rmse_m']) * 1e3:.4f} mm")
+        print("  scale  true mm  unc err  corr err  floor mm  ci95 mm         covers  upper")
+        implied = []
+        for k, s in enumerate(scales):
+            t = num(rough["true_std_m"][k])
+            u = num(rough["uncorrected_std_m"][k])
+            c = num(rough["corrected_std_m"][k])
+            fl = num(rough["noise_floor_std_m"][k])
+            lo, hi = (num(v) for v in rough["corrected_std_ci95_m"][k])
+            ulo, uhi = (num(v) for v in rough["uncorrected_std_ci95_m"][k])
+            up = rough["corrected_upper_bound"][k]
+            cov = lo <= t <= hi
+            print(f"  {s * 1e3:4.0f}  {t * 1e3:8.4f}  {100 * (u / t - 1):+6.1f}%  "
+                  f"{100 * (c / t - 1):+6.1f}%  {fl * 1e3:8.4f}  [{lo * 1e3:.4f}, {hi * 1e3:.4f}]"
+                  f"  {'yes' if cov else 'NO '}  {'upper' if up else ''}")
+            if s >= 0.0195:
+                worst = max(worst, abs(c / t - 1))
+                pairs += 1
+                covered += cov
+                covered_unc += ulo <= t <= uhi
+            n = round(s / 0.001)
+            if 0.0195 <= s <= 0.0505 and fl > 0:
+                # The floor's own n: F = s^2 (n - 2) / n, so s^2 = F n / (n - 2).
+                n_ratio = fl * fl / (num(rough["height_noise_std_m"]) ** 2)
+                implied.append((u * u - t * t) / n_ratio)
+        if implied:
+            mean = sum(implied) / len(implied)
+            print(f"  noise the truth implies at 20-50 mm: "
+                  f"{math.sqrt(max(mean, 0)) * 1e3:.4f} mm")
+        # The estimators, from series.csv (mean square over frames).
+        import csv
+        with open(Path(d) / "series.csv") as f:
+            rows = list(csv.DictReader(f))
+        for col in ("height_noise_std_m", "height_noise_mad_std_m"):
+            vals = [float(x[col]) ** 2 for x in rows if x.get(col)]
+            if vals:
+                print(f"  {col}: {math.sqrt(sum(vals) / len(vals)) * 1e3:.4f} mm "
+                      f"over {len(vals)} frames")
+    if pairs:
+        print(f"summary: worst |corrected error| at >= 20 mm {100 * worst:.1f} %; corrected "
+              f"95 % interval covers the truth in {covered}/{pairs} = {100 * covered / pairs:.0f} %"
+              f" of (scale, run) pairs (uncorrected interval: {covered_unc}/{pairs})")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit("usage: noise_study.py RUN_DIR...")
+    main(sys.argv[1:])

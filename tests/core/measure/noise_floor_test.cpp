@@ -1,0 +1,149 @@
+// Noise floor, corrected sigma and intervals (core/measure/noise_floor.hpp) against analytic
+// truth: the noise's known variance, the definition's s^2 (n - 2) / n, the noise-free
+// profile's own variance, and the nominal coverage of a 95 % interval.
+#include "core/measure/noise_floor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "core/measure/multiscale_variance.hpp"
+
+namespace roughscan::core {
+namespace {
+
+// x with jittered spacing around 1 mm (like triangulated rows), strictly increasing.
+std::vector<double> JitteredX(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> jitter(0.7e-3, 1.3e-3);
+  std::vector<double> x(n);
+  double at = 0.0;
+  for (int i = 0; i < n; ++i) x[i] = at += jitter(rng);
+  return x;
+}
+
+TEST(NoiseFloorTest, ThreePointResidualsMeasureTheNoiseAndIgnoreLines) {
+  std::mt19937 rng(7);
+  const std::vector<double> x = JitteredX(20000, rng);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<double> line(x.size()), noisy(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    line[i] = 0.01 + 0.3 * x[i];
+    noisy[i] = line[i] + noise(rng);
+  }
+  std::vector<double> scratch;
+  const HeightNoise clean = EstimateHeightNoise(x, line, scratch);
+  EXPECT_LT(clean.variance_m2, 1e-24);
+  const HeightNoise measured = EstimateHeightNoise(x, noisy, scratch);
+  EXPECT_EQ(measured.triples, 20000 - 2);
+  EXPECT_NEAR(measured.variance_m2, 1e-8, 0.04e-8);
+  EXPECT_NEAR(measured.mad_variance_m2, 1e-8, 0.06e-8);
+  // A missing sample breaks the three triples through it.
+  noisy[100] = std::nan("");
+  EXPECT_EQ(EstimateHeightNoise(x, noisy, scratch).triples, 20000 - 2 - 3);
+}
+
+TEST(NoiseFloorTest, FloorIsTheDefinitionsWhiteNoiseTerm) {
+  // Pure white noise: each scale's §5 variance is s^2 (n - 2) / n.
+  std::mt19937 rng(11);
+  const std::vector<double> x = JitteredX(40000, rng);
+  std::normal_distribution<double> noise(0.0, 2e-4);
+  std::vector<double> z(x.size());
+  for (double& v : z) v = noise(rng);
+  const std::vector<double> scales{0.005, 0.02, 0.1};
+  MultiscaleVariance kernel(scales, Detrend::kLeastSquares);
+  MultiscaleResult result;
+  kernel.Compute(x, z, result);
+  std::vector<double> scratch;
+  const double s2 = EstimateHeightNoise(x, z, scratch).variance_m2;
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    const int n = result.samples[k];
+    EXPECT_NEAR(NoiseFloorVariance(s2, n), 4e-8 * (n - 2) / n, 0.05 * 4e-8) << scales[k];
+    EXPECT_NEAR(result.variance_m2[k], NoiseFloorVariance(s2, n), 0.05 * 4e-8) << scales[k];
+  }
+  EXPECT_TRUE(std::isnan(NoiseFloorVariance(s2, 2)));
+  // No signal: every scale is below the floor, reported as an upper bound.
+  const auto r = ProfileRoughness(kernel, x, z, result, EstimateHeightNoise(x, z, scratch));
+  for (const ScaleRoughness& s : r) {
+    EXPECT_TRUE(s.upper_bound) << s.scale_m;
+    EXPECT_EQ(s.corrected_ci_low_m, 0.0);
+    EXPECT_LT(s.corrected_std_m, 0.3 * s.std_m) << s.scale_m;
+  }
+}
+
+TEST(NoiseFloorTest, CorrectedSigmaRecoversTheNoiseFreeProfile) {
+  // A smooth surface (sum of sines) plus noise as large as its 20 mm roughness.
+  std::mt19937 rng(3);
+  const std::vector<double> x = JitteredX(50000, rng);
+  std::normal_distribution<double> noise(0.0, 1.5e-4);
+  std::vector<double> clean(x.size()), noisy(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    clean[i] = 1e-3 * std::sin(2 * M_PI * x[i] / 0.05) + 4e-3 * std::sin(2 * M_PI * x[i] / 0.31);
+    noisy[i] = clean[i] + noise(rng);
+  }
+  const std::vector<double> scales{0.02, 0.05, 0.1};
+  MultiscaleVariance kernel(scales, Detrend::kLeastSquares);
+  MultiscaleResult truth, measured;
+  kernel.Compute(x, clean, truth);
+  kernel.Compute(x, noisy, measured);
+  std::vector<double> scratch;
+  const auto r =
+      ProfileRoughness(kernel, x, noisy, measured, EstimateHeightNoise(x, noisy, scratch));
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    const double true_std = std::sqrt(truth.variance_m2[k]);
+    EXPECT_FALSE(r[k].upper_bound);
+    EXPECT_NEAR(r[k].corrected_std_m, true_std, 0.02 * true_std) << scales[k];
+    EXPECT_GT(r[k].std_m, 1.02 * true_std) << scales[k];  // the uncorrected one is high
+    EXPECT_LE(r[k].corrected_ci_low_m, r[k].corrected_std_m);
+    EXPECT_GE(r[k].corrected_ci_high_m, r[k].corrected_std_m);
+  }
+}
+
+TEST(NoiseFloorTest, BatchMeansIntervalCoversTheMeanAtItsNominalRate) {
+  // 2000 runs of 40 frames: frame variances iid around a known mean, floors known; the
+  // corrected interval must cover sqrt(mean - floor) about 95 % of the time.
+  std::mt19937 rng(5);
+  std::gamma_distribution<double> spread(8.0, 1.0);  // skewed like variances, mean 8
+  const int frames = 40, runs = 2000;
+  const std::vector<double> scales{0.05};
+  int covered = 0, covered_raw = 0;
+  for (int run = 0; run < runs; ++run) {
+    std::vector<double> v(frames), f(frames, 2.0);
+    for (double& x : v) x = spread(rng);
+    const auto r = SummariseRoughness(scales, v, f, frames);
+    ASSERT_EQ(r[0].batches, kMaxBatches);
+    covered +=
+        r[0].corrected_ci_low_m <= std::sqrt(6.0) && std::sqrt(6.0) <= r[0].corrected_ci_high_m;
+    covered_raw += r[0].std_ci_low_m <= std::sqrt(8.0) && std::sqrt(8.0) <= r[0].std_ci_high_m;
+  }
+  EXPECT_NEAR(covered / double(runs), 0.95, 0.02);
+  EXPECT_NEAR(covered_raw / double(runs), 0.95, 0.02);
+}
+
+TEST(NoiseFloorTest, SummaryRefusesMismatchedSizesAndSkipsMissingFrames) {
+  const std::vector<double> scales{0.01, 0.02};
+  const std::vector<double> v{1.0, 2.0, 3.0};
+  try {
+    SummariseRoughness(scales, v, v, 2);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "SummariseRoughness: 2 frames x 2 scales need 4 values, got 3 and 3");
+  }
+  // Frame 1 did not measure scale 1: that scale averages frames 0 and 2 only.
+  const double nan = std::nan("");
+  const std::vector<double> var{4.0, 9.0, 4.0, nan, 4.0, 25.0};
+  const std::vector<double> floor{1.0, 0.0, 1.0, 0.0, 1.0, 0.0};
+  const auto r = SummariseRoughness(scales, var, floor, 3);
+  EXPECT_DOUBLE_EQ(r[0].std_m, 2.0);
+  EXPECT_DOUBLE_EQ(r[0].noise_floor_std_m, 1.0);
+  EXPECT_DOUBLE_EQ(r[0].corrected_std_m, std::sqrt(3.0));
+  EXPECT_EQ(r[1].frames, 2);
+  EXPECT_DOUBLE_EQ(r[1].std_m, std::sqrt(17.0));
+  EXPECT_EQ(r[0].Sigma(NoiseCorrection::kOff), r[0].std_m);
+  EXPECT_EQ(r[0].Sigma(NoiseCorrection::kSubtract), r[0].corrected_std_m);
+}
+
+}  // namespace
+}  // namespace roughscan::core
