@@ -51,6 +51,14 @@ MeanInterval BatchMeans(const std::vector<double>& values) {
   return r;
 }
 
+// The floor's systematic uncertainty added in quadrature to an interval's half width.
+void WidenForFloor(double floor_m2, MeanInterval& m) {
+  if (!std::isfinite(m.low) || !std::isfinite(floor_m2)) return;
+  const double half = std::hypot(0.5 * (m.high - m.low), kFloorRelativeUncertainty * floor_m2);
+  m.low = m.mean - half;
+  m.high = m.mean + half;
+}
+
 double SqrtOrZero(double v) { return std::isfinite(v) ? std::sqrt(std::max(0.0, v)) : kNaN; }
 }  // namespace
 
@@ -134,7 +142,9 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
     r.frames = static_cast<int>(v.size());
     if (v.empty()) continue;
     // Uncorrected (the paper's) and corrected variances with their intervals.
-    const MeanInterval mv = BatchMeans(v), mf = BatchMeans(f), mc = BatchMeans(c);
+    const MeanInterval mv = BatchMeans(v), mf = BatchMeans(f);
+    MeanInterval mc = BatchMeans(c);
+    WidenForFloor(mf.mean, mc);
     r.batches = mv.batches;
     r.std_m = SqrtOrZero(mv.mean);
     r.noise_floor_std_m = SqrtOrZero(mf.mean);
@@ -146,7 +156,8 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
     // interval's upper end, an upper bound of the true std (0 .. bound is the interval).
     r.upper_bound = std::isfinite(mc.low) ? mc.low <= 0.0 : mc.mean <= 0.0;
     if (r.upper_bound) {
-      r.corrected_std_m = std::isfinite(mc.high) ? SqrtOrZero(mc.high) : r.std_m;
+      // Never above the uncorrected std, itself an upper bound (the noise only adds).
+      r.corrected_std_m = std::isfinite(mc.high) ? std::min(SqrtOrZero(mc.high), r.std_m) : r.std_m;
       r.corrected_ci_low_m = 0.0;
       r.corrected_ci_high_m = r.corrected_std_m;
     } else {
@@ -196,7 +207,8 @@ std::vector<ScaleRoughness> ProfileRoughness(MultiscaleVariance& kernel,
     const MeanInterval mv = BatchMeans(block_v[s]), mc = BatchMeans(block_c[s]);
     const bool has_ci = mv.batches >= 2;
     const double hv = has_ci ? 0.5 * (mv.high - mv.low) : kNaN;
-    const double hc = has_ci ? 0.5 * (mc.high - mc.low) : kNaN;
+    const double hc =
+        has_ci ? std::hypot(0.5 * (mc.high - mc.low), kFloorRelativeUncertainty * f) : kNaN;
     r.batches = mv.batches;
     r.std_m = SqrtOrZero(v);
     r.noise_floor_std_m = SqrtOrZero(f);
@@ -205,7 +217,7 @@ std::vector<ScaleRoughness> ProfileRoughness(MultiscaleVariance& kernel,
     // Below the floor as in SummariseRoughness.
     r.upper_bound = has_ci ? c - hc <= 0.0 : c <= 0.0;
     if (r.upper_bound) {
-      r.corrected_std_m = has_ci ? SqrtOrZero(c + hc) : r.std_m;
+      r.corrected_std_m = has_ci ? std::min(SqrtOrZero(c + hc), r.std_m) : r.std_m;
       r.corrected_ci_low_m = 0.0;
       r.corrected_ci_high_m = r.corrected_std_m;
     } else {

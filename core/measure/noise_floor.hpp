@@ -78,6 +78,14 @@ struct ScaleRoughness {
   }
 };
 
+// Systematic uncertainty of the floor, as a fraction of the floor variance, added in
+// quadrature to the corrected variance's 95 % half width. The three-point estimator reads
+// the noise variance 23-25 % low on coarse relief (adjacent rows' height errors are
+// positively correlated, which the chord residual partly cancels) and 31 % high on the
+// quickstart's fine fBm (its curvature over 2 mm enters), against the noise the truth
+// implies at 20-50 mm (docs/roughness.md; development seeds 11, 12 and quickstart seed 1).
+inline constexpr double kFloorRelativeUncertainty = 0.3;
+
 // Most batches of consecutive frames the interval is built from (batch means).
 inline constexpr int kMaxBatches = 10;
 
@@ -87,9 +95,10 @@ inline constexpr int kMaxBatches = 10;
 // over frames; the 95 % interval is from batch means: the kept frames are cut into
 // B = min(kMaxBatches, frames) runs of consecutive frames, the standard error of the mean
 // is sd(batch means) / sqrt(B) and the interval mean ± t_{0.975, B-1} se, on the variance,
-// then square-rooted (a lower end below 0 becomes 0). Consecutive batches make the interval
-// honest when neighbouring frames see correlated ground (a bootstrap over single frames
-// would assume them independent). Throws std::invalid_argument when the sizes differ.
+// then square-rooted (a lower end below 0 becomes 0); the corrected variance's half width
+// also holds the floor's systematic part, sqrt(h^2 + (kFloorRelativeUncertainty F)^2). Consecutive
+// batches make the interval honest when neighbouring frames see correlated ground (a bootstrap over
+// single frames would assume them independent). Throws std::invalid_argument when the sizes differ.
 std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                                std::span<const double> variance_m2,
                                                std::span<const double> floor_variance_m2,

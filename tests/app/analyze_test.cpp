@@ -243,7 +243,10 @@ TEST_F(AnalyzeTest, SeveralProfilesAsJsonArrayAndCsv) {
   std::getline(lines, row_a);
   std::getline(lines, row_b);
   EXPECT_FALSE(std::getline(lines, extra));
-  EXPECT_EQ(header, "profile,detrend,scale_m,variance_m2,std_m,windows,window_samples");
+  EXPECT_EQ(header,
+            "profile,detrend,scale_m,variance_m2,std_m,windows,window_samples,noise_floor_std_m,"
+            "corrected_std_m,std_ci_low_m,std_ci_high_m,corrected_ci_low_m,corrected_ci_high_m,"
+            "corrected_upper_bound");
   const double var_b = docs[1]["variance_m2"][0].get<double>();
   char expected[256];
   std::snprintf(expected, sizeof expected, "%s,ls,0.003,", b.c_str());
@@ -251,8 +254,11 @@ TEST_F(AnalyzeTest, SeveralProfilesAsJsonArrayAndCsv) {
   // The CSV's variance is the JSON's to the last bit (shortest round-trip text).
   const std::string after = row_b.substr(std::strlen(expected));
   EXPECT_EQ(std::stod(after.substr(0, after.find(','))), var_b);
-  // 4 samples, windows of 3: 2 window starts of 3 samples each.
-  EXPECT_EQ(row_a.substr(row_a.size() - 4), ",2,3") << row_a;
+  // 4 samples, windows of 3: 2 window starts of 3 samples each. A straight line has no
+  // noise (floor 0) and no signal: corrected 0, an upper bound; too short for an interval.
+  EXPECT_EQ(row_a.substr(row_a.find(",2,3,")), ",2,3,0,0,,,0,0,1") << row_a;
+  EXPECT_TRUE(docs[0]["corrected_upper_bound"][0].get<bool>());
+  EXPECT_EQ(docs[0]["height_noise_std_m"].get<double>(), 0.0);
 }
 
 TEST_F(AnalyzeTest, DashReadsStandardInput) {

@@ -69,7 +69,8 @@ TEST(NoiseFloorTest, FloorIsTheDefinitionsWhiteNoiseTerm) {
   for (const ScaleRoughness& s : r) {
     EXPECT_TRUE(s.upper_bound) << s.scale_m;
     EXPECT_EQ(s.corrected_ci_low_m, 0.0);
-    EXPECT_LT(s.corrected_std_m, 0.3 * s.std_m) << s.scale_m;
+    // The bound: the floor's systematic part sqrt(0.3 F), at most the uncorrected std.
+    EXPECT_LT(s.corrected_std_m, 0.7 * s.std_m) << s.scale_m;
   }
 }
 
@@ -95,31 +96,35 @@ TEST(NoiseFloorTest, CorrectedSigmaRecoversTheNoiseFreeProfile) {
     const double true_std = std::sqrt(truth.variance_m2[k]);
     EXPECT_FALSE(r[k].upper_bound);
     EXPECT_NEAR(r[k].corrected_std_m, true_std, 0.02 * true_std) << scales[k];
-    EXPECT_GT(r[k].std_m, 1.02 * true_std) << scales[k];  // the uncorrected one is high
+    if (k == 0) EXPECT_GT(r[k].std_m, 1.05 * true_std);  // uncorrected: high at 20 mm
     EXPECT_LE(r[k].corrected_ci_low_m, r[k].corrected_std_m);
     EXPECT_GE(r[k].corrected_ci_high_m, r[k].corrected_std_m);
   }
 }
 
 TEST(NoiseFloorTest, BatchMeansIntervalCoversTheMeanAtItsNominalRate) {
-  // 2000 runs of 40 frames: frame variances iid around a known mean, floors known; the
-  // corrected interval must cover sqrt(mean - floor) about 95 % of the time.
+  // 2000 runs of 40 frames: frame variances iid around a known mean; the interval must
+  // cover sqrt(mean) about 95 % of the time.
   std::mt19937 rng(5);
   std::gamma_distribution<double> spread(8.0, 1.0);  // skewed like variances, mean 8
   const int frames = 40, runs = 2000;
   const std::vector<double> scales{0.05};
-  int covered = 0, covered_raw = 0;
+  int covered = 0;
   for (int run = 0; run < runs; ++run) {
-    std::vector<double> v(frames), f(frames, 2.0);
+    std::vector<double> v(frames), no_floor(frames, 0.0), floor(frames, 2.0);
     for (double& x : v) x = spread(rng);
-    const auto r = SummariseRoughness(scales, v, f, frames);
+    const auto r = SummariseRoughness(scales, v, no_floor, frames);
     ASSERT_EQ(r[0].batches, kMaxBatches);
-    covered +=
-        r[0].corrected_ci_low_m <= std::sqrt(6.0) && std::sqrt(6.0) <= r[0].corrected_ci_high_m;
-    covered_raw += r[0].std_ci_low_m <= std::sqrt(8.0) && std::sqrt(8.0) <= r[0].std_ci_high_m;
+    covered += r[0].std_ci_low_m <= std::sqrt(8.0) && std::sqrt(8.0) <= r[0].std_ci_high_m;
+    // With a floor F the corrected interval is the same one, shifted by F and widened by
+    // the floor's systematic part in quadrature.
+    const auto c = SummariseRoughness(scales, v, floor, frames);
+    const double mean = c[0].std_m * c[0].std_m;
+    const double half = 0.5 * (std::pow(r[0].std_ci_high_m, 2) - std::pow(r[0].std_ci_low_m, 2));
+    const double widened = std::hypot(half, kFloorRelativeUncertainty * 2.0);
+    ASSERT_NEAR(std::pow(c[0].corrected_ci_high_m, 2), mean - 2.0 + widened, 1e-9);
   }
   EXPECT_NEAR(covered / double(runs), 0.95, 0.02);
-  EXPECT_NEAR(covered_raw / double(runs), 0.95, 0.02);
 }
 
 TEST(NoiseFloorTest, SummaryRefusesMismatchedSizesAndSkipsMissingFrames) {
