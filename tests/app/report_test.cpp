@@ -81,21 +81,30 @@ TEST(ReportTest, SeriesColumns) {
   f.true_variance_m2 = {kNaN, 9e-6};
   f.true_avg_variance_m2 = {kNaN, kNaN};
   f.rows = {10, 5, 10, 0.0};
+  f.noise_floor_variance_m2 = {1e-8, 4e-8};
+  f.noise_variance_m2 = 1.21e-8;
   const std::string csv = SeriesCsv({0.0125, 0.1}, {f});
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header,
             "frame,time_s,distance_m,true_class,est_class,"
             "est_std_12.5mm,avg_std_12.5mm,true_std_12.5mm,true_avg_std_12.5mm,"
             "est_std_100mm,avg_std_100mm,true_std_100mm,true_avg_std_100mm,"
-            "measured,detected_fraction,motion_px,true_shift_px,class_confidence");
-  // An unclassified frame leaves the confidence empty, not NaN.
+            "measured,detected_fraction,motion_px,true_shift_px,class_confidence,"
+            "noise_floor_std_12.5mm,avg_corrected_std_12.5mm,avg_corrected_ci_low_12.5mm,"
+            "avg_corrected_ci_high_12.5mm,avg_std_ci_low_12.5mm,avg_std_ci_high_12.5mm,"
+            "noise_floor_std_100mm,avg_corrected_std_100mm,avg_corrected_ci_low_100mm,"
+            "avg_corrected_ci_high_100mm,avg_std_ci_low_100mm,avg_std_ci_high_100mm,"
+            "height_noise_std_m,height_noise_mad_std_m");
+  // An unclassified frame leaves the confidence empty, not NaN; the noise columns follow
+  // (floors as stds; no running-average summary in this frame: empty).
+  const std::string noise = ",0.0001,,,,,,0.0002,,,,,,0.00011,\n";
   EXPECT_EQ(csv.substr(csv.find('\n') + 1),
-            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,\n");
+            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0," + noise);
   f.est_class = "gravel";
   f.class_confidence = 0.75;
   const std::string classified = SeriesCsv({0.0125, 0.1}, {f});
   EXPECT_EQ(classified.substr(classified.find('\n') + 1),
-            "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75\n");
+            "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75" + noise);
 }
 
 TEST(ReportTest, FilesAreReplacedAtomically) {
