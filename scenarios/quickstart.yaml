@@ -9,7 +9,7 @@
 # instead of the red channel, and the stripe centre is a Gaussian sub-pixel fit with rows
 # of confidence < 0.6 dropped instead of the no-threshold maximum. Measured on this file
 # (100 frames, seed 1): within 6.3 % of the true std at 20 mm and within 3.3 % at every
-# scale >= 30 mm; the paper's red-channel maximum overestimates it 10- to 60-fold (the
+# scale >= 30 mm (uncorrected; the noise-corrected headline: within 1.4 % at >= 20 mm); the paper's red-channel maximum overestimates it 10- to 60-fold (the
 # missed rows become random heights). The threshold is 0.6, not 0.5, because at 0.5 a few
 # occluded rows per run on gravel win with confidence 0.51-0.54, 30-58 mm off, and lift the
 # run average 12-20 % over the truth; at 0.6 dirt, gravel and rough paper all pass the 10 %
