@@ -97,6 +97,8 @@ TEST(ReportTest, SeriesColumns) {
   f.ground_variance_m2 = {16e-6, kNaN};
   f.ground_avg_variance_m2 = {25e-6, 36e-6};
   f.rows = {10, 5, 10, 0.0};
+  f.noise_floor_variance_m2 = {1e-8, 4e-8};
+  f.noise_variance_m2 = 1.21e-8;
   const std::string csv = SeriesCsv({0.0125, 0.1}, {f});
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header,
@@ -105,16 +107,24 @@ TEST(ReportTest, SeriesColumns) {
             "est_std_100mm,avg_std_100mm,true_std_100mm,true_avg_std_100mm,"
             "measured,detected_fraction,motion_px,true_shift_px,class_confidence,"
             "ground_true_std_12.5mm,ground_true_avg_std_12.5mm,"
-            "ground_true_std_100mm,ground_true_avg_std_100mm");
-  // An unclassified frame leaves the confidence empty, not NaN.
+            "ground_true_std_100mm,ground_true_avg_std_100mm,"
+            "noise_floor_std_12.5mm,avg_corrected_std_12.5mm,avg_corrected_ci_low_12.5mm,"
+            "avg_corrected_ci_high_12.5mm,avg_std_ci_low_12.5mm,avg_std_ci_high_12.5mm,"
+            "noise_floor_std_100mm,avg_corrected_std_100mm,avg_corrected_ci_low_100mm,"
+            "avg_corrected_ci_high_100mm,avg_std_ci_low_100mm,avg_std_ci_high_100mm,"
+            "height_noise_std_m,height_noise_mad_std_m");
+  // An unclassified frame leaves the confidence empty, not NaN; the ground truth's cells
+  // follow, then the noise columns (floors as stds; no running-average summary in this
+  // frame: empty).
+  const std::string ground = ",0.004,0.005,,0.006";
+  const std::string noise = ",0.0001,,,,,,0.0002,,,,,,0.00011,\n";
   EXPECT_EQ(csv.substr(csv.find('\n') + 1),
-            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,,0.004,0.005,,0.006\n");
+            "3,0.3,0.03,dirt,unknown,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0," + ground + noise);
   f.est_class = "gravel";
   f.class_confidence = 0.75;
   const std::string classified = SeriesCsv({0.0125, 0.1}, {f});
-  EXPECT_EQ(
-      classified.substr(classified.find('\n') + 1),
-      "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75,0.004,0.005,,0.006\n");
+  EXPECT_EQ(classified.substr(classified.find('\n') + 1),
+            "3,0.3,0.03,dirt,gravel,0.002,0.001,,,,0.001,0.003,,1,0.5,0,0,0.75" + ground + noise);
 }
 
 TEST(ReportTest, FilesAreReplacedAtomically) {
