@@ -2,6 +2,7 @@
 # truth. Embree is PRIVATE: no Embree type leaks through a public header.
 add_library(roughscan_sim
   camera_model.cpp
+  camera_optics.cpp
   exposure.cpp
   fbm.cpp
   ground_truth.cpp
@@ -20,7 +21,7 @@ target_include_directories(roughscan_sim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
 target_link_libraries(roughscan_sim
   PUBLIC roughscan_core
-  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO roughscan_warnings)
+  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO opencv_imgcodecs roughscan_warnings)
 install(TARGETS roughscan_sim EXPORT roughscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/sim

@@ -138,8 +138,33 @@ core::ExposureMeasurement CameraModel::Meter(const cv::Mat& bgr, double highligh
   return core::MeterFrame(bgr, metered_, highlight_fraction);
 }
 
-void CameraModel::Expose(const std::vector<float>& rate, int width, int height, double exposure_s,
-                         double gain, std::uint64_t noise_key, cv::Mat& bgr) const {
+void CameraModel::Expose(const std::vector<float>& rate_in, int width, int height,
+                         double exposure_s, double gain, std::uint64_t noise_key,
+                         cv::Mat& bgr) const {
+  // Blooming moves the mean charge above full well into the neighbours before the noise.
+  std::vector<float> bloomed;
+  if (config_.blooming > 0) bloomed = BloomedRates(rate_in, width, height, exposure_s);
+  const std::vector<float>& rate = config_.blooming > 0 ? bloomed : rate_in;
+  ExposeNoisy(rate, width, height, exposure_s, gain, noise_key, bgr);
+  ApplyPixelFormat(config_.pixel_format, config_.jpeg_quality, bgr);
+}
+
+std::vector<float> CameraModel::BloomedRates(const std::vector<float>& rate, int width, int height,
+                                             double exposure_s) const {
+  // Rate -> mean charge (with dark current), spill, and back to a rate.
+  const double dark = config_.dark_current_e_s * exposure_s;
+  std::vector<float> charge(rate.size());
+  for (std::size_t i = 0; i < rate.size(); ++i)
+    charge[i] = static_cast<float>(rate[i] * exposure_s + dark);
+  ApplyBlooming(config_.blooming, config_.full_well_e, width, height, 3, charge);
+  for (std::size_t i = 0; i < rate.size(); ++i)
+    charge[i] = static_cast<float>(std::max(0.0, (charge[i] - dark) / exposure_s));
+  return charge;
+}
+
+void CameraModel::ExposeNoisy(const std::vector<float>& rate, int width, int height,
+                              double exposure_s, double gain, std::uint64_t noise_key,
+                              cv::Mat& bgr) const {
   const double k_dn = DnPerElectron(gain);
   const double full_well = config_.full_well_e;
   const double dark = config_.dark_current_e_s * exposure_s;

@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/measure/exposure_control.hpp"
+#include "sim/camera_optics.hpp"
 #include "sim/config.hpp"
 
 namespace roughscan::sim {
@@ -50,8 +51,9 @@ class CameraModel {
   double DnPerElectron(double gain) const { return gain * 255.0 / config_.full_well_e; }
 
   // Turns electron rates (3 floats per pixel, R G B, e-/s) into an 8-bit BGR image for an
-  // exposure and gain: shot, dark and read noise, full well, quantisation, optional Bayer
-  // mosaic and OpenCV demosaicing. `noise_key` selects the noise realisation (a pure
+  // exposure and gain: blooming (sensor.camera.blooming), shot, dark and read noise, full
+  // well, quantisation, optional Bayer mosaic and OpenCV demosaicing, and the delivered
+  // pixel format (sensor.camera.pixel_format). `noise_key` selects the noise realisation (a pure
   // function of it: same key, same image).
   void Expose(const std::vector<float>& rate_rgb, int width, int height, double exposure_s,
               double gain, std::uint64_t noise_key, cv::Mat& bgr) const;
@@ -84,6 +86,10 @@ class CameraModel {
                                                  double highlight_fraction) const;
 
  private:
+  std::vector<float> BloomedRates(const std::vector<float>& rate, int width, int height,
+                                  double exposure_s) const;
+  void ExposeNoisy(const std::vector<float>& rate, int width, int height, double exposure_s,
+                   double gain, std::uint64_t noise_key, cv::Mat& bgr) const;
   CameraConfig config_;
   double laser_nm_;
   ChannelRates rates_;

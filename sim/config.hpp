@@ -11,9 +11,10 @@
 
 #include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
-#include "core/base/surface_class.hpp"
 #include "core/base/sensor_description.hpp"
+#include "core/base/surface_class.hpp"
 #include "core/measure/exposure_control.hpp"
+#include "sim/camera_optics.hpp"
 
 namespace roughscan::sim {
 
@@ -211,6 +212,12 @@ struct CameraConfig : core::CameraDescription {
   bool white_balance{true};    // daylight white balance for the scene's sun and sky
   bool bayer{false};           // RGGB mosaic + OpenCV demosaicing instead of 3 values/pixel
   int motion_blur_samples{1};  // time samples inside the exposure
+  // What a real camera adds (sim/camera_optics.hpp, docs/simulator.md); all off by default.
+  bool speckle{false};           // laser speckle, grain 2.44 lambda N on the sensor
+  double focus_distance_m{0.0};  // thin-lens focus distance; 0: every depth in focus
+  double blooming{0.0};          // fraction of the charge above full well that spills over
+  PixelFormat pixel_format{PixelFormat::kRgb};
+  int jpeg_quality{80};  // MJPEG quality (pixel_format mjpeg)
 
   template <class V>
   void VisitFields(V& v) {
@@ -238,10 +245,30 @@ struct CameraConfig : core::CameraDescription {
     v.Field("bayer", bayer, {.doc = "RGGB Bayer mosaic with OpenCV demosaicing"});
     v.Field("motion_blur_samples", motion_blur_samples,
             {.doc = "time samples inside the exposure (motion blur)", .min = 1, .max = 64});
+    v.Field("speckle", speckle,
+            {.doc = "laser speckle (grain 2.44 wavelength x f-number on the sensor)"});
+    v.Field("focus_distance_m", focus_distance_m,
+            {.doc = "thin-lens focus distance (defocus blur from f-number and depth); 0: all "
+                    "depths in focus",
+             .unit = "m",
+             .min = 0,
+             .max = 1000});
+    v.Field("blooming", blooming,
+            {.doc = "fraction of the charge above full well that spills into the 4 neighbours",
+             .min = 0,
+             .max = 1});
+    v.Field("pixel_format", pixel_format, {.doc = "how frames are delivered"});
+    v.Field("jpeg_quality", jpeg_quality,
+            {.doc = "JPEG quality of pixel_format mjpeg", .min = 1, .max = 100});
   }
 
   // Cross-field rules; throws core::ConfigError naming the key.
   void Validate() const {
+    if (focus_distance_m > 0 && focus_distance_m <= focal_px * pixel_pitch_m)
+      throw core::ConfigError("sensor.camera.focus_distance_m",
+                              "must exceed the focal length focal_px x pixel_pitch_m (" +
+                                  std::to_string(focal_px * pixel_pitch_m) + " m), got " +
+                                  std::to_string(focus_distance_m));
     if (!exposure_control.enabled && exposure_s > 1.0 / fps)
       throw core::ConfigError("sensor.camera.exposure_s",
                               "must not exceed one frame period (" + std::to_string(1.0 / fps) +

@@ -39,11 +39,42 @@ void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
 // stream), and the measurement the controller meters for the next frame.
 void Simulator::Impl::ExposeFrame(core::Frame& frame) {
   const CameraConfig& cc = config.sensor.camera;
+  ApplyOptics();
   camera.Expose(rate, width(), height(), exposure_s, gain,
                 StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
   if (cc.exposure_control.enabled) {
     last_metering = camera.Meter(frame.bgr, cc.exposure_control.max_saturated);
     last_metering->laser_on = laser_on;
+  }
+}
+
+// The lens's defocus on the rates (from the frame's depth map), then the stripe's speckle
+// on the laser's share (blurred like the rest): its pattern is new every frame, because the
+// ground moves by many grains between frames.
+void Simulator::Impl::ApplyOptics() {
+  const CameraConfig& cc = config.sensor.camera;
+  const double wavelength_m = config.sensor.laser.wavelength_nm * 1e-9;
+  if (cc.focus_distance_m > 0) {
+    const DefocusLens lens{.focal_m = calibration.camera.fx_px * cc.pixel_pitch_m,
+                           .f_number = cc.f_number,
+                           .focus_m = cc.focus_distance_m,
+                           .wavelength_m = wavelength_m,
+                           .pixel_pitch_m = cc.pixel_pitch_m};
+    ApplyDefocus(lens, truth.depth_m, width(), height(), rate);
+    if (cc.speckle) {
+      // The laser share as a 3-channel image, so that one blur serves both.
+      std::vector<float> share(3 * laser_rate.size());
+      for (std::size_t p = 0; p < laser_rate.size(); ++p) share[3 * p] = laser_rate[p];
+      ApplyDefocus(lens, truth.depth_m, width(), height(), share);
+      for (std::size_t p = 0; p < laser_rate.size(); ++p) laser_rate[p] = share[3 * p];
+    }
+  }
+  if (cc.speckle) {
+    const SpeckleModel model(wavelength_m, cc.f_number, cc.pixel_pitch_m);
+    const double* laser_channel = camera.rates().laser.data();
+    ApplySpeckle(model, cc.pixel_pitch_m, laser_rate, laser_channel, width(), height(),
+                 StreamSeed(seed, Stream::kLaserSpeckle, static_cast<std::uint64_t>(frame_index)),
+                 rate);
   }
 }
 

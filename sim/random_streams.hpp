@@ -24,6 +24,7 @@ enum class Stream : std::uint64_t {
   kPlatformJitter = 100,
   kPlatformVibration = 101,
   kSensorNoise = 200,
+  kLaserSpeckle = 201,
 };
 
 // SplitMix64 finaliser: a bijective 64-bit mix with good avalanche.

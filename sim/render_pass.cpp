@@ -43,6 +43,7 @@ struct Simulator::Impl::PassContext {
   Vector3d sun_d;  // toward the sun, in double for the caster
   float weight = 0.0f;
   std::vector<float>* out = nullptr;
+  std::vector<float>* laser_out = nullptr;  // the laser's share (speckle), or none
   bool maps = false;
 };
 
@@ -188,6 +189,7 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
   pass.sun_d = ps.sun_dir.cast<double>();
   pass.weight = weight;
   pass.out = &out;
+  pass.laser_out = config.sensor.camera.speckle ? &laser_rate : nullptr;
   pass.maps = maps;
   // Bands of four rows in parallel, each thread with its own scratch.
   tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
@@ -358,6 +360,7 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
                            cr.laser_basis[1] * albedo[lane][1] +
                            cr.laser_basis[2] * albedo[lane][2];
         for (int c = 0; c < 3; ++c) rgb[lane][c] += static_cast<float>(e_laser * rho * cr.laser[c]);
+        if (pass.laser_out) (*pass.laser_out)[px] += weight * static_cast<float>(e_laser * rho);
       }
     }
     QueueSunRay(pass, lane, p, n, cell, on_ground[lane], s, sh);
@@ -445,6 +448,7 @@ void Simulator::Impl::RenderExposure(double t, const Vector3d& jitter) {
   const CameraConfig& cc = config.sensor.camera;
   const int n = cc.motion_blur_samples;
   rate.assign(3 * static_cast<std::size_t>(width()) * height(), 0.0f);
+  if (cc.speckle) laser_rate.assign(static_cast<std::size_t>(width()) * height(), 0.0f);
   const Eigen::Isometry3d robot_from_camera =
       core::RobotFromCameraAt(calibration, pan_rad, tilt_rad);
   for (int i = 0; i < n; ++i) {

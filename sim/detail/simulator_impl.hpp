@@ -79,6 +79,9 @@ struct Simulator::Impl {
   // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.
   std::unique_ptr<std::atomic<std::uint8_t>[]> sun_cache;
   std::vector<float> rate;  // electron rate per pixel and channel (R, G, B)
+  // The laser's share of it, irradiance x reflectance per pixel (W/m^2), kept only when
+  // the camera models speckle (the share speckle multiplies).
+  std::vector<float> laser_rate;
 
   Impl(std::shared_ptr<const World> w, const SimConfig& c, const core::Calibration& cal,
        std::uint64_t s);
@@ -119,6 +122,7 @@ struct Simulator::Impl {
   void MeterExposure();
   void SettleExposure(double t, const Vector3d& jitter);
   void ExposeFrame(core::Frame& frame);
+  void ApplyOptics();  // defocus and speckle on the frame's rates (sim/camera_optics.hpp)
   void SetExposure(const core::ExposureSetting& setting);
   // Frames the exposure loop runs on the noiseless scene before the first frame.
   static constexpr int kSettleFrames = 40;
