@@ -5,6 +5,8 @@
 // view, a band-pass filter that makes the stripe stand out in full sun.
 #include "sim/simulator.hpp"
 
+#include <cstdio>
+
 #include <unistd.h>
 #include <algorithm>
 
@@ -16,6 +18,8 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+
+#include "sim/camera_optics.hpp"
 
 namespace roughscan::sim {
 namespace {
@@ -229,6 +233,82 @@ TEST(SimulatorTest, BandPassFilterRaisesStripeContrastInFullSun) {
     // Without the filter the colour image is balanced and exposed as before.
     EXPECT_NEAR((open_mean[0] + open_mean[1] + open_mean[2]) / 3, 0.45 * 255, 15.0);
   }
+}
+
+// Std (px) of the stripe's measured column about the calibration's prediction on a flat
+// plane, over the rows of `frames` laser-on frames (each against a laser-off frame), for
+// a lens of f-number `f_number` with or without speckle.
+double FlatPlaneColumnNoisePx(double f_number, bool speckle, int frames) {
+  SimConfig c = SmallScene("heightmap");
+  c.terrain.base.file = FlatHeightmap(0.0);
+  c.terrain.base.cell_m = 0.02;
+  c.platform.follow_terrain = false;
+  c.sensor.laser.power_mw = 5.0;
+  c.sensor.camera.f_number = f_number;
+  c.sensor.camera.speckle = speckle;
+  auto world = World::Build(c.terrain, 5);
+  const core::Calibration cal = DefaultCalibrationFor(c.sensor);
+  Simulator sim(world, c, cal, 5);
+  core::Frame off, on;
+  sim.SetLaser(false);
+  sim.Capture(off);
+  sim.SetLaser(true);
+  double s2 = 0;
+  int n = 0;
+  for (int i = 0; i < frames; ++i) {
+    sim.Capture(on);
+    const std::vector<double> cols = MeasuredColumns(on.bgr, off.bgr);
+    for (int v = 20; v < on.bgr.rows - 20; ++v) {
+      if (std::isnan(cols[v])) continue;
+      const double r = cols[v] - PredictedColumn(cal, v, 0.0);
+      s2 += r * r, ++n;
+    }
+  }
+  return std::sqrt(s2 / n);
+}
+
+// Laser speckle puts a floor under the stripe's centre: Dorsch, Haeusler and Herrmann
+// (Applied Optics 33(7), 1994) give dz = C lambda / (2 pi sin u_obs sin theta). The
+// simulated speckle's share of the centre noise (its variance above that of the same
+// scene without speckle) must grow as the aperture closes (bigger grains, fewer per
+// pixel) and stay of the order of that limit; docs/simulator.md has the numbers.
+TEST(SimulatorTest, SpeckleNoiseOfTheCentreIsOfTheOrderOfTheSpeckleLimit) {
+  SimConfig c = SmallScene("heightmap");
+  const core::Calibration cal = DefaultCalibrationFor(c.sensor);
+  // Height per pixel of stripe displacement at the image centre, and the geometry of the
+  // limit there: the viewing ray's angle to the laser plane and the observation aperture.
+  const int v = cal.camera.height_px / 2;
+  const double px_per_m =
+      std::abs(PredictedColumn(cal, v, 0.001) - PredictedColumn(cal, v, 0.0)) / 0.001;
+  const core::CameraIntrinsics& k = cal.camera;
+  const double u = PredictedColumn(cal, v, 0.0);
+  const Eigen::Vector3d ray =
+      Eigen::Vector3d((u - k.cx_px) / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0).normalized();
+  const core::LaserPlane& plane = cal.lasers[0];
+  const double distance_m = plane.offset_m / plane.normal_camera.dot(ray);
+  const double sin_theta = std::abs(plane.normal_camera.dot(ray));
+  std::vector<double> speckle_mm;
+  for (double f_number : {2.0, 8.0}) {
+    const double noise_px = FlatPlaneColumnNoisePx(f_number, true, 4);
+    const double base_px = FlatPlaneColumnNoisePx(f_number, false, 4);
+    const double speckle_m =
+        std::sqrt(std::max(0.0, noise_px * noise_px - base_px * base_px)) / px_per_m;
+    const double focal_m = k.fx_px * c.sensor.camera.pixel_pitch_m;
+    const double sin_u = 0.5 * focal_m / f_number / distance_m;
+    const double contrast =
+        SpeckleModel(650e-9, f_number, c.sensor.camera.pixel_pitch_m).Contrast();
+    const double limit_m = SpeckleLimitM(contrast, 650e-9, sin_u, sin_theta);
+    std::printf("f/%.0f: noise %.3f px (no speckle %.3f px), speckle %.3f mm, limit %.3f mm\n",
+                f_number, noise_px, base_px, speckle_m * 1e3, limit_m * 1e3);
+    EXPECT_GT(noise_px, base_px) << "f/" << f_number;
+    // Never above the limit by more than the estimate's scatter; at f/8, where the
+    // speckle dominates the shot noise, within a factor 3 below it.
+    EXPECT_LT(speckle_m, 1.5 * limit_m) << "f/" << f_number;
+    if (f_number == 8.0) EXPECT_GT(speckle_m, limit_m / 3) << "f/8";
+    speckle_mm.push_back(speckle_m * 1e3);
+  }
+  // The limit grows as N / sqrt(M): 4 x 2.9 from f/2 to f/8.
+  EXPECT_GT(speckle_mm[1], 3.0 * speckle_mm[0]);
 }
 
 std::size_t HashFrames(std::uint64_t seed) {
