@@ -514,6 +514,14 @@ Scenario Load(const std::string& text, const fs::path& file,
   Reader reader(ctx, YAML::Node(), "");
   reader.ReadStruct("", root, scenario);
 
+  // A real camera's line is 8-20 px wide and flat-topped where it saturates: on the hw
+  // backend the stripe centre defaults to `flanks` (docs/roughness.md, "Stripe centres on
+  // real cameras") unless the scenario or --set chooses one.
+  const bool extraction_given =
+      root.IsMap() && root["processing"].IsMap() && root["processing"]["extraction"].IsDefined();
+  if (scenario.backend == "hw" && !extraction_given)
+    scenario.processing.extraction = core::Extraction::kFlanks;
+
   // replay:DIR is relative to the scenario file (or the working directory when given on
   // the command line).
   if (scenario.backend.rfind("replay:", 0) == 0) {

@@ -180,6 +180,28 @@ TEST_F(ScenarioLoaderTest, CrossFieldRulesNameTheKey) {
             "(0.800000), got 0.500000");
 }
 
+TEST_F(ScenarioLoaderTest, RealCameraBackendDefaultsToTheFlanksCentre) {
+  // The hw backend's default stripe centre is `flanks`; a chosen one is kept, and the
+  // simulator keeps the processing default.
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\n", "t.yaml").processing.extraction,
+            core::Extraction::kFlanks);
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\nprocessing: {extraction: gaussian}\n", "t.yaml")
+                .processing.extraction,
+            core::Extraction::kGaussian);
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\n", "t.yaml",
+                                 {ParseSetArgument("processing.extraction=max")})
+                .processing.extraction,
+            core::Extraction::kMax);
+  EXPECT_EQ(LoadScenarioFromText("backend: sim\n", "t.yaml").processing.extraction,
+            core::ProcessingConfig{}.extraction);
+}
+
+TEST_F(ScenarioLoaderTest, FocusInsideTheFocalLengthIsRefused) {
+  EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    focus_distance_m: 0.002\n"),
+            "t.yaml:3:23: key 'sensor.camera.focus_distance_m' must exceed the focal length "
+            "focal_px x pixel_pitch_m (0.002520 m), got 0.002000");
+}
+
 TEST_F(ScenarioLoaderTest, UnknownKeyInsideAListItem) {
   EXPECT_EQ(ErrorOf("terrain:\n  regions:\n    - type: strip\n      colour: red\n"),
             "t.yaml:4:7: unknown key 'terrain.regions.0.colour' (allowed here: type, surface, "
