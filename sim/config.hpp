@@ -217,7 +217,8 @@ struct CameraConfig : core::CameraDescription {
   double focus_distance_m{0.0};  // thin-lens focus distance; 0: every depth in focus
   double blooming{0.0};          // fraction of the charge above full well that spills over
   PixelFormat pixel_format{PixelFormat::kRgb};
-  int jpeg_quality{80};  // MJPEG quality (pixel_format mjpeg)
+  int jpeg_quality{80};           // MJPEG quality (pixel_format mjpeg)
+  double rolling_shutter_s{0.0};  // readout time from the first row to the last; 0: global
 
   template <class V>
   void VisitFields(V& v) {
@@ -260,6 +261,12 @@ struct CameraConfig : core::CameraDescription {
     v.Field("pixel_format", pixel_format, {.doc = "how frames are delivered"});
     v.Field("jpeg_quality", jpeg_quality,
             {.doc = "JPEG quality of pixel_format mjpeg", .min = 1, .max = 100});
+    v.Field("rolling_shutter_s", rolling_shutter_s,
+            {.doc = "rolling shutter: time from the first row's exposure to the last's; 0: "
+                    "global shutter",
+             .unit = "s",
+             .min = 0,
+             .max = 1});
   }
 
   // Cross-field rules; throws core::ConfigError naming the key.
@@ -269,6 +276,10 @@ struct CameraConfig : core::CameraDescription {
                               "must exceed the focal length focal_px x pixel_pitch_m (" +
                                   std::to_string(focal_px * pixel_pitch_m) + " m), got " +
                                   std::to_string(focus_distance_m));
+    if (rolling_shutter_s > 1.0 / fps)
+      throw core::ConfigError("sensor.camera.rolling_shutter_s",
+                              "must not exceed one frame period (" + std::to_string(1.0 / fps) +
+                                  " s), got " + std::to_string(rolling_shutter_s));
     if (!exposure_control.enabled && exposure_s > 1.0 / fps)
       throw core::ConfigError("sensor.camera.exposure_s",
                               "must not exceed one frame period (" + std::to_string(1.0 / fps) +

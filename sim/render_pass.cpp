@@ -168,7 +168,7 @@ double Simulator::Impl::LaserIrradiance(const LaserWorld& l, const Vector3d& p, 
 // Renders one time sample: adds weight * electron rate (R, G, B per pixel) to `out`,
 // and the depth and label maps when requested.
 void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weight,
-                                 std::vector<float>& out, bool maps) {
+                                 std::vector<float>& out, bool maps, int band_begin, int band_end) {
   // The pass's constants, shared by its bands.
   PassContext pass;
   pass.ps = Setup(world_from_camera);
@@ -179,6 +179,7 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
     truth.labels.create(ps.height, ps.width, CV_8U);
   }
   const int bands = (ps.height + 3) / 4;
+  if (band_end < 0 || band_end > bands) band_end = bands;
   pass.du = ps.r * Eigen::Vector3f(1.0f / ps.fx, 0, 0);
   pass.dv = ps.r * Eigen::Vector3f(0, 1.0f / ps.fy, 0);
   pass.centre_d = world_from_camera.translation();
@@ -192,10 +193,12 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
   pass.laser_out = config.sensor.camera.speckle ? &laser_rate : nullptr;
   pass.maps = maps;
   // Bands of four rows in parallel, each thread with its own scratch.
-  tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
-    BandScratch s(ps.width);
-    for (int band = range.begin(); band < range.end(); ++band) RenderBand(pass, band, s);
-  });
+  tbb::parallel_for(tbb::blocked_range<int>(band_begin, band_end),
+                    [&](const tbb::blocked_range<int>& range) {
+                      BandScratch s(ps.width);
+                      for (int band = range.begin(); band < range.end(); ++band)
+                        RenderBand(pass, band, s);
+                    });
 }
 
 // One band of four image rows: the ground hits of its rows, then its 4 x 4 blocks.
@@ -451,10 +454,19 @@ void Simulator::Impl::RenderExposure(double t, const Vector3d& jitter) {
   if (cc.speckle) laser_rate.assign(static_cast<std::size_t>(width()) * height(), 0.0f);
   const Eigen::Isometry3d robot_from_camera =
       core::RobotFromCameraAt(calibration, pan_rad, tilt_rad);
-  for (int i = 0; i < n; ++i) {
-    const double dt = ((i + 0.5) / n - 0.5) * exposure_s;
-    const Isometry3d wr = WorldFromRobot(Advance(pose, dt), t + dt, jitter);
-    RenderPass(wr * robot_from_camera, 1.0f / n, rate, i == n / 2);
+  // A rolling shutter exposes row v at t + (v_mid / H - 1/2) readout: groups of bands,
+  // each rendered at the time of its middle row (a global shutter is one group).
+  const int bands = (height() + 3) / 4;
+  const int groups = cc.rolling_shutter_s > 0 ? std::min(bands, kRollingShutterGroups) : 1;
+  for (int g = 0; g < groups; ++g) {
+    const int b0 = g * bands / groups, b1 = (g + 1) * bands / groups;
+    const double v_mid = 0.5 * (4 * b0 + std::min(4 * b1, height()));
+    const double row_dt = groups > 1 ? (v_mid / height() - 0.5) * cc.rolling_shutter_s : 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double dt = row_dt + ((i + 0.5) / n - 0.5) * exposure_s;
+      const Isometry3d wr = WorldFromRobot(Advance(pose, dt), t + dt, jitter);
+      RenderPass(wr * robot_from_camera, 1.0f / n, rate, i == n / 2, b0, b1);
+    }
   }
   truth.world_from_robot = WorldFromRobot(pose, t, jitter);
   truth.world_from_camera = truth.world_from_robot * robot_from_camera;

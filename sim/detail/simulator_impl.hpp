@@ -108,8 +108,9 @@ struct Simulator::Impl {
   double LaserIrradiance(const LaserWorld& l, const Vector3d& p, const Vector3d& ns,
                          const Vector3d& centre, const Vector3d& dir_u, const Vector3d& dir_v,
                          const Vector3d& dir) const;
+  // Renders bands [band_begin, band_end) of four rows (all when band_end < 0).
   void RenderPass(const Isometry3d& world_from_camera, float weight, std::vector<float>& out,
-                  bool maps);
+                  bool maps, int band_begin = 0, int band_end = -1);
   void RenderBand(const PassContext& pass, int band, BandScratch& s);
   void PrimaryHits(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits) const;
   void ShadeBlock(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits);
@@ -117,6 +118,8 @@ struct Simulator::Impl {
                    const Eigen::Vector3f& n, std::size_t cell, bool on_ground, BandScratch& s,
                    BlockShade& sh) const;
   void RenderExposure(double t, const Vector3d& jitter);
+  // Row groups of a rolling shutter, each rendered at its own time (at most one per band).
+  static constexpr int kRollingShutterGroups = 32;
 
   // Exposure, the simulator's side of the camera's controller (exposure.cpp).
   void MeterExposure();

@@ -311,6 +311,46 @@ TEST(SimulatorTest, SpeckleNoiseOfTheCentreIsOfTheOrderOfTheSpeckleLimit) {
   EXPECT_GT(speckle_mm[1], 3.0 * speckle_mm[0]);
 }
 
+// A rolling shutter exposes each row at its own time: the first and the last rows of a
+// frame taken while driving are those of a global-shutter frame taken from where the
+// robot was at that row's time (the same noise stream, a fixed exposure).
+TEST(SimulatorTest, RollingShutterRowsSeeTheGroundFromWhereTheRobotWasThen) {
+  const auto frame = [](double start_x_m, double readout_s) {
+    SimConfig c = SmallScene("gravel");
+    c.platform.speed_m_s = 0.2;
+    c.platform.start_x_m = start_x_m;
+    c.platform.follow_terrain = false;
+    c.sensor.camera.exposure_control.enabled = false;
+    c.sensor.camera.exposure_s = 0.004;
+    c.sensor.camera.rolling_shutter_s = readout_s;
+    auto world = World::Build(c.terrain, 3);
+    Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 3);
+    core::Frame f;
+    sim.Capture(f);
+    return f.bgr.clone();
+  };
+  const double x0 = 0.3, readout = 0.05, speed = 0.2;
+  const cv::Mat rolling = frame(x0, readout);
+  // 60 bands of 4 rows in 32 groups: rows 0-3 are the first group (middle row 2), rows
+  // 232-239 the last (middle row 236).
+  const double dt_first = (2.0 / 240 - 0.5) * readout, dt_last = (236.0 / 240 - 0.5) * readout;
+  const cv::Mat early = frame(x0 + speed * dt_first, 0.0);
+  const cv::Mat late = frame(x0 + speed * dt_last, 0.0);
+  const cv::Mat global = frame(x0, 0.0);
+  const auto max_diff = [](const cv::Mat& a, const cv::Mat& b, int r0, int r1) {
+    double m = 0;
+    cv::Mat d;
+    cv::absdiff(a.rowRange(r0, r1), b.rowRange(r0, r1), d);
+    cv::minMaxLoc(d.reshape(1), nullptr, &m);
+    return m;
+  };
+  EXPECT_LE(max_diff(rolling, early, 0, 4), 1.0);
+  EXPECT_LE(max_diff(rolling, late, 232, 240), 1.0);
+  // The global shutter sees those rows 5 mm elsewhere: the gravel differs.
+  EXPECT_GT(max_diff(rolling, global, 0, 4), 20.0);
+  EXPECT_GT(max_diff(rolling, global, 232, 240), 20.0);
+}
+
 std::size_t HashFrames(std::uint64_t seed) {
   SimConfig c = SmallScene("gravel");
   c.lighting.sun.irradiance_w_m2 = 600;
