@@ -79,6 +79,9 @@ struct Simulator::Impl {
   // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.
   std::unique_ptr<std::atomic<std::uint8_t>[]> sun_cache;
   std::vector<float> rate;  // electron rate per pixel and channel (R, G, B)
+  // The laser's share of it, irradiance x reflectance per pixel (W/m^2), kept only when
+  // the camera models speckle (the share speckle multiplies).
+  std::vector<float> laser_rate;
 
   Impl(std::shared_ptr<const World> w, const SimConfig& c, const core::Calibration& cal,
        std::uint64_t s);
@@ -105,8 +108,9 @@ struct Simulator::Impl {
   double LaserIrradiance(const LaserWorld& l, const Vector3d& p, const Vector3d& ns,
                          const Vector3d& centre, const Vector3d& dir_u, const Vector3d& dir_v,
                          const Vector3d& dir) const;
+  // Renders bands [band_begin, band_end) of four rows (all when band_end < 0).
   void RenderPass(const Isometry3d& world_from_camera, float weight, std::vector<float>& out,
-                  bool maps);
+                  bool maps, int band_begin = 0, int band_end = -1);
   void RenderBand(const PassContext& pass, int band, BandScratch& s);
   void PrimaryHits(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits) const;
   void ShadeBlock(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits);
@@ -114,11 +118,14 @@ struct Simulator::Impl {
                    const Eigen::Vector3f& n, std::size_t cell, bool on_ground, BandScratch& s,
                    BlockShade& sh) const;
   void RenderExposure(double t, const Vector3d& jitter);
+  // Row groups of a rolling shutter, each rendered at its own time (at most one per band).
+  static constexpr int kRollingShutterGroups = 32;
 
   // Exposure, the simulator's side of the camera's controller (exposure.cpp).
   void MeterExposure();
   void SettleExposure(double t, const Vector3d& jitter);
   void ExposeFrame(core::Frame& frame);
+  void ApplyOptics();  // defocus and speckle on the frame's rates (sim/camera_optics.hpp)
   void SetExposure(const core::ExposureSetting& setting);
   // Frames the exposure loop runs on the noiseless scene before the first frame.
   static constexpr int kSettleFrames = 40;
