@@ -46,6 +46,8 @@ add_library(roughscan_app STATIC
   verbs.cpp
   backend.cpp
   runner.cpp
+  fault_guard.cpp
+  run_timing.cpp
   verb_run.cpp
   verb_schema.cpp
 )

@@ -13,7 +13,9 @@
 
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
+#include "app/fault_guard.hpp"
 #include "app/progress.hpp"
+#include "app/run_timing.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "eval/truth_scorer.hpp"
@@ -122,10 +124,14 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.simulator);
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
-  core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
+  GuardedHead head(backend.head, scenario.backend == "hw",
+                   scenario.backend == "hw" ? "camera" : scenario.backend);
+  core::FrameLoop loop(head, &pipeline, scenario.frames);
   loop.AddObserver(scorer);
   loop.AddObserver(experiments);
   loop.AddObserver(frame_progress);
+  RunTimingObserver run_timing(scenario.frames);
+  loop.AddObserver(run_timing);
   loop.Run();
   progress.Finish();
 
@@ -136,8 +142,17 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   std::vector<eval::FrameScore> frames = scorer.frames();
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
+  run_timing.AddTo(outcome.report["timing"]);
+  if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
+  if (head.ended_early()) {
+    // What was measured is written (no figures: a stopped run should end promptly).
+    std::fprintf(
+        stderr, "%s\n",
+        EarlyEndLine("run", head.early_end(), "report in " + outcome.report_path.string()).c_str());
+    throw EarlyEndExit(EarlyEndExitCode(head.early_end()));
+  }
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
   if (options.summary)
     PrintSummary(options.summary, scenario, outcome.scores, outcome.report_path,

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -168,6 +169,44 @@ bool HasValidReport(const fs::path& run_dir) {
   }
 }
 
+// The folder's lock: DIR/sweep.lock, held (flock) for the whole sweep and holding the
+// holder's pid, so a second `sweep` on the same --out refuses instead of racing the first
+// over the same runs. The kernel drops the lock when the holder exits, even when killed.
+class SweepLock {
+ public:
+  explicit SweepLock(const fs::path& dir) : path_(dir / "sweep.lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw std::runtime_error(path_.string() +
+                               ": cannot create the lock file: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char holder[32] = {};
+      const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
+      std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "?";
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      ::close(fd_);
+      throw InputError(path_.string() + ": another sweep (pid " + pid + ") is writing into " +
+                       dir.string() + "; wait for it or choose another --out");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    // Without the pid text the lock still holds; only a refusal's message is poorer.
+    const bool wrote = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) > 0;
+    static_cast<void>(wrote);
+  }
+  ~SweepLock() {
+    // Empty the pid before unlocking (the file stays: removing it could race a new holder).
+    const bool emptied = ::ftruncate(fd_, 0) == 0;
+    static_cast<void>(emptied);
+    ::close(fd_);
+  }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
 }  // namespace
 
 int AvailableCores() {
@@ -199,6 +238,7 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
 
   // The directory: same sweep or new; finished runs only with --resume.
   fs::create_directories(RunsDir(dir));
+  const SweepLock lock(dir);
   if (fs::exists(dir / "sweep.json")) {
     const SweepManifest existing = ReadManifest(dir);
     if (existing.fingerprint != manifest.fingerprint) {

@@ -334,7 +334,7 @@ void WriteFileAtomic(const fs::path& path, const std::string& text) {
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error(tmp.string() + ": write failed: " + std::strerror(err));
+      throw std::runtime_error(path.string() + ": write failed (" + std::strerror(err) + ")");
     }
     written += static_cast<std::size_t>(n);
   }

@@ -7,8 +7,10 @@
 #include <vector>
 
 #include "app/backend.hpp"
+#include "app/fault_guard.hpp"
 #include "app/progress.hpp"
 #include "app/scenario_loader.hpp"
+#include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "hw/recording.hpp"
@@ -40,11 +42,23 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
   Backend backend = MakeBackend(scenario, calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
   hw::RecordingWriter writer(out_dir.string(), backend.head->calibration(), format);
-  // The frame loop without a pipeline: capture -> record, up to the frame budget.
+  // The frame loop without a pipeline: capture -> record, up to the frame budget (or a
+  // stop signal, or the camera lost: every frame recorded so far stays replayable).
   RecordingObserver recorder(writer);
-  core::FrameLoop loop(*backend.head, nullptr, scenario.frames);
+  GuardedHead head(backend.head, scenario.backend == "hw", "camera");
+  core::FrameLoop loop(head, nullptr, scenario.frames);
   loop.AddObserver(recorder);
   loop.Run();
+  if (head.ended_early()) {
+    // partial.json beside frames.jsonl marks the recording as cut short (absent otherwise).
+    const EarlyEnd& end = head.early_end();
+    nlohmann::ordered_json partial;
+    MarkPartial(end, partial);
+    WriteFileAtomic(out_dir / "partial.json", partial["partial"].dump(1) + "\n");
+    std::fprintf(stderr, "%s\n",
+                 EarlyEndLine("record", end, "recording in " + out_dir.string()).c_str());
+    throw EarlyEndExit(EarlyEndExitCode(end));
+  }
   return loop.frames();
 }
 

@@ -299,8 +299,8 @@ int BuildTemplates(const TemplatesArgs& args) {
     }
     for (const auto& t : db.confidence_temperatures)
       std::printf("  confidence temperature %-9s %-9s T = %.4g (held-out accuracy %.4f, %lld)\n",
-                  std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "", t.temperature,
-                  t.held_out_accuracy, static_cast<long long>(t.signatures));
+                  std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "",
+                  t.temperature, t.held_out_accuracy, static_cast<long long>(t.signatures));
   }
   return 0;
 }
@@ -327,8 +327,9 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
       ->take_all();
   build->add_flag("--quiet", args->quiet, "no progress display and no summary");
   build->callback([args, &action] {
-    args->argv = {"roughscan", "templates", "build",   args->base,
-                  "--out",     args->out,   "--seeds", args->seeds};
+    // The provenance line holds what made the numbers, not where they were written (a
+    // database built twice into two places is the same file, byte for byte).
+    args->argv = {"roughscan", "templates", "build", args->base, "--seeds", args->seeds};
     if (!args->frames.empty()) args->argv.insert(args->argv.end(), {"--frames", args->frames});
     if (!args->classes.empty()) args->argv.insert(args->argv.end(), {"--classes", args->classes});
     for (const auto& s : args->sets) args->argv.insert(args->argv.end(), {"--set", s});

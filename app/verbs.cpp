@@ -1,5 +1,7 @@
 #include "app/verbs.hpp"
 
+#include "app/fault_guard.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -116,8 +118,11 @@ int Main(int argc, char** argv) {
                  hint.empty() ? "" : "; ", hint.c_str());
     return 2;
   }
+  IgnoreFileSizeSignal();
   try {
     return action ? action() : 2;
+  } catch (const EarlyEndExit& e) {
+    return e.code;  // the verb wrote its partial outputs and said so
   } catch (const InputError& e) {
     std::fprintf(stderr, "roughscan: error: %s\n", OneLine(e.what()).c_str());
     return 2;

@@ -238,8 +238,11 @@ def report_html(out, report):
     parts.append("</table>")
     p = report.get("profile", {})
     t = report.get("timing", {})
-    parts.append("<p>height RMSE %s, stripe found on %s of visible rows; core %s, render %s per frame (median)</p>" % (
-        fmt(p.get("height_rmse_m"), 1e3, " mm"), fmt(p.get("detected_fraction"), 100, " %"),
+    parts.append("<p>height RMSE %s, stripe found on %s of visible rows</p>" % (
+        fmt(p.get("height_rmse_m"), 1e3, " mm"), fmt(p.get("detected_fraction"), 100, " %")))
+    # The wall-clock figures on a line of their own (class "timing"), the only part of the
+    # page that differs between two runs of the same seed (docs/reliability.md).
+    parts.append("<p class=\"timing\">core %s, render %s per frame (median)</p>" % (
         fmt(t.get("core_ms_per_frame_median"), 1, " ms"), fmt(t.get("render_ms_per_frame_median"), 1, " ms")))
     if "classification" in report:
         c = report["classification"]

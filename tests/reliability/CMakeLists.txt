@@ -20,7 +20,10 @@ roughscan_add_test(bad_input_catalogue_test SOURCES bad_input_catalogue_test.cpp
 roughscan_add_test(determinism_test SOURCES determinism_test.cpp LIBS nlohmann_json::nlohmann_json)
 # Numerical guards: the core pipeline, the scorer and the report in-process, plus one run.
 roughscan_add_test(numerical_guards_test SOURCES numerical_guards_test.cpp LIBS roughscan_scenario)
-foreach(t bad_input_catalogue_test determinism_test numerical_guards_test)
+# Reproducible files (every verb's folder hashed) and the fault catalogue (issue 19).
+roughscan_add_test(reproducible_files_test SOURCES reproducible_files_test.cpp LIBS nlohmann_json::nlohmann_json)
+roughscan_add_test(fault_test SOURCES fault_test.cpp LIBS nlohmann_json::nlohmann_json)
+foreach(t bad_input_catalogue_test determinism_test numerical_guards_test reproducible_files_test fault_test)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${t} roughscan)
 endforeach()
