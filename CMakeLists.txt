@@ -63,6 +63,10 @@ roughscan_check_layering()
 include(cmake/Precompile.cmake)
 
 add_subdirectory(core)
+# io/: the silent PNG decode check both image readers (sim, hw) use.
+if(ROUGHSCAN_WITH_SIM OR ROUGHSCAN_WITH_HW)
+  add_subdirectory(io)
+endif()
 if(ROUGHSCAN_WITH_SIM)
   add_subdirectory(sim)
 endif()

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "io/png_check.hpp"
+
 namespace roughscan::hw {
 
 namespace {
@@ -113,6 +115,10 @@ void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
 }
 
 cv::Mat ReadFrameImage(const std::string& path) {
+  // A PNG is first decoded silently (io/png_check.hpp), so a truncated or corrupt one is
+  // refused with our one line and no libpng line before it.
+  if (const std::string error = io::PngDecodeError(path); !error.empty())
+    throw std::runtime_error(path + ": corrupt image (" + error + ")");
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw std::runtime_error(path + ": cannot read image (" + OIIO::geterror() + ")");
   const OIIO::ImageSpec& spec = in->spec();

@@ -11,6 +11,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/base/math.hpp"
+#include "io/png_check.hpp"
 #include "sim/fbm.hpp"
 #include "sim/random_streams.hpp"
 #include "sim/surface_models.hpp"
@@ -61,6 +62,11 @@ bool InRegion(const RegionConfig& r, double x, double y) {
 // Heights are kept as given (pixel (0, 0) at world x = 0, y = -size_y/2).
 void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   const std::string& file = config.base.file;
+  // A PNG is first decoded silently (io/png_check.hpp): through OpenImageIO alone a
+  // corrupt one makes libpng print a line of its own before the refusal.
+  if (const std::string error = io::PngDecodeError(file); !error.empty())
+    throw core::ConfigError("terrain.base.file",
+                            file + ": cannot read heightmap pixels (" + error + ")");
   auto in = OIIO::ImageInput::open(file);
   // Bad files are bad input (core::ConfigError naming the key: exit 2, not a crash).
   if (!in)

@@ -23,7 +23,11 @@ roughscan_add_test(numerical_guards_test SOURCES numerical_guards_test.cpp LIBS 
 # Reproducible files (every verb's folder hashed) and the fault catalogue (issue 19).
 roughscan_add_test(reproducible_files_test SOURCES reproducible_files_test.cpp LIBS nlohmann_json::nlohmann_json)
 roughscan_add_test(fault_test SOURCES fault_test.cpp LIBS nlohmann_json::nlohmann_json)
-foreach(t bad_input_catalogue_test determinism_test numerical_guards_test reproducible_files_test fault_test)
+# Bad heightmap files: the heightmap fuzzer's seed corpus, made by hw::WriteImage, and
+# every cut of it refused with one line.
+roughscan_add_test(heightmap_corpus_test SOURCES heightmap_corpus_test.cpp LIBS roughscan_hw)
+roughscan_add_fuzz_replay(heightmap LIBS roughscan_sim)
+foreach(t bad_input_catalogue_test determinism_test numerical_guards_test reproducible_files_test fault_test heightmap_corpus_test)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${t} roughscan)
 endforeach()
