@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "core/base/surface_class.hpp"
+
 namespace roughscan::sim {
 namespace {
 
@@ -293,6 +295,42 @@ TEST(SimulatorTest, HorizontalSurveyViewSeesTerrainFarAhead) {
   EXPECT_GT(far, depth.total() / 10);
   EXPECT_GT(sky, depth.total() / 10);
   EXPECT_FALSE(f.laser_on);
+}
+
+}  // namespace
+}  // namespace roughscan::sim
+
+namespace roughscan::sim {
+namespace {
+
+// Three frames of every surface class on a small terrain (the sanitizer subset's render of
+// each class, issue 19): each frame an image of the camera's size that is not all black,
+// and the stripe's true heights, where lit, finite and within 0.1 m of the ground.
+TEST(SimulatorTest, ThreeFramesOfEachClassRender) {
+  for (const auto& entry : core::kSurfaceClassNames) {
+    if (entry.value == core::SurfaceClass::kUnknown) continue;
+    const std::string name(entry.name);
+    SCOPED_TRACE(name);
+    SimConfig c = SmallScene(name);
+    c.terrain.size_m = {0.7, 0.4};
+    c.terrain.resolution_m = 0.002;
+    auto world = World::Build(c.terrain, 4);
+    Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 4);
+    for (int f = 0; f < 3; ++f) {
+      core::Frame frame;
+      ASSERT_TRUE(sim.Capture(frame));
+      ASSERT_EQ(frame.bgr.cols, c.sensor.camera.width_px);
+      ASSERT_EQ(frame.bgr.rows, c.sensor.camera.height_px);
+      EXPECT_GT(cv::mean(frame.bgr)[2], 1.0);
+      int lit = 0;
+      for (double h : sim.truth().stripes[0].height_m)
+        if (!std::isnan(h)) {
+          ++lit;
+          EXPECT_LT(std::abs(h), 0.1);
+        }
+      EXPECT_GT(lit, 0);
+    }
+  }
 }
 
 }  // namespace
