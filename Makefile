@@ -8,7 +8,7 @@ CMAKE_FLAGS ?=
 # cmake --build runs make below this one: keep its log free of Entering/Leaving lines.
 MAKEFLAGS += --no-print-directory
 
-.PHONY: run test test-release test-sanitize test-fuzz sanitize-configure build bootstrap configure bench clean
+.PHONY: run test test-release test-sanitize test-sanitize-all test-fuzz sanitize-configure build bootstrap configure bench clean
 
 bootstrap:
 	@scripts/bootstrap
@@ -31,11 +31,15 @@ run: configure
 #   test-release   the Release build and every test (ctest)
 #   test-sanitize  the clang ASan + UBSan build (build-sanitize/) of the `sanitize` build
 #                  preset in CMakePresets.json, and those tests
-#   test-fuzz      the four libFuzzer targets (same build): a short run of each (FUZZ_SECONDS)
+#   test-fuzz      the five libFuzzer targets (same build): a short run of each (FUZZ_SECONDS)
 #                  and their regression inputs, then each fuzzer's executions
 KNOWN_FAILING := $(shell grep -v '^\#' tests/known_failing.txt | grep . | paste -sd'|')
 SAN_BUILD := build-sanitize
-FUZZ_SECONDS ?= 20
+# 16 s for each of the five fuzzers: the 80 s of fuzzing the stage had with four at 20 s.
+FUZZ_SECONDS ?= 16
+# The simulator cases the sanitize subset leaves to test-sanitize-all (seconds each under
+# ASan; its render of each class, SimulatorTest.ThreeFramesOfEachClassRender, stays).
+SAN_SLOW := ^SimulatorTest\.(Occlusion|StripeContrast|BandPass|ImagesDoNotDepend|HorizontalSurvey)
 # $(call timed,WHAT,COMMANDS): runs COMMANDS, then prints "make WHAT: N s".
 timed = @t0=$$(date +%s); $(2) && echo "make $(1): $$(( $$(date +%s) - t0 )) s"
 
@@ -53,7 +57,13 @@ sanitize-configure: bootstrap
 # -E on the command line replaces the preset's exclusions, so they are repeated here.
 test-sanitize: sanitize-configure
 	$(call timed,test-sanitize build,cmake --build --preset sanitize -j$(JOBS))
-	$(call timed,test-sanitize ctest,ctest --preset sanitize -E '_NOT_BUILT$$|^InstallTest|^FuzzTest\.$(if $(KNOWN_FAILING),|$(KNOWN_FAILING))')
+	$(call timed,test-sanitize ctest,ctest --preset sanitize -E '_NOT_BUILT$$|^InstallTest|^FuzzTest\.|$(SAN_SLOW)$(if $(KNOWN_FAILING),|$(KNOWN_FAILING))')
+
+# Everything under the sanitizers (not part of `make test`; long): the whole build and
+# every test, the slow simulator cases and the end-to-end suites included.
+test-sanitize-all: sanitize-configure
+	$(call timed,test-sanitize-all build,cmake --build --preset sanitize-all -j$(JOBS))
+	$(call timed,test-sanitize-all ctest,ctest --preset sanitize-all -E '_NOT_BUILT$$|^InstallTest|^FuzzTest\.$(if $(KNOWN_FAILING),|$(KNOWN_FAILING))')
 
 test-fuzz: sanitize-configure
 	$(call timed,test-fuzz build,cmake --build --preset fuzz -j$(JOBS))
