@@ -39,7 +39,7 @@ SAN_BUILD := build-sanitize
 FUZZ_SECONDS ?= 16
 # The simulator cases the sanitize subset leaves to test-sanitize-all (seconds each under
 # ASan; its render of each class, SimulatorTest.ThreeFramesOfEachClassRender, stays).
-SAN_SLOW := ^SimulatorTest\.(Occlusion|StripeContrast|BandPass|ImagesDoNotDepend|HorizontalSurvey)
+SAN_SLOW := ^SimulatorTest\.(Occlusion|StripeContrast|BandPass|ImagesDoNotDepend|HorizontalSurvey|SpeckleNoise|RollingShutter)
 # $(call timed,WHAT,COMMANDS): runs COMMANDS, then prints "make WHAT: N s".
 timed = @t0=$$(date +%s); $(2) && echo "make $(1): $$(( $$(date +%s) - t0 )) s"
 
