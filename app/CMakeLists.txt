@@ -31,6 +31,7 @@ add_library(roughscan_scenario STATIC
   schema.cpp
   report.cpp
   progress.cpp
+  stripe_visibility.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario

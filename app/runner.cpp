@@ -1,4 +1,5 @@
 #include "app/runner.hpp"
+#include "app/stripe_visibility.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,6 +15,7 @@
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
 #include "app/progress.hpp"
+#include "app/stripe_visibility.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "eval/truth_scorer.hpp"
@@ -126,6 +128,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(scorer);
   loop.AddObserver(experiments);
   loop.AddObserver(frame_progress);
+  StripeVisibilityObserver visibility;  // issue 24: one warning when the stripe is not seen
+  loop.AddObserver(visibility);
   loop.Run();
   progress.Finish();
 
@@ -136,6 +140,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   std::vector<eval::FrameScore> frames = scorer.frames();
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
+  AddStripeVisibility(
+      visibility.Input(scenario.sensor.laser.power_mw, scenario.lighting.sun.irradiance_w_m2,
+                       scenario.sensor.camera.bandpass_nm),
+      outcome.report, options.summary);
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";

@@ -155,6 +155,7 @@ struct Camera::Impl {
       core::ExposureMeasurement m = core::MeterFrame(frame.bgr, core::ImageChannels(frame.bgr),
                                                      exposure_loop->config().max_saturated);
       m.laser_on = frame.laser_on;  // set by the head before the read (hw/sensor_head.cpp)
+      frame.stripe_contrast = m.stripe_contrast;
       const core::ExposureSetting next = exposure_loop->Update(m, {exposure_s, gain});
       if (exposure_settable && next.exposure_s != exposure_s &&
           capture.set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))

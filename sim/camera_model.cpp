@@ -187,18 +187,28 @@ void CameraModel::Expose(const std::vector<float>& rate, int width, int height, 
 }
 
 core::ExposureMeasurement CameraModel::PredictedMeasurement(const std::vector<float>& rate,
+                                                            int width, int height,
                                                             double exposure_s, double gain,
                                                             double highlight_fraction) const {
   // The noiseless level of every metered sample: electrons (full well), DN (full scale).
   const double k_dn = DnPerElectron(gain);
   const double dark = config_.dark_current_e_s * exposure_s;
   core::LevelHistogram histogram;
+  // The noiseless frame too, for the stripe's meter (8-bit, BGR like a captured frame).
+  cv::Mat bgr(height, width, CV_8UC3, cv::Scalar::all(0));
   for (std::size_t i = 0; i < rate.size(); ++i) {
     if (!metered_[i % 3]) continue;
-    histogram.Add(std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) *
-                                      k_dn * white_balance_[i % 3]));
+    const double level =
+        std::min(255.0, std::min(config_.full_well_e, rate[i] * exposure_s + dark) * k_dn *
+                            white_balance_[i % 3]);
+    histogram.Add(level);
+    const std::size_t p = i / 3, w = static_cast<std::size_t>(width);
+    bgr.ptr<std::uint8_t>(static_cast<int>(p / w))[3 * (p % w) + 2 - i % 3] =
+        static_cast<std::uint8_t>(level + 0.5);
   }
-  return core::MeasureLevels(histogram, highlight_fraction);
+  core::ExposureMeasurement m = core::MeasureLevels(histogram, highlight_fraction);
+  core::MeterStripe(bgr, metered_, m);
+  return m;
 }
 
 }  // namespace roughscan::sim

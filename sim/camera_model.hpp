@@ -78,9 +78,10 @@ class CameraModel {
   // The exposure loop's measurement (core/measure/exposure_control.hpp) of an 8-bit BGR
   // frame over the metered channels; `highlight_fraction` is the loop's max_saturated.
   core::ExposureMeasurement Meter(const cv::Mat& bgr, double highlight_fraction) const;
-  // The measurement the noiseless image would give (the loop settling before the run).
-  core::ExposureMeasurement PredictedMeasurement(const std::vector<float>& rate_rgb,
-                                                 double exposure_s, double gain,
+  // The measurement the noiseless `width` x `height` image would give (the loop settling
+  // before the run).
+  core::ExposureMeasurement PredictedMeasurement(const std::vector<float>& rate_rgb, int width,
+                                                 int height, double exposure_s, double gain,
                                                  double highlight_fraction) const;
 
  private:

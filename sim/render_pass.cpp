@@ -161,7 +161,7 @@ double Simulator::Impl::LaserIrradiance(const LaserWorld& l, const Vector3d& p, 
     return 0.0;
   // Flux density P / (fan angle * r) * profile through the plane, onto the surface.
   const double fan = config.sensor.laser.fan_deg * core::kDegToRad;
-  return config.sensor.laser.power_mw * 1e-3 / (fan * r) * profile * cos_in;
+  return config.sensor.laser.power_mw * laser_power * 1e-3 / (fan * r) * profile * cos_in;
 }
 
 // Renders one time sample: adds weight * electron rate (R, G, B per pixel) to `out`,

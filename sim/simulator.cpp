@@ -24,7 +24,7 @@ Simulator::Impl::Impl(std::shared_ptr<const World> w, const SimConfig& c,
       calibration(cal),
       seed(s),
       camera(c.sensor.camera, c.sensor.laser.wavelength_nm),
-      exposure_loop(c.sensor.camera.exposure_control, 1.0 / c.sensor.camera.fps),
+      exposure_loop(c.sensor.camera.exposure_control, 1.0 / c.sensor.camera.fps, true),
       jitter_rng(MakeStream(s, Stream::kPlatformJitter)) {
   calibration.Validate();
   const std::size_t cells = world.terrain.height.z.size();
@@ -72,6 +72,8 @@ bool Simulator::Impl::Capture(core::Frame& frame) {
   frame.tilt_rad = tilt_rad;
   frame.exposure_s = exposure_s;
   frame.gain = gain;
+  frame.laser_power_mw = config.sensor.laser.power_mw * laser_power;
+  if (last_metering) frame.stripe_contrast = last_metering->stripe_contrast;
   ++frame_index;
   return true;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include <opencv2/core.hpp>
 
@@ -17,6 +18,10 @@ struct Frame {
   double tilt_rad = 0.0;
   double exposure_s = 0.0;  // 0 when the backend does not know
   double gain = 1.0;
+  double laser_power_mw = 0.0;  // the laser's power for this frame; 0 when not known
+  // The exposure meter's stripe contrast of this frame (core::MeterStripe: the median row's
+  // peak above its median in robust standard deviations); NaN when not metered.
+  double stripe_contrast = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace roughscan::core

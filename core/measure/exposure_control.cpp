@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace roughscan::core {
 
@@ -11,6 +12,20 @@ namespace {
 constexpr double kSaturatedStep = 0.5;
 // Levels below this (DN) are read as this, so a black frame asks for the largest step.
 constexpr double kDarkestMeanDn = 0.5;
+// The stripe rules act when the meter found the stripe on at least this fraction of rows.
+constexpr double kMinStripeRows = 0.2;
+// More stripe rows than this clipped: the stripe's peak is unknown; darken by kSaturatedStep.
+constexpr double kMaxSaturatedStripeRows = 0.05;
+// The percentile of the stripe rows' peaks the stripe target holds.
+constexpr double kStripePeakQuantile = 0.9;
+
+// The q-quantile of `v` (nearest rank); 0 when empty. Reorders `v`.
+double Quantile(std::vector<double>& v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
 
 std::string Number(double v) {
   std::string s = std::to_string(v);
@@ -59,7 +74,55 @@ ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& me
       for (int c = 0; c < 3; ++c)
         if (metered_rgb[c]) h.Add(row[col][2 - c]);
   }
-  return MeasureLevels(h, highlight_fraction);
+  ExposureMeasurement m = MeasureLevels(h, highlight_fraction);
+  MeterStripe(bgr, metered_rgb, m);
+  return m;
+}
+
+void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
+                 ExposureMeasurement& m) {
+  if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols < 3) return;
+  std::vector<double> value(static_cast<std::size_t>(bgr.cols)), sorted, deviation;
+  std::vector<double> peaks, widths, backgrounds, contrasts;
+  int saturated_rows = 0;
+  for (int r = 0; r < bgr.rows; ++r) {
+    // The row's values: each pixel's brightest metered channel (DN).
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
+    for (int col = 0; col < bgr.cols; ++col) {
+      int v = 0;
+      for (int c = 0; c < 3; ++c)
+        if (metered_rgb[c]) v = std::max(v, static_cast<int>(row[col][2 - c]));
+      value[static_cast<std::size_t>(col)] = v;
+    }
+    // Background = median; spread = 1.4826 * median |v - median| + 1 DN (a flat row).
+    sorted = value;
+    const double median = Quantile(sorted, 0.5);
+    deviation.resize(value.size());
+    for (std::size_t i = 0; i < value.size(); ++i) deviation[i] = std::abs(value[i] - median);
+    const double spread = 1.4826 * Quantile(deviation, 0.5) + 1.0;
+    const auto at = std::max_element(value.begin(), value.end()) - value.begin();
+    const double peak = value[static_cast<std::size_t>(at)];
+    const double contrast = (peak - median) / spread;
+    contrasts.push_back(contrast);
+    if (contrast < kStripeRowContrast) continue;
+    // A stripe row: its peak, background and width at half height above the background.
+    const double half = 0.5 * (peak + median);
+    std::ptrdiff_t lo = at, hi = at;
+    while (lo > 0 && value[static_cast<std::size_t>(lo - 1)] > half) --lo;
+    while (hi + 1 < bgr.cols && value[static_cast<std::size_t>(hi + 1)] > half) ++hi;
+    peaks.push_back(peak / 255.0);
+    backgrounds.push_back(median / 255.0);
+    widths.push_back(static_cast<double>(hi - lo + 1));
+    if (peak >= 255.0) ++saturated_rows;
+  }
+  const double rows = std::max(bgr.rows, 1);
+  m.stripe_rows = static_cast<double>(peaks.size()) / rows;
+  m.stripe_saturated_rows =
+      peaks.empty() ? 0.0 : static_cast<double>(saturated_rows) / static_cast<double>(peaks.size());
+  m.stripe_peak_level = Quantile(peaks, kStripePeakQuantile);
+  m.stripe_width_px = Quantile(widths, 0.5);
+  m.background_level = Quantile(backgrounds, 0.5);
+  m.stripe_contrast = Quantile(contrasts, 0.5);
 }
 
 std::array<bool, 3> ImageChannels(const cv::Mat& bgr, double dark_fraction) {
@@ -72,10 +135,12 @@ std::array<bool, 3> ImageChannels(const cv::Mat& bgr, double dark_fraction) {
   return metered;
 }
 
-ExposureController::ExposureController(const ExposureControlConfig& config, double frame_period_s)
+ExposureController::ExposureController(const ExposureControlConfig& config, double frame_period_s,
+                                       bool laser_power_settable)
     : config_(config),
       max_exposure_s_(config.max_exposure_s > 0 ? std::min(config.max_exposure_s, frame_period_s)
-                                                : frame_period_s) {
+                                                : frame_period_s),
+      laser_power_settable_(laser_power_settable) {
   max_exposure_s_ = std::max(max_exposure_s_, config_.min_exposure_s);
 }
 
@@ -88,7 +153,68 @@ ExposureSetting ExposureController::Split(double total) const {
 }
 
 ExposureSetting ExposureController::Limit(const ExposureSetting& setting) const {
-  return Split(setting.exposure_s * setting.gain);
+  ExposureSetting s = Split(setting.exposure_s * setting.gain);
+  s.laser_power =
+      laser_power_settable_ ? std::clamp(setting.laser_power, config_.min_laser_power, 1.0) : 1.0;
+  return s;
+}
+
+bool ExposureController::StripeActive(const ExposureMeasurement& m) const {
+  return config_.stripe_control && m.laser_on && m.stripe_rows >= kMinStripeRows;
+}
+
+double ExposureController::StripeBound(const ExposureMeasurement& m, double r_dark,
+                                       bool& floored) const {
+  floored = false;
+  if (!StripeActive(m)) return r_dark;
+  // Towards the stripe target, outside a deadband around it (the peak then holds); halving
+  // while too many stripe rows clip (their peak is unknown).
+  double r = 1.0;
+  const double peak = std::max(m.stripe_peak_level, kDarkestMeanDn / 255.0);
+  if (m.stripe_saturated_rows > kMaxSaturatedStripeRows)
+    r = kSaturatedStep;
+  else if (std::abs(peak / config_.stripe_target - 1.0) >= config_.deadband)
+    r = std::pow(std::clamp(config_.stripe_target / peak, 1.0 / config_.max_step, config_.max_step),
+                 config_.damping);
+  r = std::min(r, r_dark);
+  // The floor: the stripe and the highlight rules may darken the background (the stripe
+  // rows' median, which the stripe itself does not lift) down to min_background, no
+  // further.
+  const double r_floor =
+      config_.min_background / std::max(m.background_level, kDarkestMeanDn / 255.0);
+  if (r < r_floor) {
+    floored = true;
+    r = std::max(r_floor, std::min(r, 1.0));
+  }
+  return r;
+}
+
+double ExposureController::NextLaserPower(const ExposureMeasurement& m, double power, double r,
+                                          bool floored) const {
+  if (!laser_power_settable_ || !config_.stripe_control || !m.laser_on) return power;
+  // Laser-on frame without a stripe: back towards full power.
+  double q = 1.0;
+  if (!StripeActive(m)) {
+    q = std::pow(config_.max_step, config_.damping);
+  } else if (m.stripe_saturated_rows > kMaxSaturatedStripeRows) {
+    // The stripe clips: dim it when the background cannot go darker.
+    q = floored ? kSaturatedStep : 1.0;
+  } else {
+    // The power that puts the peak at the target after the exposure step r: the peak is
+    // the background plus the laser's part, which scales with both:
+    //   peak' = r * (background + q * (peak - background)) = stripe_target.
+    const double bg = m.background_level * r;
+    const double laser = std::max(m.stripe_peak_level - m.background_level, 1.0 / 255.0) * r;
+    const double wanted =
+        std::clamp((config_.stripe_target - bg) / laser, 1.0 / config_.max_step, config_.max_step);
+    const double peak_after = bg + laser;
+    // Dimmer only at the floor; brighter only while below full power and below the band.
+    if (floored && wanted < 1.0) q = std::pow(wanted, config_.damping);
+    if (!floored && power < 1.0 && peak_after < config_.stripe_target * (1.0 - config_.deadband))
+      q = std::pow(std::max(wanted, 1.0), config_.damping);
+  }
+  if (std::abs(std::log(q)) < std::log1p(0.25 * config_.deadband)) return power;
+  return std::clamp(power * q, config_.min_laser_power, 1.0);
 }
 
 ExposureSetting ExposureController::Update(const ExposureMeasurement& m,
@@ -104,24 +230,38 @@ ExposureSetting ExposureController::Update(const ExposureMeasurement& m,
   const bool saturated = m.laser_on && m.saturated_fraction > config_.max_saturated;
   const double r_high = m.laser_on && m.highlight_level > 0 ? kHighlightCeiling / m.highlight_level
                                                             : config_.max_step;
-  double r = std::min(r_mean, r_high);
-  if (saturated) r = std::min(r, kSaturatedStep);
+  // The darkening bound of the highlights and of the stripe (laser-on frames that found
+  // it), down to the background floor; a floored bound no longer counts as saturated.
+  double r_dark = r_high;
+  if (saturated) r_dark = std::min(r_dark, kSaturatedStep);
+  bool floored = false;
+  const double r_stripe = StripeBound(m, r_dark, floored);
+  const bool clipping = saturated && !floored;
+  const double r = std::min(r_mean, r_stripe);
 
-  // Hold inside the deadband (when the highlights allow it); once outside, track until the
-  // step left is below deadband / 4.
+  // Hold inside the deadband (when the highlights and the stripe allow it: a stripe at its
+  // target holds a mean below its target); once outside, track until the step left is
+  // below deadband / 4.
+  bool hold = false;
   if (!tracking_) {
     const bool in_band = std::abs(m.mean_level / config_.target - 1.0) < config_.deadband;
-    if (in_band && !saturated && r_high >= 1.0) return taken_with;
-    tracking_ = true;
+    const bool stripe_holds = StripeActive(m) && r_stripe == 1.0 && r_mean >= 1.0;
+    hold =
+        !clipping && r_stripe >= 1.0 && ((in_band && (r_high >= 1.0 || floored)) || stripe_holds);
+    tracking_ = !hold;
   }
-  if (!saturated && std::abs(std::log(r)) < std::log1p(0.25 * config_.deadband)) {
+  if (!hold && !clipping && std::abs(std::log(r)) < std::log1p(0.25 * config_.deadband)) {
     tracking_ = false;
-    return taken_with;
+    hold = true;
   }
-  // Scale the total exposure and split it; at a limit the setting stays.
-  const double total = std::max(taken_with.exposure_s, config_.min_exposure_s) *
-                       std::max(taken_with.gain, config_.min_gain) * r;
-  return Split(total);
+  // Scale the total exposure and split it (at a limit the setting stays); the laser power
+  // follows the step taken.
+  ExposureSetting next = taken_with;
+  if (!hold)
+    next = Split(std::max(taken_with.exposure_s, config_.min_exposure_s) *
+                 std::max(taken_with.gain, config_.min_gain) * r);
+  next.laser_power = NextLaserPower(m, taken_with.laser_power, hold ? 1.0 : r, floored);
+  return next;
 }
 
 }  // namespace roughscan::core

@@ -70,6 +70,14 @@ struct ExposureControlConfig {
   double max_exposure_s{0.0};   // longest shutter time; 0: one frame period (always capped there)
   double min_gain{1.0};
   double max_gain{16.0};
+  // The stripe's rules (issue 24, docs/design.md §2): laser-on frames where the meter
+  // finds the stripe (MeterStripe) keep its peak at `stripe_target` and may darken the
+  // background down to `min_background` for it; below that the laser is dimmed instead,
+  // where the backend can set its power.
+  bool stripe_control{true};
+  double stripe_target{0.8};     // wanted stripe peak level, fraction of full scale
+  double min_background{0.06};   // darkest mean level the stripe rule may set (motion match)
+  double min_laser_power{0.01};  // lowest laser power, fraction of sensor.laser.power_mw
 
   template <class V>
   void VisitFields(V& v) {
@@ -98,6 +106,22 @@ struct ExposureControlConfig {
              .max = 10});
     v.Field("min_gain", min_gain, {.doc = "lowest gain factor", .min = 1, .max = 64});
     v.Field("max_gain", max_gain, {.doc = "highest gain factor", .min = 1, .max = 64});
+    v.Field("stripe_control", stripe_control,
+            {.doc = "laser-on frames keep the stripe's peak at stripe_target (darkening the "
+                    "background, then dimming a settable laser); false: the mean target only"});
+    v.Field("stripe_target", stripe_target,
+            {.doc = "wanted stripe peak level (the margin below clipping), fraction of full scale",
+             .min = 0.1,
+             .max = 0.98});
+    v.Field("min_background", min_background,
+            {.doc = "darkest mean level the stripe rule may set (the motion match needs texture); "
+                    "below it a settable laser is dimmed",
+             .min = 0,
+             .max = 0.9});
+    v.Field("min_laser_power", min_laser_power,
+            {.doc = "lowest laser power the loop may set, fraction of sensor.laser.power_mw",
+             .min = 0.001,
+             .max = 1});
   }
   // Cross-field rules; throws core::ConfigError naming the key (relative to this section).
   void Validate() const;
@@ -113,13 +137,32 @@ struct ExposureMeasurement {
   // colour views, which look up to the horizon and its bright sky) has no stripe to
   // protect: the loop then holds the mean target only, so the ground keeps its colour.
   bool laser_on = true;
+  // The stripe, per row of the frame (MeterStripe): in each row the brightest metered
+  // sample is the row's peak and the row's median its background; the row has a stripe
+  // when the peak stands kStripeRowContrast robust standard deviations above the median.
+  double stripe_rows = 0.0;            // fraction of rows with a stripe
+  double stripe_peak_level = 0.0;      // 90th percentile of those rows' peaks
+  double stripe_saturated_rows = 0.0;  // fraction of those rows whose peak is at full scale
+  double stripe_width_px = 0.0;        // median width at half height above the background
+  double background_level = 0.0;       // median of the stripe rows' medians
+  double stripe_contrast = 0.0;        // median over all rows of (peak - median) / spread
 };
 
 // What the next frame is taken with.
 struct ExposureSetting {
   double exposure_s = 0.005;
   double gain = 1.0;
+  double laser_power = 1.0;  // fraction of the configured laser power (sensor.laser.power_mw)
 };
+
+// A row has a stripe when its peak stands this many robust standard deviations
+// (1.4826 x the median absolute deviation, plus 1 DN) above its median.
+inline constexpr double kStripeRowContrast = 6.0;
+
+// Fills the stripe fields of `m` from an 8-bit BGR frame over the channels flagged in
+// `metered_rgb` (a pixel's value is its brightest metered channel).
+void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
+                 ExposureMeasurement& m);
 
 // Counts of the 8-bit levels of the metered samples; MeterFrame fills one from an image,
 // the simulator from its noiseless prediction.
@@ -139,7 +182,8 @@ struct LevelHistogram {
 // A sample is saturated at 255 DN.
 ExposureMeasurement MeasureLevels(const LevelHistogram& histogram, double highlight_fraction);
 
-// Meters an 8-bit BGR frame over the channels flagged in `metered_rgb` (R, G, B).
+// Meters an 8-bit BGR frame over the channels flagged in `metered_rgb` (R, G, B): the
+// levels (MeasureLevels) and the stripe (MeterStripe).
 ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
                                double highlight_fraction);
 
@@ -155,7 +199,10 @@ class ExposureController {
   static constexpr double kHighlightCeiling = 0.95;
 
   // `frame_period_s` caps the shutter (a frame cannot expose longer than its period).
-  ExposureController(const ExposureControlConfig& config, double frame_period_s);
+  // `laser_power_settable`: the backend sets ExposureSetting::laser_power (the simulated
+  // laser); otherwise the loop leaves it at 1.
+  ExposureController(const ExposureControlConfig& config, double frame_period_s,
+                     bool laser_power_settable = false);
 
   // The setting for the next frame, from the measurement of the frame just taken with
   // `taken_with`. With the loop disabled, returns `taken_with` unchanged.
@@ -170,9 +217,18 @@ class ExposureController {
 
  private:
   ExposureSetting Split(double total) const;
+  // The stripe's rules apply: stripe control on, a laser-on frame, the stripe found.
+  bool StripeActive(const ExposureMeasurement& m) const;
+  // The darkening bound on the exposure factor: `r_dark` (the highlight rules) and, on
+  // laser-on frames that found the stripe, the stripe's, held at the background floor;
+  // sets `floored` when the floor stopped them.
+  double StripeBound(const ExposureMeasurement& m, double r_dark, bool& floored) const;
+  // The laser power for the next frame, after the exposure factor `r`.
+  double NextLaserPower(const ExposureMeasurement& m, double power, double r, bool floored) const;
 
   ExposureControlConfig config_;
   double max_exposure_s_;
+  bool laser_power_settable_ = false;
   bool tracking_ = false;  // outside the deadband: stepping until within deadband / 4
 };
 

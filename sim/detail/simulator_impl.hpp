@@ -67,6 +67,7 @@ struct Simulator::Impl {
   bool laser_on = true;
   double pan_rad = 0.0, tilt_rad = 0.0;
   double exposure_s = 0.0, gain = 1.0;
+  double laser_power = 1.0;  // the loop's laser power, fraction of sensor.laser.power_mw
   // The head's exposure loop (core/measure/exposure_control.hpp) and its input: the
   // measurement of the last frame (none before the first).
   core::ExposureController exposure_loop;
@@ -122,6 +123,8 @@ struct Simulator::Impl {
   void SetExposure(const core::ExposureSetting& setting);
   // Frames the exposure loop runs on the noiseless scene before the first frame.
   static constexpr int kSettleFrames = 40;
+  // Renders the settling may take (the laser power changes the rates).
+  static constexpr int kSettleRenders = 6;
 
   // Ground truth of the frame (ground_truth.cpp).
   bool Cast(const Vector3d& o, const Vector3d& d, double t_max, Vector3d* hit) const;

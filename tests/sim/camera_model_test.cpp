@@ -31,9 +31,9 @@ core::ExposureSetting Settle(const CameraModel& camera, const std::vector<float>
                              const core::ExposureControlConfig& config) {
   core::ExposureController loop(config, 0.1);
   for (int i = 0; i < 40; ++i)
-    start = loop.Update(
-        camera.PredictedMeasurement(rate, start.exposure_s, start.gain, config.max_saturated),
-        start);
+    start = loop.Update(camera.PredictedMeasurement(rate, kW, kH, start.exposure_s, start.gain,
+                                                    config.max_saturated),
+                        start);
   return start;
 }
 
@@ -170,8 +170,9 @@ TEST(CameraModelTest, ExposureLoopSettlesAtTheSetPoint) {
   const double target_dn = cc.exposure_control.target * 255.0;
   const std::vector<float> rate(3 * kW * kH, 2.0e5f);
   core::ExposureSetting s = Settle(camera, rate, {1e-5, 1.0}, cc.exposure_control);
-  EXPECT_NEAR(camera.PredictedMeasurement(rate, s.exposure_s, s.gain, 0.01).mean_level * 255.0,
-              target_dn, 0.03 * target_dn);
+  EXPECT_NEAR(
+      camera.PredictedMeasurement(rate, kW, kH, s.exposure_s, s.gain, 0.01).mean_level * 255.0,
+      target_dn, 0.03 * target_dn);
   EXPECT_EQ(s.gain, 1.0);  // exposure alone suffices here
   // Too dark for one frame period: exposure at its limit, then gain.
   const std::vector<float> dim(3 * kW * kH, 100.0f);

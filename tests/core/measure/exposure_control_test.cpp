@@ -247,5 +247,154 @@ TEST(ExposureControlTest, ValidateNamesTheKeyAndTheValues) {
   EXPECT_NO_THROW(config.Validate());
 }
 
+// A scripted stripe camera: a textured background (grey, level radiance * texture * E)
+// plus a laser stripe, a Gaussian across the columns (sigma 1.5 px) at a column that
+// wanders with the row, of peak radiance `stripe_radiance` * laser_power on every row;
+// red carries the laser, so red is the only metered channel (a band-pass filter).
+struct StripeCamera {
+  std::vector<float> texture;
+  double radiance = 1000.0;  // background, 1/s (1 ms at gain 1 is full scale)
+  double stripe_radiance = 3000.0;
+  int width = 160, height = 120;
+
+  explicit StripeCamera(std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(0.8f, 1.2f);
+    texture.resize(static_cast<std::size_t>(width) * height);
+    for (float& t : texture) t = u(rng);
+  }
+  double Column(int row) const { return 80.0 + 10.0 * std::sin(0.05 * row); }
+  // The noiseless level (fraction of full scale, unclipped) at (row, col).
+  double Level(int r, int c, const ExposureSetting& s) const {
+    const double d = c - Column(r);
+    const double stripe = stripe_radiance * s.laser_power * std::exp(-0.5 * d * d / (1.5 * 1.5));
+    return (texture[r * width + c] * radiance + stripe) * s.exposure_s * s.gain;
+  }
+  cv::Mat Take(const ExposureSetting& s) const {
+    cv::Mat bgr(height, width, CV_8UC3, cv::Scalar::all(0));
+    for (int r = 0; r < height; ++r)
+      for (int c = 0; c < width; ++c) {
+        const long v = std::clamp(std::lround(Level(r, c, s) * 255.0), 0L, 255L);
+        bgr.at<cv::Vec3b>(r, c)[2] = static_cast<unsigned char>(v);
+      }
+    return bgr;
+  }
+  // The stripe's true peak above the background, DN (unclipped).
+  double PeakDn(const ExposureSetting& s) const {
+    return stripe_radiance * s.laser_power * s.exposure_s * s.gain * 255.0;
+  }
+};
+
+constexpr std::array<bool, 3> kRed{true, false, false};
+
+// Runs the loop closed on a stripe camera for `frames` frames; returns the last setting
+// and, in `settle_frames`, the frames until the setting stopped changing.
+ExposureSetting RunStripe(ExposureController& controller, const StripeCamera& camera,
+                          ExposureSetting s, int frames, int* settle_frames = nullptr) {
+  int last_change = 0;
+  for (int i = 0; i < frames; ++i) {
+    const ExposureSetting next =
+        controller.Update(MeterFrame(camera.Take(s), kRed, controller.config().max_saturated), s);
+    if (next.exposure_s != s.exposure_s || next.gain != s.gain || next.laser_power != s.laser_power)
+      last_change = i + 1;
+    s = next;
+  }
+  if (settle_frames) *settle_frames = last_change;
+  return s;
+}
+
+TEST(ExposureControlTest, MeterStripeFindsThePeakWidthAndBackgroundOfEachRow) {
+  // 40 rows at 50 DN, the upper 20 with a stripe 5 px wide at 200 DN (one at 255).
+  cv::Mat bgr(40, 100, CV_8UC3, cv::Scalar(0, 0, 50));
+  for (int r = 0; r < 20; ++r) bgr(cv::Rect(40, r, 5, 1)).setTo(cv::Scalar(0, 0, 200));
+  bgr.at<cv::Vec3b>(0, 42)[2] = 255;
+  ExposureMeasurement m;
+  MeterStripe(bgr, kRed, m);
+  EXPECT_NEAR(m.stripe_rows, 0.5, 1e-12);
+  EXPECT_NEAR(m.stripe_peak_level, 200.0 / 255.0, 1e-12);  // the 90th percentile row
+  EXPECT_NEAR(m.stripe_saturated_rows, 1.0 / 20.0, 1e-12);
+  EXPECT_NEAR(m.stripe_width_px, 5.0, 1e-12);
+  EXPECT_NEAR(m.background_level, 50.0 / 255.0, 1e-12);
+  // Flat rows have contrast 0 (spread 1 DN), stripe rows 150: the median row is between.
+  EXPECT_GT(m.stripe_contrast, kStripeRowContrast);
+  // Green alone carries nothing: no stripe.
+  ExposureMeasurement g;
+  MeterStripe(bgr, {false, true, false}, g);
+  EXPECT_EQ(g.stripe_rows, 0.0);
+}
+
+TEST(ExposureControlTest, StripeTargetKeepsABrightStripeBelowFullScale) {
+  // The stripe is 3x the background: at the mean target (0.45) its peak would be at
+  // 0.45 * (1 + 3) = 1.8 of full scale. The loop holds the peak near stripe_target.
+  ExposureControlConfig config;
+  ExposureController controller(config, 0.1);  // laser power not settable
+  StripeCamera camera(2);
+  int settle = 0;
+  const ExposureSetting s = RunStripe(controller, camera, {0.2e-3, 1.0}, 40, &settle);
+  const double peak = (camera.PeakDn(s) + camera.radiance * s.exposure_s * s.gain * 255.0) / 255.0;
+  EXPECT_NEAR(peak, config.stripe_target, config.deadband * config.stripe_target);
+  EXPECT_LT(peak, 1.0);
+  EXPECT_EQ(s.laser_power, 1.0);
+  EXPECT_LE(settle, 10);  // docs/design.md §2: settle time
+  // The mean is below its target: the stripe, not the mean, set the level.
+  EXPECT_LT(MeterFrame(camera.Take(s), kRed, 0.01).mean_level, 0.8 * config.target);
+}
+
+TEST(ExposureControlTest, WeakStripeLeavesTheMeanTargetInCharge) {
+  ExposureControlConfig config;
+  ExposureController controller(config, 0.1, true);
+  StripeCamera camera(3);
+  camera.stripe_radiance = 300.0;  // 0.3 x the background: peak 0.45 * 1.3 = 0.6
+  const ExposureSetting s = RunStripe(controller, camera, {0.2e-3, 1.0}, 40);
+  EXPECT_NEAR(MeterFrame(camera.Take(s), kRed, 0.01).mean_level, config.target,
+              config.deadband * config.target);
+  EXPECT_EQ(s.laser_power, 1.0);  // a dim stripe keeps the full laser
+}
+
+TEST(ExposureControlTest, TooBrightALaserIsDimmedOnceTheBackgroundIsAtItsFloor) {
+  // A stripe 60x the background: putting its peak at 0.8 would leave the background at
+  // 0.013, below min_background; the loop holds the floor and dims the laser instead.
+  ExposureControlConfig config;
+  ExposureController controller(config, 0.1, true);
+  StripeCamera camera(4);
+  camera.stripe_radiance = 60000.0;
+  int settle = 0;
+  const ExposureSetting s = RunStripe(controller, camera, {0.45e-3, 1.0}, 60, &settle);
+  const double background = camera.radiance * s.exposure_s * s.gain;  // the true background
+  EXPECT_NEAR(background, config.min_background, config.deadband * config.min_background);
+  // Analytically: the stripe's part of the peak, 0.8 - 0.06, over its part at full power
+  // at this exposure, 0.06 * 60: 0.206 (the sampled peak and the deadband: 15 %).
+  const double wanted =
+      (config.stripe_target - config.min_background) / (config.min_background * 60);
+  EXPECT_NEAR(s.laser_power, wanted, 0.15 * wanted);
+  const double peak = background + camera.PeakDn(s) / 255.0;
+  EXPECT_NEAR(peak, config.stripe_target, config.deadband * config.stripe_target);
+  EXPECT_LE(settle, 20);
+  // Without a settable laser the stripe clips at the floor (the floor wins).
+  ExposureController fixed(config, 0.1, false);
+  const ExposureSetting f = RunStripe(fixed, camera, {0.45e-3, 1.0}, 60);
+  EXPECT_EQ(f.laser_power, 1.0);
+  EXPECT_NEAR(camera.radiance * f.exposure_s * f.gain, config.min_background,
+              config.deadband * config.min_background);
+}
+
+TEST(ExposureControlTest, MoreLaserPowerNeverGivesLessStripeAmplitudeOrClips) {
+  // Configured power x1 .. x256 on the scripted camera: the settled stripe never clips and
+  // its height above the background (DN) never falls with more power (beyond the deadband).
+  ExposureControlConfig config;
+  double previous_dn = 0.0;
+  for (double scale : {1.0, 4.0, 16.0, 64.0, 256.0}) {
+    ExposureController controller(config, 0.1, true);
+    StripeCamera camera(5);
+    camera.stripe_radiance = 300.0 * scale;
+    const ExposureSetting s = RunStripe(controller, camera, {0.45e-3, 1.0}, 80);
+    const double dn = camera.PeakDn(s);
+    const ExposureMeasurement m = MeterFrame(camera.Take(s), kRed, 0.01);
+    EXPECT_EQ(m.stripe_saturated_rows, 0.0) << "x" << scale;
+    EXPECT_GE(dn, previous_dn * (1 - config.deadband)) << "x" << scale;
+    previous_dn = std::max(previous_dn, dn);
+  }
+}
+
 }  // namespace
 }  // namespace roughscan::core
