@@ -44,9 +44,17 @@
 //    shrinks to (1 - damping) of itself per frame (monotone: no overshoot for damping <= 1),
 //    so a factor-2 error is inside the band after 2 frames, and a black or clipped frame
 //    (the mean says little) recovers by x8^0.8 = 5.3 per frame.
-// Issue 24 (exposure that serves the stripe) builds on this class: the measurement grows
-// the stripe's own numbers (peak level, width, background) and the setting a laser power;
-// the loop, its limits and its callers stay.
+// The stripe's rules (issue 24, docs/design.md §6 "The exposure loop"): the metering also
+// measures the stripe per row (MeterStripe: peak P, background B, clipped rows, width);
+// on laser-on frames that found it the darker of the rules above and
+//   r_stripe = clamp(stripe_target / P, 1 / max_step, max_step) ^ damping
+//              (1 inside the deadband around stripe_target; 1 / 2 while > 5 % of rows clip)
+// applies, but no darkening rule takes B below min_background (r >= min_background / B:
+// the motion match needs texture). A stripe still too bright at that floor is dimmed where
+// the backend can set the laser power L (the simulator): L' = L * q with
+//   r * (B + q * (P - B)) = stripe_target,   q in [1 / max_step, 1], damped,
+// and L rises back by the same law (up to 1, the configured power) while B is above the
+// floor and P below the band.
 #pragma once
 
 #include <array>
@@ -76,7 +84,7 @@ struct ExposureControlConfig {
   // where the backend can set its power.
   bool stripe_control{true};
   double stripe_target{0.8};     // wanted stripe peak level, fraction of full scale
-  double min_background{0.06};   // darkest mean level the stripe rule may set (motion match)
+  double min_background{0.06};   // darkest background the stripe rule may set (motion match)
   double min_laser_power{0.01};  // lowest laser power, fraction of sensor.laser.power_mw
 
   template <class V>
@@ -114,8 +122,9 @@ struct ExposureControlConfig {
              .min = 0.1,
              .max = 0.98});
     v.Field("min_background", min_background,
-            {.doc = "darkest mean level the stripe rule may set (the motion match needs texture); "
-                    "below it a settable laser is dimmed",
+            {.doc = "darkest background (the stripe rows' median) the stripe rule may set, "
+                    "fraction of full scale (the motion match needs texture); below it a "
+                    "settable laser is dimmed",
              .min = 0,
              .max = 0.9});
     v.Field("min_laser_power", min_laser_power,

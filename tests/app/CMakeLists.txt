@@ -8,6 +8,7 @@ roughscan_add_test(sweep_verb_test SOURCES sweep_verb_test.cpp LIBS roughscan_sw
 
 # analyze verb: profile CSV reading, JSON against the definition, error lines.
 roughscan_add_test(analyze_test SOURCES analyze_test.cpp LIBS roughscan_measure_verbs)
+roughscan_add_test(stripe_visibility_test SOURCES stripe_visibility_test.cpp LIBS roughscan_scenario)
 
 # Scenarios, reports (roughscan_scenario: no simulator library needed).
 roughscan_add_test(scenario_loader_test SOURCES scenario_loader_test.cpp LIBS roughscan_scenario)

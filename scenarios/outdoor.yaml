@@ -1,0 +1,40 @@
+# Outdoors by default (issue 24): the quickstart head on dirt in 600 W/m^2 of sun, behind
+# a 10 nm band-pass filter at the laser line, with a 50 mW stripe (the laser-power study,
+# docs/studies.md: about 26 mW is the least for 95 % of rows in full sun behind the filter;
+# 50 mW leaves margin for 1000 W/m^2), driving at 0.2 m/s with the wheels following the
+# terrain and 1 mm / 0.5 degree of head jitter. No exposure key is set: the head's exposure
+# loop holds the stripe's peak below saturation and dims the laser when the background
+# would get too dark for the motion match (docs/design.md §6, the exposure loop). Scored
+# like quickstart against the simulator's truth.
+name: outdoor
+seed: 1
+frames: 100
+backend: sim
+
+terrain:
+  base:
+    type: dirt
+  size_m: [3.0, 1.0]
+  resolution_m: 0.001
+
+sensor:
+  camera: {width_px: 320, height_px: 240, focal_px: 450, fps: 10, bandpass_nm: 10}
+  laser: {power_mw: 50.0, wavelength_nm: 650, stripes: 1}
+
+lighting:
+  sun: {irradiance_w_m2: 600, elevation_deg: 60}
+
+platform:
+  speed_m_s: 0.2
+  follow_terrain: true
+  jitter: {vertical_std_m: 0.001, roll_std_deg: 0.5}
+
+processing:
+  # quickstart.yaml's measuring chain (its comment says why each step).
+  scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
+  detrend: ls
+  stripe_signal: red-green
+  extraction: gaussian
+  reject_weak_rows: true
+  weak_row_confidence: 0.6
+  running_average_frames: 20
