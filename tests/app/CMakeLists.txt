@@ -26,6 +26,10 @@ roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::n
 roughscan_add_test(cli_test SOURCES cli_test.cpp LIBS roughscan_scenario)
 add_dependencies(cli_test roughscan)
 add_dependencies(run_verb_test roughscan)
+# Issue 24 through the executable: more laser never measures worse in sun; one warning
+# when the stripe cannot be seen.
+roughscan_add_test(outdoor_exposure_test SOURCES outdoor_exposure_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(outdoor_exposure_test roughscan)
 
 # The install tree: `cmake --install` to a temporary prefix, then an outside project
 # (tests/consumer) finds the package, links roughscan::core, ::sim and ::hw, and runs.

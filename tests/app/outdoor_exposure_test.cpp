@@ -1,0 +1,73 @@
+// Issue 24 end to end through `roughscan run`: in sun, behind the filter, with no exposure
+// key set, more laser power never measures worse (beyond noise), and a laser too weak for
+// the sun gives one warning with the numbers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/app/verb_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using roughscan::app::test::ReadAll;
+
+class OutdoorExposureTest : public roughscan::app::test::VerbTest {
+ protected:
+  OutdoorExposureTest() : VerbTest("roughscan_outdoor_") {}
+
+  // The quickstart head on a small terrain in sun; returns report.json.
+  nlohmann::json RunInSun(const std::string& out, const std::string& extra,
+                          const std::string& flags = "--no-figures --quiet") {
+    const auto r =
+        Run("run '" + (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string() +
+            "' --out '" + (dir_ / out).string() + "' --frames 12 --seed 31 " + flags +
+            " --set 'terrain.size_m=[1.0, 0.6]' --set lighting.sun.elevation_deg=60 " + extra);
+    EXPECT_EQ(r.code, 0) << r.err;
+    last_out_ = r.out;
+    return nlohmann::json::parse(ReadAll(dir_ / out / "report.json"));
+  }
+  std::string last_out_;
+};
+
+TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
+  // 20, 60 and 200 mW in 600 W/m^2 behind a 10 nm filter: rows found may drop by at most
+  // 2 points and the height RMSE grow by at most 15 % from one power to the next.
+  double rows = 0.0, rmse = 1e9;
+  for (const char* power : {"20", "60", "200"}) {
+    SCOPED_TRACE(power);
+    const nlohmann::json r = RunInSun(std::string("p") + power,
+                                      "--set lighting.sun.irradiance_w_m2=600 --set "
+                                      "sensor.camera.bandpass_nm=10 --set sensor.laser.power_mw=" +
+                                          std::string(power));
+    const double found = r["profile"]["detected_fraction"].get<double>();
+    const double height_rmse_m = r["profile"]["height_rmse_m"].get<double>();
+    EXPECT_GE(found, rows - 0.02);
+    EXPECT_LE(height_rmse_m, 1.15 * rmse);
+    EXPECT_GE(found, 0.9);
+    EXPECT_TRUE(r["exposure"]["warning"].is_null());
+    rows = std::max(rows, found);
+    rmse = std::min(rmse, height_rmse_m);
+  }
+}
+
+TEST_F(OutdoorExposureTest, ALaserTooWeakForTheSunGivesOneWarningWithTheNumbers) {
+  // The paper's 1 mW stripe in full sun without a filter: found on (almost) no row.
+  const nlohmann::json r =
+      RunInSun("weak", "--set lighting.sun.irradiance_w_m2=1000", "--no-figures");
+  const std::string warning = r["exposure"]["warning"].get<std::string>();
+  EXPECT_EQ(warning.rfind("stripe not visible: found on ", 0), 0u) << warning;
+  EXPECT_NE(warning.find("laser 1 mW at full power, sun 1000 W/m2, no filter; the laser-power "
+                         "study (docs/studies.md) gives"),
+            std::string::npos)
+      << warning;
+  // Printed once, as one line.
+  const std::string line = "warning: " + warning + "\n";
+  const auto at = last_out_.find(line);
+  ASSERT_NE(at, std::string::npos) << last_out_;
+  EXPECT_EQ(last_out_.find("warning: ", at + 1), std::string::npos) << last_out_;
+}
+
+}  // namespace
