@@ -104,8 +104,7 @@ void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
     const double peak = value[static_cast<std::size_t>(at)];
     const double contrast = (peak - median) / spread;
     contrasts.push_back(contrast);
-    // A clipped peak counts too: clipping caps a stripe's contrast on textured ground.
-    if (contrast < kStripeRowContrast && peak < 255.0) continue;
+    if (contrast < kStripeRowContrast) continue;
     // A stripe row: its peak, background and width at half height above the background.
     const double half = 0.5 * (peak + median);
     std::ptrdiff_t lo = at, hi = at;
