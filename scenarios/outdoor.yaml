@@ -3,9 +3,13 @@
 # docs/studies.md: about 26 mW is the least for 95 % of rows in full sun behind the filter;
 # 50 mW leaves margin for 1000 W/m^2), driving at 0.2 m/s with the wheels following the
 # terrain and 1 mm / 0.5 degree of head jitter. No exposure key is set: the head's exposure
-# loop holds the stripe's peak below saturation and dims the laser when the background
+# loop is to hold the stripe's peak below saturation and dim the laser when the background
 # would get too dark for the motion match (docs/design.md §6, the exposure loop). Scored
 # like quickstart against the simulator's truth.
+# Open (issue 24): measured at 2ff4fef this scenario still fails: 18-21 % of rows found
+# (seeds 1, 21, 22, 23; the same as before the stripe-aware loop), because on dirt the
+# clipped stripe's row contrast (about 4.3 robust std) stays below the meter's 6, so the
+# stripe rules never engage; the run's exposure.warning then says so (docs/studies.md).
 name: outdoor
 seed: 1
 frames: 100
