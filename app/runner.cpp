@@ -1,4 +1,5 @@
 #include "app/runner.hpp"
+#include "app/stripe_visibility.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -16,6 +17,7 @@
 #include "app/fault_guard.hpp"
 #include "app/progress.hpp"
 #include "app/run_timing.hpp"
+#include "app/stripe_visibility.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "eval/truth_scorer.hpp"
@@ -136,6 +138,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(frame_progress);
   RunTimingObserver run_timing(scenario.frames);
   loop.AddObserver(run_timing);
+  StripeVisibilityObserver visibility;  // issue 24: one warning when the stripe is not seen
+  loop.AddObserver(visibility);
   loop.Run();
   progress.Finish();
 
@@ -148,6 +152,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   experiments.AddToReport(frames, options.out_dir, outcome.report);
   run_timing.AddTo(outcome.report["timing"]);
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
+  AddStripeVisibility(
+      visibility.Input(scenario.sensor.laser.power_mw, scenario.lighting.sun.irradiance_w_m2,
+                       scenario.sensor.camera.bandpass_nm),
+      outcome.report, options.summary);
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   if (head.ended_early()) {
