@@ -98,8 +98,14 @@ TEST_F(SweepVerbTest, RealRunsShardsMergeAndResumeAgree) {
 
   // Two shards and a merge give the same table apart from timings.
   for (int k = 0; k < 2; ++k) {
-    const Result s = Run("sweep " + sweep.string() + " --jobs 1 --shard " + std::to_string(k) +
-                         "/2 --out " + (dir_ / ("s" + std::to_string(k))).string());
+    // Appended piece by piece: GCC 12 reports a false -Wstringop-overflow on
+    // `"literal" + std::to_string(k)` chains.
+    const std::string shard = std::to_string(k);
+    std::string command = "sweep " + sweep.string() + " --jobs 1 --shard ";
+    command += shard;
+    command += "/2 --out ";
+    command += (dir_ / ("s" + shard)).string();
+    const Result s = Run(command);
     ASSERT_EQ(s.code, 0) << s.err;
   }
   const Result m = Run("sweep merge " + (dir_ / "s0").string() + " " + (dir_ / "s1").string() +

@@ -57,19 +57,22 @@ TEST(PipelineAllocTest, TheDebugViewAllocatesNothingEither) {
 
 TEST(PipelineAllocTest, StepAllocatesNothingAfterWarmUp) {
   const Calibration cal = DefaultCalibration();
+  // Every variant starts as a copy of one default config: GCC 12 reports a false
+  // -Wmaybe-uninitialized on each inlined default constructor (the scales_m initializer
+  // list) when several are built in one function.
+  const ProcessingConfig defaults;
   for (const Extraction extraction : {Extraction::kMax, Extraction::kGaussian}) {
-    ProcessingConfig pc;
+    ProcessingConfig pc = defaults;
     pc.extraction = extraction;
     EXPECT_EQ(CountStepAllocations(pc, cal, 8), 0) << ChoiceName(extraction);
   }
-  ProcessingConfig robust;
+  ProcessingConfig robust = defaults;
   robust.detrend = Detrend::kHuber;
   robust.triangulation = TriangulationMode::kLinear;
   EXPECT_EQ(CountStepAllocations(robust, cal, 5), 0);
-  ProcessingConfig three;
-  EXPECT_EQ(CountStepAllocations(three, DefaultCalibration(320, 240, 450, 3, 0.03), 5), 0);
+  EXPECT_EQ(CountStepAllocations(defaults, DefaultCalibration(320, 240, 450, 3, 0.03), 5), 0);
   // The beyond-paper profile cleaning and window statistic (the experiment scenarios' setting).
-  ProcessingConfig cleaned;
+  ProcessingConfig cleaned = defaults;
   cleaned.extraction = Extraction::kGaussian;
   cleaned.stripe_signal = StripeSignal::kRedGreen;
   cleaned.despike = Despike::kHampel;
