@@ -31,6 +31,10 @@ add_library(roughscan_scenario STATIC
   schema.cpp
   report.cpp
   progress.cpp
+  run_health.cpp
+  run_checks.cpp
+  run_summary.cpp
+  report_html.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario

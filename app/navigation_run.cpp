@@ -13,6 +13,7 @@
 #include "app/navigation_scoring.hpp"
 #include "app/progress.hpp"
 #include "app/report.hpp"
+#include "app/report_html.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/navigation/navigation_behaviour.hpp"
@@ -86,25 +87,28 @@ void WriteText(const fs::path& path, const std::string& text) {
 
 void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const PathScorer& path,
                             const core::NavigationBehaviour& behaviour, const SurveyScorer& surveys,
-                            const GraphBaseline* baseline, const fs::path& report_path) {
+                            const GraphBaseline* baseline, const fs::path& report_path,
+                            const std::string& figures_note) {
   const PixelScore none;
   const PixelScore& csc = surveys.csc_pixels();
   const PixelScore& graph = baseline ? baseline->pixels() : none;
   const double on_path = path.on_path_fraction();
-  std::fprintf(
-      out,
-      "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
-      "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
-      "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
-      "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
-      "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
-      "  report: %s\n",
-      scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed), path.followed_m(),
-      path.driven_m(), 100.0 * (std::isfinite(on_path) ? on_path : 0), path.cross_track_mean_m(),
-      behaviour.tally().surveys, csc.Accuracy(), csc.TraversableRecall(), csc.UntraversableRecall(),
-      graph.Accuracy(), graph.TraversableRecall(), graph.UntraversableRecall(),
-      eval::Median(surveys.step_ms()), eval::Median(surveys.csc_ms()),
-      baseline ? eval::Median(baseline->segment_ms()) : kNaN, report_path.string().c_str());
+  std::fprintf(out,
+               "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
+               "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
+               "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
+               "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
+               "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
+               "  report: %s (report.html beside it)\n"
+               "  figures: %s\n",
+               scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
+               path.followed_m(), path.driven_m(), 100.0 * (std::isfinite(on_path) ? on_path : 0),
+               path.cross_track_mean_m(), behaviour.tally().surveys, csc.Accuracy(),
+               csc.TraversableRecall(), csc.UntraversableRecall(), graph.Accuracy(),
+               graph.TraversableRecall(), graph.UntraversableRecall(),
+               eval::Median(surveys.step_ms()), eval::Median(surveys.csc_ms()),
+               baseline ? eval::Median(baseline->segment_ms()) : kNaN, report_path.string().c_str(),
+               figures_note.c_str());
 }
 
 }  // namespace
@@ -130,6 +134,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(truth);
   loop.AddObserver(frame_progress);
   loop.AddObserver(path);
+  HealthMonitor health(pipeline.stripe_windows());
+  loop.AddObserver(health);
 
   // The behaviour (core), with the OpenCV baseline beside it or driving it.
   const bool graph_drives = nav.segmentation.segmenter == core::Segmenter::kGraph;
@@ -154,6 +160,9 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   outcome.report = BuildReport(scenario, outcome.scores);
   AddNavigationReport(scenario, behaviour, path, surveys, baseline.get(), loop.frames(),
                       outcome.report);
+  AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
+            outcome.health);
+  FinishReport(scenario, outcome);
   WriteRunFiles(options.out_dir, outcome.report,
                 SeriesCsv(truth.scorer().scales_m(), truth.frames()));
   outcome.report_path = options.out_dir / "report.json";
@@ -167,9 +176,11 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   } else {
     outcome.figures_note = "not requested";
   }
+  WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)
     PrintNavigationSummary(options.summary, scenario, path, behaviour, surveys, baseline.get(),
-                           outcome.report_path);
+                           outcome.report_path, outcome.figures_note);
+  PrintVerdicts(options, outcome);
   return outcome;
 }
 

@@ -14,6 +14,8 @@
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
 #include "app/progress.hpp"
+#include "app/report_html.hpp"
+#include "app/run_summary.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "eval/truth_scorer.hpp"
@@ -48,37 +50,6 @@ int RunProgram(const std::vector<std::string>& args, bool quiet) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScores& s,
-                  const fs::path& report_path, const std::string& figures_note) {
-  std::fprintf(out, "roughscan run: %s, seed %llu, backend %s: %lld frames (%lld measured)\n",
-               scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
-               scenario.backend.c_str(), static_cast<long long>(s.frames),
-               static_cast<long long>(s.measured_frames));
-  std::fprintf(out, "  scale     est std    true std   error\n");
-  for (std::size_t i = 0; i < s.scales_m.size(); ++i) {
-    const auto mm = [](double v) {
-      char buf[32];
-      if (std::isfinite(v))
-        std::snprintf(buf, sizeof buf, "%7.3f mm", v * 1e3);
-      else
-        std::snprintf(buf, sizeof buf, "%10s", "-");
-      return std::string(buf);
-    };
-    char err[32] = "      -";
-    if (std::isfinite(s.relative_error[i]))
-      std::snprintf(err, sizeof err, "%+6.1f %%", 100.0 * s.relative_error[i]);
-    std::fprintf(out, "  %4.0f mm %s %s %s\n", s.scales_m[i] * 1e3,
-                 mm(s.estimated_std_m[i]).c_str(), mm(s.true_std_m[i]).c_str(), err);
-  }
-  if (s.has_truth)
-    std::fprintf(out, "  profile: height RMSE %.3f mm, stripe found on %.1f %% of visible rows\n",
-                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction);
-  std::fprintf(out, "  timing (median per frame): core %.3f ms, render %.2f ms\n", s.core_ms_median,
-               s.render_ms_median);
-  std::fprintf(out, "  report: %s (series.csv beside it)\n", report_path.string().c_str());
-  std::fprintf(out, "  figures: %s\n", figures_note.c_str());
-}
-
 }  // namespace
 
 fs::path FigureScript() {
@@ -107,6 +78,28 @@ std::string MakeFigures(const fs::path& out_dir) {
   return "written to " + (out_dir / "figures").string();
 }
 
+EdgeStop EdgeStopOf(const sim::Simulator* simulator) {
+  EdgeStop edge;
+  if (simulator && simulator->stopped_at_terrain_edge()) {
+    edge.stopped = true;
+    edge.x_m = simulator->truth().pose.x_m;
+    edge.y_m = simulator->truth().pose.y_m;
+  }
+  return edge;
+}
+
+void FinishReport(const Scenario& scenario, RunOutcome& outcome) {
+  outcome.report["warnings"] = outcome.health.ToJson();
+  outcome.checks = EvaluateChecks(scenario.checks, outcome.report);
+  outcome.report["checks"] = ChecksToJson(outcome.checks);
+}
+
+void PrintVerdicts(const RunOptions& options, const RunOutcome& outcome) {
+  PrintChecks(options.summary, outcome.checks);
+  if (options.summary) std::fflush(options.summary);
+  outcome.health.Print(options.warnings);
+}
+
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration);
@@ -126,6 +119,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(scorer);
   loop.AddObserver(experiments);
   loop.AddObserver(frame_progress);
+  HealthMonitor health(pipeline.stripe_windows());
+  loop.AddObserver(health);
   loop.Run();
   progress.Finish();
 
@@ -136,12 +131,16 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   std::vector<eval::FrameScore> frames = scorer.frames();
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
+  AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
+            outcome.health);
+  FinishReport(scenario, outcome);
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
+  WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)
-    PrintSummary(options.summary, scenario, outcome.scores, outcome.report_path,
-                 outcome.figures_note);
+    PrintRunSummary(options.summary, outcome.report, outcome.report_path, outcome.figures_note);
+  PrintVerdicts(options, outcome);
   return outcome;
 }
 

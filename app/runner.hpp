@@ -8,6 +8,8 @@
 #include <filesystem>
 
 #include "app/report.hpp"
+#include "app/run_checks.hpp"
+#include "app/run_health.hpp"
 #include "app/scenario.hpp"
 #include "eval/scoring.hpp"
 
@@ -18,6 +20,7 @@ struct RunOptions {
   bool figures = true;            // run scripts/figures.py when matplotlib is available
   bool progress = true;           // progress display on stderr
   std::FILE* summary = stdout;    // short summary (null: none)
+  std::FILE* warnings = stderr;   // the run's warnings, one line each (null: none)
 };
 
 struct RunOutcome {
@@ -25,7 +28,20 @@ struct RunOutcome {
   eval::RunScores scores;
   std::filesystem::path report_path;
   std::string figures_note;  // what happened to the figures ("written to ...", "skipped: ...")
+  RunHealth health;          // the run's warnings (app/run_health.hpp)
+  std::vector<CheckResult> checks;  // the scenario's checks, evaluated (app/run_checks.hpp)
 };
+
+// Where the simulated robot stopped at the terrain's edge (stopped = false otherwise).
+EdgeStop EdgeStopOf(const sim::Simulator* simulator);
+
+// The end of every run kind: adds `warnings` (outcome.health) to the report, evaluates the
+// scenario's checks against it and adds `checks`.
+void FinishReport(const Scenario& scenario, RunOutcome& outcome);
+
+// The lines every run kind prints after its summary: warnings (to options.warnings), then
+// the checks' PASS/FAIL lines (to options.summary).
+void PrintVerdicts(const RunOptions& options, const RunOutcome& outcome);
 
 // Runs `scenario`; throws InputError for bad input, std::runtime_error on failure.
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options);

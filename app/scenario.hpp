@@ -15,11 +15,12 @@
 #include <map>
 #include <string>
 
+#include "app/check_config.hpp"
 #include "app/experiment_config.hpp"
-#include "core/classify/classification_config.hpp"
 #include "core/base/config_schema.hpp"
-#include "core/navigation/navigation_config.hpp"
+#include "core/classify/classification_config.hpp"
 #include "core/measure/processing_config.hpp"
+#include "core/navigation/navigation_config.hpp"
 #include "hw/config.hpp"
 #include "sim/config.hpp"
 #include "sim/simulator.hpp"
@@ -54,8 +55,9 @@ struct Scenario {
   core::ProcessingConfig processing;
   core::ClassificationConfig classification;  // surface classes (issue 5)
   ExperimentConfig experiment;                // the paper's figures (issue 5)
-  core::NavigationConfig navigation;  // paper §4 loop (issue 6)
-  hw::HardwareConfig hardware;  // the real head (backend: hw)
+  core::NavigationConfig navigation;          // paper §4 loop (issue 6)
+  hw::HardwareConfig hardware;                // the real head (backend: hw)
+  std::vector<CheckConfig> checks;  // acceptance criteria (issue 20, app/check_config.hpp)
 
   // Not a key: filled by the loader.
   ScenarioSource source;
@@ -81,8 +83,13 @@ struct Scenario {
     v.Section("processing", processing, "how the measuring core turns frames into roughness");
     v.Section("classification", classification, "surface classes from template signatures");
     v.Section("experiment", experiment, "the paper's experiments: survey, edges, stages");
-    v.Section("navigation", navigation, "survey, segmentation, traversability map and navigator (paper §4)");
-    v.Section("hardware", hardware, "camera, pan/tilt unit and laser switch of the real head (hw backend)");
+    v.Section("navigation", navigation,
+              "survey, segmentation, traversability map and navigator (paper §4)");
+    v.Section("hardware", hardware,
+              "camera, pan/tilt unit and laser switch of the real head (hw backend)");
+    v.List("checks", checks,
+           "acceptance criteria: report.json metrics against thresholds, PASS/FAIL after the "
+           "run (--check exits 1 when one fails)");
   }
 
   // Rules across sections that no single range can state; throws core::ConfigError.

@@ -1,5 +1,6 @@
 // `roughscan run SCENARIO.yaml [--out DIR] [--seed N] [--set KEY=VALUE]... [--frames N]
-//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet]` (docs/design.md §7).
+//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet] [--strict] [--check]`
+//  (docs/design.md §7).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -59,6 +60,8 @@ struct RunArgs {
   std::vector<std::string> sets;
   bool no_figures = false;
   bool quiet = false;
+  bool strict = false;
+  bool check = false;
 };
 }  // namespace
 
@@ -76,6 +79,9 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
   run->add_option("--backend", args->backend, "sim | hw | replay:DIR (overrides `backend`)");
   run->add_flag("--no-figures", args->no_figures, "do not make the figures");
   run->add_flag("--quiet", args->quiet, "no progress display and no summary");
+  run->add_flag("--strict", args->strict, "exit 1 when the run raised a warning");
+  run->add_flag("--check", args->check,
+                "exit 1 when one of the scenario's checks (its `checks:` list) fails");
   run->callback([args, &action] {
     action = [args] {
       // Overrides: --set in order, then the dedicated flags.
@@ -94,15 +100,18 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       // The navigation loop (issue 6) when the scenario enables it, else the plain run.
       // Input refused (or any failure) once the run is set up (a corrupt heightmap or calibration,
       // a terrain too large, a missing recording) leaves no empty output folder behind.
+      RunOutcome outcome;
       try {
-        if (scenario.navigation.enabled)
-          RunNavigation(scenario, options);
-        else
-          RunScenario(scenario, options);
+        outcome = scenario.navigation.enabled ? RunNavigation(scenario, options)
+                                              : RunScenario(scenario, options);
       } catch (...) {
         RemoveEmptyCreatedFolders(options.out_dir, created);
         throw;
       }
+      // Warnings and failed checks leave the exit code 0 (sweeps need the result) unless
+      // asked: --strict (any warning) and --check (any failed check) exit 1.
+      if (args->strict && !outcome.health.empty()) return 1;
+      if (args->check && !AllPassed(outcome.checks)) return 1;
       return 0;
     };
   });

@@ -65,3 +65,7 @@ experiment:
   edges: 2
   edge_scale_m: 0.100
   edge_tolerance_m: 0.05
+
+# The criterion stated above: both path edges within +-5 cm of the class map's.
+checks:
+  - {metric: boundary.max_abs_edge_error_m, op: le, threshold: 0.05, why: "path edges within +-5 cm"}

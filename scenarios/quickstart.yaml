@@ -49,3 +49,16 @@ processing:
   reject_weak_rows: true
   weak_row_confidence: 0.6
   running_average_frames: 20
+
+# The acceptance criterion above (docs/roughness.md, "the 10 % check"): the run-averaged std
+# within 10 % of the truth at every scale from 20 mm, the scales the measurement above
+# covers (at 10 mm this file measures +17 % on seed 1). `roughscan run --check` exits 1
+# when one fails.
+checks:
+  - {metric: roughness.relative_error.20mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.30mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.50mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.75mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.100mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.140mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.180mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}

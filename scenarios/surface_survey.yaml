@@ -71,3 +71,8 @@ classification:
 
 experiment:
   survey: true
+
+# The paper's criterion (docs/experiments.md): classification >= 95 % over the seven
+# classes on 20-frame averages, on seeds the templates were not built on.
+checks:
+  - {metric: classification.accuracy, op: ge, threshold: 0.95, why: "classification >= 95 % (roughness + colour)"}

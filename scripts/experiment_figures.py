@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Figures of the paper's experiments and the run's report.html (issue 5).
+"""Figures of the paper's experiments (issue 5).
 
 Usage: /usr/bin/python3 scripts/experiment_figures.py OUT_DIR
 (also called by scripts/figures.py, so `roughscan run` makes them itself)
@@ -16,12 +16,11 @@ section that feeds it:
                                   differenced red (or R - G) plane, extracted profile, profile with
                                   the trend removed                          [stages]
   figures/confusion.png           confusion matrix of the settled frames     [classification]
-and always OUT_DIR/report.html: the scores and every figure in figures/.
+roughscan itself writes OUT_DIR/report.html after this script (app/report_html.hpp).
 Runs with Debian's matplotlib (python3-matplotlib); no other modules needed.
 """
 
 import csv
-import html
 import json
 import math
 import os
@@ -207,117 +206,6 @@ def confusion_figure(report, out_path):
     plt.close(fig)
 
 
-def fmt(v, scale=1.0, unit="", digits=3):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, float)):
-        return ("%." + str(digits) + "g%s") % (v * scale, unit)
-    return html.escape(str(v))
-
-
-def report_html(out, report):
-    """report.html: the scores as tables, then every figure."""
-    e = html.escape
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>%s</title>" % e(report["scenario"]),
-             "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}"
-             "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
-             "padding:2px 8px;text-align:right}th{background:#eee}img{max-width:100%}</style>"
-             "</head><body>"]
-    parts.append("<h1>%s</h1><p>seed %s, %s frames, backend %s, roughscan %s</p>" % (
-        e(report["scenario"]), report["seed"], report["frames"], e(report["backend"]),
-        e(str(report.get("roughscan_version", "")))))
-    r = report["roughness"]
-    parts.append("<h2>Roughness (run averages)</h2><table><tr><th>scale</th><th>estimated std</th>"
-                 "<th>true std</th><th>error</th></tr>")
-    for s, est, tru, err in zip(report["scales_m"], r["estimated_std_m"], r["true_std_m"],
-                                r["relative_error"]):
-        parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
-            fmt(s, 1e3, " mm"), fmt(est, 1e3, " mm"), fmt(tru, 1e3, " mm"), fmt(err, 100, " %", 2)))
-    parts.append("</table>")
-    p = report.get("profile", {})
-    t = report.get("timing", {})
-    parts.append("<p>height RMSE %s, stripe found on %s of visible rows; core %s, render %s per frame (median)</p>" % (
-        fmt(p.get("height_rmse_m"), 1e3, " mm"), fmt(p.get("detected_fraction"), 100, " %"),
-        fmt(t.get("core_ms_per_frame_median"), 1, " ms"), fmt(t.get("render_ms_per_frame_median"), 1, " ms")))
-    if "classification" in report:
-        c = report["classification"]
-        parts.append("<h2>Surface classification</h2><p>accuracy <b>%s</b> over %s settled frames "
-                     "(all frames with a class: %s of %s); distance %s, colour %s; templates %s</p>" % (
-                         fmt(c["accuracy"], 100, " %"), c["frames_scored"],
-                         fmt(c["accuracy_all_frames"], 100, " %"), c["frames_with_class"],
-                         e(c["distance"]), fmt(c["colour"]), e(c["templates"])))
-        if "mean_confidence" in c:
-            parts.append("<p>mean confidence %s (right frames %s, wrong %s) at temperature %s "
-                         "(%s)</p>" % (
-                             fmt(c["mean_confidence"]), fmt(c["mean_confidence_correct"]),
-                             fmt(c["mean_confidence_wrong"]), fmt(c["confidence_temperature"]),
-                             "fitted on the template seeds" if c["confidence_calibrated"]
-                             else "not calibrated: the database has no temperature for this setting"))
-        if "alternative" in c:
-            a = c["alternative"]
-            parts.append("<p>same frames %s colour: accuracy %s</p>" % (
-                "with" if a["colour"] else "without", fmt(a["accuracy"], 100, " %")))
-        parts.append("<table><tr><th>true \\ est</th>%s</tr>" % "".join(
-            "<th>%s</th>" % e(n) for n in c["confusion_columns"]))
-        for name, row in zip(c["classes"], c["confusion"]):
-            parts.append("<tr><th>%s</th>%s</tr>" % (e(name), "".join("<td>%d</td>" % v for v in row)))
-        parts.append("</table>")
-    if "boundary" in report:
-        b = report["boundary"]
-        parts.append("<h2>Edges at %s</h2><table><tr><th>true edge</th><th>located</th><th>error</th>"
-                     "<th>per-frame ln fit</th></tr>" % (
-                         fmt(b["scale_m"], 1e3, " mm")))
-        for i, te in enumerate(b["true_edges_m"]):
-            le = b["estimated_edges_m"][i] if i < len(b["estimated_edges_m"]) else None
-            parts.append("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
-                fmt(te, 1, " m"), fmt(le, 1, " m"), fmt(b["edge_error_m"][i], 100, " cm", 2),
-                fmt(b["per_frame_log_fit"]["edge_error_m"][i], 100, " cm", 2)))
-        parts.append("</table><p>within ±%s: <b>%s</b>; rule: %s</p>" % (
-            fmt(b["tolerance_m"], 100, " cm"), fmt(b["within_tolerance"]), e(b["rule"])))
-    if "survey" in report:
-        s = report["survey"]
-        parts.append("<h2>Surface survey</h2><table><tr><th>class</th><th>frames</th>%s"
-                     "<th>small-scale log slope</th></tr>" % "".join(
-                         "<th>%s</th>" % fmt(v, 1e3, " mm") for v in s["scales_m"]))
-        for i, name in enumerate(s["classes"]):
-            parts.append("<tr><th>%s</th><td>%d</td>%s<td>%s</td></tr>" % (
-                e(name), s["frames"][i], "".join(
-                    "<td>%s / %s</td>" % (fmt(a, 1e3, "", 3), fmt(b, 1e3, "", 3))
-                    for a, b in zip(s["estimated_std_m"][i], s["true_std_m"][i])),
-                fmt(s["small_scale_log_slope"][i], 1, "", 3)))
-        parts.append("</table><p>cells: measured / true std in mm (the paper's frame average). "
-                     "Least separated pair: %s (largest |ln ratio| over the scales %s)</p>" % (
-                         e(s["least_separated_pair"]), fmt(s["least_separated_max_log_ratio"])))
-        if "median_frame" in s:
-            m = s["median_frame"]
-            parts.append("<h3>Typical frame (median over frames)</h3><table><tr><th>class</th>%s"
-                         "<th>small-scale log slope, measured / true</th></tr>" % "".join(
-                             "<th>%s</th>" % fmt(v, 1e3, " mm") for v in s["scales_m"]))
-            for i, name in enumerate(s["classes"]):
-                parts.append("<tr><th>%s</th>%s<td>%s / %s</td></tr>" % (
-                    e(name), "".join(
-                        "<td>%s / %s</td>" % (fmt(a, 1e3, "", 3), fmt(b, 1e3, "", 3))
-                        for a, b in zip(m["estimated_std_m"][i], m["true_std_m"][i])),
-                    fmt(m["small_scale_log_slope"][i], 1, "", 3),
-                    fmt(m["true_small_scale_log_slope"][i], 1, "", 3)))
-            parts.append("</table><p>Least separated pair: %s (%s)</p>" % (
-                e(m["least_separated_pair"]), fmt(m["least_separated_max_log_ratio"])))
-    fig_dir = os.path.join(out, "figures")
-    if os.path.isdir(fig_dir):
-        parts.append("<h2>Figures</h2>")
-        for name in sorted(os.listdir(fig_dir)):
-            if name.endswith(".png"):
-                parts.append("<figure><img src='figures/%s'><figcaption>%s</figcaption></figure>" % (
-                    e(name), e(name)))
-    parts.append("</body></html>\n")
-    tmp = os.path.join(out, "report.html.tmp")
-    with open(tmp, "w") as f:
-        f.write("\n".join(parts))
-    os.replace(tmp, os.path.join(out, "report.html"))
-
-
 def make(out):
     with open(os.path.join(out, "report.json")) as f:
         report = json.load(f)
@@ -332,7 +220,6 @@ def make(out):
         stages_figure(out, report, os.path.join(fig_dir, "stripe_stages.png"))
     if "classification" in report:
         confusion_figure(report, os.path.join(fig_dir, "confusion.png"))
-    report_html(out, report)
 
 
 def main(argv):

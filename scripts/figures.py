@@ -40,17 +40,39 @@ def scale_label(scale_m):
     return "%.6gmm" % (scale_m * 1000.0)
 
 
+def no_data_figure(report, title, what, out_path, figsize):
+    """A figure that says it has no data, and why (the run's warnings), instead of axes."""
+    import textwrap
+
+    fig = plt.figure(figsize=figsize)
+    lines = ["No data: %s." % what]
+    for w in report.get("warnings", []):
+        lines.append("")
+        lines.extend(textwrap.wrap("warning [%s]: %s" % (w["code"], w["message"]), 70))
+    if len(lines) == 1:
+        lines.append("(report.json has no warning that explains it)")
+    fig.text(0.05, 0.92, title, fontsize=11, weight="bold", va="top")
+    fig.text(0.05, 0.82, "\n".join(lines), fontsize=8, va="top", family="monospace")
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+
+
 def multiscale_figure(report, out_path):
     scales_mm = [s * 1e3 for s in report["scales_m"]]
     est = [to_float(v) * 1e3 for v in report["roughness"]["estimated_std_m"]]
     true = [to_float(v) * 1e3 for v in report["roughness"]["true_std_m"]]
+    title = "%s: multiscale roughness, %d frames" % (report["scenario"], report["frames"])
+    if not any(math.isfinite(v) for v in est):
+        no_data_figure(report, title, "no frame measured a roughness at any scale", out_path,
+                       (5.5, 4.2))
+        return
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     ax.loglog(scales_mm, est, "o-", color="tab:red", label="estimated")
     if any(math.isfinite(v) for v in true):
         ax.loglog(scales_mm, true, "s--", color="black", mfc="none", label="true (simulator)")
     ax.set_xlabel("scale (window width) [mm]")
     ax.set_ylabel("detrended std of height [mm]")
-    ax.set_title("%s: multiscale roughness, %d frames" % (report["scenario"], report["frames"]))
+    ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -73,6 +95,11 @@ def distance_figure(report, rows, out_path):
     avg = [to_float(r.get("avg_std_" + label)) * 1e3 for r in rows]
     true = [to_float(r.get("true_avg_std_" + label)) * 1e3 for r in rows]
     k = report["roughness"]["running_average_frames"]
+    if not any(math.isfinite(v) for v in avg):
+        no_data_figure(report, "%s: roughness along the run" % report["scenario"],
+                       "no frame has a running-average std at %s" % label.replace("mm", " mm"),
+                       out_path, (6.5, 3.8))
+        return True
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     ax.plot(x, avg, "-", color="tab:red", label="estimated, %d-frame average" % k)
     if any(math.isfinite(v) for v in true):
@@ -100,7 +127,7 @@ def main(argv):
     os.makedirs(fig_dir, exist_ok=True)
     multiscale_figure(report, os.path.join(fig_dir, "multiscale_std.png"))
     distance_figure(report, rows, os.path.join(fig_dir, "std_100mm_vs_distance.png"))
-    # The paper's experiments (survey, edges, stages, classification) and report.html.
+    # The paper's experiments (survey, edges, stages, classification).
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import experiment_figures  # noqa: E402
 

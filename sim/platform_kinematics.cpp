@@ -68,6 +68,35 @@ core::Pose2 Simulator::Impl::Advance(const core::Pose2& p, double dt) const {
   return q;
 }
 
+// The ground points that must stay on the terrain, robot frame: the two front wheels'
+// leading edges and, per laser, where its central ray (source + t * ray, from the camera
+// frame through robot_from_camera) meets the nominal ground z = 0 (none for a ray that
+// does not point down).
+void Simulator::Impl::SetFootprint() {
+  const PlatformConfig& pc = config.platform;
+  const double front = pc.front_axle_x_m + pc.wheel_radius_m, half = 0.5 * pc.track_m;
+  footprint_robot = {{front, half}, {front, -half}};
+  for (const core::LaserPlane& l : calibration.lasers) {
+    const Vector3d src = calibration.robot_from_camera * l.source_camera;
+    const Vector3d ray = calibration.robot_from_camera.linear() * l.central_ray_camera;
+    if (ray.z() >= -1e-9) continue;
+    const double t = -src.z() / ray.z();
+    if (t > 0) footprint_robot.emplace_back(src.x() + t * ray.x(), src.y() + t * ray.y());
+  }
+}
+
+// True when every footprint point of pose `p` lies on the terrain: x in [0, size_x],
+// y in [-size_y / 2, size_y / 2] (world frame, sim/simulator.hpp).
+bool Simulator::Impl::FootprintOnTerrain(const core::Pose2& p) const {
+  const double size_x = config.terrain.size_m[0], half_y = 0.5 * config.terrain.size_m[1];
+  const double c = std::cos(p.heading_rad), s = std::sin(p.heading_rad);
+  for (const Eigen::Vector2d& q : footprint_robot) {
+    const double x = p.x_m + c * q.x() - s * q.y(), y = p.y_m + s * q.x() + c * q.y();
+    if (x < 0.0 || x > size_x || y < -half_y || y > half_y) return false;
+  }
+  return true;
+}
+
 // This frame's jitter (vertical, roll, pitch), constant within the exposure.
 Eigen::Vector3d Simulator::Impl::DrawJitter() {
   std::normal_distribution<double> unit(0.0, 1.0);

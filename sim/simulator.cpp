@@ -43,13 +43,25 @@ Simulator::Impl::Impl(std::shared_ptr<const World> w, const SimConfig& c,
   std::uniform_real_distribution<double> phase(0.0, 2 * core::kPi);
   vibration_phase = phase(vib);
   vibration_roll_phase = phase(vib);
+  SetFootprint();
 }
 
 // One frame: advance the platform, render the exposure, expose, record the truth.
 bool Simulator::Impl::Capture(core::Frame& frame) {
   const CameraConfig& cc = config.sensor.camera;
   const double fps = cc.fps;
-  if (frame_index > 0) pose = Advance(pose, 1.0 / fps);
+  // The platform stops at the terrain's edge: a step that would carry a front wheel or a
+  // stripe's centre off the terrain is not taken and the head has no more frames (a
+  // robot that starts off the terrain is not held back).
+  if (frame_index > 0) {
+    const core::Pose2 next = Advance(pose, 1.0 / fps);
+    if (FootprintOnTerrain(pose) && !FootprintOnTerrain(next)) {
+      stopped_at_edge = true;
+      forward_m_s = turn_rad_s = 0.0;
+      return false;
+    }
+    pose = next;
+  }
   const double t = frame_index / fps;
   const Vector3d jitter = DrawJitter();
   MeterExposure();
@@ -110,6 +122,8 @@ void Simulator::SetPose(const core::Pose2& pose) {
 }
 
 const GroundTruth& Simulator::truth() const { return impl_->truth; }
+
+bool Simulator::stopped_at_terrain_edge() const { return impl_->stopped_at_edge; }
 
 void Simulator::TrueProfile(int stripe, const std::vector<double>& lateral_m,
                             std::vector<double>& height_m) const {

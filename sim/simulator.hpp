@@ -107,6 +107,11 @@ class Simulator : public core::SensorHead, public core::Platform {
 
   // Truth for the frame the last Capture returned.
   const GroundTruth& truth() const;
+  // True once the platform stopped at the terrain's edge: Capture refused a step that would
+  // have carried a front wheel or the centre of a laser stripe beyond the terrain
+  // (x outside [0, size_x] or y outside [-size_y/2, size_y/2]) and returned false. The
+  // robot stays at truth().pose; the frames it would have taken were not captured.
+  bool stopped_at_terrain_edge() const;
   // The true surface height under laser plane `stripe` at the given robot-frame lateral
   // positions for the last frame's pose: the robot-frame z of the first surface a laser
   // ray meets at that lateral position (NaN where no laser ray reaches it, e.g. in a

@@ -74,6 +74,11 @@ struct Simulator::Impl {
   std::mt19937_64 jitter_rng;
   double vibration_phase = 0.0, vibration_roll_phase = 0.0;
   GroundTruth truth;
+  // The terrain's edge (platform_kinematics.cpp): robot-frame ground points that must stay
+  // on the terrain (the front wheels, where each laser's central ray meets the nominal
+  // ground), and whether the platform stopped because a step would have left it.
+  std::vector<Eigen::Vector2d> footprint_robot;
+  bool stopped_at_edge = false;
   bool have_previous_centre = false;
   Vector3d previous_centre{0, 0, 0};
   // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.
@@ -93,6 +98,8 @@ struct Simulator::Impl {
   double WheelHeight(double x, double y, double c, double s) const;
   Isometry3d WorldFromRobot(const core::Pose2& p, double t, const Vector3d& jitter) const;
   core::Pose2 Advance(const core::Pose2& p, double dt) const;
+  void SetFootprint();
+  bool FootprintOnTerrain(const core::Pose2& p) const;
   Vector3d DrawJitter();
 
   // The render pass (render_pass.cpp).

@@ -14,6 +14,9 @@ roughscan_add_test(scenario_loader_test SOURCES scenario_loader_test.cpp LIBS ro
 roughscan_add_test(schema_test SOURCES schema_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(report_test SOURCES report_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(progress_test SOURCES progress_test.cpp LIBS roughscan_scenario)
+# A run's warnings and its scenario's checks (app/run_health.hpp, app/run_checks.hpp).
+roughscan_add_test(run_health_test SOURCES run_health_test.cpp LIBS roughscan_scenario)
+roughscan_add_test(run_checks_test SOURCES run_checks_test.cpp LIBS roughscan_scenario)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
 # The allowed core/ sub-library dependencies, from the table the configure check uses.
 string(REPLACE ";" " " roughscan_core_allowed "${ROUGHSCAN_CORE_ALLOWED}")

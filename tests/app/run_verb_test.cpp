@@ -196,4 +196,70 @@ TEST_F(RunVerbTest, NavigationStopsAtTheFrameBudgetAndSaysSo) {
       << bad.err;
 }
 
+// Warnings that explain (app/run_health.hpp): a 1 mW stripe in 800 W/m^2 of sun is found
+// on no row; the run says so on stderr with the fix, lists it in report.json, exits 0, and
+// exits 1 with --strict. A fast robot stops at the terrain's edge, with the frames that
+// fit.
+TEST_F(RunVerbTest, WarningsExplainAndStrictExitsOne) {
+  const std::string sun = "--set lighting.sun.irradiance_w_m2=800";
+  const Result r = Run(Tiny("w", sun));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("roughscan: warning [stripe_not_found]: the stripe was found on 0.0 % of "
+                       "the visible rows"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10"),
+            std::string::npos);
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "w" / "report.json"));
+  ASSERT_TRUE(report["warnings"].is_array());
+  ASSERT_FALSE(report["warnings"].empty());
+  EXPECT_EQ(report["warnings"][0]["code"], "stripe_not_found");
+  EXPECT_EQ(Run(Tiny("w2", sun + " --strict")).code, 1);
+  // A healthy tiny run has an empty list and --strict exits 0.
+  const Result ok = Run(Tiny("ok", "--strict"));
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ReadAll(dir_ / "ok" / "report.json"))["warnings"].dump(), "[]");
+  // 2 m/s (0.2 m per frame) on a 1 m terrain from x = 0.2 m: the stripe, 0.27 m ahead of
+  // the robot, would pass x = 1 m on the fourth frame, so the run stops after three.
+  const Result edge = Run(Tiny("e", "--set platform.speed_m_s=2 --set processing.max_speed_m_s=2"));
+  ASSERT_EQ(edge.code, 0) << edge.err;
+  const auto e = nlohmann::json::parse(ReadAll(dir_ / "e" / "report.json"));
+  EXPECT_EQ(e["frames"].get<int>(), 3);
+  EXPECT_EQ(e["warnings"][0]["code"], "terrain_edge") << e["warnings"].dump();
+  EXPECT_NE(edge.err.find("roughscan: warning [terrain_edge]: the robot reached the terrain's "
+                          "edge at x = "),
+            std::string::npos)
+      << edge.err;
+}
+
+// Acceptance checks (app/run_checks.hpp): PASS/FAIL lines, `checks` in report.json, and
+// --check exits 1 when one fails.
+TEST_F(RunVerbTest, ChecksPrintVerdictsAndCheckExitsOne) {
+  const fs::path file = Write("checks.yaml",
+                              "name: checked\nframes: 4\nterrain: {size_m: [1.0, 0.6]}\n"
+                              "checks:\n"
+                              "  - {metric: profile.detected_fraction, op: ge, threshold: 0.5, "
+                              "why: stripe found}\n"
+                              "  - {metric: frames, op: gt, threshold: 100}\n");
+  const std::string run = "run '" + file.string() + "' --no-figures --out '";
+  const Result r = Run(run + (dir_ / "c").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("    PASS  profile.detected_fraction = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    FAIL  frames = 4, must be > 100\n"), std::string::npos) << r.out;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "c" / "report.json"));
+  ASSERT_EQ(report["checks"].size(), 2u);
+  EXPECT_EQ(report["checks"][0]["passed"], true);
+  EXPECT_EQ(report["checks"][1]["passed"], false);
+  EXPECT_EQ(Run(run + (dir_ / "c2").string() + "' --check --quiet").code, 1);
+  // A misspelt comparison: exit 2 with the allowed spellings and a suggestion.
+  const fs::path bad = Write("bad.yaml", "checks:\n  - {metric: frames, op: lte}\n");
+  const Result b = Run("run '" + bad.string() + "' --out '" + (dir_ / "b").string() + "'");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(
+      b.err.find(":2:26: key 'checks.0.op' must be one of {lt,le,gt,ge,abs_le}, got 'lte'; did you "
+                 "mean 'lt'?\n"),
+      std::string::npos)
+      << b.err;
+}
+
 }  // namespace

@@ -1,0 +1,225 @@
+#include "app/run_health.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <utility>
+
+#include "core/base/math.hpp"
+
+namespace roughscan::app {
+
+namespace {
+
+// printf into a std::string.
+std::string Format(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Format(const char* format, ...) {
+  char buf[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+double Fraction(std::int64_t part, std::int64_t whole) {
+  return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : std::nan("");
+}
+
+bool IsSim(const Scenario& scenario) { return scenario.backend == "sim"; }
+
+// Direct sun on level ground, W/m^2: irradiance * sin(elevation).
+double SunOnGround(const Scenario& scenario) {
+  const sim::SunConfig& sun = scenario.lighting.sun;
+  return sun.irradiance_w_m2 * std::sin(sun.elevation_deg * core::kDegToRad);
+}
+
+// The likely cause of a stripe that was not found, and the fix, from the scenario: in sun
+// the laser power and filter docs/studies.md ("Laser power x sun x band-pass filter x
+// stripes") measured; in shade the power and the search window.
+std::string StripeCause(const Scenario& scenario) {
+  const sim::LaserConfig& laser = scenario.sensor.laser;
+  if (IsSim(scenario) && SunOnGround(scenario) > 100.0)
+    return Format(
+        "likely cause: a %g mW stripe is too faint against %.0f W/m^2 of sun on the ground "
+        "(docs/studies.md, laser power x sun: at 1000 W/m^2 the paper's 1 mW stripe is found "
+        "on no row; three stripes behind a 10 nm band-pass filter reach 95 %% of rows at "
+        "about 43 mW). Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10 and "
+        "sensor.laser.stripes=3, or less sun (lighting.sun.irradiance_w_m2)",
+        laser.power_mw, SunOnGround(scenario));
+  return Format(
+      "likely cause: the stripe is too faint (sensor.laser.power_mw %g; in shade about 1.1 mW "
+      "is found on 95 %% of rows, docs/studies.md) or falls outside the search window. Fix: "
+      "raise sensor.laser.power_mw, or widen processing.max_height_m / set "
+      "processing.stripe_window",
+      laser.power_mw);
+}
+
+// terrain_edge and stream_ended: the run has fewer frames than asked for.
+void AssessFrames(const Scenario& scenario, const eval::RunScores& scores, const EdgeStop& edge,
+                  RunHealth& health) {
+  if (edge.stopped) {
+    health.Add("terrain_edge",
+               Format("the robot reached the terrain's edge at x = %.2f m, y = %.2f m after %lld "
+                      "of %lld frames; the run stopped there and scores only those frames. "
+                      "Fix: frames=%lld (what this terrain holds at platform.speed_m_s %g), a "
+                      "longer terrain.size_m, or a lower platform.speed_m_s",
+                      edge.x_m, edge.y_m, static_cast<long long>(scores.frames),
+                      static_cast<long long>(scenario.frames),
+                      static_cast<long long>(scores.frames), scenario.platform.speed_m_s));
+  } else if (scores.frames < scenario.frames && !scenario.navigation.enabled) {
+    const bool replay = scenario.backend.rfind("replay:", 0) == 0;
+    health.Add(
+        "stream_ended",
+        Format("the %s ended after %lld of %lld frames; the run scores only those. "
+               "Fix: frames=%lld, or %s",
+               replay ? "recording" : "backend", static_cast<long long>(scores.frames),
+               static_cast<long long>(scenario.frames), static_cast<long long>(scores.frames),
+               replay ? "record a longer sequence (roughscan record)"
+                      : "check the camera connection"));
+  }
+}
+
+// few_measured and stripe_not_found.
+void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
+                  const FrameHealth& frames, RunHealth& health) {
+  // The first frame of a chain is never measured: judge the others.
+  const std::int64_t could = std::max<std::int64_t>(scores.frames - 1, 1);
+  const double measured = Fraction(scores.measured_frames, could);
+  // Rows: against the truth when there is one, else the rows with a height.
+  const bool truth = scores.has_truth && scores.visible_rows > 0;
+  const double rows =
+      truth ? scores.detected_fraction : Fraction(frames.rows_found, frames.profile_rows);
+  const bool stripe_bad = !(rows >= kMinRowFraction);
+  if (stripe_bad) {
+    const std::string what =
+        std::isfinite(rows) ? Format("the stripe was found on %.1f %% of the %s rows (%s)",
+                                     100.0 * rows, truth ? "visible" : "profile",
+                                     truth ? "profile.detected_fraction" : "rows with a height")
+                            : std::string(
+                                  "no stripe row could be sought (no frame opened a differencing "
+                                  "chain with the laser on)");
+    health.Add("stripe_not_found", what + "; " + StripeCause(scenario));
+  }
+  if (frames.laser_on_frames < 2)
+    health.Add("few_measured",
+               Format("the laser was on in %lld frame(s): a measurement differences two "
+                      "laser-on frames. Fix: more frames, and sensor.laser.power_mw > 0",
+                      static_cast<long long>(frames.laser_on_frames)));
+  else if (!(measured >= kMinMeasuredFraction))
+    health.Add("few_measured",
+               Format("only %lld of %lld frames gave a measurement (series.csv column "
+                      "measured); %s",
+                      static_cast<long long>(scores.measured_frames),
+                      static_cast<long long>(scores.frames),
+                      stripe_bad ? "the stripe was not found (stripe_not_found)"
+                                 : "the frames without one are listed in series.csv"));
+}
+
+// motion_search: the configured speed, then what the search did.
+void AssessMotion(const Scenario& scenario, const FrameHealth& frames, RunHealth& health) {
+  const double speed = scenario.platform.speed_m_s, limit = scenario.processing.max_speed_m_s;
+  const double failed = Fraction(frames.motion_failed, frames.chained_frames);
+  if (IsSim(scenario) && !scenario.navigation.enabled && speed > limit) {
+    health.Add("motion_search",
+               Format("platform.speed_m_s %g m/s is faster than the motion search follows "
+                      "(processing.max_speed_m_s %g m/s): the frame difference does not cancel "
+                      "the ground texture and the roughness is not the ground's. Fix: "
+                      "processing.max_speed_m_s=%g, or a lower platform.speed_m_s",
+                      speed, limit, speed));
+  } else if (failed > kMaxMotionFailFraction) {
+    health.Add("motion_search",
+               Format("the motion search found no shift on %lld of %lld frames (series.csv "
+                      "motion_px empty): the ground moved beyond the search range or shows "
+                      "too little texture in the patch. Fix: processing.max_speed_m_s at or "
+                      "above the ground speed, or processing.motion_channel",
+                      static_cast<long long>(frames.motion_failed),
+                      static_cast<long long>(frames.chained_frames)));
+  }
+}
+
+// stripe_clipped: only where it costs rows (the study's plateau), i.e. the stripe was found
+// on fewer than kClippingCostsRows of them; a clipped stripe that is found everywhere is
+// not a problem.
+void AssessExposure(const eval::RunScores& scores, const FrameHealth& frames, RunHealth& health) {
+  const double clipped = Fraction(frames.clipped_rows, frames.window_rows);
+  const bool truth = scores.has_truth && scores.visible_rows > 0;
+  const double rows =
+      truth ? scores.detected_fraction : Fraction(frames.rows_found, frames.profile_rows);
+  if (clipped > kMaxClippedFraction && !(rows >= kClippingCostsRows))
+    health.Add("stripe_clipped",
+               Format("the stripe's peak is at full scale on %.0f %% of the stripe-window rows "
+                      "(exposure clipped) and the stripe was found on %.1f %% of the rows: more "
+                      "laser power widens the clipped top but adds no "
+                      "contrast (docs/studies.md, \"Why the filtered single stripe levels "
+                      "off\"). Fix: sensor.camera.exposure_control.target=0.2, or less "
+                      "sensor.laser.power_mw",
+                      100.0 * clipped, 100.0 * rows));
+}
+
+}  // namespace
+
+void RunHealth::Add(std::string code, std::string message) {
+  warnings_.push_back({std::move(code), std::move(message)});
+}
+
+bool RunHealth::Has(const std::string& code) const {
+  return std::any_of(warnings_.begin(), warnings_.end(),
+                     [&](const RunWarning& w) { return w.code == code; });
+}
+
+Json RunHealth::ToJson() const {
+  Json list = Json::array();
+  for (const RunWarning& w : warnings_) list.push_back({{"code", w.code}, {"message", w.message}});
+  return list;
+}
+
+void RunHealth::Print(std::FILE* out) const {
+  if (!out) return;
+  for (const RunWarning& w : warnings_)
+    std::fprintf(out, "roughscan: warning [%s]: %s\n", w.code.c_str(), w.message.c_str());
+}
+
+HealthMonitor::HealthMonitor(std::vector<cv::Rect> stripe_windows)
+    : windows_(std::move(stripe_windows)) {}
+
+// Per frame: the laser, the chain, the motion search, the profile rows, and per stripe
+// window row whether the red peak is at full scale.
+void HealthMonitor::OnFrame(const core::Frame& frame, const core::FrameResult* result,
+                            const core::FrameTiming& /*timing*/) {
+  ++stats_.frames;
+  if (frame.laser_on) {
+    ++stats_.laser_on_frames;
+    if (frame.bgr.type() == CV_8UC3) {
+      const cv::Rect image(0, 0, frame.bgr.cols, frame.bgr.rows);
+      for (const cv::Rect& w : windows_) {
+        const cv::Rect r = w & image;
+        for (int y = r.y; y < r.y + r.height; ++y) {
+          const cv::Vec3b* row = frame.bgr.ptr<cv::Vec3b>(y);
+          std::uint8_t peak = 0;
+          for (int x = r.x; x < r.x + r.width; ++x) peak = std::max(peak, row[x][2]);
+          ++stats_.window_rows;
+          stats_.clipped_rows += peak == 255;
+        }
+      }
+    }
+  }
+  if (!result || result->first_of_chain) return;
+  ++stats_.chained_frames;
+  stats_.motion_failed += !std::isfinite(result->motion_px);
+  for (const core::Profile& p : result->profiles) {
+    stats_.profile_rows += static_cast<std::int64_t>(p.height_m.size());
+    stats_.rows_found += std::count_if(p.height_m.begin(), p.height_m.end(),
+                                       [](double h) { return std::isfinite(h); });
+  }
+}
+
+void AssessRun(const Scenario& scenario, const eval::RunScores& scores, const FrameHealth& frames,
+               const EdgeStop& edge, RunHealth& health) {
+  AssessFrames(scenario, scores, edge, health);
+  AssessStripe(scenario, scores, frames, health);
+  AssessMotion(scenario, frames, health);
+  AssessExposure(scores, frames, health);
+}
+
+}  // namespace roughscan::app

@@ -1,0 +1,183 @@
+// app/run_health.hpp: the warnings a run raises from its scores and frame counts, their
+// codes and message text (what, likely cause, fix), the JSON list, and what HealthMonitor
+// counts on synthetic frames with a known number of clipped rows.
+#include "app/run_health.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/base/math.hpp"
+
+namespace roughscan::app {
+namespace {
+
+// Scores of a run of `frames` frames that measured all but the first, found the stripe on
+// `detected` of the visible rows.
+eval::RunScores Scores(std::int64_t frames, double detected) {
+  eval::RunScores s;
+  s.frames = frames;
+  s.measured_frames = frames - 1;
+  s.has_truth = true;
+  s.visible_rows = 1000;
+  s.detected_fraction = detected;
+  return s;
+}
+
+// Frame counts of a healthy run: every frame laser-on, motion found, every row found.
+FrameHealth Healthy(std::int64_t frames) {
+  FrameHealth f;
+  f.frames = f.laser_on_frames = frames;
+  f.chained_frames = frames - 1;
+  f.profile_rows = f.rows_found = 240 * (frames - 1);
+  f.window_rows = 240 * frames;
+  return f;
+}
+
+const RunWarning* Find(const RunHealth& h, const std::string& code) {
+  for (const RunWarning& w : h.warnings())
+    if (w.code == code) return &w;
+  return nullptr;
+}
+
+TEST(RunHealthTest, AHealthyRunRaisesNothing) {
+  Scenario scenario;
+  RunHealth health;
+  AssessRun(scenario, Scores(100, 0.97), Healthy(100), {}, health);
+  EXPECT_TRUE(health.empty());
+  EXPECT_EQ(health.ToJson().dump(), "[]");
+}
+
+TEST(RunHealthTest, AFaintStripeInSunNamesTheStudysPowerAndFilter) {
+  Scenario scenario;
+  scenario.frames = 10;
+  scenario.lighting.sun.irradiance_w_m2 = 800;
+  scenario.lighting.sun.elevation_deg = 90;  // all of it on level ground
+  FrameHealth frames = Healthy(10);
+  frames.rows_found = 0;
+  eval::RunScores scores = Scores(10, 0.0);
+  scores.measured_frames = 0;
+  RunHealth health;
+  AssessRun(scenario, scores, frames, {}, health);
+  const RunWarning* stripe = Find(health, "stripe_not_found");
+  ASSERT_NE(stripe, nullptr);
+  EXPECT_EQ(stripe->message.rfind("the stripe was found on 0.0 % of the visible rows "
+                                  "(profile.detected_fraction); likely cause: a 1 mW stripe is "
+                                  "too faint against 800 W/m^2 of sun on the ground",
+                                  0),
+            0u)
+      << stripe->message;
+  EXPECT_NE(stripe->message.find("Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10 "
+                                 "and sensor.laser.stripes=3"),
+            std::string::npos);
+  const RunWarning* few = Find(health, "few_measured");
+  ASSERT_NE(few, nullptr);
+  EXPECT_EQ(few->message,
+            "only 0 of 10 frames gave a measurement (series.csv column measured); "
+            "the stripe was not found (stripe_not_found)");
+  // In shade the cause is the power or the window, not the sun.
+  scenario.lighting.sun.irradiance_w_m2 = 0;
+  RunHealth shade;
+  AssessRun(scenario, scores, frames, {}, shade);
+  ASSERT_NE(Find(shade, "stripe_not_found"), nullptr);
+  EXPECT_NE(Find(shade, "stripe_not_found")->message.find("in shade about 1.1 mW"),
+            std::string::npos);
+}
+
+TEST(RunHealthTest, TheTerrainEdgeSaysWhereAndHowManyFramesFit) {
+  Scenario scenario;
+  scenario.frames = 1000;
+  RunHealth health;
+  AssessRun(scenario, Scores(207, 0.97), Healthy(207), {.stopped = true, .x_m = 1.53, .y_m = 0},
+            health);
+  ASSERT_EQ(health.warnings().size(), 1u);
+  EXPECT_EQ(health.warnings()[0].code, "terrain_edge");
+  EXPECT_EQ(health.warnings()[0].message,
+            "the robot reached the terrain's edge at x = 1.53 m, y = 0.00 m after 207 of 1000 "
+            "frames; the run stopped there and scores only those frames. Fix: frames=207 (what "
+            "this terrain holds at platform.speed_m_s 0.1), a longer terrain.size_m, or a lower "
+            "platform.speed_m_s");
+  // Without the edge, fewer frames than asked is the recording ending.
+  scenario.backend = "replay:/tmp/rec";
+  RunHealth replay;
+  AssessRun(scenario, Scores(40, 0.97), Healthy(40), {}, replay);
+  ASSERT_NE(Find(replay, "stream_ended"), nullptr);
+  EXPECT_EQ(Find(replay, "stream_ended")
+                ->message.rfind("the recording ended after 40 of 1000 "
+                                "frames",
+                                0),
+            0u);
+}
+
+TEST(RunHealthTest, MotionBeyondTheSearchAndClippedStripe) {
+  Scenario scenario;
+  scenario.frames = 20;
+  scenario.platform.speed_m_s = 10;
+  FrameHealth frames = Healthy(20);
+  frames.clipped_rows = frames.window_rows * 3 / 4;
+  RunHealth health;
+  AssessRun(scenario, Scores(20, 0.90), frames, {}, health);
+  ASSERT_NE(Find(health, "motion_search"), nullptr);
+  EXPECT_NE(Find(health, "motion_search")->message.find("Fix: processing.max_speed_m_s=10"),
+            std::string::npos);
+  ASSERT_NE(Find(health, "stripe_clipped"), nullptr);
+  EXPECT_EQ(Find(health, "stripe_clipped")
+                ->message.rfind("the stripe's peak is at full scale on "
+                                "75 % of the stripe-window rows (exposure clipped) and the "
+                                "stripe was found on 90.0 % of the rows",
+                                0),
+            0u);
+  // Clipped but found on 97 % of the rows: the clipping costs nothing, no warning.
+  RunHealth found;
+  AssessRun(scenario, Scores(20, 0.97), frames, {}, found);
+  EXPECT_FALSE(found.Has("stripe_clipped"));
+  // At the search's speed, failed searches are what tells.
+  scenario.platform.speed_m_s = 0.1;
+  frames.clipped_rows = 0;
+  frames.motion_failed = 10;
+  RunHealth failed;
+  AssessRun(scenario, Scores(20, 0.97), frames, {}, failed);
+  ASSERT_EQ(failed.warnings().size(), 1u);
+  EXPECT_EQ(failed.warnings()[0].message.rfind("the motion search found no shift on 10 of 19 "
+                                               "frames",
+                                               0),
+            0u);
+}
+
+TEST(RunHealthTest, AddingAWarningIsOneLineAndLandsInTheJsonList) {
+  RunHealth health;
+  health.Add("navigation_degraded", "the path was lost twice");
+  EXPECT_TRUE(health.Has("navigation_degraded"));
+  EXPECT_FALSE(health.Has("stripe_clipped"));
+  EXPECT_EQ(health.ToJson().dump(),
+            R"([{"code":"navigation_degraded","message":"the path was lost twice"}])");
+}
+
+TEST(RunHealthTest, MonitorCountsClippedWindowRowsAndFoundRows) {
+  HealthMonitor monitor({cv::Rect(10, 0, 20, 8)});
+  core::Frame frame;
+  frame.bgr = cv::Mat(8, 40, CV_8UC3, cv::Scalar(0, 0, 100));
+  for (int y = 0; y < 3; ++y) frame.bgr.at<cv::Vec3b>(y, 15)[2] = 255;  // 3 of 8 rows clip
+  frame.bgr.at<cv::Vec3b>(5, 35)[2] = 255;  // outside the window: not counted
+  core::FrameResult result;
+  result.motion_px = std::nan("");
+  result.profiles.resize(1);
+  result.profiles[0].height_m = {0.0, std::nan(""), 0.001};
+  monitor.OnFrame(frame, &result, {});
+  frame.laser_on = false;
+  result.first_of_chain = true;  // not counted as a measured frame
+  monitor.OnFrame(frame, &result, {});
+  const FrameHealth& s = monitor.stats();
+  EXPECT_EQ(s.frames, 2);
+  EXPECT_EQ(s.laser_on_frames, 1);
+  EXPECT_EQ(s.window_rows, 8);
+  EXPECT_EQ(s.clipped_rows, 3);
+  EXPECT_EQ(s.chained_frames, 1);
+  EXPECT_EQ(s.motion_failed, 1);
+  EXPECT_EQ(s.profile_rows, 3);
+  EXPECT_EQ(s.rows_found, 2);
+}
+
+}  // namespace
+}  // namespace roughscan::app
