@@ -134,7 +134,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(truth);
   loop.AddObserver(frame_progress);
   loop.AddObserver(path);
-  HealthMonitor health(pipeline.stripe_windows());
+  HealthMonitor health;
   loop.AddObserver(health);
 
   // The behaviour (core), with the OpenCV baseline beside it or driving it.

@@ -142,13 +142,13 @@ void AssessMotion(const Scenario& scenario, const FrameHealth& frames, RunHealth
 // on fewer than kClippingCostsRows of them; a clipped stripe that is found everywhere is
 // not a problem.
 void AssessExposure(const eval::RunScores& scores, const FrameHealth& frames, RunHealth& health) {
-  const double clipped = Fraction(frames.clipped_rows, frames.window_rows);
+  const double clipped = Fraction(frames.clipped_rows, frames.stripe_rows);
   const bool truth = scores.has_truth && scores.visible_rows > 0;
   const double rows =
       truth ? scores.detected_fraction : Fraction(frames.rows_found, frames.profile_rows);
   if (clipped > kMaxClippedFraction && !(rows >= kClippingCostsRows))
     health.Add("stripe_clipped",
-               Format("the stripe's peak is at full scale on %.0f %% of the stripe-window rows "
+               Format("the stripe's peak is at full scale on %.0f %% of the rows it was found on "
                       "(exposure clipped) and the stripe was found on %.1f %% of the rows: more "
                       "laser power widens the clipped top but adds no "
                       "contrast (docs/studies.md, \"Why the filtered single stripe levels "
@@ -180,37 +180,30 @@ void RunHealth::Print(std::FILE* out) const {
     std::fprintf(out, "roughscan: warning [%s]: %s\n", w.code.c_str(), w.message.c_str());
 }
 
-HealthMonitor::HealthMonitor(std::vector<cv::Rect> stripe_windows)
-    : windows_(std::move(stripe_windows)) {}
-
-// Per frame: the laser, the chain, the motion search, the profile rows, and per stripe
-// window row whether the red peak is at full scale.
+// Per frame: the laser, the chain, the motion search, the profile rows, and on each row
+// with a stripe column whether the red peak at that column (+-1 px) is at full scale.
 void HealthMonitor::OnFrame(const core::Frame& frame, const core::FrameResult* result,
                             const core::FrameTiming& /*timing*/) {
   ++stats_.frames;
-  if (frame.laser_on) {
-    ++stats_.laser_on_frames;
-    if (frame.bgr.type() == CV_8UC3) {
-      const cv::Rect image(0, 0, frame.bgr.cols, frame.bgr.rows);
-      for (const cv::Rect& w : windows_) {
-        const cv::Rect r = w & image;
-        for (int y = r.y; y < r.y + r.height; ++y) {
-          const cv::Vec3b* row = frame.bgr.ptr<cv::Vec3b>(y);
-          std::uint8_t peak = 0;
-          for (int x = r.x; x < r.x + r.width; ++x) peak = std::max(peak, row[x][2]);
-          ++stats_.window_rows;
-          stats_.clipped_rows += peak == 255;
-        }
-      }
-    }
-  }
+  stats_.laser_on_frames += frame.laser_on;
   if (!result || result->first_of_chain) return;
   ++stats_.chained_frames;
   stats_.motion_failed += !std::isfinite(result->motion_px);
+  const bool image = frame.laser_on && frame.bgr.type() == CV_8UC3;
   for (const core::Profile& p : result->profiles) {
     stats_.profile_rows += static_cast<std::int64_t>(p.height_m.size());
     stats_.rows_found += std::count_if(p.height_m.begin(), p.height_m.end(),
                                        [](double h) { return std::isfinite(h); });
+    for (std::size_t i = 0; image && i < p.col_px.size() && i < p.row.size(); ++i) {
+      if (!std::isfinite(p.col_px[i]) || p.row[i] < 0 || p.row[i] >= frame.bgr.rows) continue;
+      const cv::Vec3b* row = frame.bgr.ptr<cv::Vec3b>(p.row[i]);
+      const long c = std::lround(p.col_px[i]);
+      std::uint8_t peak = 0;
+      for (long x = std::max(0L, c - 1); x <= std::min<long>(frame.bgr.cols - 1, c + 1); ++x)
+        peak = std::max(peak, row[x][2]);
+      ++stats_.stripe_rows;
+      stats_.clipped_rows += peak == 255;
+    }
   }
 }
 

@@ -14,7 +14,7 @@
 //   motion_search     the ground moves faster than the motion search follows, or the
 //                     search failed on more than kMaxMotionFailFraction of the frames
 //   stripe_clipped    the stripe's peak is at full scale on more than kMaxClippedFraction of
-//                     the stripe-window rows (exposure clipped: more power adds no contrast)
+//                     the rows it was found on (exposure clipped: more power adds no contrast)
 //                     and the stripe was found on fewer than kClippingCostsRows of the rows
 // The thresholds are this page's choices (a warning marks a run whose numbers a reader
 // should not take at face value), not measured optima.
@@ -70,20 +70,18 @@ struct FrameHealth {
   std::int64_t motion_failed = 0;    // of those, the motion search gave no shift
   std::int64_t profile_rows = 0;     // rows of the profiles of chained frames
   std::int64_t rows_found = 0;       // of those, rows with a height
-  std::int64_t window_rows = 0;      // stripe-window rows of laser-on frames
-  std::int64_t clipped_rows = 0;     // of those, rows whose red peak is at full scale (255)
+  std::int64_t stripe_rows = 0;      // rows with a stripe column, laser-on chained frames
+  std::int64_t clipped_rows = 0;     // of those, rows whose red at the column is 255
 };
 
-// A frame observer that counts FrameHealth; `stripe_windows` are the pipeline's.
+// A frame observer that counts FrameHealth.
 class HealthMonitor : public core::FrameObserver {
  public:
-  explicit HealthMonitor(std::vector<cv::Rect> stripe_windows);
   void OnFrame(const core::Frame& frame, const core::FrameResult* result,
                const core::FrameTiming& timing) override;
   const FrameHealth& stats() const { return stats_; }
 
  private:
-  std::vector<cv::Rect> windows_;
   FrameHealth stats_;
 };
 

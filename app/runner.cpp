@@ -119,7 +119,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(scorer);
   loop.AddObserver(experiments);
   loop.AddObserver(frame_progress);
-  HealthMonitor health(pipeline.stripe_windows());
+  HealthMonitor health;
   loop.AddObserver(health);
   loop.Run();
   progress.Finish();

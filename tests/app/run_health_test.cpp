@@ -31,7 +31,7 @@ FrameHealth Healthy(std::int64_t frames) {
   f.frames = f.laser_on_frames = frames;
   f.chained_frames = frames - 1;
   f.profile_rows = f.rows_found = 240 * (frames - 1);
-  f.window_rows = 240 * frames;
+  f.stripe_rows = 240 * (frames - 1);
   return f;
 }
 
@@ -115,7 +115,7 @@ TEST(RunHealthTest, MotionBeyondTheSearchAndClippedStripe) {
   scenario.frames = 20;
   scenario.platform.speed_m_s = 10;
   FrameHealth frames = Healthy(20);
-  frames.clipped_rows = frames.window_rows * 3 / 4;
+  frames.clipped_rows = frames.stripe_rows * 3 / 4;
   RunHealth health;
   AssessRun(scenario, Scores(20, 0.90), frames, {}, health);
   ASSERT_NE(Find(health, "motion_search"), nullptr);
@@ -124,7 +124,7 @@ TEST(RunHealthTest, MotionBeyondTheSearchAndClippedStripe) {
   ASSERT_NE(Find(health, "stripe_clipped"), nullptr);
   EXPECT_EQ(Find(health, "stripe_clipped")
                 ->message.rfind("the stripe's peak is at full scale on "
-                                "75 % of the stripe-window rows (exposure clipped) and the "
+                                "75 % of the rows it was found on (exposure clipped) and the "
                                 "stripe was found on 90.0 % of the rows",
                                 0),
             0u);
@@ -154,15 +154,17 @@ TEST(RunHealthTest, AddingAWarningIsOneLineAndLandsInTheJsonList) {
             R"([{"code":"navigation_degraded","message":"the path was lost twice"}])");
 }
 
-TEST(RunHealthTest, MonitorCountsClippedWindowRowsAndFoundRows) {
-  HealthMonitor monitor({cv::Rect(10, 0, 20, 8)});
+TEST(RunHealthTest, MonitorCountsClippedStripeRowsAndFoundRows) {
+  HealthMonitor monitor;
   core::Frame frame;
   frame.bgr = cv::Mat(8, 40, CV_8UC3, cv::Scalar(0, 0, 100));
-  for (int y = 0; y < 3; ++y) frame.bgr.at<cv::Vec3b>(y, 15)[2] = 255;  // 3 of 8 rows clip
-  frame.bgr.at<cv::Vec3b>(5, 35)[2] = 255;  // outside the window: not counted
+  frame.bgr.at<cv::Vec3b>(0, 16)[2] = 255;  // next to the column of row 0: clipped
+  frame.bgr.at<cv::Vec3b>(2, 30)[2] = 255;  // far from the column of row 2: not clipped
   core::FrameResult result;
   result.motion_px = std::nan("");
   result.profiles.resize(1);
+  result.profiles[0].row = {0, 1, 2};
+  result.profiles[0].col_px = {15.2, std::nan(""), 15.0};
   result.profiles[0].height_m = {0.0, std::nan(""), 0.001};
   monitor.OnFrame(frame, &result, {});
   frame.laser_on = false;
@@ -171,8 +173,8 @@ TEST(RunHealthTest, MonitorCountsClippedWindowRowsAndFoundRows) {
   const FrameHealth& s = monitor.stats();
   EXPECT_EQ(s.frames, 2);
   EXPECT_EQ(s.laser_on_frames, 1);
-  EXPECT_EQ(s.window_rows, 8);
-  EXPECT_EQ(s.clipped_rows, 3);
+  EXPECT_EQ(s.stripe_rows, 2);
+  EXPECT_EQ(s.clipped_rows, 1);
   EXPECT_EQ(s.chained_frames, 1);
   EXPECT_EQ(s.motion_failed, 1);
   EXPECT_EQ(s.profile_rows, 3);
