@@ -1,6 +1,7 @@
 #include "app/report_html.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <vector>
@@ -88,6 +89,13 @@ const std::map<std::string, std::string>& Captions() {
   return captions;
 }
 
+// A number in 4 significant digits ("0.02", "-0.1234").
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 // The verdicts: checks, then warnings.
 std::string VerdictsHtml(const Json& report) {
   std::string out = "<h2>Verdicts</h2>\n";
@@ -104,9 +112,9 @@ std::string VerdictsHtml(const Json& report) {
       const bool pass = c.value("passed", false);
       out += std::string("<tr><td class='") + (pass ? "pass'>PASS" : "fail'>FAIL") + "</td><td>" +
              HtmlEscape(c["metric"].get<std::string>()) + "</td><td>" +
-             (c["value"].is_number() ? c["value"].dump() : "none") + "</td><td>" +
-             HtmlEscape(c["op"].get<std::string>() + " " + c["threshold"].dump()) + "</td><td>" +
-             HtmlEscape(c.value("why", "")) + "</td></tr>\n";
+             (c["value"].is_number() ? Number(c["value"].get<double>()) : "none") + "</td><td>" +
+             HtmlEscape(c["op"].get<std::string>() + " " + Number(c["threshold"].get<double>())) +
+             "</td><td>" + HtmlEscape(c.value("why", "")) + "</td></tr>\n";
     }
     out += "</table>\n";
   }

@@ -1,0 +1,91 @@
+// app/report_html.hpp and app/run_summary.hpp: report.html's parts from a report written
+// by hand (the verdicts, the warnings, the signed errors, the links, the figures sentence
+// without figures, the scenario's description from its comment), the captions, and the
+// terminal tables with signed numbers in plain notation.
+#include "app/report_html.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "app/run_summary.hpp"
+
+namespace roughscan::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+Json Report() {
+  return Json::parse(R"({"roughscan_version": "0.1.0", "scenario": "crossing <1>", "seed": 3,
+    "backend": "sim", "frames": 10, "frames_requested": 12, "scales_m": [0.02, 0.1],
+    "roughness": {"estimated_std_m": [0.003, 0.0285], "true_std_m": [0.001, 0.0301],
+                  "relative_error": [2.0, -0.0532]},
+    "profile": {"height_rmse_m": 0.0004, "detected_fraction": 0.97, "visible_rows": 100},
+    "measurement": {"measured_frames": 9},
+    "timing": {"core_ms_per_frame_median": 0.2, "render_ms_per_frame_median": null},
+    "boundary": {"scale_m": 0.1, "true_edges_m": [0.5, 0.8], "estimated_edges_m": [0.49, 0.83],
+                 "edge_error_m": [-0.01, 0.03], "max_abs_edge_error_m": 0.03,
+                 "tolerance_m": 0.05, "within_tolerance": true},
+    "config": {"backend": "sim", "sensor": {"laser": {"power_mw": 1.0}}},
+    "warnings": [{"code": "terrain_edge", "message": "the robot reached the edge"}],
+    "checks": [{"metric": "boundary.max_abs_edge_error_m", "op": "le", "threshold": 0.05,
+                "why": "edges within 5 cm", "value": 0.030000000000000002, "passed": true},
+               {"metric": "frames", "op": "gt", "threshold": 100, "why": "", "value": 10,
+                "passed": false}]})");
+}
+
+TEST(ReportHtmlTest, HasVerdictsWarningsSignedErrorsLinksAndNoFiguresSentence) {
+  const fs::path dir = fs::temp_directory_path() / ("report_html_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Scenario scenario;
+  scenario.source.file = dir / "s.yaml";
+  std::ofstream(scenario.source.file) << "# The crossing: two edges.\n# Second line.\n#\n"
+                                      << "# Run it.\nname: x\n";
+  const std::string h = ReportHtml(dir, Report(), scenario);
+  for (const char* part :
+       {"<h1>crossing &lt;1&gt;</h1>", "10 of 12 frames", "<a href='report.json'>",
+        "<a href='series.csv'>", "<p class='description'>The crossing: two edges. Second line.</p>",
+        "<p class='description'>Run it.</p>", "<th>sensor.laser.power_mw</th><td>1.0</td>",
+        "<td class='pass'>PASS</td><td>boundary.max_abs_edge_error_m</td><td>0.03</td><td>le "
+        "0.05</td><td>edges within 5 cm</td>",
+        "<td class='fail'>FAIL</td><td>frames</td><td>10</td><td>gt 100</td>",
+        "<b>warning [terrain_edge]</b>: the robot reached the edge",
+        "<td>0.490 m</td><td>-1.0 cm</td>", "<td>+200.0 %</td>", "<td>-5.3 %</td>",
+        "No figures in this run"})
+    EXPECT_NE(h.find(part), std::string::npos) << part << "\n" << h;
+  EXPECT_EQ(h.find("e+"), std::string::npos);  // no exponent notation anywhere
+  // With a figure: its caption.
+  fs::create_directories(dir / "figures");
+  std::ofstream(dir / "figures" / "multiscale_std.png") << "png";
+  const std::string f = ReportHtml(dir, Report(), scenario);
+  EXPECT_NE(f.find("<img src='figures/multiscale_std.png'"), std::string::npos);
+  EXPECT_NE(f.find(FigureCaption("multiscale_std.png")), std::string::npos);
+  EXPECT_EQ(FigureCaption("unknown.png"), "");
+  fs::remove_all(dir);
+}
+
+TEST(ReportHtmlTest, TerminalTablesLeadWithTheKindAndKeepSigns) {
+  const Json r = Report();
+  const std::vector<SummarySection> head = HeadlineSections(r);
+  ASSERT_EQ(head.size(), 1u);
+  EXPECT_EQ(SectionText(head[0]),
+            "  edges at 100 mm: within tolerance: largest error +3.0 cm, tolerance +-5.0 cm\n"
+            "    true edge  located    error\n"
+            "      0.500 m  0.490 m  -1.0 cm\n"
+            "      0.800 m  0.830 m  +3.0 cm\n");
+  EXPECT_EQ(SectionText(RoughnessSection(r, true)),
+            "  roughness of the whole run (every surface met, averaged together): height RMSE "
+            "0.400 mm, stripe found on 97.0 % of visible rows\n"
+            "     scale    est std   true std     error\n"
+            "     20 mm   3.000 mm   1.000 mm  +200.0 %\n"
+            "    100 mm  28.500 mm  30.100 mm    -5.3 %\n");
+  TextTable t;
+  t.AddColumn("a", {"x<y"});
+  EXPECT_EQ(t.RenderHtml(), "<table><tr><th>a</th></tr>\n<tr><td>x&lt;y</td></tr>\n</table>\n");
+}
+
+}  // namespace
+}  // namespace roughscan::app
