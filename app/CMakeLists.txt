@@ -69,7 +69,7 @@ target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
 # The navigation loop (app/navigation_run.cpp, issue 6); the graph-segmentation baseline
 # (OpenCV contrib ximgproc) stays out of roughscan_core.
-target_sources(roughscan_app PRIVATE navigation_run.cpp navigation_scoring.cpp)
+target_sources(roughscan_app PRIVATE navigation_run.cpp navigation_scoring.cpp figure_frame.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
 
 # The paper's experiments and surface classes (issue 5): per-frame classification, survey,

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "app/figure_frame.hpp"
 #include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
 
@@ -498,7 +499,9 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
       line.emplace_back(cvRound(px.x), cvRound(px.y));
     }
     if (line.size() > 1) cv::polylines(mosaic, line, false, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
-    cv::imwrite((dir / "navigation_mosaic.png").string(), mosaic);
+    cv::imwrite((dir / "navigation_mosaic.png").string(),
+                FramedFigure(mosaic, "Survey mosaic (laser off) and the path driven after it",
+                             {{cv::Scalar(0, 0, 255), "trajectory after the survey"}}));
     // (b) Segmentations with region mean colours, the measured (bottom) rectangle and the
     // chosen patch (top); CSC left, the graph baseline right.
     cv::Mat csc = PaintRegions(fig.csc, fig.mosaic.bgr.size());
@@ -513,7 +516,10 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
     cv::putText(both, "CSC", {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
     cv::putText(both, "graph baseline", {csc.cols + 8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
                 cv::Scalar(255, 255, 255), 2);
-    cv::imwrite((dir / "navigation_segmentation.png").string(), both);
+    cv::imwrite((dir / "navigation_segmentation.png").string(),
+                FramedFigure(both, "Segmentation of the mosaic: CSC (left), graph baseline (right)",
+                             {{cv::Scalar(0, 255, 255), "measured rectangle"},
+                              {cv::Scalar(255, 255, 0), "chosen patch"}}));
   }
   // (c) Top view: true classes (left) and the traversability map (right), with the
   // trajectory; x to the right, y up, 2 cells per map cell.
@@ -538,8 +544,30 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
   }
   for (cv::Mat* m : {&truth, &occupancy})
     if (path.size() > 1) cv::polylines(*m, path, false, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+  // Each panel framed with its title, legend, metre ticks and scale bar, then stacked.
+  const TopViewScale metres{map.origin().x(), map.origin().y(), map.resolution_m() / scale};
+  const cv::Scalar red(0, 0, 255);
+  const auto swatch = [](core::SurfaceClass c) {
+    const cv::Vec3b v = ClassColour(c);
+    return cv::Scalar(v[0], v[1], v[2]);
+  };
+  const cv::Mat truth_panel =
+      FramedFigure(truth, "True surface classes (simulator) and the trajectory",
+                   {{swatch(core::SurfaceClass::kDirt), "dirt"},
+                    {swatch(core::SurfaceClass::kGrass), "grass"},
+                    {swatch(core::SurfaceClass::kGravel), "gravel"},
+                    {swatch(core::SurfaceClass::kSmooth), "smooth"},
+                    {swatch(core::SurfaceClass::kMulch), "mulch"},
+                    {red, "trajectory"}},
+                   metres);
+  const cv::Mat map_panel = FramedFigure(occupancy, "Traversability map built by the robot",
+                                         {{cv::Scalar::all(255), "traversable"},
+                                          {cv::Scalar::all(0), "not traversable"},
+                                          {cv::Scalar::all(205), "never seen"},
+                                          {red, "trajectory"}},
+                                         metres);
   cv::Mat top;
-  cv::vconcat(truth, occupancy, top);
+  cv::vconcat(truth_panel, map_panel, top);
   cv::imwrite((dir / "navigation_topview.png").string(), top);
 }
 

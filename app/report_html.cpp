@@ -82,9 +82,9 @@ const std::map<std::string, std::string>& Captions() {
        "the measured rectangle (yellow) and the chosen patch (cyan). The chosen patch should "
        "lie on the smooth ground ahead."},
       {"navigation_topview.png",
-       "Top view: the true classes (top) and the traversability map the robot built (bottom, "
-       "white traversable, black not, grey never seen), with the trajectory (red). The map "
-       "should be white where the path is."},
+       "Top view in metres: the true classes (top) and the traversability map the robot built "
+       "(bottom), with the trajectory (red). The map should be white (traversable) where the "
+       "path is and the trajectory should stay on the path."},
   };
   return captions;
 }

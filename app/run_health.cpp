@@ -39,6 +39,9 @@ double SunOnGround(const Scenario& scenario) {
 // stripes") measured; in shade the power and the search window.
 std::string StripeCause(const Scenario& scenario) {
   const sim::LaserConfig& laser = scenario.sensor.laser;
+  if (IsSim(scenario) && laser.power_mw == 0.0)
+    return "likely cause: sensor.laser.power_mw is 0, a dark laser (laser-off frames). Fix: "
+           "sensor.laser.power_mw=1 (the paper's)";
   if (IsSim(scenario) && SunOnGround(scenario) > 100.0)
     return Format(
         "likely cause: a %g mW stripe is too faint against %.0f W/m^2 of sun on the ground "

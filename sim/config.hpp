@@ -259,10 +259,9 @@ struct LaserConfig : core::LaserDescription {
   template <class V>
   void VisitFields(V& v) {
     v.Field("power_mw", power_mw,
-            {.doc = "optical power of each stripe",
+            {.doc = "optical power of each stripe; 0 renders laser-off frames (a dark laser)",
              .unit = "mW",
              .min = 0,
-             .min_exclusive = true,
              .max = 10000});
     core::LaserDescription::VisitFields(v);
     v.Field("fan_deg", fan_deg,

@@ -19,6 +19,8 @@ roughscan_add_test(run_health_test SOURCES run_health_test.cpp LIBS roughscan_sc
 roughscan_add_test(run_checks_test SOURCES run_checks_test.cpp LIBS roughscan_scenario)
 # report.html and the terminal summary's tables (app/report_html.hpp, app/run_summary.hpp).
 roughscan_add_test(report_html_test SOURCES report_html_test.cpp LIBS roughscan_scenario)
+# The frame (title, legend, metre ticks, scale bar) of the navigation figures.
+roughscan_add_test(figure_frame_test SOURCES figure_frame_test.cpp LIBS roughscan_app)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
 # The allowed core/ sub-library dependencies, from the table the configure check uses.
 string(REPLACE ";" " " roughscan_core_allowed "${ROUGHSCAN_CORE_ALLOWED}")

@@ -53,7 +53,7 @@ TEST_F(RunVerbTest, BadInputExitsTwoWithOneLineNamingFileLineAndKey) {
       {"name: x\n", "--set sensor.laser.powr_mw=2",
        "--set sensor.laser.powr_mw=2: unknown key 'sensor.laser.powr_mw' (allowed here: "},
       {"name: x\n", "--set sensor.laser.power_mw=-2",
-       "--set sensor.laser.power_mw=-2: key 'sensor.laser.power_mw' must be > 0"},
+       "--set sensor.laser.power_mw=-2: key 'sensor.laser.power_mw' must be >= 0"},
       {"name: x\n", "--seed minus1",
        "--seed minus1: key 'seed' must be a non-negative integer below 2^64, got 'minus1'"},
       {"name: x\n", "--frames 0", "--frames 0: key 'frames' must be >= 1"},

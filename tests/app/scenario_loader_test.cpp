@@ -275,7 +275,7 @@ TEST_F(ScenarioLoaderTest, SetOverridesWithTheSameChecks) {
       << unknown;
   EXPECT_TRUE(unknown.ends_with("); did you mean 'focal_px'?")) << unknown;
   EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("sensor.laser.power_mw=-1")}),
-            "--set sensor.laser.power_mw=-1: key 'sensor.laser.power_mw' must be > 0 and <= "
+            "--set sensor.laser.power_mw=-1: key 'sensor.laser.power_mw' must be >= 0 and <= "
             "10000, got -1");
   EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("frames=abc")}),
             "--set frames=abc: key 'frames' must be an integer, got 'abc'");

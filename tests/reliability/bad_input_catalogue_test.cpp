@@ -204,7 +204,7 @@ std::vector<BadInput> Catalogue() {
   c.push_back({"SetBadValue",
                {{"s.yaml", Scenario("")}},
                {"run", "s.yaml", "--set", "sensor.laser.power_mw=-1"},
-               {"--set sensor.laser.power_mw=-1", "sensor.laser.power_mw", "> 0"}});
+               {"--set sensor.laser.power_mw=-1", "sensor.laser.power_mw", ">= 0"}});
   c.push_back({"SetMalformedValue",
                {{"s.yaml", Scenario("")}},
                {"run", "s.yaml", "--set", "processing.scales_m=[0.1,"},

@@ -195,6 +195,15 @@ double StripeContrast(double sun_w_m2, double bandpass_nm = 0.0, double power_mw
   return sum / n;
 }
 
+// sensor.laser.power_mw = 0 is a dark laser: a "laser-on" frame is a laser-off frame, so
+// the on/off difference at the true stripe column is noise around zero, far below 1 mW's.
+TEST(SimulatorTest, ZeroPowerRendersLaserOffFrames) {
+  const double lit = StripeContrast(0.0, 0.0, 1.0);
+  const double dark = StripeContrast(0.0, 0.0, 0.0);
+  EXPECT_GT(lit, 0.5);
+  EXPECT_LT(std::abs(dark), 0.02) << "1 mW gives " << lit;
+}
+
 TEST(SimulatorTest, StripeContrastFallsAsTheSunRises) {
   double last = 1e9;
   for (double sun : {0.0, 100.0, 300.0, 1000.0}) {
