@@ -37,7 +37,7 @@ void DrawMetricAxes(cv::Mat& canvas, cv::Point origin, const cv::Size& image, co
     cv::line(canvas, {origin.x - 6, v}, {origin.x - 2, v}, kInk, 1);
     Text(canvas, std::to_string(static_cast<int>(std::lround(y))), {origin.x - 28, v + 4}, 0.4);
   }
-  Text(canvas, "y [m]", {2, origin.y - 6}, 0.4);
+  Text(canvas, "y [m]", {2, origin.y - 8}, 0.4);
   const int len = static_cast<int>(std::lround(px_per_m));
   cv::rectangle(canvas, {bar.x - len, bar.y}, {bar.x, bar.y + 6}, kInk, cv::FILLED);
   Text(canvas, "1 m", {bar.x + 6, bar.y + 7});
@@ -50,7 +50,7 @@ void DrawMetricAxes(cv::Mat& canvas, cv::Point origin, const cv::Size& image, co
 cv::Mat FramedFigure(const cv::Mat& image, const std::string& title,
                      const std::vector<LegendEntry>& legend, const TopViewScale& scale) {
   const bool metric = scale.metres_per_px > 0.0;
-  const int left = metric ? 40 : 8, top = 30, right = 8;
+  const int left = metric ? 40 : 8, top = metric ? 44 : 30, right = 8;
   const int below = (metric ? 40 : 8) + 24;
   int legend_px = left;
   for (const LegendEntry& e : legend) {

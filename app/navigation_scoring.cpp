@@ -566,8 +566,14 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
                                           {cv::Scalar::all(205), "never seen"},
                                           {red, "trajectory"}},
                                          metres);
-  cv::Mat top;
-  cv::vconcat(truth_panel, map_panel, top);
+  // The panels' legends differ in length: pad both to the wider one (white).
+  const int width = std::max(truth_panel.cols, map_panel.cols);
+  cv::Mat a, b, top;
+  cv::copyMakeBorder(truth_panel, a, 0, 0, 0, width - truth_panel.cols, cv::BORDER_CONSTANT,
+                     cv::Scalar::all(255));
+  cv::copyMakeBorder(map_panel, b, 0, 0, 0, width - map_panel.cols, cv::BORDER_CONSTANT,
+                     cv::Scalar::all(255));
+  cv::vconcat(a, b, top);
   cv::imwrite((dir / "navigation_topview.png").string(), top);
 }
 

@@ -13,10 +13,10 @@ TEST(FigureFrameTest, KeepsTheImageAndDrawsAOneMetreBar) {
   const TopViewScale scale{.x0_m = 0.0, .y0_m = -1.0, .metres_per_px = 0.02};  // 50 px per m
   const cv::Mat f = FramedFigure(image, "title", {{cv::Scalar(0, 0, 255), "trajectory"}}, scale);
   ASSERT_EQ(f.type(), CV_8UC3);
-  EXPECT_EQ(f.rows, 100 + 30 + 64);
+  EXPECT_EQ(f.rows, 44 + 100 + 64);  // title band (taller with a y label), image, axes+legend
   EXPECT_EQ(f.cols, 600 + 40 + 8);
-  // The image, unchanged, at (40, 30).
-  cv::Mat inner = f(cv::Rect(40, 30, 600, 100)), diff;
+  // The image, unchanged, at (40, 44).
+  cv::Mat inner = f(cv::Rect(40, 44, 600, 100)), diff;
   cv::absdiff(inner, image, diff);
   EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0);
   // The scale bar: a filled black run 50 px long ending at x = cols - 50 on row 13.
