@@ -239,7 +239,7 @@ std::vector<SummarySection> HeadlineSections(const Json& report) {
     SummarySection s;
     s.title = "stripe stages";
     s.lines.push_back("frame " + report["stages"]["frame"].dump() +
-                      " kept (figures/stripe_stages.png)");
+                      " kept in stages/ (figures/stripe_stages.png when figures are made)");
     out.push_back(s);
   }
   return out;
