@@ -45,6 +45,10 @@ add_library(roughscan_scenario STATIC
   report.cpp
   progress.cpp
   stripe_visibility.cpp
+  run_health.cpp
+  run_checks.cpp
+  run_summary.cpp
+  report_html.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
@@ -81,7 +85,7 @@ target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
 # The navigation loop (app/navigation_run.cpp, issue 6); the graph-segmentation baseline
 # (OpenCV contrib ximgproc) stays out of roughscan_core.
-target_sources(roughscan_app PRIVATE navigation_run.cpp navigation_scoring.cpp)
+target_sources(roughscan_app PRIVATE navigation_run.cpp navigation_scoring.cpp figure_frame.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
 
 # The paper's experiments and surface classes (issue 5): per-frame classification, survey,

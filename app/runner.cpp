@@ -18,6 +18,8 @@
 #include "app/progress.hpp"
 #include "app/run_timing.hpp"
 #include "app/stripe_visibility.hpp"
+#include "app/report_html.hpp"
+#include "app/run_summary.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "eval/truth_scorer.hpp"
@@ -52,41 +54,6 @@ int RunProgram(const std::vector<std::string>& args, bool quiet) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-void PrintSummary(std::FILE* out, const Scenario& scenario, const eval::RunScores& s,
-                  const fs::path& report_path, const std::string& figures_note) {
-  std::fprintf(out, "roughscan run: %s, seed %llu, backend %s: %lld frames (%lld measured)\n",
-               scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
-               scenario.backend.c_str(), static_cast<long long>(s.frames),
-               static_cast<long long>(s.measured_frames));
-  std::fprintf(out, "  scale     est std  ground std  paired std  error (vs ground)\n");
-  for (std::size_t i = 0; i < s.scales_m.size(); ++i) {
-    const auto mm = [](double v) {
-      char buf[32];
-      if (std::isfinite(v))
-        std::snprintf(buf, sizeof buf, "%7.3f mm", v * 1e3);
-      else
-        std::snprintf(buf, sizeof buf, "%10s", "-");
-      return std::string(buf);
-    };
-    char err[32] = "      -";
-    if (std::isfinite(s.relative_error[i]))
-      std::snprintf(err, sizeof err, "%+6.1f %%", 100.0 * s.relative_error[i]);
-    std::fprintf(out, "  %4.0f mm %s  %s  %s %s\n", s.scales_m[i] * 1e3,
-                 mm(s.estimated_std_m[i]).c_str(), mm(s.ground_true_std_m[i]).c_str(),
-                 mm(s.paired_true_std_m[i]).c_str(), err);
-  }
-  if (s.has_truth)
-    std::fprintf(out,
-                 "  profile: height RMSE %.3f mm, stripe found on %.1f %% of visible rows, "
-                 "%.1f %% of the stripe hidden from the camera, %.1f %% without a height\n",
-                 s.height_rmse_m * 1e3, 100.0 * s.detected_fraction, 100.0 * s.hidden_fraction,
-                 100.0 * s.missing_fraction);
-  std::fprintf(out, "  timing (median per frame): core %.3f ms, render %.2f ms\n", s.core_ms_median,
-               s.render_ms_median);
-  std::fprintf(out, "  report: %s (series.csv beside it)\n", report_path.string().c_str());
-  std::fprintf(out, "  figures: %s\n", figures_note.c_str());
-}
-
 }  // namespace
 
 fs::path FigureScript() {
@@ -115,6 +82,28 @@ std::string MakeFigures(const fs::path& out_dir) {
   return "written to " + (out_dir / "figures").string();
 }
 
+EdgeStop EdgeStopOf(const sim::Simulator* simulator) {
+  EdgeStop edge;
+  if (simulator && simulator->stopped_at_terrain_edge()) {
+    edge.stopped = true;
+    edge.x_m = simulator->truth().pose.x_m;
+    edge.y_m = simulator->truth().pose.y_m;
+  }
+  return edge;
+}
+
+void FinishReport(const Scenario& scenario, RunOutcome& outcome) {
+  outcome.report["warnings"] = outcome.health.ToJson();
+  outcome.checks = EvaluateChecks(scenario.checks, outcome.report);
+  outcome.report["checks"] = ChecksToJson(outcome.checks);
+}
+
+void PrintVerdicts(const RunOptions& options, const RunOutcome& outcome) {
+  PrintChecks(options.summary, outcome.checks);
+  if (options.summary) std::fflush(options.summary);
+  outcome.health.Print(options.warnings);
+}
+
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration);
@@ -140,6 +129,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(run_timing);
   StripeVisibilityObserver visibility;  // issue 24: one warning when the stripe is not seen
   loop.AddObserver(visibility);
+  HealthMonitor health;
+  loop.AddObserver(health);
   loop.Run();
   progress.Finish();
 
@@ -152,10 +143,18 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   experiments.AddToReport(frames, options.out_dir, outcome.report);
   run_timing.AddTo(outcome.report["timing"]);
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
+  // The exposure loop's stripe-visibility diagnosis (report `exposure`); its line joins the
+  // run's warnings unless the health check already said the stripe was not found.
   AddStripeVisibility(
       visibility.Input(scenario.sensor.laser.power_mw, scenario.lighting.sun.irradiance_w_m2,
                        scenario.sensor.camera.bandpass_nm),
-      outcome.report, options.summary);
+      outcome.report, nullptr);
+  AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
+            outcome.health);
+  const Json& exposure_warning = outcome.report["exposure"]["warning"];
+  if (exposure_warning.is_string() && !outcome.health.Has("stripe_not_found"))
+    outcome.health.Add("stripe_not_visible", exposure_warning.get<std::string>());
+  FinishReport(scenario, outcome);
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   if (head.ended_early()) {
@@ -166,9 +165,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
     throw EarlyEndExit(EarlyEndExitCode(head.early_end()));
   }
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
+  WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)
-    PrintSummary(options.summary, scenario, outcome.scores, outcome.report_path,
-                 outcome.figures_note);
+    PrintRunSummary(options.summary, outcome.report, outcome.report_path, outcome.figures_note);
+  PrintVerdicts(options, outcome);
   return outcome;
 }
 
