@@ -26,6 +26,7 @@ target_link_libraries(roughscan_measure_verbs
 # reports hold eval/'s run scores (roughscan_eval_scores: no simulator library).
 add_library(roughscan_scenario STATIC
   scenario.cpp
+  scenario_layout.cpp
   scenario_loader.cpp
   did_you_mean.cpp
   schema.cpp
@@ -34,7 +35,7 @@ add_library(roughscan_scenario STATIC
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
-  PUBLIC roughscan_core roughscan_eval_scores roughscan_sweep yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC roughscan_core roughscan_eval_scores roughscan_sweep roughscan_sim_layout yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 # The `hardware:` section (hw/config.hpp) validates through roughscan_hw_config (the
 # section's checks only, no device code).
@@ -65,7 +66,7 @@ target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
 # The navigation loop (app/navigation_run.cpp, issue 6); the graph-segmentation baseline
 # (OpenCV contrib ximgproc) stays out of roughscan_core.
-target_sources(roughscan_app PRIVATE navigation_run.cpp navigation_scoring.cpp)
+target_sources(roughscan_app PRIVATE navigation_degradation.cpp navigation_run.cpp navigation_scoring.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
 
 # The paper's experiments and surface classes (issue 5): per-frame classification, survey,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/backend.hpp"
+#include "app/navigation_degradation.hpp"
 #include "app/navigation_scoring.hpp"
 #include "app/progress.hpp"
 #include "app/report.hpp"
@@ -18,6 +19,7 @@
 #include "core/navigation/navigation_behaviour.hpp"
 #include "eval/scoring.hpp"
 #include "eval/truth_scorer.hpp"
+#include "sim/path_layout.hpp"
 
 namespace roughscan::app {
 
@@ -75,6 +77,26 @@ void AddNavigationReport(const Scenario& scenario, const core::NavigationBehavio
     sv["baseline_ms_median"] = JsonNumber(eval::Median(baseline->segment_ms()));
     sv["baseline_regions_median"] = JsonNumber(eval::Median(baseline->regions()));
   }
+}
+
+// navigation.layout: the drawn centre line of the first random path (its measured smallest
+// bend radius and width range) and the start pose the run used.
+Json LayoutSection(const Scenario& scenario) {
+  Json l;
+  const sim::PlatformConfig& p = scenario.platform;
+  l["start_pose"] = {JsonNumber(p.start_x_m), JsonNumber(p.start_y_m),
+                     JsonNumber(p.start_heading_deg)};
+  l["start_on_path"] = p.start_on_path;
+  for (const sim::RegionConfig& r : scenario.terrain.regions) {
+    if (r.type != sim::RegionShape::kPath || !r.layout) continue;
+    l["centre_line"] = "random";
+    l["min_bend_radius_m"] = JsonNumber(r.layout->MinBendRadiusM());
+    l["width_range_m"] = {JsonNumber(r.width_range_m[0]), JsonNumber(r.width_range_m[1])};
+    l["layout_seed"] = r.layout_seed ? r.layout_seed : scenario.seed;
+    break;
+  }
+  l["regions"] = scenario.terrain.regions.size();
+  return l;
 }
 
 // Writes `text` to `path`; throws std::runtime_error naming the file on failure.
@@ -143,8 +165,10 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
       *backend.platform, graph_drives ? baseline.get() : nullptr);
   SurveyScorer surveys(nav, behaviour, path, baseline.get(), world, options.figures,
                        options.out_dir / "figures");
+  StripeLossReporter stripe_loss(stderr, nav.degradation.speed_fraction);
   if (baseline) behaviour.AddObserver(*baseline);
   behaviour.AddObserver(surveys);
+  behaviour.AddObserver(stripe_loss);
   behaviour.Run();
   progress.Finish();
 
@@ -154,6 +178,12 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   outcome.report = BuildReport(scenario, outcome.scores);
   AddNavigationReport(scenario, behaviour, path, surveys, baseline.get(), loop.frames(),
                       outcome.report);
+  Json& nav_report = outcome.report["navigation"];
+  nav_report["degradation"] = stripe_loss.Section(behaviour.tally());
+  if (!behaviour.tally().stop_reason.empty())
+    nav_report["stop_reason"] = behaviour.tally().stop_reason;
+  nav_report["layout"] = LayoutSection(scenario);
+  nav_report["wide_surveys"] = behaviour.tally().wide_surveys;
   WriteRunFiles(options.out_dir, outcome.report,
                 SeriesCsv(truth.scorer().scales_m(), truth.frames()));
   outcome.report_path = options.out_dir / "report.json";

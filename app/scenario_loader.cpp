@@ -1,4 +1,5 @@
 #include "app/scenario_loader.hpp"
+#include "app/scenario_layout.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -513,6 +514,16 @@ Scenario Load(const std::string& text, const fs::path& file,
   }
   Reader reader(ctx, YAML::Node(), "");
   reader.ReadStruct("", root, scenario);
+  // Seeded layouts and the derived start pose (app/scenario_layout.hpp); their errors name
+  // the key where it was written.
+  try {
+    ResolveLayouts(scenario);
+  } catch (const core::ConfigError& e) {
+    const std::string prefix = "key '" + e.key() + "' ";
+    std::string message = e.what();
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    ctx.Fail(e.key(), message);
+  }
 
   // replay:DIR is relative to the scenario file (or the working directory when given on
   // the command line).

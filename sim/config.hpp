@@ -5,14 +5,15 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
-#include "core/base/surface_class.hpp"
 #include "core/base/sensor_description.hpp"
+#include "core/base/surface_class.hpp"
 #include "core/measure/exposure_control.hpp"
 
 namespace roughscan::sim {
@@ -22,6 +23,14 @@ enum class RegionShape { kStrip, kPath, kPatch };
 inline constexpr core::ChoiceTable<RegionShape, 3> kRegionShapeNames{
     {{RegionShape::kStrip, "strip"}, {RegionShape::kPath, "path"}, {RegionShape::kPatch, "patch"}}};
 constexpr const auto& ChoiceNames(RegionShape) { return kRegionShapeNames; }
+
+// terrain.regions.N.centre_line: how a path's centre line is drawn.
+enum class PathCentreLine { kSine, kRandom };
+inline constexpr core::ChoiceTable<PathCentreLine, 2> kPathCentreLineNames{
+    {{PathCentreLine::kSine, "sine"}, {PathCentreLine::kRandom, "random"}}};
+constexpr const auto& ChoiceNames(PathCentreLine) { return kPathCentreLineNames; }
+
+struct PathLayout;  // sim/path_layout.hpp
 
 // terrain.base.type: one of the paper's surface classes (core::kMeasurableClasses, in that
 // order and spelling), the fractal field (fbm), or a heightmap file.
@@ -88,13 +97,24 @@ struct RegionConfig {
   // strip: a band perpendicular to x from x_from_m to x_to_m (the robot drives along +x).
   double x_from_m{0.5};
   double x_to_m{0.8};
-  // path: a winding band of width_m along a sinusoid through the terrain.
+  // path: a winding band of width_m along a sinusoid through the terrain (centre_line:
+  // sine), or along a seeded random curve (centre_line: random, sim/path_layout.hpp) with
+  // bends no tighter than min_bend_radius_m, a width within width_range_m and seeded
+  // patches and rock obstacles beside it.
   double width_m{0.3};
   double amplitude_m{1.0};
   double wavelength_m{8.0};
+  PathCentreLine centre_line{PathCentreLine::kSine};
+  double min_bend_radius_m{2.0};
+  std::array<double, 2> width_range_m{0.8, 1.2};
+  std::uint64_t layout_seed{0};  // 0: the scenario's seed
+  int patches{6};
+  int obstacles{0};
   // patch: a disc at center_m with radius_m.
   std::array<double, 2> center_m{0.0, 0.0};
   double radius_m{0.5};
+  // Not a key: the drawn layout of a random path (the scenario loader draws it).
+  std::shared_ptr<const PathLayout> layout;
 
   template <class V>
   void VisitFields(V& v) {
@@ -113,6 +133,28 @@ struct RegionConfig {
              .min = 0,
              .min_exclusive = true,
              .max = 1e4});
+    v.Field("centre_line", centre_line,
+            {.doc = "path: sinusoid (amplitude_m, wavelength_m, width_m) or a seeded random "
+                    "curve (min_bend_radius_m, width_range_m, patches, obstacles)"});
+    v.Field("min_bend_radius_m", min_bend_radius_m,
+            {.doc = "random path: smallest bend radius of the centre line",
+             .unit = "m",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1000});
+    v.Field(
+        "width_range_m", width_range_m,
+        {.doc = "random path: [narrowest, widest] width", .unit = "m", .min = 0.01, .max = 100});
+    v.Field("layout_seed", layout_seed,
+            {.doc = "random path: seed of the layout (0: the scenario's seed)"});
+    v.Field("patches", patches,
+            {.doc = "random path: seeded gravel, mulch, grass and rock patches beside it",
+             .min = 0,
+             .max = 100});
+    v.Field("obstacles", obstacles,
+            {.doc = "random path: seeded rocks (coarse gravel) reaching into its edges",
+             .min = 0,
+             .max = 100});
     v.Field("center_m", center_m,
             {.doc = "patch: centre [x, y]", .unit = "m", .min = -1e4, .max = 1e4});
     v.Field("radius_m", radius_m,
@@ -372,6 +414,9 @@ struct PlatformConfig {
   double start_x_m{0.2};
   double start_y_m{0.0};
   double start_heading_deg{0.0};
+  // Derive start_y_m and start_heading_deg from the first path region at start_x_m (its
+  // centre line and tangent); the scenario loader does it.
+  bool start_on_path{false};
   // Wheels: rigid chassis on four wheels; bounce, roll and pitch follow the terrain under
   // them. Axles at x = front_axle_x_m and front_axle_x_m - wheelbase_m (robot frame).
   bool follow_terrain{true};
@@ -394,6 +439,9 @@ struct PlatformConfig {
              .unit = "deg",
              .min = -360,
              .max = 360});
+    v.Field("start_on_path", start_on_path,
+            {.doc = "start on the first path region's centre line at start_x_m, along it "
+                    "(start_y_m and start_heading_deg are derived)"});
     v.Field("follow_terrain", follow_terrain,
             {.doc = "bounce, roll and pitch from the wheels on the terrain"});
     v.Field("wheelbase_m", wheelbase_m,

@@ -12,6 +12,7 @@
 
 #include "core/base/math.hpp"
 #include "sim/fbm.hpp"
+#include "sim/path_layout.hpp"
 #include "sim/random_streams.hpp"
 #include "sim/surface_models.hpp"
 
@@ -45,6 +46,12 @@ bool InRegion(const RegionConfig& r, double x, double y) {
     case RegionShape::kStrip:
       return x >= r.x_from_m && x < r.x_to_m;
     case RegionShape::kPath: {
+      // A random centre line is drawn once by the scenario loader (sim/path_layout.hpp).
+      if (r.centre_line == PathCentreLine::kRandom) {
+        if (!r.layout)
+          throw std::logic_error("terrain: a random path's layout was not drawn (DrawPathLayout)");
+        return r.layout->Contains(x, y);
+      }
       const double centre = r.amplitude_m * std::sin(2 * core::kPi * x / r.wavelength_m);
       return std::abs(y - centre) < 0.5 * r.width_m;
     }

@@ -57,6 +57,18 @@ SurveyOptions SurveyOptionsFrom(const NavigationSurveyConfig& c) {
   return o;
 }
 
+namespace {
+
+// The wide survey: the plain one's tilts and settling at wide_pans_deg.
+SurveyOptions WideSurveyOptionsFrom(const NavigationSurveyConfig& c) {
+  SurveyOptions o = SurveyOptionsFrom(c);
+  o.pans_rad.clear();
+  for (double p : c.wide_pans_deg) o.pans_rad.push_back(p * kDegToRad);
+  return o;
+}
+
+}  // namespace
+
 SnnOptions SnnOptionsFrom(const NavigationSegmentationConfig& c) {
   SnnOptions o;
   o.radius_px = c.snn_radius_px;
@@ -179,6 +191,7 @@ NavigationBehaviour::NavigationBehaviour(const NavigationConfig& config,
       platform_(platform),
       loop_head_(std::make_unique<LoopHead>(loop)),
       survey_(*loop_head_, SurveyOptionsFrom(config.survey)),
+      wide_survey_(*loop_head_, WideSurveyOptionsFrom(config.survey)),
       processor_(config, calibration, segmenter),
       labeller_(RegionLabellerOptionsFrom(config)),
       map_(area.x_min_m, area.y_min_m, area.x_max_m, area.y_max_m,
@@ -247,10 +260,14 @@ NavigationStop NavigationBehaviour::Run() {
     Turn(decision.heading_change_rad);
     const bool drive = decision.kind == NavigationDecision::Kind::kDrive;
     previous_rotation_rad_ = drive ? 0.0 : decision.heading_change_rad;
+    CountBlindDecision(drive);
+    last_turn_rad_ = decision.heading_change_rad;
+    if (tally_.stop != NavigationStop::kRunning) break;
     if (drive) {
       travel_heading_rad_ = pose.heading_rad + decision.heading_change_rad;
       ++tally_.drives;
-      measured_std = Drive(decision.distance_m, end);
+      tally_.blind_drives += stripe_lost_;
+      measured_std = Drive(DriveDistance(decision), end);
     } else {
       ++tally_.rotations;
       measured_std = kNaN;  // the ground in front has not been measured
@@ -260,14 +277,39 @@ NavigationStop NavigationBehaviour::Run() {
   return tally_.stop;
 }
 
+double NavigationBehaviour::DriveDistance(const NavigationDecision& decision) const {
+  // A sharp turn means a bend: a shorter drive so that the chord stays on the path.
+  const double turn_rad = config_.survey.wide_after_turn_deg * kDegToRad;
+  if (config_.bend_drive_distance_m > 0 && turn_rad > 0 &&
+      std::abs(decision.heading_change_rad) >= turn_rad)
+    return std::min(decision.distance_m, config_.bend_drive_distance_m);
+  return decision.distance_m;
+}
+
 bool NavigationBehaviour::SurveyAndDecide(double measured_std_m, NavigationDecision& decision) {
+  // Plain, or wide after a turn of at least wide_after_turn_deg (on a bend the path is
+  // likely to go on bending out of the plain view).
+  const NavigationSurveyConfig& c = config_.survey;
+  const bool wide_first =
+      c.wide_after_turn_deg > 0 && std::abs(last_turn_rad_) >= c.wide_after_turn_deg * kDegToRad;
+  if (!SurveyOnce(wide_first ? wide_survey_ : survey_, measured_std_m, decision)) return false;
+  // No patch in the plain view: look wider from the same pose before rotating.
+  if (!wide_first && c.wide_after_no_patch && decision.kind != NavigationDecision::Kind::kDrive &&
+      tally_.surveys < config_.max_surveys)
+    return SurveyOnce(wide_survey_, measured_std_m, decision);
+  return true;
+}
+
+bool NavigationBehaviour::SurveyOnce(Survey& survey, double measured_std_m,
+                                     NavigationDecision& decision) {
   // The survey (laser off, pan/tilt steps; its frames go through the loop).
   Command(0.0, 0.0);
-  if (Status s = survey_.Run(views_); !s.ok) {
+  if (Status s = survey.Run(views_); !s.ok) {
     if (loop_.ended()) return false;
     throw std::runtime_error("survey: " + s.message);
   }
   ++tally_.surveys;
+  tally_.wide_surveys += &survey == &wide_survey_;
   // Mosaic -> SNN -> segment -> label -> map -> decision.
   const Pose2 pose = Pose();
   const auto step_start = std::chrono::steady_clock::now();
@@ -300,11 +342,13 @@ void NavigationBehaviour::Turn(double angle_rad) {
 }
 
 double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
-  // A new differencing chain at forward_speed_m_s for the frames the distance takes.
-  Command(config_.forward_speed_m_s, 0.0);
+  // A new differencing chain at forward_speed_m_s (a fraction of it while the stripe is
+  // lost) for the frames the distance takes.
+  const double speed_m_s =
+      config_.forward_speed_m_s * (stripe_lost_ ? config_.degradation.speed_fraction : 1.0);
+  Command(speed_m_s, 0.0);
   loop_.ResetChain();
-  const int n = std::max(
-      1, static_cast<int>(std::lround(distance_m / config_.forward_speed_m_s * frame_rate_hz_)));
+  const int n = std::max(1, static_cast<int>(std::lround(distance_m / speed_m_s * frame_rate_hz_)));
   int measured = 0, rough_run = 0;
   double last_std = kNaN;
   Pose2 previous = Pose();
@@ -318,11 +362,19 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
     AdvanceDeadReckoning();
     // Odometry distance.
     const Pose2 pose = Pose();
-    tally_.odometry_distance_m += std::hypot(pose.x_m - previous.x_m, pose.y_m - previous.y_m);
+    const double step_m = std::hypot(pose.x_m - previous.x_m, pose.y_m - previous.y_m);
+    tally_.odometry_distance_m += step_m;
+    if (stripe_lost_) tally_.blind_distance_m += step_m;
     previous = pose;
-    // Closed loop: a full running average labels the ground under the stripe.
-    if (result->has_measurement) ++measured;
-    Learn(*result, measured, rough_run, last_std);
+    // Closed loop: a full running average labels the ground under the stripe; frames that
+    // do not see the stripe teach nothing (and may declare it lost).
+    const bool seen = ObserveStripe(*result);
+    if (tally_.stop != NavigationStop::kRunning) {
+      end = DriveEnd::kStopped;
+      break;
+    }
+    if (seen && result->has_measurement) ++measured;
+    if (seen) Learn(*result, measured, rough_run, last_std);
     // Stop rules: the loop ended (an observer, the budget), the distance limit, rough
     // ground ahead.
     if (loop_.ended()) {
@@ -340,7 +392,65 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
     }
   }
   Command(0.0, 0.0);
-  return last_std;
+  // While the stripe is lost the ground in front counts as not measured.
+  return stripe_lost_ ? kNaN : last_std;
+}
+
+double StripeFraction(const FrameResult& result) {
+  std::size_t rows = 0, points = 0;
+  for (const Profile& p : result.profiles) {
+    rows += p.height_m.size();
+    for (double h : p.height_m) points += std::isfinite(h);
+  }
+  return rows ? static_cast<double>(points) / rows : 0.0;
+}
+
+bool NavigationBehaviour::ObserveStripe(const FrameResult& result) {
+  const NavigationDegradationConfig& d = config_.degradation;
+  // The first frame of a chain cannot see a stripe (nothing to difference against).
+  if (result.first_of_chain) return false;
+  const double fraction = StripeFraction(result);
+  if (result.has_measurement && fraction >= d.min_stripe_fraction) {
+    blind_run_ = 0;
+    stripe_lost_ = false;
+    return true;
+  }
+  ++tally_.blind_frames;
+  ++blind_run_;
+  if (d.lost_after_frames > 0 && blind_run_ >= d.lost_after_frames && !stripe_lost_)
+    DeclareStripeLost(fraction);
+  return false;
+}
+
+void NavigationBehaviour::DeclareStripeLost(double last_fraction) {
+  // Told once per run; the robot stops at once when it has nothing to fall back on.
+  stripe_lost_ = true;
+  tally_.stripe_lost = true;
+  blind_rotations_ = 0;
+  const bool fallback = !labeller_.memory().empty();
+  if (!loss_told_) {
+    loss_told_ = true;
+    const StripeLoss loss{.frame = loop_.frames(),
+                          .pose = Pose(),
+                          .frames_without_stripe = blind_run_,
+                          .last_stripe_fraction = last_fraction,
+                          .has_fallback = fallback};
+    for (NavigationObserver* o : observers_) o->OnStripeLost(loss);
+  }
+  if (!fallback) {
+    tally_.stop = NavigationStop::kStripeLost;
+    tally_.stop_reason = "no stripe in " + std::to_string(blind_run_) +
+                         " drive frames and no measured colour to fall back on";
+  }
+}
+
+void NavigationBehaviour::CountBlindDecision(bool drive) {
+  if (!stripe_lost_) return;
+  blind_rotations_ = drive ? 0 : blind_rotations_ + 1;
+  if (blind_rotations_ < config_.degradation.max_blind_rotations) return;
+  tally_.stop = NavigationStop::kStripeLost;
+  tally_.stop_reason = "no stripe, and the colour memory found no traversable patch in " +
+                       std::to_string(blind_rotations_) + " rotations in a row";
 }
 
 void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, int& rough_run,

@@ -9,11 +9,15 @@
 //
 // Phases, in order (each a member function):
 //   first drive  measure the ground in front over kFirstDriveFraction of a drive
-//   survey       laser off; the pan/tilt survey (its frames go through the loop)
+//   survey       laser off; the pan/tilt survey (its frames go through the loop): plain
+//                (survey.pans_deg), or wide (survey.wide_pans_deg) after a decision that
+//                turned by at least survey.wide_after_turn_deg, and once more wide at the
+//                same pose when a plain one found no patch (survey.wide_after_no_patch)
 //   decide       mosaic -> SNN -> segment -> label -> map -> Navigator::Decide
 //   turn         turn in place by the decision's heading change (frames captured, not
 //                measured)
-//   drive        a new differencing chain; drive the decision's distance measuring every
+//   drive        a new differencing chain; drive the decision's distance (at most
+//                bend_drive_distance_m after a turn of wide_after_turn_deg) measuring every
 //                frame; each full running average at the headline scale labels the ground
 //                under the stripe (map cell + colour memory: the closed loop)
 // then survey again. Stop rules of the behaviour itself:
@@ -21,13 +25,25 @@
 //   max_distance       navigation.max_distance_m driven by odometry
 //   frame_budget       the loop's frame budget is spent
 //   stream_ended       the head has no more frames, or an observer stopped the loop
+//   stripe_lost        the stripe cannot be seen (navigation.degradation) and the robot has
+//                      nothing to fall back on: no measured colour in its memory, or
+//                      max_blind_rotations rotations in a row without a drive
 // and a drive ends early after navigation.stop_after_rough_frames consecutive rough
 // measurements (rough ground ahead: survey again).
+//
+// Graceful degradation: a drive frame sees the stripe when it measured and at least
+// degradation.min_stripe_fraction of its rows hold a stripe point. After
+// degradation.lost_after_frames drive frames in a row without it the stripe is lost: the
+// observers are told once (OnStripeLost), frames that do not see the stripe teach the map
+// and memory nothing, surveys label by the colour memory alone (no measured patch), and
+// drives go at degradation.speed_fraction of the speed. A frame that sees the stripe again
+// ends the loss (no second warning).
 #pragma once
 
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -60,13 +76,21 @@ inline constexpr double kMeasuredPatchHalfWidthM = 0.10;
 inline constexpr double kMeasuredStripeHalfWidthM = 0.10;
 
 // Why the behaviour stopped (report key navigation.stop).
-enum class NavigationStop { kRunning, kMaxSurveys, kMaxDistance, kFrameBudget, kStreamEnded };
-inline constexpr ChoiceTable<NavigationStop, 5> kNavigationStopNames{
+enum class NavigationStop {
+  kRunning,
+  kMaxSurveys,
+  kMaxDistance,
+  kFrameBudget,
+  kStreamEnded,
+  kStripeLost
+};
+inline constexpr ChoiceTable<NavigationStop, 6> kNavigationStopNames{
     {{NavigationStop::kRunning, "running"},
      {NavigationStop::kMaxSurveys, "max_surveys"},
      {NavigationStop::kMaxDistance, "max_distance"},
      {NavigationStop::kFrameBudget, "frame_budget"},
-     {NavigationStop::kStreamEnded, "stream_ended"}}};
+     {NavigationStop::kStreamEnded, "stream_ended"},
+     {NavigationStop::kStripeLost, "stripe_lost"}}};
 constexpr const auto& ChoiceNames(NavigationStop) { return kNavigationStopNames; }
 
 // Why a drive ended.
@@ -156,21 +180,40 @@ struct GroundMeasurement {
   cv::Vec3d colour_bgr{0, 0, 0};  // that colour
 };
 
+// The stripe was lost (navigation.degradation), told once per run.
+struct StripeLoss {
+  std::int64_t frame = 0;           // frames the loop had captured when it was declared
+  Pose2 pose;                       // odometry then
+  int frames_without_stripe = 0;    // drive frames in a row that did not see it
+  double last_stripe_fraction = 0;  // of the last of them
+  bool has_fallback = false;        // the colour memory holds measured colours
+};
+
 // Told what the behaviour does beyond frames (those go to the loop's observers).
 class NavigationObserver {
  public:
   virtual ~NavigationObserver() = default;
   virtual void OnSurvey(const SurveyRecord& /*record*/) {}
   virtual void OnGroundMeasured(const GroundMeasurement& /*measurement*/) {}
+  virtual void OnStripeLost(const StripeLoss& /*loss*/) {}
 };
+
+// Fraction of a frame's rows (over all stripes) that hold a stripe point (finite height).
+double StripeFraction(const FrameResult& result);
 
 // Counts of a run.
 struct NavigationTally {
   int surveys = 0;
   int drives = 0;
   int rotations = 0;
+  int wide_surveys = 0;              // of `surveys`: taken with navigation.survey.wide_pans_deg
   double odometry_distance_m = 0.0;  // driven, by odometry
   NavigationStop stop = NavigationStop::kRunning;
+  std::string stop_reason;        // why, in words, for stripe_lost
+  bool stripe_lost = false;       // the stripe was lost at some point of the run
+  int blind_frames = 0;           // drive frames that did not see the stripe
+  int blind_drives = 0;           // drives made while it was lost
+  double blind_distance_m = 0.0;  // driven (odometry) while it was lost
 };
 
 // The area the traversability map covers, world (odometry) frame.
@@ -212,6 +255,10 @@ class NavigationBehaviour {
   double Drive(double distance_m, DriveEnd& end);
   void Turn(double angle_rad);
   bool SurveyAndDecide(double measured_std_m, NavigationDecision& decision);
+  // The distance to drive for a decision (shorter on a bend: bend_drive_distance_m).
+  double DriveDistance(const NavigationDecision& decision) const;
+  // One survey (plain or wide) and its decision; false when the loop ended mid-survey.
+  bool SurveyOnce(Survey& survey, double measured_std_m, NavigationDecision& decision);
   // The closed loop on one measured frame; updates the rough-run count.
   void Learn(const FrameResult& result, int measured_frames, int& rough_run, double& last_std_m);
   // Velocity command (remembered for dead reckoning); throws when the platform refuses.
@@ -219,6 +266,12 @@ class NavigationBehaviour {
   void AdvanceDeadReckoning();
   // The stop rule of an ended loop.
   NavigationStop LoopStop() const;
+  // Degradation: counts a drive frame that did (not) see the stripe; declares the loss
+  // (and stops when there is nothing to fall back on). Returns whether it saw it.
+  bool ObserveStripe(const FrameResult& result);
+  void DeclareStripeLost(double last_fraction);
+  // After a decision while the stripe is lost: stops after max_blind_rotations rotations.
+  void CountBlindDecision(bool drive);
 
   NavigationConfig config_;
   std::size_t headline_ = 0;
@@ -228,6 +281,7 @@ class NavigationBehaviour {
   Platform& platform_;
   std::unique_ptr<LoopHead> loop_head_;
   Survey survey_;
+  Survey wide_survey_;  // navigation.survey.wide_pans_deg
   SurveyProcessor processor_;
   RegionLabeller labeller_;
   TraversabilityMap map_;
@@ -239,6 +293,11 @@ class NavigationBehaviour {
   double previous_rotation_rad_ = 0.0;           // the last decision's turn when it was a rotation
   double forward_m_s_ = 0.0, turn_rad_s_ = 0.0;  // as commanded
   Pose2 dead_reckoned_;
+  int blind_run_ = 0;  // drive frames in a row without the stripe
+  bool stripe_lost_ = false;
+  bool loss_told_ = false;
+  int blind_rotations_ = 0;     // rotations in a row while the stripe is lost
+  double last_turn_rad_ = 0.0;  // heading change of the last decision that drove
 };
 
 }  // namespace roughscan::core

@@ -30,9 +30,32 @@ struct NavigationSurveyConfig {
   std::vector<double> pans_deg{0.0};
   int settle_frames{SurveyOptions{}.settle_frames};
   double mosaic_focal_px{0.0};  // 0: the camera's focal length
+  // Looking where the path goes (docs/navigation.md, "Looking where the path goes"): the
+  // pans of a wide survey, taken instead of the plain one after a drive that turned by at
+  // least wide_after_turn_deg (0: never), and once more at the same pose when a plain
+  // survey found no patch (wide_after_no_patch), before the robot rotates.
+  std::vector<double> wide_pans_deg{-40.0, 0.0, 40.0};
+  double wide_after_turn_deg{0.0};
+  bool wide_after_no_patch{false};
 
   template <class V>
   void VisitFields(V& v) {
+    v.Field("wide_pans_deg", wide_pans_deg,
+            {.doc = "pan angles of a wide survey (wide_after_turn_deg, wide_after_no_patch)",
+             .unit = "deg",
+             .min = -170,
+             .max = 170,
+             .min_items = 1,
+             .max_items = 9});
+    v.Field("wide_after_turn_deg", wide_after_turn_deg,
+            {.doc = "a drive that turned by at least this is followed by a wide survey (0: "
+                    "never)",
+             .unit = "deg",
+             .min = 0,
+             .max = 180});
+    v.Field("wide_after_no_patch", wide_after_no_patch,
+            {.doc = "when a plain survey finds no patch, take a wide one at the same pose "
+                    "before rotating"});
     v.Field("tilt_step_deg", tilt_step_deg,
             {.doc = "tilt step from the measuring pose up to horizontal",
              .unit = "deg",
@@ -108,6 +131,40 @@ struct NavigationSegmentationConfig {
   }
 };
 
+// navigation.degradation: what the robot does when the stripe cannot be seen (sun too
+// strong for the laser, laser off): docs/navigation.md, "Graceful degradation".
+struct NavigationDegradationConfig {
+  int lost_after_frames{30};
+  double min_stripe_fraction{0.3};
+  double speed_fraction{0.5};
+  int max_blind_rotations{3};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("lost_after_frames", lost_after_frames,
+            {.doc = "drive frames in a row without a seen stripe after which the stripe is "
+                    "lost (0: never)",
+             .unit = "frames",
+             .min = 0,
+             .max = 100000});
+    v.Field("min_stripe_fraction", min_stripe_fraction,
+            {.doc = "a frame sees the stripe when at least this fraction of its rows hold a "
+                    "stripe point",
+             .min = 0,
+             .max = 1});
+    v.Field("speed_fraction", speed_fraction,
+            {.doc = "forward speed while the stripe is lost, as a fraction of forward_speed_m_s",
+             .min = 0,
+             .min_exclusive = true,
+             .max = 1});
+    v.Field("max_blind_rotations", max_blind_rotations,
+            {.doc = "rotations in a row while the stripe is lost before the robot stops "
+                    "(stop: stripe_lost)",
+             .min = 1,
+             .max = 1000});
+  }
+};
+
 struct NavigationConfig {
   bool enabled{false};
   // Robot and motion.
@@ -119,6 +176,10 @@ struct NavigationConfig {
   double lookahead_m{1.5};
   double patch_depth_m{0.30};
   double drive_distance_m{1.5};
+  // On a bend: a decision that turns by at least survey.wide_after_turn_deg drives this far
+  // instead (0: drive_distance_m), so that the next survey comes before the bend's chord
+  // leaves the path.
+  double bend_drive_distance_m{0.0};
   double max_heading_change_deg{40.0};
   double heading_step_deg{2.0};
   double rotate_step_deg{30.0};
@@ -145,6 +206,7 @@ struct NavigationConfig {
   bool survey_details{false};
   NavigationSurveyConfig survey;
   NavigationSegmentationConfig segmentation;
+  NavigationDegradationConfig degradation;
 
   template <class V>
   void VisitFields(V& v) {
@@ -169,6 +231,12 @@ struct NavigationConfig {
              .unit = "m",
              .min = 0.1,
              .max = 10});
+    v.Field("bend_drive_distance_m", bend_drive_distance_m,
+            {.doc = "drive after a turn of at least survey.wide_after_turn_deg (0: "
+                    "drive_distance_m)",
+             .unit = "m",
+             .min = 0,
+             .max = 100});
     v.Field("max_heading_change_deg", max_heading_change_deg,
             {.doc = "largest heading change searched", .unit = "deg", .min = 0, .max = 90});
     v.Field("heading_step_deg", heading_step_deg,
@@ -235,6 +303,7 @@ struct NavigationConfig {
                     "(regions.csv)"});
     v.Section("survey", survey, "pan/tilt survey and mosaic");
     v.Section("segmentation", segmentation, "SNN smoothing and segmentation");
+    v.Section("degradation", degradation, "what the robot does when it cannot see the stripe");
   }
 
   // Cross-field rules; throws ConfigError naming the key.

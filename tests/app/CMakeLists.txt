@@ -39,6 +39,8 @@ roughscan_add_test(stripe_verb_test SOURCES stripe_verb_test.cpp LIBS roughscan_
 
 # The paper's experiments inside a run: classification scoring, survey, edges (issue 5).
 roughscan_add_test(experiments_test SOURCES experiments_test.cpp LIBS roughscan_app)
+# The truth-based path scores and stop rules of a navigation run (app::PathScorer).
+roughscan_add_test(navigation_scoring_test SOURCES navigation_scoring_test.cpp LIBS roughscan_app)
 
 # `roughscan render` through the executable: frames, depth and labels against the head's
 # geometry and the terrain, stripe truth, poses, determinism, bad input.

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/verbs.hpp"
+#include "sim/path_layout.hpp"
 
 namespace roughscan::app {
 namespace {
@@ -183,7 +184,8 @@ TEST_F(ScenarioLoaderTest, CrossFieldRulesNameTheKey) {
 TEST_F(ScenarioLoaderTest, UnknownKeyInsideAListItem) {
   EXPECT_EQ(ErrorOf("terrain:\n  regions:\n    - type: strip\n      colour: red\n"),
             "t.yaml:4:7: unknown key 'terrain.regions.0.colour' (allowed here: type, surface, "
-            "x_from_m, x_to_m, width_m, amplitude_m, wavelength_m, center_m, radius_m)");
+            "x_from_m, x_to_m, width_m, amplitude_m, wavelength_m, centre_line, min_bend_radius_m, "
+            "width_range_m, layout_seed, patches, obstacles, center_m, radius_m)");
 }
 
 TEST_F(ScenarioLoaderTest, DuplicateKey) {
@@ -346,6 +348,84 @@ TEST_F(ScenarioLoaderTest, ShippedScenariosLoad) {
     SCOPED_TRACE(entry.path().string());
     EXPECT_NO_THROW(LoadScenario(entry.path()));
   }
+}
+
+}  // namespace
+}  // namespace roughscan::app
+
+namespace roughscan::app {
+namespace {
+
+// A random path layout on a 20 m x 10 m lawn (the navigation benchmark's terrain).
+std::string RandomPathScenario(const std::string& path_extra, const std::string& more = "") {
+  return "seed: 4\nterrain:\n  base: {type: grass}\n  size_m: [20.0, 10.0]\n"
+         "  resolution_m: 0.004\n  regions:\n"
+         "    - {type: path, surface: dirt, centre_line: random" +
+         path_extra + "}\n" + more +
+         "platform:\n  start_x_m: 2.5\n  start_on_path: true\nnavigation:\n  enabled: true\n";
+}
+
+TEST_F(ScenarioLoaderTest, RandomPathIsDrawnFromTheSeedWithTheStartOnIt) {
+  const Scenario a =
+      LoadScenarioFromText(RandomPathScenario(", patches: 4, obstacles: 2"), "t.yaml");
+  const Scenario b =
+      LoadScenarioFromText(RandomPathScenario(", patches: 4, obstacles: 2"), "t.yaml");
+  const Scenario c = LoadScenarioFromText(RandomPathScenario(", patches: 4, obstacles: 2"),
+                                          "t.yaml", {{"seed", "5", "--seed 5"}});
+  const sim::RegionConfig& path = a.terrain.regions[0];
+  ASSERT_TRUE(path.layout);
+  // The generated patches and rocks follow the typed region; the same seed draws the same.
+  ASSERT_EQ(a.terrain.regions.size(), 7u);
+  ASSERT_EQ(b.terrain.regions.size(), 7u);
+  for (std::size_t i = 1; i < 7; ++i)
+    EXPECT_EQ(a.terrain.regions[i].center_m, b.terrain.regions[i].center_m);
+  EXPECT_NE(c.terrain.regions[0].layout->y_m, path.layout->y_m);
+  // The start pose is on the centre line at x = 2.5 m, along it.
+  EXPECT_DOUBLE_EQ(a.platform.start_y_m, path.layout->CentreYAt(2.5));
+  EXPECT_NEAR(a.platform.start_heading_deg, path.layout->HeadingAt(2.5) * 180 / 3.14159265358979,
+              1e-9);
+  EXPECT_TRUE(path.layout->Contains(a.platform.start_x_m, a.platform.start_y_m));
+  // layout_seed pins the layout whatever the scenario seed.
+  const Scenario d = LoadScenarioFromText(RandomPathScenario(", layout_seed: 4"), "t.yaml",
+                                          {{"seed", "9", "--seed 9"}});
+  EXPECT_EQ(d.terrain.regions[0].layout->y_m, path.layout->y_m);
+}
+
+TEST_F(ScenarioLoaderTest, SineStartOnPathDerivesTheTangent) {
+  const Scenario s = LoadScenarioFromText(
+      "terrain:\n  size_m: [20.0, 10.0]\n  regions:\n"
+      "    - {type: path, surface: dirt, width_m: 1.0, amplitude_m: 1.0, wavelength_m: 10.0}\n"
+      "platform:\n  start_x_m: 0.0\n  start_on_path: true\n",
+      "t.yaml");
+  // y = sin(2 pi x / 10): at x = 0, y = 0 and dy/dx = 2 pi / 10.
+  EXPECT_NEAR(s.platform.start_y_m, 0.0, 1e-12);
+  EXPECT_NEAR(s.platform.start_heading_deg,
+              std::atan(2 * 3.14159265358979 / 10) * 180 / 3.14159265358979, 1e-9);
+}
+
+TEST_F(ScenarioLoaderTest, BadLayoutsNameTheKeyAndValue) {
+  EXPECT_EQ(ErrorOf(RandomPathScenario(", min_bend_radius_m: 0.5")),
+            "t.yaml:7:75: key 'terrain.regions.0.min_bend_radius_m' must be at least 0.8 m for a "
+            "path up to 1.2 m wide (half the width plus 0.2 m), got 0.5");
+  EXPECT_EQ(ErrorOf(RandomPathScenario(", width_range_m: [0.8, 9.0]")),
+            "t.yaml:7:71: key 'terrain.regions.0.width_range_m' widest width 9 m does not fit the "
+            "terrain (size_m y 10 m leaves at most 7 m with 1.5 m each side)");
+  EXPECT_EQ(ErrorOf(RandomPathScenario("", ""),
+                    {{"platform.start_x_m", "25", "--set platform.start_x_m=25"}}),
+            "--set platform.start_x_m=25: key 'platform.start_x_m' start pose is off the terrain "
+            "(x from 0 to 20 m), got 25");
+  EXPECT_EQ(ErrorOf("terrain:\n  size_m: [4.0, 2.0]\nplatform:\n  start_y_m: -1.5\n"),
+            "t.yaml:4:14: key 'platform.start_y_m' start pose is off the terrain (y from -1 to 1 "
+            "m), got -1.5");
+  // A rock on the start of a navigation run (the start's y is the drawn centre line's).
+  const std::string rock = ErrorOf(RandomPathScenario(
+      "", "    - {type: patch, surface: coarse_gravel, center_m: [2.6, 0.0], radius_m: 3}\n"));
+  EXPECT_EQ(rock.rfind("t.yaml:8:55: key 'terrain.regions.1.center_m' a coarse_gravel patch "
+                       "(radius 3 m at [2.6, 0]) covers the start pose (2.5, ",
+                       0),
+            0u)
+      << rock;
+  EXPECT_EQ(rock.back(), ')');
 }
 
 }  // namespace

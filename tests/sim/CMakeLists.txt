@@ -4,3 +4,4 @@ roughscan_add_test(camera_model_test SOURCES camera_model_test.cpp LIBS roughsca
 roughscan_add_test(terrain_test SOURCES terrain_test.cpp LIBS roughscan_sim OpenImageIO::OpenImageIO)
 roughscan_add_test(simulator_test SOURCES simulator_test.cpp LIBS roughscan_sim OpenImageIO::OpenImageIO TBB::tbb)
 roughscan_add_test(heightfield_caster_test SOURCES heightfield_caster_test.cpp LIBS roughscan_sim embree)
+roughscan_add_test(path_layout_test SOURCES path_layout_test.cpp LIBS roughscan_sim)

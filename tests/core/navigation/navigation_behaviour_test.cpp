@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -87,6 +88,9 @@ class FakeRobot : public SensorHead, public Platform {
   }
   std::optional<Pose2> Odometry() const override { return pose_; }
 
+  // Laser-on frames from `frame` on show no stripe (the sun drowns it, the laser is off).
+  void HideStripeFrom(std::int64_t frame) { hide_stripe_from_ = frame; }
+
   std::int64_t captured() const { return captured_; }
   std::int64_t capture_calls() const { return capture_calls_; }
   bool moving() const { return forward_m_s_ != 0.0 || turn_rad_s_ != 0.0; }
@@ -99,6 +103,7 @@ class FakeRobot : public SensorHead, public Platform {
     const Eigen::Vector2d stripe = WorldFromRobot(pose_, {laser_ahead_m_, 0.0});
     testing::StripeSpec spec;
     if (!smooth_(stripe.x(), stripe.y())) spec.height_of_lateral = Bumps;
+    if (captured_ >= hide_stripe_from_) spec.amplitude = 0.0;
     testing::RenderFrame(calibration_, travel_m_, spec, bgr);
   }
   // The coloured ground plane seen at the pan/tilt, sky above the horizon.
@@ -133,6 +138,7 @@ class FakeRobot : public SensorHead, public Platform {
   double forward_m_s_ = 0.0, turn_rad_s_ = 0.0;
   bool laser_on_ = true;
   double pan_rad_ = 0.0, tilt_rad_ = 0.0;
+  std::int64_t hide_stripe_from_ = std::numeric_limits<std::int64_t>::max();
 };
 
 // Keeps every survey's decision and every closed-loop measurement.
@@ -143,6 +149,8 @@ class Recorder : public NavigationObserver {
     poses.push_back(record.pose);
   }
   void OnGroundMeasured(const GroundMeasurement& m) override { measured_std_m.push_back(m.std_m); }
+  void OnStripeLost(const StripeLoss& loss) override { losses.push_back(loss); }
+  std::vector<StripeLoss> losses;
   std::vector<NavigationDecision> decisions;
   std::vector<Pose2> poses;
   std::vector<double> measured_std_m;
@@ -165,10 +173,10 @@ class StopAfter : public FrameObserver {
 // A robot, its pipeline, the loop and the behaviour, wired as the app wires them.
 struct Rig {
   Rig(SmoothAt smooth, NavigationConfig config, std::int64_t max_frames = 100'000,
-      std::int64_t stream_frames = 1'000'000)
+      std::int64_t stream_frames = 1'000'000, ProcessingConfig pc = Processing())
       : robot(std::move(smooth), stream_frames),
         nav(std::move(config)),
-        processing(Processing()),
+        processing(std::move(pc)),
         pipeline(robot.calibration(), processing),
         loop(robot, &pipeline, max_frames),
         behaviour(nav, processing, robot.calibration(), kFps,
@@ -344,6 +352,80 @@ TEST(NavigationBehaviourTest, TheGraphSegmenterNeedsTheAppsBaseline) {
                  "navigation.segmentation.segmenter 'graph' needs the OpenCV baseline, which "
                  "only the roughscan app provides");
   }
+}
+
+}  // namespace
+}  // namespace roughscan::core
+
+namespace roughscan::core {
+namespace {
+
+// Rows of weak stripe evidence dropped (as the navigation scenarios do): without a stripe
+// the differenced frames then hold no stripe points.
+ProcessingConfig DroppingWeakRows() {
+  ProcessingConfig pc = Rig::Processing();
+  pc.reject_weak_rows = true;
+  pc.weak_row_confidence = 0.5;
+  return pc;
+}
+
+TEST(NavigationBehaviourTest, WithoutAStripeAndNothingMeasuredItSaysSoOnceAndStops) {
+  // The stripe is never seen: the first drive (38 frames) declares it lost after
+  // lost_after_frames frames that miss it (the chain's first frame cannot see one), and
+  // with an empty colour memory the robot stops before any survey.
+  NavigationConfig config = WideSurvey();
+  config.max_surveys = 2;  // bounds the run if the rule failed
+  Rig rig([](double, double y) { return std::abs(y) < 0.5; }, config, 100'000, 1'000'000,
+          DroppingWeakRows());
+  rig.robot.HideStripeFrom(0);
+  EXPECT_EQ(rig.behaviour.Run(), NavigationStop::kStripeLost);
+  EXPECT_EQ(std::string(ChoiceName(NavigationStop::kStripeLost)), "stripe_lost");
+  const NavigationTally& t = rig.behaviour.tally();
+  ASSERT_EQ(rig.recorder.losses.size(), 1u);
+  const StripeLoss& loss = rig.recorder.losses[0];
+  EXPECT_FALSE(loss.has_fallback);
+  EXPECT_EQ(loss.frames_without_stripe, config.degradation.lost_after_frames);
+  EXPECT_LT(loss.last_stripe_fraction, config.degradation.min_stripe_fraction);
+  // Frames: the chain's first, then lost_after_frames blind ones; 0.02 m each after the
+  // stream's first.
+  EXPECT_EQ(loss.frame, 1 + config.degradation.lost_after_frames);
+  EXPECT_NEAR(t.odometry_distance_m, 0.02 * config.degradation.lost_after_frames, 1e-9);
+  EXPECT_EQ(t.surveys, 0);
+  EXPECT_TRUE(t.stripe_lost);
+  EXPECT_EQ(t.stop_reason, "no stripe in 30 drive frames and no measured colour to fall back on");
+  EXPECT_TRUE(rig.recorder.measured_std_m.empty());
+  EXPECT_FALSE(rig.robot.moving());
+}
+
+TEST(NavigationBehaviourTest, LosingTheStripeAfterMeasuringFollowsTheColourMemoryAtReducedSpeed) {
+  // The first drive measures the path (the memory learns its colour); from frame 40 on
+  // (in the first survey) the stripe is gone. The second survey still finds the path by
+  // colour, the robot keeps driving, is told once, and the drive after the loss goes at
+  // half speed.
+  NavigationConfig config;
+  config.max_surveys = 2;
+  Rig rig([](double, double y) { return std::abs(y) < 0.5; }, config, 100'000, 1'000'000,
+          DroppingWeakRows());
+  rig.robot.HideStripeFrom(40);
+  EXPECT_EQ(rig.behaviour.Run(), NavigationStop::kMaxSurveys);
+  const NavigationTally& t = rig.behaviour.tally();
+  ASSERT_EQ(rig.recorder.losses.size(), 1u);
+  EXPECT_TRUE(rig.recorder.losses[0].has_fallback);
+  EXPECT_TRUE(t.stripe_lost);
+  EXPECT_EQ(t.drives, 2);
+  EXPECT_EQ(t.rotations, 0);
+  // The first survey's drive loses it after the chain's first frame and 30 blind ones
+  // and finishes at full speed; the second survey's drive goes at 0.1 m/s: 150 frames of
+  // 0.01 m each.
+  EXPECT_EQ(t.blind_drives, 1);
+  const double first_m = 0.02 * (DriveFrames(0.75) - 1);
+  const double second_m = 0.02 * DriveFrames(1.5);
+  EXPECT_NEAR(t.odometry_distance_m, first_m + second_m + 1.5, 1e-9);
+  EXPECT_NEAR(t.blind_distance_m, 0.02 * (DriveFrames(1.5) - 1 - 30) + 1.5, 1e-9);
+  // Nothing was learnt while blind: the measurements are the first drive's.
+  for (double s : rig.recorder.measured_std_m) EXPECT_LT(s, config.roughness_threshold_m);
+  EXPECT_LE(rig.recorder.measured_std_m.size(), static_cast<std::size_t>(DriveFrames(0.75)));
+  EXPECT_LT(std::abs(rig.robot.pose().y_m), 0.5);
 }
 
 }  // namespace
