@@ -196,4 +196,34 @@ TEST_F(RunVerbTest, NavigationStopsAtTheFrameBudgetAndSaysSo) {
       << bad.err;
 }
 
+// Graceful degradation end to end: the paper's 1 mW stripe in full sun is never seen, so
+// the robot says so on one stderr line and in report.json, and stops after
+// lost_after_frames drive frames (31 frames with the chain's first) without a survey.
+TEST_F(RunVerbTest, NavigationWithoutAStripeSaysSoOnceAndStops) {
+  const std::string scenario =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path_sun.yaml").string();
+  const Result r = Run("run '" + scenario + "' --out '" + (dir_ / "s").string() +
+                       "' --no-figures --quiet --set 'terrain.size_m=[5.0, 4.0]' --set "
+                       "sensor.laser.power_mw=1 --set sensor.camera.bandpass_nm=0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string warning = "roughscan: warning: navigation: the laser stripe is not seen";
+  const auto first = r.err.find(warning);
+  ASSERT_NE(first, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(warning, first + 1), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing measured to fall back on, stopping"), std::string::npos) << r.err;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "s" / "report.json"));
+  const auto& nav = report["navigation"];
+  EXPECT_EQ(nav["stop"], "stripe_lost");
+  EXPECT_EQ(nav["stop_reason"],
+            "no stripe in 30 drive frames and no measured colour to fall back on");
+  EXPECT_EQ(nav["surveys"], 0);
+  EXPECT_EQ(nav["frames"], 31);
+  const auto& d = nav["degradation"];
+  EXPECT_EQ(d["stripe_lost"], true);
+  EXPECT_EQ(d["fallback"], "none");
+  EXPECT_EQ(d["frames_without_stripe"], 30);
+  EXPECT_EQ(d["lost_at_frame"], 31);
+  EXPECT_EQ(d["warning"].get<std::string>().rfind(warning, 0), 0u);
+}
+
 }  // namespace
