@@ -3,9 +3,14 @@
 # radius 1 to 5 m (terrain.regions.0.min_bend_radius_m) x four layout seeds, each in
 # shade and in full sun (1000 W/m², elevation 60 degrees): 40 runs; every path is 0.8-1.2 m wide (its width varies
 # along it), with seeded patches and rocks. The seeds here are evaluation seeds (201-204):
-# nothing was tuned on them (development used seeds 1-3). Every run uses the laser head
+# nothing was tuned on them (development used seed 1). Every run uses the laser head
 # that sees the stripe in both lights: three stripes at 50 mW behind a 10 nm band-pass
-# filter (docs/studies.md: 99 % of rows in full sun, 97 % in shade). Scores per run:
+# filter (docs/studies.md: 99 % of rows in full sun, 97 % in shade). KNOWN PROBLEM
+# (docs/navigation.md, "Benchmark"): the filter is in front of the survey camera too, and
+# in shade it leaves a dark red image without colour, so the robot finds no patch and
+# rotates in place; the shade half needs the unfiltered head (a second camera, or a
+# filter that swings out for surveys), which this grid cannot pair with the light.
+# Scores per run:
 # navigation.distance_followed_m (success: >= 10 m without leaving the path, i.e.
 # navigation.reached_path_end), navigation.cross_track_error_mean_m,
 # survey.traversable_pixel_accuracy (CSC, roughness + colour) and
