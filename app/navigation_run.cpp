@@ -191,11 +191,14 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   nav_report["layout"] = LayoutSection(scenario);
   nav_report["wide_surveys"] = behaviour.tally().wide_surveys;
   // The stripe-loss line joins the run's warnings (printed once, at the end, with the rest).
-  const Json& lost_json = nav_report["degradation"]["warning"];
-  const std::string lost = lost_json.is_string() ? lost_json.get<std::string>() : std::string();
+  const Json& degradation = nav_report["degradation"];
+  const std::string lost = degradation.contains("warning") && degradation["warning"].is_string()
+                               ? degradation["warning"].get<std::string>()
+                               : std::string();
   if (!lost.empty()) {
     const std::string prefix = "roughscan: warning: ";
-    outcome.health.Add("stripe_lost", lost.rfind(prefix, 0) == 0 ? lost.substr(prefix.size()) : lost);
+    outcome.health.Add("stripe_lost",
+                       lost.rfind(prefix, 0) == 0 ? lost.substr(prefix.size()) : lost);
   }
   AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
             outcome.health);

@@ -260,11 +260,11 @@ SummarySection RoughnessSection(const Json& report, bool after_headlines) {
     scale.push_back(Format("%.0f mm", 1e3 * report["scales_m"][i].get<double>()));
     est.push_back(MillimetreCell(r["estimated_std_m"][i]));
     const Json interval = at("std_ci95_m", i);
-    ci.push_back(interval.is_array() && interval.size() == 2 && IsNumber(interval[0]) &&
-                         IsNumber(interval[1])
-                     ? Format("%.3f-%.3f", 1e3 * interval[0].get<double>(),
-                              1e3 * interval[1].get<double>())
-                     : std::string("-"));
+    ci.push_back(
+        interval.is_array() && interval.size() == 2 && IsNumber(interval[0]) &&
+                IsNumber(interval[1])
+            ? Format("%.3f-%.3f", 1e3 * interval[0].get<double>(), 1e3 * interval[1].get<double>())
+            : std::string("-"));
     ground.push_back(MillimetreCell(at("ground_true_std_m", i)));
     paired.push_back(MillimetreCell(at("paired_true_std_m", i)));
     err.push_back(SignedPercentCell(r["relative_error"][i]));
@@ -279,10 +279,9 @@ SummarySection RoughnessSection(const Json& report, bool after_headlines) {
   if (p.value("visible_rows", 0LL) > 0)
     s.lines.push_back("height RMSE " + MillimetreCell(p["height_rmse_m"]) + ", stripe found on " +
                       PercentCell(p["detected_fraction"]) + " of visible rows" +
-                      (p.contains("hidden_fraction")
-                           ? ", " + PercentCell(p["hidden_fraction"]) +
-                                 " of the stripe hidden from the camera"
-                           : std::string()));
+                      (p.contains("hidden_fraction") ? ", " + PercentCell(p["hidden_fraction"]) +
+                                                           " of the stripe hidden from the camera"
+                                                     : std::string()));
   return s;
 }
 
