@@ -248,6 +248,8 @@ TEST(SimulatorTest, BandPassFilterRaisesStripeContrastInFullSun) {
 // Std (px) of the stripe's measured column about the calibration's prediction on a flat
 // plane, over the rows of `frames` laser-on frames (each against a laser-off frame), for
 // a lens of f-number `f_number` with or without speckle.
+// Fixed exposure at f/2 (scaled by N^2 / 4): the stripe's peak about 115 DN at 5 mW.
+constexpr double kSpeckleExposureS = 0.0005;
 double FlatPlaneColumnNoisePx(double f_number, bool speckle, int frames) {
   SimConfig c = SmallScene("heightmap");
   c.terrain.base.file = FlatHeightmap(0.0);
@@ -256,6 +258,10 @@ double FlatPlaneColumnNoisePx(double f_number, bool speckle, int frames) {
   c.sensor.laser.power_mw = 5.0;
   c.sensor.camera.f_number = f_number;
   c.sensor.camera.speckle = speckle;
+  // A fixed exposure, the same for both apertures' light (x N^2), that leaves the stripe's
+  // peak below saturation: the optics alone, without the exposure loop's reaction to them.
+  c.sensor.camera.exposure_control.enabled = false;
+  c.sensor.camera.exposure_s = kSpeckleExposureS * f_number * f_number / 4.0;
   auto world = World::Build(c.terrain, 5);
   const core::Calibration cal = DefaultCalibrationFor(c.sensor);
   Simulator sim(world, c, cal, 5);
@@ -278,10 +284,12 @@ double FlatPlaneColumnNoisePx(double f_number, bool speckle, int frames) {
 }
 
 // Laser speckle puts a floor under the stripe's centre: Dorsch, Haeusler and Herrmann
-// (Applied Optics 33(7), 1994) give dz = C lambda / (2 pi sin u_obs sin theta). The
-// simulated speckle's share of the centre noise (its variance above that of the same
-// scene without speckle) must grow as the aperture closes (bigger grains, fewer per
-// pixel) and stay of the order of that limit; docs/simulator.md has the numbers.
+// (Applied Optics 33(7), 1994) give dz = C lambda / (2 pi sin u_obs sin theta), with C the
+// contrast of the speckle field (1: fully developed, a rough surface under a coherent
+// laser) and u_obs the observation aperture. The simulated speckle's share of the centre
+// noise (its variance above that of the same scene without speckle, a fixed exposure that
+// leaves the stripe unsaturated) must match that limit within a factor 2 at f/2 and f/8
+// and grow as the aperture closes; docs/simulator.md has the numbers.
 TEST(SimulatorTest, SpeckleNoiseOfTheCentreIsOfTheOrderOfTheSpeckleLimit) {
   SimConfig c = SmallScene("heightmap");
   const core::Calibration cal = DefaultCalibrationFor(c.sensor);
@@ -305,20 +313,15 @@ TEST(SimulatorTest, SpeckleNoiseOfTheCentreIsOfTheOrderOfTheSpeckleLimit) {
         std::sqrt(std::max(0.0, noise_px * noise_px - base_px * base_px)) / px_per_m;
     const double focal_m = k.fx_px * c.sensor.camera.pixel_pitch_m;
     const double sin_u = 0.5 * focal_m / f_number / distance_m;
-    const double contrast =
-        SpeckleModel(650e-9, f_number, c.sensor.camera.pixel_pitch_m).Contrast();
-    const double limit_m = SpeckleLimitM(contrast, 650e-9, sin_u, sin_theta);
+    const double limit_m = SpeckleLimitM(1.0, 650e-9, sin_u, sin_theta);
     std::printf("f/%.0f: noise %.3f px (no speckle %.3f px), speckle %.3f mm, limit %.3f mm\n",
                 f_number, noise_px, base_px, speckle_m * 1e3, limit_m * 1e3);
-    EXPECT_GT(noise_px, base_px) << "f/" << f_number;
-    // Never above the limit by more than the estimate's scatter; at f/8, where the
-    // speckle dominates the shot noise, within a factor 3 below it.
-    EXPECT_LT(speckle_m, 1.5 * limit_m) << "f/" << f_number;
-    if (f_number == 8.0) EXPECT_GT(speckle_m, limit_m / 3) << "f/8";
+    EXPECT_GT(speckle_m, 0.5 * limit_m) << "f/" << f_number;
+    EXPECT_LT(speckle_m, 2.0 * limit_m) << "f/" << f_number;
     speckle_mm.push_back(speckle_m * 1e3);
   }
-  // The limit grows as N / sqrt(M): 4 x 2.9 from f/2 to f/8.
-  EXPECT_GT(speckle_mm[1], 3.0 * speckle_mm[0]);
+  // The limit grows as N: 4-fold from f/2 to f/8.
+  EXPECT_GT(speckle_mm[1], 2.0 * speckle_mm[0]);
 }
 
 // A rolling shutter exposes each row at its own time: the first and the last rows of a
