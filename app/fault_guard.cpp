@@ -1,5 +1,7 @@
 #include "app/fault_guard.hpp"
 
+#include <filesystem>
+
 #include <csignal>
 #include <cstring>
 #include <exception>
@@ -44,6 +46,12 @@ void InstallStopHandlers() {
 }
 
 int InterruptSignal() { return g_interrupt_signal; }
+
+bool EndlessStream(const std::string& backend, const std::string& device) {
+  if (backend != "hw") return false;
+  std::error_code ec;
+  return !std::filesystem::is_regular_file(device, ec) && device.find('%') == std::string::npos;
+}
 
 GuardedHead::GuardedHead(std::shared_ptr<core::SensorHead> inner, bool endless, std::string what)
     : inner_(std::move(inner)), endless_(endless), what_(std::move(what)) {

@@ -62,6 +62,11 @@ class GuardedHead : public core::SensorHead {
   EarlyEnd early_end_;
 };
 
+// Whether `backend` streams without an end of its own, so that running out of frames means
+// the device was lost: the real camera (`hw`) on a live device, not on a video file or an
+// image sequence (`device` naming a regular file or a printf pattern), which simply ends.
+bool EndlessStream(const std::string& backend, const std::string& device);
+
 // The exit status of a verb whose stream ended early: 128 + the signal when interrupted
 // (130 for SIGINT, 143 for SIGTERM, as a shell reports a killed process), 1 for a lost
 // device.

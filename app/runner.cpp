@@ -119,7 +119,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.simulator);
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
-  GuardedHead head(backend.head, scenario.backend == "hw",
+  GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
                    scenario.backend == "hw" ? "camera" : scenario.backend);
   core::FrameLoop loop(head, &pipeline, scenario.frames);
   loop.AddObserver(scorer);

@@ -45,7 +45,8 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
   // The frame loop without a pipeline: capture -> record, up to the frame budget (or a
   // stop signal, or the camera lost: every frame recorded so far stays replayable).
   RecordingObserver recorder(writer);
-  GuardedHead head(backend.head, scenario.backend == "hw", "camera");
+  GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
+                   "camera");
   core::FrameLoop loop(head, nullptr, scenario.frames);
   loop.AddObserver(recorder);
   loop.Run();

@@ -26,7 +26,7 @@ class OutdoorExposureTest : public roughscan::app::test::VerbTest {
             "' --out '" + (dir_ / out).string() + "' --frames 12 --seed 31 " + flags +
             " --set 'terrain.size_m=[1.0, 0.6]' --set lighting.sun.elevation_deg=60 " + extra);
     EXPECT_EQ(r.code, 0) << r.err;
-    last_out_ = r.out;
+    last_out_ = r.out + r.err;
     return nlohmann::json::parse(ReadAll(dir_ / out / "report.json"));
   }
   std::string last_out_;
@@ -63,11 +63,15 @@ TEST_F(OutdoorExposureTest, ALaserTooWeakForTheSunGivesOneWarningWithTheNumbers)
                          "study (docs/studies.md) gives"),
             std::string::npos)
       << warning;
-  // Printed once, as one line.
-  const std::string line = "warning: " + warning + "\n";
+  // Said once, as one line: the run's health check (app/run_health.hpp) already names the
+  // stripe that was not found, with the study's fix, so the exposure diagnosis (with its
+  // numbers in report.json) is not printed a second time.
+  const std::string line = "roughscan: warning [stripe_not_found]: ";
   const auto at = last_out_.find(line);
   ASSERT_NE(at, std::string::npos) << last_out_;
-  EXPECT_EQ(last_out_.find("warning: ", at + 1), std::string::npos) << last_out_;
+  EXPECT_EQ(last_out_.find(line, at + 1), std::string::npos) << last_out_;
+  EXPECT_EQ(last_out_.find("stripe not visible"), std::string::npos) << last_out_;
+  EXPECT_EQ(r["warnings"][0]["code"], "stripe_not_found") << r["warnings"].dump();
 }
 
 }  // namespace

@@ -21,9 +21,12 @@ namespace fs = std::filesystem;
 Json Report() {
   return Json::parse(R"({"roughscan_version": "0.1.0", "scenario": "crossing <1>", "seed": 3,
     "backend": "sim", "frames": 10, "frames_requested": 12, "scales_m": [0.02, 0.1],
-    "roughness": {"estimated_std_m": [0.003, 0.0285], "true_std_m": [0.001, 0.0301],
+    "roughness": {"estimated_std_m": [0.003, 0.0285], "true_std_m": [0.0011, 0.03],
+                  "std_ci95_m": [[0.0025, 0.0035], [0.027, 0.0301]],
+                  "ground_true_std_m": [0.001, 0.0301], "paired_true_std_m": [0.0011, 0.03],
                   "relative_error": [2.0, -0.0532]},
-    "profile": {"height_rmse_m": 0.0004, "detected_fraction": 0.97, "visible_rows": 100},
+    "profile": {"height_rmse_m": 0.0004, "detected_fraction": 0.97, "visible_rows": 100,
+                "hidden_fraction": 0.015},
     "measurement": {"measured_frames": 9},
     "timing": {"core_ms_per_frame_median": 0.2, "render_ms_per_frame_median": null},
     "boundary": {"scale_m": 0.1, "true_edges_m": [0.5, 0.8], "estimated_edges_m": [0.49, 0.83],
@@ -78,10 +81,11 @@ TEST(ReportHtmlTest, TerminalTablesLeadWithTheKindAndKeepSigns) {
             "      0.800 m  0.830 m  +3.0 cm\n");
   EXPECT_EQ(SectionText(RoughnessSection(r, true)),
             "  roughness of the whole run (every surface met, averaged together): height RMSE "
-            "0.400 mm, stripe found on 97.0 % of visible rows\n"
-            "     scale    est std   true std     error\n"
-            "     20 mm   3.000 mm   1.000 mm  +200.0 %\n"
-            "    100 mm  28.500 mm  30.100 mm    -5.3 %\n");
+            "0.400 mm, stripe found on 97.0 % of visible rows, 1.5 % of the stripe hidden from the "
+            "camera\n"
+            "     scale    est std  95 % interval (mm)  ground std  paired std  error vs ground\n"
+            "     20 mm   3.000 mm         2.500-3.500    1.000 mm    1.100 mm         +200.0 %\n"
+            "    100 mm  28.500 mm       27.000-30.100   30.100 mm   30.000 mm           -5.3 %\n");
   TextTable t;
   t.AddColumn("a", {"x<y"});
   EXPECT_EQ(t.RenderHtml(), "<table><tr><th>a</th></tr>\n<tr><td>x&lt;y</td></tr>\n</table>\n");

@@ -361,7 +361,9 @@ TEST_F(RunVerbTest, NavigationWithoutAStripeSaysSoOnceAndStops) {
   EXPECT_EQ(d["warning"].get<std::string>().rfind(
                 "roughscan: warning: navigation: the laser stripe is not seen", 0),
             0u);
-  EXPECT_EQ(report["warnings"].back()["code"], "stripe_lost");
+  bool listed = false;
+  for (const auto& w : report["warnings"]) listed |= w["code"] == "stripe_lost";
+  EXPECT_TRUE(listed) << report["warnings"].dump();
 }
 
 }  // namespace

@@ -54,10 +54,10 @@ class FaultTest : public ::testing::Test {
 };
 
 TEST_F(FaultTest, FileSizeLimitDuringRunExitsNonZeroNamingTheFile) {
-  // 8 KiB: report.json (~6.5 KB) fits, the 40-frame series.csv (~12 KB) does not.
+  // 32 KiB: report.json (~14 KB) fits, the 40-frame series.csv (~60 KB) does not.
   const ProcessResult r = RunRoughscanWith(
       {"run", kQuickstart, "--frames", "40", "--quiet", "--no-figures", "--out", "out"}, dir_,
-      {.fsize_limit_bytes = 8192});
+      {.fsize_limit_bytes = 32768});
   EXPECT_EQ(r.code, 1) << "killed by SIGXFSZ instead of failing the write? code " << r.code;
   EXPECT_EQ(CountLines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find("out/series.csv: write failed (File too large)"), std::string::npos)
@@ -71,7 +71,7 @@ TEST_F(FaultTest, FileSizeLimitDuringSweepKeepsFinishedRunsAndResumeCompletes) {
   // The 3-frame run fits under the limit, the 40-frame run's series.csv does not.
   const fs::path sweep = SweepFile("3, 40", "[1]");
   const ProcessResult full = RunRoughscanWith(
-      {"sweep", sweep.string(), "--jobs", "2", "--out", "s"}, dir_, {.fsize_limit_bytes = 8192});
+      {"sweep", sweep.string(), "--jobs", "2", "--out", "s"}, dir_, {.fsize_limit_bytes = 32768});
   EXPECT_NE(full.code, 0);
   EXPECT_NE((full.out + full.err).find("series.csv: write failed (File too large)"),
             std::string::npos)
