@@ -58,8 +58,10 @@ def test_analyze_releases_the_gil():
 
 def test_the_check_sees_a_call_that_holds_the_gil():
     # The same probe on numpy's sort, which keeps the GIL for object arrays: the counter
-    # must (nearly) stop, or the probe above could not fail.
-    a = np.random.default_rng(4).random(200_000).astype(object)
+    # must (nearly) stop, or the probe above could not fail. The counter still runs for a
+    # few switch intervals around the call (93,000 counts, about 4 ms, in one CI run), so
+    # the sort is made long enough (about 1 s) for that to stay well below the 5 %.
+    a = np.random.default_rng(4).random(1_000_000).astype(object)
     counted, seconds, rate = counting_during(lambda: np.sort(a))
     assert seconds > 0.05, "the call is too short to tell"
     assert counted < 0.05 * rate * seconds, (counted, seconds, rate)
