@@ -179,7 +179,15 @@ class SweepLock {
     if (fd_ < 0)
       throw std::runtime_error(path_.string() +
                                ": cannot create the lock file: " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    // A holder that was just killed can keep the lock for a moment: its run processes
+    // caught between fork and exec hold the descriptor until their parent-death signal
+    // lands. So the lock is tried for up to 2 s before the folder counts as taken.
+    bool locked = false;
+    for (int attempt = 0; attempt < 20 && !locked; ++attempt) {
+      locked = ::flock(fd_, LOCK_EX | LOCK_NB) == 0;
+      if (!locked) ::usleep(100000);
+    }
+    if (!locked) {
       char holder[32] = {};
       const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
       std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "?";
