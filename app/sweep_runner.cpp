@@ -169,6 +169,19 @@ bool HasValidReport(const fs::path& run_dir) {
   }
 }
 
+// Removes the stale .tmp directories of these runs (a killed sweep's leftovers).
+void RemoveStaleRuns(const fs::path& dir, const std::vector<SweepRun>& mine) {
+  std::set<std::string> my_keys;
+  for (const SweepRun& run : mine) my_keys.insert(run.key);
+  for (const auto& entry : fs::directory_iterator(RunsDir(dir))) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t tmp = name.rfind(".tmp-");
+    if (tmp != std::string::npos && my_keys.count(name.substr(0, tmp))) {
+      fs::remove_all(entry.path());
+    }
+  }
+}
+
 // The folder's lock: DIR/sweep.lock, held (flock) for the whole sweep and holding the
 // holder's pid, so a second `sweep` on the same --out refuses instead of racing the first
 // over the same runs. The kernel drops the lock when the holder exits, even when killed.
@@ -269,16 +282,7 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
   }
   WriteManifest(dir, manifest);
 
-  // Stale .tmp directories of this process's runs (a killed sweep's leftovers).
-  std::set<std::string> my_keys;
-  for (const SweepRun& run : mine) my_keys.insert(run.key);
-  for (const auto& entry : fs::directory_iterator(RunsDir(dir))) {
-    const std::string name = entry.path().filename().string();
-    const std::size_t tmp = name.rfind(".tmp-");
-    if (tmp != std::string::npos && my_keys.count(name.substr(0, tmp))) {
-      fs::remove_all(entry.path());
-    }
-  }
+  RemoveStaleRuns(dir, mine);
 
   const int jobs = options.jobs > 0 ? options.jobs : AvailableCores();
   Progress progress(options, pending.size());

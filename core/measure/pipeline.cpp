@@ -177,6 +177,8 @@ struct RoughnessPipeline::Impl {
                mp.range_y),
         multiscale(p.scales_m, p.detrend, p.window_variance),
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
+
+  bool MultiscaleOfProfiles(FrameResult& res);
 };
 
 RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config,
@@ -284,6 +286,46 @@ void RoughnessPipeline::Reset() {
 
 const std::vector<cv::Rect>& RoughnessPipeline::stripe_windows() const { return impl_->windows; }
 cv::Rect RoughnessPipeline::motion_patch() const { return impl_->rectifier.image_footprint(); }
+
+// Multiscale variance per stripe, averaged over the stripes; with it each stripe's height
+// noise s^2 and the floor s^2 (n - 2) / n it puts under each scale. True when some scale has
+// a variance.
+bool RoughnessPipeline::Impl::MultiscaleOfProfiles(FrameResult& res) {
+  std::fill(stripe_sum.begin(), stripe_sum.end(), 0.0);
+  std::fill(stripe_count.begin(), stripe_count.end(), 0);
+  std::fill(floor_sum.begin(), floor_sum.end(), 0.0);
+  double noise_sum = 0.0, noise_mad_sum = 0.0;
+  int noise_count = 0;
+  for (auto& pr : res.profiles) {
+    multiscale.Compute(pr.lateral_m, pr.height_m, ms_result);
+    const HeightNoise noise = EstimateHeightNoise(pr.lateral_m, pr.height_m, noise_scratch);
+    const double s2 = noise.variance_m2;
+    if (std::isfinite(s2)) {
+      noise_sum += s2;
+      noise_mad_sum += noise.mad_variance_m2;
+      ++noise_count;
+    }
+    for (std::size_t k = 0; k < stripe_sum.size(); ++k)
+      if (std::isfinite(ms_result.variance_m2[k])) {
+        stripe_sum[k] += ms_result.variance_m2[k];
+        const double fl = NoiseFloorVariance(s2, ms_result.samples[k]);
+        floor_sum[k] += std::isfinite(fl) ? fl : 0.0;
+        ++stripe_count[k];
+      }
+  }
+  res.noise_variance_m2 = noise_count > 0 ? noise_sum / noise_count : kNaN;
+  res.noise_mad_variance_m2 = noise_count > 0 ? noise_mad_sum / noise_count : kNaN;
+  bool any = false;
+  for (std::size_t k = 0; k < stripe_sum.size(); ++k) {
+    res.noise_floor_variance_m2[k] = kNaN;
+    if (stripe_count[k] > 0) {
+      res.instant_variance_m2[k] = stripe_sum[k] / stripe_count[k];
+      res.noise_floor_variance_m2[k] = floor_sum[k] / stripe_count[k];
+      any = true;
+    }
+  }
+  return any;
+}
 
 const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   Impl& m = *impl_;
@@ -405,41 +447,8 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   if (m.despike)
     for (auto& pr : res.profiles) DespikeProfile(pr.height_m, m.despike_options, m.despike_scratch);
 
-  // Multiscale variance per stripe, averaged over the stripes; with it each stripe's height
-  // noise s^2 and the floor s^2 (n - 2) / n it puts under each scale.
-  std::fill(m.stripe_sum.begin(), m.stripe_sum.end(), 0.0);
-  std::fill(m.stripe_count.begin(), m.stripe_count.end(), 0);
-  std::fill(m.floor_sum.begin(), m.floor_sum.end(), 0.0);
-  double noise_sum = 0.0, noise_mad_sum = 0.0;
-  int noise_count = 0;
-  for (auto& pr : res.profiles) {
-    m.multiscale.Compute(pr.lateral_m, pr.height_m, m.ms_result);
-    const HeightNoise noise = EstimateHeightNoise(pr.lateral_m, pr.height_m, m.noise_scratch);
-    const double s2 = noise.variance_m2;
-    if (std::isfinite(s2)) {
-      noise_sum += s2;
-      noise_mad_sum += noise.mad_variance_m2;
-      ++noise_count;
-    }
-    for (std::size_t k = 0; k < m.stripe_sum.size(); ++k)
-      if (std::isfinite(m.ms_result.variance_m2[k])) {
-        m.stripe_sum[k] += m.ms_result.variance_m2[k];
-        const double fl = NoiseFloorVariance(s2, m.ms_result.samples[k]);
-        m.floor_sum[k] += std::isfinite(fl) ? fl : 0.0;
-        ++m.stripe_count[k];
-      }
-  }
-  res.noise_variance_m2 = noise_count > 0 ? noise_sum / noise_count : kNaN;
-  res.noise_mad_variance_m2 = noise_count > 0 ? noise_mad_sum / noise_count : kNaN;
-  bool any = false;
-  for (std::size_t k = 0; k < m.stripe_sum.size(); ++k) {
-    res.noise_floor_variance_m2[k] = kNaN;
-    if (m.stripe_count[k] > 0) {
-      res.instant_variance_m2[k] = m.stripe_sum[k] / m.stripe_count[k];
-      res.noise_floor_variance_m2[k] = m.floor_sum[k] / m.stripe_count[k];
-      any = true;
-    }
-  }
+  // Multiscale variance per stripe, averaged over the stripes, with its noise floor.
+  const bool any = m.MultiscaleOfProfiles(res);
   const auto t5 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kMultiscale)] = Ms(t4, t5);
 
