@@ -6,6 +6,8 @@ target_link_libraries(roughscan_ptu_emulator PUBLIC Threads::Threads util PRIVAT
 
 roughscan_add_test(ptu_protocol_test SOURCES ptu_protocol_test.cpp LIBS roughscan_hw)
 roughscan_add_test(pan_tilt_unit_test SOURCES pan_tilt_unit_test.cpp LIBS roughscan_hw roughscan_ptu_emulator)
+# The real head's survey with the unit unplugged mid-way (the fault catalogue).
+roughscan_add_test(sensor_head_test SOURCES sensor_head_test.cpp LIBS roughscan_hw roughscan_ptu_emulator opencv_core)
 roughscan_add_test(laser_switch_test SOURCES laser_switch_test.cpp LIBS roughscan_hw util)
 roughscan_add_test(recording_test SOURCES recording_test.cpp LIBS roughscan_hw opencv_core)
 # Calibration truth images (a chessboard, a stripe on a plane) rendered analytically
