@@ -9,7 +9,10 @@ function(roughscan_add_benchmark name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} roughscan_bench_main roughscan_warnings)
   add_test(NAME ${name}_dry_run COMMAND ${name} --benchmark_dry_run
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(${name}_dry_run PROPERTIES TIMEOUT 300 LABELS bench)
+  # bench/dry_run.hpp: cases with fixed iteration counts or large scenes shrink.
+  set_tests_properties(${name}_dry_run PROPERTIES TIMEOUT 300 LABELS bench
+    ENVIRONMENT ROUGHSCAN_BENCH_DRY_RUN=1)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
 endfunction()
 roughscan_add_benchmark(multiscale_benchmark SOURCES multiscale_benchmark.cpp LIBS roughscan_core)
 roughscan_add_benchmark(csc_benchmark SOURCES csc_benchmark.cpp LIBS roughscan_core opencv_ximgproc)

@@ -10,19 +10,20 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include "bench/dry_run.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::sim {
 namespace {
 
-// A 3 m x 1 m dirt terrain at 1 mm, built once and shared by the cases (a World is
+// A 3 m x 1 m dirt terrain at 1 mm (0.8 m in a dry run, bench/dry_run.hpp), built once and shared by the cases (a World is
 // immutable; each case has its own Simulator). The robot starts at x = 0.2 m and drives
 // 10 mm per frame (0.1 m/s, 10 frames/s); the camera sees 0.13-0.57 m ahead, so the
 // iteration counts keep every frame on the terrain (200 frames: 2.0 m).
 SimConfig Scene() {
   SimConfig c;
   c.terrain.base.type = TerrainSurface::kDirt;
-  c.terrain.size_m = {3.0, 1.0};
+  c.terrain.size_m = {bench::Extent(3.0, 0.8), 1.0};
   c.terrain.resolution_m = 0.001;
   return c;
 }
@@ -59,14 +60,14 @@ BENCHMARK(BM_RenderFrame)
     ->ArgNames({"blur", "threads"})
     ->Args({1, 1})
     ->Args({1, 2})
-    ->Iterations(200)
+    ->Iterations(bench::Iterations(200))
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderFrame)
     ->ArgNames({"blur", "threads"})
     ->Args({4, 1})
     ->Args({4, 2})
-    ->Iterations(100)
+    ->Iterations(bench::Iterations(100))
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

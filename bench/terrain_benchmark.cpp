@@ -11,6 +11,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/dry_run.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::sim {
@@ -68,7 +69,7 @@ void Report(benchmark::State& state, const TerrainConfig& c) {
 void BM_BuildGrass2x4At1mm(benchmark::State& state) {
   TerrainConfig c;
   c.base.type = TerrainSurface::kGrass;
-  c.size_m = {2.0, 4.0};
+  c.size_m = {bench::Extent(2.0, 0.5), bench::Extent(4.0, 0.5)};
   c.resolution_m = 0.001;
   Report(state, c);
 }
@@ -77,7 +78,7 @@ BENCHMARK(BM_BuildGrass2x4At1mm)->Iterations(1)->UseManualTime()->Unit(benchmark
 void BM_BuildNavigation10x20At5mm(benchmark::State& state) {
   TerrainConfig c;
   c.base.type = TerrainSurface::kGrass;
-  c.size_m = {10.0, 20.0};
+  c.size_m = {bench::Extent(10.0, 2.0), bench::Extent(20.0, 2.0)};
   c.resolution_m = 0.005;
   RegionConfig path;
   path.type = RegionShape::kPath, path.surface = RegionSurface::kDirt, path.width_m = 0.4, path.amplitude_m = 1.5,

@@ -18,6 +18,13 @@ constexpr double kMinStripeRows = 0.2;
 constexpr double kMaxSaturatedStripeRows = 0.05;
 // The percentile of the stripe rows' peaks the stripe target holds.
 constexpr double kStripePeakQuantile = 0.9;
+// A clipped peak hides how far the stripe stands above the background: a row whose peak
+// is at full scale is a stripe row already at this contrast, when the clipped run around
+// the peak is line-like — at least kMinClippedRunPx and at most kMaxClippedRunFraction of
+// the row wide (a sunlit patch that clips is wider; a single hot grain narrower).
+constexpr double kClippedRowContrast = 2.0;
+constexpr int kMinClippedRunPx = 2;
+constexpr double kMaxClippedRunFraction = 0.1;
 
 // The q-quantile of `v` (nearest rank); 0 when empty. Reorders `v`.
 double Quantile(std::vector<double>& v, double q) {
@@ -25,6 +32,18 @@ double Quantile(std::vector<double>& v, double q) {
   const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[static_cast<std::size_t>(k)];
+}
+
+// Whether the row's peak at `at` is clipped (full scale) in a line-like run: the run of
+// full-scale samples around it spans kMinClippedRunPx .. kMaxClippedRunFraction of the row.
+bool ClippedLine(const std::vector<double>& value, std::size_t at) {
+  if (value[at] < 255.0) return false;
+  std::size_t lo = at, hi = at;
+  while (lo > 0 && value[lo - 1] >= 255.0) --lo;
+  while (hi + 1 < value.size() && value[hi + 1] >= 255.0) ++hi;
+  const double run = static_cast<double>(hi - lo + 1);
+  return run >= kMinClippedRunPx &&
+         run <= kMaxClippedRunFraction * static_cast<double>(value.size());
 }
 
 std::string Number(double v) {
@@ -104,7 +123,9 @@ void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
     const double peak = value[static_cast<std::size_t>(at)];
     const double contrast = (peak - median) / spread;
     contrasts.push_back(contrast);
-    if (contrast < kStripeRowContrast) continue;
+    if (contrast < kStripeRowContrast &&
+        !(contrast >= kClippedRowContrast && ClippedLine(value, static_cast<std::size_t>(at))))
+      continue;
     // A stripe row: its peak, background and width at half height above the background.
     const double half = 0.5 * (peak + median);
     std::ptrdiff_t lo = at, hi = at;

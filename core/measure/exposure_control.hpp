@@ -148,7 +148,9 @@ struct ExposureMeasurement {
   bool laser_on = true;
   // The stripe, per row of the frame (MeterStripe): in each row the brightest metered
   // sample is the row's peak and the row's median its background; the row has a stripe
-  // when the peak stands kStripeRowContrast robust standard deviations above the median.
+  // when the peak stands kStripeRowContrast robust standard deviations above the median,
+  // or, clipped at full scale in a line-like run (2 px to a tenth of the row), 2 of them:
+  // the clipped top hides the rest of its height (a sunlit, strongly textured ground).
   double stripe_rows = 0.0;            // fraction of rows with a stripe
   double stripe_peak_level = 0.0;      // 90th percentile of those rows' peaks
   double stripe_saturated_rows = 0.0;  // fraction of those rows whose peak is at full scale
@@ -165,7 +167,8 @@ struct ExposureSetting {
 };
 
 // A row has a stripe when its peak stands this many robust standard deviations
-// (1.4826 x the median absolute deviation, plus 1 DN) above its median.
+// (1.4826 x the median absolute deviation, plus 1 DN) above its median (2 of them when the
+// peak is clipped in a line-like run: ExposureMeasurement).
 inline constexpr double kStripeRowContrast = 6.0;
 
 // Fills the stripe fields of `m` from an 8-bit BGR frame over the channels flagged in

@@ -27,7 +27,9 @@ roughscan_add_test(fault_test SOURCES fault_test.cpp LIBS nlohmann_json::nlohman
 # every cut of it refused with one line.
 roughscan_add_test(heightmap_corpus_test SOURCES heightmap_corpus_test.cpp LIBS roughscan_hw)
 roughscan_add_fuzz_replay(heightmap LIBS roughscan_sim)
-foreach(t bad_input_catalogue_test determinism_test numerical_guards_test reproducible_files_test fault_test heightmap_corpus_test)
+# Every verb of the executable once (the suite the sanitize build runs `roughscan` with).
+roughscan_add_test(verbs_test SOURCES verbs_test.cpp LIBS nlohmann_json::nlohmann_json)
+foreach(t verbs_test bad_input_catalogue_test determinism_test numerical_guards_test reproducible_files_test fault_test heightmap_corpus_test)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(${t} roughscan)
 endforeach()

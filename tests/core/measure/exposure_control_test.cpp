@@ -257,9 +257,10 @@ struct StripeCamera {
   double stripe_radiance = 3000.0;
   int width = 160, height = 120;
 
-  explicit StripeCamera(std::uint64_t seed) {
+  // The texture is uniform in 1 +- texture_spread (0.2: a grey ground in the shade).
+  explicit StripeCamera(std::uint64_t seed, float texture_spread = 0.2f) {
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> u(0.8f, 1.2f);
+    std::uniform_real_distribution<float> u(1.0f - texture_spread, 1.0f + texture_spread);
     texture.resize(static_cast<std::size_t>(width) * height);
     for (float& t : texture) t = u(rng);
   }
@@ -320,6 +321,37 @@ TEST(ExposureControlTest, MeterStripeFindsThePeakWidthAndBackgroundOfEachRow) {
   // Green alone carries nothing: no stripe.
   ExposureMeasurement g;
   MeterStripe(bgr, {false, true, false}, g);
+  EXPECT_EQ(g.stripe_rows, 0.0);
+}
+
+TEST(ExposureControlTest, ClippedStripeOnAStronglyTexturedGroundIsFoundAndBroughtBelowFullScale) {
+  // Sunlit dirt: texture 1 +- 0.7 (clods and their shadows), a stripe 6x the background.
+  // At the mean target the stripe clips and the texture's spread (about 60 DN) leaves
+  // its clipped top only ~2.3 spreads above the row's median, below kStripeRowContrast:
+  // the clipped line-like run still makes it a stripe row, so the stripe rule darkens
+  // (at the stripe target the background is ~29 DN, its spread ~16 DN: ~11 spreads).
+  ExposureControlConfig config;
+  ExposureController controller(config, 0.1);
+  StripeCamera camera(5, 0.7f);
+  camera.stripe_radiance = 6000.0;
+  const ExposureSetting start{0.45e-3, 1.0};  // the mean target: background median 0.45
+  ExposureMeasurement m;
+  MeterStripe(camera.Take(start), kRed, m);
+  EXPECT_LT(m.stripe_contrast, kStripeRowContrast);
+  EXPECT_GT(m.stripe_rows, 0.8);
+  EXPECT_GT(m.stripe_saturated_rows, 0.9);
+  const ExposureSetting s = RunStripe(controller, camera, start, 40);
+  const double peak = (camera.PeakDn(s) + camera.radiance * s.exposure_s * s.gain * 255.0) / 255.0;
+  EXPECT_NEAR(peak, config.stripe_target, 0.15 * config.stripe_target);
+  EXPECT_LT(peak, 1.0);
+  // Without the laser, one hot grain per row at full scale (a single clipped pixel, not a
+  // line) is no stripe row: its contrast is as low, and its run is 1 px.
+  StripeCamera dark = camera;
+  dark.stripe_radiance = 0.0;
+  cv::Mat grains = dark.Take(start);
+  for (int r = 0; r < dark.height; ++r) grains.at<cv::Vec3b>(r, (37 * r) % dark.width)[2] = 255;
+  ExposureMeasurement g;
+  MeterStripe(grains, kRed, g);
   EXPECT_EQ(g.stripe_rows, 0.0);
 }
 
