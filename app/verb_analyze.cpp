@@ -1,17 +1,27 @@
 #include "app/verb_analyze.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <limits>
 #include <span>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "app/verbs.hpp"
+#include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
 #include "core/measure/processing_config.hpp"
@@ -70,36 +80,60 @@ nlohmann::json NumberOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
-// The whole file (or standard input for "-") in one block read.
-std::string ReadAll(const std::string& path) {
-  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
-  if (!f) throw MissingFileError(path + ": cannot open profile file");
-  std::string text;
-  if (f != stdin && std::fseek(f, 0, SEEK_END) == 0) {
-    const long size = std::ftell(f);
-    if (size > 0) text.reserve(static_cast<std::size_t>(size));
-    std::rewind(f);
+// The whole text of a profile file, mapped (a regular file) or read in blocks (standard
+// input for "-", pipes), without copying it again.
+class ProfileText {
+ public:
+  explicit ProfileText(const std::string& path) {
+    const int fd = path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw MissingFileError(path + ": cannot open profile file");
+    struct stat st {};
+    if (fd != STDIN_FILENO && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
+                       MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p != MAP_FAILED) {
+        map_ = static_cast<const char*>(p);
+        map_size_ = static_cast<std::size_t>(st.st_size);
+        ::madvise(p, map_size_, MADV_SEQUENTIAL);
+      }
+    }
+    // Not mappable: read(2) in blocks.
+    bool failed = false;
+    if (!map_) {
+      char block[1 << 16];
+      for (;;) {
+        const ssize_t n = ::read(fd, block, sizeof block);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          failed = n < 0;
+          break;
+        }
+        read_.append(block, static_cast<std::size_t>(n));
+      }
+    }
+    if (fd != STDIN_FILENO) ::close(fd);
+    if (failed) throw InputError(path + ": read error");
   }
-  char block[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(block, 1, sizeof block, f)) > 0) text.append(block, n);
-  const bool failed = std::ferror(f) != 0;
-  if (f != stdin) std::fclose(f);
-  if (failed) throw InputError(path + ": read error");
-  return text;
-}
+  ~ProfileText() {
+    if (map_) ::munmap(const_cast<char*>(map_), map_size_);
+  }
+  ProfileText(const ProfileText&) = delete;
+  ProfileText& operator=(const ProfileText&) = delete;
+  std::string_view view() const { return map_ ? std::string_view(map_, map_size_) : read_; }
+
+ private:
+  const char* map_ = nullptr;
+  std::size_t map_size_ = 0;
+  std::string read_;
+};
 
 // Throws unless the finite x of the profile are strictly monotonic (one direction) and at
-// least one height is finite. Sample i is named `path:lines[i]` (a file) or `path[i]` (arrays
-// in memory: `lines` empty).
-void CheckSamples(std::span<const double> x_m, std::span<const double> z_m,
-                  std::span<const std::size_t> lines, const std::string& path) {
-  const auto where = [&](std::size_t i) {
-    return lines.empty() ? path + "[" + std::to_string(i) + "]" : Where(path, lines[i]);
-  };
-  const auto ref = [&](std::size_t i) {
-    return lines.empty() ? "sample " + std::to_string(i) : "line " + std::to_string(lines[i]);
-  };
+// least one height is finite. `where(i)` names sample i as the start of an error line
+// ("file:line" or "name[i]"), `ref(i)` inside one ("line N" or "sample i"); both are only
+// called to build the message.
+template <class Where, class Ref>
+void CheckSamples(std::span<const double> x_m, std::span<const double> z_m, const Where& where,
+                  const Ref& ref, const std::string& path) {
   int direction = 0;
   double previous = kNaN;
   std::size_t previous_i = 0;
@@ -128,11 +162,103 @@ void CheckSamples(std::span<const double> x_m, std::span<const double> z_m,
                      " samples (all empty or nan)");
 }
 
-// One profile's result as the verb's JSON object.
+// Blanks a CSV field may carry around its text.
+bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+// A plain decimal number d1 d2 ... [. ...] [e[+-]k] with at most 19 significant digits at
+// `q`: when its digits form an integer M < 2^53 and its power of ten |p| <= 22, M and 10^|p|
+// are exact doubles and one multiplication or division rounds correctly, so the value is
+// exactly what from_chars gives (Clinger's fast path). Returns the end of the number, or
+// nullptr when the text is not such a number (then from_chars decides).
+const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const bool negative = q < end && *q == '-';
+  q += negative;
+  std::uint64_t mantissa = 0;
+  int digits = 0, exponent = 0;
+  for (; q < end && *q >= '0' && *q <= '9'; ++q, ++digits) mantissa = mantissa * 10 + (*q - '0');
+  if (q < end && *q == '.') {
+    for (++q; q < end && *q >= '0' && *q <= '9'; ++q, ++digits, --exponent)
+      mantissa = mantissa * 10 + (*q - '0');
+  }
+  if (digits == 0 || digits > 19) return nullptr;
+  if (q < end && (*q == 'e' || *q == 'E')) {
+    const char* e = q + 1;
+    const bool e_negative = e < end && *e == '-';
+    e += e_negative || (e < end && *e == '+');
+    int k = 0, e_digits = 0;
+    for (; e < end && *e >= '0' && *e <= '9' && e_digits < 4; ++e, ++e_digits)
+      k = k * 10 + (*e - '0');
+    if (e_digits == 0 || (e < end && *e >= '0' && *e <= '9')) return nullptr;
+    exponent += e_negative ? -k : k;
+    q = e;
+  }
+  if (mantissa > (std::uint64_t{1} << 53) || exponent < -22 || exponent > 22) return nullptr;
+  const double m = static_cast<double>(mantissa);
+  value = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  if (negative) value = -value;
+  return q;
+}
+
+// Parses the CSV field starting at `f` (up to its ',' or '\n') as ParseNumber does its
+// trimmed text, moving `f` to the field's end; false when it is not a number. The common
+// case (a plain number) is parsed in place by from_chars, without finding the field's end
+// first.
+bool ParseField(const char*& f, const char* end, double& value) {
+  const char* start = f;
+  while (f < end && IsBlank(*f)) ++f;
+  const char* q = f;
+  if (q < end && *q == '+' && q + 1 < end && q[1] != '-') ++q;  // as ParseNumber
+  const bool plain = q < end && ((*q >= '0' && *q <= '9') || *q == '-' || *q == '.');
+  if (plain) {
+    const char* stop = ParseSimpleDecimal(q, end, value);
+    std::errc ec{};
+    if (!stop) {
+      const auto r = std::from_chars(q, end, value);
+      stop = r.ptr;
+      ec = r.ec;
+    }
+    const char* after = stop;
+    while (after < end && IsBlank(*after)) ++after;
+    if (ec == std::errc() && std::isfinite(value) &&
+        (after == end || *after == ',' || *after == '\n')) {
+      f = after;
+      return true;
+    }
+  }
+  // Anything else (empty, nan, a bad number): the trimmed field through ParseNumber.
+  f = start;
+  while (f < end && *f != ',' && *f != '\n') ++f;
+  bool ok = true;
+  value = ParseNumber(Trim(std::string_view(start, f - start)), ok);
+  return ok;
+}
+
+// The line number of data row `row` (0-based) of a CSV whose rows start at `pos` on line
+// `line_no` + 1, skipping blank lines as the parser does (error messages only).
+std::size_t LineOfRow(std::string_view text, std::size_t pos, std::size_t line_no,
+                      std::size_t row) {
+  std::size_t seen = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    ++line_no;
+    if (!Trim(text.substr(pos, nl - pos)).empty() && seen++ == row) return line_no;
+    pos = nl + 1;
+  }
+  return line_no;
+}
+
+// One profile's result as the verb's JSON object: the one place its sections are put
+// together (a further per-profile section is one more key here; the CSV table takes its
+// columns from this object).
 nlohmann::json ResultJson(const std::string& path, std::span<const double> x_m,
                           std::span<const double> z_m, core::Detrend detrend,
-                          const core::MultiscaleResult& result, const core::HeightNoise& noise,
-                          const std::vector<core::ScaleRoughness>& roughness) {
+                          const core::ProfileSummary& summary) {
+  const core::MultiscaleResult& result = summary.multiscale;
+  const core::HeightNoise& noise = summary.noise;
+  const std::vector<core::ScaleRoughness>& roughness = summary.scales;
   int valid = 0;
   for (std::size_t i = 0; i < x_m.size(); ++i)
     valid += std::isfinite(x_m[i]) && std::isfinite(z_m[i]);
@@ -180,23 +306,15 @@ std::string CsvNumber(double v) {
 }  // namespace
 
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
-  // Lines one at a time over the buffer; line numbers count from 1.
+  // Header: the first non-blank line names the columns; line numbers count from 1.
   std::size_t pos = 0, line_no = 0;
-  const auto next_line = [&](std::string_view& line) {
-    if (pos >= text.size()) return false;
-    const std::size_t nl = text.find('\n', pos);
-    const std::size_t end = nl == std::string_view::npos ? text.size() : nl;
-    line = text.substr(pos, end - pos);
-    pos = nl == std::string_view::npos ? text.size() : nl + 1;
-    ++line_no;
-    return true;
-  };
-  // Header: the first non-blank line names the columns.
-  std::string_view line;
-  bool have_header = false;
   int x_col = -1, z_col = -1;
   std::size_t field_count = 0;
-  while (next_line(line)) {
+  while (pos < text.size()) {
+    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    const std::string_view line = text.substr(pos, nl - pos);
+    pos = std::min(nl + 1, text.size());
+    ++line_no;
     if (Trim(line).empty()) continue;
     const auto fields = SplitFields(std::string(line));
     for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -207,52 +325,62 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
       throw InputError(Where(path, line_no) + ": expected a header naming columns x_m,z_m, got '" +
                        std::string(line) + "'");
     field_count = fields.size();
-    have_header = true;
     break;
   }
-  if (!have_header) throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
+  if (field_count == 0) throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
+  const std::size_t header_pos = pos, header_line = line_no;
 
-  // Rows: split on commas in place, parse the two columns with from_chars.
+  // Rows, in place over the buffer, one scan: each wanted field is parsed where it starts
+  // (ParseField), the others are skipped to their comma; the rows are counted first so the
+  // arrays never grow.
   ProfileCsv profile;
-  std::vector<std::size_t> lines;
-  const std::size_t guess = (text.size() - pos) / 16 + 1;
-  profile.x_m.reserve(guess);
-  profile.z_m.reserve(guess);
-  lines.reserve(guess);
-  std::string_view x_field, z_field;
-  while (next_line(line)) {
-    if (Trim(line).empty()) continue;
-    std::size_t fields = 0, start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
-      const int col = static_cast<int>(fields);
-      if (col == x_col) x_field = Trim(line.substr(start, end - start));
-      if (col == z_col) z_field = Trim(line.substr(start, end - start));
-      ++fields;
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
+  const char* p = text.data() + pos;
+  const char* const end = text.data() + text.size();
+  const std::size_t rows = static_cast<std::size_t>(std::count(p, end, '\n')) + 1;
+  core::ReserveLarge(profile.x_m, rows);
+  core::ReserveLarge(profile.z_m, rows);
+  while (p < end) {
+    ++line_no;
+    const char* f = p;
+    while (f < end && IsBlank(*f)) ++f;
+    if (f == end || *f == '\n') {  // a blank line
+      p = f + (f < end);
+      continue;
     }
+    double x = kNaN, z = kNaN;
+    std::size_t fields = 0;
+    for (;;) {
+      const int col = static_cast<int>(fields++);
+      if (col == x_col || col == z_col) {
+        const char* start = f;
+        if (!ParseField(f, end, col == x_col ? x : z)) {
+          const char* stop = start;
+          while (stop < end && *stop != ',' && *stop != '\n') ++stop;
+          throw InputError(Where(path, line_no) + ": " + (col == x_col ? "x_m" : "z_m") +
+                           " is not a number: '" +
+                           std::string(Trim(std::string_view(start, stop - start))) + "'");
+        }
+      } else {
+        while (f < end && *f != ',' && *f != '\n') ++f;
+      }
+      if (f == end || *f == '\n') break;
+      ++f;  // the comma
+    }
+    p = f + (f < end);
     if (fields != field_count)
       throw InputError(Where(path, line_no) + ": expected " + std::to_string(field_count) +
                        " fields like the header, got " + std::to_string(fields));
-    bool ok = true;
-    const double x = ParseNumber(x_field, ok);
-    if (!ok)
-      throw InputError(Where(path, line_no) + ": x_m is not a number: '" + std::string(x_field) +
-                       "'");
-    const double z = ParseNumber(z_field, ok);
-    if (!ok)
-      throw InputError(Where(path, line_no) + ": z_m is not a number: '" + std::string(z_field) +
-                       "'");
     profile.x_m.push_back(x);
     profile.z_m.push_back(z);
-    lines.push_back(line_no);
   }
   if (profile.x_m.size() < 3)
     throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
                      " samples after the header, need at least 3 rows of x_m,z_m");
-  CheckSamples(profile.x_m, profile.z_m, lines, path);
+  // The order checks; a fault names its line, found again only then.
+  const auto line_of = [&](std::size_t i) { return LineOfRow(text, header_pos, header_line, i); };
+  CheckSamples(
+      profile.x_m, profile.z_m, [&](std::size_t i) { return Where(path, line_of(i)); },
+      [&](std::size_t i) { return "line " + std::to_string(line_of(i)); }, path);
   return profile;
 }
 
@@ -263,14 +391,18 @@ void CheckProfileArrays(std::span<const double> x_m, std::span<const double> z_m
                      std::to_string(z_m.size()));
   if (x_m.size() < 3)
     throw InputError(name + ": " + std::to_string(x_m.size()) + " samples, need at least 3");
-  CheckSamples(x_m, z_m, {}, name);
+  CheckSamples(
+      x_m, z_m, [&](std::size_t i) { return name + "[" + std::to_string(i) + "]"; },
+      [](std::size_t i) { return "sample " + std::to_string(i); }, name);
 }
 
 nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x_m,
                               std::span<const double> z_m, core::MultiscaleVariance& kernel,
                               core::Detrend detrend) {
-  core::MultiscaleResult result;
-  kernel.Compute(x_m, z_m, result);
+  // One pass: the variance per scale, the noise floor, the corrected std and the 95 %
+  // intervals (core/measure/noise_floor.hpp).
+  const core::ProfileSummary summary = core::SummariseProfile(kernel, x_m, z_m);
+  const core::MultiscaleResult& result = summary.multiscale;
   // A scale narrower than 3 samples has no detrended variance (docs/design.md §5); a
   // profile shorter than the smallest window has none at any scale.
   for (std::size_t k = 0; k < result.scales_m.size(); ++k) {
@@ -285,16 +417,12 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
     throw InputError(
         name + ": " + std::to_string(x_m.size()) + " samples are fewer than the smallest window (" +
         CsvNumber(result.scales_m.front()) + " m at spacing " + CsvNumber(result.dx_m) + " m)");
-  // The noise floor, corrected std and 95 % intervals (core/measure/noise_floor.hpp).
-  std::vector<double> scratch;
-  const core::HeightNoise noise = core::EstimateHeightNoise(x_m, z_m, scratch);
-  const auto roughness = core::ProfileRoughness(kernel, x_m, z_m, result, noise);
-  return ResultJson(name, x_m, z_m, detrend, result, noise, roughness);
+  return ResultJson(name, x_m, z_m, detrend, summary);
 }
 
 ProfileCsv ReadProfileCsv(const std::string& path) {
-  const std::string text = ReadAll(path);
-  return ParseProfileCsv(text, path);
+  const ProfileText text(path);
+  return ParseProfileCsv(text.view(), path);
 }
 
 std::vector<double> ParseScalesList(const std::string& text) {

@@ -7,25 +7,29 @@
 #include <string>
 
 #include "core/base/median.hpp"
+#include "core/measure/large_buffer.hpp"
 
 namespace roughscan::core {
 
 // Working arrays of the least-squares kernel (owned by MultiscaleVariance, reused).
 struct LsScratch {
-  std::vector<double> x, z, w;  // profile with missing samples at weight 0
-  // One block's samples relative to its reference line, and their products.
-  std::vector<double> bw, bx, bz, bxx, bxz, bzz;
-  // Per window of a block: 1/m (0 when skipped), Cxx (1 when skipped), Cxz, Czz.
-  std::vector<double> wk, wc, wxz, wzz;
-  std::vector<double> inv_m;  // 1 / m for m = 0 .. n
+  // One block's prefix sums, relative to the block's reference line: entry j sums samples
+  // block .. block + j - 1 of w (1 valid, 0 missing), x', z', x'^2, x'z', z'^2.
+  std::vector<double> pw, px, pz, pxx, pxz, pzz;
+  std::vector<double> v, keep;      // one block's window variances (0 if skipped) and 1/0 kept
+  std::vector<double> total, kept;  // per scale over the blocks so far
+};
+
+// Working storage of the window-by-window definition (robust detrenders, the reference).
+struct WindowBuffers {
+  std::vector<double> wx, wz;   // one window's valid samples
+  std::vector<double> scratch;  // the robust line fits' storage
+  std::vector<double> residual;
 };
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Window starts per rebuild of the running sums, in units of n.
-constexpr int kBlockWindows = 8;
 
 bool Valid(double x, double z) { return std::isfinite(x) && std::isfinite(z); }
 
@@ -35,6 +39,7 @@ bool EnoughValid(int m, int n) { return m >= 3 && 5 * m >= 4 * n; }
 // Median |x[i+1] - x[i]| over consecutive finite x (NaN when there is no such pair).
 double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
   spacing.clear();
+  ReserveLarge(spacing, x.size());
   for (std::size_t i = 1; i < x.size(); ++i)
     if (std::isfinite(x[i]) && std::isfinite(x[i - 1]))
       spacing.push_back(std::abs(x[i] - x[i - 1]));
@@ -42,124 +47,164 @@ double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
   return MedianInPlace(spacing.data(), spacing.size());
 }
 
-// Window length in samples for a scale, 0 when it does not fit the profile.
-int WindowSamples(double scale_m, double dx_m, std::size_t size) {
-  if (!(dx_m > 0) || !std::isfinite(dx_m)) return 0;
-  const double n = std::round(scale_m / dx_m);
-  if (!(n >= 3) || n > static_cast<double>(size)) return 0;
-  return static_cast<int>(n);
-}
-
-void PrepareOut(std::span<const double> scales_m, MultiscaleResult& out) {
+void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> parts,
+                MultiscaleResult& out) {
   out.scales_m.assign(scales_m.begin(), scales_m.end());
   out.variance_m2.assign(scales_m.size(), kNaN);
   out.windows.assign(scales_m.size(), 0);
   out.samples.assign(scales_m.size(), 0);
+  const std::size_t cells = parts.empty() ? 0 : scales_m.size() * (parts.size() - 1);
+  out.part_sum_m2.assign(cells, 0.0);
+  out.part_windows.assign(cells, 0);
 }
 
-// Least squares, O(N) per scale. Window starts are taken in blocks of B = 8n; at each
-// block start the block's B + n - 1 samples are re-expressed relative to the least-squares line of
-// its first window (x' = x - x0, z' = z - z0 - b0 x'), the sums m, Σx', Σz', Σx'², Σx'z',
-// Σz'² of the first window are built from scratch, then slid one start at a time (add the
-// entering sample, remove the leaving one). Subtracting a fixed line leaves every window's
-// residuals unchanged but removes the local trend from the sums, so the cancellation in
-//   RSS = Czz - Cxz^2 / Cxx,  Cab = Σab - Σa Σb / m,  v = RSS / m
-// stays small (a straight line gives 0 to rounding); rebuilding every B starts costs
-// O(B + n) per B windows and bounds the drift of the running sums. Missing samples enter with
-// weight 0 (x' = z' = 0), so the loop has no branches on validity.
-void LeastSquaresScale(const LsScratch& in, int n, LsScratch& work, double& mean_v, int& kept) {
-  const int size = static_cast<int>(in.x.size());
-  const double* x = in.x.data();
-  const double* z = in.z.data();
-  const double* w = in.w.data();
-  double* bx = work.bx.data();
-  double* bz = work.bz.data();
-  double* bw = work.bw.data();
-  double* bxx = work.bxx.data();
-  double* bxz = work.bxz.data();
-  double* bzz = work.bzz.data();
-  double* wk = work.wk.data();
-  double* wc = work.wc.data();
-  double* wxz = work.wxz.data();
-  double* wzz = work.wzz.data();
-  const double* inv = work.inv_m.data();
-  double total = 0;
-  kept = 0;
-  const int block_starts = kBlockWindows * n;
-  for (int block = 0; block + n <= size; block += block_starts) {
-    const int end = std::min(block + block_starts + n - 1, size);  // samples the block uses
-    // Reference line: two-pass least squares over the block's first window.
-    double m0 = 0, x0 = 0, z0 = 0;
-    for (int i = block; i < block + n; ++i) {
-      m0 += w[i];
-      x0 += w[i] * x[i];
-      z0 += w[i] * z[i];
+// Least squares over every scale at once, O(N) per scale with prefix sums. Window starts are
+// taken in blocks of B (at least 16 n of the smallest window, and the widest window); per
+// block the B + n_max - 1 samples it uses are re-expressed relative to the least-squares
+// line of its first B samples (x' = x - x0, z' = z - z0 - b0 x'), and the prefix sums P of
+// w, x', z', x'^2, x'z', z'^2 over them are built once for all scales. A window of n samples
+// at start i then has its sums in O(1), S = P[i + n] - P[i], and with
+//   Dxx = m Sxx - Sx^2,  Dxz = m Sxz - Sx Sz,  Dzz = m Szz - Sz^2   (m = Sw)
+// its least-squares residual variance is
+//   v = RSS / m = (Dzz Dxx - Dxz^2) / (Dxx m^2).
+// Subtracting a fixed line leaves every window's residuals unchanged but removes the local
+// trend from the sums, and the prefix sums restart every block, so the cancellation stays
+// small (a straight line gives 0 to rounding). Missing samples enter with weight 0
+// (x' = z' = 0), so the window loop has no branches on validity and vectorises.
+constexpr int kMinBlockStarts = 256;
+
+// Prefix sums of the samples [block, end) relative to the least-squares line of the valid
+// samples [block, ref_end).
+void BuildPrefixSums(std::span<const double> x, std::span<const double> z, int block, int ref_end,
+                     int end, LsScratch& work) {
+  // Reference line: two-pass least squares.
+  double m0 = 0, x0 = 0, z0 = 0;
+  for (int i = block; i < ref_end; ++i)
+    if (Valid(x[i], z[i])) {
+      m0 += 1;
+      x0 += x[i];
+      z0 += z[i];
     }
-    double b0 = 0;
-    if (m0 > 0) {
-      x0 /= m0;
-      z0 /= m0;
-      double sxx = 0, sxz = 0;
-      for (int i = block; i < block + n; ++i) {
-        sxx += w[i] * (x[i] - x0) * (x[i] - x0);
-        sxz += w[i] * (x[i] - x0) * (z[i] - z0);
+  double b0 = 0;
+  if (m0 > 0) {
+    x0 /= m0;
+    z0 /= m0;
+    double sxx = 0, sxz = 0;
+    for (int i = block; i < ref_end; ++i)
+      if (Valid(x[i], z[i])) {
+        sxx += (x[i] - x0) * (x[i] - x0);
+        sxz += (x[i] - x0) * (z[i] - z0);
       }
-      if (sxx > 0) b0 = sxz / sxx;
-    }
-    for (int i = block; i < end; ++i) {
-      const double xr = w[i] * (x[i] - x0);
-      const double zr = w[i] * (z[i] - z0 - b0 * (x[i] - x0));
-      const int j = i - block;
-      bw[j] = w[i];
-      bx[j] = xr;
-      bz[j] = zr;
-      bxx[j] = xr * xr;
-      bxz[j] = xr * zr;
-      bzz[j] = zr * zr;
-    }
-    double m = 0, sx = 0, sz = 0, sxx = 0, sxz = 0, szz = 0;
-    for (int i = 0; i < n; ++i) {
-      m += bw[i];
-      sx += bx[i];
-      sz += bz[i];
-      sxx += bxx[i];
-      sxz += bxz[i];
-      szz += bzz[i];
-    }
-    // Pass 1: slide the sums and store each window's centred moments (a window that is
-    // not kept gets weight 0 and a harmless denominator).
-    const int starts = std::min(block_starts, size - n - block + 1);
-    for (int k = 0;; ++k) {
-      const int mi = static_cast<int>(m + 0.5);
-      const double inv_m = inv[mi];
-      const double cxx = sxx - sx * sx * inv_m;
-      const bool keep = EnoughValid(mi, n) && cxx > 0;
-      wk[k] = keep ? inv_m : 0.0;
-      wc[k] = keep ? cxx : 1.0;
-      wxz[k] = sxz - sx * sz * inv_m;
-      wzz[k] = szz - sz * sz * inv_m;
-      kept += keep;
-      if (k + 1 == starts) break;
-      // Slide: sample k leaves, sample k + n enters.
-      const int o = k, e = k + n;
-      m += bw[e] - bw[o];
-      sx += bx[e] - bx[o];
-      sz += bz[e] - bz[o];
-      sxx += bxx[e] - bxx[o];
-      sxz += bxz[e] - bxz[o];
-      szz += bzz[e] - bzz[o];
-    }
-    // Pass 2 (independent iterations, vectorisable): v = max(0, Czz - Cxz^2 / Cxx) / m.
-    double t0 = 0, t1 = 0;
-    int k = 0;
-    for (; k + 1 < starts; k += 2) {
-      t0 += std::max(0.0, wzz[k] - wxz[k] * wxz[k] / wc[k]) * wk[k];
-      t1 += std::max(0.0, wzz[k + 1] - wxz[k + 1] * wxz[k + 1] / wc[k + 1]) * wk[k + 1];
-    }
-    if (k < starts) t0 += std::max(0.0, wzz[k] - wxz[k] * wxz[k] / wc[k]) * wk[k];
-    total += t0 + t1;
+    if (sxx > 0) b0 = sxz / sxx;
   }
-  mean_v = kept > 0 ? total / kept : kNaN;
+  double w = 0, sx = 0, sz = 0, sxx = 0, sxz = 0, szz = 0;
+  work.pw[0] = work.px[0] = work.pz[0] = work.pxx[0] = work.pxz[0] = work.pzz[0] = 0;
+  for (int i = block; i < end; ++i) {
+    const bool ok = Valid(x[i], z[i]);
+    const double xr = ok ? x[i] - x0 : 0.0;
+    const double zr = ok ? z[i] - z0 - b0 * xr : 0.0;
+    const int j = i - block + 1;
+    work.pw[j] = w += ok ? 1.0 : 0.0;
+    work.px[j] = sx += xr;
+    work.pz[j] = sz += zr;
+    work.pxx[j] = sxx += xr * xr;
+    work.pxz[j] = sxz += xr * zr;
+    work.pzz[j] = szz += zr * zr;
+  }
+}
+
+// The variances v[k] of the windows of n samples at block starts k = 0 .. starts-1 (0 where
+// the window is skipped, keep[k] = 1 where kept). Independent iterations: vectorisable.
+void WindowVariances(const LsScratch& work, int n, int starts, double* __restrict v,
+                     double* __restrict keep) {
+  const double* pw = work.pw.data();
+  const double* px = work.px.data();
+  const double* pz = work.pz.data();
+  const double* pxx = work.pxx.data();
+  const double* pxz = work.pxz.data();
+  const double* pzz = work.pzz.data();
+  const double min_m = std::max(3, (4 * n + 4) / 5);  // EnoughValid: m >= 3, 5 m >= 4 n
+  for (int k = 0; k < starts; ++k) {
+    const double m = pw[k + n] - pw[k];
+    const double sx = px[k + n] - px[k];
+    const double sz = pz[k + n] - pz[k];
+    const double dxx = m * (pxx[k + n] - pxx[k]) - sx * sx;
+    const double dxz = m * (pxz[k + n] - pxz[k]) - sx * sz;
+    const double dzz = m * (pzz[k + n] - pzz[k]) - sz * sz;
+    // Kept (ok = 1) or not (ok = 0) as arithmetic, not a branch, so the loop vectorises; a
+    // skipped window divides by 1.
+    const double ok = (m >= min_m ? 1.0 : 0.0) * (dxx > 0 ? 1.0 : 0.0);
+    const double num = std::max(0.0, dzz * dxx - dxz * dxz);
+    const double den = ok * (dxx * m * m) + (1.0 - ok);
+    v[k] = ok * (num / den);
+    keep[k] = ok;
+  }
+}
+
+// Sum of a[lo .. hi) in a fixed order (four running lanes, then combined).
+double SumRange(const double* a, int lo, int hi) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int k = lo;
+  for (; k + 3 < hi; k += 4) {
+    s0 += a[k];
+    s1 += a[k + 1];
+    s2 += a[k + 2];
+    s3 += a[k + 3];
+  }
+  for (; k < hi; ++k) s0 += a[k];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// Every scale's mean window variance (out.samples holds each n, 0 to skip), and with
+// `parts` the sums over the windows wholly inside each part.
+void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
+                        std::span<const std::size_t> parts, LsScratch& work,
+                        MultiscaleResult& out) {
+  const int size = static_cast<int>(x.size());
+  const std::size_t scales = out.samples.size();
+  int n_min = size + 1, n_max = 0;
+  for (int n : out.samples)
+    if (n > 0) {
+      n_min = std::min(n_min, n);
+      n_max = std::max(n_max, n);
+    }
+  if (n_max == 0) return;
+  const int block_starts = std::max({kMinBlockStarts, 16 * n_min, n_max});
+  for (auto* p : {&work.pw, &work.px, &work.pz, &work.pxx, &work.pxz, &work.pzz})
+    if (p->size() < static_cast<std::size_t>(block_starts + n_max)) p->resize(block_starts + n_max);
+  if (work.v.size() < static_cast<std::size_t>(block_starts)) {
+    work.v.resize(block_starts);
+    work.keep.resize(block_starts);
+  }
+  work.total.assign(scales, 0.0);
+  work.kept.assign(scales, 0.0);
+  const std::size_t part_count = parts.empty() ? 0 : parts.size() - 1;
+  for (int block = 0; block + n_min <= size; block += block_starts) {
+    const int ref_end = std::min(block + block_starts, size);
+    BuildPrefixSums(x, z, block, ref_end, std::min(block + block_starts + n_max - 1, size), work);
+    for (std::size_t s = 0; s < scales; ++s) {
+      const int n = out.samples[s];
+      const int starts = std::min(block_starts, size - n - block + 1);
+      if (n == 0 || starts <= 0) continue;
+      WindowVariances(work, n, starts, work.v.data(), work.keep.data());
+      work.total[s] += SumRange(work.v.data(), 0, starts);
+      work.kept[s] += SumRange(work.keep.data(), 0, starts);
+      // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n.
+      for (std::size_t p = 0; p < part_count; ++p) {
+        const int lo = std::max(static_cast<int>(parts[p]) - block, 0);
+        const int hi = std::min(static_cast<int>(parts[p + 1]) - n + 1 - block, starts);
+        if (lo >= hi) continue;
+        out.part_sum_m2[s * part_count + p] += SumRange(work.v.data(), lo, hi);
+        out.part_windows[s * part_count + p] +=
+            static_cast<int>(SumRange(work.keep.data(), lo, hi));
+      }
+    }
+  }
+  for (std::size_t s = 0; s < scales; ++s) {
+    if (out.samples[s] == 0) continue;
+    out.windows[s] = static_cast<int>(work.kept[s]);
+    out.variance_m2[s] = out.windows[s] > 0 ? work.total[s] / work.kept[s] : kNaN;
+  }
 }
 
 // 1 / Phi^-1(3/4): the MAD of a normal distribution times this is its standard deviation.
@@ -167,12 +212,14 @@ constexpr double kMadToSigma = 1.482602218505602;
 
 // One window by the definition: fit with the chosen detrender over the valid samples,
 // v = mean squared residual over them (or the squared MAD scale of the residuals, with
-// WindowVariance::kMad). `wx`, `wz` receive the window's valid samples, `residual` its
-// residuals (kMad only).
+// WindowVariance::kMad). `buf.wx`, `buf.wz` receive the window's valid samples,
+// `buf.residual` its residuals (kMad only).
 double OneWindowVariance(std::span<const double> x, std::span<const double> z, int start, int n,
-                         Detrend detrend, WindowVariance kind, std::vector<double>& wx,
-                         std::vector<double>& wz, std::vector<double>& scratch,
-                         std::vector<double>& residual) {
+                         Detrend detrend, WindowVariance kind, WindowBuffers& buf) {
+  std::vector<double>& wx = buf.wx;
+  std::vector<double>& wz = buf.wz;
+  std::vector<double>& scratch = buf.scratch;
+  std::vector<double>& residual = buf.residual;
   wx.clear();
   wz.clear();
   for (int i = start; i < start + n; ++i) {
@@ -223,19 +270,27 @@ double OneWindowVariance(std::span<const double> x, std::span<const double> z, i
   return rss / m;
 }
 
-// Every window start of one scale by the definition (O(N·n)).
+// Every window start of one scale by the definition (O(N·n)); with `parts`, also the sums
+// over the windows wholly inside each part (into part_sum, part_windows).
 void DirectScale(std::span<const double> x, std::span<const double> z, int n, Detrend detrend,
-                 WindowVariance kind, std::vector<double>& wx, std::vector<double>& wz,
-                 std::vector<double>& scratch, std::vector<double>& residual, double& mean_v,
-                 int& kept) {
+                 WindowVariance kind, std::span<const std::size_t> parts, WindowBuffers& buf,
+                 double& mean_v, int& kept, double* part_sum, int* part_windows) {
   double total = 0;
   kept = 0;
   const int size = static_cast<int>(x.size());
+  std::size_t p = 0;  // the part holding the window start
   for (int start = 0; start + n <= size; ++start) {
-    const double v = OneWindowVariance(x, z, start, n, detrend, kind, wx, wz, scratch, residual);
+    const double v = OneWindowVariance(x, z, start, n, detrend, kind, buf);
     if (!std::isfinite(v)) continue;
     total += v;
     ++kept;
+    if (parts.empty()) continue;
+    while (p + 1 < parts.size() && parts[p + 1] <= static_cast<std::size_t>(start)) ++p;
+    if (p + 1 < parts.size() && static_cast<std::size_t>(start + n) <= parts[p + 1] &&
+        static_cast<std::size_t>(start) >= parts[p]) {
+      part_sum[p] += v;
+      ++part_windows[p];
+    }
   }
   mean_v = kept > 0 ? total / kept : kNaN;
 }
@@ -246,7 +301,26 @@ void CheckLengths(std::span<const double> x_m, std::span<const double> z_m) {
                                 " samples but z has " + std::to_string(z_m.size()));
 }
 
+// Part bounds must be non-decreasing sample indices within the profile (a part may be
+// empty).
+void CheckParts(std::span<const std::size_t> parts, std::size_t size) {
+  if (parts.size() == 1)
+    throw std::invalid_argument("multiscale variance: parts need at least 2 bounds, got 1");
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    if (parts[p] > size || (p > 0 && parts[p] < parts[p - 1]))
+      throw std::invalid_argument("multiscale variance: part bounds must not decrease within the " +
+                                  std::to_string(size) + " samples, got " +
+                                  std::to_string(parts[p]) + " at " + std::to_string(p));
+}
+
 }  // namespace
+
+int WindowSamples(double scale_m, double dx_m, std::size_t size) {
+  if (!(dx_m > 0) || !std::isfinite(dx_m)) return 0;
+  const double n = std::round(scale_m / dx_m);
+  if (!(n >= 3) || n > static_cast<double>(size)) return 0;
+  return static_cast<int>(n);
+}
 
 MultiscaleVariance::~MultiscaleVariance() = default;
 MultiscaleVariance::MultiscaleVariance(MultiscaleVariance&&) noexcept = default;
@@ -257,7 +331,8 @@ MultiscaleVariance::MultiscaleVariance(std::vector<double> scales_m, Detrend det
     : scales_m_(std::move(scales_m)),
       detrend_(detrend),
       window_variance_(window_variance),
-      ls_(std::make_unique<LsScratch>()) {
+      ls_(std::make_unique<LsScratch>()),
+      buffers_(std::make_unique<WindowBuffers>()) {
   for (double w : scales_m_)
     if (!(w > 0) || !std::isfinite(w))
       throw std::invalid_argument("multiscale variance: scale must be > 0 m, got " +
@@ -265,49 +340,32 @@ MultiscaleVariance::MultiscaleVariance(std::vector<double> scales_m, Detrend det
 }
 
 void MultiscaleVariance::Compute(std::span<const double> x_m, std::span<const double> z_m,
-                                 MultiscaleResult& out) {
+                                 MultiscaleResult& out, std::span<const std::size_t> parts) {
   CheckLengths(x_m, z_m);
-  PrepareOut(scales_m_, out);
+  CheckParts(parts, x_m.size());
+  PrepareOut(scales_m_, parts, out);
   out.dx_m = MedianSpacing(x_m, spacing_);
-  // The running-sum kernel: least squares lines and mean-square variances only.
-  const bool running_sums =
-      detrend_ == Detrend::kLeastSquares && window_variance_ == WindowVariance::kMeanSquare;
-  if (running_sums) {
-    // Missing samples become weight 0 at (0, 0).
-    LsScratch& ls = *ls_;
-    const std::size_t size = x_m.size();
-    ls.x.resize(size);
-    ls.z.resize(size);
-    ls.w.resize(size);
-    for (std::size_t i = 0; i < size; ++i) {
-      const bool ok = Valid(x_m[i], z_m[i]);
-      ls.x[i] = ok ? x_m[i] : 0.0;
-      ls.z[i] = ok ? z_m[i] : 0.0;
-      ls.w[i] = ok ? 1.0 : 0.0;
-    }
+  for (std::size_t k = 0; k < scales_m_.size(); ++k)
+    out.samples[k] = WindowSamples(scales_m_[k], out.dx_m, x_m.size());
+  // The prefix-sum kernel: least squares lines and mean-square variances only.
+  if (detrend_ == Detrend::kLeastSquares && window_variance_ == WindowVariance::kMeanSquare) {
+    LeastSquaresScales(x_m, z_m, parts, *ls_, out);
+    return;
   }
+  // Robust fits and robust variances have no running-sum form: each window on its own.
+  const std::size_t part_count =
+      out.part_windows.size() / std::max<std::size_t>(1, scales_m_.size());
   for (std::size_t k = 0; k < scales_m_.size(); ++k) {
-    const int n = WindowSamples(scales_m_[k], out.dx_m, x_m.size());
+    const int n = out.samples[k];
     if (n == 0) continue;
-    out.samples[k] = n;
-    if (running_sums) {
-      LsScratch& ls = *ls_;
-      for (auto* v :
-           {&ls.bw, &ls.bx, &ls.bz, &ls.bxx, &ls.bxz, &ls.bzz, &ls.wk, &ls.wc, &ls.wxz, &ls.wzz})
-        if (v->size() < x_m.size()) v->resize(x_m.size());
-      for (int m = static_cast<int>(ls.inv_m.size()); m <= n; ++m)
-        ls.inv_m.push_back(m > 0 ? 1.0 / m : 0.0);
-      LeastSquaresScale(ls, n, ls, out.variance_m2[k], out.windows[k]);
-    } else {
-      // Robust fits and robust variances have no running-sum form: each window on its own.
-      if (window_x_.capacity() < static_cast<std::size_t>(n)) {
-        window_x_.reserve(n);
-        window_z_.reserve(n);
-        residual_.reserve(n);
-      }
-      DirectScale(x_m, z_m, n, detrend_, window_variance_, window_x_, window_z_, scratch_,
-                  residual_, out.variance_m2[k], out.windows[k]);
+    if (buffers_->wx.capacity() < static_cast<std::size_t>(n)) {
+      buffers_->wx.reserve(n);
+      buffers_->wz.reserve(n);
+      buffers_->residual.reserve(n);
     }
+    DirectScale(x_m, z_m, n, detrend_, window_variance_, parts, *buffers_, out.variance_m2[k],
+                out.windows[k], out.part_sum_m2.data() + k * part_count,
+                out.part_windows.data() + k * part_count);
   }
 }
 
@@ -315,15 +373,16 @@ void MultiscaleVarianceReference(std::span<const double> x_m, std::span<const do
                                  std::span<const double> scales_m, Detrend detrend,
                                  MultiscaleResult& out, WindowVariance window_variance) {
   CheckLengths(x_m, z_m);
-  PrepareOut(scales_m, out);
-  std::vector<double> spacing, wx, wz, scratch, residual;
+  PrepareOut(scales_m, {}, out);
+  std::vector<double> spacing;
+  WindowBuffers buf;
   out.dx_m = MedianSpacing(x_m, spacing);
   for (std::size_t k = 0; k < scales_m.size(); ++k) {
     const int n = WindowSamples(scales_m[k], out.dx_m, x_m.size());
     if (n == 0) continue;
     out.samples[k] = n;
-    DirectScale(x_m, z_m, n, detrend, window_variance, wx, wz, scratch, residual,
-                out.variance_m2[k], out.windows[k]);
+    DirectScale(x_m, z_m, n, detrend, window_variance, {}, buf, out.variance_m2[k], out.windows[k],
+                nullptr, nullptr);
   }
 }
 

@@ -3,7 +3,7 @@
 // fits z = a + b x over its valid samples (least squares, or a robust detrender) and takes
 // v_i = (1/m) sum (z - a - b x)^2 over its m valid samples; windows with fewer than 80 %
 // valid samples are skipped; the scale's variance is the mean of the kept v_i.
-// Least squares runs in O(N) per scale with centred running sums.
+// Least squares runs in O(N) per scale with block-wise prefix sums that all scales share.
 //
 // Beyond docs/design.md §5 (an option, off by default): the window's v_i may instead be a
 // robust variance of its residuals r_j (after the chosen detrender),
@@ -23,6 +23,7 @@
 namespace roughscan::core {
 
 struct LsScratch;
+struct WindowBuffers;
 
 // How a window's residuals become its variance: the mean square (docs/design.md §5) or the
 // squared MAD scale above.
@@ -37,6 +38,11 @@ struct MultiscaleResult {
   std::vector<int> windows;         // windows kept per scale
   std::vector<int> samples;         // n per scale (0 when the scale does not fit)
   double dx_m = 0.0;                // median sample spacing used (NaN when undefined)
+  // With Compute's `parts` (P + 1 bounds, P parts): per scale and part, row-major
+  // scales x parts, the sum of the kept window variances and their count over the windows
+  // lying wholly inside the part (empty without parts).
+  std::vector<double> part_sum_m2;
+  std::vector<int> part_windows;
 };
 
 class MultiscaleVariance {
@@ -52,8 +58,11 @@ class MultiscaleVariance {
   // marks a missing sample. dx is the median |spacing| of consecutive finite x; a scale
   // whose n = round(w / dx) is below 3 or above the profile length gets samples = 0,
   // windows = 0 and NaN variance. Reuses `out`'s storage (no allocation once warmed up).
-  // Throws std::invalid_argument when the lengths differ.
-  void Compute(std::span<const double> x_m, std::span<const double> z_m, MultiscaleResult& out);
+  // `parts`: optional sample indices b_0 <= ... <= b_P cutting the profile into P parts
+  // [b_p, b_p+1); the same pass then sums each part's windows (MultiscaleResult).
+  // Throws std::invalid_argument when the lengths differ or the bounds decrease.
+  void Compute(std::span<const double> x_m, std::span<const double> z_m, MultiscaleResult& out,
+               std::span<const std::size_t> parts = {});
 
   const std::vector<double>& scales_m() const { return scales_m_; }
 
@@ -61,11 +70,14 @@ class MultiscaleVariance {
   std::vector<double> scales_m_;
   Detrend detrend_;
   WindowVariance window_variance_;
-  std::vector<double> scratch_;  // robust detrenders' working storage
-  std::vector<double> spacing_;  // |dx| of consecutive samples, for the median
-  std::vector<double> window_x_, window_z_, residual_;
-  std::unique_ptr<LsScratch> ls_;  // least-squares kernel's working arrays
+  std::vector<double> spacing_;             // |dx| of consecutive samples, for the median
+  std::unique_ptr<LsScratch> ls_;           // least-squares kernel's working arrays
+  std::unique_ptr<WindowBuffers> buffers_;  // the window-by-window path's
 };
+
+// Window length in samples of a scale at sample spacing dx, n = round(w / dx), over a
+// profile of `size` samples; 0 when n < 3, n > size or dx is not a finite positive number.
+int WindowSamples(double scale_m, double dx_m, std::size_t size);
 
 // The O(N·n) definition, window by window: the reference the fast kernel is checked and
 // benchmarked against.

@@ -72,14 +72,18 @@ double StudentT975(int dof) {
   return 1.96 + 0.082 * 30.0 / dof;  // within 0.3 % of the exact quantile beyond 30
 }
 
-HeightNoise EstimateHeightNoise(std::span<const double> x_m, std::span<const double> z_m,
-                                std::vector<double>& scratch) {
-  HeightNoise out;
-  scratch.clear();
+namespace {
+// Sum of e_j^2 over the residuals of every consecutive finite triple with strictly ordered
+// x (either direction), e_j = (z_j - a z_{j-1} - b z_{j+1}) / sqrt(1 + a^2 + b^2); `residuals`
+// (when given) receives each e_j. With `parts` (increasing sample bounds), each part's own
+// sum and count over the triples wholly inside it, into part_sum / part_count.
+void SumTripleResiduals(std::span<const double> x_m, std::span<const double> z_m,
+                        std::vector<double>* residuals, std::span<const std::size_t> parts,
+                        double* part_sum, int* part_count, double& sum_sq, int& triples) {
+  sum_sq = 0.0;
+  triples = 0;
   const std::size_t n = std::min(x_m.size(), z_m.size());
-  // e_j = (z_j - a z_{j-1} - b z_{j+1}) / sqrt(1 + a^2 + b^2) over consecutive finite triples
-  // whose x is strictly ordered (either direction).
-  double sum_sq = 0.0;
+  std::size_t p = 0;  // the part holding the triple's first sample
   for (std::size_t j = 1; j + 1 < n; ++j) {
     const double x0 = x_m[j - 1], x1 = x_m[j], x2 = x_m[j + 1];
     const double z0 = z_m[j - 1], z1 = z_m[j], z2 = z_m[j + 1];
@@ -92,9 +96,24 @@ HeightNoise EstimateHeightNoise(std::span<const double> x_m, std::span<const dou
     if (a <= 0.0 || b <= 0.0) continue;  // x not strictly ordered through the triple
     const double e = (z1 - a * z0 - b * z2) / std::sqrt(1.0 + a * a + b * b);
     sum_sq += e * e;
-    scratch.push_back(e);
+    ++triples;
+    if (residuals) residuals->push_back(e);
+    if (parts.empty()) continue;
+    while (p + 1 < parts.size() && parts[p + 1] <= j - 1) ++p;
+    if (p + 1 < parts.size() && j - 1 >= parts[p] && j + 2 <= parts[p + 1]) {
+      part_sum[p] += e * e;
+      ++part_count[p];
+    }
   }
-  out.triples = static_cast<int>(scratch.size());
+}
+}  // namespace
+
+HeightNoise EstimateHeightNoise(std::span<const double> x_m, std::span<const double> z_m,
+                                std::vector<double>& scratch) {
+  HeightNoise out;
+  scratch.clear();
+  double sum_sq = 0.0;
+  SumTripleResiduals(x_m, z_m, &scratch, {}, nullptr, nullptr, sum_sq, out.triples);
   if (out.triples < 2) return out;
   out.variance_m2 = sum_sq / out.triples;
   // MAD about the median.
@@ -102,6 +121,25 @@ HeightNoise EstimateHeightNoise(std::span<const double> x_m, std::span<const dou
   for (double& e : scratch) e = std::abs(e - med);
   const double mad = MedianInPlace(scratch.data(), scratch.size());
   out.mad_variance_m2 = (kMadToSigma * mad) * (kMadToSigma * mad);
+  return out;
+}
+
+HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<const double> z_m,
+                                       std::span<const std::size_t> parts,
+                                       std::vector<HeightNoise>& part_noise) {
+  const std::size_t count = parts.size() < 2 ? 0 : parts.size() - 1;
+  std::vector<double> part_sum(count, 0.0);
+  part_noise.assign(count, HeightNoise{});
+  std::vector<int> part_triples(count, 0);
+  HeightNoise out;
+  double sum_sq = 0.0;
+  SumTripleResiduals(x_m, z_m, nullptr, count ? parts : std::span<const std::size_t>{},
+                     part_sum.data(), part_triples.data(), sum_sq, out.triples);
+  if (out.triples >= 2) out.variance_m2 = sum_sq / out.triples;
+  for (std::size_t p = 0; p < count; ++p) {
+    part_noise[p].triples = part_triples[p];
+    if (part_triples[p] >= 2) part_noise[p].variance_m2 = part_sum[p] / part_triples[p];
+  }
   return out;
 }
 
@@ -167,64 +205,116 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
   return out;
 }
 
-std::vector<ScaleRoughness> ProfileRoughness(MultiscaleVariance& kernel,
-                                             std::span<const double> x_m,
-                                             std::span<const double> z_m,
-                                             const MultiscaleResult& whole,
-                                             const HeightNoise& noise) {
-  const std::size_t scales = whole.scales_m.size();
+namespace {
+// Smallest and largest |x[i+1] - x[i]| over the consecutive finite pairs of [lo, hi), the
+// range the median spacing of that stretch lies in (false when there is no pair).
+bool SpacingRange(std::span<const double> x, std::size_t lo, std::size_t hi, double& min_dx,
+                  double& max_dx) {
+  min_dx = std::numeric_limits<double>::infinity();
+  max_dx = 0.0;
+  bool any = false;
+  for (std::size_t i = lo + 1; i < hi; ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(x[i - 1])) continue;
+    const double d = std::abs(x[i] - x[i - 1]);
+    min_dx = std::min(min_dx, d);
+    max_dx = std::max(max_dx, d);
+    any = true;
+  }
+  return any;
+}
+
+// Mean, interval and upper-bound rule of one scale of a profile: the whole profile's
+// variance v and floor f with the blocks' batch-means half widths (on the variance).
+void FillProfileScale(double v, double f, const std::vector<double>& block_v,
+                      const std::vector<double>& block_c, ScaleRoughness& r) {
+  const double c = v - f;
+  const MeanInterval mv = BatchMeans(block_v), mc = BatchMeans(block_c);
+  const bool has_ci = mv.batches >= 2;
+  const double hv = has_ci ? 0.5 * (mv.high - mv.low) : kNaN;
+  const double hc =
+      has_ci ? std::hypot(0.5 * (mc.high - mc.low), kFloorRelativeUncertainty * f) : kNaN;
+  r.batches = mv.batches;
+  r.std_m = SqrtOrZero(v);
+  r.noise_floor_std_m = SqrtOrZero(f);
+  r.std_ci_low_m = has_ci ? SqrtOrZero(v - hv) : kNaN;
+  r.std_ci_high_m = has_ci ? SqrtOrZero(v + hv) : kNaN;
+  // Below the floor as in SummariseRoughness.
+  r.upper_bound = has_ci ? c - hc <= 0.0 : c <= 0.0;
+  if (r.upper_bound) {
+    r.corrected_std_m = has_ci ? std::min(SqrtOrZero(c + hc), r.std_m) : r.std_m;
+    r.corrected_ci_low_m = 0.0;
+    r.corrected_ci_high_m = r.corrected_std_m;
+  } else {
+    r.corrected_std_m = SqrtOrZero(c);
+    r.corrected_ci_low_m = has_ci ? SqrtOrZero(c - hc) : kNaN;
+    r.corrected_ci_high_m = has_ci ? SqrtOrZero(c + hc) : kNaN;
+  }
+}
+}  // namespace
+
+ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const double> x_m,
+                                std::span<const double> z_m) {
+  ProfileSummary out;
   const std::size_t n = std::min(x_m.size(), z_m.size());
-  // Each block like a frame: its corrected and uncorrected variances per scale.
+  x_m = x_m.first(n);
+  z_m = z_m.first(n);
+  // One pass over the whole profile also sums each block's windows and noise residuals.
+  std::vector<std::size_t> bounds(kProfileBlocks + 1);
+  for (int b = 0; b <= kProfileBlocks; ++b) bounds[b] = n * b / kProfileBlocks;
+  kernel.Compute(x_m, z_m, out.multiscale, bounds);
+  std::vector<HeightNoise> block_noise;
+  out.noise = EstimateHeightNoiseByParts(x_m, z_m, bounds, block_noise);
+  const MultiscaleResult& whole = out.multiscale;
+  const std::size_t scales = whole.scales_m.size();
+
+  // Each block like a frame: its corrected and uncorrected variances per scale, as the block
+  // computed alone gives them. Its window length comes from its own median spacing: where
+  // the block's spacing range pins it to the whole profile's n, the block's windows are the
+  // whole pass's sums; otherwise the block is computed on its own.
   std::vector<std::vector<double>> block_v(scales), block_c(scales);
-  std::vector<double> scratch;
-  MultiscaleResult block;
+  MultiscaleResult alone;
   for (int b = 0; b < kProfileBlocks; ++b) {
-    const std::size_t lo = n * b / kProfileBlocks, hi = n * (b + 1) / kProfileBlocks;
-    const auto bx = x_m.subspan(lo, hi - lo), bz = z_m.subspan(lo, hi - lo);
-    kernel.Compute(bx, bz, block);
-    const double s2 = EstimateHeightNoise(bx, bz, scratch).variance_m2;
+    const std::size_t lo = bounds[b], hi = bounds[b + 1];
+    double min_dx = 0.0, max_dx = 0.0;
+    const bool spaced = SpacingRange(x_m, lo, hi, min_dx, max_dx);
+    bool computed_alone = false;
     for (std::size_t s = 0; s < scales; ++s) {
+      const double w = whole.scales_m[s];
+      const bool pinned = spaced && std::round(w / min_dx) == std::round(w / max_dx);
+      int samples = pinned ? WindowSamples(w, min_dx, hi - lo) : 0;
+      double v = kNaN;
+      if (pinned && samples == whole.samples[s]) {
+        const std::size_t cell = s * kProfileBlocks + b;
+        if (samples > 0 && whole.part_windows[cell] > 0)
+          v = whole.part_sum_m2[cell] / whole.part_windows[cell];
+      } else if (spaced && !(pinned && samples == 0)) {
+        if (!computed_alone) {
+          kernel.Compute(x_m.subspan(lo, hi - lo), z_m.subspan(lo, hi - lo), alone);
+          computed_alone = true;
+        }
+        samples = alone.samples[s];
+        v = alone.variance_m2[s];
+      }
       // Only scales at most half a block: a block must hold many windows.
-      if (block.samples[s] == 0 || 2 * static_cast<std::size_t>(block.samples[s]) > hi - lo ||
-          !std::isfinite(block.variance_m2[s]))
+      if (samples == 0 || 2 * static_cast<std::size_t>(samples) > hi - lo || !std::isfinite(v))
         continue;
-      const double f = NoiseFloorVariance(s2, block.samples[s]);
-      block_v[s].push_back(block.variance_m2[s]);
-      block_c[s].push_back(block.variance_m2[s] - (std::isfinite(f) ? f : 0.0));
+      const double f = NoiseFloorVariance(block_noise[b].variance_m2, samples);
+      block_v[s].push_back(v);
+      block_c[s].push_back(v - (std::isfinite(f) ? f : 0.0));
     }
   }
-  // The whole profile's values with the blocks' batch-means half widths (on the variance).
-  std::vector<ScaleRoughness> out(scales);
+  // The whole profile's values with the blocks' half widths.
+  out.scales.resize(scales);
   for (std::size_t s = 0; s < scales; ++s) {
-    ScaleRoughness& r = out[s];
+    ScaleRoughness& r = out.scales[s];
+    r = ScaleRoughness{};
     r.scale_m = whole.scales_m[s];
     r.frames = whole.windows[s];
     const double v = whole.variance_m2[s];
     if (!std::isfinite(v)) continue;
-    double f = NoiseFloorVariance(noise.variance_m2, whole.samples[s]);
+    double f = NoiseFloorVariance(out.noise.variance_m2, whole.samples[s]);
     if (!std::isfinite(f)) f = 0.0;
-    const double c = v - f;
-    const MeanInterval mv = BatchMeans(block_v[s]), mc = BatchMeans(block_c[s]);
-    const bool has_ci = mv.batches >= 2;
-    const double hv = has_ci ? 0.5 * (mv.high - mv.low) : kNaN;
-    const double hc =
-        has_ci ? std::hypot(0.5 * (mc.high - mc.low), kFloorRelativeUncertainty * f) : kNaN;
-    r.batches = mv.batches;
-    r.std_m = SqrtOrZero(v);
-    r.noise_floor_std_m = SqrtOrZero(f);
-    r.std_ci_low_m = has_ci ? SqrtOrZero(v - hv) : kNaN;
-    r.std_ci_high_m = has_ci ? SqrtOrZero(v + hv) : kNaN;
-    // Below the floor as in SummariseRoughness.
-    r.upper_bound = has_ci ? c - hc <= 0.0 : c <= 0.0;
-    if (r.upper_bound) {
-      r.corrected_std_m = has_ci ? std::min(SqrtOrZero(c + hc), r.std_m) : r.std_m;
-      r.corrected_ci_low_m = 0.0;
-      r.corrected_ci_high_m = r.corrected_std_m;
-    } else {
-      r.corrected_std_m = SqrtOrZero(c);
-      r.corrected_ci_low_m = has_ci ? SqrtOrZero(c - hc) : kNaN;
-      r.corrected_ci_high_m = has_ci ? SqrtOrZero(c + hc) : kNaN;
-    }
+    FillProfileScale(v, f, block_v[s], block_c[s], r);
   }
   return out;
 }

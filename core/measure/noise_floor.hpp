@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/base/choice.hpp"
+#include "core/measure/multiscale_variance.hpp"
 
 namespace roughscan::core {
 
@@ -104,24 +105,34 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                                std::span<const double> floor_variance_m2,
                                                int frames);
 
-// Blocks a single profile is cut into for its interval (ProfileRoughness).
+// Blocks a single profile is cut into for its interval (SummariseProfile).
 inline constexpr int kProfileBlocks = 10;
 
-class MultiscaleVariance;
-struct MultiscaleResult;
+// EstimateHeightNoise without the MAD (mad_variance_m2 NaN), plus each part's own estimate
+// over the triples wholly inside it (what EstimateHeightNoise on that part alone gives), for
+// `parts` as MultiscaleVariance::Compute takes them: one pass, no allocation per sample.
+HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<const double> z_m,
+                                       std::span<const std::size_t> parts,
+                                       std::vector<HeightNoise>& part_noise);
 
-// One profile on its own (roughscan analyze): `whole` is `kernel`'s result on the whole
-// profile, `noise` its EstimateHeightNoise. The values are the whole profile's (floor
-// s^2 (n - 2) / n per scale); the interval comes from cutting the samples into
-// kProfileBlocks consecutive blocks, each computed like a frame, whose batch-means half
-// width (as in SummariseRoughness) is put around the whole profile's variance, corrected
-// and uncorrected. A scale wider than half a block gets no interval (NaN ends; upper_bound
-// then from the corrected value alone). `frames` holds the whole profile's windows.
-std::vector<ScaleRoughness> ProfileRoughness(MultiscaleVariance& kernel,
-                                             std::span<const double> x_m,
-                                             std::span<const double> z_m,
-                                             const MultiscaleResult& whole,
-                                             const HeightNoise& noise);
+// One profile on its own (roughscan analyze): the kernel's result on the whole profile, its
+// height noise (no MAD) and per scale the values and intervals.
+struct ProfileSummary {
+  MultiscaleResult multiscale;
+  HeightNoise noise;
+  std::vector<ScaleRoughness> scales;
+};
+
+// Summarises one profile with `kernel` (its scales and detrender). The values are the whole
+// profile's (floor s^2 (n - 2) / n per scale); the interval comes from cutting the samples
+// into kProfileBlocks consecutive blocks, each taken like a frame (its windows, its own
+// spacing and noise, as the block computed alone gives them), whose batch-means half width
+// (as in SummariseRoughness) is put around the whole profile's variance, corrected and
+// uncorrected. A scale wider than half a block gets no interval (NaN ends; upper_bound then
+// from the corrected value alone). `frames` holds the whole profile's windows. The blocks'
+// sums come from the same kernel pass as the whole profile's.
+ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const double> x_m,
+                                std::span<const double> z_m);
 
 // Two-sided 95 % Student t quantile t_{0.975, dof} (dof >= 1; 1.96 beyond the table).
 double StudentT975(int dof);
