@@ -8,9 +8,12 @@ Reads OUT_DIR/report.json, series.csv and stages/; writes, when the report has t
 section that feeds it:
   figures/surface_survey.png      Fig. 3: multiscale std per surface class, measured
                                   (solid) and true (dashed), log-log; the paper's frame
-                                  average and the typical (median) frame    [survey]
-  figures/edge_crossing.png       Fig. 4: std at the edge scale, K-frame running average,
-                                  against distance; measured and true; true edges (grey
+                                  average with its 95 % interval (batch means over the
+                                  class's frames in series.csv) and the typical (median)
+                                  frame (no interval)                        [survey]
+  figures/edge_crossing.png       Fig. 4: std at the edge scale, K-frame running average
+                                  with its 95 % band, against distance; measured and
+                                  true; true edges (grey
                                   bands) and located edges (dashed)          [boundary]
   figures/stripe_stages.png       Fig. 2: original frame with the stripe window,
                                   differenced red (or R - G) plane, extracted profile, profile with
@@ -59,9 +62,51 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def survey_figure(report, out_path):
+# Two-sided 95 % Student t quantiles t_{0.975, dof}, dof = 1 .. 9 (batch means of at most
+# 10 batches, as core::SummariseRoughness).
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262]
+
+
+def batch_means_interval(values, max_batches=10):
+    """95 % interval of sqrt(mean(values)) for chronological per-frame variances, by batch
+    means as core::SummariseRoughness: B = min(10, n) runs of consecutive frames, mean +- t
+    sd(batch means) / sqrt(B) on the variance, square-rooted (a negative end becomes 0).
+    (nan, nan) with fewer than 2 values."""
+    n = len(values)
+    if n < 2:
+        return math.nan, math.nan
+    b = min(max_batches, n)
+    means = []
+    for k in range(b):
+        lo, hi = n * k // b, n * (k + 1) // b
+        means.append(sum(values[lo:hi]) / (hi - lo))
+    mean = sum(values) / n
+    mb = sum(means) / b
+    sd = math.sqrt(max(0.0, sum((m - mb) ** 2 for m in means) / (b - 1)))
+    half = T975[b - 2] * sd / math.sqrt(b)
+    return math.sqrt(max(0.0, mean - half)), math.sqrt(max(0.0, mean + half))
+
+
+def class_intervals(rows, classes, scales_m):
+    """Per class and scale the 95 % interval (mm) of the frame-average std, from the frames
+    of series.csv whose true class it is (their est_std_<s>, chronological)."""
+    out = {}
+    for name in classes:
+        per_scale = []
+        for s in scales_m:
+            col = "est_std_" + scale_label(s)
+            v = [to_float(r.get(col)) ** 2 for r in rows if r.get("true_class") == name]
+            v = [x for x in v if math.isfinite(x)]
+            lo, hi = batch_means_interval(v)
+            per_scale.append((lo * 1e3, hi * 1e3))
+        out[name] = per_scale
+    return out
+
+
+def survey_figure(report, out_path, rows=None):
     s = report["survey"]
     scales_mm = [v * 1e3 for v in s["scales_m"]]
+    intervals = class_intervals(rows or [], s["classes"], s["scales_m"])
     # Left: the paper's 240-frame average (sqrt of the mean per-frame variance); right,
     # when the report has it: the typical frame (sqrt of the median per-frame variance).
     panels = [("frame average (the paper's)", s)]
@@ -74,12 +119,22 @@ def survey_figure(report, out_path):
             colour = CLASS_COLOURS.get(name, None)
             est = [to_float(v) * 1e3 for v in stat["estimated_std_m"][i]]
             true = [to_float(v) * 1e3 for v in stat["true_std_m"][i]]
-            ax.loglog(scales_mm, est, "o-", color=colour,
-                      label="%s (%d frames)" % (name, s["frames"][i]))
+            line, = ax.loglog(scales_mm, est, "o-", color=colour,
+                              label="%s (%d frames)" % (name, s["frames"][i]))
+            # The frame average's 95 % interval (batch means over the class's frames).
+            ci = intervals.get(name, [])
+            if stat is s and any(math.isfinite(lo) for lo, _ in ci):
+                lo = [max(0.0, e - a) if math.isfinite(a) else 0.0 for e, (a, _) in zip(est, ci)]
+                hi = [max(0.0, b - e) if math.isfinite(b) else 0.0 for e, (_, b) in zip(est, ci)]
+                ax.errorbar(scales_mm, est, yerr=[lo, hi], fmt="none", ecolor=line.get_color(),
+                            capsize=2, lw=1)
             if any(math.isfinite(v) for v in true):
                 ax.loglog(scales_mm, true, "s--", color=colour, mfc="none", alpha=0.8)
         ax.plot([], [], "k-o", label="measured")
         ax.plot([], [], "k--s", mfc="none", label="true (simulator)")
+        if stat is s:
+            ax.errorbar([], [], yerr=[], fmt="none", ecolor="k", capsize=2,
+                        label="95 % interval (batch means)")
         ax.set_xlabel("scale (window width) [mm]")
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
@@ -104,6 +159,11 @@ def edge_figure(report, rows, out_path):
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
     ax.plot(x, inst, ".", color="tab:red", alpha=0.25, ms=3, label="measured, per frame")
     ax.plot(x, avg, "-", color="tab:red", lw=2, label="measured, %d-frame average" % k)
+    # The running average's 95 % interval (series.csv from the noise-floor version on).
+    if rows and ("avg_std_ci_low_" + label) in rows[0]:
+        lo = [to_float(r.get("avg_std_ci_low_" + label)) * 1e3 for r in rows]
+        hi = [to_float(r.get("avg_std_ci_high_" + label)) * 1e3 for r in rows]
+        ax.fill_between(x, lo, hi, color="tab:red", alpha=0.2, lw=0, label="95 % interval")
     if any(math.isfinite(v) for v in true):
         ax.plot(x, true, "--", color="black", label="true, %d-frame average" % k)
     true_edges = [to_float(v) for v in b["true_edges_m"]]
@@ -211,11 +271,12 @@ def make(out):
         report = json.load(f)
     fig_dir = os.path.join(out, "figures")
     os.makedirs(fig_dir, exist_ok=True)
+    series = os.path.join(out, "series.csv")
+    rows = read_csv(series) if os.path.exists(series) else []
     if "survey" in report:
-        survey_figure(report, os.path.join(fig_dir, "surface_survey.png"))
+        survey_figure(report, os.path.join(fig_dir, "surface_survey.png"), rows)
     if "boundary" in report:
-        edge_figure(report, read_csv(os.path.join(out, "series.csv")),
-                    os.path.join(fig_dir, "edge_crossing.png"))
+        edge_figure(report, rows, os.path.join(fig_dir, "edge_crossing.png"))
     if report.get("stages", {}).get("frame") is not None:
         stages_figure(out, report, os.path.join(fig_dir, "stripe_stages.png"))
     if "classification" in report:
