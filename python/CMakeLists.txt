@@ -45,6 +45,22 @@ if(ROUGHSCAN_BUILD_TESTS)
       ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_pytest PROPERTIES TIMEOUT 300 LABELS python)
+  # The three examples (examples/python), small and non-interactive (matplotlib's Agg),
+  # each writing into its own folder of the build tree.
+  set(example_args_profile_roughness --out roughness.png)
+  set(example_args_gravel_extractors --frames 4 --terrain-size-m 0.8,0.5)
+  set(example_args_parameter_study --frames 3 --powers-mw 0.5,2 --extractions max
+    --terrain-size-m 0.8,0.5 --out study.csv)
+  foreach(example profile_roughness gravel_extractors parameter_study)
+    set(dir ${CMAKE_CURRENT_BINARY_DIR}/examples/${example})
+    file(MAKE_DIRECTORY ${dir})
+    add_test(NAME python_example_${example}
+      COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR} MPLBACKEND=Agg
+        ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/${example}.py
+        ${example_args_${example}}
+      WORKING_DIRECTORY ${dir})
+    set_tests_properties(python_example_${example} PROPERTIES TIMEOUT 120 LABELS python)
+  endforeach()
 endif()
 # The module against numpy and the C++ pipeline benchmark (bench/python_benchmark.py):
 # under ctest only a small case, which checks the two agree and keeps it alive.

@@ -4,6 +4,7 @@ ones against the simulator's truth: the column error per row and the roughness e
 extractor's profiles give (multiscale std at 20 mm) against the true profile's.
 
   PYTHONPATH=build/python /usr/bin/python3 examples/python/gravel_extractors.py [--frames 50]
+      [--terrain-size-m LENGTH,WIDTH]
 
 Every extractor reads the same difference images (the pipeline's own, debug_view=True);
 the rest of the chain (triangulation, multiscale variance) is the pipeline's, called stage
@@ -35,10 +36,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=50)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--terrain-size-m", default="",
+                    help="LENGTH,WIDTH of the ground (default: the quickstart's)")
     args = ap.parse_args()
     root = pathlib.Path(__file__).resolve().parents[2]
-    scenario = roughscan.Scenario.load(root / "scenarios" / "quickstart.yaml", {
-        "terrain.base.type": "gravel", "frames": args.frames, "seed": args.seed})
+    overrides = {"terrain.base.type": "gravel", "frames": args.frames, "seed": args.seed}
+    if args.terrain_size_m:
+        overrides["terrain.size_m"] = [float(v) for v in args.terrain_size_m.split(",")]
+    scenario = roughscan.Scenario.load(root / "scenarios" / "quickstart.yaml", overrides)
     sim = roughscan.Simulator(scenario)
     pipeline = roughscan.Pipeline(scenario, debug_view=True)
     scale = pipeline.scales_m.index(0.02)

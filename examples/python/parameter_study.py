@@ -3,6 +3,7 @@
 quickstart ground, each run scored against the simulator's truth by roughscan.run.
 
   PYTHONPATH=build/python /usr/bin/python3 examples/python/parameter_study.py [--frames 30] [--out study.csv]
+      [--powers-mw 0.5,1,2] [--extractions max,gaussian,flanks] [--terrain-size-m LENGTH,WIDTH]
 """
 import argparse
 import itertools
@@ -20,13 +21,21 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=30)
     ap.add_argument("--out", default="study.csv")
+    ap.add_argument("--powers-mw", default=",".join(map(str, POWERS_MW)))
+    ap.add_argument("--extractions", default=",".join(EXTRACTIONS))
+    ap.add_argument("--terrain-size-m", default="",
+                    help="LENGTH,WIDTH of the ground (default: the quickstart's)")
     args = ap.parse_args()
     scenario = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "quickstart.yaml"
+    powers = [float(v) for v in args.powers_mw.split(",")]
+    extractions = args.extractions.split(",")
     rows = []
-    for power, extraction in itertools.product(POWERS_MW, EXTRACTIONS):
-        report = roughscan.run(scenario, {"sensor.laser.power_mw": power,
-                                          "processing.extraction": extraction,
-                                          "frames": args.frames})
+    for power, extraction in itertools.product(powers, extractions):
+        overrides = {"sensor.laser.power_mw": power, "processing.extraction": extraction,
+                     "frames": args.frames}
+        if args.terrain_size_m:
+            overrides["terrain.size_m"] = [float(v) for v in args.terrain_size_m.split(",")]
+        report = roughscan.run(scenario, overrides)
         scales = report["scales_m"]
         rel = report["roughness"]["relative_error"]
         for w, e in zip(scales, rel):
