@@ -11,13 +11,14 @@ writes it as the verb's CSV, then times, as medians of --repeats runs:
     docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
     scale), in this interpreter; its compute part alone is timed as well.
 It checks that both give the same std per scale (relative difference printed) and prints
-the ratio numpy / roughscan. Usage (Debian's interpreter has numpy):
+wall and CPU time (medians) and the ratios numpy / roughscan (goal >= 10x). Usage (Debian's interpreter has numpy):
   /usr/bin/python3 bench/analyze_vs_numpy.py [--exe build/app/roughscan]
       [--lean-exe build/app/roughscan-analyze] [--samples 1e6,1e7]
 """
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -79,13 +80,21 @@ def numpy_variance(x, z, scales_m, chunk=1 << 16):
     return out
 
 
+def cpu_now():
+    """CPU time (user + system) of this process and of its waited-for children."""
+    s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
+
+
 def median_time(fn, repeats):
-    times, result = [], None
+    """Medians of wall and CPU time over `repeats` calls, and the last result."""
+    walls, cpus, result = [], [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_now()
         result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
+        walls.append(time.perf_counter() - t0)
+        cpus.append(cpu_now() - c0)
+    return statistics.median(walls), statistics.median(cpus), result
 
 
 def main():
@@ -101,8 +110,10 @@ def main():
     scales = ",".join(str(s) for s in SCALES_M)
     print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeats} runs")
     lean = args.lean_exe if os.access(args.lean_exe, os.X_OK) else None
-    print(f"{'samples':>10} {'roughscan s':>12} {'lean s':>8} {'numpy s':>9} "
-          f"{'numpy compute s':>16} {'ratio':>7} {'lean ratio':>10} {'max rel diff':>13}")
+    print("wall and CPU (user + system, the process's and its children's) seconds; ratio = numpy / "
+          "roughscan")
+    print(f"{'samples':>10} {'what':>18} {'wall s':>8} {'CPU s':>8} {'wall ratio':>10} "
+          f"{'CPU ratio':>9}")
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(float(s)) for s in args.samples.split(",")):
             path = os.path.join(tmp, f"profile_{n}.csv")
@@ -117,19 +128,25 @@ def main():
                 data = np.loadtxt(path, delimiter=",", skiprows=1)
                 return numpy_variance(data[:, 0], data[:, 1], SCALES_M)
 
-            t_rs, doc = median_time(run_roughscan, args.repeats)
-            t_lean, doc_lean = (median_time(lambda: run_roughscan((lean,)), args.repeats)
-                                if lean else (float("nan"), doc))
-            t_np, var_np = median_time(run_numpy, args.repeats)
+            # Interleaved per repeat would be fairer still; each side takes the median of
+            # its own repeats in the same sitting.
+            rows = [("roughscan analyze",) + median_time(run_roughscan, args.repeats)]
+            if lean:
+                rows.append(("roughscan-analyze",) +
+                            median_time(lambda: run_roughscan((lean,)), args.repeats))
+            t_np, c_np, var_np = median_time(run_numpy, args.repeats)
             data = np.loadtxt(path, delimiter=",", skiprows=1)
-            t_np_compute, _ = median_time(
+            t_npc, c_npc, _ = median_time(
                 lambda: numpy_variance(data[:, 0], data[:, 1], SCALES_M), args.repeats)
             rel = 0.0
-            for d in (doc, doc_lean):
-                var_rs = [v if v is not None else float("nan") for v in d["variance_m2"]]
+            for name, wall, cpu, doc in rows:
+                var_rs = [v if v is not None else float("nan") for v in doc["variance_m2"]]
                 rel = max([rel] + [abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0])
-            print(f"{n:>10} {t_rs:>12.3f} {t_lean:>8.3f} {t_np:>9.3f} {t_np_compute:>16.3f} "
-                  f"{t_np / t_rs:>6.1f}x {t_np / t_lean:>9.1f}x {rel:>13.2e}")
+                print(f"{n:>10} {name:>18} {wall:>8.3f} {cpu:>8.3f} {t_np / wall:>9.1f}x "
+                      f"{c_np / cpu:>8.1f}x")
+            print(f"{n:>10} {'numpy (load+var)':>18} {t_np:>8.3f} {c_np:>8.3f}")
+            print(f"{n:>10} {'numpy var only':>18} {t_npc:>8.3f} {c_npc:>8.3f}")
+            print(f"{n:>10} max relative difference of the variances: {rel:.2e}")
             if not rel < 1e-6:
                 sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
                          f"at {n} samples")

@@ -5,9 +5,9 @@
    bench/analyze_vs_numpy.py (the least-squares detrended variance of docs/design.md §5 with
    cumulative sums), both on the same in-memory arrays; the two must agree to 1e-6. Goal:
    roughscan >= 10x faster.
-2. Two threads each analysing that profile at once against one thread alone (the GIL is
-   released during analyze: on 2 free cores the ratio is near 1, with the GIL held it
-   would be 2).
+2. Two threads each analysing that profile at once against one thread alone and against
+   two calls in a row, wall and CPU time (the GIL is released during analyze: on 2 free
+   cores two at once take the wall time of one, with the GIL held that of two in a row).
 3. Pipeline.step called from Python on 320 x 240 simulator frames (quickstart) against the
    same Steps on the same frames looped in C++ (Pipeline._time_steps), and beside it the
    C++ benchmark bench/pipeline_benchmark (BM_PipelineFrame/width:320/subpixel:1, synthetic frames). Goal:
@@ -65,8 +65,12 @@ def bench_analyze(n, repeats):
           f"ratio {t_np / t_rs:.1f}x (goal >= 10x); CPU {c_rs * 1e3:.1f} vs {c_np * 1e3:.1f} ms, "
           f"ratio {c_np / c_rs:.1f}x; max rel diff {rel:.1e}")
 
-    # Two threads at once against one thread, each started afresh (a new thread's first call
-    # also allocates its kernel's working arrays, so both sides pay that once per thread).
+    # Two threads at once against one thread and against two calls one after the other,
+    # interleaved in the same sitting, wall and CPU (all threads of the process). With the
+    # GIL released and 2 free cores, two at once take the wall time of one (ratio 1) and
+    # the CPU time of two; with the GIL held they would take the wall time of two in a row.
+    # Each thread is started afresh (its first call allocates its kernel's working arrays),
+    # so every variant pays that once per thread.
     def threads(count):
         ts = [threading.Thread(target=lambda: roughscan.analyze(x, z, scales_m=SCALES_M))
               for _ in range(count)]
@@ -75,10 +79,28 @@ def bench_analyze(n, repeats):
         for t in ts:
             t.join()
 
-    t_one = median_time(lambda: threads(1), repeats)
-    t_two = median_time(lambda: threads(2), repeats)
-    print(f"analyze in new threads: two at once {t_two * 1e3:.1f} ms vs one {t_one * 1e3:.1f} ms "
-          f"(ratio {t_two / t_one:.2f}; 1 = two cores in parallel, 2 = serialised)")
+    def sequential():
+        threads(1)
+        threads(1)
+
+    variants = {"one thread": lambda: threads(1), "two in a row": sequential,
+                "two at once": lambda: threads(2)}
+    wall = {k: [] for k in variants}
+    cpu = {k: [] for k in variants}
+    for _ in range(repeats):
+        for name, fn in variants.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            wall[name].append(time.perf_counter() - t0)
+            cpu[name].append(time.process_time() - c0)
+    w = {k: statistics.median(v) for k, v in wall.items()}
+    c = {k: statistics.median(v) for k, v in cpu.items()}
+    print(f"analyze threads (load {os.getloadavg()[0]:.1f}): " + "; ".join(
+        f"{k} {w[k] * 1e3:.1f} ms wall, {c[k] * 1e3:.1f} ms CPU" for k in variants))
+    print(f"  two at once / one thread: wall {w['two at once'] / w['one thread']:.2f} "
+          f"(1 = two cores in parallel, 2 = serialised); two at once / two in a row: wall "
+          f"{w['two at once'] / w['two in a row']:.2f}, CPU "
+          f"{c['two at once'] / c['two in a row']:.2f}")
     return t_np / t_rs
 
 
