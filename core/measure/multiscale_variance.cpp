@@ -36,17 +36,6 @@ bool Valid(double x, double z) { return std::isfinite(x) && std::isfinite(z); }
 // A window is kept when at least 80 % of its n samples are valid (and a line fits).
 bool EnoughValid(int m, int n) { return m >= 3 && 5 * m >= 4 * n; }
 
-// Median |x[i+1] - x[i]| over consecutive finite x (NaN when there is no such pair).
-double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
-  spacing.clear();
-  ReserveLarge(spacing, x.size());
-  for (std::size_t i = 1; i < x.size(); ++i)
-    if (std::isfinite(x[i]) && std::isfinite(x[i - 1]))
-      spacing.push_back(std::abs(x[i] - x[i - 1]));
-  if (spacing.empty()) return kNaN;
-  return MedianInPlace(spacing.data(), spacing.size());
-}
-
 void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> parts,
                 MultiscaleResult& out) {
   out.scales_m.assign(scales_m.begin(), scales_m.end());
@@ -314,6 +303,16 @@ void CheckParts(std::span<const std::size_t> parts, std::size_t size) {
 }
 
 }  // namespace
+
+double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
+  spacing.clear();
+  ReserveLarge(spacing, x.size());
+  for (std::size_t i = 1; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(x[i - 1]))
+      spacing.push_back(std::abs(x[i] - x[i - 1]));
+  if (spacing.empty()) return kNaN;
+  return MedianInPlace(spacing.data(), spacing.size());
+}
 
 int WindowSamples(double scale_m, double dx_m, std::size_t size) {
   if (!(dx_m > 0) || !std::isfinite(dx_m)) return 0;

@@ -79,6 +79,10 @@ class MultiscaleVariance {
 // profile of `size` samples; 0 when n < 3, n > size or dx is not a finite positive number.
 int WindowSamples(double scale_m, double dx_m, std::size_t size);
 
+// Median |x[i+1] - x[i]| over consecutive finite x (NaN when there is no such pair), the
+// dx of Compute; `scratch` holds the spacings (reused).
+double MedianSpacing(std::span<const double> x_m, std::vector<double>& scratch);
+
 // The O(N·n) definition, window by window: the reference the fast kernel is checked and
 // benchmarked against.
 void MultiscaleVarianceReference(std::span<const double> x_m, std::span<const double> z_m,

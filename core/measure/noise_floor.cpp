@@ -268,31 +268,35 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
   const std::size_t scales = whole.scales_m.size();
 
   // Each block like a frame: its corrected and uncorrected variances per scale, as the block
-  // computed alone gives them. Its window length comes from its own median spacing: where
-  // the block's spacing range pins it to the whole profile's n, the block's windows are the
-  // whole pass's sums; otherwise the block is computed on its own.
+  // computed alone gives them. Its window length comes from its own median spacing (which
+  // its spacing range often pins without the median); where that is the whole profile's n,
+  // the block's windows are the whole pass's sums, otherwise the block is computed alone.
   std::vector<std::vector<double>> block_v(scales), block_c(scales);
+  std::vector<double> spacing;
   MultiscaleResult alone;
   for (int b = 0; b < kProfileBlocks; ++b) {
     const std::size_t lo = bounds[b], hi = bounds[b + 1];
-    double min_dx = 0.0, max_dx = 0.0;
+    const auto bx = x_m.subspan(lo, hi - lo), bz = z_m.subspan(lo, hi - lo);
+    double min_dx = 0.0, max_dx = 0.0, median_dx = kNaN;
     const bool spaced = SpacingRange(x_m, lo, hi, min_dx, max_dx);
     bool computed_alone = false;
     for (std::size_t s = 0; s < scales; ++s) {
+      // The block's n: pinned by its spacing range, else from its median spacing.
       const double w = whole.scales_m[s];
-      const bool pinned = spaced && std::round(w / min_dx) == std::round(w / max_dx);
-      int samples = pinned ? WindowSamples(w, min_dx, hi - lo) : 0;
+      int samples = 0;
+      if (spaced && std::round(w / min_dx) == std::round(w / max_dx)) {
+        samples = WindowSamples(w, min_dx, hi - lo);
+      } else if (spaced) {
+        if (std::isnan(median_dx)) median_dx = MedianSpacing(bx, spacing);
+        samples = WindowSamples(w, median_dx, hi - lo);
+      }
       double v = kNaN;
-      if (pinned && samples == whole.samples[s]) {
+      if (samples > 0 && samples == whole.samples[s]) {
         const std::size_t cell = s * kProfileBlocks + b;
-        if (samples > 0 && whole.part_windows[cell] > 0)
-          v = whole.part_sum_m2[cell] / whole.part_windows[cell];
-      } else if (spaced && !(pinned && samples == 0)) {
-        if (!computed_alone) {
-          kernel.Compute(x_m.subspan(lo, hi - lo), z_m.subspan(lo, hi - lo), alone);
-          computed_alone = true;
-        }
-        samples = alone.samples[s];
+        if (whole.part_windows[cell] > 0) v = whole.part_sum_m2[cell] / whole.part_windows[cell];
+      } else if (samples > 0) {
+        if (!computed_alone) kernel.Compute(bx, bz, alone);
+        computed_alone = true;
         v = alone.variance_m2[s];
       }
       // Only scales at most half a block: a block must hold many windows.

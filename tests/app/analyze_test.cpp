@@ -124,6 +124,34 @@ TEST_F(AnalyzeTest, JsonAgreesWithDefinitionOnProfileWithGaps) {
   EXPECT_EQ(doc["detrend"].get<std::string>(), "ls");
 }
 
+TEST_F(AnalyzeTest, ParsesEveryNumberToTheDoubleStrtodGives) {
+  // The reader's fast path (short decimals) and its from_chars fallback must both give the
+  // correctly rounded double: printed in many formats, each value reads back as strtod
+  // reads the same text.
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> e(-30, 30);
+  const char* formats[] = {"%.17g", "%.6f", "%.9e", "%g", "%.3f", "%.15g", "%.2e", "%.0f"};
+  std::ostringstream csv;
+  csv << "x_m,z_m\n";
+  std::vector<std::string> texts;
+  char buf[64];
+  for (int i = 0; i < 4000; ++i) {
+    std::snprintf(buf, sizeof buf, formats[i % 8], u(rng) * std::pow(10.0, e(rng)));
+    texts.emplace_back(buf);
+    csv << i << "," << buf << "\n";
+  }
+  csv << "4000,  +0.5 \n4001,-.25\n4002,7.\n4003,1E+2\n4004,12345678901234567890\n";
+  for (const char* t : {"0.5", "-.25", "7.", "1E+2", "12345678901234567890"}) texts.emplace_back(t);
+  const std::string path = Write("numbers.csv", csv.str());
+  const ProfileCsv p = ReadProfileCsv(path);
+  ASSERT_EQ(p.z_m.size(), texts.size());
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    EXPECT_EQ(p.z_m[i], std::strtod(texts[i].c_str(), nullptr)) << texts[i];
+    EXPECT_EQ(p.x_m[i], static_cast<double>(i));
+  }
+}
+
 TEST_F(AnalyzeTest, StraightLineWithOtherColumnsAndRobustDetrend) {
   std::ostringstream csv;
   csv << "row,z_m,x_m\r\n";  // any column order, CRLF line ends

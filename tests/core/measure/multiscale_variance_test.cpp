@@ -106,6 +106,50 @@ TEST(MultiscaleVarianceTest, AgreesWithDefinitionWithNanGaps) {
   EXPECT_GT(total_skipped, 100);
 }
 
+TEST(MultiscaleVarianceTest, PartSumsAreThePartsComputedAlone) {
+  // One pass with parts gives, per part, the windows the part computed on its own gives
+  // (uniform spacing, so each part has the whole profile's n), with and without gaps, for
+  // least squares and a robust detrender; the whole-profile values do not change.
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> g(0.0, 3e-4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int size = 3001;
+  std::vector<double> x(size), z(size);
+  double walk = 0;
+  for (int i = 0; i < size; ++i) {
+    x[i] = 0.5 + 0.001 * i;
+    walk += g(rng);
+    z[i] = u(rng) < 0.05 ? kNaN : walk;
+  }
+  const std::vector<std::size_t> parts{0, 300, 300, 1000, 2999, 3001};  // one empty part
+  const std::vector<double> scales{0.005, 0.02, 0.1};
+  for (Detrend d : {Detrend::kLeastSquares, Detrend::kHuber}) {
+    MultiscaleVariance kernel(scales, d);
+    MultiscaleResult whole, plain, alone;
+    kernel.Compute(x, z, whole, parts);
+    kernel.Compute(x, z, plain);
+    EXPECT_EQ(whole.variance_m2, plain.variance_m2);
+    EXPECT_TRUE(plain.part_sum_m2.empty());
+    ASSERT_EQ(whole.part_windows.size(), scales.size() * (parts.size() - 1));
+    for (std::size_t p = 0; p + 1 < parts.size(); ++p) {
+      const std::size_t lo = parts[p], hi = parts[p + 1];
+      kernel.Compute(std::span(x).subspan(lo, hi - lo), std::span(z).subspan(lo, hi - lo), alone);
+      for (std::size_t k = 0; k < scales.size(); ++k) {
+        const std::size_t cell = k * (parts.size() - 1) + p;
+        EXPECT_EQ(whole.part_windows[cell], alone.windows[k]) << "part " << p << " scale " << k;
+        if (alone.windows[k] > 0)
+          EXPECT_NEAR(whole.part_sum_m2[cell] / whole.part_windows[cell], alone.variance_m2[k],
+                      1e-9 * alone.variance_m2[k])
+              << "part " << p << " scale " << k;
+      }
+    }
+  }
+  MultiscaleVariance kernel(scales, Detrend::kLeastSquares);
+  MultiscaleResult r;
+  const std::vector<std::size_t> bad{0, 10, 5};
+  EXPECT_THROW(kernel.Compute(x, z, r, bad), std::invalid_argument);
+}
+
 TEST(MultiscaleVarianceTest, StraightLineGivesZero) {
   const int size = 500;
   std::vector<double> x(size), z(size);

@@ -45,6 +45,34 @@ TEST(NoiseFloorTest, ThreePointResidualsMeasureTheNoiseAndIgnoreLines) {
   EXPECT_EQ(EstimateHeightNoise(x, noisy, scratch).triples, 20000 - 2 - 3);
 }
 
+TEST(NoiseFloorTest, HeightNoiseByPartsIsEachPartAlone) {
+  std::mt19937 rng(8);
+  const std::vector<double> x = JitteredX(5000, rng);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<double> z(x.size());
+  for (double& v : z) v = noise(rng);
+  z[1234] = std::nan("");
+  const std::vector<std::size_t> parts{0, 700, 2500, 2500, 5000};
+  std::vector<HeightNoise> by_part;
+  std::vector<double> scratch;
+  const HeightNoise whole = EstimateHeightNoiseByParts(x, z, parts, by_part);
+  const HeightNoise alone_whole = EstimateHeightNoise(x, z, scratch);
+  EXPECT_EQ(whole.variance_m2, alone_whole.variance_m2);
+  EXPECT_EQ(whole.triples, alone_whole.triples);
+  EXPECT_TRUE(std::isnan(whole.mad_variance_m2));
+  ASSERT_EQ(by_part.size(), 4u);
+  for (std::size_t p = 0; p < 4; ++p) {
+    const auto sx = std::span(x).subspan(parts[p], parts[p + 1] - parts[p]);
+    const auto sz = std::span(z).subspan(parts[p], parts[p + 1] - parts[p]);
+    const HeightNoise alone = EstimateHeightNoise(sx, sz, scratch);
+    EXPECT_EQ(by_part[p].triples, alone.triples) << p;
+    if (alone.triples >= 2)
+      EXPECT_EQ(by_part[p].variance_m2, alone.variance_m2) << p;
+    else
+      EXPECT_TRUE(std::isnan(by_part[p].variance_m2)) << p;
+  }
+}
+
 TEST(NoiseFloorTest, FloorIsTheDefinitionsWhiteNoiseTerm) {
   // Pure white noise: each scale's §5 variance is s^2 (n - 2) / n.
   std::mt19937 rng(11);
@@ -65,8 +93,9 @@ TEST(NoiseFloorTest, FloorIsTheDefinitionsWhiteNoiseTerm) {
   }
   EXPECT_TRUE(std::isnan(NoiseFloorVariance(s2, 2)));
   // No signal: every scale is below the floor, reported as an upper bound.
-  const auto r = ProfileRoughness(kernel, x, z, result, EstimateHeightNoise(x, z, scratch));
-  for (const ScaleRoughness& s : r) {
+  const ProfileSummary summary = SummariseProfile(kernel, x, z);
+  EXPECT_EQ(summary.noise.variance_m2, s2);  // the same residuals, summed in the same order
+  for (const ScaleRoughness& s : summary.scales) {
     EXPECT_TRUE(s.upper_bound) << s.scale_m;
     EXPECT_EQ(s.corrected_ci_low_m, 0.0);
     // The bound: the floor's systematic part sqrt(0.3 F), at most the uncorrected std.
@@ -89,9 +118,7 @@ TEST(NoiseFloorTest, CorrectedSigmaRecoversTheNoiseFreeProfile) {
   MultiscaleResult truth, measured;
   kernel.Compute(x, clean, truth);
   kernel.Compute(x, noisy, measured);
-  std::vector<double> scratch;
-  const auto r =
-      ProfileRoughness(kernel, x, noisy, measured, EstimateHeightNoise(x, noisy, scratch));
+  const auto r = SummariseProfile(kernel, x, noisy).scales;
   for (std::size_t k = 0; k < scales.size(); ++k) {
     const double true_std = std::sqrt(truth.variance_m2[k]);
     EXPECT_FALSE(r[k].upper_bound);
