@@ -2,7 +2,8 @@
 // [--format json|csv]` (docs/design.md §7): the multiscale roughness of a user's own
 // profiles, as JSON (or CSV) on stdout. Each CSV has a header naming the columns `x_m` and
 // `z_m` (any order, other columns ignored); an empty field or `nan` is a missing sample;
-// `-` reads standard input. The file is read in one block and parsed with std::from_chars.
+// `-` reads standard input. A file is mapped (standard input read in blocks) and parsed in
+// place: short decimals by an exact fast path, the rest with std::from_chars.
 #pragma once
 
 #include <iosfwd>
