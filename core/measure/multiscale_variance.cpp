@@ -103,9 +103,13 @@ void BuildPrefixSums(std::span<const double> x, std::span<const double> z, int b
 }
 
 // The variances v[k] of the windows of n samples at block starts k = 0 .. starts-1 (0 where
-// the window is skipped, keep[k] = 1 where kept). Independent iterations: vectorisable.
-void WindowVariances(const LsScratch& work, int n, int starts, double* __restrict v,
-                     double* __restrict keep) {
+// the window is skipped, keep[k] = 1 where kept). Independent iterations: vectorisable; also
+// compiled for AVX2 (4 doubles a step, chosen at load time where the CPU has it; no FMA, so
+// every lane rounds as the SSE2 version does and the results are bit-identical).
+__attribute__((target_clones("avx2", "default"))) void WindowVariances(const LsScratch& work, int n,
+                                                                       int starts,
+                                                                       double* __restrict v,
+                                                                       double* __restrict keep) {
   const double* pw = work.pw.data();
   const double* px = work.px.data();
   const double* pz = work.pz.data();
