@@ -51,6 +51,7 @@ roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/noise_floor.cpp
   measure/pipeline.cpp
   measure/processing_config.cpp
+  measure/profile_parameters.cpp
   measure/profile_despiker.cpp
   measure/running_average.cpp
   measure/stripe_extractor.cpp
