@@ -19,6 +19,8 @@ target_include_directories(roughscan_analyze_verb PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_analyze_verb
   PUBLIC roughscan_core_measure nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
+# Its profile parameters and scaling exponent as JSON (issue 20), shared with report.json.
+target_sources(roughscan_analyze_verb PRIVATE profile_parameters_json.cpp)
 
 # roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
 add_executable(roughscan-analyze analyze_main.cpp)
@@ -50,6 +52,7 @@ add_library(roughscan_scenario STATIC
   run_checks.cpp
   run_summary.cpp
   report_html.cpp
+  report_sections.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
@@ -77,7 +80,8 @@ target_link_libraries(roughscan_app
 target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The hardware verbs: hw, record, calibrate (app/verb_hw.cpp, verb_record.cpp, verb_calibrate.cpp).
-target_sources(roughscan_app PRIVATE verb_hw.cpp verb_record.cpp verb_calibrate.cpp)
+target_sources(roughscan_app PRIVATE verb_hw.cpp verb_record.cpp verb_calibrate.cpp recorded_truth.cpp
+  profile_report.cpp stripe_frame.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
 
 # The sweep verb (app/verb_sweep.cpp) on roughscan_sweep.

@@ -116,6 +116,9 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
                        std::to_string(calibration.camera.width_px) + "x" +
                        std::to_string(calibration.camera.height_px) + " px");
     backend.head = std::move(replay);
+    // A simulator recording keeps its truth (app/recorded_truth.hpp): the replay is scored.
+    if (const std::string dir = scenario.backend.substr(7); HasRecordedTruth(dir))
+      backend.recorded_truth = std::make_shared<RecordedTruth>(dir);
     return backend;
   }
   throw InputError(scenario.source.Where("backend") + ": key 'backend' value '" + scenario.backend +

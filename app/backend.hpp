@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "app/recorded_truth.hpp"
 #include "app/scenario.hpp"
 #include "core/base/calibration.hpp"
 #include "core/base/sensor_head.hpp"
@@ -20,6 +21,14 @@ struct Backend {
   core::Platform* platform = nullptr;       // motion; null when the backend cannot move
   sim::Simulator* simulator = nullptr;      // ground truth; null for hardware and replays
   std::shared_ptr<const sim::World> world;  // the simulated world (sim only)
+  // A simulator recording's kept truth (replay only, when the recording has truth.jsonl);
+  // add it to the loop before the truth scorer.
+  std::shared_ptr<RecordedTruth> recorded_truth;
+  // What truth scoring reads: the simulator, the recording's truth, or null (none).
+  const sim::TruthSource* truth() const {
+    if (simulator) return simulator;
+    return recorded_truth.get();
+  }
 };
 
 // The head's geometry: the calibration file when `sensor.calibration` is set, otherwise

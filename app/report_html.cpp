@@ -6,6 +6,7 @@
 #include <map>
 #include <vector>
 
+#include "app/report_sections.hpp"
 #include "app/run_summary.hpp"
 #include "app/sweep_store.hpp"
 
@@ -218,6 +219,9 @@ std::string ReportHtml(const fs::path& out_dir, const Json& report, const Scenar
   for (const SummarySection& s : headlines) h += SectionHtml(s);
   h += SectionHtml(RoughnessSection(report, !headlines.empty()));
   h += "<p>error = measured / true - 1, signed: + is a measured std above the truth.</p>\n";
+  if (const SummarySection p = ProfileParametersSection(report); !p.title.empty())
+    h += SectionHtml(p);
+  h += StripeFrameHtml(out_dir, report);
   h += FiguresHtml(out_dir);
   return h + "</body></html>\n";
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdarg>
 
+#include "app/report_sections.hpp"
+
 namespace roughscan::app {
 
 namespace {
@@ -304,6 +306,8 @@ void PrintRunSummary(std::FILE* out, const Json& report, const std::filesystem::
   const std::vector<SummarySection> headlines = HeadlineSections(report);
   for (const SummarySection& s : headlines) std::fputs(SectionText(s).c_str(), out);
   std::fputs(SectionText(RoughnessSection(report, !headlines.empty())).c_str(), out);
+  if (const SummarySection p = ProfileParametersSection(report); !p.title.empty())
+    std::fputs(SectionText(p).c_str(), out);
   const Json& t = report["timing"];
   const auto ms = [](const Json& v, const char* format) {
     return IsNumber(v) ? Format(format, v.get<double>()) : std::string("-");

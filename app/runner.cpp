@@ -15,10 +15,12 @@
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
 #include "app/fault_guard.hpp"
+#include "app/profile_report.hpp"
 #include "app/progress.hpp"
 #include "app/report_html.hpp"
 #include "app/run_summary.hpp"
 #include "app/run_timing.hpp"
+#include "app/stripe_frame.hpp"
 #include "app/stripe_visibility.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
@@ -115,14 +117,19 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   // experiments of app/experiments.hpp, progress), until the head or the budget ends.
   core::RoughnessPipeline pipeline(calibration, scenario.processing,
                                    {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
-  eval::TruthScorer scorer(scenario.processing, backend.simulator);
+  eval::TruthScorer scorer(scenario.processing, backend.truth());
   ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.simulator);
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
   GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
                    scenario.backend == "hw" ? "camera" : scenario.backend);
   core::FrameLoop loop(head, &pipeline, scenario.frames);
+  if (backend.recorded_truth) loop.AddObserver(*backend.recorded_truth);  // before the scorer
   loop.AddObserver(scorer);
+  ProfileParameterObserver profile_parameters(backend.truth());  // Ra, Rq, ..., Hurst
+  loop.AddObserver(profile_parameters);
+  StripeFrameObserver stripe_frame(backend.truth(), scenario.frames);  // report.html's frame
+  loop.AddObserver(stripe_frame);
   loop.AddObserver(experiments);
   loop.AddObserver(frame_progress);
   RunTimingObserver run_timing(scenario.frames);
@@ -142,6 +149,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
   run_timing.AddTo(outcome.report["timing"]);
+  profile_parameters.AddToReport(scenario, outcome.scores, frames, outcome.report);
+  stripe_frame.AddToReport(outcome.report);
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
   // The exposure loop's stripe-visibility diagnosis (report `exposure`); its line joins the
   // run's warnings unless the health check already said the stripe was not found.
@@ -165,6 +174,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
     throw EarlyEndExit(EarlyEndExitCode(head.early_end()));
   }
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
+  stripe_frame.WriteFigure(options.out_dir, options.figures);
   WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)
     PrintRunSummary(options.summary, outcome.report, outcome.report_path, outcome.figures_note);

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "app/profile_parameters_json.hpp"
 #include "app/verbs.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
@@ -289,7 +290,9 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
   std::vector<double> scratch;
   const core::HeightNoise noise = core::EstimateHeightNoise(x_m, z_m, scratch);
   const auto roughness = core::ProfileRoughness(kernel, x_m, z_m, result, noise);
-  return ResultJson(name, x_m, z_m, detrend, result, noise, roughness);
+  nlohmann::json doc = ResultJson(name, x_m, z_m, detrend, result, noise, roughness);
+  AddProfileParametersJson(x_m, z_m, result, doc);  // Ra, Rq, ..., Hurst (issue 20)
+  return doc;
 }
 
 ProfileCsv ReadProfileCsv(const std::string& path) {

@@ -9,6 +9,7 @@
 #include "app/backend.hpp"
 #include "app/fault_guard.hpp"
 #include "app/progress.hpp"
+#include "app/recorded_truth.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
@@ -45,9 +46,13 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
   // The frame loop without a pipeline: capture -> record, up to the frame budget (or a
   // stop signal, or the camera lost: every frame recorded so far stays replayable).
   RecordingObserver recorder(writer);
+  // From the simulator, the truth of each frame goes first (app/recorded_truth.hpp).
+  std::unique_ptr<TruthRecorder> truth;
+  if (backend.simulator) truth = std::make_unique<TruthRecorder>(out_dir, *backend.simulator);
   GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
                    "camera");
   core::FrameLoop loop(head, nullptr, scenario.frames);
+  if (truth) loop.AddObserver(*truth);
   loop.AddObserver(recorder);
   loop.Run();
   if (head.ended_early()) {

@@ -27,7 +27,8 @@ double MeanFinite(const std::vector<double>& values) {
 
 }  // namespace
 
-TruthScorer::TruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator)
+TruthScorer::TruthScorer(const core::ProcessingConfig& processing,
+                         const sim::TruthSource* simulator)
     : simulator_(simulator),
       scorer_(processing.scales_m, processing.running_average_frames, processing.noise_correction),
       truth_variance_(processing.scales_m, processing.detrend),

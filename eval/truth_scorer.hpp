@@ -34,8 +34,9 @@ namespace roughscan::eval {
 class TruthScorer : public core::FrameObserver {
  public:
   // `simulator` (may be null: no truth) must outlive the scorer; its truth() and
-  // TrueProfile() describe the frame the loop just captured.
-  TruthScorer(const core::ProcessingConfig& processing, const sim::Simulator* simulator);
+  // TrueProfile() describe the frame the loop just captured (the simulator, or a
+  // recording's kept truth).
+  TruthScorer(const core::ProcessingConfig& processing, const sim::TruthSource* simulator);
 
   void OnFrame(const core::Frame& frame, const core::FrameResult* result,
                const core::FrameTiming& timing) override;
@@ -46,7 +47,7 @@ class TruthScorer : public core::FrameObserver {
   RunScores Finish() const { return scorer_.Finish(); }
 
  private:
-  const sim::Simulator* simulator_;
+  const sim::TruthSource* simulator_;
   Scorer scorer_;
   core::MultiscaleVariance truth_variance_;
   core::MultiscaleResult truth_result_;

@@ -89,7 +89,20 @@ struct GroundTruth {
   double distance_m = 0.0;  // distance travelled since the start
 };
 
-class Simulator : public core::SensorHead, public core::Platform {
+// What truth scoring reads of a frame (eval/truth_scorer.hpp): the simulator itself, or the
+// truth a simulator recording kept beside its frames (app/recorded_truth.hpp).
+class TruthSource {
+ public:
+  virtual ~TruthSource() = default;
+  // Truth for the frame just captured.
+  virtual const GroundTruth& truth() const = 0;
+  // The true surface height under laser plane `stripe` at robot-frame lateral positions
+  // (NaN where no laser ray reaches the ground); see Simulator::TrueProfile.
+  virtual void TrueProfile(int stripe, const std::vector<double>& lateral_m,
+                           std::vector<double>& height_m) const = 0;
+};
+
+class Simulator : public core::SensorHead, public core::Platform, public TruthSource {
  public:
   Simulator(std::shared_ptr<const World> world, const SimConfig& config,
             const core::Calibration& calibration, std::uint64_t seed);
@@ -106,7 +119,7 @@ class Simulator : public core::SensorHead, public core::Platform {
   void SetPose(const core::Pose2& pose);
 
   // Truth for the frame the last Capture returned.
-  const GroundTruth& truth() const;
+  const GroundTruth& truth() const override;
   // True once the platform stopped at the terrain's edge: Capture refused a step that would
   // have carried a front wheel or the centre of a laser stripe beyond the terrain
   // (x outside [0, size_x] or y outside [-size_y/2, size_y/2]) and returned false. The
@@ -118,7 +131,7 @@ class Simulator : public core::SensorHead, public core::Platform {
   // laser shadow, or the plane misses the terrain): the profile docs/design.md §5 puts
   // through the multiscale computation as ground truth.
   void TrueProfile(int stripe, const std::vector<double>& lateral_m,
-                   std::vector<double>& height_m) const;
+                   std::vector<double>& height_m) const override;
 
  private:
   struct Impl;

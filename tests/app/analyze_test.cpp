@@ -281,5 +281,20 @@ TEST_F(AnalyzeTest, DashReadsStandardInput) {
   EXPECT_EQ(a, b);
 }
 
+TEST(AnalyzeProfileParametersTest, ReportsTheProfileParametersAndTheScalingExponent) {
+  // A cosine of amplitude 2 mm, 20 mm wavelength, 25 periods at 0.1 mm (issue 20): Rq = A /
+  // sqrt 2, Ra = 2 A / pi (core/measure/profile_parameters.hpp); a scaling exponent per profile.
+  std::vector<double> x(5000), z(5000);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    x[i] = 1e-4 * static_cast<double>(i), z[i] = 0.002 * std::cos(2.0 * M_PI * x[i] / 0.02);
+  core::MultiscaleVariance kernel({0.002, 0.004}, core::Detrend::kLeastSquares);
+  const nlohmann::json doc = AnalyzeProfile("cos", x, z, kernel, core::Detrend::kLeastSquares);
+  EXPECT_NEAR(doc["profile_parameters"]["rq_m"].get<double>(), 0.002 / std::sqrt(2.0), 1e-5);
+  EXPECT_NEAR(doc["profile_parameters"]["ra_m"].get<double>(), 0.004 / M_PI, 1e-5);
+  EXPECT_NEAR(doc["profile_parameters"]["rku"].get<double>(), 1.5, 1e-2);
+  EXPECT_TRUE(doc["scaling_exponent"]["slope"].is_number());
+  EXPECT_TRUE(doc["scaling_exponent"]["ci95"][0].is_null());  // one profile: no batches
+}
+
 }  // namespace
 }  // namespace roughscan::app

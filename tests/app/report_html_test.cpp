@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include "app/report_sections.hpp"
 #include "app/run_summary.hpp"
 
 namespace roughscan::app {
@@ -89,6 +90,38 @@ TEST(ReportHtmlTest, TerminalTablesLeadWithTheKindAndKeepSigns) {
   TextTable t;
   t.AddColumn("a", {"x<y"});
   EXPECT_EQ(t.RenderHtml(), "<table><tr><th>a</th></tr>\n<tr><td>x&lt;y</td></tr>\n</table>\n");
+}
+
+TEST(ReportHtmlTest, ProfileParametersAndTheCameraFrame) {
+  Json r = Report();
+  r["profile_parameters"] = Json::parse(R"({"profiles": 20,
+    "measured": {"ra_m": 0.0012, "rq_m": 0.0015, "rsk": -0.1, "rku": 3.2, "rz_m": 0.006,
+                 "correlation_length_m": 0.0123, "psd_slope": -2.5, "psd_hurst": 0.75},
+    "true": {"ra_m": 0.0011, "rq_m": 0.0014, "rsk": -0.05, "rku": 3.0, "rz_m": 0.0055,
+             "correlation_length_m": 0.0121, "psd_slope": -2.4, "psd_hurst": 0.7}})");
+  r["scaling_exponent"] = Json::parse(R"({"measured": {"slope": 0.71, "ci95": [0.65, 0.77]},
+    "true": {"slope": 0.7, "ci95": [null, null]}, "scenario_hurst": 0.7})");
+  r["stripe_frame"] = Json::parse(R"({"frame": 6, "rows_found": 410, "mean_confidence": 0.913})");
+  // The section: the Hurst line, then one row per parameter, measured vs true.
+  const std::string text = SectionText(ProfileParametersSection(r));
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "  profile parameters (docs/roughness.md): scaling exponent (Hurst) 0.710 [0.650, "
+            "0.770], true 0.700, scenario H = 0.70");
+  EXPECT_NE(text.find("Ra (mm)     1.200  1.100"), std::string::npos) << text;
+  EXPECT_NE(text.find("corr. length (mm)      12.3   12.1"), std::string::npos) << text;
+  EXPECT_TRUE(ProfileParametersSection(Report()).title.empty());
+  // The camera frame is embedded only when its PNG is there.
+  const fs::path dir = fs::temp_directory_path() / ("report_frame_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Scenario scenario;
+  EXPECT_EQ(ReportHtml(dir, r, scenario).find("stripe_frame.png"), std::string::npos);
+  std::ofstream(dir / "stripe_frame.png") << "png";
+  const std::string h = ReportHtml(dir, r, scenario);
+  EXPECT_NE(h.find("<img src='stripe_frame.png'"), std::string::npos);
+  EXPECT_NE(h.find("frame 6, the stripe found on 410 rows (mean confidence 0.91)"),
+            std::string::npos);
+  EXPECT_NE(h.find("<td>Rku</td><td>3.20</td><td>3.00</td>"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // Replaying a simulator recording through the same pipeline gives the same roughness as
-// the live simulator run: the recording (PNG frames + JSONL) must lose nothing the core
-// uses. Runs in-process through app::RunScenario and app::RecordScenario.
+// the live simulator run, and the same scores against the truth: the recording (PNG frames,
+// JSONL and the simulator's truth.jsonl) must lose nothing the core or the scorer uses. Runs
+// in-process through app::RunScenario and app::RecordScenario.
 #include "hw/replay.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +38,42 @@ app::RunOutcome RunQuiet(const app::Scenario& s, const fs::path& out) {
   o.progress = false;
   o.summary = nullptr;
   return app::RunScenario(s, o);
+}
+
+// The replay's scores against the truth the recording kept (app/recorded_truth.hpp) equal
+// the live run's: the per-row truth exactly (rows found, height RMSE), the true profiles
+// to within the linear interpolation of the kept 0.25 mm samples (ground and paired truth,
+// the errors, the true scaling exponent and profile parameters).
+void ExpectReplayScoresLikeLive(const nlohmann::ordered_json& live,
+                                const nlohmann::ordered_json& replay, const std::string& tag) {
+  ASSERT_TRUE(live["roughness"]["ground_true_std_m"][5].is_number());
+  EXPECT_EQ(replay["profile"]["detected_fraction"], live["profile"]["detected_fraction"]);
+  EXPECT_EQ(replay["profile"]["height_rmse_m"], live["profile"]["height_rmse_m"]);
+  EXPECT_EQ(replay["profile"]["ground_rows"], live["profile"]["ground_rows"]);
+  double worst = 0.0;
+  const auto close = [&worst](const nlohmann::ordered_json& a, const nlohmann::ordered_json& b,
+                              const std::string& what) {
+    ASSERT_EQ(a.is_number(), b.is_number()) << what;
+    if (!a.is_number()) return;
+    const double rel = std::abs(b.get<double>() / a.get<double>() - 1.0);
+    worst = std::max(worst, rel);
+    EXPECT_LT(rel, 2e-3) << what << ": live " << a << ", replay " << b;
+  };
+  for (const char* key : {"ground_true_std_m", "paired_true_std_m"})
+    for (std::size_t k = 0; k < live["roughness"][key].size(); ++k)
+      close(live["roughness"][key][k], replay["roughness"][key][k],
+            std::string(key) + "[" + std::to_string(k) + "]");
+  for (std::size_t k = 0; k < live["roughness"]["relative_error"].size(); ++k) {
+    const auto& a = live["roughness"]["relative_error"][k];
+    const auto& b = replay["roughness"]["relative_error"][k];
+    ASSERT_EQ(a.is_number(), b.is_number());
+    if (a.is_number()) EXPECT_NEAR(a.get<double>(), b.get<double>(), 2e-3) << "error " << k;
+  }
+  close(live["scaling_exponent"]["true"]["slope"], replay["scaling_exponent"]["true"]["slope"],
+        "true scaling exponent");
+  close(live["profile_parameters"]["true"]["rq_m"], replay["profile_parameters"]["true"]["rq_m"],
+        "true Rq");
+  std::printf("replay vs live (%s): truth within %.2e (relative) at worst\n", tag.c_str(), worst);
 }
 
 // Runs the live scenario (quickstart with `live_extra` on top), records it, replays the
@@ -72,6 +110,7 @@ void ExpectReplayEqualsLive(const std::string& tag,
               tag.c_str(), finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
               est_replay[5].is_number() ? est_replay[5].get<double>() : NAN);
   EXPECT_EQ(replay.report["frames"], live.report["frames"]);
+  ExpectReplayScoresLikeLive(live.report, replay.report, tag);
   fs::remove_all(tmp);
 }
 
@@ -84,6 +123,27 @@ TEST(ReplayTest, ReplayTriangulatesWithTheRecordedHeadNotTheScenarioDefault) {
   // default (450 px). The recording's own calibration must set the geometry, so the replay
   // still equals the live run; with the scenario's default head it would not.
   ExpectReplayEqualsLive("head_", {{"sensor.camera.focal_px", "420", "test"}});
+}
+
+TEST(ReplayTest, ReplaySaysWhenTheRecordingEnds) {
+  // Four frames recorded, eight asked for: the run scores the four and warns, naming the
+  // recording (the terminal prints the same line).
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_end_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::vector<app::ScenarioOverride> rec = Small("");
+  rec[0].value = "4";
+  ASSERT_EQ(app::RecordScenario(app::LoadScenario(scenario, rec), tmp / "rec", "png"), 4);
+  std::vector<app::ScenarioOverride> play = Small("replay:" + (tmp / "rec").string());
+  play[0].value = "8";
+  const app::RunOutcome replay = RunQuiet(app::LoadScenario(scenario, play), tmp / "replay");
+  EXPECT_EQ(replay.report["frames"], 4);
+  std::string message;
+  for (const auto& w : replay.report["warnings"])
+    if (w["code"] == "stream_ended") message = w["message"].get<std::string>();
+  EXPECT_NE(message.find("the recording ended after 4 of 8 frames"), std::string::npos) << message;
+  fs::remove_all(tmp);
 }
 
 TEST(ReplayTest, MissingRecordingIsBadInput) {
