@@ -69,8 +69,15 @@ std::vector<std::uint8_t> BytesOf(const Json& array) {
 
 }  // namespace
 
-TruthRecorder::TruthRecorder(const std::filesystem::path& dir, const sim::Simulator& simulator)
-    : path_(dir / kTruthFileName), simulator_(simulator) {
+void QueryLog::TrueProfile(int stripe, const std::vector<double>& lateral_m,
+                           std::vector<double>& height_m) const {
+  simulator_.TrueProfile(stripe, lateral_m, height_m);
+  queries_.push_back({stripe, lateral_m, height_m});
+}
+
+TruthRecorder::TruthRecorder(const std::filesystem::path& dir, const sim::Simulator& simulator,
+                             const QueryLog* log)
+    : path_(dir / kTruthFileName), simulator_(simulator), log_(log) {
   std::filesystem::create_directories(dir);
   file_ = std::fopen(path_.c_str(), "a");
   if (!file_) throw std::runtime_error(path_.string() + ": cannot open for writing");
@@ -93,6 +100,15 @@ void TruthRecorder::OnFrame(const core::Frame& frame, const core::FrameResult*,
   line["stripes"] = Json::array();
   for (std::size_t s = 0; s < truth.stripes.size(); ++s)
     line["stripes"].push_back(StripeJson(simulator_, static_cast<int>(s), truth.stripes[s]));
+  // The exact answers the recorder's scoring got on this frame.
+  line["queries"] = Json::array();
+  if (log_) {
+    for (const QueryLog::Query& q : log_->queries())
+      line["queries"].push_back({{"stripe", q.stripe},
+                                 {"lateral_m", Numbers(q.lateral_m)},
+                                 {"height_m", Numbers(q.height_m)}});
+    log_->Clear();
+  }
   const std::string text = line.dump() + "\n";
   if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0)
     throw std::runtime_error(path_.string() + ": write failed");
@@ -136,6 +152,9 @@ RecordedTruth::RecordedTruth(const std::filesystem::path& dir) {
         f.profiles.push_back({s.at("profile_y0_m").get<double>(),
                               s.at("profile_dy_m").get<double>(), NumbersOf(s.at("profile_z_m"))});
       }
+      for (const Json& q : line.value("queries", Json::array()))
+        f.queries.push_back(
+            {q.at("stripe").get<int>(), NumbersOf(q.at("lateral_m")), NumbersOf(q.at("height_m"))});
       frames_[line.at("frame").get<std::int64_t>()] = std::move(f);
     } catch (const Json::exception& e) {
       throw InputError(path.string() + ":" + std::to_string(n + 1) + ": " + e.what());
@@ -151,7 +170,19 @@ void RecordedTruth::OnFrame(const core::Frame& frame, const core::FrameResult*,
 
 void RecordedTruth::TrueProfile(int stripe, const std::vector<double>& lateral_m,
                                 std::vector<double>& height_m) const {
-  // Linear interpolation between the two kept samples around each position.
+  // A recorded query at exactly these positions (NaN equal to NaN): its exact answer.
+  const auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])))) return false;
+    return true;
+  };
+  for (const QueryLog::Query& q : current_->queries)
+    if (q.stripe == stripe && same(q.lateral_m, lateral_m)) {
+      height_m = q.height_m;
+      return;
+    }
+  // Otherwise linear interpolation between the two kept samples around each position.
   height_m.assign(lateral_m.size(), kNaN);
   if (stripe < 0 || static_cast<std::size_t>(stripe) >= current_->profiles.size()) return;
   const SampledProfile& p = current_->profiles[stripe];

@@ -9,10 +9,15 @@
 //                "profile_y0_m":..,"profile_dy_m":..,"profile_z_m":[..]}, ...]}
 // Per stripe the per-row truth (sim::StripeTruth; null for NaN) and the true profile
 // (Simulator::TrueProfile) sampled every kTrueProfileStep_m from profile_y0_m over the
-// stripe's lateral span plus 5 % each side. Replay reads the profile at any lateral
-// position by linear interpolation (NaN outside the samples or next to a NaN sample); the
-// per-row truth is kept exactly (shortest round-trip numbers). Not kept: the per-pixel
-// depth and label images, which truth scoring does not read.
+// stripe's lateral span plus 5 % each side; and "queries": every TrueProfile call the
+// recorder's own scoring made on the frame ({stripe, lateral_m, height_m}: `record` runs
+// the pipeline with the scenario's processing and scores it as `run` does). Replay answers
+// a TrueProfile call whose positions equal a recorded query exactly (a replay with the
+// recording's processing: the same profiles, bit for bit) with the recorded heights, and
+// any other by linear interpolation of the samples (NaN outside them or next to a NaN
+// sample; about 0.5 % on the 10 mm std of the quickstart fBm, whose true profile is not
+// linear between 0.25 mm samples). Numbers are shortest round-trip, so they read back
+// exactly. Not kept: the per-pixel depth and label images, which truth scoring does not read.
 #pragma once
 
 #include <cstdio>
@@ -32,11 +37,34 @@ inline constexpr double kTrueProfileStep_m = 0.25e-3;
 // The file name inside the recording folder.
 inline constexpr const char* kTruthFileName = "truth.jsonl";
 
-// Writes truth.jsonl while recording from the simulator; add it to the loop before the
-// frame writer. Throws std::runtime_error naming the file when it cannot be written.
+// The simulator as a TruthSource that keeps every TrueProfile call of the current frame
+// (the recorder's scoring queries), for TruthRecorder to write.
+class QueryLog : public sim::TruthSource {
+ public:
+  explicit QueryLog(const sim::Simulator& simulator) : simulator_(simulator) {}
+  const sim::GroundTruth& truth() const override { return simulator_.truth(); }
+  void TrueProfile(int stripe, const std::vector<double>& lateral_m,
+                   std::vector<double>& height_m) const override;
+
+  struct Query {
+    int stripe = 0;
+    std::vector<double> lateral_m, height_m;
+  };
+  const std::vector<Query>& queries() const { return queries_; }
+  void Clear() const { queries_.clear(); }
+
+ private:
+  const sim::Simulator& simulator_;
+  mutable std::vector<Query> queries_;
+};
+
+// Writes truth.jsonl while recording from the simulator; add it to the loop after the
+// scoring observers that use `log` and before the frame writer. Throws std::runtime_error
+// naming the file when it cannot be written.
 class TruthRecorder : public core::FrameObserver {
  public:
-  TruthRecorder(const std::filesystem::path& dir, const sim::Simulator& simulator);
+  TruthRecorder(const std::filesystem::path& dir, const sim::Simulator& simulator,
+                const QueryLog* log = nullptr);
   ~TruthRecorder() override;
   TruthRecorder(const TruthRecorder&) = delete;
   TruthRecorder& operator=(const TruthRecorder&) = delete;
@@ -47,6 +75,7 @@ class TruthRecorder : public core::FrameObserver {
  private:
   std::filesystem::path path_;
   const sim::Simulator& simulator_;
+  const QueryLog* log_;
   std::FILE* file_ = nullptr;
 };
 
@@ -74,6 +103,7 @@ class RecordedTruth : public sim::TruthSource, public core::FrameObserver {
   struct FrameTruth {
     sim::GroundTruth truth;
     std::vector<SampledProfile> profiles;  // per stripe
+    std::vector<QueryLog::Query> queries;  // the recorder's exact answers
   };
   std::map<std::int64_t, FrameTruth> frames_;
   FrameTruth empty_;

@@ -8,12 +8,15 @@
 
 #include "app/backend.hpp"
 #include "app/fault_guard.hpp"
+#include "app/profile_report.hpp"
 #include "app/progress.hpp"
 #include "app/recorded_truth.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
 #include "core/measure/frame_loop.hpp"
+#include "core/measure/pipeline.hpp"
+#include "eval/truth_scorer.hpp"
 #include "hw/recording.hpp"
 
 namespace roughscan::app {
@@ -46,13 +49,30 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
   // The frame loop without a pipeline: capture -> record, up to the frame budget (or a
   // stop signal, or the camera lost: every frame recorded so far stays replayable).
   RecordingObserver recorder(writer);
-  // From the simulator, the truth of each frame goes first (app/recorded_truth.hpp).
+  // From the simulator the frames are also measured and scored as `run` does, and each
+  // frame's truth, with the exact answers that scoring got, goes before the frame
+  // (app/recorded_truth.hpp).
+  std::unique_ptr<core::RoughnessPipeline> pipeline;
+  std::unique_ptr<QueryLog> log;
+  std::unique_ptr<eval::TruthScorer> scorer;
+  std::unique_ptr<ProfileParameterObserver> parameters;
   std::unique_ptr<TruthRecorder> truth;
-  if (backend.simulator) truth = std::make_unique<TruthRecorder>(out_dir, *backend.simulator);
+  if (backend.simulator) {
+    pipeline = std::make_unique<core::RoughnessPipeline>(
+        PipelineCalibration(scenario, backend, calibration), scenario.processing);
+    log = std::make_unique<QueryLog>(*backend.simulator);
+    scorer = std::make_unique<eval::TruthScorer>(scenario.processing, log.get());
+    parameters = std::make_unique<ProfileParameterObserver>(log.get());
+    truth = std::make_unique<TruthRecorder>(out_dir, *backend.simulator, log.get());
+  }
   GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
                    "camera");
-  core::FrameLoop loop(head, nullptr, scenario.frames);
-  if (truth) loop.AddObserver(*truth);
+  core::FrameLoop loop(head, pipeline.get(), scenario.frames);
+  if (truth) {
+    loop.AddObserver(*scorer);
+    loop.AddObserver(*parameters);
+    loop.AddObserver(*truth);
+  }
   loop.AddObserver(recorder);
   loop.Run();
   if (head.ended_early()) {

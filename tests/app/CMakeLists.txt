@@ -22,6 +22,8 @@ roughscan_add_test(run_checks_test SOURCES run_checks_test.cpp LIBS roughscan_sc
 roughscan_add_test(report_html_test SOURCES report_html_test.cpp LIBS roughscan_scenario)
 # The frame (title, legend, metre ticks, scale bar) of the navigation figures.
 roughscan_add_test(figure_frame_test SOURCES figure_frame_test.cpp LIBS roughscan_app)
+# A simulator recording's kept truth (app/recorded_truth.hpp).
+roughscan_add_test(recorded_truth_test SOURCES recorded_truth_test.cpp LIBS roughscan_app)
 roughscan_add_test(layering_test SOURCES layering_test.cpp)
 # The allowed core/ sub-library dependencies, from the table the configure check uses.
 string(REPLACE ";" " " roughscan_core_allowed "${ROUGHSCAN_CORE_ALLOWED}")
@@ -59,3 +61,11 @@ roughscan_add_test(navigation_scoring_test SOURCES navigation_scoring_test.cpp L
 roughscan_add_test(render_verb_test SOURCES render_verb_test.cpp
   LIBS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 add_dependencies(render_verb_test roughscan)
+
+# report.html in Debian's headless Chromium (issue 20): every image loaded, the screenshot
+# not blank and the figures on screen; skipped (77) when chromium is missing or cannot start.
+add_test(NAME ReportBrowserTest.ReportHtmlRendersWithItsFigures
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/app/report_browser_test.py
+          $<TARGET_FILE:roughscan> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ReportBrowserTest.ReportHtmlRendersWithItsFigures PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -41,39 +40,20 @@ app::RunOutcome RunQuiet(const app::Scenario& s, const fs::path& out) {
 }
 
 // The replay's scores against the truth the recording kept (app/recorded_truth.hpp) equal
-// the live run's: the per-row truth exactly (rows found, height RMSE), the true profiles
-// to within the linear interpolation of the kept 0.25 mm samples (ground and paired truth,
-// the errors, the true scaling exponent and profile parameters).
+// the live run's, bit for bit: the per-row truth (rows found, height RMSE), and the true
+// profiles, which the recording answers exactly for the positions its own scoring asked
+// about (the replay measures the same profiles): ground and paired truth, the errors, the
+// true scaling exponent and profile parameters.
 void ExpectReplayScoresLikeLive(const nlohmann::ordered_json& live,
-                                const nlohmann::ordered_json& replay, const std::string& tag) {
+                                const nlohmann::ordered_json& replay) {
   ASSERT_TRUE(live["roughness"]["ground_true_std_m"][5].is_number());
-  EXPECT_EQ(replay["profile"]["detected_fraction"], live["profile"]["detected_fraction"]);
-  EXPECT_EQ(replay["profile"]["height_rmse_m"], live["profile"]["height_rmse_m"]);
-  EXPECT_EQ(replay["profile"]["ground_rows"], live["profile"]["ground_rows"]);
-  double worst = 0.0;
-  const auto close = [&worst](const nlohmann::ordered_json& a, const nlohmann::ordered_json& b,
-                              const std::string& what) {
-    ASSERT_EQ(a.is_number(), b.is_number()) << what;
-    if (!a.is_number()) return;
-    const double rel = std::abs(b.get<double>() / a.get<double>() - 1.0);
-    worst = std::max(worst, rel);
-    EXPECT_LT(rel, 2e-3) << what << ": live " << a << ", replay " << b;
-  };
-  for (const char* key : {"ground_true_std_m", "paired_true_std_m"})
-    for (std::size_t k = 0; k < live["roughness"][key].size(); ++k)
-      close(live["roughness"][key][k], replay["roughness"][key][k],
-            std::string(key) + "[" + std::to_string(k) + "]");
-  for (std::size_t k = 0; k < live["roughness"]["relative_error"].size(); ++k) {
-    const auto& a = live["roughness"]["relative_error"][k];
-    const auto& b = replay["roughness"]["relative_error"][k];
-    ASSERT_EQ(a.is_number(), b.is_number());
-    if (a.is_number()) EXPECT_NEAR(a.get<double>(), b.get<double>(), 2e-3) << "error " << k;
-  }
-  close(live["scaling_exponent"]["true"]["slope"], replay["scaling_exponent"]["true"]["slope"],
-        "true scaling exponent");
-  close(live["profile_parameters"]["true"]["rq_m"], replay["profile_parameters"]["true"]["rq_m"],
-        "true Rq");
-  std::printf("replay vs live (%s): truth within %.2e (relative) at worst\n", tag.c_str(), worst);
+  EXPECT_EQ(replay["profile"], live["profile"]);
+  for (const char* key :
+       {"ground_true_std_m", "paired_true_std_m", "relative_error", "paired_relative_error"})
+    EXPECT_EQ(replay["roughness"][key], live["roughness"][key]) << key;
+  EXPECT_EQ(replay["scaling_exponent"], live["scaling_exponent"]);
+  EXPECT_EQ(replay["profile_parameters"], live["profile_parameters"]);
+  EXPECT_TRUE(live["profile_parameters"]["true"]["rq_m"].is_number());
 }
 
 // Runs the live scenario (quickstart with `live_extra` on top), records it, replays the
@@ -110,7 +90,7 @@ void ExpectReplayEqualsLive(const std::string& tag,
               tag.c_str(), finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
               est_replay[5].is_number() ? est_replay[5].get<double>() : NAN);
   EXPECT_EQ(replay.report["frames"], live.report["frames"]);
-  ExpectReplayScoresLikeLive(live.report, replay.report, tag);
+  ExpectReplayScoresLikeLive(live.report, replay.report);
   fs::remove_all(tmp);
 }
 
