@@ -48,3 +48,14 @@ endif()
 if(ROUGHSCAN_WITH_APP)
   add_subdirectory(reliability)
 endif()
+
+# Docs as a manual (issue 20): every relative link and every section citation of a docs page in docs/,
+# README.md and the code resolves inside the repository (scripts/check_doc_links.py), and the
+# checker reports each kind of broken citation in a fixture built to fail.
+add_test(NAME DocLinksTest.EveryCitationResolves
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py ${PROJECT_SOURCE_DIR})
+add_test(NAME DocLinksTest.BrokenCitationsAreReported
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py
+          ${PROJECT_SOURCE_DIR}/tests/docs/link_fixture)
+set_tests_properties(DocLinksTest.BrokenCitationsAreReported PROPERTIES PASS_REGULAR_EXPRESSION
+  "README[.]md:3: link 'missing[.]md': missing[.]md does not exist.*no heading '#nope'.*cites DESIGN[.]md, which is not in the repository.*app/x[.]cpp:1: 'docs/page[.]md §4': docs/page[.]md has no section 4.*6 unresolved citation")

@@ -1,0 +1,1 @@
+// docs/design.md §5 and docs/page.md §4
