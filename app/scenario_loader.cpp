@@ -587,7 +587,13 @@ Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>&
   if (fs::is_directory(file, ec))
     throw InputError(file.string() + ": is a folder, not a scenario file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw MissingFileError(file.string() + ": cannot open the scenario file");
+  // A relative path names what was tried: the absolute path and the working directory.
+  if (!in)
+    throw MissingFileError(file.string() + ": cannot open the scenario file" +
+                           (file.is_relative()
+                                ? " (looked for " + fs::absolute(file, ec).string() +
+                                      "; working directory " + fs::current_path(ec).string() + ")"
+                                : std::string()));
   std::ostringstream text;
   text << in.rdbuf();
   return Load(text.str(), file, overrides);

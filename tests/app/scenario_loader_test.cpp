@@ -248,6 +248,17 @@ TEST_F(ScenarioLoaderTest, MissingCalibrationAndHeightmapFiles) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), missing.string() + ": cannot open the scenario file");
   }
+  // A relative path also names the absolute path tried and the working directory.
+  const fs::path relative = fs::relative(missing, fs::current_path());
+  try {
+    LoadScenario(relative);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), relative.string() +
+                                         ": cannot open the scenario file (looked for " +
+                                         fs::absolute(relative).string() + "; working directory " +
+                                         fs::current_path().string() + ")");
+  }
 }
 
 TEST_F(ScenarioLoaderTest, RelativePathsResolveAgainstTheScenarioFolder) {
