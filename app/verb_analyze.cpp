@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "app/profile_parameters_json.hpp"
 #include "app/verbs.hpp"
 #include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
@@ -417,7 +418,9 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
     throw InputError(
         name + ": " + std::to_string(x_m.size()) + " samples are fewer than the smallest window (" +
         CsvNumber(result.scales_m.front()) + " m at spacing " + CsvNumber(result.dx_m) + " m)");
-  return ResultJson(name, x_m, z_m, detrend, summary);
+  nlohmann::json doc = ResultJson(name, x_m, z_m, detrend, summary);
+  AddProfileParametersJson(x_m, z_m, result, doc);  // Ra, Rq, ..., Hurst (issue 20)
+  return doc;
 }
 
 ProfileCsv ReadProfileCsv(const std::string& path) {

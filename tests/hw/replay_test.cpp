@@ -1,6 +1,7 @@
 // Replaying a simulator recording through the same pipeline gives the same roughness as
-// the live simulator run: the recording (PNG frames + JSONL) must lose nothing the core
-// uses. Runs in-process through app::RunScenario and app::RecordScenario.
+// the live simulator run, and the same scores against the truth: the recording (PNG frames,
+// JSONL and the simulator's truth.jsonl) must lose nothing the core or the scorer uses. Runs
+// in-process through app::RunScenario and app::RecordScenario.
 #include "hw/replay.hpp"
 
 #include <gtest/gtest.h>
@@ -38,6 +39,23 @@ app::RunOutcome RunQuiet(const app::Scenario& s, const fs::path& out) {
   return app::RunScenario(s, o);
 }
 
+// The replay's scores against the truth the recording kept (app/recorded_truth.hpp) equal
+// the live run's, bit for bit: the per-row truth (rows found, height RMSE), and the true
+// profiles, which the recording answers exactly for the positions its own scoring asked
+// about (the replay measures the same profiles): ground and paired truth, the errors, the
+// true scaling exponent and profile parameters.
+void ExpectReplayScoresLikeLive(const nlohmann::ordered_json& live,
+                                const nlohmann::ordered_json& replay) {
+  ASSERT_TRUE(live["roughness"]["ground_true_std_m"][5].is_number());
+  EXPECT_EQ(replay["profile"], live["profile"]);
+  for (const char* key :
+       {"ground_true_std_m", "paired_true_std_m", "relative_error", "paired_relative_error"})
+    EXPECT_EQ(replay["roughness"][key], live["roughness"][key]) << key;
+  EXPECT_EQ(replay["scaling_exponent"], live["scaling_exponent"]);
+  EXPECT_EQ(replay["profile_parameters"], live["profile_parameters"]);
+  EXPECT_TRUE(live["profile_parameters"]["true"]["rq_m"].is_number());
+}
+
 // Runs the live scenario (quickstart with `live_extra` on top), records it, replays the
 // recording with the plain quickstart scenario, and expects the same roughness at every
 // scale: bit-identical frames and metadata give the same numbers, not merely close ones.
@@ -72,6 +90,7 @@ void ExpectReplayEqualsLive(const std::string& tag,
               tag.c_str(), finite, est_live[5].is_number() ? est_live[5].get<double>() : NAN,
               est_replay[5].is_number() ? est_replay[5].get<double>() : NAN);
   EXPECT_EQ(replay.report["frames"], live.report["frames"]);
+  ExpectReplayScoresLikeLive(live.report, replay.report);
   fs::remove_all(tmp);
 }
 
@@ -84,6 +103,27 @@ TEST(ReplayTest, ReplayTriangulatesWithTheRecordedHeadNotTheScenarioDefault) {
   // default (450 px). The recording's own calibration must set the geometry, so the replay
   // still equals the live run; with the scenario's default head it would not.
   ExpectReplayEqualsLive("head_", {{"sensor.camera.focal_px", "420", "test"}});
+}
+
+TEST(ReplayTest, ReplaySaysWhenTheRecordingEnds) {
+  // Four frames recorded, eight asked for: the run scores the four and warns, naming the
+  // recording (the terminal prints the same line).
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_end_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::vector<app::ScenarioOverride> rec = Small("");
+  rec[0].value = "4";
+  ASSERT_EQ(app::RecordScenario(app::LoadScenario(scenario, rec), tmp / "rec", "png"), 4);
+  std::vector<app::ScenarioOverride> play = Small("replay:" + (tmp / "rec").string());
+  play[0].value = "8";
+  const app::RunOutcome replay = RunQuiet(app::LoadScenario(scenario, play), tmp / "replay");
+  EXPECT_EQ(replay.report["frames"], 4);
+  std::string message;
+  for (const auto& w : replay.report["warnings"])
+    if (w["code"] == "stream_ended") message = w["message"].get<std::string>();
+  EXPECT_NE(message.find("the recording ended after 4 of 8 frames"), std::string::npos) << message;
+  fs::remove_all(tmp);
 }
 
 TEST(ReplayTest, MissingRecordingIsBadInput) {
