@@ -92,7 +92,7 @@ target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
 
 # The paper's experiments and surface classes (issue 5): per-frame classification, survey,
 # edges, stages (app/experiments.cpp) and `roughscan templates build` (verb_templates.cpp).
-target_sources(roughscan_app PRIVATE experiments.cpp verb_templates.cpp)
+target_sources(roughscan_app PRIVATE experiments.cpp verb_templates.cpp template_build.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/experiment_figures.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/scripts)

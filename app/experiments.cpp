@@ -107,7 +107,9 @@ bool MeasureFrameColour(const cv::Mat& bgr, const std::vector<cv::Rect>& stripe_
 }
 
 void ColourAverage::Add(const core::ColourFeatures& features) {
-  if (!std::isfinite(features[0])) return;
+  // A frame without any cue is skipped (behind a band-pass filter only the texture is).
+  if (std::none_of(features.begin(), features.end(), [](double v) { return std::isfinite(v); }))
+    return;
   history_.push_back(features);
   while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
 }
@@ -128,7 +130,9 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
     : scenario_(scenario),
       simulator_(simulator),
       windows_(std::move(stripe_windows)),
-      colour_average_(scenario.processing.running_average_frames) {
+      colour_average_(scenario.processing.running_average_frames),
+      floor_average_(scenario.processing.running_average_frames,
+                     scenario.processing.scales_m.size()) {
   const auto& exp = scenario_.experiment;
   if (exp.edges > 0 && ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m) < 0)
     throw InputError(scenario_.source.Where("experiment.edge_scale_m") +
@@ -224,21 +228,29 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     // The colour cue, averaged over the same measured frames as the roughness; only
     // offered to the classifier when the database has colour statistics to compare it
     // with (a shape-only database classifies on the roughness alone).
-    const bool database_colour = classifier_->database().has_colour();
+    const core::TemplateDatabase& db = classifier_->database();
+    const bool database_colour = db.has_colour();
     core::ColourFeatures colour;
     if (database_colour && result.has_measurement &&
         MeasureFrameColour(frame.bgr, windows_, colour))
       colour_average_.Add(colour);
     core::ColourFeatures mean;
     const bool has_colour = database_colour && colour_average_.Mean(mean);
+    if (has_colour) db.SelectColour(mean, colour_selected_);
     const std::span<const double> colour_span =
-        has_colour ? std::span<const double>(mean.data(), mean.size()) : std::span<const double>();
-    const core::Classification c = classifier_->Classify(result.average_variance_m2, colour_span);
+        has_colour ? std::span<const double>(colour_selected_) : std::span<const double>();
+    // The roughness features as the database's signatures were measured (docs/templates.md).
+    if (result.has_measurement) floor_average_.Add(result.noise_floor_variance_m2);
+    floor_average_.Mean(floor_mean_);
+    signature_.resize(result.average_variance_m2.size());
+    core::SignatureVariances(db.roughness_signature, db.roughness_floor_m2,
+                             result.average_variance_m2, floor_mean_, signature_);
+    const core::Classification c = classifier_->Classify(signature_, colour_span);
     fc.primary = c.surface;
     fc.confidence = c.confidence;
-    fc.classified = c.surface != core::SurfaceClass::kUnknown;
-    if (alternative_)
-      fc.alternative = alternative_->Classify(result.average_variance_m2, colour_span).surface;
+    fc.classified = c.features > 0;
+    fc.unknown = c.unknown;
+    if (alternative_) fc.alternative = alternative_->Classify(signature_, colour_span).surface;
   }
   classes_.push_back(fc);
 
@@ -291,7 +303,7 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<eval::FrameScor
   std::vector<std::int64_t> alt_right(kClasses), alt_total(kClasses);
   std::int64_t settled = 0, right = 0, all = 0, all_right = 0, alt_all_right = 0;
   double conf_right = 0, conf_wrong = 0;
-  std::int64_t n_conf_right = 0, n_conf_wrong = 0;
+  std::int64_t n_conf_right = 0, n_conf_wrong = 0, unknown = 0;
   std::deque<int> window;  // true classes of the last K measured frames
   for (std::size_t i = 0; i < frames.size() && i < classes_.size(); ++i) {
     const int t = MeasurableIndex(frames[i].true_class);
@@ -316,7 +328,9 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<eval::FrameScor
     right += e == t;
     ++alt_total[t];
     alt_right[t] += MeasurableIndex(classes_[i].alternative) == t;
-    if (e == t) {
+    if (classes_[i].unknown) {
+      ++unknown;  // said unknown: wrong, but claims no class (no confidence counted)
+    } else if (e == t) {
       conf_right += classes_[i].confidence;
       ++n_conf_right;
     } else {
@@ -349,6 +363,8 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<eval::FrameScor
       {"scoring", "frames whose running average holds K measured frames, all of the true class"},
       {"accuracy", ratio(static_cast<double>(right), static_cast<double>(settled))},
       {"frames_scored", settled},
+      {"unknown_frames", unknown},
+      {"unknown_mean_z2", JsonNumber(classifier_->unknown_mean_z2())},
       {"accuracy_all_frames", ratio(static_cast<double>(all_right), static_cast<double>(all))},
       {"frames_with_class", all},
       {"classes", classes},

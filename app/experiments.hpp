@@ -96,6 +96,7 @@ class ExperimentRecorder : public core::FrameObserver {
     // colour, shape + colour when it does not and the database has colour).
     core::SurfaceClass alternative = core::SurfaceClass::kUnknown;
     bool classified = false;
+    bool unknown = false;  // far from every template (core::Classification::unknown)
   };
   struct Stages {
     bool captured = false;
@@ -118,6 +119,8 @@ class ExperimentRecorder : public core::FrameObserver {
   std::filesystem::path templates_path_;
   std::unique_ptr<core::SurfaceClassifier> classifier_, alternative_;
   ColourAverage colour_average_;
+  core::FloorAverage floor_average_;
+  std::vector<double> floor_mean_, signature_, colour_selected_;
   std::vector<FrameClass> classes_;
   cv::Mat previous_bgr_;
   Stages stages_;

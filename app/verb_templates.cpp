@@ -27,6 +27,7 @@
 #include "app/experiments.hpp"
 #include "app/progress.hpp"
 #include "app/scenario_loader.hpp"
+#include "app/template_build.hpp"
 #include "app/verbs.hpp"
 #include "core/classify/colour_cue.hpp"
 #include "core/classify/surface_classifier.hpp"
@@ -44,6 +45,10 @@ struct TemplatesArgs {
   std::string seeds = "900001-900004";
   std::string frames;
   std::string classes;
+  std::string roughness = "corrected";
+  double roughness_floor_m2 = 1e-8;
+  std::string colour_features = "log_rg,log_bg";
+  bool seeds_given = false;
   std::vector<std::string> sets;
   bool quiet = false;
   std::vector<std::string> argv;  // the command line, for the file's provenance
@@ -95,202 +100,128 @@ std::vector<core::SurfaceClass> ParseClasses(const std::string& text) {
   return out;
 }
 
-// One signature of a template run, kept for the confidence temperature's fit.
-struct Signature {
-  core::SurfaceClass surface;
-  std::size_t seed_index;
-  std::vector<double> variance_m2, colour;
-};
-
-// The signatures of one template run, as a frame observer: every measured frame whose
-// running average holds K measured frames of `surface` gives one (the averaged multiscale
-// variance and the averaged colour cue of the same frames).
-class SignatureCollector : public core::FrameObserver {
- public:
-  SignatureCollector(const Scenario& scenario, const Backend& backend,
-                     const core::RoughnessPipeline& pipeline, core::SurfaceClass surface,
-                     std::size_t seed_index, core::TemplateAccumulator& accumulator,
-                     std::vector<Signature>& kept)
-      : k_(scenario.processing.running_average_frames),
-        simulator_(backend.simulator),
-        pipeline_(pipeline),
-        surface_(surface),
-        seed_index_(seed_index),
-        accumulator_(accumulator),
-        kept_(kept),
-        colour_average_(k_),
-        colour_(core::kColourFeatureCount) {}
-
-  void OnFrame(const core::Frame& frame, const core::FrameResult* result,
-               const core::FrameTiming&) override {
-    if (!result || !result->has_measurement) return;
-    core::ColourFeatures cue;
-    if (MeasureFrameColour(frame.bgr, pipeline_.stripe_windows(), cue)) colour_average_.Add(cue);
-    // A signature once the running average holds K measured frames of this surface.
-    if (++measured_ < k_) return;
-    if (simulator_ && simulator_->truth().class_under_stripe != surface_) return;
-    core::ColourFeatures mean;
-    colour_average_.Mean(mean);
-    colour_.assign(mean.begin(), mean.end());
-    accumulator_.Add(surface_, result->average_variance_m2, colour_);
-    kept_.push_back({surface_, seed_index_, result->average_variance_m2, colour_});
-  }
-
- private:
-  int k_;
-  const sim::Simulator* simulator_;
-  const core::RoughnessPipeline& pipeline_;
-  core::SurfaceClass surface_;
-  std::size_t seed_index_;
-  core::TemplateAccumulator& accumulator_;
-  std::vector<Signature>& kept_;
-  ColourAverage colour_average_;
-  std::vector<double> colour_;
-  std::int64_t measured_ = 0;
-};
-
-// One template run: `scenario` on a terrain of `surface` alone, through the frame loop,
-// with the pipeline measuring in the head's geometry (PipelineCalibration, as `run`
-// does); adds its signatures to the accumulator and to `kept` (tagged with `seed_index`).
-void RunTemplate(const Scenario& scenario, core::SurfaceClass surface, std::size_t seed_index,
-                 core::TemplateAccumulator& accumulator, std::vector<Signature>& kept,
-                 FrameProgress& progress) {
-  const core::Calibration scenario_calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, scenario_calibration);
-  const core::Calibration calibration =
-      PipelineCalibration(scenario, backend, scenario_calibration);
-  if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
-  core::RoughnessPipeline pipeline(calibration, scenario.processing);
-  SignatureCollector signatures(scenario, backend, pipeline, surface, seed_index, accumulator,
-                                kept);
-  core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
-  loop.AddObserver(signatures);
-  loop.AddObserver(progress);
-  loop.Run();
-  accumulator.CountRun(surface);
+// The scenario the database's processing header comes from: the base with the
+// command line's overrides (and --frames).
+Scenario HeaderScenario(const std::filesystem::path& base,
+                        const std::vector<ScenarioOverride>& overrides) {
+  return LoadScenario(base, overrides);
 }
 
-// Confidence temperatures, leave one seed out: for every held-out seed the templates of
-// the other seeds classify its signatures; per classifier setting (each distance, with
-// and without colour; the scenario's colour_weight and min_log_spread) the temperature
-// is fitted on all held-out distances together (core::FitConfidenceTemperature).
-std::vector<core::ConfidenceTemperature> FitTemperatures(const core::TemplateDatabase& db,
-                                                         const std::vector<Signature>& kept,
-                                                         std::size_t seeds,
-                                                         const core::ClassificationConfig& cls) {
-  std::vector<core::ConfidenceTemperature> out;
-  if (seeds < 2) return out;  // nothing is held out with one seed
-  for (const auto distance : {core::SignatureDistance::kGaussian, core::SignatureDistance::kZScored,
-                              core::SignatureDistance::kEuclidean})
-    for (const bool colour : {false, true}) {
-      if (colour && !db.has_colour()) continue;
-      core::ClassifierOptions options;
-      options.distance = distance;
-      options.use_colour = colour;
-      options.colour_weight = cls.colour_weight;
-      options.min_log_spread = cls.min_log_spread;
-      std::vector<std::vector<double>> distances;
-      std::vector<int> truth;
-      for (std::size_t held = 0; held < seeds; ++held) {
-        core::TemplateAccumulator fold(db.scales_m, db.colour_features.size());
-        for (const Signature& sig : kept)
-          if (sig.seed_index != held) fold.Add(sig.surface, sig.variance_m2, sig.colour);
-        core::TemplateDatabase fold_db = db;
-        fold_db.confidence_temperatures.clear();
-        fold_db.templates = fold.Finish();
-        if (fold_db.templates.empty()) continue;
-        core::SurfaceClassifier classifier(fold_db, options);
-        for (const Signature& sig : kept) {
-          if (sig.seed_index != held) continue;
-          int t = -1;
-          for (std::size_t c = 0; c < fold_db.templates.size(); ++c)
-            if (fold_db.templates[c].surface == sig.surface) t = static_cast<int>(c);
-          if (t < 0) continue;
-          classifier.Classify(sig.variance_m2, colour ? std::span<const double>(sig.colour)
-                                                      : std::span<const double>());
-          const auto d = classifier.distances();
-          distances.emplace_back(d.begin(), d.end());
-          truth.push_back(t);
-        }
-      }
-      if (distances.empty()) continue;
-      core::ConfidenceTemperature t;
-      t.distance = distance;
-      t.colour = colour;
-      t.colour_weight = options.colour_weight;
-      t.min_log_spread = options.min_log_spread;
-      t.temperature = core::FitConfidenceTemperature(distances, truth);
-      t.signatures = static_cast<std::int64_t>(distances.size());
-      double right = 0;
-      for (std::size_t i = 0; i < distances.size(); ++i) {
-        const auto& d = distances[i];
-        right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
-      }
-      t.held_out_accuracy = right / static_cast<double>(distances.size());
-      out.push_back(t);
+// "a,b,c" -> names, each a colour feature (core/colour_cue.hpp).
+std::vector<std::string> ParseColourFeatures(const std::string& text) {
+  std::vector<std::string> out;
+  if (text == "none") return out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!core::ColourFeatureIndex(item)) {
+      std::string known;
+      for (auto n : core::kColourFeatureNames)
+        known += (known.empty() ? "" : ", ") + std::string(n);
+      throw InputError("--colour-features " + text + ": '" + item + "' is not a colour feature (" +
+                       known + ", or none)");
     }
+    out.push_back(item);
+  }
   return out;
 }
 
-int BuildTemplates(const TemplatesArgs& args) {
-  const std::vector<std::uint64_t> seeds = ParseSeeds(args.seeds);
-  const std::vector<core::SurfaceClass> classes = ParseClasses(args.classes);
-  std::vector<ScenarioOverride> overrides;
-  for (const auto& s : args.sets) overrides.push_back(ParseSetArgument(s));
-  if (!args.frames.empty()) overrides.push_back({"frames", args.frames, "--frames " + args.frames});
-  const Scenario base = LoadScenario(args.base, overrides);
-  if (base.backend != "sim")
-    throw InputError(base.source.Where("backend") +
-                     ": templates are built on the simulator (backend: sim), got '" + base.backend +
-                     "'");
+core::RoughnessSignature ParseRoughness(const std::string& text) {
+  const auto parsed = core::ParseChoice<core::RoughnessSignature>(text);
+  if (!parsed)
+    throw InputError("--roughness " + text + ": " +
+                     core::ChoiceError<core::RoughnessSignature>(text));
+  return *parsed;
+}
 
-  core::TemplateAccumulator accumulator(base.processing.scales_m, core::kColourFeatureCount);
+// The conditions and seeds of a build: a plan's, or the base scenario as one condition.
+struct BuildInputs {
+  std::filesystem::path base;
+  std::vector<PlanCondition> conditions;
+  std::vector<std::uint64_t> seeds;
+  std::vector<ScenarioOverride> overrides;
+};
+
+BuildInputs ResolveBuild(const std::string& file, const std::vector<std::string>& sets,
+                         const std::string& frames, const std::string& seeds_arg,
+                         bool seeds_given) {
+  BuildInputs in;
+  for (const auto& s : sets) in.overrides.push_back(ParseSetArgument(s));
+  std::string plan_frames;
+  if (IsTemplatePlan(file)) {
+    const TemplatePlan plan = LoadTemplatePlan(file);
+    in.base = plan.base;
+    in.conditions = plan.conditions;
+    in.seeds = seeds_given || plan.seeds.empty() ? ParseSeeds(seeds_arg) : plan.seeds;
+    plan_frames = plan.frames;
+  } else {
+    in.base = file;
+    PlanCondition c;
+    c.name = "base";
+    c.set = sets;  // the record says what the one condition was
+    in.conditions.push_back(c);
+    in.overrides.clear();
+    in.seeds = ParseSeeds(seeds_arg);
+  }
+  const std::string f = frames.empty() ? plan_frames : frames;
+  if (!f.empty()) in.overrides.push_back({"frames", f, "--frames " + f});
+  return in;
+}
+
+int BuildTemplates(const TemplatesArgs& args) {
+  const std::vector<core::SurfaceClass> classes = ParseClasses(args.classes);
+  const BuildInputs in =
+      ResolveBuild(args.base, args.sets, args.frames, args.seeds, args.seeds_given);
+  SignatureForm form;
+  form.roughness = ParseRoughness(args.roughness);
+  form.roughness_floor_m2 = args.roughness_floor_m2;
+  form.colour_features = ParseColourFeatures(args.colour_features);
+
+  std::vector<ScenarioOverride> header_overrides = in.overrides;
+  for (const auto& kv : in.conditions[0].set) header_overrides.push_back(ParseSetArgument(kv));
+  const Scenario base = HeaderScenario(in.base, header_overrides);
   Progress progress("templates",
-                    base.frames * static_cast<std::int64_t>(seeds.size() * classes.size()),
+                    base.frames * static_cast<std::int64_t>(in.seeds.size() * classes.size() *
+                                                            in.conditions.size()),
                     "frames", !args.quiet);
   FrameProgress frame_progress(progress);
-  std::vector<Signature> kept;
+  std::vector<Signature> signatures;
   const auto start = std::chrono::steady_clock::now();
-  for (core::SurfaceClass surface : classes)
-    for (std::size_t i = 0; i < seeds.size(); ++i) {
-      Scenario s = base;
-      s.seed = seeds[i];
-      s.terrain.base.type = sim::TerrainSurfaceOf(surface);
-      s.terrain.regions.clear();
-      s.classification.enabled = false;
-      RunTemplate(s, surface, i, accumulator, kept, frame_progress);
-    }
+  for (std::size_t c = 0; c < in.conditions.size(); ++c)
+    CollectSignatures(in.base, in.overrides, in.conditions[c], c, classes, in.seeds, frame_progress,
+                      signatures);
   progress.Finish();
 
-  core::TemplateDatabase db;
-  db.scales_m = base.processing.scales_m;
-  db.running_average_frames = base.processing.running_average_frames;
-  db.detrend = std::string(core::ChoiceName(base.processing.detrend));
-  db.extraction = std::string(core::ChoiceName(base.processing.extraction));
-  db.stripe_signal = std::string(core::ChoiceName(base.processing.stripe_signal));
-  db.reject_weak_rows = base.processing.reject_weak_rows;
-  db.weak_row_confidence = base.processing.weak_row_confidence;
-  db.despike = std::string(core::ChoiceName(base.processing.despike));
-  db.despike_half_width_rows = base.processing.despike_half_width_rows;
-  db.despike_threshold = base.processing.despike_threshold;
-  db.despike_floor_m = base.processing.despike_floor_m;
-  for (auto name : core::kColourFeatureNames) db.colour_features.emplace_back(name);
-  for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
-  db.seeds = seeds;
-  db.templates = accumulator.Finish();
+  core::TemplateDatabase db =
+      MakeDatabase(DatabaseHeader(base, form), signatures, [](const Signature&) { return true; });
   if (db.templates.empty())
     throw std::runtime_error("no template run produced a signature (frames " +
                              std::to_string(base.frames) + " <= running_average_frames " +
                              std::to_string(db.running_average_frames) + "?)");
-  db.confidence_temperatures = FitTemperatures(db, kept, seeds.size(), base.classification);
+  for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
+  db.seeds = in.seeds;
+  for (const auto& c : in.conditions) {
+    db.conditions.push_back(c.Record());
+    db.conditions.back().runs = static_cast<std::int64_t>(classes.size() * in.seeds.size());
+  }
+  // Held out: one condition at a time when there are several (the confidence then holds
+  // for conditions the templates did not see), else one seed at a time.
+  const bool by_condition = in.conditions.size() > 1;
+  db.confidence_temperatures = FitCalibration(
+      db, signatures,
+      [&](const Signature& s) { return by_condition ? s.condition_index : s.seed_index; },
+      by_condition ? in.conditions.size() : in.seeds.size(), by_condition ? "condition" : "seed",
+      base.classification);
   core::SaveTemplateDatabase(db, args.out);
 
   if (!args.quiet) {
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("roughscan templates build: %zu classes x %zu seeds in %.1f s -> %s\n",
-                classes.size(), seeds.size(), s, args.out.c_str());
-    std::printf("  %-14s %10s   std per scale (mm)\n", "class", "signatures");
+    std::printf(
+        "roughscan templates build: %zu classes x %zu seeds x %zu conditions in %.1f s -> %s\n",
+        classes.size(), in.seeds.size(), in.conditions.size(), s, args.out.c_str());
+    std::printf("  %-14s %10s   std per scale (mm, %s)\n", "class", "signatures",
+                std::string(core::ChoiceName(db.roughness_signature)).c_str());
     for (const auto& t : db.templates) {
       std::printf("  %-14s %10lld  ", std::string(core::SurfaceClassName(t.surface)).c_str(),
                   static_cast<long long>(t.signatures));
@@ -298,10 +229,186 @@ int BuildTemplates(const TemplatesArgs& args) {
       std::printf("\n");
     }
     for (const auto& t : db.confidence_temperatures)
-      std::printf("  confidence temperature %-9s %-9s T = %.4g (held-out accuracy %.4f, %lld)\n",
-                  std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "",
-                  t.temperature, t.held_out_accuracy, static_cast<long long>(t.signatures));
+      std::printf(
+          "  confidence temperature %-9s %-9s T = %.4g (held-out %s accuracy %.4f, %lld), "
+          "unknown above q = %.4g\n",
+          std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "",
+          t.temperature, t.held_out.c_str(), t.held_out_accuracy,
+          static_cast<long long>(t.signatures), t.unknown_mean_z2);
   }
+  return 0;
+}
+
+// The signature forms `templates transfer` compares (docs/templates.md, "Signatures"):
+// the shipped raw variance with chromaticity and texture, then the corrected variance
+// with each colour form.
+std::vector<std::pair<std::string, SignatureForm>> TransferForms(double floor_m2) {
+  const auto form = [&](core::RoughnessSignature r, std::vector<std::string> colour) {
+    SignatureForm f;
+    f.roughness = r;
+    f.roughness_floor_m2 = floor_m2;
+    f.colour_features = std::move(colour);
+    return f;
+  };
+  using R = core::RoughnessSignature;
+  return {
+      {"raw+chroma+texture", form(R::kRaw, {"chroma_r", "chroma_g", "ln_texture"})},
+      {"corrected+chroma+texture", form(R::kCorrected, {"chroma_r", "chroma_g", "ln_texture"})},
+      {"corrected+chroma", form(R::kCorrected, {"chroma_r", "chroma_g"})},
+      {"corrected+logchroma", form(R::kCorrected, {"log_rg", "log_bg"})},
+      {"corrected+logchroma+texture", form(R::kCorrected, {"log_rg", "log_bg", "ln_texture"})},
+  };
+}
+
+// Per condition and class, mean and std of every feature (ln raw and corrected variance
+// per scale, every colour feature): which component moves with the light.
+void WriteFeatureTable(const std::filesystem::path& file, const core::TemplateDatabase& header,
+                       const std::vector<PlanCondition>& conditions,
+                       const std::vector<Signature>& signatures) {
+  std::FILE* f = std::fopen(file.string().c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  std::fprintf(f, "condition,class,feature,mean,std,n\n");
+  for (std::size_t c = 0; c < conditions.size(); ++c)
+    for (core::SurfaceClass surface : core::kMeasurableClasses) {
+      std::vector<std::string> names;
+      std::vector<std::vector<double>> values;
+      for (const Signature& s : signatures) {
+        if (s.condition_index != c || s.surface != surface) continue;
+        std::vector<double> v;
+        std::vector<double> corrected(s.variance_m2.size());
+        core::SignatureVariances(core::RoughnessSignature::kCorrected, header.roughness_floor_m2,
+                                 s.variance_m2, s.floor_m2, corrected);
+        for (std::size_t k = 0; k < s.variance_m2.size(); ++k) {
+          v.push_back(core::LogVariance(s.variance_m2[k]));
+          v.push_back(core::LogVariance(corrected[k]));
+        }
+        for (double x : s.colour) v.push_back(x);
+        values.push_back(std::move(v));
+      }
+      if (values.empty()) continue;
+      for (std::size_t k = 0; k < header.scales_m.size(); ++k) {
+        const std::string mm =
+            std::to_string(static_cast<int>(std::lround(header.scales_m[k] * 1e3)));
+        names.push_back("ln_raw_" + mm + "mm");
+        names.push_back("ln_corrected_" + mm + "mm");
+      }
+      for (auto n : core::kColourFeatureNames) names.emplace_back(n);
+      for (std::size_t j = 0; j < names.size(); ++j) {
+        double sum = 0, sum2 = 0;
+        int n = 0;
+        for (const auto& v : values)
+          if (std::isfinite(v[j])) sum += v[j], sum2 += v[j] * v[j], ++n;
+        const double mean = n ? sum / n : NAN;
+        const double sd = n > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : NAN;
+        std::fprintf(f, "%s,%s,%s,%.9g,%.9g,%d\n", conditions[c].name.c_str(),
+                     std::string(core::SurfaceClassName(surface)).c_str(), names[j].c_str(), mean,
+                     sd, n);
+      }
+    }
+  std::fclose(f);
+}
+
+// `templates transfer PLAN --out DIR`: per condition A of the plan, templates from the
+// build seeds in A; the mixed-condition templates from the plan's `mixed` build plan;
+// each classifies the eval seeds' signatures of every condition B, with and without
+// colour, for every signature form. Writes DIR/transfer.csv and DIR/features.csv.
+int TransferTemplates(const TemplatesArgs& args) {
+  const TemplatePlan plan = LoadTemplatePlan(args.base);
+  if (plan.eval_seeds.empty() || plan.seeds.empty() || plan.mixed.empty())
+    throw InputError(args.base + ": a transfer plan needs 'seeds', 'eval_seeds' and 'mixed'");
+  const TemplatePlan mixed = LoadTemplatePlan(plan.mixed);
+  const std::vector<core::SurfaceClass> classes = ParseClasses(args.classes);
+  std::vector<ScenarioOverride> overrides;
+  for (const auto& s : args.sets) overrides.push_back(ParseSetArgument(s));
+  const std::string frames = args.frames.empty() ? plan.frames : args.frames;
+  if (!frames.empty()) overrides.push_back({"frames", frames, "--frames " + frames});
+  for (auto seed : plan.eval_seeds)
+    if (std::find(plan.seeds.begin(), plan.seeds.end(), seed) != plan.seeds.end() ||
+        std::find(mixed.seeds.begin(), mixed.seeds.end(), seed) != mixed.seeds.end())
+      throw InputError(args.base + ": key 'eval_seeds' holds " + std::to_string(seed) +
+                       ", a build seed");
+  const Scenario base = HeaderScenario(plan.base, overrides);
+  const std::size_t n = plan.conditions.size(), m = mixed.conditions.size();
+  const std::vector<std::uint64_t> mixed_seeds = mixed.seeds.empty() ? plan.seeds : mixed.seeds;
+  Progress progress("transfer",
+                    base.frames * static_cast<std::int64_t>(classes.size()) *
+                        static_cast<std::int64_t>(n * (plan.seeds.size() + plan.eval_seeds.size()) +
+                                                  m * mixed_seeds.size()),
+                    "frames", !args.quiet);
+  FrameProgress frame_progress(progress);
+  // Condition indices: 0..n-1 build seeds of the plan's conditions, n..2n-1 their eval
+  // seeds, 2n.. the mixed build's conditions.
+  std::vector<Signature> signatures;
+  for (std::size_t c = 0; c < n; ++c) {
+    CollectSignatures(plan.base, overrides, plan.conditions[c], c, classes, plan.seeds,
+                      frame_progress, signatures);
+    CollectSignatures(plan.base, overrides, plan.conditions[c], n + c, classes, plan.eval_seeds,
+                      frame_progress, signatures);
+  }
+  for (std::size_t c = 0; c < m; ++c)
+    CollectSignatures(mixed.base, overrides, mixed.conditions[c], 2 * n + c, classes, mixed_seeds,
+                      frame_progress, signatures);
+  progress.Finish();
+
+  std::filesystem::create_directories(args.out);
+  const std::filesystem::path csv = std::filesystem::path(args.out) / "transfer.csv";
+  std::FILE* f = std::fopen(csv.string().c_str(), "w");
+  if (!f) throw std::runtime_error(csv.string() + ": cannot write");
+  std::fprintf(f,
+               "form,templates,condition,cue,signatures,accuracy,unknown,wrong,"
+               "mean_confidence_wrong,calibrated\n");
+  for (const auto& [label, form] : TransferForms(args.roughness_floor_m2)) {
+    const core::TemplateDatabase header = DatabaseHeader(base, form);
+    // The databases: one per condition A (build seeds), and the mixed one with its
+    // leave-one-condition-out calibration.
+    std::vector<std::pair<std::string, core::TemplateDatabase>> dbs;
+    for (std::size_t a = 0; a < n; ++a) {
+      dbs.emplace_back(plan.conditions[a].name,
+                       MakeDatabase(header, signatures,
+                                    [a](const Signature& s) { return s.condition_index == a; }));
+      dbs.back().second.conditions = {plan.conditions[a].Record()};
+    }
+    core::TemplateDatabase mixed_db = MakeDatabase(
+        header, signatures, [n](const Signature& s) { return s.condition_index >= 2 * n; });
+    for (const auto& c : mixed.conditions) mixed_db.conditions.push_back(c.Record());
+    mixed_db.confidence_temperatures = FitCalibration(
+        mixed_db, signatures,
+        [n](const Signature& s) {
+          return s.condition_index >= 2 * n ? s.condition_index - 2 * n : std::size_t(-1);
+        },
+        m, "condition", base.classification);
+    dbs.emplace_back("mixed", std::move(mixed_db));
+    for (const auto& [name, db] : dbs)
+      for (const bool colour : {true, false}) {
+        core::ClassifierOptions options = core::ClassifierOptions::FromConfig(base.classification);
+        options.use_colour = colour && db.has_colour();
+        if (colour && !db.has_colour()) continue;
+        const core::SurfaceClassifier probe(db, options);
+        for (std::size_t b = 0; b < n; ++b) {
+          const Evaluation e = Evaluate(db, options, signatures, [n, b](const Signature& s) {
+            return s.condition_index == n + b;
+          });
+          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d\n", label.c_str(), name.c_str(),
+                       plan.conditions[b].name.c_str(), colour ? "roughness+colour" : "roughness",
+                       static_cast<long long>(e.signatures), e.accuracy(),
+                       static_cast<long long>(e.unknown), static_cast<long long>(e.wrong),
+                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0);
+        }
+      }
+  }
+  std::fclose(f);
+  std::vector<PlanCondition> all = plan.conditions;
+  for (std::size_t c = 0; c < n; ++c) {
+    all.push_back(plan.conditions[c]);
+    all.back().name += "_eval";
+  }
+  for (const auto& c : mixed.conditions) {
+    all.push_back(c);
+    all.back().name = "mixed_" + c.name;
+  }
+  WriteFeatureTable(std::filesystem::path(args.out) / "features.csv",
+                    DatabaseHeader(base, SignatureForm{}), all, signatures);
+  if (!args.quiet) std::printf("roughscan templates transfer: %s\n", csv.string().c_str());
   return 0;
 }
 
@@ -314,27 +421,52 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
   templates->require_subcommand(1);
   CLI::App* build = templates->add_subcommand(
       "build", "Run simulator scenarios per surface class on template seeds; write the database");
-  build->add_option("base", args->base, "base scenario (YAML); its terrain is replaced per class")
+  build
+      ->add_option("base", args->base,
+                   "base scenario (YAML; its terrain is replaced per class), or a build plan "
+                   "with `conditions` (docs/templates.md)")
       ->required();
   build->add_option("--out", args->out, "database file to write (YAML)")->required();
-  build->add_option("--seeds", args->seeds,
-                    "template seeds: 'A-B' or 'A,B,...' (default 900001-900004; keep them apart "
-                    "from every evaluation seed)");
+  CLI::Option* seeds =
+      build->add_option("--seeds", args->seeds,
+                        "template seeds: 'A-B' or 'A,B,...' (default 900001-900004, or the "
+                        "plan's; keep them apart from every evaluation seed)");
   build->add_option("--frames", args->frames, "frames per template run (overrides `frames`)");
   build->add_option("--classes", args->classes, "classes to build (default: all seven)");
+  build->add_option("--roughness", args->roughness,
+                    "roughness signature: corrected (V - noise floor, default) or raw (V)");
+  build->add_option("--colour-features", args->colour_features,
+                    "colour features, comma-separated (default log_rg,log_bg; none: no colour)");
   build->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")
       ->expected(1)
       ->take_all();
   build->add_flag("--quiet", args->quiet, "no progress display and no summary");
-  build->callback([args, &action] {
+  build->callback([args, seeds, &action] {
     // The provenance line holds what made the numbers, not where they were written (a
     // database built twice into two places is the same file, byte for byte).
-    args->argv = {"roughscan", "templates", "build", args->base, "--seeds", args->seeds};
+    args->seeds_given = seeds->count() > 0;
+    args->argv = {"roughscan", "templates", "build", args->base};
+    if (args->seeds_given) args->argv.insert(args->argv.end(), {"--seeds", args->seeds});
     if (!args->frames.empty()) args->argv.insert(args->argv.end(), {"--frames", args->frames});
     if (!args->classes.empty()) args->argv.insert(args->argv.end(), {"--classes", args->classes});
+    args->argv.insert(args->argv.end(),
+                      {"--roughness", args->roughness, "--colour-features", args->colour_features});
     for (const auto& s : args->sets) args->argv.insert(args->argv.end(), {"--set", s});
     action = [args] { return BuildTemplates(*args); };
   });
+
+  CLI::App* transfer = templates->add_subcommand(
+      "transfer",
+      "Build in each condition, classify in every condition (the transfer matrix); CSV out");
+  transfer->add_option("plan", args->base, "transfer plan (YAML, docs/templates.md)")->required();
+  transfer->add_option("--out", args->out, "folder for transfer.csv and features.csv")->required();
+  transfer->add_option("--frames", args->frames, "frames per run (overrides the plan's)");
+  transfer->add_option("--classes", args->classes, "classes (default: all seven)");
+  transfer->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")
+      ->expected(1)
+      ->take_all();
+  transfer->add_flag("--quiet", args->quiet, "no progress display");
+  transfer->callback([args, &action] { action = [args] { return TransferTemplates(*args); }; });
 }
 
 }  // namespace roughscan::app

@@ -57,6 +57,7 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
   }
   features_.assign(n, kNaN);
   distances_.assign(database_.templates.size(), kNaN);
+  mean_z2_.assign(database_.templates.size(), kNaN);
   // The confidence temperature fitted for exactly this setting, if the database has one.
   for (const ConfidenceTemperature& t : database_.confidence_temperatures)
     if (t.distance == options_.distance && t.colour == options_.use_colour &&
@@ -64,6 +65,7 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
         std::abs(t.min_log_spread - options_.min_log_spread) <= 1e-12) {
       temperature_ = t.temperature;
       calibrated_ = true;
+      if (options_.unknown_rule) unknown_mean_z2_ = t.unknown_mean_z2;
     }
 }
 
@@ -135,12 +137,14 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   Classification out;
   int used = 0;
   for (std::size_t c = 0; c < distances_.size(); ++c) {
-    double d = 0.0;
+    double d = 0.0, z2 = 0.0, weight = 0.0;
     used = 0;
     for (std::size_t k = 0; k < features_.size(); ++k) {
       if (!feature_known_[k] || !std::isfinite(features_[k])) continue;
       const double w = k < scales ? 1.0 : options_.colour_weight;
       const double e = features_[k] - mean_[c][k];
+      z2 += w * e * e * inv_var_[c][k];
+      weight += w;
       switch (options_.distance) {
         case SignatureDistance::kGaussian:
           d += w * (e * e * inv_var_[c][k] + log_var_[c][k]);
@@ -155,6 +159,7 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
       ++used;
     }
     distances_[c] = d;
+    mean_z2_[c] = weight > 0 ? z2 / weight : kNaN;
   }
   out.features = used;
   if (used == 0 || distances_.empty()) {
@@ -178,6 +183,13 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   out.distance = distances_[best];
   out.margin = std::isfinite(second) ? second - distances_[best] : kNaN;
   out.confidence = 1.0 / sum;
+  out.nearest = out.surface;
+  // Far from every template: unknown rather than a confident wrong class.
+  out.mean_z2 = *std::min_element(mean_z2_.begin(), mean_z2_.end());
+  if (unknown_mean_z2_ > 0 && out.mean_z2 > unknown_mean_z2_) {
+    out.unknown = true;
+    out.surface = SurfaceClass::kUnknown;
+  }
   return out;
 }
 

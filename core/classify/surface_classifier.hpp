@@ -30,6 +30,12 @@
 // the template seeds leave one seed out (FitConfidenceTemperature): on signatures of a
 // seed the templates did not see, the mean confidence equals the smoothed accuracy. A
 // database without a T for the run's setting gives T = 1 (calibrated() is false).
+// Unknown: a signature far from every template is not forced into the nearest class. Its
+// mean squared z-score against template c, q_c = sum_k w_k (f_k - mu_ck)^2 / s'_ck^2 /
+// sum_k w_k (w = 1 for roughness, colour_weight for colour), is compared with the
+// database's threshold for the setting (ConfidenceTemperature::unknown_mean_z2, the 99th
+// percentile of q on held-out signatures); when min_c q_c exceeds it the class is
+// kUnknown and `unknown` is set (the nearest class and its confidence are still given).
 // A feature takes part only when the signature has it and every template has a mean for
 // it, so all classes are compared on the same terms.
 #pragma once
@@ -50,6 +56,8 @@ struct ClassifierOptions {
   bool use_colour = false;
   double colour_weight = 1.0;
   double min_log_spread = 0.05;
+  // Apply the database's unknown threshold for this setting (when it has one).
+  bool unknown_rule = true;
 
   // From the scenario section; throws ConfigError on an unknown distance name.
   static ClassifierOptions FromConfig(const ClassificationConfig& config);
@@ -61,6 +69,10 @@ struct Classification {
   double distance = 0.0;                          // D of the chosen class (NaN when unknown)
   double margin = 0.0;  // D of the runner-up minus D of the chosen class (NaN: one class)
   int features = 0;     // terms that entered the distance
+  // Far from every template (see above): `surface` is kUnknown, `nearest` the nearest class.
+  bool unknown = false;
+  SurfaceClass nearest = SurfaceClass::kUnknown;
+  double mean_z2 = 0.0;  // min over templates of q_c (NaN when no feature was usable)
 };
 
 class SurfaceClassifier {
@@ -75,6 +87,10 @@ class SurfaceClassifier {
 
   // Distances of the last Classify, one per template (NaN before the first).
   std::span<const double> distances() const { return distances_; }
+  // q_c of the last Classify, one per template.
+  std::span<const double> mean_z2() const { return mean_z2_; }
+  // The unknown threshold in use (0: none).
+  double unknown_mean_z2() const { return unknown_mean_z2_; }
   // The confidence temperature in use, and whether the database supplied it.
   double temperature() const { return temperature_; }
   bool calibrated() const { return calibrated_; }
@@ -88,8 +104,9 @@ class SurfaceClassifier {
   std::vector<std::vector<double>> mean_, inv_var_, log_var_;
   std::vector<bool> feature_known_;  // every template has a mean for the feature
   std::vector<double> features_;     // the signature's features
-  std::vector<double> distances_;
+  std::vector<double> distances_, mean_z2_;
   double temperature_ = 1.0;
+  double unknown_mean_z2_ = 0.0;
   bool calibrated_ = false;
 };
 

@@ -9,13 +9,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/classify/colour_cue.hpp"
+
 namespace roughscan::core {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kFormat = "roughscan-surface-templates";
-constexpr int kVersion = 1;
+constexpr int kMaxVersion = 2;
 
 std::string Join(const std::vector<double>& v) {
   std::ostringstream os;
@@ -45,7 +47,103 @@ std::vector<double> ReadNumbers(const cv::FileNode& parent, const std::string& k
   return out;
 }
 
+// Every key of the map `node` must be one of `allowed`; throws naming the first other.
+void CheckKeys(const cv::FileNode& node, std::initializer_list<std::string_view> allowed,
+               const std::string& where) {
+  if (!node.isMap()) return;
+  for (const std::string& key : node.keys())
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      throw TemplateDatabaseError(where + ": unknown key '" + key + "'");
+}
+
+std::vector<std::string> ReadStrings(const cv::FileNode& parent, const std::string& key,
+                                     const std::string& where) {
+  std::vector<std::string> out;
+  const cv::FileNode n = parent[key];
+  if (n.empty()) return out;
+  if (!n.isSeq()) throw TemplateDatabaseError(where + ": key '" + key + "' must be a list");
+  for (const auto& item : n) {
+    if (!item.isString())
+      throw TemplateDatabaseError(where + ": key '" + key + "' must hold strings");
+    out.push_back(static_cast<std::string>(item));
+  }
+  return out;
+}
+
+// The conditions record of a version-2 file (required there).
+std::vector<TemplateCondition> ReadConditions(const cv::FileNode& root, int version,
+                                              const std::string& origin) {
+  std::vector<TemplateCondition> out;
+  const cv::FileNode list = root["conditions"];
+  if (list.empty()) {
+    if (version >= 2)
+      throw TemplateDatabaseError(origin +
+                                  ": missing key 'conditions' (the conditions the "
+                                  "templates were built in; version 2 requires it)");
+    return out;
+  }
+  if (!list.isSeq()) throw TemplateDatabaseError(origin + ": key 'conditions' must be a list");
+  int index = 0;
+  for (const auto& n : list) {
+    const std::string where = origin + ": conditions[" + std::to_string(index++) + "]";
+    CheckKeys(n, {"name", "set", "runs"}, where);
+    TemplateCondition c;
+    c.name = static_cast<std::string>(Require(n, "name", where));
+    if (c.name.empty()) throw TemplateDatabaseError(where + ": key 'name' is empty");
+    c.set = ReadStrings(n, "set", where);
+    c.runs = static_cast<int>(n["runs"]);
+    out.push_back(std::move(c));
+  }
+  if (version >= 2 && out.empty())
+    throw TemplateDatabaseError(origin + ": key 'conditions' is empty");
+  return out;
+}
+
 }  // namespace
+
+void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
+                        std::span<const double> variance_m2,
+                        std::span<const double> floor_variance_m2, std::span<double> out) {
+  if (variance_m2.size() != out.size() || floor_variance_m2.size() != out.size())
+    throw std::invalid_argument("SignatureVariances: " + std::to_string(variance_m2.size()) +
+                                " variances, " + std::to_string(floor_variance_m2.size()) +
+                                " floors, " + std::to_string(out.size()) + " outputs");
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double v = variance_m2[k];
+    if (kind == RoughnessSignature::kRaw || std::isnan(v)) {
+      out[k] = v;
+      continue;
+    }
+    const double f = std::isfinite(floor_variance_m2[k]) ? floor_variance_m2[k] : 0.0;
+    out[k] = std::max(v - f, roughness_floor_m2);
+  }
+}
+
+void FloorAverage::Add(std::span<const double> floor_m2) {
+  std::vector<double> f(scales_, kNaN);
+  for (std::size_t k = 0; k < scales_ && k < floor_m2.size(); ++k) f[k] = floor_m2[k];
+  history_.push_back(std::move(f));
+  while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
+}
+
+void FloorAverage::Mean(std::vector<double>& out) const {
+  out.assign(scales_, kNaN);
+  for (std::size_t k = 0; k < scales_; ++k) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& f : history_)
+      if (std::isfinite(f[k])) sum += f[k], ++n;
+    if (n > 0) out[k] = sum / n;
+  }
+}
+
+void TemplateDatabase::SelectColour(std::span<const double> all, std::vector<double>& out) const {
+  out.assign(colour_features.size(), kNaN);
+  for (std::size_t j = 0; j < colour_features.size(); ++j) {
+    const auto i = ColourFeatureIndex(colour_features[j]);
+    if (i && *i < all.size()) out[j] = all[*i];
+  }
+}
 
 double LogVariance(double variance_m2) {
   if (std::isnan(variance_m2)) return kNaN;
@@ -68,6 +166,16 @@ void TemplateDatabase::Validate(const std::string& origin) const {
     throw TemplateDatabaseError(origin + ": 'running_average_frames' must be >= 1, got " +
                                 std::to_string(running_average_frames));
   if (templates.empty()) throw TemplateDatabaseError(origin + ": 'templates' is empty");
+  for (const auto& name : colour_features)
+    if (!ColourFeatureIndex(name))
+      throw TemplateDatabaseError(origin + ": 'colour_features' names no colour feature: '" + name +
+                                  "'");
+  if (version >= 2 && conditions.empty())
+    throw TemplateDatabaseError(origin +
+                                ": 'conditions' is empty (version 2 records the "
+                                "conditions the templates were built in)");
+  if (!(roughness_floor_m2 > 0))
+    throw TemplateDatabaseError(origin + ": 'roughness_floor_m2' must be > 0");
   std::set<SurfaceClass> seen;
   for (std::size_t i = 0; i < templates.size(); ++i) {
     const SurfaceTemplate& t = templates[i];
@@ -113,10 +221,43 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     throw TemplateDatabaseError(origin + ": 'format' must be '" + kFormat + "', got '" + format +
                                 "'");
   db.version = static_cast<int>(Require(root, "version", origin));
-  if (db.version != kVersion)
+  if (db.version < 1 || db.version > kMaxVersion)
     throw TemplateDatabaseError(origin + ": version " + std::to_string(db.version) +
-                                " is not supported (this build reads version " +
-                                std::to_string(kVersion) + ")");
+                                " is not supported (this build reads versions 1 to " +
+                                std::to_string(kMaxVersion) + ")");
+  CheckKeys(root,
+            {"format",
+             "version",
+             "scales_m",
+             "running_average_frames",
+             "detrend",
+             "extraction",
+             "stripe_signal",
+             "reject_weak_rows",
+             "weak_row_confidence",
+             "despike",
+             "despike_half_width_rows",
+             "despike_threshold",
+             "despike_floor_m",
+             "roughness_signature",
+             "roughness_floor_m2",
+             "conditions",
+             "confidence_temperatures",
+             "colour_features",
+             "built_with",
+             "seeds",
+             "templates"},
+            origin);
+  if (db.version >= 2) {
+    const std::string kind = static_cast<std::string>(Require(root, "roughness_signature", origin));
+    const auto parsed = ParseChoice<RoughnessSignature>(kind);
+    if (!parsed)
+      throw TemplateDatabaseError(origin + ": 'roughness_signature' " +
+                                  ChoiceError<RoughnessSignature>(kind));
+    db.roughness_signature = *parsed;
+    db.roughness_floor_m2 = static_cast<double>(Require(root, "roughness_floor_m2", origin));
+  }
+  db.conditions = ReadConditions(root, db.version, origin);
   db.scales_m = ReadNumbers(root, "scales_m", origin);
   db.running_average_frames = static_cast<int>(Require(root, "running_average_frames", origin));
   db.detrend = static_cast<std::string>(Require(root, "detrend", origin));
@@ -137,6 +278,10 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
   for (const auto& n : root["confidence_temperatures"]) {
     const std::string where =
         origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
+    CheckKeys(n,
+              {"distance", "colour", "colour_weight", "min_log_spread", "temperature", "signatures",
+               "held_out_accuracy", "held_out", "unknown_mean_z2"},
+              where);
     ConfidenceTemperature t;
     const std::string distance = static_cast<std::string>(Require(n, "distance", where));
     const auto parsed_distance = ParseChoice<SignatureDistance>(distance);
@@ -150,6 +295,13 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     t.temperature = static_cast<double>(Require(n, "temperature", where));
     t.signatures = static_cast<int>(n["signatures"]);
     t.held_out_accuracy = static_cast<double>(n["held_out_accuracy"]);
+    if (!n["held_out"].empty()) t.held_out = static_cast<std::string>(n["held_out"]);
+    t.unknown_mean_z2 = static_cast<double>(n["unknown_mean_z2"]);
+    if (t.held_out != "seed" && t.held_out != "condition")
+      throw TemplateDatabaseError(where + ": 'held_out' must be 'seed' or 'condition', got '" +
+                                  t.held_out + "'");
+    if (!(t.unknown_mean_z2 >= 0))
+      throw TemplateDatabaseError(where + ": 'unknown_mean_z2' must be >= 0");
     if (!(t.temperature > 0) || !std::isfinite(t.temperature))
       throw TemplateDatabaseError(where + ": 'temperature' must be > 0, got " +
                                   std::to_string(t.temperature));
@@ -174,6 +326,10 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
   int index = 0;
   for (const auto& node : list) {
     const std::string where = origin + ": templates[" + std::to_string(index++) + "]";
+    CheckKeys(node,
+              {"class", "runs", "signatures", "ln_variance_mean", "ln_variance_std", "colour_mean",
+               "colour_std"},
+              where);
     SurfaceTemplate t;
     const std::string name = static_cast<std::string>(Require(node, "class", where));
     const auto parsed = ParseSurfaceClass(name);
@@ -219,6 +375,25 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
       fs << "despike_threshold" << db.despike_threshold;
       fs << "despike_floor_m" << db.despike_floor_m;
     }
+    if (db.version >= 2) {
+      fs << "roughness_signature" << std::string(ChoiceName(db.roughness_signature));
+      fs << "roughness_floor_m2" << db.roughness_floor_m2;
+    }
+    if (!db.conditions.empty()) {
+      fs << "conditions"
+         << "[";
+      for (const auto& c : db.conditions) {
+        fs << "{";
+        fs << "name" << c.name;
+        fs << "set"
+           << "[";
+        for (const auto& kv : c.set) fs << kv;
+        fs << "]";
+        fs << "runs" << static_cast<int>(c.runs);
+        fs << "}";
+      }
+      fs << "]";
+    }
     if (!db.confidence_temperatures.empty()) {
       fs << "confidence_temperatures"
          << "[";
@@ -231,6 +406,10 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
         fs << "temperature" << t.temperature;
         fs << "signatures" << static_cast<int>(t.signatures);
         fs << "held_out_accuracy" << t.held_out_accuracy;
+        if (db.version >= 2) {
+          fs << "held_out" << t.held_out;
+          fs << "unknown_mean_z2" << t.unknown_mean_z2;
+        }
         fs << "}";
       }
       fs << "]";

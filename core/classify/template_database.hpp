@@ -8,7 +8,11 @@
 //   %YAML:1.0
 //   ---
 //   format: "roughscan-surface-templates"
-//   version: 1
+//   version: 2                        # 1: raw signatures, no conditions record
+//   roughness_signature: "corrected"  # (v2) "raw" ln(V) or "corrected" ln(max(V - F, floor))
+//   roughness_floor_m2: 1e-8          # (v2) the floor of the corrected variance
+//   conditions:                       # (v2, required) the conditions the runs were made in
+//     - {name: "sun300", set: ["lighting.sun.irradiance_w_m2=300", ...], runs: 14}
 //   scales_m: [0.01, ...]             # window widths the signatures were measured at
 //   running_average_frames: 20        # K of the running average behind each signature
 //   detrend: "ls"                     # processing.detrend used
@@ -22,7 +26,8 @@
 //   despike_floor_m: 1.2e-3
 //   confidence_temperatures:          # fitted by the build (absent: none, T = 1)
 //     - {distance: "gaussian", colour: 1, colour_weight: 1., min_log_spread: 0.05,
-//        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997}
+//        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997,
+//        held_out: "condition", unknown_mean_z2: 31.5}
 //   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
 //   built_with: "roughscan templates build ..."  # provenance
 //   seeds: [900001, ...]              # every seed used; evaluation must avoid them
@@ -35,10 +40,12 @@
 //       colour_mean: [...]            # per colour feature (may be empty)
 //       colour_std: [...]
 // A value no signature measured is written as .Nan. Unknown classes, a wrong format or
-// version, or lists whose lengths disagree with scales_m / colour_features are errors.
+// version, lists whose lengths disagree with scales_m / colour_features, unknown colour
+// feature names, unknown keys, and a version-2 file without its conditions are errors.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -47,6 +54,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/choice.hpp"
 #include "core/base/surface_class.hpp"
 #include "core/classify/classification_config.hpp"
 
@@ -58,6 +66,49 @@ inline constexpr double kSignatureVarianceFloor_m2 = 1e-12;
 
 // y = ln(max(variance, floor) / 1 m^2); NaN stays NaN.
 double LogVariance(double variance_m2);
+
+// What the roughness features of a signature are (docs/templates.md, "Signatures"):
+//   raw        the running-averaged window variance V_k (the paper's; version-1 files)
+//   corrected  V_k - F_k, F_k the running-averaged noise floor of the same frames
+//              (core/measure/noise_floor.hpp), clamped below at roughness_floor_m2: the
+//              light's shot noise lifts V at the small scales, and F removes that lift.
+enum class RoughnessSignature { kRaw, kCorrected };
+inline constexpr ChoiceTable<RoughnessSignature, 2> kRoughnessSignatureNames{
+    {{RoughnessSignature::kRaw, "raw"}, {RoughnessSignature::kCorrected, "corrected"}}};
+constexpr const auto& ChoiceNames(RoughnessSignature) { return kRoughnessSignatureNames; }
+
+// The variance a signature compares, per scale: `variance_m2` itself (raw) or
+// max(variance - floor, roughness_floor_m2) (corrected; a NaN floor counts as 0). NaN
+// variances stay NaN. All spans have one value per scale.
+void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
+                        std::span<const double> variance_m2,
+                        std::span<const double> floor_variance_m2, std::span<double> out);
+
+// The K-frame running mean of the per-scale noise floor F_k (a NaN is skipped per scale),
+// fed on the same measured frames as the pipeline's running average of V, so that
+// V - F is the corrected variance of the same frames.
+class FloorAverage {
+ public:
+  FloorAverage(int frames, std::size_t scales) : frames_(frames), scales_(scales) {}
+  // `floor_m2` per scale (empty: a frame without floors, counted as NaN).
+  void Add(std::span<const double> floor_m2);
+  // Mean per scale into `out` (resized to the scales); NaN where no frame had one.
+  void Mean(std::vector<double>& out) const;
+
+ private:
+  int frames_;
+  std::size_t scales_;
+  std::deque<std::vector<double>> history_;
+};
+
+// One condition a database was built in: a name and the scenario settings ("key=value",
+// as `--set` takes them) applied on top of the base, and the template runs made in it.
+struct TemplateCondition {
+  std::string name;
+  std::vector<std::string> set;
+  std::int64_t runs = 0;
+  bool operator==(const TemplateCondition&) const = default;
+};
 
 struct SurfaceTemplate {
   SurfaceClass surface = SurfaceClass::kUnknown;
@@ -80,6 +131,12 @@ struct ConfidenceTemperature {
   double temperature = 1.0;
   std::int64_t signatures = 0;     // held-out signatures it was fitted on
   double held_out_accuracy = 0.0;  // their accuracy (templates of the other seeds)
+  // What was held out: "seed" (one seed at a time) or "condition" (one condition at a
+  // time, templates of the others: the confidence holds for conditions not built in).
+  std::string held_out = "seed";
+  // The unknown rule's threshold on the nearest template's mean squared z-score (0: no
+  // rule): the 99th percentile of the held-out signatures' values.
+  double unknown_mean_z2 = 0.0;
 };
 
 struct TemplateDatabase {
@@ -97,6 +154,9 @@ struct TemplateDatabase {
   int despike_half_width_rows = 3;
   double despike_threshold = 3.0;
   double despike_floor_m = 0.0012;
+  RoughnessSignature roughness_signature = RoughnessSignature::kRaw;
+  double roughness_floor_m2 = 1e-8;
+  std::vector<TemplateCondition> conditions;  // required from version 2
   std::vector<ConfidenceTemperature> confidence_temperatures;
   std::vector<std::string> colour_features;
   std::string built_with;
@@ -106,6 +166,9 @@ struct TemplateDatabase {
   // The template of `surface`, or null.
   const SurfaceTemplate* Find(SurfaceClass surface) const;
   bool has_colour() const { return !colour_features.empty(); }
+  // The database's colour features picked out of a full measured cue (ColourFeatures
+  // order, core/colour_cue.hpp) into `out` (resized to colour_features).
+  void SelectColour(std::span<const double> all, std::vector<double>& out) const;
   // Structural checks (sizes agree, classes known and unique, spreads >= 0); throws
   // TemplateDatabaseError naming `origin` and the template at fault.
   void Validate(const std::string& origin) const;

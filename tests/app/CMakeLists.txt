@@ -59,3 +59,6 @@ roughscan_add_test(navigation_scoring_test SOURCES navigation_scoring_test.cpp L
 roughscan_add_test(render_verb_test SOURCES render_verb_test.cpp
   LIBS nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 add_dependencies(render_verb_test roughscan)
+# `roughscan templates build` over a two-condition plan through the executable (issue 22).
+roughscan_add_test(templates_verb_test SOURCES templates_verb_test.cpp LIBS roughscan_core_classify)
+add_dependencies(templates_verb_test roughscan)

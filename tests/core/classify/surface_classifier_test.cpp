@@ -141,6 +141,36 @@ TEST(SurfaceClassifierTest, TemperatureFromTheDatabaseSoftensTheTwoClassPosterio
   EXPECT_DOUBLE_EQ(other.temperature(), 1.0);
 }
 
+TEST(SurfaceClassifierTest, UnknownWhenFarFromEveryTemplate) {
+  // Two classes 1 apart in ln variance, spread 0.5 (s_min 0): q_c = (y - mu_c)^2 / 0.25.
+  // With the database's threshold q = 9 (3 sigma) a signature 1 above the upper template
+  // (q = 4) is classified; one 2 above it (q = 16 against the nearer) is unknown, with
+  // the nearest class still given; without the rule it is the nearest class.
+  TemplateDatabase db;
+  db.scales_m = {0.05};
+  db.templates = {{SurfaceClass::kSmooth, 1, 5, {-16.0}, {0.5}, {}, {}},
+                  {SurfaceClass::kDirt, 1, 5, {-15.0}, {0.5}, {}, {}}};
+  ConfidenceTemperature t{SignatureDistance::kGaussian, false, 1.0, 0.0, 2.0, 10, 0.9};
+  t.unknown_mean_z2 = 9.0;
+  db.confidence_temperatures = {t};
+  ClassifierOptions o;
+  o.min_log_spread = 0.0;
+  SurfaceClassifier classifier(db, o);
+  EXPECT_DOUBLE_EQ(classifier.unknown_mean_z2(), 9.0);
+  const Classification near = classifier.Classify(std::vector<double>{std::exp(-14.0)}, {});
+  EXPECT_FALSE(near.unknown);
+  EXPECT_EQ(near.surface, SurfaceClass::kDirt);
+  EXPECT_NEAR(near.mean_z2, 4.0, 1e-9);
+  const Classification far = classifier.Classify(std::vector<double>{std::exp(-13.0)}, {});
+  EXPECT_TRUE(far.unknown);
+  EXPECT_EQ(far.surface, SurfaceClass::kUnknown);
+  EXPECT_EQ(far.nearest, SurfaceClass::kDirt);
+  EXPECT_NEAR(far.mean_z2, 16.0, 1e-9);
+  o.unknown_rule = false;
+  SurfaceClassifier forced(db, o);
+  EXPECT_EQ(forced.Classify(std::vector<double>{std::exp(-13.0)}, {}).surface, SurfaceClass::kDirt);
+}
+
 TEST(SurfaceClassifierTest, FittedTemperatureMakesMeanConfidenceTheSmoothedAccuracy) {
   // Two classes, distances D = (0, g) or (g, 0) for signatures of class 0: with gap g the
   // confidence of the nearest is 1 / (1 + exp(-g / 2T)). 8 of 10 signatures right with

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 
@@ -234,6 +235,71 @@ TEST(TemplateDatabaseTest, AccumulatorGivesMeanAndSampleSpreadOfLogVariance) {
   EXPECT_NEAR(m.colour_std[0], 0.2, 1e-12);
   EXPECT_THROW(acc.Add(SurfaceClass::kMulch, std::vector<double>{1.0}, std::vector<double>{0.1}),
                std::invalid_argument);
+}
+
+TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
+  const fs::path file = TempDir() / "db_v2.yaml";
+  TemplateDatabase a = Example();
+  a.version = 2;
+  a.colour_features = {"log_rg", "log_bg"};
+  a.roughness_signature = RoughnessSignature::kCorrected;
+  a.roughness_floor_m2 = 2.5e-9;
+  a.conditions = {{"shade", {}, 4},
+                  {"sun300", {"lighting.sun.irradiance_w_m2=300", "sensor.laser.power_mw=50"}, 4},
+                  {"high", {"head_height_scale=1.2"}, 2}};
+  ConfidenceTemperature t;
+  t.temperature = 3.5;
+  t.held_out = "condition";
+  t.unknown_mean_z2 = 12.25;
+  a.confidence_temperatures = {t};
+  SaveTemplateDatabase(a, file);
+  const TemplateDatabase b = LoadTemplateDatabase(file);
+  EXPECT_EQ(b.version, 2);
+  EXPECT_EQ(b.conditions, a.conditions);
+  EXPECT_EQ(b.roughness_signature, RoughnessSignature::kCorrected);
+  EXPECT_DOUBLE_EQ(b.roughness_floor_m2, 2.5e-9);
+  ASSERT_EQ(b.confidence_temperatures.size(), 1u);
+  EXPECT_EQ(b.confidence_temperatures[0].held_out, "condition");
+  EXPECT_DOUBLE_EQ(b.confidence_temperatures[0].unknown_mean_z2, 12.25);
+
+  // Without its conditions record a version-2 file is refused, naming file and key.
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto from = text.find("conditions:");
+  const auto to = text.find("confidence_temperatures:");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  const fs::path cut = TempDir() / "db_v2_cut.yaml";
+  Write(cut, text.substr(0, from) + text.substr(to));
+  EXPECT_EQ(LoadError(cut), cut.string() +
+                                ": missing key 'conditions' (the conditions the "
+                                "templates were built in; version 2 requires it)");
+  // An unknown key anywhere is refused, naming it.
+  const fs::path extra = TempDir() / "db_v2_extra.yaml";
+  Write(extra, text + "lighting: 3\n");
+  EXPECT_EQ(LoadError(extra), extra.string() + ": unknown key 'lighting'");
+}
+
+TEST(TemplateDatabaseTest, CorrectedSignatureSubtractsTheFloorAboveItsClamp) {
+  const std::vector<double> v{4e-6, 1e-8, kNaN, 3e-6};
+  const std::vector<double> f{1e-6, 2e-8, 1e-6, kNaN};
+  std::vector<double> out(4);
+  SignatureVariances(RoughnessSignature::kCorrected, 1e-9, v, f, out);
+  EXPECT_DOUBLE_EQ(out[0], 3e-6);
+  EXPECT_DOUBLE_EQ(out[1], 1e-9);  // below the floor: clamped
+  EXPECT_TRUE(std::isnan(out[2]));
+  EXPECT_DOUBLE_EQ(out[3], 3e-6);  // no floor measured: nothing subtracted
+  SignatureVariances(RoughnessSignature::kRaw, 1e-9, v, f, out);
+  EXPECT_DOUBLE_EQ(out[1], 1e-8);
+  // The K-frame floor average skips missing values per scale.
+  FloorAverage avg(2, 2);
+  avg.Add(std::vector<double>{1.0, kNaN});
+  avg.Add(std::vector<double>{3.0, 4.0});
+  avg.Add(std::vector<double>{5.0, 6.0});  // pushes the first out
+  std::vector<double> mean;
+  avg.Mean(mean);
+  EXPECT_DOUBLE_EQ(mean[0], 4.0);
+  EXPECT_DOUBLE_EQ(mean[1], 5.0);
 }
 
 }  // namespace
