@@ -131,8 +131,7 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
       simulator_(simulator),
       windows_(std::move(stripe_windows)),
       colour_average_(scenario.processing.running_average_frames),
-      floor_average_(scenario.processing.running_average_frames,
-                     scenario.processing.scales_m.size()) {
+      window_(scenario.processing.running_average_frames, scenario.processing.scales_m.size()) {
   const auto& exp = scenario_.experiment;
   if (exp.edges > 0 && ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m) < 0)
     throw InputError(scenario_.source.Where("experiment.edge_scale_m") +
@@ -240,11 +239,15 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     const std::span<const double> colour_span =
         has_colour ? std::span<const double>(colour_selected_) : std::span<const double>();
     // The roughness features as the database's signatures were measured (docs/templates.md).
-    if (result.has_measurement) floor_average_.Add(result.noise_floor_variance_m2);
-    floor_average_.Mean(floor_mean_);
+    if (result.has_measurement)
+      window_.Add(result.instant_variance_m2, result.noise_floor_variance_m2);
+    window_.MeanFloor(floor_mean_);
+    const bool median = db.roughness_signature == core::RoughnessSignature::kCorrectedMedian;
+    if (median) window_.MedianCorrected(median_);
     signature_.resize(result.average_variance_m2.size());
     core::SignatureVariances(db.roughness_signature, db.roughness_floor_m2,
-                             result.average_variance_m2, floor_mean_, signature_);
+                             median ? median_ : result.average_variance_m2, floor_mean_,
+                             signature_);
     const core::Classification c = classifier_->Classify(signature_, colour_span);
     fc.primary = c.surface;
     fc.confidence = c.confidence;

@@ -119,8 +119,8 @@ class ExperimentRecorder : public core::FrameObserver {
   std::filesystem::path templates_path_;
   std::unique_ptr<core::SurfaceClassifier> classifier_, alternative_;
   ColourAverage colour_average_;
-  core::FloorAverage floor_average_;
-  std::vector<double> floor_mean_, signature_, colour_selected_;
+  core::SignatureWindow window_;  // the K frames behind the signature (v_f, F_f)
+  std::vector<double> floor_mean_, median_, signature_, colour_selected_;
   std::vector<FrameClass> classes_;
   cv::Mat previous_bgr_;
   Stages stages_;

@@ -109,20 +109,21 @@ class SignatureCollector : public core::FrameObserver {
         prototype_(std::move(prototype)),
         out_(out),
         colour_average_(k_),
-        floor_average_(k_, scenario.processing.scales_m.size()) {}
+        window_(k_, scenario.processing.scales_m.size()) {}
 
   void OnFrame(const core::Frame& frame, const core::FrameResult* result,
                const core::FrameTiming&) override {
     if (!result || !result->has_measurement) return;
     core::ColourFeatures cue;
     if (MeasureFrameColour(frame.bgr, pipeline_.stripe_windows(), cue)) colour_average_.Add(cue);
-    floor_average_.Add(result->noise_floor_variance_m2);
+    window_.Add(result->instant_variance_m2, result->noise_floor_variance_m2);
     // A signature once the running average holds K measured frames of this surface.
     if (++measured_ < k_) return;
     if (simulator_ && simulator_->truth().class_under_stripe != prototype_.surface) return;
     Signature s = prototype_;
     colour_average_.Mean(s.colour);
-    floor_average_.Mean(s.floor_m2);
+    window_.MeanFloor(s.floor_m2);
+    window_.MedianCorrected(s.median_corrected_m2);
     s.variance_m2 = result->average_variance_m2;
     out_.push_back(std::move(s));
   }
@@ -134,7 +135,7 @@ class SignatureCollector : public core::FrameObserver {
   Signature prototype_;
   std::vector<Signature>& out_;
   ColourAverage colour_average_;
-  core::FloorAverage floor_average_;
+  core::SignatureWindow window_;
   std::int64_t measured_ = 0;
 };
 
@@ -159,8 +160,9 @@ void RunTemplate(const Scenario& scenario, double head_height_scale, Signature p
 void Features(const core::TemplateDatabase& db, const Signature& s, std::vector<double>& variance,
               std::vector<double>& colour) {
   variance.resize(s.variance_m2.size());
-  core::SignatureVariances(db.roughness_signature, db.roughness_floor_m2, s.variance_m2, s.floor_m2,
-                           variance);
+  const bool median = db.roughness_signature == core::RoughnessSignature::kCorrectedMedian;
+  core::SignatureVariances(db.roughness_signature, db.roughness_floor_m2,
+                           median ? s.median_corrected_m2 : s.variance_m2, s.floor_m2, variance);
   db.SelectColour(s.colour, colour);
 }
 

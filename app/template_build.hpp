@@ -62,6 +62,7 @@ struct Signature {
   core::SurfaceClass surface = core::SurfaceClass::kUnknown;
   std::size_t seed_index = 0, condition_index = 0;
   std::vector<double> variance_m2, floor_m2;
+  std::vector<double> median_corrected_m2;  // median over the K frames of v_f - F_f
   core::ColourFeatures colour{};
 };
 

@@ -257,6 +257,8 @@ std::vector<std::pair<std::string, SignatureForm>> TransferForms(double floor_m2
       {"corrected+chroma", form(R::kCorrected, {"chroma_r", "chroma_g"})},
       {"corrected+logchroma", form(R::kCorrected, {"log_rg", "log_bg"})},
       {"corrected+logchroma+texture", form(R::kCorrected, {"log_rg", "log_bg", "ln_texture"})},
+      {"median+logchroma", form(R::kCorrectedMedian, {"log_rg", "log_bg"})},
+      {"median+chroma", form(R::kCorrectedMedian, {"chroma_r", "chroma_g"})},
   };
 }
 
@@ -433,8 +435,9 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
                         "plan's; keep them apart from every evaluation seed)");
   build->add_option("--frames", args->frames, "frames per template run (overrides `frames`)");
   build->add_option("--classes", args->classes, "classes to build (default: all seven)");
-  build->add_option("--roughness", args->roughness,
-                    "roughness signature: corrected (V - noise floor, default) or raw (V)");
+  build->add_option(
+      "--roughness", args->roughness,
+      "roughness signature: corrected (V - noise floor, default), corrected-median or raw (V)");
   build->add_option("--colour-features", args->colour_features,
                     "colour features, comma-separated (default log_rg,log_bg; none: no colour)");
   build->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/median.hpp"
 #include "core/classify/colour_cue.hpp"
 
 namespace roughscan::core {
@@ -114,26 +115,46 @@ void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
       out[k] = v;
       continue;
     }
-    const double f = std::isfinite(floor_variance_m2[k]) ? floor_variance_m2[k] : 0.0;
+    // corrected-median: the caller passed the median of v_f - F_f, the floor is in it.
+    const bool subtract =
+        kind == RoughnessSignature::kCorrected && std::isfinite(floor_variance_m2[k]);
+    const double f = subtract ? floor_variance_m2[k] : 0.0;
     out[k] = std::max(v - f, roughness_floor_m2);
   }
 }
 
-void FloorAverage::Add(std::span<const double> floor_m2) {
-  std::vector<double> f(scales_, kNaN);
+void SignatureWindow::Add(std::span<const double> variance_m2, std::span<const double> floor_m2) {
+  std::vector<double> v(scales_, kNaN), f(scales_, kNaN);
+  for (std::size_t k = 0; k < scales_ && k < variance_m2.size(); ++k) v[k] = variance_m2[k];
   for (std::size_t k = 0; k < scales_ && k < floor_m2.size(); ++k) f[k] = floor_m2[k];
-  history_.push_back(std::move(f));
-  while (static_cast<int>(history_.size()) > frames_) history_.pop_front();
+  variance_.push_back(std::move(v));
+  floor_.push_back(std::move(f));
+  while (static_cast<int>(variance_.size()) > frames_) {
+    variance_.pop_front();
+    floor_.pop_front();
+  }
 }
 
-void FloorAverage::Mean(std::vector<double>& out) const {
+void SignatureWindow::MeanFloor(std::vector<double>& out) const {
   out.assign(scales_, kNaN);
   for (std::size_t k = 0; k < scales_; ++k) {
     double sum = 0;
     int n = 0;
-    for (const auto& f : history_)
+    for (const auto& f : floor_)
       if (std::isfinite(f[k])) sum += f[k], ++n;
     if (n > 0) out[k] = sum / n;
+  }
+}
+
+void SignatureWindow::MedianCorrected(std::vector<double>& out) const {
+  out.assign(scales_, kNaN);
+  for (std::size_t k = 0; k < scales_; ++k) {
+    scratch_.clear();
+    for (std::size_t i = 0; i < variance_.size(); ++i) {
+      const double v = variance_[i][k], f = floor_[i][k];
+      if (std::isfinite(v)) scratch_.push_back(v - (std::isfinite(f) ? f : 0.0));
+    }
+    if (!scratch_.empty()) out[k] = MedianInPlace(scratch_.data(), scratch_.size());
   }
 }
 

@@ -72,33 +72,43 @@ double LogVariance(double variance_m2);
 //   corrected  V_k - F_k, F_k the running-averaged noise floor of the same frames
 //              (core/measure/noise_floor.hpp), clamped below at roughness_floor_m2: the
 //              light's shot noise lifts V at the small scales, and F removes that lift.
-enum class RoughnessSignature { kRaw, kCorrected };
-inline constexpr ChoiceTable<RoughnessSignature, 2> kRoughnessSignatureNames{
-    {{RoughnessSignature::kRaw, "raw"}, {RoughnessSignature::kCorrected, "corrected"}}};
+//   corrected-median  the median over the K frames of v_f - F_f, clamped the same way: a
+//              few spoiled frames (an edge, an occlusion) do not move it.
+enum class RoughnessSignature { kRaw, kCorrected, kCorrectedMedian };
+inline constexpr ChoiceTable<RoughnessSignature, 3> kRoughnessSignatureNames{
+    {{RoughnessSignature::kRaw, "raw"},
+     {RoughnessSignature::kCorrected, "corrected"},
+     {RoughnessSignature::kCorrectedMedian, "corrected-median"}}};
 constexpr const auto& ChoiceNames(RoughnessSignature) { return kRoughnessSignatureNames; }
 
 // The variance a signature compares, per scale: `variance_m2` itself (raw) or
-// max(variance - floor, roughness_floor_m2) (corrected; a NaN floor counts as 0). NaN
+// max(variance - floor, roughness_floor_m2) (corrected; a NaN floor counts as 0; for
+// corrected-median the caller passes the median of v_f - F_f and no floor). NaN
 // variances stay NaN. All spans have one value per scale.
 void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
                         std::span<const double> variance_m2,
                         std::span<const double> floor_variance_m2, std::span<double> out);
 
-// The K-frame running mean of the per-scale noise floor F_k (a NaN is skipped per scale),
-// fed on the same measured frames as the pipeline's running average of V, so that
-// V - F is the corrected variance of the same frames.
-class FloorAverage {
+// The last K measured frames of a signature: per frame and scale the window variance v_f
+// and the noise floor F_f, so that the signature can be formed from the same frames as the
+// pipeline's K-frame running average of V (a NaN is skipped per scale).
+class SignatureWindow {
  public:
-  FloorAverage(int frames, std::size_t scales) : frames_(frames), scales_(scales) {}
-  // `floor_m2` per scale (empty: a frame without floors, counted as NaN).
-  void Add(std::span<const double> floor_m2);
-  // Mean per scale into `out` (resized to the scales); NaN where no frame had one.
-  void Mean(std::vector<double>& out) const;
+  SignatureWindow(int frames, std::size_t scales) : frames_(frames), scales_(scales) {}
+  // One measured frame (`floor_m2` empty: no floor, counted as NaN).
+  void Add(std::span<const double> variance_m2, std::span<const double> floor_m2);
+  // Mean floor per scale into `out` (resized to the scales); NaN where no frame had one.
+  void MeanFloor(std::vector<double>& out) const;
+  // Median over the frames of v_f - F_f per scale (a NaN floor counts as 0), unclamped;
+  // NaN where no frame measured the scale. Robust to the few frames of a window that an
+  // edge or an occlusion spoils (their variance is one to two orders above the rest).
+  void MedianCorrected(std::vector<double>& out) const;
 
  private:
   int frames_;
   std::size_t scales_;
-  std::deque<std::vector<double>> history_;
+  std::deque<std::vector<double>> variance_, floor_;
+  mutable std::vector<double> scratch_;
 };
 
 // One condition a database was built in: a name and the scenario settings ("key=value",

@@ -291,15 +291,25 @@ TEST(TemplateDatabaseTest, CorrectedSignatureSubtractsTheFloorAboveItsClamp) {
   EXPECT_DOUBLE_EQ(out[3], 3e-6);  // no floor measured: nothing subtracted
   SignatureVariances(RoughnessSignature::kRaw, 1e-9, v, f, out);
   EXPECT_DOUBLE_EQ(out[1], 1e-8);
-  // The K-frame floor average skips missing values per scale.
-  FloorAverage avg(2, 2);
-  avg.Add(std::vector<double>{1.0, kNaN});
-  avg.Add(std::vector<double>{3.0, 4.0});
-  avg.Add(std::vector<double>{5.0, 6.0});  // pushes the first out
-  std::vector<double> mean;
-  avg.Mean(mean);
-  EXPECT_DOUBLE_EQ(mean[0], 4.0);
-  EXPECT_DOUBLE_EQ(mean[1], 5.0);
+  // The window's mean floor skips missing values per scale; the median of v - F is not
+  // moved by one spoiled frame (a variance 100 times the rest).
+  SignatureWindow window(3, 2);
+  window.Add(std::vector<double>{9.0, 1.0}, std::vector<double>{1.0, kNaN});
+  window.Add(std::vector<double>{3.0, 4.0}, std::vector<double>{1.0, 1.0});
+  window.Add(std::vector<double>{5.0, 6.0}, std::vector<double>{1.0, 2.0});
+  window.Add(std::vector<double>{500.0, 5.0}, std::vector<double>{1.0, 3.0});  // first out
+  std::vector<double> mean, median;
+  window.MeanFloor(mean);
+  EXPECT_DOUBLE_EQ(mean[0], 1.0);
+  EXPECT_DOUBLE_EQ(mean[1], 2.0);
+  window.MedianCorrected(median);
+  EXPECT_DOUBLE_EQ(median[0], 4.0);  // of 2, 4, 499
+  EXPECT_DOUBLE_EQ(median[1], 3.0);  // of 3, 4, 2
+  // corrected-median: the floor is already in the median, only the clamp applies.
+  std::vector<double> clamped(2);
+  SignatureVariances(RoughnessSignature::kCorrectedMedian, 3.5, median, mean, clamped);
+  EXPECT_DOUBLE_EQ(clamped[0], 4.0);
+  EXPECT_DOUBLE_EQ(clamped[1], 3.5);
 }
 
 }  // namespace
