@@ -45,7 +45,7 @@ struct TemplatesArgs {
   std::string seeds = "900001-900004";
   std::string frames;
   std::string classes;
-  std::string roughness = "corrected";
+  std::string roughness = "corrected-median";
   double roughness_floor_m2 = 1e-8;
   std::string colour_features = "log_rg,log_bg";
   bool seeds_given = false;
@@ -435,9 +435,9 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
                         "plan's; keep them apart from every evaluation seed)");
   build->add_option("--frames", args->frames, "frames per template run (overrides `frames`)");
   build->add_option("--classes", args->classes, "classes to build (default: all seven)");
-  build->add_option(
-      "--roughness", args->roughness,
-      "roughness signature: corrected (V - noise floor, default), corrected-median or raw (V)");
+  build->add_option("--roughness", args->roughness,
+                    "roughness signature: corrected-median (median of v - noise floor, default), "
+                    "corrected (V - F) or raw (V)");
   build->add_option("--colour-features", args->colour_features,
                     "colour features, comma-separated (default log_rg,log_bg; none: no colour)");
   build->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")

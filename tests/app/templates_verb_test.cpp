@@ -38,7 +38,7 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
   ASSERT_EQ(r.code, 0) << r.err;
   const core::TemplateDatabase db = core::LoadTemplateDatabase(out);
   EXPECT_EQ(db.version, 2);
-  EXPECT_EQ(db.roughness_signature, core::RoughnessSignature::kCorrected);
+  EXPECT_EQ(db.roughness_signature, core::RoughnessSignature::kCorrectedMedian);
   ASSERT_EQ(db.conditions.size(), 2u);
   EXPECT_EQ(db.conditions[0].name, "shade");
   EXPECT_TRUE(db.conditions[0].set.empty());
