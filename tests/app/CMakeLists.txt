@@ -69,3 +69,7 @@ add_test(NAME ReportBrowserTest.ReportHtmlRendersWithItsFigures
           $<TARGET_FILE:roughscan> ${PROJECT_SOURCE_DIR})
 set_tests_properties(ReportBrowserTest.ReportHtmlRendersWithItsFigures PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# `roughscan templates build` over a two-condition plan through the executable (issue 22).
+roughscan_add_test(templates_verb_test SOURCES templates_verb_test.cpp LIBS roughscan_core_classify)
+add_dependencies(templates_verb_test roughscan)
