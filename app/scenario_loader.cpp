@@ -525,13 +525,13 @@ Scenario Load(const std::string& text, const fs::path& file,
     ctx.Fail(e.key(), message);
   }
 
-  // A real camera's line is 8-20 px wide and flat-topped where it saturates: on the hw
-  // backend the stripe centre defaults to `flanks` (docs/roughness.md, "Stripe centres on
-  // real cameras") unless the scenario or --set chooses one.
+  // A real camera's line is 8-20 px wide, flat-topped where it saturates and Gaussian-like
+  // where it does not: on the hw backend the stripe centre defaults to `cog` (docs/roughness.md,
+  // "Stripe centres on real cameras") unless the scenario or --set chooses one.
   const bool extraction_given =
       root.IsMap() && root["processing"].IsMap() && root["processing"]["extraction"].IsDefined();
   if (scenario.backend == "hw" && !extraction_given)
-    scenario.processing.extraction = core::Extraction::kFlanks;
+    scenario.processing.extraction = core::Extraction::kCog;
 
   // replay:DIR is relative to the scenario file (or the working directory when given on
   // the command line).

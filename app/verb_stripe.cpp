@@ -321,7 +321,7 @@ void AddStripeVerb(CLI::App& root, VerbAction& action) {
   verb->add_option("--window", options->window, "search rectangle x,y,w,h in pixels");
   auto extraction_text = std::make_shared<std::string>(core::ChoiceName(options->extraction));
   verb->add_option("--extraction", *extraction_text,
-                   "stripe position per row (default flanks: real cameras' wide lines)")
+                   "stripe position per row (default cog: real cameras' wide lines)")
       ->check(CLI::IsMember(core::ChoiceSpellings<core::Extraction>()));
   verb->add_option("--out", options->out_dir, "write one CSV per image into this folder");
   verb->callback([options, extraction_text, &action] {

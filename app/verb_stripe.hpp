@@ -17,8 +17,8 @@
 // `VIDEO:INDEX`, from 0). With --out DIR: one CSV per image, DIR/<image stem>.csv (a video
 // frame DIR/<video stem>_<index, 6 digits>.csv), without the file column.
 //
-// Default extraction: `flanks`, the centre that holds on real cameras' wide, saturated,
-// speckled lines (docs/roughness.md); scenarios keep their own `processing.extraction`.
+// Default extraction: `cog`, the centre that holds on real cameras' wide lines, saturated or
+// not (docs/roughness.md); scenarios keep their own `processing.extraction`.
 #pragma once
 
 #include <iosfwd>
@@ -35,7 +35,7 @@ struct StripeOptions {
   std::string background_path;  // empty: no differencing
   std::string bayer;            // empty, RGGB, BGGR, GRBG or GBRG
   std::string window;           // empty: the whole image; else "x,y,w,h"
-  core::Extraction extraction = core::Extraction::kFlanks;
+  core::Extraction extraction = core::Extraction::kCog;
   std::string out_dir;  // empty: CSV on stdout
 };
 

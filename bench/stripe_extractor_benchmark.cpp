@@ -45,10 +45,11 @@ void BM_ExtractStripe(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
 }
-// kind: 0 max, 1 parabola, 2 gaussian, 3 centroid, 4 flanks (the Extraction values).
+// kind: 0 max, 1 parabola, 2 gaussian, 3 centroid, 4 flanks, 5 cog, 6 steger (the Extraction
+// values).
 BENCHMARK(BM_ExtractStripe)
     ->ArgNames({"width", "kind"})
-    ->ArgsProduct({{320, 1280}, {0, 1, 2, 3, 4}})
+    ->ArgsProduct({{320, 1280}, {0, 1, 2, 3, 4, 5, 6}})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

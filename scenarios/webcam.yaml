@@ -4,9 +4,10 @@
 # simulated camera shows what such a camera shows (docs/simulator.md, "What a real camera
 # adds"): speckle on the stripe, the defocus of a fixed-focus lens at 0.4 m, charge
 # blooming out of the saturated line, and the block artefacts and 4:2:0 chroma of JPEG.
-# The red stripe on the camera's image is 8-12 px wide and flat-topped, like the lines of
-# real webcam scanners, which is what the `flanks` extraction is for (it fits the line's
-# unsaturated flanks). docs/roughness.md, "A consumer webcam", scores every extraction on
+# The red stripe on the camera's image is 8-12 px wide, like the lines of real webcam scanners
+# (flat-topped where it saturates; the stripe-aware exposure keeps its peak at 0.8), which is
+# what the `cog` extraction is for (a centre of gravity over the line's own span, between 20
+# and 50 % of its top). docs/roughness.md, "A consumer webcam", scores every extraction on
 # dirt, gravel and rough paper with:
 #   roughscan run scenarios/webcam.yaml --set terrain.base.type=gravel \
 #     --set processing.extraction=gaussian
@@ -51,7 +52,7 @@ processing:
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
   stripe_signal: red-green
-  extraction: flanks
+  extraction: cog
   reject_weak_rows: true
   weak_row_confidence: 0.6
   running_average_frames: 20

@@ -1,6 +1,7 @@
 #include "core/measure/stripe_extractor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -187,9 +188,51 @@ void RunEnds(const T* row, int n, int p, double level, double& left, double& rig
   right = b + beyond(b, b + 1);
 }
 
+// ---- What flanks, cog and steger share: the coarse line, its width, the confidence ----------
+// The line on one row, coarsely: p the centre of the brightest 5-px run (not the brightest
+// pixel: speckle), top the maximum of the 5-px mean profile m over p +- 2 (the line's top, or
+// plateau). False for a row without signal.
+struct CoarseLine {
+  int p = 0;
+  double top = 0;
+};
+template <class T>
+bool FindCoarseLine(const T* row, int n, CoarseLine& line) {
+  const int box = std::min(kCoarseBoxPx, n);
+  double box_sum = 0;
+  line.p = BestBox(row, n, box, box_sum) + box / 2;
+  if (!(box_sum > 0)) return false;
+  line.top = 0;
+  for (int i = std::max(0, line.p - 2); i <= std::min(n - 1, line.p + 2); ++i)
+    line.top = std::max(line.top, Mean5(row, n, i));
+  return true;
+}
+
+// Full width at half the top of m around p (at least 1 px).
+template <class T>
+double HalfTopWidth(const T* row, int n, const CoarseLine& line) {
+  double left = 0, right = 0;
+  RunEnds(row, n, line.p, 0.5 * line.top, left, right);
+  return std::max(1.0, right - left);
+}
+
+// Confidence at the line's own scale: 1 - R / S, with S the sum over the line's width w at
+// the centre col and R the largest sum of another run as wide whose centre is more than
+// max(guard_px, 2 w) away: exposure, per-pixel speckle and noise do not change its meaning.
+template <class T>
+float LineScaleConfidence(const T* row, int n, int guard_px, double col, double w) {
+  const int wb = std::clamp(static_cast<int>(std::lround(w)), 1, n);
+  const int centre = static_cast<int>(std::lround(col));
+  const int guard = std::max(guard_px, static_cast<int>(std::ceil(2 * w)));
+  double own = 0;
+  for (int i = centre - wb / 2; i < centre - wb / 2 + wb; ++i)
+    own += static_cast<double>(row[std::clamp(i, 0, n - 1)]);
+  const double rival = RivalBox(row, n, wb, centre - guard, centre + guard);
+  return own > 0 ? static_cast<float>(std::clamp(1.0 - rival / own, 0.0, 1.0)) : 0.0f;
+}
+
 // The centre of a wide, real-camera line on one row from its flanks (kFlanks):
-//   coarse   p = the centre of the brightest 5-px run (not the brightest pixel: speckle);
-//   level    P = max of the 5-px mean profile m over p +- 2 (the line's top, or plateau);
+//   coarse   p and the top P (FindCoarseLine);
 //   flanks   the sub-pixel crossings x_l(f), x_r(f) of f P by m, for f = 0.25, 0.35, 0.45;
 //   centre   the mean of the midpoints (x_l(f) + x_r(f)) / 2; width x_r - x_l at f = 0.5.
 // Why the flanks and not the intensities: where the line saturates, on - off is 255 - off,
@@ -199,41 +242,184 @@ void RunEnds(const T* row, int n, int p, double level, double& left, double& rig
 // own top, so the window follows the line's width and exposure; the midpoint is the centre
 // of any symmetric profile, clipped or not, and three levels average the speckle on the
 // flanks. Levels above half are left out: a darker square under a saturated top is ~0.6 P.
-// Confidence: 1 - R / S with S the sum over the line's own width at the centre and R the
-// largest sum of another run as wide whose centre is more than max(guard_px, 2 width) away:
-// a ratio at the line's scale, so exposure, per-pixel speckle and noise do not change what
-// it means. Returns false for a row without signal.
+// Confidence: LineScaleConfidence. Returns false for a row without signal.
 template <class T>
 bool FlanksCentre(const T* row, int n, int guard_px, double& col, float& conf, float& width) {
-  // Coarse position: the brightest short run.
-  const int box = std::min(kCoarseBoxPx, n);
-  double box_sum = 0;
-  const int p = BestBox(row, n, box, box_sum) + box / 2;
-  if (!(box_sum > 0)) return false;
-  // The line's top on the smoothed profile.
-  double top = 0;
-  for (int i = std::max(0, p - 2); i <= std::min(n - 1, p + 2); ++i)
-    top = std::max(top, Mean5(row, n, i));
+  CoarseLine line;
+  if (!FindCoarseLine(row, n, line)) return false;
   // Midpoints of the flanks at three levels; the width at half the top.
   constexpr double kLevels[] = {0.25, 0.35, 0.45};
   double sum = 0, left = 0, right = 0;
   for (double f : kLevels) {
-    RunEnds(row, n, p, f * top, left, right);
+    RunEnds(row, n, line.p, f * line.top, left, right);
     sum += 0.5 * (left + right);
   }
   col = sum / std::size(kLevels);
-  RunEnds(row, n, p, 0.5 * top, left, right);
-  const double w = std::max(1.0, right - left);
+  const double w = HalfTopWidth(row, n, line);
   width = static_cast<float>(w);
-  // Confidence at the line's own scale.
-  const int wb = std::clamp(static_cast<int>(std::lround(w)), 1, n);
-  const int centre = static_cast<int>(std::lround(col));
-  const int guard = std::max(guard_px, static_cast<int>(std::ceil(2 * w)));
-  double own = 0;
-  for (int i = centre - wb / 2; i < centre - wb / 2 + wb; ++i)
-    own += static_cast<double>(row[std::clamp(i, 0, n - 1)]);
-  const double rival = RivalBox(row, n, wb, centre - guard, centre + guard);
-  conf = own > 0 ? static_cast<float>(std::clamp(1.0 - rival / own, 0.0, 1.0)) : 0.0f;
+  conf = LineScaleConfidence(row, n, guard_px, col, w);
+  return true;
+}
+
+// ---- Centre of gravity over the line's own span (kCog) ------------------------------------
+// Levels, as fractions of the line's top P, of the band whose centre of gravity is taken.
+constexpr double kCogLow = 0.2, kCogHigh = 0.5;
+
+// The centre of gravity of the intensity band [lo, hi] = [0.2 P, 0.5 P] of the line,
+// in a window that follows the line's own measured width:
+//   span     [x_l, x_r], the run of the 5-px mean m around p that stays >= lo (threshold and
+//            span); window = span + max(2, span / 4) px on either side (raw pixels above lo
+//            may reach past the crossings of the smoothed profile);
+//   weights  v_i = clamp(I_i - lo, 0, hi - lo): the threshold subtracted (the blooming halo,
+//            tails and difference residue below lo carry no weight), the top clipped;
+//   centre   sum i v_i / sum v_i.
+// The band's centre of gravity is the width-weighted mean of the midpoints of every level
+// between lo and hi, so it is flanks taken over all levels and all raw pixels instead of
+// three crossings of a smoothed profile: exact for any symmetric profile, clipped or not,
+// and the inverted laser-off texture on a saturated top (>= 0.6 P) is cut off by hi.
+template <class T>
+bool CogCentre(const T* row, int n, int guard_px, double& col, float& conf, float& width) {
+  CoarseLine line;
+  if (!FindCoarseLine(row, n, line)) return false;
+  const double lo = kCogLow * line.top, hi = kCogHigh * line.top;
+  double left = 0, right = 0;
+  RunEnds(row, n, line.p, lo, left, right);
+  const double margin = std::max(2.0, 0.25 * (right - left));
+  const int a = std::max(0, static_cast<int>(std::floor(left - margin)));
+  const int b = std::min(n - 1, static_cast<int>(std::ceil(right + margin)));
+  double s = 0, sw = 0;
+  for (int i = a; i <= b; ++i) {
+    const double v = std::clamp(static_cast<double>(row[i]) - lo, 0.0, hi - lo);
+    s += v * (i - line.p);
+    sw += v;
+  }
+  col = line.p + (sw > 0 ? s / sw : 0.0);
+  const double w = HalfTopWidth(row, n, line);
+  width = static_cast<float>(w);
+  conf = LineScaleConfidence(row, n, guard_px, col, w);
+  return true;
+}
+
+// ---- Steger's curvilinear line centre (kSteger) ------------------------------------------
+// Sampled Gaussian of standard deviation sigma and its first and second derivatives on
+// k = -K..K, K = ceil(3 sigma), as correlation weights: with f = g0 * I,
+//   f'(x) = sum_k I(x + k) g1(k),  g1(k) =  k / sigma^2 G(k),
+//   f''(x) = sum_k I(x + k) g2(k), g2(k) = (k^2 / sigma^4 - 1 / sigma^2) G(k),
+// renormalised on the grid so that sum g0 = 1, sum k g1 = 1, sum g2 = 0 and sum k^2 g2 = 2
+// (exact on constant, linear and quadratic images). K is capped at kMaxKernelHalf (sigma
+// <= 10.7 px, lines up to 37 px wide); fixed storage, so extraction allocates nothing.
+constexpr int kMaxKernelHalf = 32;
+struct GaussianKernels {
+  int half = 0;
+  std::array<double, 2 * kMaxKernelHalf + 1> g0{}, g1{}, g2{};
+  void Make(double sigma) {
+    half = std::min(kMaxKernelHalf, static_cast<int>(std::ceil(3 * sigma)));
+    const int len = 2 * half + 1;
+    double s0 = 0, s1 = 0, s2 = 0, s2k = 0;
+    for (int k = -half; k <= half; ++k) {
+      const double g = std::exp(-0.5 * k * k / (sigma * sigma));
+      g0[k + half] = g;
+      g1[k + half] = k * g;
+      g2[k + half] = (k * k / (sigma * sigma) - 1.0) * g;
+      s0 += g;
+      s1 += k * k * g;
+      s2 += g2[k + half];
+    }
+    for (int k = -half; k <= half; ++k) {
+      g0[k + half] /= s0;
+      g1[k + half] /= s1;
+      g2[k + half] -= s2 / len;
+      s2k += k * k * g2[k + half];
+    }
+    for (int i = 0; i < len; ++i) g2[i] *= 2.0 / s2k;
+  }
+};
+
+// The smoothed image's derivatives at (column c, row r) of `diff`, rows and columns clamped at
+// the borders: separable, rows first (g0, g1, g2 along x), then down the 2K + 1 rows.
+struct Derivatives {
+  double rx = 0, ry = 0, rxx = 0, rxy = 0, ryy = 0;
+};
+template <class T>
+Derivatives DerivativesAt(const cv::Mat& diff, int r, int c, const GaussianKernels& g) {
+  Derivatives d;
+  const int n = diff.cols, h = g.half;
+  for (int j = -h; j <= h; ++j) {
+    const T* row = diff.ptr<T>(std::clamp(r + j, 0, diff.rows - 1));
+    double x0 = 0, x1 = 0, x2 = 0;
+    for (int k = -h; k <= h; ++k) {
+      const double v = static_cast<double>(row[std::clamp(c + k, 0, n - 1)]);
+      x0 += g.g0[k + h] * v;
+      x1 += g.g1[k + h] * v;
+      x2 += g.g2[k + h] * v;
+    }
+    d.rx += g.g0[j + h] * x1;
+    d.rxx += g.g0[j + h] * x2;
+    d.ry += g.g1[j + h] * x0;
+    d.rxy += g.g1[j + h] * x1;
+    d.ryy += g.g2[j + h] * x0;
+  }
+  return d;
+}
+
+// Steger (1998) on row r: at pixel (c, r) the Hessian of the smoothed image has the line's
+// normal n = (nx, ny) as the eigenvector of its most negative eigenvalue lambda (a bright
+// line); the second-order Taylor expansion along n puts the centre at (c, r) + t n with
+//   t = -(rx nx + ry ny) / lambda,   lambda = rxx nx^2 + 2 rxy nx ny + ryy ny^2,
+// accepted where |t nx| <= 0.5 and |t ny| <= 0.5 (the centre lies in this pixel). The row's
+// column is where the line's tangent through that point crosses row r: c + t / nx. The pixel
+// starts at the coarse centre and moves to round(c + t nx) until accepted (at most 4 steps).
+// sigma = max(1, w / (2 sqrt 3)) from the measured half-top width w: Steger's condition for a
+// bar-shaped (flat-topped, saturated) line of width w to give one maximum at its centre.
+template <class T>
+bool StegerCentre(const cv::Mat& diff, int r, int guard_px, GaussianKernels& kernels, double& col,
+                  float& conf, float& width) {
+  const T* row = diff.ptr<T>(r);
+  const int n = diff.cols;
+  CoarseLine line;
+  if (!FindCoarseLine(row, n, line)) return false;
+  const double w = HalfTopWidth(row, n, line);
+  width = static_cast<float>(w);
+  const double sigma = std::max(1.0, w / (2.0 * std::sqrt(3.0)));
+  kernels.Make(sigma);
+  int c = line.p;
+  for (int step = 0; step < 5; ++step) {
+    const Derivatives d = DerivativesAt<T>(diff, r, c, kernels);
+    // The most negative eigenvalue of [[rxx, rxy], [rxy, ryy]] and its eigenvector.
+    const double mean = 0.5 * (d.rxx + d.ryy);
+    const double root = std::hypot(0.5 * (d.rxx - d.ryy), d.rxy);
+    const double lambda = mean - root;
+    if (!(lambda < 0) || std::abs(mean + root) > std::abs(lambda)) break;  // not a bright line
+    double nx = d.rxy, ny = lambda - d.rxx;
+    if (std::abs(d.rxx - lambda) < std::abs(d.ryy - lambda)) {
+      nx = lambda - d.ryy;
+      ny = d.rxy;
+    }
+    const double norm = std::hypot(nx, ny);
+    if (!(norm > 0)) {
+      nx = 1;
+      ny = 0;
+    } else {
+      nx /= norm;
+      ny /= norm;
+    }
+    if (nx < 0) {
+      nx = -nx;
+      ny = -ny;
+    }
+    if (nx < 0.2) break;  // the line runs along the row: no crossing to report
+    const double t = -(d.rx * nx + d.ry * ny) / lambda;
+    if (std::abs(t * nx) <= 0.5 && std::abs(t * ny) <= 0.5) {
+      col = c + t / nx;
+      conf = LineScaleConfidence(row, n, guard_px, col, w);
+      return true;
+    }
+    const int next = std::clamp(static_cast<int>(std::lround(c + t * nx)), 0, n - 1);
+    if (next == c) break;
+    c = next;
+  }
+  col = kNaN;
+  conf = 0.0f;
   return true;
 }
 
@@ -242,12 +428,21 @@ template <class T>
 void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptions& o,
                  std::span<double> col_px, std::span<float> confidence, std::span<float> width_px) {
   const int n = diff.cols;
+  GaussianKernels kernels;  // kSteger's, remade per row from the line's width
   for (int r = 0; r < diff.rows; ++r) {
     const T* row = diff.ptr<T>(r);
-    if (o.extraction == Extraction::kFlanks) {
+    if (o.extraction == Extraction::kFlanks || o.extraction == Extraction::kCog ||
+        o.extraction == Extraction::kSteger) {
       double col = kNaN;
       float conf = 0.0f, width = 0.0f;
-      if (FlanksCentre(row, n, o.guard_px, col, conf, width)) col += col_offset;
+      bool found = false;
+      if (o.extraction == Extraction::kFlanks)
+        found = FlanksCentre(row, n, o.guard_px, col, conf, width);
+      else if (o.extraction == Extraction::kCog)
+        found = CogCentre(row, n, o.guard_px, col, conf, width);
+      else
+        found = StegerCentre<T>(diff, r, o.guard_px, kernels, col, conf, width);
+      if (found) col += col_offset;
       confidence[r] = conf;
       if (!width_px.empty()) width_px[r] = width;
       col_px[r] = (o.reject_weak_rows && conf < o.weak_row_confidence) ? kNaN : col;
@@ -286,6 +481,8 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
         offset = CentroidOffset(row, n, peak, hb - ha + 1);
         break;
       case Extraction::kFlanks:  // handled above
+      case Extraction::kCog:
+      case Extraction::kSteger:
         break;
     }
     confidence[r] = conf;

@@ -9,13 +9,20 @@
 //              the mean midpoint of the line's two flanks, sub-pixel crossings of 25, 35
 //              and 45 % of its own top by the 5-px mean profile around the brightest 5-px
 //              run, so the window follows the line's width (docs/roughness.md)
+//   cog        for wide lines, saturated or not: the centre of gravity of the band between 20
+//              and 50 % of the line's top, background (the lower level) subtracted, in a
+//              window that follows the line's own measured span (threshold and span)
+//   steger     Steger's (1998) curvilinear line centre: Hessian of the Gaussian-smoothed
+//              difference (sigma >= w / (2 sqrt 3) from the measured width w), sub-pixel
+//              centre along the normal from the second-order Taylor expansion, accepted only
+//              where it lies within the pixel (|t n| <= 0.5); uses the neighbouring rows
 // Each row also gets a confidence in [0, 1]: 1 - (largest value outside ±guard px of the
 // peak, guard >= twice the half-maximum width) / I0 — 1 for a lone stripe, near 0 when another peak
-// competes (occlusion, texture). For flanks the same ratio is taken at the line's scale: 1 - (the
-// largest mean of another w-wide run, centred more than max(guard, 2 w) away) / (the mean over
-// the line's w-wide core), so speckle and noise do not change its meaning. A row that is all zero
-// has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns rows below a
-// confidence into NaN.
+// competes (occlusion, texture). For flanks, cog and steger the same ratio is taken at the line's
+// scale: 1 - (the largest mean of another w-wide run, centred more than max(guard, 2 w) away) /
+// (the mean over the line's w-wide core), so speckle and noise do not change its meaning. A row
+// that is all zero has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns rows
+// below a confidence into NaN.
 #pragma once
 
 #include <span>
@@ -28,12 +35,14 @@
 namespace roughscan::core {
 
 // processing.extraction: the stripe position per row.
-enum class Extraction { kMax, kParabola, kGaussian, kCentroid, kFlanks };
-inline constexpr ChoiceTable<Extraction, 5> kExtractionNames{{{Extraction::kMax, "max"},
+enum class Extraction { kMax, kParabola, kGaussian, kCentroid, kFlanks, kCog, kSteger };
+inline constexpr ChoiceTable<Extraction, 7> kExtractionNames{{{Extraction::kMax, "max"},
                                                               {Extraction::kParabola, "parabola"},
                                                               {Extraction::kGaussian, "gaussian"},
                                                               {Extraction::kCentroid, "centroid"},
-                                                              {Extraction::kFlanks, "flanks"}}};
+                                                              {Extraction::kFlanks, "flanks"},
+                                                              {Extraction::kCog, "cog"},
+                                                              {Extraction::kSteger, "steger"}}};
 constexpr const auto& ChoiceNames(Extraction) { return kExtractionNames; }
 
 struct StripeExtractorOptions {

@@ -107,19 +107,27 @@ class StripeVerbTest : public ::testing::Test {
 
 TEST_F(StripeVerbTest, FindsSubPixelColumnsOnEveryRow) {
   const std::string img = Save("stripe.png", StripeImage(100, 60, Slanted, true, false));
-  for (const char* kind : {"max", "parabola", "gaussian", "centroid", "flanks"}) {
+  for (const char* kind : {"max", "parabola", "gaussian", "centroid", "flanks", "cog"}) {
     std::string out, err;
     ASSERT_EQ(Run({img, "--extraction", kind}, out, err), 0) << err;
     const auto rows = Parse(out);
     ASSERT_EQ(rows.size(), 60u);
     // Whole pixels for max; the parabola's bias on a Gaussian, 8-bit rounding otherwise.
     const std::string k = kind;
-    const double tol = k == "max" ? 0.51 : k == "parabola" ? 0.12 : k == "flanks" ? 0.08 : 0.06;
+    const double tol = k == "max"                    ? 0.51
+                       : k == "parabola"             ? 0.12
+                       : k == "flanks" || k == "cog" ? 0.08
+                                                     : 0.06;
     for (const auto& r : rows) {
       EXPECT_NEAR(r.col, Slanted(r.row), tol) << kind << " row " << r.row;
       EXPECT_GT(r.conf, 0.5);
     }
   }
+  // The default extraction is cog.
+  std::string with_default, with_cog, err;
+  ASSERT_EQ(Run({img}, with_default, err), 0) << err;
+  ASSERT_EQ(Run({img, "--extraction", "cog"}, with_cog, err), 0) << err;
+  EXPECT_EQ(with_default, with_cog);
 }
 
 TEST_F(StripeVerbTest, BackgroundRemovesDistractorsAndBlankRowsAreEmpty) {

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <span>
 #include <vector>
@@ -141,12 +143,16 @@ TEST(StripeExtractorTest, ParsesKinds) {
   EXPECT_EQ(ParseChoice<Extraction>("gaussian"), Extraction::kGaussian);
   EXPECT_EQ(ParseChoice<Extraction>("centroid"), Extraction::kCentroid);
   EXPECT_EQ(ParseChoice<Extraction>("flanks"), Extraction::kFlanks);
+  EXPECT_EQ(ParseChoice<Extraction>("cog"), Extraction::kCog);
+  EXPECT_EQ(ParseChoice<Extraction>("steger"), Extraction::kSteger);
   try {
     ParseChoiceOrThrow<Extraction>("peak", "extraction");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(),
-                 "extraction must be one of {max,parabola,gaussian,centroid,flanks}, got 'peak'");
+    EXPECT_STREQ(
+        e.what(),
+        "extraction must be one of {max,parabola,gaussian,centroid,flanks,cog,steger}, got "
+        "'peak'");
   }
 }
 
@@ -212,7 +218,7 @@ constexpr unsigned kEvalSeeds[] = {101, 102, 103, 104};
 
 // Pooled over `seeds`, for every extraction (indexed by its enum value): the RMS line
 // residual (flat board) or the fraction of rows within 1.5 px of the truth (curved bust).
-constexpr int kKinds = 5;
+constexpr int kKinds = 7;
 std::array<double, kKinds> Scores(wc::WebcamTarget target, wc::WebcamProfile profile, double w,
                                   std::span<const unsigned> seeds) {
   std::array<double, kKinds> sum{};
@@ -237,7 +243,7 @@ std::array<double, kKinds> Scores(wc::WebcamTarget target, wc::WebcamProfile pro
 // over saturated tops (flat residuals of 2-5 px, a curved object's rows mostly off), the
 // centroid is pulled by the inverted laser-off texture on saturated tops and by the
 // one-sided tails of lines on slopes once lines are 12 px and wider.
-TEST(StripeExtractorTest, WebcamStripesFlanksMeetsTheGoalsWhereOldExtractorsFail) {
+TEST(StripeExtractorTest, WebcamStripesFlanksAndCogMeetTheGoalsWhereOldExtractorsFail) {
   for (auto profile : {wc::WebcamProfile::kGaussian, wc::WebcamProfile::kTopHat})
     for (double w : {8.0, 12.0, 16.0, 20.0}) {
       const auto flat_scores =
@@ -248,8 +254,10 @@ TEST(StripeExtractorTest, WebcamStripesFlanksMeetsTheGoalsWhereOldExtractorsFail
       const auto curved = [&](Extraction k) { return curved_scores[static_cast<int>(k)]; };
       SCOPED_TRACE(::testing::Message()
                    << "profile " << static_cast<int>(profile) << " width " << w);
-      EXPECT_LE(flat(Extraction::kFlanks), 0.5);
-      EXPECT_GE(curved(Extraction::kFlanks), 0.95);
+      for (Extraction wide_line : {Extraction::kFlanks, Extraction::kCog}) {
+        EXPECT_LE(flat(wide_line), 0.5) << int(wide_line);
+        EXPECT_GE(curved(wide_line), 0.95) << int(wide_line);
+      }
       for (Extraction old : {Extraction::kMax, Extraction::kParabola, Extraction::kGaussian}) {
         EXPECT_GT(flat(old), 1.0);
         EXPECT_LT(curved(old), 0.6);
@@ -333,6 +341,155 @@ TEST(StripeExtractorTest, FlanksConfidenceMeansTheSameOnNarrowAndWebcamLines) {
   int rejected = 0;
   for (double c : wcol) rejected += std::isnan(c);
   EXPECT_GT(rejected, 0.9 * s.diff.rows);
+}
+
+// ---- Wide-line centres against analytic truth (cog, steger; issue 15) ----------------------
+namespace wide {
+
+// A straight line col(r) = c0 + slope r (px per row) whose profile across the line, at
+// perpendicular distance d, is amp * profile(d): point-sampled at the pixel centres, plus
+// seeded Gaussian noise of noise_dn, then clipped to [0, clip].
+template <class Profile>
+cv::Mat Line(int rows, int cols, double c0, double slope, Profile profile, double noise_dn = 0,
+             double clip = 1e9, unsigned seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_dn > 0 ? noise_dn : 1.0);
+  cv::Mat m(rows, cols, CV_32FC1);
+  const double cos_a = 1.0 / std::sqrt(1.0 + slope * slope);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      double v = profile((c - c0 - slope * r) * cos_a);
+      if (noise_dn > 0) v += noise(rng);
+      m.at<float>(r, c) = static_cast<float>(std::clamp(v, 0.0, clip));
+    }
+  return m;
+}
+
+// RMS and largest |error| of the centres of `kind` against the truth c0 + slope r, over the
+// middle 40 rows of 100: Steger's smoothing reaches up to 20 rows up and down, and rows past
+// the image's edge are clamped (a bent line there).
+struct Errors {
+  double rms = 0, worst = 0;
+  int missing = 0;
+};
+Errors Score(const cv::Mat& img, Extraction kind, double c0, double slope) {
+  std::vector<double> col(img.rows);
+  std::vector<float> conf(img.rows), width(img.rows);
+  StripeExtractorOptions o;
+  o.extraction = kind;
+  ExtractStripe(img, 0, o, col, conf, width);
+  Errors e;
+  double s = 0;
+  int n = 0;
+  for (int r = 30; r < 70; ++r) {
+    if (!std::isfinite(col[r])) {
+      ++e.missing;
+      continue;
+    }
+    const double d = col[r] - (c0 + slope * r);
+    s += d * d;
+    ++n;
+    e.worst = std::max(e.worst, std::abs(d));
+  }
+  e.rms = n ? std::sqrt(s / n) : 1e9;
+  return e;
+}
+
+}  // namespace wide
+
+// Gaussian lines of full width at half maximum 8-20 px at sub-pixel centres that step
+// through every phase (the slope 0.0377 px/row moves the centre by 1.5 px over 40 rows):
+// without noise both wide-line centres are exact to a few hundredths of a pixel; with sensor
+// noise of 2 DN on a 150 DN line, within a tenth.
+TEST(StripeExtractorTest, WideGaussianLinesAtKnownSubPixelCentres) {
+  for (double fwhm : {8.0, 12.0, 16.0, 20.0}) {
+    const double sigma = fwhm / 2.3548;
+    const auto gauss = [&](double d) { return 150.0 * std::exp(-0.5 * d * d / (sigma * sigma)); };
+    const double c0 = 60.3, slope = 0.0377;
+    const cv::Mat clean = wide::Line(100, 140, c0, slope, gauss);
+    const cv::Mat noisy = wide::Line(100, 140, c0, slope, gauss, 2.0, 1e9, 3);
+    for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+      SCOPED_TRACE(::testing::Message() << "fwhm " << fwhm << " kind " << int(kind));
+      const auto e = wide::Score(clean, kind, c0, slope);
+      EXPECT_EQ(e.missing, 0);
+      EXPECT_LT(e.worst, 0.03);
+      const auto en = wide::Score(noisy, kind, c0, slope);
+      EXPECT_EQ(en.missing, 0);
+      EXPECT_LT(en.rms, 0.1);
+    }
+  }
+}
+
+// A saturated line: a Gaussian 2.5 times brighter than full scale clipped to a flat top
+// (FWHM 12 px before clipping, ~17 px at the clip); the centre of a symmetric profile is its
+// midpoint whether clipped or not: both exact to a few hundredths.
+TEST(StripeExtractorTest, ClippedFlatToppedLineCentres) {
+  const double sigma = 12.0 / 2.3548;
+  const auto gauss = [&](double d) { return 640.0 * std::exp(-0.5 * d * d / (sigma * sigma)); };
+  const double c0 = 50.71, slope = -0.041;
+  const cv::Mat img = wide::Line(100, 120, c0, slope, gauss, 0.0, 255.0);
+  for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+    const auto e = wide::Score(img, kind, c0, slope);
+    EXPECT_EQ(e.missing, 0) << int(kind);
+    EXPECT_LT(e.worst, 0.03) << int(kind);
+  }
+}
+
+// Slanted lines (1 and 2 px per row): the row cut of a straight line with a symmetric profile
+// is symmetric about the true crossing, so cog is exact, and Steger's tangent through the
+// sub-pixel point crosses the row there (its 2-D smoothing sees a straight line).
+TEST(StripeExtractorTest, SlantedLineCentres) {
+  const double sigma = 10.0 / 2.3548;
+  const auto gauss = [&](double d) { return 150.0 * std::exp(-0.5 * d * d / (sigma * sigma)); };
+  for (double slope : {1.0, 2.0}) {
+    const double c0 = 20.37;
+    const cv::Mat img = wide::Line(100, 300, c0, slope, gauss);
+    for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+      const auto e = wide::Score(img, kind, c0, slope);
+      EXPECT_EQ(e.missing, 0) << "slope " << slope << " kind " << int(kind);
+      EXPECT_LT(e.worst, 0.05) << "slope " << slope << " kind " << int(kind);
+    }
+  }
+}
+
+// An asymmetric line (on a slope): a Gaussian core (FWHM 12 px) plus a one-sided exponential
+// tail at 15 % of the peak that starts at the centre and decays over 8 px downhill. The true
+// centre is the core's. The plain centroid integrates the tail (its offset is the tail's
+// moment over its window); cog's band [20, 50] % of the top lies mostly above the tail, and
+// steger's smoothed maximum moves by the tail's slope over the line's curvature.
+TEST(StripeExtractorTest, AsymmetricLineCentresStayNearTheCore) {
+  const double sigma = 12.0 / 2.3548;
+  const auto tailed = [&](double d) {
+    return 150.0 *
+           (std::exp(-0.5 * d * d / (sigma * sigma)) + (d > 0 ? 0.15 * std::exp(-d / 8) : 0));
+  };
+  const double c0 = 40.2, slope = 0.03;
+  const cv::Mat img = wide::Line(100, 120, c0, slope, tailed);
+  // Measured: centroid 0.47 px RMS, cog 0.31 px worst, steger 0.46 px worst (flanks 0.32).
+  EXPECT_GT(wide::Score(img, Extraction::kCentroid, c0, slope).rms, 0.4);
+  EXPECT_LT(wide::Score(img, Extraction::kCog, c0, slope).worst, 0.35);
+  EXPECT_LT(wide::Score(img, Extraction::kSteger, c0, slope).worst, 0.5);
+}
+
+// Not a test: prints the webcam-pair scores of every extraction (docs/roughness.md's tables),
+// on the development seeds with ROUGHSCAN_DEV_SEEDS=1 in the environment, else the evaluation
+// seeds. Run with --gtest_also_run_disabled_tests --gtest_filter='*PrintScores*'.
+TEST(StripeExtractorTest, DISABLED_PrintScores) {
+  const bool dev = std::getenv("ROUGHSCAN_DEV_SEEDS") != nullptr;
+  const std::span<const unsigned> seeds = dev ? std::span<const unsigned>(webcam::kDevSeeds)
+                                              : std::span<const unsigned>(webcam::kEvalSeeds);
+  std::printf("kinds: max parabola gaussian centroid flanks cog steger; %s seeds\n",
+              dev ? "development" : "evaluation");
+  for (auto profile : {wc::WebcamProfile::kGaussian, wc::WebcamProfile::kTopHat})
+    for (double w : {8.0, 12.0, 16.0, 20.0}) {
+      const auto f = webcam::Scores(wc::WebcamTarget::kFlatBoard, profile, w, seeds);
+      const auto c = webcam::Scores(wc::WebcamTarget::kCurvedBust, profile, w, seeds);
+      std::printf("profile %d w %2.0f flat", int(profile), w);
+      for (double v : f) std::printf(" %5.2f", v);
+      std::printf(" | curved");
+      for (double v : c) std::printf(" %5.1f", 100 * v);
+      std::printf("\n");
+    }
 }
 
 }  // namespace
