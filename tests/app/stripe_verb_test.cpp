@@ -112,12 +112,14 @@ TEST_F(StripeVerbTest, FindsSubPixelColumnsOnEveryRow) {
     ASSERT_EQ(Run({img, "--extraction", kind}, out, err), 0) << err;
     const auto rows = Parse(out);
     ASSERT_EQ(rows.size(), 60u);
-    // Whole pixels for max; the parabola's bias on a Gaussian, 8-bit rounding otherwise.
+    // Whole pixels for max; the parabola's bias on a Gaussian; cog's band (20-50 % of the
+    // top) spans under 1 px of this narrow (sigma 1.5 px) line's flank and aliases by up to
+    // 0.1 px; 8-bit rounding otherwise.
     const std::string k = kind;
-    const double tol = k == "max"                    ? 0.51
-                       : k == "parabola"             ? 0.12
-                       : k == "flanks" || k == "cog" ? 0.08
-                                                     : 0.06;
+    const double tol = k == "max"                      ? 0.51
+                       : k == "parabola" || k == "cog" ? 0.12
+                       : k == "flanks"                 ? 0.08
+                                                       : 0.06;
     for (const auto& r : rows) {
       EXPECT_NEAR(r.col, Slanted(r.row), tol) << kind << " row " << r.row;
       EXPECT_GT(r.conf, 0.5);
@@ -231,7 +233,7 @@ TEST_F(StripeVerbTest, SixteenBitPngAndTiffGiveTheColumnsOfEightBit) {
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i) {
       EXPECT_NEAR(b[i].col, a[i].col, 1e-3) << name;
-      EXPECT_NEAR(b[i].col, Slanted(b[i].row), 0.08) << name;
+      EXPECT_NEAR(b[i].col, Slanted(b[i].row), 0.12) << name;  // the default cog (above)
     }
   }
 }
@@ -325,7 +327,9 @@ TEST_F(StripeVerbTest, FramesGlobPatternVideoAndOutFolder) {
     const std::string name = video + ":" + std::to_string(i) + ",";
     ASSERT_EQ(line.substr(0, name.size()), name);
     const auto rows = Parse("row,col_px,confidence\n" + line.substr(name.size()));
-    EXPECT_NEAR(rows[0].col, Slanted(r) + 10 * i, 0.5);  // JPEG: red at half resolution
+    // JPEG: red at half resolution; the default cog reads this narrow line to 0.68 px
+    // (flanks to 0.5 px): its lower level sees the JPEG ringing.
+    EXPECT_NEAR(rows[0].col, Slanted(r) + 10 * i, 0.75);
   }
   EXPECT_EQ(n, 60);
 }
