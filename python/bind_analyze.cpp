@@ -149,7 +149,7 @@ Raises ValueError with the verb's one-line message for bad input. The GIL is rel
 while it computes.)");
 
   m.def("extract_stripe", &ExtractStripeImage, py::arg("image"), py::arg("background") = py::none(),
-        py::arg("window") = py::none(), py::arg("extraction") = "flanks",
+        py::arg("window") = py::none(), py::arg("extraction") = "cog",
         R"(The laser stripe's column on every row, as `roughscan stripe` finds it.
 
 image: H x W (grey) or H x W x 3/4 (BGR(A), OpenCV's channel order) uint8 or uint16 array,
@@ -157,7 +157,8 @@ image: H x W (grey) or H x W x 3/4 (BGR(A), OpenCV's channel order) uint8 or uin
 background: a laser-off image of the same shape and type, or None (then each row's median
   is subtracted).
 window: "x,y,w,h" or None for the whole image.
-extraction: "max", "parabola", "gaussian", "centroid" or "flanks".
+extraction: "max", "parabola", "gaussian", "centroid", "flanks", "cog" (the default, as
+  `roughscan stripe`) or "steger".
 Returns (rows, col_px, confidence): int32, float64 (NaN where no stripe) and float32 arrays,
 one entry per row of the window.)");
 

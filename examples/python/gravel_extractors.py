@@ -17,7 +17,7 @@ import numpy as np
 
 import roughscan
 
-BUILT_IN = ["max", "parabola", "gaussian", "centroid", "flanks"]
+BUILT_IN = ["max", "parabola", "gaussian", "centroid", "flanks", "cog", "steger"]
 
 
 def my_extractor(difference, col_offset):

@@ -21,7 +21,7 @@ def extract_stripe(
     image: npt.NDArray[Any],
     background: Optional[npt.NDArray[Any]] = None,
     window: Optional[str] = None,
-    extraction: str = "flanks",
+    extraction: str = "cog",
 ) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.float64], npt.NDArray[np.float32]]:
     """(rows, col_px, confidence) of the laser stripe, as `roughscan stripe` finds it."""
 
