@@ -190,6 +190,9 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     nav_report["stop_reason"] = behaviour.tally().stop_reason;
   nav_report["layout"] = LayoutSection(scenario);
   nav_report["wide_surveys"] = behaviour.tally().wide_surveys;
+  nav_report["follow_drives"] = behaviour.tally().follow_drives;
+  nav_report["side_surveys"] = behaviour.tally().side_surveys;
+  nav_report["no_path_stops"] = behaviour.tally().no_path_stops;
   // The stripe-loss line joins the run's warnings (printed once, at the end, with the rest).
   const Json& degradation = nav_report["degradation"];
   const std::string lost = degradation.contains("warning") && degradation["warning"].is_string()

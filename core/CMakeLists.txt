@@ -78,6 +78,7 @@ roughscan_core_add(survey DEPS roughscan_core_base SOURCES
 roughscan_core_add(navigation DEPS roughscan_core_base roughscan_core_measure roughscan_core_survey SOURCES
   navigation/navigation_behaviour.cpp
   navigation/navigator.cpp
+  navigation/path_follower.cpp
   navigation/region_labeller.cpp
   navigation/traversability_map.cpp
 )

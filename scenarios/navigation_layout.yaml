@@ -44,11 +44,7 @@ processing:
 
 navigation:
   enabled: true
-  # Looking where the path goes (docs/navigation.md): a wide survey (pans -40, 0, 40
-  # degrees) after a turn of 15 degrees or more, and before any rotation; 1 m drives
-  # after such a turn. Chosen on development seed 1 (bend radius 1 m): cross-track 0.076 m
-  # against 0.101 m without, no rotation against one; both reached the path's end.
-  bend_drive_distance_m: 1.0
-  survey:
-    wide_after_turn_deg: 15
-    wide_after_no_patch: true
+  # Following the centre line (docs/navigation.md, "Following the centre line"): pure
+  # pursuit on the traced centre line of the traversable region, re-traced every drive
+  # frame; the survey looks toward the bend the line goes into, wide when it lost the line.
+  follow: {enabled: true}

@@ -1,19 +1,22 @@
 #!/usr/bin/python3
-"""The navigation benchmark table (docs/navigation.md, "Benchmark") from a sweep folder.
+"""The navigation benchmark table (docs/navigation.md, "Benchmark") from sweep folders.
 
-    /usr/bin/python3 scripts/navigation_table.py out/nav_layouts [MORE_DIRS...]
+    /usr/bin/python3 scripts/navigation_table.py out/nav_layouts out/nav_layouts_graph:graph
 
-Reads DIR/sweep.csv of scenarios/sweeps/navigation_layouts.yaml (one row per finished
-run) and prints one markdown row per run (bend radius, sun, seed, distance followed,
-success, cross-track error, traversable accuracy of the CSC labelling and of the graph
-baseline, stop rule, wall time) and a summary line per light level and overall.
-Success: the robot followed >= 10 m without leaving the path.
+Reads DIR/sweep.csv of scenarios/sweeps/navigation_layouts.yaml (and of
+navigation_layouts_graph.yaml; a ":NAME" suffix names a folder's variant when the sweep has
+no navigation.labelling axis) and prints one markdown row per variant: runs, success (the
+robot followed >= 10 m without leaving the path), distance followed (mean, min), cross-track
+error (mean of the runs' means), traversable pixel accuracy of the labelling that drove (mean),
+surveys (mean) and the runs' CPU and wall time summed; then one row per run with --runs.
 """
 import csv
 import math
 import sys
 
 SUCCESS_M = 10.0
+NAMES = {"roughness_colour": "roughness + colour (CSC)", "colour": "colour only (CSC)",
+         "roughness": "roughness only (CSC)", "graph": "roughness + colour (graph baseline)"}
 
 
 def num(row, key):
@@ -23,38 +26,60 @@ def num(row, key):
         return math.nan
 
 
-def main(dirs):
+def success(row):
+    left = row.get("navigation.left_path", "false") in ("true", "1")
+    return num(row, "navigation.distance_followed_m") >= SUCCESS_M and not left
+
+
+def mean(values):
+    values = [v for v in values if not math.isnan(v)]
+    return sum(values) / len(values) if values else math.nan
+
+
+def load(args):
     rows = []
-    for d in dirs:
-        with open(f"{d}/sweep.csv", newline="") as f:
-            rows += list(csv.DictReader(f))
+    for arg in args:
+        folder, _, name = arg.partition(":")
+        with open(f"{folder}/sweep.csv", newline="") as f:
+            for r in csv.DictReader(f):
+                r["variant"] = name or r.get("navigation.labelling", "roughness_colour")
+                rows.append(r)
+    return rows
+
+
+def main(argv):
+    per_run = "--runs" in argv
+    rows = load([a for a in argv if a != "--runs"])
     if not rows:
         sys.exit("no finished runs")
-    print("| bend radius m | sun W/m² | seed | followed m | success | cross-track mean m "
-          "| CSC acc | graph acc | surveys | stop | wall s |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    groups = {}
+    variants = {}
     for r in rows:
-        followed = num(r, "navigation.distance_followed_m")
-        ok = followed >= SUCCESS_M and r.get("navigation.left_path", "") in ("false", "0", "")
-        sun = r.get("lighting.sun.irradiance_w_m2", "?")
-        groups.setdefault(sun, []).append((ok, followed, r))
-        print(f"| {r.get('terrain.regions.0.min_bend_radius_m', '?')} | {sun} | {r['seed']} "
-              f"| {followed:.2f} | {'yes' if ok else 'no'} "
+        variants.setdefault(r["variant"], []).append(r)
+    print("| labelling | runs | success | followed m mean (min) | cross-track mean m "
+          "| traversable acc | surveys | run CPU s | run wall s |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, g in variants.items():
+        followed = [num(r, "navigation.distance_followed_m") for r in g]
+        print(f"| {NAMES.get(name, name)} | {len(g)} | {sum(map(success, g))}/{len(g)} "
+              f"| {mean(followed):.2f} ({min(followed):.2f}) "
+              f"| {mean([num(r, 'navigation.cross_track_error_mean_m') for r in g]):.3f} "
+              f"| {mean([num(r, 'survey.traversable_pixel_accuracy') for r in g]):.3f} "
+              f"| {mean([num(r, 'navigation.surveys') for r in g]):.1f} "
+              f"| {sum(num(r, 'timing.run_cpu_s') for r in g):.0f} "
+              f"| {sum(num(r, 'timing.run_wall_s') for r in g):.0f} |")
+    if not per_run:
+        return
+    print("\n| labelling | bend radius m | sun W/m² | seed | followed m | success "
+          "| cross-track mean m | traversable acc | surveys | stop |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        print(f"| {r['variant']} | {r.get('terrain.regions.0.min_bend_radius_m', '?')} "
+              f"| {r.get('lighting.sun.irradiance_w_m2', '?')} | {r['seed']} "
+              f"| {num(r, 'navigation.distance_followed_m'):.2f} "
+              f"| {'yes' if success(r) else 'no'} "
               f"| {num(r, 'navigation.cross_track_error_mean_m'):.3f} "
               f"| {num(r, 'survey.traversable_pixel_accuracy'):.3f} "
-              f"| {num(r, 'survey.baseline_traversable_pixel_accuracy'):.3f} "
-              f"| {r.get('navigation.surveys', '?')} | {r.get('navigation.stop', '?')} "
-              f"| {num(r, 'timing.run_wall_s'):.0f} |")
-    everything = [g for v in groups.values() for g in v]
-    for name, g in list(groups.items()) + [("all", everything)]:
-        n_ok = sum(ok for ok, _, _ in g)
-        followed = sorted(f for _, f, _ in g)
-        print(f"\nsun {name}: {n_ok} of {len(g)} followed >= {SUCCESS_M:g} m; "
-              f"distance median {followed[len(followed) // 2]:.2f} m, min {followed[0]:.2f} m")
-    wall = sum(num(r, "timing.run_wall_s") for r in rows)
-    cpu = sum(num(r, "timing.run_cpu_s") for r in rows)
-    print(f"\nrun wall time summed {wall:.0f} s, run CPU {cpu:.0f} s over {len(rows)} runs")
+              f"| {r.get('navigation.surveys', '?')} | {r.get('navigation.stop', '?')} |")
 
 
 if __name__ == "__main__":

@@ -249,11 +249,12 @@ struct CameraConfig : core::CameraDescription {
   double full_well_e{10000.0};
   double read_noise_e{12.0};
   double dark_current_e_s{50.0};
-  double ir_cut_nm{660.0};     // 50 % point of the IR-cut filter edge
-  double bandpass_nm{0.0};     // FWHM of a narrow band-pass filter at the laser; 0: none
-  bool white_balance{true};    // daylight white balance for the scene's sun and sky
-  bool bayer{false};           // RGGB mosaic + OpenCV demosaicing instead of 3 values/pixel
-  int motion_blur_samples{1};  // time samples inside the exposure
+  double ir_cut_nm{660.0};         // 50 % point of the IR-cut filter edge
+  double bandpass_nm{0.0};         // FWHM of a narrow band-pass filter at the laser; 0: none
+  bool bandpass_in_surveys{true};  // false: the filter swings out while the laser is off
+  bool white_balance{true};        // daylight white balance for the scene's sun and sky
+  bool bayer{false};               // RGGB mosaic + OpenCV demosaicing instead of 3 values/pixel
+  int motion_blur_samples{1};      // time samples inside the exposure
   // What a real camera adds (sim/camera_optics.hpp, docs/simulator.md); all off by default.
   bool speckle{false};           // laser speckle, grain 2.44 lambda N on the sensor
   double focus_distance_m{0.0};  // thin-lens focus distance; 0: every depth in focus
@@ -283,6 +284,10 @@ struct CameraConfig : core::CameraDescription {
              .unit = "nm",
              .min = 0,
              .max = 400});
+    v.Field("bandpass_in_surveys", bandpass_in_surveys,
+            {.doc = "the band-pass filter stays in front of the lens while the laser is off "
+                    "(false: a flip mount swings it out with the laser, so the laser-off "
+                    "survey views keep their colour)"});
     v.Field("white_balance", white_balance,
             {.doc = "white balance for the scenario's sun and sky"});
     v.Field("bayer", bayer, {.doc = "RGGB Bayer mosaic with OpenCV demosaicing"});

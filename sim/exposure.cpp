@@ -30,8 +30,8 @@ void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
   for (int render = 0; render < kSettleRenders; ++render) {
     const double e0 = exposure_s, p0 = laser_power;
     for (int i = 0; i < kSettleFrames && laser_power == p0; ++i) {
-      core::ExposureMeasurement m = camera.PredictedMeasurement(rate, width(), height(), exposure_s,
-                                                                gain, highlight_fraction);
+      core::ExposureMeasurement m = ActiveCamera().PredictedMeasurement(
+          rate, width(), height(), exposure_s, gain, highlight_fraction);
       m.laser_on = laser_on;
       SetExposure(exposure_loop.Update(m, {exposure_s, gain, laser_power}));
     }
@@ -46,10 +46,10 @@ void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
 void Simulator::Impl::ExposeFrame(core::Frame& frame) {
   const CameraConfig& cc = config.sensor.camera;
   ApplyOptics();
-  camera.Expose(rate, width(), height(), exposure_s, gain,
-                StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
+  ActiveCamera().Expose(rate, width(), height(), exposure_s, gain,
+                        StreamSeed(seed, Stream::kSensorNoise, frame_index), frame.bgr);
   if (cc.exposure_control.enabled) {
-    last_metering = camera.Meter(frame.bgr, cc.exposure_control.max_saturated);
+    last_metering = ActiveCamera().Meter(frame.bgr, cc.exposure_control.max_saturated);
     last_metering->laser_on = laser_on;
   }
 }
@@ -77,7 +77,7 @@ void Simulator::Impl::ApplyOptics() {
   }
   if (cc.speckle) {
     const SpeckleModel model(wavelength_m, cc.f_number, cc.pixel_pitch_m);
-    const double* laser_channel = camera.rates().laser.data();
+    const double* laser_channel = ActiveCamera().rates().laser.data();
     ApplySpeckle(model, cc.pixel_pitch_m, laser_rate, laser_channel, width(), height(),
                  StreamSeed(seed, Stream::kLaserSpeckle, static_cast<std::uint64_t>(frame_index)),
                  rate);

@@ -173,7 +173,7 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
   PassContext pass;
   pass.ps = Setup(world_from_camera);
   const PassSetup& ps = pass.ps;
-  pass.cr = &camera.rates();
+  pass.cr = &ActiveCamera().rates();
   if (maps) {
     truth.depth_m.create(ps.height, ps.width, CV_32F);
     truth.labels.create(ps.height, ps.width, CV_8U);

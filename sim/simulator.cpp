@@ -12,6 +12,13 @@
 
 namespace roughscan::sim {
 
+namespace {
+CameraConfig WithoutBandpass(CameraConfig c) {
+  c.bandpass_nm = 0.0;
+  return c;
+}
+}  // namespace
+
 core::Calibration DefaultCalibrationFor(const SensorConfig& sensor) {
   return core::DefaultCalibrationFor(sensor.Description());
 }
@@ -24,6 +31,7 @@ Simulator::Impl::Impl(std::shared_ptr<const World> w, const SimConfig& c,
       calibration(cal),
       seed(s),
       camera(c.sensor.camera, c.sensor.laser.wavelength_nm),
+      camera_open(WithoutBandpass(c.sensor.camera), c.sensor.laser.wavelength_nm),
       exposure_loop(c.sensor.camera.exposure_control, 1.0 / c.sensor.camera.fps, true),
       jitter_rng(MakeStream(s, Stream::kPlatformJitter)) {
   calibration.Validate();
@@ -39,6 +47,7 @@ Simulator::Impl::Impl(std::shared_ptr<const World> w, const SimConfig& c,
   const double sun_on_ground =
       c.lighting.sun.irradiance_w_m2 * std::sin(c.lighting.sun.elevation_deg * core::kDegToRad);
   camera.SetWhiteBalance(sun_on_ground, c.lighting.sky.irradiance_w_m2);
+  camera_open.SetWhiteBalance(sun_on_ground, c.lighting.sky.irradiance_w_m2);
   std::mt19937_64 vib = MakeStream(s, Stream::kPlatformVibration);
   std::uniform_real_distribution<double> phase(0.0, 2 * core::kPi);
   vibration_phase = phase(vib);

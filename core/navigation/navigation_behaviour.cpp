@@ -18,6 +18,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kStepCountSlack = 1e-9;
 // Below this |n_r.x| the first laser plane is parallel to the robot's centre line.
 constexpr double kMinPlaneAlong = 1e-9;
+// A follower's drive may take this many times the frames of a straight one (it slows on
+// bends).
+constexpr int kFollowFrameFactor = 3;
+// A follower's drive goes at least this far before a short line ends it for a survey.
+constexpr double kFollowMinDriveM = 0.3;
 
 double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -64,6 +69,27 @@ SurveyOptions WideSurveyOptionsFrom(const NavigationSurveyConfig& c) {
   SurveyOptions o = SurveyOptionsFrom(c);
   o.pans_rad.clear();
   for (double p : c.wide_pans_deg) o.pans_rad.push_back(p * kDegToRad);
+  return o;
+}
+
+// A survey toward a bend: the plain one's tilts at pans 0 and `side` follow.side_pan_deg.
+SurveyOptions SideSurveyOptionsFrom(const NavigationConfig& c, double side) {
+  SurveyOptions o = SurveyOptionsFrom(c.survey);
+  o.pans_rad = {0.0, side * c.follow.side_pan_deg * kDegToRad};
+  if (side < 0) std::swap(o.pans_rad[0], o.pans_rad[1]);
+  return o;
+}
+
+// The follower's options: the robot's width, the map's traversable level and the turn rate.
+PathFollowerOptions PathFollowerOptionsFrom(const NavigationConfig& c) {
+  PathFollowerOptions o;
+  o.max_length_m = c.follow.trace_length_m;
+  o.min_width_m = c.robot_width_m;
+  o.min_turn_radius_m = c.follow.min_turn_radius_m;
+  o.lookahead_min_m = c.follow.lookahead_min_m;
+  o.lookahead_max_m = c.follow.lookahead_max_m;
+  o.max_turn_rate_rad_s = c.turn_rate_deg_s * kDegToRad;
+  o.Validate();
   return o;
 }
 
@@ -119,6 +145,8 @@ SurveyProcessor::SurveyProcessor(const NavigationConfig& config, const Calibrati
     : mosaic_builder_(calibration, {.focal_px = config.survey.mosaic_focal_px}),
       snn_(SnnOptionsFrom(config.segmentation)),
       segmenter_(segmenter),
+      labelling_(config.labelling),
+      unknown_traversability_(config.unknown_traversability),
       laser_ahead_m_(LaserAheadM(calibration)) {
   if (!segmenter_) {
     own_segmenter_ = std::make_unique<CscSurveySegmenter>(CscOptionsFrom(config.segmentation));
@@ -139,7 +167,13 @@ void SurveyProcessor::Process(const std::vector<SurveyView>& views, const Pose2&
   segment_ms_ = MsSince(segment_start);
   // Labels from the measured patch and the colour memory, then the map.
   measured_rect_ = MeasuredPatchRect(mosaic_, laser_ahead_m_);
-  beliefs_ = labeller.Label(segmentation_, measured_rect_, measured_std_m, SurfaceClass::kUnknown);
+  // Colour only: the ground under the robot is taken as traversable (roughness 0).
+  const double std_m = labelling_ == Labelling::kColour ? 0.0 : measured_std_m;
+  beliefs_ = labeller.Label(segmentation_, measured_rect_, std_m, SurfaceClass::kUnknown);
+  // Roughness only: no colour generalises; every region but the measured one is unknown.
+  if (labelling_ == Labelling::kRoughness)
+    for (RegionBelief& b : beliefs_)
+      if (!b.measured) b = RegionBelief{.traversability = unknown_traversability_};
   map.IntegrateSurvey(mosaic_, segmentation_, beliefs_, pose);
 }
 
@@ -192,6 +226,9 @@ NavigationBehaviour::NavigationBehaviour(const NavigationConfig& config,
       loop_head_(std::make_unique<LoopHead>(loop)),
       survey_(*loop_head_, SurveyOptionsFrom(config.survey)),
       wide_survey_(*loop_head_, WideSurveyOptionsFrom(config.survey)),
+      left_survey_(*loop_head_, SideSurveyOptionsFrom(config, 1.0)),
+      right_survey_(*loop_head_, SideSurveyOptionsFrom(config, -1.0)),
+      follow_(PathFollowerOptionsFrom(config)),
       processor_(config, calibration, segmenter),
       labeller_(RegionLabellerOptionsFrom(config)),
       map_(area.x_min_m, area.y_min_m, area.x_max_m, area.y_max_m,
@@ -256,6 +293,10 @@ NavigationStop NavigationBehaviour::Run() {
     NavigationDecision decision;
     if (!SurveyAndDecide(measured_std, decision)) continue;  // the loop ended mid-survey
     const Pose2 pose = Pose();
+    if (config_.follow.enabled) {
+      measured_std = FollowAct(decision, pose, end);
+      continue;
+    }
     // Act: turn toward the patch and drive, or rotate toward the promising side.
     Turn(decision.heading_change_rad);
     const bool drive = decision.kind == NavigationDecision::Kind::kDrive;
@@ -290,6 +331,16 @@ bool NavigationBehaviour::SurveyAndDecide(double measured_std_m, NavigationDecis
   // Plain, or wide after a turn of at least wide_after_turn_deg (on a bend the path is
   // likely to go on bending out of the plain view).
   const NavigationSurveyConfig& c = config_.survey;
+  if (config_.follow.enabled) {
+    // Look where the traced line goes; no line after it: look wide at once.
+    Survey& first = FollowSurvey();
+    if (!SurveyOnce(first, measured_std_m, decision)) return false;
+    const CentreLine line = TraceCentreLine(map_, Pose(), follow_);
+    if (&first != &wide_survey_ && line.reach_m < follow_.lookahead_min_m &&
+        tally_.surveys < config_.max_surveys)
+      return SurveyOnce(wide_survey_, measured_std_m, decision);
+    return true;
+  }
   const bool wide_first =
       c.wide_after_turn_deg > 0 && std::abs(last_turn_rad_) >= c.wide_after_turn_deg * kDegToRad;
   if (!SurveyOnce(wide_first ? wide_survey_ : survey_, measured_std_m, decision)) return false;
@@ -310,6 +361,7 @@ bool NavigationBehaviour::SurveyOnce(Survey& survey, double measured_std_m,
   }
   ++tally_.surveys;
   tally_.wide_surveys += &survey == &wide_survey_;
+  tally_.side_surveys += &survey == &left_survey_ || &survey == &right_survey_;
   // Mosaic -> SNN -> segment -> label -> map -> decision.
   const Pose2 pose = Pose();
   const auto step_start = std::chrono::steady_clock::now();
@@ -341,19 +393,23 @@ void NavigationBehaviour::Turn(double angle_rad) {
   Command(0.0, 0.0);
 }
 
-double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
+double NavigationBehaviour::Drive(double distance_m, DriveEnd& end, bool follow) {
   // A new differencing chain at forward_speed_m_s (a fraction of it while the stripe is
-  // lost) for the frames the distance takes.
+  // lost) for the frames the distance takes; the follower steers every frame and may slow
+  // down on a bend, so its drive ends on the distance driven (at most kFollowFrameFactor
+  // times the frames of a straight drive).
   const double speed_m_s =
       config_.forward_speed_m_s * (stripe_lost_ ? config_.degradation.speed_fraction : 1.0);
   Command(speed_m_s, 0.0);
   loop_.ResetChain();
-  const int n = std::max(1, static_cast<int>(std::lround(distance_m / speed_m_s * frame_rate_hz_)));
+  int n = std::max(1, static_cast<int>(std::lround(distance_m / speed_m_s * frame_rate_hz_)));
+  if (follow) n *= kFollowFrameFactor;
   int measured = 0, rough_run = 0;
-  double last_std = kNaN;
+  double last_std = kNaN, driven_m = 0.0;
   Pose2 previous = Pose();
   end = DriveEnd::kDistance;
   for (int i = 0; i < n; ++i) {
+    if (follow && (driven_m >= distance_m || !FollowCommand(speed_m_s, driven_m, end))) break;
     const FrameResult* result = loop_.Measure();
     if (!result) {
       end = DriveEnd::kStopped;
@@ -364,6 +420,7 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end) {
     const Pose2 pose = Pose();
     const double step_m = std::hypot(pose.x_m - previous.x_m, pose.y_m - previous.y_m);
     tally_.odometry_distance_m += step_m;
+    driven_m += step_m;
     if (stripe_lost_) tally_.blind_distance_m += step_m;
     previous = pose;
     // Closed loop: a full running average labels the ground under the stripe; frames that
@@ -455,6 +512,8 @@ void NavigationBehaviour::CountBlindDecision(bool drive) {
 
 void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, int& rough_run,
                                 double& last_std_m) {
+  // Colour only: the roughness measured teaches nothing.
+  if (config_.labelling == Labelling::kColour) return;
   if (measured_frames < running_average_frames_ || headline_ >= result.average_variance_m2.size() ||
       !std::isfinite(result.average_variance_m2[headline_]))
     return;
@@ -470,6 +529,82 @@ void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, 
                        labeller_.TraversabilityOf(last_std_m));
   rough_run = last_std_m > config_.roughness_threshold_m ? rough_run + 1 : 0;
   for (NavigationObserver* o : observers_) o->OnGroundMeasured(m);
+}
+
+// ---------------------------------------------------------------------------------------
+// The centre-line follower (navigation.follow)
+
+Survey& NavigationBehaviour::FollowSurvey() {
+  // Before the first survey the map is empty: the plain view. Then: where the traced line
+  // ends, relative to the heading; wide when there is no line (it left the view).
+  if (tally_.surveys == 0) return survey_;
+  const CentreLine line = TraceCentreLine(map_, Pose(), follow_);
+  if (line.reach_m < follow_.lookahead_min_m) return wide_survey_;
+  const double bend_rad = config_.follow.bend_bearing_deg * kDegToRad;
+  if (line.end_bearing_rad > bend_rad) return left_survey_;
+  if (line.end_bearing_rad < -bend_rad) return right_survey_;
+  return survey_;
+}
+
+bool NavigationBehaviour::FollowCommand(double speed_m_s, double driven_m, DriveEnd& end) {
+  // Re-trace from this pose; no line ahead stops the drive, a short one ends it for a survey
+  // once the drive has gone kFollowMinDriveM (a survey that left a short line is driven on:
+  // surveying again from the same pose would see the same).
+  const CentreLine line = TraceCentreLine(map_, Pose(), follow_);
+  const PursuitCommand cmd = PurePursuit(line, Pose(), speed_m_s, follow_);
+  if (!cmd.ok) {
+    end = DriveEnd::kNoPathAhead;
+    ++tally_.no_path_stops;
+    return false;
+  }
+  if (driven_m >= kFollowMinDriveM && line.end != TraceEnd::kLength &&
+      line.reach_m < config_.follow.survey_reach_m) {
+    end = DriveEnd::kSurveyAhead;
+    return false;
+  }
+  Command(cmd.forward_m_s, cmd.turn_rad_s);
+  return true;
+}
+
+double NavigationBehaviour::FollowAct(const NavigationDecision& decision, const Pose2& pose,
+                                      DriveEnd& end) {
+  // A centre line ahead: follow it (no turn in place).
+  const CentreLine line = TraceCentreLine(map_, pose, follow_);
+  const bool drive = decision.kind == NavigationDecision::Kind::kDrive;
+  if (line.reach_m >= follow_.lookahead_min_m) {
+    search_rotations_ = 0;
+    previous_rotation_rad_ = 0.0;
+    last_turn_rad_ = 0.0;
+    CountBlindDecision(true);
+    ++tally_.drives;
+    ++tally_.follow_drives;
+    tally_.blind_drives += stripe_lost_;
+    const double std_m = Drive(config_.follow.max_drive_m, end, true);
+    travel_heading_rad_ = Pose().heading_rad;
+    return std_m;
+  }
+  // No line: the Navigator's patch (turn, straight drive) or its search rotation, which
+  // stops after max_search_rotations in a row.
+  Turn(decision.heading_change_rad);
+  previous_rotation_rad_ = drive ? 0.0 : decision.heading_change_rad;
+  last_turn_rad_ = decision.heading_change_rad;
+  CountBlindDecision(drive);
+  if (tally_.stop != NavigationStop::kRunning) return kNaN;
+  if (drive) {
+    search_rotations_ = 0;
+    travel_heading_rad_ = pose.heading_rad + decision.heading_change_rad;
+    ++tally_.drives;
+    tally_.blind_drives += stripe_lost_;
+    return Drive(DriveDistance(decision), end);
+  }
+  ++tally_.rotations;
+  if (++search_rotations_ >= config_.follow.max_search_rotations) {
+    tally_.stop = NavigationStop::kNoTraversableAhead;
+    tally_.stop_reason = "no traversable region ahead: no centre line (" +
+                         std::string(ChoiceName(line.end)) + ") and no patch in " +
+                         std::to_string(search_rotations_) + " rotations in a row";
+  }
+  return kNaN;
 }
 
 }  // namespace roughscan::core

@@ -20,11 +20,22 @@
 //                bend_drive_distance_m after a turn of wide_after_turn_deg) measuring every
 //                frame; each full running average at the headline scale labels the ground
 //                under the stripe (map cell + colour memory: the closed loop)
-// then survey again. Stop rules of the behaviour itself:
+// then survey again. With navigation.follow.enabled the turn and the straight drive give
+// way to the centre-line follower (path_follower.hpp): after each survey the traversable
+// region's centre line is traced on the map and every drive frame steers by pure pursuit
+// on it (re-traced each frame), until follow.max_drive_m, or the line reaches less than
+// follow.survey_reach_m (survey again), or there is none (the drive stops: kNoPathAhead).
+// The survey's pans follow the line: an extra view at follow.side_pan_deg toward a bend
+// whose traced end turns by more than follow.bend_bearing_deg, and a wide survey at once
+// when a survey leaves no centre line (before any rotation). Only when no line and no patch
+// is found does the robot rotate (the Navigator's search).
+// Stop rules of the behaviour itself:
 //   max_surveys        navigation.max_surveys surveys done (the last one's decision acted on)
 //   max_distance       navigation.max_distance_m driven by odometry
 //   frame_budget       the loop's frame budget is spent
 //   stream_ended       the head has no more frames, or an observer stopped the loop
+//   no_traversable_ahead  (navigation.follow) no centre line ahead and no patch found in
+//                      follow.max_search_rotations rotations in a row
 //   stripe_lost        the stripe cannot be seen (navigation.degradation) and the robot has
 //                      nothing to fall back on: no measured colour in its memory, or
 //                      max_blind_rotations rotations in a row without a drive
@@ -54,6 +65,7 @@
 #include "core/measure/processing_config.hpp"
 #include "core/navigation/navigation_config.hpp"
 #include "core/navigation/navigator.hpp"
+#include "core/navigation/path_follower.hpp"
 #include "core/navigation/region_labeller.hpp"
 #include "core/navigation/traversability_map.hpp"
 #include "core/survey/csc_segmenter.hpp"
@@ -82,19 +94,22 @@ enum class NavigationStop {
   kMaxDistance,
   kFrameBudget,
   kStreamEnded,
-  kStripeLost
+  kStripeLost,
+  kNoTraversableAhead
 };
-inline constexpr ChoiceTable<NavigationStop, 6> kNavigationStopNames{
+inline constexpr ChoiceTable<NavigationStop, 7> kNavigationStopNames{
     {{NavigationStop::kRunning, "running"},
      {NavigationStop::kMaxSurveys, "max_surveys"},
      {NavigationStop::kMaxDistance, "max_distance"},
      {NavigationStop::kFrameBudget, "frame_budget"},
      {NavigationStop::kStreamEnded, "stream_ended"},
-     {NavigationStop::kStripeLost, "stripe_lost"}}};
+     {NavigationStop::kStripeLost, "stripe_lost"},
+     {NavigationStop::kNoTraversableAhead, "no_traversable_ahead"}}};
 constexpr const auto& ChoiceNames(NavigationStop) { return kNavigationStopNames; }
 
 // Why a drive ended.
-enum class DriveEnd { kDistance, kRoughAhead, kStopped };
+// Why a drive ended (kNoPathAhead, kSurveyAhead: the centre-line follower, navigation.follow).
+enum class DriveEnd { kDistance, kRoughAhead, kStopped, kNoPathAhead, kSurveyAhead };
 
 // Segments a smoothed survey mosaic into regions. The core's is the CSC; the app adds the
 // OpenCV graph baseline through this interface (navigation.segmentation.segmenter: graph).
@@ -150,6 +165,8 @@ class SurveyProcessor {
   SnnOptions snn_;
   std::unique_ptr<SurveySegmenter> own_segmenter_;
   SurveySegmenter* segmenter_;
+  Labelling labelling_;
+  double unknown_traversability_;
   double laser_ahead_m_;
   Mosaic mosaic_;
   cv::Mat smooth_;
@@ -214,6 +231,9 @@ struct NavigationTally {
   int blind_frames = 0;           // drive frames that did not see the stripe
   int blind_drives = 0;           // drives made while it was lost
   double blind_distance_m = 0.0;  // driven (odometry) while it was lost
+  int follow_drives = 0;          // of `drives`: steered along the traced centre line
+  int side_surveys = 0;           // of `surveys`: with a view toward a bend
+  int no_path_stops = 0;          // drives stopped because the centre line ran out
 };
 
 // The area the traversability map covers, world (odometry) frame.
@@ -252,7 +272,14 @@ class NavigationBehaviour {
  private:
   class LoopHead;
   // Phases.
-  double Drive(double distance_m, DriveEnd& end);
+  // `follow`: steer by pure pursuit on the traced centre line (else straight).
+  double Drive(double distance_m, DriveEnd& end, bool follow = false);
+  // navigation.follow: the pursuit command of this frame (false: the drive ends, `end` why).
+  bool FollowCommand(double speed_m_s, double driven_m, DriveEnd& end);
+  // navigation.follow: the survey whose pans look where the traced line goes.
+  Survey& FollowSurvey();
+  // navigation.follow: acts on a decision; returns the ground just measured (NaN: none).
+  double FollowAct(const NavigationDecision& decision, const Pose2& pose, DriveEnd& end);
   void Turn(double angle_rad);
   bool SurveyAndDecide(double measured_std_m, NavigationDecision& decision);
   // The distance to drive for a decision (shorter on a bend: bend_drive_distance_m).
@@ -281,7 +308,9 @@ class NavigationBehaviour {
   Platform& platform_;
   std::unique_ptr<LoopHead> loop_head_;
   Survey survey_;
-  Survey wide_survey_;  // navigation.survey.wide_pans_deg
+  Survey wide_survey_;                 // navigation.survey.wide_pans_deg
+  Survey left_survey_, right_survey_;  // pans 0 and +/- follow.side_pan_deg
+  PathFollowerOptions follow_;
   SurveyProcessor processor_;
   RegionLabeller labeller_;
   TraversabilityMap map_;
@@ -298,6 +327,7 @@ class NavigationBehaviour {
   bool loss_told_ = false;
   int blind_rotations_ = 0;     // rotations in a row while the stripe is lost
   double last_turn_rad_ = 0.0;  // heading change of the last decision that drove
+  int search_rotations_ = 0;    // rotations in a row (navigation.follow)
 };
 
 }  // namespace roughscan::core

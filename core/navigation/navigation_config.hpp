@@ -165,8 +165,82 @@ struct NavigationDegradationConfig {
   }
 };
 
+// navigation.follow: the centre-line follower (core/navigation/path_follower.hpp,
+// docs/navigation.md "Following the centre line"). Off: the paper's turn-in-place and
+// straight drives.
+struct NavigationFollowConfig {
+  bool enabled{false};
+  double lookahead_min_m{0.4};
+  double lookahead_max_m{1.0};
+  double min_turn_radius_m{0.8};
+  double trace_length_m{3.0};
+  double survey_reach_m{0.8};
+  double max_drive_m{2.0};
+  double side_pan_deg{40.0};
+  double bend_bearing_deg{15.0};
+  int max_search_rotations{4};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("enabled", enabled,
+            {.doc = "steer along the traced centre line of the traversable region (pure "
+                    "pursuit) while driving, instead of turning in place and driving straight"});
+    v.Field("lookahead_min_m", lookahead_min_m,
+            {.doc = "smallest pure-pursuit lookahead (the lookahead is the traced bend radius "
+                    "within these bounds)",
+             .unit = "m",
+             .min = 0.1,
+             .max = 5});
+    v.Field("lookahead_max_m", lookahead_max_m,
+            {.doc = "largest pure-pursuit lookahead", .unit = "m", .min = 0.1, .max = 10});
+    v.Field("min_turn_radius_m", min_turn_radius_m,
+            {.doc = "the traced centre line bends no tighter than this",
+             .unit = "m",
+             .min = 0.1,
+             .max = 100});
+    v.Field("trace_length_m", trace_length_m,
+            {.doc = "longest centre line traced", .unit = "m", .min = 0.5, .max = 50});
+    v.Field("survey_reach_m", survey_reach_m,
+            {.doc = "a drive ends for a survey when the traced line reaches less far than this",
+             .unit = "m",
+             .min = 0.1,
+             .max = 50});
+    v.Field("max_drive_m", max_drive_m,
+            {.doc = "longest drive between surveys", .unit = "m", .min = 0.1, .max = 100});
+    v.Field("side_pan_deg", side_pan_deg,
+            {.doc = "pan of the extra view toward a bend (and of the wide survey's outer views)",
+             .unit = "deg",
+             .min = 0,
+             .max = 170});
+    v.Field("bend_bearing_deg", bend_bearing_deg,
+            {.doc = "the traced line's end direction beyond this (relative to the heading) adds "
+                    "a view toward it to the next survey",
+             .unit = "deg",
+             .min = 0,
+             .max = 180});
+    v.Field("max_search_rotations", max_search_rotations,
+            {.doc = "rotations in a row with no traversable region ahead before the robot "
+                    "stops (stop: no_traversable_ahead)",
+             .min = 1,
+             .max = 1000});
+  }
+};
+
+// What labels the survey's regions (the benchmark's variants, docs/navigation.md):
+// roughness + colour (the paper: the measured region takes the measured roughness, the
+// others their colour's remembered roughness), colour only (the region under the robot is
+// taken as traversable at every survey, no roughness is used), roughness only (only the
+// measured region and the cells measured under the laser are known).
+enum class Labelling { kRoughnessColour, kColour, kRoughness };
+inline constexpr ChoiceTable<Labelling, 3> kLabellingNames{
+    {{Labelling::kRoughnessColour, "roughness_colour"},
+     {Labelling::kColour, "colour"},
+     {Labelling::kRoughness, "roughness"}}};
+constexpr const auto& ChoiceNames(Labelling) { return kLabellingNames; }
+
 struct NavigationConfig {
   bool enabled{false};
+  Labelling labelling{Labelling::kRoughnessColour};
   // Robot and motion.
   double robot_width_m{0.40};
   double margin_m{0.10};
@@ -207,10 +281,14 @@ struct NavigationConfig {
   NavigationSurveyConfig survey;
   NavigationSegmentationConfig segmentation;
   NavigationDegradationConfig degradation;
+  NavigationFollowConfig follow;
 
   template <class V>
   void VisitFields(V& v) {
     v.Field("enabled", enabled, {.doc = "run the survey/segment/navigate loop (paper §4)"});
+    v.Field("labelling", labelling,
+            {.doc = "what labels the survey's regions: measured roughness + colour memory, "
+                    "colour only, or roughness only"});
     v.Field("robot_width_m", robot_width_m,
             {.doc = "robot width", .unit = "m", .min = 0.05, .max = 5});
     v.Field("margin_m", margin_m,
@@ -304,6 +382,7 @@ struct NavigationConfig {
     v.Section("survey", survey, "pan/tilt survey and mosaic");
     v.Section("segmentation", segmentation, "SNN smoothing and segmentation");
     v.Section("degradation", degradation, "what the robot does when it cannot see the stripe");
+    v.Section("follow", follow, "the centre-line follower (pure pursuit)");
   }
 
   // Cross-field rules; throws ConfigError naming the key.
@@ -312,6 +391,11 @@ struct NavigationConfig {
       throw ConfigError("navigation.free_threshold",
                         "must be below occupied_threshold (" + std::to_string(occupied_threshold) +
                             "), got " + std::to_string(free_threshold));
+    if (follow.lookahead_max_m < follow.lookahead_min_m)
+      throw ConfigError("navigation.follow.lookahead_max_m",
+                        "must be at least lookahead_min_m (" +
+                            std::to_string(follow.lookahead_min_m) + "), got " +
+                            std::to_string(follow.lookahead_max_m));
     if (patch_depth_m >= lookahead_m)
       throw ConfigError("navigation.patch_depth_m",
                         "must be below lookahead_m, got " + std::to_string(patch_depth_m));

@@ -59,6 +59,12 @@ struct Simulator::Impl {
   core::Calibration calibration;
   std::uint64_t seed;
   CameraModel camera;
+  // The same camera without the band-pass filter: the laser-off frames' when the filter
+  // swings out (sensor.camera.bandpass_in_surveys false).
+  CameraModel camera_open;
+  const CameraModel& ActiveCamera() const {
+    return laser_on || config.sensor.camera.bandpass_in_surveys ? camera : camera_open;
+  }
 
   // Run state.
   core::Pose2 pose;
