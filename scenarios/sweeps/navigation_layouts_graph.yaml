@@ -11,6 +11,10 @@ set:
   sensor.laser.power_mw: 50
   sensor.camera.bandpass_nm: 10
   sensor.camera.bandpass_in_surveys: false
+  # The filter's swing changes the light by about 40x; the exposure loop recovers x5.3 per
+  # frame, so each survey view waits 3 frames (with 1 the first view clipped: development
+  # seed 101, docs/navigation.md "The filter and the survey camera").
+  navigation.survey.settle_frames: 3
   lighting.sun.elevation_deg: 60
   navigation.run_baseline: false
   navigation.segmentation.segmenter: graph
