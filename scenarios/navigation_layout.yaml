@@ -6,7 +6,8 @@
 # path end is 12.35 m, about 10.3 m of path from the start.
 #   roughscan run scenarios/navigation_layout.yaml --seed 3
 #   roughscan run scenarios/navigation_layout.yaml --set terrain.regions.0.min_bend_radius_m=1
-# The benchmark over 20 layouts: scenarios/sweeps/navigation_layouts.yaml.
+# The robot follows the path's centre line (navigation.follow, docs/navigation.md).
+# The benchmark: scenarios/sweeps/navigation_layouts.yaml.
 name: navigation_layout
 seed: 1
 frames: 4000          # upper bound; the navigation loop stops at the path's end

@@ -3,7 +3,8 @@
 
     /usr/bin/python3 scripts/navigation_table.py out/nav_layouts out/nav_layouts_graph:graph
 
-Reads DIR/sweep.csv of scenarios/sweeps/navigation_layouts.yaml (and of
+Reads DIR/sweep.csv (or, for a sweep stopped before its end, the finished runs'
+runs/*/sweep_run.json and report.json) of scenarios/sweeps/navigation_layouts.yaml (and of
 navigation_layouts_graph.yaml; a ":NAME" suffix names a folder's variant when the sweep has
 no navigation.labelling axis) and prints one markdown row per variant: runs, success (the
 robot followed >= 10 m without leaving the path), distance followed (mean, min), cross-track
@@ -11,7 +12,10 @@ error (mean of the runs' means), traversable pixel accuracy of the labelling tha
 surveys (mean) and the runs' CPU and wall time summed; then one row per run with --runs.
 """
 import csv
+import glob
+import json
 import math
+import os
 import sys
 
 SUCCESS_M = 10.0
@@ -36,14 +40,44 @@ def mean(values):
     return sum(values) / len(values) if values else math.nan
 
 
+def flatten(prefix, value, out):
+    if isinstance(value, dict):
+        for k, v in value.items():
+            flatten(f"{prefix}.{k}" if prefix else k, v, out)
+    elif not isinstance(value, list):
+        out[prefix] = "true" if value is True else "false" if value is False else str(value)
+
+
+def finished_runs(folder):
+    # A sweep stopped before its end has no sweep.csv: the finished runs' own files.
+    rows = []
+    for run in sorted(glob.glob(f"{folder}/runs/*/sweep_run.json")):
+        report = os.path.join(os.path.dirname(run), "report.json")
+        if not os.path.exists(report):
+            continue
+        meta = json.load(open(run))
+        row = {"seed": str(meta["seed"]), "timing.run_cpu_s": str(meta["timing"]["cpu_s"]),
+               "timing.run_wall_s": str(meta["timing"]["wall_s"])}
+        row.update({k: v for k, v in meta["params"]})
+        data = json.load(open(report))
+        flatten("navigation", data.get("navigation", {}), row)
+        flatten("survey", data.get("survey", {}), row)
+        rows.append(row)
+    return rows
+
+
 def load(args):
     rows = []
     for arg in args:
         folder, _, name = arg.partition(":")
-        with open(f"{folder}/sweep.csv", newline="") as f:
-            for r in csv.DictReader(f):
-                r["variant"] = name or r.get("navigation.labelling", "roughness_colour")
-                rows.append(r)
+        if os.path.exists(f"{folder}/sweep.csv"):
+            with open(f"{folder}/sweep.csv", newline="") as f:
+                found = list(csv.DictReader(f))
+        else:
+            found = finished_runs(folder)
+        for r in found:
+            r["variant"] = name or r.get("navigation.labelling", "roughness_colour")
+            rows.append(r)
     return rows
 
 
@@ -69,12 +103,13 @@ def main(argv):
               f"| {sum(num(r, 'timing.run_wall_s') for r in g):.0f} |")
     if not per_run:
         return
-    print("\n| labelling | bend radius m | sun W/m² | seed | followed m | success "
+    print("\n| labelling | bend radius m | layout seed | sun W/m² | followed m | success "
           "| cross-track mean m | traversable acc | surveys | stop |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in rows:
         print(f"| {r['variant']} | {r.get('terrain.regions.0.min_bend_radius_m', '?')} "
-              f"| {r.get('lighting.sun.irradiance_w_m2', '?')} | {r['seed']} "
+              f"| {r.get('terrain.regions.0.layout_seed', '?')} "
+              f"| {r.get('lighting.sun.irradiance_w_m2', '?')} "
               f"| {num(r, 'navigation.distance_followed_m'):.2f} "
               f"| {'yes' if success(r) else 'no'} "
               f"| {num(r, 'navigation.cross_track_error_mean_m'):.3f} "

@@ -366,4 +366,30 @@ TEST_F(RunVerbTest, NavigationWithoutAStripeSaysSoOnceAndStops) {
   EXPECT_TRUE(listed) << report["warnings"].dump();
 }
 
+// The centre-line follower (navigation.follow, core/navigation/path_follower.hpp) end to end
+// on a tight-bend layout (development seed 102 on a 6 m x 8 m lawn: the drawn line's
+// smallest bend is 1.55 m; 220 frames, about 3 m): the robot steers along the path without
+// turning in place, stays on it (simulator truth), and the survey looks toward the bend.
+TEST_F(RunVerbTest, FollowerKeepsATightBend) {
+  const std::string scenario =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "navigation_layout.yaml").string();
+  const Result r = Run("run '" + scenario + "' --out '" + (dir_ / "f").string() +
+                       "' --seed 102 --frames 220 --no-figures --quiet --set "
+                       "'terrain.size_m=[6.0, 8.0]' --set terrain.regions.0.min_bend_radius_m=1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(ReadAll(dir_ / "f" / "report.json"));
+  const auto& nav = report["navigation"];
+  EXPECT_LT(nav["layout"]["min_bend_radius_m"].get<double>(), 2.0);
+  EXPECT_EQ(nav["stop"], "frame_budget");
+  EXPECT_GE(nav["follow_drives"].get<int>(), 1);
+  EXPECT_GE(nav["side_surveys"].get<int>(), 1);
+  EXPECT_EQ(nav["rotations"], 0);
+  EXPECT_EQ(nav["left_path"], false);
+  EXPECT_DOUBLE_EQ(nav["on_path_fraction"].get<double>(), 1.0);
+  EXPECT_GT(nav["distance_followed_m"].get<double>(), 2.5);
+  // The centre within 0.3 m of the true centre line (this run: 0.255 m at most, 0.135 m mean;
+  // the path is 0.8-1.2 m wide and on_path_fraction above is the truth's verdict).
+  EXPECT_LT(nav["cross_track_error_max_m"].get<double>(), 0.3);
+}
+
 }  // namespace

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/core/navigation/paint_map.hpp"
+
 namespace roughscan::core {
 namespace {
 
@@ -12,14 +14,7 @@ constexpr double kPiD = 3.14159265358979323846;
 
 // A map painted cell by cell from a function of the world point (NaN leaves it unseen).
 TraversabilityMap Paint(const std::function<double(double, double)>& f) {
-  TraversabilityMap map(-4, -4, 8, 8, {.resolution_m = 0.05});
-  for (int iy = 0; iy < map.height(); ++iy)
-    for (int ix = 0; ix < map.width(); ++ix) {
-      const Eigen::Vector2d c = map.CellCentre(ix, iy);
-      const double t = f(c.x(), c.y());
-      if (!std::isnan(t)) map.ObserveMeasured(c, 0.0, 0.0, t);
-    }
-  return map;
+  return test::PaintMap(-4, -4, 8, 8, f);
 }
 
 // A left bend: the annulus of centre-line radius r and `width` about (0, r), so that the
