@@ -3,8 +3,8 @@
 
     /usr/bin/python3 scripts/navigation_table.py out/nav_layouts out/nav_layouts_graph:graph
 
-Reads DIR/sweep.csv (or, for a sweep stopped before its end, the finished runs'
-runs/*/sweep_run.json and report.json) of scenarios/sweeps/navigation_layouts.yaml (and of
+Reads the finished runs of DIR (runs/*/sweep_run.json and report.json, so that a sweep
+stopped before its end counts too; DIR/sweep.csv when there are none) of scenarios/sweeps/navigation_layouts.yaml (and of
 navigation_layouts_graph.yaml; a ":NAME" suffix names a folder's variant when the sweep has
 no navigation.labelling axis) and prints one markdown row per variant: runs, success (the
 robot followed >= 10 m without leaving the path), distance followed (mean, min), cross-track
@@ -70,7 +70,7 @@ def load(args):
     rows = []
     for arg in args:
         folder, _, name = arg.partition(":")
-        if os.path.exists(f"{folder}/sweep.csv"):
+        if not glob.glob(f"{folder}/runs/*/sweep_run.json"):
             with open(f"{folder}/sweep.csv", newline="") as f:
                 found = list(csv.DictReader(f))
         else:
