@@ -6,7 +6,8 @@
 # path end is 12.35 m, about 10.3 m of path from the start.
 #   roughscan run scenarios/navigation_layout.yaml --seed 3
 #   roughscan run scenarios/navigation_layout.yaml --set terrain.regions.0.min_bend_radius_m=1
-# The benchmark over 20 layouts: scenarios/sweeps/navigation_layouts.yaml.
+# The robot follows the path's centre line (navigation.follow, docs/navigation.md).
+# The benchmark: scenarios/sweeps/navigation_layouts.yaml.
 name: navigation_layout
 seed: 1
 frames: 4000          # upper bound; the navigation loop stops at the path's end
@@ -44,11 +45,7 @@ processing:
 
 navigation:
   enabled: true
-  # Looking where the path goes (docs/navigation.md): a wide survey (pans -40, 0, 40
-  # degrees) after a turn of 15 degrees or more, and before any rotation; 1 m drives
-  # after such a turn. Chosen on development seed 1 (bend radius 1 m): cross-track 0.076 m
-  # against 0.101 m without, no rotation against one; both reached the path's end.
-  bend_drive_distance_m: 1.0
-  survey:
-    wide_after_turn_deg: 15
-    wide_after_no_patch: true
+  # Following the centre line (docs/navigation.md, "Following the centre line"): pure
+  # pursuit on the traced centre line of the traversable region, re-traced every drive
+  # frame; the survey looks toward the bend the line goes into, wide when it lost the line.
+  follow: {enabled: true}
