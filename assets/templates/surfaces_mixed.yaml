@@ -126,7 +126,7 @@ confidence_temperatures:
 colour_features:
    - log_rg
    - log_bg
-built_with: "roughscan templates build scenarios/templates_mixed.yaml --roughness corrected-median --colour-features log_rg,log_bg"
+built_with: "roughscan templates build scenarios/plans/templates_mixed.yaml --roughness corrected-median --colour-features log_rg,log_bg"
 seeds:
    - "900001"
 templates:

@@ -15,7 +15,7 @@ base: ../templates.yaml
 frames: 60
 seeds: [900001]
 eval_seeds: [800002]
-mixed: ../templates_mixed.yaml
+mixed: ../plans/templates_mixed.yaml
 conditions:
   - {name: shade}
   - name: sun300

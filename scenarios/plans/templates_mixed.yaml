@@ -6,12 +6,12 @@
 # transfer matrix's test conditions (scenarios/sweeps/template_transfer.yaml) is in it
 # except the shade itself.
 #
-#   roughscan templates build scenarios/templates_mixed.yaml --out assets/templates/surfaces_mixed.yaml
+#   roughscan templates build scenarios/plans/templates_mixed.yaml --out assets/templates/surfaces_mixed.yaml
 #
 # Shipped beside the default, not as it: in the shade survey it scores 0.961 against the
 # shade database's 0.999 (docs/templates.md). Use it outdoors with
 #   --set classification.templates=assets/templates/surfaces_mixed.yaml
-base: templates.yaml
+base: ../templates.yaml
 frames: 60
 seeds: [900001]
 conditions:
