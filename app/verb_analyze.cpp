@@ -399,7 +399,7 @@ void CheckProfileArrays(std::span<const double> x_m, std::span<const double> z_m
 
 nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x_m,
                               std::span<const double> z_m, core::MultiscaleVariance& kernel,
-                              core::Detrend detrend) {
+                              core::Detrend detrend, bool parameters) {
   // One pass: the variance per scale, the noise floor, the corrected std and the 95 %
   // intervals (core/measure/noise_floor.hpp).
   const core::ProfileSummary summary = core::SummariseProfile(kernel, x_m, z_m);
@@ -419,7 +419,7 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
         name + ": " + std::to_string(x_m.size()) + " samples are fewer than the smallest window (" +
         CsvNumber(result.scales_m.front()) + " m at spacing " + CsvNumber(result.dx_m) + " m)");
   nlohmann::json doc = ResultJson(name, x_m, z_m, detrend, summary);
-  AddProfileParametersJson(x_m, z_m, result, doc);  // Ra, Rq, ..., Hurst (issue 20)
+  if (parameters) AddProfileParametersJson(x_m, z_m, result, doc);  // Ra, Rq, ..., Hurst
   return doc;
 }
 
@@ -455,7 +455,8 @@ int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
   std::vector<nlohmann::json> docs;
   for (const std::string& path : options.profile_paths) {
     const ProfileCsv profile = ReadProfileCsv(path);
-    docs.push_back(AnalyzeProfile(path, profile.x_m, profile.z_m, kernel, detrend));
+    docs.push_back(
+        AnalyzeProfile(path, profile.x_m, profile.z_m, kernel, detrend, options.parameters));
   }
 
   if (options.format == AnalyzeFormat::kCsv) {
@@ -508,6 +509,10 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action) {
                    "json (one object per profile; an array for several) or csv (one row per "
                    "profile and scale)")
       ->check(CLI::IsMember({"json", "csv"}));
+  verb->add_flag("--parameters", options->parameters,
+                 "also the profile parameters Ra, Rq, Rsk, Rku, Rz, correlation length, PSD "
+                 "slope and the scaling exponent (JSON; docs/roughness.md; FFTs of the whole "
+                 "profile, about 1 s of CPU more at 1e6 samples)");
   verb->callback([options, scales_text, detrend_text, format, &action] {
     action = [options, scales_text, detrend_text, format] {
       if (!scales_text->empty()) options->scales_m = ParseScalesList(*scales_text);

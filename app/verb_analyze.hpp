@@ -40,10 +40,12 @@ void CheckProfileArrays(std::span<const double> x_m, std::span<const double> z_m
 
 // One profile's multiscale roughness as the verb's JSON object (`profile` is `name`), with
 // the verb's checks of the scales against the profile's spacing (InputError). `kernel`
-// holds the scales and the detrender `detrend`; its storage is reused.
+// holds the scales and the detrender `detrend`; its storage is reused. With `parameters`
+// the object also holds `profile_parameters` and `scaling_exponent` (Ra ... Hurst,
+// core/measure/profile_parameters.hpp): several FFTs of the whole profile, so on request.
 nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x_m,
                               std::span<const double> z_m, core::MultiscaleVariance& kernel,
-                              core::Detrend detrend);
+                              core::Detrend detrend, bool parameters = false);
 
 enum class AnalyzeFormat { kJson, kCsv };
 
@@ -52,6 +54,7 @@ struct AnalyzeOptions {
   std::vector<double> scales_m;            // empty: the processing default (docs/roughness.md)
   core::Detrend detrend = core::ProcessingConfig::kDefaultDetrend;
   AnalyzeFormat format = AnalyzeFormat::kJson;
+  bool parameters = false;  // --parameters: Ra ... Hurst too (JSON only)
 };
 
 // Runs the verb: writes the JSON document (one profile: an object; several: an array of

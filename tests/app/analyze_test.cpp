@@ -316,7 +316,11 @@ TEST(AnalyzeProfileParametersTest, ReportsTheProfileParametersAndTheScalingExpon
   for (std::size_t i = 0; i < x.size(); ++i)
     x[i] = 1e-4 * static_cast<double>(i), z[i] = 0.002 * std::cos(2.0 * M_PI * x[i] / 0.02);
   core::MultiscaleVariance kernel({0.002, 0.004}, core::Detrend::kLeastSquares);
-  const nlohmann::json doc = AnalyzeProfile("cos", x, z, kernel, core::Detrend::kLeastSquares);
+  // On request only (--parameters): without it the object has neither section.
+  EXPECT_FALSE(AnalyzeProfile("cos", x, z, kernel, core::Detrend::kLeastSquares)
+                   .contains("profile_parameters"));
+  const nlohmann::json doc =
+      AnalyzeProfile("cos", x, z, kernel, core::Detrend::kLeastSquares, /*parameters=*/true);
   EXPECT_NEAR(doc["profile_parameters"]["rq_m"].get<double>(), 0.002 / std::sqrt(2.0), 1e-5);
   EXPECT_NEAR(doc["profile_parameters"]["ra_m"].get<double>(), 0.004 / M_PI, 1e-5);
   EXPECT_NEAR(doc["profile_parameters"]["rku"].get<double>(), 1.5, 1e-2);
