@@ -171,7 +171,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
     std::fprintf(
         stderr, "%s\n",
         EarlyEndLine("run", head.early_end(), "report in " + outcome.report_path.string()).c_str());
-    throw EarlyEndExit(EarlyEndExitCode(head.early_end()));
+    throw EarlyEndExit{EarlyEndExitCode(head.early_end())};
   }
   outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
   stripe_frame.WriteFigure(options.out_dir, options.figures);

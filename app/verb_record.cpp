@@ -83,7 +83,7 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
     WriteFileAtomic(out_dir / "partial.json", partial["partial"].dump(1) + "\n");
     std::fprintf(stderr, "%s\n",
                  EarlyEndLine("record", end, "recording in " + out_dir.string()).c_str());
-    throw EarlyEndExit(EarlyEndExitCode(end));
+    throw EarlyEndExit{EarlyEndExitCode(end)};
   }
   return loop.frames();
 }
