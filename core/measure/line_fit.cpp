@@ -13,7 +13,9 @@ namespace {
 
 constexpr double kHuberK = 1.345;
 constexpr double kTukeyC = 4.685;
-constexpr double kMadToSigma = 0.6744897501960817;  // Phi^-1(3/4)
+// The MAD of a normal variable per unit sigma, Phi^-1(3/4): sigma = MAD / kMadPerSigma
+// (the files that multiply call its inverse, 1.4826, kMadToSigma).
+constexpr double kMadPerSigma = 0.6744897501960817;
 constexpr int kMaxIterations = 50;
 
 // Weighted least squares on centred samples: minimise sum w (z - a - b x)^2.
@@ -46,7 +48,7 @@ double MadScale(const double* x, const double* z, std::size_t m, double a, doubl
   for (std::size_t i = 0; i < m; ++i) tmp[i] = z[i] - a - b * x[i];
   const double med = MedianInPlace(tmp, m);
   for (std::size_t i = 0; i < m; ++i) tmp[i] = std::abs(tmp[i] - med);
-  return std::max(MedianInPlace(tmp, m) / kMadToSigma, floor);
+  return std::max(MedianInPlace(tmp, m) / kMadPerSigma, floor);
 }
 
 // Iteratively reweighted least squares with re-estimated MAD scale; `w`, `tmp` hold m.
