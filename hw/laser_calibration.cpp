@@ -6,8 +6,8 @@
 #include <set>
 #include <stdexcept>
 
-#include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 namespace roughscan::hw {
 
@@ -85,15 +85,24 @@ LaserPlaneFit FitLaserPlane(const core::Calibration& head, const std::vector<Str
   if (heights.size() < 2)
     throw std::runtime_error(
         "laser calibration: need stripe images at two or more different heights");
-  // Plane through the centroid with the normal of least spread.
+  // Plane through the centroid with the normal of least spread: the eigenvector of the
+  // smallest eigenvalue of the 3x3 scatter S = sum (p - c)(p - c)^T (the last right singular
+  // vector of the centred points; OpenCV's symmetric solver, about a second of compile time
+  // where Eigen's JacobiSVD of a dynamic matrix took twenty).
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& p : points) centroid += p;
   centroid /= static_cast<double>(points.size());
-  Eigen::MatrixXd centred(static_cast<Eigen::Index>(points.size()), 3);
-  for (std::size_t i = 0; i < points.size(); ++i)
-    centred.row(static_cast<Eigen::Index>(i)) = (points[i] - centroid).transpose();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
-  Eigen::Vector3d normal = svd.matrixV().col(2).normalized();
+  cv::Matx33d scatter = cv::Matx33d::zeros();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p - centroid;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) scatter(i, j) += d[i] * d[j];
+  }
+  cv::Matx31d eigenvalues;
+  cv::Matx33d eigenvectors;  // rows, in descending order of eigenvalue
+  cv::eigen(scatter, eigenvalues, eigenvectors);
+  Eigen::Vector3d normal =
+      Eigen::Vector3d(eigenvectors(2, 0), eigenvectors(2, 1), eigenvectors(2, 2)).normalized();
   const Eigen::Vector3d reference =
       head.lasers.empty() ? Eigen::Vector3d::UnitX() : head.lasers[0].normal_camera;
   if (normal.dot(reference) < 0) normal = -normal;
