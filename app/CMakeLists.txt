@@ -53,6 +53,7 @@ add_library(roughscan_scenario STATIC
   run_summary.cpp
   report_html.cpp
   report_sections.cpp
+  text_format.cpp
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario

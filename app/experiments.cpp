@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
+#include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/base/surface_class.hpp"
 #include "core/classify/change_point.hpp"
@@ -23,7 +24,7 @@ namespace roughscan::app {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // Index of `scale_m` in `scales_m` (relative tolerance 1e-9), or -1.
 int ScaleIndex(const std::vector<double>& scales_m, double scale_m) {
@@ -33,7 +34,7 @@ int ScaleIndex(const std::vector<double>& scales_m, double scale_m) {
   return -1;
 }
 
-std::string Numbers(const std::vector<double>& v) {
+std::string NumberList(const std::vector<double>& v) {
   std::string out = "[";
   char buf[32];
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -136,8 +137,8 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
   if (exp.edges > 0 && ScaleIndex(scenario_.processing.scales_m, exp.edge_scale_m) < 0)
     throw InputError(scenario_.source.Where("experiment.edge_scale_m") +
                      ": key 'experiment.edge_scale_m' must be one of processing.scales_m " +
-                     Numbers(scenario_.processing.scales_m) + ", got " +
-                     Numbers({exp.edge_scale_m}));
+                     NumberList(scenario_.processing.scales_m) + ", got " +
+                     NumberList({exp.edge_scale_m}));
 
   const auto& cls = scenario_.classification;
   if (!cls.enabled) return;
@@ -155,8 +156,8 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
     same = ScaleIndex(db.scales_m, scales[k]) == static_cast<int>(k);
   if (!same)
     throw InputError(scenario_.source.Where("processing.scales_m") + ": templates " +
-                     templates_path_.string() + " were built for scales_m " + Numbers(db.scales_m) +
-                     " but processing.scales_m is " + Numbers(scales) +
+                     templates_path_.string() + " were built for scales_m " + NumberList(db.scales_m) +
+                     " but processing.scales_m is " + NumberList(scales) +
                      "; rebuild them with `roughscan templates build`");
   // ... and the same stripe processing: a signature measured with another stripe signal,
   // extraction, detrender or row rejection has another measurement floor (docs/templates.md).
@@ -179,9 +180,9 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
   if (proc.despike != core::Despike::kNone) {
     differs("despike_half_width_rows", std::to_string(db.despike_half_width_rows),
             std::to_string(proc.despike_half_width_rows));
-    differs("despike_threshold", Numbers({db.despike_threshold}),
-            Numbers({proc.despike_threshold}));
-    differs("despike_floor_m", Numbers({db.despike_floor_m}), Numbers({proc.despike_floor_m}));
+    differs("despike_threshold", NumberList({db.despike_threshold}),
+            NumberList({proc.despike_threshold}));
+    differs("despike_floor_m", NumberList({db.despike_floor_m}), NumberList({proc.despike_floor_m}));
   }
   // ... and signatures averaged over as many frames: a K-frame average's spread shrinks
   // with K, so templates of another K misjudge every distance.
@@ -194,8 +195,8 @@ ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
                      std::to_string(db.running_average_frames) +
                      " or rebuild the templates with `roughscan templates build`");
   if (proc.reject_weak_rows)
-    differs("weak_row_confidence", Numbers({db.weak_row_confidence}),
-            Numbers({proc.weak_row_confidence}));
+    differs("weak_row_confidence", NumberList({db.weak_row_confidence}),
+            NumberList({proc.weak_row_confidence}));
   // Evaluation on a template seed would score the templates against themselves.
   if (std::find(db.seeds.begin(), db.seeds.end(), scenario_.seed) != db.seeds.end())
     throw InputError(scenario_.source.Where("seed") + ": seed " + std::to_string(scenario_.seed) +

@@ -10,11 +10,13 @@
 #include <vector>
 
 #include "app/backend.hpp"
+#include "app/fault_guard.hpp"
 #include "app/navigation_degradation.hpp"
 #include "app/navigation_scoring.hpp"
 #include "app/progress.hpp"
 #include "app/report.hpp"
 #include "app/report_html.hpp"
+#include "core/base/math.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/navigation/navigation_behaviour.hpp"
@@ -27,7 +29,7 @@ namespace roughscan::app {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // The navigation and survey sections of report.json.
 void AddNavigationReport(const Scenario& scenario, const core::NavigationBehaviour& behaviour,
@@ -145,7 +147,12 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   if (!backend.platform) throw std::runtime_error("navigation needs a backend that can drive");
   const sim::World* world = backend.world.get();
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
-  core::FrameLoop loop(*backend.head, &pipeline, scenario.frames);
+  // The same guard as `run` (app/fault_guard.hpp): SIGINT/SIGTERM or a camera that stops
+  // end the stream, and the behaviour stops as at the end of a stream; what was measured is
+  // written, marked partial.
+  GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),
+                   scenario.backend == "hw" ? "camera" : scenario.backend);
+  core::FrameLoop loop(head, &pipeline, scenario.frames);
 
   // Observers of the loop: the standard truth scoring (eval/), progress, then the path
   // scores and the truth-based stop rules (last: they may stop the loop).
@@ -203,12 +210,22 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
     outcome.health.Add("stripe_lost",
                        lost.rfind(prefix, 0) == 0 ? lost.substr(prefix.size()) : lost);
   }
+  if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
   AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
             outcome.health);
   FinishReport(scenario, outcome);
   WriteRunFiles(options.out_dir, outcome.report,
                 SeriesCsv(truth.scorer().scales_m(), truth.frames()));
   outcome.report_path = options.out_dir / "report.json";
+  if (head.ended_early()) {
+    // The map and the survey table so far are kept; no figures (a stopped run ends promptly).
+    behaviour.map().SaveRosMap((options.out_dir / "map").string());
+    WriteText(options.out_dir / "navigation.csv", surveys.NavigationCsv());
+    std::fprintf(
+        stderr, "%s\n",
+        EarlyEndLine("run", head.early_end(), "report in " + outcome.report_path.string()).c_str());
+    throw EarlyEndExit{EarlyEndExitCode(head.early_end())};
+  }
   behaviour.map().SaveRosMap((options.out_dir / "map").string());
   WriteText(options.out_dir / "navigation.csv", surveys.NavigationCsv());
   if (nav.survey_details) WriteText(options.out_dir / "regions.csv", surveys.regions_csv());

@@ -18,7 +18,7 @@ namespace roughscan::app {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 constexpr double kDegPerRad = core::kRadToDeg;
 // The mosaic figure draws the trajectory from this far ahead of the survey pose, and only
 // points that project within kFigureClipPx of the image (far off-image points, from ground

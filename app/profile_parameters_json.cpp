@@ -4,11 +4,7 @@
 
 namespace roughscan::app {
 
-namespace {
-
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
-
-}  // namespace
 
 std::array<double, 8> ProfileParameterValues(const core::ProfileParameters& p) {
   return {p.ra_m,      p.rq_m,

@@ -13,6 +13,9 @@
 
 namespace roughscan::app {
 
+// A JSON number, or null for NaN and infinities.
+nlohmann::json NumberOrNull(double v);
+
 // The keys of one parameter set, in report order.
 inline constexpr std::array<const char*, 8> kProfileParameterKeys = {
     "ra_m", "rq_m", "rsk", "rku", "rz_m", "correlation_length_m", "psd_slope", "psd_hurst"};

@@ -6,12 +6,13 @@
 #include <string>
 
 #include "app/profile_parameters_json.hpp"
+#include "core/base/math.hpp"
 
 namespace roughscan::app {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // Per-frame variances of one kind: the estimate (less the floor when subtracted) or the
 // ground truth.

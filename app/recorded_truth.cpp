@@ -9,37 +9,38 @@
 #include <nlohmann/json.hpp>
 
 #include "app/verbs.hpp"
+#include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
 
 namespace roughscan::app {
 
 namespace {
 
-using Json = nlohmann::json;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using PlainJson = nlohmann::json;
+using core::kNaN;  // core/base/math.hpp
 constexpr int kMaxProfileSamples = 8192;
 
 // Numbers with NaN as null, and back.
-Json Numbers(const std::vector<double>& values) {
-  Json out = Json::array();
-  for (double v : values) out.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
+PlainJson JsonNumbers(const std::vector<double>& values) {
+  PlainJson out = PlainJson::array();
+  for (double v : values) out.push_back(std::isfinite(v) ? PlainJson(v) : PlainJson(nullptr));
   return out;
 }
-std::vector<double> NumbersOf(const Json& array) {
+std::vector<double> NumbersOf(const PlainJson& array) {
   std::vector<double> out;
   out.reserve(array.size());
-  for (const Json& v : array) out.push_back(v.is_number() ? v.get<double>() : kNaN);
+  for (const PlainJson& v : array) out.push_back(v.is_number() ? v.get<double>() : kNaN);
   return out;
 }
 
 // One stripe's truth as JSON, with its true profile sampled over the lateral span.
-Json StripeJson(const sim::Simulator& simulator, int s, const sim::StripeTruth& t) {
-  Json j;
-  j["lateral_m"] = Numbers(t.lateral_m);
-  j["height_m"] = Numbers(t.height_m);
+PlainJson StripeJson(const sim::Simulator& simulator, int s, const sim::StripeTruth& t) {
+  PlainJson j;
+  j["lateral_m"] = JsonNumbers(t.lateral_m);
+  j["height_m"] = JsonNumbers(t.height_m);
   j["lit"] = t.lit;
   j["visible"] = t.visible;
-  j["col_px"] = Numbers(t.col_px);
+  j["col_px"] = JsonNumbers(t.col_px);
   // The span of the lit points plus 5 % each side, every kTrueProfileStep_m.
   double lo = INFINITY, hi = -INFINITY;
   for (double y : t.lateral_m)
@@ -57,13 +58,13 @@ Json StripeJson(const sim::Simulator& simulator, int s, const sim::StripeTruth& 
     j["profile_y0_m"] = 0.0;
     j["profile_dy_m"] = 0.0;
   }
-  j["profile_z_m"] = Numbers(z);
+  j["profile_z_m"] = JsonNumbers(z);
   return j;
 }
 
-std::vector<std::uint8_t> BytesOf(const Json& array) {
+std::vector<std::uint8_t> BytesOf(const PlainJson& array) {
   std::vector<std::uint8_t> out;
-  for (const Json& v : array) out.push_back(v.get<std::uint8_t>());
+  for (const PlainJson& v : array) out.push_back(v.get<std::uint8_t>());
   return out;
 }
 
@@ -91,22 +92,22 @@ void TruthRecorder::OnFrame(const core::Frame& frame, const core::FrameResult*,
                             const core::FrameTiming&) {
   // The frame's truth as one line, appended and flushed before the frame's own line.
   const sim::GroundTruth& truth = simulator_.truth();
-  Json line;
+  PlainJson line;
   line["frame"] = frame.index;
   line["distance_m"] = truth.distance_m;
   line["true_shift_px"] = truth.true_shift_px;
   line["class"] = std::string(core::SurfaceClassName(truth.class_under_stripe));
   line["pose"] = {truth.pose.x_m, truth.pose.y_m, truth.pose.heading_rad};
-  line["stripes"] = Json::array();
+  line["stripes"] = PlainJson::array();
   for (std::size_t s = 0; s < truth.stripes.size(); ++s)
     line["stripes"].push_back(StripeJson(simulator_, static_cast<int>(s), truth.stripes[s]));
   // The exact answers the recorder's scoring got on this frame.
-  line["queries"] = Json::array();
+  line["queries"] = PlainJson::array();
   if (log_) {
     for (const QueryLog::Query& q : log_->queries())
       line["queries"].push_back({{"stripe", q.stripe},
-                                 {"lateral_m", Numbers(q.lateral_m)},
-                                 {"height_m", Numbers(q.height_m)}});
+                                 {"lateral_m", JsonNumbers(q.lateral_m)},
+                                 {"height_m", JsonNumbers(q.height_m)}});
     log_->Clear();
   }
   const std::string text = line.dump() + "\n";
@@ -128,7 +129,7 @@ RecordedTruth::RecordedTruth(const std::filesystem::path& dir) {
   while (std::getline(in, text)) lines.push_back(text);
   for (std::size_t n = 0; n < lines.size(); ++n) {
     // A cut last line (a killed recorder) is skipped; any other bad line is bad input.
-    const Json line = Json::parse(lines[n], nullptr, false);
+    const PlainJson line = PlainJson::parse(lines[n], nullptr, false);
     if (line.is_discarded() || !line.is_object()) {
       if (n + 1 == lines.size()) break;
       throw InputError(path.string() + ":" + std::to_string(n + 1) + ": not a JSON object");
@@ -139,9 +140,9 @@ RecordedTruth::RecordedTruth(const std::filesystem::path& dir) {
       f.truth.true_shift_px = line.at("true_shift_px").get<double>();
       f.truth.class_under_stripe = core::ParseSurfaceClass(line.at("class").get<std::string>())
                                        .value_or(core::SurfaceClass::kUnknown);
-      const Json& pose = line.at("pose");
+      const PlainJson& pose = line.at("pose");
       f.truth.pose = {pose.at(0).get<double>(), pose.at(1).get<double>(), pose.at(2).get<double>()};
-      for (const Json& s : line.at("stripes")) {
+      for (const PlainJson& s : line.at("stripes")) {
         sim::StripeTruth t;
         t.lateral_m = NumbersOf(s.at("lateral_m"));
         t.height_m = NumbersOf(s.at("height_m"));
@@ -152,11 +153,11 @@ RecordedTruth::RecordedTruth(const std::filesystem::path& dir) {
         f.profiles.push_back({s.at("profile_y0_m").get<double>(),
                               s.at("profile_dy_m").get<double>(), NumbersOf(s.at("profile_z_m"))});
       }
-      for (const Json& q : line.value("queries", Json::array()))
+      for (const PlainJson& q : line.value("queries", PlainJson::array()))
         f.queries.push_back(
             {q.at("stripe").get<int>(), NumbersOf(q.at("lateral_m")), NumbersOf(q.at("height_m"))});
       frames_[line.at("frame").get<std::int64_t>()] = std::move(f);
-    } catch (const Json::exception& e) {
+    } catch (const PlainJson::exception& e) {
       throw InputError(path.string() + ":" + std::to_string(n + 1) + ": " + e.what());
     }
   }

@@ -13,10 +13,7 @@ namespace roughscan::app {
 
 namespace {
 
-template <class T>
-struct IsDoubleArray : std::false_type {};
-template <std::size_t N>
-struct IsDoubleArray<std::array<double, N>> : std::true_type {};
+using core::IsDoubleArray;  // core/base/config_schema.hpp
 
 // Builds the JSON object of a struct through its VisitFields.
 class JsonWriter {

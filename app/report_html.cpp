@@ -91,7 +91,7 @@ const std::map<std::string, std::string>& Captions() {
 }
 
 // A number in 4 significant digits ("0.02", "-0.1234").
-std::string Number(double v) {
+std::string Number4(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
@@ -113,8 +113,8 @@ std::string VerdictsHtml(const Json& report) {
       const bool pass = c.value("passed", false);
       out += std::string("<tr><td class='") + (pass ? "pass'>PASS" : "fail'>FAIL") + "</td><td>" +
              HtmlEscape(c["metric"].get<std::string>()) + "</td><td>" +
-             (c["value"].is_number() ? Number(c["value"].get<double>()) : "none") + "</td><td>" +
-             HtmlEscape(c["op"].get<std::string>() + " " + Number(c["threshold"].get<double>())) +
+             (c["value"].is_number() ? Number4(c["value"].get<double>()) : "none") + "</td><td>" +
+             HtmlEscape(c["op"].get<std::string>() + " " + Number4(c["threshold"].get<double>())) +
              "</td><td>" + HtmlEscape(c.value("why", "")) + "</td></tr>\n";
     }
     out += "</table>\n";

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "core/base/math.hpp"
+
 namespace roughscan::app {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // The index of a list element named by `part`: a number ("0"), or for a list per scale a
 // scale label ("100mm", app/report.hpp ScaleLabel) looked up in report.scales_m.

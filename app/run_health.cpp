@@ -5,22 +5,12 @@
 #include <cstdarg>
 #include <utility>
 
+#include "app/text_format.hpp"
 #include "core/base/math.hpp"
 
 namespace roughscan::app {
 
 namespace {
-
-// printf into a std::string.
-std::string Format(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* format, ...) {
-  char buf[1024];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
 
 double Fraction(std::int64_t part, std::int64_t whole) {
   return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : std::nan("");
@@ -43,14 +33,14 @@ std::string StripeCause(const Scenario& scenario) {
     return "likely cause: sensor.laser.power_mw is 0, a dark laser (laser-off frames). Fix: "
            "sensor.laser.power_mw=1 (the paper's)";
   if (IsSim(scenario) && SunOnGround(scenario) > 100.0)
-    return Format(
+    return Printf(
         "likely cause: a %g mW stripe is too faint against %.0f W/m^2 of sun on the ground "
         "(docs/studies.md, laser power x sun: at 1000 W/m^2 the paper's 1 mW stripe is found "
         "on no row; three stripes behind a 10 nm band-pass filter reach 95 %% of rows at "
         "about 43 mW). Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10 and "
         "sensor.laser.stripes=3, or less sun (lighting.sun.irradiance_w_m2)",
         laser.power_mw, SunOnGround(scenario));
-  return Format(
+  return Printf(
       "likely cause: the stripe is too faint (sensor.laser.power_mw %g; in shade about 1.1 mW "
       "is found on 95 %% of rows, docs/studies.md) or falls outside the search window. Fix: "
       "raise sensor.laser.power_mw, or widen processing.max_height_m / set "
@@ -63,7 +53,7 @@ void AssessFrames(const Scenario& scenario, const eval::RunScores& scores, const
                   RunHealth& health) {
   if (edge.stopped) {
     health.Add("terrain_edge",
-               Format("the robot reached the terrain's edge at x = %.2f m, y = %.2f m after %lld "
+               Printf("the robot reached the terrain's edge at x = %.2f m, y = %.2f m after %lld "
                       "of %lld frames; the run stopped there and scores only those frames. "
                       "Fix: frames=%lld (what this terrain holds at platform.speed_m_s %g), a "
                       "longer terrain.size_m, or a lower platform.speed_m_s",
@@ -74,7 +64,7 @@ void AssessFrames(const Scenario& scenario, const eval::RunScores& scores, const
     const bool replay = scenario.backend.rfind("replay:", 0) == 0;
     health.Add(
         "stream_ended",
-        Format("the %s ended after %lld of %lld frames; the run scores only those. "
+        Printf("the %s ended after %lld of %lld frames; the run scores only those. "
                "Fix: frames=%lld, or %s",
                replay ? "recording" : "backend", static_cast<long long>(scores.frames),
                static_cast<long long>(scenario.frames), static_cast<long long>(scores.frames),
@@ -96,7 +86,7 @@ void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
   const bool stripe_bad = !(rows >= kMinRowFraction);
   if (stripe_bad) {
     const std::string what =
-        std::isfinite(rows) ? Format("the stripe was found on %.1f %% of the %s rows (%s)",
+        std::isfinite(rows) ? Printf("the stripe was found on %.1f %% of the %s rows (%s)",
                                      100.0 * rows, truth ? "visible" : "profile",
                                      truth ? "profile.detected_fraction" : "rows with a height")
                             : std::string(
@@ -106,12 +96,12 @@ void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
   }
   if (frames.laser_on_frames < 2)
     health.Add("few_measured",
-               Format("the laser was on in %lld frame(s): a measurement differences two "
+               Printf("the laser was on in %lld frame(s): a measurement differences two "
                       "laser-on frames. Fix: more frames, and sensor.laser.power_mw > 0",
                       static_cast<long long>(frames.laser_on_frames)));
   else if (!(measured >= kMinMeasuredFraction))
     health.Add("few_measured",
-               Format("only %lld of %lld frames gave a measurement (series.csv column "
+               Printf("only %lld of %lld frames gave a measurement (series.csv column "
                       "measured); %s",
                       static_cast<long long>(scores.measured_frames),
                       static_cast<long long>(scores.frames),
@@ -125,14 +115,14 @@ void AssessMotion(const Scenario& scenario, const FrameHealth& frames, RunHealth
   const double failed = Fraction(frames.motion_failed, frames.chained_frames);
   if (IsSim(scenario) && !scenario.navigation.enabled && speed > limit) {
     health.Add("motion_search",
-               Format("platform.speed_m_s %g m/s is faster than the motion search follows "
+               Printf("platform.speed_m_s %g m/s is faster than the motion search follows "
                       "(processing.max_speed_m_s %g m/s): the frame difference does not cancel "
                       "the ground texture and the roughness is not the ground's. Fix: "
                       "processing.max_speed_m_s=%g, or a lower platform.speed_m_s",
                       speed, limit, speed));
   } else if (failed > kMaxMotionFailFraction) {
     health.Add("motion_search",
-               Format("the motion search found no shift on %lld of %lld frames (series.csv "
+               Printf("the motion search found no shift on %lld of %lld frames (series.csv "
                       "motion_px empty): the ground moved beyond the search range or shows "
                       "too little texture in the patch. Fix: processing.max_speed_m_s at or "
                       "above the ground speed, or processing.motion_channel",
@@ -151,7 +141,7 @@ void AssessExposure(const eval::RunScores& scores, const FrameHealth& frames, Ru
       truth ? scores.detected_fraction : Fraction(frames.rows_found, frames.profile_rows);
   if (clipped > kMaxClippedFraction && !(rows >= kClippingCostsRows))
     health.Add("stripe_clipped",
-               Format("the stripe's peak is at full scale on %.0f %% of the rows it was found on "
+               Printf("the stripe's peak is at full scale on %.0f %% of the rows it was found on "
                       "(exposure clipped) and the stripe was found on %.1f %% of the rows: more "
                       "laser power widens the clipped top but adds no "
                       "contrast (docs/studies.md, \"Why the filtered single stripe levels "

@@ -5,34 +5,25 @@
 #include <cstdarg>
 
 #include "app/report_sections.hpp"
+#include "app/text_format.hpp"
 
 namespace roughscan::app {
 
 namespace {
 
-std::string Format(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* format, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
-
 bool IsNumber(const Json& v) { return v.is_number(); }
 
 std::string PercentCell(const Json& fraction) {
-  return IsNumber(fraction) ? Format("%.1f %%", 100.0 * fraction.get<double>()) : "-";
+  return IsNumber(fraction) ? Printf("%.1f %%", 100.0 * fraction.get<double>()) : "-";
 }
 
 // "+2.0 cm" from metres.
 std::string SignedCentimetreCell(const Json& metres) {
-  return IsNumber(metres) ? Format("%+.1f cm", 100.0 * metres.get<double>()) : "-";
+  return IsNumber(metres) ? Printf("%+.1f cm", 100.0 * metres.get<double>()) : "-";
 }
 
 std::string MetreCell(const Json& metres) {
-  return IsNumber(metres) ? Format("%.3f m", metres.get<double>()) : "-";
+  return IsNumber(metres) ? Printf("%.3f m", metres.get<double>()) : "-";
 }
 
 // The index of the scale nearest 100 mm (the paper's Fig. 4 scale), in log distance.
@@ -48,11 +39,11 @@ std::size_t HeadlineScale(const Json& scales) {
 // edges: one row per true edge.
 SummarySection BoundarySection(const Json& b) {
   SummarySection s;
-  s.title = Format("edges at %.0f mm", 1e3 * b.value("scale_m", 0.0));
+  s.title = Printf("edges at %.0f mm", 1e3 * b.value("scale_m", 0.0));
   s.lines.push_back(std::string(b.value("within_tolerance", false) ? "within tolerance"
                                                                    : "NOT within tolerance") +
                     ": largest error " + SignedCentimetreCell(b["max_abs_edge_error_m"]) +
-                    ", tolerance +-" + Format("%.1f cm", 100.0 * b.value("tolerance_m", 0.0)));
+                    ", tolerance +-" + Printf("%.1f cm", 100.0 * b.value("tolerance_m", 0.0)));
   std::vector<std::string> truth, located, error;
   const Json& est = b["estimated_edges_m"];
   for (std::size_t i = 0; i < b["true_edges_m"].size(); ++i) {
@@ -71,7 +62,7 @@ SummarySection ClassificationSection(const Json& c) {
   SummarySection s;
   s.title = "classification";
   std::string line =
-      Format("%s of %d settled frames (%s%s)", PercentCell(c["accuracy"]).c_str(),
+      Printf("%s of %d settled frames (%s%s)", PercentCell(c["accuracy"]).c_str(),
              c.value("frames_scored", 0), c.value("distance", std::string("?")).c_str(),
              c.value("colour", false) ? ", roughness + colour" : ", roughness");
   if (c.contains("alternative"))
@@ -111,7 +102,7 @@ SummarySection SurveySection(const Json& sv) {
     for (std::size_t i = 0; i < names.size(); ++i)
       cells.push_back(MillimetreCell(sv["estimated_std_m"][i][j]) + " / " +
                       MillimetreCell(sv["true_std_m"][i][j]));
-    s.table.AddColumn(Format("std %.0f mm, measured / true", 1e3 * scales[j].get<double>()), cells);
+    s.table.AddColumn(Printf("std %.0f mm, measured / true", 1e3 * scales[j].get<double>()), cells);
   }
   std::vector<std::string> errors;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -120,7 +111,7 @@ SummarySection SurveySection(const Json& sv) {
                          ? SignedPercentCell(e.get<double>() / tr.get<double>() - 1.0)
                          : "-");
   }
-  s.table.AddColumn(Format("error %.0f mm", 1e3 * scales[head].get<double>()), errors);
+  s.table.AddColumn(Printf("error %.0f mm", 1e3 * scales[head].get<double>()), errors);
   return s;
 }
 
@@ -130,7 +121,7 @@ SummarySection NavigationSection(const Json& report) {
   SummarySection s;
   s.title = "navigation";
   s.lines.push_back(
-      Format("followed %.2f m of the path (driven %.2f m), on path %s, cross-track "
+      Printf("followed %.2f m of the path (driven %.2f m), on path %s, cross-track "
              "%.3f m mean, %.3f m max; %d surveys; stopped by %s",
              n.value("distance_followed_m", 0.0), n.value("driven_m", 0.0),
              PercentCell(n["on_path_fraction"]).c_str(), n.value("cross_track_error_mean_m", 0.0),
@@ -184,11 +175,11 @@ std::string TextTable::Render(const std::string& indent) const {
 }
 
 std::string MillimetreCell(const Json& metres) {
-  return IsNumber(metres) ? Format("%.3f mm", 1e3 * metres.get<double>()) : "-";
+  return IsNumber(metres) ? Printf("%.3f mm", 1e3 * metres.get<double>()) : "-";
 }
 
 std::string SignedPercentCell(const Json& fraction) {
-  return IsNumber(fraction) ? Format("%+.1f %%", 100.0 * fraction.get<double>()) : "-";
+  return IsNumber(fraction) ? Printf("%+.1f %%", 100.0 * fraction.get<double>()) : "-";
 }
 
 std::string HtmlEscape(const std::string& text) {
@@ -259,13 +250,13 @@ SummarySection RoughnessSection(const Json& report, bool after_headlines) {
     return r.contains(key) && i < r[key].size() ? r[key][i] : Json();
   };
   for (std::size_t i = 0; i < report["scales_m"].size(); ++i) {
-    scale.push_back(Format("%.0f mm", 1e3 * report["scales_m"][i].get<double>()));
+    scale.push_back(Printf("%.0f mm", 1e3 * report["scales_m"][i].get<double>()));
     est.push_back(MillimetreCell(r["estimated_std_m"][i]));
     const Json interval = at("std_ci95_m", i);
     ci.push_back(
         interval.is_array() && interval.size() == 2 && IsNumber(interval[0]) &&
                 IsNumber(interval[1])
-            ? Format("%.3f-%.3f", 1e3 * interval[0].get<double>(), 1e3 * interval[1].get<double>())
+            ? Printf("%.3f-%.3f", 1e3 * interval[0].get<double>(), 1e3 * interval[1].get<double>())
             : std::string("-"));
     ground.push_back(MillimetreCell(at("ground_true_std_m", i)));
     paired.push_back(MillimetreCell(at("paired_true_std_m", i)));
@@ -310,7 +301,7 @@ void PrintRunSummary(std::FILE* out, const Json& report, const std::filesystem::
     std::fputs(SectionText(p).c_str(), out);
   const Json& t = report["timing"];
   const auto ms = [](const Json& v, const char* format) {
-    return IsNumber(v) ? Format(format, v.get<double>()) : std::string("-");
+    return IsNumber(v) ? Printf(format, v.get<double>()) : std::string("-");
   };
   std::fprintf(out, "  timing (median per frame): core %s ms, render %s ms\n",
                ms(t["core_ms_per_frame_median"], "%.3f").c_str(),

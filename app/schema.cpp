@@ -18,12 +18,9 @@ namespace roughscan::app {
 
 namespace {
 
-template <class T>
-struct IsDoubleArray : std::false_type {};
-template <std::size_t N>
-struct IsDoubleArray<std::array<double, N>> : std::true_type {};
+using core::IsDoubleArray;  // core/base/config_schema.hpp
 
-std::string Number(double v) {
+std::string Number10(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
@@ -57,9 +54,9 @@ void Describe(const T& value, const core::FieldSpec& spec, std::string& type, st
   std::vector<std::string> rules;
   const auto range = [&] {
     if (std::isfinite(spec.min))
-      rules.push_back((spec.min_exclusive ? "> " : ">= ") + Number(spec.min));
+      rules.push_back((spec.min_exclusive ? "> " : ">= ") + Number10(spec.min));
     if (std::isfinite(spec.max))
-      rules.push_back((spec.max_exclusive ? "< " : "<= ") + Number(spec.max));
+      rules.push_back((spec.max_exclusive ? "< " : "<= ") + Number10(spec.max));
   };
   const auto items = [&] {
     if (spec.max_items != std::numeric_limits<std::size_t>::max())
@@ -73,7 +70,7 @@ void Describe(const T& value, const core::FieldSpec& spec, std::string& type, st
     def = Code(value ? "true" : "false");
   } else if constexpr (std::is_same_v<T, double>) {
     type = "number";
-    def = Code(Number(value));
+    def = Code(Number10(value));
     range();
   } else if constexpr (std::is_integral_v<T>) {
     type = "integer";
@@ -112,7 +109,7 @@ void Describe(const T& value, const core::FieldSpec& spec, std::string& type, st
     type = IsDoubleArray<T>::value ? "[" + std::to_string(value.size()) + " numbers]"
                                    : std::string("list of numbers");
     std::string list;
-    for (double v : value) list += (list.empty() ? "" : ", ") + Number(v);
+    for (double v : value) list += (list.empty() ? "" : ", ") + Number10(v);
     def = Code("[" + list + "]");
     range();
     if (!rules.empty()) rules.back() += " each";

@@ -5,13 +5,15 @@
 #include <cstdio>
 #include <limits>
 
+#include "app/text_format.hpp"
+#include "core/base/math.hpp"
 #include "core/measure/exposure_control.hpp"
 
 namespace roughscan::app {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // The laser-power study (docs/studies.md, scenarios/sweeps/laser_power.yaml and
 // laser_exposure.yaml, re-run with the stripe-aware loop): the smallest power for 95 % of
@@ -25,12 +27,6 @@ double Median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
-}
-
-std::string Format(const char* format, double a) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, a);
-  return buffer;
 }
 
 }  // namespace
@@ -51,18 +47,18 @@ StripeVisibility DiagnoseStripeVisibility(const StripeVisibilityInput& in) {
   const bool filtered = in.bandpass_nm > 0;
   const double study_mw = filtered ? kStudyFilteredPowerMw : kStudyUnfilteredPowerMw;
   std::string line = "stripe not visible: found on " +
-                     Format("%.0f", 100.0 * v.rows_found_fraction) + " % of rows";
+                     Printf("%.0f", 100.0 * v.rows_found_fraction) + " % of rows";
   if (std::isfinite(in.stripe_contrast))
-    line += ", stripe contrast " + Format("%.1f", in.stripe_contrast) + " (a row needs " +
-            Format("%.0f", core::kStripeRowContrast) + ")";
-  line += ", laser " + Format("%.3g", power_mw) + " mW at full power";
+    line += ", stripe contrast " + Printf("%.1f", in.stripe_contrast) + " (a row needs " +
+            Printf("%.0f", core::kStripeRowContrast) + ")";
+  line += ", laser " + Printf("%.3g", power_mw) + " mW at full power";
   if (in.sun_w_m2 > 0) {
-    line += ", sun " + Format("%.0f", in.sun_w_m2) + " W/m2" +
-            (filtered ? ", " + Format("%.0f", in.bandpass_nm) + " nm filter" : ", no filter");
-    line += "; the laser-power study (docs/studies.md) gives " + Format("%.0f", study_mw) +
+    line += ", sun " + Printf("%.0f", in.sun_w_m2) + " W/m2" +
+            (filtered ? ", " + Printf("%.0f", in.bandpass_nm) + " nm filter" : ", no filter");
+    line += "; the laser-power study (docs/studies.md) gives " + Printf("%.0f", study_mw) +
             " mW at 1000 W/m2";
     if (in.sun_w_m2 < kStudySunW_m2)
-      line += " (~" + Format("%.0f", study_mw * in.sun_w_m2 / kStudySunW_m2) +
+      line += " (~" + Printf("%.0f", study_mw * in.sun_w_m2 / kStudySunW_m2) +
               " mW scaled to this sun)";
   }
   v.warning = line;

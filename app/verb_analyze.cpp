@@ -22,6 +22,7 @@
 
 #include "app/profile_parameters_json.hpp"
 #include "app/verbs.hpp"
+#include "core/base/math.hpp"
 #include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
@@ -31,7 +32,7 @@ namespace roughscan::app {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // Splits one CSV line on commas (no quoting: the columns are numbers), trimming blanks and
 // a trailing carriage return.
@@ -74,11 +75,6 @@ double ParseNumber(std::string_view text, bool& ok) {
 
 std::string Where(const std::string& path, std::size_t line) {
   return path + ":" + std::to_string(line);
-}
-
-// JSON number or null for NaN.
-nlohmann::json NumberOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
 // The whole text of a profile file, mapped (a regular file) or read in blocks (standard

@@ -4,12 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "core/base/math.hpp"
 #include "core/base/median.hpp"
 
 namespace roughscan::eval {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 }  // namespace
 
 RowScore ScoreRows(const core::Profile& estimate, const sim::StripeTruth& truth) {

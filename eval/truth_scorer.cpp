@@ -5,13 +5,14 @@
 #include <limits>
 #include <string>
 
+#include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
 
 namespace roughscan::eval {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 // Mean of the finite values (NaN when none): the stripes of one frame.
 double MeanFinite(const std::vector<double>& values) {

@@ -15,9 +15,9 @@
 namespace roughscan::sim {
 
 namespace {
+using core::kNaN;  // core/base/math.hpp
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Tolerance for "the same point" (m).
 constexpr double kSamePointM = 5e-4;
 }  // namespace

@@ -20,7 +20,7 @@ namespace {
 
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
-constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kInfF = std::numeric_limits<float>::infinity();
 constexpr double kInfD = std::numeric_limits<double>::infinity();
 // Ray offset against self-intersection (m).
 constexpr float kRayEpsilon = 2e-5f;
@@ -253,7 +253,7 @@ void Simulator::Impl::PrimaryHits(const PassContext& pass, int v0, int u0, BandS
     const std::size_t k = static_cast<std::size_t>(lane >> 2) * ps.width + u;
     on_ground[lane] = valid[lane] && band_found[k];
     on_element[lane] = false;
-    t_hit[lane] = on_ground[lane] ? static_cast<float>(band_hits[k].t) : kInf;
+    t_hit[lane] = on_ground[lane] ? static_cast<float>(band_hits[k].t) : kInfF;
     if (on_ground[lane])
       for (int c = 0; c < 3; ++c) normal[lane][c] = static_cast<float>(band_hits[k].normal[c]);
   }
@@ -319,7 +319,7 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
       for (int c = 0; c < 3; ++c)
         rgb[lane][c] = ps.sky_w_m2 * static_cast<float>(cr.sky[c][0] + cr.sky[c][1] + cr.sky[c][2]);
       if (maps) {
-        truth.depth_m.at<float>(v, u) = kInf;
+        truth.depth_m.at<float>(v, u) = kInfF;
         truth.labels.at<std::uint8_t>(v, u) = 0;
       }
       for (int c = 0; c < 3; ++c) out[3 * px + c] += weight * rgb[lane][c];
@@ -434,7 +434,7 @@ void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen
       shadow.org_z[lane] = static_cast<float>(o.z());
       shadow.dir_x[lane] = ps.sun_dir.x(), shadow.dir_y[lane] = ps.sun_dir.y(),
       shadow.dir_z[lane] = ps.sun_dir.z();
-      shadow.tnear[lane] = kRayEpsilon, shadow.tfar[lane] = kInf;
+      shadow.tnear[lane] = kRayEpsilon, shadow.tfar[lane] = kInfF;
       shadow.mask[lane] = 0xFFFFFFFFu, shadow.time[lane] = 0.0f, shadow.flags[lane] = 0,
       shadow.id[lane] = lane;
     } else {

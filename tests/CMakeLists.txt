@@ -1,5 +1,12 @@
 include(GoogleTest)
 
+# Test sources are compiled at -O1 in Release builds (the libraries they test keep -O3): GCC
+# spends most of a test source's compile in optimising GoogleTest's expansions and JSON
+# accessors, and -O1 compiles them in about two thirds of the time (run_verb_test.cpp 15.4 s
+# -> 9.7 s of CPU, scenario_loader_test.cpp 6.2 s -> 4.1 s) while what they exercise is
+# unchanged. Speed is measured in bench/, which stays at -O3 (cmake/BuildSpeed.cmake).
+add_compile_options($<$<CONFIG:Release>:-O1>)
+
 # The test binaries share one precompiled header (cmake/Precompile.cmake): GoogleTest, OpenCV
 # core, Eigen and the standard headers, built once by roughscan_test_pch (a tiny executable,
 # so -fPIE like the tests, with their warning flags: -Wpedantic changes a predefined macro

@@ -22,12 +22,22 @@
 // ConfigError naming the dotted key.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace roughscan::core {
+
+// Whether a field's type is the fixed-size list std::array<double, N> (visitors that write or
+// describe fields tell it from a scalar with this).
+template <class T>
+struct IsDoubleArray : std::false_type {};
+template <std::size_t N>
+struct IsDoubleArray<std::array<double, N>> : std::true_type {};
 
 // The documented contract of one key. Ranges apply to numbers (and to each element of a
 // numeric list); `choices` is a '|'-separated list of allowed strings (empty: any string),

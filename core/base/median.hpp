@@ -8,6 +8,11 @@
 
 namespace roughscan::core {
 
+// The median absolute deviation (MAD) of a normal variable per unit sigma, Phi^-1(3/4), and
+// its inverse: sigma = MAD * kMadToSigma = MAD / kMadPerSigma.
+inline constexpr double kMadPerSigma = 0.6744897501960817;
+inline constexpr double kMadToSigma = 1.482602218505602;
+
 // The upper middle element of v[0 .. n) in sorted order, v[n / 2] after partial sorting
 // (reorders v); n >= 1. The median for an odd n; for an even n the larger middle value,
 // which is an element of v (a pixel level, a sample spacing).

@@ -1,4 +1,5 @@
 #include "core/classify/colour_cue.hpp"
+#include "core/base/math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,7 @@
 namespace roughscan::core {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 constexpr std::int64_t kMinPixels = 100;
 
 // Which of B, G, R carry light: a channel whose sum over the patch is below

@@ -1,4 +1,5 @@
 #include "core/classify/surface_classifier.hpp"
+#include "core/base/math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,7 @@
 namespace roughscan::core {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 }  // namespace
 
 ClassifierOptions ClassifierOptions::FromConfig(const ClassificationConfig& config) {

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/classify/colour_cue.hpp"
 
@@ -16,7 +17,7 @@ namespace roughscan::core {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 constexpr const char* kFormat = "roughscan-surface-templates";
 constexpr int kMaxVersion = 2;
 

@@ -13,9 +13,6 @@ namespace {
 
 constexpr double kHuberK = 1.345;
 constexpr double kTukeyC = 4.685;
-// The MAD of a normal variable per unit sigma, Phi^-1(3/4): sigma = MAD / kMadPerSigma
-// (the files that multiply call its inverse, 1.4826, kMadToSigma).
-constexpr double kMadPerSigma = 0.6744897501960817;
 constexpr int kMaxIterations = 50;
 
 // Weighted least squares on centred samples: minimise sum w (z - a - b x)^2.

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/measure/large_buffer.hpp"
 
@@ -29,7 +30,7 @@ struct WindowBuffers {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 bool Valid(double x, double z) { return std::isfinite(x) && std::isfinite(z); }
 
@@ -199,9 +200,6 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
     out.variance_m2[s] = out.windows[s] > 0 ? work.total[s] / work.kept[s] : kNaN;
   }
 }
-
-// 1 / Phi^-1(3/4): the MAD of a normal distribution times this is its standard deviation.
-constexpr double kMadToSigma = 1.482602218505602;
 
 // One window by the definition: fit with the chosen detrender over the valid samples,
 // v = mean squared residual over them (or the squared MAD scale of the residuals, with

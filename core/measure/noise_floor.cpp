@@ -5,14 +5,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/measure/multiscale_variance.hpp"
 
 namespace roughscan::core {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kMadToSigma = 1.482602218505602;  // 1 / Phi^-1(3/4)
+using core::kNaN;  // core/base/math.hpp
 
 // Mean and 95 % interval of the values (chronological) by batch means; the interval ends
 // are NaN with fewer than two values.

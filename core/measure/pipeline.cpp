@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/math.hpp"
 #include "core/measure/frame_difference.hpp"
 #include "core/measure/ground_motion.hpp"
 #include "core/measure/ground_rectifier.hpp"
@@ -23,7 +24,7 @@ namespace roughscan::core {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 // Slowest frame rate the motion search is sized for (the paper's camera, §2.2): the
 // search must cover max_speed / kMinFps of ground travel between frames.
 constexpr double kMinFps = 10.0;

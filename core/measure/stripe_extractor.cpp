@@ -13,11 +13,13 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "core/base/math.hpp"
+
 namespace roughscan::core {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 
 double ParabolaOffset(double m, double c, double p) {
   const double denom = m - 2 * c + p;

@@ -5,10 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/math.hpp"
+
 namespace roughscan::core {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 }  // namespace
 
 Triangulator::Triangulator(const Calibration& c, int stripe, TriangulationMode mode, double pan_rad,

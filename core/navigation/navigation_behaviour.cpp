@@ -6,13 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/math.hpp"
 #include "core/survey/snn_filter.hpp"
 
 namespace roughscan::core {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using core::kNaN;  // core/base/math.hpp
 // Turn step counts are ceil(angle / step); this much below an integer still rounds down
 // (an angle that is a whole number of steps up to rounding takes that many frames).
 constexpr double kStepCountSlack = 1e-9;

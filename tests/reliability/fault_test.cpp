@@ -160,6 +160,32 @@ TEST_F(FaultTest, SigtermDuringRunWritesTheFramesSoFarMarkedPartial) {
   InterruptRun(dir_, SIGTERM, "SIGTERM", 143);
 }
 
+// A navigation run goes through the same guard: stopped mid-drive, it writes the report of
+// the frames so far (marked partial) and the survey table, and exits 130.
+TEST_F(FaultTest, SigintDuringNavigationWritesTheFramesSoFarMarkedPartial) {
+  const std::string scenario =
+      std::string(ROUGHSCAN_SOURCE_DIR) + "/scenarios/follow_dirt_path.yaml";
+  const pid_t pid =
+      StartRoughscan({"run", scenario, "--frames", "600", "--no-figures", "--out", "out"}, dir_);
+  ASSERT_GT(pid, 0);
+  const bool started = WaitForText(dir_ / ".child.stderr", "/600 frames", 240);
+  ::kill(pid, SIGINT);
+  const ProcessResult r = WaitRoughscan(pid, dir_);
+  ASSERT_TRUE(started) << r.err;
+  EXPECT_EQ(r.code, 130) << r.err;
+  EXPECT_NE(r.err.find("roughscan run: stopped early (interrupted by SIGINT); "), std::string::npos)
+      << r.err;
+  const Json report = Json::parse(ReadText(dir_ / "out" / "report.json"));
+  ASSERT_TRUE(report.contains("partial")) << report.dump(1);
+  EXPECT_EQ(report["partial"]["reason"], "interrupted by SIGINT");
+  const int frames = report["frames"].get<int>();
+  EXPECT_EQ(report["partial"]["frames"].get<int>(), frames);
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, 600);
+  EXPECT_TRUE(report.contains("navigation"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "navigation.csv"));
+}
+
 TEST_F(FaultTest, SigtermDuringRecordLeavesAReplayableRecordingMarkedPartial) {
   const pid_t pid = StartRoughscan(
       {"record", kQuickstart, "--backend", "sim", "--frames", "200", "--out", "rec"}, dir_);
