@@ -11,6 +11,9 @@ Ends with the summary the issue asks for: worst |corrected error| at scales >= 2
 the coverage over (scale, run) pairs.
 
     /usr/bin/python3 scripts/noise_study.py out/noise_coarse_s1 out/noise_coarse_s2 ...
+
+With --table NAME, prints instead one row of docs/roughness.md's table "What the correction
+does to each shipped surface" over the runs given (the seeds of one surface).
 """
 import json
 import math
@@ -74,7 +77,35 @@ def main(dirs):
               f" of (scale, run) pairs (uncorrected interval: {covered_unc}/{pairs})")
 
 
+def table_row(name, dirs):
+    """One row of the shipped-surface table: height noise range, worst corrected (uncorrected)
+    error at >= 20 mm, the 10 mm errors' range, coverage at >= 20 mm, upper bounds."""
+    noise, worst, worst_unc, ten, ten_unc, pairs, covered, upper = [], 0.0, 0.0, [], [], 0, 0, 0
+    for d in dirs:
+        r = json.loads((Path(d) / "report.json").read_text())
+        rough = r["roughness"]
+        noise.append(num(rough.get("height_noise_std_m")) * 1e3)
+        for k, s in enumerate(r["scales_m"]):
+            t = num(rough["true_std_m"][k])
+            u, c = num(rough["uncorrected_std_m"][k]), num(rough["corrected_std_m"][k])
+            lo, hi = (num(v) for v in rough["corrected_std_ci95_m"][k])
+            if abs(s - 0.01) < 1e-9:
+                ten.append(100 * (c / t - 1))
+                ten_unc.append(100 * (u / t - 1))
+            if s >= 0.0195:
+                worst, worst_unc = max(worst, abs(c / t - 1)), max(worst_unc, abs(u / t - 1))
+                pairs += 1
+                covered += lo <= t <= hi
+                upper += bool(rough["corrected_upper_bound"][k])
+    print(f"| {name} | {min(noise):.3f}-{max(noise):.3f} mm | {100 * worst:.1f} % "
+          f"({100 * worst_unc:.1f} %) | {min(ten):+.1f}..{max(ten):+.1f} % "
+          f"({min(ten_unc):+.1f}..{max(ten_unc):+.1f} %) | {covered} / {pairs} | {upper} |")
+
+
 if __name__ == "__main__":
     if len(sys.argv) < 2:
-        sys.exit("usage: noise_study.py RUN_DIR...")
-    main(sys.argv[1:])
+        sys.exit("usage: noise_study.py [--table NAME] RUN_DIR...")
+    if sys.argv[1] == "--table":
+        table_row(sys.argv[2], sys.argv[3:])
+    else:
+        main(sys.argv[1:])

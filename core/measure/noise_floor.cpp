@@ -143,6 +143,152 @@ HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<co
   return out;
 }
 
+namespace {
+// Whether a value is finite, without a branch (NaN and infinities give false).
+inline bool Finite(double v) { return v - v == 0.0; }
+}  // namespace
+
+namespace {
+// d2[i] = the squared normalised chord of middle sample i + lag over x, z (NaN where the three
+// samples are not finite or x is not strictly ordered through them), i = 0..m-1. No branch:
+// the compiler vectorises it (an AVX2 clone where the processor has it; the same bits, no
+// FMA in either).
+__attribute__((target_clones("avx2", "default"))) void ChordSquares(const double* x,
+                                                                    const double* z,
+                                                                    std::size_t lag, std::size_t m,
+                                                                    double* d2) {
+  for (std::size_t i = 0; i < m; ++i) {
+    const double x0 = x[i], x1 = x[i + lag], x2 = x[i + 2 * lag];
+    const double z0 = z[i], z1 = z[i + lag], z2 = z[i + 2 * lag];
+    const double inv_span = 1.0 / (x2 - x0);
+    const double a = (x2 - x1) * inv_span, b = (x1 - x0) * inv_span;
+    const double d = z1 - a * z0 - b * z2;
+    const double v = d * d / (1.0 + a * a + b * b);
+    d2[i] = (a > 0.0 && b > 0.0) ? v : kNaN;  // false for a NaN a or b
+  }
+}
+}  // namespace
+
+void AddChordResiduals(std::span<const double> x_m, std::span<const double> z_m, ChordSums& sums) {
+  const std::size_t n = std::min(x_m.size(), z_m.size());
+  constexpr std::size_t kBlock = 512;
+  double d2[kBlock];
+  for (int lag = 1; lag <= kChordLags; ++lag) {
+    const std::size_t l = static_cast<std::size_t>(lag);
+    if (n < 2 * l + 1) break;
+    double sum = 0.0, count = 0.0;
+    // One chord per middle sample j: d = (z_j - a z_{j-L} - b z_{j+L}) / sqrt(1 + a^2 + b^2),
+    // counted when the three samples are finite and x strictly ordered through them. Per
+    // block of middle samples the squares go to a buffer (NaN: not counted) in a loop without
+    // branches, which the compiler vectorises; then they are summed.
+    for (std::size_t j0 = l; j0 + l < n; j0 += kBlock) {
+      const std::size_t m = std::min(kBlock, n - l - j0);
+      const double* xm = x_m.data() + j0 - l;
+      const double* zm = z_m.data() + j0 - l;
+      ChordSquares(xm, zm, l, m, d2);
+      for (std::size_t i = 0; i < m; ++i) {
+        const bool ok = Finite(d2[i]);
+        sum += ok ? d2[i] : 0.0;
+        count += ok ? 1.0 : 0.0;
+      }
+    }
+    sums.sum_sq_m2[lag - 1] += sum;
+    sums.count[lag - 1] += count;
+  }
+}
+
+namespace {
+// The model's row for lag L: coefficients of (c_0, c_1, c_2, c_3, A) in Q(L).
+std::array<double, kNoiseCorrelationLags + 2> ModelRow(int lag) {
+  std::array<double, kNoiseCorrelationLags + 2> row{};
+  row[0] = 1.0;
+  if (lag <= kNoiseCorrelationLags) row[lag] += -4.0 / 3.0;
+  if (2 * lag <= kNoiseCorrelationLags) row[2 * lag] += 1.0 / 3.0;
+  row[kNoiseCorrelationLags + 1] = static_cast<double>(lag) * lag * lag;
+  return row;
+}
+
+// Solves the symmetric positive definite system m u = r in place (Gaussian elimination with
+// partial pivoting; m is 5 x 5). False when singular.
+template <std::size_t N>
+bool SolveInPlace(std::array<std::array<double, N>, N>& m, std::array<double, N>& r) {
+  for (std::size_t c = 0; c < N; ++c) {
+    std::size_t p = c;
+    for (std::size_t i = c + 1; i < N; ++i)
+      if (std::abs(m[i][c]) > std::abs(m[p][c])) p = i;
+    if (m[p][c] == 0.0) return false;
+    std::swap(m[p], m[c]);
+    std::swap(r[p], r[c]);
+    for (std::size_t i = c + 1; i < N; ++i) {
+      const double f = m[i][c] / m[c][c];
+      for (std::size_t k = c; k < N; ++k) m[i][k] -= f * m[c][k];
+      r[i] -= f * r[c];
+    }
+  }
+  for (std::size_t c = N; c-- > 0;) {
+    for (std::size_t k = c + 1; k < N; ++k) r[c] -= m[c][k] * r[k];
+    r[c] /= m[c][c];
+  }
+  return true;
+}
+}  // namespace
+
+FloorModel FitFloorModel(const ChordSums& sums) {
+  FloorModel model;
+  for (int l = 0; l < kChordLags; ++l)
+    if (!(sums.count[l] >= kMinChordsPerLag)) return model;
+  // Q(L) in units of Q(1).
+  std::array<double, kChordLags> q{};
+  const double q1 = sums.sum_sq_m2[0] / sums.count[0];
+  if (!(q1 > 0.0) || !std::isfinite(q1)) return model;
+  for (int l = 0; l < kChordLags; ++l) q[l] = sums.sum_sq_m2[l] / sums.count[l] / q1;
+  // Normal equations of the least-squares fit over L = 1..kFitLags.
+  constexpr std::size_t kUnknowns = kNoiseCorrelationLags + 2;
+  std::array<std::array<double, kUnknowns>, kUnknowns> normal{};
+  std::array<double, kUnknowns> rhs{};
+  for (int lag = 1; lag <= kFitLags; ++lag) {
+    const auto row = ModelRow(lag);
+    for (std::size_t i = 0; i < kUnknowns; ++i) {
+      rhs[i] += row[i] * q[lag - 1];
+      for (std::size_t k = 0; k < kUnknowns; ++k) normal[i][k] += row[i] * row[k];
+    }
+  }
+  if (!SolveInPlace(normal, rhs) || !(rhs[0] > 0.0)) return model;
+  for (int k = 0; k <= kNoiseCorrelationLags; ++k) model.covariance[k] = rhs[k];
+  model.curvature = rhs[kUnknowns - 1];
+  // The check at the last lag, which the fit did not see.
+  const auto row = ModelRow(kChordLags);
+  double predicted = 0.0;
+  for (std::size_t i = 0; i < kUnknowns; ++i) predicted += row[i] * rhs[i];
+  model.misfit = (q[kChordLags - 1] - predicted) / q[kChordLags - 1];
+  const double w = (kCheckNoWeight - std::abs(model.misfit)) / (kCheckNoWeight - kCheckFullWeight);
+  model.weight = std::isfinite(w) ? std::clamp(w, 0.0, 1.0) : 0.0;
+  return model;
+}
+
+double FloorModel::FloorFactor(int samples) const {
+  if (samples < 3) return kNaN;
+  const double n = samples;
+  const double white = (n - 2.0) / n;
+  if (weight <= 0.0) return white;
+  // tau_k(n) = -2 ((n - k) / n + S_k / S_xx) on a uniform grid, u_i = i - (n - 1) / 2.
+  const double centre = 0.5 * (n - 1.0);
+  const double sxx = n * (n * n - 1.0) / 12.0;
+  double correlated = covariance[0] * (n - 2.0);
+  for (int k = 1; k <= kNoiseCorrelationLags && k < samples; ++k) {
+    double s_k = 0.0;
+    for (int i = 0; i + k < samples; ++i) s_k += (i - centre) * (i + k - centre);
+    correlated += covariance[k] * -2.0 * ((n - k) / n + s_k / sxx);
+  }
+  const double fitted = std::max(0.0, correlated / n);
+  return weight * fitted + (1.0 - weight) * white;
+}
+
+double NoiseFloorVariance(double noise_variance_m2, int samples, const FloorModel& model) {
+  if (samples < 3 || !std::isfinite(noise_variance_m2)) return kNaN;
+  return noise_variance_m2 * model.FloorFactor(samples);
+}
+
 double NoiseFloorVariance(double noise_variance_m2, int samples) {
   if (samples < 3 || !std::isfinite(noise_variance_m2)) return kNaN;
   return noise_variance_m2 * (samples - 2) / samples;
@@ -264,6 +410,20 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
   kernel.Compute(x_m, z_m, out.multiscale, bounds);
   std::vector<HeightNoise> block_noise;
   out.noise = EstimateHeightNoiseByParts(x_m, z_m, bounds, block_noise);
+  // The floor model from the chords of at most kModelSegments stretches of kModelSegment
+  // samples spread evenly over the profile (all of it when shorter): 2^17 chords per lag pin
+  // Q(L) to about 0.4 %, and a 1e6-sample profile need not spend 8 passes on it.
+  constexpr std::size_t kModelSegments = 16, kModelSegment = 8192;
+  ChordSums chords;
+  if (n <= kModelSegments * kModelSegment) {
+    AddChordResiduals(x_m, z_m, chords);
+  } else {
+    for (std::size_t k = 0; k < kModelSegments; ++k) {
+      const std::size_t lo = (n - kModelSegment) * k / (kModelSegments - 1);
+      AddChordResiduals(x_m.subspan(lo, kModelSegment), z_m.subspan(lo, kModelSegment), chords);
+    }
+  }
+  out.floor_model = FitFloorModel(chords);
   const MultiscaleResult& whole = out.multiscale;
   const std::size_t scales = whole.scales_m.size();
 
@@ -302,7 +462,7 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
       // Only scales at most half a block: a block must hold many windows.
       if (samples == 0 || 2 * static_cast<std::size_t>(samples) > hi - lo || !std::isfinite(v))
         continue;
-      const double f = NoiseFloorVariance(block_noise[b].variance_m2, samples);
+      const double f = NoiseFloorVariance(block_noise[b].variance_m2, samples, out.floor_model);
       block_v[s].push_back(v);
       block_c[s].push_back(v - (std::isfinite(f) ? f : 0.0));
     }
@@ -316,7 +476,7 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
     r.frames = whole.windows[s];
     const double v = whole.variance_m2[s];
     if (!std::isfinite(v)) continue;
-    double f = NoiseFloorVariance(out.noise.variance_m2, whole.samples[s]);
+    double f = NoiseFloorVariance(out.noise.variance_m2, whole.samples[s], out.floor_model);
     if (!std::isfinite(f)) f = 0.0;
     FillProfileScale(v, f, block_v[s], block_c[s], r);
   }

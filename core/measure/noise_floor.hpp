@@ -2,8 +2,8 @@
 // multiscale variance, the noise-corrected roughness and its confidence interval
 // (docs/roughness.md, "Noise floor, corrected sigma and error bars").
 //
-// Noise model: each measured height is z_j = h(x_j) + e_j with e_j independent, zero mean,
-// variance s^2 (the stripe centre of one image row does not depend on the next row's). For
+// Noise model: each measured height is z_j = h(x_j) + e_j with e_j zero mean, variance s^2.
+// If the e_j were independent (white), then for
 // least squares over a window of m valid samples E[RSS] = s^2 (m - 2) exactly, whatever the
 // x_j, so the §5 window variance RSS / m gains s^2 (m - 2) / m on average: the scale's
 // noise floor is F(n) = s^2 (n - 2) / n, and the noise-corrected variance is V - F.
@@ -14,8 +14,11 @@
 // which is exactly zero on any straight piece of surface and has variance s^2 (1 + a^2 + b^2)
 // on the noise, so e_j = d_j / sqrt(1 + a^2 + b^2) has variance s^2. The surface only enters
 // through its curvature over two sample spacings (about 2 mm at the default head).
+// Neighbouring rows' errors are in fact correlated; the multi-lag floor below adds the
+// correlation's term to the white-noise one.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <span>
 #include <vector>
@@ -48,6 +51,66 @@ HeightNoise EstimateHeightNoise(std::span<const double> x_m, std::span<const dou
 // The white-noise term of docs/design.md §5 for a window of n samples: s^2 (n - 2) / n
 // (NaN for n < 3 or a non-finite s^2).
 double NoiseFloorVariance(double noise_variance_m2, int samples);
+
+// ---- The multi-lag floor (docs/roughness.md, "The multi-lag floor") ----
+//
+// The heights of neighbouring rows err together (autocovariance c_k = s^2 rho_k, rho_1 about
+// 0.3-0.4 in the simulator, gone by lag 4), which the three-point residual partly cancels: it
+// reads c_0 - 4/3 c_1 + 1/3 c_2, not c_0. For correlated noise the floor of a window of n
+// samples is (least squares, E[RSS] = tr((I - P) Sigma), uniform spacing)
+//   F(n) = (c_0 (n - 2) + sum_{k>=1} c_k tau_k(n)) / n,
+//   tau_k(n) = -2 ((n - k) / n + S_k / S_xx),  S_k = sum_i u_i u_{i+k},  u_i = i - (n - 1) / 2,
+// whose first term is the definition's white-noise term s^2 (n - 2) / n. The c_k come from
+// the mean squares Q(L) of the normalised lag-L chord residuals
+//   d_j(L) = (z_j - a z_{j-L} - b z_{j+L}) / sqrt(1 + a^2 + b^2)   (a, b from x as above),
+//   Q(L) = c_0 - 4/3 c_L + 1/3 c_{2L} + A L^3,
+// with c_k = 0 beyond kNoiseCorrelationLags and A L^3 the surface: a relief that is smooth
+// at the sample spacing but for kinks (bilinear cells) adds A L^3 to every chord. Least
+// squares over L = 1..kFitLags gives c_0..c_3 and A; the model is then checked at lag
+// kChordLags, which it was not fitted on. A fine rough surface (fBm at the sample spacing)
+// grows slower than L^3 and fails the check (its curvature cannot be told from the noise's
+// correlation): there the floor stays the three-point one, s^2 (n - 2) / n.
+inline constexpr int kChordLags = 8;               // chord lags summed, 1..8
+inline constexpr int kFitLags = 6;                 // fitted on 1..6
+inline constexpr int kNoiseCorrelationLags = 3;    // c_k = 0 beyond lag 3
+inline constexpr double kCheckFullWeight = 0.075;  // |misfit at lag 8| up to which the fit counts
+inline constexpr double kCheckNoWeight = 0.125;    // and from which it does not (linear between)
+// Fewer chords at some lag: no fit (the three-point floor). The misfit at lag 8 scatters by
+// about 0.075 over one frame's 240 chords (development seeds), so 2000 (about 8 frames)
+// bring it to about 0.026, well inside the 0.05 between a relief that passes (|misfit| up to
+// 0.05) and one that fails (0.16 and more).
+inline constexpr double kMinChordsPerLag = 2000;
+
+// Sums of d_j(L)^2 and their counts per lag L = 1..kChordLags (index L - 1), over any number of
+// profiles (a run pools its frames).
+struct ChordSums {
+  std::array<double, kChordLags> sum_sq_m2{};
+  std::array<double, kChordLags> count{};
+};
+
+// Adds one profile's chord residuals (consecutive finite samples j - L, j, j + L, x strictly
+// ordered through them) to `sums`.
+void AddChordResiduals(std::span<const double> x_m, std::span<const double> z_m, ChordSums& sums);
+
+// The fitted floor model, in units of Q(1) (the three-point s^2 of the pooled profiles).
+struct FloorModel {
+  double weight = 0.0;  // 1: the multi-lag floor; 0: the three-point floor s^2 (n - 2) / n
+  double misfit = std::numeric_limits<double>::quiet_NaN();    // (Q(8) - model(8)) / Q(8)
+  std::array<double, kNoiseCorrelationLags + 1> covariance{};  // c_0..c_3 / Q(1)
+  double curvature = 0.0;                                      // A / Q(1)
+  // F(n) / s^2 for a profile whose three-point estimate is s^2: weight times the fitted floor
+  // plus (1 - weight) (n - 2) / n. NaN for n < 3.
+  double FloorFactor(int samples) const;
+};
+
+// Least-squares fit of the model above to pooled chord sums, with its check at lag 8.
+// Weight 0 (the three-point floor) without kMinChordsPerLag chords at every lag or with a
+// fitted c_0 <= 0.
+FloorModel FitFloorModel(const ChordSums& sums);
+
+// The floor of a window of n samples from the three-point s^2 and a fitted model:
+// s^2 FloorFactor(n) (NaN for n < 3 or a non-finite s^2).
+double NoiseFloorVariance(double noise_variance_m2, int samples, const FloorModel& model);
 
 // One scale of a run (or of any set of frames): everything a report or a classifier needs.
 // All stds in metres; NaN where undefined.
@@ -120,17 +183,18 @@ HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<co
 struct ProfileSummary {
   MultiscaleResult multiscale;
   HeightNoise noise;
+  FloorModel floor_model;
   std::vector<ScaleRoughness> scales;
 };
 
 // Summarises one profile with `kernel` (its scales and detrender). The values are the whole
-// profile's (floor s^2 (n - 2) / n per scale); the interval comes from cutting the samples
-// into kProfileBlocks consecutive blocks, each taken like a frame (its windows, its own
-// spacing and noise, as the block computed alone gives them), whose batch-means half width
-// (as in SummariseRoughness) is put around the whole profile's variance, corrected and
-// uncorrected. A scale wider than half a block gets no interval (NaN ends; upper_bound then
-// from the corrected value alone). `frames` holds the whole profile's windows. The blocks'
-// sums come from the same kernel pass as the whole profile's.
+// profile's (floor s^2 FloorFactor(n) per scale, the model fitted on the whole profile); the
+// interval comes from cutting the samples into kProfileBlocks consecutive blocks, each taken like a
+// frame (its windows, its own spacing and noise, as the block computed alone gives them), whose
+// batch-means half width (as in SummariseRoughness) is put around the whole profile's variance,
+// corrected and uncorrected. A scale wider than half a block gets no interval (NaN ends;
+// upper_bound then from the corrected value alone). `frames` holds the whole profile's windows. The
+// blocks' sums come from the same kernel pass as the whole profile's.
 ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const double> x_m,
                                 std::span<const double> z_m);
 

@@ -155,6 +155,7 @@ struct RoughnessPipeline::Impl {
   std::vector<double> stripe_sum;
   std::vector<double> floor_sum;      // per scale, noise floors summed over the stripes
   std::vector<double> noise_scratch;  // EstimateHeightNoise's residuals
+  ChordSums chords;                   // the chain's chord residuals, pooled for the floor model
   std::vector<int> stripe_count;
   bool despike = false;  // processing.despike == "hampel"
   DespikeOptions despike_options;
@@ -282,15 +283,20 @@ RoughnessPipeline::~RoughnessPipeline() = default;
 void RoughnessPipeline::Reset() {
   impl_->have_previous = false;
   impl_->average.Reset();
+  impl_->chords = ChordSums{};
 }
 
 const std::vector<cv::Rect>& RoughnessPipeline::stripe_windows() const { return impl_->windows; }
 cv::Rect RoughnessPipeline::motion_patch() const { return impl_->rectifier.image_footprint(); }
 
 // Multiscale variance per stripe, averaged over the stripes; with it each stripe's height
-// noise s^2 and the floor s^2 (n - 2) / n it puts under each scale. True when some scale has
-// a variance.
+// noise s^2 and the floor s^2 FloorFactor(n) it puts under each scale, the floor model fitted
+// to the chord residuals of every profile of the chain so far (this frame's included: the
+// noise's correlation is the sensor's, the level s^2 each profile's own). True when some
+// scale has a variance.
 bool RoughnessPipeline::Impl::MultiscaleOfProfiles(FrameResult& res) {
+  for (const auto& pr : res.profiles) AddChordResiduals(pr.lateral_m, pr.height_m, chords);
+  const FloorModel floor_model = FitFloorModel(chords);
   std::fill(stripe_sum.begin(), stripe_sum.end(), 0.0);
   std::fill(stripe_count.begin(), stripe_count.end(), 0);
   std::fill(floor_sum.begin(), floor_sum.end(), 0.0);
@@ -308,7 +314,7 @@ bool RoughnessPipeline::Impl::MultiscaleOfProfiles(FrameResult& res) {
     for (std::size_t k = 0; k < stripe_sum.size(); ++k)
       if (std::isfinite(ms_result.variance_m2[k])) {
         stripe_sum[k] += ms_result.variance_m2[k];
-        const double fl = NoiseFloorVariance(s2, ms_result.samples[k]);
+        const double fl = NoiseFloorVariance(s2, ms_result.samples[k], floor_model);
         floor_sum[k] += std::isfinite(fl) ? fl : 0.0;
         ++stripe_count[k];
       }

@@ -122,7 +122,9 @@ TEST(NoiseFloorTest, CorrectedSigmaRecoversTheNoiseFreeProfile) {
   for (std::size_t k = 0; k < scales.size(); ++k) {
     const double true_std = std::sqrt(truth.variance_m2[k]);
     EXPECT_FALSE(r[k].upper_bound);
-    EXPECT_NEAR(r[k].corrected_std_m, true_std, 0.02 * true_std) << scales[k];
+    // 3 %: the 50 mm sine's curvature grows the chords as L^4, which the floor model's check
+    // at lag 8 partly rejects (weight about 0.15), so the floor is a little under the noise's.
+    EXPECT_NEAR(r[k].corrected_std_m, true_std, 0.03 * true_std) << scales[k];
     if (k == 0) EXPECT_GT(r[k].std_m, 1.05 * true_std);  // uncorrected: high at 20 mm
     EXPECT_LE(r[k].corrected_ci_low_m, r[k].corrected_std_m);
     EXPECT_GE(r[k].corrected_ci_high_m, r[k].corrected_std_m);
@@ -175,6 +177,161 @@ TEST(NoiseFloorTest, SummaryRefusesMismatchedSizesAndSkipsMissingFrames) {
   EXPECT_DOUBLE_EQ(r[1].std_m, std::sqrt(17.0));
   EXPECT_EQ(r[0].Sigma(NoiseCorrection::kOff), r[0].std_m);
   EXPECT_EQ(r[0].Sigma(NoiseCorrection::kSubtract), r[0].corrected_std_m);
+}
+
+// ---- The multi-lag floor ----
+
+// AR(1) noise of variance s^2 and lag-1 correlation rho: e_i = rho e_{i-1} + sqrt(1 - rho^2) w_i.
+std::vector<double> Ar1Noise(std::size_t n, double s, double rho, std::mt19937& rng) {
+  std::normal_distribution<double> w(0.0, 1.0);
+  std::vector<double> e(n);
+  double prev = w(rng);
+  for (double& v : e) {
+    prev = rho * prev + std::sqrt(1.0 - rho * rho) * w(rng);
+    v = s * prev;
+  }
+  return e;
+}
+
+// The floor correlated noise puts under a least-squares window of n equally spaced samples,
+// from the definition: E[RSS] / n = tr((I - P) Sigma) / n, Sigma_ij = s^2 rho^|i-j| (every lag).
+double Ar1FloorVariance(double s, double rho, int n) {
+  const double centre = 0.5 * (n - 1), sxx = n * (n * double(n) - 1) / 12.0;
+  double trace = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double p = 1.0 / n + (i - centre) * (j - centre) / sxx;  // the hat matrix
+      trace += ((i == j ? 1.0 : 0.0) - p) * s * s * std::pow(rho, std::abs(i - j));
+    }
+  return trace / n;
+}
+
+// Uniform 0.85 mm spacing, as the default head's rows.
+std::vector<double> UniformX(std::size_t n) {
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = 0.85e-3 * i;
+  return x;
+}
+
+TEST(NoiseFloorTest, LagOneChordIsTheThreePointResidual) {
+  std::mt19937 rng(21);
+  const std::vector<double> x = JitteredX(3000, rng);
+  std::vector<double> z = Ar1Noise(x.size(), 1e-4, 0.3, rng);
+  z[500] = std::nan("");
+  ChordSums sums;
+  AddChordResiduals(x, z, sums);
+  std::vector<double> scratch;
+  const HeightNoise noise = EstimateHeightNoise(x, z, scratch);
+  EXPECT_EQ(sums.count[0], noise.triples);
+  EXPECT_NEAR(sums.sum_sq_m2[0] / sums.count[0], noise.variance_m2, 1e-12 * noise.variance_m2);
+  // A missing sample removes the three chords through it at every lag.
+  for (int l = 0; l < kChordLags; ++l) EXPECT_EQ(sums.count[l], 3000 - 2 * (l + 1) - 3) << l;
+}
+
+TEST(NoiseFloorTest, MultiLagFloorOfWhiteNoiseIsTheDefinitionsWhiteNoiseTerm) {
+  std::mt19937 rng(22);
+  const std::vector<double> x = JitteredX(100000, rng);
+  const std::vector<double> z = Ar1Noise(x.size(), 1e-4, 0.0, rng);
+  ChordSums sums;
+  AddChordResiduals(x, z, sums);
+  const FloorModel model = FitFloorModel(sums);
+  EXPECT_EQ(model.weight, 1.0);
+  EXPECT_NEAR(model.covariance[0], 1.0, 0.03);
+  for (int k = 1; k <= kNoiseCorrelationLags; ++k) EXPECT_NEAR(model.covariance[k], 0.0, 0.03);
+  for (int n : {12, 24, 60, 200}) EXPECT_NEAR(model.FloorFactor(n), (n - 2.0) / n, 0.03) << n;
+  EXPECT_TRUE(std::isnan(model.FloorFactor(2)));
+}
+
+TEST(NoiseFloorTest, MultiLagFloorOfAr1NoiseIsItsAnalyticFloor) {
+  // rho = 0.4: the three-point residual reads s^2 (1 - 4/3 rho + 1/3 rho^2) = 0.52 s^2, and
+  // its white-noise floor is 30-45 % below the true one; the multi-lag floor is within 4 %.
+  std::mt19937 rng(23);
+  const double s = 1e-4, rho = 0.4;
+  const std::vector<double> x = UniformX(200000);
+  const std::vector<double> z = Ar1Noise(x.size(), s, rho, rng);
+  std::vector<double> scratch;
+  const double s2 = EstimateHeightNoise(x, z, scratch).variance_m2;
+  EXPECT_NEAR(s2, s * s * (1 - 4 * rho / 3 + rho * rho / 3), 0.02 * s * s);
+  ChordSums sums;
+  AddChordResiduals(x, z, sums);
+  const FloorModel model = FitFloorModel(sums);
+  EXPECT_EQ(model.weight, 1.0);
+  EXPECT_NEAR(model.covariance[1] / model.covariance[0], rho, 0.05);
+  const std::vector<double> scales{0.01, 0.02, 0.05, 0.1};
+  MultiscaleVariance kernel(scales, Detrend::kLeastSquares);
+  MultiscaleResult measured;
+  kernel.Compute(x, z, measured);
+  for (std::size_t k = 0; k < scales.size(); ++k) {
+    const int n = measured.samples[k];
+    const double truth = Ar1FloorVariance(s, rho, n);
+    EXPECT_NEAR(measured.variance_m2[k], truth, 0.03 * truth) << n;  // the definition agrees
+    EXPECT_NEAR(NoiseFloorVariance(s2, n, model), truth, 0.04 * truth) << n;
+    EXPECT_LT(NoiseFloorVariance(s2, n), 0.7 * truth) << n;  // the white-noise floor: low
+  }
+}
+
+TEST(NoiseFloorTest, MultiLagFloorSeesThroughAKinkedAndASmoothSurface) {
+  // AR(1) noise (rho 0.35) on (a) a piecewise-linear surface with a kink every 10 mm (a
+  // bilinear relief) and (b) a 1 mm sine of 100 mm wavelength: the fit puts the surface in its L^3
+  // term and the floor stays the noise's; the corrected variance is the noise-free profile's.
+  const double s = 1e-4, rho = 0.35;
+  for (int surface = 0; surface < 2; ++surface) {
+    std::mt19937 rng(24 + surface);
+    const std::vector<double> x = UniformX(100000);
+    std::vector<double> z = Ar1Noise(x.size(), s, rho, rng), clean(x.size());
+    std::uniform_real_distribution<double> slope(-0.05, 0.05);
+    double height = 0.0, current = slope(rng);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (surface == 0) {
+        if (i > 0 && std::floor(x[i] / 0.01) != std::floor(x[i - 1] / 0.01)) current = slope(rng);
+        if (i > 0) height += current * (x[i] - x[i - 1]);
+        clean[i] = height;
+      } else {
+        clean[i] = 1e-3 * std::sin(2 * M_PI * x[i] / 0.1);
+      }
+      z[i] += clean[i];
+    }
+    ChordSums sums;
+    AddChordResiduals(x, z, sums);
+    const FloorModel model = FitFloorModel(sums);
+    EXPECT_EQ(model.weight, 1.0) << surface << " misfit " << model.misfit;
+    std::vector<double> scratch;
+    const double s2 = EstimateHeightNoise(x, z, scratch).variance_m2;
+    const std::vector<double> scales{0.02, 0.05};
+    MultiscaleVariance kernel(scales, Detrend::kLeastSquares);
+    MultiscaleResult truth, measured;
+    kernel.Compute(x, clean, truth);
+    kernel.Compute(x, z, measured);
+    for (std::size_t k = 0; k < scales.size(); ++k) {
+      const int n = measured.samples[k];
+      const double floor = Ar1FloorVariance(s, rho, n);
+      EXPECT_NEAR(NoiseFloorVariance(s2, n, model), floor, 0.05 * floor) << surface << " " << n;
+      const double corrected = measured.variance_m2[k] - NoiseFloorVariance(s2, n, model);
+      EXPECT_NEAR(corrected, truth.variance_m2[k], 0.05 * floor + 0.01 * truth.variance_m2[k])
+          << surface << " " << n;
+    }
+  }
+}
+
+TEST(NoiseFloorTest, FineRoughSurfaceFailsTheCheckAndKeepsTheThreePointFloor) {
+  // A random walk (steps of 1.5 s per sample: a rough surface at the sample spacing) grows
+  // the chords as L, not L^3: the check at lag 8 fails and the floor is s^2 (n - 2) / n.
+  std::mt19937 rng(26);
+  const std::vector<double> x = UniformX(50000);
+  std::vector<double> z = Ar1Noise(x.size(), 1e-4, 0.3, rng);
+  std::normal_distribution<double> step(0.0, 1.5e-4);
+  double walk = 0.0;
+  for (double& v : z) v += walk += step(rng);
+  ChordSums sums;
+  AddChordResiduals(x, z, sums);
+  const FloorModel model = FitFloorModel(sums);
+  EXPECT_GT(std::abs(model.misfit), kCheckNoWeight);
+  EXPECT_EQ(model.weight, 0.0);
+  EXPECT_DOUBLE_EQ(model.FloorFactor(24), 22.0 / 24.0);
+  // Too few chords for a fit: the three-point floor too.
+  ChordSums few;
+  AddChordResiduals(std::span(x).first(50), std::span(z).first(50), few);
+  EXPECT_EQ(FitFloorModel(few).weight, 0.0);
 }
 
 }  // namespace
