@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <iostream>
 #include <limits>
 #include <span>
 #include <sstream>
+#include <thread>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -306,6 +308,66 @@ std::string CsvNumber(double v) {
 
 }  // namespace
 
+namespace {
+// Which fields of a row are wanted, and how many a row has (the header's).
+struct RowLayout {
+  int x_col = -1, z_col = -1;
+  std::size_t field_count = 0;
+};
+
+// Files longer than this are parsed by two threads.
+constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
+
+// Appends the rows of the lines in [p, end) to `out`, one scan in place: each wanted field is
+// parsed where it starts (ParseField), the others are skipped to their comma; blank lines are
+// skipped. A fault names its place as where(k), k = 1 for the line at p (so the lines before
+// p are counted only for an error message). The arrays are reserved first for `reserve_rows`
+// rows (0: the lines counted), so they never grow.
+template <class Where>
+void ParseRows(const char* p, const char* const end, const Where& where, const RowLayout& layout,
+               ProfileCsv& out, std::size_t reserve_rows = 0) {
+  std::size_t line_no = 0;
+  const std::size_t rows =
+      reserve_rows ? reserve_rows : static_cast<std::size_t>(std::count(p, end, '\n')) + 1;
+  core::ReserveLarge(out.x_m, rows);
+  core::ReserveLarge(out.z_m, rows);
+  while (p < end) {
+    ++line_no;
+    const char* f = p;
+    while (f < end && IsBlank(*f)) ++f;
+    if (f == end || *f == '\n') {  // a blank line
+      p = f + (f < end);
+      continue;
+    }
+    double x = kNaN, z = kNaN;
+    std::size_t fields = 0;
+    for (;;) {
+      const int col = static_cast<int>(fields++);
+      if (col == layout.x_col || col == layout.z_col) {
+        const bool is_x = col == layout.x_col;
+        const char* start = f;
+        if (!ParseField(f, end, is_x ? x : z)) {
+          const char* stop = start;
+          while (stop < end && *stop != ',' && *stop != '\n') ++stop;
+          throw InputError(where(line_no) + ": " + (is_x ? "x_m" : "z_m") + " is not a number: '" +
+                           std::string(Trim(std::string_view(start, stop - start))) + "'");
+        }
+      } else {
+        while (f < end && *f != ',' && *f != '\n') ++f;
+      }
+      if (f == end || *f == '\n') break;
+      ++f;  // the comma
+    }
+    p = f + (f < end);
+    if (fields != layout.field_count)
+      throw InputError(where(line_no) + ": expected " + std::to_string(layout.field_count) +
+                       " fields like the header, got " + std::to_string(fields));
+    out.x_m.push_back(x);
+    out.z_m.push_back(z);
+  }
+}
+}  // namespace
+
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   // Header: the first non-blank line names the columns; line numbers count from 1.
   std::size_t pos = 0, line_no = 0;
@@ -331,48 +393,44 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   if (field_count == 0) throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
   const std::size_t header_pos = pos, header_line = line_no;
 
-  // Rows, in place over the buffer, one scan: each wanted field is parsed where it starts
-  // (ParseField), the others are skipped to their comma; the rows are counted first so the
-  // arrays never grow.
+  // Rows, in place over the buffer: a long file is cut at a newline near its middle and the
+  // two halves parsed by two threads (each half's rows are the rows of its lines in order,
+  // so the result is the one-thread parse); a fault names its line, the first half's first.
   ProfileCsv profile;
-  const char* p = text.data() + pos;
+  const char* const p = text.data() + pos;
   const char* const end = text.data() + text.size();
-  const std::size_t rows = static_cast<std::size_t>(std::count(p, end, '\n')) + 1;
-  core::ReserveLarge(profile.x_m, rows);
-  core::ReserveLarge(profile.z_m, rows);
-  while (p < end) {
-    ++line_no;
-    const char* f = p;
-    while (f < end && IsBlank(*f)) ++f;
-    if (f == end || *f == '\n') {  // a blank line
-      p = f + (f < end);
-      continue;
-    }
-    double x = kNaN, z = kNaN;
-    std::size_t fields = 0;
-    for (;;) {
-      const int col = static_cast<int>(fields++);
-      if (col == x_col || col == z_col) {
-        const char* start = f;
-        if (!ParseField(f, end, col == x_col ? x : z)) {
-          const char* stop = start;
-          while (stop < end && *stop != ',' && *stop != '\n') ++stop;
-          throw InputError(Where(path, line_no) + ": " + (col == x_col ? "x_m" : "z_m") +
-                           " is not a number: '" +
-                           std::string(Trim(std::string_view(start, stop - start))) + "'");
-        }
-      } else {
-        while (f < end && *f != ',' && *f != '\n') ++f;
+  const RowLayout layout{x_col, z_col, field_count};
+  const char* mid = end;
+  if (end - p > kTwoThreadBytes) mid = std::find(p + (end - p) / 2, end, '\n');
+  const auto where_a = [&](std::size_t k) { return Where(path, line_no + k); };
+  if (mid == end) {
+    ParseRows(p, end, where_a, layout, profile);
+  } else {
+    ProfileCsv second;
+    std::exception_ptr fault_a, fault_b;
+    std::thread worker([&] {
+      const auto where_b = [&](std::size_t k) {
+        return Where(path, line_no + static_cast<std::size_t>(std::count(p, mid + 1, '\n')) + k);
+      };
+      try {
+        ParseRows(mid + 1, end, where_b, layout, second,
+                  static_cast<std::size_t>(end - mid) / 4 + 2);
+      } catch (...) {
+        fault_b = std::current_exception();
       }
-      if (f == end || *f == '\n') break;
-      ++f;  // the comma
+    });
+    try {
+      // Room for both halves' rows (a row is at least 4 bytes: address space only, the pages
+      // never written are never touched), so appending does not grow.
+      ParseRows(p, mid + 1, where_a, layout, profile, static_cast<std::size_t>(end - p) / 4 + 2);
+    } catch (...) {
+      fault_a = std::current_exception();
     }
-    p = f + (f < end);
-    if (fields != field_count)
-      throw InputError(Where(path, line_no) + ": expected " + std::to_string(field_count) +
-                       " fields like the header, got " + std::to_string(fields));
-    profile.x_m.push_back(x);
-    profile.z_m.push_back(z);
+    worker.join();
+    if (fault_a) std::rethrow_exception(fault_a);
+    if (fault_b) std::rethrow_exception(fault_b);
+    profile.x_m.insert(profile.x_m.end(), second.x_m.begin(), second.x_m.end());
+    profile.z_m.insert(profile.z_m.end(), second.z_m.begin(), second.z_m.end());
   }
   if (profile.x_m.size() < 3)
     throw InputError(path + ": " + std::to_string(profile.x_m.size()) +

@@ -152,6 +152,34 @@ TEST_F(AnalyzeTest, ParsesEveryNumberToTheDoubleStrtodGives) {
   }
 }
 
+TEST_F(AnalyzeTest, LongFileReadByTwoThreadsIsTheFileInOrder) {
+  // Over 4 MB the rows are parsed by two threads from a newline near the middle: the samples
+  // are every row in order (blank lines skipped on both sides), and a bad field in the
+  // second half names its own line.
+  std::ostringstream csv;
+  csv << "x_m,z_m\n";
+  const int rows = 260000;  // about 5.5 MB
+  for (int i = 0; i < rows; ++i) {
+    csv << i << ",0.000" << (i % 1000) << "123456789\n";
+    if (i == 10 || i == rows - 10) csv << "\n";
+  }
+  const std::string text = csv.str();
+  ASSERT_GT(text.size(), 5u << 20);
+  const ProfileCsv p = ReadProfileCsv(Write("long.csv", text));
+  ASSERT_EQ(p.x_m.size(), static_cast<std::size_t>(rows));
+  for (int i = 0; i < rows; i += 997) {
+    EXPECT_EQ(p.x_m[i], i);
+    EXPECT_EQ(p.z_m[i],
+              std::strtod(("0.000" + std::to_string(i % 1000) + "123456789").c_str(), nullptr));
+  }
+  // Row 200000 is on line 200000 + 2 (header) + 1 (blank line after row 10).
+  std::string bad = text;
+  const std::string row = "\n200000,0.000";
+  bad.replace(bad.find(row) + 1, 6, "2e0e00");
+  EXPECT_EQ(ErrorOf(bad, "bad.csv"),
+            (dir_ / "bad.csv").string() + ":200003: x_m is not a number: '2e0e00'");
+}
+
 TEST_F(AnalyzeTest, StraightLineWithOtherColumnsAndRobustDetrend) {
   std::ostringstream csv;
   csv << "row,z_m,x_m\r\n";  // any column order, CRLF line ends
