@@ -286,6 +286,8 @@ double FloorModel::FloorFactor(int samples) const {
 
 double NoiseFloorVariance(double noise_variance_m2, int samples, const FloorModel& model) {
   if (samples < 3 || !std::isfinite(noise_variance_m2)) return kNaN;
+  // Without the fit, exactly the white-noise term (the same rounding).
+  if (model.weight <= 0.0) return NoiseFloorVariance(noise_variance_m2, samples);
   return noise_variance_m2 * model.FloorFactor(samples);
 }
 
