@@ -21,7 +21,7 @@ using core::kNaN;  // core/base/math.hpp
 constexpr int kMaxProfileSamples = 8192;
 
 // Numbers with NaN as null, and back.
-PlainJson JsonNumbers(const std::vector<double>& values) {
+PlainJson PlainNumbers(const std::vector<double>& values) {
   PlainJson out = PlainJson::array();
   for (double v : values) out.push_back(std::isfinite(v) ? PlainJson(v) : PlainJson(nullptr));
   return out;
@@ -36,11 +36,11 @@ std::vector<double> NumbersOf(const PlainJson& array) {
 // One stripe's truth as JSON, with its true profile sampled over the lateral span.
 PlainJson StripeJson(const sim::Simulator& simulator, int s, const sim::StripeTruth& t) {
   PlainJson j;
-  j["lateral_m"] = JsonNumbers(t.lateral_m);
-  j["height_m"] = JsonNumbers(t.height_m);
+  j["lateral_m"] = PlainNumbers(t.lateral_m);
+  j["height_m"] = PlainNumbers(t.height_m);
   j["lit"] = t.lit;
   j["visible"] = t.visible;
-  j["col_px"] = JsonNumbers(t.col_px);
+  j["col_px"] = PlainNumbers(t.col_px);
   // The span of the lit points plus 5 % each side, every kTrueProfileStep_m.
   double lo = INFINITY, hi = -INFINITY;
   for (double y : t.lateral_m)
@@ -58,7 +58,7 @@ PlainJson StripeJson(const sim::Simulator& simulator, int s, const sim::StripeTr
     j["profile_y0_m"] = 0.0;
     j["profile_dy_m"] = 0.0;
   }
-  j["profile_z_m"] = JsonNumbers(z);
+  j["profile_z_m"] = PlainNumbers(z);
   return j;
 }
 
@@ -106,8 +106,8 @@ void TruthRecorder::OnFrame(const core::Frame& frame, const core::FrameResult*,
   if (log_) {
     for (const QueryLog::Query& q : log_->queries())
       line["queries"].push_back({{"stripe", q.stripe},
-                                 {"lateral_m", JsonNumbers(q.lateral_m)},
-                                 {"height_m", JsonNumbers(q.height_m)}});
+                                 {"lateral_m", PlainNumbers(q.lateral_m)},
+                                 {"height_m", PlainNumbers(q.height_m)}});
     log_->Clear();
   }
   const std::string text = line.dump() + "\n";
