@@ -128,13 +128,16 @@ TEST_F(FaultTest, SecondSweepOnTheSameOutRefusesNamingTheFirstPid) {
   EXPECT_EQ(third.code, 0) << third.err;
 }
 
-// Starts `run` (progress on stderr, one line per tenth), waits for its first tenth, sends
-// `signal`, and checks the partial report.
-void InterruptRun(const fs::path& dir, int signal, const std::string& name, int expected_code) {
+// Starts `run SCENARIO --frames N` (progress on stderr, one line per tenth), waits for its
+// first tenth, sends `signal`, and checks the partial report (returned in *report).
+void InterruptRun(const fs::path& dir, const std::string& scenario, int budget, int signal,
+                  const std::string& name, int expected_code, Json* report) {
+  const std::string n = std::to_string(budget);
   const pid_t pid =
-      StartRoughscan({"run", kQuickstart, "--frames", "60", "--no-figures", "--out", "out"}, dir);
+      StartRoughscan({"run", scenario, "--frames", n, "--no-figures", "--out", "out"}, dir);
   ASSERT_GT(pid, 0);
-  const bool started = WaitForText(dir / ".child.stderr", "6/60 frames", 120);
+  const bool started =
+      WaitForText(dir / ".child.stderr", std::to_string(budget / 10) + "/" + n + " frames", 240);
   ::kill(pid, signal);
   const ProcessResult r = WaitRoughscan(pid, dir);
   ASSERT_TRUE(started) << r.err;
@@ -142,46 +145,32 @@ void InterruptRun(const fs::path& dir, int signal, const std::string& name, int 
   EXPECT_NE(r.err.find("roughscan run: stopped early (interrupted by " + name + "); "),
             std::string::npos)
       << r.err;
-  const Json report = Json::parse(ReadText(dir / "out" / "report.json"));
-  ASSERT_TRUE(report.contains("partial")) << report.dump(1);
-  EXPECT_EQ(report["partial"]["reason"], "interrupted by " + name);
-  const int frames = report["frames"].get<int>();
-  EXPECT_EQ(report["partial"]["frames"].get<int>(), frames);
-  EXPECT_GE(frames, 6);
-  EXPECT_LT(frames, 60);
+  *report = Json::parse(ReadText(dir / "out" / "report.json"));
+  ASSERT_TRUE(report->contains("partial")) << report->dump(1);
+  EXPECT_EQ((*report)["partial"]["reason"], "interrupted by " + name);
+  const int frames = (*report)["frames"].get<int>();
+  EXPECT_EQ((*report)["partial"]["frames"].get<int>(), frames);
+  EXPECT_GE(frames, budget / 10);
+  EXPECT_LT(frames, budget);
   EXPECT_EQ(CountLines(ReadText(dir / "out" / "series.csv")), static_cast<std::size_t>(frames) + 1);
 }
 
 TEST_F(FaultTest, SigintDuringRunWritesTheFramesSoFarMarkedPartial) {
-  InterruptRun(dir_, SIGINT, "SIGINT", 130);
+  Json report;
+  InterruptRun(dir_, kQuickstart, 60, SIGINT, "SIGINT", 130, &report);
 }
 
 TEST_F(FaultTest, SigtermDuringRunWritesTheFramesSoFarMarkedPartial) {
-  InterruptRun(dir_, SIGTERM, "SIGTERM", 143);
+  Json report;
+  InterruptRun(dir_, kQuickstart, 60, SIGTERM, "SIGTERM", 143, &report);
 }
 
 // A navigation run goes through the same guard: stopped mid-drive, it writes the report of
-// the frames so far (marked partial) and the survey table, and exits 130.
+// the frames so far (marked partial) with its navigation section, and the survey table.
 TEST_F(FaultTest, SigintDuringNavigationWritesTheFramesSoFarMarkedPartial) {
-  const std::string scenario =
-      std::string(ROUGHSCAN_SOURCE_DIR) + "/scenarios/follow_dirt_path.yaml";
-  const pid_t pid =
-      StartRoughscan({"run", scenario, "--frames", "600", "--no-figures", "--out", "out"}, dir_);
-  ASSERT_GT(pid, 0);
-  const bool started = WaitForText(dir_ / ".child.stderr", "/600 frames", 240);
-  ::kill(pid, SIGINT);
-  const ProcessResult r = WaitRoughscan(pid, dir_);
-  ASSERT_TRUE(started) << r.err;
-  EXPECT_EQ(r.code, 130) << r.err;
-  EXPECT_NE(r.err.find("roughscan run: stopped early (interrupted by SIGINT); "), std::string::npos)
-      << r.err;
-  const Json report = Json::parse(ReadText(dir_ / "out" / "report.json"));
-  ASSERT_TRUE(report.contains("partial")) << report.dump(1);
-  EXPECT_EQ(report["partial"]["reason"], "interrupted by SIGINT");
-  const int frames = report["frames"].get<int>();
-  EXPECT_EQ(report["partial"]["frames"].get<int>(), frames);
-  EXPECT_GT(frames, 0);
-  EXPECT_LT(frames, 600);
+  Json report;
+  InterruptRun(dir_, std::string(ROUGHSCAN_SOURCE_DIR) + "/scenarios/follow_dirt_path.yaml", 600,
+               SIGINT, "SIGINT", 130, &report);
   EXPECT_TRUE(report.contains("navigation"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "navigation.csv"));
 }
