@@ -8,8 +8,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
 
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
@@ -169,6 +175,113 @@ TEST(TruthScorerTest, GroundTruthIsIndependentOfWhatWasDetected) {
   }
   EXPECT_GE(compared, 8);
   EXPECT_GT(paired_differs, 0);
+}
+
+// On gravel with weak rows rejected (quickstart's threshold 0.6) the rows lost are the
+// stones' dim flanks and the hidden valleys, the roughest part of the profile: the paired
+// truth (at the measured positions) is then below the ground truth at every scale, the
+// sign issue 21 reports (0.685 against 0.854 mm at 30 mm); with nothing rejected and
+// almost nothing hidden they agree closely at the scales >= 20 mm (at 10 mm the few wrong
+// rows that rejection would have dropped sample the truth off its uniform grid).
+TEST(TruthScorerTest, OnGravelTheRejectedRowsMakeThePairedTruthLowerThanTheGround) {
+  std::vector<RunScores> runs;
+  for (const double threshold : {0.0, 0.6}) {
+    TwoStripeRig rig;
+    rig.processing.reject_weak_rows = threshold > 0;
+    rig.processing.weak_row_confidence = threshold;
+    core::RoughnessPipeline pipeline(rig.calibration, rig.processing);
+    TruthScorer scorer(rig.processing, rig.simulator.get());
+    core::FrameLoop loop(*rig.simulator, &pipeline, 6);
+    loop.AddObserver(scorer);
+    loop.Run();
+    runs.push_back(scorer.Finish());
+  }
+  const RunScores &kept = runs[0], &rejected = runs[1];
+  int compared = 0;
+  for (std::size_t k = 0; k < rejected.scales_m.size(); ++k) {
+    const double ground = rejected.ground_true_std_m[k], paired = rejected.paired_true_std_m[k];
+    if (!std::isfinite(ground) || !std::isfinite(paired)) continue;
+    SCOPED_TRACE(rejected.scales_m[k]);
+    ++compared;
+    // Measured (seed 7, 6 frames): 0.75-0.78 of the ground at every scale.
+    EXPECT_LT(paired, 0.9 * ground) << paired << " " << ground;
+    // The ground truth does not depend on the rejection; with every row kept the paired
+    // truth is within 3 % of it.
+    EXPECT_EQ(kept.ground_true_std_m[k], ground);
+    if (rejected.scales_m[k] >= 0.02) EXPECT_NEAR(kept.paired_true_std_m[k] / ground, 1.0, 0.03);
+  }
+  EXPECT_GE(compared, 4);
+  EXPECT_GT(rejected.missing_fraction, kept.missing_fraction + 0.03);
+}
+
+// A heightmap z = A sin(2 pi y / lambda), constant along travel, 1 mm cells (32-bit float
+// EXR named by process, as ctest runs this binary's tests as parallel processes).
+std::string SinusoidHeightmap(double amplitude_m, double wavelength_m, int nx, int ny, double y0_m,
+                              double cell_m) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("roughscan_sinusoid_test_" + std::to_string(::getpid()) + ".exr"))
+                               .string();
+  std::vector<float> px(static_cast<std::size_t>(nx) * ny);
+  for (int v = 0; v < ny; ++v)
+    for (int u = 0; u < nx; ++u)
+      px[static_cast<std::size_t>(v) * nx + u] =
+          static_cast<float>(amplitude_m * std::sin(2 * M_PI * (y0_m + v * cell_m) / wavelength_m));
+  auto out = OIIO::ImageOutput::create(path);
+  EXPECT_TRUE(out);
+  EXPECT_TRUE(out->open(path, OIIO::ImageSpec(nx, ny, 1, OIIO::TypeDesc::FLOAT)));
+  EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  out->close();
+  return path;
+}
+
+// The ground truth in closed form. For z = A sin(k y + phi) over a window of width
+// W = m lambda (whole periods), the least-squares line has slope
+//   b = cov(y, z) / var(y) = (-A cos(phi) / k) / (W^2 / 12),
+// so the residual variance is A^2 / 2 - b^2 W^2 / 12 = A^2 (1/2 - 12 cos^2(phi) / (kW)^2);
+// stride-one windows over many periods average cos^2 to 1/2. The simulator's surface is
+// the heightfield interpolated linearly between cells of size h: on a cell with end values
+// a, b the mean square is (a^2 + ab + b^2) / 3, which over the phases of the sine is
+// A^2 (2 + cos(kh)) / 6 instead of A^2 / 2 (1.6 % less at 20 cells per period). So
+//   v(W) = A^2 ((2 + cos(kh)) / 6 - 6 / (2 pi m)^2).
+// No relief hides or dims the stripe, so the paired truth agrees with it too; the estimate
+// is a few per cent low (measured -6 %: the optics blur the stripe across rows, smoothing a
+// 20 mm wavelength), well inside the 10 % check.
+TEST(TruthScorerTest, GroundTruthOfASinusoidIsItsClosedForm) {
+  const double amplitude_m = 1e-3, wavelength_m = 0.02;
+  sim::SimConfig config;
+  config.terrain.base.type = sim::TerrainSurface::kHeightmap;
+  config.terrain.size_m = {0.9, 0.5};
+  config.terrain.resolution_m = 0.001;
+  config.terrain.base.cell_m = 0.001;
+  config.terrain.base.file = SinusoidHeightmap(amplitude_m, wavelength_m, 900, 500, -0.25, 0.001);
+  config.lighting.sun.irradiance_w_m2 = 0.0;
+  config.platform.speed_m_s = 0.1;
+  config.platform.follow_terrain = false;
+  const auto world = sim::World::Build(config.terrain, 3);
+  const core::Calibration calibration = sim::DefaultCalibrationFor(config.sensor);
+  sim::Simulator simulator(world, config, calibration, 3);
+  core::ProcessingConfig processing;
+  processing.stripe_signal = core::StripeSignal::kRedGreen;
+  processing.extraction = core::Extraction::kGaussian;
+  processing.scales_m = {0.04, 0.06, 0.10};  // m = 2, 3, 5 periods
+  core::RoughnessPipeline pipeline(calibration, processing);
+  TruthScorer scorer(processing, &simulator);
+  core::FrameLoop loop(simulator, &pipeline, 5);
+  loop.AddObserver(scorer);
+  loop.Run();
+  std::filesystem::remove(config.terrain.base.file);
+  const RunScores r = scorer.Finish();
+  for (std::size_t k = 0; k < processing.scales_m.size(); ++k) {
+    const double m = processing.scales_m[k] / wavelength_m;
+    const double kh = 2 * M_PI * config.terrain.base.cell_m / wavelength_m;
+    const double want_m =
+        amplitude_m * std::sqrt((2 + std::cos(kh)) / 6 - 6.0 / std::pow(2 * M_PI * m, 2));
+    SCOPED_TRACE(processing.scales_m[k]);
+    EXPECT_NEAR(r.ground_true_std_m[k] / want_m, 1.0, 0.005) << r.ground_true_std_m[k];
+    EXPECT_NEAR(r.paired_true_std_m[k] / want_m, 1.0, 0.01) << r.paired_true_std_m[k];
+    EXPECT_NEAR(r.estimated_std_m[k] / want_m, 1.0, 0.10) << r.estimated_std_m[k];
+  }
+  EXPECT_LT(r.missing_fraction, 0.01);
 }
 
 TEST(TruthScorerTest, WithoutASimulatorAddsTheEstimateAloneWithTheLoopsTimings) {
