@@ -26,7 +26,7 @@ void CheckLaserPlanesInView(const Scenario& scenario, const core::Calibration& c
     throw InputError(scenario.source.Where("sensor.laser") +
                      ": keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
                      "'sensor.laser.ahead_m' place the default head's planes where they cannot "
-                     "be used: " +
+                     "be used (with 'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): " +
                      e.what());
   }
 }

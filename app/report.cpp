@@ -153,7 +153,8 @@ void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
     uncorrected.push_back(r.std_m);
     corrected.push_back(r.corrected_std_m);
     floor.push_back(r.noise_floor_std_m);
-    ci.push_back(pair(r.CiLow(scores.correction), r.CiHigh(scores.correction)));
+    ci.push_back(pair(r.CiLow(scores.correction) * scores.occlusion_factor,
+                      r.CiHigh(scores.correction) * scores.occlusion_factor));
     ci_uncorrected.push_back(pair(r.std_ci_low_m, r.std_ci_high_m));
     ci_corrected.push_back(pair(r.corrected_ci_low_m, r.corrected_ci_high_m));
     upper.push_back(r.upper_bound);
@@ -169,6 +170,10 @@ void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
   roughness["noise_floor_std_m"] = JsonNumbers(floor);
   roughness["height_noise_std_m"] = JsonNumber(scores.noise_std_m);
   roughness["ci_batches"] = batches;
+  // The occlusion correction on the headline (core/measure/occlusion_correction.hpp).
+  roughness["occlusion_gain"] = scores.occlusion_gain;
+  roughness["occlusion_missing_fraction"] = JsonNumber(scores.profile_missing_fraction);
+  roughness["occlusion_factor"] = scores.occlusion_factor;
 }
 }  // namespace
 

@@ -7,7 +7,9 @@
 //   roughscan_version, scenario, scenario_file, seed, backend, frames, frames_requested,
 //   scales_m, roughness{estimated_std_m, ground_true_std_m, paired_true_std_m, true_std_m
 //   (= paired_true_std_m), relative_error (against the ground truth),
-//   paired_relative_error, paired_frames, running_average_frames}, profile{height_rmse_m,
+//   paired_relative_error, paired_frames, running_average_frames, ... occlusion_gain,
+//   occlusion_missing_fraction, occlusion_factor (estimated_std_m includes the factor)},
+//   profile{height_rmse_m,
 //   detected_fraction, visible_rows, detected_rows, ground_rows, hidden_fraction,
 //   missing_fraction,
 //   detection_tolerance_px}, measurement{measured_frames,

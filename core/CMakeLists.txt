@@ -49,6 +49,7 @@ roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/motion_estimator.cpp
   measure/multiscale_variance.cpp
   measure/noise_floor.cpp
+  measure/occlusion_correction.cpp
   measure/pipeline.cpp
   measure/processing_config.cpp
   measure/profile_parameters.cpp

@@ -141,6 +141,7 @@ const FrameScore& Scorer::Add(const core::FrameResult& result, std::int64_t fram
   f.avg_roughness =
       core::SummariseRoughness(scales_m_, variance, floor, static_cast<int>(window.size()));
   f.rows = rows;
+  core::CountMissingRows(result, missing_rows_);
   f.motion_px = result.motion_px;
   f.true_shift_px = has_truth ? true_shift_px : kNaN;
   core_ms_.push_back(core_ms);
@@ -197,8 +198,12 @@ RunScores Scorer::Finish() const {
     FrameMatrices(all, n, has_truth_, variance, floor);
     r.roughness =
         core::SummariseRoughness(scales_m_, variance, floor, static_cast<int>(all.size()));
+    // The occlusion factor 1 + gain f on the headline (1 when off).
+    r.profile_missing_fraction = missing_rows_.Fraction();
+    r.occlusion_gain = occlusion_gain_;
+    r.occlusion_factor = core::OcclusionFactor(r.profile_missing_fraction, occlusion_gain_);
     for (std::size_t s = 0; s < n; ++s) {
-      r.estimated_std_m[s] = r.roughness[s].Sigma(correction_);
+      r.estimated_std_m[s] = r.roughness[s].Sigma(correction_) * r.occlusion_factor;
       // The headline error against the ground under the stripe, the paired one beside it.
       const double ground = r.ground_true_std_m[s], paired = r.paired_true_std_m[s];
       r.relative_error[s] =

@@ -13,6 +13,8 @@
 //     grid over the stripe's whole span, whatever was detected (eval/truth_scorer.hpp);
 //     the headline relative error est / ground - 1 is against it, the paired one
 //     est / paired - 1 against the truth at the measured positions;
+//   - with processing.occlusion_gain g > 0 the headline est is multiplied by 1 + g f, f the
+//     fraction of the measured profiles' rows without a height (occlusion_correction.hpp);
 //   - the true running average: core::RunningAverage over the same K measured frames;
 //   - profile rows: a row is visible when the truth says the camera sees the lit point;
 //     it is detected when the estimated stripe column lies within kDetectionTolerancePx of
@@ -27,6 +29,7 @@
 #include <vector>
 
 #include "core/measure/noise_floor.hpp"
+#include "core/measure/occlusion_correction.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/measure/running_average.hpp"
 #include "sim/simulator.hpp"
@@ -109,6 +112,12 @@ struct RunScores {
   // 1 - measured / ground rows: no height on the row (hidden, unlit, not found or rejected).
   double missing_fraction = 0.0;
   std::int64_t ground_rows_measured = 0;
+  // The occlusion correction (core/measure/occlusion_correction.hpp): the fraction of the
+  // measured profiles' rows without a height (from the pipeline alone, NaN: none), the
+  // gain and the factor 1 + gain f applied to estimated_std_m (1: off).
+  double profile_missing_fraction = std::numeric_limits<double>::quiet_NaN();
+  double occlusion_gain = 0.0;
+  double occlusion_factor = 1.0;
   double core_ms_median = 0.0;    // NaN when no frame
   double render_ms_median = 0.0;  // NaN when no frame
 };
@@ -128,6 +137,9 @@ class Scorer {
                         std::string true_class, double core_ms, double render_ms,
                         std::span<const double> ground_variance_m2 = {});
 
+  // The headline sigma times 1 + gain f (core/measure/occlusion_correction.hpp); 0: off.
+  void SetOcclusionGain(double gain) { occlusion_gain_ = gain; }
+
   RunScores Finish() const;
   const std::vector<FrameScore>& frames() const { return frames_; }
   const std::vector<double>& scales_m() const { return scales_m_; }
@@ -141,6 +153,8 @@ class Scorer {
   std::vector<FrameScore> frames_;
   std::vector<double> core_ms_, render_ms_;
   bool has_truth_ = false;
+  double occlusion_gain_ = 0.0;
+  core::MissingRows missing_rows_;  // over the measured frames' profiles
 };
 
 // Median of the values (NaN for none); `values` is reordered.

@@ -35,7 +35,9 @@ TruthScorer::TruthScorer(const core::ProcessingConfig& processing,
       stripe_variance_(processing.scales_m.size()),
       truth_per_frame_m2_(processing.scales_m.size(), kNaN),
       ground_stripe_variance_(processing.scales_m.size()),
-      ground_per_frame_m2_(processing.scales_m.size(), kNaN) {}
+      ground_per_frame_m2_(processing.scales_m.size(), kNaN) {
+  scorer_.SetOcclusionGain(processing.occlusion_gain);
+}
 
 void TruthScorer::GroundGrid(const core::Profile& profile, const sim::StripeTruth& truth) {
   // The span: the true lateral positions of the profile's rows that meet the ground.

@@ -34,6 +34,8 @@ def main(dirs):
         print("  scale  true mm  unc err  corr err  floor mm  ci95 mm         covers  upper")
         implied = []
         for k, s in enumerate(scales):
+            # The paired truth (true_std_m = paired_true_std_m, issue 21): the noise study
+            # asks how well sigma is corrected for the rows measured, not for the rows lost.
             t = num(rough["true_std_m"][k])
             u = num(rough["uncorrected_std_m"][k])
             c = num(rough["corrected_std_m"][k])

@@ -3,17 +3,20 @@
 
     /usr/bin/python3 scripts/occlusion_study.py DIR [DIR...] [--figure PNG] [--scales 20,50,100,180]
 
-Reads DIR/sweep.csv of `roughscan sweep scenarios/sweeps/occlusion_bias.yaml` (or of any
-sweep whose rows have terrain.base.type and sensor.laser.ahead_m, or of several run folders
-holding report.json) and prints, per surface class and laser distance, averaged over the
-seeds (min..max over the seeds in brackets where they differ by more than 1 point):
+Reads DIR/sweep.csv of `roughscan sweep scenarios/sweeps/occlusion_bias.yaml` or
+`occlusion_head.yaml` (or of any sweep whose rows have terrain.base.type and
+sensor.laser.ahead_m, optionally sensor.camera.height_m, or of several run folders holding
+report.json) and prints, per surface class, camera height and laser distance, averaged over
+the seeds (min..max over the seeds in brackets where they differ by more than 1 point):
+  - the view angle of the plane below horizontal, atan(camera height / laser distance);
   - hidden: profile.hidden_fraction, the share of the stripe's rows whose lit point the
-    camera cannot see;
+    camera cannot see; missing: profile.missing_fraction, the share with no height
+    (hidden, unlit, not found or rejected as weak);
   - per scale, the error of the estimate against the ground truth
     (roughness.relative_error) and against the truth at the measured positions
     (roughness.paired_relative_error);
 then writes a figure: error against the ground truth at each scale vs the hidden fraction,
-one marker per class, filled by laser distance.
+one marker per class, filled by view angle.
 """
 
 import argparse
@@ -43,6 +46,8 @@ def rows_of(path):
         report = json.load(f)
     row = {"terrain.base.type": report["config"]["terrain"]["base"]["type"],
            "sensor.laser.ahead_m": str(report["config"]["sensor"]["laser"]["ahead_m"]),
+           "sensor.camera.height_m":
+               str(report["config"]["sensor"]["camera"].get("height_m", 0.27)),
            "seed": str(report["seed"]),
            "profile.hidden_fraction": report["profile"]["hidden_fraction"],
            "profile.missing_fraction": report["profile"].get("missing_fraction")}
@@ -82,23 +87,29 @@ def main(argv):
         rows += rows_of(d)
     groups = OrderedDict()
     for r in rows:
-        key = (r["terrain.base.type"], "%.2f" % number(r["sensor.laser.ahead_m"]))
+        height = number(r.get("sensor.camera.height_m", "0.27"))
+        key = (r["terrain.base.type"], "%.2f" % (0.27 if math.isnan(height) else height),
+               "%.2f" % number(r["sensor.laser.ahead_m"]))
         groups.setdefault(key, []).append(r)
-    head = "| class | laser ahead (m) | seeds | hidden (%) | " + " | ".join(
-        "%s mm: vs ground / vs paired (%%)" % s for s in scales) + " |"
+    head = ("| class | camera height (m) | laser ahead (m) | view (deg) | seeds | hidden (%) | "
+            "missing (%) | " + " | ".join(
+                "%s mm: vs ground / vs paired (%%)" % s for s in scales) + " |")
     print(head)
-    print("|" + " --- |" * (4 + len(scales)))
+    print("|" + " --- |" * (7 + len(scales)))
     points = []
-    for (cls, ahead), rs in groups.items():
+    for (cls, height, ahead), rs in groups.items():
+        view = math.degrees(math.atan2(float(height), float(ahead)))
         hidden = [number(r.get("profile.hidden_fraction")) for r in rs]
+        missing = [number(r.get("profile.missing_fraction")) for r in rs]
         cells = []
         for s in scales:
             g = [number(r.get("roughness.relative_error.%smm" % s)) for r in rs]
             p = [number(r.get("roughness.paired_relative_error.%smm" % s)) for r in rs]
             cells.append("%s / %s" % (cell(g), cell(p)))
-            points.append((cls, float(ahead), s, mean(hidden), mean(g)))
-        print("| %s | %s | %s | %s %% | %s |" % (
-            cls, ahead, ",".join(r["seed"] for r in rs), cell(hidden, digits=1, sign=""),
+            points.append((cls, round(view), s, mean(hidden), mean(g)))
+        print("| %s | %s | %s | %.0f | %s | %s %% | %s %% | %s |" % (
+            cls, height, ahead, view, ",".join(r["seed"] for r in rs),
+            cell(hidden, digits=1, sign=""), cell(missing, digits=1, sign=""),
             " | ".join(cells)))
     if args.figure:
         figure(points, scales, args.figure)
@@ -133,7 +144,7 @@ def figure(points, scales, path):
     handles, labels = axes[0].get_legend_handles_labels()
     for ai, a in enumerate(aheads):
         handles.append(plt.Line2D([], [], marker="o", ls="", color=colours[ai]))
-        labels.append("laser %.2f m ahead" % a)
+        labels.append("plane viewed %d deg down" % a)
     fig.legend(handles, labels, loc="center right", fontsize=8)
     fig.tight_layout(rect=(0, 0, 0.84, 1))
     fig.savefig(path, dpi=110)

@@ -60,14 +60,18 @@ def load(directory):
         rows = list(csv.DictReader(f))
     if not rows:
         sys.exit(f"sweep_plots: {directory}/sweep.csv has no runs")
-    # Derived relative roughness error at each scale that has both columns.
+    # Derived relative roughness error at each scale that has both columns: against the
+    # ground truth (roughness.ground_true_std_m, issue 21; the report's relative_error), or
+    # against roughness.true_std_m (the paired truth) in sweeps from before issue 21.
     for row in rows:
         for col in list(row.keys()):
             prefix = "roughness.estimated_std_m."
             if col.startswith(prefix):
                 scale = col[len(prefix):]
                 est = number(row[col])
-                true = number(row.get("roughness.true_std_m." + scale))
+                true = number(row.get("roughness.ground_true_std_m." + scale))
+                if not true:
+                    true = number(row.get("roughness.true_std_m." + scale))
                 if est is not None and true:
                     rel = est / true - 1.0
                     row["roughness.rel_error." + scale] = repr(rel)

@@ -12,8 +12,7 @@ namespace roughscan::core {
 
 namespace {
 
-constexpr double kDefaultCameraHeightM = 0.27;  // docs/geometry.md: 1.2 mm per pixel
-constexpr double kDefaultLaserHeightM = 0.50;   // laser source above the ground
+constexpr double kDefaultLaserHeightM = 0.50;  // laser source above the ground
 
 void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("calibration: " + what);
@@ -75,7 +74,8 @@ void Calibration::Validate() const {
 }
 
 Calibration DefaultCalibration(int width_px, int height_px, double focal_px, int stripes,
-                               double stripe_spacing_m, double laser_ahead_m) {
+                               double stripe_spacing_m, double laser_ahead_m,
+                               double camera_height_m, double camera_down_rad) {
   Calibration c;
   c.camera.width_px = width_px;
   c.camera.height_px = height_px;
@@ -84,16 +84,17 @@ Calibration DefaultCalibration(int width_px, int height_px, double focal_px, int
   c.camera.cx_px = 0.5 * width_px - 0.5;
   c.camera.cy_px = 0.5 * height_px - 0.5;
 
-  // Camera 0.27 m up, looking 45 degrees down and forward, rolled so image columns run
-  // forward: x_c = (1,0,1)/sqrt2, y_c = (0,-1,0), z_c = (1,0,-1)/sqrt2 in the robot frame.
-  const double s = std::sqrt(0.5);
+  // Camera h up (0.27 m), looking a (45 degrees) down and forward, rolled so image columns
+  // run forward: z_c = (cos a, 0, -sin a), y_c = (0,-1,0), x_c = y_c x z_c = (sin a, 0, cos a)
+  // in the robot frame (at 45 degrees x_c = (1,0,1)/sqrt2, z_c = (1,0,-1)/sqrt2).
+  const double sin_a = std::sin(camera_down_rad), cos_a = std::cos(camera_down_rad);
   Eigen::Matrix3d robot_R_camera;
-  robot_R_camera.col(0) = Eigen::Vector3d(s, 0, s);
+  robot_R_camera.col(0) = Eigen::Vector3d(sin_a, 0, cos_a);
   robot_R_camera.col(1) = Eigen::Vector3d(0, -1, 0);
-  robot_R_camera.col(2) = Eigen::Vector3d(s, 0, -s);
+  robot_R_camera.col(2) = Eigen::Vector3d(cos_a, 0, -sin_a);
   c.robot_from_camera = Eigen::Isometry3d::Identity();
   c.robot_from_camera.linear() = robot_R_camera;
-  c.robot_from_camera.translation() = Eigen::Vector3d(0, 0, kDefaultCameraHeightM);
+  c.robot_from_camera.translation() = Eigen::Vector3d(0, 0, camera_height_m);
   c.robot_from_ptu_base = Eigen::Isometry3d::Identity();
   c.robot_from_ptu_base.translation() = c.robot_from_camera.translation();
 

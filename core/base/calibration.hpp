@@ -59,9 +59,16 @@ struct Calibration {
 // vertical laser plane 0.27 m ahead of it. `stripes` parallel planes are spaced
 // `stripe_spacing_m` apart along the travel direction, the first `laser_ahead_m` ahead of
 // the camera (the camera keeps its pose: only where its view meets the planes changes).
+// `camera_height_m` and `camera_down_rad` (the optical axis below horizontal) move the
+// camera for studies of the head's geometry (docs/roughness.md, "Occlusion bias"); the
+// laser sources stay 0.5 m above the ground.
+inline constexpr double kDefaultCameraHeightM = 0.27;  // docs/geometry.md: 1.2 mm per pixel
+inline constexpr double kDefaultCameraDownRad = 0.25 * 3.14159265358979323846;  // 45 degrees
 Calibration DefaultCalibration(int width_px = 320, int height_px = 240, double focal_px = 450.0,
                                int stripes = 1, double stripe_spacing_m = 0.08,
-                               double laser_ahead_m = 0.27);
+                               double laser_ahead_m = 0.27,
+                               double camera_height_m = kDefaultCameraHeightM,
+                               double camera_down_rad = kDefaultCameraDownRad);
 
 // Reads/writes a calibration YAML (OpenCV FileStorage; see docs/hardware.md, "Calibration"). Load
 // throws std::runtime_error naming the file and the missing or bad field.

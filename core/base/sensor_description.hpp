@@ -11,6 +11,7 @@
 
 #include "core/base/calibration.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/base/math.hpp"
 
 namespace roughscan::core {
 
@@ -22,6 +23,10 @@ struct CameraDescription {
   double fps{10.0};          // @pre > 0
   double exposure_s{0.005};  // fixed exposure, or the exposure loop's start value
   double gain{1.0};          // analogue gain (1: the full well maps to full scale)
+  // The default head's camera pose (docs/geometry.md): height above the ground and the
+  // optical axis's angle below horizontal; a calibration file gives its own pose.
+  double height_m{kDefaultCameraHeightM};
+  double look_down_deg{45.0};
 
   template <class V>
   void VisitFields(V& v) {
@@ -42,6 +47,16 @@ struct CameraDescription {
              .max = 10});
     v.Field("gain", gain,
             {.doc = "analogue gain (fixed, or the exposure loop's start)", .min = 1, .max = 64});
+    v.Field("height_m", height_m,
+            {.doc = "default head: camera height above the ground",
+             .unit = "m",
+             .min = 0.05,
+             .max = 5});
+    v.Field("look_down_deg", look_down_deg,
+            {.doc = "default head: camera optical axis below horizontal",
+             .unit = "deg",
+             .min = 5,
+             .max = 90});
   }
 };
 
@@ -83,13 +98,14 @@ struct SensorDescription {
   std::string calibration;  // calibration YAML; empty: the default head
 };
 
-// The default head for a description: core::DefaultCalibration with the camera's size
-// and focal length and the laser's stripe count and spacing (the calibration file, when
-// the description names one, is loaded by the caller: it can fail and needs a location).
+// The default head for a description: core::DefaultCalibration with the camera's size,
+// focal length and pose and the laser's stripe count, spacing and distance (the calibration file,
+// when the description names one, is loaded by the caller: it can fail and needs a location).
 inline Calibration DefaultCalibrationFor(const SensorDescription& sensor) {
   return DefaultCalibration(sensor.camera.width_px, sensor.camera.height_px, sensor.camera.focal_px,
                             sensor.laser.stripes, sensor.laser.stripe_spacing_m,
-                            sensor.laser.ahead_m);
+                            sensor.laser.ahead_m, sensor.camera.height_m,
+                            DegToRad(sensor.camera.look_down_deg));
 }
 
 }  // namespace roughscan::core

@@ -77,6 +77,9 @@ struct ProcessingConfig {
   int despike_half_width_rows{3};
   double despike_threshold{3.0};
   double despike_floor_m{0.0012};
+  // The headline sigma times 1 + occlusion_gain f, f the fraction of the measured
+  // profiles' rows without a height (core/measure/occlusion_correction.hpp); 0: off.
+  double occlusion_gain{0.0};
 
   template <class V>
   void VisitFields(V& v) {
@@ -148,6 +151,11 @@ struct ProcessingConfig {
              .unit = "m",
              .min = 0,
              .max = 1});
+    v.Field("occlusion_gain", occlusion_gain,
+            {.doc = "headline sigma times 1 + gain x (fraction of profile rows without a height); "
+                    "0: off (core/measure/occlusion_correction.hpp)",
+             .min = 0,
+             .max = 10});
   }
   void Validate() const;  // throws ConfigError
 };

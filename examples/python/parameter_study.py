@@ -37,7 +37,7 @@ def main():
             overrides["terrain.size_m"] = [float(v) for v in args.terrain_size_m.split(",")]
         report = roughscan.run(scenario, overrides)
         scales = report["scales_m"]
-        rel = report["roughness"]["relative_error"]
+        rel = report["roughness"]["relative_error"]  # against the ground truth (issue 21)
         for w, e in zip(scales, rel):
             rows.append({"power_mw": power, "extraction": extraction, "scale_m": w,
                          "relative_error": e,

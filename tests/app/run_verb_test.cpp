@@ -67,8 +67,14 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
        "does not meet the ground inside the image"},
       {"", "--set sensor.laser.stripes=8 --set sensor.laser.stripe_spacing_m=0.2",
        "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
-       "'sensor.laser.ahead_m' place the default head's planes where they cannot be used: stripe "
-       "window: laser plane 2 does not meet the ground inside the image"},
+       "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
+       "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 2 "
+       "does not meet the ground inside the image"},
+      {"", "--set sensor.camera.look_down_deg=10",
+       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
+       "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 0 "
+       "does not meet the ground inside the image"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];

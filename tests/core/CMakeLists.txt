@@ -5,6 +5,7 @@ roughscan_add_test(processing_config_test SOURCES measure/processing_config_test
 roughscan_add_test(line_fit_test SOURCES measure/line_fit_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(multiscale_variance_test SOURCES measure/multiscale_variance_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(noise_floor_test SOURCES measure/noise_floor_test.cpp LIBS roughscan_core_measure)
+roughscan_add_test(occlusion_correction_test SOURCES measure/occlusion_correction_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(profile_parameters_test SOURCES measure/profile_parameters_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(snn_filter_test SOURCES survey/snn_filter_test.cpp LIBS roughscan_core_survey)
 roughscan_add_test(csc_segmenter_test SOURCES survey/csc_segmenter_test.cpp LIBS roughscan_core_survey)

@@ -70,6 +70,38 @@ TEST(ScoringTest, RunAveragesArePairedAndCountNoMeasurementFrames) {
   EXPECT_TRUE(std::isnan(scorer.frames().front().est_variance_m2[0]));
 }
 
+// The occlusion correction: the headline sigma times 1 + gain f, f the fraction of the
+// measured profiles' rows without a height (a frame opening a differencing chain, or one
+// without a measurement, has no stripe and is not counted); gain 0 leaves it as it is.
+TEST(ScoringTest, OcclusionGainScalesTheHeadlineByTheMissingRows) {
+  for (const double gain : {0.0, 2.0}) {
+    SCOPED_TRACE(gain);
+    Scorer scorer({0.02}, 2);
+    scorer.SetOcclusionGain(gain);
+    core::FrameResult m;
+    m.has_measurement = true;
+    m.instant_variance_m2 = {4e-6};
+    m.average_variance_m2 = {4e-6};
+    m.profiles.resize(2);
+    m.profiles[0].height_m = {0.001, kNaN, 0.002, 0.0, 0.001};  // 1 of 5 missing
+    m.profiles[1].height_m = {kNaN, 0.001, 0.002, 0.0, kNaN};   // 2 of 5 missing
+    const double paired[] = {4e-6}, ground[] = {6.25e-6};
+    scorer.Add(m, 0, 0.0, 0.0, paired, {}, true, 0.0, "gravel", 0.1, 1.0, ground);
+    core::FrameResult chain = m;  // all rows missing, but the chain's first frame: skipped
+    chain.first_of_chain = true;
+    for (auto& p : chain.profiles) p.height_m.assign(5, kNaN);
+    scorer.Add(chain, 1, 0.1, 0.0, paired, {}, true, 0.0, "gravel", 0.1, 1.0, ground);
+    const RunScores r = scorer.Finish();
+    EXPECT_NEAR(r.profile_missing_fraction, 0.3, 1e-12);  // 3 of 10 rows
+    EXPECT_EQ(r.occlusion_gain, gain);
+    const double factor = 1.0 + gain * 0.3;
+    EXPECT_NEAR(r.occlusion_factor, factor, 1e-12);
+    EXPECT_NEAR(r.estimated_std_m[0], 2e-3 * factor, 1e-15);
+    EXPECT_NEAR(r.relative_error[0], 2e-3 * factor / 2.5e-3 - 1, 1e-12);
+    EXPECT_NEAR(r.paired_relative_error[0], factor - 1, 1e-12);
+  }
+}
+
 TEST(ScoringTest, HeadlineErrorIsAgainstTheGroundTruthAndThePairedOneIsKept) {
   Scorer scorer({0.02, 0.1}, 2);
   core::FrameResult m;
