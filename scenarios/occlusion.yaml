@@ -2,15 +2,18 @@
 # "Occlusion bias"). With the quickstart head (plane 0.27 m ahead, seen 45 degrees down) and
 # processing (rows of confidence < 0.6 dropped), the estimate on gravel is within 1-2 % of
 # the truth at the measured positions (roughness.paired_relative_error) but about 20 % below
-# the ground truth (roughness.relative_error): the rows it loses are the dim, foreshortened
-# flanks of stones, the roughest part of the profile. This file keeps more of them:
-#   - the laser plane 0.17 m ahead (sensor.laser.ahead_m), viewed 58 degrees down, so the
-#     camera sees the flanks less obliquely (and relief hides none of the stripe);
-#   - rows down to confidence 0.4 kept, with the Hampel despiker replacing the isolated
-#     wrong rows that a lower threshold lets in.
-# Tuned on the development seeds 11-13 (40 frames); the held-out check on seeds 21-23 is in
-# docs/roughness.md. The cost: the stripe covers 0.15 m across instead of 0.20 m, so the
-# 180 mm scale has no window with 80 % of its samples and reports null.
+# the ground truth (roughness.relative_error): the rows it loses (about 11 % on gravel) are
+# the dim, foreshortened flanks of stones and the valleys behind them, the roughest part of
+# the profile. This file keeps the quickstart head and processing and corrects the headline
+# sigma for the rows lost: sigma x (1 + occlusion_gain f), f the fraction of the measured
+# profiles' rows without a height (core/measure/occlusion_correction.hpp; report.json
+# roughness.occlusion_missing_fraction / occlusion_factor).
+# occlusion_gain 2.0 is the least-squares fit over gravel and coarse gravel, six heads
+# (scenarios/sweeps/occlusion_head.yaml), development seeds 11-13; the held-out check on
+# seeds 21-23 against one laser without the correction and against the earlier geometric
+# configuration (plane 0.17 m ahead, confidence 0.4 + Hampel) is in docs/roughness.md.
+# The gain holds for stones (gravel, coarse gravel) only: on the fBm, dirt or rough paper,
+# whose lost rows are not the roughest, leave it at 0 (the default).
 name: occlusion
 seed: 21
 frames: 100
@@ -23,7 +26,7 @@ terrain:
 
 sensor:
   camera: {width_px: 320, height_px: 240, focal_px: 450, fps: 10}
-  laser: {power_mw: 1.0, wavelength_nm: 650, stripes: 1, ahead_m: 0.17}
+  laser: {power_mw: 1.0, wavelength_nm: 650, stripes: 1, ahead_m: 0.27}
 
 lighting:
   sun: {irradiance_w_m2: 0}
@@ -39,6 +42,6 @@ processing:
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: true
-  weak_row_confidence: 0.4
-  despike: hampel
+  weak_row_confidence: 0.6
   running_average_frames: 20
+  occlusion_gain: 2.0

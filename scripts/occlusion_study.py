@@ -17,6 +17,13 @@ the seeds (min..max over the seeds in brackets where they differ by more than 1 
     (roughness.paired_relative_error);
 then writes a figure: error against the ground truth at each scale vs the hidden fraction,
 one marker per class, filled by view angle.
+
+With --fit CLASS[,CLASS...] it also fits the occlusion gain g of
+processing.occlusion_gain (core/measure/occlusion_correction.hpp) on those classes' runs
+(sweeps run with the gain off): per run and scale >= 20 mm, a = est / ground = 1 +
+roughness.relative_error and f = roughness.occlusion_missing_fraction; least squares of
+a (1 + g f) - 1 gives g = sum a f (1 - a) / sum (a f)^2; it prints g and the worst error
+per run before and after.
 """
 
 import argparse
@@ -80,6 +87,7 @@ def main(argv):
     ap.add_argument("dirs", nargs="+")
     ap.add_argument("--figure", default="")
     ap.add_argument("--scales", default="20,50,100,180")
+    ap.add_argument("--fit", default="", help="classes to fit the occlusion gain on")
     args = ap.parse_args(argv[1:])
     scales = [s.strip() for s in args.scales.split(",")]
     rows = []
@@ -113,7 +121,41 @@ def main(argv):
             " | ".join(cells)))
     if args.figure:
         figure(points, scales, args.figure)
+    if args.fit:
+        fit_gain(rows, args.fit.split(","))
     return 0
+
+
+def fit_gain(rows, classes):
+    """Least-squares occlusion gain over the classes' runs and scales >= 20 mm."""
+    samples = []  # (run label, a, f)
+    for r in rows:
+        if r["terrain.base.type"] not in classes:
+            continue
+        f = number(r.get("roughness.occlusion_missing_fraction"))
+        label = "%s h %s ahead %s seed %s" % (r["terrain.base.type"],
+                                             r.get("sensor.camera.height_m", "0.27"),
+                                             r["sensor.laser.ahead_m"], r["seed"])
+        for col, v in r.items():
+            prefix = "roughness.relative_error."
+            if col.startswith(prefix) and number(col[len(prefix):-2]) >= 20:
+                a = 1 + number(v)
+                if math.isfinite(a) and math.isfinite(f):
+                    samples.append((label, a, f))
+    num = sum(a * f * (1 - a) for _, a, f in samples)
+    den = sum((a * f) ** 2 for _, a, f in samples)
+    g = num / den if den > 0 else math.nan
+    print("\nocclusion gain fitted on %s (%d run-scales): g = %.3f" % (
+        ",".join(classes), len(samples), g))
+    print("| run | missing (%) | worst error >= 20 mm, off (%) | with g (%) |")
+    print("| --- | --- | --- | --- |")
+    runs = OrderedDict()
+    for label, a, f in samples:
+        runs.setdefault(label, []).append((a, f))
+    for label, v in runs.items():
+        off = max((a - 1 for a, _ in v), key=abs)
+        on = max((a * (1 + g * f) - 1 for a, f in v), key=abs)
+        print("| %s | %.1f | %+.1f | %+.1f |" % (label, 100 * v[0][1], 100 * off, 100 * on))
 
 
 def figure(points, scales, path):
