@@ -15,8 +15,8 @@ the seeds (min..max over the seeds in brackets where they differ by more than 1 
   - per scale, the error of the estimate against the ground truth
     (roughness.relative_error) and against the truth at the measured positions
     (roughness.paired_relative_error);
-then writes a figure: error against the ground truth at each scale vs the hidden fraction,
-one marker per class, filled by view angle.
+then writes a figure: error against the ground truth at each scale vs the hidden fraction
+(--x missing: the missing fraction), one marker per class, filled by view angle.
 
 With --fit CLASS[,CLASS...] it also fits the occlusion gain g of
 processing.occlusion_gain (core/measure/occlusion_correction.hpp) on those classes' runs
@@ -88,6 +88,8 @@ def main(argv):
     ap.add_argument("--figure", default="")
     ap.add_argument("--scales", default="20,50,100,180")
     ap.add_argument("--fit", default="", help="classes to fit the occlusion gain on")
+    ap.add_argument("--x", default="hidden", choices=["hidden", "missing"],
+                    help="the figure's abscissa: hidden or missing fraction")
     args = ap.parse_args(argv[1:])
     scales = [s.strip() for s in args.scales.split(",")]
     rows = []
@@ -114,13 +116,14 @@ def main(argv):
             g = [number(r.get("roughness.relative_error.%smm" % s)) for r in rs]
             p = [number(r.get("roughness.paired_relative_error.%smm" % s)) for r in rs]
             cells.append("%s / %s" % (cell(g), cell(p)))
-            points.append((cls, round(view), s, mean(hidden), mean(g)))
+            points.append((cls, round(view), s,
+                           mean(missing if args.x == "missing" else hidden), mean(g)))
         print("| %s | %s | %s | %.0f | %s | %s %% | %s %% | %s |" % (
             cls, height, ahead, view, ",".join(r["seed"] for r in rs),
             cell(hidden, digits=1, sign=""), cell(missing, digits=1, sign=""),
             " | ".join(cells)))
     if args.figure:
-        figure(points, scales, args.figure)
+        figure(points, scales, args.figure, args.x)
     if args.fit:
         fit_gain(rows, args.fit.split(","))
     return 0
@@ -158,7 +161,7 @@ def fit_gain(rows, classes):
         print("| %s | %.1f | %+.1f | %+.1f |" % (label, 100 * v[0][1], 100 * off, 100 * on))
 
 
-def figure(points, scales, path):
+def figure(points, scales, path, x="hidden"):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -180,7 +183,8 @@ def figure(points, scales, path):
         ax.axhline(0, color="grey", lw=0.8)
         ax.axhspan(-10, 10, color="grey", alpha=0.12)
         ax.set_title("%s mm" % s)
-        ax.set_xlabel("stripe hidden from the camera [%]")
+        ax.set_xlabel("stripe hidden from the camera [%]" if x == "hidden" else
+                      "stripe rows without a height [%]")
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("sigma error vs ground truth [%]")
     handles, labels = axes[0].get_legend_handles_labels()

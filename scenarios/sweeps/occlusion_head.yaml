@@ -10,7 +10,8 @@
 # Development seeds 11-13, 30 frames (0.3 m), quickstart processing (rows below confidence
 # 0.6 dropped), follow_terrain off:
 #   build/app/roughscan sweep scenarios/sweeps/occlusion_head.yaml --out out/occlusion_head -j 1
-#   /usr/bin/python3 scripts/occlusion_study.py out/occlusion_head --figure docs/figures/occlusion_head.png
+#   /usr/bin/python3 scripts/occlusion_study.py out/occlusion_head --figure docs/figures/occlusion_head.png \
+#       --x missing --fit gravel,coarse_gravel
 base: ../quickstart.yaml
 name: occlusion_head
 seeds: [11, 12, 13]
