@@ -1,6 +1,7 @@
 # GoogleTest suites for core/ (one file per concept, suite named after it), one folder per
 # core/ sub-library; each test links only the sub-library it tests.
 roughscan_add_test(choice_test SOURCES base/choice_test.cpp LIBS roughscan_core_base)
+roughscan_add_test(default_head_test SOURCES base/default_head_test.cpp LIBS roughscan_core_base)
 roughscan_add_test(processing_config_test SOURCES measure/processing_config_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(line_fit_test SOURCES measure/line_fit_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(multiscale_variance_test SOURCES measure/multiscale_variance_test.cpp LIBS roughscan_core_measure)
