@@ -45,3 +45,12 @@ processing:
   weak_row_confidence: 0.6
   running_average_frames: 20
   occlusion_gain: 2.0
+
+checks:
+  - {metric: roughness.relative_error.20mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.30mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.50mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.75mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.100mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.140mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}
+  - {metric: roughness.relative_error.180mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the ground truth"}

@@ -87,6 +87,18 @@ TEST(ReportHtmlTest, TerminalTablesLeadWithTheKindAndKeepSigns) {
             "     scale    est std  95 % interval (mm)  ground std  paired std  error vs ground\n"
             "     20 mm   3.000 mm         2.500-3.500    1.000 mm    1.100 mm         +200.0 %\n"
             "    100 mm  28.500 mm       27.000-30.100   30.100 mm   30.000 mm           -5.3 %\n");
+  // With the occlusion correction on, a line says the estimate includes its factor.
+  Json corrected = Report();
+  corrected["roughness"]["occlusion_gain"] = 2.0;
+  corrected["roughness"]["occlusion_missing_fraction"] = 0.126;
+  corrected["roughness"]["occlusion_factor"] = 1.252;
+  const std::string text = SectionText(RoughnessSection(corrected, true));
+  EXPECT_NE(text.find("\n    est std includes the occlusion factor x1.252 (12.6 % of the "
+                      "profiles' rows without a height, processing.occlusion_gain 2)\n"),
+            std::string::npos)
+      << text;
+  corrected["roughness"]["occlusion_factor"] = 1.0;  // off: no line
+  EXPECT_EQ(SectionText(RoughnessSection(corrected, true)).find("occlusion"), std::string::npos);
   TextTable t;
   t.AddColumn("a", {"x<y"});
   EXPECT_EQ(t.RenderHtml(), "<table><tr><th>a</th></tr>\n<tr><td>x&lt;y</td></tr>\n</table>\n");
