@@ -3,17 +3,27 @@
 
     /usr/bin/python3 scripts/occlusion_study.py DIR [DIR...] [--figure PNG] [--scales 20,50,100,180]
 
-Reads DIR/sweep.csv of `roughscan sweep scenarios/sweeps/occlusion_bias.yaml` (or of any
-sweep whose rows have terrain.base.type and sensor.laser.ahead_m, or of several run folders
-holding report.json) and prints, per surface class and laser distance, averaged over the
-seeds (min..max over the seeds in brackets where they differ by more than 1 point):
+Reads DIR/sweep.csv of `roughscan sweep scenarios/sweeps/occlusion_bias.yaml` or
+`occlusion_head.yaml` (or of any sweep whose rows have terrain.base.type and
+sensor.laser.ahead_m, optionally sensor.camera.height_m, or of several run folders holding
+report.json) and prints, per surface class, camera height and laser distance, averaged over
+the seeds (min..max over the seeds in brackets where they differ by more than 1 point):
+  - the view angle of the plane below horizontal, atan(camera height / laser distance);
   - hidden: profile.hidden_fraction, the share of the stripe's rows whose lit point the
-    camera cannot see;
+    camera cannot see; missing: profile.missing_fraction, the share with no height
+    (hidden, unlit, not found or rejected as weak);
   - per scale, the error of the estimate against the ground truth
     (roughness.relative_error) and against the truth at the measured positions
     (roughness.paired_relative_error);
-then writes a figure: error against the ground truth at each scale vs the hidden fraction,
-one marker per class, filled by laser distance.
+then writes a figure: error against the ground truth at each scale vs the hidden fraction
+(--x missing: the missing fraction), one marker per class, filled by view angle.
+
+With --fit CLASS[,CLASS...] it also fits the occlusion gain g of
+processing.occlusion_gain (core/measure/occlusion_correction.hpp) on those classes' runs
+(sweeps run with the gain off): per run and scale >= 20 mm, a = est / ground = 1 +
+roughness.relative_error and f = roughness.occlusion_missing_fraction; least squares of
+a (1 + g f) - 1 gives g = sum a f (1 - a) / sum (a f)^2; it prints g and the worst error
+per run before and after.
 """
 
 import argparse
@@ -43,6 +53,8 @@ def rows_of(path):
         report = json.load(f)
     row = {"terrain.base.type": report["config"]["terrain"]["base"]["type"],
            "sensor.laser.ahead_m": str(report["config"]["sensor"]["laser"]["ahead_m"]),
+           "sensor.camera.height_m":
+               str(report["config"]["sensor"]["camera"].get("height_m", 0.27)),
            "seed": str(report["seed"]),
            "profile.hidden_fraction": report["profile"]["hidden_fraction"],
            "profile.missing_fraction": report["profile"].get("missing_fraction")}
@@ -75,6 +87,9 @@ def main(argv):
     ap.add_argument("dirs", nargs="+")
     ap.add_argument("--figure", default="")
     ap.add_argument("--scales", default="20,50,100,180")
+    ap.add_argument("--fit", default="", help="classes to fit the occlusion gain on")
+    ap.add_argument("--x", default="hidden", choices=["hidden", "missing"],
+                    help="the figure's abscissa: hidden or missing fraction")
     args = ap.parse_args(argv[1:])
     scales = [s.strip() for s in args.scales.split(",")]
     rows = []
@@ -82,30 +97,71 @@ def main(argv):
         rows += rows_of(d)
     groups = OrderedDict()
     for r in rows:
-        key = (r["terrain.base.type"], "%.2f" % number(r["sensor.laser.ahead_m"]))
+        height = number(r.get("sensor.camera.height_m", "0.27"))
+        key = (r["terrain.base.type"], "%.2f" % (0.27 if math.isnan(height) else height),
+               "%.2f" % number(r["sensor.laser.ahead_m"]))
         groups.setdefault(key, []).append(r)
-    head = "| class | laser ahead (m) | seeds | hidden (%) | " + " | ".join(
-        "%s mm: vs ground / vs paired (%%)" % s for s in scales) + " |"
+    head = ("| class | camera height (m) | laser ahead (m) | view (deg) | seeds | hidden (%) | "
+            "missing (%) | " + " | ".join(
+                "%s mm: vs ground / vs paired (%%)" % s for s in scales) + " |")
     print(head)
-    print("|" + " --- |" * (4 + len(scales)))
+    print("|" + " --- |" * (7 + len(scales)))
     points = []
-    for (cls, ahead), rs in groups.items():
+    for (cls, height, ahead), rs in groups.items():
+        view = math.degrees(math.atan2(float(height), float(ahead)))
         hidden = [number(r.get("profile.hidden_fraction")) for r in rs]
+        missing = [number(r.get("profile.missing_fraction")) for r in rs]
         cells = []
         for s in scales:
             g = [number(r.get("roughness.relative_error.%smm" % s)) for r in rs]
             p = [number(r.get("roughness.paired_relative_error.%smm" % s)) for r in rs]
             cells.append("%s / %s" % (cell(g), cell(p)))
-            points.append((cls, float(ahead), s, mean(hidden), mean(g)))
-        print("| %s | %s | %s | %s %% | %s |" % (
-            cls, ahead, ",".join(r["seed"] for r in rs), cell(hidden, digits=1, sign=""),
+            points.append((cls, round(view), s,
+                           mean(missing if args.x == "missing" else hidden), mean(g)))
+        print("| %s | %s | %s | %.0f | %s | %s %% | %s %% | %s |" % (
+            cls, height, ahead, view, ",".join(r["seed"] for r in rs),
+            cell(hidden, digits=1, sign=""), cell(missing, digits=1, sign=""),
             " | ".join(cells)))
     if args.figure:
-        figure(points, scales, args.figure)
+        figure(points, scales, args.figure, args.x)
+    if args.fit:
+        fit_gain(rows, args.fit.split(","))
     return 0
 
 
-def figure(points, scales, path):
+def fit_gain(rows, classes):
+    """Least-squares occlusion gain over the classes' runs and scales >= 20 mm."""
+    samples = []  # (run label, a, f)
+    for r in rows:
+        if r["terrain.base.type"] not in classes:
+            continue
+        f = number(r.get("roughness.occlusion_missing_fraction"))
+        label = "%s h %s ahead %s seed %s" % (r["terrain.base.type"],
+                                             r.get("sensor.camera.height_m", "0.27"),
+                                             r["sensor.laser.ahead_m"], r["seed"])
+        for col, v in r.items():
+            prefix = "roughness.relative_error."
+            if col.startswith(prefix) and number(col[len(prefix):-2]) >= 20:
+                a = 1 + number(v)
+                if math.isfinite(a) and math.isfinite(f):
+                    samples.append((label, a, f))
+    num = sum(a * f * (1 - a) for _, a, f in samples)
+    den = sum((a * f) ** 2 for _, a, f in samples)
+    g = num / den if den > 0 else math.nan
+    print("\nocclusion gain fitted on %s (%d run-scales): g = %.3f" % (
+        ",".join(classes), len(samples), g))
+    print("| run | missing (%) | worst error >= 20 mm, off (%) | with g (%) |")
+    print("| --- | --- | --- | --- |")
+    runs = OrderedDict()
+    for label, a, f in samples:
+        runs.setdefault(label, []).append((a, f))
+    for label, v in runs.items():
+        off = max((a - 1 for a, _ in v), key=abs)
+        on = max((a * (1 + g * f) - 1 for a, f in v), key=abs)
+        print("| %s | %.1f | %+.1f | %+.1f |" % (label, 100 * v[0][1], 100 * off, 100 * on))
+
+
+def figure(points, scales, path, x="hidden"):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -127,13 +183,14 @@ def figure(points, scales, path):
         ax.axhline(0, color="grey", lw=0.8)
         ax.axhspan(-10, 10, color="grey", alpha=0.12)
         ax.set_title("%s mm" % s)
-        ax.set_xlabel("stripe hidden from the camera [%]")
+        ax.set_xlabel("stripe hidden from the camera [%]" if x == "hidden" else
+                      "stripe rows without a height [%]")
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel("sigma error vs ground truth [%]")
     handles, labels = axes[0].get_legend_handles_labels()
     for ai, a in enumerate(aheads):
         handles.append(plt.Line2D([], [], marker="o", ls="", color=colours[ai]))
-        labels.append("laser %.2f m ahead" % a)
+        labels.append("plane viewed %d deg down" % a)
     fig.legend(handles, labels, loc="center right", fontsize=8)
     fig.tight_layout(rect=(0, 0, 0.84, 1))
     fig.savefig(path, dpi=110)
