@@ -278,11 +278,11 @@ SummarySection RoughnessSection(const Json& report, bool after_headlines) {
   // The occlusion correction, when on (core/measure/occlusion_correction.hpp).
   if (r.contains("occlusion_factor") && IsNumber(r["occlusion_factor"]) &&
       r["occlusion_factor"].get<double>() != 1.0)
-    s.lines.push_back(Format("est std includes the occlusion factor x%.3f (",
+    s.lines.push_back(Printf("est std includes the occlusion factor x%.3f (",
                              r["occlusion_factor"].get<double>()) +
                       PercentCell(r["occlusion_missing_fraction"]) +
                       " of the profiles' rows without a height, processing.occlusion_gain " +
-                      Format("%g)", r.value("occlusion_gain", 0.0)));
+                      Printf("%g)", r.value("occlusion_gain", 0.0)));
   return s;
 }
 
