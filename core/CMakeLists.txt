@@ -46,6 +46,7 @@ roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/ground_motion.cpp
   measure/ground_rectifier.cpp
   measure/line_fit.cpp
+  measure/line_survival.cpp
   measure/motion_estimator.cpp
   measure/multiscale_variance.cpp
   measure/noise_floor.cpp

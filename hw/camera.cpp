@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,23 @@ std::string Format(double v) {
 
 }  // namespace
 
+core::PixelFormat PixelFormatOfFourcc(int fourcc) {
+  const auto code = [](const char* c) {
+    return static_cast<int>(static_cast<unsigned>(c[0]) | static_cast<unsigned>(c[1]) << 8 |
+                            static_cast<unsigned>(c[2]) << 16 | static_cast<unsigned>(c[3]) << 24);
+  };
+  if (fourcc == code("MJPG") || fourcc == code("JPEG")) return core::PixelFormat::kMjpeg;
+  if (fourcc == code("YUYV") || fourcc == code("YUY2")) return core::PixelFormat::kYuyv;
+  return core::PixelFormat::kRgb;
+}
+
+core::PixelFormat PixelFormatOfFile(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg" ? core::PixelFormat::kMjpeg : core::PixelFormat::kRgb;
+}
+
 CameraSourceKind ClassifyCameraSource(const std::string& source) {
   if (AllDigits(source) || source.rfind("/dev/video", 0) == 0) return CameraSourceKind::kDevice;
   if (source.find('%') != std::string::npos) return CameraSourceKind::kImagePattern;
@@ -72,6 +90,21 @@ struct Camera::Impl {
   std::unique_ptr<core::ExposureController> exposure_loop;
   std::chrono::steady_clock::time_point start;
   cv::Mat raw;
+  core::PixelFormat pixel_format = core::PixelFormat::kRgb;  // as the source delivers it
+
+  // The delivered format from the capture's FOURCC (the negotiated V4L2 format, or the
+  // video's codec), reported.
+  void ReadPixelFormat() {
+    const int fourcc = static_cast<int>(capture.get(cv::CAP_PROP_FOURCC));
+    pixel_format = PixelFormatOfFourcc(fourcc);
+    std::string name(4, ' ');
+    for (int i = 0; i < 4; ++i) {
+      const char c = static_cast<char>((fourcc >> (8 * i)) & 0xff);
+      name[i] = std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    }
+    report.push_back("pixel format: " + name + " (" + std::string(core::ChoiceName(pixel_format)) +
+                     ")");
+  }
 
   // Sets a device property and reports what the driver did with it.
   bool SetChecked(int prop, double value, const char* name, const std::string& shown,
@@ -121,6 +154,7 @@ struct Camera::Impl {
     SetChecked(cv::CAP_PROP_FPS, options.fps, "frame rate", Format(options.fps) + " 1/s", 1.0,
                " 1/s");
     fps = capture.get(cv::CAP_PROP_FPS) > 0 ? capture.get(cv::CAP_PROP_FPS) : options.fps;
+    ReadPixelFormat();
     // Manual exposure: V4L2 exposure_auto = 1 is "manual"; exposure_absolute is in 100 us.
     const bool manual = capture.set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
     if (!manual) report.push_back("auto exposure: cannot switch the device to manual exposure");
@@ -202,10 +236,12 @@ void Camera::Open(const CameraOptions& options) {
       if (!m.capture.open(options.source, cv::CAP_FFMPEG))
         throw CameraError(options.source + ": cannot decode this video file", false, false);
       if (m.capture.get(cv::CAP_PROP_FPS) > 0) m.fps = m.capture.get(cv::CAP_PROP_FPS);
+      m.ReadPixelFormat();
       break;
     case CameraSourceKind::kImagePattern:
       if (!m.capture.open(options.source, cv::CAP_IMAGES))
         throw CameraError(options.source + ": no images match this pattern", true, false);
+      m.pixel_format = PixelFormatOfFile(options.source);
       break;
     case CameraSourceKind::kImageDirectory:
       for (const auto& entry : fs::directory_iterator(options.source))
@@ -231,9 +267,11 @@ bool Camera::Read(core::Frame& frame) {
       break;
     case CameraSourceKind::kImageDirectory:
       if (m.next_file >= m.files.size()) return false;
+      m.pixel_format = PixelFormatOfFile(m.files[m.next_file]);
       frame.bgr = ReadFrameImage(m.files[m.next_file++]);
       break;
   }
+  frame.pixel_format = m.pixel_format;
   // Files know no time or exposure: the nominal frame period stands in for the clock.
   if (m.kind != CameraSourceKind::kDevice) {
     frame.time_s = static_cast<double>(m.index) / m.fps;

@@ -4,7 +4,9 @@
 // manual exposure and gain are set on devices and each set() is checked: what the driver
 // refuses or changes is reported, not assumed. The head's automatic exposure/gain loop
 // (core/measure/exposure_control.hpp, the same the simulated camera runs) runs here, on
-// our side of the driver.
+// our side of the driver. Each frame says how the source delivered it (core::PixelFormat:
+// the device's negotiated FOURCC, the video's codec, or the image file type), which picks
+// the stripe signal under processing.stripe_signal: auto.
 #pragma once
 
 #include <memory>
@@ -36,6 +38,12 @@ enum class CameraSourceKind { kDevice, kVideoFile, kImagePattern, kImageDirector
 // How a source string is read: digits or /dev/video* are devices, a '%' makes a printf
 // pattern, an existing directory is an image sequence, anything else a video file.
 CameraSourceKind ClassifyCameraSource(const std::string& source);
+
+// How frames of a capture FOURCC were delivered: MJPG/JPEG are mjpeg (JPEG, 4:2:0 chroma),
+// YUYV/YUY2 yuyv (4:2:2); anything else counts as full colour (rgb).
+core::PixelFormat PixelFormatOfFourcc(int fourcc);
+// An image file's: .jpg/.jpeg (any case) mjpeg, other formats rgb.
+core::PixelFormat PixelFormatOfFile(const std::string& path);
 
 struct CameraOptions {
   std::string source = "0";

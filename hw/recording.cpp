@@ -49,6 +49,7 @@ std::string FormatFrameRecord(const FrameRecord& r) {
   j["exposure_s"] = r.exposure_s;
   j["gain"] = r.gain;
   j["laser_on"] = r.laser_on;
+  j["pixel_format"] = std::string(core::ChoiceName(r.pixel_format));
   return j.dump();
 }
 
@@ -97,6 +98,17 @@ std::optional<FrameRecord> ParseFrameRecord(std::string_view line, std::string* 
     if (!laser->is_boolean()) return fail("key 'laser_on' must be true or false");
     r.laser_on = laser->get<bool>();
   }
+  // Absent in recordings made before it was written: full colour.
+  const auto format = j.find("pixel_format");
+  if (format != j.end()) {
+    const auto parsed = format->is_string()
+                            ? core::ParseChoice<core::PixelFormat>(format->get<std::string>())
+                            : std::nullopt;
+    if (!parsed)
+      return fail("key 'pixel_format' must be one of " + core::ChoiceList<core::PixelFormat>() +
+                  ", got " + format->dump());
+    r.pixel_format = *parsed;
+  }
   return r;
 }
 
@@ -132,6 +144,7 @@ void RecordingWriter::Write(const core::Frame& frame) {
   r.exposure_s = frame.exposure_s;
   r.gain = frame.gain;
   r.laser_on = frame.laser_on;
+  r.pixel_format = frame.pixel_format;
   // 1. The image under a temporary name (same extension, so the writer picks the format),
   //    synced, then renamed: a reader never sees half an image under the final name.
   const fs::path final_path = fs::path(dir_) / r.file;

@@ -30,6 +30,7 @@ struct FrameRecord {
   double exposure_s = 0.0;
   double gain = 1.0;
   bool laser_on = true;
+  core::PixelFormat pixel_format = core::PixelFormat::kRgb;  // as the camera delivered it
 };
 
 // One JSON line (no newline) for a record.

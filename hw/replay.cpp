@@ -21,6 +21,7 @@ bool Replay::Capture(core::Frame& frame) {
   frame.exposure_s = r.exposure_s;
   frame.gain = r.gain;
   frame.laser_on = r.laser_on;
+  frame.pixel_format = r.pixel_format;
   return true;
 }
 

@@ -15,15 +15,13 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/base/choice.hpp"
+#include "core/base/frame.hpp"
 
 namespace roughscan::sim {
 
-// sensor.camera.pixel_format: how the camera delivers its frames.
-enum class PixelFormat { kRgb, kYuyv, kMjpeg };
-inline constexpr core::ChoiceTable<PixelFormat, 3> kPixelFormatNames{
-    {{PixelFormat::kRgb, "rgb"}, {PixelFormat::kYuyv, "yuyv"}, {PixelFormat::kMjpeg, "mjpeg"}}};
-constexpr const auto& ChoiceNames(PixelFormat) { return kPixelFormatNames; }
+// sensor.camera.pixel_format: how the camera delivers its frames (the core's name, which
+// every frame carries: core/base/frame.hpp).
+using core::PixelFormat;
 
 // Speckle of a coherent light seen through a circular pupil of f-number N at wavelength
 // lambda. The intensity autocorrelation [2 J1(x)/x]^2, x = pi r / (lambda N), has the

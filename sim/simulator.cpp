@@ -94,6 +94,7 @@ bool Simulator::Impl::Capture(core::Frame& frame) {
   frame.exposure_s = exposure_s;
   frame.gain = gain;
   frame.laser_power_mw = config.sensor.laser.power_mw * laser_power;
+  frame.pixel_format = config.sensor.camera.pixel_format;
   if (last_metering) frame.stripe_contrast = last_metering->stripe_contrast;
   ++frame_index;
   return true;

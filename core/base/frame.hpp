@@ -7,7 +7,19 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/base/choice.hpp"
+
 namespace roughscan::core {
+
+// How the camera delivered a frame before it was decoded to BGR (sensor.camera.pixel_format
+// in the simulator; the negotiated V4L2 format, or the file type, on the real camera):
+// rgb, full colour at every pixel; yuyv, 4:2:2 (one chroma pair per two pixels of a row);
+// mjpeg, JPEG with 4:2:0 chroma (one chroma pair per 2 x 2 pixels, quantised in 8 x 8
+// blocks). The stripe signal follows it (processing.stripe_signal: auto).
+enum class PixelFormat { kRgb, kYuyv, kMjpeg };
+inline constexpr ChoiceTable<PixelFormat, 3> kPixelFormatNames{
+    {{PixelFormat::kRgb, "rgb"}, {PixelFormat::kYuyv, "yuyv"}, {PixelFormat::kMjpeg, "mjpeg"}}};
+constexpr const auto& ChoiceNames(PixelFormat) { return kPixelFormatNames; }
 
 struct Frame {
   cv::Mat bgr;             // CV_8UC3, OpenCV channel order (blue, green, red)
@@ -22,6 +34,7 @@ struct Frame {
   // The exposure meter's stripe contrast of this frame (core::MeterStripe: the median row's
   // peak above its median in robust standard deviations); NaN when not metered.
   double stripe_contrast = std::numeric_limits<double>::quiet_NaN();
+  PixelFormat pixel_format = PixelFormat::kRgb;  // how the camera delivered it
 };
 
 }  // namespace roughscan::core

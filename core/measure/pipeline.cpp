@@ -10,6 +10,7 @@
 #include "core/measure/frame_difference.hpp"
 #include "core/measure/ground_motion.hpp"
 #include "core/measure/ground_rectifier.hpp"
+#include "core/measure/line_survival.hpp"
 #include "core/measure/motion_estimator.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
@@ -142,6 +143,7 @@ struct RoughnessPipeline::Impl {
   MotionEstimator motion;
   cv::Rect red_region;
   bool red_minus_green = false;      // processing.stripe_signal
+  bool drop_cancelled = false;       // processing.drop_cancelled_rows, for the current chain
   cv::Mat red[2], grid[2];           // [current, previous]: red planes (region only), ground grids
   cv::Mat probe;                     // red ground grid, for the "auto" motion channel choice
   int motion_channel = 1;            // BGR index the grids hold in the current chain
@@ -367,6 +369,12 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   // (the slot is overwritten by the next frame when this one is unusable).
   const int cur = m.cur, prev = 1 - m.cur;
   RedExposure exposure;
+  // The line-survival test: always, never, or (auto) on MJPEG frames, decided when a chain
+  // opens from how its first frame was delivered and kept for the chain.
+  if (!m.have_previous)
+    m.drop_cancelled = m.config.drop_cancelled_rows == CancelledRowPolicy::kAlways ||
+                       (m.config.drop_cancelled_rows == CancelledRowPolicy::kAuto &&
+                        frame.pixel_format == PixelFormat::kMjpeg);
   if (m.red_minus_green)
     ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur], &exposure);
   else
@@ -430,6 +438,11 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   for (std::size_t p = 0; p < m.windows.size(); ++p)
     ExtractStripe(m.diff[p], m.windows[p].x, m.extractor, res.profiles[p].col_px,
                   res.profiles[p].confidence);
+  // Rows where the previous frame's stripe cancelled the line (core/measure/line_survival.hpp).
+  if (m.drop_cancelled)
+    for (std::size_t p = 0; p < m.windows.size(); ++p)
+      DropCancelledRows(m.red[cur], m.diff[p], m.windows[p], m.config.min_line_survival,
+                        m.extractor.guard_px, res.profiles[p].col_px, res.profiles[p].confidence);
   const auto t3 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kExtraction)] = Ms(t2, t3);
 

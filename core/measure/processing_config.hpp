@@ -6,6 +6,7 @@
 
 #include "core/base/choice.hpp"
 #include "core/base/config_schema.hpp"
+#include "core/base/frame.hpp"
 #include "core/measure/line_fit.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
@@ -19,6 +20,15 @@ enum class StripeSignal { kRed, kRedGreen };
 inline constexpr ChoiceTable<StripeSignal, 2> kStripeSignalNames{
     {{StripeSignal::kRed, "red"}, {StripeSignal::kRedGreen, "red-green"}}};
 constexpr const auto& ChoiceNames(StripeSignal) { return kStripeSignalNames; }
+
+// processing.drop_cancelled_rows: the line-survival test of core/measure/line_survival.hpp;
+// "auto" applies it to MJPEG frames only (core::PixelFormat of each frame).
+enum class CancelledRowPolicy { kAuto, kAlways, kNever };
+inline constexpr ChoiceTable<CancelledRowPolicy, 3> kCancelledRowPolicyNames{
+    {{CancelledRowPolicy::kAuto, "auto"},
+     {CancelledRowPolicy::kAlways, "always"},
+     {CancelledRowPolicy::kNever, "never"}}};
+constexpr const auto& ChoiceNames(CancelledRowPolicy) { return kCancelledRowPolicyNames; }
 
 // processing.motion_channel: the channel the motion patch is matched in.
 enum class MotionChannel { kAuto, kGreen, kRed };
@@ -67,6 +77,11 @@ struct ProcessingConfig {
   // band-pass filter at the laser line, where only red carries the scene), then red; the
   // choice is made when a differencing chain opens and kept for the whole chain.
   MotionChannel motion_channel{MotionChannel::kAuto};
+  // Rows whose differenced line kept less than min_line_survival of the current frame's
+  // line (the previous frame's stripe landed on it) are dropped: on MJPEG frames ("auto"),
+  // on every frame, or never (core/measure/line_survival.hpp).
+  CancelledRowPolicy drop_cancelled_rows{CancelledRowPolicy::kAuto};
+  double min_line_survival{0.5};
   bool reject_weak_rows{false};
   double weak_row_confidence{0.2};  // rows below this confidence are dropped when rejecting
   // Isolated-spike rejection on each stripe profile before the variance
@@ -126,6 +141,14 @@ struct ProcessingConfig {
     v.Field("motion_channel", motion_channel,
             {.doc = "channel the motion patch is matched in: green, red, or auto (green unless "
                     "it is nearly flat on the patch, then red)"});
+    v.Field("drop_cancelled_rows", drop_cancelled_rows,
+            {.doc = "drop rows whose differenced line kept less than min_line_survival of the "
+                    "current frame's line: auto (MJPEG frames only), always or never"});
+    v.Field("min_line_survival", min_line_survival,
+            {.doc = "fraction of the current frame's line the difference must keep "
+                    "(drop_cancelled_rows)",
+             .min = 0,
+             .max = 1});
     v.Field("reject_weak_rows", reject_weak_rows,
             {.doc = "drop rows whose stripe confidence is below weak_row_confidence"});
     v.Field("weak_row_confidence", weak_row_confidence,

@@ -165,6 +165,57 @@ TEST(CameraTest, PipelineGivesTheSameRoughnessFromVideoAndImageSequence) {
   fs::remove_all(dir);
 }
 
+// Each frame says how the source delivered it: an MJPEG video and JPEG files are mjpeg
+// (4:2:0 chroma), a lossless video and PNG files rgb; the FOURCC is reported.
+TEST(CameraTest, FramesCarryTheDeliveredPixelFormat) {
+  EXPECT_EQ(PixelFormatOfFourcc(cv::VideoWriter::fourcc('M', 'J', 'P', 'G')),
+            core::PixelFormat::kMjpeg);
+  EXPECT_EQ(PixelFormatOfFourcc(cv::VideoWriter::fourcc('Y', 'U', 'Y', 'V')),
+            core::PixelFormat::kYuyv);
+  EXPECT_EQ(PixelFormatOfFourcc(cv::VideoWriter::fourcc('F', 'F', 'V', '1')),
+            core::PixelFormat::kRgb);
+  EXPECT_EQ(PixelFormatOfFile("a/b.JPG"), core::PixelFormat::kMjpeg);
+  EXPECT_EQ(PixelFormatOfFile("a/b.png"), core::PixelFormat::kRgb);
+  const fs::path dir = FreshDir("formats");
+  const std::vector<cv::Mat> frames = MakeFrames(3, 5);
+  const auto first_format = [](const std::string& source, std::string* report = nullptr) {
+    Camera camera;
+    CameraOptions o;
+    o.source = source;
+    camera.Open(o);
+    core::Frame f;
+    EXPECT_TRUE(camera.Read(f)) << source;
+    if (report && !camera.control_report().empty()) *report = camera.control_report().back();
+    return f.pixel_format;
+  };
+  for (const char c : {'M', 'F'}) {
+    const bool mjpeg = c == 'M';
+    const std::string video = (dir / (mjpeg ? "mjpeg.avi" : "ffv1.avi")).string();
+    {
+      const int fourcc = mjpeg ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
+                               : cv::VideoWriter::fourcc('F', 'F', 'V', '1');
+      cv::VideoWriter writer(video, cv::CAP_FFMPEG, fourcc, 10.0, frames[0].size());
+      ASSERT_TRUE(writer.isOpened()) << video;
+      for (const auto& f : frames) writer.write(f);
+    }
+    std::string report;
+    EXPECT_EQ(first_format(video, &report),
+              mjpeg ? core::PixelFormat::kMjpeg : core::PixelFormat::kRgb);
+    EXPECT_EQ(report, mjpeg ? "pixel format: MJPG (mjpeg)" : "pixel format: FFV1 (rgb)");
+  }
+  for (const char* ext : {"jpg", "png"}) {
+    const fs::path seq = dir / ext;
+    fs::create_directories(seq);
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      WriteFrameImage((seq / ("frame_" + std::to_string(i) + "." + ext)).string(), frames[i]);
+    const core::PixelFormat want =
+        std::string(ext) == "jpg" ? core::PixelFormat::kMjpeg : core::PixelFormat::kRgb;
+    EXPECT_EQ(first_format(seq.string()), want) << ext;
+    EXPECT_EQ(first_format((seq / (std::string("frame_%d.") + ext)).string()), want) << ext;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(CameraTest, SourcesAreClassified) {
   EXPECT_EQ(ClassifyCameraSource("0"), CameraSourceKind::kDevice);
   EXPECT_EQ(ClassifyCameraSource("/dev/video2"), CameraSourceKind::kDevice);

@@ -39,6 +39,7 @@ core::Frame RandomFrame(std::int64_t index, std::uint64_t seed) {
   f.exposure_s = 0.004;
   f.gain = 1.5;
   f.laser_on = index % 2 == 0;
+  f.pixel_format = index % 2 == 0 ? core::PixelFormat::kMjpeg : core::PixelFormat::kYuyv;
   return f;
 }
 
@@ -64,6 +65,13 @@ TEST(RecordingTest, RecordLineRoundTripAndRejections) {
   EXPECT_FALSE(ParseFrameRecord(R"({"frame":-1,"file":"a.png","time_s":0})", &error));
   EXPECT_FALSE(ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0,"laser_on":1})", &error));
   EXPECT_EQ(error, "key 'laser_on' must be true or false");
+  // The delivered pixel format: absent (older recordings) is rgb; a wrong name is refused.
+  const auto old_record = ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0})", &error);
+  ASSERT_TRUE(old_record) << error;
+  EXPECT_EQ(old_record->pixel_format, core::PixelFormat::kRgb);
+  EXPECT_FALSE(
+      ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0,"pixel_format":"h264"})", &error));
+  EXPECT_EQ(error, "key 'pixel_format' must be one of rgb|yuyv|mjpeg, got \"h264\"");
 }
 
 void ExpectRoundTrip(const std::string& format) {
@@ -87,6 +95,7 @@ void ExpectRoundTrip(const std::string& format) {
     EXPECT_EQ(f.exposure_s, want.exposure_s);
     EXPECT_EQ(f.gain, want.gain);
     EXPECT_EQ(f.laser_on, want.laser_on);
+    EXPECT_EQ(f.pixel_format, want.pixel_format);
     ++n;
   }
   EXPECT_EQ(n, 4);

@@ -4,12 +4,17 @@
 // chroma sharing of YUYV and the loss of MJPEG.
 #include "sim/camera_optics.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/stripe_extractor.hpp"
 
 namespace roughscan::sim {
 namespace {
@@ -201,6 +206,71 @@ TEST(CameraOpticsTest, MjpegLosesMoreAtLowerQuality) {
   const double e95 = error(95), e20 = error(20);
   EXPECT_GT(e95, 0.0);
   EXPECT_GT(e20, 2.0 * e95);
+}
+
+// A red line at a known sub-pixel column on a grey textured ground, laser on and off, both
+// through the same JPEG encode/decode at quality 80 (4:2:0 chroma), then the pipeline's own
+// planes, difference and `cog` centre. R - G is pure chroma, JPEG keeps it at half
+// resolution: the line comes out wider than in the red plane, whose full-resolution luma
+// (R = Y + 1.402 Cr) keeps it close to its true width; both stay centred within a fraction of
+// a pixel on this clean line (the pipeline's trouble with R - G on MJPEG frames is rows of
+// a cancelled line that still look like one, docs/roughness.md).
+TEST(CameraOpticsTest, MjpegWidensTheRedMinusGreenLineMoreThanTheRed) {
+  const int rows = 96, cols = 128;
+  cv::Mat texture(rows, cols, CV_8UC1);
+  cv::RNG rng(15);
+  rng.fill(texture, cv::RNG::UNIFORM, 30, 90);
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 1.5);
+  cv::Mat off;
+  cv::merge(std::vector<cv::Mat>{texture, texture, texture}, off);
+  cv::Mat on = off.clone();
+  const auto true_col = [](int r) { return 60.25 + 0.13 * r; };
+  const double sigma_px = 1.2, amplitude = 150;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const double d = (c - true_col(r)) / sigma_px;
+      auto& px = on.at<cv::Vec3b>(r, c);
+      px[2] = cv::saturate_cast<uchar>(px[2] + amplitude * std::exp(-0.5 * d * d));
+    }
+  struct Line {
+    double rms_px, median_width_px;
+  };
+  const auto measure = [&](const cv::Mat& on_bgr, const cv::Mat& off_bgr, bool red_minus_green) {
+    const cv::Rect all(0, 0, cols, rows);
+    cv::Mat on_plane(rows, cols, CV_8UC1), off_plane(rows, cols, CV_8UC1), diff;
+    if (red_minus_green) {
+      core::ExtractRedMinusGreen(on_bgr, all, on_plane);
+      core::ExtractRedMinusGreen(off_bgr, all, off_plane);
+    } else {
+      core::ExtractChannel(on_bgr, 2, all, on_plane);
+      core::ExtractChannel(off_bgr, 2, all, off_plane);
+    }
+    core::RedDifference(on_plane, off_plane, all, Eigen::Matrix3d::Identity(), diff);
+    std::vector<double> col(rows);
+    std::vector<float> confidence(rows), width(rows);
+    core::StripeExtractorOptions options;
+    options.extraction = core::Extraction::kCog;
+    core::ExtractStripe(diff, 0, options, col, confidence, width);
+    double se = 0;
+    for (int r = 0; r < rows; ++r) se += (col[r] - true_col(r)) * (col[r] - true_col(r));
+    std::nth_element(width.begin(), width.begin() + rows / 2, width.end());
+    return Line{std::sqrt(se / rows), width[rows / 2]};
+  };
+  const Line exact = measure(on, off, false);
+  cv::Mat on_jpeg = on.clone(), off_jpeg = off.clone();
+  ApplyPixelFormat(PixelFormat::kMjpeg, 80, on_jpeg);
+  ApplyPixelFormat(PixelFormat::kMjpeg, 80, off_jpeg);
+  const Line red = measure(on_jpeg, off_jpeg, false);
+  const Line red_green = measure(on_jpeg, off_jpeg, true);
+  // The true line: FWHM 2.355 sigma.
+  EXPECT_NEAR(exact.median_width_px, 2.355 * sigma_px, 0.5);
+  EXPECT_LT(exact.rms_px, 0.1);
+  std::printf("exact %.3f %.3f red %.3f %.3f rg %.3f %.3f\n", exact.rms_px, exact.median_width_px,
+              red.rms_px, red.median_width_px, red_green.rms_px, red_green.median_width_px);
+  EXPECT_GT(red_green.median_width_px, 1.3 * red.median_width_px);
+  EXPECT_LT(red.median_width_px, 1.3 * exact.median_width_px);
+  EXPECT_LT(red.rms_px, 0.3);
+  EXPECT_LT(red_green.rms_px, 0.3);
 }
 
 }  // namespace

@@ -26,9 +26,11 @@ struct SequenceStats {
 };
 
 // `flat_green`: green replaced by a constant 3 DN, as behind a 10 nm band-pass filter at the
-// laser line (only red then carries the ground's texture).
+// laser line (only red then carries the ground's texture). `format`: how the frames say they
+// were delivered; `every_frame_measured`: expect a measurement on every frame after the first.
 SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
-                          bool flat_green = false) {
+                          bool flat_green = false, PixelFormat format = PixelFormat::kRgb,
+                          bool every_frame_measured = true) {
   const Calibration cal = DefaultCalibration();
   RoughnessPipeline pipeline(cal, pc);
   StripeSpec stripe;
@@ -49,6 +51,7 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
       cv::merge(planes, 3, bgr);
     }
     frame.bgr = bgr;
+    frame.pixel_format = format;
     frame.index = f;
     frame.time_s = 0.1 * f;
     const FrameResult& r = pipeline.Step(frame);
@@ -56,7 +59,7 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
       EXPECT_FALSE(r.has_measurement);
       continue;
     }
-    EXPECT_TRUE(r.has_measurement);
+    EXPECT_TRUE(r.has_measurement || !every_frame_measured) << "frame " << f;
     run.motion_px.push_back(r.motion_px);
     run.true_shift_px.push_back(ground.ImageShift(centre, Eigen::Vector3d(-step_m, 0, 0)).x());
     const Profile& p = r.profiles[0];
@@ -102,6 +105,35 @@ TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
   }
 }
 
+// Ground moving 0.3 mm per frame (under a pixel): the previous frame's stripe lands on the
+// current one and the difference keeps only slivers of it. drop_cancelled_rows: auto drops
+// those rows on frames delivered as MJPEG and keeps them on rgb and yuyv frames; "always"
+// and "never" ignore the format.
+TEST(RoughnessPipelineTest, CancelledRowsAreDroppedOnMjpegFramesUnderAuto) {
+  ProcessingConfig pc;
+  pc.extraction = Extraction::kCog;
+  const double step_m = 0.0003;
+  const auto detected = [&](PixelFormat format) {
+    const SequenceStats run = RunSequence(pc, 3, step_m, false, format, false);
+    double sum = 0;
+    for (double d : run.detected) sum += d;
+    return sum / run.detected.size();
+  };
+  const double rgb = detected(PixelFormat::kRgb), yuyv = detected(PixelFormat::kYuyv);
+  const double mjpeg = detected(PixelFormat::kMjpeg);
+  EXPECT_GT(rgb, 0.9);  // the slivers are found as lines
+  EXPECT_EQ(yuyv, rgb);
+  EXPECT_LT(mjpeg, 0.1) << "rgb " << rgb;
+  pc.drop_cancelled_rows = CancelledRowPolicy::kAlways;
+  EXPECT_EQ(detected(PixelFormat::kRgb), mjpeg);
+  pc.drop_cancelled_rows = CancelledRowPolicy::kNever;
+  EXPECT_EQ(detected(PixelFormat::kMjpeg), rgb);
+  // Ground moving 10 mm per frame: the line is whole and nothing is dropped.
+  pc.drop_cancelled_rows = CancelledRowPolicy::kAlways;
+  const SequenceStats moving = RunSequence(pc, 3, 0.01, false, PixelFormat::kMjpeg);
+  for (double d : moving.detected) EXPECT_GT(d, 0.99);
+}
+
 TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
   ProcessingConfig pc;
   pc.extraction = Extraction::kGaussian;
@@ -121,7 +153,8 @@ TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
     pc.motion_channel = channel;
     const SequenceStats run = RunSequence(pc, 3, 0.01, true);
     for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
-      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << ChoiceName(channel) << " frame " << i + 1;
+      EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25)
+          << ChoiceName(channel) << " frame " << i + 1;
       EXPECT_LT(run.height_rmse_m[i], 0.0003) << ChoiceName(channel) << " frame " << i + 1;
     }
   }
