@@ -93,10 +93,11 @@ struct Camera::Impl {
   core::PixelFormat pixel_format = core::PixelFormat::kRgb;  // as the source delivers it
 
   // The delivered format from the capture's FOURCC (the negotiated V4L2 format, or the
-  // video's codec), reported.
-  void ReadPixelFormat() {
+  // video's codec); reported for devices (the control report is empty for files).
+  void ReadPixelFormat(bool reported) {
     const int fourcc = static_cast<int>(capture.get(cv::CAP_PROP_FOURCC));
     pixel_format = PixelFormatOfFourcc(fourcc);
+    if (!reported) return;
     std::string name(4, ' ');
     for (int i = 0; i < 4; ++i) {
       const char c = static_cast<char>((fourcc >> (8 * i)) & 0xff);
@@ -154,7 +155,7 @@ struct Camera::Impl {
     SetChecked(cv::CAP_PROP_FPS, options.fps, "frame rate", Format(options.fps) + " 1/s", 1.0,
                " 1/s");
     fps = capture.get(cv::CAP_PROP_FPS) > 0 ? capture.get(cv::CAP_PROP_FPS) : options.fps;
-    ReadPixelFormat();
+    ReadPixelFormat(true);
     // Manual exposure: V4L2 exposure_auto = 1 is "manual"; exposure_absolute is in 100 us.
     const bool manual = capture.set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
     if (!manual) report.push_back("auto exposure: cannot switch the device to manual exposure");
@@ -236,7 +237,7 @@ void Camera::Open(const CameraOptions& options) {
       if (!m.capture.open(options.source, cv::CAP_FFMPEG))
         throw CameraError(options.source + ": cannot decode this video file", false, false);
       if (m.capture.get(cv::CAP_PROP_FPS) > 0) m.fps = m.capture.get(cv::CAP_PROP_FPS);
-      m.ReadPixelFormat();
+      m.ReadPixelFormat(false);
       break;
     case CameraSourceKind::kImagePattern:
       if (!m.capture.open(options.source, cv::CAP_IMAGES))

@@ -166,7 +166,8 @@ TEST(CameraTest, PipelineGivesTheSameRoughnessFromVideoAndImageSequence) {
 }
 
 // Each frame says how the source delivered it: an MJPEG video and JPEG files are mjpeg
-// (4:2:0 chroma), a lossless video and PNG files rgb; the FOURCC is reported.
+// (4:2:0 chroma), a lossless video and PNG files rgb; files add nothing to the control
+// report (a device reports its FOURCC there).
 TEST(CameraTest, FramesCarryTheDeliveredPixelFormat) {
   EXPECT_EQ(PixelFormatOfFourcc(cv::VideoWriter::fourcc('M', 'J', 'P', 'G')),
             core::PixelFormat::kMjpeg);
@@ -185,7 +186,7 @@ TEST(CameraTest, FramesCarryTheDeliveredPixelFormat) {
     camera.Open(o);
     core::Frame f;
     EXPECT_TRUE(camera.Read(f)) << source;
-    if (report && !camera.control_report().empty()) *report = camera.control_report().back();
+    if (report) *report = std::to_string(camera.control_report().size());
     return f.pixel_format;
   };
   for (const char c : {'M', 'F'}) {
@@ -201,7 +202,7 @@ TEST(CameraTest, FramesCarryTheDeliveredPixelFormat) {
     std::string report;
     EXPECT_EQ(first_format(video, &report),
               mjpeg ? core::PixelFormat::kMjpeg : core::PixelFormat::kRgb);
-    EXPECT_EQ(report, mjpeg ? "pixel format: MJPG (mjpeg)" : "pixel format: FFV1 (rgb)");
+    EXPECT_EQ(report, "0");
   }
   for (const char* ext : {"jpg", "png"}) {
     const fs::path seq = dir / ext;

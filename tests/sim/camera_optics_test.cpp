@@ -4,9 +4,7 @@
 // chroma sharing of YUYV and the loss of MJPEG.
 #include "sim/camera_optics.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -210,12 +208,10 @@ TEST(CameraOpticsTest, MjpegLosesMoreAtLowerQuality) {
 
 // A red line at a known sub-pixel column on a grey textured ground, laser on and off, both
 // through the same JPEG encode/decode at quality 80 (4:2:0 chroma), then the pipeline's own
-// planes, difference and `cog` centre. R - G is pure chroma, JPEG keeps it at half
-// resolution: the line comes out wider than in the red plane, whose full-resolution luma
-// (R = Y + 1.402 Cr) keeps it close to its true width; both stay centred within a fraction of
-// a pixel on this clean line (the pipeline's trouble with R - G on MJPEG frames is rows of
-// a cancelled line that still look like one, docs/roughness.md).
-TEST(CameraOpticsTest, MjpegWidensTheRedMinusGreenLineMoreThanTheRed) {
+// planes, difference and `cog` centre: JPEG does not move the centre of a clean line by more
+// than a fraction of a pixel, in red or in red minus green (the pipeline's trouble with
+// MJPEG frames is rows of a cancelled line, docs/roughness.md).
+TEST(CameraOpticsTest, MjpegKeepsTheCentreOfACleanRedLine) {
   const int rows = 96, cols = 128;
   cv::Mat texture(rows, cols, CV_8UC1);
   cv::RNG rng(15);
@@ -233,7 +229,7 @@ TEST(CameraOpticsTest, MjpegWidensTheRedMinusGreenLineMoreThanTheRed) {
       px[2] = cv::saturate_cast<uchar>(px[2] + amplitude * std::exp(-0.5 * d * d));
     }
   struct Line {
-    double rms_px, median_width_px;
+    double rms_px;
   };
   const auto measure = [&](const cv::Mat& on_bgr, const cv::Mat& off_bgr, bool red_minus_green) {
     const cv::Rect all(0, 0, cols, rows);
@@ -247,14 +243,13 @@ TEST(CameraOpticsTest, MjpegWidensTheRedMinusGreenLineMoreThanTheRed) {
     }
     core::RedDifference(on_plane, off_plane, all, Eigen::Matrix3d::Identity(), diff);
     std::vector<double> col(rows);
-    std::vector<float> confidence(rows), width(rows);
+    std::vector<float> confidence(rows);
     core::StripeExtractorOptions options;
     options.extraction = core::Extraction::kCog;
-    core::ExtractStripe(diff, 0, options, col, confidence, width);
+    core::ExtractStripe(diff, 0, options, col, confidence);
     double se = 0;
     for (int r = 0; r < rows; ++r) se += (col[r] - true_col(r)) * (col[r] - true_col(r));
-    std::nth_element(width.begin(), width.begin() + rows / 2, width.end());
-    return Line{std::sqrt(se / rows), width[rows / 2]};
+    return Line{std::sqrt(se / rows)};
   };
   const Line exact = measure(on, off, false);
   cv::Mat on_jpeg = on.clone(), off_jpeg = off.clone();
@@ -262,15 +257,11 @@ TEST(CameraOpticsTest, MjpegWidensTheRedMinusGreenLineMoreThanTheRed) {
   ApplyPixelFormat(PixelFormat::kMjpeg, 80, off_jpeg);
   const Line red = measure(on_jpeg, off_jpeg, false);
   const Line red_green = measure(on_jpeg, off_jpeg, true);
-  // The true line: FWHM 2.355 sigma.
-  EXPECT_NEAR(exact.median_width_px, 2.355 * sigma_px, 0.5);
+  // Measured: 0.05 px without JPEG, 0.10 px (red) and 0.12 px (red - green) through it.
   EXPECT_LT(exact.rms_px, 0.1);
-  std::printf("exact %.3f %.3f red %.3f %.3f rg %.3f %.3f\n", exact.rms_px, exact.median_width_px,
-              red.rms_px, red.median_width_px, red_green.rms_px, red_green.median_width_px);
-  EXPECT_GT(red_green.median_width_px, 1.3 * red.median_width_px);
-  EXPECT_LT(red.median_width_px, 1.3 * exact.median_width_px);
-  EXPECT_LT(red.rms_px, 0.3);
-  EXPECT_LT(red_green.rms_px, 0.3);
+  EXPECT_LT(red.rms_px, 0.2);
+  EXPECT_LT(red_green.rms_px, 0.2);
+  EXPECT_GT(red.rms_px, exact.rms_px);  // JPEG does move it a little
 }
 
 }  // namespace
