@@ -51,7 +51,8 @@ platform:
 processing:
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
-  stripe_signal: red-green
+  stripe_signal: red-green   # on these MJPEG frames drop_cancelled_rows (auto) drops the rows
+                             # whose line the difference cancelled (docs/roughness.md)
   extraction: cog
   reject_weak_rows: true
   weak_row_confidence: 0.6
