@@ -11,6 +11,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "core/measure/frame_difference.hpp"
+#include "core/measure/stripe_extractor.hpp"
+
 namespace roughscan::sim {
 namespace {
 
@@ -201,6 +204,64 @@ TEST(CameraOpticsTest, MjpegLosesMoreAtLowerQuality) {
   const double e95 = error(95), e20 = error(20);
   EXPECT_GT(e95, 0.0);
   EXPECT_GT(e20, 2.0 * e95);
+}
+
+// A red line at a known sub-pixel column on a grey textured ground, laser on and off, both
+// through the same JPEG encode/decode at quality 80 (4:2:0 chroma), then the pipeline's own
+// planes, difference and `cog` centre: JPEG does not move the centre of a clean line by more
+// than a fraction of a pixel, in red or in red minus green (the pipeline's trouble with
+// MJPEG frames is rows of a cancelled line, docs/roughness.md).
+TEST(CameraOpticsTest, MjpegKeepsTheCentreOfACleanRedLine) {
+  const int rows = 96, cols = 128;
+  cv::Mat texture(rows, cols, CV_8UC1);
+  cv::RNG rng(15);
+  rng.fill(texture, cv::RNG::UNIFORM, 30, 90);
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 1.5);
+  cv::Mat off;
+  cv::merge(std::vector<cv::Mat>{texture, texture, texture}, off);
+  cv::Mat on = off.clone();
+  const auto true_col = [](int r) { return 60.25 + 0.13 * r; };
+  const double sigma_px = 1.2, amplitude = 150;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const double d = (c - true_col(r)) / sigma_px;
+      auto& px = on.at<cv::Vec3b>(r, c);
+      px[2] = cv::saturate_cast<uchar>(px[2] + amplitude * std::exp(-0.5 * d * d));
+    }
+  struct Line {
+    double rms_px;
+  };
+  const auto measure = [&](const cv::Mat& on_bgr, const cv::Mat& off_bgr, bool red_minus_green) {
+    const cv::Rect all(0, 0, cols, rows);
+    cv::Mat on_plane(rows, cols, CV_8UC1), off_plane(rows, cols, CV_8UC1), diff;
+    if (red_minus_green) {
+      core::ExtractRedMinusGreen(on_bgr, all, on_plane);
+      core::ExtractRedMinusGreen(off_bgr, all, off_plane);
+    } else {
+      core::ExtractChannel(on_bgr, 2, all, on_plane);
+      core::ExtractChannel(off_bgr, 2, all, off_plane);
+    }
+    core::RedDifference(on_plane, off_plane, all, Eigen::Matrix3d::Identity(), diff);
+    std::vector<double> col(rows);
+    std::vector<float> confidence(rows);
+    core::StripeExtractorOptions options;
+    options.extraction = core::Extraction::kCog;
+    core::ExtractStripe(diff, 0, options, col, confidence);
+    double se = 0;
+    for (int r = 0; r < rows; ++r) se += (col[r] - true_col(r)) * (col[r] - true_col(r));
+    return Line{std::sqrt(se / rows)};
+  };
+  const Line exact = measure(on, off, false);
+  cv::Mat on_jpeg = on.clone(), off_jpeg = off.clone();
+  ApplyPixelFormat(PixelFormat::kMjpeg, 80, on_jpeg);
+  ApplyPixelFormat(PixelFormat::kMjpeg, 80, off_jpeg);
+  const Line red = measure(on_jpeg, off_jpeg, false);
+  const Line red_green = measure(on_jpeg, off_jpeg, true);
+  // Measured: 0.05 px without JPEG, 0.10 px (red) and 0.12 px (red - green) through it.
+  EXPECT_LT(exact.rms_px, 0.1);
+  EXPECT_LT(red.rms_px, 0.2);
+  EXPECT_LT(red_green.rms_px, 0.2);
+  EXPECT_GT(red.rms_px, exact.rms_px);  // JPEG does move it a little
 }
 
 }  // namespace
