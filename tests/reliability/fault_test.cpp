@@ -148,25 +148,31 @@ void InterruptRun(const fs::path& dir, const std::string& scenario, int budget, 
   *report = Json::parse(ReadText(dir / "out" / "report.json"));
   ASSERT_TRUE(report->contains("partial")) << report->dump(1);
   EXPECT_EQ((*report)["partial"]["reason"], "interrupted by " + name);
+  // `partial.frames` counts the frames captured, `frames` those measured (and scored).
+  const int captured = (*report)["partial"]["frames"].get<int>();
   const int frames = (*report)["frames"].get<int>();
-  EXPECT_EQ((*report)["partial"]["frames"].get<int>(), frames);
-  EXPECT_GE(frames, budget / 10);
-  EXPECT_LT(frames, budget);
+  EXPECT_GE(captured, budget / 10);
+  EXPECT_LT(captured, budget);
+  EXPECT_GT(frames, 0);
+  EXPECT_LE(frames, captured);
   EXPECT_EQ(CountLines(ReadText(dir / "out" / "series.csv")), static_cast<std::size_t>(frames) + 1);
 }
 
 TEST_F(FaultTest, SigintDuringRunWritesTheFramesSoFarMarkedPartial) {
   Json report;
   InterruptRun(dir_, kQuickstart, 60, SIGINT, "SIGINT", 130, &report);
+  EXPECT_EQ(report["frames"], report["partial"]["frames"]);  // a run measures every frame
 }
 
 TEST_F(FaultTest, SigtermDuringRunWritesTheFramesSoFarMarkedPartial) {
   Json report;
   InterruptRun(dir_, kQuickstart, 60, SIGTERM, "SIGTERM", 143, &report);
+  EXPECT_EQ(report["frames"], report["partial"]["frames"]);
 }
 
 // A navigation run goes through the same guard: stopped mid-drive, it writes the report of
-// the frames so far (marked partial) with its navigation section, and the survey table.
+// the frames so far (marked partial) with its navigation section, and the survey table. Its
+// survey frames (the head panning while the robot stands) are captured but not measured.
 TEST_F(FaultTest, SigintDuringNavigationWritesTheFramesSoFarMarkedPartial) {
   Json report;
   InterruptRun(dir_, std::string(ROUGHSCAN_SOURCE_DIR) + "/scenarios/follow_dirt_path.yaml", 600,
