@@ -30,6 +30,10 @@ function(roughscan_unity)
     foreach(target IN LISTS ARGN)
       set_target_properties(${target} PROPERTIES UNITY_BUILD ON
         UNITY_BUILD_BATCH_SIZE ${ROUGHSCAN_UNITY_BATCH})
+      # A source's Impl with a member of an anonymous-namespace type is fine in its own
+      # translation unit; included into a unity source, GCC takes it for a header's class
+      # and warns (-Wsubobject-linkage). Off for batched targets only.
+      target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
     endforeach()
   endif()
 endfunction()

@@ -59,7 +59,9 @@ TEST(LineSurvivalTest, DropsExactlyTheRowsWhoseLineTheDifferenceCancelled) {
       EXPECT_EQ(confidence[0], 0.0f);
     }
     // Far enough apart, the line is whole and its centre where it was drawn.
-    if (shift >= 12) EXPECT_NEAR(col[0], kCentre, 0.1) << shift;
+    if (shift >= 12) {
+      EXPECT_NEAR(col[0], kCentre, 0.1) << shift;
+    }
   }
   // The sweep crosses the threshold: small shifts cancelled, large ones kept.
   EXPECT_LT(SurvivingFraction(1.0), min_fraction);

@@ -137,10 +137,11 @@ TEST(MultiscaleVarianceTest, PartSumsAreThePartsComputedAlone) {
       for (std::size_t k = 0; k < scales.size(); ++k) {
         const std::size_t cell = k * (parts.size() - 1) + p;
         EXPECT_EQ(whole.part_windows[cell], alone.windows[k]) << "part " << p << " scale " << k;
-        if (alone.windows[k] > 0)
+        if (alone.windows[k] > 0) {
           EXPECT_NEAR(whole.part_sum_m2[cell] / whole.part_windows[cell], alone.variance_m2[k],
                       1e-9 * alone.variance_m2[k])
               << "part " << p << " scale " << k;
+        }
       }
     }
   }

@@ -125,7 +125,9 @@ TEST(NoiseFloorTest, CorrectedSigmaRecoversTheNoiseFreeProfile) {
     // 3 %: the 50 mm sine's curvature grows the chords as L^4, which the floor model's check
     // at lag 8 partly rejects (weight about 0.15), so the floor is a little under the noise's.
     EXPECT_NEAR(r[k].corrected_std_m, true_std, 0.03 * true_std) << scales[k];
-    if (k == 0) EXPECT_GT(r[k].std_m, 1.05 * true_std);  // uncorrected: high at 20 mm
+    if (k == 0) {
+      EXPECT_GT(r[k].std_m, 1.05 * true_std);  // uncorrected: high at 20 mm
+    }
     EXPECT_LE(r[k].corrected_ci_low_m, r[k].corrected_std_m);
     EXPECT_GE(r[k].corrected_ci_high_m, r[k].corrected_std_m);
   }
