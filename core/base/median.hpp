@@ -1,10 +1,13 @@
 // Median by partial sorting: the one median of the code base (robust line fits, the MAD
 // window variance, the profile despiker, the survey statistics, the simulator's sample
-// spacing, the stripe verb's row background).
+// spacing, the stripe verb's row background); and, for 8-bit values that must stay in
+// place (an image row), by histogram (the pipeline's line-survival test).
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
+#include <cstdint>
 
 namespace roughscan::core {
 
@@ -29,6 +32,19 @@ inline double MedianInPlace(double* v, std::size_t n) {
   const double upper = v[h];
   if (n % 2 == 1) return upper;
   return 0.5 * (upper + *std::max_element(v, v + h));
+}
+
+// The lower median of the 8-bit values v[0 .. n) by their histogram, without reordering or
+// allocating: the smallest level with at least half of the values at or below it; n >= 1.
+inline int LowerMedian8(const std::uint8_t* v, int n) {
+  std::array<int, 256> histogram{};
+  for (int k = 0; k < n; ++k) ++histogram[v[k]];
+  int seen = 0;
+  for (int level = 0; level < 256; ++level) {
+    seen += histogram[level];
+    if (2 * seen >= n) return level;
+  }
+  return 255;
 }
 
 }  // namespace roughscan::core

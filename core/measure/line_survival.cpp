@@ -1,29 +1,13 @@
 #include "core/measure/line_survival.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include "core/base/median.hpp"
+
 namespace roughscan::core {
-
-namespace {
-
-// Median of n 8-bit values by their histogram (no allocation): the smallest v with at
-// least half of the values <= v.
-int Median8(const std::uint8_t* values, int n) {
-  std::array<int, 256> histogram{};
-  for (int k = 0; k < n; ++k) ++histogram[values[k]];
-  int seen = 0;
-  for (int v = 0; v < 256; ++v) {
-    seen += histogram[v];
-    if (2 * seen >= n) return v;
-  }
-  return 255;
-}
-
-}  // namespace
 
 int DropCancelledRows(const cv::Mat& current, const cv::Mat& diff, const cv::Rect& window,
                       double min_fraction, int half_width_px, std::span<double> col_px,
@@ -34,7 +18,7 @@ int DropCancelledRows(const cv::Mat& current, const cv::Mat& diff, const cv::Rec
     const std::uint8_t* cur = current.ptr<std::uint8_t>(window.y + i) + window.x;
     const std::uint16_t* d = diff.ptr<std::uint16_t>(i);
     // A_cur: the row's line in the current plane, its brightest value above the row's median.
-    const int a_cur = *std::max_element(cur, cur + window.width) - Median8(cur, window.width);
+    const int a_cur = *std::max_element(cur, cur + window.width) - LowerMedian8(cur, window.width);
     // A_diff: what the difference kept at the centre found.
     const int c = static_cast<int>(std::lround(col_px[i])) - window.x;
     const int lo = std::max(c - half_width_px, 0);

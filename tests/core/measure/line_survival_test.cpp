@@ -5,11 +5,15 @@
 // dropped exactly when that is below min_fraction.
 #include "core/measure/line_survival.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/base/median.hpp"
 #include "core/measure/frame_difference.hpp"
 #include "core/measure/stripe_extractor.hpp"
 
@@ -29,6 +33,22 @@ double SurvivingFraction(double shift_px) {
   for (double x = kCentre - 20; x <= kCentre + 20; x += 0.001)
     best = std::max(best, Line(x, kCentre) - Line(x, kCentre + shift_px));
   return best / kAmplitude;
+}
+
+// The row median the test uses (core/base/median.hpp) is the sorted rows' lower middle
+// value, and leaves the row as it was.
+TEST(LineSurvivalTest, HistogramMedianIsTheSortedLowerMiddleValue) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> level(0, 255);
+  for (int n : {1, 2, 3, 10, 320, 321}) {
+    std::vector<std::uint8_t> row(static_cast<std::size_t>(n));
+    for (auto& v : row) v = static_cast<std::uint8_t>(level(rng));
+    const std::vector<std::uint8_t> before = row;
+    std::vector<std::uint8_t> sorted = row;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(LowerMedian8(row.data(), n), sorted[static_cast<std::size_t>((n - 1) / 2)]) << n;
+    EXPECT_EQ(row, before) << n;
+  }
 }
 
 TEST(LineSurvivalTest, DropsExactlyTheRowsWhoseLineTheDifferenceCancelled) {
