@@ -35,7 +35,7 @@ add_library(roughscan_measure_verbs STATIC
 target_include_directories(roughscan_measure_verbs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_measure_verbs
   PUBLIC roughscan_core roughscan_analyze_verb nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE opencv_imgcodecs opencv_videoio roughscan_warnings)
+  PRIVATE roughscan_io roughscan_warnings)
 
 # roughscan_scenario: scenarios (YAML loader, --set, schema), reports and progress. The
 # reports hold eval/'s run scores (roughscan_eval_scores: no simulator library).
@@ -83,22 +83,21 @@ target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_
 # The hardware verbs: hw, record, calibrate (app/verb_hw.cpp, verb_record.cpp, verb_calibrate.cpp).
 target_sources(roughscan_app PRIVATE verb_hw.cpp verb_record.cpp verb_calibrate.cpp recorded_truth.cpp
   profile_report.cpp stripe_frame.cpp)
-target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
+target_link_libraries(roughscan_app PRIVATE roughscan_io)
 
 # The sweep verb (app/verb_sweep.cpp) on roughscan_sweep.
 target_sources(roughscan_app PRIVATE verb_sweep.cpp)
 target_link_libraries(roughscan_app PUBLIC roughscan_sweep)
 
 # The navigation loop (app/navigation_run.cpp, issue 6); the graph-segmentation baseline
-# (OpenCV contrib ximgproc) stays out of roughscan_core.
+# (OpenCV contrib ximgproc, in io/media.hpp's module) stays out of roughscan_core.
 target_sources(roughscan_app PRIVATE navigation_degradation.cpp navigation_run.cpp navigation_scoring.cpp
   figure_frame.cpp)
-target_link_libraries(roughscan_app PRIVATE opencv_ximgproc opencv_imgcodecs)
+target_link_libraries(roughscan_app PRIVATE roughscan_io)
 
 # The paper's experiments and surface classes (issue 5): per-frame classification, survey,
 # edges, stages (app/experiments.cpp) and `roughscan templates build` (verb_templates.cpp).
 target_sources(roughscan_app PRIVATE experiments.cpp verb_templates.cpp template_build.cpp)
-target_link_libraries(roughscan_app PRIVATE opencv_imgcodecs)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/experiment_figures.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/scripts)
 

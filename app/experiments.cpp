@@ -9,7 +9,6 @@
 #include <span>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "app/verbs.hpp"
 #include "core/base/math.hpp"
@@ -18,6 +17,7 @@
 #include "core/classify/change_point.hpp"
 #include "core/measure/line_fit.hpp"
 #include "core/measure/running_average.hpp"
+#include "io/png_write.hpp"
 
 namespace roughscan::app {
 
@@ -82,10 +82,7 @@ std::vector<double> RunningMean(const std::vector<double>& v, int k) {
   return out;
 }
 
-void WriteImage(const fs::path& path, const cv::Mat& image) {
-  if (!cv::imwrite(path.string(), image))
-    throw std::runtime_error(path.string() + ": cannot write the image");
-}
+void WriteImage(const fs::path& path, const cv::Mat& image) { io::WritePng(path.string(), image); }
 
 std::string CsvCell(double v) {
   if (!std::isfinite(v)) return "";

@@ -1,11 +1,11 @@
 #include "app/fault_guard.hpp"
 
-#include <filesystem>
-
 #include <csignal>
 #include <cstring>
 #include <exception>
 #include <utility>
+
+#include "hw/camera.hpp"
 
 namespace roughscan::app {
 
@@ -48,9 +48,7 @@ void InstallStopHandlers() {
 int InterruptSignal() { return g_interrupt_signal; }
 
 bool EndlessStream(const std::string& backend, const std::string& device) {
-  if (backend != "hw") return false;
-  std::error_code ec;
-  return !std::filesystem::is_regular_file(device, ec) && device.find('%') == std::string::npos;
+  return backend == "hw" && hw::ClassifyCameraSource(device) == hw::CameraSourceKind::kDevice;
 }
 
 GuardedHead::GuardedHead(std::shared_ptr<core::SensorHead> inner, bool endless, std::string what)

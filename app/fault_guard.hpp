@@ -63,8 +63,9 @@ class GuardedHead : public core::SensorHead {
 };
 
 // Whether `backend` streams without an end of its own, so that running out of frames means
-// the device was lost: the real camera (`hw`) on a live device, not on a video file or an
-// image sequence (`device` naming a regular file or a printf pattern), which simply ends.
+// the device was lost: the real camera (`hw`) on a live device (a V4L2 index or /dev/video*,
+// hw::ClassifyCameraSource), not on a video file, an image pattern or a directory of images,
+// which simply end.
 bool EndlessStream(const std::string& backend, const std::string& device);
 
 // The exit status of a verb whose stream ended early: 128 + the signal when interrupted

@@ -6,12 +6,12 @@
 #include <cstdio>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/figure_frame.hpp"
 #include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
+#include "io/png_write.hpp"
 
 namespace roughscan::app {
 
@@ -279,12 +279,15 @@ GraphBaseline::GraphBaseline(const core::NavigationConfig& config, bool drives,
       drives_(drives),
       world_(world),
       traversable_(TraversableClasses(config)),
-      graph_(cv::ximgproc::segmentation::createGraphSegmentation(
-          config.segmentation.graph_sigma, config.segmentation.graph_k,
-          config.segmentation.graph_min_size)),
       labeller_(core::RegionLabellerOptionsFrom(config)) {}
 
 void GraphBaseline::Segment(const cv::Mat& bgr, core::Segmentation& out) {
+  // Made on first use: a run that never segments with the baseline does not load the
+  // module that holds it (io/media.hpp).
+  if (!graph_)
+    graph_ = io::media().NewGraphSegmentation(config_.segmentation.graph_sigma,
+                                              config_.segmentation.graph_k,
+                                              config_.segmentation.graph_min_size);
   graph_->processImage(bgr, labels_);
   SegmentationFromLabels(bgr, labels_, out);
 }
@@ -418,7 +421,7 @@ void SurveyScorer::WriteSurveyFigure(const core::SurveyRecord& record) const {
   char name[32];
   std::snprintf(name, sizeof name, "survey_%03d.png", record.survey);
   fs::create_directories(figures_dir_);
-  cv::imwrite((figures_dir_ / name).string(), row);
+  io::WritePng((figures_dir_ / name).string(), row);
 }
 
 void SurveyScorer::KeepFigure(const core::SurveyRecord& record) {
@@ -499,7 +502,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
       line.emplace_back(cvRound(px.x), cvRound(px.y));
     }
     if (line.size() > 1) cv::polylines(mosaic, line, false, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
-    cv::imwrite((dir / "navigation_mosaic.png").string(),
+    io::WritePng((dir / "navigation_mosaic.png").string(),
                 FramedFigure(mosaic, "Survey mosaic (laser off) and the path driven after it",
                              {{cv::Scalar(0, 0, 255), "trajectory after the survey"}}));
     // (b) Segmentations with region mean colours, the measured (bottom) rectangle and the
@@ -516,7 +519,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
     cv::putText(both, "CSC", {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
     cv::putText(both, "graph baseline", {csc.cols + 8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
                 cv::Scalar(255, 255, 255), 2);
-    cv::imwrite((dir / "navigation_segmentation.png").string(),
+    io::WritePng((dir / "navigation_segmentation.png").string(),
                 FramedFigure(both, "Segmentation of the mosaic: CSC (left), graph baseline (right)",
                              {{cv::Scalar(0, 255, 255), "measured rectangle"},
                               {cv::Scalar(255, 255, 0), "chosen patch"}}));
@@ -574,7 +577,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
   cv::copyMakeBorder(map_panel, b, 0, 0, 0, width - map_panel.cols, cv::BORDER_CONSTANT,
                      cv::Scalar::all(255));
   cv::vconcat(a, b, top);
-  cv::imwrite((dir / "navigation_topview.png").string(), top);
+  io::WritePng((dir / "navigation_topview.png").string(), top);
 }
 
 }  // namespace roughscan::app

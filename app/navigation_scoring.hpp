@@ -23,9 +23,9 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/ximgproc/segmentation.hpp>
 
 #include "app/scenario.hpp"
+#include "io/media.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/navigation/navigation_behaviour.hpp"
 #include "sim/simulator.hpp"
@@ -145,7 +145,7 @@ class GraphBaseline : public core::NavigationObserver, public core::SurveySegmen
   bool drives_;
   const sim::World* world_;
   std::set<core::SurfaceClass> traversable_;
-  cv::Ptr<cv::ximgproc::segmentation::GraphSegmentation> graph_;
+  std::unique_ptr<io::GraphSegmentation> graph_;  // made at the first Segment()
   core::RegionLabeller labeller_;  // its own colour memory (beside the CSC)
   cv::Mat labels_;
   core::Segmentation seg_;

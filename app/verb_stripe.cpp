@@ -13,14 +13,15 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_ flags (io/media.hpp holds the codecs)
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <opencv2/videoio.hpp>  // the CAP_ constants (io/media.hpp holds the capture)
 
 #include "app/verbs.hpp"
 #include "core/base/median.hpp"
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
+#include "io/media.hpp"
 
 namespace roughscan::app {
 
@@ -75,7 +76,7 @@ RedImage ReadRed(const std::string& path, const std::string& bayer) {
   if (!fs::exists(path)) throw InputError(path + ": image file not found");
   cv::Mat img;
   try {
-    img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    img = io::media().imread(path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode image (" + e.msg + ")");
   }
@@ -199,8 +200,9 @@ bool IsVideo(const std::string& path) {
 // Every frame of a video file as an Input named VIDEO:INDEX.
 std::vector<Input> VideoFrames(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": video file not found");
-  cv::VideoCapture video(path);
-  if (!video.isOpened()) throw InputError(path + ": cannot open video (unsupported or corrupt)");
+  const std::unique_ptr<io::VideoCapture> capture = io::media().NewVideoCapture();
+  io::VideoCapture& video = *capture;
+  if (!video.open(path, cv::CAP_ANY) || !video.isOpened()) throw InputError(path + ": cannot open video (unsupported or corrupt)");
   std::vector<Input> frames;
   const std::string stem = fs::path(path).stem().string();
   char index[16];

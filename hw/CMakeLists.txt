@@ -32,8 +32,8 @@ target_include_directories(roughscan_hw PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
 target_link_libraries(roughscan_hw
   PUBLIC roughscan_core roughscan_hw_config
-  PRIVATE opencv_videoio opencv_imgcodecs opencv_calib3d OpenImageIO::OpenImageIO
-          nlohmann_json::nlohmann_json Threads::Threads roughscan_io roughscan_warnings)
+  PRIVATE opencv_calib3d nlohmann_json::nlohmann_json Threads::Threads roughscan_io
+          roughscan_warnings)
 install(TARGETS roughscan_hw EXPORT roughscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/hw

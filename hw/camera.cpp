@@ -12,9 +12,10 @@
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <opencv2/videoio.hpp>  // the CAP_ constants (io/media.hpp holds the capture)
 
 #include "hw/image_io.hpp"
+#include "io/media.hpp"
 
 namespace roughscan::hw {
 
@@ -73,10 +74,20 @@ CameraSourceKind ClassifyCameraSource(const std::string& source) {
   return CameraSourceKind::kVideoFile;
 }
 
+// The capture, made through the media module on first use (io/media.hpp): a camera that
+// reads a directory of images never loads OpenCV's videoio.
+struct LazyCapture {
+  std::unique_ptr<io::VideoCapture> made;
+  io::VideoCapture* operator->() {
+    if (!made) made = io::media().NewVideoCapture();
+    return made.get();
+  }
+};
+
 struct Camera::Impl {
   CameraOptions options;
   CameraSourceKind kind = CameraSourceKind::kVideoFile;
-  cv::VideoCapture capture;
+  LazyCapture capture;
   std::vector<std::string> files;  // image directory
   std::size_t next_file = 0;
   std::vector<std::string> report;
@@ -95,7 +106,7 @@ struct Camera::Impl {
   // The delivered format from the capture's FOURCC (the negotiated V4L2 format, or the
   // video's codec); reported for devices (the control report is empty for files).
   void ReadPixelFormat(bool reported) {
-    const int fourcc = static_cast<int>(capture.get(cv::CAP_PROP_FOURCC));
+    const int fourcc = static_cast<int>(capture->get(cv::CAP_PROP_FOURCC));
     pixel_format = PixelFormatOfFourcc(fourcc);
     if (!reported) return;
     std::string name(4, ' ');
@@ -110,8 +121,8 @@ struct Camera::Impl {
   // Sets a device property and reports what the driver did with it.
   bool SetChecked(int prop, double value, const char* name, const std::string& shown,
                   double shown_scale, const char* unit) {
-    const bool accepted = capture.set(prop, value);
-    const double back = capture.get(prop);
+    const bool accepted = capture->set(prop, value);
+    const double back = capture->get(prop);
     if (!accepted) {
       report.push_back(std::string(name) + ": not supported by this device (set " + shown +
                        " refused)");
@@ -132,8 +143,8 @@ struct Camera::Impl {
     if (!fs::exists(path, ec))
       throw CameraError("camera " + path + ": no such device", true, false);
     const bool opened = AllDigits(options.source)
-                            ? capture.open(std::stoi(options.source), cv::CAP_V4L2)
-                            : capture.open(path, cv::CAP_V4L2);
+                            ? capture->open(std::stoi(options.source), cv::CAP_V4L2)
+                            : capture->open(path, cv::CAP_V4L2);
     if (!opened) {
       // It exists: permission, another program streaming, or not a capture node.
       const int fd = ::open(path.c_str(), O_RDWR | O_NONBLOCK);
@@ -145,23 +156,23 @@ struct Camera::Impl {
                         false, !permission);
     }
     // Size and rate: the driver picks the nearest mode it has, so read back.
-    capture.set(cv::CAP_PROP_FRAME_WIDTH, options.width_px);
-    capture.set(cv::CAP_PROP_FRAME_HEIGHT, options.height_px);
-    const int w = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_WIDTH));
-    const int h = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_HEIGHT));
+    capture->set(cv::CAP_PROP_FRAME_WIDTH, options.width_px);
+    capture->set(cv::CAP_PROP_FRAME_HEIGHT, options.height_px);
+    const int w = static_cast<int>(capture->get(cv::CAP_PROP_FRAME_WIDTH));
+    const int h = static_cast<int>(capture->get(cv::CAP_PROP_FRAME_HEIGHT));
     report.push_back("size: asked " + std::to_string(options.width_px) + "x" +
                      std::to_string(options.height_px) + ", device gives " + std::to_string(w) +
                      "x" + std::to_string(h));
     SetChecked(cv::CAP_PROP_FPS, options.fps, "frame rate", Format(options.fps) + " 1/s", 1.0,
                " 1/s");
-    fps = capture.get(cv::CAP_PROP_FPS) > 0 ? capture.get(cv::CAP_PROP_FPS) : options.fps;
+    fps = capture->get(cv::CAP_PROP_FPS) > 0 ? capture->get(cv::CAP_PROP_FPS) : options.fps;
     ReadPixelFormat(true);
     // Manual exposure: V4L2 exposure_auto = 1 is "manual"; exposure_absolute is in 100 us.
-    const bool manual = capture.set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
+    const bool manual = capture->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
     if (!manual) report.push_back("auto exposure: cannot switch the device to manual exposure");
     exposure_settable = SetChecked(cv::CAP_PROP_EXPOSURE, options.exposure_s * 1e4, "exposure",
                                    Format(options.exposure_s * 1e3) + " ms", 0.1, " ms");
-    const double device_gain = capture.get(cv::CAP_PROP_GAIN);
+    const double device_gain = capture->get(cv::CAP_PROP_GAIN);
     gain_unity = options.gain_device_unity > 0 ? options.gain_device_unity
                  : device_gain > 0             ? device_gain
                                                : 1.0;
@@ -177,7 +188,7 @@ struct Camera::Impl {
   }
 
   bool ReadDevice(core::Frame& frame) {
-    if (!capture.read(raw) || raw.empty())
+    if (!capture->read(raw) || raw.empty())
       throw CameraError("camera " + DevicePath(options.source) + ": stopped delivering frames",
                         true, false);
     frame.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -193,10 +204,10 @@ struct Camera::Impl {
       frame.stripe_contrast = m.stripe_contrast;
       const core::ExposureSetting next = exposure_loop->Update(m, {exposure_s, gain});
       if (exposure_settable && next.exposure_s != exposure_s &&
-          capture.set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))
+          capture->set(cv::CAP_PROP_EXPOSURE, next.exposure_s * 1e4))
         exposure_s = next.exposure_s;
       if (gain_settable && next.gain != gain &&
-          capture.set(cv::CAP_PROP_GAIN, next.gain * gain_unity))
+          capture->set(cv::CAP_PROP_GAIN, next.gain * gain_unity))
         gain = next.gain;
     }
     return true;
@@ -234,13 +245,13 @@ void Camera::Open(const CameraOptions& options) {
     case CameraSourceKind::kVideoFile:
       if (!fs::exists(options.source, ec))
         throw CameraError(options.source + ": no such video file", true, false);
-      if (!m.capture.open(options.source, cv::CAP_FFMPEG))
+      if (!m.capture->open(options.source, cv::CAP_FFMPEG))
         throw CameraError(options.source + ": cannot decode this video file", false, false);
-      if (m.capture.get(cv::CAP_PROP_FPS) > 0) m.fps = m.capture.get(cv::CAP_PROP_FPS);
+      if (m.capture->get(cv::CAP_PROP_FPS) > 0) m.fps = m.capture->get(cv::CAP_PROP_FPS);
       m.ReadPixelFormat(false);
       break;
     case CameraSourceKind::kImagePattern:
-      if (!m.capture.open(options.source, cv::CAP_IMAGES))
+      if (!m.capture->open(options.source, cv::CAP_IMAGES))
         throw CameraError(options.source + ": no images match this pattern", true, false);
       m.pixel_format = PixelFormatOfFile(options.source);
       break;
@@ -263,7 +274,7 @@ bool Camera::Read(core::Frame& frame) {
       break;
     case CameraSourceKind::kVideoFile:
     case CameraSourceKind::kImagePattern:
-      if (!m.capture.read(m.raw) || m.raw.empty()) return false;
+      if (!m.capture->read(m.raw) || m.raw.empty()) return false;
       Impl::ToBgr(m.raw, frame.bgr);
       break;
     case CameraSourceKind::kImageDirectory:
@@ -287,11 +298,11 @@ CameraSourceKind Camera::kind() const { return impl_->kind; }
 const std::vector<std::string>& Camera::control_report() const { return impl_->report; }
 int Camera::width_px() const {
   if (impl_->kind == CameraSourceKind::kImageDirectory) return 0;
-  return static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_WIDTH));
+  return static_cast<int>(impl_->capture->get(cv::CAP_PROP_FRAME_WIDTH));
 }
 int Camera::height_px() const {
   if (impl_->kind == CameraSourceKind::kImageDirectory) return 0;
-  return static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
+  return static_cast<int>(impl_->capture->get(cv::CAP_PROP_FRAME_HEIGHT));
 }
 double Camera::fps() const { return impl_->fps; }
 double Camera::exposure_s() const { return impl_->exposure_s; }

@@ -1,7 +1,5 @@
 #include "hw/image_io.hpp"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -10,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "io/media.hpp"
 #include "io/png_check.hpp"
 
 namespace roughscan::hw {
@@ -25,14 +24,11 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }
 
 // Opens `path` for writing with `spec` plus the reproducible date; throws naming the file.
-std::unique_ptr<OIIO::ImageOutput> OpenOutput(const std::string& path, OIIO::ImageSpec spec) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out)
-    throw std::runtime_error(path + ": no image writer for this file name (" + OIIO::geterror() +
-                             ")");
-  spec.attribute("DateTime", ReproducibleDateTime());
-  if (!out->open(path, spec))
-    throw std::runtime_error(path + ": cannot write image (" + out->geterror() + ")");
+std::unique_ptr<io::ImageOutput> OpenOutput(const std::string& path, io::ImageSpec spec) {
+  spec.date_time = ReproducibleDateTime();
+  std::string error;
+  auto out = io::media().CreateImage(path, spec, error);
+  if (!out) throw std::runtime_error(path + ": " + error);
   return out;
 }
 
@@ -53,16 +49,16 @@ std::string ReproducibleDateTime() {
 }
 
 void WriteImage(const std::string& path, const cv::Mat& pixels) {
-  OIIO::TypeDesc type;
+  io::PixelType type;
   switch (pixels.depth()) {
     case CV_8U:
-      type = OIIO::TypeDesc::UINT8;
+      type = io::PixelType::kUint8;
       break;
     case CV_16U:
-      type = OIIO::TypeDesc::UINT16;
+      type = io::PixelType::kUint16;
       break;
     case CV_32F:
-      type = OIIO::TypeDesc::FLOAT;
+      type = io::PixelType::kFloat;
       break;
     default:
       throw std::runtime_error(path + ": image to write must be 8-bit, 16-bit or float");
@@ -70,18 +66,26 @@ void WriteImage(const std::string& path, const cv::Mat& pixels) {
   if (pixels.empty() || pixels.channels() > 4)
     throw std::runtime_error(path + ": image to write must be non-empty with 1-4 channels");
   const cv::Mat packed = pixels.isContinuous() ? pixels : pixels.clone();
-  auto out = OpenOutput(path, OIIO::ImageSpec(packed.cols, packed.rows, packed.channels(), type));
-  if (!out->write_image(type, packed.data) || !out->close())
-    throw std::runtime_error(path + ": writing image failed (" + out->geterror() + ")");
+  io::ImageSpec spec;
+  spec.width = packed.cols;
+  spec.height = packed.rows;
+  spec.channels = packed.channels();
+  spec.type = type;
+  auto out = OpenOutput(path, spec);
+  if (!out->Write(type, packed.data) || !out->Close())
+    throw std::runtime_error(path + ": writing image failed (" + out->error() + ")");
 }
 
 void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw std::runtime_error(path + ": frame to write must be a non-empty 8-bit BGR image");
   const bool linear = EndsWith(path, ".exr");
-  OIIO::ImageSpec spec(bgr.cols, bgr.rows, 3,
-                       linear ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
-  spec.channelnames = {"R", "G", "B"};
+  io::ImageSpec spec;
+  spec.width = bgr.cols;
+  spec.height = bgr.rows;
+  spec.channels = 3;
+  spec.type = linear ? io::PixelType::kHalf : io::PixelType::kUint8;
+  spec.channel_names = {"R", "G", "B"};
   auto out = OpenOutput(path, spec);
   // BGR -> RGB (and to value / 255 for linear files).
   bool ok;
@@ -96,7 +100,7 @@ void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
         px[2] = row[c][0] / 255.0f;
       }
     }
-    ok = out->write_image(OIIO::TypeDesc::FLOAT, rgb.data());
+    ok = out->Write(io::PixelType::kFloat, rgb.data());
   } else {
     std::vector<unsigned char> rgb(static_cast<std::size_t>(bgr.total()) * 3);
     for (int r = 0; r < bgr.rows; ++r) {
@@ -108,10 +112,10 @@ void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
         px[2] = row[c][0];
       }
     }
-    ok = out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
+    ok = out->Write(io::PixelType::kUint8, rgb.data());
   }
-  if (!ok || !out->close())
-    throw std::runtime_error(path + ": writing image failed (" + out->geterror() + ")");
+  if (!ok || !out->Close())
+    throw std::runtime_error(path + ": writing image failed (" + out->error() + ")");
 }
 
 cv::Mat ReadFrameImage(const std::string& path) {
@@ -119,16 +123,15 @@ cv::Mat ReadFrameImage(const std::string& path) {
   // refused with our one line and no libpng line before it.
   if (const std::string error = io::PngDecodeError(path); !error.empty())
     throw std::runtime_error(path + ": corrupt image (" + error + ")");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error(path + ": cannot read image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec& spec = in->spec();
-  const int w = spec.width, h = spec.height, nc = spec.nchannels;
+  std::string error;
+  auto in = io::media().OpenImage(path, error);
+  if (!in) throw std::runtime_error(path + ": cannot read image (" + error + ")");
+  const int w = in->width(), h = in->height(), nc = in->channels();
   if (w <= 0 || h <= 0 || nc <= 0) throw std::runtime_error(path + ": image has no pixels");
   std::vector<float> pixels(static_cast<std::size_t>(w) * h * nc);
   // Integer files arrive normalised to 0..1 as floats; float files (EXR) hold value / 255.
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
-    throw std::runtime_error(path + ": corrupt image (" + in->geterror() + ")");
-  in->close();
+  if (!in->ReadFloat(nc, pixels.data()))
+    throw std::runtime_error(path + ": corrupt image (" + in->error() + ")");
   cv::Mat bgr(h, w, CV_8UC3);
   const auto to8 = [](float v) {
     return static_cast<unsigned char>(std::clamp(std::lround(v * 255.0f), 0L, 255L));

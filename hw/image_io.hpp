@@ -1,5 +1,6 @@
-// Reading and writing frames through OpenImageIO: 8-bit PNG (the default), or OpenEXR
-// holding linear floats (value / 255, half precision, which keeps every 8-bit level).
+// Reading and writing frames through OpenImageIO (in io/media.hpp's module): 8-bit PNG
+// (the default), or OpenEXR holding linear floats (value / 255, half precision, which
+// keeps every 8-bit level).
 // Every file written here is a function of its pixels alone: formats that record a date
 // (OpenEXR and TIFF write `DateTime`) get SOURCE_DATE_EPOCH's, or the Unix epoch's when
 // it is unset, never the wall clock, so a rerun gives the same bytes.

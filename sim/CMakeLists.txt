@@ -34,7 +34,7 @@ target_include_directories(roughscan_sim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
 target_link_libraries(roughscan_sim
   PUBLIC roughscan_core roughscan_sim_layout
-  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO opencv_imgcodecs roughscan_io roughscan_warnings)
+  PRIVATE embree TBB::tbb roughscan_io roughscan_warnings)
 install(TARGETS roughscan_sim EXPORT roughscanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/sim

@@ -7,9 +7,10 @@
 #include <numbers>
 #include <random>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMWRITE_/IMREAD_ flags (io/media.hpp calls the codec)
 #include <opencv2/imgproc.hpp>
 
+#include "io/media.hpp"
 #include "sim/random_streams.hpp"
 
 namespace roughscan::sim {
@@ -211,8 +212,8 @@ void ApplyPixelFormat(PixelFormat format, int jpeg_quality, cv::Mat& bgr) {
   if (format == PixelFormat::kRgb) return;
   if (format == PixelFormat::kMjpeg) {
     std::vector<std::uint8_t> jpeg;
-    cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
-    bgr = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+    io::media().imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
+    bgr = io::media().imdecode(jpeg, cv::IMREAD_COLOR);
     return;
   }
   // YUYV: one Cr and one Cb per horizontal pair of pixels (rounded mean of the two).

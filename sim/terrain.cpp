@@ -8,9 +8,9 @@
 #include <set>
 #include <stdexcept>
 
-#include <OpenImageIO/imageio.h>
 
 #include "core/base/math.hpp"
+#include "io/media.hpp"
 #include "io/png_check.hpp"
 #include "sim/fbm.hpp"
 #include "sim/path_layout.hpp"
@@ -74,12 +74,15 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   if (const std::string error = io::PngDecodeError(file); !error.empty())
     throw core::ConfigError("terrain.base.file",
                             file + ": cannot read heightmap pixels (" + error + ")");
-  auto in = OIIO::ImageInput::open(file);
+  std::string open_error;
+  auto in = io::media().OpenImage(file, open_error);
   // Bad files are bad input (core::ConfigError naming the key: exit 2, not a crash).
   if (!in)
     throw core::ConfigError("terrain.base.file",
-                            file + ": cannot read heightmap (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec spec = in->spec();
+                            file + ": cannot read heightmap (" + open_error + ")");
+  const struct {
+    int width, height;
+  } spec{in->width(), in->height()};
   if (spec.width < 2 || spec.height < 2)
     throw core::ConfigError("terrain.base.file",
                             file + ": heightmap must be at least 2 x 2 pixels");
@@ -93,15 +96,14 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height);
   // A truncated file may read "successfully" with the missing part left blank while the
   // reader records an error: both are refused.
-  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()) || in->has_error())
+  if (!in->ReadFloat(1, px.data()))
     throw core::ConfigError("terrain.base.file",
-                            file + ": cannot read heightmap pixels (" + in->geterror() + ")");
-  in->close();
+                            file + ": cannot read heightmap pixels (" + in->error() + ")");
   // OpenImageIO maps integer formats to [0, 1]; undo that so height_scale is per stored unit.
   double unit = 1.0;
-  if (spec.format == OIIO::TypeDesc::UINT8) unit = 255.0;
-  if (spec.format == OIIO::TypeDesc::UINT16) unit = 65535.0;
-  if (spec.format == OIIO::TypeDesc::UINT32) unit = 4294967295.0;
+  if (in->stored() == io::PixelType::kUint8) unit = 255.0;
+  if (in->stored() == io::PixelType::kUint16) unit = 65535.0;
+  if (in->stored() == io::PixelType::kUint32) unit = 4294967295.0;
   Heightfield& h = t.height;
   for (int j = 0; j < h.ny; ++j) {
     const double v = std::clamp((h.y_m(j) - h.y0_m) / config.base.cell_m, 0.0, spec.height - 1.0);

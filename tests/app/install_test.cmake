@@ -53,7 +53,17 @@ run_step("run consumer_all" ${WORK_DIR}/build/consumer_all)
 if(NOT step_output MATCHES "^ok")
   message(FATAL_ERROR "install_test: consumer_all printed: ${step_output}")
 endif()
-# The installed CLI runs.
+# The installed CLI runs, and loads the installed image module (lib*/roughscan/, found from
+# bin/ before the build tree's): `render` writes an EXR depth map through it.
 run_step("installed roughscan --help" ${prefix}/bin/roughscan --help)
+file(GLOB_RECURSE media_module ${prefix}/*/libroughscan_media.so)
+if(NOT media_module)
+  message(FATAL_ERROR "install_test: no libroughscan_media.so under ${prefix}")
+endif()
+run_step("installed roughscan render" ${prefix}/bin/roughscan render
+         ${SOURCE_DIR}/scenarios/quickstart.yaml --frames 1 --out ${WORK_DIR}/render)
+if(NOT EXISTS ${WORK_DIR}/render/depth_000000.exr)
+  message(FATAL_ERROR "install_test: the installed roughscan wrote no depth map")
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})
 message(STATUS "install_test: ok")

@@ -208,7 +208,9 @@ TEST(TruthScorerTest, OnGravelTheRejectedRowsMakeThePairedTruthLowerThanTheGroun
     // The ground truth does not depend on the rejection; with every row kept the paired
     // truth is within 3 % of it.
     EXPECT_EQ(kept.ground_true_std_m[k], ground);
-    if (rejected.scales_m[k] >= 0.02) EXPECT_NEAR(kept.paired_true_std_m[k] / ground, 1.0, 0.03);
+    if (rejected.scales_m[k] >= 0.02) {
+      EXPECT_NEAR(kept.paired_true_std_m[k] / ground, 1.0, 0.03);
+    }
   }
   EXPECT_GE(compared, 4);
   EXPECT_GT(rejected.missing_fraction, kept.missing_fraction + 0.03);

@@ -1,8 +1,9 @@
 // The fault catalogue (issue 19, docs/reliability.md "The fault catalogue"): faults of the
 // disk, of a second process and of the devices, on the real `roughscan`, with what must
 // survive each: a file-size limit (RLIMIT_FSIZE, `ulimit -f`) during a run and a sweep, a
-// second sweep on the same --out, SIGINT/SIGTERM during `run` and `record`, and a
-// recording whose images end early (the replay's "camera" vanishing mid-run).
+// second sweep on the same --out, SIGINT/SIGTERM during `run` and `record`, a recording
+// whose images end early (the replay's "camera" vanishing mid-run) and the hardware
+// camera's images ending the same way.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -237,6 +238,76 @@ TEST_F(FaultTest, RecordingWhoseImagesEndEarlyStopsTheReplayWithOneLine) {
     EXPECT_EQ(report["frames"].get<int>(), 4);
     EXPECT_EQ(report["partial"]["frames"].get<int>(), 4);
   }
+}
+
+// The hardware backend's camera vanishing mid-run, emulated without a V4L2 device: the
+// camera reads a directory of images (hardware.camera.device: DIR, as a frame grabber's
+// dump would give) and the fifth image is cut short, as a capture that died mid-write leaves
+// it. `run` stops there with one line and a partial report; `record` keeps a recording of
+// the frames before it that replays.
+TEST_F(FaultTest, HardwareCameraVanishingMidRunStopsWithOneLineAndKeepsTheFrames) {
+  ASSERT_EQ(RunRoughscanWith({"record", kQuickstart, "--backend", "sim", "--frames", "6",
+                              "--format", "png", "--out", "sim_rec"},
+                             dir_, {.name = "record"})
+                .code,
+            0);
+  const fs::path cam = dir_ / "cam";
+  fs::create_directories(cam);
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "frame_00000" + std::to_string(i) + ".png";
+    fs::copy_file(dir_ / "sim_rec" / name, cam / name);
+  }
+  fs::resize_file(cam / "frame_000004.png", 200);
+  const std::string device = "hardware.camera.device=" + cam.string();
+
+  const ProcessResult r = RunRoughscanWith({"run", kQuickstart, "--backend", "hw", "--set", device,
+                                            "--frames", "6", "--quiet", "--no-figures", "--out", "r"},
+                                           dir_, {.name = "run"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1u) << r.err;  // no decoder chatter before it
+  EXPECT_EQ(r.err.rfind("roughscan run: stopped early (camera lost after 4 frames: ", 0), 0u)
+      << r.err;
+  EXPECT_NE(r.err.find("frame_000004.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4 frames kept, report in r/report.json (marked partial)"),
+            std::string::npos)
+      << r.err;
+  const Json report = Json::parse(ReadText(dir_ / "r" / "report.json"));
+  EXPECT_EQ(report["frames"].get<int>(), 4);
+  EXPECT_EQ(report["partial"]["frames"].get<int>(), 4);
+
+  const ProcessResult rec = RunRoughscanWith({"record", kQuickstart, "--backend", "hw", "--set",
+                                              device, "--frames", "6", "--out", "hw_rec"},
+                                             dir_, {.name = "record_hw"});
+  EXPECT_EQ(rec.code, 1) << rec.err;
+  EXPECT_EQ(CountLines(rec.err), 1u) << rec.err;
+  EXPECT_EQ(Json::parse(ReadText(dir_ / "hw_rec" / "partial.json"))["frames"].get<int>(), 4);
+  EXPECT_EQ(CountLines(ReadText(dir_ / "hw_rec" / "frames.jsonl")), 4u);
+  const ProcessResult replay = RunRoughscanWith(
+      {"run", kQuickstart, "--backend", "replay:hw_rec", "--quiet", "--no-figures", "--out", "rr"},
+      dir_, {.name = "replay"});
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  EXPECT_EQ(Json::parse(ReadText(dir_ / "rr" / "report.json"))["frames"].get<int>(), 4);
+}
+
+// The image and video module (io/media.hpp) missing: a simulated run with figures needs
+// none of it and runs; `render`, which writes EXR depth, stops with one line naming the
+// places tried and the key that names the module.
+TEST_F(FaultTest, MissingMediaModuleStopsOnlyTheVerbsThatNeedItWithOneLine) {
+  const ChildOptions no_module{.name = "run", .env = {"ROUGHSCAN_MEDIA_MODULE=/nonexistent/libroughscan_media.so"}};
+  const ProcessResult run =
+      RunRoughscanWith({"run", kQuickstart, "--frames", "4", "--quiet", "--out", "r"}, dir_, no_module);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(fs::exists(dir_ / "r" / "report.html"));
+  EXPECT_TRUE(fs::exists(dir_ / "r" / "stripe_frame.png"));
+  ChildOptions render_options = no_module;
+  render_options.name = "render";
+  const ProcessResult render = RunRoughscanWith(
+      {"render", kQuickstart, "--frames", "1", "--out", "img"}, dir_, render_options);
+  EXPECT_NE(render.code, 0);
+  EXPECT_EQ(CountLines(render.err), 1u) << render.err;
+  EXPECT_NE(render.err.find("/nonexistent/libroughscan_media.so (missing)"), std::string::npos)
+      << render.err;
+  EXPECT_NE(render.err.find("ROUGHSCAN_MEDIA_MODULE"), std::string::npos) << render.err;
 }
 
 }  // namespace

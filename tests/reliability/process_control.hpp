@@ -25,6 +25,7 @@ struct ChildOptions {
   std::string name = "child";        // names the captured output files
   long long fsize_limit_bytes = -1;  // RLIMIT_FSIZE of the child; -1: unchanged
   int cpus = 0;                      // 1: pinned to the first allowed CPU; 0: unchanged
+  std::vector<std::string> env = {};  // "NAME=value": set in the child's environment
 };
 
 // Starts `roughscan ARGS...` in `cwd`; returns its pid (-1 when fork failed).
@@ -34,6 +35,18 @@ inline pid_t StartRoughscan(const std::vector<std::string>& args, const std::fil
   all.insert(all.end(), args.begin(), args.end());
   const std::string out_file = (cwd / ("." + options.name + ".stdout")).string();
   const std::string err_file = (cwd / ("." + options.name + ".stderr")).string();
+  // The child's environment, made before fork: this one with options.env's entries in place.
+  std::vector<std::string> env_text(options.env.begin(), options.env.end());
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const std::string& o : options.env) replaced = replaced || o.rfind(name, 0) == 0;
+    if (!replaced) env_text.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
   // The child: outputs, limits, then exec (only async-signal-safe calls from here).
@@ -62,7 +75,7 @@ inline pid_t StartRoughscan(const std::vector<std::string>& args, const std::fil
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
-  ::execv(argv[0], argv.data());
+  ::execve(argv[0], argv.data(), envp.data());
   ::_exit(127);
 }
 
