@@ -1,9 +1,13 @@
 #include "hw/image_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -15,6 +19,8 @@ namespace roughscan::hw {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 bool EndsWith(const std::string& s, const std::string& suffix) {
   if (s.size() < suffix.size()) return false;
   std::string tail = s.substr(s.size() - suffix.size());
@@ -23,13 +29,42 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return tail == suffix;
 }
 
-// Opens `path` for writing with `spec` plus the reproducible date; throws naming the file.
+// Where an image is written before it is renamed to `path`: beside it, with the same
+// extension (OpenImageIO picks the format by it).
+std::string TemporaryOf(const std::string& path) {
+  const fs::path p(path);
+  return (p.parent_path() / ("." + p.stem().string() + ".partial" + p.extension().string()))
+      .string();
+}
+
+// Opens TemporaryOf(path) for writing with `spec` plus the reproducible date; throws naming
+// the file.
 std::unique_ptr<io::ImageOutput> OpenOutput(const std::string& path, io::ImageSpec spec) {
   spec.date_time = ReproducibleDateTime();
   std::string error;
-  auto out = io::media().CreateImage(path, spec, error);
+  auto out = io::media().CreateImage(TemporaryOf(path), spec, error);
   if (!out) throw std::runtime_error(path + ": " + error);
   return out;
+}
+
+// Closes `out` and renames its file into place, so that no cut file is ever left under a
+// final name. A PNG is decoded first: OpenImageIO's PNG writer does not see a failed write
+// (a full disk or a file-size limit left a cut file and no error; EXR and TIFF report it).
+// Throws naming `path`, with the temporary file removed.
+void Finish(const std::string& path, io::ImageOutput& out, bool written) {
+  const std::string tmp = TemporaryOf(path);
+  std::string error;
+  if (!written || !out.Close()) {
+    error = out.error();
+  } else if (EndsWith(path, ".png")) {
+    if (const std::string cut = io::PngDecodeError(tmp); !cut.empty())
+      error = "the file was cut short: disk full or a file-size limit? (" + cut + ")";
+  }
+  if (error.empty() && std::rename(tmp.c_str(), path.c_str()) != 0) error = std::strerror(errno);
+  if (!error.empty()) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": writing image failed (" + error + ")");
+  }
 }
 
 }  // namespace
@@ -72,8 +107,7 @@ void WriteImage(const std::string& path, const cv::Mat& pixels) {
   spec.channels = packed.channels();
   spec.type = type;
   auto out = OpenOutput(path, spec);
-  if (!out->Write(type, packed.data) || !out->Close())
-    throw std::runtime_error(path + ": writing image failed (" + out->error() + ")");
+  Finish(path, *out, out->Write(type, packed.data));
 }
 
 void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
@@ -114,8 +148,7 @@ void WriteFrameImage(const std::string& path, const cv::Mat& bgr) {
     }
     ok = out->Write(io::PixelType::kUint8, rgb.data());
   }
-  if (!ok || !out->Close())
-    throw std::runtime_error(path + ": writing image failed (" + out->error() + ")");
+  Finish(path, *out, ok);
 }
 
 cv::Mat ReadFrameImage(const std::string& path) {

@@ -68,6 +68,22 @@ TEST_F(FaultTest, FileSizeLimitDuringRunExitsNonZeroNamingTheFile) {
   EXPECT_FALSE(fs::exists(dir_ / "out" / "report.json"));
 }
 
+// `render` under a file-size limit: its first image (a 320 x 240 PNG over 64 KiB) cannot be
+// written. OpenImageIO's PNG writer does not see the failed write, so each image is decoded
+// before it is renamed into place (hw/image_io.cpp): one line naming the file, and no cut
+// image under a final name or a temporary one.
+TEST_F(FaultTest, FileSizeLimitDuringRenderNamesTheImageAndLeavesNoCutFile) {
+  const ProcessResult r = RunRoughscanWith({"render", kQuickstart, "--frames", "2", "--out", "img"},
+                                           dir_, {.fsize_limit_bytes = 65536});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("img/frame_000000.png: writing image failed (the file was cut short"),
+            std::string::npos)
+      << r.err;
+  for (const auto& entry : fs::directory_iterator(dir_ / "img"))
+    ADD_FAILURE() << "left behind: " << entry.path().filename();
+}
+
 TEST_F(FaultTest, FileSizeLimitDuringSweepKeepsFinishedRunsAndResumeCompletes) {
   // The 3-frame run fits under the limit, the 40-frame run's series.csv does not.
   const fs::path sweep = SweepFile("3, 40", "[1]");
