@@ -4,7 +4,8 @@
 // Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960, on one core: compare the
 // CPU column (the thread's own time; the wall time counts the waits of a loaded machine).
 // Baselines in the same run: BM_FrameCopy (one BGR frame copied) and BM_RedDifference with
-// the scalar code that the vector kernels reproduce bit for bit.
+// the scalar code that the vector kernels reproduce bit for bit; BM_PipelineFrameLineSurvival
+// adds the line-survival test (processing.drop_cancelled_rows: always).
 //   bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <array>
 #include <cmath>
@@ -24,7 +25,10 @@ namespace {
 
 constexpr int kFrames = 4;  // cycled; the jump back is within the motion search range
 
-void BM_PipelineFrame(benchmark::State& state) {
+// `survival`: the line-survival test of core/measure/line_survival.hpp on every row
+// (processing.drop_cancelled_rows `always`; the default `auto` runs it on MJPEG frames
+// only, and these are rgb).
+void PipelineFrame(benchmark::State& state, bool survival) {
   cv::setNumThreads(1);
   const int width = static_cast<int>(state.range(0));
   const int height = width * 3 / 4;
@@ -32,6 +36,7 @@ void BM_PipelineFrame(benchmark::State& state) {
   const Calibration cal = DefaultCalibration(width, height, focal);
   ProcessingConfig pc;
   pc.extraction = state.range(1) ? Extraction::kGaussian : Extraction::kMax;
+  if (survival) pc.drop_cancelled_rows = CancelledRowPolicy::kAlways;
   RoughnessPipeline pipeline(cal, pc);
   testing::StripeSpec stripe;
   stripe.sigma_px = 1.2 * width / 320.0;
@@ -63,11 +68,21 @@ void BM_PipelineFrame(benchmark::State& state) {
   for (int s = 0; s < static_cast<int>(Stage::kCount); ++s)
     state.counters[names[s]] = stage_ms[s] / n;
 }
+void BM_PipelineFrame(benchmark::State& state) { PipelineFrame(state, false); }
 BENCHMARK(BM_PipelineFrame)
     ->ArgNames({"width", "subpixel"})
     ->Args({320, 0})
     ->Args({320, 1})
     ->Args({1280, 0})
+    ->Args({1280, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// The same frame with the line-survival test (issue 15): its cost is the difference to
+// BM_PipelineFrame at the same arguments, in the same run.
+void BM_PipelineFrameLineSurvival(benchmark::State& state) { PipelineFrame(state, true); }
+BENCHMARK(BM_PipelineFrameLineSurvival)
+    ->ArgNames({"width", "subpixel"})
+    ->Args({320, 1})
     ->Args({1280, 1})
     ->Unit(benchmark::kMillisecond);
 

@@ -5,7 +5,7 @@
 #   io/media.hpp      OpenImageIO, OpenCV's imgcodecs/videoio and ximgproc, behind the
 #                     module libroughscan_media.so that it loads with dlopen on first use
 # Depends on libpng and OpenCV's core only, so sim and hw both use it without depending on
-# each other, and a process that reads no image never loads the ~250 libraries the module
+# each other, and a process that reads no image never loads the ~240 libraries the module
 # brings (docs/design.md, "Image and video libraries").
 find_package(PNG REQUIRED)
 add_library(roughscan_io STATIC png_check.cpp png_write.cpp media.cpp)

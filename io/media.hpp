@@ -1,7 +1,7 @@
 // Image files, codecs and video through a module loaded on first use (docs/design.md,
 // "Image and video libraries"). OpenImageIO, OpenCV's imgcodecs and videoio and the
-// contrib ximgproc bring about 250 shared libraries with them (GDAL, FFmpeg, GStreamer,
-// ...); loading them costs a process about 0.4 s of CPU before main(). Linked into every
+// contrib ximgproc bring about 240 shared libraries with them (GDAL, FFmpeg, GStreamer,
+// ...); loading them costs a process about 0.35 s of CPU before main(). Linked into every
 // roughscan binary they made each `roughscan` start, each test case's process and each
 // sweep run pay it, though most read no image. So they are linked only into
 // `libroughscan_media.so` (io/media_module.cpp), which media() opens with dlopen the first
