@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -39,26 +41,147 @@ class CliTest : public test::VerbTest {
   CliTest() : VerbTest("roughscan_cli_") {}
 };
 
+// The error has exactly one line and nothing of CLI11's own wording before it.
+void ExpectOneLine(const VerbResult& r) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  EXPECT_EQ(r.err.find("following argument"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
 TEST_F(CliTest, MisspeltVerbNamesTheClosestVerb) {
   const VerbResult r = Run("runn scenarios/quickstart.yaml");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(
-      r.err.rfind("roughscan: error: unknown verb 'runn'; did you mean 'run'? (verbs: run, ", 0),
-      0u)
+  ExpectOneLine(r);
+  EXPECT_EQ(r.err.rfind("roughscan: error: argument 1 'runn' is not a verb; did you mean 'run'? "
+                        "(verbs: run, ",
+                        0),
+            0u)
       << r.err;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   EXPECT_EQ(Run("xyzzy").err.find("did you mean"), std::string::npos);
 }
 
-TEST_F(CliTest, MisspeltOptionNamesTheClosestOptionOfItsVerb) {
-  const VerbResult r = Run("run scenarios/quickstart.yaml --frame 10");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("'--frame' is not an option here; did you mean '--frames'?"),
+TEST_F(CliTest, MisspeltSubVerbNamesTheClosestSubVerb) {
+  const VerbResult t = Run("templates buidl scenarios/templates.yaml");
+  ExpectOneLine(t);
+  EXPECT_EQ(t.err,
+            "roughscan: error: argument 2 'buidl' is not a 'roughscan templates' verb; did you "
+            "mean 'build'? (verbs: build, transfer; see roughscan templates --help)\n");
+  const VerbResult h = Run("hw lst");
+  ExpectOneLine(h);
+  EXPECT_NE(h.err.find("'lst' is not a 'roughscan hw' verb; did you mean 'list'?"),
             std::string::npos)
-      << r.err;
+      << h.err;
+  const VerbResult none = Run("calibrate");
+  ExpectOneLine(none);
+  EXPECT_EQ(none.err,
+            "roughscan: error: 'roughscan calibrate' needs a verb: camera, laser (see roughscan "
+            "calibrate --help)\n");
+}
+
+TEST_F(CliTest, MisspeltOptionIsOneLineNamingItsPositionVerbAndClosestOption) {
+  const VerbResult r = Run("run scenarios/quickstart.yaml --frame 10");
+  ExpectOneLine(r);
+  EXPECT_EQ(r.err,
+            "roughscan: error: argument 3 '--frame' is not an option of 'roughscan run'; did you "
+            "mean '--frames'? (see roughscan run --help)\n");
+  // Before the positional, and as --name=value: the same option named.
+  EXPECT_EQ(Run("run --frame 10 scenarios/quickstart.yaml").err,
+            "roughscan: error: argument 2 '--frame' is not an option of 'roughscan run'; did you "
+            "mean '--frames'? (see roughscan run --help)\n");
+  EXPECT_NE(Run("run scenarios/quickstart.yaml --frame=10").err.find("argument 3 '--frame' is"),
+            std::string::npos);
   const VerbResult a = Run("analyze p.csv --scales 0.1");
-  EXPECT_EQ(a.code, 2);
+  ExpectOneLine(a);
   EXPECT_NE(a.err.find("did you mean '--scales-m'?"), std::string::npos) << a.err;
+  // A misspelt option is named even where CLI11 stops first at the option it hides.
+  const VerbResult hidden = Run("templates build scenarios/templates.yaml --ot x.yaml");
+  ExpectOneLine(hidden);
+  EXPECT_NE(hidden.err.find("argument 4 '--ot' is not an option of 'roughscan templates build'; "
+                            "did you mean '--out'?"),
+            std::string::npos)
+      << hidden.err;
+  // A word too many is named with its position.
+  EXPECT_EQ(Run("run a.yaml b.yaml").err,
+            "roughscan: error: argument 3 'b.yaml' was not expected by 'roughscan run' (see "
+            "roughscan run --help)\n");
+}
+
+TEST_F(CliTest, EveryVerbGivesOneLineForAMisspeltOption) {
+  // Every verb and sub-verb: `--frame 10` is one line naming the option and the command.
+  // The verbs the root lists must all be here, so a new verb is not left out.
+  const std::vector<std::string> commands{
+      "run",          "analyze",         "stripe",         "sweep",           "sweep merge",
+      "schema",       "hw list",         "hw ptu",         "hw camera",       "record",
+      "calibrate camera", "calibrate laser", "templates build", "templates transfer", "render"};
+  const std::string listed = Run("runn").err;
+  const std::string verbs = listed.substr(listed.find("(verbs: ") + 8);
+  for (std::size_t begin = 0; begin < verbs.size();) {
+    const std::size_t end = verbs.find_first_of(",;", begin);
+    const std::string verb = verbs.substr(begin, end - begin);
+    const bool checked = std::any_of(commands.begin(), commands.end(), [&](const std::string& c) {
+      return c == verb || c.rfind(verb + " ", 0) == 0;
+    });
+    EXPECT_TRUE(checked) << "verb '" << verb << "' is not checked below";
+    if (verbs[end] == ';') break;
+    begin = end + 2;
+  }
+  for (const std::string& command : commands) {
+    const VerbResult r = Run(command + " --frame 10");
+    ExpectOneLine(r);
+    const std::string at = std::to_string(1 + std::count(command.begin(), command.end(), ' ') + 1);
+    EXPECT_EQ(r.err.rfind("roughscan: error: argument " + at + " '--frame' is not an option of "
+                          "'roughscan " + command + "'",
+                          0),
+              0u)
+        << r.err;
+    EXPECT_TRUE(r.err.ends_with("(see roughscan " + command + " --help)\n")) << r.err;
+  }
+}
+
+TEST_F(CliTest, SetTrimsBlanksAndNamesTheKeyAndTheClosestChoice) {
+  // Blanks around key and value are not part of them: the key is found, the value checked.
+  const VerbResult trimmed = Run("run scenarios/quickstart.yaml --set ' sensor.camera.focal_px = -4 '");
+  ExpectOneLine(trimmed);
+  EXPECT_NE(trimmed.err.find(": key 'sensor.camera.focal_px' must be > 0"), std::string::npos)
+      << trimmed.err;
+  const VerbResult unknown = Run("run scenarios/quickstart.yaml --set 'focal_px = 400'");
+  ExpectOneLine(unknown);
+  EXPECT_NE(unknown.err.find("unknown key 'focal_px' (allowed here: name, "), std::string::npos)
+      << unknown.err;
+  const VerbResult choice = Run("run scenarios/quickstart.yaml --set terrain.base.type=gravle");
+  ExpectOneLine(choice);
+  EXPECT_TRUE(choice.err.ends_with("got 'gravle'; did you mean 'gravel'?\n")) << choice.err;
+}
+
+TEST_F(CliTest, AMissingRelativeScenarioShowsTheAbsolutePathAndTheWorkingDirectory) {
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  const VerbResult r = Run("run no_such_folder/x.yaml");
+  ExpectOneLine(r);
+  EXPECT_EQ(r.err, "roughscan: error: no_such_folder/x.yaml: cannot open the scenario file "
+                   "(looked for " + (cwd / "no_such_folder/x.yaml").string() +
+                       "; working directory " + cwd.string() + ")\n");
+}
+
+TEST_F(CliTest, ABadTemplatesFileGivenBySetIsNamedNotTheScenario) {
+  // Not YAML at all, and YAML broken on line 5: either way the error names the database
+  // given by --set, on one line, and not a line of the scenario file.
+  const std::filesystem::path scenario =
+      std::filesystem::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "dirt_path_crossing.yaml";
+  for (const std::string& text :
+       {std::string("format: [unclosed\n  x: 1\n"),
+        std::string("%YAML:1.0\n---\nformat: \"roughscan-surface-templates\"\nversion: 2\n"
+                    "scales_m: [0.01\n")}) {
+    const std::filesystem::path db = Write("db.yaml", text);
+    const VerbResult r = Run("run '" + scenario.string() + "' --set classification.templates='" +
+                             db.string() + "' --frames 1 --no-figures --quiet --out '" +
+                             (dir_ / "out").string() + "'");
+    ExpectOneLine(r);
+    EXPECT_NE(r.err.find(": " + db.string() + ": not a readable YAML template database"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("dirt_path_crossing.yaml:"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
+  }
 }
 
 }  // namespace
