@@ -184,5 +184,17 @@ TEST_F(CliTest, ABadTemplatesFileGivenBySetIsNamedNotTheScenario) {
   }
 }
 
+TEST_F(CliTest, ANavigationRunRefusesAReplayBackend) {
+  // A recording cannot be steered: the run says so on one line before writing anything.
+  const VerbResult r = Run("run scenarios/follow_dirt_path.yaml --backend replay:" +
+                           (dir_ / "rec").string() + " --out '" + (dir_ / "out").string() + "'");
+  ExpectOneLine(r);
+  EXPECT_EQ(r.err, "roughscan: error: navigation.enabled is true but backend 'replay:" +
+                       (dir_ / "rec").string() +
+                       "' cannot drive the robot (a recording holds the frames of the path it "
+                       "was recorded on); run it with --backend sim or hw\n");
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
+}
+
 }  // namespace
 }  // namespace roughscan::app
