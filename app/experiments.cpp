@@ -127,9 +127,9 @@ bool ColourAverage::Mean(core::ColourFeatures& out) const {
 
 ExperimentRecorder::ExperimentRecorder(const Scenario& scenario,
                                        std::vector<cv::Rect> stripe_windows,
-                                       const sim::Simulator* simulator)
+                                       const sim::TruthSource* truth)
     : scenario_(scenario),
-      simulator_(simulator),
+      truth_(truth),
       windows_(std::move(stripe_windows)),
       colour_average_(scenario.processing.running_average_frames),
       window_(scenario.processing.running_average_frames, scenario.processing.scales_m.size()) {
@@ -275,7 +275,7 @@ void ExperimentRecorder::OnFrame(const core::Frame& frame, const core::FrameResu
     s.profile = result.profiles[0];
     s.motion_px = result.motion_px;
     s.true_height_m.assign(s.profile.lateral_m.size(), kNaN);
-    if (simulator_) simulator_->TrueProfile(0, s.profile.lateral_m, s.true_height_m);
+    if (truth_) truth_->TrueProfile(0, s.profile.lateral_m, s.true_height_m);
     s.captured = true;
     return;
   }

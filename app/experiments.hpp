@@ -63,10 +63,11 @@ class ExperimentRecorder : public core::FrameObserver {
  public:
   // Loads the template database when classification is enabled and checks it against
   // the scenario (scales, seed never used for the templates). Throws InputError naming
-  // the scenario key at fault. `simulator` (null without one) gives the stage figure's
-  // true profile and must outlive the recorder.
+  // the scenario key at fault. `truth` (null without one: the simulator, or a replayed
+  // simulator recording's kept truth) gives the stage figure's true profile and must
+  // outlive the recorder.
   ExperimentRecorder(const Scenario& scenario, std::vector<cv::Rect> stripe_windows,
-                     const sim::Simulator* simulator = nullptr);
+                     const sim::TruthSource* truth = nullptr);
   ~ExperimentRecorder() override;
 
   // After pipeline.Step on `frame`; frames captured without measuring (null) are skipped.
@@ -114,7 +115,7 @@ class ExperimentRecorder : public core::FrameObserver {
   Json StagesSection(const std::filesystem::path& out_dir) const;
 
   Scenario scenario_;
-  const sim::Simulator* simulator_;
+  const sim::TruthSource* truth_;  // the simulator or a recording's kept truth
   std::vector<cv::Rect> windows_;
   std::filesystem::path templates_path_;
   std::unique_ptr<core::SurfaceClassifier> classifier_, alternative_;

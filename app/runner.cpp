@@ -118,7 +118,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   core::RoughnessPipeline pipeline(calibration, scenario.processing,
                                    {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
   eval::TruthScorer scorer(scenario.processing, backend.truth());
-  ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.simulator);
+  ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.truth());
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
   GuardedHead head(backend.head, EndlessStream(scenario.backend, scenario.hardware.camera.device),

@@ -9,7 +9,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <utility>
+#include <vector>
 
 #include "app/runner.hpp"
 #include "app/scenario_loader.hpp"
@@ -123,6 +127,60 @@ TEST(ReplayTest, ReplaySaysWhenTheRecordingEnds) {
   for (const auto& w : replay.report["warnings"])
     if (w["code"] == "stream_ended") message = w["message"].get<std::string>();
   EXPECT_NE(message.find("the recording ended after 4 of 8 frames"), std::string::npos) << message;
+  fs::remove_all(tmp);
+}
+
+TEST(ReplayTest, ReplayOfTheStagesExperimentKeepsItsTrueProfile) {
+  // Fig. 2 (scenarios/stripe_stages.yaml, stage frame 3 of 6): the replay's stage profile
+  // equals the live one and its true heights come from the recording's kept truth, not
+  // from a simulator; they match the live run's within the interpolation of the kept
+  // 0.25 mm samples (app/recorded_truth.hpp), far below the 2.4 mm of one stripe pixel.
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "stripe_stages.yaml";
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_stages_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  std::vector<app::ScenarioOverride> set = {{"frames", "6", "test"},
+                                            {"experiment.stages_frame", "3", "test"}};
+  const app::Scenario live_scenario = app::LoadScenario(scenario, set);
+  const app::RunOutcome live = RunQuiet(live_scenario, tmp / "live");
+  ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 6);
+  set.push_back({"backend", "replay:" + (tmp / "rec").string(), "test"});
+  const app::RunOutcome replay = RunQuiet(app::LoadScenario(scenario, set), tmp / "replay");
+  EXPECT_EQ(replay.report["stages"], live.report["stages"]);
+  // profile.csv: row,col_px,confidence,lateral_m,height_m,detrended_m,true_height_m,...
+  const auto read = [](const fs::path& file) {
+    std::vector<std::pair<double, double>> rows;  // (height_m, true_height_m)
+    std::FILE* f = std::fopen(file.c_str(), "r");
+    if (f == nullptr) return rows;
+    char line[512];
+    std::fgets(line, sizeof line, f);  // header
+    while (std::fgets(line, sizeof line, f) != nullptr) {
+      double v[8];
+      char* p = line;
+      for (double& x : v) {
+        char* end = nullptr;
+        x = std::strtod(p, &end);
+        if (end == p) x = NAN;  // an empty cell
+        p = std::strchr(end, ',') ? std::strchr(end, ',') + 1 : end;
+      }
+      rows.emplace_back(v[4], v[6]);
+    }
+    std::fclose(f);
+    return rows;
+  };
+  const auto live_rows = read(tmp / "live" / "stages" / "profile.csv");
+  const auto replay_rows = read(tmp / "replay" / "stages" / "profile.csv");
+  ASSERT_EQ(replay_rows.size(), live_rows.size());
+  ASSERT_GT(live_rows.size(), 100u);
+  int compared = 0;
+  for (std::size_t i = 0; i < live_rows.size(); ++i) {
+    EXPECT_EQ(replay_rows[i].first, live_rows[i].first) << "row " << i;
+    if (std::isnan(live_rows[i].second)) continue;
+    ASSERT_FALSE(std::isnan(replay_rows[i].second)) << "row " << i << ": no true height";
+    EXPECT_NEAR(replay_rows[i].second, live_rows[i].second, 0.1e-3) << "row " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
   fs::remove_all(tmp);
 }
 
