@@ -75,7 +75,12 @@ def num(value, digits=3):
     """A number with `digits` significant digits, '—' for none."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "—"
-    return f"{value:.{digits}g}"
+    text = f"{value:#.{digits}g}"  # '#' keeps trailing zeros: 31.0, not 31
+    return text[:-1] if text.endswith(".") else text
+
+
+def slope(value):
+    return "—" if value is None else f"{value:.2f}".replace("-", "−")
 
 
 def signed_cm(value):
@@ -125,8 +130,8 @@ def survey_tables(report):
             cells = " | ".join(f"{num(est[k] * 1e3)} → {num(tru[k] * 1e3)}" for k in shown)
             count = f"{frames[i]} | " if frames else ""
             out.append(f"| {cls.replace('_', ' ')} | {count}{cells} | "
-                       f"{num(stat['small_scale_log_slope'][i], 2)} | "
-                       f"{num(stat['true_small_scale_log_slope'][i], 2)} |")
+                       f"{slope(stat['small_scale_log_slope'][i])} | "
+                       f"{slope(stat['true_small_scale_log_slope'][i])} |")
     return out
 
 
@@ -143,14 +148,21 @@ def wrong_frames(classification):
 
 def survey_class_table(runs):
     out = ["| seed | roughness + colour (the scenario) | roughness alone | mean confidence | "
-           "wrong frames (with colour) | least separated pair, typical frame |",
-           "| --- | --- | --- | --- | --- | --- |"]
+           "wrong frames (with colour) | least separated pair, typical frame / frame average | "
+           "steepest typical-frame slope (10–30 mm) |",
+           "| --- | --- | --- | --- | --- | --- | --- |"]
     for seed, report in runs:
-        c, med = report["classification"], report["survey"]["median_frame"]
+        c, survey = report["classification"], report["survey"]
+        med = survey["median_frame"]
+        slopes = [(v if v is not None else -math.inf, k)
+                  for k, v in zip(survey["classes"], med["small_scale_log_slope"])]
+        steep, steep_class = max(slopes)
+        pair = lambda st: (f"{st['least_separated_pair'].replace('_', ' ')} "
+                           f"{st['least_separated_max_log_ratio']:.2f}")
         out.append(f"| {seed} | {pct(c['accuracy'])} of {c['frames_scored']} | "
                    f"{pct(c['alternative']['accuracy'])} | {c['mean_confidence']:.3f} | "
-                   f"{wrong_frames(c)} | {med['least_separated_pair'].replace('_', ' ')} "
-                   f"{med['least_separated_max_log_ratio']:.2f} |")
+                   f"{wrong_frames(c)} | {pair(med)} / {pair(survey)} | "
+                   f"{steep_class.replace('_', ' ')} {steep:.2f} |")
     return out
 
 
@@ -184,8 +196,18 @@ def timing_table(rows):
     return out
 
 
+def source():
+    """The commit of the working tree, and whether it has uncommitted changes."""
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                            capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                           capture_output=True, text=True).stdout.strip()
+    return commit + (" (with uncommitted changes)" if dirty else "")
+
+
 def experiments(args):
     exe = os.path.abspath(args.exe)
+    started_at = source()
     scen = lambda n: os.path.join("scenarios", n + ".yaml")
     timings = []
     stages, t, folder = run(exe, scen("stripe_stages"), 1, args.out, args.reuse)
@@ -213,12 +235,8 @@ def experiments(args):
 
     print("\n## Run times (`--no-figures --quiet`, under `nice -n 10`)\n")
     print("\n".join(timing_table(timings)))
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                            capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                           capture_output=True, text=True).stdout.strip()
-    print(f"\nSource: commit {commit}{' (with uncommitted changes)' if dirty else ''}; "
-          f"runs in {args.out}.")
+    print(f"\nSource tree: commit {started_at} when the script started (the executable: "
+          f"{exe}); runs in {args.out}.")
 
 
 def main():
