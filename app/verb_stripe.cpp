@@ -284,14 +284,17 @@ int RunStripe(const StripeOptions& o, std::ostream& out) {
     if (ec) throw InputError(o.out_dir + ": cannot create output folder (" + ec.message() + ")");
   }
   // Several images on stdout share one CSV with a file column.
+  // The header goes out with the first measured image, so bad input leaves stdout empty.
   const bool file_column = o.out_dir.empty() && !o.frames.empty();
-  if (o.out_dir.empty()) out << (file_column ? "file," : "") << "row,col_px,confidence\n";
+  bool header_written = false;
   std::vector<double> col;
   std::vector<float> confidence;
   for (const Input& in : inputs) {
     cv::Rect window;
     MeasureOne(o, extractor, in, background ? &*background : nullptr, col, confidence, window);
     if (o.out_dir.empty()) {
+      if (!header_written) out << (file_column ? "file," : "") << "row,col_px,confidence\n";
+      header_written = true;
       WriteRows(out, file_column ? &in.name : nullptr, window.y, col, confidence);
       continue;
     }

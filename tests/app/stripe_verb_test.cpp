@@ -167,6 +167,7 @@ TEST_F(StripeVerbTest, BadInputIsOneLineAndExitTwo) {
   const std::string missing = (dir_ / "none.png").string();
   EXPECT_EQ(Run({missing}, out, err), 2);
   EXPECT_EQ(err, missing + ": image file not found");
+  EXPECT_EQ(out, "") << "no CSV header before the error";
   const std::string corrupt = (dir_ / "corrupt.png").string();
   std::ofstream(corrupt) << "\x89PNG\r\n\x1a\n this is not a png";
   EXPECT_EQ(Run({corrupt}, out, err), 2);
@@ -178,6 +179,7 @@ TEST_F(StripeVerbTest, BadInputIsOneLineAndExitTwo) {
   EXPECT_EQ(Run({a, "--window", "39,0,10,10"}, out, err), 2);
   EXPECT_EQ(err, a + ": --window: stripe window '39,0,10,10' leaves less than 3x1 pixels inside "
                      "the 40x30 image");
+  EXPECT_EQ(out, "");
   EXPECT_EQ(Run({a, "--window", "1,2"}, out, err), 2);
   EXPECT_EQ(Run({a, "--extraction", "brightest"}, out, err), 2);
   EXPECT_EQ(err.find('\n'), std::string::npos);
