@@ -13,7 +13,10 @@ survey's classification per seed, the crossing's edges and classes per seed, and
 run's wall and CPU time with the load average at its start. Every number comes from the
 runs' report.json (and stages/profile.csv); the timing from the child's resource usage.
 With --reuse a run whose folder already holds report.json and doc_timing.json is not run
-again (the tables are printed from it). Evaluation seeds: the templates were built on
+again (the tables are printed from it). With --check PAGE the script also exits 1 when a
+printed table (other than the run times, which depend on the machine's load) is not in
+PAGE line for line, naming the table: `--reuse --check docs/experiments.md` after a change
+says whether the page still holds. Evaluation seeds: the templates were built on
 900001-900004 (scenarios/templates.yaml), so every seed here is unseen by them.
 """
 import argparse
@@ -205,6 +208,32 @@ def source():
     return commit + (" (with uncommitted changes)" if dirty else "")
 
 
+def tables(text):
+    """The markdown tables of `text`, each as its list of lines."""
+    out, current = [], []
+    for line in text.splitlines() + [""]:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            out.append(current)
+            current = []
+    return out
+
+
+def check_page(printed, page):
+    """Names of the printed tables (run times excepted) that `page` does not hold."""
+    with open(page) as f:
+        page_lines = f.read().splitlines()
+    missing = []
+    for table in tables(printed):
+        if table[0].startswith("| run | frames | wall"):
+            continue  # run times: the machine's load, not the code
+        n = len(table)
+        if not any(page_lines[i:i + n] == table for i in range(len(page_lines) - n + 1)):
+            missing.append(table[0])
+    return missing
+
+
 def experiments(args):
     exe = os.path.abspath(args.exe)
     started_at = source()
@@ -248,12 +277,28 @@ def main():
     e.add_argument("--reuse", action="store_true", help="do not rerun finished runs")
     e.add_argument("--crossing-seeds", default="1-6")
     e.add_argument("--survey-seeds", default="1-3")
+    e.add_argument("--check", metavar="PAGE", help="exit 1 when PAGE lacks a printed table")
     args = parser.parse_args()
     if not os.path.isfile(args.exe):
         sys.exit(f"doc_numbers: {args.exe}: no such executable (cmake --build build --target "
                  "roughscan)")
     args.out = os.path.abspath(args.out)
-    experiments(args)
+    if not args.check:
+        experiments(args)
+        return
+    import contextlib
+    import io
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        experiments(args)
+    print(buffer.getvalue(), end="")
+    missing = check_page(buffer.getvalue(), args.check)
+    for header in missing:
+        print(f"doc_numbers: {args.check}: the table headed '{header}' differs from the runs",
+              file=sys.stderr)
+    if missing:
+        sys.exit(1)
+    print(f"doc_numbers: {args.check} holds every table of the runs", file=sys.stderr)
 
 
 if __name__ == "__main__":
