@@ -25,6 +25,7 @@ import json
 import math
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -44,15 +45,18 @@ def seeds(text):
     return out
 
 
-def run(exe, scenario, seed, out_root, reuse):
-    """Runs one scenario (or reuses its folder); returns (report, timing, folder)."""
+def run(exe, scenario, seed, out_root, reuse, figures=False):
+    """Runs one scenario (or reuses its folder); returns (report, timing, folder). With
+    `figures` the run makes its figures (figures/*.png) and its timing includes them."""
     name = os.path.splitext(os.path.basename(scenario))[0]
     folder = os.path.join(out_root, f"{name}_s{seed}")
     report_path = os.path.join(folder, "report.json")
     timing_path = os.path.join(folder, "doc_timing.json")
-    if not (reuse and os.path.exists(report_path) and os.path.exists(timing_path)):
-        cmd = ["nice", "-n", "10", exe, "run", scenario, "--seed", str(seed), "--no-figures",
-               "--quiet", "--out", folder]
+    done_before = os.path.exists(report_path) and os.path.exists(timing_path) and (
+        not figures or os.path.isdir(os.path.join(folder, "figures")))
+    if not (reuse and done_before):
+        cmd = ["nice", "-n", "10", exe, "run", scenario, "--seed", str(seed), "--quiet",
+               "--out", folder] + ([] if figures else ["--no-figures"])
         load = os.getloadavg()[0]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.monotonic()
@@ -64,7 +68,7 @@ def run(exe, scenario, seed, out_root, reuse):
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         with open(timing_path, "w") as f:
             json.dump({"wall_s": wall, "cpu_s": cpu, "load_at_start": load,
-                       "command": " ".join(cmd[3:])}, f)
+                       "command": " ".join(cmd[3:]), "figures": figures}, f)
         print(f"doc_numbers: {name} seed {seed}: {wall:.1f} s wall, {cpu:.1f} s CPU, "
               f"load {load:.1f}", file=sys.stderr)
     with open(report_path) as f:
@@ -194,6 +198,8 @@ def timing_table(rows):
     out = ["| run | frames | wall | CPU (user + system) | load average at start |",
            "| --- | --- | --- | --- | --- |"]
     for label, report, timing in rows:
+        if timing.get("figures"):
+            label += " (with figures)"
         out.append(f"| {label} | {report['frames']} | {timing['wall_s']:.1f} s | "
                    f"{timing['cpu_s']:.1f} s | {timing['load_at_start']:.1f} |")
     return out
@@ -239,14 +245,20 @@ def experiments(args):
     started_at = source()
     scen = lambda n: os.path.join("scenarios", n + ".yaml")
     timings = []
-    stages, t, folder = run(exe, scen("stripe_stages"), 1, args.out, args.reuse)
+    figs = args.figures
+    stages, t, folder = run(exe, scen("stripe_stages"), 1, args.out, args.reuse, figs)
+    copies = [(folder, "stripe_stages.png", "experiment_stripe_stages.png")]
     timings.append(("stripe_stages, seed 1", stages, t))
     print("## Fig. 2, the stage frame (seed 1)\n")
     print("\n".join(stage_table(stages, folder)))
 
     survey_runs = []
-    for s in seeds(args.survey_seeds):
-        report, t, _ = run(exe, scen("surface_survey"), s, args.out, args.reuse)
+    for i, s in enumerate(seeds(args.survey_seeds)):
+        report, t, folder = run(exe, scen("surface_survey"), s, args.out, args.reuse,
+                                figs and i == 0)
+        if i == 0:
+            copies += [(folder, "surface_survey.png", "experiment_surface_survey.png"),
+                       (folder, "confusion.png", "experiment_confusion.png")]
         survey_runs.append((s, report))
         timings.append((f"surface_survey, seed {s}", report, t))
     print(f"\n## Fig. 3, the survey (seed {survey_runs[0][0]})")
@@ -255,14 +267,24 @@ def experiments(args):
     print("\n".join(survey_class_table(survey_runs)))
 
     crossing_runs = []
-    for s in seeds(args.crossing_seeds):
-        report, t, _ = run(exe, scen("dirt_path_crossing"), s, args.out, args.reuse)
+    for i, s in enumerate(seeds(args.crossing_seeds)):
+        report, t, folder = run(exe, scen("dirt_path_crossing"), s, args.out, args.reuse,
+                                figs and i == 0)
+        if i == 0:
+            copies.append((folder, "edge_crossing.png", "experiment_edge_crossing.png"))
         crossing_runs.append((s, report))
         timings.append((f"dirt_path_crossing, seed {s}", report, t))
     print("\n## Fig. 4, the crossing: edge errors in cm (first / second edge) and classes\n")
     print("\n".join(crossing_tables(crossing_runs)))
 
-    print("\n## Run times (`--no-figures --quiet`, under `nice -n 10`)\n")
+    if figs:
+        # The page's figures are those of the first seed of each experiment.
+        for folder, name, target in copies:
+            shutil.copyfile(os.path.join(folder, "figures", name),
+                            os.path.join(ROOT, "docs", "figures", target))
+            print(f"doc_numbers: docs/figures/{target} from {folder}", file=sys.stderr)
+
+    print("\n## Run times (`--quiet`, `--no-figures` unless marked, under `nice -n 10`)\n")
     print("\n".join(timing_table(timings)))
     print(f"\nSource tree: commit {started_at} when the script started (the executable: "
           f"{exe}); runs in {args.out}.")
@@ -277,6 +299,9 @@ def main():
     e.add_argument("--reuse", action="store_true", help="do not rerun finished runs")
     e.add_argument("--crossing-seeds", default="1-6")
     e.add_argument("--survey-seeds", default="1-3")
+    e.add_argument("--figures", action="store_true",
+                   help="the first seed of each experiment also makes its figures, copied to "
+                        "docs/figures/experiment_*.png")
     e.add_argument("--check", metavar="PAGE", help="exit 1 when PAGE lacks a printed table")
     args = parser.parse_args()
     if not os.path.isfile(args.exe):
