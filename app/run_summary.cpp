@@ -120,13 +120,17 @@ SummarySection NavigationSection(const Json& report) {
   const Json& n = report["navigation"];
   SummarySection s;
   s.title = "navigation";
+  // A run that never stood on the path has no cross-track error (null): "-", not 0.
+  const auto field = [&](const char* key) { return n.contains(key) ? n[key] : Json(); };
   s.lines.push_back(
-      Printf("followed %.2f m of the path (driven %.2f m), on path %s, cross-track "
-             "%.3f m mean, %.3f m max; %d surveys; stopped by %s",
-             n.value("distance_followed_m", 0.0), n.value("driven_m", 0.0),
-             PercentCell(n["on_path_fraction"]).c_str(), n.value("cross_track_error_mean_m", 0.0),
-             n.value("cross_track_error_max_m", 0.0), n.value("surveys", 0),
-             n.value("stop", std::string("?")).c_str()));
+      Printf("followed %s of the path (driven %s), on path %s, cross-track %s mean, %s max; "
+             "%d surveys; stopped by %s",
+             MetreCell(field("distance_followed_m")).c_str(), MetreCell(field("driven_m")).c_str(),
+             PercentCell(field("on_path_fraction")).c_str(),
+             MetreCell(field("cross_track_error_mean_m")).c_str(),
+             MetreCell(field("cross_track_error_max_m")).c_str(),
+             field("surveys").is_number_integer() ? field("surveys").get<int>() : 0,
+             field("stop").is_string() ? field("stop").get<std::string>().c_str() : "?"));
   if (report.contains("survey") && report["survey"].contains("traversable_pixel_accuracy")) {
     const Json& sv = report["survey"];
     std::vector<std::string> who = {"CSC (the paper)"},

@@ -104,6 +104,22 @@ TEST(ReportHtmlTest, TerminalTablesLeadWithTheKindAndKeepSigns) {
   EXPECT_EQ(t.RenderHtml(), "<table><tr><th>a</th></tr>\n<tr><td>x&lt;y</td></tr>\n</table>\n");
 }
 
+// A navigation run that never stood on the path has no cross-track error (null in
+// report.json): the headline shows "-" for it instead of failing the run at its end.
+TEST(ReportHtmlTest, NavigationHeadlineOfARunThatNeverReachedThePath) {
+  Json r = Report();
+  r.erase("boundary");
+  r["navigation"] = Json::parse(R"({"distance_followed_m": 0.0, "on_path_fraction": 0.0,
+    "cross_track_error_mean_m": null, "cross_track_error_max_m": null, "driven_m": 1.14,
+    "surveys": 3, "stop": "frame_budget"})");
+  const std::vector<SummarySection> head = HeadlineSections(r);
+  ASSERT_EQ(head.size(), 1u);
+  EXPECT_EQ(head[0].lines.at(0),
+            "followed 0.000 m of the path (driven 1.140 m), on path 0.0 %, cross-track - mean, - "
+            "max; 3 surveys; stopped by frame_budget");
+  EXPECT_NO_THROW(ReportHtml("/nonexistent", r, Scenario{}));
+}
+
 TEST(ReportHtmlTest, ProfileParametersAndTheCameraFrame) {
   Json r = Report();
   r["profile_parameters"] = Json::parse(R"({"profiles": 20,
