@@ -142,7 +142,7 @@ namespace {
 void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
   std::vector<double> uncorrected, corrected, floor;
   Json ci = Json::array(), ci_uncorrected = Json::array(), ci_corrected = Json::array();
-  Json upper = Json::array(), batches = Json::array();
+  Json upper = Json::array(), batches = Json::array(), rejected = Json::array();
   const auto pair = [](double lo, double hi) {
     return Json::array({JsonNumber(lo), JsonNumber(hi)});
   };
@@ -156,6 +156,7 @@ void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
     ci_corrected.push_back(pair(r.corrected_ci_low_m, r.corrected_ci_high_m));
     upper.push_back(r.upper_bound);
     batches.push_back(r.batches);
+    rejected.push_back(r.rejected_frames);
   }
   roughness["noise_correction"] = std::string(core::ChoiceName(scores.correction));
   roughness["std_ci95_m"] = ci;  // of estimated_std_m, the headline
@@ -167,6 +168,8 @@ void AddRoughnessUncertainty(const eval::RunScores& scores, Json& roughness) {
   roughness["noise_floor_std_m"] = JsonNumbers(floor);
   roughness["height_noise_std_m"] = JsonNumber(scores.noise_std_m);
   roughness["ci_batches"] = batches;
+  // Frames left out of the corrected value as gross outliers (kOutlierFrameRobustSigmas).
+  roughness["corrected_rejected_frames"] = rejected;
   // The occlusion correction on the headline (core/measure/occlusion_correction.hpp).
   roughness["occlusion_gain"] = scores.occlusion_gain;
   roughness["occlusion_missing_fraction"] = JsonNumber(scores.profile_missing_fraction);

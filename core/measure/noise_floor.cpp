@@ -51,6 +51,29 @@ MeanInterval BatchMeans(const std::vector<double>& values) {
   return r;
 }
 
+// Marks keep[i] = 0 for the frames whose variance is a gross outlier of the run (the rule
+// of kOutlierFrameRobustSigmas) and returns how many; `log_v` is scratch.
+int RejectOutlierFrames(const std::vector<double>& variance_m2, std::vector<char>& keep,
+                        std::vector<double>& log_v) {
+  keep.assign(variance_m2.size(), 1);
+  log_v.clear();
+  for (double v : variance_m2)
+    if (v > 0.0) log_v.push_back(std::log(v));
+  if (static_cast<int>(log_v.size()) < kMinFramesForRejection) return 0;
+  const double median = MedianInPlace(log_v.data(), log_v.size());
+  for (double& y : log_v) y = std::abs(y - median);
+  const double mad = MedianInPlace(log_v.data(), log_v.size());
+  if (!(mad > 0.0)) return 0;
+  const double limit = median + kOutlierFrameRobustSigmas * kMadToSigma * mad;
+  int rejected = 0;
+  for (std::size_t i = 0; i < variance_m2.size(); ++i)
+    if (variance_m2[i] > 0.0 && std::log(variance_m2[i]) > limit) {
+      keep[i] = 0;
+      ++rejected;
+    }
+  return rejected;
+}
+
 // The floor's systematic uncertainty added in quadrature to an interval's half width.
 void WidenForFloor(double floor_m2, MeanInterval& m) {
   if (!std::isfinite(m.low) || !std::isfinite(floor_m2)) return;
@@ -308,7 +331,8 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                 " values, got " + std::to_string(variance_m2.size()) + " and " +
                                 std::to_string(floor_variance_m2.size()));
   std::vector<ScaleRoughness> out(scales);
-  std::vector<double> v, f, c;
+  std::vector<double> v, f, c, scratch;
+  std::vector<char> keep;
   for (std::size_t s = 0; s < scales; ++s) {
     ScaleRoughness& r = out[s];
     r.scale_m = scales_m[s];
@@ -323,11 +347,19 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
       if (!std::isfinite(fi)) fi = 0.0;
       v.push_back(vi);
       f.push_back(fi);
-      c.push_back(vi - fi);
     }
     r.frames = static_cast<int>(v.size());
     if (v.empty()) continue;
-    // Uncorrected (the paper's) and corrected variances with their intervals.
+    // The corrected value's frames: all but the gross outliers, in order.
+    r.rejected_frames = RejectOutlierFrames(v, keep, scratch);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (keep[i]) {
+        c.push_back(v[i] - f[i]);
+        f[kept++] = f[i];
+      }
+    f.resize(kept);
+    // Uncorrected (the paper's, all frames) and corrected variances with their intervals.
     const MeanInterval mv = BatchMeans(v), mf = BatchMeans(f);
     MeanInterval mc = BatchMeans(c);
     WidenForFloor(mf.mean, mc);

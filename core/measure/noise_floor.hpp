@@ -127,7 +127,10 @@ struct ScaleRoughness {
   // The signal is not resolved above the noise floor: the corrected variance's 95 % interval
   // reaches zero (or, with too few frames for an interval, its mean is <= 0).
   bool upper_bound = false;
-  int frames = 0;   // frames averaged
+  int frames = 0;  // frames that measured the scale (std_m's mean is over all of them)
+  // Of those, frames left out of the corrected value, its floor and its interval as gross
+  // outliers of the run (kOutlierFrameRobustSigmas below).
+  int rejected_frames = 0;
   int batches = 0;  // batches of consecutive frames behind the interval (0: no interval)
 
   // The headline value under a correction setting, and its interval.
@@ -153,16 +156,36 @@ inline constexpr double kFloorRelativeUncertainty = 0.3;
 // Most batches of consecutive frames the interval is built from (batch means).
 inline constexpr int kMaxBatches = 10;
 
+// Outlier frames of the corrected value (docs/roughness.md, "Pooling the frames"). A frame
+// whose variance at a scale is far above the run's is a measurement error, not ground: one
+// false stripe centre (a lone bright pixel about 100 px off the line, which nothing competes
+// with, so its confidence is 1) 60-80 mm off the ground inside a short window adds about
+// d^2 / n to that window's variance, and one such frame in 100 lifts the run's 20 mm std
+// 1.7-1.9 times. Per scale, over the frames with v_f > 0, with y_f = ln v_f,
+//   frame f is left out when  y_f - median(y) > kOutlierFrameRobustSigmas * 1.4826 MAD(y),
+// one-sided (a false centre only adds variance), on the log because the frames' variances
+// are skewed (the ground's own variance varies from frame to frame), and not at all under
+// kMinFramesForRejection frames or for MAD(y) = 0. On the development runs (coarse relief
+// seeds 11-13 and 51-56, the quickstart and the three classes, seeds 11-12) the largest z
+// of a frame without a false centre is 4.2 and the smallest of the one frame with one (seed
+// 54) 9.1, at 50 mm; 7 lies between. A run without such a frame keeps every frame, and its
+// corrected value is the plain mean. The running average's windows (20 frames) are too few
+// for the MAD (frames without a false centre reach z = 17 there): they are not filtered.
+inline constexpr double kOutlierFrameRobustSigmas = 7.0;
+inline constexpr int kMinFramesForRejection = 40;
+
 // Summarises frames f = 0 .. frames-1 (chronological) of per-scale variances v_f and noise
 // floors F_f (both row-major frames x scales; NaN: the frame did not measure that scale,
-// skipped; a NaN floor counts as 0 for the correction). Per scale the run value is the mean
-// over frames; the 95 % interval is from batch means: the kept frames are cut into
-// B = min(kMaxBatches, frames) runs of consecutive frames, the standard error of the mean
-// is sd(batch means) / sqrt(B) and the interval mean ± t_{0.975, B-1} se, on the variance,
-// then square-rooted (a lower end below 0 becomes 0); the corrected variance's half width
-// also holds the floor's systematic part, sqrt(h^2 + (kFloorRelativeUncertainty F)^2). Consecutive
-// batches make the interval honest when neighbouring frames see correlated ground (a bootstrap over
-// single frames would assume them independent). Throws std::invalid_argument when the sizes differ.
+// skipped; a NaN floor counts as 0 for the correction). Per scale the uncorrected (the
+// paper's) value is the mean of v_f over all frames; the corrected value and the floor are
+// the means of v_f - F_f and F_f over the frames that are not outliers (above); the 95 % interval
+// is from batch means: the kept frames are cut into B = min(kMaxBatches, frames) runs of
+// consecutive frames, the standard error of the mean is sd(batch means) / sqrt(B) and the interval
+// mean ± t_{0.975, B-1} se, on the variance, then square-rooted (a lower end below 0 becomes 0);
+// the corrected variance's half width also holds the floor's systematic part, sqrt(h^2 +
+// (kFloorRelativeUncertainty F)^2). Consecutive batches make the interval honest when neighbouring
+// frames see correlated ground (a bootstrap over single frames would assume them independent).
+// Throws std::invalid_argument when the sizes differ.
 std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                                std::span<const double> variance_m2,
                                                std::span<const double> floor_variance_m2,

@@ -181,6 +181,74 @@ TEST(NoiseFloorTest, SummaryRefusesMismatchedSizesAndSkipsMissingFrames) {
   EXPECT_EQ(r[0].Sigma(NoiseCorrection::kSubtract), r[0].corrected_std_m);
 }
 
+// Frames of a run: variances v_f = F + T g_f / 8 with g_f ~ Gamma(8, 1) (skewed like the
+// frames' variances, mean 8), so E[v_f - F] = T exactly; floors F.
+std::vector<double> GammaFrames(int frames, double true_m2, double floor_m2, std::mt19937& rng) {
+  std::gamma_distribution<double> spread(8.0, 1.0);
+  std::vector<double> v(frames);
+  for (double& x : v) x = floor_m2 + true_m2 * spread(rng) / 8.0;
+  return v;
+}
+
+TEST(NoiseFloorTest, OutlierFrameLeavesTheCorrectedValueAndItsIntervalAtTheTruth) {
+  // 100 frames of true variance T = (0.2 mm)^2 over a floor F = (0.15 mm)^2; one frame carries
+  // a false stripe centre: 100 times the variance (seed 54's frame 59 at 20 mm read 200
+  // times). The paper's mean takes it in full; the corrected value leaves it out.
+  const std::vector<double> scales{0.02};
+  const double t = 4e-8, f = 2.25e-8;
+  const int frames = 100, runs = 1000;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> where(0, frames - 1);
+  int covered = 0;
+  for (int run = 0; run < runs; ++run) {
+    std::vector<double> v = GammaFrames(frames, t, f, rng);
+    const std::vector<double> floor(frames, f);
+    double clean_sum = 0.0;
+    for (double x : v) clean_sum += x;
+    const int bad = where(rng);
+    clean_sum -= v[bad];
+    v[bad] *= 100.0;
+    const auto r = SummariseRoughness(scales, v, floor, frames);
+    ASSERT_EQ(r[0].rejected_frames, 1) << "run " << run;
+    ASSERT_EQ(r[0].frames, frames);
+    // The uncorrected value is the plain mean of all frames, the outlier included.
+    ASSERT_NEAR(r[0].std_m, std::sqrt((clean_sum + v[bad]) / frames), 1e-15);
+    // The corrected one is the plain mean of the other 99 frames, minus the floor.
+    ASSERT_NEAR(r[0].corrected_std_m, std::sqrt(clean_sum / (frames - 1) - f), 1e-15);
+    // One run's mean of 99 Gamma(8) frames has a relative sd of 3.6 % in variance, 1.8 % in
+    // std; 8 % is 4.5 of those.
+    ASSERT_NEAR(r[0].corrected_std_m / std::sqrt(t), 1.0, 0.08) << "run " << run;
+    ASSERT_FALSE(r[0].upper_bound);
+    covered += r[0].corrected_ci_low_m <= std::sqrt(t) && std::sqrt(t) <= r[0].corrected_ci_high_m;
+  }
+  // The interval (batch means over the kept frames, widened by 0.3 F in quadrature) covers
+  // the truth at least at its nominal rate; the widening makes it conservative here.
+  EXPECT_GE(covered / double(runs), 0.95);
+}
+
+TEST(NoiseFloorTest, RunWithoutOutlierKeepsEveryFrame) {
+  // No outlier: no frame is left out and the corrected value is the plain mean, to rounding.
+  const std::vector<double> scales{0.02};
+  const double t = 4e-8, f = 2.25e-8;
+  std::mt19937 rng(12);
+  for (int run = 0; run < 200; ++run) {
+    const std::vector<double> v = GammaFrames(100, t, f, rng);
+    const std::vector<double> floor(100, f);
+    double sum = 0.0;
+    for (double x : v) sum += x - f;
+    const auto r = SummariseRoughness(scales, v, floor, 100);
+    ASSERT_EQ(r[0].rejected_frames, 0) << "run " << run;
+    ASSERT_NEAR(r[0].corrected_std_m, std::sqrt(sum / 100), 1e-15);
+  }
+  // Under kMinFramesForRejection frames nothing is left out, an outlier neither.
+  std::vector<double> v = GammaFrames(kMinFramesForRejection - 1, t, f, rng);
+  const std::vector<double> floor(v.size(), f);
+  v[3] *= 100.0;
+  const auto r = SummariseRoughness(scales, v, floor, static_cast<int>(v.size()));
+  EXPECT_EQ(r[0].rejected_frames, 0);
+  EXPECT_GT(r[0].corrected_ci_high_m, 2.0 * std::sqrt(t));
+}
+
 // ---- The multi-lag floor ----
 
 // AR(1) noise of variance s^2 and lag-1 correlation rho: e_i = rho e_{i-1} + sqrt(1 - rho^2) w_i.

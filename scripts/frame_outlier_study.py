@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""How far the frames of a run spread at each scale, in the units of the outlier-frame rule
+(core/measure/noise_floor.hpp, kOutlierFrameRobustSigmas; docs/roughness.md, "Pooling the
+frames"): per run and scale the largest robust z of a frame,
+    z_f = (ln v_f - median ln v) / (1.4826 MAD(ln v)),   v_f = est_std_<s>^2 of series.csv,
+over all measured frames ("run") and over every window of the last K frames the running
+average summarises ("window", K from --window, the scenario's running_average_frames).
+
+    /usr/bin/python3 scripts/frame_outlier_study.py out/coarse_s11 out/coarse_s12 ...
+"""
+import argparse
+import pathlib
+
+import numpy as np
+import pandas as pd
+
+
+def robust_z(v):
+    y = np.log(v[v > 0])
+    if len(y) < 8:
+        return np.full(len(v), np.nan)
+    med = np.median(y)
+    mad = np.median(np.abs(y - med))
+    if mad <= 0:
+        return np.full(len(v), np.nan)
+    return (np.log(np.where(v > 0, v, np.nan)) - med) / (1.482602218505602 * mad)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--window", type=int, default=20)
+    args = ap.parse_args()
+    worst_run = worst_window = -np.inf
+    for run in args.runs:
+        d = pd.read_csv(pathlib.Path(run) / "series.csv")
+        d = d[d["measured"] == 1]
+        cols = [c for c in d.columns if c.startswith("est_std_") and c.endswith("mm")]
+        parts = []
+        for c in cols:
+            v = d[c].to_numpy(float) ** 2
+            v = v[np.isfinite(v)]
+            z = robust_z(v)
+            zr = np.nanmax(z) if np.isfinite(z).any() else np.nan
+            zw = -np.inf
+            for end in range(8, len(v) + 1):
+                w = robust_z(v[max(0, end - args.window):end])
+                if np.isfinite(w).any():
+                    zw = max(zw, np.nanmax(w))
+            parts.append(f"{c[8:]} {zr:5.1f}/{zw:5.1f}")
+            if np.isfinite(zr):
+                worst_run = max(worst_run, zr)
+            worst_window = max(worst_window, zw)
+        print(f"{run}: largest z run/window: " + ", ".join(parts))
+    print(f"largest z over these runs: run {worst_run:.1f}, window {worst_window:.1f}")
+
+
+if __name__ == "__main__":
+    main()
