@@ -13,7 +13,10 @@ the coverage over (scale, run) pairs.
     /usr/bin/python3 scripts/noise_study.py out/noise_coarse_s1 out/noise_coarse_s2 ...
 
 With --table NAME, prints instead one row of docs/roughness.md's table "What the correction
-does to each shipped surface" over the runs given (the seeds of one surface).
+does to each shipped surface" over the runs given (the seeds of one surface). With --seed-rows,
+one row per run of the coarse-relief table of "Targets": corrected (uncorrected) error per
+scale, coverage at >= 20 mm, the frames left out as outliers (report key
+corrected_rejected_frames, per scale >= 20 mm; absent in reports before it).
 """
 import json
 import math
@@ -34,7 +37,8 @@ def main(dirs):
         print(f"{d}: noise correction {rough.get('noise_correction')}, height noise "
               f"{num(rough.get('height_noise_std_m')) * 1e3:.4f} mm, height RMSE vs truth "
               f"{num(r['profile']['height_rmse_m']) * 1e3:.4f} mm")
-        print("  scale  true mm  unc err  corr err  floor mm  ci95 mm         covers  upper")
+        print("  scale  true mm  unc err  corr err  floor mm  ci95 mm         covers  upper  left out")
+        rejected = rough.get("corrected_rejected_frames", [0] * len(scales))
         implied = []
         for k, s in enumerate(scales):
             # The paired truth (true_std_m = paired_true_std_m, issue 21): the noise study
@@ -49,7 +53,7 @@ def main(dirs):
             cov = lo <= t <= hi
             print(f"  {s * 1e3:4.0f}  {t * 1e3:8.4f}  {100 * (u / t - 1):+6.1f}%  "
                   f"{100 * (c / t - 1):+6.1f}%  {fl * 1e3:8.4f}  [{lo * 1e3:.4f}, {hi * 1e3:.4f}]"
-                  f"  {'yes' if cov else 'NO '}  {'upper' if up else ''}")
+                  f"  {'yes' if cov else 'NO '}  {'upper' if up else '     '}  {rejected[k]}")
             if s >= 0.0195:
                 worst = max(worst, abs(c / t - 1))
                 pairs += 1
@@ -104,10 +108,38 @@ def table_row(name, dirs):
           f"({min(ten_unc):+.1f}..{max(ten_unc):+.1f} %) | {covered} / {pairs} | {upper} |")
 
 
+def seed_rows(dirs):
+    """Per run: | run | 10 mm | 20 mm | 30 mm | 50 mm | 75-180 mm | covered | left out |."""
+    def err(c, u, t, up):
+        return "upper bound" if up else f"{100 * (c / t - 1):+.1f} % ({100 * (u / t - 1):+.1f} %)"
+    for d in dirs:
+        r = json.loads((Path(d) / "report.json").read_text())
+        rough, scales = r["roughness"], r["scales_m"]
+        rejected = rough.get("corrected_rejected_frames", [0] * len(scales))
+        cells, big, pairs, covered, out = [], [], 0, 0, []
+        for k, s in enumerate(scales):
+            t = num(rough["true_std_m"][k])
+            u, c = num(rough["uncorrected_std_m"][k]), num(rough["corrected_std_m"][k])
+            up = bool(rough["corrected_upper_bound"][k])
+            lo, hi = (num(v) for v in rough["corrected_std_ci95_m"][k])
+            if s < 0.0745:
+                cells.append(err(c, u, t, up))
+            else:
+                big.append(100 * (c / t - 1))
+            if s >= 0.0195:
+                pairs += 1
+                covered += lo <= t <= hi
+                out.append(str(rejected[k]))
+        print(f"| {Path(d).name} | " + " | ".join(cells) +
+              f" | {min(big):+.1f}..{max(big):+.1f} % | {covered} / {pairs} | {' '.join(out)} |")
+
+
 if __name__ == "__main__":
     if len(sys.argv) < 2:
-        sys.exit("usage: noise_study.py [--table NAME] RUN_DIR...")
+        sys.exit("usage: noise_study.py [--table NAME | --seed-rows] RUN_DIR...")
     if sys.argv[1] == "--table":
         table_row(sys.argv[2], sys.argv[3:])
+    elif sys.argv[1] == "--seed-rows":
+        seed_rows(sys.argv[2:])
     else:
         main(sys.argv[1:])

@@ -1,7 +1,9 @@
 #include "core/measure/noise_floor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -51,26 +53,57 @@ MeanInterval BatchMeans(const std::vector<double>& values) {
   return r;
 }
 
-// Marks keep[i] = 0 for the frames whose variance is a gross outlier of the run (the rule
-// of kOutlierFrameRobustSigmas) and returns how many; `log_v` is scratch.
+// Median of the values v[lo, hi) (copied into `buffer`, which holds at least hi - lo).
+template <std::size_t N>
+double MedianOf(const std::vector<double>& v, std::size_t lo, std::size_t hi,
+                std::array<double, N>& buffer) {
+  std::copy(v.begin() + lo, v.begin() + hi, buffer.begin());
+  return MedianInPlace(buffer.data(), hi - lo);
+}
+
+// Marks keep[i] = 0 for the frames whose variance is an isolated outlier of the run (the
+// rule of kOutlierFrameRobustSigmas) and returns how many; `y`, `residual` and `excess` are
+// scratch.
 int RejectOutlierFrames(const std::vector<double>& variance_m2, std::vector<char>& keep,
-                        std::vector<double>& log_v) {
+                        std::vector<double>& y, std::vector<double>& residual,
+                        std::vector<double>& excess) {
   keep.assign(variance_m2.size(), 1);
-  log_v.clear();
+  y.clear();
   for (double v : variance_m2)
-    if (v > 0.0) log_v.push_back(std::log(v));
-  if (static_cast<int>(log_v.size()) < kMinFramesForRejection) return 0;
-  const double median = MedianInPlace(log_v.data(), log_v.size());
-  for (double& y : log_v) y = std::abs(y - median);
-  const double mad = MedianInPlace(log_v.data(), log_v.size());
-  if (!(mad > 0.0)) return 0;
-  const double limit = median + kOutlierFrameRobustSigmas * kMadToSigma * mad;
+    if (v > 0.0) y.push_back(std::log(v));
+  const std::size_t n = y.size();
+  if (static_cast<int>(n) < kMinFramesForRejection) return 0;
+  // Per frame: the excess over the median of its neighbours on both sides pooled (for the
+  // scatter) and the smaller excess over each side's own median (for the test).
+  constexpr std::size_t k = kOutlierFrameNeighbours;
+  std::array<double, 2 * k> buffer{};
+  residual.resize(n);
+  excess.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= k ? i - k : 0, hi = std::min(n, i + 1 + k);
+    std::copy(y.begin() + lo, y.begin() + i, buffer.begin());
+    std::copy(y.begin() + i + 1, y.begin() + hi, buffer.begin() + (i - lo));
+    residual[i] = y[i] - MedianInPlace(buffer.data(), hi - lo - 1);
+    excess[i] = std::numeric_limits<double>::infinity();
+    constexpr std::size_t min_side = kOutlierFrameMinSide;
+    if (i - lo >= min_side) excess[i] = y[i] - MedianOf(y, lo, i, buffer);
+    if (hi - i - 1 >= min_side)
+      excess[i] = std::min(excess[i], y[i] - MedianOf(y, i + 1, hi, buffer));
+    if (std::isinf(excess[i])) excess[i] = -excess[i];  // no side to compare with: kept
+  }
+  // The frame-to-frame scatter: 1.4826 MAD of the residuals.
+  const double centre = MedianInPlace(residual.data(), n);  // reorders residual (not needed again)
+  for (double& r : residual) r = std::abs(r - centre);
+  const double sigma = kMadToSigma * MedianInPlace(residual.data(), n);
+  if (!(sigma > 0.0)) return 0;
   int rejected = 0;
-  for (std::size_t i = 0; i < variance_m2.size(); ++i)
-    if (variance_m2[i] > 0.0 && std::log(variance_m2[i]) > limit) {
+  for (std::size_t i = 0, j = 0; i < variance_m2.size(); ++i) {
+    if (!(variance_m2[i] > 0.0)) continue;
+    if (excess[j++] > kOutlierFrameRobustSigmas * sigma) {
       keep[i] = 0;
       ++rejected;
     }
+  }
   return rejected;
 }
 
@@ -331,7 +364,7 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                 " values, got " + std::to_string(variance_m2.size()) + " and " +
                                 std::to_string(floor_variance_m2.size()));
   std::vector<ScaleRoughness> out(scales);
-  std::vector<double> v, f, c, scratch;
+  std::vector<double> v, f, c, y, residual, excess;
   std::vector<char> keep;
   for (std::size_t s = 0; s < scales; ++s) {
     ScaleRoughness& r = out[s];
@@ -351,7 +384,7 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
     r.frames = static_cast<int>(v.size());
     if (v.empty()) continue;
     // The corrected value's frames: all but the gross outliers, in order.
-    r.rejected_frames = RejectOutlierFrames(v, keep, scratch);
+    r.rejected_frames = RejectOutlierFrames(v, keep, y, residual, excess);
     std::size_t kept = 0;
     for (std::size_t i = 0; i < v.size(); ++i)
       if (keep[i]) {

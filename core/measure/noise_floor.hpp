@@ -157,21 +157,31 @@ inline constexpr double kFloorRelativeUncertainty = 0.3;
 inline constexpr int kMaxBatches = 10;
 
 // Outlier frames of the corrected value (docs/roughness.md, "Pooling the frames"). A frame
-// whose variance at a scale is far above the run's is a measurement error, not ground: one
-// false stripe centre (a lone bright pixel about 100 px off the line, which nothing competes
-// with, so its confidence is 1) 60-80 mm off the ground inside a short window adds about
-// d^2 / n to that window's variance, and one such frame in 100 lifts the run's 20 mm std
-// 1.7-1.9 times. Per scale, over the frames with v_f > 0, with y_f = ln v_f,
-//   frame f is left out when  y_f - median(y) > kOutlierFrameRobustSigmas * 1.4826 MAD(y),
-// one-sided (a false centre only adds variance), on the log because the frames' variances
-// are skewed (the ground's own variance varies from frame to frame), and not at all under
-// kMinFramesForRejection frames or for MAD(y) = 0. On the development runs (coarse relief
-// seeds 11-13 and 51-56, the quickstart and the three classes, seeds 11-12) the largest z
-// of a frame without a false centre is 4.2 and the smallest of the one frame with one (seed
-// 54) 9.1, at 50 mm; 7 lies between. A run without such a frame keeps every frame, and its
-// corrected value is the plain mean. The running average's windows (20 frames) are too few
-// for the MAD (frames without a false centre reach z = 17 there): they are not filtered.
+// whose variance at a scale is far above its neighbours' is a measurement error, not ground:
+// one false stripe centre (a lone bright pixel about 100 px off the line, which nothing
+// competes with, so its confidence is 1) 60-80 mm off the ground inside a short window adds
+// about d^2 / n to that window's variance, and one such frame in 100 lifts the run's 20 mm
+// std 1.3-1.9 times. Ground does not do this: its roughness changes over many frames (the
+// stripe moves 10 mm a frame), a false centre lives in one. So the rule is a Hampel
+// identifier in time (as processing.despike is along the rows), on y_f = ln v_f (the frames'
+// variances are skewed) over the frames with v_f > 0, per scale:
+//   b_f, a_f = medians of y over the kOutlierFrameNeighbours frames before, after f;
+//   r_f = y_f - median of those 2 K frames;   sigma = 1.4826 MAD(r)   (the frame-to-frame
+//   scatter, blind to a change of ground);
+//   f is left out when min(y_f - b_f, y_f - a_f) > kOutlierFrameRobustSigmas * sigma,
+// each side counted only with at least kOutlierFrameMinSide frames. It is one-sided (a false
+// centre only adds variance), needs the frame above both sides, so a step in the ground
+// (the first frames on rougher ground) is never left out, and is off under
+// kMinFramesForRejection frames or for sigma = 0. On the development runs (coarse relief
+// seeds 11-13 and 51-56, the quickstart and the three classes, seeds 11-12) the largest
+// excess of a frame without a false centre is 4.9 sigma (seed 51, 180 mm) and the smallest of
+// the one frame with one (seed 54) 8.3 sigma (50 mm; 13.6 to 26.6 at 10-30 mm); 7 lies
+// between. A run without such a frame keeps every frame, and its corrected value is the
+// plain mean. The running average's windows (20 frames) are too few for the MAD: they are
+// not filtered.
 inline constexpr double kOutlierFrameRobustSigmas = 7.0;
+inline constexpr int kOutlierFrameNeighbours = 5;
+inline constexpr int kOutlierFrameMinSide = 3;
 inline constexpr int kMinFramesForRejection = 40;
 
 // Summarises frames f = 0 .. frames-1 (chronological) of per-scale variances v_f and noise

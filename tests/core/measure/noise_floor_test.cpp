@@ -240,6 +240,22 @@ TEST(NoiseFloorTest, RunWithoutOutlierKeepsEveryFrame) {
     ASSERT_EQ(r[0].rejected_frames, 0) << "run " << run;
     ASSERT_NEAR(r[0].corrected_std_m, std::sqrt(sum / 100), 1e-15);
   }
+  // A change of ground is no outlier: a patch of 10 consecutive frames of 100 T (rougher
+  // ground crossed for 10 cm), which a rule on the whole run's spread would cut as ten
+  // outliers (10 % of the frames, z about 13): every frame is kept.
+  {
+    std::vector<double> v = GammaFrames(100, t, f, rng);
+    for (int i = 40; i < 50; ++i) v[i] = f + 100.0 * (v[i] - f);
+    const std::vector<double> floor(100, f);
+    double sum = 0.0;
+    for (double x : v) sum += x - f;
+    const auto r = SummariseRoughness(scales, v, floor, 100);
+    EXPECT_EQ(r[0].rejected_frames, 0);
+    // One batch of ten holds the patch, so the interval reaches zero (an upper bound), and
+    // it holds the run's mean.
+    EXPECT_TRUE(r[0].upper_bound);
+    EXPECT_GE(r[0].corrected_ci_high_m, std::sqrt(sum / 100));
+  }
   // Under kMinFramesForRejection frames nothing is left out, an outlier neither.
   std::vector<double> v = GammaFrames(kMinFramesForRejection - 1, t, f, rng);
   const std::vector<double> floor(v.size(), f);
