@@ -15,8 +15,8 @@ the coverage over (scale, run) pairs.
 With --table NAME, prints instead one row of docs/roughness.md's table "What the correction
 does to each shipped surface" over the runs given (the seeds of one surface). With --seed-rows,
 one row per run of the coarse-relief table of "Targets": corrected (uncorrected) error per
-scale, coverage at >= 20 mm, the frames left out as outliers (report key
-corrected_rejected_frames, per scale >= 20 mm; absent in reports before it).
+scale, coverage at >= 20 mm, the frames left out as outliers per scale (report key
+corrected_rejected_frames; absent, so 0, in reports before it).
 """
 import json
 import math
@@ -126,10 +126,10 @@ def seed_rows(dirs):
                 cells.append(err(c, u, t, up))
             else:
                 big.append(100 * (c / t - 1))
+            out.append(str(rejected[k]))
             if s >= 0.0195:
                 pairs += 1
                 covered += lo <= t <= hi
-                out.append(str(rejected[k]))
         print(f"| {Path(d).name} | " + " | ".join(cells) +
               f" | {min(big):+.1f}..{max(big):+.1f} % | {covered} / {pairs} | {' '.join(out)} |")
 
