@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
-"""How far the frames of a run spread at each scale, in the units of the outlier-frame rule
+"""How far the frames of a run stand out at each scale, in the units of the outlier-frame rule
 (core/measure/noise_floor.hpp, kOutlierFrameRobustSigmas; docs/roughness.md, "Pooling the
-frames"): per run and scale the largest robust z of a frame,
-    z_f = (ln v_f - median ln v) / (1.4826 MAD(ln v)),   v_f = est_std_<s>^2 of series.csv,
-over all measured frames ("run") and over every window of the last K frames the running
-average summarises ("window", K from --window, the scenario's running_average_frames).
+frames"). Per run and scale, with y_f = ln v_f, v_f = est_std_<s>^2 of series.csv over the
+measured frames, prints the largest excess of a frame over the medians of the 5 frames before
+and of the 5 after (the smaller of the two) in units of 1.4826 MAD of y_f - median of its 10
+neighbours (the rule), and in parentheses the largest (y_f - median y) / (1.4826 MAD y) over
+the whole run and over every window of the last K frames (--window, the running average's).
 
-    /usr/bin/python3 scripts/frame_outlier_study.py out/coarse_s11 out/coarse_s12 ...
+    /usr/bin/python3 scripts/frame_outlier_study.py out/noise_coarse_s11 out/noise_coarse_s12 ...
 """
 import argparse
 import pathlib
