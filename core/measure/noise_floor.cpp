@@ -289,6 +289,21 @@ bool SolveInPlace(std::array<std::array<double, N>, N>& m, std::array<double, N>
 }
 }  // namespace
 
+bool PoolFrameChords(const ChordSums& frame, ChordSums& pool) {
+  bool tested = true;
+  for (int l = 0; l < kChordLags; ++l) tested = tested && pool.count[l] >= kMinChordsForOutlierTest;
+  if (tested)
+    for (int l = 0; l < kChordLags; ++l)
+      if (frame.count[l] > 0 && frame.sum_sq_m2[l] / frame.count[l] >
+                                    kChordOutlierFactor * pool.sum_sq_m2[l] / pool.count[l])
+        return false;
+  for (int l = 0; l < kChordLags; ++l) {
+    pool.sum_sq_m2[l] += frame.sum_sq_m2[l];
+    pool.count[l] += frame.count[l];
+  }
+  return true;
+}
+
 FloorModel FitFloorModel(const ChordSums& sums) {
   FloorModel model;
   for (int l = 0; l < kChordLags; ++l)

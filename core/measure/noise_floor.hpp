@@ -92,6 +92,21 @@ struct ChordSums {
 // ordered through them) to `sums`.
 void AddChordResiduals(std::span<const double> x_m, std::span<const double> z_m, ChordSums& sums);
 
+// The chain's pool measures the sensor's correlation, so a frame of false stripe centres must
+// not enter it: one such frame (outdoor.yaml's frame 7, three-point noise 0.98 mm against
+// 0.13 mm) outweighs the chain's other chords, and its chords, which jump across gaps, make
+// the fit pass its check with a floor five times the three-point one (docs/roughness.md,
+// "Pooling the frames"). A frame whose mean square chord at some lag exceeds
+// kChordOutlierFactor times the pool's (once the pool has kMinChordsForOutlierTest chords at
+// every lag) is left out of the pool. On the development runs a frame reaches at most 4.0
+// times the pool's (rough paper seed 11; 2.3 on the coarse relief), outdoor's frame 7 395.
+inline constexpr double kChordOutlierFactor = 10.0;
+inline constexpr double kMinChordsForOutlierTest = 400;
+
+// Adds a frame's chord sums to the chain's pool unless they are an outlier of it (above);
+// returns whether they were added.
+bool PoolFrameChords(const ChordSums& frame, ChordSums& pool);
+
 // The fitted floor model, in units of Q(1) (the three-point s^2 of the pooled profiles).
 struct FloorModel {
   double weight = 0.0;  // 1: the multi-lag floor; 0: the three-point floor s^2 (n - 2) / n

@@ -295,10 +295,12 @@ cv::Rect RoughnessPipeline::motion_patch() const { return impl_->rectifier.image
 // Multiscale variance per stripe, averaged over the stripes; with it each stripe's height
 // noise s^2 and the floor s^2 FloorFactor(n) it puts under each scale, the floor model fitted
 // to the chord residuals of every profile of the chain so far (this frame's included: the
-// noise's correlation is the sensor's, the level s^2 each profile's own). True when some
-// scale has a variance.
+// noise's correlation is the sensor's, the level s^2 each profile's own; a frame of false
+// centres is kept out of the pool, PoolFrameChords). True when some scale has a variance.
 bool RoughnessPipeline::Impl::MultiscaleOfProfiles(FrameResult& res) {
-  for (const auto& pr : res.profiles) AddChordResiduals(pr.lateral_m, pr.height_m, chords);
+  ChordSums frame_chords;
+  for (const auto& pr : res.profiles) AddChordResiduals(pr.lateral_m, pr.height_m, frame_chords);
+  PoolFrameChords(frame_chords, chords);
   const FloorModel floor_model = FitFloorModel(chords);
   std::fill(stripe_sum.begin(), stripe_sum.end(), 0.0);
   std::fill(stripe_count.begin(), stripe_count.end(), 0);

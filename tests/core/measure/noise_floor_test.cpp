@@ -356,6 +356,39 @@ TEST(NoiseFloorTest, MultiLagFloorOfAr1NoiseIsItsAnalyticFloor) {
   }
 }
 
+TEST(NoiseFloorTest, FrameOfFalseCentresStaysOutOfTheChordPool) {
+  // A chain of 40 frames of AR(1) noise (rho 0.4, 240 rows each) pools to the analytic floor;
+  // one frame with 30 times the noise (a frame of false centres) is kept out of the pool, and
+  // the fit is the same as without it. Frames at twice the noise enter; before the pool has
+  // kMinChordsForOutlierTest chords nothing is tested.
+  std::mt19937 rng(24);
+  const double s = 1e-4, rho = 0.4;
+  const std::vector<double> x = UniformX(240);
+  ChordSums pool, clean;
+  ChordSums first;
+  AddChordResiduals(x, Ar1Noise(x.size(), 30 * s, rho, rng), first);
+  EXPECT_TRUE(PoolFrameChords(first, pool));  // an empty pool tests nothing
+  pool = ChordSums{};
+  for (int f = 0; f < 40; ++f) {
+    ChordSums frame;
+    AddChordResiduals(x, Ar1Noise(x.size(), (f % 2 ? 2 : 1) * s, rho, rng), frame);
+    ASSERT_TRUE(PoolFrameChords(frame, pool)) << f;
+    ASSERT_TRUE(PoolFrameChords(frame, clean)) << f;
+    if (f == 20) {
+      ChordSums wild;
+      AddChordResiduals(x, Ar1Noise(x.size(), 30 * s, rho, rng), wild);
+      EXPECT_FALSE(PoolFrameChords(wild, pool));
+    }
+  }
+  for (int l = 0; l < kChordLags; ++l) {
+    EXPECT_EQ(pool.count[l], clean.count[l]);
+    EXPECT_EQ(pool.sum_sq_m2[l], clean.sum_sq_m2[l]);
+  }
+  const FloorModel model = FitFloorModel(pool);
+  EXPECT_EQ(model.weight, 1.0);
+  EXPECT_NEAR(model.covariance[1] / model.covariance[0], rho, 0.1);
+}
+
 TEST(NoiseFloorTest, MultiLagFloorSeesThroughAKinkedAndASmoothSurface) {
   // AR(1) noise (rho 0.35) on (a) a piecewise-linear surface with a kink every 10 mm (a
   // bilinear relief) and (b) a 1 mm sine of 100 mm wavelength: the fit puts the surface in its L^3
