@@ -1,7 +1,9 @@
 #include "core/measure/noise_floor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -49,6 +51,60 @@ MeanInterval BatchMeans(const std::vector<double>& values) {
   r.high = r.mean + half;
   r.batches = b;
   return r;
+}
+
+// Median of the values v[lo, hi) (copied into `buffer`, which holds at least hi - lo).
+template <std::size_t N>
+double MedianOf(const std::vector<double>& v, std::size_t lo, std::size_t hi,
+                std::array<double, N>& buffer) {
+  std::copy(v.begin() + lo, v.begin() + hi, buffer.begin());
+  return MedianInPlace(buffer.data(), hi - lo);
+}
+
+// Marks keep[i] = 0 for the frames whose variance is an isolated outlier of the run (the
+// rule of kOutlierFrameRobustSigmas) and returns how many; `y`, `residual` and `excess` are
+// scratch.
+int RejectOutlierFrames(const std::vector<double>& variance_m2, std::vector<char>& keep,
+                        std::vector<double>& y, std::vector<double>& residual,
+                        std::vector<double>& excess) {
+  keep.assign(variance_m2.size(), 1);
+  y.clear();
+  for (double v : variance_m2)
+    if (v > 0.0) y.push_back(std::log(v));
+  const std::size_t n = y.size();
+  if (static_cast<int>(n) < kMinFramesForRejection) return 0;
+  // Per frame: the excess over the median of its neighbours on both sides pooled (for the
+  // scatter) and the smaller excess over each side's own median (for the test).
+  constexpr std::size_t k = kOutlierFrameNeighbours;
+  std::array<double, 2 * k> buffer{};
+  residual.resize(n);
+  excess.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= k ? i - k : 0, hi = std::min(n, i + 1 + k);
+    std::copy(y.begin() + lo, y.begin() + i, buffer.begin());
+    std::copy(y.begin() + i + 1, y.begin() + hi, buffer.begin() + (i - lo));
+    residual[i] = y[i] - MedianInPlace(buffer.data(), hi - lo - 1);
+    excess[i] = std::numeric_limits<double>::infinity();
+    constexpr std::size_t min_side = kOutlierFrameMinSide;
+    if (i - lo >= min_side) excess[i] = y[i] - MedianOf(y, lo, i, buffer);
+    if (hi - i - 1 >= min_side)
+      excess[i] = std::min(excess[i], y[i] - MedianOf(y, i + 1, hi, buffer));
+    if (std::isinf(excess[i])) excess[i] = -excess[i];  // no side to compare with: kept
+  }
+  // The frame-to-frame scatter: 1.4826 MAD of the residuals.
+  const double centre = MedianInPlace(residual.data(), n);  // reorders residual (not needed again)
+  for (double& r : residual) r = std::abs(r - centre);
+  const double sigma = kMadToSigma * MedianInPlace(residual.data(), n);
+  if (!(sigma > 0.0)) return 0;
+  int rejected = 0;
+  for (std::size_t i = 0, j = 0; i < variance_m2.size(); ++i) {
+    if (!(variance_m2[i] > 0.0)) continue;
+    if (excess[j++] > kOutlierFrameRobustSigmas * sigma) {
+      keep[i] = 0;
+      ++rejected;
+    }
+  }
+  return rejected;
 }
 
 // The floor's systematic uncertainty added in quadrature to an interval's half width.
@@ -233,6 +289,21 @@ bool SolveInPlace(std::array<std::array<double, N>, N>& m, std::array<double, N>
 }
 }  // namespace
 
+bool PoolFrameChords(const ChordSums& frame, ChordSums& pool) {
+  bool tested = true;
+  for (int l = 0; l < kChordLags; ++l) tested = tested && pool.count[l] >= kMinChordsForOutlierTest;
+  if (tested)
+    for (int l = 0; l < kChordLags; ++l)
+      if (frame.count[l] > 0 && frame.sum_sq_m2[l] / frame.count[l] >
+                                    kChordOutlierFactor * pool.sum_sq_m2[l] / pool.count[l])
+        return false;
+  for (int l = 0; l < kChordLags; ++l) {
+    pool.sum_sq_m2[l] += frame.sum_sq_m2[l];
+    pool.count[l] += frame.count[l];
+  }
+  return true;
+}
+
 FloorModel FitFloorModel(const ChordSums& sums) {
   FloorModel model;
   for (int l = 0; l < kChordLags; ++l)
@@ -308,7 +379,8 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                 " values, got " + std::to_string(variance_m2.size()) + " and " +
                                 std::to_string(floor_variance_m2.size()));
   std::vector<ScaleRoughness> out(scales);
-  std::vector<double> v, f, c;
+  std::vector<double> v, f, c, y, residual, excess;
+  std::vector<char> keep;
   for (std::size_t s = 0; s < scales; ++s) {
     ScaleRoughness& r = out[s];
     r.scale_m = scales_m[s];
@@ -323,11 +395,19 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
       if (!std::isfinite(fi)) fi = 0.0;
       v.push_back(vi);
       f.push_back(fi);
-      c.push_back(vi - fi);
     }
     r.frames = static_cast<int>(v.size());
     if (v.empty()) continue;
-    // Uncorrected (the paper's) and corrected variances with their intervals.
+    // The corrected value's frames: all but the gross outliers, in order.
+    r.rejected_frames = RejectOutlierFrames(v, keep, y, residual, excess);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (keep[i]) {
+        c.push_back(v[i] - f[i]);
+        f[kept++] = f[i];
+      }
+    f.resize(kept);
+    // Uncorrected (the paper's, all frames) and corrected variances with their intervals.
     const MeanInterval mv = BatchMeans(v), mf = BatchMeans(f);
     MeanInterval mc = BatchMeans(c);
     WidenForFloor(mf.mean, mc);

@@ -92,6 +92,21 @@ struct ChordSums {
 // ordered through them) to `sums`.
 void AddChordResiduals(std::span<const double> x_m, std::span<const double> z_m, ChordSums& sums);
 
+// The chain's pool measures the sensor's correlation, so a frame of false stripe centres must
+// not enter it: one such frame (outdoor.yaml's frame 7, three-point noise 0.98 mm against
+// 0.13 mm) outweighs the chain's other chords, and its chords, which jump across gaps, make
+// the fit pass its check with a floor five times the three-point one (docs/roughness.md,
+// "Pooling the frames"). A frame whose mean square chord at some lag exceeds
+// kChordOutlierFactor times the pool's (once the pool has kMinChordsForOutlierTest chords at
+// every lag) is left out of the pool. On the development runs a frame reaches at most 4.0
+// times the pool's (rough paper seed 11; 2.3 on the coarse relief), outdoor's frame 7 395.
+inline constexpr double kChordOutlierFactor = 10.0;
+inline constexpr double kMinChordsForOutlierTest = 400;
+
+// Adds a frame's chord sums to the chain's pool unless they are an outlier of it (above);
+// returns whether they were added.
+bool PoolFrameChords(const ChordSums& frame, ChordSums& pool);
+
 // The fitted floor model, in units of Q(1) (the three-point s^2 of the pooled profiles).
 struct FloorModel {
   double weight = 0.0;  // 1: the multi-lag floor; 0: the three-point floor s^2 (n - 2) / n
@@ -127,7 +142,10 @@ struct ScaleRoughness {
   // The signal is not resolved above the noise floor: the corrected variance's 95 % interval
   // reaches zero (or, with too few frames for an interval, its mean is <= 0).
   bool upper_bound = false;
-  int frames = 0;   // frames averaged
+  int frames = 0;  // frames that measured the scale (std_m's mean is over all of them)
+  // Of those, frames left out of the corrected value, its floor and its interval as gross
+  // outliers of the run (kOutlierFrameRobustSigmas below).
+  int rejected_frames = 0;
   int batches = 0;  // batches of consecutive frames behind the interval (0: no interval)
 
   // The headline value under a correction setting, and its interval.
@@ -153,16 +171,46 @@ inline constexpr double kFloorRelativeUncertainty = 0.3;
 // Most batches of consecutive frames the interval is built from (batch means).
 inline constexpr int kMaxBatches = 10;
 
+// Outlier frames of the corrected value (docs/roughness.md, "Pooling the frames"). A frame
+// whose variance at a scale is far above its neighbours' is a measurement error, not ground:
+// one false stripe centre (a lone bright pixel about 100 px off the line, which nothing
+// competes with, so its confidence is 1) 60-80 mm off the ground inside a short window adds
+// about d^2 / n to that window's variance, and one such frame in 100 lifts the run's 20 mm
+// std 1.3-1.9 times. Ground does not do this: its roughness changes over many frames (the
+// stripe moves 10 mm a frame), a false centre lives in one. So the rule is a Hampel
+// identifier in time (as processing.despike is along the rows), on y_f = ln v_f (the frames'
+// variances are skewed) over the frames with v_f > 0, per scale:
+//   b_f, a_f = medians of y over the kOutlierFrameNeighbours frames before, after f;
+//   r_f = y_f - median of those 2 K frames;   sigma = 1.4826 MAD(r)   (the frame-to-frame
+//   scatter, blind to a change of ground);
+//   f is left out when min(y_f - b_f, y_f - a_f) > kOutlierFrameRobustSigmas * sigma,
+// each side counted only with at least kOutlierFrameMinSide frames. It is one-sided (a false
+// centre only adds variance), needs the frame above both sides, so a step in the ground
+// (the first frames on rougher ground) is never left out, and is off under
+// kMinFramesForRejection frames or for sigma = 0. On the development runs (coarse relief
+// seeds 11-13 and 51-56, the quickstart and the three classes, seeds 11-12) the largest
+// excess of a frame without a false centre is 4.9 sigma (seed 51, 180 mm) and the smallest of
+// the one frame with one (seed 54) 8.3 sigma (50 mm; 13.6 to 26.6 at 10-30 mm); 7 lies
+// between. A run without such a frame keeps every frame, and its corrected value is the
+// plain mean. The running average's windows (20 frames) are too few for the MAD: they are
+// not filtered.
+inline constexpr double kOutlierFrameRobustSigmas = 7.0;
+inline constexpr int kOutlierFrameNeighbours = 5;
+inline constexpr int kOutlierFrameMinSide = 3;
+inline constexpr int kMinFramesForRejection = 40;
+
 // Summarises frames f = 0 .. frames-1 (chronological) of per-scale variances v_f and noise
 // floors F_f (both row-major frames x scales; NaN: the frame did not measure that scale,
-// skipped; a NaN floor counts as 0 for the correction). Per scale the run value is the mean
-// over frames; the 95 % interval is from batch means: the kept frames are cut into
-// B = min(kMaxBatches, frames) runs of consecutive frames, the standard error of the mean
-// is sd(batch means) / sqrt(B) and the interval mean ± t_{0.975, B-1} se, on the variance,
-// then square-rooted (a lower end below 0 becomes 0); the corrected variance's half width
-// also holds the floor's systematic part, sqrt(h^2 + (kFloorRelativeUncertainty F)^2). Consecutive
-// batches make the interval honest when neighbouring frames see correlated ground (a bootstrap over
-// single frames would assume them independent). Throws std::invalid_argument when the sizes differ.
+// skipped; a NaN floor counts as 0 for the correction). Per scale the uncorrected (the
+// paper's) value is the mean of v_f over all frames; the corrected value and the floor are
+// the means of v_f - F_f and F_f over the frames that are not outliers (above); the 95 % interval
+// is from batch means: the kept frames are cut into B = min(kMaxBatches, frames) runs of
+// consecutive frames, the standard error of the mean is sd(batch means) / sqrt(B) and the interval
+// mean ± t_{0.975, B-1} se, on the variance, then square-rooted (a lower end below 0 becomes 0);
+// the corrected variance's half width also holds the floor's systematic part, sqrt(h^2 +
+// (kFloorRelativeUncertainty F)^2). Consecutive batches make the interval honest when neighbouring
+// frames see correlated ground (a bootstrap over single frames would assume them independent).
+// Throws std::invalid_argument when the sizes differ.
 std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
                                                std::span<const double> variance_m2,
                                                std::span<const double> floor_variance_m2,
