@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/lanes.hpp"
 #include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/measure/large_buffer.hpp"
@@ -49,90 +50,143 @@ void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> p
 }
 
 // Least squares over every scale at once, O(N) per scale with prefix sums. Window starts are
-// taken in blocks of B (at least 16 n of the smallest window, and the widest window); per
-// block the B + n_max - 1 samples it uses are re-expressed relative to the least-squares
-// line of its first B samples (x' = x - x0, z' = z - z0 - b0 x'), and the prefix sums P of
-// w, x', z', x'^2, x'z', z'^2 over them are built once for all scales. A window of n samples
-// at start i then has its sums in O(1), S = P[i + n] - P[i], and with
+// taken in blocks of B (at least kMinBlockStarts, 16 n of the smallest window and 4 n of the
+// widest, a multiple of kLanes); per block the B + n_max - 1 samples it uses are re-expressed
+// relative to the least-squares line of its first B samples (x' = x - x0, z' = z - z0 - b0 x'),
+// and the prefix sums P of w, x', z', x'^2, x'z', z'^2 over them are built once for all
+// scales. A window of n samples at start i then has its sums in O(1), S = P[i + n] - P[i], and
+// with
 //   Dxx = m Sxx - Sx^2,  Dxz = m Sxz - Sx Sz,  Dzz = m Szz - Sz^2   (m = Sw)
 // its least-squares residual variance is
 //   v = RSS / m = (Dzz Dxx - Dxz^2) / (Dxx m^2).
 // Subtracting a fixed line leaves every window's residuals unchanged but removes the local
 // trend from the sums, and the prefix sums restart every block, so the cancellation stays
 // small (a straight line gives 0 to rounding). Missing samples enter with weight 0
-// (x' = z' = 0), so the window loop has no branches on validity and vectorises.
-constexpr int kMinBlockStarts = 256;
+// (x' = z' = 0), so the window loop has no branches on validity and vectorises; a block
+// without missing samples skips w (m = n).
+constexpr int kMinBlockStarts = 2048;
 
-// Prefix sums of the samples [block, end) relative to the least-squares line of the valid
-// samples [block, ref_end).
-void BuildPrefixSums(std::span<const double> x, std::span<const double> z, int block, int ref_end,
-                     int end, LsScratch& work) {
-  // Reference line: two-pass least squares.
-  double m0 = 0, x0 = 0, z0 = 0;
-  for (int i = block; i < ref_end; ++i)
-    if (Valid(x[i], z[i])) {
-      m0 += 1;
-      x0 += x[i];
-      z0 += z[i];
-    }
-  double b0 = 0;
-  if (m0 > 0) {
-    x0 /= m0;
-    z0 /= m0;
-    double sxx = 0, sxz = 0;
-    for (int i = block; i < ref_end; ++i)
-      if (Valid(x[i], z[i])) {
-        sxx += (x[i] - x0) * (x[i] - x0);
-        sxz += (x[i] - x0) * (z[i] - z0);
+// The least-squares line z = z0 + b0 (x - x0) of the valid samples [block, ref_end), from sums
+// relative to the first valid sample, kept in kLanes lanes (the line only conditions the sums: any
+// line gives the same variances up to rounding).
+ROUGHSCAN_LANE_FUNCTION void ReferenceLine(const double* x, const double* z, int block,
+                                           int ref_end, double& x0, double& z0, double& b0) {
+  x0 = z0 = b0 = 0.0;
+  int first = block;
+  while (first < ref_end && !Valid(x[first], z[first])) ++first;
+  if (first == ref_end) return;
+  const Lanes xf = Broadcast(x[first]), zf = Broadcast(z[first]), zero = Broadcast(0.0),
+              one = Broadcast(1.0);
+  Lanes m = zero, sx = zero, sz = zero, sxx = zero, sxz = zero;
+  const int count = ref_end - first;
+  const Lanes limit = Broadcast(count);
+  for (int k = 0; k < count; k += kLanes) {
+    // A last partial group is copied, its missing lanes NaN (not valid).
+    Lanes xv, zv;
+    if (k + kLanes <= count) {
+      xv = LoadLanes(x + first + k);
+      zv = LoadLanes(z + first + k);
+    } else {
+      xv = zv = Broadcast(kNaN);
+      for (int l = 0; k + l < count; ++l) {
+        xv[l] = x[first + k + l];
+        zv[l] = z[first + k + l];
       }
-    if (sxx > 0) b0 = sxz / sxx;
+    }
+    const LaneMask ok = FiniteLanes(xv) & FiniteLanes(zv) & (LaneIndex() + k < limit);
+    const Lanes dx = Select(ok, xv - xf, zero), dz = Select(ok, zv - zf, zero);
+    m += Select(ok, one, zero);
+    sx += dx;
+    sz += dz;
+    sxx += dx * dx;
+    sxz += dx * dz;
   }
+  const double mm = SumLanes(m), mx = SumLanes(sx) / mm, mz = SumLanes(sz) / mm;
+  const double cxx = SumLanes(sxx) - mm * mx * mx, cxz = SumLanes(sxz) - mm * mx * mz;
+  x0 = x[first] + mx;
+  z0 = z[first] + mz;
+  if (cxx > 0) b0 = cxz / cxx;
+}
+
+// Prefix sums of the samples [block, end) relative to the reference line of the valid samples
+// [block, ref_end); returns whether every sample of [block, end) is valid.
+bool BuildPrefixSums(std::span<const double> x, std::span<const double> z, int block, int ref_end,
+                     int end, LsScratch& work) {
+  double x0 = 0, z0 = 0, b0 = 0;
+  ReferenceLine(x.data(), z.data(), block, ref_end, x0, z0, b0);
   double w = 0, sx = 0, sz = 0, sxx = 0, sxz = 0, szz = 0;
-  work.pw[0] = work.px[0] = work.pz[0] = work.pxx[0] = work.pxz[0] = work.pzz[0] = 0;
+  double* pw = work.pw.data();
+  double* px = work.px.data();
+  double* pz = work.pz.data();
+  double* pxx = work.pxx.data();
+  double* pxz = work.pxz.data();
+  double* pzz = work.pzz.data();
+  pw[0] = px[0] = pz[0] = pxx[0] = pxz[0] = pzz[0] = 0;
   for (int i = block; i < end; ++i) {
     const bool ok = Valid(x[i], z[i]);
     const double xr = ok ? x[i] - x0 : 0.0;
     const double zr = ok ? z[i] - z0 - b0 * xr : 0.0;
     const int j = i - block + 1;
-    work.pw[j] = w += ok ? 1.0 : 0.0;
-    work.px[j] = sx += xr;
-    work.pz[j] = sz += zr;
-    work.pxx[j] = sxx += xr * xr;
-    work.pxz[j] = sxz += xr * zr;
-    work.pzz[j] = szz += zr * zr;
+    pw[j] = w += ok ? 1.0 : 0.0;
+    px[j] = sx += xr;
+    pz[j] = sz += zr;
+    pxx[j] = sxx += xr * xr;
+    pxz[j] = sxz += xr * zr;
+    pzz[j] = szz += zr * zr;
   }
+  return w == end - block;
 }
 
-// The variances v[k] of the windows of n samples at block starts k = 0 .. starts-1 (0 where
-// the window is skipped, keep[k] = 1 where kept). Independent iterations: vectorisable; also
-// compiled for AVX2 (4 doubles a step, chosen at load time where the CPU has it; no FMA, so
-// every lane rounds as the SSE2 version does and the results are bit-identical).
-__attribute__((target_clones("avx2", "default"))) void WindowVariances(const LsScratch& work, int n,
-                                                                       int starts,
-                                                                       double* __restrict v,
-                                                                       double* __restrict keep) {
+// The window variances of n samples at block starts k = 0 .. starts-1, eight at a time: v[k]
+// (0 where the window is skipped) and keep[k] (1 kept, 0 not) for the part sums, and their sums
+// into the lanes sum_v, sum_keep. Kept or not is arithmetic, not a branch; a skipped window
+// divides by 1. The arrays hold starts + n + kLanes entries (a last group's extra lanes read
+// stale entries and are masked off). With `all_valid`, m = n without reading w: the same bits.
+template <bool kAllValid>
+[[gnu::always_inline]] inline void WindowLanes(const LsScratch& work, int n, int starts,
+                                               double* __restrict v, double* __restrict keep,
+                                               Lanes& sum_v, Lanes& sum_keep) {
   const double* pw = work.pw.data();
   const double* px = work.px.data();
   const double* pz = work.pz.data();
   const double* pxx = work.pxx.data();
   const double* pxz = work.pxz.data();
   const double* pzz = work.pzz.data();
-  const double min_m = std::max(3, (4 * n + 4) / 5);  // EnoughValid: m >= 3, 5 m >= 4 n
-  for (int k = 0; k < starts; ++k) {
-    const double m = pw[k + n] - pw[k];
-    const double sx = px[k + n] - px[k];
-    const double sz = pz[k + n] - pz[k];
-    const double dxx = m * (pxx[k + n] - pxx[k]) - sx * sx;
-    const double dxz = m * (pxz[k + n] - pxz[k]) - sx * sz;
-    const double dzz = m * (pzz[k + n] - pzz[k]) - sz * sz;
-    // Kept (ok = 1) or not (ok = 0) as arithmetic, not a branch, so the loop vectorises; a
-    // skipped window divides by 1.
-    const double ok = (m >= min_m ? 1.0 : 0.0) * (dxx > 0 ? 1.0 : 0.0);
-    const double num = std::max(0.0, dzz * dxx - dxz * dxz);
-    const double den = ok * (dxx * m * m) + (1.0 - ok);
-    v[k] = ok * (num / den);
-    keep[k] = ok;
+  const Lanes min_m = Broadcast(std::max(3, (4 * n + 4) / 5));  // EnoughValid: m >= 3, 5 m >= 4 n
+  const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), limit = Broadcast(starts);
+  const Lanes all = Broadcast(n);
+  for (int k = 0; k < starts; k += kLanes) {
+    const Lanes m = kAllValid ? all : LoadLanes(pw + k + n) - LoadLanes(pw + k);
+    const Lanes sx = LoadLanes(px + k + n) - LoadLanes(px + k);
+    const Lanes sz = LoadLanes(pz + k + n) - LoadLanes(pz + k);
+    const Lanes dxx = m * (LoadLanes(pxx + k + n) - LoadLanes(pxx + k)) - sx * sx;
+    const Lanes dxz = m * (LoadLanes(pxz + k + n) - LoadLanes(pxz + k)) - sx * sz;
+    const Lanes dzz = m * (LoadLanes(pzz + k + n) - LoadLanes(pzz + k)) - sz * sz;
+    LaneMask ok = (m >= min_m) & (dxx > zero);
+    if (k + kLanes > starts) ok &= LaneIndex() + k < limit;
+    const Lanes num = dzz * dxx - dxz * dxz;
+    const Lanes den = Select(ok, dxx * m * m, one);
+    const Lanes vk = Select(ok, Select(num > zero, num, zero) / den, zero);
+    const Lanes kk = Select(ok, one, zero);
+    StoreLanes(v + k, vk);
+    StoreLanes(keep + k, kk);
+    sum_v += vk;
+    sum_keep += kk;
   }
+}
+
+// WindowLanes, returning the sums of v and keep over the starts (SumLanes of the lanes).
+ROUGHSCAN_LANE_FUNCTION void WindowVariances(const LsScratch& work, int n, int starts,
+                                             bool all_valid, double* __restrict v,
+                                             double* __restrict keep, double& sum_v,
+                                             double& sum_keep) {
+  Lanes lanes_v = Broadcast(0.0), lanes_keep = Broadcast(0.0);
+  if (all_valid)
+    WindowLanes<true>(work, n, starts, v, keep, lanes_v, lanes_keep);
+  else
+    WindowLanes<false>(work, n, starts, v, keep, lanes_v, lanes_keep);
+  sum_v = SumLanes(lanes_v);
+  sum_keep = SumLanes(lanes_keep);
 }
 
 // Sum of a[lo .. hi) in a fixed order (four running lanes, then combined).
@@ -163,9 +217,11 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
       n_max = std::max(n_max, n);
     }
   if (n_max == 0) return;
-  const int block_starts = std::max({kMinBlockStarts, 16 * n_min, n_max});
+  int block_starts = std::max({kMinBlockStarts, 16 * n_min, 4 * n_max});
+  block_starts = (block_starts + kLanes - 1) / kLanes * kLanes;
+  const std::size_t room = static_cast<std::size_t>(block_starts + n_max + kLanes);
   for (auto* p : {&work.pw, &work.px, &work.pz, &work.pxx, &work.pxz, &work.pzz})
-    if (p->size() < static_cast<std::size_t>(block_starts + n_max)) p->resize(block_starts + n_max);
+    if (p->size() < room) p->resize(room, 0.0);
   if (work.v.size() < static_cast<std::size_t>(block_starts)) {
     work.v.resize(block_starts);
     work.keep.resize(block_starts);
@@ -175,14 +231,17 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
   const std::size_t part_count = parts.empty() ? 0 : parts.size() - 1;
   for (int block = 0; block + n_min <= size; block += block_starts) {
     const int ref_end = std::min(block + block_starts, size);
-    BuildPrefixSums(x, z, block, ref_end, std::min(block + block_starts + n_max - 1, size), work);
+    const bool all_valid = BuildPrefixSums(x, z, block, ref_end,
+                                           std::min(block + block_starts + n_max - 1, size), work);
     for (std::size_t s = 0; s < scales; ++s) {
       const int n = out.samples[s];
       const int starts = std::min(block_starts, size - n - block + 1);
       if (n == 0 || starts <= 0) continue;
-      WindowVariances(work, n, starts, work.v.data(), work.keep.data());
-      work.total[s] += SumRange(work.v.data(), 0, starts);
-      work.kept[s] += SumRange(work.keep.data(), 0, starts);
+      double sum_v = 0, sum_keep = 0;
+      WindowVariances(work, n, starts, all_valid, work.v.data(), work.keep.data(), sum_v,
+                      sum_keep);
+      work.total[s] += sum_v;
+      work.kept[s] += sum_keep;
       // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n.
       for (std::size_t p = 0; p < part_count; ++p) {
         const int lo = std::max(static_cast<int>(parts[p]) - block, 0);
