@@ -2,7 +2,7 @@
 // must vectorise without -ffast-math: a sum kept in four lanes is a fixed summation order,
 // which the compiler may not invent itself. Every operation is lane-wise IEEE arithmetic, so a
 // function compiled several times (target_clones: SSE2, AVX2) gives the same bits in
-// each as long as it is also compiled without FMA contraction (ROUGHSCAN_LANE_FUNCTION below).
+// each as long as no clone contracts a * b + c into an FMA (ROUGHSCAN_LANE_FUNCTION below).
 #pragma once
 
 #include <cstring>
@@ -22,35 +22,36 @@ typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
 typedef long LaneMask __attribute__((vector_size(kLanes * sizeof(double))));
 
 // Loads and stores of four consecutive doubles, unaligned.
-inline Lanes LoadLanes(const double* p) {
+[[gnu::always_inline]] inline Lanes LoadLanes(const double* p) {
   Lanes v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void StoreLanes(double* p, Lanes v) { std::memcpy(p, &v, sizeof v); }
-inline Lanes Broadcast(double s) { return Lanes{} + s; }
+[[gnu::always_inline]] inline void StoreLanes(double* p, Lanes v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline Lanes Broadcast(double s) { return Lanes{} + s; }
 // 0, 1, 2, 3.
-inline Lanes LaneIndex() { return Lanes{0, 1, 2, 3}; }
+[[gnu::always_inline]] inline Lanes LaneIndex() { return Lanes{0, 1, 2, 3}; }
 
 // The lanes' sum in a fixed order (pairwise).
-inline double SumLanes(Lanes v) {
+[[gnu::always_inline]] inline double SumLanes(Lanes v) {
   return (v[0] + v[1]) + (v[2] + v[3]);
 }
 // Per lane: a where `mask`, else b.
 // Bitwise (a comparison gives all ones or zeros per lane), which every instruction set does
 // in one or two instructions.
-inline Lanes Select(LaneMask mask, Lanes a, Lanes b) {
+[[gnu::always_inline]] inline Lanes Select(LaneMask mask, Lanes a, Lanes b) {
   return reinterpret_cast<Lanes>((reinterpret_cast<LaneMask>(a) & mask) |
                                  (reinterpret_cast<LaneMask>(b) & ~mask));
 }
 // Per lane: true where v is finite (NaN and infinities: false), without a branch.
-inline LaneMask FiniteLanes(Lanes v) { return (v - v) == Broadcast(0.0); }
+[[gnu::always_inline]] inline LaneMask FiniteLanes(Lanes v) { return (v - v) == Broadcast(0.0); }
 
 }  // namespace roughscan::core
 
 
-// For a function over Lanes that is compiled once per instruction set: the AVX2 clone is
-// chosen at load time where the processor has it. No FMA in either (AVX2 does not imply it),
-// so both round alike; fp-contract=off keeps it so should a clone with FMA be added.
-#define ROUGHSCAN_LANE_FUNCTION \
-  __attribute__((target_clones("avx2", "default"), optimize("fp-contract=off")))
+// For a function over Lanes (or a branch-free loop left to the vectoriser) that is compiled
+// once per instruction set: the AVX2 clone is chosen at load time where the processor has it.
+// Neither uses FMA (AVX2 does not imply it: no contraction of a * b + c), so both round alike.
+// The helpers above are always inlined: a lane function must not call one compiled for
+// another instruction set (a 32-byte vector is returned differently with and without AVX).
+#define ROUGHSCAN_LANE_FUNCTION __attribute__((target_clones("avx2", "default")))

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/lanes.hpp"
 #include "core/base/math.hpp"
 #include "core/base/median.hpp"
 #include "core/measure/multiscale_variance.hpp"
@@ -73,37 +74,93 @@ double StudentT975(int dof) {
 }
 
 namespace {
+// Whether a value is finite, without a branch (NaN and infinities give false).
+[[gnu::always_inline]] inline bool Finite(double v) { return v - v == 0.0; }
+
+// e[i] = the three-point residual of middle sample j0 + i, i = 0..m-1,
+// (z_j - a z_{j-1} - b z_{j+1}) / sqrt(1 + a^2 + b^2), a = (x_{j+1} - x_j) / span,
+// b = (x_j - x_{j-1}) / span, span = x_{j+1} - x_{j-1}; NaN where a sample is not finite or x
+// is not strictly ordered through the triple (a, b > 0 fails, also for span 0). In lanes
+// (the compiler does not vectorise the select of a NaN itself): the same bits as the scalar
+// form, each lane's square root on its own.
+ROUGHSCAN_LANE_FUNCTION void TripleResiduals(const double* x, const double* z, std::size_t j0,
+                                             std::size_t m, double* __restrict e) {
+  const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), nan = Broadcast(kNaN);
+  std::size_t i = 0;
+  for (; i + kLanes <= m; i += kLanes) {
+    const std::size_t j = j0 + i;
+    const Lanes x0 = LoadLanes(x + j - 1), x1 = LoadLanes(x + j), x2 = LoadLanes(x + j + 1);
+    const Lanes z0 = LoadLanes(z + j - 1), z1 = LoadLanes(z + j), z2 = LoadLanes(z + j + 1);
+    const Lanes span = x2 - x0;
+    const Lanes a = (x2 - x1) / span, b = (x1 - x0) / span;
+    Lanes q = one + a * a + b * b;
+    for (int l = 0; l < kLanes; ++l) q[l] = std::sqrt(q[l]);
+    const Lanes r = (z1 - a * z0 - b * z2) / q;
+    const LaneMask ok = FiniteLanes(x0) & FiniteLanes(x1) & FiniteLanes(x2) & FiniteLanes(z0) &
+                        FiniteLanes(z1) & FiniteLanes(z2) & (a > zero) & (b > zero);
+    StoreLanes(e + i, Select(ok, r, nan));
+  }
+  for (; i < m; ++i) {
+    const std::size_t j = j0 + i;
+    const double x0 = x[j - 1], x1 = x[j], x2 = x[j + 1];
+    const double z0 = z[j - 1], z1 = z[j], z2 = z[j + 1];
+    const double span = x2 - x0;
+    const double a = (x2 - x1) / span, b = (x1 - x0) / span;
+    const double r = (z1 - a * z0 - b * z2) / std::sqrt(1.0 + a * a + b * b);
+    const bool ok = Finite(x0) && Finite(x1) && Finite(x2) && Finite(z0) && Finite(z1) &&
+                    Finite(z2) && a > 0.0 && b > 0.0;
+    e[i] = ok ? r : kNaN;
+  }
+}
+
 // Sum of e_j^2 over the residuals of every consecutive finite triple with strictly ordered
-// x (either direction), e_j = (z_j - a z_{j-1} - b z_{j+1}) / sqrt(1 + a^2 + b^2); `residuals`
-// (when given) receives each e_j. With `parts` (increasing sample bounds), each part's own
-// sum and count over the triples wholly inside it, into part_sum / part_count.
+// x (either direction), e_j as above; `residuals` (when given) receives each e_j. With `parts`
+// (increasing sample bounds), each part's own sum and count over the triples wholly inside it,
+// into part_sum / part_count. The residuals are computed in runs of middle samples that lie
+// wholly inside one part or in none, summed in order (the sums' bits do not depend on the runs).
 void SumTripleResiduals(std::span<const double> x_m, std::span<const double> z_m,
                         std::vector<double>* residuals, std::span<const std::size_t> parts,
                         double* part_sum, int* part_count, double& sum_sq, int& triples) {
   sum_sq = 0.0;
   triples = 0;
   const std::size_t n = std::min(x_m.size(), z_m.size());
+  constexpr std::size_t kRun = 512;
+  double e[kRun];
   std::size_t p = 0;  // the part holding the triple's first sample
-  for (std::size_t j = 1; j + 1 < n; ++j) {
-    const double x0 = x_m[j - 1], x1 = x_m[j], x2 = x_m[j + 1];
-    const double z0 = z_m[j - 1], z1 = z_m[j], z2 = z_m[j + 1];
-    if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(x2) && std::isfinite(z0) &&
-          std::isfinite(z1) && std::isfinite(z2)))
-      continue;
-    const double span = x2 - x0;
-    if (span == 0.0) continue;
-    const double a = (x2 - x1) / span, b = (x1 - x0) / span;
-    if (a <= 0.0 || b <= 0.0) continue;  // x not strictly ordered through the triple
-    const double e = (z1 - a * z0 - b * z2) / std::sqrt(1.0 + a * a + b * b);
-    sum_sq += e * e;
-    ++triples;
-    if (residuals) residuals->push_back(e);
-    if (parts.empty()) continue;
-    while (p + 1 < parts.size() && parts[p + 1] <= j - 1) ++p;
-    if (p + 1 < parts.size() && j - 1 >= parts[p] && j + 2 <= parts[p + 1]) {
-      part_sum[p] += e * e;
-      ++part_count[p];
+  for (std::size_t j = 1; j + 1 < n;) {
+    // The run from middle sample j: up to where its part membership changes. Triple j lies
+    // wholly inside part p when parts[p] <= j - 1 and j + 1 < parts[p + 1].
+    std::size_t stop = std::min(j + kRun, n - 1);
+    int inside = -1;
+    if (!parts.empty()) {
+      while (p + 1 < parts.size() && parts[p + 1] <= j - 1) ++p;
+      if (p + 1 < parts.size()) {
+        if (j - 1 >= parts[p] && j + 1 < parts[p + 1]) {
+          inside = static_cast<int>(p);
+          stop = std::min(stop, parts[p + 1] - 1);  // the first triple reaching past the part
+        } else {
+          stop = std::min(stop, std::max(parts[p + 1] + 1, j + 1));  // the next part's first
+        }
+      }
     }
+    const std::size_t m = stop - j;
+    TripleResiduals(x_m.data(), z_m.data(), j, m, e);
+    double sum = sum_sq, part = inside >= 0 ? part_sum[inside] : 0.0;
+    int count = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!(e[i] == e[i])) continue;  // NaN: no triple
+      sum += e[i] * e[i];
+      part += e[i] * e[i];
+      ++count;
+      if (residuals) residuals->push_back(e[i]);
+    }
+    sum_sq = sum;
+    triples += count;
+    if (inside >= 0) {
+      part_sum[inside] = part;
+      part_count[inside] += count;
+    }
+    j = stop;
   }
 }
 }  // namespace
@@ -142,11 +199,6 @@ HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<co
   }
   return out;
 }
-
-namespace {
-// Whether a value is finite, without a branch (NaN and infinities give false).
-inline bool Finite(double v) { return v - v == 0.0; }
-}  // namespace
 
 namespace {
 // d2[i] = the squared normalised chord of middle sample i + lag over x, z (NaN where the three
@@ -355,13 +407,33 @@ std::vector<ScaleRoughness> SummariseRoughness(std::span<const double> scales_m,
 
 namespace {
 // Smallest and largest |x[i+1] - x[i]| over the consecutive finite pairs of [lo, hi), the
-// range the median spacing of that stretch lies in (false when there is no pair).
-bool SpacingRange(std::span<const double> x, std::size_t lo, std::size_t hi, double& min_dx,
-                  double& max_dx) {
+// range the median spacing of that stretch lies in (false when there is no pair). In lanes (min
+// and max are exact, so the order does not matter).
+ROUGHSCAN_LANE_FUNCTION bool SpacingRange(std::span<const double> x, std::size_t lo,
+                                          std::size_t hi, double& min_dx, double& max_dx) {
   min_dx = std::numeric_limits<double>::infinity();
   max_dx = 0.0;
   bool any = false;
-  for (std::size_t i = lo + 1; i < hi; ++i) {
+  std::size_t i = lo + 1;
+  if (hi >= lo + 1 + kLanes) {
+    Lanes lanes_min = Broadcast(min_dx), lanes_max = Broadcast(0.0);
+    LaneMask lanes_any = LaneMask{} + 0;
+    const LaneMask magnitude = LaneMask{} + 0x7fffffffffffffffL;
+    for (; i + kLanes <= hi; i += kLanes) {
+      const Lanes a = LoadLanes(x.data() + i - 1), b = LoadLanes(x.data() + i);
+      const LaneMask ok = FiniteLanes(a) & FiniteLanes(b);
+      const Lanes d = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(b - a) & magnitude);
+      lanes_min = Select(ok & (d < lanes_min), d, lanes_min);
+      lanes_max = Select(ok & (d > lanes_max), d, lanes_max);
+      lanes_any |= ok;
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      min_dx = std::min(min_dx, lanes_min[l]);
+      max_dx = std::max(max_dx, lanes_max[l]);
+      any = any || lanes_any[l] != 0;
+    }
+  }
+  for (; i < hi; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(x[i - 1])) continue;
     const double d = std::abs(x[i] - x[i - 1]);
     min_dx = std::min(min_dx, d);
