@@ -24,6 +24,7 @@
 
 #include "app/profile_parameters_json.hpp"
 #include "app/verbs.hpp"
+#include "core/base/lanes.hpp"
 #include "core/base/math.hpp"
 #include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
@@ -126,6 +127,50 @@ class ProfileText {
   std::string read_;
 };
 
+// Whether x is strictly increasing or strictly decreasing throughout (no NaN among it) and
+// some z is finite: CheckSamples's common case, in one pass of lanes without branches.
+ROUGHSCAN_LANE_FUNCTION bool PlainlyMonotonic(const double* x, const double* z, std::size_t n) {
+  if (n < 2 + core::kLanes) return false;
+  using core::LaneMask;
+  using core::Lanes;
+  using core::LoadLanes;
+  LaneMask increasing = LaneMask{} - 1, decreasing = increasing, height = LaneMask{};
+  std::size_t i = 1;
+  for (; i + core::kLanes <= n; i += core::kLanes) {
+    const Lanes a = LoadLanes(x + i - 1), b = LoadLanes(x + i);
+    increasing &= b > a;
+    decreasing &= b < a;
+    height |= core::FiniteLanes(LoadLanes(z + i));
+  }
+  bool up = true, down = true, any = std::isfinite(z[0]);
+  for (int l = 0; l < core::kLanes; ++l) {
+    up = up && increasing[l] != 0;
+    down = down && decreasing[l] != 0;
+    any = any || height[l] != 0;
+  }
+  for (; i < n; ++i) {
+    up = up && x[i] > x[i - 1];
+    down = down && x[i] < x[i - 1];
+    any = any || std::isfinite(z[i]);
+  }
+  return (up || down) && any;
+}
+
+// The samples with finite x and z, counted in lanes.
+ROUGHSCAN_LANE_FUNCTION std::size_t CountValid(const double* x, const double* z, std::size_t n) {
+  using core::Lanes;
+  const Lanes zero = core::Broadcast(0.0), one = core::Broadcast(1.0);
+  Lanes count = zero;
+  std::size_t i = 0;
+  for (; i + core::kLanes <= n; i += core::kLanes)
+    count += core::Select(
+        core::FiniteLanes(core::LoadLanes(x + i)) & core::FiniteLanes(core::LoadLanes(z + i)), one,
+        zero);
+  std::size_t valid = static_cast<std::size_t>(core::SumLanes(count));
+  for (; i < n; ++i) valid += std::isfinite(x[i]) && std::isfinite(z[i]);
+  return valid;
+}
+
 // Throws unless the finite x of the profile are strictly monotonic (one direction) and at
 // least one height is finite. `where(i)` names sample i as the start of an error line
 // ("file:line" or "name[i]"), `ref(i)` inside one ("line N" or "sample i"); both are only
@@ -133,6 +178,7 @@ class ProfileText {
 template <class Where, class Ref>
 void CheckSamples(std::span<const double> x_m, std::span<const double> z_m, const Where& where,
                   const Ref& ref, const std::string& path) {
+  if (PlainlyMonotonic(x_m.data(), z_m.data(), x_m.size())) return;  // else find the fault
   int direction = 0;
   double previous = kNaN;
   std::size_t previous_i = 0;
@@ -258,9 +304,7 @@ nlohmann::json ResultJson(const std::string& path, std::span<const double> x_m,
   const core::MultiscaleResult& result = summary.multiscale;
   const core::HeightNoise& noise = summary.noise;
   const std::vector<core::ScaleRoughness>& roughness = summary.scales;
-  int valid = 0;
-  for (std::size_t i = 0; i < x_m.size(); ++i)
-    valid += std::isfinite(x_m[i]) && std::isfinite(z_m[i]);
+  const std::size_t valid = CountValid(x_m.data(), z_m.data(), x_m.size());
   nlohmann::json doc;
   doc["profile"] = path;
   doc["detrend"] = std::string(core::ChoiceName(detrend));

@@ -242,14 +242,17 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
                       sum_keep);
       work.total[s] += sum_v;
       work.kept[s] += sum_keep;
-      // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n.
+      // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n (all
+      // of the block's, the common case: its sums; else summed again over the range).
       for (std::size_t p = 0; p < part_count; ++p) {
         const int lo = std::max(static_cast<int>(parts[p]) - block, 0);
         const int hi = std::min(static_cast<int>(parts[p + 1]) - n + 1 - block, starts);
         if (lo >= hi) continue;
-        out.part_sum_m2[s * part_count + p] += SumRange(work.v.data(), lo, hi);
+        const bool whole_block = lo == 0 && hi == starts;
+        out.part_sum_m2[s * part_count + p] +=
+            whole_block ? sum_v : SumRange(work.v.data(), lo, hi);
         out.part_windows[s * part_count + p] +=
-            static_cast<int>(SumRange(work.keep.data(), lo, hi));
+            static_cast<int>(whole_block ? sum_keep : SumRange(work.keep.data(), lo, hi));
       }
     }
   }
@@ -365,7 +368,105 @@ void CheckParts(std::span<const std::size_t> parts, std::size_t size) {
 
 }  // namespace
 
+namespace {
+// How the finite spacings d_i = |x[i] - x[i-1]| rank against a value c: how many lie below
+// and at c (of `total`), the largest below and the smallest above. One pass in lanes (counts
+// and extremes are exact, so the order does not matter).
+struct SpacingRanks {
+  double total = 0, below = 0, at = 0;
+  double max_below = -std::numeric_limits<double>::infinity();
+  double min_above = std::numeric_limits<double>::infinity();
+};
+
+ROUGHSCAN_LANE_FUNCTION void RankSpacings(const double* x, std::size_t size, double c,
+                                          SpacingRanks& r) {
+  r = SpacingRanks{};
+  std::size_t i = 1;
+  if (size >= 1 + kLanes) {
+    const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), cv = Broadcast(c);
+    const LaneMask magnitude = LaneMask{} + 0x7fffffffffffffffL;
+    Lanes total = zero, below = zero, at = zero, max_below = Broadcast(r.max_below),
+          min_above = Broadcast(r.min_above);
+    for (; i + kLanes <= size; i += kLanes) {
+      const Lanes a = LoadLanes(x + i - 1), b = LoadLanes(x + i);
+      const LaneMask ok = FiniteLanes(a) & FiniteLanes(b);
+      const Lanes d = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(b - a) & magnitude);
+      const LaneMask lt = ok & (d < cv), gt = ok & (d > cv);
+      total += Select(ok, one, zero);
+      below += Select(lt, one, zero);
+      at += Select(ok & (d == cv), one, zero);
+      max_below = Select(lt & (d > max_below), d, max_below);
+      min_above = Select(gt & (d < min_above), d, min_above);
+    }
+    r.total = SumLanes(total);
+    r.below = SumLanes(below);
+    r.at = SumLanes(at);
+    for (int l = 0; l < kLanes; ++l) {
+      r.max_below = std::max(r.max_below, max_below[l]);
+      r.min_above = std::min(r.min_above, min_above[l]);
+    }
+  }
+  for (; i < size; ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(x[i - 1])) continue;
+    const double d = std::abs(x[i] - x[i - 1]);
+    r.total += 1;
+    if (d < c) {
+      r.below += 1;
+      r.max_below = std::max(r.max_below, d);
+    } else if (d == c) {
+      r.at += 1;
+    } else {
+      r.min_above = std::min(r.min_above, d);
+    }
+  }
+}
+
+// The median spacing without sorting, where the spacings take few distinct values (a regular
+// grid: the same step up to rounding): a candidate c, the median of 1024 spacings spread over
+// the profile, is ranked against all spacings; the spacing of sorted rank h is c when h falls
+// among those equal to c, the largest below c or the smallest above c next to them. Else c
+// moves one distinct value towards the median, a few times. The value is then exactly
+// MedianInPlace's (the same elements, the same mean of the two middle ones). False when it
+// does not settle (spacings that vary: the caller sorts).
+bool MedianSpacingByRank(std::span<const double> x, std::vector<double>& sample, double& median) {
+  constexpr std::size_t kSample = 1024, kMinSize = 8 * kSample;
+  constexpr int kMoves = 4;
+  if (x.size() < kMinSize) return false;
+  sample.clear();
+  const std::size_t stride = (x.size() - 1) / kSample;
+  for (std::size_t i = 1; i < x.size(); i += stride)
+    if (std::isfinite(x[i]) && std::isfinite(x[i - 1])) sample.push_back(std::abs(x[i] - x[i - 1]));
+  if (sample.size() < kSample / 2) return false;
+  double c = UpperMedianInPlace(sample.data(), sample.size());
+  for (int move = 0; move <= kMoves; ++move) {
+    SpacingRanks r;
+    RankSpacings(x.data(), x.size(), c, r);
+    if (r.total < 2) return false;
+    // The spacing of sorted rank k (0-based), when the counts tell it.
+    const auto at_rank = [&](double k, double& v) {
+      if (k >= r.below && k < r.below + r.at) v = c;
+      else if (k + 1 == r.below) v = r.max_below;
+      else if (k == r.below + r.at) v = r.min_above;
+      else return false;
+      return true;
+    };
+    const double h = std::floor(r.total / 2);
+    double upper = 0, lower = 0;
+    const bool odd = std::fmod(r.total, 2.0) == 1.0;
+    if (at_rank(h, upper) && (odd || at_rank(h - 1, lower))) {
+      median = odd ? upper : 0.5 * (upper + lower);
+      return true;
+    }
+    c = h < r.below ? r.max_below : r.min_above;
+    if (!std::isfinite(c)) return false;
+  }
+  return false;
+}
+}  // namespace
+
 double MedianSpacing(std::span<const double> x, std::vector<double>& spacing) {
+  double median = kNaN;
+  if (MedianSpacingByRank(x, spacing, median)) return median;
   spacing.clear();
   ReserveLarge(spacing, x.size());
   for (std::size_t i = 1; i < x.size(); ++i)

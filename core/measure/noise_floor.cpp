@@ -202,21 +202,29 @@ HeightNoise EstimateHeightNoiseByParts(std::span<const double> x_m, std::span<co
 
 namespace {
 // d2[i] = the squared normalised chord of middle sample i + lag over x, z (NaN where the three
-// samples are not finite or x is not strictly ordered through them), i = 0..m-1. No branch:
-// the compiler vectorises it (an AVX2 clone where the processor has it; the same bits, no
-// FMA in either).
-__attribute__((target_clones("avx2", "default"))) void ChordSquares(const double* x,
-                                                                    const double* z,
-                                                                    std::size_t lag, std::size_t m,
-                                                                    double* d2) {
-  for (std::size_t i = 0; i < m; ++i) {
+// samples are not finite or x is not strictly ordered through them), i = 0..m-1. In lanes, no
+// branch (an AVX2 clone where the processor has it; the same bits as the scalar form, no FMA).
+ROUGHSCAN_LANE_FUNCTION void ChordSquares(const double* x, const double* z, std::size_t lag,
+                                          std::size_t m, double* __restrict d2) {
+  const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), nan = Broadcast(kNaN);
+  std::size_t i = 0;
+  for (; i + kLanes <= m; i += kLanes) {
+    const Lanes x0 = LoadLanes(x + i), x1 = LoadLanes(x + i + lag), x2 = LoadLanes(x + i + 2 * lag);
+    const Lanes z0 = LoadLanes(z + i), z1 = LoadLanes(z + i + lag), z2 = LoadLanes(z + i + 2 * lag);
+    const Lanes inv_span = one / (x2 - x0);
+    const Lanes a = (x2 - x1) * inv_span, b = (x1 - x0) * inv_span;
+    const Lanes d = z1 - a * z0 - b * z2;
+    const Lanes v = d * d / (one + a * a + b * b);
+    StoreLanes(d2 + i, Select((a > zero) & (b > zero), v, nan));  // false for a NaN a or b
+  }
+  for (; i < m; ++i) {
     const double x0 = x[i], x1 = x[i + lag], x2 = x[i + 2 * lag];
     const double z0 = z[i], z1 = z[i + lag], z2 = z[i + 2 * lag];
     const double inv_span = 1.0 / (x2 - x0);
     const double a = (x2 - x1) * inv_span, b = (x1 - x0) * inv_span;
     const double d = z1 - a * z0 - b * z2;
     const double v = d * d / (1.0 + a * a + b * b);
-    d2[i] = (a > 0.0 && b > 0.0) ? v : kNaN;  // false for a NaN a or b
+    d2[i] = (a > 0.0 && b > 0.0) ? v : kNaN;
   }
 }
 }  // namespace
