@@ -1,6 +1,7 @@
 // MultiscaleVariance against the O(N·n) definition and the analytic checks of docs/design.md §5.
 #include "core/measure/multiscale_variance.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -303,6 +304,67 @@ TEST(MultiscaleVarianceTest, OrderAndOffsetDoNotMatter) {
   fast.Compute(xr, zr, b);
   for (int k = 0; k < 2; ++k)
     EXPECT_NEAR(a.variance_m2[k], b.variance_m2[k], 1e-9 * a.variance_m2[k]);
+}
+
+TEST(MultiscaleVarianceTest, LongRandomWalkAgreesWithDefinition) {
+  // Many blocks of window starts (each block's prefix sums relative to its own line), on the
+  // profile that strains their cancellation most: a random walk far from the origin, the
+  // default scales, one block with a missing sample (the path that reads w) among blocks
+  // without (m = n).
+  std::mt19937_64 rng(20261225);
+  std::normal_distribution<double> g(0.0, 1e-4);
+  const int size = 60000;
+  std::vector<double> x(size), z(size);
+  double walk = 0.7;
+  for (int i = 0; i < size; ++i) {
+    x[i] = 12.0 + 0.001 * i;
+    z[i] = (walk += g(rng));
+  }
+  z[31000] = kNaN;
+  const std::vector<double> scales{0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.14, 0.18};
+  MultiscaleVariance fast(scales, Detrend::kLeastSquares);
+  MultiscaleResult a, b;
+  fast.Compute(x, z, a);
+  MultiscaleVarianceReference(x, z, scales, Detrend::kLeastSquares, b);
+  ExpectAgree(a, b);
+}
+
+// The median of the finite |x[i] - x[i-1]| by sorting them all (the test's own).
+double SortedMedianSpacing(const std::vector<double>& x) {
+  std::vector<double> d;
+  for (std::size_t i = 1; i < x.size(); ++i)
+    if (std::isfinite(x[i]) && std::isfinite(x[i - 1])) d.push_back(std::abs(x[i] - x[i - 1]));
+  std::sort(d.begin(), d.end());
+  const std::size_t h = d.size() / 2;
+  return d.size() % 2 ? d[h] : 0.5 * (d[h] + d[h - 1]);
+}
+
+TEST(MultiscaleVarianceTest, MedianSpacingIsTheSortedMedianOnRegularAndIrregularGrids) {
+  // Regular grids take the ranking path (few distinct spacings: the step up to rounding),
+  // irregular ones the sort; both must give the sorted median to the bit, for odd and even
+  // counts, with missing x, descending x and a grid whose two steps hold half the samples each
+  // (the median between them).
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::vector<double>> grids;
+  for (int size : {9000, 9001, 200000}) {
+    std::vector<double> regular(size), offset(size), jittered(size), two_steps(size);
+    double t = 0.0;
+    for (int i = 0; i < size; ++i) {
+      regular[i] = i * 0.001;
+      offset[i] = 1234.5 + i * 0.0007;  // coarse ulps: several distinct spacings
+      jittered[i] = i * 0.001 + 0.0003 * u(rng);
+      t += i < size / 2 ? 0.001 : 0.002;  // half at each step, the middle pair straddles
+      two_steps[i] = t;
+    }
+    std::vector<double> gaps = regular, descending(regular.rbegin(), regular.rend());
+    for (int i = 0; i < size; i += 97) gaps[i] = kNaN;
+    for (auto* g : {&regular, &offset, &jittered, &two_steps, &gaps, &descending})
+      grids.push_back(*g);
+  }
+  std::vector<double> scratch;
+  for (std::size_t k = 0; k < grids.size(); ++k)
+    EXPECT_EQ(MedianSpacing(grids[k], scratch), SortedMedianSpacing(grids[k])) << "grid " << k;
 }
 
 TEST(MultiscaleVarianceTest, ScalesThatDoNotFitAreNan) {
