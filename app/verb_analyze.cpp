@@ -1,6 +1,7 @@
 #include "app/verb_analyze.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -210,6 +211,52 @@ void CheckSamples(std::span<const double> x_m, std::span<const double> z_m, cons
 // Blanks a CSV field may carry around its text.
 bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
+// The run of ASCII digits at the start of the eight bytes at p (all readable): how many
+// (0..8), and their value in `value`. Eight bytes at once (a little-endian word): a byte is a
+// digit when neither adding 0x46 nor subtracting 0x30 sets its top bit; the lowest flagged byte
+// ends the run, which no carry or borrow from a lower (digit) byte can hide. The run's digit
+// values, moved to the word's top bytes (leading zeros below), are combined in three
+// multiplications: pairs, then fours, then the eight.
+[[gnu::always_inline]] inline int DigitRun8(const char* p, std::uint64_t& value) {
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  const std::uint64_t flags =
+      ((v + 0x4646464646464646) | (v - 0x3030303030303030)) & 0x8080808080808080;
+  const int n = flags ? __builtin_ctzll(flags) / 8 : 8;
+  if (n == 0) {
+    value = 0;
+    return 0;
+  }
+  std::uint64_t d = v - 0x3030303030303030;
+  if (n < 8) d = (d & ((std::uint64_t{1} << (8 * n)) - 1)) << (8 * (8 - n));
+  d = d * 10 + (d >> 8);  // each byte pair: 10 a + b
+  d = (((d & 0x000000FF000000FF) * (100 + (std::uint64_t{1000000} << 32))) +
+       (((d >> 16) & 0x000000FF000000FF) * (1 + (std::uint64_t{10000} << 32)))) >>
+      32;
+  value = d;
+  return n;
+}
+
+// Appends the digits at q to `mantissa` (mantissa 10^k + their value, wrapping beyond 2^64:
+// the caller rejects more than 19 digits), counting them in `digits`; returns their end.
+[[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
+                                                    std::uint64_t& mantissa, int& digits) {
+  static constexpr std::uint64_t kPow10[] = {1,      10,      100,      1000,     10000,
+                                             100000, 1000000, 10000000, 100000000};
+  if constexpr (std::endian::native == std::endian::little) {
+    while (end - q >= 8) {
+      std::uint64_t run = 0;
+      const int n = DigitRun8(q, run);
+      mantissa = mantissa * kPow10[n] + run;
+      q += n;
+      digits += n;
+      if (n < 8) return q;
+    }
+  }
+  for (; q < end && *q >= '0' && *q <= '9'; ++q, ++digits) mantissa = mantissa * 10 + (*q - '0');
+  return q;
+}
+
 // A plain decimal number d1 d2 ... [. ...] [e[+-]k] with at most 19 significant digits at
 // `q`: when its digits form an integer M < 2^53 and its power of ten |p| <= 22, M and 10^|p|
 // are exact doubles and one multiplication or division rounds correctly, so the value is
@@ -223,10 +270,11 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   q += negative;
   std::uint64_t mantissa = 0;
   int digits = 0, exponent = 0;
-  for (; q < end && *q >= '0' && *q <= '9'; ++q, ++digits) mantissa = mantissa * 10 + (*q - '0');
+  q = ReadDigits(q, end, mantissa, digits);
   if (q < end && *q == '.') {
-    for (++q; q < end && *q >= '0' && *q <= '9'; ++q, ++digits, --exponent)
-      mantissa = mantissa * 10 + (*q - '0');
+    const char* fraction = ++q;
+    q = ReadDigits(q, end, mantissa, digits);
+    exponent -= static_cast<int>(q - fraction);
   }
   if (digits == 0 || digits > 19) return nullptr;
   if (q < end && (*q == 'e' || *q == 'E')) {
@@ -247,11 +295,64 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   return q;
 }
 
+// The common field, [-]d..d[.d..d][(e|E)[+-]d[d[d]]] (at most 7 integer digits, 15
+// fraction digits) ended by ',' or '\n' without blanks, parsed in one go with the digit runs
+// above and Clinger's rule of ParseSimpleDecimal: the same value. False for anything else (the
+// general path of ParseField decides). Reads at most 40 bytes from f, which must be readable.
+[[gnu::always_inline]] inline bool ParseCommonField(const char*& f, double& value) {
+  static constexpr std::uint64_t kPow10Int[] = {1,      10,      100,      1000,     10000,
+                                                100000, 1000000, 10000000, 100000000};
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* q = f;
+  const bool negative = *q == '-';
+  q += negative;
+  std::uint64_t mantissa = 0, run = 0;
+  int n = DigitRun8(q, mantissa);
+  if (n == 8) return false;
+  q += n;
+  int digits = n, exponent = 0;
+  if (*q == '.') {
+    ++q;
+    for (int k = 0; k < 2; ++k) {
+      n = DigitRun8(q, run);
+      mantissa = mantissa * kPow10Int[n] + run;
+      q += n;
+      digits += n;
+      exponent -= n;
+      if (n < 8) break;
+      if (k == 1) return false;
+    }
+  }
+  if (digits == 0 || digits > 19) return false;
+  if ((*q | 0x20) == 'e') {
+    const char* e = q + 1;
+    const bool e_negative = *e == '-';
+    e += e_negative || *e == '+';
+    int k = 0, e_digits = 0;
+    for (; e_digits < 3 && *e >= '0' && *e <= '9'; ++e, ++e_digits) k = k * 10 + (*e - '0');
+    if (e_digits == 0 || (*e >= '0' && *e <= '9')) return false;
+    exponent += e_negative ? -k : k;
+    q = e;
+  }
+  if ((*q != ',' && *q != '\n') || mantissa > (std::uint64_t{1} << 53) || exponent < -22 ||
+      exponent > 22)
+    return false;
+  const double m = static_cast<double>(mantissa);
+  const double v = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  value = negative ? -v : v;
+  f = q;
+  return true;
+}
+
 // Parses the CSV field starting at `f` (up to its ',' or '\n') as ParseNumber does its
 // trimmed text, moving `f` to the field's end; false when it is not a number. The common
 // case (a plain number) is parsed in place by from_chars, without finding the field's end
 // first.
 bool ParseField(const char*& f, const char* end, double& value) {
+  if constexpr (std::endian::native == std::endian::little)
+    if (end - f >= 40 && ParseCommonField(f, value)) return true;
   const char* start = f;
   while (f < end && IsBlank(*f)) ++f;
   const char* q = f;
@@ -358,19 +459,15 @@ struct RowLayout {
 // Files longer than this are parsed by two threads.
 constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
 
-// Appends the rows of the lines in [p, end) to `out`, one scan in place: each wanted field is
-// parsed where it starts (ParseField), the others are skipped to their comma; blank lines are
-// skipped. A fault names its place as where(k), k = 1 for the line at p (so the lines before
-// p are counted only for an error message). The arrays are reserved first for `reserve_rows`
-// rows (0: the lines counted), so they never grow.
+// Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
+// returns how many, one scan in place: each wanted field is parsed where it starts
+// (ParseField), the others are skipped to their comma; blank lines are skipped. A fault names
+// its place as where(k), k = 1 for the line at p (so the lines before p are counted only for an
+// error message).
 template <class Where>
-void ParseRows(const char* p, const char* const end, const Where& where, const RowLayout& layout,
-               ProfileCsv& out, std::size_t reserve_rows = 0) {
-  std::size_t line_no = 0;
-  const std::size_t rows =
-      reserve_rows ? reserve_rows : static_cast<std::size_t>(std::count(p, end, '\n')) + 1;
-  core::ReserveLarge(out.x_m, rows);
-  core::ReserveLarge(out.z_m, rows);
+std::size_t ParseRows(const char* p, const char* const end, const Where& where,
+                      const RowLayout& layout, double* __restrict xs, double* __restrict zs) {
+  std::size_t line_no = 0, rows = 0;
   while (p < end) {
     ++line_no;
     const char* f = p;
@@ -402,9 +499,32 @@ void ParseRows(const char* p, const char* const end, const Where& where, const R
     if (fields != layout.field_count)
       throw InputError(where(line_no) + ": expected " + std::to_string(layout.field_count) +
                        " fields like the header, got " + std::to_string(fields));
-    out.x_m.push_back(x);
-    out.z_m.push_back(z);
+    xs[rows] = x;
+    zs[rows] = z;
+    ++rows;
   }
+  return rows;
+}
+
+// Lines in [p, end): its newlines, plus one for a last line without one. 32 bytes at a time
+// (GCC vector extension; an AVX2 clone where the processor has it): each byte's comparison
+// (-1 or 0) is subtracted from a byte counter, emptied every 255 steps.
+ROUGHSCAN_LANE_FUNCTION std::size_t CountLines(const char* p, const char* end) {
+  typedef signed char Bytes __attribute__((vector_size(32)));
+  const char* const start = p;
+  std::size_t lines = 0;
+  const Bytes newline = Bytes{} + '\n';
+  while (end - p >= 32) {
+    Bytes counts{};
+    for (int step = 0; step < 255 && end - p >= 32; ++step, p += 32) {
+      Bytes b;
+      std::memcpy(&b, p, sizeof b);
+      counts -= (b == newline);
+    }
+    for (int k = 0; k < 32; ++k) lines += static_cast<unsigned char>(counts[k]);
+  }
+  for (const char* q = p; q < end; ++q) lines += *q == '\n';
+  return lines + (end > start && end[-1] != '\n');
 }
 }  // namespace
 
@@ -433,9 +553,13 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   if (field_count == 0) throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
   const std::size_t header_pos = pos, header_line = line_no;
 
-  // Rows, in place over the buffer: a long file is cut at a newline near its middle and the
-  // two halves parsed by two threads (each half's rows are the rows of its lines in order,
-  // so the result is the one-thread parse); a fault names its line, the first half's first.
+  // Rows, in place over the buffer, into arrays sized for one row per line (left
+  // uninitialised: ProfileColumn), so no row is copied and no page is touched twice. A long
+  // file is cut at a newline near its middle and the two halves parsed by two threads, each
+  // first counting its lines: the first half's rows go to the start, the second half's after
+  // the first half's line count, moved down over the blank lines of the first half if it had
+  // any (each half's rows are the rows of its lines in order, so the result is the one-thread
+  // parse); a fault names its line, the first half's first.
   ProfileCsv profile;
   const char* const p = text.data() + pos;
   const char* const end = text.data() + text.size();
@@ -443,35 +567,50 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   const char* mid = end;
   if (end - p > kTwoThreadBytes) mid = std::find(p + (end - p) / 2, end, '\n');
   const auto where_a = [&](std::size_t k) { return Where(path, line_no + k); };
+  const auto size_columns = [&](std::size_t rows) {
+    core::ReserveLarge(profile.x_m, rows);
+    core::ReserveLarge(profile.z_m, rows);
+    profile.x_m.resize(rows);
+    profile.z_m.resize(rows);
+  };
+  std::size_t rows = 0;
   if (mid == end) {
-    ParseRows(p, end, where_a, layout, profile);
+    size_columns(CountLines(p, end));
+    rows = ParseRows(p, end, where_a, layout, profile.x_m.data(), profile.z_m.data());
   } else {
-    ProfileCsv second;
+    const char* const b = mid + 1;  // the second half's first line
+    std::size_t lines_a = 0, lines_b = 0;
+    std::thread counter([&] { lines_b = CountLines(b, end); });
+    lines_a = CountLines(p, b);
+    counter.join();
+    size_columns(lines_a + lines_b);
+    std::size_t rows_a = 0, rows_b = 0;
     std::exception_ptr fault_a, fault_b;
     std::thread worker([&] {
-      const auto where_b = [&](std::size_t k) {
-        return Where(path, line_no + static_cast<std::size_t>(std::count(p, mid + 1, '\n')) + k);
-      };
+      const auto where_b = [&](std::size_t k) { return Where(path, line_no + lines_a + k); };
       try {
-        ParseRows(mid + 1, end, where_b, layout, second,
-                  static_cast<std::size_t>(end - mid) / 4 + 2);
+        rows_b = ParseRows(b, end, where_b, layout, profile.x_m.data() + lines_a,
+                           profile.z_m.data() + lines_a);
       } catch (...) {
         fault_b = std::current_exception();
       }
     });
     try {
-      // Room for both halves' rows (a row is at least 4 bytes: address space only, the pages
-      // never written are never touched), so appending does not grow.
-      ParseRows(p, mid + 1, where_a, layout, profile, static_cast<std::size_t>(end - p) / 4 + 2);
+      rows_a = ParseRows(p, b, where_a, layout, profile.x_m.data(), profile.z_m.data());
     } catch (...) {
       fault_a = std::current_exception();
     }
     worker.join();
     if (fault_a) std::rethrow_exception(fault_a);
     if (fault_b) std::rethrow_exception(fault_b);
-    profile.x_m.insert(profile.x_m.end(), second.x_m.begin(), second.x_m.end());
-    profile.z_m.insert(profile.z_m.end(), second.z_m.begin(), second.z_m.end());
+    if (rows_a < lines_a) {
+      for (auto* column : {&profile.x_m, &profile.z_m})
+        std::memmove(column->data() + rows_a, column->data() + lines_a, rows_b * sizeof(double));
+    }
+    rows = rows_a + rows_b;
   }
+  profile.x_m.resize(rows);
+  profile.z_m.resize(rows);
   if (profile.x_m.size() < 3)
     throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
                      " samples after the header, need at least 3 rows of x_m,z_m");

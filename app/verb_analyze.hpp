@@ -7,9 +7,11 @@
 #pragma once
 
 #include <iosfwd>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -19,9 +21,32 @@
 
 namespace roughscan::app {
 
+// std::allocator, except that a new element is left uninitialised (resize does not write
+// it), so a column sized for the most rows a file can hold costs address space only until
+// its rows are written.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using ProfileColumn = std::vector<double, UninitialisedAllocator<double>>;
+
 struct ProfileCsv {
-  std::vector<double> x_m;
-  std::vector<double> z_m;
+  ProfileColumn x_m;
+  ProfileColumn z_m;
 };
 
 // Reads a profile CSV ("-": standard input). Throws InputError with one line naming

@@ -14,8 +14,8 @@ namespace roughscan::core {
 // it with transparent huge pages (2 MiB each; a hint only, ignored where the system does
 // not offer them), so filling it takes a few faults instead of hundreds per MiB. Call it
 // before the buffer is first written: pages already touched stay small.
-template <class T>
-void ReserveLarge(std::vector<T>& v, std::size_t count) {
+template <class T, class Allocator>
+void ReserveLarge(std::vector<T, Allocator>& v, std::size_t count) {
   v.reserve(count);
 #ifdef MADV_HUGEPAGE
   constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
