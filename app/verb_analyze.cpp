@@ -351,8 +351,6 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
 // case (a plain number) is parsed in place by from_chars, without finding the field's end
 // first.
 bool ParseField(const char*& f, const char* end, double& value) {
-  if constexpr (std::endian::native == std::endian::little)
-    if (end - f >= 40 && ParseCommonField(f, value)) return true;
   const char* start = f;
   while (f < end && IsBlank(*f)) ++f;
   const char* q = f;
@@ -483,7 +481,12 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
       if (col == layout.x_col || col == layout.z_col) {
         const bool is_x = col == layout.x_col;
         const char* start = f;
-        if (!ParseField(f, end, is_x ? x : z)) {
+        double& value = is_x ? x : z;
+        // The common field in place (ParseCommonField, inlined here), else ParseField.
+        bool parsed = false;
+        if constexpr (std::endian::native == std::endian::little)
+          parsed = end - f >= 40 && ParseCommonField(f, value);
+        if (!parsed && !ParseField(f, end, value)) {
           const char* stop = start;
           while (stop < end && *stop != ',' && *stop != '\n') ++stop;
           throw InputError(where(line_no) + ": " + (is_x ? "x_m" : "z_m") + " is not a number: '" +
