@@ -50,7 +50,7 @@ void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> p
 }
 
 // Least squares over every scale at once, O(N) per scale with prefix sums. Window starts are
-// taken in blocks of B (at least kMinBlockStarts, 16 n of the smallest window and 4 n of the
+// taken in blocks of B (at least kMinBlockStarts, 16 n of the smallest window and 2 n of the
 // widest, a multiple of kLanes); per block the B + n_max - 1 samples it uses are re-expressed
 // relative to the least-squares line of its first B samples (x' = x - x0, z' = z - z0 - b0 x'),
 // and the prefix sums P of w, x', z', x'^2, x'z', z'^2 over them are built once for all
@@ -64,7 +64,12 @@ void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> p
 // small (a straight line gives 0 to rounding). Missing samples enter with weight 0
 // (x' = z' = 0), so the window loop has no branches on validity and vectorises; a block
 // without missing samples skips w (m = n).
-constexpr int kMinBlockStarts = 2048;
+// B trades the n_max - 1 samples each block sums again against the cancellation in Dxx and
+// Dxz, which grows as the square of a window's offset in its block (x' reaches B dx): on the
+// 1e6-sample random walk of bench/analyze_vs_numpy.py at n = 10, against the definition
+// window by window, B = 256 gives 5e-13 relative, 512 gives 1.1e-12, 2048 gives 3.5e-11 (and
+// 512 recomputes 1.35x the samples at the default scales, 256 1.7x).
+constexpr int kMinBlockStarts = 512;
 
 // The least-squares line z = z0 + b0 (x - x0) of the valid samples [block, ref_end), from sums
 // relative to the first valid sample, kept in kLanes lanes (the line only conditions the sums: any
@@ -234,7 +239,7 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
       n_max = std::max(n_max, n);
     }
   if (n_max == 0) return;
-  int block_starts = std::max({kMinBlockStarts, 16 * n_min, 4 * n_max});
+  int block_starts = std::max({kMinBlockStarts, 16 * n_min, 2 * n_max});
   block_starts = (block_starts + kLanes - 1) / kLanes * kLanes;
   const std::size_t room = static_cast<std::size_t>(block_starts + n_max + kLanes);
   for (auto* p : {&work.pw, &work.px, &work.pz, &work.pxx, &work.pxz, &work.pzz})
