@@ -150,6 +150,7 @@ def main():
             if not rel < 1e-6:
                 sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
                          f"at {n} samples")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

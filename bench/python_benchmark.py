@@ -160,6 +160,7 @@ def main():
     print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeats} runs")
     bench_analyze(int(args.samples), args.repeats)
     bench_step(args.steps, args.repeats, None if args.dry_run else args.pipeline_benchmark)
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

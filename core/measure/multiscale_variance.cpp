@@ -67,8 +67,8 @@ void PrepareOut(std::span<const double> scales_m, std::span<const std::size_t> p
 // B trades the n_max - 1 samples each block sums again against the cancellation in Dxx and
 // Dxz, which grows as the square of a window's offset in its block (x' reaches B dx): on the
 // 1e6-sample random walk of bench/analyze_vs_numpy.py at n = 10, against the definition
-// window by window, B = 256 gives 5e-13 relative, 512 gives 1.1e-12, 2048 gives 3.5e-11 (and
-// 512 recomputes 1.35x the samples at the default scales, 256 1.7x).
+// window by window, B = 512 gives 5e-13 relative, 2048 gives 3.5e-11 (and 512 recomputes
+// 1.35x the samples at the default scales, 256 1.7x).
 constexpr int kMinBlockStarts = 512;
 
 // The least-squares line z = z0 + b0 (x - x0) of the valid samples [block, ref_end), from sums
@@ -114,49 +114,34 @@ ROUGHSCAN_LANE_FUNCTION void ReferenceLine(const double* x, const double* z, int
 }
 
 // Prefix sums of the samples [block, end) relative to the reference line of the valid samples
-// [block, ref_end); returns whether every sample of [block, end) is valid. The running sums
-// are a chain of dependent additions, so the two halves of the stretch are summed side by
-// side (twice the independent chains) and the first half's totals then added to the
-// second's entries (a loop the compiler vectorises).
+// [block, ref_end); returns whether every sample of [block, end) is valid. (Summing the two
+// halves side by side, for twice the independent addition chains, spilled the twelve running
+// sums to the stack: no faster.)
 bool BuildPrefixSums(std::span<const double> x, std::span<const double> z, int block, int ref_end,
                      int end, LsScratch& work) {
   double x0 = 0, z0 = 0, b0 = 0;
   ReferenceLine(x.data(), z.data(), block, ref_end, x0, z0, b0);
-  double* const p[6] = {work.pw.data(),  work.px.data(),  work.pz.data(),
-                        work.pxx.data(), work.pxz.data(), work.pzz.data()};
-  for (double* q : p) q[0] = 0;
-  // Sample i's terms w, x', z' (0 when missing).
-  const auto terms = [&](int i, double& w, double& xr, double& zr) {
+  double w = 0, sx = 0, sz = 0, sxx = 0, sxz = 0, szz = 0;
+  double* pw = work.pw.data();
+  double* px = work.px.data();
+  double* pz = work.pz.data();
+  double* pxx = work.pxx.data();
+  double* pxz = work.pxz.data();
+  double* pzz = work.pzz.data();
+  pw[0] = px[0] = pz[0] = pxx[0] = pxz[0] = pzz[0] = 0;
+  for (int i = block; i < end; ++i) {
     const bool ok = Valid(x[i], z[i]);
-    w = ok ? 1.0 : 0.0;
-    xr = ok ? x[i] - x0 : 0.0;
-    zr = ok ? z[i] - z0 - b0 * xr : 0.0;
-  };
-  const int len = end - block, half = len / 2;
-  double a[6] = {}, b[6] = {};  // running sums of the first and the second half
-  for (int k = 0; k < half; ++k) {
-    double wa, xa, za, wb, xb, zb;
-    terms(block + k, wa, xa, za);
-    terms(block + half + k, wb, xb, zb);
-    const double ta[6] = {wa, xa, za, xa * xa, xa * za, za * za};
-    const double tb[6] = {wb, xb, zb, xb * xb, xb * zb, zb * zb};
-    for (int c = 0; c < 6; ++c) {
-      p[c][k + 1] = a[c] += ta[c];
-      p[c][half + k + 1] = b[c] += tb[c];
-    }
+    const double xr = ok ? x[i] - x0 : 0.0;
+    const double zr = ok ? z[i] - z0 - b0 * xr : 0.0;
+    const int j = i - block + 1;
+    pw[j] = w += ok ? 1.0 : 0.0;
+    px[j] = sx += xr;
+    pz[j] = sz += zr;
+    pxx[j] = sxx += xr * xr;
+    pxz[j] = sxz += xr * zr;
+    pzz[j] = szz += zr * zr;
   }
-  if (len > 2 * half) {  // an odd stretch: its last sample ends the second half
-    double wb, xb, zb;
-    terms(end - 1, wb, xb, zb);
-    const double tb[6] = {wb, xb, zb, xb * xb, xb * zb, zb * zb};
-    for (int c = 0; c < 6; ++c) p[c][len] = b[c] += tb[c];
-  }
-  for (int c = 0; c < 6; ++c) {
-    double* __restrict q = p[c];
-    const double offset = a[c];
-    for (int j = half + 1; j <= len; ++j) q[j] += offset;
-  }
-  return a[0] + b[0] == len;
+  return w == end - block;
 }
 
 // The window variances of n samples at block starts k = 0 .. starts-1, kLanes at a time: v[k]

@@ -1,5 +1,7 @@
 #include "core/measure/noise_floor.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -81,26 +83,28 @@ namespace {
 // (z_j - a z_{j-1} - b z_{j+1}) / sqrt(1 + a^2 + b^2), a = (x_{j+1} - x_j) / span,
 // b = (x_j - x_{j-1}) / span, span = x_{j+1} - x_{j-1}; NaN where a sample is not finite or x
 // is not strictly ordered through the triple (a, b > 0 fails, also for span 0). In lanes
-// (the compiler does not vectorise the select of a NaN itself): the same bits as the scalar
-// form, each lane's square root on its own.
-ROUGHSCAN_LANE_FUNCTION void TripleResiduals(const double* x, const double* z, std::size_t j0,
-                                             std::size_t m, double* __restrict e) {
-  const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), nan = Broadcast(kNaN);
-  std::size_t i = 0;
-  for (; i + kLanes <= m; i += kLanes) {
-    const std::size_t j = j0 + i;
-    const Lanes x0 = LoadLanes(x + j - 1), x1 = LoadLanes(x + j), x2 = LoadLanes(x + j + 1);
-    const Lanes z0 = LoadLanes(z + j - 1), z1 = LoadLanes(z + j), z2 = LoadLanes(z + j + 1);
-    const Lanes span = x2 - x0;
-    const Lanes a = (x2 - x1) / span, b = (x1 - x0) / span;
-    Lanes q = one + a * a + b * b;
-    for (int l = 0; l < kLanes; ++l) q[l] = std::sqrt(q[l]);
-    const Lanes r = (z1 - a * z0 - b * z2) / q;
-    const LaneMask ok = FiniteLanes(x0) & FiniteLanes(x1) & FiniteLanes(x2) & FiniteLanes(z0) &
-                        FiniteLanes(z1) & FiniteLanes(z2) & (a > zero) & (b > zero);
-    StoreLanes(e + i, Select(ok, r, nan));
+// (the compiler does not vectorise the select of a NaN itself), the same bits as the scalar
+// form: IEEE division and square root round correctly in every instruction set. Lanes
+// [0, m - m % kLanes) only; TripleResidualTail does the rest.
+#define ROUGHSCAN_TRIPLE_RESIDUAL_LANES(SQRT4)                                                   \
+  const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), nan = Broadcast(kNaN);               \
+  for (std::size_t i = 0; i + kLanes <= m; i += kLanes) {                                       \
+    const std::size_t j = j0 + i;                                                               \
+    const Lanes x0 = LoadLanes(x + j - 1), x1 = LoadLanes(x + j), x2 = LoadLanes(x + j + 1);    \
+    const Lanes z0 = LoadLanes(z + j - 1), z1 = LoadLanes(z + j), z2 = LoadLanes(z + j + 1);    \
+    const Lanes span = x2 - x0;                                                                 \
+    const Lanes a = (x2 - x1) / span, b = (x1 - x0) / span;                                     \
+    Lanes q = one + a * a + b * b;                                                              \
+    SQRT4;                                                                                      \
+    const Lanes r = (z1 - a * z0 - b * z2) / q;                                                 \
+    const LaneMask ok = FiniteLanes(x0) & FiniteLanes(x1) & FiniteLanes(x2) & FiniteLanes(z0) & \
+                        FiniteLanes(z1) & FiniteLanes(z2) & (a > zero) & (b > zero);            \
+    StoreLanes(e + i, Select(ok, r, nan));                                                      \
   }
-  for (; i < m; ++i) {
+
+void TripleResidualTail(const double* x, const double* z, std::size_t j0, std::size_t m,
+                        double* __restrict e) {
+  for (std::size_t i = m - m % kLanes; i < m; ++i) {
     const std::size_t j = j0 + i;
     const double x0 = x[j - 1], x1 = x[j], x2 = x[j + 1];
     const double z0 = z[j - 1], z1 = z[j], z2 = z[j + 1];
@@ -111,6 +115,31 @@ ROUGHSCAN_LANE_FUNCTION void TripleResiduals(const double* x, const double* z, s
                     Finite(z2) && a > 0.0 && b > 0.0;
     e[i] = ok ? r : kNaN;
   }
+}
+
+// With AVX2 (chosen at run time where the processor has it): one vsqrtpd for four lanes.
+__attribute__((target("avx2"))) void TripleResidualsAvx2(const double* x, const double* z,
+                                                          std::size_t j0, std::size_t m,
+                                                          double* __restrict e) {
+  ROUGHSCAN_TRIPLE_RESIDUAL_LANES(
+      q = reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(q))))
+}
+
+// Without: each lane's square root on its own.
+void TripleResidualsPlain(const double* x, const double* z, std::size_t j0, std::size_t m,
+                          double* __restrict e) {
+  ROUGHSCAN_TRIPLE_RESIDUAL_LANES(for (int l = 0; l < kLanes; ++l) q[l] = std::sqrt(q[l]))
+}
+#undef ROUGHSCAN_TRIPLE_RESIDUAL_LANES
+
+void TripleResiduals(const double* x, const double* z, std::size_t j0, std::size_t m,
+                     double* __restrict e) {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2)
+    TripleResidualsAvx2(x, z, j0, m, e);
+  else
+    TripleResidualsPlain(x, z, j0, m, e);
+  TripleResidualTail(x, z, j0, m, e);
 }
 
 // Sum of e_j^2 over the residuals of every consecutive finite triple with strictly ordered
