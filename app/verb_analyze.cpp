@@ -240,7 +240,7 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // Appends the digits at q to `mantissa` (mantissa 10^k + their value, wrapping beyond 2^64:
 // the caller rejects more than 19 digits), counting them in `digits`; returns their end.
 [[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
-                                                    std::uint64_t& mantissa, int& digits) {
+                                                     std::uint64_t& mantissa, int& digits) {
   static constexpr std::uint64_t kPow10[] = {1,      10,      100,      1000,     10000,
                                              100000, 1000000, 10000000, 100000000};
   if constexpr (std::endian::native == std::endian::little) {

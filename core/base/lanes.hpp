@@ -33,9 +33,7 @@ typedef long LaneMask __attribute__((vector_size(kLanes * sizeof(double))));
 [[gnu::always_inline]] inline Lanes LaneIndex() { return Lanes{0, 1, 2, 3}; }
 
 // The lanes' sum in a fixed order (pairwise).
-[[gnu::always_inline]] inline double SumLanes(Lanes v) {
-  return (v[0] + v[1]) + (v[2] + v[3]);
-}
+[[gnu::always_inline]] inline double SumLanes(Lanes v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 // Per lane: a where `mask`, else b.
 // Bitwise (a comparison gives all ones or zeros per lane), which every instruction set does
 // in one or two instructions.
@@ -47,7 +45,6 @@ typedef long LaneMask __attribute__((vector_size(kLanes * sizeof(double))));
 [[gnu::always_inline]] inline LaneMask FiniteLanes(Lanes v) { return (v - v) == Broadcast(0.0); }
 
 }  // namespace roughscan::core
-
 
 // For a function over Lanes (or a branch-free loop left to the vectoriser) that is compiled
 // once per instruction set: the AVX2 clone is chosen at load time where the processor has it.

@@ -74,8 +74,8 @@ constexpr int kMinBlockStarts = 512;
 // The least-squares line z = z0 + b0 (x - x0) of the valid samples [block, ref_end), from sums
 // relative to the first valid sample, kept in kLanes lanes (the line only conditions the sums: any
 // line gives the same variances up to rounding).
-ROUGHSCAN_LANE_FUNCTION void ReferenceLine(const double* x, const double* z, int block,
-                                           int ref_end, double& x0, double& z0, double& b0) {
+ROUGHSCAN_LANE_FUNCTION void ReferenceLine(const double* x, const double* z, int block, int ref_end,
+                                           double& x0, double& z0, double& b0) {
   x0 = z0 = b0 = 0.0;
   int first = block;
   while (first < ref_end && !Valid(x[first], z[first])) ++first;
@@ -245,8 +245,7 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
       const int starts = std::min(block_starts, size - n - block + 1);
       if (n == 0 || starts <= 0) continue;
       double sum_v = 0, sum_keep = 0;
-      WindowVariances(work, n, starts, all_valid, work.v.data(), work.keep.data(), sum_v,
-                      sum_keep);
+      WindowVariances(work, n, starts, all_valid, work.v.data(), work.keep.data(), sum_v, sum_keep);
       work.total[s] += sum_v;
       work.kept[s] += sum_keep;
       // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n (all
@@ -451,10 +450,14 @@ bool MedianSpacingByRank(std::span<const double> x, std::vector<double>& sample,
     if (r.total < 2) return false;
     // The spacing of sorted rank k (0-based), when the counts tell it.
     const auto at_rank = [&](double k, double& v) {
-      if (k >= r.below && k < r.below + r.at) v = c;
-      else if (k + 1 == r.below) v = r.max_below;
-      else if (k == r.below + r.at) v = r.min_above;
-      else return false;
+      if (k >= r.below && k < r.below + r.at)
+        v = c;
+      else if (k + 1 == r.below)
+        v = r.max_below;
+      else if (k == r.below + r.at)
+        v = r.min_above;
+      else
+        return false;
       return true;
     };
     const double h = std::floor(r.total / 2);

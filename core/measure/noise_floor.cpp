@@ -86,7 +86,7 @@ namespace {
 // (the compiler does not vectorise the select of a NaN itself), the same bits as the scalar
 // form: IEEE division and square root round correctly in every instruction set. Lanes
 // [0, m - m % kLanes) only; TripleResidualTail does the rest.
-#define ROUGHSCAN_TRIPLE_RESIDUAL_LANES(SQRT4)                                                   \
+#define ROUGHSCAN_TRIPLE_RESIDUAL_LANES(SQRT4)                                                  \
   const Lanes zero = Broadcast(0.0), one = Broadcast(1.0), nan = Broadcast(kNaN);               \
   for (std::size_t i = 0; i + kLanes <= m; i += kLanes) {                                       \
     const std::size_t j = j0 + i;                                                               \
@@ -119,8 +119,8 @@ void TripleResidualTail(const double* x, const double* z, std::size_t j0, std::s
 
 // With AVX2 (chosen at run time where the processor has it): one vsqrtpd for four lanes.
 __attribute__((target("avx2"))) void TripleResidualsAvx2(const double* x, const double* z,
-                                                          std::size_t j0, std::size_t m,
-                                                          double* __restrict e) {
+                                                         std::size_t j0, std::size_t m,
+                                                         double* __restrict e) {
   ROUGHSCAN_TRIPLE_RESIDUAL_LANES(
       q = reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(q))))
 }
@@ -446,8 +446,8 @@ namespace {
 // Smallest and largest |x[i+1] - x[i]| over the consecutive finite pairs of [lo, hi), the
 // range the median spacing of that stretch lies in (false when there is no pair). In lanes (min
 // and max are exact, so the order does not matter).
-ROUGHSCAN_LANE_FUNCTION bool SpacingRange(std::span<const double> x, std::size_t lo,
-                                          std::size_t hi, double& min_dx, double& max_dx) {
+ROUGHSCAN_LANE_FUNCTION bool SpacingRange(std::span<const double> x, std::size_t lo, std::size_t hi,
+                                          double& min_dx, double& max_dx) {
   min_dx = std::numeric_limits<double>::infinity();
   max_dx = 0.0;
   bool any = false;
