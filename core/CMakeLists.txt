@@ -79,6 +79,7 @@ roughscan_core_add(survey DEPS roughscan_core_base SOURCES
 
 # Traversability and navigation: region labels, the map, the navigator.
 roughscan_core_add(navigation DEPS roughscan_core_base roughscan_core_measure roughscan_core_survey SOURCES
+  navigation/ground_roughness.cpp
   navigation/navigation_behaviour.cpp
   navigation/navigator.cpp
   navigation/path_follower.cpp

@@ -221,6 +221,7 @@ NavigationBehaviour::NavigationBehaviour(const NavigationConfig& config,
     : config_(config),
       headline_(NearestScale(processing.scales_m, config.headline_scale_m)),
       running_average_frames_(processing.running_average_frames),
+      ground_(processing.running_average_frames),
       frame_rate_hz_(frame_rate_hz),
       loop_(loop),
       platform_(platform),
@@ -403,9 +404,10 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end, bool follow)
       config_.forward_speed_m_s * (stripe_lost_ ? config_.degradation.speed_fraction : 1.0);
   Command(speed_m_s, 0.0);
   loop_.ResetChain();
+  ground_.Reset();
   int n = std::max(1, static_cast<int>(std::lround(distance_m / speed_m_s * frame_rate_hz_)));
   if (follow) n *= kFollowFrameFactor;
-  int measured = 0, rough_run = 0;
+  int rough_run = 0;
   double last_std = kNaN, driven_m = 0.0;
   Pose2 previous = Pose();
   end = DriveEnd::kDistance;
@@ -431,8 +433,7 @@ double NavigationBehaviour::Drive(double distance_m, DriveEnd& end, bool follow)
       end = DriveEnd::kStopped;
       break;
     }
-    if (seen && result->has_measurement) ++measured;
-    if (seen) Learn(*result, measured, rough_run, last_std);
+    if (seen) Learn(*result, rough_run, last_std);
     // Stop rules: the loop ended (an observer, the budget), the distance limit, rough
     // ground ahead.
     if (loop_.ended()) {
@@ -511,14 +512,15 @@ void NavigationBehaviour::CountBlindDecision(bool drive) {
                        std::to_string(blind_rotations_) + " rotations in a row";
 }
 
-void NavigationBehaviour::Learn(const FrameResult& result, int measured_frames, int& rough_run,
-                                double& last_std_m) {
+void NavigationBehaviour::Learn(const FrameResult& result, int& rough_run, double& last_std_m) {
   // Colour only: the roughness measured teaches nothing.
   if (config_.labelling == Labelling::kColour) return;
-  if (measured_frames < running_average_frames_ || headline_ >= result.average_variance_m2.size() ||
-      !std::isfinite(result.average_variance_m2[headline_]))
-    return;
-  last_std_m = std::sqrt(result.average_variance_m2[headline_]);
+  if (!result.has_measurement || headline_ >= result.instant_variance_m2.size()) return;
+  // The drive's own window of the pipeline's K frames (the pipeline's average restarts with
+  // the chain too), frames of false stripe centres left out (ground_roughness.hpp).
+  ground_.Add(result.instant_variance_m2[headline_]);
+  if (ground_.count() < running_average_frames_) return;
+  last_std_m = ground_.StdM();
   // The stripe's ground point takes the measurement (map cell + colour memory).
   GroundMeasurement m;
   m.pose = Pose();

@@ -63,6 +63,7 @@
 #include "core/base/sensor_head.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/processing_config.hpp"
+#include "core/navigation/ground_roughness.hpp"
 #include "core/navigation/navigation_config.hpp"
 #include "core/navigation/navigator.hpp"
 #include "core/navigation/path_follower.hpp"
@@ -287,7 +288,7 @@ class NavigationBehaviour {
   // One survey (plain or wide) and its decision; false when the loop ended mid-survey.
   bool SurveyOnce(Survey& survey, double measured_std_m, NavigationDecision& decision);
   // The closed loop on one measured frame; updates the rough-run count.
-  void Learn(const FrameResult& result, int measured_frames, int& rough_run, double& last_std_m);
+  void Learn(const FrameResult& result, int& rough_run, double& last_std_m);
   // Velocity command (remembered for dead reckoning); throws when the platform refuses.
   void Command(double forward_m_s, double turn_rad_s);
   void AdvanceDeadReckoning();
@@ -303,6 +304,8 @@ class NavigationBehaviour {
   NavigationConfig config_;
   std::size_t headline_ = 0;
   int running_average_frames_;
+  // The drive's frames at the headline scale, outlier frames left out (ground_roughness.hpp).
+  RobustFrameAverage ground_;
   double frame_rate_hz_;
   FrameLoop& loop_;
   Platform& platform_;
