@@ -245,6 +245,53 @@ TEST(SimulatorTest, BandPassFilterRaisesStripeContrastInFullSun) {
   }
 }
 
+// sensor.camera.bandpass_in_surveys (issue 18, docs/navigation.md "The filter and the survey
+// camera"): with the fixed filter (true, the default) a laser-off frame in full sun is red only;
+// with the flip mount (false) the filter swings out while the laser is off, so the laser-off
+// frames, once the exposure loop has recovered from the ~40x swing in light, read as the same
+// camera without any filter (bandpass_nm 0) does, and the laser-on frames are unchanged.
+TEST(SimulatorTest, TheFlipMountSwingsTheFilterOutForLaserOffFrames) {
+  const auto off_frames = [](double bandpass_nm, bool in_surveys, cv::Mat* first_on) {
+    SimConfig c = SmallScene("smooth");
+    c.lighting.sun.irradiance_w_m2 = 1000;
+    c.lighting.sun.elevation_deg = 50;
+    c.sensor.laser.power_mw = 50;
+    c.sensor.camera.bandpass_nm = bandpass_nm;
+    c.sensor.camera.bandpass_in_surveys = in_surveys;
+    auto world = World::Build(c.terrain, 4);
+    Simulator sim(world, c, DefaultCalibrationFor(c.sensor), 4);
+    core::Frame f;
+    for (int i = 0; i < 4; ++i) sim.Capture(f);  // laser on: the exposure loop settles
+    if (first_on) *first_on = f.bgr.clone();
+    sim.SetLaser(false);
+    std::vector<cv::Scalar> means;  // per laser-off frame: (R, G, B)
+    for (int i = 0; i < 8; ++i) {
+      sim.Capture(f);
+      const cv::Scalar m = cv::mean(f.bgr);
+      means.push_back(cv::Scalar(m[2], m[1], m[0]));
+    }
+    return means;
+  };
+  cv::Mat on_fixed, on_flip;
+  const std::vector<cv::Scalar> fixed = off_frames(10.0, true, &on_fixed);
+  const std::vector<cv::Scalar> flip = off_frames(10.0, false, &on_flip);
+  const std::vector<cv::Scalar> open = off_frames(0.0, true, nullptr);
+  // Laser on: the filter is in front of the camera in both mounts.
+  EXPECT_EQ(cv::norm(on_fixed, on_flip, cv::NORM_INF), 0.0);
+  // Fixed filter: red only in every survey frame.
+  for (const cv::Scalar& m : fixed) {
+    EXPECT_LT(m[1], 15.0);
+    EXPECT_LT(m[2], 15.0);
+  }
+  // Flip mount: the first laser-off frame is overexposed (the loop still has the filtered
+  // exposure), the last is exposed and coloured like the unfiltered camera's.
+  EXPECT_GT(flip.front()[1], 1.5 * open.back()[1]);
+  const cv::Scalar& a = flip.back();
+  const cv::Scalar& b = open.back();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 0.1 * b[k] + 3.0) << "channel " << k;
+  EXPECT_GT(a[2], 40.0);  // blue, which the filter leaves nearly black
+}
+
 // Std (px) of the stripe's measured column about the calibration's prediction on a flat
 // plane, over the rows of `frames` laser-on frames (each against a laser-off frame), for
 // a lens of f-number `f_number` with or without speckle.
