@@ -90,6 +90,9 @@ class FakeRobot : public SensorHead, public Platform {
 
   // Laser-on frames from `frame` on show no stripe (the sun drowns it, the laser is off).
   void HideStripeFrom(std::int64_t frame) { hide_stripe_from_ = frame; }
+  // Every `n`-th frame's stripe lies over 30 mm bumps whatever the ground: a frame of false
+  // stripe centres (in sun, a misregistered difference; docs/navigation.md "Outlier frames").
+  void FalseCentresEvery(std::int64_t n) { false_every_ = n; }
 
   std::int64_t captured() const { return captured_; }
   std::int64_t capture_calls() const { return capture_calls_; }
@@ -103,6 +106,8 @@ class FakeRobot : public SensorHead, public Platform {
     const Eigen::Vector2d stripe = WorldFromRobot(pose_, {laser_ahead_m_, 0.0});
     testing::StripeSpec spec;
     if (!smooth_(stripe.x(), stripe.y())) spec.height_of_lateral = Bumps;
+    if (false_every_ > 0 && captured_ % false_every_ == 0)
+      spec.height_of_lateral = [](double y) { return 2.5 * Bumps(y); };
     if (captured_ >= hide_stripe_from_) spec.amplitude = 0.0;
     testing::RenderFrame(calibration_, travel_m_, spec, bgr);
   }
@@ -139,6 +144,7 @@ class FakeRobot : public SensorHead, public Platform {
   bool laser_on_ = true;
   double pan_rad_ = 0.0, tilt_rad_ = 0.0;
   std::int64_t hide_stripe_from_ = std::numeric_limits<std::int64_t>::max();
+  std::int64_t false_every_ = 0;
 };
 
 // Keeps every survey's decision and every closed-loop measurement.
@@ -276,6 +282,24 @@ TEST(NavigationBehaviourTest, RoughEverywhereEndsTheDriveEarlyRotatesAndStopsAft
   }
   EXPECT_NEAR(rig.robot.pose().heading_rad, 90 * kDeg, 1e-9);
   EXPECT_FALSE(rig.robot.moving());
+}
+
+// Smooth ground everywhere, but every 10th frame's stripe reads 30 mm bumps (false centres):
+// half of the 5-frame windows hold one such frame, whose variance alone would lift their mean
+// far over the 4 mm threshold. The closed loop leaves it out (core::RobustFrameAverage): every
+// measurement reads smooth and no drive ends early on rough ground.
+TEST(NavigationBehaviourTest, AFrameOfFalseStripeCentresDoesNotMakeSmoothGroundRough) {
+  NavigationConfig config;
+  config.max_surveys = 1;
+  Rig rig([](double, double) { return true; }, config);
+  rig.robot.FalseCentresEvery(10);
+  EXPECT_EQ(rig.behaviour.Run(), NavigationStop::kMaxSurveys);
+  // The first half drive: its frames after the chain's first, one full average per frame
+  // from the 5th on.
+  ASSERT_GE(rig.recorder.measured_std_m.size(), 20u);
+  for (double s : rig.recorder.measured_std_m) EXPECT_LT(s, 0.25 * config.roughness_threshold_m);
+  EXPECT_NEAR(rig.behaviour.tally().odometry_distance_m,
+              0.02 * (DriveFrames(0.75) - 1 + DriveFrames(1.5)), 1e-9);
 }
 
 TEST(NavigationBehaviourTest, RotatesTowardTheSideWithTraversableGround) {
