@@ -9,7 +9,9 @@ navigation_layouts_graph.yaml; a ":NAME" suffix names a folder's variant when th
 no navigation.labelling axis) and prints one markdown row per variant: runs, success (the
 robot followed >= 10 m without leaving the path), distance followed (mean, min), cross-track
 error (mean of the runs' means), traversable pixel accuracy of the labelling that drove (mean),
-surveys (mean) and the runs' CPU and wall time summed; then one row per run with --runs.
+surveys (mean) and the runs' CPU and wall time summed; then one row per run with --runs, or
+with --matrix one row per layout and light with each variant's distance followed (and the
+stop of a run that failed) side by side; a layout a variant has not finished shows "-".
 """
 import csv
 import glob
@@ -81,9 +83,38 @@ def load(args):
     return rows
 
 
+def layout_key(r):
+    def f(key):
+        try:
+            return float(r.get(key, "nan"))
+        except ValueError:
+            return math.nan
+    return (f("terrain.regions.0.min_bend_radius_m"), f("terrain.regions.0.layout_seed"),
+            f("lighting.sun.irradiance_w_m2"))
+
+
+def print_matrix(rows, variants):
+    names = list(variants)
+    cells = {}
+    for r in rows:
+        ok = success(r)
+        text = f"{num(r, 'navigation.distance_followed_m'):.2f}"
+        if not ok:
+            text += f" (no: {r.get('navigation.stop', '?')})"
+        cells[(layout_key(r), r["variant"])] = text
+    print("\n| bend radius m | layout seed | sun W/m² | "
+          + " | ".join(f"{NAMES.get(n, n)}: followed m" for n in names) + " |")
+    print("| --- | --- | --- | " + " | ".join("---" for _ in names) + " |")
+    for key in sorted({k for k, _ in cells}):
+        radius, seed, sun = key
+        print(f"| {radius:g} | {seed:g} | {sun:g} | "
+              + " | ".join(cells.get((key, n), "-") for n in names) + " |")
+
+
 def main(argv):
     per_run = "--runs" in argv
-    rows = load([a for a in argv if a != "--runs"])
+    matrix = "--matrix" in argv
+    rows = load([a for a in argv if a not in ("--runs", "--matrix")])
     if not rows:
         sys.exit("no finished runs")
     variants = {}
@@ -101,6 +132,8 @@ def main(argv):
               f"| {mean([num(r, 'navigation.surveys') for r in g]):.1f} "
               f"| {sum(num(r, 'timing.run_cpu_s') for r in g):.0f} "
               f"| {sum(num(r, 'timing.run_wall_s') for r in g):.0f} |")
+    if matrix:
+        print_matrix(rows, variants)
     if not per_run:
         return
     print("\n| labelling | bend radius m | layout seed | sun W/m² | followed m | success "
