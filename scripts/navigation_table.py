@@ -37,6 +37,13 @@ def success(row):
     return num(row, "navigation.distance_followed_m") >= SUCCESS_M and not left
 
 
+def accuracy(row):
+    # The labelling that drove: the CSC's; with the graph baseline driving the CSC does not
+    # run (its accuracy is empty) and the baseline's is reported.
+    a = num(row, "survey.traversable_pixel_accuracy")
+    return a if not math.isnan(a) else num(row, "survey.baseline_traversable_pixel_accuracy")
+
+
 def mean(values):
     values = [v for v in values if not math.isnan(v)]
     return sum(values) / len(values) if values else math.nan
@@ -128,7 +135,7 @@ def main(argv):
         print(f"| {NAMES.get(name, name)} | {len(g)} | {sum(map(success, g))}/{len(g)} "
               f"| {mean(followed):.2f} ({min(followed):.2f}) "
               f"| {mean([num(r, 'navigation.cross_track_error_mean_m') for r in g]):.3f} "
-              f"| {mean([num(r, 'survey.traversable_pixel_accuracy') for r in g]):.3f} "
+              f"| {mean([accuracy(r) for r in g]):.3f} "
               f"| {mean([num(r, 'navigation.surveys') for r in g]):.1f} "
               f"| {sum(num(r, 'timing.run_cpu_s') for r in g):.0f} "
               f"| {sum(num(r, 'timing.run_wall_s') for r in g):.0f} |")
@@ -146,7 +153,7 @@ def main(argv):
               f"| {num(r, 'navigation.distance_followed_m'):.2f} "
               f"| {'yes' if success(r) else 'no'} "
               f"| {num(r, 'navigation.cross_track_error_mean_m'):.3f} "
-              f"| {num(r, 'survey.traversable_pixel_accuracy'):.3f} "
+              f"| {accuracy(r):.3f} "
               f"| {r.get('navigation.surveys', '?')} | {r.get('navigation.stop', '?')} |")
 
 
