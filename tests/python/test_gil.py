@@ -51,7 +51,13 @@ def test_analyze_releases_the_gil():
     x = np.arange(n) * 1e-3
     z = np.cumsum(np.random.default_rng(3).normal(0.0, 1e-4, n))
     scales = [0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.14, 0.18]
-    counted, seconds, rate = counting_during(lambda: roughscan.analyze(x, z, scales_m=scales))
+    # One call takes about 15-35 ms on an idle machine: eight in a row make the probe long
+    # enough to tell (the GIL is taken back only for the moments between calls).
+    def calls():
+        for _ in range(8):
+            roughscan.analyze(x, z, scales_m=scales)
+
+    counted, seconds, rate = counting_during(calls)
     assert seconds > 0.05, "the call is too short to tell"
     assert counted > 0.05 * rate * seconds, (counted, seconds, rate)
 
