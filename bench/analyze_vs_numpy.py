@@ -5,8 +5,8 @@ Generates a seeded random-walk profile (uniform spacing, no missing samples) of 
 writes it as the verb's CSV, then times, as medians of --repeats runs:
   - roughscan: `roughscan analyze PROFILE.csv --scales-m ...` as a process (read + compute
     + noise floor and intervals + JSON), wall time;
-  - roughscan-analyze: the same verb as the lean executable (links core/measure only, so it
-    does not load the ~270 shared libraries of the main one), when --lean-exe exists;
+  - roughscan-analyze: the same verb as the lean executable (links core/measure only), when
+    --lean-exe exists;
   - numpy: np.loadtxt of the same file and the least-squares detrended variance of
     docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
     scale), in this interpreter; its compute part alone is timed as well.
