@@ -51,4 +51,16 @@ typedef long LaneMask __attribute__((vector_size(kLanes * sizeof(double))));
 // Neither uses FMA (AVX2 does not imply it: no contraction of a * b + c), so both round alike.
 // The helpers above are always inlined: a lane function must not call one compiled for
 // another instruction set (a 32-byte vector is returned differently with and without AVX).
+//
+// Clang 14 (the sanitizer and fuzzing build, cmake --preset sanitize) refuses any call that
+// passes a 32-byte vector between functions compiled for different instruction sets, even to
+// an always_inline helper. There the lane functions are compiled once, for the base
+// instruction set, and ROUGHSCAN_LANES_AVX2 is 0 (the hand-written AVX2 variants are left
+// out): the same bits, since no variant contracts to FMA and every lane operation is IEEE.
+#if defined(__clang__)
+#define ROUGHSCAN_LANE_FUNCTION
+#define ROUGHSCAN_LANES_AVX2 0
+#else
 #define ROUGHSCAN_LANE_FUNCTION __attribute__((target_clones("avx2", "default")))
+#define ROUGHSCAN_LANES_AVX2 1
+#endif

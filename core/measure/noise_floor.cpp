@@ -173,6 +173,7 @@ void TripleResidualTail(const double* x, const double* z, std::size_t j0, std::s
   }
 }
 
+#if ROUGHSCAN_LANES_AVX2
 // With AVX2 (chosen at run time where the processor has it): one vsqrtpd for four lanes.
 __attribute__((target("avx2"))) void TripleResidualsAvx2(const double* x, const double* z,
                                                          std::size_t j0, std::size_t m,
@@ -180,6 +181,7 @@ __attribute__((target("avx2"))) void TripleResidualsAvx2(const double* x, const 
   ROUGHSCAN_TRIPLE_RESIDUAL_LANES(
       q = reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(q))))
 }
+#endif
 
 // Without: each lane's square root on its own.
 void TripleResidualsPlain(const double* x, const double* z, std::size_t j0, std::size_t m,
@@ -190,11 +192,15 @@ void TripleResidualsPlain(const double* x, const double* z, std::size_t j0, std:
 
 void TripleResiduals(const double* x, const double* z, std::size_t j0, std::size_t m,
                      double* __restrict e) {
+#if ROUGHSCAN_LANES_AVX2
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2)
     TripleResidualsAvx2(x, z, j0, m, e);
   else
     TripleResidualsPlain(x, z, j0, m, e);
+#else
+  TripleResidualsPlain(x, z, j0, m, e);
+#endif
   TripleResidualTail(x, z, j0, m, e);
 }
 
