@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 
+#include "app/figure_frame.hpp"
 #include "app/verbs.hpp"
 #include "core/base/math.hpp"
 #include "core/base/median.hpp"
@@ -17,7 +18,6 @@
 #include "core/classify/change_point.hpp"
 #include "core/measure/line_fit.hpp"
 #include "core/measure/running_average.hpp"
-#include "io/png_write.hpp"
 
 namespace roughscan::app {
 
@@ -82,7 +82,7 @@ std::vector<double> RunningMean(const std::vector<double>& v, int k) {
   return out;
 }
 
-void WriteImage(const fs::path& path, const cv::Mat& image) { io::WritePng(path.string(), image); }
+void WriteImage(const fs::path& path, const cv::Mat& image) { WritePngFile(path.string(), image); }
 
 std::string CsvCell(double v) {
   if (!std::isfinite(v)) return "";

@@ -6,6 +6,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "app/sweep_store.hpp"
+#include "io/png_write.hpp"
+
 namespace roughscan::app {
 
 namespace {
@@ -75,6 +78,11 @@ cv::Mat FramedFigure(const cv::Mat& image, const std::string& title,
   // The scale bar in the title band's right end.
   if (metric) DrawMetricAxes(canvas, {left, top}, image.size(), scale, {width - 50, 10});
   return canvas;
+}
+
+void WritePngFile(const std::string& path, const cv::Mat& image) {
+  const std::vector<unsigned char> png = io::EncodePng(image);
+  WriteFileAtomic(path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace roughscan::app

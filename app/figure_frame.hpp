@@ -27,4 +27,9 @@ struct TopViewScale {
 cv::Mat FramedFigure(const cv::Mat& image, const std::string& title,
                      const std::vector<LegendEntry>& legend, const TopViewScale& scale = {});
 
+// `image` (8-bit grey, BGR or BGRA) as a PNG file (io/png_write.hpp, no image module),
+// written like the run's other files (WriteFileAtomic: a temporary file renamed into place).
+// Throws std::runtime_error naming the file.
+void WritePngFile(const std::string& path, const cv::Mat& image);
+
 }  // namespace roughscan::app

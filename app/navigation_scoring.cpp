@@ -11,7 +11,6 @@
 #include "app/figure_frame.hpp"
 #include "core/base/math.hpp"
 #include "core/base/surface_class.hpp"
-#include "io/png_write.hpp"
 
 namespace roughscan::app {
 
@@ -421,7 +420,7 @@ void SurveyScorer::WriteSurveyFigure(const core::SurveyRecord& record) const {
   char name[32];
   std::snprintf(name, sizeof name, "survey_%03d.png", record.survey);
   fs::create_directories(figures_dir_);
-  io::WritePng((figures_dir_ / name).string(), row);
+  WritePngFile((figures_dir_ / name).string(), row);
 }
 
 void SurveyScorer::KeepFigure(const core::SurveyRecord& record) {
@@ -502,7 +501,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
       line.emplace_back(cvRound(px.x), cvRound(px.y));
     }
     if (line.size() > 1) cv::polylines(mosaic, line, false, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
-    io::WritePng((dir / "navigation_mosaic.png").string(),
+    WritePngFile((dir / "navigation_mosaic.png").string(),
                 FramedFigure(mosaic, "Survey mosaic (laser off) and the path driven after it",
                              {{cv::Scalar(0, 0, 255), "trajectory after the survey"}}));
     // (b) Segmentations with region mean colours, the measured (bottom) rectangle and the
@@ -519,7 +518,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
     cv::putText(both, "CSC", {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
     cv::putText(both, "graph baseline", {csc.cols + 8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
                 cv::Scalar(255, 255, 255), 2);
-    io::WritePng((dir / "navigation_segmentation.png").string(),
+    WritePngFile((dir / "navigation_segmentation.png").string(),
                 FramedFigure(both, "Segmentation of the mosaic: CSC (left), graph baseline (right)",
                              {{cv::Scalar(0, 255, 255), "measured rectangle"},
                               {cv::Scalar(255, 255, 0), "chosen patch"}}));
@@ -577,7 +576,7 @@ void WriteNavigationFigures(const fs::path& dir, const FigureSurvey& fig,
   cv::copyMakeBorder(map_panel, b, 0, 0, 0, width - map_panel.cols, cv::BORDER_CONSTANT,
                      cv::Scalar::all(255));
   cv::vconcat(a, b, top);
-  io::WritePng((dir / "navigation_topview.png").string(), top);
+  WritePngFile((dir / "navigation_topview.png").string(), top);
 }
 
 }  // namespace roughscan::app

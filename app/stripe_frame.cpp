@@ -7,8 +7,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/figure_frame.hpp"
-#include "app/sweep_store.hpp"
-#include "io/png_write.hpp"
 
 namespace roughscan::app {
 
@@ -92,8 +90,7 @@ void StripeFrameObserver::WriteFigure(const std::filesystem::path& out_dir, bool
       image, "Frame " + std::to_string(frame_index_) + ": detected stripe and its confidence",
       legend);
   // Encoded in memory, then written atomically like the run's other files.
-  const std::vector<unsigned char> png = io::EncodePng(figure);
-  WriteFileAtomic(path, std::string(png.begin(), png.end()));
+  WritePngFile(path, figure);
 }
 
 }  // namespace roughscan::app

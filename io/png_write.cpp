@@ -2,9 +2,6 @@
 
 #include <png.h>
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <stdexcept>
 
 namespace roughscan::io {
@@ -74,25 +71,6 @@ std::vector<unsigned char> EncodePng(const cv::Mat& image) {
   if (!EncodeRows(image, colour_type, image.channels() > 1, out, error))
     throw std::runtime_error("PNG encoder: " + (error.empty() ? "out of memory" : error));
   return out;
-}
-
-void WritePng(const std::string& path, const cv::Mat& image) {
-  const std::vector<unsigned char> bytes = EncodePng(image);
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const int write_errno = errno;
-  if (std::fclose(f) != 0 || !written) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": write failed (" + std::strerror(written ? errno : write_errno) +
-                             ")");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int rename_errno = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write (" + std::strerror(rename_errno) + ")");
-  }
 }
 
 }  // namespace roughscan::io

@@ -15,8 +15,4 @@ namespace roughscan::io {
 // bytes. Throws std::invalid_argument for any other type or an empty image.
 std::vector<unsigned char> EncodePng(const cv::Mat& image);
 
-// EncodePng written to `path` (through a temporary file renamed into place, so a failed
-// write leaves no half file). Throws std::runtime_error naming the file when it fails.
-void WritePng(const std::string& path, const cv::Mat& image);
-
 }  // namespace roughscan::io

@@ -5,6 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
+
+#include "io/png_write.hpp"
+
 namespace roughscan::app {
 namespace {
 
@@ -28,6 +36,32 @@ TEST(FigureFrameTest, KeepsTheImageAndDrawsAOneMetreBar) {
   // A view that is not metric has no axes band.
   const cv::Mat plain = FramedFigure(image, "title", {});
   EXPECT_EQ(plain.rows, 100 + 30 + 32);
+}
+
+// WritePngFile: the encoder's bytes under the final name through the run's atomic writer
+// (no temporary left), and a failed write names the file.
+TEST(FigureFrameTest, WritePngFileWritesTheEncodedBytesAndAFailedWriteNamesTheFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "roughscan_write_png_file_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  cv::Mat image(9, 13, CV_8UC3);
+  cv::randu(image, 0, 255);
+  const fs::path file = dir / "a.png";
+  WritePngFile(file.string(), image);
+  ASSERT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  std::ifstream in(file, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  EXPECT_EQ(bytes, io::EncodePng(image));
+  const std::string missing = (dir / "no_such_dir" / "b.png").string();
+  try {
+    WritePngFile(missing, image);
+    FAIL() << "no error for " << missing;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

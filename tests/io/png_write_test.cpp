@@ -1,11 +1,10 @@
 // io::EncodePng / WritePng (io/png_write.hpp) against OpenCV's PNG decoder: every pixel back
-// for grey, BGR and BGRA; the same bytes for the same pixels; a failed write names the file.
+// for grey, BGR and BGRA; the same bytes for the same pixels. (Writing them to a file:
+// app::WritePngFile, tests/app/figure_frame_test.cpp.)
 #include "io/png_write.hpp"
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 #include <random>
 #include <stdexcept>
 
@@ -13,8 +12,6 @@
 
 namespace roughscan::io {
 namespace {
-
-namespace fs = std::filesystem;
 
 cv::Mat RandomImage(int type, std::uint32_t seed) {
   cv::Mat m(37, 53, type);  // odd sizes: no row padding assumption
@@ -52,25 +49,6 @@ TEST(PngWriteTest, OtherTypesAndEmptyImagesAreRefused) {
   EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_16UC1, cv::Scalar(1))), std::invalid_argument);
   EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_32FC3)), std::invalid_argument);
   EXPECT_THROW(EncodePng(cv::Mat()), std::invalid_argument);
-}
-
-TEST(PngWriteTest, WritesAtomicallyAndAFailedWriteNamesTheFile) {
-  const fs::path dir = fs::temp_directory_path() / "roughscan_png_write_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const cv::Mat image = RandomImage(CV_8UC1, 5);
-  const fs::path file = dir / "a.png";
-  WritePng(file.string(), image);
-  EXPECT_FALSE(fs::exists(dir / "a.png.tmp"));
-  EXPECT_EQ(cv::norm(cv::imread(file.string(), cv::IMREAD_UNCHANGED), image, cv::NORM_INF), 0.0);
-  const std::string missing = (dir / "no_such_dir" / "b.png").string();
-  try {
-    WritePng(missing, image);
-    FAIL() << "no error for " << missing;
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(missing + ": ", 0), 0u) << e.what();
-  }
-  fs::remove_all(dir);
 }
 
 }  // namespace
