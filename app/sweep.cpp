@@ -163,12 +163,34 @@ SweepAxis ParseAxis(const std::filesystem::path& file, const YAML::Node& key_nod
     for (std::size_t i = 0; i < node.size(); ++i) {
       axis.values.push_back(ValueText(file, node[i], where));
     }
+  } else if (node.IsMap() && node["together"]) {
+    // A paired list: {together: NAME, values: [...]}.
+    for (const auto& kv : node) {
+      const std::string f = kv.first.Scalar();
+      if (f != "together" && f != "values") {
+        Fail(file, kv.first, where + "." + f, "is unknown; allowed with 'together': values");
+      }
+    }
+    const YAML::Node name = node["together"];
+    if (!name.IsScalar() || name.Scalar().empty()) {
+      Fail(file, name, where + ".together", "must be a group name");
+    }
+    axis.together = name.Scalar();
+    const YAML::Node values = node["values"];
+    if (!values) Fail(file, node, where, "with 'together' needs 'values' (a list)");
+    if (!values.IsSequence() || values.size() == 0) {
+      Fail(file, values, where + ".values", "must be a non-empty list");
+    }
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      axis.values.push_back(ValueText(file, values[i], where));
+    }
   } else if (node.IsMap()) {
-    std::set<std::string> allowed = {"from", "to", "steps", "scale", "random"};
+    std::set<std::string> allowed = {"from", "to", "steps", "scale", "random", "together"};
     for (const auto& kv : node) {
       if (!allowed.count(kv.first.Scalar())) {
         Fail(file, kv.first, where + "." + kv.first.Scalar(),
-             "is unknown; allowed: from, to, steps, scale (range) or random, from, to, scale");
+             "is unknown; allowed: from, to, steps, scale (range), random, from, to, scale "
+             "(samples) or together, values (paired)");
       }
     }
     const double from = NumberField(file, node, "from", where);
@@ -223,9 +245,10 @@ SweepAxis ParseAxis(const std::filesystem::path& file, const YAML::Node& key_nod
       random_n = count;
     }
   } else {
-    Fail(file, node, where, "must be a list, {from, to, steps} or {random: N, from, to}");
+    Fail(file, node, where,
+         "must be a list, {from, to, steps}, {random: N, from, to} or {together: NAME, values}");
   }
-  if (!axis.random) {
+  if (!axis.random && axis.together.empty()) {
     std::set<std::string> seen;
     for (const auto& v : axis.values) {
       if (!seen.insert(v).second) Fail(file, node, where, "repeats the value '" + v + "'");
@@ -345,6 +368,48 @@ SweepSpec ParseSweep(const std::string& text, const std::filesystem::path& file,
       if (f.first == key) Fail(file, kv.first, "axes." + key, "is also fixed under 'set'");
     }
     spec.axes.push_back(ParseAxis(file, kv.first, kv.second, spec.random_seed, random_n));
+    const SweepAxis& added = spec.axes.back();
+    if (added.together.empty()) continue;
+    // A paired group: every axis as long as its first; checked when each joins.
+    const SweepAxis* first = nullptr;
+    for (const SweepAxis& other : spec.axes) {
+      if (other.together == added.together) {
+        first = &other;
+        break;
+      }
+    }
+    if (first != &added && first->values.size() != added.values.size()) {
+      Fail(file, kv.second["values"], "axes." + key + ".values",
+           "must have as many values as '" + first->key + "' of group '" + added.together +
+               "' (" + std::to_string(first->values.size()) + "), got " +
+               std::to_string(added.values.size()));
+    }
+  }
+  // No two points of a paired group may be equal (they would be the same runs).
+  std::set<std::string> groups;
+  for (const SweepAxis& axis : spec.axes) {
+    if (!axis.together.empty()) groups.insert(axis.together);
+  }
+  for (const std::string& group : groups) {
+    std::set<std::string> points;
+    std::size_t n = 0;
+    int line = 0;
+    for (const SweepAxis& axis : spec.axes) {
+      if (axis.together != group) continue;
+      n = axis.values.size();
+      if (line == 0) line = axis.line;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      std::string point;
+      for (const SweepAxis& axis : spec.axes) {
+        if (axis.together == group) point += axis.key + "=" + axis.values[i] + ", ";
+      }
+      if (!points.insert(point).second) {
+        throw InputError(file.string() + ":" + std::to_string(line) + ": group '" + group +
+                         "' repeats the point " + point.substr(0, point.size() - 2) +
+                         " (values " + std::to_string(i + 1) + " of its axes)");
+      }
+    }
   }
   // The base with the fixed overrides, then with each axis value on top.
   for (std::size_t i = 0; i < spec.fixed.size(); ++i) {
@@ -389,22 +454,26 @@ std::string RunKey(const std::vector<SetOverride>& params, std::uint64_t seed) {
 }
 
 std::vector<SweepRun> ExpandRuns(const SweepSpec& spec) {
-  // Grid dimensions: one per ordinary axis, one for the joint random group (placed where
-  // the first random axis is). Each dimension lists, per point, the value index it gives
+  // Grid dimensions: one per ordinary axis, one for the joint random group and one per
+  // paired (`together`) group, each placed where its first axis is. Each dimension lists, per point, the value index it gives
   // to each of its axes.
   struct Dim {
     std::vector<std::size_t> axes;
     std::size_t size = 0;
   };
   std::vector<Dim> dims;
-  int random_dim = -1;
+  std::vector<std::string> dim_group;  // "" for an ordinary axis, "\x01" for the random group
   for (std::size_t a = 0; a < spec.axes.size(); ++a) {
     const SweepAxis& axis = spec.axes[a];
-    if (axis.random && random_dim >= 0) {
-      dims[random_dim].axes.push_back(a);
-      continue;
+    const std::string group = axis.random ? std::string("\x01") : axis.together;
+    if (!group.empty()) {
+      const auto it = std::find(dim_group.begin(), dim_group.end(), group);
+      if (it != dim_group.end()) {
+        dims[static_cast<std::size_t>(it - dim_group.begin())].axes.push_back(a);
+        continue;
+      }
     }
-    if (axis.random) random_dim = static_cast<int>(dims.size());
+    dim_group.push_back(group);
     dims.push_back({{a}, axis.values.size()});
   }
   std::size_t points = 1;

@@ -10,11 +10,17 @@
 //     sensor.laser.power_mw: {from: 0.5, to: 50, steps: 7, scale: log}
 //     lighting.sun.irradiance_w_m2: [0, 500, 1000]
 //     platform.jitter.vertical_std_m: {random: 8, from: 0, to: 0.004}
+//     terrain.regions.0.layout_seed: {together: layout, values: [301, 302, 303]}
+//     terrain.regions.0.min_bend_radius_m: {together: layout, values: [1, 3, 1]}
 //
 // Axes form a grid (Cartesian product, first axis slowest, seeds fastest). Random axes
 // are sampled jointly: all of them must have the same N and together contribute one grid
 // dimension of N points, uniform in the box [from, to] of each (log-uniform with
-// `scale: log`), drawn from a stream seeded by `random_seed` and the axis key.
+// `scale: log`), drawn from a stream seeded by `random_seed` and the axis key. Axes with
+// the same `together` name are paired the same way: they must list the same number of
+// values, the i-th values of all of them make the group's i-th point (one dimension, placed
+// where the group's first axis is), a value may repeat within one axis but no two points
+// of the group may be equal.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +41,7 @@ struct SweepAxis {
   std::string key;
   std::vector<std::string> values;
   bool random = false;  // part of the jointly sampled random group
+  std::string together;  // name of its paired group (`{together: NAME, values: [...]}`), or ""
   int line = 0;         // 1-based line in the sweep file, for messages
 };
 

@@ -1,14 +1,16 @@
 # Benchmark: does the navigation loop follow paths it was not tuned on? (docs/navigation.md,
-# "Benchmark"). Seeded layouts of scenarios/navigation_layout.yaml (centre-line follower on):
-# the smallest bend radius 1 to 5 m (terrain.regions.0.min_bend_radius_m) x two layout
-# seeds x shade / full sun (1000 W/m², elevation 60 degrees): 20 runs per labelling, 10
-# layouts each in both lights; every path is 0.8-1.2 m wide (its width varies along it),
-# with seeded patches and rocks. Three labellings (navigation.labelling, the fastest axis:
-# `--shard 0/3` is the 20 roughness + colour runs, 1/3 colour only, 2/3 roughness only;
-# `roughscan sweep merge` joins them): roughness + colour, colour only, roughness only; the OpenCV graph-segmentation baseline driving is navigation_layouts_graph.yaml.
-# The layout seeds here (terrain.regions.0.layout_seed 201, 202; run seed 1 for the noise)
-# are evaluation seeds: nothing was tuned on them (development
-# used seeds 101-110). Every run uses the head that sees the stripe in both lights: one
+# "Benchmark"). 20 seeded layouts of scenarios/navigation_layout.yaml (centre-line follower
+# on), paired (`together: layout`, docs/sweeps.md): layout seeds 301-320, the smallest bend
+# radius 1, 2, 3, 4, 5 m four times over (terrain.regions.0.min_bend_radius_m), 301-305 and
+# 311-315 in shade, 306-310 and 316-320 in full sun (1000 W/m², elevation 60 degrees), so
+# every radius is run twice in each light. Every path is 0.8-1.2 m wide (its width varies
+# along it), with seeded patches and rocks. Three labellings (navigation.labelling, the
+# fastest axis: `--shard 0/3` is the 20 roughness + colour runs, 1/3 colour only, 2/3
+# roughness only; `roughscan sweep merge` joins them); the OpenCV graph-segmentation baseline
+# driving is navigation_layouts_graph.yaml.
+# The layout seeds here (run seed 1 for the noise) are evaluation seeds: nothing was tuned
+# on them (development used run seeds 101-110, and layout seeds 201, 202 were an earlier
+# benchmark's). Every run uses the head that sees the stripe in both lights: one
 # 50 mW stripe behind a 10 nm band-pass filter that swings out while the laser is off
 # (sensor.camera.bandpass_in_surveys: false), so the survey views keep their colour
 # (docs/navigation.md, "The filter and the survey camera").
@@ -30,7 +32,7 @@ set:
   lighting.sun.elevation_deg: 60
   navigation.run_baseline: false
 axes:
-  terrain.regions.0.min_bend_radius_m: [1, 2, 3, 4, 5]
-  terrain.regions.0.layout_seed: [201, 202]
-  lighting.sun.irradiance_w_m2: [0, 1000]
+  terrain.regions.0.layout_seed: {together: layout, values: [301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320]}
+  terrain.regions.0.min_bend_radius_m: {together: layout, values: [1, 2, 3, 4, 5, 1, 2, 3, 4, 5, 1, 2, 3, 4, 5, 1, 2, 3, 4, 5]}
+  lighting.sun.irradiance_w_m2: {together: layout, values: [0, 0, 0, 0, 0, 1000, 1000, 1000, 1000, 1000, 0, 0, 0, 0, 0, 1000, 1000, 1000, 1000, 1000]}
   navigation.labelling: [roughness_colour, colour, roughness]

@@ -127,6 +127,44 @@ TEST_F(SweepTest, RandomAxesAreSampledJointlyInRangeAndReproducibly) {
   EXPECT_NE(Parse(other).axes[0].values, spec.axes[0].values);
 }
 
+TEST_F(SweepTest, TogetherAxesArePairedIntoOneDimensionWhereTheFirstStands) {
+  const SweepSpec spec = Parse(
+      "base: ../base.yaml\nseeds: [1]\naxes:\n"
+      "  a.seed: {together: layout, values: [301, 302, 303]}\n"
+      "  b.light: [0, 1000]\n"
+      "  c.radius: {together: layout, values: [1, 1, 2]}\n");
+  const std::vector<SweepRun> runs = ExpandRuns(spec);
+  // One paired dimension of 3 points (first, slowest) times the 2-value list.
+  ASSERT_EQ(runs.size(), 6u);
+  const std::vector<std::string> seeds = {"301", "302", "303"};
+  const std::vector<std::string> radii = {"1", "1", "2"};
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(runs[i].params[0], SetOverride("a.seed", seeds[i / 2]));
+    EXPECT_EQ(runs[i].params[1], SetOverride("b.light", i % 2 == 0 ? "0" : "1000"));
+    EXPECT_EQ(runs[i].params[2], SetOverride("c.radius", radii[i / 2]));
+  }
+  // A repeated value within one axis of a group is allowed; a repeated point is not, and
+  // neither is a group whose axes differ in length.
+  EXPECT_THAT(ErrorOf("base: ../base.yaml\nseeds: [1]\naxes:\n"
+                      "  a.seed: {together: g, values: [1, 1]}\n"
+                      "  c.radius: {together: g, values: [2, 2]}\n"),
+              HasSubstr("group 'g' repeats the point a.seed=1, c.radius=2"));
+  EXPECT_THAT(ErrorOf("base: ../base.yaml\nseeds: [1]\naxes:\n"
+                      "  a.seed: {together: g, values: [1, 2]}\n"
+                      "  c.radius: {together: g, values: [2, 2, 3]}\n"),
+              HasSubstr("s.yaml:5:35: key 'axes.c.radius.values' must have as many values as "
+                        "'a.seed' of group 'g' (2), got 3"));
+  EXPECT_THAT(ErrorOf("base: ../base.yaml\nseeds: [1]\naxes:\n"
+                      "  a.seed: {together: g, vals: [1, 2]}\n"),
+              HasSubstr("key 'axes.a.seed.vals' is unknown; allowed with 'together': values"));
+  // Two groups are two dimensions.
+  const SweepSpec two = Parse(
+      "base: ../base.yaml\nseeds: [1]\naxes:\n"
+      "  a: {together: g, values: [1, 2]}\n  b: {together: h, values: [3, 4, 5]}\n"
+      "  c: {together: g, values: [6, 7]}\n");
+  EXPECT_EQ(ExpandRuns(two).size(), 6u);
+}
+
 TEST_F(SweepTest, Fnv1aMatchesPublishedTestVectors) {
   EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ULL);
   EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
