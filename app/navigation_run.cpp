@@ -15,13 +15,19 @@
 #include "app/navigation_scoring.hpp"
 #include "app/progress.hpp"
 #include "app/report.hpp"
+#include "app/recorded_truth.hpp"
 #include "app/report_html.hpp"
+#include "app/sweep.hpp"
+#include "app/sweep_store.hpp"
+#include "app/verbs.hpp"
 #include "core/base/math.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/navigation/navigation_behaviour.hpp"
 #include "eval/scoring.hpp"
 #include "eval/truth_scorer.hpp"
+#include "hw/recording.hpp"
+#include "hw/replay.hpp"
 #include "sim/path_layout.hpp"
 
 namespace roughscan::app {
@@ -135,16 +141,120 @@ void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const Path
                figures_note.c_str());
 }
 
+// The platform as the behaviour commands it, keeping the velocity it holds (what a
+// navigation recording writes with each frame).
+class CommandLog : public core::Platform {
+ public:
+  explicit CommandLog(core::Platform& platform) : platform_(platform) {}
+  core::Status SetVelocity(double forward_m_s, double turn_rad_s) override {
+    const core::Status s = platform_.SetVelocity(forward_m_s, turn_rad_s);
+    if (s.ok) {
+      forward_m_s_ = forward_m_s;
+      turn_rad_s_ = turn_rad_s;
+    }
+    return s;
+  }
+  std::optional<core::Pose2> Odometry() const override { return platform_.Odometry(); }
+  double forward_m_s() const { return forward_m_s_; }
+  double turn_rad_s() const { return turn_rad_s_; }
+
+ private:
+  core::Platform& platform_;
+  double forward_m_s_ = 0.0, turn_rad_s_ = 0.0;
+};
+
+// Every frame the loop takes, with the platform's odometry and held command.
+class NavigationRecorder : public core::FrameObserver {
+ public:
+  NavigationRecorder(hw::RecordingWriter& writer, const CommandLog& platform)
+      : writer_(writer), platform_(platform) {}
+  void OnFrame(const core::Frame& frame, const core::FrameResult*,
+               const core::FrameTiming&) override {
+    hw::FrameMotion motion;
+    motion.odometry = platform_.Odometry().value_or(core::Pose2{});
+    motion.forward_m_s = platform_.forward_m_s();
+    motion.turn_rad_s = platform_.turn_rad_s();
+    writer_.Write(frame, &motion);
+  }
+
+ private:
+  hw::RecordingWriter& writer_;
+  const CommandLog& platform_;
+};
+
+// A fingerprint of the world: its size and the height and class on a 129 x 65 grid over
+// it (FNV-1a of the doubles' bits), enough to tell one terrain or layout from another.
+std::string WorldFingerprint(const sim::World& world) {
+  const sim::TerrainConfig& c = world.config();
+  std::string bytes;
+  const auto add = [&bytes](double v) {
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  };
+  add(c.size_m[0]);
+  add(c.size_m[1]);
+  constexpr int kNx = 129, kNy = 65;
+  for (int i = 0; i < kNx; ++i) {
+    for (int j = 0; j < kNy; ++j) {
+      const double x = c.size_m[0] * (i + 0.5) / kNx;
+      const double y = c.size_m[1] * ((j + 0.5) / kNy - 0.5);
+      add(world.HeightAt(x, y));
+      add(static_cast<double>(world.ClassAt(x, y)));
+    }
+  }
+  return Hex16(Fnv1a64(bytes));
+}
+
+// The world a replayed navigation run is scored in: the scenario's, when the recording
+// was made in the simulator (it has truth) and names the same world; null otherwise.
+std::shared_ptr<const sim::World> ReplayWorld(const Scenario& scenario, const std::string& dir) {
+  const fs::path file = fs::path(dir) / kRecordedWorldFileName;
+  if (!fs::exists(file)) return nullptr;
+  std::ifstream in(file);
+  const Json recorded = Json::parse(in, nullptr, false);
+  if (recorded.is_discarded() || !recorded.contains("fingerprint") ||
+      !recorded["fingerprint"].is_string())
+    throw InputError(file.string() + ": not a world fingerprint (expected {\"fingerprint\": ...})");
+  std::shared_ptr<const sim::World> world;
+  try {
+    world = sim::World::Build(scenario.terrain, scenario.seed);
+  } catch (const core::ConfigError& e) {
+    throw InputError(scenario.source.Where(e.key()) + ": " + e.what());
+  }
+  const std::string fingerprint = WorldFingerprint(*world);
+  if (fingerprint != recorded["fingerprint"].get<std::string>())
+    throw InputError(scenario.source.Where("terrain") + ": the scenario's terrain (seed " +
+                     std::to_string(scenario.seed) + ", fingerprint " + fingerprint +
+                     ") is not the one recording " + dir + " was driven in (" +
+                     recorded["fingerprint"].get<std::string>() +
+                     "); replay it with the scenario, --set and --seed it was recorded with");
+  return world;
+}
+
 }  // namespace
 
-RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
+RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
+                         const NavigationRecordingOptions* recording) {
   // The backend, the measuring core and the one frame loop.
   const core::NavigationConfig& nav = scenario.navigation;
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration);
   const core::Calibration calibration =
       PipelineCalibration(scenario, backend, scenario_calibration);
-  if (!backend.platform) throw std::runtime_error("navigation needs a backend that can drive");
+  // A replay drives when it is a navigation recording; its world is rebuilt for scoring.
+  auto* replay = dynamic_cast<hw::Replay*>(backend.head.get());
+  if (replay && replay->drives()) {
+    backend.platform = replay;
+    backend.world = ReplayWorld(scenario, scenario.backend.substr(7));
+  }
+  if (!backend.platform) {
+    if (replay)
+      throw InputError("navigation.enabled is true but backend '" + scenario.backend +
+                       "' cannot drive the robot (the recording has no odometry and commands: "
+                       "it was not recorded from a navigation run); record it with "
+                       "navigation.enabled, or run it with --backend sim or hw");
+    throw std::runtime_error("navigation needs a backend that can drive");
+  }
+  CommandLog platform(*backend.platform);
   const sim::World* world = backend.world.get();
   core::RoughnessPipeline pipeline(calibration, scenario.processing);
   // The same guard as `run` (app/fault_guard.hpp): SIGINT/SIGTERM or a camera that stops
@@ -156,11 +266,35 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
 
   // Observers of the loop: the standard truth scoring (eval/), progress, then the path
   // scores and the truth-based stop rules (last: they may stop the loop).
-  eval::TruthScorer truth(scenario.processing, backend.simulator);
+  // Recording from the simulator: the scorer's truth queries are logged and kept with
+  // each frame's truth (app/recorded_truth.hpp), as `record` does for other scenarios.
+  std::unique_ptr<QueryLog> query_log;
+  std::unique_ptr<TruthRecorder> truth_recorder;
+  std::unique_ptr<NavigationRecorder> frame_recorder;
+  const sim::TruthSource* truth_source = backend.truth();
+  std::unique_ptr<hw::RecordingWriter> writer;
+  if (recording)
+    writer = std::make_unique<hw::RecordingWriter>(recording->dir.string(),
+                                                   backend.head->calibration(), recording->format);
+  if (recording && backend.simulator) {
+    query_log = std::make_unique<QueryLog>(*backend.simulator);
+    truth_source = query_log.get();
+    truth_recorder = std::make_unique<TruthRecorder>(recording->dir, *backend.simulator,
+                                                     query_log.get());
+    Json fingerprint;
+    fingerprint["fingerprint"] = WorldFingerprint(*world);
+    fingerprint["terrain_seed"] = scenario.seed;
+    WriteFileAtomic(recording->dir / kRecordedWorldFileName, fingerprint.dump(1) + "\n");
+  }
+  if (writer) frame_recorder = std::make_unique<NavigationRecorder>(*writer, platform);
+  eval::TruthScorer truth(scenario.processing, truth_source);
   Progress progress("navigation " + scenario.name, scenario.frames, "frames", options.progress);
   FrameProgress frame_progress(progress);
-  PathScorer path(scenario, loop, *backend.platform, backend.simulator, world);
+  PathScorer path(scenario, loop, platform, backend.simulator, world);
+  if (backend.recorded_truth) loop.AddObserver(*backend.recorded_truth);  // before the scorer
   loop.AddObserver(truth);
+  if (truth_recorder) loop.AddObserver(*truth_recorder);  // after the scorer: its queries
+  if (frame_recorder) loop.AddObserver(*frame_recorder);  // after the truth: frame line last
   loop.AddObserver(frame_progress);
   loop.AddObserver(path);
   HealthMonitor health;
@@ -175,7 +309,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   core::NavigationBehaviour behaviour(
       nav, scenario.processing, calibration, scenario.sensor.camera.fps,
       {.x_min_m = 0.0, .y_min_m = -0.5 * size_y, .x_max_m = size_x, .y_max_m = 0.5 * size_y}, loop,
-      *backend.platform, graph_drives ? baseline.get() : nullptr);
+      platform, graph_drives ? baseline.get() : nullptr);
   SurveyScorer surveys(nav, behaviour, path, baseline.get(), world, options.figures,
                        options.out_dir / "figures");
   StripeLossReporter stripe_loss(nullptr, nav.degradation.speed_fraction);  // run health prints it
@@ -200,6 +334,22 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   nav_report["follow_drives"] = behaviour.tally().follow_drives;
   nav_report["side_surveys"] = behaviour.tally().side_surveys;
   nav_report["no_path_stops"] = behaviour.tally().no_path_stops;
+  if (replay && replay->drives()) {
+    // Where the replayed decisions first differed from the recorded ones (none: the whole
+    // recording was replayed, or the run stopped where the recorded one did).
+    Json& r = outcome.report["replay"];
+    r["frames_recorded"] = replay->recording().frames.size();
+    r["frames_replayed"] = replay->taken();
+    r["diverged"] = !replay->divergence().empty();
+    r["diverged_at_frame"] = replay->diverged_at_frame() >= 0 ? Json(replay->diverged_at_frame())
+                                                              : Json(nullptr);
+    r["divergence"] = replay->divergence();
+    r["world"] = world ? "rebuilt from the scenario (fingerprint checked)" : "none (not scored)";
+    if (!replay->divergence().empty())
+      outcome.health.Add("replay_diverged",
+                         "the replayed navigation decided otherwise than the recorded run: " +
+                             replay->divergence() + " (replay stopped there; report.json replay)");
+  }
   // The stripe-loss line joins the run's warnings (printed once, at the end, with the rest).
   const Json& degradation = nav_report["degradation"];
   const std::string lost = degradation.contains("warning") && degradation["warning"].is_string()

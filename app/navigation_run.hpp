@@ -15,14 +15,39 @@
 // and the same accuracy for the OpenCV graph-segmentation baseline on the same mosaics.
 // Writes report.json (the run report plus these sections), series.csv, map.pgm/.yaml
 // (ROS map_server), navigation.csv and figures/navigation_*.png (the paper's Fig. 5).
+//
+// Recorded and replayed (docs/hardware.md, "Navigation recordings"): `record` of a
+// navigation scenario runs this loop with a recording, which keeps every frame with the
+// platform's odometry and command (hw/recording.hpp), from the simulator each frame's truth
+// (app/recorded_truth.hpp) and world.json, a fingerprint of the world the path was driven
+// in. A replay of it (`--backend replay:DIR`) drives open loop along the recorded path
+// (hw/replay.hpp), rebuilds the scenario's world for the path and survey scores when the
+// recording has truth (refused when its fingerprint is not the recorded one), and adds
+// report.json `replay`: frames replayed of recorded, and where the replayed decisions first
+// differ from the recorded ones (a warning when they do).
 #pragma once
+
+#include <filesystem>
+#include <string>
 
 #include "app/runner.hpp"
 #include "app/scenario.hpp"
 
 namespace roughscan::app {
 
+// The file of a navigation recording that names the world it was driven in.
+inline constexpr const char* kRecordedWorldFileName = "world.json";
+
+// Where `record` of a navigation scenario writes its recording.
+struct NavigationRecordingOptions {
+  std::filesystem::path dir;   // the recording folder (hw::RecordingWriter)
+  std::string format = "png";  // png | exr
+};
+
 // Runs the navigation loop of `scenario` (navigation.enabled); throws like RunScenario.
-RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options);
+// With `recording` (the record verb), every frame is also recorded, and from the simulator
+// its truth and the world's fingerprint (report.json navigation.frames counts them).
+RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
+                         const NavigationRecordingOptions* recording = nullptr);
 
 }  // namespace roughscan::app

@@ -8,6 +8,8 @@
 
 #include "app/backend.hpp"
 #include "app/fault_guard.hpp"
+#include "app/navigation_run.hpp"
+#include "app/runner.hpp"
 #include "app/profile_report.hpp"
 #include "app/progress.hpp"
 #include "app/recorded_truth.hpp"
@@ -42,6 +44,19 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
                             const std::string& format) {
   if (scenario.backend.rfind("replay:", 0) == 0)
     throw InputError("record: --backend must be sim or hw (a recording is already recorded)");
+  if (scenario.navigation.enabled) {
+    // The navigation loop drives, surveys and turns; every frame is recorded with the
+    // platform's odometry and command (app/navigation_run.hpp), and the live run's report
+    // goes to live/ inside the recording, to compare a replay with.
+    RunOptions options;
+    options.out_dir = out_dir / "live";
+    options.figures = false;
+    options.summary = nullptr;
+    std::filesystem::create_directories(options.out_dir);
+    NavigationRecordingOptions recording{out_dir, format};
+    const RunOutcome outcome = RunNavigation(scenario, options, &recording);
+    return outcome.report["navigation"]["frames"].get<std::int64_t>();
+  }
   const core::Calibration calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);

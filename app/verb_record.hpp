@@ -1,7 +1,9 @@
 // `roughscan record [SCENARIO.yaml] --backend sim|hw --out DIR [--frames N] [--seed N]
 //  [--set KEY=VALUE]... [--format png|exr]`: captures frames from the simulator or the
 // real head into a crash-safe recording (hw/recording.hpp) that `--backend replay:DIR`
-// plays back through the same pipeline.
+// plays back through the same pipeline. A navigation scenario is recorded by running its
+// navigation loop, with odometry and commands per frame (app/navigation_run.hpp), so that
+// its replay drives and can be compared decision by decision.
 #pragma once
 
 #include <cstdint>

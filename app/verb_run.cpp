@@ -88,12 +88,9 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       const Scenario scenario =
           LoadScenario(args->scenario,
                        CommandLineOverrides(args->sets, args->seed, args->frames, args->backend));
-      // A recording holds the frames of the path it was recorded on; navigation steers, so
-      // it needs a backend that can drive (refused here, before anything is written).
-      if (scenario.navigation.enabled && scenario.backend.rfind("replay:", 0) == 0)
-        throw InputError("navigation.enabled is true but backend '" + scenario.backend +
-                         "' cannot drive the robot (a recording holds the frames of the path "
-                         "it was recorded on); run it with --backend sim or hw");
+      // A navigation scenario on a recording replays a navigation recording (one that
+      // keeps odometry and commands); any other recording is refused by RunNavigation
+      // before anything is written.
 
       RunOptions options;
       options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name

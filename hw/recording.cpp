@@ -50,6 +50,11 @@ std::string FormatFrameRecord(const FrameRecord& r) {
   j["gain"] = r.gain;
   j["laser_on"] = r.laser_on;
   j["pixel_format"] = std::string(core::ChoiceName(r.pixel_format));
+  if (r.motion) {
+    const FrameMotion& m = *r.motion;
+    j["odometry"] = {m.odometry.x_m, m.odometry.y_m, m.odometry.heading_rad};
+    j["command"] = {m.forward_m_s, m.turn_rad_s};
+  }
   return j.dump();
 }
 
@@ -109,6 +114,36 @@ std::optional<FrameRecord> ParseFrameRecord(std::string_view line, std::string* 
                   ", got " + format->dump());
     r.pixel_format = *parsed;
   }
+  // Navigation recordings: both or neither.
+  const auto numbers = [&](const char* key, std::size_t n, double* out) -> bool {
+    const auto it = j.find(key);
+    if (!it->is_array() || it->size() != n) {
+      if (error)
+        *error = std::string("key '") + key + "' must be a list of " + std::to_string(n) +
+                 " finite numbers";
+      return false;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& v = (*it)[i];
+      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+        if (error)
+          *error = std::string("key '") + key + "' must be a list of " + std::to_string(n) +
+                   " finite numbers";
+        return false;
+      }
+      out[i] = v.get<double>();
+    }
+    return true;
+  };
+  const bool has_odometry = j.contains("odometry"), has_command = j.contains("command");
+  if (has_odometry != has_command)
+    return fail(std::string("key '") + (has_odometry ? "command" : "odometry") +
+                "' is missing (a navigation frame has both 'odometry' and 'command')");
+  if (has_odometry) {
+    double pose[3], command[2];
+    if (!numbers("odometry", 3, pose) || !numbers("command", 2, command)) return std::nullopt;
+    r.motion = FrameMotion{{pose[0], pose[1], pose[2]}, command[0], command[1]};
+  }
   return r;
 }
 
@@ -134,8 +169,9 @@ RecordingWriter::~RecordingWriter() {
   if (index_) std::fclose(index_);
 }
 
-void RecordingWriter::Write(const core::Frame& frame) {
+void RecordingWriter::Write(const core::Frame& frame, const FrameMotion* motion) {
   FrameRecord r;
+  if (motion) r.motion = *motion;
   r.frame = frame.index;
   r.file = FrameFileName(frame.index, format_);
   r.time_s = frame.time_s;

@@ -7,6 +7,11 @@
 // frames.jsonl line (keys fixed, units in the names):
 //   {"frame":12,"file":"frame_000012.png","time_s":1.2,"pan_rad":0,"tilt_rad":0,
 //    "exposure_s":0.005,"gain":1,"laser_on":true}
+// A navigation recording adds, per frame, the platform's odometry at the frame and the
+// velocity command it was driving under when the frame was taken (docs/hardware.md,
+// "Recordings"); a replay drives by them (hw/replay.hpp):
+//    ..., "odometry":[x_m, y_m, heading_rad], "command":[forward_m_s, turn_rad_s]}
+// Numbers are written shortest round-trip, so they read back exactly.
 #pragma once
 
 #include <cstdio>
@@ -17,8 +22,16 @@
 
 #include "core/base/calibration.hpp"
 #include "core/base/frame.hpp"
+#include "core/base/sensor_head.hpp"
 
 namespace roughscan::hw {
+
+// The platform at one frame of a navigation recording.
+struct FrameMotion {
+  core::Pose2 odometry;      // the platform's odometry once the frame was taken
+  double forward_m_s = 0.0;  // the velocity command the frame was taken under
+  double turn_rad_s = 0.0;
+};
 
 // What frames.jsonl says about one frame.
 struct FrameRecord {
@@ -31,6 +44,7 @@ struct FrameRecord {
   double gain = 1.0;
   bool laser_on = true;
   core::PixelFormat pixel_format = core::PixelFormat::kRgb;  // as the camera delivered it
+  std::optional<FrameMotion> motion = std::nullopt;  // navigation recordings only
 };
 
 // One JSON line (no newline) for a record.
@@ -50,7 +64,8 @@ class RecordingWriter {
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
   // Image first (temp name, fsync, rename), then the line (append, flush, fsync).
-  void Write(const core::Frame& frame);
+  // `motion`: the platform at the frame (navigation recordings), or null.
+  void Write(const core::Frame& frame, const FrameMotion* motion = nullptr);
   std::int64_t frames_written() const { return written_; }
 
  private:

@@ -184,15 +184,21 @@ TEST_F(CliTest, ABadTemplatesFileGivenBySetIsNamedNotTheScenario) {
   }
 }
 
-TEST_F(CliTest, ANavigationRunRefusesAReplayBackend) {
-  // A recording cannot be steered: the run says so on one line before writing anything.
-  const VerbResult r = Run("run scenarios/follow_dirt_path.yaml --backend replay:" +
-                           (dir_ / "rec").string() + " --out '" + (dir_ / "out").string() + "'");
+TEST_F(CliTest, ANavigationRunRefusesARecordingThatWasNotDriven) {
+  // A recording without odometry and commands (here: quickstart's) cannot be steered: the
+  // run says so on one line before writing anything.
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(Run("record scenarios/quickstart.yaml --backend sim --frames 2 --set "
+                "terrain.size_m=[1.0,0.6] --out '" + rec + "'")
+                .code,
+            0);
+  const VerbResult r = Run("run scenarios/follow_dirt_path.yaml --backend replay:" + rec +
+                           " --out '" + (dir_ / "out").string() + "'");
   ExpectOneLine(r);
-  EXPECT_EQ(r.err, "roughscan: error: navigation.enabled is true but backend 'replay:" +
-                       (dir_ / "rec").string() +
-                       "' cannot drive the robot (a recording holds the frames of the path it "
-                       "was recorded on); run it with --backend sim or hw\n");
+  EXPECT_EQ(r.err, "roughscan: error: navigation.enabled is true but backend 'replay:" + rec +
+                       "' cannot drive the robot (the recording has no odometry and commands: "
+                       "it was not recorded from a navigation run); record it with "
+                       "navigation.enabled, or run it with --backend sim or hw\n");
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
 }
 

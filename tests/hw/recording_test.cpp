@@ -189,6 +189,128 @@ TEST(RecordingTest, ReplayRefusesToRewriteHistory) {
   fs::remove_all(dir);
 }
 
+TEST(RecordingTest, NavigationRecordLineKeepsOdometryAndCommandExactly) {
+  FrameRecord r;
+  r.frame = 7;
+  r.file = "frame_000007.png";
+  r.time_s = 0.7;
+  r.motion = FrameMotion{{2.5 + 1.0 / 3.0, -0.1, 0.7853981633974483}, 0.2, -1.0 / 7.0};
+  std::string error;
+  const auto back = ParseFrameRecord(FormatFrameRecord(r), &error);
+  ASSERT_TRUE(back) << error;
+  ASSERT_TRUE(back->motion);
+  EXPECT_EQ(back->motion->odometry.x_m, 2.5 + 1.0 / 3.0);  // shortest round trip: exact
+  EXPECT_EQ(back->motion->odometry.y_m, -0.1);
+  EXPECT_EQ(back->motion->odometry.heading_rad, 0.7853981633974483);
+  EXPECT_EQ(back->motion->forward_m_s, 0.2);
+  EXPECT_EQ(back->motion->turn_rad_s, -1.0 / 7.0);
+  // A plain record has none; one half of the pair, or a short or non-numeric list, is refused.
+  r.motion.reset();
+  EXPECT_FALSE(ParseFrameRecord(FormatFrameRecord(r), &error)->motion);
+  EXPECT_FALSE(
+      ParseFrameRecord(R"({"frame":1,"file":"a.png","time_s":0,"odometry":[0,0,0]})", &error));
+  EXPECT_EQ(error,
+            "key 'command' is missing (a navigation frame has both 'odometry' and 'command')");
+  EXPECT_FALSE(ParseFrameRecord(
+      R"({"frame":1,"file":"a.png","time_s":0,"odometry":[0,0],"command":[0,0]})", &error));
+  EXPECT_EQ(error, "key 'odometry' must be a list of 3 finite numbers");
+  EXPECT_FALSE(ParseFrameRecord(
+      R"({"frame":1,"file":"a.png","time_s":0,"odometry":[0,0,0],"command":[0,"x"]})", &error));
+  EXPECT_EQ(error, "key 'command' must be a list of 2 finite numbers");
+}
+
+// Three frames of a navigation recording: driving at 0.2 m/s, then turning.
+fs::path NavigationRecording(const std::string& name) {
+  const fs::path dir = FreshDir(name);
+  RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48));
+  const FrameMotion motions[3] = {{{1.0, 0.0, 0.0}, 0.2, 0.0},
+                                  {{1.02, 0.0, 0.0}, 0.2, 0.0},
+                                  {{1.04, 0.0, 0.05}, 0.2, 0.5}};
+  for (int i = 0; i < 3; ++i) {
+    core::Frame f = RandomFrame(i, 3);
+    f.laser_on = true;
+    f.pan_rad = 0.0;
+    w.Write(f, &motions[i]);
+  }
+  return dir;
+}
+
+TEST(RecordingTest, ANavigationReplayDrivesAlongTheRecordedOdometry) {
+  const fs::path dir = NavigationRecording("drive");
+  Replay replay(dir.string());
+  ASSERT_TRUE(replay.drives());
+  // Before any frame: the first frame's odometry (the start pose).
+  EXPECT_EQ(replay.Odometry()->x_m, 1.0);
+  core::Frame f;
+  ASSERT_TRUE(replay.SetVelocity(0.2, 0.0).ok);
+  ASSERT_TRUE(replay.Capture(f));
+  ASSERT_TRUE(replay.Capture(f));
+  EXPECT_EQ(replay.Odometry()->x_m, 1.02);
+  ASSERT_TRUE(replay.SetVelocity(0.2, 0.5).ok);
+  ASSERT_TRUE(replay.Capture(f));
+  EXPECT_EQ(replay.Odometry()->heading_rad, 0.05);
+  EXPECT_FALSE(replay.Capture(f));  // the recording ended
+  EXPECT_EQ(replay.divergence(), "");
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, ANavigationReplayStopsWhereItsDecisionsDiffer) {
+  const fs::path dir = NavigationRecording("diverge");
+  core::Frame f;
+  {
+    // The recorded run turned at frame 2; this replay keeps driving straight.
+    Replay replay(dir.string());
+    ASSERT_TRUE(replay.SetVelocity(0.2, 0.0).ok);
+    ASSERT_TRUE(replay.Capture(f));
+    ASSERT_TRUE(replay.Capture(f));
+    EXPECT_FALSE(replay.Capture(f));
+    EXPECT_EQ(replay.diverged_at_frame(), 2);
+    EXPECT_EQ(replay.divergence(),
+              "frame 2 was taken driving at forward 0.2 m/s, turn 0.5 rad/s, the replay commands "
+              "forward 0.2 m/s, turn 0 rad/s");
+    EXPECT_EQ(replay.taken(), 2u);
+    EXPECT_EQ(replay.Odometry()->x_m, 1.02);  // where it stopped
+  }
+  {
+    // A survey the recorded run did not make: the pan/tilt request is the divergence (not
+    // an error: the run ends there as at the end of a stream).
+    Replay replay(dir.string());
+    ASSERT_TRUE(replay.SetVelocity(0.2, 0.0).ok);
+    ASSERT_TRUE(replay.Capture(f));
+    EXPECT_TRUE(replay.SetPanTilt(0.5, 0.0).ok);
+    EXPECT_FALSE(replay.Capture(f));
+    EXPECT_EQ(replay.diverged_at_frame(), 1);
+    EXPECT_EQ(replay.divergence().rfind("frame 1 was taken at pan 0.00 / tilt -14.32 deg, the "
+                                        "replay asks for 28.65 / 0.00 deg",
+                                        0),
+              0u)
+        << replay.divergence();
+  }
+  {
+    // The laser: switched off where the recording kept it on.
+    Replay replay(dir.string());
+    ASSERT_TRUE(replay.SetVelocity(0.2, 0.0).ok);
+    EXPECT_TRUE(replay.SetLaser(false).ok);
+    EXPECT_FALSE(replay.Capture(f));
+    EXPECT_EQ(replay.divergence(), "the recording has the laser on at frame 0, the replay switches "
+                                   "it off");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(RecordingTest, APlainRecordingIsNoPlatform) {
+  const fs::path dir = FreshDir("plain");
+  {
+    RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48));
+    w.Write(RandomFrame(0, 1));
+  }
+  Replay replay(dir.string());
+  EXPECT_FALSE(replay.drives());
+  EXPECT_FALSE(replay.Odometry());
+  EXPECT_FALSE(replay.SetVelocity(0.2, 0.0).ok);
+  fs::remove_all(dir);
+}
+
 TEST(RecordingTest, WriterRefusesAnExistingRecordingAndBadFormat) {
   const fs::path dir = FreshDir("twice");
   { RecordingWriter w(dir.string(), core::DefaultCalibration()); }

@@ -12,9 +12,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <utility>
 #include <vector>
 
+#include "app/navigation_run.hpp"
 #include "app/runner.hpp"
 #include "app/scenario_loader.hpp"
 #include "app/verb_record.hpp"
@@ -181,6 +183,84 @@ TEST(ReplayTest, ReplayOfTheStagesExperimentKeepsItsTrueProfile) {
     ++compared;
   }
   EXPECT_GT(compared, 100);
+  fs::remove_all(tmp);
+}
+
+// A report section without its wall-clock keys ("..._ms_median"), which no two runs share.
+nlohmann::ordered_json WithoutTimings(nlohmann::ordered_json j) {
+  if (!j.is_object()) return j;
+  for (auto it = j.begin(); it != j.end();) {
+    if (it.key().find("_ms_") != std::string::npos) {
+      it = j.erase(it);
+    } else {
+      it.value() = WithoutTimings(it.value());
+      ++it;
+    }
+  }
+  return j;
+}
+
+// A navigation run recorded from the simulator (50 frames of follow_dirt_path with 0.5 m
+// drives: it drives, surveys twice with the laser off and the head panned) and replayed: the replay drives open loop along the recorded odometry,
+// makes the same decisions and scores the same against the world rebuilt from the scenario,
+// so its report equals the live one apart from the backend's name and its `replay`
+// section. A replay whose navigation is configured otherwise stops where it first decides
+// otherwise, and says so; a replay in another world is refused.
+TEST(ReplayTest, ANavigationRecordingReplaysTheLiveRunAndShowsWhereAChangedCoreDiffers) {
+  const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path.yaml";
+  const fs::path tmp = fs::temp_directory_path() / ("roughscan_replay_nav_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  const std::vector<app::ScenarioOverride> live_set = {
+      {"frames", "50", "test"},
+      {"terrain.size_m", "[6.0, 4.0]", "test"},  // the first 6 m of the path: a quick world
+      {"navigation.drive_distance_m", "0.5", "test"},
+      {"navigation.run_baseline", "false", "test"}};  // the graph baseline: slow, not needed
+  const app::Scenario live_scenario = app::LoadScenario(scenario, live_set);
+  ASSERT_EQ(app::RecordScenario(live_scenario, tmp / "rec", "png"), 50);
+  std::ifstream live_file(tmp / "rec" / "live" / "report.json");
+  const nlohmann::ordered_json live = nlohmann::ordered_json::parse(live_file);
+  ASSERT_GE(live["navigation"]["surveys"].get<int>(), 1);  // it surveyed: pan/tilt and laser off
+
+  app::RunOptions o;
+  o.figures = false;
+  o.progress = false;
+  o.summary = nullptr;
+  o.warnings = nullptr;
+  std::vector<app::ScenarioOverride> play_set = live_set;
+  play_set.push_back({"backend", "replay:" + (tmp / "rec").string(), "test"});
+  o.out_dir = tmp / "replay";
+  const app::RunOutcome replay = app::RunNavigation(app::LoadScenario(scenario, play_set), o);
+  EXPECT_EQ(replay.report["replay"]["diverged"], false);
+  EXPECT_EQ(replay.report["replay"]["frames_replayed"], 50);
+  for (const char* section : {"navigation", "survey", "roughness", "frames"})
+    EXPECT_EQ(WithoutTimings(replay.report[section]), WithoutTimings(live[section])) << section;
+
+  // Surveys after shorter drives: the replay stops at the first survey the recorded run did
+  // not make, with one warning naming the frame.
+  play_set.push_back({"navigation.drive_distance_m", "0.3", "test"});  // the last one wins
+  o.out_dir = tmp / "changed";
+  const app::RunOutcome changed = app::RunNavigation(app::LoadScenario(scenario, play_set), o);
+  EXPECT_EQ(changed.report["replay"]["diverged"], true);
+  const std::int64_t at = changed.report["replay"]["diverged_at_frame"].get<std::int64_t>();
+  EXPECT_GT(at, 0);
+  EXPECT_LT(at, 50);
+  EXPECT_EQ(changed.report["replay"]["frames_replayed"], at);
+  int warnings = 0;
+  for (const auto& w : changed.report["warnings"])
+    warnings += w["code"] == "replay_diverged" ? 1 : 0;
+  EXPECT_EQ(warnings, 1);
+
+  // Another seed draws another terrain: refused, naming the fingerprints.
+  play_set.pop_back();
+  play_set.push_back({"seed", "2", "test"});
+  o.out_dir = tmp / "other_world";
+  try {
+    app::RunNavigation(app::LoadScenario(scenario, play_set), o);
+    ADD_FAILURE() << "a replay in another world was not refused";
+  } catch (const app::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not the one recording"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(tmp);
 }
 
