@@ -11,20 +11,28 @@ target_link_libraries(roughscan_sweep
   PUBLIC yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 
-# roughscan_analyze_verb: `analyze` alone, on core/measure only (no simulator, no image
-# I/O), so that the lean `roughscan-analyze` below starts without loading OpenCV's
-# codecs, OpenImageIO or Embree (docs/roughness.md, "analyze on long profiles").
+# roughscan_cli: the command line's one-line usage errors with did-you-mean
+# (app/cli_usage.hpp, app/did_you_mean.hpp), on CLI11 alone; `roughscan` and
+# `roughscan-analyze` both link it, and the scenario loader's did-you-mean is the same.
+add_library(roughscan_cli STATIC cli_usage.cpp did_you_mean.cpp)
+target_include_directories(roughscan_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_cli PUBLIC CLI11::CLI11 PRIVATE roughscan_warnings)
+
+# roughscan_analyze_verb: `analyze` alone, on the profile numerics of core/measure only
+# (roughscan_core_measure_profile: the C++ standard library alone; no OpenCV, simulator or
+# image I/O), so that the lean `roughscan-analyze` below loads no library but the C++
+# runtime (docs/roughness.md, "analyze on long profiles").
 add_library(roughscan_analyze_verb STATIC verb_analyze.cpp)
 target_include_directories(roughscan_analyze_verb PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_analyze_verb
-  PUBLIC roughscan_core_measure nlohmann_json::nlohmann_json CLI11::CLI11
+  PUBLIC roughscan_core_measure_profile nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE roughscan_warnings)
 # Its profile parameters and scaling exponent as JSON (issue 20), shared with report.json.
 target_sources(roughscan_analyze_verb PRIVATE profile_parameters_json.cpp)
 
 # roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
 add_executable(roughscan-analyze analyze_main.cpp)
-target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_warnings)
+target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_cli roughscan_warnings)
 install(TARGETS roughscan-analyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a
@@ -43,7 +51,6 @@ add_library(roughscan_scenario STATIC
   scenario.cpp
   scenario_layout.cpp
   scenario_loader.cpp
-  did_you_mean.cpp
   schema.cpp
   report.cpp
   progress.cpp
@@ -57,7 +64,7 @@ add_library(roughscan_scenario STATIC
 )
 target_include_directories(roughscan_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_scenario
-  PUBLIC roughscan_core roughscan_eval_scores roughscan_sweep roughscan_sim_layout yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC roughscan_core roughscan_cli roughscan_eval_scores roughscan_sweep roughscan_sim_layout yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE roughscan_warnings)
 # The `hardware:` section (hw/config.hpp) validates through roughscan_hw_config (the
 # section's checks only, no device code).

@@ -1,6 +1,8 @@
-// roughscan-analyze: `roughscan analyze` as a small executable that links only core/measure
-// (no simulator, image codecs or ray tracer), so a long profile is not charged the main
-// executable's start-up of ~270 shared libraries. Same options, output and exit codes:
+// roughscan-analyze: `roughscan analyze` as a small executable that links only what the verb
+// needs (the profile numerics of core/measure, CLI11 and the usage lines of
+// app/cli_usage.hpp; no OpenCV, simulator, image codecs or ray tracer), so a long profile is
+// not charged the main executable's start-up. Same options, output, error lines and exit
+// codes:
 //   roughscan-analyze [--scales-m ...] [--detrend ...] [--format json|csv] PROFILE...
 #include <cstdio>
 #include <string>
@@ -8,20 +10,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/cli_usage.hpp"
 #include "app/verbs.hpp"
 #include "core/base/config_schema.hpp"
-
-namespace {
-
-// The message on one line (a newline would split the error in two).
-std::string OneLine(const char* message) {
-  std::string s(message);
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace roughscan::app;
@@ -30,13 +21,16 @@ int main(int argc, char** argv) {
   VerbAction action;
   AddAnalyzeVerb(root, action);
   // The verb's own options, without typing the verb: argv gains "analyze" after the name.
+  // Error lines name the command "roughscan-analyze" and count positions in the user's argv.
+  const CommandLineName name{"roughscan-analyze", root.get_subcommand("analyze")};
   std::vector<const char*> args{argv[0], "analyze"};
   for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
   try {
     root.parse(static_cast<int>(args.size()), const_cast<char**>(args.data()));
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return root.exit(e);  // --help
-    std::fprintf(stderr, "roughscan-analyze: error: %s (see --help)\n", OneLine(e.what()).c_str());
+    std::fprintf(stderr, "roughscan-analyze: error: %s\n",
+                 UsageMessage(root, e, argc, argv, name).c_str());
     return 2;
   }
   try {

@@ -30,7 +30,6 @@
 #include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
-#include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
 
@@ -381,14 +380,15 @@ bool ParseField(const char*& f, const char* end, double& value) {
 }
 
 // The line number of data row `row` (0-based) of a CSV whose rows start at `pos` on line
-// `line_no` + 1, skipping blank lines as the parser does (error messages only).
+// `line_no` + 1, skipping blank lines and comments as the parser does (error messages only).
 std::size_t LineOfRow(std::string_view text, std::size_t pos, std::size_t line_no,
                       std::size_t row) {
   std::size_t seen = 0;
   while (pos < text.size()) {
     const std::size_t nl = std::min(text.find('\n', pos), text.size());
     ++line_no;
-    if (!Trim(text.substr(pos, nl - pos)).empty() && seen++ == row) return line_no;
+    const std::string_view line = Trim(text.substr(pos, nl - pos));
+    if (!line.empty() && line.front() != '#' && seen++ == row) return line_no;
     pos = nl + 1;
   }
   return line_no;
@@ -459,7 +459,8 @@ constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
 // returns how many, one scan in place: each wanted field is parsed where it starts
-// (ParseField), the others are skipped to their comma; blank lines are skipped. A fault names
+// (ParseField), the others are skipped to their comma; blank lines and comments (first
+// non-blank character '#') are skipped. A fault names
 // its place as where(k), k = 1 for the line at p (so the lines before p are counted only for an
 // error message).
 template <class Where>
@@ -472,6 +473,11 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
     while (f < end && IsBlank(*f)) ++f;
     if (f == end || *f == '\n') {  // a blank line
       p = f + (f < end);
+      continue;
+    }
+    if (*f == '#') {  // a comment: to the line's end
+      p = std::find(f, end, '\n');
+      p += p < end;
       continue;
     }
     double x = kNaN, z = kNaN;
@@ -532,7 +538,8 @@ ROUGHSCAN_LANE_FUNCTION std::size_t CountLines(const char* p, const char* end) {
 }  // namespace
 
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
-  // Header: the first non-blank line names the columns; line numbers count from 1.
+  // Header: the first line that is neither blank nor a comment ('#' first) names the
+  // columns; line numbers count from 1.
   std::size_t pos = 0, line_no = 0;
   int x_col = -1, z_col = -1;
   std::size_t field_count = 0;
@@ -541,7 +548,7 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
     const std::string_view line = text.substr(pos, nl - pos);
     pos = std::min(nl + 1, text.size());
     ++line_no;
-    if (Trim(line).empty()) continue;
+    if (Trim(line).empty() || Trim(line).front() == '#') continue;
     const auto fields = SplitFields(std::string(line));
     for (std::size_t i = 0; i < fields.size(); ++i) {
       if (fields[i] == "x_m") x_col = static_cast<int>(i);
@@ -686,7 +693,9 @@ std::vector<double> ParseScalesList(const std::string& text) {
 
 int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
   const std::vector<double> scales =
-      options.scales_m.empty() ? core::ProcessingConfig{}.scales_m : options.scales_m;
+      options.scales_m.empty()
+          ? std::vector<double>(core::kDefaultScalesM.begin(), core::kDefaultScalesM.end())
+          : options.scales_m;
   const core::Detrend detrend = options.detrend;
   if (options.profile_paths.empty()) throw InputError("analyze: no profile file given");
   core::MultiscaleVariance kernel(scales, detrend);

@@ -17,7 +17,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/measure/multiscale_variance.hpp"
-#include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
 
@@ -77,7 +76,7 @@ enum class AnalyzeFormat { kJson, kCsv };
 struct AnalyzeOptions {
   std::vector<std::string> profile_paths;  // one or more; "-" is standard input
   std::vector<double> scales_m;            // empty: the processing default (docs/roughness.md)
-  core::Detrend detrend = core::ProcessingConfig::kDefaultDetrend;
+  core::Detrend detrend = core::kDefaultDetrend;
   AnalyzeFormat format = AnalyzeFormat::kJson;
   bool parameters = false;  // --parameters: Ra ... Hurst too (JSON only)
 };

@@ -10,10 +10,15 @@ writes it as the verb's CSV, then times, as medians of --repeats runs:
   - numpy: np.loadtxt of the same file and the least-squares detrended variance of
     docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
     scale), in this interpreter; its compute part alone is timed as well.
-It checks that both give the same std per scale (relative difference printed) and prints
-wall and CPU time (medians) and the ratios numpy / roughscan (goal >= 10x). Usage (Debian's interpreter has numpy):
+The sides alternate within each repeat (numpy, then each executable), so that a change of
+load on a shared machine falls on all of them alike. It checks that both give the same std
+per scale (relative difference printed) and prints wall and CPU time (medians) and the
+ratios numpy / roughscan (goal >= 10x). --also LABEL=PATH times one more executable in the
+same sitting (e.g. an older build; a PATH ending in "roughscan" gets the verb "analyze").
+Usage (Debian's interpreter has numpy):
   /usr/bin/python3 bench/analyze_vs_numpy.py [--exe build/app/roughscan]
-      [--lean-exe build/app/roughscan-analyze] [--samples 1e6,1e7]
+      [--lean-exe build/app/roughscan-analyze] [--samples 1e6,1e7] [--repeats 5]
+      [--also old=/path/to/roughscan-analyze]
 """
 import argparse
 import json
@@ -86,15 +91,26 @@ def cpu_now():
     return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
 
 
-def median_time(fn, repeats):
-    """Medians of wall and CPU time over `repeats` calls, and the last result."""
-    walls, cpus, result = [], [], None
+def timed(fn):
+    """Wall and CPU time of one call, and its result."""
+    t0, c0 = time.perf_counter(), cpu_now()
+    result = fn()
+    return time.perf_counter() - t0, cpu_now() - c0, result
+
+
+def median_times(fns, repeats):
+    """For each of `fns` (name -> function), the medians of wall and CPU time over `repeats`
+    calls and the last result; the functions alternate within each repeat."""
+    samples = {name: ([], [], None) for name in fns}
     for _ in range(repeats):
-        t0, c0 = time.perf_counter(), cpu_now()
-        result = fn()
-        walls.append(time.perf_counter() - t0)
-        cpus.append(cpu_now() - c0)
-    return statistics.median(walls), statistics.median(cpus), result
+        for name, fn in fns.items():
+            wall, cpu, result = timed(fn)
+            walls, cpus, _ = samples[name]
+            walls.append(wall)
+            cpus.append(cpu)
+            samples[name] = (walls, cpus, result)
+    return {name: (statistics.median(w), statistics.median(c), r)
+            for name, (w, c, r) in samples.items()}
 
 
 def main():
@@ -104,12 +120,22 @@ def main():
     ap.add_argument("--samples", default="1e6,1e7", help="profile sizes, comma separated")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--dx-m", type=float, default=0.001)
+    ap.add_argument("--also", action="append", default=[], metavar="LABEL=PATH",
+                    help="one more executable timed in the same sitting")
     args = ap.parse_args()
     if not os.access(args.exe, os.X_OK):
         sys.exit(f"analyze_vs_numpy: {args.exe}: not an executable (build the roughscan target)")
     scales = ",".join(str(s) for s in SCALES_M)
-    print(f"load average {os.getloadavg()[0]:.1f}; medians of {args.repeats} runs")
-    lean = args.lean_exe if os.access(args.lean_exe, os.X_OK) else None
+    print(f"load average {' '.join(f'{v:.1f}' for v in os.getloadavg())}; medians of "
+          f"{args.repeats} runs, the sides alternating")
+    commands = {"roughscan analyze": (args.exe, "analyze")}
+    if os.access(args.lean_exe, os.X_OK):
+        commands["roughscan-analyze"] = (args.lean_exe,)
+    for entry in args.also:
+        label, _, path = entry.partition("=")
+        if not os.access(path, os.X_OK):
+            sys.exit(f"analyze_vs_numpy: --also {entry}: not an executable")
+        commands[label] = (path, "analyze") if path.endswith("roughscan") else (path,)
     print("wall and CPU (user + system, the process's and its children's) seconds; ratio = numpy / "
           "roughscan")
     print(f"{'samples':>10} {'what':>18} {'wall s':>8} {'CPU s':>8} {'wall ratio':>10} "
@@ -119,7 +145,7 @@ def main():
             path = os.path.join(tmp, f"profile_{n}.csv")
             write_profile(path, n, args.dx_m, seed=20261217)
 
-            def run_roughscan(command=(args.exe, "analyze")):
+            def run_roughscan(command):
                 out = subprocess.run([*command, path, "--scales-m", scales],
                                      check=True, capture_output=True, text=True).stdout
                 return json.loads(out)
@@ -128,18 +154,18 @@ def main():
                 data = np.loadtxt(path, delimiter=",", skiprows=1)
                 return numpy_variance(data[:, 0], data[:, 1], SCALES_M)
 
-            # Interleaved per repeat would be fairer still; each side takes the median of
-            # its own repeats in the same sitting.
-            rows = [("roughscan analyze",) + median_time(run_roughscan, args.repeats)]
-            if lean:
-                rows.append(("roughscan-analyze",) +
-                            median_time(lambda: run_roughscan((lean,)), args.repeats))
-            t_np, c_np, var_np = median_time(run_numpy, args.repeats)
+            fns = {"numpy": run_numpy}
+            for name, command in commands.items():
+                fns[name] = lambda command=command: run_roughscan(command)
+            times = median_times(fns, args.repeats)
+            t_np, c_np, var_np = times["numpy"]
             data = np.loadtxt(path, delimiter=",", skiprows=1)
-            t_npc, c_npc, _ = median_time(
-                lambda: numpy_variance(data[:, 0], data[:, 1], SCALES_M), args.repeats)
+            t_npc, c_npc, _ = median_times(
+                {"var": lambda: numpy_variance(data[:, 0], data[:, 1], SCALES_M)},
+                args.repeats)["var"]
             rel = 0.0
-            for name, wall, cpu, doc in rows:
+            for name in commands:
+                wall, cpu, doc = times[name]
                 var_rs = [v if v is not None else float("nan") for v in doc["variance_m2"]]
                 rel = max([rel] + [abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0])
                 print(f"{n:>10} {name:>18} {wall:>8.3f} {cpu:>8.3f} {t_np / wall:>9.1f}x "
@@ -150,7 +176,7 @@ def main():
             if not rel < 1e-6:
                 sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
                          f"at {n} samples")
-    print(f"load average at the end {os.getloadavg()[0]:.1f}")
+    print(f"load average at the end {' '.join(f'{v:.1f}' for v in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -9,9 +9,10 @@
 #
 # roughscan_core (roughscan::core) is the umbrella target that links all five.
 
-# roughscan_core_add(NAME SOURCES... DEPS ...): one sub-library of core/.
+# roughscan_core_add(NAME [STD_ONLY] SOURCES... DEPS ...): one sub-library of core/;
+# STD_ONLY: its sources use the C++ standard library alone (no Eigen, no OpenCV).
 function(roughscan_core_add name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "STD_ONLY" "" "SOURCES;DEPS" ${ARGN})
   set(target roughscan_core_${name})
   add_library(${target} ${ARG_SOURCES})
   add_library(roughscan::core_${name} ALIAS ${target})
@@ -19,14 +20,23 @@ function(roughscan_core_add name)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roughscan>)
-  target_link_libraries(${target}
-    PUBLIC ${ARG_DEPS} Eigen3::Eigen opencv_core opencv_imgproc
-    PRIVATE roughscan_warnings)
+  if(ARG_STD_ONLY)
+    target_link_libraries(${target} PUBLIC ${ARG_DEPS} PRIVATE roughscan_warnings)
+  else()
+    target_link_libraries(${target}
+      PUBLIC ${ARG_DEPS} Eigen3::Eigen opencv_core opencv_imgproc
+      PRIVATE roughscan_warnings)
+  endif()
   install(TARGETS ${target} EXPORT roughscanTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/core/${name}
-    FILES_MATCHING PATTERN "*.hpp")
-  roughscan_precompile(${target} <opencv2/core.hpp> <Eigen/Core> <Eigen/Geometry>)
+  # The headers of the folder (a part of a folder, measure_profile, has none of its own).
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${name})
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/roughscan/core/${name}
+      FILES_MATCHING PATTERN "*.hpp")
+  endif()
+  if(NOT ARG_STD_ONLY)
+    roughscan_precompile(${target} <opencv2/core.hpp> <Eigen/Core> <Eigen/Geometry>)
+  endif()
 endfunction()
 
 # Base types: frames, calibration, the sensor-head and platform interfaces, config schema,
@@ -37,23 +47,31 @@ roughscan_core_add(base SOURCES
   base/surface_class.cpp
 )
 
-# The measuring pipeline: motion, difference, stripe, triangulation, multiscale variance,
-# running average, and the exposure controller the backends' cameras run.
-roughscan_core_add(measure DEPS roughscan_core_base SOURCES
+# The numerics of one profile (line fits, multiscale variance, noise floor and intervals,
+# profile parameters): part of core/measure/ (same folder and layering), a target of its own
+# on the C++ standard library alone, so that `roughscan-analyze` links no OpenCV. Its
+# sources include only header-only core/base/ files (choice, math, median, lanes).
+roughscan_core_add(measure_profile STD_ONLY SOURCES
+  measure/line_fit.cpp
+  measure/multiscale_variance.cpp
+  measure/noise_floor.cpp
+  measure/profile_parameters.cpp
+)
+
+# The measuring pipeline: motion, difference, stripe, triangulation, running average, the
+# exposure controller the backends' cameras run, and (through measure_profile) the
+# multiscale variance.
+roughscan_core_add(measure DEPS roughscan_core_base roughscan_core_measure_profile SOURCES
   measure/exposure_control.cpp
   measure/frame_difference.cpp
   measure/frame_loop.cpp
   measure/ground_motion.cpp
   measure/ground_rectifier.cpp
-  measure/line_fit.cpp
   measure/line_survival.cpp
   measure/motion_estimator.cpp
-  measure/multiscale_variance.cpp
-  measure/noise_floor.cpp
   measure/occlusion_correction.cpp
   measure/pipeline.cpp
   measure/processing_config.cpp
-  measure/profile_parameters.cpp
   measure/profile_despiker.cpp
   measure/running_average.cpp
   measure/stripe_extractor.cpp

@@ -13,6 +13,7 @@
 // O(n) per window (O(N n) per scale).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -31,6 +32,14 @@ enum class WindowVariance { kMeanSquare, kMad };
 inline constexpr ChoiceTable<WindowVariance, 2> kWindowVarianceNames{
     {{WindowVariance::kMeanSquare, "mean-square"}, {WindowVariance::kMad, "mad"}}};
 constexpr const auto& ChoiceNames(WindowVariance) { return kWindowVarianceNames; }
+
+// The default window widths (docs/design.md §5): 8 scales from 10 mm to 180 mm, the widest
+// that fits the 0.2 m default profile (docs/geometry.md). ProcessingConfig's default and
+// `roughscan analyze`'s.
+inline constexpr std::array<double, 8> kDefaultScalesM{0.010, 0.020, 0.030, 0.050,
+                                                       0.075, 0.100, 0.140, 0.180};
+// The default detrender (ProcessingConfig's and `roughscan analyze`'s).
+inline constexpr Detrend kDefaultDetrend = Detrend::kLeastSquares;
 
 struct MultiscaleResult {
   std::vector<double> scales_m;

@@ -46,10 +46,11 @@ constexpr const auto& ChoiceNames(Despike) { return kDespikeNames; }
 
 struct ProcessingConfig {
   // Window widths of the multiscale variance (docs/design.md §5). Default: 8 scales from
-  // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (docs/geometry.md).
-  std::vector<double> scales_m{0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180};
+  // 10 mm to 180 mm, the widest that fits the 0.2 m default profile (kDefaultScalesM,
+  // core/measure/multiscale_variance.hpp; docs/geometry.md).
+  std::vector<double> scales_m{kDefaultScalesM.begin(), kDefaultScalesM.end()};
   // The default detrender, named so that other front ends (roughscan analyze) share it.
-  static constexpr Detrend kDefaultDetrend = Detrend::kLeastSquares;
+  static constexpr Detrend kDefaultDetrend = core::kDefaultDetrend;  // multiscale_variance.hpp
   Detrend detrend{kDefaultDetrend};
   // Each window's variance from its residuals: "mean-square" (docs/design.md §5) or "mad",
   // beyond §5: (1.4826 MAD)^2, robust to a minority of outlier rows

@@ -34,8 +34,10 @@ target_compile_definitions(layering_test PRIVATE ROUGHSCAN_CORE_ALLOWED="${rough
 # determinism, --set/--seed, figures.
 roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::nlohmann_json)
 # Command-line errors: did-you-mean for verbs and options (app/verbs.cpp, app/did_you_mean.hpp).
+# The lean roughscan-analyze gives the same lines (app/cli_usage.hpp).
 roughscan_add_test(cli_test SOURCES cli_test.cpp LIBS roughscan_scenario)
-add_dependencies(cli_test roughscan)
+add_dependencies(cli_test roughscan roughscan-analyze)
+target_compile_definitions(cli_test PRIVATE ROUGHSCAN_ANALYZE_EXE="$<TARGET_FILE:roughscan-analyze>")
 add_dependencies(run_verb_test roughscan)
 # Issue 24 through the executable: more laser never measures worse in sun; one warning
 # when the stripe cannot be seen.

@@ -152,6 +152,78 @@ TEST_F(AnalyzeTest, ParsesEveryNumberToTheDoubleStrtodGives) {
   }
 }
 
+TEST_F(AnalyzeTest, EverySpellingInALongFileReadsAsStrtodReadsIt) {
+  // Past its first ~100 bytes a file is parsed through the index of field ends (one
+  // classification per field) and only unusual lines by the general path: both must give
+  // strtod's double for every spelling, in any column, with CRLF and LF, blank lines and
+  // comments between the rows, whatever the length of the line.
+  const std::vector<std::string> spellings{
+      "0",        "-0",        "-0.0",     "1.",       ".5",        "-.5",
+      "1e5",      "1E-05",     "-6.374073417e-05",     "1e+022",    "1e23",
+      "2.5e-22",  "2.5e-23",   "9007199254740992",     "9007199254740993",
+      "123456789012345678901", "0.0000000000000000000001",   "1234567890123456.5",
+      "12345678.12345678",     "-1.7976931348623157e308",    "1e-0005",
+      "+1.5",     " 1.5",      "1.5 ",     "\t-2\t",   "007.250",   "0.1000000000000000055511151231257827"};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> e(-25, 25);
+  const char* formats[] = {"%.17g", "%.6f", "%.9e", "%g", "%.3E", "%.15g", "%.2e", "%.0f"};
+  std::vector<std::string> texts;
+  char buf[64];
+  for (int i = 0; i < 3000; ++i) {
+    if (i % 5 == 0) {
+      texts.push_back(spellings[(i / 5) % spellings.size()]);
+    } else {
+      std::snprintf(buf, sizeof buf, formats[i % 8], u(rng) * std::pow(10.0, e(rng)));
+      texts.emplace_back(buf);
+    }
+  }
+  const auto value_of = [](const std::string& t) { return std::strtod(t.c_str(), nullptr); };
+  for (const bool crlf : {false, true}) {
+    // Columns: an id, z (a spelling), a long text column, x (i in metres, spelt as %.6f).
+    std::ostringstream csv;
+    const std::string nl = crlf ? "\r\n" : "\n";
+    csv << "# a comment before the header, with, commas" << nl << nl << "id,z_m,note,x_m" << nl;
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%.6f", 0.001 * static_cast<double>(i));
+      csv << "r" << i << "," << texts[i] << "," << std::string(i % 97, 'n') << "," << buf << nl;
+      if (i % 101 == 50) csv << nl;                          // a blank line
+      if (i % 211 == 7) csv << "  # 1,2,3,4" << nl;          // a comment among the rows
+      if (i % 307 == 9) csv << " \t " << nl;                 // blanks only
+    }
+    const ProfileCsv p = ReadProfileCsv(Write(crlf ? "crlf.csv" : "lf.csv", csv.str()));
+    ASSERT_EQ(p.z_m.size(), texts.size());
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      EXPECT_EQ(p.z_m[i], value_of(texts[i])) << "'" << texts[i] << "' crlf " << crlf;
+      std::snprintf(buf, sizeof buf, "%.6f", 0.001 * static_cast<double>(i));
+      EXPECT_EQ(p.x_m[i], value_of(buf)) << buf;
+    }
+  }
+}
+
+TEST_F(AnalyzeTest, AMalformedNumberInALongFileNamesItsLine) {
+  // Each malformed spelling, on line 1502 of a long file (past the general path's first
+  // bytes), is one line naming file:line, the column and the text.
+  std::ostringstream head, tail;
+  head << "x_m,z_m\n";
+  for (int i = 0; i < 1500; ++i) head << 0.001 * i << "," << -1.25e-4 * (i % 7) << "\n";
+  for (int i = 1501; i < 3000; ++i) tail << 0.001 * i << "," << 2.5e-4 << "\n";
+  const std::string p = (dir_ / "bad.csv").string();
+  for (const std::string bad :
+       {"1e", "1e+", "--1", "1.2.3", "1e5.3", "1,5e-3x", "0x1p3", "1e999", "inf", "e5", ".", "-", "1 2"}) {
+    const std::string text = head.str() + "1.5," + bad + "\n" + tail.str();
+    const std::string expected = bad == "1,5e-3x"
+                                     ? p + ":1502: expected 2 fields like the header, got 3"
+                                     : p + ":1502: z_m is not a number: '" + bad + "'";
+    EXPECT_EQ(ErrorOf(text, "bad.csv"), expected) << bad;
+  }
+  // The same in the x column, and a row with a field too few.
+  EXPECT_EQ(ErrorOf(head.str() + "1.5e-x,0\n" + tail.str(), "bad.csv"),
+            p + ":1502: x_m is not a number: '1.5e-x'");
+  EXPECT_EQ(ErrorOf(head.str() + "1.5\n" + tail.str(), "bad.csv"),
+            p + ":1502: expected 2 fields like the header, got 1");
+}
+
 TEST_F(AnalyzeTest, LongFileReadByTwoThreadsIsTheFileInOrder) {
   // Over 4 MB the rows are parsed by two threads from a newline near the middle: the samples
   // are every row in order (blank lines skipped on both sides), and a bad field in the

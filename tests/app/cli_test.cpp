@@ -1,5 +1,6 @@
 // The command line's own errors: a misspelt verb or option gets one line with the closest
-// name and exit code 2 (app/verbs.cpp), from the edit distance of app/did_you_mean.hpp.
+// name and exit code 2 (app/cli_usage.hpp), from the edit distance of app/did_you_mean.hpp;
+// the same lines from `roughscan` and the lean `roughscan-analyze`.
 #include "app/did_you_mean.hpp"
 
 #include <gtest/gtest.h>
@@ -136,6 +137,50 @@ TEST_F(CliTest, EveryVerbGivesOneLineForAMisspeltOption) {
         << r.err;
     EXPECT_TRUE(r.err.ends_with("(see roughscan " + command + " --help)\n")) << r.err;
   }
+}
+
+TEST_F(CliTest, LeanAnalyzeGivesTheSameOneLineUsageErrors) {
+  // roughscan-analyze is `roughscan analyze` without the verb: the same lines, naming
+  // itself as the command and counting positions in its own arguments.
+  const auto lean = [&](const std::string& args) {
+    return test::RunRoughscan(args, dir_, ROUGHSCAN_ANALYZE_EXE);
+  };
+  const VerbResult option = lean("p.csv --scales 0.1");
+  ExpectOneLine(option);
+  EXPECT_EQ(option.err,
+            "roughscan-analyze: error: argument 2 '--scales' is not an option of "
+            "'roughscan-analyze'; did you mean '--scales-m'? (see roughscan-analyze --help)\n");
+  EXPECT_EQ(Run("analyze p.csv --scales 0.1").err,
+            "roughscan: error: argument 3 '--scales' is not an option of 'roughscan analyze'; "
+            "did you mean '--scales-m'? (see roughscan analyze --help)\n");
+  const VerbResult assigned = lean("--formt=csv p.csv");
+  ExpectOneLine(assigned);
+  EXPECT_NE(assigned.err.find("argument 1 '--formt' is not an option of 'roughscan-analyze'; did "
+                              "you mean '--format'?"),
+            std::string::npos)
+      << assigned.err;
+  // A choice value: the closest allowed one, from both executables.
+  const VerbResult choice = lean("p.csv --detrend hubr");
+  ExpectOneLine(choice);
+  EXPECT_EQ(choice.err,
+            "roughscan-analyze: error: --detrend: hubr not in {ls,huber,tukey,theil-sen}; did "
+            "you mean 'huber'? (see roughscan-analyze --help)\n");
+  EXPECT_EQ(Run("analyze p.csv --detrend hubr").err,
+            "roughscan: error: 'roughscan analyze': --detrend: hubr not in "
+            "{ls,huber,tukey,theil-sen}; did you mean 'huber'? (see roughscan analyze --help)\n");
+  EXPECT_EQ(lean("p.csv --format xml").err.find("did you mean"), std::string::npos);
+  // Nothing to analyse, and a word the verb does not take.
+  const VerbResult none = lean("");
+  ExpectOneLine(none);
+  EXPECT_EQ(none.err,
+            "roughscan-analyze: error: PROFILE is required (see roughscan-analyze --help)\n");
+  const VerbResult missing = lean("p.csv --scales-m");
+  ExpectOneLine(missing);
+  EXPECT_EQ(missing.err.find("following argument"), std::string::npos) << missing.err;
+  // Bad input is still the verb's own line.
+  const VerbResult input = lean("no_such.csv");
+  ExpectOneLine(input);
+  EXPECT_EQ(input.err, "roughscan-analyze: error: no_such.csv: cannot open profile file\n");
 }
 
 TEST_F(CliTest, SetTrimsBlanksAndNamesTheKeyAndTheClosestChoice) {

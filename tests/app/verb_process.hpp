@@ -34,11 +34,13 @@ inline std::string ReadAll(const std::filesystem::path& file) {
   return s.str();
 }
 
-// `roughscan ARGS`, capturing into scratch/stdout.txt and scratch/stderr.txt.
-inline VerbResult RunRoughscan(const std::string& args, const std::filesystem::path& scratch) {
+// `EXE ARGS` (default: `roughscan ARGS`), capturing into scratch/stdout.txt and
+// scratch/stderr.txt.
+inline VerbResult RunRoughscan(const std::string& args, const std::filesystem::path& scratch,
+                               const std::string& exe = ROUGHSCAN_EXE) {
   const std::filesystem::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = std::string("'") + ROUGHSCAN_EXE + "' " + args + " > '" + out.string() +
-                          "' 2> '" + err.string() + "' < /dev/null";
+  const std::string cmd = "'" + exe + "' " + args + " > '" + out.string() + "' 2> '" +
+                          err.string() + "' < /dev/null";
   const int status = std::system(cmd.c_str());
   VerbResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
