@@ -236,6 +236,20 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
   return n;
 }
 
+// DigitRun8, with a single digit (the common integer part of an exponent form, 6.374e-05, and
+// the ninth fraction digit of %.9e) told at once from the two bytes at p: the same count and
+// value. The branch is predictable where a column keeps its format, so the next field's
+// position need not wait for the digit-run arithmetic.
+[[gnu::always_inline]] inline int DigitRun(const char* p, std::uint64_t& value) {
+  const unsigned d0 = static_cast<unsigned char>(p[0]) - unsigned{'0'};
+  const unsigned d1 = static_cast<unsigned char>(p[1]) - unsigned{'0'};
+  if (d0 < 10 && d1 >= 10) {
+    value = d0;
+    return 1;
+  }
+  return DigitRun8(p, value);
+}
+
 // Appends the digits at q to `mantissa` (mantissa 10^k + their value, wrapping beyond 2^64:
 // the caller rejects more than 19 digits), counting them in `digits`; returns their end.
 [[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
@@ -308,14 +322,14 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   const bool negative = *q == '-';
   q += negative;
   std::uint64_t mantissa = 0, run = 0;
-  int n = DigitRun8(q, mantissa);
+  int n = DigitRun(q, mantissa);
   if (n == 8) return false;
   q += n;
   int digits = n, exponent = 0;
   if (*q == '.') {
     ++q;
     for (int k = 0; k < 2; ++k) {
-      n = DigitRun8(q, run);
+      n = DigitRun(q, run);
       mantissa = mantissa * kPow10Int[n] + run;
       q += n;
       digits += n;
