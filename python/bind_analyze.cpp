@@ -31,7 +31,7 @@ std::span<const double> SpanOf(const DoubleArray& array, const char* what) {
 
 // The scales of a call: the processing default when none, else each > 0 and increasing.
 std::vector<double> ScalesOf(const std::optional<std::vector<double>>& scales_m) {
-  if (!scales_m) return core::ProcessingConfig{}.scales_m;
+  if (!scales_m) return {core::kDefaultScalesM.begin(), core::kDefaultScalesM.end()};
   const std::vector<double>& s = *scales_m;
   if (s.empty()) throw py::value_error("scales_m: expected at least one scale (metres)");
   for (std::size_t k = 0; k < s.size(); ++k) {
