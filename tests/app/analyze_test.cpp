@@ -153,10 +153,10 @@ TEST_F(AnalyzeTest, ParsesEveryNumberToTheDoubleStrtodGives) {
 }
 
 TEST_F(AnalyzeTest, EverySpellingInALongFileReadsAsStrtodReadsIt) {
-  // Past its first ~100 bytes a file is parsed through the index of field ends (one
-  // classification per field) and only unusual lines by the general path: both must give
-  // strtod's double for every spelling, in any column, with CRLF and LF, blank lines and
-  // comments between the rows, whatever the length of the line.
+  // In a long file the common fields go through the in-place fast path (digit runs,
+  // Clinger's rule) and the rest through from_chars: both must give strtod's double for
+  // every spelling, in any column, with CRLF and LF, blank lines and comments between the
+  // rows (a comment before the header too), whatever the length of the line.
   const std::vector<std::string> spellings{
       "0",        "-0",        "-0.0",     "1.",       ".5",        "-.5",
       "1e5",      "1E-05",     "-6.374073417e-05",     "1e+022",    "1e23",
@@ -202,8 +202,9 @@ TEST_F(AnalyzeTest, EverySpellingInALongFileReadsAsStrtodReadsIt) {
 }
 
 TEST_F(AnalyzeTest, AMalformedNumberInALongFileNamesItsLine) {
-  // Each malformed spelling, on line 1502 of a long file (past the general path's first
-  // bytes), is one line naming file:line, the column and the text.
+  // Each malformed spelling, on line 1502 of a long file (where the fast path meets it
+  // first and leaves it to the general one), is one line naming file:line, the column and
+  // the text.
   std::ostringstream head, tail;
   head << "x_m,z_m\n";
   for (int i = 0; i < 1500; ++i) head << 0.001 * i << "," << -1.25e-4 * (i % 7) << "\n";
