@@ -775,7 +775,7 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action) {
   verb->add_flag("--parameters", options->parameters,
                  "also the profile parameters Ra, Rq, Rsk, Rku, Rz, correlation length, PSD "
                  "slope and the scaling exponent (JSON; docs/roughness.md; FFTs of the whole "
-                 "profile, about 1 s of CPU more at 1e6 samples)");
+                 "profile, about 0.7 s of CPU more at 1e6 samples)");
   verb->callback([options, scales_text, detrend_text, format, &action] {
     action = [options, scales_text, detrend_text, format] {
       if (!scales_text->empty()) options->scales_m = ParseScalesList(*scales_text);
