@@ -30,7 +30,6 @@
 #include "core/measure/large_buffer.hpp"
 #include "core/measure/multiscale_variance.hpp"
 #include "core/measure/noise_floor.hpp"
-#include "core/measure/processing_config.hpp"
 
 namespace roughscan::app {
 
@@ -237,6 +236,20 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
   return n;
 }
 
+// DigitRun8, with a single digit (the common integer part of an exponent form, 6.374e-05, and
+// the ninth fraction digit of %.9e) told at once from the two bytes at p: the same count and
+// value. The branch is predictable where a column keeps its format, so the next field's
+// position need not wait for the digit-run arithmetic.
+[[gnu::always_inline]] inline int DigitRun(const char* p, std::uint64_t& value) {
+  const unsigned d0 = static_cast<unsigned char>(p[0]) - unsigned{'0'};
+  const unsigned d1 = static_cast<unsigned char>(p[1]) - unsigned{'0'};
+  if (d0 < 10 && d1 >= 10) {
+    value = d0;
+    return 1;
+  }
+  return DigitRun8(p, value);
+}
+
 // Appends the digits at q to `mantissa` (mantissa 10^k + their value, wrapping beyond 2^64:
 // the caller rejects more than 19 digits), counting them in `digits`; returns their end.
 [[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
@@ -309,14 +322,14 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   const bool negative = *q == '-';
   q += negative;
   std::uint64_t mantissa = 0, run = 0;
-  int n = DigitRun8(q, mantissa);
+  int n = DigitRun(q, mantissa);
   if (n == 8) return false;
   q += n;
   int digits = n, exponent = 0;
   if (*q == '.') {
     ++q;
     for (int k = 0; k < 2; ++k) {
-      n = DigitRun8(q, run);
+      n = DigitRun(q, run);
       mantissa = mantissa * kPow10Int[n] + run;
       q += n;
       digits += n;
@@ -381,14 +394,15 @@ bool ParseField(const char*& f, const char* end, double& value) {
 }
 
 // The line number of data row `row` (0-based) of a CSV whose rows start at `pos` on line
-// `line_no` + 1, skipping blank lines as the parser does (error messages only).
+// `line_no` + 1, skipping blank lines and comments as the parser does (error messages only).
 std::size_t LineOfRow(std::string_view text, std::size_t pos, std::size_t line_no,
                       std::size_t row) {
   std::size_t seen = 0;
   while (pos < text.size()) {
     const std::size_t nl = std::min(text.find('\n', pos), text.size());
     ++line_no;
-    if (!Trim(text.substr(pos, nl - pos)).empty() && seen++ == row) return line_no;
+    const std::string_view line = Trim(text.substr(pos, nl - pos));
+    if (!line.empty() && line.front() != '#' && seen++ == row) return line_no;
     pos = nl + 1;
   }
   return line_no;
@@ -459,7 +473,8 @@ constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
 // returns how many, one scan in place: each wanted field is parsed where it starts
-// (ParseField), the others are skipped to their comma; blank lines are skipped. A fault names
+// (ParseField), the others are skipped to their comma; blank lines and comments (first
+// non-blank character '#') are skipped. A fault names
 // its place as where(k), k = 1 for the line at p (so the lines before p are counted only for an
 // error message).
 template <class Where>
@@ -472,6 +487,11 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
     while (f < end && IsBlank(*f)) ++f;
     if (f == end || *f == '\n') {  // a blank line
       p = f + (f < end);
+      continue;
+    }
+    if (*f == '#') {  // a comment: to the line's end
+      p = std::find(f, end, '\n');
+      p += p < end;
       continue;
     }
     double x = kNaN, z = kNaN;
@@ -532,7 +552,8 @@ ROUGHSCAN_LANE_FUNCTION std::size_t CountLines(const char* p, const char* end) {
 }  // namespace
 
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
-  // Header: the first non-blank line names the columns; line numbers count from 1.
+  // Header: the first line that is neither blank nor a comment ('#' first) names the
+  // columns; line numbers count from 1.
   std::size_t pos = 0, line_no = 0;
   int x_col = -1, z_col = -1;
   std::size_t field_count = 0;
@@ -541,7 +562,7 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
     const std::string_view line = text.substr(pos, nl - pos);
     pos = std::min(nl + 1, text.size());
     ++line_no;
-    if (Trim(line).empty()) continue;
+    if (Trim(line).empty() || Trim(line).front() == '#') continue;
     const auto fields = SplitFields(std::string(line));
     for (std::size_t i = 0; i < fields.size(); ++i) {
       if (fields[i] == "x_m") x_col = static_cast<int>(i);
@@ -686,7 +707,9 @@ std::vector<double> ParseScalesList(const std::string& text) {
 
 int RunAnalyze(const AnalyzeOptions& options, std::ostream& out) {
   const std::vector<double> scales =
-      options.scales_m.empty() ? core::ProcessingConfig{}.scales_m : options.scales_m;
+      options.scales_m.empty()
+          ? std::vector<double>(core::kDefaultScalesM.begin(), core::kDefaultScalesM.end())
+          : options.scales_m;
   const core::Detrend detrend = options.detrend;
   if (options.profile_paths.empty()) throw InputError("analyze: no profile file given");
   core::MultiscaleVariance kernel(scales, detrend);
@@ -752,7 +775,7 @@ void AddAnalyzeVerb(CLI::App& root, VerbAction& action) {
   verb->add_flag("--parameters", options->parameters,
                  "also the profile parameters Ra, Rq, Rsk, Rku, Rz, correlation length, PSD "
                  "slope and the scaling exponent (JSON; docs/roughness.md; FFTs of the whole "
-                 "profile, about 1 s of CPU more at 1e6 samples)");
+                 "profile, about 0.7 s of CPU more at 1e6 samples)");
   verb->callback([options, scales_text, detrend_text, format, &action] {
     action = [options, scales_text, detrend_text, format] {
       if (!scales_text->empty()) options->scales_m = ParseScalesList(*scales_text);
