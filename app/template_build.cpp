@@ -60,7 +60,7 @@ std::vector<std::uint64_t> PlanSeeds(const fs::path& file, const YAML::Node& nod
 PlanCondition ReadCondition(const fs::path& file, const YAML::Node& node, std::size_t index) {
   const std::string prefix = "conditions[" + std::to_string(index) + "]";
   if (!node.IsMap()) PlanFail(file, node, prefix, "must be a map with 'name'");
-  PlanKeys(file, node, prefix + ".", {"name", "set", "head_height_scale"});
+  PlanKeys(file, node, prefix + ".", {"name", "set", "head_height_scale", "seeds"});
   PlanCondition c;
   if (!node["name"] || !node["name"].IsScalar() || node["name"].Scalar().empty())
     PlanFail(file, node, prefix + ".name", "is required (a name for the condition)");
@@ -84,6 +84,9 @@ PlanCondition ReadCondition(const fs::path& file, const YAML::Node& node, std::s
                "must be a number in [0.5, 2], got '" + text + "'");
     c.head_height_scale = v;
   }
+  c.seeds = PlanSeeds(file, node["seeds"], prefix + ".seeds");
+  if (node["seeds"] && c.seeds.empty())
+    PlanFail(file, node["seeds"], prefix + ".seeds", "must not be empty (leave it out for the plan's)");
   return c;
 }
 
@@ -177,6 +180,11 @@ core::TemplateCondition PlanCondition::Record() const {
     std::snprintf(buf, sizeof buf, "head_height_scale=%.6g", head_height_scale);
     c.set.emplace_back(buf);
   }
+  if (!seeds.empty()) {
+    std::string list;
+    for (auto seed : seeds) list += (list.empty() ? "" : ",") + std::to_string(seed);
+    c.set.push_back("seeds=" + list);
+  }
   return c;
 }
 
@@ -232,8 +240,9 @@ TemplatePlan LoadTemplatePlan(const fs::path& file) {
 void CollectSignatures(const fs::path& base, const std::vector<ScenarioOverride>& overrides,
                        const PlanCondition& condition, std::size_t condition_index,
                        const std::vector<core::SurfaceClass>& classes,
-                       const std::vector<std::uint64_t>& seeds, FrameProgress& progress,
+                       const std::vector<std::uint64_t>& plan_seeds, FrameProgress& progress,
                        std::vector<Signature>& out) {
+  const std::vector<std::uint64_t>& seeds = condition.SeedsOr(plan_seeds);
   std::vector<ScenarioOverride> all = overrides;
   for (const auto& kv : condition.set) {
     ScenarioOverride o = ParseSetArgument(kv);
@@ -255,6 +264,7 @@ void CollectSignatures(const fs::path& base, const std::vector<ScenarioOverride>
       Signature prototype;
       prototype.surface = surface;
       prototype.seed_index = i;
+      prototype.seed = seeds[i];
       prototype.condition_index = condition_index;
       RunTemplate(s, condition.head_height_scale, prototype, out, progress);
     }

@@ -14,6 +14,7 @@
 //     - {name: shade}
 //     - {name: sun300, set: {lighting.sun.irradiance_w_m2: 300, sensor.laser.power_mw: 50}}
 //     - {name: high_head, head_height_scale: 1.2}
+//     - {name: sun600, set: {...}, seeds: [900003]}   # this condition's own template seeds
 // `set` holds scenario keys as `--set` takes them; `head_height_scale` raises the camera
 // (and the pan/tilt base) over the ground by that factor, the head otherwise rigid, and the
 // pipeline measures with that geometry (the calibrated measurement).
@@ -38,8 +39,16 @@ struct PlanCondition {
   std::string name;
   std::vector<std::string> set;  // "key=value"
   double head_height_scale = 1.0;
-  // The condition as the database records it (set, plus head_height_scale when not 1).
+  // The condition's own template seeds (empty: the plan's). Giving each condition of a
+  // mixed build its own seed puts the terrain's variation into the templates at no cost.
+  std::vector<std::uint64_t> seeds;
+  // The condition as the database records it (set, plus head_height_scale when not 1 and
+  // seeds=A,B when the condition has its own).
   core::TemplateCondition Record() const;
+  // The seeds this condition runs: its own, else `plan_seeds`.
+  const std::vector<std::uint64_t>& SeedsOr(const std::vector<std::uint64_t>& plan_seeds) const {
+    return seeds.empty() ? plan_seeds : seeds;
+  }
 };
 
 struct TemplatePlan {
@@ -60,15 +69,16 @@ TemplatePlan LoadTemplatePlan(const std::filesystem::path& file);
 // and of the noise floor per scale, and the full colour cue (NaN where not measured).
 struct Signature {
   core::SurfaceClass surface = core::SurfaceClass::kUnknown;
-  std::size_t seed_index = 0, condition_index = 0;
+  std::size_t seed_index = 0, condition_index = 0;  // index into the run's seeds
+  std::uint64_t seed = 0;
   std::vector<double> variance_m2, floor_m2;
   std::vector<double> median_corrected_m2;  // median over the K frames of v_f - F_f
   core::ColourFeatures colour{};
 };
 
 // Runs the base scenario (with `overrides`, then the condition's settings) once per class
-// and seed on a terrain of that class alone; appends the signatures, tagged with
-// `condition_index` and the seed's index.
+// and seed (the condition's own seeds, else `seeds`) on a terrain of that class alone;
+// appends the signatures, tagged with `condition_index`, the seed and its index.
 void CollectSignatures(const std::filesystem::path& base,
                        const std::vector<ScenarioOverride>& overrides,
                        const PlanCondition& condition, std::size_t condition_index,

@@ -180,10 +180,10 @@ int BuildTemplates(const TemplatesArgs& args) {
   std::vector<ScenarioOverride> header_overrides = in.overrides;
   for (const auto& kv : in.conditions[0].set) header_overrides.push_back(ParseSetArgument(kv));
   const Scenario base = HeaderScenario(in.base, header_overrides);
-  Progress progress("templates",
-                    base.frames * static_cast<std::int64_t>(in.seeds.size() * classes.size() *
-                                                            in.conditions.size()),
-                    "frames", !args.quiet);
+  std::size_t runs = 0;
+  for (const auto& c : in.conditions) runs += classes.size() * c.SeedsOr(in.seeds).size();
+  Progress progress("templates", base.frames * static_cast<std::int64_t>(runs), "frames",
+                    !args.quiet);
   FrameProgress frame_progress(progress);
   std::vector<Signature> signatures;
   const auto start = std::chrono::steady_clock::now();
@@ -199,10 +199,14 @@ int BuildTemplates(const TemplatesArgs& args) {
                              std::to_string(base.frames) + " <= running_average_frames " +
                              std::to_string(db.running_average_frames) + "?)");
   for (const auto& a : args.argv) db.built_with += (db.built_with.empty() ? "" : " ") + a;
-  db.seeds = in.seeds;
+  // Every seed any condition ran (`roughscan run` refuses to classify on them).
   for (const auto& c : in.conditions) {
+    for (auto seed : c.SeedsOr(in.seeds))
+      if (std::find(db.seeds.begin(), db.seeds.end(), seed) == db.seeds.end())
+        db.seeds.push_back(seed);
     db.conditions.push_back(c.Record());
-    db.conditions.back().runs = static_cast<std::int64_t>(classes.size() * in.seeds.size());
+    db.conditions.back().runs =
+        static_cast<std::int64_t>(classes.size() * c.SeedsOr(in.seeds).size());
   }
   // Held out: one condition at a time when there are several (the confidence then holds
   // for conditions the templates did not see), else one seed at a time.
@@ -210,7 +214,8 @@ int BuildTemplates(const TemplatesArgs& args) {
   db.confidence_temperatures = FitCalibration(
       db, signatures,
       [&](const Signature& s) { return by_condition ? s.condition_index : s.seed_index; },
-      by_condition ? in.conditions.size() : in.seeds.size(), by_condition ? "condition" : "seed",
+      by_condition ? in.conditions.size() : in.conditions[0].SeedsOr(in.seeds).size(),
+      by_condition ? "condition" : "seed",
       base.classification);
   core::SaveTemplateDatabase(db, args.out);
 
@@ -218,8 +223,8 @@ int BuildTemplates(const TemplatesArgs& args) {
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf(
-        "roughscan templates build: %zu classes x %zu seeds x %zu conditions in %.1f s -> %s\n",
-        classes.size(), in.seeds.size(), in.conditions.size(), s, args.out.c_str());
+        "roughscan templates build: %zu classes, %zu seeds, %zu conditions in %.1f s -> %s\n",
+        classes.size(), db.seeds.size(), in.conditions.size(), s, args.out.c_str());
     std::printf("  %-14s %10s   std per scale (mm, %s)\n", "class", "signatures",
                 std::string(core::ChoiceName(db.roughness_signature)).c_str());
     for (const auto& t : db.templates) {
@@ -310,10 +315,43 @@ void WriteFeatureTable(const std::filesystem::path& file, const core::TemplateDa
   std::fclose(f);
 }
 
+// Every signature of a transfer run, one row each (role: `build` for the single-condition
+// template seeds, `eval` for the eval seeds, `mixed` for the mixed build's runs): the
+// raw material of transfer.csv, so that a classifier rule can be studied without
+// re-rendering. Per scale the running-averaged window variance, noise floor and median of
+// v - F; then every colour feature (core/colour_cue.hpp order).
+void WriteSignatureTable(const std::filesystem::path& file, const core::TemplateDatabase& header,
+                         const std::vector<PlanCondition>& conditions,
+                         const std::vector<PlanCondition>& mixed,
+                         const std::vector<Signature>& signatures) {
+  std::FILE* f = std::fopen(file.string().c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  std::fprintf(f, "role,condition,seed,class");
+  for (const char* what : {"variance_m2", "floor_m2", "median_corrected_m2"})
+    for (double scale : header.scales_m)
+      std::fprintf(f, ",%s_%dmm", what, static_cast<int>(std::lround(scale * 1e3)));
+  for (auto n : core::kColourFeatureNames) std::fprintf(f, ",%s", std::string(n).c_str());
+  std::fprintf(f, "\n");
+  const std::size_t n = conditions.size();
+  for (const Signature& s : signatures) {
+    const std::size_t c = s.condition_index;
+    const char* role = c < n ? "build" : c < 2 * n ? "eval" : "mixed";
+    const std::string& name = c < 2 * n ? conditions[c % n].name : mixed[c - 2 * n].name;
+    std::fprintf(f, "%s,%s,%llu,%s", role, name.c_str(), static_cast<unsigned long long>(s.seed),
+                 std::string(core::SurfaceClassName(s.surface)).c_str());
+    for (const auto* v : {&s.variance_m2, &s.floor_m2, &s.median_corrected_m2})
+      for (std::size_t k = 0; k < header.scales_m.size(); ++k)
+        std::fprintf(f, ",%.9g", k < v->size() ? (*v)[k] : NAN);
+    for (double x : s.colour) std::fprintf(f, ",%.9g", x);
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
 // `templates transfer PLAN --out DIR`: per condition A of the plan, templates from the
 // build seeds in A; the mixed-condition templates from the plan's `mixed` build plan;
 // each classifies the eval seeds' signatures of every condition B, with and without
-// colour, for every signature form. Writes DIR/transfer.csv and DIR/features.csv.
+// colour, for every signature form. Writes DIR/transfer.csv, DIR/features.csv and DIR/signatures.csv.
 int TransferTemplates(const TemplatesArgs& args) {
   const TemplatePlan plan = LoadTemplatePlan(args.base);
   if (plan.eval_seeds.empty() || plan.seeds.empty() || plan.mixed.empty())
@@ -324,18 +362,30 @@ int TransferTemplates(const TemplatesArgs& args) {
   for (const auto& s : args.sets) overrides.push_back(ParseSetArgument(s));
   const std::string frames = args.frames.empty() ? plan.frames : args.frames;
   if (!frames.empty()) overrides.push_back({"frames", frames, "--frames " + frames});
+  const std::vector<std::uint64_t> mixed_seeds = mixed.seeds.empty() ? plan.seeds : mixed.seeds;
+  // The eval seeds must be no build seed: not the plan's, nor any mixed condition's.
+  std::vector<std::uint64_t> build_seeds = plan.seeds;
+  for (const auto& c : plan.conditions) {
+    if (!c.seeds.empty())
+      throw InputError(args.base + ": key 'conditions' (" + c.name +
+                       "): a transfer plan's conditions take the plan's seeds, not their own");
+  }
+  std::size_t mixed_runs = 0;
+  for (const auto& c : mixed.conditions) {
+    const auto& seeds = c.SeedsOr(mixed_seeds);
+    build_seeds.insert(build_seeds.end(), seeds.begin(), seeds.end());
+    mixed_runs += seeds.size();
+  }
   for (auto seed : plan.eval_seeds)
-    if (std::find(plan.seeds.begin(), plan.seeds.end(), seed) != plan.seeds.end() ||
-        std::find(mixed.seeds.begin(), mixed.seeds.end(), seed) != mixed.seeds.end())
+    if (std::find(build_seeds.begin(), build_seeds.end(), seed) != build_seeds.end())
       throw InputError(args.base + ": key 'eval_seeds' holds " + std::to_string(seed) +
                        ", a build seed");
   const Scenario base = HeaderScenario(plan.base, overrides);
   const std::size_t n = plan.conditions.size(), m = mixed.conditions.size();
-  const std::vector<std::uint64_t> mixed_seeds = mixed.seeds.empty() ? plan.seeds : mixed.seeds;
   Progress progress("transfer",
                     base.frames * static_cast<std::int64_t>(classes.size()) *
                         static_cast<std::int64_t>(n * (plan.seeds.size() + plan.eval_seeds.size()) +
-                                                  m * mixed_seeds.size()),
+                                                  mixed_runs),
                     "frames", !args.quiet);
   FrameProgress frame_progress(progress);
   // Condition indices: 0..n-1 build seeds of the plan's conditions, n..2n-1 their eval
@@ -410,6 +460,9 @@ int TransferTemplates(const TemplatesArgs& args) {
   }
   WriteFeatureTable(std::filesystem::path(args.out) / "features.csv",
                     DatabaseHeader(base, SignatureForm{}), all, signatures);
+  WriteSignatureTable(std::filesystem::path(args.out) / "signatures.csv",
+                      DatabaseHeader(base, SignatureForm{}), plan.conditions, mixed.conditions,
+                      signatures);
   if (!args.quiet) std::printf("roughscan templates transfer: %s\n", csv.string().c_str());
   return 0;
 }
