@@ -325,7 +325,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       // Held-out distances to every template, their true template and min q.
       std::vector<std::vector<double>> distances;
       std::vector<int> truth;
-      std::vector<double> mean_z2;
+      std::vector<double> mean_z2, margin;
+      std::vector<bool> right_flags;
       for (std::size_t held = 0; held < groups; ++held) {
         core::TemplateDatabase fold =
             MakeDatabase(db, signatures, [&](const Signature& s) { return group(s) != held; });
@@ -345,6 +346,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
           distances.emplace_back(d.begin(), d.end());
           truth.push_back(t);
           mean_z2.push_back(c.mean_z2);
+          margin.push_back(c.margin);
+          right_flags.push_back(c.surface == s.surface);
         }
       }
       if (distances.empty()) continue;
@@ -362,6 +365,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
+      // The calibrated confidence: P(right | margin, q) on the same held-out signatures.
+      t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(

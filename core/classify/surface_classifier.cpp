@@ -2,6 +2,7 @@
 #include "core/base/math.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -67,6 +68,7 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
       temperature_ = t.temperature;
       calibrated_ = true;
       if (options_.unknown_rule) unknown_mean_z2_ = t.unknown_mean_z2;
+      logistic_ = t.confidence_logistic;
     }
 }
 
@@ -114,6 +116,83 @@ double FitConfidenceTemperature(const std::vector<std::vector<double>>& distance
       hi = mid;
   }
   return std::exp(0.5 * (lo + hi));
+}
+
+namespace {
+// The logistic model's inputs (see the header).
+double MarginFeature(double margin) { return std::log1p(std::max(0.0, margin)); }
+double DistanceFeature(double mean_z2) { return std::log(std::max(0.0, mean_z2) + 0.01); }
+double Sigmoid(double t) { return 1.0 / (1.0 + std::exp(-t)); }
+}  // namespace
+
+double CalibratedConfidence(std::span<const double> logistic, double margin, double mean_z2) {
+  if (logistic.size() != 3 || !std::isfinite(margin) || !std::isfinite(mean_z2)) return kNaN;
+  return Sigmoid(logistic[0] + logistic[1] * MarginFeature(margin) +
+                 logistic[2] * DistanceFeature(mean_z2));
+}
+
+std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
+                                          std::span<const double> mean_z2,
+                                          const std::vector<bool>& right) {
+  if (margin.size() != mean_z2.size() || margin.size() != right.size())
+    throw std::invalid_argument("FitConfidenceLogistic: " + std::to_string(margin.size()) +
+                                " margins, " + std::to_string(mean_z2.size()) + " distances, " +
+                                std::to_string(right.size()) + " labels");
+  // Design rows (1, x, u) and labels; then the two pseudo-signatures at the mean.
+  std::vector<std::array<double, 3>> rows;
+  std::vector<double> y;
+  double mx = 0, mu = 0;
+  for (std::size_t i = 0; i < margin.size(); ++i) {
+    if (!std::isfinite(margin[i]) || !std::isfinite(mean_z2[i])) continue;
+    rows.push_back({1.0, MarginFeature(margin[i]), DistanceFeature(mean_z2[i])});
+    y.push_back(right[i] ? 1.0 : 0.0);
+    mx += rows.back()[1];
+    mu += rows.back()[2];
+  }
+  if (rows.empty()) throw std::invalid_argument("FitConfidenceLogistic: no finite signature");
+  mx /= static_cast<double>(rows.size());
+  mu /= static_cast<double>(rows.size());
+  rows.push_back({1.0, mx, mu});
+  y.push_back(1.0);
+  rows.push_back({1.0, mx, mu});
+  y.push_back(0.0);
+  // Newton's method on the log-likelihood; a tiny ridge keeps the Hessian invertible when
+  // a feature does not vary. Converges in a few steps from w = 0 (the problem is convex).
+  std::array<double, 3> w{0, 0, 0};
+  for (int it = 0; it < 100; ++it) {
+    std::array<double, 3> g{0, 0, 0};
+    std::array<std::array<double, 3>, 3> h{};
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto& r = rows[i];
+      const double p = Sigmoid(w[0] * r[0] + w[1] * r[1] + w[2] * r[2]);
+      for (int a = 0; a < 3; ++a) {
+        g[a] += (p - y[i]) * r[a];
+        for (int b = 0; b < 3; ++b) h[a][b] += p * (1 - p) * r[a] * r[b];
+      }
+    }
+    for (int a = 0; a < 3; ++a) h[a][a] += 1e-9 * static_cast<double>(rows.size());
+    // Solve h * step = g (3x3, Cramer's rule).
+    const auto det3 = [](const std::array<std::array<double, 3>, 3>& m) {
+      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+             m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    };
+    const double det = det3(h);
+    if (!(std::abs(det) > 0)) break;
+    std::array<double, 3> step{};
+    for (int c = 0; c < 3; ++c) {
+      auto m = h;
+      for (int a = 0; a < 3; ++a) m[a][c] = g[a];
+      step[c] = det3(m) / det;
+    }
+    double change = 0;
+    for (int a = 0; a < 3; ++a) {
+      w[a] -= step[a];
+      change = std::max(change, std::abs(step[a]));
+    }
+    if (change < 1e-10) break;
+  }
+  return {w[0], w[1], w[2]};
 }
 
 Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
@@ -183,10 +262,14 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   out.surface = database_.templates[best].surface;
   out.distance = distances_[best];
   out.margin = std::isfinite(second) ? second - distances_[best] : kNaN;
-  out.confidence = 1.0 / sum;
+  out.posterior = 1.0 / sum;
+  out.confidence = out.posterior;
   out.nearest = out.surface;
   // Far from every template: unknown rather than a confident wrong class.
   out.mean_z2 = *std::min_element(mean_z2_.begin(), mean_z2_.end());
+  // The calibrated confidence, where the database has the model and there is a runner-up.
+  if (!logistic_.empty() && std::isfinite(out.margin))
+    out.confidence = CalibratedConfidence(logistic_, out.margin, out.mean_z2);
   if (unknown_mean_z2_ > 0 && out.mean_z2 > unknown_mean_z2_) {
     out.unknown = true;
     out.surface = SurfaceClass::kUnknown;

@@ -30,6 +30,17 @@
 // the template seeds leave one seed out (FitConfidenceTemperature): on signatures of a
 // seed the templates did not see, the mean confidence equals the smoothed accuracy. A
 // database without a T for the run's setting gives T = 1 (calibrated() is false).
+// Calibrated confidence (databases whose setting has `confidence_logistic`): the posterior
+// above answers "which class, given that the signature is one of these templates as
+// built", and stays near 1 for a signature of a condition the templates never saw (the
+// classes' spreads are narrow, the errors are systematic). The build therefore also fits,
+// on the same held-out signatures (leave one condition out), the probability that the
+// nearest class is right as a logistic function of two numbers the classifier has:
+//   P(right) = 1 / (1 + exp(-(a + b x + c u))),
+//   x = ln(1 + M), M = D_second - D_best (the margin, in the distance's units),
+//   u = ln(q + 0.01), q = min_c q_c (how far the signature is from its nearest template),
+// FitConfidenceLogistic; the confidence reported is then that probability. It does not
+// change which class wins.
 // Unknown: a signature far from every template is not forced into the nearest class. Its
 // mean squared z-score against template c, q_c = sum_k w_k (f_k - mu_ck)^2 / s'_ck^2 /
 // sum_k w_k (w = 1 for roughness, colour_weight for colour), is compared with the
@@ -68,6 +79,8 @@ struct Classification {
   double confidence = 0.0;                        // posterior of `surface`, 0..1
   double distance = 0.0;                          // D of the chosen class (NaN when unknown)
   double margin = 0.0;  // D of the runner-up minus D of the chosen class (NaN: one class)
+  double posterior = 0.0;  // posterior of `surface` at the temperature (= confidence
+                           // unless the database has a calibrated confidence model)
   int features = 0;     // terms that entered the distance
   // Far from every template (see above): `surface` is kUnknown, `nearest` the nearest class.
   bool unknown = false;
@@ -91,6 +104,8 @@ class SurfaceClassifier {
   std::span<const double> mean_z2() const { return mean_z2_; }
   // The unknown threshold in use (0: none).
   double unknown_mean_z2() const { return unknown_mean_z2_; }
+  // The calibrated confidence model in use ({a, b, c}; empty: the posterior is reported).
+  std::span<const double> confidence_logistic() const { return logistic_; }
   // The confidence temperature in use, and whether the database supplied it.
   double temperature() const { return temperature_; }
   bool calibrated() const { return calibrated_; }
@@ -107,8 +122,23 @@ class SurfaceClassifier {
   std::vector<double> distances_, mean_z2_;
   double temperature_ = 1.0;
   double unknown_mean_z2_ = 0.0;
+  std::vector<double> logistic_;
   bool calibrated_ = false;
 };
+
+// The calibrated confidence P(right) = 1 / (1 + exp(-(a + b ln(1 + margin) + c ln(q + 0.01))))
+// for `logistic` = {a, b, c} (see above); NaN margin or q give NaN.
+double CalibratedConfidence(std::span<const double> logistic, double margin, double mean_z2);
+
+// Fits {a, b, c} of CalibratedConfidence by maximum likelihood (Newton's method) to
+// held-out signatures: their margin, min q and whether the nearest template was right.
+// Two pseudo-signatures at the mean (x, u), one right and one wrong, keep the fit finite
+// when every held-out signature is right (or wrong), as the temperature's (right + 1) /
+// (n + 2) does. Non-finite entries are skipped. Throws std::invalid_argument on
+// mismatched sizes or no finite entry.
+std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
+                                          std::span<const double> mean_z2,
+                                          const std::vector<bool>& right);
 
 // Posterior of the nearest template at temperature T from one signature's distances
 // (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).

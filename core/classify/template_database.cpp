@@ -302,7 +302,7 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
         origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
     CheckKeys(n,
               {"distance", "colour", "colour_weight", "min_log_spread", "temperature", "signatures",
-               "held_out_accuracy", "held_out", "unknown_mean_z2"},
+               "held_out_accuracy", "held_out", "unknown_mean_z2", "confidence_logistic"},
               where);
     ConfidenceTemperature t;
     const std::string distance = static_cast<std::string>(Require(n, "distance", where));
@@ -322,6 +322,13 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     if (t.held_out != "seed" && t.held_out != "condition")
       throw TemplateDatabaseError(where + ": 'held_out' must be 'seed' or 'condition', got '" +
                                   t.held_out + "'");
+    for (const auto& x : n["confidence_logistic"]) t.confidence_logistic.push_back(double(x));
+    if (!n["confidence_logistic"].empty() &&
+        (t.confidence_logistic.size() != 3 ||
+         !std::all_of(t.confidence_logistic.begin(), t.confidence_logistic.end(),
+                      [](double x) { return std::isfinite(x); })))
+      throw TemplateDatabaseError(where + ": 'confidence_logistic' must be 3 finite numbers, got " +
+                                  std::to_string(t.confidence_logistic.size()));
     if (!(t.unknown_mean_z2 >= 0))
       throw TemplateDatabaseError(where + ": 'unknown_mean_z2' must be >= 0");
     if (!(t.temperature > 0) || !std::isfinite(t.temperature))
@@ -431,6 +438,12 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
         if (db.version >= 2) {
           fs << "held_out" << t.held_out;
           fs << "unknown_mean_z2" << t.unknown_mean_z2;
+          if (!t.confidence_logistic.empty()) {
+            fs << "confidence_logistic"
+               << "[:";
+            for (double x : t.confidence_logistic) fs << x;
+            fs << "]";
+          }
         }
         fs << "}";
       }

@@ -27,7 +27,8 @@
 //   confidence_temperatures:          # fitted by the build (absent: none, T = 1)
 //     - {distance: "gaussian", colour: 1, colour_weight: 1., min_log_spread: 0.05,
 //        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997,
-//        held_out: "condition", unknown_mean_z2: 31.5}
+//        held_out: "condition", unknown_mean_z2: 31.5,
+//        confidence_logistic: [a, b, c]}  # (optional) calibrated confidence, see the classifier
 //   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
 //   built_with: "roughscan templates build ..."  # provenance
 //   seeds: [900001, ...]              # every seed used; evaluation must avoid them
@@ -147,6 +148,10 @@ struct ConfidenceTemperature {
   // The unknown rule's threshold on the nearest template's mean squared z-score (0: no
   // rule): the 99th percentile of the held-out signatures' values.
   double unknown_mean_z2 = 0.0;
+  // The calibrated confidence (core/surface_classifier.hpp, ConfidenceModel): logistic
+  // coefficients {a, b, c} of P(right | margin, q) fitted on the held-out signatures, or
+  // empty (the confidence is then the posterior at `temperature`).
+  std::vector<double> confidence_logistic{};
 };
 
 struct TemplateDatabase {

@@ -194,6 +194,60 @@ TEST(SurfaceClassifierTest, FittedTemperatureMakesMeanConfidenceTheSmoothedAccur
   EXPECT_THROW(FitConfidenceTemperature({}, {}), std::invalid_argument);
 }
 
+TEST(SurfaceClassifierTest, FittedConfidenceLogisticRecoversTheGeneratingModel) {
+  // Held-out signatures drawn from a known model: margin M and q log-uniform, right with
+  // probability 1 / (1 + exp(-(a + b ln(1 + M) + c ln(q + 0.01)))) for a = -1, b = 1.2,
+  // c = -0.8. Maximum likelihood on 20000 draws recovers the coefficients within a few
+  // standard errors (about 0.03 here), and the calibrated confidence is that model.
+  std::mt19937_64 rng(2207);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double a = -1.0, b = 1.2, c = -0.8;
+  std::vector<double> margin, q;
+  std::vector<bool> right;
+  for (int i = 0; i < 20000; ++i) {
+    margin.push_back(std::exp(std::log(0.1) + u(rng) * std::log(1e4)));  // 0.1 .. 1000
+    q.push_back(std::exp(std::log(0.05) + u(rng) * std::log(2e3)));       // 0.05 .. 100
+    const double t = a + b * std::log1p(margin.back()) + c * std::log(q.back() + 0.01);
+    right.push_back(u(rng) < 1.0 / (1.0 + std::exp(-t)));
+  }
+  const std::vector<double> w = FitConfidenceLogistic(margin, q, right);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NEAR(w[0], a, 0.15);
+  EXPECT_NEAR(w[1], b, 0.06);
+  EXPECT_NEAR(w[2], c, 0.06);
+  EXPECT_NEAR(CalibratedConfidence(std::vector<double>{a, b, c}, 9.0, 0.99),
+              1.0 / (1.0 + std::exp(-(a + b * std::log(10.0) + c * std::log(1.0)))), 1e-12);
+  // All right: the two pseudo-signatures keep the fit finite, and the confidence below 1.
+  std::vector<bool> all(right.size(), true);
+  const std::vector<double> w_all = FitConfidenceLogistic(margin, q, all);
+  for (double x : w_all) EXPECT_TRUE(std::isfinite(x));
+  EXPECT_LT(CalibratedConfidence(w_all, 10.0, 1.0), 1.0);
+  EXPECT_GT(CalibratedConfidence(w_all, 10.0, 1.0), 0.99);
+  EXPECT_THROW(FitConfidenceLogistic(margin, q, std::vector<bool>(3)), std::invalid_argument);
+}
+
+TEST(SurfaceClassifierTest, ConfidenceIsTheDatabasesLogisticWhenItHasOne) {
+  // Two classes 1 apart, spread 0.5, s_min 0: a signature at the upper template has
+  // D = (4, 0) + the common ln 0.25 terms, so the margin is 4 and q = 0; the confidence
+  // is the logistic at (M = 4, q = 0), the posterior at T stays available and the class
+  // is unchanged.
+  TemplateDatabase db;
+  db.scales_m = {0.05};
+  db.templates = {{SurfaceClass::kSmooth, 1, 5, {-16.0}, {0.5}, {}, {}},
+                  {SurfaceClass::kDirt, 1, 5, {-15.0}, {0.5}, {}, {}}};
+  ConfidenceTemperature t{SignatureDistance::kGaussian, false, 1.0, 0.0, 2.0, 10, 0.9};
+  t.confidence_logistic = {0.5, -1.0, 0.0};
+  db.confidence_temperatures = {t};
+  ClassifierOptions o;
+  o.min_log_spread = 0.0;
+  SurfaceClassifier classifier(db, o);
+  const Classification c = classifier.Classify(std::vector<double>{std::exp(-15.0)}, {});
+  EXPECT_EQ(c.surface, SurfaceClass::kDirt);
+  EXPECT_NEAR(c.margin, 4.0, 1e-9);
+  EXPECT_NEAR(c.posterior, 1.0 / (1.0 + std::exp(-4.0 / 4.0)), 1e-12);
+  EXPECT_NEAR(c.confidence, 1.0 / (1.0 + std::exp(-(0.5 - std::log(5.0)))), 1e-12);
+}
+
 TEST(SurfaceClassifierTest, SeparatesSevenPowerLawClassesOnUnseenDraws) {
   // Templates from one seed, evaluation on another: the classes of SevenClasses() are
   // several spreads apart at most scales, so (almost) every draw is classified right.

@@ -251,6 +251,7 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   t.temperature = 3.5;
   t.held_out = "condition";
   t.unknown_mean_z2 = 12.25;
+  t.confidence_logistic = {-1.5, 0.75, -0.25};
   a.confidence_temperatures = {t};
   SaveTemplateDatabase(a, file);
   const TemplateDatabase b = LoadTemplateDatabase(file);
@@ -261,6 +262,7 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   ASSERT_EQ(b.confidence_temperatures.size(), 1u);
   EXPECT_EQ(b.confidence_temperatures[0].held_out, "condition");
   EXPECT_DOUBLE_EQ(b.confidence_temperatures[0].unknown_mean_z2, 12.25);
+  EXPECT_EQ(b.confidence_temperatures[0].confidence_logistic, t.confidence_logistic);
 
   // Without its conditions record a version-2 file is refused, naming file and key.
   std::ifstream in(file);
