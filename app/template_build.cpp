@@ -298,7 +298,9 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
   for (const Signature& s : signatures) {
     if (!keep(s)) continue;
     Features(header, s, variance, colour);
-    accumulator.Add(s.surface, variance, colour);
+    // The run: one class on one seed in one condition (the common offset's unit).
+    accumulator.Add(s.surface, variance, colour,
+                    static_cast<std::int64_t>(s.condition_index * 65536 + s.seed_index));
   }
   core::TemplateDatabase db = header;
   db.templates = accumulator.Finish();

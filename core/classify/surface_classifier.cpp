@@ -53,6 +53,7 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
       inv[k] = var > 0 ? 1.0 / var : 0.0;
       logv[k] = var > 0 ? std::log(var) : 0.0;
     }
+    common_var_.push_back(t.ln_variance_common_std * t.ln_variance_common_std);
     mean_.push_back(std::move(mean));
     inv_var_.push_back(std::move(inv));
     log_var_.push_back(std::move(logv));
@@ -218,6 +219,7 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   int used = 0;
   for (std::size_t c = 0; c < distances_.size(); ++c) {
     double d = 0.0, z2 = 0.0, weight = 0.0;
+    double sum_e = 0.0, sum_inv = 0.0;  // over the roughness scales, for the common offset
     used = 0;
     for (std::size_t k = 0; k < features_.size(); ++k) {
       if (!feature_known_[k] || !std::isfinite(features_[k])) continue;
@@ -225,6 +227,10 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
       const double e = features_[k] - mean_[c][k];
       z2 += w * e * e * inv_var_[c][k];
       weight += w;
+      if (k < scales) {
+        sum_e += e * inv_var_[c][k];
+        sum_inv += inv_var_[c][k];
+      }
       switch (options_.distance) {
         case SignatureDistance::kGaussian:
           d += w * (e * e * inv_var_[c][k] + log_var_[c][k]);
@@ -237,6 +243,17 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
           break;
       }
       ++used;
+    }
+    // The common offset (Sherman-Morrison): with covariance S + t^2 1 1^T over the scales,
+    // e' (S + t^2 1 1^T)^-1 e = e' S^-1 e - t^2 (1' S^-1 e)^2 / (1 + t^2 1' S^-1 1) and
+    // ln det grows by ln(1 + t^2 1' S^-1 1).
+    const double t2 = common_var_[c];
+    if (t2 > 0 && sum_inv > 0 && options_.distance != SignatureDistance::kEuclidean) {
+      const double denom = 1.0 + t2 * sum_inv;
+      const double quad = t2 * sum_e * sum_e / denom;
+      z2 -= quad;
+      d -= quad;
+      if (options_.distance == SignatureDistance::kGaussian) d += std::log(denom);
     }
     distances_[c] = d;
     mean_z2_[c] = weight > 0 ? z2 / weight : kNaN;

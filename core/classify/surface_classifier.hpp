@@ -7,7 +7,12 @@
 //                  + w sum_j [ (c_j - m_cj)^2 / t'_cj^2 + ln t'_cj^2 ]
 //   z          the same without the ln s'^2 terms (z-scored Euclidean)
 //   euclidean  sum_k (y_k - mu_ck)^2 + w sum_j (c_j - m_cj)^2
-// and the class is the one with the smallest D.
+// and the class is the one with the smallest D. A template with a common-offset spread t
+// (ln_variance_common_std: a terrain rougher than its class's average lifts every scale
+// alike) uses the covariance S + t^2 1 1^T over the scales instead of the diagonal S:
+// gaussian and z subtract t^2 (sum_k e_k / s'_k^2)^2 / (1 + t^2 sum_k 1 / s'_k^2) from
+// the roughness terms (Sherman-Morrison), gaussian adds ln(1 + t^2 sum_k 1 / s'_k^2)
+// (the log-determinant), and q (below) takes the same correction.
 //
 // Why the logarithm: the classes' variances span four orders of magnitude (a board at
 // ~0.1 mm, coarse gravel at ~10 mm), a K-frame average of per-frame variances has a
@@ -117,6 +122,7 @@ class SurfaceClassifier {
   ClassifierOptions options_;
   // Per template, per feature (scales first, then colour): mean, 1/s'^2 and ln s'^2.
   std::vector<std::vector<double>> mean_, inv_var_, log_var_;
+  std::vector<double> common_var_;   // per template, ln_variance_common_std^2
   std::vector<bool> feature_known_;  // every template has a mean for the feature
   std::vector<double> features_;     // the signature's features
   std::vector<double> distances_, mean_z2_;

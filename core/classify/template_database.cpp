@@ -217,6 +217,8 @@ void TemplateDatabase::Validate(const std::string& origin) const {
       if (s < 0) throw TemplateDatabaseError(where + ": ln_variance_std must be >= 0");
     for (double s : t.colour_std)
       if (s < 0) throw TemplateDatabaseError(where + ": colour_std must be >= 0");
+    if (!(t.ln_variance_common_std >= 0) || !std::isfinite(t.ln_variance_common_std))
+      throw TemplateDatabaseError(where + ": ln_variance_common_std must be a number >= 0");
     bool any = false;
     for (double m : t.ln_variance_mean) any = any || std::isfinite(m);
     if (!any) throw TemplateDatabaseError(where + ": no scale has a mean");
@@ -356,8 +358,8 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
   for (const auto& node : list) {
     const std::string where = origin + ": templates[" + std::to_string(index++) + "]";
     CheckKeys(node,
-              {"class", "runs", "signatures", "ln_variance_mean", "ln_variance_std", "colour_mean",
-               "colour_std"},
+              {"class", "runs", "signatures", "ln_variance_mean", "ln_variance_std",
+               "ln_variance_common_std", "colour_mean", "colour_std"},
               where);
     SurfaceTemplate t;
     const std::string name = static_cast<std::string>(Require(node, "class", where));
@@ -369,6 +371,8 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     t.signatures = static_cast<int>(Require(node, "signatures", where));
     t.ln_variance_mean = ReadNumbers(node, "ln_variance_mean", where);
     t.ln_variance_std = ReadNumbers(node, "ln_variance_std", where);
+    if (!node["ln_variance_common_std"].empty())
+      t.ln_variance_common_std = static_cast<double>(node["ln_variance_common_std"]);
     t.colour_mean = ReadNumbers(node, "colour_mean", where);
     t.colour_std = ReadNumbers(node, "colour_std", where);
     db.templates.push_back(std::move(t));
@@ -471,6 +475,7 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
       fs << "signatures" << static_cast<int>(t.signatures);
       fs << "ln_variance_mean" << t.ln_variance_mean;
       fs << "ln_variance_std" << t.ln_variance_std;
+      if (t.ln_variance_common_std > 0) fs << "ln_variance_common_std" << t.ln_variance_common_std;
       fs << "colour_mean" << t.colour_mean;
       fs << "colour_std" << t.colour_std;
       fs << "}";
@@ -500,7 +505,7 @@ TemplateAccumulator::ClassData& TemplateAccumulator::Data(SurfaceClass surface) 
 }
 
 void TemplateAccumulator::Add(SurfaceClass surface, std::span<const double> variance_m2,
-                              std::span<const double> colour) {
+                              std::span<const double> colour, std::int64_t run) {
   if (variance_m2.size() != scales_m_.size())
     throw std::invalid_argument("TemplateAccumulator::Add: " + std::to_string(variance_m2.size()) +
                                 " variances for " + std::to_string(scales_m_.size()) + " scales");
@@ -517,7 +522,56 @@ void TemplateAccumulator::Add(SurfaceClass surface, std::span<const double> vari
   for (std::size_t k = 0; k < scales_m_.size(); ++k) add(d.shape, k, LogVariance(variance_m2[k]));
   for (std::size_t k = 0; k < colour_features_; ++k) add(d.colour, k, colour[k]);
   ++d.signatures;
+  if (run >= 0) {
+    std::vector<double> y(scales_m_.size());
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] = LogVariance(variance_m2[k]);
+    d.y.push_back(std::move(y));
+    d.run.push_back(run);
+  }
 }
+
+namespace {
+// The common-offset model of one class (TemplateAccumulator::Finish): per run the mean of
+// y - mu over its signatures and finite scales; the std of those offsets over the runs;
+// the per-scale std of y - mu - o_run. False (nothing changed) with fewer than two runs or
+// when some signature's run is unknown.
+bool CommonOffsetModel(const std::vector<std::vector<double>>& y, const std::vector<std::int64_t>& run,
+                       std::int64_t signatures, const std::vector<double>& mu,
+                       std::vector<double>& sd, double& common_sd) {
+  if (static_cast<std::int64_t>(y.size()) != signatures) return false;
+  std::map<std::int64_t, std::pair<double, int>> offsets;  // run -> (sum, count)
+  for (std::size_t i = 0; i < y.size(); ++i)
+    for (std::size_t k = 0; k < mu.size(); ++k)
+      if (std::isfinite(y[i][k]) && std::isfinite(mu[k])) {
+        auto& o = offsets[run[i]];
+        o.first += y[i][k] - mu[k];
+        ++o.second;
+      }
+  if (offsets.size() < 2) return false;
+  double s1 = 0, s2 = 0;
+  for (const auto& [r, o] : offsets) {
+    const double off = o.first / o.second;
+    s1 += off;
+    s2 += off * off;
+  }
+  const double n = static_cast<double>(offsets.size());
+  common_sd = std::sqrt(std::max(0.0, (s2 - s1 * s1 / n) / (n - 1)));
+  for (std::size_t k = 0; k < mu.size(); ++k) {
+    double a = 0, b = 0;
+    int m = 0;
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      if (!std::isfinite(y[i][k]) || !std::isfinite(mu[k])) continue;
+      const auto& o = offsets[run[i]];
+      const double e = y[i][k] - mu[k] - o.first / o.second;
+      a += e;
+      b += e * e;
+      ++m;
+    }
+    if (m >= 2) sd[k] = std::sqrt(std::max(0.0, (b - a * a / m) / (m - 1)));
+  }
+  return true;
+}
+}  // namespace
 
 void TemplateAccumulator::CountRun(SurfaceClass surface) { ++Data(surface).runs; }
 
@@ -548,6 +602,8 @@ std::vector<SurfaceTemplate> TemplateAccumulator::Finish() const {
     t.runs = it->second.runs;
     t.signatures = it->second.signatures;
     finish(it->second.shape, t.ln_variance_mean, t.ln_variance_std);
+    CommonOffsetModel(it->second.y, it->second.run, it->second.signatures, t.ln_variance_mean,
+                      t.ln_variance_std, t.ln_variance_common_std);
     finish(it->second.colour, t.colour_mean, t.colour_std);
     out.push_back(std::move(t));
   }

@@ -38,6 +38,7 @@
 //       signatures: 880               # settled running-averaged signatures averaged
 //       ln_variance_mean: [...]       # per scale, mean of y_k
 //       ln_variance_std: [...]        # per scale, standard deviation of y_k
+//       ln_variance_common_std: 0.2   # (optional) spread of a run's common offset
 //       colour_mean: [...]            # per colour feature (may be empty)
 //       colour_std: [...]
 // A value no signature measured is written as .Nan. Unknown classes, a wrong format or
@@ -126,9 +127,14 @@ struct SurfaceTemplate {
   std::int64_t runs = 0;
   std::int64_t signatures = 0;
   std::vector<double> ln_variance_mean;  // per scale (NaN: no signature measured it)
-  std::vector<double> ln_variance_std;   // per scale
+  std::vector<double> ln_variance_std;   // per scale (within a run when common std > 0)
   std::vector<double> colour_mean;       // per colour feature
   std::vector<double> colour_std;
+  // The spread of a run's common offset in y (the same at every scale: a terrain a little
+  // rougher or smoother than the average of its class, a condition that lifts every scale
+  // alike); 0: none (ln_variance_std then holds all of the spread). The classifier's
+  // covariance per class is diag(ln_variance_std^2) + ln_variance_common_std^2 * 1 1^T.
+  double ln_variance_common_std = 0.0;
 };
 
 // The temperature T of the classifier's confidence p_c = exp(-D_c / 2T) / sum_j exp(-D_j / 2T)
@@ -206,14 +212,19 @@ class TemplateAccumulator {
   TemplateAccumulator(std::vector<double> scales_m, std::size_t colour_features);
 
   // `variance_m2` per scale (NaN: missing), `colour` per colour feature (empty when the
-  // accumulator has no colour features). Throws std::invalid_argument on a size mismatch.
+  // accumulator has no colour features), `run` the template run the signature came from
+  // (-1: not known). Throws std::invalid_argument on a size mismatch.
   void Add(SurfaceClass surface, std::span<const double> variance_m2,
-           std::span<const double> colour);
+           std::span<const double> colour, std::int64_t run = -1);
   // Counts one template run for `surface` (the file records runs per class).
   void CountRun(SurfaceClass surface);
 
   std::int64_t signatures(SurfaceClass surface) const;
   // Templates in the order of kMeasurableClasses (classes without signatures left out).
+  // A class whose signatures name two or more runs gets the common-offset model: o_r, the
+  // mean over run r's signatures and scales of y - mu, per run; ln_variance_common_std the
+  // sample std of o_r over the runs (each run weighs the same); ln_variance_std the sample
+  // std per scale of y - mu - o_r (what is left within runs and across scales).
   std::vector<SurfaceTemplate> Finish() const;
 
  private:
@@ -224,6 +235,8 @@ class TemplateAccumulator {
   struct ClassData {
     Moments shape, colour;
     std::int64_t runs = 0, signatures = 0;
+    std::vector<std::vector<double>> y;  // ln variance per signature (runs known)
+    std::vector<std::int64_t> run;
   };
   ClassData& Data(SurfaceClass surface);
   std::vector<double> scales_m_;

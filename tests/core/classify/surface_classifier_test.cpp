@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "tests/core/base/choice_round_trip.hpp"
@@ -246,6 +247,30 @@ TEST(SurfaceClassifierTest, ConfidenceIsTheDatabasesLogisticWhenItHasOne) {
   EXPECT_NEAR(c.margin, 4.0, 1e-9);
   EXPECT_NEAR(c.posterior, 1.0 / (1.0 + std::exp(-4.0 / 4.0)), 1e-12);
   EXPECT_NEAR(c.confidence, 1.0 / (1.0 + std::exp(-(0.5 - std::log(5.0)))), 1e-12);
+}
+
+TEST(SurfaceClassifierTest, CommonOffsetDistanceIsTheFullCovarianceGaussian) {
+  // Three scales, spreads s' = (0.3, 0.4, 0.5) (s_min 0), common std t = 0.6: the gaussian
+  // distance must be e' C^-1 e + ln det C with C = diag(s'^2) + t^2 1 1^T, computed here
+  // by Eigen's LDLT, for an offset common to every scale and for an alternating one.
+  TemplateDatabase db;
+  db.scales_m = {0.02, 0.05, 0.1};
+  db.templates = {{SurfaceClass::kDirt, 2, 10, {-16.0, -15.0, -14.0}, {0.3, 0.4, 0.5}, {}, {}},
+                  {SurfaceClass::kGravel, 2, 10, {-12.0, -11.0, -10.0}, {0.3, 0.4, 0.5}, {}, {}}};
+  db.templates[0].ln_variance_common_std = 0.6;
+  ClassifierOptions o;
+  o.min_log_spread = 0.0;
+  SurfaceClassifier classifier(db, o);
+  Eigen::Matrix3d cov = Eigen::Vector3d(0.09, 0.16, 0.25).asDiagonal();
+  cov.array() += 0.36;
+  for (const Eigen::Vector3d& e : {Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(0.5, -0.5, 0.5)}) {
+    std::vector<double> v(3);
+    for (int k = 0; k < 3; ++k) v[k] = std::exp(db.templates[0].ln_variance_mean[k] + e[k]);
+    classifier.Classify(v, {});
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(cov);
+    const double expected = e.dot(ldlt.solve(e)) + std::log(cov.determinant());
+    EXPECT_NEAR(classifier.distances()[0], expected, 1e-9);
+  }
 }
 
 TEST(SurfaceClassifierTest, SeparatesSevenPowerLawClassesOnUnseenDraws) {

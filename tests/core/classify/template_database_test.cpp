@@ -203,6 +203,33 @@ TEST(TemplateDatabaseTest, FileWithoutStripeSettingsReadsAsThePapersRedChannel) 
   EXPECT_EQ(db.extraction, "max");
 }
 
+TEST(TemplateDatabaseTest, AccumulatorSplitsARunsCommonOffsetFromTheSpreadWithinRuns) {
+  // Two runs of two signatures, two scales. ln variances: run 0 (1, 11), (3, 13); run 1
+  // (5, 15), (7, 17): mean (4, 14); run offsets -2 and +2 (common std sqrt(8)); what is
+  // left, -1, 1, -1, 1 at each scale, has sample std sqrt(4 / 3). Without runs the same
+  // signatures give the plain spread (sd of 1, 3, 5, 7 = sqrt(20 / 3)) and no common std.
+  TemplateAccumulator with_runs({0.02, 0.1}, 0), without({0.02, 0.1}, 0);
+  const double y[4][2] = {{1, 11}, {3, 13}, {5, 15}, {7, 17}};
+  for (int i = 0; i < 4; ++i) {
+    const std::vector<double> v{std::exp(y[i][0]), std::exp(y[i][1])};
+    with_runs.Add(SurfaceClass::kGravel, v, {}, i / 2);
+    without.Add(SurfaceClass::kGravel, v, {});
+  }
+  const SurfaceTemplate a = with_runs.Finish().at(0), b = without.Finish().at(0);
+  EXPECT_NEAR(a.ln_variance_mean[0], 4.0, 1e-12);
+  EXPECT_NEAR(a.ln_variance_common_std, std::sqrt(8.0), 1e-12);
+  EXPECT_NEAR(a.ln_variance_std[0], std::sqrt(4.0 / 3.0), 1e-12);
+  EXPECT_NEAR(a.ln_variance_std[1], std::sqrt(4.0 / 3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(b.ln_variance_common_std, 0.0);
+  EXPECT_NEAR(b.ln_variance_std[0], std::sqrt(20.0 / 3.0), 1e-12);
+  // It survives the file.
+  TemplateDatabase db = Example();
+  db.templates[0].ln_variance_common_std = 0.375;
+  const fs::path file = TempDir() / "db_common.yaml";
+  SaveTemplateDatabase(db, file);
+  EXPECT_DOUBLE_EQ(LoadTemplateDatabase(file).templates[0].ln_variance_common_std, 0.375);
+}
+
 TEST(TemplateDatabaseTest, AccumulatorGivesMeanAndSampleSpreadOfLogVariance) {
   // ln variances 1, 2, 3 at scale 0 -> mean 2, sample sd 1; scale 1 sees one NaN and
   // values 4, 6 -> mean 5, sd sqrt(2). Colour 0.2, 0.4, 0.6 -> mean 0.4, sd 0.2.
