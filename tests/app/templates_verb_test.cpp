@@ -1,6 +1,7 @@
 // `roughscan templates build` over a plan of two conditions, through the executable: the
-// database records both conditions and round-trips, the calibration is fitted holding
-// one condition out, and bad plans and databases exit 2 with one line naming file and key.
+// database records both conditions (one with its own seed) and round-trips, the
+// calibration (temperature, unknown threshold, confidence model) is fitted holding one
+// condition out, a class's common offset over its two runs is measured, and bad plans and databases exit 2 with one line naming file and key.
 #include <filesystem>
 #include <string>
 
@@ -31,6 +32,7 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
   const fs::path plan = Plan(
       "  - {name: shade}\n"
       "  - name: sun\n"
+      "    seeds: [900007]\n"
       "    set: {lighting.sun.irradiance_w_m2: 300, sensor.laser.power_mw: 50}\n");
   const fs::path out = dir_ / "db.yaml";
   const test::VerbResult r = Run("templates build '" + plan.string() + "' --out '" + out.string() +
@@ -43,8 +45,11 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
   EXPECT_EQ(db.conditions[0].name, "shade");
   EXPECT_TRUE(db.conditions[0].set.empty());
   EXPECT_EQ(db.conditions[1].name, "sun");
+  // The sun condition ran its own seed: recorded, and listed among the database's seeds.
   EXPECT_EQ(db.conditions[1].set, (std::vector<std::string>{"lighting.sun.irradiance_w_m2=300",
-                                                            "sensor.laser.power_mw=50"}));
+                                                            "sensor.laser.power_mw=50",
+                                                            "seeds=900007"}));
+  EXPECT_EQ(db.seeds, (std::vector<std::uint64_t>{900001, 900007}));
   EXPECT_EQ(db.conditions[1].runs, 2);  // two classes x one seed
   ASSERT_EQ(db.templates.size(), 2u);
   // 2 conditions x 6 settled signatures per class.
@@ -55,7 +60,10 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
     EXPECT_EQ(t.held_out, "condition");
     EXPECT_EQ(t.signatures, 24);  // every signature held out once
     EXPECT_GT(t.unknown_mean_z2, 0.0);
+    EXPECT_EQ(t.confidence_logistic.size(), 3u);  // the calibrated confidence model
   }
+  // Two runs per class (one per condition): the common offset is measured.
+  EXPECT_GT(db.templates[1].ln_variance_common_std, 0.0);
   // Gravel is rougher than smooth at every scale, in either light.
   for (std::size_t k = 0; k < db.scales_m.size(); ++k)
     EXPECT_GT(db.templates[1].ln_variance_mean[k], db.templates[0].ln_variance_mean[k]) << k;
