@@ -396,6 +396,7 @@ Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOpti
     } else {
       ++e.wrong;
       e.confidence_wrong += c.confidence;
+      ++e.confusions[{s.surface, c.surface}];
     }
   }
   return e;

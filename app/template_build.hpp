@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -116,6 +117,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
 struct Evaluation {
   std::int64_t signatures = 0, right = 0, unknown = 0, wrong = 0;
   double confidence_wrong = 0.0;  // sum over the wrong (not unknown) ones
+  // The wrong ones by (true class, class said), e.g. rough_paper said dirt.
+  std::map<std::pair<core::SurfaceClass, core::SurfaceClass>, std::int64_t> confusions;
   double accuracy() const { return signatures ? double(right) / double(signatures) : 0.0; }
   double mean_confidence_wrong() const { return wrong ? confidence_wrong / double(wrong) : 0.0; }
 };

@@ -411,7 +411,7 @@ int TransferTemplates(const TemplatesArgs& args) {
   if (!f) throw std::runtime_error(csv.string() + ": cannot write");
   std::fprintf(f,
                "form,templates,condition,cue,signatures,accuracy,unknown,wrong,"
-               "mean_confidence_wrong,calibrated\n");
+               "mean_confidence_wrong,calibrated,confusions\n");
   for (const auto& [label, form] : TransferForms(args.roughness_floor_m2)) {
     const core::TemplateDatabase header = DatabaseHeader(base, form);
     // The databases: one per condition A (build seeds), and the mixed one with its
@@ -443,11 +443,19 @@ int TransferTemplates(const TemplatesArgs& args) {
           const Evaluation e = Evaluate(db, options, signatures, [n, b](const Signature& s) {
             return s.condition_index == n + b;
           });
-          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d\n", label.c_str(), name.c_str(),
-                       plan.conditions[b].name.c_str(), colour ? "roughness+colour" : "roughness",
+          // Confusions as "true>said:n" joined by ';' (one CSV cell).
+          std::string confusions;
+          for (const auto& [pair, count] : e.confusions)
+            confusions += (confusions.empty() ? "" : ";") +
+                          std::string(core::SurfaceClassName(pair.first)) + ">" +
+                          std::string(core::SurfaceClassName(pair.second)) + ":" +
+                          std::to_string(count);
+          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s\n", label.c_str(),
+                       name.c_str(), plan.conditions[b].name.c_str(),
+                       colour ? "roughness+colour" : "roughness",
                        static_cast<long long>(e.signatures), e.accuracy(),
                        static_cast<long long>(e.unknown), static_cast<long long>(e.wrong),
-                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0);
+                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0, confusions.c_str());
         }
       }
   }
