@@ -57,7 +57,9 @@ processing:
 
 classification:
   enabled: true
-  templates: ../assets/templates/surfaces.yaml
+  # The mixed-condition database (docs/templates.md, "What ships"); the shade-only one
+  # is assets/templates/surfaces.yaml.
+  templates: ../assets/templates/surfaces_mixed.yaml
   distance: gaussian
   colour: true           # roughness + colour (the report gives roughness alone beside it)
 

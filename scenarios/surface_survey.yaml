@@ -1,7 +1,8 @@
 # The paper's Fig. 3: multiscale std of seven surfaces, each averaged over 240 frames,
 # measured and true on one log-log plot (figures/surface_survey.png), plus surface
 # classification of every frame's 20-frame running average against the template database
-# (assets/templates/surfaces.yaml, built on seeds 900001-900004; this run is seed 1) on
+# (assets/templates/surfaces_mixed.yaml: six light/exposure/head conditions, seeds
+# 900001-900006, scenarios/plans/templates_mixed.yaml; this run is seed 1) on
 # roughness + colour; the report gives the roughness-alone accuracy beside it
 # (classification.alternative).
 #
@@ -65,7 +66,9 @@ processing:
 
 classification:
   enabled: true
-  templates: ../assets/templates/surfaces.yaml
+  # The mixed-condition database (docs/templates.md, "What ships"); the shade-only one
+  # is assets/templates/surfaces.yaml.
+  templates: ../assets/templates/surfaces_mixed.yaml
   distance: gaussian
   colour: true           # roughness + colour (the report gives roughness alone beside it)
 

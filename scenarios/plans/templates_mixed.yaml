@@ -8,9 +8,8 @@
 #
 #   roughscan templates build scenarios/plans/templates_mixed.yaml --out assets/templates/surfaces_mixed.yaml
 #
-# Shipped beside the default, not as it: in the shade survey it scores 0.961 against the
-# shade database's 0.999 (docs/templates.md). Use it outdoors with
-#   --set classification.templates=assets/templates/surfaces_mixed.yaml
+# The default database of surface_survey.yaml and dirt_path_crossing.yaml (docs/templates.md,
+# "What ships").
 base: ../templates.yaml
 frames: 60
 seeds: [900001]
