@@ -38,20 +38,24 @@ def matrix(rows, form):
         out.append("| %s | %s |" % (t, " | ".join(cells)))
     # Unknown and wrong-confidence figures of the mixed templates.
     out.append("")
-    out.append("| mixed templates, roughness+colour | " + " | ".join(conditions) + " |")
+    out.append("| mixed templates | " + " | ".join(conditions) + " |")
     out.append("| --- |" + " --- |" * len(conditions))
-    for label, key in (("unknown (of signatures)", "unknown"),
-                       ("mean confidence of wrong", "mean_confidence_wrong")):
-        vals = []
-        for c in conditions:
-            r = cell.get(("mixed", c, "roughness+colour"))
-            if r is None:
-                vals.append("-")
-            elif key == "unknown":
-                vals.append("%s / %s" % (r["unknown"], r["signatures"]))
-            else:
-                vals.append("%.2f (%s wrong)" % (float(r[key]), r["wrong"]) if int(r["wrong"]) else "- (0 wrong)")
-        out.append("| %s | %s |" % (label, " | ".join(vals)))
+    for cue in ("roughness+colour", "roughness"):
+        for label, key in (("unknown (of signatures)", "unknown"),
+                           ("mean confidence of wrong", "mean_confidence_wrong"),
+                           ("wrong: true>said:n", "confusions")):
+            vals = []
+            for c in conditions:
+                r = cell.get(("mixed", c, cue))
+                if r is None:
+                    vals.append("-")
+                elif key == "unknown":
+                    vals.append("%s / %s" % (r["unknown"], r["signatures"]))
+                elif key == "confusions":
+                    vals.append(r.get("confusions", "").replace(";", ", ") or "none")
+                else:
+                    vals.append("%.2f (%s wrong)" % (float(r[key]), r["wrong"]) if int(r["wrong"]) else "- (0 wrong)")
+            out.append("| %s, %s | %s |" % (cue, label, " | ".join(vals)))
     return "\n".join(out)
 
 
@@ -104,7 +108,7 @@ def shifts(rows, reference, features):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("dir")
-    p.add_argument("--form", default="corrected+logchroma")
+    p.add_argument("--form", default="median+logchroma")
     a = p.parse_args()
     rows = load(os.path.join(a.dir, "transfer.csv"))
     print("Transfer matrix, form %s (cell: roughness+colour / roughness only):\n" % a.form)
