@@ -71,6 +71,7 @@ classification:
   templates: ../assets/templates/surfaces_mixed.yaml
   distance: gaussian
   colour: true           # roughness + colour (the report gives roughness alone beside it)
+  colour_weight: 3.0     # as the templates were calibrated (scenarios/templates.yaml)
 
 experiment:
   survey: true

@@ -54,3 +54,11 @@ processing:
   # least 3.6 mm; core/profile_despiker.hpp, docs/experiments.md). Occlusion runs stay.
   despike: hampel
   running_average_frames: 20
+
+# The classifier setting the build calibrates (the temperature, the unknown threshold and
+# the confidence model are fitted for exactly this setting; the evaluation scenarios use
+# the same): colour weighs 3 against roughness (docs/templates.md, "What ships": chosen on
+# the development seed 800001 of the transfer plan, where low sun makes mulch measure as
+# rough as grass and only the colour still tells them apart).
+classification:
+  colour_weight: 3.0
