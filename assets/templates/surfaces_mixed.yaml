@@ -71,7 +71,7 @@ confidence_temperatures:
    -
       distance: gaussian
       colour: 0
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
       temperature: 3.4822710196951077e+00
       signatures: 1666
@@ -83,19 +83,19 @@ confidence_temperatures:
    -
       distance: gaussian
       colour: 1
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
-      temperature: 4.7977954084134335e+00
+      temperature: 5.0700524856321740e+00
       signatures: 1666
-      held_out_accuracy: 9.4957983193277307e-01
+      held_out_accuracy: 9.5618247298919568e-01
       held_out: condition
-      unknown_mean_z2: 1.3613064621490025e+01
-      confidence_logistic: [ -1.6303585570636794e+00,
-          1.0877110877370708e+00, -1.1881395471354030e+00 ]
+      unknown_mean_z2: 1.4783842674122866e+01
+      confidence_logistic: [ -5.5184801556646059e+00,
+          2.1950861531005215e+00, -1.9255292117557183e+00 ]
    -
       distance: z
       colour: 0
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
       temperature: 1.8301090571035510e+00
       signatures: 1666
@@ -107,19 +107,19 @@ confidence_temperatures:
    -
       distance: z
       colour: 1
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
-      temperature: 2.6914863485234437e+00
+      temperature: 2.5828038441548102e+00
       signatures: 1666
-      held_out_accuracy: 9.4717887154861946e-01
+      held_out_accuracy: 9.5258103241296521e-01
       held_out: condition
-      unknown_mean_z2: 1.3613064621490025e+01
-      confidence_logistic: [ 6.5259752133937654e-01,
-          5.3623153576785831e-01, -1.2838130501355289e+00 ]
+      unknown_mean_z2: 1.4783842674122866e+01
+      confidence_logistic: [ -1.5332481687882380e+00,
+          1.2222808833242103e+00, -1.9020292709756648e+00 ]
    -
       distance: euclidean
       colour: 0
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
       temperature: 4.4196076377066962e-01
       signatures: 1666
@@ -131,15 +131,15 @@ confidence_temperatures:
    -
       distance: euclidean
       colour: 1
-      colour_weight: 1.
+      colour_weight: 3.
       min_log_spread: 5.0000000000000003e-02
-      temperature: 4.4322114884545788e-01
+      temperature: 4.3714886443995454e-01
       signatures: 1666
-      held_out_accuracy: 9.2737094837935174e-01
+      held_out_accuracy: 9.3277310924369750e-01
       held_out: condition
-      unknown_mean_z2: 5.0489469610653785e+01
-      confidence_logistic: [ 8.8434491671807336e-01,
-          1.1604144613204781e+00, -9.5695045096621190e-01 ]
+      unknown_mean_z2: 4.2028464188807888e+01
+      confidence_logistic: [ 6.8767135262610857e-01,
+          1.2143908423455370e+00, -1.0266755343059173e+00 ]
 colour_features:
    - log_rg
    - log_bg
