@@ -16,8 +16,8 @@ With --reuse a run whose folder already holds report.json and doc_timing.json is
 again (the tables are printed from it). With --check PAGE the script also exits 1 when a
 printed table (other than the run times, which depend on the machine's load) is not in
 PAGE line for line, naming the table: `--reuse --check docs/experiments.md` after a change
-says whether the page still holds. Evaluation seeds: the templates were built on
-900001-900004 (scenarios/templates.yaml), so every seed here is unseen by them.
+says whether the page still holds. Evaluation seeds: the default templates were built on
+900001-900006 (scenarios/plans/templates_mixed.yaml), so every seed here is unseen by them.
 """
 import argparse
 import csv
