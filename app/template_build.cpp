@@ -86,7 +86,8 @@ PlanCondition ReadCondition(const fs::path& file, const YAML::Node& node, std::s
   }
   c.seeds = PlanSeeds(file, node["seeds"], prefix + ".seeds");
   if (node["seeds"] && c.seeds.empty())
-    PlanFail(file, node["seeds"], prefix + ".seeds", "must not be empty (leave it out for the plan's)");
+    PlanFail(file, node["seeds"], prefix + ".seeds",
+             "must not be empty (leave it out for the plan's)");
   return c;
 }
 

@@ -215,8 +215,7 @@ int BuildTemplates(const TemplatesArgs& args) {
       db, signatures,
       [&](const Signature& s) { return by_condition ? s.condition_index : s.seed_index; },
       by_condition ? in.conditions.size() : in.conditions[0].SeedsOr(in.seeds).size(),
-      by_condition ? "condition" : "seed",
-      base.classification);
+      by_condition ? "condition" : "seed", base.classification);
   core::SaveTemplateDatabase(db, args.out);
 
   if (!args.quiet) {
@@ -354,7 +353,8 @@ void WriteSignatureTable(const std::filesystem::path& file, const core::Template
 // `templates transfer PLAN --out DIR`: per condition A of the plan, templates from the
 // build seeds in A; the mixed-condition templates from the plan's `mixed` build plan;
 // each classifies the eval seeds' signatures of every condition B, with and without
-// colour, for every signature form. Writes DIR/transfer.csv, DIR/features.csv and DIR/signatures.csv.
+// colour, for every signature form. Writes DIR/transfer.csv, DIR/features.csv and
+// DIR/signatures.csv.
 int TransferTemplates(const TemplatesArgs& args) {
   const TemplatePlan plan = LoadTemplatePlan(args.base);
   if (plan.eval_seeds.empty() || plan.seeds.empty() || plan.mixed.empty())
@@ -385,11 +385,11 @@ int TransferTemplates(const TemplatesArgs& args) {
                        ", a build seed");
   const Scenario base = HeaderScenario(plan.base, overrides);
   const std::size_t n = plan.conditions.size(), m = mixed.conditions.size();
-  Progress progress("transfer",
-                    base.frames * static_cast<std::int64_t>(classes.size()) *
-                        static_cast<std::int64_t>(n * (plan.seeds.size() + plan.eval_seeds.size()) +
-                                                  mixed_runs),
-                    "frames", !args.quiet);
+  Progress progress(
+      "transfer",
+      base.frames * static_cast<std::int64_t>(classes.size()) *
+          static_cast<std::int64_t>(n * (plan.seeds.size() + plan.eval_seeds.size()) + mixed_runs),
+      "frames", !args.quiet);
   FrameProgress frame_progress(progress);
   // Condition indices: 0..n-1 build seeds of the plan's conditions, n..2n-1 their eval
   // seeds, 2n.. the mixed build's conditions.
@@ -526,7 +526,9 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
       "transfer",
       "Build in each condition, classify in every condition (the transfer matrix); CSV out");
   transfer->add_option("plan", args->base, "transfer plan (YAML, docs/templates.md)")->required();
-  transfer->add_option("--out", args->out, "folder for transfer.csv and features.csv")->required();
+  transfer
+      ->add_option("--out", args->out, "folder for transfer.csv, features.csv and signatures.csv")
+      ->required();
   transfer->add_option("--frames", args->frames, "frames per run (overrides the plan's)");
   transfer->add_option("--classes", args->classes, "classes (default: all seven)");
   transfer->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")

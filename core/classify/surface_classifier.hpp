@@ -83,10 +83,10 @@ struct Classification {
   SurfaceClass surface = SurfaceClass::kUnknown;  // kUnknown when no feature was usable
   double confidence = 0.0;                        // posterior of `surface`, 0..1
   double distance = 0.0;                          // D of the chosen class (NaN when unknown)
-  double margin = 0.0;  // D of the runner-up minus D of the chosen class (NaN: one class)
+  double margin = 0.0;     // D of the runner-up minus D of the chosen class (NaN: one class)
   double posterior = 0.0;  // posterior of `surface` at the temperature (= confidence
                            // unless the database has a calibrated confidence model)
-  int features = 0;     // terms that entered the distance
+  int features = 0;        // terms that entered the distance
   // Far from every template (see above): `surface` is kUnknown, `nearest` the nearest class.
   bool unknown = false;
   SurfaceClass nearest = SurfaceClass::kUnknown;

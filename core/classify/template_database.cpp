@@ -535,9 +535,9 @@ namespace {
 // y - mu over its signatures and finite scales; the std of those offsets over the runs;
 // the per-scale std of y - mu - o_run. False (nothing changed) with fewer than two runs or
 // when some signature's run is unknown.
-bool CommonOffsetModel(const std::vector<std::vector<double>>& y, const std::vector<std::int64_t>& run,
-                       std::int64_t signatures, const std::vector<double>& mu,
-                       std::vector<double>& sd, double& common_sd) {
+bool CommonOffsetModel(const std::vector<std::vector<double>>& y,
+                       const std::vector<std::int64_t>& run, std::int64_t signatures,
+                       const std::vector<double>& mu, std::vector<double>& sd, double& common_sd) {
   if (static_cast<std::int64_t>(y.size()) != signatures) return false;
   std::map<std::int64_t, std::pair<double, int>> offsets;  // run -> (sum, count)
   for (std::size_t i = 0; i < y.size(); ++i)

@@ -1,7 +1,8 @@
 // `roughscan templates build` over a plan of two conditions, through the executable: the
 // database records both conditions (one with its own seed) and round-trips, the
 // calibration (temperature, unknown threshold, confidence model) is fitted holding one
-// condition out, a class's common offset over its two runs is measured, and bad plans and databases exit 2 with one line naming file and key.
+// condition out, a class's common offset over its two runs is measured, and bad plans and databases
+// exit 2 with one line naming file and key.
 #include <filesystem>
 #include <string>
 
@@ -46,9 +47,9 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
   EXPECT_TRUE(db.conditions[0].set.empty());
   EXPECT_EQ(db.conditions[1].name, "sun");
   // The sun condition ran its own seed: recorded, and listed among the database's seeds.
-  EXPECT_EQ(db.conditions[1].set, (std::vector<std::string>{"lighting.sun.irradiance_w_m2=300",
-                                                            "sensor.laser.power_mw=50",
-                                                            "seeds=900007"}));
+  EXPECT_EQ(db.conditions[1].set,
+            (std::vector<std::string>{"lighting.sun.irradiance_w_m2=300",
+                                      "sensor.laser.power_mw=50", "seeds=900007"}));
   EXPECT_EQ(db.seeds, (std::vector<std::uint64_t>{900001, 900007}));
   EXPECT_EQ(db.conditions[1].runs, 2);  // two classes x one seed
   ASSERT_EQ(db.templates.size(), 2u);

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "tests/core/base/choice_round_trip.hpp"
 
@@ -207,7 +207,7 @@ TEST(SurfaceClassifierTest, FittedConfidenceLogisticRecoversTheGeneratingModel) 
   std::vector<bool> right;
   for (int i = 0; i < 20000; ++i) {
     margin.push_back(std::exp(std::log(0.1) + u(rng) * std::log(1e4)));  // 0.1 .. 1000
-    q.push_back(std::exp(std::log(0.05) + u(rng) * std::log(2e3)));       // 0.05 .. 100
+    q.push_back(std::exp(std::log(0.05) + u(rng) * std::log(2e3)));      // 0.05 .. 100
     const double t = a + b * std::log1p(margin.back()) + c * std::log(q.back() + 0.01);
     right.push_back(u(rng) < 1.0 / (1.0 + std::exp(-t)));
   }
@@ -263,7 +263,8 @@ TEST(SurfaceClassifierTest, CommonOffsetDistanceIsTheFullCovarianceGaussian) {
   SurfaceClassifier classifier(db, o);
   Eigen::Matrix3d cov = Eigen::Vector3d(0.09, 0.16, 0.25).asDiagonal();
   cov.array() += 0.36;
-  for (const Eigen::Vector3d& e : {Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(0.5, -0.5, 0.5)}) {
+  for (const Eigen::Vector3d& e :
+       {Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(0.5, -0.5, 0.5)}) {
     std::vector<double> v(3);
     for (int k = 0; k < 3; ++k) v[k] = std::exp(db.templates[0].ln_variance_mean[k] + e[k]);
     classifier.Classify(v, {});
