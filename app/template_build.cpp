@@ -60,7 +60,7 @@ std::vector<std::uint64_t> PlanSeeds(const fs::path& file, const YAML::Node& nod
 PlanCondition ReadCondition(const fs::path& file, const YAML::Node& node, std::size_t index) {
   const std::string prefix = "conditions[" + std::to_string(index) + "]";
   if (!node.IsMap()) PlanFail(file, node, prefix, "must be a map with 'name'");
-  PlanKeys(file, node, prefix + ".", {"name", "set", "head_height_scale"});
+  PlanKeys(file, node, prefix + ".", {"name", "set", "head_height_scale", "seeds"});
   PlanCondition c;
   if (!node["name"] || !node["name"].IsScalar() || node["name"].Scalar().empty())
     PlanFail(file, node, prefix + ".name", "is required (a name for the condition)");
@@ -84,6 +84,10 @@ PlanCondition ReadCondition(const fs::path& file, const YAML::Node& node, std::s
                "must be a number in [0.5, 2], got '" + text + "'");
     c.head_height_scale = v;
   }
+  c.seeds = PlanSeeds(file, node["seeds"], prefix + ".seeds");
+  if (node["seeds"] && c.seeds.empty())
+    PlanFail(file, node["seeds"], prefix + ".seeds",
+             "must not be empty (leave it out for the plan's)");
   return c;
 }
 
@@ -177,6 +181,11 @@ core::TemplateCondition PlanCondition::Record() const {
     std::snprintf(buf, sizeof buf, "head_height_scale=%.6g", head_height_scale);
     c.set.emplace_back(buf);
   }
+  if (!seeds.empty()) {
+    std::string list;
+    for (auto seed : seeds) list += (list.empty() ? "" : ",") + std::to_string(seed);
+    c.set.push_back("seeds=" + list);
+  }
   return c;
 }
 
@@ -232,8 +241,9 @@ TemplatePlan LoadTemplatePlan(const fs::path& file) {
 void CollectSignatures(const fs::path& base, const std::vector<ScenarioOverride>& overrides,
                        const PlanCondition& condition, std::size_t condition_index,
                        const std::vector<core::SurfaceClass>& classes,
-                       const std::vector<std::uint64_t>& seeds, FrameProgress& progress,
+                       const std::vector<std::uint64_t>& plan_seeds, FrameProgress& progress,
                        std::vector<Signature>& out) {
+  const std::vector<std::uint64_t>& seeds = condition.SeedsOr(plan_seeds);
   std::vector<ScenarioOverride> all = overrides;
   for (const auto& kv : condition.set) {
     ScenarioOverride o = ParseSetArgument(kv);
@@ -255,6 +265,7 @@ void CollectSignatures(const fs::path& base, const std::vector<ScenarioOverride>
       Signature prototype;
       prototype.surface = surface;
       prototype.seed_index = i;
+      prototype.seed = seeds[i];
       prototype.condition_index = condition_index;
       RunTemplate(s, condition.head_height_scale, prototype, out, progress);
     }
@@ -288,7 +299,9 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
   for (const Signature& s : signatures) {
     if (!keep(s)) continue;
     Features(header, s, variance, colour);
-    accumulator.Add(s.surface, variance, colour);
+    // The run: one class on one seed in one condition (the common offset's unit).
+    accumulator.Add(s.surface, variance, colour,
+                    static_cast<std::int64_t>(s.condition_index * 65536 + s.seed_index));
   }
   core::TemplateDatabase db = header;
   db.templates = accumulator.Finish();
@@ -315,7 +328,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       // Held-out distances to every template, their true template and min q.
       std::vector<std::vector<double>> distances;
       std::vector<int> truth;
-      std::vector<double> mean_z2;
+      std::vector<double> mean_z2, margin;
+      std::vector<bool> right_flags;
       for (std::size_t held = 0; held < groups; ++held) {
         core::TemplateDatabase fold =
             MakeDatabase(db, signatures, [&](const Signature& s) { return group(s) != held; });
@@ -335,6 +349,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
           distances.emplace_back(d.begin(), d.end());
           truth.push_back(t);
           mean_z2.push_back(c.mean_z2);
+          margin.push_back(c.margin);
+          right_flags.push_back(c.surface == s.surface);
         }
       }
       if (distances.empty()) continue;
@@ -352,6 +368,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
+      // The calibrated confidence: P(right | margin, q) on the same held-out signatures.
+      t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(
@@ -379,6 +397,7 @@ Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOpti
     } else {
       ++e.wrong;
       e.confidence_wrong += c.confidence;
+      ++e.confusions[{s.surface, c.surface}];
     }
   }
   return e;

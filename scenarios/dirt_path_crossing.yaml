@@ -57,9 +57,12 @@ processing:
 
 classification:
   enabled: true
-  templates: ../assets/templates/surfaces.yaml
+  # The mixed-condition database (docs/templates.md, "What ships"); the shade-only one
+  # is assets/templates/surfaces.yaml.
+  templates: ../assets/templates/surfaces_mixed.yaml
   distance: gaussian
   colour: true           # roughness + colour (the report gives roughness alone beside it)
+  colour_weight: 3.0     # as the templates were calibrated (scenarios/templates.yaml)
 
 experiment:
   edges: 2
