@@ -1,7 +1,8 @@
 // Terrain build budgets (docs/design.md §8): a 2 m x 4 m grass terrain at 1 mm in < 10 s and
 // < 4 GB; a 10 m x 20 m navigation terrain (lawn with a winding dirt path) in < 30 s and
-// < 8 GB. Each build runs in a child process so its peak memory (ru_maxrss) is its own;
-// the child reports wall time, CPU time and peak memory through a pipe.
+// < 8 GB; the quickstart's 2 m x 1 m fBm at 1 mm, the set-up of one short run, in < 0.3 s
+// on 2 cores (docs/performance.md). Each build runs in a child process so its peak memory
+// (ru_maxrss) is its own; the child reports wall time, CPU time and peak memory through a pipe.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -81,12 +82,27 @@ void BM_BuildNavigation10x20At5mm(benchmark::State& state) {
   c.size_m = {bench::Extent(10.0, 2.0), bench::Extent(20.0, 2.0)};
   c.resolution_m = 0.005;
   RegionConfig path;
-  path.type = RegionShape::kPath, path.surface = RegionSurface::kDirt, path.width_m = 0.4, path.amplitude_m = 1.5,
-  path.wavelength_m = 8.0;
+  path.type = RegionShape::kPath, path.surface = RegionSurface::kDirt, path.width_m = 0.4,
+  path.amplitude_m = 1.5, path.wavelength_m = 8.0;
   c.regions = {path};
   Report(state, c);
 }
 BENCHMARK(BM_BuildNavigation10x20At5mm)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// scenarios/quickstart.yaml's terrain: 2 m x 1 m of fBm (RMS 5 mm, H 0.7) at 1 mm, 2 M cells.
+void BM_BuildQuickstart2x1At1mm(benchmark::State& state) {
+  TerrainConfig c;
+  c.base.type = TerrainSurface::kFbm;
+  c.base.rms_height_m = 0.005;
+  c.base.hurst = 0.7;
+  c.size_m = {bench::Extent(2.0, 0.5), bench::Extent(1.0, 0.5)};
+  c.resolution_m = 0.001;
+  Report(state, c);
+}
+BENCHMARK(BM_BuildQuickstart2x1At1mm)
+    ->Iterations(bench::Iterations(5))
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace roughscan::sim

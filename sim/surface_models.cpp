@@ -127,17 +127,9 @@ Stream StreamOf(SurfaceClass c) {
 void WriteGround(SurfaceClass c, const SurfaceModel& m, const SurfaceContext& ctx,
                  const std::vector<std::uint8_t>& mask, Terrain& t) {
   Heightfield& h = t.height;
-  std::vector<float> ground;
-  FbmSpec spec{h.nx, h.ny, h.cell_m, m.ground_hurst, m.ground_rms_m, m.ground_correlation_m};
-  if (c == SurfaceClass::kUnknown) {
-    if (ctx.base->type == TerrainSurface::kHeightmap)
-      spec.rms_m = 0.0;  // the file's relief only
-    else
-      spec.rms_m = ctx.base->rms_height_m;
-    spec.hurst = ctx.base->hurst;
-    spec.correlation_length_m = ctx.base->correlation_length_m;
-  }
-  if (spec.rms_m > 0) ground = SynthesizeFbm(spec, StreamSeed(ctx.seed, StreamOf(c), 1));
+  std::vector<float> synthesized;
+  if (!ctx.ground) synthesized = SynthesizeGround(c, ctx, h);
+  const std::vector<float>& ground = ctx.ground ? *ctx.ground : synthesized;
   std::mt19937_64 rng = MakeStream(ctx.seed, StreamOf(c), 2);
   std::normal_distribution<double> speckle(0.0, m.speckle);
   const std::vector<float>& tex = *ctx.texture;
@@ -458,6 +450,25 @@ void WriteElements(SurfaceClass c, const SurfaceContext& ctx, const std::vector<
 }
 
 }  // namespace
+
+std::vector<float> SynthesizeGround(SurfaceClass surface, const SurfaceContext& ctx,
+                                    const Heightfield& grid) {
+  // Gravel's heights are its rocks (WriteRocks); every other class starts from WriteGround.
+  if (surface == SurfaceClass::kGravel || surface == SurfaceClass::kCoarseGravel) return {};
+  const SurfaceModel& m = ModelOf(surface);
+  FbmSpec spec{grid.nx,        grid.ny,        grid.cell_m,
+               m.ground_hurst, m.ground_rms_m, m.ground_correlation_m};
+  if (surface == SurfaceClass::kUnknown) {
+    if (ctx.base->type == TerrainSurface::kHeightmap)
+      spec.rms_m = 0.0;  // the file's relief only
+    else
+      spec.rms_m = ctx.base->rms_height_m;
+    spec.hurst = ctx.base->hurst;
+    spec.correlation_length_m = ctx.base->correlation_length_m;
+  }
+  if (!(spec.rms_m > 0)) return {};
+  return SynthesizeFbm(spec, StreamSeed(ctx.seed, StreamOf(surface), 1));
+}
 
 const SurfaceModel& ModelOf(SurfaceClass surface) {
   static const std::array<SurfaceModel, core::kSurfaceClassCount> kModels = [] {

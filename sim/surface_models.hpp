@@ -44,7 +44,17 @@ struct SurfaceContext {
   std::uint64_t seed = 0;
   const std::vector<float>* texture = nullptr;  // unit-RMS colour texture field
   double tile_elements_above_m2 = 20.0;         // TerrainConfig::tile_elements_above_m2
+  // The class's ground fBm over the whole grid (SynthesizeGround), when the caller made it
+  // beforehand; null: GenerateSurface synthesises it.
+  const std::vector<float>* ground = nullptr;
 };
+
+// The ground fBm class `surface` lays under its elements or colour (row-major over the
+// whole grid `grid`; empty when the class has none): GenerateSurface's first step, which a
+// terrain may run beforehand, beside its colour texture, and hand in as
+// SurfaceContext::ground. Deterministic in context.seed.
+std::vector<float> SynthesizeGround(core::SurfaceClass surface, const SurfaceContext& context,
+                                    const Heightfield& grid);
 
 // Writes class `surface` into the cells where mask != 0: heights (terrain.height.z),
 // albedo and class, and appends its elements to terrain.elements.

@@ -3,11 +3,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <set>
 #include <stdexcept>
 
+#include <tbb/parallel_invoke.h>
 
 #include "core/base/math.hpp"
 #include "io/media.hpp"
@@ -26,9 +28,11 @@ using core::SurfaceClass;
 // Persistent bytes per heightfield cell: height 4, class 1, albedo 3, the ray caster's
 // block bounds (under 0.1), one simulator's sun-visibility cache 1. Transient at
 // generation: DFT buffers (real 4 + complex 8), class index and mask (1 + 1), texture and
-// one class field with its cropped copy (4 + 4 + 4). The sum is kept at 28 + 30 (it was
-// sized for an Embree grid of the ground): the measured peak of the 2 m x 4 m grass
-// terrain, 0.44 GB, lies between 40 and 58 bytes per cell.
+// one class field with its cropped copy (4 + 4 + 4); the texture and the largest class's
+// ground are synthesised at once, but their buffers are returned to the system as soon as
+// each is done. The sum is kept at 28 + 30 (it was sized for an Embree grid of the ground):
+// the measured peak of the 2 m x 4 m grass terrain, 0.35 GB (0.39 GB when the syntheses ran
+// one after the other, on malloc's heap), is 44 bytes per cell, its blades included.
 constexpr double kBytesPerCell = 28.0;
 constexpr double kTransientBytesPerCell = 30.0;
 
@@ -80,9 +84,7 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   if (!in)
     throw core::ConfigError("terrain.base.file",
                             file + ": cannot read heightmap (" + open_error + ")");
-  const struct {
-    int width, height;
-  } spec{in->width(), in->height()};
+  const struct { int width, height; } spec{in->width(), in->height()};
   if (spec.width < 2 || spec.height < 2)
     throw core::ConfigError("terrain.base.file",
                             file + ": heightmap must be at least 2 x 2 pixels");
@@ -215,23 +217,37 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
       class_index[h.Index(i, j)] = static_cast<std::uint8_t>(c);
     }
 
-  // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation.
+  // Which classes the layout holds, and the one with the most cells (the base, usually).
+  std::array<std::size_t, core::kSurfaceClassCount> class_cells{};
+  for (std::size_t k = 0; k < cells; ++k) ++class_cells[class_index[k]];
+  const int largest = static_cast<int>(std::max_element(class_cells.begin(), class_cells.end()) -
+                                       class_cells.begin());
+
+  // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation. It,
+  // its expected variance and the largest class's ground fBm are independent syntheses:
+  // made side by side on two cores (the same fields as one after the other).
   const FbmSpec texture_spec{h.nx, h.ny, h.cell_m, 0.4, 1.0, 0.05};
-  std::vector<float> texture =
-      SynthesizeFbm(texture_spec, StreamSeed(seed, Stream::kTerrainTexture));
-  const float texture_rms =
-      static_cast<float>(std::sqrt(std::max(1e-12, ExpectedFbmVariance(texture_spec))));
+  SurfaceContext context{&config.base, seed, nullptr, config.tile_elements_above_m2};
+  std::vector<float> texture, largest_ground;
+  double texture_variance = 0.0;
+  tbb::parallel_invoke(
+      [&] { texture = SynthesizeFbm(texture_spec, StreamSeed(seed, Stream::kTerrainTexture)); },
+      [&] { texture_variance = ExpectedFbmVariance(texture_spec); },
+      [&] { largest_ground = SynthesizeGround(static_cast<SurfaceClass>(largest), context, h); });
+  const float texture_rms = static_cast<float>(std::sqrt(std::max(1e-12, texture_variance)));
   for (float& v : texture) v /= texture_rms;
+  context.texture = &texture;
 
   // A heightmap gives the base heights; every class adds its own relief on top.
   if (config.base.type == TerrainSurface::kHeightmap) LoadHeightmap(config, t);
-  const SurfaceContext context{&config.base, seed, &texture, config.tile_elements_above_m2};
   std::vector<std::uint8_t> mask(cells);
   for (int c = 0; c < core::kSurfaceClassCount; ++c) {
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < cells; ++k) count += (mask[k] = class_index[k] == c);
-    if (count == 0) continue;
-    GenerateSurface(static_cast<SurfaceClass>(c), context, mask, t);
+    if (class_cells[c] == 0) continue;
+    for (std::size_t k = 0; k < cells; ++k) mask[k] = class_index[k] == c;
+    SurfaceContext class_context = context;
+    if (c == largest) class_context.ground = &largest_ground;
+    GenerateSurface(static_cast<SurfaceClass>(c), class_context, mask, t);
+    if (c == largest) std::vector<float>().swap(largest_ground);
   }
   return t;
 }
