@@ -2,6 +2,8 @@
 // controller on the first scene, and exposing the frame's electron rates into DN. The
 // controller itself is core's (core/measure/exposure_control.hpp), the same the real
 // camera runs.
+#include <optional>
+
 #include "sim/detail/simulator_impl.hpp"
 #include "sim/random_streams.hpp"
 
@@ -29,11 +31,18 @@ void Simulator::Impl::SettleExposure(double t, const Vector3d& jitter) {
   if (!cc.exposure_control.enabled || last_metering) return;
   for (int render = 0; render < kSettleRenders; ++render) {
     const double e0 = exposure_s, p0 = laser_power;
+    // The prediction depends on the rates (fixed within this render), the exposure and
+    // the gain only: while the controller holds them, the last one is measured again.
+    std::optional<core::ExposureMeasurement> m;
+    double m_exposure_s = 0.0, m_gain = 0.0;
     for (int i = 0; i < kSettleFrames && laser_power == p0; ++i) {
-      core::ExposureMeasurement m = ActiveCamera().PredictedMeasurement(
-          rate, width(), height(), exposure_s, gain, highlight_fraction);
-      m.laser_on = laser_on;
-      SetExposure(exposure_loop.Update(m, {exposure_s, gain, laser_power}));
+      if (!m || exposure_s != m_exposure_s || gain != m_gain) {
+        m = ActiveCamera().PredictedMeasurement(rate, width(), height(), exposure_s, gain,
+                                                highlight_fraction);
+        m->laser_on = laser_on;
+        m_exposure_s = exposure_s, m_gain = gain;
+      }
+      SetExposure(exposure_loop.Update(*m, {exposure_s, gain, laser_power}));
     }
     const bool blur = cc.motion_blur_samples > 1 && exposure_s != e0;
     if (!blur && laser_power == p0) return;
