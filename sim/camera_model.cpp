@@ -47,6 +47,23 @@ double InverseNormalCdf(double p) {
   return 0.5 * (lo + hi);
 }
 
+// Standard normal deviates by table lookup, rescaled to unit variance: the same for every
+// camera, so made once per process (it took 25 ms, a tenth of a short run's set-up).
+const std::vector<float>& NormalTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(kNormalTableSize);
+    double var = 0.0;
+    for (int i = 0; i < kNormalTableSize; ++i) {
+      t[i] = static_cast<float>(InverseNormalCdf((i + 0.5) / kNormalTableSize));
+      var += double(t[i]) * t[i];
+    }
+    const float scale = static_cast<float>(1.0 / std::sqrt(var / kNormalTableSize));
+    for (float& v : t) v *= scale;
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
 double SunSpectralIrradiance(double nm) {
@@ -102,15 +119,7 @@ CameraModel::CameraModel(const CameraConfig& config, double laser_wavelength_nm)
   }
   for (int k = 0; k < 3; ++k) rates_.laser_basis[k] = Basis(k, laser_nm_);
 
-  // Standard normal deviates by table lookup, rescaled to unit variance.
-  normal_table_.resize(kNormalTableSize);
-  double var = 0.0;
-  for (int i = 0; i < kNormalTableSize; ++i) {
-    normal_table_[i] = static_cast<float>(InverseNormalCdf((i + 0.5) / kNormalTableSize));
-    var += double(normal_table_[i]) * normal_table_[i];
-  }
-  const float scale = static_cast<float>(1.0 / std::sqrt(var / kNormalTableSize));
-  for (float& v : normal_table_) v *= scale;
+  normal_table_ = NormalTable();
 }
 
 void CameraModel::SetWhiteBalance(double sun_w_m2, double sky_w_m2) {
