@@ -75,12 +75,15 @@ std::string MakeFigures(const fs::path& out_dir) {
   // Debian's interpreter, which has python3-matplotlib (the first python3 on PATH may not).
   const std::string python = "/usr/bin/python3";
   if (::access(python.c_str(), X_OK) != 0) return "skipped (" + python + " not found)";
-  if (RunProgram({python, "-c", "import matplotlib"}, true) != 0)
-    return "skipped (python3-matplotlib is not installed; apt-get install python3-matplotlib)";
   const fs::path script = FigureScript();
   if (script.empty()) return "skipped (scripts/figures.py not found)";
-  if (RunProgram({python, script.string(), out_dir.string()}, false) != 0)
-    return "failed (" + script.string() + " reported an error above)";
+  // One interpreter start: the script exits 3 when it cannot import matplotlib (a
+  // separate `import matplotlib` check cost a second start, 0.17 s CPU).
+  constexpr int kMissingMatplotlib = 3;
+  const int status = RunProgram({python, script.string(), out_dir.string()}, false);
+  if (status == kMissingMatplotlib)
+    return "skipped (python3-matplotlib is not installed; apt-get install python3-matplotlib)";
+  if (status != 0) return "failed (" + script.string() + " reported an error above)";
   return "written to " + (out_dir / "figures").string();
 }
 

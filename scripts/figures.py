@@ -10,7 +10,8 @@ Writes OUT_DIR/figures/:
   std_100mm_vs_distance.png running-average std at the 100 mm scale (or the nearest scale)
                             against distance travelled, estimated (with its 95 % band) and
                             true
-Runs with Debian's matplotlib (python3-matplotlib); no other modules needed.
+Runs with Debian's matplotlib (python3-matplotlib); no other modules needed. Without it,
+exits with status 3 and writes nothing.
 """
 
 import csv
@@ -19,10 +20,16 @@ import math
 import os
 import sys
 
-import matplotlib
+# Exit status 3 without matplotlib: `roughscan run` then reports the figures as skipped
+# (one interpreter start checks and draws, app/runner.cpp MakeFigures).
+MISSING_MATPLOTLIB = 3
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+except ImportError:
+    sys.exit(MISSING_MATPLOTLIB)
 
 
 def to_float(text):
