@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -110,6 +111,11 @@ void PrintVerdicts(const RunOptions& options, const RunOutcome& outcome) {
 }
 
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
+  // The run's set-up (the world: terrain and simulator, or the camera or recording) and
+  // its frames are timed for the report's `timing` (setup_s, frames_s): a sweep of short
+  // runs prints them per run (app/sweep_runner.cpp).
+  using Clock = std::chrono::steady_clock;
+  const auto setup_start = Clock::now();
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration);
   const core::Calibration calibration =
@@ -141,7 +147,9 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(visibility);
   HealthMonitor health;
   loop.AddObserver(health);
+  const auto frames_start = Clock::now();
   loop.Run();
+  const auto frames_end = Clock::now();
   progress.Finish();
 
   // Scores, report, series, figures.
@@ -152,6 +160,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
   run_timing.AddTo(outcome.report["timing"]);
+  outcome.report["timing"]["setup_s"] =
+      std::chrono::duration<double>(frames_start - setup_start).count();
+  outcome.report["timing"]["frames_s"] =
+      std::chrono::duration<double>(frames_end - frames_start).count();
   profile_parameters.AddToReport(scenario, outcome.scores, frames, outcome.report);
   stripe_frame.AddToReport(outcome.report);
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);

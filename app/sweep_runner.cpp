@@ -14,9 +14,11 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -100,12 +102,19 @@ class Progress {
                           static_cast<double>(done_));
   }
 
-  void RunEnded(const SweepRun& run, bool ok, double wall_s, std::size_t running) {
+  // `setup_s`, `frames_s`: the run's own timing (NaN: not known), the rest of wall_s is
+  // the process's start, report and figures.
+  void RunEnded(const SweepRun& run, bool ok, double wall_s, double setup_s, double frames_s,
+                std::size_t running) {
     ++done_;
     failed_ += ok ? 0 : 1;
     if (mode_ == RunnerOptions::Progress::kLines) {
-      std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s), ETA %s\n", done_, total_,
-                   ok ? "done" : "FAILED", run.key.c_str(), wall_s, Eta().c_str());
+      char split[96] = "";
+      if (std::isfinite(setup_s) && std::isfinite(frames_s))
+        std::snprintf(split, sizeof split, ": set-up %.2f s, frames %.2f s, rest %.2f s", setup_s,
+                      frames_s, wall_s - setup_s - frames_s);
+      std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s%s), ETA %s\n", done_, total_,
+                   ok ? "done" : "FAILED", run.key.c_str(), wall_s, split, Eta().c_str());
       std::fflush(stream_);
     } else if (mode_ == RunnerOptions::Progress::kBar) {
       Draw(running);
@@ -158,12 +167,22 @@ void KeepFailed(const fs::path& dir, const SweepRun& run, const fs::path& tmp_di
   if (::rename(tmp_dir.c_str(), failed.c_str()) != 0) fs::remove_all(tmp_dir, ec);
 }
 
-// A finished run is valid when it wrote a report.json holding a JSON object.
-bool HasValidReport(const fs::path& run_dir) {
+// A finished run is valid when it wrote a report.json holding a JSON object; its set-up
+// and frame times (report timing.setup_s, frames_s; NaN when absent) go to `setup_s`,
+// `frames_s`.
+bool HasValidReport(const fs::path& run_dir, double& setup_s, double& frames_s) {
+  setup_s = frames_s = std::numeric_limits<double>::quiet_NaN();
   std::ifstream in(run_dir / "report.json", std::ios::binary);
   if (!in) return false;
   try {
-    return json::parse(in).is_object();
+    const json report = json::parse(in);
+    if (!report.is_object()) return false;
+    const auto timing = report.find("timing");
+    if (timing != report.end() && timing->is_object()) {
+      setup_s = timing->value("setup_s", setup_s);
+      frames_s = timing->value("frames_s", frames_s);
+    }
+    return true;
   } catch (const json::exception&) {
     return false;
   }
@@ -340,7 +359,8 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
     const double cpu_s = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
     totals.cpu_s += cpu_s;
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    bool ok = code == 0 && HasValidReport(child.tmp_dir);
+    double setup_s = 0.0, frames_s = 0.0;
+    bool ok = code == 0 && HasValidReport(child.tmp_dir, setup_s, frames_s);
 
     if (ok) {
       // Record parameters and timings, sync, then publish by renaming the directory.
@@ -369,6 +389,12 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
         fs::remove_all(child.tmp_dir);
       }
       ++totals.finished;
+      if (std::isfinite(setup_s) && std::isfinite(frames_s)) {
+        ++totals.timed;
+        totals.timed_wall_s += wall_s;
+        totals.setup_s += setup_s;
+        totals.frames_s += frames_s;
+      }
     } else {
       ++totals.failed;
       const std::string line = LastLogLine(child.tmp_dir / "run.log");
@@ -379,7 +405,8 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
       if (code == 2) totals.bad_input = true;
       KeepFailed(dir, *child.run, child.tmp_dir);
     }
-    progress.RunEnded(*child.run, ok, wall_s, running.size());
+    progress.RunEnded(*child.run, ok, wall_s, ok ? setup_s : std::nan(""),
+                      ok ? frames_s : std::nan(""), running.size());
   }
   progress.Finish();
   const int dir_fd = ::open(RunsDir(dir).c_str(), O_RDONLY | O_CLOEXEC);

@@ -35,6 +35,10 @@ struct SweepTotals {
   std::string first_error;   // the last line of the first failed run's log
   double wall_s = 0;         // wall time of this call
   double cpu_s = 0;          // user + system CPU time of the runs, summed
+  // Finished runs whose report gave their set-up and frame times, and the sums over them
+  // of their wall time, set-up (world or camera) and frames (wall clock, s).
+  std::size_t timed = 0;
+  double timed_wall_s = 0, setup_s = 0, frames_s = 0;
 };
 
 // The number of CPUs this process may run on (sched_getaffinity), at least 1.

@@ -76,6 +76,15 @@ int RunSweepVerb(const SweepArgs& args) {
       "%.1f s (%.2f cores busy); %s/sweep.csv\n",
       spec.name.c_str(), t.finished, t.skipped, t.failed, t.wall_s, t.cpu_s,
       t.wall_s > 0 ? t.cpu_s / t.wall_s : 0.0, args.out.c_str());
+  if (t.timed > 0) {
+    // Where a run's time goes, mean over the runs that reported it.
+    const double n = static_cast<double>(t.timed);
+    std::printf(
+        "sweep '%s': per run %.2f s wall = set-up %.2f s (terrain and simulator) + frames "
+        "%.2f s + %.2f s process start, report and figures\n",
+        spec.name.c_str(), t.timed_wall_s / n, t.setup_s / n, t.frames_s / n,
+        (t.timed_wall_s - t.setup_s - t.frames_s) / n);
+  }
   if (t.bad_input) throw InputError("sweep: a run rejected its input: " + t.first_error);
   if (t.failed > 0) {
     std::fprintf(stderr, "roughscan: sweep: %zu run(s) failed (see %s/failed/); first: %s\n",
