@@ -1,8 +1,16 @@
 #include "app/backend.hpp"
 
+#include <cstdint>
+#include <cstdio>
 #include <exception>
+#include <fstream>
+#include <iterator>
+#include <optional>
 #include <stdexcept>
 
+#include "app/report.hpp"
+#include "app/sweep.hpp"
+#include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
 #include "core/measure/stripe_window.hpp"
 #include "hw/replay.hpp"
@@ -66,7 +74,47 @@ core::Calibration CalibrationFor(const Scenario& scenario) {
   return calibration;
 }
 
-Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration) {
+namespace {
+
+// The world of a simulated scenario, through the terrain cache when there is one
+// (MakeBackend).
+std::shared_ptr<const sim::World> BuildWorld(const Scenario& scenario,
+                                             const std::filesystem::path& cache) {
+  namespace fs = std::filesystem;
+  if (cache.empty() || scenario.terrain.base.type == sim::TerrainSurface::kHeightmap)
+    return sim::World::Build(scenario.terrain, scenario.seed);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const auto exe_size = ec ? 0 : fs::file_size(exe, ec);
+  const auto exe_time = ec ? 0 : fs::last_write_time(exe, ec).time_since_epoch().count();
+  const std::string identity = ScenarioToJson(scenario)["terrain"].dump() + "|seed " +
+                               std::to_string(scenario.seed) + "|exe " + exe.string() + " " +
+                               std::to_string(exe_size) + " " + std::to_string(exe_time);
+  char key[32];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(Fnv1a64(identity)));
+  const fs::path entry = cache / (std::string(key) + ".terrain");
+  {
+    std::ifstream in(entry, std::ios::binary);
+    if (in) {
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (std::optional<sim::Terrain> t = sim::DeserializeTerrain(bytes))
+        return sim::World::Build(scenario.terrain, std::move(*t));
+    }
+  }
+  sim::Terrain terrain = sim::GenerateTerrain(scenario.terrain, scenario.seed);
+  // A cache that cannot be written costs the next run a build, nothing else.
+  try {
+    fs::create_directories(cache, ec);
+    WriteFileAtomic(entry, sim::SerializeTerrain(terrain));
+  } catch (const std::exception&) {
+  }
+  return sim::World::Build(scenario.terrain, std::move(terrain));
+}
+
+}  // namespace
+
+Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration,
+                    const std::filesystem::path& terrain_cache) {
   Backend backend;
   backend.name = scenario.backend;
   // The simulator: an immutable world from the terrain, and one run's simulator on it.
@@ -74,7 +122,7 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
     // A terrain the scenario describes but that cannot be built (too large for memory,
     // a corrupt heightmap) is bad input: the key's file:line:column and the reason.
     try {
-      backend.world = sim::World::Build(scenario.terrain, scenario.seed);
+      backend.world = BuildWorld(scenario, terrain_cache);
     } catch (const core::ConfigError& e) {
       throw InputError(scenario.source.Where(e.key()) + ": " + e.what());
     }

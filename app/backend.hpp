@@ -4,6 +4,7 @@
 // truth only a simulator can know.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -38,7 +39,13 @@ core::Calibration CalibrationFor(const Scenario& scenario);
 
 // Builds the backend the scenario names. Throws InputError for a backend this build does
 // not provide or bad input files, std::runtime_error when building it fails.
-Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration);
+// `terrain_cache`: a folder of built terrains shared by runs (a sweep's), or empty for
+// none: the world's terrain is read from DIR/<key>.terrain when there, else built and
+// written there. The key is a hash of the scenario's terrain section, the seed and this
+// executable (size and time: another build may generate differently); a heightmap
+// terrain is never cached (its file may change). An unreadable entry is rebuilt.
+Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibration,
+                    const std::filesystem::path& terrain_cache = {});
 
 // The geometry the pipeline triangulates with once the backend exists: the scenario's
 // `sensor.calibration` file when it names one (re-processing a recording with a newer

@@ -141,7 +141,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options) {
   // The backend, the measuring core and the one frame loop.
   const core::NavigationConfig& nav = scenario.navigation;
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, scenario_calibration);
+  Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
   const core::Calibration calibration =
       PipelineCalibration(scenario, backend, scenario_calibration);
   if (!backend.platform) throw std::runtime_error("navigation needs a backend that can drive");

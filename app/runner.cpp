@@ -117,7 +117,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto setup_start = Clock::now();
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, scenario_calibration);
+  Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
   const core::Calibration calibration =
       PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);

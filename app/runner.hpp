@@ -16,11 +16,12 @@
 namespace roughscan::app {
 
 struct RunOptions {
-  std::filesystem::path out_dir;  // where report.json, series.csv, figures/ go
-  bool figures = true;            // run scripts/figures.py when matplotlib is available
-  bool progress = true;           // progress display on stderr
-  std::FILE* summary = stdout;    // short summary (null: none)
-  std::FILE* warnings = stderr;   // the run's warnings, one line each (null: none)
+  std::filesystem::path out_dir;        // where report.json, series.csv, figures/ go
+  bool figures = true;                  // run scripts/figures.py when matplotlib is available
+  std::filesystem::path terrain_cache;  // built terrains shared by runs (MakeBackend), or none
+  bool progress = true;                 // progress display on stderr
+  std::FILE* summary = stdout;          // short summary (null: none)
+  std::FILE* warnings = stderr;         // the run's warnings, one line each (null: none)
 };
 
 struct RunOutcome {

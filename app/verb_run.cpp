@@ -58,6 +58,7 @@ struct RunArgs {
   std::string out;
   std::string seed, frames, backend;
   std::vector<std::string> sets;
+  std::string terrain_cache;
   bool no_figures = false;
   bool quiet = false;
   bool strict = false;
@@ -78,6 +79,9 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
   run->add_option("--frames", args->frames, "frames to run (overrides `frames`)");
   run->add_option("--backend", args->backend, "sim | hw | replay:DIR (overrides `backend`)");
   run->add_flag("--no-figures", args->no_figures, "do not make the figures");
+  run->add_option("--terrain-cache", args->terrain_cache,
+                  "folder of built terrains to read the terrain from or add it to (a sweep's "
+                  "runs share theirs)");
   run->add_flag("--quiet", args->quiet, "no progress display and no summary");
   run->add_flag("--strict", args->strict, "exit 1 when the run raised a warning");
   run->add_flag("--check", args->check,
@@ -101,6 +105,7 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       const std::filesystem::path created =
           CheckOutputFolder(options.out_dir, args->out.empty() ? "output folder" : "--out");
       options.figures = !args->no_figures;
+      options.terrain_cache = args->terrain_cache;
       options.progress = !args->quiet;
       options.summary = args->quiet ? nullptr : stdout;
       // The navigation loop (issue 6) when the scenario enables it, else the plain run.

@@ -65,6 +65,10 @@ int RunSweepVerb(const SweepArgs& args) {
   // Each run is this binary's `run` verb, quiet, without per-run figures unless asked.
   options.command = {"/proc/self/exe", "run", "--quiet"};
   if (!args.figures) options.command.push_back("--no-figures");
+  // Runs that share terrain parameters and seed share one terrain build: the first writes
+  // it to DIR/terrain_cache, the others read it (each run stays its own process).
+  options.command.push_back("--terrain-cache");
+  options.command.push_back((std::filesystem::path(args.out) / "terrain_cache").string());
   const SweepManifest manifest = MakeManifest(spec, runs);
   std::printf("sweep '%s': %zu runs (%zu axes x %zu seeds), shard %d/%d has %zu, %d jobs\n",
               spec.name.c_str(), runs.size(), spec.axes.size(), spec.seeds.size(), shard.index,

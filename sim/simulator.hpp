@@ -37,6 +37,9 @@ class World {
  public:
   // Throws std::runtime_error (bad file, terrain too large: the message has the estimate).
   static std::shared_ptr<const World> Build(const TerrainConfig& config, std::uint64_t seed);
+  // The same world from a terrain generated before (GenerateTerrain(config, seed), or
+  // read back by DeserializeTerrain): the ray-tracing scene over it.
+  static std::shared_ptr<const World> Build(const TerrainConfig& config, Terrain terrain);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;

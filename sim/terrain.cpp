@@ -6,8 +6,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 
 #include <tbb/parallel_invoke.h>
 
@@ -249,6 +251,145 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
     GenerateSurface(static_cast<SurfaceClass>(c), class_context, mask, t);
     if (c == largest) std::vector<float>().swap(largest_ground);
   }
+  return t;
+}
+
+namespace {
+
+constexpr std::string_view kTerrainTag = "roughscan terrain v1\n";
+
+// Appends trivially copyable values and vectors of them (a vector: its length, then its
+// elements) to a byte string.
+class ByteWriter {
+ public:
+  template <class T>
+  void Put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&value), sizeof value);
+  }
+  template <class T>
+  void PutVector(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Put(static_cast<std::uint64_t>(v.size()));
+    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  std::string out;
+};
+
+// Reads what ByteWriter wrote; every read after the end fails (ok() false).
+class ByteReader {
+ public:
+  explicit ByteReader(std::string_view bytes) : bytes_(bytes) {}
+  template <class T>
+  void Get(T& value) {
+    if (!Take(sizeof value)) return;
+    std::memcpy(&value, bytes_.data() + at_ - sizeof value, sizeof value);
+  }
+  template <class T>
+  void GetVector(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    Get(n);
+    if (!ok_ || n > (bytes_.size() - at_) / sizeof(T)) {
+      ok_ = false;
+      return;
+    }
+    v.resize(static_cast<std::size_t>(n));
+    Take(v.size() * sizeof(T));
+    std::memcpy(v.data(), bytes_.data() + at_ - v.size() * sizeof(T), v.size() * sizeof(T));
+  }
+  bool Tag(std::string_view tag) {
+    if (!Take(tag.size())) return false;
+    return ok_ = bytes_.substr(at_ - tag.size(), tag.size()) == tag;
+  }
+  bool ok() const { return ok_; }
+  std::size_t at() const { return at_; }
+  std::size_t size() const { return bytes_.size(); }
+
+ private:
+  bool Take(std::size_t n) {
+    if (!ok_ || n > bytes_.size() - at_) return ok_ = false;
+    at_ += n;
+    return true;
+  }
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+  bool ok_ = true;
+};
+
+void PutMesh(ByteWriter& w, const ElementMesh& m) {
+  w.PutVector(m.vertices);
+  w.PutVector(m.indices);
+  w.PutVector(m.albedo);
+  w.PutVector(m.surface);
+}
+
+void GetMesh(ByteReader& r, ElementMesh& m) {
+  r.GetVector(m.vertices);
+  r.GetVector(m.indices);
+  r.GetVector(m.albedo);
+  r.GetVector(m.surface);
+}
+
+}  // namespace
+
+std::string SerializeTerrain(const Terrain& t) {
+  ByteWriter w;
+  w.out.append(kTerrainTag);
+  w.Put(t.height.nx), w.Put(t.height.ny), w.Put(t.height.cell_m), w.Put(t.height.y0_m);
+  w.PutVector(t.height.z);
+  w.PutVector(t.surface);
+  w.PutVector(t.albedo);
+  PutMesh(w, t.elements);
+  w.Put(t.tile_size_m);
+  w.Put(static_cast<std::uint64_t>(t.tiles.size()));
+  for (const ElementMesh& m : t.tiles) PutMesh(w, m);
+  w.Put(static_cast<std::uint64_t>(t.instances.size()));
+  for (const TileInstance& in : t.instances)
+    w.Put(in.tile), w.Put(in.x_m), w.Put(in.y_m), w.Put(in.z_m), w.Put(in.quarter_turns);
+  w.Put(static_cast<std::uint64_t>(w.out.size() + sizeof(std::uint64_t)));
+  return std::move(w.out);
+}
+
+std::optional<Terrain> DeserializeTerrain(std::string_view bytes) {
+  ByteReader r(bytes);
+  if (!r.Tag(kTerrainTag)) return std::nullopt;
+  Terrain t;
+  Heightfield& h = t.height;
+  r.Get(h.nx), r.Get(h.ny), r.Get(h.cell_m), r.Get(h.y0_m);
+  r.GetVector(h.z);
+  r.GetVector(t.surface);
+  r.GetVector(t.albedo);
+  GetMesh(r, t.elements);
+  r.Get(t.tile_size_m);
+  std::uint64_t tiles = 0;
+  r.Get(tiles);
+  for (std::uint64_t k = 0; r.ok() && k < tiles; ++k) GetMesh(r, t.tiles.emplace_back());
+  std::uint64_t instances = 0;
+  r.Get(instances);
+  for (std::uint64_t k = 0; r.ok() && k < instances; ++k) {
+    TileInstance& in = t.instances.emplace_back();
+    r.Get(in.tile), r.Get(in.x_m), r.Get(in.y_m), r.Get(in.z_m), r.Get(in.quarter_turns);
+  }
+  std::uint64_t size = 0;
+  r.Get(size);
+  // The sizes must agree with each other and with the byte count written last.
+  const std::size_t cells = static_cast<std::size_t>(std::max(h.nx, 0)) * std::max(h.ny, 0);
+  if (!r.ok() || r.at() != r.size() || size != r.size() || h.nx < 2 || h.ny < 2 ||
+      h.z.size() != cells || t.surface.size() != cells || t.albedo.size() != 3 * cells)
+    return std::nullopt;
+  // Every index in range (the meshes go to Embree as they are).
+  const auto mesh_ok = [](const ElementMesh& m) {
+    const std::size_t triangles = m.indices.size() / 3, vertices = m.vertices.size() / 3;
+    if (m.indices.size() % 3 || m.vertices.size() % 3 || m.albedo.size() != 3 * triangles ||
+        m.surface.size() != triangles)
+      return false;
+    return std::all_of(m.indices.begin(), m.indices.end(),
+                       [&](std::uint32_t i) { return i < vertices; });
+  };
+  if (!mesh_ok(t.elements) || !std::all_of(t.tiles.begin(), t.tiles.end(), mesh_ok) ||
+      !std::all_of(t.instances.begin(), t.instances.end(),
+                   [&](const TileInstance& in) { return in.tile < t.tiles.size(); }))
+    return std::nullopt;
   return t;
 }
 

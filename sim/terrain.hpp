@@ -10,7 +10,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/base/surface_class.hpp"
@@ -75,6 +77,14 @@ std::size_t EstimateTerrainBytes(const TerrainConfig& config);
 // config.max_memory_gb or the machine's memory (the message names the estimate), or when a
 // heightmap file cannot be read (naming the file).
 Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed);
+
+// A terrain as bytes and back, for a cache of built terrains shared by the runs of a sweep
+// (app/backend.cpp): a tag with the format's version, every field, and the byte count at
+// the end. DeserializeTerrain returns nothing for bytes that are not such a terrain
+// (another version, truncated, trailing bytes); a terrain read back equals the one
+// written, bit for bit.
+std::string SerializeTerrain(const Terrain& terrain);
+std::optional<Terrain> DeserializeTerrain(std::string_view bytes);
 
 // The region layout alone: class at a world position (base type outside all regions).
 core::SurfaceClass LayoutClassAt(const TerrainConfig& config, double x_m, double y_m);

@@ -34,10 +34,14 @@ World::World() : impl_(std::make_unique<Impl>()) {}
 World::~World() = default;
 
 std::shared_ptr<const World> World::Build(const TerrainConfig& config, std::uint64_t seed) {
+  return Build(config, GenerateTerrain(config, seed));
+}
+
+std::shared_ptr<const World> World::Build(const TerrainConfig& config, Terrain terrain) {
   std::shared_ptr<World> world(new World());
   Impl& w = *world->impl_;
   w.config = config;
-  w.terrain = GenerateTerrain(config, seed);
+  w.terrain = std::move(terrain);
   w.inv_cell_m = 1.0 / w.terrain.height.cell_m;
   w.ground = std::make_unique<HeightfieldCaster>(w.terrain.height);
 

@@ -207,6 +207,35 @@ TEST_F(RunVerbTest, SameSeedGivesTheSameReportApartFromTimings) {
   EXPECT_NE(a, strip(dir_ / "c" / "report.json"));
 }
 
+// --terrain-cache (what a sweep passes its runs): the first run writes its terrain into
+// the folder, a second run with the same terrain and seed reads it and reports the same
+// as a run without the cache; another seed adds a second entry.
+TEST_F(RunVerbTest, TerrainCacheIsSharedAndChangesNothing) {
+  const std::string cache = "--terrain-cache '" + (dir_ / "cache").string() + "'";
+  ASSERT_EQ(Run(Tiny("plain")).code, 0);
+  ASSERT_EQ(Run(Tiny("first", cache)).code, 0);
+  const auto entries = [&] {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "cache"))
+      n += e.path().extension() == ".terrain";
+    return n;
+  };
+  EXPECT_EQ(entries(), 1u);
+  ASSERT_EQ(Run(Tiny("second", cache)).code, 0);
+  EXPECT_EQ(entries(), 1u);
+  const auto strip = [](const fs::path& p) {
+    auto j = nlohmann::ordered_json::parse(ReadAll(p));
+    j.erase("timing");
+    return j.dump(2);
+  };
+  const std::string plain = strip(dir_ / "plain" / "report.json");
+  EXPECT_EQ(strip(dir_ / "first" / "report.json"), plain);
+  EXPECT_EQ(strip(dir_ / "second" / "report.json"), plain);
+  EXPECT_EQ(ReadAll(dir_ / "second" / "series.csv"), ReadAll(dir_ / "plain" / "series.csv"));
+  ASSERT_EQ(Run(Tiny("seed2", cache + " --seed 2")).code, 0);
+  EXPECT_EQ(entries(), 2u);
+}
+
 TEST_F(RunVerbTest, SetChangesTheScenarioAsRun) {
   const Result r = Run(Tiny("s", "--set processing.scales_m=[0.02,0.05] --set name=tiny"));
   ASSERT_EQ(r.code, 0) << r.err;

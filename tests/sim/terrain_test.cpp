@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -200,6 +202,71 @@ TEST(TerrainTest, SurfaceAndShapeTablesRoundTripWithTheCoreClassNames) {
   EXPECT_EQ(SurfaceOfType(TerrainSurface::kHeightmap), core::SurfaceClass::kUnknown);
   EXPECT_EQ(SurfaceOfType(RegionSurface::kFbm), core::SurfaceClass::kUnknown);
   EXPECT_THROW(TerrainSurfaceOf(core::SurfaceClass::kUnknown), std::invalid_argument);
+}
+
+// The terrain cache's format (app/backend.cpp): a terrain read back equals the one written,
+// field for field and bit for bit, on a tiled terrain (explicit blades, element tiles and
+// instances) as on a plain one; bytes that are not a whole terrain are refused.
+bool SameMesh(const ElementMesh& a, const ElementMesh& b) {
+  return a.vertices == b.vertices && a.indices == b.indices && a.albedo == b.albedo &&
+         a.surface == b.surface;
+}
+
+TEST(TerrainTest, SerializedTerrainReadsBackBitForBit) {
+  TerrainConfig c;
+  c.base.type = TerrainSurface::kGrass;
+  c.size_m = {1.0, 0.5};
+  c.resolution_m = 0.004;
+  c.tile_elements_above_m2 = 0.2;  // tiled: element tiles and instances, explicit blades
+  RegionConfig strip;
+  strip.type = RegionShape::kStrip, strip.surface = RegionSurface::kDirt, strip.x_from_m = 0.3,
+  strip.x_to_m = 0.43;
+  c.regions = {strip};
+  const Terrain t = GenerateTerrain(c, 7);
+  ASSERT_GT(t.elements.triangle_count(), 0u);
+  ASSERT_FALSE(t.tiles.empty());
+  ASSERT_FALSE(t.instances.empty());
+  const std::string bytes = SerializeTerrain(t);
+  const std::optional<Terrain> back = DeserializeTerrain(bytes);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->height.nx, t.height.nx);
+  EXPECT_EQ(back->height.ny, t.height.ny);
+  EXPECT_EQ(back->height.cell_m, t.height.cell_m);
+  EXPECT_EQ(back->height.y0_m, t.height.y0_m);
+  EXPECT_EQ(back->height.z, t.height.z);
+  EXPECT_EQ(back->surface, t.surface);
+  EXPECT_EQ(back->albedo, t.albedo);
+  EXPECT_TRUE(SameMesh(back->elements, t.elements));
+  EXPECT_EQ(back->tile_size_m, t.tile_size_m);
+  ASSERT_EQ(back->tiles.size(), t.tiles.size());
+  for (std::size_t k = 0; k < t.tiles.size(); ++k)
+    EXPECT_TRUE(SameMesh(back->tiles[k], t.tiles[k]));
+  ASSERT_EQ(back->instances.size(), t.instances.size());
+  for (std::size_t k = 0; k < t.instances.size(); ++k) {
+    EXPECT_EQ(back->instances[k].tile, t.instances[k].tile);
+    EXPECT_EQ(back->instances[k].x_m, t.instances[k].x_m);
+    EXPECT_EQ(back->instances[k].y_m, t.instances[k].y_m);
+    EXPECT_EQ(back->instances[k].z_m, t.instances[k].z_m);
+    EXPECT_EQ(back->instances[k].quarter_turns, t.instances[k].quarter_turns);
+  }
+  // Written again, the same bytes.
+  EXPECT_EQ(SerializeTerrain(*back), bytes);
+}
+
+TEST(TerrainTest, BytesThatAreNotAWholeTerrainAreRefused) {
+  TerrainConfig c;
+  c.base.type = TerrainSurface::kMulch;
+  c.size_m = {0.3, 0.2};
+  c.resolution_m = 0.005;
+  const std::string bytes = SerializeTerrain(GenerateTerrain(c, 3));
+  ASSERT_TRUE(DeserializeTerrain(bytes).has_value());
+  EXPECT_FALSE(DeserializeTerrain("").has_value());
+  EXPECT_FALSE(DeserializeTerrain(bytes.substr(0, bytes.size() / 2)).has_value());  // truncated
+  EXPECT_FALSE(DeserializeTerrain(bytes.substr(0, bytes.size() - 1)).has_value());
+  EXPECT_FALSE(DeserializeTerrain(bytes + "x").has_value());  // trailing bytes
+  std::string other_version = bytes;
+  other_version[19] = '9';  // "roughscan terrain v9"
+  EXPECT_FALSE(DeserializeTerrain(other_version).has_value());
 }
 
 }  // namespace
