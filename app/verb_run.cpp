@@ -1,5 +1,6 @@
 // `roughscan run SCENARIO.yaml [--out DIR] [--seed N] [--set KEY=VALUE]... [--frames N]
-//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet] [--strict] [--check]`
+//  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet] [--strict] [--check]
+//  [--terrain-cache DIR]`
 //  (docs/design.md §7).
 #include <CLI/CLI.hpp>
 
