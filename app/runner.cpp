@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -75,12 +76,15 @@ std::string MakeFigures(const fs::path& out_dir) {
   // Debian's interpreter, which has python3-matplotlib (the first python3 on PATH may not).
   const std::string python = "/usr/bin/python3";
   if (::access(python.c_str(), X_OK) != 0) return "skipped (" + python + " not found)";
-  if (RunProgram({python, "-c", "import matplotlib"}, true) != 0)
-    return "skipped (python3-matplotlib is not installed; apt-get install python3-matplotlib)";
   const fs::path script = FigureScript();
   if (script.empty()) return "skipped (scripts/figures.py not found)";
-  if (RunProgram({python, script.string(), out_dir.string()}, false) != 0)
-    return "failed (" + script.string() + " reported an error above)";
+  // One interpreter start: the script exits 3 when it cannot import matplotlib (a
+  // separate `import matplotlib` check cost a second start, 0.17 s CPU).
+  constexpr int kMissingMatplotlib = 3;
+  const int status = RunProgram({python, script.string(), out_dir.string()}, false);
+  if (status == kMissingMatplotlib)
+    return "skipped (python3-matplotlib is not installed; apt-get install python3-matplotlib)";
+  if (status != 0) return "failed (" + script.string() + " reported an error above)";
   return "written to " + (out_dir / "figures").string();
 }
 
@@ -107,8 +111,13 @@ void PrintVerdicts(const RunOptions& options, const RunOutcome& outcome) {
 }
 
 RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
+  // The run's set-up (the world: terrain and simulator, or the camera or recording) and
+  // its frames are timed for the report's `timing` (setup_s, frames_s): a sweep of short
+  // runs prints them per run (app/sweep_runner.cpp).
+  using Clock = std::chrono::steady_clock;
+  const auto setup_start = Clock::now();
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
-  Backend backend = MakeBackend(scenario, scenario_calibration);
+  Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
   const core::Calibration calibration =
       PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
@@ -138,7 +147,9 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   loop.AddObserver(visibility);
   HealthMonitor health;
   loop.AddObserver(health);
+  const auto frames_start = Clock::now();
   loop.Run();
+  const auto frames_end = Clock::now();
   progress.Finish();
 
   // Scores, report, series, figures.
@@ -149,6 +160,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   experiments.Annotate(frames);
   experiments.AddToReport(frames, options.out_dir, outcome.report);
   run_timing.AddTo(outcome.report["timing"]);
+  outcome.report["timing"]["setup_s"] =
+      std::chrono::duration<double>(frames_start - setup_start).count();
+  outcome.report["timing"]["frames_s"] =
+      std::chrono::duration<double>(frames_end - frames_start).count();
   profile_parameters.AddToReport(scenario, outcome.scores, frames, outcome.report);
   stripe_frame.AddToReport(outcome.report);
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);

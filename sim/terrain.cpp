@@ -3,11 +3,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 
+#include <tbb/parallel_invoke.h>
 
 #include "core/base/math.hpp"
 #include "io/media.hpp"
@@ -26,9 +30,11 @@ using core::SurfaceClass;
 // Persistent bytes per heightfield cell: height 4, class 1, albedo 3, the ray caster's
 // block bounds (under 0.1), one simulator's sun-visibility cache 1. Transient at
 // generation: DFT buffers (real 4 + complex 8), class index and mask (1 + 1), texture and
-// one class field with its cropped copy (4 + 4 + 4). The sum is kept at 28 + 30 (it was
-// sized for an Embree grid of the ground): the measured peak of the 2 m x 4 m grass
-// terrain, 0.44 GB, lies between 40 and 58 bytes per cell.
+// one class field with its cropped copy (4 + 4 + 4); the texture and the largest class's
+// ground are synthesised at once, but their buffers are returned to the system as soon as
+// each is done. The sum is kept at 28 + 30 (it was sized for an Embree grid of the ground):
+// the measured peak of the 2 m x 4 m grass terrain, 0.35 GB (0.39 GB when the syntheses ran
+// one after the other, on malloc's heap), is 44 bytes per cell, its blades included.
 constexpr double kBytesPerCell = 28.0;
 constexpr double kTransientBytesPerCell = 30.0;
 
@@ -80,9 +86,7 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   if (!in)
     throw core::ConfigError("terrain.base.file",
                             file + ": cannot read heightmap (" + open_error + ")");
-  const struct {
-    int width, height;
-  } spec{in->width(), in->height()};
+  const struct { int width, height; } spec{in->width(), in->height()};
   if (spec.width < 2 || spec.height < 2)
     throw core::ConfigError("terrain.base.file",
                             file + ": heightmap must be at least 2 x 2 pixels");
@@ -215,24 +219,177 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
       class_index[h.Index(i, j)] = static_cast<std::uint8_t>(c);
     }
 
-  // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation.
+  // Which classes the layout holds, and the one with the most cells (the base, usually).
+  std::array<std::size_t, core::kSurfaceClassCount> class_cells{};
+  for (std::size_t k = 0; k < cells; ++k) ++class_cells[class_index[k]];
+  const int largest = static_cast<int>(std::max_element(class_cells.begin(), class_cells.end()) -
+                                       class_cells.begin());
+
+  // Colour texture shared by all classes: unit-RMS fBm, H = 0.4, 5 cm correlation. It,
+  // its expected variance and the largest class's ground fBm are independent syntheses:
+  // made side by side on two cores (the same fields as one after the other).
   const FbmSpec texture_spec{h.nx, h.ny, h.cell_m, 0.4, 1.0, 0.05};
-  std::vector<float> texture =
-      SynthesizeFbm(texture_spec, StreamSeed(seed, Stream::kTerrainTexture));
-  const float texture_rms =
-      static_cast<float>(std::sqrt(std::max(1e-12, ExpectedFbmVariance(texture_spec))));
+  SurfaceContext context{&config.base, seed, nullptr, config.tile_elements_above_m2};
+  std::vector<float> texture, largest_ground;
+  double texture_variance = 0.0;
+  tbb::parallel_invoke(
+      [&] { texture = SynthesizeFbm(texture_spec, StreamSeed(seed, Stream::kTerrainTexture)); },
+      [&] { texture_variance = ExpectedFbmVariance(texture_spec); },
+      [&] { largest_ground = SynthesizeGround(static_cast<SurfaceClass>(largest), context, h); });
+  const float texture_rms = static_cast<float>(std::sqrt(std::max(1e-12, texture_variance)));
   for (float& v : texture) v /= texture_rms;
+  context.texture = &texture;
 
   // A heightmap gives the base heights; every class adds its own relief on top.
   if (config.base.type == TerrainSurface::kHeightmap) LoadHeightmap(config, t);
-  const SurfaceContext context{&config.base, seed, &texture, config.tile_elements_above_m2};
   std::vector<std::uint8_t> mask(cells);
   for (int c = 0; c < core::kSurfaceClassCount; ++c) {
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < cells; ++k) count += (mask[k] = class_index[k] == c);
-    if (count == 0) continue;
-    GenerateSurface(static_cast<SurfaceClass>(c), context, mask, t);
+    if (class_cells[c] == 0) continue;
+    for (std::size_t k = 0; k < cells; ++k) mask[k] = class_index[k] == c;
+    SurfaceContext class_context = context;
+    if (c == largest) class_context.ground = &largest_ground;
+    GenerateSurface(static_cast<SurfaceClass>(c), class_context, mask, t);
+    if (c == largest) std::vector<float>().swap(largest_ground);
   }
+  return t;
+}
+
+namespace {
+
+constexpr std::string_view kTerrainTag = "roughscan terrain v1\n";
+
+// Appends trivially copyable values and vectors of them (a vector: its length, then its
+// elements) to a byte string.
+class ByteWriter {
+ public:
+  template <class T>
+  void Put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&value), sizeof value);
+  }
+  template <class T>
+  void PutVector(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Put(static_cast<std::uint64_t>(v.size()));
+    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  std::string out;
+};
+
+// Reads what ByteWriter wrote; every read after the end fails (ok() false).
+class ByteReader {
+ public:
+  explicit ByteReader(std::string_view bytes) : bytes_(bytes) {}
+  template <class T>
+  void Get(T& value) {
+    if (!Take(sizeof value)) return;
+    std::memcpy(&value, bytes_.data() + at_ - sizeof value, sizeof value);
+  }
+  template <class T>
+  void GetVector(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    Get(n);
+    if (!ok_ || n > (bytes_.size() - at_) / sizeof(T)) {
+      ok_ = false;
+      return;
+    }
+    v.resize(static_cast<std::size_t>(n));
+    Take(v.size() * sizeof(T));
+    std::memcpy(v.data(), bytes_.data() + at_ - v.size() * sizeof(T), v.size() * sizeof(T));
+  }
+  bool Tag(std::string_view tag) {
+    if (!Take(tag.size())) return false;
+    return ok_ = bytes_.substr(at_ - tag.size(), tag.size()) == tag;
+  }
+  bool ok() const { return ok_; }
+  std::size_t at() const { return at_; }
+  std::size_t size() const { return bytes_.size(); }
+
+ private:
+  bool Take(std::size_t n) {
+    if (!ok_ || n > bytes_.size() - at_) return ok_ = false;
+    at_ += n;
+    return true;
+  }
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+  bool ok_ = true;
+};
+
+void PutMesh(ByteWriter& w, const ElementMesh& m) {
+  w.PutVector(m.vertices);
+  w.PutVector(m.indices);
+  w.PutVector(m.albedo);
+  w.PutVector(m.surface);
+}
+
+void GetMesh(ByteReader& r, ElementMesh& m) {
+  r.GetVector(m.vertices);
+  r.GetVector(m.indices);
+  r.GetVector(m.albedo);
+  r.GetVector(m.surface);
+}
+
+}  // namespace
+
+std::string SerializeTerrain(const Terrain& t) {
+  ByteWriter w;
+  w.out.append(kTerrainTag);
+  w.Put(t.height.nx), w.Put(t.height.ny), w.Put(t.height.cell_m), w.Put(t.height.y0_m);
+  w.PutVector(t.height.z);
+  w.PutVector(t.surface);
+  w.PutVector(t.albedo);
+  PutMesh(w, t.elements);
+  w.Put(t.tile_size_m);
+  w.Put(static_cast<std::uint64_t>(t.tiles.size()));
+  for (const ElementMesh& m : t.tiles) PutMesh(w, m);
+  w.Put(static_cast<std::uint64_t>(t.instances.size()));
+  for (const TileInstance& in : t.instances)
+    w.Put(in.tile), w.Put(in.x_m), w.Put(in.y_m), w.Put(in.z_m), w.Put(in.quarter_turns);
+  w.Put(static_cast<std::uint64_t>(w.out.size() + sizeof(std::uint64_t)));
+  return std::move(w.out);
+}
+
+std::optional<Terrain> DeserializeTerrain(std::string_view bytes) {
+  ByteReader r(bytes);
+  if (!r.Tag(kTerrainTag)) return std::nullopt;
+  Terrain t;
+  Heightfield& h = t.height;
+  r.Get(h.nx), r.Get(h.ny), r.Get(h.cell_m), r.Get(h.y0_m);
+  r.GetVector(h.z);
+  r.GetVector(t.surface);
+  r.GetVector(t.albedo);
+  GetMesh(r, t.elements);
+  r.Get(t.tile_size_m);
+  std::uint64_t tiles = 0;
+  r.Get(tiles);
+  for (std::uint64_t k = 0; r.ok() && k < tiles; ++k) GetMesh(r, t.tiles.emplace_back());
+  std::uint64_t instances = 0;
+  r.Get(instances);
+  for (std::uint64_t k = 0; r.ok() && k < instances; ++k) {
+    TileInstance& in = t.instances.emplace_back();
+    r.Get(in.tile), r.Get(in.x_m), r.Get(in.y_m), r.Get(in.z_m), r.Get(in.quarter_turns);
+  }
+  std::uint64_t size = 0;
+  r.Get(size);
+  // The sizes must agree with each other and with the byte count written last.
+  const std::size_t cells = static_cast<std::size_t>(std::max(h.nx, 0)) * std::max(h.ny, 0);
+  if (!r.ok() || r.at() != r.size() || size != r.size() || h.nx < 2 || h.ny < 2 ||
+      h.z.size() != cells || t.surface.size() != cells || t.albedo.size() != 3 * cells)
+    return std::nullopt;
+  // Every index in range (the meshes go to Embree as they are).
+  const auto mesh_ok = [](const ElementMesh& m) {
+    const std::size_t triangles = m.indices.size() / 3, vertices = m.vertices.size() / 3;
+    if (m.indices.size() % 3 || m.vertices.size() % 3 || m.albedo.size() != 3 * triangles ||
+        m.surface.size() != triangles)
+      return false;
+    return std::all_of(m.indices.begin(), m.indices.end(),
+                       [&](std::uint32_t i) { return i < vertices; });
+  };
+  if (!mesh_ok(t.elements) || !std::all_of(t.tiles.begin(), t.tiles.end(), mesh_ok) ||
+      !std::all_of(t.instances.begin(), t.instances.end(),
+                   [&](const TileInstance& in) { return in.tile < t.tiles.size(); }))
+    return std::nullopt;
   return t;
 }
 
