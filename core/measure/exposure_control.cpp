@@ -12,6 +12,11 @@ namespace {
 constexpr double kSaturatedStep = 0.5;
 // Levels below this (DN) are read as this, so a black frame asks for the largest step.
 constexpr double kDarkestMeanDn = 0.5;
+// More than this fraction of the samples at full scale: the frame is clipped (its median
+// is), and its mean is only a lower bound of the level; it asks for the largest darkening
+// step, as a black frame asks for the largest brightening one. Above 1/2, so that a mean at
+// any target below 1/2 leaves the rule (a mean at the target bounds the clipped fraction).
+constexpr double kClippedFrameFraction = 0.5;
 // The stripe rules act when the meter found the stripe on at least this fraction of rows.
 constexpr double kMinStripeRows = 0.2;
 // More stripe rows than this clipped: the stripe's peak is unknown; darken by kSaturatedStep.
@@ -243,8 +248,12 @@ ExposureSetting ExposureController::Update(const ExposureMeasurement& m,
   if (!config_.enabled) return taken_with;
   // The correction towards the target, damped and bounded.
   const double mean = std::max(m.mean_level, kDarkestMeanDn / 255.0);
-  const double r_mean = std::pow(
+  double r_mean = std::pow(
       std::clamp(config_.target / mean, 1.0 / config_.max_step, config_.max_step), config_.damping);
+  // A clipped frame (laser on or off: the survey's view after the filter swings out) is
+  // darkened by the largest step; its mean would ask for only target / 1 (x0.53 per frame).
+  if (m.saturated_fraction > kClippedFrameFraction && m.mean_level > config_.target)
+    r_mean = std::pow(1.0 / config_.max_step, config_.damping);
   // The ceiling: the highlight level must stay at or below kHighlightCeiling; while more
   // samples clip than allowed, darken by a fixed step.
   // Laser-off frames have no stripe whose highlights need protecting (ExposureMeasurement).

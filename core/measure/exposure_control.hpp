@@ -16,6 +16,8 @@
 // Control law, on the total exposure E = exposure_s * gain (a linear sensor's level is
 // proportional to E):
 //   r_mean = clamp(target / mean, 1 / max_step, max_step) ^ damping
+//            ((1 / max_step) ^ damping when more than half the samples clip and the mean is
+//            above the target: a clipped frame's mean is only a lower bound of its level)
 //   r      = min(r_mean, kHighlightCeiling / H)      (never clip more than max_saturated)
 //   r      = min(r, 1 / 2)   while saturated_fraction > max_saturated (H is then unknown)
 //   (both highlight rules only for frames taken with the laser on: ExposureMeasurement)
@@ -43,7 +45,8 @@
 //  - the step and damping are the simulator's (x8, 0.8): on a linear sensor the log error
 //    shrinks to (1 - damping) of itself per frame (monotone: no overshoot for damping <= 1),
 //    so a factor-2 error is inside the band after 2 frames, and a black or clipped frame
-//    (the mean says little) recovers by x8^0.8 = 5.3 per frame.
+//    (the mean says little) recovers by x8^0.8 = 5.3 per frame (a clipped one by its own
+//    rule: its mean, at most full scale, would ask for only target / 1 = x0.53).
 // The stripe's rules (issue 24, docs/design.md §6 "The exposure loop"): the metering also
 // measures the stripe per row (MeterStripe: peak P, background B, clipped rows, width);
 // on laser-on frames that found it the darker of the rules above and

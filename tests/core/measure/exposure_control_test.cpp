@@ -219,6 +219,42 @@ TEST(ExposureControlTest, LaserOffFramesHoldTheMeanTargetDespiteClippedHighlight
   EXPECT_GT(loop.metered.back().saturated_fraction, config.max_saturated);
 }
 
+TEST(ExposureControlTest, AClippedFrameRecoversAsFastAsABlackOne) {
+  // The survey's colour view in sun: the band-pass filter swings out for laser-off frames,
+  // so the first is taken with the filtered exposure, 40x too long, and clips to white; the
+  // survey keeps the view after 3 settle frames (issue 18's layout 201 learned that white
+  // as the dirt's colour). A frame 40x too dark, the mirror case, for comparison.
+  ExposureControlConfig config;
+  ScriptedCamera camera(7);
+  const double settled_s = config.target / camera.radiance;           // texture mean 1
+  const double step = std::pow(config.max_step, config.damping);      // 5.28
+  for (const double start : {40.0, 1.0 / 40.0}) {
+    SCOPED_TRACE(start > 1 ? "clipped start" : "dark start");
+    Loop loop{ExposureController(config, 0.1), {start * settled_s, 1.0}};
+    std::vector<double> ratio;
+    for (int i = 0; i < 4; ++i) {
+      ExposureMeasurement m =
+          MeterFrame(camera.Take(loop.setting), kAll, loop.controller.config().max_saturated);
+      m.laser_on = false;
+      loop.metered.push_back(m);
+      const ExposureSetting before = loop.setting;
+      loop.setting = loop.controller.Update(m, loop.setting);
+      ratio.push_back(loop.setting.exposure_s / before.exposure_s);
+    }
+    // The first frame is all white (all black, nearly): the step is the largest, x5.3.
+    if (start > 1) {
+      EXPECT_EQ(loop.metered[0].saturated_fraction, 1.0);
+      EXPECT_NEAR(ratio[0], 1.0 / step, 1e-9);
+    } else {
+      EXPECT_LT(loop.metered[0].mean_level, config.target / config.max_step);
+      EXPECT_NEAR(ratio[0], step, 1e-9);
+    }
+    // The view kept (the 4th frame) is at the target within the deadband and clips nowhere.
+    EXPECT_NEAR(loop.metered.back().mean_level, config.target, config.deadband * config.target);
+    EXPECT_EQ(loop.metered.back().saturated_fraction, 0.0);
+  }
+}
+
 TEST(ExposureControlTest, DisabledLoopNeverChangesAnything) {
   ExposureControlConfig config;
   config.enabled = false;
