@@ -151,6 +151,7 @@ struct RoughnessPipeline::Impl {
   bool auto_motion_channel = false;  // processing.motion_channel == "auto"
   int cur = 0;
   bool have_previous = false;
+  double previous_exposure = 0.0;  // exposure_s x gain of the previous frame (0: not known)
   std::vector<cv::Mat> diff;
   MultiscaleVariance multiscale;
   MultiscaleResult ms_result;
@@ -405,14 +406,30 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   } else {
     m.rectifier.Rectify(frame.bgr, m.motion_channel, m.grid[cur]);
   }
+  const double total_exposure =
+      frame.exposure_s > 0 && frame.gain > 0 ? frame.exposure_s * frame.gain : 0.0;
   if (!m.have_previous) {
     res.first_of_chain = true;
     m.have_previous = true;
+    m.previous_exposure = total_exposure;
     m.cur = prev;
     m.average.Mean(res.average_variance_m2);
     res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, Clock::now());
     return res;
   }
+
+  // The exposure loop stepped between the two frames: the previous planes are brought to
+  // this frame's exposure (a linear sensor's level is proportional to exposure x gain), so
+  // that the texture matches in the motion search and cancels in the difference. Without
+  // it a step of x1.8 moved the search's minimum by tens of pixels and left the texture in
+  // the difference as false stripe centres (scenarios/outdoor.yaml, docs/design.md §6).
+  if (total_exposure > 0 && m.previous_exposure > 0 && total_exposure != m.previous_exposure) {
+    const double k = total_exposure / m.previous_exposure;
+    m.grid[prev].convertTo(m.grid[prev], -1, k);
+    cv::Mat region = m.red[prev](m.red_region);
+    region.convertTo(region, -1, k);
+  }
+  m.previous_exposure = total_exposure;
 
   // Motion: the grid shift (cells) is the ground translation; it gives the homography of
   // the warp and the image shift at the principal point.
