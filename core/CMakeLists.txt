@@ -59,6 +59,7 @@ roughscan_core_add(measure DEPS roughscan_core_base SOURCES
   measure/stripe_extractor.cpp
   measure/stripe_window.cpp
   measure/triangulation.cpp
+  measure/window_alignment.cpp
 )
 
 # Surface classification: templates, colour cue, change points.

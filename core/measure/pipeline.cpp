@@ -20,6 +20,7 @@
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
 #include "core/measure/triangulation.hpp"
+#include "core/measure/window_alignment.hpp"
 
 namespace roughscan::core {
 
@@ -153,6 +154,7 @@ struct RoughnessPipeline::Impl {
   bool have_previous = false;
   double previous_exposure = 0.0;  // exposure_s x gain of the previous frame (0: not known)
   std::vector<cv::Mat> diff;
+  std::vector<WindowAligner> aligners;  // per window; empty with window_alignment_px 0
   MultiscaleVariance multiscale;
   MultiscaleResult ms_result;
   RunningAverage average;
@@ -184,7 +186,38 @@ struct RoughnessPipeline::Impl {
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
 
   bool MultiscaleOfProfiles(FrameResult& res);
+  bool SplitAlignment(std::size_t window, const Eigen::Vector3d& t, double shift_px,
+                      Eigen::Vector3d& translation, double& rotation_px) const;
 };
+
+// The window alignment's shift s split into the head's rotation and the ground's
+// translation. A small rotation of the head between frames moves the image by a nearly
+// uniform R (columns); the grid measured S_p = T k_p + R at the motion patch (k: image
+// pixels per metre of the translation's direction), so the translation t it gives is
+// T + R / k_p, and its warp at the window centre is off by s = R (k_w / k_p - 1). Hence
+//   R = s / (k_w / k_p - 1),   T = t (S_p - R) / S_p,
+// and the warp is T's homography plus the uniform R, right across the window where the
+// single shift s is right at its centre only. Taken when the patch saw at least
+// kMinSplitShiftPx and the two scales differ by kMinSplitScaleRatio (else the split is
+// ill-conditioned and the aligned warp stays).
+bool RoughnessPipeline::Impl::SplitAlignment(std::size_t window, const Eigen::Vector3d& t,
+                                             double shift_px, Eigen::Vector3d& translation,
+                                             double& rotation_px) const {
+  constexpr double kMinSplitShiftPx = 2.0;
+  constexpr double kMinSplitScaleRatio = 0.3;
+  const cv::Rect fp = rectifier.image_footprint();
+  const cv::Rect& w = windows[window];
+  const double sp =
+      ground.ImageShift(Eigen::Vector2d(fp.x + 0.5 * fp.width, fp.y + 0.5 * fp.height), t).x();
+  const double sw =
+      ground.ImageShift(Eigen::Vector2d(w.x + 0.5 * w.width, w.y + 0.5 * w.height), t).x();
+  if (!(std::abs(sp) >= kMinSplitShiftPx)) return false;
+  const double ratio = sw / sp;
+  if (!(std::abs(ratio - 1.0) >= kMinSplitScaleRatio)) return false;
+  rotation_px = shift_px / (ratio - 1.0);
+  translation = t * ((sp - rotation_px) / sp);
+  return true;
+}
 
 RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const ProcessingConfig& config,
                                      const PipelineOptions& options) {
@@ -240,9 +273,14 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   const cv::Rect image({0, 0}, size);
   cv::Rect bound = windows[0];
   for (const auto& w : windows) bound |= w;
-  m.red_region = cv::Rect(bound.x - range_u - 2, bound.y - range_v - 2,
-                          bound.width + 2 * range_u + 4, bound.height + 2 * range_v + 4) &
+  // The window alignment reads up to window_alignment_px further along the rows.
+  const int align_px = config.window_alignment_px;
+  m.red_region = cv::Rect(bound.x - range_u - align_px - 2, bound.y - range_v - 2,
+                          bound.width + 2 * (range_u + align_px) + 4, bound.height + 2 * range_v + 4) &
                  image;
+  if (align_px > 0)
+    for (const auto& w : windows)
+      m.aligners.emplace_back(w, WindowAlignmentOptions{.range_px = align_px});
   for (int i = 0; i < 2; ++i) {
     m.red[i] = cv::Mat::zeros(size, CV_8UC1);
     m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
@@ -448,13 +486,38 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   const auto t1 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, t1);
 
-  // Difference inside each stripe window.
-  for (std::size_t p = 0; p < m.windows.size(); ++p)
-    RedDifference(m.red[cur], m.red[prev], m.windows[p], h, m.diff[p]);
+  // Difference inside each stripe window, its warp aligned on the window's texture
+  // (core/measure/window_alignment.hpp); the image shift reported is the first window's.
+  Eigen::Matrix3d h_first = h;  // the first window's warp, for the debug view
+  for (std::size_t p = 0; p < m.windows.size(); ++p) {
+    Eigen::Matrix3d hp = h;
+    bool split = false;  // the shift was split into rotation and translation
+    if (!m.aligners.empty()) {
+      const WindowAlignment a = m.aligners[p].Align(m.red[cur], m.red[prev], hp);
+      if (a.taken && est.ok) {
+        const Eigen::Vector3d t(-est.du_px * m.plan.cell_m, -est.dv_px * m.plan.cell_m, 0.0);
+        double rotation_px = 0.0;
+        Eigen::Vector3d translation;
+        if (m.SplitAlignment(p, t, a.shift_px, translation, rotation_px)) {
+          hp = m.ground.PrevFromCur(translation);
+          hp.row(0) -= rotation_px * hp.row(2);
+          if (p == 0) {
+            const Eigen::Vector2d centre(m.calibration.camera.cx_px, m.calibration.camera.cy_px);
+            res.motion_px = m.ground.ImageShift(centre, translation).x() + rotation_px;
+          }
+          split = true;
+        }
+      }
+      if (p == 0 && a.taken && !split && std::isfinite(res.motion_px))
+        res.motion_px -= a.shift_px;
+    }
+    RedDifference(m.red[cur], m.red[prev], m.windows[p], hp, m.diff[p]);
+    if (p == 0) h_first = hp;
+  }
   if (m.debug_view) {
     // Header copies of the pipeline's buffers: no allocation.
     for (std::size_t p = 0; p < m.windows.size(); ++p) m.debug.difference[p] = m.diff[p];
-    m.debug.prev_from_cur = h;
+    m.debug.prev_from_cur = h_first;
     m.debug.differenced = true;
   }
   const auto t2 = Clock::now();

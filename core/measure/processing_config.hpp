@@ -82,6 +82,11 @@ struct ProcessingConfig {
   // on every frame, or never (core/measure/line_survival.hpp).
   CancelledRowPolicy drop_cancelled_rows{CancelledRowPolicy::kAuto};
   double min_line_survival{0.5};
+  // The warp of the difference aligned on the window's own texture by a uniform column
+  // shift of up to this many pixels (core/measure/window_alignment.hpp: the head's
+  // rotation between frames, which the ground-translation model of the motion search does
+  // not hold); 0: off.
+  int window_alignment_px{12};
   bool reject_weak_rows{false};
   double weak_row_confidence{0.2};  // rows below this confidence are dropped when rejecting
   // Isolated-spike rejection on each stripe profile before the variance
@@ -152,6 +157,14 @@ struct ProcessingConfig {
                     "(drop_cancelled_rows)",
              .min = 0,
              .max = 1});
+    v.Field("window_alignment_px", window_alignment_px,
+            {.doc = "largest column shift that aligns the previous frame's texture with the "
+                    "current one inside the stripe window, on top of the motion search's warp "
+                    "(the head's rotation between frames); 0: off "
+                    "(core/measure/window_alignment.hpp)",
+             .unit = "px",
+             .min = 0,
+             .max = 64});
     v.Field("reject_weak_rows", reject_weak_rows,
             {.doc = "drop rows whose stripe confidence is below weak_row_confidence"});
     v.Field("weak_row_confidence", weak_row_confidence,

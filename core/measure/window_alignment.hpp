@@ -1,0 +1,69 @@
+// Alignment of the previous frame's texture with the current one inside a stripe window,
+// after the ground homography of the motion search (core/measure/ground_motion.hpp).
+//
+// Why: the motion search measures the ground's shift on a bird's-eye grid beside the
+// stripe window and turns it into a ground translation t; the warp of the difference is
+// the homography of t. When the head rotates between frames (the wheels following the
+// terrain pitch the robot, the head's jitter), the image moves by a nearly uniform shift
+// on top of the translation's, which the translation model scales by the grid's pixels
+// per metre instead: at the stripe window the warp is then off by that shift times the
+// ratio of the two scales minus 1 (1.37 x the rotation's shift in scenarios/outdoor.yaml,
+// up to 10 px), and the texture left in the difference hides the stripe.
+//
+// What: the uniform column shift s (pixels of the previous image) added to the warp,
+//   H_s = [1 0 s; 0 1 0; 0 0 1] * prev_from_cur,
+// that minimises the texture left in the difference over the window,
+//   C(s) = sum over rows r, columns c outside the stripe of max(0, R_cur - R_prev(H_s)),
+// where the stripe is left out as the columns within `stripe_guard_px` of each row's
+// brightest current pixel (the previous frame's stripe, warped elsewhere, is negative in
+// the difference and so adds nothing). Integer s in [-range, range], then the
+// equiangular (V) fit of C around its minimum,
+//   d = (C(s-1) - C(s+1)) / (2 (max(C(s-1), C(s+1)) - C(s))).
+// The shift is taken only when it leaves at most (1 - min_gain) of C(0): on a ground
+// without texture (shade behind the band-pass filter) C is flat noise and the warp stays.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+namespace roughscan::core {
+
+struct WindowAlignmentOptions {
+  int range_px = 12;         // largest |s| searched
+  int stripe_guard_px = 6;   // columns each side of a row's brightest pixel left out
+  double min_gain = 0.1;     // least relative drop of C(0) for the shift to be taken
+};
+
+struct WindowAlignment {
+  double shift_px = 0.0;  // s taken (0 when not taken)
+  bool taken = false;
+  double cost_zero = 0.0;  // C(0), the texture left by the homography alone (grey levels)
+  double cost_best = 0.0;  // C at the best integer s
+};
+
+class WindowAligner {
+ public:
+  // `window`: the stripe window (image coordinates). Throws std::invalid_argument for a
+  // negative range or guard, or a min_gain outside [0, 1).
+  WindowAligner(const cv::Rect& window, const WindowAlignmentOptions& options);
+
+  // `current`, `previous`: 8-bit planes of one size holding the window and the sources
+  // of its warp (RedDifference's contract). `prev_from_cur` is updated with the shift
+  // taken. No allocation after the first call.
+  WindowAlignment Align(const cv::Mat& current, const cv::Mat& previous,
+                        Eigen::Matrix3d& prev_from_cur);
+
+ private:
+  // C(s) of the difference image `diff` (8.8 fixed point) outside the stripe columns.
+  double Cost(const cv::Mat& diff) const;
+
+  cv::Rect window_;
+  WindowAlignmentOptions options_;
+  std::vector<int> stripe_col_;  // per window row, the brightest current column (window-relative)
+  std::vector<double> cost_;     // C(s) for s = -range .. range
+  cv::Mat diff_;                 // scratch difference
+};
+
+}  // namespace roughscan::core
