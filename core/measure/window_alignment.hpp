@@ -13,10 +13,11 @@
 // What: the uniform column shift s (pixels of the previous image) added to the warp,
 //   H_s = [1 0 s; 0 1 0; 0 0 1] * prev_from_cur,
 // that minimises the texture left in the difference over the window,
-//   C(s) = sum over rows r, columns c outside the stripe of max(0, R_cur - R_prev(H_s)),
-// where the stripe is left out as the columns within `stripe_guard_px` of each row's
-// brightest current pixel (the previous frame's stripe, warped elsewhere, is negative in
-// the difference and so adds nothing). Integer s in [-range, range], then the
+//   C(s) = mean over rows r, columns c outside the stripes of max(0, R_cur - R_prev(H_s)),
+// where the stripes are left out: the columns within `stripe_guard_px` of each row's
+// brightest current pixel, and of the column the shifted warp reads the previous frame's
+// brightest pixel from (its stripe, negative in the difference, would otherwise lower C
+// wherever s moves it off the current one). Integer s in [-range, range], then the
 // equiangular (V) fit of C around its minimum,
 //   d = (C(s-1) - C(s+1)) / (2 (max(C(s-1), C(s+1)) - C(s))).
 // The shift is taken only when it leaves at most (1 - min_gain) of C(0): on a ground
@@ -39,7 +40,7 @@ struct WindowAlignmentOptions {
 struct WindowAlignment {
   double shift_px = 0.0;  // s taken (0 when not taken)
   bool taken = false;
-  double cost_zero = 0.0;  // C(0), the texture left by the homography alone (grey levels)
+  double cost_zero = 0.0;  // C(0), the texture left by the homography alone (grey levels per px)
   double cost_best = 0.0;  // C at the best integer s
 };
 
@@ -56,12 +57,14 @@ class WindowAligner {
                         Eigen::Matrix3d& prev_from_cur);
 
  private:
-  // C(s) of the difference image `diff` (8.8 fixed point) outside the stripe columns.
+  // C(s) of the difference image `diff` (8.8 fixed point) outside the stripes' columns.
   double Cost(const cv::Mat& diff) const;
 
   cv::Rect window_;
   WindowAlignmentOptions options_;
   std::vector<int> stripe_col_;  // per window row, the brightest current column (window-relative)
+  std::vector<double> prev_stripe_x_;  // per window row, the brightest previous column (image)
+  std::vector<int> prev_col_;  // per window row, where the shifted warp reads it (window-relative)
   std::vector<double> cost_;     // C(s) for s = -range .. range
   cv::Mat diff_;                 // scratch difference
 };

@@ -15,6 +15,7 @@ roughscan_add_test(template_database_test SOURCES classify/template_database_tes
 roughscan_add_test(colour_cue_test SOURCES classify/colour_cue_test.cpp LIBS roughscan_core_classify)
 roughscan_add_test(change_point_test SOURCES classify/change_point_test.cpp LIBS roughscan_core_classify)
 roughscan_add_test(pipeline_test SOURCES measure/pipeline_test.cpp LIBS roughscan_core_measure)
+roughscan_add_test(window_alignment_test SOURCES measure/window_alignment_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(profile_despiker_test SOURCES measure/profile_despiker_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(mosaic_test SOURCES survey/mosaic_test.cpp LIBS roughscan_core_survey)
 roughscan_add_test(navigator_test SOURCES navigation/navigator_test.cpp LIBS roughscan_core_navigation)

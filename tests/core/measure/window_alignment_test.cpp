@@ -1,0 +1,99 @@
+#include "core/measure/window_alignment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace roughscan::core {
+namespace {
+
+// A smooth random texture (blurred noise around 60 DN), seeded.
+cv::Mat Texture(int rows, int cols, double amplitude, std::uint64_t seed) {
+  cv::Mat noise(rows, cols, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(noise, mean, sd);
+  cv::Mat out;
+  noise.convertTo(out, CV_8U, amplitude / sd[0], 60.0 - amplitude * mean[0] / sd[0]);
+  return out;
+}
+
+// The plane of a frame: the ground's texture moved right by `shift_px` columns (integer),
+// plus a bright vertical stripe of Gaussian profile at column `stripe_col` (the laser line,
+// fixed in the image).
+cv::Mat Plane(const cv::Mat& texture, int shift_px, double stripe_col) {
+  cv::Mat plane(texture.rows, texture.cols - 40, CV_8U);
+  for (int r = 0; r < plane.rows; ++r)
+    for (int c = 0; c < plane.cols; ++c) {
+      const double stripe = 150.0 * std::exp(-0.5 * std::pow((c - stripe_col) / 1.5, 2));
+      const double v = texture.at<std::uint8_t>(r, c + 20 - shift_px) + stripe;
+      plane.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(v);
+    }
+  return plane;
+}
+
+// A warp that maps a current pixel `dx` columns along: prev = (u + dx, v).
+Eigen::Matrix3d ColumnShift(double dx) {
+  Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
+  h(0, 2) = dx;
+  return h;
+}
+
+TEST(WindowAlignmentTest, FindsTheShiftTheWarpMissedAndIgnoresTheStripe) {
+  // The ground moved 4 px between the frames; the warp given says 1.4 px, 2.6 px short
+  // (the head's rotation). At s = +1.4 the previous stripe would land on the current one:
+  // a minimum of the difference that is not the texture's, which the stripe guard leaves
+  // out.
+  const cv::Mat texture = Texture(120, 200, 25.0, 3);
+  const cv::Mat previous = Plane(texture, 0, 80.0);
+  const cv::Mat current = Plane(texture, 4, 80.0);
+  const cv::Rect window(40, 10, 80, 100);
+  WindowAligner aligner(window, WindowAlignmentOptions{});
+  // Current pixel u saw the ground the previous frame saw at u - 4.
+  Eigen::Matrix3d h = ColumnShift(-1.4);
+  const WindowAlignment a = aligner.Align(current, previous, h);
+  ASSERT_TRUE(a.taken);
+  EXPECT_NEAR(a.shift_px, -2.6, 0.25);
+  EXPECT_NEAR(h(0, 2), -4.0, 0.25);
+  EXPECT_LT(a.cost_best, 0.3 * a.cost_zero);
+  // The right warp already: nothing to take.
+  Eigen::Matrix3d right = ColumnShift(-4.0);
+  EXPECT_FALSE(aligner.Align(current, previous, right).taken);
+  EXPECT_EQ(right(0, 2), -4.0);
+}
+
+TEST(WindowAlignmentTest, LeavesTheWarpOnAGroundWithoutTexture) {
+  // Behind a band-pass filter in shade: the ground is flat noise of 1 DN; any shift is as
+  // good as another, and the warp stays.
+  cv::Mat noise_a(120, 200, CV_8U), noise_b(120, 200, CV_8U);
+  cv::RNG rng(5);
+  rng.fill(noise_a, cv::RNG::UNIFORM, 59, 62);
+  rng.fill(noise_b, cv::RNG::UNIFORM, 59, 62);
+  const cv::Mat previous = Plane(noise_a, 0, 80.0);
+  const cv::Mat current = Plane(noise_b, 4, 80.0);
+  const cv::Rect window(40, 10, 80, 100);
+  WindowAligner aligner(window, WindowAlignmentOptions{});
+  Eigen::Matrix3d h = ColumnShift(-1.4);
+  EXPECT_FALSE(aligner.Align(current, previous, h).taken);
+  EXPECT_EQ(h(0, 2), -1.4);
+}
+
+TEST(WindowAlignmentTest, RejectsBadOptions) {
+  try {
+    WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.range_px = -1});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "window alignment: range and stripe guard must be >= 0, got -1 and 6");
+  }
+  EXPECT_THROW(WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.min_gain = 1.0}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace roughscan::core
