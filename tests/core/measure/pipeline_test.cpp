@@ -3,9 +3,11 @@
 #include "core/measure/pipeline.hpp"
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "core/measure/ground_motion.hpp"
 #include "core/measure/multiscale_variance.hpp"
@@ -28,9 +30,12 @@ struct SequenceStats {
 // `flat_green`: green replaced by a constant 3 DN, as behind a 10 nm band-pass filter at the
 // laser line (only red then carries the ground's texture). `format`: how the frames say they
 // were delivered; `every_frame_measured`: expect a measurement on every frame after the first.
+// `change`: what happens to frame f after it is rendered (an exposure step, the head's
+// rotation); it returns the image shift (columns) it added to the ground's motion.
+using FrameChange = std::function<double(int f, Frame& frame)>;
 SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
                           bool flat_green = false, PixelFormat format = PixelFormat::kRgb,
-                          bool every_frame_measured = true) {
+                          bool every_frame_measured = true, const FrameChange& change = {}) {
   const Calibration cal = DefaultCalibration();
   RoughnessPipeline pipeline(cal, pc);
   StripeSpec stripe;
@@ -41,6 +46,7 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
   MultiscaleResult truth_result;
   SequenceStats run;
   cv::Mat bgr;
+  double previous_added_px = 0.0;
   for (int f = 0; f < frames; ++f) {
     Frame frame;
     RenderFrame(cal, f * step_m, stripe, bgr);
@@ -54,14 +60,18 @@ SequenceStats RunSequence(const ProcessingConfig& pc, int frames, double step_m,
     frame.pixel_format = format;
     frame.index = f;
     frame.time_s = 0.1 * f;
+    const double added_px = change ? change(f, frame) : 0.0;
     const FrameResult& r = pipeline.Step(frame);
     if (f == 0) {
       EXPECT_FALSE(r.has_measurement);
+      previous_added_px = added_px;
       continue;
     }
     EXPECT_TRUE(r.has_measurement || !every_frame_measured) << "frame " << f;
     run.motion_px.push_back(r.motion_px);
-    run.true_shift_px.push_back(ground.ImageShift(centre, Eigen::Vector3d(-step_m, 0, 0)).x());
+    run.true_shift_px.push_back(ground.ImageShift(centre, Eigen::Vector3d(-step_m, 0, 0)).x() +
+                                added_px - previous_added_px);
+    previous_added_px = added_px;
     const Profile& p = r.profiles[0];
     double se = 0;
     int n = 0, found = 0;
@@ -92,6 +102,85 @@ TEST(RoughnessPipelineTest, MeasuresMotionHeightsAndRoughnessOnAnalyticFrames) {
     EXPECT_GT(run.detected[i], 0.99);
     EXPECT_NEAR(std::sqrt(run.instant[i]), std::sqrt(run.truth[i]), 0.05 * std::sqrt(run.truth[i]));
   }
+}
+
+// The exposure loop steps between frames (x0.55 on every other frame, as the frame's
+// exposure_s says): the previous frame is brought to the current exposure before the motion
+// search and the difference, so the texture cancels as without the step. Told nothing (an
+// exposure of 0: not known), the same frames leave texture in the difference.
+TEST(RoughnessPipelineTest, AnExposureStepBetweenFramesIsCompensated) {
+  ProcessingConfig pc;
+  pc.extraction = Extraction::kGaussian;
+  const auto step = [](bool known) {
+    return [known](int f, Frame& frame) {
+      const double k = f % 2 == 1 ? 0.55 : 1.0;
+      frame.bgr.convertTo(frame.bgr, -1, k);
+      frame.exposure_s = known ? 1e-3 * k : 0.0;
+      return 0.0;
+    };
+  };
+  const SequenceStats run = RunSequence(pc, 6, 0.01, false, PixelFormat::kRgb, true, step(true));
+  for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+    EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 0.25) << "frame " << i + 1;
+    EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99) << "frame " << i + 1;
+  }
+  const SequenceStats blind =
+      RunSequence(pc, 6, 0.01, false, PixelFormat::kRgb, false, step(false));
+  double worst = 0.0;
+  for (std::size_t i = 0; i < blind.height_rmse_m.size(); ++i)
+    worst = std::max(worst, blind.height_rmse_m[i]);
+  EXPECT_GT(worst, 0.001);
+}
+
+// The head rotates between frames (the wheels following the terrain): the ground's texture
+// moves by a further uniform shift R_f of the image (the stripe, fixed to the head, does
+// not). The motion search's ground translation scales R by the patch's pixels per metre, off
+// at the stripe window; the window alignment measures the shift there and splits it into
+// rotation and translation. Without it (window_alignment_px 0) the texture stays in the
+// difference.
+TEST(RoughnessPipelineTest, TheHeadsRotationBetweenFramesIsAlignedAtTheWindow) {
+  const Calibration cal = DefaultCalibration();
+  StripeSpec stripe;
+  stripe.height_of_lateral = Bumps;
+  StripeSpec dark = stripe;
+  dark.amplitude = 0.0;
+  const double step_m = 0.01;
+  const std::vector<double> rotation_px{0.0, 3.0, -2.0, 1.0, 3.5, -3.0};
+  const FrameChange rotate = [&](int f, Frame& frame) {
+    // The texture alone, shifted by R_f columns, plus the unshifted stripe.
+    cv::Mat ground, with_stripe = frame.bgr.clone();
+    RenderFrame(cal, f * step_m, dark, ground);
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, rotation_px[f], 0, 1, 0);
+    cv::Mat moved;
+    cv::warpAffine(ground, moved, shift, ground.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    for (int r = 0; r < moved.rows; ++r)
+      for (int c = 0; c < moved.cols; ++c) {
+        const int laser = with_stripe.at<cv::Vec3b>(r, c)[2] - ground.at<cv::Vec3b>(r, c)[2];
+        moved.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(moved.at<cv::Vec3b>(r, c)[2] + laser);
+      }
+    frame.bgr = moved;
+    return rotation_px[f];
+  };
+  ProcessingConfig pc;
+  pc.extraction = Extraction::kGaussian;
+  const SequenceStats run = RunSequence(pc, 6, step_m, false, PixelFormat::kRgb, true, rotate);
+  for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+    // The rotation's share is measured about 15 % short (the motion error is under 2 px,
+    // of 2-7 px without the alignment); the heights are those of the frames without it.
+    EXPECT_NEAR(run.motion_px[i], run.true_shift_px[i], 2.0) << "frame " << i + 1;
+    EXPECT_LT(run.height_rmse_m[i], 0.0001) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99) << "frame " << i + 1;
+  }
+  pc.window_alignment_px = 0;
+  const SequenceStats off = RunSequence(pc, 6, step_m, false, PixelFormat::kRgb, false, rotate);
+  double worst_px = 0.0, worst_m = 0.0;
+  for (std::size_t i = 0; i < off.motion_px.size(); ++i) {
+    worst_px = std::max(worst_px, std::abs(off.motion_px[i] - off.true_shift_px[i]));
+    worst_m = std::max(worst_m, off.height_rmse_m[i]);
+  }
+  EXPECT_GT(worst_px, 4.0);
+  EXPECT_GT(worst_m, 0.0002);
 }
 
 TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
