@@ -37,6 +37,12 @@ constexpr int kMinPatchCells = 12;  // smallest texture patch side
 // region of our renders: 0.8-0.9 without a filter (board, dirt, fBm, full sun), 0.03 behind
 // the 10 nm band-pass at 650 nm, where green is ~3 DN of read noise and quantisation.
 constexpr double kMinGreenTextureRatio = 0.25;
+// A motion grid whose standard deviation is below this (DN) holds no texture to match or
+// to cancel: a red plane behind the band-pass filter in shade (rough paper: 0.5 DN about a
+// mean of 0.6 DN; dirt in shade 4.2, rough paper in full sun 2.5). The search then returns
+// any shift (tens of pixels, rows too) and its warp left false centres near the window's
+// edge on the first and last rows; instead the current plane is searched undifferenced.
+constexpr double kMinMotionTextureDn = 1.0;
 // Exposure guard: a frame whose red channel stays below kDarkRedDn everywhere in the
 // stripe region (lens cap, night, exposure far too short), or is saturated on more than
 // kSaturatedFraction of that region (exposure far too long, sun glare), carries no stripe
@@ -148,6 +154,7 @@ struct RoughnessPipeline::Impl {
   bool drop_cancelled = false;       // processing.drop_cancelled_rows, for the current chain
   cv::Mat red[2], grid[2];           // [current, previous]: red planes (region only), ground grids
   cv::Mat probe;                     // red ground grid, for the "auto" motion channel choice
+  cv::Mat blank;                     // a black plane: the "previous" of an undifferenced frame
   int motion_channel = 1;            // BGR index the grids hold in the current chain
   bool auto_motion_channel = false;  // processing.motion_channel == "auto"
   int cur = 0;
@@ -286,6 +293,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
     m.grid[i] = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
   }
   m.probe = cv::Mat::zeros(plan.rows(), plan.cols(), CV_8UC1);
+  m.blank = cv::Mat::zeros(size, CV_8UC1);
   m.motion_channel = config.motion_channel == MotionChannel::kRed ? 2 : 1;
   m.auto_motion_channel = config.motion_channel == MotionChannel::kAuto;
   m.diff.resize(planes);
@@ -470,8 +478,13 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   m.previous_exposure = total_exposure;
 
   // Motion: the grid shift (cells) is the ground translation; it gives the homography of
-  // the warp and the image shift at the principal point.
-  const MotionEstimate est = m.motion.Estimate(m.grid[prev], m.grid[cur]);
+  // the warp and the image shift at the principal point. A grid without texture has no
+  // motion to measure (motion_px NaN) and nothing to cancel.
+  cv::Scalar grid_mean, grid_std;
+  cv::meanStdDev(m.grid[cur], grid_mean, grid_std);
+  const bool textured = grid_std[0] >= kMinMotionTextureDn;
+  const MotionEstimate est =
+      textured ? m.motion.Estimate(m.grid[prev], m.grid[cur]) : MotionEstimate{};
   Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
   if (est.ok) {
     // The texture now at cell c was at c + d before: the ground moved by -d cells.
@@ -492,6 +505,11 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   for (std::size_t p = 0; p < m.windows.size(); ++p) {
     Eigen::Matrix3d hp = h;
     bool split = false;  // the shift was split into rotation and translation
+    if (!textured) {
+      // The current plane against nothing: D = R_cur.
+      RedDifference(m.red[cur], m.blank, m.windows[p], hp, m.diff[p]);
+      continue;
+    }
     if (!m.aligners.empty()) {
       const WindowAlignment a = m.aligners[p].Align(m.red[cur], m.red[prev], hp);
       if (a.taken && est.ok) {

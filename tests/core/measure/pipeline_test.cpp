@@ -183,6 +183,36 @@ TEST(RoughnessPipelineTest, TheHeadsRotationBetweenFramesIsAlignedAtTheWindow) {
   EXPECT_GT(worst_m, 0.0002);
 }
 
+// Behind the band-pass filter in shade the ground is black: the motion grid holds no
+// texture (motion_px NaN) and nothing needs cancelling, so the stripe is sought in the
+// current frame alone; a search on the black grid would return any shift.
+TEST(RoughnessPipelineTest, AGroundWithoutTextureIsSearchedUndifferenced) {
+  const Calibration cal = DefaultCalibration();
+  StripeSpec dark;
+  dark.height_of_lateral = Bumps;
+  dark.amplitude = 0.0;
+  const FrameChange black_ground = [&](int f, Frame& frame) {
+    cv::Mat ground;
+    RenderFrame(cal, f * 0.01, dark, ground);
+    cv::Mat out(frame.bgr.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int r = 0; r < out.rows; ++r)
+      for (int c = 0; c < out.cols; ++c)
+        out.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(
+            frame.bgr.at<cv::Vec3b>(r, c)[2] - ground.at<cv::Vec3b>(r, c)[2]);
+    frame.bgr = out;
+    return 0.0;
+  };
+  ProcessingConfig pc;
+  pc.extraction = Extraction::kGaussian;
+  const SequenceStats run =
+      RunSequence(pc, 4, 0.01, false, PixelFormat::kRgb, true, black_ground);
+  for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
+    EXPECT_TRUE(std::isnan(run.motion_px[i])) << "frame " << i + 1;
+    EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
+    EXPECT_GT(run.detected[i], 0.99) << "frame " << i + 1;
+  }
+}
+
 TEST(RoughnessPipelineTest, RedMinusGreenSignalMeasuresTheSame) {
   ProcessingConfig pc;
   pc.extraction = Extraction::kGaussian;
@@ -237,7 +267,7 @@ TEST(RoughnessPipelineTest, AutoMotionChannelFollowsRedWhenGreenIsFlat) {
   // "red" follow the true shift.
   const SequenceStats blind = RunSequence(pc, 3, 0.01, true);
   for (std::size_t i = 0; i < blind.motion_px.size(); ++i)
-    EXPECT_GT(std::abs(blind.motion_px[i] - blind.true_shift_px[i]), 2.0) << "frame " << i + 1;
+    EXPECT_TRUE(std::isnan(blind.motion_px[i])) << "frame " << i + 1;  // no texture in green
   for (const MotionChannel channel : {MotionChannel::kAuto, MotionChannel::kRed}) {
     pc.motion_channel = channel;
     const SequenceStats run = RunSequence(pc, 3, 0.01, true);
