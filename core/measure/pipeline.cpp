@@ -282,9 +282,10 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   for (const auto& w : windows) bound |= w;
   // The window alignment reads up to window_alignment_px further along the rows.
   const int align_px = config.window_alignment_px;
-  m.red_region = cv::Rect(bound.x - range_u - align_px - 2, bound.y - range_v - 2,
-                          bound.width + 2 * (range_u + align_px) + 4, bound.height + 2 * range_v + 4) &
-                 image;
+  m.red_region =
+      cv::Rect(bound.x - range_u - align_px - 2, bound.y - range_v - 2,
+               bound.width + 2 * (range_u + align_px) + 4, bound.height + 2 * range_v + 4) &
+      image;
   if (align_px > 0)
     for (const auto& w : windows)
       m.aligners.emplace_back(w, WindowAlignmentOptions{.range_px = align_px});
@@ -526,8 +527,7 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
           split = true;
         }
       }
-      if (p == 0 && a.taken && !split && std::isfinite(res.motion_px))
-        res.motion_px -= a.shift_px;
+      if (p == 0 && a.taken && !split && std::isfinite(res.motion_px)) res.motion_px -= a.shift_px;
     }
     RedDifference(m.red[cur], m.red[prev], m.windows[p], hp, m.diff[p]);
     if (p == 0) h_first = hp;

@@ -33,8 +33,10 @@ double WindowAligner::Cost(const cv::Mat& diff) const {
     // The two stripes' columns, in order, each with its guard.
     int a = stripe_col_[static_cast<std::size_t>(r)], b = prev_col_[static_cast<std::size_t>(r)];
     if (a > b) std::swap(a, b);
-    const int lo_a = std::clamp(a - guard, 0, diff.cols), hi_a = std::clamp(a + guard + 1, 0, diff.cols);
-    const int lo_b = std::clamp(b - guard, hi_a, diff.cols), hi_b = std::clamp(b + guard + 1, hi_a, diff.cols);
+    const int lo_a = std::clamp(a - guard, 0, diff.cols),
+              hi_a = std::clamp(a + guard + 1, 0, diff.cols);
+    const int lo_b = std::clamp(b - guard, hi_a, diff.cols),
+              hi_b = std::clamp(b + guard + 1, hi_a, diff.cols);
     std::uint32_t row = 0;
     for (int c = 0; c < lo_a; ++c) row += d[c];
     for (int c = hi_a; c < lo_b; ++c) row += d[c];
@@ -79,9 +81,10 @@ WindowAlignment WindowAligner::Align(const cv::Mat& current, const cv::Mat& prev
                (shifted(2, 0) * u + shifted(2, 1) * v + shifted(2, 2));
       };
       const double x0 = source_x(u0), x1 = source_x(u1);
-      const double at = std::abs(x1 - x0) > 1e-9
-                            ? (prev_stripe_x_[static_cast<std::size_t>(r)] - x0) / (x1 - x0) * (u1 - u0)
-                            : -1e9;
+      const double at =
+          std::abs(x1 - x0) > 1e-9
+              ? (prev_stripe_x_[static_cast<std::size_t>(r)] - x0) / (x1 - x0) * (u1 - u0)
+              : -1e9;
       prev_col_[static_cast<std::size_t>(r)] =
           static_cast<int>(std::clamp(std::round(at), -1e6, 1e6));
     }

@@ -32,9 +32,9 @@
 namespace roughscan::core {
 
 struct WindowAlignmentOptions {
-  int range_px = 12;         // largest |s| searched
-  int stripe_guard_px = 6;   // columns each side of a row's brightest pixel left out
-  double min_gain = 0.1;     // least relative drop of C(0) for the shift to be taken
+  int range_px = 12;        // largest |s| searched
+  int stripe_guard_px = 6;  // columns each side of a row's brightest pixel left out
+  double min_gain = 0.1;    // least relative drop of C(0) for the shift to be taken
 };
 
 struct WindowAlignment {
@@ -65,8 +65,8 @@ class WindowAligner {
   std::vector<int> stripe_col_;  // per window row, the brightest current column (window-relative)
   std::vector<double> prev_stripe_x_;  // per window row, the brightest previous column (image)
   std::vector<int> prev_col_;  // per window row, where the shifted warp reads it (window-relative)
-  std::vector<double> cost_;     // C(s) for s = -range .. range
-  cv::Mat diff_;                 // scratch difference
+  std::vector<double> cost_;   // C(s) for s = -range .. range
+  cv::Mat diff_;               // scratch difference
 };
 
 }  // namespace roughscan::core

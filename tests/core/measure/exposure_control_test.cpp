@@ -226,8 +226,8 @@ TEST(ExposureControlTest, AClippedFrameRecoversAsFastAsABlackOne) {
   // as the dirt's colour). A frame 40x too dark, the mirror case, for comparison.
   ExposureControlConfig config;
   ScriptedCamera camera(7);
-  const double settled_s = config.target / camera.radiance;           // texture mean 1
-  const double step = std::pow(config.max_step, config.damping);      // 5.28
+  const double settled_s = config.target / camera.radiance;       // texture mean 1
+  const double step = std::pow(config.max_step, config.damping);  // 5.28
   for (const double start : {40.0, 1.0 / 40.0}) {
     SCOPED_TRACE(start > 1 ? "clipped start" : "dark start");
     Loop loop{ExposureController(config, 0.1), {start * settled_s, 1.0}};

@@ -157,7 +157,8 @@ TEST(RoughnessPipelineTest, TheHeadsRotationBetweenFramesIsAlignedAtTheWindow) {
     for (int r = 0; r < moved.rows; ++r)
       for (int c = 0; c < moved.cols; ++c) {
         const int laser = with_stripe.at<cv::Vec3b>(r, c)[2] - ground.at<cv::Vec3b>(r, c)[2];
-        moved.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(moved.at<cv::Vec3b>(r, c)[2] + laser);
+        moved.at<cv::Vec3b>(r, c)[2] =
+            cv::saturate_cast<uchar>(moved.at<cv::Vec3b>(r, c)[2] + laser);
       }
     frame.bgr = moved;
     return rotation_px[f];
@@ -197,15 +198,14 @@ TEST(RoughnessPipelineTest, AGroundWithoutTextureIsSearchedUndifferenced) {
     cv::Mat out(frame.bgr.size(), CV_8UC3, cv::Scalar(0, 0, 0));
     for (int r = 0; r < out.rows; ++r)
       for (int c = 0; c < out.cols; ++c)
-        out.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(
-            frame.bgr.at<cv::Vec3b>(r, c)[2] - ground.at<cv::Vec3b>(r, c)[2]);
+        out.at<cv::Vec3b>(r, c)[2] = cv::saturate_cast<uchar>(frame.bgr.at<cv::Vec3b>(r, c)[2] -
+                                                              ground.at<cv::Vec3b>(r, c)[2]);
     frame.bgr = out;
     return 0.0;
   };
   ProcessingConfig pc;
   pc.extraction = Extraction::kGaussian;
-  const SequenceStats run =
-      RunSequence(pc, 4, 0.01, false, PixelFormat::kRgb, true, black_ground);
+  const SequenceStats run = RunSequence(pc, 4, 0.01, false, PixelFormat::kRgb, true, black_ground);
   for (std::size_t i = 0; i < run.motion_px.size(); ++i) {
     EXPECT_TRUE(std::isnan(run.motion_px[i])) << "frame " << i + 1;
     EXPECT_LT(run.height_rmse_m[i], 0.0003) << "frame " << i + 1;
