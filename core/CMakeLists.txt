@@ -77,6 +77,7 @@ roughscan_core_add(measure DEPS roughscan_core_base roughscan_core_measure_profi
   measure/stripe_extractor.cpp
   measure/stripe_window.cpp
   measure/triangulation.cpp
+  measure/window_alignment.cpp
 )
 
 # Surface classification: templates, colour cue, change points.
