@@ -369,7 +369,12 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
       // The calibrated confidence: P(right | margin, q) on the same held-out signatures.
-      t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
+      // (A database of one class has no runner-up, so no margin: its confidence stays the
+      // posterior's.)
+      const bool any_margin = std::any_of(margin.begin(), margin.end(),
+                                          [](double m) { return std::isfinite(m); });
+      if (any_margin)
+        t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(
