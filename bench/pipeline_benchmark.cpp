@@ -28,7 +28,8 @@ constexpr int kFrames = 4;  // cycled; the jump back is within the motion search
 // `survival`: the line-survival test of core/measure/line_survival.hpp on every row
 // (processing.drop_cancelled_rows `always`; the default `auto` runs it on MJPEG frames
 // only, and these are rgb).
-void PipelineFrame(benchmark::State& state, bool survival) {
+// `align`: processing.window_alignment_px (the default 12, or 0: off).
+void PipelineFrame(benchmark::State& state, bool survival, int align = ProcessingConfig{}.window_alignment_px) {
   cv::setNumThreads(1);
   const int width = static_cast<int>(state.range(0));
   const int height = width * 3 / 4;
@@ -37,6 +38,7 @@ void PipelineFrame(benchmark::State& state, bool survival) {
   ProcessingConfig pc;
   pc.extraction = state.range(1) ? Extraction::kGaussian : Extraction::kMax;
   if (survival) pc.drop_cancelled_rows = CancelledRowPolicy::kAlways;
+  pc.window_alignment_px = align;
   RoughnessPipeline pipeline(cal, pc);
   testing::StripeSpec stripe;
   stripe.sigma_px = 1.2 * width / 320.0;
@@ -70,6 +72,17 @@ void PipelineFrame(benchmark::State& state, bool survival) {
 }
 void BM_PipelineFrame(benchmark::State& state) { PipelineFrame(state, false); }
 BENCHMARK(BM_PipelineFrame)
+    ->ArgNames({"width", "subpixel"})
+    ->Args({320, 0})
+    ->Args({320, 1})
+    ->Args({1280, 0})
+    ->Args({1280, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// The same frame without the window alignment (processing.window_alignment_px 0,
+// core/measure/window_alignment.hpp): its cost is the difference to BM_PipelineFrame.
+void BM_PipelineFrameNoAlignment(benchmark::State& state) { PipelineFrame(state, false, 0); }
+BENCHMARK(BM_PipelineFrameNoAlignment)
     ->ArgNames({"width", "subpixel"})
     ->Args({320, 0})
     ->Args({320, 1})
