@@ -271,7 +271,7 @@ class ByteWriter {
   void PutVector(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     Put(static_cast<std::uint64_t>(v.size()));
-    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   std::string out;
 };
@@ -294,6 +294,7 @@ class ByteReader {
       return;
     }
     v.resize(static_cast<std::size_t>(n));
+    if (n == 0) return;  // an empty vector's data() may be null: no memcpy (UB even for 0 bytes)
     Take(v.size() * sizeof(T));
     std::memcpy(v.data(), bytes_.data() + at_ - v.size() * sizeof(T), v.size() * sizeof(T));
   }
