@@ -56,14 +56,10 @@ struct Simulator::Impl::BandScratch {
         band_found(4 * static_cast<std::size_t>(width)) {
     rtcInitIntersectContext(&coherent);
     coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    // The sun's shadow rays of a block are parallel and start close together: traced as
-    // a coherent packet (Embree's packet traversal; its single-ray fallback for sparse
-    // packets was 14 % slower on mulch, bench/render_benchmark).
-    rtcInitIntersectContext(&sun_packet);
-    sun_packet.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcInitIntersectContext(&incoherent);
   }
   RTCIntersectContext coherent;
-  RTCIntersectContext sun_packet;
+  RTCIntersectContext incoherent;
   alignas(64) RTCRayHit16 rh;
   alignas(64) RTCRay16 shadow;
   alignas(64) int valid[16];
@@ -90,8 +86,6 @@ struct Simulator::Impl::BlockShade {
   float cos_sun[16];
   long sun_cell[16];
   bool sun_lit[16];
-  // Origins of the packet's shadow rays in double, for the caster after the packet.
-  double sun_origin[16][3];
   bool any_shadow_packet = false;
 };
 
@@ -287,9 +281,8 @@ void Simulator::Impl::PrimaryHits(const PassContext& pass, int v0, int u0, BandS
   }
 }
 
-// Shade a block: sky, sun (shadow rays: the elements' as a packet, then the ground's by
-// the caster for what is still lit), laser (per point near a plane); adds weight * rate to
-// the pass's image.
+// Shade a block: sky, sun (shadow rays: the ground's by the caster, the elements' as a
+// packet), laser (per point near a plane); adds weight * rate to the pass's image.
 void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandScratch& s,
                                  BlockHits& hits) {
   const PassSetup& ps = pass.ps;
@@ -303,7 +296,7 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
   int* shadow_valid = s.shadow_valid;
   const RTCRayHit16& rh = s.rh;
   RTCRay16& shadow = s.shadow;
-  RTCIntersectContext& sun_packet = s.sun_packet;
+  RTCIntersectContext& incoherent = s.incoherent;
   const auto& dir = hits.dir;
   const auto& t_hit = hits.t_hit;
   const auto& normal = hits.normal;
@@ -375,15 +368,11 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
     }
     QueueSunRay(pass, lane, p, n, cell, on_ground[lane], s, sh);
   }
-  if (any_shadow_packet) rtcOccluded16(shadow_valid, world.scene, &sun_packet, &shadow);
-  const HeightfieldCaster& ground = *world.ground;
+  if (any_shadow_packet) rtcOccluded16(shadow_valid, world.scene, &incoherent, &shadow);
   for (int lane = 0; lane < 16; ++lane) {
     if (!valid[lane]) continue;
     if (shadow_valid[lane]) {
       sun_lit[lane] = shadow.tfar[lane] >= 0;
-      if (sun_lit[lane])
-        sun_lit[lane] =
-            !ground.Intersect(sh.sun_origin[lane], pass.sun_d.data(), kRayEpsilon, kInfD, nullptr);
       if (sun_cell[lane] >= 0)
         sun_cache[sun_cell[lane]].store(sun_lit[lane] ? 1 : 2, std::memory_order_relaxed);
     }
@@ -401,8 +390,7 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
 }
 
 // Sun on one lane's surface point: a shadow ray toward the sun when the surface faces it,
-// answered from the cell's cache, by the ground caster (no elements), or queued in the
-// block's packet (the caster follows for the lanes the elements leave lit).
+// answered from the cell's cache, by the ground caster, or queued in the block's packet.
 void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen::Vector3f& p,
                                   const Eigen::Vector3f& n, std::size_t cell, bool on_ground,
                                   BandScratch& s, BlockShade& sh) const {
@@ -435,11 +423,10 @@ void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen
       o = Vector3d(static_cast<float>(hf.x_m(i)), static_cast<float>(hf.y_m(j)),
                    hf.z[cell] + 1e-4f);
     }
-    // With elements, the elements' packet first and the caster (ShadeBlock) only for the
-    // lanes it leaves lit: the same OR of both tests, without the caster's walk for the
-    // points other elements shade.
-    if (world.has_elements) {
-      for (int c = 0; c < 3; ++c) sh.sun_origin[lane][c] = o[c];
+    // The ground by the caster; what it leaves lit, the elements by Embree.
+    if (ground.Intersect(o.data(), sun_d.data(), kRayEpsilon, kInfD, nullptr)) {
+      sun_lit[lane] = false;
+    } else if (world.has_elements) {
       shadow_valid[lane] = -1;
       any_shadow_packet = true;
       shadow.org_x[lane] = static_cast<float>(o.x()),
@@ -450,10 +437,10 @@ void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen
       shadow.tnear[lane] = kRayEpsilon, shadow.tfar[lane] = kInfF;
       shadow.mask[lane] = 0xFFFFFFFFu, shadow.time[lane] = 0.0f, shadow.flags[lane] = 0,
       shadow.id[lane] = lane;
-      return;
+    } else {
+      sun_lit[lane] = true;
     }
-    sun_lit[lane] = !ground.Intersect(o.data(), sun_d.data(), kRayEpsilon, kInfD, nullptr);
-    if (sun_cell[lane] >= 0)
+    if (!shadow_valid[lane] && sun_cell[lane] >= 0)
       sun_cache[sun_cell[lane]].store(sun_lit[lane] ? 1 : 2, std::memory_order_relaxed);
   }
 }
