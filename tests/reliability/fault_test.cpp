@@ -123,7 +123,9 @@ TEST_F(FaultTest, FileSizeLimitDuringSweepKeepsFinishedRunsAndResumeCompletes) {
 }
 
 TEST_F(FaultTest, SecondSweepOnTheSameOutRefusesNamingTheFirstPid) {
-  const fs::path sweep = SweepFile("30");
+  // 200 frames a run: the first sweep must still be running when the second starts (with 30
+  // it could end first on an idle machine since the terrain cache sped up its runs).
+  const fs::path sweep = SweepFile("200");
   const pid_t first = StartRoughscan({"sweep", sweep.string(), "--jobs", "1", "--out", "s"}, dir_,
                                      {.name = "first"});
   ASSERT_GT(first, 0);
