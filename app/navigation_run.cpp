@@ -230,6 +230,24 @@ std::shared_ptr<const sim::World> ReplayWorld(const Scenario& scenario, const st
   return world;
 }
 
+// report.json `replay` of a replayed navigation run: where the replayed decisions first
+// differed from the recorded ones (none: the whole recording was replayed, or the run
+// stopped where the recorded one did), and a warning when they did.
+void AddReplaySection(const hw::Replay& replay, bool has_world, RunOutcome& outcome) {
+  Json& r = outcome.report["replay"];
+  r["frames_recorded"] = replay.recording().frames.size();
+  r["frames_replayed"] = replay.taken();
+  r["diverged"] = !replay.divergence().empty();
+  r["diverged_at_frame"] =
+      replay.diverged_at_frame() >= 0 ? Json(replay.diverged_at_frame()) : Json(nullptr);
+  r["divergence"] = replay.divergence();
+  r["world"] = has_world ? "rebuilt from the scenario (fingerprint checked)" : "none (not scored)";
+  if (!replay.divergence().empty())
+    outcome.health.Add("replay_diverged",
+                       "the replayed navigation decided otherwise than the recorded run: " +
+                           replay.divergence() + " (replay stopped there; report.json replay)");
+}
+
 }  // namespace
 
 RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
@@ -334,22 +352,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
   nav_report["follow_drives"] = behaviour.tally().follow_drives;
   nav_report["side_surveys"] = behaviour.tally().side_surveys;
   nav_report["no_path_stops"] = behaviour.tally().no_path_stops;
-  if (replay && replay->drives()) {
-    // Where the replayed decisions first differed from the recorded ones (none: the whole
-    // recording was replayed, or the run stopped where the recorded one did).
-    Json& r = outcome.report["replay"];
-    r["frames_recorded"] = replay->recording().frames.size();
-    r["frames_replayed"] = replay->taken();
-    r["diverged"] = !replay->divergence().empty();
-    r["diverged_at_frame"] = replay->diverged_at_frame() >= 0 ? Json(replay->diverged_at_frame())
-                                                              : Json(nullptr);
-    r["divergence"] = replay->divergence();
-    r["world"] = world ? "rebuilt from the scenario (fingerprint checked)" : "none (not scored)";
-    if (!replay->divergence().empty())
-      outcome.health.Add("replay_diverged",
-                         "the replayed navigation decided otherwise than the recorded run: " +
-                             replay->divergence() + " (replay stopped there; report.json replay)");
-  }
+  if (replay && replay->drives()) AddReplaySection(*replay, world != nullptr, outcome);
   // The stripe-loss line joins the run's warnings (printed once, at the end, with the rest).
   const Json& degradation = nav_report["degradation"];
   const std::string lost = degradation.contains("warning") && degradation["warning"].is_string()
