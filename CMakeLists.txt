@@ -30,6 +30,10 @@ include(GNUInstallDirs)
 # Warnings for every target of this project (not for imported ones).
 add_library(roughscan_warnings INTERFACE)
 target_compile_options(roughscan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-enum-enum-conversion)
+# GCC's -Wpsabi note ("the ABI for passing parameters with 32-byte alignment has changed in
+# GCC 4.6") is printed for core/base/lanes.hpp's AVX vector arguments. It concerns linking with
+# objects built by GCC older than 4.6 and looks like a failure in a first build's output.
+target_compile_options(roughscan_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 install(TARGETS roughscan_warnings EXPORT roughscanTargets)
 
 # Sanitizers (the `sanitize` preset): every target of the project, libraries and tests.
