@@ -10,6 +10,7 @@ between cell centres the ground is a bilinear patch. Same seed -> same file.
     /usr/bin/python3 scripts/coarse_fbm_heightmap.py --seed 1 --std-m 0.02 out/coarse_s1.pfm
 """
 import argparse
+import os
 import sys
 
 import numpy as np
@@ -31,6 +32,9 @@ def coarse_fbm(nx, ny, hurst, std_m, seed):
 
 def write_pfm(path, z):
     ny, nx = z.shape
+    folder = os.path.dirname(path)
+    if folder:
+        os.makedirs(folder, exist_ok=True)
     with open(path, "wb") as out:
         out.write(b"Pf\n%d %d\n-1.0\n" % (nx, ny))
         # PFM stores the bottom row first, little-endian (scale -1).
@@ -48,7 +52,10 @@ def main():
     a = p.parse_args()
     if a.std_m <= 0 or not 0 < a.hurst < 1 or a.nx < 2 or a.ny < 2:
         sys.exit("coarse_fbm_heightmap: need std-m > 0, 0 < hurst < 1, nx and ny >= 2")
-    write_pfm(a.out, coarse_fbm(a.nx, a.ny, a.hurst, a.std_m, a.seed))
+    try:
+        write_pfm(a.out, coarse_fbm(a.nx, a.ny, a.hurst, a.std_m, a.seed))
+    except OSError as e:
+        sys.exit(f"coarse_fbm_heightmap: cannot write {a.out}: {e.strerror}")
 
 
 if __name__ == "__main__":
