@@ -31,8 +31,8 @@ include(GNUInstallDirs)
 add_library(roughscan_warnings INTERFACE)
 target_compile_options(roughscan_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-enum-enum-conversion)
 # GCC's -Wpsabi note ("the ABI for passing parameters with 32-byte alignment has changed in
-# GCC 4.6") is printed for core/base/lanes.hpp's AVX vector arguments. It concerns linking with
-# objects built by GCC older than 4.6 and looks like a failure in a first build's output.
+# GCC 4.6") is printed for core/base/lanes.hpp's AVX vector arguments, which never cross a
+# library boundary (see the header); in a first build's output it looked like a failure.
 target_compile_options(roughscan_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 install(TARGETS roughscan_warnings EXPORT roughscanTargets)
 

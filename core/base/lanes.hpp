@@ -10,7 +10,9 @@
 // Lanes are passed and returned by value only between the inline helpers below and the lane
 // functions of one source (never across a library boundary), so GCC's note that a 32-byte
 // vector's calling convention differs with AVX does not apply: it is silenced for the
-// sources that include this header (the note fires where a helper is inlined).
+// sources that include this header (the note fires where a helper is inlined). GCC 12 still
+// printed it in unity sources (a note, emitted where the pragma no longer reached), so the
+// build also passes -Wno-psabi to GCC (CMakeLists.txt, roughscan_warnings).
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace roughscan::core {
