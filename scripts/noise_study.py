@@ -18,6 +18,7 @@ one row per run of the coarse-relief table of "Targets": corrected (uncorrected)
 scale, coverage at >= 20 mm, the frames left out as outliers per scale (report key
 corrected_rejected_frames; absent, so 0, in reports before it).
 """
+import argparse
 import json
 import math
 import sys
@@ -135,11 +136,19 @@ def seed_rows(dirs):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit("usage: noise_study.py [--table NAME | --seed-rows] RUN_DIR...")
-    if sys.argv[1] == "--table":
-        table_row(sys.argv[2], sys.argv[3:])
-    elif sys.argv[1] == "--seed-rows":
-        seed_rows(sys.argv[2:])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--table", metavar="NAME", help="one row of the shipped-surface table")
+    mode.add_argument("--seed-rows", action="store_true", help="one row per run (Targets)")
+    ap.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run folders (report.json, series.csv)")
+    a = ap.parse_args()
+    for d in a.runs:
+        if not (Path(d) / "report.json").is_file():
+            sys.exit(f"noise_study: {Path(d).resolve()}: no report.json (not a run folder)")
+    if a.table:
+        table_row(a.table, a.runs)
+    elif a.seed_rows:
+        seed_rows(a.runs)
     else:
-        main(sys.argv[1:])
+        main(a.runs)
