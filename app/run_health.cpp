@@ -5,8 +5,10 @@
 #include <cstdarg>
 #include <utility>
 
+#include "app/stripe_visibility.hpp"
 #include "app/text_format.hpp"
 #include "core/base/math.hpp"
+#include "core/measure/exposure_control.hpp"
 
 namespace roughscan::app {
 
@@ -32,14 +34,21 @@ std::string StripeCause(const Scenario& scenario) {
   if (IsSim(scenario) && laser.power_mw == 0.0)
     return "likely cause: sensor.laser.power_mw is 0, a dark laser (laser-off frames). Fix: "
            "sensor.laser.power_mw=1 (the paper's)";
-  if (IsSim(scenario) && SunOnGround(scenario) > 100.0)
+  if (IsSim(scenario) && SunOnGround(scenario) > 100.0) {
+    // The power the study gives behind the filter, scaled to this sun, never below what is
+    // set (then the filter is what is missing).
+    const double sun = scenario.lighting.sun.irradiance_w_m2;
+    const bool filtered = scenario.sensor.camera.bandpass_nm > 0;
+    const double need_mw = std::max(std::ceil(StudyPowerMw(true, sun)), laser.power_mw);
     return Printf(
         "likely cause: a %g mW stripe is too faint against %.0f W/m^2 of sun on the ground "
         "(docs/studies.md, laser power x sun: at 1000 W/m^2 the paper's 1 mW stripe is found "
-        "on no row; three stripes behind a 10 nm band-pass filter reach 95 %% of rows at "
-        "about 43 mW). Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10 and "
-        "sensor.laser.stripes=3, or less sun (lighting.sun.irradiance_w_m2)",
-        laser.power_mw, SunOnGround(scenario));
+        "on no row; one stripe behind a 10 nm band-pass filter is found on 95 %% of rows at "
+        "%.0f mW). Fix: sensor.laser.power_mw=%.0f%s (the study's power scaled to "
+        "%.0f W/m^2), or less sun (lighting.sun.irradiance_w_m2)",
+        laser.power_mw, SunOnGround(scenario), kStudyFilteredPowerMw, need_mw,
+        filtered ? "" : " with sensor.camera.bandpass_nm=10", sun);
+  }
   return Printf(
       "likely cause: the stripe is too faint (sensor.laser.power_mw %g; in shade about 1.1 mW "
       "is found on 95 %% of rows, docs/studies.md) or falls outside the search window. Fix: "
@@ -92,7 +101,12 @@ void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
                             : std::string(
                                   "no stripe row could be sought (no frame opened a differencing "
                                   "chain with the laser on)");
-    health.Add("stripe_not_found", what + "; " + StripeCause(scenario));
+    const std::string contrast =
+        std::isfinite(frames.stripe_contrast)
+            ? Printf(", stripe contrast %.1f (a row needs %.0f)", frames.stripe_contrast,
+                     core::kStripeRowContrast)
+            : std::string();
+    health.Add("stripe_not_found", what + contrast + "; " + StripeCause(scenario));
   }
   if (frames.laser_on_frames < 2)
     health.Add("few_measured",

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -72,6 +73,9 @@ struct FrameHealth {
   std::int64_t rows_found = 0;       // of those, rows with a height
   std::int64_t stripe_rows = 0;      // rows with a stripe column, laser-on chained frames
   std::int64_t clipped_rows = 0;     // of those, rows whose red at the column is 255
+  // The exposure meter's median stripe contrast over the laser-on frames (app/
+  // stripe_visibility.hpp; NaN when not measured): said beside a stripe that was not found.
+  double stripe_contrast = std::numeric_limits<double>::quiet_NaN();
 };
 
 // A frame observer that counts FrameHealth.

@@ -169,11 +169,13 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
   // The exposure loop's stripe-visibility diagnosis (report `exposure`); its line joins the
   // run's warnings unless the health check already said the stripe was not found.
-  AddStripeVisibility(
+  const StripeVisibilityInput seen =
       visibility.Input(scenario.sensor.laser.power_mw, scenario.lighting.sun.irradiance_w_m2,
-                       scenario.sensor.camera.bandpass_nm),
-      outcome.report, nullptr);
-  AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
+                       scenario.sensor.camera.bandpass_nm);
+  AddStripeVisibility(seen, outcome.report, nullptr);
+  FrameHealth frame_health = health.stats();
+  frame_health.stripe_contrast = seen.stripe_contrast;
+  AssessRun(scenario, outcome.scores, frame_health, EdgeStopOf(backend.simulator),
             outcome.health);
   const Json& exposure_warning = outcome.report["exposure"]["warning"];
   if (exposure_warning.is_string() && !outcome.health.Has("stripe_not_found"))

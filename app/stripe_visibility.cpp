@@ -15,13 +15,6 @@ namespace {
 
 using core::kNaN;  // core/base/math.hpp
 
-// The laser-power study (docs/studies.md, scenarios/sweeps/laser_power.yaml and
-// laser_exposure.yaml, re-run with the stripe-aware loop): the smallest power for 95 % of
-// rows at 1000 W/m^2, one stripe, behind a 10 nm filter and without one.
-constexpr double kStudySunW_m2 = 1000.0;
-constexpr double kStudyFilteredPowerMw = 26.0;
-constexpr double kStudyUnfilteredPowerMw = 50.0;
-
 double Median(std::vector<double> v) {
   if (v.empty()) return kNaN;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -30,6 +23,11 @@ double Median(std::vector<double> v) {
 }
 
 }  // namespace
+
+double StudyPowerMw(bool filtered, double sun_w_m2) {
+  const double study_mw = filtered ? kStudyFilteredPowerMw : kStudyUnfilteredPowerMw;
+  return study_mw * std::max(sun_w_m2, 0.0) / kStudySunW_m2;
+}
 
 StripeVisibility DiagnoseStripeVisibility(const StripeVisibilityInput& in) {
   StripeVisibility v;
@@ -58,7 +56,7 @@ StripeVisibility DiagnoseStripeVisibility(const StripeVisibilityInput& in) {
     line += "; the laser-power study (docs/studies.md) gives " + Printf("%.0f", study_mw) +
             " mW at 1000 W/m2";
     if (in.sun_w_m2 < kStudySunW_m2)
-      line += " (~" + Printf("%.0f", study_mw * in.sun_w_m2 / kStudySunW_m2) +
+      line += " (~" + Printf("%.0f", StudyPowerMw(filtered, in.sun_w_m2)) +
               " mW scaled to this sun)";
   }
   v.warning = line;

@@ -33,6 +33,19 @@ struct StripeVisibility {
   std::string warning;               // one line; empty when the stripe was seen
 };
 
+// The laser-power study (docs/studies.md, scenarios/sweeps/laser_power.yaml and
+// laser_exposure.yaml, re-run with the stripe-aware loop at c199ac4): the smallest power for
+// 95 % of rows at 1000 W/m^2, one stripe, behind a 10 nm filter (24.3 mW) and without one
+// (none up to 50 mW: 91 % of rows there, so 50 is a lower bound).
+inline constexpr double kStudySunW_m2 = 1000.0;
+inline constexpr double kStudyFilteredPowerMw = 24.3;
+inline constexpr double kStudyUnfilteredPowerMw = 50.0;
+
+// The study's power scaled linearly to another sun (W/m^2, the scenario's irradiance): the
+// background the stripe must outshine grows with the sun. At 800 W/m^2 with the filter it
+// gives 19 mW; 20 mW finds the quickstart's stripe on 99.4 % of rows (30 frames, 555e23b).
+double StudyPowerMw(bool filtered, double sun_w_m2);
+
 // Below this fraction of rows found the stripe counts as not visible.
 inline constexpr double kVisibleRowsFraction = 0.5;
 

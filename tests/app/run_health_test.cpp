@@ -68,14 +68,32 @@ TEST(RunHealthTest, AFaintStripeInSunNamesTheStudysPowerAndFilter) {
                                   0),
             0u)
       << stripe->message;
-  EXPECT_NE(stripe->message.find("Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10 "
-                                 "and sensor.laser.stripes=3"),
-            std::string::npos);
+  // The study's 24.3 mW behind the filter at 1000 W/m^2, scaled to 800 W/m^2 (19.4), rounded up.
+  EXPECT_NE(stripe->message.find("Fix: sensor.laser.power_mw=20 with sensor.camera.bandpass_nm=10 "
+                                 "(the study's power scaled to 800 W/m^2)"),
+            std::string::npos)
+      << stripe->message;
+  // No contrast was measured: none is said.
+  EXPECT_EQ(stripe->message.find("stripe contrast"), std::string::npos) << stripe->message;
   const RunWarning* few = Find(health, "few_measured");
   ASSERT_NE(few, nullptr);
   EXPECT_EQ(few->message,
             "only 0 of 10 frames gave a measurement (series.csv column measured); "
             "the stripe was not found (stripe_not_found)");
+  // Behind a filter already, the fix is the power alone; the meter's contrast is said.
+  scenario.sensor.camera.bandpass_nm = 10;
+  frames.stripe_contrast = 2.54;
+  RunHealth filtered;
+  AssessRun(scenario, scores, frames, {}, filtered);
+  ASSERT_NE(Find(filtered, "stripe_not_found"), nullptr);
+  const std::string& line = Find(filtered, "stripe_not_found")->message;
+  EXPECT_NE(line.find("visible rows (profile.detected_fraction), stripe contrast 2.5 (a row "
+                      "needs 6); likely cause"),
+            std::string::npos)
+      << line;
+  EXPECT_NE(line.find("Fix: sensor.laser.power_mw=20 (the study's"), std::string::npos) << line;
+  scenario.sensor.camera.bandpass_nm = 0;
+  frames.stripe_contrast = std::nan("");
   // In shade the cause is the power or the window, not the sun.
   scenario.lighting.sun.irradiance_w_m2 = 0;
   RunHealth shade;

@@ -311,7 +311,7 @@ TEST_F(RunVerbTest, WarningsExplainAndStrictExitsOne) {
                        "the visible rows"),
             std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("Fix: sensor.laser.power_mw=43 with sensor.camera.bandpass_nm=10"),
+  EXPECT_NE(r.err.find("Fix: sensor.laser.power_mw=20 with sensor.camera.bandpass_nm=10"),
             std::string::npos);
   const auto report = nlohmann::json::parse(ReadAll(dir_ / "w" / "report.json"));
   ASSERT_TRUE(report["warnings"].is_array());

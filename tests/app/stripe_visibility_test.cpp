@@ -28,7 +28,7 @@ TEST(StripeVisibilityTest, WarnsOnceWithTheNumbersWhenTheFullLaserIsNotSeen) {
   EXPECT_EQ(v.warning,
             "stripe not visible: found on 10 % of rows, stripe contrast 2.5 (a row needs 6), "
             "laser 5 mW at full power, sun 1000 W/m2, 10 nm filter; the laser-power study "
-            "(docs/studies.md) gives 26 mW at 1000 W/m2");
+            "(docs/studies.md) gives 24 mW at 1000 W/m2");
 }
 
 TEST(StripeVisibilityTest, ScalesTheStudysPowerToAWeakerSun) {
