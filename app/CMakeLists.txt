@@ -33,6 +33,8 @@ target_sources(roughscan_analyze_verb PRIVATE profile_parameters_json.cpp)
 # roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
 add_executable(roughscan-analyze analyze_main.cpp)
 target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_cli roughscan_warnings)
+# Exec'd by `roughscan analyze`, it is that command, --version included (app/analyze_handoff.hpp).
+target_compile_definitions(roughscan-analyze PRIVATE ROUGHSCAN_VERSION="${PROJECT_VERSION}")
 install(TARGETS roughscan-analyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a
@@ -113,7 +115,10 @@ install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/experiment_figures.py
 target_sources(roughscan_app PRIVATE verb_render.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_imgproc)
 
-add_executable(roughscan main.cpp)
+# analyze_handoff.cpp: `roughscan analyze` runs as roughscan-analyze, before this executable's
+# libraries initialise (app/analyze_handoff.hpp); a source of the executable, not of a library,
+# so that its pre-initialiser is kept.
+add_executable(roughscan main.cpp analyze_handoff.cpp)
 target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)
 install(TARGETS roughscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/figures.py

@@ -4,18 +4,74 @@
 // not charged the main executable's start-up. Same options, output, error lines and exit
 // codes:
 //   roughscan-analyze [--scales-m ...] [--detrend ...] [--format json|csv] PROFILE...
+// Exec'd by `roughscan analyze ...` (app/analyze_handoff.hpp), it is that command: the root
+// command of `roughscan` with the verb typed, error lines naming `roughscan`.
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "app/analyze_handoff.hpp"
 #include "app/cli_usage.hpp"
 #include "app/verbs.hpp"
 #include "core/base/config_schema.hpp"
 
+namespace {
+
+using namespace roughscan::app;
+
+// Runs the verb's action, its faults as one line after `program` (exit 2 bad input, 1 failure).
+int RunAction(const VerbAction& action, const char* program) {
+  // As roughscan's main(): a write beyond the file-size limit fails instead of killing.
+  std::signal(SIGXFSZ, SIG_IGN);
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, OneLine(e.what()).c_str());
+    return 2;
+  } catch (const roughscan::core::ConfigError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, OneLine(e.what()).c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: failed: %s\n", program, OneLine(e.what()).c_str());
+    return 1;
+  }
+}
+
+// `roughscan analyze ARGS`, handed off by the main executable: its root command (description,
+// --version) with only this verb, parsed as app/verbs.cpp's Main parses it.
+int RunAsRoughscanVerb(int argc, char** argv) {
+  CLI::App root{kRoughscanDescription};
+  root.set_version_flag("--version", std::string(ROUGHSCAN_VERSION));
+  root.require_subcommand(1);
+  VerbAction action;
+  AddAnalyzeVerb(root, action);
+  const std::string unknown_verb = UnknownVerbMessage(root, argc, argv);
+  if (!unknown_verb.empty()) {
+    std::fprintf(stderr, "roughscan: error: %s\n", unknown_verb.c_str());
+    return 2;
+  }
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
+    std::fprintf(stderr, "roughscan: error: %s\n", UsageMessage(root, e, argc, argv).c_str());
+    return 2;
+  }
+  return RunAction(action, "roughscan");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace roughscan::app;
+  if (std::getenv(kAnalyzeHandoffVariable)) {
+    ::unsetenv(kAnalyzeHandoffVariable);
+    if (argc >= 2 && std::strcmp(argv[1], "analyze") == 0) return RunAsRoughscanVerb(argc, argv);
+  }
   CLI::App root{"roughscan-analyze: multiscale detrended roughness of profile CSVs"};
   root.require_subcommand(1);
   VerbAction action;
@@ -33,16 +89,5 @@ int main(int argc, char** argv) {
                  UsageMessage(root, e, argc, argv, name).c_str());
     return 2;
   }
-  try {
-    return action ? action() : 2;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "roughscan-analyze: error: %s\n", OneLine(e.what()).c_str());
-    return 2;
-  } catch (const roughscan::core::ConfigError& e) {
-    std::fprintf(stderr, "roughscan-analyze: error: %s\n", OneLine(e.what()).c_str());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roughscan-analyze: failed: %s\n", OneLine(e.what()).c_str());
-    return 1;
-  }
+  return RunAction(action, "roughscan-analyze");
 }

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/app/verb_process.hpp"
@@ -181,6 +183,100 @@ TEST_F(CliTest, LeanAnalyzeGivesTheSameOneLineUsageErrors) {
   const VerbResult input = lean("no_such.csv");
   ExpectOneLine(input);
   EXPECT_EQ(input.err, "roughscan-analyze: error: no_such.csv: cannot open profile file\n");
+}
+
+// `roughscan analyze` with ROUGHSCAN_ANALYZE_IN_PROCESS set to `in_process` ("" unsets it).
+VerbResult RunMain(const std::string& args, const std::filesystem::path& dir,
+                   const std::string& in_process) {
+  if (in_process.empty())
+    ::unsetenv("ROUGHSCAN_ANALYZE_IN_PROCESS");
+  else
+    ::setenv("ROUGHSCAN_ANALYZE_IN_PROCESS", in_process.c_str(), 1);
+  VerbResult r = test::RunRoughscan(args, dir);
+  ::unsetenv("ROUGHSCAN_ANALYZE_IN_PROCESS");
+  return r;
+}
+
+TEST_F(CliTest, AnalyzeHandedToTheLeanExecutableGivesTheSameBytes) {
+  // `roughscan analyze` runs as the roughscan-analyze beside it (app/analyze_handoff.hpp):
+  // every output, error line and exit code is the in-process verb's, byte for byte.
+  std::string csv = "x_m,z_m\n";
+  for (int i = 0; i < 40; ++i)
+    csv += std::to_string(0.001 * i) + "," + std::to_string(0.0003 * ((i * 7) % 11)) + "\n";
+  Write("p.csv", csv);
+  Write("dup.csv", "x_m,z_m\n0,0\n0.001,0\n0.001,1\n0.002,0\n");
+  const std::string p = "'" + (dir_ / "p.csv").string() + "'";
+  const std::string dup = "'" + (dir_ / "dup.csv").string() + "'";
+  for (const std::string& args : std::vector<std::string>{
+           "analyze " + p + " --scales-m 0.005,0.01", "analyze " + p + " --scales-m 0.005 --format csv",
+        "analyze " + p + " " + p + " --scales-m 0.004", "analyze - --scales-m 0.004 < " + p,
+        "analyze " + p + " --parameters --scales-m 0.005", std::string("analyze --help"),
+        std::string("analyze"), "analyze " + p + " --scales 0.1",
+        "analyze " + p + " --detrend hubr", std::string("analyze --version"),
+        "analyze " + p + " --format xml", std::string("analyze no_such.csv"),
+        "analyze " + dup + " --scales-m 0.003", "analyze " + p + " --scales-m 0.001"}) {
+    const VerbResult in_process = RunMain(args, dir_, "1");
+    const VerbResult handed = RunMain(args, dir_, "");
+    EXPECT_EQ(handed.code, in_process.code) << args;
+    EXPECT_EQ(handed.out, in_process.out) << args;
+    EXPECT_EQ(handed.err, in_process.err) << args;
+    EXPECT_EQ(in_process.code == 0, in_process.err.empty()) << args << ": " << in_process.err;
+  }
+}
+
+TEST_F(CliTest, AnalyzeIsHandedToTheExecutableBesideItWithTheSameArguments) {
+  // A copy of roughscan with a stand-in roughscan-analyze beside it that prints its arguments
+  // and the hand-off variable: `analyze` goes there with its arguments unchanged, other verbs
+  // do not, and ROUGHSCAN_ANALYZE_IN_PROCESS keeps it in process. (A script's $0 is its own
+  // path; that argv[0] is passed unchanged shows in the previous test: the help text's
+  // usage line names it.)
+  const std::filesystem::path copy = dir_ / "roughscan";
+  std::filesystem::copy_file(ROUGHSCAN_EXE, copy);
+  const std::filesystem::path stand_in = Write(
+      "roughscan-analyze", "#!/bin/sh\necho \"lean $ROUGHSCAN_ANALYZE_HANDOFF $*\"\n");
+  std::filesystem::permissions(stand_in, std::filesystem::perms::owner_exec,
+                               std::filesystem::perm_options::add);
+  const VerbResult handed = test::RunRoughscan("analyze p.csv --scales-m 0.01", dir_, copy);
+  EXPECT_EQ(handed.code, 0) << handed.err;
+  EXPECT_EQ(handed.out, "lean 1 analyze p.csv --scales-m 0.01\n");
+  const VerbResult kept = RunMain("analyze no_such.csv", dir_, "yes");
+  EXPECT_EQ(kept.err, "roughscan: error: no_such.csv: cannot open profile file\n");
+  const VerbResult other = test::RunRoughscan("schema --help", dir_, copy);
+  EXPECT_EQ(other.out.find("lean"), std::string::npos) << other.out;
+  EXPECT_EQ(other.code, 0) << other.err;
+}
+
+TEST_F(CliTest, AnalyzeBadInputIsOneLineAndExitTwoFromEveryExecutable) {
+  // The bad profiles, from `roughscan analyze` (handed off and in process) and from
+  // roughscan-analyze: exit 2, one line naming the file and the line or the scale.
+  Write("short.csv", "x_m,z_m\n0,0\n0.001,1\n0.002,0\n0.003,1\n");
+  Write("nan.csv", "x_m,z_m\n0,nan\n0.001,\n0.002,NaN\n0.003,nan\n");
+  Write("back.csv", "x_m,z_m\n0,0\n0.002,0\n0.001,1\n0.003,0\n");
+  Write("dup.csv", "x_m,z_m\n0,0\n0.001,0\n0.001,1\n0.002,0\n");
+  Write("coarse.csv", "x_m,z_m\n0,0\n0.005,1\n0.010,0\n0.015,1\n0.020,0\n0.025,1\n");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"short.csv --scales-m 0.01",
+       "short.csv: 4 samples are fewer than the smallest window (0.01 m at spacing 0.001 m)"},
+      {"nan.csv", "nan.csv: no finite z_m among 4 samples (all empty or nan)"},
+      {"back.csv", "back.csv:4: x_m 0.001 decreases after 0.002 (line 3); x must be strictly "
+                   "monotonic"},
+      {"dup.csv", "dup.csv:4: x_m 0.001 repeats line 3; x must be strictly monotonic"},
+      {"coarse.csv --scales-m 0.01,0.02",
+       "coarse.csv: scale 0.01 m is 2 sample(s) at the profile's spacing 0.005 m; each scale "
+       "needs >= 3 samples (--scales-m)"}};
+  const std::string folder = dir_.string() + "/";
+  for (const auto& [args, line] : cases) {
+    const std::string quoted = "'" + folder + args.substr(0, args.find(' ')) + "'" +
+                               args.substr(std::min(args.find(' '), args.size()));
+    for (const std::string in_process : {"", "1"}) {
+      const VerbResult r = RunMain("analyze " + quoted, dir_, in_process);
+      ExpectOneLine(r);
+      EXPECT_EQ(r.err, "roughscan: error: " + folder + line + "\n") << args;
+    }
+    const VerbResult lean = test::RunRoughscan(quoted, dir_, ROUGHSCAN_ANALYZE_EXE);
+    ExpectOneLine(lean);
+    EXPECT_EQ(lean.err, "roughscan-analyze: error: " + folder + line + "\n") << args;
+  }
 }
 
 TEST_F(CliTest, SetTrimsBlanksAndNamesTheKeyAndTheClosestChoice) {
