@@ -8,9 +8,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <string.h>  // memrchr (GNU)
 #include <exception>
 #include <iostream>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <thread>
@@ -81,38 +84,30 @@ std::string Where(const std::string& path, std::size_t line) {
 }
 
 // The whole text of a profile file, mapped (a regular file) or read in blocks (standard
-// input for "-", pipes), without copying it again.
+// input, pipes), without copying it again; from a descriptor the caller opened and closes.
 class ProfileText {
  public:
-  explicit ProfileText(const std::string& path) {
-    const int fd = path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw MissingFileError(path + ": cannot open profile file");
+  ProfileText(int fd, const std::string& path) {
     struct stat st {};
-    if (fd != STDIN_FILENO && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
       void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
                        MAP_PRIVATE | MAP_POPULATE, fd, 0);
       if (p != MAP_FAILED) {
         map_ = static_cast<const char*>(p);
         map_size_ = static_cast<std::size_t>(st.st_size);
         ::madvise(p, map_size_, MADV_SEQUENTIAL);
+        return;
       }
     }
     // Not mappable: read(2) in blocks.
-    bool failed = false;
-    if (!map_) {
-      char block[1 << 16];
-      for (;;) {
-        const ssize_t n = ::read(fd, block, sizeof block);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-          failed = n < 0;
-          break;
-        }
-        read_.append(block, static_cast<std::size_t>(n));
-      }
+    char block[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd, block, sizeof block);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw InputError(path + ": read error");
+      if (n == 0) break;
+      read_.append(block, static_cast<std::size_t>(n));
     }
-    if (fd != STDIN_FILENO) ::close(fd);
-    if (failed) throw InputError(path + ": read error");
   }
   ~ProfileText() {
     if (map_) ::munmap(const_cast<char*>(map_), map_size_);
@@ -125,6 +120,24 @@ class ProfileText {
   const char* map_ = nullptr;
   std::size_t map_size_ = 0;
   std::string read_;
+};
+
+// An open file descriptor, closed at the end of its scope (standard input is left open).
+class OpenFile {
+ public:
+  explicit OpenFile(const std::string& path)
+      : fd_(path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
+    if (fd_ < 0) throw MissingFileError(path + ": cannot open profile file");
+  }
+  ~OpenFile() {
+    if (fd_ != STDIN_FILENO) ::close(fd_);
+  }
+  OpenFile(const OpenFile&) = delete;
+  OpenFile& operator=(const OpenFile&) = delete;
+  int fd() const { return fd_; }
+
+ private:
+  int fd_;
 };
 
 // Whether x is strictly increasing or strictly decreasing throughout (no NaN among it) and
@@ -474,13 +487,14 @@ constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
 // returns how many, one scan in place: each wanted field is parsed where it starts
 // (ParseField), the others are skipped to their comma; blank lines and comments (first
-// non-blank character '#') are skipped. A fault names
-// its place as where(k), k = 1 for the line at p (so the lines before p are counted only for an
-// error message).
+// non-blank character '#') are skipped. `line_no` counts the lines (it is line_no + 1 for the
+// line at p); a fault names its place as where(line number), so the lines before p are
+// counted only for an error message.
 template <class Where>
 std::size_t ParseRows(const char* p, const char* const end, const Where& where,
-                      const RowLayout& layout, double* __restrict xs, double* __restrict zs) {
-  std::size_t line_no = 0, rows = 0;
+                      const RowLayout& layout, double* __restrict xs, double* __restrict zs,
+                      std::size_t& line_no) {
+  std::size_t rows = 0;
   while (p < end) {
     ++line_no;
     const char* f = p;
@@ -551,19 +565,30 @@ ROUGHSCAN_LANE_FUNCTION std::size_t CountLines(const char* p, const char* end) {
 }
 }  // namespace
 
-ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
-  // Header: the first line that is neither blank nor a comment ('#' first) names the
-  // columns; line numbers count from 1.
+namespace {
+// A profile CSV's header: the first line that is neither blank nor a comment ('#' first), naming
+// the columns; line numbers count from 1.
+struct CsvHeader {
+  RowLayout layout;
+  std::size_t rows_pos = 0;  // where the line after the header starts
+  std::size_t line_no = 0;   // the header's line
+};
+
+// Finds the header at the start of `text`, the whole file or (`whole` false) its first bytes:
+// then false when they end before the header's line does. Throws InputError for a file without
+// a header line.
+bool ParseHeader(std::string_view text, bool whole, const std::string& path, CsvHeader& header) {
   std::size_t pos = 0, line_no = 0;
-  int x_col = -1, z_col = -1;
-  std::size_t field_count = 0;
   while (pos < text.size()) {
-    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    const std::size_t found = text.find('\n', pos);
+    if (found == std::string_view::npos && !whole) return false;
+    const std::size_t nl = std::min(found, text.size());
     const std::string_view line = text.substr(pos, nl - pos);
     pos = std::min(nl + 1, text.size());
     ++line_no;
     if (Trim(line).empty() || Trim(line).front() == '#') continue;
     const auto fields = SplitFields(std::string(line));
+    int x_col = -1, z_col = -1;
     for (std::size_t i = 0; i < fields.size(); ++i) {
       if (fields[i] == "x_m") x_col = static_cast<int>(i);
       if (fields[i] == "z_m") z_col = static_cast<int>(i);
@@ -571,15 +596,193 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
     if (x_col < 0 || z_col < 0)
       throw InputError(Where(path, line_no) + ": expected a header naming columns x_m,z_m, got '" +
                        std::string(line) + "'");
-    field_count = fields.size();
-    break;
+    header = {{x_col, z_col, fields.size()}, pos, line_no};
+    return true;
   }
-  if (field_count == 0) throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
-  const std::size_t header_pos = pos, header_line = line_no;
+  if (!whole) return false;
+  throw InputError(path + ": empty file, expected a header line 'x_m,z_m'");
+}
+
+// The parsed rows' checks: at least 3 rows, the order of x and a finite height (CheckSamples);
+// `line_of(i)` gives row i's line, called only to name a fault.
+template <class LineOf>
+void CheckRows(const ProfileCsv& profile, const std::string& path, const LineOf& line_of) {
+  if (profile.x_m.size() < 3)
+    throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
+                     " samples after the header, need at least 3 rows of x_m,z_m");
+  CheckSamples(
+      profile.x_m, profile.z_m, [&](std::size_t i) { return Where(path, line_of(i)); },
+      [&](std::size_t i) { return "line " + std::to_string(line_of(i)); }, path);
+}
+
+// The most rows `bytes` of a CSV can hold: a row has field_count - 1 commas and a newline (the
+// last may lack it).
+std::size_t MostRows(std::size_t bytes, const RowLayout& layout) {
+  return bytes / layout.field_count + 1;
+}
+
+// Bytes read at a time from a profile file (ReadProfileFile): the buffer stays in the
+// processor's cache, and no page of the file is mapped. Mapping a file of 1e7 rows (280 MB)
+// with MAP_POPULATE and unmapping it cost twice the CPU of reading it into this buffer.
+constexpr std::size_t kReadBlockBytes = 256 << 10;
+
+// Reads bytes [begin, end) of `fd` in blocks into `buffer` and calls chunk(p, e) on each
+// block's whole lines (the last chunk may end without a newline); a line longer than the
+// buffer doubles it. Throws InputError naming `path` when the file cannot be read to `end`.
+template <class Chunk>
+void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, std::vector<char>& buffer,
+                         const std::string& path, const Chunk& chunk) {
+  if (buffer.size() < kReadBlockBytes) buffer.resize(kReadBlockBytes);
+  std::size_t carry = 0, offset = begin;  // carry: the start of a line, moved to the front
+  while (offset < end) {
+    if (carry == buffer.size()) buffer.resize(2 * buffer.size());
+    const std::size_t want = std::min(buffer.size() - carry, end - offset);
+    const ssize_t n = ::pread(fd, buffer.data() + carry, want, static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw InputError(path + ": read error");
+    offset += static_cast<std::size_t>(n);
+    const std::size_t length = carry + static_cast<std::size_t>(n);
+    const char* data = buffer.data();
+    if (offset == end) {
+      chunk(data, data + length);
+      return;
+    }
+    const void* last = ::memrchr(data, '\n', length);
+    if (!last) {
+      carry = length;
+      continue;
+    }
+    const std::size_t whole = static_cast<std::size_t>(static_cast<const char*>(last) - data) + 1;
+    chunk(data, data + whole);
+    carry = length - whole;
+    std::memmove(buffer.data(), data + whole, carry);
+  }
+}
+
+// The first newline at or after byte `from` of `fd`'s first `size` bytes (`size` if none).
+std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::string& path) {
+  char block[4096];
+  while (from < size) {
+    const ssize_t n = ::pread(fd, block, std::min(sizeof block, size - from),
+                              static_cast<off_t>(from));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw InputError(path + ": read error");
+    if (const void* nl = std::memchr(block, '\n', static_cast<std::size_t>(n)))
+      return from + static_cast<std::size_t>(static_cast<const char*>(nl) - block);
+    from += static_cast<std::size_t>(n);
+  }
+  return size;
+}
+
+// ReadProfileCsv for the regular file `fd` of `size` bytes; nullopt when its header is not
+// within the first block (then the caller parses the whole text). The rows are read in blocks
+// (ForEachBlockOfLines) and parsed into columns reserved for the most rows the file can hold
+// (address space only: ProfileColumn leaves them unwritten), so no page is touched twice and the
+// file is not mapped. Over kTwoThreadBytes the rows are cut at a newline near the middle and
+// the halves parsed by two threads: the second first counts the first half's lines, so that its
+// rows go after as many, moved down over the blank lines of the first half if it had any (each
+// half's rows are the rows of its lines in order, so the result is the one-thread parse). A
+// fault names its line, the first half's first; an order fault's line is found by reading the
+// file again.
+std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::string& path) {
+  std::string start(std::min(size, kReadBlockBytes), '\0');
+  for (std::size_t got = 0; got < start.size();) {
+    const ssize_t n = ::pread(fd, start.data() + got, start.size() - got, static_cast<off_t>(got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw InputError(path + ": read error");
+    got += static_cast<std::size_t>(n);
+  }
+  CsvHeader header;
+  if (!ParseHeader(start, start.size() == size, path, header)) return std::nullopt;
+  const RowLayout& layout = header.layout;
+  const std::size_t begin = header.rows_pos;
+  const std::size_t room = MostRows(size - begin, layout) + 1;
+  ProfileCsv profile;
+  for (auto* column : {&profile.x_m, &profile.z_m}) {
+    core::ReserveLarge(*column, room);
+    column->resize(room);
+  }
+  double* const xs = profile.x_m.data();
+  double* const zs = profile.z_m.data();
+  const auto where_a = [&](std::size_t k) { return Where(path, header.line_no + k); };
+  // The rows of [from, to) to xs + at, zs + at; returns how many.
+  const auto parse = [&](std::size_t from, std::size_t to, const auto& where, double* x, double* z,
+                         std::vector<char>& buffer) {
+    std::size_t rows = 0, line_no = 0;
+    ForEachBlockOfLines(fd, from, to, buffer, path, [&](const char* p, const char* e) {
+      rows += ParseRows(p, e, where, layout, x + rows, z + rows, line_no);
+    });
+    return rows;
+  };
+  const std::size_t cut =
+      size - begin > static_cast<std::size_t>(kTwoThreadBytes)
+          ? NextNewline(fd, begin + (size - begin) / 2, size, path) + 1
+          : size;
+  std::vector<char> buffer;
+  std::size_t rows = 0;
+  if (cut >= size) {
+    rows = parse(begin, size, where_a, xs, zs, buffer);
+  } else {
+    // The second half's rows go after the first half's lines; where that would not leave room
+    // for the most rows it can hold (a first half of blank lines), to columns of its own.
+    std::size_t lines_a = 0, rows_a = 0, rows_b = 0;
+    ProfileColumn own_x, own_z;
+    std::exception_ptr fault_a, fault_b;
+    std::thread worker([&] {
+      try {
+        std::vector<char> buffer_b;
+        ForEachBlockOfLines(fd, begin, cut, buffer_b, path, [&](const char* p, const char* e) {
+          lines_a += CountLines(p, e);
+        });
+        const auto where_b = [&](std::size_t k) { return Where(path, header.line_no + lines_a + k); };
+        double *x = xs + lines_a, *z = zs + lines_a;
+        if (lines_a + MostRows(size - cut, layout) > room) {
+          own_x.resize(MostRows(size - cut, layout));
+          own_z.resize(own_x.size());
+          x = own_x.data();
+          z = own_z.data();
+        }
+        rows_b = parse(cut, size, where_b, x, z, buffer_b);
+      } catch (...) {
+        fault_b = std::current_exception();
+      }
+    });
+    try {
+      rows_a = parse(begin, cut, where_a, xs, zs, buffer);
+    } catch (...) {
+      fault_a = std::current_exception();
+    }
+    worker.join();
+    if (fault_a) std::rethrow_exception(fault_a);
+    if (fault_b) std::rethrow_exception(fault_b);
+    const double* from_x = own_x.empty() ? xs + lines_a : own_x.data();
+    const double* from_z = own_z.empty() ? zs + lines_a : own_z.data();
+    if (from_x != xs + rows_a) {
+      std::memmove(xs + rows_a, from_x, rows_b * sizeof(double));
+      std::memmove(zs + rows_a, from_z, rows_b * sizeof(double));
+    }
+    rows = rows_a + rows_b;
+  }
+  profile.x_m.resize(rows);
+  profile.z_m.resize(rows);
+  std::unique_ptr<ProfileText> text;  // read again to name an order fault's line
+  CheckRows(profile, path, [&](std::size_t i) {
+    if (!text) text = std::make_unique<ProfileText>(fd, path);
+    return LineOfRow(text->view(), header.rows_pos, header.line_no, i);
+  });
+  return profile;
+}
+}  // namespace
+
+ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
+  CsvHeader header;
+  ParseHeader(text, true, path, header);
+  const std::size_t pos = header.rows_pos, line_no = header.line_no;
+  const RowLayout& layout = header.layout;
 
   // Rows, in place over the buffer, into arrays sized for one row per line (left
   // uninitialised: ProfileColumn), so no row is copied and no page is touched twice. A long
-  // file is cut at a newline near its middle and the two halves parsed by two threads, each
+  // text is cut at a newline near its middle and the two halves parsed by two threads, each
   // first counting its lines: the first half's rows go to the start, the second half's after
   // the first half's line count, moved down over the blank lines of the first half if it had
   // any (each half's rows are the rows of its lines in order, so the result is the one-thread
@@ -587,7 +790,6 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   ProfileCsv profile;
   const char* const p = text.data() + pos;
   const char* const end = text.data() + text.size();
-  const RowLayout layout{x_col, z_col, field_count};
   const char* mid = end;
   if (end - p > kTwoThreadBytes) mid = std::find(p + (end - p) / 2, end, '\n');
   const auto where_a = [&](std::size_t k) { return Where(path, line_no + k); };
@@ -600,7 +802,8 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   std::size_t rows = 0;
   if (mid == end) {
     size_columns(CountLines(p, end));
-    rows = ParseRows(p, end, where_a, layout, profile.x_m.data(), profile.z_m.data());
+    std::size_t lines = 0;
+    rows = ParseRows(p, end, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
   } else {
     const char* const b = mid + 1;  // the second half's first line
     std::size_t lines_a = 0, lines_b = 0;
@@ -613,14 +816,16 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
     std::thread worker([&] {
       const auto where_b = [&](std::size_t k) { return Where(path, line_no + lines_a + k); };
       try {
+        std::size_t lines = 0;
         rows_b = ParseRows(b, end, where_b, layout, profile.x_m.data() + lines_a,
-                           profile.z_m.data() + lines_a);
+                           profile.z_m.data() + lines_a, lines);
       } catch (...) {
         fault_b = std::current_exception();
       }
     });
     try {
-      rows_a = ParseRows(p, b, where_a, layout, profile.x_m.data(), profile.z_m.data());
+      std::size_t lines = 0;
+      rows_a = ParseRows(p, b, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
     } catch (...) {
       fault_a = std::current_exception();
     }
@@ -635,14 +840,9 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   }
   profile.x_m.resize(rows);
   profile.z_m.resize(rows);
-  if (profile.x_m.size() < 3)
-    throw InputError(path + ": " + std::to_string(profile.x_m.size()) +
-                     " samples after the header, need at least 3 rows of x_m,z_m");
   // The order checks; a fault names its line, found again only then.
-  const auto line_of = [&](std::size_t i) { return LineOfRow(text, header_pos, header_line, i); };
-  CheckSamples(
-      profile.x_m, profile.z_m, [&](std::size_t i) { return Where(path, line_of(i)); },
-      [&](std::size_t i) { return "line " + std::to_string(line_of(i)); }, path);
+  CheckRows(profile, path,
+            [&](std::size_t i) { return LineOfRow(text, pos, line_no, i); });
   return profile;
 }
 
@@ -685,7 +885,13 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
 }
 
 ProfileCsv ReadProfileCsv(const std::string& path) {
-  const ProfileText text(path);
+  const OpenFile file(path);
+  struct stat st {};
+  if (path != "-" && ::fstat(file.fd(), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+    if (auto profile = ReadProfileFile(file.fd(), static_cast<std::size_t>(st.st_size), path))
+      return std::move(*profile);
+  // Standard input, a pipe, or a header beyond the first block: the whole text.
+  const ProfileText text(file.fd(), path);
   return ParseProfileCsv(text.view(), path);
 }
 

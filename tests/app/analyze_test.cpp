@@ -253,6 +253,62 @@ TEST_F(AnalyzeTest, LongFileReadByTwoThreadsIsTheFileInOrder) {
             (dir_ / "bad.csv").string() + ":200003: x_m is not a number: '2e0e00'");
 }
 
+TEST_F(AnalyzeTest, AFileReadInBlocksIsItsTextParsedInMemory) {
+  // A regular file is read in 256 KiB blocks (and by two threads over 4 MB); the samples and
+  // the error lines must be those of the same text parsed in memory (ParseProfileCsv): a line
+  // longer than a block, a first half of blank lines (the second half's rows then go to
+  // columns of their own), a header after more than a block of comments, CRLF, a last line
+  // without its newline.
+  const auto rows = [](int count, int from, const std::string& nl) {
+    std::string text;
+    char buf[64];
+    for (int i = from; i < from + count; ++i) {
+      std::snprintf(buf, sizeof buf, "%.6f,%.9e", 0.001 * i, 1e-4 * std::sin(0.37 * i));
+      text += buf + nl;
+    }
+    return text;
+  };
+  std::string wide = "x_m,note,z_m\n";
+  for (int i = 0; i < 5000; ++i)
+    wide += std::to_string(0.001 * i) + "," + std::string(i == 2500 ? 300000 : 3, 'n') + "," +
+            std::to_string(0.25 * (i % 7)) + "\n";
+  const std::vector<std::pair<std::string, std::string>> files{
+      {"wide.csv", wide},
+      {"blank_half.csv", "x_m,z_m\n" + std::string(3 << 20, '\n') + rows(100000, 0, "\n")},
+      {"late_header.csv", std::string(300000, '#') + "\nx_m,z_m\n" + rows(2000, 0, "\n")},
+      {"crlf.csv", "x_m,z_m\r\n" + rows(250000, 0, "\r\n")},
+      {"no_newline.csv", "x_m,z_m\n" + rows(3000, 0, "\n") + "3.1,0.5"}};
+  for (const auto& [name, text] : files) {
+    const ProfileCsv read = ReadProfileCsv(Write(name, text));
+    const ProfileCsv parsed = ParseProfileCsv(text, name);
+    ASSERT_EQ(read.x_m.size(), parsed.x_m.size()) << name;
+    EXPECT_GE(read.x_m.size(), 2000u) << name;
+    bool same = true;
+    for (std::size_t i = 0; i < read.x_m.size(); ++i)
+      same = same && std::memcmp(&read.x_m[i], &parsed.x_m[i], sizeof(double)) == 0 &&
+             std::memcmp(&read.z_m[i], &parsed.z_m[i], sizeof(double)) == 0;
+    EXPECT_TRUE(same) << name;
+  }
+  // Faults in the second half of a file read by two threads, and an order fault (its line
+  // found by reading the file again): the same lines as from the text.
+  const std::string head = "x_m,z_m\n" + std::string(3 << 20, '\n') + rows(100000, 0, "\n");
+  std::string bad_number = head, out_of_order = head;
+  bad_number.replace(bad_number.find("\n0.099000,") + 1, 8, "0.09g000");  // row 99
+  out_of_order.replace(out_of_order.find("\n0.099000,") + 1, 8, "0.012000");
+  for (const std::string& text : {bad_number, out_of_order}) {
+    const std::string path = Write("fault.csv", text);
+    std::string from_text;
+    try {
+      ParseProfileCsv(text, path);
+    } catch (const InputError& e) {
+      from_text = e.what();
+    }
+    EXPECT_NE(from_text.find(path + ":" + std::to_string((3 << 20) + 2 + 99)), std::string::npos)
+        << from_text;
+    EXPECT_EQ(ErrorOf(text, "fault.csv"), from_text);
+  }
+}
+
 TEST_F(AnalyzeTest, StraightLineWithOtherColumnsAndRobustDetrend) {
   std::ostringstream csv;
   csv << "row,z_m,x_m\r\n";  // any column order, CRLF line ends
