@@ -5,7 +5,6 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "core/base/lanes.hpp"
 #include "core/base/math.hpp"
@@ -211,96 +210,10 @@ double SumRange(const double* a, int lo, int hi) {
   return (s0 + s1) + (s2 + s3);
 }
 
-// Where LeastSquaresScales adds a block's sums: straight into the scale totals and the part
-// cells (`Add`), or into a log replayed later in the same order (`Log`), for the second half of
-// the blocks taken by a second thread. The same additions in the same order give the same bits.
-struct BlockSink {
-  std::vector<double>* total = nullptr;  // per scale
-  std::vector<double>* kept = nullptr;
-  MultiscaleResult* out = nullptr;  // part_sum_m2, part_windows
-  struct Entry {
-    std::size_t scale;  // the scale's totals, or with `cell` < npos a part cell
-    std::size_t cell;
-    double v, keep;
-  };
-  std::vector<Entry>* log = nullptr;  // non-null: log instead of adding
-
-  void Scale(std::size_t s, double v, double keep) {
-    if (log) {
-      log->push_back({s, std::size_t(-1), v, keep});
-      return;
-    }
-    (*total)[s] += v;
-    (*kept)[s] += keep;
-  }
-  void Part(std::size_t cell, double v, double keep) {
-    if (log) {
-      log->push_back({0, cell, v, keep});
-      return;
-    }
-    out->part_sum_m2[cell] += v;
-    out->part_windows[cell] += static_cast<int>(keep);
-  }
-  void Replay(const std::vector<Entry>& entries) {
-    for (const Entry& e : entries)
-      if (e.cell == std::size_t(-1))
-        Scale(e.scale, e.v, e.keep);
-      else
-        Part(e.cell, e.v, e.keep);
-  }
-};
-
-// The blocks starting at first, first + block_starts, ... before `last` (and while a window
-// fits): their window variances per scale into `sink`, on `work`'s arrays.
-void LeastSquaresBlocks(std::span<const double> x, std::span<const double> z,
-                        std::span<const std::size_t> parts, const std::vector<int>& samples,
-                        int n_min, int n_max, int block_starts, int first, int last,
-                        LsScratch& work, BlockSink& sink) {
-  const int size = static_cast<int>(x.size());
-  const std::size_t scales = samples.size();
-  const std::size_t room = static_cast<std::size_t>(block_starts + n_max + kLanes);
-  for (auto* p : {&work.pw, &work.px, &work.pz, &work.pxx, &work.pxz, &work.pzz})
-    if (p->size() < room) p->resize(room, 0.0);
-  if (work.v.size() < static_cast<std::size_t>(block_starts)) {
-    work.v.resize(block_starts);
-    work.keep.resize(block_starts);
-  }
-  const std::size_t part_count = parts.empty() ? 0 : parts.size() - 1;
-  for (int block = first; block < last && block + n_min <= size; block += block_starts) {
-    const int ref_end = std::min(block + block_starts, size);
-    const bool all_valid = BuildPrefixSums(x, z, block, ref_end,
-                                           std::min(block + block_starts + n_max - 1, size), work);
-    for (std::size_t s = 0; s < scales; ++s) {
-      const int n = samples[s];
-      const int starts = std::min(block_starts, size - n - block + 1);
-      if (n == 0 || starts <= 0) continue;
-      double sum_v = 0, sum_keep = 0;
-      WindowVariances(work, n, starts, all_valid, work.v.data(), work.keep.data(), sum_v, sum_keep);
-      sink.Scale(s, sum_v, sum_keep);
-      // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n (all
-      // of the block's, the common case: its sums; else summed again over the range).
-      for (std::size_t p = 0; p < part_count; ++p) {
-        const int lo = std::max(static_cast<int>(parts[p]) - block, 0);
-        const int hi = std::min(static_cast<int>(parts[p + 1]) - n + 1 - block, starts);
-        if (lo >= hi) continue;
-        const bool whole_block = lo == 0 && hi == starts;
-        sink.Part(s * part_count + p, whole_block ? sum_v : SumRange(work.v.data(), lo, hi),
-                  whole_block ? sum_keep : SumRange(work.keep.data(), lo, hi));
-      }
-    }
-  }
-}
-
-// Profiles of at least this many samples have their blocks taken by two threads (when the
-// processor has two): the second half's sums are logged and added after the first half's, in
-// the one-thread order. Thread start and log cost ~0.1 ms; a 1e6-sample profile's pass at the
-// 8 default scales takes ~10 ms of CPU.
-constexpr int kTwoThreadSamples = 1 << 17;
-
 // Every scale's mean window variance (out.samples holds each n, 0 to skip), and with
 // `parts` the sums over the windows wholly inside each part.
 void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
-                        std::span<const std::size_t> parts, LsScratch& work, LsScratch& work_b,
+                        std::span<const std::size_t> parts, LsScratch& work,
                         MultiscaleResult& out) {
   const int size = static_cast<int>(x.size());
   const std::size_t scales = out.samples.size();
@@ -313,25 +226,41 @@ void LeastSquaresScales(std::span<const double> x, std::span<const double> z,
   if (n_max == 0) return;
   int block_starts = std::max({kMinBlockStarts, 16 * n_min, 2 * n_max});
   block_starts = (block_starts + kLanes - 1) / kLanes * kLanes;
+  const std::size_t room = static_cast<std::size_t>(block_starts + n_max + kLanes);
+  for (auto* p : {&work.pw, &work.px, &work.pz, &work.pxx, &work.pxz, &work.pzz})
+    if (p->size() < room) p->resize(room, 0.0);
+  if (work.v.size() < static_cast<std::size_t>(block_starts)) {
+    work.v.resize(block_starts);
+    work.keep.resize(block_starts);
+  }
   work.total.assign(scales, 0.0);
   work.kept.assign(scales, 0.0);
-  BlockSink sink{&work.total, &work.kept, &out, nullptr};
-  const int blocks = (size - n_min) / block_starts + 1;  // blocks with a window
-  if (size < kTwoThreadSamples || blocks < 4 || std::thread::hardware_concurrency() < 2) {
-    LeastSquaresBlocks(x, z, parts, out.samples, n_min, n_max, block_starts, 0, size, work, sink);
-  } else {
-    // The first half of the blocks here, the second by a thread that logs its sums.
-    const int cut = blocks / 2 * block_starts;
-    std::vector<BlockSink::Entry> log;
-    log.reserve(static_cast<std::size_t>(blocks - blocks / 2) * scales * 2);
-    BlockSink logged{nullptr, nullptr, nullptr, &log};
-    std::thread second([&] {
-      LeastSquaresBlocks(x, z, parts, out.samples, n_min, n_max, block_starts, cut, size, work_b,
-                         logged);
-    });
-    LeastSquaresBlocks(x, z, parts, out.samples, n_min, n_max, block_starts, 0, cut, work, sink);
-    second.join();
-    sink.Replay(log);
+  const std::size_t part_count = parts.empty() ? 0 : parts.size() - 1;
+  for (int block = 0; block + n_min <= size; block += block_starts) {
+    const int ref_end = std::min(block + block_starts, size);
+    const bool all_valid = BuildPrefixSums(x, z, block, ref_end,
+                                           std::min(block + block_starts + n_max - 1, size), work);
+    for (std::size_t s = 0; s < scales; ++s) {
+      const int n = out.samples[s];
+      const int starts = std::min(block_starts, size - n - block + 1);
+      if (n == 0 || starts <= 0) continue;
+      double sum_v = 0, sum_keep = 0;
+      WindowVariances(work, n, starts, all_valid, work.v.data(), work.keep.data(), sum_v, sum_keep);
+      work.total[s] += sum_v;
+      work.kept[s] += sum_keep;
+      // The windows of this block wholly inside part p: starts parts[p] .. parts[p+1] - n (all
+      // of the block's, the common case: its sums; else summed again over the range).
+      for (std::size_t p = 0; p < part_count; ++p) {
+        const int lo = std::max(static_cast<int>(parts[p]) - block, 0);
+        const int hi = std::min(static_cast<int>(parts[p + 1]) - n + 1 - block, starts);
+        if (lo >= hi) continue;
+        const bool whole_block = lo == 0 && hi == starts;
+        out.part_sum_m2[s * part_count + p] +=
+            whole_block ? sum_v : SumRange(work.v.data(), lo, hi);
+        out.part_windows[s * part_count + p] +=
+            static_cast<int>(whole_block ? sum_keep : SumRange(work.keep.data(), lo, hi));
+      }
+    }
   }
   for (std::size_t s = 0; s < scales; ++s) {
     if (out.samples[s] == 0) continue;
@@ -591,8 +520,7 @@ void MultiscaleVariance::Compute(std::span<const double> x_m, std::span<const do
     out.samples[k] = WindowSamples(scales_m_[k], out.dx_m, x_m.size());
   // The prefix-sum kernel: least squares lines and mean-square variances only.
   if (detrend_ == Detrend::kLeastSquares && window_variance_ == WindowVariance::kMeanSquare) {
-    if (!ls_b_) ls_b_ = std::make_unique<LsScratch>();
-    LeastSquaresScales(x_m, z_m, parts, *ls_, *ls_b_, out);
+    LeastSquaresScales(x_m, z_m, parts, *ls_, out);
     return;
   }
   // Robust fits and robust variances have no running-sum form: each window on its own.

@@ -66,10 +66,7 @@ class MultiscaleVariance {
   // strictly monotone, e.g. triangulated rows), `z_m` heights, same length; NaN in x or z
   // marks a missing sample. dx is the median |spacing| of consecutive finite x; a scale
   // whose n = round(w / dx) is below 3 or above the profile length gets samples = 0,
-  // windows = 0 and NaN variance. Reuses `out`'s storage (no allocation once warmed up). From
-  // 2^17 samples on, least squares takes the second half of the profile on a second thread
-  // (where the processor has two) and adds its sums after the first half's, in the order of
-  // one thread: the same bits.
+  // windows = 0 and NaN variance. Reuses `out`'s storage (no allocation once warmed up).
   // `parts`: optional sample indices b_0 <= ... <= b_P cutting the profile into P parts
   // [b_p, b_p+1); the same pass then sums each part's windows (MultiscaleResult).
   // Throws std::invalid_argument when the lengths differ or the bounds decrease.
@@ -84,7 +81,6 @@ class MultiscaleVariance {
   WindowVariance window_variance_;
   std::vector<double> spacing_;             // |dx| of consecutive samples, for the median
   std::unique_ptr<LsScratch> ls_;           // least-squares kernel's working arrays
-  std::unique_ptr<LsScratch> ls_b_;         // its second thread's (long profiles)
   std::unique_ptr<WindowBuffers> buffers_;  // the window-by-window path's
 };
 

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -328,49 +327,6 @@ TEST(MultiscaleVarianceTest, LongRandomWalkAgreesWithDefinition) {
   fast.Compute(x, z, a);
   MultiscaleVarianceReference(x, z, scales, Detrend::kLeastSquares, b);
   ExpectAgree(a, b);
-}
-
-TEST(MultiscaleVarianceTest, ProfileLongEnoughForTwoThreadsAgreesWithDefinitionAndItsParts) {
-  // From 2^17 samples the second half of the blocks runs on a second thread and its sums are
-  // added after the first half's: against the definition, the parts computed alone (each
-  // short enough for one thread), with gaps, and the same bits on every call.
-  std::mt19937_64 rng(20261226);
-  std::normal_distribution<double> g(0.0, 1e-4);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int size = 200003;
-  std::vector<double> x(size), z(size);
-  double walk = 0.3;
-  for (int i = 0; i < size; ++i) {
-    x[i] = 3.0 + 0.001 * i;
-    walk += g(rng);
-    z[i] = u(rng) < 0.02 ? kNaN : walk;
-  }
-  const std::vector<double> scales{0.003, 0.005, 0.01, 0.04};
-  const std::vector<std::size_t> parts{0, 50000, 100001, 100001, 160000, 200003};
-  MultiscaleVariance fast(scales, Detrend::kLeastSquares);
-  MultiscaleResult a, again, b, alone;
-  fast.Compute(x, z, a, parts);
-  fast.Compute(x, z, again, parts);
-  MultiscaleVarianceReference(x, z, scales, Detrend::kLeastSquares, b);
-  ExpectAgree(a, b);
-  for (std::size_t k = 0; k < scales.size(); ++k) {
-    EXPECT_EQ(std::memcmp(&a.variance_m2[k], &again.variance_m2[k], sizeof(double)), 0);
-    EXPECT_GT(a.windows[k], size / 2);
-  }
-  EXPECT_EQ(a.part_sum_m2, again.part_sum_m2);
-  for (std::size_t p = 0; p + 1 < parts.size(); ++p) {
-    const std::size_t lo = parts[p], hi = parts[p + 1];
-    fast.Compute(std::span(x).subspan(lo, hi - lo), std::span(z).subspan(lo, hi - lo), alone);
-    for (std::size_t k = 0; k < scales.size(); ++k) {
-      const std::size_t cell = k * (parts.size() - 1) + p;
-      EXPECT_EQ(a.part_windows[cell], alone.windows[k]) << "part " << p << " scale " << k;
-      if (alone.windows[k] > 0) {
-        EXPECT_NEAR(a.part_sum_m2[cell] / a.part_windows[cell], alone.variance_m2[k],
-                    1e-9 * alone.variance_m2[k])
-            << "part " << p << " scale " << k;
-      }
-    }
-  }
 }
 
 // The median of the finite |x[i] - x[i-1]| by sorting them all (the test's own).
