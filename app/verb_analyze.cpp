@@ -625,12 +625,16 @@ std::size_t MostRows(std::size_t bytes, const RowLayout& layout) {
 // processor's cache, and no page of the file is mapped. Mapping a file of 1e7 rows (280 MB)
 // with MAP_POPULATE and unmapping it cost twice the CPU of reading it into this buffer.
 constexpr std::size_t kReadBlockBytes = 256 << 10;
+// The bytes in which the header is looked for first (else the whole text is parsed).
+constexpr std::size_t kHeaderBytes = 64 << 10;
+// A block's storage, left unwritten until read into.
+using ReadBuffer = std::vector<char, UninitialisedAllocator<char>>;
 
 // Reads bytes [begin, end) of `fd` in blocks into `buffer` and calls chunk(p, e) on each
 // block's whole lines (the last chunk may end without a newline); a line longer than the
 // buffer doubles it. Throws InputError naming `path` when the file cannot be read to `end`.
 template <class Chunk>
-void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, std::vector<char>& buffer,
+void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, ReadBuffer& buffer,
                          const std::string& path, const Chunk& chunk) {
   if (buffer.size() < kReadBlockBytes) buffer.resize(kReadBlockBytes);
   std::size_t carry = 0, offset = begin;  // carry: the start of a line, moved to the front
@@ -675,7 +679,7 @@ std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::s
 }
 
 // ReadProfileCsv for the regular file `fd` of `size` bytes; nullopt when its header is not
-// within the first block (then the caller parses the whole text). The rows are read in blocks
+// within the first kHeaderBytes (then the caller parses the whole text). The rows are read in blocks
 // (ForEachBlockOfLines) and parsed into columns reserved for the most rows the file can hold
 // (address space only: ProfileColumn leaves them unwritten), so no page is touched twice and the
 // file is not mapped. Over kTwoThreadBytes the rows are cut at a newline near the middle and
@@ -685,7 +689,7 @@ std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::s
 // fault names its line, the first half's first; an order fault's line is found by reading the
 // file again.
 std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::string& path) {
-  std::string start(std::min(size, kReadBlockBytes), '\0');
+  ReadBuffer start(std::min(size, kHeaderBytes));
   for (std::size_t got = 0; got < start.size();) {
     const ssize_t n = ::pread(fd, start.data() + got, start.size() - got, static_cast<off_t>(got));
     if (n < 0 && errno == EINTR) continue;
@@ -693,7 +697,9 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
     got += static_cast<std::size_t>(n);
   }
   CsvHeader header;
-  if (!ParseHeader(start, start.size() == size, path, header)) return std::nullopt;
+  if (!ParseHeader(std::string_view(start.data(), start.size()), start.size() == size, path,
+                   header))
+    return std::nullopt;
   const RowLayout& layout = header.layout;
   const std::size_t begin = header.rows_pos;
   const std::size_t room = MostRows(size - begin, layout) + 1;
@@ -707,7 +713,7 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
   const auto where_a = [&](std::size_t k) { return Where(path, header.line_no + k); };
   // The rows of [from, to) to xs + at, zs + at; returns how many.
   const auto parse = [&](std::size_t from, std::size_t to, const auto& where, double* x, double* z,
-                         std::vector<char>& buffer) {
+                         ReadBuffer& buffer) {
     std::size_t rows = 0, line_no = 0;
     ForEachBlockOfLines(fd, from, to, buffer, path, [&](const char* p, const char* e) {
       rows += ParseRows(p, e, where, layout, x + rows, z + rows, line_no);
@@ -718,7 +724,7 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
       size - begin > static_cast<std::size_t>(kTwoThreadBytes)
           ? NextNewline(fd, begin + (size - begin) / 2, size, path) + 1
           : size;
-  std::vector<char> buffer;
+  ReadBuffer buffer;
   std::size_t rows = 0;
   if (cut >= size) {
     rows = parse(begin, size, where_a, xs, zs, buffer);
@@ -730,7 +736,7 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
     std::exception_ptr fault_a, fault_b;
     std::thread worker([&] {
       try {
-        std::vector<char> buffer_b;
+        ReadBuffer buffer_b;
         ForEachBlockOfLines(fd, begin, cut, buffer_b, path, [&](const char* p, const char* e) {
           lines_a += CountLines(p, e);
         });
