@@ -50,18 +50,7 @@ int RunAsRoughscanVerb(int argc, char** argv) {
   root.require_subcommand(1);
   VerbAction action;
   AddAnalyzeVerb(root, action);
-  const std::string unknown_verb = UnknownVerbMessage(root, argc, argv);
-  if (!unknown_verb.empty()) {
-    std::fprintf(stderr, "roughscan: error: %s\n", unknown_verb.c_str());
-    return 2;
-  }
-  try {
-    root.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
-    std::fprintf(stderr, "roughscan: error: %s\n", UsageMessage(root, e, argc, argv).c_str());
-    return 2;
-  }
+  if (const int code = ParseCommandLine(root, argc, argv); code >= 0) return code;
   return RunAction(action, "roughscan");
 }
 

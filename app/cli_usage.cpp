@@ -1,6 +1,7 @@
 #include "app/cli_usage.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -178,6 +179,22 @@ std::string UsageMessage(const CLI::App& root, const CLI::ParseError& e, int arg
   const bool typed_verb = verb != &root && verb != name.implied_verb;
   return (typed_verb ? "'" + command + "': " : std::string()) +
          WithClosestChoice(OneLine(e.what())) + " (see " + command + " --help)";
+}
+
+int ParseCommandLine(CLI::App& root, int argc, char** argv) {
+  const std::string unknown_verb = UnknownVerbMessage(root, argc, argv);
+  if (!unknown_verb.empty()) {
+    std::fprintf(stderr, "roughscan: error: %s\n", unknown_verb.c_str());
+    return 2;
+  }
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
+    std::fprintf(stderr, "roughscan: error: %s\n", UsageMessage(root, e, argc, argv).c_str());
+    return 2;
+  }
+  return -1;
 }
 
 }  // namespace roughscan::app

@@ -41,4 +41,11 @@ std::string UnknownVerbMessage(const CLI::App& root, int argc, char** argv,
 std::string UsageMessage(const CLI::App& root, const CLI::ParseError& e, int argc, char** argv,
                          const CommandLineName& name = {});
 
+// Parses `argc`/`argv` into `root` as roughscan's main() does: a misspelt verb or a usage error
+// is one line "roughscan: error: ..." on stderr (UnknownVerbMessage, UsageMessage) and exit
+// code 2, --help and --version are printed with exit code 0. Returns that exit code, or -1 when
+// the command line parsed and the verb is to run. `roughscan` (app/verbs.cpp) and
+// `roughscan-analyze` handed `roughscan analyze` (app/analyze_main.cpp) both call it.
+int ParseCommandLine(CLI::App& root, int argc, char** argv);
+
 }  // namespace roughscan::app

@@ -34,18 +34,7 @@ int Main(int argc, char** argv) {
 
   // Every usage error is one line, "roughscan: error: " and what, where (the argument's
   // position and the verb) and the closest name; exit code 2.
-  const std::string unknown_verb = UnknownVerbMessage(root, argc, argv);
-  if (!unknown_verb.empty()) {
-    std::fprintf(stderr, "roughscan: error: %s\n", unknown_verb.c_str());
-    return 2;
-  }
-  try {
-    root.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
-    std::fprintf(stderr, "roughscan: error: %s\n", UsageMessage(root, e, argc, argv).c_str());
-    return 2;
-  }
+  if (const int code = ParseCommandLine(root, argc, argv); code >= 0) return code;
   IgnoreFileSizeSignal();
   try {
     return action ? action() : 2;
