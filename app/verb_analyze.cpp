@@ -84,12 +84,13 @@ std::string Where(const std::string& path, std::size_t line) {
 }
 
 // The whole text of a profile file, mapped (a regular file) or read in blocks (standard
-// input, pipes), without copying it again; from a descriptor the caller opened and closes.
+// input, from where it stands, and pipes), without copying it again; from a descriptor the
+// caller opened and closes.
 class ProfileText {
  public:
   ProfileText(int fd, const std::string& path) {
     struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    if (fd != STDIN_FILENO && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
       void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
                        MAP_PRIVATE | MAP_POPULATE, fd, 0);
       if (p != MAP_FAILED) {

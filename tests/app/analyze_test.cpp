@@ -464,6 +464,22 @@ TEST_F(AnalyzeTest, DashReadsStandardInput) {
   a.erase("profile");
   b.erase("profile");
   EXPECT_EQ(a, b);
+  // Standard input is read from where it stands (`{ read -r line; roughscan analyze -; }`):
+  // a file whose first line was consumed before gives the same profile.
+  const std::string later =
+      Write("later.csv", "not,a,header\nx_m,z_m\n0,0\n0.001,0.001\n0.002,-0.001\n0.003,0\n");
+  const int saved_again = dup(fileno(stdin));
+  ASSERT_NE(std::freopen(later.c_str(), "r", stdin), nullptr);
+  ASSERT_EQ(lseek(fileno(stdin), 13, SEEK_SET), 13);  // past "not,a,header\n"
+  std::string from_later;
+  const int later_code = Run({"-", "--scales-m", "0.003"}, from_later, err);
+  dup2(saved_again, fileno(stdin));
+  close(saved_again);
+  clearerr(stdin);
+  ASSERT_EQ(later_code, 0) << err;
+  auto c = nlohmann::json::parse(from_later);
+  c.erase("profile");
+  EXPECT_EQ(a, c);
 }
 
 TEST(AnalyzeProfileParametersTest, ReportsTheProfileParametersAndTheScalingExponent) {

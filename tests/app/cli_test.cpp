@@ -209,7 +209,7 @@ TEST_F(CliTest, AnalyzeHandedToTheLeanExecutableGivesTheSameBytes) {
   const std::string dup = "'" + (dir_ / "dup.csv").string() + "'";
   for (const std::string& args : std::vector<std::string>{
            "analyze " + p + " --scales-m 0.005,0.01", "analyze " + p + " --scales-m 0.005 --format csv",
-        "analyze " + p + " " + p + " --scales-m 0.004", "analyze - --scales-m 0.004 < " + p,
+        "analyze " + p + " " + p + " --scales-m 0.004", "analyze /dev/fd/3 --scales-m 0.004 3< " + p,
         "analyze " + p + " --parameters --scales-m 0.005", std::string("analyze --help"),
         std::string("analyze"), "analyze " + p + " --scales 0.1",
         "analyze " + p + " --detrend hubr", std::string("analyze --version"),
