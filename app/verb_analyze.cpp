@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <new>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -680,7 +681,8 @@ std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::s
 }
 
 // ReadProfileCsv for the regular file `fd` of `size` bytes; nullopt when its header is not
-// within the first kHeaderBytes (then the caller parses the whole text). The rows are read in blocks
+// within the first kHeaderBytes or the columns cannot be reserved for the most rows (then the
+// caller parses the whole text, its rows counted first). The rows are read in blocks
 // (ForEachBlockOfLines) and parsed into columns reserved for the most rows the file can hold
 // (address space only: ProfileColumn leaves them unwritten), so no page is touched twice and the
 // file is not mapped. Over kTwoThreadBytes the rows are cut at a newline near the middle and
@@ -705,9 +707,13 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
   const std::size_t begin = header.rows_pos;
   const std::size_t room = MostRows(size - begin, layout) + 1;
   ProfileCsv profile;
-  for (auto* column : {&profile.x_m, &profile.z_m}) {
-    core::ReserveLarge(*column, room);
-    column->resize(room);
+  try {
+    for (auto* column : {&profile.x_m, &profile.z_m}) {
+      core::ReserveLarge(*column, room);
+      column->resize(room);
+    }
+  } catch (const std::bad_alloc&) {
+    return std::nullopt;  // no address space for that many rows: count them first
   }
   double* const xs = profile.x_m.data();
   double* const zs = profile.z_m.data();
