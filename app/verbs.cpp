@@ -8,13 +8,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/analyze_handoff.hpp"
 #include "app/cli_usage.hpp"
 #include "core/base/config_schema.hpp"
 
 namespace roughscan::app {
 
 int Main(int argc, char** argv) {
-  CLI::App root{"roughscan: ground roughness from a camera and a laser stripe, simulated or real"};
+  CLI::App root{kRoughscanDescription};  // app/analyze_handoff.hpp
   root.set_version_flag("--version", std::string(ROUGHSCAN_VERSION));
   root.require_subcommand(1);
   VerbAction action;
@@ -33,18 +34,7 @@ int Main(int argc, char** argv) {
 
   // Every usage error is one line, "roughscan: error: " and what, where (the argument's
   // position and the verb) and the closest name; exit code 2.
-  const std::string unknown_verb = UnknownVerbMessage(root, argc, argv);
-  if (!unknown_verb.empty()) {
-    std::fprintf(stderr, "roughscan: error: %s\n", unknown_verb.c_str());
-    return 2;
-  }
-  try {
-    root.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
-    std::fprintf(stderr, "roughscan: error: %s\n", UsageMessage(root, e, argc, argv).c_str());
-    return 2;
-  }
+  if (const int code = ParseCommandLine(root, argc, argv); code >= 0) return code;
   IgnoreFileSizeSignal();
   try {
     return action ? action() : 2;
