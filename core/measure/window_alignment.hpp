@@ -22,8 +22,20 @@
 //   d = (C(s-1) - C(s+1)) / (2 (max(C(s-1), C(s+1)) - C(s))).
 // The shift is taken only when it leaves at most (1 - min_gain) of C(0): on a ground
 // without texture (shade behind the band-pass filter) C is flat noise and the warp stays.
+//
+// Cost: C is a mean, so it is taken over a grid of sampled pixels of the window, every
+// k-th row and k-th column with k = round(sqrt(area / sample_px)) (at least 1: windows of
+// up to about 1.5 sample_px are taken whole), about sample_px pixels whatever the image
+// size. The shifted warp moves every source by s columns alone, so a pixel's bilinear
+// weights and source row are the same for every s: each sampled pixel's source is found
+// once, and its differences for all 2 range + 1 shifts are computed together from the
+// previous plane's bytes along the source row (sixteen shifts per vector with AVX2, where
+// the processor has it; bilinear with 7-bit weights, in 16-bit integers).
+// The stripes' columns are found on the sampled rows only, the previous one among the
+// columns the shifted warps read.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +47,7 @@ struct WindowAlignmentOptions {
   int range_px = 12;        // largest |s| searched
   int stripe_guard_px = 6;  // columns each side of a row's brightest pixel left out
   double min_gain = 0.1;    // least relative drop of C(0) for the shift to be taken
+  int sample_px = 4096;     // about how many window pixels C is averaged over (> 0)
 };
 
 struct WindowAlignment {
@@ -47,7 +60,7 @@ struct WindowAlignment {
 class WindowAligner {
  public:
   // `window`: the stripe window (image coordinates). Throws std::invalid_argument for a
-  // negative range or guard, or a min_gain outside [0, 1).
+  // negative range or guard, a min_gain outside [0, 1) or a sample_px below 1.
   WindowAligner(const cv::Rect& window, const WindowAlignmentOptions& options);
 
   // `current`, `previous`: 8-bit planes of one size holding the window and the sources
@@ -57,16 +70,22 @@ class WindowAligner {
                         Eigen::Matrix3d& prev_from_cur);
 
  private:
-  // C(s) of the difference image `diff` (8.8 fixed point) outside the stripes' columns.
-  double Cost(const cv::Mat& diff) const;
+  // Adds the sampled pixels of window row `r` to sum_ / count_ (every shift).
+  void AddRow(const cv::Mat& current, const cv::Mat& previous, const Eigen::Matrix3d& prev_from_cur,
+              int r);
 
   cv::Rect window_;
   WindowAlignmentOptions options_;
-  std::vector<int> stripe_col_;  // per window row, the brightest current column (window-relative)
-  std::vector<double> prev_stripe_x_;  // per window row, the brightest previous column (image)
-  std::vector<int> prev_col_;  // per window row, where the shifted warp reads it (window-relative)
-  std::vector<double> cost_;   // C(s) for s = -range .. range
-  cv::Mat diff_;               // scratch difference
+  int sample_step_ = 1;  // k: every k-th row and column of the window is sampled
+  int lanes_ = 8;        // 2 range + 1 shifts, rounded up to whole blocks of eight
+  std::vector<std::int16_t> prev_col_;  // per shift, where the shifted warp reads the previous
+                                        // stripe on the row (window-relative column)
+  std::vector<std::uint32_t> row_sum_, row_count_;  // per shift, one row's sums
+  std::vector<std::uint64_t> sum_, count_;          // per shift, over the sampled rows
+  // One row's sampled pixels whose every shifted source cell lies inside the previous plane:
+  // byte offset of the cell of shift -range, bilinear weights (7 bit), 128 R_cur, column.
+  std::vector<std::int32_t> offset_, weight_x_, weight_y_, current_, column_;
+  std::vector<double> cost_;  // C(s) for s = -range .. range
 };
 
 }  // namespace roughscan::core
