@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -19,12 +20,13 @@ namespace {
 
 constexpr int kShiftBlock = 16;  // shifts per block (one AVX2 vector of 16-bit lanes)
 
-// The first brightest byte of p[0 .. n) (std::max_element's answer, in two passes that
-// vectorise).
+// The first brightest byte of p[0 .. n), n > 0 (std::max_element's answer, in two passes
+// that vectorise: the maximum, then memchr).
 int FirstBrightestColumn(const std::uint8_t* p, int n) {
   std::uint8_t top = 0;
   for (int i = 0; i < n; ++i) top = std::max(top, p[i]);
-  return static_cast<int>(std::find(p, p + n, top) - p);
+  return static_cast<int>(
+      static_cast<const std::uint8_t*>(std::memchr(p, top, static_cast<std::size_t>(n))) - p);
 }
 
 // 16.16 fixed point, rounded half away from zero (RedDifference's rounding).
@@ -56,8 +58,8 @@ inline std::int32_t AlignmentDiff(std::int32_t cur128, std::int32_t a0, std::int
 void SumShiftedDifferences(const std::uint8_t* prev, std::size_t step, const std::int32_t* offset,
                            const std::int32_t* weight_x, const std::int32_t* weight_y,
                            const std::int32_t* current, const std::int32_t* column, int pixels,
-                           const std::int16_t* prev_col, int guard, int lanes,
-                           std::uint32_t* sum, std::uint32_t* count) {
+                           const std::int16_t* prev_col, int guard, int lanes, std::uint32_t* sum,
+                           std::uint32_t* count) {
   for (int i = 0; i < pixels; ++i) {
     const std::uint8_t* a = prev + offset[i];
     const std::uint8_t* b = a + step;
@@ -100,8 +102,7 @@ __attribute__((target("avx2"))) void SumShiftedDifferencesAvx2(
       const __m256i value =
           _mm256_add_epi16(top, _mm256_mulhrs_epi16(_mm256_sub_epi16(bot, top), wy));
       const __m256i keep = _mm256_cmpgt_epi16(
-          _mm256_abs_epi16(
-              _mm256_sub_epi16(_mm256_set1_epi16(static_cast<short>(column[i])), pc)),
+          _mm256_abs_epi16(_mm256_sub_epi16(_mm256_set1_epi16(static_cast<short>(column[i])), pc)),
           g);
       const __m256i d = _mm256_and_si256(
           _mm256_subs_epu16(_mm256_set1_epi16(static_cast<short>(current[i])), value), keep);
@@ -181,16 +182,14 @@ void WindowAligner::AddRow(const cv::Mat& current, const cv::Mat& previous,
   const double lo = std::clamp(std::floor(std::min(x0, x1)) - range - 1, 0.0, w - 1.0);
   const double hi = std::clamp(std::ceil(std::max(x0, x1)) + range + 2, 0.0, w - 1.0);
   const int first = static_cast<int>(lo);
-  const double prev_stripe_x =
-      first + FirstBrightestColumn(previous.ptr<std::uint8_t>(pr) + first,
-                                   static_cast<int>(hi) - first + 1);
+  const double prev_stripe_x = first + FirstBrightestColumn(previous.ptr<std::uint8_t>(pr) + first,
+                                                            static_cast<int>(hi) - first + 1);
   // Where shift s's warp reads it, along the window row (the warp is linear along a row over
   // a window; the shift adds s to every source column).
   for (int k = 0; k < lanes_; ++k) {
     const double s = k - range;
-    const double at = std::abs(x1 - x0) > 1e-9
-                          ? (prev_stripe_x - s - x0) / (x1 - x0) * (u1 - u0)
-                          : -1e9;
+    const double at =
+        std::abs(x1 - x0) > 1e-9 ? (prev_stripe_x - s - x0) / (x1 - x0) * (u1 - u0) : -1e9;
     // (Clamped to just outside the window: 16 bits, and no sampled column within the guard.)
     prev_col_[static_cast<std::size_t>(k)] = static_cast<std::int16_t>(
         std::clamp(std::round(at), -guard - 1.0, window_.width + guard + 1.0));
@@ -201,10 +200,14 @@ void WindowAligner::AddRow(const cv::Mat& current, const cv::Mat& previous,
   std::fill(row_sum_.begin(), row_sum_.end(), 0u);
   std::fill(row_count_.begin(), row_count_.end(), 0u);
   const std::size_t prev_step = previous.step[0];
-  for (int c = step / 2; c < window_.width; c += step) {
+  // The homogeneous source (hx, hy, hz) is linear along the row.
+  const double c0 = window_.x + step / 2;
+  double hx = h(0, 0) * c0 + h(0, 1) * v + h(0, 2), hy = h(1, 0) * c0 + h(1, 1) * v + h(1, 2),
+         hz = h(2, 0) * c0 + h(2, 1) * v + h(2, 2);
+  const double dhx = step * h(0, 0), dhy = step * h(1, 0), dhz = step * h(2, 0);
+  for (int c = step / 2; c < window_.width; c += step, hx += dhx, hy += dhy, hz += dhz) {
     if (std::abs(c - stripe) <= guard) continue;
-    double x, y;
-    source(window_.x + c, x, y);
+    const double inv = 1.0 / hz, x = hx * inv, y = hy * inv;
     const std::int32_t fx = AlignmentFixed(x), fy = AlignmentFixed(y);
     const std::int32_t cur128 = static_cast<std::int32_t>(cur_row[c]) << 7;
     const int ix = fx >> 16, iy = fy >> 16;
@@ -239,7 +242,7 @@ void WindowAligner::AddRow(const cv::Mat& current, const cv::Mat& previous,
   // The pixels inside, every shift at once.
   auto* kernel = SumShiftedDifferences;
 #if ROUGHSCAN_ALIGNMENT_AVX2
-  if (__builtin_cpu_supports("avx2")) kernel = SumShiftedDifferencesAvx2;
+  if (options_.vector_kernel && __builtin_cpu_supports("avx2")) kernel = SumShiftedDifferencesAvx2;
 #endif
   kernel(previous.data, prev_step, offset_.data(), weight_x_.data(), weight_y_.data(),
          current_.data(), column_.data(), fast, prev_col_.data(), guard, lanes_, row_sum_.data(),
@@ -261,8 +264,9 @@ WindowAlignment WindowAligner::Align(const cv::Mat& current, const cv::Mat& prev
     AddRow(current, previous, prev_from_cur, r);
   for (int k = 0; k < 2 * range + 1; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    cost_[i] = count_[i] > 0 ? static_cast<double>(sum_[i]) / (128.0 * static_cast<double>(count_[i]))
-                             : 0.0;
+    cost_[i] = count_[i] > 0
+                   ? static_cast<double>(sum_[i]) / (128.0 * static_cast<double>(count_[i]))
+                   : 0.0;
   }
   const int best =
       static_cast<int>(std::min_element(cost_.begin(), cost_.end()) - cost_.begin()) - range;

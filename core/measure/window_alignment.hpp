@@ -44,10 +44,11 @@
 namespace roughscan::core {
 
 struct WindowAlignmentOptions {
-  int range_px = 12;        // largest |s| searched
-  int stripe_guard_px = 6;  // columns each side of a row's brightest pixel left out
-  double min_gain = 0.1;    // least relative drop of C(0) for the shift to be taken
-  int sample_px = 4096;     // about how many window pixels C is averaged over (> 0)
+  int range_px = 12;          // largest |s| searched
+  int stripe_guard_px = 6;    // columns each side of a row's brightest pixel left out
+  double min_gain = 0.1;      // least relative drop of C(0) for the shift to be taken
+  int sample_px = 4096;       // about how many window pixels C is averaged over (> 0)
+  bool vector_kernel = true;  // false: the scalar reference code (the vectors give the same bits)
 };
 
 struct WindowAlignment {
@@ -76,8 +77,8 @@ class WindowAligner {
 
   cv::Rect window_;
   WindowAlignmentOptions options_;
-  int sample_step_ = 1;  // k: every k-th row and column of the window is sampled
-  int lanes_ = 8;        // 2 range + 1 shifts, rounded up to whole blocks of eight
+  int sample_step_ = 1;                 // k: every k-th row and column of the window is sampled
+  int lanes_ = 8;                       // 2 range + 1 shifts, rounded up to whole blocks of eight
   std::vector<std::int16_t> prev_col_;  // per shift, where the shifted warp reads the previous
                                         // stripe on the row (window-relative column)
   std::vector<std::uint32_t> row_sum_, row_count_;  // per shift, one row's sums

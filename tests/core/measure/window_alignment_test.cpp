@@ -84,6 +84,61 @@ TEST(WindowAlignmentTest, LeavesTheWarpOnAGroundWithoutTexture) {
   EXPECT_EQ(h(0, 2), -1.4);
 }
 
+// A warp with a little perspective and a vertical move, as the ground homography has.
+Eigen::Matrix3d PerspectiveWarp(double dx) {
+  Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
+  h(0, 0) = 1.01;
+  h(0, 2) = dx;
+  h(1, 1) = 0.995;
+  h(1, 2) = 0.7;
+  h(2, 0) = 2e-5;
+  h(2, 1) = -3e-5;
+  return h;
+}
+
+TEST(WindowAlignmentTest, VectorAndReferenceKernelsGiveTheSameCosts) {
+  // A window reaching the planes' left border (its shifted sources fall off the plane) on a
+  // perspective warp: the AVX2 code and the scalar reference sum the same integers.
+  const cv::Mat texture = Texture(160, 280, 30.0, 11);
+  const cv::Mat previous = Plane(texture, 0, 70.0);
+  const cv::Mat current = Plane(texture, 5, 70.0);
+  for (const cv::Rect window : {cv::Rect(30, 10, 170, 130), cv::Rect(0, 5, 120, 140)}) {
+    for (const int sample_px : {1000, 100000}) {
+      WindowAlignmentOptions vector_options{.sample_px = sample_px};
+      WindowAlignmentOptions reference_options = vector_options;
+      reference_options.vector_kernel = false;
+      WindowAligner vector(window, vector_options), reference(window, reference_options);
+      Eigen::Matrix3d hv = PerspectiveWarp(-1.7), hr = hv;
+      const WindowAlignment av = vector.Align(current, previous, hv);
+      const WindowAlignment ar = reference.Align(current, previous, hr);
+      EXPECT_EQ(av.cost_zero, ar.cost_zero) << window << " " << sample_px;
+      EXPECT_EQ(av.cost_best, ar.cost_best) << window << " " << sample_px;
+      EXPECT_EQ(av.shift_px, ar.shift_px) << window << " " << sample_px;
+      EXPECT_EQ(hv, hr);
+    }
+  }
+}
+
+TEST(WindowAlignmentTest, SampledPixelsFindTheShiftOfTheWholeWindow) {
+  // C averaged over about 2000 of the window's 45000 pixels (every 5th row and column)
+  // finds the shift found on every pixel, and the true one (the ground moved 7 px, the
+  // warp said 2.5 px).
+  const cv::Mat texture = Texture(260, 340, 25.0, 17);
+  const cv::Mat previous = Plane(texture, 0, 150.0);
+  const cv::Mat current = Plane(texture, 7, 150.0);
+  const cv::Rect window(20, 20, 250, 180);
+  Eigen::Matrix3d sampled_h = ColumnShift(-2.5), whole_h = sampled_h;
+  const WindowAlignment sampled =
+      WindowAligner(window, {.sample_px = 2000}).Align(current, previous, sampled_h);
+  const WindowAlignment whole =
+      WindowAligner(window, {.sample_px = 1000000}).Align(current, previous, whole_h);
+  ASSERT_TRUE(sampled.taken);
+  ASSERT_TRUE(whole.taken);
+  EXPECT_NEAR(sampled_h(0, 2), -7.0, 0.25);
+  EXPECT_NEAR(sampled.shift_px, whole.shift_px, 0.1);
+  EXPECT_NEAR(sampled.cost_zero, whole.cost_zero, 0.05 * whole.cost_zero);
+}
+
 TEST(WindowAlignmentTest, RejectsBadOptions) {
   try {
     WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.range_px = -1});
@@ -93,6 +148,12 @@ TEST(WindowAlignmentTest, RejectsBadOptions) {
   }
   EXPECT_THROW(WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.min_gain = 1.0}),
                std::invalid_argument);
+  try {
+    WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.sample_px = 0});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "window alignment: sample_px must be >= 1, got 0");
+  }
 }
 
 }  // namespace
