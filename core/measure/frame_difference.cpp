@@ -621,12 +621,24 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
       st = RowState{ex, ey, ew, g.sx1, g.sy1, ToFixed(g.sx1), ToFixed(g.sy1)};
       return g;
     };
-    // One segment by the eight-lane kernel or, failing that, the scalar code.
+    // One segment by the eight-lane kernel or, failing that, the scalar code. A row's last,
+    // shorter segment runs the kernel on padded copies (its lanes k < len sample at
+    // fx + k dfx as the scalar loop does; the lanes past the row only read the previous
+    // plane, and a segment whose lanes leave the plane takes the scalar code).
     const auto one_segment = [&](const Segment& g) {
 #if CV_SIMD128
       if (kernel != DifferenceKernel::kScalar && g.len == kSegment &&
           DiffSegment(prev, step, w, hgt, cur + g.c0, out + g.c0, g.fx, g.fy, g.dfx, g.dfy))
         return;
+      if (kernel != DifferenceKernel::kScalar && g.len < kSegment) {
+        std::uint8_t cur_padded[kSegment] = {};
+        std::uint16_t out_padded[kSegment];
+        std::copy_n(cur + g.c0, g.len, cur_padded);
+        if (DiffSegment(prev, step, w, hgt, cur_padded, out_padded, g.fx, g.fy, g.dfx, g.dfy)) {
+          std::copy_n(out_padded, g.len, out + g.c0);
+          return;
+        }
+      }
 #endif
       std::int32_t fx = g.fx, fy = g.fy;
       const int c0 = g.c0, len = g.len;
