@@ -3,7 +3,8 @@
 // here (textured ground moving 10 mm per frame under a bumpy stripe profile).
 // Budgets: median <= 0.25 ms at 320 x 240, <= 2 ms at 1280 x 960, on one core: compare the
 // CPU column (the thread's own time; the wall time counts the waits of a loaded machine).
-// Baselines in the same run: BM_FrameCopy (one BGR frame copied) and BM_RedDifference with
+// Baselines in the same run: BM_FrameCopy (one BGR frame copied; BM_FrameCopyCycled: one of
+// four, so from memory at 1280 x 960) and BM_RedDifference with
 // the scalar code that the vector kernels reproduce bit for bit; BM_PipelineFrameLineSurvival
 // adds the line-survival test (processing.drop_cancelled_rows: always).
 //   bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -29,7 +30,8 @@ constexpr int kFrames = 4;  // cycled; the jump back is within the motion search
 // (processing.drop_cancelled_rows `always`; the default `auto` runs it on MJPEG frames
 // only, and these are rgb).
 // `align`: processing.window_alignment_px (the default 12, or 0: off).
-void PipelineFrame(benchmark::State& state, bool survival, int align = ProcessingConfig{}.window_alignment_px) {
+void PipelineFrame(benchmark::State& state, bool survival,
+                   int align = ProcessingConfig{}.window_alignment_px) {
   cv::setNumThreads(1);
   const int width = static_cast<int>(state.range(0));
   const int height = width * 3 / 4;
@@ -80,7 +82,9 @@ BENCHMARK(BM_PipelineFrame)
     ->Unit(benchmark::kMillisecond);
 
 // The same frame without the window alignment (processing.window_alignment_px 0,
-// core/measure/window_alignment.hpp): its cost is the difference to BM_PipelineFrame.
+// core/measure/window_alignment.hpp): its cost is the difference to BM_PipelineFrame, its
+// ratio BM_PipelineFrame / BM_PipelineFrameNoAlignment of one run (the synthetic frames have
+// no rotation: the alignment searches every shift and takes none).
 void BM_PipelineFrameNoAlignment(benchmark::State& state) { PipelineFrame(state, false, 0); }
 BENCHMARK(BM_PipelineFrameNoAlignment)
     ->ArgNames({"width", "subpixel"})
@@ -111,6 +115,24 @@ void BM_FrameCopy(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FrameCopy)->ArgName("width")->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond);
+
+// The same copy of one frame of kFrames cycled, as BM_PipelineFrame reads its frames: at
+// 1280 x 960 the four frames (14.7 MB) are larger than the caches, so each copy reads its
+// 3.7 MB from memory (the bound of a core that reads the frame once), where BM_FrameCopy
+// copies one frame that stays in the cache.
+void BM_FrameCopyCycled(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  std::vector<cv::Mat> src;
+  for (int f = 0; f < kFrames; ++f)
+    src.emplace_back(width * 3 / 4, width, CV_8UC3, cv::Scalar(40 + f, 90, 160));
+  cv::Mat dst(src[0].size(), CV_8UC3);
+  std::int64_t index = 0;
+  for (auto _ : state) {
+    src[index++ % kFrames].copyTo(dst);
+    benchmark::DoNotOptimize(dst.data);
+  }
+}
+BENCHMARK(BM_FrameCopyCycled)->ArgName("width")->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond);
 
 // The red difference alone over the auto stripe window, by each kernel (all give the same
 // bits): 0 the scalar per-pixel code, 1 eight-lane vectors, 2 the best the processor runs
