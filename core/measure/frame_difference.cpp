@@ -358,7 +358,8 @@ bool DiffSegment(const std::uint8_t* prev, std::size_t step, int w, int h, const
 // (fa, dfa), lanes 8-15 from segment B's (fb, dfb). B's integer column offset relative to
 // lane k is tested over all sixteen lanes at once: each half is monotonic, so the four end
 // lanes bound them.
-__attribute__((target("avx2"))) bool DiffTwoSegments(
+// (Inlined into both its callers, DiffPairsAvx2 and DiffTailAvx2.)
+__attribute__((target("avx2"), always_inline)) inline bool DiffTwoSegments(
     const std::uint8_t* prev, std::size_t step, int w, int h, const std::uint8_t* cur,
     std::uint16_t* out, std::int32_t fxa, std::int32_t fya, std::int32_t dfxa, std::int32_t dfya,
     std::int32_t fxb, std::int32_t fyb, std::int32_t dfxb, std::int32_t dfyb) {
@@ -553,6 +554,23 @@ __attribute__((target("avx2"))) void DiffPairsAvx2(RowState& st, double dx, doub
   }
   st = RowState{x, y, z, sx[n], sy[n], fx[n], fy[n]};
 }
+
+// A row's last 9-15 pixels (`rest`), a full segment `a` and a shorter one `b`, as one pair
+// on padded copies: b's lanes k < len sample at fx + k dfx, as the scalar loop does.
+// False, writing nothing, when the kernel refuses the pair.
+__attribute__((target("avx2"))) bool DiffTailAvx2(const std::uint8_t* prev, std::size_t step, int w,
+                                                  int h, const std::uint8_t* cur,
+                                                  std::uint16_t* out, int rest, const Segment& a,
+                                                  const Segment& b) {
+  std::uint8_t cur_padded[2 * kSegment] = {};
+  std::uint16_t out_padded[2 * kSegment];
+  std::copy_n(cur, rest, cur_padded);
+  if (!DiffTwoSegments(prev, step, w, h, cur_padded, out_padded, a.fx, a.fy, a.dfx, a.dfy, b.fx,
+                       b.fy, b.dfx, b.dfy))
+    return false;
+  std::copy_n(out_padded, rest, out);
+  return true;
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -670,6 +688,16 @@ void RedDifference(const cv::Mat& current, const cv::Mat& previous, const cv::Re
             one_segment(segs[2 * i + 1]);
           }
         c_next += 2 * kSegment * pairs;
+        continue;
+      }
+      // A row's last 9-15 pixels: one pair (a full segment and a shorter one).
+      const int rest = window.width - c_next;
+      if (wide && rest > kSegment) {
+        const Segment a = next_segment(), b = next_segment();
+        if (!DiffTailAvx2(prev, step, w, hgt, cur + a.c0, out + a.c0, rest, a, b)) {
+          one_segment(a);
+          one_segment(b);
+        }
         continue;
       }
 #endif
