@@ -378,7 +378,9 @@ __attribute__((target("avx2"), always_inline)) inline bool DiffTwoSegments(
   const int x_span = std::max(std::max(e[0], e[1]), std::max(e[2], e[3])) - xb;
   const int yb = std::min(std::min(iy[0], iy[1]), std::min(iy[2], iy[3]));
   const int y_span = std::max(std::max(iy[0], iy[1]), std::max(iy[2], iy[3])) - yb;
-  if (x_span > 1 || y_span > 1 || (x_span && xb + 17 > w - 1)) return false;
+  // Up to two columns of drift along a pair (fast motion: the source moves by more than
+  // 1/16 px per pixel against the current row); the loads read up to xb + x_span + 16.
+  if (x_span > 2 || y_span > 1 || (x_span && xb + 16 + x_span > w - 1)) return false;
   // Lane k of each half; the halves' starts and steps.
   const __m256i k8 = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
   // Per-half starts and steps (low 16 bits; lanes 0-7 from A, 8-15 from B).
@@ -393,9 +395,9 @@ __attribute__((target("avx2"), always_inline)) inline bool DiffTwoSegments(
   // Weights: bits 8..15 of each lane's position (mod 2^16 stepping).
   const __m256i wx = _mm256_srli_epi16(_mm256_add_epi16(f16x, _mm256_mullo_epi16(k8, d16x)), 8);
   const __m256i wy = _mm256_srli_epi16(_mm256_add_epi16(f16y, _mm256_mullo_epi16(k8, d16y)), 8);
-  // Offset masks: full positions in 32-bit lanes, minus the base (and k along a row).
-  const auto mask = [&](std::int32_t fa, std::int32_t da, std::int32_t fb, std::int32_t db,
-                        int base, bool along) __attribute__((target("avx2"))) {
+  // Per-lane offsets: full positions in 32-bit lanes, minus the base (and k along a row).
+  const auto offsets = [&](std::int32_t fa, std::int32_t da, std::int32_t fb, std::int32_t db,
+                           int base, bool along) __attribute__((target("avx2"))) {
     const __m256i k = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     const __m256i pa =
         _mm256_add_epi32(_mm256_set1_epi32(fa), _mm256_mullo_epi32(k, _mm256_set1_epi32(da)));
@@ -408,22 +410,30 @@ __attribute__((target("avx2"), always_inline)) inline bool DiffTwoSegments(
       ob = _mm256_sub_epi32(ob, _mm256_add_epi32(k, _mm256_set1_epi32(8)));
     }
     // packs works per 128-bit lane: [a0-3 b0-3 a4-7 b4-7] -> reorder to [a0-7 b0-7].
-    const __m256i o = _mm256_permute4x64_epi64(_mm256_packs_epi32(oa, ob), 0xD8);
-    return _mm256_cmpgt_epi16(o, _mm256_setzero_si256());
+    return _mm256_permute4x64_epi64(_mm256_packs_epi32(oa, ob), 0xD8);
   };
   const auto load = [](const std::uint8_t* p) __attribute__((target("avx2"))) {
     return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
   };
-  __m256i mx = _mm256_setzero_si256();
-  if (x_span) mx = mask(fxa, dfxa, fxb, dfxb, xb, true);
+  // Lanes one column on (mx1) and two columns on (mx2) from the base.
+  __m256i mx1 = _mm256_setzero_si256(), mx2 = mx1;
+  if (x_span) {
+    const __m256i ox = offsets(fxa, dfxa, fxb, dfxb, xb, true);
+    mx1 = _mm256_cmpgt_epi16(ox, _mm256_setzero_si256());
+    mx2 = _mm256_cmpgt_epi16(ox, _mm256_set1_epi16(1));
+  }
   const auto pair = [&](const std::uint8_t* row, __m256i& left, __m256i& right)
       __attribute__((target("avx2"))) {
     left = load(row + xb);
     right = load(row + xb + 1);
     if (x_span) {
       const __m256i far = load(row + xb + 2);
-      left = _mm256_blendv_epi8(left, right, mx);
-      right = _mm256_blendv_epi8(right, far, mx);
+      left = _mm256_blendv_epi8(left, right, mx1);
+      right = _mm256_blendv_epi8(right, far, mx1);
+      if (x_span > 1) {
+        left = _mm256_blendv_epi8(left, far, mx2);
+        right = _mm256_blendv_epi8(right, load(row + xb + 3), mx2);
+      }
     }
   };
   const std::uint8_t* r0 = prev + static_cast<std::size_t>(yb) * step;
@@ -431,7 +441,8 @@ __attribute__((target("avx2"), always_inline)) inline bool DiffTwoSegments(
   pair(r0, a0, a1);
   pair(r0 + step, b0, b1);
   if (y_span) {
-    const __m256i my = mask(fya, dfya, fyb, dfyb, yb, false);
+    const __m256i my =
+        _mm256_cmpgt_epi16(offsets(fya, dfya, fyb, dfyb, yb, false), _mm256_setzero_si256());
     __m256i c0, c1;
     pair(r0 + 2 * step, c0, c1);
     a0 = _mm256_blendv_epi8(a0, b0, my);
