@@ -14,6 +14,7 @@ install(TARGETS roughscan_hw_config EXPORT roughscanTargets
 # record/replay, calibration. Implements the core's SensorHead; core never sees these types.
 add_library(roughscan_hw
   camera.cpp
+  camera_format.cpp
   camera_calibration.cpp
   image_io.cpp
   laser_calibration.cpp

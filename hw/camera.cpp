@@ -50,12 +50,10 @@ std::string Format(double v) {
 }  // namespace
 
 core::PixelFormat PixelFormatOfFourcc(int fourcc) {
-  const auto code = [](const char* c) {
-    return static_cast<int>(static_cast<unsigned>(c[0]) | static_cast<unsigned>(c[1]) << 8 |
-                            static_cast<unsigned>(c[2]) << 16 | static_cast<unsigned>(c[3]) << 24);
-  };
-  if (fourcc == code("MJPG") || fourcc == code("JPEG")) return core::PixelFormat::kMjpeg;
-  if (fourcc == code("YUYV") || fourcc == code("YUY2")) return core::PixelFormat::kYuyv;
+  if (fourcc == FourccCode("MJPG") || fourcc == FourccCode("JPEG"))
+    return core::PixelFormat::kMjpeg;
+  if (fourcc == FourccCode("YUYV") || fourcc == FourccCode("YUY2"))
+    return core::PixelFormat::kYuyv;
   return core::PixelFormat::kRgb;
 }
 
@@ -82,6 +80,7 @@ struct LazyCapture {
     if (!made) made = io::media().NewVideoCapture();
     return made.get();
   }
+  io::VideoCapture& operator*() { return *operator->(); }
 };
 
 struct Camera::Impl {
@@ -103,19 +102,9 @@ struct Camera::Impl {
   cv::Mat raw;
   core::PixelFormat pixel_format = core::PixelFormat::kRgb;  // as the source delivers it
 
-  // The delivered format from the capture's FOURCC (the negotiated V4L2 format, or the
-  // video's codec); reported for devices (the control report is empty for files).
-  void ReadPixelFormat(bool reported) {
-    const int fourcc = static_cast<int>(capture->get(cv::CAP_PROP_FOURCC));
-    pixel_format = PixelFormatOfFourcc(fourcc);
-    if (!reported) return;
-    std::string name(4, ' ');
-    for (int i = 0; i < 4; ++i) {
-      const char c = static_cast<char>((fourcc >> (8 * i)) & 0xff);
-      name[i] = std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-    }
-    report.push_back("pixel format: " + name + " (" + std::string(core::ChoiceName(pixel_format)) +
-                     ")");
+  // A video file's delivered format, from its codec's FOURCC.
+  void ReadPixelFormat() {
+    pixel_format = PixelFormatOfFourcc(static_cast<int>(capture->get(cv::CAP_PROP_FOURCC)));
   }
 
   // Sets a device property and reports what the driver did with it.
@@ -155,18 +144,13 @@ struct Camera::Impl {
                             ")",
                         false, !permission);
     }
-    // Size and rate: the driver picks the nearest mode it has, so read back.
-    capture->set(cv::CAP_PROP_FRAME_WIDTH, options.width_px);
-    capture->set(cv::CAP_PROP_FRAME_HEIGHT, options.height_px);
-    const int w = static_cast<int>(capture->get(cv::CAP_PROP_FRAME_WIDTH));
-    const int h = static_cast<int>(capture->get(cv::CAP_PROP_FRAME_HEIGHT));
-    report.push_back("size: asked " + std::to_string(options.width_px) + "x" +
-                     std::to_string(options.height_px) + ", device gives " + std::to_string(w) +
-                     "x" + std::to_string(h));
-    SetChecked(cv::CAP_PROP_FPS, options.fps, "frame rate", Format(options.fps) + " 1/s", 1.0,
-               " 1/s");
-    fps = capture->get(cv::CAP_PROP_FPS) > 0 ? capture->get(cv::CAP_PROP_FPS) : options.fps;
-    ReadPixelFormat(true);
+    // Pixel format, size and rate (hardware.camera.pixel_format): the driver picks the
+    // nearest mode it has, so each is read back and reported.
+    const NegotiatedCapture got = NegotiateCaptureFormat(
+        *capture, options.pixel_format,
+        {options.width_px, options.height_px, options.fps}, path, ListV4l2Formats(path), report);
+    fps = got.mode.fps;
+    pixel_format = got.pixel_format;
     // Manual exposure: V4L2 exposure_auto = 1 is "manual"; exposure_absolute is in 100 us.
     const bool manual = capture->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);
     if (!manual) report.push_back("auto exposure: cannot switch the device to manual exposure");
@@ -248,7 +232,7 @@ void Camera::Open(const CameraOptions& options) {
       if (!m.capture->open(options.source, cv::CAP_FFMPEG))
         throw CameraError(options.source + ": cannot decode this video file", false, false);
       if (m.capture->get(cv::CAP_PROP_FPS) > 0) m.fps = m.capture->get(cv::CAP_PROP_FPS);
-      m.ReadPixelFormat(false);
+      m.ReadPixelFormat();
       break;
     case CameraSourceKind::kImagePattern:
       if (!m.capture->open(options.source, cv::CAP_IMAGES))

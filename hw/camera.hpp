@@ -1,8 +1,8 @@
 // The real camera, or a stand-in for it: an OpenCV VideoCapture on a V4L2 device (index
 // "0" or "/dev/video0"), a video file (read through FFmpeg), an image sequence (a printf
-// pattern "dir/frame_%06d.png", or a directory of images in name order). Size, rate,
-// manual exposure and gain are set on devices and each set() is checked: what the driver
-// refuses or changes is reported, not assumed. The head's automatic exposure/gain loop
+// pattern "dir/frame_%06d.png", or a directory of images in name order). Pixel format
+// (hw/camera_format.hpp), size, rate, manual exposure and gain are set on devices and each
+// set() is checked: what the driver refuses or changes is reported, not assumed. The head's automatic exposure/gain loop
 // (core/measure/exposure_control.hpp, the same the simulated camera runs) runs here, on
 // our side of the driver. Each frame says how the source delivered it (core::PixelFormat:
 // the device's negotiated FOURCC, the video's codec, or the image file type), which picks
@@ -16,6 +16,7 @@
 
 #include "core/base/frame.hpp"
 #include "core/measure/exposure_control.hpp"
+#include "hw/camera_format.hpp"
 
 namespace roughscan::hw {
 
@@ -50,6 +51,8 @@ struct CameraOptions {
   int width_px = 320;
   int height_px = 240;
   double fps = 10.0;
+  // Devices only (files deliver what they hold): hw/camera_format.hpp.
+  CameraFormatRequest pixel_format = CameraFormatRequest::kAuto;
   // Manual start values; with exposure_control.enabled the loop moves them from here.
   double exposure_s = 0.005;
   double gain = 1.0;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/base/config_schema.hpp"
+#include "hw/camera_format.hpp"
 #include "hw/laser_switch.hpp"
 
 namespace roughscan::hw {
@@ -24,6 +25,7 @@ struct HardwareCameraConfig {
   int height_px{0};         // 0: sensor.camera.height_px
   double fps{0.0};          // 0: sensor.camera.fps
   double gain_device_unity{0.0};
+  CameraFormatRequest pixel_format{CameraFormatRequest::kAuto};
 
   template <class V>
   void VisitFields(V& v) {
@@ -47,6 +49,11 @@ struct HardwareCameraConfig {
             {.doc = "V4L2 gain value meaning a factor of 1; 0 takes the device's value at open",
              .min = 0,
              .max = 1e6});
+    v.Field("pixel_format", pixel_format,
+            {.doc = "format asked of a V4L2 device: auto takes YUYV (uncompressed) if the "
+                    "device gives it at the asked size and rate, else MJPEG; yuyv or mjpeg "
+                    "insist, and a device that refuses it stops the run naming the formats it "
+                    "offers; ignored for files"});
   }
 };
 

@@ -14,6 +14,7 @@ CameraOptions CameraOptionsFor(const HardwareCameraConfig& c, const core::Sensor
   o.exposure_s = sensor.camera.exposure_s;
   o.gain = sensor.camera.gain;
   o.gain_device_unity = c.gain_device_unity;
+  o.pixel_format = c.pixel_format;
   o.exposure_control = exposure_control;
   return o;
 }

@@ -23,6 +23,7 @@ roughscan_add_test(laser_calibration_test
   SOURCES laser_calibration_test.cpp LIBS roughscan_hw roughscan_calibration_target opencv_core)
 roughscan_add_test(calibration_file_test SOURCES calibration_file_test.cpp LIBS roughscan_core yaml-cpp opencv_core)
 roughscan_add_test(camera_test SOURCES camera_test.cpp LIBS roughscan_hw opencv_videoio opencv_core)
+roughscan_add_test(camera_format_test SOURCES camera_format_test.cpp LIBS roughscan_hw opencv_videoio opencv_core)
 # Replay against the live simulator, and the hardware verbs' exit codes (need the app).
 if(TARGET roughscan_app)
   roughscan_add_test(replay_test SOURCES replay_test.cpp LIBS roughscan_app)
