@@ -54,6 +54,9 @@ processing:
   stripe_signal: red-green   # on these MJPEG frames drop_cancelled_rows (auto) drops the rows
                              # whose line the difference cancelled (docs/roughness.md)
   extraction: cog
+  window_alignment_px: 0     # the window alignment takes the halo of this 8-12 px line for
+                             # texture and pulls the previous frame's line onto it (gravel:
+                             # -29 % at 180 mm with it, -9 % without; docs/roughness.md)
   reject_weak_rows: true
   weak_row_confidence: 0.6
   running_average_frames: 20

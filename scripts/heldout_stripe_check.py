@@ -18,7 +18,7 @@ sensor.laser.power_mw=0: the laser-off image), so the table pools frames x 960 r
 
   /usr/bin/python3 scripts/heldout_stripe_check.py --roughscan build/app/roughscan \
       --out /tmp/heldout [--frames 2] [--seed 1] [--ridge-mm 50 --ridge-width-mm 20]
-      [--laser-mw 15] [--reuse]
+      [--laser-mw 15] [--reuse] [--set sensor.camera.pixel_format=yuyv]
 
 prints a Markdown table (docs/roughness.md, "The held-out check, emulated"). Run it from the
 repository root (the scenario path is relative).
@@ -75,7 +75,7 @@ def render(args, target, heightmap, laser_on):
            "--frames", str(args.frames), "--seed", str(args.seed),
            "--set", "terrain.base.type=heightmap",
            "--set", "terrain.base.file=" + os.path.abspath(heightmap)]
-    for s in COMMON:
+    for s in COMMON + args.set:
         cmd += ["--set", s]
     cmd += ["--set", "sensor.laser.power_mw=%g" % (args.laser_mw if laser_on else 0.0)]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
@@ -140,6 +140,9 @@ def main():
                     help="laser power (the scenario's 15 mW just clips the line's core; 60 mW "
                          "flat-tops it over several pixels)")
     ap.add_argument("--reuse", action="store_true", help="keep pairs already rendered in --out")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a further scenario key for the renders, e.g. "
+                         "sensor.camera.pixel_format=yuyv (repeatable)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     maps = heightmaps(args.out, args.ridge_mm / 1000, args.ridge_width_mm / 1000)

@@ -101,8 +101,22 @@ MotionPlan PlanMotion(const Calibration& c, const std::vector<cv::Rect>& windows
   if (bands.empty())
     throw std::invalid_argument(
         "pipeline: no room outside the stripe windows for the motion patch");
-  const Band band = *std::max_element(
-      bands.begin(), bands.end(), [](const Band& a, const Band& b) { return a.span_m < b.span_m; });
+  // The band whose ground scale is nearest the stripe window's (h15, issue 15). A rotation
+  // of the head between frames (the wheels pitching the robot) moves the image by a nearly
+  // uniform R, which the translation model carries from the patch to the window as
+  // R (k_w / k_p - 1) (Impl::SplitAlignment). The band covering the most ground, chosen
+  // before, is the far one: k_w / k_p = 3.1 on scenarios/webcam.yaml, where the search was
+  // then a median 12 px off on gravel; the near band (0.6) is 1.1 px off (docs/roughness.md).
+  const Eigen::Vector2d window_centre(0.5 * (left + right), mid_v);
+  const double k_window = ground.PixelsPerMetreForward(window_centre).norm();
+  const auto amplification = [&](const Band& b) {
+    Eigen::Vector2d px;
+    if (!ground.Project(Eigen::Vector3d(b.x_mid_m, b.y_mid_m, 0), px)) return std::numeric_limits<double>::infinity();
+    return std::abs(k_window / ground.PixelsPerMetreForward(px).norm() - 1.0);
+  };
+  const Band band = *std::min_element(
+      bands.begin(), bands.end(),
+      [&](const Band& a, const Band& b) { return amplification(a) < amplification(b); });
   Eigen::Vector2d centre_px;
   ground.Project(Eigen::Vector3d(band.x_mid_m, band.y_mid_m, 0), centre_px);
   MotionPlan plan;

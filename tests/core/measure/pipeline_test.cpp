@@ -180,8 +180,12 @@ TEST(RoughnessPipelineTest, TheHeadsRotationBetweenFramesIsAlignedAtTheWindow) {
     worst_px = std::max(worst_px, std::abs(off.motion_px[i] - off.true_shift_px[i]));
     worst_m = std::max(worst_m, off.height_rmse_m[i]);
   }
-  EXPECT_GT(worst_px, 4.0);
-  EXPECT_GT(worst_m, 0.0002);
+  // Without it the rotation shows, but only by R (k_w / k_p - 1): the motion patch is in the
+  // band whose ground scale is nearest the window's (k_w / k_p about 0.6 here), 1.8 px at
+  // worst; with the far band, chosen before, it was 2-7 px.
+  EXPECT_GT(worst_px, 1.0);
+  EXPECT_LT(worst_px, 2.5);
+  EXPECT_GT(worst_m, 0.0001);
 }
 
 // Behind the band-pass filter in shade the ground is black: the motion grid holds no
@@ -400,6 +404,29 @@ TEST(RoughnessPipelineTest, TheDebugViewShowsTheDifferenceTheExtractorSearched) 
   const Eigen::Vector3d a = r.debug->prev_from_cur * c, b = true_h * c;
   EXPECT_LT((a.hnormalized() - b.hnormalized()).norm(), 1.0);
   EXPECT_GT((a.hnormalized() - c.hnormalized()).norm(), 1.0);  // it is not the identity
+}
+
+// The motion patch is in the band beside the window whose ground scale (image pixels per
+// metre of travel) is nearest the window's, where a rotation of the head between frames is
+// least amplified by the translation model: checked against the flat-ground geometry at the
+// paper's camera and at a webcam's 1280 x 960.
+TEST(RoughnessPipelineTest, TheMotionPatchIsWhereTheGroundScaleIsNearestTheWindows) {
+  for (const Calibration& cal : {DefaultCalibration(), DefaultCalibration(1280, 960, 1108)}) {
+    const RoughnessPipeline pipeline(cal, ProcessingConfig{});
+    const cv::Rect w = pipeline.stripe_windows()[0], p = pipeline.motion_patch();
+    const GroundMotion ground(cal);
+    const double v = 0.5 * (cal.camera.height_px - 1);
+    const auto k = [&](double u) {
+      return ground.PixelsPerMetreForward(Eigen::Vector2d(u, v)).norm();
+    };
+    const double k_w = k(w.x + 0.5 * w.width);
+    const double k_p = k(p.x + 0.5 * p.width);
+    const bool left = p.x + p.width <= w.x;
+    const double other_u = left ? 0.5 * (w.x + w.width + cal.camera.width_px) : 0.5 * w.x;
+    const double k_o = k(other_u);
+    EXPECT_LT(std::abs(k_w / k_p - 1.0), std::abs(k_w / k_o - 1.0)) << cal.camera.width_px;
+    EXPECT_LT(std::abs(k_w / k_p - 1.0), 0.6) << cal.camera.width_px;
+  }
 }
 
 TEST(RoughnessPipelineTest, WindowAndPatchAreDisjointAndRejectBadInput) {
