@@ -62,8 +62,8 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }
 
 // Where and how the motion is measured: a bird's-eye grid (core/ground_rectifier.hpp) in
-// the column band outside the stripe windows that covers the most ground along the travel
-// direction, one cell per pixel at the band centre, holding the texture patch plus the
+// the column band outside the stripe windows whose image scale is nearest the windows'
+// (see PlanMotion), one cell per pixel at the band centre, holding the texture patch plus the
 // search range (max travel between frames in cells, and a quarter of it sideways).
 struct MotionPlan {
   Eigen::Vector2d centre_m;
