@@ -52,8 +52,7 @@ std::string Format(double v) {
 core::PixelFormat PixelFormatOfFourcc(int fourcc) {
   if (fourcc == FourccCode("MJPG") || fourcc == FourccCode("JPEG"))
     return core::PixelFormat::kMjpeg;
-  if (fourcc == FourccCode("YUYV") || fourcc == FourccCode("YUY2"))
-    return core::PixelFormat::kYuyv;
+  if (fourcc == FourccCode("YUYV") || fourcc == FourccCode("YUY2")) return core::PixelFormat::kYuyv;
   return core::PixelFormat::kRgb;
 }
 
@@ -147,8 +146,8 @@ struct Camera::Impl {
     // Pixel format, size and rate (hardware.camera.pixel_format): the driver picks the
     // nearest mode it has, so each is read back and reported.
     const NegotiatedCapture got = NegotiateCaptureFormat(
-        *capture, options.pixel_format,
-        {options.width_px, options.height_px, options.fps}, path, ListV4l2Formats(path), report);
+        *capture, options.pixel_format, {options.width_px, options.height_px, options.fps}, path,
+        ListV4l2Formats(path), report);
     fps = got.mode.fps;
     pixel_format = got.pixel_format;
     // Manual exposure: V4L2 exposure_auto = 1 is "manual"; exposure_absolute is in 100 us.

@@ -2,11 +2,11 @@
 // "0" or "/dev/video0"), a video file (read through FFmpeg), an image sequence (a printf
 // pattern "dir/frame_%06d.png", or a directory of images in name order). Pixel format
 // (hw/camera_format.hpp), size, rate, manual exposure and gain are set on devices and each
-// set() is checked: what the driver refuses or changes is reported, not assumed. The head's automatic exposure/gain loop
-// (core/measure/exposure_control.hpp, the same the simulated camera runs) runs here, on
-// our side of the driver. Each frame says how the source delivered it (core::PixelFormat:
-// the device's negotiated FOURCC, the video's codec, or the image file type), which picks
-// the stripe signal under processing.stripe_signal: auto.
+// set() is checked: what the driver refuses or changes is reported, not assumed. The head's
+// automatic exposure/gain loop (core/measure/exposure_control.hpp, the same the simulated camera
+// runs) runs here, on our side of the driver. Each frame says how the source delivered it
+// (core::PixelFormat: the device's negotiated FOURCC, the video's codec, or the image file type),
+// which picks the stripe signal under processing.stripe_signal: auto.
 #pragma once
 
 #include <memory>

@@ -101,7 +101,7 @@ MotionPlan PlanMotion(const Calibration& c, const std::vector<cv::Rect>& windows
   if (bands.empty())
     throw std::invalid_argument(
         "pipeline: no room outside the stripe windows for the motion patch");
-  // The band whose ground scale is nearest the stripe window's (h15, issue 15). A rotation
+  // The band whose ground scale is nearest the stripe window's. A rotation
   // of the head between frames (the wheels pitching the robot) moves the image by a nearly
   // uniform R, which the translation model carries from the patch to the window as
   // R (k_w / k_p - 1) (Impl::SplitAlignment). The band covering the most ground, chosen
@@ -111,7 +111,8 @@ MotionPlan PlanMotion(const Calibration& c, const std::vector<cv::Rect>& windows
   const double k_window = ground.PixelsPerMetreForward(window_centre).norm();
   const auto amplification = [&](const Band& b) {
     Eigen::Vector2d px;
-    if (!ground.Project(Eigen::Vector3d(b.x_mid_m, b.y_mid_m, 0), px)) return std::numeric_limits<double>::infinity();
+    if (!ground.Project(Eigen::Vector3d(b.x_mid_m, b.y_mid_m, 0), px))
+      return std::numeric_limits<double>::infinity();
     return std::abs(k_window / ground.PixelsPerMetreForward(px).norm() - 1.0);
   };
   const Band band = *std::min_element(

@@ -75,6 +75,7 @@ class ScriptedCapture : public io::VideoCapture {
         return false;
     }
   }
+
  private:
   const DeviceMode& current() const { return modes_[current_]; }
   // The mode of this format nearest to the asked size; the rate clamped to it.
@@ -114,8 +115,7 @@ NegotiatedCapture Negotiate(ScriptedCapture& device, CameraFormatRequest request
 }
 
 TEST(CameraFormatTest, FourccLettersRoundTrip) {
-  for (const char* f : {"YUYV", "MJPG", "GREY", "BA81"})
-    EXPECT_EQ(FourccLetters(FourccCode(f)), f);
+  for (const char* f : {"YUYV", "MJPG", "GREY", "BA81"}) EXPECT_EQ(FourccLetters(FourccCode(f)), f);
   EXPECT_EQ(FourccCode("MJPG"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'));
   EXPECT_EQ(FourccLetters(0x01020304), "????");
 }
@@ -181,16 +181,14 @@ TEST(CameraFormatTest, AnExplicitRequestIsKeptEvenWhereAutoWouldChooseOtherwise)
   {
     ScriptedCapture device(Usb2Webcam());
     std::vector<std::string> report;
-    const NegotiatedCapture got =
-        Negotiate(device, CameraFormatRequest::kMjpeg, k640At10, report);
+    const NegotiatedCapture got = Negotiate(device, CameraFormatRequest::kMjpeg, k640At10, report);
     EXPECT_EQ(got.pixel_format, core::PixelFormat::kMjpeg);
     EXPECT_EQ(report[0], "pixel format: asked mjpeg, device gives MJPG (mjpeg)");
   }
   {
     ScriptedCapture device(Usb2Webcam());
     std::vector<std::string> report;
-    const NegotiatedCapture got =
-        Negotiate(device, CameraFormatRequest::kYuyv, k1280At10, report);
+    const NegotiatedCapture got = Negotiate(device, CameraFormatRequest::kYuyv, k1280At10, report);
     EXPECT_EQ(got.pixel_format, core::PixelFormat::kYuyv);
     EXPECT_DOUBLE_EQ(got.mode.fps, 5.0);
     EXPECT_EQ(report[2], "frame rate: asked 10 1/s, device reports 5 1/s");
@@ -203,8 +201,8 @@ TEST(CameraFormatTest, ARefusedFormatNamesTheKeyAndTheOfferedFormats) {
   ScriptedCapture device({{"YUYV", 1280, 960, 10.0}});
   std::vector<std::string> report;
   try {
-    NegotiateCaptureFormat(device, CameraFormatRequest::kMjpeg, k1280At10, "/dev/video9",
-                           {"YUYV"}, report);
+    NegotiateCaptureFormat(device, CameraFormatRequest::kMjpeg, k1280At10, "/dev/video9", {"YUYV"},
+                           report);
     FAIL() << "a refused format was accepted";
   } catch (const CameraError& e) {
     EXPECT_STREQ(e.what(),
@@ -218,8 +216,7 @@ TEST(CameraFormatTest, ARefusedFormatNamesTheKeyAndTheOfferedFormats) {
                            report);
     FAIL() << "a refused format was accepted";
   } catch (const CameraError& e) {
-    EXPECT_NE(std::string(e.what()).find("(it offers none listed;"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("(it offers none listed;"), std::string::npos) << e.what();
   }
 }
 
