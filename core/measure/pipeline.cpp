@@ -192,6 +192,12 @@ struct RoughnessPipeline::Impl {
         multiscale(p.scales_m, p.detrend, p.window_variance),
         average(p.running_average_frames, static_cast<int>(p.scales_m.size())) {}
 
+  void ClearResult(const Frame& frame);
+  bool ReadPlanes(const Frame& frame);
+  void MatchPreviousExposure(double total_exposure);
+  MotionEstimate EstimateMotion(Eigen::Matrix3d& h, bool* textured);
+  void DifferenceWindows(const MotionEstimate& est, const Eigen::Matrix3d& h, bool textured);
+  void ExtractRows();
   bool MultiscaleOfProfiles(FrameResult& res);
   bool SplitAlignment(std::size_t window, const Eigen::Vector3d& t, double shift_px,
                       Eigen::Vector3d& translation, double& rotation_px) const;
@@ -386,9 +392,9 @@ bool RoughnessPipeline::Impl::MultiscaleOfProfiles(FrameResult& res) {
   return any;
 }
 
-const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
-  Impl& m = *impl_;
-  FrameResult& res = m.result;
+// The result's per-frame fields back to "nothing measured" (no allocation).
+void RoughnessPipeline::Impl::ClearResult(const Frame& frame) {
+  FrameResult& res = result;
   res.frame_index = frame.index;
   res.has_measurement = false;
   res.first_of_chain = false;
@@ -396,10 +402,10 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
   res.motion_rows_px = kNaN;
   res.ground_motion_m = {kNaN, kNaN};
   res.stage_ms.fill(0.0);
-  if (m.debug_view) {
-    m.debug.differenced = false;
-    m.debug.prev_from_cur.setIdentity();
-    res.debug = &m.debug;
+  if (debug_view) {
+    debug.differenced = false;
+    debug.prev_from_cur.setIdentity();
+    res.debug = &debug;
   }
   std::fill(res.instant_variance_m2.begin(), res.instant_variance_m2.end(), kNaN);
   std::fill(res.noise_floor_variance_m2.begin(), res.noise_floor_variance_m2.end(), kNaN);
@@ -411,50 +417,156 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     std::fill(pr.lateral_m.begin(), pr.lateral_m.end(), kNaN);
     std::fill(pr.height_m.begin(), pr.height_m.end(), kNaN);
   }
+}
+
+// The plane to difference (slot cur), with the red exposure of the region measured on the
+// way, and the motion grid; false when the exposure leaves no stripe to find (the slot is
+// then overwritten by the next frame).
+bool RoughnessPipeline::Impl::ReadPlanes(const Frame& frame) {
+  RedExposure exposure;
+  // The line-survival test: always, never, or (auto) on MJPEG frames, decided when a chain
+  // opens from how its first frame was delivered and kept for the chain.
+  if (!have_previous)
+    drop_cancelled = config.drop_cancelled_rows == CancelledRowPolicy::kAlways ||
+                     (config.drop_cancelled_rows == CancelledRowPolicy::kAuto &&
+                      frame.pixel_format == PixelFormat::kMjpeg);
+  if (red_minus_green)
+    ExtractRedMinusGreen(frame.bgr, red_region, red[cur], &exposure);
+  else
+    ExtractChannel(frame.bgr, 2, red_region, red[cur], &exposure);
+  if (!ExposureUsable(exposure, red_region)) return false;
+  if (!have_previous && auto_motion_channel) {
+    // A chain opens: green (the laser barely shows in it) unless it is nearly flat.
+    rectifier.Rectify(frame.bgr, 1, grid[cur]);
+    rectifier.Rectify(frame.bgr, 2, probe);
+    cv::Scalar mean, green_std, red_std;
+    cv::meanStdDev(grid[cur], mean, green_std);
+    cv::meanStdDev(probe, mean, red_std);
+    motion_channel = green_std[0] < kMinGreenTextureRatio * red_std[0] ? 2 : 1;
+    if (motion_channel == 2) cv::swap(probe, grid[cur]);
+  } else {
+    rectifier.Rectify(frame.bgr, motion_channel, grid[cur]);
+  }
+  return true;
+}
+
+// The exposure loop stepped between the two frames: the previous planes are brought to
+// this frame's exposure (a linear sensor's level is proportional to exposure x gain), so
+// that the texture matches in the motion search and cancels in the difference. Without
+// it a step of x1.8 moved the search's minimum by tens of pixels and left the texture in
+// the difference as false stripe centres (scenarios/outdoor.yaml, docs/design.md §6).
+void RoughnessPipeline::Impl::MatchPreviousExposure(double total_exposure) {
+  const int prev = 1 - cur;
+  if (total_exposure > 0 && previous_exposure > 0 && total_exposure != previous_exposure) {
+    const double k = total_exposure / previous_exposure;
+    grid[prev].convertTo(grid[prev], -1, k);
+    cv::Mat region = red[prev](red_region);
+    region.convertTo(region, -1, k);
+  }
+  previous_exposure = total_exposure;
+}
+
+// Motion: the grid shift (cells) is the ground translation; it gives the homography h of
+// the warp and the image shift at the principal point. A grid without texture has no
+// motion to measure (motion_px NaN, *textured false) and nothing to cancel.
+MotionEstimate RoughnessPipeline::Impl::EstimateMotion(Eigen::Matrix3d& h, bool* textured) {
+  const int prev = 1 - cur;
+  FrameResult& res = result;
+  cv::Scalar grid_mean, grid_std;
+  cv::meanStdDev(grid[cur], grid_mean, grid_std);
+  *textured = grid_std[0] >= kMinMotionTextureDn;
+  const MotionEstimate est = *textured ? motion.Estimate(grid[prev], grid[cur]) : MotionEstimate{};
+  h = Eigen::Matrix3d::Identity();
+  if (est.ok) {
+    // The texture now at cell c was at c + d before: the ground moved by -d cells.
+    const Eigen::Vector3d t(-est.du_px * plan.cell_m, -est.dv_px * plan.cell_m, 0.0);
+    h = ground.PrevFromCur(t);
+    const Eigen::Vector2d centre(calibration.camera.cx_px, calibration.camera.cy_px);
+    const Eigen::Vector2d shift = ground.ImageShift(centre, t);
+    res.motion_px = shift.x();
+    res.motion_rows_px = shift.y();
+    res.ground_motion_m = {t.x(), t.y()};
+  }
+  return est;
+}
+
+// Difference inside each stripe window, its warp aligned on the window's texture
+// (core/measure/window_alignment.hpp); the image shift reported is the first window's.
+void RoughnessPipeline::Impl::DifferenceWindows(const MotionEstimate& est,
+                                                const Eigen::Matrix3d& h, bool textured) {
+  const int prev = 1 - cur;
+  FrameResult& res = result;
+  Eigen::Matrix3d h_first = h;  // the first window's warp, for the debug view
+  for (std::size_t p = 0; p < windows.size(); ++p) {
+    Eigen::Matrix3d hp = h;
+    bool split = false;  // the shift was split into rotation and translation
+    if (!textured) {
+      // The current plane against nothing: D = R_cur.
+      RedDifference(red[cur], blank, windows[p], hp, diff[p]);
+      continue;
+    }
+    if (!aligners.empty()) {
+      const WindowAlignment a = aligners[p].Align(red[cur], red[prev], hp);
+      if (a.taken && est.ok) {
+        const Eigen::Vector3d t(-est.du_px * plan.cell_m, -est.dv_px * plan.cell_m, 0.0);
+        double rotation_px = 0.0;
+        Eigen::Vector3d translation;
+        if (SplitAlignment(p, t, a.shift_px, translation, rotation_px)) {
+          hp = ground.PrevFromCur(translation);
+          hp.row(0) -= rotation_px * hp.row(2);
+          if (p == 0) {
+            const Eigen::Vector2d centre(calibration.camera.cx_px, calibration.camera.cy_px);
+            res.motion_px = ground.ImageShift(centre, translation).x() + rotation_px;
+          }
+          split = true;
+        }
+      }
+      if (p == 0 && a.taken && !split && std::isfinite(res.motion_px)) res.motion_px -= a.shift_px;
+    }
+    RedDifference(red[cur], red[prev], windows[p], hp, diff[p]);
+    if (p == 0) h_first = hp;
+  }
+  if (debug_view) {
+    // Header copies of the pipeline's buffers: no allocation.
+    for (std::size_t p = 0; p < windows.size(); ++p) debug.difference[p] = diff[p];
+    debug.prev_from_cur = h_first;
+    debug.differenced = true;
+  }
+}
+
+// Stripe per row, then the rows where the previous frame's stripe cancelled the line
+// (core/measure/line_survival.hpp).
+void RoughnessPipeline::Impl::ExtractRows() {
+  FrameResult& res = result;
+  for (std::size_t p = 0; p < windows.size(); ++p)
+    ExtractStripe(diff[p], windows[p].x, extractor, res.profiles[p].col_px,
+                  res.profiles[p].confidence);
+  if (drop_cancelled)
+    for (std::size_t p = 0; p < windows.size(); ++p)
+      DropCancelledRows(red[cur], diff[p], windows[p], config.min_line_survival,
+                        extractor.guard_px, res.profiles[p].col_px, res.profiles[p].confidence);
+}
+
+const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
+  Impl& m = *impl_;
+  FrameResult& res = m.result;
+  m.ClearResult(frame);
   if (frame.bgr.type() != CV_8UC3 || frame.bgr.size() != m.size)
     throw std::invalid_argument("pipeline: frame " + std::to_string(frame.index) +
                                 " must be 8-bit BGR " + std::to_string(m.size.width) + "x" +
                                 std::to_string(m.size.height));
-  // Frames without the laser (survey) break the differencing chain.
-  if (!frame.laser_on) {
-    m.have_previous = false;
-    m.average.Mean(res.average_variance_m2);
-    return res;
-  }
+  // Frames without the laser (survey) break the differencing chain, and so does a frame
+  // whose exposure leaves no stripe.
   const auto t0 = Clock::now();
-  // The plane to difference, with the red exposure of the region measured on the way
-  // (the slot is overwritten by the next frame when this one is unusable).
-  const int cur = m.cur, prev = 1 - m.cur;
-  RedExposure exposure;
-  // The line-survival test: always, never, or (auto) on MJPEG frames, decided when a chain
-  // opens from how its first frame was delivered and kept for the chain.
-  if (!m.have_previous)
-    m.drop_cancelled = m.config.drop_cancelled_rows == CancelledRowPolicy::kAlways ||
-                       (m.config.drop_cancelled_rows == CancelledRowPolicy::kAuto &&
-                        frame.pixel_format == PixelFormat::kMjpeg);
-  if (m.red_minus_green)
-    ExtractRedMinusGreen(frame.bgr, m.red_region, m.red[cur], &exposure);
-  else
-    ExtractChannel(frame.bgr, 2, m.red_region, m.red[cur], &exposure);
-  if (!ExposureUsable(exposure, m.red_region)) {
+  if (!frame.laser_on || !m.ReadPlanes(frame)) {
     m.have_previous = false;
     m.average.Mean(res.average_variance_m2);
     return res;
   }
-  if (!m.have_previous && m.auto_motion_channel) {
-    // A chain opens: green (the laser barely shows in it) unless it is nearly flat.
-    m.rectifier.Rectify(frame.bgr, 1, m.grid[cur]);
-    m.rectifier.Rectify(frame.bgr, 2, m.probe);
-    cv::Scalar mean, green_std, red_std;
-    cv::meanStdDev(m.grid[cur], mean, green_std);
-    cv::meanStdDev(m.probe, mean, red_std);
-    m.motion_channel = green_std[0] < kMinGreenTextureRatio * red_std[0] ? 2 : 1;
-    if (m.motion_channel == 2) cv::swap(m.probe, m.grid[cur]);
-  } else {
-    m.rectifier.Rectify(frame.bgr, m.motion_channel, m.grid[cur]);
-  }
+  const int prev = 1 - m.cur;
   const double total_exposure =
       frame.exposure_s > 0 && frame.gain > 0 ? frame.exposure_s * frame.gain : 0.0;
+  // The first frame of a chain is only kept as the next one's previous.
   if (!m.have_previous) {
     res.first_of_chain = true;
     m.have_previous = true;
@@ -464,92 +576,22 @@ const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
     res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, Clock::now());
     return res;
   }
+  m.MatchPreviousExposure(total_exposure);
 
-  // The exposure loop stepped between the two frames: the previous planes are brought to
-  // this frame's exposure (a linear sensor's level is proportional to exposure x gain), so
-  // that the texture matches in the motion search and cancels in the difference. Without
-  // it a step of x1.8 moved the search's minimum by tens of pixels and left the texture in
-  // the difference as false stripe centres (scenarios/outdoor.yaml, docs/design.md §6).
-  if (total_exposure > 0 && m.previous_exposure > 0 && total_exposure != m.previous_exposure) {
-    const double k = total_exposure / m.previous_exposure;
-    m.grid[prev].convertTo(m.grid[prev], -1, k);
-    cv::Mat region = m.red[prev](m.red_region);
-    region.convertTo(region, -1, k);
-  }
-  m.previous_exposure = total_exposure;
-
-  // Motion: the grid shift (cells) is the ground translation; it gives the homography of
-  // the warp and the image shift at the principal point. A grid without texture has no
-  // motion to measure (motion_px NaN) and nothing to cancel.
-  cv::Scalar grid_mean, grid_std;
-  cv::meanStdDev(m.grid[cur], grid_mean, grid_std);
-  const bool textured = grid_std[0] >= kMinMotionTextureDn;
-  const MotionEstimate est =
-      textured ? m.motion.Estimate(m.grid[prev], m.grid[cur]) : MotionEstimate{};
-  Eigen::Matrix3d h = Eigen::Matrix3d::Identity();
-  if (est.ok) {
-    // The texture now at cell c was at c + d before: the ground moved by -d cells.
-    const Eigen::Vector3d t(-est.du_px * m.plan.cell_m, -est.dv_px * m.plan.cell_m, 0.0);
-    h = m.ground.PrevFromCur(t);
-    const Eigen::Vector2d centre(m.calibration.camera.cx_px, m.calibration.camera.cy_px);
-    const Eigen::Vector2d shift = m.ground.ImageShift(centre, t);
-    res.motion_px = shift.x();
-    res.motion_rows_px = shift.y();
-    res.ground_motion_m = {t.x(), t.y()};
-  }
+  // Motion.
+  Eigen::Matrix3d h;
+  bool textured = false;
+  const MotionEstimate est = m.EstimateMotion(h, &textured);
   const auto t1 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kMotion)] = Ms(t0, t1);
 
-  // Difference inside each stripe window, its warp aligned on the window's texture
-  // (core/measure/window_alignment.hpp); the image shift reported is the first window's.
-  Eigen::Matrix3d h_first = h;  // the first window's warp, for the debug view
-  for (std::size_t p = 0; p < m.windows.size(); ++p) {
-    Eigen::Matrix3d hp = h;
-    bool split = false;  // the shift was split into rotation and translation
-    if (!textured) {
-      // The current plane against nothing: D = R_cur.
-      RedDifference(m.red[cur], m.blank, m.windows[p], hp, m.diff[p]);
-      continue;
-    }
-    if (!m.aligners.empty()) {
-      const WindowAlignment a = m.aligners[p].Align(m.red[cur], m.red[prev], hp);
-      if (a.taken && est.ok) {
-        const Eigen::Vector3d t(-est.du_px * m.plan.cell_m, -est.dv_px * m.plan.cell_m, 0.0);
-        double rotation_px = 0.0;
-        Eigen::Vector3d translation;
-        if (m.SplitAlignment(p, t, a.shift_px, translation, rotation_px)) {
-          hp = m.ground.PrevFromCur(translation);
-          hp.row(0) -= rotation_px * hp.row(2);
-          if (p == 0) {
-            const Eigen::Vector2d centre(m.calibration.camera.cx_px, m.calibration.camera.cy_px);
-            res.motion_px = m.ground.ImageShift(centre, translation).x() + rotation_px;
-          }
-          split = true;
-        }
-      }
-      if (p == 0 && a.taken && !split && std::isfinite(res.motion_px)) res.motion_px -= a.shift_px;
-    }
-    RedDifference(m.red[cur], m.red[prev], m.windows[p], hp, m.diff[p]);
-    if (p == 0) h_first = hp;
-  }
-  if (m.debug_view) {
-    // Header copies of the pipeline's buffers: no allocation.
-    for (std::size_t p = 0; p < m.windows.size(); ++p) m.debug.difference[p] = m.diff[p];
-    m.debug.prev_from_cur = h_first;
-    m.debug.differenced = true;
-  }
+  // Difference in the stripe windows.
+  m.DifferenceWindows(est, h, textured);
   const auto t2 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kDifference)] = Ms(t1, t2);
 
   // Stripe per row.
-  for (std::size_t p = 0; p < m.windows.size(); ++p)
-    ExtractStripe(m.diff[p], m.windows[p].x, m.extractor, res.profiles[p].col_px,
-                  res.profiles[p].confidence);
-  // Rows where the previous frame's stripe cancelled the line (core/measure/line_survival.hpp).
-  if (m.drop_cancelled)
-    for (std::size_t p = 0; p < m.windows.size(); ++p)
-      DropCancelledRows(m.red[cur], m.diff[p], m.windows[p], m.config.min_line_survival,
-                        m.extractor.guard_px, res.profiles[p].col_px, res.profiles[p].confidence);
+  m.ExtractRows();
   const auto t3 = Clock::now();
   res.stage_ms[static_cast<int>(Stage::kExtraction)] = Ms(t2, t3);
 
