@@ -492,8 +492,8 @@ MotionEstimate RoughnessPipeline::Impl::EstimateMotion(Eigen::Matrix3d& h, bool*
 
 // Difference inside each stripe window, its warp aligned on the window's texture
 // (core/measure/window_alignment.hpp); the image shift reported is the first window's.
-void RoughnessPipeline::Impl::DifferenceWindows(const MotionEstimate& est,
-                                                const Eigen::Matrix3d& h, bool textured) {
+void RoughnessPipeline::Impl::DifferenceWindows(const MotionEstimate& est, const Eigen::Matrix3d& h,
+                                                bool textured) {
   const int prev = 1 - cur;
   FrameResult& res = result;
   Eigen::Matrix3d h_first = h;  // the first window's warp, for the debug view
@@ -543,8 +543,8 @@ void RoughnessPipeline::Impl::ExtractRows() {
                   res.profiles[p].confidence);
   if (drop_cancelled)
     for (std::size_t p = 0; p < windows.size(); ++p)
-      DropCancelledRows(red[cur], diff[p], windows[p], config.min_line_survival,
-                        extractor.guard_px, res.profiles[p].col_px, res.profiles[p].confidence);
+      DropCancelledRows(red[cur], diff[p], windows[p], config.min_line_survival, extractor.guard_px,
+                        res.profiles[p].col_px, res.profiles[p].confidence);
 }
 
 const FrameResult& RoughnessPipeline::Step(const Frame& frame) {
