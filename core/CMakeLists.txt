@@ -74,6 +74,7 @@ roughscan_core_add(measure DEPS roughscan_core_base roughscan_core_measure_profi
   measure/processing_config.cpp
   measure/profile_despiker.cpp
   measure/running_average.cpp
+  measure/stray_rows.cpp
   measure/stripe_extractor.cpp
   measure/stripe_window.cpp
   measure/triangulation.cpp

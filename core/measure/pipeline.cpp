@@ -17,6 +17,7 @@
 #include "core/measure/noise_floor.hpp"
 #include "core/measure/profile_despiker.hpp"
 #include "core/measure/running_average.hpp"
+#include "core/measure/stray_rows.hpp"
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
 #include "core/measure/triangulation.hpp"
@@ -173,7 +174,8 @@ struct RoughnessPipeline::Impl {
   bool despike = false;  // processing.despike == "hampel"
   DespikeOptions despike_options;
   std::vector<double> despike_scratch;
-  bool debug_view = false;  // PipelineOptions::debug_view
+  std::vector<double> stray_scratch;  // DropStrayRows's copy of a profile's centres
+  bool debug_view = false;            // PipelineOptions::debug_view
   FrameDebugView debug;
   FrameResult result;
 
@@ -328,6 +330,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   m.floor_sum.assign(scales, 0.0);
   m.result.noise_floor_variance_m2.assign(scales, kNaN);
   m.noise_scratch.reserve(size.height);
+  m.stray_scratch.assign(size.height, 0.0);
   // Warm the multiscale kernel's storage on a profile of the largest size.
   std::vector<double> x(size.height), z(size.height, 0.0);
   for (int i = 0; i < size.height; ++i) x[i] = 0.001 * i;
@@ -535,7 +538,8 @@ void RoughnessPipeline::Impl::DifferenceWindows(const MotionEstimate& est, const
 }
 
 // Stripe per row, then the rows where the previous frame's stripe cancelled the line
-// (core/measure/line_survival.hpp).
+// (core/measure/line_survival.hpp) and those whose centre is off the line of light
+// (core/measure/stray_rows.hpp).
 void RoughnessPipeline::Impl::ExtractRows() {
   FrameResult& res = result;
   for (std::size_t p = 0; p < windows.size(); ++p)
@@ -545,6 +549,8 @@ void RoughnessPipeline::Impl::ExtractRows() {
     for (std::size_t p = 0; p < windows.size(); ++p)
       DropCancelledRows(red[cur], diff[p], windows[p], config.min_line_survival, extractor.guard_px,
                         res.profiles[p].col_px, res.profiles[p].confidence);
+  for (auto& pr : res.profiles)
+    DropStrayRows(kStrayMaxGapRows, kStrayMaxStepPx, pr.col_px, pr.confidence, stray_scratch);
 }
 
 const FrameResult& RoughnessPipeline::Step(const Frame& frame) {

@@ -3,6 +3,7 @@
 // the sun gives one warning with the numbers.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -51,6 +52,32 @@ TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
     rows = std::max(rows, found);
     rmse = std::min(rmse, height_rmse_m);
   }
+}
+
+TEST_F(OutdoorExposureTest, RowsWhereTheLineIsHiddenLeaveNoStrayCentreOnRoughPaperInShade) {
+  // scenarios/sweeps/outdoor_defaults.yaml's set-up, rough paper without sun, 30 mW behind
+  // the filter, development seed 12, 13 frames: frames 9 and 12 have runs of rows where
+  // the line is hidden, and the extractor's pick on them (confidence 1 on the black plane)
+  // landed 10-60 mm off the ground: height RMSE 1.12 mm, std +337 % at 20 mm before
+  // core/measure/stray_rows.hpp; 0.085 mm and within 5 % after.
+  const auto r =
+      Run("run '" + (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string() +
+          "' --out '" + (dir_ / "paper").string() +
+          "' --frames 13 --seed 12 --no-figures --quiet --set platform.follow_terrain=false "
+          "--set sensor.camera.bandpass_nm=10 --set lighting.sun.elevation_deg=60 "
+          "--set lighting.sun.irradiance_w_m2=0 "
+          "--set sensor.laser.power_mw=30 --set terrain.base.type=rough_paper");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(dir_ / "paper" / "report.json"));
+  EXPECT_LT(report["profile"]["height_rmse_m"].get<double>(), 0.0002);
+  EXPECT_GE(report["profile"]["detected_fraction"].get<double>(), 0.95);
+  const auto& scales = report["scales_m"];
+  const auto& error = report["roughness"]["relative_error"];
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    if (scales[k].get<double>() >= 0.02 - 1e-9) {
+      SCOPED_TRACE(scales[k].get<double>());
+      EXPECT_LE(std::abs(error[k].get<double>()), 0.1);
+    }
 }
 
 TEST_F(OutdoorExposureTest, ALaserTooWeakForTheSunGivesOneWarningWithTheNumbers) {
