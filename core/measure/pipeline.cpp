@@ -174,8 +174,9 @@ struct RoughnessPipeline::Impl {
   bool despike = false;  // processing.despike == "hampel"
   DespikeOptions despike_options;
   std::vector<double> despike_scratch;
-  std::vector<double> stray_scratch;  // DropStrayRows's copy of a profile's centres
-  bool debug_view = false;            // PipelineOptions::debug_view
+  StrayRowOptions stray_options;   // core/measure/stray_rows.hpp's defaults
+  std::vector<int> stray_scratch;  // DropStrayRows's runs
+  bool debug_view = false;         // PipelineOptions::debug_view
   FrameDebugView debug;
   FrameResult result;
 
@@ -330,7 +331,7 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   m.floor_sum.assign(scales, 0.0);
   m.result.noise_floor_variance_m2.assign(scales, kNaN);
   m.noise_scratch.reserve(size.height);
-  m.stray_scratch.assign(size.height, 0.0);
+  m.stray_scratch.assign(2 * size.height, 0);
   // Warm the multiscale kernel's storage on a profile of the largest size.
   std::vector<double> x(size.height), z(size.height, 0.0);
   for (int i = 0; i < size.height; ++i) x[i] = 0.001 * i;
@@ -550,7 +551,7 @@ void RoughnessPipeline::Impl::ExtractRows() {
       DropCancelledRows(red[cur], diff[p], windows[p], config.min_line_survival, extractor.guard_px,
                         res.profiles[p].col_px, res.profiles[p].confidence);
   for (auto& pr : res.profiles)
-    DropStrayRows(kStrayMaxGapRows, kStrayMaxStepPx, pr.col_px, pr.confidence, stray_scratch);
+    DropStrayRows(stray_options, pr.col_px, pr.confidence, stray_scratch);
 }
 
 const FrameResult& RoughnessPipeline::Step(const Frame& frame) {

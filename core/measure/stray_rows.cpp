@@ -2,35 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace roughscan::core {
 
-int DropStrayRows(int max_gap_rows, double max_step_px, std::span<double> col_px,
-                  std::span<float> confidence, std::span<double> scratch) {
+namespace {
+
+// The root of row i's run (path halving).
+int RunRoot(std::span<int> parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+}  // namespace
+
+int DropStrayRows(const StrayRowOptions& options, std::span<double> col_px,
+                  std::span<float> confidence, std::span<int> scratch) {
   const int n = static_cast<int>(col_px.size());
-  // Decided on the centres as extracted (a copy), so that a dropped row does not change
-  // its neighbours' test.
-  std::copy(col_px.begin(), col_px.end(), scratch.begin());
+  std::span<int> parent = scratch.first(n), size = scratch.subspan(n, n);
+  // Runs: rows linked when their centres agree within max_step_px per row, up to
+  // max_gap_rows apart.
+  for (int i = 0; i < n; ++i) parent[i] = i, size[i] = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(col_px[i])) continue;
+    for (int j = i + 1; j <= std::min(n - 1, i + options.max_gap_rows); ++j)
+      if (std::isfinite(col_px[j]) &&
+          std::abs(col_px[j] - col_px[i]) <= options.max_step_px * (j - i)) {
+        const int a = RunRoot(parent, i), b = RunRoot(parent, j);
+        if (a != b) parent[b] = a;
+      }
+  }
+  for (int i = 0; i < n; ++i)
+    if (std::isfinite(col_px[i])) ++size[RunRoot(parent, i)];
+  // Rows of runs shorter than min_run_rows dropped.
   int dropped = 0;
   for (int i = 0; i < n; ++i) {
-    const double c = scratch[i];
-    if (!std::isfinite(c)) continue;
-    // The nearest centre on each side within max_gap_rows decides for that side.
-    bool agrees = false;
-    for (int dir = -1; dir <= 1 && !agrees; dir += 2)
-      for (int g = 1; g <= max_gap_rows; ++g) {
-        const int j = i + dir * g;
-        if (j < 0 || j >= n) break;
-        if (!std::isfinite(scratch[j])) continue;
-        agrees = std::abs(scratch[j] - c) <= max_step_px * g;
-        break;
-      }
-    if (!agrees) {
-      col_px[i] = std::numeric_limits<double>::quiet_NaN();
-      confidence[i] = 0.0f;
-      ++dropped;
-    }
+    if (!std::isfinite(col_px[i]) || size[RunRoot(parent, i)] >= options.min_run_rows) continue;
+    col_px[i] = std::numeric_limits<double>::quiet_NaN();
+    confidence[i] = 0.0f;
+    ++dropped;
   }
   return dropped;
 }

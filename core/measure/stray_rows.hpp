@@ -10,31 +10,39 @@
 // of 13152 by +72 % at 30 mm on gravel), and the despiker's neighbourhood median does not
 // hold against a run of them (6 in 7 rows).
 //
-// The line is one continuous curve in the image: from one row to the next its column moves
-// by the height step times the head's pixels per metre of height (~1 px per 1.2 mm on the
-// default head). The test, per row i with a centre c_i: the nearest centre on each side
-// within max_gap_rows rows (c_j, g = |i - j| rows away) agrees when
-//   |c_i - c_j| <= max_step_px g,
-// and the row is kept when one side agrees; otherwise it is dropped (centre NaN,
-// confidence 0). Stray centres scatter over the window and agree with no neighbour; a true
-// centre agrees with one at least unless both of its neighbours are stray or it stands
-// alone between gaps (such rows are lost, at most a few per run).
+// The stray picks are no line: they scatter over the window, or, where some other faint
+// light lies on the hidden rows (rough paper in shade, 200 mW dimmed to 2 mW: picks at
+// about 0.15 of the line's peak, 111-112 px or 188-190 px for 2-3 rows where the line is
+// at 160), make a short run beside it. The line of light is one continuous curve in the
+// image: from one row to the next its column moves by the height step times the head's
+// pixels per metre of height (~1 px per 1.2 mm on the default head). The test: rows i < j
+// with centres are linked when
+//   j - i <= max_gap_rows   and   |c_i - c_j| <= max_step_px (j - i),
+// the runs are the linked groups, and the rows of runs shorter than min_run_rows are
+// dropped (centre NaN, confidence 0). A true centre is lost where the line is seen on fewer
+// than min_run_rows rows between breaks (hidden stretches longer than max_gap_rows, or
+// steps steeper than max_step_px per row).
 #pragma once
 
 #include <span>
 
 namespace roughscan::core {
 
-// The step a row's centre may move per row: 2 px, a 2.4 mm height step per row of the
-// default head (a stone's flank; the stray centres of the runs above are 10-50 px off),
-// over gaps up to 3 rows (a longer gap is a hidden stretch: its far side is not compared).
-inline constexpr int kStrayMaxGapRows = 3;
-inline constexpr double kStrayMaxStepPx = 2.0;
+// Defaults: a step of 2 px per row, a 2.4 mm height step per row of the default head (a
+// stone's flank; the stray centres of the runs above are 10-50 px off), over gaps up to 3
+// rows (a longer gap is a hidden stretch: its far side is not compared), runs of at least
+// 4 rows (the stray runs above have 2-3; measured on development seeds 11-13 of
+// scenarios/sweeps/outdoor_defaults.yaml: 3 left the +84 % at 50 mm of rough paper in
+// shade at 200 mW, seed 11, 4 removed it).
+struct StrayRowOptions {
+  int max_gap_rows = 3;      // >= 1
+  double max_step_px = 2.0;  // > 0
+  int min_run_rows = 4;      // >= 1
+};
 
 // `col_px`, `confidence`: one per window row, as ExtractStripe wrote them; `scratch`: at
-// least col_px.size() doubles. max_gap_rows >= 1, max_step_px > 0. Returns the number of
-// rows dropped. No allocation.
-int DropStrayRows(int max_gap_rows, double max_step_px, std::span<double> col_px,
-                  std::span<float> confidence, std::span<double> scratch);
+// least 2 col_px.size() ints. Returns the number of rows dropped. No allocation.
+int DropStrayRows(const StrayRowOptions& options, std::span<double> col_px,
+                  std::span<float> confidence, std::span<int> scratch);
 
 }  // namespace roughscan::core

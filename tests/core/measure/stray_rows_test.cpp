@@ -1,7 +1,9 @@
 // The stray-row test against a profile whose true line is known: a line of light that moves
-// up to kStrayMaxStepPx per row (a stone's flank) and has hidden stretches, with stray
-// centres (the extractor's pick on rows where the line is hidden: scattered over the
-// window) put on some rows. Every stray centre must be dropped and every true one kept.
+// up to 1.9 px per row (a stone's flank) and has hidden stretches, with stray centres (the
+// extractor's picks on rows where the line is hidden) put on some rows: lone ones anywhere
+// in the window, a run of 6 that scatters, and short runs that agree among themselves
+// beside the line (some other faint light on the hidden rows). Every stray centre must be
+// dropped and every true one kept.
 #include "core/measure/stray_rows.hpp"
 
 #include <cmath>
@@ -16,38 +18,39 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-TEST(StrayRowsTest, DropsScatteredCentresAndKeepsTheLineAcrossFlanksAndGaps) {
-  // The true line over 240 rows: flat stretches, flanks of 1.7 px/row, hidden stretches of
-  // 1-6 rows (NaN), and stray centres on hidden rows and beside the line (runs up to 6).
+TEST(StrayRowsTest, DropsStrayCentresAndKeepsTheLineAcrossFlanksAndGaps) {
   const int n = 240;
   std::mt19937 rng(24);
   std::uniform_real_distribution<double> anywhere(100.0, 220.0);
-  std::vector<double> truth(n), col(n);
-  std::vector<bool> stray(n, false);
+  std::vector<double> truth(n);
   double c = 160.0;
   for (int i = 0; i < n; ++i) {
     const int phase = (i / 20) % 4;
     c += phase == 1 ? 1.7 : phase == 3 ? -1.7 : 0.0;  // rising and falling flanks
-    truth[i] = c + 0.3 * std::sin(0.7 * i);
+    truth[i] = c + 0.3 * std::sin(0.7 * i);           // steps up to 1.91 px per row
   }
-  col = truth;
-  std::vector<bool> hidden(n, false);
+  std::vector<double> col = truth;
+  std::vector<bool> hidden(n, false), stray(n, false);
   for (int i : {30, 31, 32, 90, 150, 151, 152, 153, 154, 155, 200}) col[i] = kNaN, hidden[i] = true;
   for (int i : {31, 90, 153, 201}) {
-    // Lone strays anywhere in the window, 10+ px off the line.
+    // Lone strays anywhere in the window, 20+ px off the line.
     double s = anywhere(rng);
-    while (std::abs(s - truth[i]) < 10.0) s = anywhere(rng);
+    while (std::abs(s - truth[i]) < 20.0) s = anywhere(rng);
     col[i] = s, stray[i] = true;
   }
-  // A run of 6 strays, scattered by more than the step from row to row (as the extractor's
-  // picks on a hidden stretch are: rough paper in shade, 143, 123, 195, 141, 189, 130 px).
-  const double run_offset_px[] = {15.0, -20.0, 30.0, -12.0, 25.0, -18.0};
+  // A run of 6 strays, scattered by more than the step from row to row (rough paper in
+  // shade, development seed 12, frame 9: 143, 123, 195, 141, 189, 130 px).
+  const double run_offset_px[] = {15.0, -20.0, 35.0, -12.0, 45.0, -30.0};
   for (int k = 0; k < 6; ++k)
     col[107 + k] = truth[107 + k] + run_offset_px[k], stray[107 + k] = true;
+  // Short runs that agree among themselves 48 px beside the line: 2 rows, and 3 rows over
+  // a hidden stretch (seed 11, frame 35: 112.2, 111.0 and 111.0 px, the line at 160).
+  for (int i : {170, 171}) col[i] = truth[170] - 48.0 + 0.6 * (i - 170), stray[i] = true;
+  for (int i : {150, 152, 154}) col[i] = truth[150] - 48.0 + 0.5 * (i - 150), stray[i] = true;
   std::vector<float> confidence(n, 0.9f);
-  std::vector<double> scratch(n);
-  const int dropped = DropStrayRows(kStrayMaxGapRows, kStrayMaxStepPx, col, confidence, scratch);
-  int strays = 0;
+  std::vector<int> scratch(2 * n);
+  const int dropped = DropStrayRows(StrayRowOptions{}, col, confidence, scratch);
+  int strays = 0, kept = 0;
   for (int i = 0; i < n; ++i) {
     SCOPED_TRACE(i);
     if (stray[i]) {
@@ -55,34 +58,35 @@ TEST(StrayRowsTest, DropsScatteredCentresAndKeepsTheLineAcrossFlanksAndGaps) {
       EXPECT_TRUE(std::isnan(col[i]));
       EXPECT_EQ(confidence[i], 0.0f);
     } else if (!hidden[i]) {
+      ++kept;
       EXPECT_EQ(col[i], truth[i]);
       EXPECT_EQ(confidence[i], 0.9f);
     }
   }
   EXPECT_EQ(dropped, strays);
-  // The true rows kept: all but the hidden ones (each true row here has a true neighbour
-  // within the gap on one side at least).
-  int kept = 0;
-  for (int i = 0; i < n; ++i) kept += std::isfinite(col[i]) ? 1 : 0;
-  EXPECT_EQ(kept, n - 11 - strays + 3);  // 3 strays sit on hidden rows (31, 90, 153)
+  EXPECT_EQ(kept, n - 11 - (strays - 6));  // 6 strays sit on hidden rows
 }
 
-TEST(StrayRowsTest, AFlankSteeperThanTheStepOrALoneCentreIsDropped) {
-  // The limits of the rule, as documented: a jump of more than max_step_px per row between
-  // two otherwise isolated centres, and a centre with no other within max_gap_rows.
-  std::vector<double> col = {kNaN, 150.0, kNaN, kNaN, kNaN, kNaN, 170.0, 172.5, kNaN, 160.0};
-  std::vector<float> confidence(col.size(), 1.0f);
-  std::vector<double> scratch(col.size());
-  EXPECT_EQ(DropStrayRows(3, 2.0, col, confidence, scratch), 4);
-  for (double c : col) EXPECT_TRUE(std::isnan(c));
-  // Within the step per row of gap, the same pair is kept: 2.5 px over 1 row at 2.5 px/row.
-  std::vector<double> pair = {170.0, 172.5};
-  std::vector<float> pc(2, 1.0f);
-  EXPECT_EQ(DropStrayRows(3, 2.5, pair, pc, scratch), 0);
-  // Across a gap of 2 rows, 4 px is within 2 px/row.
-  std::vector<double> gap = {170.0, kNaN, 174.0};
-  std::vector<float> gc(3, 1.0f);
-  EXPECT_EQ(DropStrayRows(3, 2.0, gap, gc, scratch), 0);
+TEST(StrayRowsTest, ALineSeenOnFewerRowsThanARunOrSteeperThanTheStepIsDropped) {
+  // The limits of the rule, as documented: 3 true rows between hidden stretches longer than
+  // the gap are dropped, 4 kept; a step of 5 px breaks a run at 2 px per row.
+  std::vector<int> scratch(64);
+  std::vector<double> three = {kNaN, kNaN, kNaN, kNaN, 150.0, 150.5, 151.0, kNaN, kNaN, kNaN, kNaN};
+  std::vector<float> c3(three.size(), 1.0f);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, three, c3, scratch), 3);
+  std::vector<double> four = {kNaN, kNaN, kNaN, kNaN, 150.0, 150.5, 151.0, 151.5, kNaN};
+  std::vector<float> c4(four.size(), 1.0f);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, four, c4, scratch), 0);
+  // 4 rows across a gap of 2 rows (4 px within 2 px per row) form one run.
+  std::vector<double> gap = {170.0, 171.0, kNaN, 175.0, 176.0};
+  std::vector<float> cg(gap.size(), 1.0f);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, gap, cg, scratch), 0);
+  // Two runs of 2 split by a 5 px step: both too short at 2 px per row, one run at 5.
+  std::vector<double> steep = {170.0, 171.0, 176.0, 177.0};
+  std::vector<double> steep2 = steep;
+  std::vector<float> cs(steep.size(), 1.0f);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, steep, cs, scratch), 4);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{.max_step_px = 5.0}, steep2, cs, scratch), 0);
 }
 
 }  // namespace
