@@ -2,19 +2,25 @@
 # a 10 nm band-pass filter, sun 0 / 300 / 600 / 1000 W/m^2 x laser 30 and 200 mW (30 mW: at
 # least the laser-power study's smallest power for 95 % of rows at 1000 W/m^2) x dirt,
 # gravel and rough paper, on the 10 % check's set-up (quickstart.yaml, ground fixed under
-# the head: docs/roughness.md), evaluation seeds 21-23 (the loop was tuned on 11-13).
+# the head: docs/roughness.md), with the occlusion correction's gain of docs/roughness.md
+# (processing.occlusion_gain 2.0: the truth is the ground along the whole stripe, hidden
+# valleys between stones included; docs/design.md §6 "Rows the camera cannot see").
+# Seeds: evaluation seeds 71-73, run once after the last change (f8b1289); the stray-row
+# rule (core/measure/stray_rows.hpp) was developed on seeds 11-13 (and 12 alone), and
+# 21-23 were this file's seeds before (looked at in session 9).
 # Scores: profile.detected_fraction >= 0.95 and |roughness.relative_error| <= 0.1 at every
 # scale >= 20 mm:
 #   /usr/bin/python3 scripts/sweep_plots.py DIR --metric profile.detected_fraction \
 #     --threshold 0.95 --no-plots
 base: ../quickstart.yaml
 name: outdoor_defaults
-seeds: [21, 22, 23]
+seeds: [71, 72, 73]
 set:
   frames: 60
   platform.follow_terrain: false
   sensor.camera.bandpass_nm: 10
   lighting.sun.elevation_deg: 60
+  processing.occlusion_gain: 2.0
 axes:
   lighting.sun.irradiance_w_m2: [0, 300, 600, 1000]
   sensor.laser.power_mw: [30, 200]
