@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "tests/app/verb_process.hpp"
 
@@ -35,8 +36,12 @@ class OutdoorExposureTest : public roughscan::app::test::VerbTest {
 
 TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
   // 20, 60 and 200 mW in 600 W/m^2 behind a 10 nm filter: rows found may drop by at most
-  // 2 points and the height RMSE grow by at most 15 % from one power to the next.
+  // 2 points, the height RMSE grow by at most 15 % and the std's error at a scale >= 20 mm
+  // by at most 3 points from one power to the next (all against the simulator's truth; at
+  // f8b1289: rows 99.85 / 100 / 100 %, RMSE 0.132 / 0.124 / 0.117 mm, largest |error| at
+  // 20-180 mm 2.7 / 3.7 / 3.3 %).
   double rows = 0.0, rmse = 1e9;
+  std::vector<double> error_bound(8, 0.1);
   for (const char* power : {"20", "60", "200"}) {
     SCOPED_TRACE(power);
     const nlohmann::json r = RunInSun(std::string("p") + power,
@@ -49,6 +54,15 @@ TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
     EXPECT_LE(height_rmse_m, 1.15 * rmse);
     EXPECT_GE(found, 0.9);
     EXPECT_TRUE(r["exposure"]["warning"].is_null());
+    const auto& scales = r["scales_m"];
+    const auto& error = r["roughness"]["relative_error"];
+    ASSERT_EQ(scales.size(), error_bound.size());
+    for (std::size_t k = 0; k < scales.size(); ++k) {
+      if (scales[k].get<double>() < 0.02 - 1e-9) continue;
+      const double e = std::abs(error[k].get<double>());
+      EXPECT_LE(e, error_bound[k]) << "scale " << scales[k].get<double>();
+      error_bound[k] = std::min(error_bound[k], e + 0.03);
+    }
     rows = std::max(rows, found);
     rmse = std::min(rmse, height_rmse_m);
   }
