@@ -6,8 +6,8 @@
 # loop is to hold the stripe's peak below saturation and dim the laser when the background
 # would get too dark for the motion match (docs/design.md §6, the exposure loop). Scored
 # like quickstart against the simulator's truth.
-# Measured at 9b36509 (100 frames, docs/studies.md "Outdoors: the measurement in sun"):
-# rows found 92.0 / 98.8 / 99.2 % on development seeds 1 / 12 / 13 and 95.5 / 95.7 / 99.4 %
+# Measured at f8b1289 (100 frames, docs/studies.md "Outdoors: the measurement in sun"):
+# rows found 91.8 / 98.8 / 99.2 % on development seeds 1 / 12 / 13 and 95.4 / 95.5 / 99.4 %
 # on evaluation seeds 61 / 62 / 63, every scale from 20 mm within 3 % of the truth, height
 # RMSE 0.15-0.17 mm; the loop dims the laser to 18-32 mW. Before (c0b3e92): 86.7-97.4 %,
 # +12 to +35 % at 100 mm (the exposure loop's steps and the head's pitching between frames
