@@ -35,7 +35,14 @@ int DropStrayRows(const StrayRowOptions& options, std::span<double> col_px,
   }
   for (int i = 0; i < n; ++i)
     if (std::isfinite(col_px[i])) ++size[RunRoot(parent, i)];
-  // Rows of runs shorter than min_run_rows dropped.
+  // Rows of runs shorter than min_run_rows dropped, unless they are most of the centres.
+  int centres = 0, stray = 0;
+  for (int i = 0; i < n; ++i)
+    if (std::isfinite(col_px[i])) {
+      ++centres;
+      if (size[RunRoot(parent, i)] < options.min_run_rows) ++stray;
+    }
+  if (stray > options.max_stray_fraction * centres) return 0;
   int dropped = 0;
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(col_px[i]) || size[RunRoot(parent, i)] >= options.min_run_rows) continue;

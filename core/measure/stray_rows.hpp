@@ -22,6 +22,12 @@
 // dropped (centre NaN, confidence 0). A true centre is lost where the line is seen on fewer
 // than min_run_rows rows between breaks (hidden stretches longer than max_gap_rows, or
 // steps steeper than max_step_px per row).
+//
+// The rule's model is a continuous line with a few strays. Where the short runs are more
+// than max_stray_fraction of the profile's centres the model does not hold (grass: the
+// line broken on blades at every height, 6-26 centres a profile of which 69-100 % are in
+// short runs; mulch 0-25 %, gravel 0-4 %, quickstart set-up, seed 11, 30 frames) and the
+// profile is left as it is (the measurement before the rule).
 #pragma once
 
 #include <span>
@@ -35,9 +41,10 @@ namespace roughscan::core {
 // scenarios/sweeps/outdoor_defaults.yaml: 3 left the +84 % at 50 mm of rough paper in
 // shade at 200 mW, seed 11, 4 removed it).
 struct StrayRowOptions {
-  int max_gap_rows = 3;      // >= 1
-  double max_step_px = 2.0;  // > 0
-  int min_run_rows = 4;      // >= 1
+  int max_gap_rows = 3;             // >= 1
+  double max_step_px = 2.0;         // > 0
+  int min_run_rows = 4;             // >= 1
+  double max_stray_fraction = 0.5;  // in [0, 1]
 };
 
 // `col_px`, `confidence`: one per window row, as ExtractStripe wrote them; `scratch`: at

@@ -69,24 +69,52 @@ TEST(StrayRowsTest, DropsStrayCentresAndKeepsTheLineAcrossFlanksAndGaps) {
 
 TEST(StrayRowsTest, ALineSeenOnFewerRowsThanARunOrSteeperThanTheStepIsDropped) {
   // The limits of the rule, as documented: 3 true rows between hidden stretches longer than
-  // the gap are dropped, 4 kept; a step of 5 px breaks a run at 2 px per row.
+  // the gap are dropped, 4 kept; a step of 5 px breaks a run at 2 px per row. These
+  // profiles are all short runs, so the fraction guard is off (1) here.
   std::vector<int> scratch(64);
+  const StrayRowOptions all{.max_stray_fraction = 1.0};
   std::vector<double> three = {kNaN, kNaN, kNaN, kNaN, 150.0, 150.5, 151.0, kNaN, kNaN, kNaN, kNaN};
   std::vector<float> c3(three.size(), 1.0f);
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, three, c3, scratch), 3);
+  EXPECT_EQ(DropStrayRows(all, three, c3, scratch), 3);
   std::vector<double> four = {kNaN, kNaN, kNaN, kNaN, 150.0, 150.5, 151.0, 151.5, kNaN};
   std::vector<float> c4(four.size(), 1.0f);
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, four, c4, scratch), 0);
+  EXPECT_EQ(DropStrayRows(all, four, c4, scratch), 0);
   // 4 rows across a gap of 2 rows (4 px within 2 px per row) form one run.
   std::vector<double> gap = {170.0, 171.0, kNaN, 175.0, 176.0};
   std::vector<float> cg(gap.size(), 1.0f);
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, gap, cg, scratch), 0);
+  EXPECT_EQ(DropStrayRows(all, gap, cg, scratch), 0);
   // Two runs of 2 split by a 5 px step: both too short at 2 px per row, one run at 5.
   std::vector<double> steep = {170.0, 171.0, 176.0, 177.0};
   std::vector<double> steep2 = steep;
   std::vector<float> cs(steep.size(), 1.0f);
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, steep, cs, scratch), 4);
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{.max_step_px = 5.0}, steep2, cs, scratch), 0);
+  EXPECT_EQ(DropStrayRows(all, steep, cs, scratch), 4);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{.max_step_px = 5.0, .max_stray_fraction = 1.0}, steep2,
+                          cs, scratch),
+            0);
+}
+
+TEST(StrayRowsTest, AProfileThatIsMostlyShortRunsIsLeftAsItIs) {
+  // Grass: a handful of centres on blades at every height, no line to hold them to. The
+  // rule leaves such a profile unchanged (more than max_stray_fraction in short runs).
+  std::vector<double> grass(240, kNaN);
+  const double picks[] = {150.0, 171.0, 133.0, 188.0, 160.0, 161.0, 162.0, 163.0, 120.0, 200.0};
+  for (int k = 0; k < 10; ++k) grass[10 + 20 * k] = picks[k];
+  for (int i = 0; i < 4; ++i) grass[100 + i] = 160.0 + i;  // one run of 4 among them
+  const std::vector<double> before = grass;
+  std::vector<float> confidence(grass.size(), 0.8f);
+  std::vector<int> scratch(2 * grass.size());
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, grass, confidence, scratch), 0);
+  for (std::size_t i = 0; i < grass.size(); ++i) {
+    if (std::isnan(before[i])) {
+      EXPECT_TRUE(std::isnan(grass[i]));
+    } else {
+      EXPECT_EQ(grass[i], before[i]);
+      EXPECT_EQ(confidence[i], 0.8f);
+    }
+  }
+  // At a fraction of 1 the same profile loses its 10 lone centres and keeps the run.
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{.max_stray_fraction = 1.0}, grass, confidence, scratch),
+            10);
 }
 
 }  // namespace
