@@ -134,7 +134,8 @@ def survey_tables(report):
                 "| --- | " + ("--- | " if frames else "") + "--- | " * len(shown) + "--- | --- |"]
         for i, cls in enumerate(survey["classes"]):
             est, tru = stat["estimated_std_m"][i], stat["true_std_m"][i]
-            cells = " | ".join(f"{num(est[k] * 1e3)} → {num(tru[k] * 1e3)}" for k in shown)
+            mm = lambda v: None if v is None else v * 1e3
+            cells = " | ".join(f"{num(mm(est[k]))} → {num(mm(tru[k]))}" for k in shown)
             count = f"{frames[i]} | " if frames else ""
             out.append(f"| {cls.replace('_', ' ')} | {count}{cells} | "
                        f"{slope(stat['small_scale_log_slope'][i])} | "
@@ -190,7 +191,8 @@ def crossing_tables(runs):
     seg = runs[0][1]["boundary"]["segment_std_m"]
     out += ["", f"Largest edge error over seeds {runs[0][0]}–{runs[-1][0]}: "
             f"{worst * 100:.0f} cm; fitted levels (seed {runs[0][0]}, `boundary.segment_std_m`): "
-            + " / ".join(f"{s * 1e3:.1f}" for s in seg) + " mm (lawn / path / lawn)."]
+            + " / ".join("—" if s is None else f"{s * 1e3:.1f}" for s in seg)
+            + " mm (lawn / path / lawn)."]
     return out
 
 
