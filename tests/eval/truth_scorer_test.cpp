@@ -180,9 +180,9 @@ TEST(TruthScorerTest, GroundTruthIsIndependentOfWhatWasDetected) {
 // On gravel with weak rows rejected (quickstart's threshold 0.6) the rows lost are the
 // stones' dim flanks and the hidden valleys, the roughest part of the profile: the paired
 // truth (at the measured positions) is then below the ground truth at every scale, the
-// sign issue 21 reports (0.685 against 0.854 mm at 30 mm); with nothing rejected and
-// almost nothing hidden they agree closely at the scales >= 20 mm (at 10 mm the few wrong
-// rows that rejection would have dropped sample the truth off its uniform grid).
+// sign issue 21 reports (0.685 against 0.854 mm at 30 mm); without the weak-row rule the
+// paired truth is nearer the ground at the scales >= 20 mm (at 10 mm the few wrong rows
+// that rejection would have dropped sample the truth off its uniform grid).
 TEST(TruthScorerTest, OnGravelTheRejectedRowsMakeThePairedTruthLowerThanTheGround) {
   std::vector<RunScores> runs;
   for (const double threshold : {0.0, 0.6}) {
@@ -205,11 +205,14 @@ TEST(TruthScorerTest, OnGravelTheRejectedRowsMakeThePairedTruthLowerThanTheGroun
     ++compared;
     // Measured (seed 7, 6 frames): 0.75-0.78 of the ground at every scale.
     EXPECT_LT(paired, 0.9 * ground) << paired << " " << ground;
-    // The ground truth does not depend on the rejection; with every row kept the paired
-    // truth is within 3 % of it.
+    // The ground truth does not depend on the rejection; without the weak-row rule the
+    // paired truth is nearer to it (0.89-0.90 at 20-180 mm since the stray-row rule,
+    // core/measure/stray_rows.hpp, drops the centres of rows where the line is hidden even
+    // then; within 3 % of it before).
     EXPECT_EQ(kept.ground_true_std_m[k], ground);
     if (rejected.scales_m[k] >= 0.02) {
-      EXPECT_NEAR(kept.paired_true_std_m[k] / ground, 1.0, 0.03);
+      EXPECT_GT(kept.paired_true_std_m[k] / ground, paired / ground + 0.05);
+      EXPECT_LT(kept.paired_true_std_m[k] / ground, 1.03);
     }
   }
   EXPECT_GE(compared, 4);
