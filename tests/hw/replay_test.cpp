@@ -176,7 +176,10 @@ TEST(ReplayTest, ReplayOfTheStagesExperimentKeepsItsTrueProfile) {
   ASSERT_GT(live_rows.size(), 100u);
   int compared = 0;
   for (std::size_t i = 0; i < live_rows.size(); ++i) {
-    EXPECT_EQ(replay_rows[i].first, live_rows[i].first) << "row " << i;
+    // The same height, or no height on both (a row the stray-row rule dropped).
+    if (!(std::isnan(replay_rows[i].first) && std::isnan(live_rows[i].first))) {
+      EXPECT_EQ(replay_rows[i].first, live_rows[i].first) << "row " << i;
+    }
     if (std::isnan(live_rows[i].second)) continue;
     ASSERT_FALSE(std::isnan(replay_rows[i].second)) << "row " << i << ": no true height";
     EXPECT_NEAR(replay_rows[i].second, live_rows[i].second, 0.1e-3) << "row " << i;
@@ -201,14 +204,15 @@ nlohmann::ordered_json WithoutTimings(nlohmann::ordered_json j) {
 }
 
 // A navigation run recorded from the simulator (50 frames of follow_dirt_path with 0.5 m
-// drives: it drives, surveys twice with the laser off and the head panned) and replayed: the replay drives open loop along the recorded odometry,
-// makes the same decisions and scores the same against the world rebuilt from the scenario,
-// so its report equals the live one apart from the backend's name and its `replay`
-// section. A replay whose navigation is configured otherwise stops where it first decides
-// otherwise, and says so; a replay in another world is refused.
+// drives: it drives, surveys twice with the laser off and the head panned) and replayed: the replay
+// drives open loop along the recorded odometry, makes the same decisions and scores the same
+// against the world rebuilt from the scenario, so its report equals the live one apart from the
+// backend's name and its `replay` section. A replay whose navigation is configured otherwise stops
+// where it first decides otherwise, and says so; a replay in another world is refused.
 TEST(ReplayTest, ANavigationRecordingReplaysTheLiveRunAndShowsWhereAChangedCoreDiffers) {
   const fs::path scenario = fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path.yaml";
-  const fs::path tmp = fs::temp_directory_path() / ("roughscan_replay_nav_" + std::to_string(::getpid()));
+  const fs::path tmp =
+      fs::temp_directory_path() / ("roughscan_replay_nav_" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   const std::vector<app::ScenarioOverride> live_set = {
       {"frames", "50", "test"},
