@@ -3,9 +3,11 @@
 // the sun gives one warning with the numbers.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "tests/app/verb_process.hpp"
 
@@ -34,8 +36,12 @@ class OutdoorExposureTest : public roughscan::app::test::VerbTest {
 
 TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
   // 20, 60 and 200 mW in 600 W/m^2 behind a 10 nm filter: rows found may drop by at most
-  // 2 points and the height RMSE grow by at most 15 % from one power to the next.
+  // 2 points, the height RMSE grow by at most 15 % and the std's error at a scale >= 20 mm
+  // by at most 3 points from one power to the next (all against the simulator's truth; at
+  // f8b1289: rows 99.85 / 100 / 100 %, RMSE 0.132 / 0.124 / 0.117 mm, largest |error| at
+  // 20-180 mm 2.7 / 3.7 / 3.3 %).
   double rows = 0.0, rmse = 1e9;
+  std::vector<double> error_bound(8, 0.1);
   for (const char* power : {"20", "60", "200"}) {
     SCOPED_TRACE(power);
     const nlohmann::json r = RunInSun(std::string("p") + power,
@@ -48,9 +54,44 @@ TEST_F(OutdoorExposureTest, MoreLaserPowerNeverMeasuresWorseBeyondNoise) {
     EXPECT_LE(height_rmse_m, 1.15 * rmse);
     EXPECT_GE(found, 0.9);
     EXPECT_TRUE(r["exposure"]["warning"].is_null());
+    const auto& scales = r["scales_m"];
+    const auto& error = r["roughness"]["relative_error"];
+    ASSERT_EQ(scales.size(), error_bound.size());
+    for (std::size_t k = 0; k < scales.size(); ++k) {
+      if (scales[k].get<double>() < 0.02 - 1e-9) continue;
+      const double e = std::abs(error[k].get<double>());
+      EXPECT_LE(e, error_bound[k]) << "scale " << scales[k].get<double>();
+      error_bound[k] = std::min(error_bound[k], e + 0.03);
+    }
     rows = std::max(rows, found);
     rmse = std::min(rmse, height_rmse_m);
   }
+}
+
+TEST_F(OutdoorExposureTest, RowsWhereTheLineIsHiddenLeaveNoStrayCentreOnRoughPaperInShade) {
+  // scenarios/sweeps/outdoor_defaults.yaml's set-up, rough paper without sun, 30 mW behind
+  // the filter, development seed 12, 13 frames: frames 9 and 12 have runs of rows where
+  // the line is hidden, and the extractor's pick on them (confidence 1 on the black plane)
+  // landed 10-60 mm off the ground: height RMSE 1.12 mm, std +337 % at 20 mm before
+  // core/measure/stray_rows.hpp; 0.085 mm and within 5 % after.
+  const auto r =
+      Run("run '" + (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string() +
+          "' --out '" + (dir_ / "paper").string() +
+          "' --frames 13 --seed 12 --no-figures --quiet --set platform.follow_terrain=false "
+          "--set sensor.camera.bandpass_nm=10 --set lighting.sun.elevation_deg=60 "
+          "--set lighting.sun.irradiance_w_m2=0 "
+          "--set sensor.laser.power_mw=30 --set terrain.base.type=rough_paper");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(dir_ / "paper" / "report.json"));
+  EXPECT_LT(report["profile"]["height_rmse_m"].get<double>(), 0.0002);
+  EXPECT_GE(report["profile"]["detected_fraction"].get<double>(), 0.95);
+  const auto& scales = report["scales_m"];
+  const auto& error = report["roughness"]["relative_error"];
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    if (scales[k].get<double>() >= 0.02 - 1e-9) {
+      SCOPED_TRACE(scales[k].get<double>());
+      EXPECT_LE(std::abs(error[k].get<double>()), 0.1);
+    }
 }
 
 TEST_F(OutdoorExposureTest, ALaserTooWeakForTheSunGivesOneWarningWithTheNumbers) {
