@@ -67,6 +67,7 @@ roughscan_core_add(measure DEPS roughscan_core_base roughscan_core_measure_profi
   measure/frame_loop.cpp
   measure/ground_motion.cpp
   measure/ground_rectifier.cpp
+  measure/laser_colour.cpp
   measure/line_survival.cpp
   measure/motion_estimator.cpp
   measure/occlusion_correction.cpp

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/measure/laser_colour.hpp"
+
 namespace roughscan::core {
 
 namespace {
@@ -106,9 +108,12 @@ ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& me
 void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
                  ExposureMeasurement& m) {
   if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols < 3) return;
-  std::vector<double> value(static_cast<std::size_t>(bgr.cols)), sorted, deviation;
+  std::vector<double> value(static_cast<std::size_t>(bgr.cols)), sorted, deviation, colour;
   std::vector<double> peaks, widths, backgrounds, contrasts;
   int saturated_rows = 0;
+  // With red and another channel metered, the stripe is located by the laser's colour
+  // (core/measure/laser_colour.hpp: sunlit texture can outshine it); else by brightness.
+  const bool by_colour = LaserColourMetered(metered_rgb);
   for (int r = 0; r < bgr.rows; ++r) {
     // The row's values: each pixel's brightest metered channel (DN).
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
@@ -118,16 +123,26 @@ void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
         if (metered_rgb[c]) v = std::max(v, static_cast<int>(row[col][2 - c]));
       value[static_cast<std::size_t>(col)] = v;
     }
-    // Background = median; spread = 1.4826 * median |v - median| + 1 DN (a flat row).
-    sorted = value;
-    const double median = Quantile(sorted, 0.5);
-    deviation.resize(value.size());
-    for (std::size_t i = 0; i < value.size(); ++i) deviation[i] = std::abs(value[i] - median);
+    if (by_colour) LaserColourRow(row, bgr.cols, metered_rgb, colour);
+    const std::vector<double>& located = by_colour ? colour : value;
+    // Contrast of the located signal's peak: (peak - median) / spread, spread = 1.4826 *
+    // median |s - median| + 1 DN (a flat row); the background is the brightness median.
+    sorted = located;
+    const double located_median = Quantile(sorted, 0.5);
+    deviation.resize(located.size());
+    for (std::size_t i = 0; i < located.size(); ++i)
+      deviation[i] = std::abs(located[i] - located_median);
     const double spread = 1.4826 * Quantile(deviation, 0.5) + 1.0;
-    const auto at = std::max_element(value.begin(), value.end()) - value.begin();
+    const auto at = std::max_element(located.begin(), located.end()) - located.begin();
+    const double contrast = (located[static_cast<std::size_t>(at)] - located_median) / spread;
     const double peak = value[static_cast<std::size_t>(at)];
-    const double contrast = (peak - median) / spread;
+    double median = located_median;
+    if (by_colour) {
+      sorted = value;
+      median = Quantile(sorted, 0.5);
+    }
     contrasts.push_back(contrast);
+    if (by_colour && !LaserRed(row[at], metered_rgb)) continue;
     if (contrast < kStripeRowContrast &&
         !(contrast >= kClippedRowContrast && ClippedLine(value, static_cast<std::size_t>(at))))
       continue;

@@ -152,6 +152,8 @@ struct ExposureMeasurement {
   // The stripe, per row of the frame (MeterStripe): in each row the brightest metered
   // sample is the row's peak and the row's median its background; the row has a stripe
   // when the peak stands kStripeRowContrast robust standard deviations above the median,
+  // (with red and another channel metered, the peak and its contrast are those of the
+  // laser's colour, red minus the other channels: core/measure/laser_colour.hpp),
   // or, clipped at full scale in a line-like run (2 px to a tenth of the row), 2 of them:
   // the clipped top hides the rest of its height (a sunlit, strongly textured ground).
   double stripe_rows = 0.0;            // fraction of rows with a stripe

@@ -33,6 +33,7 @@ roughscan_add_test(ground_rectifier_test SOURCES measure/ground_rectifier_test.c
 roughscan_add_test(frame_difference_test SOURCES measure/frame_difference_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(line_survival_test SOURCES measure/line_survival_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(exposure_control_test SOURCES measure/exposure_control_test.cpp LIBS roughscan_core_measure)
+roughscan_add_test(laser_colour_test SOURCES measure/laser_colour_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(running_average_test SOURCES measure/running_average_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(pipeline_alloc_test SOURCES measure/pipeline_alloc_test.cpp LIBS roughscan_core_measure)
 roughscan_add_test(frame_loop_test SOURCES measure/frame_loop_test.cpp LIBS roughscan_core_measure)
