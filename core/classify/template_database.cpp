@@ -101,6 +101,101 @@ std::vector<TemplateCondition> ReadConditions(const cv::FileNode& root, int vers
   return out;
 }
 
+// The per-setting confidence calibration (`confidence_temperatures`: temperature, unknown
+// threshold, logistic model), each entry checked.
+std::vector<ConfidenceTemperature> ReadConfidenceSettings(const cv::FileNode& root,
+                                                          const std::string& origin) {
+  std::vector<ConfidenceTemperature> out;
+  int t_index = 0;
+  for (const auto& n : root["confidence_temperatures"]) {
+    const std::string where =
+        origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
+    CheckKeys(n,
+              {"distance", "colour", "colour_weight", "min_log_spread", "temperature", "signatures",
+               "held_out_accuracy", "held_out", "unknown_mean_z2", "confidence_logistic"},
+              where);
+    ConfidenceTemperature t;
+    const std::string distance = static_cast<std::string>(Require(n, "distance", where));
+    const auto parsed_distance = ParseChoice<SignatureDistance>(distance);
+    if (!parsed_distance)
+      throw TemplateDatabaseError(where + ": 'distance' " +
+                                  ChoiceError<SignatureDistance>(distance));
+    t.distance = *parsed_distance;
+    t.colour = static_cast<int>(Require(n, "colour", where)) != 0;
+    t.colour_weight = static_cast<double>(Require(n, "colour_weight", where));
+    t.min_log_spread = static_cast<double>(Require(n, "min_log_spread", where));
+    t.temperature = static_cast<double>(Require(n, "temperature", where));
+    t.signatures = static_cast<int>(n["signatures"]);
+    t.held_out_accuracy = static_cast<double>(n["held_out_accuracy"]);
+    if (!n["held_out"].empty()) t.held_out = static_cast<std::string>(n["held_out"]);
+    t.unknown_mean_z2 = static_cast<double>(n["unknown_mean_z2"]);
+    if (t.held_out != "seed" && t.held_out != "condition")
+      throw TemplateDatabaseError(where + ": 'held_out' must be 'seed' or 'condition', got '" +
+                                  t.held_out + "'");
+    for (const auto& x : n["confidence_logistic"]) t.confidence_logistic.push_back(double(x));
+    if (!n["confidence_logistic"].empty() &&
+        (t.confidence_logistic.size() != 3 ||
+         !std::all_of(t.confidence_logistic.begin(), t.confidence_logistic.end(),
+                      [](double x) { return std::isfinite(x); })))
+      throw TemplateDatabaseError(where + ": 'confidence_logistic' must be 3 finite numbers, got " +
+                                  std::to_string(t.confidence_logistic.size()));
+    if (!(t.unknown_mean_z2 >= 0))
+      throw TemplateDatabaseError(where + ": 'unknown_mean_z2' must be >= 0");
+    if (!(t.temperature > 0) || !std::isfinite(t.temperature))
+      throw TemplateDatabaseError(where + ": 'temperature' must be > 0, got " +
+                                  std::to_string(t.temperature));
+    out.push_back(t);
+  }
+  return out;
+}
+
+// The template seeds (written as strings: FileStorage integers are 32-bit).
+std::vector<std::uint64_t> ReadSeeds(const cv::FileNode& root, const std::string& origin) {
+  std::vector<std::uint64_t> out;
+  for (const auto& n : root["seeds"]) {
+    const std::string text = static_cast<std::string>(n);
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stoull(text, &used));
+      if (used != text.size()) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw TemplateDatabaseError(origin + ": 'seeds' must hold decimal seeds, got '" + text + "'");
+    }
+  }
+  return out;
+}
+
+// The templates list, one class each.
+std::vector<SurfaceTemplate> ReadTemplates(const cv::FileNode& root, const std::string& origin) {
+  std::vector<SurfaceTemplate> out;
+  const cv::FileNode list = Require(root, "templates", origin);
+  if (!list.isSeq()) throw TemplateDatabaseError(origin + ": 'templates' must be a list");
+  int index = 0;
+  for (const auto& node : list) {
+    const std::string where = origin + ": templates[" + std::to_string(index++) + "]";
+    CheckKeys(node,
+              {"class", "runs", "signatures", "ln_variance_mean", "ln_variance_std",
+               "ln_variance_common_std", "colour_mean", "colour_std"},
+              where);
+    SurfaceTemplate t;
+    const std::string name = static_cast<std::string>(Require(node, "class", where));
+    const auto parsed = ParseSurfaceClass(name);
+    if (!parsed || *parsed == SurfaceClass::kUnknown)
+      throw TemplateDatabaseError(where + ": 'class' names no surface class: '" + name + "'");
+    t.surface = *parsed;
+    t.runs = static_cast<int>(node["runs"]);
+    t.signatures = static_cast<int>(Require(node, "signatures", where));
+    t.ln_variance_mean = ReadNumbers(node, "ln_variance_mean", where);
+    t.ln_variance_std = ReadNumbers(node, "ln_variance_std", where);
+    if (!node["ln_variance_common_std"].empty())
+      t.ln_variance_common_std = static_cast<double>(node["ln_variance_common_std"]);
+    t.colour_mean = ReadNumbers(node, "colour_mean", where);
+    t.colour_std = ReadNumbers(node, "colour_std", where);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 }  // namespace
 
 void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
@@ -298,85 +393,12 @@ TemplateDatabase LoadTemplateDatabase(const std::filesystem::path& file) {
     db.despike_threshold = static_cast<double>(Require(root, "despike_threshold", origin));
     db.despike_floor_m = static_cast<double>(Require(root, "despike_floor_m", origin));
   }
-  int t_index = 0;
-  for (const auto& n : root["confidence_temperatures"]) {
-    const std::string where =
-        origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
-    CheckKeys(n,
-              {"distance", "colour", "colour_weight", "min_log_spread", "temperature", "signatures",
-               "held_out_accuracy", "held_out", "unknown_mean_z2", "confidence_logistic"},
-              where);
-    ConfidenceTemperature t;
-    const std::string distance = static_cast<std::string>(Require(n, "distance", where));
-    const auto parsed_distance = ParseChoice<SignatureDistance>(distance);
-    if (!parsed_distance)
-      throw TemplateDatabaseError(where + ": 'distance' " +
-                                  ChoiceError<SignatureDistance>(distance));
-    t.distance = *parsed_distance;
-    t.colour = static_cast<int>(Require(n, "colour", where)) != 0;
-    t.colour_weight = static_cast<double>(Require(n, "colour_weight", where));
-    t.min_log_spread = static_cast<double>(Require(n, "min_log_spread", where));
-    t.temperature = static_cast<double>(Require(n, "temperature", where));
-    t.signatures = static_cast<int>(n["signatures"]);
-    t.held_out_accuracy = static_cast<double>(n["held_out_accuracy"]);
-    if (!n["held_out"].empty()) t.held_out = static_cast<std::string>(n["held_out"]);
-    t.unknown_mean_z2 = static_cast<double>(n["unknown_mean_z2"]);
-    if (t.held_out != "seed" && t.held_out != "condition")
-      throw TemplateDatabaseError(where + ": 'held_out' must be 'seed' or 'condition', got '" +
-                                  t.held_out + "'");
-    for (const auto& x : n["confidence_logistic"]) t.confidence_logistic.push_back(double(x));
-    if (!n["confidence_logistic"].empty() &&
-        (t.confidence_logistic.size() != 3 ||
-         !std::all_of(t.confidence_logistic.begin(), t.confidence_logistic.end(),
-                      [](double x) { return std::isfinite(x); })))
-      throw TemplateDatabaseError(where + ": 'confidence_logistic' must be 3 finite numbers, got " +
-                                  std::to_string(t.confidence_logistic.size()));
-    if (!(t.unknown_mean_z2 >= 0))
-      throw TemplateDatabaseError(where + ": 'unknown_mean_z2' must be >= 0");
-    if (!(t.temperature > 0) || !std::isfinite(t.temperature))
-      throw TemplateDatabaseError(where + ": 'temperature' must be > 0, got " +
-                                  std::to_string(t.temperature));
-    db.confidence_temperatures.push_back(t);
-  }
+  db.confidence_temperatures = ReadConfidenceSettings(root, origin);
   for (const auto& n : root["colour_features"])
     db.colour_features.push_back(static_cast<std::string>(n));
   db.built_with = static_cast<std::string>(root["built_with"]);
-  for (const auto& n : root["seeds"]) {
-    // Seeds are written as strings: FileStorage integers are 32-bit.
-    const std::string text = static_cast<std::string>(n);
-    try {
-      std::size_t used = 0;
-      db.seeds.push_back(std::stoull(text, &used));
-      if (used != text.size()) throw std::invalid_argument(text);
-    } catch (const std::exception&) {
-      throw TemplateDatabaseError(origin + ": 'seeds' must hold decimal seeds, got '" + text + "'");
-    }
-  }
-  const cv::FileNode list = Require(root, "templates", origin);
-  if (!list.isSeq()) throw TemplateDatabaseError(origin + ": 'templates' must be a list");
-  int index = 0;
-  for (const auto& node : list) {
-    const std::string where = origin + ": templates[" + std::to_string(index++) + "]";
-    CheckKeys(node,
-              {"class", "runs", "signatures", "ln_variance_mean", "ln_variance_std",
-               "ln_variance_common_std", "colour_mean", "colour_std"},
-              where);
-    SurfaceTemplate t;
-    const std::string name = static_cast<std::string>(Require(node, "class", where));
-    const auto parsed = ParseSurfaceClass(name);
-    if (!parsed || *parsed == SurfaceClass::kUnknown)
-      throw TemplateDatabaseError(where + ": 'class' names no surface class: '" + name + "'");
-    t.surface = *parsed;
-    t.runs = static_cast<int>(node["runs"]);
-    t.signatures = static_cast<int>(Require(node, "signatures", where));
-    t.ln_variance_mean = ReadNumbers(node, "ln_variance_mean", where);
-    t.ln_variance_std = ReadNumbers(node, "ln_variance_std", where);
-    if (!node["ln_variance_common_std"].empty())
-      t.ln_variance_common_std = static_cast<double>(node["ln_variance_common_std"]);
-    t.colour_mean = ReadNumbers(node, "colour_mean", where);
-    t.colour_std = ReadNumbers(node, "colour_std", where);
-    db.templates.push_back(std::move(t));
-  }
+  db.seeds = ReadSeeds(root, origin);
+  db.templates = ReadTemplates(root, origin);
   db.Validate(origin);
   return db;
 }
