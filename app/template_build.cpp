@@ -308,10 +308,31 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
   return db;
 }
 
+namespace {
+
+ClassifiedSignature ClassifiedRecord(const Signature& s, const core::Classification& c,
+                           const core::ClassifierOptions& options) {
+  ClassifiedSignature r;
+  r.surface = s.surface;
+  r.nearest = c.nearest;
+  r.unknown = c.unknown;
+  r.condition_index = s.condition_index;
+  r.distance = options.distance;
+  r.colour = options.use_colour;
+  r.margin = c.margin;
+  r.mean_z2 = c.mean_z2;
+  r.posterior = c.posterior;
+  r.confidence = c.confidence;
+  return r;
+}
+
+}  // namespace
+
 std::vector<core::ConfidenceTemperature> FitCalibration(
     const core::TemplateDatabase& db, const std::vector<Signature>& signatures,
     const std::function<std::size_t(const Signature&)>& group, std::size_t groups,
-    const std::string& held_out, const core::ClassificationConfig& cls) {
+    const std::string& held_out, const core::ClassificationConfig& cls,
+    std::vector<ClassifiedSignature>* held_out_records) {
   std::vector<core::ConfidenceTemperature> out;
   if (groups < 2) return out;  // nothing is held out with one group
   std::vector<double> variance, colour;
@@ -351,6 +372,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
           mean_z2.push_back(c.mean_z2);
           margin.push_back(c.margin);
           right_flags.push_back(c.surface == s.surface);
+          if (held_out_records)
+            held_out_records->push_back(ClassifiedRecord(s, c, options));
         }
       }
       if (distances.empty()) continue;
@@ -385,7 +408,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
 }
 
 Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOptions& options,
-                    const std::vector<Signature>& signatures, const SignatureFilter& keep) {
+                    const std::vector<Signature>& signatures, const SignatureFilter& keep,
+                    std::vector<ClassifiedSignature>* records) {
   core::SurfaceClassifier classifier(db, options);
   Evaluation e;
   std::vector<double> variance, colour;
@@ -395,10 +419,12 @@ Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOpti
     const core::Classification c = classifier.Classify(
         variance, options.use_colour ? std::span<const double>(colour) : std::span<const double>());
     ++e.signatures;
+    if (records) records->push_back(ClassifiedRecord(s, c, options));
     if (c.unknown) {
       ++e.unknown;
     } else if (c.surface == s.surface) {
       ++e.right;
+      e.confidence_right += c.confidence;
     } else {
       ++e.wrong;
       e.confidence_wrong += c.confidence;

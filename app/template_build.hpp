@@ -105,24 +105,42 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
                                     const std::vector<Signature>& signatures,
                                     const SignatureFilter& keep);
 
+// One classified signature (for studying a confidence rule offline: `templates transfer`'s
+// classifications.csv): the classifier's numbers before its unknown rule.
+struct ClassifiedSignature {
+  core::SurfaceClass surface = core::SurfaceClass::kUnknown;  // the truth
+  core::SurfaceClass nearest = core::SurfaceClass::kUnknown;  // the nearest template
+  bool unknown = false;                                       // the unknown rule said so
+  std::size_t condition_index = 0;
+  core::SignatureDistance distance = core::SignatureDistance::kGaussian;
+  bool colour = false;
+  double margin = 0.0, mean_z2 = 0.0, posterior = 0.0, confidence = 0.0;
+};
+
 // Confidence temperatures and unknown thresholds, one per classifier setting, fitted
 // leave one group out: group(s) in [0, groups) is the held-out unit (the condition when
 // the build has several, else the seed); templates of the other groups classify it.
+// With `held_out_records`, every held-out classification is appended to it.
 std::vector<core::ConfidenceTemperature> FitCalibration(
     const core::TemplateDatabase& db, const std::vector<Signature>& signatures,
     const std::function<std::size_t(const Signature&)>& group, std::size_t groups,
-    const std::string& held_out, const core::ClassificationConfig& cls);
+    const std::string& held_out, const core::ClassificationConfig& cls,
+    std::vector<ClassifiedSignature>* held_out_records = nullptr);
 
 // The accuracy of a database on signatures (those `keep` accepts).
 struct Evaluation {
   std::int64_t signatures = 0, right = 0, unknown = 0, wrong = 0;
   double confidence_wrong = 0.0;  // sum over the wrong (not unknown) ones
+  double confidence_right = 0.0;  // sum over the right ones
   // The wrong ones by (true class, class said), e.g. rough_paper said dirt.
   std::map<std::pair<core::SurfaceClass, core::SurfaceClass>, std::int64_t> confusions;
   double accuracy() const { return signatures ? double(right) / double(signatures) : 0.0; }
   double mean_confidence_wrong() const { return wrong ? confidence_wrong / double(wrong) : 0.0; }
+  double mean_confidence_right() const { return right ? confidence_right / double(right) : 0.0; }
 };
+// With `records`, every classification is appended to it.
 Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOptions& options,
-                    const std::vector<Signature>& signatures, const SignatureFilter& keep);
+                    const std::vector<Signature>& signatures, const SignatureFilter& keep,
+                    std::vector<ClassifiedSignature>* records = nullptr);
 
 }  // namespace roughscan::app

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -350,6 +351,36 @@ void WriteSignatureTable(const std::filesystem::path& file, const core::Template
   std::fclose(f);
 }
 
+// The mixed templates' classifications of a transfer, one row each: `held_out` (the
+// calibration's leave-one-condition-out classifications of the mixed build's signatures,
+// condition = the held-out one) and `eval` (the eval seeds in the plan's conditions), per
+// signature form, distance and cue: the raw material of a confidence rule.
+void WriteClassifications(
+    const std::filesystem::path& file, const std::vector<PlanCondition>& conditions,
+    const std::vector<PlanCondition>& mixed,
+    const std::map<std::string, std::pair<std::vector<ClassifiedSignature>,
+                                          std::vector<ClassifiedSignature>>>& classified) {
+  std::FILE* f = std::fopen(file.string().c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  std::fprintf(f, "form,role,distance,cue,condition,class,nearest,unknown,margin,mean_z2,"
+                  "posterior,confidence\n");
+  const std::size_t n = conditions.size();
+  for (const auto& [form, both] : classified)
+    for (const bool eval : {false, true})
+      for (const ClassifiedSignature& r : eval ? both.second : both.first) {
+        const std::size_t c = r.condition_index;
+        const std::string& name = c < 2 * n ? conditions[c % n].name : mixed[c - 2 * n].name;
+        std::fprintf(f, "%s,%s,%s,%s,%s,%s,%s,%d,%.9g,%.9g,%.9g,%.9g\n", form.c_str(),
+                     eval ? "eval" : "held_out",
+                     std::string(core::ChoiceName(r.distance)).c_str(),
+                     r.colour ? "roughness+colour" : "roughness", name.c_str(),
+                     std::string(core::SurfaceClassName(r.surface)).c_str(),
+                     std::string(core::SurfaceClassName(r.nearest)).c_str(), r.unknown ? 1 : 0,
+                     r.margin, r.mean_z2, r.posterior, r.confidence);
+      }
+  std::fclose(f);
+}
+
 // `templates transfer PLAN --out DIR`: per condition A of the plan, templates from the
 // build seeds in A; the mixed-condition templates from the plan's `mixed` build plan;
 // each classifies the eval seeds' signatures of every condition B, with and without
@@ -411,7 +442,11 @@ int TransferTemplates(const TemplatesArgs& args) {
   if (!f) throw std::runtime_error(csv.string() + ": cannot write");
   std::fprintf(f,
                "form,templates,condition,cue,signatures,accuracy,unknown,wrong,"
-               "mean_confidence_wrong,calibrated,confusions\n");
+               "mean_confidence_wrong,calibrated,confusions,mean_confidence_right\n");
+  // Per form, the mixed templates' classifications: held out (calibration) and eval.
+  std::map<std::string,
+           std::pair<std::vector<ClassifiedSignature>, std::vector<ClassifiedSignature>>>
+      classified;
   for (const auto& [label, form] : TransferForms(args.roughness_floor_m2)) {
     const core::TemplateDatabase header = DatabaseHeader(base, form);
     // The databases: one per condition A (build seeds), and the mixed one with its
@@ -431,7 +466,7 @@ int TransferTemplates(const TemplatesArgs& args) {
         [n](const Signature& s) {
           return s.condition_index >= 2 * n ? s.condition_index - 2 * n : std::size_t(-1);
         },
-        m, "condition", base.classification);
+        m, "condition", base.classification, &classified[label].first);
     dbs.emplace_back("mixed", std::move(mixed_db));
     for (const auto& [name, db] : dbs)
       for (const bool colour : {true, false}) {
@@ -440,9 +475,10 @@ int TransferTemplates(const TemplatesArgs& args) {
         if (colour && !db.has_colour()) continue;
         const core::SurfaceClassifier probe(db, options);
         for (std::size_t b = 0; b < n; ++b) {
-          const Evaluation e = Evaluate(db, options, signatures, [n, b](const Signature& s) {
-            return s.condition_index == n + b;
-          });
+          const Evaluation e = Evaluate(
+              db, options, signatures,
+              [n, b](const Signature& s) { return s.condition_index == n + b; },
+              name == "mixed" ? &classified[label].second : nullptr);
           // Confusions as "true>said:n" joined by ';' (one CSV cell).
           std::string confusions;
           for (const auto& [pair, count] : e.confusions)
@@ -450,16 +486,19 @@ int TransferTemplates(const TemplatesArgs& args) {
                           std::string(core::SurfaceClassName(pair.first)) + ">" +
                           std::string(core::SurfaceClassName(pair.second)) + ":" +
                           std::to_string(count);
-          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s\n", label.c_str(),
+          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s,%.6f\n", label.c_str(),
                        name.c_str(), plan.conditions[b].name.c_str(),
                        colour ? "roughness+colour" : "roughness",
                        static_cast<long long>(e.signatures), e.accuracy(),
                        static_cast<long long>(e.unknown), static_cast<long long>(e.wrong),
-                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0, confusions.c_str());
+                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0, confusions.c_str(),
+                       e.mean_confidence_right());
         }
       }
   }
   std::fclose(f);
+  WriteClassifications(std::filesystem::path(args.out) / "classifications.csv", plan.conditions,
+                       mixed.conditions, classified);
   std::vector<PlanCondition> all = plan.conditions;
   for (std::size_t c = 0; c < n; ++c) {
     all.push_back(plan.conditions[c]);

@@ -36,12 +36,14 @@ def matrix(rows, form):
             bold = "**" if t == c else ""
             cells.append("%s%s / %s%s" % (bold, fmt(a), fmt(b), bold))
         out.append("| %s | %s |" % (t, " | ".join(cells)))
-    # Unknown and wrong-confidence figures of the mixed templates.
+    # Accuracy, unknown and confidence (right and wrong) of the mixed templates.
     out.append("")
     out.append("| mixed templates | " + " | ".join(conditions) + " |")
     out.append("| --- |" + " --- |" * len(conditions))
     for cue in ("roughness+colour", "roughness"):
-        for label, key in (("unknown (of signatures)", "unknown"),
+        for label, key in (("accuracy", "accuracy"),
+                           ("unknown (of signatures)", "unknown"),
+                           ("mean confidence of right", "mean_confidence_right"),
                            ("mean confidence of wrong", "mean_confidence_wrong"),
                            ("wrong: true>said:n", "confusions")):
             vals = []
@@ -49,6 +51,13 @@ def matrix(rows, form):
                 r = cell.get(("mixed", c, cue))
                 if r is None:
                     vals.append("-")
+                elif key == "accuracy":
+                    vals.append("%.3f" % float(r["accuracy"]))
+                elif key == "mean_confidence_right" and key not in r:
+                    vals.append("n/a")  # transfer.csv of a build before the column
+                elif key == "mean_confidence_right":
+                    right = round(float(r["accuracy"]) * int(r["signatures"]))
+                    vals.append("%.2f (%d right)" % (float(r[key]), right) if right else "- (0 right)")
                 elif key == "unknown":
                     vals.append("%s / %s" % (r["unknown"], r["signatures"]))
                 elif key == "confusions":
