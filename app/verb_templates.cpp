@@ -49,6 +49,7 @@ struct TemplatesArgs {
   std::string roughness = "corrected-median";
   double roughness_floor_m2 = 1e-8;
   std::string colour_features = "log_rg,log_bg";
+  std::string eval_seeds;  // transfer: replaces the plan's eval_seeds when given
   bool seeds_given = false;
   std::vector<std::string> sets;
   bool quiet = false;
@@ -56,10 +57,11 @@ struct TemplatesArgs {
 };
 
 // "A-B" (inclusive range) or "A,B,C".
-std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+std::vector<std::uint64_t> ParseSeeds(const std::string& text,
+                                      const std::string& option = "--seeds") {
   std::vector<std::uint64_t> seeds;
   const auto bad = [&] {
-    return InputError("--seeds " + text + ": must be 'A-B' or 'A,B,...' with decimal seeds");
+    return InputError(option + " " + text + ": must be 'A-B' or 'A,B,...' with decimal seeds");
   };
   try {
     const auto dash = text.find('-');
@@ -387,7 +389,8 @@ void WriteClassifications(
 // colour, for every signature form. Writes DIR/transfer.csv, DIR/features.csv and
 // DIR/signatures.csv.
 int TransferTemplates(const TemplatesArgs& args) {
-  const TemplatePlan plan = LoadTemplatePlan(args.base);
+  TemplatePlan plan = LoadTemplatePlan(args.base);
+  if (!args.eval_seeds.empty()) plan.eval_seeds = ParseSeeds(args.eval_seeds, "--eval-seeds");
   if (plan.eval_seeds.empty() || plan.seeds.empty() || plan.mixed.empty())
     throw InputError(args.base + ": a transfer plan needs 'seeds', 'eval_seeds' and 'mixed'");
   const TemplatePlan mixed = LoadTemplatePlan(plan.mixed);
@@ -570,6 +573,8 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
       ->required();
   transfer->add_option("--frames", args->frames, "frames per run (overrides the plan's)");
   transfer->add_option("--classes", args->classes, "classes (default: all seven)");
+  transfer->add_option("--eval-seeds", args->eval_seeds,
+                       "eval seeds, 'A-B' or 'A,B,...' (replace the plan's eval_seeds)");
   transfer->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")
       ->expected(1)
       ->take_all();
