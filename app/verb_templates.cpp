@@ -415,8 +415,9 @@ int TransferTemplates(const TemplatesArgs& args) {
   }
   for (auto seed : plan.eval_seeds)
     if (std::find(build_seeds.begin(), build_seeds.end(), seed) != build_seeds.end())
-      throw InputError(args.base + ": key 'eval_seeds' holds " + std::to_string(seed) +
-                       ", a build seed");
+      throw InputError((args.eval_seeds.empty() ? args.base + ": key 'eval_seeds'"
+                                                : "--eval-seeds " + args.eval_seeds) +
+                       " holds " + std::to_string(seed) + ", a build seed");
   const Scenario base = HeaderScenario(plan.base, overrides);
   const std::size_t n = plan.conditions.size(), m = mixed.conditions.size();
   Progress progress(

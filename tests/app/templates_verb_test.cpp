@@ -86,6 +86,24 @@ TEST_F(TemplatesVerbTest, BadPlansExit2NamingFileAndKey) {
       << r.err;
 }
 
+TEST_F(TemplatesVerbTest, TransferRefusesEvalSeedsThatAreBuildSeedsOrNotSeeds) {
+  // The shipped transfer plan (its mixed plan builds on 900001-900006): both checks run
+  // before anything is rendered.
+  const std::string plan =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "sweeps" / "template_transfer.yaml").string();
+  const std::string out = (dir_ / "transfer").string();
+  test::VerbResult r =
+      Run("templates transfer '" + plan + "' --out '" + out + "' --eval-seeds 800003,900004");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--eval-seeds 800003,900004 holds 900004, a build seed"),
+            std::string::npos)
+      << r.err;
+  r = Run("templates transfer '" + plan + "' --out '" + out + "' --eval-seeds 8x");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--eval-seeds 8x: must be 'A-B' or 'A,B,...'"), std::string::npos)
+      << r.err;
+}
+
 TEST_F(TemplatesVerbTest, ARunRefusesADatabaseWithoutItsConditionsRecord) {
   // A version-2 database whose conditions record was removed: `run` exits 2 naming the
   // database file and the key.
