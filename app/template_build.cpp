@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -326,6 +327,58 @@ ClassifiedSignature ClassifiedRecord(const Signature& s, const core::Classificat
   return r;
 }
 
+// Groups up to this many are held out in subsets (2^groups folds); more: one at a time.
+constexpr std::size_t kMaxSubsetGroups = 12;
+
+// Held-out classifications of one calibration fold.
+struct HeldOut {
+  std::vector<std::vector<double>> distances;  // to every template
+  std::vector<int> truth;                      // index of the true template
+  std::vector<double> mean_z2, margin;
+  std::vector<bool> right;
+};
+
+// Templates from the groups not in `out_groups` classify the held-out groups' signatures;
+// appends to `out` (and `records`). A fold that leaves a class without signatures is
+// skipped.
+void HeldOutFold(const core::TemplateDatabase& db, const std::vector<Signature>& signatures,
+                 const std::function<std::size_t(const Signature&)>& group,
+                 const std::vector<bool>& out_groups, const core::ClassifierOptions& options,
+                 HeldOut& out, std::vector<ClassifiedSignature>* records) {
+  // A signature of no group (group(s) >= groups: in `templates transfer`, the single
+  // conditions' and the eval seeds' runs) is neither in the fold nor held out.
+  const auto held = [&](const Signature& s) {
+    const std::size_t g = group(s);
+    return g < out_groups.size() && out_groups[g];
+  };
+  const auto in_fold = [&](const Signature& s) {
+    const std::size_t g = group(s);
+    return g < out_groups.size() && !out_groups[g];
+  };
+  core::TemplateDatabase fold = MakeDatabase(db, signatures, in_fold);
+  fold.confidence_temperatures.clear();
+  if (fold.templates.size() != db.templates.size()) return;
+  core::SurfaceClassifier classifier(fold, options);
+  std::vector<double> variance, colour;
+  for (const Signature& s : signatures) {
+    if (!held(s)) continue;
+    int t = -1;
+    for (std::size_t c = 0; c < fold.templates.size(); ++c)
+      if (fold.templates[c].surface == s.surface) t = static_cast<int>(c);
+    if (t < 0) continue;
+    Features(fold, s, variance, colour);
+    const core::Classification c = classifier.Classify(
+        variance, options.use_colour ? std::span<const double>(colour) : std::span<const double>());
+    const auto d = classifier.distances();
+    out.distances.emplace_back(d.begin(), d.end());
+    out.truth.push_back(t);
+    out.mean_z2.push_back(c.mean_z2);
+    out.margin.push_back(c.margin);
+    out.right.push_back(c.surface == s.surface);
+    if (records) records->push_back(ClassifiedRecord(s, c, options));
+  }
+}
+
 }  // namespace
 
 std::vector<core::ConfidenceTemperature> FitCalibration(
@@ -335,7 +388,6 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
     std::vector<ClassifiedSignature>* held_out_records) {
   std::vector<core::ConfidenceTemperature> out;
   if (groups < 2) return out;  // nothing is held out with one group
-  std::vector<double> variance, colour;
   for (const auto distance : {core::SignatureDistance::kGaussian, core::SignatureDistance::kZScored,
                               core::SignatureDistance::kEuclidean})
     for (const bool use_colour : {false, true}) {
@@ -346,35 +398,42 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       options.colour_weight = cls.colour_weight;
       options.min_log_spread = cls.min_log_spread;
       options.unknown_rule = false;
-      // Held-out distances to every template, their true template and min q.
-      std::vector<std::vector<double>> distances;
-      std::vector<int> truth;
-      std::vector<double> mean_z2, margin;
-      std::vector<bool> right_flags;
-      for (std::size_t held = 0; held < groups; ++held) {
-        core::TemplateDatabase fold =
-            MakeDatabase(db, signatures, [&](const Signature& s) { return group(s) != held; });
-        fold.confidence_temperatures.clear();
-        if (fold.templates.size() != db.templates.size()) continue;  // a class left with none
-        core::SurfaceClassifier classifier(fold, options);
-        for (const Signature& s : signatures) {
-          if (group(s) != held) continue;
-          int t = -1;
-          for (std::size_t c = 0; c < fold.templates.size(); ++c)
-            if (fold.templates[c].surface == s.surface) t = static_cast<int>(c);
-          if (t < 0) continue;
-          Features(fold, s, variance, colour);
-          const core::Classification c = classifier.Classify(
-              variance, use_colour ? std::span<const double>(colour) : std::span<const double>());
-          const auto d = classifier.distances();
-          distances.emplace_back(d.begin(), d.end());
-          truth.push_back(t);
-          mean_z2.push_back(c.mean_z2);
-          margin.push_back(c.margin);
-          right_flags.push_back(c.surface == s.surface);
-          if (held_out_records)
-            held_out_records->push_back(ClassifiedRecord(s, c, options));
+      // Leave one group out: held-out distances to every template, their true template,
+      // min q and margin. The confidence model also sees every subset of up to half the
+      // groups held out together (HeldOutFold): with one condition out of six the held-out
+      // signatures are nearly all right (the templates still hold five conditions and
+      // their terrains), so a model fitted on them alone says "sure" on a condition as new
+      // as the transfer's test conditions. Each subset size weighs as much as the
+      // leave-one-out set.
+      HeldOut one;
+      std::vector<HeldOut> more;
+      for (std::size_t g = 0; g < groups; ++g) {
+        std::vector<bool> out_groups(groups, false);
+        out_groups[g] = true;
+        HeldOutFold(db, signatures, group, out_groups, options, one, held_out_records);
+      }
+      if (groups <= kMaxSubsetGroups)
+        for (std::uint32_t mask = 1; mask < (1u << groups); ++mask) {
+          const auto out_count = static_cast<std::size_t>(std::popcount(mask));
+          if (out_count < 2 || out_count > groups / 2) continue;
+          if (more.size() < out_count) more.resize(out_count);
+          std::vector<bool> out_groups(groups);
+          for (std::size_t g = 0; g < groups; ++g) out_groups[g] = ((mask >> g) & 1u) != 0;
+          HeldOutFold(db, signatures, group, out_groups, options, more[out_count - 1], nullptr);
         }
+      std::vector<std::vector<double>>& distances = one.distances;
+      std::vector<int>& truth = one.truth;
+      std::vector<double>& mean_z2 = one.mean_z2;
+      std::vector<double> margin = one.margin, q_all = one.mean_z2, weight(one.margin.size(), 1.0);
+      std::vector<bool> right_flags = one.right;
+      for (std::size_t k = 1; k < more.size(); ++k) {
+        const HeldOut& h = more[k];
+        if (h.margin.empty()) continue;
+        const double w = static_cast<double>(one.margin.size()) / static_cast<double>(h.margin.size());
+        margin.insert(margin.end(), h.margin.begin(), h.margin.end());
+        q_all.insert(q_all.end(), h.mean_z2.begin(), h.mean_z2.end());
+        right_flags.insert(right_flags.end(), h.right.begin(), h.right.end());
+        weight.insert(weight.end(), h.margin.size(), w);
       }
       if (distances.empty()) continue;
       core::ConfidenceTemperature t;
@@ -397,7 +456,7 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       const bool any_margin = std::any_of(margin.begin(), margin.end(),
                                           [](double m) { return std::isfinite(m); });
       if (any_margin)
-        t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
+        t.confidence_logistic = core::FitConfidenceLogistic(margin, q_all, right_flags, weight);
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(

@@ -134,29 +134,38 @@ double CalibratedConfidence(std::span<const double> logistic, double margin, dou
 
 std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
                                           std::span<const double> mean_z2,
-                                          const std::vector<bool>& right) {
-  if (margin.size() != mean_z2.size() || margin.size() != right.size())
+                                          const std::vector<bool>& right,
+                                          std::span<const double> weight) {
+  if (margin.size() != mean_z2.size() || margin.size() != right.size() ||
+      (!weight.empty() && weight.size() != margin.size()))
     throw std::invalid_argument("FitConfidenceLogistic: " + std::to_string(margin.size()) +
                                 " margins, " + std::to_string(mean_z2.size()) + " distances, " +
-                                std::to_string(right.size()) + " labels");
-  // Design rows (1, x, u) and labels; then the two pseudo-signatures at the mean.
+                                std::to_string(right.size()) + " labels, " +
+                                std::to_string(weight.size()) + " weights");
+  // Design rows (1, x, u), labels and weights; then the two pseudo-signatures at the
+  // (weighted) mean, of weight 1 each.
   std::vector<std::array<double, 3>> rows;
-  std::vector<double> y;
-  double mx = 0, mu = 0;
+  std::vector<double> y, wt;
+  double mx = 0, mu = 0, total = 0;
   for (std::size_t i = 0; i < margin.size(); ++i) {
-    if (!std::isfinite(margin[i]) || !std::isfinite(mean_z2[i])) continue;
+    const double wi = weight.empty() ? 1.0 : weight[i];
+    if (!std::isfinite(margin[i]) || !std::isfinite(mean_z2[i]) || !(wi > 0)) continue;
     rows.push_back({1.0, MarginFeature(margin[i]), DistanceFeature(mean_z2[i])});
     y.push_back(right[i] ? 1.0 : 0.0);
-    mx += rows.back()[1];
-    mu += rows.back()[2];
+    wt.push_back(wi);
+    mx += wi * rows.back()[1];
+    mu += wi * rows.back()[2];
+    total += wi;
   }
   if (rows.empty()) throw std::invalid_argument("FitConfidenceLogistic: no finite signature");
-  mx /= static_cast<double>(rows.size());
-  mu /= static_cast<double>(rows.size());
-  rows.push_back({1.0, mx, mu});
-  y.push_back(1.0);
-  rows.push_back({1.0, mx, mu});
-  y.push_back(0.0);
+  mx /= total;
+  mu /= total;
+  const double pseudo = 1.0;  // one signature each, whatever the weights
+  for (const double label : {1.0, 0.0}) {
+    rows.push_back({1.0, mx, mu});
+    y.push_back(label);
+    wt.push_back(pseudo);
+  }
   // Newton's method on the log-likelihood; a tiny ridge keeps the Hessian invertible when
   // a feature does not vary. Converges in a few steps from w = 0 (the problem is convex).
   std::array<double, 3> w{0, 0, 0};
@@ -167,11 +176,11 @@ std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
       const auto& r = rows[i];
       const double p = Sigmoid(w[0] * r[0] + w[1] * r[1] + w[2] * r[2]);
       for (int a = 0; a < 3; ++a) {
-        g[a] += (p - y[i]) * r[a];
-        for (int b = 0; b < 3; ++b) h[a][b] += p * (1 - p) * r[a] * r[b];
+        g[a] += wt[i] * (p - y[i]) * r[a];
+        for (int b = 0; b < 3; ++b) h[a][b] += wt[i] * p * (1 - p) * r[a] * r[b];
       }
     }
-    for (int a = 0; a < 3; ++a) h[a][a] += 1e-9 * static_cast<double>(rows.size());
+    for (int a = 0; a < 3; ++a) h[a][a] += 1e-9 * (total + 2 * pseudo);
     // Solve h * step = g (3x3, Cramer's rule).
     const auto det3 = [](const std::array<std::array<double, 3>, 3>& m) {
       return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -

@@ -140,11 +140,13 @@ double CalibratedConfidence(std::span<const double> logistic, double margin, dou
 // held-out signatures: their margin, min q and whether the nearest template was right.
 // Two pseudo-signatures at the mean (x, u), one right and one wrong, keep the fit finite
 // when every held-out signature is right (or wrong), as the temperature's (right + 1) /
-// (n + 2) does. Non-finite entries are skipped. Throws std::invalid_argument on
-// mismatched sizes or no finite entry.
+// (n + 2) does. `weight` (empty: all 1) weighs each signature's log-likelihood, as if it
+// were listed that many times (the pseudo-signatures weigh 1). Non-finite entries and weights <= 0
+// are skipped. Throws std::invalid_argument on mismatched sizes or no finite entry.
 std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
                                           std::span<const double> mean_z2,
-                                          const std::vector<bool>& right);
+                                          const std::vector<bool>& right,
+                                          std::span<const double> weight = {});
 
 // Posterior of the nearest template at temperature T from one signature's distances
 // (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).

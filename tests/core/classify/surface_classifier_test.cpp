@@ -225,6 +225,25 @@ TEST(SurfaceClassifierTest, FittedConfidenceLogisticRecoversTheGeneratingModel) 
   EXPECT_LT(CalibratedConfidence(w_all, 10.0, 1.0), 1.0);
   EXPECT_GT(CalibratedConfidence(w_all, 10.0, 1.0), 0.99);
   EXPECT_THROW(FitConfidenceLogistic(margin, q, std::vector<bool>(3)), std::invalid_argument);
+  // A weight counts like repeated signatures: the first 2000 draws at weight 3 fit as
+  // those draws listed three times (the two pseudo-signatures weigh 1 in both).
+  std::vector<double> m3, q3, w3;
+  std::vector<bool> r3;
+  for (int rep = 0; rep < 3; ++rep)
+    for (int i = 0; i < 2000; ++i) {
+      m3.push_back(margin[i]);
+      q3.push_back(q[i]);
+      r3.push_back(right[i]);
+    }
+  const std::vector<double> m1(margin.begin(), margin.begin() + 2000),
+      q1(q.begin(), q.begin() + 2000);
+  const std::vector<bool> r1(right.begin(), right.begin() + 2000);
+  const std::vector<double> repeated = FitConfidenceLogistic(m3, q3, r3);
+  const std::vector<double> weighted =
+      FitConfidenceLogistic(m1, q1, r1, std::vector<double>(2000, 3.0));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(weighted[k], repeated[k], 1e-6);
+  EXPECT_THROW(FitConfidenceLogistic(m1, q1, r1, std::vector<double>(3, 1.0)),
+               std::invalid_argument);
 }
 
 TEST(SurfaceClassifierTest, ConfidenceIsTheDatabasesLogisticWhenItHasOne) {
