@@ -399,12 +399,11 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       options.min_log_spread = cls.min_log_spread;
       options.unknown_rule = false;
       // Leave one group out: held-out distances to every template, their true template,
-      // min q and margin. The confidence model also sees every subset of up to half the
-      // groups held out together (HeldOutFold): with one condition out of six the held-out
+      // min q and margin. The temperature also sees every subset of up to half the groups
+      // held out together (HeldOutFold): with one condition out of six the held-out
       // signatures are nearly all right (the templates still hold five conditions and
-      // their terrains), so a model fitted on them alone says "sure" on a condition as new
-      // as the transfer's test conditions. Each subset size weighs as much as the
-      // leave-one-out set.
+      // their terrains), so a confidence fitted on them alone is too sure on a condition
+      // as new as the transfer's test conditions.
       HeldOut one;
       std::vector<HeldOut> more;
       for (std::size_t g = 0; g < groups; ++g) {
@@ -424,24 +423,27 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       std::vector<std::vector<double>>& distances = one.distances;
       std::vector<int>& truth = one.truth;
       std::vector<double>& mean_z2 = one.mean_z2;
-      std::vector<double> margin = one.margin, q_all = one.mean_z2, weight(one.margin.size(), 1.0);
-      std::vector<bool> right_flags = one.right;
+      if (distances.empty()) continue;
+      // Every fold's distances for the temperature, each subset size weighing as much as
+      // the leave-one-out set.
+      std::vector<std::vector<double>> all_distances = distances;
+      std::vector<int> all_truth = truth;
+      std::vector<double> weight(distances.size(), 1.0);
       for (std::size_t k = 1; k < more.size(); ++k) {
         const HeldOut& h = more[k];
-        if (h.margin.empty()) continue;
-        const double w = static_cast<double>(one.margin.size()) / static_cast<double>(h.margin.size());
-        margin.insert(margin.end(), h.margin.begin(), h.margin.end());
-        q_all.insert(q_all.end(), h.mean_z2.begin(), h.mean_z2.end());
-        right_flags.insert(right_flags.end(), h.right.begin(), h.right.end());
-        weight.insert(weight.end(), h.margin.size(), w);
+        if (h.distances.empty()) continue;
+        const double w =
+            static_cast<double>(distances.size()) / static_cast<double>(h.distances.size());
+        all_distances.insert(all_distances.end(), h.distances.begin(), h.distances.end());
+        all_truth.insert(all_truth.end(), h.truth.begin(), h.truth.end());
+        weight.insert(weight.end(), h.distances.size(), w);
       }
-      if (distances.empty()) continue;
       core::ConfidenceTemperature t;
       t.distance = distance;
       t.colour = use_colour;
       t.colour_weight = options.colour_weight;
       t.min_log_spread = options.min_log_spread;
-      t.temperature = core::FitConfidenceTemperature(distances, truth);
+      t.temperature = core::FitConfidenceTemperature(all_distances, all_truth, weight);
       t.signatures = static_cast<std::int64_t>(distances.size());
       t.held_out = held_out;
       double right = 0;
@@ -450,13 +452,12 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
-      // The calibrated confidence: P(right | margin, q) on the same held-out signatures.
-      // (A database of one class has no runner-up, so no margin: its confidence stays the
-      // posterior's.)
-      const bool any_margin = std::any_of(margin.begin(), margin.end(),
-                                          [](double m) { return std::isfinite(m); });
-      if (any_margin)
-        t.confidence_logistic = core::FitConfidenceLogistic(margin, q_all, right_flags, weight);
+      // No logistic model (confidence_logistic) any more: on the development seed of the
+      // transfer its P(right | margin, q), fitted on these folds, said 0.85 on the wrong
+      // signatures and the posterior at T 0.68 (docs/templates.md, "Calibrated
+      // confidence"): the held-out errors are far from every template (large q, any
+      // margin), the new conditions' errors sit between two classes (small margin), which
+      // the posterior reads and the fitted logistic had learnt to ignore.
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(

@@ -85,24 +85,27 @@ double ConfidenceAt(std::span<const double> distances, double temperature) {
 }
 
 double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
-                                const std::vector<int>& truth) {
-  if (distances.empty() || distances.size() != truth.size())
+                                const std::vector<int>& truth, std::span<const double> weight) {
+  if (distances.empty() || distances.size() != truth.size() ||
+      (!weight.empty() && weight.size() != truth.size()))
     throw std::invalid_argument("FitConfidenceTemperature: " + std::to_string(distances.size()) +
-                                " signatures and " + std::to_string(truth.size()) + " labels");
-  // Accuracy of the nearest template, smoothed.
-  double right = 0;
+                                " signatures, " + std::to_string(truth.size()) + " labels and " +
+                                std::to_string(weight.size()) + " weights");
+  const auto w = [&](std::size_t i) { return weight.empty() ? 1.0 : weight[i]; };
+  // Accuracy of the nearest template, smoothed (weights count like repeated signatures).
+  double right = 0, n = 0;
   for (std::size_t i = 0; i < distances.size(); ++i) {
     const auto& d = distances[i];
     std::size_t best = 0;
     for (std::size_t c = 1; c < d.size(); ++c)
       if (d[c] < d[best]) best = c;
-    right += static_cast<int>(best) == truth[i];
+    right += w(i) * (static_cast<int>(best) == truth[i]);
+    n += w(i);
   }
-  const double n = static_cast<double>(distances.size());
   const double target = (right + 1.0) / (n + 2.0);
   const auto mean_confidence = [&](double t) {
     double sum = 0;
-    for (const auto& d : distances) sum += ConfidenceAt(d, t);
+    for (std::size_t i = 0; i < distances.size(); ++i) sum += w(i) * ConfidenceAt(distances[i], t);
     return sum / n;
   };
   // Bisection on ln T: mean_confidence decreases with T.

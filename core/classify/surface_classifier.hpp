@@ -158,8 +158,10 @@ double ConfidenceAt(std::span<const double> distances, double temperature);
 // `truth[i]` (an index into the templates). The mean confidence falls monotonically from
 // 1 (T -> 0) to 1 / templates (T -> infinity), so the root is unique; it is found by
 // bisection on ln T in [1e-3, 1e6] and clamped there. Smoothing keeps T finite when every
-// held-out signature is right. Throws std::invalid_argument on empty or mismatched input.
+// held-out signature is right. `weight` (empty: all 1) counts each signature as if it were
+// listed that many times. Throws std::invalid_argument on empty or mismatched input.
 double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
-                                const std::vector<int>& truth);
+                                const std::vector<int>& truth,
+                                std::span<const double> weight = {});
 
 }  // namespace roughscan::core

@@ -1,6 +1,6 @@
 // `roughscan templates build` over a plan of two conditions, through the executable: the
 // database records both conditions (one with its own seed) and round-trips, the
-// calibration (temperature, unknown threshold, confidence model) is fitted holding one
+// calibration (temperature, unknown threshold) is fitted holding one
 // condition out, a class's common offset over its two runs is measured, and bad plans and databases
 // exit 2 with one line naming file and key.
 #include <filesystem>
@@ -61,7 +61,9 @@ TEST_F(TemplatesVerbTest, BuildsOverTwoConditionsAndRecordsThem) {
     EXPECT_EQ(t.held_out, "condition");
     EXPECT_EQ(t.signatures, 24);  // every signature held out once
     EXPECT_GT(t.unknown_mean_z2, 0.0);
-    EXPECT_EQ(t.confidence_logistic.size(), 3u);  // the calibrated confidence model
+    // The confidence is the posterior at T (a build fits no logistic model any more).
+    EXPECT_TRUE(t.confidence_logistic.empty());
+    EXPECT_GT(t.temperature, 0.0);
   }
   // Two runs per class (one per condition): the common offset is measured.
   EXPECT_GT(db.templates[1].ln_variance_common_std, 0.0);
