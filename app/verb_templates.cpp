@@ -235,16 +235,14 @@ int BuildTemplates(const TemplatesArgs& args) {
       for (double m : t.ln_variance_mean) std::printf(" %7.3f", std::exp(0.5 * m) * 1e3);
       std::printf("\n");
     }
+    // (A build fits no logistic model any more: the confidence is the posterior at T.)
     for (const auto& t : db.confidence_temperatures)
       std::printf(
           "  confidence temperature %-9s %-9s T = %.4g (held-out %s accuracy %.4f, %lld), "
-          "unknown above q = %.4g, confidence logistic [%.3g, %.3g, %.3g]\n",
+          "unknown above q = %.4g\n",
           std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "",
           t.temperature, t.held_out.c_str(), t.held_out_accuracy,
-          static_cast<long long>(t.signatures), t.unknown_mean_z2,
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[0],
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[1],
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[2]);
+          static_cast<long long>(t.signatures), t.unknown_mean_z2);
   }
   return 0;
 }
