@@ -8,9 +8,9 @@
 #   roughscan templates transfer scenarios/sweeps/template_transfer.yaml --out out/transfer
 #   /usr/bin/python3 scripts/template_transfer_table.py out/transfer
 #
-# Seeds: templates 900001 (single conditions) and the mixed plan's 900001; eval
-# seeds 800001 (development: looked at first) and 800002 (evaluation: the reported table;
-# `--set` cannot change them, edit the list).
+# Seeds: templates 900001 (single conditions) and the mixed plan's 900001-900006; eval
+# seeds 800001 (development: template_transfer_dev.yaml), 800002 (evaluation) and the fresh
+# evaluation seed 800003 of session 10 (`--eval-seeds 800003` replaces the list below).
 base: ../templates.yaml
 frames: 60
 seeds: [900001]
