@@ -38,9 +38,12 @@
 // Calibrated confidence (databases whose setting has `confidence_logistic`): the posterior
 // above answers "which class, given that the signature is one of these templates as
 // built", and stays near 1 for a signature of a condition the templates never saw (the
-// classes' spreads are narrow, the errors are systematic). The build therefore also fits,
-// on the same held-out signatures (leave one condition out), the probability that the
-// nearest class is right as a logistic function of two numbers the classifier has:
+// classes' spreads are narrow, the errors are systematic). Builds of the previous version
+// therefore also fitted, on the held-out signatures (leave one condition out), the
+// probability that the nearest class is right as a logistic function of two numbers the
+// classifier has (builds now fit none: on the transfer's development seed it was more
+// confident on wrong signatures, 0.85, than the posterior at a temperature fitted on
+// harder held-out folds, 0.68; docs/templates.md):
 //   P(right) = 1 / (1 + exp(-(a + b x + c u))),
 //   x = ln(1 + M), M = D_second - D_best (the margin, in the distance's units),
 //   u = ln(q + 0.01), q = min_c q_c (how far the signature is from its nearest template),
