@@ -312,7 +312,7 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
 namespace {
 
 ClassifiedSignature ClassifiedRecord(const Signature& s, const core::Classification& c,
-                           const core::ClassifierOptions& options) {
+                                     const core::ClassifierOptions& options) {
   ClassifiedSignature r;
   r.surface = s.surface;
   r.nearest = c.nearest;

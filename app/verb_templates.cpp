@@ -358,12 +358,14 @@ void WriteSignatureTable(const std::filesystem::path& file, const core::Template
 void WriteClassifications(
     const std::filesystem::path& file, const std::vector<PlanCondition>& conditions,
     const std::vector<PlanCondition>& mixed,
-    const std::map<std::string, std::pair<std::vector<ClassifiedSignature>,
-                                          std::vector<ClassifiedSignature>>>& classified) {
+    const std::map<std::string,
+                   std::pair<std::vector<ClassifiedSignature>, std::vector<ClassifiedSignature>>>&
+        classified) {
   std::FILE* f = std::fopen(file.string().c_str(), "w");
   if (!f) throw std::runtime_error(file.string() + ": cannot write");
-  std::fprintf(f, "form,role,distance,cue,condition,class,nearest,unknown,margin,mean_z2,"
-                  "posterior,confidence\n");
+  std::fprintf(f,
+               "form,role,distance,cue,condition,class,nearest,unknown,margin,mean_z2,"
+               "posterior,confidence\n");
   const std::size_t n = conditions.size();
   for (const auto& [form, both] : classified)
     for (const bool eval : {false, true})
@@ -371,8 +373,7 @@ void WriteClassifications(
         const std::size_t c = r.condition_index;
         const std::string& name = c < 2 * n ? conditions[c % n].name : mixed[c - 2 * n].name;
         std::fprintf(f, "%s,%s,%s,%s,%s,%s,%s,%d,%.9g,%.9g,%.9g,%.9g\n", form.c_str(),
-                     eval ? "eval" : "held_out",
-                     std::string(core::ChoiceName(r.distance)).c_str(),
+                     eval ? "eval" : "held_out", std::string(core::ChoiceName(r.distance)).c_str(),
                      r.colour ? "roughness+colour" : "roughness", name.c_str(),
                      std::string(core::SurfaceClassName(r.surface)).c_str(),
                      std::string(core::SurfaceClassName(r.nearest)).c_str(), r.unknown ? 1 : 0,
@@ -488,13 +489,12 @@ int TransferTemplates(const TemplatesArgs& args) {
                           std::string(core::SurfaceClassName(pair.first)) + ">" +
                           std::string(core::SurfaceClassName(pair.second)) + ":" +
                           std::to_string(count);
-          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s,%.6f\n", label.c_str(),
-                       name.c_str(), plan.conditions[b].name.c_str(),
-                       colour ? "roughness+colour" : "roughness",
-                       static_cast<long long>(e.signatures), e.accuracy(),
-                       static_cast<long long>(e.unknown), static_cast<long long>(e.wrong),
-                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0, confusions.c_str(),
-                       e.mean_confidence_right());
+          std::fprintf(
+              f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s,%.6f\n", label.c_str(), name.c_str(),
+              plan.conditions[b].name.c_str(), colour ? "roughness+colour" : "roughness",
+              static_cast<long long>(e.signatures), e.accuracy(), static_cast<long long>(e.unknown),
+              static_cast<long long>(e.wrong), e.mean_confidence_wrong(),
+              probe.calibrated() ? 1 : 0, confusions.c_str(), e.mean_confidence_right());
         }
       }
   }

@@ -164,7 +164,6 @@ double ConfidenceAt(std::span<const double> distances, double temperature);
 // held-out signature is right. `weight` (empty: all 1) counts each signature as if it were
 // listed that many times. Throws std::invalid_argument on empty or mismatched input.
 double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
-                                const std::vector<int>& truth,
-                                std::span<const double> weight = {});
+                                const std::vector<int>& truth, std::span<const double> weight = {});
 
 }  // namespace roughscan::core

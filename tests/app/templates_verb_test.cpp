@@ -97,13 +97,11 @@ TEST_F(TemplatesVerbTest, TransferRefusesEvalSeedsThatAreBuildSeedsOrNotSeeds) {
   test::VerbResult r =
       Run("templates transfer '" + plan + "' --out '" + out + "' --eval-seeds 800003,900004");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--eval-seeds 800003,900004 holds 900004, a build seed"),
-            std::string::npos)
+  EXPECT_NE(r.err.find("--eval-seeds 800003,900004 holds 900004, a build seed"), std::string::npos)
       << r.err;
   r = Run("templates transfer '" + plan + "' --out '" + out + "' --eval-seeds 8x");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--eval-seeds 8x: must be 'A-B' or 'A,B,...'"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("--eval-seeds 8x: must be 'A-B' or 'A,B,...'"), std::string::npos) << r.err;
 }
 
 TEST_F(TemplatesVerbTest, ARunRefusesADatabaseWithoutItsConditionsRecord) {

@@ -24,9 +24,9 @@ TEST(LaserColourTest, SignalIsRedAboveTheBrightestOtherMeteredChannel) {
   std::vector<double> s;
   LaserColourRow(px, 3, kRgb, s);
   ASSERT_EQ(s.size(), 3u);
-  EXPECT_EQ(s[0], 160.0);  // 200 - max(40, 10)
-  EXPECT_EQ(s[1], 0.0);    // blue pixel
-  EXPECT_EQ(s[2], 55.0);   // brown chip: 255 - 200
+  EXPECT_EQ(s[0], 160.0);                         // 200 - max(40, 10)
+  EXPECT_EQ(s[1], 0.0);                           // blue pixel
+  EXPECT_EQ(s[2], 55.0);                          // brown chip: 255 - 200
   LaserColourRow(px, 3, {true, false, true}, s);  // green not metered
   EXPECT_EQ(s[0], 190.0);
   EXPECT_TRUE(LaserColourMetered(kRgb));
