@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -308,13 +309,85 @@ core::TemplateDatabase MakeDatabase(const core::TemplateDatabase& header,
   return db;
 }
 
+namespace {
+
+ClassifiedSignature ClassifiedRecord(const Signature& s, const core::Classification& c,
+                                     const core::ClassifierOptions& options) {
+  ClassifiedSignature r;
+  r.surface = s.surface;
+  r.nearest = c.nearest;
+  r.unknown = c.unknown;
+  r.condition_index = s.condition_index;
+  r.distance = options.distance;
+  r.colour = options.use_colour;
+  r.margin = c.margin;
+  r.mean_z2 = c.mean_z2;
+  r.posterior = c.posterior;
+  r.confidence = c.confidence;
+  return r;
+}
+
+// Groups up to this many are held out in subsets (2^groups folds); more: one at a time.
+constexpr std::size_t kMaxSubsetGroups = 12;
+
+// Held-out classifications of one calibration fold.
+struct HeldOut {
+  std::vector<std::vector<double>> distances;  // to every template
+  std::vector<int> truth;                      // index of the true template
+  std::vector<double> mean_z2, margin;
+  std::vector<bool> right;
+};
+
+// Templates from the groups not in `out_groups` classify the held-out groups' signatures;
+// appends to `out` (and `records`). A fold that leaves a class without signatures is
+// skipped.
+void HeldOutFold(const core::TemplateDatabase& db, const std::vector<Signature>& signatures,
+                 const std::function<std::size_t(const Signature&)>& group,
+                 const std::vector<bool>& out_groups, const core::ClassifierOptions& options,
+                 HeldOut& out, std::vector<ClassifiedSignature>* records) {
+  // A signature of no group (group(s) >= groups: in `templates transfer`, the single
+  // conditions' and the eval seeds' runs) is neither in the fold nor held out.
+  const auto held = [&](const Signature& s) {
+    const std::size_t g = group(s);
+    return g < out_groups.size() && out_groups[g];
+  };
+  const auto in_fold = [&](const Signature& s) {
+    const std::size_t g = group(s);
+    return g < out_groups.size() && !out_groups[g];
+  };
+  core::TemplateDatabase fold = MakeDatabase(db, signatures, in_fold);
+  fold.confidence_temperatures.clear();
+  if (fold.templates.size() != db.templates.size()) return;
+  core::SurfaceClassifier classifier(fold, options);
+  std::vector<double> variance, colour;
+  for (const Signature& s : signatures) {
+    if (!held(s)) continue;
+    int t = -1;
+    for (std::size_t c = 0; c < fold.templates.size(); ++c)
+      if (fold.templates[c].surface == s.surface) t = static_cast<int>(c);
+    if (t < 0) continue;
+    Features(fold, s, variance, colour);
+    const core::Classification c = classifier.Classify(
+        variance, options.use_colour ? std::span<const double>(colour) : std::span<const double>());
+    const auto d = classifier.distances();
+    out.distances.emplace_back(d.begin(), d.end());
+    out.truth.push_back(t);
+    out.mean_z2.push_back(c.mean_z2);
+    out.margin.push_back(c.margin);
+    out.right.push_back(c.surface == s.surface);
+    if (records) records->push_back(ClassifiedRecord(s, c, options));
+  }
+}
+
+}  // namespace
+
 std::vector<core::ConfidenceTemperature> FitCalibration(
     const core::TemplateDatabase& db, const std::vector<Signature>& signatures,
     const std::function<std::size_t(const Signature&)>& group, std::size_t groups,
-    const std::string& held_out, const core::ClassificationConfig& cls) {
+    const std::string& held_out, const core::ClassificationConfig& cls,
+    std::vector<ClassifiedSignature>* held_out_records) {
   std::vector<core::ConfidenceTemperature> out;
   if (groups < 2) return out;  // nothing is held out with one group
-  std::vector<double> variance, colour;
   for (const auto distance : {core::SignatureDistance::kGaussian, core::SignatureDistance::kZScored,
                               core::SignatureDistance::kEuclidean})
     for (const bool use_colour : {false, true}) {
@@ -325,41 +398,52 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       options.colour_weight = cls.colour_weight;
       options.min_log_spread = cls.min_log_spread;
       options.unknown_rule = false;
-      // Held-out distances to every template, their true template and min q.
-      std::vector<std::vector<double>> distances;
-      std::vector<int> truth;
-      std::vector<double> mean_z2, margin;
-      std::vector<bool> right_flags;
-      for (std::size_t held = 0; held < groups; ++held) {
-        core::TemplateDatabase fold =
-            MakeDatabase(db, signatures, [&](const Signature& s) { return group(s) != held; });
-        fold.confidence_temperatures.clear();
-        if (fold.templates.size() != db.templates.size()) continue;  // a class left with none
-        core::SurfaceClassifier classifier(fold, options);
-        for (const Signature& s : signatures) {
-          if (group(s) != held) continue;
-          int t = -1;
-          for (std::size_t c = 0; c < fold.templates.size(); ++c)
-            if (fold.templates[c].surface == s.surface) t = static_cast<int>(c);
-          if (t < 0) continue;
-          Features(fold, s, variance, colour);
-          const core::Classification c = classifier.Classify(
-              variance, use_colour ? std::span<const double>(colour) : std::span<const double>());
-          const auto d = classifier.distances();
-          distances.emplace_back(d.begin(), d.end());
-          truth.push_back(t);
-          mean_z2.push_back(c.mean_z2);
-          margin.push_back(c.margin);
-          right_flags.push_back(c.surface == s.surface);
-        }
+      // Leave one group out: held-out distances to every template, their true template,
+      // min q and margin. The temperature also sees every subset of up to half the groups
+      // held out together (HeldOutFold): with one condition out of six the held-out
+      // signatures are nearly all right (the templates still hold five conditions and
+      // their terrains), so a confidence fitted on them alone is too sure on a condition
+      // as new as the transfer's test conditions.
+      HeldOut one;
+      std::vector<HeldOut> more;
+      for (std::size_t g = 0; g < groups; ++g) {
+        std::vector<bool> out_groups(groups, false);
+        out_groups[g] = true;
+        HeldOutFold(db, signatures, group, out_groups, options, one, held_out_records);
       }
+      if (groups <= kMaxSubsetGroups)
+        for (std::uint32_t mask = 1; mask < (1u << groups); ++mask) {
+          const auto out_count = static_cast<std::size_t>(std::popcount(mask));
+          if (out_count < 2 || out_count > groups / 2) continue;
+          if (more.size() < out_count) more.resize(out_count);
+          std::vector<bool> out_groups(groups);
+          for (std::size_t g = 0; g < groups; ++g) out_groups[g] = ((mask >> g) & 1u) != 0;
+          HeldOutFold(db, signatures, group, out_groups, options, more[out_count - 1], nullptr);
+        }
+      std::vector<std::vector<double>>& distances = one.distances;
+      std::vector<int>& truth = one.truth;
+      std::vector<double>& mean_z2 = one.mean_z2;
       if (distances.empty()) continue;
+      // Every fold's distances for the temperature, each subset size weighing as much as
+      // the leave-one-out set.
+      std::vector<std::vector<double>> all_distances = distances;
+      std::vector<int> all_truth = truth;
+      std::vector<double> weight(distances.size(), 1.0);
+      for (std::size_t k = 1; k < more.size(); ++k) {
+        const HeldOut& h = more[k];
+        if (h.distances.empty()) continue;
+        const double w =
+            static_cast<double>(distances.size()) / static_cast<double>(h.distances.size());
+        all_distances.insert(all_distances.end(), h.distances.begin(), h.distances.end());
+        all_truth.insert(all_truth.end(), h.truth.begin(), h.truth.end());
+        weight.insert(weight.end(), h.distances.size(), w);
+      }
       core::ConfidenceTemperature t;
       t.distance = distance;
       t.colour = use_colour;
       t.colour_weight = options.colour_weight;
       t.min_log_spread = options.min_log_spread;
-      t.temperature = core::FitConfidenceTemperature(distances, truth);
+      t.temperature = core::FitConfidenceTemperature(all_distances, all_truth, weight);
       t.signatures = static_cast<std::int64_t>(distances.size());
       t.held_out = held_out;
       double right = 0;
@@ -368,13 +452,12 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
-      // The calibrated confidence: P(right | margin, q) on the same held-out signatures.
-      // (A database of one class has no runner-up, so no margin: its confidence stays the
-      // posterior's.)
-      const bool any_margin = std::any_of(margin.begin(), margin.end(),
-                                          [](double m) { return std::isfinite(m); });
-      if (any_margin)
-        t.confidence_logistic = core::FitConfidenceLogistic(margin, mean_z2, right_flags);
+      // No logistic model (confidence_logistic) any more: on the development seed of the
+      // transfer its P(right | margin, q), fitted on these folds, said 0.85 on the wrong
+      // signatures and the posterior at T 0.68 (docs/templates.md, "Calibrated
+      // confidence"): the held-out errors are far from every template (large q, any
+      // margin), the new conditions' errors sit between two classes (small margin), which
+      // the posterior reads and the fitted logistic had learnt to ignore.
       // The unknown threshold: the 99th percentile of the held-out signatures' min q.
       std::sort(mean_z2.begin(), mean_z2.end());
       t.unknown_mean_z2 = mean_z2[std::min(
@@ -385,7 +468,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
 }
 
 Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOptions& options,
-                    const std::vector<Signature>& signatures, const SignatureFilter& keep) {
+                    const std::vector<Signature>& signatures, const SignatureFilter& keep,
+                    std::vector<ClassifiedSignature>* records) {
   core::SurfaceClassifier classifier(db, options);
   Evaluation e;
   std::vector<double> variance, colour;
@@ -395,10 +479,12 @@ Evaluation Evaluate(const core::TemplateDatabase& db, const core::ClassifierOpti
     const core::Classification c = classifier.Classify(
         variance, options.use_colour ? std::span<const double>(colour) : std::span<const double>());
     ++e.signatures;
+    if (records) records->push_back(ClassifiedRecord(s, c, options));
     if (c.unknown) {
       ++e.unknown;
     } else if (c.surface == s.surface) {
       ++e.right;
+      e.confidence_right += c.confidence;
     } else {
       ++e.wrong;
       e.confidence_wrong += c.confidence;

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -48,6 +49,7 @@ struct TemplatesArgs {
   std::string roughness = "corrected-median";
   double roughness_floor_m2 = 1e-8;
   std::string colour_features = "log_rg,log_bg";
+  std::string eval_seeds;  // transfer: replaces the plan's eval_seeds when given
   bool seeds_given = false;
   std::vector<std::string> sets;
   bool quiet = false;
@@ -55,10 +57,11 @@ struct TemplatesArgs {
 };
 
 // "A-B" (inclusive range) or "A,B,C".
-std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+std::vector<std::uint64_t> ParseSeeds(const std::string& text,
+                                      const std::string& option = "--seeds") {
   std::vector<std::uint64_t> seeds;
   const auto bad = [&] {
-    return InputError("--seeds " + text + ": must be 'A-B' or 'A,B,...' with decimal seeds");
+    return InputError(option + " " + text + ": must be 'A-B' or 'A,B,...' with decimal seeds");
   };
   try {
     const auto dash = text.find('-');
@@ -232,16 +235,14 @@ int BuildTemplates(const TemplatesArgs& args) {
       for (double m : t.ln_variance_mean) std::printf(" %7.3f", std::exp(0.5 * m) * 1e3);
       std::printf("\n");
     }
+    // (A build fits no logistic model any more: the confidence is the posterior at T.)
     for (const auto& t : db.confidence_temperatures)
       std::printf(
           "  confidence temperature %-9s %-9s T = %.4g (held-out %s accuracy %.4f, %lld), "
-          "unknown above q = %.4g, confidence logistic [%.3g, %.3g, %.3g]\n",
+          "unknown above q = %.4g\n",
           std::string(core::ChoiceName(t.distance)).c_str(), t.colour ? "+ colour" : "",
           t.temperature, t.held_out.c_str(), t.held_out_accuracy,
-          static_cast<long long>(t.signatures), t.unknown_mean_z2,
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[0],
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[1],
-          t.confidence_logistic.empty() ? NAN : t.confidence_logistic[2]);
+          static_cast<long long>(t.signatures), t.unknown_mean_z2);
   }
   return 0;
 }
@@ -350,13 +351,45 @@ void WriteSignatureTable(const std::filesystem::path& file, const core::Template
   std::fclose(f);
 }
 
+// The mixed templates' classifications of a transfer, one row each: `held_out` (the
+// calibration's leave-one-condition-out classifications of the mixed build's signatures,
+// condition = the held-out one) and `eval` (the eval seeds in the plan's conditions), per
+// signature form, distance and cue: the raw material of a confidence rule.
+void WriteClassifications(
+    const std::filesystem::path& file, const std::vector<PlanCondition>& conditions,
+    const std::vector<PlanCondition>& mixed,
+    const std::map<std::string,
+                   std::pair<std::vector<ClassifiedSignature>, std::vector<ClassifiedSignature>>>&
+        classified) {
+  std::FILE* f = std::fopen(file.string().c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  std::fprintf(f,
+               "form,role,distance,cue,condition,class,nearest,unknown,margin,mean_z2,"
+               "posterior,confidence\n");
+  const std::size_t n = conditions.size();
+  for (const auto& [form, both] : classified)
+    for (const bool eval : {false, true})
+      for (const ClassifiedSignature& r : eval ? both.second : both.first) {
+        const std::size_t c = r.condition_index;
+        const std::string& name = c < 2 * n ? conditions[c % n].name : mixed[c - 2 * n].name;
+        std::fprintf(f, "%s,%s,%s,%s,%s,%s,%s,%d,%.9g,%.9g,%.9g,%.9g\n", form.c_str(),
+                     eval ? "eval" : "held_out", std::string(core::ChoiceName(r.distance)).c_str(),
+                     r.colour ? "roughness+colour" : "roughness", name.c_str(),
+                     std::string(core::SurfaceClassName(r.surface)).c_str(),
+                     std::string(core::SurfaceClassName(r.nearest)).c_str(), r.unknown ? 1 : 0,
+                     r.margin, r.mean_z2, r.posterior, r.confidence);
+      }
+  std::fclose(f);
+}
+
 // `templates transfer PLAN --out DIR`: per condition A of the plan, templates from the
 // build seeds in A; the mixed-condition templates from the plan's `mixed` build plan;
 // each classifies the eval seeds' signatures of every condition B, with and without
 // colour, for every signature form. Writes DIR/transfer.csv, DIR/features.csv and
 // DIR/signatures.csv.
 int TransferTemplates(const TemplatesArgs& args) {
-  const TemplatePlan plan = LoadTemplatePlan(args.base);
+  TemplatePlan plan = LoadTemplatePlan(args.base);
+  if (!args.eval_seeds.empty()) plan.eval_seeds = ParseSeeds(args.eval_seeds, "--eval-seeds");
   if (plan.eval_seeds.empty() || plan.seeds.empty() || plan.mixed.empty())
     throw InputError(args.base + ": a transfer plan needs 'seeds', 'eval_seeds' and 'mixed'");
   const TemplatePlan mixed = LoadTemplatePlan(plan.mixed);
@@ -381,8 +414,9 @@ int TransferTemplates(const TemplatesArgs& args) {
   }
   for (auto seed : plan.eval_seeds)
     if (std::find(build_seeds.begin(), build_seeds.end(), seed) != build_seeds.end())
-      throw InputError(args.base + ": key 'eval_seeds' holds " + std::to_string(seed) +
-                       ", a build seed");
+      throw InputError((args.eval_seeds.empty() ? args.base + ": key 'eval_seeds'"
+                                                : "--eval-seeds " + args.eval_seeds) +
+                       " holds " + std::to_string(seed) + ", a build seed");
   const Scenario base = HeaderScenario(plan.base, overrides);
   const std::size_t n = plan.conditions.size(), m = mixed.conditions.size();
   Progress progress(
@@ -411,7 +445,11 @@ int TransferTemplates(const TemplatesArgs& args) {
   if (!f) throw std::runtime_error(csv.string() + ": cannot write");
   std::fprintf(f,
                "form,templates,condition,cue,signatures,accuracy,unknown,wrong,"
-               "mean_confidence_wrong,calibrated,confusions\n");
+               "mean_confidence_wrong,calibrated,confusions,mean_confidence_right\n");
+  // Per form, the mixed templates' classifications: held out (calibration) and eval.
+  std::map<std::string,
+           std::pair<std::vector<ClassifiedSignature>, std::vector<ClassifiedSignature>>>
+      classified;
   for (const auto& [label, form] : TransferForms(args.roughness_floor_m2)) {
     const core::TemplateDatabase header = DatabaseHeader(base, form);
     // The databases: one per condition A (build seeds), and the mixed one with its
@@ -431,7 +469,7 @@ int TransferTemplates(const TemplatesArgs& args) {
         [n](const Signature& s) {
           return s.condition_index >= 2 * n ? s.condition_index - 2 * n : std::size_t(-1);
         },
-        m, "condition", base.classification);
+        m, "condition", base.classification, &classified[label].first);
     dbs.emplace_back("mixed", std::move(mixed_db));
     for (const auto& [name, db] : dbs)
       for (const bool colour : {true, false}) {
@@ -440,9 +478,10 @@ int TransferTemplates(const TemplatesArgs& args) {
         if (colour && !db.has_colour()) continue;
         const core::SurfaceClassifier probe(db, options);
         for (std::size_t b = 0; b < n; ++b) {
-          const Evaluation e = Evaluate(db, options, signatures, [n, b](const Signature& s) {
-            return s.condition_index == n + b;
-          });
+          const Evaluation e = Evaluate(
+              db, options, signatures,
+              [n, b](const Signature& s) { return s.condition_index == n + b; },
+              name == "mixed" ? &classified[label].second : nullptr);
           // Confusions as "true>said:n" joined by ';' (one CSV cell).
           std::string confusions;
           for (const auto& [pair, count] : e.confusions)
@@ -450,16 +489,18 @@ int TransferTemplates(const TemplatesArgs& args) {
                           std::string(core::SurfaceClassName(pair.first)) + ">" +
                           std::string(core::SurfaceClassName(pair.second)) + ":" +
                           std::to_string(count);
-          std::fprintf(f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s\n", label.c_str(),
-                       name.c_str(), plan.conditions[b].name.c_str(),
-                       colour ? "roughness+colour" : "roughness",
-                       static_cast<long long>(e.signatures), e.accuracy(),
-                       static_cast<long long>(e.unknown), static_cast<long long>(e.wrong),
-                       e.mean_confidence_wrong(), probe.calibrated() ? 1 : 0, confusions.c_str());
+          std::fprintf(
+              f, "%s,%s,%s,%s,%lld,%.6f,%lld,%lld,%.6f,%d,%s,%.6f\n", label.c_str(), name.c_str(),
+              plan.conditions[b].name.c_str(), colour ? "roughness+colour" : "roughness",
+              static_cast<long long>(e.signatures), e.accuracy(), static_cast<long long>(e.unknown),
+              static_cast<long long>(e.wrong), e.mean_confidence_wrong(),
+              probe.calibrated() ? 1 : 0, confusions.c_str(), e.mean_confidence_right());
         }
       }
   }
   std::fclose(f);
+  WriteClassifications(std::filesystem::path(args.out) / "classifications.csv", plan.conditions,
+                       mixed.conditions, classified);
   std::vector<PlanCondition> all = plan.conditions;
   for (std::size_t c = 0; c < n; ++c) {
     all.push_back(plan.conditions[c]);
@@ -531,6 +572,8 @@ void AddTemplatesVerb(CLI::App& root, VerbAction& action) {
       ->required();
   transfer->add_option("--frames", args->frames, "frames per run (overrides the plan's)");
   transfer->add_option("--classes", args->classes, "classes (default: all seven)");
+  transfer->add_option("--eval-seeds", args->eval_seeds,
+                       "eval seeds, 'A-B' or 'A,B,...' (replace the plan's eval_seeds)");
   transfer->add_option("--set", args->sets, "KEY=VALUE: set a base scenario key")
       ->expected(1)
       ->take_all();

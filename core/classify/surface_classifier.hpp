@@ -38,9 +38,12 @@
 // Calibrated confidence (databases whose setting has `confidence_logistic`): the posterior
 // above answers "which class, given that the signature is one of these templates as
 // built", and stays near 1 for a signature of a condition the templates never saw (the
-// classes' spreads are narrow, the errors are systematic). The build therefore also fits,
-// on the same held-out signatures (leave one condition out), the probability that the
-// nearest class is right as a logistic function of two numbers the classifier has:
+// classes' spreads are narrow, the errors are systematic). Builds of the previous version
+// therefore also fitted, on the held-out signatures (leave one condition out), the
+// probability that the nearest class is right as a logistic function of two numbers the
+// classifier has (builds now fit none: on the transfer's development seed it was more
+// confident on wrong signatures, 0.85, than the posterior at a temperature fitted on
+// harder held-out folds, 0.68; docs/templates.md):
 //   P(right) = 1 / (1 + exp(-(a + b x + c u))),
 //   x = ln(1 + M), M = D_second - D_best (the margin, in the distance's units),
 //   u = ln(q + 0.01), q = min_c q_c (how far the signature is from its nearest template),
@@ -140,11 +143,13 @@ double CalibratedConfidence(std::span<const double> logistic, double margin, dou
 // held-out signatures: their margin, min q and whether the nearest template was right.
 // Two pseudo-signatures at the mean (x, u), one right and one wrong, keep the fit finite
 // when every held-out signature is right (or wrong), as the temperature's (right + 1) /
-// (n + 2) does. Non-finite entries are skipped. Throws std::invalid_argument on
-// mismatched sizes or no finite entry.
+// (n + 2) does. `weight` (empty: all 1) weighs each signature's log-likelihood, as if it
+// were listed that many times (the pseudo-signatures weigh 1). Non-finite entries and weights <= 0
+// are skipped. Throws std::invalid_argument on mismatched sizes or no finite entry.
 std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
                                           std::span<const double> mean_z2,
-                                          const std::vector<bool>& right);
+                                          const std::vector<bool>& right,
+                                          std::span<const double> weight = {});
 
 // Posterior of the nearest template at temperature T from one signature's distances
 // (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).
@@ -156,8 +161,9 @@ double ConfidenceAt(std::span<const double> distances, double temperature);
 // `truth[i]` (an index into the templates). The mean confidence falls monotonically from
 // 1 (T -> 0) to 1 / templates (T -> infinity), so the root is unique; it is found by
 // bisection on ln T in [1e-3, 1e6] and clamped there. Smoothing keeps T finite when every
-// held-out signature is right. Throws std::invalid_argument on empty or mismatched input.
+// held-out signature is right. `weight` (empty: all 1) counts each signature as if it were
+// listed that many times. Throws std::invalid_argument on empty or mismatched input.
 double FitConfidenceTemperature(const std::vector<std::vector<double>>& distances,
-                                const std::vector<int>& truth);
+                                const std::vector<int>& truth, std::span<const double> weight = {});
 
 }  // namespace roughscan::core
