@@ -76,7 +76,7 @@ py::object Capture(SimulatorHandle& h) {
 
 // Frame(image, ...): a frame over a numpy H x W x 3 uint8 BGR array, without copying it.
 FrameHandle MakeFrame(const py::array& image, std::int64_t index, double time_s, bool laser_on,
-                      double pan_rad, double tilt_rad) {
+                      double pan_rad, double tilt_rad, double exposure_s, double gain) {
   FrameHandle f;
   f.frame.bgr = MatOf(image, "image");
   if (f.frame.bgr.type() != CV_8UC3)
@@ -87,6 +87,12 @@ FrameHandle MakeFrame(const py::array& image, std::int64_t index, double time_s,
   f.frame.laser_on = laser_on;
   f.frame.pan_rad = pan_rad;
   f.frame.tilt_rad = tilt_rad;
+  // The exposure the frame was taken at (0: unknown), so that the pipeline can scale the
+  // previous frame to this one's exposure as it does for a camera's frames.
+  if (!(exposure_s >= 0.0)) throw py::value_error("exposure_s: must be >= 0 (0: unknown)");
+  if (!(gain > 0.0)) throw py::value_error("gain: must be > 0");
+  f.frame.exposure_s = exposure_s;
+  f.frame.gain = gain;
   f.owner = image;
   f.truth = py::none();
   return f;
@@ -98,7 +104,9 @@ void BindSim(py::module_& m) {
   py::class_<FrameHandle>(m, "Frame", "One camera frame and the head's state when it was taken.")
       .def(py::init(&MakeFrame), py::arg("image"), py::arg("index") = 0, py::arg("time_s") = 0.0,
            py::arg("laser_on") = true, py::arg("pan_rad") = 0.0, py::arg("tilt_rad") = 0.0,
-           "A frame over `image` (H x W x 3 uint8, BGR), which is used in place, not copied.")
+           py::arg("exposure_s") = 0.0, py::arg("gain") = 1.0,
+           "A frame over `image` (H x W x 3 uint8, BGR), which is used in place, not copied; "
+           "`exposure_s` (0: unknown) and `gain` are the camera's settings for it.")
       .def_property_readonly(
           "image",
           [](const FrameHandle& f) -> py::object {

@@ -415,9 +415,15 @@ TEST_F(RunVerbTest, FollowerKeepsATightBend) {
   const auto report = nlohmann::json::parse(ReadAll(dir_ / "f" / "report.json"));
   const auto& nav = report["navigation"];
   EXPECT_LT(nav["layout"]["min_bend_radius_m"].get<double>(), 2.0);
-  EXPECT_EQ(nav["stop"], "frame_budget");
+  // Within the 220 frames the robot either is still following (frame_budget) or has reached
+  // the path's end (at 1ab0e27, with the laser-colour stripe meter, it reaches x = 4.35 m at
+  // frame 219); never another stop (off the path, turned back, off the terrain).
+  EXPECT_TRUE(nav["stop"] == "frame_budget" || nav["stop"] == "path_end") << nav["stop"];
   EXPECT_GE(nav["follow_drives"].get<int>(), 1);
-  EXPECT_GE(nav["side_surveys"].get<int>(), 1);
+  // The survey adapts to the traced line: a wide view where the line left the view, or a view
+  // toward the bend (555e23b: 1 wide + 1 toward the bend; 1ab0e27: 1 wide, the bend then
+  // traced within the plain view).
+  EXPECT_GE(nav["wide_surveys"].get<int>() + nav["side_surveys"].get<int>(), 1);
   EXPECT_EQ(nav["rotations"], 0);
   EXPECT_EQ(nav["left_path"], false);
   EXPECT_DOUBLE_EQ(nav["on_path_fraction"].get<double>(), 1.0);

@@ -93,9 +93,19 @@ def test_frames_from_python_arrays_step_like_the_simulators(scenario, frames):
     a, b = roughscan.Pipeline(scenario), roughscan.Pipeline(scenario)
     for f in frames:
         ra = a.step(f)
-        rb = b.step(roughscan.Frame(f.image.copy(), index=f.index, time_s=f.time_s))
+        # The exposure travels with the frame: the pipeline scales the previous frame to the
+        # current exposure when the exposure loop steps (here at frames 3 and 4).
+        rb = b.step(roughscan.Frame(f.image.copy(), index=f.index, time_s=f.time_s,
+                                    exposure_s=f.exposure_s, gain=f.gain))
     np.testing.assert_array_equal(ra.profiles[0].height_m, rb.profiles[0].height_m)
     np.testing.assert_array_equal(ra.average_variance_m2, rb.average_variance_m2)
+    # Without the exposure the step between frames is not compensated, so the run differs.
+    c = roughscan.Pipeline(scenario)
+    for f in frames:
+        rc = c.step(roughscan.Frame(f.image.copy(), index=f.index, time_s=f.time_s))
+    assert not np.array_equal(ra.average_variance_m2, rc.average_variance_m2)
+    with pytest.raises(ValueError, match=r"^exposure_s: must be >= 0"):
+        roughscan.Frame(frames[0].image, exposure_s=-1.0)
     with pytest.raises(ValueError, match=r"^image: a frame is an H x W x 3 uint8 array"):
         roughscan.Frame(np.zeros((240, 320), np.uint8))
 
