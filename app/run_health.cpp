@@ -39,7 +39,18 @@ std::string StripeCause(const Scenario& scenario) {
     // set (then the filter is what is missing).
     const double sun = scenario.lighting.sun.irradiance_w_m2;
     const bool filtered = scenario.sensor.camera.bandpass_nm > 0;
-    const double need_mw = std::max(std::ceil(StudyPowerMw(true, sun)), laser.power_mw);
+    const double study_mw = std::ceil(StudyPowerMw(true, sun));
+    const double need_mw = std::max(study_mw, laser.power_mw);
+    // Already filtered and at least as strong as the study needs: power and filter are not
+    // what is missing, so the fix names what else loses the stripe.
+    if (filtered && laser.power_mw >= study_mw)
+      return Printf(
+          "likely cause: not the laser's power: %g mW behind a %g nm filter is at least the "
+          "%.0f mW the laser-power study (docs/studies.md) finds on 95 %% of rows in "
+          "%.0f W/m^2 of sun; the exposure loop may have dimmed it, or the stripe falls "
+          "outside the search window. Fix: look at report.json exposure (laser_power_mw, "
+          "stripe_contrast), widen processing.max_height_m or set processing.stripe_window",
+          laser.power_mw, scenario.sensor.camera.bandpass_nm, study_mw, sun);
     return Printf(
         "likely cause: a %g mW stripe is too faint against %.0f W/m^2 of sun on the ground "
         "(docs/studies.md, laser power x sun: at 1000 W/m^2 the paper's 1 mW stripe is found "

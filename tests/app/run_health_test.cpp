@@ -92,6 +92,18 @@ TEST(RunHealthTest, AFaintStripeInSunNamesTheStudysPowerAndFilter) {
             std::string::npos)
       << line;
   EXPECT_NE(line.find("Fix: sensor.laser.power_mw=20 (the study's"), std::string::npos) << line;
+  // Filtered and at the study's power already: the cause is not the power.
+  scenario.sensor.laser.power_mw = 30;
+  RunHealth strong;
+  AssessRun(scenario, scores, frames, {}, strong);
+  ASSERT_NE(Find(strong, "stripe_not_found"), nullptr);
+  const std::string& other = Find(strong, "stripe_not_found")->message;
+  EXPECT_NE(other.find("likely cause: not the laser's power: 30 mW behind a 10 nm filter is at "
+                       "least the 20 mW"),
+            std::string::npos)
+      << other;
+  EXPECT_EQ(other.find("Fix: sensor.laser.power_mw="), std::string::npos) << other;
+  scenario.sensor.laser.power_mw = 1;
   scenario.sensor.camera.bandpass_nm = 0;
   frames.stripe_contrast = std::nan("");
   // In shade the cause is the power or the window, not the sun.
