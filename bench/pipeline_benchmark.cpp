@@ -72,14 +72,17 @@ void PipelineFrame(benchmark::State& state, bool survival,
   for (int s = 0; s < static_cast<int>(Stage::kCount); ++s)
     state.counters[names[s]] = stage_ms[s] / n;
 }
+// Both frame sizes, each with integer and sub-pixel extraction.
+void FrameSizesAndModes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"width", "subpixel"});
+  for (int width : {320, 1280})
+    for (int subpixel : {0, 1}) b->Args({width, subpixel});
+  b->Unit(benchmark::kMillisecond);
+}
+
 void BM_PipelineFrame(benchmark::State& state) { PipelineFrame(state, false); }
 BENCHMARK(BM_PipelineFrame)
-    ->ArgNames({"width", "subpixel"})
-    ->Args({320, 0})
-    ->Args({320, 1})
-    ->Args({1280, 0})
-    ->Args({1280, 1})
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(FrameSizesAndModes);
 
 // The same frame without the window alignment (processing.window_alignment_px 0,
 // core/measure/window_alignment.hpp): its cost is the difference to BM_PipelineFrame, its
@@ -87,12 +90,7 @@ BENCHMARK(BM_PipelineFrame)
 // no rotation: the alignment searches every shift and takes none).
 void BM_PipelineFrameNoAlignment(benchmark::State& state) { PipelineFrame(state, false, 0); }
 BENCHMARK(BM_PipelineFrameNoAlignment)
-    ->ArgNames({"width", "subpixel"})
-    ->Args({320, 0})
-    ->Args({320, 1})
-    ->Args({1280, 0})
-    ->Args({1280, 1})
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(FrameSizesAndModes);
 
 // The same frame with the line-survival test (issue 15): its cost is the difference to
 // BM_PipelineFrame at the same arguments, in the same run.
