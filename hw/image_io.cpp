@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/media.hpp"
+#include "io/exr_check.hpp"
 #include "io/png_check.hpp"
 
 namespace roughscan::hw {
@@ -155,6 +156,9 @@ cv::Mat ReadFrameImage(const std::string& path) {
   // A PNG is first decoded silently (io/png_check.hpp), so a truncated or corrupt one is
   // refused with our one line and no libpng line before it.
   if (const std::string error = io::PngDecodeError(path); !error.empty())
+    throw std::runtime_error(path + ": corrupt image (" + error + ")");
+  // So is an OpenEXR header (io/exr_check.hpp), before OpenEXR allocates what it claims.
+  if (const std::string error = io::ExrHeaderError(path); !error.empty())
     throw std::runtime_error(path + ": corrupt image (" + error + ")");
   std::string error;
   auto in = io::media().OpenImage(path, error);

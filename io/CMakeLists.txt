@@ -1,6 +1,7 @@
 # roughscan_io: file checks and codecs shared by the simulator's and the hardware's image
 # readers and by the app's figures, without loading the heavy image libraries:
 #   io/png_check.hpp  a PNG decode that keeps libpng's messages off stderr
+#   io/exr_check.hpp  an OpenEXR header walk that refuses sizes the file cannot hold
 #   io/png_write.hpp  PNG encoding through libpng (figures, the report's camera frame)
 #   io/media.hpp      OpenImageIO, OpenCV's imgcodecs/videoio and ximgproc, behind the
 #                     module libroughscan_media.so that it loads with dlopen on first use
@@ -8,7 +9,7 @@
 # each other, and a process that reads no image never loads the ~240 libraries the module
 # brings (docs/design.md, "Image and video libraries").
 find_package(PNG REQUIRED)
-add_library(roughscan_io STATIC png_check.cpp png_write.cpp media.cpp)
+add_library(roughscan_io STATIC png_check.cpp exr_check.cpp png_write.cpp media.cpp)
 add_library(roughscan::io ALIAS roughscan_io)
 set_target_properties(roughscan_io PROPERTIES EXPORT_NAME io OUTPUT_NAME roughscan_io)
 target_include_directories(roughscan_io PUBLIC

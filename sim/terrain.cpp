@@ -14,6 +14,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "core/base/math.hpp"
+#include "io/exr_check.hpp"
 #include "io/media.hpp"
 #include "io/png_check.hpp"
 #include "sim/fbm.hpp"
@@ -80,6 +81,11 @@ void LoadHeightmap(const TerrainConfig& config, Terrain& t) {
   if (const std::string error = io::PngDecodeError(file); !error.empty())
     throw core::ConfigError("terrain.base.file",
                             file + ": cannot read heightmap pixels (" + error + ")");
+  // An OpenEXR header is walked first (io/exr_check.hpp): OpenEXR allocates whatever size
+  // a corrupt attribute claims.
+  if (const std::string error = io::ExrHeaderError(file); !error.empty())
+    throw core::ConfigError("terrain.base.file",
+                            file + ": cannot read heightmap (" + error + ")");
   std::string open_error;
   auto in = io::media().OpenImage(file, open_error);
   // Bad files are bad input (core::ConfigError naming the key: exit 2, not a crash).
