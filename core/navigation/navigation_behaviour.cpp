@@ -541,11 +541,17 @@ Survey& NavigationBehaviour::FollowSurvey() {
   // Before the first survey the map is empty: the plain view. Then: where the traced line
   // ends, relative to the heading; wide when there is no line (it left the view).
   if (tally_.surveys == 0) return survey_;
-  const CentreLine line = TraceCentreLine(map_, Pose(), follow_);
-  if (line.reach_m < follow_.lookahead_min_m) return wide_survey_;
-  const double bend_rad = config_.follow.bend_bearing_deg * kDegToRad;
-  if (line.end_bearing_rad > bend_rad) return left_survey_;
-  if (line.end_bearing_rad < -bend_rad) return right_survey_;
+  switch (ViewTowardTheLine(TraceCentreLine(map_, Pose(), follow_), follow_.lookahead_min_m,
+                            config_.follow.bend_bearing_deg * kDegToRad)) {
+    case FollowView::kWide:
+      return wide_survey_;
+    case FollowView::kLeft:
+      return left_survey_;
+    case FollowView::kRight:
+      return right_survey_;
+    case FollowView::kPlain:
+      break;
+  }
   return survey_;
 }
 

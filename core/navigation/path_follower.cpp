@@ -197,4 +197,12 @@ PursuitCommand PurePursuit(const CentreLine& line, const Pose2& pose, double spe
   return cmd;
 }
 
+FollowView ViewTowardTheLine(const CentreLine& line, double lookahead_min_m,
+                             double bend_bearing_rad) {
+  if (line.reach_m < lookahead_min_m) return FollowView::kWide;
+  if (line.end_bearing_rad > bend_bearing_rad) return FollowView::kLeft;
+  if (line.end_bearing_rad < -bend_bearing_rad) return FollowView::kRight;
+  return FollowView::kPlain;
+}
+
 }  // namespace roughscan::core

@@ -91,4 +91,12 @@ struct PursuitCommand {
 PursuitCommand PurePursuit(const CentreLine& line, const Pose2& pose, double speed_m_s,
                            const PathFollowerOptions& options);
 
+// Where the next survey should look, from the centre line traced before it (the follower's
+// surveys, navigation.follow): wide when the line does not reach `lookahead_min_m` (it left
+// the view), toward the bend when the direction at its end turns by more than
+// `bend_bearing_rad` either way, else the plain view.
+enum class FollowView { kPlain, kWide, kLeft, kRight };
+FollowView ViewTowardTheLine(const CentreLine& line, double lookahead_min_m,
+                             double bend_bearing_rad);
+
 }  // namespace roughscan::core

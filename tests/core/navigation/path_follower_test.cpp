@@ -110,6 +110,47 @@ TEST(PathFollowerTest, NoBandAheadStopsWithAReason) {
   }
 }
 
+// The follower's survey looks where the line it traced goes (ViewTowardTheLine with the
+// defaults of navigation.follow: lookahead_min_m 0.4, bend_bearing_deg 15). A bend of
+// centre-line radius r seen up to x = s ends at the angle asin(s / r) around its centre,
+// which is the direction of the line there: 53 deg for r = 1, s = 0.8; 24 deg for r = 2,
+// s = 0.8; 9 deg for r = 5, s = 0.8.
+TEST(PathFollowerTest, TheSurveyLooksTowardTheBendTheTracedLineEndsIn) {
+  const double bend_rad = 15.0 * kPiD / 180.0;
+  const PathFollowerOptions options;
+  const auto view_of_bend = [&](double r, double seen_to_x, double side) {
+    const TraversabilityMap map = Paint([&](double x, double y) {
+      return x < seen_to_x ? Bend(x, side * y, r, 0.8) : std::nan("");
+    });
+    const CentreLine line = TraceCentreLine(map, Pose2{0, 0, 0}, options);
+    // (The trace ends at the edge of what was seen, as narrow or blocked: its last
+    // cross-section is cut by the unseen cells.)
+    const double expected = side * std::asin(seen_to_x / r);
+    EXPECT_NEAR(line.end_bearing_rad, expected, 12.0 * kPiD / 180.0) << "r " << r;
+    return ViewTowardTheLine(line, options.lookahead_min_m, bend_rad);
+  };
+  EXPECT_EQ(view_of_bend(1.0, 0.8, +1.0), FollowView::kLeft);
+  EXPECT_EQ(view_of_bend(1.0, 0.8, -1.0), FollowView::kRight);
+  EXPECT_EQ(view_of_bend(2.0, 0.8, +1.0), FollowView::kLeft);
+  EXPECT_EQ(view_of_bend(2.0, 0.8, -1.0), FollowView::kRight);
+  EXPECT_EQ(view_of_bend(5.0, 0.8, +1.0), FollowView::kPlain);  // gentle: straight ahead
+  EXPECT_EQ(view_of_bend(5.0, 0.8, -1.0), FollowView::kPlain);
+  // A straight band along the robot's heading (40 deg here): the plain view.
+  const double heading = 40.0 * kPiD / 180.0;
+  const TraversabilityMap straight = Paint([&](double x, double y) {
+    const double across = -std::sin(heading) * x + std::cos(heading) * y;
+    return std::hypot(x, y) < 1.5 ? (std::abs(across) < 0.4 ? 1.0 : 0.0) : std::nan("");
+  });
+  EXPECT_EQ(ViewTowardTheLine(TraceCentreLine(straight, Pose2{0, 0, heading}, options),
+                              options.lookahead_min_m, bend_rad),
+            FollowView::kPlain);
+  // Nothing traversable seen ahead (the line left the view): the wide survey.
+  const TraversabilityMap unseen = Paint([](double, double) { return std::nan(""); });
+  EXPECT_EQ(ViewTowardTheLine(TraceCentreLine(unseen, Pose2{0, 0, 0}, options),
+                              options.lookahead_min_m, bend_rad),
+            FollowView::kWide);
+}
+
 TEST(PathFollowerTest, ABandTooNarrowForTheRobotEndsTheTrace) {
   // A straight band 0.3 m wide (the robot is 0.4 m): narrow, no command.
   const TraversabilityMap map =
