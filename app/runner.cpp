@@ -3,10 +3,12 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -35,6 +37,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The exit status of a child (-1 when it died of a signal or cannot be waited for).
+int WaitFor(pid_t pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // Runs argv[0] with the arguments, stdout/stderr inherited; returns the exit status
 // (-1 when it could not start or died of a signal).
 int RunProgram(const std::vector<std::string>& args, bool quiet) {
@@ -51,10 +61,7 @@ int RunProgram(const std::vector<std::string>& args, bool quiet) {
   const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return WaitFor(pid);
 }
 
 }  // namespace
@@ -72,20 +79,93 @@ fs::path FigureScript() {
   return {};
 }
 
-std::string MakeFigures(const fs::path& out_dir) {
-  // Debian's interpreter, which has python3-matplotlib (the first python3 on PATH may not).
-  const std::string python = "/usr/bin/python3";
-  if (::access(python.c_str(), X_OK) != 0) return "skipped (" + python + " not found)";
-  const fs::path script = FigureScript();
+namespace {
+
+// Debian's interpreter, which has python3-matplotlib (the first python3 on PATH may not).
+constexpr const char* kPython = "/usr/bin/python3";
+// One interpreter start: the script exits 3 when it cannot import matplotlib (a separate
+// `import matplotlib` check cost a second start, 0.17 s CPU).
+constexpr int kMissingMatplotlib = 3;
+
+// Why the figures cannot be made at all ("" when they can), with the script in `script`.
+std::string FiguresUnavailable(fs::path& script) {
+  if (::access(kPython, X_OK) != 0) return std::string("skipped (") + kPython + " not found)";
+  script = FigureScript();
   if (script.empty()) return "skipped (scripts/figures.py not found)";
-  // One interpreter start: the script exits 3 when it cannot import matplotlib (a
-  // separate `import matplotlib` check cost a second start, 0.17 s CPU).
-  constexpr int kMissingMatplotlib = 3;
-  const int status = RunProgram({python, script.string(), out_dir.string()}, false);
+  return "";
+}
+
+std::string FigureNote(int status, const fs::path& out_dir) {
   if (status == kMissingMatplotlib)
     return "skipped (python3-matplotlib is not installed; apt-get install python3-matplotlib)";
-  if (status != 0) return "failed (" + script.string() + " reported an error above)";
+  if (status != 0) return "failed (scripts/figures.py reported an error above)";
   return "written to " + (out_dir / "figures").string();
+}
+
+}  // namespace
+
+std::string MakeFigures(const fs::path& out_dir) {
+  fs::path script;
+  if (std::string why = FiguresUnavailable(script); !why.empty()) return why;
+  return FigureNote(RunProgram({kPython, script.string(), out_dir.string()}, false), out_dir);
+}
+
+FigureProcess::FigureProcess(const fs::path& out_dir, bool start)
+    : requested_(start), out_dir_(out_dir) {
+  if (!start) return;
+  fs::path script;
+  skipped_ = FiguresUnavailable(script);
+  if (!skipped_.empty()) return;
+  // A socket rather than a pipe: writing to a script that already exited (matplotlib
+  // missing) is then an error value (MSG_NOSIGNAL), not a SIGPIPE. Both ends close on exec
+  // (so no other child holds the script's input open); the child's copy is its stdin.
+  int ends[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) return;
+  const std::string script_path = script.string(), dir = out_dir.string();
+  std::vector<char*> argv = {const_cast<char*>(kPython), const_cast<char*>(script_path.c_str()),
+                             const_cast<char*>("--wait"), const_cast<char*>(dir.c_str()),
+                             nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, ends[1], 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, kPython, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(ends[1]);
+  if (rc != 0) {
+    ::close(ends[0]);
+    return;  // Draw() falls back to a plain start
+  }
+  socket_ = ends[0];
+  pid_ = pid;
+}
+
+FigureProcess::~FigureProcess() { Stop(); }
+
+void FigureProcess::Stop() {
+  // Never told to draw: the run failed or ended early, and should end promptly (the
+  // script may still be importing matplotlib): stopped, not waited out.
+  if (pid_ > 0) ::kill(pid_, SIGTERM);
+  if (socket_ >= 0) ::close(socket_);
+  socket_ = -1;
+  if (pid_ > 0) WaitFor(pid_);
+  pid_ = -1;
+}
+
+std::string FigureProcess::Draw() {
+  if (!requested_) return "not requested";
+  if (!skipped_.empty()) return skipped_;
+  if (pid_ <= 0) return MakeFigures(out_dir_);
+  static constexpr char kGo[] = "draw\n";
+  const bool told = ::send(socket_, kGo, sizeof kGo - 1, MSG_NOSIGNAL) ==
+                    static_cast<ssize_t>(sizeof kGo - 1);
+  ::close(socket_);
+  socket_ = -1;
+  const int status = WaitFor(pid_);
+  pid_ = -1;
+  // Not told (it had exited: no matplotlib, or an early error it printed): its status.
+  if (!told && status == 0) return "failed (scripts/figures.py exited before drawing)";
+  return FigureNote(status, out_dir_);
 }
 
 EdgeStop EdgeStopOf(const sim::Simulator* simulator) {
@@ -116,6 +196,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   // runs prints them per run (app/sweep_runner.cpp).
   using Clock = std::chrono::steady_clock;
   const auto setup_start = Clock::now();
+  FigureProcess figures(options.out_dir, options.figures);  // imports while frames run
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
   const core::Calibration calibration =
@@ -190,7 +271,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
         EarlyEndLine("run", head.early_end(), "report in " + outcome.report_path.string()).c_str());
     throw EarlyEndExit{EarlyEndExitCode(head.early_end())};
   }
-  outcome.figures_note = options.figures ? MakeFigures(options.out_dir) : "not requested";
+  outcome.figures_note = figures.Draw();
   stripe_frame.WriteFigure(options.out_dir, options.figures);
   WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)

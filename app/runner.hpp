@@ -54,4 +54,31 @@ std::filesystem::path FigureScript();
 // Makes OUT/figures/*.png with /usr/bin/python3 + matplotlib; returns a one-line note.
 std::string MakeFigures(const std::filesystem::path& out_dir);
 
+// The figure script started before the run's frames, so that the interpreter's start and
+// matplotlib's import (about 0.4 s of CPU, the larger part of a short run's figures)
+// overlap the frames: the script imports, then waits on its standard input (a socket) for
+// the word to draw. Draw() gives it and returns MakeFigures' note; a process never told to
+// draw (the run failed or ended early) is told to stop on destruction and draws nothing.
+class FigureProcess {
+ public:
+  // Starts the script for `out_dir` (nothing when `start` is false; Draw() then says
+  // "not requested").
+  FigureProcess(const std::filesystem::path& out_dir, bool start);
+  ~FigureProcess();
+  FigureProcess(const FigureProcess&) = delete;
+  FigureProcess& operator=(const FigureProcess&) = delete;
+
+  // After report.json and series.csv are written: draws and waits; the one-line note.
+  std::string Draw();
+
+ private:
+  void Stop();
+
+  bool requested_ = false;
+  std::string skipped_;  // why it did not start (a note), else ""
+  int socket_ = -1;      // our end of the script's standard input
+  int pid_ = -1;
+  std::filesystem::path out_dir_;
+};
+
 }  // namespace roughscan::app

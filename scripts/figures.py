@@ -1,7 +1,12 @@
 #!/usr/bin/python3
 """Figures of one `roughscan run` from its report.json and series.csv.
 
-Usage: /usr/bin/python3 scripts/figures.py OUT_DIR
+Usage: /usr/bin/python3 scripts/figures.py [--wait] OUT_DIR
+
+--wait: import first, then wait for a line `draw` on standard input before reading OUT_DIR;
+end of input without it exits 0 and draws nothing. `roughscan run` starts the script this way
+before its frames, which hides the interpreter's start and matplotlib's import behind them
+(app/runner.hpp, FigureProcess).
 
 Writes OUT_DIR/figures/:
   multiscale_std.png        estimated vs true multiscale std (run averages), log-log, with
@@ -174,10 +179,19 @@ def distance_figure(report, rows, out_path):
 
 
 def main(argv):
-    if len(argv) != 2:
-        sys.stderr.write("usage: figures.py OUT_DIR\n")
+    args = argv[1:]
+    wait = bool(args) and args[0] == "--wait"
+    if wait:
+        args = args[1:]
+    if len(args) != 1:
+        sys.stderr.write("usage: figures.py [--wait] OUT_DIR\n")
         return 2
-    out = argv[1]
+    out = args[0]
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import experiment_figures  # noqa: E402  (imported before the wait too)
+
+    if wait and sys.stdin.readline().strip() != "draw":
+        return 0
     with open(os.path.join(out, "report.json")) as f:
         report = json.load(f)
     rows = read_series(os.path.join(out, "series.csv"))
@@ -186,9 +200,6 @@ def main(argv):
     multiscale_figure(report, os.path.join(fig_dir, "multiscale_std.png"))
     distance_figure(report, rows, os.path.join(fig_dir, "std_100mm_vs_distance.png"))
     # The paper's experiments (survey, edges, stages, classification).
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import experiment_figures  # noqa: E402
-
     experiment_figures.make(out)
     return 0
 

@@ -22,6 +22,8 @@ roughscan_add_test(run_checks_test SOURCES run_checks_test.cpp LIBS roughscan_sc
 roughscan_add_test(report_html_test SOURCES report_html_test.cpp LIBS roughscan_scenario)
 # The frame (title, legend, metre ticks, scale bar) of the navigation figures.
 roughscan_add_test(figure_frame_test SOURCES figure_frame_test.cpp LIBS roughscan_app)
+# The figure script started before a run's frames (app/runner.hpp, FigureProcess).
+roughscan_add_test(figure_process_test SOURCES figure_process_test.cpp LIBS roughscan_app)
 # How a guarded stream ends early (app/fault_guard.hpp) on a scripted sensor head.
 roughscan_add_test(fault_guard_test SOURCES fault_guard_test.cpp LIBS roughscan_app)
 # A simulator recording's kept truth (app/recorded_truth.hpp).
