@@ -110,9 +110,9 @@ std::string MakeFigures(const fs::path& out_dir) {
   return FigureNote(RunProgram({kPython, script.string(), out_dir.string()}, false), out_dir);
 }
 
-FigureProcess::FigureProcess(const fs::path& out_dir, bool start)
-    : requested_(start), out_dir_(out_dir) {
-  if (!start) return;
+FigureProcess::FigureProcess(const fs::path& out_dir, bool requested, bool early)
+    : requested_(requested), out_dir_(out_dir) {
+  if (!requested || !early) return;
   fs::path script;
   skipped_ = FiguresUnavailable(script);
   if (!skipped_.empty()) return;
@@ -196,7 +196,9 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   // runs prints them per run (app/sweep_runner.cpp).
   using Clock = std::chrono::steady_clock;
   const auto setup_start = Clock::now();
-  FigureProcess figures(options.out_dir, options.figures);  // imports while frames run
+  // The figure script imports while the frames run (not on the robot's camera, where the
+  // frames keep the CPU).
+  FigureProcess figures(options.out_dir, options.figures, scenario.backend != "hw");
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
   Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
   const core::Calibration calibration =

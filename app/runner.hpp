@@ -61,9 +61,10 @@ std::string MakeFigures(const std::filesystem::path& out_dir);
 // draw (the run failed or ended early) is told to stop on destruction and draws nothing.
 class FigureProcess {
  public:
-  // Starts the script for `out_dir` (nothing when `start` is false; Draw() then says
-  // "not requested").
-  FigureProcess(const std::filesystem::path& out_dir, bool start);
+  // Starts the script for `out_dir` (nothing when `requested` is false; Draw() then says
+  // "not requested"). With `early` false it is started by Draw() instead: a run on the
+  // robot's camera keeps the CPU for its frames.
+  FigureProcess(const std::filesystem::path& out_dir, bool requested, bool early = true);
   ~FigureProcess();
   FigureProcess(const FigureProcess&) = delete;
   FigureProcess& operator=(const FigureProcess&) = delete;

@@ -41,6 +41,13 @@ TEST_F(FigureProcessTest, NotRequestedStartsNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "figures"));
 }
 
+TEST_F(FigureProcessTest, StartedLateItStartsOnlyWhenToldToDraw) {
+  FigureProcess figures(dir_, true, /*early=*/false);
+  EXPECT_TRUE(NoChildLeft());
+  EXPECT_EQ(figures.Draw().rfind("failed", 0), 0u);  // no report.json here
+  EXPECT_TRUE(NoChildLeft());
+}
+
 TEST_F(FigureProcessTest, ARunThatEndsWithoutTellingItLeavesNoFiguresAndNoProcess) {
   {
     FigureProcess figures(dir_, true);
