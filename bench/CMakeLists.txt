@@ -19,6 +19,7 @@ roughscan_add_benchmark(csc_benchmark SOURCES csc_benchmark.cpp LIBS roughscan_c
 roughscan_add_benchmark(pipeline_benchmark SOURCES pipeline_benchmark.cpp LIBS roughscan_core)
 roughscan_add_benchmark(stripe_extractor_benchmark SOURCES stripe_extractor_benchmark.cpp
   LIBS roughscan_core)
+roughscan_add_benchmark(exposure_benchmark SOURCES exposure_benchmark.cpp LIBS roughscan_core)
 # The simulator's benchmarks (and the survey's, which renders) only exist with the simulator.
 if(ROUGHSCAN_WITH_SIM)
   roughscan_add_benchmark(survey_benchmark SOURCES survey_benchmark.cpp

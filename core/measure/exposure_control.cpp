@@ -1,7 +1,10 @@
 #include "core/measure/exposure_control.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/measure/laser_colour.hpp"
@@ -39,6 +42,38 @@ double Quantile(std::vector<double>& v, double q) {
   const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[static_cast<std::size_t>(k)];
+}
+
+// Counts of a row's 8-bit levels, and their nearest-rank q-quantile: the value Quantile
+// gives on the same samples, in one pass over the row instead of a selection (MeterStripe
+// takes three medians per row: 35 ms of a 1280 x 960 frame with nth_element).
+using LevelCounts = std::array<int, 256>;
+
+// Counts the whole levels 0..255 of `v` into `counts`, in four interleaved tables so that
+// a run of one level does not serialise on one counter.
+void CountLevels(const std::vector<double>& v, std::array<LevelCounts, 4>& parts,
+                 LevelCounts& counts) {
+  for (LevelCounts& part : parts) part.fill(0);
+  const std::size_t n = v.size(), n4 = n - n % 4;
+  for (std::size_t i = 0; i < n4; i += 4) {
+    ++parts[0][static_cast<std::size_t>(v[i])];
+    ++parts[1][static_cast<std::size_t>(v[i + 1])];
+    ++parts[2][static_cast<std::size_t>(v[i + 2])];
+    ++parts[3][static_cast<std::size_t>(v[i + 3])];
+  }
+  for (std::size_t i = n4; i < n; ++i) ++parts[0][static_cast<std::size_t>(v[i])];
+  for (std::size_t l = 0; l < 256; ++l)
+    counts[l] = parts[0][l] + parts[1][l] + parts[2][l] + parts[3][l];
+}
+
+int LevelQuantile(const LevelCounts& counts, int n, double q) {
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(n - 1) + 0.5);
+  std::ptrdiff_t seen = 0;
+  for (int level = 0; level < 256; ++level) {
+    seen += counts[static_cast<std::size_t>(level)];
+    if (seen > k) return level;
+  }
+  return 255;
 }
 
 // Whether the row's peak at `at` is clipped (full scale) in a line-like run: the run of
@@ -93,12 +128,25 @@ ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& me
                                double highlight_fraction) {
   LevelHistogram h;
   if (bgr.empty() || bgr.type() != CV_8UC3) return {};
-  // Every pixel; BGR order in memory, so channel c (R, G, B) is at 2 - c.
+  // Every pixel; BGR order in memory, so channel c (R, G, B) is at byte 2 - c. Each
+  // metered channel counts into a table of its own (no store-to-load chain between them);
+  // the levels are whole, so the sum of count x level is LevelHistogram::Add's exact sum.
+  std::array<std::array<std::uint32_t, 256>, 3> counts{};
   for (int r = 0; r < bgr.rows; ++r) {
-    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
-    for (int col = 0; col < bgr.cols; ++col)
-      for (int c = 0; c < 3; ++c)
-        if (metered_rgb[c]) h.Add(row[col][2 - c]);
+    const unsigned char* row = bgr.ptr<unsigned char>(r);
+    for (int c = 0; c < 3; ++c) {
+      if (!metered_rgb[c]) continue;
+      std::array<std::uint32_t, 256>& table = counts[static_cast<std::size_t>(c)];
+      const unsigned char* p = row + (2 - c);
+      for (int col = 0; col < bgr.cols; ++col) ++table[p[3 * col]];
+    }
+  }
+  for (int level = 0; level < 256; ++level) {
+    const auto l = static_cast<std::size_t>(level);
+    const std::uint64_t n = std::uint64_t{counts[0][l]} + counts[1][l] + counts[2][l];
+    h.count[l] = n;
+    h.total += n;
+    h.sum += static_cast<double>(n) * level;
   }
   ExposureMeasurement m = MeasureLevels(h, highlight_fraction);
   MeterStripe(bgr, metered_rgb, m);
@@ -108,8 +156,13 @@ ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& me
 void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
                  ExposureMeasurement& m) {
   if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols < 3) return;
-  std::vector<double> value(static_cast<std::size_t>(bgr.cols)), sorted, deviation, colour;
+  std::vector<double> value(static_cast<std::size_t>(bgr.cols)), colour;
   std::vector<double> peaks, widths, backgrounds, contrasts;
+  LevelCounts value_counts{}, located_counts{}, deviation_counts{};
+  std::array<LevelCounts, 4> parts{};
+  // The metered channels (R, G, B) as masks of a pixel's bytes: 0 leaves a channel out.
+  const std::array<int, 3> mask = {metered_rgb[0] ? 0xff : 0, metered_rgb[1] ? 0xff : 0,
+                                   metered_rgb[2] ? 0xff : 0};
   int saturated_rows = 0;
   // With red and another channel metered, the stripe is located by the laser's colour
   // (core/measure/laser_colour.hpp: sunlit texture can outshine it); else by brightness.
@@ -118,29 +171,29 @@ void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
     // The row's values: each pixel's brightest metered channel (DN).
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
     for (int col = 0; col < bgr.cols; ++col) {
-      int v = 0;
-      for (int c = 0; c < 3; ++c)
-        if (metered_rgb[c]) v = std::max(v, static_cast<int>(row[col][2 - c]));
+      const cv::Vec3b& px = row[col];
+      const int v = std::max({px[2] & mask[0], px[1] & mask[1], px[0] & mask[2]});
       value[static_cast<std::size_t>(col)] = v;
     }
     if (by_colour) LaserColourRow(row, bgr.cols, metered_rgb, colour);
     const std::vector<double>& located = by_colour ? colour : value;
     // Contrast of the located signal's peak: (peak - median) / spread, spread = 1.4826 *
     // median |s - median| + 1 DN (a flat row); the background is the brightness median.
-    sorted = located;
-    const double located_median = Quantile(sorted, 0.5);
-    deviation.resize(located.size());
-    for (std::size_t i = 0; i < located.size(); ++i)
-      deviation[i] = std::abs(located[i] - located_median);
-    const double spread = 1.4826 * Quantile(deviation, 0.5) + 1.0;
+    // Both signals are whole levels 0..255, so the medians come from their counts.
+    const int n = bgr.cols;
+    CountLevels(value, parts, value_counts);
+    if (by_colour) CountLevels(located, parts, located_counts);
+    const LevelCounts& counts = by_colour ? located_counts : value_counts;
+    const int located_median = LevelQuantile(counts, n, 0.5);
+    deviation_counts.fill(0);
+    for (int level = 0; level < 256; ++level)
+      deviation_counts[static_cast<std::size_t>(std::abs(level - located_median))] +=
+          counts[static_cast<std::size_t>(level)];
+    const double spread = 1.4826 * LevelQuantile(deviation_counts, n, 0.5) + 1.0;
     const auto at = std::max_element(located.begin(), located.end()) - located.begin();
     const double contrast = (located[static_cast<std::size_t>(at)] - located_median) / spread;
     const double peak = value[static_cast<std::size_t>(at)];
-    double median = located_median;
-    if (by_colour) {
-      sorted = value;
-      median = Quantile(sorted, 0.5);
-    }
+    const double median = by_colour ? LevelQuantile(value_counts, n, 0.5) : located_median;
     contrasts.push_back(contrast);
     if (by_colour && !LaserRed(row[at], metered_rgb)) continue;
     if (contrast < kStripeRowContrast &&

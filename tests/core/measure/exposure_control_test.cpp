@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/measure/laser_colour.hpp"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -358,6 +361,53 @@ TEST(ExposureControlTest, MeterStripeFindsThePeakWidthAndBackgroundOfEachRow) {
   ExposureMeasurement g;
   MeterStripe(bgr, {false, true, false}, g);
   EXPECT_EQ(g.stripe_rows, 0.0);
+}
+
+// The nearest-rank median of `v` by sorting (the definition MeterStripe's counts follow).
+double SortedMedian(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(0.5 * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+TEST(ExposureControlTest, MeterStripesRowMediansAreTheSortedMedians) {
+  // One-row frames of random texture with a red line, odd and even widths, by brightness
+  // (red alone metered) and by the laser's colour (all three): the row's contrast and
+  // background equal those computed from sorted copies of the row.
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int cols = 20 + static_cast<int>(rng() % 300);
+    std::uniform_int_distribution<int> level(0, 120 + static_cast<int>(rng() % 136));
+    cv::Mat bgr(1, cols, CV_8UC3);
+    for (int c = 0; c < cols; ++c)
+      bgr.at<cv::Vec3b>(0, c) = cv::Vec3b(static_cast<unsigned char>(level(rng)),
+                                          static_cast<unsigned char>(level(rng)),
+                                          static_cast<unsigned char>(level(rng)));
+    const int at = static_cast<int>(rng() % static_cast<unsigned>(cols - 4));
+    bgr(cv::Rect(at, 0, 3, 1)).setTo(cv::Scalar(20, 30, 250));
+    for (const std::array<bool, 3>& metered : {kRed, std::array<bool, 3>{true, true, true}}) {
+      const bool by_colour = metered[1];
+      std::vector<double> value(static_cast<std::size_t>(cols)), located;
+      for (int c = 0; c < cols; ++c) {
+        const cv::Vec3b px = bgr.at<cv::Vec3b>(0, c);
+        value[static_cast<std::size_t>(c)] = by_colour ? std::max({px[0], px[1], px[2]}) : px[2];
+      }
+      if (by_colour)
+        LaserColourRow(bgr.ptr<cv::Vec3b>(0), cols, metered, located);
+      else
+        located = value;
+      const double med = SortedMedian(located);
+      std::vector<double> deviation;
+      for (double v : located) deviation.push_back(std::abs(v - med));
+      const double spread = 1.4826 * SortedMedian(deviation) + 1.0;
+      const double peak = *std::max_element(located.begin(), located.end());
+      ExposureMeasurement m;
+      MeterStripe(bgr, metered, m);
+      EXPECT_DOUBLE_EQ(m.stripe_contrast, (peak - med) / spread) << "trial " << trial;
+      if (m.stripe_rows > 0) {
+        EXPECT_DOUBLE_EQ(m.background_level, SortedMedian(value) / 255.0) << "trial " << trial;
+      }
+    }
+  }
 }
 
 TEST(ExposureControlTest, ClippedStripeOnAStronglyTexturedGroundIsFoundAndBroughtBelowFullScale) {
