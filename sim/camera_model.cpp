@@ -37,16 +37,6 @@ double Basis(int k, double nm) {
   return std::max(0.0, 1.0 - std::abs(nm - centre) / 100.0);
 }
 
-// Inverse standard normal CDF by bisection on erfc (construction time only).
-double InverseNormalCdf(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 80; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 // Standard normal deviates by table lookup, rescaled to unit variance: the same for every
 // camera, so made once per process (it took 25 ms, a tenth of a short run's set-up).
 const std::vector<float>& NormalTable() {
@@ -65,6 +55,20 @@ const std::vector<float>& NormalTable() {
 }
 
 }  // namespace
+
+double InverseNormalCdf(double p) {
+  // Start from the logistic approximation Phi(x) ~ 1 / (1 + exp(-1.702 x)), then Halley's
+  // iteration on Phi(x) - p (cubic: three to five steps to the last bits).
+  double x = std::log(p / (1.0 - p)) / 1.702;
+  for (int i = 0; i < 30; ++i) {
+    const double e = 0.5 * std::erfc(-x / std::numbers::sqrt2) - p;
+    const double u = e * std::sqrt(2.0 * std::numbers::pi) * std::exp(0.5 * x * x);
+    const double step = u / (1.0 + 0.5 * x * u);
+    x -= step;
+    if (std::abs(step) <= 1e-15 * (1.0 + std::abs(x))) break;
+  }
+  return x;
+}
 
 double SunSpectralIrradiance(double nm) {
   const double u = (nm - kSunFirstNm) / kSunStepNm;

@@ -26,6 +26,12 @@
 
 namespace roughscan::sim {
 
+// The standard normal quantile Phi^-1(p), 0 < p < 1: Halley's iteration on Phi (by erfc)
+// to the last bits. The camera's table of 16384 normal deviates (the sensor's noise) is made
+// of it once per process, in about a millisecond (bisection took 25 ms: a tenth of a short
+// sweep run's CPU); CameraModelTest checks it gives the table bisection gave, bit for bit.
+double InverseNormalCdf(double p);
+
 // ASTM G173-like direct + circumsolar spectral irradiance (W/m^2/nm) for 900 W/m^2
 // broadband; 1.23 W/m^2/nm at 650 nm. Zero outside 380-780 nm (the camera sees nothing there).
 double SunSpectralIrradiance(double wavelength_nm);

@@ -37,6 +37,32 @@ core::ExposureSetting Settle(const CameraModel& camera, const std::vector<float>
   return start;
 }
 
+TEST(CameraModelTest, InverseNormalCdfIsTheQuantileAndGivesTheBisectionTableBitForBit) {
+  // Known quantiles of the standard normal.
+  EXPECT_NEAR(InverseNormalCdf(0.5), 0.0, 1e-15);
+  EXPECT_NEAR(InverseNormalCdf(0.975), 1.959963984540054, 1e-13);
+  EXPECT_NEAR(InverseNormalCdf(0.025), -1.959963984540054, 1e-13);
+  EXPECT_NEAR(InverseNormalCdf(0.8413447460685429), 1.0, 1e-13);
+  EXPECT_NEAR(InverseNormalCdf(3.167124183311998e-05), -4.0, 1e-11);
+  // The camera's noise table (16384 entries at p = (i + 0.5) / 16384, as float) is the one
+  // that 80 bisection steps on erfc gave before, every entry bit for bit.
+  const auto bisection = [](double p) {
+    double lo = -10, hi = 10;
+    for (int i = 0; i < 80; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  constexpr int kEntries = 1 << 14;
+  int differing = 0;
+  for (int i = 0; i < kEntries; ++i) {
+    const double p = (i + 0.5) / kEntries;
+    differing += static_cast<float>(InverseNormalCdf(p)) != static_cast<float>(bisection(p));
+  }
+  EXPECT_EQ(differing, 0);
+}
+
 TEST(CameraModelTest, NoiseVarianceGrowsWithSignalAsEmvaSays) {
   CameraConfig cc;
   cc.white_balance = false;
