@@ -1,12 +1,16 @@
 #include "app/backend.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <exception>
-#include <fstream>
-#include <iterator>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 
 #include "app/report.hpp"
 #include "app/sweep.hpp"
@@ -76,6 +80,26 @@ core::Calibration CalibrationFor(const Scenario& scenario) {
 
 namespace {
 
+// A terrain of the cache, read from the file's mapped pages (no copy of its bytes before
+// they are parsed: a character-wise read of the file was a twentieth of a short run's CPU);
+// nothing when the entry is missing or is not a whole terrain.
+std::optional<sim::Terrain> ReadCachedTerrain(const std::filesystem::path& entry) {
+  const int fd = ::open(entry.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  void* map = MAP_FAILED;
+  if (::fstat(fd, &st) == 0 && st.st_size > 0)
+    map = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (map == MAP_FAILED) return std::nullopt;
+  const auto size = static_cast<std::size_t>(st.st_size);
+  ::madvise(map, size, MADV_SEQUENTIAL);
+  std::optional<sim::Terrain> terrain =
+      sim::DeserializeTerrain(std::string_view(static_cast<const char*>(map), size));
+  ::munmap(map, size);
+  return terrain;
+}
+
 // The world of a simulated scenario, through the terrain cache when there is one
 // (MakeBackend).
 std::shared_ptr<const sim::World> BuildWorld(const Scenario& scenario,
@@ -93,14 +117,8 @@ std::shared_ptr<const sim::World> BuildWorld(const Scenario& scenario,
   char key[32];
   std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(Fnv1a64(identity)));
   const fs::path entry = cache / (std::string(key) + ".terrain");
-  {
-    std::ifstream in(entry, std::ios::binary);
-    if (in) {
-      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (std::optional<sim::Terrain> t = sim::DeserializeTerrain(bytes))
-        return sim::World::Build(scenario.terrain, std::move(*t));
-    }
-  }
+  if (std::optional<sim::Terrain> t = ReadCachedTerrain(entry))
+    return sim::World::Build(scenario.terrain, std::move(*t));
   sim::Terrain terrain = sim::GenerateTerrain(scenario.terrain, scenario.seed);
   // A cache that cannot be written costs the next run a build, nothing else.
   try {
