@@ -86,7 +86,7 @@ add_library(roughscan_app STATIC
 target_include_directories(roughscan_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roughscan_app
   PUBLIC roughscan_scenario roughscan_eval roughscan_core roughscan_measure_verbs roughscan_sim roughscan_hw yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE roughscan_warnings)
+  PRIVATE roughscan_warnings TBB::tbb opencv_core)
 target_compile_definitions(roughscan_app PUBLIC ROUGHSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The hardware verbs: hw, record, calibrate (app/verb_hw.cpp, verb_record.cpp, verb_calibrate.cpp).

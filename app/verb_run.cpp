@@ -1,14 +1,19 @@
 // `roughscan run SCENARIO.yaml [--out DIR] [--seed N] [--set KEY=VALUE]... [--frames N]
 //  [--backend sim|hw|replay:DIR] [--no-figures] [--quiet] [--strict] [--check]
-//  [--terrain-cache DIR]`
+//  [--terrain-cache DIR] [--threads N]`
 //  (docs/design.md §7).
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
 
+#include <cstddef>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <opencv2/core/utility.hpp>
 
 #include "app/navigation_run.hpp"
 #include "app/runner.hpp"
@@ -64,6 +69,7 @@ struct RunArgs {
   bool quiet = false;
   bool strict = false;
   bool check = false;
+  int threads = 0;  // 0: every core
 };
 }  // namespace
 
@@ -83,12 +89,23 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
   run->add_option("--terrain-cache", args->terrain_cache,
                   "folder of built terrains to read the terrain from or add it to (a sweep's "
                   "runs share theirs)");
+  run->add_option("--threads", args->threads,
+                  "worker threads of the simulator and the pipeline (default: every core; the "
+                  "output does not depend on it). A sweep gives each run its share of the cores")
+      ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", args->quiet, "no progress display and no summary");
   run->add_flag("--strict", args->strict, "exit 1 when the run raised a warning");
   run->add_flag("--check", args->check,
                 "exit 1 when one of the scenario's checks (its `checks:` list) fails");
   run->callback([args, &action] {
     action = [args] {
+      // --threads: TBB's workers (the renderer, the terrain) and OpenCV's, for this run.
+      std::optional<tbb::global_control> threads;
+      if (args->threads > 0) {
+        threads.emplace(tbb::global_control::max_allowed_parallelism,
+                        static_cast<std::size_t>(args->threads));
+        cv::setNumThreads(args->threads);
+      }
       // Overrides: --set in order, then the dedicated flags.
       const Scenario scenario =
           LoadScenario(args->scenario,

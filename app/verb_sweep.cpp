@@ -2,6 +2,7 @@
 // `roughscan sweep merge DIR... --out DIR` (docs/design.md §7; docs/cluster.md).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -69,6 +70,11 @@ int RunSweepVerb(const SweepArgs& args) {
   // it to DIR/terrain_cache, the others read it (each run stays its own process).
   options.command.push_back("--terrain-cache");
   options.command.push_back((std::filesystem::path(args.out) / "terrain_cache").string());
+  // Each run gets its share of the cores: runs in parallel that each start a worker per
+  // core overcommit them, and the waiting workers spin (the output does not depend on it).
+  const int jobs = options.jobs > 0 ? options.jobs : AvailableCores();
+  options.command.push_back("--threads");
+  options.command.push_back(std::to_string(std::max(1, AvailableCores() / jobs)));
   const SweepManifest manifest = MakeManifest(spec, runs);
   std::printf("sweep '%s': %zu runs (%zu axes x %zu seeds), shard %d/%d has %zu, %d jobs\n",
               spec.name.c_str(), runs.size(), spec.axes.size(), spec.seeds.size(), shard.index,

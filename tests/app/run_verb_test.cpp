@@ -246,6 +246,24 @@ TEST_F(RunVerbTest, SetChangesTheScenarioAsRun) {
   EXPECT_EQ(report["config"]["terrain"]["size_m"], nlohmann::json::parse("[1.0, 0.6]"));
 }
 
+// --threads changes how many workers render and measure, never the output: one worker
+// gives the report and series of every core (a sweep gives each run its share); 0 is refused.
+TEST_F(RunVerbTest, ThreadsDoNotChangeTheOutput) {
+  const std::string sun = "--set lighting.sun.irradiance_w_m2=300 --set sensor.laser.power_mw=20";
+  ASSERT_EQ(Run(Tiny("all", sun)).code, 0);
+  const Result one = Run(Tiny("one", sun + " --threads 1"));
+  ASSERT_EQ(one.code, 0) << one.err;
+  auto all = nlohmann::json::parse(ReadAll(dir_ / "all" / "report.json"));
+  auto single = nlohmann::json::parse(ReadAll(dir_ / "one" / "report.json"));
+  all.erase("timing");
+  single.erase("timing");
+  EXPECT_EQ(all, single);
+  EXPECT_EQ(ReadAll(dir_ / "all" / "series.csv"), ReadAll(dir_ / "one" / "series.csv"));
+  const Result zero = Run(Tiny("zero", "--threads 0"));
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("--threads"), std::string::npos) << zero.err;
+}
+
 TEST_F(RunVerbTest, FiguresWhenMatplotlibIsThere) {
   if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "python3-matplotlib is not installed";
