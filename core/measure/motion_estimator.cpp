@@ -4,11 +4,19 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include <opencv2/core/hal/intrin.hpp>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define ROUGHSCAN_MOTION_AVX2 1
+#else
+#define ROUGHSCAN_MOTION_AVX2 0
+#endif
 
 namespace roughscan::core {
 
@@ -17,6 +25,11 @@ namespace {
 constexpr int kMinCoarsePatch = 12;  // smallest patch side on the coarsest level
 constexpr int kCoarseRange = 10;     // search half-range the coarsest level should need
 constexpr int kCandidates = 3;       // coarse minima refined to full resolution
+// Bytes readable past each search region's last column: SadGridAvx2 loads 16-byte rows
+// from up to 20 bytes beyond it (the results of those offsets are discarded).
+constexpr int kRegionPadBytes = 32;
+// Widest patch SadGridAvx2 takes: one patch row's SAD must fit its 16-bit lanes.
+constexpr int kMaxGridPatchWidth = 65535 / 255;
 
 // Sum of absolute differences of `a` (patch) against `b` at offset (ox, oy); sixteen
 // pixels at a time where the row allows (psadbw on x86, its NEON counterpart on ARM).
@@ -36,6 +49,71 @@ std::uint32_t Sad(const cv::Mat& a, const cv::Mat& b, int ox, int oy) {
   }
   return s;
 }
+
+// SAD of `a` against `b` at every offset (x0 + i, y0 + j), 0 <= i < nx, 0 <= j < ny, into
+// out[j * nx + i]: the exhaustive search's cost surface, one call to Sad per offset (the
+// reference SadGridAvx2 reproduces exactly).
+void SadGridReference(const cv::Mat& a, const cv::Mat& b, int x0, int y0, int nx, int ny,
+                      std::uint32_t* out) {
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) out[j * nx + i] = Sad(a, b, x0 + i, y0 + j);
+}
+
+#if ROUGHSCAN_MOTION_AVX2
+// The same surface sixteen offsets at a time with AVX2 (checked at run time; the binary
+// stays baseline x86-64), for patches of any width up to kMaxGridPatchWidth: Sad's 16-pixel
+// rows leave a 12-pixel patch (the motion plan's smallest, kMinPatchCells) to scalar code.
+// For offsets i0..i0+15 and a patch row, vmpsadbw sums |b[x + i + k] - a[4q + k]|, k < 4,
+// for eight consecutive x per 128-bit lane (the low lane at i0, the high at i0 + 8), one
+// instruction per 4-pixel quad q of the row; a row's last w mod 4 pixels add their
+// absolute differences for the sixteen offsets directly. The 16-bit sums are widened to 32
+// bits every `flush_rows` rows, before they could overflow. `b` must be readable
+// kRegionPadBytes past the last column an offset reaches.
+__attribute__((target("avx2"))) void SadGridAvx2(const cv::Mat& a, const cv::Mat& b, int x0,
+                                                 int y0, int nx, int ny, std::uint32_t* out) {
+  const int w = a.cols, quads = w / 4;
+  const int flush_rows = std::max(1, 65535 / (255 * w));
+  for (int j = 0; j < ny; ++j)
+    for (int i0 = 0; i0 < nx; i0 += 16) {
+      __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();  // 32-bit sums
+      __m256i acc = _mm256_setzero_si256();                             // 16-bit sums
+      const auto flush = [&]() __attribute__((target("avx2"))) {
+        lo = _mm256_add_epi32(lo, _mm256_cvtepu16_epi32(_mm256_castsi256_si128(acc)));
+        hi = _mm256_add_epi32(hi, _mm256_cvtepu16_epi32(_mm256_extracti128_si256(acc, 1)));
+        acc = _mm256_setzero_si256();
+      };
+      int pending = 0;
+      for (int r = 0; r < a.rows; ++r) {
+        const std::uint8_t* pa = a.ptr<std::uint8_t>(r);
+        const std::uint8_t* pb = b.ptr<std::uint8_t>(r + y0 + j) + x0 + i0;
+        for (int q = 0; q < quads; ++q) {
+          std::int32_t quad;
+          std::memcpy(&quad, pa + 4 * q, 4);
+          const __m256i rows = _mm256_inserti128_si256(
+              _mm256_castsi128_si256(
+                  _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + 4 * q))),
+              _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + 4 * q + 8)), 1);
+          acc = _mm256_add_epi16(acc, _mm256_mpsadbw_epu8(rows, _mm256_set1_epi32(quad), 0));
+        }
+        for (int c = 4 * quads; c < w; ++c) {
+          const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + c));
+          const __m128i p = _mm_set1_epi8(static_cast<char>(pa[c]));
+          const __m128i d = _mm_sub_epi8(_mm_max_epu8(v, p), _mm_min_epu8(v, p));
+          acc = _mm256_add_epi16(acc, _mm256_cvtepu8_epi16(d));
+        }
+        if (++pending == flush_rows) {
+          flush();
+          pending = 0;
+        }
+      }
+      if (pending > 0) flush();
+      alignas(32) std::uint32_t sums[16];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(sums), lo);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(sums + 8), hi);
+      std::memcpy(out + j * nx + i0, sums, sizeof(std::uint32_t) * std::min(16, nx - i0));
+    }
+}
+#endif
 
 // 2x2 box downsample of `src` into `dst` (dst already sized floor(src / 2)).
 void Downsample(const cv::Mat& src, cv::Mat& dst) {
@@ -59,7 +137,7 @@ double VFit(double minus, double centre, double plus) {
 }  // namespace
 
 MotionEstimator::MotionEstimator(cv::Size image_size, cv::Rect patch, int range_u_px,
-                                 int range_v_px)
+                                 int range_v_px, bool vector_kernel)
     : size_(image_size), patch_(patch), range_u_(range_u_px), range_v_(range_v_px) {
   if (patch.width < 4 || patch.height < 4 || (patch & cv::Rect({0, 0}, image_size)) != patch)
     throw std::invalid_argument("motion estimator: patch " + std::to_string(patch.width) + "x" +
@@ -85,15 +163,32 @@ MotionEstimator::MotionEstimator(cv::Size image_size, cv::Rect patch, int range_
   cur_.resize(levels_ + 1);
   prev_.resize(levels_ + 1);
   prev_origin_.resize(levels_ + 1);
+  prev_storage_.resize(levels_ + 1);
+  // Each search region is a view of wider storage, kRegionPadBytes readable past its rows.
+  const auto region_at = [&](int l, int rows, int cols) {
+    prev_storage_[l] = cv::Mat::zeros(rows, cols + kRegionPadBytes, CV_8UC1);
+    prev_[l] = prev_storage_[l](cv::Rect(0, 0, cols, rows));
+  };
   cur_[0].create(patch.height, patch.width, CV_8UC1);
-  prev_[0].create(region.height, region.width, CV_8UC1);
+  region_at(0, region.height, region.width);
   prev_origin_[0] = region.tl();
   for (int l = 1; l <= levels_; ++l) {
     cur_[l].create(cur_[l - 1].rows / 2, cur_[l - 1].cols / 2, CV_8UC1);
-    prev_[l].create(prev_[l - 1].rows / 2, prev_[l - 1].cols / 2, CV_8UC1);
+    region_at(l, prev_[l - 1].rows / 2, prev_[l - 1].cols / 2);
     // Level-l pixel (c, r) averages level-(l-1) pixels (2c, 2r)..(2c+1, 2r+1).
     prev_origin_[l] = prev_origin_[l - 1];
   }
+  // The coarsest level's cost surface, at most (2 ru + 1) x (2 rv + 1) offsets.
+  const int ru = (range_u_ + (1 << levels_) - 1) >> levels_;
+  const int rv = (range_v_ + (1 << levels_) - 1) >> levels_;
+  costs_.resize(static_cast<std::size_t>(2 * ru + 1) * (2 * rv + 1));
+#if ROUGHSCAN_MOTION_AVX2
+  vector_kernel_ =
+      vector_kernel && cur_[levels_].cols <= kMaxGridPatchWidth && __builtin_cpu_supports("avx2");
+#else
+  vector_kernel_ = false;
+  (void)vector_kernel;
+#endif
 }
 
 MotionEstimate MotionEstimator::Estimate(const cv::Mat& previous, const cv::Mat& current) {
@@ -128,10 +223,21 @@ MotionEstimate MotionEstimator::Estimate(const cv::Mat& previous, const cv::Mat&
     const int l = levels_;
     const int ru = (range_u_ + (1 << l) - 1) >> l, rv = (range_v_ + (1 << l) - 1) >> l;
     const cv::Point z = zero_at(l);
-    for (int dv = -rv; dv <= rv; ++dv)
-      for (int du = -ru; du <= ru; ++du) {
-        if (!fits(l, z.x + du, z.y + dv)) continue;
-        const std::uint32_t s = Sad(cur_[l], prev_[l], z.x + du, z.y + dv);
+    // The offsets whose patch stays inside the region: [du0, du1] x [dv0, dv1].
+    const int du0 = std::max(-ru, -z.x), du1 = std::min(ru, prev_[l].cols - cur_[l].cols - z.x);
+    const int dv0 = std::max(-rv, -z.y), dv1 = std::min(rv, prev_[l].rows - cur_[l].rows - z.y);
+    if (du1 < du0 || dv1 < dv0) return est;
+    const int nx = du1 - du0 + 1, ny = dv1 - dv0 + 1;
+#if ROUGHSCAN_MOTION_AVX2
+    if (vector_kernel_)
+      SadGridAvx2(cur_[l], prev_[l], z.x + du0, z.y + dv0, nx, ny, costs_.data());
+    else
+#endif
+      SadGridReference(cur_[l], prev_[l], z.x + du0, z.y + dv0, nx, ny, costs_.data());
+    // In raster order, as the candidates' ties are broken: the first of equal SADs wins.
+    for (int dv = dv0; dv <= dv1; ++dv)
+      for (int du = du0; du <= du1; ++du) {
+        const std::uint32_t s = costs_[(dv - dv0) * nx + (du - du0)];
         if (s >= cands.back().sad) continue;
         // Insert in order of SAD.
         int k = kCandidates - 1;

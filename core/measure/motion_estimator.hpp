@@ -24,8 +24,11 @@ class MotionEstimator {
  public:
   // `patch`: the texture patch in the current frame (image coordinates); `range_u_px`,
   // `range_v_px`: largest |du|, |dv| searched. Candidates whose patch would leave the
-  // image are not considered.
-  MotionEstimator(cv::Size image_size, cv::Rect patch, int range_u_px, int range_v_px);
+  // image are not considered. `vector_kernel`: the exhaustive search's SADs sixteen
+  // offsets at a time where the processor has AVX2 (the same sums as the scalar code,
+  // which `false` forces; tests compare the two).
+  MotionEstimator(cv::Size image_size, cv::Rect patch, int range_u_px, int range_v_px,
+                  bool vector_kernel = true);
 
   // `previous`, `current`: single-channel 8-bit images of `image_size`. No allocation
   // after the first call.
@@ -33,6 +36,7 @@ class MotionEstimator {
 
   const cv::Rect& patch() const { return patch_; }
   int levels() const { return levels_; }
+  bool vector_kernel() const { return vector_kernel_; }  // AVX2 used for the search
 
  private:
   cv::Size size_;
@@ -41,7 +45,10 @@ class MotionEstimator {
   int levels_;  // pyramid levels above full resolution
   // Per level: current patch and previous search region, box-downsampled.
   std::vector<cv::Mat> cur_, prev_;
+  std::vector<cv::Mat> prev_storage_;   // prev_[l] is a view of it, padded on the right
   std::vector<cv::Point> prev_origin_;  // search region's top-left at each level
+  std::vector<std::uint32_t> costs_;    // the coarsest level's SAD at every offset
+  bool vector_kernel_ = false;
 };
 
 }  // namespace roughscan::core
