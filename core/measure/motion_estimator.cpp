@@ -69,14 +69,14 @@ void SadGridReference(const cv::Mat& a, const cv::Mat& b, int x0, int y0, int nx
 // absolute differences for the sixteen offsets directly. The 16-bit sums are widened to 32
 // bits every `flush_rows` rows, before they could overflow. `b` must be readable
 // kRegionPadBytes past the last column an offset reaches.
-__attribute__((target("avx2"))) void SadGridAvx2(const cv::Mat& a, const cv::Mat& b, int x0,
-                                                 int y0, int nx, int ny, std::uint32_t* out) {
+__attribute__((target("avx2"))) void SadGridAvx2(const cv::Mat& a, const cv::Mat& b, int x0, int y0,
+                                                 int nx, int ny, std::uint32_t* out) {
   const int w = a.cols, quads = w / 4;
   const int flush_rows = std::max(1, 65535 / (255 * w));
   for (int j = 0; j < ny; ++j)
     for (int i0 = 0; i0 < nx; i0 += 16) {
       __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();  // 32-bit sums
-      __m256i acc = _mm256_setzero_si256();                             // 16-bit sums
+      __m256i acc = _mm256_setzero_si256();                              // 16-bit sums
       const auto flush = [&]() __attribute__((target("avx2"))) {
         lo = _mm256_add_epi32(lo, _mm256_cvtepu16_epi32(_mm256_castsi256_si128(acc)));
         hi = _mm256_add_epi32(hi, _mm256_cvtepu16_epi32(_mm256_extracti128_si256(acc, 1)));
@@ -90,8 +90,7 @@ __attribute__((target("avx2"))) void SadGridAvx2(const cv::Mat& a, const cv::Mat
           std::int32_t quad;
           std::memcpy(&quad, pa + 4 * q, 4);
           const __m256i rows = _mm256_inserti128_si256(
-              _mm256_castsi128_si256(
-                  _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + 4 * q))),
+              _mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + 4 * q))),
               _mm_loadu_si128(reinterpret_cast<const __m128i*>(pb + 4 * q + 8)), 1);
           acc = _mm256_add_epi16(acc, _mm256_mpsadbw_epu8(rows, _mm256_set1_epi32(quad), 0));
         }

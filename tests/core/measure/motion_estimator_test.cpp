@@ -78,10 +78,10 @@ TEST(MotionEstimatorTest, VectorAndReferenceKernelsGiveTheSameEstimate) {
     cv::Rect patch;
     int ru, rv;
   };
-  const Case cases[] = {{{70, 40, 12, 12}, 60, 30}, {{3, 2, 13, 9}, 40, 11},
+  const Case cases[] = {{{70, 40, 12, 12}, 60, 30},  {{3, 2, 13, 9}, 40, 11},
                         {{140, 70, 14, 17}, 37, 19}, {{20, 30, 15, 15}, 17, 5},
-                        {{50, 20, 5, 6}, 33, 12},   {{40, 25, 32, 32}, 30, 8},
-                        {{30, 10, 64, 70}, 20, 6},  {{60, 35, 7, 4}, 0, 0}};
+                        {{50, 20, 5, 6}, 33, 12},    {{40, 25, 32, 32}, 30, 8},
+                        {{30, 10, 64, 70}, 20, 6},   {{60, 35, 7, 4}, 0, 0}};
   int compared = 0;
   for (const Case& c : cases) {
     MotionEstimator vec(size, c.patch, c.ru, c.rv);
