@@ -6,7 +6,8 @@
 // Baselines in the same run: BM_FrameCopy (one BGR frame copied; BM_FrameCopyCycled: one of
 // four, so from memory at 1280 x 960) and BM_RedDifference with
 // the scalar code that the vector kernels reproduce bit for bit; BM_PipelineFrameLineSurvival
-// adds the line-survival test (processing.drop_cancelled_rows: always).
+// adds the line-survival test (processing.drop_cancelled_rows: always); BM_MotionSearch is
+// the motion search alone, by the AVX2 kernel and by the scalar reference.
 //   bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <array>
 #include <cmath>
@@ -17,6 +18,7 @@
 
 #include "core/measure/frame_difference.hpp"
 #include "core/measure/ground_motion.hpp"
+#include "core/measure/motion_estimator.hpp"
 #include "core/measure/pipeline.hpp"
 #include "core/measure/stripe_window.hpp"
 #include "tests/core/measure/synthetic_frames.hpp"
@@ -81,16 +83,14 @@ void FrameSizesAndModes(benchmark::internal::Benchmark* b) {
 }
 
 void BM_PipelineFrame(benchmark::State& state) { PipelineFrame(state, false); }
-BENCHMARK(BM_PipelineFrame)
-    ->Apply(FrameSizesAndModes);
+BENCHMARK(BM_PipelineFrame)->Apply(FrameSizesAndModes);
 
 // The same frame without the window alignment (processing.window_alignment_px 0,
 // core/measure/window_alignment.hpp): its cost is the difference to BM_PipelineFrame, its
 // ratio BM_PipelineFrame / BM_PipelineFrameNoAlignment of one run (the synthetic frames have
 // no rotation: the alignment searches every shift and takes none).
 void BM_PipelineFrameNoAlignment(benchmark::State& state) { PipelineFrame(state, false, 0); }
-BENCHMARK(BM_PipelineFrameNoAlignment)
-    ->Apply(FrameSizesAndModes);
+BENCHMARK(BM_PipelineFrameNoAlignment)->Apply(FrameSizesAndModes);
 
 // The same frame with the line-survival test (issue 15): its cost is the difference to
 // BM_PipelineFrame at the same arguments, in the same run.
@@ -166,6 +166,42 @@ BENCHMARK(BM_RedDifference)
     ->Args({1280, 0})
     ->Args({1280, 1})
     ->Args({1280, 2})
+    ->Unit(benchmark::kMillisecond);
+
+// The motion search alone, on the ground grid BM_PipelineFrame's plan makes at each width
+// (core/measure/pipeline.cpp PlanMotion: a 12-cell patch, searched +-46 x +-12 cells at
+// 320 x 240 and +-217 x +-55 at 1280 x 960, every offset at full resolution), by the AVX2
+// kernel (1) and the scalar reference (0), which give the same estimate. Texture of
+// tests/core/measure/synthetic_frames.hpp at 1 mm per cell, moved 10 cells and 2 rows.
+void BM_MotionSearch(benchmark::State& state) {
+  const bool wide = state.range(0) == 1280;
+  const int range_u = wide ? 217 : 46, range_v = wide ? 55 : 12, patch = 12;
+  const cv::Size size(patch + 2 * range_u, patch + 2 * range_v);
+  cv::Mat grid[2];
+  for (int f = 0; f < 2; ++f) {
+    grid[f].create(size, CV_8UC1);
+    for (int r = 0; r < size.height; ++r)
+      for (int c = 0; c < size.width; ++c)
+        grid[f].at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(
+            testing::GroundTexture(0.001 * (c - 10 * f), 0.001 * (r - 2 * f)));
+  }
+  MotionEstimator motion(size, cv::Rect(range_u, range_v, patch, patch), range_u, range_v,
+                         state.range(1) == 1);
+  for (auto _ : state) {
+    const MotionEstimate e = motion.Estimate(grid[1], grid[0]);
+    benchmark::DoNotOptimize(e);
+  }
+  // Checked outside the loop: DoNotOptimize on the estimate's double member (GCC 12,
+  // libbenchmark 1.7) left a wrong value in it.
+  const MotionEstimate est = motion.Estimate(grid[1], grid[0]);
+  if (!est.ok || est.du_px != 10.0 || est.dv_px != 2.0)
+    state.SkipWithError("the search missed the texture's shift");
+  state.counters["offsets"] = static_cast<double>((2 * range_u + 1) * (2 * range_v + 1));
+  state.counters["avx2"] = motion.vector_kernel();
+}
+BENCHMARK(BM_MotionSearch)
+    ->ArgNames({"width", "vector"})
+    ->ArgsProduct({{320, 1280}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
