@@ -28,7 +28,33 @@ constexpr float kRayEpsilon = 2e-5f;
 // grazing views are clamped to it.
 constexpr double kMaxFootprintM = 0.02;
 
+// Widest spread (m, along any axis) of a block's sun-shadow origins traced as one coherent
+// packet (Embree's packet traversal; the rays are parallel), in a scene without element
+// instances. A block seeing the ground near the camera spans millimetres (at 320 x 240 and
+// 450 px focal a pixel is about 1 mm at 0.4 m, more along an oblique view), and its packet
+// traverses the BVH nodes its rays share once: 13 % less CPU per mulch frame in
+// bench/render_benchmark, grass unchanged. A block of a far view spans metres and its rays
+// share no nodes. On the navigation layouts' instanced lawn (terrain tiles placed by
+// instances, TerrainConfig::tile_elements_above_m2) coherent packets made a run over 3x slower
+// even within this spread, and 20x slower without the limit (docs/performance.md), so
+// there every packet stays incoherent (Embree's single-ray traversal of each lane). Either
+// answers the same occlusion test, so the image does not depend on the choice.
+constexpr float kCoherentSunSpanM = 0.02f;
+
 double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+
+// True when the valid lanes' origins of `rays` lie within kCoherentSunSpanM on each axis.
+bool CompactSunPacket(const int* valid, const RTCRay16& rays) {
+  float lo[3] = {kInfF, kInfF, kInfF}, hi[3] = {-kInfF, -kInfF, -kInfF};
+  for (int lane = 0; lane < 16; ++lane) {
+    if (!valid[lane]) continue;
+    const float o[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
+    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], o[c]), hi[c] = std::max(hi[c], o[c]);
+  }
+  for (int c = 0; c < 3; ++c)
+    if (!(hi[c] - lo[c] <= kCoherentSunSpanM)) return false;
+  return true;
+}
 
 }  // namespace
 
@@ -45,6 +71,7 @@ struct Simulator::Impl::PassContext {
   std::vector<float>* out = nullptr;
   std::vector<float>* laser_out = nullptr;  // the laser's share (speckle), or none
   bool maps = false;
+  bool flat_scene = false;  // no element instances: compact sun packets go coherent
 };
 
 // One thread's working storage for its bands: Embree contexts and ray packets, and the
@@ -192,6 +219,7 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
   pass.out = &out;
   pass.laser_out = config.sensor.camera.speckle ? &laser_rate : nullptr;
   pass.maps = maps;
+  pass.flat_scene = world.terrain.instances.empty();
   // Bands of four rows in parallel, each thread with its own scratch.
   tbb::parallel_for(tbb::blocked_range<int>(band_begin, band_end),
                     [&](const tbb::blocked_range<int>& range) {
@@ -368,7 +396,10 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
     }
     QueueSunRay(pass, lane, p, n, cell, on_ground[lane], s, sh);
   }
-  if (any_shadow_packet) rtcOccluded16(shadow_valid, world.scene, &incoherent, &shadow);
+  if (any_shadow_packet) {
+    const bool coherent = pass.flat_scene && CompactSunPacket(shadow_valid, shadow);
+    rtcOccluded16(shadow_valid, world.scene, coherent ? &s.coherent : &incoherent, &shadow);
+  }
   for (int lane = 0; lane < 16; ++lane) {
     if (!valid[lane]) continue;
     if (shadow_valid[lane]) {
