@@ -3,7 +3,11 @@
 // box-filtered pyramid level, ±1 px refinement on each finer level, and a sub-pixel
 // equiangular (V) fit of the SAD minimum along each axis at full resolution:
 //   d = (S(-1) - S(+1)) / (2 (max(S(-1), S(+1)) - S(0)))
-// which is exact for SAD of a locally linear intensity profile.
+// which is exact for SAD of a locally linear intensity profile. A patch too small to keep
+// texture on a coarser level (under 24 px a side) is searched exhaustively at full
+// resolution: the pipeline's 12-cell patch over +-217 x +-55 cells at 1280 x 960, 48 285
+// offsets, which the AVX2 kernel (vmpsadbw, sixteen offsets per instruction) sums in
+// 0.12 ms where the scalar code takes 2.1 ms (bench/pipeline_benchmark BM_MotionSearch).
 #pragma once
 
 #include <cstdint>
