@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <string.h>  // memrchr (GNU)
-#include <exception>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -17,7 +16,6 @@
 #include <optional>
 #include <span>
 #include <sstream>
-#include <thread>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -483,8 +481,6 @@ struct RowLayout {
   std::size_t field_count = 0;
 };
 
-// Files longer than this are parsed by two threads.
-constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
 // returns how many, one scan in place: each wanted field is parsed where it starts
@@ -665,32 +661,14 @@ void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, ReadBuffer&
   }
 }
 
-// The first newline at or after byte `from` of `fd`'s first `size` bytes (`size` if none).
-std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::string& path) {
-  char block[4096];
-  while (from < size) {
-    const ssize_t n = ::pread(fd, block, std::min(sizeof block, size - from),
-                              static_cast<off_t>(from));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw InputError(path + ": read error");
-    if (const void* nl = std::memchr(block, '\n', static_cast<std::size_t>(n)))
-      return from + static_cast<std::size_t>(static_cast<const char*>(nl) - block);
-    from += static_cast<std::size_t>(n);
-  }
-  return size;
-}
-
 // ReadProfileCsv for the regular file `fd` of `size` bytes; nullopt when its header is not
 // within the first kHeaderBytes or the columns cannot be reserved for the most rows (then the
 // caller parses the whole text, its rows counted first). The rows are read in blocks
 // (ForEachBlockOfLines) and parsed into columns reserved for the most rows the file can hold
 // (address space only: ProfileColumn leaves them unwritten), so no page is touched twice and the
-// file is not mapped. Over kTwoThreadBytes the rows are cut at a newline near the middle and
-// the halves parsed by two threads: the second first counts the first half's lines, so that its
-// rows go after as many, moved down over the blank lines of the first half if it had any (each
-// half's rows are the rows of its lines in order, so the result is the one-thread parse). A
-// fault names its line, the first half's first; an order fault's line is found by reading the
-// file again.
+// file is not mapped. One thread: a second one, parsing the second half, first had to read the
+// first half again to count its lines, which cost more CPU than it saved wall time
+// (docs/roughness.md). An order fault's line is found by reading the file again.
 std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::string& path) {
   ReadBuffer start(std::min(size, kHeaderBytes));
   for (std::size_t got = 0; got < start.size();) {
@@ -717,65 +695,12 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
   }
   double* const xs = profile.x_m.data();
   double* const zs = profile.z_m.data();
-  const auto where_a = [&](std::size_t k) { return Where(path, header.line_no + k); };
-  // The rows of [from, to) to xs + at, zs + at; returns how many.
-  const auto parse = [&](std::size_t from, std::size_t to, const auto& where, double* x, double* z,
-                         ReadBuffer& buffer) {
-    std::size_t rows = 0, line_no = 0;
-    ForEachBlockOfLines(fd, from, to, buffer, path, [&](const char* p, const char* e) {
-      rows += ParseRows(p, e, where, layout, x + rows, z + rows, line_no);
-    });
-    return rows;
-  };
-  const std::size_t cut =
-      size - begin > static_cast<std::size_t>(kTwoThreadBytes)
-          ? NextNewline(fd, begin + (size - begin) / 2, size, path) + 1
-          : size;
+  const auto where = [&](std::size_t k) { return Where(path, header.line_no + k); };
   ReadBuffer buffer;
-  std::size_t rows = 0;
-  if (cut >= size) {
-    rows = parse(begin, size, where_a, xs, zs, buffer);
-  } else {
-    // The second half's rows go after the first half's lines; where that would not leave room
-    // for the most rows it can hold (a first half of blank lines), to columns of its own.
-    std::size_t lines_a = 0, rows_a = 0, rows_b = 0;
-    ProfileColumn own_x, own_z;
-    std::exception_ptr fault_a, fault_b;
-    std::thread worker([&] {
-      try {
-        ReadBuffer buffer_b;
-        ForEachBlockOfLines(fd, begin, cut, buffer_b, path, [&](const char* p, const char* e) {
-          lines_a += CountLines(p, e);
-        });
-        const auto where_b = [&](std::size_t k) { return Where(path, header.line_no + lines_a + k); };
-        double *x = xs + lines_a, *z = zs + lines_a;
-        if (lines_a + MostRows(size - cut, layout) > room) {
-          own_x.resize(MostRows(size - cut, layout));
-          own_z.resize(own_x.size());
-          x = own_x.data();
-          z = own_z.data();
-        }
-        rows_b = parse(cut, size, where_b, x, z, buffer_b);
-      } catch (...) {
-        fault_b = std::current_exception();
-      }
-    });
-    try {
-      rows_a = parse(begin, cut, where_a, xs, zs, buffer);
-    } catch (...) {
-      fault_a = std::current_exception();
-    }
-    worker.join();
-    if (fault_a) std::rethrow_exception(fault_a);
-    if (fault_b) std::rethrow_exception(fault_b);
-    const double* from_x = own_x.empty() ? xs + lines_a : own_x.data();
-    const double* from_z = own_z.empty() ? zs + lines_a : own_z.data();
-    if (from_x != xs + rows_a) {
-      std::memmove(xs + rows_a, from_x, rows_b * sizeof(double));
-      std::memmove(zs + rows_a, from_z, rows_b * sizeof(double));
-    }
-    rows = rows_a + rows_b;
-  }
+  std::size_t rows = 0, line_no = 0;
+  ForEachBlockOfLines(fd, begin, size, buffer, path, [&](const char* p, const char* e) {
+    rows += ParseRows(p, e, where, layout, xs + rows, zs + rows, line_no);
+  });
   profile.x_m.resize(rows);
   profile.z_m.resize(rows);
   std::unique_ptr<ProfileText> text;  // read again to name an order fault's line
@@ -787,6 +712,33 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
 }
 }  // namespace
 
+namespace {
+constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+constexpr std::size_t kPageBytes = 4096;
+std::size_t RoundUp(std::size_t v, std::size_t to) { return (v + to - 1) / to * to; }
+}  // namespace
+
+void* AllocateHugeAligned(std::size_t bytes) {
+  const std::size_t length = RoundUp(bytes, kPageBytes);
+  // Mapped 2 MiB longer, then the unaligned head and the tail are unmapped.
+  void* raw = ::mmap(nullptr, length + kHugePageBytes, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const auto start = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = RoundUp(start, kHugePageBytes);
+  if (aligned > start) ::munmap(raw, aligned - start);
+  const std::size_t tail = start + length + kHugePageBytes - (aligned + length);
+  if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + length), tail);
+#ifdef MADV_HUGEPAGE
+  ::madvise(reinterpret_cast<void*>(aligned), length, MADV_HUGEPAGE);
+#endif
+  return reinterpret_cast<void*>(aligned);
+}
+
+void FreeHugeAligned(void* p, std::size_t bytes) noexcept {
+  ::munmap(p, RoundUp(bytes, kPageBytes));
+}
+
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   CsvHeader header;
   ParseHeader(text, true, path, header);
@@ -794,63 +746,19 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   const RowLayout& layout = header.layout;
 
   // Rows, in place over the buffer, into arrays sized for one row per line (left
-  // uninitialised: ProfileColumn), so no row is copied and no page is touched twice. A long
-  // text is cut at a newline near its middle and the two halves parsed by two threads, each
-  // first counting its lines: the first half's rows go to the start, the second half's after
-  // the first half's line count, moved down over the blank lines of the first half if it had
-  // any (each half's rows are the rows of its lines in order, so the result is the one-thread
-  // parse); a fault names its line, the first half's first.
+  // uninitialised: ProfileColumn), so no row is copied and no page is touched twice.
   ProfileCsv profile;
   const char* const p = text.data() + pos;
   const char* const end = text.data() + text.size();
-  const char* mid = end;
-  if (end - p > kTwoThreadBytes) mid = std::find(p + (end - p) / 2, end, '\n');
-  const auto where_a = [&](std::size_t k) { return Where(path, line_no + k); };
-  const auto size_columns = [&](std::size_t rows) {
-    core::ReserveLarge(profile.x_m, rows);
-    core::ReserveLarge(profile.z_m, rows);
-    profile.x_m.resize(rows);
-    profile.z_m.resize(rows);
-  };
-  std::size_t rows = 0;
-  if (mid == end) {
-    size_columns(CountLines(p, end));
-    std::size_t lines = 0;
-    rows = ParseRows(p, end, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
-  } else {
-    const char* const b = mid + 1;  // the second half's first line
-    std::size_t lines_a = 0, lines_b = 0;
-    std::thread counter([&] { lines_b = CountLines(b, end); });
-    lines_a = CountLines(p, b);
-    counter.join();
-    size_columns(lines_a + lines_b);
-    std::size_t rows_a = 0, rows_b = 0;
-    std::exception_ptr fault_a, fault_b;
-    std::thread worker([&] {
-      const auto where_b = [&](std::size_t k) { return Where(path, line_no + lines_a + k); };
-      try {
-        std::size_t lines = 0;
-        rows_b = ParseRows(b, end, where_b, layout, profile.x_m.data() + lines_a,
-                           profile.z_m.data() + lines_a, lines);
-      } catch (...) {
-        fault_b = std::current_exception();
-      }
-    });
-    try {
-      std::size_t lines = 0;
-      rows_a = ParseRows(p, b, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
-    } catch (...) {
-      fault_a = std::current_exception();
-    }
-    worker.join();
-    if (fault_a) std::rethrow_exception(fault_a);
-    if (fault_b) std::rethrow_exception(fault_b);
-    if (rows_a < lines_a) {
-      for (auto* column : {&profile.x_m, &profile.z_m})
-        std::memmove(column->data() + rows_a, column->data() + lines_a, rows_b * sizeof(double));
-    }
-    rows = rows_a + rows_b;
+  const std::size_t lines = CountLines(p, end);
+  for (auto* column : {&profile.x_m, &profile.z_m}) {
+    core::ReserveLarge(*column, lines);
+    column->resize(lines);
   }
+  std::size_t counted = 0;
+  const std::size_t rows =
+      ParseRows(p, end, [&](std::size_t k) { return Where(path, line_no + k); }, layout,
+                profile.x_m.data(), profile.z_m.data(), counted);
   profile.x_m.resize(rows);
   profile.z_m.resize(rows);
   // The order checks; a fault names its line, found again only then.

@@ -20,9 +20,17 @@
 
 namespace roughscan::app {
 
+// Storage of at least kHugeAlignedBytes, mapped on its own at a 2 MiB boundary and marked for
+// transparent huge pages, so that filling it takes one fault per 2 MiB from its first byte (a
+// malloc'ed block starts mid-page: its first up to 2 MiB were 4 KiB faults, each dear on a
+// virtual machine). Throws std::bad_alloc when the address space is not there.
+inline constexpr std::size_t kHugeAlignedBytes = std::size_t{4} << 20;
+void* AllocateHugeAligned(std::size_t bytes);
+void FreeHugeAligned(void* p, std::size_t bytes) noexcept;
+
 // std::allocator, except that a new element is left uninitialised (resize does not write
 // it), so a column sized for the most rows a file can hold costs address space only until
-// its rows are written.
+// its rows are written, and that a large block is huge-page aligned (AllocateHugeAligned).
 template <class T>
 struct UninitialisedAllocator : std::allocator<T> {
   template <class U>
@@ -32,6 +40,17 @@ struct UninitialisedAllocator : std::allocator<T> {
   UninitialisedAllocator() = default;
   template <class U>
   UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    if (n >= kHugeAlignedBytes / sizeof(T) && n <= std::size_t(-1) / 2 / sizeof(T))
+      return static_cast<T*>(AllocateHugeAligned(n * sizeof(T)));
+    return std::allocator<T>::allocate(n);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n >= kHugeAlignedBytes / sizeof(T) && n <= std::size_t(-1) / 2 / sizeof(T))
+      FreeHugeAligned(p, n * sizeof(T));
+    else
+      std::allocator<T>::deallocate(p, n);
+  }
   template <class U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;
