@@ -35,6 +35,20 @@ add_executable(roughscan-analyze analyze_main.cpp)
 target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_cli roughscan_warnings)
 # Exec'd by `roughscan analyze`, it is that command, --version included (app/analyze_handoff.hpp).
 target_compile_definitions(roughscan-analyze PRIVATE ROUGHSCAN_VERSION="${PROJECT_VERSION}")
+# Linked statically (the C library and the C++ runtime too: Debian's libc6-dev and libstdc++-dev
+# ship the archives), so that it starts without the dynamic loader: about 2 ms less CPU per call
+# (docs/roughness.md, "analyze on long profiles"). Not under the sanitizers, whose runtimes are
+# shared, nor where a static C++ program does not link.
+if(NOT ROUGHSCAN_SANITIZE AND NOT ROUGHSCAN_FUZZ)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static)
+  check_cxx_source_compiles("#include <string>\n#include <thread>\nint main(int c, char**) { std::thread t([]{}); t.join(); return static_cast<int>(std::to_string(c).size()); }"
+    ROUGHSCAN_STATIC_CXX_LINKS)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(ROUGHSCAN_STATIC_CXX_LINKS)
+    target_link_options(roughscan-analyze PRIVATE -static)
+  endif()
+endif()
 install(TARGETS roughscan-analyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a

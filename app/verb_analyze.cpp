@@ -22,6 +22,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -481,6 +485,164 @@ struct RowLayout {
   std::size_t field_count = 0;
 };
 
+// Rows of one shape, parsed by a plan (x86-64, where SSE2 is). A row's shape is its first 32
+// bytes with every digit replaced by '0'. Rows of a column written with one format mostly share
+// their shape (the digits change; a sign, an exponent's sign or an integer digit more changes
+// it). For a row that is plain (PlanOfRow below), the plan holds its shape and where each
+// wanted field's digits, point and exponent are; a later row of the same shape is then parsed
+// from those positions, without scanning its bytes: one comparison of 32 bytes, a few digit
+// words and Clinger's rule (as ParseCommonField: the same value as from_chars). Any other row,
+// or one whose mantissa or exponent breaks Clinger's bounds, takes the general parse.
+#if defined(__SSE2__)
+#define ROUGHSCAN_ROW_PLANS 1
+#else
+#define ROUGHSCAN_ROW_PLANS 0
+#endif
+
+#if ROUGHSCAN_ROW_PLANS
+// Where one wanted field's parts are, as offsets from the row's start.
+struct FieldPlan {
+  bool negative = false, exponent_negative = false;
+  int integer_at = 0, integer_digits = 0;    // the digits before the point
+  int fraction_at = 0, fraction_digits = 0;  // after it
+  int exponent_at = 0, exponent_digits = 0;  // after e[+-] (0 digits: no exponent)
+};
+
+struct RowPlan {
+  __m128i shape_lo, shape_hi;  // the row's first 32 bytes, digits as '0'
+  std::uint32_t care = 0;      // the bytes of the row and its newline
+  int length = 0;              // 0: no plan
+  FieldPlan x, z;
+};
+
+// The 32 bytes at p with their digits as '0': (b & ~digit) | ('0' & digit).
+[[gnu::always_inline]] inline void RowShape(const char* p, __m128i& lo, __m128i& hi) {
+  const __m128i shift = _mm_set1_epi8(static_cast<char>(0x50));
+  const __m128i top = _mm_set1_epi8(static_cast<char>(0x8A));
+  const __m128i zero_char = _mm_set1_epi8('0');
+  const auto shape = [&](__m128i b) {
+    // '0'..'9': b - '0' - 128, as a signed byte, below -118.
+    const __m128i digit = _mm_cmplt_epi8(_mm_add_epi8(b, shift), top);
+    return _mm_or_si128(_mm_andnot_si128(digit, b), _mm_and_si128(digit, zero_char));
+  };
+  lo = shape(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+  hi = shape(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16)));
+}
+
+// The value of the `length` (0..8) digits at p (8 bytes readable): moved to the word's top
+// bytes (leading zeros below) and combined as DigitRun8 does. The bytes after them may be
+// anything: a borrow of their subtraction only runs into the bytes above, shifted out.
+[[gnu::always_inline]] inline std::uint64_t DigitsValue8(const char* p, int length) {
+  if (length == 0) return 0;
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  std::uint64_t d = (v - 0x3030303030303030) << (8 * (8 - length));
+  d = d * 10 + (d >> 8);
+  d = (((d & 0x000000FF000000FF) * (100 + (std::uint64_t{1000000} << 32))) +
+       (((d >> 16) & 0x000000FF000000FF) * (1 + (std::uint64_t{10000} << 32)))) >>
+      32;
+  return d;
+}
+
+inline constexpr std::uint64_t kPow10U64[] = {
+    1,           10,           100,           1000,           10000,           100000,
+    1000000,     10000000,     100000000,     1000000000,     10000000000,     100000000000,
+    1000000000000, 10000000000000, 100000000000000, 1000000000000000, 10000000000000000};
+inline constexpr double kPow10Double[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                          1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// The `length` (0..16) digits at p (16 bytes readable).
+[[gnu::always_inline]] inline std::uint64_t DigitsValue16(const char* p, int length) {
+  if (length <= 8) return DigitsValue8(p, length);
+  return DigitsValue8(p, 8) * kPow10U64[length - 8] + DigitsValue8(p + 8, length - 8);
+}
+
+// One planned field of the row at p; false when Clinger's rule does not hold for its digits.
+[[gnu::always_inline]] inline bool PlannedField(const char* p, const FieldPlan& f, double& value) {
+  const std::uint64_t mantissa =
+      DigitsValue16(p + f.integer_at, f.integer_digits) * kPow10U64[f.fraction_digits] +
+      DigitsValue16(p + f.fraction_at, f.fraction_digits);
+  const int k = static_cast<int>(DigitsValue8(p + f.exponent_at, f.exponent_digits));
+  const int exponent = (f.exponent_negative ? -k : k) - f.fraction_digits;
+  if (mantissa > (std::uint64_t{1} << 53) || exponent < -22 || exponent > 22) return false;
+  const double m = static_cast<double>(mantissa);
+  const double v = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
+  value = f.negative ? -v : v;
+  return true;
+}
+
+// The row at p (64 bytes readable) by `plan`, when it has the plan's shape: its x, z and
+// length with the newline; else 0.
+[[gnu::always_inline]] inline int ParsePlannedRow(const char* p, const RowPlan& plan, double& x,
+                                                  double& z) {
+  __m128i lo, hi;
+  RowShape(p, lo, hi);
+  const std::uint32_t same =
+      static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(lo, plan.shape_lo))) |
+      static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(hi, plan.shape_hi))) << 16;
+  if ((same & plan.care) != plan.care) return 0;
+  if (!PlannedField(p, plan.x, x) || !PlannedField(p, plan.z, z)) return 0;
+  return plan.length;
+}
+
+// The plan of a plain field [s, e) of the row at p: [-]d..d[.d..d][(e|E)[+-]d[d[d]]] with at
+// most 16 digits either side of the point and 19 in all; false when it is not one.
+inline bool PlanField(const char* p, int s, int e, FieldPlan& f) {
+  const auto digit = [&](int i) { return p[i] >= '0' && p[i] <= '9'; };
+  int i = s;
+  f = FieldPlan{};
+  f.negative = i < e && p[i] == '-';
+  i += f.negative;
+  f.integer_at = i;
+  while (i < e && digit(i)) ++i;
+  f.integer_digits = i - f.integer_at;
+  f.fraction_at = i;
+  if (i < e && p[i] == '.') {
+    f.fraction_at = ++i;
+    while (i < e && digit(i)) ++i;
+    f.fraction_digits = i - f.fraction_at;
+  }
+  const int digits = f.integer_digits + f.fraction_digits;
+  if (digits == 0 || digits > 19 || f.integer_digits > 16 || f.fraction_digits > 16) return false;
+  f.exponent_at = i;
+  if (i < e && (p[i] | 0x20) == 'e') {
+    ++i;
+    f.exponent_negative = i < e && p[i] == '-';
+    i += i < e && (p[i] == '-' || p[i] == '+');
+    f.exponent_at = i;
+    while (i < e && digit(i)) ++i;
+    f.exponent_digits = i - f.exponent_at;
+    if (f.exponent_digits < 1 || f.exponent_digits > 3) return false;
+  }
+  return i == e;
+}
+
+// The plan of the row at p (32 bytes readable) when it is plain: its newline within the first
+// 32 bytes (a carriage return before it allowed), the layout's fields, and the wanted ones plain
+// (PlanField); else plan.length = 0.
+inline void PlanOfRow(const char* p, const RowLayout& layout, RowPlan& plan) {
+  plan.length = 0;
+  const char* nl = static_cast<const char*>(std::memchr(p, '\n', 32));
+  if (!nl) return;
+  const int length = static_cast<int>(nl - p);
+  const int stop = length - static_cast<int>(length > 0 && p[length - 1] == '\r');
+  int start = 0;
+  std::size_t col = 0;
+  for (;; ++col) {
+    int finish = start;
+    while (finish < stop && p[finish] != ',') ++finish;
+    if (static_cast<int>(col) == layout.x_col && !PlanField(p, start, finish, plan.x)) return;
+    if (static_cast<int>(col) == layout.z_col && !PlanField(p, start, finish, plan.z)) return;
+    if (finish == stop) break;
+    start = finish + 1;
+  }
+  if (col + 1 != layout.field_count) return;
+  RowShape(p, plan.shape_lo, plan.shape_hi);
+  plan.care = static_cast<std::uint32_t>((std::uint64_t{1} << (length + 1)) - 1);
+  plan.length = length + 1;
+}
+#endif
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
 // returns how many, one scan in place: each wanted field is parsed where it starts
@@ -493,7 +655,27 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
                       const RowLayout& layout, double* __restrict xs, double* __restrict zs,
                       std::size_t& line_no) {
   std::size_t rows = 0;
+#if ROUGHSCAN_ROW_PLANS
+  RowPlan plans[2];  // the last two shapes planned
+#endif
   while (p < end) {
+#if ROUGHSCAN_ROW_PLANS
+    if (end - p >= 64) {
+      double x = kNaN, z = kNaN;
+      int length = ParsePlannedRow(p, plans[0], x, z);
+      if (!length && plans[1].length && (length = ParsePlannedRow(p, plans[1], x, z)))
+        std::swap(plans[0], plans[1]);
+      if (length) {
+        ++line_no;
+        xs[rows] = x;
+        zs[rows] = z;
+        ++rows;
+        p += length;
+        continue;
+      }
+    }
+    const char* const row_start = p;  // a new shape: planned after the general parse below
+#endif
     ++line_no;
     const char* f = p;
     while (f < end && IsBlank(*f)) ++f;
@@ -537,6 +719,16 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
     xs[rows] = x;
     zs[rows] = z;
     ++rows;
+#if ROUGHSCAN_ROW_PLANS
+    if (end - row_start >= 64) {
+      RowPlan plan;
+      PlanOfRow(row_start, layout, plan);
+      if (plan.length) {
+        plans[1] = plans[0];
+        plans[0] = plan;
+      }
+    }
+#endif
   }
   return rows;
 }

@@ -3,6 +3,7 @@
 #include "app/verb_analyze.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -201,6 +202,71 @@ TEST_F(AnalyzeTest, EverySpellingInALongFileReadsAsStrtodReadsIt) {
   }
 }
 
+TEST_F(AnalyzeTest, RowsOfOneShapeReadAsStrtodReadsThem) {
+  // Rows whose bytes differ only in their digits (one shape) are parsed by the plan of the
+  // first of them: every value must still be strtod's double, bit for bit, where the digits
+  // leave Clinger's bounds (a mantissa over 2^53, a power of ten beyond 22), where the shape
+  // changes back and forth (a sign, an exponent's sign), in any column order, with CRLF; x
+  // (increasing) in a few formats.
+  // Templates: 'D' a random digit, anything else as written.
+  const std::vector<std::string> templates{
+      "D.DDDDDD",         "-D.DDDDDDDDDe-DD", "D.DDDDDDDDDe+DD",  "DDDDDDDDDDDDDDDD",
+      "D.DDDDDDDDDDDDDDDDDD", "DDDDDDDDDDDDDDDD.D", "D.DE-DD", "DE+0DD", "DE-2DD", ".DDD", "DDD.",
+      "-0.D", "0.00000000000000000000D", "DDDDDDD.DDDDDDDDD", "D", "-DDDDe-D"};
+  std::mt19937_64 rng(20261225);
+  std::uniform_int_distribution<int> digit(0, 9), coin(0, 3);
+  const auto spell = [&](const std::string& t) {
+    std::string s = t;
+    for (char& c : s)
+      if (c == 'D') c = static_cast<char>('0' + digit(rng));
+    // Now and then the sign or the exponent's sign flips: another shape within the run.
+    if (coin(rng) == 0 && s[0] != '-') s = "-" + s;
+    const auto e = s.find_first_of("eE");
+    if (e != std::string::npos && e + 1 < s.size() && coin(rng) == 0)
+      s[e + 1] = s[e + 1] == '-' ? '+' : '-';
+    return s;
+  };
+  const auto bits = [](double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  for (const char* header : {"x_m,z_m", "z_m,x_m", "id,x_m,note,z_m"}) {
+    for (const bool crlf : {false, true}) {
+      const std::string nl = crlf ? "\r\n" : "\n";
+      std::string csv = std::string(header) + nl;
+      std::vector<std::string> x_text, z_text;
+      for (std::size_t t = 0; t < templates.size(); ++t)
+        for (int i = 0; i < 300; ++i) {
+          // x increasing (the reader checks its order), spelt one way per run.
+          const char* x_formats[] = {"%.6f", "%.9e", "%.17g", "%.4f", "%.3E", "%.12f"};
+          char buf[64];
+          std::snprintf(buf, sizeof buf, x_formats[t % 6], 0.001 * static_cast<double>(x_text.size()));
+          x_text.emplace_back(buf);
+          z_text.push_back(spell(templates[t]));
+          const std::string& x = x_text.back();
+          const std::string& z = z_text.back();
+          if (header[0] == 'x') csv += x + "," + z + nl;
+          else if (header[0] == 'z') csv += z + "," + x + nl;
+          else csv += std::to_string(i) + "," + x + ",n," + z + nl;
+        }
+      const std::string name = std::string(header[0] == 'i' ? "four" : header) + (crlf ? "_crlf" : "");
+      for (const ProfileCsv& p : {ReadProfileCsv(Write("shape.csv", csv)), ParseProfileCsv(csv, name)}) {
+        ASSERT_EQ(p.z_m.size(), z_text.size()) << name;
+        std::size_t wrong = 0;
+        for (std::size_t i = 0; i < z_text.size(); ++i) {
+          const bool x_ok = bits(p.x_m[i]) == bits(std::strtod(x_text[i].c_str(), nullptr));
+          const bool z_ok = bits(p.z_m[i]) == bits(std::strtod(z_text[i].c_str(), nullptr));
+          if ((!x_ok || !z_ok) && wrong++ < 5)
+            ADD_FAILURE() << name << " row " << i << ": '" << x_text[i] << "' -> " << p.x_m[i]
+                          << ", '" << z_text[i] << "' -> " << p.z_m[i];
+        }
+        EXPECT_EQ(wrong, 0u) << name;
+      }
+    }
+  }
+}
+
 TEST_F(AnalyzeTest, AMalformedNumberInALongFileNamesItsLine) {
   // Each malformed spelling, on line 1502 of a long file (where the fast path meets it
   // first and leaves it to the general one), is one line naming file:line, the column and
@@ -225,10 +291,9 @@ TEST_F(AnalyzeTest, AMalformedNumberInALongFileNamesItsLine) {
             p + ":1502: expected 2 fields like the header, got 1");
 }
 
-TEST_F(AnalyzeTest, LongFileReadByTwoThreadsIsTheFileInOrder) {
-  // Over 4 MB the rows are parsed by two threads from a newline near the middle: the samples
-  // are every row in order (blank lines skipped on both sides), and a bad field in the
-  // second half names its own line.
+TEST_F(AnalyzeTest, LongFileIsTheFileInOrder) {
+  // A file of many blocks (5.5 MB): the samples are every row in order (blank lines skipped
+  // near both ends), and a bad field late in the file names its own line.
   std::ostringstream csv;
   csv << "x_m,z_m\n";
   const int rows = 260000;  // about 5.5 MB
@@ -254,11 +319,10 @@ TEST_F(AnalyzeTest, LongFileReadByTwoThreadsIsTheFileInOrder) {
 }
 
 TEST_F(AnalyzeTest, AFileReadInBlocksIsItsTextParsedInMemory) {
-  // A regular file is read in 256 KiB blocks (and by two threads over 4 MB); the samples and
-  // the error lines must be those of the same text parsed in memory (ParseProfileCsv): a line
-  // longer than a block, a first half of blank lines (the second half's rows then go to
-  // columns of their own), a header after more than a block of comments, CRLF, a last line
-  // without its newline.
+  // A regular file is read in 256 KiB blocks; the samples and the error lines must be those of
+  // the same text parsed in memory (ParseProfileCsv): a line longer than a block, 3 MB of blank
+  // lines first (far fewer rows than the columns have room for), a header after more than a
+  // block of comments, CRLF, a last line without its newline.
   const auto rows = [](int count, int from, const std::string& nl) {
     std::string text;
     char buf[64];
@@ -289,8 +353,8 @@ TEST_F(AnalyzeTest, AFileReadInBlocksIsItsTextParsedInMemory) {
              std::memcmp(&read.z_m[i], &parsed.z_m[i], sizeof(double)) == 0;
     EXPECT_TRUE(same) << name;
   }
-  // Faults in the second half of a file read by two threads, and an order fault (its line
-  // found by reading the file again): the same lines as from the text.
+  // A fault after 3 MB of blank lines, and an order fault (its line found by reading the file
+  // again): the same lines as from the text.
   const std::string head = "x_m,z_m\n" + std::string(3 << 20, '\n') + rows(100000, 0, "\n");
   std::string bad_number = head, out_of_order = head;
   bad_number.replace(bad_number.find("\n0.099000,") + 1, 8, "0.09g000");  // row 99
