@@ -23,7 +23,7 @@
 #include <unistd.h>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include <CLI/CLI.hpp>
@@ -506,6 +506,11 @@ struct FieldPlan {
   int integer_at = 0, integer_digits = 0;    // the digits before the point
   int fraction_at = 0, fraction_digits = 0;  // after it
   int exponent_at = 0, exponent_digits = 0;  // after e[+-] (0 digits: no exponent)
+  // For ParsePlannedRunAvx2, when the digits are at most 15 and span at most 16 bytes from
+  // integer_at (`lanes`): the byte of those 16 for each of 16 digits, right-aligned, -1 for a
+  // leading zero (pshufb's order).
+  bool lanes = false;
+  alignas(16) signed char shuffle[16] = {};
 };
 
 struct RowPlan {
@@ -615,7 +620,15 @@ inline bool PlanField(const char* p, int s, int e, FieldPlan& f) {
     f.exponent_digits = i - f.exponent_at;
     if (f.exponent_digits < 1 || f.exponent_digits > 3) return false;
   }
-  return i == e;
+  if (i != e) return false;
+  const int point = f.fraction_at - f.integer_at;  // the first fraction digit's byte
+  f.lanes = digits <= 15 && point + f.fraction_digits <= 16;
+  for (int j = 0; j < 16; ++j) {
+    const int k = j - (16 - digits);  // the digit at byte j
+    f.shuffle[j] = static_cast<signed char>(
+        k < 0 ? -1 : k < f.integer_digits ? k : point + (k - f.integer_digits));
+  }
+  return true;
 }
 
 // The plan of the row at p (32 bytes readable) when it is plain: its newline within the first
@@ -642,6 +655,89 @@ inline void PlanOfRow(const char* p, const RowLayout& layout, RowPlan& plan) {
   plan.care = static_cast<std::uint32_t>((std::uint64_t{1} << (length + 1)) - 1);
   plan.length = length + 1;
 }
+
+// The value of the 1 to 3 exponent digits at p (0 for none).
+[[gnu::always_inline]] inline int ExponentDigits(const char* p, int digits) {
+  switch (digits) {
+    case 0: return 0;
+    case 1: return p[0] - '0';
+    case 2: return (p[0] - '0') * 10 + (p[1] - '0');
+    default: return (p[0] - '0') * 100 + (p[1] - '0') * 10 + (p[2] - '0');
+  }
+}
+
+// The digits of a planned field starting at q, gathered by `order` (FieldPlan::shuffle) and
+// combined in lanes: pairs, fours, eights.
+__attribute__((target("avx2"), always_inline)) inline std::uint64_t PlannedMantissaAvx2(
+    const char* q, __m128i order) {
+  const __m128i d = _mm_shuffle_epi8(
+      _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), _mm_set1_epi8('0')),
+      order);
+  const __m128i fours =
+      _mm_madd_epi16(_mm_maddubs_epi16(d, _mm_set1_epi16(0x010A)), _mm_set1_epi32(0x00010064));
+  const __m128i eights =
+      _mm_madd_epi16(_mm_packus_epi32(fours, fours), _mm_set1_epi32(0x00012710));
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(_mm_cvtsi128_si32(eights))) *
+             100000000 +
+         static_cast<std::uint32_t>(_mm_extract_epi32(eights, 1));
+}
+
+// The rows of plan's shape from p on, at most up to 64 bytes before `end`, with AVX2 (shape
+// in one 32-byte comparison; each field's digits gathered by its shuffle and combined in
+// lanes: pairs, fours, eights): the same values as ParsePlannedRow (at most 15 digits: the
+// mantissa is below 2^53), written to xs, zs; stops at the first other row or one whose power
+// of ten leaves Clinger's bound. Returns how many; p moves past them. Both fields need
+// `lanes`.
+__attribute__((target("avx2"))) std::size_t ParsePlannedRunAvx2(const char*& p,
+                                                                 const char* const end,
+                                                                 const RowPlan& plan,
+                                                                 double* __restrict xs,
+                                                                 double* __restrict zs) {
+  const __m256i shape = _mm256_set_m128i(plan.shape_hi, plan.shape_lo);
+  const __m256i shift = _mm256_set1_epi8(static_cast<char>(0x50));
+  const __m256i top = _mm256_set1_epi8(static_cast<char>(0x8A));
+  const __m256i zero_char = _mm256_set1_epi8('0');
+  const FieldPlan& fx = plan.x;
+  const FieldPlan& fz = plan.z;
+  const __m128i x_order = _mm_load_si128(reinterpret_cast<const __m128i*>(fx.shuffle));
+  const __m128i z_order = _mm_load_si128(reinterpret_cast<const __m128i*>(fz.shuffle));
+  const auto value = [&](const FieldPlan& f, std::uint64_t m, int k, double& v) {
+    const int exponent = (f.exponent_negative ? -k : k) - f.fraction_digits;
+    if (exponent < -22 || exponent > 22) return false;
+    const double d = static_cast<double>(m);
+    const double r = exponent < 0 ? d / kPow10Double[-exponent] : d * kPow10Double[exponent];
+    v = f.negative ? -r : r;
+    return true;
+  };
+  std::size_t rows = 0;
+  while (end - p >= 64) {
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+    const __m256i digit = _mm256_cmpgt_epi8(top, _mm256_add_epi8(b, shift));
+    const std::uint32_t same = static_cast<std::uint32_t>(
+        _mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_blendv_epi8(b, zero_char, digit), shape)));
+    if ((same & plan.care) != plan.care) break;
+    double x, z;
+    if (!value(fx, PlannedMantissaAvx2(p + fx.integer_at, x_order),
+               ExponentDigits(p + fx.exponent_at, fx.exponent_digits), x) ||
+        !value(fz, PlannedMantissaAvx2(p + fz.integer_at, z_order),
+               ExponentDigits(p + fz.exponent_at, fz.exponent_digits), z))
+      break;
+    xs[rows] = x;
+    zs[rows] = z;
+    ++rows;
+    p += plan.length;
+  }
+  return rows;
+}
+
+// Whether the processor has AVX2 (ParsePlannedRunAvx2).
+bool HasAvx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
 #endif
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
@@ -657,9 +753,16 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
   std::size_t rows = 0;
 #if ROUGHSCAN_ROW_PLANS
   RowPlan plans[2];  // the last two shapes planned
+  const bool avx2 = HasAvx2();
 #endif
   while (p < end) {
 #if ROUGHSCAN_ROW_PLANS
+    if (avx2 && plans[0].length && plans[0].x.lanes && plans[0].z.lanes) {
+      const std::size_t run = ParsePlannedRunAvx2(p, end, plans[0], xs + rows, zs + rows);
+      rows += run;
+      line_no += run;
+      if (run) continue;
+    }
     if (end - p >= 64) {
       double x = kNaN, z = kNaN;
       int length = ParsePlannedRow(p, plans[0], x, z);

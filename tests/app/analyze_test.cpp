@@ -207,7 +207,8 @@ TEST_F(AnalyzeTest, RowsOfOneShapeReadAsStrtodReadsThem) {
   // first of them: every value must still be strtod's double, bit for bit, where the digits
   // leave Clinger's bounds (a mantissa over 2^53, a power of ten beyond 22), where the shape
   // changes back and forth (a sign, an exponent's sign), in any column order, with CRLF; x
-  // (increasing) in a few formats.
+  // (increasing) in a few formats. Where the processor has AVX2, runs of one shape go through
+  // ParsePlannedRunAvx2, the rest through the plan one row at a time.
   // Templates: 'D' a random digit, anything else as written.
   const std::vector<std::string> templates{
       "D.DDDDDD",         "-D.DDDDDDDDDe-DD", "D.DDDDDDDDDe+DD",  "DDDDDDDDDDDDDDDD",
