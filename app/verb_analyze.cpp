@@ -741,9 +741,11 @@ bool HasAvx2() {
 #endif
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
-// returns how many, one scan in place: each wanted field is parsed where it starts
-// (ParseField), the others are skipped to their comma; blank lines and comments (first
-// non-blank character '#') are skipped. `line_no` counts the lines (it is line_no + 1 for the
+// returns how many, one scan in place: a row of the shape of one of the last two plain rows by
+// its plan (a run of them by ParsePlannedRunAvx2 where there is AVX2), any other row field by
+// field: each wanted field is parsed where it starts (ParseCommonField, else ParseField), the
+// others are skipped to their comma; blank lines and comments (first non-blank character '#')
+// are skipped. `line_no` counts the lines (it is line_no + 1 for the
 // line at p); a fault names its place as where(line number), so the lines before p are
 // counted only for an error message.
 template <class Where>

@@ -2,8 +2,10 @@
 // [--format json|csv]` (docs/design.md §7): the multiscale roughness of a user's own
 // profiles, as JSON (or CSV) on stdout. Each CSV has a header naming the columns `x_m` and
 // `z_m` (any order, other columns ignored); an empty field or `nan` is a missing sample;
-// `-` reads standard input. A file is mapped (standard input read in blocks) and parsed in
-// place: short decimals by an exact fast path, the rest with std::from_chars.
+// `-` reads standard input. A file is read in blocks (standard input whole) and parsed in
+// place: rows of one shape by a plan (AVX2 where the processor has it), short decimals by an
+// exact fast path, the rest with std::from_chars (docs/roughness.md, "analyze on long
+// profiles").
 #pragma once
 
 #include <iosfwd>

@@ -10,8 +10,10 @@ writes it as the verb's CSV, then times, as medians of --repeats runs:
   - numpy: np.loadtxt of the same file and the least-squares detrended variance of
     docs/design.md §5 with cumulative sums (vectorised over window starts, one pass per
     scale), in this interpreter; its compute part alone is timed as well.
-The sides alternate within each repeat (numpy, then each executable), so that a change of
-load on a shared machine falls on all of them alike. It checks that both give the same std
+The sides alternate within each repeat, so that a change of load on a shared machine falls on
+all of them alike, and their order rotates from one repeat to the next (repeat r starts with
+side r mod k): whichever process runs right after numpy has been seen to pay up to 0.1 s more
+at 1e7 samples, so no side is always the one after it. It checks that both give the same std
 per scale (relative difference printed) and prints wall and CPU time (medians) and the
 ratios numpy / roughscan (goal >= 10x). --also LABEL=PATH times one more executable in the
 same sitting (e.g. an older build; a PATH ending in "roughscan" gets the verb "analyze").
@@ -100,10 +102,13 @@ def timed(fn):
 
 def median_times(fns, repeats):
     """For each of `fns` (name -> function), the medians of wall and CPU time over `repeats`
-    calls and the last result; the functions alternate within each repeat."""
+    calls and the last result; the functions alternate within each repeat, repeat r starting
+    with function r mod len(fns)."""
     samples = {name: ([], [], None) for name in fns}
-    for _ in range(repeats):
-        for name, fn in fns.items():
+    names = list(fns)
+    for r in range(repeats):
+        for name in names[r % len(names):] + names[:r % len(names)]:
+            fn = fns[name]
             wall, cpu, result = timed(fn)
             walls, cpus, _ = samples[name]
             walls.append(wall)
@@ -127,7 +132,7 @@ def main():
         sys.exit(f"analyze_vs_numpy: {args.exe}: not an executable (build the roughscan target)")
     scales = ",".join(str(s) for s in SCALES_M)
     print(f"load average {' '.join(f'{v:.1f}' for v in os.getloadavg())}; medians of "
-          f"{args.repeats} runs, the sides alternating")
+          f"{args.repeats} runs, the sides alternating, their order rotating")
     commands = {"roughscan analyze": (args.exe, "analyze")}
     if os.access(args.lean_exe, os.X_OK):
         commands["roughscan-analyze"] = (args.lean_exe,)
