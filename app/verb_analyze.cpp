@@ -227,6 +227,15 @@ void CheckSamples(std::span<const double> x_m, std::span<const double> z_m, cons
 // Blanks a CSV field may carry around its text.
 bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
+// Powers of ten, exact as integers (to 10^16) and as doubles (to 10^22, Clinger's bound).
+constexpr std::uint64_t kPow10U64[] = {
+    1,           10,           100,           1000,           10000,           100000,
+    1000000,     10000000,     100000000,     1000000000,     10000000000,     100000000000,
+    1000000000000, 10000000000000, 100000000000000, 1000000000000000, 10000000000000000};
+constexpr double kPow10Double[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                          1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
 // The run of ASCII digits at the start of the eight bytes at p (all readable): how many
 // (0..8), and their value in `value`. Eight bytes at once (a little-endian word): a byte is a
 // digit when neither adding 0x46 nor subtracting 0x30 sets its top bit; the lowest flagged byte
@@ -271,13 +280,11 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // the caller rejects more than 19 digits), counting them in `digits`; returns their end.
 [[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
                                                      std::uint64_t& mantissa, int& digits) {
-  static constexpr std::uint64_t kPow10[] = {1,      10,      100,      1000,     10000,
-                                             100000, 1000000, 10000000, 100000000};
   if constexpr (std::endian::native == std::endian::little) {
     while (end - q >= 8) {
       std::uint64_t run = 0;
       const int n = DigitRun8(q, run);
-      mantissa = mantissa * kPow10[n] + run;
+      mantissa = mantissa * kPow10U64[n] + run;
       q += n;
       digits += n;
       if (n < 8) return q;
@@ -293,9 +300,6 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // exactly what from_chars gives (Clinger's fast path). Returns the end of the number, or
 // nullptr when the text is not such a number (then from_chars decides).
 const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const bool negative = q < end && *q == '-';
   q += negative;
   std::uint64_t mantissa = 0;
@@ -320,7 +324,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   }
   if (mantissa > (std::uint64_t{1} << 53) || exponent < -22 || exponent > 22) return nullptr;
   const double m = static_cast<double>(mantissa);
-  value = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  value = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
   if (negative) value = -value;
   return q;
 }
@@ -330,11 +334,6 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
 // above and Clinger's rule of ParseSimpleDecimal: the same value. False for anything else (the
 // general path of ParseField decides). Reads at most 40 bytes from f, which must be readable.
 [[gnu::always_inline]] inline bool ParseCommonField(const char*& f, double& value) {
-  static constexpr std::uint64_t kPow10Int[] = {1,      10,      100,      1000,     10000,
-                                                100000, 1000000, 10000000, 100000000};
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const char* q = f;
   const bool negative = *q == '-';
   q += negative;
@@ -347,7 +346,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
     ++q;
     for (int k = 0; k < 2; ++k) {
       n = DigitRun(q, run);
-      mantissa = mantissa * kPow10Int[n] + run;
+      mantissa = mantissa * kPow10U64[n] + run;
       q += n;
       digits += n;
       exponent -= n;
@@ -370,7 +369,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
       exponent > 22)
     return false;
   const double m = static_cast<double>(mantissa);
-  const double v = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  const double v = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
   value = negative ? -v : v;
   f = q;
   return true;
@@ -549,13 +548,6 @@ struct RowPlan {
   return d;
 }
 
-inline constexpr std::uint64_t kPow10U64[] = {
-    1,           10,           100,           1000,           10000,           100000,
-    1000000,     10000000,     100000000,     1000000000,     10000000000,     100000000000,
-    1000000000000, 10000000000000, 100000000000000, 1000000000000000, 10000000000000000};
-inline constexpr double kPow10Double[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                          1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
 // The `length` (0..16) digits at p (16 bytes readable).
 [[gnu::always_inline]] inline std::uint64_t DigitsValue16(const char* p, int length) {
