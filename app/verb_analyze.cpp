@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <string.h>  // memrchr (GNU)
-#include <exception>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -17,12 +16,15 @@
 #include <optional>
 #include <span>
 #include <sstream>
-#include <thread>
 
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -225,6 +227,15 @@ void CheckSamples(std::span<const double> x_m, std::span<const double> z_m, cons
 // Blanks a CSV field may carry around its text.
 bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
+// Powers of ten, exact as integers (to 10^16) and as doubles (to 10^22, Clinger's bound).
+constexpr std::uint64_t kPow10U64[] = {
+    1,           10,           100,           1000,           10000,           100000,
+    1000000,     10000000,     100000000,     1000000000,     10000000000,     100000000000,
+    1000000000000, 10000000000000, 100000000000000, 1000000000000000, 10000000000000000};
+constexpr double kPow10Double[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                          1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
 // The run of ASCII digits at the start of the eight bytes at p (all readable): how many
 // (0..8), and their value in `value`. Eight bytes at once (a little-endian word): a byte is a
 // digit when neither adding 0x46 nor subtracting 0x30 sets its top bit; the lowest flagged byte
@@ -269,13 +280,11 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // the caller rejects more than 19 digits), counting them in `digits`; returns their end.
 [[gnu::always_inline]] inline const char* ReadDigits(const char* q, const char* end,
                                                      std::uint64_t& mantissa, int& digits) {
-  static constexpr std::uint64_t kPow10[] = {1,      10,      100,      1000,     10000,
-                                             100000, 1000000, 10000000, 100000000};
   if constexpr (std::endian::native == std::endian::little) {
     while (end - q >= 8) {
       std::uint64_t run = 0;
       const int n = DigitRun8(q, run);
-      mantissa = mantissa * kPow10[n] + run;
+      mantissa = mantissa * kPow10U64[n] + run;
       q += n;
       digits += n;
       if (n < 8) return q;
@@ -291,9 +300,6 @@ bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // exactly what from_chars gives (Clinger's fast path). Returns the end of the number, or
 // nullptr when the text is not such a number (then from_chars decides).
 const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const bool negative = q < end && *q == '-';
   q += negative;
   std::uint64_t mantissa = 0;
@@ -318,7 +324,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
   }
   if (mantissa > (std::uint64_t{1} << 53) || exponent < -22 || exponent > 22) return nullptr;
   const double m = static_cast<double>(mantissa);
-  value = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  value = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
   if (negative) value = -value;
   return q;
 }
@@ -328,11 +334,6 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
 // above and Clinger's rule of ParseSimpleDecimal: the same value. False for anything else (the
 // general path of ParseField decides). Reads at most 40 bytes from f, which must be readable.
 [[gnu::always_inline]] inline bool ParseCommonField(const char*& f, double& value) {
-  static constexpr std::uint64_t kPow10Int[] = {1,      10,      100,      1000,     10000,
-                                                100000, 1000000, 10000000, 100000000};
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const char* q = f;
   const bool negative = *q == '-';
   q += negative;
@@ -345,7 +346,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
     ++q;
     for (int k = 0; k < 2; ++k) {
       n = DigitRun(q, run);
-      mantissa = mantissa * kPow10Int[n] + run;
+      mantissa = mantissa * kPow10U64[n] + run;
       q += n;
       digits += n;
       exponent -= n;
@@ -368,7 +369,7 @@ const char* ParseSimpleDecimal(const char* q, const char* end, double& value) {
       exponent > 22)
     return false;
   const double m = static_cast<double>(mantissa);
-  const double v = exponent < 0 ? m / kPow10[-exponent] : m * kPow10[exponent];
+  const double v = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
   value = negative ? -v : v;
   f = q;
   return true;
@@ -483,13 +484,260 @@ struct RowLayout {
   std::size_t field_count = 0;
 };
 
-// Files longer than this are parsed by two threads.
-constexpr std::ptrdiff_t kTwoThreadBytes = 4 << 20;
+// Rows of one shape, parsed by a plan (x86-64, where SSE2 is). A row's shape is its first 32
+// bytes with every digit replaced by '0'. Rows of a column written with one format mostly share
+// their shape (the digits change; a sign, an exponent's sign or an integer digit more changes
+// it). For a row that is plain (PlanOfRow below), the plan holds its shape and where each
+// wanted field's digits, point and exponent are; a later row of the same shape is then parsed
+// from those positions, without scanning its bytes: one comparison of 32 bytes, a few digit
+// words and Clinger's rule (as ParseCommonField: the same value as from_chars). Any other row,
+// or one whose mantissa or exponent breaks Clinger's bounds, takes the general parse.
+#if defined(__SSE2__)
+#define ROUGHSCAN_ROW_PLANS 1
+#else
+#define ROUGHSCAN_ROW_PLANS 0
+#endif
+
+#if ROUGHSCAN_ROW_PLANS
+// Where one wanted field's parts are, as offsets from the row's start.
+struct FieldPlan {
+  bool negative = false, exponent_negative = false;
+  int integer_at = 0, integer_digits = 0;    // the digits before the point
+  int fraction_at = 0, fraction_digits = 0;  // after it
+  int exponent_at = 0, exponent_digits = 0;  // after e[+-] (0 digits: no exponent)
+  // For ParsePlannedRunAvx2, when the digits are at most 15 and span at most 16 bytes from
+  // integer_at (`lanes`): the byte of those 16 for each of 16 digits, right-aligned, -1 for a
+  // leading zero (pshufb's order).
+  bool lanes = false;
+  alignas(16) signed char shuffle[16] = {};
+};
+
+struct RowPlan {
+  __m128i shape_lo, shape_hi;  // the row's first 32 bytes, digits as '0'
+  std::uint32_t care = 0;      // the bytes of the row and its newline
+  int length = 0;              // 0: no plan
+  FieldPlan x, z;
+};
+
+// The 32 bytes at p with their digits as '0': (b & ~digit) | ('0' & digit).
+[[gnu::always_inline]] inline void RowShape(const char* p, __m128i& lo, __m128i& hi) {
+  const __m128i shift = _mm_set1_epi8(static_cast<char>(0x50));
+  const __m128i top = _mm_set1_epi8(static_cast<char>(0x8A));
+  const __m128i zero_char = _mm_set1_epi8('0');
+  const auto shape = [&](__m128i b) {
+    // '0'..'9': b - '0' - 128, as a signed byte, below -118.
+    const __m128i digit = _mm_cmplt_epi8(_mm_add_epi8(b, shift), top);
+    return _mm_or_si128(_mm_andnot_si128(digit, b), _mm_and_si128(digit, zero_char));
+  };
+  lo = shape(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+  hi = shape(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16)));
+}
+
+// The value of the `length` (0..8) digits at p (8 bytes readable): moved to the word's top
+// bytes (leading zeros below) and combined as DigitRun8 does. The bytes after them may be
+// anything: a borrow of their subtraction only runs into the bytes above, shifted out.
+[[gnu::always_inline]] inline std::uint64_t DigitsValue8(const char* p, int length) {
+  if (length == 0) return 0;
+  std::uint64_t v;
+  std::memcpy(&v, p, sizeof v);
+  std::uint64_t d = (v - 0x3030303030303030) << (8 * (8 - length));
+  d = d * 10 + (d >> 8);
+  d = (((d & 0x000000FF000000FF) * (100 + (std::uint64_t{1000000} << 32))) +
+       (((d >> 16) & 0x000000FF000000FF) * (1 + (std::uint64_t{10000} << 32)))) >>
+      32;
+  return d;
+}
+
+
+// The `length` (0..16) digits at p (16 bytes readable).
+[[gnu::always_inline]] inline std::uint64_t DigitsValue16(const char* p, int length) {
+  if (length <= 8) return DigitsValue8(p, length);
+  return DigitsValue8(p, 8) * kPow10U64[length - 8] + DigitsValue8(p + 8, length - 8);
+}
+
+// One planned field of the row at p; false when Clinger's rule does not hold for its digits.
+[[gnu::always_inline]] inline bool PlannedField(const char* p, const FieldPlan& f, double& value) {
+  const std::uint64_t mantissa =
+      DigitsValue16(p + f.integer_at, f.integer_digits) * kPow10U64[f.fraction_digits] +
+      DigitsValue16(p + f.fraction_at, f.fraction_digits);
+  const int k = static_cast<int>(DigitsValue8(p + f.exponent_at, f.exponent_digits));
+  const int exponent = (f.exponent_negative ? -k : k) - f.fraction_digits;
+  if (mantissa > (std::uint64_t{1} << 53) || exponent < -22 || exponent > 22) return false;
+  const double m = static_cast<double>(mantissa);
+  const double v = exponent < 0 ? m / kPow10Double[-exponent] : m * kPow10Double[exponent];
+  value = f.negative ? -v : v;
+  return true;
+}
+
+// The row at p (64 bytes readable) by `plan`, when it has the plan's shape: its x, z and
+// length with the newline; else 0.
+[[gnu::always_inline]] inline int ParsePlannedRow(const char* p, const RowPlan& plan, double& x,
+                                                  double& z) {
+  __m128i lo, hi;
+  RowShape(p, lo, hi);
+  const std::uint32_t same =
+      static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(lo, plan.shape_lo))) |
+      static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(hi, plan.shape_hi))) << 16;
+  if ((same & plan.care) != plan.care) return 0;
+  if (!PlannedField(p, plan.x, x) || !PlannedField(p, plan.z, z)) return 0;
+  return plan.length;
+}
+
+// The plan of a plain field [s, e) of the row at p: [-]d..d[.d..d][(e|E)[+-]d[d[d]]] with at
+// most 16 digits either side of the point and 19 in all; false when it is not one.
+inline bool PlanField(const char* p, int s, int e, FieldPlan& f) {
+  const auto digit = [&](int i) { return p[i] >= '0' && p[i] <= '9'; };
+  int i = s;
+  f = FieldPlan{};
+  f.negative = i < e && p[i] == '-';
+  i += f.negative;
+  f.integer_at = i;
+  while (i < e && digit(i)) ++i;
+  f.integer_digits = i - f.integer_at;
+  f.fraction_at = i;
+  if (i < e && p[i] == '.') {
+    f.fraction_at = ++i;
+    while (i < e && digit(i)) ++i;
+    f.fraction_digits = i - f.fraction_at;
+  }
+  const int digits = f.integer_digits + f.fraction_digits;
+  if (digits == 0 || digits > 19 || f.integer_digits > 16 || f.fraction_digits > 16) return false;
+  f.exponent_at = i;
+  if (i < e && (p[i] | 0x20) == 'e') {
+    ++i;
+    f.exponent_negative = i < e && p[i] == '-';
+    i += i < e && (p[i] == '-' || p[i] == '+');
+    f.exponent_at = i;
+    while (i < e && digit(i)) ++i;
+    f.exponent_digits = i - f.exponent_at;
+    if (f.exponent_digits < 1 || f.exponent_digits > 3) return false;
+  }
+  if (i != e) return false;
+  const int point = f.fraction_at - f.integer_at;  // the first fraction digit's byte
+  f.lanes = digits <= 15 && point + f.fraction_digits <= 16;
+  for (int j = 0; j < 16; ++j) {
+    const int k = j - (16 - digits);  // the digit at byte j
+    f.shuffle[j] = static_cast<signed char>(
+        k < 0 ? -1 : k < f.integer_digits ? k : point + (k - f.integer_digits));
+  }
+  return true;
+}
+
+// The plan of the row at p (32 bytes readable) when it is plain: its newline within the first
+// 32 bytes (a carriage return before it allowed), the layout's fields, and the wanted ones plain
+// (PlanField); else plan.length = 0.
+inline void PlanOfRow(const char* p, const RowLayout& layout, RowPlan& plan) {
+  plan.length = 0;
+  const char* nl = static_cast<const char*>(std::memchr(p, '\n', 32));
+  if (!nl) return;
+  const int length = static_cast<int>(nl - p);
+  const int stop = length - static_cast<int>(length > 0 && p[length - 1] == '\r');
+  int start = 0;
+  std::size_t col = 0;
+  for (;; ++col) {
+    int finish = start;
+    while (finish < stop && p[finish] != ',') ++finish;
+    if (static_cast<int>(col) == layout.x_col && !PlanField(p, start, finish, plan.x)) return;
+    if (static_cast<int>(col) == layout.z_col && !PlanField(p, start, finish, plan.z)) return;
+    if (finish == stop) break;
+    start = finish + 1;
+  }
+  if (col + 1 != layout.field_count) return;
+  RowShape(p, plan.shape_lo, plan.shape_hi);
+  plan.care = static_cast<std::uint32_t>((std::uint64_t{1} << (length + 1)) - 1);
+  plan.length = length + 1;
+}
+
+// The value of the 1 to 3 exponent digits at p (0 for none).
+[[gnu::always_inline]] inline int ExponentDigits(const char* p, int digits) {
+  switch (digits) {
+    case 0: return 0;
+    case 1: return p[0] - '0';
+    case 2: return (p[0] - '0') * 10 + (p[1] - '0');
+    default: return (p[0] - '0') * 100 + (p[1] - '0') * 10 + (p[2] - '0');
+  }
+}
+
+// The digits of a planned field starting at q, gathered by `order` (FieldPlan::shuffle) and
+// combined in lanes: pairs, fours, eights.
+__attribute__((target("avx2"), always_inline)) inline std::uint64_t PlannedMantissaAvx2(
+    const char* q, __m128i order) {
+  const __m128i d = _mm_shuffle_epi8(
+      _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), _mm_set1_epi8('0')),
+      order);
+  const __m128i fours =
+      _mm_madd_epi16(_mm_maddubs_epi16(d, _mm_set1_epi16(0x010A)), _mm_set1_epi32(0x00010064));
+  const __m128i eights =
+      _mm_madd_epi16(_mm_packus_epi32(fours, fours), _mm_set1_epi32(0x00012710));
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(_mm_cvtsi128_si32(eights))) *
+             100000000 +
+         static_cast<std::uint32_t>(_mm_extract_epi32(eights, 1));
+}
+
+// The rows of plan's shape from p on, at most up to 64 bytes before `end`, with AVX2 (shape
+// in one 32-byte comparison; each field's digits gathered by its shuffle and combined in
+// lanes: pairs, fours, eights): the same values as ParsePlannedRow (at most 15 digits: the
+// mantissa is below 2^53), written to xs, zs; stops at the first other row or one whose power
+// of ten leaves Clinger's bound. Returns how many; p moves past them. Both fields need
+// `lanes`.
+__attribute__((target("avx2"))) std::size_t ParsePlannedRunAvx2(const char*& p,
+                                                                 const char* const end,
+                                                                 const RowPlan& plan,
+                                                                 double* __restrict xs,
+                                                                 double* __restrict zs) {
+  const __m256i shape = _mm256_set_m128i(plan.shape_hi, plan.shape_lo);
+  const __m256i shift = _mm256_set1_epi8(static_cast<char>(0x50));
+  const __m256i top = _mm256_set1_epi8(static_cast<char>(0x8A));
+  const __m256i zero_char = _mm256_set1_epi8('0');
+  const FieldPlan& fx = plan.x;
+  const FieldPlan& fz = plan.z;
+  const __m128i x_order = _mm_load_si128(reinterpret_cast<const __m128i*>(fx.shuffle));
+  const __m128i z_order = _mm_load_si128(reinterpret_cast<const __m128i*>(fz.shuffle));
+  const auto value = [&](const FieldPlan& f, std::uint64_t m, int k, double& v) {
+    const int exponent = (f.exponent_negative ? -k : k) - f.fraction_digits;
+    if (exponent < -22 || exponent > 22) return false;
+    const double d = static_cast<double>(m);
+    const double r = exponent < 0 ? d / kPow10Double[-exponent] : d * kPow10Double[exponent];
+    v = f.negative ? -r : r;
+    return true;
+  };
+  std::size_t rows = 0;
+  while (end - p >= 64) {
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+    const __m256i digit = _mm256_cmpgt_epi8(top, _mm256_add_epi8(b, shift));
+    const std::uint32_t same = static_cast<std::uint32_t>(
+        _mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_blendv_epi8(b, zero_char, digit), shape)));
+    if ((same & plan.care) != plan.care) break;
+    double x, z;
+    if (!value(fx, PlannedMantissaAvx2(p + fx.integer_at, x_order),
+               ExponentDigits(p + fx.exponent_at, fx.exponent_digits), x) ||
+        !value(fz, PlannedMantissaAvx2(p + fz.integer_at, z_order),
+               ExponentDigits(p + fz.exponent_at, fz.exponent_digits), z))
+      break;
+    xs[rows] = x;
+    zs[rows] = z;
+    ++rows;
+    p += plan.length;
+  }
+  return rows;
+}
+
+// Whether the processor has AVX2 (ParsePlannedRunAvx2).
+bool HasAvx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+#endif
 
 // Writes the rows of the lines in [p, end) to x[0 ..], z[0 ..] (room for one row per line) and
-// returns how many, one scan in place: each wanted field is parsed where it starts
-// (ParseField), the others are skipped to their comma; blank lines and comments (first
-// non-blank character '#') are skipped. `line_no` counts the lines (it is line_no + 1 for the
+// returns how many, one scan in place: a row of the shape of one of the last two plain rows by
+// its plan (a run of them by ParsePlannedRunAvx2 where there is AVX2), any other row field by
+// field: each wanted field is parsed where it starts (ParseCommonField, else ParseField), the
+// others are skipped to their comma; blank lines and comments (first non-blank character '#')
+// are skipped. `line_no` counts the lines (it is line_no + 1 for the
 // line at p); a fault names its place as where(line number), so the lines before p are
 // counted only for an error message.
 template <class Where>
@@ -497,7 +745,34 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
                       const RowLayout& layout, double* __restrict xs, double* __restrict zs,
                       std::size_t& line_no) {
   std::size_t rows = 0;
+#if ROUGHSCAN_ROW_PLANS
+  RowPlan plans[2];  // the last two shapes planned
+  const bool avx2 = HasAvx2();
+#endif
   while (p < end) {
+#if ROUGHSCAN_ROW_PLANS
+    if (avx2 && plans[0].length && plans[0].x.lanes && plans[0].z.lanes) {
+      const std::size_t run = ParsePlannedRunAvx2(p, end, plans[0], xs + rows, zs + rows);
+      rows += run;
+      line_no += run;
+      if (run) continue;
+    }
+    if (end - p >= 64) {
+      double x = kNaN, z = kNaN;
+      int length = ParsePlannedRow(p, plans[0], x, z);
+      if (!length && plans[1].length && (length = ParsePlannedRow(p, plans[1], x, z)))
+        std::swap(plans[0], plans[1]);
+      if (length) {
+        ++line_no;
+        xs[rows] = x;
+        zs[rows] = z;
+        ++rows;
+        p += length;
+        continue;
+      }
+    }
+    const char* const row_start = p;  // a new shape: planned after the general parse below
+#endif
     ++line_no;
     const char* f = p;
     while (f < end && IsBlank(*f)) ++f;
@@ -541,6 +816,16 @@ std::size_t ParseRows(const char* p, const char* const end, const Where& where,
     xs[rows] = x;
     zs[rows] = z;
     ++rows;
+#if ROUGHSCAN_ROW_PLANS
+    if (end - row_start >= 64) {
+      RowPlan plan;
+      PlanOfRow(row_start, layout, plan);
+      if (plan.length) {
+        plans[1] = plans[0];
+        plans[0] = plan;
+      }
+    }
+#endif
   }
   return rows;
 }
@@ -665,32 +950,14 @@ void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, ReadBuffer&
   }
 }
 
-// The first newline at or after byte `from` of `fd`'s first `size` bytes (`size` if none).
-std::size_t NextNewline(int fd, std::size_t from, std::size_t size, const std::string& path) {
-  char block[4096];
-  while (from < size) {
-    const ssize_t n = ::pread(fd, block, std::min(sizeof block, size - from),
-                              static_cast<off_t>(from));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw InputError(path + ": read error");
-    if (const void* nl = std::memchr(block, '\n', static_cast<std::size_t>(n)))
-      return from + static_cast<std::size_t>(static_cast<const char*>(nl) - block);
-    from += static_cast<std::size_t>(n);
-  }
-  return size;
-}
-
 // ReadProfileCsv for the regular file `fd` of `size` bytes; nullopt when its header is not
 // within the first kHeaderBytes or the columns cannot be reserved for the most rows (then the
 // caller parses the whole text, its rows counted first). The rows are read in blocks
 // (ForEachBlockOfLines) and parsed into columns reserved for the most rows the file can hold
 // (address space only: ProfileColumn leaves them unwritten), so no page is touched twice and the
-// file is not mapped. Over kTwoThreadBytes the rows are cut at a newline near the middle and
-// the halves parsed by two threads: the second first counts the first half's lines, so that its
-// rows go after as many, moved down over the blank lines of the first half if it had any (each
-// half's rows are the rows of its lines in order, so the result is the one-thread parse). A
-// fault names its line, the first half's first; an order fault's line is found by reading the
-// file again.
+// file is not mapped. One thread: a second one, parsing the second half, first had to read the
+// first half again to count its lines, which cost more CPU than it saved wall time
+// (docs/roughness.md). An order fault's line is found by reading the file again.
 std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::string& path) {
   ReadBuffer start(std::min(size, kHeaderBytes));
   for (std::size_t got = 0; got < start.size();) {
@@ -717,65 +984,12 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
   }
   double* const xs = profile.x_m.data();
   double* const zs = profile.z_m.data();
-  const auto where_a = [&](std::size_t k) { return Where(path, header.line_no + k); };
-  // The rows of [from, to) to xs + at, zs + at; returns how many.
-  const auto parse = [&](std::size_t from, std::size_t to, const auto& where, double* x, double* z,
-                         ReadBuffer& buffer) {
-    std::size_t rows = 0, line_no = 0;
-    ForEachBlockOfLines(fd, from, to, buffer, path, [&](const char* p, const char* e) {
-      rows += ParseRows(p, e, where, layout, x + rows, z + rows, line_no);
-    });
-    return rows;
-  };
-  const std::size_t cut =
-      size - begin > static_cast<std::size_t>(kTwoThreadBytes)
-          ? NextNewline(fd, begin + (size - begin) / 2, size, path) + 1
-          : size;
+  const auto where = [&](std::size_t k) { return Where(path, header.line_no + k); };
   ReadBuffer buffer;
-  std::size_t rows = 0;
-  if (cut >= size) {
-    rows = parse(begin, size, where_a, xs, zs, buffer);
-  } else {
-    // The second half's rows go after the first half's lines; where that would not leave room
-    // for the most rows it can hold (a first half of blank lines), to columns of its own.
-    std::size_t lines_a = 0, rows_a = 0, rows_b = 0;
-    ProfileColumn own_x, own_z;
-    std::exception_ptr fault_a, fault_b;
-    std::thread worker([&] {
-      try {
-        ReadBuffer buffer_b;
-        ForEachBlockOfLines(fd, begin, cut, buffer_b, path, [&](const char* p, const char* e) {
-          lines_a += CountLines(p, e);
-        });
-        const auto where_b = [&](std::size_t k) { return Where(path, header.line_no + lines_a + k); };
-        double *x = xs + lines_a, *z = zs + lines_a;
-        if (lines_a + MostRows(size - cut, layout) > room) {
-          own_x.resize(MostRows(size - cut, layout));
-          own_z.resize(own_x.size());
-          x = own_x.data();
-          z = own_z.data();
-        }
-        rows_b = parse(cut, size, where_b, x, z, buffer_b);
-      } catch (...) {
-        fault_b = std::current_exception();
-      }
-    });
-    try {
-      rows_a = parse(begin, cut, where_a, xs, zs, buffer);
-    } catch (...) {
-      fault_a = std::current_exception();
-    }
-    worker.join();
-    if (fault_a) std::rethrow_exception(fault_a);
-    if (fault_b) std::rethrow_exception(fault_b);
-    const double* from_x = own_x.empty() ? xs + lines_a : own_x.data();
-    const double* from_z = own_z.empty() ? zs + lines_a : own_z.data();
-    if (from_x != xs + rows_a) {
-      std::memmove(xs + rows_a, from_x, rows_b * sizeof(double));
-      std::memmove(zs + rows_a, from_z, rows_b * sizeof(double));
-    }
-    rows = rows_a + rows_b;
-  }
+  std::size_t rows = 0, line_no = 0;
+  ForEachBlockOfLines(fd, begin, size, buffer, path, [&](const char* p, const char* e) {
+    rows += ParseRows(p, e, where, layout, xs + rows, zs + rows, line_no);
+  });
   profile.x_m.resize(rows);
   profile.z_m.resize(rows);
   std::unique_ptr<ProfileText> text;  // read again to name an order fault's line
@@ -787,6 +1001,33 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
 }
 }  // namespace
 
+namespace {
+constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+constexpr std::size_t kPageBytes = 4096;
+std::size_t RoundUp(std::size_t v, std::size_t to) { return (v + to - 1) / to * to; }
+}  // namespace
+
+void* AllocateHugeAligned(std::size_t bytes) {
+  const std::size_t length = RoundUp(bytes, kPageBytes);
+  // Mapped 2 MiB longer, then the unaligned head and the tail are unmapped.
+  void* raw = ::mmap(nullptr, length + kHugePageBytes, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const auto start = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = RoundUp(start, kHugePageBytes);
+  if (aligned > start) ::munmap(raw, aligned - start);
+  const std::size_t tail = start + length + kHugePageBytes - (aligned + length);
+  if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + length), tail);
+#ifdef MADV_HUGEPAGE
+  ::madvise(reinterpret_cast<void*>(aligned), length, MADV_HUGEPAGE);
+#endif
+  return reinterpret_cast<void*>(aligned);
+}
+
+void FreeHugeAligned(void* p, std::size_t bytes) noexcept {
+  ::munmap(p, RoundUp(bytes, kPageBytes));
+}
+
 ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   CsvHeader header;
   ParseHeader(text, true, path, header);
@@ -794,63 +1035,19 @@ ProfileCsv ParseProfileCsv(std::string_view text, const std::string& path) {
   const RowLayout& layout = header.layout;
 
   // Rows, in place over the buffer, into arrays sized for one row per line (left
-  // uninitialised: ProfileColumn), so no row is copied and no page is touched twice. A long
-  // text is cut at a newline near its middle and the two halves parsed by two threads, each
-  // first counting its lines: the first half's rows go to the start, the second half's after
-  // the first half's line count, moved down over the blank lines of the first half if it had
-  // any (each half's rows are the rows of its lines in order, so the result is the one-thread
-  // parse); a fault names its line, the first half's first.
+  // uninitialised: ProfileColumn), so no row is copied and no page is touched twice.
   ProfileCsv profile;
   const char* const p = text.data() + pos;
   const char* const end = text.data() + text.size();
-  const char* mid = end;
-  if (end - p > kTwoThreadBytes) mid = std::find(p + (end - p) / 2, end, '\n');
-  const auto where_a = [&](std::size_t k) { return Where(path, line_no + k); };
-  const auto size_columns = [&](std::size_t rows) {
-    core::ReserveLarge(profile.x_m, rows);
-    core::ReserveLarge(profile.z_m, rows);
-    profile.x_m.resize(rows);
-    profile.z_m.resize(rows);
-  };
-  std::size_t rows = 0;
-  if (mid == end) {
-    size_columns(CountLines(p, end));
-    std::size_t lines = 0;
-    rows = ParseRows(p, end, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
-  } else {
-    const char* const b = mid + 1;  // the second half's first line
-    std::size_t lines_a = 0, lines_b = 0;
-    std::thread counter([&] { lines_b = CountLines(b, end); });
-    lines_a = CountLines(p, b);
-    counter.join();
-    size_columns(lines_a + lines_b);
-    std::size_t rows_a = 0, rows_b = 0;
-    std::exception_ptr fault_a, fault_b;
-    std::thread worker([&] {
-      const auto where_b = [&](std::size_t k) { return Where(path, line_no + lines_a + k); };
-      try {
-        std::size_t lines = 0;
-        rows_b = ParseRows(b, end, where_b, layout, profile.x_m.data() + lines_a,
-                           profile.z_m.data() + lines_a, lines);
-      } catch (...) {
-        fault_b = std::current_exception();
-      }
-    });
-    try {
-      std::size_t lines = 0;
-      rows_a = ParseRows(p, b, where_a, layout, profile.x_m.data(), profile.z_m.data(), lines);
-    } catch (...) {
-      fault_a = std::current_exception();
-    }
-    worker.join();
-    if (fault_a) std::rethrow_exception(fault_a);
-    if (fault_b) std::rethrow_exception(fault_b);
-    if (rows_a < lines_a) {
-      for (auto* column : {&profile.x_m, &profile.z_m})
-        std::memmove(column->data() + rows_a, column->data() + lines_a, rows_b * sizeof(double));
-    }
-    rows = rows_a + rows_b;
+  const std::size_t lines = CountLines(p, end);
+  for (auto* column : {&profile.x_m, &profile.z_m}) {
+    core::ReserveLarge(*column, lines);
+    column->resize(lines);
   }
+  std::size_t counted = 0;
+  const std::size_t rows =
+      ParseRows(p, end, [&](std::size_t k) { return Where(path, line_no + k); }, layout,
+                profile.x_m.data(), profile.z_m.data(), counted);
   profile.x_m.resize(rows);
   profile.z_m.resize(rows);
   // The order checks; a fault names its line, found again only then.
