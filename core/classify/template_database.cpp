@@ -250,7 +250,12 @@ void SignatureWindow::MedianCorrected(std::vector<double>& out) const {
       const double v = variance_[i][k], f = floor_[i][k];
       if (std::isfinite(v)) scratch_.push_back(v - (std::isfinite(f) ? f : 0.0));
     }
-    if (!scratch_.empty()) out[k] = MedianInPlace(scratch_.data(), scratch_.size());
+    // Too few frames measured the scale: their median is no sample of the surface.
+    const double held = static_cast<double>(variance_.size());
+    if (scratch_.empty() ||
+        static_cast<double>(scratch_.size()) < kMinMeasuredFrameFraction * held)
+      continue;
+    out[k] = MedianInPlace(scratch_.data(), scratch_.size());
   }
 }
 

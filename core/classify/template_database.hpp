@@ -96,14 +96,25 @@ void SignatureVariances(RoughnessSignature kind, double roughness_floor_m2,
 // pipeline's K-frame running average of V (a NaN is skipped per scale).
 class SignatureWindow {
  public:
+  // A scale enters the median signature when at least this fraction of the frames held
+  // measured it (see MedianCorrected).
+  static constexpr double kMinMeasuredFrameFraction = 0.5;
+
   SignatureWindow(int frames, std::size_t scales) : frames_(frames), scales_(scales) {}
   // One measured frame (`floor_m2` empty: no floor, counted as NaN).
   void Add(std::span<const double> variance_m2, std::span<const double> floor_m2);
   // Mean floor per scale into `out` (resized to the scales); NaN where no frame had one.
   void MeanFloor(std::vector<double>& out) const;
   // Median over the frames of v_f - F_f per scale (a NaN floor counts as 0), unclamped;
-  // NaN where no frame measured the scale. Robust to the few frames of a window that an
-  // edge or an occlusion spoils (their variance is one to two orders above the rest).
+  // NaN where fewer than half of the frames held (kMinMeasuredFrameFraction) measured the
+  // scale. Robust to the few frames of a window that an edge or an occlusion spoils (their
+  // variance is one to two orders above the rest). Why the half: a frame measures a scale
+  // only where its profile has a window with 80 % of its rows (docs/design.md §5); on a
+  // profile broken into short runs (grass in low sun: the blades hide the line on 64 % of
+  // the rows and the hidden rows give no centre) the 20 and 30 mm windows are measured on
+  // 29 % and 9 % of the frames, only on the frames where the line happened to run unbroken,
+  // and the median of those few is a biased sample of the surface (grass measured on its
+  // least hidden stretches reads like mulch; docs/templates.md, "Low sun: grass").
   void MedianCorrected(std::vector<double>& out) const;
 
  private:

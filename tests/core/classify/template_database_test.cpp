@@ -341,5 +341,26 @@ TEST(TemplateDatabaseTest, CorrectedSignatureSubtractsTheFloorAboveItsClamp) {
   EXPECT_DOUBLE_EQ(clamped[1], 3.5);
 }
 
+// A scale that fewer than half of the frames measured (a profile in short runs: only the
+// frames where the line ran unbroken have a window there) is missing from the median
+// signature instead of being the median of those few; half or more still counts.
+TEST(TemplateDatabaseTest, MedianSignatureLeavesOutAScaleFewFramesMeasured) {
+  SignatureWindow window(4, 3);
+  window.Add(std::vector<double>{1.0, 2.0, kNaN}, {});
+  window.Add(std::vector<double>{2.0, kNaN, kNaN}, {});
+  window.Add(std::vector<double>{3.0, 4.0, kNaN}, {});
+  window.Add(std::vector<double>{4.0, kNaN, 9.0}, {});
+  std::vector<double> median;
+  window.MedianCorrected(median);
+  EXPECT_DOUBLE_EQ(median[0], 2.5);  // 4 of 4 frames
+  EXPECT_DOUBLE_EQ(median[1], 3.0);  // 2 of 4: half, kept (median of 2 and 4)
+  EXPECT_TRUE(std::isnan(median[2]));  // 1 of 4: left out
+  // Before the window fills, the fraction is of the frames held: 1 of 1.
+  SignatureWindow young(4, 1);
+  young.Add(std::vector<double>{5.0}, {});
+  young.MedianCorrected(median);
+  EXPECT_DOUBLE_EQ(median[0], 5.0);
+}
+
 }  // namespace
 }  // namespace roughscan::core
