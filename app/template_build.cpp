@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include "app/backend.hpp"
 #include "app/experiments.hpp"
@@ -429,6 +430,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
       std::vector<std::vector<double>> all_distances = distances;
       std::vector<int> all_truth = truth;
       std::vector<double> weight(distances.size(), 1.0);
+      std::vector<double> all_mean_z2 = mean_z2;
+      std::vector<bool> all_right = one.right;
       for (std::size_t k = 1; k < more.size(); ++k) {
         const HeldOut& h = more[k];
         if (h.distances.empty()) continue;
@@ -437,6 +440,8 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         all_distances.insert(all_distances.end(), h.distances.begin(), h.distances.end());
         all_truth.insert(all_truth.end(), h.truth.begin(), h.truth.end());
         weight.insert(weight.end(), h.distances.size(), w);
+        all_mean_z2.insert(all_mean_z2.end(), h.mean_z2.begin(), h.mean_z2.end());
+        all_right.insert(all_right.end(), h.right.begin(), h.right.end());
       }
       core::ConfidenceTemperature t;
       t.distance = distance;
@@ -452,6 +457,11 @@ std::vector<core::ConfidenceTemperature> FitCalibration(
         right += std::min_element(d.begin(), d.end()) - d.begin() == truth[i];
       }
       t.held_out_accuracy = right / static_cast<double>(distances.size());
+      // The reliability curve R(q) on the same folds and weights (core/surface_classifier.hpp):
+      // the confidence becomes the posterior times the held-out accuracy at the signature's
+      // distance from its nearest template.
+      std::tie(t.reliability_mean_z2, t.reliability_right) =
+          core::FitReliability(all_mean_z2, all_right, weight);
       // No logistic model (confidence_logistic) any more: on the development seed of the
       // transfer its P(right | margin, q), fitted on these folds, said 0.85 on the wrong
       // signatures and the posterior at T 0.68 (docs/templates.md, "Calibrated

@@ -70,6 +70,8 @@ SurfaceClassifier::SurfaceClassifier(TemplateDatabase database, const Classifier
       calibrated_ = true;
       if (options_.unknown_rule) unknown_mean_z2_ = t.unknown_mean_z2;
       logistic_ = t.confidence_logistic;
+      reliability_q_ = t.reliability_mean_z2;
+      reliability_right_ = t.reliability_right;
     }
 }
 
@@ -120,6 +122,63 @@ double FitConfidenceTemperature(const std::vector<std::vector<double>>& distance
       hi = mid;
   }
   return std::exp(0.5 * (lo + hi));
+}
+
+double ReliabilityAt(std::span<const double> mean_z2, std::span<const double> right, double q) {
+  if (mean_z2.empty() || mean_z2.size() != right.size() || std::isnan(q)) return kNaN;
+  const auto it = std::lower_bound(mean_z2.begin(), mean_z2.end(), q);
+  return it == mean_z2.end() ? right.back() : right[static_cast<std::size_t>(it - mean_z2.begin())];
+}
+
+std::pair<std::vector<double>, std::vector<double>> FitReliability(
+    std::span<const double> mean_z2, const std::vector<bool>& right,
+    std::span<const double> weight) {
+  if (mean_z2.size() != right.size() || (!weight.empty() && weight.size() != right.size()))
+    throw std::invalid_argument("FitReliability: " + std::to_string(mean_z2.size()) +
+                                " distances, " + std::to_string(right.size()) + " labels, " +
+                                std::to_string(weight.size()) + " weights");
+  // The usable signatures in order of q.
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < mean_z2.size(); ++i)
+    if (std::isfinite(mean_z2[i]) && (weight.empty() || weight[i] > 0)) order.push_back(i);
+  if (order.empty()) throw std::invalid_argument("FitReliability: no usable signature");
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return mean_z2[a] < mean_z2[b]; });
+  // Pool adjacent violators for a non-increasing fit: a step is merged with the one before
+  // while its mean is not below it (ties pool too, so a run of right signatures is one
+  // step, not many of one each). Signatures of equal q share a step.
+  struct Step {
+    double right = 0, weight = 0, q_min = 0, q_max = 0;
+  };
+  std::vector<Step> steps;
+  for (std::size_t i : order) {
+    const double w = weight.empty() ? 1.0 : weight[i];
+    const double y = right[i] ? 1.0 : 0.0;
+    if (!steps.empty() && steps.back().q_max == mean_z2[i]) {
+      steps.back().right += w * y;
+      steps.back().weight += w;
+    } else {
+      steps.push_back({w * y, w, mean_z2[i], mean_z2[i]});
+    }
+    while (steps.size() > 1) {
+      const Step& b = steps.back();
+      Step& a = steps[steps.size() - 2];
+      if (a.right / a.weight > b.right / b.weight) break;
+      a.right += b.right;
+      a.weight += b.weight;
+      a.q_max = b.q_max;
+      steps.pop_back();
+    }
+  }
+  // Smoothed values, kept non-increasing; upper bounds between steps.
+  std::vector<double> q, r;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    double value = (steps[k].right + 1.0) / (steps[k].weight + 2.0);
+    if (!r.empty()) value = std::min(value, r.back());
+    q.push_back(k + 1 < steps.size() ? 0.5 * (steps[k].q_max + steps[k + 1].q_min) : steps[k].q_max);
+    r.push_back(value);
+  }
+  return {std::move(q), std::move(r)};
 }
 
 namespace {
@@ -299,6 +358,9 @@ Classification SurfaceClassifier::Classify(std::span<const double> variance_m2,
   // The calibrated confidence, where the database has the model and there is a runner-up.
   if (!logistic_.empty() && std::isfinite(out.margin))
     out.confidence = CalibratedConfidence(logistic_, out.margin, out.mean_z2);
+  // The posterior discounted by how often the nearest template is right this far from it.
+  else if (!reliability_q_.empty() && std::isfinite(out.mean_z2))
+    out.confidence = out.posterior * ReliabilityAt(reliability_q_, reliability_right_, out.mean_z2);
   if (unknown_mean_z2_ > 0 && out.mean_z2 > unknown_mean_z2_) {
     out.unknown = true;
     out.surface = SurfaceClass::kUnknown;

@@ -49,6 +49,18 @@
 //   u = ln(q + 0.01), q = min_c q_c (how far the signature is from its nearest template),
 // FitConfidenceLogistic; the confidence reported is then that probability. It does not
 // change which class wins.
+// Reliability (databases whose setting has a reliability curve, every build since issue 22's
+// third round): the posterior answers "which class, if the signature is like the templates'
+// own"; how far the signature is from its nearest template says how often that answer holds
+// on conditions the templates never saw. The build measures it on its held-out folds (every
+// condition alone and every subset of up to half of them held out together, each subset
+// size weighing the same): R(q), the fraction of held-out signatures whose nearest template
+// was right, as a non-increasing function of their q (FitReliability, a weighted isotonic
+// fit, Laplace-smoothed per step). The confidence reported is then
+//   posterior at T x R(q):
+// low when the signature sits between two classes (small margin, the posterior) or far from
+// the template it is nearest (large q, R). On the transfer's development seed the held-out
+// accuracy falls from 1.00 below q = 0.75 to 0.70-0.84 between q = 1 and 3 (docs/templates.md).
 // Unknown: a signature far from every template is not forced into the nearest class. Its
 // mean squared z-score against template c, q_c = sum_k w_k (f_k - mu_ck)^2 / s'_ck^2 /
 // sum_k w_k (w = 1 for roughness, colour_weight for colour), is compared with the
@@ -60,6 +72,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -112,6 +125,8 @@ class SurfaceClassifier {
   std::span<const double> mean_z2() const { return mean_z2_; }
   // The unknown threshold in use (0: none).
   double unknown_mean_z2() const { return unknown_mean_z2_; }
+  // The reliability curve in use (empty: none; see above).
+  std::span<const double> reliability_mean_z2() const { return reliability_q_; }
   // The calibrated confidence model in use ({a, b, c}; empty: the posterior is reported).
   std::span<const double> confidence_logistic() const { return logistic_; }
   // The confidence temperature in use, and whether the database supplied it.
@@ -132,6 +147,7 @@ class SurfaceClassifier {
   double temperature_ = 1.0;
   double unknown_mean_z2_ = 0.0;
   std::vector<double> logistic_;
+  std::vector<double> reliability_q_, reliability_right_;
   bool calibrated_ = false;
 };
 
@@ -150,6 +166,22 @@ std::vector<double> FitConfidenceLogistic(std::span<const double> margin,
                                           std::span<const double> mean_z2,
                                           const std::vector<bool>& right,
                                           std::span<const double> weight = {});
+
+// R(q) of a reliability curve (steps: `right[i]` for q <= `mean_z2[i]`, the last beyond);
+// NaN for a NaN q or an empty curve.
+double ReliabilityAt(std::span<const double> mean_z2, std::span<const double> right, double q);
+
+// The reliability curve of held-out signatures: their min q, whether their nearest template
+// was right and (empty: all 1) a weight each. Weighted isotonic regression (pool adjacent
+// violators, ties pooled) of right on q, non-increasing; each step's value is then smoothed as
+// (weighted right + 1) / (weight + 2), as the temperature's accuracy is, and the steps
+// kept non-increasing. Returns {mean_z2 upper bounds, right}: the upper bound of a step is
+// the midpoint between its largest q and the next step's smallest (the last step's: its
+// largest q). Non-finite q and weights <= 0 are skipped. Throws std::invalid_argument on
+// mismatched sizes or no usable signature.
+std::pair<std::vector<double>, std::vector<double>> FitReliability(
+    std::span<const double> mean_z2, const std::vector<bool>& right,
+    std::span<const double> weight = {});
 
 // Posterior of the nearest template at temperature T from one signature's distances
 // (NaN entries ignored): 1 / sum_j exp(-(D_j - D_min) / 2T).

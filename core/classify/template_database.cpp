@@ -101,8 +101,26 @@ std::vector<TemplateCondition> ReadConditions(const cv::FileNode& root, int vers
   return out;
 }
 
+// The reliability curve: both lists as long as each other, q increasing and >= 0, the
+// fraction right in [0, 1] and not increasing.
+void CheckReliability(const std::vector<double>& mean_z2, const std::vector<double>& right,
+                      const std::string& where) {
+  if (mean_z2.size() != right.size())
+    throw TemplateDatabaseError(where + ": 'reliability_mean_z2' has " +
+                                std::to_string(mean_z2.size()) + " values, 'reliability_right' " +
+                                std::to_string(right.size()));
+  for (std::size_t i = 0; i < mean_z2.size(); ++i) {
+    if (!(mean_z2[i] >= 0) || !std::isfinite(mean_z2[i]) || (i > 0 && !(mean_z2[i] > mean_z2[i - 1])))
+      throw TemplateDatabaseError(where + ": 'reliability_mean_z2' must be finite, >= 0 and increasing (entry " +
+                                  std::to_string(i) + ")");
+    if (!(right[i] >= 0 && right[i] <= 1) || (i > 0 && right[i] > right[i - 1]))
+      throw TemplateDatabaseError(where + ": 'reliability_right' must be in [0, 1] and not increasing (entry " +
+                                  std::to_string(i) + ")");
+  }
+}
+
 // The per-setting confidence calibration (`confidence_temperatures`: temperature, unknown
-// threshold, logistic model), each entry checked.
+// threshold, logistic model, reliability curve), each entry checked.
 std::vector<ConfidenceTemperature> ReadConfidenceSettings(const cv::FileNode& root,
                                                           const std::string& origin) {
   std::vector<ConfidenceTemperature> out;
@@ -112,7 +130,8 @@ std::vector<ConfidenceTemperature> ReadConfidenceSettings(const cv::FileNode& ro
         origin + ": confidence_temperatures[" + std::to_string(t_index++) + "]";
     CheckKeys(n,
               {"distance", "colour", "colour_weight", "min_log_spread", "temperature", "signatures",
-               "held_out_accuracy", "held_out", "unknown_mean_z2", "confidence_logistic"},
+               "held_out_accuracy", "held_out", "unknown_mean_z2", "confidence_logistic",
+               "reliability_mean_z2", "reliability_right"},
               where);
     ConfidenceTemperature t;
     const std::string distance = static_cast<std::string>(Require(n, "distance", where));
@@ -139,6 +158,9 @@ std::vector<ConfidenceTemperature> ReadConfidenceSettings(const cv::FileNode& ro
                       [](double x) { return std::isfinite(x); })))
       throw TemplateDatabaseError(where + ": 'confidence_logistic' must be 3 finite numbers, got " +
                                   std::to_string(t.confidence_logistic.size()));
+    for (const auto& x : n["reliability_mean_z2"]) t.reliability_mean_z2.push_back(double(x));
+    for (const auto& x : n["reliability_right"]) t.reliability_right.push_back(double(x));
+    CheckReliability(t.reliability_mean_z2, t.reliability_right, where);
     if (!(t.unknown_mean_z2 >= 0))
       throw TemplateDatabaseError(where + ": 'unknown_mean_z2' must be >= 0");
     if (!(t.temperature > 0) || !std::isfinite(t.temperature))
@@ -473,6 +495,16 @@ void SaveTemplateDatabase(const TemplateDatabase& db, const std::filesystem::pat
             fs << "confidence_logistic"
                << "[:";
             for (double x : t.confidence_logistic) fs << x;
+            fs << "]";
+          }
+          if (!t.reliability_mean_z2.empty()) {
+            fs << "reliability_mean_z2"
+               << "[:";
+            for (double x : t.reliability_mean_z2) fs << x;
+            fs << "]";
+            fs << "reliability_right"
+               << "[:";
+            for (double x : t.reliability_right) fs << x;
             fs << "]";
           }
         }

@@ -28,7 +28,8 @@
 //     - {distance: "gaussian", colour: 1, colour_weight: 1., min_log_spread: 0.05,
 //        temperature: 40.2, signatures: 2800, held_out_accuracy: 0.997,
 //        held_out: "condition", unknown_mean_z2: 31.5,
-//        confidence_logistic: [a, b, c]}  # (optional) calibrated confidence, see the classifier
+//        confidence_logistic: [a, b, c],  # (optional, older builds) calibrated confidence
+//        reliability_mean_z2: [0.6, ...], reliability_right: [0.99, ...]}  # (optional) R(q)
 //   colour_features: ["chroma_r", ...] # names of the colour features (empty: none)
 //   built_with: "roughscan templates build ..."  # provenance
 //   seeds: [900001, ...]              # every seed used; evaluation must avoid them
@@ -169,6 +170,13 @@ struct ConfidenceTemperature {
   // coefficients {a, b, c} of P(right | margin, q) fitted on the held-out signatures, or
   // empty (the confidence is then the posterior at `temperature`).
   std::vector<double> confidence_logistic{};
+  // The reliability curve R(q) (core/surface_classifier.hpp, ReliabilityAt): on the
+  // held-out signatures, the fraction whose nearest template was right, as a non-increasing
+  // step function of their min q: R = reliability_right[i] for q up to
+  // reliability_mean_z2[i] (increasing), the last value beyond. Empty: no curve (the
+  // confidence is the posterior at `temperature`, as in files written before it).
+  std::vector<double> reliability_mean_z2{};
+  std::vector<double> reliability_right{};
 };
 
 struct TemplateDatabase {

@@ -268,6 +268,68 @@ TEST(SurfaceClassifierTest, ConfidenceIsTheDatabasesLogisticWhenItHasOne) {
   EXPECT_NEAR(c.confidence, 1.0 / (1.0 + std::exp(-(0.5 - std::log(5.0)))), 1e-12);
 }
 
+// The reliability curve is the held-out accuracy as a non-increasing function of q: on
+// held-out signatures drawn with P(right | q) = 1 for q < 1 and 0.5 above, the isotonic fit
+// recovers both levels (smoothed as (right + 1) / (n + 2)) and a weight counts like repeated
+// signatures; the classifier then reports the posterior times R(q).
+TEST(SurfaceClassifierTest, ReliabilityCurveIsTheHeldOutAccuracyAtTheSignaturesDistance) {
+  std::mt19937_64 rng(22);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> q;
+  std::vector<bool> right;
+  for (int i = 0; i < 4000; ++i) {
+    const double qi = 2.0 * u(rng);
+    q.push_back(qi);
+    right.push_back(qi < 1.0 || u(rng) < 0.5);
+  }
+  const auto [bound, value] = FitReliability(q, right);
+  ASSERT_FALSE(bound.empty());
+  for (std::size_t i = 1; i < value.size(); ++i) {
+    EXPECT_GT(bound[i], bound[i - 1]);
+    EXPECT_LE(value[i], value[i - 1]);
+  }
+  EXPECT_GT(ReliabilityAt(bound, value, 0.5), 0.99);
+  EXPECT_NEAR(ReliabilityAt(bound, value, 1.5), 0.5, 0.06);
+  EXPECT_NEAR(ReliabilityAt(bound, value, 50.0), value.back(), 0.0);
+  EXPECT_TRUE(std::isnan(ReliabilityAt(bound, value, kNaN)));
+  // Two signatures, one right at q = 1 and one wrong at q = 2: steps (1 + 1) / 3 and 1 / 3
+  // with the bound between them at 1.5; a weight of 3 on the wrong one is (0 + 1) / 5.
+  const std::vector<double> two{1.0, 2.0};
+  const auto [b2, v2] = FitReliability(two, {true, false});
+  ASSERT_EQ(b2.size(), 2u);
+  EXPECT_DOUBLE_EQ(b2[0], 1.5);
+  EXPECT_DOUBLE_EQ(v2[0], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(v2[1], 1.0 / 3.0);
+  const std::vector<double> w{1.0, 3.0};
+  EXPECT_DOUBLE_EQ(FitReliability(two, {true, false}, w).second[1], 1.0 / 5.0);
+  // A wrong signature at small q and a right one at large q pool into one step.
+  const auto [b3, v3] = FitReliability(two, {false, true});
+  ASSERT_EQ(v3.size(), 1u);
+  EXPECT_DOUBLE_EQ(v3[0], 2.0 / 4.0);
+  EXPECT_THROW(FitReliability(two, {true}), std::invalid_argument);
+
+  // In the classifier: two classes 1 apart, spread 0.5, s_min 0; at the upper template
+  // q = 0 and the confidence is the posterior times R(0); 1 above it (q = 4), times R(4).
+  TemplateDatabase db;
+  db.scales_m = {0.05};
+  db.templates = {{SurfaceClass::kSmooth, 1, 5, {-16.0}, {0.5}, {}, {}},
+                  {SurfaceClass::kDirt, 1, 5, {-15.0}, {0.5}, {}, {}}};
+  ConfidenceTemperature t{SignatureDistance::kGaussian, false, 1.0, 0.0, 2.0, 10, 0.9};
+  t.reliability_mean_z2 = {1.0, 3.0};
+  t.reliability_right = {0.9, 0.4};
+  db.confidence_temperatures = {t};
+  ClassifierOptions o;
+  o.min_log_spread = 0.0;
+  SurfaceClassifier classifier(db, o);
+  const Classification at = classifier.Classify(std::vector<double>{std::exp(-15.0)}, {});
+  EXPECT_EQ(at.surface, SurfaceClass::kDirt);
+  EXPECT_NEAR(at.posterior, 1.0 / (1.0 + std::exp(-4.0 / 4.0)), 1e-12);
+  EXPECT_NEAR(at.confidence, 0.9 * at.posterior, 1e-12);
+  const Classification above = classifier.Classify(std::vector<double>{std::exp(-14.0)}, {});
+  EXPECT_NEAR(above.mean_z2, 4.0, 1e-9);
+  EXPECT_NEAR(above.confidence, 0.4 * above.posterior, 1e-12);
+}
+
 TEST(SurfaceClassifierTest, CommonOffsetDistanceIsTheFullCovarianceGaussian) {
   // Three scales, spreads s' = (0.3, 0.4, 0.5) (s_min 0), common std t = 0.6: the gaussian
   // distance must be e' C^-1 e + ln det C with C = diag(s'^2) + t^2 1 1^T, computed here

@@ -279,6 +279,8 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   t.held_out = "condition";
   t.unknown_mean_z2 = 12.25;
   t.confidence_logistic = {-1.5, 0.75, -0.25};
+  t.reliability_mean_z2 = {0.5, 1.25};
+  t.reliability_right = {0.996, 0.75};
   a.confidence_temperatures = {t};
   SaveTemplateDatabase(a, file);
   const TemplateDatabase b = LoadTemplateDatabase(file);
@@ -290,6 +292,8 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   EXPECT_EQ(b.confidence_temperatures[0].held_out, "condition");
   EXPECT_DOUBLE_EQ(b.confidence_temperatures[0].unknown_mean_z2, 12.25);
   EXPECT_EQ(b.confidence_temperatures[0].confidence_logistic, t.confidence_logistic);
+  EXPECT_EQ(b.confidence_temperatures[0].reliability_mean_z2, t.reliability_mean_z2);
+  EXPECT_EQ(b.confidence_temperatures[0].reliability_right, t.reliability_right);
 
   // Without its conditions record a version-2 file is refused, naming file and key.
   std::ifstream in(file);
@@ -303,6 +307,15 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   EXPECT_EQ(LoadError(cut), cut.string() +
                                 ": missing key 'conditions' (the conditions the "
                                 "templates were built in; version 2 requires it)");
+  // A reliability curve that rises is refused, naming the entry.
+  const std::string first = "9.9600000000000000e-01";  // reliability_right[0] as written
+  const auto at = text.find(first);
+  ASSERT_NE(at, std::string::npos);
+  const fs::path rising = TempDir() / "db_v2_rising.yaml";
+  Write(rising, text.substr(0, at) + "0.5" + text.substr(at + first.size()));
+  EXPECT_EQ(LoadError(rising), rising.string() +
+                                   ": confidence_temperatures[0]: 'reliability_right' must be in "
+                                   "[0, 1] and not increasing (entry 1)");
   // An unknown key anywhere is refused, naming it.
   const fs::path extra = TempDir() / "db_v2_extra.yaml";
   Write(extra, text + "lighting: 3\n");
