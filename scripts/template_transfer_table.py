@@ -65,6 +65,16 @@ def matrix(rows, form):
                 else:
                     vals.append("%.2f (%s wrong)" % (float(r[key]), r["wrong"]) if int(r["wrong"]) else "- (0 wrong)")
             out.append("| %s, %s | %s |" % (cue, label, " | ".join(vals)))
+    # Over every condition: the wrong signatures' mean confidence (the calibration goal).
+    out.append("")
+    for cue in ("roughness+colour", "roughness"):
+        rs = [cell[("mixed", c, cue)] for c in conditions if ("mixed", c, cue) in cell]
+        n = sum(int(r["signatures"]) for r in rs)
+        wrong = sum(int(r["wrong"]) for r in rs)
+        unknown = sum(int(r["unknown"]) for r in rs)
+        conf = sum(int(r["wrong"]) * float(r["mean_confidence_wrong"]) for r in rs)
+        out.append("- mixed, %s, every condition: %d of %d signatures wrong%s, %d unknown"
+                   % (cue, wrong, n, " at a mean confidence of %.2f" % (conf / wrong) if wrong else "", unknown))
     return "\n".join(out)
 
 
