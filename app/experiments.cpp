@@ -374,10 +374,9 @@ Json ExperimentRecorder::ClassificationSection(const std::vector<eval::FrameScor
       {"recall", recall},
       {"confidence_temperature", JsonNumber(classifier_->temperature())},
       {"confidence_calibrated", classifier_->calibrated()},
-      {"confidence_model", !classifier_->confidence_logistic().empty() ? "logistic"
-                           : !classifier_->reliability_mean_z2().empty()
-                               ? "posterior-reliability"
-                               : "posterior"},
+      {"confidence_model", !classifier_->confidence_logistic().empty()   ? "logistic"
+                           : !classifier_->reliability_mean_z2().empty() ? "posterior-reliability"
+                                                                         : "posterior"},
       {"mean_confidence",
        ratio(conf_right + conf_wrong, static_cast<double>(n_conf_right + n_conf_wrong))},
       {"mean_confidence_correct", ratio(conf_right, static_cast<double>(n_conf_right))},

@@ -130,9 +130,9 @@ double ReliabilityAt(std::span<const double> mean_z2, std::span<const double> ri
   return it == mean_z2.end() ? right.back() : right[static_cast<std::size_t>(it - mean_z2.begin())];
 }
 
-std::pair<std::vector<double>, std::vector<double>> FitReliability(
-    std::span<const double> mean_z2, const std::vector<bool>& right,
-    std::span<const double> weight) {
+std::pair<std::vector<double>, std::vector<double>> FitReliability(std::span<const double> mean_z2,
+                                                                   const std::vector<bool>& right,
+                                                                   std::span<const double> weight) {
   if (mean_z2.size() != right.size() || (!weight.empty() && weight.size() != right.size()))
     throw std::invalid_argument("FitReliability: " + std::to_string(mean_z2.size()) +
                                 " distances, " + std::to_string(right.size()) + " labels, " +
@@ -175,7 +175,8 @@ std::pair<std::vector<double>, std::vector<double>> FitReliability(
   for (std::size_t k = 0; k < steps.size(); ++k) {
     double value = (steps[k].right + 1.0) / (steps[k].weight + 2.0);
     if (!r.empty()) value = std::min(value, r.back());
-    q.push_back(k + 1 < steps.size() ? 0.5 * (steps[k].q_max + steps[k + 1].q_min) : steps[k].q_max);
+    q.push_back(k + 1 < steps.size() ? 0.5 * (steps[k].q_max + steps[k + 1].q_min)
+                                     : steps[k].q_max);
     r.push_back(value);
   }
   return {std::move(q), std::move(r)};

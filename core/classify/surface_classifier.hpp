@@ -72,9 +72,9 @@
 #pragma once
 
 #include <optional>
-#include <utility>
 #include <span>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/base/surface_class.hpp"

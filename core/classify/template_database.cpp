@@ -110,12 +110,15 @@ void CheckReliability(const std::vector<double>& mean_z2, const std::vector<doub
                                 std::to_string(mean_z2.size()) + " values, 'reliability_right' " +
                                 std::to_string(right.size()));
   for (std::size_t i = 0; i < mean_z2.size(); ++i) {
-    if (!(mean_z2[i] >= 0) || !std::isfinite(mean_z2[i]) || (i > 0 && !(mean_z2[i] > mean_z2[i - 1])))
-      throw TemplateDatabaseError(where + ": 'reliability_mean_z2' must be finite, >= 0 and increasing (entry " +
-                                  std::to_string(i) + ")");
+    if (!(mean_z2[i] >= 0) || !std::isfinite(mean_z2[i]) ||
+        (i > 0 && !(mean_z2[i] > mean_z2[i - 1])))
+      throw TemplateDatabaseError(
+          where + ": 'reliability_mean_z2' must be finite, >= 0 and increasing (entry " +
+          std::to_string(i) + ")");
     if (!(right[i] >= 0 && right[i] <= 1) || (i > 0 && right[i] > right[i - 1]))
-      throw TemplateDatabaseError(where + ": 'reliability_right' must be in [0, 1] and not increasing (entry " +
-                                  std::to_string(i) + ")");
+      throw TemplateDatabaseError(
+          where + ": 'reliability_right' must be in [0, 1] and not increasing (entry " +
+          std::to_string(i) + ")");
   }
 }
 
@@ -274,8 +277,7 @@ void SignatureWindow::MedianCorrected(std::vector<double>& out) const {
     }
     // Too few frames measured the scale: their median is no sample of the surface.
     const double held = static_cast<double>(variance_.size());
-    if (scratch_.empty() ||
-        static_cast<double>(scratch_.size()) < kMinMeasuredFrameFraction * held)
+    if (scratch_.empty() || static_cast<double>(scratch_.size()) < kMinMeasuredFrameFraction * held)
       continue;
     out[k] = MedianInPlace(scratch_.data(), scratch_.size());
   }

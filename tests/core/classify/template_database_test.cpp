@@ -365,8 +365,8 @@ TEST(TemplateDatabaseTest, MedianSignatureLeavesOutAScaleFewFramesMeasured) {
   window.Add(std::vector<double>{4.0, kNaN, 9.0}, {});
   std::vector<double> median;
   window.MedianCorrected(median);
-  EXPECT_DOUBLE_EQ(median[0], 2.5);  // 4 of 4 frames
-  EXPECT_DOUBLE_EQ(median[1], 3.0);  // 2 of 4: half, kept (median of 2 and 4)
+  EXPECT_DOUBLE_EQ(median[0], 2.5);    // 4 of 4 frames
+  EXPECT_DOUBLE_EQ(median[1], 3.0);    // 2 of 4: half, kept (median of 2 and 4)
   EXPECT_TRUE(std::isnan(median[2]));  // 1 of 4: left out
   // Before the window fills, the fraction is of the frames held: 1 of 1.
   SignatureWindow young(4, 1);
