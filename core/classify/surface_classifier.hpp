@@ -59,8 +59,8 @@
 // fit, Laplace-smoothed per step). The confidence reported is then
 //   posterior at T x R(q):
 // low when the signature sits between two classes (small margin, the posterior) or far from
-// the template it is nearest (large q, R). On the transfer's development seed the held-out
-// accuracy falls from 1.00 below q = 0.75 to 0.70-0.84 between q = 1 and 3 (docs/templates.md).
+// the template it is nearest (large q, R). In the shipped mixed database, roughness alone,
+// R falls from 1.00-0.98 below q = 1.1 to 0.69-0.75 between q = 1.1 and 8 (docs/templates.md).
 // Unknown: a signature far from every template is not forced into the nearest class. Its
 // mean squared z-score against template c, q_c = sum_k w_k (f_k - mu_ck)^2 / s'_ck^2 /
 // sum_k w_k (w = 1 for roughness, colour_weight for colour), is compared with the
