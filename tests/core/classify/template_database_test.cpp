@@ -279,6 +279,8 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   t.held_out = "condition";
   t.unknown_mean_z2 = 12.25;
   t.confidence_logistic = {-1.5, 0.75, -0.25};
+  t.reliability_mean_z2 = {0.5, 1.25};
+  t.reliability_right = {0.996, 0.75};
   a.confidence_temperatures = {t};
   SaveTemplateDatabase(a, file);
   const TemplateDatabase b = LoadTemplateDatabase(file);
@@ -290,6 +292,8 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   EXPECT_EQ(b.confidence_temperatures[0].held_out, "condition");
   EXPECT_DOUBLE_EQ(b.confidence_temperatures[0].unknown_mean_z2, 12.25);
   EXPECT_EQ(b.confidence_temperatures[0].confidence_logistic, t.confidence_logistic);
+  EXPECT_EQ(b.confidence_temperatures[0].reliability_mean_z2, t.reliability_mean_z2);
+  EXPECT_EQ(b.confidence_temperatures[0].reliability_right, t.reliability_right);
 
   // Without its conditions record a version-2 file is refused, naming file and key.
   std::ifstream in(file);
@@ -303,6 +307,15 @@ TEST(TemplateDatabaseTest, ConditionsRecordRoundTripsInVersion2) {
   EXPECT_EQ(LoadError(cut), cut.string() +
                                 ": missing key 'conditions' (the conditions the "
                                 "templates were built in; version 2 requires it)");
+  // A reliability curve that rises is refused, naming the entry.
+  const std::string first = "9.9600000000000000e-01";  // reliability_right[0] as written
+  const auto at = text.find(first);
+  ASSERT_NE(at, std::string::npos);
+  const fs::path rising = TempDir() / "db_v2_rising.yaml";
+  Write(rising, text.substr(0, at) + "0.5" + text.substr(at + first.size()));
+  EXPECT_EQ(LoadError(rising), rising.string() +
+                                   ": confidence_temperatures[0]: 'reliability_right' must be in "
+                                   "[0, 1] and not increasing (entry 1)");
   // An unknown key anywhere is refused, naming it.
   const fs::path extra = TempDir() / "db_v2_extra.yaml";
   Write(extra, text + "lighting: 3\n");
@@ -339,6 +352,27 @@ TEST(TemplateDatabaseTest, CorrectedSignatureSubtractsTheFloorAboveItsClamp) {
   SignatureVariances(RoughnessSignature::kCorrectedMedian, 3.5, median, mean, clamped);
   EXPECT_DOUBLE_EQ(clamped[0], 4.0);
   EXPECT_DOUBLE_EQ(clamped[1], 3.5);
+}
+
+// A scale that fewer than half of the frames measured (a profile in short runs: only the
+// frames where the line ran unbroken have a window there) is missing from the median
+// signature instead of being the median of those few; half or more still counts.
+TEST(TemplateDatabaseTest, MedianSignatureLeavesOutAScaleFewFramesMeasured) {
+  SignatureWindow window(4, 3);
+  window.Add(std::vector<double>{1.0, 2.0, kNaN}, {});
+  window.Add(std::vector<double>{2.0, kNaN, kNaN}, {});
+  window.Add(std::vector<double>{3.0, 4.0, kNaN}, {});
+  window.Add(std::vector<double>{4.0, kNaN, 9.0}, {});
+  std::vector<double> median;
+  window.MedianCorrected(median);
+  EXPECT_DOUBLE_EQ(median[0], 2.5);    // 4 of 4 frames
+  EXPECT_DOUBLE_EQ(median[1], 3.0);    // 2 of 4: half, kept (median of 2 and 4)
+  EXPECT_TRUE(std::isnan(median[2]));  // 1 of 4: left out
+  // Before the window fills, the fraction is of the frames held: 1 of 1.
+  SignatureWindow young(4, 1);
+  young.Add(std::vector<double>{5.0}, {});
+  young.MedianCorrected(median);
+  EXPECT_DOUBLE_EQ(median[0], 5.0);
 }
 
 }  // namespace
