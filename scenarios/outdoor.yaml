@@ -42,5 +42,14 @@ processing:
   stripe_signal: red-green
   extraction: gaussian
   reject_weak_rows: true
-  weak_row_confidence: 0.6
+  # Rows kept down to confidence 0.3, not quickstart's 0.6: in sun the residual of the sunlit
+  # ground in the frame difference (about 20 DN on gravel at 1000 W/m^2) makes the rows
+  # where the stripe is dim (a stone's steep or dark face) read 0.3-0.6 although their
+  # centre is on the line; 0.6 was set against occluded rows that won at 0.51-0.54, which
+  # the stray-row rule now drops (docs/design.md §6, "Rows the camera cannot see").
+  weak_row_confidence: 0.3
+  # The correction for the ground the camera cannot see (docs/roughness.md, fitted on
+  # stones): on gravel outdoors the hidden valleys read -6 to -7 % without it; on dirt and
+  # rough paper fewer than 1 % of the rows are without a height, so it adds under 2 %.
+  occlusion_gain: 2.0
   running_average_frames: 20
