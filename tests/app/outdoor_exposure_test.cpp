@@ -94,6 +94,43 @@ TEST_F(OutdoorExposureTest, RowsWhereTheLineIsHiddenLeaveNoStrayCentreOnRoughPap
     }
 }
 
+TEST_F(OutdoorExposureTest, OutdoorProcessingKeepsTheDimRowsOfSunlitGravel) {
+  // scenarios/outdoor.yaml on gravel in full sun with 30 mW behind the filter, development
+  // seed 12, 15 frames. On a stone's steep or dark faces the stripe stands about 30 DN above
+  // the background, against a residual of the sunlit stones in the frame difference of about
+  // 20 DN, so those rows read confidence 0.3-0.6 with their centre on the line (simulator
+  // truth, docs/design.md §6). outdoor.yaml keeps rows down to 0.3 (the stray-row rule drops
+  // the occluded picks that quickstart's 0.6 was set against). Measured at b6bbe44: rows
+  // 93.6 % at 0.3 against 80.1 % at 0.6, largest |error| at 20-180 mm 3.5 % against 11.8 %,
+  // height RMSE 0.29 / 0.17 mm.
+  auto run = [&](const std::string& out, const std::string& extra) {
+    const auto r =
+        Run("run '" + (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "outdoor.yaml").string() +
+            "' --out '" + (dir_ / out).string() +
+            "' --frames 15 --seed 12 --no-figures --quiet --set 'terrain.size_m=[1.0, 0.6]' "
+            "--set terrain.base.type=gravel --set lighting.sun.irradiance_w_m2=1000 "
+            "--set sensor.laser.power_mw=30 " +
+            extra);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(ReadAll(dir_ / out / "report.json"));
+  };
+  const nlohmann::json kept = run("outdoor", "");
+  const nlohmann::json strict = run("strict", "--set processing.weak_row_confidence=0.6");
+  const double rows = kept["profile"]["detected_fraction"].get<double>();
+  EXPECT_GE(rows, 0.9);
+  EXPECT_GE(rows, strict["profile"]["detected_fraction"].get<double>() + 0.08);
+  // The rows let in are on the line: heights within 0.5 mm RMS of the truth, and every
+  // scale from 20 mm within 10 % of the true ground.
+  EXPECT_LT(kept["profile"]["height_rmse_m"].get<double>(), 0.0005);
+  const auto& scales = kept["scales_m"];
+  const auto& error = kept["roughness"]["relative_error"];
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    if (scales[k].get<double>() >= 0.02 - 1e-9) {
+      SCOPED_TRACE(scales[k].get<double>());
+      EXPECT_LE(std::abs(error[k].get<double>()), 0.1);
+    }
+}
+
 TEST_F(OutdoorExposureTest, ALaserTooWeakForTheSunGivesOneWarningWithTheNumbers) {
   // The paper's 1 mW stripe in full sun without a filter: found on (almost) no row.
   const nlohmann::json r =
