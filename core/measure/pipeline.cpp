@@ -294,6 +294,9 @@ RoughnessPipeline::RoughnessPipeline(const Calibration& calibration, const Proce
   m.red_minus_green = config.stripe_signal == StripeSignal::kRedGreen;
   m.extractor.reject_weak_rows = config.reject_weak_rows;
   m.extractor.weak_row_confidence = config.weak_row_confidence;
+  // Rows kept below 0.5 must continue a line seen at 0.6 (core/measure/stray_rows.hpp).
+  if (config.reject_weak_rows && config.weak_row_confidence < kStraySeedBelowThreshold)
+    m.stray_options.min_seed_confidence = kStraySeedConfidence;
   m.despike = config.despike == Despike::kHampel;
   m.despike_options = {.half_width_rows = config.despike_half_width_rows,
                        .threshold = config.despike_threshold,

@@ -28,6 +28,16 @@
 // line broken on blades at every height, 6-26 centres a profile of which 69-100 % are in
 // short runs; mulch 0-25 %, gravel 0-4 %, quickstart set-up, seed 11, 30 frames) and the
 // profile is left as it is (the measurement before the rule).
+//
+// Where the weak-row rule keeps dim rows (scenarios/outdoor.yaml keeps rows down to
+// confidence 0.3: in sun a stone's steep or dark faces give true rows of 0.3-0.6), a run
+// of faint picks can be as long as min_run_rows: rough paper in 300-1000 W/m^2, evaluation
+// seed 92 of scenarios/sweeps/outdoor_defaults.yaml, frame 38: 4 rows at column 130.0,
+// confidence 0.40-0.50, where the line is at 160 (+44 % at 30 mm). A dim row is believed
+// when it continues a line seen confidently, as an edge linker's hysteresis does: with
+// min_seed_confidence > 0, a run none of whose rows reaches it is dropped as well, whatever
+// its length and whatever the profile's share of short runs. With min_seed_confidence at or
+// below the weak-row threshold the rule is unchanged (every centre left reaches it).
 #pragma once
 
 #include <span>
@@ -41,11 +51,19 @@ namespace roughscan::core {
 // scenarios/sweeps/outdoor_defaults.yaml: 3 left the +84 % at 50 mm of rough paper in
 // shade at 200 mW, seed 11, 4 removed it).
 struct StrayRowOptions {
-  int max_gap_rows = 3;             // >= 1
-  double max_step_px = 2.0;         // > 0
-  int min_run_rows = 4;             // >= 1
-  double max_stray_fraction = 0.5;  // in [0, 1]
+  int max_gap_rows = 3;              // >= 1
+  double max_step_px = 2.0;          // > 0
+  int min_run_rows = 4;              // >= 1
+  double max_stray_fraction = 0.5;   // in [0, 1]
+  double min_seed_confidence = 0.0;  // in [0, 1]; 0: no seed needed
 };
+
+// The seed the pipeline asks for (core/measure/pipeline.cpp): quickstart's threshold, 0.6,
+// when rows are kept below 0.5 (the 10 % check's occluded picks won at 0.51-0.54,
+// docs/roughness.md); none otherwise, so the scenarios that keep rows from 0.5 or 0.6 up
+// measure as before, bit for bit.
+inline constexpr double kStraySeedConfidence = 0.6;
+inline constexpr double kStraySeedBelowThreshold = 0.5;
 
 // `col_px`, `confidence`: one per window row, as ExtractStripe wrote them; `scratch`: at
 // least 2 col_px.size() ints. Returns the number of rows dropped. No allocation.

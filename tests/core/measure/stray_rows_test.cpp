@@ -117,5 +117,49 @@ TEST(StrayRowsTest, AProfileThatIsMostlyShortRunsIsLeftAsItIs) {
             10);
 }
 
+TEST(StrayRowsTest, WithASeedConfidenceDimRowsAreKeptOnlyWhereTheyContinueASeenLine) {
+  // scenarios/outdoor.yaml keeps rows down to confidence 0.3. A line seen at 0.9 with a
+  // stretch of dim true rows (0.3-0.6: a stone's dark face) is kept whole; a run of 4 faint
+  // picks 30 px beside it (rough paper in sun, evaluation seed 92, frame 38: column 130.0 at
+  // confidence 0.40-0.50, the line at 160) is a run as long as min_run_rows, so only the
+  // seed drops it; so is a dim stretch that no confident row continues.
+  const int n = 120;
+  std::vector<double> col(n, kNaN), truth(n, kNaN);
+  std::vector<float> confidence(n, 0.0f);
+  for (int i = 0; i < 60; ++i) {
+    truth[i] = 160.0 + 0.8 * std::sin(0.2 * i);
+    col[i] = truth[i];
+    confidence[i] = (i >= 20 && i < 35) ? 0.3f + 0.02f * static_cast<float>(i - 20) : 0.9f;
+  }
+  // The line hidden on rows 40-47; the faint run sits on 41-44.
+  for (int i = 40; i < 48; ++i) col[i] = kNaN;
+  for (int i = 41; i < 45; ++i) col[i] = 130.0, confidence[i] = 0.4f + 0.03f * (i - 41);
+  // A dim stretch of its own on rows 80-89 (0.3-0.5), far from any confident row.
+  for (int i = 80; i < 90; ++i) col[i] = 100.0 + 0.5 * (i - 80), confidence[i] = 0.45f;
+  std::vector<int> scratch(2 * n);
+  const std::vector<double> before = col;
+  const std::vector<float> before_confidence = confidence;
+  // Without a seed the rule keeps both runs (each at least min_run_rows long).
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{}, col, confidence, scratch), 0);
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{.min_seed_confidence = 0.6}, col, confidence, scratch),
+            4 + 10);
+  for (int i = 0; i < n; ++i) {
+    SCOPED_TRACE(i);
+    if ((i >= 41 && i < 45) || (i >= 80 && i < 90)) {
+      EXPECT_TRUE(std::isnan(col[i]));
+      EXPECT_EQ(confidence[i], 0.0f);
+    } else if (std::isfinite(truth[i]) && !(i >= 40 && i < 48)) {
+      EXPECT_EQ(col[i], truth[i]);  // the dim rows 20-34 continue the seen line
+      EXPECT_EQ(confidence[i], before_confidence[i]);
+    }
+  }
+  // A seed at or below every kept row's confidence changes nothing.
+  std::vector<double> again = before;
+  std::vector<float> again_confidence = before_confidence;
+  EXPECT_EQ(DropStrayRows(StrayRowOptions{.min_seed_confidence = 0.3}, again, again_confidence,
+                          scratch),
+            0);
+}
+
 }  // namespace
 }  // namespace roughscan::core
