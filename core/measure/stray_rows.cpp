@@ -33,35 +33,25 @@ int DropStrayRows(const StrayRowOptions& options, std::span<double> col_px,
         if (a != b) parent[b] = a;
       }
   }
+  // A run's length: its rows, or with a seed confidence only its rows that reach it.
   for (int i = 0; i < n; ++i)
-    if (std::isfinite(col_px[i])) ++size[RunRoot(parent, i)];
-  int dropped = 0;
-  auto drop = [&](int i) {
-    col_px[i] = std::numeric_limits<double>::quiet_NaN();
-    confidence[i] = 0.0f;
-    ++dropped;
-  };
-  // Runs without a seed row dropped: a seeded root's size is stored negated.
-  if (options.min_seed_confidence > 0.0) {
-    for (int i = 0; i < n; ++i)
-      if (std::isfinite(col_px[i]) && confidence[i] >= options.min_seed_confidence) {
-        const int r = RunRoot(parent, i);
-        size[r] = -std::abs(size[r]);
-      }
-    for (int i = 0; i < n; ++i)
-      if (std::isfinite(col_px[i]) && size[RunRoot(parent, i)] > 0) drop(i);
-  }
+    if (std::isfinite(col_px[i]) && confidence[i] >= options.min_seed_confidence)
+      ++size[RunRoot(parent, i)];
   // Rows of runs shorter than min_run_rows dropped, unless they are most of the centres.
-  auto run_rows = [&](int i) { return std::abs(size[RunRoot(parent, i)]); };
   int centres = 0, stray = 0;
   for (int i = 0; i < n; ++i)
     if (std::isfinite(col_px[i])) {
       ++centres;
-      if (run_rows(i) < options.min_run_rows) ++stray;
+      if (size[RunRoot(parent, i)] < options.min_run_rows) ++stray;
     }
-  if (stray > options.max_stray_fraction * centres) return dropped;
-  for (int i = 0; i < n; ++i)
-    if (std::isfinite(col_px[i]) && run_rows(i) < options.min_run_rows) drop(i);
+  if (stray > options.max_stray_fraction * centres) return 0;
+  int dropped = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(col_px[i]) || size[RunRoot(parent, i)] >= options.min_run_rows) continue;
+    col_px[i] = std::numeric_limits<double>::quiet_NaN();
+    confidence[i] = 0.0f;
+    ++dropped;
+  }
   return dropped;
 }
 

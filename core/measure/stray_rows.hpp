@@ -30,14 +30,16 @@
 // profile is left as it is (the measurement before the rule).
 //
 // Where the weak-row rule keeps dim rows (scenarios/outdoor.yaml keeps rows down to
-// confidence 0.3: in sun a stone's steep or dark faces give true rows of 0.3-0.6), a run
-// of faint picks can be as long as min_run_rows: rough paper in 300-1000 W/m^2, evaluation
-// seed 92 of scenarios/sweeps/outdoor_defaults.yaml, frame 38: 4 rows at column 130.0,
-// confidence 0.40-0.50, where the line is at 160 (+44 % at 30 mm). A dim row is believed
-// when it continues a line seen confidently, as an edge linker's hysteresis does: with
-// min_seed_confidence > 0, a run none of whose rows reaches it is dropped as well, whatever
-// its length and whatever the profile's share of short runs. With min_seed_confidence at or
-// below the weak-row threshold the rule is unchanged (every centre left reaches it).
+// confidence 0.3: in sun a stone's steep or dark faces give true rows of 0.3-0.6), faint
+// picks make runs as long as min_run_rows: rough paper in 300-1000 W/m^2, seed 92 of
+// scenarios/sweeps/outdoor_defaults.yaml, frame 38: 4 rows at column 130.0, confidence
+// 0.40-0.50, where the line is at 160 (+44 % at 30 mm); seed 73, 200 mW, frame 33: 3 rows
+// at 214-216 px of confidence 0.65-1 that a fourth at 0.46 made a run of 4 (+49 %). A dim
+// row is believed when it continues a line seen confidently, as an edge linker's
+// hysteresis does: with min_seed_confidence > 0 a run's length is the number of its rows
+// that reach it, so a run is kept only when it would be on its confident rows alone, and
+// the dim rows it links ride along. With min_seed_confidence at or below the weak-row
+// threshold the rule is unchanged (every centre left reaches it).
 #pragma once
 
 #include <span>
@@ -55,7 +57,7 @@ struct StrayRowOptions {
   double max_step_px = 2.0;          // > 0
   int min_run_rows = 4;              // >= 1
   double max_stray_fraction = 0.5;   // in [0, 1]
-  double min_seed_confidence = 0.0;  // in [0, 1]; 0: no seed needed
+  double min_seed_confidence = 0.0;  // in [0, 1]; 0: every row counts
 };
 
 // The seed the pipeline asks for (core/measure/pipeline.cpp): quickstart's threshold, 0.6,

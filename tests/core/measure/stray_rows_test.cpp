@@ -122,7 +122,8 @@ TEST(StrayRowsTest, WithASeedConfidenceDimRowsAreKeptOnlyWhereTheyContinueASeenL
   // stretch of dim true rows (0.3-0.6: a stone's dark face) is kept whole; a run of 4 faint
   // picks 30 px beside it (rough paper in sun, evaluation seed 92, frame 38: column 130.0 at
   // confidence 0.40-0.50, the line at 160) is a run as long as min_run_rows, so only the
-  // seed drops it; so is a dim stretch that no confident row continues.
+  // seed drops it; so is a dim stretch that no confident row continues, and a run of 3
+  // confident strays that a dim row lengthens to 4.
   const int n = 120;
   std::vector<double> col(n, kNaN), truth(n, kNaN);
   std::vector<float> confidence(n, 0.0f);
@@ -134,18 +135,23 @@ TEST(StrayRowsTest, WithASeedConfidenceDimRowsAreKeptOnlyWhereTheyContinueASeenL
   // The line hidden on rows 40-47; the faint run sits on 41-44.
   for (int i = 40; i < 48; ++i) col[i] = kNaN;
   for (int i = 41; i < 45; ++i) col[i] = 130.0, confidence[i] = 0.4f + 0.03f * (i - 41);
-  // A dim stretch of its own on rows 80-89 (0.3-0.5), far from any confident row.
+  // A dim stretch of its own on rows 80-89 (0.45), far from any confident row.
   for (int i = 80; i < 90; ++i) col[i] = 100.0 + 0.5 * (i - 80), confidence[i] = 0.45f;
+  // Three confident strays 55 px beside the line and a dim fourth (seed 73, frame 33:
+  // 215.2, 215.9, 213.8 px at 1.0 / 0.91 / 0.65 and 213.6 px at 0.46).
+  const double beside[] = {215.2, 215.9, 213.8, 213.6};
+  const float beside_confidence[] = {1.0f, 0.91f, 0.65f, 0.46f};
+  for (int k = 0; k < 4; ++k) col[100 + k] = beside[k], confidence[100 + k] = beside_confidence[k];
   std::vector<int> scratch(2 * n);
   const std::vector<double> before = col;
   const std::vector<float> before_confidence = confidence;
   // Without a seed the rule keeps both runs (each at least min_run_rows long).
   EXPECT_EQ(DropStrayRows(StrayRowOptions{}, col, confidence, scratch), 0);
   EXPECT_EQ(DropStrayRows(StrayRowOptions{.min_seed_confidence = 0.6}, col, confidence, scratch),
-            4 + 10);
+            4 + 10 + 4);
   for (int i = 0; i < n; ++i) {
     SCOPED_TRACE(i);
-    if ((i >= 41 && i < 45) || (i >= 80 && i < 90)) {
+    if ((i >= 41 && i < 45) || (i >= 80 && i < 90) || (i >= 100 && i < 104)) {
       EXPECT_TRUE(std::isnan(col[i]));
       EXPECT_EQ(confidence[i], 0.0f);
     } else if (std::isfinite(truth[i]) && !(i >= 40 && i < 48)) {
