@@ -6,12 +6,14 @@
 # loop is to hold the stripe's peak below saturation and dim the laser when the background
 # would get too dark for the motion match (docs/design.md §6, the exposure loop). Scored
 # like quickstart against the simulator's truth.
-# Measured at f8b1289 (100 frames, docs/studies.md "Outdoors: the measurement in sun"):
-# rows found 91.8 / 98.8 / 99.2 % on development seeds 1 / 12 / 13 and 95.4 / 95.5 / 99.4 %
-# on evaluation seeds 61 / 62 / 63, every scale from 20 mm within 3 % of the truth, height
-# RMSE 0.15-0.17 mm; the loop dims the laser to 18-32 mW. Before (c0b3e92): 86.7-97.4 %,
-# +12 to +35 % at 100 mm (the exposure loop's steps and the head's pitching between frames
-# left the ground's texture in the frame difference).
+# Measured at 4d9e420 (100 frames, docs/studies.md "Outdoors: the measurement in sun"):
+# rows found 99.2 / 99.8 / 99.9 % on development seeds 1 / 12 / 13, 99.5 / 99.6 / 99.9 % on
+# evaluation seeds 61 / 62 / 63 and 99.6 % on 91 / 92 / 93 (never run on this file before),
+# every scale from 20 mm within 2.9 % of the truth, height RMSE 0.15-0.18 mm; the loop dims
+# the laser to 18-32 mW. With quickstart's weak-row threshold (0.6) and no occlusion gain
+# (f8b1289): 91.8-99.4 % of the rows, within 3 %. Before the measurement's fixes (c0b3e92):
+# 86.7-97.4 %, +12 to +35 % at 100 mm (the exposure loop's steps and the head's pitching
+# between frames left the ground's texture in the frame difference).
 name: outdoor
 seed: 1
 frames: 100
@@ -36,7 +38,8 @@ platform:
   jitter: {vertical_std_m: 0.001, roll_std_deg: 0.5}
 
 processing:
-  # quickstart.yaml's measuring chain (its comment says why each step).
+  # quickstart.yaml's measuring chain (its comment says why each step), with two changes
+  # for the sun.
   scales_m: [0.010, 0.020, 0.030, 0.050, 0.075, 0.100, 0.140, 0.180]
   detrend: ls
   stripe_signal: red-green
