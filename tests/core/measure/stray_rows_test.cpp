@@ -162,9 +162,9 @@ TEST(StrayRowsTest, WithASeedConfidenceDimRowsAreKeptOnlyWhereTheyContinueASeenL
   // A seed at or below every kept row's confidence changes nothing.
   std::vector<double> again = before;
   std::vector<float> again_confidence = before_confidence;
-  EXPECT_EQ(DropStrayRows(StrayRowOptions{.min_seed_confidence = 0.3}, again, again_confidence,
-                          scratch),
-            0);
+  EXPECT_EQ(
+      DropStrayRows(StrayRowOptions{.min_seed_confidence = 0.3}, again, again_confidence, scratch),
+      0);
 }
 
 }  // namespace
