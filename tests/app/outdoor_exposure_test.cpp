@@ -100,8 +100,8 @@ TEST_F(OutdoorExposureTest, OutdoorProcessingKeepsTheDimRowsOfSunlitGravel) {
   // the background, against a residual of the sunlit stones in the frame difference of about
   // 20 DN, so those rows read confidence 0.3-0.6 with their centre on the line (simulator
   // truth, docs/design.md §6). outdoor.yaml keeps rows down to 0.3 (the stray-row rule drops
-  // the occluded picks that quickstart's 0.6 was set against). Measured at b6bbe44 and 4d9e420:
-  // rows 93.6 % at 0.3 against 80.1 % at 0.6, largest |error| at 20-180 mm 3.5 % against 11.8 %,
+  // the occluded picks that quickstart's 0.6 was set against). Measured at 4d9e420: rows
+  // 93.4 % at 0.3 against 80.1 % at 0.6, largest |error| at 20-180 mm 3.9 % against 11.8 %,
   // height RMSE 0.29 / 0.17 mm.
   auto run = [&](const std::string& out, const std::string& extra) {
     const auto r =
