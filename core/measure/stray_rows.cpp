@@ -33,8 +33,10 @@ int DropStrayRows(const StrayRowOptions& options, std::span<double> col_px,
         if (a != b) parent[b] = a;
       }
   }
+  // A run's length: its rows, or with a seed confidence only its rows that reach it.
   for (int i = 0; i < n; ++i)
-    if (std::isfinite(col_px[i])) ++size[RunRoot(parent, i)];
+    if (std::isfinite(col_px[i]) && confidence[i] >= options.min_seed_confidence)
+      ++size[RunRoot(parent, i)];
   // Rows of runs shorter than min_run_rows dropped, unless they are most of the centres.
   int centres = 0, stray = 0;
   for (int i = 0; i < n; ++i)
