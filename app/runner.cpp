@@ -145,22 +145,28 @@ FigureProcess::~FigureProcess() { Stop(); }
 void FigureProcess::Stop() {
   // Never told to draw: the run failed or ended early, and should end promptly (the
   // script may still be importing matplotlib): stopped, not waited out.
-  if (pid_ > 0) ::kill(pid_, SIGTERM);
+  if (pid_ > 0 && !told_) ::kill(pid_, SIGTERM);
   if (socket_ >= 0) ::close(socket_);
   socket_ = -1;
   if (pid_ > 0) WaitFor(pid_);
   pid_ = -1;
 }
 
+void FigureProcess::Tell() {
+  if (socket_ < 0) return;
+  static constexpr char kGo[] = "draw\n";
+  told_ = ::send(socket_, kGo, sizeof kGo - 1, MSG_NOSIGNAL) ==
+          static_cast<ssize_t>(sizeof kGo - 1);
+  ::close(socket_);
+  socket_ = -1;
+}
+
 std::string FigureProcess::Draw() {
   if (!requested_) return "not requested";
   if (!skipped_.empty()) return skipped_;
   if (pid_ <= 0) return MakeFigures(out_dir_);
-  static constexpr char kGo[] = "draw\n";
-  const bool told = ::send(socket_, kGo, sizeof kGo - 1, MSG_NOSIGNAL) ==
-                    static_cast<ssize_t>(sizeof kGo - 1);
-  ::close(socket_);
-  socket_ = -1;
+  Tell();
+  const bool told = told_;
   const int status = WaitFor(pid_);
   pid_ = -1;
   // Not told (it had exited: no matplotlib, or an early error it printed): its status.
@@ -273,8 +279,9 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
         EarlyEndLine("run", head.early_end(), "report in " + outcome.report_path.string()).c_str());
     throw EarlyEndExit{EarlyEndExitCode(head.early_end())};
   }
-  outcome.figures_note = figures.Draw();
+  figures.Tell();  // it draws while the stripe frame is written
   stripe_frame.WriteFigure(options.out_dir, options.figures);
+  outcome.figures_note = figures.Draw();
   WriteReportHtml(options.out_dir, outcome.report, scenario);
   if (options.summary)
     PrintRunSummary(options.summary, outcome.report, outcome.report_path, outcome.figures_note);

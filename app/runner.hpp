@@ -69,11 +69,17 @@ class FigureProcess {
   FigureProcess(const FigureProcess&) = delete;
   FigureProcess& operator=(const FigureProcess&) = delete;
 
-  // After report.json and series.csv are written: draws and waits; the one-line note.
+  // After report.json and series.csv are written: tells the started script to draw and
+  // returns at once (nothing when it was not started early), so other output can be
+  // written meanwhile.
+  void Tell();
+  // Draws (Tell() if not yet told) and waits; the one-line note.
   std::string Draw();
 
  private:
   void Stop();
+
+  bool told_ = false;
 
   bool requested_ = false;
   std::string skipped_;  // why it did not start (a note), else ""
