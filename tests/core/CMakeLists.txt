@@ -41,4 +41,7 @@ roughscan_add_test(frame_loop_test SOURCES measure/frame_loop_test.cpp LIBS roug
 # The core against the simulator's truth (run-averaged roughness on dirt, gravel, rough paper).
 if(ROUGHSCAN_WITH_SIM)
   roughscan_add_test(pipeline_sim_test SOURCES measure/pipeline_sim_test.cpp LIBS roughscan_core_measure roughscan_sim)
+  # Triangulation of a pitched head against the simulator's truth (issue 15).
+  roughscan_add_test(triangulation_sim_test SOURCES measure/triangulation_sim_test.cpp
+    LIBS roughscan_core_measure roughscan_sim OpenImageIO::OpenImageIO)
 endif()
