@@ -532,6 +532,13 @@ Scenario Load(const std::string& text, const fs::path& file,
       root.IsMap() && root["processing"].IsMap() && root["processing"]["extraction"].IsDefined();
   if (scenario.backend == "hw" && !extraction_given)
     scenario.processing.extraction = core::Extraction::kCog;
+  // Nor does the window alignment help on such a line: on simulated webcam images it took
+  // the line's halo for texture (gravel -26.7 %, the search 9.6 px off), and with the guard
+  // following the line it is still worse than none (-12.5 % against -10.6 %; docs/hardware.md,
+  // "Processing defaults"): on the hw backend it is off unless the scenario or --set sets it.
+  const bool alignment_given = root.IsMap() && root["processing"].IsMap() &&
+                               root["processing"]["window_alignment_px"].IsDefined();
+  if (scenario.backend == "hw" && !alignment_given) scenario.processing.window_alignment_px = 0;
 
   // replay:DIR is relative to the scenario file (or the working directory when given on
   // the command line).

@@ -23,10 +23,23 @@ constexpr int kShiftBlock = 16;  // shifts per block (one AVX2 vector of 16-bit 
 // The first brightest byte of p[0 .. n), n > 0 (std::max_element's answer, in two passes
 // that vectorise: the maximum, then memchr).
 int FirstBrightestColumn(const std::uint8_t* p, int n) {
+  if (n <= 0) return 0;
   std::uint8_t top = 0;
   for (int i = 0; i < n; ++i) top = std::max(top, p[i]);
   return static_cast<int>(
       static_cast<const std::uint8_t*>(std::memchr(p, top, static_cast<std::size_t>(n))) - p);
+}
+
+// Full width at half the top of the line at column `peak` of p[0 .. n), the top measured over
+// the row's darkest byte (at least 1 px): the run around the peak above the half level.
+int LineWidthPx(const std::uint8_t* p, int n, int peak) {
+  std::uint8_t dark = 255;
+  for (int i = 0; i < n; ++i) dark = std::min(dark, p[i]);
+  const int half = (dark + p[peak] + 1) / 2;
+  int left = peak, right = peak;
+  while (left > 0 && p[left - 1] >= half) --left;
+  while (right + 1 < n && p[right + 1] >= half) ++right;
+  return right - left + 1;
 }
 
 // 16.16 fixed point, rounded half away from zero (RedDifference's rounding).
@@ -136,6 +149,9 @@ WindowAligner::WindowAligner(const cv::Rect& window, const WindowAlignmentOption
     throw std::invalid_argument("window alignment: range and stripe guard must be >= 0, got " +
                                 std::to_string(options.range_px) + " and " +
                                 std::to_string(options.stripe_guard_px));
+  if (!(options.stripe_guard_widths >= 0 && options.stripe_guard_widths <= 100))
+    throw std::invalid_argument("window alignment: stripe_guard_widths must be in [0, 100], got " +
+                                std::to_string(options.stripe_guard_widths));
   if (!(options.min_gain >= 0 && options.min_gain < 1))
     throw std::invalid_argument("window alignment: min_gain must be in [0, 1), got " +
                                 std::to_string(options.min_gain));
@@ -160,13 +176,21 @@ WindowAligner::WindowAligner(const cv::Rect& window, const WindowAlignmentOption
 
 void WindowAligner::AddRow(const cv::Mat& current, const cv::Mat& previous,
                            const Eigen::Matrix3d& h, int r) {
-  const int range = options_.range_px, guard = options_.stripe_guard_px;
+  const int range = options_.range_px;
   const int w = previous.cols, hgt = previous.rows;
   const double v = window_.y + r;
   const double u0 = window_.x, u1 = window_.x + window_.width - 1.0;
   const std::uint8_t* cur_row = current.ptr<std::uint8_t>(window_.y + r) + window_.x;
-  // The current stripe: the row's brightest pixel.
+  // The current stripe: the row's brightest pixel; the guard from its width (both stripes
+  // are the same laser's line).
   const int stripe = FirstBrightestColumn(cur_row, window_.width);
+  int guard = options_.stripe_guard_px;
+  if (options_.stripe_guard_widths > 0)
+    guard =
+        std::max(guard, static_cast<int>(std::lround(options_.stripe_guard_widths *
+                                                     LineWidthPx(cur_row, window_.width, stripe))));
+  // (16-bit lanes hold the columns: a guard past the window leaves every column out.)
+  guard = std::min(guard, window_.width + 1);
   // The previous stripe: the brightest previous pixel, among the columns the shifted warps
   // read, on the row the warp reads at the window's centre column.
   const auto source = [&](double u, double& x, double& y) {

@@ -14,11 +14,16 @@
 //   H_s = [1 0 s; 0 1 0; 0 0 1] * prev_from_cur,
 // that minimises the texture left in the difference over the window,
 //   C(s) = mean over rows r, columns c outside the stripes of max(0, R_cur - R_prev(H_s)),
-// where the stripes are left out: the columns within `stripe_guard_px` of each row's
-// brightest current pixel, and of the column the shifted warp reads the previous frame's
-// brightest pixel from (its stripe, negative in the difference, would otherwise lower C
-// wherever s moves it off the current one). Integer s in [-range, range], then the
-// equiangular (V) fit of C around its minimum,
+// where the stripes are left out: the columns within the guard g of each row's brightest
+// current pixel, and of the column the shifted warp reads the previous frame's brightest
+// pixel from (its stripe, negative in the difference, would otherwise lower C wherever s
+// moves it off the current one). The guard follows the line: g = max(stripe_guard_px,
+// round(stripe_guard_widths w)), w the row's line width (full width at half its top over
+// the row's darkest pixel). A webcam's 8-12 px line blooms 7-9 px beyond its half-top
+// crossings and is dimmer again beyond; a fixed 6 px guard let the halo pass for ground
+// texture, and the shift then pulled the previous line onto it (docs/roughness.md, "The
+// window alignment on the webcam"). The paper camera's 2-3 px line keeps the 6 px. Integer s in
+// [-range, range], then the equiangular (V) fit of C around its minimum,
 //   d = (C(s-1) - C(s+1)) / (2 (max(C(s-1), C(s+1)) - C(s))).
 // The shift is taken only when it leaves at most (1 - min_gain) of C(0): on a ground
 // without texture (shade behind the band-pass filter) C is flat noise and the warp stays.
@@ -44,8 +49,12 @@
 namespace roughscan::core {
 
 struct WindowAlignmentOptions {
-  int range_px = 12;          // largest |s| searched
-  int stripe_guard_px = 6;    // columns each side of a row's brightest pixel left out
+  int range_px = 12;        // largest |s| searched
+  int stripe_guard_px = 6;  // columns each side of a row's brightest pixel left out, at least
+  // ... and at least this many times the row's line width (its full width at half its top
+  // over the row's darkest pixel), so that the guard follows a wide line and its halo; 0: the
+  // fixed guard alone
+  double stripe_guard_widths = 2.5;
   double min_gain = 0.1;      // least relative drop of C(0) for the shift to be taken
   int sample_px = 4096;       // about how many window pixels C is averaged over (> 0)
   bool vector_kernel = true;  // false: the scalar reference code (the vectors give the same bits)

@@ -197,6 +197,20 @@ TEST_F(ScenarioLoaderTest, RealCameraBackendDefaultsToTheCogCentre) {
             core::ProcessingConfig{}.extraction);
 }
 
+TEST_F(ScenarioLoaderTest, RealCameraBackendLeavesTheWindowAlignmentOff) {
+  // Off on the hw backend unless chosen (file or --set); the simulator keeps the default.
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\n", "t.yaml").processing.window_alignment_px, 0);
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\nprocessing: {window_alignment_px: 8}\n", "t.yaml")
+                .processing.window_alignment_px,
+            8);
+  EXPECT_EQ(LoadScenarioFromText("backend: hw\n", "t.yaml",
+                                 {ParseSetArgument("processing.window_alignment_px=12")})
+                .processing.window_alignment_px,
+            12);
+  EXPECT_EQ(LoadScenarioFromText("backend: sim\n", "t.yaml").processing.window_alignment_px,
+            core::ProcessingConfig{}.window_alignment_px);
+}
+
 TEST_F(ScenarioLoaderTest, FocusInsideTheFocalLengthIsRefused) {
   EXPECT_EQ(ErrorOf("sensor:\n  camera:\n    focus_distance_m: 0.002\n"),
             "t.yaml:3:23: key 'sensor.camera.focus_distance_m' must exceed the focal length "

@@ -68,6 +68,55 @@ TEST(WindowAlignmentTest, FindsTheShiftTheWarpMissedAndIgnoresTheStripe) {
   EXPECT_EQ(right(0, 2), -4.0);
 }
 
+// A webcam's plane: the texture moved by `shift_px` plus a wide line (full width at half
+// maximum `width_px`) with a blooming halo (10 % of the peak, sigma 1.2 widths) at column
+// `stripe_col`, fixed in the image.
+cv::Mat WideLinePlane(const cv::Mat& texture, int shift_px, double stripe_col, double width_px,
+                      std::uint64_t speckle_seed) {
+  cv::Mat plane(texture.rows, texture.cols - 40, CV_8U);
+  const double sigma = width_px / 2.3548, halo = 1.2 * width_px;
+  // Speckle: the line times 1 + 0.2 n, n a unit normal per pixel (its own per frame), which
+  // moves the row's brightest pixel over the line's top.
+  cv::Mat speckle(plane.rows, plane.cols, CV_32F);
+  cv::RNG rng(speckle_seed);
+  rng.fill(speckle, cv::RNG::NORMAL, 1.0, 0.2);
+  cv::Mat noise(plane.rows, plane.cols, CV_32F);  // sensor noise, 2 DN
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+  for (int r = 0; r < plane.rows; ++r)
+    for (int c = 0; c < plane.cols; ++c) {
+      const double x = c - stripe_col;
+      const double line =
+          speckle.at<float>(r, c) * (150.0 * std::exp(-0.5 * std::pow(x / sigma, 2)) +
+                                     15.0 * std::exp(-0.5 * std::pow(x / halo, 2)));
+      const double v =
+          texture.at<std::uint8_t>(r, c + 20 - shift_px) + line + noise.at<float>(r, c);
+      plane.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(v);
+    }
+  return plane;
+}
+
+TEST(WindowAlignmentTest, TheGuardFollowsAWideLineAndItsHalo) {
+  // As FindsTheShiftTheWarpMissedAndIgnoresTheStripe, with a speckled 10 px line and its
+  // halo over a faint texture and 2 DN of sensor noise (scenarios/webcam.yaml's kind of
+  // image): a fixed 6 px guard leaves the line's flanks and halo in C, where they outweigh
+  // the texture (here the shift is then not found at all; on the webcam the alignment pulled
+  // the previous line onto the current one, docs/roughness.md); the guard of 2.5 line widths
+  // leaves them out and finds the ground's s = -2.6.
+  const cv::Mat texture = Texture(120, 260, 3.0, 3);
+  const cv::Mat previous = WideLinePlane(texture, 0, 110.0, 10.0, 11);
+  const cv::Mat current = WideLinePlane(texture, 4, 110.0, 10.0, 12);
+  const cv::Rect window(20, 10, 180, 100);
+  WindowAligner fixed(window, WindowAlignmentOptions{.stripe_guard_widths = 0.0});
+  Eigen::Matrix3d h_fixed = ColumnShift(-1.4);
+  const WindowAlignment a_fixed = fixed.Align(current, previous, h_fixed);
+  EXPECT_GT(std::abs(a_fixed.shift_px + 2.6), 1.0) << a_fixed.shift_px;
+  WindowAligner following(window, WindowAlignmentOptions{});
+  Eigen::Matrix3d h = ColumnShift(-1.4);
+  const WindowAlignment a = following.Align(current, previous, h);
+  ASSERT_TRUE(a.taken);
+  EXPECT_NEAR(a.shift_px, -2.6, 0.25);
+}
+
 TEST(WindowAlignmentTest, LeavesTheWarpOnAGroundWithoutTexture) {
   // Behind a band-pass filter in shade: the ground is flat noise of 1 DN; any shift is as
   // good as another, and the warp stays.
@@ -148,6 +197,13 @@ TEST(WindowAlignmentTest, RejectsBadOptions) {
   }
   EXPECT_THROW(WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.min_gain = 1.0}),
                std::invalid_argument);
+  try {
+    WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.stripe_guard_widths = -1});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "window alignment: stripe_guard_widths must be in [0, 100], got -1.000000");
+  }
   try {
     WindowAligner(cv::Rect(0, 0, 10, 10), WindowAlignmentOptions{.sample_px = 0});
     FAIL() << "no error";
