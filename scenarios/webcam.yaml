@@ -8,7 +8,9 @@
 # (flat-topped where it saturates; the stripe-aware exposure keeps its peak at 0.8), which is
 # what the `cog` extraction is for (a centre of gravity over the line's own span, between 20
 # and 50 % of its top). docs/roughness.md, "A consumer webcam", scores every extraction on
-# dirt, gravel and rough paper with:
+# dirt, gravel and rough paper with (gravel reads 10-12 % low: the 2 mm sheet lights a band
+# whose centre of gravity averages the stones' relief along travel; a 1 mm sheet reads
+# -5.8 %, docs/roughness.md, "Why gravel reads low on the webcam"):
 #   roughscan run scenarios/webcam.yaml --set terrain.base.type=gravel \
 #     --set processing.extraction=gaussian
 name: webcam
@@ -54,9 +56,10 @@ processing:
   stripe_signal: red-green   # on these MJPEG frames drop_cancelled_rows (auto) drops the rows
                              # whose line the difference cancelled (docs/roughness.md)
   extraction: cog
-  window_alignment_px: 0     # the window alignment takes the halo of this 8-12 px line for
-                             # texture and pulls the previous frame's line onto it (gravel:
-                             # -29 % at 180 mm with it, -9 % without; docs/roughness.md)
+  window_alignment_px: 0     # costs more than it gives on this 8-12 px line, even with its
+                             # guard following the line (gravel, seed 21: -12.5 % with it,
+                             # -10.6 % without; -26.7 % with the old 6 px guard;
+                             # docs/hardware.md, "Processing defaults on the hw backend")
   reject_weak_rows: true
   weak_row_confidence: 0.6
   running_average_frames: 20
