@@ -19,10 +19,11 @@
 // pixel from (its stripe, negative in the difference, would otherwise lower C wherever s
 // moves it off the current one). The guard follows the line: g = max(stripe_guard_px,
 // round(stripe_guard_widths w)), w the row's line width (full width at half its top over
-// the row's darkest pixel). A webcam's 8-12 px line blooms 7-9 px beyond its half-top
-// crossings and is dimmer again beyond; a fixed 6 px guard let the halo pass for ground
-// texture, and the shift then pulled the previous line onto it (docs/roughness.md, "The
-// window alignment on the webcam"). The paper camera's 2-3 px line keeps the 6 px. Integer s in
+// the row's darkest pixel). A webcam's 8-12 px line still reaches 7-9 px from its peak at
+// 5 % of it; a fixed 6 px guard let its flanks and halo pass for ground texture, and the
+// shift then pulled the previous line onto the current one (scenarios/webcam.yaml, gravel:
+// the search 9.6 px off, -26.7 %; with this guard 1.8 px, -12.5 %; docs/roughness.md, "The
+// motion search on the webcam"). The paper camera's 2-3 px line keeps the 6 px. Integer s in
 // [-range, range], then the equiangular (V) fit of C around its minimum,
 //   d = (C(s-1) - C(s+1)) / (2 (max(C(s-1), C(s+1)) - C(s))).
 // The shift is taken only when it leaves at most (1 - min_gain) of C(0): on a ground
