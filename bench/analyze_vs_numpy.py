@@ -159,10 +159,16 @@ def main():
                 data = np.loadtxt(path, delimiter=",", skiprows=1)
                 return numpy_variance(data[:, 0], data[:, 1], SCALES_M)
 
-            fns = {"numpy": run_numpy}
+            # The executables alternate among themselves; numpy is timed in a loop of its
+            # own after them. A process started right after numpy's 1e7-row load paid up to
+            # 0.25 s more system time (the kernel reclaiming the memory numpy had just freed),
+            # whatever it was, so numpy within the rotation charged that to whichever
+            # executable followed it.
+            fns = {}
             for name, command in commands.items():
                 fns[name] = lambda command=command: run_roughscan(command)
             times = median_times(fns, args.repeats)
+            times.update(median_times({"numpy": run_numpy}, args.repeats))
             t_np, c_np, var_np = times["numpy"]
             data = np.loadtxt(path, delimiter=",", skiprows=1)
             t_npc, c_npc, _ = median_times(
