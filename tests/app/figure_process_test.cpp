@@ -5,12 +5,14 @@
 #include "app/runner.hpp"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 #include <fstream>
 
 namespace roughscan::app {
@@ -23,7 +25,10 @@ class FigureProcessTest : public ::testing::Test {
   void SetUp() override {
     if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
       GTEST_SKIP() << "python3-matplotlib is not installed";
-    dir_ = fs::temp_directory_path() / "roughscan_figure_process_test";
+    dir_ = fs::temp_directory_path() /
+           (std::string("roughscan_figure_process_test_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -4,6 +4,8 @@
 // a NUL after the last attribute; multi-part files end their list with an empty header).
 #include "io/exr_check.hpp"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -22,7 +24,10 @@ namespace fs = std::filesystem;
 class ExrCheckTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "roughscan_exr_check_test";
+    dir_ = fs::temp_directory_path() /
+           (std::string("roughscan_exr_check_test_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
