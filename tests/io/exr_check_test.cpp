@@ -38,6 +38,23 @@ class ExrCheckTest : public ::testing::Test {
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
   }
+  // A one-channel float EXR written by OpenEXR (through the media module); "" on failure.
+  std::string WriteExr(const std::string& name, int width, int height) const {
+    const std::string file = (dir_ / name).string();
+    const std::vector<float> pixels(static_cast<std::size_t>(width) * height, 0.5f);
+    ImageSpec spec;
+    spec.width = width;
+    spec.height = height;
+    spec.channels = 1;
+    spec.type = PixelType::kFloat;
+    std::string error;
+    auto out = media().CreateImage(file, spec, error);
+    if (!out || !out->Write(PixelType::kFloat, pixels.data()) || !out->Close()) {
+      ADD_FAILURE() << file << ": " << (out ? out->error() : error);
+      return "";
+    }
+    return file;
+  }
   static std::string Read(const std::string& file) {
     std::ifstream in(file, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -59,18 +76,8 @@ std::string Attribute(const std::string& name, const std::string& type, std::uin
 const std::string kMagic("\x76\x2f\x31\x01", 4);
 
 TEST_F(ExrCheckTest, AFileOpenExrWroteIsSoundAndNotExrFilesAreLeftToTheirReader) {
-  const std::string file = (dir_ / "h.exr").string();
-  std::vector<float> pixels(4 * 3, 0.5f);
-  ImageSpec spec;
-  spec.width = 4;
-  spec.height = 3;
-  spec.channels = 1;
-  spec.type = PixelType::kFloat;
-  std::string error;
-  auto out = media().CreateImage(file, spec, error);
-  ASSERT_TRUE(out) << error;
-  ASSERT_TRUE(out->Write(PixelType::kFloat, pixels.data())) << out->error();
-  ASSERT_TRUE(out->Close()) << out->error();
+  const std::string file = WriteExr("h.exr", 4, 3);
+  ASSERT_FALSE(file.empty());
   EXPECT_EQ(ExrHeaderError(file), "");
   EXPECT_EQ(ExrHeaderError(Write("t.txt", "not an image")), "");
   EXPECT_EQ(ExrHeaderError((dir_ / "missing.exr").string()), "");
@@ -88,18 +95,8 @@ TEST_F(ExrCheckTest, AnAttributeClaimingMoreBytesThanTheFileHoldsIsRefusedBefore
                                                 Attribute("owner", "string", 0xfffffff0u, ""))),
             "");
   // A real file whose first attribute's size is corrupted in place.
-  const std::string good = (dir_ / "good.exr").string();
-  std::vector<float> pixels(2 * 2, 1.0f);
-  ImageSpec spec;
-  spec.width = 2;
-  spec.height = 2;
-  spec.channels = 1;
-  spec.type = PixelType::kFloat;
-  std::string open_error;
-  auto out = media().CreateImage(good, spec, open_error);
-  ASSERT_TRUE(out) << open_error;
-  ASSERT_TRUE(out->Write(PixelType::kFloat, pixels.data()));
-  ASSERT_TRUE(out->Close());
+  const std::string good = WriteExr("good.exr", 2, 2);
+  ASSERT_FALSE(good.empty());
   std::string corrupt = Read(good);
   const std::size_t type_end = corrupt.find('\0', corrupt.find('\0', 8) + 1);
   ASSERT_NE(type_end, std::string::npos);
