@@ -78,7 +78,7 @@ int RunSweepVerb(const SweepArgs& args) {
   const SweepManifest manifest = MakeManifest(spec, runs);
   std::printf("sweep '%s': %zu runs (%zu axes x %zu seeds), shard %d/%d has %zu, %d jobs\n",
               spec.name.c_str(), runs.size(), spec.axes.size(), spec.seeds.size(), shard.index,
-              shard.count, mine.size(), options.jobs > 0 ? options.jobs : AvailableCores());
+              shard.count, mine.size(), jobs);
   std::fflush(stdout);
   const SweepTotals t = RunSweep(manifest, spec.base, mine, args.out, options);
   std::printf(

@@ -5,38 +5,30 @@
 #include "app/runner.hpp"
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
-#include <string>
-#include <fstream>
+
+#include "tests/app/verb_process.hpp"
 
 namespace roughscan::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-class FigureProcessTest : public ::testing::Test {
+class FigureProcessTest : public test::VerbTest {
  protected:
+  FigureProcessTest() : VerbTest("roughscan_figure_process_test_") {}
   void SetUp() override {
     if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
       GTEST_SKIP() << "python3-matplotlib is not installed";
-    dir_ = fs::temp_directory_path() /
-           (std::string("roughscan_figure_process_test_") +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    VerbTest::SetUp();  // dir_: a scratch folder of this test's own
   }
-  void TearDown() override { fs::remove_all(dir_); }
   // True when this process has no child left to wait for.
   static bool NoChildLeft() { return waitpid(-1, nullptr, WNOHANG) < 0 && errno == ECHILD; }
-
-  fs::path dir_;
 };
 
 TEST_F(FigureProcessTest, NotRequestedStartsNothing) {
