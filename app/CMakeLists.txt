@@ -30,25 +30,44 @@ target_link_libraries(roughscan_analyze_verb
 # Its profile parameters and scaling exponent as JSON (issue 20), shared with report.json.
 target_sources(roughscan_analyze_verb PRIVATE profile_parameters_json.cpp)
 
-# roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
-add_executable(roughscan-analyze analyze_main.cpp)
-target_link_libraries(roughscan-analyze PRIVATE roughscan_analyze_verb roughscan_cli roughscan_warnings)
-# Exec'd by `roughscan analyze`, it is that command, --version included (app/analyze_handoff.hpp).
-target_compile_definitions(roughscan-analyze PRIVATE ROUGHSCAN_VERSION="${PROJECT_VERSION}")
-# Linked statically (the C library and the C++ runtime too: Debian's libc6-dev and libstdc++-dev
-# ship the archives), so that it starts without the dynamic loader: about 2 ms less CPU per call
-# (docs/roughness.md, "analyze on long profiles"). Not under the sanitizers, whose runtimes are
-# shared, nor where a static C++ program does not link.
-if(NOT ROUGHSCAN_SANITIZE AND NOT ROUGHSCAN_FUZZ)
+# roughscan_dispatch: what the two lean executables share (app/dispatch.hpp): `analyze` run
+# as `roughscan analyze`, its faults as one line, and the exec of the full program.
+add_library(roughscan_dispatch STATIC dispatch.cpp)
+target_include_directories(roughscan_dispatch PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roughscan_dispatch
+  PUBLIC roughscan_analyze_verb roughscan_cli PRIVATE roughscan_warnings)
+# The installed full program relative to the installed `roughscan` (GNUInstallDirs:
+# PREFIX/bin -> PREFIX/libexec). libexec is one level below the prefix, as bin is, so what the
+# full program finds from its own path (PREFIX/share/roughscan/scripts, the image module under
+# PREFIX/lib*/roughscan: app/runner.cpp, io/media.cpp) is found from either folder.
+file(RELATIVE_PATH roughscan_full_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
+  ${CMAKE_INSTALL_FULL_LIBEXECDIR}/roughscan-full)
+target_compile_definitions(roughscan_dispatch PRIVATE ROUGHSCAN_VERSION="${PROJECT_VERSION}"
+  ROUGHSCAN_FULL_FROM_BINDIR="${roughscan_full_from_bindir}")
+
+# roughscan_link_static(TARGET): linked statically (the C library and the C++ runtime too:
+# Debian's libc6-dev and libstdc++-dev ship the archives), so that it starts without the
+# dynamic loader: about 2 ms less CPU per call (docs/roughness.md, "analyze on long profiles").
+# Not under the sanitizers, whose runtimes are shared, nor where a static C++ program does not
+# link.
+function(roughscan_link_static target)
+  if(ROUGHSCAN_SANITIZE OR ROUGHSCAN_FUZZ)
+    return()
+  endif()
   include(CheckCXXSourceCompiles)
   set(CMAKE_REQUIRED_LINK_OPTIONS -static)
   check_cxx_source_compiles("#include <string>\n#include <thread>\nint main(int c, char**) { std::thread t([]{}); t.join(); return static_cast<int>(std::to_string(c).size()); }"
     ROUGHSCAN_STATIC_CXX_LINKS)
   unset(CMAKE_REQUIRED_LINK_OPTIONS)
   if(ROUGHSCAN_STATIC_CXX_LINKS)
-    target_link_options(roughscan-analyze PRIVATE -static)
+    target_link_options(${target} PRIVATE -static)
   endif()
-endif()
+endfunction()
+
+# roughscan-analyze: the same verb as `roughscan analyze`, as its own small executable.
+add_executable(roughscan-analyze analyze_main.cpp)
+target_link_libraries(roughscan-analyze PRIVATE roughscan_dispatch roughscan_warnings)
+roughscan_link_static(roughscan-analyze)
 install(TARGETS roughscan-analyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # roughscan_measure_verbs: `analyze` and `stripe`, the verbs that apply the core to a
@@ -129,11 +148,20 @@ install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/experiment_figures.py
 target_sources(roughscan_app PRIVATE verb_render.cpp)
 target_link_libraries(roughscan_app PRIVATE opencv_imgproc)
 
-# analyze_handoff.cpp: `roughscan analyze` runs as roughscan-analyze, before this executable's
-# libraries initialise (app/analyze_handoff.hpp); a source of the executable, not of a library,
-# so that its pre-initialiser is kept.
-add_executable(roughscan main.cpp analyze_handoff.cpp)
-target_link_libraries(roughscan PRIVATE roughscan_app roughscan_warnings)
+# roughscan-full: the whole command line (app/full_main.cpp), every verb with the simulator,
+# the hardware verbs and their shared libraries; installed under libexec, since users run it
+# through `roughscan`.
+add_executable(roughscan-full full_main.cpp)
+target_link_libraries(roughscan-full PRIVATE roughscan_app roughscan_warnings)
+install(TARGETS roughscan-full RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR})
+
+# roughscan: the command line as users type it, a dispatcher (app/main.cpp, app/dispatch.hpp)
+# that runs `analyze` in process (lean, static like roughscan-analyze) and execs roughscan-full
+# for everything else; building it builds roughscan-full, so that it always works.
+add_executable(roughscan main.cpp)
+target_link_libraries(roughscan PRIVATE roughscan_dispatch roughscan_warnings)
+roughscan_link_static(roughscan)
+add_dependencies(roughscan roughscan-full)
 install(TARGETS roughscan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/figures.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/roughscan/scripts)

@@ -8,14 +8,14 @@
 
 #include <CLI/CLI.hpp>
 
-#include "app/analyze_handoff.hpp"
 #include "app/cli_usage.hpp"
+#include "app/dispatch.hpp"
 #include "core/base/config_schema.hpp"
 
 namespace roughscan::app {
 
 int Main(int argc, char** argv) {
-  CLI::App root{kRoughscanDescription};  // app/analyze_handoff.hpp
+  CLI::App root{kRoughscanDescription};  // app/dispatch.hpp
   root.set_version_flag("--version", std::string(ROUGHSCAN_VERSION));
   root.require_subcommand(1);
   VerbAction action;
