@@ -36,10 +36,16 @@ target_compile_definitions(layering_test PRIVATE ROUGHSCAN_CORE_ALLOWED="${rough
 # determinism, --set/--seed, figures.
 roughscan_add_test(run_verb_test SOURCES run_verb_test.cpp LIBS nlohmann_json::nlohmann_json)
 # Command-line errors: did-you-mean for verbs and options (app/verbs.cpp, app/did_you_mean.hpp).
-# The lean roughscan-analyze gives the same lines (app/cli_usage.hpp).
+# The lean roughscan-analyze gives the same lines (app/cli_usage.hpp). The `roughscan`
+# dispatcher (app/dispatch.hpp) against roughscan-full and against a stand-in for it that
+# prints what it was started with (dispatch_stand_in.cpp).
+add_executable(dispatch_stand_in dispatch_stand_in.cpp)
+target_link_libraries(dispatch_stand_in PRIVATE roughscan_warnings)
 roughscan_add_test(cli_test SOURCES cli_test.cpp LIBS roughscan_scenario)
-add_dependencies(cli_test roughscan roughscan-analyze)
-target_compile_definitions(cli_test PRIVATE ROUGHSCAN_ANALYZE_EXE="$<TARGET_FILE:roughscan-analyze>")
+add_dependencies(cli_test roughscan roughscan-full roughscan-analyze dispatch_stand_in)
+target_compile_definitions(cli_test PRIVATE ROUGHSCAN_ANALYZE_EXE="$<TARGET_FILE:roughscan-analyze>"
+  ROUGHSCAN_FULL_EXE="$<TARGET_FILE:roughscan-full>"
+  DISPATCH_STAND_IN_EXE="$<TARGET_FILE:dispatch_stand_in>")
 add_dependencies(run_verb_test roughscan)
 # Issue 24 through the executable: more laser never measures worse in sun; one warning
 # when the stripe cannot be seen.

@@ -1,13 +1,20 @@
 // The command line's own errors: a misspelt verb or option gets one line with the closest
 // name and exit code 2 (app/cli_usage.hpp), from the edit distance of app/did_you_mean.hpp;
-// the same lines from `roughscan` and the lean `roughscan-analyze`.
+// the same lines from `roughscan` and the lean `roughscan-analyze`. The `roughscan`
+// dispatcher (app/dispatch.hpp) hands every verb but `analyze` to roughscan-full unchanged.
 #include "app/did_you_mean.hpp"
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
-#include <filesystem>
+#include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -185,70 +192,196 @@ TEST_F(CliTest, LeanAnalyzeGivesTheSameOneLineUsageErrors) {
   EXPECT_EQ(input.err, "roughscan-analyze: error: no_such.csv: cannot open profile file\n");
 }
 
-// `roughscan analyze` with ROUGHSCAN_ANALYZE_IN_PROCESS set to `in_process` ("" unsets it).
-VerbResult RunMain(const std::string& args, const std::filesystem::path& dir,
-                   const std::string& in_process) {
-  if (in_process.empty())
-    ::unsetenv("ROUGHSCAN_ANALYZE_IN_PROCESS");
-  else
-    ::setenv("ROUGHSCAN_ANALYZE_IN_PROCESS", in_process.c_str(), 1);
-  VerbResult r = test::RunRoughscan(args, dir);
-  ::unsetenv("ROUGHSCAN_ANALYZE_IN_PROCESS");
+namespace fs = std::filesystem;
+
+// What one run of an executable started with RunExactly gave.
+struct ExactRun {
+  pid_t pid = -1;   // the process started
+  int status = -1;  // its wait status (exit code or signal)
+  std::string out;
+  std::string err;
+};
+
+// `exe` started with exactly `argv` (argv[0] included) and the environment `env`, in `cwd`,
+// with the bytes `in` as standard input and SIGPIPE ignored (an inherited disposition);
+// stdout and stderr go to files in `scratch`.
+ExactRun RunExactly(const fs::path& exe, const std::vector<std::string>& argv,
+                    const std::vector<std::string>& env, const std::string& in,
+                    const fs::path& cwd, const fs::path& scratch) {
+  const fs::path in_file = scratch / "exact_stdin", out_file = scratch / "exact_stdout",
+                 err_file = scratch / "exact_stderr";
+  std::ofstream(in_file, std::ios::binary) << in;
+  // Everything the child needs is made before fork: it only calls system functions.
+  std::vector<char*> args, vars;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  for (const std::string& v : env) vars.push_back(const_cast<char*>(v.c_str()));
+  args.push_back(nullptr);
+  vars.push_back(nullptr);
+  ExactRun r;
+  r.pid = ::fork();
+  if (r.pid == 0) {
+    const int fd_in = ::open(in_file.c_str(), O_RDONLY);
+    const int fd_out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd_err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd_in < 0 || fd_out < 0 || fd_err < 0 || ::dup2(fd_in, 0) < 0 || ::dup2(fd_out, 1) < 0 ||
+        ::dup2(fd_err, 2) < 0 || ::chdir(cwd.c_str()) != 0)
+      ::_exit(126);
+    ::signal(SIGPIPE, SIG_IGN);
+    ::execve(exe.c_str(), args.data(), vars.data());
+    ::_exit(127);
+  }
+  ::waitpid(r.pid, &r.status, 0);
+  r.out = test::ReadAll(out_file);
+  r.err = test::ReadAll(err_file);
   return r;
 }
 
-TEST_F(CliTest, AnalyzeHandedToTheLeanExecutableGivesTheSameBytes) {
-  // `roughscan analyze` runs as the roughscan-analyze beside it (app/analyze_handoff.hpp):
-  // every output, error line and exit code is the in-process verb's, byte for byte.
+// A copy of the executable `from` at `to` (folders made).
+fs::path CopyExecutable(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to.parent_path());
+  fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+  return to;
+}
+
+// The process's own environment, in order.
+std::vector<std::string> ThisEnvironment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) env.emplace_back(*e);
+  return env;
+}
+
+// `text` without its first line (the stand-in's pid).
+std::string AfterFirstLine(const std::string& text) {
+  return text.substr(std::min(text.size(), text.find('\n') + 1));
+}
+
+TEST_F(CliTest, DispatcherHandsEveryOtherVerbToTheFullProgramUnchanged) {
+  // `roughscan` with a stand-in roughscan-full beside it that prints what it was started with
+  // (tests/app/dispatch_stand_in.cpp): through the dispatcher it sees what it sees started
+  // directly (argv with argv[0], working directory, environment in order, an ignored signal,
+  // standard input's bytes), in the same process (the pid fork gave: exec, not a child), with
+  // the same stdout, stderr, exit code and signal.
+  const fs::path roughscan = CopyExecutable(ROUGHSCAN_EXE, dir_ / "bin" / "roughscan");
+  const fs::path full = CopyExecutable(DISPATCH_STAND_IN_EXE, dir_ / "bin" / "roughscan-full");
+  fs::create_directories(dir_ / "work");
+  const fs::path work = fs::canonical(dir_ / "work");
+  const std::vector<std::string> env{"B=2", "A=one two", "ROUGHSCAN_X=", "PATH=/usr/bin:/bin"};
+  const std::string in("x_m,z_m\n0,1\n\0 \xff end", 20);
+  const std::vector<std::vector<std::string>> argvs{
+      {"roughscan", "run", "", "a b\tc", "--set=k=\xc3\xa9"}, {"my-name", "--help"},
+      {"roughscan"}, {"roughscan", "analyse"}, {"roughscan", "exit", "7"},
+      {"roughscan", "signal"}, {"roughscan", "--version"}};
+  for (const std::vector<std::string>& argv : argvs) {
+    const ExactRun direct = RunExactly(full, argv, env, in, work, dir_);
+    const ExactRun dispatched = RunExactly(roughscan, argv, env, in, work, dir_);
+    EXPECT_EQ(direct.out.rfind("pid " + std::to_string(direct.pid) + "\n", 0), 0u) << direct.out;
+    EXPECT_EQ(dispatched.out.rfind("pid " + std::to_string(dispatched.pid) + "\n", 0), 0u)
+        << dispatched.out;
+    EXPECT_EQ(AfterFirstLine(dispatched.out), AfterFirstLine(direct.out)) << argv[1 % argv.size()];
+    EXPECT_EQ(dispatched.err, direct.err);
+    EXPECT_EQ(dispatched.status, direct.status) << argv[1 % argv.size()];
+  }
+  // What the stand-in saw is what it was given, exit code and signal included.
+  const ExactRun seven = RunExactly(roughscan, {"my-name", "exit", "7"}, env, in, work, dir_);
+  ASSERT_TRUE(WIFEXITED(seven.status));
+  EXPECT_EQ(WEXITSTATUS(seven.status), 7);
+  EXPECT_EQ(AfterFirstLine(seven.out),
+            "argc 3\nargv[0] [my-name]\nargv[1] [exit]\nargv[2] [7]\ncwd [" + work.string() +
+                "]\nenv [B=2]\nenv [A=one two]\nenv [ROUGHSCAN_X=]\nenv [PATH=/usr/bin:/bin]\n"
+                "SIGPIPE ignored 1, SIGXFSZ ignored 0\nstdin [" + in + "]\n");
+  EXPECT_EQ(seven.err, "stand-in: error: the stand-in's one line\n");
+  const ExactRun killed = RunExactly(roughscan, {"roughscan", "signal"}, env, "", work, dir_);
+  ASSERT_TRUE(WIFSIGNALED(killed.status)) << killed.status;
+  EXPECT_EQ(WTERMSIG(killed.status), SIGTERM);
+  // `analyze` stays in the dispatcher: the verb's own line, not the stand-in.
+  const ExactRun analyze = RunExactly(roughscan, {"roughscan", "analyze", "no_such.csv"}, env,
+                                      "", work, dir_);
+  ASSERT_TRUE(WIFEXITED(analyze.status));
+  EXPECT_EQ(WEXITSTATUS(analyze.status), 2);
+  EXPECT_EQ(analyze.out, "");
+  EXPECT_EQ(analyze.err, "roughscan: error: no_such.csv: cannot open profile file\n");
+}
+
+TEST_F(CliTest, DispatcherFindsTheFullProgramInTheInstallLayoutOrNamesWhereItLooked) {
+  // PREFIX/bin/roughscan alone: one line naming both places and exit 2, nothing on stdout.
+  const fs::path prefix = dir_ / "prefix";
+  const fs::path roughscan = CopyExecutable(ROUGHSCAN_EXE, prefix / "bin" / "roughscan");
+  const fs::path real = fs::canonical(prefix);
+  const std::vector<std::string> env{"PATH=/usr/bin:/bin"};
+  const ExactRun missing = RunExactly(roughscan, {"roughscan", "--version"}, env, "", dir_, dir_);
+  ASSERT_TRUE(WIFEXITED(missing.status));
+  EXPECT_EQ(WEXITSTATUS(missing.status), 2);
+  EXPECT_EQ(missing.out, "");
+  EXPECT_EQ(missing.err, "roughscan: error: the full program is missing: tried " +
+                             (real / "bin" / "roughscan-full").string() + " and " +
+                             (real / "libexec" / "roughscan-full").string() +
+                             " (build the roughscan-full target, or install with cmake --install)\n");
+  // The install layout: PREFIX/libexec/roughscan-full runs.
+  CopyExecutable(DISPATCH_STAND_IN_EXE, prefix / "libexec" / "roughscan-full");
+  const ExactRun installed = RunExactly(roughscan, {"roughscan", "exit", "3"}, env, "", dir_, dir_);
+  ASSERT_TRUE(WIFEXITED(installed.status));
+  EXPECT_EQ(WEXITSTATUS(installed.status), 3);
+  EXPECT_NE(installed.out.find("argv[1] [exit]\n"), std::string::npos) << installed.out;
+  // Beside the dispatcher is looked at first; a file there that cannot run is named with why.
+  std::ofstream(prefix / "bin" / "roughscan-full") << "not a program\n";
+  fs::permissions(prefix / "bin" / "roughscan-full", fs::perms::owner_read | fs::perms::owner_write);
+  const ExactRun denied = RunExactly(roughscan, {"roughscan", "run"}, env, "", dir_, dir_);
+  ASSERT_TRUE(WIFEXITED(denied.status));
+  EXPECT_EQ(WEXITSTATUS(denied.status), 2);
+  EXPECT_EQ(denied.err, "roughscan: error: cannot run the full program " +
+                            (real / "bin" / "roughscan-full").string() + ": Permission denied\n");
+}
+
+TEST_F(CliTest, DispatcherGivesTheFullProgramsBytes) {
+  // `roughscan` (the dispatcher: `analyze` in process, the rest exec'd) against roughscan-full
+  // started directly with the same argv (argv[0] "roughscan", which the help text shows),
+  // environment, working directory and standard input: every output, error line and exit
+  // code, byte for byte.
   std::string csv = "x_m,z_m\n";
   for (int i = 0; i < 40; ++i)
     csv += std::to_string(0.001 * i) + "," + std::to_string(0.0003 * ((i * 7) % 11)) + "\n";
   Write("p.csv", csv);
   Write("dup.csv", "x_m,z_m\n0,0\n0.001,0\n0.001,1\n0.002,0\n");
-  const std::string p = "'" + (dir_ / "p.csv").string() + "'";
-  const std::string dup = "'" + (dir_ / "dup.csv").string() + "'";
-  for (const std::string& args : std::vector<std::string>{
-           "analyze " + p + " --scales-m 0.005,0.01", "analyze " + p + " --scales-m 0.005 --format csv",
-        "analyze " + p + " " + p + " --scales-m 0.004", "analyze /dev/fd/3 --scales-m 0.004 3< " + p,
-        "analyze " + p + " --parameters --scales-m 0.005", std::string("analyze --help"),
-        std::string("analyze"), "analyze " + p + " --scales 0.1",
-        "analyze " + p + " --detrend hubr", std::string("analyze --version"),
-        "analyze " + p + " --format xml", std::string("analyze no_such.csv"),
-        "analyze " + dup + " --scales-m 0.003", "analyze " + p + " --scales-m 0.001"}) {
-    const VerbResult in_process = RunMain(args, dir_, "1");
-    const VerbResult handed = RunMain(args, dir_, "");
-    EXPECT_EQ(handed.code, in_process.code) << args;
-    EXPECT_EQ(handed.out, in_process.out) << args;
-    EXPECT_EQ(handed.err, in_process.err) << args;
-    EXPECT_EQ(in_process.code == 0, in_process.err.empty()) << args << ": " << in_process.err;
+  const std::vector<std::string> env = ThisEnvironment();
+  using Args = std::vector<std::string>;
+  const std::vector<std::pair<Args, std::string>> cases{
+      {{"--version"}, ""}, {{"--help"}, ""}, {{}, ""}, {{"analyse"}, ""},
+      {{"run", "no_such.yaml"}, ""}, {{"schema", "--help"}, ""}, {{"templates", "buidl"}, ""},
+      {{"analyze", "p.csv", "--scales-m", "0.005,0.01"}, ""},
+      {{"analyze", "p.csv", "--scales-m", "0.005", "--format", "csv"}, ""},
+      {{"analyze", "p.csv", "p.csv", "--scales-m", "0.004"}, ""},
+      {{"analyze", "-", "--scales-m", "0.004"}, csv},
+      {{"analyze", "p.csv", "-", "--format", "csv", "--scales-m", "0.004"}, csv},
+      {{"analyze", "p.csv", "--parameters", "--scales-m", "0.005"}, ""},
+      {{"analyze", "--help"}, ""}, {{"analyze"}, ""}, {{"analyze", "--version"}, ""},
+      {{"analyze", "p.csv", "--scales", "0.1"}, ""}, {{"analyze", "p.csv", "--detrend", "hubr"}, ""},
+      {{"analyze", "p.csv", "--format", "xml"}, ""}, {{"analyze", "no_such.csv"}, ""},
+      {{"analyze", "dup.csv", "--scales-m", "0.003"}, ""},
+      {{"analyze", "p.csv", "--scales-m", "0.001"}, ""}, {{"analyze", "-"}, "x_m,z_m\n"}};
+  for (const auto& [words, in] : cases) {
+    Args argv{"roughscan"};
+    argv.insert(argv.end(), words.begin(), words.end());
+    std::string shown;
+    for (const std::string& w : words) shown += w + " ";
+    const ExactRun full = RunExactly(ROUGHSCAN_FULL_EXE, argv, env, in, dir_, dir_);
+    const ExactRun dispatched = RunExactly(ROUGHSCAN_EXE, argv, env, in, dir_, dir_);
+    ASSERT_TRUE(WIFEXITED(full.status)) << shown;
+    EXPECT_EQ(dispatched.status, full.status) << shown;
+    EXPECT_EQ(dispatched.out, full.out) << shown;
+    EXPECT_EQ(dispatched.err, full.err) << shown;
+    // Either a result and no error, or one error line.
+    if (WEXITSTATUS(full.status) == 0) {
+      EXPECT_NE(full.out, "") << shown;
+      EXPECT_EQ(full.err, "") << shown;
+    } else {
+      EXPECT_EQ(full.err.find('\n'), full.err.size() - 1) << shown << ": " << full.err;
+    }
   }
 }
 
-TEST_F(CliTest, AnalyzeIsHandedToTheExecutableBesideItWithTheSameArguments) {
-  // A copy of roughscan with a stand-in roughscan-analyze beside it that prints its arguments
-  // and the hand-off variable: `analyze` goes there with its arguments unchanged, other verbs
-  // do not, and ROUGHSCAN_ANALYZE_IN_PROCESS keeps it in process. (A script's $0 is its own
-  // path; that argv[0] is passed unchanged shows in the previous test: the help text's
-  // usage line names it.)
-  const std::filesystem::path copy = dir_ / "roughscan";
-  std::filesystem::copy_file(ROUGHSCAN_EXE, copy);
-  const std::filesystem::path stand_in = Write(
-      "roughscan-analyze", "#!/bin/sh\necho \"lean $ROUGHSCAN_ANALYZE_HANDOFF $*\"\n");
-  std::filesystem::permissions(stand_in, std::filesystem::perms::owner_exec,
-                               std::filesystem::perm_options::add);
-  const VerbResult handed = test::RunRoughscan("analyze p.csv --scales-m 0.01", dir_, copy);
-  EXPECT_EQ(handed.code, 0) << handed.err;
-  EXPECT_EQ(handed.out, "lean 1 analyze p.csv --scales-m 0.01\n");
-  const VerbResult kept = RunMain("analyze no_such.csv", dir_, "yes");
-  EXPECT_EQ(kept.err, "roughscan: error: no_such.csv: cannot open profile file\n");
-  const VerbResult other = test::RunRoughscan("schema --help", dir_, copy);
-  EXPECT_EQ(other.out.find("lean"), std::string::npos) << other.out;
-  EXPECT_EQ(other.code, 0) << other.err;
-}
-
 TEST_F(CliTest, AnalyzeBadInputIsOneLineAndExitTwoFromEveryExecutable) {
-  // The bad profiles, from `roughscan analyze` (handed off and in process) and from
-  // roughscan-analyze: exit 2, one line naming the file and the line or the scale.
+  // The bad profiles, from `roughscan analyze` (the dispatcher and roughscan-full) and
+  // from roughscan-analyze: exit 2, one line naming the file and the line or the scale.
   Write("short.csv", "x_m,z_m\n0,0\n0.001,1\n0.002,0\n0.003,1\n");
   Write("nan.csv", "x_m,z_m\n0,nan\n0.001,\n0.002,NaN\n0.003,nan\n");
   Write("back.csv", "x_m,z_m\n0,0\n0.002,0\n0.001,1\n0.003,0\n");
@@ -268,10 +401,10 @@ TEST_F(CliTest, AnalyzeBadInputIsOneLineAndExitTwoFromEveryExecutable) {
   for (const auto& [args, line] : cases) {
     const std::string quoted = "'" + folder + args.substr(0, args.find(' ')) + "'" +
                                args.substr(std::min(args.find(' '), args.size()));
-    for (const std::string in_process : {"", "1"}) {
-      const VerbResult r = RunMain("analyze " + quoted, dir_, in_process);
+    for (const std::string exe : {ROUGHSCAN_EXE, ROUGHSCAN_FULL_EXE}) {
+      const VerbResult r = test::RunRoughscan("analyze " + quoted, dir_, exe);
       ExpectOneLine(r);
-      EXPECT_EQ(r.err, "roughscan: error: " + folder + line + "\n") << args;
+      EXPECT_EQ(r.err, "roughscan: error: " + folder + line + "\n") << exe << " " << args;
     }
     const VerbResult lean = test::RunRoughscan(quoted, dir_, ROUGHSCAN_ANALYZE_EXE);
     ExpectOneLine(lean);
