@@ -4,7 +4,8 @@
 Generates a seeded random-walk profile (uniform spacing, no missing samples) of each size,
 writes it as the verb's CSV, then times, as medians of --repeats runs:
   - roughscan: `roughscan analyze PROFILE.csv --scales-m ...` as a process (read + compute
-    + noise floor and intervals + JSON), wall time;
+    + noise floor and intervals + JSON), wall time; `roughscan` is the dispatcher that runs
+    `analyze` itself (app/dispatch.hpp), so this is the command as users type it;
   - roughscan-analyze: the same verb as the lean executable (links core/measure only), when
     --lean-exe exists;
   - numpy: np.loadtxt of the same file and the least-squares detrended variance of
@@ -143,7 +144,8 @@ def main():
         commands[label] = (path, "analyze") if path.endswith("roughscan") else (path,)
     print("wall and CPU (user + system, the process's and its children's) seconds; ratio = numpy / "
           "roughscan")
-    print(f"{'samples':>10} {'what':>18} {'wall s':>8} {'CPU s':>8} {'wall ratio':>10} "
+    width = max([18] + [len(name) for name in commands])
+    print(f"{'samples':>10} {'what':>{width}} {'wall s':>8} {'CPU s':>8} {'wall ratio':>10} "
           f"{'CPU ratio':>9}")
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(float(s)) for s in args.samples.split(",")):
@@ -179,10 +181,10 @@ def main():
                 wall, cpu, doc = times[name]
                 var_rs = [v if v is not None else float("nan") for v in doc["variance_m2"]]
                 rel = max([rel] + [abs(a / b - 1.0) for a, b in zip(var_rs, var_np) if b > 0])
-                print(f"{n:>10} {name:>18} {wall:>8.3f} {cpu:>8.3f} {t_np / wall:>9.1f}x "
+                print(f"{n:>10} {name:>{width}} {wall:>8.3f} {cpu:>8.3f} {t_np / wall:>9.1f}x "
                       f"{c_np / cpu:>8.1f}x")
-            print(f"{n:>10} {'numpy (load+var)':>18} {t_np:>8.3f} {c_np:>8.3f}")
-            print(f"{n:>10} {'numpy var only':>18} {t_npc:>8.3f} {c_npc:>8.3f}")
+            print(f"{n:>10} {'numpy (load+var)':>{width}} {t_np:>8.3f} {c_np:>8.3f}")
+            print(f"{n:>10} {'numpy var only':>{width}} {t_npc:>8.3f} {c_npc:>8.3f}")
             print(f"{n:>10} max relative difference of the variances: {rel:.2e}")
             if not rel < 1e-6:
                 sys.exit(f"analyze_vs_numpy: roughscan and numpy differ by {rel:.2e} (relative) "
