@@ -36,4 +36,10 @@ if(ROUGHSCAN_WITH_APP)
       --samples 20000 --repeats 1
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(analyze_vs_numpy_dry_run PROPERTIES TIMEOUT 120 LABELS bench)
+  # What the dispatcher's exec costs a verb (bench/command_cpu.py): under ctest two runs each.
+  add_test(NAME command_cpu_dry_run
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/command_cpu.py --repeats 2
+      "roughscan-full=$<TARGET_FILE:roughscan-full> --version"
+      "roughscan=$<TARGET_FILE:roughscan> --version")
+  set_tests_properties(command_cpu_dry_run PROPERTIES TIMEOUT 60 LABELS bench)
 endif()
