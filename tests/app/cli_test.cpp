@@ -206,8 +206,8 @@ struct ExactRun {
 // with the bytes `in` as standard input and SIGPIPE ignored (an inherited disposition);
 // stdout and stderr go to files in `scratch`.
 ExactRun RunExactly(const fs::path& exe, const std::vector<std::string>& argv,
-                    const std::vector<std::string>& env, const std::string& in,
-                    const fs::path& cwd, const fs::path& scratch) {
+                    const std::vector<std::string>& env, const std::string& in, const fs::path& cwd,
+                    const fs::path& scratch) {
   const fs::path in_file = scratch / "exact_stdin", out_file = scratch / "exact_stdout",
                  err_file = scratch / "exact_stderr";
   std::ofstream(in_file, std::ios::binary) << in;
@@ -268,9 +268,13 @@ TEST_F(CliTest, DispatcherHandsEveryOtherVerbToTheFullProgramUnchanged) {
   const std::vector<std::string> env{"B=2", "A=one two", "ROUGHSCAN_X=", "PATH=/usr/bin:/bin"};
   const std::string in("x_m,z_m\n0,1\n\0 \xff end", 20);
   const std::vector<std::vector<std::string>> argvs{
-      {"roughscan", "run", "", "a b\tc", "--set=k=\xc3\xa9"}, {"my-name", "--help"},
-      {"roughscan"}, {"roughscan", "analyse"}, {"roughscan", "exit", "7"},
-      {"roughscan", "signal"}, {"roughscan", "--version"}};
+      {"roughscan", "run", "", "a b\tc", "--set=k=\xc3\xa9"},
+      {"my-name", "--help"},
+      {"roughscan"},
+      {"roughscan", "analyse"},
+      {"roughscan", "exit", "7"},
+      {"roughscan", "signal"},
+      {"roughscan", "--version"}};
   for (const std::vector<std::string>& argv : argvs) {
     const ExactRun direct = RunExactly(full, argv, env, in, work, dir_);
     const ExactRun dispatched = RunExactly(roughscan, argv, env, in, work, dir_);
@@ -288,14 +292,15 @@ TEST_F(CliTest, DispatcherHandsEveryOtherVerbToTheFullProgramUnchanged) {
   EXPECT_EQ(AfterFirstLine(seven.out),
             "argc 3\nargv[0] [my-name]\nargv[1] [exit]\nargv[2] [7]\ncwd [" + work.string() +
                 "]\nenv [B=2]\nenv [A=one two]\nenv [ROUGHSCAN_X=]\nenv [PATH=/usr/bin:/bin]\n"
-                "SIGPIPE ignored 1, SIGXFSZ ignored 0\nstdin [" + in + "]\n");
+                "SIGPIPE ignored 1, SIGXFSZ ignored 0\nstdin [" +
+                in + "]\n");
   EXPECT_EQ(seven.err, "stand-in: error: the stand-in's one line\n");
   const ExactRun killed = RunExactly(roughscan, {"roughscan", "signal"}, env, "", work, dir_);
   ASSERT_TRUE(WIFSIGNALED(killed.status)) << killed.status;
   EXPECT_EQ(WTERMSIG(killed.status), SIGTERM);
   // `analyze` stays in the dispatcher: the verb's own line, not the stand-in.
-  const ExactRun analyze = RunExactly(roughscan, {"roughscan", "analyze", "no_such.csv"}, env,
-                                      "", work, dir_);
+  const ExactRun analyze =
+      RunExactly(roughscan, {"roughscan", "analyze", "no_such.csv"}, env, "", work, dir_);
   ASSERT_TRUE(WIFEXITED(analyze.status));
   EXPECT_EQ(WEXITSTATUS(analyze.status), 2);
   EXPECT_EQ(analyze.out, "");
@@ -312,10 +317,11 @@ TEST_F(CliTest, DispatcherFindsTheFullProgramInTheInstallLayoutOrNamesWhereItLoo
   ASSERT_TRUE(WIFEXITED(missing.status));
   EXPECT_EQ(WEXITSTATUS(missing.status), 2);
   EXPECT_EQ(missing.out, "");
-  EXPECT_EQ(missing.err, "roughscan: error: the full program is missing: tried " +
-                             (real / "bin" / "roughscan-full").string() + " and " +
-                             (real / "libexec" / "roughscan-full").string() +
-                             " (build the roughscan-full target, or install with cmake --install)\n");
+  EXPECT_EQ(missing.err,
+            "roughscan: error: the full program is missing: tried " +
+                (real / "bin" / "roughscan-full").string() + " and " +
+                (real / "libexec" / "roughscan-full").string() +
+                " (build the roughscan-full target, or install with cmake --install)\n");
   // The install layout: PREFIX/libexec/roughscan-full runs.
   CopyExecutable(DISPATCH_STAND_IN_EXE, prefix / "libexec" / "roughscan-full");
   const ExactRun installed = RunExactly(roughscan, {"roughscan", "exit", "3"}, env, "", dir_, dir_);
@@ -324,7 +330,8 @@ TEST_F(CliTest, DispatcherFindsTheFullProgramInTheInstallLayoutOrNamesWhereItLoo
   EXPECT_NE(installed.out.find("argv[1] [exit]\n"), std::string::npos) << installed.out;
   // Beside the dispatcher is looked at first; a file there that cannot run is named with why.
   std::ofstream(prefix / "bin" / "roughscan-full") << "not a program\n";
-  fs::permissions(prefix / "bin" / "roughscan-full", fs::perms::owner_read | fs::perms::owner_write);
+  fs::permissions(prefix / "bin" / "roughscan-full",
+                  fs::perms::owner_read | fs::perms::owner_write);
   const ExactRun denied = RunExactly(roughscan, {"roughscan", "run"}, env, "", dir_, dir_);
   ASSERT_TRUE(WIFEXITED(denied.status));
   EXPECT_EQ(WEXITSTATUS(denied.status), 2);
@@ -345,19 +352,29 @@ TEST_F(CliTest, DispatcherGivesTheFullProgramsBytes) {
   const std::vector<std::string> env = ThisEnvironment();
   using Args = std::vector<std::string>;
   const std::vector<std::pair<Args, std::string>> cases{
-      {{"--version"}, ""}, {{"--help"}, ""}, {{}, ""}, {{"analyse"}, ""},
-      {{"run", "no_such.yaml"}, ""}, {{"schema", "--help"}, ""}, {{"templates", "buidl"}, ""},
+      {{"--version"}, ""},
+      {{"--help"}, ""},
+      {{}, ""},
+      {{"analyse"}, ""},
+      {{"run", "no_such.yaml"}, ""},
+      {{"schema", "--help"}, ""},
+      {{"templates", "buidl"}, ""},
       {{"analyze", "p.csv", "--scales-m", "0.005,0.01"}, ""},
       {{"analyze", "p.csv", "--scales-m", "0.005", "--format", "csv"}, ""},
       {{"analyze", "p.csv", "p.csv", "--scales-m", "0.004"}, ""},
       {{"analyze", "-", "--scales-m", "0.004"}, csv},
       {{"analyze", "p.csv", "-", "--format", "csv", "--scales-m", "0.004"}, csv},
       {{"analyze", "p.csv", "--parameters", "--scales-m", "0.005"}, ""},
-      {{"analyze", "--help"}, ""}, {{"analyze"}, ""}, {{"analyze", "--version"}, ""},
-      {{"analyze", "p.csv", "--scales", "0.1"}, ""}, {{"analyze", "p.csv", "--detrend", "hubr"}, ""},
-      {{"analyze", "p.csv", "--format", "xml"}, ""}, {{"analyze", "no_such.csv"}, ""},
+      {{"analyze", "--help"}, ""},
+      {{"analyze"}, ""},
+      {{"analyze", "--version"}, ""},
+      {{"analyze", "p.csv", "--scales", "0.1"}, ""},
+      {{"analyze", "p.csv", "--detrend", "hubr"}, ""},
+      {{"analyze", "p.csv", "--format", "xml"}, ""},
+      {{"analyze", "no_such.csv"}, ""},
       {{"analyze", "dup.csv", "--scales-m", "0.003"}, ""},
-      {{"analyze", "p.csv", "--scales-m", "0.001"}, ""}, {{"analyze", "-"}, "x_m,z_m\n"}};
+      {{"analyze", "p.csv", "--scales-m", "0.001"}, ""},
+      {{"analyze", "-"}, "x_m,z_m\n"}};
   for (const auto& [words, in] : cases) {
     Args argv{"roughscan"};
     argv.insert(argv.end(), words.begin(), words.end());
@@ -391,8 +408,9 @@ TEST_F(CliTest, AnalyzeBadInputIsOneLineAndExitTwoFromEveryExecutable) {
       {"short.csv --scales-m 0.01",
        "short.csv: 4 samples are fewer than the smallest window (0.01 m at spacing 0.001 m)"},
       {"nan.csv", "nan.csv: no finite z_m among 4 samples (all empty or nan)"},
-      {"back.csv", "back.csv:4: x_m 0.001 decreases after 0.002 (line 3); x must be strictly "
-                   "monotonic"},
+      {"back.csv",
+       "back.csv:4: x_m 0.001 decreases after 0.002 (line 3); x must be strictly "
+       "monotonic"},
       {"dup.csv", "dup.csv:4: x_m 0.001 repeats line 3; x must be strictly monotonic"},
       {"coarse.csv --scales-m 0.01,0.02",
        "coarse.csv: scale 0.01 m is 2 sample(s) at the profile's spacing 0.005 m; each scale "
@@ -414,7 +432,8 @@ TEST_F(CliTest, AnalyzeBadInputIsOneLineAndExitTwoFromEveryExecutable) {
 
 TEST_F(CliTest, SetTrimsBlanksAndNamesTheKeyAndTheClosestChoice) {
   // Blanks around key and value are not part of them: the key is found, the value checked.
-  const VerbResult trimmed = Run("run scenarios/quickstart.yaml --set ' sensor.camera.focal_px = -4 '");
+  const VerbResult trimmed =
+      Run("run scenarios/quickstart.yaml --set ' sensor.camera.focal_px = -4 '");
   ExpectOneLine(trimmed);
   EXPECT_NE(trimmed.err.find(": key 'sensor.camera.focal_px' must be > 0"), std::string::npos)
       << trimmed.err;
