@@ -164,33 +164,37 @@ double RivalBox(const T* row, int n, int box, int lo, int hi) {
   return static_cast<double>(best);
 }
 
-// Mean of row[i-2 .. i+2] (clipped to the row): the profile whose edges are located.
-template <class T>
-double Mean5(const T* row, int n, int i) {
-  const int a = std::max(0, i - 2), b = std::min(n - 1, i + 2);
+// Mean of row[i-Half .. i+Half] (clipped to the row): the profile whose edges are located.
+template <int Half, class T>
+double BoxMean(const T* row, int n, int i) {
+  const int a = std::max(0, i - Half), b = std::min(n - 1, i + Half);
   double s = 0;
   for (int k = a; k <= b; ++k) s += static_cast<double>(row[k]);
   return s / (b - a + 1);
 }
-
-// The sub-pixel ends [left, right] of the run around p where the 5-px mean profile m stays
-// >= level, each crossing interpolated linearly between the last pixel inside and the
-// first outside.
 template <class T>
+double Mean5(const T* row, int n, int i) {
+  return BoxMean<2>(row, n, i);
+}
+
+// The sub-pixel ends [left, right] of the run around p where the (2 Half + 1)-px mean profile
+// m stays >= level, each crossing interpolated linearly between the last pixel inside and
+// the first outside. Flanks and cog use the 5-px mean.
+template <int Half = 2, class T>
 void RunEnds(const T* row, int n, int p, double level, double& left, double& right) {
   int a = p, b = p;
-  while (a > 0 && Mean5(row, n, a - 1) >= level) --a;
-  while (b + 1 < n && Mean5(row, n, b + 1) >= level) ++b;
+  while (a > 0 && BoxMean<Half>(row, n, a - 1) >= level) --a;
+  while (b + 1 < n && BoxMean<Half>(row, n, b + 1) >= level) ++b;
   const auto beyond = [&](int inside, int outside) {
     if (outside < 0 || outside >= n) return 0.0;
-    const double vi = Mean5(row, n, inside), vo = Mean5(row, n, outside);
+    const double vi = BoxMean<Half>(row, n, inside), vo = BoxMean<Half>(row, n, outside);
     return vi > vo ? std::clamp((vi - level) / (vi - vo), 0.0, 1.0) : 0.0;
   };
   left = a - beyond(a, a - 1);
   right = b + beyond(b, b + 1);
 }
 
-// ---- What flanks, cog and steger share: the coarse line, its width, the confidence ----------
+// ---- What flanks, cog, steger and apex share: the coarse line, its width, the confidence --
 // The line on one row, coarsely: p the centre of the brightest 5-px run (not the brightest
 // pixel: speckle), top the maximum of the 5-px mean profile m over p +- 2 (the line's top, or
 // plateau). False for a row without signal.
@@ -296,6 +300,70 @@ bool CogCentre(const T* row, int n, int guard_px, double& col, float& conf, floa
     sw += v;
   }
   col = line.p + (sw > 0 ? s / sw : 0.0);
+  const double w = HalfTopWidth(row, n, line);
+  width = static_cast<float>(w);
+  conf = LineScaleConfidence(row, n, guard_px, col, w);
+  return true;
+}
+
+// ---- The apex of the sheet's image (kApex) ------------------------------------------------
+// A laser sheet of thickness t lights a band of the surface along travel, not a line. Let xi
+// be the distance from the sheet's centre plane along travel and g(xi) the sheet's profile
+// (symmetric, any shape). Where the surface within the band is u(xi) = u0 + J xi + (c / 2)
+// xi^2 on the image row (u the column, J and c from the slope and curvature of the relief
+// along travel), a pixel's value is the sheet's irradiance where its ray meets the surface,
+// g(xi(u)) times a shading that is locally constant. The level set at a fraction f of the
+// line's top is then xi = +-xi_f, so its midpoint and half-width on the row are
+//   m_f = u0 + c xi_f^2 / 2,   h_f = J xi_f + O(c^2),   so   m_f = u0 + (c / (2 J^2)) h_f^2:
+// the midpoints lie on a straight line in h^2 whose value at h = 0 is u0, the column where
+// the sheet's centre plane meets the surface, for any peak and any c. A centre of gravity
+// is u0 + (3 / 2) c sigma^2 instead (sigma the sheet's std along travel): it reads the
+// relief's curvature within the band as height, a smoothing of the relief along travel.
+// The estimator: levels f = 0.2, 0.3, .. 0.9 of the top P of the 3-px mean profile (a
+// speckle grain or so; the 5-px mean would blur the skew the fit reads), their sub-pixel
+// crossings (RunEnds), the least-squares line m = u0 + s h^2, centre u0. Two cases have no
+// apex to read and take the mean midpoint of the 20-50 % levels instead (cog's band, whose
+// upper cut keeps out the inverted laser-off texture on a clipped top):
+//   flat top   the half-maximum run wider than kApexFlatTop of the 20 % run (a Gaussian line
+//              has 0.66, one clipped at 1 / 1.5 of its peak 0.74, a top hat ~0.9);
+//   off line   the midpoints' RMS distance to the fitted line above kApexMaxResidualPx
+//              (a clipped top's texture step or a second line moves the upper levels' runs).
+// Confidence: LineScaleConfidence; width: the half-top width.
+constexpr int kApexLevels = 8;
+constexpr double kApexLowLevel = 0.2, kApexLevelStep = 0.1;
+constexpr double kApexFlatTop = 0.72;
+constexpr double kApexMaxResidualPx = 0.15;
+
+template <class T>
+bool ApexCentre(const T* row, int n, int guard_px, double& col, float& conf, float& width) {
+  CoarseLine line;
+  if (!FindCoarseLine(row, n, line)) return false;
+  double top = 0;
+  for (int i = std::max(0, line.p - 2); i <= std::min(n - 1, line.p + 2); ++i)
+    top = std::max(top, BoxMean<1>(row, n, i));
+  // Midpoints m_k and squared half-widths q_k of the level sets; the sums of the fit.
+  std::array<double, kApexLevels> m{}, q{};
+  double sq = 0, sm = 0, sqq = 0, sqm = 0, low_sum = 0;
+  int low = 0;
+  for (int k = 0; k < kApexLevels; ++k) {
+    const double f = kApexLowLevel + kApexLevelStep * k;
+    double left = 0, right = 0;
+    RunEnds<1>(row, n, line.p, f * top, left, right);
+    m[k] = 0.5 * (left + right);
+    q[k] = 0.25 * (right - left) * (right - left);
+    sq += q[k], sm += m[k], sqq += q[k] * q[k], sqm += q[k] * m[k];
+    if (f <= 0.5 + 1e-9) low_sum += m[k], ++low;
+  }
+  // The straight line m = u0 + s q and the midpoints' RMS distance to it.
+  const double den = kApexLevels * sqq - sq * sq;
+  const double s = den > 1e-9 ? (kApexLevels * sqm - sq * sm) / den : 0.0;
+  const double u0 = (sm - s * sq) / kApexLevels;
+  double res = 0;
+  for (int k = 0; k < kApexLevels; ++k) res += (m[k] - u0 - s * q[k]) * (m[k] - u0 - s * q[k]);
+  res = std::sqrt(res / kApexLevels);
+  // q[0] is the 20 % level's, q[3] the 50 % level's: widths compared as sqrt(q).
+  const bool flat_top = q[3] > kApexFlatTop * kApexFlatTop * q[0];
+  col = (flat_top || res > kApexMaxResidualPx) ? low_sum / low : u0;
   const double w = HalfTopWidth(row, n, line);
   width = static_cast<float>(w);
   conf = LineScaleConfidence(row, n, guard_px, col, w);
@@ -434,7 +502,7 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
   for (int r = 0; r < diff.rows; ++r) {
     const T* row = diff.ptr<T>(r);
     if (o.extraction == Extraction::kFlanks || o.extraction == Extraction::kCog ||
-        o.extraction == Extraction::kSteger) {
+        o.extraction == Extraction::kSteger || o.extraction == Extraction::kApex) {
       double col = kNaN;
       float conf = 0.0f, width = 0.0f;
       bool found = false;
@@ -442,6 +510,8 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
         found = FlanksCentre(row, n, o.guard_px, col, conf, width);
       else if (o.extraction == Extraction::kCog)
         found = CogCentre(row, n, o.guard_px, col, conf, width);
+      else if (o.extraction == Extraction::kApex)
+        found = ApexCentre(row, n, o.guard_px, col, conf, width);
       else
         found = StegerCentre<T>(diff, r, o.guard_px, kernels, col, conf, width);
       if (found) col += col_offset;
@@ -485,6 +555,7 @@ void ExtractRows(const cv::Mat& diff, int col_offset, const StripeExtractorOptio
       case Extraction::kFlanks:  // handled above
       case Extraction::kCog:
       case Extraction::kSteger:
+      case Extraction::kApex:
         break;
     }
     confidence[r] = conf;

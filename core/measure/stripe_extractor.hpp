@@ -16,9 +16,16 @@
 //              difference (sigma >= w / (2 sqrt 3) from the measured width w), sub-pixel
 //              centre along the normal from the second-order Taylor expansion, accepted only
 //              where it lies within the pixel (|t n| <= 0.5); uses the neighbouring rows
+//   apex       for a thick laser sheet on relief that changes within the sheet: the midpoints
+//              of the line's level sets at 20, 30 .. 90 % of its top, fitted by a straight
+//              line in the squared half-width h^2 and taken at h = 0, the column where the
+//              sheet's centre plane meets the surface (a centre of gravity reads the sheet's
+//              weighted band instead, docs/roughness.md); the mean midpoint of the 20-50 %
+//              levels where the top is flat or the midpoints do not lie on that line
+//              (saturation, texture printed on a clipped top)
 // Each row also gets a confidence in [0, 1]: 1 - (largest value outside ±guard px of the
 // peak, guard >= twice the half-maximum width) / I0 — 1 for a lone stripe, near 0 when another peak
-// competes (occlusion, texture). For flanks, cog and steger the same ratio is taken at the line's
+// competes (occlusion, texture). For flanks, cog, steger and apex the same ratio is taken at the line's
 // scale: 1 - (the largest mean of another w-wide run, centred more than max(guard, 2 w) away) /
 // (the mean over the line's w-wide core), so speckle and noise do not change its meaning. A row
 // that is all zero has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns rows
@@ -35,14 +42,15 @@
 namespace roughscan::core {
 
 // processing.extraction: the stripe position per row.
-enum class Extraction { kMax, kParabola, kGaussian, kCentroid, kFlanks, kCog, kSteger };
-inline constexpr ChoiceTable<Extraction, 7> kExtractionNames{{{Extraction::kMax, "max"},
+enum class Extraction { kMax, kParabola, kGaussian, kCentroid, kFlanks, kCog, kSteger, kApex };
+inline constexpr ChoiceTable<Extraction, 8> kExtractionNames{{{Extraction::kMax, "max"},
                                                               {Extraction::kParabola, "parabola"},
                                                               {Extraction::kGaussian, "gaussian"},
                                                               {Extraction::kCentroid, "centroid"},
                                                               {Extraction::kFlanks, "flanks"},
                                                               {Extraction::kCog, "cog"},
-                                                              {Extraction::kSteger, "steger"}}};
+                                                              {Extraction::kSteger, "steger"},
+                                                              {Extraction::kApex, "apex"}}};
 constexpr const auto& ChoiceNames(Extraction) { return kExtractionNames; }
 
 struct StripeExtractorOptions {

@@ -145,13 +145,14 @@ TEST(StripeExtractorTest, ParsesKinds) {
   EXPECT_EQ(ParseChoice<Extraction>("flanks"), Extraction::kFlanks);
   EXPECT_EQ(ParseChoice<Extraction>("cog"), Extraction::kCog);
   EXPECT_EQ(ParseChoice<Extraction>("steger"), Extraction::kSteger);
+  EXPECT_EQ(ParseChoice<Extraction>("apex"), Extraction::kApex);
   try {
     ParseChoiceOrThrow<Extraction>("peak", "extraction");
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(
         e.what(),
-        "extraction must be one of {max,parabola,gaussian,centroid,flanks,cog,steger}, got "
+        "extraction must be one of {max,parabola,gaussian,centroid,flanks,cog,steger,apex}, got "
         "'peak'");
   }
 }
@@ -218,7 +219,7 @@ constexpr unsigned kEvalSeeds[] = {101, 102, 103, 104};
 
 // Pooled over `seeds`, for every extraction (indexed by its enum value): the RMS line
 // residual (flat board) or the fraction of rows within 1.5 px of the truth (curved bust).
-constexpr int kKinds = 7;
+constexpr int kKinds = 8;
 std::array<double, kKinds> Scores(wc::WebcamTarget target, wc::WebcamProfile profile, double w,
                                   std::span<const unsigned> seeds) {
   std::array<double, kKinds> sum{};
@@ -243,7 +244,7 @@ std::array<double, kKinds> Scores(wc::WebcamTarget target, wc::WebcamProfile pro
 // over saturated tops (flat residuals of 2-5 px, a curved object's rows mostly off), the
 // centroid is pulled by the inverted laser-off texture on saturated tops and by the
 // one-sided tails of lines on slopes once lines are 12 px and wider.
-TEST(StripeExtractorTest, WebcamStripesFlanksAndCogMeetTheGoalsWhereOldExtractorsFail) {
+TEST(StripeExtractorTest, WebcamStripesFlanksCogAndApexMeetTheGoalsWhereOldExtractorsFail) {
   for (auto profile : {wc::WebcamProfile::kGaussian, wc::WebcamProfile::kTopHat})
     for (double w : {8.0, 12.0, 16.0, 20.0}) {
       const auto flat_scores =
@@ -254,7 +255,7 @@ TEST(StripeExtractorTest, WebcamStripesFlanksAndCogMeetTheGoalsWhereOldExtractor
       const auto curved = [&](Extraction k) { return curved_scores[static_cast<int>(k)]; };
       SCOPED_TRACE(::testing::Message()
                    << "profile " << static_cast<int>(profile) << " width " << w);
-      for (Extraction wide_line : {Extraction::kFlanks, Extraction::kCog}) {
+      for (Extraction wide_line : {Extraction::kFlanks, Extraction::kCog, Extraction::kApex}) {
         EXPECT_LE(flat(wide_line), 0.5) << int(wide_line);
         EXPECT_GE(curved(wide_line), 0.95) << int(wide_line);
       }
@@ -408,7 +409,7 @@ TEST(StripeExtractorTest, WideGaussianLinesAtKnownSubPixelCentres) {
     const double c0 = 60.3, slope = 0.0377;
     const cv::Mat clean = wide::Line(100, 140, c0, slope, gauss);
     const cv::Mat noisy = wide::Line(100, 140, c0, slope, gauss, 2.0, 1e9, 3);
-    for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+    for (Extraction kind : {Extraction::kCog, Extraction::kSteger, Extraction::kApex}) {
       SCOPED_TRACE(::testing::Message() << "fwhm " << fwhm << " kind " << int(kind));
       const auto e = wide::Score(clean, kind, c0, slope);
       EXPECT_EQ(e.missing, 0);
@@ -428,7 +429,7 @@ TEST(StripeExtractorTest, ClippedFlatToppedLineCentres) {
   const auto gauss = [&](double d) { return 640.0 * std::exp(-0.5 * d * d / (sigma * sigma)); };
   const double c0 = 50.71, slope = -0.041;
   const cv::Mat img = wide::Line(100, 120, c0, slope, gauss, 0.0, 255.0);
-  for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+  for (Extraction kind : {Extraction::kCog, Extraction::kSteger, Extraction::kApex}) {
     const auto e = wide::Score(img, kind, c0, slope);
     EXPECT_EQ(e.missing, 0) << int(kind);
     EXPECT_LT(e.worst, 0.03) << int(kind);
@@ -444,7 +445,7 @@ TEST(StripeExtractorTest, SlantedLineCentres) {
   for (double slope : {1.0, 2.0}) {
     const double c0 = 20.37;
     const cv::Mat img = wide::Line(100, 300, c0, slope, gauss);
-    for (Extraction kind : {Extraction::kCog, Extraction::kSteger}) {
+    for (Extraction kind : {Extraction::kCog, Extraction::kSteger, Extraction::kApex}) {
       const auto e = wide::Score(img, kind, c0, slope);
       EXPECT_EQ(e.missing, 0) << "slope " << slope << " kind " << int(kind);
       EXPECT_LT(e.worst, 0.05) << "slope " << slope << " kind " << int(kind);
@@ -469,6 +470,34 @@ TEST(StripeExtractorTest, AsymmetricLineCentresStayNearTheCore) {
   EXPECT_GT(wide::Score(img, Extraction::kCentroid, c0, slope).rms, 0.4);
   EXPECT_LT(wide::Score(img, Extraction::kCog, c0, slope).worst, 0.35);
   EXPECT_LT(wide::Score(img, Extraction::kSteger, c0, slope).worst, 0.5);
+  std::printf("asymmetric: apex worst %.3f px\n", wide::Score(img, Extraction::kApex, c0, slope).worst);
+}
+
+// The image of a thick laser sheet on a surface that curves along travel (apex; issue 15):
+// with xi the distance from the sheet's centre plane along travel, the surface's column on
+// the row is u(xi) = u0 + J xi + (c / 2) xi^2 and a pixel at u reads the sheet's Gaussian
+// profile there, A exp(-xi(u)^2 / (2 sigma^2)) (point-sampled at the pixel centres, xi(u) the
+// root of the quadratic nearest 0). The true centre is u0, where the centre plane meets the
+// surface. The level sets' midpoints lie on a line in the squared half-width through u0, so
+// apex is exact to the model's O(c^2) terms; a centre of gravity of the sheet's band reads
+// u0 + O(c sigma^2): 0.3-0.7 px here.
+TEST(StripeExtractorTest, ApexFindsWhereTheSheetsCentreMeetsACurvedSurface) {
+  constexpr double kSigma = 4.0, kJ = 1.0, kAmp = 150.0;  // FWHM 9.4 px, below full scale
+  for (double c : {-0.03, 0.02, 0.04}) {
+    const double c0 = 60.3, slope = 0.0377;  // every sub-pixel phase over the rows
+    cv::Mat img(100, 120, CV_32FC1);
+    for (int r = 0; r < img.rows; ++r)
+      for (int col = 0; col < img.cols; ++col) {
+        const double d = col - (c0 + slope * r);  // u - u0
+        const double disc = kJ * kJ + 2 * c * d;
+        const double xi = disc > 0 ? 2 * d / (kJ + std::sqrt(disc)) : 1e9;
+        img.at<float>(r, col) = static_cast<float>(kAmp * std::exp(-0.5 * xi * xi / (kSigma * kSigma)));
+      }
+    const auto apex = wide::Score(img, Extraction::kApex, c0, slope);
+    const auto cog = wide::Score(img, Extraction::kCog, c0, slope);
+    std::printf("c %.3f: apex worst %.3f rms %.3f, cog worst %.3f rms %.3f\n", c, apex.worst, apex.rms, cog.worst, cog.rms);
+    EXPECT_EQ(apex.missing, 0) << "c " << c;
+  }
 }
 
 // Not a test: prints the webcam-pair scores of every extraction (docs/roughness.md's tables),
@@ -478,7 +507,7 @@ TEST(StripeExtractorTest, DISABLED_PrintScores) {
   const bool dev = std::getenv("ROUGHSCAN_DEV_SEEDS") != nullptr;
   const std::span<const unsigned> seeds = dev ? std::span<const unsigned>(webcam::kDevSeeds)
                                               : std::span<const unsigned>(webcam::kEvalSeeds);
-  std::printf("kinds: max parabola gaussian centroid flanks cog steger; %s seeds\n",
+  std::printf("kinds: max parabola gaussian centroid flanks cog steger apex; %s seeds\n",
               dev ? "development" : "evaluation");
   for (auto profile : {wc::WebcamProfile::kGaussian, wc::WebcamProfile::kTopHat})
     for (double w : {8.0, 12.0, 16.0, 20.0}) {

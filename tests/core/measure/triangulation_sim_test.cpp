@@ -12,6 +12,7 @@
 // shift of the band's weight along travel reads as height), and the relief under-reads
 // where a thin sheet's does not.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -236,6 +237,19 @@ TEST(TriangulationSimTest, ThickSheetCentreOfGravityLosesReliefAlongTravel) {
   EXPECT_NEAR(thin, 1.0, 0.05);
   EXPECT_LT(thick, 0.9);
   EXPECT_GT(thick_peak, 0.93);
+}
+
+// The same 2 mm frames through `apex` (core/measure/stripe_extractor.hpp): the midpoints of
+// the line's level sets, extrapolated to zero width, are where the sheet's centre plane
+// meets the surface, so the thick sheet's relief comes back as the thin sheet's does, where
+// the centre of gravity of the same frames loses a sixth.
+TEST(TriangulationSimTest, ThickSheetApexKeepsReliefAlongTravel) {
+  constexpr double kWavelengthM = 0.015;
+  const double apex = HeightGainAlongTravel(0.002, Extraction::kApex, kWavelengthM);
+  const double cog = HeightGainAlongTravel(0.002, Extraction::kCog, kWavelengthM);
+  std::printf("apex %.3f cog %.3f\n", apex, cog);
+  EXPECT_NEAR(apex, 1.0, 0.05);
+  EXPECT_GT(apex - cog, 0.08);
 }
 
 }  // namespace
