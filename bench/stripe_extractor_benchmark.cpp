@@ -45,8 +45,8 @@ void BM_ExtractStripe(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
 }
-// kind: 0 max, 1 parabola, 2 gaussian, 3 centroid, 4 flanks, 5 cog, 6 steger, 7 apex (the Extraction
-// values).
+// kind: 0 max, 1 parabola, 2 gaussian, 3 centroid, 4 flanks, 5 cog, 6 steger, 7 apex (the
+// Extraction values).
 BENCHMARK(BM_ExtractStripe)
     ->ArgNames({"width", "kind"})
     ->ArgsProduct({{320, 1280}, {0, 1, 2, 3, 4, 5, 6, 7}})

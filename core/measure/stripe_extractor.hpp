@@ -25,11 +25,11 @@
 //              (saturation, texture printed on a clipped top)
 // Each row also gets a confidence in [0, 1]: 1 - (largest value outside ±guard px of the
 // peak, guard >= twice the half-maximum width) / I0 — 1 for a lone stripe, near 0 when another peak
-// competes (occlusion, texture). For flanks, cog, steger and apex the same ratio is taken at the line's
-// scale: 1 - (the largest mean of another w-wide run, centred more than max(guard, 2 w) away) /
-// (the mean over the line's w-wide core), so speckle and noise do not change its meaning. A row
-// that is all zero has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns rows
-// below a confidence into NaN.
+// competes (occlusion, texture). For flanks, cog, steger and apex the same ratio is taken at the
+// line's scale: 1 - (the largest mean of another w-wide run, centred more than max(guard, 2 w)
+// away) / (the mean over the line's w-wide core), so speckle and noise do not change its meaning. A
+// row that is all zero has no stripe (NaN, confidence 0). Weak-row rejection, when enabled, turns
+// rows below a confidence into NaN.
 #pragma once
 
 #include <span>

@@ -470,7 +470,9 @@ TEST(StripeExtractorTest, AsymmetricLineCentresStayNearTheCore) {
   EXPECT_GT(wide::Score(img, Extraction::kCentroid, c0, slope).rms, 0.4);
   EXPECT_LT(wide::Score(img, Extraction::kCog, c0, slope).worst, 0.35);
   EXPECT_LT(wide::Score(img, Extraction::kSteger, c0, slope).worst, 0.5);
-  std::printf("asymmetric: apex worst %.3f px\n", wide::Score(img, Extraction::kApex, c0, slope).worst);
+  // apex reads the tail as curvature of the surface (the fit's upper levels lie above the
+  // tail, the lower ones on it): 0.54 px at worst, the largest of the wide-line centres here.
+  EXPECT_LT(wide::Score(img, Extraction::kApex, c0, slope).worst, 0.6);
 }
 
 // The image of a thick laser sheet on a surface that curves along travel (apex; issue 15):
@@ -491,12 +493,15 @@ TEST(StripeExtractorTest, ApexFindsWhereTheSheetsCentreMeetsACurvedSurface) {
         const double d = col - (c0 + slope * r);  // u - u0
         const double disc = kJ * kJ + 2 * c * d;
         const double xi = disc > 0 ? 2 * d / (kJ + std::sqrt(disc)) : 1e9;
-        img.at<float>(r, col) = static_cast<float>(kAmp * std::exp(-0.5 * xi * xi / (kSigma * kSigma)));
+        img.at<float>(r, col) =
+            static_cast<float>(kAmp * std::exp(-0.5 * xi * xi / (kSigma * kSigma)));
       }
     const auto apex = wide::Score(img, Extraction::kApex, c0, slope);
     const auto cog = wide::Score(img, Extraction::kCog, c0, slope);
-    std::printf("c %.3f: apex worst %.3f rms %.3f, cog worst %.3f rms %.3f\n", c, apex.worst, apex.rms, cog.worst, cog.rms);
+    // Measured: apex 0.04-0.06 px at worst, cog 0.38-0.75 px RMS (c = 0.02, -0.03, 0.04).
     EXPECT_EQ(apex.missing, 0) << "c " << c;
+    EXPECT_LT(apex.worst, 0.1) << "c " << c;
+    EXPECT_GT(cog.rms, 0.3) << "c " << c;
   }
 }
 

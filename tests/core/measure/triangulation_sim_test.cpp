@@ -12,7 +12,6 @@
 // shift of the band's weight along travel reads as height), and the relief under-reads
 // where a thin sheet's does not.
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -247,7 +246,7 @@ TEST(TriangulationSimTest, ThickSheetApexKeepsReliefAlongTravel) {
   constexpr double kWavelengthM = 0.015;
   const double apex = HeightGainAlongTravel(0.002, Extraction::kApex, kWavelengthM);
   const double cog = HeightGainAlongTravel(0.002, Extraction::kCog, kWavelengthM);
-  std::printf("apex %.3f cog %.3f\n", apex, cog);
+  // Measured: apex 0.962, cog 0.843 (the 3-point peak 0.961, above).
   EXPECT_NEAR(apex, 1.0, 0.05);
   EXPECT_GT(apex - cog, 0.08);
 }
