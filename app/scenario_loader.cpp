@@ -526,12 +526,14 @@ Scenario Load(const std::string& text, const fs::path& file,
   }
 
   // A real camera's line is 8-20 px wide, flat-topped where it saturates and Gaussian-like
-  // where it does not: on the hw backend the stripe centre defaults to `cog` (docs/roughness.md,
-  // "Stripe centres on real cameras") unless the scenario or --set chooses one.
+  // where it does not, and a consumer line laser's 2 mm sheet lights a band of the ground: on
+  // the hw backend the stripe centre defaults to `apex` (docs/roughness.md, "Stripe centres on
+  // real cameras", "Why gravel reads low on the webcam") unless the scenario or --set chooses
+  // one.
   const bool extraction_given =
       root.IsMap() && root["processing"].IsMap() && root["processing"]["extraction"].IsDefined();
   if (scenario.backend == "hw" && !extraction_given)
-    scenario.processing.extraction = core::Extraction::kCog;
+    scenario.processing.extraction = core::Extraction::kApex;
   // Nor does the window alignment help on such a line: on simulated webcam images it took
   // the line's halo for texture (gravel -26.7 %, the search 9.6 px off), and with the guard
   // following the line it is still worse than none (-12.5 % against -10.6 %; docs/hardware.md,

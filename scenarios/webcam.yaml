@@ -5,14 +5,13 @@
 # adds"): speckle on the stripe, the defocus of a fixed-focus lens at 0.4 m, charge
 # blooming out of the saturated line, and the block artefacts and 4:2:0 chroma of JPEG.
 # The red stripe on the camera's image is 8-12 px wide, like the lines of real webcam scanners
-# (flat-topped where it saturates; the stripe-aware exposure keeps its peak at 0.8), which is
-# what the `cog` extraction is for (a centre of gravity over the line's own span, between 20
-# and 50 % of its top). docs/roughness.md, "A consumer webcam", scores every extraction on
-# dirt, gravel and rough paper with (gravel reads 10-12 % low: the 2 mm sheet lights a band
-# whose centre of gravity averages the stones' relief along travel; a 1 mm sheet reads
-# -5.8 %, docs/roughness.md, "Why gravel reads low on the webcam"):
+# (flat-topped where it saturates; the stripe-aware exposure keeps its peak at 0.8). The 2 mm
+# sheet lights a band of the ground 2 mm along travel, whose centre of gravity (`cog`) smooths
+# gravel's relief (about 11 % low); `apex` takes the line's level-set midpoints to zero width,
+# where the sheet's centre plane meets the ground (docs/roughness.md, "A consumer webcam", scores
+# every extraction on dirt, gravel and rough paper; "Why gravel reads low on the webcam"):
 #   roughscan run scenarios/webcam.yaml --set terrain.base.type=gravel \
-#     --set processing.extraction=gaussian
+#     --set processing.extraction=cog
 name: webcam
 seed: 1
 frames: 60
@@ -55,7 +54,7 @@ processing:
   detrend: ls
   stripe_signal: red-green   # on these MJPEG frames drop_cancelled_rows (auto) drops the rows
                              # whose line the difference cancelled (docs/roughness.md)
-  extraction: cog
+  extraction: apex
   window_alignment_px: 0     # costs more than it gives on this 8-12 px line, even with its
                              # guard following the line (gravel, seed 21: -12.5 % with it,
                              # -10.6 % without; -26.7 % with the old 6 px guard;

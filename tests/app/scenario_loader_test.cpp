@@ -181,11 +181,11 @@ TEST_F(ScenarioLoaderTest, CrossFieldRulesNameTheKey) {
             "(0.800000), got 0.500000");
 }
 
-TEST_F(ScenarioLoaderTest, RealCameraBackendDefaultsToTheCogCentre) {
-  // The hw backend's default stripe centre is `cog`; a chosen one is kept, and the
+TEST_F(ScenarioLoaderTest, RealCameraBackendDefaultsToTheApexCentre) {
+  // The hw backend's default stripe centre is `apex`; a chosen one is kept, and the
   // simulator keeps the processing default.
   EXPECT_EQ(LoadScenarioFromText("backend: hw\n", "t.yaml").processing.extraction,
-            core::Extraction::kCog);
+            core::Extraction::kApex);
   EXPECT_EQ(LoadScenarioFromText("backend: hw\nprocessing: {extraction: gaussian}\n", "t.yaml")
                 .processing.extraction,
             core::Extraction::kGaussian);
