@@ -19,7 +19,7 @@ TEST(ProcessingConfigTest, ChoiceTablesRoundTripWithTheScenarioSpellings) {
   testing::ExpectChoiceTableRoundTrips<Despike>();
   EXPECT_EQ(ChoiceList<Detrend>(), "ls|huber|tukey|theil-sen");
   EXPECT_EQ(ChoiceList<WindowVariance>(), "mean-square|mad");
-  EXPECT_EQ(ChoiceList<Extraction>(), "max|parabola|gaussian|centroid|flanks|cog|steger");
+  EXPECT_EQ(ChoiceList<Extraction>(), "max|parabola|gaussian|centroid|flanks|cog|steger|apex");
   EXPECT_EQ(ChoiceList<TriangulationMode>(), "exact|linear");
   EXPECT_EQ(ChoiceList<StripeSignal>(), "red|red-green");
   EXPECT_EQ(ChoiceList<MotionChannel>(), "auto|green|red");

@@ -302,46 +302,50 @@ TEST(StripeExtractorTest, FlanksCentresAndWidthsOfCleanAndClippedLines) {
   }
 }
 
-// The confidence means the same on a narrow clean line and a wide, saturated, speckled one:
+// The confidence of flanks and apex (cog's and steger's are the same function) means the
+// same on a narrow clean line and a wide, saturated, speckled one:
 // a rival of the line's own shape at 60 % of it gives 0.4 on both; a lone line gives ~1
 // even where speckle and noise make single pixels compete; a weak row is rejected.
-TEST(StripeExtractorTest, FlanksConfidenceMeansTheSameOnNarrowAndWebcamLines) {
-  StripeExtractorOptions o;
-  o.extraction = Extraction::kFlanks;
-  // Narrow clean line (simulator-like) with and without a 60 % copy 30 px away.
-  cv::Mat narrow = Stripes({20.0, 20.0}, 80, 1.2);
-  for (int c = 0; c + 30 < 80; ++c) narrow.at<float>(1, c + 30) += 0.6f * narrow.at<float>(1, c);
-  std::vector<double> col(2);
-  std::vector<float> conf(2);
-  ExtractStripe(narrow, 0, o, col, conf);
-  EXPECT_GT(conf[0], 0.99f);
-  EXPECT_NEAR(conf[1], 0.4f, 0.02f);
-  // Webcam line (flat board, 14 px) and the same rows with a 60 % copy 100 px away.
-  auto spec = webcam::Spec(wc::WebcamTarget::kFlatBoard, wc::WebcamProfile::kGaussian, 14, 7);
-  spec.width = 400;
-  const auto s = wc::MakeWebcamStripe(spec);
-  cv::Mat rival = s.diff.clone();
-  const int shift = s.centre[0] < 200 ? 100 : -100;
-  for (int r = 0; r < rival.rows; ++r)
-    for (int c = 0; c < rival.cols; ++c)
-      if (c + shift >= 0 && c + shift < rival.cols)
-        rival.at<float>(r, c + shift) += 0.6f * s.diff.at<float>(r, c);
-  std::vector<double> wcol(s.diff.rows);
-  std::vector<float> lone(s.diff.rows), paired(s.diff.rows);
-  ExtractStripe(s.diff, 0, o, wcol, lone);
-  ExtractStripe(rival, 0, o, wcol, paired);
-  std::vector<float> sorted_lone = lone, sorted_paired = paired;
-  std::sort(sorted_lone.begin(), sorted_lone.end());
-  std::sort(sorted_paired.begin(), sorted_paired.end());
-  EXPECT_GT(sorted_lone[sorted_lone.size() / 20], 0.85f);  // 95 % of rows
-  EXPECT_NEAR(sorted_paired[sorted_paired.size() / 2], 0.4f, 0.05f);
-  // Weak-row rejection on the paired rows.
-  o.reject_weak_rows = true;
-  o.weak_row_confidence = 0.5;
-  ExtractStripe(rival, 0, o, wcol, paired);
-  int rejected = 0;
-  for (double c : wcol) rejected += std::isnan(c);
-  EXPECT_GT(rejected, 0.9 * s.diff.rows);
+TEST(StripeExtractorTest, WideLineConfidenceMeansTheSameOnNarrowAndWebcamLines) {
+  for (Extraction kind : {Extraction::kFlanks, Extraction::kApex}) {
+    SCOPED_TRACE(::testing::Message() << "kind " << int(kind));
+    StripeExtractorOptions o;
+    o.extraction = kind;
+    // Narrow clean line (simulator-like) with and without a 60 % copy 30 px away.
+    cv::Mat narrow = Stripes({20.0, 20.0}, 80, 1.2);
+    for (int c = 0; c + 30 < 80; ++c) narrow.at<float>(1, c + 30) += 0.6f * narrow.at<float>(1, c);
+    std::vector<double> col(2);
+    std::vector<float> conf(2);
+    ExtractStripe(narrow, 0, o, col, conf);
+    EXPECT_GT(conf[0], 0.99f);
+    EXPECT_NEAR(conf[1], 0.4f, 0.02f);
+    // Webcam line (flat board, 14 px) and the same rows with a 60 % copy 100 px away.
+    auto spec = webcam::Spec(wc::WebcamTarget::kFlatBoard, wc::WebcamProfile::kGaussian, 14, 7);
+    spec.width = 400;
+    const auto s = wc::MakeWebcamStripe(spec);
+    cv::Mat rival = s.diff.clone();
+    const int shift = s.centre[0] < 200 ? 100 : -100;
+    for (int r = 0; r < rival.rows; ++r)
+      for (int c = 0; c < rival.cols; ++c)
+        if (c + shift >= 0 && c + shift < rival.cols)
+          rival.at<float>(r, c + shift) += 0.6f * s.diff.at<float>(r, c);
+    std::vector<double> wcol(s.diff.rows);
+    std::vector<float> lone(s.diff.rows), paired(s.diff.rows);
+    ExtractStripe(s.diff, 0, o, wcol, lone);
+    ExtractStripe(rival, 0, o, wcol, paired);
+    std::vector<float> sorted_lone = lone, sorted_paired = paired;
+    std::sort(sorted_lone.begin(), sorted_lone.end());
+    std::sort(sorted_paired.begin(), sorted_paired.end());
+    EXPECT_GT(sorted_lone[sorted_lone.size() / 20], 0.85f);  // 95 % of rows
+    EXPECT_NEAR(sorted_paired[sorted_paired.size() / 2], 0.4f, 0.05f);
+    // Weak-row rejection on the paired rows.
+    o.reject_weak_rows = true;
+    o.weak_row_confidence = 0.5;
+    ExtractStripe(rival, 0, o, wcol, paired);
+    int rejected = 0;
+    for (double c : wcol) rejected += std::isnan(c);
+    EXPECT_GT(rejected, 0.9 * s.diff.rows);
+  }
 }
 
 // ---- Wide-line centres against analytic truth (cog, steger; issue 15) ----------------------
