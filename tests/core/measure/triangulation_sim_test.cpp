@@ -238,5 +238,18 @@ TEST(TriangulationSimTest, ThickSheetCentreOfGravityLosesReliefAlongTravel) {
   EXPECT_GT(thick_peak, 0.93);
 }
 
+// The same 2 mm frames through `apex` (core/measure/stripe_extractor.hpp): the midpoints of
+// the line's level sets, extrapolated to zero width, are where the sheet's centre plane
+// meets the surface, so the thick sheet's relief comes back as the thin sheet's does, where
+// the centre of gravity of the same frames loses a sixth.
+TEST(TriangulationSimTest, ThickSheetApexKeepsReliefAlongTravel) {
+  constexpr double kWavelengthM = 0.015;
+  const double apex = HeightGainAlongTravel(0.002, Extraction::kApex, kWavelengthM);
+  const double cog = HeightGainAlongTravel(0.002, Extraction::kCog, kWavelengthM);
+  // Measured: apex 0.962, cog 0.843 (the 3-point peak 0.961, above).
+  EXPECT_NEAR(apex, 1.0, 0.05);
+  EXPECT_GT(apex - cog, 0.08);
+}
+
 }  // namespace
 }  // namespace roughscan::core
