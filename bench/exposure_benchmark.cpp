@@ -29,10 +29,13 @@ cv::Mat TexturedFrameWithALine(int width, int height) {
   return bgr;
 }
 
+// Third argument: the kernel, 1 the best the processor runs (MeterKernel::kBest), 0 the
+// per-pixel reference (the same measurement).
 void BM_MeterFrame(benchmark::State& state) {
   const cv::Mat bgr =
       TexturedFrameWithALine(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  for (auto _ : state) benchmark::DoNotOptimize(MeterFrame(bgr, {true, true, true}, 0.01));
+  const MeterKernel kernel = state.range(2) ? MeterKernel::kBest : MeterKernel::kReference;
+  for (auto _ : state) benchmark::DoNotOptimize(MeterFrame(bgr, {true, true, true}, 0.01, kernel));
 }
 
 void BM_MeterFrameCopy(benchmark::State& state) {
@@ -45,7 +48,10 @@ void BM_MeterFrameCopy(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_MeterFrame)->Args({320, 240})->Args({1280, 960})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeterFrame)
+    ->ArgsProduct({{320}, {240}, {1, 0}})
+    ->ArgsProduct({{1280}, {960}, {1, 0}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MeterFrameCopy)->Args({320, 240})->Args({1280, 960})->Unit(benchmark::kMillisecond);
 
 }  // namespace

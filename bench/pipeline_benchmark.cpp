@@ -132,6 +132,31 @@ void BM_FrameCopyCycled(benchmark::State& state) {
 }
 BENCHMARK(BM_FrameCopyCycled)->ArgName("width")->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond);
 
+// The red plane alone (ExtractChannel with the exposure, as the pipeline reads every frame)
+// over the whole frame, from one frame (`cycled` 0: it stays in the cache) or from one of
+// kFrames cycled (1: from memory at 1280 x 960, as BM_PipelineFrame reads them).
+void BM_RedPlane(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const int height = width * 3 / 4;
+  const Calibration cal = DefaultCalibration(width, height, 450.0 * width / 320.0);
+  const int frames = state.range(1) == 0 ? 1 : state.range(1) == 1 ? kFrames : 16;
+  std::vector<cv::Mat> bgr(frames);
+  for (int f = 0; f < frames; ++f) testing::RenderFrame(cal, 0.01 * f, testing::StripeSpec{}, bgr[f]);
+  cv::Mat red = cv::Mat::zeros(height, width, CV_8UC1);
+  std::int64_t index = 0;
+  for (auto _ : state) {
+    RedExposure exposure;
+    ExtractChannel(bgr[index++ % frames], 2, cv::Rect(0, 0, width, height), red, &exposure);
+    benchmark::DoNotOptimize(exposure);
+    benchmark::DoNotOptimize(red.data);
+  }
+  state.counters["px"] = static_cast<double>(width) * height;
+}
+BENCHMARK(BM_RedPlane)
+    ->ArgNames({"width", "cycled"})
+    ->ArgsProduct({{320, 1280}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
+
 // The red difference alone over the auto stripe window, by each kernel (all give the same
 // bits): 0 the scalar per-pixel code, 1 eight-lane vectors, 2 the best the processor runs
 // (sixteen lanes with AVX2). The ground moved 10 mm.

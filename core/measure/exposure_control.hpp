@@ -176,10 +176,17 @@ struct ExposureSetting {
 // peak is clipped in a line-like run: ExposureMeasurement).
 inline constexpr double kStripeRowContrast = 6.0;
 
+// Which code meters a frame; both give the same measurement, bit for bit (a test checks it).
+// kBest: one pass over the frame with AVX2 where the processor has it (checked at run time),
+// the row's values as bytes and its medians by bisection on vector counts, the frame's
+// levels counted only above a bound of the highlight level that is checked on the frame;
+// kReference: the definitions, one pixel at a time, every level counted.
+enum class MeterKernel { kBest, kReference };
+
 // Fills the stripe fields of `m` from an 8-bit BGR frame over the channels flagged in
 // `metered_rgb` (a pixel's value is its brightest metered channel).
 void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
-                 ExposureMeasurement& m);
+                 ExposureMeasurement& m, MeterKernel kernel = MeterKernel::kBest);
 
 // Counts of the 8-bit levels of the metered samples; MeterFrame fills one from an image,
 // the simulator from its noiseless prediction.
@@ -202,7 +209,7 @@ ExposureMeasurement MeasureLevels(const LevelHistogram& histogram, double highli
 // Meters an 8-bit BGR frame over the channels flagged in `metered_rgb` (R, G, B): the
 // levels (MeasureLevels) and the stripe (MeterStripe).
 ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
-                               double highlight_fraction);
+                               double highlight_fraction, MeterKernel kernel = MeterKernel::kBest);
 
 // Channels (R, G, B) that carry an image in `bgr`: a channel whose mean is below
 // `dark_fraction` of the brightest channel's is left out (what the simulator decides from

@@ -8,6 +8,8 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "core/measure/bgr_avx2.hpp"
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #define ROUGHSCAN_DIFFERENCE_AVX2 1
@@ -65,21 +67,12 @@ namespace {
 enum class PlaneOp { kBlue, kGreen, kRed, kRedMinusGreen };
 
 #if ROUGHSCAN_DIFFERENCE_AVX2
-// Byte-shuffle masks that pick channel ch of sixteen BGR pixels out of their three 16-byte
-// loads: byte j of load k's mask is 3 j + ch - 16 k where that lies in [0, 16), else 0x80
-// (the shuffle writes zero), so the OR of the three shuffles holds the sixteen values.
-using PickMask = std::array<std::array<std::int8_t, 16>, 3>;
-constexpr PickMask MakePickMask(int ch) {
-  PickMask m{};
-  for (int k = 0; k < 3; ++k)
-    for (int j = 0; j < 16; ++j) {
-      const int at = 3 * j + ch - 16 * k;
-      m[k][j] = static_cast<std::int8_t>(at >= 0 && at < 16 ? at : -128);
-    }
-  return m;
-}
-alignas(16) constexpr std::array<PickMask, 3> kPickMasks = {MakePickMask(0), MakePickMask(1),
-                                                            MakePickMask(2)};
+// Rows ahead of the one being read that ExtractRowAvx2 prefetches. A frame that has left
+// the caches (BM_PipelineFrame cycles four 3.7 MB frames) was read at 15 GB/s row by row,
+// latency bound: the red plane of the 893 x 960 region took 0.22 ms CPU where the same
+// bytes stream from memory in about 0.08 ms. Two or four rows ahead measured 0.09-0.11 ms
+// (load 9-11; one row ahead 0.14 ms).
+constexpr int kPrefetchRows = 4;
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -88,23 +81,16 @@ alignas(16) constexpr std::array<PickMask, 3> kPickMasks = {MakePickMask(0), Mak
 // per load — pixel j's channel ch is byte 3 j + ch, found in load floor((3 j + ch) / 16) —
 // so the same bytes as the scalar code. Red's brightest value and saturated count are
 // gathered on the way (saturated lanes counted per byte lane, summed with psadbw every 255
-// blocks and at the row's end). Returns the first column not done.
+// blocks and at the row's end). `next` (or null): the row kPrefetchRows on, whose same
+// bytes are prefetched. Returns the first column not done.
 __attribute__((target("avx2"))) int ExtractRowAvx2(const std::uint8_t* src, std::uint8_t* dst,
                                                    int width, PlaneOp op, bool exposure,
-                                                   int& max_red, long long& saturated) {
-  const auto masks = [](int ch, __m256i m[3]) __attribute__((target("avx2"))) {
-    for (int k = 0; k < 3; ++k)
-      m[k] = _mm256_broadcastsi128_si256(
-          _mm_load_si128(reinterpret_cast<const __m128i*>(kPickMasks[ch][k].data())));
-  };
+                                                   int& max_red, long long& saturated,
+                                                   const std::uint8_t* next = nullptr) {
+  using detail::PickBgrChannel;
   __m256i red_mask[3], other_mask[3];
-  masks(2, red_mask);
-  masks(op == PlaneOp::kBlue ? 0 : 1, other_mask);
-  const auto pick = [](const __m256i in[3], const __m256i m[3]) __attribute__((target("avx2"))) {
-    return _mm256_or_si256(
-        _mm256_or_si256(_mm256_shuffle_epi8(in[0], m[0]), _mm256_shuffle_epi8(in[1], m[1])),
-        _mm256_shuffle_epi8(in[2], m[2]));
-  };
+  detail::BgrChannelMasks(2, red_mask);
+  detail::BgrChannelMasks(op == PlaneOp::kBlue ? 0 : 1, other_mask);
   const __m256i full = _mm256_set1_epi8(-1), zero = _mm256_setzero_si256();
   __m256i red_max = zero, lane_count = zero;
   long long count = 0;
@@ -118,16 +104,18 @@ __attribute__((target("avx2"))) int ExtractRowAvx2(const std::uint8_t* src, std:
   for (; c + 32 <= width; c += 32) {
     // Lane 0: pixels c .. c+15 (bytes 0..47), lane 1: pixels c+16 .. c+31 (bytes 48..95).
     const std::uint8_t* p = src + 3 * c;
+    if (next) {
+      _mm_prefetch(reinterpret_cast<const char*>(next + 3 * c), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(next + 3 * c + 64), _MM_HINT_T0);
+    }
     __m256i in[3];
-    for (int k = 0; k < 3; ++k)
-      in[k] = _mm256_loadu2_m128i(reinterpret_cast<const __m128i*>(p + 48 + 16 * k),
-                                  reinterpret_cast<const __m128i*>(p + 16 * k));
-    const __m256i red = pick(in, red_mask);
+    detail::LoadBgr32(p, in);
+    const __m256i red = PickBgrChannel(in, red_mask);
     __m256i out = red;
     if (op == PlaneOp::kRedMinusGreen)
-      out = _mm256_subs_epu8(red, pick(in, other_mask));
+      out = _mm256_subs_epu8(red, PickBgrChannel(in, other_mask));
     else if (op != PlaneOp::kRed)
-      out = pick(in, other_mask);
+      out = PickBgrChannel(in, other_mask);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + c), out);
     if (exposure) {
       red_max = _mm256_max_epu8(red_max, red);
@@ -170,7 +158,10 @@ void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedE
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
     int c = 0;
 #if ROUGHSCAN_DIFFERENCE_AVX2
-    if (wide) c = ExtractRowAvx2(src, dst, rect.width, op, exposure != nullptr, max_red, saturated);
+    if (wide) c = ExtractRowAvx2(src, dst, rect.width, op, exposure != nullptr, max_red, saturated,
+                                  r + kPrefetchRows < rect.y + rect.height
+                                      ? src + kPrefetchRows * bgr.step[0]
+                                      : nullptr);
 #endif
 #if CV_SIMD128
     // Sixteen pixels at a time: split the interleaved B, G, R bytes.

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace roughscan::core {
@@ -408,6 +409,95 @@ TEST(ExposureControlTest, MeterStripesRowMediansAreTheSortedMedians) {
       }
     }
   }
+}
+
+// Every field of two measurements, bit for bit.
+void ExpectSameMeasurement(const ExposureMeasurement& a, const ExposureMeasurement& b,
+                           const std::string& what) {
+  EXPECT_EQ(a.mean_level, b.mean_level) << what;
+  EXPECT_EQ(a.saturated_fraction, b.saturated_fraction) << what;
+  EXPECT_EQ(a.highlight_level, b.highlight_level) << what;
+  EXPECT_EQ(a.stripe_rows, b.stripe_rows) << what;
+  EXPECT_EQ(a.stripe_peak_level, b.stripe_peak_level) << what;
+  EXPECT_EQ(a.stripe_saturated_rows, b.stripe_saturated_rows) << what;
+  EXPECT_EQ(a.stripe_width_px, b.stripe_width_px) << what;
+  EXPECT_EQ(a.background_level, b.background_level) << what;
+  EXPECT_EQ(a.stripe_contrast, b.stripe_contrast) << what;
+}
+
+TEST(ExposureControlTest, FusedMeterGivesTheReferenceMeasurementBitForBit) {
+  // MeterKernel::kBest (one AVX2 pass where the processor has it: byte rows, medians by
+  // bisection, levels counted above a checked bound of the highlight) against the per-pixel
+  // reference, on frames that take each of its paths: random and textured frames with red
+  // lines (the bound from the subsample holds), saturated, half-saturated, flat and black
+  // frames (no useful bound: every level counted), bright pixels only on rows the
+  // subsample skips (the bound is checked and fails) or only on the rows it reads (too
+  // high a bound), widths off the 32-pixel vectors and narrower than one, a row wider than
+  // 255 vectors (the byte counters' flush), every set of metered channels.
+  std::mt19937_64 rng(11);
+  std::vector<std::pair<std::string, cv::Mat>> frames;
+  const auto random_frame = [&](int rows, int cols, int lo, int hi) {
+    cv::Mat bgr(rows, cols, CV_8UC3);
+    std::uniform_int_distribution<int> level(lo, hi);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        for (int k = 0; k < 3; ++k)
+          bgr.at<cv::Vec3b>(r, c)[k] = static_cast<unsigned char>(level(rng));
+    return bgr;
+  };
+  const auto with_line = [&](cv::Mat bgr, cv::Vec3b colour, int half_width) {
+    for (int r = 0; r < bgr.rows; ++r) {
+      const int centre = (bgr.cols / 3 + r / 4) % bgr.cols;
+      for (int c = std::max(0, centre - half_width); c <= std::min(bgr.cols - 1, centre + half_width);
+           ++c)
+        bgr.at<cv::Vec3b>(r, c) = colour;
+    }
+    return bgr;
+  };
+  frames.emplace_back("random 0-255", random_frame(47, 131, 0, 255));
+  frames.emplace_back("texture with a line",
+                      with_line(random_frame(96, 160, 20, 90), cv::Vec3b(40, 60, 250), 2));
+  frames.emplace_back("texture with a clipped line",
+                      with_line(random_frame(64, 97, 30, 120), cv::Vec3b(255, 255, 255), 3));
+  frames.emplace_back("narrow", with_line(random_frame(33, 29, 10, 200), cv::Vec3b(0, 0, 255), 1));
+  frames.emplace_back("three columns", random_frame(20, 3, 0, 255));
+  frames.emplace_back("wide row", with_line(random_frame(3, 8300, 0, 140), cv::Vec3b(0, 0, 240), 4));
+  frames.emplace_back("saturated", cv::Mat(40, 70, CV_8UC3, cv::Scalar::all(255)));
+  frames.emplace_back("black", cv::Mat(40, 70, CV_8UC3, cv::Scalar::all(0)));
+  frames.emplace_back("flat", cv::Mat(40, 70, CV_8UC3, cv::Scalar(60, 61, 62)));
+  cv::Mat half = random_frame(64, 100, 0, 255);
+  half(cv::Rect(0, 0, 100, 32)).setTo(cv::Scalar::all(255));
+  frames.emplace_back("half saturated", half);
+  // Bright pixels (10 % of a row) on every sixteenth row from row 8: the subsample's rows.
+  cv::Mat sampled = random_frame(160, 96, 20, 90), skipped = sampled.clone();
+  for (int r = 0; r < sampled.rows; ++r)
+    for (int c = 0; c < 96; c += 10) {
+      if (r % 16 == 8) sampled.at<cv::Vec3b>(r, c) = cv::Vec3b(200, 200, 200);
+      if (r % 16 != 8 && c % 30 == 0) skipped.at<cv::Vec3b>(r, c) = cv::Vec3b(230, 230, 230);
+    }
+  frames.emplace_back("bright on the subsampled rows", sampled);
+  frames.emplace_back("bright off the subsampled rows", skipped);
+  int compared = 0;
+  for (const auto& [name, bgr] : frames)
+    for (int set = 0; set < 8; ++set) {
+      const std::array<bool, 3> metered = {(set & 1) != 0, (set & 2) != 0, (set & 4) != 0};
+      for (double fraction : {0.0, 0.01, 0.2, 1.0}) {
+        const std::string what = name + " channels " + std::to_string(set) + " fraction " +
+                                 std::to_string(fraction);
+        ExpectSameMeasurement(MeterFrame(bgr, metered, fraction, MeterKernel::kBest),
+                              MeterFrame(bgr, metered, fraction, MeterKernel::kReference), what);
+        ++compared;
+      }
+      ExposureMeasurement best, reference;
+      MeterStripe(bgr, metered, best, MeterKernel::kBest);
+      MeterStripe(bgr, metered, reference, MeterKernel::kReference);
+      ExpectSameMeasurement(best, reference, name + " stripe only, channels " + std::to_string(set));
+    }
+  EXPECT_EQ(compared, 12 * 8 * 4);
+  // The textured frame's stripe is found (the comparison is not of empty measurements).
+  ExposureMeasurement m;
+  MeterStripe(frames[1].second, kAll, m);
+  EXPECT_GT(m.stripe_rows, 0.9);
 }
 
 TEST(ExposureControlTest, ClippedStripeOnAStronglyTexturedGroundIsFoundAndBroughtBelowFullScale) {
