@@ -71,7 +71,8 @@ enum class PlaneOp { kBlue, kGreen, kRed, kRedMinusGreen };
 // the caches (BM_PipelineFrame cycles four 3.7 MB frames) was read at 15 GB/s row by row,
 // latency bound: the red plane of the 893 x 960 region took 0.22 ms CPU where the same
 // bytes stream from memory in about 0.08 ms. Two or four rows ahead measured 0.09-0.11 ms
-// (load 9-11; one row ahead 0.14 ms).
+// (load 9-11; one row ahead 0.14 ms); the frame's total did not move measurably with it
+// (docs/performance.md, "The per-frame core").
 constexpr int kPrefetchRows = 4;
 
 #pragma GCC diagnostic push
