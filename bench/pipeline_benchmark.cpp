@@ -141,7 +141,8 @@ void BM_RedPlane(benchmark::State& state) {
   const Calibration cal = DefaultCalibration(width, height, 450.0 * width / 320.0);
   const int frames = state.range(1) == 0 ? 1 : state.range(1) == 1 ? kFrames : 16;
   std::vector<cv::Mat> bgr(frames);
-  for (int f = 0; f < frames; ++f) testing::RenderFrame(cal, 0.01 * f, testing::StripeSpec{}, bgr[f]);
+  for (int f = 0; f < frames; ++f)
+    testing::RenderFrame(cal, 0.01 * f, testing::StripeSpec{}, bgr[f]);
   cv::Mat red = cv::Mat::zeros(height, width, CV_8UC1);
   std::int64_t index = 0;
   for (auto _ : state) {

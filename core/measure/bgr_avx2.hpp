@@ -46,7 +46,7 @@ __attribute__((target("avx2"), always_inline)) inline void BgrChannelMasks(int c
 // Pixels p[0 .. 32): lane 0 holds pixels 0..15 (bytes 0..47), lane 1 pixels 16..31 (bytes
 // 48..95), each as three 16-byte loads.
 __attribute__((target("avx2"), always_inline)) inline void LoadBgr32(const std::uint8_t* p,
-                                                                    __m256i in[3]) {
+                                                                     __m256i in[3]) {
   for (int k = 0; k < 3; ++k)
     in[k] = _mm256_loadu2_m128i(reinterpret_cast<const __m128i*>(p + 48 + 16 * k),
                                 reinterpret_cast<const __m128i*>(p + 16 * k));
@@ -55,7 +55,7 @@ __attribute__((target("avx2"), always_inline)) inline void LoadBgr32(const std::
 // One channel of the 32 pixels loaded by LoadBgr32, in pixel order: pixel j's channel ch
 // is byte 3 j + ch, found in load floor((3 j + ch) / 16), so one shuffle per load.
 __attribute__((target("avx2"), always_inline)) inline __m256i PickBgrChannel(const __m256i in[3],
-                                                                            const __m256i m[3]) {
+                                                                             const __m256i m[3]) {
   return _mm256_or_si256(
       _mm256_or_si256(_mm256_shuffle_epi8(in[0], m[0]), _mm256_shuffle_epi8(in[1], m[1])),
       _mm256_shuffle_epi8(in[2], m[2]));

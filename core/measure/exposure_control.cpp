@@ -163,7 +163,6 @@ void MeterStripeReference(const cv::Mat& bgr, const std::array<bool, 3>& metered
   m.stripe_contrast = Quantile(contrasts, 0.5);
 }
 
-
 // Every level of every metered sample counted.
 LevelHistogram CountAllLevels(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb) {
   LevelHistogram h;
@@ -264,9 +263,9 @@ __attribute__((target("avx2"), always_inline)) inline std::uint64_t SumLanes64(_
 // unmetered channel is masked to 0), colour = max(0, R - max(other metered)). Returns the
 // row's brightest located signal (colour or value).
 __attribute__((target("avx2"))) int MeterRowAvx2(const std::uint8_t* px, int cols,
-                                                const std::array<bool, 3>& metered_rgb,
-                                                bool by_colour, MeterRow& row,
-                                                FrameLevels* frame) {
+                                                 const std::array<bool, 3>& metered_rgb,
+                                                 bool by_colour, MeterRow& row,
+                                                 FrameLevels* frame) {
   using detail::PickBgrChannel;
   __m256i mask[3][3];  // [R, G, B] shuffle masks
   for (int c = 0; c < 3; ++c) detail::BgrChannelMasks(2 - c, mask[c]);
@@ -309,8 +308,8 @@ __attribute__((target("avx2"))) int MeterRowAvx2(const std::uint8_t* px, int col
     }
   }
   // The brightest located byte of the vectors, then the row's last pixels one by one.
-  __m128i m = _mm_max_epu8(_mm256_castsi256_si128(located_max),
-                           _mm256_extracti128_si256(located_max, 1));
+  __m128i m =
+      _mm_max_epu8(_mm256_castsi256_si128(located_max), _mm256_extracti128_si256(located_max, 1));
   m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
   m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
   m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
@@ -359,7 +358,7 @@ __attribute__((target("avx2"))) int CountAtMostAvx2(const std::uint8_t* p, int p
 // LevelQuantile of the `n` bytes at p (padded as MeterRow), without their counts: the
 // smallest level L with more than k = round(q (n - 1)) bytes <= L, by bisection on L.
 __attribute__((target("avx2"))) int ByteQuantileAvx2(const std::uint8_t* p, int padded, int n,
-                                                    double q) {
+                                                     double q) {
   const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(n - 1) + 0.5);
   int lo = 0, hi = 255;
   while (lo < hi) {
@@ -374,8 +373,8 @@ __attribute__((target("avx2"))) int ByteQuantileAvx2(const std::uint8_t* p, int 
 
 // |x - centre| of the row's located bytes (the pads stay 255).
 __attribute__((target("avx2"))) void AbsoluteDeviationsAvx2(const std::uint8_t* p, int cols,
-                                                          int padded, int centre,
-                                                          std::uint8_t* out) {
+                                                            int padded, int centre,
+                                                            std::uint8_t* out) {
   const __m256i m = _mm256_set1_epi8(static_cast<char>(centre));
   for (int i = 0; i < padded; i += 32) {
     const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + i));
@@ -449,9 +448,9 @@ void MeterStripeRowAvx2(const cv::Vec3b* row, const std::array<bool, 3>& metered
 void FinishStripe(StripeRows& s, int rows, ExposureMeasurement& m) {
   const double r = std::max(rows, 1);
   m.stripe_rows = static_cast<double>(s.peaks.size()) / r;
-  m.stripe_saturated_rows = s.peaks.empty() ? 0.0
-                                            : static_cast<double>(s.saturated_rows) /
-                                                  static_cast<double>(s.peaks.size());
+  m.stripe_saturated_rows =
+      s.peaks.empty() ? 0.0
+                      : static_cast<double>(s.saturated_rows) / static_cast<double>(s.peaks.size());
   m.stripe_peak_level = Quantile(s.peaks, kStripePeakQuantile);
   m.stripe_width_px = Quantile(s.widths, 0.5);
   m.background_level = Quantile(s.backgrounds, 0.5);
@@ -472,8 +471,8 @@ void MeterRowsAvx2(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
   out.contrasts.reserve(static_cast<std::size_t>(bgr.rows));
   const bool by_colour = LaserColourMetered(metered_rgb);
   for (int r = 0; r < bgr.rows; ++r) {
-    const int peak = MeterRowAvx2(bgr.ptr<std::uint8_t>(r), bgr.cols, metered_rgb, by_colour, buf,
-                                  levels);
+    const int peak =
+        MeterRowAvx2(bgr.ptr<std::uint8_t>(r), bgr.cols, metered_rgb, by_colour, buf, levels);
     MeterStripeRowAvx2(bgr.ptr<cv::Vec3b>(r), metered_rgb, by_colour, buf, peak, out);
   }
   FinishStripe(out, bgr.rows, m);
@@ -569,8 +568,8 @@ ExposureMeasurement MeterFrame(const cv::Mat& bgr, const std::array<bool, 3>& me
   return MeterFrameReference(bgr, metered_rgb, highlight_fraction);
 }
 
-void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
-                 ExposureMeasurement& m, MeterKernel kernel) {
+void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb, ExposureMeasurement& m,
+                 MeterKernel kernel) {
   if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols < 3) return;
 #if ROUGHSCAN_BGR_AVX2
   if (UseAvx2(kernel)) {

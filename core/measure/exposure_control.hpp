@@ -185,8 +185,8 @@ enum class MeterKernel { kBest, kReference };
 
 // Fills the stripe fields of `m` from an 8-bit BGR frame over the channels flagged in
 // `metered_rgb` (a pixel's value is its brightest metered channel).
-void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb,
-                 ExposureMeasurement& m, MeterKernel kernel = MeterKernel::kBest);
+void MeterStripe(const cv::Mat& bgr, const std::array<bool, 3>& metered_rgb, ExposureMeasurement& m,
+                 MeterKernel kernel = MeterKernel::kBest);
 
 // Counts of the 8-bit levels of the metered samples; MeterFrame fills one from an image,
 // the simulator from its noiseless prediction.

@@ -159,10 +159,10 @@ void ExtractPlane(const cv::Mat& bgr, const cv::Rect& rect, cv::Mat& plane, RedE
     std::uint8_t* dst = plane.ptr<std::uint8_t>(r) + rect.x;
     int c = 0;
 #if ROUGHSCAN_DIFFERENCE_AVX2
-    if (wide) c = ExtractRowAvx2(src, dst, rect.width, op, exposure != nullptr, max_red, saturated,
-                                  r + kPrefetchRows < rect.y + rect.height
-                                      ? src + kPrefetchRows * bgr.step[0]
-                                      : nullptr);
+    if (wide)
+      c = ExtractRowAvx2(
+          src, dst, rect.width, op, exposure != nullptr, max_red, saturated,
+          r + kPrefetchRows < rect.y + rect.height ? src + kPrefetchRows * bgr.step[0] : nullptr);
 #endif
 #if CV_SIMD128
     // Sixteen pixels at a time: split the interleaved B, G, R bytes.

@@ -448,8 +448,8 @@ TEST(ExposureControlTest, FusedMeterGivesTheReferenceMeasurementBitForBit) {
   const auto with_line = [&](cv::Mat bgr, cv::Vec3b colour, int half_width) {
     for (int r = 0; r < bgr.rows; ++r) {
       const int centre = (bgr.cols / 3 + r / 4) % bgr.cols;
-      for (int c = std::max(0, centre - half_width); c <= std::min(bgr.cols - 1, centre + half_width);
-           ++c)
+      for (int c = std::max(0, centre - half_width);
+           c <= std::min(bgr.cols - 1, centre + half_width); ++c)
         bgr.at<cv::Vec3b>(r, c) = colour;
     }
     return bgr;
@@ -461,7 +461,8 @@ TEST(ExposureControlTest, FusedMeterGivesTheReferenceMeasurementBitForBit) {
                       with_line(random_frame(64, 97, 30, 120), cv::Vec3b(255, 255, 255), 3));
   frames.emplace_back("narrow", with_line(random_frame(33, 29, 10, 200), cv::Vec3b(0, 0, 255), 1));
   frames.emplace_back("three columns", random_frame(20, 3, 0, 255));
-  frames.emplace_back("wide row", with_line(random_frame(3, 8300, 0, 140), cv::Vec3b(0, 0, 240), 4));
+  frames.emplace_back("wide row",
+                      with_line(random_frame(3, 8300, 0, 140), cv::Vec3b(0, 0, 240), 4));
   frames.emplace_back("saturated", cv::Mat(40, 70, CV_8UC3, cv::Scalar::all(255)));
   frames.emplace_back("black", cv::Mat(40, 70, CV_8UC3, cv::Scalar::all(0)));
   frames.emplace_back("flat", cv::Mat(40, 70, CV_8UC3, cv::Scalar(60, 61, 62)));
@@ -482,8 +483,8 @@ TEST(ExposureControlTest, FusedMeterGivesTheReferenceMeasurementBitForBit) {
     for (int set = 0; set < 8; ++set) {
       const std::array<bool, 3> metered = {(set & 1) != 0, (set & 2) != 0, (set & 4) != 0};
       for (double fraction : {0.0, 0.01, 0.2, 1.0}) {
-        const std::string what = name + " channels " + std::to_string(set) + " fraction " +
-                                 std::to_string(fraction);
+        const std::string what =
+            name + " channels " + std::to_string(set) + " fraction " + std::to_string(fraction);
         ExpectSameMeasurement(MeterFrame(bgr, metered, fraction, MeterKernel::kBest),
                               MeterFrame(bgr, metered, fraction, MeterKernel::kReference), what);
         ++compared;
@@ -491,7 +492,8 @@ TEST(ExposureControlTest, FusedMeterGivesTheReferenceMeasurementBitForBit) {
       ExposureMeasurement best, reference;
       MeterStripe(bgr, metered, best, MeterKernel::kBest);
       MeterStripe(bgr, metered, reference, MeterKernel::kReference);
-      ExpectSameMeasurement(best, reference, name + " stripe only, channels " + std::to_string(set));
+      ExpectSameMeasurement(best, reference,
+                            name + " stripe only, channels " + std::to_string(set));
     }
   EXPECT_EQ(compared, 12 * 8 * 4);
   // The textured frame's stripe is found (the comparison is not of empty measurements).
