@@ -12,18 +12,18 @@ namespace roughscan::core {
 namespace {
 constexpr int kMarginPx = 3;            // room for the sub-pixel neighbourhood at the window edges
 constexpr double kMinPlaneGapPx = 1.0;  // closer ground columns: the stripes coincide
-}  // namespace
 
-void CheckPlanesApart(const Calibration& c, double pan_rad, double tilt_rad) {
-  const int planes = static_cast<int>(c.lasers.size());
-  for (int a = 0; a < planes; ++a) {
-    const Triangulator ta(c, a, TriangulationMode::kExact, pan_rad, tilt_rad);
-    for (int b = a + 1; b < planes; ++b) {
-      const Triangulator tb(c, b, TriangulationMode::kExact, pan_rad, tilt_rad);
+// CheckPlanesApart on the planes' exact triangulators (their ground-level columns).
+void CheckGroundColumnsApart(const std::vector<Triangulator>& planes, int rows) {
+  const int n = static_cast<int>(planes.size());
+  for (int a = 0; a < n; ++a) {
+    const Triangulator& ta = planes[a];
+    for (int b = a + 1; b < n; ++b) {
+      const Triangulator& tb = planes[b];
       // d(r) = u_a(r) - u_b(r) on the rows where both meet the ground: it must keep one
       // sign and stay at least kMinPlaneGapPx from 0 on every row.
       int sign = 0;
-      for (int r = 0; r < c.camera.height_px; ++r) {
+      for (int r = 0; r < rows; ++r) {
         const double d = ta.GroundColumn(r) - tb.GroundColumn(r);
         if (!std::isfinite(d)) continue;
         const int s = d > 0 ? 1 : -1;
@@ -39,17 +39,38 @@ void CheckPlanesApart(const Calibration& c, double pan_rad, double tilt_rad) {
   }
 }
 
+// One exact triangulator per laser plane of the calibration.
+std::vector<Triangulator> ExactTriangulators(const Calibration& c, double pan_rad,
+                                             double tilt_rad) {
+  std::vector<Triangulator> planes;
+  planes.reserve(c.lasers.size());
+  for (int p = 0; p < static_cast<int>(c.lasers.size()); ++p)
+    planes.emplace_back(c, p, TriangulationMode::kExact, pan_rad, tilt_rad);
+  return planes;
+}
+
+}  // namespace
+
+void CheckPlanesApart(const Calibration& c, double pan_rad, double tilt_rad) {
+  CheckGroundColumnsApart(ExactTriangulators(c, pan_rad, tilt_rad), c.camera.height_px);
+}
+
 std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_m, double pan_rad,
                                         double tilt_rad) {
   const int width = c.camera.width_px, height = c.camera.height_px;
   const int planes = static_cast<int>(c.lasers.size());
+  // Each plane's triangulator is built once: its ground table gives the columns of height
+  // 0, one scan per row the columns of -max_height_m and +max_height_m.
+  const std::vector<Triangulator> triangulators = ExactTriangulators(c, pan_rad, tilt_rad);
   std::vector<double> lo(planes, 1e300), hi(planes, -1e300), ground(planes, 0.0);
+  const double extremes_m[2] = {-max_height_m, max_height_m};
   for (int p = 0; p < planes; ++p) {
-    const Triangulator tri(c, p, TriangulationMode::kExact, pan_rad, tilt_rad);
+    const Triangulator& tri = triangulators[p];
     int ground_rows = 0;
     for (int r = 0; r < height; ++r) {
-      for (double h : {-max_height_m, 0.0, max_height_m}) {
-        const double u = tri.ColumnForHeight(r, h);
+      double extreme_columns[2];
+      tri.ColumnsForHeights(r, extremes_m, extreme_columns);
+      for (double u : {extreme_columns[0], tri.ColumnForHeightZero(r), extreme_columns[1]}) {
         if (!std::isfinite(u)) continue;
         lo[p] = std::min(lo[p], u);
         hi[p] = std::max(hi[p], u);
@@ -67,7 +88,7 @@ std::vector<cv::Rect> AutoStripeWindows(const Calibration& c, double max_height_
                                   " does not meet the ground inside the image");
     ground[p] /= ground_rows;
   }
-  CheckPlanesApart(c, pan_rad, tilt_rad);
+  CheckGroundColumnsApart(triangulators, height);
   // Cut overlapping neighbours at the midpoint of their mean ground columns.
   std::vector<int> order(planes);
   for (int p = 0; p < planes; ++p) order[p] = p;

@@ -26,11 +26,13 @@ Triangulator::Triangulator(const Calibration& c, int stripe, TriangulationMode m
   robot_from_camera_ = RobotFromCameraAt(c, pan_rad, tilt_rad);
   // Linear model tables from the exact model around height 0 (central difference of 1 px).
   const int rows = camera_.height_px;
+  u_zero_.assign(rows, kNaN);
   u_ground_.assign(rows, kNaN);
   dz_du_.assign(rows, kNaN);
   y_ground_.assign(rows, kNaN);
   for (int r = 0; r < rows; ++r) {
     const double u0 = ColumnForHeight(r, 0.0);
+    u_zero_[r] = u0;
     if (!std::isfinite(u0)) continue;
     Eigen::Vector3d a, b, g;
     if (!ExactPoint(r, u0 - 0.5, a) || !ExactPoint(r, u0 + 0.5, b) || !ExactPoint(r, u0, g))
@@ -90,37 +92,58 @@ bool Triangulator::ToRobot(int row, double col_px, double& lateral_m, double& he
 }
 
 double Triangulator::ColumnForHeight(int row, double height_m) const {
-  // Height along the row as a function of the column; bisection on a sign change.
+  double column = kNaN;
+  ColumnsForHeights(row, {&height_m, 1}, {&column, 1});
+  return column;
+}
+
+void Triangulator::ColumnsForHeights(int row, std::span<const double> heights_m,
+                                     std::span<double> columns) const {
+  // Height along the row as a function of the column: h(u) = z of the exact point, NaN
+  // where the ray misses the plane. For each height, the first sign change of
+  // h(u) - height between two finite points of a coarse scan over [-width, 2 width), then
+  // bisection; the scan's h(u) serve every height.
   const double w = camera_.width_px;
-  const auto f = [&](double u) {
+  const auto z = [&](double u) {
     Eigen::Vector3d p;
-    return ExactPoint(row, u, p) ? p.z() - height_m : kNaN;
+    return ExactPoint(row, u, p) ? p.z() : kNaN;
   };
-  // Coarse scan for a bracket, then bisect.
-  const int steps = 96;
-  double a = -w, fa = f(a);
-  for (int i = 1; i <= steps; ++i) {
-    const double b = -w + 3 * w * i / steps;
-    const double fb = f(b);
-    if (std::isfinite(fa) && std::isfinite(fb) && (fa <= 0) != (fb <= 0)) {
-      double lo = a, hi = b, flo = fa;
-      for (int it = 0; it < 60; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        const double fm = f(mid);
-        if (!std::isfinite(fm)) break;
-        if ((fm <= 0) == (flo <= 0)) {
-          lo = mid;
-          flo = fm;
-        } else {
-          hi = mid;
-        }
-      }
-      return 0.5 * (lo + hi);
-    }
-    a = b;
-    fa = fb;
+  constexpr int kSteps = 96;
+  double scan_z[kSteps + 1];
+  double scan_u[kSteps + 1];
+  for (int i = 0; i <= kSteps; ++i) {
+    scan_u[i] = i == 0 ? -w : -w + 3 * w * i / kSteps;
+    scan_z[i] = z(scan_u[i]);
   }
-  return kNaN;
+  for (std::size_t k = 0; k < heights_m.size(); ++k) {
+    const double height_m = heights_m[k];
+    columns[k] = kNaN;
+    double fa = scan_z[0] - height_m;
+    for (int i = 1; i <= kSteps; ++i) {
+      const double fb = scan_z[i] - height_m;
+      if (std::isfinite(fa) && std::isfinite(fb) && (fa <= 0) != (fb <= 0)) {
+        // Bisection, at most 60 halvings. Once lo and hi are neighbouring doubles the
+        // midpoint is one of them and neither moves again (f(lo) keeps lo's sign, f(hi)
+        // the other), so stopping there gives the same column as the 60 halvings.
+        double lo = scan_u[i - 1], hi = scan_u[i], flo = fa;
+        for (int it = 0; it < 60; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          if (mid == lo || mid == hi) break;
+          const double fm = z(mid) - height_m;
+          if (!std::isfinite(fm)) break;
+          if ((fm <= 0) == (flo <= 0)) {
+            lo = mid;
+            flo = fm;
+          } else {
+            hi = mid;
+          }
+        }
+        columns[k] = 0.5 * (lo + hi);
+        break;
+      }
+      fa = fb;
+    }
+  }
 }
 
 }  // namespace roughscan::core

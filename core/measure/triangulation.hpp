@@ -8,6 +8,7 @@
 //           with u_ground, dz/du and y_ground taken from the exact model at height 0.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -40,6 +41,16 @@ class Triangulator {
   // bisection over [-width, 2 width); NaN when that height is not seen on the row.
   double ColumnForHeight(int row, double height_m) const;
 
+  // ColumnForHeight(row, heights_m[i]) into columns_m[i] for every i, bit for bit, with one
+  // coarse scan of the row for all the heights (the scan's points do not depend on the
+  // height; columns.size() must equal heights_m.size()).
+  void ColumnsForHeights(int row, std::span<const double> heights_m,
+                         std::span<double> columns) const;
+
+  // ColumnForHeight(row, 0), tabulated at construction (NaN: height 0 not seen on the row).
+  // GroundColumn is that column where the linear model's tables exist, NaN elsewhere.
+  double ColumnForHeightZero(int row) const { return u_zero_[row]; }
+
   // Linear-mode tables (per row): ground column, height per pixel, lateral at the ground.
   double GroundColumn(int row) const { return u_ground_[row]; }
   double HeightPerPixel(int row) const { return dz_du_[row]; }
@@ -53,7 +64,7 @@ class Triangulator {
   double offset_m_ = 0.0;
   Eigen::Isometry3d robot_from_camera_;
   TriangulationMode mode_;
-  std::vector<double> u_ground_, dz_du_, y_ground_;
+  std::vector<double> u_zero_, u_ground_, dz_du_, y_ground_;
 };
 
 }  // namespace roughscan::core

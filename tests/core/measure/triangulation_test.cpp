@@ -79,6 +79,77 @@ TEST(TriangulationTest, ColumnForHeightInvertsTheModel) {
   }
 }
 
+// The column search as it was written before ColumnsForHeights (a 96-step scan for the
+// first sign change, then 60 bisection halvings, one scan per height): the reference the
+// shared scan and the early stop must reproduce bit for bit.
+double ReferenceColumnForHeight(const Triangulator& tri, int width, int row, double height_m) {
+  const double w = width;
+  const auto f = [&](double u) {
+    Eigen::Vector3d p;
+    return tri.ExactPoint(row, u, p) ? p.z() - height_m : std::nan("");
+  };
+  double a = -w, fa = f(a);
+  for (int i = 1; i <= 96; ++i) {
+    const double b = -w + 3 * w * i / 96;
+    const double fb = f(b);
+    if (std::isfinite(fa) && std::isfinite(fb) && (fa <= 0) != (fb <= 0)) {
+      double lo = a, hi = b, flo = fa;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const double fm = f(mid);
+        if (!std::isfinite(fm)) break;
+        if ((fm <= 0) == (flo <= 0)) {
+          lo = mid;
+          flo = fm;
+        } else {
+          hi = mid;
+        }
+      }
+      return 0.5 * (lo + hi);
+    }
+    a = b;
+    fa = fb;
+  }
+  return std::nan("");
+}
+
+TEST(TriangulationTest, ColumnsForHeightsAreTheFullBisectionBitForBit) {
+  Calibration distorted = DefaultCalibration();
+  distorted.camera.distortion = {-0.2, 0.05, 0.001, -0.0005, 0.0};
+  const double heights[] = {-0.3, -0.05, -1e-4, 0.0, 0.02, 0.05, 0.3, 5.0};
+  int finite = 0, missing = 0;
+  for (const Calibration& c : {DefaultCalibration(), distorted}) {
+    for (double tilt : {0.0, 0.2}) {
+      const Triangulator tri(c, 0, TriangulationMode::kExact, 0.1, tilt);
+      for (int row = 0; row < c.camera.height_px; row += 7) {
+        double columns[std::size(heights)];
+        tri.ColumnsForHeights(row, heights, columns);
+        for (std::size_t k = 0; k < std::size(heights); ++k) {
+          const double ref = ReferenceColumnForHeight(tri, c.camera.width_px, row, heights[k]);
+          const double one = tri.ColumnForHeight(row, heights[k]);
+          if (std::isnan(ref)) {
+            ++missing;
+            EXPECT_TRUE(std::isnan(columns[k]) && std::isnan(one)) << row << " " << heights[k];
+            continue;
+          }
+          ++finite;
+          // Bit for bit, not within a tolerance.
+          EXPECT_EQ(columns[k], ref) << "row " << row << ", height " << heights[k];
+          EXPECT_EQ(one, ref) << "row " << row << ", height " << heights[k];
+        }
+        const double zero = ReferenceColumnForHeight(tri, c.camera.width_px, row, 0.0);
+        if (std::isnan(zero))
+          EXPECT_TRUE(std::isnan(tri.ColumnForHeightZero(row)));
+        else
+          EXPECT_EQ(tri.ColumnForHeightZero(row), zero);
+      }
+    }
+  }
+  // Both kinds of answer were exercised.
+  EXPECT_GT(finite, 100);
+  EXPECT_GT(missing, 0);
+}
+
 TEST(TriangulationTest, UndistortsBeforeIntersecting) {
   Calibration c = DefaultCalibration();
   c.camera.distortion = {-0.2, 0.05, 0.001, -0.0005, 0.0};
