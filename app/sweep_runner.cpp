@@ -56,30 +56,80 @@ struct Child {
   Clock::time_point start;
 };
 
-// Starts one run: fork, then in the child: die with the parent, stdin from /dev/null,
-// stdout and stderr to tmp_dir/run.log, exec the command.
-pid_t Spawn(const std::vector<std::string>& argv_text, const fs::path& log) {
+// True when this process runs a single thread (/proc/self/task holds one entry): only then
+// may a child of fork() go on running this process's code instead of exec'ing.
+bool SingleThreaded() {
+  std::error_code ec;
+  std::size_t threads = 0;
+  for (fs::directory_iterator it("/proc/self/task", ec), end; !ec && it != end; it.increment(ec))
+    ++threads;
+  return !ec && threads == 1;
+}
+
+// Starts one run: fork, then in the child: die with the parent, SIGCHLD unblocked (the
+// parent waits for it blocked), stdin from /dev/null, stdout and stderr to
+// tmp_dir/run.log, then exec the command, or, with `entry` and a single-threaded parent,
+// call entry(argv) and exit with its code.
+pid_t Spawn(const std::vector<std::string>& argv_text, const fs::path& log,
+            const std::function<int(int, char**)>& entry) {
   std::vector<char*> argv;
   for (const auto& a : argv_text) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  const bool in_process = entry && SingleThreaded();
+  // Buffered output would be written twice, once by each process.
+  if (in_process) std::fflush(nullptr);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid > 0) return pid;
-  // Child: only async-signal-safe calls until exec.
+  // Child: only async-signal-safe calls until exec (or the entry).
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(127);
+  sigset_t chld;
+  ::sigemptyset(&chld);
+  ::sigaddset(&chld, SIGCHLD);
+  ::sigprocmask(SIG_UNBLOCK, &chld, nullptr);
   const int in = ::open("/dev/null", O_RDONLY);
   const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (in < 0 || out < 0) ::_exit(127);
   ::dup2(in, 0);
   ::dup2(out, 1);
   ::dup2(out, 2);
+  if (in_process) {
+    ::close_range(3, ~0U, 0);
+    const int code = entry(static_cast<int>(argv_text.size()), argv.data());
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
   ::execv(argv[0], argv.data());
   const char msg[] = "sweep: exec failed\n";
   [[maybe_unused]] const ssize_t n = ::write(2, msg, sizeof(msg) - 1);
   ::_exit(127);
 }
+
+// SIGCHLD blocked in this thread for the object's life, so the sweep can sleep in
+// sigtimedwait until a run ends instead of polling (the previous mask is restored).
+class BlockedChildSignal {
+ public:
+  BlockedChildSignal() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGCHLD);
+    ::pthread_sigmask(SIG_BLOCK, &set_, &previous_);
+  }
+  ~BlockedChildSignal() { ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  BlockedChildSignal(const BlockedChildSignal&) = delete;
+  BlockedChildSignal& operator=(const BlockedChildSignal&) = delete;
+
+  // Returns when a child has ended (or had ended since the last call) or after `timeout`.
+  void Wait(std::chrono::milliseconds timeout) const {
+    const timespec ts{static_cast<time_t>(timeout.count() / 1000),
+                      static_cast<long>(timeout.count() % 1000) * 1000000L};
+    ::sigtimedwait(&set_, nullptr, &ts);
+  }
+
+ private:
+  sigset_t set_{}, previous_{};
+};
 
 // Progress on a terminal (one redrawn bar) or as plain lines.
 class Progress {
@@ -306,6 +356,7 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
   const int jobs = options.jobs > 0 ? options.jobs : AvailableCores();
   Progress progress(options, pending.size());
   std::map<pid_t, Child> running;
+  const BlockedChildSignal child_signal;
   const std::string pid_text = std::to_string(::getpid());
 
   // Launches runs until `jobs` are in flight, reaps finished children, repeats.
@@ -333,7 +384,7 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
       argv.push_back("--out");
       argv.push_back(child.tmp_dir.string());
       child.start = Clock::now();
-      const pid_t pid = Spawn(argv, child.tmp_dir / "run.log");
+      const pid_t pid = Spawn(argv, child.tmp_dir / "run.log", options.entry);
       running.emplace(pid, std::move(child));
     }
     if (totals.bad_input) pending.clear();
@@ -344,7 +395,8 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
     const pid_t pid = ::wait4(-1, &status, WNOHANG, &usage);
     if (pid == 0) {
       progress.Tick(running.size());
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      // Asleep until a run ends; the progress bar is redrawn at least every 250 ms.
+      child_signal.Wait(std::chrono::milliseconds(250));
       continue;
     }
     if (pid < 0) {

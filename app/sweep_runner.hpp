@@ -4,11 +4,14 @@
 // A run is `COMMAND... BASE [--set K=V]... --seed S --out DIR/runs/<key>.tmp-<pid>` with
 // COMMAND = {"/proc/self/exe", "run"} for real sweeps (tests pass a small shell script).
 // Children get PR_SET_PDEATHSIG(SIGKILL), so killing the sweep also ends its runs; their
-// .tmp directories are removed by the next `--resume`.
+// .tmp directories are removed by the next `--resume`. With `RunnerOptions::entry` a run's
+// process is a fork of this one that calls the entry instead of exec'ing COMMAND[0]: it is
+// still one process per run, so a crash loses that run only.
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,6 +22,12 @@ namespace roughscan::app {
 
 struct RunnerOptions {
   std::vector<std::string> command{"/proc/self/exe", "run"};
+  // When set, and while this process has one thread, a run's process (a fork of this one)
+  // calls entry(argc, argv) with the command line and exits with what it returns, instead
+  // of exec'ing command[0]: the sweep's own `run` verb starts without a new exec, dynamic
+  // linking and static initialisation. File descriptors above 2 are closed first, as the
+  // exec would have closed this process's (they are all close-on-exec).
+  std::function<int(int argc, char** argv)> entry;
   int jobs = 0;         // concurrent runs; 0: every core this process may use
   bool resume = false;  // skip finished runs instead of refusing a directory that has some
   enum class Progress { kAuto, kBar, kLines, kNone };

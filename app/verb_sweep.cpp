@@ -13,6 +13,7 @@
 #include "app/sweep_runner.hpp"
 #include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
+#include "app/verbs.hpp"
 
 namespace roughscan::app {
 namespace {
@@ -64,7 +65,10 @@ int RunSweepVerb(const SweepArgs& args) {
   options.jobs = args.jobs;
   options.resume = args.resume;
   // Each run is this binary's `run` verb, quiet, without per-run figures unless asked.
+  // Its process is a fork of this one calling Main (no exec: the binary is loaded and linked
+  // already), one process per run as before.
   options.command = {"/proc/self/exe", "run", "--quiet"};
+  options.entry = Main;
   if (!args.figures) options.command.push_back("--no-figures");
   // Runs that share terrain parameters and seed share one terrain build: the first writes
   // it to DIR/terrain_cache, the others read it (each run stays its own process).

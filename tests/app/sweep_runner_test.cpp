@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -132,6 +133,52 @@ TEST_F(SweepRunnerTest, RunsEveryRunWithItsParametersIntoItsKeyedDirectory) {
     EXPECT_TRUE(fs::exists(FinishedRunDir(dir_ / "out", runs_[i].key) / "run.log"));
   }
   EXPECT_EQ(CountTmp(dir_ / "out"), 0u);
+}
+
+// An in-process `run` for RunnerOptions::entry: the same arguments as FakeRun's, the same
+// report (score = p * q + seed), plus the pid of the process that ran it; p = "crash"
+// aborts the process.
+int FakeRunEntry(int argc, char** argv) {
+  std::string out, seed, p, q;
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--set" && v.rfind("p=", 0) == 0) p = v.substr(2);
+    if (a == "--set" && v.rfind("q=", 0) == 0) q = v.substr(2);
+    if (a == "--seed") seed = v;
+    if (a == "--out") out = v;
+  }
+  if (p == "crash") std::abort();
+  std::ofstream(fs::path(out) / "report.json")
+      << "{\"seed\": " << seed << ", \"score\": " << std::stoi(p) * std::stoi(q) + std::stoi(seed)
+      << ", \"pid\": " << ::getpid() << ", \"parent\": " << ::getppid() << "}\n";
+  return 0;
+}
+
+TEST_F(SweepRunnerTest, AnEntryRunsEachRunInItsOwnForkedProcessAndACrashLosesThatRunOnly) {
+  const SweepManifest m = Manifest("  p: [1, crash, 3]\n  q: [10]\n");
+  RunnerOptions o = Options(2);
+  o.entry = FakeRunEntry;
+  const SweepTotals t = RunSweep(m, spec_.base, runs_, dir_ / "out", o);
+  EXPECT_EQ(t.finished, 4u);
+  EXPECT_EQ(t.failed, 2u);  // the two seeds of p = crash
+  EXPECT_FALSE(t.bad_input);
+  const SweepTable table = ParseCsv(Read(dir_ / "out" / "sweep.csv"));
+  ASSERT_EQ(table.rows.size(), 4u);  // the finished runs
+  const std::size_t score = Col(table, "score"), pid = Col(table, "pid"),
+                    parent = Col(table, "parent");
+  std::set<std::string> pids;
+  for (const auto& row : table.rows) {
+    EXPECT_NE(row[0], "crash");
+    EXPECT_EQ(row[score], std::to_string(std::stoi(row[0]) * std::stoi(row[1]) + std::stoi(row[2])));
+    EXPECT_NE(row[pid], std::to_string(::getpid()));  // not in this process
+    EXPECT_EQ(row[parent], std::to_string(::getpid()));  // but a child of it
+    pids.insert(row[pid]);
+  }
+  EXPECT_EQ(pids.size(), 4u);  // one process per run
+  EXPECT_EQ(CountTmp(dir_ / "out"), 0u);
+  std::size_t kept = 0;  // the crashed runs' folders, kept for a look
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_ / "out" / "failed")) ++kept;
+  EXPECT_EQ(kept, 2u);
 }
 
 TEST_F(SweepRunnerTest, OneJobAndTwoJobsGiveTheSameTableApartFromTimings) {
