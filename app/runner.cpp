@@ -24,6 +24,7 @@
 #include "app/run_summary.hpp"
 #include "app/run_timing.hpp"
 #include "app/stripe_frame.hpp"
+#include "app/sweep_store.hpp"
 #include "app/stripe_visibility.hpp"
 #include "core/measure/frame_loop.hpp"
 #include "core/measure/pipeline.hpp"
@@ -206,7 +207,9 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   // frames keep the CPU).
   FigureProcess figures(options.out_dir, options.figures, scenario.backend != "hw");
   const core::Calibration scenario_calibration = CalibrationFor(scenario);
+  const auto world_start = Clock::now();
   Backend backend = MakeBackend(scenario, scenario_calibration, options.terrain_cache);
+  const auto world_end = Clock::now();
   const core::Calibration calibration =
       PipelineCalibration(scenario, backend, scenario_calibration);
   if (backend.platform) backend.platform->SetVelocity(scenario.platform.speed_m_s, 0.0);
@@ -251,6 +254,8 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   run_timing.AddTo(outcome.report["timing"]);
   outcome.report["timing"]["setup_s"] =
       std::chrono::duration<double>(frames_start - setup_start).count();
+  outcome.report["timing"]["world_s"] =
+      std::chrono::duration<double>(world_end - world_start).count();
   outcome.report["timing"]["frames_s"] =
       std::chrono::duration<double>(frames_end - frames_start).count();
   profile_parameters.AddToReport(scenario, outcome.scores, frames, outcome.report);
@@ -270,6 +275,12 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   if (exposure_warning.is_string() && !outcome.health.Has("stripe_not_found"))
     outcome.health.Add("stripe_not_visible", exposure_warning.get<std::string>());
   FinishReport(scenario, outcome);
+  // timing.finish_s: from the last frame to the report's writing, and with figures to their
+  // end (report.json is written again then: the figure script reads the first one).
+  const auto finish_s = [&] {
+    return std::chrono::duration<double>(Clock::now() - frames_end).count();
+  };
+  outcome.report["timing"]["finish_s"] = finish_s();
   WriteRunFiles(options.out_dir, outcome.report, SeriesCsv(scorer.scorer().scales_m(), frames));
   outcome.report_path = options.out_dir / "report.json";
   if (head.ended_early()) {
@@ -283,6 +294,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   stripe_frame.WriteFigure(options.out_dir, options.figures);
   outcome.figures_note = figures.Draw();
   WriteReportHtml(options.out_dir, outcome.report, scenario);
+  if (options.figures) {
+    outcome.report["timing"]["finish_s"] = finish_s();
+    WriteFileAtomic(outcome.report_path, outcome.report.dump(2) + "\n");
+  }
   if (options.summary)
     PrintRunSummary(options.summary, outcome.report, outcome.report_path, outcome.figures_note);
   PrintVerdicts(options, outcome);

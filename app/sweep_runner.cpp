@@ -152,19 +152,22 @@ class Progress {
                           static_cast<double>(done_));
   }
 
-  // `setup_s`, `frames_s`: the run's own timing (NaN: not known), the rest of wall_s is
-  // the process's start, report and figures.
-  void RunEnded(const SweepRun& run, bool ok, double wall_s, double setup_s, double frames_s,
+  // `split`: the run's own timing (NaN: not known); the rest of wall_s is the process's
+  // start and exit.
+  void RunEnded(const SweepRun& run, bool ok, double wall_s, const RunSplit& split,
                 std::size_t running) {
     ++done_;
     failed_ += ok ? 0 : 1;
     if (mode_ == RunnerOptions::Progress::kLines) {
-      char split[96] = "";
-      if (std::isfinite(setup_s) && std::isfinite(frames_s))
-        std::snprintf(split, sizeof split, ": set-up %.2f s, frames %.2f s, rest %.2f s", setup_s,
-                      frames_s, wall_s - setup_s - frames_s);
+      char text[160] = "";
+      if (ok && split.Known())
+        std::snprintf(text, sizeof text,
+                      ": set-up %.2f s (world %.2f s), frames %.2f s, report %.2f s, start and "
+                      "exit %.2f s",
+                      split.setup_s, split.world_s, split.frames_s, split.finish_s,
+                      wall_s - split.Sum());
       std::fprintf(stream_, "sweep: [%zu/%zu] %s %s (%.1f s%s), ETA %s\n", done_, total_,
-                   ok ? "done" : "FAILED", run.key.c_str(), wall_s, split, Eta().c_str());
+                   ok ? "done" : "FAILED", run.key.c_str(), wall_s, text, Eta().c_str());
       std::fflush(stream_);
     } else if (mode_ == RunnerOptions::Progress::kBar) {
       Draw(running);
@@ -217,11 +220,10 @@ void KeepFailed(const fs::path& dir, const SweepRun& run, const fs::path& tmp_di
   if (::rename(tmp_dir.c_str(), failed.c_str()) != 0) fs::remove_all(tmp_dir, ec);
 }
 
-// A finished run is valid when it wrote a report.json holding a JSON object; its set-up
-// and frame times (report timing.setup_s, frames_s; NaN when absent) go to `setup_s`,
-// `frames_s`.
-bool HasValidReport(const fs::path& run_dir, double& setup_s, double& frames_s) {
-  setup_s = frames_s = std::numeric_limits<double>::quiet_NaN();
+// A finished run is valid when it wrote a report.json holding a JSON object; its split
+// (report timing.setup_s, world_s, frames_s, finish_s; NaN when absent) goes to `split`.
+bool HasValidReport(const fs::path& run_dir, RunSplit& split) {
+  split = RunSplit{};
   std::ifstream in(run_dir / "report.json", std::ios::binary);
   if (!in) return false;
   try {
@@ -229,8 +231,10 @@ bool HasValidReport(const fs::path& run_dir, double& setup_s, double& frames_s) 
     if (!report.is_object()) return false;
     const auto timing = report.find("timing");
     if (timing != report.end() && timing->is_object()) {
-      setup_s = timing->value("setup_s", setup_s);
-      frames_s = timing->value("frames_s", frames_s);
+      split.setup_s = timing->value("setup_s", split.setup_s);
+      split.world_s = timing->value("world_s", split.world_s);
+      split.frames_s = timing->value("frames_s", split.frames_s);
+      split.finish_s = timing->value("finish_s", split.finish_s);
     }
     return true;
   } catch (const json::exception&) {
@@ -411,8 +415,8 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
     const double cpu_s = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
     totals.cpu_s += cpu_s;
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    double setup_s = 0.0, frames_s = 0.0;
-    bool ok = code == 0 && HasValidReport(child.tmp_dir, setup_s, frames_s);
+    RunSplit split;
+    bool ok = code == 0 && HasValidReport(child.tmp_dir, split);
 
     if (ok) {
       // Record parameters and timings, sync, then publish by renaming the directory.
@@ -441,11 +445,13 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
         fs::remove_all(child.tmp_dir);
       }
       ++totals.finished;
-      if (std::isfinite(setup_s) && std::isfinite(frames_s)) {
+      if (split.Known()) {
         ++totals.timed;
         totals.timed_wall_s += wall_s;
-        totals.setup_s += setup_s;
-        totals.frames_s += frames_s;
+        totals.split.setup_s += split.setup_s;
+        totals.split.world_s += split.world_s;
+        totals.split.frames_s += split.frames_s;
+        totals.split.finish_s += split.finish_s;
       }
     } else {
       ++totals.failed;
@@ -457,8 +463,7 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
       if (code == 2) totals.bad_input = true;
       KeepFailed(dir, *child.run, child.tmp_dir);
     }
-    progress.RunEnded(*child.run, ok, wall_s, ok ? setup_s : std::nan(""),
-                      ok ? frames_s : std::nan(""), running.size());
+    progress.RunEnded(*child.run, ok, wall_s, split, running.size());
   }
   progress.Finish();
   const int dir_fd = ::open(RunsDir(dir).c_str(), O_RDONLY | O_CLOEXEC);

@@ -9,9 +9,11 @@
 // still one process per run, so a crash loses that run only.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,23 @@ struct RunnerOptions {
   std::FILE* progress_stream = stderr;
 };
 
+// Where a run's wall time went, from its report's `timing` (app/runner.cpp), seconds:
+// set-up (calibration, the world, the pipeline: up to the first frame), of it the world
+// (the terrain, read from the cache or built, and the simulator), the frames, and the finish
+// (scores, report files and figures). What the sweep measures beyond their sum is the
+// process's start (fork or exec, the command line, the scenario) and its exit.
+struct RunSplit {
+  double setup_s = std::numeric_limits<double>::quiet_NaN();
+  double world_s = std::numeric_limits<double>::quiet_NaN();
+  double frames_s = std::numeric_limits<double>::quiet_NaN();
+  double finish_s = std::numeric_limits<double>::quiet_NaN();
+  bool Known() const {
+    return std::isfinite(setup_s) && std::isfinite(world_s) && std::isfinite(frames_s) &&
+           std::isfinite(finish_s);
+  }
+  double Sum() const { return setup_s + frames_s + finish_s; }  // world_s is in setup_s
+};
+
 struct SweepTotals {
   std::size_t runs = 0;      // runs given to this process (its shard)
   std::size_t skipped = 0;   // already finished (--resume)
@@ -44,10 +63,11 @@ struct SweepTotals {
   std::string first_error;   // the last line of the first failed run's log
   double wall_s = 0;         // wall time of this call
   double cpu_s = 0;          // user + system CPU time of the runs, summed
-  // Finished runs whose report gave their set-up and frame times, and the sums over them
-  // of their wall time, set-up (world or camera) and frames (wall clock, s).
+  // Finished runs whose report gave their whole split, and the sums over them of their
+  // wall time (spawn to exit, as the sweep saw it) and of the split (wall clock, s).
   std::size_t timed = 0;
-  double timed_wall_s = 0, setup_s = 0, frames_s = 0;
+  double timed_wall_s = 0;
+  RunSplit split{0, 0, 0, 0};
 };
 
 // The number of CPUs this process may run on (sched_getaffinity), at least 1.

@@ -93,11 +93,13 @@ int RunSweepVerb(const SweepArgs& args) {
   if (t.timed > 0) {
     // Where a run's time goes, mean over the runs that reported it.
     const double n = static_cast<double>(t.timed);
+    const RunSplit& s = t.split;
     std::printf(
-        "sweep '%s': per run %.2f s wall = set-up %.2f s (terrain and simulator) + frames "
-        "%.2f s + %.2f s process start, report and figures\n",
-        spec.name.c_str(), t.timed_wall_s / n, t.setup_s / n, t.frames_s / n,
-        (t.timed_wall_s - t.setup_s - t.frames_s) / n);
+        "sweep '%s': per run %.3f s wall = process start and exit %.3f s + set-up %.3f s (of "
+        "it the world, terrain and simulator, %.3f s) + frames %.3f s + report and figures "
+        "%.3f s\n",
+        spec.name.c_str(), t.timed_wall_s / n, (t.timed_wall_s - s.Sum()) / n, s.setup_s / n,
+        s.world_s / n, s.frames_s / n, s.finish_s / n);
   }
   if (t.bad_input) throw InputError("sweep: a run rejected its input: " + t.first_error);
   if (t.failed > 0) {
