@@ -1,5 +1,6 @@
 #include "sim/terrain.hpp"
 
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,6 +39,23 @@ using core::SurfaceClass;
 // one after the other, on malloc's heap), is 44 bytes per cell, its blades included.
 constexpr double kBytesPerCell = 28.0;
 constexpr double kTransientBytesPerCell = 30.0;
+
+// `v` = n copies of `value`, its storage asked for on transparent huge pages before it is
+// first touched (madvise on the 2 MiB-aligned part; the kernel may refuse): the arrays of
+// a 2 M-cell terrain are otherwise thousands of 4 KiB page faults, made one after the
+// other before the syntheses start (sim/fbm.cpp's fields are on huge pages for the same
+// reason).
+template <class T>
+void AssignOnHugePages(std::vector<T>& v, std::size_t n, const T& value) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  std::vector<T>().swap(v);
+  v.reserve(n);
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = (begin + n * sizeof(T)) & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  v.assign(n, value);
+}
 
 std::string Gigabytes(double bytes) {
   char buf[32];
@@ -208,12 +226,13 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
   h.ny = CellsAlong(config.size_m[1], config.resolution_m);
   h.y0_m = -0.5 * (h.ny - 1) * h.cell_m;
   const std::size_t cells = static_cast<std::size_t>(h.nx) * h.ny;
-  h.z.assign(cells, 0.0f);
-  t.surface.assign(cells, SurfaceClass::kUnknown);
-  t.albedo.assign(3 * cells, 0);
+  AssignOnHugePages(h.z, cells, 0.0f);
+  AssignOnHugePages(t.surface, cells, SurfaceClass::kUnknown);
+  AssignOnHugePages(t.albedo, 3 * cells, std::uint8_t{0});
 
   // Class map from the layout, then one generator per class present, on its cells.
-  std::vector<std::uint8_t> class_index(cells);
+  std::vector<std::uint8_t> class_index;
+  AssignOnHugePages(class_index, cells, std::uint8_t{0});
   const SurfaceClass base_class = SurfaceOfType(config.base.type);
   std::vector<SurfaceClass> region_class;
   for (const RegionConfig& r : config.regions) region_class.push_back(SurfaceOfType(r.surface));
@@ -248,7 +267,8 @@ Terrain GenerateTerrain(const TerrainConfig& config, std::uint64_t seed) {
 
   // A heightmap gives the base heights; every class adds its own relief on top.
   if (config.base.type == TerrainSurface::kHeightmap) LoadHeightmap(config, t);
-  std::vector<std::uint8_t> mask(cells);
+  std::vector<std::uint8_t> mask;
+  AssignOnHugePages(mask, cells, std::uint8_t{0});
   for (int c = 0; c < core::kSurfaceClassCount; ++c) {
     if (class_cells[c] == 0) continue;
     for (std::size_t k = 0; k < cells; ++k) mask[k] = class_index[k] == c;
