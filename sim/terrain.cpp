@@ -40,13 +40,13 @@ using core::SurfaceClass;
 constexpr double kBytesPerCell = 28.0;
 constexpr double kTransientBytesPerCell = 30.0;
 
-// `v` = n copies of `value`, its storage asked for on transparent huge pages before it is
-// first touched (madvise on the 2 MiB-aligned part; the kernel may refuse): the arrays of
-// a 2 M-cell terrain are otherwise thousands of 4 KiB page faults, made one after the
-// other before the syntheses start (sim/fbm.cpp's fields are on huge pages for the same
-// reason).
+// An empty `v` with room for n elements, its storage asked for on transparent huge pages
+// before it is first touched (madvise on the 2 MiB-aligned part; the kernel may refuse):
+// the arrays of a 2 M-cell terrain are otherwise thousands of 4 KiB page faults, made one
+// after the other before the syntheses start, or when a sweep's run reads the terrain
+// cache (sim/fbm.cpp's fields are on huge pages for the same reason).
 template <class T>
-void AssignOnHugePages(std::vector<T>& v, std::size_t n, const T& value) {
+void ReserveOnHugePages(std::vector<T>& v, std::size_t n) {
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
   std::vector<T>().swap(v);
   v.reserve(n);
@@ -54,6 +54,12 @@ void AssignOnHugePages(std::vector<T>& v, std::size_t n, const T& value) {
   const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
   const std::uintptr_t last = (begin + n * sizeof(T)) & ~(kHuge - 1);
   if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+}
+
+// `v` = n copies of `value`, on huge pages (ReserveOnHugePages).
+template <class T>
+void AssignOnHugePages(std::vector<T>& v, std::size_t n, const T& value) {
+  ReserveOnHugePages(v, n);
   v.assign(n, value);
 }
 
@@ -319,6 +325,7 @@ class ByteReader {
       ok_ = false;
       return;
     }
+    ReserveOnHugePages(v, static_cast<std::size_t>(n));
     v.resize(static_cast<std::size_t>(n));
     if (n == 0) return;  // an empty vector's data() may be null: no memcpy (UB even for 0 bytes)
     Take(v.size() * sizeof(T));
