@@ -13,6 +13,7 @@
 #include "app/sweep_runner.hpp"
 #include "app/sweep_store.hpp"
 #include "app/verbs.hpp"
+#include "app/verbs.hpp"
 
 namespace roughscan::app {
 namespace {
@@ -64,7 +65,10 @@ int RunSweepVerb(const SweepArgs& args) {
   options.jobs = args.jobs;
   options.resume = args.resume;
   // Each run is this binary's `run` verb, quiet, without per-run figures unless asked.
+  // Its process is a fork of this one calling Main (no exec: the binary is loaded and linked
+  // already), one process per run as before.
   options.command = {"/proc/self/exe", "run", "--quiet"};
+  options.entry = Main;
   if (!args.figures) options.command.push_back("--no-figures");
   // Runs that share terrain parameters and seed share one terrain build: the first writes
   // it to DIR/terrain_cache, the others read it (each run stays its own process).
@@ -89,11 +93,13 @@ int RunSweepVerb(const SweepArgs& args) {
   if (t.timed > 0) {
     // Where a run's time goes, mean over the runs that reported it.
     const double n = static_cast<double>(t.timed);
+    const RunSplit& s = t.split;
     std::printf(
-        "sweep '%s': per run %.2f s wall = set-up %.2f s (terrain and simulator) + frames "
-        "%.2f s + %.2f s process start, report and figures\n",
-        spec.name.c_str(), t.timed_wall_s / n, t.setup_s / n, t.frames_s / n,
-        (t.timed_wall_s - t.setup_s - t.frames_s) / n);
+        "sweep '%s': per run %.3f s wall = process start and exit %.3f s + set-up %.3f s (of "
+        "it the world, terrain and simulator, %.3f s) + frames %.3f s + report and figures "
+        "%.3f s\n",
+        spec.name.c_str(), t.timed_wall_s / n, (t.timed_wall_s - s.Sum()) / n, s.setup_s / n,
+        s.world_s / n, s.frames_s / n, s.finish_s / n);
   }
   if (t.bad_input) throw InputError("sweep: a run rejected its input: " + t.first_error);
   if (t.failed > 0) {
