@@ -429,41 +429,63 @@ bool HeightfieldCaster::StartFan(const double origin[3], const double* direction
 // the plane or out of order (not what the caller promised) is cast alone and restarts
 // the chain.
 inline void HeightfieldCaster::FanStep(const double origin[3], const double* directions, int count,
-                                       double t_max, int m, Fan& fan, Hit* hits,
-                                       std::uint8_t* found) const {
+                                       const double* t_max, int t_stride, int m, Fan& fan,
+                                       Hit* hits, std::uint8_t* found) const {
   const int k = fan.reverse ? count - 1 - m : m;
   const double* d = directions + 3 * k;
+  const double t_lim = t_max[t_stride * k];
   const auto dot = [d](const std::array<double, 3>& a) {
     return a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
   };
   const double along = dot(fan.h), climb = dot(fan.w), off = dot(fan.n);
   const double norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   if (!(off * off <= 1e-18 * norm2)) {
-    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    found[k] = Intersect(origin, d, 0.0, t_lim, hits + k);
     fan.a_lower = 0.0, fan.chain_along = 0.0;
     return;
   }
   if (climb * fan.chain_along < fan.chain_climb * along) fan.a_lower = 0.0;  // out of order
+  double t_start = 0.0;
   if (fan.a_lower > 0.0) {
-    // Back off by a micrometre (rounding of the previous hit and of the directions).
-    const double t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
-    found[k] = IntersectAbove(origin, d, t_start, t_max, hits + k);
+    // Back off by a micrometre (rounding of the previous hit and of the directions). A
+    // start past the ray's limit leaves no interval: no hit.
+    t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
+    found[k] = t_start <= t_lim && IntersectAbove(origin, d, t_start, t_lim, hits + k);
   } else {
-    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    found[k] = Intersect(origin, d, 0.0, t_lim, hits + k);
   }
   fan.chain_climb = climb, fan.chain_along = along;
-  if (found[k]) fan.a_lower = std::max(fan.a_lower, hits[k].t * along);
+  if (found[k]) {
+    fan.a_lower = std::max(fan.a_lower, hits[k].t * along);
+  } else if (t_stride != 0 && t_start <= t_lim && t_lim < kInf) {
+    // No hit up to a finite limit of its own: the ray lies above the ground up to there
+    // (its limit is a point over the grid, inside the ground's extent), so the shallower
+    // rays do too, as behind a hit.
+    fan.a_lower = std::max(fan.a_lower, t_lim * along);
+  }
+}
+
+void HeightfieldCaster::CastFan(const double origin[3], const double* directions, int count,
+                                const double* t_max, int t_stride, Hit* hits,
+                                std::uint8_t* found) const {
+  Fan fan;
+  if (!StartFan(origin, directions, count, fan)) {
+    for (int k = 0; k < count; ++k)
+      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max[t_stride * k], hits + k);
+    return;
+  }
+  for (int m = 0; m < count; ++m)
+    FanStep(origin, directions, count, t_max, t_stride, m, fan, hits, found);
 }
 
 void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
                                      double t_max, Hit* hits, std::uint8_t* found) const {
-  Fan fan;
-  if (!StartFan(origin, directions, count, fan)) {
-    for (int k = 0; k < count; ++k)
-      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max, hits + k);
-    return;
-  }
-  for (int m = 0; m < count; ++m) FanStep(origin, directions, count, t_max, m, fan, hits, found);
+  CastFan(origin, directions, count, &t_max, 0, hits, found);
+}
+
+void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
+                                     const double* t_max, Hit* hits, std::uint8_t* found) const {
+  CastFan(origin, directions, count, t_max, 1, hits, found);
 }
 
 }  // namespace roughscan::sim

@@ -55,6 +55,13 @@ class HeightfieldCaster {
   // fan, so each ray starts its walk there; otherwise each ray is cast alone.
   void IntersectFan(const double origin[3], const double* directions, int count, double t_max,
                     Hit* hits, std::uint8_t* found) const;
+  // The same with a limit per ray (t_max[k] for ray k, count of them): ray k's hit with t in
+  // [0, t_max[k]], as Intersect(origin, directions + 3 k, 0, t_max[k]) finds it. A ray whose
+  // limit lies before the bound the steeper rays leave is answered without a walk (the
+  // renderer limits each ray to the nearer element hit, so rays that see a blade or a chip
+  // cost little).
+  void IntersectFan(const double origin[3], const double* directions, int count,
+                    const double* t_max, Hit* hits, std::uint8_t* found) const;
 
   // Steepest slope |grad z| of any triangle (beyond the edge the extrusion is no steeper).
   double max_slope() const { return max_slope_; }
@@ -90,8 +97,11 @@ class HeightfieldCaster {
   bool WalkFrom(const GridRay& r, double ta, double tb, Hit* hit) const;
   struct Fan;
   bool StartFan(const double origin[3], const double* directions, int count, Fan& fan) const;
-  void FanStep(const double origin[3], const double* directions, int count, double t_max, int m,
-               Fan& fan, Hit* hits, std::uint8_t* found) const;
+  // t_max: the limit of every ray (stride 0) or of each (stride 1).
+  void FanStep(const double origin[3], const double* directions, int count, const double* t_max,
+               int t_stride, int m, Fan& fan, Hit* hits, std::uint8_t* found) const;
+  void CastFan(const double origin[3], const double* directions, int count, const double* t_max,
+               int t_stride, Hit* hits, std::uint8_t* found) const;
   // Intersect for a ray known to start above the ground near its hit: a few cells by the
   // plain DDA before the hierarchy.
   bool IntersectAbove(const double origin[3], const double direction[3], double t_min, double t_max,

@@ -41,6 +41,10 @@ constexpr double kMaxFootprintM = 0.02;
 // answers the same occlusion test, so the image does not depend on the choice.
 constexpr float kCoherentSunSpanM = 0.02f;
 
+// Margin (m) below the ground's lowest vertex at which a primary ray's element packet ends
+// (PassContext::bound_elements): far above the float rounding of the ray's height.
+constexpr float kGroundBoundMarginM = 1e-3f;
+
 double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
 
 // True when the valid lanes' origins of `rays` lie within kCoherentSunSpanM on each axis.
@@ -72,6 +76,10 @@ struct Simulator::Impl::PassContext {
   std::vector<float>* laser_out = nullptr;  // the laser's share (speckle), or none
   bool maps = false;
   bool flat_scene = false;  // no element instances: compact sun packets go coherent
+  // The primary rays' element packets end where a ray is below the lowest ground, so at or
+  // past its ground hit (when the camera is above the highest ground, else they do not end).
+  bool bound_elements = false;
+  float ground_floor_z = 0.0f;
 };
 
 // One thread's working storage for its bands: Embree contexts and ray packets, and the
@@ -79,8 +87,10 @@ struct Simulator::Impl::PassContext {
 struct Simulator::Impl::BandScratch {
   explicit BandScratch(int width)
       : row_dirs(3 * static_cast<std::size_t>(width)),
+        row_limits(static_cast<std::size_t>(width)),
         band_hits(4 * static_cast<std::size_t>(width)),
-        band_found(4 * static_cast<std::size_t>(width)) {
+        band_found(4 * static_cast<std::size_t>(width)),
+        band_elements(4 * static_cast<std::size_t>(width)) {
     rtcInitIntersectContext(&coherent);
     coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcInitIntersectContext(&incoherent);
@@ -94,8 +104,16 @@ struct Simulator::Impl::BandScratch {
   // The band's ground hits, row by row: each image row is a fan of rays in one plane
   // through the camera centre (HeightfieldCaster::IntersectFan).
   std::vector<double> row_dirs;
+  std::vector<double> row_limits;  // each ray's limit: its element hit, or infinity
   std::vector<HeightfieldCaster::Hit> band_hits;
   std::vector<std::uint8_t> band_found;
+  // The band's element hits (Embree), traced before the ground.
+  struct ElementHit {
+    float t = kInfF;  // infinity: none
+    float normal[3];
+    unsigned prim_id, inst_id;
+  };
+  std::vector<ElementHit> band_elements;
 };
 
 // The primary hits of a 4 x 4 block.
@@ -103,6 +121,7 @@ struct Simulator::Impl::BlockHits {
   Eigen::Vector3f dir[16];
   float t_hit[16];
   float normal[16][3];
+  unsigned prim_id[16], inst_id[16];  // the element hit's
   bool on_ground[16], on_element[16];
 };
 
@@ -220,6 +239,8 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
   pass.laser_out = config.sensor.camera.speckle ? &laser_rate : nullptr;
   pass.maps = maps;
   pass.flat_scene = world.terrain.instances.empty();
+  pass.bound_elements = ps.centre.z() > world.ground->max_z() + kGroundBoundMarginM;
+  pass.ground_floor_z = world.ground->min_z() - kGroundBoundMarginM;
   // Bands of four rows in parallel, each thread with its own scratch.
   tbb::parallel_for(tbb::blocked_range<int>(band_begin, band_end),
                     [&](const tbb::blocked_range<int>& range) {
@@ -229,7 +250,8 @@ void Simulator::Impl::RenderPass(const Isometry3d& world_from_camera, float weig
                     });
 }
 
-// One band of four image rows: the ground hits of its rows, then its 4 x 4 blocks.
+// One band of four image rows: the elements' hits of its blocks (Embree packets), then the
+// ground hits of its rows, each ray only up to its element hit, then its 4 x 4 blocks.
 void Simulator::Impl::RenderBand(const PassContext& pass, int band, BandScratch& s) {
   const PassSetup& ps = pass.ps;
   const HeightfieldCaster& ground = *world.ground;
@@ -241,15 +263,28 @@ void Simulator::Impl::RenderBand(const PassContext& pass, int band, BandScratch&
   std::vector<HeightfieldCaster::Hit>& band_hits = s.band_hits;
   std::vector<std::uint8_t>& band_found = s.band_found;
   const int v0 = 4 * band;
+  if (world.has_elements)
+    for (int u0 = 0; u0 < ps.width; u0 += 4) ElementHits(pass, v0, u0, s);
   for (int row = 0; row < 4 && v0 + row < ps.height; ++row) {
     const double y = (v0 + row - cal_cy) / cal_fy;
     for (int u = 0; u < ps.width; ++u) {
       const Vector3d d = r_d * Vector3d((u - cal_cx) / cal_fx, y, 1.0);
       for (int c = 0; c < 3; ++c) row_dirs[3 * u + c] = d[c];
     }
-    ground.IntersectFan(centre_d.data(), row_dirs.data(), ps.width, kInfD,
-                        &band_hits[static_cast<std::size_t>(row) * ps.width],
-                        &band_found[static_cast<std::size_t>(row) * ps.width]);
+    const std::size_t row0 = static_cast<std::size_t>(row) * ps.width;
+    if (world.has_elements) {
+      // A ground hit counts only in front of the element hit; a ray that sees an element
+      // nearer than the bound its fan leaves costs no walk.
+      for (int u = 0; u < ps.width; ++u) {
+        const float t_e = s.band_elements[row0 + u].t;
+        s.row_limits[u] = t_e < kInfF ? static_cast<double>(t_e) : kInfD;
+      }
+      ground.IntersectFan(centre_d.data(), row_dirs.data(), ps.width, s.row_limits.data(),
+                          &band_hits[row0], &band_found[row0]);
+    } else {
+      ground.IntersectFan(centre_d.data(), row_dirs.data(), ps.width, kInfD, &band_hits[row0],
+                          &band_found[row0]);
+    }
   }
   for (int u0 = 0; u0 < ps.width; u0 += 4) {
     BlockHits hits;
@@ -258,53 +293,75 @@ void Simulator::Impl::RenderBand(const PassContext& pass, int band, BandScratch&
   }
 }
 
+// The elements' hits of a 4 x 4 block's primary rays (direction z_c = 1, so t is the depth),
+// one Embree packet, into the band's element hits. Each ray ends below the lowest ground
+// (PassContext::bound_elements), past its ground hit, so the hit is the nearest element in
+// front of the ground whenever there is one.
+void Simulator::Impl::ElementHits(const PassContext& pass, int v0, int u0, BandScratch& s) const {
+  const PassSetup& ps = pass.ps;
+  int* valid = s.valid;
+  RTCRayHit16& rh = s.rh;
+  for (int lane = 0; lane < 16; ++lane) {
+    const int u = u0 + (lane & 3), v = v0 + (lane >> 2);
+    valid[lane] = (u < ps.width && v < ps.height) ? -1 : 0;
+    const Eigen::Vector3f dir =
+        ps.r * Eigen::Vector3f((u - ps.cx) / ps.fx, (v - ps.cy) / ps.fy, 1.0f);
+    float t_far = kInfF;
+    if (pass.bound_elements && dir.z() < 0)
+      t_far = (pass.ground_floor_z - ps.centre.z()) / dir.z();
+    rh.ray.org_x[lane] = ps.centre.x(), rh.ray.org_y[lane] = ps.centre.y(),
+    rh.ray.org_z[lane] = ps.centre.z();
+    rh.ray.dir_x[lane] = dir.x(), rh.ray.dir_y[lane] = dir.y(), rh.ray.dir_z[lane] = dir.z();
+    rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = t_far;
+    rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.time[lane] = 0.0f, rh.ray.flags[lane] = 0,
+    rh.ray.id[lane] = lane;
+    rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID,
+    rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, world.scene, &s.coherent, &rh);
+  for (int lane = 0; lane < 16; ++lane) {
+    if (!valid[lane]) continue;
+    const int u = u0 + (lane & 3), row = lane >> 2;
+    BandScratch::ElementHit& e = s.band_elements[static_cast<std::size_t>(row) * ps.width + u];
+    if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
+      e.t = kInfF;
+      continue;
+    }
+    e.t = rh.ray.tfar[lane];
+    e.normal[0] = rh.hit.Ng_x[lane], e.normal[1] = rh.hit.Ng_y[lane],
+    e.normal[2] = rh.hit.Ng_z[lane];
+    e.prim_id = rh.hit.primID[lane], e.inst_id = rh.hit.instID[0][lane];
+  }
+}
+
+// The primary hits of a 4 x 4 block: the ground's from the band's fans where it lies in
+// front of the element hit (the fans were limited to it), else the element's.
 void Simulator::Impl::PrimaryHits(const PassContext& pass, int v0, int u0, BandScratch& s,
                                   BlockHits& hits) const {
   const PassSetup& ps = pass.ps;
   int* valid = s.valid;
-  RTCRayHit16& rh = s.rh;
-  RTCIntersectContext& coherent = s.coherent;
   const std::vector<HeightfieldCaster::Hit>& band_hits = s.band_hits;
   const std::vector<std::uint8_t>& band_found = s.band_found;
-  auto& dir = hits.dir;
-  auto& t_hit = hits.t_hit;
-  auto& normal = hits.normal;
-  auto& on_ground = hits.on_ground;
-  auto& on_element = hits.on_element;
-  // Primary rays of a 4 x 4 block (direction z_c = 1, so t is the depth): the ground
-  // by the caster (above), then the thin geometry by Embree up to the ground hit
-  // (whatever Embree finds is nearer).
   for (int lane = 0; lane < 16; ++lane) {
     const int u = u0 + (lane & 3), v = v0 + (lane >> 2);
     valid[lane] = (u < ps.width && v < ps.height) ? -1 : 0;
-    dir[lane] = ps.r * Eigen::Vector3f((u - ps.cx) / ps.fx, (v - ps.cy) / ps.fy, 1.0f);
+    hits.dir[lane] = ps.r * Eigen::Vector3f((u - ps.cx) / ps.fx, (v - ps.cy) / ps.fy, 1.0f);
+    hits.on_ground[lane] = hits.on_element[lane] = false;
+    hits.t_hit[lane] = kInfF;
+    if (!valid[lane]) continue;
     const std::size_t k = static_cast<std::size_t>(lane >> 2) * ps.width + u;
-    on_ground[lane] = valid[lane] && band_found[k];
-    on_element[lane] = false;
-    t_hit[lane] = on_ground[lane] ? static_cast<float>(band_hits[k].t) : kInfF;
-    if (on_ground[lane])
-      for (int c = 0; c < 3; ++c) normal[lane][c] = static_cast<float>(band_hits[k].normal[c]);
-  }
-  if (world.has_elements) {
-    for (int lane = 0; lane < 16; ++lane) {
-      rh.ray.org_x[lane] = ps.centre.x(), rh.ray.org_y[lane] = ps.centre.y(),
-      rh.ray.org_z[lane] = ps.centre.z();
-      rh.ray.dir_x[lane] = dir[lane].x(), rh.ray.dir_y[lane] = dir[lane].y(),
-      rh.ray.dir_z[lane] = dir[lane].z();
-      rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = t_hit[lane];
-      rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.time[lane] = 0.0f, rh.ray.flags[lane] = 0,
-      rh.ray.id[lane] = lane;
-      rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID,
-      rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, world.scene, &coherent, &rh);
-    for (int lane = 0; lane < 16; ++lane) {
-      if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-      on_element[lane] = true, on_ground[lane] = false;
-      t_hit[lane] = rh.ray.tfar[lane];
-      normal[lane][0] = rh.hit.Ng_x[lane], normal[lane][1] = rh.hit.Ng_y[lane],
-      normal[lane][2] = rh.hit.Ng_z[lane];
-      world.NormalToWorld(rh.hit.instID[0][lane], normal[lane]);
+    if (band_found[k]) {
+      hits.on_ground[lane] = true;
+      hits.t_hit[lane] = static_cast<float>(band_hits[k].t);
+      for (int c = 0; c < 3; ++c)
+        hits.normal[lane][c] = static_cast<float>(band_hits[k].normal[c]);
+    } else if (world.has_elements && s.band_elements[k].t < kInfF) {
+      const BandScratch::ElementHit& e = s.band_elements[k];
+      hits.on_element[lane] = true;
+      hits.t_hit[lane] = e.t;
+      for (int c = 0; c < 3; ++c) hits.normal[lane][c] = e.normal[c];
+      world.NormalToWorld(e.inst_id, hits.normal[lane]);
+      hits.prim_id[lane] = e.prim_id, hits.inst_id[lane] = e.inst_id;
     }
   }
 }
@@ -322,7 +379,6 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
   const bool maps = pass.maps;
   int* valid = s.valid;
   int* shadow_valid = s.shadow_valid;
-  const RTCRayHit16& rh = s.rh;
   RTCRay16& shadow = s.shadow;
   RTCIntersectContext& incoherent = s.incoherent;
   const auto& dir = hits.dir;
@@ -365,7 +421,7 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
     if (on_ground[lane])
       world.GroundMaterialOfCell(cell, &surface, albedo[lane]);
     else
-      world.ElementMaterial(rh.hit.primID[lane], rh.hit.instID[0][lane], &surface, albedo[lane]);
+      world.ElementMaterial(hits.prim_id[lane], hits.inst_id[lane], &surface, albedo[lane]);
     if (maps) {
       truth.depth_m.at<float>(v, u) = t;
       truth.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(surface);

@@ -126,6 +126,7 @@ struct Simulator::Impl {
   void RenderPass(const Isometry3d& world_from_camera, float weight, std::vector<float>& out,
                   bool maps, int band_begin = 0, int band_end = -1);
   void RenderBand(const PassContext& pass, int band, BandScratch& s);
+  void ElementHits(const PassContext& pass, int v0, int u0, BandScratch& s) const;
   void PrimaryHits(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits) const;
   void ShadeBlock(const PassContext& pass, int v0, int u0, BandScratch& s, BlockHits& hits);
   void QueueSunRay(const PassContext& pass, int lane, const Eigen::Vector3f& p,
