@@ -350,6 +350,30 @@ bool HeightfieldCaster::Intersect(const double origin[3], const double direction
   return WalkFrom(r, ta, tb, hit);
 }
 
+bool HeightfieldCaster::AboveBlocks(const double origin[3], const double direction[3], double ta,
+                                    double tb) const {
+  const double inv_cell = 1.0 / h_.cell_m;
+  const double ua = (origin[0] + ta * direction[0]) * inv_cell;
+  const double ub = (origin[0] + tb * direction[0]) * inv_cell;
+  const double va = (origin[1] - h_.y0_m + ta * direction[1]) * inv_cell;
+  const double vb = (origin[1] - h_.y0_m + tb * direction[1]) * inv_cell;
+  // The segment's lowest point is one of its ends.
+  const double z = std::min(origin[2] + ta * direction[2], origin[2] + tb * direction[2]);
+  const Level& level = levels_.front();
+  constexpr double kInvSide = 1.0 / kBranch;
+  // Blocks outside the grid take the bounds of the nearest border block (as in Walk).
+  const int i0 = std::clamp(FloorToInt(std::min(ua, ub) * kInvSide), 0, level.nx - 1);
+  const int i1 = std::clamp(FloorToInt(std::max(ua, ub) * kInvSide), 0, level.nx - 1);
+  const int j0 = std::clamp(FloorToInt(std::min(va, vb) * kInvSide), 0, level.ny - 1);
+  const int j1 = std::clamp(FloorToInt(std::max(va, vb) * kInvSide), 0, level.ny - 1);
+  if ((i1 - i0 + 1) * (j1 - j0 + 1) > 4) return false;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      if (!(z > level.max_z[static_cast<std::size_t>(j) * level.nx + i] + kSlabMarginM))
+        return false;
+  return true;
+}
+
 bool HeightfieldCaster::IntersectAbove(const double origin[3], const double direction[3],
                                        double t_min, double t_max, Hit* hit) const {
   GridRay r;
@@ -450,7 +474,8 @@ inline void HeightfieldCaster::FanStep(const double origin[3], const double* dir
     // Back off by a micrometre (rounding of the previous hit and of the directions). A
     // start past the ray's limit leaves no interval: no hit.
     t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
-    found[k] = t_start <= t_lim && IntersectAbove(origin, d, t_start, t_lim, hits + k);
+    found[k] = t_start <= t_lim && !(t_lim < kInf && AboveBlocks(origin, d, t_start, t_lim)) &&
+               IntersectAbove(origin, d, t_start, t_lim, hits + k);
   } else {
     found[k] = Intersect(origin, d, 0.0, t_lim, hits + k);
   }

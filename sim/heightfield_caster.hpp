@@ -106,6 +106,10 @@ class HeightfieldCaster {
   // plain DDA before the hierarchy.
   bool IntersectAbove(const double origin[3], const double direction[3], double t_min, double t_max,
                       Hit* hit) const;
+  // True when the ray over [ta, tb] (within the ground's extent) lies above the finest
+  // blocks' height bounds under it, so it has no hit there; false when it cannot tell
+  // (more than 2 x 2 blocks under it, or not above them). A few loads instead of a walk.
+  bool AboveBlocks(const double origin[3], const double direction[3], double ta, double tb) const;
   float Z(int i, int j) const;                // vertex height, indices clamped to the grid
   double SurfaceZ(double u, double v) const;  // surface height at grid coordinates
 
