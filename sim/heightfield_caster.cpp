@@ -350,6 +350,58 @@ bool HeightfieldCaster::Intersect(const double origin[3], const double direction
   return WalkFrom(r, ta, tb, hit);
 }
 
+std::vector<float> HeightfieldCaster::ClearHeights(const double direction[3]) const {
+  const Level& level = levels_.front();
+  std::vector<float> clear(level.min_z.size(), std::numeric_limits<float>::infinity());
+  const double horizontal = std::hypot(direction[0], direction[1]);
+  if (!(direction[2] > 0.0)) return clear;
+  const double side_m = kBranch * h_.cell_m;
+  // Climb per block of horizontal distance; the horizontal unit direction (in blocks).
+  const double climb = horizontal > 0.0 ? direction[2] / horizontal * side_m : kInf;
+  const double sx = horizontal > 0.0 ? direction[0] / horizontal : 0.0;
+  const double sy = horizontal > 0.0 ? direction[1] / horizontal : 0.0;
+  const double top = max_z();
+  // Any point of a ray from over B inside B' puts the centres within sqrt(2) blocks across
+  // the direction and no more than sqrt(2) blocks behind (both squares' half diagonals).
+  constexpr double kReachSlack = 1.4142135623730951 + 1e-9;
+  const auto bounds = [&](int i, int j) {
+    return level.max_z[static_cast<std::size_t>(std::clamp(j, 0, level.ny - 1)) * level.nx +
+                       std::clamp(i, 0, level.nx - 1)];
+  };
+  for (int bj = 0; bj < level.ny; ++bj)
+    for (int bi = 0; bi < level.nx; ++bi) {
+      const double own = bounds(bi, bj);
+      double z = own;
+      // Blocks farther than `reach` are below the ray however high they are.
+      const double reach = climb == kInf ? 0.0 : (top - own) / climb;
+      if (reach > kMaxClearReach) continue;
+      const int r = static_cast<int>(std::ceil(reach)) + 2;
+      const int i_lo = sx >= 0 ? -2 : -r, i_hi = sx >= 0 ? r : 2;
+      const int j_lo = sy >= 0 ? -2 : -r, j_hi = sy >= 0 ? r : 2;
+      for (int dj = j_lo; dj <= j_hi; ++dj)
+        for (int di = i_lo; di <= i_hi; ++di) {
+          const double along = di * sx + dj * sy, across = dj * sx - di * sy;
+          if (along < -kReachSlack || std::abs(across) > kReachSlack) continue;
+          const double gx = std::max(0, std::abs(di) - 1), gy = std::max(0, std::abs(dj) - 1);
+          const double dist = std::sqrt(gx * gx + gy * gy);
+          if (dist > reach) continue;
+          z = std::max(z, bounds(bi + di, bj + dj) - dist * climb);
+        }
+      clear[static_cast<std::size_t>(bj) * level.nx + bi] = static_cast<float>(z + 10 * kSlabMarginM);
+    }
+  return clear;
+}
+
+bool HeightfieldCaster::AboveClearHeight(const std::vector<float>& clear,
+                                         const double origin[3]) const {
+  const Level& level = levels_.front();
+  if (clear.size() != level.max_z.size()) return false;
+  const double inv_side = 1.0 / (kBranch * h_.cell_m);
+  const double u = origin[0] * inv_side, v = (origin[1] - h_.y0_m) * inv_side;
+  if (!(u >= 0.0 && v >= 0.0 && u < level.nx && v < level.ny)) return false;
+  return origin[2] > clear[static_cast<std::size_t>(v) * level.nx + static_cast<std::size_t>(u)];
+}
+
 bool HeightfieldCaster::AboveBlocks(const double origin[3], const double direction[3], double ta,
                                     double tb) const {
   const double inv_cell = 1.0 / h_.cell_m;

@@ -63,6 +63,20 @@ class HeightfieldCaster {
   void IntersectFan(const double origin[3], const double* directions, int count,
                     const double* t_max, Hit* hits, std::uint8_t* found) const;
 
+  // Per finest block (8 x 8 cells, levels()[0]'s order), a height above which a ray from
+  // any point over the block toward `direction` (rising: direction[2] > 0) meets no ground,
+  // or infinity where that would take the bounds of blocks more than kMaxClearReach blocks
+  // away (or the ray does not rise). Conservative: the ray from a point over block B crosses
+  // block B' no nearer (horizontally) than the distance between the two squares, so at
+  // least that distance times its climb above its start; the height is the largest of
+  // max_z(B') less that climb over the blocks B' such a ray can cross, plus a margin far
+  // above the walk's rounding. For the sun's shadow rays (the sun does not move in a run).
+  std::vector<float> ClearHeights(const double direction[3]) const;
+  static constexpr int kMaxClearReach = 24;
+  // True when a ray from `origin` (over the grid) toward the direction `clear` was made for
+  // has no ground hit: origin above its block's clear height.
+  bool AboveClearHeight(const std::vector<float>& clear, const double origin[3]) const;
+
   // Steepest slope |grad z| of any triangle (beyond the edge the extrusion is no steeper).
   double max_slope() const { return max_slope_; }
 

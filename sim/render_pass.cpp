@@ -510,8 +510,10 @@ void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen
       o = Vector3d(static_cast<float>(hf.x_m(i)), static_cast<float>(hf.y_m(j)),
                    hf.z[cell] + 1e-4f);
     }
-    // The ground by the caster; what it leaves lit, the elements by Embree.
-    if (ground.Intersect(o.data(), sun_d.data(), kRayEpsilon, kInfD, nullptr)) {
+    // The ground by the caster (not needed above the ground's clear height for the sun);
+    // what it leaves lit, the elements by Embree.
+    if (!ground.AboveClearHeight(sun_clear, o.data()) &&
+        ground.Intersect(o.data(), sun_d.data(), kRayEpsilon, kInfD, nullptr)) {
       sun_lit[lane] = false;
     } else if (world.has_elements) {
       shadow_valid[lane] = -1;
@@ -537,6 +539,12 @@ void Simulator::Impl::QueueSunRay(const PassContext& pass, int lane, const Eigen
 void Simulator::Impl::RenderExposure(double t, const Vector3d& jitter) {
   const CameraConfig& cc = config.sensor.camera;
   const int n = cc.motion_blur_samples;
+  if (sun_clear.empty() && config.lighting.sun.irradiance_w_m2 > 0) {
+    // The heights above which the sun's rays meet no ground (the world and the sun do not
+    // move), for the same direction the shadow rays take (PassContext::sun_d).
+    const Eigen::Vector3d sun_d = Setup(Isometry3d::Identity()).sun_dir.cast<double>();
+    sun_clear = world.ground->ClearHeights(sun_d.data());
+  }
   rate.assign(3 * static_cast<std::size_t>(width()) * height(), 0.0f);
   if (cc.speckle) laser_rate.assign(static_cast<std::size_t>(width()) * height(), 0.0f);
   const Eigen::Isometry3d robot_from_camera =

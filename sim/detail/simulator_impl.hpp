@@ -90,6 +90,9 @@ struct Simulator::Impl {
   Vector3d previous_centre{0, 0, 0};
   // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.
   std::unique_ptr<std::atomic<std::uint8_t>[]> sun_cache;
+  // Per finest heightfield block, the height above which a shadow ray toward the sun
+  // meets no ground (HeightfieldCaster::ClearHeights), made at the first frame.
+  std::vector<float> sun_clear;
   std::vector<float> rate;  // electron rate per pixel and channel (R, G, B)
   // The laser's share of it, irradiance x reflectance per pixel (W/m^2), kept only when
   // the camera models speckle (the share speckle multiplies).
