@@ -110,8 +110,9 @@ struct Simulator::Impl::BandScratch {
   // The band's element hits (Embree), traced before the ground.
   struct ElementHit {
     float t = kInfF;  // infinity: none
-    float normal[3];
-    unsigned prim_id, inst_id;
+    float normal[3];  // world frame
+    float albedo[3];
+    core::SurfaceClass surface;
   };
   std::vector<ElementHit> band_elements;
 };
@@ -121,7 +122,7 @@ struct Simulator::Impl::BlockHits {
   Eigen::Vector3f dir[16];
   float t_hit[16];
   float normal[16][3];
-  unsigned prim_id[16], inst_id[16];  // the element hit's
+  const BandScratch::ElementHit* element[16];  // the element hit (on_element)
   bool on_ground[16], on_element[16];
 };
 
@@ -330,7 +331,10 @@ void Simulator::Impl::ElementHits(const PassContext& pass, int v0, int u0, BandS
     e.t = rh.ray.tfar[lane];
     e.normal[0] = rh.hit.Ng_x[lane], e.normal[1] = rh.hit.Ng_y[lane],
     e.normal[2] = rh.hit.Ng_z[lane];
-    e.prim_id = rh.hit.primID[lane], e.inst_id = rh.hit.instID[0][lane];
+    world.NormalToWorld(rh.hit.instID[0][lane], e.normal);
+    // The material here, in a loop of loads only (the triangles' materials are scattered
+    // in memory: the loads of the sixteen lanes overlap).
+    world.ElementMaterial(rh.hit.primID[lane], rh.hit.instID[0][lane], &e.surface, e.albedo);
   }
 }
 
@@ -360,8 +364,7 @@ void Simulator::Impl::PrimaryHits(const PassContext& pass, int v0, int u0, BandS
       hits.on_element[lane] = true;
       hits.t_hit[lane] = e.t;
       for (int c = 0; c < 3; ++c) hits.normal[lane][c] = e.normal[c];
-      world.NormalToWorld(e.inst_id, hits.normal[lane]);
-      hits.prim_id[lane] = e.prim_id, hits.inst_id[lane] = e.inst_id;
+      hits.element[lane] = &e;
     }
   }
 }
@@ -418,10 +421,12 @@ void Simulator::Impl::ShadeBlock(const PassContext& pass, int v0, int u0, BandSc
     if (n.dot(d) > 0) n = -n;  // two-sided: face the camera
     core::SurfaceClass surface;
     const std::size_t cell = on_ground[lane] ? world.CellIndex(p.x(), p.y()) : 0;
-    if (on_ground[lane])
+    if (on_ground[lane]) {
       world.GroundMaterialOfCell(cell, &surface, albedo[lane]);
-    else
-      world.ElementMaterial(hits.prim_id[lane], hits.inst_id[lane], &surface, albedo[lane]);
+    } else {
+      surface = hits.element[lane]->surface;
+      for (int c = 0; c < 3; ++c) albedo[lane][c] = hits.element[lane]->albedo[c];
+    }
     if (maps) {
       truth.depth_m.at<float>(v, u) = t;
       truth.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(surface);
