@@ -294,6 +294,111 @@ TEST(HeightfieldCasterTest, FanAgreesWithSingleRaysAndEmbree) {
   EXPECT_GT(hits, rays / 2);
 }
 
+// The renderer's fans end each ray at its element hit (a blade or chip in front of the
+// ground): with a limit per ray, every ray agrees with its own Intersect up to that limit —
+// limits before the ray's hit (no hit, and most rays then walk nothing), just past it, and
+// none — on the same cameras' rows.
+TEST(HeightfieldCasterTest, FanWithALimitPerRayAgreesWithSingleRays) {
+  const Heightfield h = RoughField(801, 601, 0.001, 0.0005, 9);
+  const HeightfieldCaster caster(h, 0.0);
+  std::mt19937_64 rng(22);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  constexpr int kWidth = 320, kHeight = 240;
+  int rays = 0, hits = 0, cut = 0, disagree = 0;
+  double worst = 0.0;
+  for (int camera = 0; camera < 8; ++camera) {
+    const double pitch = (20 + 50 * uni(rng)) * kPi / 180;
+    const double yaw = 2 * kPi * uni(rng), roll = (uni(rng) - 0.5) * kPi / 3;
+    const double o[3] = {0.2 + 0.4 * uni(rng), -0.1 + 0.2 * uni(rng), 0.2 + 0.1 * uni(rng)};
+    const double f[3] = {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                         -std::sin(pitch)};
+    double r0[3] = {std::sin(yaw), -std::cos(yaw), 0.0};
+    double b0[3] = {f[1] * r0[2] - f[2] * r0[1], f[2] * r0[0] - f[0] * r0[2],
+                    f[0] * r0[1] - f[1] * r0[0]};
+    double r[3], b[3];
+    for (int c = 0; c < 3; ++c) {
+      r[c] = std::cos(roll) * r0[c] + std::sin(roll) * b0[c];
+      b[c] = -std::sin(roll) * r0[c] + std::cos(roll) * b0[c];
+    }
+    for (int v = 0; v < kHeight; v += 7) {
+      std::vector<double> dirs(3 * kWidth), limits(kWidth);
+      for (int u = 0; u < kWidth; ++u) {
+        for (int c = 0; c < 3; ++c)
+          dirs[3 * u + c] = f[c] + (u - 159.5) / 450.0 * b[c] + (v - 119.5) / 450.0 * r[c];
+        // The limit: none, or where the unlimited ray hits times 0.3-1.1 (an element up to
+        // 70 % of the way in front, or just behind the ground).
+        HeightfieldCaster::Hit full;
+        const double pick = uni(rng);
+        limits[u] = caster.Intersect(o, &dirs[3 * u], 0.0, 10.0, &full) && pick < 0.8
+                        ? full.t * (0.3 + 0.8 * uni(rng))
+                        : 10.0;
+      }
+      std::vector<HeightfieldCaster::Hit> fan(kWidth);
+      std::vector<std::uint8_t> found(kWidth);
+      caster.IntersectFan(o, dirs.data(), kWidth, limits.data(), fan.data(), found.data());
+      for (int u = 0; u < kWidth; ++u) {
+        HeightfieldCaster::Hit single;
+        const bool one = caster.Intersect(o, &dirs[3 * u], 0.0, limits[u], &single);
+        ++rays;
+        cut += limits[u] < 10.0 && !one;
+        if (one != static_cast<bool>(found[u])) {
+          ++disagree;
+          continue;
+        }
+        if (!one) continue;
+        ++hits;
+        worst = std::max(worst, std::abs(fan[u].t - single.t));
+      }
+    }
+  }
+  EXPECT_EQ(disagree, 0);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(hits, rays / 5);
+  EXPECT_GT(cut, rays / 5);
+}
+
+// The sun's clear heights are conservative: from every point above its block's clear
+// height the caster finds no ground toward the sun; they are not trivially high: over
+// rolling ground most points a few millimetres above it pass, while many points just
+// above the ground do meet it (the test could fail); and a point below the clear height
+// that Intersect finds clear is allowed (the bound is conservative).
+TEST(HeightfieldCasterTest, ClearHeightsTowardTheSunAreConservative) {
+  const Heightfield h = RoughField(601, 401, 0.001, 0.001, 5);
+  const HeightfieldCaster caster(h);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (const double elevation_deg : {15.0, 40.0, 75.0, 90.0}) {
+    for (int a = 0; a < 3; ++a) {
+      const double el = elevation_deg * kPi / 180, az = 2 * kPi * uni(rng);
+      const double sun[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                             std::sin(el)};
+      const std::vector<float> clear = caster.ClearHeights(sun);
+      ASSERT_EQ(clear.size(), caster.levels().front().max_z.size());
+      int above = 0, passed = 0, shadowed = 0, wrong = 0;
+      for (int n = 0; n < 20000; ++n) {
+        const double x = h.x_m(h.nx - 1) * uni(rng), y = h.y_m(0) + h.y_m(h.ny - 1) * 2 * uni(rng);
+        const double o[3] = {x, y, h.Sample(x, y) + 0.02 * uni(rng) * uni(rng) + 1e-5};
+        const bool hit = caster.Intersect(o, sun, 2e-5, 1e9, nullptr);
+        shadowed += hit;
+        if (o[2] > h.Sample(x, y) + 0.003) ++above, passed += caster.AboveClearHeight(clear, o);
+        if (caster.AboveClearHeight(clear, o) && hit) ++wrong;
+      }
+      EXPECT_EQ(wrong, 0) << elevation_deg << " deg";
+      if (elevation_deg >= 40) {
+        EXPECT_GT(passed, above / 2) << elevation_deg << " deg";
+      }
+      if (elevation_deg <= 40) {
+        EXPECT_GT(shadowed, 100) << elevation_deg << " deg";
+      }
+    }
+  }
+  // A sun at or below the horizon: no height is clear.
+  const double low[3] = {1.0, 0.0, 0.0};
+  const std::vector<float> none = caster.ClearHeights(low);
+  const double high[3] = {0.1, 0.0, 1.0};
+  EXPECT_FALSE(caster.AboveClearHeight(none, high));
+}
+
 TEST(HeightfieldCasterTest, GroundContinuesBeyondTheEdgeAsTheBorderExtruded) {
   // A tilted plane z = 0.01 x + 0.02 y on [0, 0.2] x [-0.1, 0.1]: beyond x = 0.2 the
   // ground is z = 0.002 + 0.02 y (flat across the edge, the border's slope along it).
