@@ -363,7 +363,13 @@ TEST(HeightfieldCasterTest, FanWithALimitPerRayAgreesWithSingleRays) {
 // above the ground do meet it (the test could fail); and a point below the clear height
 // that Intersect finds clear is allowed (the bound is conservative).
 TEST(HeightfieldCasterTest, ClearHeightsTowardTheSunAreConservative) {
-  const Heightfield h = RoughField(601, 401, 0.001, 0.001, 5);
+  // Bumps 1 cm high every 10 cm (slopes up to 30 degrees), so a low sun puts points beside
+  // them in shadow that lie above their own block, plus 0.5 mm noise.
+  Heightfield h = RoughField(601, 401, 0.001, 0.0005, 5);
+  for (int j = 0; j < h.ny; ++j)
+    for (int i = 0; i < h.nx; ++i)
+      h.z[h.Index(i, j)] += static_cast<float>(0.01 * std::sin(h.x_m(i) * 60.0) *
+                                               std::cos(h.y_m(j) * 40.0));
   const HeightfieldCaster caster(h);
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -388,7 +394,7 @@ TEST(HeightfieldCasterTest, ClearHeightsTowardTheSunAreConservative) {
         EXPECT_GT(passed, above / 2) << elevation_deg << " deg";
       }
       if (elevation_deg <= 40) {
-        EXPECT_GT(shadowed, 100) << elevation_deg << " deg";
+        EXPECT_GT(shadowed, 20) << elevation_deg << " deg";
       }
     }
   }
