@@ -350,6 +350,82 @@ bool HeightfieldCaster::Intersect(const double origin[3], const double direction
   return WalkFrom(r, ta, tb, hit);
 }
 
+std::vector<float> HeightfieldCaster::ClearHeights(const double direction[3]) const {
+  const Level& level = levels_.front();
+  std::vector<float> clear(level.min_z.size(), std::numeric_limits<float>::infinity());
+  const double horizontal = std::hypot(direction[0], direction[1]);
+  if (!(direction[2] > 0.0)) return clear;
+  const double side_m = kBranch * h_.cell_m;
+  // Climb per block of horizontal distance; the horizontal unit direction (in blocks).
+  const double climb = horizontal > 0.0 ? direction[2] / horizontal * side_m : kInf;
+  const double sx = horizontal > 0.0 ? direction[0] / horizontal : 0.0;
+  const double sy = horizontal > 0.0 ? direction[1] / horizontal : 0.0;
+  const double top = max_z();
+  // Any point of a ray from over B inside B' puts the centres within sqrt(2) blocks across
+  // the direction and no more than sqrt(2) blocks behind (both squares' half diagonals).
+  constexpr double kReachSlack = 1.4142135623730951 + 1e-9;
+  const auto bounds = [&](int i, int j) {
+    return level.max_z[static_cast<std::size_t>(std::clamp(j, 0, level.ny - 1)) * level.nx +
+                       std::clamp(i, 0, level.nx - 1)];
+  };
+  for (int bj = 0; bj < level.ny; ++bj)
+    for (int bi = 0; bi < level.nx; ++bi) {
+      const double own = bounds(bi, bj);
+      double z = own;
+      // Blocks farther than `reach` are below the ray however high they are.
+      const double reach = climb == kInf ? 0.0 : (top - own) / climb;
+      if (reach > kMaxClearReach) continue;
+      const int r = static_cast<int>(std::ceil(reach)) + 2;
+      const int i_lo = sx >= 0 ? -2 : -r, i_hi = sx >= 0 ? r : 2;
+      const int j_lo = sy >= 0 ? -2 : -r, j_hi = sy >= 0 ? r : 2;
+      for (int dj = j_lo; dj <= j_hi; ++dj)
+        for (int di = i_lo; di <= i_hi; ++di) {
+          const double along = di * sx + dj * sy, across = dj * sx - di * sy;
+          if (along < -kReachSlack || std::abs(across) > kReachSlack) continue;
+          const double gx = std::max(0, std::abs(di) - 1), gy = std::max(0, std::abs(dj) - 1);
+          const double dist = std::sqrt(gx * gx + gy * gy);
+          if (dist > reach) continue;
+          z = std::max(z, bounds(bi + di, bj + dj) - dist * climb);
+        }
+      clear[static_cast<std::size_t>(bj) * level.nx + bi] = static_cast<float>(z + 10 * kSlabMarginM);
+    }
+  return clear;
+}
+
+bool HeightfieldCaster::AboveClearHeight(const std::vector<float>& clear,
+                                         const double origin[3]) const {
+  const Level& level = levels_.front();
+  if (clear.size() != level.max_z.size()) return false;
+  const double inv_side = 1.0 / (kBranch * h_.cell_m);
+  const double u = origin[0] * inv_side, v = (origin[1] - h_.y0_m) * inv_side;
+  if (!(u >= 0.0 && v >= 0.0 && u < level.nx && v < level.ny)) return false;
+  return origin[2] > clear[static_cast<std::size_t>(v) * level.nx + static_cast<std::size_t>(u)];
+}
+
+bool HeightfieldCaster::AboveBlocks(const double origin[3], const double direction[3], double ta,
+                                    double tb) const {
+  const double inv_cell = 1.0 / h_.cell_m;
+  const double ua = (origin[0] + ta * direction[0]) * inv_cell;
+  const double ub = (origin[0] + tb * direction[0]) * inv_cell;
+  const double va = (origin[1] - h_.y0_m + ta * direction[1]) * inv_cell;
+  const double vb = (origin[1] - h_.y0_m + tb * direction[1]) * inv_cell;
+  // The segment's lowest point is one of its ends.
+  const double z = std::min(origin[2] + ta * direction[2], origin[2] + tb * direction[2]);
+  const Level& level = levels_.front();
+  constexpr double kInvSide = 1.0 / kBranch;
+  // Blocks outside the grid take the bounds of the nearest border block (as in Walk).
+  const int i0 = std::clamp(FloorToInt(std::min(ua, ub) * kInvSide), 0, level.nx - 1);
+  const int i1 = std::clamp(FloorToInt(std::max(ua, ub) * kInvSide), 0, level.nx - 1);
+  const int j0 = std::clamp(FloorToInt(std::min(va, vb) * kInvSide), 0, level.ny - 1);
+  const int j1 = std::clamp(FloorToInt(std::max(va, vb) * kInvSide), 0, level.ny - 1);
+  if ((i1 - i0 + 1) * (j1 - j0 + 1) > 4) return false;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      if (!(z > level.max_z[static_cast<std::size_t>(j) * level.nx + i] + kSlabMarginM))
+        return false;
+  return true;
+}
+
 bool HeightfieldCaster::IntersectAbove(const double origin[3], const double direction[3],
                                        double t_min, double t_max, Hit* hit) const {
   GridRay r;
@@ -429,41 +505,64 @@ bool HeightfieldCaster::StartFan(const double origin[3], const double* direction
 // the plane or out of order (not what the caller promised) is cast alone and restarts
 // the chain.
 inline void HeightfieldCaster::FanStep(const double origin[3], const double* directions, int count,
-                                       double t_max, int m, Fan& fan, Hit* hits,
-                                       std::uint8_t* found) const {
+                                       const double* t_max, int t_stride, int m, Fan& fan,
+                                       Hit* hits, std::uint8_t* found) const {
   const int k = fan.reverse ? count - 1 - m : m;
   const double* d = directions + 3 * k;
+  const double t_lim = t_max[t_stride * k];
   const auto dot = [d](const std::array<double, 3>& a) {
     return a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
   };
   const double along = dot(fan.h), climb = dot(fan.w), off = dot(fan.n);
   const double norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   if (!(off * off <= 1e-18 * norm2)) {
-    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    found[k] = Intersect(origin, d, 0.0, t_lim, hits + k);
     fan.a_lower = 0.0, fan.chain_along = 0.0;
     return;
   }
   if (climb * fan.chain_along < fan.chain_climb * along) fan.a_lower = 0.0;  // out of order
+  double t_start = 0.0;
   if (fan.a_lower > 0.0) {
-    // Back off by a micrometre (rounding of the previous hit and of the directions).
-    const double t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
-    found[k] = IntersectAbove(origin, d, t_start, t_max, hits + k);
+    // Back off by a micrometre (rounding of the previous hit and of the directions). A
+    // start past the ray's limit leaves no interval: no hit.
+    t_start = std::max(0.0, (fan.a_lower - 1e-6) / along);
+    found[k] = t_start <= t_lim && !(t_lim < kInf && AboveBlocks(origin, d, t_start, t_lim)) &&
+               IntersectAbove(origin, d, t_start, t_lim, hits + k);
   } else {
-    found[k] = Intersect(origin, d, 0.0, t_max, hits + k);
+    found[k] = Intersect(origin, d, 0.0, t_lim, hits + k);
   }
   fan.chain_climb = climb, fan.chain_along = along;
-  if (found[k]) fan.a_lower = std::max(fan.a_lower, hits[k].t * along);
+  if (found[k]) {
+    fan.a_lower = std::max(fan.a_lower, hits[k].t * along);
+  } else if (t_stride != 0 && t_start <= t_lim && t_lim < kInf) {
+    // No hit up to a finite limit of its own: the ray lies above the ground up to there
+    // (its limit is a point over the grid, inside the ground's extent), so the shallower
+    // rays do too, as behind a hit.
+    fan.a_lower = std::max(fan.a_lower, t_lim * along);
+  }
+}
+
+void HeightfieldCaster::CastFan(const double origin[3], const double* directions, int count,
+                                const double* t_max, int t_stride, Hit* hits,
+                                std::uint8_t* found) const {
+  Fan fan;
+  if (!StartFan(origin, directions, count, fan)) {
+    for (int k = 0; k < count; ++k)
+      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max[t_stride * k], hits + k);
+    return;
+  }
+  for (int m = 0; m < count; ++m)
+    FanStep(origin, directions, count, t_max, t_stride, m, fan, hits, found);
 }
 
 void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
                                      double t_max, Hit* hits, std::uint8_t* found) const {
-  Fan fan;
-  if (!StartFan(origin, directions, count, fan)) {
-    for (int k = 0; k < count; ++k)
-      found[k] = Intersect(origin, directions + 3 * k, 0.0, t_max, hits + k);
-    return;
-  }
-  for (int m = 0; m < count; ++m) FanStep(origin, directions, count, t_max, m, fan, hits, found);
+  CastFan(origin, directions, count, &t_max, 0, hits, found);
+}
+
+void HeightfieldCaster::IntersectFan(const double origin[3], const double* directions, int count,
+                                     const double* t_max, Hit* hits, std::uint8_t* found) const {
+  CastFan(origin, directions, count, t_max, 1, hits, found);
 }
 
 }  // namespace roughscan::sim

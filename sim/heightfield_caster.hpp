@@ -55,6 +55,27 @@ class HeightfieldCaster {
   // fan, so each ray starts its walk there; otherwise each ray is cast alone.
   void IntersectFan(const double origin[3], const double* directions, int count, double t_max,
                     Hit* hits, std::uint8_t* found) const;
+  // The same with a limit per ray (t_max[k] for ray k, count of them): ray k's hit with t in
+  // [0, t_max[k]], as Intersect(origin, directions + 3 k, 0, t_max[k]) finds it. A ray whose
+  // limit lies before the bound the steeper rays leave is answered without a walk (the
+  // renderer limits each ray to the nearer element hit, so rays that see a blade or a chip
+  // cost little).
+  void IntersectFan(const double origin[3], const double* directions, int count,
+                    const double* t_max, Hit* hits, std::uint8_t* found) const;
+
+  // Per finest block (8 x 8 cells, levels()[0]'s order), a height above which a ray from
+  // any point over the block toward `direction` (rising: direction[2] > 0) meets no ground,
+  // or infinity where that would take the bounds of blocks more than kMaxClearReach blocks
+  // away (or the ray does not rise). Conservative: the ray from a point over block B crosses
+  // block B' no nearer (horizontally) than the distance between the two squares, so at
+  // least that distance times its climb above its start; the height is the largest of
+  // max_z(B') less that climb over the blocks B' such a ray can cross, plus a margin far
+  // above the walk's rounding. For the sun's shadow rays (the sun does not move in a run).
+  std::vector<float> ClearHeights(const double direction[3]) const;
+  static constexpr int kMaxClearReach = 24;
+  // True when a ray from `origin` (over the grid) toward the direction `clear` was made for
+  // has no ground hit: origin above its block's clear height.
+  bool AboveClearHeight(const std::vector<float>& clear, const double origin[3]) const;
 
   // Steepest slope |grad z| of any triangle (beyond the edge the extrusion is no steeper).
   double max_slope() const { return max_slope_; }
@@ -90,12 +111,19 @@ class HeightfieldCaster {
   bool WalkFrom(const GridRay& r, double ta, double tb, Hit* hit) const;
   struct Fan;
   bool StartFan(const double origin[3], const double* directions, int count, Fan& fan) const;
-  void FanStep(const double origin[3], const double* directions, int count, double t_max, int m,
-               Fan& fan, Hit* hits, std::uint8_t* found) const;
+  // t_max: the limit of every ray (stride 0) or of each (stride 1).
+  void FanStep(const double origin[3], const double* directions, int count, const double* t_max,
+               int t_stride, int m, Fan& fan, Hit* hits, std::uint8_t* found) const;
+  void CastFan(const double origin[3], const double* directions, int count, const double* t_max,
+               int t_stride, Hit* hits, std::uint8_t* found) const;
   // Intersect for a ray known to start above the ground near its hit: a few cells by the
   // plain DDA before the hierarchy.
   bool IntersectAbove(const double origin[3], const double direction[3], double t_min, double t_max,
                       Hit* hit) const;
+  // True when the ray over [ta, tb] (within the ground's extent) lies above the finest
+  // blocks' height bounds under it, so it has no hit there; false when it cannot tell
+  // (more than 2 x 2 blocks under it, or not above them). A few loads instead of a walk.
+  bool AboveBlocks(const double origin[3], const double direction[3], double ta, double tb) const;
   float Z(int i, int j) const;                // vertex height, indices clamped to the grid
   double SurfaceZ(double u, double v) const;  // surface height at grid coordinates
 
