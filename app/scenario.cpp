@@ -20,6 +20,12 @@ std::string ScenarioSource::Where(const std::string& dotted_key) const {
 }
 
 void Scenario::Validate() const {
+  // The name is the default output folder (out/<name>): a path in it would write elsewhere.
+  if (name.empty() || name == "." || name == ".." ||
+      name.find_first_of(std::string("/\\\0\n\r", 5)) != std::string::npos)
+    throw core::ConfigError("name", "must be a plain name without '/', '\\' or line breaks, "
+                                    "not '.' or '..' (it names the output folder out/<name>), "
+                                    "got '" + name + "'");
   // replay:DIR needs a folder.
   if (backend.rfind("replay:", 0) == 0 && backend.size() == 7)
     throw core::ConfigError("backend", "must name the recording folder: 'replay:DIR'");

@@ -64,7 +64,9 @@ struct Scenario {
 
   template <class V>
   void VisitFields(V& v) {
-    v.Field("name", name, {.doc = "name of the scenario, copied into the report"});
+    v.Field("name", name,
+            {.doc = "name of the scenario, copied into the report; the default output folder is "
+                    "out/<name>, so a plain name (no /, not . or ..)"});
     v.Field("seed", seed,
             {.doc = "seed of every random stream (terrain, noise, jitter); --seed overrides"});
     v.Field("frames", frames,

@@ -106,9 +106,23 @@ struct LoadContext {
     return found;
   }
 
-  void Record(const std::string& key, const YAML::Mark& mark) {
+  // The last override written inside `key` ("sensor.laser.power_mw" inside "sensor").
+  const ScenarioOverride* OverrideInside(const std::string& key) const {
+    const ScenarioOverride* found = nullptr;
+    for (const auto* o : overrides)
+      if (o->key.rfind(key + ".", 0) == 0) found = o;
+    return found;
+  }
+
+  // Where `key` was written: the override that set it or one around it; else, for a key
+  // that is not in the file (no mark: an override created it, e.g. a misspelt section
+  // `--set sensr.laser.power_mw=1`) or a value that an override edited inside (an item of
+  // a list, `--set processing.scales_m.0=0.5`), that override; else the file's line.
+  void Record(const std::string& key, const YAML::Mark& mark, bool value = false) {
     ScenarioSource::Location loc;
-    if (const auto* o = OverrideOf(key)) {
+    const ScenarioOverride* o = OverrideOf(key);
+    if (!o && (mark.line < 0 || value)) o = OverrideInside(key);
+    if (o) {
       loc.origin = o->origin;
     } else {
       loc.origin = file_label;
@@ -138,7 +152,7 @@ class Reader {
     const YAML::Node child = Child(key);
     if (!child) return;
     const std::string dotted = Dotted(key);
-    ctx_.Record(dotted, child.Mark());
+    ctx_.Record(dotted, child.Mark(), /*value=*/true);
     Read(dotted, child, value, spec);
   }
 
@@ -227,9 +241,13 @@ class Reader {
         if (!best.empty()) message += "; did you mean '" + best + "'?";
         throw InputError(ctx_.source->Where(dotted) + ": " + message);
       }
+      // Only a file repeats a key (an override replaces it), so the file's line is named
+      // even when an override also sets the key.
       if (!seen.insert(key).second) {
-        ctx_.Record(dotted, key_node.Mark());
-        ctx_.Fail(dotted, "appears twice in the same map");
+        const YAML::Mark mark = key_node.Mark();
+        throw InputError(ctx_.file_label + ":" + std::to_string(mark.line + 1) + ":" +
+                         std::to_string(mark.column + 1) + ": key '" + dotted +
+                         "' appears twice in the same map");
       }
     }
   }
@@ -433,7 +451,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o) {
     fail("key '" + o.key + "' is not a dotted path like 'sensor.laser.power_mw'");
   YAML::Node value;
   try {
-    value = YAML::Load(o.value);
+    value = o.literal ? YAML::Node(o.value) : YAML::Load(o.value);
   } catch (const YAML::Exception& e) {
     fail("key '" + o.key + "' has a malformed value '" + o.value + "': " + e.msg);
   }
@@ -496,7 +514,16 @@ Scenario Load(const std::string& text, const fs::path& file,
   // Parse; a syntax error names the file, line and column of the fault.
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // One document per file: a second one (after `---`) would be dropped unseen.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      const YAML::Mark mark = documents[1].Mark();
+      throw InputError(ctx.file_label + (mark.line >= 0 ? ":" + std::to_string(mark.line + 1)
+                                                        : std::string()) +
+                       ": a scenario file holds one YAML document; a second one starts here "
+                       "(after a '---' line): merge them or remove it");
+    }
+    if (!documents.empty()) root = documents[0];
   } catch (const YAML::ParserException& e) {
     throw InputError(ctx.file_label + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
@@ -586,6 +613,8 @@ std::vector<ScenarioOverride> CommandLineOverrides(const std::vector<std::string
       {"seed", &seed}, {"frames", &frames}, {"backend", &backend}};
   for (const auto& [key, value] : flags)
     if (!value->empty()) overrides.push_back({key, *value, "--" + std::string(key) + " " + *value});
+  // --backend is a string as written: "replay:" is not a YAML map of one key.
+  if (!backend.empty()) overrides.back().literal = true;
   return overrides;
 }
 
@@ -603,6 +632,18 @@ Scenario LoadScenario(const fs::path& file, const std::vector<ScenarioOverride>&
                                 : std::string()));
   std::ostringstream text;
   text << in.rdbuf();
+  // A file with nothing but blanks and comments is a mistake (a truncated copy, the wrong
+  // file), even when --set or --frames would fill the scenario from the defaults.
+  bool empty = false;
+  try {
+    empty = YAML::Load(text.str()).IsNull();
+  } catch (const YAML::Exception&) {
+    // Not empty; Load below names the line of the fault.
+  }
+  if (empty)
+    throw InputError(file.string() +
+                     ": the scenario file is empty (a scenario is a map of keys, e.g. "
+                     "'name: demo'; scenarios/quickstart.yaml is a start)");
   return Load(text.str(), file, overrides);
 }
 

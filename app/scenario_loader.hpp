@@ -24,6 +24,7 @@ struct ScenarioOverride {
   std::string key;
   std::string value;
   std::string origin;
+  bool literal = false;  // the value is a string as written, not YAML (--backend)
 };
 
 // Parses the text of `--set KEY=VALUE`; throws InputError when there is no '=' or no key.

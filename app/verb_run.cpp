@@ -114,6 +114,13 @@ void AddRunVerb(CLI::App& root, VerbAction& action) {
       // keeps odometry and commands); any other recording is refused by RunNavigation
       // before anything is written.
 
+      // A cache that is a file would be skipped in silence, costing every run its build.
+      std::error_code ec;
+      if (!args->terrain_cache.empty() && std::filesystem::exists(args->terrain_cache, ec) &&
+          !std::filesystem::is_directory(args->terrain_cache, ec))
+        throw InputError("--terrain-cache " + args->terrain_cache +
+                         ": is a file, not a folder of built terrains");
+
       RunOptions options;
       options.out_dir = args->out.empty() ? std::filesystem::path("out") / scenario.name
                                           : std::filesystem::path(args->out);

@@ -22,6 +22,7 @@
 #include "core/measure/stripe_extractor.hpp"
 #include "core/measure/stripe_window.hpp"
 #include "io/media.hpp"
+#include "io/png_check.hpp"
 
 namespace roughscan::app {
 
@@ -74,6 +75,10 @@ RedImage RedOf(const cv::Mat& img, const std::string& name, const std::string& b
 // Reads one image file; throws InputError naming the file.
 RedImage ReadRed(const std::string& path, const std::string& bayer) {
   if (!fs::exists(path)) throw InputError(path + ": image file not found");
+  if (fs::is_directory(path)) throw InputError(path + ": is a folder, not an image file");
+  // A corrupt PNG is refused before OpenCV's decoder, whose libpng prints its own lines.
+  if (const std::string error = io::PngDecodeError(path); !error.empty())
+    throw InputError(path + ": cannot decode image (a corrupt or truncated PNG: " + error + ")");
   cv::Mat img;
   try {
     img = io::media().imread(path, cv::IMREAD_UNCHANGED);

@@ -303,6 +303,60 @@ TEST_F(CliTest, AMissingRelativeScenarioShowsTheAbsolutePathAndTheWorkingDirecto
                        "; working directory " + cwd.string() + ")\n");
 }
 
+// Mistakes of the session-12 audit of issue 20 that were wrong before (exit 0 in silence, a
+// second line from libpng, a file blamed for a flag's value, a write outside --out): each is
+// one line naming what and where, exit 2, and nothing written.
+TEST_F(CliTest, AuditedMistakesAreOneLineAndWriteNothing) {
+  const std::filesystem::path quickstart =
+      std::filesystem::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml";
+  const std::string q = "'" + quickstart.string() + "'";
+  const std::string out = " --out '" + (dir_ / "out").string() + "' --no-figures --quiet";
+  const std::filesystem::path empty = Write("empty.yaml", "# a comment only\n");
+  const std::filesystem::path two = Write("two.yaml", "name: a\nframes: 2\n---\nname: b\n");
+  const std::filesystem::path dup = Write("dup.yaml", "name: d\nframes: 3\nframes: 4\n");
+  const std::filesystem::path escape = Write("escape.yaml", "name: ../../escaped\nframes: 2\n");
+  const std::filesystem::path cache = Write("cache_file", "not a folder\n");
+  const std::filesystem::path png =
+      Write("corrupt.png", std::string("\x89PNG\r\n\x1a\nxxxxxxxx", 16));
+  std::filesystem::create_directories(dir_ / "folder.png");
+  struct Case {
+    std::string args;
+    std::string line;  // the whole stderr after "roughscan: error: "
+  };
+  const std::vector<Case> cases = {
+      {"run '" + empty.string() + "' --frames 2" + out,
+       empty.string() + ": the scenario file is empty (a scenario is a map of keys, e.g. 'name: "
+                        "demo'; scenarios/quickstart.yaml is a start)"},
+      {"run '" + two.string() + "'" + out,
+       two.string() + ":4: a scenario file holds one YAML document; a second one starts here "
+                      "(after a '---' line): merge them or remove it"},
+      {"run '" + dup.string() + "' --frames 3" + out,
+       dup.string() + ":3:1: key 'frames' appears twice in the same map"},
+      {"run '" + escape.string() + "' --no-figures --quiet",
+       escape.string() + ":1:7: key 'name' must be a plain name without '/', '\\' or line "
+                         "breaks, not '.' or '..' (it names the output folder out/<name>), got "
+                         "'../../escaped'"},
+      {"run " + q + " --terrain-cache '" + cache.string() + "' --frames 2" + out,
+       "--terrain-cache " + cache.string() + ": is a file, not a folder of built terrains"},
+      {"run " + q + " --backend replay: --frames 2" + out,
+       "--backend replay:: key 'backend' must be one of {sim,hw,replay:*}, got 'replay:'"},
+      {"stripe '" + png.string() + "'",
+       png.string() + ": cannot decode image (a corrupt or truncated PNG: Read Error)"},
+      {"stripe '" + (dir_ / "folder.png").string() + "'",
+       (dir_ / "folder.png").string() + ": is a folder, not an image file"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const VerbResult r = Run(c.args);
+    ExpectOneLine(r);
+    EXPECT_EQ(r.err, "roughscan: error: " + c.line + "\n");
+  }
+  // Nothing was written: not the output folder, not the escaped name's folder (relative to
+  // the working directory).
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::current_path() / "out/../../escaped"));
+}
+
 TEST_F(CliTest, ABadTemplatesFileGivenBySetIsNamedNotTheScenario) {
   // Not YAML at all, and YAML broken on line 5: either way the error names the database
   // given by --set, on one line, and not a line of the scenario file.

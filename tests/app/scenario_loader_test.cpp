@@ -389,6 +389,55 @@ TEST_F(ScenarioLoaderTest, CommandLineOverridesApplyTheSetsThenTheFlags) {
   EXPECT_THROW(CommandLineOverrides({"frames"}, "", ""), InputError);
 }
 
+// Mistakes of the session-12 audit (issue 20): each is refused with the place that made it.
+TEST_F(ScenarioLoaderTest, ErrorsNameTheFileLineOrTheOverrideThatMadeThem) {
+  // A key written twice in the file is the file's fault, even when --frames also sets it.
+  EXPECT_EQ(ErrorOf("name: x\nframes: 3\nframes: 4\n", CommandLineOverrides({}, "", "3")),
+            "t.yaml:3:1: key 'frames' appears twice in the same map");
+  // A misspelt section that only an override wrote is the override's.
+  EXPECT_EQ(ErrorOf("name: x\n", {ParseSetArgument("sensr.laser.power_mw=1")})
+                .rfind("--set sensr.laser.power_mw=1: unknown key 'sensr' (allowed here: ", 0),
+            0u);
+  // An item of a list set by --set: the list's rule names the --set, not the file's line.
+  EXPECT_EQ(ErrorOf("processing: {scales_m: [0.01, 0.02]}\n",
+                    {ParseSetArgument("processing.scales_m.0=0.5")}),
+            "--set processing.scales_m.0=0.5: key 'processing.scales_m' must be strictly "
+            "increasing");
+  // A value set inside a key that holds a string (not a section) is the override's.
+  EXPECT_EQ(ErrorOf("processing: {detrend: ls}\n",
+                    {ParseSetArgument("processing.stripe_window.row_from=2")}),
+            "--set processing.stripe_window.row_from=2: key 'processing.stripe_window' must be "
+            "a string, got a map");
+  // --backend is a string as written: "replay:" is not read as a YAML map.
+  EXPECT_EQ(ErrorOf("name: x\n", CommandLineOverrides({}, "", "", "replay:")),
+            "--backend replay:: key 'backend' must be one of {sim,hw,replay:*}, got 'replay:'");
+  // A second YAML document would be dropped unseen.
+  EXPECT_EQ(ErrorOf("name: x\nframes: 2\n---\nframes: 3\n"),
+            "t.yaml:4: a scenario file holds one YAML document; a second one starts here "
+            "(after a '---' line): merge them or remove it");
+  // The name is the default output folder: no path in it.
+  for (const std::string name : {"../../etc", "a/b", "..", "''"})
+    EXPECT_EQ(ErrorOf("name: " + name + "\n").rfind("t.yaml:1:7: key 'name' must be a plain "
+                                                     "name without '/', '\\' or line breaks",
+                                                     0),
+              0u)
+        << name;
+  EXPECT_EQ(ErrorOf("name: my run.v2\n"), "");
+}
+
+// An empty file (blanks and comments only) is refused even when flags would fill it.
+TEST_F(ScenarioLoaderTest, AnEmptyScenarioFileIsRefused) {
+  const fs::path empty = Write("empty.yaml", "# nothing yet\n\n");
+  try {
+    LoadScenario(empty, CommandLineOverrides({}, "", "3"));
+    ADD_FAILURE() << "loaded an empty file";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              empty.string() + ": the scenario file is empty (a scenario is a map of keys, e.g. "
+                               "'name: demo'; scenarios/quickstart.yaml is a start)");
+  }
+}
+
 TEST_F(ScenarioLoaderTest, ShippedScenariosLoad) {
   for (const auto& entry : fs::directory_iterator(fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;

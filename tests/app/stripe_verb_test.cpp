@@ -171,7 +171,9 @@ TEST_F(StripeVerbTest, BadInputIsOneLineAndExitTwo) {
   const std::string corrupt = (dir_ / "corrupt.png").string();
   std::ofstream(corrupt) << "\x89PNG\r\n\x1a\n this is not a png";
   EXPECT_EQ(Run({corrupt}, out, err), 2);
-  EXPECT_EQ(err, corrupt + ": cannot decode image (corrupt or unsupported format)");
+  // libpng's own message, and not its lines on stderr (tests/app/cli_test.cpp).
+  EXPECT_EQ(err.rfind(corrupt + ": cannot decode image (a corrupt or truncated PNG: ", 0), 0u)
+      << err;
   const std::string a = Save("a.png", StripeImage(40, 30, Slanted, true, false));
   const std::string b = Save("b.png", StripeImage(41, 30, Slanted, false, false));
   EXPECT_EQ(Run({a, "--background", b}, out, err), 2);
