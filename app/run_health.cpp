@@ -68,9 +68,24 @@ std::string StripeCause(const Scenario& scenario) {
       laser.power_mw);
 }
 
-// terrain_edge and stream_ended: the run has fewer frames than asked for.
+// off_terrain: the robot started with its footprint beyond the terrain; terrain_edge and
+// stream_ended: the run has fewer frames than asked for.
 void AssessFrames(const Scenario& scenario, const eval::RunScores& scores, const EdgeStop& edge,
                   RunHealth& health) {
+  if (edge.started_off) {
+    const sim::PlatformConfig& p = scenario.platform;
+    const auto& size = scenario.terrain.size_m;
+    health.Add("off_terrain",
+               Printf("the robot started with its front wheels or the laser stripe beyond the "
+                      "%g x %g m terrain (start x = %.2f m, y = %.2f m; the head reaches %.2f m "
+                      "ahead and %.2f m to the side): it measured the border extruded beyond "
+                      "the edge, not the terrain. Fix: terrain.size_m of at least "
+                      "[%.2f, %.2f] plus the distance driven, or platform.start_x_m / "
+                      "start_y_m inside it",
+                      size[0], size[1], p.start_x_m, p.start_y_m, edge.reach_ahead_m,
+                      edge.reach_side_m, p.start_x_m + edge.reach_ahead_m,
+                      2.0 * (std::abs(p.start_y_m) + edge.reach_side_m)));
+  }
   if (edge.stopped) {
     health.Add("terrain_edge",
                Printf("the robot reached the terrain's edge at x = %.2f m, y = %.2f m after %lld "
@@ -93,6 +108,11 @@ void AssessFrames(const Scenario& scenario, const eval::RunScores& scores, const
   }
 }
 
+// The frames are overexposed: most of the red plane at full scale, ground included.
+bool Overexposed(const FrameHealth& frames) {
+  return Fraction(frames.saturated_pixels, frames.sampled_pixels) > kMaxSaturatedFraction;
+}
+
 // few_measured and stripe_not_found.
 void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
                   const FrameHealth& frames, RunHealth& health) {
@@ -112,12 +132,23 @@ void AssessStripe(const Scenario& scenario, const eval::RunScores& scores,
                             : std::string(
                                   "no stripe row could be sought (no frame opened a differencing "
                                   "chain with the laser on)");
+    // The meter's contrast is a row's brightest point over its median: above what a stripe
+    // needs while the stripe is not found, that point is the ground's (sunlit texture).
+    const bool bright_ground =
+        std::isfinite(frames.stripe_contrast) && frames.stripe_contrast >= core::kStripeRowContrast;
     const std::string contrast =
         std::isfinite(frames.stripe_contrast)
-            ? Printf(", stripe contrast %.1f (a row needs %.0f)", frames.stripe_contrast,
-                     core::kStripeRowContrast)
+            ? Printf(", stripe contrast %.1f (a row needs %.0f%s)", frames.stripe_contrast,
+                     core::kStripeRowContrast,
+                     bright_ground ? "; where the stripe is not found that brightest point of "
+                                     "a row is the ground's texture, not the laser"
+                                   : "")
             : std::string();
-    health.Add("stripe_not_found", what + contrast + "; " + StripeCause(scenario));
+    health.Add("stripe_not_found",
+               what + contrast + "; " +
+                   (Overexposed(frames)
+                        ? std::string("likely cause: the frames are overexposed (overexposed)")
+                        : StripeCause(scenario)));
   }
   if (frames.laser_on_frames < 2)
     health.Add("few_measured",
@@ -145,6 +176,12 @@ void AssessMotion(const Scenario& scenario, const FrameHealth& frames, RunHealth
                       "the ground texture and the roughness is not the ground's. Fix: "
                       "processing.max_speed_m_s=%g, or a lower platform.speed_m_s",
                       speed, limit, speed));
+  } else if (failed > kMaxMotionFailFraction && Overexposed(frames)) {
+    health.Add("motion_search",
+               Printf("the motion search found no shift on %lld of %lld frames: a saturated "
+                      "ground shows no texture to follow (overexposed)",
+                      static_cast<long long>(frames.motion_failed),
+                      static_cast<long long>(frames.chained_frames)));
   } else if (failed > kMaxMotionFailFraction) {
     health.Add("motion_search",
                Printf("the motion search found no shift on %lld of %lld frames (series.csv "
@@ -159,11 +196,28 @@ void AssessMotion(const Scenario& scenario, const FrameHealth& frames, RunHealth
 // stripe_clipped: only where it costs rows (the study's plateau), i.e. the stripe was found
 // on fewer than kClippingCostsRows of them; a clipped stripe that is found everywhere is
 // not a problem.
-void AssessExposure(const eval::RunScores& scores, const FrameHealth& frames, RunHealth& health) {
+void AssessExposure(const Scenario& scenario, const eval::RunScores& scores,
+                    const FrameHealth& frames, RunHealth& health) {
   const double clipped = Fraction(frames.clipped_rows, frames.stripe_rows);
   const bool truth = scores.has_truth && scores.visible_rows > 0;
   const double rows =
       truth ? scores.detected_fraction : Fraction(frames.rows_found, frames.profile_rows);
+  // overexposed: the ground itself at full scale; the stripe cannot stand above it.
+  if (Overexposed(frames) && !(rows >= kClippingCostsRows)) {
+    const sim::CameraConfig& camera = scenario.sensor.camera;
+    health.Add("overexposed",
+               Printf("%.0f %% of the frames' pixels are at full scale in red, the ground "
+                      "included, and the stripe was found on %.1f %% of the rows: no stripe "
+                      "stands above a saturated ground. Fix: %s",
+                      100.0 * Fraction(frames.saturated_pixels, frames.sampled_pixels),
+                      100.0 * rows,
+                      camera.exposure_control.enabled
+                          ? "the exposure loop could not darken them: lower "
+                            "sensor.camera.exposure_control.min_exposure_s and min_gain"
+                          : "sensor.camera.exposure_control.enabled=true (the exposure loop), "
+                            "or a shorter sensor.camera.exposure_s / lower sensor.camera.gain"));
+    return;
+  }
   if (clipped > kMaxClippedFraction && !(rows >= kClippingCostsRows))
     health.Add("stripe_clipped",
                Printf("the stripe's peak is at full scale on %.0f %% of the rows it was found on "
@@ -204,6 +258,16 @@ void HealthMonitor::OnFrame(const core::Frame& frame, const core::FrameResult* r
                             const core::FrameTiming& /*timing*/) {
   ++stats_.frames;
   stats_.laser_on_frames += frame.laser_on;
+  // The ground at full scale (overexposed): a sample of every 4th row and column.
+  if (frame.laser_on && frame.bgr.type() == CV_8UC3) {
+    for (int y = 0; y < frame.bgr.rows; y += 4) {
+      const cv::Vec3b* row = frame.bgr.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < frame.bgr.cols; x += 4) {
+        ++stats_.sampled_pixels;
+        stats_.saturated_pixels += row[x][2] == 255;
+      }
+    }
+  }
   if (!result || result->first_of_chain) return;
   ++stats_.chained_frames;
   stats_.motion_failed += !std::isfinite(result->motion_px);
@@ -230,7 +294,7 @@ void AssessRun(const Scenario& scenario, const eval::RunScores& scores, const Fr
   AssessFrames(scenario, scores, edge, health);
   AssessStripe(scenario, scores, frames, health);
   AssessMotion(scenario, frames, health);
-  AssessExposure(scores, frames, health);
+  AssessExposure(scenario, scores, frames, health);
 }
 
 }  // namespace roughscan::app

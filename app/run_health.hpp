@@ -16,6 +16,11 @@
 //   stripe_clipped    the stripe's peak is at full scale on more than kMaxClippedFraction of
 //                     the rows it was found on (exposure clipped: more power adds no contrast)
 //                     and the stripe was found on fewer than kClippingCostsRows of the rows
+//   overexposed       more than kMaxSaturatedFraction of the laser-on frames' pixels are at
+//                     full scale in red (the ground itself, not only the stripe: a fixed
+//                     exposure too long for the sun) and the stripe was found on fewer
+//                     than kClippingCostsRows of the rows
+//   off_terrain       the simulated robot started with its footprint beyond the terrain
 // The thresholds are this page's choices (a warning marks a run whose numbers a reader
 // should not take at face value), not measured optima.
 #pragma once
@@ -41,6 +46,7 @@ inline constexpr double kMaxMotionFailFraction = 0.2;
 inline constexpr double kMaxClippedFraction = 0.5;
 // The study's target detection (docs/studies.md: the smallest power reaching 95 % of rows).
 inline constexpr double kClippingCostsRows = 0.95;
+inline constexpr double kMaxSaturatedFraction = 0.5;
 
 struct RunWarning {
   std::string code;     // stable identifier, e.g. "stripe_not_found"
@@ -73,6 +79,8 @@ struct FrameHealth {
   std::int64_t rows_found = 0;       // of those, rows with a height
   std::int64_t stripe_rows = 0;      // rows with a stripe column, laser-on chained frames
   std::int64_t clipped_rows = 0;     // of those, rows whose red at the column is 255
+  std::int64_t sampled_pixels = 0;   // pixels of laser-on 8-bit frames (every 4th row, column)
+  std::int64_t saturated_pixels = 0;  // of those, red at 255
   // The exposure meter's median stripe contrast over the laser-on frames (app/
   // stripe_visibility.hpp; NaN when not measured): said beside a stripe that was not found.
   double stripe_contrast = std::numeric_limits<double>::quiet_NaN();
@@ -93,6 +101,10 @@ class HealthMonitor : public core::FrameObserver {
 struct EdgeStop {
   bool stopped = false;
   double x_m = 0.0, y_m = 0.0;
+  // The robot started with its footprint beyond the terrain (sim::Simulator::
+  // started_off_terrain), and how far that footprint reaches ahead and to the side.
+  bool started_off = false;
+  double reach_ahead_m = 0.0, reach_side_m = 0.0;
 };
 
 // Raises the warnings above from the run's scores, frame counts and the edge stop.

@@ -181,6 +181,11 @@ EdgeStop EdgeStopOf(const sim::Simulator* simulator) {
     edge.x_m = simulator->truth().pose.x_m;
     edge.y_m = simulator->truth().pose.y_m;
   }
+  if (simulator && simulator->started_off_terrain()) {
+    edge.started_off = true;
+    edge.reach_ahead_m = simulator->footprint_reach_m().x();
+    edge.reach_side_m = simulator->footprint_reach_m().y();
+  }
   return edge;
 }
 

@@ -62,6 +62,7 @@ bool Simulator::Impl::Capture(core::Frame& frame) {
   // The platform stops at the terrain's edge: a step that would carry a front wheel or a
   // stripe's centre off the terrain is not taken and the head has no more frames (a
   // robot that starts off the terrain is not held back).
+  if (frame_index == 0) started_off_terrain = !FootprintOnTerrain(pose);
   if (frame_index > 0) {
     const core::Pose2 next = Advance(pose, 1.0 / fps);
     if (FootprintOnTerrain(pose) && !FootprintOnTerrain(next)) {
@@ -136,6 +137,13 @@ void Simulator::SetPose(const core::Pose2& pose) {
 const GroundTruth& Simulator::truth() const { return impl_->truth; }
 
 bool Simulator::stopped_at_terrain_edge() const { return impl_->stopped_at_edge; }
+bool Simulator::started_off_terrain() const { return impl_->started_off_terrain; }
+Eigen::Vector2d Simulator::footprint_reach_m() const {
+  Eigen::Vector2d reach(0.0, 0.0);
+  for (const Eigen::Vector2d& q : impl_->footprint_robot)
+    reach = reach.cwiseMax(Eigen::Vector2d(q.x(), std::abs(q.y())));
+  return reach;
+}
 
 void Simulator::TrueProfile(int stripe, const std::vector<double>& lateral_m,
                             std::vector<double>& height_m) const {

@@ -128,6 +128,13 @@ class Simulator : public core::SensorHead, public core::Platform, public TruthSo
   // (x outside [0, size_x] or y outside [-size_y/2, size_y/2]) and returned false. The
   // robot stays at truth().pose; the frames it would have taken were not captured.
   bool stopped_at_terrain_edge() const;
+  // True when the first frame's footprint (front wheels, stripe centres) was already beyond
+  // the terrain: the robot is not held back then, and what it measures is the extruded
+  // ground beyond the edge (a terrain smaller than the head's reach, a start off it).
+  bool started_off_terrain() const;
+  // How far the footprint reaches in the robot frame: (largest x ahead of the robot's
+  // origin, largest |y| to the side), m; what a terrain must hold around the start.
+  Eigen::Vector2d footprint_reach_m() const;
   // The true surface height under laser plane `stripe` at the given robot-frame lateral
   // positions for the last frame's pose: the robot-frame z of the first surface a laser
   // ray meets at that lateral position (NaN where no laser ray reaches it, e.g. in a

@@ -86,6 +86,7 @@ struct Simulator::Impl {
   // ground), and whether the platform stopped because a step would have left it.
   std::vector<Eigen::Vector2d> footprint_robot;
   bool stopped_at_edge = false;
+  bool started_off_terrain = false;  // the first frame's footprint was not on the terrain
   bool have_previous_centre = false;
   Vector3d previous_centre{0, 0, 0};
   // Sun visibility per heightfield cell: 0 not yet known, 1 lit, 2 in shadow.

@@ -209,6 +209,92 @@ TEST(RunHealthTest, MonitorCountsClippedStripeRowsAndFoundRows) {
   EXPECT_EQ(s.motion_failed, 1);
   EXPECT_EQ(s.profile_rows, 3);
   EXPECT_EQ(s.rows_found, 2);
+  // Every 4th row and column of the laser-on frame is sampled (2 x 10 pixels); the laser-off
+  // one is not. Row 0 column 16 is one of them.
+  EXPECT_EQ(s.sampled_pixels, 20);
+  EXPECT_EQ(s.saturated_pixels, 1);
+}
+
+// A robot that starts with its head's reach beyond a small terrain measures the border
+// extruded past the edge (whose truth is extruded too, so the scores look right): the
+// warning names the terrain size the head needs at that start.
+TEST(RunHealthTest, AStartOffTheTerrainNamesTheSizeTheHeadNeeds) {
+  Scenario scenario;
+  scenario.terrain.size_m = {0.3, 0.2};
+  scenario.platform.start_x_m = 0.2;
+  scenario.platform.start_y_m = 0.05;
+  EdgeStop edge;
+  edge.started_off = true;
+  edge.reach_ahead_m = 0.27;
+  edge.reach_side_m = 0.15;
+  RunHealth health;
+  AssessRun(scenario, Scores(100, 0.97), Healthy(100), edge, health);
+  const RunWarning* off = Find(health, "off_terrain");
+  ASSERT_NE(off, nullptr);
+  EXPECT_EQ(off->message,
+            "the robot started with its front wheels or the laser stripe beyond the 0.3 x 0.2 m "
+            "terrain (start x = 0.20 m, y = 0.05 m; the head reaches 0.27 m ahead and 0.15 m "
+            "to the side): it measured the border extruded beyond the edge, not the terrain. "
+            "Fix: terrain.size_m of at least [0.47, 0.40] plus the distance driven, or "
+            "platform.start_x_m / start_y_m inside it");
+  EXPECT_EQ(health.warnings().size(), 1u);
+}
+
+// A fixed exposure too long for the sun saturates the ground: the stripe and the motion
+// search fail because of it, and the warnings say so instead of blaming the laser's power.
+TEST(RunHealthTest, ASaturatedGroundIsOverexposedNotAFaintLaser) {
+  Scenario scenario;
+  scenario.frames = 10;
+  scenario.lighting.sun.irradiance_w_m2 = 600;
+  scenario.sensor.camera.exposure_control.enabled = false;
+  FrameHealth frames = Healthy(10);
+  frames.rows_found = 0;
+  frames.motion_failed = 9;
+  frames.sampled_pixels = 1000;
+  frames.saturated_pixels = 900;
+  eval::RunScores scores = Scores(10, 0.0);
+  scores.measured_frames = 0;
+  RunHealth health;
+  AssessRun(scenario, scores, frames, {}, health);
+  const RunWarning* over = Find(health, "overexposed");
+  ASSERT_NE(over, nullptr);
+  EXPECT_EQ(over->message,
+            "90 % of the frames' pixels are at full scale in red, the ground included, and the "
+            "stripe was found on 0.0 % of the rows: no stripe stands above a saturated ground. "
+            "Fix: sensor.camera.exposure_control.enabled=true (the exposure loop), or a shorter "
+            "sensor.camera.exposure_s / lower sensor.camera.gain");
+  const RunWarning* stripe = Find(health, "stripe_not_found");
+  ASSERT_NE(stripe, nullptr);
+  EXPECT_NE(stripe->message.find("likely cause: the frames are overexposed (overexposed)"),
+            std::string::npos)
+      << stripe->message;
+  EXPECT_EQ(stripe->message.find("too faint"), std::string::npos) << stripe->message;
+  const RunWarning* motion = Find(health, "motion_search");
+  ASSERT_NE(motion, nullptr);
+  EXPECT_NE(motion->message.find("a saturated ground shows no texture"), std::string::npos);
+  // Half the pixels or fewer at full scale is not overexposed.
+  frames.saturated_pixels = 500;
+  RunHealth half;
+  AssessRun(scenario, scores, frames, {}, half);
+  EXPECT_EQ(Find(half, "overexposed"), nullptr);
+}
+
+// A row's brightest point above what a stripe needs, on a run that did not find the stripe,
+// is the ground's: the line says so beside the contrast.
+TEST(RunHealthTest, AHighContrastWithoutAStripeIsTheGroundsTexture) {
+  Scenario scenario;
+  FrameHealth frames = Healthy(10);
+  frames.rows_found = 0;
+  frames.stripe_contrast = 37.0;
+  RunHealth health;
+  AssessRun(scenario, Scores(10, 0.02), frames, {}, health);
+  const RunWarning* stripe = Find(health, "stripe_not_found");
+  ASSERT_NE(stripe, nullptr);
+  EXPECT_NE(stripe->message.find("stripe contrast 37.0 (a row needs 6; where the stripe is not "
+                                 "found that brightest point of a row is the ground's texture, "
+                                 "not the laser)"),
+            std::string::npos)
+      << stripe->message;
 }
 
 }  // namespace

@@ -65,13 +65,16 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
       {calibration({3.0}), "",
        "FILE:3:16: key 'sensor.calibration' (CAL) cannot be used: stripe window: laser plane 0 "
        "does not meet the ground inside the image"},
+      // The section the overrides made is named by the last of them.
       {"", "--set sensor.laser.stripes=8 --set sensor.laser.stripe_spacing_m=0.2",
-       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "--set sensor.laser.stripe_spacing_m=0.2: keys 'sensor.laser.stripes' / "
+       "'sensor.laser.stripe_spacing_m' / "
        "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
        "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 2 "
        "does not meet the ground inside the image"},
       {"", "--set sensor.camera.look_down_deg=10",
-       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "--set sensor.camera.look_down_deg=10: keys 'sensor.laser.stripes' / "
+       "'sensor.laser.stripe_spacing_m' / "
        "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
        "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 0 "
        "does not meet the ground inside the image"},
@@ -93,7 +96,7 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
     ASSERT_FALSE(r.err.empty());
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
     std::string expected = c.expected;
-    expected = file.string() + expected.substr(4);
+    if (expected.rfind("FILE", 0) == 0) expected = file.string() + expected.substr(4);
     if (const auto at = expected.find("CAL"); at != std::string::npos)
       expected.replace(at, 3, cal.string());
     EXPECT_EQ(r.err.rfind("roughscan: error: " + expected, 0), 0u) << r.err;
@@ -351,6 +354,44 @@ TEST_F(RunVerbTest, WarningsExplainAndStrictExitsOne) {
                           "edge at x = "),
             std::string::npos)
       << edge.err;
+}
+
+// Ways a run goes wrong that the session-12 audit found silent: a terrain smaller than the
+// head's reach (the robot starts with the stripe beyond it and measures the extruded
+// border, whose truth is extruded too, so the scores look right), and a fixed exposure that
+// saturates the sunlit ground (the stripe is not found, and that is not the laser's power).
+TEST_F(RunVerbTest, ATinyTerrainAndAnOverexposedGroundAreNamed) {
+  // quickstart's stripe meets the ground 0.27 m ahead of the robot at x = 0.2 m: a 0.3 m
+  // terrain ends before it.
+  const Result tiny = Run(Tiny("t", "--set 'terrain.size_m=[0.3, 0.2]' --strict"));
+  EXPECT_EQ(tiny.code, 1) << tiny.err;
+  const auto t = nlohmann::json::parse(ReadAll(dir_ / "t" / "report.json"));
+  ASSERT_FALSE(t["warnings"].empty());
+  EXPECT_EQ(t["warnings"][0]["code"], "off_terrain") << t["warnings"].dump();
+  EXPECT_NE(tiny.err.find("roughscan: warning [off_terrain]: the robot started with its front "
+                          "wheels or the laser stripe beyond the 0.3 x 0.2 m terrain (start x = "
+                          "0.20 m, y = 0.00 m; the head reaches 0.27 m ahead"),
+            std::string::npos)
+      << tiny.err;
+  // The terrain the line asks for starts on the terrain: no off_terrain.
+  const Result fits = Run(Tiny("f", "--set 'terrain.size_m=[0.6, 0.4]'"));
+  ASSERT_EQ(fits.code, 0) << fits.err;
+  EXPECT_EQ(fits.err.find("off_terrain"), std::string::npos) << fits.err;
+  // outdoor's head with its exposure loop off and 50 ms in 600 W/m^2 of sun.
+  const std::string outdoor =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "outdoor.yaml").string();
+  const Result over = Run("run '" + outdoor + "' --out '" + (dir_ / "o").string() +
+                          "' --frames 4 --no-figures --quiet --set "
+                          "sensor.camera.exposure_control.enabled=false --set "
+                          "sensor.camera.exposure_s=0.05 --set 'terrain.size_m=[1.0, 0.6]'");
+  ASSERT_EQ(over.code, 0) << over.err;
+  EXPECT_NE(over.err.find("roughscan: warning [overexposed]: 100 % of the frames' pixels are at "
+                          "full scale in red"),
+            std::string::npos)
+      << over.err;
+  EXPECT_NE(over.err.find("likely cause: the frames are overexposed (overexposed)"),
+            std::string::npos)
+      << over.err;
 }
 
 // Acceptance checks (app/run_checks.hpp): PASS/FAIL lines, `checks` in report.json, and
