@@ -197,4 +197,24 @@ core::Calibration PipelineCalibration(const Scenario& scenario, const Backend& b
   return backend.head->calibration();
 }
 
+core::RoughnessPipeline& BuildPipeline(std::optional<core::RoughnessPipeline>& slot,
+                                       const Scenario& scenario,
+                                       const core::Calibration& calibration,
+                                       const core::PipelineOptions& options) {
+  try {
+    slot.emplace(calibration, scenario.processing, options);
+  } catch (const core::ConfigError& e) {
+    throw InputError(scenario.source.Where(e.key()) + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    // The motion patch is planned beside the stripe windows (core/measure/pipeline.hpp).
+    const std::string& window = scenario.processing.stripe_window;
+    throw InputError(scenario.source.Where("processing.stripe_window") +
+                     ": key 'processing.stripe_window' (" + window +
+                     ") leaves no room for the motion search (" + e.what() + "). Fix: " +
+                     (window == "auto" ? std::string("a smaller processing.max_height_m")
+                                       : std::string("a narrower window, or 'auto'")));
+  }
+  return *slot;
+}
+
 }  // namespace roughscan::app

@@ -6,12 +6,14 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/recorded_truth.hpp"
 #include "app/scenario.hpp"
 #include "core/base/calibration.hpp"
 #include "core/base/sensor_head.hpp"
+#include "core/measure/pipeline.hpp"
 #include "sim/simulator.hpp"
 
 namespace roughscan::app {
@@ -54,5 +56,14 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
 // that head's geometry and not with the scenario's default one.
 core::Calibration PipelineCalibration(const Scenario& scenario, const Backend& backend,
                                       const core::Calibration& scenario_calibration);
+
+// Builds the run's pipeline into `slot` and returns it. A processing setting the pipeline
+// cannot use is bad input (InputError) naming the key where it was written, not a failure:
+// a stripe window that leaves no room beside it for the motion patch, a window that does
+// not fit the image.
+core::RoughnessPipeline& BuildPipeline(std::optional<core::RoughnessPipeline>& slot,
+                                       const Scenario& scenario,
+                                       const core::Calibration& calibration,
+                                       const core::PipelineOptions& options = {});
 
 }  // namespace roughscan::app

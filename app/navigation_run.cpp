@@ -274,7 +274,8 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
   }
   CommandLog platform(*backend.platform);
   const sim::World* world = backend.world.get();
-  core::RoughnessPipeline pipeline(calibration, scenario.processing);
+  std::optional<core::RoughnessPipeline> pipeline_slot;
+  core::RoughnessPipeline& pipeline = BuildPipeline(pipeline_slot, scenario, calibration);
   // The same guard as `run` (app/fault_guard.hpp): SIGINT/SIGTERM or a camera that stops
   // end the stream, and the behaviour stops as at the end of a stream; what was measured is
   // written, marked partial.

@@ -34,6 +34,13 @@ std::string StripeCause(const Scenario& scenario) {
   if (IsSim(scenario) && laser.power_mw == 0.0)
     return "likely cause: sensor.laser.power_mw is 0, a dark laser (laser-off frames). Fix: "
            "sensor.laser.power_mw=1 (the paper's)";
+  // A window the scenario set is the first suspect: the stripe may lie outside it.
+  if (scenario.processing.stripe_window != "auto")
+    return "likely cause: the stripe lies outside processing.stripe_window (" +
+           scenario.processing.stripe_window +
+           ") or is too faint inside it. Fix: processing.stripe_window=auto (the window the "
+           "head's geometry gives), or a window over the stripe (stripe_frame.png, or "
+           "`roughscan render` frames, show where it is)";
   if (IsSim(scenario) && SunOnGround(scenario) > 100.0) {
     // The power the study gives behind the filter, scaled to this sun, never below what is
     // set (then the filter is what is missing).

@@ -218,8 +218,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
 
   // The one frame loop: capture -> pipeline -> observers (truth scoring, the issue 5
   // experiments of app/experiments.hpp, progress), until the head or the budget ends.
-  core::RoughnessPipeline pipeline(calibration, scenario.processing,
-                                   {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
+  std::optional<core::RoughnessPipeline> pipeline_slot;
+  core::RoughnessPipeline& pipeline =
+      BuildPipeline(pipeline_slot, scenario, calibration,
+                    {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
   eval::TruthScorer scorer(scenario.processing, backend.truth());
   ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.truth());
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);

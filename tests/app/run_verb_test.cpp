@@ -394,6 +394,27 @@ TEST_F(RunVerbTest, ATinyTerrainAndAnOverexposedGroundAreNamed) {
       << over.err;
 }
 
+// A stripe window set by hand: one beside the line is the named cause of the stripe not
+// found; one across the image leaves no room for the motion patch, which is bad input
+// (exit 2 naming the --set), not a failure (it was "roughscan: failed: pipeline: ...", exit 1).
+TEST_F(RunVerbTest, AStripeWindowThatMissesTheLineOrLeavesNoRoomIsNamed) {
+  const Result miss = Run(Tiny("m", "--set processing.stripe_window=0,0,60,40"));
+  ASSERT_EQ(miss.code, 0) << miss.err;
+  EXPECT_NE(miss.err.find("likely cause: the stripe lies outside processing.stripe_window "
+                          "(0,0,60,40) or is too faint inside it. Fix: "
+                          "processing.stripe_window=auto"),
+            std::string::npos)
+      << miss.err;
+  const Result full = Run(Tiny("n", "--set processing.stripe_window=0,200,320,40"));
+  EXPECT_EQ(full.code, 2);
+  EXPECT_EQ(full.err,
+            "roughscan: error: --set processing.stripe_window=0,200,320,40: key "
+            "'processing.stripe_window' (0,200,320,40) leaves no room for the motion search "
+            "(pipeline: no room outside the stripe windows for the motion patch). Fix: a "
+            "narrower window, or 'auto'\n");
+  EXPECT_FALSE(fs::exists(dir_ / "n"));
+}
+
 // Acceptance checks (app/run_checks.hpp): PASS/FAIL lines, `checks` in report.json, and
 // --check exits 1 when one fails.
 TEST_F(RunVerbTest, ChecksPrintVerdictsAndCheckExitsOne) {
