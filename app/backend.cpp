@@ -181,6 +181,7 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
                        "x" + std::to_string(recorded.height_px) + " px but sensor.camera is " +
                        std::to_string(calibration.camera.width_px) + "x" +
                        std::to_string(calibration.camera.height_px) + " px");
+    backend.recording_notes = replay->recording().warnings;
     backend.head = std::move(replay);
     // A simulator recording keeps its truth (app/recorded_truth.hpp): the replay is scored.
     if (const std::string dir = scenario.backend.substr(7); HasRecordedTruth(dir))

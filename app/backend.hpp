@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/recorded_truth.hpp"
 #include "app/scenario.hpp"
@@ -27,6 +28,9 @@ struct Backend {
   // A simulator recording's kept truth (replay only, when the recording has truth.jsonl);
   // add it to the loop before the truth scorer.
   std::shared_ptr<RecordedTruth> recorded_truth;
+  // What reading a recording found wrong but could play past (a cut last line of
+  // frames.jsonl: the recorder was interrupted); the run raises each as a warning.
+  std::vector<std::string> recording_notes;
   // What truth scoring reads: the simulator, the recording's truth, or null (none).
   const sim::TruthSource* truth() const {
     if (simulator) return simulator;

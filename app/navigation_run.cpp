@@ -365,6 +365,7 @@ RunOutcome RunNavigation(const Scenario& scenario, const RunOptions& options,
                        lost.rfind(prefix, 0) == 0 ? lost.substr(prefix.size()) : lost);
   }
   if (head.ended_early()) MarkPartial(head.early_end(), outcome.report);
+  AssessRecording(backend.recording_notes, outcome.health);
   AssessRun(scenario, outcome.scores, health.stats(), EdgeStopOf(backend.simulator),
             outcome.health);
   FinishReport(scenario, outcome);

@@ -296,6 +296,13 @@ void HealthMonitor::OnFrame(const core::Frame& frame, const core::FrameResult* r
   }
 }
 
+void AssessRecording(const std::vector<std::string>& notes, RunHealth& health) {
+  for (const std::string& note : notes)
+    health.Add("recording_damaged",
+               note + " (the recording is cut or incomplete: the replay plays what it holds). "
+                      "Fix: record it again (roughscan record) for a complete one");
+}
+
 void AssessRun(const Scenario& scenario, const eval::RunScores& scores, const FrameHealth& frames,
                const EdgeStop& edge, RunHealth& health) {
   AssessFrames(scenario, scores, edge, health);

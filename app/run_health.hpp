@@ -107,6 +107,10 @@ struct EdgeStop {
   double reach_ahead_m = 0.0, reach_side_m = 0.0;
 };
 
+// recording_damaged: one warning per note of the recording's reader (hw::Recording::
+// warnings: a cut last line of frames.jsonl, a missing calibration file).
+void AssessRecording(const std::vector<std::string>& notes, RunHealth& health);
+
 // Raises the warnings above from the run's scores, frame counts and the edge stop.
 void AssessRun(const Scenario& scenario, const eval::RunScores& scores, const FrameHealth& frames,
                const EdgeStop& edge, RunHealth& health);

@@ -271,6 +271,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   AddStripeVisibility(seen, outcome.report, nullptr);
   FrameHealth frame_health = health.stats();
   frame_health.stripe_contrast = seen.stripe_contrast;
+  AssessRecording(backend.recording_notes, outcome.health);
   AssessRun(scenario, outcome.scores, frame_health, EdgeStopOf(backend.simulator),
             outcome.health);
   const Json& exposure_warning = outcome.report["exposure"]["warning"];

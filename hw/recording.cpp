@@ -245,6 +245,10 @@ Recording ReadRecording(const std::string& dir) {
       throw std::runtime_error(where + ": frame image '" + r->file + "' is missing");
     rec.frames.push_back(std::move(*r));
   }
+  if (rec.frames.empty())
+    throw std::runtime_error(index_path.string() +
+                             ": holds no frame (an empty recording: record one with roughscan "
+                             "record)");
   return rec;
 }
 

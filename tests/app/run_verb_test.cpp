@@ -415,6 +415,40 @@ TEST_F(RunVerbTest, AStripeWindowThatMissesTheLineOrLeavesNoRoomIsNamed) {
   EXPECT_FALSE(fs::exists(dir_ / "n"));
 }
 
+// A recording cut by an interrupted recorder (its last line of frames.jsonl half written)
+// replays what it holds and says so (recording_damaged, besides stream_ended); an empty one
+// is refused (it was exit 0 with "Fix: frames=0").
+TEST_F(RunVerbTest, ATruncatedRecordingIsNamedAndAnEmptyOneRefused) {
+  const std::string quickstart =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string();
+  const fs::path rec = dir_ / "rec";
+  ASSERT_EQ(Run("record '" + quickstart + "' --backend sim --frames 4 --out '" + rec.string() +
+                "' --set 'terrain.size_m=[1.0, 0.6]'")
+                .code,
+            0);
+  const std::string index = ReadAll(rec / "frames.jsonl");
+  const std::size_t third = index.find('\n', index.find('\n', index.find('\n') + 1) + 1);
+  ASSERT_NE(third, std::string::npos);
+  std::ofstream(rec / "frames.jsonl", std::ios::trunc) << index.substr(0, third + 12);
+  const Result cut = Run("run '" + quickstart + "' --backend replay:'" + rec.string() +
+                         "' --out '" + (dir_ / "cut").string() + "' --no-figures --quiet");
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NE(cut.err.find("roughscan: warning [recording_damaged]: " + (rec / "frames.jsonl").string() +
+                         ":4: skipped truncated last line"),
+            std::string::npos)
+      << cut.err;
+  EXPECT_NE(cut.err.find("roughscan: warning [stream_ended]: the recording ended after 3 of "),
+            std::string::npos)
+      << cut.err;
+  std::ofstream(rec / "frames.jsonl", std::ios::trunc) << "";
+  const Result empty = Run("run '" + quickstart + "' --backend replay:'" + rec.string() +
+                           "' --out '" + (dir_ / "empty").string() + "' --no-figures --quiet");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find(": holds no frame (an empty recording"), std::string::npos)
+      << empty.err;
+  EXPECT_FALSE(fs::exists(dir_ / "empty"));
+}
+
 // Acceptance checks (app/run_checks.hpp): PASS/FAIL lines, `checks` in report.json, and
 // --check exits 1 when one fails.
 TEST_F(RunVerbTest, ChecksPrintVerdictsAndCheckExitsOne) {

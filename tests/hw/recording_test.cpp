@@ -136,6 +136,25 @@ TEST(RecordingTest, TruncatedLastLineIsSkippedButBadMiddleLineIsAnError) {
   fs::remove_all(dir);
 }
 
+// A recording with no frame (an empty frames.jsonl, or only a cut line) is refused: a replay
+// of it would score nothing with exit 0.
+TEST(RecordingTest, ARecordingWithNoFrameIsRefused) {
+  const fs::path dir = FreshDir("empty");
+  { RecordingWriter w(dir.string(), core::DefaultCalibration(64, 48)); }
+  for (const std::string& index : {std::string(), std::string(R"({"frame":0,"file":"fr)")}) {
+    std::ofstream(dir / "frames.jsonl", std::ios::trunc) << index;
+    try {
+      ReadRecording(dir.string());
+      ADD_FAILURE() << "read a recording with no frame";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()),
+                (dir / "frames.jsonl").string() +
+                    ": holds no frame (an empty recording: record one with roughscan record)");
+    }
+  }
+  fs::remove_all(dir);
+}
+
 TEST(RecordingTest, KilledRecorderLeavesEveryListedFrameReadable) {
   const fs::path dir = FreshDir("kill");
   const pid_t child = ::fork();
