@@ -125,20 +125,26 @@ void PrintNavigationSummary(std::FILE* out, const Scenario& scenario, const Path
   const double on_path = path.on_path_fraction();
   std::fprintf(out,
                "roughscan run (navigation): %s, seed %llu: followed %.2f m (driven %.2f m), "
-               "on path %.1f %%, cross-track %.3f m mean, %d surveys\n"
-               "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
-               "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
-               "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n"
-               "  report: %s (report.html beside it)\n"
-               "  figures: %s\n",
+               "on path %.1f %%, cross-track %.3f m mean, %d surveys\n",
                scenario.name.c_str(), static_cast<unsigned long long>(scenario.seed),
                path.followed_m(), path.driven_m(), 100.0 * (std::isfinite(on_path) ? on_path : 0),
-               path.cross_track_mean_m(), behaviour.tally().surveys, csc.Accuracy(),
-               csc.TraversableRecall(), csc.UntraversableRecall(), graph.Accuracy(),
-               graph.TraversableRecall(), graph.UntraversableRecall(),
-               eval::Median(surveys.step_ms()), eval::Median(surveys.csc_ms()),
-               baseline ? eval::Median(baseline->segment_ms()) : kNaN, report_path.string().c_str(),
-               figures_note.c_str());
+               path.cross_track_mean_m(), behaviour.tally().surveys);
+  // With no survey there is nothing to score the segmentation on: say so, not "nan".
+  if (behaviour.tally().surveys == 0 || !std::isfinite(csc.Accuracy()))
+    std::fprintf(out,
+                 "  traversable pixel accuracy: no survey was scored (the robot made none "
+                 "before it stopped; see the warnings)\n");
+  else
+    std::fprintf(out,
+                 "  traversable pixel accuracy: CSC %.3f (recall: traversable %.3f, "
+                 "untraversable %.3f), graph baseline %.3f (%.3f, %.3f)\n"
+                 "  survey step %.1f ms median (CSC %.1f ms, baseline %.1f ms)\n",
+                 csc.Accuracy(), csc.TraversableRecall(), csc.UntraversableRecall(),
+                 graph.Accuracy(), graph.TraversableRecall(), graph.UntraversableRecall(),
+                 eval::Median(surveys.step_ms()), eval::Median(surveys.csc_ms()),
+                 baseline ? eval::Median(baseline->segment_ms()) : kNaN);
+  std::fprintf(out, "  report: %s (report.html beside it)\n  figures: %s\n",
+               report_path.string().c_str(), figures_note.c_str());
 }
 
 // The platform as the behaviour commands it, keeping the velocity it holds (what a

@@ -56,3 +56,17 @@ processing:
   # rough paper fewer than 1 % of the rows are without a height, so it adds under 2 %.
   occlusion_gain: 2.0
   running_average_frames: 20
+
+# The acceptance criteria stated above: the stripe found on at least 95 % of the visible rows
+# (the laser-power study's target) and quickstart's 10 % check at every scale from 20 mm
+# (measured: 99.2 % of rows and within 1.6 % on seed 1 at this file's commit). `roughscan
+# run --check` exits 1 when one fails.
+checks:
+  - {metric: profile.detected_fraction, op: ge, threshold: 0.95, why: "stripe found on >= 95 % of rows in sun"}
+  - {metric: roughness.relative_error.20mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.30mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.50mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.75mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.100mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.140mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}
+  - {metric: roughness.relative_error.180mm, op: abs_le, threshold: 0.10, why: "std within 10 % of the truth"}

@@ -486,9 +486,15 @@ TEST_F(RunVerbTest, NavigationWithoutAStripeSaysSoOnceAndStops) {
   const std::string scenario =
       (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path_sun.yaml").string();
   const Result r = Run("run '" + scenario + "' --out '" + (dir_ / "s").string() +
-                       "' --no-figures --quiet --set 'terrain.size_m=[5.0, 4.0]' --set "
+                       "' --no-figures --set 'terrain.size_m=[5.0, 4.0]' --set "
                        "sensor.laser.power_mw=1 --set sensor.camera.bandpass_nm=0");
   ASSERT_EQ(r.code, 0) << r.err;
+  // With no survey the summary says so instead of printing "CSC nan (recall: ... nan)".
+  EXPECT_NE(r.out.find("  traversable pixel accuracy: no survey was scored (the robot made "
+                       "none before it stopped; see the warnings)\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
   const std::string warning =
       "roughscan: warning [stripe_lost]: navigation: the laser stripe is not seen";
   const auto first = r.err.find(warning);

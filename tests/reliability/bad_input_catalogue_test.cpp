@@ -58,7 +58,20 @@ std::vector<BadInput> Catalogue() {
                {"run", "s.yaml"},
                {"s.yaml:2:", "malformed YAML"}});
   c.push_back(
-      {"EmptyScenarioFile", {{"s.yaml", ""}}, {"run", "s.yaml"}, {"s.yaml:1:1", "must be a map"}});
+      {"EmptyScenarioFile", {{"s.yaml", ""}}, {"run", "s.yaml"}, {"s.yaml", "is empty"}});
+  // Empty even when a flag would fill it from the defaults (it ran them, exit 0).
+  c.push_back({"EmptyScenarioFileWithAFlag",
+               {{"s.yaml", "# nothing\n"}},
+               {"run", "s.yaml", "--frames", "2"},
+               {"s.yaml", "the scenario file is empty"}});
+  c.push_back({"TwoYamlDocuments",
+               {{"s.yaml", "name: a\n---\nname: b\n"}},
+               {"run", "s.yaml"},
+               {"s.yaml:3", "one YAML document"}});
+  c.push_back({"NameWithAPath",
+               {{"s.yaml", "name: ../escaped\n"}},
+               {"run", "s.yaml"},
+               {"s.yaml:1:7", "'name' must be a plain name"}});
   c.push_back({"ScenarioIsAList",
                {{"s.yaml", "- name: x\n- seed: 2\n"}},
                {"run", "s.yaml"},
