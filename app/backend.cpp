@@ -181,6 +181,7 @@ Backend MakeBackend(const Scenario& scenario, const core::Calibration& calibrati
                        "x" + std::to_string(recorded.height_px) + " px but sensor.camera is " +
                        std::to_string(calibration.camera.width_px) + "x" +
                        std::to_string(calibration.camera.height_px) + " px");
+    backend.recording_notes = replay->recording().warnings;
     backend.head = std::move(replay);
     // A simulator recording keeps its truth (app/recorded_truth.hpp): the replay is scored.
     if (const std::string dir = scenario.backend.substr(7); HasRecordedTruth(dir))
@@ -195,6 +196,26 @@ core::Calibration PipelineCalibration(const Scenario& scenario, const Backend& b
                                       const core::Calibration& scenario_calibration) {
   if (!scenario.sensor.calibration.empty() || !backend.head) return scenario_calibration;
   return backend.head->calibration();
+}
+
+core::RoughnessPipeline& BuildPipeline(std::optional<core::RoughnessPipeline>& slot,
+                                       const Scenario& scenario,
+                                       const core::Calibration& calibration,
+                                       const core::PipelineOptions& options) {
+  try {
+    slot.emplace(calibration, scenario.processing, options);
+  } catch (const core::ConfigError& e) {
+    throw InputError(scenario.source.Where(e.key()) + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    // The motion patch is planned beside the stripe windows (core/measure/pipeline.hpp).
+    const std::string& window = scenario.processing.stripe_window;
+    throw InputError(scenario.source.Where("processing.stripe_window") +
+                     ": key 'processing.stripe_window' (" + window +
+                     ") leaves no room for the motion search (" + e.what() + "). Fix: " +
+                     (window == "auto" ? std::string("a smaller processing.max_height_m")
+                                       : std::string("a narrower window, or 'auto'")));
+  }
+  return *slot;
 }
 
 }  // namespace roughscan::app

@@ -182,6 +182,11 @@ EdgeStop EdgeStopOf(const sim::Simulator* simulator) {
     edge.x_m = simulator->truth().pose.x_m;
     edge.y_m = simulator->truth().pose.y_m;
   }
+  if (simulator && simulator->started_off_terrain()) {
+    edge.started_off = true;
+    edge.reach_ahead_m = simulator->footprint_reach_m().x();
+    edge.reach_side_m = simulator->footprint_reach_m().y();
+  }
   return edge;
 }
 
@@ -216,8 +221,10 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
 
   // The one frame loop: capture -> pipeline -> observers (truth scoring, the issue 5
   // experiments of app/experiments.hpp, progress), until the head or the budget ends.
-  core::RoughnessPipeline pipeline(calibration, scenario.processing,
-                                   {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
+  std::optional<core::RoughnessPipeline> pipeline_slot;
+  core::RoughnessPipeline& pipeline =
+      BuildPipeline(pipeline_slot, scenario, calibration,
+                    {.debug_view = ExperimentRecorder::NeedsDebugView(scenario)});
   eval::TruthScorer scorer(scenario.processing, backend.truth());
   ExperimentRecorder experiments(scenario, pipeline.stripe_windows(), backend.truth());
   Progress progress("run " + scenario.name, scenario.frames, "frames", options.progress);
@@ -269,6 +276,7 @@ RunOutcome RunScenario(const Scenario& scenario, const RunOptions& options) {
   AddStripeVisibility(seen, outcome.report, nullptr);
   FrameHealth frame_health = health.stats();
   frame_health.stripe_contrast = seen.stripe_contrast;
+  AssessRecording(backend.recording_notes, outcome.health);
   AssessRun(scenario, outcome.scores, frame_health, EdgeStopOf(backend.simulator),
             outcome.health);
   const Json& exposure_warning = outcome.report["exposure"]["warning"];

@@ -65,13 +65,16 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
       {calibration({3.0}), "",
        "FILE:3:16: key 'sensor.calibration' (CAL) cannot be used: stripe window: laser plane 0 "
        "does not meet the ground inside the image"},
+      // The section the overrides made is named by the last of them.
       {"", "--set sensor.laser.stripes=8 --set sensor.laser.stripe_spacing_m=0.2",
-       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "--set sensor.laser.stripe_spacing_m=0.2: keys 'sensor.laser.stripes' / "
+       "'sensor.laser.stripe_spacing_m' / "
        "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
        "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 2 "
        "does not meet the ground inside the image"},
       {"", "--set sensor.camera.look_down_deg=10",
-       "FILE: keys 'sensor.laser.stripes' / 'sensor.laser.stripe_spacing_m' / "
+       "--set sensor.camera.look_down_deg=10: keys 'sensor.laser.stripes' / "
+       "'sensor.laser.stripe_spacing_m' / "
        "'sensor.laser.ahead_m' place the default head's planes where they cannot be used (with "
        "'sensor.camera.height_m' / 'sensor.camera.look_down_deg'): stripe window: laser plane 0 "
        "does not meet the ground inside the image"},
@@ -93,7 +96,7 @@ TEST_F(RunVerbTest, UnusableLaserPlanesExitTwoNamingTheFileOrKey) {
     ASSERT_FALSE(r.err.empty());
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
     std::string expected = c.expected;
-    expected = file.string() + expected.substr(4);
+    if (expected.rfind("FILE", 0) == 0) expected = file.string() + expected.substr(4);
     if (const auto at = expected.find("CAL"); at != std::string::npos)
       expected.replace(at, 3, cal.string());
     EXPECT_EQ(r.err.rfind("roughscan: error: " + expected, 0), 0u) << r.err;
@@ -353,6 +356,99 @@ TEST_F(RunVerbTest, WarningsExplainAndStrictExitsOne) {
       << edge.err;
 }
 
+// Ways a run goes wrong that the session-12 audit found silent: a terrain smaller than the
+// head's reach (the robot starts with the stripe beyond it and measures the extruded
+// border, whose truth is extruded too, so the scores look right), and a fixed exposure that
+// saturates the sunlit ground (the stripe is not found, and that is not the laser's power).
+TEST_F(RunVerbTest, ATinyTerrainAndAnOverexposedGroundAreNamed) {
+  // quickstart's stripe meets the ground 0.27 m ahead of the robot at x = 0.2 m: a 0.3 m
+  // terrain ends before it.
+  const Result tiny = Run(Tiny("t", "--set 'terrain.size_m=[0.3, 0.2]' --strict"));
+  EXPECT_EQ(tiny.code, 1) << tiny.err;
+  const auto t = nlohmann::json::parse(ReadAll(dir_ / "t" / "report.json"));
+  ASSERT_FALSE(t["warnings"].empty());
+  EXPECT_EQ(t["warnings"][0]["code"], "off_terrain") << t["warnings"].dump();
+  EXPECT_NE(tiny.err.find("roughscan: warning [off_terrain]: the robot started with its front "
+                          "wheels or the laser stripe beyond the 0.3 x 0.2 m terrain (start x = "
+                          "0.20 m, y = 0.00 m; the head reaches 0.27 m ahead"),
+            std::string::npos)
+      << tiny.err;
+  // The terrain the line asks for starts on the terrain: no off_terrain.
+  const Result fits = Run(Tiny("f", "--set 'terrain.size_m=[0.6, 0.4]'"));
+  ASSERT_EQ(fits.code, 0) << fits.err;
+  EXPECT_EQ(fits.err.find("off_terrain"), std::string::npos) << fits.err;
+  // outdoor's head with its exposure loop off and 50 ms in 600 W/m^2 of sun.
+  const std::string outdoor =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "outdoor.yaml").string();
+  const Result over = Run("run '" + outdoor + "' --out '" + (dir_ / "o").string() +
+                          "' --frames 4 --no-figures --quiet --set "
+                          "sensor.camera.exposure_control.enabled=false --set "
+                          "sensor.camera.exposure_s=0.05 --set 'terrain.size_m=[1.0, 0.6]'");
+  ASSERT_EQ(over.code, 0) << over.err;
+  EXPECT_NE(over.err.find("roughscan: warning [overexposed]: 100 % of the frames' pixels are at "
+                          "full scale in red"),
+            std::string::npos)
+      << over.err;
+  EXPECT_NE(over.err.find("likely cause: the frames are overexposed (overexposed)"),
+            std::string::npos)
+      << over.err;
+}
+
+// A stripe window set by hand: one beside the line is the named cause of the stripe not
+// found; one across the image leaves no room for the motion patch, which is bad input
+// (exit 2 naming the --set), not a failure (it was "roughscan: failed: pipeline: ...", exit 1).
+TEST_F(RunVerbTest, AStripeWindowThatMissesTheLineOrLeavesNoRoomIsNamed) {
+  const Result miss = Run(Tiny("m", "--set processing.stripe_window=0,0,60,40"));
+  ASSERT_EQ(miss.code, 0) << miss.err;
+  EXPECT_NE(miss.err.find("likely cause: the stripe lies outside processing.stripe_window "
+                          "(0,0,60,40) or is too faint inside it. Fix: "
+                          "processing.stripe_window=auto"),
+            std::string::npos)
+      << miss.err;
+  const Result full = Run(Tiny("n", "--set processing.stripe_window=0,200,320,40"));
+  EXPECT_EQ(full.code, 2);
+  EXPECT_EQ(full.err,
+            "roughscan: error: --set processing.stripe_window=0,200,320,40: key "
+            "'processing.stripe_window' (0,200,320,40) leaves no room for the motion search "
+            "(pipeline: no room outside the stripe windows for the motion patch). Fix: a "
+            "narrower window, or 'auto'\n");
+  EXPECT_FALSE(fs::exists(dir_ / "n"));
+}
+
+// A recording cut by an interrupted recorder (its last line of frames.jsonl half written)
+// replays what it holds and says so (recording_damaged, besides stream_ended); an empty one
+// is refused (it was exit 0 with "Fix: frames=0").
+TEST_F(RunVerbTest, ATruncatedRecordingIsNamedAndAnEmptyOneRefused) {
+  const std::string quickstart =
+      (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "quickstart.yaml").string();
+  const fs::path rec = dir_ / "rec";
+  ASSERT_EQ(Run("record '" + quickstart + "' --backend sim --frames 4 --out '" + rec.string() +
+                "' --set 'terrain.size_m=[1.0, 0.6]'")
+                .code,
+            0);
+  const std::string index = ReadAll(rec / "frames.jsonl");
+  const std::size_t third = index.find('\n', index.find('\n', index.find('\n') + 1) + 1);
+  ASSERT_NE(third, std::string::npos);
+  std::ofstream(rec / "frames.jsonl", std::ios::trunc) << index.substr(0, third + 12);
+  const Result cut = Run("run '" + quickstart + "' --backend replay:'" + rec.string() +
+                         "' --out '" + (dir_ / "cut").string() + "' --no-figures --quiet");
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NE(cut.err.find("roughscan: warning [recording_damaged]: " + (rec / "frames.jsonl").string() +
+                         ":4: skipped truncated last line"),
+            std::string::npos)
+      << cut.err;
+  EXPECT_NE(cut.err.find("roughscan: warning [stream_ended]: the recording ended after 3 of "),
+            std::string::npos)
+      << cut.err;
+  std::ofstream(rec / "frames.jsonl", std::ios::trunc) << "";
+  const Result empty = Run("run '" + quickstart + "' --backend replay:'" + rec.string() +
+                           "' --out '" + (dir_ / "empty").string() + "' --no-figures --quiet");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find(": holds no frame (an empty recording"), std::string::npos)
+      << empty.err;
+  EXPECT_FALSE(fs::exists(dir_ / "empty"));
+}
+
 // Acceptance checks (app/run_checks.hpp): PASS/FAIL lines, `checks` in report.json, and
 // --check exits 1 when one fails.
 TEST_F(RunVerbTest, ChecksPrintVerdictsAndCheckExitsOne) {
@@ -390,9 +486,15 @@ TEST_F(RunVerbTest, NavigationWithoutAStripeSaysSoOnceAndStops) {
   const std::string scenario =
       (fs::path(ROUGHSCAN_SOURCE_DIR) / "scenarios" / "follow_dirt_path_sun.yaml").string();
   const Result r = Run("run '" + scenario + "' --out '" + (dir_ / "s").string() +
-                       "' --no-figures --quiet --set 'terrain.size_m=[5.0, 4.0]' --set "
+                       "' --no-figures --set 'terrain.size_m=[5.0, 4.0]' --set "
                        "sensor.laser.power_mw=1 --set sensor.camera.bandpass_nm=0");
   ASSERT_EQ(r.code, 0) << r.err;
+  // With no survey the summary says so instead of printing "CSC nan (recall: ... nan)".
+  EXPECT_NE(r.out.find("  traversable pixel accuracy: no survey was scored (the robot made "
+                       "none before it stopped; see the warnings)\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
   const std::string warning =
       "roughscan: warning [stripe_lost]: navigation: the laser stripe is not seen";
   const auto first = r.err.find(warning);
