@@ -1,6 +1,7 @@
 #include "app/scenario_loader.hpp"
 #include "app/scenario_layout.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -499,6 +501,57 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o) {
   }
 }
 
+// Where the second YAML document of `text` starts (its first node; the document marker when
+// it holds none), or nothing for a text of one document. Counted with the parser and at most
+// two documents, not YAML::LoadAll: on some junk (a lone ',') yaml-cpp 0.7 reports an endless
+// run of empty documents at the same place without advancing, and LoadAll never returns; a
+// "document" that starts where the first one did is that, not a second document.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  int documents = 0;
+  std::optional<YAML::Mark> first_start, second_start, second_node;
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    ++documents;
+    (documents == 1 ? first_start : second_start) = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    Node(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Node(const YAML::Mark& mark) {
+    if (documents == 2 && !second_node) second_node = mark;
+  }
+};
+
+std::optional<YAML::Mark> SecondDocument(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentCounter counter;
+  while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+  }
+  if (counter.documents < 2 || !counter.first_start || !counter.second_start ||
+      counter.second_start->pos <= counter.first_start->pos)
+    return std::nullopt;
+  if (counter.second_node && counter.second_node->line >= 0) return counter.second_node;
+  return counter.second_start;
+}
+
 Scenario Load(const std::string& text, const fs::path& file,
               const std::vector<ScenarioOverride>& overrides) {
   Scenario scenario;
@@ -515,15 +568,14 @@ Scenario Load(const std::string& text, const fs::path& file,
   YAML::Node root;
   try {
     // One document per file: a second one (after `---`) would be dropped unseen.
-    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      const YAML::Mark mark = documents[1].Mark();
-      throw InputError(ctx.file_label + (mark.line >= 0 ? ":" + std::to_string(mark.line + 1)
-                                                        : std::string()) +
+    if (const std::optional<YAML::Mark> second = SecondDocument(text)) {
+      throw InputError(ctx.file_label +
+                       (second->line >= 0 ? ":" + std::to_string(second->line + 1)
+                                          : std::string()) +
                        ": a scenario file holds one YAML document; a second one starts here "
                        "(after a '---' line): merge them or remove it");
     }
-    if (!documents.empty()) root = documents[0];
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(ctx.file_label + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
