@@ -134,6 +134,20 @@ std::string WithClosestChoice(const std::string& message) {
   return message.substr(0, close + 1) + DidYouMean(value, choices) + message.substr(close + 1);
 }
 
+// CLI11's range check, "--threads: Value x not in range 1 to 1024", in the loader's words:
+// "--threads: must be a number from 1 to 1024, got 'x'" (the same for a number out of range).
+std::string WithRangeWording(const std::string& message) {
+  const std::size_t value = message.find("Value ");
+  const std::size_t range = message.find(" not in range ", value);
+  if (value == std::string::npos || range == std::string::npos) return message;
+  const std::string got = message.substr(value + 6, range - value - 6);
+  const std::string bounds = message.substr(range + 14);
+  const std::size_t to = bounds.find(" to ");
+  if (to == std::string::npos) return message;
+  return message.substr(0, value) + "must be a number from " + bounds.substr(0, to) + " to " +
+         bounds.substr(to + 4) + ", got '" + got + "'";
+}
+
 }  // namespace
 
 std::string UnknownVerbMessage(const CLI::App& root, int argc, char** argv,
@@ -178,7 +192,8 @@ std::string UsageMessage(const CLI::App& root, const CLI::ParseError& e, int arg
   }
   const bool typed_verb = verb != &root && verb != name.implied_verb;
   return (typed_verb ? "'" + command + "': " : std::string()) +
-         WithClosestChoice(OneLine(e.what())) + " (see " + command + " --help)";
+         WithRangeWording(WithClosestChoice(OneLine(e.what()))) + " (see " + command +
+         " --help)";
 }
 
 int ParseCommandLine(CLI::App& root, int argc, char** argv) {

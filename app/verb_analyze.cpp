@@ -108,7 +108,8 @@ class ProfileText {
     for (;;) {
       const ssize_t n = ::read(fd, block, sizeof block);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw InputError(path + ": read error");
+      if (n < 0)
+        throw InputError(path + ": read error (" + std::string(std::strerror(errno)) + ")");
       if (n == 0) break;
       read_.append(block, static_cast<std::size_t>(n));
     }
@@ -132,6 +133,12 @@ class OpenFile {
   explicit OpenFile(const std::string& path)
       : fd_(path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
     if (fd_ < 0) throw MissingFileError(path + ": cannot open profile file");
+    // A folder opens for reading, and its first read fails with EISDIR ("read error").
+    struct stat st {};
+    if (fd_ != STDIN_FILENO && ::fstat(fd_, &st) == 0 && S_ISDIR(st.st_mode)) {
+      ::close(fd_);
+      throw InputError(path + ": is a folder, not a profile file (a CSV of x,z columns)");
+    }
   }
   ~OpenFile() {
     if (fd_ != STDIN_FILENO) ::close(fd_);
@@ -930,7 +937,9 @@ void ForEachBlockOfLines(int fd, std::size_t begin, std::size_t end, ReadBuffer&
     const std::size_t want = std::min(buffer.size() - carry, end - offset);
     const ssize_t n = ::pread(fd, buffer.data() + carry, want, static_cast<off_t>(offset));
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw InputError(path + ": read error");
+    if (n <= 0)
+      throw InputError(path + ": read error (" +
+                       (n < 0 ? std::string(std::strerror(errno)) : "the file ended early") + ")");
     offset += static_cast<std::size_t>(n);
     const std::size_t length = carry + static_cast<std::size_t>(n);
     const char* data = buffer.data();
@@ -963,7 +972,9 @@ std::optional<ProfileCsv> ReadProfileFile(int fd, std::size_t size, const std::s
   for (std::size_t got = 0; got < start.size();) {
     const ssize_t n = ::pread(fd, start.data() + got, start.size() - got, static_cast<off_t>(got));
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw InputError(path + ": read error");
+    if (n <= 0)
+      throw InputError(path + ": read error (" +
+                       (n < 0 ? std::string(std::strerror(errno)) : "the file ended early") + ")");
     got += static_cast<std::size_t>(n);
   }
   CsvHeader header;

@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <system_error>
 #include <vector>
 
 #include "app/backend.hpp"
@@ -44,6 +46,14 @@ std::int64_t RecordScenario(const Scenario& scenario, const std::filesystem::pat
                             const std::string& format) {
   if (scenario.backend.rfind("replay:", 0) == 0)
     throw InputError("record: --backend must be sim or hw (a recording is already recorded)");
+  // The folder first: a file in its place, or one that cannot be made, is the user's --out.
+  std::error_code ec;
+  if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
+    throw InputError("--out " + out_dir.string() + ": is a file, not a folder for a recording");
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec)
+    throw InputError("--out " + out_dir.string() + ": cannot create the recording folder (" +
+                     ec.message() + ")");
   if (scenario.navigation.enabled) {
     // The navigation loop drives, surveys and turns; every frame is recorded with the
     // platform's odometry and command (app/navigation_run.hpp), and the live run's report

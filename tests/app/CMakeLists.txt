@@ -75,7 +75,9 @@ roughscan_add_test(render_verb_test SOURCES render_verb_test.cpp
 add_dependencies(render_verb_test roughscan)
 
 # report.html in Debian's headless Chromium (issue 20): every image loaded, the screenshot
-# not blank and the figures on screen; skipped (77) when chromium is missing or cannot start.
+# not blank, the figures on screen, the text a reader needs (name, settings, verdicts, signed
+# errors, links), and the --no-figures page; skipped (77) when chromium is missing or cannot
+# start.
 add_test(NAME ReportBrowserTest.ReportHtmlRendersWithItsFigures
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/app/report_browser_test.py
           $<TARGET_FILE:roughscan> ${PROJECT_SOURCE_DIR})

@@ -496,6 +496,17 @@ TEST_F(CliTest, AuditedMistakesAreOneLineAndWriteNothing) {
        png.string() + ": cannot decode image (a corrupt or truncated PNG: Read Error)"},
       {"stripe '" + (dir_ / "folder.png").string() + "'",
        (dir_ / "folder.png").string() + ": is a folder, not an image file"},
+      // CLI11's range check in the loader's words, for a word and for a number.
+      {"run " + q + " --threads x" + out,
+       "'roughscan run': --threads: must be a number from 1 to 1024, got 'x' (see roughscan run "
+       "--help)"},
+      {"run " + q + " --threads 0" + out,
+       "'roughscan run': --threads: must be a number from 1 to 1024, got '0' (see roughscan run "
+       "--help)"},
+      {"analyze '" + (dir_ / "folder.png").string() + "'",
+       (dir_ / "folder.png").string() + ": is a folder, not a profile file (a CSV of x,z columns)"},
+      {"record " + q + " --backend sim --frames 1 --out '" + cache.string() + "'",
+       "--out " + cache.string() + ": is a file, not a folder for a recording"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);

@@ -12,6 +12,12 @@ Asserted:
     (visibility: hidden, so the layout is the same), the screenshot has at least 3 % more
     of its area non-white (the camera frame alone is about 9 %) and three times the
     coloured pixels (the stripe frame's dots, the figures' curves; text is black on white).
+  - what the page says, read from the DOM Chromium built (the text a reader sees, tags
+    stripped): the scenario's name and description, its key settings, a verdict line per
+    check (PASS/FAIL), the warnings' section, the roughness table with signed errors, the
+    profile parameters, and the links to report.json and series.csv;
+  - a run with --no-figures still writes report.html, and in Chromium it has the same
+    sections, no image, and says why there are no figures.
 Skipped (77, with the reason) only when chromium is not installed or cannot start here.
 """
 import os
@@ -44,6 +50,30 @@ def pixels(path):
     import matplotlib.image
     image = matplotlib.image.imread(path)
     return image[..., :3]
+
+
+def page_text(dom):
+    """The text of a DOM dump, tags stripped, blanks folded, entities of the page decoded."""
+    import html as html_module
+    body = re.sub(r"(?s)<(script|style)[^>]*>.*?</\1>", " ", dom)
+    return " ".join(html_module.unescape(re.sub(r"<[^>]+>", " ", body)).split())
+
+
+def check_text(text, what):
+    """The sections a reader needs, in the text Chromium rendered for `what`."""
+    needed = ["quickstart", "The default scenario", "Key settings", "sensor.laser.power_mw",
+              "report.json", "series.csv", "PASS roughness.relative_error.20mm",
+              "height RMSE", "error vs ground", "scaling exponent (Hurst)", "Ra (mm)"]
+    missing = [n for n in needed if n not in text]
+    if missing:
+        fail(f"{what}: the page does not say {missing}")
+    # Signed errors in plain numbers: every error cell carries its sign, no e-notation.
+    errors = re.findall(r" ([+-]\d+\.\d) %", text)
+    if len(errors) < 8:
+        fail(f"{what}: fewer than 8 signed errors in the roughness table ({errors})")
+    e_notation = re.search(r".{0,20}\de[+-]\d.{0,10}", text)
+    if e_notation:
+        fail(f"{what}: a number in e-notation: {e_notation.group(0)}")
 
 
 def main():
@@ -99,6 +129,26 @@ def main():
         if non_white - non_white_bare < 0.03 or coloured < 3 * coloured_bare:
             fail("the figures are not on screen (the page barely differs from the one with its "
                  "images hidden)")
+        check_text(page_text(probe.stdout), "report.html")
+        # Without figures: the page is still written and says why it has no figure.
+        bare_out = os.path.join(tmp, "bare")
+        run = subprocess.run([exe, "run", os.path.join(source, "scenarios", "quickstart.yaml"),
+                              "--frames", "8", "--set", "terrain.size_m=[1.0, 0.6]", "--quiet",
+                              "--no-figures", "--out", bare_out], capture_output=True, text=True,
+                             cwd=source)
+        if run.returncode != 0:
+            fail(f"roughscan run --no-figures exited {run.returncode}: {run.stderr.strip()}")
+        bare_page = os.path.join(bare_out, "report.html")
+        if not os.path.exists(bare_page):
+            fail("a run with --no-figures wrote no report.html")
+        dom = chromium(["--dump-dom", "file://" + bare_page]).stdout
+        if "<img" in dom:
+            fail("the --no-figures page shows an image")
+        text = page_text(dom)
+        check_text(text, "report.html of --no-figures")
+        if "No figures in this run" not in text:
+            fail("the --no-figures page does not say why it has no figures")
+        print("report.html: the text a reader needs is on both pages")
         print("PASS")
         return 0
     finally:
