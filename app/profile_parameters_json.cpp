@@ -23,12 +23,14 @@ nlohmann::json ScalingExponentJson(const core::ScalingExponent& e) {
 }
 
 void AddProfileParametersJson(std::span<const double> x_m, std::span<const double> z_m,
-                              const core::MultiscaleResult& result, nlohmann::json& doc) {
+                              const core::ProfileSummary& summary, nlohmann::json& doc) {
+  const core::MultiscaleResult& result = summary.multiscale;
   const std::array<double, 8> v = ProfileParameterValues(core::ComputeProfileParameters(x_m, z_m));
   nlohmann::json& p = doc["profile_parameters"];
   for (std::size_t i = 0; i < v.size(); ++i) p[kProfileParameterKeys[i]] = NumberOrNull(v[i]);
   doc["scaling_exponent"] =
-      ScalingExponentJson(core::FitScalingExponent(result.scales_m, {result.variance_m2}));
+      ScalingExponentJson(core::FitProfileScalingExponent(result.scales_m, result.variance_m2,
+                                                          summary.block_variance_m2));
 }
 
 }  // namespace roughscan::app

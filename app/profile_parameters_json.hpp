@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/measure/multiscale_variance.hpp"
+#include "core/measure/noise_floor.hpp"
 #include "core/measure/profile_parameters.hpp"
 
 namespace roughscan::app {
@@ -27,8 +28,10 @@ std::array<double, 8> ProfileParameterValues(const core::ProfileParameters& p);
 nlohmann::json ScalingExponentJson(const core::ScalingExponent& e);
 
 // What `analyze` adds to one profile's object: `profile_parameters` (the keys above) and
-// `scaling_exponent` of its multiscale result (ci95 null: one profile has no batches).
+// `scaling_exponent` of its summary: the whole profile's slope, its interval from the
+// summary's consecutive blocks (core::FitProfileScalingExponent; ci95 null when fewer than
+// two blocks hold a slope).
 void AddProfileParametersJson(std::span<const double> x_m, std::span<const double> z_m,
-                              const core::MultiscaleResult& result, nlohmann::json& doc);
+                              const core::ProfileSummary& summary, nlohmann::json& doc);
 
 }  // namespace roughscan::app

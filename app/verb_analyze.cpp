@@ -1101,7 +1101,7 @@ nlohmann::json AnalyzeProfile(const std::string& name, std::span<const double> x
         name + ": " + std::to_string(x_m.size()) + " samples are fewer than the smallest window (" +
         CsvNumber(result.scales_m.front()) + " m at spacing " + CsvNumber(result.dx_m) + " m)");
   nlohmann::json doc = ResultJson(name, x_m, z_m, detrend, summary);
-  if (parameters) AddProfileParametersJson(x_m, z_m, result, doc);  // Ra, Rq, ..., Hurst
+  if (parameters) AddProfileParametersJson(x_m, z_m, summary, doc);  // Ra, Rq, ..., Hurst
   return doc;
 }
 

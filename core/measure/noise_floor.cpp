@@ -629,6 +629,7 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
   // its spacing range often pins without the median); where that is the whole profile's n,
   // the block's windows are the whole pass's sums, otherwise the block is computed alone.
   std::vector<std::vector<double>> block_v(scales), block_c(scales);
+  out.block_variance_m2.assign(kProfileBlocks, std::vector<double>(scales, kNaN));
   std::vector<double> spacing;
   MultiscaleResult alone;
   for (int b = 0; b < kProfileBlocks; ++b) {
@@ -662,6 +663,7 @@ ProfileSummary SummariseProfile(MultiscaleVariance& kernel, std::span<const doub
       const double f = NoiseFloorVariance(block_noise[b].variance_m2, samples, out.floor_model);
       block_v[s].push_back(v);
       block_c[s].push_back(v - (std::isfinite(f) ? f : 0.0));
+      out.block_variance_m2[b][s] = v;
     }
   }
   // The whole profile's values with the blocks' half widths.

@@ -233,6 +233,9 @@ struct ProfileSummary {
   HeightNoise noise;
   FloorModel floor_model;
   std::vector<ScaleRoughness> scales;
+  // Each of the kProfileBlocks blocks' uncorrected variance per scale (block b, scale s), as
+  // the interval takes them; NaN where the block gives none (a scale wider than half a block).
+  std::vector<std::vector<double>> block_variance_m2;
 };
 
 // Summarises one profile with `kernel` (its scales and detrender). The values are the whole

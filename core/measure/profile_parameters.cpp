@@ -232,6 +232,40 @@ ProfileParameters ComputeProfileParameters(std::span<const double> x_m,
   return out;
 }
 
+namespace {
+
+// slope +- t_{0.975, B-1} sd(slopes) / sqrt(B) into `out` (nothing with fewer than 2 slopes).
+void BatchMeansInterval(const std::vector<double>& slopes, ScalingExponent& out) {
+  out.blocks = static_cast<int>(slopes.size());
+  if (slopes.size() < 2 || !std::isfinite(out.slope)) return;
+  double m = 0.0, ss = 0.0;
+  for (double s : slopes) m += s;
+  m /= static_cast<double>(slopes.size());
+  for (double s : slopes) ss += (s - m) * (s - m);
+  const double half = StudentT975(out.blocks - 1) *
+                      std::sqrt(ss / static_cast<double>(slopes.size() - 1)) /
+                      std::sqrt(static_cast<double>(slopes.size()));
+  out.ci_low = out.slope - half;
+  out.ci_high = out.slope + half;
+}
+
+}  // namespace
+
+ScalingExponent FitProfileScalingExponent(
+    std::span<const double> scales_m, const std::vector<double>& variance_m2,
+    const std::vector<std::vector<double>>& block_variance_m2) {
+  ScalingExponent out;
+  for (double v : variance_m2) out.scales += std::isfinite(v) && v > 0.0;
+  out.slope = SigmaSlope(scales_m, variance_m2);
+  std::vector<double> slopes;
+  for (const std::vector<double>& block : block_variance_m2) {
+    const double s = SigmaSlope(scales_m, block);
+    if (std::isfinite(s)) slopes.push_back(s);
+  }
+  BatchMeansInterval(slopes, out);
+  return out;
+}
+
 ScalingExponent FitScalingExponent(std::span<const double> scales_m,
                                    const std::vector<std::vector<double>>& frame_variance_m2) {
   ScalingExponent out;
@@ -249,17 +283,7 @@ ScalingExponent FitScalingExponent(std::span<const double> scales_m,
         MeanVariance(frame_variance_m2, scales, b * frames / blocks, (b + 1) * frames / blocks));
     if (std::isfinite(s)) slopes.push_back(s);
   }
-  out.blocks = static_cast<int>(slopes.size());
-  if (slopes.size() < 2 || !std::isfinite(out.slope)) return out;
-  double m = 0.0, ss = 0.0;
-  for (double s : slopes) m += s;
-  m /= static_cast<double>(slopes.size());
-  for (double s : slopes) ss += (s - m) * (s - m);
-  const double half = StudentT975(out.blocks - 1) *
-                      std::sqrt(ss / static_cast<double>(slopes.size() - 1)) /
-                      std::sqrt(static_cast<double>(slopes.size()));
-  out.ci_low = out.slope - half;
-  out.ci_high = out.slope + half;
+  BatchMeansInterval(slopes, out);
   return out;
 }
 

@@ -76,4 +76,13 @@ struct ScalingExponent {
 ScalingExponent FitScalingExponent(std::span<const double> scales_m,
                                    const std::vector<std::vector<double>>& frame_variance_m2);
 
+// The scaling exponent of one profile: the slope of the whole profile's `variance_m2`, and a
+// 95 % interval from its consecutive blocks `block_variance_m2[b][k]` (ProfileSummary's; NaN:
+// the block has no variance at scale k): each block's slope s_b over the scales it holds, and
+// slope +- t_{0.975, B-1} sd(s_b) / sqrt(B) over the B blocks with a slope (batch means, the
+// blocks taken as frames are above). No interval with fewer than 2 such blocks.
+ScalingExponent FitProfileScalingExponent(
+    std::span<const double> scales_m, const std::vector<double>& variance_m2,
+    const std::vector<std::vector<double>>& block_variance_m2);
+
 }  // namespace roughscan::core

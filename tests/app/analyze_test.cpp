@@ -20,6 +20,7 @@
 
 #include "app/verbs.hpp"
 #include "core/measure/multiscale_variance.hpp"
+#include "core/measure/noise_floor.hpp"
 
 namespace roughscan::app {
 namespace {
@@ -562,8 +563,20 @@ TEST(AnalyzeProfileParametersTest, ReportsTheProfileParametersAndTheScalingExpon
   EXPECT_NEAR(doc["profile_parameters"]["rq_m"].get<double>(), 0.002 / std::sqrt(2.0), 1e-5);
   EXPECT_NEAR(doc["profile_parameters"]["ra_m"].get<double>(), 0.004 / M_PI, 1e-5);
   EXPECT_NEAR(doc["profile_parameters"]["rku"].get<double>(), 1.5, 1e-2);
-  EXPECT_TRUE(doc["scaling_exponent"]["slope"].is_number());
-  EXPECT_TRUE(doc["scaling_exponent"]["ci95"][0].is_null());  // one profile: no batches
+  // One profile: its interval from its ten blocks (core::FitProfileScalingExponent), around
+  // the whole profile's slope.
+  const nlohmann::json& e = doc["scaling_exponent"];
+  ASSERT_TRUE(e["slope"].is_number());
+  EXPECT_EQ(e["blocks"].get<int>(), core::kProfileBlocks);
+  ASSERT_TRUE(e["ci95"][0].is_number() && e["ci95"][1].is_number());
+  EXPECT_LE(e["ci95"][0].get<double>(), e["slope"].get<double>());
+  EXPECT_GE(e["ci95"][1].get<double>(), e["slope"].get<double>());
+  // A profile shorter than two windows of the widest scale per block: no interval.
+  std::vector<double> xs(x.begin(), x.begin() + 300), zs(z.begin(), z.begin() + 300);
+  const nlohmann::json short_doc =
+      AnalyzeProfile("short", xs, zs, kernel, core::Detrend::kLeastSquares, /*parameters=*/true);
+  EXPECT_TRUE(short_doc["scaling_exponent"]["ci95"][0].is_null());
+  EXPECT_EQ(short_doc["scaling_exponent"]["blocks"].get<int>(), 0);
 }
 
 }  // namespace

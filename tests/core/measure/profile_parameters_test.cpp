@@ -4,6 +4,8 @@
 // exponent H (PSD slope -(2H + 1), multiscale sigma slope H).
 #include "core/measure/profile_parameters.hpp"
 
+#include "core/measure/noise_floor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -123,6 +125,70 @@ TEST(ProfileParametersTest, FbmPsdSlopeAndScalingExponentGiveHurst) {
   EXPECT_LT(e.ci_low, h);
   EXPECT_GT(e.ci_high, h);
   EXPECT_LT(e.ci_high - e.ci_low, 0.15);
+}
+
+TEST(ProfileParametersTest, OneProfileGetsAnIntervalFromItsBlocksThatCoversTheTruth) {
+  // Brownian profiles (cumulative sums of N(0, 10 um) steps: H = 0.5 exactly), 200 000
+  // samples at 1 mm, one profile at a time as `analyze` has it: the interval comes from the
+  // profile's ten blocks (SummariseProfile) and, over 40 seeds, covers the expected slope
+  // (below) in about 95 % of them (asserted >= 85 %: 34 of 40; a binomial 0.95 falls below
+  // that with p < 1 %).
+  const std::vector<double> scales_m{0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.14, 0.18};
+  MultiscaleVariance kernel(scales_m, Detrend::kLeastSquares);
+  const int n = 200000;
+  std::vector<double> x(n), z(n);
+  for (int i = 0; i < n; ++i) x[i] = 1e-3 * i;
+  // The truth: the slope of the expected window std of a discrete random walk, E[r'r / n] =
+  // tr((I - P) C) / n with C_ij = min(i, j) (unit steps) and P the projection on {1, t}
+  // (the least-squares line); it tends to 0.5 for wide windows and is 0.5 plus a little at
+  // windows of 10-180 samples.
+  std::vector<double> expected_std;
+  for (double w : scales_m) {
+    const int m = static_cast<int>(std::lround(w / 1e-3));
+    const double t_mean = (m + 1) / 2.0;
+    double t_norm = 0.0;
+    for (int i = 1; i <= m; ++i) t_norm += (i - t_mean) * (i - t_mean);
+    double trace = 0.0, ones = 0.0, line = 0.0;  // tr C, q1' C q1, q2' C q2
+    for (int i = 1; i <= m; ++i)
+      for (int j = 1; j <= m; ++j) {
+        const double c = std::min(i, j);
+        if (i == j) trace += c;
+        ones += c / m;
+        line += c * (i - t_mean) * (j - t_mean) / t_norm;
+      }
+    expected_std.push_back(std::sqrt((trace - ones - line) / m));
+  }
+  const double truth = LogLogSlope(scales_m, expected_std);
+  EXPECT_NEAR(truth, 0.5, 0.02);
+  int covered = 0, seeds = 40;
+  double width_sum = 0.0, slope_sum = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::mt19937_64 rng(1000 + seed);
+    std::normal_distribution<double> step(0.0, 1e-5);
+    double h = 0.0;
+    for (int i = 0; i < n; ++i) z[i] = (h += step(rng));
+    const ProfileSummary summary = SummariseProfile(kernel, x, z);
+    const ScalingExponent e = FitProfileScalingExponent(
+        scales_m, summary.multiscale.variance_m2, summary.block_variance_m2);
+    ASSERT_EQ(e.blocks, kProfileBlocks) << "seed " << seed;
+    ASSERT_TRUE(std::isfinite(e.ci_low) && std::isfinite(e.ci_high)) << "seed " << seed;
+    EXPECT_LT(e.ci_low, e.slope);
+    EXPECT_GT(e.ci_high, e.slope);
+    EXPECT_NEAR(e.slope, truth, 0.03) << "seed " << seed;
+    covered += e.ci_low <= truth && truth <= e.ci_high;
+    width_sum += e.ci_high - e.ci_low;
+    slope_sum += e.slope;
+  }
+  std::printf("Brownian, one profile of %d samples: interval covers the expected slope %.4f in "
+              "%d of %d seeds, mean width %.4f, mean slope %.4f\n",
+              n, truth, covered, seeds, width_sum / seeds, slope_sum / seeds);
+  EXPECT_GE(covered, 34);
+  EXPECT_LT(width_sum / seeds, 0.1);
+  // A profile too short for two blocks with a slope has no interval, only the slope.
+  const ScalingExponent none = FitProfileScalingExponent(
+      scales_m, std::vector<double>(scales_m.size(), 1e-8), {});
+  EXPECT_EQ(none.blocks, 0);
+  EXPECT_TRUE(std::isnan(none.ci_low) && std::isnan(none.ci_high));
 }
 
 TEST(ProfileParametersTest, ScalingExponentOfAPowerLawIsItsExponent) {
