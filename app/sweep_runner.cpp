@@ -323,16 +323,14 @@ std::string FormatDuration(double seconds) {
   return buf;
 }
 
-SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
-                     const std::vector<SweepRun>& mine, const fs::path& dir,
-                     const RunnerOptions& options) {
-  const auto t0 = Clock::now();
-  SweepTotals totals;
-  totals.runs = mine.size();
+namespace {
 
-  // The directory: same sweep or new; finished runs only with --resume.
-  fs::create_directories(RunsDir(dir));
-  const SweepLock lock(dir);
+// Checks that `dir` (locked by the caller) holds this sweep or none, and returns the runs of
+// `mine` still to do; the finished ones are counted in totals.skipped and need --resume.
+std::deque<const SweepRun*> PrepareSweepDir(const SweepManifest& manifest,
+                                            const std::vector<SweepRun>& mine,
+                                            const fs::path& dir, const RunnerOptions& options,
+                                            SweepTotals& totals) {
   if (fs::exists(dir / "sweep.json")) {
     const SweepManifest existing = ReadManifest(dir);
     if (existing.fingerprint != manifest.fingerprint) {
@@ -353,6 +351,22 @@ SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
                      " finished run(s) of this sweep; pass --resume to keep them, or choose "
                      "another --out");
   }
+  return pending;
+}
+
+}  // namespace
+
+SweepTotals RunSweep(const SweepManifest& manifest, const fs::path& base,
+                     const std::vector<SweepRun>& mine, const fs::path& dir,
+                     const RunnerOptions& options) {
+  const auto t0 = Clock::now();
+  SweepTotals totals;
+  totals.runs = mine.size();
+
+  // The directory: same sweep or new; finished runs only with --resume.
+  fs::create_directories(RunsDir(dir));
+  const SweepLock lock(dir);
+  std::deque<const SweepRun*> pending = PrepareSweepDir(manifest, mine, dir, options, totals);
   WriteManifest(dir, manifest);
 
   RemoveStaleRuns(dir, mine);
